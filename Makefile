@@ -1,0 +1,30 @@
+# Two entry points, each self-contained on a fresh clone:
+#   make figures   regenerate every figure in figures/ (the main job)
+#   make test      run the default test suite
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: figures test test-slow bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+figures: $(STAMP)
+	$(PY) figures/make_all.py
+
+test: $(STAMP)
+	$(PY) -m pytest
+
+test-slow: $(STAMP)
+	$(PY) -m pytest -m slow
+
+bench: $(STAMP)
+	$(PY) figures/bench_impact_solver.py
+
+clean:
+	rm -rf $(VENV) build src/*.egg-info

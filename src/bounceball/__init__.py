@@ -1,0 +1,35 @@
+"""bounceball: the exact reduced model of a vibrated bed -- a ball with
+restitution e on a plate moving as b(t) = a sin(w t) (Wassgren 1996, ch. 4.2,
+7.2, 8.3; Holmes 1982; Luck & Mehta 1993).
+
+Dimensionless throughout (``Gamma = a w^2/g``, phase ``phi = w t``, heights
+``P = p w^2/g``, velocities ``V = v w/g``); :mod:`bounceball.units` converts.
+
+Main entry points
+-----------------
+orbit, trajectory           exact flights, one row per flight; dense sampler
+flight_times, attractors    the attractor from a start; all attractors by sampling
+fixed_points, thresholds    period-m fixed points; Gamma_m, Gamma'_m (4.12)-(4.13)
+bifurcation_diagram         flight time / impact phase / separation vs Gamma
+restitution_from_threshold  e from a measured threshold
+two_ball, kink_possible     the two-ball kink model (ch. 7.2)
+hopper                      vibrated hopper discharge (8.1)-(8.6)
+"""
+from . import hopper, symbolic, units
+from .attractor import Attractor, attractors, flight_times, lyapunov_exponent
+from .bifurcation import (QUANTITIES, bifurcation_diagram, gamma_flight_reaches_period,
+                          gamma_star, lyapunov_sweep)
+from .fixed_points import (find_fixed_point, fixed_points, jacobian, map_jacobian,
+                           restitution_from_threshold, stability_boundary, thresholds)
+from .kinks import kink_possible, two_ball
+from .orbit import ORBIT_COLUMNS, orbit, trajectory
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "orbit", "trajectory", "ORBIT_COLUMNS", "flight_times", "attractors", "Attractor",
+    "lyapunov_exponent", "fixed_points", "jacobian", "map_jacobian", "find_fixed_point",
+    "thresholds", "stability_boundary", "restitution_from_threshold", "bifurcation_diagram",
+    "lyapunov_sweep", "gamma_flight_reaches_period", "gamma_star", "QUANTITIES",
+    "two_ball", "kink_possible", "hopper", "symbolic", "units",
+]

@@ -1,0 +1,223 @@
+"""The impact return map (4.5)-(4.7) as an event loop, compiled with numba.
+
+State between flights: the cycle index ``k`` and phase ``theta`` in [0, 2 pi)
+of a take-off (absolute phase ``phi = 2 pi k + theta``; keeping ``k`` apart
+keeps ``theta`` at full precision after millions of cycles) and the take-off
+velocity ``u`` relative to the plate. One call of :func:`advance` is one
+flight: exact first landing (:mod:`bounceball.flight`), the impact law with
+sticking and chattering (:mod:`bounceball.impact`), and riding the plate up
+to the next take-off.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .flight import TWO_PI, first_landing, max_separation
+from .impact import BOUNCE, REST, land, ride
+
+
+@njit(cache=True, inline="always")
+def normalize(k, theta):
+    """Carry whole cycles of ``theta`` into ``k``; returns ``(k, theta in [0, 2 pi))``."""
+    n = math.floor(theta / TWO_PI)
+    theta -= n * TWO_PI
+    if theta >= TWO_PI:
+        theta -= TWO_PI
+        n += 1
+    if theta < 0.0:
+        theta = 0.0
+    return k + np.int64(n), theta
+
+
+@njit(cache=True)
+def prepare_start(k, theta, u, gamma):
+    """Bring a start state to its first take-off: a ball placed on the plate
+    with ``u == 0`` that cannot leave rides until (7.3) lets it go.
+    Returns ``(k, theta, wait)``; ``wait = inf`` if it never leaves."""
+    k, theta = normalize(k, theta)
+    if u == 0.0:
+        tau, _, _ = first_landing(theta, 0.0, gamma, 1e-13)
+        if tau == 0.0:
+            return ride(k, theta, gamma)
+    return k, theta, 0.0
+
+
+@njit(cache=True)
+def advance(k, theta, u, gamma, restitution, tol, chatter_tol):
+    """One flight from take-off ``(k, theta, u)`` to the next take-off.
+
+    Returns
+    -------
+    k_l, theta_l : landing cycle and phase
+    tau : flight duration (phase)
+    w : relative velocity just before impact
+    outcome : BOUNCE, CHATTER, STICK or REST (rides forever, Gamma <= 1)
+    k_n, theta_n, u_n : next take-off
+    wait : phase between landing and next take-off (chattering + riding)
+    steps : solver steps spent on the flight
+    """
+    tau, w, steps = first_landing(theta, u, gamma, tol)
+    k_l, theta_l = normalize(k, theta + tau)
+    outcome, u_n, t_acc = land(theta_l, w, gamma, restitution, chatter_tol)
+    if outcome == BOUNCE:
+        return k_l, theta_l, tau, w, outcome, k_l, theta_l, u_n, 0.0, steps
+    kr, thr = normalize(k_l, theta_l + t_acc)
+    k_n, theta_n, wait = ride(kr, thr, gamma)
+    if wait == math.inf:
+        outcome = REST
+    return k_l, theta_l, tau, w, outcome, k_n, theta_n, 0.0, t_acc + wait, steps
+
+
+@njit(cache=True)
+def run_orbit(gamma, restitution, k0, theta0, u0, n_flights, tol, chatter_tol, want_apex):
+    """Iterate the map for ``n_flights`` flights and record every one.
+
+    Returns the per-flight arrays (take-off cycle, phase, relative velocity;
+    landing cycle, phase, relative velocity; flight duration; outcome; wait;
+    apex; solver steps), ``n_done`` (< n_flights if the ball came to rest for
+    good) and the initial wait on the plate (``inf``: never leaves).
+    """
+    to_k = np.zeros(n_flights, np.int64)
+    to_theta = np.zeros(n_flights)
+    to_u = np.zeros(n_flights)
+    la_k = np.zeros(n_flights, np.int64)
+    la_theta = np.zeros(n_flights)
+    la_w = np.zeros(n_flights)
+    tau_arr = np.zeros(n_flights)
+    outcome_arr = np.zeros(n_flights, np.int8)
+    wait_arr = np.zeros(n_flights)
+    apex_arr = np.zeros(n_flights)
+    steps_arr = np.zeros(n_flights, np.int32)
+    k, theta, wait0 = prepare_start(k0, theta0, u0, gamma)
+    n_done = 0
+    if wait0 < math.inf:
+        u = u0
+        for i in range(n_flights):
+            to_k[i] = k
+            to_theta[i] = theta
+            to_u[i] = u
+            (k_l, theta_l, tau, w, outcome, k, theta, u, wait, steps) = advance(
+                k, theta, u, gamma, restitution, tol, chatter_tol)
+            la_k[i] = k_l
+            la_theta[i] = theta_l
+            la_w[i] = w
+            tau_arr[i] = tau
+            outcome_arr[i] = outcome
+            wait_arr[i] = wait
+            steps_arr[i] = steps
+            if want_apex:
+                apex_arr[i] = max_separation(to_theta[i], to_u[i], gamma, tau)
+            n_done = i + 1
+            if outcome == REST:
+                break
+    return (to_k, to_theta, to_u, la_k, la_theta, la_w, tau_arr, outcome_arr, wait_arr,
+            apex_arr, steps_arr, n_done, wait0)
+
+
+@njit(cache=True)
+def tangent_map(u, tau, w, theta1, gamma, restitution):
+    """Jacobian of the take-off map ``(phi_{n-1}, V_{n-1}) -> (phi_n, V_n)``
+    for a bounce: implicit differentiation of (4.6), then of (4.7).
+
+    With ``dG/dphi_n = w`` (relative impact velocity) and ``dG/dphi_{n-1} = tau - u``,
+    ``dG/dV = tau``. Returns ``(j11, j12, j21, j22)``.
+    """
+    dphi_dphi0 = -(tau - u) / w
+    dphi_dv = -tau / w
+    s1 = gamma * math.sin(theta1)
+    e = restitution
+    j21 = e * (dphi_dphi0 - 1.0) - (1.0 + e) * s1 * dphi_dphi0
+    j22 = -e + e * dphi_dv - (1.0 + e) * s1 * dphi_dv
+    return dphi_dphi0, dphi_dv, j21, j22
+
+
+@njit(cache=True)
+def lyapunov_kernel(gamma, restitution, theta0, u0, n_transient, n_record, tol, chatter_tol):
+    """Largest Lyapunov exponent of the map, per impact (natural log).
+
+    ``-inf`` when the attractor rides the plate (sticking or completed
+    chattering forgets the state: superstable); ``+inf`` if an exactly grazing
+    impact (``w = 0``) makes the map singular.
+    """
+    k, theta, wait = prepare_start(np.int64(0), theta0, u0, gamma)
+    if wait == math.inf:
+        return -math.inf
+    u = u0
+    total = 0.0
+    x1 = 1.0
+    x2 = 0.0
+    for i in range(n_transient + n_record):
+        u_prev = u
+        (k_l, theta_l, tau, w, outcome, k, theta, u, wait, steps) = advance(
+            k, theta, u, gamma, restitution, tol, chatter_tol)
+        if outcome == REST:
+            return -math.inf
+        if i >= n_transient:
+            if outcome != BOUNCE:
+                return -math.inf
+            if w == 0.0:
+                return math.inf
+            j11, j12, j21, j22 = tangent_map(u_prev, tau, w, theta_l, gamma, restitution)
+            y1 = j11 * x1 + j12 * x2
+            y2 = j21 * x1 + j22 * x2
+            nrm = math.sqrt(y1 * y1 + y2 * y2)
+            if nrm == 0.0:
+                return -math.inf
+            total += math.log(nrm)
+            x1 = y1 / nrm
+            x2 = y2 / nrm
+    return total / n_record
+
+
+# quantity codes of the sweep kernel
+Q_FLIGHT_TIME = 0
+Q_IMPACT_PHASE = 1
+Q_SEPARATION = 2
+Q_IMPACT_VELOCITY = 3
+
+
+@njit(cache=True, parallel=True)
+def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol, chatter_tol):
+    """Bifurcation-diagram kernel: for every Gamma (in parallel threads)
+    discard ``n_transient`` flights, then record ``n_record`` values of
+    ``quantity`` (flight time in T, impact phase in [0, 2 pi), maximum
+    separation, relative impact velocity).
+
+    Returns ``(values, n_valid, impacts)``: ``values[i, :n_valid[i]]`` hold
+    the record for ``gammas[i]`` (shorter if the ball came to rest), and
+    ``impacts[i]`` counts the flights computed.
+    """
+    ng = gammas.shape[0]
+    values = np.zeros((ng, n_record))
+    n_valid = np.zeros(ng, np.int64)
+    impacts = np.zeros(ng, np.int64)
+    for ig in prange(ng):
+        gamma = gammas[ig]
+        k, theta, wait = prepare_start(np.int64(0), theta0, u0, gamma)
+        if wait == math.inf:
+            continue
+        u = u0
+        j = 0
+        for i in range(n_transient + n_record):
+            th_to = theta
+            u_to = u
+            (k_l, theta_l, tau, w, outcome, k, theta, u, wait, steps) = advance(
+                k, theta, u, gamma, restitution, tol, chatter_tol)
+            impacts[ig] += 1
+            if i >= n_transient:
+                if quantity == Q_FLIGHT_TIME:
+                    values[ig, j] = tau / TWO_PI
+                elif quantity == Q_IMPACT_PHASE:
+                    values[ig, j] = theta_l
+                elif quantity == Q_SEPARATION:
+                    values[ig, j] = max_separation(th_to, u_to, gamma, tau)
+                else:
+                    values[ig, j] = w
+                j += 1
+            if outcome == REST:
+                break
+        n_valid[ig] = j
+    return values, n_valid, impacts

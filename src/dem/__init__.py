@@ -1,0 +1,1 @@
+"""2D soft-particle DEM of vibrated granular beds (thesis ch. 2.2). In development."""
