@@ -36,7 +36,7 @@ class TwoBallMotion:
 
 
 def two_ball(gamma: float, start_a: float = 0.0, start_b: float = 2 * np.pi, *,
-             restitution: float = 0.0, transient_cycles: int = 40, n_cycles: int = 4,
+             restitution: float = 0.0, transient_cycles: int = 2000, n_cycles: int = 4,
              points_per_cycle: int = 400) -> TwoBallMotion:
     """Two balls placed at rest on the plate at phases ``start_a`` and
     ``start_b`` (e.g. one drive cycle apart); report whether they end up

@@ -1,0 +1,62 @@
+"""Two-ball kink model (ch. 7.2) and hopper discharge (8.1)-(8.6)."""
+import math
+
+import numpy as np
+import pytest
+
+import bounceball as bb
+from bounceball import hopper
+
+
+def test_kinks_only_after_period_doubling():
+    g_pd = bb.thresholds(0.0)[1]
+    for g in (2.0, 3.0, 3.5, g_pd - 0.02):
+        assert not bb.kink_possible(g)
+    for g in (g_pd + 0.05, 4.0, 5.0, 6.0):
+        assert bb.kink_possible(g)
+
+
+def test_two_ball_frame():
+    m = bb.two_ball(4.0, 0.0, 2 * math.pi, n_cycles=2)
+    assert list(m.frame.columns) == ["phase", "plate", "ball_a", "ball_b"]
+    assert (m.frame.ball_a >= m.frame.plate - 1e-9).all()
+    assert m.out_of_phase and m.max_height_difference > 0.1
+
+
+def test_hopper_rest_and_limits():
+    assert hopper.discharge_ratio(0.0, 0.1) == pytest.approx(1.0, abs=1e-12)
+    # (8.6) below 1 g: mean of sqrt(1 - Gamma sin phi) < 1 by Jensen
+    r = [hopper.discharge_ratio(g, 0.1) for g in (0.3, 0.6, 0.9)]
+    assert all(x < 1 for x in r) and r[0] > r[1] > r[2]
+    # (8.5) joins (8.6) continuously at Gamma = 1 (the flight vanishes)
+    assert hopper.discharge_ratio(1.0 + 1e-7, 0.2) == pytest.approx(hopper.discharge_ratio(1.0, 0.2), abs=1e-3)
+    # falls with Gamma above 1
+    r = [hopper.discharge_ratio(g, 0.2) for g in (1.2, 1.6, 2.0, 2.4)]
+    assert all(a > b for a, b in zip(r, r[1:]))
+
+
+def test_hopper_phases_from_inelastic_ball():
+    phi0, phi1 = hopper.takeoff_landing(2.0)
+    assert phi0 == pytest.approx(math.pi / 6)
+    # landing: the parabola from (phi0, Gamma cos phi0) meets Gamma sin phi
+    v0 = 2.0 * math.cos(phi0)
+    p1 = 2.0 * math.sin(phi0) + v0 * (phi1 - phi0) - 0.5 * (phi1 - phi0) ** 2
+    assert p1 == pytest.approx(2.0 * math.sin(phi1), abs=1e-10)
+
+
+def test_hopper_refuses_outside_its_cycle():
+    lim = hopper.validity_limit()
+    assert 2.5 < lim < math.sqrt(math.pi ** 2 + 1)
+    with pytest.raises(ValueError, match="outside the hopper model"):
+        hopper.discharge_ratio(lim + 0.01, 0.05)
+    c = hopper.discharge_curve(np.linspace(0, 4, 41), 0.1)
+    assert c.ratio.notna().all() and len(c.attrs["outside"]) > 0
+
+
+def test_beverloo_rate():
+    base = hopper.discharge_rate(0.0, 0.1, bulk_density=1500.0, outlet_diameter=0.01,
+                                 particle_diameter=1e-3)
+    assert base == pytest.approx(0.58 * 1500 * math.sqrt(9.81) * (0.01 - 1.4e-3) ** 2.5)
+    with pytest.raises(ValueError, match="outlet_diameter"):
+        hopper.discharge_rate(0.0, 0.1, bulk_density=1500.0, outlet_diameter=1e-3,
+                              particle_diameter=1e-3)
