@@ -140,10 +140,15 @@ def test_attractors_sampling_is_seeded_and_finds_coexistence():
     a2 = bb.attractors(2.0, 0.5, 24, seed=3)
     pd.testing.assert_frame_equal(a1, a2)
     assert a1.share.sum() == pytest.approx(1.0)
-    # e = 0.8, Gamma = 1.5: chattering attractor and the period-1 bouncing orbit coexist
-    co = bb.attractors(1.5, 0.8, 48, seed=1)
-    assert len(co) >= 2
-    assert co.chatter.any() and (~co.chatter).any()
+    # e = 0.25 between Gamma_1 and Gamma'_1: the chattering motion (repeats each
+    # cycle) coexists with the period-1 fixed point (one flight of exactly T)
+    co = bb.attractors(2.0, 0.25, 48, seed=1)
+    assert len(co) == 2
+    assert (co.kind == "period-1").all()
+    fixed = co[~co.chatter]
+    assert fixed.flight_times.iloc[0] == pytest.approx((1.0,), abs=1e-6)
+    chat = co[co.chatter]
+    assert len(chat.flight_times.iloc[0]) >= 2 and max(chat.flight_times.iloc[0]) < 1
 
 
 def test_bifurcation_diagram_tidy_and_consistent_with_flight_times():

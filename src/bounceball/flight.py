@@ -30,6 +30,8 @@ when the safe step falls below ``tol`` (default 1e-13 in phase), so the
 reported landing is never later than the true first root and earlier by at
 most about ``tol``. A flight whose gap comes within ``~ (1+Gamma) tol**2 / 2``
 of the plate (about 1e-26) is a grazing landing with zero relative velocity.
+While the ball is higher than the plate can ever reach (``P > Gamma``) the
+solver skips that stretch of the parabola in one step.
 
 Where ``Gamma sin theta >= 1`` the plate falls away faster than gravity
 (``g'' >= 0``); a ball leaving there with ``u >= 0`` cannot land before the
@@ -166,10 +168,27 @@ def first_landing(theta0, u, gamma, tol):
     dg = u
     ddg = -1.0 + gamma * s0
     steps = 0
+    # above the plate's highest point the ball cannot land: while its height
+    # Gamma sin(theta0) + V tau - tau^2/2 exceeds Gamma, skip ahead (4.3)
+    v_abs = u + gamma * c0
+    disc = v_abs * v_abs + 2.0 * gamma * (s0 - 1.0)
+    t_above_lo = math.inf
+    t_above_hi = -math.inf
+    if v_abs > 0.0 and disc > 0.0:
+        root = math.sqrt(disc)
+        t_above_lo = v_abs - root
+        t_above_hi = v_abs + root
     while True:
         steps += 1
         if steps > MAX_STEPS:
             raise RuntimeError("first_landing: no convergence (report this input)")
+        if t_above_lo <= tau < t_above_hi:
+            tau = t_above_hi
+            t_above_lo = math.inf
+            g, dg, ddg = gap(tau, s0, c0, u, gamma)
+            if g <= 0.0:  # touches the plate exactly at the plate's crest
+                return tau, (dg if dg < 0.0 else 0.0), steps
+            continue
         # 1. convex stretch: plate falls away faster than g, ball cannot land
         if dg >= 0.0:
             d = leave_zone_end(theta0 + tau, gamma)
