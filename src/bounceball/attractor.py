@@ -131,7 +131,7 @@ def flight_times(gamma: float, restitution: float, phase0: float = 0.0,
     max_period = check_int("max_period", max_period, 1)
     period_tol = check_real("period_tol", period_tol, low=0.0, low_open=True)
     min_flight_time = check_real("min_flight_time", min_flight_time, low=0.0)
-    max_transient = check_int("max_transient", max_transient, n_transient)
+    max_transient = max(check_int("max_transient", max_transient, 0), n_transient)
     k0, th0, u0 = start_state(gamma, phase0, velocity0)
     empty = np.empty(0)
     while True:
