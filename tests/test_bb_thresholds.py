@@ -90,15 +90,17 @@ def test_inelastic_period_one_is_physical_only_between_sqrt_pi2_plus_1_and_gamma
 
 
 def test_fixed_point_passing_through_plate_is_flagged():
-    # high-m fixed points with large Gamma: the parabola meets the plate early
+    # e = 0.5, Gamma = 8: the saddle branch (sin phi* < 0) takes off into the
+    # rising plate and meets it long before the 1 T of the fixed point
     fp = bb.fixed_points(8.0, 0.5, m=1)
-    assert set(fp.columns) >= {"physical", "reason"}
-    for row in fp.itertuples():
-        if not row.physical:
-            assert row.reason
-    # e = 0.5, m = 1 at Gamma = 8: the saddle branch takes off into the rising plate
-    bad = fp[~fp.physical]
-    assert len(bad) >= 1
+    saddle = fp[fp.branch == -1].iloc[0]
+    assert not saddle.physical and "meets the plate" in saddle.reason
+    node = fp[fp.branch == 1].iloc[0]
+    assert node.physical and not node.stable  # far above Gamma'_1: unstable but physical
+    # and the flagged early contact is real: the solver's first landing is early
+    from bounceball.flight import first_landing
+    tau, _, _ = first_landing(saddle.phase, saddle.relative_velocity, 8.0, 1e-13)
+    assert tau < 0.5 * 2 * math.pi
 
 
 def test_no_fixed_points_below_gamma_m():
