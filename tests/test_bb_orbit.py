@@ -159,6 +159,10 @@ def test_bifurcation_diagram_tidy_and_consistent_with_flight_times():
         vals = np.unique(np.round(d[d.gamma == g].value, 8))
         assert np.allclose(vals, np.round(bb.flight_times(g, 0.0).flight_times, 8))
     sep = bb.bifurcation_diagram([2.0], 0.25, "separation", min_flight_time=0.05)
+    ft = bb.bifurcation_diagram([2.0], 0.25, "flight_time")
+    long = ft[ft.value >= 0.05]
+    # the filter keeps exactly the flights that last at least 0.05 T
+    assert list(sep.flight) == list(long.flight) and len(long) < len(ft)
     assert (sep.value > 0).all()
     ph = bb.bifurcation_diagram([2.0, 3.0], 0.5, "impact_phase")
     assert ((ph.value >= 0) & (ph.value < TWO_PI)).all()

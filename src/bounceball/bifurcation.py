@@ -75,30 +75,24 @@ def bifurcation_diagram(gammas, restitution: float, quantity: str = "flight_time
     same_u = len({round(s[2], 15) for s in starts}) == 1
     if same_u:
         k0, th0, u0 = starts[0]
-        vals, n_valid, imp = sweep(g, e, th0 + TWO_PI * k0, u0, n_transient, n_record, code,
-                                   tol, chatter_tol)
-        blocks = [(i, vals[i, :n_valid[i]]) for i in range(len(g))]
+        vals, fts, n_valid, imp = sweep(g, e, th0 + TWO_PI * k0, u0, n_transient, n_record,
+                                        code, tol, chatter_tol)
+        blocks = [(i, vals[i, :n_valid[i]], fts[i, :n_valid[i]]) for i in range(len(g))]
         impacts = int(imp.sum())
     else:  # the relative start velocity depends on Gamma: one kernel call each
         blocks = []
         for i, (k0, th0, u0) in enumerate(starts):
-            vals, n_valid, imp = sweep(g[i:i + 1], e, th0 + TWO_PI * k0, u0, n_transient,
-                                       n_record, code, tol, chatter_tol)
-            blocks.append((i, vals[0, :n_valid[0]]))
+            vals, fts, n_valid, imp = sweep(g[i:i + 1], e, th0 + TWO_PI * k0, u0, n_transient,
+                                            n_record, code, tol, chatter_tol)
+            blocks.append((i, vals[0, :n_valid[0]], fts[0, :n_valid[0]]))
             impacts += int(imp.sum())
-    ft_mask = None
-    if min_flight_time > 0 and quantity != "flight_time":
-        ft = bifurcation_diagram(g, e, "flight_time", n_transient=n_transient,
-                                 n_record=n_record, phase0=phase0, velocity0=velocity0,
-                                 tol=tol, chatter_tol=chatter_tol)
-        ft_mask = {gi: grp["value"].to_numpy() >= min_flight_time for gi, grp in ft.groupby("gamma")}
-    for i, v in blocks:
+    for i, v, ft in blocks:
         if v.size == 0:
             resting.append(float(g[i]))
             continue
         idx = np.arange(v.size)
         if min_flight_time > 0:
-            keep = v >= min_flight_time if quantity == "flight_time" else ft_mask[g[i]][:v.size]
+            keep = ft >= min_flight_time
             v, idx = v[keep], idx[keep]
         rows_g.append(np.full(v.size, g[i]))
         rows_i.append(idx)

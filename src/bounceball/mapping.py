@@ -186,12 +186,14 @@ def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol,
     ``quantity`` (flight time in T, impact phase in [0, 2 pi), maximum
     separation, relative impact velocity).
 
-    Returns ``(values, n_valid, impacts)``: ``values[i, :n_valid[i]]`` hold
-    the record for ``gammas[i]`` (shorter if the ball came to rest), and
-    ``impacts[i]`` counts the flights computed.
+    Returns ``(values, flight_times, n_valid, impacts)``: ``values[i, :n_valid[i]]``
+    hold the record for ``gammas[i]`` (shorter if the ball came to rest),
+    ``flight_times`` the matching flight durations in T (to filter chattering
+    bounces without a second sweep), and ``impacts[i]`` counts the flights computed.
     """
     ng = gammas.shape[0]
     values = np.zeros((ng, n_record))
+    flight_times = np.zeros((ng, n_record))
     n_valid = np.zeros(ng, np.int64)
     impacts = np.zeros(ng, np.int64)
     for ig in prange(ng):
@@ -208,6 +210,7 @@ def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol,
                 k, theta, u, gamma, restitution, tol, chatter_tol)
             impacts[ig] += 1
             if i >= n_transient:
+                flight_times[ig, j] = tau / TWO_PI
                 if quantity == Q_FLIGHT_TIME:
                     values[ig, j] = tau / TWO_PI
                 elif quantity == Q_IMPACT_PHASE:
@@ -220,4 +223,4 @@ def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol,
             if outcome == REST:
                 break
         n_valid[ig] = j
-    return values, n_valid, impacts
+    return values, flight_times, n_valid, impacts
