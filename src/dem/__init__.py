@@ -1,12 +1,24 @@
-"""dem: 2D soft-particle DEM of vibrated granular beds (thesis ch. 2.2).
+"""dem: a compact 2D soft-particle DEM of vibrated granular beds (thesis ch. 2.2).
 
-Work in progress (issue 3): so far only the contact-parameter layer
-(eqs. 2.14-2.21) and the thesis's parameter tables exist; the integrator,
-neighbour search, boundaries and scenes are not written yet.
+Modules, one idea each (jax-md style):
+    parameters   contact constants and time step from physics (2.14)-(2.21)
+    geometry     walls (segments / lines), drive, periodic box
+    neighbors    cell list -> Verlet pair list, contact-history carry-over
+    contact      force kernels: full (friction, history, torque) and frictionless
+    integrate    leap-frog (2.13) and velocity Verlet loops with blow-up checks
+    scene        Scene: everything defining a bed; TOML; thesis presets
+    simulation   Simulation: state + probes, snapshots, checkpoints, progress
+    tables       the thesis's parameter tables as data
+
+SI units at every public boundary.
 """
+from .geometry import Drive, Walls, box_walls
 from .parameters import (ContactParameters, contact_parameters, particle_inertia,
                          particle_mass, time_step)
+from .scene import PRESETS, Scene
+from .simulation import RunResult, Simulation, SimulationError
 from .tables import table_names, thesis_table
 
 __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mass",
-           "particle_inertia", "thesis_table", "table_names"]
+           "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",
+           "Simulation", "SimulationError", "RunResult", "Drive", "Walls", "box_walls"]

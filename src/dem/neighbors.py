@@ -1,0 +1,143 @@
+"""Neighbour search: a cell list feeding a Verlet pair list with a skin, and
+the carrying over of tangential contact history when the list is rebuilt.
+
+Cells are squares of side >= ``2 r_max + skin`` (thesis ch. 2.2.2 uses cells
+just larger than the largest diameter; the skin lets the list live for many
+steps). Building is O(N). The pair list is stored in CSR form
+(``start[i] .. start[i+1]`` are the partners ``j > i`` of particle i), with one
+history slot per pair, so any number of contacts per particle is held: there
+is no fixed-slot table to overflow. The list must be rebuilt when any particle
+has moved more than ``skin / 2`` since the last build.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def min_image(dx, box_w, periodic):
+    """Minimum-image x separation for lateral periodicity."""
+    if periodic:
+        dx -= box_w * math.floor(dx / box_w + 0.5)
+    return dx
+
+
+@njit(cache=True)
+def build_pairs(pos, radius, skin, periodic, box_w):
+    """All pairs (i < j) with centre distance below ``r_i + r_j + skin``.
+
+    Returns ``(start, partner)``: CSR rows over i, partners sorted by j.
+    """
+    n = pos.shape[0]
+    r_max = 0.0
+    for i in range(n):
+        if radius[i] > r_max:
+            r_max = radius[i]
+    cell = 2.0 * r_max + skin
+    x_min = pos[0, 0]
+    x_max = pos[0, 0]
+    y_min = pos[0, 1]
+    y_max = pos[0, 1]
+    for i in range(n):
+        x_min = min(x_min, pos[i, 0])
+        x_max = max(x_max, pos[i, 0])
+        y_min = min(y_min, pos[i, 1])
+        y_max = max(y_max, pos[i, 1])
+    if periodic:
+        x_min = 0.0
+        nx = max(1, int(box_w / cell))
+        cell_x = box_w / nx
+    else:
+        nx = int((x_max - x_min) / cell) + 1
+        cell_x = cell
+    ny = int((y_max - y_min) / cell) + 1
+    head = -np.ones(nx * ny, np.int64)
+    nxt = -np.ones(n, np.int64)
+    cx = np.empty(n, np.int64)
+    cy = np.empty(n, np.int64)
+    for i in range(n):
+        ix = int((pos[i, 0] - x_min) / cell_x)
+        if ix >= nx:
+            ix = nx - 1
+        if ix < 0:
+            ix = 0
+        iy = int((pos[i, 1] - y_min) / cell)
+        if iy >= ny:
+            iy = ny - 1
+        c = iy * nx + ix
+        cx[i] = ix
+        cy[i] = iy
+        nxt[i] = head[c]
+        head[c] = i
+    # pass 1: count, pass 2: fill
+    counts = np.zeros(n + 1, np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            start = np.zeros(n + 1, np.int64)
+            for i in range(n):
+                start[i + 1] = start[i] + counts[i]
+            partner = np.empty(start[n], np.int64)
+            fill = start[:-1].copy()
+        for i in range(n):
+            for ddy in range(-1, 2):
+                jy = cy[i] + ddy
+                if jy < 0 or jy >= ny:
+                    continue
+                for ddx in range(-1, 2):
+                    jx = cx[i] + ddx
+                    if periodic:
+                        # with fewer than 3 columns the wrapped neighbours coincide
+                        if (nx == 1 and ddx != 0) or (nx == 2 and ddx == -1):
+                            continue
+                        jx %= nx
+                    elif jx < 0 or jx >= nx:
+                        continue
+                    j = head[jy * nx + jx]
+                    while j >= 0:
+                        if j > i:
+                            dx = min_image(pos[j, 0] - pos[i, 0], box_w, periodic)
+                            dy = pos[j, 1] - pos[i, 1]
+                            cut = radius[i] + radius[j] + skin
+                            if dx * dx + dy * dy < cut * cut:
+                                if sweep == 0:
+                                    counts[i] += 1
+                                else:
+                                    partner[fill[i]] = j
+                                    fill[i] += 1
+                        j = nxt[j]
+    for i in range(n):  # sort each row (deterministic order, history look-up)
+        partner[start[i]:start[i + 1]] = np.sort(partner[start[i]:start[i + 1]])
+    return start, partner
+
+
+@njit(cache=True)
+def carry_history(old_start, old_partner, old_hist, start, partner):
+    """History of the new pair list: pairs present before keep their
+    tangential spring; new pairs start at zero (rows sorted: merge)."""
+    n = start.shape[0] - 1
+    hist = np.zeros(partner.shape[0])
+    for i in range(n):
+        k_old = old_start[i]
+        k_end = old_start[i + 1]
+        for k in range(start[i], start[i + 1]):
+            j = partner[k]
+            while k_old < k_end and old_partner[k_old] < j:
+                k_old += 1
+            if k_old < k_end and old_partner[k_old] == j:
+                hist[k] = old_hist[k_old]
+    return hist
+
+
+@njit(cache=True)
+def needs_rebuild(pos, pos_built, skin, periodic, box_w):
+    """True once some particle moved more than skin/2 since the last build."""
+    lim = 0.25 * skin * skin
+    for i in range(pos.shape[0]):
+        dx = min_image(pos[i, 0] - pos_built[i, 0], box_w, periodic)
+        dy = pos[i, 1] - pos_built[i, 1]
+        if dx * dx + dy * dy > lim:
+            return True
+    return False
