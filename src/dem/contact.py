@@ -72,7 +72,7 @@ def _closest_on_wall(px, py, ax, ay, bx, by, kind):
 
 @njit(cache=True)
 def forces_full(pos, vel, omega, radius, force, torque,
-                start, partner, hist,
+                start, partner, hist, wstart, wlist,
                 wall_a, wall_b, wall_kind, wall_hist, offset_x, offset_y, wall_vx, wall_vy,
                 wall_force, pp, pw, periodic, box_w, dt, warn_overlap):
     """Accumulate contact forces and torques (forces must be zeroed by the caller).
@@ -147,7 +147,8 @@ def forces_full(pos, vel, omega, radius, force, torque,
         xi = pos[i, 0]
         yi = pos[i, 1]
         ri = radius[i]
-        for w in range(nw):
+        for kw in range(wstart[i], wstart[i + 1]):
+            w = wlist[kw]
             cx, cy = _closest_on_wall(xi, yi, wall_a[w, 0] + offset_x, wall_a[w, 1] + offset_y,
                                       wall_b[w, 0] + offset_x, wall_b[w, 1] + offset_y,
                                       wall_kind[w])
@@ -200,7 +201,7 @@ def forces_full(pos, vel, omega, radius, force, torque,
 
 
 @njit(cache=True)
-def forces_frictionless(pos, vel, radius, force, start, partner,
+def forces_frictionless(pos, vel, radius, force, start, partner, wstart, wlist,
                         wall_a, wall_b, wall_kind, offset_x, offset_y, wall_vx, wall_vy,
                         wall_force, pp, pw, periodic, box_w, dt, warn_overlap):
     """Normal spring-dashpot forces only (mu = 0, k_s = 0): no tangential
@@ -251,7 +252,8 @@ def forces_frictionless(pos, vel, radius, force, start, partner,
         xi = pos[i, 0]
         yi = pos[i, 1]
         ri = radius[i]
-        for w in range(nw):
+        for kw in range(wstart[i], wstart[i + 1]):
+            w = wlist[kw]
             cx, cy = _closest_on_wall(xi, yi, wall_a[w, 0] + offset_x, wall_a[w, 1] + offset_y,
                                       wall_b[w, 0] + offset_x, wall_b[w, 1] + offset_y,
                                       wall_kind[w])

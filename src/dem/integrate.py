@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from .contact import forces_frictionless, forces_full
-from .neighbors import build_pairs, carry_history, needs_rebuild
+from .neighbors import build_pairs, build_wall_candidates, carry_history, needs_rebuild
 
 LEAPFROG = 0
 VERLET = 1
@@ -32,7 +32,7 @@ STATUS = ("ok", "non-finite position or velocity", "runaway overlap", "particle 
 
 @njit(cache=True)
 def _forces(pos, vel_in, omega_in, radius, mass, inertia, force, torque, start, partner, hist,
-            wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive, gravity, pp, pw,
+            wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive, gravity, pp, pw,
             periodic, box_w, frictional, dt_hist, warn_overlap, vel, omega, predict):
     """Forces at time t. Dashpots and tangential springs see the velocities
     predicted at t from the stored (half-step) ones and the previous force,
@@ -55,10 +55,10 @@ def _forces(pos, vel_in, omega_in, radius, mass, inertia, force, torque, start, 
     wall_force[:, :] = 0.0
     if frictional:
         res = forces_full(pos, vel, omega, radius, force, torque, start, partner, hist,
-                          wall_a, wall_b, wall_kind, wall_hist, a_h * s, a * s, a_h * c, a * c,
+                          wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, a_h * s, a * s, a_h * c, a * c,
                           wall_force, pp, pw, periodic, box_w, dt_hist, warn_overlap)
     else:
-        res = forces_frictionless(pos, vel, radius, force, start, partner,
+        res = forces_frictionless(pos, vel, radius, force, start, partner, wstart, wlist,
                                   wall_a, wall_b, wall_kind, a_h * s, a * s, a_h * c, a * c,
                                   wall_force, pp, pw, periodic, box_w, dt_hist, warn_overlap)
     gx, gy = gravity
@@ -83,7 +83,7 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
 
 @njit(cache=True)
 def run_steps(n_steps, t, dt, integrator, pos, vel, omega, radius, mass, inertia, force, torque,
-              start, partner, hist, pos_built, wall_a, wall_b, wall_kind, wall_hist, wall_force,
+              start, partner, hist, pos_built, wstart, wlist, offset_built, wall_a, wall_b, wall_kind, wall_hist, wall_force,
               drive, gravity, pp, pw, periodic, box_w, skin, frictional, forces_valid,
               warn_overlap, blowup_overlap, y_low, y_high, stats):
     """Advance the state in place by up to ``n_steps`` steps.
@@ -92,8 +92,9 @@ def run_steps(n_steps, t, dt, integrator, pos, vel, omega, radius, mass, inertia
     (count of contacts above ``warn_overlap``), the largest overlap ratio, the
     contact count of the last step, and steps taken.
 
-    Returns ``(status, steps_done, t, start, partner, hist)`` -- the pair list
-    arrays are returned because a rebuild replaces them.
+    Returns ``(status, steps_done, t, start, partner, hist, wstart, wlist)`` --
+    the neighbour arrays are returned because a rebuild replaces them;
+    ``offset_built`` (the wall offset at the last build) is updated in place.
     """
     n = pos.shape[0]
     res = (0, 0, 0.0)
@@ -101,20 +102,27 @@ def run_steps(n_steps, t, dt, integrator, pos, vel, omega, radius, mass, inertia
     w_eval = np.empty_like(omega)
     if integrator == VERLET and not forces_valid:
         res = _forces(pos, vel, omega, radius, mass, inertia, force, torque, start, partner, hist,
-                      wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive, gravity, pp, pw,
+                      wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive, gravity, pp, pw,
                       periodic, box_w, frictional, 0.0, warn_overlap, v_eval, w_eval, False)
         forces_valid = True
     for step in range(n_steps):
         if integrator == LEAPFROG:
-            if needs_rebuild(pos, pos_built, skin, periodic, box_w):
+            ox = drive[1] * math.sin(drive[2] * t)
+            oy = drive[0] * math.sin(drive[2] * t)
+            if needs_rebuild(pos, pos_built, skin, periodic, box_w, ox - offset_built[0],
+                             oy - offset_built[1]):
                 new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
                 hist = carry_history(start, partner, hist, new_start, new_partner)
                 start = new_start
                 partner = new_partner
+                wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind,
+                                                      ox, oy, skin, wall_hist)
                 pos_built[:, :] = pos
+                offset_built[0] = ox
+                offset_built[1] = oy
                 stats[0] += 1
             res = _forces(pos, vel, omega, radius, mass, inertia, force, torque, start, partner,
-                          hist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive,
+                          hist, wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive,
                           gravity, pp, pw, periodic, box_w, frictional, dt, warn_overlap,
                           v_eval, w_eval, forces_valid)
             forces_valid = True
@@ -139,15 +147,22 @@ def run_steps(n_steps, t, dt, integrator, pos, vel, omega, radius, mass, inertia
             if periodic:
                 for i in range(n):
                     pos[i, 0] -= box_w * math.floor(pos[i, 0] / box_w)
-            if needs_rebuild(pos, pos_built, skin, periodic, box_w):
+            ox = drive[1] * math.sin(drive[2] * t)
+            oy = drive[0] * math.sin(drive[2] * t)
+            if needs_rebuild(pos, pos_built, skin, periodic, box_w, ox - offset_built[0],
+                             oy - offset_built[1]):
                 new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
                 hist = carry_history(start, partner, hist, new_start, new_partner)
                 start = new_start
                 partner = new_partner
+                wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind,
+                                                      ox, oy, skin, wall_hist)
                 pos_built[:, :] = pos
+                offset_built[0] = ox
+                offset_built[1] = oy
                 stats[0] += 1
             res = _forces(pos, vel, omega, radius, mass, inertia, force, torque, start, partner,
-                          hist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive,
+                          hist, wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive,
                           gravity, pp, pw, periodic, box_w, frictional, dt, warn_overlap,
                           v_eval, w_eval, forces_valid)
             forces_valid = True
@@ -165,9 +180,9 @@ def run_steps(n_steps, t, dt, integrator, pos, vel, omega, radius, mass, inertia
         stats[3] = res[0]
         stats[4] += 1
         if res[2] > blowup_overlap:
-            return OVERLAP, step + 1, t, start, partner, hist
+            return OVERLAP, step + 1, t, start, partner, hist, wstart, wlist
         if step % 64 == 63 or step == n_steps - 1:
             st = _check(pos, vel, periodic, box_w, y_low + drive[0] * math.sin(drive[2] * t), y_high)
             if st != OK:
-                return st, step + 1, t, start, partner, hist
-    return OK, n_steps, t, start, partner, hist
+                return st, step + 1, t, start, partner, hist, wstart, wlist
+    return OK, n_steps, t, start, partner, hist, wstart, wlist

@@ -1,5 +1,6 @@
 """Neighbour search: a cell list feeding a Verlet pair list with a skin, and
-the carrying over of tangential contact history when the list is rebuilt.
+the carrying over of tangential contact history when the list is rebuilt,
+and the list of walls near each particle.
 
 Cells are squares of side >= ``2 r_max + skin`` (thesis ch. 2.2.2 uses cells
 just larger than the largest diameter; the skin lets the list live for many
@@ -132,12 +133,58 @@ def carry_history(old_start, old_partner, old_hist, start, partner):
 
 
 @njit(cache=True)
-def needs_rebuild(pos, pos_built, skin, periodic, box_w):
-    """True once some particle moved more than skin/2 since the last build."""
+def needs_rebuild(pos, pos_built, skin, periodic, box_w, shift_x, shift_y):
+    """True once some particle moved more than skin/2 since the last build,
+    or more than a skin relative to the walls (which moved by ``shift``)."""
     lim = 0.25 * skin * skin
+    lim_w = skin * skin
     for i in range(pos.shape[0]):
         dx = min_image(pos[i, 0] - pos_built[i, 0], box_w, periodic)
         dy = pos[i, 1] - pos_built[i, 1]
         if dx * dx + dy * dy > lim:
             return True
+        dx -= shift_x
+        dy -= shift_y
+        if dx * dx + dy * dy > lim_w:
+            return True
     return False
+
+
+@njit(cache=True)
+def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offset_y, skin,
+                          wall_hist):
+    """For each particle, the walls closer than ``r + skin`` (CSR ``wstart``,
+    ``wlist``). Until the particle moves a skin relative to the walls no
+    other wall can touch it; history of walls dropped from a particle's list
+    is cleared (they are not in contact)."""
+    n = pos.shape[0]
+    nw = wall_a.shape[0]
+    near = np.zeros((n, nw), np.bool_)
+    count = 0
+    for i in range(n):
+        for w in range(nw):
+            ax = wall_a[w, 0] + offset_x
+            ay = wall_a[w, 1] + offset_y
+            tx = wall_b[w, 0] - wall_a[w, 0]
+            ty = wall_b[w, 1] - wall_a[w, 1]
+            lam = ((pos[i, 0] - ax) * tx + (pos[i, 1] - ay) * ty) / (tx * tx + ty * ty)
+            if wall_kind[w] == 0:
+                lam = min(1.0, max(0.0, lam))
+            dx = ax + lam * tx - pos[i, 0]
+            dy = ay + lam * ty - pos[i, 1]
+            cut = radius[i] + skin
+            if dx * dx + dy * dy < cut * cut:
+                near[i, w] = True
+                count += 1
+            else:
+                wall_hist[i, w] = 0.0
+    wstart = np.zeros(n + 1, np.int64)
+    wlist = np.empty(count, np.int64)
+    k = 0
+    for i in range(n):
+        for w in range(nw):
+            if near[i, w]:
+                wlist[k] = w
+                k += 1
+        wstart[i + 1] = k
+    return wstart, wlist

@@ -24,7 +24,7 @@ from bounceball._checks import check_int, check_real
 
 from .geometry import Walls, box_walls
 from .integrate import LEAPFROG, OK, STATUS, VERLET, run_steps
-from .neighbors import build_pairs
+from .neighbors import build_pairs, build_wall_candidates
 from .parameters import particle_inertia, particle_mass
 from .scene import Scene
 
@@ -161,6 +161,10 @@ class Simulation:
         self.pos_built = self.pos.copy()
         self.wall_hist = np.zeros((n, len(self.walls)))
         self.wall_force = np.zeros((len(self.walls), 2))
+        self.offset_built = np.zeros(2)
+        self.wstart, self.wlist = build_wall_candidates(
+            self.pos, self.radius, self.walls.a, self.walls.b, self.walls.kind, 0.0, 0.0,
+            self.skin, self.wall_hist)
         self.forces_valid = False
         self.t = 0.0
 
@@ -180,6 +184,11 @@ class Simulation:
         self.hist = np.zeros(self.partner.shape[0])
         self.pos_built = self.pos.copy()
         self.wall_hist[:] = 0.0
+        a, a_h, w = self.drive
+        self.offset_built = np.array([a_h * math.sin(w * self.t), a * math.sin(w * self.t)])
+        self.wstart, self.wlist = build_wall_candidates(
+            self.pos, self.radius, self.walls.a, self.walls.b, self.walls.kind,
+            self.offset_built[0], self.offset_built[1], self.skin, self.wall_hist)
         self.forces_valid = False
 
     def step(self, n_steps: int, *, vibrate: bool = True) -> None:
@@ -192,10 +201,12 @@ class Simulation:
 
     def _advance(self, n_steps: int, drive: tuple) -> int:
         s = self.scene
-        status, done, t, self.start, self.partner, self.hist = run_steps(
+        (status, done, t, self.start, self.partner, self.hist, self.wstart,
+         self.wlist) = run_steps(
             n_steps, self.t, self.dt, VERLET if s.integrator == "verlet" else LEAPFROG,
             self.pos, self.vel, self.omega, self.radius, self.mass, self.inertia, self.force,
-            self.torque, self.start, self.partner, self.hist, self.pos_built,
+            self.torque, self.start, self.partner, self.hist, self.pos_built, self.wstart,
+            self.wlist, self.offset_built,
             self.walls.a, self.walls.b, self.walls.kind, self.wall_hist, self.wall_force,
             drive, self.gravity, self.pp, self.pw, s.periodic, self.box_w, self.skin,
             self.frictional, self.forces_valid, WARN_OVERLAP, BLOWUP_OVERLAP, self.y_low,
@@ -259,7 +270,8 @@ class Simulation:
 
     # ------------------------------------------------------------ checkpoints
     _STATE = ("pos", "vel", "omega", "radius", "mass", "inertia", "force", "torque", "start",
-              "partner", "hist", "pos_built", "wall_hist", "wall_force", "_stats")
+              "partner", "hist", "pos_built", "wstart", "wlist", "offset_built", "wall_hist",
+              "wall_force", "_stats")
 
     def save_checkpoint(self, path) -> None:
         """Everything needed to continue bit for bit (written atomically)."""

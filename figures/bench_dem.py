@@ -1,0 +1,299 @@
+"""DEM benchmark: the thesis's Table 2.3 scene (N = 1000, side walls,
+friction, dt = 2.552e-6 s, 60 cycles at 20 Hz; 8.1 CPU hours on a 50 MHz
+Sparc 20), the same scene in LAMMPS when ``lmp`` is on the PATH, scaling
+with N, memory, the frictionless kernel against the full one, compile time,
+and restitution error against the time step.
+
+Writes ``bench_dem.json``, ``bench_dem.csv`` (scaling) and ``bench_dem.png``.
+Run: ``make bench-dem`` (full, ~6 min) or ``python figures/bench_dem.py --quick``
+(6 cycles, smaller scaling runs; used by ``make figures``).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+import dem
+from _common import HERE, save
+
+THESIS_CPU_HOURS = 8.1
+
+
+def compile_time() -> dict:
+    code = ("import time; t=time.perf_counter(); import dem; "
+            "s=dem.Simulation(dem.Scene(n_particles=20, width=0.01, settle_time=0.001)); "
+            "s.run(0.05); s2=dem.Simulation(dem.Scene.preset('table_4_1', n_particles=20, "
+            "width=0.01, settle_time=0.001)); s2.run(0.05); print(time.perf_counter()-t)")
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for label in ("cold_compile_s", "cached_load_s"):
+            r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                               text=True, check=True)
+            out[label] = float(r.stdout.strip().splitlines()[-1])
+    return out
+
+
+def settled(scene: dem.Scene) -> dem.Simulation:
+    sim = dem.Simulation(scene)
+    sim.settle()
+    return sim
+
+
+def table_2_3(cycles: float, sim: dem.Simulation) -> dict:
+    res = sim.run(cycles)
+    return {"cycles": cycles, "steps": res.steps, "seconds": res.seconds,
+            "particle_steps_per_s": res.particle_steps_per_second,
+            "full_60_cycle_seconds": res.seconds * 60 / cycles,
+            "speedup_vs_thesis": THESIS_CPU_HOURS * 3600 / (res.seconds * 60 / cycles),
+            "dt": sim.dt, "large_overlaps": res.large_overlaps, "max_overlap": res.max_overlap,
+            "rebuilds": res.rebuilds}
+
+
+# ----------------------------------------------------------------- LAMMPS
+def lammps_input(sim: dem.Simulation, steps: int, folder: str) -> str:
+    """The Table 2.3 scene as a LAMMPS input (GRANULAR: hooke + velocity
+    damping + linear_history tangential spring; walls wiggling in y)."""
+    sc = sim.scene
+    c = sc.contacts()
+    n = sc.n_particles
+    # this LAMMPS (29 Sep 2021) turns a data-file density into 4/3 pi r^3 rho even in
+    # 2D, i.e. sphere mass as in the thesis (checked: total mass matches dem's)
+    lines = ["LAMMPS data: dem Table 2.3 bed", "", f"{n} atoms", "1 atom types", "",
+             f"0 {sc.width} xlo xhi", f"-0.005 0.5 ylo yhi", "-0.0005 0.0005 zlo zhi", "",
+             "Atoms # sphere", ""]
+    for i in range(n):
+        lines.append(f"{i + 1} 1 {2 * sim.radius[i]:.17g} {sc.density:.17g} "
+                     f"{sim.pos[i, 0]:.17g} {sim.pos[i, 1]:.17g} 0.0")
+    lines += ["", "Velocities", ""]
+    for i in range(n):
+        lines.append(f"{i + 1} {sim.vel[i, 0]:.17g} {sim.vel[i, 1]:.17g} 0 0 0 {sim.omega[i]:.17g}")
+    with open(os.path.join(folder, "bed.data"), "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    period = 1.0 / sc.frequency
+    amp = sc.amplitude
+    pp = (f"hooke {c['kn_pp']:.10g} {c['nu_pp']:.10g} tangential linear_history "
+          f"{c['ks_pp']:.10g} 0.0 {sc.mu_pp} damping velocity")
+    pw = (f"hooke {c['kn_pw']:.10g} {c['nu_pw']:.10g} tangential linear_history "
+          f"{c['ks_pw']:.10g} 0.0 {sc.mu_pw} damping velocity")
+    inp = f"""# Table 2.3 scene, written by figures/bench_dem.py
+dimension 2
+units si
+atom_style sphere
+boundary f f p
+processors * 1 1
+comm_modify vel yes
+read_data bed.data
+neighbor {sim.skin:.6g} bin
+neigh_modify delay 0 every 1 check yes
+pair_style granular
+pair_coeff * * {pp}
+fix grav all gravity 9.81 vector 0 -1 0
+fix integ all nve/sphere
+fix floor all wall/gran granular {pw} yplane 0.0 NULL wiggle y {amp:.10g} {period:.10g}
+fix sides all wall/gran granular {pw} xplane 0.0 {sc.width:.10g} wiggle y {amp:.10g} {period:.10g}
+fix twod all enforce2d
+timestep {sim.dt:.10g}
+thermo {max(steps // 4, 1)}
+run {steps}
+"""
+    with open(os.path.join(folder, "in.bed"), "w") as fh:
+        fh.write(inp)
+    return inp
+
+
+def run_lammps(sim: dem.Simulation, steps: int, ranks: int) -> dict:
+    lmp = shutil.which("lmp")
+    if lmp is None:
+        return {"available": False}
+    with tempfile.TemporaryDirectory() as folder:
+        lammps_input(sim, steps, folder)
+        cmd = [lmp, "-in", "in.bed", "-log", "none", "-nocite"]
+        if ranks > 1:
+            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+        t = time.perf_counter()
+        r = subprocess.run(cmd, cwd=folder, capture_output=True, text=True,
+                           env=dict(os.environ, OMP_NUM_THREADS="1"))
+        wall = time.perf_counter() - t
+    m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", r.stdout)
+    if r.returncode != 0 or m is None:
+        return {"available": True, "error": (r.stdout + r.stderr)[-2000:]}
+    loop = float(m.group(1))
+    return {"available": True, "ranks": ranks, "steps": steps, "loop_seconds": loop,
+            "wall_seconds": wall, "particle_steps_per_s": steps * sim.scene.n_particles / loop}
+
+
+# ----------------------------------------------------------------- scaling
+def tiled(base: dem.Simulation, copies: int) -> dem.Simulation:
+    """A bed ``copies`` times as wide, made of side-by-side copies of a settled bed."""
+    sc = base.scene.replace(n_particles=base.scene.n_particles * copies,
+                            width=base.scene.width * copies, settle_time=0.0)
+    sim = dem.Simulation(sc)
+    shift = np.repeat(np.arange(copies) * base.scene.width, base.scene.n_particles)
+    pos = np.tile(base.pos, (copies, 1))
+    pos[:, 0] += shift
+    sim.radius = np.tile(base.radius, copies)
+    sim.mass = np.tile(base.mass, copies)
+    sim.inertia = np.tile(base.inertia, copies)
+    sim.set_state(pos=pos, vel=np.tile(base.vel, (copies, 1)), omega=np.tile(base.omega, copies))
+    return sim
+
+
+def state_bytes(sim: dem.Simulation) -> int:
+    names = ("pos", "vel", "omega", "radius", "mass", "inertia", "force", "torque", "start",
+             "partner", "hist", "pos_built", "wall_hist")
+    return int(sum(getattr(sim, k).nbytes for k in names))
+
+
+def scaling(base: dem.Simulation, sizes, particle_steps: float) -> pd.DataFrame:
+    rows = []
+    for n in sizes:
+        copies = max(1, n // base.scene.n_particles)
+        rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        sim = tiled(base, copies)
+        steps = max(100, int(particle_steps / sim.scene.n_particles))
+        sim.step(10)   # warm-up, first neighbour list
+        t = time.perf_counter()
+        sim.step(steps)
+        sec = time.perf_counter() - t
+        rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        rows.append({"n_particles": sim.scene.n_particles, "steps": steps, "seconds": sec,
+                     "ns_per_particle_step": sec / (steps * sim.scene.n_particles) * 1e9,
+                     "state_bytes_per_particle": state_bytes(sim) / sim.scene.n_particles,
+                     "peak_rss_growth_kb": rss1 - rss0,
+                     "pairs_per_particle": sim.partner.size / sim.scene.n_particles})
+    return pd.DataFrame(rows)
+
+
+def kernels(cycles: float) -> dict:
+    sc = dem.Scene.preset("table_6_1", gamma=3.0, frequency=15.0, settle_time=0.2)
+    out = {}
+    base = settled(sc)
+    for label, frictional in (("frictionless_kernel", False), ("full_kernel", True)):
+        sim = tiled(base, 1)
+        sim.frictional = frictional
+        sim.step(10)
+        t = time.perf_counter()
+        steps = int(cycles * sim.steps_per_sample * sim.samples_per_cycle)
+        sim.step(steps)
+        sec = time.perf_counter() - t
+        out[label] = {"n_particles": sc.n_particles, "steps": steps, "seconds": sec,
+                      "particle_steps_per_s": steps * sc.n_particles / sec}
+    out["speedup_frictionless"] = out["full_kernel"]["seconds"] / out["frictionless_kernel"]["seconds"]
+    return out
+
+
+def restitution_vs_dt() -> pd.DataFrame:
+    rows = []
+    r = 0.5e-3
+    v0 = 1000 * r
+    for e in (0.3, 0.8, 0.95):
+        for frac in (0.15, 0.1, 0.07, 0.05, 0.03, 0.02, 0.01):
+            sc = dem.Scene(n_particles=2, d_min=2 * r, d_max=2 * r, width=0.05, gravity=0.0,
+                           gamma=0.0, init_speed=0.0, settle_time=0.0, mu_pp=0.0, mu_pw=0.0,
+                           e_pp=e, dt_fraction=frac, dt_policy="warn")
+            sim = dem.Simulation(sc)
+            sim.set_state(pos=[[0.02, 0.01], [0.02 + 2 * r * 1.001, 0.01]],
+                          vel=[[v0 / 2, 0.0], [-v0 / 2, 0.0]])
+            steps = 0
+            while True:
+                sim.step(10, vibrate=False)
+                steps += 10
+                if sim._stats[3] == 0 and steps > 20:
+                    break
+            e_meas = (sim.vel[1, 0] - sim.vel[0, 0]) / v0
+            tau = dem.contact_parameters(e).duration
+            rows.append({"restitution": e, "dt_fraction": frac, "steps_per_contact": tau / sim.dt,
+                         "measured": e_meas, "relative_error": e_meas / e - 1})
+    return pd.DataFrame(rows)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="6 cycles and smaller scaling runs")
+    args = ap.parse_args()
+    cycles = 6.0 if args.quick else 60.0
+    results = {"machine": {"cpus": os.cpu_count()}, "quick": args.quick}
+    results["compile"] = compile_time()
+    base = settled(dem.Scene.preset("table_2_3"))
+    bed = tiled(base, 1)
+    results["table_2_3"] = table_2_3(cycles, bed)
+    lsteps = results["table_2_3"]["steps"]
+    results["lammps_1_rank"] = run_lammps(base, lsteps, 1)
+    results["lammps_2_ranks"] = run_lammps(base, lsteps, 2)
+    if results["lammps_1_rank"].get("particle_steps_per_s"):
+        results["ratio_vs_lammps_1_core"] = (results["table_2_3"]["particle_steps_per_s"]
+                                             / results["lammps_1_rank"]["particle_steps_per_s"])
+    if results["lammps_2_ranks"].get("particle_steps_per_s"):
+        results["ratio_vs_lammps_2_ranks_on_1_core"] = (
+            results["table_2_3"]["particle_steps_per_s"]
+            / results["lammps_2_ranks"]["particle_steps_per_s"])
+    sizes = (1000, 10000, 100000)
+    sc_df = scaling(base, sizes, 2e7 if args.quick else 1e8)
+    results["scaling"] = sc_df.to_dict(orient="records")
+    results["kernels"] = kernels(0.5 if args.quick else 2.0)
+    rest = restitution_vs_dt()
+    results["restitution_vs_dt"] = rest.to_dict(orient="records")
+    (HERE / "bench_dem.json").write_text(json.dumps(results, indent=2, default=float))
+    sc_df.to_csv(HERE / "bench_dem.csv", index=False)
+    print(json.dumps({k: v for k, v in results.items() if k not in ("scaling", "restitution_vs_dt")},
+                     indent=1, default=float))
+    print(sc_df.to_string())
+    print(rest.to_string())
+
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7))
+    a = ax[0, 0]
+    labels = ["dem (1 core)"]
+    vals = [results["table_2_3"]["particle_steps_per_s"]]
+    for k, lab in (("lammps_1_rank", "LAMMPS 1 rank"), ("lammps_2_ranks", "LAMMPS 2 ranks")):
+        if results[k].get("particle_steps_per_s"):
+            labels.append(lab)
+            vals.append(results[k]["particle_steps_per_s"])
+    a.bar(labels, np.array(vals) / 1e6, color=["C0"] + ["C1"] * (len(vals) - 1))
+    a.set_ylabel("million particle-steps / s")
+    t23 = results["table_2_3"]
+    a.set_title(f"Table 2.3 scene (N = 1000, walls, μ = 0.1): 60 cycles in "
+                f"{t23['full_60_cycle_seconds']:.0f} s (thesis: 8.1 CPU h)", fontsize=8)
+    b = ax[0, 1]
+    b.plot(sc_df.n_particles, sc_df.ns_per_particle_step, "o-")
+    b.set_xscale("log")
+    b.set_ylim(0, sc_df.ns_per_particle_step.max() * 1.3)
+    b.set_xlabel("N (tiled settled Table 2.3 beds)")
+    b.set_ylabel("ns per particle-step")
+    for x, y, m in zip(sc_df.n_particles, sc_df.ns_per_particle_step, sc_df.state_bytes_per_particle):
+        b.annotate(f"{m:.0f} B/particle", (x, y), fontsize=7, xytext=(3, 5), textcoords="offset points")
+    b.set_title("Cost per particle-step and state memory vs N", fontsize=8)
+    c = ax[1, 0]
+    k = results["kernels"]
+    c.bar(["frictionless kernel", "full kernel"],
+          [k["frictionless_kernel"]["particle_steps_per_s"] / 1e6, k["full_kernel"]["particle_steps_per_s"] / 1e6])
+    c.set_ylabel("million particle-steps / s")
+    c.set_title(f"Table 6.1 scene (N = 3000, periodic, μ = 0): frictionless kernel "
+                f"{k['speedup_frictionless']:.2f}x faster", fontsize=8)
+    d = ax[1, 1]
+    for e, grp in rest.groupby("restitution"):
+        d.loglog(grp.steps_per_contact, grp.relative_error.abs().clip(lower=1e-7), "o-", label=f"e = {e}")
+    d.axvline(dem.contact_parameters(0.8).duration / dem.time_step(5289.0, 5289.0), color="k", ls=":", lw=0.8)
+    d.set_xlabel("steps per contact (default ≈ 14, dotted)")
+    d.set_ylabel("|measured e / requested e - 1|")
+    d.set_title("Head-on pair: restitution error vs time step (second order)", fontsize=8)
+    d.legend(fontsize=7)
+    fig.tight_layout()
+    save(fig, "bench_dem.png")
+
+
+if __name__ == "__main__":
+    main()
