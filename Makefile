@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures test test-slow bench clean
+.PHONY: figures test test-slow bench bench-dem clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,9 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) figures/bench_impact_solver.py
+
+bench-dem: $(STAMP)
+	cd figures && ../$(PY) bench_dem.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info

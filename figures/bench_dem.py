@@ -158,14 +158,18 @@ def state_bytes(sim: dem.Simulation) -> int:
     return int(sum(getattr(sim, k).nbytes for k in names))
 
 
-def scaling(base: dem.Simulation, sizes, particle_steps: float) -> pd.DataFrame:
+def scaling(base: dem.Simulation, sizes, steps: int) -> pd.DataFrame:
+    """Same number of steps from the same settled state for every N: the
+    copies move alike, so the work per particle is the same and only the
+    cost of size shows (the cost per particle-step depends strongly on the
+    phase of the cycle -- a bed pressed on the floor has all its contacts
+    active, a bed in flight almost none)."""
     rows = []
     for n in sizes:
         copies = max(1, n // base.scene.n_particles)
         rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         sim = tiled(base, copies)
-        steps = max(100, int(particle_steps / sim.scene.n_particles))
-        sim.step(10)   # warm-up, first neighbour list
+        sim.step(1)    # first neighbour list
         t = time.perf_counter()
         sim.step(steps)
         sec = time.perf_counter() - t
@@ -242,7 +246,7 @@ def main():
             results["table_2_3"]["particle_steps_per_s"]
             / results["lammps_2_ranks"]["particle_steps_per_s"])
     sizes = (1000, 10000, 100000)
-    sc_df = scaling(base, sizes, 2e7 if args.quick else 1e8)
+    sc_df = scaling(base, sizes, 500 if args.quick else 2000)
     results["scaling"] = sc_df.to_dict(orient="records")
     results["kernels"] = kernels(0.5 if args.quick else 2.0)
     rest = restitution_vs_dt()

@@ -13,6 +13,7 @@ SCRIPTS = [
     "fig_impact_phase.py",
     "fig_8_6_hopper.py",
     "bench_impact_solver.py",
+    "bench_dem.py",          # --quick here (6 cycles); `make bench-dem` runs the full 60
 ]
 
 
@@ -21,7 +22,11 @@ def main():
     t_all = time.perf_counter()
     for name in SCRIPTS:
         t = time.perf_counter()
-        runpy.run_path(str(HERE / name), run_name="__main__")
+        argv, sys.argv = sys.argv, [name] + (["--quick"] if name == "bench_dem.py" else [])
+        try:
+            runpy.run_path(str(HERE / name), run_name="__main__")
+        finally:
+            sys.argv = argv
         print(f"  {name}: {time.perf_counter() - t:.1f} s")
     print(f"all figures: {time.perf_counter() - t_all:.1f} s")
 

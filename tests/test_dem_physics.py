@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 import dem
-from dem.contact import forces_full
 
 R = 0.5e-3
 V0 = 1000 * R  # the reference impact velocity of appendix III
@@ -148,10 +147,13 @@ def test_periodic_seam_force_equals_bulk_force():
         sim = dem.Simulation(sc)
         x1 = (x0 + 1.98 * R) % 0.01
         sim.set_state(pos=[[x0, 0.004], [x1, 0.004 + 0.1 * R]], vel=[[0.1, 0.0], [-0.1, 0.02]])
+        v0, w0 = sim.vel.copy(), sim.omega.copy()
         sim.step(1, vibrate=False)
-        out.append(sim.force.copy())
-    assert np.abs(out[0]).max() > 0
-    assert np.allclose(out[0], out[1], rtol=1e-12, atol=1e-18)
+        # one leap-frog kick: the change of momentum and spin is dt times force and torque
+        out.append(np.concatenate([((sim.vel - v0) * sim.mass[:, None]).ravel(),
+                                   (sim.omega - w0) * sim.inertia]) / sim.dt)
+    assert np.abs(out[0][:4]).max() > 0 and np.abs(out[0][4:]).max() > 0
+    assert np.allclose(out[0], out[1], rtol=1e-9, atol=1e-15)
 
 
 def test_same_seed_same_run_and_resume_is_identical(tmp_path):

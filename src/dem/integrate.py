@@ -1,12 +1,20 @@
 """Time integration: the thesis's centre-difference (leap-frog) scheme (2.13)
 and velocity Verlet, run for many steps inside one compiled loop.
 
-Leap-frog stores velocities at half steps: forces at ``x_n`` (dashpots with
-``v_{n-1/2}``), then ``v_{n+1/2} = v_{n-1/2} + dt a_n``,
-``x_{n+1} = x_n + dt v_{n+1/2}``. Velocity Verlet stores ``v_n``: half kick,
-drift, forces at ``x_{n+1}`` (dashpots with the half-step velocity), half kick.
+Leap-frog stores velocities at half steps: forces at ``x_n``, then
+``v_{n+1/2} = v_{n-1/2} + dt a_n``, ``x_{n+1} = x_n + dt v_{n+1/2}``. Velocity
+Verlet stores ``v_n``: half kick, drift, forces at ``x_{n+1}``, half kick. In
+both, the velocity-dependent forces (dashpots, tangential springs) see the
+velocity predicted to the force time, ``v + dt/2 a`` from the last
+acceleration (``v_eval``), which keeps them second-order accurate.
 
-The loop rebuilds the neighbour list when needed, moves the walls with the
+Each step is one sweep over the particles: with a half pair list, particle i's
+force is complete once row i is done and no later row reads particle i, so it
+is integrated right away, while its data are still in cache. The arithmetic
+is the same as separate force and update sweeps.
+
+The loop rebuilds the neighbour lists when the fastest particle could have
+moved half a skin (or a skin relative to the walls), moves the walls with the
 drive, and stops early with an error code when the run blows up:
 ``OK`` (0), ``NOT_FINITE`` (1), ``OVERLAP`` (2: an overlap above
 ``blowup_overlap`` radii) or ``ESCAPED`` (3: a particle left the domain).
@@ -15,11 +23,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
-from .contact import forces_frictionless, forces_full
-from .neighbors import build_pairs, build_wall_candidates, carry_history, needs_rebuild
+from .contact import closest_on_wall, normal_force, tangential_force
+from .neighbors import build_pairs, build_wall_candidates, carry_history, min_image
 
 LEAPFROG = 0
 VERLET = 1
@@ -28,44 +35,6 @@ NOT_FINITE = 1
 OVERLAP = 2
 ESCAPED = 3
 STATUS = ("ok", "non-finite position or velocity", "runaway overlap", "particle left the domain")
-
-
-@njit(cache=True)
-def _forces(pos, vel_in, omega_in, radius, mass, inertia, force, torque, start, partner, hist,
-            wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive, gravity, pp, pw,
-            periodic, box_w, frictional, dt_hist, warn_overlap, vel, omega, predict):
-    """Forces at time t. Dashpots and tangential springs see the velocities
-    predicted at t from the stored (half-step) ones and the previous force,
-    ``v + dt/2 F/m`` (``predict``), which makes them second-order accurate;
-    ``vel``/``omega`` are scratch arrays for that prediction."""
-    a, a_h, w = drive
-    if predict:
-        h = 0.5 * dt_hist
-        for i in range(pos.shape[0]):
-            vel[i, 0] = vel_in[i, 0] + h * force[i, 0] / mass[i]
-            vel[i, 1] = vel_in[i, 1] + h * force[i, 1] / mass[i]
-            omega[i] = omega_in[i] + h * torque[i] / inertia[i]
-    else:
-        vel[:, :] = vel_in
-        omega[:] = omega_in
-    s = math.sin(w * t)
-    c = math.cos(w * t) * w
-    force[:, :] = 0.0
-    torque[:] = 0.0
-    wall_force[:, :] = 0.0
-    if frictional:
-        res = forces_full(pos, vel, omega, radius, force, torque, start, partner, hist,
-                          wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, a_h * s, a * s, a_h * c, a * c,
-                          wall_force, pp, pw, periodic, box_w, dt_hist, warn_overlap)
-    else:
-        res = forces_frictionless(pos, vel, radius, force, start, partner, wstart, wlist,
-                                  wall_a, wall_b, wall_kind, a_h * s, a * s, a_h * c, a * c,
-                                  wall_force, pp, pw, periodic, box_w, dt_hist, warn_overlap)
-    gx, gy = gravity
-    for i in range(pos.shape[0]):
-        force[i, 0] += mass[i] * gx
-        force[i, 1] += mass[i] * gy
-    return res
 
 
 @njit(cache=True)
@@ -81,108 +50,307 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
     return OK
 
 
+FORCES_ONLY = 2
+
+
 @njit(cache=True)
-def run_steps(n_steps, t, dt, integrator, pos, vel, omega, radius, mass, inertia, force, torque,
-              start, partner, hist, pos_built, wstart, wlist, offset_built, wall_a, wall_b, wall_kind, wall_hist, wall_force,
-              drive, gravity, pp, pw, periodic, box_w, skin, frictional, forces_valid,
-              warn_overlap, blowup_overlap, y_low, y_high, stats):
+def sweep(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, force, torque,
+          start, partner, hist, wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force,
+          t, drive, gravity, pp, pw, periodic, box_w, frictional, dt, warn_overlap):
+    """One sweep over the particles: contact forces of row i (pairs j > i)
+    and of i's walls, then -- since i's force is now complete -- the update of
+    particle i (``mode`` LEAPFROG or VERLET; FORCES_ONLY just accumulates).
+
+    Dashpots and springs see ``v_eval``/``w_eval``; the spring extensions
+    advance by ``dt``. ``force``/``torque`` must hold the contributions of
+    earlier rows only (zero at the start). ``last`` (Verlet): stop after the
+    closing half kick. Returns ``(contacts, large overlaps, max overlap ratio,
+    max speed^2)``.
+    """
+    n = pos.shape[0]
+    kn, nu, ks, mu = pp
+    kw_n, nu_w, ks_w, mu_w = pw
+    gx, gy = gravity
+    a_v, a_h, w_d = drive
+    sn = math.sin(w_d * t)
+    cs = math.cos(w_d * t) * w_d
+    oxw = a_h * sn
+    oyw = a_v * sn
+    wvx = a_h * cs
+    wvy = a_v * cs
+    h = 0.5 * dt
+    wall_force[:, :] = 0.0
+    n_contacts = 0
+    n_large = 0
+    max_ratio = 0.0
+    v2_max = 0.0
+    for i in range(n):
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        ri = radius[i]
+        # ---- pairs (i, j > i): normal (2.4), tangential (2.5)-(2.9), torques (2.11)
+        for k in range(start[i], start[i + 1]):
+            j = partner[k]
+            dx = min_image(pos[j, 0] - xi, box_w, periodic)
+            dy = pos[j, 1] - yi
+            d2 = dx * dx + dy * dy
+            rs = ri + radius[j]
+            dvx = v_eval[j, 0] - v_eval[i, 0]
+            dvy = v_eval[j, 1] - v_eval[i, 1]
+            touching = d2 < rs * rs
+            if not touching:
+                reach = rs + h * math.sqrt(dvx * dvx + dvy * dvy)
+                if d2 >= reach * reach:
+                    if frictional and hist[k] != 0.0:
+                        hist[k] = 0.0   # (write only when needed: saves memory traffic)
+                    continue
+            d = math.sqrt(d2)
+            nx = dx / d
+            ny = dy / d
+            delta = rs - d
+            fn = normal_force(delta, dvx * nx + dvy * ny, kn, nu, dt)   # along n, on i
+            fx = fn * nx
+            fy = fn * ny
+            if touching:
+                ratio = delta / min(ri, radius[j])
+                max_ratio = max(max_ratio, ratio)
+                if ratio > warn_overlap:
+                    n_large += 1
+                n_contacts += 1
+            if frictional:
+                fs = 0.0
+                s_new = 0.0
+                ai = ri - 0.5 * delta   # lever arms to the middle of the overlap
+                aj = radius[j] - 0.5 * delta
+                if touching:
+                    vt = -dvx * ny + dvy * nx - (w_eval[j] * aj + w_eval[i] * ai)   # (2.5)
+                    fs, s_new = tangential_force(hist[k], vt, dt, ks, mu, fn)
+                hist[k] = s_new
+                fx -= fs * ny
+                fy += fs * nx
+                torque[i] += ai * fs
+                torque[j] += aj * fs
+            force[i, 0] += fx
+            force[i, 1] += fy
+            force[j, 0] -= fx
+            force[j, 1] -= fy
+        # ---- walls of particle i
+        for kw in range(wstart[i], wstart[i + 1]):
+            w = wlist[kw]
+            cx, cy = closest_on_wall(xi, yi, wall_a[w, 0] + oxw, wall_a[w, 1] + oyw,
+                                     wall_b[w, 0] + oxw, wall_b[w, 1] + oyw, wall_kind[w])
+            dx = min_image(cx - xi, box_w, periodic) if wall_kind[w] == 0 else cx - xi
+            dy = cy - yi
+            d2 = dx * dx + dy * dy
+            dvx = wvx - v_eval[i, 0]
+            dvy = wvy - v_eval[i, 1]
+            touching = d2 < ri * ri
+            if not touching:
+                reach = ri + h * math.sqrt(dvx * dvx + dvy * dvy)
+                if d2 >= reach * reach:
+                    if frictional and wall_hist[i, w] != 0.0:
+                        wall_hist[i, w] = 0.0
+                    continue
+            d = math.sqrt(d2)
+            nx = dx / d
+            ny = dy / d
+            delta = ri - d
+            fn = normal_force(delta, dvx * nx + dvy * ny, kw_n, nu_w, dt)
+            fx = fn * nx
+            fy = fn * ny
+            if touching:
+                ratio = delta / ri
+                max_ratio = max(max_ratio, ratio)
+                if ratio > warn_overlap:
+                    n_large += 1
+                n_contacts += 1
+            if frictional:
+                fs = 0.0
+                s_new = 0.0
+                ai = ri - delta
+                if touching:
+                    vt = -dvx * ny + dvy * nx - w_eval[i] * ai
+                    fs, s_new = tangential_force(wall_hist[i, w], vt, dt, ks_w, mu_w, fn)
+                wall_hist[i, w] = s_new
+                fx -= fs * ny
+                fy += fs * nx
+                torque[i] += ai * fs
+            force[i, 0] += fx
+            force[i, 1] += fy
+            wall_force[w, 0] -= fx
+            wall_force[w, 1] -= fy
+        if mode == FORCES_ONLY:
+            continue
+        # ---- particle i is complete: integrate it
+        ax = force[i, 0] / mass[i] + gx
+        ay = force[i, 1] / mass[i] + gy
+        al = torque[i] / inertia[i] if frictional else 0.0
+        if mode == LEAPFROG:
+            vel[i, 0] += dt * ax                              # (2.13)
+            vel[i, 1] += dt * ay
+            pos[i, 0] += dt * vel[i, 0]
+            pos[i, 1] += dt * vel[i, 1]
+            v_eval[i, 0] = vel[i, 0] + h * ax                 # predicted v_{n+1}
+            v_eval[i, 1] = vel[i, 1] + h * ay
+            if frictional:
+                omega[i] += dt * al
+                w_eval[i] = omega[i] + h * al
+                torque[i] = 0.0
+            force[i, 0] = 0.0
+            force[i, 1] = 0.0
+        else:
+            vel[i, 0] += h * ax                               # closing half kick: v_{n+1}
+            vel[i, 1] += h * ay
+            if frictional:
+                omega[i] += h * al
+            if not last:                                      # next step: half kick + drift
+                vel[i, 0] += h * ax
+                vel[i, 1] += h * ay
+                pos[i, 0] += dt * vel[i, 0]
+                pos[i, 1] += dt * vel[i, 1]
+                v_eval[i, 0] = vel[i, 0] + h * ax
+                v_eval[i, 1] = vel[i, 1] + h * ay
+                if frictional:
+                    omega[i] += h * al
+                    w_eval[i] = omega[i] + h * al
+                    torque[i] = 0.0
+                force[i, 0] = 0.0
+                force[i, 1] = 0.0
+        if periodic:
+            pos[i, 0] -= box_w * math.floor(pos[i, 0] / box_w)
+        v2_max = max(v2_max, vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
+    return n_contacts, n_large, max_ratio, v2_max
+
+
+@njit(cache=True)
+def run_steps(n_steps, t, dt, integrator, pos, vel, v_eval, omega, w_eval, radius, mass, inertia,
+              force, torque, start, partner, hist, pos_built, wstart, wlist, offset_built,
+              wall_a, wall_b, wall_kind, wall_hist, wall_force, drive, gravity, pp, pw,
+              periodic, box_w, skin, frictional, valid, warn_overlap, blowup_overlap, y_low,
+              y_high, stats):
     """Advance the state in place by up to ``n_steps`` steps.
 
-    ``stats`` (float64[5]) accumulates: rebuilds, steps with large overlaps
-    (count of contacts above ``warn_overlap``), the largest overlap ratio, the
+    State between calls: leap-frog keeps ``v_eval``/``w_eval`` (the predicted
+    velocities for the next force evaluation) and zeroed force arrays;
+    Verlet keeps the last contact forces in ``force``/``torque``. ``valid``
+    says whether that state exists (False on a fresh start).
+
+    ``stats`` (float64[5]) accumulates: rebuilds, contacts above
+    ``warn_overlap`` (summed over steps), the largest overlap ratio, the
     contact count of the last step, and steps taken.
 
-    Returns ``(status, steps_done, t, start, partner, hist, wstart, wlist)`` --
-    the neighbour arrays are returned because a rebuild replaces them;
+    Returns ``(status, steps_done, t, start, partner, hist, wstart, wlist)``
+    -- the neighbour arrays are returned because a rebuild replaces them;
     ``offset_built`` (the wall offset at the last build) is updated in place.
     """
     n = pos.shape[0]
-    res = (0, 0, 0.0)
-    v_eval = np.empty_like(vel)
-    w_eval = np.empty_like(omega)
-    if integrator == VERLET and not forces_valid:
-        res = _forces(pos, vel, omega, radius, mass, inertia, force, torque, start, partner, hist,
-                      wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive, gravity, pp, pw,
-                      periodic, box_w, frictional, 0.0, warn_overlap, v_eval, w_eval, False)
-        forces_valid = True
-    for step in range(n_steps):
-        if integrator == LEAPFROG:
-            ox = drive[1] * math.sin(drive[2] * t)
-            oy = drive[0] * math.sin(drive[2] * t)
-            if needs_rebuild(pos, pos_built, skin, periodic, box_w, ox - offset_built[0],
-                             oy - offset_built[1]):
-                new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
-                hist = carry_history(start, partner, hist, new_start, new_partner)
-                start = new_start
-                partner = new_partner
-                wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind,
-                                                      ox, oy, skin, wall_hist)
-                pos_built[:, :] = pos
-                offset_built[0] = ox
-                offset_built[1] = oy
-                stats[0] += 1
-            res = _forces(pos, vel, omega, radius, mass, inertia, force, torque, start, partner,
-                          hist, wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive,
-                          gravity, pp, pw, periodic, box_w, frictional, dt, warn_overlap,
-                          v_eval, w_eval, forces_valid)
-            forces_valid = True
-            for i in range(n):
-                vel[i, 0] += dt * force[i, 0] / mass[i]
-                vel[i, 1] += dt * force[i, 1] / mass[i]
-                pos[i, 0] += dt * vel[i, 0]
-                pos[i, 1] += dt * vel[i, 1]
-                if frictional:
-                    omega[i] += dt * torque[i] / inertia[i]
-            t += dt
-        else:
-            h = 0.5 * dt
-            for i in range(n):
-                vel[i, 0] += h * force[i, 0] / mass[i]
-                vel[i, 1] += h * force[i, 1] / mass[i]
-                pos[i, 0] += dt * vel[i, 0]
-                pos[i, 1] += dt * vel[i, 1]
-                if frictional:
-                    omega[i] += h * torque[i] / inertia[i]
-            t += dt
+    gx, gy = gravity
+    a_v, a_h, w_d = drive
+    h = 0.5 * dt
+    wall_speed = (abs(a_h) + abs(a_v)) * w_d
+    # rebuild bound: the fastest particle's travel since the last build bounds
+    # every displacement; rebuild before it reaches skin/2 (pairs) or a skin
+    # relative to the walls. Start from the exact displacements.
+    ox0 = a_h * math.sin(w_d * t) - offset_built[0]
+    oy0 = a_v * math.sin(w_d * t) - offset_built[1]
+    travel = 0.0
+    rel = 0.0
+    for i in range(n):
+        dx = min_image(pos[i, 0] - pos_built[i, 0], box_w, periodic)
+        dy = pos[i, 1] - pos_built[i, 1]
+        travel = max(travel, math.sqrt(dx * dx + dy * dy))
+        rel = max(rel, math.sqrt((dx - ox0) ** 2 + (dy - oy0) ** 2))
+    wall_travel = max(0.0, rel - travel)
+    rebuild = not valid or travel > 0.5 * skin or travel + wall_travel > skin
+
+    if not valid:
+        for i in range(n):
+            v_eval[i, 0] = vel[i, 0]
+            v_eval[i, 1] = vel[i, 1]
+            w_eval[i] = omega[i]
+        force[:, :] = 0.0
+        torque[:] = 0.0
+    if integrator == VERLET:
+        if not valid or rebuild:
+            ox = a_h * math.sin(w_d * t)
+            oy = a_v * math.sin(w_d * t)
+            new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
+            hist = carry_history(start, partner, hist, new_start, new_partner)
+            start, partner = new_start, new_partner
+            wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind,
+                                                  ox, oy, skin, wall_hist)
+            pos_built[:, :] = pos
+            offset_built[0] = ox
+            offset_built[1] = oy
+            travel = 0.0
+            wall_travel = 0.0
+            stats[0] += 1
+        if not valid:
+            # forces at the start (no spring increment: dt = 0)
+            sweep(FORCES_ONLY, False, pos, vel, v_eval, omega, w_eval, radius, mass, inertia,
+                  force, torque, start, partner, hist, wstart, wlist, wall_a, wall_b,
+                  wall_kind, wall_hist, wall_force, t, drive, gravity, pp, pw, periodic, box_w,
+                  frictional, 0.0, warn_overlap)
+        # first half kick and drift of the first step
+        v2_max = 0.0
+        for i in range(n):
+            ax = force[i, 0] / mass[i] + gx
+            ay = force[i, 1] / mass[i] + gy
+            vel[i, 0] += h * ax
+            vel[i, 1] += h * ay
+            pos[i, 0] += dt * vel[i, 0]
+            pos[i, 1] += dt * vel[i, 1]
             if periodic:
-                for i in range(n):
-                    pos[i, 0] -= box_w * math.floor(pos[i, 0] / box_w)
-            ox = drive[1] * math.sin(drive[2] * t)
-            oy = drive[0] * math.sin(drive[2] * t)
-            if needs_rebuild(pos, pos_built, skin, periodic, box_w, ox - offset_built[0],
-                             oy - offset_built[1]):
-                new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
-                hist = carry_history(start, partner, hist, new_start, new_partner)
-                start = new_start
-                partner = new_partner
-                wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind,
-                                                      ox, oy, skin, wall_hist)
-                pos_built[:, :] = pos
-                offset_built[0] = ox
-                offset_built[1] = oy
-                stats[0] += 1
-            res = _forces(pos, vel, omega, radius, mass, inertia, force, torque, start, partner,
-                          hist, wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force, t, drive,
-                          gravity, pp, pw, periodic, box_w, frictional, dt, warn_overlap,
-                          v_eval, w_eval, forces_valid)
-            forces_valid = True
-            for i in range(n):
-                vel[i, 0] += h * force[i, 0] / mass[i]
-                vel[i, 1] += h * force[i, 1] / mass[i]
-                if frictional:
-                    omega[i] += h * torque[i] / inertia[i]
-        if integrator == LEAPFROG and periodic:
-            for i in range(n):
                 pos[i, 0] -= box_w * math.floor(pos[i, 0] / box_w)
-        stats[1] += res[1]
-        if res[2] > stats[2]:
-            stats[2] = res[2]
-        stats[3] = res[0]
+            v_eval[i, 0] = vel[i, 0] + h * ax
+            v_eval[i, 1] = vel[i, 1] + h * ay
+            if frictional:
+                al = torque[i] / inertia[i]
+                omega[i] += h * al
+                w_eval[i] = omega[i] + h * al
+            force[i, 0] = 0.0
+            force[i, 1] = 0.0
+            torque[i] = 0.0
+            v2_max = max(v2_max, vel[i, 0] ** 2 + vel[i, 1] ** 2)
+        t += dt
+        travel += math.sqrt(v2_max) * dt
+        wall_travel += wall_speed * dt
+        rebuild = travel > 0.5 * skin or travel + wall_travel > skin
+
+    for step in range(n_steps):
+        last = step == n_steps - 1
+        if rebuild:
+            ox = a_h * math.sin(w_d * t)
+            oy = a_v * math.sin(w_d * t)
+            new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
+            hist = carry_history(start, partner, hist, new_start, new_partner)
+            start, partner = new_start, new_partner
+            wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind,
+                                                  ox, oy, skin, wall_hist)
+            pos_built[:, :] = pos
+            offset_built[0] = ox
+            offset_built[1] = oy
+            travel = 0.0
+            wall_travel = 0.0
+            stats[0] += 1
+        n_contacts, n_large, max_ratio, v2_max = sweep(
+            integrator, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, force,
+            torque, start, partner, hist, wstart, wlist, wall_a, wall_b, wall_kind, wall_hist,
+            wall_force, t, drive, gravity, pp, pw, periodic, box_w, frictional, dt,
+            warn_overlap)
+        if integrator == LEAPFROG or not last:
+            t += dt
+            travel += math.sqrt(v2_max) * dt
+            wall_travel += wall_speed * dt
+            rebuild = travel > 0.5 * skin or travel + wall_travel > skin
+        stats[1] += n_large
+        stats[2] = max(stats[2], max_ratio)
+        stats[3] = n_contacts
         stats[4] += 1
-        if res[2] > blowup_overlap:
+        if max_ratio > blowup_overlap:
             return OVERLAP, step + 1, t, start, partner, hist, wstart, wlist
-        if step % 64 == 63 or step == n_steps - 1:
-            st = _check(pos, vel, periodic, box_w, y_low + drive[0] * math.sin(drive[2] * t), y_high)
+        if step % 64 == 63 or last:
+            st = _check(pos, vel, periodic, box_w, y_low + a_v * math.sin(w_d * t), y_high)
             if st != OK:
                 return st, step + 1, t, start, partner, hist, wstart, wlist
     return OK, n_steps, t, start, partner, hist, wstart, wlist

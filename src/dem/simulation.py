@@ -153,6 +153,8 @@ class Simulation:
         self.pos = pos
         self.vel = rng.uniform(-s.init_speed, s.init_speed, (n, 2))
         self.omega = np.zeros(n)
+        self.v_eval = self.vel.copy()
+        self.w_eval = self.omega.copy()
         self.force = np.zeros((n, 2))
         self.torque = np.zeros(n)
         self.skin = s.skin * s.d_mean
@@ -204,8 +206,9 @@ class Simulation:
         (status, done, t, self.start, self.partner, self.hist, self.wstart,
          self.wlist) = run_steps(
             n_steps, self.t, self.dt, VERLET if s.integrator == "verlet" else LEAPFROG,
-            self.pos, self.vel, self.omega, self.radius, self.mass, self.inertia, self.force,
-            self.torque, self.start, self.partner, self.hist, self.pos_built, self.wstart,
+            self.pos, self.vel, self.v_eval, self.omega, self.w_eval, self.radius, self.mass,
+            self.inertia, self.force, self.torque, self.start, self.partner, self.hist,
+            self.pos_built, self.wstart,
             self.wlist, self.offset_built,
             self.walls.a, self.walls.b, self.walls.kind, self.wall_hist, self.wall_force,
             drive, self.gravity, self.pp, self.pw, s.periodic, self.box_w, self.skin,
@@ -269,7 +272,7 @@ class Simulation:
         return path if path.endswith(".npz") else path + ".npz"
 
     # ------------------------------------------------------------ checkpoints
-    _STATE = ("pos", "vel", "omega", "radius", "mass", "inertia", "force", "torque", "start",
+    _STATE = ("pos", "vel", "v_eval", "omega", "w_eval", "radius", "mass", "inertia", "force", "torque", "start",
               "partner", "hist", "pos_built", "wstart", "wlist", "offset_built", "wall_hist",
               "wall_force", "_stats")
 
