@@ -118,8 +118,8 @@ def test_elastic_frictionless_gas_energy_drift_is_second_order():
     """e = 1, mu = 0: kinetic energy between collisions. Each collision of
     ~14 steps misses by O((w dt)^2) (about 0.8 % rms at the default dt; the
     sign varies with the entry timing), so the drift is a random walk that
-    shrinks ~dt^2. Over 1e5 default steps it is a few per cent, above the
-    1e-3 the issue asks for (reported in the benchmark)."""
+    shrinks ~dt^2. Over 1e5 default steps it is about 2 %, above the 1e-3
+    the issue asks for (reported in the README)."""
     d_default = gas_energy_drift(0.1)
     d_fine = gas_energy_drift(0.025, steps=400000)
     assert d_default < 0.05
