@@ -9,6 +9,9 @@ Modules, one idea each (jax-md style):
     scene        Scene: everything defining a bed; TOML; thesis presets
     simulation   Simulation: state + probes, snapshots, checkpoints, progress
     tables       the thesis's parameter tables as data
+    measure      flight detection, period classification, expansion, temperature
+    compare      DEM against the bounceball map; effective restitution of a bed
+    sweep        parameter sweeps on local cores or a dask.distributed cluster
 
 SI units at every public boundary.
 """
@@ -18,7 +21,14 @@ from .parameters import (ContactParameters, contact_parameters, particle_inertia
 from .scene import PRESETS, Scene
 from .simulation import RunResult, Simulation, SimulationError
 from .tables import table_names, thesis_table
+from . import measure
+from .compare import compare, effective_restitution, measure_flights, rest_height
+from .sweep import grid, run_sweep
+
+__version__ = "0.1.0"
 
 __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mass",
            "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",
-           "Simulation", "SimulationError", "RunResult", "Drive", "Walls", "box_walls"]
+           "Simulation", "SimulationError", "RunResult", "Drive", "Walls", "box_walls",
+           "measure", "compare", "effective_restitution", "measure_flights", "rest_height",
+           "grid", "run_sweep"]

@@ -30,7 +30,7 @@ __all__ = ["detect_flights", "classify_period", "expansion", "temperature_cycles
 
 
 def detect_flights(time, floor_force, weight: float, frequency: float,
-                   threshold: float = 0.02) -> pd.DataFrame:
+                   threshold: float = 0.02, min_flight: float = 0.05) -> pd.DataFrame:
     """Flights of the bed from the floor normal force.
 
     Parameters
@@ -43,6 +43,9 @@ def detect_flights(time, floor_force, weight: float, frequency: float,
         Drive frequency [Hz] (flight times are reported in periods T).
     threshold : float
         Flight while the force is below ``threshold * weight``.
+    min_flight : float
+        Gaps in the force shorter than this (in T) are not flights: during an
+        impact the force of a deep bed flickers as waves cross it.
 
     Returns
     -------
@@ -58,6 +61,7 @@ def detect_flights(time, floor_force, weight: float, frequency: float,
     check_real("weight", weight, low=0.0, low_open=True)
     check_real("frequency", frequency, low=0.0, low_open=True)
     check_real("threshold", threshold, low=0.0, high=1.0, low_open=True, high_open=True)
+    check_real("min_flight", min_flight, low=0.0)
     level = threshold * weight
     below = f < level
     edges = np.diff(below.astype(np.int8))
@@ -89,6 +93,9 @@ def detect_flights(time, floor_force, weight: float, frequency: float,
         if j == ups.size:
             break
         t0, t1 = cross(k, True), cross(ups[j], False)
+        t1 = max(t1, t0)
+        if (t1 - t0) * frequency < min_flight:
+            continue
         w = 2 * math.pi * frequency
         rows.append({"takeoff": t0, "impact": t1, "takeoff_phase": (w * t0) % (2 * math.pi),
                      "cycle": int(math.floor(t0 * frequency)), "flight_time": (t1 - t0) * frequency})
@@ -98,31 +105,32 @@ def detect_flights(time, floor_force, weight: float, frequency: float,
 def classify_period(flight_times, tol: float = 0.03, max_period: int = 8) -> dict:
     """Period of a sequence of flight times (in T).
 
-    The sequence has period p (in flights) if every flight time equals the one
-    p earlier to within ``tol`` (in T). Returns ``{"kind": "period-p" |
-    "chaotic", "period_flights": p or None, "cycles_per_period": ...,
-    "flight_times": sorted distinct values (means over the repeats),
-    "spread": largest deviation from those means (T)}``. For a period of p
-    flights the motion repeats after the sum of their durations rounded up to
-    whole cycles, reported as ``cycles_per_period``.
+    The sequence has period p (in flights) if, grouping the flights by their
+    index mod p, every group's standard deviation is at most ``tol`` (in T):
+    robust to the cycle-to-cycle scatter of a DEM bed. The smallest such p
+    wins. Returns ``{"kind": "period-p" | "chaotic", "period_flights": p or
+    None, "cycles_per_period": ..., "flight_times": sorted group means (merged
+    within ``tol``), "spread": the largest group standard deviation}``;
+    ``cycles_per_period`` is the summed mean flight time rounded up to whole
+    cycles.
     """
     x = np.asarray(flight_times, float)
     check_int("max_period", max_period, 1)
     check_real("tol", tol, low=0.0, low_open=True)
     if x.size < 3:
         raise ValueError("flight_times needs at least 3 flights to detect a period")
-    for p in range(1, min(max_period, x.size // 2) + 1):
-        if np.all(np.abs(x[p:] - x[:-p]) <= tol):
-            groups = [x[i::p] for i in range(p)]
+    for p in range(1, min(max_period, x.size // 3) + 1):
+        groups = [x[i::p] for i in range(p)]
+        spread = max(float(g.std()) for g in groups)
+        if spread <= tol:
             means = np.array([g.mean() for g in groups])
-            spread = float(max(np.abs(g - m).max() for g, m in zip(groups, means)))
             distinct = np.sort(means)
             keep = np.concatenate(([True], np.diff(distinct) > tol))
             return {"kind": f"period-{p}", "period_flights": p,
                     "cycles_per_period": int(math.ceil(means.sum() - 1e-9)),
                     "flight_times": distinct[keep], "spread": spread}
     return {"kind": "chaotic", "period_flights": None, "cycles_per_period": None,
-            "flight_times": np.sort(x), "spread": float(np.ptp(x))}
+            "flight_times": np.sort(x), "spread": float(x.std())}
 
 
 def expansion(probes: pd.DataFrame, h_cm0: float, gamma: float, frequency: float,

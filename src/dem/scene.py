@@ -220,6 +220,12 @@ class Scene:
             data = tomllib.load(fh)
         return cls.from_dict(data.get("scene", data))
 
+    @classmethod
+    def from_toml_text(cls, text: str) -> "Scene":
+        """A scene from TOML text (as :meth:`to_toml` returns it)."""
+        data = tomllib.loads(text)
+        return cls.from_dict(data.get("scene", data))
+
     def to_toml(self, path=None) -> str:
         """TOML text of the scene (``None`` values are left out); written to ``path`` if given."""
         lines = ["[scene]"]

@@ -1,0 +1,178 @@
+"""DEM beds against the reduced model (thesis ch. 3.2, 4.3-4.4, 7.2).
+
+* :func:`measure_flights` -- run a scene and read its flight times from the
+  floor normal force.
+* :func:`compare` -- flight times of a scene over a list of Gamma, several
+  seeds, set beside the ball-on-a-plate attractor (``bounceball``) in one
+  tidy table with uncertainties.
+* :func:`effective_restitution` -- drop a settled bed on a fixed base and take
+  the ratio of centre-of-mass velocities after/before (thesis §4.4: ~0.11).
+* :func:`rest_height` -- centre-of-mass height of the bed at rest (h_cm,0 of 4.14).
+
+SI units; flight times in drive periods T.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+import bounceball as bb
+from bounceball._checks import check_int, check_real
+
+from .measure import classify_period, detect_flights
+from .scene import Scene
+from .simulation import Simulation
+from .sweep import run_sweep
+
+__all__ = ["measure_flights", "compare", "effective_restitution", "rest_height"]
+
+
+def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float = 6,
+                    samples_per_cycle: int = 200, threshold: float = 0.02,
+                    min_flight: float = 0.05, tol: float = 0.05) -> dict:
+    """Run ``scene`` for ``cycles`` and detect its flights (after the transient).
+
+    Returns a dict: ``flights`` (DataFrame of :func:`dem.measure.detect_flights`
+    after ``transient_cycles``), ``kind``, ``flight_times`` (distinct, T),
+    ``spread`` (largest cycle-to-cycle standard deviation, T), ``probes``, and
+    the run's ``particle_steps_per_second`` and ``seconds``.
+    """
+    check_real("cycles", cycles, low=0.0, low_open=True)
+    check_real("transient_cycles", transient_cycles, low=0.0, high=cycles)
+    sim = Simulation(scene, samples_per_cycle)
+    res = sim.run(cycles)
+    weight = float(sim.mass.sum() * scene.gravity)
+    fl = detect_flights(res.probes["time"], res.probes["floor_normal"], weight, scene.frequency,
+                        threshold, min_flight)
+    late = fl[fl["cycle"] >= transient_cycles].reset_index(drop=True)
+    if len(late) >= 3:
+        cls = classify_period(late["flight_time"].to_numpy(), tol=tol)
+    else:
+        cls = {"kind": "no flight" if len(late) == 0 else "too few flights",
+               "flight_times": np.sort(late["flight_time"].to_numpy()), "spread": float("nan")}
+    return {"flights": late, "kind": cls["kind"], "flight_times": cls["flight_times"],
+            "spread": cls["spread"], "probes": res.probes,
+            "particle_steps_per_second": res.particle_steps_per_second, "seconds": res.seconds}
+
+
+def _flight_point(scene: str, gamma: float, seed: int, cycles: float, transient_cycles: float,
+                  samples_per_cycle: int) -> dict:
+    """Sweep worker: one (Gamma, seed) point of :func:`compare` (``scene`` as TOML
+    text, so that the results table records it)."""
+    sc = Scene.from_toml_text(scene)
+    m = measure_flights(sc.replace(gamma=gamma, seed=seed), cycles=cycles,
+                        transient_cycles=transient_cycles, samples_per_cycle=samples_per_cycle)
+    ft = list(m["flight_times"]) if m["kind"].startswith("period") else []
+    return {"kind": m["kind"], "n_flight_times": len(ft),
+            "flight_1": ft[0] if ft else float("nan"),
+            "flight_2": ft[1] if len(ft) > 1 else float("nan"),
+            "cycle_spread": m["spread"], "seconds": m["seconds"]}
+
+
+def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
+            transient_cycles: float = 6, samples_per_cycle: int = 200,
+            restitution: float = 0.0, client=None, workers: int | None = None,
+            path=None) -> pd.DataFrame:
+    """DEM flight times against the ball-on-a-plate map over a list of Gamma.
+
+    Every (Gamma, seed) is a separate run (spread over processes, or a dask
+    cluster with ``client``; see :func:`dem.sweep.run_sweep`). For each Gamma
+    the table gives the DEM's distinct flight times (mean over seeds whose
+    motion had the majority number of flight times), their seed-to-seed
+    standard deviation and cycle-to-cycle spread, the period kinds seen, and
+    the map's attractor flight times for ``restitution`` (0: the inelastic
+    ball of ch. 7.2) with the differences.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``gamma``, ``dem_kind`` (most common), ``dem_flight_1``,
+        ``dem_flight_2``, ``dem_seed_std_1/2``, ``dem_cycle_spread``,
+        ``map_kind``, ``map_flight_1``, ``map_flight_2``, ``diff_1``, ``diff_2``,
+        ``n_seeds``.
+    """
+    gammas = np.atleast_1d(np.asarray(gammas, float))
+    seeds = [check_int("seed", s, 0) for s in seeds]
+    if not seeds:
+        raise ValueError("seeds must not be empty")
+    scene.validate()
+    text = scene.to_toml()
+    points = [{"scene": text, "gamma": float(g), "seed": s, "cycles": cycles,
+               "transient_cycles": transient_cycles, "samples_per_cycle": samples_per_cycle}
+              for g in gammas for s in seeds]
+    raw = run_sweep(_flight_point, points, path, client=client, workers=workers)
+    rows = []
+    for g in gammas:
+        grp = raw[np.isclose(raw["gamma"], g)]
+        ok = grp[grp["error"].isna()] if "error" in grp else grp
+        att = bb.flight_times(float(g), restitution) if g > 1 else None
+        mft = list(att.flight_times) if att is not None else []
+        row = {"gamma": float(g), "n_seeds": int(len(ok)),
+               "dem_kind": ok["kind"].mode().iloc[0] if len(ok) else "failed",
+               "map_kind": att.kind if att is not None else "rest",
+               "map_flight_1": mft[0] if mft else float("nan"),
+               "map_flight_2": mft[1] if len(mft) > 1 else float("nan")}
+        if len(ok):
+            n_major = int(ok["n_flight_times"].mode().iloc[0])
+            sel = ok[ok["n_flight_times"] == n_major]
+            for k in (1, 2):
+                vals = sel[f"flight_{k}"].dropna()
+                row[f"dem_flight_{k}"] = float(vals.mean()) if len(vals) else float("nan")
+                row[f"dem_seed_std_{k}"] = float(vals.std(ddof=1)) if len(vals) > 1 else float("nan")
+            row["dem_cycle_spread"] = float(sel["cycle_spread"].mean())
+        else:
+            for k in (1, 2):
+                row[f"dem_flight_{k}"] = row[f"dem_seed_std_{k}"] = float("nan")
+            row["dem_cycle_spread"] = float("nan")
+        row["diff_1"] = row["dem_flight_1"] - row["map_flight_1"]
+        row["diff_2"] = row["dem_flight_2"] - row["map_flight_2"]
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    out.attrs["raw"] = raw
+    return out
+
+
+def rest_height(scene: Scene, settle_time: float | None = None) -> float:
+    """Centre-of-mass height above the floor of the bed settled without vibration [m]."""
+    sc = scene.replace(gamma=0.0, gamma_h=0.0, settle_time=settle_time or scene.settle_time)
+    sim = Simulation(sc)
+    sim.settle()
+    return float(sim.pos[:, 1].mean())
+
+
+def effective_restitution(scene: Scene, drop_height: float | None = None,
+                          samples: int = 4000) -> dict:
+    """Drop the settled bed from ``drop_height`` (default 2 mean diameters) onto
+    the fixed floor; ``e_eff = -v_cm(after) / v_cm(before)`` with v_cm the
+    vertical centre-of-mass velocity just before the floor force rises and its
+    largest upward value after the impact (thesis §4.4, after Lan & Rosato 1995).
+    """
+    sc = scene.replace(gamma=0.0, gamma_h=0.0)
+    h = 2 * sc.d_mean if drop_height is None else check_real("drop_height", drop_height, low=0.0,
+                                                              low_open=True)
+    sim = Simulation(sc, samples_per_cycle=1)
+    sim.settle()
+    pos = sim.pos.copy()
+    pos[:, 1] += h
+    sim.set_state(pos=pos, vel=np.zeros_like(sim.vel), omega=np.zeros_like(sim.omega))
+    fall = math.sqrt(2 * h / sc.gravity)
+    total = 3 * fall + 0.05
+    steps = max(1, int(total / samples / sim.dt))
+    m = sim.mass
+    t, vcm, floor = [], [], []
+    for _ in range(samples):
+        sim.step(steps, vibrate=False)
+        t.append(sim.t)
+        vcm.append(float((m * sim.vel[:, 1]).sum() / m.sum()))
+        floor.append(float(-sim.wall_force[sim.walls.index("floor"), 1]))
+    t, vcm, floor = map(np.asarray, (t, vcm, floor))
+    weight = m.sum() * sc.gravity
+    hit = np.argmax(floor > 0.02 * weight)
+    if floor[hit] <= 0.02 * weight:
+        raise RuntimeError("the dropped bed never reached the floor; increase samples")
+    v_before = vcm[max(hit - 1, 0)]
+    v_after = vcm[hit:].max()
+    return {"e_eff": -v_after / v_before, "v_before": v_before, "v_after": v_after,
+            "drop_height": h, "time": t, "com_velocity": vcm, "floor_force": floor}

@@ -1,0 +1,69 @@
+"""DEM against the map: short deep-bed runs, the drop test, and the sweep
+runner (local processes and a dask LocalCluster)."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import dem
+
+DEEP = dict(n_particles=800, width=40e-3)   # Table 3.1 bed, h0/d = 20, narrowed to W/d = 40
+
+
+def test_deep_bed_period_one_at_gamma_2():
+    m = dem.measure_flights(dem.Scene.preset("table_3_1", gamma=2.0, **DEEP), cycles=16)
+    assert m["kind"] == "period-1"
+    # shorter than the inelastic ball's 0.741 T (the bed dilates and its impact lasts)
+    assert 0.45 < m["flight_times"][0] < 0.75
+
+
+def test_deep_bed_period_two_at_gamma_4_2():
+    m = dem.measure_flights(dem.Scene.preset("table_3_1", gamma=4.2, **DEEP), cycles=16)
+    assert m["kind"] == "period-2"
+    short, long = m["flight_times"]
+    assert short < 1.0 < long + 0.05 and long - short > 0.15
+
+
+def test_drop_test_gives_a_low_effective_restitution():
+    r = dem.effective_restitution(dem.Scene.preset("table_4_1"))
+    assert r["v_before"] < 0 < r["v_after"]
+    assert 0.0 < r["e_eff"] < 0.8   # far below the particles' e = 0.8
+
+
+def _toy(gamma, seed):
+    if gamma < 0:
+        raise ValueError("gamma must be >= 0")
+    return {"twice": 2 * gamma + seed}
+
+
+def test_sweep_local_restart_and_failures(tmp_path):
+    path = tmp_path / "sweep.parquet"
+    pts = dem.grid(gamma=[1.0, -1.0, 2.0], seed=[0, 1])
+    df = dem.run_sweep(_toy, pts, path, workers=2)
+    assert len(df) == 6
+    bad = df[df.error.notna()]
+    assert len(bad) == 2 and bad.error.str.contains("gamma must be").all()
+    good = df[df.error.isna()].sort_values(["gamma", "seed"])
+    assert list(good.twice) == [2.0, 3.0, 4.0, 5.0]
+    assert good.code_version.str.startswith(dem.__version__).all()
+    # restart: finished points are skipped, failed ones retried
+    back = pd.read_parquet(path)
+    assert len(back) == 6
+    df2 = dem.run_sweep(_toy, pts, path, workers=1)
+    assert len(df2) == 6 and (df2.error.notna().sum() == 2)
+
+
+def test_sweep_on_a_dask_local_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        sc = dem.Scene.preset("table_4_1", n_particles=30, width=10e-3, settle_time=0.05)
+        out = dem.compare(sc, [2.0], seeds=[0, 1], cycles=4, transient_cycles=1,
+                          samples_per_cycle=100, client=client, path=tmp_path / "c.parquet")
+    assert list(out.columns[:3]) == ["gamma", "n_seeds", "dem_kind"]
+    assert out.n_seeds.iloc[0] == 2
+    assert out.map_flight_1.iloc[0] == pytest.approx(0.7415, abs=1e-3)
+    raw = out.attrs["raw"]
+    assert set(raw.seed) == {0, 1} and raw.error.isna().all()
