@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures test test-slow bench bench-dem clean
+.PHONY: figures figures-dem test test-slow bench bench-dem clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,11 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) figures/bench_impact_solver.py
+
+# DEM-vs-map figures (issue 4): long sweeps, about an hour on 2 cores; resumable
+figures-dem: $(STAMP)
+	cd figures && ../$(PY) dem_deep_sweep.py && ../$(PY) fig_dem_deep.py \
+	  && ../$(PY) fig_dem_shallow.py && ../$(PY) fig_dem_speed_accuracy.py
 
 bench-dem: $(STAMP)
 	cd figures && ../$(PY) bench_dem.py

@@ -1,0 +1,119 @@
+"""DEM speed against accuracy: error against cost for the time step (tau/5 ...
+tau/100 of the contact duration), the stiffness (allowed overlap 0.1 % ... 5 %)
+and the integrator (leap-frog vs velocity Verlet), measured on (a) the
+restitution of a head-on pair (e = 0.8) and (b) the flight time of a deep bed
+at Gamma = 2 against the map's inelastic ball; each setting is also run at
+Gamma = 4.2 to see whether it still finds the period doubling (c). Failures are
+marked: refused time step, runaway overlaps (> 3 % of a radius), wrong period.
+Also the map and the DEM answering the same question (flight time at Gamma = 2),
+with their costs. Writes ``fig_dem_speed_accuracy.png`` and
+``data/speed_accuracy.csv``."""
+from __future__ import annotations
+
+import time
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+import bounceball as bb
+import dem
+from _common import HERE, save
+
+R = 0.5e-3
+DEEP = dict(n_particles=800, width=40e-3)
+
+
+def pair_error(e, frac_of_tau, overlap, integrator):
+    """Head-on pair at the reference velocity: relative restitution error and
+    time per collision."""
+    v0 = 1000 * R
+    c = dem.contact_parameters(e, overlap=overlap)
+    dt = c.duration / frac_of_tau
+    sc = dem.Scene(n_particles=2, d_min=2 * R, d_max=2 * R, width=0.05, gravity=0.0, gamma=0.0,
+                   init_speed=0.0, settle_time=0.0, mu_pp=0.0, mu_pw=0.0, e_pp=e, e_pw=e,
+                   overlap=overlap, dt=dt, dt_policy="warn", integrator=integrator)
+    sim = dem.Simulation(sc, samples_per_cycle=1)
+    sim.set_state(pos=[[0.02, 0.01], [0.02 + 2 * R * 1.001, 0.01]], vel=[[v0 / 2, 0], [-v0 / 2, 0]])
+    t = time.perf_counter()
+    steps = 0
+    while True:
+        sim.step(5, vibrate=False)
+        steps += 5
+        if sim._stats[3] == 0 and steps > 10:
+            break
+    return (sim.vel[1, 0] - sim.vel[0, 0]) / v0 / e - 1, time.perf_counter() - t
+
+
+def bed_flight(frac_of_tau, overlap, integrator, gamma):
+    c = dem.contact_parameters(0.8, overlap=overlap)
+    dt = c.duration / frac_of_tau
+    sc = dem.Scene.preset("table_3_1", gamma=gamma, overlap=overlap, dt=dt, dt_policy="raise",
+                          integrator=integrator, **DEEP)
+    return dem.measure_flights(sc, cycles=14, transient_cycles=5)
+
+
+def main():
+    settings = ([("dt", f, 0.01, "leapfrog") for f in (5, 10, 14, 20, 50, 100)]
+                + [("dt", f, 0.01, "verlet") for f in (5, 10, 14, 20, 50)]
+                + [("overlap", 14, o, "leapfrog") for o in (0.001, 0.005, 0.02, 0.05)])
+    map_ft = bb.flight_times(2.0, 0.0).flight_times[0]
+    rows = []
+    for what, frac, ov, integ in settings:
+        row = {"varied": what, "steps_per_contact": frac, "overlap": ov, "integrator": integ}
+        err, sec = pair_error(0.8, frac, ov, integ)
+        row.update(restitution_error=err, pair_seconds=sec)
+        try:
+            m2 = bed_flight(frac, ov, integ, 2.0)
+            m4 = bed_flight(frac, ov, integ, 4.2)
+            row.update(status="ok", bed_flight=m2["flight_times"][0] if m2["kind"] == "period-1"
+                       else np.nan, bed_kind=m2["kind"], bed_seconds=m2["seconds"],
+                       kind_at_4_2=m4["kind"])
+            if m4["kind"] != "period-2":
+                row["status"] = "wrong bifurcation"
+        except ValueError as exc:
+            row.update(status="refused: " + str(exc).split(",")[0][:60], bed_flight=np.nan,
+                       bed_seconds=np.nan, bed_kind="", kind_at_4_2="")
+        except dem.SimulationError as exc:
+            row.update(status="blew up", bed_flight=np.nan, bed_seconds=np.nan, bed_kind="",
+                       kind_at_4_2="")
+        rows.append(row)
+        print(row)
+    df = pd.DataFrame(rows)
+    df["bed_vs_map"] = df.bed_flight - map_ft
+    df.to_csv(HERE / "data" / "speed_accuracy.csv", index=False)
+    t = time.perf_counter()
+    for _ in range(20):
+        bb.flight_times(2.0, 0.0)
+    map_sec = (time.perf_counter() - t) / 20
+
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for (what, integ), grp in df.groupby(["varied", "integrator"]):
+        lab = f"{what} ({integ})"
+        ax[0].loglog(grp.pair_seconds, grp.restitution_error.abs().clip(lower=1e-6), "o-", label=lab)
+        for x, y, f, o in zip(grp.pair_seconds, grp.restitution_error.abs(), grp.steps_per_contact,
+                              grp.overlap):
+            ax[0].annotate(f"τ/{f}" if what == "dt" else f"{o:.1%}", (x, max(y, 1e-6)),
+                           fontsize=6, xytext=(2, 2), textcoords="offset points")
+        okk = grp[grp.status == "ok"]
+        ax[1].plot(okk.bed_seconds, okk.bed_vs_map, "o-", label=lab)
+        bad = grp[grp.status != "ok"]
+        for _, r in bad.iterrows():
+            ax[1].annotate(f"{r.status} (τ/{r.steps_per_contact}, {r.overlap:.1%})",
+                           (ax[1].get_xlim()[0], 0), fontsize=6)
+    ax[0].set_xlabel("wall time per collision [s]")
+    ax[0].set_ylabel("|restitution error| (e = 0.8 pair)")
+    ax[0].legend(fontsize=6)
+    ax[1].axhline(0, color="k", lw=0.6)
+    ax[1].set_xlabel("wall time of a 14-cycle deep-bed run [s]")
+    ax[1].set_ylabel("DEM flight time - map (e = 0) at Γ = 2 [T]")
+    ax[1].set_title(f"map: {map_ft:.3f} T in {map_sec * 1e3:.2f} ms; DEM: see points", fontsize=8)
+    ax[1].legend(fontsize=6)
+    fig.tight_layout()
+    save(fig, "fig_dem_speed_accuracy.png")
+    print(df.to_string())
+    print("map seconds", map_sec)
+
+
+if __name__ == "__main__":
+    main()
