@@ -2,7 +2,11 @@
 where outputs go (this folder)."""
 from __future__ import annotations
 
+import os
 import pathlib
+import subprocess
+import sys
+import tempfile
 
 import matplotlib
 
@@ -20,3 +24,17 @@ def save(fig, name: str) -> pathlib.Path:
     plt.close(fig)
     print(f"wrote {path.relative_to(HERE.parent)}")
     return path
+
+
+def compile_time(code: str) -> dict:
+    """Run ``code`` (which prints its own elapsed seconds) twice in fresh
+    interpreters sharing an empty numba cache: the first run compiles, the
+    second loads from the cache."""
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for label in ("cold_compile_s", "cached_load_s"):
+            r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                               text=True, check=True)
+            out[label] = float(r.stdout.strip().splitlines()[-1])
+    return out

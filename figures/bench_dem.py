@@ -28,6 +28,7 @@ import pandas as pd
 
 import dem
 from _common import HERE, save
+from _common import compile_time as shared_compile_time
 
 THESIS_CPU_HOURS = 8.1
 
@@ -37,14 +38,7 @@ def compile_time() -> dict:
             "s=dem.Simulation(dem.Scene(n_particles=20, width=0.01, settle_time=0.001)); "
             "s.run(0.05); s2=dem.Simulation(dem.Scene.preset('table_4_1', n_particles=20, "
             "width=0.01, settle_time=0.001)); s2.run(0.05); print(time.perf_counter()-t)")
-    out = {}
-    with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        for label in ("cold_compile_s", "cached_load_s"):
-            r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                               text=True, check=True)
-            out[label] = float(r.stdout.strip().splitlines()[-1])
-    return out
+    return shared_compile_time(code)
 
 
 def settled(scene: dem.Scene) -> dem.Simulation:

@@ -27,6 +27,7 @@ import bounceball as bb
 from bounceball.flight import first_landing, gap
 from bounceball.mapping import sweep
 from _common import HERE, save
+from _common import compile_time as shared_compile_time
 
 TWO_PI = 2 * math.pi
 RNG = np.random.default_rng(20261213)
@@ -38,14 +39,7 @@ def compile_time() -> dict:
     code = ("import time; t=time.perf_counter(); import numpy as np; import bounceball as bb; "
             "bb.bifurcation_diagram([2.0, 4.0], 0.5, n_transient=10, n_record=10); "
             "bb.orbit(2.0, 0.5, 10); print(time.perf_counter()-t)")
-    out = {}
-    with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        for label in ("cold_compile_s", "cached_load_s"):
-            r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                               text=True, check=True)
-            out[label] = float(r.stdout.strip().splitlines()[-1])
-    return out
+    return shared_compile_time(code)
 
 
 def throughput(e: float, threads: int, n_gamma: int = 200, n_flights: int = 5000) -> dict:

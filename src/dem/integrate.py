@@ -26,7 +26,7 @@ import math
 from numba import njit
 
 from .contact import closest_on_wall, normal_force, tangential_force
-from .neighbors import build_pairs, build_wall_candidates, carry_history, min_image
+from .neighbors import min_image, rebuild
 
 LEAPFROG = 0
 VERLET = 1
@@ -261,7 +261,7 @@ def run_steps(n_steps, t, dt, integrator, pos, vel, v_eval, omega, w_eval, radiu
         travel = max(travel, math.sqrt(dx * dx + dy * dy))
         rel = max(rel, math.sqrt((dx - ox0) ** 2 + (dy - oy0) ** 2))
     wall_travel = max(0.0, rel - travel)
-    rebuild = not valid or travel > 0.5 * skin or travel + wall_travel > skin
+    need_rebuild = not valid or travel > 0.5 * skin or travel + wall_travel > skin
 
     if not valid:
         for i in range(n):
@@ -271,17 +271,11 @@ def run_steps(n_steps, t, dt, integrator, pos, vel, v_eval, omega, w_eval, radiu
         force[:, :] = 0.0
         torque[:] = 0.0
     if integrator == VERLET:
-        if not valid or rebuild:
-            ox = a_h * math.sin(w_d * t)
-            oy = a_v * math.sin(w_d * t)
-            new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
-            hist = carry_history(start, partner, hist, new_start, new_partner)
-            start, partner = new_start, new_partner
-            wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind,
-                                                  ox, oy, skin, wall_hist)
-            pos_built[:, :] = pos
-            offset_built[0] = ox
-            offset_built[1] = oy
+        if not valid or need_rebuild:
+            start, partner, hist, wstart, wlist = rebuild(
+                pos, radius, skin, periodic, box_w, start, partner, hist, wall_a, wall_b,
+                wall_kind, wall_hist, a_h * math.sin(w_d * t), a_v * math.sin(w_d * t),
+                pos_built, offset_built)
             travel = 0.0
             wall_travel = 0.0
             stats[0] += 1
@@ -315,21 +309,15 @@ def run_steps(n_steps, t, dt, integrator, pos, vel, v_eval, omega, w_eval, radiu
         t += dt
         travel += math.sqrt(v2_max) * dt
         wall_travel += wall_speed * dt
-        rebuild = travel > 0.5 * skin or travel + wall_travel > skin
+        need_rebuild = travel > 0.5 * skin or travel + wall_travel > skin
 
     for step in range(n_steps):
         last = step == n_steps - 1
-        if rebuild:
-            ox = a_h * math.sin(w_d * t)
-            oy = a_v * math.sin(w_d * t)
-            new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
-            hist = carry_history(start, partner, hist, new_start, new_partner)
-            start, partner = new_start, new_partner
-            wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind,
-                                                  ox, oy, skin, wall_hist)
-            pos_built[:, :] = pos
-            offset_built[0] = ox
-            offset_built[1] = oy
+        if need_rebuild:
+            start, partner, hist, wstart, wlist = rebuild(
+                pos, radius, skin, periodic, box_w, start, partner, hist, wall_a, wall_b,
+                wall_kind, wall_hist, a_h * math.sin(w_d * t), a_v * math.sin(w_d * t),
+                pos_built, offset_built)
             travel = 0.0
             wall_travel = 0.0
             stats[0] += 1
@@ -342,7 +330,7 @@ def run_steps(n_steps, t, dt, integrator, pos, vel, v_eval, omega, w_eval, radiu
             t += dt
             travel += math.sqrt(v2_max) * dt
             wall_travel += wall_speed * dt
-            rebuild = travel > 0.5 * skin or travel + wall_travel > skin
+            need_rebuild = travel > 0.5 * skin or travel + wall_travel > skin
         stats[1] += n_large
         stats[2] = max(stats[2], max_ratio)
         stats[3] = n_contacts

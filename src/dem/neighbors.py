@@ -7,8 +7,9 @@ just larger than the largest diameter; the skin lets the list live for many
 steps). Building is O(N). The pair list is stored in CSR form
 (``start[i] .. start[i+1]`` are the partners ``j > i`` of particle i), with one
 history slot per pair, so any number of contacts per particle is held: there
-is no fixed-slot table to overflow. The list must be rebuilt when any particle
-has moved more than ``skin / 2`` since the last build.
+is no fixed-slot table to overflow. The lists must be rebuilt before any
+particle has moved ``skin / 2`` since the last build (the integrator bounds
+that by the fastest particle's travel); :func:`rebuild` does all of it.
 """
 from __future__ import annotations
 
@@ -133,24 +134,6 @@ def carry_history(old_start, old_partner, old_hist, start, partner):
 
 
 @njit(cache=True)
-def needs_rebuild(pos, pos_built, skin, periodic, box_w, shift_x, shift_y):
-    """True once some particle moved more than skin/2 since the last build,
-    or more than a skin relative to the walls (which moved by ``shift``)."""
-    lim = 0.25 * skin * skin
-    lim_w = skin * skin
-    for i in range(pos.shape[0]):
-        dx = min_image(pos[i, 0] - pos_built[i, 0], box_w, periodic)
-        dy = pos[i, 1] - pos_built[i, 1]
-        if dx * dx + dy * dy > lim:
-            return True
-        dx -= shift_x
-        dy -= shift_y
-        if dx * dx + dy * dy > lim_w:
-            return True
-    return False
-
-
-@njit(cache=True)
 def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offset_y, skin,
                           wall_hist):
     """For each particle, the walls closer than ``r + skin`` (CSR ``wstart``,
@@ -188,3 +171,19 @@ def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offs
                 k += 1
         wstart[i + 1] = k
     return wstart, wlist
+
+
+@njit(cache=True)
+def rebuild(pos, radius, skin, periodic, box_w, start, partner, hist, wall_a, wall_b, wall_kind,
+            wall_hist, offset_x, offset_y, pos_built, offset_built):
+    """New pair list (history carried over) and wall candidates; records the
+    positions and wall offset of the build. Returns ``(start, partner, hist,
+    wstart, wlist)``."""
+    new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
+    hist = carry_history(start, partner, hist, new_start, new_partner)
+    wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x,
+                                          offset_y, skin, wall_hist)
+    pos_built[:, :] = pos
+    offset_built[0] = offset_x
+    offset_built[1] = offset_y
+    return new_start, new_partner, hist, wstart, wlist
