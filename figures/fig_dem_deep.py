@@ -22,26 +22,37 @@ def load(h0):
     return raw, summ
 
 
+ALT = 0.1   # alternation (T) above which the flights count as period-doubled
+
+
+def _cross(g, y, level, start=0, rising=True):
+    """First Gamma (linear interpolation) after index ``start`` where y crosses level."""
+    for i in range(max(start, 1), len(g)):
+        a, b = y[i - 1], y[i]
+        if np.isfinite(a) and np.isfinite(b) and ((a < level <= b) if rising else (a >= level > b)):
+            return float(g[i - 1] + (g[i] - g[i - 1]) * (level - a) / (b - a)), i
+    return None, None
+
+
 def thresholds_from(summ: pd.DataFrame) -> dict:
-    """Gamma'_1: between the last period-1 and the first period-2 Gamma (majority
-    of seeds); Gamma*_1: first Gamma above it with a single flight time longer than T."""
+    """Gamma'_1: where the odd/even flight alternation first exceeds ALT;
+    Gamma*_1: where it falls back below ALT above Gamma'_1 (one flight time
+    again). Older sweeps without the alternation column fall back to the
+    period classification (first majority period-2)."""
     g = summ.gamma.to_numpy()
+    if "dem_alternation" in summ:
+        alt = summ.dem_alternation.to_numpy()
+        gp, i = _cross(g, alt, ALT)
+        gs = _cross(g, alt, ALT, start=i, rising=False)[0] if i is not None else None
+        return {"gamma_prime": gp, "gamma_star": gs, "method": f"alternation > {ALT} T"}
     kind = summ.dem_kind.to_numpy()
-    out = {"gamma_prime": None, "gamma_star": None}
     p2 = np.where(kind == "period-2")[0]
-    if p2.size:
-        i = p2[0]
-        out["gamma_prime"] = float(0.5 * (g[i] + g[i - 1])) if i > 0 else float(g[i])
-        after = np.where((np.arange(len(g)) > i) & (kind == "period-1")
-                         & (summ.dem_flight_1.to_numpy() > 1.0))[0]
-        if after.size:
-            j = after[0]
-            out["gamma_star"] = float(0.5 * (g[j] + g[j - 1]))
-    return out
+    gp = float(0.5 * (g[p2[0]] + g[p2[0] - 1])) if p2.size and p2[0] > 0 else None
+    return {"gamma_prime": gp, "gamma_star": None, "method": "first period-2 (majority)"}
 
 
 def main():
-    depths = [h for h in (10, 20, 40) if (HERE / "data" / f"deep_h{h}.parquet").exists()]
+    depths = [h for h in (10, 20, 40) if (HERE / "data" / f"deep_h{h}_summary.csv").exists()]
     if 20 not in depths:
         raise SystemExit("run figures/dem_deep_sweep.py first")
     curve = bb.bifurcation_diagram(np.linspace(1.0, 7.2, 1241), 0.0, n_transient=300, n_record=32)
@@ -49,12 +60,18 @@ def main():
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot(curve.gamma, curve.value, ",", color="0.6", label="inelastic ball (fig 7.4)")
     ok = raw[raw.error.isna()]
+    if "all_flights" in ok:   # every detected flight (newer sweeps record them)
+        for g, fl in zip(ok.gamma, ok.all_flights):
+            ax.plot(np.full(len(fl), g), fl, ".", color="C2", ms=2, alpha=0.4)
     for k, col in (("flight_1", "C0"), ("flight_2", "C3")):
         ax.plot(ok.gamma, ok[k], ".", color=col, ms=4, alpha=0.5)
     for k, col in (("1", "C0"), ("2", "C3")):
         ax.errorbar(summ.gamma, summ[f"dem_flight_{k}"], yerr=summ[f"dem_seed_std_{k}"],
                     fmt="o-", ms=3, lw=0.8, color=col, capsize=2,
                     label=f"DEM flight {k} (mean ± seed std)")
+    irr = summ[~summ.dem_kind.str.startswith("period")]
+    ax.plot(irr.gamma, np.full(len(irr), 0.06), "x", color="0.3", ms=5,
+            label="DEM irregular (no period within 0.05 T)")
     thr = {h: thresholds_from(load(h)[1]) for h in depths}
     t20 = thr[20]
     map_gp, map_gs = bb.thresholds(0.0)[1], bb.gamma_star()
@@ -69,6 +86,16 @@ def main():
     ax.set_title("Deep bed (Table 3.1 parameters, h0/d = 20, W/d = 40, 3 seeds) vs the inelastic ball",
                  fontsize=8)
     ax.legend(fontsize=6.5, loc="upper left")
+    if "dem_alternation" in summ:
+        ins = ax.inset_axes([0.62, 0.08, 0.35, 0.3])
+        for h in depths:
+            sh = load(h)[1]
+            if "dem_alternation" in sh:
+                ins.plot(sh.gamma, sh.dem_alternation, "o-", ms=2, lw=0.8, label=f"h0/d={h}")
+        ins.axhline(ALT, color="k", lw=0.6, ls=":")
+        ins.set_title("odd/even flight alternation [T]", fontsize=6)
+        ins.tick_params(labelsize=6)
+        ins.legend(fontsize=5)
     save(fig, "fig_dem_7_4_overlay.png")
 
     fig, ax = plt.subplots(figsize=(7, 2.8))

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 import bounceball as bb
-from dem.measure import classify_period, detect_flights, expansion, temperature_cycles
+from dem.measure import alternation, classify_period, detect_flights, expansion, temperature_cycles
 
 F = 20.0
 W = 1.0e-2   # bed weight [N]
@@ -78,3 +78,11 @@ def test_expansion_and_temperature_cycles():
     assert tc.dissipated.all()
     probes["temperature"] = 1.0
     assert not temperature_cycles(probes).dissipated.any()
+
+
+def test_alternation_separates_period_two():
+    assert alternation([0.7] * 8) == pytest.approx(0.0)
+    assert alternation([0.6, 1.0] * 5) == pytest.approx(0.4)
+    rng = np.random.default_rng(0)
+    noisy = np.array([0.6, 1.0] * 20) + 0.05 * rng.standard_normal(40)
+    assert alternation(noisy) == pytest.approx(0.4, abs=0.05)

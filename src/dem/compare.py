@@ -21,7 +21,7 @@ import pandas as pd
 import bounceball as bb
 from bounceball._checks import check_int, check_real
 
-from .measure import classify_period, detect_flights
+from .measure import alternation, classify_period, detect_flights
 from .scene import Scene
 from .simulation import Simulation
 from .sweep import run_sweep
@@ -66,6 +66,9 @@ def _flight_point(scene: str, gamma: float, seed: int, cycles: float, transient_
                         transient_cycles=transient_cycles, samples_per_cycle=samples_per_cycle)
     ft = list(m["flight_times"]) if m["kind"].startswith("period") else []
     return {"kind": m["kind"], "n_flight_times": len(ft),
+            "all_flights": [float(x) for x in m["flights"]["flight_time"]],
+            "alternation": (alternation(m["flights"]["flight_time"])
+                            if len(m["flights"]) >= 4 else float("nan")),
             "flight_1": ft[0] if ft else float("nan"),
             "flight_2": ft[1] if len(ft) > 1 else float("nan"),
             "cycle_spread": m["spread"], "seconds": m["seconds"]}
@@ -91,7 +94,8 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
         Columns ``gamma``, ``dem_kind`` (most common), ``dem_flight_1``,
         ``dem_flight_2``, ``dem_seed_std_1/2``, ``dem_cycle_spread``,
         ``map_kind``, ``map_flight_1``, ``map_flight_2``, ``diff_1``, ``diff_2``,
-        ``n_seeds``.
+        ``n_seeds``, ``dem_alternation`` (mean over seeds of
+        :func:`dem.measure.alternation`) and its seed std.
     """
     gammas = np.atleast_1d(np.asarray(gammas, float))
     seeds = [check_int("seed", s, 0) for s in seeds]
@@ -122,6 +126,9 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
                 row[f"dem_flight_{k}"] = float(vals.mean()) if len(vals) else float("nan")
                 row[f"dem_seed_std_{k}"] = float(vals.std(ddof=1)) if len(vals) > 1 else float("nan")
             row["dem_cycle_spread"] = float(sel["cycle_spread"].mean())
+            if "alternation" in ok:
+                row["dem_alternation"] = float(ok["alternation"].mean())
+                row["dem_alternation_std"] = float(ok["alternation"].std(ddof=1)) if len(ok) > 1 else float("nan")
         else:
             for k in (1, 2):
                 row[f"dem_flight_{k}"] = row[f"dem_seed_std_{k}"] = float("nan")

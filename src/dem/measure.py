@@ -26,7 +26,7 @@ import pandas as pd
 
 from bounceball._checks import check_int, check_real
 
-__all__ = ["detect_flights", "classify_period", "expansion", "temperature_cycles"]
+__all__ = ["detect_flights", "classify_period", "alternation", "expansion", "temperature_cycles"]
 
 
 def detect_flights(time, floor_force, weight: float, frequency: float,
@@ -131,6 +131,21 @@ def classify_period(flight_times, tol: float = 0.03, max_period: int = 8) -> dic
                     "flight_times": distinct[keep], "spread": spread}
     return {"kind": "chaotic", "period_flights": None, "cycles_per_period": None,
             "flight_times": np.sort(x), "spread": float(x.std())}
+
+
+def alternation(flight_times) -> float:
+    """Period-doubling indicator: ``|mean(odd flights) - mean(even flights)|`` in T.
+
+    Near zero for a motion that repeats every flight; about the difference
+    between the long and the short flight after a period doubling. Less
+    sensitive to cycle-to-cycle scatter than :func:`classify_period`, so it
+    locates Gamma'_1 in noisy beds.
+    """
+    x = np.asarray(flight_times, float)
+    if x.size < 4:
+        raise ValueError("flight_times needs at least 4 flights")
+    n = x.size - x.size % 2
+    return float(abs(x[0:n:2].mean() - x[1:n:2].mean()))
 
 
 def expansion(probes: pd.DataFrame, h_cm0: float, gamma: float, frequency: float,
