@@ -4,7 +4,8 @@ Sparc 20), the same scene in LAMMPS when ``lmp`` is on the PATH, scaling
 with N, memory, the frictionless kernel against the full one, compile time,
 and restitution error against the time step.
 
-Writes ``bench_dem.json``, ``bench_dem.csv`` (scaling) and ``bench_dem.png``.
+Writes ``bench_dem.json``, ``bench_dem.csv`` (scaling) and ``bench_dem.png``
+(``bench_dem_quick.*`` with ``--quick``).
 Run: ``make bench-dem`` (full, ~6 min) or ``python figures/bench_dem.py --quick``
 (6 cycles, smaller scaling runs; used by ``make figures``).
 """
@@ -245,8 +246,9 @@ def main():
     results["kernels"] = kernels(0.5 if args.quick else 2.0)
     rest = restitution_vs_dt()
     results["restitution_vs_dt"] = rest.to_dict(orient="records")
-    (HERE / "bench_dem.json").write_text(json.dumps(results, indent=2, default=float))
-    sc_df.to_csv(HERE / "bench_dem.csv", index=False)
+    stem = "bench_dem_quick" if args.quick else "bench_dem"
+    (HERE / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
+    sc_df.to_csv(HERE / f"{stem}.csv", index=False)
     print(json.dumps({k: v for k, v in results.items() if k not in ("scaling", "restitution_vs_dt")},
                      indent=1, default=float))
     print(sc_df.to_string())
@@ -290,7 +292,7 @@ def main():
     d.set_title("Head-on pair: restitution error vs time step (second order)", fontsize=8)
     d.legend(fontsize=7)
     fig.tight_layout()
-    save(fig, "bench_dem.png")
+    save(fig, f"{stem}.png")
 
 
 if __name__ == "__main__":
