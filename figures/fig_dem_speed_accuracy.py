@@ -53,7 +53,7 @@ def bed_flight(frac_of_tau, overlap, integrator, gamma):
     return dem.measure_flights(sc, cycles=14, transient_cycles=5)
 
 
-def main():
+def run():
     settings = ([("dt", f, 0.01, "leapfrog") for f in (5, 10, 14, 20, 50, 100)]
                 + [("dt", f, 0.01, "verlet") for f in (5, 10, 14, 20, 50)]
                 + [("overlap", 14, o, "leapfrog") for o in (0.001, 0.005, 0.02, 0.05)])
@@ -87,32 +87,59 @@ def main():
         bb.flight_times(2.0, 0.0)
     map_sec = (time.perf_counter() - t) / 20
 
+    print(df.to_string())
+    plot(df, map_ft, map_sec)
+
+
+def plot(df, map_ft, map_sec):
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for (what, integ), grp in df.groupby(["varied", "integrator"]):
+    for (what, integ), grp in df.groupby(["varied", "integrator"], sort=False):
         lab = f"{what} ({integ})"
-        ax[0].loglog(grp.pair_seconds, grp.restitution_error.abs().clip(lower=1e-6), "o-", label=lab)
-        for x, y, f, o in zip(grp.pair_seconds, grp.restitution_error.abs(), grp.steps_per_contact,
-                              grp.overlap):
-            ax[0].annotate(f"τ/{f}" if what == "dt" else f"{o:.1%}", (x, max(y, 1e-6)),
-                           fontsize=6, xytext=(2, 2), textcoords="offset points")
-        okk = grp[grp.status == "ok"]
-        ax[1].plot(okk.bed_seconds, okk.bed_vs_map, "o-", label=lab)
-        bad = grp[grp.status != "ok"]
-        for _, r in bad.iterrows():
-            ax[1].annotate(f"{r.status} (τ/{r.steps_per_contact}, {r.overlap:.1%})",
-                           (ax[1].get_xlim()[0], 0), fontsize=6)
-    ax[0].set_xlabel("wall time per collision [s]")
+        x = grp.steps_per_contact if what == "dt" else grp.overlap * 100
+        if what == "dt":
+            ax[0].loglog(x, grp.restitution_error.abs().clip(lower=1e-6), "o-", label=lab)
+    ov = df[df.varied == "overlap"]
+    ax0b = ax[0].twiny()
+    ax0b.semilogx(ov.overlap * 100, ov.restitution_error.abs(), "s--", color="C2",
+                  label="overlap (leapfrog, τ/14; top axis)")
+    ax0b.set_xlabel("allowed overlap [% of radius] (squares)", fontsize=7)
+    ax[0].set_xlabel("steps per contact (cost per collision is proportional)")
     ax[0].set_ylabel("|restitution error| (e = 0.8 pair)")
-    ax[0].legend(fontsize=6)
+    ax[0].legend(fontsize=6, loc="lower left")
+    ax0b.legend(fontsize=6, loc="upper right")
+    for (what, integ), grp in df.groupby(["varied", "integrator"], sort=False):
+        okk = grp[grp.bed_flight.notna()]
+        ax[1].plot(okk.bed_seconds, okk.bed_vs_map, "o-", label=f"{what} ({integ})")
+        for _, r in okk.iterrows():
+            tag = f"τ/{r.steps_per_contact}" if what == "dt" else f"{r.overlap:.1%}"
+            bad = r.status != "ok"
+            ax[1].annotate(tag + (" ✗" if bad else ""), (r.bed_seconds, r.bed_vs_map), fontsize=6,
+                           color="C3" if bad else "k", xytext=(3, 2), textcoords="offset points")
     ax[1].axhline(0, color="k", lw=0.6)
-    ax[1].set_xlabel("wall time of a 14-cycle deep-bed run [s]")
+    ax[1].set_xlabel("wall time of a 14-cycle deep-bed run (N = 800) [s]")
     ax[1].set_ylabel("DEM flight time - map (e = 0) at Γ = 2 [T]")
-    ax[1].set_title(f"map: {map_ft:.3f} T in {map_sec * 1e3:.2f} ms; DEM: see points", fontsize=8)
+    refused = ", ".join(f"τ/{r.steps_per_contact} {r.integrator}" for _, r in df.iterrows()
+                        if str(r.status).startswith("refused"))
+    ax[1].set_title(f"map answers {map_ft:.3f} T in {map_sec * 1e3:.1f} ms. ✗: Γ = 4.2 run not "
+                    f"classified period-2 (1 seed, 14 cycles).\nRefused (unstable dt): {refused}",
+                    fontsize=7)
     ax[1].legend(fontsize=6)
     fig.tight_layout()
     save(fig, "fig_dem_speed_accuracy.png")
-    print(df.to_string())
-    print("map seconds", map_sec)
+
+
+def main():
+    import sys
+    if "--plot-only" in sys.argv:
+        df = pd.read_csv(HERE / "data" / "speed_accuracy.csv")
+        t = time.perf_counter()
+        for _ in range(20):
+            bb.flight_times(2.0, 0.0)
+        plot(df, bb.flight_times(2.0, 0.0).flight_times[0], (time.perf_counter() - t) / 20)
+        return
+    run()
+
+
 
 
 if __name__ == "__main__":
