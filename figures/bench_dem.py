@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 import dem
-from _common import HERE, save
+from _common import HERE, head_on_pair, save
 from _common import compile_time as shared_compile_time
 
 THESIS_CPU_HOURS = 8.1
@@ -197,25 +197,11 @@ def kernels(cycles: float) -> dict:
 
 def restitution_vs_dt() -> pd.DataFrame:
     rows = []
-    r = 0.5e-3
-    v0 = 1000 * r
     for e in (0.3, 0.8, 0.95):
         for frac in (0.15, 0.1, 0.07, 0.05, 0.03, 0.02, 0.01):
-            sc = dem.Scene(n_particles=2, d_min=2 * r, d_max=2 * r, width=0.05, gravity=0.0,
-                           gamma=0.0, init_speed=0.0, settle_time=0.0, mu_pp=0.0, mu_pw=0.0,
-                           e_pp=e, dt_fraction=frac, dt_policy="warn")
-            sim = dem.Simulation(sc)
-            sim.set_state(pos=[[0.02, 0.01], [0.02 + 2 * r * 1.001, 0.01]],
-                          vel=[[v0 / 2, 0.0], [-v0 / 2, 0.0]])
-            steps = 0
-            while True:
-                sim.step(10, vibrate=False)
-                steps += 10
-                if sim._stats[3] == 0 and steps > 20:
-                    break
-            e_meas = (sim.vel[1, 0] - sim.vel[0, 0]) / v0
+            e_meas, dt, _ = head_on_pair(e, dt_fraction=frac)
             tau = dem.contact_parameters(e).duration
-            rows.append({"restitution": e, "dt_fraction": frac, "steps_per_contact": tau / sim.dt,
+            rows.append({"restitution": e, "dt_fraction": frac, "steps_per_contact": tau / dt,
                          "measured": e_meas, "relative_error": e_meas / e - 1})
     return pd.DataFrame(rows)
 

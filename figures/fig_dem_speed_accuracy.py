@@ -18,31 +18,17 @@ import pandas as pd
 
 import bounceball as bb
 import dem
-from _common import HERE, save
+from _common import HERE, head_on_pair, save
 
-R = 0.5e-3
 DEEP = dict(n_particles=800, width=40e-3)
 
 
 def pair_error(e, frac_of_tau, overlap, integrator):
     """Head-on pair at the reference velocity: relative restitution error and
-    time per collision."""
-    v0 = 1000 * R
-    c = dem.contact_parameters(e, overlap=overlap)
-    dt = c.duration / frac_of_tau
-    sc = dem.Scene(n_particles=2, d_min=2 * R, d_max=2 * R, width=0.05, gravity=0.0, gamma=0.0,
-                   init_speed=0.0, settle_time=0.0, mu_pp=0.0, mu_pw=0.0, e_pp=e, e_pw=e,
-                   overlap=overlap, dt=dt, dt_policy="warn", integrator=integrator)
-    sim = dem.Simulation(sc, samples_per_cycle=1)
-    sim.set_state(pos=[[0.02, 0.01], [0.02 + 2 * R * 1.001, 0.01]], vel=[[v0 / 2, 0], [-v0 / 2, 0]])
-    t = time.perf_counter()
-    steps = 0
-    while True:
-        sim.step(5, vibrate=False)
-        steps += 5
-        if sim._stats[3] == 0 and steps > 10:
-            break
-    return (sim.vel[1, 0] - sim.vel[0, 0]) / v0 / e - 1, time.perf_counter() - t
+    wall time per collision."""
+    dt = dem.contact_parameters(e, overlap=overlap).duration / frac_of_tau
+    e_meas, _, sec = head_on_pair(e, overlap=overlap, dt=dt, integrator=integrator)
+    return e_meas / e - 1, sec
 
 
 def bed_flight(frac_of_tau, overlap, integrator, gamma):
