@@ -14,6 +14,7 @@ import bounceball as bb
 from _common import HERE, save
 
 COLORS = {"period-1": "C0", "period-2": "C3", "period-3": "C4", "period-4": "C1", "chaotic": "0.5"}
+LABELS = {"chaotic": "irregular (no period within 0.05 T)"}
 
 
 def load(h0):
@@ -98,18 +99,25 @@ def main():
         ins.legend(fontsize=5)
     save(fig, "fig_dem_7_4_overlay.png")
 
-    fig, ax = plt.subplots(figsize=(7, 2.8))
+    fig, ax = plt.subplots(figsize=(7, 3.2))
     for yi, h in enumerate(depths):
         s = load(h)[1]
         for g, k in zip(s.gamma, s.dem_kind):
             ax.scatter(g, h, color=COLORS.get(k, "k"), marker="s", s=60)
+        if "dem_alternation" in s:
+            big = s[s.dem_alternation > ALT]
+            ax.scatter(big.gamma, np.full(len(big), h), facecolor="none", edgecolor="k", marker="o",
+                       s=110, lw=0.8)
     for k, c in COLORS.items():
-        ax.scatter([], [], color=c, marker="s", label=k)
+        ax.scatter([], [], color=c, marker="s", label=LABELS.get(k, k))
+    ax.scatter([], [], facecolor="none", edgecolor="k", marker="o", label=f"alternation > {ALT} T")
     ax.set_yticks(depths)
+    ax.set_ylim(min(depths) - 8, max(depths) + 8)
     ax.set_xlabel("Γ")
     ax.set_ylabel("h0/d")
-    ax.legend(fontsize=6.5, ncol=5, loc="upper center", bbox_to_anchor=(0.5, 1.3))
-    ax.set_title("DEM flight behaviour (majority of 3 seeds)", fontsize=8, pad=28)
+    ax.legend(fontsize=6, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.22))
+    fig.suptitle("DEM flight behaviour (majority of 3 seeds; Table 3.1 parameters, W/d = 40)",
+                 fontsize=8)
     save(fig, "fig_dem_phase_map.png")
     result = {"map": {"gamma_prime": map_gp, "gamma_star": map_gs},
               "dem": {str(h): thr[h] for h in depths},
