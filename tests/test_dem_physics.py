@@ -54,8 +54,8 @@ def test_restitution_matches_request_at_fine_dt(e):
 
 def test_restitution_error_at_default_dt_is_small_and_reported():
     errs = {e: abs(measured_pair_restitution(e, 0.1) / e - 1) for e in (0.3, 0.8)}
-    # about 14 steps per contact: a few per cent at most (charted by the benchmark)
-    assert all(err < 0.05 for err in errs.values()), errs
+    # about 14 steps per contact: -2.7 % at e = 0.3, -0.4 % at 0.8 (charted by the benchmark)
+    assert all(err < 0.035 for err in errs.values()), errs
 
 
 def test_oblique_frictional_collision_conserves_momenta():
@@ -100,9 +100,11 @@ def test_friction_regimes_on_an_incline(mu, tilt, regime):
         assert abs(slip) > 0.1 * abs(sim.vel[0, 0])
 
 
-def gas_energy_drift(dt_fraction, steps=100000):
-    sc = lone(40, e_pp=1.0, e_pw=1.0, width=0.02, lid=0.02, init_speed=0.3, seed=4,
-              dt_fraction=dt_fraction)
+def gas_energy_drift(dt_fraction, steps=100000, n=40, d_min=2 * R):
+    """Largest relative change of the energy of an e = 1, mu = 0 gas in a
+    closed box, sampled whenever no contact is open (then it is all kinetic)."""
+    sc = lone(n, e_pp=1.0, e_pw=1.0, width=0.02, lid=0.02, init_speed=0.3, seed=4,
+              dt_fraction=dt_fraction, d_min=d_min)
     sim = dem.Simulation(sc)
     ke = []
     chunk = steps // 100
@@ -114,16 +116,35 @@ def gas_energy_drift(dt_fraction, steps=100000):
     return max(abs(k / ke[0] - 1) for k in ke)
 
 
-def test_elastic_frictionless_gas_energy_drift_is_second_order():
-    """e = 1, mu = 0: kinetic energy between collisions. Each collision of
-    ~14 steps misses by O((w dt)^2) (about 0.8 % rms at the default dt; the
-    sign varies with the entry timing), so the drift is a random walk that
-    shrinks ~dt^2. Over 1e5 default steps it is about 2 %, above the 1e-3
-    the issue asks for (reported in the README)."""
-    d_default = gas_energy_drift(0.1)
-    d_fine = gas_energy_drift(0.025, steps=400000)
-    assert d_default < 0.05
-    assert d_fine < d_default / 6          # second order: ideally 16x
+@pytest.mark.parametrize("n, d_min", [(40, 2 * R), (120, 1.6 * R)])
+def test_elastic_frictionless_gas_conserves_energy(n, d_min):
+    """e = 1, mu = 0: over 1e5 default steps (about 14 per contact) the energy
+    drifts by less than 1e-3 (issue 3), for a monodisperse and a polydisperse
+    gas. Each collision misses by O(dt^4) with zero mean (contact.normal_force),
+    so halving dt must cut the drift by well over 4 (a second-order scheme)."""
+    d_default = gas_energy_drift(0.1, n=n, d_min=d_min)
+    d_fine = gas_energy_drift(0.05, steps=200000, n=n, d_min=d_min)
+    assert d_default < 1e-3
+    assert d_fine < d_default / 4
+
+
+def test_elastic_collision_energy_error_has_no_bias():
+    """Head-on e = 1 pair at 20 entry timings within a step: the energy error
+    of one collision is below 2e-4 and averages to zero (|mean| < rms / 10):
+    touch and separation are handled symmetrically."""
+    errs = []
+    for phase in np.linspace(0.0, 1.0, 20, endpoint=False):
+        sc = lone(2, e_pp=1.0)
+        sim = dem.Simulation(sc)
+        gap = V0 * sim.dt * (phase + 3)
+        sim.set_state(pos=[[0.02, 0.01], [0.02 + 2 * R + gap, 0.01]],
+                      vel=[[V0 / 2, 0.0], [-V0 / 2, 0.0]])
+        run_until_apart(sim)
+        errs.append(((sim.vel[1, 0] - sim.vel[0, 0]) / V0) ** 2 - 1)
+    errs = np.array(errs)
+    rms = np.sqrt((errs ** 2).mean())
+    assert 0 < rms < 2e-4
+    assert abs(errs.mean()) < rms / 10
 
 
 def test_static_bed_carries_its_weight_and_never_lifts_below_one_g():

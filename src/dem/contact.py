@@ -6,7 +6,7 @@ Per contact of particle i with j (or a wall), ``n`` points from i to j,
 * Normal (2.4): ``F_n = (-k_n Delta + nu_n (dv . n)) n`` on i; the linear
   spring-dashpot is not clipped, so a collision's restitution is exactly (2.17).
   Contacts that begin or end within a step get the step-averaged force of
-  :func:`normal_force` (pairs up to ``|v_n| dt / 2`` apart are included).
+  :func:`normal_force` (pairs up to ``0.625 |v| dt`` apart are included).
 * Tangential (2.6)-(2.9): the spring ``delta_s`` integrates the relative
   tangential velocity at the contact (2.5), ``F_s = k_s delta_s s``, and is
   reset to ``mu |F_n| / k_s`` (keeping its sign) whenever the spring force
@@ -34,26 +34,42 @@ from .neighbors import min_image
 
 
 @njit(cache=True, inline="always")
-def normal_force(delta, vn, kn, nu, dt):
+def normal_force(delta, vn, vn_half, inv_mass, kn, nu, dt):
     """Normal force (2.4) on i along n, averaged over the step's impulse interval.
 
-    A leap-frog force at ``t_n`` stands for the interval ``t_n +- dt/2``. Far
-    from first touch and separation this is the plain ``-k_n Delta + nu v_n``.
-    When the contact starts or ends inside that interval (``|Delta| <
-    |v_n| dt / 2``, with the overlap changing at rate ``-v_n``), the force is
-    its exact average over the interval: the dashpot acts for the fraction of
-    the interval in contact and the spring for the matching triangle. The
-    spring's kink and the dashpot's jump at touch and separation then cost
-    O(dt^2) instead of O(dt) per collision, so restitution and (for e = 1)
-    energy converge at second order. ``dt = 0``: the instantaneous force.
+    ``vn`` is the normal relative velocity ``(v_j - v_i) . n`` predicted to the
+    force time, ``vn_half`` the same from the stored half-step velocities and
+    ``inv_mass`` the contact's ``1/m*``.
+
+    A force at ``t_n`` stands for the interval ``t_n +- dt/2``. Far from first
+    touch and separation this is the plain ``-k_n Delta + nu v_n``. When the
+    contact starts or ends inside that interval (``|Delta| < |v_n| dt / 2``,
+    with the overlap changing at rate ``-v_n``), the force is its exact
+    average over the interval: the dashpot acts for the fraction ``phi`` of
+    the interval in contact and the spring for the matching triangle,
+    ``-k_n (Delta + |v_n| dt/2) phi / 2``. There ``v_n`` is the time-symmetric
+    ``vn_half - (dt/2) F / m*`` (solved by three fixed-point sweeps, each
+    contracting by ~(w dt)^2/4), so touch and separation are treated alike:
+    for e = 1 the energy error of a collision is then of zero mean, about
+    3e-5 rms at 14 steps per contact and O(dt^4), instead of an O(dt^2) bias.
+    ``dt = 0``: the instantaneous force.
     """
     half = 0.5 * abs(vn) * dt
-    if delta >= half:
+    if delta >= 1.25 * half:
         return -kn * delta + nu * vn
-    if delta <= -half:
-        return 0.0
-    frac = (delta + half) / (2.0 * half)
-    return -kn * (delta + half) * frac + nu * vn * frac
+    f = 0.0
+    v = vn_half
+    for _ in range(3):
+        half = 0.5 * abs(v) * dt
+        if delta >= half:
+            f = -kn * delta + nu * v
+        elif delta <= -half:
+            f = 0.0
+        else:
+            frac = (delta + half) / (2.0 * half)
+            f = -0.5 * kn * (delta + half) * frac + nu * v * frac
+        v = vn_half - 0.5 * dt * f * inv_mass
+    return f
 
 
 @njit(cache=True, inline="always")

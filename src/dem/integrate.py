@@ -99,7 +99,7 @@ def sweep(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, fo
             dvy = v_eval[j, 1] - v_eval[i, 1]
             touching = d2 < rs * rs
             if not touching:
-                reach = rs + h * math.sqrt(dvx * dvx + dvy * dvy)
+                reach = rs + 1.25 * h * math.sqrt(dvx * dvx + dvy * dvy)
                 if d2 >= reach * reach:
                     if frictional and hist[k] != 0.0:
                         hist[k] = 0.0   # (write only when needed: saves memory traffic)
@@ -108,7 +108,9 @@ def sweep(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, fo
             nx = dx / d
             ny = dy / d
             delta = rs - d
-            fn = normal_force(delta, dvx * nx + dvy * ny, kn, nu, dt)   # along n, on i
+            vn_half = (vel[j, 0] - vel[i, 0]) * nx + (vel[j, 1] - vel[i, 1]) * ny
+            fn = normal_force(delta, dvx * nx + dvy * ny, vn_half,           # along n, on i
+                              1.0 / mass[i] + 1.0 / mass[j], kn, nu, dt)
             fx = fn * nx
             fy = fn * ny
             if touching:
@@ -146,7 +148,7 @@ def sweep(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, fo
             dvy = wvy - v_eval[i, 1]
             touching = d2 < ri * ri
             if not touching:
-                reach = ri + h * math.sqrt(dvx * dvx + dvy * dvy)
+                reach = ri + 1.25 * h * math.sqrt(dvx * dvx + dvy * dvy)
                 if d2 >= reach * reach:
                     if frictional and wall_hist[i, w] != 0.0:
                         wall_hist[i, w] = 0.0
@@ -155,7 +157,9 @@ def sweep(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, fo
             nx = dx / d
             ny = dy / d
             delta = ri - d
-            fn = normal_force(delta, dvx * nx + dvy * ny, kw_n, nu_w, dt)
+            vn_half = (wvx - vel[i, 0]) * nx + (wvy - vel[i, 1]) * ny
+            fn = normal_force(delta, dvx * nx + dvy * ny, vn_half, 1.0 / mass[i],
+                              kw_n, nu_w, dt)
             fx = fn * nx
             fy = fn * ny
             if touching:
