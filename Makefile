@@ -26,9 +26,9 @@ test-slow: $(STAMP)
 bench: $(STAMP)
 	$(PY) figures/bench_impact_solver.py
 
-# DEM-vs-map figures (issue 4): long sweeps, about an hour on 2 cores; resumable
+# DEM-vs-map figures (issue 4): long sweeps, about 1.5 h on 2 cores; resumable
 figures-dem: $(STAMP)
-	cd figures && ../$(PY) dem_deep_sweep.py && ../$(PY) fig_dem_deep.py \
+	cd figures && ../$(PY) dem_deep_sweep.py --full-width && ../$(PY) fig_dem_deep.py \
 	  && ../$(PY) fig_dem_shallow.py && ../$(PY) fig_dem_speed_accuracy.py
 
 bench-dem: $(STAMP)

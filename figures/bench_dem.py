@@ -58,6 +58,25 @@ def table_2_3(cycles: float, sim: dem.Simulation) -> dict:
             "rebuilds": res.rebuilds}
 
 
+def _one_table_2_3_run(seed: int, cycles: float) -> tuple[int, float]:
+    sim = settled(dem.Scene.preset("table_2_3", seed=seed))
+    res = sim.run(cycles)
+    return res.steps * sim.scene.n_particles, res.seconds
+
+
+def sweep_throughput(cycles: float, runs: int = 2) -> dict:
+    """Sweep mode: ``runs`` independent Table 2.3 runs at once, one process per
+    core (what dem.run_sweep does); aggregate particle-steps per second of the
+    stepping (each run's own loop time, overlapped)."""
+    import concurrent.futures as cf
+    with cf.ProcessPoolExecutor(runs) as pool:
+        out = list(pool.map(_one_table_2_3_run, range(runs), [cycles] * runs))
+    psteps = sum(o[0] for o in out)
+    slowest = max(o[1] for o in out)
+    return {"runs": runs, "cycles_each": cycles, "particle_steps": psteps,
+            "slowest_run_seconds": slowest, "aggregate_particle_steps_per_s": psteps / slowest}
+
+
 # ----------------------------------------------------------------- LAMMPS
 def lammps_input(sim: dem.Simulation, steps: int, folder: str) -> str:
     """The Table 2.3 scene as a LAMMPS input (GRANULAR: hooke + velocity
@@ -226,6 +245,11 @@ def main():
         results["ratio_vs_lammps_2_ranks_on_1_core"] = (
             results["table_2_3"]["particle_steps_per_s"]
             / results["lammps_2_ranks"]["particle_steps_per_s"])
+    results["sweep_2_runs"] = sweep_throughput(cycles / 3)
+    if results["lammps_2_ranks"].get("particle_steps_per_s"):
+        results["ratio_sweep_2_runs_vs_lammps_2_ranks"] = (
+            results["sweep_2_runs"]["aggregate_particle_steps_per_s"]
+            / results["lammps_2_ranks"]["particle_steps_per_s"])
     sizes = (1000, 10000, 100000)
     sc_df = scaling(base, sizes, 500 if args.quick else 2000)
     results["scaling"] = sc_df.to_dict(orient="records")
@@ -242,13 +266,15 @@ def main():
 
     fig, ax = plt.subplots(2, 2, figsize=(10, 7))
     a = ax[0, 0]
-    labels = ["dem (1 core)"]
-    vals = [results["table_2_3"]["particle_steps_per_s"]]
+    labels = ["dem (1 core)", "dem sweep\n(2 runs, 2 cores)"]
+    vals = [results["table_2_3"]["particle_steps_per_s"],
+            results["sweep_2_runs"]["aggregate_particle_steps_per_s"]]
     for k, lab in (("lammps_1_rank", "LAMMPS 1 rank"), ("lammps_2_ranks", "LAMMPS 2 ranks")):
         if results[k].get("particle_steps_per_s"):
             labels.append(lab)
             vals.append(results[k]["particle_steps_per_s"])
-    a.bar(labels, np.array(vals) / 1e6, color=["C0"] + ["C1"] * (len(vals) - 1))
+    a.bar(labels, np.array(vals) / 1e6, color=["C0", "C2"] + ["C1"] * (len(vals) - 2))
+    a.tick_params(axis="x", labelsize=7)
     a.set_ylabel("million particle-steps / s")
     t23 = results["table_2_3"]
     a.set_title(f"Table 2.3 scene (N = 1000, walls, μ = 0.1): 60 cycles in "

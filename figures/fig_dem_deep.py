@@ -17,9 +17,13 @@ COLORS = {"period-1": "C0", "period-2": "C3", "period-3": "C4", "period-4": "C1"
 LABELS = {"chaotic": "irregular (no period within 0.05 T)"}
 
 
-def load(h0):
-    raw = pd.read_parquet(HERE / "data" / f"deep_h{h0}.parquet")
-    summ = pd.read_csv(HERE / "data" / f"deep_h{h0}_summary.csv")
+def stem(h0, width_d=40):
+    return f"deep_h{h0}" + ("" if width_d == 40 else f"_w{width_d}")
+
+
+def load(h0, width_d=40):
+    raw = pd.read_parquet(HERE / "data" / f"{stem(h0, width_d)}.parquet")
+    summ = pd.read_csv(HERE / "data" / f"{stem(h0, width_d)}_summary.csv")
     return raw, summ
 
 
@@ -57,7 +61,9 @@ def main():
     if 20 not in depths:
         raise SystemExit("run figures/dem_deep_sweep.py first")
     curve = bb.bifurcation_diagram(np.linspace(1.0, 7.2, 1241), 0.0, n_transient=300, n_record=32)
-    raw, summ = load(20)
+    full = (HERE / "data" / f"{stem(20, 100)}_summary.csv").exists()
+    width_main = 100 if full else 40
+    raw, summ = load(20, width_main)
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot(curve.gamma, curve.value, ",", color="0.6", label="inelastic ball (fig 7.4)")
     ok = raw[raw.error.isna()]
@@ -70,11 +76,18 @@ def main():
         ax.errorbar(summ.gamma, summ[f"dem_flight_{k}"], yerr=summ[f"dem_seed_std_{k}"],
                     fmt="o-", ms=3, lw=0.8, color=col, capsize=2,
                     label=f"DEM flight {k} (mean ± seed std)")
+    if full:   # the narrowed bed beside the full-width one
+        s40 = load(20)[1]
+        ax.plot(s40.gamma, s40.dem_flight_1, "-", color="C0", lw=0.6, alpha=0.6,
+                label="DEM flight 1, W/d = 40")
+        ax.plot(s40.gamma, s40.dem_flight_2, "-", color="C3", lw=0.6, alpha=0.6)
     irr = summ[~summ.dem_kind.str.startswith("period")]
     ax.plot(irr.gamma, np.full(len(irr), 0.06), "x", color="0.3", ms=5,
             label="DEM irregular (no period within 0.05 T)")
     thr = {h: thresholds_from(load(h)[1]) for h in depths}
-    t20 = thr[20]
+    if full:
+        thr["20_w100"] = thresholds_from(summ)
+    t20 = thr["20_w100" if full else 20]
     map_gp, map_gs = bb.thresholds(0.0)[1], bb.gamma_star()
     for x, name, col in ((map_gp, "map Γ'₁", "k"), (map_gs, "map Γ*₁", "k"),
                          (t20["gamma_prime"], "DEM Γ'₁", "C3"), (t20["gamma_star"], "DEM Γ*₁", "C3")):
@@ -84,8 +97,8 @@ def main():
     ax.set_xlabel("Γ")
     ax.set_ylabel("flight time / T")
     ax.set_ylim(0, 2.6)
-    ax.set_title("Deep bed (Table 3.1 parameters, h0/d = 20, W/d = 40, 3 seeds) vs the inelastic ball",
-                 fontsize=8)
+    ax.set_title(f"Deep bed (Table 3.1 parameters, h0/d = 20, W/d = {width_main}, 3 seeds) "
+                 "vs the inelastic ball", fontsize=8)
     ax.legend(fontsize=6.5, loc="upper left")
     if "dem_alternation" in summ:
         ins = ax.inset_axes([0.62, 0.08, 0.35, 0.3])
@@ -93,6 +106,8 @@ def main():
             sh = load(h)[1]
             if "dem_alternation" in sh:
                 ins.plot(sh.gamma, sh.dem_alternation, "o-", ms=2, lw=0.8, label=f"h0/d={h}")
+        if full:
+            ins.plot(summ.gamma, summ.dem_alternation, "k.-", ms=2, lw=0.8, label="20, W/d=100")
         ins.axhline(ALT, color="k", lw=0.6, ls=":")
         ins.set_title("odd/even flight alternation [T]", fontsize=6)
         ins.tick_params(labelsize=6)
@@ -120,7 +135,8 @@ def main():
                  fontsize=8)
     save(fig, "fig_dem_phase_map.png")
     result = {"map": {"gamma_prime": map_gp, "gamma_star": map_gs},
-              "dem": {str(h): thr[h] for h in depths},
+              "dem": {str(h): v for h, v in thr.items()},
+              "dem_note": "keys: h0/d at W/d = 40; '20_w100': h0/d = 20 at the thesis's W/d = 100",
               "thesis_simulation": {"gamma_prime": 3.6, "gamma_star": 4.8},
               "thesis_experiment_gamma_prime": {"10": 4.2, "40": 3.0}}
     (HERE / "data" / "deep_thresholds.json").write_text(json.dumps(result, indent=2))

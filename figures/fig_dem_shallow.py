@@ -2,8 +2,11 @@
 periodic, 20 Hz): expansion vs Gamma (fig 4.8) with the sudden expansion
 located, granular temperature vs time at Gamma = 1.7 and 1.8 (fig 4.9), and
 the drop-test effective restitution against the e that the map infers from
-the measured critical Gamma (ch. 4.4). Writes ``fig_dem_4_8.png``,
-``fig_dem_4_9.png`` and ``data/shallow.json`` (+ ``data/shallow.parquet``)."""
+the measured critical Gamma (ch. 4.4), as a function of how dilated the bed
+is when dropped, beside the dilation the vibrated bed has at impact. Writes
+``fig_dem_4_8.png``, ``fig_dem_4_9.png``, ``fig_dem_effective_restitution.png``
+and ``data/shallow.json`` (+ ``data/shallow.parquet``). About 15 minutes on
+two cores with the thesis's 5 s transient + 5 s average."""
 from __future__ import annotations
 
 import argparse
@@ -33,14 +36,15 @@ def expansion_point(scene: str, gamma: float, seed: int, transient: float, avera
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--transient", type=float, default=2.0, help="s (thesis: 5)")
-    ap.add_argument("--average", type=float, default=3.0, help="s (thesis: 5)")
+    ap.add_argument("--transient", type=float, default=5.0, help="s (thesis: 5)")
+    ap.add_argument("--average", type=float, default=5.0, help="s (thesis: 5)")
     a = ap.parse_args()
     scene = dem.Scene.preset("table_4_1")
     pts = dem.grid(scene=[scene.to_toml()], gamma=list(GAMMAS), seed=list(range(a.seeds)),
                    transient=[a.transient], average=[a.average])
     raw = dem.run_sweep(expansion_point, pts, HERE / "data" / "shallow.parquet")
-    ok = raw[raw.error.isna()]
+    ok = raw[raw.error.isna() & np.isclose(raw.transient, a.transient)
+             & np.isclose(raw.average, a.average) & (raw.seed < a.seeds)]
     summ = ok.groupby("gamma").expansion.agg(["mean", "std"]).reset_index()
     jumps = np.diff(summ["mean"].to_numpy())
     k = int(np.argmax(jumps[: int(np.searchsorted(summ.gamma, 3.0))]))
@@ -61,29 +65,72 @@ def main():
     save(fig, "fig_dem_4_8.png")
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    diss = {}
+    diss, dil_impact = {}, {}
+    h0 = dem.rest_height(scene)
+    base = scene.d_max / 2
     for gamma, col in ((1.7, "C0"), (1.8, "C3")):
-        sim = dem.Simulation(scene.replace(gamma=gamma), samples_per_cycle=50)
-        res = sim.run(12)
-        p = res.probes[res.probes.cycle > 6]
-        ax.plot(p.time - p.time.iloc[0], p.temperature, color=col, lw=1, label=f"Γ = {gamma}")
-        tc = dem.measure.temperature_cycles(p)
-        diss[gamma] = float(tc.dissipated.mean())
+        shares, dils = [], []
+        for seed in range(a.seeds):
+            sim = dem.Simulation(scene.replace(gamma=gamma, seed=seed), samples_per_cycle=50)
+            res = sim.run(26)
+            p = res.probes[res.probes.cycle > 6]
+            if seed == 0:
+                ax.plot(p.time - p.time.iloc[0], p.temperature, color=col, lw=1,
+                        label=f"Γ = {gamma} (seed 0)")
+            shares.append(float(dem.measure.temperature_cycles(p).dissipated.mean()))
+            fl = dem.measure.detect_flights(p.time, p.floor_normal, sim.mass.sum() * scene.gravity,
+                                            scene.frequency)
+            idx = np.searchsorted(p.time.to_numpy(), fl.impact.to_numpy()) - 1
+            hc = p.com_height.to_numpy()[idx[idx >= 0]]
+            dils += list((hc - base) / (h0 - base) - 1)
+        diss[gamma] = {"mean": float(np.mean(shares)), "std": float(np.std(shares, ddof=1)),
+                       "per_seed": shares}
+        dil_impact[gamma] = {"mean": float(np.mean(dils)), "std": float(np.std(dils, ddof=1)),
+                             "n_impacts": len(dils)}
     ax.set_xlabel("time [s] (after 6 cycles)")
     ax.set_ylabel("granular temperature γ [m²/s²]")
     ax.set_yscale("log")
-    ax.set_title("Granular temperature per unit mass (4.15), fig 4.9; share of cycles "
-                 f"dissipated: Γ=1.7: {diss[1.7]:.0%}, Γ=1.8: {diss[1.8]:.0%}", fontsize=8)
+    ax.set_title("Granular temperature per unit mass (4.15), fig 4.9. Cycles dissipated "
+                 f"(20 cycles x {a.seeds} seeds):\nΓ=1.7: {diss[1.7]['mean']:.0%} ± "
+                 f"{diss[1.7]['std']:.0%}, Γ=1.8: {diss[1.8]['mean']:.0%} ± {diss[1.8]['std']:.0%}",
+                 fontsize=8)
     ax.legend(fontsize=7)
     save(fig, "fig_dem_4_9.png")
 
-    drops = [dem.effective_restitution(scene.replace(seed=s)) for s in range(a.seeds)]
-    e_eff = [d["e_eff"] for d in drops]
-    result = {"gamma_c": gamma_c,
-              "e_from_gamma_c_saddle_node": bb.restitution_from_threshold(gamma_c, "saddle-node"),
+    dilations = [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
+    drops = pd.DataFrame([{"dilation": dl, "seed": sd, "e_eff": dem.effective_restitution(
+        scene.replace(seed=sd), dilation=dl)["e_eff"]} for dl in dilations for sd in range(a.seeds)])
+    de = drops.groupby("dilation").e_eff.agg(["mean", "std"]).reset_index()
+    e_sn = bb.restitution_from_threshold(gamma_c, "saddle-node")
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    ax.plot(drops.dilation, drops.e_eff, ".", color="0.6", ms=4, label="each seed")
+    ax.errorbar(de.dilation, de["mean"], yerr=de["std"], fmt="o-", color="C0", capsize=2,
+                label=f"drop test, mean ± seed std ({a.seeds} seeds)")
+    ax.axhline(0.11, color="k", ls=":", lw=0.8)
+    ax.text(0.02, 0.115, "thesis drop test: 0.11", fontsize=7)
+    ax.axhline(e_sn, color="C3", ls="--", lw=0.8)
+    ax.text(0.02, e_sn + 0.005, f"map's e from Γc = {gamma_c:.2f} (4.12): {e_sn:.2f}", fontsize=7,
+            color="C3")
+    for gamma, col in ((1.7, "C1"), (1.8, "C2")):
+        d = dil_impact[gamma]
+        ax.axvspan(d["mean"] - d["std"], d["mean"] + d["std"], color=col, alpha=0.2,
+                   label=f"vibrated bed's dilation at impact, Γ = {gamma}")
+    ax.set_xscale("symlog", linthresh=0.02)
+    ax.set_xlabel("dilation of the dropped bed (height above the lowest centres x (1 + dilation))")
+    ax.set_ylabel("effective restitution e_eff")
+    ax.set_title("Drop test of the Table 4.1 bed (2 d drop onto a fixed floor)", fontsize=8)
+    ax.legend(fontsize=6, loc="upper right")
+    save(fig, "fig_dem_effective_restitution.png")
+
+    compact = drops[drops.dilation == 0].e_eff
+    result = {"gamma_c": gamma_c, "transient_s": a.transient, "average_s": a.average,
+              "seeds": a.seeds,
+              "e_from_gamma_c_saddle_node": e_sn,
               "e_from_gamma_c_period_doubling": bb.restitution_from_threshold(
                   max(gamma_c, 1.0), "period-doubling"),
-              "e_eff_drop_mean": float(np.mean(e_eff)), "e_eff_drop_std": float(np.std(e_eff, ddof=1)),
+              "e_eff_drop_mean": float(compact.mean()), "e_eff_drop_std": float(compact.std(ddof=1)),
+              "e_eff_vs_dilation": de.to_dict(orient="records"),
+              "dilation_at_impact": dil_impact,
               "thesis": {"gamma_c": "1.7-1.8", "e_eff_drop": 0.11, "e_from_gamma_c": 0.27},
               "dissipated_share": diss, "expansion": summ.to_dict(orient="records")}
     (HERE / "data" / "shallow.json").write_text(json.dumps(result, indent=2, default=float))

@@ -1,15 +1,36 @@
-"""DEM speed against accuracy: error against cost for the time step (tau/5 ...
-tau/100 of the contact duration), the stiffness (allowed overlap 0.1 % ... 5 %)
-and the integrator (leap-frog vs velocity Verlet), measured on (a) the
-restitution of a head-on pair (e = 0.8) and (b) the flight time of a deep bed
-at Gamma = 2 against the map's inelastic ball; each setting is also run at
-Gamma = 4.2 to see whether it still finds the period doubling (c). Failures are
-marked: refused time step, runaway overlaps (> 3 % of a radius), wrong period.
-Also the map and the DEM answering the same question (flight time at Gamma = 2),
-with their costs. Writes ``fig_dem_speed_accuracy.png`` and
-``data/speed_accuracy.csv``."""
+"""DEM speed against accuracy, and the map against the DEM (issue 4).
+
+Error against cost for the time step (tau/3 ... tau/100 of the contact
+duration tau), the stiffness (allowed overlap 0.1 % ... 5 %) and the
+integrator (leap-frog vs velocity Verlet), measured on
+
+(a) the restitution of one head-on pair (e = 0.8) against the one asked for;
+(b) the flight time of a deep bed at Gamma = 2 against the map's inelastic
+    ball (e = 0, thesis ch. 7.2);
+(c) the bed's period-doubling Gamma'_1, located per seed where the odd/even
+    flight alternation first exceeds 0.1 T on Gamma = 3.2 ... 4.4.
+
+The bed is the Table 3.1 scene at h0/d = 10, W/d = 40 (400 particles), three
+seeds, 20 cycles after a 6-cycle transient, so that every setting gets the
+same statistics. Failures are marked: a time step the scene refuses (above
+its stability limit; such steps are also forced with ``dt_policy="warn"`` to
+show what happens), runs that blow up, runaway overlaps (contact-steps above
+3 % of a radius), and a wrong bifurcation (no period-1 at Gamma = 2, or no
+doubling found).
+
+Cost is counted in particle-steps (machine independent) and in the measured
+single-core seconds of each run (the sweep runs one point per core).
+
+Writes ``data/speed_accuracy.csv`` (one row per setting),
+``data/speed_accuracy_raw.parquet`` (every run; resumable),
+``fig_dem_speed_accuracy.png`` and ``fig_map_vs_dem_cost.png``.
+Run: ``python figures/fig_dem_speed_accuracy.py [--plot-only]`` (about 30 min
+on two cores).
+"""
 from __future__ import annotations
 
+import json
+import sys
 import time
 
 import matplotlib.pyplot as plt
@@ -20,112 +41,271 @@ import bounceball as bb
 import dem
 from _common import HERE, head_on_pair, save
 
-DEEP = dict(n_particles=800, width=40e-3)
+H0, WIDTH_D = 10, 40
+BED = dict(n_particles=H0 * WIDTH_D, width=WIDTH_D * 1e-3)
+GAMMA_FLIGHT = 2.0
+GAMMAS_DOUBLING = np.round(np.arange(3.2, 4.41, 0.2), 2)
+SEEDS = (0, 1, 2)
+CYCLES, TRANSIENT = 20, 6
+ALT = 0.1                  # alternation [T] that counts as period-doubled (as fig_dem_deep)
+E_PAIR = 0.8
+
+# (varied, steps per contact, overlap, integrator, forced)
+SETTINGS = ([("dt", f, 0.01, "leapfrog", f < 10) for f in (3, 5, 10, 14, 20, 50, 100)]
+            + [("dt", f, 0.01, "verlet", False) for f in (10, 14, 20)]
+            + [("overlap", 14, o, "leapfrog", False) for o in (0.001, 0.005, 0.02, 0.05)])
+REFERENCE = ("dt", 100, 0.01, "leapfrog")
 
 
-def pair_error(e, frac_of_tau, overlap, integrator):
-    """Head-on pair at the reference velocity: relative restitution error and
-    wall time per collision."""
-    dt = dem.contact_parameters(e, overlap=overlap).duration / frac_of_tau
-    e_meas, _, sec = head_on_pair(e, overlap=overlap, dt=dt, integrator=integrator)
-    return e_meas / e - 1, sec
+def label(row) -> str:
+    if row["varied"] == "overlap":
+        return f"{row['overlap']:.1%} overlap"
+    return f"τ/{row['steps_per_contact']}{'(forced)' if row.get('forced') else ''} {row['integrator']}"
 
 
-def bed_flight(frac_of_tau, overlap, integrator, gamma):
+def calibrate() -> float:
+    """Seconds per particle-step of the default setting on one otherwise idle
+    core (the sweep's own timings may share the cores with other work)."""
+    sc = scene_for(14, 0.01, "leapfrog", False).replace(gamma=GAMMA_FLIGHT)
+    sim = dem.Simulation(sc)
+    sim.run(1)   # settle, compile
+    best = np.inf
+    for _ in range(3):
+        res = sim.run(1)
+        best = min(best, res.seconds / (res.steps * sc.n_particles))
+    return float(best)
+
+
+def scene_for(steps_per_contact, overlap, integrator, forced):
     c = dem.contact_parameters(0.8, overlap=overlap)
-    dt = c.duration / frac_of_tau
-    sc = dem.Scene.preset("table_3_1", gamma=gamma, overlap=overlap, dt=dt, dt_policy="raise",
-                          integrator=integrator, **DEEP)
-    return dem.measure_flights(sc, cycles=14, transient_cycles=5)
+    return dem.Scene.preset("table_3_1", overlap=overlap, dt=c.duration / steps_per_contact,
+                            integrator=integrator, dt_policy="warn" if forced else "raise", **BED)
+
+
+def refused(steps_per_contact, overlap, integrator) -> str:
+    """The scene's own verdict on this dt with the default policy ('' = accepted)."""
+    try:
+        scene_for(steps_per_contact, overlap, integrator, False).validate()
+        return ""
+    except ValueError as exc:
+        return str(exc).split(",")[0]
+
+
+def crossing(g, y, level):
+    for i in range(1, len(g)):
+        a, b = y[i - 1], y[i]
+        if np.isfinite(a) and np.isfinite(b) and a < level <= b:
+            return float(g[i - 1] + (g[i] - g[i - 1]) * (level - a) / (b - a))
+    return np.nan
+
+
+def run_setting(varied, spc, ov, integ, forced) -> dict:
+    row = {"varied": varied, "steps_per_contact": spc, "overlap": ov, "integrator": integ,
+           "forced": forced}
+    e_meas, _, sec = head_on_pair(E_PAIR, overlap=ov, integrator=integ,
+                                  dt=dem.contact_parameters(E_PAIR, overlap=ov).duration / spc)
+    row.update(restitution_error=e_meas / E_PAIR - 1, pair_seconds=sec)
+    row["refused"] = refused(spc, ov, integ)
+    if row["refused"] and not forced:
+        row["status"] = "refused"
+        return row
+    sc = scene_for(spc, ov, integ, forced)
+    tag = f"{varied}_{spc}_{ov}_{integ}"
+    out = dem.compare(sc, [GAMMA_FLIGHT, *GAMMAS_DOUBLING], seeds=SEEDS, cycles=CYCLES,
+                      transient_cycles=TRANSIENT, path=HERE / "data" / "speed_accuracy_raw.parquet")
+    raw = out.attrs["raw"]
+    raw = raw[raw.scene == sc.to_toml()].assign(setting=tag)
+    bad = raw[raw.error.notna()]
+    ok = raw[raw.error.isna()]
+    row["n_runs"], row["n_failed"] = len(raw), len(bad)
+    row["error_message"] = bad.error.iloc[0][:80] if len(bad) else ""
+    row["seconds_per_run"] = float(ok.seconds.mean()) if len(ok) else np.nan
+    row["particle_steps_per_run"] = float(ok.particle_steps.mean()) if len(ok) else np.nan
+    row["large_overlaps"] = int(ok.large_overlaps.sum()) if len(ok) else 0
+    row["max_overlap"] = float(ok.max_overlap.max()) if len(ok) else np.nan
+    at2 = ok[np.isclose(ok.gamma, GAMMA_FLIGHT)]
+    p1 = at2[at2.kind == "period-1"]
+    row["kind_at_2"] = at2.kind.mode().iloc[0] if len(at2) else "failed"
+    row["bed_flight"] = float(p1.flight_1.mean()) if len(p1) else np.nan
+    row["bed_flight_seed_std"] = float(p1.flight_1.std(ddof=1)) if len(p1) > 1 else np.nan
+    row["bed_flight_cycle_spread"] = float(p1.cycle_spread.mean()) if len(p1) else np.nan
+    gps = []
+    for s in SEEDS:
+        per = ok[(ok.seed == s) & ~np.isclose(ok.gamma, GAMMA_FLIGHT)].sort_values("gamma")
+        gps.append(crossing(per.gamma.to_numpy(), per.alternation.to_numpy(), ALT)
+                   if len(per) == len(GAMMAS_DOUBLING) else np.nan)
+    gps = np.array(gps)
+    row["gamma_prime_seeds"] = json.dumps([None if np.isnan(x) else round(x, 4) for x in gps])
+    row["gamma_prime"] = float(np.nanmean(gps)) if np.isfinite(gps).any() else np.nan
+    row["gamma_prime_seed_std"] = float(np.nanstd(gps, ddof=1)) if np.isfinite(gps).sum() > 1 else np.nan
+    row["status"] = status_of(row)
+    return row
+
+
+RUNAWAY = 0.10   # largest overlap [radii] that counts as overlaps running away
+
+
+def status_of(row) -> str:
+    """Failure class of a setting: refused dt, blew up, runaway overlaps (largest
+    overlap above RUNAWAY radii), wrong bifurcation (no period-1 at Gamma = 2 or
+    no doubling located for some seed), else ok. Overlaps above 3 % of a radius
+    (the thesis's warning level) are counted, not failed: at Gamma ~ 4 the
+    impacts of a bed exceed the reference velocity the springs were set for."""
+    if row.get("refused") and not row.get("forced"):
+        return "refused"
+    if row.get("n_failed", 0):
+        return "blew up"
+    if row.get("max_overlap", 0) > RUNAWAY:
+        return "runaway overlaps"
+    seeds = json.loads(row["gamma_prime_seeds"]) if isinstance(row.get("gamma_prime_seeds"), str) else []
+    if row.get("kind_at_2") != "period-1" or not seeds or any(x is None for x in seeds):
+        return "wrong bifurcation"
+    return "ok"
+
+
+def map_costs() -> dict:
+    """The map's answers to the same questions, and what they cost."""
+    def timed(fn, reps):
+        fn()
+        t = time.perf_counter()
+        for _ in range(reps):
+            val = fn()
+        return val, (time.perf_counter() - t) / reps
+    ft0, s0 = timed(lambda: bb.flight_times(GAMMA_FLIGHT, 0.0).flight_times[0], 50)
+    ft8, s8 = timed(lambda: bb.flight_times(GAMMA_FLIGHT, E_PAIR).flight_times, 50)
+    gp, sgp = timed(lambda: bb.thresholds(0.0)[1], 2000)
+    return {"flight_e0": float(ft0), "flight_e0_seconds": s0,
+            "flight_e08": [float(x) for x in ft8], "flight_e08_seconds": s8,
+            "gamma_prime_e0": float(gp), "gamma_prime_seconds": sgp}
 
 
 def run():
-    settings = ([("dt", f, 0.01, "leapfrog") for f in (5, 10, 14, 20, 50, 100)]
-                + [("dt", f, 0.01, "verlet") for f in (5, 10, 14, 20, 50)]
-                + [("overlap", 14, o, "leapfrog") for o in (0.001, 0.005, 0.02, 0.05)])
-    map_ft = bb.flight_times(2.0, 0.0).flight_times[0]
     rows = []
-    for what, frac, ov, integ in settings:
-        row = {"varied": what, "steps_per_contact": frac, "overlap": ov, "integrator": integ}
-        err, sec = pair_error(0.8, frac, ov, integ)
-        row.update(restitution_error=err, pair_seconds=sec)
-        try:
-            m2 = bed_flight(frac, ov, integ, 2.0)
-            m4 = bed_flight(frac, ov, integ, 4.2)
-            row.update(status="ok", bed_flight=m2["flight_times"][0] if m2["kind"] == "period-1"
-                       else np.nan, bed_kind=m2["kind"], bed_seconds=m2["seconds"],
-                       kind_at_4_2=m4["kind"])
-            if m4["kind"] != "period-2":
-                row["status"] = "wrong bifurcation"
-        except ValueError as exc:
-            row.update(status="refused: " + str(exc).split(",")[0][:60], bed_flight=np.nan,
-                       bed_seconds=np.nan, bed_kind="", kind_at_4_2="")
-        except dem.SimulationError as exc:
-            row.update(status="blew up", bed_flight=np.nan, bed_seconds=np.nan, bed_kind="",
-                       kind_at_4_2="")
+    for st in SETTINGS:
+        t = time.perf_counter()
+        row = run_setting(*st)
         rows.append(row)
-        print(row)
+        print(f"{label(row):>22}: {row['status']:<18} flight {row.get('bed_flight', np.nan):.3f} "
+              f"Γ'1 {row.get('gamma_prime', np.nan):.2f} ({time.perf_counter() - t:.0f} s)",
+              flush=True)
     df = pd.DataFrame(rows)
-    df["bed_vs_map"] = df.bed_flight - map_ft
     df.to_csv(HERE / "data" / "speed_accuracy.csv", index=False)
-    t = time.perf_counter()
-    for _ in range(20):
-        bb.flight_times(2.0, 0.0)
-    map_sec = (time.perf_counter() - t) / 20
-
-    print(df.to_string())
-    plot(df, map_ft, map_sec)
+    return df
 
 
-def plot(df, map_ft, map_sec):
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for (what, integ), grp in df.groupby(["varied", "integrator"], sort=False):
-        lab = f"{what} ({integ})"
-        x = grp.steps_per_contact if what == "dt" else grp.overlap * 100
-        if what == "dt":
-            ax[0].loglog(x, grp.restitution_error.abs().clip(lower=1e-6), "o-", label=lab)
-    ov = df[df.varied == "overlap"]
-    ax0b = ax[0].twiny()
-    ax0b.semilogx(ov.overlap * 100, ov.restitution_error.abs(), "s--", color="C2",
-                  label="overlap (leapfrog, τ/14; top axis)")
-    ax0b.set_xlabel("allowed overlap [% of radius] (squares)", fontsize=7)
-    ax[0].set_xlabel("steps per contact (cost per collision is proportional)")
-    ax[0].set_ylabel("|restitution error| (e = 0.8 pair)")
-    ax[0].legend(fontsize=6, loc="lower left")
-    ax0b.legend(fontsize=6, loc="upper right")
-    for (what, integ), grp in df.groupby(["varied", "integrator"], sort=False):
-        okk = grp[grp.bed_flight.notna()]
-        ax[1].plot(okk.bed_seconds, okk.bed_vs_map, "o-", label=f"{what} ({integ})")
-        for _, r in okk.iterrows():
-            tag = f"τ/{r.steps_per_contact}" if what == "dt" else f"{r.overlap:.1%}"
-            bad = r.status != "ok"
-            ax[1].annotate(tag + (" ✗" if bad else ""), (r.bed_seconds, r.bed_vs_map), fontsize=6,
-                           color="C3" if bad else "k", xytext=(3, 2), textcoords="offset points")
-    ax[1].axhline(0, color="k", lw=0.6)
-    ax[1].set_xlabel("wall time of a 14-cycle deep-bed run (N = 800) [s]")
-    ax[1].set_ylabel("DEM flight time - map (e = 0) at Γ = 2 [T]")
-    refused = ", ".join(f"τ/{r.steps_per_contact} {r.integrator}" for _, r in df.iterrows()
-                        if str(r.status).startswith("refused"))
-    ax[1].set_title(f"map answers {map_ft:.3f} T in {map_sec * 1e3:.1f} ms. ✗: Γ = 4.2 run not "
-                    f"classified period-2 (1 seed, 14 cycles).\nRefused (unstable dt): {refused}",
-                    fontsize=7)
-    ax[1].legend(fontsize=6)
+def plot(df: pd.DataFrame, mp: dict):
+    df = df.assign(cost_seconds=df.particle_steps_per_run * mp["dem_seconds_per_particle_step"])
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4.3))
+    groups = [("dt", "leapfrog", "C0", "o"), ("dt", "verlet", "C1", "s"),
+              ("overlap", "leapfrog", "C2", "^")]
+    # (a) restitution of one collision; cost per collision = steps per contact
+    for what, integ, col, mk in groups[:2]:
+        g = df[(df.varied == what) & (df.integrator == integ)]
+        ax[0].loglog(g.steps_per_contact, g.restitution_error.abs(), mk + "-", color=col,
+                     label=f"time step ({integ}, 1 % overlap)")
+    ax[0].set_xlabel("steps per contact = cost of one collision")
+    ax[0].set_ylabel(f"|restitution error| of a head-on pair (e = {E_PAIR})")
+    g = df[df.varied == "overlap"]
+    for _, r in g.iterrows():
+        ax[0].annotate(f"{r.overlap:.1%}: {abs(r.restitution_error):.1e}", (14, abs(r.restitution_error)),
+                       fontsize=6, color="C2", xytext=(4, 0), textcoords="offset points")
+    ax[0].plot(np.full(len(g), 14), g.restitution_error.abs(), "^", color="C2",
+               label="overlap 0.1 … 5 % (τ/14): same error, τ ∝ overlap")
+    for _, r in df[df.refused != ""].iterrows():
+        ax[0].annotate("refused dt", (r.steps_per_contact, abs(r.restitution_error)), fontsize=6,
+                       color="C3", xytext=(3, -8), textcoords="offset points")
+    ax[0].legend(fontsize=6)
+
+    # (b) flight time of the bed at Gamma = 2 against the map; (c) Gamma'_1
+    for k, (col_y, col_e, ylab) in enumerate(
+            (("bed_flight", "bed_flight_seed_std", f"bed flight time at Γ = {GAMMA_FLIGHT} [T]"),
+             ("gamma_prime", "gamma_prime_seed_std", "located Γ'₁ (alternation > 0.1 T)"))):
+        a = ax[k + 1]
+        for what, integ, col, mk in groups:
+            g = df[(df.varied == what) & (df.integrator == integ)]
+            g = g[g[col_y].notna()]
+            a.errorbar(g.cost_seconds, g[col_y], yerr=g[col_e], fmt=mk + "-", color=col,
+                       capsize=2, ms=4, lw=0.8,
+                       label=f"{'time step' if what == 'dt' else 'stiffness'} ({integ})")
+            for _, r in g.iterrows():
+                bad = r.status != "ok"
+                a.annotate(label(r).split(" ")[0] + (f" ✗ {r.status}" if bad else ""),
+                           (r.cost_seconds, r[col_y]), fontsize=5.5,
+                           color="C3" if bad else "0.2", xytext=(3, 3), textcoords="offset points")
+        a.set_xscale("log")
+        a.set_xlabel("cost per run: particle-steps x measured s/particle-step, one core\n"
+                     "(400 particles, 26 cycles)")
+        a.set_ylabel(ylab)
+    ax[1].axhline(mp["flight_e0"], color="k", lw=0.8, ls="--")
+    ax[1].text(ax[1].get_xlim()[0], mp["flight_e0"], " map, e = 0", fontsize=6, va="bottom")
+    ax[2].axhline(mp["gamma_prime_e0"], color="k", lw=0.8, ls="--")
+    ax[2].text(ax[2].get_xlim()[0], mp["gamma_prime_e0"], " map, e = 0 (4.13)", fontsize=6,
+               va="bottom")
+    ax[2].axhline(3.6, color="0.5", lw=0.8, ls=":")
+    ax[2].text(ax[2].get_xlim()[0], 3.6, " thesis simulation", fontsize=6, va="top", color="0.4")
+    ax[1].legend(fontsize=6, loc="lower right")
+    failed = [f"{label(r)}: {r.status}" + (f" ({r.error_message[:40]})" if r.get("error_message") else "")
+              for _, r in df.iterrows() if r.status in ("refused", "blew up", "failed")]
+    fig.suptitle("DEM error against cost (Table 3.1 bed at h0/d = 10, W/d = 40; 3 seeds; "
+                 "error bars: seed std). Not plotted: " + "; ".join(failed), fontsize=7)
     fig.tight_layout()
     save(fig, "fig_dem_speed_accuracy.png")
 
+    # map against DEM: the same question, answer and cost of each
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    ok = df[df.bed_flight.notna()]
+    ax[0].errorbar(ok.cost_seconds, ok.bed_flight, yerr=ok.bed_flight_seed_std, fmt="o",
+                   color="C0", capsize=2, ms=4, label="DEM bed (each setting)")
+    ax[0].plot(mp["flight_e0_seconds"], mp["flight_e0"], "k*", ms=12, label="map, e = 0")
+    ax[0].plot([mp["flight_e08_seconds"]] * len(mp["flight_e08"]), mp["flight_e08"], "kx", ms=8,
+               label=f"map, e = {E_PAIR} (the particles' e)")
+    for _, r in ok.iterrows():
+        ax[0].annotate(label(r).split(" ")[0], (r.cost_seconds, r.bed_flight), fontsize=5.5,
+                       xytext=(3, 2), textcoords="offset points")
+    ax[0].set_xscale("log")
+    ax[0].set_xlabel("cost [s, one core]")
+    ax[0].set_ylabel(f"flight time at Γ = {GAMMA_FLIGHT} [T]")
+    ax[0].set_title("flight time at Γ = 2", fontsize=8)
+    ax[0].legend(fontsize=6)
+    okg = df[df.gamma_prime.notna()]
+    nruns = len(GAMMAS_DOUBLING)
+    ax[1].errorbar(okg.cost_seconds * nruns, okg.gamma_prime, yerr=okg.gamma_prime_seed_std,
+                   fmt="o", color="C3", capsize=2, ms=4, label=f"DEM bed ({nruns} Γ runs per seed)")
+    ax[1].plot(mp["gamma_prime_seconds"], mp["gamma_prime_e0"], "k*", ms=12,
+               label="map, e = 0: closed form (4.13)")
+    ax[1].axhline(3.6, color="0.5", lw=0.8, ls=":", label="thesis simulation")
+    for _, r in okg.iterrows():
+        ax[1].annotate(label(r).split(" ")[0], (r.cost_seconds * nruns, r.gamma_prime),
+                       fontsize=5.5, xytext=(3, 2), textcoords="offset points")
+    ax[1].set_xscale("log")
+    ax[1].set_xlabel("cost of one located Γ'₁ [s, one core]")
+    ax[1].set_ylabel("Γ'₁")
+    ax[1].set_title("period doubling Γ'₁", fontsize=8)
+    ax[1].legend(fontsize=6)
+    fig.suptitle("The map and the DEM answering the same question (DEM: Table 3.1 bed, h0/d = 10)",
+                 fontsize=8)
+    fig.tight_layout()
+    save(fig, "fig_map_vs_dem_cost.png")
+
 
 def main():
-    import sys
+    mp = map_costs()
+    mp["dem_seconds_per_particle_step"] = calibrate()
+    (HERE / "data" / "map_costs.json").write_text(json.dumps(mp, indent=2))
     if "--plot-only" in sys.argv:
-        df = pd.read_csv(HERE / "data" / "speed_accuracy.csv")
-        t = time.perf_counter()
-        for _ in range(20):
-            bb.flight_times(2.0, 0.0)
-        plot(df, bb.flight_times(2.0, 0.0).flight_times[0], (time.perf_counter() - t) / 20)
-        return
-    run()
-
-
+        df = pd.read_csv(HERE / "data" / "speed_accuracy.csv", keep_default_na=False,
+                         na_values=[""])
+        df["refused"] = df["refused"].fillna("")
+        df["error_message"] = df["error_message"].fillna("")
+        df["status"] = [status_of(r) for r in df.to_dict(orient="records")]
+        df.to_csv(HERE / "data" / "speed_accuracy.csv", index=False)
+    else:
+        df = run()
+    cols = ["varied", "steps_per_contact", "overlap", "integrator", "status", "restitution_error",
+            "bed_flight", "bed_flight_seed_std", "gamma_prime", "gamma_prime_seed_std",
+            "seconds_per_run", "large_overlaps", "max_overlap"]
+    print(df[[c for c in cols if c in df]].to_string())
+    plot(df, mp)
 
 
 if __name__ == "__main__":

@@ -31,6 +31,17 @@ def test_drop_test_gives_a_low_effective_restitution():
     assert 0.0 < r["e_eff"] < 0.8   # far below the particles' e = 0.8
 
 
+def test_a_dilated_bed_dissipates_more_when_dropped():
+    """Layers arriving one after another lose more than a compact bed that
+    rebounds as one elastic block (seed-averaged, 10 % dilation)."""
+    sc = dem.Scene.preset("table_4_1")
+    compact = [dem.effective_restitution(sc.replace(seed=s))["e_eff"] for s in (0, 1)]
+    loose = [dem.effective_restitution(sc.replace(seed=s), dilation=0.1)["e_eff"] for s in (0, 1)]
+    assert np.mean(loose) < 0.6 * np.mean(compact)
+    with pytest.raises(ValueError, match="dilation"):
+        dem.effective_restitution(sc, dilation=-0.1)
+
+
 def _toy(gamma, seed):
     if gamma < 0:
         raise ValueError("gamma must be >= 0")

@@ -36,8 +36,10 @@ def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float
 
     Returns a dict: ``flights`` (DataFrame of :func:`dem.measure.detect_flights`
     after ``transient_cycles``), ``kind``, ``flight_times`` (distinct, T),
-    ``spread`` (largest cycle-to-cycle standard deviation, T), ``probes``, and
-    the run's ``particle_steps_per_second`` and ``seconds``.
+    ``spread`` (largest cycle-to-cycle standard deviation, T), ``probes``, the
+    run's cost (``steps``, ``particle_steps``, ``particle_steps_per_second``,
+    ``seconds``) and its ``large_overlaps`` (contact-steps above 3 % of a
+    radius) and ``max_overlap`` (radii).
     """
     check_real("cycles", cycles, low=0.0, low_open=True)
     check_real("transient_cycles", transient_cycles, low=0.0, high=cycles)
@@ -53,8 +55,10 @@ def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float
         cls = {"kind": "no flight" if len(late) == 0 else "too few flights",
                "flight_times": np.sort(late["flight_time"].to_numpy()), "spread": float("nan")}
     return {"flights": late, "kind": cls["kind"], "flight_times": cls["flight_times"],
-            "spread": cls["spread"], "probes": res.probes,
-            "particle_steps_per_second": res.particle_steps_per_second, "seconds": res.seconds}
+            "spread": cls["spread"], "probes": res.probes, "steps": res.steps,
+            "particle_steps": res.steps * scene.n_particles,
+            "particle_steps_per_second": res.particle_steps_per_second, "seconds": res.seconds,
+            "large_overlaps": res.large_overlaps, "max_overlap": res.max_overlap}
 
 
 def _flight_point(scene: str, gamma: float, seed: int, cycles: float, transient_cycles: float,
@@ -71,7 +75,9 @@ def _flight_point(scene: str, gamma: float, seed: int, cycles: float, transient_
                             if len(m["flights"]) >= 4 else float("nan")),
             "flight_1": ft[0] if ft else float("nan"),
             "flight_2": ft[1] if len(ft) > 1 else float("nan"),
-            "cycle_spread": m["spread"], "seconds": m["seconds"]}
+            "cycle_spread": m["spread"], "seconds": m["seconds"],
+            "particle_steps": m["particle_steps"], "large_overlaps": m["large_overlaps"],
+            "max_overlap": m["max_overlap"]}
 
 
 def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
@@ -150,19 +156,27 @@ def rest_height(scene: Scene, settle_time: float | None = None) -> float:
 
 
 def effective_restitution(scene: Scene, drop_height: float | None = None,
-                          samples: int = 4000) -> dict:
+                          samples: int = 4000, dilation: float = 0.0) -> dict:
     """Drop the settled bed from ``drop_height`` (default 2 mean diameters) onto
     the fixed floor; ``e_eff = -v_cm(after) / v_cm(before)`` with v_cm the
     vertical centre-of-mass velocity just before the floor force rises and its
     largest upward value after the impact (thesis §4.4, after Lan & Rosato 1995).
+
+    ``dilation`` stretches the settled bed vertically before the drop: every
+    particle's height above the lowest centre line grows by the factor
+    ``1 + dilation``, so the layers arrive one after another as in a bed that
+    has dilated in flight (0: the compact, settled bed). The result depends on
+    it strongly: the thesis does not say in which state its bed was dropped.
     """
     sc = scene.replace(gamma=0.0, gamma_h=0.0)
     h = 2 * sc.d_mean if drop_height is None else check_real("drop_height", drop_height, low=0.0,
                                                               low_open=True)
+    dilation = check_real("dilation", dilation, low=0.0, high=10.0)
     sim = Simulation(sc, samples_per_cycle=1)
     sim.settle()
     pos = sim.pos.copy()
-    pos[:, 1] += h
+    base = float(sim.radius.max())
+    pos[:, 1] = base + (pos[:, 1] - base) * (1.0 + dilation) + h
     sim.set_state(pos=pos, vel=np.zeros_like(sim.vel), omega=np.zeros_like(sim.omega))
     fall = math.sqrt(2 * h / sc.gravity)
     total = 3 * fall + 0.05
@@ -182,4 +196,5 @@ def effective_restitution(scene: Scene, drop_height: float | None = None,
     v_before = vcm[max(hit - 1, 0)]
     v_after = vcm[hit:].max()
     return {"e_eff": -v_after / v_before, "v_before": v_before, "v_after": v_after,
-            "drop_height": h, "time": t, "com_velocity": vcm, "floor_force": floor}
+            "drop_height": h, "dilation": dilation, "time": t, "com_velocity": vcm,
+            "floor_force": floor}
