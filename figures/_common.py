@@ -40,10 +40,11 @@ def compile_time(code: str) -> dict:
     return out
 
 
-def head_on_pair(restitution: float, **scene_kw) -> tuple[float, float, float]:
+def head_on_pair(restitution: float, gap: float = 0.001, **scene_kw) -> tuple[float, float, float]:
     """Collide two 1 mm discs head-on at the reference velocity (1000 radii/s)
-    with no gravity; returns ``(measured restitution, time step, wall seconds)``.
-    ``scene_kw`` go to :class:`dem.Scene` (dt, dt_fraction, overlap, integrator...)."""
+    with no gravity, starting ``gap`` diameters apart; returns ``(measured
+    restitution, time step, wall seconds)``. ``scene_kw`` go to
+    :class:`dem.Scene` (dt, dt_fraction, overlap, integrator...)."""
     import time
 
     import dem
@@ -53,7 +54,7 @@ def head_on_pair(restitution: float, **scene_kw) -> tuple[float, float, float]:
                    init_speed=0.0, settle_time=0.0, mu_pp=0.0, mu_pw=0.0, e_pp=restitution,
                    e_pw=restitution, dt_policy="warn", **scene_kw)
     sim = dem.Simulation(sc, samples_per_cycle=1)
-    sim.set_state(pos=[[0.02, 0.01], [0.02 + 2 * r * 1.001, 0.01]],
+    sim.set_state(pos=[[0.02, 0.01], [0.02 + 2 * r * (1 + gap), 0.01]],
                   vel=[[v0 / 2, 0.0], [-v0 / 2, 0.0]])
     t = time.perf_counter()
     steps = 0

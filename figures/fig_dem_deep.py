@@ -39,17 +39,37 @@ def _cross(g, y, level, start=0, rising=True):
     return None, None
 
 
-def thresholds_from(summ: pd.DataFrame) -> dict:
-    """Gamma'_1: where the odd/even flight alternation first exceeds ALT;
-    Gamma*_1: where it falls back below ALT above Gamma'_1 (one flight time
-    again). Older sweeps without the alternation column fall back to the
-    period classification (first majority period-2)."""
+RATE = 0.75   # flights per cycle halfway from 1 (a flight a cycle) to 1/2 (one every 2 cycles)
+
+
+def flight_rate(raw: pd.DataFrame) -> pd.Series:
+    """Flights per drive cycle after the transient, pooled over seeds, per Gamma.
+    Period-1 and period-2 (short + long) beds take one flight a cycle; above
+    Gamma*_1 the ball (and the bed) takes one long flight every second cycle."""
+    ok = raw[raw.error.isna()]
+    n = ok.all_flights.apply(len)
+    cyc = ok.cycles - ok.transient_cycles
+    return (n.groupby(ok.gamma).sum() / cyc.groupby(ok.gamma).sum()).sort_index()
+
+
+def thresholds_from(summ: pd.DataFrame, raw: pd.DataFrame | None = None) -> dict:
+    """Gamma'_1: where the odd/even flight alternation first exceeds ALT.
+    Gamma*_1 (one flight time again, the long flight spanning two cycles):
+    where the flights per cycle first fall below RATE above Gamma'_1 (for the
+    map this is exactly its Gamma*_1). Older sweeps without the alternation
+    column fall back to the period classification (first majority period-2)."""
     g = summ.gamma.to_numpy()
     if "dem_alternation" in summ:
         alt = summ.dem_alternation.to_numpy()
         gp, i = _cross(g, alt, ALT)
-        gs = _cross(g, alt, ALT, start=i, rising=False)[0] if i is not None else None
-        return {"gamma_prime": gp, "gamma_star": gs, "method": f"alternation > {ALT} T"}
+        gs = None
+        if i is not None and raw is not None and "all_flights" in raw:
+            rate = flight_rate(raw)
+            rg = rate.index.to_numpy()
+            gs = _cross(rg, rate.to_numpy(), RATE, start=int(np.searchsorted(rg, gp)),
+                        rising=False)[0]
+        return {"gamma_prime": gp, "gamma_star": gs,
+                "method": f"Γ'1: alternation > {ALT} T; Γ*1: flights per cycle < {RATE}"}
     kind = summ.dem_kind.to_numpy()
     p2 = np.where(kind == "period-2")[0]
     gp = float(0.5 * (g[p2[0]] + g[p2[0] - 1])) if p2.size and p2[0] > 0 else None
@@ -64,7 +84,11 @@ def main():
     full = (HERE / "data" / f"{stem(20, 100)}_summary.csv").exists()
     width_main = 100 if full else 40
     raw, summ = load(20, width_main)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig = plt.figure(figsize=(10.5, 4.8))
+    gs_ = fig.add_gridspec(2, 3)
+    ax = fig.add_subplot(gs_[:, :2])
+    ax_alt = fig.add_subplot(gs_[0, 2])
+    ax_rate = fig.add_subplot(gs_[1, 2], sharex=ax_alt)
     ax.plot(curve.gamma, curve.value, ",", color="0.6", label="inelastic ball (fig 7.4)")
     ok = raw[raw.error.isna()]
     if "all_flights" in ok:   # every detected flight (newer sweeps record them)
@@ -84,9 +108,9 @@ def main():
     irr = summ[~summ.dem_kind.str.startswith("period")]
     ax.plot(irr.gamma, np.full(len(irr), 0.06), "x", color="0.3", ms=5,
             label="DEM irregular (no period within 0.05 T)")
-    thr = {h: thresholds_from(load(h)[1]) for h in depths}
+    thr = {h: thresholds_from(load(h)[1], load(h)[0]) for h in depths}
     if full:
-        thr["20_w100"] = thresholds_from(summ)
+        thr["20_w100"] = thresholds_from(summ, raw)
     t20 = thr["20_w100" if full else 20]
     map_gp, map_gs = bb.thresholds(0.0)[1], bb.gamma_star()
     for x, name, col in ((map_gp, "map Γ'₁", "k"), (map_gs, "map Γ*₁", "k"),
@@ -100,18 +124,27 @@ def main():
     ax.set_title(f"Deep bed (Table 3.1 parameters, h0/d = 20, W/d = {width_main}, 3 seeds) "
                  "vs the inelastic ball", fontsize=8)
     ax.legend(fontsize=6.5, loc="upper left")
-    if "dem_alternation" in summ:
-        ins = ax.inset_axes([0.62, 0.08, 0.35, 0.3])
-        for h in depths:
-            sh = load(h)[1]
-            if "dem_alternation" in sh:
-                ins.plot(sh.gamma, sh.dem_alternation, "o-", ms=2, lw=0.8, label=f"h0/d={h}")
-        if full:
-            ins.plot(summ.gamma, summ.dem_alternation, "k.-", ms=2, lw=0.8, label="20, W/d=100")
-        ins.axhline(ALT, color="k", lw=0.6, ls=":")
-        ins.set_title("odd/even flight alternation [T]", fontsize=6)
-        ins.tick_params(labelsize=6)
-        ins.legend(fontsize=5)
+    sets = [(f"h0/d={h}, W/d=40", load(h)) for h in depths]
+    if full:
+        sets.append(("h0/d=20, W/d=100", (raw, summ)))
+    for lab, (r_, s_) in sets:
+        sty = "k.-" if "100" in lab else "o-"
+        if "dem_alternation" in s_:
+            ax_alt.plot(s_.gamma, s_.dem_alternation, sty, ms=2, lw=0.8, label=lab)
+        if "all_flights" in r_:
+            fr = flight_rate(r_)
+            ax_rate.plot(fr.index, fr.to_numpy(), sty, ms=2, lw=0.8, label=lab)
+    ax_alt.axhline(ALT, color="k", lw=0.6, ls=":")
+    ax_alt.set_ylabel("odd/even alternation [T]", fontsize=7)
+    ax_alt.set_title(f"Γ'₁: alternation first > {ALT} T", fontsize=7)
+    ax_alt.legend(fontsize=5.5)
+    ax_rate.axhline(RATE, color="k", lw=0.6, ls=":")
+    ax_rate.set_ylabel("flights per cycle", fontsize=7)
+    ax_rate.set_xlabel("Γ")
+    ax_rate.set_title(f"Γ*₁: flights per cycle first < {RATE} above Γ'₁", fontsize=7)
+    for a_ in (ax_alt, ax_rate):
+        a_.tick_params(labelsize=6)
+    fig.tight_layout()
     save(fig, "fig_dem_7_4_overlay.png")
 
     fig, ax = plt.subplots(figsize=(7, 3.2))
@@ -123,9 +156,14 @@ def main():
             big = s[s.dem_alternation > ALT]
             ax.scatter(big.gamma, np.full(len(big), h), facecolor="none", edgecolor="k", marker="o",
                        s=110, lw=0.8)
+        fr = flight_rate(load(h)[0]) if "all_flights" in load(h)[0] else pd.Series(dtype=float)
+        slow = fr[fr < RATE]
+        ax.scatter(slow.index, np.full(len(slow), h), color="w", marker="v", s=14)
     for k, c in COLORS.items():
         ax.scatter([], [], color=c, marker="s", label=LABELS.get(k, k))
     ax.scatter([], [], facecolor="none", edgecolor="k", marker="o", label=f"alternation > {ALT} T")
+    ax.scatter([], [], color="w", edgecolor="k", marker="v", s=14,
+               label=f"< {RATE} flights per cycle (long flights over 2 cycles)")
     ax.set_yticks(depths)
     ax.set_ylim(min(depths) - 8, max(depths) + 8)
     ax.set_xlabel("Γ")
@@ -139,7 +177,7 @@ def main():
               "dem_note": "keys: h0/d at W/d = 40; '20_w100': h0/d = 20 at the thesis's W/d = 100",
               "thesis_simulation": {"gamma_prime": 3.6, "gamma_star": 4.8},
               "thesis_experiment_gamma_prime": {"10": 4.2, "40": 3.0}}
-    (HERE / "data" / "deep_thresholds.json").write_text(json.dumps(result, indent=2))
+    (HERE / "data" / "deep_thresholds.json").write_text(json.dumps(result, indent=2, ensure_ascii=False))
     print(json.dumps(result, indent=1))
 
 

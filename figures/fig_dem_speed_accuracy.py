@@ -25,7 +25,7 @@ Writes ``data/speed_accuracy.csv`` (one row per setting),
 ``data/speed_accuracy_raw.parquet`` (every run; resumable),
 ``fig_dem_speed_accuracy.png`` and ``fig_map_vs_dem_cost.png``.
 Run: ``python figures/fig_dem_speed_accuracy.py [--plot-only]`` (about 30 min
-on two cores).
+on two cores; ``--plot-only`` re-reads the bed runs and redoes only the pairs).
 """
 from __future__ import annotations
 
@@ -63,17 +63,19 @@ def label(row) -> str:
     return f"τ/{row['steps_per_contact']}{'(forced)' if row.get('forced') else ''} {row['integrator']}"
 
 
-def calibrate() -> float:
-    """Seconds per particle-step of the default setting on one otherwise idle
-    core (the sweep's own timings may share the cores with other work)."""
+def seconds_per_particle_step() -> tuple[float, str]:
+    """Cost of one particle-step on one idle core: from the DEM benchmark
+    (``bench_dem.json``, Table 2.3 scene: the same contact laws and walls)
+    when it exists, else timed here on the default setting."""
+    bench = HERE / "bench_dem.json"
+    if bench.exists():
+        t23 = json.loads(bench.read_text())["table_2_3"]
+        return 1.0 / t23["particle_steps_per_s"], "bench_dem.json (Table 2.3, one core)"
     sc = scene_for(14, 0.01, "leapfrog", False).replace(gamma=GAMMA_FLIGHT)
     sim = dem.Simulation(sc)
     sim.run(1)   # settle, compile
-    best = np.inf
-    for _ in range(3):
-        res = sim.run(1)
-        best = min(best, res.seconds / (res.steps * sc.n_particles))
-    return float(best)
+    res = sim.run(2)
+    return res.seconds / (res.steps * sc.n_particles), "timed here (default setting)"
 
 
 def scene_for(steps_per_contact, overlap, integrator, forced):
@@ -99,22 +101,27 @@ def crossing(g, y, level):
     return np.nan
 
 
-def run_setting(varied, spc, ov, integ, forced) -> dict:
-    row = {"varied": varied, "steps_per_contact": spc, "overlap": ov, "integrator": integ,
-           "forced": forced}
-    e_meas, _, sec = head_on_pair(E_PAIR, overlap=ov, integrator=integ,
-                                  dt=dem.contact_parameters(E_PAIR, overlap=ov).duration / spc)
-    row.update(restitution_error=e_meas / E_PAIR - 1, pair_seconds=sec)
-    row["refused"] = refused(spc, ov, integ)
-    if row["refused"] and not forced:
-        row["status"] = "refused"
-        return row
-    sc = scene_for(spc, ov, integ, forced)
-    tag = f"{varied}_{spc}_{ov}_{integ}"
-    out = dem.compare(sc, [GAMMA_FLIGHT, *GAMMAS_DOUBLING], seeds=SEEDS, cycles=CYCLES,
-                      transient_cycles=TRANSIENT, path=HERE / "data" / "speed_accuracy_raw.parquet")
-    raw = out.attrs["raw"]
-    raw = raw[raw.scene == sc.to_toml()].assign(setting=tag)
+RAW = HERE / "data" / "speed_accuracy_raw.parquet"
+PHASES = 8   # entry timings of the head-on pair within a step
+
+
+def pair_error(spc, ov, integ) -> tuple[float, float, float]:
+    """Restitution error of a head-on pair, mean and spread over PHASES entry
+    timings within a step (the error depends on where in a step the contact
+    begins), and the wall time of one collision."""
+    dt = dem.contact_parameters(E_PAIR, overlap=ov).duration / spc
+    v0 = 1000 * 0.5e-3
+    errs, secs = [], []
+    for k in range(PHASES):
+        gap = (0.001 + v0 * dt * k / PHASES / 1e-3)   # in diameters (1 mm)
+        e_meas, _, sec = head_on_pair(E_PAIR, overlap=ov, integrator=integ, dt=dt, gap=gap)
+        errs.append(e_meas / E_PAIR - 1)
+        secs.append(sec)
+    return float(np.mean(errs)), float(np.std(errs)), float(np.mean(secs))
+
+
+def summarize(row: dict, raw: pd.DataFrame) -> dict:
+    """Bed results of one setting from its runs (``raw``: rows of that scene)."""
     bad = raw[raw.error.notna()]
     ok = raw[raw.error.isna()]
     row["n_runs"], row["n_failed"] = len(raw), len(bad)
@@ -124,11 +131,15 @@ def run_setting(varied, spc, ov, integ, forced) -> dict:
     row["large_overlaps"] = int(ok.large_overlaps.sum()) if len(ok) else 0
     row["max_overlap"] = float(ok.max_overlap.max()) if len(ok) else np.nan
     at2 = ok[np.isclose(ok.gamma, GAMMA_FLIGHT)]
-    p1 = at2[at2.kind == "period-1"]
     row["kind_at_2"] = at2.kind.mode().iloc[0] if len(at2) else "failed"
-    row["bed_flight"] = float(p1.flight_1.mean()) if len(p1) else np.nan
-    row["bed_flight_seed_std"] = float(p1.flight_1.std(ddof=1)) if len(p1) > 1 else np.nan
-    row["bed_flight_cycle_spread"] = float(p1.cycle_spread.mean()) if len(p1) else np.nan
+    row["alternation_at_2"] = float(at2.alternation.mean()) if len(at2) else np.nan
+    # flight time at Gamma = 2: every flight after the transient; per-seed means
+    # (cycle spread: their std), then the mean and std over seeds
+    per_seed = [np.asarray(f) for f in at2.all_flights if len(f)]
+    means = np.array([f.mean() for f in per_seed])
+    row["bed_flight"] = float(means.mean()) if len(means) else np.nan
+    row["bed_flight_seed_std"] = float(means.std(ddof=1)) if len(means) > 1 else np.nan
+    row["bed_flight_cycle_spread"] = float(np.mean([f.std() for f in per_seed])) if per_seed else np.nan
     gps = []
     for s in SEEDS:
         per = ok[(ok.seed == s) & ~np.isclose(ok.gamma, GAMMA_FLIGHT)].sort_values("gamma")
@@ -142,15 +153,35 @@ def run_setting(varied, spc, ov, integ, forced) -> dict:
     return row
 
 
+def run_setting(varied, spc, ov, integ, forced, bed=True) -> dict:
+    """One setting: the pair test, then (``bed``: run, else read from RAW) the bed."""
+    row = {"varied": varied, "steps_per_contact": spc, "overlap": ov, "integrator": integ,
+           "forced": forced}
+    err, err_spread, sec = pair_error(spc, ov, integ)
+    row.update(restitution_error=err, restitution_error_spread=err_spread, pair_seconds=sec)
+    row["refused"] = refused(spc, ov, integ)
+    if row["refused"] and not forced:
+        row["status"] = "refused"
+        return row
+    sc = scene_for(spc, ov, integ, forced)
+    if bed:
+        raw = dem.compare(sc, [GAMMA_FLIGHT, *GAMMAS_DOUBLING], seeds=SEEDS, cycles=CYCLES,
+                          transient_cycles=TRANSIENT, path=RAW).attrs["raw"]
+    else:
+        raw = pd.read_parquet(RAW)
+    return summarize(row, raw[raw.scene == sc.to_toml()])
+
+
 RUNAWAY = 0.10   # largest overlap [radii] that counts as overlaps running away
 
 
 def status_of(row) -> str:
     """Failure class of a setting: refused dt, blew up, runaway overlaps (largest
-    overlap above RUNAWAY radii), wrong bifurcation (no period-1 at Gamma = 2 or
-    no doubling located for some seed), else ok. Overlaps above 3 % of a radius
-    (the thesis's warning level) are counted, not failed: at Gamma ~ 4 the
-    impacts of a bed exceed the reference velocity the springs were set for."""
+    overlap above RUNAWAY radii), wrong bifurcation (flights already doubled at
+    Gamma = 2, i.e. alternation above ALT there, or no doubling located on
+    3.2 ... 4.4 for some seed), else ok. Overlaps above 3 % of a radius (the
+    thesis's warning level) are counted, not failed: at Gamma ~ 4 the impacts
+    of a bed exceed the reference velocity the springs were set for."""
     if row.get("refused") and not row.get("forced"):
         return "refused"
     if row.get("n_failed", 0):
@@ -158,7 +189,7 @@ def status_of(row) -> str:
     if row.get("max_overlap", 0) > RUNAWAY:
         return "runaway overlaps"
     seeds = json.loads(row["gamma_prime_seeds"]) if isinstance(row.get("gamma_prime_seeds"), str) else []
-    if row.get("kind_at_2") != "period-1" or not seeds or any(x is None for x in seeds):
+    if not row.get("alternation_at_2", np.inf) < ALT or not seeds or any(x is None for x in seeds):
         return "wrong bifurcation"
     return "ok"
 
@@ -179,11 +210,11 @@ def map_costs() -> dict:
             "gamma_prime_e0": float(gp), "gamma_prime_seconds": sgp}
 
 
-def run():
+def run(bed=True):
     rows = []
     for st in SETTINGS:
         t = time.perf_counter()
-        row = run_setting(*st)
+        row = run_setting(*st, bed=bed)
         rows.append(row)
         print(f"{label(row):>22}: {row['status']:<18} flight {row.get('bed_flight', np.nan):.3f} "
               f"Γ'1 {row.get('gamma_prime', np.nan):.2f} ({time.perf_counter() - t:.0f} s)",
@@ -201,16 +232,19 @@ def plot(df: pd.DataFrame, mp: dict):
     # (a) restitution of one collision; cost per collision = steps per contact
     for what, integ, col, mk in groups[:2]:
         g = df[(df.varied == what) & (df.integrator == integ)]
-        ax[0].loglog(g.steps_per_contact, g.restitution_error.abs(), mk + "-", color=col,
-                     label=f"time step ({integ}, 1 % overlap)")
+        ax[0].errorbar(g.steps_per_contact, g.restitution_error.abs(),
+                       yerr=g.restitution_error_spread, fmt=mk + "-", color=col, capsize=2,
+                       label=f"time step ({integ}, 1 % overlap)")
+    ax[0].set_xscale("log")
+    ax[0].set_yscale("log")
     ax[0].set_xlabel("steps per contact = cost of one collision")
-    ax[0].set_ylabel(f"|restitution error| of a head-on pair (e = {E_PAIR})")
+    ax[0].set_ylabel(f"|restitution error| of a head-on pair (e = {E_PAIR}),\n"
+                     f"mean ± spread over {PHASES} entry timings")
     g = df[df.varied == "overlap"]
-    for _, r in g.iterrows():
-        ax[0].annotate(f"{r.overlap:.1%}: {abs(r.restitution_error):.1e}", (14, abs(r.restitution_error)),
-                       fontsize=6, color="C2", xytext=(4, 0), textcoords="offset points")
-    ax[0].plot(np.full(len(g), 14), g.restitution_error.abs(), "^", color="C2",
-               label="overlap 0.1 … 5 % (τ/14): same error, τ ∝ overlap")
+    ax[0].plot(np.full(len(g), 14), g.restitution_error.abs(), "^", color="C2", ms=4,
+               label=f"overlap {g.overlap.min():.1%} … {g.overlap.max():.0%} at τ/14: "
+                     f"{g.restitution_error.abs().min():.2%} … {g.restitution_error.abs().max():.2%}"
+                     " (τ ∝ overlap)")
     for _, r in df[df.refused != ""].iterrows():
         ax[0].annotate("refused dt", (r.steps_per_contact, abs(r.restitution_error)), fontsize=6,
                        color="C3", xytext=(3, -8), textcoords="offset points")
@@ -233,7 +267,8 @@ def plot(df: pd.DataFrame, mp: dict):
                            (r.cost_seconds, r[col_y]), fontsize=5.5,
                            color="C3" if bad else "0.2", xytext=(3, 3), textcoords="offset points")
         a.set_xscale("log")
-        a.set_xlabel("cost per run: particle-steps x measured s/particle-step, one core\n"
+        a.set_xlabel(f"cost per run [s, one core]: particle-steps x "
+                     f"{mp['dem_seconds_per_particle_step'] * 1e9:.0f} ns\n"
                      "(400 particles, 26 cycles)")
         a.set_ylabel(ylab)
     ax[1].axhline(mp["flight_e0"], color="k", lw=0.8, ls="--")
@@ -247,7 +282,8 @@ def plot(df: pd.DataFrame, mp: dict):
     failed = [f"{label(r)}: {r.status}" + (f" ({r.error_message[:40]})" if r.get("error_message") else "")
               for _, r in df.iterrows() if r.status in ("refused", "blew up", "failed")]
     fig.suptitle("DEM error against cost (Table 3.1 bed at h0/d = 10, W/d = 40; 3 seeds; "
-                 "error bars: seed std). Not plotted: " + "; ".join(failed), fontsize=7)
+                 "error bars: seed std)" + ((". Not plotted: " + "; ".join(failed)) if failed else ""),
+                 fontsize=7)
     fig.tight_layout()
     save(fig, "fig_dem_speed_accuracy.png")
 
@@ -257,8 +293,14 @@ def plot(df: pd.DataFrame, mp: dict):
     ax[0].errorbar(ok.cost_seconds, ok.bed_flight, yerr=ok.bed_flight_seed_std, fmt="o",
                    color="C0", capsize=2, ms=4, label="DEM bed (each setting)")
     ax[0].plot(mp["flight_e0_seconds"], mp["flight_e0"], "k*", ms=12, label="map, e = 0")
-    ax[0].plot([mp["flight_e08_seconds"]] * len(mp["flight_e08"]), mp["flight_e08"], "kx", ms=8,
-               label=f"map, e = {E_PAIR} (the particles' e)")
+    default = df[(df.varied == "dt") & (df.steps_per_contact == 14) & (df.integrator == "leapfrog")]
+    if len(default):
+        r = default.iloc[0]
+        ax[0].annotate(f"default DEM: {r.bed_flight:.3f} ± {r.bed_flight_seed_std:.3f} T in "
+                       f"{r.cost_seconds:.1f} s\nmap: {mp['flight_e0']:.3f} T in "
+                       f"{mp['flight_e0_seconds'] * 1e3:.1f} ms "
+                       f"({r.cost_seconds / mp['flight_e0_seconds']:.0f}x cheaper)",
+                       (0.03, 0.55), xycoords="axes fraction", fontsize=7)
     for _, r in ok.iterrows():
         ax[0].annotate(label(r).split(" ")[0], (r.cost_seconds, r.bed_flight), fontsize=5.5,
                        xytext=(3, 2), textcoords="offset points")
@@ -290,17 +332,10 @@ def plot(df: pd.DataFrame, mp: dict):
 
 def main():
     mp = map_costs()
-    mp["dem_seconds_per_particle_step"] = calibrate()
+    mp["dem_seconds_per_particle_step"], mp["dem_cost_source"] = seconds_per_particle_step()
     (HERE / "data" / "map_costs.json").write_text(json.dumps(mp, indent=2))
-    if "--plot-only" in sys.argv:
-        df = pd.read_csv(HERE / "data" / "speed_accuracy.csv", keep_default_na=False,
-                         na_values=[""])
-        df["refused"] = df["refused"].fillna("")
-        df["error_message"] = df["error_message"].fillna("")
-        df["status"] = [status_of(r) for r in df.to_dict(orient="records")]
-        df.to_csv(HERE / "data" / "speed_accuracy.csv", index=False)
-    else:
-        df = run()
+    # --plot-only: no bed runs; pairs rerun (seconds), beds read from RAW
+    df = run(bed="--plot-only" not in sys.argv)
     cols = ["varied", "steps_per_contact", "overlap", "integrator", "status", "restitution_error",
             "bed_flight", "bed_flight_seed_std", "gamma_prime", "gamma_prime_seed_std",
             "seconds_per_run", "large_overlaps", "max_overlap"]
