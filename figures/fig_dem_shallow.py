@@ -72,8 +72,9 @@ def main():
         shares, dils = [], []
         for seed in range(a.seeds):
             sim = dem.Simulation(scene.replace(gamma=gamma, seed=seed), samples_per_cycle=50)
-            res = sim.run(26)
-            p = res.probes[res.probes.cycle > 6]
+            skip = a.transient * scene.frequency          # the same transient as the sweep
+            res = sim.run(skip + 20)
+            p = res.probes[res.probes.cycle > skip]
             if seed == 0:
                 ax.plot(p.time - p.time.iloc[0], p.temperature, color=col, lw=1,
                         label=f"Γ = {gamma} (seed 0)")
@@ -87,7 +88,7 @@ def main():
                        "per_seed": shares}
         dil_impact[gamma] = {"mean": float(np.mean(dils)), "std": float(np.std(dils, ddof=1)),
                              "n_impacts": len(dils)}
-    ax.set_xlabel("time [s] (after 6 cycles)")
+    ax.set_xlabel(f"time [s] (after a {a.transient:g} s transient)")
     ax.set_ylabel("granular temperature γ [m²/s²]")
     ax.set_yscale("log")
     ax.set_title("Granular temperature per unit mass (4.15), fig 4.9. Cycles dissipated "

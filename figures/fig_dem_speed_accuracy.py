@@ -203,10 +203,8 @@ def map_costs() -> dict:
             val = fn()
         return val, (time.perf_counter() - t) / reps
     ft0, s0 = timed(lambda: bb.flight_times(GAMMA_FLIGHT, 0.0).flight_times[0], 50)
-    ft8, s8 = timed(lambda: bb.flight_times(GAMMA_FLIGHT, E_PAIR).flight_times, 50)
     gp, sgp = timed(lambda: bb.thresholds(0.0)[1], 2000)
     return {"flight_e0": float(ft0), "flight_e0_seconds": s0,
-            "flight_e08": [float(x) for x in ft8], "flight_e08_seconds": s8,
             "gamma_prime_e0": float(gp), "gamma_prime_seconds": sgp}
 
 
