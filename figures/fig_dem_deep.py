@@ -62,13 +62,16 @@ def thresholds_from(summ: pd.DataFrame, raw: pd.DataFrame | None = None) -> dict
     if "dem_alternation" in summ:
         alt = summ.dem_alternation.to_numpy()
         gp, i = _cross(g, alt, ALT)
-        gs = None
+        gs, fewest = None, None
         if i is not None and raw is not None and "all_flights" in raw:
             rate = flight_rate(raw)
             rg = rate.index.to_numpy()
             gs = _cross(rg, rate.to_numpy(), RATE, start=int(np.searchsorted(rg, gp)),
                         rising=False)[0]
-        return {"gamma_prime": gp, "gamma_star": gs,
+            above = rate[rate.index > gp]
+            if len(above):
+                fewest = {"gamma": float(above.idxmin()), "flights_per_cycle": float(above.min())}
+        return {"gamma_prime": gp, "gamma_star": gs, "fewest_flights_above_gamma_prime": fewest,
                 "method": f"Γ'1: alternation > {ALT} T; Γ*1: flights per cycle < {RATE}"}
     kind = summ.dem_kind.to_numpy()
     p2 = np.where(kind == "period-2")[0]
