@@ -43,8 +43,7 @@ def main():
     pts = dem.grid(scene=[scene.to_toml()], gamma=list(GAMMAS), seed=list(range(a.seeds)),
                    transient=[a.transient], average=[a.average])
     raw = dem.run_sweep(expansion_point, pts, HERE / "data" / "shallow.parquet")
-    ok = raw[raw.error.isna() & np.isclose(raw.transient, a.transient)
-             & np.isclose(raw.average, a.average) & (raw.seed < a.seeds)]
+    ok = raw[raw.error.isna()]
     summ = ok.groupby("gamma").expansion.agg(["mean", "std"]).reset_index()
     jumps = np.diff(summ["mean"].to_numpy())
     k = int(np.argmax(jumps[: int(np.searchsorted(summ.gamma, 3.0))]))

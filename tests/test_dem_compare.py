@@ -63,6 +63,10 @@ def test_sweep_local_restart_and_failures(tmp_path):
     assert len(back) == 6
     df2 = dem.run_sweep(_toy, pts, path, workers=1)
     assert len(df2) == 6 and (df2.error.notna().sum() == 2)
+    # another sweep sharing the file: only its own points come back, all stay in the file
+    other = dem.run_sweep(_toy, dem.grid(gamma=[3.0], seed=[0]), path, workers=1)
+    assert list(other.twice) == [6.0]
+    assert len(pd.read_parquet(path)) == 7   # the first sweep's 6 rows (errors too) + the new one
 
 
 def test_sweep_on_a_dask_local_cluster(tmp_path):

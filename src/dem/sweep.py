@@ -90,8 +90,9 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
     Returns
     -------
     pandas.DataFrame
-        One row per point: its parameters, the outputs, ``error`` (None if it
-        succeeded), ``code_version``.
+        One row per requested point: its parameters, the outputs, ``error``
+        (None if it succeeded), ``code_version``. Other rows already in ``path``
+        (other sweeps sharing the file) are kept there but not returned.
     """
     points = [dict(p) for p in points]
     if not points:
@@ -100,15 +101,20 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
     done = pd.DataFrame()
     if path is not None and pathlib.Path(path).exists():
         done = pd.read_parquet(path)
-    finished = set()
+    wanted = {_key(p) for p in points}
+    kept, finished = [], set()   # rows of the file: all are written back; ours are returned
     if not done.empty:
-        ok = done[done["error"].isna()] if "error" in done else done
-        param_cols = [c for c in points[0]]
-        for _, row in ok.iterrows():
-            finished.add(_key({c: _py(row[c]) for c in param_cols if c in row}))
-        done = ok
+        param_cols = list(points[0])
+        for row in done.to_dict(orient="records"):
+            key = _key({c: _py(row[c]) for c in param_cols if c in row})
+            failed = isinstance(row.get("error"), str)
+            if key in wanted and failed:
+                continue                      # retried below
+            kept.append(row)
+            if key in wanted:
+                finished.add(key)
     todo = [p for p in points if _key(p) not in finished]
-    rows = [r for r in done.to_dict(orient="records")]
+    rows = list(kept)
 
     def save():
         if path is not None:
@@ -138,8 +144,9 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
             pool.shutdown()
     finally:
         bar.close()
-    df = pd.DataFrame(rows)
-    return df
+    ours = [r for r in rows
+            if _key({c: _py(r[c]) for c in points[0] if c in r}) in wanted]
+    return pd.DataFrame(ours)
 
 
 def _py(value):
