@@ -134,7 +134,7 @@ def test_elastic_frictionless_gas_conserves_energy(n, d_min, integrator, gain):
     """e = 1, mu = 0: over 1e5 default steps (about 14 per contact) the energy
     drifts by less than 1e-3 (issue 3; measured 3e-5 to 6e-5), for a dilute
     monodisperse and a denser polydisperse gas and both integrators. A binary
-    collision misses by O(dt^4) with zero mean (contact.normal_force), so
+    collision misses by O(dt^4) with zero mean (contact.onset_force), so
     halving dt cuts the dilute gas's drift by well over 4 (measured ~17x). In
     the denser gas the gain is only ~3x: a floor near 1e-5 whose cause is not
     pinned down (contacts of three bodies at once are one candidate)."""

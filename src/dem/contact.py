@@ -6,7 +6,7 @@ Per contact of particle i with j (or a wall), ``n`` points from i to j,
 * Normal (2.4): ``F_n = (-k_n Delta + nu_n (dv . n)) n`` on i; the linear
   spring-dashpot is not clipped, so a collision's restitution is exactly (2.17).
   Contacts that begin or end within a step get the step-averaged force of
-  :func:`normal_force` (pairs up to ``0.625 |v| dt`` apart are included).
+  :func:`onset_force` (pairs up to ``0.625 |v| dt`` apart are included).
 * Tangential (2.6)-(2.9): the spring ``delta_s`` integrates the relative
   tangential velocity at the contact (2.5), ``F_s = k_s delta_s s``, and is
   reset to ``mu |F_n| / k_s`` (keeping its sign) whenever the spring force
@@ -34,29 +34,34 @@ from .neighbors import min_image
 
 
 @njit(cache=True, inline="always")
-def normal_force(delta, vn, vn_half, inv_mass, kn, nu, dt):
-    """Normal force (2.4) on i along n, averaged over the step's impulse interval.
+def normal_force(delta, vn, kn, nu):
+    """Normal force (2.4) on i along n: ``-k_n Delta + nu v_n``, with ``vn`` the
+    normal relative velocity ``(v_j - v_i) . n`` predicted to the force time."""
+    return -kn * delta + nu * vn
 
-    ``vn`` is the normal relative velocity ``(v_j - v_i) . n`` predicted to the
-    force time, ``vn_half`` the same from the stored half-step velocities and
-    ``inv_mass`` the contact's ``1/m*``.
 
-    A force at ``t_n`` stands for the interval ``t_n +- dt/2``. Far from first
-    touch and separation this is the plain ``-k_n Delta + nu v_n``. When the
-    contact starts or ends inside that interval (``|Delta| < |v_n| dt / 2``,
-    with the overlap changing at rate ``-v_n``), the force is its exact
-    average over the interval: the dashpot acts for the fraction ``phi`` of
-    the interval in contact and the spring for the matching triangle,
-    ``-k_n (Delta + |v_n| dt/2) phi / 2``. There ``v_n`` is the time-symmetric
-    ``vn_half - (dt/2) F / m*`` (solved by three fixed-point sweeps, each
-    contracting by ~(w dt)^2/4), so touch and separation are treated alike:
-    for e = 1 the energy error of a collision is then of zero mean, about
-    3e-5 rms at 14 steps per contact and O(dt^4), instead of an O(dt^2) bias.
-    ``dt = 0``: the instantaneous force.
+@njit(cache=True, inline="always")
+def at_touch_or_separation(delta, vn, dt):
+    """Whether the contact may start or end within the step's impulse interval
+    ``t_n +- dt/2`` (overlap changing at rate ``-v_n``; 25 % margin for the
+    symmetric velocity of :func:`onset_force`)."""
+    return delta < 0.625 * abs(vn) * dt
+
+
+@njit(cache=True, inline="always")
+def onset_force(delta, vn_half, inv_mass, kn, nu, dt):
+    """Normal force (2.4) averaged over the impulse interval of a step in which
+    the contact starts or ends.
+
+    The dashpot acts for the fraction ``phi`` of the interval in contact and
+    the spring for the matching triangle, ``-k_n (Delta + |v_n| dt/2) phi / 2``.
+    ``v_n`` is the time-symmetric ``vn_half - (dt/2) F / m*`` (``vn_half`` from
+    the stored half-step velocities, ``inv_mass = 1/m*``), solved by three
+    fixed-point sweeps, each contracting by ~(w dt)^2/4. Touch and separation
+    are then treated alike: for e = 1 the energy error of a collision has zero
+    mean, about 3e-5..7e-5 rms at 14 steps per contact and O(dt^4), instead of
+    an O(dt^2) bias; restitution converges at second order.
     """
-    half = 0.5 * abs(vn) * dt
-    if delta >= 1.25 * half:
-        return -kn * delta + nu * vn
     f = 0.0
     v = vn_half
     for _ in range(3):

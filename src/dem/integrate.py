@@ -25,7 +25,8 @@ import math
 
 from numba import njit
 
-from .contact import closest_on_wall, normal_force, tangential_force
+from .contact import (at_touch_or_separation, closest_on_wall, normal_force, onset_force,
+                      tangential_force)
 from .neighbors import min_image, rebuild
 
 LEAPFROG = 0
@@ -108,9 +109,12 @@ def sweep(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, fo
             nx = dx / d
             ny = dy / d
             delta = rs - d
-            vn_half = (vel[j, 0] - vel[i, 0]) * nx + (vel[j, 1] - vel[i, 1]) * ny
-            fn = normal_force(delta, dvx * nx + dvy * ny, vn_half,           # along n, on i
-                              1.0 / mass[i] + 1.0 / mass[j], kn, nu, dt)
+            vn = dvx * nx + dvy * ny
+            if at_touch_or_separation(delta, vn, dt):                      # along n, on i
+                fn = onset_force(delta, (vel[j, 0] - vel[i, 0]) * nx + (vel[j, 1] - vel[i, 1]) * ny,
+                                 1.0 / mass[i] + 1.0 / mass[j], kn, nu, dt)
+            else:
+                fn = normal_force(delta, vn, kn, nu)
             fx = fn * nx
             fy = fn * ny
             if touching:
@@ -157,9 +161,12 @@ def sweep(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, fo
             nx = dx / d
             ny = dy / d
             delta = ri - d
-            vn_half = (wvx - vel[i, 0]) * nx + (wvy - vel[i, 1]) * ny
-            fn = normal_force(delta, dvx * nx + dvy * ny, vn_half, 1.0 / mass[i],
-                              kw_n, nu_w, dt)
+            vn = dvx * nx + dvy * ny
+            if at_touch_or_separation(delta, vn, dt):
+                fn = onset_force(delta, (wvx - vel[i, 0]) * nx + (wvy - vel[i, 1]) * ny,
+                                 1.0 / mass[i], kw_n, nu_w, dt)
+            else:
+                fn = normal_force(delta, vn, kw_n, nu_w)
             fx = fn * nx
             fy = fn * ny
             if touching:
