@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 import bounceball as bb
-from _common import HERE, save
+from _common import ALT, HERE, first_crossing as _cross, save
 
 COLORS = {"period-1": "C0", "period-2": "C3", "period-3": "C4", "period-4": "C1", "chaotic": "0.5"}
 LABELS = {"chaotic": "irregular (no period within 0.05 T)"}
@@ -25,18 +25,6 @@ def load(h0, width_d=40):
     raw = pd.read_parquet(HERE / "data" / f"{stem(h0, width_d)}.parquet")
     summ = pd.read_csv(HERE / "data" / f"{stem(h0, width_d)}_summary.csv")
     return raw, summ
-
-
-ALT = 0.1   # alternation (T) above which the flights count as period-doubled
-
-
-def _cross(g, y, level, start=0, rising=True):
-    """First Gamma (linear interpolation) after index ``start`` where y crosses level."""
-    for i in range(max(start, 1), len(g)):
-        a, b = y[i - 1], y[i]
-        if np.isfinite(a) and np.isfinite(b) and ((a < level <= b) if rising else (a >= level > b)):
-            return float(g[i - 1] + (g[i] - g[i - 1]) * (level - a) / (b - a)), i
-    return None, None
 
 
 RATE = 0.75   # flights per cycle halfway from 1 (a flight a cycle) to 1/2 (one every 2 cycles)
@@ -111,7 +99,8 @@ def main():
     irr = summ[~summ.dem_kind.str.startswith("period")]
     ax.plot(irr.gamma, np.full(len(irr), 0.06), "x", color="0.3", ms=5,
             label="DEM irregular (no period within 0.05 T)")
-    thr = {h: thresholds_from(load(h)[1], load(h)[0]) for h in depths}
+    data = {h: load(h) for h in depths}   # (raw, summary) per depth at W/d = 40
+    thr = {h: thresholds_from(data[h][1], data[h][0]) for h in depths}
     if full:
         thr["20_w100"] = thresholds_from(summ, raw)
     t20 = thr["20_w100" if full else 20]
@@ -127,7 +116,7 @@ def main():
     ax.set_title(f"Deep bed (Table 3.1 parameters, h0/d = 20, W/d = {width_main}, 3 seeds) "
                  "vs the inelastic ball", fontsize=8)
     ax.legend(fontsize=6.5, loc="upper left")
-    sets = [(f"h0/d={h}, W/d=40", load(h)) for h in depths]
+    sets = [(f"h0/d={h}, W/d=40", data[h]) for h in depths]
     if full:
         sets.append(("h0/d=20, W/d=100", (raw, summ)))
     for lab, (r_, s_) in sets:
@@ -152,14 +141,14 @@ def main():
 
     fig, ax = plt.subplots(figsize=(7, 3.2))
     for yi, h in enumerate(depths):
-        s = load(h)[1]
+        r, s = data[h]
         for g, k in zip(s.gamma, s.dem_kind):
             ax.scatter(g, h, color=COLORS.get(k, "k"), marker="s", s=60)
         if "dem_alternation" in s:
             big = s[s.dem_alternation > ALT]
             ax.scatter(big.gamma, np.full(len(big), h), facecolor="none", edgecolor="k", marker="o",
                        s=110, lw=0.8)
-        fr = flight_rate(load(h)[0]) if "all_flights" in load(h)[0] else pd.Series(dtype=float)
+        fr = flight_rate(r) if "all_flights" in r else pd.Series(dtype=float)
         slow = fr[fr < RATE]
         ax.scatter(slow.index, np.full(len(slow), h), color="w", marker="v", s=14)
     for k, c in COLORS.items():

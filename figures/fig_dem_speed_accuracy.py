@@ -39,7 +39,7 @@ import pandas as pd
 
 import bounceball as bb
 import dem
-from _common import HERE, head_on_pair, save
+from _common import ALT, HERE, first_crossing, head_on_pair, save
 
 H0, WIDTH_D = 10, 40
 BED = dict(n_particles=H0 * WIDTH_D, width=WIDTH_D * 1e-3)
@@ -47,7 +47,6 @@ GAMMA_FLIGHT = 2.0
 GAMMAS_DOUBLING = np.round(np.arange(3.2, 4.41, 0.2), 2)
 SEEDS = (0, 1, 2)
 CYCLES, TRANSIENT = 20, 6
-ALT = 0.1                  # alternation [T] that counts as period-doubled (as fig_dem_deep)
 E_PAIR = 0.8
 
 # (varied, steps per contact, overlap, integrator, forced)
@@ -93,14 +92,6 @@ def refused(steps_per_contact, overlap, integrator) -> str:
         return str(exc).split(",")[0]
 
 
-def crossing(g, y, level):
-    for i in range(1, len(g)):
-        a, b = y[i - 1], y[i]
-        if np.isfinite(a) and np.isfinite(b) and a < level <= b:
-            return float(g[i - 1] + (g[i] - g[i - 1]) * (level - a) / (b - a))
-    return np.nan
-
-
 RAW = HERE / "data" / "speed_accuracy_raw.parquet"
 PHASES = 8   # entry timings of the head-on pair within a step
 
@@ -143,8 +134,9 @@ def summarize(row: dict, raw: pd.DataFrame) -> dict:
     gps = []
     for s in SEEDS:
         per = ok[(ok.seed == s) & ~np.isclose(ok.gamma, GAMMA_FLIGHT)].sort_values("gamma")
-        gps.append(crossing(per.gamma.to_numpy(), per.alternation.to_numpy(), ALT)
-                   if len(per) == len(GAMMAS_DOUBLING) else np.nan)
+        gp = (first_crossing(per.gamma.to_numpy(), per.alternation.to_numpy(), ALT)[0]
+              if len(per) == len(GAMMAS_DOUBLING) else None)
+        gps.append(np.nan if gp is None else gp)
     gps = np.array(gps)
     row["gamma_prime_seeds"] = json.dumps([None if np.isnan(x) else round(x, 4) for x in gps])
     row["gamma_prime"] = float(np.nanmean(gps)) if np.isfinite(gps).any() else np.nan
