@@ -14,6 +14,7 @@ SCRIPTS = [
     "fig_8_6_hopper.py",
     "bench_impact_solver.py",
     "bench_dem.py",          # --quick here (6 cycles); `make bench-dem` runs the full 60
+    "bench_dem_energy.py",   # e = 1 energy conservation (issue 3), ~10 s
 ]
 
 
