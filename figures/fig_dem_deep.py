@@ -27,6 +27,7 @@ def load(h0, width_d=40):
     return raw, summ
 
 
+LONG = 1.45   # T: longer than the map's period-2 long flight (<= 1.38), as its single flight above Gamma*_1 (>= 1.5)
 RATE = 0.75   # flights per cycle halfway from 1 (a flight a cycle) to 1/2 (one every 2 cycles)
 
 
@@ -58,7 +59,13 @@ def thresholds_from(summ: pd.DataFrame, raw: pd.DataFrame | None = None) -> dict
                         rising=False)[0]
             above = rate[rate.index > gp]
             if len(above):
-                fewest = {"gamma": float(above.idxmin()), "flights_per_cycle": float(above.min())}
+                g_min = float(above.idxmin())
+                ok = raw[raw.error.isna() & np.isclose(raw.gamma, g_min)]
+                fl = np.concatenate([np.asarray(f, float) for f in ok.all_flights])
+                long = fl[fl > LONG]
+                fewest = {"gamma": g_min, "flights_per_cycle": float(above.min()),
+                          f"share_of_flights_over_{LONG}_T": float(len(long) / max(len(fl), 1)),
+                          "median_long_flight_T": float(np.median(long)) if len(long) else None}
         return {"gamma_prime": gp, "gamma_star": gs, "fewest_flights_above_gamma_prime": fewest,
                 "method": f"Γ'1: alternation > {ALT} T; Γ*1: flights per cycle < {RATE}"}
     kind = summ.dem_kind.to_numpy()
