@@ -1,0 +1,68 @@
+"""Trajectory hashes of the engine's reference scenes (the refactor check).
+
+A refactor of :mod:`dem` must keep these bitwise identical; a change meant to
+alter physics says so in its commit and rewrites the reference with
+``--write``. Scenes: Table 2.3 (leap-frog and Verlet), Table 4.1, and the
+frictionless periodic Table 6.1 and horizontally driven Table 5.1 beds, each
+settled briefly and run for two drive cycles (one thread unless ``--threads``).
+
+    python tests/trajectory_hashes.py            # print and compare with tests/data
+    python tests/trajectory_hashes.py --write    # rewrite the reference
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import pathlib
+import sys
+
+import numpy as np
+
+REFERENCE = pathlib.Path(__file__).with_name("data") / "trajectory_hashes.json"
+
+SCENES = {
+    "table_2_3_leapfrog": ("table_2_3", dict(integrator="leapfrog")),
+    "table_2_3_verlet": ("table_2_3", dict(integrator="verlet")),
+    "table_4_1": ("table_4_1", {}),
+    "table_6_1": ("table_6_1", dict(n_particles=600, width=0.04, gamma=2.5)),
+    "table_5_1": ("table_5_1", dict(n_particles=500)),
+}
+
+
+def trajectory_hash(name: str, cycles: float = 2.0) -> str:
+    import dem
+    preset, over = SCENES[name]
+    scene = dem.Scene.preset(preset, settle_time=0.05, **over)
+    sim = dem.Simulation(scene, samples_per_cycle=10)
+    res = sim.run(cycles, progress=False)
+    h = hashlib.sha256()
+    for arr in (sim.pos, sim.vel, sim.omega):
+        h.update(np.ascontiguousarray(arr).tobytes())
+    h.update(np.ascontiguousarray(res.probes.to_numpy(dtype=float)).tobytes())
+    return h.hexdigest()[:16]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--write", action="store_true", help="rewrite the reference file")
+    ap.add_argument("--threads", type=int, default=1, help="numba threads (default 1)")
+    args = ap.parse_args(argv)
+    import numba
+    numba.set_num_threads(args.threads)
+    got = {name: trajectory_hash(name) for name in SCENES}
+    ref = json.loads(REFERENCE.read_text()) if REFERENCE.exists() else {}
+    bad = 0
+    for name, hx in got.items():
+        mark = "same" if ref.get(name) == hx else ("NEW" if name not in ref else "DIFFERENT")
+        bad += mark == "DIFFERENT"
+        print(f"{name:22s} {hx}  {mark}")
+    if args.write:
+        REFERENCE.write_text(json.dumps(got, indent=1) + "\n")
+        print(f"wrote {REFERENCE}")
+        return 0
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
