@@ -170,16 +170,69 @@ class Simulation:
         self.forces_valid = False
         self.t = 0.0
 
-    def set_state(self, pos=None, vel=None, omega=None) -> None:
-        """Replace positions [m], velocities [m/s] or spins [rad/s] (e.g. to set
-        up a collision); rebuilds the neighbour list and clears contact history."""
+    @classmethod
+    def from_state(cls, scene: Scene, positions, velocities=None, spins=None, diameters=None,
+                   *, samples_per_cycle: int = 20) -> "Simulation":
+        """A simulation started from a given configuration instead of the
+        seeded grid (e.g. the initial bed of another code).
+
+        Parameters
+        ----------
+        scene : Scene
+            Everything but the particles' state; ``n_particles`` is taken from
+            ``positions`` and the scene is not settled (``settle_time`` unused).
+        positions : array (N, 2)
+            Centres [m] in the container frame at t = 0.
+        velocities : array (N, 2), optional
+            [m/s] (default: at rest).
+        spins : array (N,), optional
+            Angular velocities [rad/s] (default: 0).
+        diameters : array (N,), optional
+            [m] (default: the scene's mean diameter); masses and moments of
+            inertia follow from them (spheres of the scene's density).
+        """
+        pos = np.asarray(positions, dtype=float)
+        if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1:
+            raise ValueError(f"positions must have shape (N, 2) with N >= 1, got {pos.shape}")
+        n = pos.shape[0]
+        if diameters is None:
+            diam = np.full(n, scene.d_mean)
+        else:
+            diam = np.asarray(diameters, dtype=float)
+            if diam.shape != (n,) or not np.all(np.isfinite(diam)) or np.any(diam <= 0):
+                raise ValueError(f"diameters must be {n} finite positive values [m]")
+            lo, hi = scene.d_min * (1 - 1e-9), scene.d_max * (1 + 1e-9)
+            if diam.min() < lo or diam.max() > hi:
+                raise ValueError(
+                    f"diameters must lie in the scene's [d_min, d_max] = [{scene.d_min:g}, "
+                    f"{scene.d_max:g}] m (the contact constants and time step follow from "
+                    f"them); got [{diam.min():g}, {diam.max():g}] m")
+        sc = scene.replace(n_particles=n, settle_time=0.0)
+        sim = cls(sc, samples_per_cycle)
+        sim.set_state(pos=pos, vel=np.zeros((n, 2)) if velocities is None else velocities,
+                      omega=np.zeros(n) if spins is None else spins, diameters=diam)
+        return sim
+
+    def set_state(self, pos=None, vel=None, omega=None, diameters=None) -> None:
+        """Replace positions [m], velocities [m/s], spins [rad/s] or diameters
+        [m] (masses and inertias follow); rebuilds the neighbour list and
+        clears contact history."""
         n = self.scene.n_particles
-        for name, val, shape in (("pos", pos, (n, 2)), ("vel", vel, (n, 2)), ("omega", omega, (n,))):
+        for name, val, shape in (("pos", pos, (n, 2)), ("vel", vel, (n, 2)), ("omega", omega, (n,)),
+                                 ("diameters", diameters, (n,))):
             if val is None:
                 continue
             arr = np.array(val, dtype=float)
             if arr.shape != shape or not np.all(np.isfinite(arr)):
                 raise ValueError(f"{name} must be a finite array of shape {shape}")
+            if name == "diameters":
+                if np.any(arr <= 0):
+                    raise ValueError("diameters must be positive")
+                s = self.scene
+                self.radius = 0.5 * arr
+                self.mass = np.array([particle_mass(d, s.density) for d in arr])
+                self.inertia = np.array([particle_inertia(d, s.density) for d in arr])
+                continue
             setattr(self, name, arr)
         self.start, self.partner = build_pairs(self.pos, self.radius, self.skin,
                                                self.scene.periodic, self.box_w)
@@ -217,6 +270,64 @@ class Simulation:
         self.t = t
         self.forces_valid = True
         return status
+
+    # ------------------------------------------------------------ public state (read-only views)
+    @staticmethod
+    def _view(a: np.ndarray) -> np.ndarray:
+        v = a.view()
+        v.flags.writeable = False
+        return v
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Particle centres (N, 2) [m] in the lab frame (read-only view)."""
+        return self._view(self.pos)
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """Particle velocities (N, 2) [m/s] (leap-frog: at the last half step; read-only)."""
+        return self._view(self.vel)
+
+    @property
+    def spins(self) -> np.ndarray:
+        """Angular velocities (N,) [rad/s] (read-only)."""
+        return self._view(self.omega)
+
+    @property
+    def radii(self) -> np.ndarray:
+        """Particle radii (N,) [m] (read-only)."""
+        return self._view(self.radius)
+
+    @property
+    def masses(self) -> np.ndarray:
+        """Particle masses (N,) [kg] (spheres of the scene's density; read-only)."""
+        return self._view(self.mass)
+
+    @property
+    def time(self) -> float:
+        """Simulated time since the drive started [s] (t = 0 after settling)."""
+        return float(self.t)
+
+    @property
+    def phase(self) -> float:
+        """Drive phase ``w t`` wrapped to [0, 2 pi) [rad]."""
+        return (2 * math.pi * self.scene.frequency * self.t) % (2 * math.pi)
+
+    @property
+    def base_offset(self) -> np.ndarray:
+        """Displacement (x, y) of the container from its rest position [m]."""
+        a, a_h, w = self.drive
+        return np.array([a_h * math.sin(w * self.t), a * math.sin(w * self.t)])
+
+    @property
+    def contact_count(self) -> int:
+        """Contacts (pairs and walls) in the last step."""
+        return int(self._stats[3])
+
+    @property
+    def step_count(self) -> int:
+        """Time steps taken since the drive started (settling excluded)."""
+        return int(self._stats[4])
 
     @property
     def drive(self) -> tuple:
@@ -312,7 +423,7 @@ class Simulation:
     # ------------------------------------------------------------ running
     def run(self, cycles: float, *, snapshot_phases=(), snapshot_dir=None,
             checkpoint=None, checkpoint_every: float = 1.0, progress: bool | None = None,
-            stop_after_samples: int | None = None) -> RunResult:
+            stop_after_samples: int | None = None, observers=()) -> RunResult:
         """Run until ``cycles`` drive cycles have been sampled in total.
 
         Parameters
@@ -328,7 +439,16 @@ class Simulation:
             tqdm bar (None: only on a terminal).
         stop_after_samples : int, optional
             Stop after this many samples (for tests of interruption).
+        observers : sequence of callables
+            Each is called as ``observer(sim)`` after every sample (after the
+            probe row is taken), e.g. a :mod:`dem.fields` accumulator; it may
+            read the state (``positions``, ``velocities``, ``phase`` ...) but
+            must not change it.
         """
+        observers = tuple(observers)
+        for ob in observers:
+            if not callable(ob):
+                raise TypeError(f"observers must be callables taking the simulation, got {ob!r}")
         check_real("cycles", cycles, low=0.0, low_open=True)
         check_real("checkpoint_every", checkpoint_every, low=0.0, low_open=True)
         S = self.samples_per_cycle
@@ -358,6 +478,8 @@ class Simulation:
                 self.cycle_index += 1
                 taken += 1
                 self._rows.append(self.measure())
+                for ob in observers:
+                    ob(self)
                 if self.cycle_index % S in snap_idx:
                     d = pathlib.Path(snapshot_dir)
                     d.mkdir(parents=True, exist_ok=True)
