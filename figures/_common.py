@@ -61,7 +61,7 @@ def head_on_pair(restitution: float, gap: float = 0.001, **scene_kw) -> tuple[fl
     while True:
         sim.step(5, vibrate=False)
         steps += 5
-        if sim._stats[3] == 0 and steps > 10:
+        if sim.contact_count == 0 and steps > 10:
             break
     return (sim.vel[1, 0] - sim.vel[0, 0]) / v0, sim.dt, time.perf_counter() - t
 

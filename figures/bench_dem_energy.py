@@ -33,7 +33,7 @@ def floor_collision(gap_steps: float, dt_fraction: float = 0.1) -> float:
                    dt_fraction=dt_fraction)
     sim = dem.Simulation(sc, samples_per_cycle=1)
     sim.set_state(pos=[[0.025, R + V0 * sim.dt * gap_steps]], vel=[[0.0, -V0]])
-    while not (sim.vel[0, 1] > 0 and sim._stats[3] == 0):
+    while not (sim.vel[0, 1] > 0 and sim.contact_count == 0):
         sim.step(5, vibrate=False)
     return (sim.vel[0, 1] / V0) ** 2 - 1
 

@@ -24,7 +24,7 @@ def run_until_apart(sim, max_steps=100000, chunk=20):
     while done < max_steps:
         sim.step(chunk, vibrate=False)
         done += chunk
-        if sim._stats[3] == 0 and done > 200:
+        if sim.contact_count == 0 and done > 200:
             return
     raise AssertionError("collision did not end")
 
@@ -123,7 +123,7 @@ def gas_energy_drift(dt_fraction, steps=100000, n=40, d_min=2 * R, integrator="l
         sim.step(chunk, vibrate=False)
         if force_free(sim, 0.02):
             ke.append(0.5 * (sim.mass * (sim.vel ** 2).sum(axis=1)).sum())
-    assert int(sim._stats[4]) == steps and len(ke) > 10
+    assert sim.step_count == steps and len(ke) > 10
     return max(abs(k / ke[0] - 1) for k in ke)
 
 

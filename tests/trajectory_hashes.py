@@ -58,6 +58,7 @@ def main(argv=None) -> int:
         bad += mark == "DIFFERENT"
         print(f"{name:22s} {hx}  {mark}")
     if args.write:
+        got["_numba"] = numba.__version__
         REFERENCE.write_text(json.dumps(got, indent=1) + "\n")
         print(f"wrote {REFERENCE}")
         return 0

@@ -3,9 +3,10 @@
 Modules, one idea each (jax-md style):
     parameters   contact constants and time step from physics (2.14)-(2.21)
     geometry     walls (segments / lines), drive, periodic box
+    state        the engine's named bundles of arrays (Particles, Neighbours, ...)
     neighbors    cell list -> Verlet pair list, contact-history carry-over
-    contact      force kernels: full (friction, history, torque) and frictionless
-    integrate    leap-frog (2.13) and velocity Verlet loops with blow-up checks
+    contact      the one contact routine for pairs and walls (2.2)-(2.11)
+    integrate    leap-frog (2.13) and velocity Verlet, multi-threaded sweeps
     scene        Scene: everything defining a bed; TOML; thesis presets
     simulation   Simulation: state + probes, snapshots, checkpoints, progress
     tables       the thesis's parameter tables as data
@@ -20,6 +21,7 @@ from .parameters import (ContactParameters, contact_parameters, particle_inertia
                          particle_mass, time_step)
 from .scene import PRESETS, Scene
 from .simulation import RunResult, Simulation, SimulationError
+from .state import Status
 from .tables import table_names, thesis_table
 from . import measure
 from .compare import compare, effective_restitution, measure_flights, rest_height
@@ -29,6 +31,6 @@ __version__ = "0.1.0"
 
 __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mass",
            "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",
-           "Simulation", "SimulationError", "RunResult", "Drive", "Walls", "box_walls",
+           "Simulation", "SimulationError", "RunResult", "Status", "Drive", "Walls", "box_walls",
            "measure", "compare", "effective_restitution", "measure_flights", "rest_height",
            "grid", "run_sweep"]

@@ -11,18 +11,22 @@ Per contact of particle i with j (or a wall), ``n`` points from i to j,
   tangential velocity at the contact (2.5), ``F_s = k_s delta_s s``, and is
   reset to ``mu |F_n| / k_s`` (keeping its sign) whenever the spring force
   exceeds Coulomb's limit.
-* Torque (2.11) on *both* bodies. Lever arms run to the middle of the overlap
-  (``r_i - Delta/2``), the point where both bodies' forces act, so that total
-  angular momentum is conserved exactly; (2.5)/(2.11) use ``r_i``, which
-  differs by ``Delta/2`` (0.5 % of r at the thesis's 1 % overlap).
+* Torque (2.11) on *both* bodies, with lever arms from each centre to the
+  point where the force acts: for a pair, the middle of the overlap
+  (``r_i - Delta/2``, ``r_j - Delta/2``; the arms add up to the centre
+  distance, so total angular momentum is conserved exactly); for a wall, the
+  wall's surface (``r_i - Delta``: the wall is the rigid body, the contact
+  point lies on its line). (2.5)/(2.11) write ``r_i``, which differs by
+  ``Delta/2`` or ``Delta`` (0.5 % or 1 % of r at the thesis's 1 % overlap).
+  Both cases are one routine, :func:`contact`, with ``arm_share`` 1/2 or 1.
 
-The force laws here are scalar functions; :mod:`dem.integrate` applies them
-in its sweep over the pair and wall lists (one compiled loop, so that numba
-passes no arrays across calls). A frictionless scene (``mu = 0`` or
-``k_s = 0``) skips the tangential spring, its history and all torques.
+:func:`contact` is the one contact routine for particle pairs and walls; the
+sweep of :mod:`dem.integrate` calls it for every pair and wall candidate (it is
+inlined, so that numba passes no arrays across calls). A frictionless scene
+compiles it with ``frictional=False`` as a constant, which removes the
+tangential spring, its history and all torques from the generated code.
 
-Parameters are packed as ``(kn, nu, ks, mu)`` tuples for particle pairs
-(``pp``) and particle-wall contacts (``pw``).
+Contact laws are :class:`dem.state.ContactLaw` tuples ``(kn, nu, ks, mu)``.
 """
 from __future__ import annotations
 
@@ -106,3 +110,70 @@ def tangential_force(spring, vt, dt, ks, mu, fn):
         fs = lim if fs > 0.0 else -lim
         s = fs / ks if ks > 0.0 else 0.0                                # (2.9)
     return fs, s
+
+
+FAR = 0        # beyond reach this step: no force, history cleared
+NEAR = 1       # within reach (the contact may start inside the step), not touching
+TOUCH = 2      # overlapping
+
+
+@njit(cache=True, inline="always")
+def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_half, m_i, m_j,
+            w_i, w_j, kn, nu, ks, mu, spring, dt, frictional):
+    """Force of one contact on body i: normal (2.4), tangential (2.5)-(2.9).
+
+    Parameters
+    ----------
+    dx, dy : separation from i's centre to j's centre (pair) or to the
+        closest wall point (wall) [m].
+    rs : contact distance ``r_i + r_j`` (pair) or ``r_i`` (wall).
+    r_small : radius the overlap ratio refers to (``min(r_i, r_j)`` or ``r_i``).
+    r_i, r_j : radii for the lever arms (``r_j = 0`` for a wall).
+    arm_share : lever arms ``r - arm_share Delta``: 1/2 for pairs, 1 for walls.
+    dvx, dvy : relative velocity ``v_j - v_i`` predicted to the force time.
+    dvx_half, dvy_half : the same from the stored half-step velocities (onset).
+    m_i, m_j : masses (``m_j = inf`` for a wall); ``1/m* = 1/m_i + 1/m_j``.
+    w_i, w_j : spins predicted to the force time (``w_j = 0`` for a wall).
+    kn, nu, ks, mu : the contact law (:class:`dem.state.ContactLaw`).
+    spring : stored tangential extension ``delta_s`` [m].
+    dt : step [s] (0 for a force evaluation without spring increment).
+    frictional : compile-time constant in practice (see module notes).
+
+    Returns
+    -------
+    state, fx, fy, fs, spring, arm_i, arm_j, ratio
+        ``state`` FAR / NEAR / TOUCH; the force on i (x, y); the tangential
+        force (along ``s``, for the torques ``arm * fs``); the new spring;
+        the lever arms; the overlap in ``r_small``.
+    """
+    d2 = dx * dx + dy * dy
+    touching = d2 < rs * rs
+    if not touching:
+        reach = rs + 1.25 * (0.5 * dt) * math.sqrt(dvx * dvx + dvy * dvy)
+        if d2 >= reach * reach:
+            return FAR, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    d = math.sqrt(d2)
+    nx = dx / d
+    ny = dy / d
+    delta = rs - d
+    vn = dvx * nx + dvy * ny
+    if at_touch_or_separation(delta, vn, dt):                          # along n, on i
+        fn = onset_force(delta, dvx_half * nx + dvy_half * ny, 1.0 / m_i + 1.0 / m_j, kn, nu, dt)
+    else:
+        fn = normal_force(delta, vn, kn, nu)
+    fx = fn * nx
+    fy = fn * ny
+    ratio = delta / r_small if touching else 0.0
+    fs = 0.0
+    s_new = 0.0
+    arm_i = 0.0
+    arm_j = 0.0
+    if frictional:
+        arm_i = r_i - arm_share * delta
+        arm_j = r_j - arm_share * delta
+        if touching:
+            vt = -dvx * ny + dvy * nx - (w_j * arm_j + w_i * arm_i)        # (2.5)
+            fs, s_new = tangential_force(spring, vt, dt, ks, mu, fn)
+        fx -= fs * ny
+        fy += fs * nx
+    return (TOUCH if touching else NEAR), fx, fy, fs, s_new, arm_i, arm_j, ratio

@@ -8,34 +8,43 @@ both, the velocity-dependent forces (dashpots, tangential springs) see the
 velocity predicted to the force time, ``v + dt/2 a`` from the last
 acceleration (``v_eval``), which keeps them second-order accurate.
 
-Each step is one sweep over the particles: with a half pair list, particle i's
-force is complete once row i is done and no later row reads particle i, so it
-is integrated right away, while its data are still in cache. The arithmetic
-is the same as separate force and update sweeps.
+Each step is two parallel sweeps (numba ``prange``, no atomics):
+
+1. :func:`force_sweep`: the rows of the half pair list are split into one
+   chunk per thread (:func:`dem.neighbors.work_chunks`); thread ``c`` adds the
+   forces of its rows' pairs and walls into its own buffer ``force[c]``.
+2. :func:`update_sweep`: each particle sums its buffers in thread order
+   (``force[0] + force[1] + ...``), clears them, and is integrated.
+
+With one thread this is the same arithmetic, in the same order, as one
+serial sweep; with ``T`` threads the per-particle sums are grouped by chunk,
+so **results depend on the thread count** (at the last bit) but are bitwise
+reproducible for a fixed thread count, including across checkpoint/resume.
 
 The loop rebuilds the neighbour lists when the fastest particle could have
 moved half a skin (or a skin relative to the walls), moves the walls with the
-drive, and stops early with an error code when the run blows up:
-``OK`` (0), ``NOT_FINITE`` (1), ``OVERLAP`` (2: an overlap above
-``blowup_overlap`` radii) or ``ESCAPED`` (3: a particle left the domain).
+drive, and stops early with a :class:`dem.state.Status` when the run blows up.
+
+A frictionless scene passes ``friction=None``: numba then compiles a
+specialisation with no tangential springs, spins or torques (see
+:mod:`dem.state`).
 """
 from __future__ import annotations
 
 import math
 
-from numba import njit
+from numba import njit, prange
 
-from .contact import (at_touch_or_separation, closest_on_wall, normal_force, onset_force,
-                      tangential_force)
+from .contact import FAR, TOUCH, closest_on_wall, contact
 from .neighbors import min_image, rebuild
+from .state import LEAPFROG, VERLET, Status
 
-LEAPFROG = 0
-VERLET = 1
-OK = 0
-NOT_FINITE = 1
-OVERLAP = 2
-ESCAPED = 3
-STATUS = ("ok", "non-finite position or velocity", "runaway overlap", "particle left the domain")
+OK = int(Status.OK)
+NOT_FINITE = int(Status.NOT_FINITE)
+OVERLAP = int(Status.OVERLAP)
+ESCAPED = int(Status.ESCAPED)
+
+__all__ = ["run_steps", "force_sweep", "update_sweep", "LEAPFROG", "VERLET"]
 
 
 @njit(cache=True)
@@ -51,272 +60,321 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
     return OK
 
 
-FORCES_ONLY = 2
-
-
 @njit(cache=True)
-def sweep(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, force, torque,
-          start, partner, hist, wstart, wlist, wall_a, wall_b, wall_kind, wall_hist, wall_force,
-          t, drive, gravity, pp, pw, periodic, box_w, frictional, dt, warn_overlap):
-    """One sweep over the particles: contact forces of row i (pairs j > i)
-    and of i's walls, then -- since i's force is now complete -- the update of
-    particle i (``mode`` LEAPFROG or VERLET; FORCES_ONLY just accumulates).
+def force_sweep(p, nb, fb, walls, model, friction, t, dt):
+    """Contact forces of every pair (2.4)-(2.9) and particle-wall contact at
+    time ``t``, into the per-thread buffers of ``fb`` (which must be zero on
+    entry, except for what the caller means to add to); springs advance by
+    ``dt`` (0: evaluate only). Dashpots and springs see ``p.v_eval``/``p.w_eval``."""
+    a_v, a_h, w_d = model.drive
+    kn_p, nu_p, ks_p, mu_p = model.pair
+    kn_w, nu_w, ks_w, mu_w = model.wall
+    if friction is None:
+        _force_chunks(p.pos, p.vel, p.v_eval, p.w_eval, p.radius, p.mass, nb.start, nb.partner,
+                      nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.chunks, fb.force,
+                      fb.wall_force, fb.counts, None, walls.a, walls.b, walls.kind,
+                      kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic, model.box_w,
+                      model.warn_overlap, a_v, a_h, w_d, t, dt)
+    else:
+        _force_chunks(p.pos, p.vel, p.v_eval, p.w_eval, p.radius, p.mass, nb.start, nb.partner,
+                      nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.chunks, fb.force,
+                      fb.wall_force, fb.counts, friction.torque, walls.a, walls.b, walls.kind,
+                      kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic, model.box_w,
+                      model.warn_overlap, a_v, a_h, w_d, t, dt)
 
-    Dashpots and springs see ``v_eval``/``w_eval``; the spring extensions
-    advance by ``dt``. ``force``/``torque`` must hold the contributions of
-    earlier rows only (zero at the start). ``last`` (Verlet): stop after the
-    closing half kick. Returns ``(contacts, large overlaps, max overlap ratio,
-    max speed^2)``.
-    """
-    n = pos.shape[0]
-    kn, nu, ks, mu = pp
-    kw_n, nu_w, ks_w, mu_w = pw
-    gx, gy = gravity
-    a_v, a_h, w_d = drive
+
+# The parallel loops below take plain arrays, not bundles: inside a numba
+# prange body, writes through the arrays of a NamedTuple argument are lost
+# (numba 0.60-0.68), and tuples of scalars cannot be passed in at all.
+# ``torque`` is None for a frictionless scene: every ``torque is not None``
+# branch is then removed when the specialisation is compiled.
+
+@njit(cache=True, parallel=True)
+def _force_chunks(pos, vel, v_eval, w_eval, radius, mass, start, partner, hist, wstart, wlist,
+                  wall_hist, chunks, force_buf, wall_force_buf, counts, torque, wall_a, wall_b,
+                  wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w, warn,
+                  a_v, a_h, w_d, t, dt):
+    frictional = torque is not None
     sn = math.sin(w_d * t)
     cs = math.cos(w_d * t) * w_d
     oxw = a_h * sn
     oyw = a_v * sn
-    wvx = a_h * cs
+    wvx = a_h * cs                       # wall velocity
     wvy = a_v * cs
-    h = 0.5 * dt
-    wall_force[:, :] = 0.0
-    n_contacts = 0
-    n_large = 0
-    max_ratio = 0.0
-    v2_max = 0.0
-    for i in range(n):
-        xi = pos[i, 0]
-        yi = pos[i, 1]
-        ri = radius[i]
-        # ---- pairs (i, j > i): normal (2.4), tangential (2.5)-(2.9), torques (2.11)
-        for k in range(start[i], start[i + 1]):
-            j = partner[k]
-            dx = min_image(pos[j, 0] - xi, box_w, periodic)
-            dy = pos[j, 1] - yi
-            d2 = dx * dx + dy * dy
-            rs = ri + radius[j]
-            dvx = v_eval[j, 0] - v_eval[i, 0]
-            dvy = v_eval[j, 1] - v_eval[i, 1]
-            touching = d2 < rs * rs
-            if not touching:
-                reach = rs + 1.25 * h * math.sqrt(dvx * dvx + dvy * dvy)
-                if d2 >= reach * reach:
-                    if frictional and hist[k] != 0.0:
-                        hist[k] = 0.0   # (write only when needed: saves memory traffic)
+    n_chunks = chunks.shape[0] - 1
+    for c in prange(n_chunks):
+        n_contacts = 0
+        n_large = 0
+        max_ratio = 0.0
+        for i in range(chunks[c], chunks[c + 1]):
+            xi = pos[i, 0]
+            yi = pos[i, 1]
+            ri = radius[i]
+            wi = 0.0
+            if torque is not None:
+                wi = w_eval[i]
+            # ---- pairs (i, j > i)
+            for k in range(start[i], start[i + 1]):
+                j = partner[k]
+                rj = radius[j]
+                wj = 0.0
+                spring = 0.0
+                if torque is not None:
+                    wj = w_eval[j]
+                    spring = hist[k]
+                state, fx, fy, fs, s_new, ai, aj, ratio = contact(
+                    min_image(pos[j, 0] - xi, box_w, periodic), pos[j, 1] - yi, ri + rj,
+                    min(ri, rj), ri, rj, 0.5,
+                    v_eval[j, 0] - v_eval[i, 0], v_eval[j, 1] - v_eval[i, 1],
+                    vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], mass[i], mass[j],
+                    wi, wj, kn_p, nu_p, ks_p, mu_p, spring, dt, frictional)
+                if state == FAR:
+                    if torque is not None:
+                        if hist[k] != 0.0:
+                            hist[k] = 0.0     # (write only when needed: memory traffic)
                     continue
-            d = math.sqrt(d2)
-            nx = dx / d
-            ny = dy / d
-            delta = rs - d
-            vn = dvx * nx + dvy * ny
-            if at_touch_or_separation(delta, vn, dt):                      # along n, on i
-                fn = onset_force(delta, (vel[j, 0] - vel[i, 0]) * nx + (vel[j, 1] - vel[i, 1]) * ny,
-                                 1.0 / mass[i] + 1.0 / mass[j], kn, nu, dt)
-            else:
-                fn = normal_force(delta, vn, kn, nu)
-            fx = fn * nx
-            fy = fn * ny
-            if touching:
-                ratio = delta / min(ri, radius[j])
-                max_ratio = max(max_ratio, ratio)
-                if ratio > warn_overlap:
-                    n_large += 1
-                n_contacts += 1
-            if frictional:
-                fs = 0.0
-                s_new = 0.0
-                ai = ri - 0.5 * delta   # lever arms to the middle of the overlap
-                aj = radius[j] - 0.5 * delta
-                if touching:
-                    vt = -dvx * ny + dvy * nx - (w_eval[j] * aj + w_eval[i] * ai)   # (2.5)
-                    fs, s_new = tangential_force(hist[k], vt, dt, ks, mu, fn)
-                hist[k] = s_new
-                fx -= fs * ny
-                fy += fs * nx
-                torque[i] += ai * fs
-                torque[j] += aj * fs
-            force[i, 0] += fx
-            force[i, 1] += fy
-            force[j, 0] -= fx
-            force[j, 1] -= fy
-        # ---- walls of particle i
-        for kw in range(wstart[i], wstart[i + 1]):
-            w = wlist[kw]
-            cx, cy = closest_on_wall(xi, yi, wall_a[w, 0] + oxw, wall_a[w, 1] + oyw,
-                                     wall_b[w, 0] + oxw, wall_b[w, 1] + oyw, wall_kind[w])
-            dx = min_image(cx - xi, box_w, periodic) if wall_kind[w] == 0 else cx - xi
-            dy = cy - yi
-            d2 = dx * dx + dy * dy
-            dvx = wvx - v_eval[i, 0]
-            dvy = wvy - v_eval[i, 1]
-            touching = d2 < ri * ri
-            if not touching:
-                reach = ri + 1.25 * h * math.sqrt(dvx * dvx + dvy * dvy)
-                if d2 >= reach * reach:
-                    if frictional and wall_hist[i, w] != 0.0:
-                        wall_hist[i, w] = 0.0
+                if state == TOUCH:
+                    max_ratio = max(max_ratio, ratio)
+                    if ratio > warn:
+                        n_large += 1
+                    n_contacts += 1
+                if torque is not None:
+                    hist[k] = s_new
+                    torque[c, i] += ai * fs
+                    torque[c, j] += aj * fs
+                force_buf[c, i, 0] += fx
+                force_buf[c, i, 1] += fy
+                force_buf[c, j, 0] -= fx
+                force_buf[c, j, 1] -= fy
+            # ---- walls of particle i
+            for kw in range(wstart[i], wstart[i + 1]):
+                w = wlist[kw]
+                kind = wall_kind[w]
+                cx, cy = closest_on_wall(xi, yi, wall_a[w, 0] + oxw, wall_a[w, 1] + oyw,
+                                         wall_b[w, 0] + oxw, wall_b[w, 1] + oyw, kind)
+                spring = 0.0
+                if torque is not None:
+                    spring = wall_hist[i, w]
+                state, fx, fy, fs, s_new, ai, aj, ratio = contact(
+                    min_image(cx - xi, box_w, periodic) if kind == 0 else cx - xi, cy - yi,
+                    ri, ri, ri, 0.0, 1.0,
+                    wvx - v_eval[i, 0], wvy - v_eval[i, 1], wvx - vel[i, 0], wvy - vel[i, 1],
+                    mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional)
+                if state == FAR:
+                    if torque is not None:
+                        if wall_hist[i, w] != 0.0:
+                            wall_hist[i, w] = 0.0
                     continue
-            d = math.sqrt(d2)
-            nx = dx / d
-            ny = dy / d
-            delta = ri - d
-            vn = dvx * nx + dvy * ny
-            if at_touch_or_separation(delta, vn, dt):
-                fn = onset_force(delta, (wvx - vel[i, 0]) * nx + (wvy - vel[i, 1]) * ny,
-                                 1.0 / mass[i], kw_n, nu_w, dt)
-            else:
-                fn = normal_force(delta, vn, kw_n, nu_w)
-            fx = fn * nx
-            fy = fn * ny
-            if touching:
-                ratio = delta / ri
-                max_ratio = max(max_ratio, ratio)
-                if ratio > warn_overlap:
-                    n_large += 1
-                n_contacts += 1
-            if frictional:
-                fs = 0.0
-                s_new = 0.0
-                ai = ri - delta
-                if touching:
-                    vt = -dvx * ny + dvy * nx - w_eval[i] * ai
-                    fs, s_new = tangential_force(wall_hist[i, w], vt, dt, ks_w, mu_w, fn)
-                wall_hist[i, w] = s_new
-                fx -= fs * ny
-                fy += fs * nx
-                torque[i] += ai * fs
-            force[i, 0] += fx
-            force[i, 1] += fy
-            wall_force[w, 0] -= fx
-            wall_force[w, 1] -= fy
-        if mode == FORCES_ONLY:
-            continue
-        # ---- particle i is complete: integrate it
-        ax = force[i, 0] / mass[i] + gx
-        ay = force[i, 1] / mass[i] + gy
-        al = torque[i] / inertia[i] if frictional else 0.0
-        if mode == LEAPFROG:
-            vel[i, 0] += dt * ax                              # (2.13)
-            vel[i, 1] += dt * ay
-            pos[i, 0] += dt * vel[i, 0]
-            pos[i, 1] += dt * vel[i, 1]
-            v_eval[i, 0] = vel[i, 0] + h * ax                 # predicted v_{n+1}
-            v_eval[i, 1] = vel[i, 1] + h * ay
-            if frictional:
-                omega[i] += dt * al
-                w_eval[i] = omega[i] + h * al
-                torque[i] = 0.0
-            force[i, 0] = 0.0
-            force[i, 1] = 0.0
-        else:
-            vel[i, 0] += h * ax                               # closing half kick: v_{n+1}
-            vel[i, 1] += h * ay
-            if frictional:
-                omega[i] += h * al
-            if not last:                                      # next step: half kick + drift
-                vel[i, 0] += h * ax
-                vel[i, 1] += h * ay
-                pos[i, 0] += dt * vel[i, 0]
-                pos[i, 1] += dt * vel[i, 1]
-                v_eval[i, 0] = vel[i, 0] + h * ax
-                v_eval[i, 1] = vel[i, 1] + h * ay
-                if frictional:
-                    omega[i] += h * al
-                    w_eval[i] = omega[i] + h * al
-                    torque[i] = 0.0
-                force[i, 0] = 0.0
-                force[i, 1] = 0.0
-        if periodic:
-            pos[i, 0] -= box_w * math.floor(pos[i, 0] / box_w)
-        v2_max = max(v2_max, vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
-    return n_contacts, n_large, max_ratio, v2_max
+                if state == TOUCH:
+                    max_ratio = max(max_ratio, ratio)
+                    if ratio > warn:
+                        n_large += 1
+                    n_contacts += 1
+                if torque is not None:
+                    wall_hist[i, w] = s_new
+                    torque[c, i] += ai * fs
+                force_buf[c, i, 0] += fx
+                force_buf[c, i, 1] += fy
+                wall_force_buf[c, w, 0] -= fx
+                wall_force_buf[c, w, 1] -= fy
+        counts[c, 0] = n_contacts
+        counts[c, 1] = n_large
+        counts[c, 2] = max_ratio
+
+
+@njit(cache=True, inline="always")
+def _kick(vel, omega, i, kick, ax, ay, al):
+    """``v += kick a`` (and the spin, unless ``omega`` is None)."""
+    vel[i, 0] += kick * ax
+    vel[i, 1] += kick * ay
+    if omega is not None:
+        omega[i] += kick * al
+
+
+@njit(cache=True, inline="always")
+def _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w):
+    """``x += dt v``, then the velocities predicted to the next force time,
+    ``v + h a`` with ``h = dt/2`` (spin likewise); wraps x in a periodic box."""
+    pos[i, 0] += dt * vel[i, 0]
+    pos[i, 1] += dt * vel[i, 1]
+    v_eval[i, 0] = vel[i, 0] + h * ax
+    v_eval[i, 1] = vel[i, 1] + h * ay
+    if omega is not None:
+        w_eval[i] = omega[i] + h * al
+    if periodic:
+        pos[i, 0] -= box_w * math.floor(pos[i, 0] / box_w)
+
+
+@njit(cache=True, inline="always")
+def _gather(force_buf, torque, mass, inertia, i, gx, gy):
+    """Particle i's accelerations from its per-thread buffers (summed in
+    thread order), which are cleared; returns ``(ax, ay, alpha, fx, fy, tq)``."""
+    fx = force_buf[0, i, 0]
+    fy = force_buf[0, i, 1]
+    force_buf[0, i, 0] = 0.0
+    force_buf[0, i, 1] = 0.0
+    for c in range(1, force_buf.shape[0]):
+        fx += force_buf[c, i, 0]
+        fy += force_buf[c, i, 1]
+        force_buf[c, i, 0] = 0.0
+        force_buf[c, i, 1] = 0.0
+    tq = 0.0
+    al = 0.0
+    if torque is not None:
+        tq = torque[0, i]
+        torque[0, i] = 0.0
+        for c in range(1, torque.shape[0]):
+            tq += torque[c, i]
+            torque[c, i] = 0.0
+        al = tq / inertia[i]
+    return fx / mass[i] + gx, fy / mass[i] + gy, al, fx, fy, tq
 
 
 @njit(cache=True)
-def run_steps(n_steps, t, dt, integrator, pos, vel, v_eval, omega, w_eval, radius, mass, inertia,
-              force, torque, start, partner, hist, pos_built, wstart, wlist, offset_built,
-              wall_a, wall_b, wall_kind, wall_hist, wall_force, drive, gravity, pp, pw,
-              periodic, box_w, skin, frictional, valid, warn_overlap, blowup_overlap, y_low,
-              y_high, stats):
-    """Advance the state in place by up to ``n_steps`` steps.
+def update_sweep(p, fb, friction, model, integrator, last):
+    """Integrate every particle with its complete force: leap-frog (2.13), or
+    Verlet's closing half kick followed (unless ``last``) by the next step's
+    half kick and drift. After a ``last`` Verlet update the complete forces
+    stay in buffer 0 (the next call starts from them). Returns the largest
+    speed squared."""
+    gx, gy = model.gravity
+    if friction is None:
+        return _update_all(p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass, p.inertia, fb.force,
+                           None, gx, gy, model.dt, model.periodic, model.box_w, integrator, last)
+    return _update_all(p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass, p.inertia, fb.force,
+                       friction.torque, gx, gy, model.dt, model.periodic, model.box_w,
+                       integrator, last)
+
+
+@njit(cache=True, parallel=True)
+def _update_all(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy, dt,
+                periodic, box_w, integrator, last):
+    h = 0.5 * dt
+    v2_max = 0.0
+    for i in prange(pos.shape[0]):
+        ax, ay, al, fx, fy, tq = _gather(force_buf, torque, mass, inertia, i, gx, gy)
+        if integrator == LEAPFROG:
+            _kick(vel, omega, i, dt, ax, ay, al)                       # (2.13)
+            _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w)
+        else:
+            _kick(vel, omega, i, h, ax, ay, al)                        # closing half kick
+            if last:                                                   # keep F_{n+1}
+                force_buf[0, i, 0] = fx
+                force_buf[0, i, 1] = fy
+                if torque is not None:
+                    torque[0, i] = tq
+            else:                                                      # next: kick + drift
+                _kick(vel, omega, i, h, ax, ay, al)
+                _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic,
+                               box_w)
+        v2 = vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
+        v2_max = max(v2_max, v2)
+    return v2_max
+
+
+@njit(cache=True)
+def _first_kick_drift(p, fb, friction, model):
+    """Verlet: half kick and drift of a call's first step from the forces
+    kept in the buffers; returns the largest speed squared."""
+    gx, gy = model.gravity
+    if friction is None:
+        return _kick_drift_all(p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass, p.inertia,
+                               fb.force, None, gx, gy, model.dt, model.periodic, model.box_w)
+    return _kick_drift_all(p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass, p.inertia,
+                           fb.force, friction.torque, gx, gy, model.dt, model.periodic,
+                           model.box_w)
+
+
+@njit(cache=True, parallel=True)
+def _kick_drift_all(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy,
+                    dt, periodic, box_w):
+    h = 0.5 * dt
+    v2_max = 0.0
+    for i in prange(pos.shape[0]):
+        ax, ay, al, fx, fy, tq = _gather(force_buf, torque, mass, inertia, i, gx, gy)
+        _kick(vel, omega, i, h, ax, ay, al)
+        _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w)
+        v2_max = max(v2_max, vel[i, 0] ** 2 + vel[i, 1] ** 2)
+    return v2_max
+
+
+@njit(cache=True)
+def _reduce_counts(fb, stats):
+    """Per-thread contact counts and wall forces -> totals of this step."""
+    n_contacts = 0
+    n_large = 0
+    max_ratio = 0.0
+    for c in range(fb.counts.shape[0]):
+        n_contacts += int(fb.counts[c, 0])
+        n_large += int(fb.counts[c, 1])
+        max_ratio = max(max_ratio, fb.counts[c, 2])
+    for w in range(fb.total_wall_force.shape[0]):
+        for k in range(2):
+            s = fb.wall_force[0, w, k]
+            for c in range(1, fb.wall_force.shape[0]):
+                s += fb.wall_force[c, w, k]
+            fb.total_wall_force[w, k] = s
+    fb.wall_force[:, :, :] = 0.0
+    stats.large_overlaps[0] += n_large
+    stats.max_overlap[0] = max(stats.max_overlap[0], max_ratio)
+    stats.contacts[0] = n_contacts
+    return max_ratio
+
+
+@njit(cache=True)
+def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, stats):
+    """Advance the state in place by up to ``n_steps`` steps from time ``t``.
 
     State between calls: leap-frog keeps ``v_eval``/``w_eval`` (the predicted
-    velocities for the next force evaluation) and zeroed force arrays;
-    Verlet keeps the last contact forces in ``force``/``torque``. ``valid``
-    says whether that state exists (False on a fresh start).
+    velocities for the next force evaluation) and zeroed force buffers;
+    Verlet keeps the last contact forces in buffer 0. ``valid`` says whether
+    that state exists (False on a fresh start).
 
-    ``stats`` (float64[5]) accumulates: rebuilds, contacts above
-    ``warn_overlap`` (summed over steps), the largest overlap ratio, the
-    contact count of the last step, and steps taken.
+    ``stats`` accumulates rebuilds, contacts above ``warn_overlap`` (summed
+    over steps), the largest overlap ratio, the contact count of the last
+    step and the steps taken; ``fb.total_wall_force`` holds the last step's
+    force on each wall.
 
-    Returns ``(status, steps_done, t, start, partner, hist, wstart, wlist)``
-    -- the neighbour arrays are returned because a rebuild replaces them;
-    ``offset_built`` (the wall offset at the last build) is updated in place.
+    Returns ``(status, steps_done, t, nb)``: the neighbour bundle is returned
+    because a rebuild replaces its arrays.
     """
-    n = pos.shape[0]
-    gx, gy = gravity
-    a_v, a_h, w_d = drive
-    h = 0.5 * dt
+    n = p.pos.shape[0]
+    a_v, a_h, w_d = model.drive
+    dt = model.dt
+    skin = model.skin
     wall_speed = (abs(a_h) + abs(a_v)) * w_d
     # rebuild bound: the fastest particle's travel since the last build bounds
     # every displacement; rebuild before it reaches skin/2 (pairs) or a skin
     # relative to the walls. Start from the exact displacements.
-    ox0 = a_h * math.sin(w_d * t) - offset_built[0]
-    oy0 = a_v * math.sin(w_d * t) - offset_built[1]
+    ox0 = a_h * math.sin(w_d * t) - nb.offset_built[0]
+    oy0 = a_v * math.sin(w_d * t) - nb.offset_built[1]
     travel = 0.0
     rel = 0.0
     for i in range(n):
-        dx = min_image(pos[i, 0] - pos_built[i, 0], box_w, periodic)
-        dy = pos[i, 1] - pos_built[i, 1]
+        dx = min_image(p.pos[i, 0] - nb.pos_built[i, 0], model.box_w, model.periodic)
+        dy = p.pos[i, 1] - nb.pos_built[i, 1]
         travel = max(travel, math.sqrt(dx * dx + dy * dy))
         rel = max(rel, math.sqrt((dx - ox0) ** 2 + (dy - oy0) ** 2))
     wall_travel = max(0.0, rel - travel)
     need_rebuild = not valid or travel > 0.5 * skin or travel + wall_travel > skin
 
     if not valid:
-        for i in range(n):
-            v_eval[i, 0] = vel[i, 0]
-            v_eval[i, 1] = vel[i, 1]
-            w_eval[i] = omega[i]
-        force[:, :] = 0.0
-        torque[:] = 0.0
+        p.v_eval[:, :] = p.vel
+        p.w_eval[:] = p.omega
+        fb.force[:, :, :] = 0.0
+        if friction is not None:
+            friction.torque[:, :] = 0.0
     if integrator == VERLET:
-        if not valid or need_rebuild:
-            start, partner, hist, wstart, wlist = rebuild(
-                pos, radius, skin, periodic, box_w, start, partner, hist, wall_a, wall_b,
-                wall_kind, wall_hist, a_h * math.sin(w_d * t), a_v * math.sin(w_d * t),
-                pos_built, offset_built)
+        if need_rebuild:
+            nb = rebuild(p.pos, p.radius, nb, walls, skin, model.periodic, model.box_w,
+                         a_h * math.sin(w_d * t), a_v * math.sin(w_d * t))
             travel = 0.0
             wall_travel = 0.0
-            stats[0] += 1
+            stats.rebuilds[0] += 1
         if not valid:
-            # forces at the start (no spring increment: dt = 0)
-            sweep(FORCES_ONLY, False, pos, vel, v_eval, omega, w_eval, radius, mass, inertia,
-                  force, torque, start, partner, hist, wstart, wlist, wall_a, wall_b,
-                  wall_kind, wall_hist, wall_force, t, drive, gravity, pp, pw, periodic, box_w,
-                  frictional, 0.0, warn_overlap)
-        # first half kick and drift of the first step
-        v2_max = 0.0
-        for i in range(n):
-            ax = force[i, 0] / mass[i] + gx
-            ay = force[i, 1] / mass[i] + gy
-            vel[i, 0] += h * ax
-            vel[i, 1] += h * ay
-            pos[i, 0] += dt * vel[i, 0]
-            pos[i, 1] += dt * vel[i, 1]
-            if periodic:
-                pos[i, 0] -= box_w * math.floor(pos[i, 0] / box_w)
-            v_eval[i, 0] = vel[i, 0] + h * ax
-            v_eval[i, 1] = vel[i, 1] + h * ay
-            if frictional:
-                al = torque[i] / inertia[i]
-                omega[i] += h * al
-                w_eval[i] = omega[i] + h * al
-            force[i, 0] = 0.0
-            force[i, 1] = 0.0
-            torque[i] = 0.0
-            v2_max = max(v2_max, vel[i, 0] ** 2 + vel[i, 1] ** 2)
+            force_sweep(p, nb, fb, walls, model, friction, t, 0.0)   # F_0, no spring increment
+            fb.wall_force[:, :, :] = 0.0
+        v2_max = _first_kick_drift(p, fb, friction, model)
         t += dt
         travel += math.sqrt(v2_max) * dt
         wall_travel += wall_speed * dt
@@ -325,31 +383,25 @@ def run_steps(n_steps, t, dt, integrator, pos, vel, v_eval, omega, w_eval, radiu
     for step in range(n_steps):
         last = step == n_steps - 1
         if need_rebuild:
-            start, partner, hist, wstart, wlist = rebuild(
-                pos, radius, skin, periodic, box_w, start, partner, hist, wall_a, wall_b,
-                wall_kind, wall_hist, a_h * math.sin(w_d * t), a_v * math.sin(w_d * t),
-                pos_built, offset_built)
+            nb = rebuild(p.pos, p.radius, nb, walls, skin, model.periodic, model.box_w,
+                         a_h * math.sin(w_d * t), a_v * math.sin(w_d * t))
             travel = 0.0
             wall_travel = 0.0
-            stats[0] += 1
-        n_contacts, n_large, max_ratio, v2_max = sweep(
-            integrator, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, force,
-            torque, start, partner, hist, wstart, wlist, wall_a, wall_b, wall_kind, wall_hist,
-            wall_force, t, drive, gravity, pp, pw, periodic, box_w, frictional, dt,
-            warn_overlap)
+            stats.rebuilds[0] += 1
+        force_sweep(p, nb, fb, walls, model, friction, t, dt)
+        max_ratio = _reduce_counts(fb, stats)
+        v2_max = update_sweep(p, fb, friction, model, integrator, last)
         if integrator == LEAPFROG or not last:
             t += dt
             travel += math.sqrt(v2_max) * dt
             wall_travel += wall_speed * dt
             need_rebuild = travel > 0.5 * skin or travel + wall_travel > skin
-        stats[1] += n_large
-        stats[2] = max(stats[2], max_ratio)
-        stats[3] = n_contacts
-        stats[4] += 1
-        if max_ratio > blowup_overlap:
-            return OVERLAP, step + 1, t, start, partner, hist, wstart, wlist
+        stats.steps[0] += 1
+        if max_ratio > model.blowup_overlap:
+            return OVERLAP, step + 1, t, nb
         if step % 64 == 63 or last:
-            st = _check(pos, vel, periodic, box_w, y_low + a_v * math.sin(w_d * t), y_high)
+            st = _check(p.pos, p.vel, model.periodic, model.box_w,
+                        model.y_low + a_v * math.sin(w_d * t), model.y_high)
             if st != OK:
-                return st, step + 1, t, start, partner, hist, wstart, wlist
-    return OK, n_steps, t, start, partner, hist, wstart, wlist
+                return st, step + 1, t, nb
+    return OK, n_steps, t, nb

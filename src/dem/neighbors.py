@@ -1,6 +1,6 @@
-"""Neighbour search: a cell list feeding a Verlet pair list with a skin, and
-the carrying over of tangential contact history when the list is rebuilt,
-and the list of walls near each particle.
+"""Neighbour search: a cell list feeding a Verlet pair list with a skin, the
+carrying over of tangential contact history when the list is rebuilt, and
+the list of walls near each particle.
 
 Cells are squares of side >= ``2 r_max + skin`` (thesis ch. 2.2.2 uses cells
 just larger than the largest diameter; the skin lets the list live for many
@@ -9,14 +9,23 @@ steps). Building is O(N). The pair list is stored in CSR form
 history slot per pair, so any number of contacts per particle is held: there
 is no fixed-slot table to overflow. The lists must be rebuilt before any
 particle has moved ``skin / 2`` since the last build (the integrator bounds
-that by the fastest particle's travel); :func:`rebuild` does all of it.
+that by the fastest particle's travel).
+
+:func:`build` makes a :class:`dem.state.Neighbours` bundle from scratch (the
+one place lists are set up); :func:`rebuild` makes the next one, carrying the
+history over. Every loop over particles runs in parallel (numba ``prange``)
+and each iteration writes only its own row, so the lists are the same for
+any thread count; :func:`work_chunks` splits the rows into per-thread chunks
+of equal work (pairs + walls) for the force sweep of :mod:`dem.integrate`.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+from .state import Neighbours
 
 
 @njit(cache=True)
@@ -27,7 +36,39 @@ def min_image(dx, box_w, periodic):
     return dx
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _scan_row(i, pos, radius, skin, periodic, box_w, head, nxt, cx, cy, nx, ny, out, fill):
+    """Partners ``j > i`` of row i closer than ``r_i + r_j + skin``: written to
+    ``out[fill:]`` when ``fill >= 0``, only counted otherwise. Returns the count."""
+    count = 0
+    for ddy in range(-1, 2):
+        jy = cy[i] + ddy
+        if jy < 0 or jy >= ny:
+            continue
+        for ddx in range(-1, 2):
+            jx = cx[i] + ddx
+            if periodic:
+                # with fewer than 3 columns the wrapped neighbours coincide
+                if (nx == 1 and ddx != 0) or (nx == 2 and ddx == -1):
+                    continue
+                jx %= nx
+            elif jx < 0 or jx >= nx:
+                continue
+            j = head[jy * nx + jx]
+            while j >= 0:
+                if j > i:
+                    dx = min_image(pos[j, 0] - pos[i, 0], box_w, periodic)
+                    dy = pos[j, 1] - pos[i, 1]
+                    cut = radius[i] + radius[j] + skin
+                    if dx * dx + dy * dy < cut * cut:
+                        if fill >= 0:
+                            out[fill + count] = j
+                        count += 1
+                j = nxt[j]
+    return count
+
+
+@njit(cache=True, parallel=True)
 def build_pairs(pos, radius, skin, periodic, box_w):
     """All pairs (i < j) with centre distance below ``r_i + r_j + skin``.
 
@@ -56,8 +97,8 @@ def build_pairs(pos, radius, skin, periodic, box_w):
         nx = int((x_max - x_min) / cell) + 1
         cell_x = cell
     ny = int((y_max - y_min) / cell) + 1
-    head = -np.ones(nx * ny, np.int64)
-    nxt = -np.ones(n, np.int64)
+    head = np.full(nx * ny, -1, np.int64)
+    nxt = np.full(n, -1, np.int64)
     cx = np.empty(n, np.int64)
     cy = np.empty(n, np.int64)
     for i in range(n):
@@ -74,54 +115,28 @@ def build_pairs(pos, radius, skin, periodic, box_w):
         cy[i] = iy
         nxt[i] = head[c]
         head[c] = i
-    # pass 1: count, pass 2: fill
-    counts = np.zeros(n + 1, np.int64)
-    for sweep in range(2):
-        if sweep == 1:
-            start = np.zeros(n + 1, np.int64)
-            for i in range(n):
-                start[i + 1] = start[i] + counts[i]
-            partner = np.empty(start[n], np.int64)
-            fill = start[:-1].copy()
-        for i in range(n):
-            for ddy in range(-1, 2):
-                jy = cy[i] + ddy
-                if jy < 0 or jy >= ny:
-                    continue
-                for ddx in range(-1, 2):
-                    jx = cx[i] + ddx
-                    if periodic:
-                        # with fewer than 3 columns the wrapped neighbours coincide
-                        if (nx == 1 and ddx != 0) or (nx == 2 and ddx == -1):
-                            continue
-                        jx %= nx
-                    elif jx < 0 or jx >= nx:
-                        continue
-                    j = head[jy * nx + jx]
-                    while j >= 0:
-                        if j > i:
-                            dx = min_image(pos[j, 0] - pos[i, 0], box_w, periodic)
-                            dy = pos[j, 1] - pos[i, 1]
-                            cut = radius[i] + radius[j] + skin
-                            if dx * dx + dy * dy < cut * cut:
-                                if sweep == 0:
-                                    counts[i] += 1
-                                else:
-                                    partner[fill[i]] = j
-                                    fill[i] += 1
-                        j = nxt[j]
-    for i in range(n):  # sort each row (deterministic order, history look-up)
+    counts = np.zeros(n, np.int64)
+    for i in prange(n):                                     # pass 1: count
+        counts[i] = _scan_row(i, pos, radius, skin, periodic, box_w, head, nxt, cx, cy, nx, ny,
+                              counts, -1)
+    start = np.zeros(n + 1, np.int64)
+    for i in range(n):
+        start[i + 1] = start[i] + counts[i]
+    partner = np.empty(start[n], np.int64)
+    for i in prange(n):                                     # pass 2: fill, sort the row
+        _scan_row(i, pos, radius, skin, periodic, box_w, head, nxt, cx, cy, nx, ny, partner,
+                  start[i])
         partner[start[i]:start[i + 1]] = np.sort(partner[start[i]:start[i + 1]])
     return start, partner
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def carry_history(old_start, old_partner, old_hist, start, partner):
     """History of the new pair list: pairs present before keep their
     tangential spring; new pairs start at zero (rows sorted: merge)."""
     n = start.shape[0] - 1
     hist = np.zeros(partner.shape[0])
-    for i in range(n):
+    for i in prange(n):
         k_old = old_start[i]
         k_end = old_start[i + 1]
         for k in range(start[i], start[i + 1]):
@@ -133,7 +148,7 @@ def carry_history(old_start, old_partner, old_hist, start, partner):
     return hist
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offset_y, skin,
                           wall_hist):
     """For each particle, the walls closer than ``r + skin`` (CSR ``wstart``,
@@ -143,8 +158,8 @@ def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offs
     n = pos.shape[0]
     nw = wall_a.shape[0]
     near = np.zeros((n, nw), np.bool_)
-    count = 0
-    for i in range(n):
+    counts = np.zeros(n, np.int64)
+    for i in prange(n):
         for w in range(nw):
             ax = wall_a[w, 0] + offset_x
             ay = wall_a[w, 1] + offset_y
@@ -158,32 +173,74 @@ def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offs
             cut = radius[i] + skin
             if dx * dx + dy * dy < cut * cut:
                 near[i, w] = True
-                count += 1
+                counts[i] += 1
             else:
                 wall_hist[i, w] = 0.0
     wstart = np.zeros(n + 1, np.int64)
-    wlist = np.empty(count, np.int64)
-    k = 0
     for i in range(n):
+        wstart[i + 1] = wstart[i] + counts[i]
+    wlist = np.empty(wstart[n], np.int64)
+    for i in prange(n):
+        k = wstart[i]
         for w in range(nw):
             if near[i, w]:
                 wlist[k] = w
                 k += 1
-        wstart[i + 1] = k
     return wstart, wlist
 
 
 @njit(cache=True)
-def rebuild(pos, radius, skin, periodic, box_w, start, partner, hist, wall_a, wall_b, wall_kind,
-            wall_hist, offset_x, offset_y, pos_built, offset_built):
-    """New pair list (history carried over) and wall candidates; records the
-    positions and wall offset of the build. Returns ``(start, partner, hist,
-    wstart, wlist)``."""
-    new_start, new_partner = build_pairs(pos, radius, skin, periodic, box_w)
-    hist = carry_history(start, partner, hist, new_start, new_partner)
-    wstart, wlist = build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x,
-                                          offset_y, skin, wall_hist)
-    pos_built[:, :] = pos
-    offset_built[0] = offset_x
-    offset_built[1] = offset_y
-    return new_start, new_partner, hist, wstart, wlist
+def work_chunks(start, wstart, threads):
+    """Row bounds (``threads + 1``) splitting rows into chunks of about equal
+    work (pairs + walls + 1 per row): thread c sweeps rows
+    ``chunks[c] .. chunks[c+1]``."""
+    n = start.shape[0] - 1
+    total = start[n] + wstart[n] + n
+    chunks = np.zeros(threads + 1, np.int64)
+    chunks[threads] = n
+    c = 1
+    done = 0
+    for i in range(n):
+        done += (start[i + 1] - start[i]) + (wstart[i + 1] - wstart[i]) + 1
+        while c < threads and done * threads >= c * total:
+            chunks[c] = i + 1
+            c += 1
+    return chunks
+
+
+@njit(cache=True)
+def rebuild(pos, radius, nb, walls, skin, periodic, box_w, offset_x, offset_y):
+    """The next :class:`Neighbours`: new pair list (history carried over),
+    wall candidates (history of dropped walls cleared, in place), positions
+    and wall offset of the build, work chunks for as many threads as before."""
+    start, partner = build_pairs(pos, radius, skin, periodic, box_w)
+    hist = carry_history(nb.start, nb.partner, nb.hist, start, partner)
+    wstart, wlist = build_wall_candidates(pos, radius, walls.a, walls.b, walls.kind, offset_x,
+                                          offset_y, skin, nb.wall_hist)
+    nb.pos_built[:, :] = pos
+    nb.offset_built[0] = offset_x
+    nb.offset_built[1] = offset_y
+    chunks = work_chunks(start, wstart, nb.chunks.shape[0] - 1)
+    return Neighbours(start, partner, hist, wstart, wlist, nb.wall_hist, nb.pos_built,
+                      nb.offset_built, chunks)
+
+
+def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbours:
+    """First :class:`Neighbours` bundle for a state (no contact history).
+
+    Parameters
+    ----------
+    pos, radius : particle centres (N, 2) and radii (N,) [m]
+    walls : :class:`dem.state.WallArrays`
+    skin, periodic, box_w : list skin [m], lateral periodicity and period [m]
+    offset : container offset (x, y) at the build [m]
+    threads : number of force-sweep chunks
+    """
+    n = pos.shape[0]
+    start, partner = build_pairs(pos, radius, skin, periodic, box_w)
+    wall_hist = np.zeros((n, walls.a.shape[0]))
+    wstart, wlist = build_wall_candidates(pos, radius, walls.a, walls.b, walls.kind,
+                                          float(offset[0]), float(offset[1]), skin, wall_hist)
+    return Neighbours(start, partner, np.zeros(partner.shape[0]), wstart, wlist, wall_hist,
+                      pos.copy(), np.array(offset, dtype=float),
+                      work_chunks(start, wstart, int(threads)))

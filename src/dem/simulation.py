@@ -1,13 +1,20 @@
 """The simulation: a :class:`Simulation` holds the state of one scene and
 advances it, sampling probes and writing snapshots and checkpoints as it goes
-(HOOMD-style: state + plugged-in measurements; the hot loop is
-:func:`dem.integrate.run_steps`).
+(HOOMD-style: state + plugged-in observers; the hot loop is
+:func:`dem.integrate.run_steps` over the bundles of :mod:`dem.state`).
 
 Time is chunked into samples: a cycle ``T = 1/f`` is split into
 ``samples_per_cycle`` equal chunks of an integer number of steps, so ``dt``
 is lowered slightly (reported as ``Simulation.dt``) and probes land on exact
-phases. Same scene and seed on the same platform give bitwise identical runs,
-with or without an interruption and resume from a checkpoint.
+phases.
+
+Reproducibility: same scene, seed, ``samples_per_cycle`` and ``threads`` on
+the same platform give bitwise identical runs, with or without an
+interruption and resume from a checkpoint. ``threads`` is the number of
+chunks the force sweep is split into (each run by one thread): the result
+depends on it at the last bit (per-particle force sums are grouped by chunk),
+not on how many cores actually run the chunks. ``threads=1`` reproduces the
+serial engine exactly.
 """
 from __future__ import annotations
 
@@ -15,23 +22,28 @@ import math
 import os
 import pathlib
 import time
+import zipfile
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 import pandas as pd
 
 from bounceball._checks import check_int, check_real
 
+from . import neighbors
 from .geometry import Walls, box_walls
-from .integrate import LEAPFROG, OK, STATUS, VERLET, run_steps
-from .neighbors import build_pairs, build_wall_candidates
+from .integrate import run_steps
 from .parameters import particle_inertia, particle_mass
 from .scene import Scene
+from .state import (LEAPFROG, VERLET, ContactLaw, Friction, Model, Status, WallArrays,
+                    forces, particles, stats)
 
 __all__ = ["Simulation", "SimulationError", "RunResult"]
 
 WARN_OVERLAP = 0.03      # thesis MAX_OVERLAP: report contacts above 3 % of the smaller radius
 BLOWUP_OVERLAP = 0.5     # an overlap of half a radius means the run has blown up
+CHECKPOINT_VERSION = 2
 
 
 class SimulationError(RuntimeError):
@@ -62,7 +74,7 @@ class RunResult:
         Largest overlap seen, in radii.
     steps, seconds, particle_steps_per_second, rebuilds : run cost
     snapshots : list of str
-        Files written (npz, readable with numpy alone).
+        Files written (npz, readable with numpy alone; keys in :meth:`Simulation.snapshot`).
     """
 
     probes: pd.DataFrame
@@ -81,19 +93,31 @@ class Simulation:
     Parameters
     ----------
     scene : Scene
-        Validated on construction (``ValueError`` naming the bad parameter).
+        Validated on construction (``ValueError`` naming the bad parameter);
+        kept as given (a Scene is immutable), so the drive and contact laws
+        are fixed for the life of the simulation.
     samples_per_cycle : int
         Probe samples per drive cycle (fixes the step chunking).
+    threads : int, optional
+        Force-sweep chunks, one thread each (default: numba's thread count,
+        i.e. every core numba was given). Results depend on it bitwise.
 
     Notes
     -----
     Particles are placed on a square grid (spacing 1.1 d_max) with random
     velocities from ``scene.seed`` (thesis §2.2.1). :meth:`settle` lets them
     fall and come to rest without vibration; :meth:`run` settles first if
-    that has not been done.
+    that has not been done. :meth:`from_state` starts from given arrays instead.
+
+    The state lives in the bundles ``particles``, ``neighbours``, ``forces``
+    and ``stats`` (:mod:`dem.state`); read it through the read-only
+    properties ``positions``, ``velocities``, ``spins``, ``radii``, ``masses``,
+    ``inertias``, ``wall_forces``, ``contact_count``, ``step_count``.
     """
 
-    def __init__(self, scene: Scene, samples_per_cycle: int = 20):
+    def __init__(self, scene: Scene, samples_per_cycle: int = 20, threads: int | None = None):
+        if not isinstance(scene, Scene):
+            raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
         scene.validate()
         if scene.is_hopper:
             raise NotImplementedError(
@@ -101,29 +125,41 @@ class Simulation:
                 "implemented yet (the scene loads; general wall segments exist in dem.geometry)")
         self.scene = scene
         self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle, 1)
+        self.threads = (numba.get_num_threads() if threads is None
+                        else check_int("threads", threads, 1))
         period = 1.0 / scene.frequency
         dt0 = scene.time_step()
         self.steps_per_sample = max(1, math.ceil(period / (dt0 * self.samples_per_cycle)))
         self.dt = period / (self.steps_per_sample * self.samples_per_cycle)
-        c = scene.contacts()
-        self.pp = (c["kn_pp"], c["nu_pp"], c["ks_pp"], scene.mu_pp)
-        self.pw = (c["kn_pw"], c["nu_pw"], c["ks_pw"], scene.mu_pw)
-        self.frictional = scene.frictional
-        tilt = math.radians(scene.tilt_deg)
-        self.gravity = (scene.gravity * math.sin(tilt), -scene.gravity * math.cos(tilt))
-        self.box_w = scene.width
         height = scene.wall_height if scene.wall_height is not None else 1000 * scene.d_mean
         self.walls: Walls = box_walls(scene.width, periodic=scene.periodic, height=height,
                                       lid=scene.lid)
-        self.y_low = -5.0 * scene.d_max
-        self.y_high = (scene.lid if scene.lid is not None else height) + 100 * scene.d_max
+        self.wall_arrays = WallArrays(self.walls.a, self.walls.b, self.walls.kind)
+        self.model = self._model(scene, height)
         self._place_particles()
         self.settled = scene.settle_time == 0.0
         self.cycle_index = 0     # samples taken in the current run plan
         self._rows: list = []
-        self._stats = np.zeros(5)
 
-    # ------------------------------------------------------------ state
+    # ------------------------------------------------------------ set-up
+    def _model(self, s: Scene, height: float) -> Model:
+        c = s.contacts()
+        tilt = math.radians(s.tilt_deg)
+        w = 2 * math.pi * s.frequency
+        # domain: the walls' top plus the apex of a particle leaving the base
+        # at twice its peak speed (an elastic bounce), plus 100 diameters
+        v_launch = 2.0 * max(s.amplitude, s.amplitude_h) * w
+        apex = v_launch ** 2 / (2.0 * s.gravity) if s.gravity > 0 else 0.0
+        top = s.lid if s.lid is not None else height
+        return Model(
+            pair=ContactLaw(c["kn_pp"], c["nu_pp"], c["ks_pp"], s.mu_pp),
+            wall=ContactLaw(c["kn_pw"], c["nu_pw"], c["ks_pw"], s.mu_pw),
+            gravity=(s.gravity * math.sin(tilt), -s.gravity * math.cos(tilt)),
+            drive=(s.amplitude, s.amplitude_h, w), periodic=s.periodic, box_w=s.width,
+            skin=s.skin * s.d_mean, dt=self.dt, warn_overlap=WARN_OVERLAP,
+            blowup_overlap=BLOWUP_OVERLAP, y_low=-5.0 * s.d_max,
+            y_high=top + 100 * s.d_max + (apex if s.lid is None else 0.0))
+
     def _place_particles(self) -> None:
         s = self.scene
         rng = np.random.default_rng(s.seed)
@@ -147,32 +183,32 @@ class Simulation:
         pos = np.empty((n, 2))
         pos[:, 0] = x0 + (idx % n_cols + 0.5) * spacing
         pos[:, 1] = (idx // n_cols + 0.5) * spacing + 0.05 * s.d_max
-        self.radius = 0.5 * diam
-        self.mass = np.array([particle_mass(d, s.density) for d in diam])
-        self.inertia = np.array([particle_inertia(d, s.density) for d in diam])
-        self.pos = pos
-        self.vel = rng.uniform(-s.init_speed, s.init_speed, (n, 2))
-        self.omega = np.zeros(n)
-        self.v_eval = self.vel.copy()
-        self.w_eval = self.omega.copy()
-        self.force = np.zeros((n, 2))
-        self.torque = np.zeros(n)
-        self.skin = s.skin * s.d_mean
-        self.start, self.partner = build_pairs(self.pos, self.radius, self.skin, s.periodic, self.box_w)
-        self.hist = np.zeros(self.partner.shape[0])
-        self.pos_built = self.pos.copy()
-        self.wall_hist = np.zeros((n, len(self.walls)))
-        self.wall_force = np.zeros((len(self.walls), 2))
-        self.offset_built = np.zeros(2)
-        self.wstart, self.wlist = build_wall_candidates(
-            self.pos, self.radius, self.walls.a, self.walls.b, self.walls.kind, 0.0, 0.0,
-            self.skin, self.wall_hist)
-        self.forces_valid = False
+        vel = rng.uniform(-s.init_speed, s.init_speed, (n, 2))
+        self._new_state(pos, vel, np.zeros(n), diam, offset=(0.0, 0.0))
         self.t = 0.0
+
+    def _new_state(self, pos, vel, omega, diam, offset) -> None:
+        """The bundles for a fresh state (no contact history, forces not yet valid)."""
+        s = self.scene
+        n = pos.shape[0]
+        mass = np.array([particle_mass(d, s.density) for d in diam])
+        inertia = np.array([particle_inertia(d, s.density) for d in diam])
+        self.particles = particles(pos, vel, omega, 0.5 * np.asarray(diam, float), mass, inertia)
+        self._rebuild_lists(offset)
+        self.forces = forces(self.threads, n, len(self.walls))
+        self.friction = Friction(np.zeros((self.threads, n))) if s.frictional else None
+        self.stats = stats()
+        self.forces_valid = False
+
+    def _rebuild_lists(self, offset) -> None:
+        m = self.model
+        self.neighbours = neighbors.build(self.particles.pos, self.particles.radius,
+                                          self.wall_arrays, m.skin, m.periodic, m.box_w,
+                                          offset, self.threads)
 
     @classmethod
     def from_state(cls, scene: Scene, positions, velocities=None, spins=None, diameters=None,
-                   *, samples_per_cycle: int = 20) -> "Simulation":
+                   *, samples_per_cycle: int = 20, threads: int | None = None) -> "Simulation":
         """A simulation started from a given configuration instead of the
         seeded grid (e.g. the initial bed of another code).
 
@@ -180,7 +216,7 @@ class Simulation:
         ----------
         scene : Scene
             Everything but the particles' state; ``n_particles`` is taken from
-            ``positions`` and the scene is not settled (``settle_time`` unused).
+            ``positions`` and the bed is not settled (``settle_time`` unused).
         positions : array (N, 2)
             Centres [m] in the container frame at t = 0.
         velocities : array (N, 2), optional
@@ -188,9 +224,12 @@ class Simulation:
         spins : array (N,), optional
             Angular velocities [rad/s] (default: 0).
         diameters : array (N,), optional
-            [m] (default: the scene's mean diameter); masses and moments of
-            inertia follow from them (spheres of the scene's density).
+            [m], within the scene's ``[d_min, d_max]`` (default: the scene's
+            mean diameter); masses and moments of inertia follow from them.
+        samples_per_cycle, threads : as for :class:`Simulation`.
         """
+        if not isinstance(scene, Scene):
+            raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
         pos = np.asarray(positions, dtype=float)
         if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1:
             raise ValueError(f"positions must have shape (N, 2) with N >= 1, got {pos.shape}")
@@ -208,7 +247,7 @@ class Simulation:
                     f"{scene.d_max:g}] m (the contact constants and time step follow from "
                     f"them); got [{diam.min():g}, {diam.max():g}] m")
         sc = scene.replace(n_particles=n, settle_time=0.0)
-        sim = cls(sc, samples_per_cycle)
+        sim = cls(sc, samples_per_cycle, threads)
         sim.set_state(pos=pos, vel=np.zeros((n, 2)) if velocities is None else velocities,
                       omega=np.zeros(n) if spins is None else spins, diameters=diam)
         return sim
@@ -218,6 +257,8 @@ class Simulation:
         [m] (masses and inertias follow); rebuilds the neighbour list and
         clears contact history."""
         n = self.scene.n_particles
+        p = self.particles
+        new = {"pos": p.pos, "vel": p.vel, "omega": p.omega, "diameters": 2.0 * p.radius}
         for name, val, shape in (("pos", pos, (n, 2)), ("vel", vel, (n, 2)), ("omega", omega, (n,)),
                                  ("diameters", diameters, (n,))):
             if val is None:
@@ -225,51 +266,73 @@ class Simulation:
             arr = np.array(val, dtype=float)
             if arr.shape != shape or not np.all(np.isfinite(arr)):
                 raise ValueError(f"{name} must be a finite array of shape {shape}")
-            if name == "diameters":
-                if np.any(arr <= 0):
-                    raise ValueError("diameters must be positive")
-                s = self.scene
-                self.radius = 0.5 * arr
-                self.mass = np.array([particle_mass(d, s.density) for d in arr])
-                self.inertia = np.array([particle_inertia(d, s.density) for d in arr])
-                continue
-            setattr(self, name, arr)
-        self.start, self.partner = build_pairs(self.pos, self.radius, self.skin,
-                                               self.scene.periodic, self.box_w)
-        self.hist = np.zeros(self.partner.shape[0])
-        self.pos_built = self.pos.copy()
-        self.wall_hist[:] = 0.0
-        a, a_h, w = self.drive
-        self.offset_built = np.array([a_h * math.sin(w * self.t), a * math.sin(w * self.t)])
-        self.wstart, self.wlist = build_wall_candidates(
-            self.pos, self.radius, self.walls.a, self.walls.b, self.walls.kind,
-            self.offset_built[0], self.offset_built[1], self.skin, self.wall_hist)
-        self.forces_valid = False
+            if name == "diameters" and np.any(arr <= 0):
+                raise ValueError("diameters must be positive")
+            new[name] = arr
+        rebuilds = self.stats
+        if diameters is None:           # keep masses bitwise (no recomputation)
+            self.particles = particles(new["pos"], new["vel"], new["omega"], p.radius, p.mass,
+                                       p.inertia)
+            self._rebuild_lists(self.base_offset)
+            self.forces = forces(self.threads, n, len(self.walls))
+            if self.friction is not None:
+                self.friction = Friction(np.zeros((self.threads, n)))
+            self.forces_valid = False
+        else:
+            self._new_state(new["pos"], new["vel"], new["omega"], new["diameters"],
+                            self.base_offset)
+        self.stats = rebuilds
 
+    # ------------------------------------------------------------ advancing
     def step(self, n_steps: int, *, vibrate: bool = True) -> None:
         """Advance ``n_steps`` time steps without sampling (low-level use)."""
         n_steps = check_int("n_steps", n_steps, 1)
-        drive = self.drive if vibrate else (0.0, 0.0, 2 * math.pi * self.scene.frequency)
-        status = self._advance(n_steps, drive)
-        if status != OK:
-            raise SimulationError(f"stopped at t = {self.t:.6g} s: {STATUS[status]}", None)
+        status = self._advance(n_steps, vibrate)
+        if status != Status.OK:
+            raise SimulationError(f"stopped at t = {self.t:.6g} s: {status.message}"
+                                  f"{self._bound_note(status)}", None)
 
-    def _advance(self, n_steps: int, drive: tuple) -> int:
+    def _advance(self, n_steps: int, vibrate: bool = True) -> Status:
         s = self.scene
-        (status, done, t, self.start, self.partner, self.hist, self.wstart,
-         self.wlist) = run_steps(
-            n_steps, self.t, self.dt, VERLET if s.integrator == "verlet" else LEAPFROG,
-            self.pos, self.vel, self.v_eval, self.omega, self.w_eval, self.radius, self.mass,
-            self.inertia, self.force, self.torque, self.start, self.partner, self.hist,
-            self.pos_built, self.wstart,
-            self.wlist, self.offset_built,
-            self.walls.a, self.walls.b, self.walls.kind, self.wall_hist, self.wall_force,
-            drive, self.gravity, self.pp, self.pw, s.periodic, self.box_w, self.skin,
-            self.frictional, self.forces_valid, WARN_OVERLAP, BLOWUP_OVERLAP, self.y_low,
-            self.y_high, self._stats)
+        model = self.model if vibrate else self.model._replace(
+            drive=(0.0, 0.0, self.model.drive[2]))
+        status, done, t, self.neighbours = run_steps(
+            n_steps, self.t, VERLET if s.integrator == "verlet" else LEAPFROG,
+            self.forces_valid, self.particles, self.neighbours, self.forces, self.wall_arrays,
+            model, self.friction, self.stats)
         self.t = t
         self.forces_valid = True
-        return status
+        return Status(status)
+
+    def _bound_note(self, status: Status) -> str:
+        if status != Status.ESCAPED:
+            return ""
+        m = self.model
+        return (f" (domain: {m.y_low:.4g} m below the base to {m.y_high:.4g} m"
+                + ("" if m.periodic else f", x in [{-0.5 * m.box_w:.4g}, {1.5 * m.box_w:.4g}] m")
+                + ")")
+
+    @property
+    def drive(self) -> tuple:
+        """``(a_v, a_h, omega)``: ``y_b = a_v sin(omega t)``, ``x_b = a_h sin(omega t)``."""
+        return self.model.drive
+
+    def settle(self) -> None:
+        """Let the grid fall and come to rest for ``scene.settle_time`` without
+        vibration; the clock is then reset to t = 0 (phase 0) and the bed is
+        given the base's velocity at t = 0 (``a w``), so that the drive starts
+        without a velocity jump between base and bed."""
+        n = max(1, int(round(self.scene.settle_time / self.dt)))
+        status = self._advance(n, vibrate=False)
+        if status != Status.OK:
+            raise SimulationError(f"settling blew up: {status.message}{self._bound_note(status)}",
+                                  None)
+        self.t = 0.0
+        a, a_h, w = self.drive
+        self.particles.vel[:, 0] += a_h * w
+        self.particles.vel[:, 1] += a * w
+        self.settled = True
+        self.stats = stats()
 
     # ------------------------------------------------------------ public state (read-only views)
     @staticmethod
@@ -281,27 +344,38 @@ class Simulation:
     @property
     def positions(self) -> np.ndarray:
         """Particle centres (N, 2) [m] in the lab frame (read-only view)."""
-        return self._view(self.pos)
+        return self._view(self.particles.pos)
 
     @property
     def velocities(self) -> np.ndarray:
         """Particle velocities (N, 2) [m/s] (leap-frog: at the last half step; read-only)."""
-        return self._view(self.vel)
+        return self._view(self.particles.vel)
 
     @property
     def spins(self) -> np.ndarray:
         """Angular velocities (N,) [rad/s] (read-only)."""
-        return self._view(self.omega)
+        return self._view(self.particles.omega)
 
     @property
     def radii(self) -> np.ndarray:
         """Particle radii (N,) [m] (read-only)."""
-        return self._view(self.radius)
+        return self._view(self.particles.radius)
 
     @property
     def masses(self) -> np.ndarray:
         """Particle masses (N,) [kg] (spheres of the scene's density; read-only)."""
-        return self._view(self.mass)
+        return self._view(self.particles.mass)
+
+    @property
+    def inertias(self) -> np.ndarray:
+        """Moments of inertia (N,) [kg m^2] (spheres; read-only)."""
+        return self._view(self.particles.inertia)
+
+    @property
+    def wall_forces(self) -> np.ndarray:
+        """Force (W, 2) [N] the particles exerted on each wall in the last step
+        (order of ``walls.names``; read-only)."""
+        return self._view(self.forces.total_wall_force)
 
     @property
     def time(self) -> float:
@@ -311,7 +385,7 @@ class Simulation:
     @property
     def phase(self) -> float:
         """Drive phase ``w t`` wrapped to [0, 2 pi) [rad]."""
-        return (2 * math.pi * self.scene.frequency * self.t) % (2 * math.pi)
+        return (self.model.drive[2] * self.t) % (2 * math.pi)
 
     @property
     def base_offset(self) -> np.ndarray:
@@ -322,33 +396,22 @@ class Simulation:
     @property
     def contact_count(self) -> int:
         """Contacts (pairs and walls) in the last step."""
-        return int(self._stats[3])
+        return int(self.stats.contacts[0])
 
     @property
     def step_count(self) -> int:
         """Time steps taken since the drive started (settling excluded)."""
-        return int(self._stats[4])
+        return int(self.stats.steps[0])
 
-    @property
-    def drive(self) -> tuple:
-        s = self.scene
-        return (s.amplitude, s.amplitude_h, 2 * math.pi * s.frequency)
-
-    def settle(self) -> None:
-        """Let the grid fall and come to rest for ``scene.settle_time`` without
-        vibration; the clock is then reset to t = 0 (phase 0) and the bed is
-        given the base's velocity at t = 0 (``a w``), so that the drive starts
-        without a velocity jump between base and bed."""
-        n = max(1, int(round(self.scene.settle_time / self.dt)))
-        status = self._advance(n, (0.0, 0.0, 2 * math.pi * self.scene.frequency))
-        if status != OK:
-            raise SimulationError(f"settling blew up: {STATUS[status]}", None)
-        self.t = 0.0
-        a, a_h, w = self.drive
-        self.vel[:, 0] += a_h * w
-        self.vel[:, 1] += a * w
-        self.settled = True
-        self._stats[:] = 0.0
+    # Short names of the engine's arrays (writable: low-level use, e.g. tests
+    # that corrupt a state on purpose; prefer set_state).
+    pos = property(lambda self: self.particles.pos)
+    vel = property(lambda self: self.particles.vel)
+    omega = property(lambda self: self.particles.omega)
+    radius = property(lambda self: self.particles.radius)
+    mass = property(lambda self: self.particles.mass)
+    inertia = property(lambda self: self.particles.inertia)
+    wall_force = property(lambda self: self.forces.total_wall_force)
 
     # ------------------------------------------------------------ probes
     def measure(self) -> dict:
@@ -360,83 +423,174 @@ class Simulation:
                "phase": (w * self.t) % (2 * math.pi), "floor_y": y_b}
         normals = self.walls.unit_normals()
         tangents = np.stack([normals[:, 1], -normals[:, 0]], axis=1)
+        wf = self.forces.total_wall_force
         for k, name in enumerate(self.walls.names):
-            row[f"{name}_normal"] = float(-self.wall_force[k] @ normals[k])
-            row[f"{name}_tangential"] = float(self.wall_force[k] @ tangents[k])
-        m = self.mass
+            row[f"{name}_normal"] = float(-wf[k] @ normals[k])
+            row[f"{name}_tangential"] = float(wf[k] @ tangents[k])
+        p = self.particles
+        m = p.mass
         M = m.sum()
-        row["com_height"] = float(self.pos[:, 1].mean() - y_b)               # (4.14)
-        vcm = (m[:, None] * self.vel).sum(axis=0) / M
-        fluct = self.vel - vcm
+        row["com_height"] = float(p.pos[:, 1].mean() - y_b)               # (4.14)
+        vcm = (m[:, None] * p.vel).sum(axis=0) / M
+        fluct = p.vel - vcm
         row["temperature"] = float(0.5 * (m * (fluct ** 2).sum(axis=1)).sum() / M)  # (4.15)
-        row["kinetic_energy"] = float(0.5 * (m * (self.vel ** 2).sum(axis=1)).sum()
-                                      + 0.5 * (self.inertia * self.omega ** 2).sum())
-        row["contacts"] = int(self._stats[3])
+        row["kinetic_energy"] = float(0.5 * (m * (p.vel ** 2).sum(axis=1)).sum()
+                                      + 0.5 * (p.inertia * p.omega ** 2).sum())
+        row["contacts"] = self.contact_count
         return row
 
     def snapshot(self, path) -> str:
-        """Write all particle states to ``path`` (npz: t, pos, vel, omega, radius, mass)."""
+        """Write the particles' state to ``path`` (npz, readable with numpy alone).
+
+        Keys: ``t`` (time [s]), ``cycle`` (t f), ``phase`` (drive phase [rad],
+        in [0, 2 pi)), ``pos`` (N, 2) [m, lab frame], ``vel`` (N, 2) [m/s],
+        ``omega`` (N,) [rad/s], ``radius`` (N,) [m], ``mass`` (N,) [kg],
+        ``floor_y`` (base height y_b = a sin(w t) [m]), ``base_offset`` (x_b, y_b) [m],
+        ``wall_a``, ``wall_b`` (W, 2) wall end points in the container frame
+        [m] (lab frame: add ``base_offset``), ``wall_kind`` (0 segment, 1 line),
+        ``wall_names``, ``width`` (container width / period [m]), ``periodic``.
+        """
         path = str(path)
-        np.savez(path, t=self.t, pos=self.pos, vel=self.vel, omega=self.omega,
-                 radius=self.radius, mass=self.mass, floor_y=self.scene.amplitude *
-                 math.sin(2 * math.pi * self.scene.frequency * self.t))
-        return path if path.endswith(".npz") else path + ".npz"
+        p = self.particles
+        off = self.base_offset
+        tmp = path + ".tmp.npz"
+        np.savez(tmp, t=self.t, cycle=self.t * self.scene.frequency, phase=self.phase,
+                 pos=p.pos, vel=p.vel, omega=p.omega, radius=p.radius, mass=p.mass,
+                 floor_y=off[1], base_offset=off, wall_a=self.walls.a, wall_b=self.walls.b,
+                 wall_kind=self.walls.kind, wall_names=np.array(self.walls.names, dtype=str),
+                 width=self.scene.width, periodic=self.scene.periodic)
+        out = path if path.endswith(".npz") else path + ".npz"
+        os.replace(tmp, out)
+        return out
 
     # ------------------------------------------------------------ checkpoints
-    _STATE = ("pos", "vel", "v_eval", "omega", "w_eval", "radius", "mass", "inertia", "force", "torque", "start",
-              "partner", "hist", "pos_built", "wstart", "wlist", "offset_built", "wall_hist",
-              "wall_force", "_stats")
+    _PARTICLES = ("pos", "vel", "v_eval", "omega", "w_eval", "radius", "mass", "inertia")
+    _NEIGHBOURS = ("start", "partner", "hist", "wstart", "wlist", "wall_hist", "pos_built",
+                   "offset_built")
 
     def save_checkpoint(self, path) -> None:
         """Everything needed to continue bit for bit (written atomically)."""
         path = pathlib.Path(path)
         tmp = path.with_name(path.name + ".tmp.npz")
-        arrays = {k: getattr(self, k) for k in self._STATE}
+        arrays = {f"p_{k}": getattr(self.particles, k) for k in self._PARTICLES}
+        arrays.update({f"nb_{k}": getattr(self.neighbours, k) for k in self._NEIGHBOURS})
+        arrays.update({f"stats_{k}": v for k, v in self.stats._asdict().items()})
+        # between calls the buffers hold the complete forces (Verlet) in row 0
+        arrays["force"] = self.forces.force[0]
+        arrays["torque"] = (self.friction.torque[0] if self.friction is not None
+                            else np.zeros(self.scene.n_particles))
+        arrays["wall_force"] = self.forces.total_wall_force
         rows = pd.DataFrame(self._rows)
-        np.savez(tmp, t=self.t, forces_valid=self.forces_valid, settled=self.settled,
-                 cycle_index=self.cycle_index, scene=self.scene.to_toml(),
+        np.savez(tmp, version=CHECKPOINT_VERSION, t=self.t, forces_valid=self.forces_valid,
+                 settled=self.settled, cycle_index=self.cycle_index,
+                 samples_per_cycle=self.samples_per_cycle, dt=self.dt, threads=self.threads,
+                 scene=self.scene.to_toml(),
                  row_names=np.array(list(rows.columns), dtype=str),
                  row_data=rows.to_numpy(dtype=float) if len(rows) else np.zeros((0, 0)), **arrays)
         os.replace(tmp, path)
 
     @classmethod
-    def resume(cls, path, scene: Scene, samples_per_cycle: int = 20) -> "Simulation":
-        """Rebuild a simulation from :meth:`save_checkpoint`; ``scene`` must be
-        the scene that wrote it (checked)."""
-        sim = cls(scene, samples_per_cycle)
-        with np.load(path, allow_pickle=False) as z:
-            if str(z["scene"]) != scene.to_toml():
-                raise ValueError("scene does not match the checkpoint's scene")
-            for k in cls._STATE:
-                setattr(sim, k, z[k].copy())
-            sim.t = float(z["t"])
-            sim.forces_valid = bool(z["forces_valid"])
-            sim.settled = bool(z["settled"])
-            sim.cycle_index = int(z["cycle_index"])
-            names = [str(x) for x in z["row_names"]]
-            rows = pd.DataFrame(z["row_data"], columns=names) if names else pd.DataFrame()
-            if "contacts" in rows:
-                rows["contacts"] = rows["contacts"].astype(int)
-            sim._rows = rows.to_dict(orient="records")
+    def resume(cls, path, scene: Scene, samples_per_cycle: int = 20,
+               threads: int | None = None) -> "Simulation":
+        """Rebuild a simulation from :meth:`save_checkpoint`.
+
+        ``scene`` and ``samples_per_cycle`` must be those that wrote it
+        (checked; ``ValueError`` otherwise). ``threads`` defaults to the
+        checkpoint's, which continues bit for bit. A truncated, corrupted or
+        inconsistent file raises ``ValueError`` naming it.
+        """
+        path = str(path)
+        try:
+            z = np.load(path, allow_pickle=False)
+        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+            raise ValueError(f"checkpoint {path!r} cannot be read: {exc}") from None
+        try:
+            with z:
+                data = {k: z[k] for k in z.files}
+        except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError) as exc:
+            raise ValueError(f"checkpoint {path!r} is truncated or corrupted: {exc}") from None
+
+        def need(key):
+            if key not in data:
+                raise ValueError(f"checkpoint {path!r} lacks {key!r} (not a dem checkpoint, or "
+                                 "written by an older version)")
+            return data[key]
+
+        if int(need("version")) != CHECKPOINT_VERSION:
+            raise ValueError(f"checkpoint {path!r} has version {int(data['version'])}, "
+                             f"this dem reads version {CHECKPOINT_VERSION}")
+        if str(need("scene")) != scene.to_toml():
+            raise ValueError(f"scene does not match the scene of checkpoint {path!r}")
+        spc = int(need("samples_per_cycle"))
+        if spc != samples_per_cycle:
+            raise ValueError(f"samples_per_cycle = {samples_per_cycle} differs from the "
+                             f"checkpoint's {spc} ({path!r}): resume with samples_per_cycle={spc}")
+        ck_threads = int(need("threads"))
+        sim = cls(scene, samples_per_cycle, ck_threads if threads is None else threads)
+        if float(need("dt")) != sim.dt:
+            raise ValueError(f"checkpoint {path!r} was written with dt = {float(data['dt'])!r}, "
+                             f"this scene gives {sim.dt!r}")
+        p = {k: need(f"p_{k}").copy() for k in cls._PARTICLES}
+        nb = {k: need(f"nb_{k}").copy() for k in cls._NEIGHBOURS}
+        _check_checkpoint_arrays(path, p, nb, scene.n_particles, len(sim.walls))
+        sim.particles = sim.particles._make(
+            np.ascontiguousarray(p[k], dtype=float) for k in cls._PARTICLES)
+        nb_tuple = sim.neighbours._replace(**nb)
+        sim.neighbours = nb_tuple._replace(
+            chunks=neighbors.work_chunks(nb_tuple.start, nb_tuple.wstart, sim.threads))
+        force = need("force")
+        torque = need("torque")
+        wall_force = need("wall_force")
+        n, nw = scene.n_particles, len(sim.walls)
+        if force.shape != (n, 2) or torque.shape != (n,) or wall_force.shape != (nw, 2):
+            raise ValueError(f"checkpoint {path!r}: force arrays have wrong shapes")
+        sim.forces.force[0] = force
+        sim.forces.total_wall_force[:] = wall_force
+        if sim.friction is not None:
+            sim.friction.torque[0] = torque
+        st = sim.stats
+        for k in st._fields:
+            arr = need(f"stats_{k}")
+            getattr(st, k)[:] = arr
+        sim.t = float(need("t"))
+        sim.forces_valid = bool(need("forces_valid"))
+        sim.settled = bool(need("settled"))
+        sim.cycle_index = int(need("cycle_index"))
+        if not (math.isfinite(sim.t) and sim.cycle_index >= 0):
+            raise ValueError(f"checkpoint {path!r}: invalid time or cycle index")
+        expect_t = sim.cycle_index * sim.steps_per_sample * sim.dt
+        if sim.settled and abs(sim.t - expect_t) > 1e-6 * max(1.0, abs(expect_t)) + 10 * sim.dt:
+            raise ValueError(f"checkpoint {path!r}: time {sim.t!r} s does not match its cycle "
+                             f"index {sim.cycle_index} (expected {expect_t!r} s)")
+        names = [str(x) for x in need("row_names")]
+        row_data = need("row_data")
+        if names and (row_data.ndim != 2 or row_data.shape[1] != len(names)):
+            raise ValueError(f"checkpoint {path!r}: probe table has the wrong shape")
+        rows = pd.DataFrame(row_data, columns=names) if names else pd.DataFrame()
+        if "contacts" in rows:
+            rows["contacts"] = rows["contacts"].astype(int)
+        sim._rows = rows.to_dict(orient="records")
         return sim
 
     # ------------------------------------------------------------ running
     def run(self, cycles: float, *, snapshot_phases=(), snapshot_dir=None,
             checkpoint=None, checkpoint_every: float = 1.0, progress: bool | None = None,
             stop_after_samples: int | None = None, observers=()) -> RunResult:
-        """Run until ``cycles`` drive cycles have been sampled in total.
+        """Run until ``cycles`` drive cycles have been sampled **in total**
+        (a resumed run continues towards it; :meth:`run_for` adds cycles).
 
         Parameters
         ----------
         cycles : float
-            Total cycles of the run plan (a resumed run continues towards it).
+            Total cycles of the run plan.
         snapshot_phases : sequence of float
             Phases (rad, in [0, 2 pi)) at which to write snapshots (rounded to
-            the sample grid) into ``snapshot_dir``.
+            the sample grid) into ``snapshot_dir``, named
+            ``snapshot_cycle<cycle>_phase<degrees>.npz``.
         checkpoint : path, optional
             Checkpoint file, rewritten every ``checkpoint_every`` cycles.
         progress : bool, optional
-            tqdm bar (None: only on a terminal).
+            tqdm bar in whole cycles (None: only on a terminal).
         stop_after_samples : int, optional
             Stop after this many samples (for tests of interruption).
         observers : sequence of callables
@@ -445,57 +599,123 @@ class Simulation:
             read the state (``positions``, ``velocities``, ``phase`` ...) but
             must not change it.
         """
+        check_real("cycles", cycles, low=0.0, low_open=True)
+        check_real("checkpoint_every", checkpoint_every, low=0.0, low_open=True)
+        if stop_after_samples is not None:
+            check_int("stop_after_samples", stop_after_samples, 1)
         observers = tuple(observers)
         for ob in observers:
             if not callable(ob):
                 raise TypeError(f"observers must be callables taking the simulation, got {ob!r}")
-        check_real("cycles", cycles, low=0.0, low_open=True)
-        check_real("checkpoint_every", checkpoint_every, low=0.0, low_open=True)
         S = self.samples_per_cycle
-        phases = [float(p) % (2 * math.pi) for p in snapshot_phases]
+        phases = []
+        for ph in snapshot_phases:
+            ph = check_real("snapshot_phases", ph, low=0.0, high=2 * math.pi, high_open=True)
+            phases.append(ph)
         snap_idx = {int(round(p / (2 * math.pi) * S)) % S for p in phases}
         if snap_idx and snapshot_dir is None:
             raise ValueError("snapshot_dir must be given with snapshot_phases")
+        if snap_idx:
+            _check_writable_dir("snapshot_dir", snapshot_dir)
+        if checkpoint:
+            _check_writable_dir("checkpoint", pathlib.Path(checkpoint).parent)
         if not self.settled:
             self.settle()
         total = int(round(cycles * S))
         every = max(1, int(round(checkpoint_every * S)))
         from tqdm.auto import tqdm
-        bar = tqdm(total=total / S, initial=self.cycle_index / S, unit="cycle",
+        bar = tqdm(total=math.ceil(total / S), initial=self.cycle_index // S, unit="cycle",
                    disable=(None if progress is None else not progress), leave=False)
         snaps = []
-        steps0 = int(self._stats[4])
+        steps0 = self.step_count
         t_wall = time.perf_counter()
         last_ckpt = str(checkpoint) if checkpoint and pathlib.Path(checkpoint).exists() else None
         taken = 0
         try:
             while self.cycle_index < total:
-                status = self._advance(self.steps_per_sample, self.drive)
-                if status != OK:
+                status = self._advance(self.steps_per_sample)
+                if status != Status.OK:
                     raise SimulationError(
                         f"run stopped at t = {self.t:.6g} s (cycle {self.t * self.scene.frequency:.3f}):"
-                        f" {STATUS[status]}", last_ckpt)
+                        f" {status.message}{self._bound_note(status)}", last_ckpt)
                 self.cycle_index += 1
                 taken += 1
                 self._rows.append(self.measure())
                 for ob in observers:
                     ob(self)
                 if self.cycle_index % S in snap_idx:
-                    d = pathlib.Path(snapshot_dir)
-                    d.mkdir(parents=True, exist_ok=True)
-                    snaps.append(self.snapshot(d / f"snapshot_{self.cycle_index:08d}.npz"))
+                    cyc = self.cycle_index // S
+                    deg = int(round(360.0 * (self.cycle_index % S) / S))
+                    snaps.append(self.snapshot(pathlib.Path(snapshot_dir) /
+                                               f"snapshot_cycle{cyc:06d}_phase{deg:03d}.npz"))
                 if checkpoint and self.cycle_index % every == 0:
                     self.save_checkpoint(checkpoint)
                     last_ckpt = str(checkpoint)
-                bar.update(1 / S)
+                if self.cycle_index % S == 0:
+                    bar.update(1)
                 if stop_after_samples is not None and taken >= stop_after_samples:
                     break
         finally:
             bar.close()
         seconds = time.perf_counter() - t_wall
-        steps = int(self._stats[4]) - steps0
+        steps = self.step_count - steps0
         return RunResult(
-            probes=pd.DataFrame(self._rows), large_overlaps=int(self._stats[1]),
-            max_overlap=float(self._stats[2]), steps=steps, seconds=seconds,
+            probes=pd.DataFrame(self._rows), large_overlaps=int(self.stats.large_overlaps[0]),
+            max_overlap=float(self.stats.max_overlap[0]), steps=steps, seconds=seconds,
             particle_steps_per_second=steps * self.scene.n_particles / seconds if seconds > 0 else 0.0,
-            rebuilds=int(self._stats[0]), snapshots=snaps)
+            rebuilds=int(self.stats.rebuilds[0]), snapshots=snaps)
+
+    def run_for(self, cycles: float, **options) -> RunResult:
+        """Run ``cycles`` more drive cycles (options as for :meth:`run`)."""
+        check_real("cycles", cycles, low=0.0, low_open=True)
+        return self.run(self.cycle_index / self.samples_per_cycle + cycles, **options)
+
+
+def _check_writable_dir(name: str, folder) -> None:
+    """Create ``folder`` if needed and prove it writable before the run starts."""
+    d = pathlib.Path(folder)
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        probe = d / f".dem_write_test_{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise ValueError(f"{name}: folder {str(d)!r} is not writable ({exc.strerror or exc})") \
+            from None
+
+
+def _check_checkpoint_arrays(path, p, nb, n, n_walls) -> None:
+    """Shapes, finiteness and index ranges of a checkpoint's state."""
+    def bad(what):
+        raise ValueError(f"checkpoint {path!r}: {what}")
+
+    for k in ("pos", "vel", "v_eval"):
+        if p[k].shape != (n, 2):
+            bad(f"{k} has shape {p[k].shape}, expected {(n, 2)}")
+    for k in ("omega", "w_eval", "radius", "mass", "inertia"):
+        if p[k].shape != (n,):
+            bad(f"{k} has shape {p[k].shape}, expected {(n,)}")
+    for k, v in p.items():
+        if not np.all(np.isfinite(v)):
+            bad(f"{k} holds non-finite values")
+    if np.any(p["radius"] <= 0) or np.any(p["mass"] <= 0) or np.any(p["inertia"] <= 0):
+        bad("radius, mass and inertia must be positive")
+    for rows, items, name in ((nb["start"], nb["partner"], "start/partner"),
+                              (nb["wstart"], nb["wlist"], "wstart/wlist")):
+        if rows.shape != (n + 1,) or rows[0] != 0 or np.any(np.diff(rows) < 0) or \
+                rows[-1] != items.shape[0]:
+            bad(f"{name}: row index array is not a monotone CSR index over {n} particles")
+    if nb["hist"].shape != nb["partner"].shape:
+        bad("hist and partner differ in length")
+    row_of = np.repeat(np.arange(n), np.diff(nb["start"]))
+    if nb["partner"].size and (np.any(nb["partner"] <= row_of) or np.any(nb["partner"] >= n)):
+        bad("partner indices out of range (each must exceed its row and be < N)")
+    if nb["wlist"].size and (np.any(nb["wlist"] < 0) or np.any(nb["wlist"] >= n_walls)):
+        bad("wall indices out of range")
+    if nb["wall_hist"].shape != (n, n_walls) or nb["pos_built"].shape != (n, 2) or \
+            nb["offset_built"].shape != (2,):
+        bad("neighbour arrays have wrong shapes")
+    for k in ("start", "partner", "wstart", "wlist"):
+        if nb[k].dtype.kind not in "iu":
+            bad(f"{k} must be an integer array")
+        nb[k] = nb[k].astype(np.int64)

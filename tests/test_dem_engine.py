@@ -1,0 +1,163 @@
+"""The engine itself: trajectory hashes against the reference (the refactor
+check), thread-count reproducibility, checkpoint/resume across threads, the
+frictionless specialisation, the one contact routine's lever arms, and the
+public state."""
+from __future__ import annotations
+
+import json
+import pathlib
+import sys
+
+import numba
+import numpy as np
+import pytest
+
+import dem
+
+sys.path.insert(0, str(pathlib.Path(__file__).parent))
+import trajectory_hashes  # noqa: E402
+
+
+def _ref():
+    return json.loads(trajectory_hashes.REFERENCE.read_text())
+
+
+@pytest.mark.parametrize("name", ["table_2_3_leapfrog", "table_2_3_verlet", "table_4_1",
+                                  "table_6_1", "table_5_1"])
+def test_trajectory_hash_unchanged(name):
+    ref = _ref()
+    if ref.get("_numba") != numba.__version__:
+        pytest.skip(f"reference hashes were written with numba {ref.get('_numba')}, "
+                    f"this is {numba.__version__} (bitwise identity is per compiler)")
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        assert trajectory_hashes.trajectory_hash(name) == ref[name]
+    finally:
+        numba.set_num_threads(old)
+
+
+def _bed(threads, cycles=0.3, **kw):
+    sc = dem.Scene.preset("table_2_3", n_particles=300, width=0.02, settle_time=0.02, **kw)
+    sim = dem.Simulation(sc, samples_per_cycle=10, threads=threads)
+    sim.run(cycles, progress=False)
+    return sim
+
+
+def test_fixed_thread_count_is_bitwise_reproducible():
+    a, b = _bed(2), _bed(2)
+    assert np.array_equal(a.positions, b.positions) and np.array_equal(a.spins, b.spins)
+
+
+def test_result_depends_on_chunks_not_on_os_threads():
+    """``threads`` fixes the chunking; how many OS threads run the chunks does not matter."""
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one_os = _bed(3)
+        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        two_os = _bed(3)
+    finally:
+        numba.set_num_threads(old)
+    assert np.array_equal(one_os.positions, two_os.positions)
+
+
+def test_thread_counts_agree_to_rounding_for_a_few_steps():
+    """Chunked sums differ from the serial sum only by rounding."""
+    sc = dem.Scene.preset("table_2_3", n_particles=300, width=0.02, settle_time=0.02)
+    sims = [dem.Simulation(sc, samples_per_cycle=10, threads=t) for t in (1, 2, 4)]
+    for s in sims:
+        s.settle()
+        s.step(20)
+    ref = sims[0].positions
+    for s in sims[1:]:
+        assert np.abs(s.positions - ref).max() < 1e-12 * np.abs(ref).max()
+        assert np.isclose(s.contact_count, sims[0].contact_count, atol=2)
+
+
+def test_resume_with_threads_is_identical(tmp_path):
+    sc = dem.Scene.preset("table_2_3", n_particles=200, width=0.02, settle_time=0.02,
+                          integrator="verlet")
+    full = dem.Simulation(sc, samples_per_cycle=10, threads=2)
+    full.run(0.6, progress=False)
+    ck = tmp_path / "ck.npz"
+    s1 = dem.Simulation(sc, samples_per_cycle=10, threads=2)
+    s1.run(0.6, checkpoint=ck, checkpoint_every=0.1, stop_after_samples=3, progress=False)
+    s2 = dem.Simulation.resume(ck, sc, samples_per_cycle=10)
+    assert s2.threads == 2
+    s2.run(0.6, progress=False)
+    assert np.array_equal(full.positions, s2.positions)
+    assert np.array_equal(full.velocities, s2.velocities)
+
+
+def test_frictionless_scene_compiles_without_spins():
+    sc = dem.Scene.preset("table_6_1", n_particles=200, width=0.03, settle_time=0.02)
+    assert not sc.frictional
+    sim = dem.Simulation(sc, samples_per_cycle=10, threads=1)
+    assert sim.friction is None
+    sim.settle()
+    spins = np.linspace(-5.0, 5.0, 200)
+    sim.set_state(omega=spins)
+    sim.run(0.3, progress=False)
+    assert np.array_equal(sim.spins, spins)     # no torque, no spin update at all
+
+
+def test_wall_lever_arm_is_distance_to_the_wall_surface():
+    """A disc sliding on the floor ends rolling with v = -omega (r - Delta): the
+    wall's contact point is on the wall's line (arm r - Delta), a pair's in the
+    middle of the overlap (arm r - Delta/2, tested by angular momentum in
+    test_dem_physics)."""
+    sc = dem.Scene(n_particles=1, d_min=1e-3, d_max=1e-3, width=0.02, gamma=0.0,
+                   settle_time=0.0, mu_pw=0.5, e_pw=0.5)
+    sim = dem.Simulation(sc, samples_per_cycle=1, threads=1)
+    r = 0.5e-3
+    sim.set_state(pos=[[0.01, r * 0.999]], vel=[[0.1, 0.0]])
+    sim.step(40000, vibrate=False)
+    delta = r - sim.positions[0, 1]
+    assert delta > 0
+    arm = -sim.velocities[0, 0] / sim.spins[0]
+    assert arm == pytest.approx(r - delta, rel=1e-6)
+    assert abs(arm - r) > 0.5 * delta        # distinguishes r - Delta from r
+
+
+def test_public_state_is_read_only_and_complete():
+    sim = _bed(1, cycles=0.1)
+    for name in ("positions", "velocities", "spins", "radii", "masses", "inertias",
+                 "wall_forces"):
+        arr = getattr(sim, name)
+        assert isinstance(arr, np.ndarray) and not arr.flags.writeable
+        with pytest.raises(ValueError):
+            arr[...] = 0.0
+    assert sim.step_count > 0 and sim.contact_count > 0
+    assert 0.0 <= sim.phase < 2 * np.pi
+    assert sim.base_offset.shape == (2,)
+
+
+def test_from_state_round_trips_a_bed():
+    a = _bed(1, cycles=0.2)
+    b = dem.Simulation.from_state(a.scene, a.positions, a.velocities, a.spins, 2 * a.radii,
+                                  samples_per_cycle=10, threads=1)
+    assert np.array_equal(b.positions, a.positions) and np.array_equal(b.masses, a.masses)
+    with pytest.raises(ValueError, match="diameters"):
+        dem.Simulation.from_state(a.scene, a.positions, diameters=np.full(len(a.radii), 5e-3))
+    with pytest.raises(ValueError, match="positions"):
+        dem.Simulation.from_state(a.scene, np.zeros((3, 3)))
+
+
+def test_observers_are_called_every_sample():
+    sc = dem.Scene.preset("table_2_3", n_particles=50, width=0.01, settle_time=0.01)
+    sim = dem.Simulation(sc, samples_per_cycle=8, threads=1)
+    seen = []
+    sim.run(1.0, observers=[lambda s: seen.append(s.phase)], progress=False)
+    assert len(seen) == 8
+    assert np.allclose(np.diff(seen[:7]), 2 * np.pi / 8)
+    with pytest.raises(TypeError, match="observers"):
+        sim.run(2.0, observers=[42])
+
+
+def test_run_for_adds_cycles():
+    sc = dem.Scene.preset("table_2_3", n_particles=50, width=0.01, settle_time=0.01)
+    sim = dem.Simulation(sc, samples_per_cycle=4, threads=1)
+    sim.run(1.0, progress=False)
+    r = sim.run_for(1.0, progress=False)
+    assert len(r.probes) == 8 and r.probes["cycle"].iloc[-1] == pytest.approx(2.0)
