@@ -111,7 +111,7 @@ def _one_cell(v, occ_frac, flux_y, crossings, cell: float, width: float, side: s
     Df = _downward(flux_y * cell, side)
     best_e = 1 + np.argmax(Df[:, 1:half + 1], axis=1)
     peak = Df[np.arange(ny), best_e]
-    valid = occ[:, 0] >= min_occupancy
+    valid = np.all(occ[:, :half + 1] >= min_occupancy, axis=1)
     score = np.where(valid, peak, -np.inf)
     j = int(np.argmax(score))
     if not np.isfinite(score[j]) or score[j] <= 0:
@@ -152,7 +152,7 @@ def _arrays(ds):
 
 
 def convection_cells(field: xr.Dataset, *, blocks: xr.Dataset | None = None,
-                     min_occupancy: float = 0.5) -> pd.DataFrame:
+                     min_occupancy: float = 0.9) -> pd.DataFrame:
     """The two side-wall convection cells of a long-term velocity field.
 
     Parameters
@@ -163,8 +163,10 @@ def convection_cells(field: xr.Dataset, *, blocks: xr.Dataset | None = None,
     blocks : xarray.Dataset, optional
         Replicates along ``block`` (cycle blocks or seeds) for the errors.
     min_occupancy : float
-        Heights are searched where the wall column is occupied in at least
-        this fraction of the cycles (inside the bed).
+        The centre is searched in the rows whose cells, from the wall to the
+        middle, are all occupied in at least this fraction of the cycles
+        (inside the bed, below the fluctuating free surface whose cells carry
+        a large, binning-dependent long-term velocity).
 
     Returns
     -------
@@ -310,8 +312,9 @@ class ProfileFit:
 
 def fit_profile(x, v, *, centre: float, model: str = "cosh") -> ProfileFit:
     """Least-squares fit of a vertical velocity profile to (5.1) ``"cosh"`` or
-    (5.2) ``"bessel"`` (scipy ``least_squares``; x_c fitted through its log,
-    several starting widths, the best kept).
+    (5.2) ``"bessel"`` (scipy ``least_squares``; x_c fitted through its log
+    within [L/700, 100 L], L the largest |x - centre|, several starting
+    widths, the best kept).
 
     Parameters
     ----------
@@ -353,8 +356,10 @@ def fit_profile(x, v, *, centre: float, model: str = "cosh") -> ProfileFit:
         xc0 = frac * L
         denom = (np.cosh(min(L / xc0, 700.0)) - 1.0) if model == "cosh" else (i0(min(L / xc0, 700.0)) - 1.0)
         B0 = (v_c0 - v_edge) / denom if denom > 0 else 0.0
-        r = least_squares(resid, [v_c0, B0, math.log(xc0)], method="lm", x_scale="jac",
-                          xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=4000)
+        r = least_squares(resid, [v_c0, B0, math.log(xc0)], method="trf", x_scale="jac",
+                          bounds=([-np.inf, -np.inf, math.log(L / 700)],
+                                  [np.inf, np.inf, math.log(100 * L)]),
+                          xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=4000)
         if best is None or r.cost < best.cost:
             best = r
     p = best.x
@@ -374,7 +379,7 @@ def fit_profile(x, v, *, centre: float, model: str = "cosh") -> ProfileFit:
 
 
 def fit_vertical_profile(field: xr.Dataset, height: float | None = None, *, model: str = "cosh",
-                         blocks: xr.Dataset | None = None, min_occupancy: float = 0.5) -> ProfileFit:
+                         blocks: xr.Dataset | None = None, min_occupancy: float = 0.9) -> ProfileFit:
     """Fit (5.1) or (5.2) to the vertical velocity profile across the whole
     container at ``height`` (default: the mean convection cell centre height
     of :func:`convection_cells`), centred on W/2 (fig 5.5). With ``blocks``

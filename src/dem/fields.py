@@ -1269,7 +1269,8 @@ def plot_long_term_velocity(field: xr.Dataset, ax=None, *, kind: str = "quiver",
     kind : ``"quiver"`` or ``"streamlines"``
     scale : float, optional
         Quiver arrow length per (displacement per cycle), in plot lengths
-        (default: the largest arrow one cell long; the thesis also scales).
+        (default: the 90th-percentile arrow one cell long, so that a few
+        fast surface cells do not shrink the rest; the thesis also scales).
     min_occupancy : float
         Draw only cells occupied in at least this fraction of the cycles.
     cells : DataFrame, optional
@@ -1293,7 +1294,7 @@ def plot_long_term_velocity(field: xr.Dataset, ax=None, *, kind: str = "quiver",
     u = np.where(ok, field.u.values, np.nan) / L
     v = np.where(ok, field.v.values, np.nan) / L
     if kind == "quiver":
-        speed = np.nanmax(np.hypot(u, v)) if np.any(ok) else 0.0
+        speed = float(np.nanpercentile(np.hypot(u, v)[ok], 90)) if np.any(ok) else 0.0
         s = scale if scale is not None else (float(field.attrs["cell_size"]) / L / speed
                                              if speed > 0 else 1.0)
         X, Y = np.meshgrid(x, y)
@@ -1366,7 +1367,7 @@ def plot_phase_velocity(velocity: xr.Dataset, phase: float, ax=None, *, cycle_mo
     ok = (v.number >= min_number).values & np.isfinite(v.vx.values)
     X, Y = np.meshgrid(x, y)
     vx, vy = v.vx.values, v.vy.values
-    speed = np.nanmax(np.hypot(vx[ok], vy[ok])) if ok.any() else 0.0
+    speed = float(np.nanpercentile(np.hypot(vx[ok], vy[ok]), 90)) if ok.any() else 0.0
     s = scale if scale is not None else (float(velocity.attrs["cell_size"]) / L / speed
                                          if speed > 0 else 1.0)
     ax.quiver(X[ok], Y[ok], vx[ok] * s, vy[ok] * s, angles="xy", scale_units="xy", scale=1.0,
