@@ -324,7 +324,8 @@ def line_crossings(before, after, masses, grid: Grid):
     below k. Moving along the straight displacement (minimum image), it
     crosses each line between its start and end rows once, at the x where
     the segment meets the line; an upward crossing counts +1, a downward one
-    -1, in the column of that x.
+    -1, in the column of that x (wrapped if periodic; with walls a crossing
+    outside [0, W), impossible for particles inside the box, is dropped).
 
     Returns
     -------
