@@ -43,6 +43,7 @@ __all__ = ["Simulation", "SimulationError", "RunResult"]
 
 WARN_OVERLAP = 0.03      # thesis MAX_OVERLAP: report contacts above 3 % of the smaller radius
 BLOWUP_OVERLAP = 0.5     # an overlap of half a radius means the run has blown up
+FLAG_OVERLAP = 0.2       # an overlap of a fifth of a radius flags the result
 CHECKPOINT_VERSION = 2
 
 
@@ -75,6 +76,12 @@ class RunResult:
     steps, seconds, particle_steps_per_second, rebuilds : run cost
     snapshots : list of str
         Files written (npz, readable with numpy alone; keys in :meth:`Simulation.snapshot`).
+    flags : list of str
+        What the guards found suspicious (empty for a sound run; each also
+        raised as a ``RuntimeWarning``): a time step above the stability
+        limit (``dt_policy="warn"``), a kinetic energy above what the drive
+        can supply (:meth:`Simulation.energy_bound`), overlaps above
+        ``FLAG_OVERLAP`` radii.
     """
 
     probes: pd.DataFrame
@@ -85,6 +92,12 @@ class RunResult:
     particle_steps_per_second: float
     rebuilds: int
     snapshots: list = field(default_factory=list)
+    flags: list = field(default_factory=list)
+
+    @property
+    def trustworthy(self) -> bool:
+        """False when a guard flagged the run (see ``flags``): its numbers may be wrong."""
+        return not self.flags
 
 
 class Simulation:
@@ -403,6 +416,23 @@ class Simulation:
         """Time steps taken since the drive started (settling excluded)."""
         return int(self.stats.steps[0])
 
+    def energy_bound(self) -> float:
+        """Largest kinetic energy [J] the drive can plausibly give the bed.
+
+        Every particle leaving the base at twice the base's peak speed
+        (an elastic bounce off the moving base, ``2 a w``) and falling from
+        the top of the bed as it is now, plus the initial random speeds:
+        ``M (2 (a w)^2 + g (y_top - y_base) + init_speed^2)``. A run above it
+        gains energy from the integrator, not from the drive.
+        """
+        s = self.scene
+        a, a_h, w = self.drive
+        p = self.particles
+        M = float(p.mass.sum())
+        v_b = max(abs(a), abs(a_h)) * w
+        height = float(p.pos[:, 1].max() - self.base_offset[1]) + 2.0 * s.d_max
+        return M * (2.0 * v_b * v_b + s.gravity * max(height, 0.0) + s.init_speed ** 2)
+
     # Short names of the engine's arrays (writable: low-level use, e.g. tests
     # that corrupt a state on purpose; prefer set_state).
     pos = property(lambda self: self.particles.pos)
@@ -631,6 +661,7 @@ class Simulation:
         t_wall = time.perf_counter()
         last_ckpt = str(checkpoint) if checkpoint and pathlib.Path(checkpoint).exists() else None
         taken = 0
+        ke_ratio = 0.0
         try:
             while self.cycle_index < total:
                 status = self._advance(self.steps_per_sample)
@@ -640,7 +671,9 @@ class Simulation:
                         f" {status.message}{self._bound_note(status)}", last_ckpt)
                 self.cycle_index += 1
                 taken += 1
-                self._rows.append(self.measure())
+                row = self.measure()
+                self._rows.append(row)
+                ke_ratio = max(ke_ratio, row["kinetic_energy"] / self.energy_bound())
                 for ob in observers:
                     ob(self)
                 if self.cycle_index % S in snap_idx:
@@ -659,11 +692,29 @@ class Simulation:
             bar.close()
         seconds = time.perf_counter() - t_wall
         steps = self.step_count - steps0
+        flags = self._guard_flags(ke_ratio)
         return RunResult(
             probes=pd.DataFrame(self._rows), large_overlaps=int(self.stats.large_overlaps[0]),
             max_overlap=float(self.stats.max_overlap[0]), steps=steps, seconds=seconds,
             particle_steps_per_second=steps * self.scene.n_particles / seconds if seconds > 0 else 0.0,
-            rebuilds=int(self.stats.rebuilds[0]), snapshots=snaps)
+            rebuilds=int(self.stats.rebuilds[0]), snapshots=snaps, flags=flags)
+
+    def _guard_flags(self, ke_ratio: float) -> list:
+        import warnings
+        flags = []
+        limit = self.scene.stability_dt()
+        if self.dt > limit:
+            flags.append(f"dt = {self.dt:.4g} s is above the stability limit {limit:.4g} s "
+                         "(dt_policy='warn')")
+        if ke_ratio > 1.0:
+            flags.append(f"kinetic energy reached {ke_ratio:.3g} times what the drive can supply "
+                         "(Simulation.energy_bound): the integrator is adding energy")
+        if self.stats.max_overlap[0] > FLAG_OVERLAP:
+            flags.append(f"overlaps reached {self.stats.max_overlap[0]:.3g} radii "
+                         f"(flag level {FLAG_OVERLAP}): contacts too soft or dt too large")
+        for f in flags:
+            warnings.warn(f"{self.scene.name}: {f}", RuntimeWarning, stacklevel=3)
+        return flags
 
     def run_for(self, cycles: float, **options) -> RunResult:
         """Run ``cycles`` more drive cycles (options as for :meth:`run`)."""
