@@ -25,7 +25,7 @@ SCENES = {
     "table_2_3_leapfrog": ("table_2_3", dict(integrator="leapfrog")),
     "table_2_3_verlet": ("table_2_3", dict(integrator="verlet")),
     "table_4_1": ("table_4_1", {}),
-    "table_6_1": ("table_6_1", dict(n_particles=600, width=0.04, gamma=2.5)),
+    "table_6_1": ("table_6_1", dict(n_particles=600, width=0.04, gamma=2.5, frequency=20.0)),
     "table_5_1": ("table_5_1", dict(n_particles=500)),
 }
 

@@ -11,25 +11,60 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import tomllib
+import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+
+import numpy as np
+import tomli_w
 
 from bounceball._checks import check_int, check_real
 
 from .parameters import contact_parameters, time_step
 from .tables import table_names, thesis_table
 
-__all__ = ["Scene", "PRESETS"]
+__all__ = ["Scene", "PRESETS", "PRESET_DRIVES"]
 
 G = 9.81
 PRESETS = ("table_2_3", "table_3_1", "table_4_1", "table_5_1", "table_5_2", "table_6_1",
            "table_7_1", "table_8_1", "table_8_2")
 HOPPERS = ("table_8_1", "table_8_2")
 
+#: Drive of each preset: ``(frequency [Hz], Gamma, where it comes from)``. Where
+#: the table prints ``f`` or ``Gamma`` the preset uses the printed value (the test
+#: checks they agree); otherwise the thesis's text fixes it, or (Tables 3.1, 4.1,
+#: 8.1, whose Gamma is the swept variable) a representative value is chosen.
+PRESET_DRIVES = {
+    "table_2_3": (20.0, 2.0, "Table 2.3 prints f = 20 Hz, Gamma = 2.0"),
+    "table_3_1": (20.0, 2.0, "f = 20 Hz (Table 3.1); Gamma swept 0-7 (fig 3.8): 2.0 chosen"),
+    "table_4_1": (20.0, 2.0, "f = 20 Hz (Table 4.1); Gamma varied (figs 4.8, 4.9): 2.0 chosen"),
+    "table_5_1": (20.0, 1.5, "Table 5.1 prints f = 20 Hz, Gamma_v = 1.5 (and Gamma_h = 0.3)"),
+    "table_5_2": (20.0, 1.6, "ch. 5: Gamma 1.2-2.0 at f = 20 Hz; figs 5.4 and 5.14 use "
+                             "Gamma = 1.6, f = 20 Hz"),
+    "table_6_1": (15.0, 3.0, "ch. 6: wavelengths for Gamma 1.6-3.6 at f = 15 Hz (fig 6.14) and for "
+                             "f = 8-15 Hz at Gamma = 3.0 (fig 6.15); (15 Hz, 3.0) is in both"),
+    "table_7_1": (25.0, 6.0, "Table 7.1 prints f = 25 Hz, Gamma = 6.0 (fig 7.5)"),
+    "table_8_1": (20.0, 2.0, "f = 20 Hz (Table 8.1, fig 8.4); Gamma varied (fig 8.2): 2.0 chosen"),
+    "table_8_2": (5.0, 2.0, "Table 8.2 prints f = 5 Hz, Gamma = 2.0 (fig 8.3)"),
+}
 
-@dataclass
+_INT_FIELDS = ("n_particles", "seed")
+_STR_FIELDS = ("lateral", "dt_policy", "integrator", "name", "source")
+_OPTIONAL_FIELDS = ("lid", "wall_height", "impact_velocity", "kn_pp", "nu_pp", "ks_pp", "kn_pw",
+                    "nu_pw", "ks_pw", "dt")
+
+
+@dataclass(frozen=True)
 class Scene:
     """A vibrated bed. Defaults: the benchmark bed of Table 2.3.
+
+    A scene is immutable and validated when it is made: a bad field raises
+    ``ValueError`` naming it (and its allowed range) at construction. Change
+    fields with :meth:`replace`, which validates the new scene. numpy scalars
+    are accepted and stored as Python ``int``/``float`` (so :meth:`to_toml`
+    writes plain TOML numbers).
 
     Attributes (SI)
     ---------------
@@ -51,7 +86,8 @@ class Scene:
     seed, init_speed : grid placement with velocity components uniform in +-init_speed [m/s]
     settle_time : time settled without vibration before the run [s]
     skin : Verlet-list skin as a fraction of the mean diameter
-    name, source : labels (preset name, printed-values flag)
+    name, source : labels (preset name; ``"formulas"`` or ``"printed"`` contact constants)
+    extra : free-form metadata (not written by :meth:`to_toml`, not compared or hashed)
     """
 
     n_particles: int = 1000
@@ -91,30 +127,42 @@ class Scene:
     skin: float = 0.3
     name: str = "custom"
     source: str = "formulas"
-    extra: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            object.__setattr__(self, f.name, _normalise(f.name, getattr(self, f.name)))
+        self.validate(_stacklevel=4)
 
     # ------------------------------------------------------------ validation
-    def validate(self) -> "Scene":
-        """Raise ``ValueError`` naming the first bad parameter."""
+    def validate(self, *, _stacklevel: int = 2) -> "Scene":
+        """Raise ``ValueError`` naming the first bad parameter (run at construction;
+        ``dt_policy="warn"`` warns here when dt exceeds the stability limit)."""
         check_int("n_particles", self.n_particles, 1)
         check_real("d_min", self.d_min, low=0.0, low_open=True)
         check_real("d_max", self.d_max, low=self.d_min)
         check_real("density", self.density, low=0.0, low_open=True)
         check_real("width", self.width, low=2 * self.d_max, low_open=True)
-        if self.lateral not in ("walls", "periodic"):
-            raise ValueError(f"lateral must be 'walls' or 'periodic', got {self.lateral!r}")
+        _check_choice("lateral", self.lateral, ("walls", "periodic"))
         if self.lid is not None:
             check_real("lid", self.lid, low=self.d_max, low_open=True)
+        if self.wall_height is not None:
+            check_real("wall_height", self.wall_height, low=self.d_max, low_open=True)
         check_real("frequency", self.frequency, low=0.0, low_open=True)
         check_real("gamma", self.gamma, low=0.0)
         check_real("gamma_h", self.gamma_h, low=0.0)
         check_real("gravity", self.gravity, low=0.0)
+        for k, v in (("gamma", self.amplitude), ("gamma_h", self.amplitude_h)):
+            if not math.isfinite(v):
+                raise ValueError(f"{k} gives a drive amplitude that is not finite ({v})")
         check_real("tilt_deg", self.tilt_deg, low=-90.0, high=90.0)
         for k in ("e_pp", "e_pw"):
             check_real(k, getattr(self, k), low=0.0, high=1.0, low_open=True)
         for k in ("mu_pp", "mu_pw"):
             check_real(k, getattr(self, k), low=0.0)
         check_real("overlap", self.overlap, low=0.0, high=0.5, low_open=True)
+        if self.impact_velocity is not None:
+            check_real("impact_velocity", self.impact_velocity, low=0.0, low_open=True)
         for k in ("ks_ratio_pp", "ks_ratio_pw"):
             check_real(k, getattr(self, k), low=0.0)
         for k in ("kn_pp", "kn_pw"):
@@ -124,27 +172,53 @@ class Scene:
             if getattr(self, k) is not None:
                 check_real(k, getattr(self, k), low=0.0)
         check_real("dt_fraction", self.dt_fraction, low=0.0, high=1.0, low_open=True)
-        if self.integrator not in ("leapfrog", "verlet"):
-            raise ValueError(f"integrator must be 'leapfrog' or 'verlet', got {self.integrator!r}")
+        _check_choice("integrator", self.integrator, ("leapfrog", "verlet"))
         check_int("seed", self.seed, 0)
         check_real("init_speed", self.init_speed, low=0.0)
         check_real("settle_time", self.settle_time, low=0.0)
         check_real("skin", self.skin, low=0.0, low_open=True, high=2.0)
-        if self.dt_policy not in ("raise", "warn"):
-            raise ValueError(f"dt_policy must be 'raise' or 'warn', got {self.dt_policy!r}")
-        dt_lim = self.stability_dt()
+        _check_choice("dt_policy", self.dt_policy, ("raise", "warn"))
+        for k in ("name", "source"):
+            if not isinstance(getattr(self, k), str):
+                raise ValueError(f"{k} must be a string, got {getattr(self, k)!r}")
+        _check_choice("source", self.source, ("formulas", "printed"))
+        if not isinstance(self.extra, dict):
+            raise ValueError(f"extra must be a dict, got {self.extra!r}")
+        self._check_fit()
         if self.dt is not None:
             check_real("dt", self.dt, low=0.0, low_open=True)
+        dt_lim = self.stability_dt()
         dt = self.time_step()
+        if not (math.isfinite(dt_lim) and dt_lim > 0 and math.isfinite(dt) and dt > 0):
+            raise ValueError(f"the contact constants give no usable time step (dt = {dt!r} s, "
+                             f"stability limit {dt_lim!r} s): check kn_pp, kn_pw, ks_pp, ks_pw")
         if dt > dt_lim:
             msg = (f"dt must be <= {dt_lim:.4g} s, the stability limit (period / pi) of the "
                    f"stiffest caged particle (2.20)-(2.21) with the lightest particle and the "
                    f"stiffer of the pair and wall springs; got {dt:.4g} s")
             if self.dt_policy == "raise":
                 raise ValueError(msg)
-            import warnings
-            warnings.warn(msg, RuntimeWarning, stacklevel=2)
+            warnings.warn(msg, RuntimeWarning, stacklevel=_stacklevel)
         return self
+
+    def _check_fit(self) -> None:
+        """The initial grid (spacing 1.1 d_max, as :class:`dem.Simulation` places
+        it) must fit below the lid, the side walls, or the default wall height
+        of 1000 mean diameters: refused here before any memory is allocated."""
+        spacing = 1.1 * self.d_max
+        n_cols = int((self.width - (0.0 if self.periodic else 0.1 * self.d_max)) / spacing)
+        if n_cols < 1:
+            raise ValueError(f"width must hold at least one particle of d_max = {self.d_max:g} m, "
+                             f"got {self.width:g} m")
+        n_rows = math.ceil(self.n_particles / n_cols)
+        top = (n_rows + 0.5) * spacing
+        for name, limit in (("lid", self.lid), ("wall_height", self.wall_height),
+                            ("the default wall height (1000 mean diameters)",
+                             1000 * self.d_mean if self.wall_height is None else None)):
+            if limit is not None and top > limit:
+                raise ValueError(f"n_particles = {self.n_particles} do not fit: {n_rows} rows of "
+                                 f"{n_cols} (grid spacing 1.1 d_max) need {top:.4g} m, above "
+                                 f"{name} = {limit:.4g} m")
 
     # -------------------------------------------------------------- derived
     @property
@@ -206,56 +280,85 @@ class Scene:
 
     # -------------------------------------------------------------- I/O
     @classmethod
-    def from_dict(cls, data: dict) -> "Scene":
+    def from_dict(cls, data: Mapping) -> "Scene":
+        """A scene from a mapping of field names to values (unknown keys refused)."""
+        if not isinstance(data, Mapping):
+            raise TypeError(f"data must be a mapping of scene fields, got {type(data).__name__}")
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = set(data) - names
         if unknown:
-            raise ValueError(f"unknown scene keys {sorted(unknown)}; allowed: {sorted(names)}")
-        return cls(**data).validate()
+            raise ValueError(f"unknown scene keys {sorted(map(str, unknown))}; allowed: {sorted(names)}")
+        return cls(**data)
 
     @classmethod
     def from_toml(cls, path) -> "Scene":
         """Load a scene written by :meth:`to_toml` (or edited by hand)."""
         with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-        return cls.from_dict(data.get("scene", data))
+            try:
+                data = tomllib.load(fh)
+            except tomllib.TOMLDecodeError as exc:
+                raise ValueError(f"path {str(path)!r} is not valid TOML: {exc}") from exc
+        return cls.from_dict(_scene_table(data))
 
     @classmethod
     def from_toml_text(cls, text: str) -> "Scene":
         """A scene from TOML text (as :meth:`to_toml` returns it)."""
-        data = tomllib.loads(text)
-        return cls.from_dict(data.get("scene", data))
+        if not isinstance(text, str):
+            raise TypeError(f"text must be a str of TOML, got {type(text).__name__}")
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"text is not valid TOML: {exc}") from exc
+        return cls.from_dict(_scene_table(data))
 
     def to_toml(self, path=None) -> str:
-        """TOML text of the scene (``None`` values are left out); written to ``path`` if given."""
-        lines = ["[scene]"]
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if v is None or f.name == "extra":
-                continue
-            lines.append(f"{f.name} = {_toml_value(v)}")
-        text = "\n".join(lines) + "\n"
+        """TOML text of the scene under ``[scene]`` (``None`` values and ``extra``
+        are left out), written with tomli-w; also written to ``path`` if given.
+        :meth:`from_toml_text` of it gives back an equal scene (but ``extra``)."""
+        data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name != "extra" and getattr(self, f.name) is not None}
+        text = tomli_w.dumps({"scene": data})
         if path is not None:
             with open(path, "w") as fh:
                 fh.write(text)
         return text
 
     def replace(self, **changes) -> "Scene":
-        return dataclasses.replace(self, **changes).validate()
+        """A copy with ``changes`` applied, validated (unknown fields refused)."""
+        names = {f.name for f in dataclasses.fields(self)}
+        unknown = set(changes) - names
+        if unknown:
+            raise ValueError(f"unknown scene keys {sorted(unknown)}; allowed: {sorted(names)}")
+        return dataclasses.replace(self, **changes)
 
     @classmethod
     def preset(cls, name: str, *, printed: bool = False, **overrides) -> "Scene":
-        """The scene of one thesis table (``table_2_3`` ... ``table_8_2``).
+        """The scene of one thesis simulation table (the names in :data:`PRESETS`:
+        ``table_2_3`` ... ``table_8_2``; :func:`dem.table_names` also lists
+        ``experiments_2_1``, the bead and lid masses of the experiments, which is
+        not a scene).
 
-        Geometry comes from ``W_over_d`` and ``N``; ``Gamma`` from the table if
-        it fixes one (else 2.0, set it with ``gamma=``). ``printed=True`` uses
-        the printed springs, dashpots and time step instead of the formulas.
-        The hopper tables (8.1, 8.2) load, but :class:`dem.Simulation` refuses
-        them until the wedge hopper geometry exists.
+        Geometry comes from ``W_over_d`` and ``N``. The drive is the table's
+        own (:data:`PRESET_DRIVES`: the printed ``f`` and ``Gamma`` where the
+        table has them, else the thesis text's, e.g. 15 Hz and Gamma = 3 for
+        Table 6.1); override it with ``frequency=`` and ``gamma=``.
+        ``printed=True`` uses the printed springs, dashpots and time step instead
+        of the formulas. The hopper tables (8.1, 8.2) load, but
+        :class:`dem.Simulation` refuses them until the wedge hopper geometry exists.
         """
-        if name not in PRESETS:
-            raise ValueError(f"name must be one of {list(PRESETS)}, got {name!r}")
+        if not isinstance(name, str) or name not in PRESETS:
+            hint = ""
+            if isinstance(name, str) and name in table_names():
+                hint = f" ({name!r} is a table of the thesis but not a simulated bed)"
+            raise ValueError(f"name must be one of {list(PRESETS)}, got {name!r}{hint}")
+        if not isinstance(printed, (bool, np.bool_)):
+            raise ValueError(f"printed must be True or False, got {printed!r}")
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(overrides) - names
+        if unknown:
+            raise ValueError(f"unknown scene keys {sorted(unknown)}; allowed: {sorted(names)}")
         t = thesis_table(name)
+        frequency, gamma, _ = PRESET_DRIVES[name]
         d_mean = 0.5 * (t["d_min"] + t["d_max"])
         e_pp = t["e_pp"]
         e_pw = t.get("e_pw", e_pp)
@@ -264,8 +367,8 @@ class Scene:
         data = dict(
             n_particles=int(t["N"]), d_min=t["d_min"], d_max=t["d_max"], density=t["rho"],
             width=t.get("W_over_d", t.get("We_over_d", 10)) * d_mean,
-            lateral=t.get("lateral", "walls"), frequency=t.get("f", 20.0),
-            gamma=t.get("Gamma", t.get("Gamma_v", 2.0)), gamma_h=t.get("Gamma_h", 0.0),
+            lateral=t.get("lateral", "walls"), frequency=t.get("f", frequency),
+            gamma=t.get("Gamma", t.get("Gamma_v", gamma)), gamma_h=t.get("Gamma_h", 0.0),
             e_pp=e_pp, e_pw=e_pw, mu_pp=t["mu_pp"], mu_pw=t["mu_pw"],
             # tangential/normal ratios as printed (e.g. Table 2.3 prints ks_pw = kn_pw / 10)
             ks_ratio_pp=t["ks_pp"] / t["kn_pp"], ks_ratio_pw=t["ks_pw"] / t["kn_pw"],
@@ -278,19 +381,44 @@ class Scene:
             if "dt" in t:
                 data["dt"] = t["dt"]
         data.update(overrides)
-        return cls(**data).validate()
+        return cls(**data)
 
     @property
     def is_hopper(self) -> bool:
         return self.name in HOPPERS
 
 
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(v)
-    return '"' + str(v).replace('"', '\\"') + '"'
+def _scene_table(data: dict) -> dict:
+    table = data.get("scene", data)
+    if not isinstance(table, dict):
+        raise ValueError(f"scene must be a TOML table, got {table!r}")
+    return table
+
+
+def _check_choice(name: str, value, allowed: tuple) -> None:
+    if not isinstance(value, str) or value not in allowed:
+        raise ValueError(f"{name} must be one of {list(allowed)}, got {value!r}")
+
+
+def _normalise(name: str, value):
+    """numpy scalars to Python ones; whole numbers in float fields to float
+    (so that equal scenes write equal TOML). Wrong types are left for
+    :meth:`Scene.validate` to refuse by name."""
+    if name == "extra":
+        return dict(value) if isinstance(value, Mapping) else value
+    if isinstance(value, np.str_):
+        return str(value)
+    if name in _STR_FIELDS or value is None or isinstance(value, (bool, np.bool_)):
+        return value
+    if name in _INT_FIELDS:
+        return int(value) if isinstance(value, np.integer) else value
+    if isinstance(value, (numbers.Real, np.floating, np.integer)):
+        try:
+            return float(value)
+        except OverflowError:
+            raise ValueError(f"{name} must be finite, got {value!r}") from None
+    return value
 
 
 assert set(PRESETS) <= set(table_names())
+assert set(PRESET_DRIVES) == set(PRESETS)

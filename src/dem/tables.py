@@ -16,13 +16,19 @@ def _all() -> dict:
 
 
 def table_names() -> list[str]:
-    """Names of the printed tables (``table_2_3`` ... ``table_8_2``)."""
+    """Names of the printed tables.
+
+    The simulation tables ``table_2_3`` ... ``table_8_2`` (each also a scene
+    preset: :data:`dem.PRESETS`, :meth:`dem.Scene.preset`) and
+    ``experiments_2_1``, the bead and lid masses of the shallow-bed
+    experiments (Table 2.1), which is data, not a scene.
+    """
     return sorted(_all())
 
 
 def thesis_table(name: str) -> dict:
     """The printed values of one table (SI units), a fresh copy."""
     data = _all()
-    if name not in data:
+    if not isinstance(name, str) or name not in data:
         raise ValueError(f"name must be one of {table_names()}, got {name!r}")
     return dict(data[name])
