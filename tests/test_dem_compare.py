@@ -82,3 +82,50 @@ def test_sweep_on_a_dask_local_cluster(tmp_path):
     assert out.map_flight_1.iloc[0] == pytest.approx(0.7415, abs=1e-3)
     raw = out.attrs["raw"]
     assert set(raw.seed) == {0, 1} and raw.error.isna().all()
+
+
+SMALL = dict(n_particles=30, width=10e-3, settle_time=0.02)
+
+
+@pytest.mark.parametrize("kwargs, exc, name", [
+    ({"gammas": [float("nan")]}, ValueError, "gammas"), ({"gammas": [-2.0]}, ValueError, "gammas"),
+    ({"gammas": ["x"]}, ValueError, "gammas"), ({"gammas": "2.0"}, ValueError, "gammas"),
+    ({"gammas": []}, ValueError, "gammas"), ({"seeds": 5}, ValueError, "seeds"),
+    ({"seeds": (-1,)}, ValueError, "seeds"), ({"seeds": ()}, ValueError, "seeds"),
+    ({"restitution": 2.0}, ValueError, "restitution"), ({"cycles": 0}, ValueError, "cycles"),
+    ({"transient_cycles": 5}, ValueError, "transient_cycles"),
+    ({"samples_per_cycle": 0}, ValueError, "samples_per_cycle"),
+    ({"scene": "table_4_1"}, TypeError, "scene"), ({"workers": 0}, ValueError, "workers")])
+def test_compare_refuses_bad_input_before_any_run(kwargs, exc, name):
+    args = dict(scene=dem.Scene.preset("table_4_1", **SMALL), gammas=[2.0], seeds=(0,),
+                cycles=1, transient_cycles=0, samples_per_cycle=20, workers=1) | kwargs
+    with pytest.raises(exc, match=name):
+        dem.compare(**args)
+
+
+def test_compare_raises_when_every_run_failed(tmp_path):
+    with pytest.warns(RuntimeWarning, match="stability limit"):
+        sc = dem.Scene.preset("table_4_1", dt_policy="warn", dt=1e-4, **SMALL)  # blows up at once
+    with pytest.raises(RuntimeError, match="every DEM run of compare"):
+        dem.compare(sc, [2.0], seeds=(0,), cycles=1, transient_cycles=0, samples_per_cycle=20,
+                    workers=1, path=tmp_path / "f.parquet")
+    assert pd.read_parquet(tmp_path / "f.parquet").error.str.contains("SimulationError").all()
+    with pytest.raises(NotImplementedError, match="hopper"):
+        dem.compare(dem.Scene.preset("table_8_1"), [2.0], seeds=(0,))
+
+
+def test_drop_test_and_rest_height_check_their_input_first():
+    sc = dem.Scene.preset("table_4_1", **SMALL)
+    for kwargs, name in (({"samples": 0}, "samples"), ({"samples": -3}, "samples"),
+                         ({"samples": 2.5}, "samples"), ({"drop_height": 0.0}, "drop_height"),
+                         ({"dilation": float("nan")}, "dilation")):
+        with pytest.raises(ValueError, match=name):
+            dem.effective_restitution(sc, **kwargs)
+    with pytest.raises(ValueError, match="settle_time"):
+        dem.rest_height(sc, settle_time=-1.0)
+    with pytest.raises(TypeError, match="scene"):
+        dem.rest_height("table_4_1")
+    # settle_time=0.0 means no settling, not the scene's own settle time
+    assert dem.rest_height(sc, settle_time=0.0) == pytest.approx(
+        dem.rest_height(sc.replace(settle_time=0.0)))
+    assert dem.rest_height(sc, settle_time=0.0) != pytest.approx(dem.rest_height(sc))

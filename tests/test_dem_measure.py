@@ -86,3 +86,62 @@ def test_alternation_separates_period_two():
     rng = np.random.default_rng(0)
     noisy = np.array([0.6, 1.0] * 20) + 0.05 * rng.standard_normal(40)
     assert alternation(noisy) == pytest.approx(0.4, abs=0.05)
+
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize("force", [[1, NAN, 1, 0], [1, INF, 1, 0], [1, -INF, 1, 0]])
+def test_non_finite_force_is_refused_not_read_as_no_flights(force):
+    with pytest.raises(ValueError, match="floor_force"):
+        detect_flights([0, 1, 2, 3], force, 1.0, 20.0)
+
+
+def test_detect_flights_refuses_bad_time_axes():
+    with pytest.raises(ValueError, match="time"):
+        detect_flights([0, 1, NAN, 3], [1, 0, 0, 1], 1.0, 20.0)
+    with pytest.raises(ValueError, match="time must be strictly increasing"):
+        detect_flights([0, 2, 1, 3], [1, 0, 0, 1], 1.0, 20.0)
+    with pytest.raises(ValueError, match="equal lengths"):
+        detect_flights([0, 1, 2], [1, 0, 0, 1], 1.0, 20.0)
+    with pytest.raises(ValueError, match="floor_force must be 1-D"):
+        detect_flights([0, 1, 2], [[1, 0, 1]], 1.0, 20.0)
+    with pytest.raises(ValueError, match="frequency"):
+        detect_flights([0, 1, 2], [1, 0, 1], 1.0, 0.0)
+
+
+@pytest.mark.parametrize("bad", [[1.0, 2.0, NAN, 1.0], [1.0, INF, 1.0], [0.5, -0.5, 0.5]])
+def test_classify_period_and_alternation_refuse_non_finite_or_negative_flights(bad):
+    with pytest.raises(ValueError, match="flight_times"):
+        classify_period(bad)
+    with pytest.raises(ValueError, match="flight_times"):
+        alternation(bad + [1.0])
+
+
+def _probes():
+    cyc = np.arange(1, 41) * 0.05
+    return pd.DataFrame({"cycle": cyc, "com_height": 0.005 + 0 * cyc, "temperature": 1.0 + 0 * cyc})
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"frequency": 0.0}, "frequency"), ({"frequency": NAN}, "frequency"),
+    ({"frequency": -20.0}, "frequency"), ({"gamma": NAN}, "gamma"), ({"g": 0.0}, "g"),
+    ({"h_cm0": -1.0}, "h_cm0"), ({"start_cycle": NAN}, "start_cycle"),
+    ({"start_cycle": 5.0}, "start_cycle")])
+def test_expansion_refuses_bad_parameters(kwargs, name):
+    args = dict(probes=_probes(), h_cm0=0.005, gamma=2.0, frequency=F) | kwargs
+    with pytest.raises(ValueError, match=name):
+        expansion(**args)
+
+
+def test_probe_tables_are_checked():
+    p = _probes()
+    with pytest.raises(ValueError, match="com_height"):
+        expansion(p.drop(columns="com_height"), 0.005, 2.0, F)
+    p.loc[3, "com_height"] = NAN
+    with pytest.raises(ValueError, match="com_height"):
+        expansion(p, 0.005, 2.0, F)
+    with pytest.raises(TypeError, match="probes"):
+        temperature_cycles({"cycle": [1.0]})
+    with pytest.raises(ValueError, match="empty"):
+        temperature_cycles(_probes().iloc[:0])

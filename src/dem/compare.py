@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 import bounceball as bb
-from bounceball._checks import check_int, check_real
+from bounceball._checks import check_int, check_real, check_restitution
 
 from .measure import alternation, classify_period, detect_flights
 from .scene import Scene
@@ -41,8 +41,10 @@ def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float
     ``seconds``) and its ``large_overlaps`` (contact-steps above 3 % of a
     radius) and ``max_overlap`` (radii).
     """
-    check_real("cycles", cycles, low=0.0, low_open=True)
-    check_real("transient_cycles", transient_cycles, low=0.0, high=cycles)
+    _check_run(scene, cycles, transient_cycles, samples_per_cycle)
+    check_real("threshold", threshold, low=0.0, high=1.0, low_open=True, high_open=True)
+    check_real("min_flight", min_flight, low=0.0)
+    check_real("tol", tol, low=0.0, low_open=True)
     sim = Simulation(scene, samples_per_cycle)
     res = sim.run(cycles)
     weight = float(sim.mass.sum() * scene.gravity)
@@ -59,6 +61,35 @@ def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float
             "particle_steps": res.steps * scene.n_particles,
             "particle_steps_per_second": res.particle_steps_per_second, "seconds": res.seconds,
             "large_overlaps": res.large_overlaps, "max_overlap": res.max_overlap}
+
+
+def _check_scene(scene) -> Scene:
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a dem.Scene (e.g. dem.Scene.preset('table_3_1')), got "
+                        f"{type(scene).__name__}")
+    return scene
+
+
+def _check_run(scene, cycles, transient_cycles, samples_per_cycle) -> None:
+    _check_scene(scene)
+    cycles = check_real("cycles", cycles, low=0.0, low_open=True)
+    check_real("transient_cycles", transient_cycles, low=0.0, high=cycles)
+    check_int("samples_per_cycle", samples_per_cycle, 1)
+
+
+def _check_gammas(gammas) -> np.ndarray:
+    if isinstance(gammas, (str, bytes)):
+        raise ValueError(f"gammas must be numbers, got {gammas!r}")
+    try:
+        g = np.atleast_1d(np.asarray(gammas, dtype=float))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"gammas must be numbers: {exc}") from None
+    if g.ndim != 1 or g.size == 0:
+        raise ValueError(f"gammas must be a non-empty 1-D sequence, got shape {g.shape}")
+    bad = ~(np.isfinite(g) & (g >= 0))
+    if bad.any():
+        raise ValueError(f"gammas must all be finite and >= 0, got {g[bad][0]!r}")
+    return g
 
 
 def _flight_point(scene: str, gamma: float, seed: int, cycles: float, transient_cycles: float,
@@ -103,16 +134,24 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
         ``n_seeds``, ``dem_alternation`` (mean over seeds of
         :func:`dem.measure.alternation`) and its seed std.
     """
-    gammas = np.atleast_1d(np.asarray(gammas, float))
-    seeds = [check_int("seed", s, 0) for s in seeds]
+    gammas = _check_gammas(gammas)
+    _check_run(scene, cycles, transient_cycles, samples_per_cycle)
+    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+        raise ValueError(f"seeds must be a sequence of integers >= 0, got {seeds!r}")
+    seeds = [check_int("seeds", s, 0) for s in seeds]
     if not seeds:
         raise ValueError("seeds must not be empty")
-    scene.validate()
+    restitution = check_restitution(restitution)
+    if scene.is_hopper:
+        raise NotImplementedError(f"{scene.name}: dem.Simulation cannot run hopper scenes yet")
     text = scene.to_toml()
     points = [{"scene": text, "gamma": float(g), "seed": s, "cycles": cycles,
                "transient_cycles": transient_cycles, "samples_per_cycle": samples_per_cycle}
               for g in gammas for s in seeds]
     raw = run_sweep(_flight_point, points, path, client=client, workers=workers)
+    if raw["error"].notna().all():
+        raise RuntimeError(f"every DEM run of compare() failed; the first: {raw['error'].iloc[0]}"
+                           + (f" (all rows are in {path})" if path is not None else ""))
     rows = []
     for g in gammas:
         grp = raw[np.isclose(raw["gamma"], g)]
@@ -149,7 +188,11 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
 
 def rest_height(scene: Scene, settle_time: float | None = None) -> float:
     """Centre-of-mass height above the floor of the bed settled without vibration [m]."""
-    sc = scene.replace(gamma=0.0, gamma_h=0.0, settle_time=settle_time or scene.settle_time)
+    _check_scene(scene)
+    if settle_time is not None:
+        settle_time = check_real("settle_time", settle_time, low=0.0)
+    sc = scene.replace(gamma=0.0, gamma_h=0.0,
+                       settle_time=scene.settle_time if settle_time is None else settle_time)
     sim = Simulation(sc)
     sim.settle()
     return float(sim.pos[:, 1].mean())
@@ -168,6 +211,8 @@ def effective_restitution(scene: Scene, drop_height: float | None = None,
     has dilated in flight (0: the compact, settled bed). The result depends on
     it strongly: the thesis does not say in which state its bed was dropped.
     """
+    _check_scene(scene)
+    samples = check_int("samples", samples, 2)
     sc = scene.replace(gamma=0.0, gamma_h=0.0)
     h = 2 * sc.d_mean if drop_height is None else check_real("drop_height", drop_height, low=0.0,
                                                               low_open=True)

@@ -29,6 +29,39 @@ from bounceball._checks import check_int, check_real
 __all__ = ["detect_flights", "classify_period", "alternation", "expansion", "temperature_cycles"]
 
 
+def _series(name: str, values, min_size: int = 0) -> np.ndarray:
+    """A 1-D float array of finite values, or ``ValueError`` naming ``name``."""
+    if isinstance(values, (str, bytes)):
+        raise ValueError(f"{name} must be a 1-D array of numbers, got a string")
+    try:
+        x = np.asarray(values, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a 1-D array of numbers: {exc}") from None
+    if x.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got shape {x.shape}")
+    if x.size < min_size:
+        raise ValueError(f"{name} needs at least {min_size} values, got {x.size}")
+    bad = ~np.isfinite(x)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"{name} must be finite: value {x[i]!r} at index {i}")
+    return x
+
+
+def _probes(probes, columns) -> pd.DataFrame:
+    if not isinstance(probes, pd.DataFrame):
+        raise TypeError(f"probes must be a pandas DataFrame (RunResult.probes), got "
+                        f"{type(probes).__name__}")
+    missing = [c for c in columns if c not in probes]
+    if missing:
+        raise ValueError(f"probes lacks the columns {missing} (has {list(probes.columns)})")
+    if probes.empty:
+        raise ValueError("probes must not be empty")
+    for c in columns:
+        _series(f"probes[{c!r}]", probes[c])
+    return probes
+
+
 def detect_flights(time, floor_force, weight: float, frequency: float,
                    threshold: float = 0.02, min_flight: float = 0.05) -> pd.DataFrame:
     """Flights of the bed from the floor normal force.
@@ -54,10 +87,12 @@ def detect_flights(time, floor_force, weight: float, frequency: float,
         ``takeoff_phase`` (rad, in [0, 2 pi)), ``cycle`` of the take-off and
         ``flight_time`` in T.
     """
-    t = np.asarray(time, float)
-    f = np.asarray(floor_force, float)
-    if t.shape != f.shape or t.ndim != 1 or t.size < 3:
-        raise ValueError("time and floor_force must be 1-D arrays of equal length >= 3")
+    t = _series("time", time, 3)
+    f = _series("floor_force", floor_force, 3)
+    if t.shape != f.shape:
+        raise ValueError(f"time and floor_force must have equal lengths, got {t.size} and {f.size}")
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("time must be strictly increasing")
     check_real("weight", weight, low=0.0, low_open=True)
     check_real("frequency", frequency, low=0.0, low_open=True)
     check_real("threshold", threshold, low=0.0, high=1.0, low_open=True, high_open=True)
@@ -114,11 +149,11 @@ def classify_period(flight_times, tol: float = 0.03, max_period: int = 8) -> dic
     ``cycles_per_period`` is the summed mean flight time rounded up to whole
     cycles.
     """
-    x = np.asarray(flight_times, float)
+    x = _series("flight_times", flight_times, 3)
+    if np.any(x < 0):
+        raise ValueError("flight_times must be >= 0")
     check_int("max_period", max_period, 1)
     check_real("tol", tol, low=0.0, low_open=True)
-    if x.size < 3:
-        raise ValueError("flight_times needs at least 3 flights to detect a period")
     for p in range(1, min(max_period, x.size // 3) + 1):
         groups = [x[i::p] for i in range(p)]
         spread = max(float(g.std()) for g in groups)
@@ -141,9 +176,9 @@ def alternation(flight_times) -> float:
     sensitive to cycle-to-cycle scatter than :func:`classify_period`, so it
     locates Gamma'_1 in noisy beds.
     """
-    x = np.asarray(flight_times, float)
-    if x.size < 4:
-        raise ValueError("flight_times needs at least 4 flights")
+    x = _series("flight_times", flight_times, 4)
+    if np.any(x < 0):
+        raise ValueError("flight_times must be >= 0")
     n = x.size - x.size % 2
     return float(abs(x[0:n:2].mean() - x[1:n:2].mean()))
 
@@ -156,6 +191,11 @@ def expansion(probes: pd.DataFrame, h_cm0: float, gamma: float, frequency: float
     ``h_cm0`` is the centre-of-mass height of the bed at rest (4.14).
     """
     check_real("h_cm0", h_cm0, low=0.0)
+    gamma = check_real("gamma", gamma, low=0.0)
+    frequency = check_real("frequency", frequency, low=0.0, low_open=True)
+    g = check_real("g", g, low=0.0, low_open=True)
+    start_cycle = check_real("start_cycle", start_cycle)
+    _probes(probes, ["cycle", "com_height"])
     p = probes[probes["cycle"] > start_cycle]
     if p.empty:
         raise ValueError("no samples after start_cycle")
@@ -172,6 +212,7 @@ def temperature_cycles(probes: pd.DataFrame, dissipated_fraction: float = 0.05) 
     of the cycle, and whether it was dissipated before the next cycle (end
     value below ``dissipated_fraction`` of the peak; thesis fig 4.9)."""
     check_real("dissipated_fraction", dissipated_fraction, low=0.0, high=1.0)
+    _probes(probes, ["cycle", "temperature"])
     c = np.floor(probes["cycle"] - 1e-9).astype(int)
     rows = []
     for cyc, grp in probes.groupby(c):

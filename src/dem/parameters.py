@@ -24,6 +24,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from bounceball._checks import check_real
 
 __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mass",
@@ -111,6 +113,8 @@ def contact_parameters(restitution: float, overlap: float = 0.01,
     d = check_real("diameter", diameter, low=0.0, low_open=True)
     check_real("density", density, low=0.0, low_open=True)
     ks_ratio = check_real("ks_ratio", ks_ratio, low=0.0)
+    if not isinstance(wall, (bool, np.bool_)):
+        raise ValueError(f"wall must be True or False, got {wall!r}")
     r = 0.5 * d
     v = 1000.0 * r if impact_velocity is None else check_real(
         "impact_velocity", impact_velocity, low=0.0, low_open=True)
