@@ -64,18 +64,3 @@ def head_on_pair(restitution: float, gap: float = 0.001, **scene_kw) -> tuple[fl
         if sim._stats[3] == 0 and steps > 10:
             break
     return (sim.vel[1, 0] - sim.vel[0, 0]) / v0, sim.dt, time.perf_counter() - t
-
-
-ALT = 0.1   # odd/even flight alternation [T] above which a bed counts as period-doubled
-
-
-def first_crossing(g, y, level, start=0, rising=True):
-    """First Gamma (linear interpolation) after index ``start`` where ``y``
-    crosses ``level`` (upwards, or downwards with ``rising=False``); returns
-    ``(Gamma, index)`` or ``(None, None)``."""
-    import numpy as np
-    for i in range(max(start, 1), len(g)):
-        a, b = y[i - 1], y[i]
-        if np.isfinite(a) and np.isfinite(b) and ((a < level <= b) if rising else (a >= level > b)):
-            return float(g[i - 1] + (g[i] - g[i - 1]) * (level - a) / (b - a)), i
-    return None, None

@@ -34,7 +34,7 @@ def sweep_depth(h0: int, width_d: int, seeds, cycles: float, transient: float):
     t = time.perf_counter()
     out = dem.compare(scene, GAMMAS, seeds=seeds, cycles=cycles, transient_cycles=transient,
                       path=path)
-    out.to_csv(HERE / "data" / f"{stem}_summary.csv", index=False)
+    out.summary.to_csv(HERE / "data" / f"{stem}_summary.csv", index=False)
     print(f"h0/d = {h0}, W/d = {width_d}: {time.perf_counter() - t:.0f} s")
     return out
 

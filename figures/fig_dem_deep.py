@@ -11,10 +11,14 @@ import numpy as np
 import pandas as pd
 
 import bounceball as bb
-from _common import ALT, HERE, first_crossing as _cross, save
+from _common import HERE, save
+from dem.compare import summarize
+from dem.measure import (ALTERNATION_LEVEL as ALT, FLIGHT_RATE_LEVEL as RATE,
+                         flight_thresholds, flights_per_cycle)
 
-COLORS = {"period-1": "C0", "period-2": "C3", "period-3": "C4", "period-4": "C1", "chaotic": "0.5"}
-LABELS = {"chaotic": "irregular (no period within 0.05 T)"}
+# kinds of motion (dem.measure.classify_period): period-n repeats every n drive cycles
+COLORS = {"period-1": "C0", "period-2": "C3", "period-3": "C4", "period-4": "C1", "irregular": "0.5"}
+LABELS = {"irregular": "irregular (no repeat within 0.05 T)"}
 
 
 def stem(h0, width_d=40):
@@ -22,56 +26,10 @@ def stem(h0, width_d=40):
 
 
 def load(h0, width_d=40):
+    """The runs of one sweep and their per-Gamma summary, rebuilt by the library
+    (so the kinds read in today's vocabulary whichever version wrote the runs)."""
     raw = pd.read_parquet(HERE / "data" / f"{stem(h0, width_d)}.parquet")
-    summ = pd.read_csv(HERE / "data" / f"{stem(h0, width_d)}_summary.csv")
-    return raw, summ
-
-
-LONG = 1.45   # T: longer than the map's period-2 long flight (<= 1.38), as its single flight above Gamma*_1 (>= 1.5)
-RATE = 0.75   # flights per cycle halfway from 1 (a flight a cycle) to 1/2 (one every 2 cycles)
-
-
-def flight_rate(raw: pd.DataFrame) -> pd.Series:
-    """Flights per drive cycle after the transient, pooled over seeds, per Gamma.
-    Period-1 and period-2 (short + long) beds take one flight a cycle; above
-    Gamma*_1 the ball (and the bed) takes one long flight every second cycle."""
-    ok = raw[raw.error.isna()]
-    n = ok.all_flights.apply(len)
-    cyc = ok.cycles - ok.transient_cycles
-    return (n.groupby(ok.gamma).sum() / cyc.groupby(ok.gamma).sum()).sort_index()
-
-
-def thresholds_from(summ: pd.DataFrame, raw: pd.DataFrame | None = None) -> dict:
-    """Gamma'_1: where the odd/even flight alternation first exceeds ALT.
-    Gamma*_1 (one flight time again, the long flight spanning two cycles):
-    where the flights per cycle first fall below RATE above Gamma'_1 (for the
-    map this is exactly its Gamma*_1). Older sweeps without the alternation
-    column fall back to the period classification (first majority period-2)."""
-    g = summ.gamma.to_numpy()
-    if "dem_alternation" in summ:
-        alt = summ.dem_alternation.to_numpy()
-        gp, i = _cross(g, alt, ALT)
-        gs, fewest = None, None
-        if i is not None and raw is not None and "all_flights" in raw:
-            rate = flight_rate(raw)
-            rg = rate.index.to_numpy()
-            gs = _cross(rg, rate.to_numpy(), RATE, start=int(np.searchsorted(rg, gp)),
-                        rising=False)[0]
-            above = rate[rate.index > gp]
-            if len(above):
-                g_min = float(above.idxmin())
-                ok = raw[raw.error.isna() & np.isclose(raw.gamma, g_min)]
-                fl = np.concatenate([np.asarray(f, float) for f in ok.all_flights])
-                long = fl[fl > LONG]
-                fewest = {"gamma": g_min, "flights_per_cycle": float(above.min()),
-                          f"share_of_flights_over_{LONG}_T": float(len(long) / max(len(fl), 1)),
-                          "median_long_flight_T": float(np.median(long)) if len(long) else None}
-        return {"gamma_prime": gp, "gamma_star": gs, "fewest_flights_above_gamma_prime": fewest,
-                "method": f"Γ'1: alternation > {ALT} T; Γ*1: flights per cycle < {RATE}"}
-    kind = summ.dem_kind.to_numpy()
-    p2 = np.where(kind == "period-2")[0]
-    gp = float(0.5 * (g[p2[0]] + g[p2[0] - 1])) if p2.size and p2[0] > 0 else None
-    return {"gamma_prime": gp, "gamma_star": None, "method": "first period-2 (majority)"}
+    return raw, summarize(raw)
 
 
 def main():
@@ -90,8 +48,9 @@ def main():
     ax.plot(curve.gamma, curve.value, ",", color="0.6", label="inelastic ball (fig 7.4)")
     ok = raw[raw.error.isna()]
     if "all_flights" in ok:   # every detected flight (newer sweeps record them)
-        for g, fl in zip(ok.gamma, ok.all_flights):
-            ax.plot(np.full(len(fl), g), fl, ".", color="C2", ms=2, alpha=0.4)
+        for j, (g, fl) in enumerate(zip(ok.gamma, ok.all_flights)):
+            ax.plot(np.full(len(fl), g), fl, ".", color="C2", ms=2, alpha=0.4,
+                    label="every DEM flight after the transient" if j == 0 else None)
     for k, col in (("flight_1", "C0"), ("flight_2", "C3")):
         ax.plot(ok.gamma, ok[k], ".", color=col, ms=4, alpha=0.5)
     for k, col in (("1", "C0"), ("2", "C3")):
@@ -105,11 +64,11 @@ def main():
         ax.plot(s40.gamma, s40.dem_flight_2, "-", color="C3", lw=0.6, alpha=0.6)
     irr = summ[~summ.dem_kind.str.startswith("period")]
     ax.plot(irr.gamma, np.full(len(irr), 0.06), "x", color="0.3", ms=5,
-            label="DEM irregular (no period within 0.05 T)")
+            label="DEM irregular (no repeat within 0.05 T)")
     data = {h: load(h) for h in depths}   # (raw, summary) per depth at W/d = 40
-    thr = {h: thresholds_from(data[h][1], data[h][0]) for h in depths}
+    thr = {h: flight_thresholds(data[h][1], data[h][0]) for h in depths}
     if full:
-        thr["20_w100"] = thresholds_from(summ, raw)
+        thr["20_w100"] = flight_thresholds(summ, raw)
     t20 = thr["20_w100" if full else 20]
     map_gp, map_gs = bb.thresholds(0.0)[1], bb.gamma_star()
     for x, name, col in ((map_gp, "map Γ'₁", "k"), (map_gs, "map Γ*₁", "k"),
@@ -131,7 +90,7 @@ def main():
         if "dem_alternation" in s_:
             ax_alt.plot(s_.gamma, s_.dem_alternation, sty, ms=2, lw=0.8, label=lab)
         if "all_flights" in r_:
-            fr = flight_rate(r_)
+            fr = flights_per_cycle(r_)
             ax_rate.plot(fr.index, fr.to_numpy(), sty, ms=2, lw=0.8, label=lab)
     ax_alt.axhline(ALT, color="k", lw=0.6, ls=":")
     ax_alt.set_ylabel("odd/even alternation [T]", fontsize=7)
@@ -155,11 +114,13 @@ def main():
             big = s[s.dem_alternation > ALT]
             ax.scatter(big.gamma, np.full(len(big), h), facecolor="none", edgecolor="k", marker="o",
                        s=110, lw=0.8)
-        fr = flight_rate(r) if "all_flights" in r else pd.Series(dtype=float)
+        fr = flights_per_cycle(r) if "all_flights" in r else pd.Series(dtype=float)
         slow = fr[fr < RATE]
         ax.scatter(slow.index, np.full(len(slow), h), color="w", marker="v", s=14)
+    seen = {k for h in depths for k in data[h][1].dem_kind}
     for k, c in COLORS.items():
-        ax.scatter([], [], color=c, marker="s", label=LABELS.get(k, k))
+        if k in seen:   # legend entries only for the kinds that occur
+            ax.scatter([], [], color=c, marker="s", label=LABELS.get(k, k))
     ax.scatter([], [], facecolor="none", edgecolor="k", marker="o", label=f"alternation > {ALT} T")
     ax.scatter([], [], color="w", edgecolor="k", marker="v", s=14,
                label=f"< {RATE} flights per cycle (long flights over 2 cycles)")
@@ -168,8 +129,8 @@ def main():
     ax.set_xlabel("Γ")
     ax.set_ylabel("h0/d")
     ax.legend(fontsize=6, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.22))
-    fig.suptitle("DEM flight behaviour (majority of 3 seeds; Table 3.1 parameters, W/d = 40)",
-                 fontsize=8)
+    fig.suptitle("DEM flight behaviour (majority of 3 seeds; Table 3.1 parameters, W/d = 40; "
+                 "period-n: repeats every n drive cycles)", fontsize=8)
     save(fig, "fig_dem_phase_map.png")
     result = {"map": {"gamma_prime": map_gp, "gamma_star": map_gs},
               "dem": {str(h): v for h, v in thr.items()},

@@ -39,7 +39,9 @@ import pandas as pd
 
 import bounceball as bb
 import dem
-from _common import ALT, HERE, first_crossing, head_on_pair, save
+from _common import HERE, head_on_pair, save
+from dem.compare import run_kinds
+from dem.measure import ALTERNATION_LEVEL as ALT, first_crossing
 
 H0, WIDTH_D = 10, 40
 BED = dict(n_particles=H0 * WIDTH_D, width=WIDTH_D * 1e-3)
@@ -122,7 +124,8 @@ def summarize(row: dict, raw: pd.DataFrame) -> dict:
     row["large_overlaps"] = int(ok.large_overlaps.sum()) if len(ok) else 0
     row["max_overlap"] = float(ok.max_overlap.max()) if len(ok) else np.nan
     at2 = ok[np.isclose(ok.gamma, GAMMA_FLIGHT)]
-    row["kind_at_2"] = at2.kind.mode().iloc[0] if len(at2) else "failed"
+    # kinds in today's vocabulary (period-n: repeats every n drive cycles)
+    row["kind_at_2"] = run_kinds(at2).kind.mode().iloc[0] if len(at2) else "failed"
     row["alternation_at_2"] = float(at2.alternation.mean()) if len(at2) else np.nan
     # flight time at Gamma = 2: every flight after the transient; per-seed means
     # (cycle spread: their std), then the mean and std over seeds
@@ -158,7 +161,7 @@ def run_setting(varied, spc, ov, integ, forced, bed=True) -> dict:
     sc = scene_for(spc, ov, integ, forced)
     if bed:
         raw = dem.compare(sc, [GAMMA_FLIGHT, *GAMMAS_DOUBLING], seeds=SEEDS, cycles=CYCLES,
-                          transient_cycles=TRANSIENT, path=RAW).attrs["raw"]
+                          transient_cycles=TRANSIENT, path=RAW).flights
     else:
         raw = pd.read_parquet(RAW)
     return summarize(row, raw[raw.scene == sc.to_toml()])

@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 
 import dem
+from dem.compare import SUMMARY_COLUMNS, run_kinds, summarize
 
 DEEP = dict(n_particles=800, width=40e-3)   # Table 3.1 bed, h0/d = 20, narrowed to W/d = 40
 
@@ -77,11 +78,19 @@ def test_sweep_on_a_dask_local_cluster(tmp_path):
         sc = dem.Scene.preset("table_4_1", n_particles=30, width=10e-3, settle_time=0.05)
         out = dem.compare(sc, [2.0], seeds=[0, 1], cycles=4, transient_cycles=1,
                           samples_per_cycle=100, client=client, path=tmp_path / "c.parquet")
-    assert list(out.columns[:3]) == ["gamma", "n_seeds", "dem_kind"]
-    assert out.n_seeds.iloc[0] == 2
-    assert out.map_flight_1.iloc[0] == pytest.approx(0.7415, abs=1e-3)
-    raw = out.attrs["raw"]
+    assert isinstance(out, dem.Comparison)
+    summ = out.summary
+    assert list(summ.columns) == list(SUMMARY_COLUMNS) and not summ.attrs
+    assert summ.n_seeds.iloc[0] == 2 and summ.n_failed.iloc[0] == 0
+    assert summ.map_flight_1.iloc[0] == pytest.approx(0.7415, abs=1e-3)
+    raw = out.flights
     assert set(raw.seed) == {0, 1} and raw.error.isna().all()
+    assert summ.dem_kind.iloc[0] in set(run_kinds(raw).kind)
+    # the summary is rebuilt from the stored runs alone
+    pd.testing.assert_frame_equal(summarize(raw), summ)
+    text = repr(out)
+    assert text.startswith("Comparison of 1 Gamma x 2 seeds (2 DEM runs, 0 failed)")
+    assert "[scene]" not in text and "dem_kind" in text
 
 
 SMALL = dict(n_particles=30, width=10e-3, settle_time=0.02)

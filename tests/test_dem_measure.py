@@ -7,7 +7,8 @@ import pandas as pd
 import pytest
 
 import bounceball as bb
-from dem.measure import alternation, classify_period, detect_flights, expansion, temperature_cycles
+from dem.measure import (alternation, classify_period, detect_flights, expansion,
+                         first_crossing, flight_thresholds, flights_per_cycle, temperature_cycles)
 
 F = 20.0
 W = 1.0e-2   # bed weight [N]
@@ -60,11 +61,35 @@ def test_noise_on_the_resting_force_does_not_split_flights():
 def test_classify_period():
     assert classify_period([0.7] * 10)["kind"] == "period-1"
     p2 = classify_period([0.9, 1.1] * 6)
-    assert p2["kind"] == "period-2" and p2["cycles_per_period"] == 2
+    assert p2["kind"] == "period-2" and p2["period_cycles"] == 2 and p2["flights_per_repeat"] == 2
     rng = np.random.default_rng(1)
-    assert classify_period(rng.uniform(0.2, 1.8, 40))["kind"] == "chaotic"
+    irr = classify_period(rng.uniform(0.2, 1.8, 40))
+    assert irr["kind"] == "irregular" and irr["period_cycles"] is None   # not 'chaotic': no lambda
     with pytest.raises(ValueError, match="flight_times"):
         classify_period([1.0])
+
+
+def test_period_counts_drive_cycles_as_in_bounceball():
+    """One vocabulary: a single 1.94 T flight every second cycle is period-2
+    (bounceball.flight_times(6, 0) says so), with one flight per repeat."""
+    att = bb.flight_times(6.0, 0.0)
+    assert att.kind == "period-2" and len(att.flight_times) == 1
+    t, f, _ = synthetic(6.0, cycles=40)
+    fl = detect_flights(t, f, W, F)
+    got = classify_period(fl.flight_time.iloc[2:], tol=0.01, takeoff=fl.takeoff.iloc[2:] * F)
+    assert got["kind"] == att.kind
+    assert got["period_cycles"] == 2 and got["flights_per_repeat"] == 1
+    assert got["flight_times"][0] == pytest.approx(att.flight_times[0], abs=2.5 / 400)
+    # the same without take-off times (summed flight time rounded up)
+    assert classify_period([1.94] * 6)["kind"] == "period-2"
+    # three flights within each cycle (chattering) repeat every cycle: period-1
+    takeoff = np.concatenate([[c, c + 0.3, c + 0.5] for c in range(6)])
+    chat = classify_period([0.2, 0.1, 0.4] * 6, takeoff=takeoff)
+    assert chat["kind"] == "period-1" and chat["flights_per_repeat"] == 3
+    with pytest.raises(ValueError, match="takeoff"):
+        classify_period([0.7] * 6, takeoff=[0, 1, 2])
+    with pytest.raises(ValueError, match="takeoff must be strictly increasing"):
+        classify_period([0.7] * 3, takeoff=[0, 2, 1])
 
 
 def test_expansion_and_temperature_cycles():
@@ -145,3 +170,60 @@ def test_probe_tables_are_checked():
         temperature_cycles({"cycle": [1.0]})
     with pytest.raises(ValueError, match="empty"):
         temperature_cycles(_probes().iloc[:0])
+
+
+def test_first_crossing_known_answers():
+    g = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    y = np.array([0.0, 0.05, 0.2, 0.3, 0.1])
+    assert first_crossing(g, y, 0.1) == (pytest.approx(2.0 + (0.1 - 0.05) / 0.15), 2)
+    assert first_crossing(g, y, 0.2, start=3) == (None, None)     # 0.2 <= 0.3 already
+    assert first_crossing(g, y, 0.25, rising=False) == (pytest.approx(4.25), 4)
+    assert first_crossing(g, y, 1.0) == (None, None)
+    assert first_crossing(g, [0.0, NAN, 0.05, 0.3, 0.1], 0.1) == (pytest.approx(3.2), 3)  # NaN pairs skipped
+    with pytest.raises(ValueError, match="x must be strictly increasing"):
+        first_crossing([1.0, 1.0, 2.0], [0, 1, 2], 0.5)
+    with pytest.raises(ValueError, match="y must have the shape"):
+        first_crossing(g, y[:3], 0.5)
+    with pytest.raises(ValueError, match="level"):
+        first_crossing(g, y, NAN)
+
+
+def _runs(gammas, rates, seeds=2, cycles=20.0, transient=4.0, long=1.9):
+    """Synthetic per-run table: at each Gamma, flights at the given rate per
+    cycle; below rate 1 some flights are long (long T), the others 0.7 T."""
+    rows = []
+    for g, r in zip(gammas, rates):
+        n = int(round(r * (cycles - transient)))
+        n_long = int(round((1 - r) * 2 * n))     # one long flight per two cycles instead of two
+        for s in range(seeds):
+            rows.append({"gamma": g, "seed": s, "cycles": cycles, "transient_cycles": transient,
+                         "all_flights": [long] * n_long + [0.7] * (n - n_long), "error": None})
+    rows.append({"gamma": gammas[0], "seed": 99, "cycles": cycles, "transient_cycles": transient,
+                 "all_flights": [], "error": "SimulationError: ignored"})
+    return pd.DataFrame(rows)
+
+
+def test_flights_per_cycle_and_thresholds_on_synthetic_sweeps():
+    gammas = np.round(np.arange(3.0, 6.01, 0.5), 2)
+    rates = np.array([1.0, 1.0, 1.0, 1.0, 0.875, 0.625, 0.5])   # 0.75 crossed at 5.25
+    runs = _runs(gammas, rates)
+    fr = flights_per_cycle(runs)
+    assert list(fr.index) == list(gammas) and np.allclose(fr.to_numpy(), rates)
+    alternation_ = np.array([0.0, 0.02, 0.06, 0.3, 0.4, 0.3, 0.0])  # 0.1 crossed at 4.0 + 0.5/6
+    summary = pd.DataFrame({"gamma": gammas, "dem_alternation": alternation_})
+    thr = flight_thresholds(summary.iloc[::-1], runs)              # order does not matter
+    assert thr["gamma_prime"] == pytest.approx(4.0 + 0.5 * 0.04 / 0.24)
+    assert thr["gamma_star"] == pytest.approx(5.25)
+    few = thr["fewest_flights_above_gamma_prime"]
+    assert few["gamma"] == 6.0 and few["flights_per_cycle"] == pytest.approx(0.5)
+    assert few["share_of_flights_over_1.45_T"] == 1.0 and few["median_long_flight_T"] == 1.9
+    # no doubling: no thresholds
+    flat = flight_thresholds(summary.assign(dem_alternation=0.0), runs)
+    assert flat["gamma_prime"] is None and flat["gamma_star"] is None
+    # old summaries without the alternation: first majority period-2
+    old = pd.DataFrame({"gamma": [3.0, 3.5, 4.0], "dem_kind": ["period-1", "period-1", "period-2"]})
+    assert flight_thresholds(old)["gamma_prime"] == 3.75
+    with pytest.raises(ValueError, match="runs lacks the columns"):
+        flights_per_cycle(runs.drop(columns="all_flights"))
+    with pytest.raises(ValueError, match="alternation_level"):
+        flight_thresholds(summary, runs, alternation_level=-1)

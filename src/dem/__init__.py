@@ -22,7 +22,7 @@ from .scene import PRESETS, Scene
 from .simulation import RunResult, Simulation, SimulationError
 from .tables import table_names, thesis_table
 from . import measure
-from .compare import compare, effective_restitution, measure_flights, rest_height
+from .compare import Comparison, compare, effective_restitution, measure_flights, rest_height
 from .sweep import grid, run_sweep
 
 __version__ = "0.1.0"
@@ -30,5 +30,5 @@ __version__ = "0.1.0"
 __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mass",
            "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",
            "Simulation", "SimulationError", "RunResult", "Drive", "Walls", "box_walls",
-           "measure", "compare", "effective_restitution", "measure_flights", "rest_height",
+           "measure", "compare", "Comparison", "effective_restitution", "measure_flights", "rest_height",
            "grid", "run_sweep"]

@@ -3,8 +3,9 @@
 * :func:`measure_flights` -- run a scene and read its flight times from the
   floor normal force.
 * :func:`compare` -- flight times of a scene over a list of Gamma, several
-  seeds, set beside the ball-on-a-plate attractor (``bounceball``) in one
-  tidy table with uncertainties.
+  seeds, set beside the ball-on-a-plate attractor (``bounceball``): a
+  :class:`Comparison` with a per-Gamma summary (uncertainties included) and the
+  per-run flights; :func:`summarize` rebuilds the summary from stored runs.
 * :func:`effective_restitution` -- drop a settled bed on a fixed base and take
   the ratio of centre-of-mass velocities after/before (thesis §4.4: ~0.11).
 * :func:`rest_height` -- centre-of-mass height of the bed at rest (h_cm,0 of 4.14).
@@ -14,6 +15,7 @@ SI units; flight times in drive periods T.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -26,7 +28,8 @@ from .scene import Scene
 from .simulation import Simulation
 from .sweep import run_sweep
 
-__all__ = ["measure_flights", "compare", "effective_restitution", "rest_height"]
+__all__ = ["measure_flights", "compare", "Comparison", "summarize", "run_kinds",
+           "effective_restitution", "rest_height"]
 
 
 def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float = 6,
@@ -35,7 +38,10 @@ def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float
     """Run ``scene`` for ``cycles`` and detect its flights (after the transient).
 
     Returns a dict: ``flights`` (DataFrame of :func:`dem.measure.detect_flights`
-    after ``transient_cycles``), ``kind``, ``flight_times`` (distinct, T),
+    after ``transient_cycles``), ``kind`` (``"period-n"``: repeats every n drive
+    cycles; ``"irregular"``; ``"no flight"``; ``"too few flights"``: see
+    :func:`dem.measure.classify_period`), ``period_cycles`` and
+    ``flights_per_repeat`` (None unless periodic), ``flight_times`` (distinct, T),
     ``spread`` (largest cycle-to-cycle standard deviation, T), ``probes``, the
     run's cost (``steps``, ``particle_steps``, ``particle_steps_per_second``,
     ``seconds``) and its ``large_overlaps`` (contact-steps above 3 % of a
@@ -51,16 +57,25 @@ def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float
     fl = detect_flights(res.probes["time"], res.probes["floor_normal"], weight, scene.frequency,
                         threshold, min_flight)
     late = fl[fl["cycle"] >= transient_cycles].reset_index(drop=True)
-    if len(late) >= 3:
-        cls = classify_period(late["flight_time"].to_numpy(), tol=tol)
-    else:
-        cls = {"kind": "no flight" if len(late) == 0 else "too few flights",
-               "flight_times": np.sort(late["flight_time"].to_numpy()), "spread": float("nan")}
-    return {"flights": late, "kind": cls["kind"], "flight_times": cls["flight_times"],
+    cls = _classify(late["flight_time"].to_numpy(), late["takeoff"].to_numpy() * scene.frequency,
+                    tol)
+    return {"flights": late, "kind": cls["kind"], "period_cycles": cls["period_cycles"],
+            "flights_per_repeat": cls["flights_per_repeat"], "flight_times": cls["flight_times"],
             "spread": cls["spread"], "probes": res.probes, "steps": res.steps,
             "particle_steps": res.steps * scene.n_particles,
             "particle_steps_per_second": res.particle_steps_per_second, "seconds": res.seconds,
             "large_overlaps": res.large_overlaps, "max_overlap": res.max_overlap}
+
+
+def _classify(flights, takeoffs, tol: float) -> dict:
+    """:func:`dem.measure.classify_period` of one run's flights (take-offs in
+    drive cycles, or None); 'no flight' / 'too few flights' below 3 flights."""
+    flights = np.asarray(flights, float)
+    if flights.size >= 3:
+        return classify_period(flights, tol=tol, takeoff=takeoffs)
+    return {"kind": "no flight" if flights.size == 0 else "too few flights",
+            "period_cycles": None, "flights_per_repeat": None,
+            "flight_times": np.sort(flights), "spread": float("nan")}
 
 
 def _check_scene(scene) -> Scene:
@@ -100,10 +115,12 @@ def _flight_point(scene: str, gamma: float, seed: int, cycles: float, transient_
     m = measure_flights(sc.replace(gamma=gamma, seed=seed), cycles=cycles,
                         transient_cycles=transient_cycles, samples_per_cycle=samples_per_cycle)
     ft = list(m["flight_times"]) if m["kind"].startswith("period") else []
-    return {"kind": m["kind"], "n_flight_times": len(ft),
-            "all_flights": [float(x) for x in m["flights"]["flight_time"]],
-            "alternation": (alternation(m["flights"]["flight_time"])
-                            if len(m["flights"]) >= 4 else float("nan")),
+    fl = m["flights"]
+    return {"kind": m["kind"], "flights_per_repeat": m["flights_per_repeat"],
+            "n_flight_times": len(ft),
+            "all_flights": [float(x) for x in fl["flight_time"]],
+            "all_takeoffs": [float(x) * sc.frequency for x in fl["takeoff"]],
+            "alternation": (alternation(fl["flight_time"]) if len(fl) >= 4 else float("nan")),
             "flight_1": ft[0] if ft else float("nan"),
             "flight_2": ft[1] if len(ft) > 1 else float("nan"),
             "cycle_spread": m["spread"], "seconds": m["seconds"],
@@ -111,28 +128,171 @@ def _flight_point(scene: str, gamma: float, seed: int, cycles: float, transient_
             "max_overlap": m["max_overlap"]}
 
 
-def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
-            transient_cycles: float = 6, samples_per_cycle: int = 200,
-            restitution: float = 0.0, client=None, workers: int | None = None,
-            path=None) -> pd.DataFrame:
-    """DEM flight times against the ball-on-a-plate map over a list of Gamma.
+@dataclass(frozen=True, eq=False, repr=False)
+class Comparison:
+    """What :func:`compare` measured: the DEM's flights beside the map's.
 
-    Every (Gamma, seed) is a separate run (spread over processes, or a dask
-    cluster with ``client``; see :func:`dem.sweep.run_sweep`). For each Gamma
-    the table gives the DEM's distinct flight times (mean over seeds whose
-    motion had the majority number of flight times), their seed-to-seed
-    standard deviation and cycle-to-cycle spread, the period kinds seen, and
-    the map's attractor flight times for ``restitution`` (0: the inelastic
-    ball of ch. 7.2) with the differences.
+    Attributes
+    ----------
+    summary : pandas.DataFrame
+        One row per Gamma (columns in :data:`SUMMARY_COLUMNS`, described in
+        :func:`summarize`).
+    flights : pandas.DataFrame
+        One row per DEM run (Gamma, seed): its parameters (``scene`` TOML,
+        ``gamma``, ``seed``, ``cycles``, ...), ``kind``, ``flights_per_repeat``,
+        every flight after the transient (``all_flights`` [T], ``all_takeoffs``
+        [drive cycles]), ``alternation``, ``flight_1``/``flight_2``, the cost and
+        overlaps, and ``error`` (None unless the run failed).
+    restitution : float
+        The map's coefficient of restitution.
+    """
+
+    summary: pd.DataFrame
+    flights: pd.DataFrame
+    restitution: float
+
+    def __repr__(self) -> str:
+        n_seeds = self.flights["seed"].nunique() if "seed" in self.flights else 0
+        failed = int(self.flights["error"].notna().sum()) if "error" in self.flights else 0
+        cols = [c for c in ("gamma", "n_seeds", "dem_kind", "dem_flight_1", "dem_flight_2",
+                            "map_kind", "map_flight_1", "map_flight_2", "diff_1", "diff_2")
+                if c in self.summary]
+        table = self.summary[cols].to_string(index=False, float_format=lambda v: f"{v:.3f}")
+        return (f"Comparison of {len(self.summary)} Gamma x {n_seeds} seeds "
+                f"({len(self.flights)} DEM runs, {failed} failed) with the ball of "
+                f"e = {self.restitution:g}; flight times in T, period-n = repeats every n "
+                f"drive cycles\n{table}")
+
+    __str__ = __repr__
+
+
+SUMMARY_COLUMNS = ("gamma", "n_seeds", "dem_kind", "n_failed", "dem_flights_per_repeat",
+                   "dem_flight_1", "dem_flight_2", "dem_seed_std_1", "dem_seed_std_2",
+                   "dem_cycle_spread", "dem_alternation", "dem_alternation_std", "map_kind",
+                   "map_flight_1", "map_flight_2", "diff_1", "diff_2")
+
+
+def run_kinds(runs: pd.DataFrame, tol: float = 0.05) -> pd.DataFrame:
+    """Kind and flights per repeat of every run, classified from its flights.
+
+    Runs that store ``all_flights`` (and ``all_takeoffs``) are classified
+    again with :func:`dem.measure.classify_period`, so tables written by older
+    versions (which counted periods in flights and called an aperiodic run
+    'chaotic') read in today's vocabulary; without take-offs the period in
+    cycles is the summed flight time rounded up. Failed runs get 'failed'.
 
     Returns
     -------
-    pandas.DataFrame
-        Columns ``gamma``, ``dem_kind`` (most common), ``dem_flight_1``,
-        ``dem_flight_2``, ``dem_seed_std_1/2``, ``dem_cycle_spread``,
-        ``map_kind``, ``map_flight_1``, ``map_flight_2``, ``diff_1``, ``diff_2``,
-        ``n_seeds``, ``dem_alternation`` (mean over seeds of
-        :func:`dem.measure.alternation`) and its seed std.
+    pandas.DataFrame with ``kind`` and ``flights_per_repeat``, indexed like ``runs``.
+    """
+    if not isinstance(runs, pd.DataFrame):
+        raise TypeError(f"runs must be a DataFrame (Comparison.flights), got {type(runs).__name__}")
+    tol = check_real("tol", tol, low=0.0, low_open=True)
+    kinds, reps = [], []
+    for _, r in runs.iterrows():
+        if isinstance(r.get("error"), str):
+            kinds.append("failed")
+            reps.append(float("nan"))
+            continue
+        fl = r.get("all_flights")
+        if fl is None or (np.ndim(fl) == 0 and pd.isna(fl)):
+            kind = str(r.get("kind"))
+            kinds.append("irregular" if kind == "chaotic" else kind)
+            reps.append(float("nan"))
+            continue
+        tk = r.get("all_takeoffs")
+        tk = None if tk is None or (np.ndim(tk) == 0 and pd.isna(tk)) else np.asarray(tk, float)
+        cls = _classify(np.asarray(fl, float), tk if tk is not None and len(tk) >= 3 else None, tol)
+        kinds.append(cls["kind"])
+        reps.append(float("nan") if cls["flights_per_repeat"] is None else cls["flights_per_repeat"])
+    return pd.DataFrame({"kind": kinds, "flights_per_repeat": reps}, index=runs.index)
+
+
+def summarize(runs: pd.DataFrame, gammas=None, *, restitution: float = 0.0,
+              tol: float = 0.05) -> pd.DataFrame:
+    """One row per Gamma from the per-run table (:attr:`Comparison.flights`).
+
+    Columns: ``gamma``; ``n_seeds`` (successful runs) and ``n_failed``;
+    ``dem_kind`` (the most common kind of the runs, :func:`run_kinds`:
+    ``period-n`` repeats every n drive cycles, ``irregular``, ``no flight``,
+    ``too few flights``; ``failed`` if no run succeeded) and
+    ``dem_flights_per_repeat``; ``dem_flight_1``/``dem_flight_2`` (distinct flight
+    times, mean over the seeds whose motion had the majority number of flight
+    times, T) with their seed standard deviations ``dem_seed_std_1/2`` and the
+    mean cycle-to-cycle spread ``dem_cycle_spread``; ``dem_alternation`` (mean
+    over seeds of :func:`dem.measure.alternation`) and its seed std; the map's
+    attractor for ``restitution`` (``map_kind``: bounceball's kinds, where
+    'chaotic' means a positive Lyapunov exponent; ``map_flight_1/2``) and
+    ``diff_1``/``diff_2`` (DEM minus map).
+    """
+    restitution = check_restitution(restitution)
+    if not isinstance(runs, pd.DataFrame) or "gamma" not in runs:
+        raise ValueError("runs must be a DataFrame with a gamma column (Comparison.flights)")
+    gammas = (np.unique(runs["gamma"].to_numpy(dtype=float)) if gammas is None
+              else _check_gammas(gammas))
+    kinds = run_kinds(runs, tol)
+    failed = runs["error"].notna() if "error" in runs else pd.Series(False, index=runs.index)
+    rows = []
+    for g in gammas:
+        at = np.isclose(runs["gamma"].to_numpy(dtype=float), g)
+        ok = runs[at & ~failed.to_numpy()]
+        k = kinds[at & ~failed.to_numpy()]
+        att = bb.flight_times(float(g), restitution) if g > 1 else None
+        mft = list(att.flight_times) if att is not None else []
+        row = {"gamma": float(g), "n_seeds": int(len(ok)),
+               "dem_kind": k["kind"].mode().iloc[0] if len(ok) else "failed",
+               "n_failed": int((at & failed.to_numpy()).sum())}
+        rep = k.loc[k["kind"] == row["dem_kind"], "flights_per_repeat"].dropna()
+        row["dem_flights_per_repeat"] = float(rep.mode().iloc[0]) if len(rep) else float("nan")
+        for c in ("dem_flight_1", "dem_flight_2", "dem_seed_std_1", "dem_seed_std_2",
+                  "dem_cycle_spread", "dem_alternation", "dem_alternation_std"):
+            row[c] = float("nan")
+        if len(ok):
+            n_major = int(ok["n_flight_times"].mode().iloc[0])
+            sel = ok[ok["n_flight_times"] == n_major]
+            for j in (1, 2):
+                vals = sel[f"flight_{j}"].dropna()
+                row[f"dem_flight_{j}"] = float(vals.mean()) if len(vals) else float("nan")
+                row[f"dem_seed_std_{j}"] = float(vals.std(ddof=1)) if len(vals) > 1 else float("nan")
+            row["dem_cycle_spread"] = float(sel["cycle_spread"].mean())
+            if "alternation" in ok:
+                row["dem_alternation"] = float(ok["alternation"].mean())
+                row["dem_alternation_std"] = (float(ok["alternation"].std(ddof=1)) if len(ok) > 1
+                                              else float("nan"))
+        row["map_kind"] = att.kind if att is not None else "rest"
+        row["map_flight_1"] = mft[0] if mft else float("nan")
+        row["map_flight_2"] = mft[1] if len(mft) > 1 else float("nan")
+        row["diff_1"] = row["dem_flight_1"] - row["map_flight_1"]
+        row["diff_2"] = row["dem_flight_2"] - row["map_flight_2"]
+        rows.append(row)
+    return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+
+
+def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
+            transient_cycles: float = 6, samples_per_cycle: int = 200,
+            restitution: float = 0.0, client=None, workers: int | None = None,
+            path=None) -> Comparison:
+    """DEM flight times against the ball-on-a-plate map over a list of Gamma.
+
+    Every (Gamma, seed) is a separate run (spread over processes, or a dask
+    cluster with ``client``; see :func:`dem.sweep.run_sweep`; ``path`` makes it
+    resumable). For each Gamma the summary gives the DEM's distinct flight
+    times, their seed-to-seed standard deviation and cycle-to-cycle spread, the
+    kind of motion (period-n: repeats every n drive cycles, as in
+    :mod:`bounceball`), and the map's attractor flight times for
+    ``restitution`` (0: the inelastic ball of ch. 7.2) with the differences.
+
+    Returns
+    -------
+    Comparison
+        ``.summary`` (one row per Gamma, see :func:`summarize`), ``.flights``
+        (one row per run), ``.restitution``; printing it shows the summary.
+
+    Raises
+    ------
+    ValueError, TypeError
+        Bad input, before any run. RuntimeError: every run failed (the errors
+        are in ``path``).
     """
     gammas = _check_gammas(gammas)
     _check_run(scene, cycles, transient_cycles, samples_per_cycle)
@@ -152,38 +312,8 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
     if raw["error"].notna().all():
         raise RuntimeError(f"every DEM run of compare() failed; the first: {raw['error'].iloc[0]}"
                            + (f" (all rows are in {path})" if path is not None else ""))
-    rows = []
-    for g in gammas:
-        grp = raw[np.isclose(raw["gamma"], g)]
-        ok = grp[grp["error"].isna()] if "error" in grp else grp
-        att = bb.flight_times(float(g), restitution) if g > 1 else None
-        mft = list(att.flight_times) if att is not None else []
-        row = {"gamma": float(g), "n_seeds": int(len(ok)),
-               "dem_kind": ok["kind"].mode().iloc[0] if len(ok) else "failed",
-               "map_kind": att.kind if att is not None else "rest",
-               "map_flight_1": mft[0] if mft else float("nan"),
-               "map_flight_2": mft[1] if len(mft) > 1 else float("nan")}
-        if len(ok):
-            n_major = int(ok["n_flight_times"].mode().iloc[0])
-            sel = ok[ok["n_flight_times"] == n_major]
-            for k in (1, 2):
-                vals = sel[f"flight_{k}"].dropna()
-                row[f"dem_flight_{k}"] = float(vals.mean()) if len(vals) else float("nan")
-                row[f"dem_seed_std_{k}"] = float(vals.std(ddof=1)) if len(vals) > 1 else float("nan")
-            row["dem_cycle_spread"] = float(sel["cycle_spread"].mean())
-            if "alternation" in ok:
-                row["dem_alternation"] = float(ok["alternation"].mean())
-                row["dem_alternation_std"] = float(ok["alternation"].std(ddof=1)) if len(ok) > 1 else float("nan")
-        else:
-            for k in (1, 2):
-                row[f"dem_flight_{k}"] = row[f"dem_seed_std_{k}"] = float("nan")
-            row["dem_cycle_spread"] = float("nan")
-        row["diff_1"] = row["dem_flight_1"] - row["map_flight_1"]
-        row["diff_2"] = row["dem_flight_2"] - row["map_flight_2"]
-        rows.append(row)
-    out = pd.DataFrame(rows)
-    out.attrs["raw"] = raw
-    return out
+    return Comparison(summary=summarize(raw, gammas, restitution=restitution), flights=raw,
+                      restitution=restitution)
 
 
 def rest_height(scene: Scene, settle_time: float | None = None) -> float:

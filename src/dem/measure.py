@@ -1,8 +1,16 @@
 """Measurements on DEM time series (thesis ch. 3.2, 4.3): flight times from
 the floor normal force, period detection, bed expansion (4.14) and granular
-temperature per cycle (4.15).
+temperature per cycle (4.15); and the locators of the flight thresholds over a
+sweep in Gamma (Gamma'_1, Gamma*_1) from those measurements.
 
-All inputs are the probe tables of :class:`dem.RunResult` (SI units).
+Inputs are the probe tables of :class:`dem.RunResult` (SI units) and, for
+the locators, the tables of :func:`dem.compare` (flight times in T).
+
+Vocabulary (shared with :mod:`bounceball`): a motion is ``period-n`` when it
+repeats every n drive cycles, whatever the number of flights in a repeat
+(``flights_per_repeat``); ``irregular`` when no repeat is found. Chaotic is
+not claimed: that needs a positive Lyapunov exponent, which a DEM bed does
+not give here.
 
 Flight detection
 ----------------
@@ -26,7 +34,17 @@ import pandas as pd
 
 from bounceball._checks import check_int, check_real
 
-__all__ = ["detect_flights", "classify_period", "alternation", "expansion", "temperature_cycles"]
+__all__ = ["detect_flights", "classify_period", "alternation", "expansion", "temperature_cycles",
+           "first_crossing", "flights_per_cycle", "flight_thresholds", "ALTERNATION_LEVEL",
+           "FLIGHT_RATE_LEVEL", "LONG_FLIGHT"]
+
+#: Odd/even flight alternation [T] above which a bed counts as period-doubled.
+ALTERNATION_LEVEL = 0.1
+#: Flights per drive cycle halfway from 1 (a flight a cycle) to 1/2 (one every 2 cycles).
+FLIGHT_RATE_LEVEL = 0.75
+#: [T] longer than the inelastic ball's period-2 long flight (<= 1.38 T) and
+#: shorter than its single flight above Gamma*_1 (>= 1.5 T).
+LONG_FLIGHT = 1.45
 
 
 def _series(name: str, values, min_size: int = 0) -> np.ndarray:
@@ -137,23 +155,57 @@ def detect_flights(time, floor_force, weight: float, frequency: float,
     return pd.DataFrame(rows, columns=["takeoff", "impact", "takeoff_phase", "cycle", "flight_time"])
 
 
-def classify_period(flight_times, tol: float = 0.03, max_period: int = 8) -> dict:
-    """Period of a sequence of flight times (in T).
+def classify_period(flight_times, tol: float = 0.03, max_period: int = 8,
+                    takeoff=None) -> dict:
+    """Period of a sequence of flights, counted in drive cycles as in
+    :mod:`bounceball` (a motion that repeats every n cycles is period-n).
 
-    The sequence has period p (in flights) if, grouping the flights by their
-    index mod p, every group's standard deviation is at most ``tol`` (in T):
-    robust to the cycle-to-cycle scatter of a DEM bed. The smallest such p
-    wins. Returns ``{"kind": "period-p" | "chaotic", "period_flights": p or
-    None, "cycles_per_period": ..., "flight_times": sorted group means (merged
-    within ``tol``), "spread": the largest group standard deviation}``;
-    ``cycles_per_period`` is the summed mean flight time rounded up to whole
-    cycles.
+    The flights repeat after p flights if, grouping them by their index mod p,
+    every group's standard deviation is at most ``tol`` (in T): robust to the
+    cycle-to-cycle scatter of a DEM bed. The smallest such p wins. The period
+    in drive cycles is the number of cycles those p flights (with the contacts
+    between them) span: the median over the sequence of
+    ``round(takeoff[i + p] - takeoff[i])`` when the take-off times are given,
+    else the summed mean flight time of the p flights rounded up to whole
+    cycles. So a single 1.94 T flight every second cycle is period-2 with one
+    flight per repeat, as in ``bounceball.flight_times(6, 0)``; a short and a
+    long flight alternating over two cycles is period-2 with two.
+
+    Parameters
+    ----------
+    flight_times : array_like
+        Flight times in drive periods T (finite, >= 0), at least 3.
+    tol : float
+        Largest standard deviation [T] of a group of repeating flights.
+    max_period : int
+        Longest repeat tried, in flights.
+    takeoff : array_like, optional
+        Take-off times of the same flights in drive cycles (time x frequency),
+        increasing.
+
+    Returns
+    -------
+    dict
+        ``kind``: ``"period-n"`` (n drive cycles) or ``"irregular"`` (no repeat
+        of up to ``max_period`` flights within ``tol``; a DEM bed's scatter and
+        chaos look alike here: no Lyapunov exponent is measured, so this is not
+        called chaotic); ``period_cycles`` (n or None); ``flights_per_repeat``
+        (p or None); ``flight_times`` (the distinct group means, sorted, merged
+        within ``tol``; all flights sorted if irregular); ``spread`` (the largest
+        group standard deviation, T).
     """
     x = _series("flight_times", flight_times, 3)
     if np.any(x < 0):
         raise ValueError("flight_times must be >= 0")
     check_int("max_period", max_period, 1)
     check_real("tol", tol, low=0.0, low_open=True)
+    if takeoff is not None:
+        takeoff = _series("takeoff", takeoff)
+        if takeoff.size != x.size:
+            raise ValueError(f"takeoff must have one time per flight: {takeoff.size} for "
+                             f"{x.size} flights")
+        if np.any(np.diff(takeoff) <= 0):
+            raise ValueError("takeoff must be strictly increasing")
     for p in range(1, min(max_period, x.size // 3) + 1):
         groups = [x[i::p] for i in range(p)]
         spread = max(float(g.std()) for g in groups)
@@ -161,10 +213,14 @@ def classify_period(flight_times, tol: float = 0.03, max_period: int = 8) -> dic
             means = np.array([g.mean() for g in groups])
             distinct = np.sort(means)
             keep = np.concatenate(([True], np.diff(distinct) > tol))
-            return {"kind": f"period-{p}", "period_flights": p,
-                    "cycles_per_period": int(math.ceil(means.sum() - 1e-9)),
-                    "flight_times": distinct[keep], "spread": spread}
-    return {"kind": "chaotic", "period_flights": None, "cycles_per_period": None,
+            if takeoff is not None:
+                cycles = int(np.median(np.round(takeoff[p:] - takeoff[:-p])))
+            else:
+                cycles = int(math.ceil(means.sum() - 1e-9))
+            cycles = max(cycles, 1)
+            return {"kind": f"period-{cycles}", "period_cycles": cycles,
+                    "flights_per_repeat": p, "flight_times": distinct[keep], "spread": spread}
+    return {"kind": "irregular", "period_cycles": None, "flights_per_repeat": None,
             "flight_times": np.sort(x), "spread": float(x.std())}
 
 
@@ -221,3 +277,124 @@ def temperature_cycles(probes: pd.DataFrame, dissipated_fraction: float = 0.05) 
         rows.append({"cycle": int(cyc), "peak": peak, "end": end,
                      "dissipated": bool(end <= dissipated_fraction * peak)})
     return pd.DataFrame(rows)
+
+
+# ------------------------------------------------------ threshold locators
+def first_crossing(x, y, level: float, *, start: int = 0, rising: bool = True
+                   ) -> tuple[float | None, int | None]:
+    """First crossing of ``level`` by ``y(x)``, interpolated linearly.
+
+    Scans the pairs ``(i - 1, i)`` for ``i > start`` (and ``i >= 1``) in order;
+    a rising crossing is ``y[i-1] < level <= y[i]``, a falling one
+    ``y[i-1] >= level > y[i]``. Pairs with a non-finite ``y`` are skipped.
+
+    Returns
+    -------
+    (x_cross, i) : the interpolated abscissa and the index ``i`` after it, or
+    ``(None, None)`` when ``y`` never crosses.
+    """
+    x = _series("x", x)
+    y = np.asarray(y, dtype=float)
+    if y.shape != x.shape:
+        raise ValueError(f"y must have the shape of x {x.shape}, got {y.shape}")
+    if np.any(np.diff(x) <= 0):
+        raise ValueError("x must be strictly increasing")
+    level = check_real("level", level)
+    start = check_int("start", start, 0)
+    if not isinstance(rising, (bool, np.bool_)):
+        raise ValueError(f"rising must be True or False, got {rising!r}")
+    for i in range(max(start, 1), x.size):
+        a, b = y[i - 1], y[i]
+        if np.isfinite(a) and np.isfinite(b) and ((a < level <= b) if rising else (a >= level > b)):
+            return float(x[i - 1] + (x[i] - x[i - 1]) * (level - a) / (b - a)), i
+    return None, None
+
+
+def _ok_runs(runs: pd.DataFrame, columns) -> pd.DataFrame:
+    if not isinstance(runs, pd.DataFrame):
+        raise TypeError(f"runs must be a DataFrame (Comparison.flights), got {type(runs).__name__}")
+    missing = [c for c in columns if c not in runs]
+    if missing:
+        raise ValueError(f"runs lacks the columns {missing}")
+    return runs[runs["error"].isna()] if "error" in runs else runs
+
+
+def flights_per_cycle(runs: pd.DataFrame) -> pd.Series:
+    """Flights per drive cycle after the transient, pooled over seeds, per Gamma.
+
+    ``runs``: one row per DEM run, as :attr:`dem.Comparison.flights` (columns
+    ``gamma``, ``all_flights``, ``cycles``, ``transient_cycles``; rows with an
+    ``error`` are left out). Period-1 and period-2 beds with a short and a long
+    flight take one flight a cycle; above Gamma*_1 the ball (and the bed) takes
+    one long flight every second cycle, 1/2 a cycle.
+
+    Returns
+    -------
+    pandas.Series indexed by Gamma (sorted).
+    """
+    ok = _ok_runs(runs, ["gamma", "all_flights", "cycles", "transient_cycles"])
+    if ok.empty:
+        raise ValueError("runs has no successful run")
+    n = ok["all_flights"].apply(len)
+    cyc = ok["cycles"] - ok["transient_cycles"]
+    if np.any(cyc <= 0):
+        raise ValueError("runs must have cycles > transient_cycles")
+    return (n.groupby(ok["gamma"]).sum() / cyc.groupby(ok["gamma"]).sum()).sort_index()
+
+
+def flight_thresholds(summary: pd.DataFrame, runs: pd.DataFrame | None = None, *,
+                      alternation_level: float = ALTERNATION_LEVEL,
+                      rate_level: float = FLIGHT_RATE_LEVEL,
+                      long_flight: float = LONG_FLIGHT) -> dict:
+    """Gamma'_1 and Gamma*_1 of a bed from a sweep in Gamma (thesis ch. 7.2).
+
+    * Gamma'_1 (period doubling, eq. 4.13 for the ball): the first Gamma where
+      the seed-averaged odd/even flight alternation (``summary.dem_alternation``,
+      :func:`alternation`) rises through ``alternation_level`` (interpolated).
+    * Gamma*_1 (one flight time again, the long flight spanning two cycles):
+      where the flights per cycle (:func:`flights_per_cycle` of ``runs``) first
+      fall through ``rate_level`` above Gamma'_1; for the ball this is exactly
+      its Gamma*_1.
+    * At the Gamma above Gamma'_1 with the fewest flights per cycle: that rate,
+      the share of flights longer than ``long_flight`` and their median.
+
+    Older summaries without ``dem_alternation`` fall back to the first Gamma
+    whose majority kind is period-2 (midpoint with the Gamma before it).
+
+    Returns
+    -------
+    dict with ``gamma_prime``, ``gamma_star`` (None when not crossed),
+    ``fewest_flights_above_gamma_prime`` and ``method``.
+    """
+    if not isinstance(summary, pd.DataFrame) or "gamma" not in summary:
+        raise ValueError("summary must be a DataFrame with a gamma column (Comparison.summary)")
+    alternation_level = check_real("alternation_level", alternation_level, low=0.0, low_open=True)
+    rate_level = check_real("rate_level", rate_level, low=0.0, low_open=True)
+    long_flight = check_real("long_flight", long_flight, low=0.0, low_open=True)
+    summ = summary.sort_values("gamma")
+    g = summ["gamma"].to_numpy(dtype=float)
+    if "dem_alternation" in summ:
+        gp, i = first_crossing(g, summ["dem_alternation"].to_numpy(dtype=float), alternation_level)
+        gs, fewest = None, None
+        if i is not None and runs is not None and "all_flights" in runs:
+            rate = flights_per_cycle(runs)
+            rg = rate.index.to_numpy(dtype=float)
+            gs = first_crossing(rg, rate.to_numpy(), rate_level,
+                                start=int(np.searchsorted(rg, gp)), rising=False)[0]
+            above = rate[rate.index > gp]
+            if len(above):
+                g_min = float(above.idxmin())
+                ok = _ok_runs(runs, ["gamma"])
+                ok = ok[np.isclose(ok["gamma"], g_min)]
+                fl = np.concatenate([np.asarray(f, float) for f in ok["all_flights"]])
+                long = fl[fl > long_flight]
+                fewest = {"gamma": g_min, "flights_per_cycle": float(above.min()),
+                          f"share_of_flights_over_{long_flight}_T": float(len(long) / max(len(fl), 1)),
+                          "median_long_flight_T": float(np.median(long)) if len(long) else None}
+        return {"gamma_prime": gp, "gamma_star": gs, "fewest_flights_above_gamma_prime": fewest,
+                "method": f"Γ'1: alternation > {alternation_level} T; Γ*1: flights per cycle "
+                          f"< {rate_level}"}
+    kind = summ["dem_kind"].to_numpy()
+    p2 = np.where(kind == "period-2")[0]
+    gp = float(0.5 * (g[p2[0]] + g[p2[0] - 1])) if p2.size and p2[0] > 0 else None
+    return {"gamma_prime": gp, "gamma_star": None, "method": "first period-2 (majority)"}
