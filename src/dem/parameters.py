@@ -36,7 +36,12 @@ def particle_mass(diameter: float, density: float) -> float:
     """Sphere mass ``rho 4/3 pi r^3`` [kg] (2D discs carry sphere mass, ch. 2.2)."""
     d = check_real("diameter", diameter, low=0.0, low_open=True)
     rho = check_real("density", density, low=0.0, low_open=True)
-    return rho * 4.0 / 3.0 * math.pi * (0.5 * d) ** 3
+    r = 0.5 * d
+    m = rho * 4.0 / 3.0 * math.pi * r * r * r
+    if not (math.isfinite(m) and m > 0.0):
+        raise ValueError(f"diameter = {d!r} m and density = {rho!r} kg/m^3 give a particle mass "
+                         f"{m!r} kg that is not a finite positive number")
+    return m
 
 
 def particle_inertia(diameter: float, density: float) -> float:
@@ -122,8 +127,11 @@ def contact_parameters(restitution: float, overlap: float = 0.01,
     m_star = m if wall else 0.5 * m
     alpha = math.pi / math.log(e) if e < 1.0 else -math.inf
     delta = ov * r
-    kn_over_m = (v / delta) ** 2 * _overlap_factor(alpha) ** 2            # (2.15)
+    kn_over_m = (v / delta) * (v / delta) * _overlap_factor(alpha) ** 2   # (2.15)
     kn = kn_over_m * m_star
+    if not (math.isfinite(kn) and kn > 0.0):
+        raise ValueError(f"impact_velocity = {v!r} m/s, overlap = {ov!r} and diameter = {d!r} m give "
+                         f"a spring constant kn = {kn!r} N/m that is not a finite positive number")
     nu = 0.0 if e == 1.0 else m_star * math.sqrt(4.0 * kn_over_m / (1.0 + alpha ** 2))  # (2.18)
     inv_a2 = 0.0 if e == 1.0 else 1.0 / alpha ** 2
     tau = math.pi * math.sqrt((1.0 + inv_a2) / kn_over_m)   # pi / omega_d (cf. 2.16)
@@ -145,7 +153,11 @@ def time_step(kn: float, ks: float, diameter: float = 1e-3, density: float = 250
     inertia = particle_inertia(diameter, density)
     r = 0.5 * diameter
     tau_trans = 2.0 * math.pi * math.sqrt(m / (3.0 * kn + 3.0 * ks))
+    dt = fraction * tau_trans
     if ks > 0.0:
         tau_rot = 2.0 * math.pi * math.sqrt(inertia / (6.0 * ks * r * r))
-        return fraction * min(tau_trans, tau_rot)
-    return fraction * tau_trans
+        dt = fraction * min(tau_trans, tau_rot)
+    if not (math.isfinite(dt) and dt > 0.0):
+        raise ValueError(f"kn = {kn!r} N/m and ks = {ks!r} N/m give a time step {dt!r} s that is "
+                         "not a finite positive number")
+    return dt

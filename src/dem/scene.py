@@ -140,9 +140,13 @@ class Scene:
         ``dt_policy="warn"`` warns here when dt exceeds the stability limit)."""
         check_int("n_particles", self.n_particles, 1)
         check_real("d_min", self.d_min, low=0.0, low_open=True)
-        check_real("d_max", self.d_max, low=self.d_min)
+        check_real("d_max", self.d_max, low=0.0, low_open=True)
+        if self.d_max < self.d_min:
+            raise ValueError(f"d_max must be >= d_min = {self.d_min!r}, got {self.d_max!r}")
         check_real("density", self.density, low=0.0, low_open=True)
-        check_real("width", self.width, low=2 * self.d_max, low_open=True)
+        check_real("width", self.width, low=0.0, low_open=True)
+        if not self.width > 2 * self.d_max:
+            raise ValueError(f"width must be > 2 d_max = {2 * self.d_max!r} m, got {self.width!r}")
         _check_choice("lateral", self.lateral, ("walls", "periodic"))
         if self.lid is not None:
             check_real("lid", self.lid, low=self.d_max, low_open=True)
@@ -187,15 +191,21 @@ class Scene:
         self._check_fit()
         if self.dt is not None:
             check_real("dt", self.dt, low=0.0, low_open=True)
-        dt_lim = self.stability_dt()
-        dt = self.time_step()
-        if not (math.isfinite(dt_lim) and dt_lim > 0 and math.isfinite(dt) and dt > 0):
-            raise ValueError(f"the contact constants give no usable time step (dt = {dt!r} s, "
-                             f"stability limit {dt_lim!r} s): check kn_pp, kn_pw, ks_pp, ks_pw")
+        try:
+            dt_lim = self.stability_dt()
+            dt = self.time_step()
+        except ValueError as exc:
+            raise ValueError(f"the contact constants give no usable time step ({exc}): check "
+                             "kn_pp, kn_pw, ks_pp, ks_pw, ks_ratio_pp, ks_ratio_pw, overlap, "
+                             "impact_velocity, density and dt") from None
+        if self.frequency * dt > 1.0:
+            raise ValueError(f"frequency must be <= 1/dt = {1 / dt:.4g} Hz (at least one time "
+                             f"step per drive period), got {self.frequency!r}")
         if dt > dt_lim:
             msg = (f"dt must be <= {dt_lim:.4g} s, the stability limit (period / pi) of the "
                    f"stiffest caged particle (2.20)-(2.21) with the lightest particle and the "
-                   f"stiffer of the pair and wall springs; got {dt:.4g} s")
+                   f"stiffer of the pair and wall springs; got {dt:.4g} s (lower dt_fraction "
+                   "or set dt)")
             if self.dt_policy == "raise":
                 raise ValueError(msg)
             warnings.warn(msg, RuntimeWarning, stacklevel=_stacklevel)
@@ -231,11 +241,15 @@ class Scene:
 
     @property
     def amplitude(self) -> float:
-        return self.gamma * self.gravity / (2 * math.pi * self.frequency) ** 2
+        """Vertical drive amplitude ``a = Gamma g / w^2`` [m]."""
+        w = 2 * math.pi * self.frequency
+        return self.gamma * self.gravity / (w * w)
 
     @property
     def amplitude_h(self) -> float:
-        return self.gamma_h * self.gravity / (2 * math.pi * self.frequency) ** 2
+        """Horizontal drive amplitude ``Gamma_h g / w^2`` [m]."""
+        w = 2 * math.pi * self.frequency
+        return self.gamma_h * self.gravity / (w * w)
 
     @property
     def frictional(self) -> bool:

@@ -1,0 +1,475 @@
+"""Bad-input catalogue of the public ``dem`` entry points (issue 12).
+
+Every row calls one entry point with valid arguments except one. The call
+must either work (and return nothing non-finite where a number is promised)
+or raise ``ValueError``/``TypeError`` whose message names the parameter: no
+other exception, no crash, no hang, no silent NaN.
+
+The catalogue is data. To add an entry point, add it to ``ENTRIES`` (a
+callable taking keyword arguments and the valid ones) and its rows to
+``CASES`` with :func:`bad` / :func:`good`; rows that run a simulation or
+start processes set ``isolate=True`` (run in a child process with a time
+limit, so a crash or hang is caught and reported) and, if heavy,
+``slow=True``. Run ``pytest tests/test_bad_inputs_dem.py -q`` to see its size.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import multiprocessing as mp
+import numbers
+import os
+import sys
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import dem
+from dem import measure
+from dem.compare import run_kinds, summarize
+from dem.sweep import point_key
+
+NAN, INF = float("nan"), float("inf")
+HUGE = 1e300
+SMALL = dict(n_particles=30, width=10e-3, settle_time=0.02)
+
+
+# ---------------------------------------------------------------- fixtures
+def _small_scene():
+    return dem.Scene.preset("table_4_1", **SMALL)
+
+
+def _signal():
+    """A floor force with four clean flights of 0.5 T at 20 Hz (100 samples a cycle)."""
+    t = np.arange(400) / 400 / 20.0 * 4      # 4 cycles, 100 samples each
+    f = np.ones_like(t)
+    f[(t * 20 % 1 > 0.3) & (t * 20 % 1 < 0.8)] = 0.0
+    return t, f
+
+
+def _probes():
+    cyc = np.arange(1, 41) * 0.05
+    return pd.DataFrame({"cycle": cyc, "com_height": 0.005 + 0.001 * np.sin(cyc),
+                         "temperature": 1e-4 * (1 + np.cos(2 * np.pi * cyc))})
+
+
+def _runs():
+    return pd.DataFrame({"gamma": [2.0, 3.0], "seed": [0, 0], "cycles": [20.0, 20.0],
+                         "transient_cycles": [4.0, 4.0], "all_flights": [[0.7] * 16, [0.9, 1.1] * 8],
+                         "n_flight_times": [1, 2], "flight_1": [0.7, 0.9],
+                         "flight_2": [NAN, 1.1], "cycle_spread": [0.01, 0.01],
+                         "alternation": [0.0, 0.2], "error": [None, None]})
+
+
+def _point(x):
+    return {"y": 2 * x}
+
+
+@dataclass(frozen=True)
+class Entry:
+    call: Callable
+    base: Callable[[], dict] = dict    # fresh valid keyword arguments
+
+
+ENTRIES: dict[str, Entry] = {
+    "Scene": Entry(dem.Scene),
+    "Scene.replace": Entry(lambda **kw: _small_scene().replace(**kw)),
+    "Scene.preset": Entry(dem.Scene.preset, lambda: {"name": "table_4_1"}),
+    "Scene.from_toml_text": Entry(dem.Scene.from_toml_text, lambda: {"text": "[scene]\n"}),
+    "Scene.from_dict": Entry(dem.Scene.from_dict, lambda: {"data": {}}),
+    "grid": Entry(dem.grid, lambda: {"gamma": [1.0, 2.0]}),
+    "point_key": Entry(point_key, lambda: {"point": {"gamma": 2.0}}),
+    "run_sweep": Entry(dem.run_sweep, lambda: {"func": _point, "points": [{"x": 1.0}],
+                                               "workers": 1}),
+    "detect_flights": Entry(measure.detect_flights,
+                            lambda: dict(zip(("time", "floor_force"), _signal()), weight=1.0,
+                                         frequency=20.0)),
+    "classify_period": Entry(measure.classify_period, lambda: {"flight_times": [0.7] * 6}),
+    "alternation": Entry(measure.alternation, lambda: {"flight_times": [0.6, 1.0] * 3}),
+    "expansion": Entry(measure.expansion, lambda: dict(probes=_probes(), h_cm0=0.005, gamma=2.0,
+                                                       frequency=20.0)),
+    "temperature_cycles": Entry(measure.temperature_cycles, lambda: {"probes": _probes()}),
+    "first_crossing": Entry(measure.first_crossing,
+                            lambda: dict(x=[1.0, 2.0, 3.0], y=[0.0, 0.2, 0.4], level=0.1)),
+    "flights_per_cycle": Entry(measure.flights_per_cycle, lambda: {"runs": _runs()}),
+    "flight_thresholds": Entry(measure.flight_thresholds,
+                               lambda: dict(summary=pd.DataFrame({"gamma": [2.0, 3.0],
+                                                                  "dem_alternation": [0.0, 0.2]}),
+                                            runs=_runs())),
+    "summarize": Entry(summarize, lambda: {"runs": _runs()}),
+    "run_kinds": Entry(run_kinds, lambda: {"runs": _runs()}),
+    "compare": Entry(dem.compare, lambda: dict(scene=_small_scene(), gammas=[2.0], seeds=(0,),
+                                               cycles=1, transient_cycles=0,
+                                               samples_per_cycle=20, workers=1)),
+    "measure_flights": Entry(dem.measure_flights, lambda: dict(scene=_small_scene(), cycles=1,
+                                                               transient_cycles=0,
+                                                               samples_per_cycle=20)),
+    "effective_restitution": Entry(dem.effective_restitution, lambda: {"scene": _small_scene()}),
+    "rest_height": Entry(dem.rest_height, lambda: {"scene": _small_scene()}),
+    "contact_parameters": Entry(dem.contact_parameters, lambda: {"restitution": 0.8}),
+    "time_step": Entry(dem.time_step, lambda: {"kn": 5.289e3, "ks": 5.289e3}),
+    "particle_mass": Entry(dem.particle_mass, lambda: {"diameter": 1e-3, "density": 2500.0}),
+    "particle_inertia": Entry(dem.particle_inertia, lambda: {"diameter": 1e-3, "density": 2500.0}),
+    "thesis_table": Entry(dem.thesis_table, lambda: {"name": "table_2_3"}),
+    "table_names": Entry(dem.table_names),
+}
+
+
+# ---------------------------------------------------------------- rows
+@dataclass(frozen=True)
+class Case:
+    entry: str
+    param: str                      # the argument set to ``value`` ('' for none)
+    value: Any
+    raises: bool                    # True: ValueError/TypeError naming ``names``
+    names: str = ""                 # text the message must contain (default: param)
+    check: Callable | None = None   # for a good call: extra check of the result
+    isolate: bool = False           # run in a child process with a time limit
+    slow: bool = False
+    timeout: float = 120.0
+    label: str = ""
+
+    @property
+    def id(self) -> str:
+        v = self.label or (repr(self.value) if not isinstance(self.value, (pd.DataFrame, dict, list))
+                           else type(self.value).__name__)
+        return f"{self.entry}:{self.param}={v[:40]}:{'raises' if self.raises else 'works'}"
+
+
+def bad(entry, param, value, names="", **kw) -> Case:
+    return Case(entry, param, value, True, names, **kw)
+
+
+def good(entry, param, value, check=None, **kw) -> Case:
+    return Case(entry, param, value, False, check=check, **kw)
+
+
+def _round_trips(sc) -> bool:
+    return dem.Scene.from_toml_text(sc.to_toml()) == sc
+
+
+# Scene fields: (when 0, when -1, when 1e300) -> raises?; a valid value for the numpy rows.
+# Some refusals name dt rather than the field: ks_pp = 0 makes the default dt (from the
+# pair springs, 2.20) exceed the stability limit set by the stiffer wall springs, and a
+# huge wall spring does the same; the message says "lower dt_fraction or set dt".
+R, OK = True, False
+NAMES = {("ks_ratio_pp", 0.0): "dt", ("ks_pp", 0.0): "dt", ("ks_ratio_pw", HUGE): "dt",
+         ("kn_pw", HUGE): "dt", ("ks_pw", HUGE): "dt"}
+FLOAT_FIELDS = {
+    "d_min": (R, R, R, 1.0e-3), "d_max": (R, R, R, 1.1e-3), "density": (R, R, OK, 2000.0),
+    "width": (R, R, OK, 0.05), "frequency": (R, R, R, 15.0), "gamma": (OK, R, OK, 3.0),
+    "gamma_h": (OK, R, OK, 0.3), "gravity": (OK, R, OK, 9.0), "tilt_deg": (OK, OK, R, 5.0),
+    "e_pp": (R, R, R, 0.5), "e_pw": (R, R, R, 0.5), "mu_pp": (OK, R, OK, 0.5),
+    "mu_pw": (OK, R, OK, 0.5), "overlap": (R, R, R, 0.02), "ks_ratio_pp": (R, R, OK, 0.5),
+    "ks_ratio_pw": (OK, R, R, 0.5), "dt_fraction": (R, R, R, 0.05), "init_speed": (OK, R, OK, 0.1),
+    "settle_time": (OK, R, OK, 0.1), "skin": (R, R, R, 0.5),
+}
+OPTIONAL_FIELDS = {
+    "lid": (R, R, OK, 0.05), "wall_height": (R, R, OK, 0.5), "impact_velocity": (R, R, R, 0.5),
+    "kn_pp": (R, R, OK, 6e3), "kn_pw": (R, R, R, 1.2e4), "nu_pp": (OK, R, OK, 1e-2),
+    "nu_pw": (OK, R, OK, 2e-2), "ks_pp": (R, R, OK, 5e3), "ks_pw": (OK, R, R, 1e3),
+    "dt": (R, R, R, 1e-6),
+}
+CHOICES = {"lateral": "periodic", "dt_policy": "raise", "integrator": "verlet", "source": "printed"}
+
+
+def _scene_cases() -> list[Case]:
+    out = []
+    for name, (zero, neg, huge, valid) in {**FLOAT_FIELDS, **OPTIONAL_FIELDS}.items():
+        for v in (NAN, INF, -INF, "1.0", True, [valid], 10**400):
+            out.append(bad("Scene", name, v))
+        out += [Case("Scene", name, 0.0, zero, NAMES.get((name, 0.0), "")),
+                Case("Scene", name, -1.0, neg), Case("Scene", name, HUGE, huge, NAMES.get((name, HUGE), "")),
+                good("Scene", name, np.float32(valid), _round_trips),
+                good("Scene", name, np.float64(valid), _round_trips),
+                Case("Scene", name, None, name in FLOAT_FIELDS)]
+        if name in ("d_min", "gamma", "lid", "dt"):
+            out.append(bad("Scene.replace", name, NAN))
+    for v in (NAN, 2.5, True, "10", -1, 0, np.float64(10.0), 10**12, None):
+        out.append(bad("Scene", "n_particles", v))
+    out += [good("Scene", "n_particles", np.int64(10), _round_trips),
+            good("Scene", "n_particles", np.int32(10), _round_trips)]
+    for v in (NAN, 2.5, True, "3", -1, None):
+        out.append(bad("Scene", "seed", v))
+    out += [good("Scene", "seed", np.int64(7), _round_trips),
+            good("Scene", "seed", 10**30, _round_trips)]
+    for name, valid in CHOICES.items():
+        for v in (5, None, "", "nonsense", b"walls"):
+            out.append(bad("Scene", name, v))
+        out.append(good("Scene", name, np.str_(valid), _round_trips))
+    for v in (5, None, b"x"):
+        out.append(bad("Scene", "name", v))
+    for v in ("", np.str_("bed"), "C:\\temp\\u", 'q"uote\n\x00'):
+        out.append(good("Scene", "name", v, _round_trips))
+    out += [bad("Scene", "extra", v) for v in (5, None, [1])]
+    out.append(good("Scene", "extra", {"note": 1}))
+    return out
+
+
+def _four_half_cycle_flights(df) -> bool:
+    return len(df) == 4 and np.allclose(df.flight_time, 0.5, atol=0.025) and _finite_frame(df)
+
+
+def _finite_frame(df) -> bool:
+    num = df.select_dtypes("number")
+    return bool(np.isfinite(num.to_numpy()).all())
+
+
+CASES: list[Case] = _scene_cases() + [
+    # Scene.preset
+    *[bad("Scene.preset", "name", v) for v in (NAN, None, 5, "table_9_9", "experiments_2_1",
+                                               ["table_4_1"])],
+    bad("Scene.preset", "printed", "yes"), good("Scene.preset", "printed", np.bool_(True)),
+    bad("Scene.preset", "colour", "red"), bad("Scene.preset", "gamma", NAN),
+    good("Scene.preset", "gamma", np.float32(3.0), lambda sc: sc.gamma == 3.0),
+    good("Scene.preset", "n_particles", np.int64(50), _round_trips),
+    # TOML text
+    *[bad("Scene.from_toml_text", "text", v) for v in (None, 5, b"[scene]\n", "[scene\n",
+                                                       "n_particles = \n")],
+    *[bad("Scene.from_toml_text", "text", t, names=k, label=t.strip()) for t, k in (
+        ("[scene]\ngamma = nan\n", "gamma"), ("[scene]\ngamma = inf\n", "gamma"),
+        ("[scene]\nn_particles = 1e3\n", "n_particles"), ("[scene]\nn_particles = true\n", "n_particles"),
+        ("[scene]\ndensity = '2500'\n", "density"), ("[scene]\nextra = 5\n", "extra"),
+        ("[scene]\ncolour = 'red'\n", "colour"), ("scene = 5\n", "scene"),
+        ("[scene]\nlid = -1.0\n", "lid"), ("[scene]\nwidth = 1e400\n", "width"))],
+    good("Scene.from_toml_text", "text",
+         dem.Scene.preset("table_4_1", n_particles=np.int64(50), gamma=np.float32(2.5)).to_toml(),
+         lambda sc: sc.n_particles == 50 and sc.gamma == 2.5, label="to_toml of numpy scalars"),
+    *[bad("Scene.from_dict", "data", v) for v in (None, 5, [("gamma", 2.0)])],
+    bad("Scene.from_dict", "data", {"gamma": "x"}, names="gamma"),
+    # grid / point_key / run_sweep (all refused before a process starts)
+    *[bad("grid", "gamma", v) for v in (2.0, "abc", [], np.array([]), [object()], None)],
+    good("grid", "gamma", np.linspace(1, 2, 3), lambda p: len(p) == 3),
+    good("grid", "gamma", [[1, 2], [3]], lambda p: len(p) == 2),
+    bad("point_key", "point", {"x": object()}, names="'x'"),
+    good("point_key", "point", {"gamma": np.float64(2.0), "seed": np.int64(1)},
+         lambda k: k == point_key({"gamma": 2, "seed": 1})),
+    *[bad("run_sweep", "func", v) for v in (None, 5, lambda x: {"y": x})],
+    *[bad("run_sweep", "points", v) for v in ([], 5, [5], {"x": 1}, None)],
+    bad("run_sweep", "points", [{"x": object()}], names="'x'"),
+    bad("run_sweep", "points", [{"x": 1}, {"x": "a"}], names="'x'"),
+    *[bad("run_sweep", "workers", v) for v in (0, -1, 1.5, True, "2", NAN, 10**6)],
+    *[bad("run_sweep", "threads", v) for v in (0, -1, 1.5, True, "2", 10**6)],
+    bad("run_sweep", "progress", "yes"), bad("run_sweep", "path", 5),
+    bad("run_sweep", "path", "/nonexistent_dir_xyz/s.parquet"),
+    bad("run_sweep", "path", os.path.dirname(os.path.abspath(__file__))),
+    good("run_sweep", "workers", np.int64(1), lambda df: list(df.y) == [2.0] and df.error.isna().all()),
+    # measure.detect_flights
+    *[bad("detect_flights", "floor_force", v) for v in (
+        np.where(np.arange(400) == 7, NAN, 1.0), np.where(np.arange(400) == 7, INF, 1.0),
+        np.where(np.arange(400) == 7, -INF, 1.0), [], np.ones((2, 200)), "abc", np.ones(399))],
+    *[bad("detect_flights", "time", v) for v in (np.where(np.arange(400) == 3, NAN, np.arange(400.0)),
+                                                  np.arange(400.0)[::-1], np.zeros(400), "abc")],
+    *[bad("detect_flights", "weight", v) for v in (0.0, -1.0, NAN, INF, True, "1")],
+    *[bad("detect_flights", "frequency", v) for v in (0.0, -20.0, NAN, INF, True, "20")],
+    *[bad("detect_flights", "threshold", v) for v in (0.0, 1.0, NAN, -0.1)],
+    *[bad("detect_flights", "min_flight", v) for v in (-1.0, NAN)],
+    good("detect_flights", "weight", np.float32(1.0), lambda df: _four_half_cycle_flights(df)),
+    good("detect_flights", "frequency", np.int64(20), lambda df: _four_half_cycle_flights(df)),
+    good("detect_flights", "weight", HUGE, _finite_frame),
+    # classify_period, alternation
+    *[bad("classify_period", "flight_times", v) for v in (
+        [], [1.0], [1.0, 2.0, NAN, 1.0], [1.0, INF, 1.0], [0.5, -0.5, 0.5], "abc", np.ones((3, 3)))],
+    *[bad("classify_period", "tol", v) for v in (0.0, -1.0, NAN, "0.1")],
+    *[bad("classify_period", "max_period", v) for v in (0, 2.5, True, NAN)],
+    *[bad("classify_period", "takeoff", v) for v in ([0, 1], [0, 1, 2, NAN, 4, 5], [5, 4, 3, 2, 1, 0])],
+    good("classify_period", "tol", np.float32(0.03), lambda r: r["kind"] == "period-1"),
+    good("classify_period", "flight_times", np.full(6, HUGE, np.float64),
+         lambda r: r["flights_per_repeat"] == 1),
+    good("classify_period", "max_period", 10**9, lambda r: r["kind"] == "period-1"),
+    *[bad("alternation", "flight_times", v) for v in ([1.0] * 3, [1.0, NAN, 1.0, 1.0], [INF] * 4,
+                                                      [-1.0] * 4, "abcd")],
+    good("alternation", "flight_times", np.array([0.6, 1.0] * 3, np.float32),
+         lambda a: a == pytest.approx(0.4, abs=1e-6)),
+    # expansion, temperature_cycles
+    *[bad("expansion", "frequency", v) for v in (0.0, -20.0, NAN, INF, True, "20")],
+    *[bad("expansion", "gamma", v) for v in (NAN, -1.0, "2")],
+    *[bad("expansion", "h_cm0", v) for v in (NAN, -1.0)],
+    *[bad("expansion", "g", v) for v in (0.0, NAN)],
+    *[bad("expansion", "start_cycle", v) for v in (NAN, HUGE)],
+    *[bad("expansion", "probes", v) for v in (None, {"cycle": [1.0]}, _probes().iloc[:0],
+                                              _probes().drop(columns="com_height"),
+                                              _probes().assign(com_height=NAN))],
+    good("expansion", "frequency", np.float32(20.0), lambda e: math.isfinite(e["expansion"])),
+    *[bad("temperature_cycles", "probes", v) for v in (None, _probes().iloc[:0],
+                                                       _probes().assign(temperature=INF))],
+    *[bad("temperature_cycles", "dissipated_fraction", v) for v in (NAN, 2.0, -0.1)],
+    good("temperature_cycles", "dissipated_fraction", np.float64(0.5), _finite_frame),
+    # threshold locators
+    *[bad("first_crossing", "x", v) for v in ([1.0, NAN, 3.0], [3.0, 2.0, 1.0], "abc")],
+    *[bad("first_crossing", "y", v) for v in ([0.0, 0.2], np.ones((3, 1)))],
+    *[bad("first_crossing", "level", v) for v in (NAN, INF, "0.1")],
+    *[bad("first_crossing", "start", v) for v in (-1, 1.5, True)],
+    bad("first_crossing", "rising", "yes"),
+    good("first_crossing", "level", np.float32(0.1), lambda r: r[0] == pytest.approx(1.5)),
+    *[bad("flights_per_cycle", "runs", v) for v in (None, _runs().drop(columns="all_flights"),
+                                                    _runs().assign(cycles=4.0))],
+    *[bad("flight_thresholds", "summary", v) for v in (None, pd.DataFrame({"x": [1.0]}))],
+    *[bad("flight_thresholds", p, v) for p in ("alternation_level", "rate_level", "long_flight")
+      for v in (NAN, -1.0, 0.0)],
+    *[bad("summarize", "runs", v) for v in (None, pd.DataFrame({"x": [1.0]}))],
+    *[bad("summarize", "restitution", v) for v in (NAN, 2.0, -0.5)],
+    *[bad("summarize", "gammas", v) for v in ([NAN], [-1.0], "2", [])],
+    bad("summarize", "tol", 0.0),
+    good("summarize", "restitution", np.float32(0.5), lambda s: list(s.dem_kind) == ["period-1", "period-2"]),
+    *[bad("run_kinds", "runs", v) for v in (None, [1, 2])], bad("run_kinds", "tol", NAN),
+    # compare and the runs behind it: refused before any run
+    *[bad("compare", "gammas", v) for v in ([NAN], [-2.0], ["x"], "2.0", [], [[2.0, 3.0]], [INF])],
+    *[bad("compare", "seeds", v) for v in (5, (-1,), (), (1.5,), (True,), "01")],
+    *[bad("compare", "cycles", v) for v in (0, -1, NAN, INF)],
+    *[bad("compare", "transient_cycles", v) for v in (5, -1, NAN)],
+    *[bad("compare", "samples_per_cycle", v) for v in (0, 2.5, True)],
+    *[bad("compare", "restitution", v) for v in (NAN, 2.0)],
+    *[bad("compare", "scene", v) for v in ("table_4_1", None)],
+    bad("compare", "workers", 0),
+    good("compare", "gammas", np.array([2.0]), lambda c: len(c.summary) == 1 and c.summary.n_failed[0] == 0,
+         isolate=True, slow=True),
+    *[bad("measure_flights", p, v) for p, v in (("scene", None), ("cycles", 0), ("cycles", NAN),
+                                                 ("transient_cycles", 5), ("samples_per_cycle", 0),
+                                                 ("threshold", 1.5), ("min_flight", NAN),
+                                                 ("tol", 0.0))],
+    *[bad("effective_restitution", p, v) for p, v in (
+        ("scene", None), ("drop_height", 0.0), ("drop_height", NAN), ("drop_height", -1.0),
+        ("samples", 0), ("samples", -3), ("samples", 2.5), ("samples", True), ("dilation", NAN),
+        ("dilation", 11.0))],
+    *[bad("rest_height", p, v) for p, v in (("scene", None), ("scene", "table_4_1"),
+                                             ("settle_time", NAN), ("settle_time", -1.0),
+                                             ("settle_time", "0.1"))],
+    good("rest_height", "settle_time", np.float32(0.0), lambda h: 0 < h < 0.01),
+    # parameters and tables
+    *[bad("contact_parameters", "restitution", v) for v in (NAN, 0.0, 1.5, -0.5, "0.8", True)],
+    *[bad("contact_parameters", "overlap", v) for v in (0.0, NAN, -0.1)],
+    *[bad("contact_parameters", "impact_velocity", v) for v in (0.0, NAN, HUGE)],
+    *[bad("contact_parameters", "diameter", v) for v in (0.0, -1e-3, NAN, HUGE)],
+    *[bad("contact_parameters", "density", v) for v in (0.0, INF)],
+    bad("contact_parameters", "wall", "yes"), bad("contact_parameters", "ks_ratio", -1.0),
+    good("contact_parameters", "restitution", np.float32(0.8),
+         lambda p: all(math.isfinite(getattr(p, f.name)) for f in dataclasses.fields(p))),
+    good("contact_parameters", "restitution", 1.0, lambda p: p.nu == 0.0),
+    *[bad("time_step", p, v) for p, v in (("kn", 0.0), ("kn", NAN), ("kn", -1.0), ("ks", -1.0),
+                                           ("ks", NAN), ("fraction", 0.0), ("fraction", 2.0),
+                                           ("diameter", NAN), ("density", 0.0))],
+    good("time_step", "kn", np.float64(HUGE), lambda dt: 0 < dt < 1e-100),
+    good("time_step", "kn", np.float32(5.289e3), lambda dt: dt == pytest.approx(2.552e-6, rel=1e-3)),
+    *[bad("particle_mass", p, v) for p, v in (("diameter", NAN), ("diameter", 0.0), ("diameter", -1.0),
+                                               ("diameter", "1"), ("diameter", HUGE),
+                                               ("density", INF), ("density", True))],
+    good("particle_mass", "diameter", np.float32(1e-3), lambda m: m == pytest.approx(1.309e-6, rel=1e-3)),
+    *[bad("particle_inertia", p, v) for p, v in (("diameter", NAN), ("diameter", -1.0),
+                                                  ("density", 0.0))],
+    *[bad("thesis_table", "name", v) for v in (None, 5, "table_9_9", ["table_2_3"])],
+    good("thesis_table", "name", np.str_("table_2_3"), lambda t: t["N"] == 1000),
+    good("table_names", "", None, lambda n: set(dem.PRESETS) < set(n)),
+]
+BY_ID = {}
+for _c in CASES:
+    _k, _i = _c.id, 2
+    while _k in BY_ID:
+        _k, _i = f"{_c.id}#{_i}", _i + 1
+    BY_ID[_k] = _c
+
+
+# ---------------------------------------------------------------- runner
+def _call(case: Case):
+    entry = ENTRIES[case.entry]
+    kwargs = entry.base()
+    if case.param:
+        kwargs[case.param] = case.value
+    return entry.call(**kwargs)
+
+
+def _non_finite(x, depth=0) -> bool:
+    """Any NaN/inf in a returned number, array or flat container?"""
+    if depth > 3:
+        return False
+    if isinstance(x, (bool, np.bool_)):
+        return False
+    if isinstance(x, (numbers.Real, np.floating, np.integer)):
+        return not math.isfinite(float(x))
+    if isinstance(x, np.ndarray) and x.dtype.kind in "fiu":
+        return not np.isfinite(x).all()
+    if isinstance(x, dict):
+        return any(_non_finite(v, depth + 1) for v in x.values())
+    if isinstance(x, (list, tuple)):
+        return any(_non_finite(v, depth + 1) for v in x if v is not None)
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return any(_non_finite(getattr(x, f.name), depth + 1) for f in dataclasses.fields(x)
+                   if not isinstance(getattr(x, f.name), pd.DataFrame))
+    return False
+
+
+def outcome(key: str) -> tuple:
+    """Run one row; returns ('ok', check_passed, non_finite) or
+    ('raised', exception type name, message)."""
+    case = BY_ID[key]
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            result = _call(case)
+        except Exception as exc:  # noqa: BLE001 -- classified by the test
+            return ("raised", type(exc).__name__, str(exc))
+    passed = case.check(result) if case.check is not None else True
+    # NaN is allowed only where the check accepts a DataFrame (e.g. compare's missing flight 2)
+    return ("ok", bool(passed), _non_finite(result))
+
+
+def _outcome_isolated(key: str, timeout: float) -> tuple:
+    ctx = mp.get_context("forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(key, child))
+    proc.start()
+    child.close()
+    if not parent.poll(timeout):
+        proc.kill()
+        proc.join()
+        return ("hang", timeout)
+    try:
+        got = parent.recv()
+    except EOFError:
+        proc.join()
+        return ("crash", proc.exitcode)
+    proc.join()
+    return got
+
+
+def _child(key, conn):
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    conn.send(outcome(key))
+
+
+def _marks(case: Case):
+    return [pytest.mark.slow] if case.slow else []
+
+
+@pytest.mark.parametrize("key", [pytest.param(k, marks=_marks(c), id=k) for k, c in BY_ID.items()])
+def test_bad_input(key):
+    case = BY_ID[key]
+    got = _outcome_isolated(key, case.timeout) if case.isolate else outcome(key)
+    assert got[0] in ("ok", "raised"), f"{key}: {got}"     # no crash, no hang
+    if case.raises:
+        assert got[0] == "raised", f"{key}: expected ValueError/TypeError, the call worked"
+        kind, msg = got[1], got[2]
+        assert kind in ("ValueError", "TypeError") or kind.endswith("DecodeError"), \
+            f"{key}: raised {kind}: {msg}"
+        want = case.names or case.param
+        assert want in msg, f"{key}: the message does not name {want!r}: {msg}"
+    else:
+        assert got[0] == "ok", f"{key}: expected to work, raised {got[1]}: {got[2]}"
+        assert got[1], f"{key}: the result failed its check"
+        assert not got[2], f"{key}: the result holds NaN or inf"
+
+
+def test_catalogue_size(capsys):
+    n_bad = sum(c.raises for c in CASES)
+    entries = {c.entry for c in CASES}
+    assert entries == set(ENTRIES), f"entry points without rows: {set(ENTRIES) - entries}"
+    assert len(CASES) >= 400
+    with capsys.disabled():
+        print(f"\nbad-input catalogue (dem): {len(CASES)} cases over {len(entries)} entry points "
+              f"({n_bad} must raise naming the parameter, {len(CASES) - n_bad} must work; "
+              f"{sum(c.isolate for c in CASES)} isolated with a time limit, "
+              f"{sum(c.slow for c in CASES)} slow)")
