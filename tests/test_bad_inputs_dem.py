@@ -324,7 +324,7 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("compare", "samples_per_cycle", v) for v in (0, 2.5, True)],
     *[bad("compare", "restitution", v) for v in (NAN, 2.0)],
     *[bad("compare", "scene", v) for v in ("table_4_1", None)],
-    bad("compare", "workers", 0),
+    bad("compare", "workers", 0), bad("compare", "threads", 0), bad("compare", "threads", 10**6),
     good("compare", "gammas", np.array([2.0]), lambda c: len(c.summary) == 1 and c.summary.n_failed[0] == 0,
          isolate=True, slow=True),
     *[bad("measure_flights", p, v) for p, v in (("scene", None), ("cycles", 0), ("cycles", NAN),

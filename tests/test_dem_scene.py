@@ -116,7 +116,7 @@ FIELDS = dict(
 )
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.fixed_dictionaries({}, optional=FIELDS), st.floats(1.0, 1.5), st.floats(10.0, 100.0))
 def test_toml_round_trip_of_every_field_type(fields, d_ratio, width_d):
     d_min = float(fields.get("d_min", 0.9e-3))

@@ -143,6 +143,7 @@ def test_threads_times_workers_never_exceed_the_cores():
             dem.run_sweep(_threads, [{"x": 0}], threads=bad)
 
 
+@pytest.mark.slow   # a second interpreter importing dem, then its workers: about 9 s here
 def test_workers_exit_when_the_sweep_process_is_killed(tmp_path):
     psutil = pytest.importorskip("psutil")
     code = textwrap.dedent(f"""

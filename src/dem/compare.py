@@ -271,12 +271,12 @@ def summarize(runs: pd.DataFrame, gammas=None, *, restitution: float = 0.0,
 def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
             transient_cycles: float = 6, samples_per_cycle: int = 200,
             restitution: float = 0.0, client=None, workers: int | None = None,
-            path=None) -> Comparison:
+            threads: int | None = None, path=None) -> Comparison:
     """DEM flight times against the ball-on-a-plate map over a list of Gamma.
 
-    Every (Gamma, seed) is a separate run (spread over processes, or a dask
-    cluster with ``client``; see :func:`dem.sweep.run_sweep`; ``path`` makes it
-    resumable). For each Gamma the summary gives the DEM's distinct flight
+    Every (Gamma, seed) is a separate run (spread over ``workers`` processes
+    with ``threads`` numba threads each, or a dask cluster with ``client``; see
+    :func:`dem.sweep.run_sweep`; ``path`` makes it resumable). For each Gamma the summary gives the DEM's distinct flight
     times, their seed-to-seed standard deviation and cycle-to-cycle spread, the
     kind of motion (period-n: repeats every n drive cycles, as in
     :mod:`bounceball`), and the map's attractor flight times for
@@ -308,7 +308,7 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
     points = [{"scene": text, "gamma": float(g), "seed": s, "cycles": cycles,
                "transient_cycles": transient_cycles, "samples_per_cycle": samples_per_cycle}
               for g in gammas for s in seeds]
-    raw = run_sweep(_flight_point, points, path, client=client, workers=workers)
+    raw = run_sweep(_flight_point, points, path, client=client, workers=workers, threads=threads)
     if raw["error"].notna().all():
         raise RuntimeError(f"every DEM run of compare() failed; the first: {raw['error'].iloc[0]}"
                            + (f" (all rows are in {path})" if path is not None else ""))
