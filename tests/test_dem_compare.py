@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 
 import dem
+from dem.compare import SUMMARY_COLUMNS, run_kinds, summarize
 
 DEEP = dict(n_particles=800, width=40e-3)   # Table 3.1 bed, h0/d = 20, narrowed to W/d = 40
 
@@ -77,8 +78,63 @@ def test_sweep_on_a_dask_local_cluster(tmp_path):
         sc = dem.Scene.preset("table_4_1", n_particles=30, width=10e-3, settle_time=0.05)
         out = dem.compare(sc, [2.0], seeds=[0, 1], cycles=4, transient_cycles=1,
                           samples_per_cycle=100, client=client, path=tmp_path / "c.parquet")
-    assert list(out.columns[:3]) == ["gamma", "n_seeds", "dem_kind"]
-    assert out.n_seeds.iloc[0] == 2
-    assert out.map_flight_1.iloc[0] == pytest.approx(0.7415, abs=1e-3)
-    raw = out.attrs["raw"]
+    assert isinstance(out, dem.Comparison)
+    summ = out.summary
+    assert list(summ.columns) == list(SUMMARY_COLUMNS) and not summ.attrs
+    assert summ.n_seeds.iloc[0] == 2 and summ.n_failed.iloc[0] == 0
+    assert summ.map_flight_1.iloc[0] == pytest.approx(0.7415, abs=1e-3)
+    raw = out.flights
     assert set(raw.seed) == {0, 1} and raw.error.isna().all()
+    assert summ.dem_kind.iloc[0] in set(run_kinds(raw).kind)
+    # the summary is rebuilt from the stored runs alone
+    pd.testing.assert_frame_equal(summarize(raw), summ)
+    text = repr(out)
+    assert text.startswith("Comparison of 1 Gamma x 2 seeds (2 DEM runs, 0 failed)")
+    assert "[scene]" not in text and "dem_kind" in text
+
+
+SMALL = dict(n_particles=30, width=10e-3, settle_time=0.02)
+
+
+@pytest.mark.parametrize("kwargs, exc, name", [
+    ({"gammas": [float("nan")]}, ValueError, "gammas"), ({"gammas": [-2.0]}, ValueError, "gammas"),
+    ({"gammas": ["x"]}, ValueError, "gammas"), ({"gammas": "2.0"}, ValueError, "gammas"),
+    ({"gammas": []}, ValueError, "gammas"), ({"seeds": 5}, ValueError, "seeds"),
+    ({"seeds": (-1,)}, ValueError, "seeds"), ({"seeds": ()}, ValueError, "seeds"),
+    ({"restitution": 2.0}, ValueError, "restitution"), ({"cycles": 0}, ValueError, "cycles"),
+    ({"transient_cycles": 5}, ValueError, "transient_cycles"),
+    ({"samples_per_cycle": 0}, ValueError, "samples_per_cycle"),
+    ({"scene": "table_4_1"}, TypeError, "scene"), ({"workers": 0}, ValueError, "workers")])
+def test_compare_refuses_bad_input_before_any_run(kwargs, exc, name):
+    args = dict(scene=dem.Scene.preset("table_4_1", **SMALL), gammas=[2.0], seeds=(0,),
+                cycles=1, transient_cycles=0, samples_per_cycle=20, workers=1) | kwargs
+    with pytest.raises(exc, match=name):
+        dem.compare(**args)
+
+
+def test_compare_raises_when_every_run_failed(tmp_path):
+    with pytest.warns(RuntimeWarning, match="stability limit"):
+        sc = dem.Scene.preset("table_4_1", dt_policy="warn", dt=1e-4, **SMALL)  # blows up at once
+    with pytest.raises(RuntimeError, match="every DEM run of compare"):
+        dem.compare(sc, [2.0], seeds=(0,), cycles=1, transient_cycles=0, samples_per_cycle=20,
+                    workers=1, path=tmp_path / "f.parquet")
+    assert pd.read_parquet(tmp_path / "f.parquet").error.str.contains("SimulationError").all()
+    with pytest.raises(NotImplementedError, match="hopper"):
+        dem.compare(dem.Scene.preset("table_8_1"), [2.0], seeds=(0,))
+
+
+def test_drop_test_and_rest_height_check_their_input_first():
+    sc = dem.Scene.preset("table_4_1", **SMALL)
+    for kwargs, name in (({"samples": 0}, "samples"), ({"samples": -3}, "samples"),
+                         ({"samples": 2.5}, "samples"), ({"drop_height": 0.0}, "drop_height"),
+                         ({"dilation": float("nan")}, "dilation")):
+        with pytest.raises(ValueError, match=name):
+            dem.effective_restitution(sc, **kwargs)
+    with pytest.raises(ValueError, match="settle_time"):
+        dem.rest_height(sc, settle_time=-1.0)
+    with pytest.raises(TypeError, match="scene"):
+        dem.rest_height("table_4_1")
+    # settle_time=0.0 means no settling, not the scene's own settle time
+    assert dem.rest_height(sc, settle_time=0.0) == pytest.approx(
+        dem.rest_height(sc.replace(settle_time=0.0)))
+    assert dem.rest_height(sc, settle_time=0.0) != pytest.approx(dem.rest_height(sc))

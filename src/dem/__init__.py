@@ -24,7 +24,7 @@ from .simulation import RunResult, Simulation, SimulationError
 from .state import Status
 from .tables import table_names, thesis_table
 from . import measure
-from .compare import compare, effective_restitution, measure_flights, rest_height
+from .compare import Comparison, compare, effective_restitution, measure_flights, rest_height
 from .sweep import grid, run_sweep
 from . import convection, fields
 
@@ -33,5 +33,6 @@ __version__ = "0.1.0"
 __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mass",
            "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",
            "Simulation", "SimulationError", "RunResult", "Status", "Drive", "Walls", "box_walls",
-           "measure", "compare", "effective_restitution", "measure_flights", "rest_height",
+           "measure", "compare", "Comparison", "effective_restitution", "measure_flights",
+           "rest_height", "fields", "convection",
            "grid", "run_sweep"]
