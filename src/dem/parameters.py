@@ -36,8 +36,10 @@ def particle_mass(diameter: float, density: float) -> float:
     """Sphere mass ``rho 4/3 pi r^3`` [kg] (2D discs carry sphere mass, ch. 2.2)."""
     d = check_real("diameter", diameter, low=0.0, low_open=True)
     rho = check_real("density", density, low=0.0, low_open=True)
-    r = 0.5 * d
-    m = rho * 4.0 / 3.0 * math.pi * r * r * r
+    try:
+        m = rho * 4.0 / 3.0 * math.pi * (0.5 * d) ** 3
+    except OverflowError:
+        m = math.inf
     if not (math.isfinite(m) and m > 0.0):
         raise ValueError(f"diameter = {d!r} m and density = {rho!r} kg/m^3 give a particle mass "
                          f"{m!r} kg that is not a finite positive number")
@@ -127,7 +129,10 @@ def contact_parameters(restitution: float, overlap: float = 0.01,
     m_star = m if wall else 0.5 * m
     alpha = math.pi / math.log(e) if e < 1.0 else -math.inf
     delta = ov * r
-    kn_over_m = (v / delta) * (v / delta) * _overlap_factor(alpha) ** 2   # (2.15)
+    try:
+        kn_over_m = (v / delta) ** 2 * _overlap_factor(alpha) ** 2        # (2.15)
+    except OverflowError:
+        kn_over_m = math.inf
     kn = kn_over_m * m_star
     if not (math.isfinite(kn) and kn > 0.0):
         raise ValueError(f"impact_velocity = {v!r} m/s, overlap = {ov!r} and diameter = {d!r} m give "
