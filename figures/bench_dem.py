@@ -1,37 +1,48 @@
-"""DEM benchmark: the thesis's Table 2.3 scene (N = 1000, side walls,
-friction, dt = 2.552e-6 s, 60 cycles at 20 Hz; 8.1 CPU hours on a 50 MHz
-Sparc 20), the same scene in LAMMPS when ``lmp`` is on the PATH, scaling
-with N, memory, the frictionless kernel against the full one, compile time,
-and restitution error against the time step.
+"""DEM benchmark (issue 8): throughput of one run on 1 and 2 threads beside
+LAMMPS on 1 and 2 MPI ranks in the same run, on the thesis's beds:
 
+* Table 2.3 (N = 1000, side walls, friction; the thesis needed 8.1 CPU h for
+  60 cycles on a 50 MHz Sparc 20),
+* Table 3.1 (N = 2000, W/d = 100, h0/d = 20) and a 20000-disc bed (ten
+  Table 3.1 beds side by side),
+* scaling with N = 1e3 ... 1e5 (tiled settled Table 2.3 beds, same steps),
+* memory per particle, compile time (cold / from the cache),
+* the frictionless specialisation against the full kernel on the Table 6.1
+  and 7.1 scenes (frictionless, periodic),
+* sweep mode (two independent runs, one per core),
+* restitution error against the time step.
+
+Every dem run starts from the same settled state as its LAMMPS twin
+(``dem.Simulation.from_state``); LAMMPS times are its own loop time.
 Writes ``bench_dem.json``, ``bench_dem.csv`` (scaling) and ``bench_dem.png``
-(``bench_dem_quick.*`` with ``--quick``).
-Run: ``make bench-dem`` (full, ~6 min) or ``python figures/bench_dem.py --quick``
-(6 cycles, smaller scaling runs; used by ``make figures``).
+(``bench_dem_quick.*`` with ``--quick``, used by ``make figures``).
+Run: ``make bench-dem`` (full, ~15 min) or ``python figures/bench_dem.py --quick``.
+Throughput needs an otherwise idle machine: the numbers are only as good as that.
 """
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import re
 import resource
 import shutil
 import subprocess
-import sys
 import tempfile
 import time
 
 import matplotlib.pyplot as plt
+import numba
 import numpy as np
 import pandas as pd
 
 import dem
+from dem.state import Friction
 from _common import HERE, head_on_pair, save
 from _common import compile_time as shared_compile_time
 
 THESIS_CPU_HOURS = 8.1
+MAX_THREADS = numba.config.NUMBA_NUM_THREADS
 
 
 def compile_time() -> dict:
@@ -43,58 +54,50 @@ def compile_time() -> dict:
 
 
 def settled(scene: dem.Scene) -> dem.Simulation:
-    sim = dem.Simulation(scene)
+    sim = dem.Simulation(scene, threads=1)
     sim.settle()
     return sim
 
 
-def table_2_3(cycles: float, sim: dem.Simulation) -> dict:
-    res = sim.run(cycles)
-    return {"cycles": cycles, "steps": res.steps, "seconds": res.seconds,
-            "particle_steps_per_s": res.particle_steps_per_second,
-            "full_60_cycle_seconds": res.seconds * 60 / cycles,
-            "speedup_vs_thesis": THESIS_CPU_HOURS * 3600 / (res.seconds * 60 / cycles),
-            "dt": sim.dt, "large_overlaps": res.large_overlaps, "max_overlap": res.max_overlap,
-            "rebuilds": res.rebuilds}
+def tiled(base: dem.Simulation, copies: int, threads: int) -> dem.Simulation:
+    """A bed ``copies`` times as wide, made of side-by-side copies of a settled bed."""
+    sc = base.scene.replace(n_particles=base.scene.n_particles * copies,
+                            width=base.scene.width * copies)
+    pos = np.tile(base.positions, (copies, 1))
+    pos[:, 0] += np.repeat(np.arange(copies) * base.scene.width, base.scene.n_particles)
+    return dem.Simulation.from_state(sc, pos, np.tile(base.velocities, (copies, 1)),
+                                     np.tile(base.spins, copies), np.tile(2 * base.radii, copies),
+                                     threads=threads)
 
 
-def _one_table_2_3_run(seed: int, cycles: float) -> tuple[int, float]:
-    sim = settled(dem.Scene.preset("table_2_3", seed=seed))
-    res = sim.run(cycles)
-    return res.steps * sim.scene.n_particles, res.seconds
-
-
-def sweep_throughput(cycles: float, runs: int = 2) -> dict:
-    """Sweep mode: ``runs`` independent Table 2.3 runs at once, one process per
-    core (what dem.run_sweep does); aggregate particle-steps per second of the
-    stepping (each run's own loop time, overlapped)."""
-    import concurrent.futures as cf
-    with cf.ProcessPoolExecutor(runs) as pool:
-        out = list(pool.map(_one_table_2_3_run, range(runs), [cycles] * runs))
-    psteps = sum(o[0] for o in out)
-    slowest = max(o[1] for o in out)
-    return {"runs": runs, "cycles_each": cycles, "particle_steps": psteps,
-            "slowest_run_seconds": slowest, "aggregate_particle_steps_per_s": psteps / slowest}
+def timed_steps(sim: dem.Simulation, steps: int) -> float:
+    """Seconds for ``steps`` vibrated steps (after one warm-up step)."""
+    sim.step(1)
+    t = time.perf_counter()
+    sim.step(steps)
+    return time.perf_counter() - t
 
 
 # ----------------------------------------------------------------- LAMMPS
-def lammps_input(sim: dem.Simulation, steps: int, folder: str) -> str:
-    """The Table 2.3 scene as a LAMMPS input (GRANULAR: hooke + velocity
-    damping + linear_history tangential spring; walls wiggling in y)."""
+def lammps_input(sim: dem.Simulation, steps: int, folder: str) -> None:
+    """A walled bed as a LAMMPS input (GRANULAR: hooke + velocity damping +
+    linear_history tangential spring; floor and side walls wiggling in y)."""
     sc = sim.scene
     c = sc.contacts()
     n = sc.n_particles
+    top = float(sim.positions[:, 1].max()) + 0.5
     # this LAMMPS (29 Sep 2021) turns a data-file density into 4/3 pi r^3 rho even in
     # 2D, i.e. sphere mass as in the thesis (checked: total mass matches dem's)
-    lines = ["LAMMPS data: dem Table 2.3 bed", "", f"{n} atoms", "1 atom types", "",
-             f"0 {sc.width} xlo xhi", f"-0.005 0.5 ylo yhi", "-0.0005 0.0005 zlo zhi", "",
+    lines = ["LAMMPS data: dem bed", "", f"{n} atoms", "1 atom types", "",
+             f"0 {sc.width} xlo xhi", f"-0.005 {top} ylo yhi", "-0.0005 0.0005 zlo zhi", "",
              "Atoms # sphere", ""]
+    pos, vel, om, rad = sim.positions, sim.velocities, sim.spins, sim.radii
     for i in range(n):
-        lines.append(f"{i + 1} 1 {2 * sim.radius[i]:.17g} {sc.density:.17g} "
-                     f"{sim.pos[i, 0]:.17g} {sim.pos[i, 1]:.17g} 0.0")
+        lines.append(f"{i + 1} 1 {2 * rad[i]:.17g} {sc.density:.17g} {pos[i, 0]:.17g} "
+                     f"{pos[i, 1]:.17g} 0.0")
     lines += ["", "Velocities", ""]
     for i in range(n):
-        lines.append(f"{i + 1} {sim.vel[i, 0]:.17g} {sim.vel[i, 1]:.17g} 0 0 0 {sim.omega[i]:.17g}")
+        lines.append(f"{i + 1} {vel[i, 0]:.17g} {vel[i, 1]:.17g} 0 0 0 {om[i]:.17g}")
     with open(os.path.join(folder, "bed.data"), "w") as fh:
         fh.write("\n".join(lines) + "\n")
     period = 1.0 / sc.frequency
@@ -103,7 +106,7 @@ def lammps_input(sim: dem.Simulation, steps: int, folder: str) -> str:
           f"{c['ks_pp']:.10g} 0.0 {sc.mu_pp} damping velocity")
     pw = (f"hooke {c['kn_pw']:.10g} {c['nu_pw']:.10g} tangential linear_history "
           f"{c['ks_pw']:.10g} 0.0 {sc.mu_pw} damping velocity")
-    inp = f"""# Table 2.3 scene, written by figures/bench_dem.py
+    inp = f"""# dem bed, written by figures/bench_dem.py
 dimension 2
 units si
 atom_style sphere
@@ -111,7 +114,7 @@ boundary f f p
 processors * 1 1
 comm_modify vel yes
 read_data bed.data
-neighbor {sim.skin:.6g} bin
+neighbor {sim.model.skin:.6g} bin
 neigh_modify delay 0 every 1 check yes
 pair_style granular
 pair_coeff * * {pp}
@@ -126,7 +129,6 @@ run {steps}
 """
     with open(os.path.join(folder, "in.bed"), "w") as fh:
         fh.write(inp)
-    return inp
 
 
 def run_lammps(sim: dem.Simulation, steps: int, ranks: int) -> dict:
@@ -142,7 +144,8 @@ def run_lammps(sim: dem.Simulation, steps: int, ranks: int) -> dict:
         r = subprocess.run(cmd, cwd=folder, capture_output=True, text=True,
                            env=dict(os.environ, OMP_NUM_THREADS="1"))
         wall = time.perf_counter() - t
-    m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", r.stdout)
+    m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms",
+                  r.stdout)
     if r.returncode != 0 or m is None:
         return {"available": True, "error": (r.stdout + r.stderr)[-2000:]}
     loop = float(m.group(1))
@@ -150,67 +153,114 @@ def run_lammps(sim: dem.Simulation, steps: int, ranks: int) -> dict:
             "wall_seconds": wall, "particle_steps_per_s": steps * sim.scene.n_particles / loop}
 
 
+# ----------------------------------------------------------------- beds
+def bed_throughput(label: str, base: dem.Simulation, copies: int, steps: int) -> list[dict]:
+    """dem at 1..MAX_THREADS threads and LAMMPS at 1 and 2 ranks, same state, same steps."""
+    rows = []
+    for threads in range(1, MAX_THREADS + 1):
+        numba.set_num_threads(threads)
+        sim = tiled(base, copies, threads)
+        sec = timed_steps(sim, steps)
+        rows.append({"bed": label, "code": "dem", "threads": threads,
+                     "n_particles": sim.scene.n_particles, "steps": steps, "seconds": sec,
+                     "particle_steps_per_s": steps * sim.scene.n_particles / sec})
+    numba.set_num_threads(MAX_THREADS)
+    twin = tiled(base, copies, 1)
+    for ranks in (1, 2):
+        lm = run_lammps(twin, steps, ranks)
+        if lm.get("particle_steps_per_s"):
+            rows.append({"bed": label, "code": "lammps", "threads": ranks,
+                         "n_particles": twin.scene.n_particles, "steps": steps,
+                         "seconds": lm["loop_seconds"],
+                         "particle_steps_per_s": lm["particle_steps_per_s"]})
+    return rows
+
+
+def table_2_3_full(cycles: float, base: dem.Simulation) -> dict:
+    """The thesis's whole run (60 cycles) on every thread, with probes."""
+    sim = tiled(base, 1, MAX_THREADS)
+    res = sim.run(cycles, progress=False)
+    return {"cycles": cycles, "threads": MAX_THREADS, "steps": res.steps,
+            "seconds": res.seconds, "particle_steps_per_s": res.particle_steps_per_second,
+            "full_60_cycle_seconds": res.seconds * 60 / cycles,
+            "speedup_vs_thesis": THESIS_CPU_HOURS * 3600 / (res.seconds * 60 / cycles),
+            "dt": sim.dt, "large_overlaps": res.large_overlaps, "max_overlap": res.max_overlap,
+            "rebuilds": res.rebuilds}
+
+
+def _one_table_2_3_run(seed: int, cycles: float) -> tuple[int, float]:
+    numba.set_num_threads(1)
+    sim = settled(dem.Scene.preset("table_2_3", seed=seed))
+    res = sim.run(cycles, progress=False)
+    return res.steps * sim.scene.n_particles, res.seconds
+
+
+def sweep_throughput(cycles: float, runs: int = 2) -> dict:
+    """Sweep mode: ``runs`` independent Table 2.3 runs at once, one process
+    (one thread) per core, as dem.run_sweep does."""
+    import concurrent.futures as cf
+    import multiprocessing as mp
+    with cf.ProcessPoolExecutor(runs, mp_context=mp.get_context("spawn")) as pool:
+        out = list(pool.map(_one_table_2_3_run, range(runs), [cycles] * runs))
+    psteps = sum(o[0] for o in out)
+    slowest = max(o[1] for o in out)
+    return {"runs": runs, "cycles_each": cycles, "particle_steps": psteps,
+            "slowest_run_seconds": slowest, "aggregate_particle_steps_per_s": psteps / slowest}
+
+
 # ----------------------------------------------------------------- scaling
-def tiled(base: dem.Simulation, copies: int) -> dem.Simulation:
-    """A bed ``copies`` times as wide, made of side-by-side copies of a settled bed."""
-    sc = base.scene.replace(n_particles=base.scene.n_particles * copies,
-                            width=base.scene.width * copies, settle_time=0.0)
-    sim = dem.Simulation(sc)
-    shift = np.repeat(np.arange(copies) * base.scene.width, base.scene.n_particles)
-    pos = np.tile(base.pos, (copies, 1))
-    pos[:, 0] += shift
-    sim.radius = np.tile(base.radius, copies)
-    sim.mass = np.tile(base.mass, copies)
-    sim.inertia = np.tile(base.inertia, copies)
-    sim.set_state(pos=pos, vel=np.tile(base.vel, (copies, 1)), omega=np.tile(base.omega, copies))
-    return sim
-
-
 def state_bytes(sim: dem.Simulation) -> int:
-    names = ("pos", "vel", "omega", "radius", "mass", "inertia", "force", "torque", "start",
-             "partner", "hist", "pos_built", "wall_hist")
-    return int(sum(getattr(sim, k).nbytes for k in names))
+    bundles = [sim.particles, sim.neighbours, sim.forces] + ([sim.friction] if sim.friction else [])
+    return int(sum(a.nbytes for b in bundles for a in b if isinstance(a, np.ndarray)))
 
 
 def scaling(base: dem.Simulation, sizes, steps: int) -> pd.DataFrame:
-    """Same number of steps from the same settled state for every N: the
-    copies move alike, so the work per particle is the same and only the
-    cost of size shows (the cost per particle-step depends strongly on the
-    phase of the cycle -- a bed pressed on the floor has all its contacts
-    active, a bed in flight almost none)."""
+    """Same number of steps from the same settled state for every N and
+    thread count: the copies move alike, so the work per particle is the
+    same and only the cost of size shows."""
     rows = []
     for n in sizes:
         copies = max(1, n // base.scene.n_particles)
-        rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        sim = tiled(base, copies)
-        sim.step(1)    # first neighbour list
-        t = time.perf_counter()
-        sim.step(steps)
-        sec = time.perf_counter() - t
-        rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        rows.append({"n_particles": sim.scene.n_particles, "steps": steps, "seconds": sec,
-                     "ns_per_particle_step": sec / (steps * sim.scene.n_particles) * 1e9,
-                     "state_bytes_per_particle": state_bytes(sim) / sim.scene.n_particles,
-                     "peak_rss_growth_kb": rss1 - rss0,
-                     "pairs_per_particle": sim.partner.size / sim.scene.n_particles})
+        for threads in range(1, MAX_THREADS + 1):
+            numba.set_num_threads(threads)
+            rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+            sim = tiled(base, copies, threads)
+            sec = timed_steps(sim, steps)
+            rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+            rows.append({"code": "dem", "threads": threads, "n_particles": sim.scene.n_particles,
+                         "steps": steps, "seconds": sec,
+                         "ns_per_particle_step": sec / (steps * sim.scene.n_particles) * 1e9,
+                         "state_bytes_per_particle": state_bytes(sim) / sim.scene.n_particles,
+                         "peak_rss_growth_kb": rss1 - rss0,
+                         "pairs_per_particle": sim.neighbours.partner.size / sim.scene.n_particles})
+        numba.set_num_threads(MAX_THREADS)
+        twin = tiled(base, copies, 1)
+        for ranks in (1, 2):
+            lm = run_lammps(twin, steps, ranks)
+            if lm.get("particle_steps_per_s"):
+                rows.append({"code": "lammps", "threads": ranks,
+                             "n_particles": twin.scene.n_particles, "steps": steps,
+                             "seconds": lm["loop_seconds"],
+                             "ns_per_particle_step": 1e9 / lm["particle_steps_per_s"]})
     return pd.DataFrame(rows)
 
 
-def kernels(cycles: float) -> dict:
-    sc = dem.Scene.preset("table_6_1", gamma=3.0, frequency=15.0, settle_time=0.2)
-    out = {}
+def frictionless_gain(preset: str, steps: int) -> dict:
+    """The specialisation without spins/torques (friction=None) against the
+    full kernel running the same frictionless scene (mu = 0: same physics)."""
+    sc = dem.Scene.preset(preset, settle_time=0.1)
     base = settled(sc)
-    for label, frictional in (("frictionless_kernel", False), ("full_kernel", True)):
-        sim = tiled(base, 1)
-        sim.frictional = frictional
-        sim.step(10)
-        t = time.perf_counter()
-        steps = int(cycles * sim.steps_per_sample * sim.samples_per_cycle)
-        sim.step(steps)
-        sec = time.perf_counter() - t
-        out[label] = {"n_particles": sc.n_particles, "steps": steps, "seconds": sec,
-                      "particle_steps_per_s": steps * sc.n_particles / sec}
-    out["speedup_frictionless"] = out["full_kernel"]["seconds"] / out["frictionless_kernel"]["seconds"]
+    out = {"preset": preset, "n_particles": sc.n_particles, "steps": steps}
+    for label in ("frictionless_kernel", "full_kernel"):
+        numba.set_num_threads(1)
+        sim = tiled(base, 1, 1)
+        if label == "full_kernel":
+            sim.friction = Friction(np.zeros((sim.threads, sc.n_particles)))
+        sec = timed_steps(sim, steps)
+        out[label] = {"seconds": sec, "particle_steps_per_s": steps * sc.n_particles / sec}
+    numba.set_num_threads(MAX_THREADS)
+    out["speedup_frictionless"] = (out["full_kernel"]["seconds"]
+                                   / out["frictionless_kernel"]["seconds"])
     return out
 
 
@@ -225,86 +275,111 @@ def restitution_vs_dt() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true", help="6 cycles and smaller scaling runs")
-    args = ap.parse_args()
-    cycles = 6.0 if args.quick else 60.0
-    results = {"machine": {"cpus": os.cpu_count()}, "quick": args.quick}
-    results["compile"] = compile_time()
-    base = settled(dem.Scene.preset("table_2_3"))
-    bed = tiled(base, 1)
-    results["table_2_3"] = table_2_3(cycles, bed)
-    lsteps = results["table_2_3"]["steps"]
-    results["lammps_1_rank"] = run_lammps(base, lsteps, 1)
-    results["lammps_2_ranks"] = run_lammps(base, lsteps, 2)
-    if results["lammps_1_rank"].get("particle_steps_per_s"):
-        results["ratio_vs_lammps_1_core"] = (results["table_2_3"]["particle_steps_per_s"]
-                                             / results["lammps_1_rank"]["particle_steps_per_s"])
-    if results["lammps_2_ranks"].get("particle_steps_per_s"):
-        results["ratio_vs_lammps_2_ranks_on_1_core"] = (
-            results["table_2_3"]["particle_steps_per_s"]
-            / results["lammps_2_ranks"]["particle_steps_per_s"])
-    results["sweep_2_runs"] = sweep_throughput(cycles / 3)
-    if results["lammps_2_ranks"].get("particle_steps_per_s"):
-        results["ratio_sweep_2_runs_vs_lammps_2_ranks"] = (
-            results["sweep_2_runs"]["aggregate_particle_steps_per_s"]
-            / results["lammps_2_ranks"]["particle_steps_per_s"])
-    sizes = (1000, 10000, 100000)
-    sc_df = scaling(base, sizes, 500 if args.quick else 2000)
-    results["scaling"] = sc_df.to_dict(orient="records")
-    results["kernels"] = kernels(0.5 if args.quick else 2.0)
-    rest = restitution_vs_dt()
-    results["restitution_vs_dt"] = rest.to_dict(orient="records")
-    stem = "bench_dem_quick" if args.quick else "bench_dem"
-    (HERE / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
-    sc_df.to_csv(HERE / f"{stem}.csv", index=False)
-    print(json.dumps({k: v for k, v in results.items() if k not in ("scaling", "restitution_vs_dt")},
-                     indent=1, default=float))
-    print(sc_df.to_string())
-    print(rest.to_string())
-
-    fig, ax = plt.subplots(2, 2, figsize=(10, 7))
+# ----------------------------------------------------------------- chart
+def plot(results: dict, beds: pd.DataFrame, sc_df: pd.DataFrame, rest: pd.DataFrame, stem: str):
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7.5))
     a = ax[0, 0]
-    labels = ["dem (1 core)", "dem sweep\n(2 runs, 2 cores)"]
-    vals = [results["table_2_3"]["particle_steps_per_s"],
-            results["sweep_2_runs"]["aggregate_particle_steps_per_s"]]
-    for k, lab in (("lammps_1_rank", "LAMMPS 1 rank"), ("lammps_2_ranks", "LAMMPS 2 ranks")):
-        if results[k].get("particle_steps_per_s"):
-            labels.append(lab)
-            vals.append(results[k]["particle_steps_per_s"])
-    a.bar(labels, np.array(vals) / 1e6, color=["C0", "C2"] + ["C1"] * (len(vals) - 2))
-    a.tick_params(axis="x", labelsize=7)
+    labels = list(dict.fromkeys(beds.bed))
+    series = [("dem", t, f"dem, {t} thread{'s' if t > 1 else ''}") for t in
+              sorted(beds[beds.code == "dem"].threads.unique())]
+    series += [("lammps", r, f"LAMMPS, {r} rank{'s' if r > 1 else ''}") for r in
+               sorted(beds[beds.code == "lammps"].threads.unique())]
+    width = 0.8 / max(1, len(series))
+    for k, (code, t, lab) in enumerate(series):
+        vals = [beds[(beds.bed == b) & (beds.code == code) & (beds.threads == t)]
+                .particle_steps_per_s.mean() / 1e6 for b in labels]
+        a.bar(np.arange(len(labels)) + (k - (len(series) - 1) / 2) * width, vals, width,
+              label=lab, color=("C0" if code == "dem" else "C1"), alpha=0.5 + 0.5 * (t / 2))
+    a.set_xticks(np.arange(len(labels)), labels, fontsize=7)
     a.set_ylabel("million particle-steps / s")
-    t23 = results["table_2_3"]
-    a.set_title(f"Table 2.3 scene (N = 1000, walls, μ = 0.1): 60 cycles in "
-                f"{t23['full_60_cycle_seconds']:.0f} s (thesis: 8.1 CPU h)", fontsize=8)
+    a.set_title("One run: dem threads vs LAMMPS MPI ranks (same state, same steps)", fontsize=8)
+    a.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     b = ax[0, 1]
-    b.plot(sc_df.n_particles, sc_df.ns_per_particle_step, "o-")
+    for (code, t), g in sc_df.groupby(["code", "threads"]):
+        b.plot(g.n_particles, g.ns_per_particle_step, "o-" if code == "dem" else "s--",
+               color="C0" if code == "dem" else "C1", alpha=0.5 + 0.5 * (t / 2),
+               label=f"{code} {t}")
     b.set_xscale("log")
-    b.set_ylim(0, sc_df.ns_per_particle_step.max() * 1.3)
+    b.set_ylim(0, sc_df.ns_per_particle_step.max() * 1.2)
     b.set_xlabel("N (tiled settled Table 2.3 beds)")
     b.set_ylabel("ns per particle-step")
-    for x, y, m in zip(sc_df.n_particles, sc_df.ns_per_particle_step, sc_df.state_bytes_per_particle):
-        b.annotate(f"{m:.0f} B/particle", (x, y), fontsize=7, xytext=(3, 5), textcoords="offset points")
-    b.set_title("Cost per particle-step and state memory vs N", fontsize=8)
+    mem = sc_df[(sc_df.code == "dem") & (sc_df.threads == 1)].state_bytes_per_particle
+    b.set_title(f"Cost vs N and threads/ranks; state {mem.min():.0f}-{mem.max():.0f} "
+                "B/particle", fontsize=8)
+    b.legend(fontsize=7, title="code, threads/ranks", title_fontsize=7)
     c = ax[1, 0]
-    k = results["kernels"]
-    c.bar(["frictionless kernel", "full kernel"],
-          [k["frictionless_kernel"]["particle_steps_per_s"] / 1e6, k["full_kernel"]["particle_steps_per_s"] / 1e6])
-    c.set_ylabel("million particle-steps / s")
-    c.set_title(f"Table 6.1 scene (N = 3000, periodic, μ = 0): frictionless kernel "
-                f"{k['speedup_frictionless']:.2f}x faster", fontsize=8)
+    dem_b = beds[beds.code == "dem"]
+    for bed, g in dem_b.groupby("bed", sort=False):
+        one = g[g.threads == 1].particle_steps_per_s.iloc[0]
+        c.plot(g.threads, g.particle_steps_per_s / one, "o-", label=bed)
+    c.plot([1, MAX_THREADS], [1, MAX_THREADS], "k:", lw=0.8, label="ideal")
+    c.set_xlabel("threads")
+    c.set_ylabel("speed-up over 1 thread")
+    fg = results["frictionless"]
+    c.set_title("Thread speed-up of one run; frictionless specialisation: "
+                + ", ".join(f"{f['preset']} {f['speedup_frictionless']:.2f}x" for f in fg),
+                fontsize=8)
+    c.legend(fontsize=7)
     d = ax[1, 1]
     for e, grp in rest.groupby("restitution"):
-        d.loglog(grp.steps_per_contact, grp.relative_error.abs().clip(lower=1e-7), "o-", label=f"e = {e}")
-    d.axvline(dem.contact_parameters(0.8).duration / dem.time_step(5289.0, 5289.0), color="k", ls=":", lw=0.8)
-    d.set_xlabel("steps per contact (default ≈ 14, dotted)")
+        d.loglog(grp.steps_per_contact, grp.relative_error.abs().clip(lower=1e-7), "o-",
+                 label=f"e = {e}")
+    d.axvline(dem.contact_parameters(0.8).duration / dem.time_step(5289.0, 5289.0), color="k",
+              ls=":", lw=0.8)
+    d.set_xlabel("steps per contact (default about 14, dotted)")
     d.set_ylabel("|measured e / requested e - 1|")
     d.set_title("Head-on pair: restitution error vs time step (second order)", fontsize=8)
     d.legend(fontsize=7)
     fig.tight_layout()
     save(fig, f"{stem}.png")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="short runs (used by make figures)")
+    args = ap.parse_args()
+    q = args.quick
+    results = {"machine": {"cpus": os.cpu_count(), "numba_threads": MAX_THREADS,
+                           "threading_layer": None}, "quick": q}
+    results["compile"] = compile_time()
+    base23 = settled(dem.Scene.preset("table_2_3"))
+    base31 = settled(dem.Scene.preset("table_3_1"))
+    beds = pd.DataFrame(
+        bed_throughput("Table 2.3\nN = 1000", base23, 1, 2000 if q else 20000)
+        + bed_throughput("Table 3.1\nN = 2000", base31, 1, 1000 if q else 10000)
+        + bed_throughput("10 x Table 3.1\nN = 20000", base31, 10, 200 if q else 2000))
+    results["machine"]["threading_layer"] = numba.threading_layer()
+    results["beds"] = beds.to_dict(orient="records")
+    for bed, g in beds.groupby("bed", sort=False):
+        key = bed.split("\n")[0].replace(" ", "_").replace(".", "_")
+        d1 = g[(g.code == "dem") & (g.threads == 1)].particle_steps_per_s
+        d2 = g[(g.code == "dem") & (g.threads == 2)].particle_steps_per_s
+        l1 = g[(g.code == "lammps") & (g.threads == 1)].particle_steps_per_s
+        l2 = g[(g.code == "lammps") & (g.threads == 2)].particle_steps_per_s
+        r = {}
+        if len(d2):
+            r["thread_speedup_2"] = float(d2.iloc[0] / d1.iloc[0])
+        if len(l1):
+            r["dem_1_thread_vs_lammps_1_rank"] = float(d1.iloc[0] / l1.iloc[0])
+        if len(l2) and len(d2):
+            r["dem_2_threads_vs_lammps_2_ranks"] = float(d2.iloc[0] / l2.iloc[0])
+        results[f"ratios_{key}"] = r
+    results["table_2_3_run"] = table_2_3_full(6.0 if q else 60.0, base23)
+    results["sweep_2_runs"] = sweep_throughput(2.0 if q else 20.0)
+    sc_df = scaling(base23, (1000, 10000, 100000), 200 if q else 2000)
+    results["scaling"] = sc_df.to_dict(orient="records")
+    results["frictionless"] = [frictionless_gain(p, 500 if q else 5000)
+                               for p in ("table_6_1", "table_7_1")]
+    rest = restitution_vs_dt()
+    results["restitution_vs_dt"] = rest.to_dict(orient="records")
+    stem = "bench_dem_quick" if q else "bench_dem"
+    (HERE / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
+    sc_df.to_csv(HERE / f"{stem}.csv", index=False)
+    print(json.dumps({k: v for k, v in results.items()
+                      if k not in ("scaling", "restitution_vs_dt", "beds")}, indent=1, default=float))
+    print(beds.to_string())
+    print(sc_df.to_string())
+    plot(results, beds, sc_df, rest, stem)
 
 
 if __name__ == "__main__":
