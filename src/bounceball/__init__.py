@@ -15,7 +15,7 @@ restitution_from_threshold  e from a measured threshold
 two_ball, kink_possible     the two-ball kink model (ch. 7.2)
 hopper                      vibrated hopper discharge (8.1)-(8.6)
 """
-from . import hopper, symbolic, units
+from . import hopper, plot, symbolic, units
 from .attractor import Attractor, attractors, flight_times, lyapunov_exponent
 from .bifurcation import (QUANTITIES, bifurcation_diagram, gamma_flight_reaches_period,
                           gamma_star, lyapunov_sweep)
