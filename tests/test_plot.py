@@ -1,4 +1,4 @@
-"""Image smoke tests of bounceball.plot (dem.plot follows): each checks what was
+"""Image smoke tests of dem.plot and bounceball.plot: each checks what was
 drawn (disc count and sizes, limits, colour bars, shaded flights, label
 positions), and that the written files are valid, reproducible PNGs."""
 import math
@@ -12,7 +12,9 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 import bounceball as bb  # noqa: E402
+import dem  # noqa: E402
 from bounceball import plot as bplot  # noqa: E402
+from dem import plot as dplot  # noqa: E402
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -21,6 +23,219 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 def _close_figures():
     yield
     plt.close("all")
+
+
+def snapshot(n=9, width=0.012, floor_y=-2e-4, seed=1):
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(4.5e-4, 5.5e-4, n)
+    pos = np.column_stack([rng.uniform(0.001, width - 0.001, n), floor_y + rng.uniform(0.001, 0.006, n)])
+    return {"t": 0.0125, "pos": pos, "vel": rng.normal(0, 0.1, (n, 2)), "omega": rng.normal(0, 40, n),
+            "radius": r, "mass": np.full(n, 1.3e-6), "floor_y": floor_y}
+
+
+def discs(ax, gid="discs"):
+    found = [c for c in ax.collections if c.get_gid() == gid]
+    assert len(found) == 1, f"expected one {gid} collection"
+    return found[0]
+
+
+# ---------------------------------------------------------------- dem.draw_bed
+def test_draw_bed_discs_to_scale_with_walls_and_colorbar():
+    s = snapshot()
+    sc = dem.Scene(n_particles=9, width=0.012)
+    ax = dplot.draw_bed(s, scene=sc, color_by="height")
+    d = discs(ax)
+    assert len(d.get_offsets()) == 9
+    assert np.allclose(d.get_offsets(), s["pos"])
+    assert np.allclose(d.get_widths(), 2 * s["radius"])            # diameters in data units
+    assert np.allclose(d.get_array(), s["pos"][:, 1] - s["floor_y"])   # height above the base
+    assert d.colorbar is not None and "height" in d.colorbar.ax.get_ylabel()
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 <= 0.0 and x1 >= 0.012                                # the whole container
+    assert y0 <= s["floor_y"] and y1 >= (s["pos"][:, 1] + s["radius"]).max()
+    assert y1 < 0.05                       # the 1 m tall side walls are cut at the bed's top
+    walls = {ln.get_gid(): ln for ln in ax.lines if str(ln.get_gid()).startswith("wall:")}
+    assert set(walls) == {"wall:floor", "wall:left", "wall:right"}
+    assert np.allclose(walls["wall:floor"].get_ydata(), s["floor_y"])   # lab frame: base moved
+    assert np.allclose(walls["wall:right"].get_xdata(), 0.012)
+    assert ax.get_aspect() == 1.0
+
+
+def test_draw_bed_color_options_and_bad_input():
+    s = snapshot()
+    ax = dplot.draw_bed(s, color_by="speed")
+    assert np.allclose(discs(ax).get_array(), np.hypot(s["vel"][:, 0], s["vel"][:, 1]))
+    ax = dplot.draw_bed(s, color_by="spin")
+    lo, hi = discs(ax).get_clim()
+    assert lo == -hi == -np.abs(s["omega"]).max()                   # centred diverging map
+    values = np.arange(9.0)
+    ax = dplot.draw_bed(s, color_by=values)
+    assert np.array_equal(discs(ax).get_array(), values) and discs(ax).colorbar is not None
+    ax = dplot.draw_bed(s, color_by=None)
+    assert discs(ax).get_array() is None and discs(ax).colorbar is None
+    # without walls or a scene the base is still drawn at floor_y
+    assert any(ln.get_gid() == "wall:floor" for ln in ax.lines)
+    with pytest.raises(ValueError, match="color_by"):
+        dplot.draw_bed(s, color_by="temperature")
+    with pytest.raises(ValueError, match="color_by"):
+        dplot.draw_bed(s, color_by=np.arange(4.0))
+    with pytest.raises(ValueError, match="frame"):
+        dplot.draw_bed(s, frame="body")
+    with pytest.raises(ValueError, match="arrow_scale"):
+        dplot.draw_bed(s, arrows=True, arrow_scale=-1.0)
+
+
+def test_draw_bed_arrows_are_velocities_times_the_scale():
+    s = snapshot()
+    ax = dplot.draw_bed(s, arrows=True, arrow_scale=0.01)
+    q = [c for c in ax.collections if c.get_gid() == "arrows"][0]
+    assert np.allclose(q.U, s["vel"][:, 0] * 0.01) and np.allclose(q.V, s["vel"][:, 1] * 0.01)
+    tips = s["pos"] + 0.01 * s["vel"]
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 <= tips[:, 0].min() and tips[:, 0].max() <= x1 and tips[:, 1].max() <= y1
+
+
+def test_draw_bed_periodic_images_and_container_frame():
+    s = snapshot()
+    s["pos"][0, 0] = 0.0002                        # crosses the seam at x = 0
+    sc = dem.Scene(n_particles=9, width=0.012, lateral="periodic")
+    ax = dplot.draw_bed(s, scene=sc)
+    img = discs(ax, "images")
+    assert len(img.get_offsets()) == 1
+    assert np.allclose(img.get_offsets()[0], [0.0002 + 0.012, s["pos"][0, 1]])
+    ax = dplot.draw_bed(s, scene=sc, frame="container")
+    assert np.allclose(discs(ax).get_offsets()[:, 1], s["pos"][:, 1] - s["floor_y"])
+    floor = [ln for ln in ax.lines if ln.get_gid() == "wall:floor"][0]
+    assert np.allclose(floor.get_ydata(), 0.0)
+
+
+def test_draw_bed_of_a_live_simulation():
+    sc = dem.Scene(n_particles=15, width=0.008, settle_time=0.0)
+    sim = dem.Simulation(sc)
+    ax = dplot.draw_bed(sim)
+    assert len(discs(ax).get_offsets()) == 15
+    assert np.allclose(discs(ax).get_widths(), 2 * sim.radii)
+    assert "15 particles" in ax.get_title()
+
+
+def test_save_figure_writes_identical_pngs(tmp_path):
+    ax = dplot.draw_bed(snapshot(), scene=dem.Scene(n_particles=9, width=0.012))
+    a = dplot.save_figure(ax.figure, tmp_path / "a.png")
+    b = dplot.save_figure(ax.figure, tmp_path / "b.png")
+    data = a.read_bytes()
+    assert data[:8] == PNG_MAGIC and len(data) > 2000
+    assert data == b.read_bytes()
+    assert b"Matplotlib" not in data                  # no software stamp
+
+
+# ---------------------------------------------------------------- dem.animate
+def test_animate_gif_has_one_frame_per_snapshot(tmp_path):
+    from PIL import Image
+    snaps = []
+    for i in range(3):
+        s = snapshot(seed=i)
+        s["t"] = 0.01 * (2 - i)                    # given out of order: drawn in time order
+        snaps.append(s)
+    out = dplot.animate(snaps, tmp_path / "run.gif", fps=5,
+                        scene=dem.Scene(n_particles=9, width=0.012))
+    assert out == tmp_path / "run.gif" and out.read_bytes()[:6] == b"GIF89a"
+    with Image.open(out) as im:
+        assert im.n_frames == 3 and im.info["duration"] == 200
+
+
+def test_animate_without_a_writer_writes_png_frames(tmp_path, monkeypatch):
+    from matplotlib import animation
+    monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
+    folder = tmp_path / "snaps"
+    folder.mkdir()
+    for i in range(2):
+        s = snapshot(seed=i)
+        s["t"] = 0.01 * i
+        np.savez(folder / f"snapshot_{i:08d}.npz", **s)
+    with pytest.warns(RuntimeWarning, match="PNG frames"):
+        out = dplot.animate(folder, tmp_path / "run.mp4")
+    frames = sorted(out.glob("*.png"))
+    assert out == tmp_path / "run_frames" and len(frames) == 2
+    assert all(f.read_bytes()[:8] == PNG_MAGIC for f in frames)
+    with pytest.raises(ValueError, match="path"):
+        dplot.animate(folder, tmp_path / "run.avi")
+    with pytest.raises(ValueError, match="snapshots"):
+        dplot.animate(tmp_path / "empty_*.npz", tmp_path / "run.gif")
+    with pytest.raises(ValueError, match="fps"):
+        dplot.animate(folder, tmp_path / "run.gif", fps=0)
+
+
+# ---------------------------------------------------------------- dem.plot_probes
+def synthetic_probes(frequency=20.0, weight=2.0, cycles=4, samples=200):
+    """A bed that rests (force = weight) from phase 0 to 0.3 T, flies (force 0)
+    until 0.9 T and lands with an impulse: one flight of 0.6 T per cycle."""
+    t = np.arange(1, cycles * samples + 1) / (samples * frequency)
+    ph = (t * frequency) % 1.0
+    force = np.where(ph < 0.3, weight, 0.0)
+    force = np.where((ph >= 0.9) & (ph < 0.95), 6 * weight, force)
+    force = np.where(ph >= 0.95, weight, force)
+    return pd.DataFrame({"time": t, "cycle": t * frequency, "floor_normal": force,
+                         "com_height": 1e-3 + 1e-3 * np.where(force == 0, 1.0, 0.0)})
+
+
+def test_plot_probes_shades_each_detected_flight():
+    p = synthetic_probes()
+    fl = dem.measure.detect_flights(p.time, p.floor_normal, 2.0, 20.0)
+    assert len(fl) == 4 and np.allclose(fl.flight_time, 0.6, atol=0.02)
+    fa, ha = dplot.plot_probes(p, weight=2.0)
+    for a in (fa, ha):
+        spans = [x for x in a.patches if x.get_gid() == "flight"]
+        assert len(spans) == len(fl)
+        x0 = spans[0].get_x()
+        assert x0 == pytest.approx(fl.takeoff.iloc[0] * 20.0)
+    assert np.allclose(fa.lines[0].get_ydata(), p.floor_normal / 2.0)   # in bed weights
+    assert fa.get_shared_x_axes().joined(fa, ha)
+    # one Axes: height on a twin axis, flights shaded once; weight estimated
+    fig, ax = plt.subplots()
+    fa2, ha2 = dplot.plot_probes(p, ax)
+    assert fa2 is ax and ha2 is not ax
+    assert len([x for x in ax.patches if x.get_gid() == "flight"]) == 4
+
+
+def test_plot_probes_bad_input():
+    with pytest.raises(ValueError, match="probes"):
+        dplot.plot_probes(pd.DataFrame({"time": [0.0, 1.0]}))
+    with pytest.raises(ValueError, match="weight"):
+        dplot.plot_probes(synthetic_probes(), weight=-1.0)
+
+
+# ---------------------------------------------------------------- dem.plot_comparison
+def comparison_table():
+    return pd.DataFrame({"gamma": [2.0, 3.0, 4.2], "dem_flight_1": [0.68, 0.78, 0.65],
+                         "dem_flight_2": [np.nan, np.nan, 1.0],
+                         "dem_seed_std_1": [0.01, 0.02, np.nan],
+                         "dem_seed_std_2": [np.nan, np.nan, np.nan],
+                         "map_flight_1": [0.741, 0.95, 0.742],
+                         "map_flight_2": [np.nan, np.nan, 1.167]})
+
+
+def test_plot_comparison_from_a_table_or_a_result_object():
+    t = comparison_table()
+    ax = dplot.plot_comparison(t)
+    labels = ax.get_legend_handles_labels()[1]
+    assert "DEM flight 1 (mean ± seed std)" in labels and "map flight 2" in labels
+    assert len(ax.containers) == 2                                 # two error-bar series
+    x, y = ax.containers[0].lines[0].get_data()
+    assert np.allclose(x, t.gamma) and np.allclose(y, t.dem_flight_1)
+    # thresholds of the e = 0 map inside the axis range on the top axis (Gamma*_1 = 4.60
+    # and Gamma_2 = 2 pi lie beyond 4.2 + 5 %)
+    names = [tl.get_text() for tl in ax.child_axes[0].get_xticklabels()]
+    assert names == ["Γ₁", "Δt = T", "Γ'₁"]
+
+    class Result:
+        summary = t
+        flights = pd.DataFrame({"gamma": [2.0, 2.0, 3.0], "flight_time": [0.67, 0.69, 0.78]})
+    ax = dplot.plot_comparison(Result())
+    assert "DEM, every flight" in ax.get_legend_handles_labels()[1]
+    with pytest.raises(TypeError, match="table"):
+        dplot.plot_comparison([1, 2, 3])
+    with pytest.raises(ValueError, match="gamma"):
+        dplot.plot_comparison(pd.DataFrame({"x": [1]}))
 
 
 # ---------------------------------------------------------------- bounceball

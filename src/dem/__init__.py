@@ -21,7 +21,7 @@ from .parameters import (ContactParameters, contact_parameters, particle_inertia
 from .scene import PRESETS, Scene
 from .simulation import RunResult, Simulation, SimulationError
 from .tables import table_names, thesis_table
-from . import measure
+from . import export, measure, plot
 from .compare import compare, effective_restitution, measure_flights, rest_height
 from .sweep import grid, run_sweep
 

@@ -1,0 +1,566 @@
+"""Pictures of DEM beds and runs: the bed as discs to scale with its walls
+(:func:`draw_bed`), a movie of snapshots (:func:`animate`), the probe time
+series with the detected flights shaded (:func:`plot_probes`) and DEM flight
+times beside the ball-on-a-plate map (:func:`plot_comparison`).
+
+Every function draws into ``ax`` (a new figure when ``None``) and returns the
+Axes, so it works the same in scripts and notebooks. SI units on the axes
+unless a label says otherwise. :func:`save_figure` writes files that do not
+change between reruns.
+"""
+from __future__ import annotations
+
+import glob
+import math
+import os
+import pathlib
+import warnings
+
+import numpy as np
+import pandas as pd
+
+from bounceball.plot import mark_thresholds, save_figure, threshold_marks
+
+from .export import BedState, read_snapshot
+from .geometry import LINE
+
+__all__ = ["draw_bed", "animate", "plot_probes", "plot_comparison", "save_figure",
+           "COLOR_BY"]
+
+COLOR_BY = {
+    "speed": ("speed |v| [m/s]", "viridis"),
+    "height": ("height above the base [m]", "cividis"),
+    "spin": ("spin ω [rad/s]", "coolwarm"),
+}
+
+
+def _axes(ax, figsize=(6.0, 4.0)):
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt
+    return plt.subplots(figsize=figsize, layout="constrained")[1]
+
+
+def _figsize_for(xlim, ylim, colorbar: bool, width: float = 6.0) -> tuple[float, float]:
+    """A figure size whose axes have about the bed's aspect ratio (inches)."""
+    aspect = (ylim[1] - ylim[0]) / max(xlim[1] - xlim[0], 1e-300)
+    ax_w = width - (1.6 if colorbar else 0.9)
+    ax_h = ax_w * aspect
+    if ax_h > 7.0:                     # a tall bed: keep the height, narrow the figure
+        ax_h = 7.0
+        ax_w = max(ax_h / aspect, 1.2)
+    ax_h = max(ax_h, 1.2)
+    return ax_w + (1.6 if colorbar else 0.9), ax_h + 0.9
+
+
+def _colorbar(ax, mappable, label):
+    """A colour bar as tall as the (equal-aspect) axes, 0.12 inch wide, on its right."""
+    from mpl_toolkits.axes_grid1.inset_locator import inset_axes
+    cax = inset_axes(ax, width=0.12, height="100%", loc="lower left",
+                     bbox_to_anchor=(1.02, 0.0, 1.0, 1.0), bbox_transform=ax.transAxes,
+                     borderpad=0)
+    cb = ax.figure.colorbar(mappable, cax=cax)
+    cb.set_label(label)
+    return cb
+
+
+def _values(bed: BedState, color_by, frame: str):
+    """(values or None, colourbar label, cmap) for ``color_by``."""
+    if color_by is None:
+        return None, None, None
+    if isinstance(color_by, str):
+        if color_by not in COLOR_BY:
+            raise ValueError(f"color_by must be one of {sorted(COLOR_BY)}, an array of "
+                             f"{bed.n} values or None, got {color_by!r}")
+        label, cmap = COLOR_BY[color_by]
+        if color_by == "speed":
+            v = bed.velocities
+            return np.hypot(v[:, 0], v[:, 1]), label, cmap
+        if color_by == "height":
+            return bed.positions[:, 1] - bed.floor_y, label, cmap
+        return bed.spins.copy(), label, cmap
+    vals = np.asarray(color_by, float)
+    if vals.shape != (bed.n,):
+        raise ValueError(f"color_by must have one value per particle, shape ({bed.n},), "
+                         f"got {vals.shape}")
+    return vals, "value", "viridis"
+
+
+def _lab_walls(bed: BedState, frame: str):
+    """Wall segments [(a, b, is_line, name)] in the drawing frame."""
+    if bed.walls is None:
+        return []
+    shift = bed.base_offset if frame == "lab" else np.zeros(2)
+    return [(bed.walls.a[k] + shift, bed.walls.b[k] + shift, bool(bed.walls.kind[k] == LINE),
+             bed.walls.names[k]) for k in range(len(bed.walls))]
+
+
+def _bed_limits(bed: BedState, pos: np.ndarray, walls, margin: float):
+    """Axis limits holding every particle, the container's width, floor and lid
+    (side walls are cut at the top of the bed: they may be 1000 diameters tall)."""
+    r = bed.radii
+    xs = [(pos[:, 0] - r).min(), (pos[:, 0] + r).max()] if bed.n else [0.0, 1.0]
+    ys = [(pos[:, 1] - r).min(), (pos[:, 1] + r).max()] if bed.n else [0.0, 1.0]
+    for a, b, line, name in walls:
+        horizontal = abs(a[1] - b[1]) < 1e-12 * max(1.0, abs(a[1]))
+        if not line or not horizontal:
+            xs += [a[0], b[0]]
+        if horizontal:
+            ys += [a[1]]
+    x0, x1 = min(xs), max(xs)
+    y0, y1 = min(ys), max(ys)
+    m = margin * max(x1 - x0, y1 - y0, 1e-12)
+    return (x0 - m, x1 + m), (y0 - m, y1 + m)
+
+
+def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=None,
+             frame: str = "lab", cmap=None, vmin=None, vmax=None, colorbar: bool = True,
+             arrow_scale: float | None = None, title: bool | str = True, limits=None,
+             edgecolor="none", facecolor="0.6"):
+    """Draw a bed as discs to scale, with its walls and base.
+
+    Parameters
+    ----------
+    source : dem.Simulation, snapshot path (.npz), dict or BedState
+        See :func:`dem.export.read_snapshot`.
+    ax : matplotlib Axes, optional
+    color_by : "speed", "height", "spin", array (N,) or None
+        Disc colour: speed |v| [m/s], height above the base [m], spin
+        [rad/s] (diverging map centred on 0), any per-particle value, or
+        one colour (``facecolor``).
+    arrows : bool
+        Velocity arrows (lab-frame velocity). Their length in data units is
+        ``arrow_scale`` seconds times the velocity (default: the fastest
+        particle's arrow is two mean diameters long); a key gives the scale.
+    scene : dem.Scene, optional
+        Supplies the walls (and width) when the snapshot does not hold them.
+    frame : "lab" or "container"
+        Lab frame (the base moves with the drive) or the container frame.
+    cmap, vmin, vmax, colorbar :
+        Colour map, its limits, and whether to draw a colour bar.
+    title : bool or str
+        ``True``: time, cycle and phase when known.
+    limits : ((x0, x1), (y0, y1)), optional
+        Fixed axis limits (e.g. for the frames of a movie).
+
+    Returns
+    -------
+    matplotlib Axes
+        The discs are ``ax.collections`` with ``gid == "discs"`` (N
+        offsets); discs crossing a periodic seam are repeated on the other
+        side in a collection with ``gid == "images"``.
+    """
+    from matplotlib.collections import EllipseCollection
+    if frame not in ("lab", "container"):
+        raise ValueError(f"frame must be 'lab' or 'container', got {frame!r}")
+    bed = read_snapshot(source, scene)
+    vals, clabel, default_cmap = _values(bed, color_by, frame)
+    pos = bed.positions - (bed.base_offset if frame == "container" else 0.0)
+    d = 2 * bed.radii
+    walls = _lab_walls(bed, frame)
+    arrow_scale = _arrow_scale(bed, arrow_scale) if arrows else None
+    if limits is None:
+        xlim, ylim = _bed_limits(bed, pos, walls, 0.03)
+        if arrows and bed.n:    # room for the arrow tips
+            tips = pos + bed.velocities * arrow_scale
+            xlim = (min(xlim[0], tips[:, 0].min()), max(xlim[1], tips[:, 0].max()))
+            ylim = (min(ylim[0], tips[:, 1].min()), max(ylim[1], tips[:, 1].max()))
+    else:
+        xlim, ylim = limits
+    ax = _axes(ax, _figsize_for(xlim, ylim, vals is not None and colorbar))
+    kw = dict(units="xy", offset_transform=ax.transData, edgecolors=edgecolor, linewidths=0.3)
+    discs = EllipseCollection(d, d, np.zeros(bed.n), offsets=pos, **kw)
+    discs.set_gid("discs")
+    cm = cmap or default_cmap
+    if vals is not None:
+        if isinstance(color_by, str) and color_by == "spin" and vmin is None and vmax is None:
+            s = float(np.abs(vals).max()) or 1.0
+            vmin, vmax = -s, s
+        discs.set_array(vals)
+        discs.set_cmap(cm)
+        discs.set_clim(vmin, vmax)
+    else:
+        discs.set_facecolor(facecolor)
+    ax.add_collection(discs)
+    # periodic images of discs that cross the seam
+    if bed.periodic and bed.width is not None:
+        x0 = (bed.base_offset[0] if frame == "lab" else 0.0)
+        left = pos[:, 0] - bed.radii < x0
+        right = pos[:, 0] + bed.radii > x0 + bed.width
+        sel = left | right
+        if sel.any():
+            img = pos[sel].copy()
+            img[:, 0] += np.where(left[sel], bed.width, -bed.width)
+            images = EllipseCollection(d[sel], d[sel], np.zeros(sel.sum()), offsets=img, **kw)
+            images.set_gid("images")
+            if vals is not None:
+                images.set_array(vals[sel])
+                images.set_cmap(cm)
+                images.set_clim(*discs.get_clim())
+            else:
+                images.set_facecolor(facecolor)
+            ax.add_collection(images)
+    # walls: segments as drawn lines; infinite lines across the view; the base shaded
+    for a, b, line, name in walls:
+        if line:
+            t = b - a
+            if abs(t[0]) > abs(t[1]):
+                xa, xb = xlim[0] - 1.0, xlim[1] + 1.0
+                ya = a[1] + (xa - a[0]) * t[1] / t[0]
+                yb = a[1] + (xb - a[0]) * t[1] / t[0]
+            else:
+                ya, yb = ylim[0] - 1.0, ylim[1] + 1.0
+                xa = a[0] + (ya - a[1]) * t[0] / t[1]
+                xb = a[0] + (yb - a[1]) * t[0] / t[1]
+            seg = ((xa, ya), (xb, yb))
+        else:
+            seg = (tuple(a), tuple(b))
+            if a[1] > ylim[1] or b[1] > ylim[1]:   # tall side walls: cut at the view top
+                top = ylim[1] + (ylim[1] - ylim[0])
+                seg = ((a[0], min(a[1], top)), (b[0], min(b[1], top)))
+        ax.plot(*zip(*seg), color="0.15", lw=1.6 if name == "floor" else 1.2,
+                solid_capstyle="butt", gid=f"wall:{name}")
+        if name == "floor":
+            ax.fill_between([min(seg[0][0], seg[1][0]), max(seg[0][0], seg[1][0])],
+                            [seg[0][1], seg[1][1]] if seg[0][0] <= seg[1][0] else
+                            [seg[1][1], seg[0][1]], ylim[0] - (ylim[1] - ylim[0]),
+                            color="0.85", hatch="///", edgecolor="0.6", lw=0, zorder=0,
+                            gid="base")
+    if bed.walls is None:   # no walls known: at least the base at floor_y
+        ax.axhline(bed.floor_y - (bed.base_offset[1] if frame == "container" else 0.0),
+                   color="0.15", lw=1.6, gid="wall:floor")
+    if bed.periodic and bed.width is not None:
+        x0 = (bed.base_offset[0] if frame == "lab" else 0.0)
+        for x in (x0, x0 + bed.width):
+            ax.axvline(x, color="0.5", lw=0.6, ls=":", gid="seam")
+    if arrows and bed.n:
+        v = bed.velocities
+        vmax_a = float(np.hypot(v[:, 0], v[:, 1]).max())
+        q = ax.quiver(pos[:, 0], pos[:, 1], v[:, 0] * arrow_scale, v[:, 1] * arrow_scale,
+                      angles="xy", scale_units="xy", scale=1.0, width=0.002, color="k",
+                      gid="arrows")
+        ref = float(f"{vmax_a:.1g}") if vmax_a > 0 else 1.0
+        frac = ref * arrow_scale / (xlim[1] - xlim[0])    # key arrow length, axes fraction
+        key = ax.quiverkey(q, max(0.99 - frac, 0.5), 1.012, ref * arrow_scale, f"{ref:g} m/s",
+                           labelpos="W",
+                           coordinates="axes", fontproperties={"size": 7})
+        key.set_clip_on(False)   # it sits just above the axes, below the title
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]" + (" (lab frame)" if frame == "lab" else " (container frame)"))
+    ax.grid(False)
+    if vals is not None and colorbar:
+        _colorbar(ax, discs, clabel)
+    if title is True:
+        parts = [f"t = {bed.time:.4g} s"]
+        if bed.cycle is not None:
+            parts.append(f"cycle {bed.cycle:.2f}")
+        if bed.phase is not None:
+            parts.append(f"phase {bed.phase / math.pi:.2f} π")
+        ax.set_title(f"{bed.n} particles, " + ", ".join(parts), fontsize=9,
+                     pad=14 if arrows else 6)
+    elif isinstance(title, str):
+        ax.set_title(title, fontsize=9, pad=14 if arrows else 6)
+    return ax
+
+
+def _arrow_scale(bed: BedState, arrow_scale) -> float:
+    """Seconds of travel an arrow stands for: default, the fastest particle's
+    arrow is two mean diameters long."""
+    if arrow_scale is not None:
+        if not (isinstance(arrow_scale, (int, float)) and math.isfinite(arrow_scale)
+                and arrow_scale > 0):
+            raise ValueError(f"arrow_scale must be a positive number [s], got {arrow_scale!r}")
+        return float(arrow_scale)
+    v = bed.velocities
+    vmax = float(np.hypot(v[:, 0], v[:, 1]).max()) if bed.n else 0.0
+    return 2 * float(2 * bed.radii.mean()) / vmax if vmax > 0 else 1.0
+
+
+def _snapshot_list(snapshots) -> list:
+    if isinstance(snapshots, (str, os.PathLike)):
+        p = pathlib.Path(snapshots)
+        if p.is_dir():
+            files = sorted(p.glob("*.npz"))
+        else:
+            files = [pathlib.Path(x) for x in sorted(glob.glob(str(snapshots)))]
+        if not files:
+            raise ValueError(f"snapshots: no .npz files found at {snapshots}")
+        return files
+    items = list(snapshots)
+    if not items:
+        raise ValueError("snapshots must not be empty")
+    return items
+
+
+def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
+            frame: str = "lab", dpi: float = 100, figsize=None, arrows: bool = False,
+            **draw_kw) -> pathlib.Path:
+    """A movie of a run from its snapshots.
+
+    Parameters
+    ----------
+    snapshots : folder, glob pattern, or sequence of paths / dicts / BedStates
+        Frames, drawn in time order.
+    path : str or Path
+        ``.gif`` (matplotlib's Pillow writer) or ``.mp4`` (ffmpeg). When the
+        writer is not available (no ffmpeg for ``.mp4``) the frames are
+        written as PNGs into the folder ``<path without suffix>_frames`` and
+        that folder is returned (with a warning).
+    fps : float
+        Frames per second.
+    dpi, figsize :
+        Resolution and size in inches (default: the bed's aspect ratio).
+    color_by, scene, frame, arrows, **draw_kw :
+        As :func:`draw_bed`; the colour scale and axis limits are fixed over
+        all frames so that the movie does not flicker.
+
+    Returns
+    -------
+    pathlib.Path
+        The movie, or the folder of frames.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not (0 < fps <= 1000):
+        raise ValueError(f"fps must be a number in (0, 1000], got {fps!r}")
+    path = pathlib.Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"path must end in .gif or .mp4, got {path.name!r}")
+    beds = [read_snapshot(s, scene) for s in _snapshot_list(snapshots)]
+    beds.sort(key=lambda b: b.time)
+    # one colour scale and one view for all frames
+    lims, lo, hi = None, math.inf, -math.inf
+    for b in beds:
+        pos = b.positions - (b.base_offset if frame == "container" else 0.0)
+        xl, yl = _bed_limits(b, pos, _lab_walls(b, frame), 0.03)
+        lims = (xl, yl) if lims is None else ((min(lims[0][0], xl[0]), max(lims[0][1], xl[1])),
+                                              (min(lims[1][0], yl[0]), max(lims[1][1], yl[1])))
+        vals = _values(b, color_by, frame)[0]
+        if vals is not None and vals.size:
+            lo, hi = min(lo, float(vals.min())), max(hi, float(vals.max()))
+    if isinstance(color_by, str) and color_by == "spin" and np.isfinite(lo):
+        s = max(abs(lo), abs(hi)) or 1.0
+        lo, hi = -s, s
+    vmin = draw_kw.pop("vmin", lo if np.isfinite(lo) else None)
+    vmax = draw_kw.pop("vmax", hi if np.isfinite(hi) else None)
+    lims = draw_kw.pop("limits", lims)
+    if figsize is None:
+        figsize = _figsize_for(*lims, color_by is not None)
+    fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+    if color_by is not None and vmin is not None:
+        label, cmap = COLOR_BY.get(color_by, ("value", "viridis")) if isinstance(color_by, str) \
+            else ("value", "viridis")
+        sm = ScalarMappable(Normalize(vmin, vmax), draw_kw.get("cmap") or cmap)
+        cbar = (sm, label)
+
+    else:
+        cbar = None
+
+    def draw(b):
+        ax.clear()
+        draw_bed(b, ax, color_by=color_by, frame=frame, arrows=arrows, vmin=vmin, vmax=vmax,
+                 colorbar=False, limits=lims, **draw_kw)
+
+    if cbar is not None:
+        _colorbar(ax, *cbar)
+
+    writer = None
+    if suffix == ".gif" and animation.writers.is_available("pillow"):
+        writer = animation.PillowWriter(fps=fps)
+    elif suffix == ".mp4" and animation.writers.is_available("ffmpeg"):
+        writer = animation.FFMpegWriter(fps=fps)
+    try:
+        if writer is None:
+            folder = path.with_name(path.stem + "_frames")
+            folder.mkdir(parents=True, exist_ok=True)
+            warnings.warn(f"no {'ffmpeg' if suffix == '.mp4' else 'pillow'} movie writer: "
+                          f"wrote {len(beds)} PNG frames into {folder}", RuntimeWarning,
+                          stacklevel=2)
+            for i, b in enumerate(beds):
+                draw(b)
+                save_figure(fig, folder / f"frame_{i:05d}.png", dpi=dpi, bbox_inches=None)
+            return folder
+        with writer.saving(fig, str(path), dpi):
+            for b in beds:
+                draw(b)
+                writer.grab_frame()
+        return path
+    finally:
+        plt.close(fig)
+
+
+# ---------------------------------------------------------------- probes
+def plot_probes(probes, ax=None, *, weight: float | None = None, frequency: float | None = None,
+                sim=None, threshold: float = 0.02, min_flight: float = 0.05,
+                shade: bool = True):
+    """Floor normal force and centre-of-mass height (4.14) against time in
+    cycles, with the flights that :func:`dem.measure.detect_flights` finds
+    shaded.
+
+    Parameters
+    ----------
+    probes : pandas.DataFrame or RunResult
+        :attr:`dem.RunResult.probes` (columns ``time``, ``cycle``,
+        ``floor_normal``, ``com_height``).
+    ax : Axes, pair of Axes, or None
+        Two Axes (force, height); one Axes (height on a twin y axis); None:
+        a new figure with two panels.
+    weight : float, optional
+        The bed's weight M g [N] (the force is drawn in units of it); taken
+        from ``sim`` if given, else estimated as the mean floor force over the
+        whole cycles of the record (momentum balance; good once the
+        transient is over).
+    frequency : float, optional
+        Drive frequency [Hz]; default from ``sim`` or the probes' ``cycle / time``.
+    threshold, min_flight :
+        Passed to :func:`dem.measure.detect_flights`.
+
+    Returns
+    -------
+    list of two Axes
+        ``[force_axes, height_axes]``; each flight is an ``axvspan`` patch
+        with ``gid == "flight"``.
+    """
+    from .measure import detect_flights
+    if hasattr(probes, "probes"):
+        probes = probes.probes
+    need = {"time", "cycle", "floor_normal", "com_height"}
+    if not isinstance(probes, pd.DataFrame) or not need <= set(probes.columns):
+        raise ValueError(f"probes must be a DataFrame with columns {sorted(need)} "
+                         "(dem.RunResult.probes)")
+    if len(probes) < 2:
+        raise ValueError(f"probes must have at least 2 rows, got {len(probes)}")
+    t = probes["time"].to_numpy(float)
+    cyc = probes["cycle"].to_numpy(float)
+    force = probes["floor_normal"].to_numpy(float)
+    if sim is not None:
+        weight = weight if weight is not None else float(np.sum(sim.masses) * sim.scene.gravity)
+        frequency = frequency if frequency is not None else sim.scene.frequency
+    if frequency is None:
+        frequency = float(cyc[-1] / t[-1]) if t[-1] > 0 else None
+        if not frequency:
+            raise ValueError("frequency must be given (the probes do not fix it)")
+    if weight is None:
+        whole = cyc <= math.floor(cyc[-1] + 1e-9)
+        weight = float(np.mean(force[whole]))
+        if not weight > 0:
+            raise ValueError("weight must be given: the mean floor force is not positive")
+    if not (np.isfinite(weight) and weight > 0):
+        raise ValueError(f"weight must be a positive number [N], got {weight!r}")
+    flights = detect_flights(t, force, weight, frequency, threshold, min_flight)
+    import matplotlib.pyplot as plt
+    if ax is None:
+        fig, axes = plt.subplots(2, 1, figsize=(7.0, 4.5), sharex=True, layout="constrained")
+        fa, ha = axes
+        shaded = [fa, ha]
+    elif isinstance(ax, (list, tuple, np.ndarray)):
+        fa, ha = list(np.ravel(ax))[:2]
+        shaded = [fa, ha]
+    else:
+        fa = ax
+        ha = ax.twinx()
+        shaded = [fa]
+    fa.plot(cyc, force / weight, color="C0", lw=0.9, label="floor normal force")
+    fa.set_ylabel("floor force / bed weight")
+    ha.plot(cyc, probes["com_height"].to_numpy(float) * 1e3, color="C3", lw=0.9,
+            label="centre-of-mass height")
+    ha.set_ylabel("centre of mass above base [mm]")
+    for a in shaded:
+        a.set_xlabel("time [cycles]")
+        if shade:
+            for i, row in enumerate(flights.itertuples()):
+                a.axvspan(row.takeoff * frequency, row.impact * frequency, color="C1",
+                          alpha=0.18, lw=0, gid="flight",
+                          label="flight (detected)" if i == 0 else None)
+    handles = fa.get_legend_handles_labels()
+    if ha is not fa and len(shaded) == 1:
+        h2 = ha.get_legend_handles_labels()
+        handles = (handles[0] + h2[0], handles[1] + h2[1])
+    fa.legend(*handles, loc="upper right", fontsize=7)
+    return [fa, ha]
+
+
+# ---------------------------------------------------------------- compare
+def _summary_table(table) -> pd.DataFrame:
+    if isinstance(table, pd.DataFrame):
+        return table
+    if hasattr(table, "summary") and isinstance(table.summary, pd.DataFrame):
+        return table.summary
+    raise TypeError("table must be the DataFrame that dem.compare returns or an object with a "
+                    f".summary DataFrame, got {type(table).__name__}")
+
+
+def plot_comparison(table, ax=None, *, thresholds="auto", map_diagram: pd.DataFrame | None = None,
+                    restitution: float | None = None):
+    """DEM flight times beside the ball-on-a-plate map, from :func:`dem.compare`.
+
+    Parameters
+    ----------
+    table : DataFrame or result with ``.summary`` (and optionally ``.flights``)
+        Columns ``gamma``, ``dem_flight_1`` (``dem_flight_2``), optional
+        ``dem_seed_std_1/2`` (error bars), ``map_flight_1`` (``map_flight_2``).
+        With ``.flights`` (one row per DEM flight, columns ``gamma`` and
+        ``flight_time``) every flight is drawn as a small dot.
+    thresholds : "auto", dict or None
+        Thresholds of the map for ``restitution`` (default: the table's
+        ``restitution`` column or attribute, else 0) marked along the top.
+    map_diagram : DataFrame, optional
+        A :func:`bounceball.bifurcation_diagram` of flight times drawn
+        behind the points in grey.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    s = _summary_table(table)
+    if not {"gamma", "dem_flight_1", "map_flight_1"} <= set(s.columns):
+        raise ValueError("table must have columns gamma, dem_flight_1 and map_flight_1 "
+                         "(the output of dem.compare)")
+    ax = _axes(ax, (7.0, 4.0))
+    if map_diagram is not None:
+        ax.plot(map_diagram["gamma"], map_diagram["value"], ",", color="0.6", rasterized=True)
+        ax.plot([], [], ".", color="0.6", ms=4, label="map, every flight")
+    flights = getattr(table, "flights", None)
+    if isinstance(flights, pd.DataFrame) and {"gamma", "flight_time"} <= set(flights.columns):
+        ax.plot(flights["gamma"], flights["flight_time"], ".", ms=2, color="C2", alpha=0.4,
+                label="DEM, every flight")
+    g = s["gamma"].to_numpy(float)
+    for k, mk in ((1, "o"), (2, "s")):
+        col = f"dem_flight_{k}"
+        if col not in s or not np.isfinite(s[col].to_numpy(float)).any():
+            continue
+        err = s.get(f"dem_seed_std_{k}")
+        ax.errorbar(g, s[col], yerr=None if err is None else err.fillna(0.0), fmt=mk, ms=5,
+                    color="C0", mfc="C0" if k == 1 else "w", capsize=2, lw=1,
+                    label=f"DEM flight {k} (mean ± seed std)")
+    for k, mk in ((1, "x"), (2, "+")):
+        col = f"map_flight_{k}"
+        if col in s and np.isfinite(s[col].to_numpy(float)).any():
+            ax.plot(g, s[col], mk, ms=7, color="C3", label=f"map flight {k}")
+    ax.set_xlabel("Γ = aω²/g")
+    ax.set_ylabel("flight time  Δt / T")
+    if len(g):
+        pad = 0.05 * (g.max() - g.min() or 1.0)
+        ax.set_xlim(g.min() - pad, g.max() + pad)
+    if thresholds is not None:
+        if isinstance(thresholds, str):
+            e = restitution
+            if e is None:
+                if "restitution" in s:
+                    e = float(s["restitution"].iloc[0])
+                else:
+                    e = float(getattr(table, "restitution", s.attrs.get("restitution", 0.0)))
+            lo, hi = ax.get_xlim()
+            marks = threshold_marks(e, hi, lo)
+        else:
+            marks = dict(thresholds)
+        mark_thresholds(ax, marks, legend_kw={"loc": "upper left"})
+    ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=7, frameon=False,
+              borderaxespad=0.0)
+    return ax
