@@ -224,8 +224,8 @@ def test_plot_comparison_from_a_table_or_a_result_object():
     assert np.allclose(x, t.gamma) and np.allclose(y, t.dem_flight_1)
     # thresholds of the e = 0 map inside the axis range on the top axis (Gamma*_1 = 4.60
     # and Gamma_2 = 2 pi lie beyond 4.2 + 5 %)
-    names = [tl.get_text() for tl in ax.child_axes[0].get_xticklabels()]
-    assert names == ["Γ₁", "Δt = T", "Γ'₁"]
+    names = [tl.get_text() for a in ax.child_axes for tl in a.get_xticklabels()]
+    assert sorted(names) == sorted(["Γ₁", "Δt = T", "Γ'₁"])
 
     class Result:
         summary = t
@@ -259,13 +259,13 @@ def test_plot_bifurcation_points_and_threshold_labels_off_the_data():
     marks = bplot.threshold_marks(0.25, ax.get_xlim()[1], ax.get_xlim()[0])   # 1 % padding
     assert list(marks) == ["Γ₁", "Γ'₁", "Γ₂", "Γ'₂"] and marks["Γ'₂"] < 4.03
     assert marks["Γ₁"] == pytest.approx(bb.thresholds(0.25)[0])
-    top = ax.child_axes[0]
-    assert [t.get_text() for t in top.get_xticklabels()] == list(marks)
+    names = [t for a in ax.child_axes for t in a.get_xticklabels()]
+    assert sorted(t.get_text() for t in names) == sorted(marks)
     vlines = [ln for ln in ax.lines if ln.get_label() == "_threshold"]
     assert [ln.get_xdata()[0] for ln in vlines] == list(marks.values())
     # no threshold name or value sits inside the data area
     legend = [a for a in ax.artists if isinstance(a, matplotlib.legend.Legend)][0]
-    for t in list(top.get_xticklabels()) + legend.get_texts():
+    for t in names + legend.get_texts():
         assert not _inside_axes(ax, t), t.get_text()
     with pytest.raises(TypeError, match="diagram"):
         bplot.plot_bifurcation(pd.DataFrame({"g": [1]}))

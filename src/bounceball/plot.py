@@ -126,15 +126,27 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
         texts.append(f"{name} = {g:.3f}" + (f"  ({desc})" if desc else ""))
     ax.set_xlim(lo, hi)
     if top_labels:
+        # names on secondary top axes (the title moves above them); a name closer
+        # than 4 % of the width to its left neighbour goes one row higher
         inside = [(n, g, h.get_color()) for (n, g), h in zip(items, handles) if lo <= g <= hi]
-        top = ax.secondary_xaxis("top")
-        top.set_xticks([g for _, g, _ in inside], labels=[n for n, _, _ in inside])
-        gaps = np.diff([g for _, g, _ in inside]) / (hi - lo) if len(inside) > 1 else [1.0]
-        top.tick_params(labelsize=7, length=3, pad=1,
-                        labelrotation=90 if np.min(gaps) < 0.035 else 0)
-        top.grid(False)
-        for lab, (_, _, c) in zip(top.get_xticklabels(), inside):
-            lab.set_color(c)
+        rows: list[list] = [[], []]
+        level_prev, g_prev = 1, -math.inf
+        for n, g, c in inside:
+            level = 1 if (g - g_prev) / (hi - lo) < 0.04 and level_prev == 0 else 0
+            rows[level].append((n, g, c))
+            level_prev, g_prev = level, g
+        for level, row in enumerate(rows):
+            if not row:
+                continue
+            top = ax.secondary_xaxis("top")
+            top.set_xticks([g for _, g, _ in row], labels=[n for n, _, _ in row])
+            top.tick_params(labelsize=7, length=3 + 9 * level, pad=1)
+            top.grid(False)
+            top.set_gid("threshold_names")
+            for lab, (_, _, c) in zip(top.get_xticklabels(), row):
+                lab.set_color(c)
+            if level:
+                top.spines["top"].set_visible(False)
     if legend:
         from matplotlib.legend import Legend
         kw = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
