@@ -20,7 +20,7 @@ plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 130, "font.size": 9,
 
 def save(fig, name: str) -> pathlib.Path:
     path = HERE / name
-    fig.savefig(path, bbox_inches="tight")
+    fig.savefig(path, bbox_inches="tight", metadata={"Software": None})  # reruns: same bytes
     plt.close(fig)
     print(f"wrote {path.relative_to(HERE.parent)}")
     return path

@@ -7,7 +7,8 @@ and restitution error against the time step.
 Writes ``bench_dem.json``, ``bench_dem.csv`` (scaling) and ``bench_dem.png``
 (``bench_dem_quick.*`` with ``--quick``).
 Run: ``make bench-dem`` (full, ~6 min) or ``python figures/bench_dem.py --quick``
-(6 cycles, smaller scaling runs; used by ``make figures``).
+(6 cycles, smaller scaling runs; used by ``make figures``); ``--plot-only``
+redraws the figure from the stored JSON.
 """
 from __future__ import annotations
 
@@ -225,10 +226,75 @@ def restitution_vs_dt() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def plot(results: dict, stem: str) -> None:
+    """The four panels from a results dict (``bench_dem[_quick].json``).
+    Titles carry no measured numbers (those live in the JSON the README
+    quotes); the bars and points are labelled with their own values."""
+    sc_df = pd.DataFrame(results["scaling"])
+    rest = pd.DataFrame(results["restitution_vs_dt"])
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7), layout="constrained")
+    a = ax[0, 0]
+    labels = ["dem (1 core)", "dem sweep\n(2 runs, 2 cores)"]
+    vals = [results["table_2_3"]["particle_steps_per_s"],
+            results["sweep_2_runs"]["aggregate_particle_steps_per_s"]]
+    for k, lab in (("lammps_1_rank", "LAMMPS 1 rank"), ("lammps_2_ranks", "LAMMPS 2 ranks")):
+        if results[k].get("particle_steps_per_s"):
+            labels.append(lab)
+            vals.append(results[k]["particle_steps_per_s"])
+    bars = a.bar(labels, np.array(vals) / 1e6, color=["C0", "C2"] + ["C1"] * (len(vals) - 2))
+    a.bar_label(bars, fmt="%.1f", fontsize=7, padding=2)
+    a.set_ylim(0, max(vals) / 1e6 * 1.35)   # room for the note above the bars
+    a.tick_params(axis="x", labelsize=7)
+    a.set_ylabel("million particle-steps / s")
+    t23 = results["table_2_3"]
+    run = (f"measured over {t23['cycles']:g} cycles; 60 cycles ≈ {t23['full_60_cycle_seconds']:.0f} s "
+           "(extrapolated)" if t23["cycles"] != 60 else
+           f"60 cycles in {t23['seconds']:.0f} s")
+    a.set_title("(a) Table 2.3 scene (N = 1000, walls, μ = 0.1)", fontsize=8)
+    a.text(0.02, 0.97, run + "\nthesis: 60 cycles in 8.1 CPU h", transform=a.transAxes,
+           fontsize=7, va="top")
+    b = ax[0, 1]
+    b.plot(sc_df.n_particles, sc_df.ns_per_particle_step, "o-")
+    b.set_xscale("log")
+    b.set_xlim(sc_df.n_particles.min() / 2.5, sc_df.n_particles.max() * 2.5)
+    b.set_ylim(0, sc_df.ns_per_particle_step.max() * 1.3)
+    b.set_xlabel("N (tiled settled Table 2.3 beds)")
+    b.set_ylabel("ns per particle-step")
+    for x, y, m in zip(sc_df.n_particles, sc_df.ns_per_particle_step, sc_df.state_bytes_per_particle):
+        b.annotate(f"{y:.0f} ns\n{m:.0f} B/particle", (x, y), fontsize=7, xytext=(0, 6),
+                   textcoords="offset points", ha="center", va="bottom")
+    b.set_title("(b) cost per particle-step and state memory vs N", fontsize=8)
+    c = ax[1, 0]
+    k = results["kernels"]
+    bars = c.bar(["frictionless kernel", "full kernel"],
+                 [k["frictionless_kernel"]["particle_steps_per_s"] / 1e6,
+                  k["full_kernel"]["particle_steps_per_s"] / 1e6])
+    c.bar_label(bars, fmt="%.1f", fontsize=7, padding=2)
+    c.set_ylim(0, max(b_.get_height() for b_ in bars) * 1.15)
+    c.set_ylabel("million particle-steps / s")
+    c.set_title(f"(c) Table 6.1 scene (N = {k['full_kernel']['n_particles']}, periodic, μ = 0): "
+                "frictionless vs full kernel", fontsize=8)
+    d = ax[1, 1]
+    for e, grp in rest.groupby("restitution"):
+        d.loglog(grp.steps_per_contact, grp.relative_error.abs().clip(lower=1e-7), "o-", label=f"e = {e}")
+    d.axvline(dem.contact_parameters(0.8).duration / dem.time_step(5289.0, 5289.0), color="k", ls=":", lw=0.8)
+    d.set_xlabel("steps per contact (default ≈ 14, dotted)")
+    d.set_ylabel("|measured e / requested e - 1|")
+    d.set_title("(d) head-on pair: restitution error vs time step (second order)", fontsize=8)
+    d.legend(fontsize=7, loc="lower left")
+    save(fig, f"{stem}.png")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="6 cycles and smaller scaling runs")
+    ap.add_argument("--plot-only", action="store_true",
+                    help="redraw bench_dem[_quick].png from the stored JSON (no runs)")
     args = ap.parse_args()
+    if args.plot_only:
+        stem = "bench_dem_quick" if args.quick else "bench_dem"
+        plot(json.loads((HERE / f"{stem}.json").read_text()), stem)
+        return
     cycles = 6.0 if args.quick else 60.0
     results = {"machine": {"cpus": os.cpu_count()}, "quick": args.quick}
     results["compile"] = compile_time()
@@ -264,48 +330,7 @@ def main():
     print(sc_df.to_string())
     print(rest.to_string())
 
-    fig, ax = plt.subplots(2, 2, figsize=(10, 7))
-    a = ax[0, 0]
-    labels = ["dem (1 core)", "dem sweep\n(2 runs, 2 cores)"]
-    vals = [results["table_2_3"]["particle_steps_per_s"],
-            results["sweep_2_runs"]["aggregate_particle_steps_per_s"]]
-    for k, lab in (("lammps_1_rank", "LAMMPS 1 rank"), ("lammps_2_ranks", "LAMMPS 2 ranks")):
-        if results[k].get("particle_steps_per_s"):
-            labels.append(lab)
-            vals.append(results[k]["particle_steps_per_s"])
-    a.bar(labels, np.array(vals) / 1e6, color=["C0", "C2"] + ["C1"] * (len(vals) - 2))
-    a.tick_params(axis="x", labelsize=7)
-    a.set_ylabel("million particle-steps / s")
-    t23 = results["table_2_3"]
-    a.set_title(f"Table 2.3 scene (N = 1000, walls, μ = 0.1): 60 cycles in "
-                f"{t23['full_60_cycle_seconds']:.0f} s (thesis: 8.1 CPU h)", fontsize=8)
-    b = ax[0, 1]
-    b.plot(sc_df.n_particles, sc_df.ns_per_particle_step, "o-")
-    b.set_xscale("log")
-    b.set_ylim(0, sc_df.ns_per_particle_step.max() * 1.3)
-    b.set_xlabel("N (tiled settled Table 2.3 beds)")
-    b.set_ylabel("ns per particle-step")
-    for x, y, m in zip(sc_df.n_particles, sc_df.ns_per_particle_step, sc_df.state_bytes_per_particle):
-        b.annotate(f"{m:.0f} B/particle", (x, y), fontsize=7, xytext=(3, 5), textcoords="offset points")
-    b.set_title("Cost per particle-step and state memory vs N", fontsize=8)
-    c = ax[1, 0]
-    k = results["kernels"]
-    c.bar(["frictionless kernel", "full kernel"],
-          [k["frictionless_kernel"]["particle_steps_per_s"] / 1e6, k["full_kernel"]["particle_steps_per_s"] / 1e6])
-    c.set_ylabel("million particle-steps / s")
-    c.set_title(f"Table 6.1 scene (N = 3000, periodic, μ = 0): frictionless kernel "
-                f"{k['speedup_frictionless']:.2f}x faster", fontsize=8)
-    d = ax[1, 1]
-    for e, grp in rest.groupby("restitution"):
-        d.loglog(grp.steps_per_contact, grp.relative_error.abs().clip(lower=1e-7), "o-", label=f"e = {e}")
-    d.axvline(dem.contact_parameters(0.8).duration / dem.time_step(5289.0, 5289.0), color="k", ls=":", lw=0.8)
-    d.set_xlabel("steps per contact (default ≈ 14, dotted)")
-    d.set_ylabel("|measured e / requested e - 1|")
-    d.set_title("Head-on pair: restitution error vs time step (second order)", fontsize=8)
-    d.legend(fontsize=7)
-    fig.tight_layout()
-    save(fig, f"{stem}.png")
-
+    plot(results, stem)
 
 if __name__ == "__main__":
     main()

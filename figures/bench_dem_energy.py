@@ -9,10 +9,12 @@
   simulated time. Energy is sampled only when no pair or wall is within two
   steps of travel, so it is all kinetic.
 
-Writes ``bench_dem_energy.json`` and ``bench_dem_energy.png`` (about 20 s).
+Writes ``bench_dem_energy.json`` and ``bench_dem_energy.png`` (about 20 s;
+``--plot-only`` redraws the figure from the JSON).
 """
 from __future__ import annotations
 
+import argparse
 import json
 
 import matplotlib.pyplot as plt
@@ -33,9 +35,9 @@ def floor_collision(gap_steps: float, dt_fraction: float = 0.1) -> float:
                    dt_fraction=dt_fraction)
     sim = dem.Simulation(sc, samples_per_cycle=1)
     sim.set_state(pos=[[0.025, R + V0 * sim.dt * gap_steps]], vel=[[0.0, -V0]])
-    while not (sim.vel[0, 1] > 0 and sim._stats[3] == 0):
+    while not (sim.velocities[0, 1] > 0 and sim.contact_count == 0):
         sim.step(5, vibrate=False)
-    return (sim.vel[0, 1] / V0) ** 2 - 1
+    return (sim.velocities[0, 1] / V0) ** 2 - 1
 
 
 def collisions(n_timings: int = 20) -> dict:
@@ -77,10 +79,47 @@ def gas_drift(n: int, d_min: float, integrator: str, dt_fraction: float,
             "steps": steps, "samples": len(ke), "max_rel_change": float(np.abs(ke / ke[0] - 1).max())}
 
 
+CASES = [(40, 2 * R, "leapfrog"), (40, 2 * R, "verlet"), (120, 1.6 * R, "leapfrog")]
+
+
+def plot(result: dict) -> None:
+    """The gas drift against dt, with the single-collision errors as a note
+    (the title carries no numbers; they are in the JSON the README quotes)."""
+    from matplotlib.ticker import FixedLocator, NullLocator, ScalarFormatter
+    fig, ax = plt.subplots(figsize=(5.8, 3.9), layout="constrained")
+    for n, dmin, integ in CASES:
+        rows = [g for g in result["gas"] if g["n_particles"] == n and g["integrator"] == integ]
+        ax.loglog([1 / g["dt_fraction"] for g in rows], [g["max_rel_change"] for g in rows], "o-",
+                  label=f"{n} discs{' (polydisperse)' if dmin < 2 * R else ''}, {integ}")
+    ax.axhline(1e-3, color="C3", ls=":", lw=0.8)
+    ax.text(41, 1.15e-3, "issue 3 target at the default dt", fontsize=7, color="C3", ha="right",
+            va="bottom")
+    ax.set_ylim(top=4e-3)
+    ax.xaxis.set_major_locator(FixedLocator([10, 20, 40]))
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.set_xlabel("contact duration / dt (default 10, ≈ 14 steps per contact)")
+    ax.set_ylabel("largest |E/E0 - 1| over 1e5 default steps")
+    c = result["collisions_at_14_steps_per_contact"]
+    ax.text(0.98, 0.80, "one collision at 14 steps per contact,\n"
+            f"{c['pair']['timings']} entry timings (mean, rms of E/E0 - 1):\n"
+            f"pair  {c['pair']['mean']:.1e}, {c['pair']['rms']:.1e}\n"
+            f"floor {c['floor']['mean']:.1e}, {c['floor']['rms']:.1e}",
+            transform=ax.transAxes, fontsize=7, ha="right", va="top")
+    ax.set_title("Energy conservation, e = 1, μ = 0: gas in a closed box", fontsize=9)
+    ax.legend(fontsize=7, loc="lower left")
+    save(fig, "bench_dem_energy.png")
+
+
 def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--plot-only", action="store_true",
+                    help="redraw the figure from bench_dem_energy.json")
+    if ap.parse_args().plot_only:
+        plot(json.loads((HERE / "bench_dem_energy.json").read_text()))
+        return
     result = {"collisions_at_14_steps_per_contact": collisions(), "gas": []}
-    cases = [(40, 2 * R, "leapfrog"), (40, 2 * R, "verlet"), (120, 1.6 * R, "leapfrog")]
-    for n, dmin, integ in cases:
+    for n, dmin, integ in CASES:
         for f in (0.1, 0.05, 0.025):
             result["gas"].append(gas_drift(n, dmin, integ, f))
     (HERE / "bench_dem_energy.json").write_text(json.dumps(result, indent=2))
@@ -88,21 +127,7 @@ def main():
     for g in result["gas"]:
         print(g)
 
-    fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    for n, dmin, integ in cases:
-        rows = [g for g in result["gas"] if g["n_particles"] == n and g["integrator"] == integ]
-        ax.loglog([1 / g["dt_fraction"] for g in rows], [g["max_rel_change"] for g in rows], "o-",
-                  label=f"{n} discs{' (polydisperse)' if dmin < 2 * R else ''}, {integ}")
-    ax.axhline(1e-3, color="C3", ls=":", lw=0.8)
-    ax.text(10, 1.1e-3, "issue 3 target at the default dt", fontsize=7, color="C3")
-    ax.set_xlabel("contact duration / dt (default 10, ≈ 14 steps per contact)")
-    ax.set_ylabel("largest |E/E0 - 1| over 1e5 default steps")
-    c = result["collisions_at_14_steps_per_contact"]["pair"]
-    ax.set_title(f"e = 1, μ = 0 gas in a box; one pair collision: mean {c['mean']:.1e}, "
-                 f"rms {c['rms']:.1e}", fontsize=8)
-    ax.legend(fontsize=7)
-    save(fig, "bench_dem_energy.png")
-
+    plot(result)
 
 if __name__ == "__main__":
     main()

@@ -8,6 +8,7 @@ of ``make figures``).
 """
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
@@ -217,7 +218,57 @@ def chattering_case() -> dict:
     return res
 
 
+def plot(results: dict, acc: pd.DataFrame) -> None:
+    """Three panels from the stored results: speed vs accuracy, grazing
+    contacts skipped, and how far each solver follows a chattering sequence.
+    Numbers live in the JSON (the README quotes them), not in the titles."""
+    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(12, 3.8), layout="constrained",
+                                     gridspec_kw={"width_ratios": [1.25, 1, 1]})
+    markers = ["o", "s", "^"]          # loosest -> tightest tolerance of each method
+    for i, (method, grp) in enumerate(acc.groupby("method", sort=False)):
+        err = grp.max_error.clip(lower=1e-17)
+        ax.loglog(grp.s_per_impact, err, "-", color=f"C{i}", lw=0.8, label=method)
+        for k, (x, y) in enumerate(zip(grp.s_per_impact, err)):
+            ax.loglog(x, y, markers[k % 3], color=f"C{i}", ms=6, mfc="w" if k == 0 else f"C{i}")
+    for k, text in enumerate(("tol 1e-6", "tol 1e-9", "tol 1e-12 (1e-13 for bounceball)")):
+        ax.plot([], [], markers[k], color="0.3", mfc="w" if k == 0 else "0.3", label=text)
+    ax.set_xlabel("time per impact [s] (one core)")
+    ax.set_ylabel("largest landing-phase error (120 flights, Γ = 3)")
+    ax.set_title("(a) speed vs accuracy", fontsize=9)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(0.18, 0.55))
+    labels = list(results["grazing"])
+    vals = [results["grazing"][k]["skipped_contacts"] for k in labels]
+    bx.barh(range(len(labels)), vals, color=["C0"] + ["C3"] * (len(labels) - 1))
+    for y, v in enumerate(vals):
+        bx.text(v + 3, y, str(v), va="center", fontsize=7)
+    bx.set_yticks(range(len(labels)), [lab.replace("solve_ivp ", "solve_ivp\n") for lab in labels],
+                  fontsize=7)
+    bx.set_xlim(0, 215)
+    bx.set_xlabel("grazing flights whose first contact was skipped (of 200)")
+    bx.set_title("(b) grazing contacts", fontsize=9)
+    ch = results["chattering"]
+    rows = [("bounceball", ch["bounceball"]["explicit_impacts_before_sum"],
+             "then summed, took off at arcsin(1/Γ)")]
+    rows += [(k.replace("solve_ivp ", "solve_ivp\n"), v["impacts"], v["status"].split(" after")[0])
+             for k, v in ch.items() if k.startswith("solve_ivp")]
+    cx.barh(range(len(rows)), [r[1] for r in rows], color=["C0"] + ["C3"] * (len(rows) - 1))
+    for y, (_, n, status) in enumerate(rows):
+        cx.text(n + 0.5, y, status, va="center", fontsize=7)
+    cx.set_yticks(range(len(rows)), [r[0] for r in rows], fontsize=7)
+    cx.set_xlim(0, 2.2 * max(r[1] for r in rows))
+    cx.set_xlabel("impacts followed explicitly")
+    cx.set_title(f"(c) chattering, e = {ch['restitution']}, Γ = 1.2 Γ₁", fontsize=9)
+    save(fig, "bench_impact_solver.png")
+
+
 def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--plot-only", action="store_true",
+                    help="redraw the figure from bench_impact_solver.json/.csv")
+    if ap.parse_args().plot_only:
+        plot(json.loads((HERE / "bench_impact_solver.json").read_text()),
+             pd.read_csv(HERE / "bench_impact_solver.csv"))
+        return
     results = {"machine": {"cpus": os.cpu_count(), "numba_threads": numba.config.NUMBA_NUM_THREADS,
                            "numba": numba.__version__}}
     results["compile"] = compile_time()
@@ -238,30 +289,7 @@ def main():
                      indent=1, default=float))
     print(acc.to_string())
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
-    for i, (method, grp) in enumerate(acc.groupby("method", sort=False)):
-        err = grp.max_error.clip(lower=1e-17)
-        ax.loglog(grp.s_per_impact, err, "o-", color=f"C{i}", label=method)
-        for x, y, s in zip(grp.s_per_impact, err, grp.setting):
-            ax.annotate(s, (x, y), fontsize=6, xytext=(3, 3), textcoords="offset points")
-    ax.set_xlabel("time per impact [s] (one core)")
-    ax.set_ylabel("max landing-phase error (120 flights, Γ = 3)")
-    ax.set_title(f"Speed vs accuracy: {results['speedup_vs_most_accurate_ivp']:.0f}x faster than the most "
-                 "accurate solve_ivp", fontsize=8)
-    ax.legend(fontsize=7)
-    labels = list(results["grazing"])
-    vals = [results["grazing"][k]["skipped_contacts"] for k in labels]
-    bx.barh(range(len(labels)), vals, color=["C0"] + ["C3"] * (len(labels) - 1))
-    bx.set_yticks(range(len(labels)), labels, fontsize=7)
-    bx.set_xlabel("grazing flights whose first contact was skipped (of 200)")
-    ch = results["chattering"]
-    txt = "\n".join(f"{k}: {v['status']}" for k, v in ch.items() if k.startswith("solve_ivp"))
-    bx.set_title("Grazing contacts; chattering (e=0.5):\n" + txt +
-                 f"\nbounceball: summed after {ch['bounceball']['explicit_impacts_before_sum']} impacts, "
-                 "took off at arcsin(1/Γ)", fontsize=6.5)
-    fig.tight_layout()
-    save(fig, "bench_impact_solver.png")
-
+    plot(results, acc)
 
 if __name__ == "__main__":
     main()
