@@ -1,0 +1,368 @@
+"""Command line of the bouncing-ball map: ``python -m bounceball <command>``
+(or ``bounceball ...``). Everything is dimensionless: Gamma = a w^2/g,
+phases in radians, flight times in drive periods T.
+
+Commands
+--------
+diagram      bifurcation diagram over Gamma (PNG and/or CSV)
+thresholds   Gamma_m and Gamma'_m (4.12)-(4.13) for a restitution
+attractors   the attractors reached from random starts, with their shares
+basins       basin map of the coexisting attractors over the take-off state
+trajectory   ball and plate heights over a few cycles
+hopper       vibrated-hopper discharge D/D0 against Gamma (8.5)-(8.6)
+
+Exit codes: 0 success, 2 bad input (one line on stderr naming the parameter).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import pathlib
+import sys
+import textwrap
+
+__all__ = ["main", "build_parser"]
+
+PROG = "bounceball"
+
+
+class UsageError(Exception):
+    """Bad input found by the command line itself (exit code 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _doc(*paragraphs: str) -> str:
+    return "\n\n".join(textwrap.fill(p, 78) for p in paragraphs)
+
+
+def _number(low=None, high=None, low_open=False):
+    lo_b, hi_b = ("(" if low_open else "["), "]"
+    rng = f"{lo_b}{'-inf' if low is None else low}, {'inf' if high is None else high}{hi_b}"
+
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number in {rng}, got {text!r}") from None
+        bad = (not math.isfinite(v) or (low is not None and (v < low or (low_open and v == low)))
+               or (high is not None and v > high))
+        if bad:
+            raise argparse.ArgumentTypeError(f"must be a number in {rng}, got {text!r}")
+        return v
+    parse.__name__ = "number"
+    return parse
+
+
+def _count(low):
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
+        if v < low:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
+        return v
+    parse.__name__ = "integer"
+    return parse
+
+
+def _list(parse_one):
+    def parse(text):
+        vals = [parse_one(x) for x in text.split(",") if x.strip()]
+        if not vals:
+            raise argparse.ArgumentTypeError(f"must be a comma list of numbers, got {text!r}")
+        return vals
+    parse.__name__ = "list"
+    return parse
+
+
+def _gammas(text: str):
+    """``start:stop:count`` (evenly spaced, ends included) or ``1.5,2,3``."""
+    import numpy as np
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise ValueError
+            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if n < 1 or not (math.isfinite(a) and math.isfinite(b)) or b < a:
+                raise ValueError
+            vals = np.linspace(a, b, n)
+        else:
+            vals = np.array([float(x) for x in text.split(",") if x.strip()])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be start:stop:count (e.g. 1:5:1000, stop >= start, count >= 1) or a comma "
+            f"list (e.g. 1.5,2,3), got {text!r}") from None
+    if vals.size == 0 or not np.all(np.isfinite(vals)) or np.any(vals < 0):
+        raise argparse.ArgumentTypeError(f"values must be finite and >= 0, got {text!r}")
+    return vals
+
+
+def _image(path: str | None, what: str = "--output") -> pathlib.Path | None:
+    if path is None:
+        return None
+    p = pathlib.Path(path)
+    if p.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise UsageError(f"{what} must end in .png, .pdf or .svg, got {p.name!r}")
+    if not p.parent.exists():
+        raise UsageError(f"{what}: folder {p.parent} does not exist")
+    return p
+
+
+def _table(path: str | None, what: str = "--csv") -> pathlib.Path | None:
+    if path is None:
+        return None
+    p = pathlib.Path(path)
+    if p.suffix.lower() != ".csv":
+        raise UsageError(f"{what} must end in .csv, got {p.name!r}")
+    if not p.parent.exists():
+        raise UsageError(f"{what}: folder {p.parent} does not exist")
+    return p
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _save(ax, out):
+    from .plot import save_figure
+    save_figure(ax.figure, out)
+    _plt().close(ax.figure)
+    print(f"{PROG}: wrote {out}", file=sys.stderr)
+
+
+# ---------------------------------------------------------------- commands
+def cmd_diagram(args) -> int:
+    out, csv = _image(args.output), _table(args.csv)
+    if out is None and csv is None:
+        raise UsageError("give -o/--output IMAGE and/or --csv TABLE")
+    from .bifurcation import bifurcation_diagram
+    d = bifurcation_diagram(args.gamma, args.restitution, args.quantity,
+                            n_transient=args.transient, n_record=args.record,
+                            min_flight_time=args.min_flight_time)
+    if csv is not None:
+        d.to_csv(csv, index=False)
+        print(f"{PROG}: wrote {csv} ({len(d)} rows)", file=sys.stderr)
+    if out is not None:
+        _plt()
+        from .plot import plot_bifurcation
+        ax = plot_bifurcation(d, thresholds=None if args.no_thresholds else "auto")
+        ax.figure.set_size_inches(7.5, 4.0)
+        ax.set_title(f"{args.quantity.replace('_', ' ')} on the attractor from "
+                     f"{'rest' if args.velocity0 is None else 'the given start'}, "
+                     f"e = {args.restitution:g}", fontsize=9)
+        _save(ax, out)
+    return 0
+
+
+def cmd_thresholds(args) -> int:
+    from .fixed_points import thresholds
+    print("m,gamma_m,gamma_prime_m")
+    for m in range(1, args.m + 1):
+        g, gp = thresholds(args.restitution, m)
+        print(f"{m},{g!r},{gp!r}")
+    return 0
+
+
+def cmd_attractors(args) -> int:
+    from .attractor import attractors
+    df = attractors(args.gamma, args.restitution, args.starts, seed=args.seed)
+    n = df["n_starts"].sum()
+    df["share_err"] = (df["share"] * (1 - df["share"]) / n) ** 0.5
+    df["flight_times"] = [" ".join(f"{float(x):.6g}" for x in ft) for ft in df["flight_times"]]
+    df.to_csv(sys.stdout, index=False)
+    return 0
+
+
+def cmd_basins(args) -> int:
+    out, csv = _image(args.output), _table(args.csv)
+    from .plot import basin_map, plot_basins
+    b = basin_map(args.gamma, args.restitution, args.n_phase, args.n_velocity, seed=args.seed)
+    table = b.attractors.copy()
+    table["flight_times"] = [" ".join(f"{x:.6g}" for x in ft) for ft in table["flight_times"]]
+    table.to_csv(sys.stdout, index=False)
+    if csv is not None:
+        b.to_frame().to_csv(csv, index=False)
+    if out is not None:
+        _plt()
+        ax = plot_basins(b)
+        ax.set_title(f"Basins of the attractors, Γ = {args.gamma:g}, e = {args.restitution:g}",
+                     fontsize=9)
+        _save(ax, out)
+    return 0
+
+
+def cmd_trajectory(args) -> int:
+    out = _image(args.output)
+    if out is None:
+        raise UsageError("-o/--output IMAGE is required")
+    from .orbit import trajectory
+    from .plot import plot_trajectory
+    tr = trajectory(args.gamma, args.restitution, args.cycles, args.phase0, args.velocity0,
+                    skip_cycles=args.skip)
+    _plt()
+    ax = plot_trajectory(tr)
+    ax.legend(loc="upper right", fontsize=7)
+    ax.set_title(f"Γ = {args.gamma:g}, e = {args.restitution:g}"
+                 + (f" (after {args.skip:g} cycles)" if args.skip else ""), fontsize=9)
+    _save(ax, out)
+    return 0
+
+
+def cmd_hopper(args) -> int:
+    out = _image(args.output)
+    if out is None:
+        raise UsageError("-o/--output IMAGE is required")
+    import numpy as np
+
+    from .plot import plot_hopper
+    _plt()
+    ax = plot_hopper(tuple(args.dphi), np.linspace(0.0, args.gamma_max, 641))
+    ax.set_title("Effective-gravity hopper discharge model (8.5)-(8.6)", fontsize=9)
+    _save(ax, out)
+    return 0
+
+
+# ---------------------------------------------------------------- parser
+def build_parser() -> argparse.ArgumentParser:
+    fmt = argparse.RawDescriptionHelpFormatter
+    ap = _Parser(prog=PROG, formatter_class=fmt,
+                 description=_doc("The exact bouncing-ball map of a vibrated bed (Wassgren "
+                                  "1996, ch. 4.2, 7.2, 8.3): a ball with restitution e on a "
+                                  "plate moving as b = a sin(w t). Dimensionless: Gamma = a "
+                                  "w^2/g, phases in rad, flight times in periods T."),
+                 epilog="examples:\n"
+                        "  bounceball diagram --restitution 0.5 --gamma 1:5:1000 -o diagram.png\n"
+                        "  bounceball thresholds --restitution 0.25 --m 2\n"
+                        "  bounceball basins --gamma 2 --restitution 0.25 -o basins.png\n"
+                        "run 'bounceball COMMAND --help' for the options of each command.")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    e_opt = dict(type=_number(0.0, 1.0), metavar="E",
+                 help="coefficient of restitution e in [0, 1] (4.4)")
+
+    p = sub.add_parser("diagram", formatter_class=fmt, help="bifurcation diagram over Gamma",
+                       description=_doc(
+                           "Sweep Gamma and record a quantity on the attractor reached from "
+                           "one start (default: at rest on the plate at phase 0) after "
+                           "--transient flights; the thresholds Gamma_m, Gamma'_m (4.12)-(4.13) "
+                           "are marked along the top."),
+                       epilog="example: bounceball diagram --restitution 0.5 --gamma 1:5:1000 "
+                              "--quantity impact_phase -o diagram.png --csv diagram.csv")
+    p.add_argument("--restitution", required=True, **e_opt)
+    p.add_argument("--gamma", required=True, type=_gammas, metavar="GAMMAS",
+                   help="Gamma values: start:stop:count (e.g. 1:5:1000) or a comma list")
+    p.add_argument("--quantity", default="flight_time",
+                   choices=["flight_time", "impact_phase", "separation", "impact_velocity"],
+                   help="what to record per flight (default flight_time, in T)")
+    p.add_argument("--transient", type=_count(0), default=500, metavar="N",
+                   help="flights discarded per Gamma (default 500)")
+    p.add_argument("--record", type=_count(1), default=200, metavar="N",
+                   help="flights recorded per Gamma (default 200)")
+    p.add_argument("--min-flight-time", type=_number(0.0), default=0.0, metavar="T",
+                   help="leave out flights shorter than this many T, e.g. 0.01 for "
+                        "chattering bounces (default 0)")
+    p.add_argument("--no-thresholds", action="store_true", help="do not mark the thresholds")
+    p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
+    p.add_argument("--csv", metavar="TABLE", help="tidy table gamma,flight,quantity,value (.csv)")
+    p.set_defaults(func=cmd_diagram, velocity0=None)
+
+    p = sub.add_parser("thresholds", formatter_class=fmt, help="Gamma_m and Gamma'_m",
+                       description=_doc("Print Gamma_m (the period-m fixed point appears) and "
+                                        "Gamma'_m (it period-doubles), (4.12)-(4.13), for "
+                                        "m = 1 ... --m, as CSV."),
+                       epilog="example: bounceball thresholds --restitution 0.5 --m 2")
+    p.add_argument("--restitution", required=True, **e_opt)
+    p.add_argument("--m", type=_count(1), default=1, help="largest m (default 1)")
+    p.set_defaults(func=cmd_thresholds)
+
+    gamma_opt = dict(type=_number(0.0), metavar="GAMMA", help="Gamma = a w^2/g >= 0")
+    p = sub.add_parser("attractors", formatter_class=fmt, help="attractors from random starts",
+                       description=_doc("Start from --starts random take-offs (phase uniform "
+                                        "in [0, 2 pi), velocity relative to the plate uniform "
+                                        "in [0, 2 (Gamma + pi)]) and list each attractor "
+                                        "reached with its share of starts and the share's "
+                                        "binomial standard error, as CSV. 'period' counts "
+                                        "drive cycles."),
+                       epilog="example: bounceball attractors --gamma 2 --restitution 0.25 "
+                              "--starts 500 --seed 1")
+    p.add_argument("--gamma", required=True, **gamma_opt)
+    p.add_argument("--restitution", required=True, **e_opt)
+    p.add_argument("--starts", type=_count(1), default=200, help="random starts (default 200)")
+    p.add_argument("--seed", type=_count(0), default=0, help="random seed (default 0)")
+    p.set_defaults(func=cmd_attractors)
+
+    p = sub.add_parser("basins", formatter_class=fmt, help="basin map of the attractors",
+                       description=_doc("Colour a grid of take-off states (phase x velocity "
+                                        "relative to the plate) by the attractor each reaches; "
+                                        "one jittered start per cell (stratified sampling, "
+                                        "seeded). The attractors with their shares and "
+                                        "standard errors are printed as CSV."),
+                       epilog="example: bounceball basins --gamma 2 --restitution 0.25 "
+                              "--n-phase 64 --n-velocity 40 -o basins.png")
+    p.add_argument("--gamma", required=True, **gamma_opt)
+    p.add_argument("--restitution", required=True, **e_opt)
+    p.add_argument("--n-phase", type=_count(2), default=48, help="cells in phase (default 48)")
+    p.add_argument("--n-velocity", type=_count(2), default=32,
+                   help="cells in velocity (default 32)")
+    p.add_argument("--seed", type=_count(0), default=0, help="jitter seed (default 0)")
+    p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
+    p.add_argument("--csv", metavar="TABLE", help="one row per cell (.csv)")
+    p.set_defaults(func=cmd_basins)
+
+    p = sub.add_parser("trajectory", formatter_class=fmt, help="ball and plate over time",
+                       description=_doc("Draw the ball's and the plate's heights P = p w^2/g "
+                                        "over --cycles drive cycles after --skip cycles."),
+                       epilog="example: bounceball trajectory --gamma 2.5 --restitution 0.25 "
+                              "--cycles 4 --skip 200 -o trajectory.png")
+    p.add_argument("--gamma", required=True, **gamma_opt)
+    p.add_argument("--restitution", required=True, **e_opt)
+    p.add_argument("--cycles", type=_number(0.0, low_open=True), default=4.0,
+                   help="cycles drawn (default 4)")
+    p.add_argument("--skip", type=_number(0.0), default=0.0, help="cycles skipped first (default 0)")
+    p.add_argument("--phase0", type=_number(), default=0.0, help="start phase [rad] (default 0)")
+    p.add_argument("--velocity0", type=_number(), default=None,
+                   help="absolute take-off velocity at phase0 (default: at rest on the plate)")
+    p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
+    p.set_defaults(func=cmd_trajectory)
+
+    p = sub.add_parser("hopper", formatter_class=fmt, help="hopper discharge D/D0",
+                       description=_doc("Draw the effective-gravity discharge ratio D/D0 "
+                                        "(8.5)-(8.6) against Gamma for impact durations "
+                                        "--dphi; each curve ends where the model stops."),
+                       epilog="example: bounceball hopper --dphi 0.05,0.2,0.5 -o hopper.png")
+    p.add_argument("--dphi", type=_list(_number(0.0, low_open=True)), default=[0.05, 0.2, 0.5, 1.0],
+                   metavar="D1,D2,..", help="impact durations w dt > 0 (default 0.05,0.2,0.5,1)")
+    p.add_argument("--gamma-max", type=_number(0.0, low_open=True), default=3.2,
+                   help="largest Gamma (default 3.2)")
+    p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
+    p.set_defaults(func=cmd_hopper)
+    return ap
+
+
+def main(argv=None) -> int:
+    """Run the command line; returns the exit code (0 ok, 2 bad input)."""
+    parser = build_parser()
+    cmd = "?"
+    try:
+        args = parser.parse_args(argv)
+        cmd = args.command
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:                    # the library's bad-input errors
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        print(f"{PROG} {cmd}: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG} {cmd}: interrupted", file=sys.stderr)
+        return 130

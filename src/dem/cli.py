@@ -1,0 +1,553 @@
+"""Command line of the DEM: ``python -m dem <command> ...`` (or ``dem ...``).
+
+Commands
+--------
+preset   print a thesis scene as TOML (edit it, then ``run`` it)
+run      run a scene for a number of drive cycles; probes to CSV/Parquet,
+         snapshots, a resumable checkpoint
+compare  DEM flight times against the ball-on-a-plate map over Gamma
+render   draw a snapshot as discs to scale (PNG/PDF/SVG)
+animate  a GIF/MP4 of snapshots
+probes   plot a probe table (floor force, centre of mass, flights)
+export   a snapshot as extended XYZ, VTK (ParaView) or a LAMMPS dump
+
+Exit codes: 0 success, 2 bad input (one line on stderr naming the
+parameter), 1 a run that failed (e.g. blew up), 130 interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import pathlib
+import re
+import sys
+import textwrap
+
+__all__ = ["main", "build_parser"]
+
+PROG = "dem"
+
+
+class UsageError(Exception):
+    """Bad input found by the command line itself (exit code 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (no usage dump) and exit code 2."""
+
+    def error(self, message):
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _doc(*paragraphs: str) -> str:
+    return "\n\n".join(textwrap.fill(p, 78) for p in paragraphs)
+
+
+# ---------------------------------------------------------------- value parsers
+def _positive(name):
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
+        if not (math.isfinite(v) and v > 0):
+            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
+        return v
+    parse.__name__ = name
+    return parse
+
+
+def _unit(name):
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            v = math.nan
+        if not (0.0 <= v <= 1.0):
+            raise argparse.ArgumentTypeError(f"must be a number in [0, 1], got {text!r}")
+        return v
+    parse.__name__ = name
+    return parse
+
+
+def _count(low):
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
+        if v < low:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
+        return v
+    parse.__name__ = "integer"
+    return parse
+
+
+_PHASE = re.compile(r"^\s*([0-9.eE+-]*)\s*\*?\s*(pi|π)?\s*(?:/\s*([0-9.eE+]+))?\s*$")
+
+
+def parse_phase(text: str) -> float:
+    """A drive phase in radians: ``1.57``, ``pi/2``, ``3pi/2``, ``0.5pi``."""
+    m = _PHASE.match(text)
+    if not m or not (m.group(1) or m.group(2)):
+        raise argparse.ArgumentTypeError(f"must be a phase in radians such as 0, 1.57, pi/2 "
+                                         f"or 3pi/2, got {text!r}")
+    try:
+        num = float(m.group(1)) if m.group(1) not in ("", "+", "-") else (-1.0 if m.group(1) == "-" else 1.0)
+        val = num * (math.pi if m.group(2) else 1.0) / (float(m.group(3)) if m.group(3) else 1.0)
+    except (ValueError, ZeroDivisionError):
+        raise argparse.ArgumentTypeError(f"must be a phase in radians, got {text!r}") from None
+    if not (0.0 <= val < 2 * math.pi):
+        raise argparse.ArgumentTypeError(f"must be in [0, 2 pi), got {text!r} = {val:g} rad")
+    return val
+
+
+def parse_phases(text: str) -> list[float]:
+    return [parse_phase(p) for p in text.split(",") if p.strip()]
+
+
+def parse_gammas(text: str):
+    """Gamma values: ``start:stop:count`` (evenly spaced, both ends included)
+    or a comma list ``1.5,2,3``."""
+    import numpy as np
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise ValueError
+            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if n < 1 or not (math.isfinite(a) and math.isfinite(b)) or b < a:
+                raise ValueError
+            vals = np.linspace(a, b, n)
+        else:
+            vals = np.array([float(x) for x in text.split(",") if x.strip()])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be start:stop:count (e.g. 1:5:1000, stop >= start, count >= 1) or a comma "
+            f"list (e.g. 1.5,2,3), got {text!r}") from None
+    if vals.size == 0 or not np.all(np.isfinite(vals)) or np.any(vals < 0):
+        raise argparse.ArgumentTypeError(f"values must be finite and >= 0, got {text!r}")
+    return vals
+
+
+def _ints(text: str) -> list[int]:
+    try:
+        vals = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a comma list of integers >= 0, got {text!r}") from None
+    if not vals or min(vals) < 0:
+        raise argparse.ArgumentTypeError(f"must be a comma list of integers >= 0, got {text!r}")
+    return vals
+
+
+def _assignment(text: str):
+    """``key=value`` with a TOML value (``gamma=3``, ``lateral="periodic"``)."""
+    import tomllib
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"must be key=value, e.g. gamma=3.0, got {text!r}")
+    key, value = text.split("=", 1)
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value.strip()          # a bare word: take it as a string
+    return key.strip(), parsed
+
+
+# ---------------------------------------------------------------- helpers
+def _load_scene(path: str, overrides):
+    from .scene import Scene
+    p = pathlib.Path(path)
+    if not p.exists():
+        raise UsageError(f"scene: file {path} does not exist")
+    try:
+        sc = Scene.from_toml(p)
+    except Exception as exc:                         # tomllib errors, unknown keys
+        if isinstance(exc, (ValueError, TypeError)):
+            raise UsageError(f"scene {path}: {exc}") from None
+        raise
+    if overrides:
+        sc = sc.replace(**_checked_overrides(overrides))
+    return sc
+
+
+def _checked_overrides(overrides) -> dict:
+    """``--set`` pairs as a dict; unknown scene keys are bad input."""
+    import dataclasses
+
+    from .scene import Scene
+    allowed = {f.name for f in dataclasses.fields(Scene)} - {"extra"}
+    changes = dict(overrides or [])
+    unknown = sorted(set(changes) - allowed)
+    if unknown:
+        raise UsageError(f"--set: unknown scene key {unknown[0]!r}; allowed: "
+                         f"{', '.join(sorted(allowed))}")
+    return changes
+
+
+def _write_table(df, path: str | None, what: str) -> None:
+    if path is None:
+        return
+    p = pathlib.Path(path)
+    if p.suffix.lower() == ".parquet":
+        df.to_parquet(p, index=False)
+    elif p.suffix.lower() in (".csv", ".txt"):
+        df.to_csv(p, index=False)
+    else:
+        raise UsageError(f"{what} must end in .csv or .parquet, got {p.name!r}")
+
+
+def _check_output(path: str, suffixes, what: str) -> pathlib.Path:
+    p = pathlib.Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise UsageError(f"{what} must end in one of {', '.join(suffixes)}, got {p.name!r}")
+    if not p.parent.exists():
+        raise UsageError(f"{what}: folder {p.parent} does not exist")
+    return p
+
+
+def _matplotlib():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+# ---------------------------------------------------------------- commands
+def cmd_preset(args) -> int:
+    from .scene import PRESETS, Scene
+    if args.list or args.name is None:
+        from .tables import thesis_table
+        for name in PRESETS:
+            t = thesis_table(name)
+            print(f"{name}  N = {int(t['N'])}" + ("  (hopper: DEM not implemented)"
+                                                 if name in ("table_8_1", "table_8_2") else ""))
+        return 0
+    if args.name not in PRESETS:
+        raise UsageError(f"name must be one of {', '.join(PRESETS)}; got {args.name!r}")
+    sc = Scene.preset(args.name, printed=args.printed, **_checked_overrides(args.set))
+    sys.stdout.write(sc.to_toml())
+    return 0
+
+
+def cmd_run(args) -> int:
+    from .simulation import Simulation
+    scene = _load_scene(args.scene, args.set)
+    if args.probes:
+        _check_output(args.probes, (".csv", ".parquet"), "--probes")
+    phases = args.snapshot_phases
+    if args.snapshots and phases is None:
+        phases = [0.0]
+    if phases and not args.snapshots:
+        raise UsageError("--snapshot-phases needs --snapshots DIR")
+    sim = None
+    ckpt = pathlib.Path(args.checkpoint) if args.checkpoint else None
+    if ckpt is not None and ckpt.exists() and not args.restart:
+        sim = Simulation.resume(ckpt, scene, args.samples_per_cycle)
+        print(f"{PROG} run: resuming {ckpt} at cycle {sim.time * scene.frequency:.2f} "
+              f"of {args.cycles:g}", file=sys.stderr)
+    if sim is None:
+        sim = Simulation(scene, args.samples_per_cycle)
+    res = sim.run(args.cycles, snapshot_phases=phases or (), snapshot_dir=args.snapshots,
+                  checkpoint=ckpt, checkpoint_every=args.checkpoint_every,
+                  progress=args.progress)
+    _write_table(res.probes, args.probes, "--probes")
+    print(f"{PROG} run: {scene.n_particles} particles, {res.probes['cycle'].iloc[-1]:.2f} cycles "
+          f"(t = {sim.time:.4g} s), {res.steps} steps in {res.seconds:.1f} s "
+          f"({res.particle_steps_per_second:.3g} particle-steps/s); largest overlap "
+          f"{100 * res.max_overlap:.2f} % of a radius; {len(res.snapshots)} snapshots"
+          + (f"; probes -> {args.probes}" if args.probes else ""), file=sys.stderr)
+    if not args.probes:
+        res.probes.to_csv(sys.stdout, index=False)
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from .compare import compare
+    scene = _load_scene(args.scene, args.set)
+    if args.output:
+        _check_output(args.output, (".csv", ".parquet"), "--output")
+    if args.plot:
+        _check_output(args.plot, (".png", ".pdf", ".svg"), "--plot")
+    if args.transient >= args.cycles:
+        raise UsageError(f"--transient must be below --cycles = {args.cycles:g}, "
+                         f"got {args.transient:g}")
+    result = compare(scene, args.gamma, seeds=args.seeds, cycles=args.cycles,
+                     transient_cycles=args.transient, samples_per_cycle=args.samples_per_cycle,
+                     restitution=args.restitution, workers=args.workers, path=args.sweep_file)
+    table = getattr(result, "summary", result)
+    _write_table(table, args.output, "--output")
+    if not args.output:
+        table.to_csv(sys.stdout, index=False)
+    if args.plot:
+        plt = _matplotlib()
+        from .plot import plot_comparison, save_figure
+        ax = plot_comparison(result, restitution=args.restitution)
+        ax.set_title(f"{scene.name}: DEM flights vs the map (e = {args.restitution:g})",
+                     fontsize=9)
+        save_figure(ax.figure, args.plot)
+        plt.close(ax.figure)
+    return 0
+
+
+def _scene_opt(args):
+    if getattr(args, "scene", None) is None:
+        return None
+    return _load_scene(args.scene, [])
+
+
+def cmd_render(args) -> int:
+    out = _check_output(args.output, (".png", ".pdf", ".svg"), "--output")
+    plt = _matplotlib()
+    from .plot import draw_bed, save_figure
+    color = None if args.color_by == "none" else args.color_by
+    ax = draw_bed(args.snapshot, color_by=color, arrows=args.arrows, scene=_scene_opt(args),
+                  frame=args.frame)
+    save_figure(ax.figure, out, dpi=args.dpi)
+    plt.close(ax.figure)
+    print(f"{PROG} render: wrote {out}", file=sys.stderr)
+    return 0
+
+
+def cmd_animate(args) -> int:
+    out = _check_output(args.output, (".gif", ".mp4"), "--output")
+    _matplotlib()
+    from .plot import animate
+    snaps = args.snapshots[0] if len(args.snapshots) == 1 else args.snapshots
+    color = None if args.color_by == "none" else args.color_by
+    import warnings
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RuntimeWarning)
+        written = animate(snaps, out, fps=args.fps, color_by=color, scene=_scene_opt(args),
+                          frame=args.frame, arrows=args.arrows, dpi=args.dpi)
+    for w in caught:
+        print(f"{PROG} animate: {w.message}", file=sys.stderr)
+    print(f"{PROG} animate: wrote {written}", file=sys.stderr)
+    return 0
+
+
+def cmd_probes(args) -> int:
+    import pandas as pd
+    out = _check_output(args.output, (".png", ".pdf", ".svg"), "--output")
+    p = pathlib.Path(args.table)
+    if not p.exists():
+        raise UsageError(f"table: file {p} does not exist")
+    df = pd.read_parquet(p) if p.suffix.lower() == ".parquet" else pd.read_csv(p)
+    plt = _matplotlib()
+    from .plot import plot_probes, save_figure
+    axes = plot_probes(df, weight=args.weight, frequency=args.frequency,
+                       threshold=args.threshold)
+    save_figure(axes[0].figure, out)
+    plt.close(axes[0].figure)
+    print(f"{PROG} probes: wrote {out}", file=sys.stderr)
+    return 0
+
+
+def cmd_export(args) -> int:
+    from .export import FORMATS, export
+    out = pathlib.Path(args.output) if args.output else pathlib.Path(args.snapshot).with_suffix(
+        FORMATS[args.format])
+    if not out.parent.exists():
+        raise UsageError(f"--output: folder {out.parent} does not exist")
+    export(args.snapshot, out, args.format, scene=_scene_opt(args))
+    print(f"{PROG} export: wrote {out}", file=sys.stderr)
+    return 0
+
+
+# ---------------------------------------------------------------- parser
+def build_parser() -> argparse.ArgumentParser:
+    fmt = argparse.RawDescriptionHelpFormatter
+    ap = _Parser(prog=PROG, formatter_class=fmt,
+                 description=_doc("2D soft-particle DEM of vibrated granular beds (Wassgren 1996). "
+                             "SI units throughout; the drive is y = a sin(2 pi f t) with "
+                             "Gamma = a (2 pi f)^2 / g."),
+                 epilog="examples:\n"
+                        "  dem preset table_3_1 > bed.toml\n"
+                        "  dem run bed.toml --cycles 50 --probes probes.csv "
+                        "--snapshots snaps --snapshot-phases 0,pi\n"
+                        "  dem render snaps/snapshot_00000200.npz -o bed.png\n"
+                        "  dem compare bed.toml --gamma 2,3,4 --seeds 0,1 -o table.csv\n"
+                        "run 'dem COMMAND --help' for the options of each command.")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    overrides = dict(metavar="KEY=VALUE", action="append", type=_assignment,
+                     help="change one scene parameter (repeatable), e.g. --set gamma=3.0 "
+                          "--set seed=2; keys as in the TOML")
+
+    p = sub.add_parser("preset", formatter_class=fmt,
+                       help="print a thesis scene as TOML",
+                       description=_doc("Print the scene of one of the thesis's parameter tables as "
+                                   "TOML on stdout (redirect it to a file, edit, then 'dem run' "
+                                   "it). Without a name: list the presets."),
+                       epilog="example: dem preset table_4_1 --set gamma=3.0 > shallow.toml")
+    p.add_argument("name", nargs="?", help="table name, e.g. table_3_1 (see 'dem preset --list')")
+    p.add_argument("--list", action="store_true", help="list the presets and their particle counts")
+    p.add_argument("--printed", action="store_true",
+                   help="use the table's printed springs, dashpots and time step instead of "
+                        "the formulas (2.14)-(2.21)")
+    p.add_argument("--set", **overrides)
+    p.set_defaults(func=cmd_preset)
+
+    p = sub.add_parser("run", formatter_class=fmt, help="run a scene for a number of cycles",
+                       description=_doc(
+                           "Settle the bed of SCENE (a TOML file from 'dem preset' or "
+                           "Scene.to_toml) without vibration, then vibrate it until --cycles "
+                           "drive cycles have been sampled. The probe table (time, cycle, "
+                           "phase, floor_y, wall forces, com_height, temperature, "
+                           "kinetic_energy, contacts; SI) goes to --probes or, without it, to "
+                           "stdout as CSV.",
+                           "With --checkpoint the run is resumable: rerun the same command "
+                           "after an interruption and it continues from the checkpoint bit for "
+                           "bit (--cycles is the total, not an increment)."),
+                       epilog="example: dem run bed.toml --cycles 50 --checkpoint bed.ckpt.npz "
+                              "--snapshots snaps --snapshot-phases 0,pi/2 --probes probes.parquet")
+    p.add_argument("scene", help="scene TOML file")
+    p.add_argument("--cycles", required=True, type=_positive("cycles"),
+                   help="total drive cycles of the run (> 0; a resumed run continues towards it)")
+    p.add_argument("--samples-per-cycle", type=_count(1), default=20, metavar="N",
+                   help="probe samples per cycle (default 20)")
+    p.add_argument("--probes", metavar="FILE", help="write the probes to FILE (.csv or .parquet)")
+    p.add_argument("--snapshots", metavar="DIR",
+                   help="write particle snapshots (npz: t, pos, vel, omega, radius, mass, "
+                        "floor_y) into DIR")
+    p.add_argument("--snapshot-phases", type=parse_phases, metavar="PHASES",
+                   help="drive phases in radians for the snapshots, comma separated: "
+                        "0,pi/2,pi,3pi/2 (default 0: one snapshot per cycle)")
+    p.add_argument("--checkpoint", metavar="FILE",
+                   help="checkpoint file (.npz), rewritten every --checkpoint-every cycles; "
+                        "if it exists the run resumes from it")
+    p.add_argument("--checkpoint-every", type=_positive("checkpoint_every"), default=1.0,
+                   metavar="CYCLES", help="cycles between checkpoints (default 1)")
+    p.add_argument("--restart", action="store_true",
+                   help="ignore an existing checkpoint and start again from the scene")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="progress bar (default: only on a terminal)")
+    p.add_argument("--set", **overrides)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("compare", formatter_class=fmt,
+                       help="DEM flight times against the ball-on-a-plate map",
+                       description=_doc("Run SCENE at every Gamma and seed (one process per core), "
+                                   "detect the bed's flights from the floor force and set them "
+                                   "beside the flight times of the map's attractor "
+                                   "(bounceball). Flight times are in drive periods T. The "
+                                   "table goes to --output or stdout (CSV)."),
+                       epilog="example: dem compare bed.toml --gamma 2:4:5 --seeds 0,1,2 "
+                              "--cycles 20 -o table.csv --plot table.png")
+    p.add_argument("scene", help="scene TOML file")
+    p.add_argument("--gamma", required=True, type=parse_gammas, metavar="GAMMAS",
+                   help="Gamma values: start:stop:count or a comma list")
+    p.add_argument("--seeds", type=_ints, default=[0, 1, 2], metavar="S1,S2,..",
+                   help="random seeds of the particle placement (default 0,1,2)")
+    p.add_argument("--cycles", type=_positive("cycles"), default=20.0,
+                   help="drive cycles per run (default 20)")
+    p.add_argument("--transient", type=_positive("transient"), default=6.0, metavar="CYCLES",
+                   help="cycles left out before flights are counted (default 6)")
+    p.add_argument("--samples-per-cycle", type=_count(1), default=200, metavar="N",
+                   help="floor-force samples per cycle (default 200)")
+    p.add_argument("--restitution", type=_unit("restitution"), default=0.0,
+                   help="restitution e of the map's ball (default 0: completely inelastic)")
+    p.add_argument("--workers", type=_count(1), default=None, help="processes (default: all cores)")
+    p.add_argument("--sweep-file", metavar="FILE.parquet",
+                   help="keep every run in this Parquet file (a rerun skips finished runs)")
+    p.add_argument("-o", "--output", metavar="FILE", help="table file (.csv or .parquet)")
+    p.add_argument("--plot", metavar="FILE", help="also draw the comparison (.png/.pdf/.svg)")
+    p.add_argument("--set", **overrides)
+    p.set_defaults(func=cmd_compare)
+
+    color = dict(choices=["speed", "height", "spin", "none"], default="speed",
+                 help="colour of the discs: speed |v|, height above the base, spin, or none "
+                      "(default speed)")
+    scene_opt = dict(metavar="SCENE.toml",
+                     help="scene that wrote the snapshot (draws its walls if the snapshot "
+                          "does not hold them)")
+    frame_opt = dict(choices=["lab", "container"], default="lab",
+                     help="lab frame (the base moves) or the container frame (default lab)")
+
+    p = sub.add_parser("render", formatter_class=fmt, help="draw a snapshot",
+                       description=_doc("Draw the particles of a snapshot as discs to scale with "
+                                   "the walls and the base."),
+                       epilog="example: dem render snaps/snapshot_00000200.npz -o bed.png "
+                              "--color-by height --arrows")
+    p.add_argument("snapshot", help="snapshot file (.npz)")
+    p.add_argument("-o", "--output", required=True, metavar="FILE", help="image (.png/.pdf/.svg)")
+    p.add_argument("--color-by", **color)
+    p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
+    p.add_argument("--scene", **scene_opt)
+    p.add_argument("--frame", **frame_opt)
+    p.add_argument("--dpi", type=_positive("dpi"), default=150, help="resolution (default 150)")
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("animate", formatter_class=fmt, help="a movie of snapshots",
+                       description=_doc("Draw snapshots in time order into a GIF (Pillow) or MP4 "
+                                   "(needs ffmpeg; without it the frames are written as PNGs "
+                                   "into a folder next to the output)."),
+                       epilog="example: dem animate snaps -o run.gif --fps 10")
+    p.add_argument("snapshots", nargs="+",
+                   help="a folder of snapshots, a glob pattern in quotes, or files")
+    p.add_argument("-o", "--output", required=True, metavar="FILE", help="movie (.gif or .mp4)")
+    p.add_argument("--fps", type=_positive("fps"), default=10.0, help="frames per second (default 10)")
+    p.add_argument("--color-by", **color)
+    p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
+    p.add_argument("--scene", **scene_opt)
+    p.add_argument("--frame", **frame_opt)
+    p.add_argument("--dpi", type=_positive("dpi"), default=100, help="resolution (default 100)")
+    p.set_defaults(func=cmd_animate)
+
+    p = sub.add_parser("probes", formatter_class=fmt, help="plot a probe table",
+                       description=_doc("Plot the floor normal force (in units of the bed weight) "
+                                   "and the centre-of-mass height against time in cycles, with "
+                                   "the detected flights shaded."),
+                       epilog="example: dem probes probes.csv -o probes.png")
+    p.add_argument("table", help="probe table written by 'dem run' (.csv or .parquet)")
+    p.add_argument("-o", "--output", required=True, metavar="FILE", help="image (.png/.pdf/.svg)")
+    p.add_argument("--weight", type=_positive("weight"), default=None, metavar="NEWTON",
+                   help="bed weight M g [N] (default: the mean floor force over whole cycles)")
+    p.add_argument("--frequency", type=_positive("frequency"), default=None, metavar="HZ",
+                   help="drive frequency [Hz] (default: from the table)")
+    p.add_argument("--threshold", type=_positive("threshold"), default=0.02,
+                   help="flight while the floor force is below this fraction of the weight "
+                        "(default 0.02)")
+    p.set_defaults(func=cmd_probes)
+
+    p = sub.add_parser("export", formatter_class=fmt, help="a snapshot in another format",
+                       description=_doc("Write a snapshot as extended XYZ (ASE, OVITO), legacy VTK "
+                                   "polydata (ParaView: apply Glyph > Sphere scaled by "
+                                   "'diameter') or a LAMMPS text dump (OVITO, read_dump). "
+                                   "Positions in the lab frame, z = 0, SI units."),
+                       epilog="example: dem export snaps/snapshot_00000200.npz --format vtk "
+                              "-o bed.vtk")
+    p.add_argument("snapshot", help="snapshot file (.npz)")
+    p.add_argument("--format", required=True, choices=["xyz", "vtk", "lammps"],
+                   help="output format")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="output file (default: the snapshot's name with .xyz/.vtk/.dump)")
+    p.add_argument("--scene", **scene_opt)
+    p.set_defaults(func=cmd_export)
+    return ap
+
+
+def main(argv=None) -> int:
+    """Run the command line; returns the exit code (0 ok, 2 bad input, 1 failure)."""
+    parser = build_parser()
+    cmd = "?"
+    try:
+        args = parser.parse_args(argv)
+        cmd = args.command
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except (ValueError, FileNotFoundError) as exc:   # the library's bad-input errors
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        print(f"{PROG} {cmd}: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG} {cmd}: interrupted (a --checkpoint, if given, holds the last "
+              "completed checkpoint; rerun the same command to resume)", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        from .simulation import SimulationError
+        if isinstance(exc, (SimulationError, OSError)):
+            print(f"{PROG} {cmd}: failed: {exc}", file=sys.stderr)
+            return 1
+        raise

@@ -1,0 +1,254 @@
+"""The command lines ``python -m dem`` and ``python -m bounceball``: exit codes,
+one-line errors naming the parameter, and the files each command writes.
+A few runs go through a real subprocess; the rest call ``main(argv)``."""
+import math
+import os
+import pathlib
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import dem
+from bounceball import cli as bcli
+from dem import cli as dcli
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def run(*args, cwd=None):
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True,
+                          cwd=cwd, env=env, timeout=300)
+
+
+def one_line_error(stderr: str, *words):
+    lines = [ln for ln in stderr.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1, stderr
+    assert "Traceback" not in stderr
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+@pytest.fixture(scope="module")
+def small_scene(tmp_path_factory):
+    path = tmp_path_factory.mktemp("scene") / "bed.toml"
+    dem.Scene(n_particles=24, width=0.01, settle_time=0.02, gamma=2.5).to_toml(path)
+    return path
+
+
+# ---------------------------------------------------------------- subprocess
+# Each interpreter start imports numba, scipy and pandas (2-4 s): the default
+# suite runs four real processes (success and bad input for each command
+# line); the longer round trip is marked slow.
+def test_dem_run_in_a_subprocess_and_bad_input_exit_2(small_scene, tmp_path):
+    r = run("dem", "run", str(small_scene), "--cycles", "0.5", "--probes", "probes.csv",
+            "--snapshots", "snaps", "--snapshot-phases", "0,pi/2", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "24 particles, 0.50 cycles" in r.stderr
+    p = pd.read_csv(tmp_path / "probes.csv")
+    assert len(p) == 10 and p.cycle.iloc[-1] == pytest.approx(0.5)
+    assert {"floor_normal", "com_height", "temperature"} <= set(p.columns)
+    assert len(list((tmp_path / "snaps").glob("*.npz"))) == 1   # pi/2 at cycle 0.25; 0 at 1.0
+    r = run("dem", "run", str(small_scene), "--cycles", "-1")
+    assert r.returncode == 2
+    one_line_error(r.stderr, "--cycles", "> 0")
+
+
+def test_bounceball_diagram_in_a_subprocess(tmp_path):
+    r = run("bounceball", "diagram", "--restitution", "0.5", "--gamma", "1:5:60",
+            "-o", "diagram.png", "--csv", "diagram.csv", "--transient", "50", "--record", "20",
+            cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "diagram.png").read_bytes()[:8] == PNG_MAGIC
+    d = pd.read_csv(tmp_path / "diagram.csv")
+    assert d.gamma.nunique() <= 60 and d.gamma.min() >= 1.0 and d.gamma.max() <= 5.0
+    r = run("bounceball", "diagram", "--restitution", "1.5", "--gamma", "1:5:10", "-o", "d.png",
+            cwd=tmp_path)
+    assert r.returncode == 2
+    one_line_error(r.stderr, "--restitution", "[0.0, 1.0]")
+
+
+@pytest.mark.slow
+def test_dem_round_trip_in_subprocesses(small_scene, tmp_path):
+    r = run("dem", "--help")
+    assert r.returncode == 0
+    for cmd in ("preset", "run", "compare", "render", "animate", "export"):
+        assert cmd in r.stdout
+    r = run("dem", "preset", "table_3_1")
+    assert r.returncode == 0
+    assert dem.Scene.from_toml_text(r.stdout).to_toml() == dem.Scene.preset("table_3_1").to_toml()
+    args = ["dem", "run", str(small_scene), "--cycles", "0.5", "--probes", "probes.csv",
+            "--snapshots", "snaps", "--snapshot-phases", "0,pi/2", "--checkpoint", "ck.npz",
+            "--checkpoint-every", "0.25"]
+    assert run(*args, cwd=tmp_path).returncode == 0
+    p = pd.read_csv(tmp_path / "probes.csv")
+    args[4] = "1.0"                 # the same command with a larger total resumes
+    r = run(*args, cwd=tmp_path)
+    assert r.returncode == 0 and "resuming" in r.stderr
+    p2 = pd.read_csv(tmp_path / "probes.csv")
+    assert len(p2) == 20 and np.array_equal(p2.time.iloc[:10], p.time)
+    snaps = sorted((tmp_path / "snaps").glob("*.npz"))
+    assert [f.name for f in snaps] == ["snapshot_00000005.npz", "snapshot_00000020.npz"]
+    r = run("dem", "render", str(snaps[-1]), "-o", "bed.png", "--scene", str(small_scene),
+            "--arrows", cwd=tmp_path)
+    assert r.returncode == 0 and (tmp_path / "bed.png").read_bytes()[:8] == PNG_MAGIC
+    r = run("dem", "export", str(snaps[-1]), "--format", "vtk", "-o", "bed.vtk", cwd=tmp_path)
+    assert r.returncode == 0 and "POINTS 24 double" in (tmp_path / "bed.vtk").read_text()
+
+
+# ---------------------------------------------------------------- in process
+@pytest.mark.parametrize("argv, words", [
+    (["preset", "table_9"], ["name", "table_3_1"]),
+    (["preset", "table_4_1", "--set", "gama=3"], ["--set", "gama"]),
+    (["preset", "table_4_1", "--set", "gamma"], ["--set", "key=value"]),
+    (["run", "missing.toml", "--cycles", "1"], ["scene", "missing.toml"]),
+    (["run", "{scene}", "--cycles", "x"], ["--cycles"]),
+    (["run", "{scene}", "--cycles", "1", "--snapshot-phases", "7"], ["--snapshot-phases", "2 pi"]),
+    (["run", "{scene}", "--cycles", "1", "--snapshot-phases", "pi"], ["--snapshots"]),
+    (["run", "{scene}", "--cycles", "1", "--probes", "p.xlsx"], ["--probes", ".csv"]),
+    (["run", "{scene}", "--cycles", "1", "--set", "gamma=-2"], ["gamma"]),
+    (["run", "{scene}", "--cycles", "1", "--samples-per-cycle", "0"], ["--samples-per-cycle"]),
+    (["compare", "{scene}", "--gamma", "1:5"], ["--gamma", "start:stop:count"]),
+    (["compare", "{scene}", "--gamma", "2", "--restitution", "2"], ["--restitution", "[0, 1]"]),
+    (["compare", "{scene}", "--gamma", "2", "--cycles", "4", "--transient", "5"], ["--transient"]),
+    (["compare", "{scene}", "--gamma", "2", "--seeds", "a"], ["--seeds"]),
+    (["render", "nope.npz", "-o", "x.png"], ["nope.npz"]),
+    (["render", "{snap}", "-o", "x.jpg"], ["--output", ".png"]),
+    (["render", "{snap}", "-o", "x.png", "--color-by", "mass"], ["--color-by"]),
+    (["animate", "{snap}", "-o", "x.avi"], ["--output", ".gif"]),
+    (["animate", "{snap}", "-o", "x.gif", "--fps", "0"], ["--fps"]),
+    (["export", "{snap}", "--format", "pdb"], ["--format"]),
+    (["export", "{snap}", "--format", "vtk", "-o", "/no/such/dir/x.vtk"], ["--output", "folder"]),
+    (["probes", "nope.csv", "-o", "x.png"], ["nope.csv"]),
+    ([], ["COMMAND"]),
+])
+def test_dem_bad_input_exit_2_one_line(argv, words, small_scene, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    snap = tmp_path / "s.npz"
+    np.savez(snap, t=0.0, pos=np.zeros((1, 2)) + 0.005, vel=np.zeros((1, 2)), omega=np.zeros(1),
+             radius=np.full(1, 5e-4), mass=np.ones(1), floor_y=0.0)
+    argv = [a.format(scene=small_scene, snap=snap) for a in argv]
+    assert dcli.main(argv) == 2
+    out = capsys.readouterr()
+    one_line_error(out.err, *words)
+
+
+def test_dem_compare_animate_probes_in_process(small_scene, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = dcli.main(["compare", str(small_scene), "--gamma", "2.5", "--seeds", "0",
+                      "--cycles", "3", "--transient", "1", "--samples-per-cycle", "50",
+                      "--workers", "1", "-o", "cmp.csv", "--plot", "cmp.png"])
+    assert code == 0
+    t = pd.read_csv("cmp.csv")
+    assert list(t.gamma) == [2.5] and {"dem_flight_1", "map_flight_1"} <= set(t.columns)
+    import bounceball as bb
+    assert t.map_flight_1.iloc[0] == pytest.approx(bb.flight_times(2.5, 0.0).flight_times[0])
+    assert pathlib.Path("cmp.png").read_bytes()[:8] == PNG_MAGIC
+    # a run to stdout, then its probes plotted and its snapshots animated
+    assert dcli.main(["run", str(small_scene), "--cycles", "1", "--samples-per-cycle", "40",
+                      "--snapshots", "sn", "--snapshot-phases", "0,pi/2,pi,3pi/2"]) == 0
+    out = capsys.readouterr().out
+    pathlib.Path("probes.csv").write_text(out)
+    assert len(pd.read_csv("probes.csv")) == 40
+    assert dcli.main(["probes", "probes.csv", "-o", "probes.png"]) == 0
+    assert pathlib.Path("probes.png").read_bytes()[:8] == PNG_MAGIC
+    assert dcli.main(["animate", "sn", "-o", "run.gif", "--fps", "4"]) == 0
+    from PIL import Image
+    with Image.open("run.gif") as im:
+        assert im.n_frames == 4
+    for fmt, first in (("xyz", "24"), ("lammps", "ITEM: TIMESTEP")):
+        snap = sorted(pathlib.Path("sn").glob("*.npz"))[0]
+        assert dcli.main(["export", str(snap), "--format", fmt]) == 0
+        suffix = {"xyz": ".xyz", "lammps": ".dump"}[fmt]
+        assert snap.with_suffix(suffix).read_text().splitlines()[0] == first
+
+
+def test_dem_preset_and_resume_in_process(small_scene, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert dcli.main(["preset", "table_4_1", "--set", "gamma=3.0", "--set", "seed=2"]) == 0
+    sc = dem.Scene.from_toml_text(capsys.readouterr().out)
+    assert sc.to_toml() == dem.Scene.preset("table_4_1", gamma=3.0, seed=2).to_toml()
+    args = ["run", str(small_scene), "--cycles", "0.5", "--probes", "p.parquet",
+            "--checkpoint", "ck.npz", "--checkpoint-every", "0.25"]
+    assert dcli.main(args) == 0
+    first = pd.read_parquet("p.parquet")
+    args[3] = "1.0"
+    assert dcli.main(args) == 0
+    assert "resuming ck.npz at cycle 0.50 of 1" in capsys.readouterr().err
+    both = pd.read_parquet("p.parquet")
+    assert len(first) == 10 and len(both) == 20
+    assert np.array_equal(both.iloc[:10].to_numpy(), first.to_numpy())
+    # --restart ignores the checkpoint: a fresh run gives the first half bit for bit
+    assert dcli.main(args[:2] + ["--cycles", "0.5", "--probes", "q.csv", "--checkpoint",
+                                 "ck.npz", "--restart"]) == 0
+    assert np.array_equal(pd.read_csv("q.csv").time, first.time)
+    capsys.readouterr()
+    # a checkpoint of another scene is refused with exit 2
+    other = tmp_path / "other.toml"
+    dem.Scene(n_particles=24, width=0.01, settle_time=0.02, gamma=3.0).to_toml(other)
+    assert dcli.main(["run", str(other), "--cycles", "1", "--checkpoint", "ck.npz"]) == 2
+    one_line_error(capsys.readouterr().err, "scene")
+
+
+def test_phase_and_gamma_parsers():
+    assert dcli.parse_phase("pi/2") == pytest.approx(math.pi / 2)
+    assert dcli.parse_phase("3pi/2") == pytest.approx(1.5 * math.pi)
+    assert dcli.parse_phase("0.5pi") == pytest.approx(0.5 * math.pi)
+    assert dcli.parse_phase("1.25") == 1.25 and dcli.parse_phase("0") == 0.0
+    assert dcli.parse_phases("0, pi") == pytest.approx([0.0, math.pi])
+    assert np.allclose(dcli.parse_gammas("1:5:5"), [1, 2, 3, 4, 5])
+    assert np.allclose(dcli.parse_gammas("1.5,2,3"), [1.5, 2, 3])
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["diagram", "--restitution", "0.5", "--gamma", "5:1:10", "-o", "d.png"], ["--gamma"]),
+    (["diagram", "--restitution", "0.5", "--gamma", "1:5:10"], ["--output", "--csv"]),
+    (["diagram", "--restitution", "0.5", "--gamma", "1:5:10", "--quantity", "x", "-o", "d.png"],
+     ["--quantity"]),
+    (["thresholds", "--restitution", "-0.1"], ["--restitution"]),
+    (["thresholds", "--restitution", "0.5", "--m", "0"], ["--m"]),
+    (["attractors", "--gamma", "2", "--restitution", "0.25", "--starts", "0"], ["--starts"]),
+    (["basins", "--gamma", "-2", "--restitution", "0.25"], ["--gamma"]),
+    (["trajectory", "--gamma", "2.5", "--restitution", "0.25", "--velocity0", "-5", "-o", "t.png"],
+     ["velocity0"]),
+    (["hopper", "--dphi", "0", "-o", "h.png"], ["--dphi"]),
+    (["hopper", "-o", "h.gif"], ["--output"]),
+])
+def test_bounceball_bad_input_exit_2_one_line(argv, words, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert bcli.main(argv) == 2
+    one_line_error(capsys.readouterr().err, *words)
+
+
+def test_bounceball_commands_in_process(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert bcli.main(["thresholds", "--restitution", "0.5", "--m", "2"]) == 0
+    rows = capsys.readouterr().out.strip().splitlines()
+    assert rows[0] == "m,gamma_m,gamma_prime_m" and len(rows) == 3
+    m2 = [float(x) for x in rows[2].split(",")]
+    import bounceball as bb
+    assert m2[1:] == list(bb.thresholds(0.5, 2))
+    assert bcli.main(["attractors", "--gamma", "2", "--restitution", "0.25", "--starts", "40"]) == 0
+    t = pd.read_csv(__import__("io").StringIO(capsys.readouterr().out))
+    assert t.share.sum() == pytest.approx(1.0) and "share_err" in t and "1" in set(t.flight_times)
+    assert bcli.main(["basins", "--gamma", "2", "--restitution", "0.25", "--n-phase", "6",
+                      "--n-velocity", "4", "-o", "b.png"]) == 0
+    assert pathlib.Path("b.png").read_bytes()[:8] == PNG_MAGIC
+    for argv in (["trajectory", "--gamma", "2.5", "--restitution", "0.25", "-o", "t.png"],
+                 ["hopper", "--dphi", "0.2,0.5", "-o", "h.png"]):
+        assert bcli.main(argv) == 0
+    with pytest.raises(SystemExit) as exc:
+        bcli.main(["diagram", "--help"])
+    assert exc.value.code == 0
+    assert "start:stop:count" in capsys.readouterr().out
+
+
+def test_console_scripts_point_at_the_mains():
+    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+    assert scripts == {"dem": "dem.cli:main", "bounceball": "bounceball.cli:main"}
+    assert dcli.main is __import__("dem.cli", fromlist=["main"]).main
