@@ -43,8 +43,9 @@ def small_scene(tmp_path_factory):
 
 # ---------------------------------------------------------------- subprocess
 # Each interpreter start imports numba, scipy and pandas (2-4 s): the default
-# suite runs four real processes (success and bad input for each command
-# line); the longer round trip is marked slow.
+# suite runs three real processes (dem: success and bad input; bounceball:
+# success); the longer round trip is marked slow. Bad input of every command
+# is checked in process below.
 def test_dem_run_in_a_subprocess_and_bad_input_exit_2(small_scene, tmp_path):
     r = run("dem", "run", str(small_scene), "--cycles", "0.5", "--probes", "probes.csv",
             "--snapshots", "snaps", "--snapshot-phases", "0,pi/2", cwd=tmp_path)
@@ -67,14 +68,14 @@ def test_bounceball_diagram_in_a_subprocess(tmp_path):
     assert (tmp_path / "diagram.png").read_bytes()[:8] == PNG_MAGIC
     d = pd.read_csv(tmp_path / "diagram.csv")
     assert d.gamma.nunique() <= 60 and d.gamma.min() >= 1.0 and d.gamma.max() <= 5.0
-    r = run("bounceball", "diagram", "--restitution", "1.5", "--gamma", "1:5:10", "-o", "d.png",
-            cwd=tmp_path)
-    assert r.returncode == 2
-    one_line_error(r.stderr, "--restitution", "[0.0, 1.0]")
 
 
 @pytest.mark.slow
 def test_dem_round_trip_in_subprocesses(small_scene, tmp_path):
+    r = run("bounceball", "diagram", "--restitution", "1.5", "--gamma", "1:5:10", "-o", "d.png",
+            cwd=tmp_path)
+    assert r.returncode == 2
+    one_line_error(r.stderr, "--restitution", "[0.0, 1.0]")
     r = run("dem", "--help")
     assert r.returncode == 0
     for cmd in ("preset", "run", "compare", "render", "animate", "export"):

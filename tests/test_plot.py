@@ -342,3 +342,31 @@ def test_plot_hopper_curves_end_where_the_model_ends():
     assert len(ends) == 2
     with pytest.raises(ValueError, match="dphi"):
         bplot.plot_hopper((0.0,))
+
+
+# ---------------------------------------------------------------- figure scripts
+@pytest.mark.parametrize("script, stored", [("bench_dem", "bench_dem.json"),
+                                            ("bench_dem_energy", "bench_dem_energy.json")])
+def test_benchmark_plots_redraw_from_the_stored_json(script, stored, tmp_path, monkeypatch):
+    """The benchmarks' plot() draws the committed results without rerunning them."""
+    import importlib
+    import json
+    import pathlib
+    import sys
+    figures = pathlib.Path(__file__).resolve().parents[1] / "figures"
+    monkeypatch.syspath_prepend(str(figures))
+    with matplotlib.rc_context():
+        mod = importlib.import_module(script)
+        saved = []
+        monkeypatch.setattr(mod, "save", lambda fig, name: saved.append(
+            dplot.save_figure(fig, tmp_path / name)))
+        results = json.loads((figures / stored).read_text())
+        if script == "bench_dem":
+            mod.plot(results, "bench_dem")
+        else:
+            mod.plot(results)
+    assert len(saved) == 1 and saved[0].read_bytes()[:8] == PNG_MAGIC
+    fig = plt.gcf()
+    titles = [a.get_title() for a in fig.axes]
+    assert not any("60 cycles in" in t for t in titles)      # numbers live in the JSON
+    sys.modules.pop(script, None)
