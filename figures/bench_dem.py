@@ -14,13 +14,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import re
 import resource
 import shutil
 import subprocess
-import sys
 import tempfile
 import time
 
@@ -88,7 +86,7 @@ def lammps_input(sim: dem.Simulation, steps: int, folder: str) -> str:
     # this LAMMPS (29 Sep 2021) turns a data-file density into 4/3 pi r^3 rho even in
     # 2D, i.e. sphere mass as in the thesis (checked: total mass matches dem's)
     lines = ["LAMMPS data: dem Table 2.3 bed", "", f"{n} atoms", "1 atom types", "",
-             f"0 {sc.width} xlo xhi", f"-0.005 0.5 ylo yhi", "-0.0005 0.0005 zlo zhi", "",
+             f"0 {sc.width} xlo xhi", "-0.005 0.5 ylo yhi", "-0.0005 0.0005 zlo zhi", "",
              "Atoms # sphere", ""]
     for i in range(n):
         lines.append(f"{i + 1} 1 {2 * sim.radius[i]:.17g} {sc.density:.17g} "

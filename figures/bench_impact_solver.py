@@ -12,9 +12,6 @@ import argparse
 import json
 import math
 import os
-import subprocess
-import sys
-import tempfile
 import time
 
 import matplotlib.pyplot as plt

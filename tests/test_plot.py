@@ -91,7 +91,7 @@ def test_draw_bed_arrows_are_velocities_times_the_scale():
     q = [c for c in ax.collections if c.get_gid() == "arrows"][0]
     assert np.allclose(q.U, s["vel"][:, 0] * 0.01) and np.allclose(q.V, s["vel"][:, 1] * 0.01)
     tips = s["pos"] + 0.01 * s["vel"]
-    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    (x0, x1), (_, y1) = ax.get_xlim(), ax.get_ylim()
     assert x0 <= tips[:, 0].min() and tips[:, 0].max() <= x1 and tips[:, 1].max() <= y1
 
 

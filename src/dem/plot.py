@@ -101,7 +101,7 @@ def _bed_limits(bed: BedState, pos: np.ndarray, walls, margin: float):
     r = bed.radii
     xs = [(pos[:, 0] - r).min(), (pos[:, 0] + r).max()] if bed.n else [0.0, 1.0]
     ys = [(pos[:, 1] - r).min(), (pos[:, 1] + r).max()] if bed.n else [0.0, 1.0]
-    for a, b, line, name in walls:
+    for a, b, line, _name in walls:
         horizontal = abs(a[1] - b[1]) < 1e-12 * max(1.0, abs(a[1]))
         if not line or not horizontal:
             xs += [a[0], b[0]]
