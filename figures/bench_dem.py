@@ -276,7 +276,11 @@ def restitution_vs_dt() -> pd.DataFrame:
 
 
 # ----------------------------------------------------------------- chart
-def plot(results: dict, beds: pd.DataFrame, sc_df: pd.DataFrame, rest: pd.DataFrame, stem: str):
+def plot(results: dict, stem: str) -> None:
+    """The chart, from the results dict alone (``--plot-only`` redraws the stored JSON)."""
+    beds = pd.DataFrame(results["beds"])
+    sc_df = pd.DataFrame(results["scaling"])
+    rest = pd.DataFrame(results["restitution_vs_dt"])
     fig, ax = plt.subplots(2, 2, figsize=(11, 7.5))
     a = ax[0, 0]
     labels = list(dict.fromkeys(beds.bed))
@@ -337,8 +341,13 @@ def plot(results: dict, beds: pd.DataFrame, sc_df: pd.DataFrame, rest: pd.DataFr
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="short runs (used by make figures)")
+    ap.add_argument("--plot-only", action="store_true", help="redraw the chart from the JSON")
     args = ap.parse_args()
     q = args.quick
+    stem = "bench_dem_quick" if q else "bench_dem"
+    if args.plot_only:
+        plot(json.loads((HERE / f"{stem}.json").read_text()), stem)
+        return
     results = {"machine": {"cpus": os.cpu_count(), "numba_threads": MAX_THREADS,
                            "threading_layer": None}, "quick": q}
     results["compile"] = compile_time()
@@ -372,14 +381,13 @@ def main():
                                for p in ("table_6_1", "table_7_1")]
     rest = restitution_vs_dt()
     results["restitution_vs_dt"] = rest.to_dict(orient="records")
-    stem = "bench_dem_quick" if q else "bench_dem"
     (HERE / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
     sc_df.to_csv(HERE / f"{stem}.csv", index=False)
     print(json.dumps({k: v for k, v in results.items()
                       if k not in ("scaling", "restitution_vs_dt", "beds")}, indent=1, default=float))
     print(beds.to_string())
     print(sc_df.to_string())
-    plot(results, beds, sc_df, rest, stem)
+    plot(results, stem)
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ from .scene import PRESETS, Scene
 from .simulation import RunResult, Simulation, SimulationError
 from .state import Status
 from .tables import table_names, thesis_table
-from . import measure
+from . import export, measure, plot
 from .compare import Comparison, compare, effective_restitution, measure_flights, rest_height
 from .sweep import grid, run_sweep
 from . import convection, fields
