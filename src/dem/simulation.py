@@ -243,15 +243,15 @@ class Simulation:
         """
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
-        pos = np.asarray(positions, dtype=float)
+        pos = _finite_array("positions", positions)
         if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1:
             raise ValueError(f"positions must have shape (N, 2) with N >= 1, got {pos.shape}")
         n = pos.shape[0]
         if diameters is None:
             diam = np.full(n, scene.d_mean)
         else:
-            diam = np.asarray(diameters, dtype=float)
-            if diam.shape != (n,) or not np.all(np.isfinite(diam)) or np.any(diam <= 0):
+            diam = _finite_array("diameters", diameters)
+            if diam.shape != (n,) or np.any(diam <= 0):
                 raise ValueError(f"diameters must be {n} finite positive values [m]")
             lo, hi = scene.d_min * (1 - 1e-9), scene.d_max * (1 + 1e-9)
             if diam.min() < lo or diam.max() > hi:
@@ -259,29 +259,46 @@ class Simulation:
                     f"diameters must lie in the scene's [d_min, d_max] = [{scene.d_min:g}, "
                     f"{scene.d_max:g}] m (the contact constants and time step follow from "
                     f"them); got [{diam.min():g}, {diam.max():g}] m")
+        vel = np.zeros((n, 2)) if velocities is None else _finite_array("velocities", velocities)
+        om = np.zeros(n) if spins is None else _finite_array("spins", spins)
+        if vel.shape != (n, 2):
+            raise ValueError(f"velocities must have shape {(n, 2)}, got {vel.shape}")
+        if om.shape != (n,):
+            raise ValueError(f"spins must have shape {(n,)}, got {om.shape}")
         sc = scene.replace(n_particles=n, settle_time=0.0)
         sim = cls(sc, samples_per_cycle, threads)
-        sim.set_state(pos=pos, vel=np.zeros((n, 2)) if velocities is None else velocities,
-                      omega=np.zeros(n) if spins is None else spins, diameters=diam)
+        sim.set_state(positions=pos, velocities=vel, spins=om, diameters=diam)
         return sim
 
-    def set_state(self, pos=None, vel=None, omega=None, diameters=None) -> None:
+    def set_state(self, positions=None, velocities=None, spins=None, diameters=None, *,
+                  pos=None, vel=None, omega=None) -> None:
         """Replace positions [m], velocities [m/s], spins [rad/s] or diameters
         [m] (masses and inertias follow); rebuilds the neighbour list and
-        clears contact history."""
+        clears contact history. ``pos``, ``vel``, ``omega`` are the engine's
+        short names for the first three."""
         n = self.scene.n_particles
         p = self.particles
-        new = {"pos": p.pos, "vel": p.vel, "omega": p.omega, "diameters": 2.0 * p.radius}
-        for name, val, shape in (("pos", pos, (n, 2)), ("vel", vel, (n, 2)), ("omega", omega, (n,)),
-                                 ("diameters", diameters, (n,))):
+        new = {"positions": p.pos, "velocities": p.vel, "spins": p.omega,
+               "diameters": 2.0 * p.radius}
+        given = (("positions", positions, "pos", pos, (n, 2)),
+                 ("velocities", velocities, "vel", vel, (n, 2)),
+                 ("spins", spins, "omega", omega, (n,)),
+                 ("diameters", diameters, "", None, (n,)))
+        for name, val, short, short_val, shape in given:
+            if val is not None and short_val is not None:
+                raise TypeError(f"give {name} or {short}, not both")
+            label = name if short_val is None else short
+            val = val if short_val is None else short_val
             if val is None:
                 continue
-            arr = np.array(val, dtype=float)
-            if arr.shape != shape or not np.all(np.isfinite(arr)):
-                raise ValueError(f"{name} must be a finite array of shape {shape}")
+            arr = _finite_array(label, val)
+            if arr.shape != shape:
+                raise ValueError(f"{label} must be a finite array of shape {shape}, got {arr.shape}")
             if name == "diameters" and np.any(arr <= 0):
                 raise ValueError("diameters must be positive")
             new[name] = arr
+        pos, vel, omega = new["positions"], new["velocities"], new["spins"]
+        new["pos"], new["vel"], new["omega"] = pos, vel, omega
         rebuilds = self.stats
         if diameters is None:           # keep masses bitwise (no recomputation)
             self.particles = particles(new["pos"], new["vel"], new["omega"], p.radius, p.mass,
@@ -720,6 +737,17 @@ class Simulation:
         """Run ``cycles`` more drive cycles (options as for :meth:`run`)."""
         check_real("cycles", cycles, low=0.0, low_open=True)
         return self.run(self.cycle_index / self.samples_per_cycle + cycles, **options)
+
+
+def _finite_array(name: str, value) -> np.ndarray:
+    """``value`` as a float array, or ``ValueError`` naming ``name``."""
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers, got {value!r:.60}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
 
 
 def _check_writable_dir(name: str, folder) -> None:
