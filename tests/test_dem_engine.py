@@ -161,3 +161,40 @@ def test_run_for_adds_cycles():
     sim.run(1.0, progress=False)
     r = sim.run_for(1.0, progress=False)
     assert len(r.probes) == 8 and r.probes["cycle"].iloc[-1] == pytest.approx(2.0)
+
+
+def test_wall_collision_counter_counts_bounces():
+    """A disc bouncing on the floor: one collision per bounce, at the right
+    times (ballistic flights between them, shrinking by e each bounce)."""
+    e, h0, g = 0.8, 5e-3, 9.81
+    sc = dem.Scene(n_particles=1, d_min=1e-3, d_max=1e-3, width=0.02, gamma=0.0,
+                   settle_time=0.0, e_pw=e, mu_pw=0.0, mu_pp=0.0, frequency=20.0)
+    sim = dem.Simulation(sc, samples_per_cycle=200, threads=1)
+    sim.set_state(positions=[[0.01, 0.5e-3 + h0]], velocities=[[0.0, 0.0]])
+    res = sim.run(4.0, progress=False)              # 0.2 s
+    p = res.probes
+    hits = p.time[p.floor_collisions > 0].to_numpy()
+    v = np.sqrt(2 * g * h0)
+    t, expect = np.sqrt(2 * h0 / g), []
+    while t < 0.2:
+        expect.append(t)
+        v *= e
+        t += 2 * v / g
+    assert int(p.floor_collisions.sum()) == len(expect)
+    assert np.allclose(hits, expect, atol=2e-3)     # (flights 25-50 ms apart)
+    assert p.left_collisions.sum() == 0 and p.right_collisions.sum() == 0
+    assert set(p.floor_contacts.unique()) <= {0, 1}
+
+
+def test_wall_collisions_alternate_between_side_walls():
+    sc = dem.Scene(n_particles=1, d_min=1e-3, d_max=1e-3, width=0.01, gamma=0.0, gravity=0.0,
+                   settle_time=0.0, e_pw=1.0, mu_pw=0.0, mu_pp=0.0, frequency=20.0,
+                   init_speed=0.0)
+    sim = dem.Simulation(sc, samples_per_cycle=100, threads=1)
+    sim.set_state(positions=[[0.005, 0.005]], velocities=[[0.5, 0.0]])
+    res = sim.run(2.0, progress=False)     # 0.1 s: hits at 9, 27, 45, 63, 81, 99 ms
+    p = res.probes
+    assert int(p.right_collisions.sum()) == 3 and int(p.left_collisions.sum()) == 3
+    order = [w for _, r in p.iterrows() for w in ("left", "right") if r[f"{w}_collisions"]]
+    assert order == ["right", "left"] * 3
+    assert res.trustworthy, res.flags                # e = 1: energy kept, no flag

@@ -39,7 +39,9 @@ def trajectory_hash(name: str, cycles: float = 2.0) -> str:
     h = hashlib.sha256()
     for arr in (sim.pos, sim.vel, sim.omega):
         h.update(np.ascontiguousarray(arr).tobytes())
-    h.update(np.ascontiguousarray(res.probes.to_numpy(dtype=float)).tobytes())
+    # the probe columns of the reference engine (later columns add information, not physics)
+    cols = [c for c in res.probes.columns if not c.endswith(("_contacts", "_collisions"))]
+    h.update(np.ascontiguousarray(res.probes[cols].to_numpy(dtype=float)).tobytes())
     return h.hexdigest()[:16]
 
 

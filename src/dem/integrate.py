@@ -71,14 +71,14 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
     kn_w, nu_w, ks_w, mu_w = model.wall
     if friction is None:
         _force_chunks(p.pos, p.vel, p.v_eval, p.w_eval, p.radius, p.mass, nb.start, nb.partner,
-                      nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.chunks, fb.force,
-                      fb.wall_force, fb.counts, None, walls.a, walls.b, walls.kind,
+                      nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.chunks,
+                      fb.force, fb.wall_force, fb.counts, fb.wall_counts, None, walls.a, walls.b, walls.kind,
                       kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic, model.box_w,
                       model.warn_overlap, a_v, a_h, w_d, t, dt)
     else:
         _force_chunks(p.pos, p.vel, p.v_eval, p.w_eval, p.radius, p.mass, nb.start, nb.partner,
-                      nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.chunks, fb.force,
-                      fb.wall_force, fb.counts, friction.torque, walls.a, walls.b, walls.kind,
+                      nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.chunks,
+                      fb.force, fb.wall_force, fb.counts, fb.wall_counts, friction.torque, walls.a, walls.b, walls.kind,
                       kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic, model.box_w,
                       model.warn_overlap, a_v, a_h, w_d, t, dt)
 
@@ -91,7 +91,8 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 
 @njit(cache=True, parallel=True)
 def _force_chunks(pos, vel, v_eval, w_eval, radius, mass, start, partner, hist, wstart, wlist,
-                  wall_hist, chunks, force_buf, wall_force_buf, counts, torque, wall_a, wall_b,
+                  wall_hist, wall_touch, chunks, force_buf, wall_force_buf, counts, wall_counts,
+                  torque, wall_a, wall_b,
                   wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w, warn,
                   a_v, a_h, w_d, t, dt):
     frictional = torque is not None
@@ -103,6 +104,7 @@ def _force_chunks(pos, vel, v_eval, w_eval, radius, mass, start, partner, hist, 
     wvy = a_v * cs
     n_chunks = chunks.shape[0] - 1
     for c in prange(n_chunks):
+        wall_counts[c, :, :] = 0
         n_contacts = 0
         n_large = 0
         max_ratio = 0.0
@@ -160,6 +162,13 @@ def _force_chunks(pos, vel, v_eval, w_eval, radius, mass, start, partner, hist, 
                     ri, ri, ri, 0.0, 1.0,
                     wvx - v_eval[i, 0], wvy - v_eval[i, 1], wvx - vel[i, 0], wvy - vel[i, 1],
                     mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional)
+                if state == TOUCH:                 # contact and collision counts per wall
+                    wall_counts[c, w, 0] += 1
+                    if wall_touch[i, w] == 0 and dt > 0.0:
+                        wall_counts[c, w, 1] += 1
+                    wall_touch[i, w] = 1
+                else:
+                    wall_touch[i, w] = 0
                 if state == FAR:
                     if torque is not None:
                         if wall_hist[i, w] != 0.0:
@@ -315,6 +324,14 @@ def _reduce_counts(fb, stats):
                 s += fb.wall_force[c, w, k]
             fb.total_wall_force[w, k] = s
     fb.wall_force[:, :, :] = 0.0
+    for w in range(fb.wall_contacts.shape[0]):
+        touching = 0
+        begun = 0
+        for c in range(fb.wall_counts.shape[0]):
+            touching += fb.wall_counts[c, w, 0]
+            begun += fb.wall_counts[c, w, 1]
+        fb.wall_contacts[w] = touching
+        fb.wall_collisions[w] += begun
     stats.large_overlaps[0] += n_large
     stats.max_overlap[0] = max(stats.max_overlap[0], max_ratio)
     stats.contacts[0] = n_contacts

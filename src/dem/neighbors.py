@@ -150,11 +150,11 @@ def carry_history(old_start, old_partner, old_hist, start, partner):
 
 @njit(cache=True, parallel=True)
 def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offset_y, skin,
-                          wall_hist):
+                          wall_hist, wall_touch):
     """For each particle, the walls closer than ``r + skin`` (CSR ``wstart``,
     ``wlist``). Until the particle moves a skin relative to the walls no
-    other wall can touch it; history of walls dropped from a particle's list
-    is cleared (they are not in contact)."""
+    other wall can touch it; history and touch flags of walls dropped from a
+    particle's list are cleared (they are not in contact)."""
     n = pos.shape[0]
     nw = wall_a.shape[0]
     near = np.zeros((n, nw), np.bool_)
@@ -176,6 +176,7 @@ def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offs
                 counts[i] += 1
             else:
                 wall_hist[i, w] = 0.0
+                wall_touch[i, w] = 0
     wstart = np.zeros(n + 1, np.int64)
     for i in range(n):
         wstart[i + 1] = wstart[i] + counts[i]
@@ -216,13 +217,13 @@ def rebuild(pos, radius, nb, walls, skin, periodic, box_w, offset_x, offset_y):
     start, partner = build_pairs(pos, radius, skin, periodic, box_w)
     hist = carry_history(nb.start, nb.partner, nb.hist, start, partner)
     wstart, wlist = build_wall_candidates(pos, radius, walls.a, walls.b, walls.kind, offset_x,
-                                          offset_y, skin, nb.wall_hist)
+                                          offset_y, skin, nb.wall_hist, nb.wall_touch)
     nb.pos_built[:, :] = pos
     nb.offset_built[0] = offset_x
     nb.offset_built[1] = offset_y
     chunks = work_chunks(start, wstart, nb.chunks.shape[0] - 1)
-    return Neighbours(start, partner, hist, wstart, wlist, nb.wall_hist, nb.pos_built,
-                      nb.offset_built, chunks)
+    return Neighbours(start, partner, hist, wstart, wlist, nb.wall_hist, nb.wall_touch,
+                      nb.pos_built, nb.offset_built, chunks)
 
 
 def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbours:
@@ -239,8 +240,10 @@ def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbo
     n = pos.shape[0]
     start, partner = build_pairs(pos, radius, skin, periodic, box_w)
     wall_hist = np.zeros((n, walls.a.shape[0]))
+    wall_touch = np.zeros((n, walls.a.shape[0]), np.uint8)
     wstart, wlist = build_wall_candidates(pos, radius, walls.a, walls.b, walls.kind,
-                                          float(offset[0]), float(offset[1]), skin, wall_hist)
+                                          float(offset[0]), float(offset[1]), skin, wall_hist,
+                                          wall_touch)
     return Neighbours(start, partner, np.zeros(partner.shape[0]), wstart, wlist, wall_hist,
-                      pos.copy(), np.array(offset, dtype=float),
+                      wall_touch, pos.copy(), np.array(offset, dtype=float),
                       work_chunks(start, wstart, int(threads)))

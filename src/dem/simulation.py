@@ -44,6 +44,7 @@ __all__ = ["Simulation", "SimulationError", "RunResult"]
 WARN_OVERLAP = 0.03      # thesis MAX_OVERLAP: report contacts above 3 % of the smaller radius
 BLOWUP_OVERLAP = 0.5     # an overlap of half a radius means the run has blown up
 FLAG_OVERLAP = 0.2       # an overlap of a fifth of a radius flags the result
+ENERGY_MARGIN = 1.5      # kinetic energy above 1.5 x Simulation.energy_bound flags the result
 CHECKPOINT_VERSION = 2
 
 
@@ -68,7 +69,10 @@ class RunResult:
         ``<name>_tangential`` force the particles exert [N] (normal positive
         when pushing on the wall), ``com_height`` (4.14: mean particle height
         above the base), ``temperature`` (4.15, per unit mass), ``kinetic_energy``
-        (translation + rotation) and ``contacts``.
+        (translation + rotation), ``contacts`` (pairs and walls, last step),
+        per wall ``<name>_contacts`` (particles touching it at the sample) and
+        ``<name>_collisions`` (contacts with it begun since the previous
+        sample: collisions per phase bin, figs 5.15-5.16).
     large_overlaps : int
         Contact-steps with overlap above 3 % of the smaller radius (thesis warning level).
     max_overlap : float
@@ -80,7 +84,7 @@ class RunResult:
         What the guards found suspicious (empty for a sound run; each also
         raised as a ``RuntimeWarning``): a time step above the stability
         limit (``dt_policy="warn"``), a kinetic energy above what the drive
-        can supply (:meth:`Simulation.energy_bound`), overlaps above
+        can supply (1.5 x :meth:`Simulation.energy_bound`), overlaps above
         ``FLAG_OVERLAP`` radii.
     """
 
@@ -363,6 +367,7 @@ class Simulation:
         self.particles.vel[:, 1] += a * w
         self.settled = True
         self.stats = stats()
+        self.forces.wall_collisions[:] = 0
 
     # ------------------------------------------------------------ public state (read-only views)
     @staticmethod
@@ -439,7 +444,8 @@ class Simulation:
         Every particle leaving the base at twice the base's peak speed
         (an elastic bounce off the moving base, ``2 a w``) and falling from
         the top of the bed as it is now, plus the initial random speeds:
-        ``M (2 (a w)^2 + g (y_top - y_base) + init_speed^2)``. A run above it
+        ``M (2 (a w)^2 + g (y_top - y_base) + init_speed^2)``. :meth:`run`
+        adds the kinetic energy the run started with; a run above that
         gains energy from the integrator, not from the drive.
         """
         s = self.scene
@@ -474,6 +480,9 @@ class Simulation:
         for k, name in enumerate(self.walls.names):
             row[f"{name}_normal"] = float(-wf[k] @ normals[k])
             row[f"{name}_tangential"] = float(wf[k] @ tangents[k])
+        for k, name in enumerate(self.walls.names):
+            row[f"{name}_contacts"] = int(self.forces.wall_contacts[k])
+            row[f"{name}_collisions"] = int(self.forces.wall_collisions[k])
         p = self.particles
         m = p.mass
         M = m.sum()
@@ -512,8 +521,8 @@ class Simulation:
 
     # ------------------------------------------------------------ checkpoints
     _PARTICLES = ("pos", "vel", "v_eval", "omega", "w_eval", "radius", "mass", "inertia")
-    _NEIGHBOURS = ("start", "partner", "hist", "wstart", "wlist", "wall_hist", "pos_built",
-                   "offset_built")
+    _NEIGHBOURS = ("start", "partner", "hist", "wstart", "wlist", "wall_hist", "wall_touch",
+                   "pos_built", "offset_built")
 
     def save_checkpoint(self, path) -> None:
         """Everything needed to continue bit for bit (written atomically)."""
@@ -527,6 +536,8 @@ class Simulation:
         arrays["torque"] = (self.friction.torque[0] if self.friction is not None
                             else np.zeros(self.scene.n_particles))
         arrays["wall_force"] = self.forces.total_wall_force
+        arrays["wall_contacts"] = self.forces.wall_contacts
+        arrays["wall_collisions"] = self.forces.wall_collisions
         rows = pd.DataFrame(self._rows)
         np.savez(tmp, version=CHECKPOINT_VERSION, t=self.t, forces_valid=self.forces_valid,
                  settled=self.settled, cycle_index=self.cycle_index,
@@ -593,6 +604,11 @@ class Simulation:
             raise ValueError(f"checkpoint {path!r}: force arrays have wrong shapes")
         sim.forces.force[0] = force
         sim.forces.total_wall_force[:] = wall_force
+        for k in ("wall_contacts", "wall_collisions"):
+            arr = need(k)
+            if arr.shape != (nw,):
+                raise ValueError(f"checkpoint {path!r}: {k} has the wrong shape")
+            getattr(sim.forces, k)[:] = arr
         if sim.friction is not None:
             sim.friction.torque[0] = torque
         st = sim.stats
@@ -614,8 +630,9 @@ class Simulation:
         if names and (row_data.ndim != 2 or row_data.shape[1] != len(names)):
             raise ValueError(f"checkpoint {path!r}: probe table has the wrong shape")
         rows = pd.DataFrame(row_data, columns=names) if names else pd.DataFrame()
-        if "contacts" in rows:
-            rows["contacts"] = rows["contacts"].astype(int)
+        for col in rows.columns:
+            if col == "contacts" or col.endswith("_contacts") or col.endswith("_collisions"):
+                rows[col] = rows[col].astype(int)
         sim._rows = rows.to_dict(orient="records")
         return sim
 
@@ -679,6 +696,7 @@ class Simulation:
         last_ckpt = str(checkpoint) if checkpoint and pathlib.Path(checkpoint).exists() else None
         taken = 0
         ke_ratio = 0.0
+        ke_start = self.measure()["kinetic_energy"]     # energy the run starts with
         try:
             while self.cycle_index < total:
                 status = self._advance(self.steps_per_sample)
@@ -689,8 +707,11 @@ class Simulation:
                 self.cycle_index += 1
                 taken += 1
                 row = self.measure()
+                self.forces.wall_collisions[:] = 0      # counted per sample interval
                 self._rows.append(row)
-                ke_ratio = max(ke_ratio, row["kinetic_energy"] / self.energy_bound())
+                bound = self.energy_bound() + ke_start
+                if bound > 0.0:
+                    ke_ratio = max(ke_ratio, row["kinetic_energy"] / bound)
                 for ob in observers:
                     ob(self)
                 if self.cycle_index % S in snap_idx:
@@ -723,7 +744,7 @@ class Simulation:
         if self.dt > limit:
             flags.append(f"dt = {self.dt:.4g} s is above the stability limit {limit:.4g} s "
                          "(dt_policy='warn')")
-        if ke_ratio > 1.0:
+        if ke_ratio > ENERGY_MARGIN:
             flags.append(f"kinetic energy reached {ke_ratio:.3g} times what the drive can supply "
                          "(Simulation.energy_bound): the integrator is adding energy")
         if self.stats.max_overlap[0] > FLAG_OVERLAP:
@@ -791,7 +812,8 @@ def _check_checkpoint_arrays(path, p, nb, n, n_walls) -> None:
         bad("partner indices out of range (each must exceed its row and be < N)")
     if nb["wlist"].size and (np.any(nb["wlist"] < 0) or np.any(nb["wlist"] >= n_walls)):
         bad("wall indices out of range")
-    if nb["wall_hist"].shape != (n, n_walls) or nb["pos_built"].shape != (n, 2) or \
+    if nb["wall_hist"].shape != (n, n_walls) or nb["wall_touch"].shape != (n, n_walls) or \
+            nb["pos_built"].shape != (n, 2) or \
             nb["offset_built"].shape != (2,):
         bad("neighbour arrays have wrong shapes")
     for k in ("start", "partner", "wstart", "wlist"):

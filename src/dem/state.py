@@ -80,6 +80,7 @@ class Neighbours(NamedTuple):
     wstart: np.ndarray       # (N+1,) CSR rows of each particle's candidate walls
     wlist: np.ndarray        # candidate wall indices
     wall_hist: np.ndarray    # (N, W) tangential spring of particle i on wall w [m]
+    wall_touch: np.ndarray   # (N, W) uint8: particle i touched wall w in the last step
     pos_built: np.ndarray    # (N, 2) positions at the last build
     offset_built: np.ndarray  # (2,) container offset at the last build
     chunks: np.ndarray       # (T+1,) row bounds of the per-thread chunks
@@ -89,7 +90,10 @@ class Forces(NamedTuple):
     force: np.ndarray        # (T, N, 2) per-thread contact forces [N]
     wall_force: np.ndarray   # (T, W, 2) per-thread force on each wall (by the particles)
     counts: np.ndarray       # (T, 3) per thread: contacts, contacts above warn_overlap, max ratio
+    wall_counts: np.ndarray  # (T, W, 2) per thread: particles touching wall w, collisions begun
     total_wall_force: np.ndarray  # (W, 2) force on each wall in the last step
+    wall_contacts: np.ndarray     # (W,) particles touching each wall in the last step
+    wall_collisions: np.ndarray   # (W,) collisions begun on each wall since the last reset
 
 
 class Friction(NamedTuple):
@@ -144,7 +148,9 @@ def particles(pos, vel, omega, radius, mass, inertia) -> Particles:
 def forces(threads: int, n: int, n_walls: int) -> Forces:
     """Zeroed per-thread buffers for ``threads`` threads."""
     return Forces(np.zeros((threads, n, 2)), np.zeros((threads, n_walls, 2)),
-                  np.zeros((threads, 3)), np.zeros((n_walls, 2)))
+                  np.zeros((threads, 3)), np.zeros((threads, n_walls, 2), np.int64),
+                  np.zeros((n_walls, 2)), np.zeros(n_walls, np.int64),
+                  np.zeros(n_walls, np.int64))
 
 
 def stats() -> Stats:
