@@ -7,3 +7,11 @@ from hypothesis import settings
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+# One numba thread unless a test asks for more (Simulation(threads=...)): a
+# shared or loaded machine makes OpenMP teams wait on each other, and most
+# tests are about physics, not speed. The thread tests pass threads= and set
+# numba's thread count themselves.
+import numba  # noqa: E402
+
+numba.set_num_threads(1)
