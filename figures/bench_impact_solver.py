@@ -49,7 +49,7 @@ def throughput(e: float, threads: int, n_gamma: int = 200, n_flights: int = 5000
     best = math.inf
     for _ in range(3):
         t = time.perf_counter()
-        _, _, _, imp = sweep(gammas, e, 0.0, 0.0, 0, n_flights, 0, 1e-13, 1e-13)
+        _, _, _, imp, _ = sweep(gammas, e, 0.0, 0.0, 0, n_flights, 0, 1e-13, 1e-13)
         best = min(best, time.perf_counter() - t)
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     n = int(imp.sum())

@@ -11,8 +11,8 @@ import pandas as pd
 from ._checks import check_gamma, check_int, check_real, check_restitution
 from .flight import DEFAULT_TOL, TWO_PI
 from .impact import DEFAULT_CHATTER_TOL
-from .mapping import lyapunov_kernel, run_orbit
-from .orbit import start_state
+from .mapping import SOLVER_FAILED, lyapunov_kernel, run_orbit
+from .orbit import raise_solver_failure, start_state
 
 __all__ = ["Attractor", "flight_times", "attractors", "lyapunov_exponent"]
 
@@ -90,6 +90,15 @@ def _distinct(values: np.ndarray, tol: float) -> np.ndarray:
     return v[keep]
 
 
+def _lyapunov(gamma, restitution, theta0, u0, n_transient, n_record, tol, chatter_tol) -> float:
+    lam, status = lyapunov_kernel(gamma, restitution, theta0, u0, n_transient, n_record, tol,
+                                  chatter_tol)
+    if status == SOLVER_FAILED:
+        raise RuntimeError(f"bounceball: the landing solver did not converge (gamma={gamma!r}, "
+                           f"restitution={restitution!r}); this is a bug, please report the input")
+    return float(lam)
+
+
 def flight_times(gamma: float, restitution: float, phase0: float = 0.0,
                  velocity0: float | None = None, *, n_transient: int = 2000,
                  n_record: int = 600, max_period: int = 128, period_tol: float = 1e-7,
@@ -137,8 +146,11 @@ def flight_times(gamma: float, restitution: float, phase0: float = 0.0,
     while True:
         n_total = n_transient + n_record
         (to_k, to_th, to_u, la_k, la_th, la_w, tau, outcome, wait, _apex, _steps, n_done,
-         wait0) = run_orbit(gamma, restitution, np.int64(k0), th0, u0, n_total, tol,
-                            chatter_tol, False)
+         wait0, status) = run_orbit(gamma, restitution, np.int64(k0), th0, u0, n_total, tol,
+                                    chatter_tol, False)
+        if status == SOLVER_FAILED:
+            raise_solver_failure(gamma, restitution, to_k[n_done], to_th[n_done],
+                                 to_u[n_done], int(n_done))
         if wait0 == math.inf or n_done < n_total:
             return Attractor(gamma, restitution, "rest", None, None, empty, empty, 0,
                              bool(np.any(outcome[:n_done] == 1)), True, -math.inf)
@@ -148,8 +160,8 @@ def flight_times(gamma: float, restitution: float, phase0: float = 0.0,
         if p is not None or 2 * n_transient > max_transient:
             break
         n_transient = max(2 * n_transient, 1000)
-    lam = float(lyapunov_kernel(gamma, restitution, th0 + TWO_PI * k0, u0, n_transient,
-                                n_record, tol, chatter_tol))
+    lam = _lyapunov(gamma, restitution, th0 + TWO_PI * k0, u0, n_transient, n_record, tol,
+                    chatter_tol)
     if p is None:
         long = ft >= min_flight_time
         kind = "chaotic" if lam > 1e-3 else "aperiodic"
@@ -179,8 +191,8 @@ def lyapunov_exponent(gamma: float, restitution: float, phase0: float = 0.0,
     n_transient = check_int("n_transient", n_transient, 0)
     n_record = check_int("n_record", n_record, 1)
     k0, th0, u0 = start_state(gamma, phase0, velocity0)
-    return float(lyapunov_kernel(gamma, restitution, th0 + TWO_PI * k0, u0, n_transient,
-                                 n_record, tol, chatter_tol))
+    return _lyapunov(gamma, restitution, th0 + TWO_PI * k0, u0, n_transient, n_record, tol,
+                     chatter_tol)
 
 
 def attractors(gamma: float, restitution: float, n_starts: int = 64, *, seed: int = 0,

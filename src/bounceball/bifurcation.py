@@ -10,11 +10,12 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from ._checks import check_gammas, check_int, check_real, check_restitution
-from .flight import DEFAULT_TOL, TWO_PI, first_landing
+from .attractor import _lyapunov
+from .flight import DEFAULT_TOL, TWO_PI, landing
 from .fixed_points import thresholds
 from .impact import DEFAULT_CHATTER_TOL
-from .mapping import (Q_FLIGHT_TIME, Q_IMPACT_PHASE, Q_IMPACT_VELOCITY, Q_SEPARATION,
-                      lyapunov_kernel, sweep)
+from .mapping import (OK, Q_FLIGHT_TIME, Q_IMPACT_PHASE, Q_IMPACT_VELOCITY, Q_SEPARATION,
+                      sweep)
 from .orbit import start_state
 
 __all__ = ["bifurcation_diagram", "lyapunov_sweep", "gamma_flight_reaches_period",
@@ -26,6 +27,14 @@ QUANTITIES = {
     "separation": (Q_SEPARATION, "largest ball-plate separation in a flight, P units (fig 4.7)"),
     "impact_velocity": (Q_IMPACT_VELOCITY, "relative velocity just before impact"),
 }
+
+
+def _check_sweep_failure(status, gammas, restitution):
+    bad = np.flatnonzero(status != OK)
+    if bad.size:
+        raise RuntimeError(
+            f"bounceball: the landing solver did not converge at gamma={float(gammas[bad[0]])!r}, "
+            f"restitution={restitution!r}; this is a bug, please report the input")
 
 
 def bifurcation_diagram(gammas, restitution: float, quantity: str = "flight_time", *,
@@ -75,15 +84,17 @@ def bifurcation_diagram(gammas, restitution: float, quantity: str = "flight_time
     same_u = len({round(s[2], 15) for s in starts}) == 1
     if same_u:
         k0, th0, u0 = starts[0]
-        vals, fts, n_valid, imp = sweep(g, e, th0 + TWO_PI * k0, u0, n_transient, n_record,
-                                        code, tol, chatter_tol)
+        vals, fts, n_valid, imp, status = sweep(g, e, th0 + TWO_PI * k0, u0, n_transient,
+                                                n_record, code, tol, chatter_tol)
+        _check_sweep_failure(status, g, e)
         blocks = [(i, vals[i, :n_valid[i]], fts[i, :n_valid[i]]) for i in range(len(g))]
         impacts = int(imp.sum())
     else:  # the relative start velocity depends on Gamma: one kernel call each
         blocks = []
         for i, (k0, th0, u0) in enumerate(starts):
-            vals, fts, n_valid, imp = sweep(g[i:i + 1], e, th0 + TWO_PI * k0, u0, n_transient,
-                                            n_record, code, tol, chatter_tol)
+            vals, fts, n_valid, imp, status = sweep(g[i:i + 1], e, th0 + TWO_PI * k0, u0,
+                                                    n_transient, n_record, code, tol, chatter_tol)
+            _check_sweep_failure(status, g[i:i + 1], e)
             blocks.append((i, vals[0, :n_valid[0]], fts[0, :n_valid[0]]))
             impacts += int(imp.sum())
     for i, v, ft in blocks:
@@ -119,8 +130,8 @@ def lyapunov_sweep(gammas, restitution: float, *, n_transient: int = 1000,
     out = np.empty(g.size)
     for i, gi in enumerate(g):
         k0, th0, u0 = start_state(float(gi), phase0, velocity0)
-        out[i] = lyapunov_kernel(float(gi), e, th0 + TWO_PI * k0, u0, n_transient, n_record,
-                                 DEFAULT_TOL, DEFAULT_CHATTER_TOL)
+        out[i] = _lyapunov(float(gi), e, th0 + TWO_PI * k0, u0, n_transient, n_record,
+                           DEFAULT_TOL, DEFAULT_CHATTER_TOL)
     return pd.DataFrame({"gamma": g, "lyapunov": out})
 
 
@@ -128,7 +139,7 @@ def _flight_from_rest(gamma: float) -> tuple[float, float]:
     """Inelastic ball: take-off phase arcsin(1/Gamma) (7.3) with the plate's
     velocity, and the duration of the flight that follows (7.1)."""
     ta = math.asin(1.0 / gamma)
-    tau, _, _ = first_landing(ta, 0.0, gamma, DEFAULT_TOL)
+    tau, _, _ = landing(ta, 0.0, gamma, DEFAULT_TOL)
     return ta, tau
 
 

@@ -23,9 +23,9 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from ._checks import check_gamma, check_int, check_real, check_restitution
-from .flight import DEFAULT_TOL, TWO_PI, first_landing
+from .flight import DEFAULT_TOL, TWO_PI, landing
 from .impact import DEFAULT_CHATTER_TOL
-from .mapping import advance
+from .mapping import FAIL, advance
 
 __all__ = ["fixed_points", "jacobian", "thresholds", "restitution_from_threshold",
            "map_jacobian", "find_fixed_point", "stability_boundary"]
@@ -127,7 +127,7 @@ def fixed_points(gamma: float, restitution: float, m: int = 1) -> pd.DataFrame:
             elif u_star <= 1e-14 and not s > 1.0:
                 reason = "e = 0 landing is caught riding the plate (Gamma sin phi* <= 1)"
             else:
-                tau, _, _ = first_landing(phase, max(u_star, 0.0), gamma, DEFAULT_TOL)
+                tau, _, _ = landing(phase, max(u_star, 0.0), gamma, DEFAULT_TOL)
                 if abs(tau - TWO_PI * m) > 1e-8 * m:
                     reason = (f"ball meets the plate after {tau / TWO_PI:.6g} T, "
                               f"before the {m} T of the fixed point")
@@ -150,6 +150,9 @@ def _map(ph: float, v: float, gamma: float, e: float, m: int) -> np.ndarray:
     for _ in range(m):
         k, th_l, tau, w, outcome, k, th, u, wait, steps = advance(
             np.int64(k), th, u, gamma, e, DEFAULT_TOL, DEFAULT_CHATTER_TOL)
+        if outcome == FAIL:
+            raise RuntimeError(f"bounceball: the landing solver did not converge (gamma="
+                               f"{gamma!r}, restitution={e!r}); please report the input")
         if outcome != 0:
             raise ValueError("the ball sticks or chatters near this point")
     return np.array([TWO_PI * k + th, u + gamma * math.cos(th)])

@@ -33,6 +33,22 @@ of the plate (about 1e-26) is a grazing landing with zero relative velocity.
 While the ball is higher than the plate can ever reach (``P > Gamma``) the
 solver skips that stretch of the parabola in one step.
 
+Long flights (local time variable)
+----------------------------------
+A nearly elastic ball makes flights of hundreds of cycles. Stepping a single
+variable ``tau`` there fails: at ``tau ~ 1e3`` half the spacing of doubles
+(1.1e-13) exceeds the last safe steps, ``tau + step == tau`` and the search
+would never end. The solver therefore keeps its position as an origin ``T``
+plus a local time ``s < REBASE`` (32 rad): at ``T`` the gap, relative velocity
+and plate phase are evaluated once in a form without cancellation
+(:func:`gap_far`), and from there the same expansion is used in ``s``
+(:func:`gap_local`, an exact identity). Every step is still a safe step of the
+same bound, so the guarantee above holds unchanged; only the final
+``T + s`` is rounded, so the landing is reported to within
+``max(tol, ulp(tau) / 2)``. The rounding error of the gap itself is about
+``eps (|g| + Gamma tau)``, i.e. ``~ eps Gamma tau / |w|`` in phase at a
+landing with relative velocity ``w``.
+
 Where ``Gamma sin theta >= 1`` the plate falls away faster than gravity
 (``g'' >= 0``); a ball leaving there with ``u >= 0`` cannot land before the
 phase ``pi - arcsin(1/Gamma)`` and the solver jumps straight there. That is
@@ -47,7 +63,8 @@ from numba import njit
 
 TWO_PI = 2.0 * math.pi
 DEFAULT_TOL = 1e-13
-MAX_STEPS = 100_000  # far beyond any flight seen (< 100 steps); exceeding it raises
+MAX_STEPS = 100_000  # far beyond any flight seen (< 100 steps); reaching it is reported
+REBASE = 32.0  # longest local time before the solver's time origin moves (about 5 T)
 ZONE_EPS = 1e-9  # a leave-zone shorter than this is treated as absent (rounding of phases)
 
 
@@ -136,6 +153,59 @@ def leave_zone_end(theta, gamma):
 
 
 @njit(cache=True)
+def gap_far(tau, s0, c0, u, gamma):
+    """:func:`gap` written for any flight length: the ball term as
+    ``tau (u - tau/2)`` (the difference ``u - tau/2`` is exact near a landing,
+    where ``tau ~ 2 u``), so ``g`` carries an absolute rounding error of about
+    ``eps (|g| + Gamma tau)`` instead of ``eps u tau``. Also returns
+    ``sin``/``cos`` of the plate phase ``theta0 + tau`` computed from the same
+    ``sin tau``, ``cos tau``, so that a flight continued from ``tau`` in a local
+    time variable (:func:`gap_local`) is the same curve."""
+    if tau < 0.5:
+        g, dg, ddg = gap(tau, s0, c0, u, gamma)
+        sm = sin_minus_x(tau)
+        omc = one_minus_cos(tau)
+        sin_t = tau + sm
+        cos_t = 1.0 - omc
+    else:
+        sin_t = math.sin(tau)
+        cos_t = math.cos(tau)
+        sm = sin_t - tau
+        h = math.sin(0.5 * tau)
+        omc = 2.0 * h * h
+        g = tau * (u - 0.5 * tau) - gamma * (c0 * sm - s0 * omc)
+        dg = (u - tau) + gamma * (c0 * omc + s0 * sin_t)
+        ddg = -1.0 + gamma * (s0 * cos_t + c0 * sin_t)
+    return g, dg, ddg, s0 * cos_t + c0 * sin_t, c0 * cos_t - s0 * sin_t
+
+
+@njit(cache=True, inline="always")
+def gap_local(s, g_t, dg_t, s_t, c_t, gamma):
+    """Gap, relative velocity and acceleration a phase ``s`` after a point of
+    the flight where the gap was ``g_t``, the relative velocity ``dg_t`` and
+    the plate phase had sine ``s_t`` and cosine ``c_t``: the same expansion as
+    :func:`gap` about a shifted origin (exact identity). With the origin at the
+    take-off (``g_t = 0``, ``dg_t = u``) it is :func:`gap` bit for bit."""
+    sm = sin_minus_x(s)
+    omc = one_minus_cos(s)
+    sin_t = s + sm
+    cos_t = 1.0 - omc
+    g = g_t + dg_t * s - 0.5 * s * s - gamma * (c_t * sm - s_t * omc)
+    dg = dg_t - s + gamma * (c_t * omc + s_t * sin_t)
+    ddg = -1.0 + gamma * (s_t * cos_t + c_t * sin_t)
+    return g, dg, ddg
+
+
+@njit(cache=True, inline="always")
+def _two_sum(a, b):
+    """``a + b`` rounded and its exact rounding error (Knuth's TwoSum)."""
+    x = a + b
+    bp = x - a
+    ap = x - bp
+    return x, (a - ap) + (b - bp)
+
+
+@njit(cache=True)
 def first_landing(theta0, u, gamma, tol):
     """Exact first landing after a take-off.
 
@@ -154,16 +224,39 @@ def first_landing(theta0, u, gamma, tol):
     -------
     tau : float
         Flight duration in phase (landing at ``theta0 + tau``); ``0.0`` when the
-        ball cannot leave (``u == 0`` with the plate pressing it up).
+        ball cannot leave (``u == 0`` with the plate pressing it up); ``nan``
+        if the solver failed (see ``steps``).
     w : float
         Velocity relative to the plate at landing, ``<= 0`` (eq. 4.4 denominator).
     steps : int
-        Number of safe steps taken (the cost).
+        Number of safe steps taken (the cost); ``-1`` if the iteration cap
+        ``MAX_STEPS`` was reached (a bug: callers turn it into a Python error).
+
+    Notes
+    -----
+    The solver's position is kept as ``T + s``: an origin ``T`` (phase since
+    take-off) at which the gap, the relative velocity and the plate phase are
+    evaluated once by :func:`gap_far`, and a local time ``s`` measured from it
+    (:func:`gap_local`). Whenever ``s`` exceeds ``REBASE`` the origin moves to
+    the current position (split exactly into a double and a remainder with
+    TwoSum), so ``s`` stays small: a safe step of ``1e-13`` still moves ``s``
+    however long the flight (on a single variable ``tau ~ 1e3`` it would be
+    below half the spacing of ``tau`` and the solver would stall). Flights
+    shorter than ``REBASE`` never move the origin and are computed exactly as
+    before. A step too small to change ``s`` at all (only possible for
+    ``tol`` below ``~1e-14``) ends the search: the position cannot be resolved
+    further, and it is still a safe (no-contact-yet) point.
     """
     s0 = math.sin(theta0)
     c0 = math.cos(theta0)
     big_a = 1.0 + gamma
-    tau = 0.0
+    # origin of the local time variable and the flight state there
+    t_org = 0.0
+    g_t = 0.0
+    dg_t = u
+    s_t = s0
+    c_t = c0
+    s = 0.0
     g = 0.0
     dg = u
     ddg = -1.0 + gamma * s0
@@ -181,20 +274,31 @@ def first_landing(theta0, u, gamma, tol):
     while True:
         steps += 1
         if steps > MAX_STEPS:
-            raise RuntimeError("first_landing: no convergence (report this input)")
+            return math.nan, 0.0, -1
+        tau = t_org + s
         if t_above_lo <= tau < t_above_hi:
-            tau = t_above_hi
             t_above_lo = math.inf
-            g, dg, ddg = gap(tau, s0, c0, u, gamma)
+            if t_above_hi <= REBASE and t_org == 0.0:
+                s = t_above_hi
+                g, dg, ddg = gap_local(s, g_t, dg_t, s_t, c_t, gamma)
+            else:
+                t_org = t_above_hi
+                s = 0.0
+                g_t, dg_t, ddg, s_t, c_t = gap_far(t_org, s0, c0, u, gamma)
+                g = g_t
+                dg = dg_t
             if g <= 0.0:  # touches the plate exactly at the plate's crest
-                return tau, (dg if dg < 0.0 else 0.0), steps
+                return t_org + s, (dg if dg < 0.0 else 0.0), steps
             continue
         # 1. convex stretch: plate falls away faster than g, ball cannot land
         if dg >= 0.0:
             d = leave_zone_end(theta0 + tau, gamma)
             if d > ZONE_EPS:
-                tau += d
-                g, dg, ddg = gap(tau, s0, c0, u, gamma)
+                s += d
+                if s > REBASE:
+                    t_org, s = _two_sum(t_org, s)
+                    g_t, dg_t, _, s_t, c_t = gap_far(t_org, s0, c0, u, gamma)
+                g, dg, ddg = gap_local(s, g_t, dg_t, s_t, c_t, gamma)
                 continue
         if g <= 0.0 and dg <= 0.0:
             # on the plate with no separating velocity: no flight at all
@@ -222,17 +326,20 @@ def first_landing(theta0, u, gamma, tol):
                 s_loc = min(s_trial, _quadratic_step(g, dg, a))
             if s_loc > s_safe:
                 s_safe = s_loc
-        if s_safe <= tol:
-            tau += s_safe
-            g, dg, ddg = gap(tau, s0, c0, u, gamma)
+        if s_safe <= tol or s + s_safe == s:
+            s += s_safe
+            g, dg, ddg = gap_local(s, g_t, dg_t, s_t, c_t, gamma)
             w = dg if dg < 0.0 else 0.0
-            return tau, w, steps
-        tau += s_safe
-        g, dg, ddg = gap(tau, s0, c0, u, gamma)
+            return t_org + s, w, steps
+        s += s_safe
+        if s > REBASE:
+            t_org, s = _two_sum(t_org, s)
+            g_t, dg_t, _, s_t, c_t = gap_far(t_org, s0, c0, u, gamma)
+        g, dg, ddg = gap_local(s, g_t, dg_t, s_t, c_t, gamma)
         if g <= 0.0:
             # the step's end is a root to rounding (no root lies strictly inside)
             w = dg if dg < 0.0 else 0.0
-            return tau, w, steps
+            return t_org + s, w, steps
 
 
 @njit(cache=True)
@@ -307,3 +414,14 @@ def max_separation(theta0, u, gamma, tau_land):
                 best = gx
         lo = hi
     return best
+
+
+def landing(theta0: float, u: float, gamma: float, tol: float = DEFAULT_TOL):
+    """:func:`first_landing` for Python callers: ``(tau, w, steps)``, raising a
+    ``RuntimeError`` that names the flight if the solver failed."""
+    tau, w, steps = first_landing(theta0, u, gamma, tol)
+    if steps < 0:
+        raise RuntimeError(
+            f"bounceball: the landing solver did not converge (take-off phase {theta0!r}, "
+            f"relative velocity {u!r}, gamma {gamma!r}); this is a bug, please report the input")
+    return tau, w, steps

@@ -18,7 +18,7 @@ import pandas as pd
 from scipy.integrate import quad
 
 from ._checks import check_gamma, check_positive, check_real
-from .flight import DEFAULT_TOL, TWO_PI, first_landing
+from .flight import DEFAULT_TOL, TWO_PI, landing
 
 __all__ = ["takeoff_landing", "discharge_ratio", "discharge_rate", "discharge_curve",
            "validity_limit"]
@@ -29,7 +29,7 @@ def takeoff_landing(gamma: float) -> tuple[float, float]:
     inelastic bed, phi_1 as an absolute phase after phi_0 (it may exceed 2 pi)."""
     gamma = check_real("gamma", gamma, low=1.0, low_open=True)
     phi0 = math.asin(1.0 / gamma)
-    tau, _, _ = first_landing(phi0, 0.0, gamma, DEFAULT_TOL)
+    tau, _, _ = landing(phi0, 0.0, gamma, DEFAULT_TOL)
     return phi0, phi0 + tau
 
 

@@ -18,6 +18,11 @@ from numba import njit, prange
 from .flight import TWO_PI, first_landing, max_separation
 from .impact import BOUNCE, REST, land, ride
 
+FAIL = -1  # outcome code of a flight the landing solver could not finish (a bug)
+# status codes of the kernels (the Python layer turns them into results or errors)
+OK = 0
+SOLVER_FAILED = 1
+
 
 @njit(cache=True, inline="always")
 def normalize(k, theta):
@@ -57,9 +62,12 @@ def advance(k, theta, u, gamma, restitution, tol, chatter_tol):
     outcome : BOUNCE, CHATTER, STICK or REST (rides forever, Gamma <= 1)
     k_n, theta_n, u_n : next take-off
     wait : phase between landing and next take-off (chattering + riding)
-    steps : solver steps spent on the flight
+    steps : solver steps spent on the flight (``< 0``: the solver failed and
+        ``outcome`` is ``FAIL``; the state is returned unchanged)
     """
     tau, w, steps = first_landing(theta, u, gamma, tol)
+    if steps < 0:
+        return k, theta, tau, w, FAIL, k, theta, u, 0.0, steps
     k_l, theta_l = normalize(k, theta + tau)
     outcome, u_n, t_acc = land(theta_l, w, gamma, restitution, chatter_tol)
     if outcome == BOUNCE:
@@ -78,7 +86,8 @@ def run_orbit(gamma, restitution, k0, theta0, u0, n_flights, tol, chatter_tol, w
     Returns the per-flight arrays (take-off cycle, phase, relative velocity;
     landing cycle, phase, relative velocity; flight duration; outcome; wait;
     apex; solver steps), ``n_done`` (< n_flights if the ball came to rest for
-    good) and the initial wait on the plate (``inf``: never leaves).
+    good or the solver failed), the initial wait on the plate (``inf``: never
+    leaves) and a status (``OK`` or ``SOLVER_FAILED`` on flight ``n_done``).
     """
     to_k = np.zeros(n_flights, np.int64)
     to_theta = np.zeros(n_flights)
@@ -93,6 +102,7 @@ def run_orbit(gamma, restitution, k0, theta0, u0, n_flights, tol, chatter_tol, w
     steps_arr = np.zeros(n_flights, np.int32)
     k, theta, wait0 = prepare_start(k0, theta0, u0, gamma)
     n_done = 0
+    status = OK
     if wait0 < math.inf:
         u = u0
         for i in range(n_flights):
@@ -101,6 +111,9 @@ def run_orbit(gamma, restitution, k0, theta0, u0, n_flights, tol, chatter_tol, w
             to_u[i] = u
             (k_l, theta_l, tau, w, outcome, k, theta, u, wait, steps) = advance(
                 k, theta, u, gamma, restitution, tol, chatter_tol)
+            if outcome == FAIL:
+                status = SOLVER_FAILED
+                break
             la_k[i] = k_l
             la_theta[i] = theta_l
             la_w[i] = w
@@ -114,7 +127,7 @@ def run_orbit(gamma, restitution, k0, theta0, u0, n_flights, tol, chatter_tol, w
             if outcome == REST:
                 break
     return (to_k, to_theta, to_u, la_k, la_theta, la_w, tau_arr, outcome_arr, wait_arr,
-            apex_arr, steps_arr, n_done, wait0)
+            apex_arr, steps_arr, n_done, wait0, status)
 
 
 @njit(cache=True)
@@ -136,7 +149,8 @@ def tangent_map(u, tau, w, theta1, gamma, restitution):
 
 @njit(cache=True)
 def lyapunov_kernel(gamma, restitution, theta0, u0, n_transient, n_record, tol, chatter_tol):
-    """Largest Lyapunov exponent of the map, per impact (natural log).
+    """Largest Lyapunov exponent of the map, per impact (natural log), and a
+    status (``OK`` or ``SOLVER_FAILED``).
 
     ``-inf`` when the attractor rides the plate (sticking or completed
     chattering forgets the state: superstable); ``+inf`` if an exactly grazing
@@ -144,7 +158,7 @@ def lyapunov_kernel(gamma, restitution, theta0, u0, n_transient, n_record, tol, 
     """
     k, theta, wait = prepare_start(np.int64(0), theta0, u0, gamma)
     if wait == math.inf:
-        return -math.inf
+        return -math.inf, OK
     u = u0
     total = 0.0
     x1 = 1.0
@@ -153,23 +167,25 @@ def lyapunov_kernel(gamma, restitution, theta0, u0, n_transient, n_record, tol, 
         u_prev = u
         (k_l, theta_l, tau, w, outcome, k, theta, u, wait, steps) = advance(
             k, theta, u, gamma, restitution, tol, chatter_tol)
+        if outcome == FAIL:
+            return math.nan, SOLVER_FAILED
         if outcome == REST:
-            return -math.inf
+            return -math.inf, OK
         if i >= n_transient:
             if outcome != BOUNCE:
-                return -math.inf
+                return -math.inf, OK
             if w == 0.0:
-                return math.inf
+                return math.inf, OK
             j11, j12, j21, j22 = tangent_map(u_prev, tau, w, theta_l, gamma, restitution)
             y1 = j11 * x1 + j12 * x2
             y2 = j21 * x1 + j22 * x2
             nrm = math.sqrt(y1 * y1 + y2 * y2)
             if nrm == 0.0:
-                return -math.inf
+                return -math.inf, OK
             total += math.log(nrm)
             x1 = y1 / nrm
             x2 = y2 / nrm
-    return total / n_record
+    return total / n_record, OK
 
 
 # quantity codes of the sweep kernel
@@ -186,16 +202,19 @@ def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol,
     ``quantity`` (flight time in T, impact phase in [0, 2 pi), maximum
     separation, relative impact velocity).
 
-    Returns ``(values, flight_times, n_valid, impacts)``: ``values[i, :n_valid[i]]``
-    hold the record for ``gammas[i]`` (shorter if the ball came to rest),
-    ``flight_times`` the matching flight durations in T (to filter chattering
-    bounces without a second sweep), and ``impacts[i]`` counts the flights computed.
+    Returns ``(values, flight_times, n_valid, impacts, status)``:
+    ``values[i, :n_valid[i]]`` hold the record for ``gammas[i]`` (shorter if
+    the ball came to rest), ``flight_times`` the matching flight durations in T
+    (to filter chattering bounces without a second sweep), ``impacts[i]``
+    counts the flights computed and ``status[i]`` is ``OK`` or
+    ``SOLVER_FAILED`` (no exception is raised inside the threads).
     """
     ng = gammas.shape[0]
     values = np.zeros((ng, n_record))
     flight_times = np.zeros((ng, n_record))
     n_valid = np.zeros(ng, np.int64)
     impacts = np.zeros(ng, np.int64)
+    status = np.zeros(ng, np.int64)
     for ig in prange(ng):
         gamma = gammas[ig]
         k, theta, wait = prepare_start(np.int64(0), theta0, u0, gamma)
@@ -208,6 +227,9 @@ def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol,
             u_to = u
             (k_l, theta_l, tau, w, outcome, k, theta, u, wait, steps) = advance(
                 k, theta, u, gamma, restitution, tol, chatter_tol)
+            if outcome == FAIL:
+                status[ig] = SOLVER_FAILED
+                break
             impacts[ig] += 1
             if i >= n_transient:
                 flight_times[ig, j] = tau / TWO_PI
@@ -223,4 +245,4 @@ def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol,
             if outcome == REST:
                 break
         n_valid[ig] = j
-    return values, flight_times, n_valid, impacts
+    return values, flight_times, n_valid, impacts, status

@@ -10,7 +10,7 @@ import pandas as pd
 from ._checks import check_gamma, check_int, check_real, check_restitution
 from .flight import DEFAULT_TOL, TWO_PI
 from .impact import DEFAULT_CHATTER_TOL, OUTCOMES
-from .mapping import run_orbit
+from .mapping import SOLVER_FAILED, run_orbit
 
 __all__ = ["orbit", "trajectory", "start_state", "ORBIT_COLUMNS"]
 
@@ -96,9 +96,11 @@ def orbit(gamma: float, restitution: float, n_impacts: int, phase0: float = 0.0,
     check_real("chatter_tol", chatter_tol, low=0.0, low_open=True)
     k0, theta0, u0 = start_state(gamma, phase0, velocity0)
     (to_k, to_th, to_u, la_k, la_th, la_w, tau, outcome, wait, apex_arr, steps, n_done,
-     wait0) = run_orbit(gamma, restitution, np.int64(k0), theta0, u0, n_impacts, tol,
-                        chatter_tol, apex)
+     wait0, status) = run_orbit(gamma, restitution, np.int64(k0), theta0, u0, n_impacts, tol,
+                                chatter_tol, apex)
     n = int(n_done)
+    if status == SOLVER_FAILED:
+        raise_solver_failure(gamma, restitution, to_k[n], to_th[n], to_u[n], n)
     sl = slice(0, n)
     to_phase = TWO_PI * to_k[sl] + to_th[sl]
     la_phase = TWO_PI * la_k[sl] + la_th[sl]
@@ -132,6 +134,16 @@ def orbit(gamma: float, restitution: float, n_impacts: int, phase0: float = 0.0,
         df.attrs["status"] = "ok"
     df.attrs.update(gamma=gamma, restitution=restitution)
     return df
+
+
+def raise_solver_failure(gamma, restitution, k, theta, u, flight):
+    """Turn a landing-solver failure reported by a compiled kernel into a
+    ``RuntimeError`` that says where it happened."""
+    raise RuntimeError(
+        f"bounceball: the landing solver did not converge on flight {flight} "
+        f"(gamma={gamma!r}, restitution={restitution!r}, take-off cycle {int(k)}, "
+        f"phase {float(theta)!r}, relative velocity {float(u)!r}); this is a bug, "
+        f"please report the input")
 
 
 @dataclass(frozen=True)
