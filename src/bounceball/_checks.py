@@ -1,6 +1,26 @@
 """Input validation: every public entry point checks its arguments here first,
 so bad input fails with a ``ValueError`` naming the parameter and its allowed
-range before any work starts."""
+range before any work starts.
+
+Limits of double precision
+--------------------------
+``GAMMA_MAX`` and ``VELOCITY_MAX`` bound the drive and the take-off velocity
+at 1e6. Derivation: at ``Gamma`` (or a take-off velocity ``V``) of that size a
+flight lasts ``tau ~ 2 V ~ 2 Gamma`` rad and rises to ``~ V**2/2``. The
+landing is the root of a gap made of terms of size ``Gamma tau ~ 2 Gamma**2``
+(:func:`bounceball.flight.gap_far`), so its rounding error is about
+``2 eps Gamma**2``; divided by the impact velocity ``~ Gamma`` it moves the
+landing phase by ``~ 2 eps Gamma`` rad, and the phase ``tau`` itself is stored
+to half its spacing, ``~ eps Gamma`` (``eps = 2.2e-16``). At ``Gamma = 1e6``
+the landing phase is therefore resolved to about 4e-10 rad (6e-11 T; measured
+against 50-digit roots: within 2 spacings of ``tau``, at most 1e-9 rad for
+take-off velocities up to ``3 Gamma``), well inside the loosest solver
+tolerance accepted (``TOL_MAX = 1e-6``); the error
+grows linearly beyond, reaching 1e-6 rad near 2e9 and a whole radian near
+4e15, and the cycle count ``~ Gamma/pi`` per flight overflows 64-bit integers
+near 1e19 (the audit's negative ``landing_cycle``). Above the bound the motion
+is refused rather than computed wrongly.
+"""
 from __future__ import annotations
 
 import math
@@ -27,13 +47,73 @@ def check_real(name: str, value, low: float | None = None, high: float | None = 
     return v
 
 
+GAMMA_MAX = 1e6
+"""Largest ``Gamma`` accepted (see the module docstring for the derivation)."""
+VELOCITY_MAX = 1e6
+"""Largest ``|velocity0|`` accepted (same derivation: flights of ``~ 2 V`` rad)."""
+TOL_MAX = 1e-6
+"""Loosest landing / chattering tolerance accepted (phase, rad): the solver
+stops once its guaranteed-safe step is below ``tol``, which bounds the error
+only when ``tol`` is small against a flight."""
+MAX_FLIGHTS = 10_000_000
+"""Most flights one call computes for one Gamma (about 10-30 s; split longer runs)."""
+MAX_RECORDS = 20_000_000
+"""Most recorded values one call holds in memory (two float arrays, 320 MB)."""
+M_MAX = 100_000
+"""Largest period index ``m``: the fixed point's velocity ``m pi`` stays below
+``VELOCITY_MAX``."""
+M_MAX_NUMERIC = 1000
+"""Largest ``m`` for the numerical (Newton on the event loop) fixed-point tools."""
+
+
 def check_positive(name: str, value) -> float:
     return check_real(name, value, low=0.0, low_open=True)
 
 
-def check_gamma(gamma) -> float:
-    """Dimensionless acceleration amplitude ``Gamma = a w^2/g`` in [0, inf)."""
-    return check_real("gamma", gamma, low=0.0)
+def check_gamma(gamma, name: str = "gamma") -> float:
+    """Dimensionless acceleration amplitude ``Gamma = a w^2/g`` in [0, GAMMA_MAX]."""
+    v = check_real(name, gamma, low=0.0)
+    if v > GAMMA_MAX:
+        raise ValueError(
+            f"{name} must be in [0, {GAMMA_MAX:g}], got {v!r}: beyond that double precision "
+            f"cannot resolve the landing phases (error ~ 2.2e-16 * {name} rad; see "
+            f"bounceball._checks)")
+    return v
+
+
+def check_velocity(name: str, value) -> float:
+    """A dimensionless velocity with ``|V| <= VELOCITY_MAX``."""
+    v = check_real(name, value)
+    if abs(v) > VELOCITY_MAX:
+        raise ValueError(
+            f"{name} must be in [-{VELOCITY_MAX:g}, {VELOCITY_MAX:g}], got {v!r}: beyond that "
+            f"double precision cannot resolve the landing phases (see bounceball._checks)")
+    return v
+
+
+def check_tol(name: str, value) -> float:
+    """A solver tolerance in (0, TOL_MAX]."""
+    return check_real(name, value, low=0.0, high=TOL_MAX, low_open=True)
+
+
+def check_bool(name: str, value) -> bool:
+    """``True``/``False`` (or a numpy bool); anything else is refused."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise TypeError(f"{name} must be True or False, got {value!r}")
+
+
+def check_count(name: str, value, low: int = 0, high: int = MAX_FLIGHTS) -> int:
+    """An integer count in [low, high]."""
+    v = check_int(name, value, low)
+    if v > high:
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {v}")
+    return v
+
+
+def check_m(value, high: int = M_MAX) -> int:
+    """Period index ``m`` (drive cycles of a fixed point), an integer in [1, high]."""
+    return check_count("m", value, 1, high)
 
 
 def check_restitution(restitution) -> float:
@@ -50,12 +130,12 @@ def check_int(name: str, value, low: int = 1) -> int:
     return v
 
 
-def check_gammas(gammas) -> np.ndarray:
-    """A 1-D array of Gamma values, each finite and >= 0."""
+def check_gammas(gammas, name: str = "gammas") -> np.ndarray:
+    """A 1-D array of Gamma values, each finite and in [0, GAMMA_MAX]."""
     arr = np.atleast_1d(np.asarray(gammas, dtype=float))
     if arr.ndim != 1 or arr.size == 0:
-        raise ValueError("gammas must be a non-empty 1-D sequence of numbers >= 0")
-    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
-        bad = arr[~(np.isfinite(arr) & (arr >= 0))][0]
-        raise ValueError(f"gammas must all be finite and in [0, inf), got {bad!r}")
+        raise ValueError(f"{name} must be a non-empty 1-D sequence of numbers >= 0")
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr > GAMMA_MAX):
+        bad = arr[~(np.isfinite(arr) & (arr >= 0) & (arr <= GAMMA_MAX))][0]
+        raise ValueError(f"{name} must all be finite and in [0, {GAMMA_MAX:g}], got {bad!r}")
     return arr

@@ -363,35 +363,79 @@ def _refine_dg_root(lo, hi, s0, c0, u, gamma):
 
 
 @njit(cache=True)
+def _apex_window(theta0, u, gamma, tau_land):
+    """Sub-interval of ``[0, tau_land]`` that holds the largest gap.
+
+    The ball's height is ``P(t) = H - (t - t_a)^2/2`` with apex time
+    ``t_a = V0`` and apex height ``H``, and the plate never rises above
+    ``Gamma``, so ``g(t) <= H + Gamma - (t - t_a)^2/2``. Any value ``L`` that
+    ``g`` reaches in the flight bounds the maximum from below; beyond
+    ``|t - t_a| > W = sqrt(2 (H + Gamma - L))`` the gap is below ``L``. Taking
+    ``L`` at the lowest point of the plate nearest the apex (``g = P + Gamma``
+    there) gives ``W <= pi``: the search costs O(1) however long the flight.
+    """
+    s0 = math.sin(theta0)
+    c0 = math.cos(theta0)
+    v0 = u + gamma * c0
+    h = gamma * s0 + 0.5 * v0 * v0
+    t_a = min(max(v0, 0.0), tau_land)
+    best = gap_far(t_a, s0, c0, u, gamma)[0]
+    # plate lowest (theta = 3 pi / 2 mod 2 pi) at the phase nearest t_a
+    th = _wrap(theta0 + t_a)
+    t_low = t_a + (1.5 * math.pi - th)
+    if t_low - t_a > math.pi:
+        t_low -= TWO_PI
+    elif t_a - t_low > math.pi:
+        t_low += TWO_PI
+    for t in (t_low, t_low - TWO_PI, t_low + TWO_PI):
+        if 0.0 <= t <= tau_land:
+            gl = gap_far(t, s0, c0, u, gamma)[0]
+            if gl > best:
+                best = gl
+    room = h + gamma - best
+    w2 = 2.0 * max(room, 0.0) + 16.0 * 2.2e-16 * (abs(h) + gamma + abs(best)) + 1e-12
+    w = math.sqrt(w2)
+    return max(0.0, v0 - w), min(tau_land, v0 + w)
+
+
+@njit(cache=True)
 def max_separation(theta0, u, gamma, tau_land):
     """Largest gap between ball and plate during the flight ``[0, tau_land]``.
 
     ``g'`` is monotone between consecutive phases where ``Gamma sin theta = 1``
     (``g'' = 0``); each such piece holds at most one maximum of ``g``, found by a
-    safeguarded Newton iteration on ``g' = 0``. Used for fig. 4.7.
+    safeguarded Newton iteration on ``g' = 0``. Used for fig. 4.7. Flights
+    longer than four drive cycles are searched only near their apex
+    (:func:`_apex_window`), so the cost does not grow with the flight.
     """
     s0 = math.sin(theta0)
     c0 = math.cos(theta0)
     best = 0.0
-    # breakpoints where g'' changes sign
     lo = 0.0
+    hi_end = tau_land
+    far = tau_land > 4.0 * TWO_PI
+    if far:
+        lo, hi_end = _apex_window(theta0, u, gamma, tau_land)
+    # breakpoints where g'' changes sign
     if gamma > 1.0:
         ta = math.asin(1.0 / gamma)
         th = _wrap(theta0)
         # candidate break phases relative to theta0
-        k = 0
-        marks = np.empty(2 * (int(tau_land / TWO_PI) + 3))
+        k = int(math.floor((lo + th) / TWO_PI)) - 1
+        if k < 0:
+            k = 0
+        marks = np.empty(2 * (int((hi_end - lo) / TWO_PI) + 4))
         nm = 0
         base = -th
         while True:
             b1 = base + ta + TWO_PI * k
             b2 = base + math.pi - ta + TWO_PI * k
-            if b1 > tau_land and b2 > tau_land:
+            if b1 > hi_end and b2 > hi_end:
                 break
-            if 0.0 < b1 < tau_land:
+            if lo < b1 < hi_end:
                 marks[nm] = b1
                 nm += 1
-            if 0.0 < b2 < tau_land:
+            if lo < b2 < hi_end:
                 marks[nm] = b2
                 nm += 1
             k += 1
@@ -400,16 +444,19 @@ def max_separation(theta0, u, gamma, tau_land):
         marks = np.empty(0)
         nm = 0
     for i in range(nm + 1):
-        hi = marks[i] if i < nm else tau_land
+        hi = marks[i] if i < nm else hi_end
         glo, dlo, _ = gap(lo, s0, c0, u, gamma)
         ghi, dhi, _ = gap(hi, s0, c0, u, gamma)
+        if far:  # heights of a long flight: the form without cancellation
+            glo = gap_far(lo, s0, c0, u, gamma)[0]
+            ghi = gap_far(hi, s0, c0, u, gamma)[0]
         if glo > best:
             best = glo
         if ghi > best:
             best = ghi
         if dlo > 0.0 and dhi <= 0.0:
             x = _refine_dg_root(lo, hi, s0, c0, u, gamma)
-            gx, _, _ = gap(x, s0, c0, u, gamma)
+            gx = gap_far(x, s0, c0, u, gamma)[0] if far else gap(x, s0, c0, u, gamma)[0]
             if gx > best:
                 best = gx
         lo = hi

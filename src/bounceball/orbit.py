@@ -7,10 +7,14 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ._checks import check_gamma, check_int, check_real, check_restitution
+from ._checks import (check_count, check_gamma, check_int, check_real, check_restitution,
+                      check_tol, check_velocity)
 from .flight import DEFAULT_TOL, TWO_PI
 from .impact import DEFAULT_CHATTER_TOL, OUTCOMES
 from .mapping import SOLVER_FAILED, run_orbit
+
+PHASE_MAX = 1e6
+"""Largest ``|phase0|`` accepted [rad]: reducing it mod 2 pi costs ``~ eps |phase0|``."""
 
 __all__ = ["orbit", "trajectory", "start_state", "ORBIT_COLUMNS"]
 
@@ -39,12 +43,12 @@ def start_state(gamma: float, phase0: float = 0.0, velocity0: float | None = Non
     dimensionless velocity ``velocity0`` (the thesis's ``P'_{n-1}^+``), which
     must not be below the plate's, ``Gamma cos(phase0)``.
     """
-    phase0 = check_real("phase0", phase0)
+    phase0 = check_real("phase0", phase0, low=-PHASE_MAX, high=PHASE_MAX)
     k = math.floor(phase0 / TWO_PI)
     theta = phase0 - TWO_PI * k
     if velocity0 is None:
         return k, theta, 0.0
-    velocity0 = check_real("velocity0", velocity0)
+    velocity0 = check_velocity("velocity0", velocity0)
     u = velocity0 - gamma * math.cos(phase0)
     if u < 0.0:
         if u > -1e-12 * max(1.0, abs(velocity0)):
@@ -64,20 +68,24 @@ def orbit(gamma: float, restitution: float, n_impacts: int, phase0: float = 0.0,
     Parameters
     ----------
     gamma : float
-        ``Gamma = a w^2 / g >= 0``.
+        ``Gamma = a w^2 / g`` in [0, 1e6] (the bound is where double precision
+        stops resolving the landing phase, see :mod:`bounceball._checks`).
     restitution : float
         Coefficient of restitution ``e`` in [0, 1] (4.4).
     n_impacts : int
-        Number of flights (landings) to compute, >= 1.
+        Number of flights (landings) to compute, in [1, 1e7].
     phase0 : float
-        Start phase (rad).
+        Start phase (rad), ``|phase0| <= 1e6``.
     velocity0 : float, optional
-        Absolute take-off velocity at ``phase0``; ``None`` (default): the ball
-        rests on the plate and leaves when (7.3) allows.
+        *Absolute* take-off velocity ``V`` at ``phase0`` (not relative to the
+        plate), ``|V| <= 1e6`` and not below the plate's ``Gamma cos(phase0)``;
+        ``None`` (default): the ball rests on the plate and leaves when (7.3)
+        allows.
     tol : float
-        Landing-phase tolerance of the first-root solver.
+        Landing-phase tolerance of the first-root solver, in (0, 1e-6].
     chatter_tol : float
-        Phase error accepted when a chattering sequence is summed in closed form.
+        Phase error accepted when a chattering sequence is summed in closed
+        form, in (0, 1e-6].
     apex : bool
         Compute the largest ball-plate separation of each flight.
 
@@ -91,9 +99,9 @@ def orbit(gamma: float, restitution: float, n_impacts: int, phase0: float = 0.0,
     """
     gamma = check_gamma(gamma)
     restitution = check_restitution(restitution)
-    n_impacts = check_int("n_impacts", n_impacts, 1)
-    check_real("tol", tol, low=0.0, low_open=True)
-    check_real("chatter_tol", chatter_tol, low=0.0, low_open=True)
+    n_impacts = check_count("n_impacts", n_impacts, 1)
+    tol = check_tol("tol", tol)
+    chatter_tol = check_tol("chatter_tol", chatter_tol)
     k0, theta0, u0 = start_state(gamma, phase0, velocity0)
     (to_k, to_th, to_u, la_k, la_th, la_w, tau, outcome, wait, apex_arr, steps, n_done,
      wait0, status) = run_orbit(gamma, restitution, np.int64(k0), theta0, u0, n_impacts, tol,
