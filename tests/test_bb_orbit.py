@@ -178,3 +178,62 @@ def test_units_round_trip():
     assert s["time"] == pytest.approx(0.05)
     with pytest.raises(ValueError, match="frequency"):
         units.omega(0.0)
+
+
+def _naive_trajectory(gamma, e, n_cycles, phase0=0.0, velocity0=None, points_per_cycle=400):
+    """The former O(samples x flights) sampler, as a reference."""
+    phases = np.linspace(phase0, phase0 + TWO_PI * n_cycles, int(points_per_cycle * n_cycles) + 1)
+    ball = gamma * np.sin(phases)
+    df = bb.orbit(gamma, e, 4000, phase0, velocity0, apex=False)
+    assert df.landing_phase.iloc[-1] > phases[-1]
+    for row in df.itertuples(index=False):
+        m = (phases >= row.takeoff_phase) & (phases <= row.landing_phase)
+        tau = phases[m] - row.takeoff_phase
+        ball[m] = gamma * math.sin(row.takeoff_phase) + row.velocity_takeoff * tau - 0.5 * tau ** 2
+    return phases, ball
+
+
+@pytest.mark.parametrize("gamma, e", [(4.0, 0.0), (2.5, 0.5), (6.0, 0.8)])
+def test_trajectory_equals_the_naive_sampler(gamma, e):
+    tr = bb.trajectory(gamma, e, 30)
+    phases, ball = _naive_trajectory(gamma, e, 30)
+    assert np.array_equal(tr.phase, phases)
+    assert np.array_equal(tr.ball, ball)
+    assert (tr.ball >= tr.plate - 1e-9 * (1 + gamma)).all()
+
+
+def test_trajectory_cost_is_linear_in_cycles(monkeypatch):
+    """Counted work (flights computed + iterations of the sampling pass) for
+    N, 2N and 4N cycles grows by 2x per doubling (it grew 4x: 1e4 cycles took 40 s)."""
+    import importlib
+    orbit_mod = importlib.import_module("bounceball.orbit")
+    work = {"n": 0}
+    real_orbit, real_sample = orbit_mod.orbit, orbit_mod._sample_flights
+
+    def counting_orbit(*args, **kwargs):
+        df = real_orbit(*args, **kwargs)
+        work["n"] += len(df)
+        return df
+
+    def counting_sample(*args):
+        n = real_sample(*args)
+        work["n"] += n
+        return n
+
+    monkeypatch.setattr(orbit_mod, "orbit", counting_orbit)
+    monkeypatch.setattr(orbit_mod, "_sample_flights", counting_sample)
+    costs = []
+    for n in (250, 500, 1000, 2000):
+        work["n"] = 0
+        bb.trajectory(4.0, 0.0, n)
+        costs.append(work["n"])
+    ratios = np.array(costs[1:]) / np.array(costs[:-1])
+    assert np.all((ratios > 1.8) & (ratios < 2.3)), (costs, ratios)
+    # and the audit's case in wall time, generously
+    monkeypatch.undo()
+    import time
+    t = time.perf_counter()
+    tr = bb.trajectory(4.0, 0.0, 1e4)
+    assert time.perf_counter() - t < 15.0
+    assert tr.ball.size == 4_000_001
+

@@ -6,15 +6,18 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from numba import njit
 
-from ._checks import (check_count, check_gamma, check_int, check_real, check_restitution,
-                      check_tol, check_velocity)
+from ._checks import (MAX_FLIGHTS, check_count, check_gamma, check_int,
+                      check_real, check_restitution, check_tol, check_velocity)
 from .flight import DEFAULT_TOL, TWO_PI
 from .impact import DEFAULT_CHATTER_TOL, OUTCOMES
 from .mapping import SOLVER_FAILED, run_orbit
 
 PHASE_MAX = 1e6
 """Largest ``|phase0|`` accepted [rad]: reducing it mod 2 pi costs ``~ eps |phase0|``."""
+MAX_SAMPLES = 20_000_000
+"""Most phase samples one :func:`trajectory` call holds."""
 
 __all__ = ["orbit", "trajectory", "start_state", "ORBIT_COLUMNS"]
 
@@ -144,16 +147,6 @@ def orbit(gamma: float, restitution: float, n_impacts: int, phase0: float = 0.0,
     return df
 
 
-def raise_solver_failure(gamma, restitution, k, theta, u, flight):
-    """Turn a landing-solver failure reported by a compiled kernel into a
-    ``RuntimeError`` that says where it happened."""
-    raise RuntimeError(
-        f"bounceball: the landing solver did not converge on flight {flight} "
-        f"(gamma={gamma!r}, restitution={restitution!r}, take-off cycle {int(k)}, "
-        f"phase {float(theta)!r}, relative velocity {float(u)!r}); this is a bug, "
-        f"please report the input")
-
-
 @dataclass(frozen=True)
 class Trajectory:
     """Ball and plate positions sampled densely in phase (P units)."""
@@ -166,6 +159,45 @@ class Trajectory:
         return pd.DataFrame({"phase": self.phase, "ball": self.ball, "plate": self.plate})
 
 
+def raise_solver_failure(gamma, restitution, k, theta, u, flight):
+    """Turn a landing-solver failure reported by a compiled kernel into a
+    ``RuntimeError`` that says where it happened."""
+    raise RuntimeError(
+        f"bounceball: the landing solver did not converge on flight {flight} "
+        f"(gamma={gamma!r}, restitution={restitution!r}, take-off cycle {int(k)}, "
+        f"phase {float(theta)!r}, relative velocity {float(u)!r}); this is a bug, "
+        f"please report the input")
+
+
+@njit(cache=True)
+def _sample_flights(phases, gamma, takeoff, landing, v_takeoff, ball):
+    """Write the ballistic height (4.3) of every flight into ``ball`` at the
+    sample phases inside it. Both ``phases`` and the flights are in time
+    order, so one merge pass does it; returns the number of loop iterations
+    (the work, linear in samples + flights)."""
+    n = phases.size
+    j = 0
+    work = 0
+    for i in range(takeoff.size):
+        t0 = takeoff[i]
+        # a sample at a landing that is also the next take-off belongs to the next flight
+        while j > 0 and phases[j - 1] >= t0:
+            j -= 1
+            work += 1
+        while j < n and phases[j] < t0:
+            j += 1
+            work += 1
+        p0 = gamma * math.sin(t0)
+        v0 = v_takeoff[i]
+        while j < n and phases[j] <= landing[i]:
+            tau = phases[j] - t0
+            ball[j] = p0 + v0 * tau - 0.5 * tau ** 2
+            j += 1
+            work += 1
+        work += 1
+    return work
+
+
 def trajectory(gamma: float, restitution: float, n_cycles: float, phase0: float = 0.0,
                velocity0: float | None = None, *, points_per_cycle: int = 400,
                skip_cycles: float = 0.0, **kwargs) -> Trajectory:
@@ -176,14 +208,43 @@ def trajectory(gamma: float, restitution: float, n_cycles: float, phase0: float 
     ``[phase0 + 2 pi skip_cycles, phase0 + 2 pi (skip_cycles + n_cycles)]``. While the ball
     flies it follows the parabola (4.3); on the plate (riding or chattering
     below the solver's resolution) it sits on the plate.
+
+    Parameters
+    ----------
+    gamma, restitution, phase0, velocity0
+        As for :func:`orbit` (``velocity0`` is the absolute take-off velocity).
+    n_cycles : float
+        Drive cycles sampled, > 0.
+    points_per_cycle : int
+        Samples per drive cycle, >= 2; ``points_per_cycle * n_cycles`` at most 2e7.
+    skip_cycles : float
+        Drive cycles computed but not sampled, >= 0.
+    **kwargs
+        ``tol``, ``chatter_tol`` of :func:`orbit`.
+
+    The cost is linear in the cycles: the orbit is computed once (its length
+    estimated from the flights per cycle) and sampled in one merge pass.
     """
     gamma = check_gamma(gamma)
-    check_real("n_cycles", n_cycles, low=0.0, low_open=True)
-    check_real("skip_cycles", skip_cycles, low=0.0)
+    restitution = check_restitution(restitution)
+    n_cycles = check_real("n_cycles", n_cycles, low=0.0, low_open=True)
+    skip_cycles = check_real("skip_cycles", skip_cycles, low=0.0)
     points_per_cycle = check_int("points_per_cycle", points_per_cycle, 2)
+    unknown = set(kwargs) - {"tol", "chatter_tol"}
+    if unknown:
+        raise TypeError(f"trajectory() got unexpected keyword arguments {sorted(unknown)}")
+    n_samples = points_per_cycle * n_cycles
+    if n_samples > MAX_SAMPLES:
+        raise ValueError(f"points_per_cycle * n_cycles must be at most {MAX_SAMPLES:g} samples, "
+                         f"got {points_per_cycle} * {n_cycles!r}")
+    k0, _, _ = start_state(gamma, phase0, velocity0)
+    phase0 = float(phase0)
+    if skip_cycles + n_cycles > MAX_FLIGHTS:
+        raise ValueError(f"skip_cycles + n_cycles must be at most {MAX_FLIGHTS:g} cycles, "
+                         f"got {skip_cycles!r} + {n_cycles!r}")
     phi_start = phase0 + TWO_PI * skip_cycles
     phi_end = phi_start + TWO_PI * n_cycles
-    phases = np.linspace(phi_start, phi_end, int(points_per_cycle * n_cycles) + 1)
+    phases = np.linspace(phi_start, phi_end, int(n_samples) + 1)
     ball = gamma * np.sin(phases)  # on the plate unless in flight
     plate = gamma * np.sin(phases)
     n_guess = 64
@@ -191,16 +252,14 @@ def trajectory(gamma: float, restitution: float, n_cycles: float, phase0: float 
         df = orbit(gamma, restitution, n_guess, phase0, velocity0, apex=False, **kwargs)
         if len(df) == 0 or df["landing_phase"].iloc[-1] >= phi_end or len(df) < n_guess:
             break
-        n_guess *= 4
-    for row in df.itertuples(index=False):
-        if row.landing_phase < phi_start:
-            continue
-        if row.takeoff_phase > phi_end:
-            break
-        m = (phases >= row.takeoff_phase) & (phases <= row.landing_phase)
-        if not np.any(m):
-            continue
-        tau = phases[m] - row.takeoff_phase
-        # ballistic flight (4.3) in dimensionless form
-        ball[m] = gamma * math.sin(row.takeoff_phase) + row.velocity_takeoff * tau - 0.5 * tau**2
+        if n_guess >= MAX_FLIGHTS:
+            raise ValueError(f"the requested window (skip_cycles + n_cycles = "
+                             f"{skip_cycles + n_cycles:g}) needs more than {MAX_FLIGHTS:g} flights")
+        # flights per cycle so far, with a margin: one more call almost always suffices
+        covered = max(df["landing_phase"].iloc[-1] - phase0, TWO_PI)
+        n_guess = min(MAX_FLIGHTS, max(4 * n_guess, int(1.25 * n_guess * (phi_end - phase0)
+                                                        / covered) + 64))
+    if len(df):
+        _sample_flights(phases, gamma, df["takeoff_phase"].to_numpy(),
+                        df["landing_phase"].to_numpy(), df["velocity_takeoff"].to_numpy(), ball)
     return Trajectory(phases, ball, plate)
