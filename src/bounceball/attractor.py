@@ -10,11 +10,16 @@ import pandas as pd
 
 from ._checks import check_gamma, check_int, check_real, check_restitution
 from .flight import DEFAULT_TOL, TWO_PI
-from .impact import DEFAULT_CHATTER_TOL
-from .mapping import SOLVER_FAILED, lyapunov_kernel, run_orbit
+from .impact import BOUNCE, DEFAULT_CHATTER_TOL
+from .mapping import SOLVER_FAILED, lyapunov_kernel, normalize, run_orbit, tangent_map
 from .orbit import raise_solver_failure, start_state
 
 __all__ = ["Attractor", "flight_times", "attractors", "lyapunov_exponent"]
+
+UNSTABLE_MULTIPLIER = 1.0 + 1e-6
+"""A periodic orbit with a multiplier of modulus above this is unstable."""
+KICK = 1e-9
+"""Relative size of the seeded kick that moves a start off an unstable periodic orbit."""
 
 
 @dataclass(frozen=True)
@@ -24,7 +29,9 @@ class Attractor:
     Attributes
     ----------
     kind : str
-        ``"period-<p>"`` (the motion repeats every p drive cycles),
+        ``"period-<p>"`` (a stable motion repeating every p drive cycles),
+        ``"unstable-period-<p>"`` (the start sits on an unstable periodic orbit
+        and stays there even after tiny seeded kicks: not an attractor),
         ``"chaotic"`` (no period up to ``max_period`` flights and a positive
         Lyapunov exponent), ``"aperiodic"`` (no period found, exponent <= 0:
         quasi-periodic or not yet converged) or ``"rest"`` (the ball stays on
@@ -46,6 +53,12 @@ class Attractor:
         The ball rides the plate at some point of the motion.
     lyapunov : float
         Largest Lyapunov exponent per impact (``-inf`` when it rides the plate).
+        For a periodic motion the exact ``log rho(M) / flights_per_period``
+        from its multipliers (the spectral radius of the product of the
+        tangent maps over one period).
+    kicks : int
+        Seeded kicks of relative size 1e-9 applied to leave unstable periodic
+        orbits before this motion was reached.
     """
 
     gamma: float
@@ -59,12 +72,30 @@ class Attractor:
     chatter: bool
     sticks: bool
     lyapunov: float
+    kicks: int = 0
 
     def signature(self, decimals: int = 4) -> tuple:
         """Hashable summary used to group starts that reach the same attractor."""
         if self.period is None:
             return (self.kind, None, ())
         return (self.kind, self.period, tuple(np.round(self.flight_times, decimals)))
+
+
+def _monodromy_exponent(to_u, tau, la_w, la_th, outcome, gamma, restitution):
+    """Exact exponent ``log rho(M) / p`` of a periodic orbit from the product
+    ``M`` of the tangent maps of its ``p`` flights; ``-inf`` if it rides the
+    plate (superstable), ``+inf`` at an exactly grazing impact. Returns
+    ``(exponent, rho)``."""
+    if np.any(outcome != BOUNCE):
+        return -math.inf, 0.0
+    m = np.eye(2)
+    for i in range(len(tau)):
+        if la_w[i] == 0.0:
+            return math.inf, math.inf
+        j11, j12, j21, j22 = tangent_map(to_u[i], tau[i], la_w[i], la_th[i], gamma, restitution)
+        m = np.array([[j11, j12], [j21, j22]]) @ m
+    rho = float(np.max(np.abs(np.linalg.eigvals(m))))
+    return (math.log(rho) / len(tau) if rho > 0 else -math.inf), rho
 
 
 def _circ(a: np.ndarray) -> np.ndarray:
@@ -103,7 +134,8 @@ def flight_times(gamma: float, restitution: float, phase0: float = 0.0,
                  velocity0: float | None = None, *, n_transient: int = 2000,
                  n_record: int = 600, max_period: int = 128, period_tol: float = 1e-7,
                  max_transient: int = 64000,
-                 min_flight_time: float = 1e-2, tol: float = DEFAULT_TOL,
+                 min_flight_time: float = 1e-2, seed: int = 0, max_kicks: int = 3,
+                 tol: float = DEFAULT_TOL,
                  chatter_tol: float = DEFAULT_CHATTER_TOL) -> Attractor:
     """Distinct flight times (in T) on the attractor reached from one start.
 
@@ -128,10 +160,19 @@ def flight_times(gamma: float, restitution: float, phase0: float = 0.0,
         Flights shorter than this (in T) count as part of a chattering contact
         phase, as a floor-force sensor would see them; they are counted in
         ``n_short_flights`` but not listed. Use 0 to list every flight.
+    seed : int
+        Seed of the kicks that move a start off an unstable periodic orbit.
+    max_kicks : int
+        Kicks tried before such an orbit is reported as ``unstable-period-<p>``.
 
     Returns
     -------
     Attractor
+        A periodic motion is reported as an attractor only if it is stable
+        (all multipliers inside the unit circle, or riding the plate); a
+        start exactly on an unstable periodic orbit (which rounding can keep
+        there for ever) is kicked off it by ``KICK = 1e-9`` (seeded) and
+        followed again.
     """
     gamma = check_gamma(gamma)
     restitution = check_restitution(restitution)
@@ -141,8 +182,62 @@ def flight_times(gamma: float, restitution: float, phase0: float = 0.0,
     period_tol = check_real("period_tol", period_tol, low=0.0, low_open=True)
     min_flight_time = check_real("min_flight_time", min_flight_time, low=0.0)
     max_transient = max(check_int("max_transient", max_transient, 0), n_transient)
+    seed = check_int("seed", seed, 0)
+    max_kicks = check_int("max_kicks", max_kicks, 0)
     k0, th0, u0 = start_state(gamma, phase0, velocity0)
+    rng = np.random.default_rng(seed)
     empty = np.empty(0)
+    kicks = 0
+    n_tr0 = n_transient
+    while True:
+        p, n_transient, data = _follow(gamma, restitution, k0, th0, u0, n_tr0, n_record,
+                                       max_period, period_tol, max_transient, tol, chatter_tol)
+        if p == -1:
+            outcome, n_done = data
+            return Attractor(gamma, restitution, "rest", None, None, empty, empty, 0,
+                             bool(np.any(outcome[:n_done] == 1)), True, -math.inf, kicks)
+        to_k, to_th, to_u, la_th, la_w, tau, outcome = data
+        n_total = n_transient + n_record
+        sl = slice(n_transient, n_total)
+        ft = tau[sl] / TWO_PI
+        i0 = n_transient
+        if p is None:
+            lam = _lyapunov(gamma, restitution, th0 + TWO_PI * k0, u0, n_transient, n_record,
+                            tol, chatter_tol)
+            long = ft >= min_flight_time
+            kind = "chaotic" if lam > 1e-3 else "aperiodic"
+            return Attractor(gamma, restitution, kind, None, None,
+                             _distinct(ft[long], 1e-3), np.sort(la_th[sl][long]),
+                             0, bool(np.any(outcome[sl] == 1)), bool(np.any(outcome[sl] >= 1)),
+                             lam, kicks)
+        per = slice(i0, i0 + p)
+        lam, rho = _monodromy_exponent(to_u[per], tau[per], la_w[per], la_th[per],
+                                       outcome[per], gamma, restitution)
+        cycles = (to_k[i0 + p] - to_k[i0]) + (to_th[i0 + p] - to_th[i0]) / TWO_PI
+        period = int(round(cycles))
+        ftp = ft[:p]
+        long = ftp >= min_flight_time
+        oc = outcome[per]
+        stable = not rho > UNSTABLE_MULTIPLIER
+        if stable or kicks >= max_kicks:
+            kind = f"period-{period}" if stable else f"unstable-period-{period}"
+            return Attractor(gamma, restitution, kind, period, p,
+                             _distinct(ftp[long], max(1e-6, 10 * period_tol)),
+                             np.sort(la_th[per][long]), int(np.sum(~long)),
+                             bool(np.any(oc == 1)), bool(np.any(oc >= 1)), lam, kicks)
+        # on an unstable periodic orbit: kick the take-off state and follow again
+        kicks += 1
+        dth, du = KICK * rng.standard_normal(2)
+        k0, th0 = normalize(np.int64(to_k[i0]), to_th[i0] + dth * TWO_PI)
+        k0 = int(k0)
+        u0 = max(to_u[i0] * (1.0 + du), 0.0)
+
+
+def _follow(gamma, restitution, k0, th0, u0, n_transient, n_record, max_period, period_tol,
+            max_transient, tol, chatter_tol):
+    """Run past the transient (doubling it while no period shows) and detect
+    the period in flights. Returns ``(p, n_transient, arrays)``; ``p = -1``
+    when the ball came to rest, ``None`` when no period was found."""
     while True:
         n_total = n_transient + n_record
         (to_k, to_th, to_u, la_k, la_th, la_w, tau, outcome, wait, _apex, _steps, n_done,
@@ -152,32 +247,12 @@ def flight_times(gamma: float, restitution: float, phase0: float = 0.0,
             raise_solver_failure(gamma, restitution, to_k[n_done], to_th[n_done],
                                  to_u[n_done], int(n_done))
         if wait0 == math.inf or n_done < n_total:
-            return Attractor(gamma, restitution, "rest", None, None, empty, empty, 0,
-                             bool(np.any(outcome[:n_done] == 1)), True, -math.inf)
+            return -1, n_transient, (outcome, n_done)
         sl = slice(n_transient, n_total)
-        theta, u, ft = to_th[sl], to_u[sl], tau[sl] / TWO_PI
-        p = _detect_period(theta, u, period_tol, max_period)
+        p = _detect_period(to_th[sl], to_u[sl], period_tol, max_period)
         if p is not None or 2 * n_transient > max_transient:
-            break
+            return p, n_transient, (to_k, to_th, to_u, la_th, la_w, tau, outcome)
         n_transient = max(2 * n_transient, 1000)
-    lam = _lyapunov(gamma, restitution, th0 + TWO_PI * k0, u0, n_transient, n_record, tol,
-                    chatter_tol)
-    if p is None:
-        long = ft >= min_flight_time
-        kind = "chaotic" if lam > 1e-3 else "aperiodic"
-        return Attractor(gamma, restitution, kind, None, None,
-                         _distinct(ft[long], 1e-3), np.sort(la_th[sl][long]),
-                         0, bool(np.any(outcome[sl] == 1)), bool(np.any(outcome[sl] >= 1)), lam)
-    i0 = n_transient
-    cycles = (to_k[i0 + p] - to_k[i0]) + (to_th[i0 + p] - to_th[i0]) / TWO_PI
-    period = int(round(cycles))
-    ftp = ft[:p]
-    long = ftp >= min_flight_time
-    oc = outcome[i0:i0 + p]
-    return Attractor(gamma, restitution, f"period-{period}", period, p,
-                     _distinct(ftp[long], max(1e-6, 10 * period_tol)),
-                     np.sort(la_th[i0:i0 + p][long]), int(np.sum(~long)),
-                     bool(np.any(oc == 1)), bool(np.any(oc >= 1)), lam)
 
 
 def lyapunov_exponent(gamma: float, restitution: float, phase0: float = 0.0,
@@ -222,7 +297,7 @@ def attractors(gamma: float, restitution: float, n_starts: int = 64, *, seed: in
     groups: dict = {}
     for ph, ur in zip(phases, rel):
         v0 = ur + gamma * math.cos(ph)
-        att = flight_times(gamma, restitution, ph, v0, **kwargs)
+        att = flight_times(gamma, restitution, ph, v0, seed=seed, **kwargs)
         key = att.signature()
         if key not in groups:
             groups[key] = [att, 0, ph, v0]
