@@ -247,7 +247,7 @@ def test_kernel_failures_come_back_as_status_not_system_error():
         _check_sweep_failure(status, np.array([2.0, nan]), 0.5)
     out = run_orbit(nan, 0.5, np.int64(0), 0.3, 1.0, 5, 1e-13, 1e-13, True)
     assert out[-1] == SOLVER_FAILED and out[11] == 0
-    assert lyapunov_kernel(nan, 0.5, 0.3, 1.0, 0, 10, 1e-13, 1e-13)[1] == SOLVER_FAILED
+    assert lyapunov_kernel(nan, 0.5, np.int64(0), 0.3, 1.0, 0, 10, 2, 1e-13, 1e-13)[2] == SOLVER_FAILED
 
 
 def test_short_flights_are_computed_exactly_as_before_the_local_time():

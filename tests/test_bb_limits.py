@@ -202,6 +202,7 @@ def test_the_gamma_bound_is_where_the_landing_phase_is_still_resolved():
     (lambda: bb.flight_times(2e6, 0.5), "gamma"),
     (lambda: bb.bifurcation_diagram([1.0, 2e6], 0.5), "gammas"),
     (lambda: bb.fixed_points(2e6, 0.5), "gamma"),
+    (lambda: bb.lyapunov_exponent(2.0, 0.5, n_record=10**8), "n_record"),
     (lambda: bb.trajectory(2.0, 0.5, 1e7), "points_per_cycle"),
 ])
 def test_beyond_the_bounds_is_a_value_error_naming_the_parameter(call, name):

@@ -128,4 +128,7 @@ def test_lyapunov_at_stable_focus_is_log_e():
     # complex multipliers of modulus sqrt(det J) = e: exponent log(e) per impact
     for e, gamma in [(0.5, 1.3), (0.8, 0.6)]:
         lam = bb.lyapunov_exponent(gamma, e, *bb.find_fixed_point(gamma, e), n_record=20000)
-        assert lam == pytest.approx(math.log(e), abs=2e-3)
+        assert lam.value == pytest.approx(math.log(e), abs=2e-3)
+        # and the block standard error covers the (tiny) finite-record deviation
+        assert abs(lam.value - math.log(e)) <= 4 * lam.stderr + 1e-4
+

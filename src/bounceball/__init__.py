@@ -4,20 +4,27 @@ restitution e on a plate moving as b(t) = a sin(w t) (Wassgren 1996, ch. 4.2,
 
 Dimensionless throughout (``Gamma = a w^2/g``, phase ``phi = w t``, heights
 ``P = p w^2/g``, velocities ``V = v w/g``); :mod:`bounceball.units` converts.
+A ``period`` is always counted in drive cycles; "chaotic" means a significantly
+positive Lyapunov exponent, "irregular" only that no period was found
+(:mod:`bounceball.attractor`). ``Gamma`` and start velocities are limited to
+1e6, where double precision stops resolving the landing phase
+(:mod:`bounceball._checks`).
 
 Main entry points
 -----------------
 orbit, trajectory           exact flights, one row per flight; dense sampler
 flight_times, attractors    the attractor from a start; all attractors by sampling
+lyapunov_exponent           the largest Lyapunov exponent with its standard error
 fixed_points, thresholds    period-m fixed points; Gamma_m, Gamma'_m (4.12)-(4.13)
 bifurcation_diagram         flight time / impact phase / separation vs Gamma
+                            (restart, continuation up and down, or multi-start)
 restitution_from_threshold  e from a measured threshold
 two_ball, kink_possible     the two-ball kink model (ch. 7.2)
 hopper                      vibrated hopper discharge (8.1)-(8.6)
 """
 from . import hopper, symbolic, units
-from .attractor import Attractor, attractors, flight_times, lyapunov_exponent
-from .bifurcation import (QUANTITIES, bifurcation_diagram, gamma_flight_reaches_period,
+from .attractor import Attractor, LyapunovExponent, attractors, flight_times, lyapunov_exponent
+from .bifurcation import (MODES, QUANTITIES, bifurcation_diagram, gamma_flight_reaches_period,
                           gamma_star, lyapunov_sweep)
 from .fixed_points import (find_fixed_point, fixed_points, jacobian, map_jacobian,
                            restitution_from_threshold, stability_boundary, thresholds)
@@ -28,8 +35,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "orbit", "trajectory", "ORBIT_COLUMNS", "flight_times", "attractors", "Attractor",
-    "lyapunov_exponent", "fixed_points", "jacobian", "map_jacobian", "find_fixed_point",
+    "lyapunov_exponent", "LyapunovExponent", "fixed_points", "jacobian", "map_jacobian", "find_fixed_point",
     "thresholds", "stability_boundary", "restitution_from_threshold", "bifurcation_diagram",
-    "lyapunov_sweep", "gamma_flight_reaches_period", "gamma_star", "QUANTITIES",
+    "lyapunov_sweep", "gamma_flight_reaches_period", "gamma_star", "QUANTITIES", "MODES",
     "two_ball", "kink_possible", "hopper", "symbolic", "units",
 ]

@@ -22,6 +22,8 @@ FAIL = -1  # outcome code of a flight the landing solver could not finish (a bug
 # status codes of the kernels (the Python layer turns them into results or errors)
 OK = 0
 SOLVER_FAILED = 1
+RIDES = 2     # the motion rides the plate (superstable: exponent -inf)
+GRAZES = 3    # an exactly grazing impact makes the map singular (exponent +inf)
 
 
 @njit(cache=True, inline="always")
@@ -148,19 +150,37 @@ def tangent_map(u, tau, w, theta1, gamma, restitution):
 
 
 @njit(cache=True)
-def lyapunov_kernel(gamma, restitution, theta0, u0, n_transient, n_record, tol, chatter_tol):
-    """Largest Lyapunov exponent of the map, per impact (natural log), and a
-    status (``OK`` or ``SOLVER_FAILED``).
+def lyapunov_kernel(gamma, restitution, k0, theta0, u0, n_transient, n_record, n_blocks,
+                    tol, chatter_tol):
+    """Largest Lyapunov exponent of the map per impact (natural log), by blocks.
 
-    ``-inf`` when the attractor rides the plate (sticking or completed
-    chattering forgets the state: superstable); ``+inf`` if an exactly grazing
-    impact (``w = 0``) makes the map singular.
+    A tangent vector is carried through every bounce by :func:`tangent_map`
+    and renormalised each impact (Benettin et al. 1980); it starts at the
+    take-off and is restarted after any flight that ends riding the plate.
+    After ``n_transient`` flights the logarithms of its stretch factors over
+    the next ``n_record`` flights are summed in ``n_blocks`` consecutive
+    blocks (the last block takes the remainder), so the caller gets the mean
+    and its standard error from the spread of the block means.
+
+    Returns
+    -------
+    sums, lengths : ndarray
+        Sum of ``log |stretch|`` and number of impacts in each block.
+    status : int
+        ``OK``; ``RIDES`` if a recorded flight sticks, chatters or rests
+        (the map forgets the state: superstable, exponent ``-inf``);
+        ``GRAZES`` for an exactly grazing recorded impact (``w = 0``:
+        singular, ``+inf``); ``SOLVER_FAILED``.
+    n_done : int
+        Flights computed.
     """
-    k, theta, wait = prepare_start(np.int64(0), theta0, u0, gamma)
+    sums = np.zeros(n_blocks)
+    lengths = np.zeros(n_blocks, np.int64)
+    block = max(n_record // n_blocks, 1)
+    k, theta, wait = prepare_start(k0, theta0, u0, gamma)
     if wait == math.inf:
-        return -math.inf, OK
+        return sums, lengths, RIDES, 0
     u = u0
-    total = 0.0
     x1 = 1.0
     x2 = 0.0
     for i in range(n_transient + n_record):
@@ -168,24 +188,37 @@ def lyapunov_kernel(gamma, restitution, theta0, u0, n_transient, n_record, tol, 
         (k_l, theta_l, tau, w, outcome, k, theta, u, wait, steps) = advance(
             k, theta, u, gamma, restitution, tol, chatter_tol)
         if outcome == FAIL:
-            return math.nan, SOLVER_FAILED
-        if outcome == REST:
-            return -math.inf, OK
-        if i >= n_transient:
-            if outcome != BOUNCE:
-                return -math.inf, OK
-            if w == 0.0:
-                return math.inf, OK
-            j11, j12, j21, j22 = tangent_map(u_prev, tau, w, theta_l, gamma, restitution)
-            y1 = j11 * x1 + j12 * x2
-            y2 = j21 * x1 + j22 * x2
-            nrm = math.sqrt(y1 * y1 + y2 * y2)
-            if nrm == 0.0:
-                return -math.inf, OK
-            total += math.log(nrm)
-            x1 = y1 / nrm
-            x2 = y2 / nrm
-    return total / n_record, OK
+            return sums, lengths, SOLVER_FAILED, i
+        recording = i >= n_transient
+        if outcome != BOUNCE:
+            if recording or outcome == REST:
+                return sums, lengths, RIDES, i + 1
+            x1 = 1.0  # the state was forgotten: start a new tangent vector
+            x2 = 0.0
+            continue
+        if w == 0.0:
+            if recording:
+                return sums, lengths, GRAZES, i + 1
+            x1 = 1.0
+            x2 = 0.0
+            continue
+        j11, j12, j21, j22 = tangent_map(u_prev, tau, w, theta_l, gamma, restitution)
+        y1 = j11 * x1 + j12 * x2
+        y2 = j21 * x1 + j22 * x2
+        nrm = math.sqrt(y1 * y1 + y2 * y2)
+        if nrm == 0.0:
+            if recording:
+                return sums, lengths, RIDES, i + 1
+            x1 = 1.0
+            x2 = 0.0
+            continue
+        x1 = y1 / nrm
+        x2 = y2 / nrm
+        if recording:
+            b = min((i - n_transient) // block, n_blocks - 1)
+            sums[b] += math.log(nrm)
+            lengths[b] += 1
+    return sums, lengths, OK, n_transient + n_record
 
 
 # quantity codes of the sweep kernel
@@ -195,12 +228,49 @@ Q_SEPARATION = 2
 Q_IMPACT_VELOCITY = 3
 
 
+@njit(cache=True)
+def _record(gamma, restitution, k, theta, u, n_transient, n_record, quantity, tol,
+            chatter_tol, values, flight_times):
+    """One Gamma of a sweep: drop ``n_transient`` flights, record ``n_record``
+    values into the given rows. Returns ``(n_valid, impacts, status, k, theta, u)``
+    with the take-off state after the last flight (to continue from)."""
+    k, theta, wait = prepare_start(k, theta, u, gamma)
+    if wait == math.inf:
+        return 0, 0, OK, k, theta, 0.0
+    j = 0
+    impacts = 0
+    for i in range(n_transient + n_record):
+        th_to = theta
+        u_to = u
+        (k_l, theta_l, tau, w, outcome, k, theta, u, wait, steps) = advance(
+            k, theta, u, gamma, restitution, tol, chatter_tol)
+        if outcome == FAIL:
+            return j, impacts, SOLVER_FAILED, k, theta, u
+        impacts += 1
+        if i >= n_transient:
+            flight_times[j] = tau / TWO_PI
+            if quantity == Q_FLIGHT_TIME:
+                values[j] = tau / TWO_PI
+            elif quantity == Q_IMPACT_PHASE:
+                values[j] = theta_l
+            elif quantity == Q_SEPARATION:
+                values[j] = max_separation(th_to, u_to, gamma, tau)
+            else:
+                values[j] = w
+            j += 1
+        if outcome == REST:
+            break
+    return j, impacts, OK, k, theta, u
+
+
 @njit(cache=True, parallel=True)
-def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol, chatter_tol):
-    """Bifurcation-diagram kernel: for every Gamma (in parallel threads)
-    discard ``n_transient`` flights, then record ``n_record`` values of
-    ``quantity`` (flight time in T, impact phase in [0, 2 pi), maximum
-    separation, relative impact velocity).
+def sweep_starts(gammas, restitution, theta0s, u0s, n_transient, n_record, quantity, tol,
+                 chatter_tol):
+    """Bifurcation-diagram kernel: for every ``gammas[i]`` (in parallel
+    threads), started from take-off phase ``theta0s[i]`` with relative
+    velocity ``u0s[i]``, discard ``n_transient`` flights, then record
+    ``n_record`` values of ``quantity`` (flight time in T, impact phase in
+    [0, 2 pi), maximum separation, relative impact velocity).
 
     Returns ``(values, flight_times, n_valid, impacts, status)``:
     ``values[i, :n_valid[i]]`` hold the record for ``gammas[i]`` (shorter if
@@ -216,33 +286,48 @@ def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol,
     impacts = np.zeros(ng, np.int64)
     status = np.zeros(ng, np.int64)
     for ig in prange(ng):
-        gamma = gammas[ig]
-        k, theta, wait = prepare_start(np.int64(0), theta0, u0, gamma)
-        if wait == math.inf:
-            continue
-        u = u0
-        j = 0
-        for i in range(n_transient + n_record):
-            th_to = theta
-            u_to = u
-            (k_l, theta_l, tau, w, outcome, k, theta, u, wait, steps) = advance(
-                k, theta, u, gamma, restitution, tol, chatter_tol)
-            if outcome == FAIL:
-                status[ig] = SOLVER_FAILED
-                break
-            impacts[ig] += 1
-            if i >= n_transient:
-                flight_times[ig, j] = tau / TWO_PI
-                if quantity == Q_FLIGHT_TIME:
-                    values[ig, j] = tau / TWO_PI
-                elif quantity == Q_IMPACT_PHASE:
-                    values[ig, j] = theta_l
-                elif quantity == Q_SEPARATION:
-                    values[ig, j] = max_separation(th_to, u_to, gamma, tau)
-                else:
-                    values[ig, j] = w
-                j += 1
-            if outcome == REST:
-                break
-        n_valid[ig] = j
+        k0, th0 = normalize(np.int64(0), theta0s[ig])
+        nv, imp, st, _, _, _ = _record(gammas[ig], restitution, k0, th0, u0s[ig], n_transient,
+                                       n_record, quantity, tol, chatter_tol, values[ig],
+                                       flight_times[ig])
+        n_valid[ig] = nv
+        impacts[ig] = imp
+        status[ig] = st
     return values, flight_times, n_valid, impacts, status
+
+
+@njit(cache=True)
+def sweep(gammas, restitution, theta0, u0, n_transient, n_record, quantity, tol, chatter_tol):
+    """:func:`sweep_starts` with one start (phase ``theta0``, relative velocity
+    ``u0``) for every Gamma."""
+    ng = gammas.shape[0]
+    return sweep_starts(gammas, restitution, np.full(ng, theta0), np.full(ng, u0), n_transient,
+                        n_record, quantity, tol, chatter_tol)
+
+
+@njit(cache=True)
+def sweep_continuation(gammas, restitution, theta0, u0, n_transient, n_record, quantity,
+                       tol, chatter_tol):
+    """Like :func:`sweep`, but Gamma by Gamma in the given order, each Gamma
+    started from the take-off state the previous one ended in (numerical
+    continuation of the attractor; sequential by nature). Also returns the
+    final take-off phase and relative velocity, to continue from."""
+    ng = gammas.shape[0]
+    values = np.zeros((ng, n_record))
+    flight_times = np.zeros((ng, n_record))
+    n_valid = np.zeros(ng, np.int64)
+    impacts = np.zeros(ng, np.int64)
+    status = np.zeros(ng, np.int64)
+    k, theta = normalize(np.int64(0), theta0)
+    u = u0
+    for ig in range(ng):
+        nv, imp, st, k, theta, u = _record(gammas[ig], restitution, k, theta, u, n_transient,
+                                           n_record, quantity, tol, chatter_tol, values[ig],
+                                           flight_times[ig])
+        n_valid[ig] = nv
+        impacts[ig] = imp
+        status[ig] = st
+        if st != OK:
+            break
+        k = np.int64(0)  # only the phase in the cycle and the velocity carry over
+    return values, flight_times, n_valid, impacts, status, theta, u
