@@ -227,3 +227,13 @@ def test_bad_mode_and_continuation_of_a_resting_ball():
     assert d.attrs["resting"] == [0.5, 0.9]
     assert set(d.gamma) == {2.0}
 
+
+def test_attractors_start_velocity_is_absolute():
+    """The documented meaning of the 'velocity0' column: absolute ball
+    velocity, so passing the row back to flight_times reaches that attractor."""
+    df = bb.attractors(2.0, 0.25, 24, seed=1)
+    for row in df.itertuples():
+        assert row.velocity0 >= 2.0 * math.cos(row.phase0) - 1e-12  # not below the plate
+        att = bb.flight_times(2.0, 0.25, row.phase0, row.velocity0, seed=1)
+        assert att.kind == row.kind and tuple(np.round(att.flight_times, 6)) == row.flight_times
+    assert np.allclose(df.share_stderr, np.sqrt(df.share * (1 - df.share) / 24))

@@ -202,8 +202,11 @@ def test_the_gamma_bound_is_where_the_landing_phase_is_still_resolved():
     (lambda: bb.flight_times(2e6, 0.5), "gamma"),
     (lambda: bb.bifurcation_diagram([1.0, 2e6], 0.5), "gammas"),
     (lambda: bb.fixed_points(2e6, 0.5), "gamma"),
+    (lambda: bb.thresholds(0.5, m=10**6), "m"),
+    (lambda: bb.gamma_star(10**6), "m"),
     (lambda: bb.lyapunov_exponent(2.0, 0.5, n_record=10**8), "n_record"),
     (lambda: bb.trajectory(2.0, 0.5, 1e7), "points_per_cycle"),
+    (lambda: bb.two_ball(2.0, transient_cycles=10**9), "transient_cycles"),
 ])
 def test_beyond_the_bounds_is_a_value_error_naming_the_parameter(call, name):
     with pytest.raises(ValueError, match=rf"\b{name}\b"):

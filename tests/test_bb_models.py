@@ -60,3 +60,38 @@ def test_beverloo_rate():
     with pytest.raises(ValueError, match="outlet_diameter"):
         hopper.discharge_rate(0.0, 0.1, bulk_density=1500.0, outlet_diameter=1e-3,
                               particle_diameter=1e-3)
+
+
+# --- silent swallowing (issue 12) and small surprises (issue 13) ----------------
+
+@pytest.mark.parametrize("dphi", [float("nan"), -1.0, 0.0, float("inf"), "0.1", 7.0])
+def test_discharge_curve_refuses_bad_dphi(dphi):
+    """It returned an empty frame and filed every Gamma as 'outside the model'."""
+    with pytest.raises(ValueError, match="dphi"):
+        hopper.discharge_curve([1.5, 2.0], dphi)
+    with pytest.raises(ValueError, match="dphi"):
+        hopper.discharge_ratio(2.0, dphi)
+
+
+@pytest.mark.parametrize("gammas", [["x"], "2.0", [], [[1.0, 2.0]], [1.0, float("nan")], [-1.0]])
+def test_discharge_curve_refuses_bad_gammas(gammas):
+    with pytest.raises(ValueError, match="gammas"):
+        hopper.discharge_curve(gammas, 0.1)
+
+
+def test_validity_limit_uses_dphi():
+    """It ignored dphi: the limit is where phi_1 + dphi = 2 pi."""
+    lims = [hopper.validity_limit(d) for d in (0.0, 0.05, 0.2, 0.5)]
+    assert all(a > b for a, b in zip(lims, lims[1:]))
+    for d, lim in zip((0.0, 0.05, 0.2, 0.5), lims):
+        assert hopper.takeoff_landing(lim)[1] + d == pytest.approx(2 * math.pi, abs=1e-10)
+        hopper.discharge_ratio(lim - 1e-6, max(d, 1e-9))  # just inside: fine
+        with pytest.raises(ValueError, match="outside the hopper model"):
+            hopper.discharge_ratio(lim + 1e-3, max(d, 1e-9))
+    c = hopper.discharge_curve(np.linspace(0.5, 3.0, 26), 0.2)
+    assert c.attrs["limit"] == pytest.approx(lims[2])
+    assert c.gamma.max() <= lims[2] and min(c.attrs["outside"]) > lims[2]
+    with pytest.raises(ValueError, match="dphi"):
+        hopper.validity_limit(-0.1)
+    with pytest.raises(ValueError, match="dphi"):
+        hopper.validity_limit(6.0)  # no Gamma > 1 leaves room for so long an impact

@@ -237,3 +237,58 @@ def test_trajectory_cost_is_linear_in_cycles(monkeypatch):
     assert time.perf_counter() - t < 15.0
     assert tr.ball.size == 4_000_001
 
+
+# --- silent swallowing and vague errors from the audit (issue 12) ----------------
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"n_record": -5}, "n_record"),      # returned -0.0
+    ({"n_record": 0}, "n_record"),       # ZeroDivisionError
+    ({"n_record": 3.7}, "n_record"),     # a wrongly normalised exponent
+    ({"n_transient": 2.5}, "n_transient"),
+    ({"n_transient": -3}, "n_transient"),
+    ({"n_blocks": 1}, "n_blocks"),
+    ({"tol": -1.0}, "tol"),
+])
+def test_lyapunov_sweep_validates_its_counts(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        bb.lyapunov_sweep([2.0, 3.0], 0.5, **kwargs)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: bb.map_jacobian(0.5, 3.0, 2.0, 5.0), "restitution"),        # gave a Jacobian
+    (lambda: bb.map_jacobian(0.5, 3.0, float("nan"), 0.5), "gamma"),
+    (lambda: bb.map_jacobian(0.5, -9.0, 2.0, 0.5), "velocity"),
+    (lambda: bb.jacobian(4.0, 0.0, branch=True), "branch"),              # bool taken as +1
+    (lambda: bb.jacobian(4.0, 0.0, branch=2), "branch"),
+    (lambda: bb.find_fixed_point(2.0, 0.5, guess=(float("nan"), float("nan"))), "guess"),
+    (lambda: bb.find_fixed_point(2.0, 0.5, guess=(1.0,)), "guess"),
+    (lambda: bb.find_fixed_point(0.5, 0.5), "gamma"),                    # RuntimeError before
+    (lambda: bb.bifurcation_diagram(["a"], 0.0), "gammas"),
+    (lambda: bb.bifurcation_diagram("2.0", 0.0), "gammas"),              # a string was taken
+    (lambda: bb.bifurcation_diagram([2.0, 3.0], 0.0, tol=-1.0), "tol"),  # accepted before
+    (lambda: bb.bifurcation_diagram([True, False], 0.0), "gammas"),
+    (lambda: bb.stability_boundary(0.5, xtol=-1.0), "xtol"),
+    (lambda: bb.restitution_from_threshold(1.8, kind=None), "kind"),
+    (lambda: bb.units.to_dimensionless(height=float("nan"), frequency=20.0), "height"),
+    (lambda: bb.units.to_si(P="1", frequency=20.0), "P"),
+    (lambda: bb.units.gamma_from_amplitude(1e300, 1e300), "gamma"),
+    (lambda: bb.trajectory(2.0, 0.5, 2, colour=1), "colour"),
+    (lambda: bb.attractors(2.0, 0.5, 2, colour=1), "colour"),
+    (lambda: bb.flight_times(2.0, 0.5).signature(decimals=-1), "decimals"),
+])
+def test_audit_cases_raise_naming_the_parameter(call, name):
+    with pytest.raises((ValueError, TypeError), match=name):
+        call()
+
+
+def test_apex_must_be_a_bool():
+    with pytest.raises(TypeError, match="apex"):
+        bb.orbit(2.0, 0.5, 10, apex="yes")   # was truthy, and a 1.3 s recompilation
+    assert "apex" in bb.orbit(2.0, 0.5, 3, apex=np.True_)
+
+
+def test_huge_gamma_grid_no_longer_raises_system_error():
+    gs = np.linspace(1, 1e4, 200)
+    d = bb.bifurcation_diagram(gs, 0.5, n_transient=50, n_record=5)
+    assert np.isfinite(d.value).all() and set(d.gamma) == set(gs[1:])
+    assert d.attrs["resting"] == [1.0]  # Gamma = 1: the ball never leaves

@@ -132,3 +132,15 @@ def test_lyapunov_at_stable_focus_is_log_e():
         # and the block standard error covers the (tiny) finite-record deviation
         assert abs(lam.value - math.log(e)) <= 4 * lam.stderr + 1e-4
 
+
+@pytest.mark.parametrize("e", [0.05, 0.5, 0.9, 1.0])
+@pytest.mark.parametrize("m", [2, 3, 10, 100])
+def test_numeric_period_doubling_of_the_period_m_branch(e, m):
+    """A period-m fixed point (4.8) is one flight of m cycles. find_fixed_point
+    used to compose m flights (the period-1 motion repeated), so
+    stability_boundary failed for every m >= 2; with the one-flight map it
+    reproduces (4.13) for any m."""
+    ph, v = bb.find_fixed_point(bb.thresholds(e, m)[0] + 0.3 * (
+        bb.thresholds(e, m)[1] - bb.thresholds(e, m)[0]), e, m)
+    assert v == pytest.approx(m * math.pi, rel=1e-9)
+    assert bb.stability_boundary(e, m) == pytest.approx(bb.thresholds(e, m)[1], rel=1e-8)

@@ -131,10 +131,21 @@ def check_int(name: str, value, low: int = 1) -> int:
 
 
 def check_gammas(gammas, name: str = "gammas") -> np.ndarray:
-    """A 1-D array of Gamma values, each finite and in [0, GAMMA_MAX]."""
-    arr = np.atleast_1d(np.asarray(gammas, dtype=float))
-    if arr.ndim != 1 or arr.size == 0:
-        raise ValueError(f"{name} must be a non-empty 1-D sequence of numbers >= 0")
+    """A non-empty 1-D array of Gamma values, each a finite number in [0, GAMMA_MAX]
+    (a single number is taken as a one-element sequence; strings and booleans
+    are refused, numpy scalars and integer arrays accepted)."""
+    if isinstance(gammas, (str, bytes, bool, np.bool_)):
+        raise ValueError(f"{name} must be a non-empty 1-D sequence of numbers >= 0, "
+                         f"got {gammas!r}")
+    try:
+        raw = np.asarray(gammas)
+    except (ValueError, TypeError) as exc:  # ragged nesting
+        raise ValueError(f"{name} must be a non-empty 1-D sequence of numbers >= 0, "
+                         f"got {gammas!r}") from exc
+    if raw.dtype.kind not in "iuf" or raw.size == 0 or raw.ndim > 1:
+        raise ValueError(f"{name} must be a non-empty 1-D sequence of numbers >= 0, "
+                         f"got {gammas!r}")
+    arr = np.atleast_1d(raw.astype(float))
     if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr > GAMMA_MAX):
         bad = arr[~(np.isfinite(arr) & (arr >= 0) & (arr <= GAMMA_MAX))][0]
         raise ValueError(f"{name} must all be finite and in [0, {GAMMA_MAX:g}], got {bad!r}")

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ._checks import (MAX_FLIGHTS, check_count, check_gamma, check_int, check_real,
+from ._checks import (MAX_FLIGHTS, VELOCITY_MAX, check_count, check_gamma, check_int, check_real,
                       check_restitution, check_tol)
 from .flight import DEFAULT_TOL, TWO_PI
 from .impact import BOUNCE, DEFAULT_CHATTER_TOL
@@ -385,19 +385,46 @@ def attractors(gamma: float, restitution: float, n_starts: int = 64, *, seed: in
     relative to the plate uniform in [0, ``max_relative_velocity``]
     (default ``2 (Gamma + pi)``, beyond every period-1 take-off).
 
+    Parameters
+    ----------
+    gamma, restitution : float
+        ``Gamma`` in [0, 1e6], ``e`` in [0, 1].
+    n_starts : int
+        Random starts, in [1, 1e5].
+    seed : int
+        Seed of the starts (and of the kicks of :func:`flight_times`).
+    max_relative_velocity : float, optional
+        Upper end of the relative start velocities, in (0, 1e6].
+    **kwargs
+        Passed to :func:`flight_times`.
+
     Returns
     -------
     pandas.DataFrame
-        One row per distinct attractor: ``kind``, ``period``, ``flight_times``
-        (tuple, T), ``share`` of starts, ``n_starts``, ``chatter``, ``lyapunov``
-        and one example start (``phase0``, ``velocity0``) that reaches it.
+        One row per distinct attractor: ``kind``, ``period`` (drive cycles),
+        ``flight_times`` (tuple, T), ``share`` of starts and its binomial
+        standard error ``share_stderr``, ``n_starts``, ``chatter``,
+        ``lyapunov``, ``lyapunov_stderr`` and one example start that reaches
+        it: ``phase0`` [rad] and ``velocity0``, the **absolute** take-off
+        velocity (ball velocity, not relative to the plate), exactly the
+        arguments to pass back to :func:`flight_times` or
+        :func:`bounceball.orbit`.
     """
     gamma = check_gamma(gamma)
     restitution = check_restitution(restitution)
-    n_starts = check_int("n_starts", n_starts, 1)
-    check_int("seed", seed, 0)
+    n_starts = check_count("n_starts", n_starts, 1, 100_000)
+    seed = check_int("seed", seed, 0)
     vmax = 2.0 * (gamma + math.pi) if max_relative_velocity is None else check_real(
         "max_relative_velocity", max_relative_velocity, low=0.0, low_open=True)
+    if vmax + gamma > VELOCITY_MAX:
+        raise ValueError(f"max_relative_velocity + gamma must be at most {VELOCITY_MAX:g} (the "
+                         f"largest start velocity), got {vmax:g} + {gamma:g} (the default "
+                         f"max_relative_velocity is 2 (gamma + pi))")
+    unknown = set(kwargs) - {"n_transient", "n_record", "max_period", "period_tol",
+                             "max_transient", "min_flight_time", "n_lyapunov", "max_kicks",
+                             "tol", "chatter_tol"}
+    if unknown:
+        raise TypeError(f"attractors() got unexpected keyword arguments {sorted(unknown)}")
     rng = np.random.default_rng(seed)
     phases = rng.uniform(0.0, TWO_PI, n_starts)
     rel = rng.uniform(0.0, vmax, n_starts)
@@ -411,10 +438,14 @@ def attractors(gamma: float, restitution: float, n_starts: int = 64, *, seed: in
         groups[key][1] += 1
     rows = []
     for (att, count, ph, v0) in groups.values():
+        share = count / n_starts
         rows.append({"kind": att.kind, "period": att.period,
                      "flight_times": tuple(np.round(att.flight_times, 6)),
-                     "share": count / n_starts, "n_starts": count, "chatter": att.chatter,
-                     "lyapunov": att.lyapunov, "phase0": ph, "velocity0": v0})
+                     "share": share,
+                     "share_stderr": math.sqrt(share * (1.0 - share) / n_starts),
+                     "n_starts": count, "chatter": att.chatter,
+                     "lyapunov": att.lyapunov, "lyapunov_stderr": att.lyapunov_stderr,
+                     "phase0": ph, "velocity0": v0})
     df = pd.DataFrame(rows).sort_values("share", ascending=False, ignore_index=True)
     df.attrs.update(gamma=gamma, restitution=restitution, seed=seed)
     return df

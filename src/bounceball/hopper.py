@@ -12,12 +12,13 @@ Gamma <= 1, normalised by the rate of the hopper at rest.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 import pandas as pd
 from scipy.integrate import quad
 
-from ._checks import check_gamma, check_positive, check_real
+from ._checks import check_gamma, check_gammas, check_positive, check_real
 from .flight import DEFAULT_TOL, TWO_PI, landing
 
 __all__ = ["takeoff_landing", "discharge_ratio", "discharge_rate", "discharge_curve",
@@ -26,8 +27,11 @@ __all__ = ["takeoff_landing", "discharge_ratio", "discharge_rate", "discharge_cu
 
 def takeoff_landing(gamma: float) -> tuple[float, float]:
     """``(phi_0, phi_1)``: take-off (7.3) and landing (7.1) phases of the
-    inelastic bed, phi_1 as an absolute phase after phi_0 (it may exceed 2 pi)."""
-    gamma = check_real("gamma", gamma, low=1.0, low_open=True)
+    inelastic bed, phi_1 as an absolute phase after phi_0 (it may exceed 2 pi).
+    ``gamma`` in (1, 1e6]."""
+    gamma = check_gamma(gamma)
+    if gamma <= 1.0:
+        raise ValueError(f"gamma must be > 1 for the bed to leave the hopper floor, got {gamma!r}")
     phi0 = math.asin(1.0 / gamma)
     tau, _, _ = landing(phi0, 0.0, gamma, DEFAULT_TOL)
     return phi0, phi0 + tau
@@ -40,12 +44,40 @@ def _rest_integral(a: float, b: float, gamma: float) -> float:
     return val
 
 
-def validity_limit() -> float:
-    """Largest Gamma for which (8.5) holds: the bed must land inside the
-    cycle it left (phi_1 + dphi <= 2 pi, taken here with dphi -> 0)."""
+def _check_dphi(dphi) -> float:
+    return check_real("dphi", dphi, low=0.0, high=TWO_PI, low_open=True, high_open=True)
+
+
+def validity_limit(dphi: float = 0.0) -> float:
+    """Largest Gamma for which (8.5) holds: the bed must land and finish its
+    impact inside the cycle it left, ``phi_1(Gamma) + dphi <= 2 pi``.
+
+    Parameters
+    ----------
+    dphi : float
+        Dimensionless impact duration ``w Delta t`` in [0, 2 pi); the default 0
+        is the short-impact limit (about 2.9, just below ``sqrt(pi^2 + 1)``,
+        where the flight reaches one period). A longer impact lowers the limit.
+
+    Raises
+    ------
+    ValueError
+        If no ``Gamma > 1`` satisfies the condition (``dphi`` too long for even
+        the shortest flights).
+    """
+    dphi = check_real("dphi", dphi, low=0.0, high=TWO_PI, high_open=True)
+    return _validity_limit(dphi)
+
+
+@lru_cache(maxsize=64)
+def _validity_limit(dphi: float) -> float:
     from scipy.optimize import brentq
-    return brentq(lambda g: takeoff_landing(g)[1] - TWO_PI, 1.0 + 1e-9, math.sqrt(math.pi ** 2 + 1),
-                  xtol=1e-14)
+    lo, hi = 1.0 + 1e-9, math.sqrt(math.pi ** 2 + 1)
+    f = lambda g: takeoff_landing(g)[1] + dphi - TWO_PI
+    if f(lo) > 0:
+        raise ValueError(f"dphi = {dphi!r} is too long: even the flight just above Gamma = 1 "
+                         f"does not leave room for the impact within the cycle (8.5)")
+    return brentq(f, lo, hi, xtol=1e-14)
 
 
 def discharge_ratio(gamma: float, dphi: float) -> float:
@@ -54,10 +86,10 @@ def discharge_ratio(gamma: float, dphi: float) -> float:
     Parameters
     ----------
     gamma : float
-        ``Gamma >= 0``.
+        ``Gamma`` in [0, 1e6].
     dphi : float
-        Dimensionless impact duration ``w Delta t`` > 0 (only used for Gamma > 1;
-        the thesis fits it at Gamma = 2, f = 20 Hz).
+        Dimensionless impact duration ``w Delta t`` in (0, 2 pi) (only used for
+        Gamma > 1; the thesis fits it at Gamma = 2, f = 20 Hz).
 
     Returns
     -------
@@ -69,19 +101,25 @@ def discharge_ratio(gamma: float, dphi: float) -> float:
     ValueError
         If the model's assumptions fail: the bed would land after the end of
         the cycle (``phi_1 + dphi > 2 pi``), i.e. Gamma above
-        :func:`validity_limit` (about 2.9 for small dphi).
+        ``validity_limit(dphi)`` (about 2.9 for small dphi).
     """
     gamma = check_gamma(gamma)
-    dphi = check_positive("dphi", dphi)
+    dphi = _check_dphi(dphi)
     if gamma <= 1.0:
         return _rest_integral(0.0, TWO_PI, gamma) / TWO_PI  # (8.6)
-    phi0, phi1 = takeoff_landing(gamma)
+    if gamma > math.sqrt(math.pi ** 2 + 1):
+        phi1 = math.inf  # the flight alone lasts more than a cycle (fig 7.4)
+    else:
+        phi0, phi1 = takeoff_landing(gamma)
     if phi1 + dphi > TWO_PI:
+        try:
+            limit = f"valid for gamma <= validity_limit(dphi) = {validity_limit(dphi):.4f}"
+        except ValueError:
+            limit = f"no gamma > 1 leaves room for an impact of dphi = {dphi:g}"
         raise ValueError(
             f"gamma = {gamma:g} is outside the hopper model's range: the bed lands at phase "
             f"{phi1:.4f} (+ dphi = {dphi:g}) after the end of the cycle (2 pi); eq. (8.5) "
-            f"assumes landing within the cycle, valid for gamma <= {validity_limit():.4f} "
-            f"minus the impact duration")
+            f"assumes landing within the cycle, {limit}")
     dv = gamma * math.cos(phi1) - gamma * math.cos(phi0) + (phi1 - phi0)  # velocity change (8.3)
     impact = math.sqrt(dv) * math.sqrt(dphi)
     return (_rest_integral(0.0, phi0, gamma) + impact + _rest_integral(phi1, TWO_PI, gamma)) / TWO_PI
@@ -92,30 +130,56 @@ def discharge_rate(gamma: float, dphi: float, *, bulk_density: float, outlet_dia
                    k: float = 1.4) -> float:
     """Absolute mean discharge rate [kg/s] of a vibrated 3D hopper: the
     Beverloo rate ``c rho_b sqrt(g) (D_h - k d)^(5/2)`` (Nedderman et al. 1982,
-    eq. 8.1 at rest) times :func:`discharge_ratio`. Constants are parameters."""
+    eq. 8.1 at rest) times :func:`discharge_ratio`. Constants are parameters
+    (SI: ``bulk_density`` kg/m^3, diameters m, ``g`` m/s^2), each positive and
+    finite; a rate that overflows is refused."""
     rho = check_positive("bulk_density", bulk_density)
     D = check_positive("outlet_diameter", outlet_diameter)
     d = check_real("particle_diameter", particle_diameter, low=0.0)
-    check_positive("g", g)
-    check_positive("c", c)
-    check_real("k", k, low=0.0)
+    g = check_positive("g", g)
+    c = check_positive("c", c)
+    k = check_real("k", k, low=0.0)
     eff = D - k * d
     if eff <= 0:
         raise ValueError(f"outlet_diameter must exceed k * particle_diameter = {k * d:g}, got {D:g}")
-    return c * rho * math.sqrt(g) * eff ** 2.5 * discharge_ratio(gamma, dphi)
+    try:
+        rate = c * rho * math.sqrt(g) * eff ** 2.5 * discharge_ratio(gamma, dphi)
+    except OverflowError:
+        rate = math.inf
+    if not math.isfinite(rate):
+        raise ValueError(f"the rate overflows: bulk_density={rho:g}, outlet_diameter={D:g}, "
+                         f"g={g:g}, c={c:g} are too large together")
+    return rate
 
 
 def discharge_curve(gammas, dphi: float) -> pd.DataFrame:
-    """D/D0 over a Gamma range (fig 8.6); Gamma values where the model does
-    not apply are listed in ``attrs['outside']`` and left out of the frame."""
+    """D/D0 over a Gamma range (fig 8.6).
+
+    ``gammas`` (a non-empty sequence of numbers in [0, 1e6]) and ``dphi`` (in
+    (0, 2 pi)) are checked first; bad values raise ``ValueError``. Gamma values
+    above ``validity_limit(dphi)``, where the model does not apply, are listed
+    in ``attrs['outside']`` and left out of the frame (and ``attrs['limit']``
+    is that limit; 1.0 if ``dphi`` is so long that only (8.6), Gamma <= 1,
+    applies).
+    """
+    g = check_gammas(gammas)
+    dphi = _check_dphi(dphi)
+    try:
+        limit = validity_limit(dphi)
+    except ValueError:
+        limit = 1.0
     rows, outside = [], []
-    for gm in np.atleast_1d(np.asarray(gammas, float)):
+    for gm in g:
+        if gm > 1.0 and not gm <= limit:
+            outside.append(float(gm))
+            continue
         try:
             rows.append((gm, dphi, discharge_ratio(gm, dphi)))
-        except ValueError:
-            if not (np.isfinite(gm) and gm >= 0):
+        except ValueError as exc:
+            if "outside the hopper model" not in str(exc):
                 raise
             outside.append(float(gm))
     df = pd.DataFrame(rows, columns=["gamma", "dphi", "ratio"])
     df.attrs["outside"] = outside
+    df.attrs["limit"] = limit
     return df

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
-from ._checks import (MAX_FLIGHTS, check_count, check_gamma, check_int,
+from ._checks import (MAX_FLIGHTS, check_bool, check_count, check_gamma, check_int,
                       check_real, check_restitution, check_tol, check_velocity)
 from .flight import DEFAULT_TOL, TWO_PI
 from .impact import DEFAULT_CHATTER_TOL, OUTCOMES
@@ -105,6 +105,7 @@ def orbit(gamma: float, restitution: float, n_impacts: int, phase0: float = 0.0,
     n_impacts = check_count("n_impacts", n_impacts, 1)
     tol = check_tol("tol", tol)
     chatter_tol = check_tol("chatter_tol", chatter_tol)
+    apex = check_bool("apex", apex)
     k0, theta0, u0 = start_state(gamma, phase0, velocity0)
     (to_k, to_th, to_u, la_k, la_th, la_w, tau, outcome, wait, apex_arr, steps, n_done,
      wait0, status) = run_orbit(gamma, restitution, np.int64(k0), theta0, u0, n_impacts, tol,
