@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import hashlib
 import inspect
-import json
 import math
 import re
 from dataclasses import dataclass, fields, is_dataclass

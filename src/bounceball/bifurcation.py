@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from ._checks import (GAMMA_MAX, MAX_FLIGHTS, MAX_RECORDS, VELOCITY_MAX, check_count,
+from ._checks import (MAX_FLIGHTS, MAX_RECORDS, check_count,
                       check_gammas, check_int, check_m, check_real, check_restitution,
                       check_tol)
 from .attractor import LyapunovExponent, _lyapunov
