@@ -178,3 +178,117 @@ def test_units_round_trip():
     assert s["time"] == pytest.approx(0.05)
     with pytest.raises(ValueError, match="frequency"):
         units.omega(0.0)
+
+
+def _naive_trajectory(gamma, e, n_cycles, phase0=0.0, velocity0=None, points_per_cycle=400):
+    """The former O(samples x flights) sampler, as a reference."""
+    phases = np.linspace(phase0, phase0 + TWO_PI * n_cycles, int(points_per_cycle * n_cycles) + 1)
+    ball = gamma * np.sin(phases)
+    df = bb.orbit(gamma, e, 4000, phase0, velocity0, apex=False)
+    assert df.landing_phase.iloc[-1] > phases[-1]
+    for row in df.itertuples(index=False):
+        m = (phases >= row.takeoff_phase) & (phases <= row.landing_phase)
+        tau = phases[m] - row.takeoff_phase
+        ball[m] = gamma * math.sin(row.takeoff_phase) + row.velocity_takeoff * tau - 0.5 * tau ** 2
+    return phases, ball
+
+
+@pytest.mark.parametrize("gamma, e", [(4.0, 0.0), (2.5, 0.5), (6.0, 0.8)])
+def test_trajectory_equals_the_naive_sampler(gamma, e):
+    tr = bb.trajectory(gamma, e, 30)
+    phases, ball = _naive_trajectory(gamma, e, 30)
+    assert np.array_equal(tr.phase, phases)
+    assert np.array_equal(tr.ball, ball)
+    assert (tr.ball >= tr.plate - 1e-9 * (1 + gamma)).all()
+
+
+def test_trajectory_cost_is_linear_in_cycles(monkeypatch):
+    """Counted work (flights computed + iterations of the sampling pass) for
+    N, 2N and 4N cycles grows by 2x per doubling (it grew 4x: 1e4 cycles took 40 s)."""
+    import importlib
+    orbit_mod = importlib.import_module("bounceball.orbit")
+    work = {"n": 0}
+    real_orbit, real_sample = orbit_mod.orbit, orbit_mod._sample_flights
+
+    def counting_orbit(*args, **kwargs):
+        df = real_orbit(*args, **kwargs)
+        work["n"] += len(df)
+        return df
+
+    def counting_sample(*args):
+        n = real_sample(*args)
+        work["n"] += n
+        return n
+
+    monkeypatch.setattr(orbit_mod, "orbit", counting_orbit)
+    monkeypatch.setattr(orbit_mod, "_sample_flights", counting_sample)
+    costs = []
+    for n in (250, 500, 1000, 2000):
+        work["n"] = 0
+        bb.trajectory(4.0, 0.0, n)
+        costs.append(work["n"])
+    ratios = np.array(costs[1:]) / np.array(costs[:-1])
+    assert np.all((ratios > 1.8) & (ratios < 2.3)), (costs, ratios)
+    # and the audit's case in wall time, generously
+    monkeypatch.undo()
+    import time
+    t = time.perf_counter()
+    tr = bb.trajectory(4.0, 0.0, 1e4)
+    assert time.perf_counter() - t < 15.0
+    assert tr.ball.size == 4_000_001
+
+
+# --- silent swallowing and vague errors from the audit (issue 12) ----------------
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"n_record": -5}, "n_record"),      # returned -0.0
+    ({"n_record": 0}, "n_record"),       # ZeroDivisionError
+    ({"n_record": 3.7}, "n_record"),     # a wrongly normalised exponent
+    ({"n_transient": 2.5}, "n_transient"),
+    ({"n_transient": -3}, "n_transient"),
+    ({"n_blocks": 1}, "n_blocks"),
+    ({"tol": -1.0}, "tol"),
+])
+def test_lyapunov_sweep_validates_its_counts(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        bb.lyapunov_sweep([2.0, 3.0], 0.5, **kwargs)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: bb.map_jacobian(0.5, 3.0, 2.0, 5.0), "restitution"),        # gave a Jacobian
+    (lambda: bb.map_jacobian(0.5, 3.0, float("nan"), 0.5), "gamma"),
+    (lambda: bb.map_jacobian(0.5, -9.0, 2.0, 0.5), "velocity"),
+    (lambda: bb.jacobian(4.0, 0.0, branch=True), "branch"),              # bool taken as +1
+    (lambda: bb.jacobian(4.0, 0.0, branch=2), "branch"),
+    (lambda: bb.find_fixed_point(2.0, 0.5, guess=(float("nan"), float("nan"))), "guess"),
+    (lambda: bb.find_fixed_point(2.0, 0.5, guess=(1.0,)), "guess"),
+    (lambda: bb.find_fixed_point(0.5, 0.5), "gamma"),                    # RuntimeError before
+    (lambda: bb.bifurcation_diagram(["a"], 0.0), "gammas"),
+    (lambda: bb.bifurcation_diagram("2.0", 0.0), "gammas"),              # a string was taken
+    (lambda: bb.bifurcation_diagram([2.0, 3.0], 0.0, tol=-1.0), "tol"),  # accepted before
+    (lambda: bb.bifurcation_diagram([True, False], 0.0), "gammas"),
+    (lambda: bb.stability_boundary(0.5, xtol=-1.0), "xtol"),
+    (lambda: bb.restitution_from_threshold(1.8, kind=None), "kind"),
+    (lambda: bb.units.to_dimensionless(height=float("nan"), frequency=20.0), "height"),
+    (lambda: bb.units.to_si(P="1", frequency=20.0), "P"),
+    (lambda: bb.units.gamma_from_amplitude(1e300, 1e300), "gamma"),
+    (lambda: bb.trajectory(2.0, 0.5, 2, colour=1), "colour"),
+    (lambda: bb.attractors(2.0, 0.5, 2, colour=1), "colour"),
+    (lambda: bb.flight_times(2.0, 0.5).signature(decimals=-1), "decimals"),
+])
+def test_audit_cases_raise_naming_the_parameter(call, name):
+    with pytest.raises((ValueError, TypeError), match=name):
+        call()
+
+
+def test_apex_must_be_a_bool():
+    with pytest.raises(TypeError, match="apex"):
+        bb.orbit(2.0, 0.5, 10, apex="yes")   # was truthy, and a 1.3 s recompilation
+    assert "apex" in bb.orbit(2.0, 0.5, 3, apex=np.True_)
+
+
+def test_huge_gamma_grid_no_longer_raises_system_error():
+    gs = np.linspace(1, 1e4, 200)
+    d = bb.bifurcation_diagram(gs, 0.5, n_transient=50, n_record=5)
+    assert np.isfinite(d.value).all() and set(d.gamma) == set(gs[1:])
+    assert d.attrs["resting"] == [1.0]  # Gamma = 1: the ball never leaves

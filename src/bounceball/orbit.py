@@ -6,11 +6,18 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from numba import njit
 
-from ._checks import check_gamma, check_int, check_real, check_restitution
+from ._checks import (MAX_FLIGHTS, check_bool, check_count, check_gamma, check_int,
+                      check_real, check_restitution, check_tol, check_velocity)
 from .flight import DEFAULT_TOL, TWO_PI
 from .impact import DEFAULT_CHATTER_TOL, OUTCOMES
-from .mapping import run_orbit
+from .mapping import SOLVER_FAILED, run_orbit
+
+PHASE_MAX = 1e6
+"""Largest ``|phase0|`` accepted [rad]: reducing it mod 2 pi costs ``~ eps |phase0|``."""
+MAX_SAMPLES = 20_000_000
+"""Most phase samples one :func:`trajectory` call holds."""
 
 __all__ = ["orbit", "trajectory", "start_state", "ORBIT_COLUMNS"]
 
@@ -39,12 +46,12 @@ def start_state(gamma: float, phase0: float = 0.0, velocity0: float | None = Non
     dimensionless velocity ``velocity0`` (the thesis's ``P'_{n-1}^+``), which
     must not be below the plate's, ``Gamma cos(phase0)``.
     """
-    phase0 = check_real("phase0", phase0)
+    phase0 = check_real("phase0", phase0, low=-PHASE_MAX, high=PHASE_MAX)
     k = math.floor(phase0 / TWO_PI)
     theta = phase0 - TWO_PI * k
     if velocity0 is None:
         return k, theta, 0.0
-    velocity0 = check_real("velocity0", velocity0)
+    velocity0 = check_velocity("velocity0", velocity0)
     u = velocity0 - gamma * math.cos(phase0)
     if u < 0.0:
         if u > -1e-12 * max(1.0, abs(velocity0)):
@@ -64,20 +71,24 @@ def orbit(gamma: float, restitution: float, n_impacts: int, phase0: float = 0.0,
     Parameters
     ----------
     gamma : float
-        ``Gamma = a w^2 / g >= 0``.
+        ``Gamma = a w^2 / g`` in [0, 1e6] (the bound is where double precision
+        stops resolving the landing phase, see :mod:`bounceball._checks`).
     restitution : float
         Coefficient of restitution ``e`` in [0, 1] (4.4).
     n_impacts : int
-        Number of flights (landings) to compute, >= 1.
+        Number of flights (landings) to compute, in [1, 1e7].
     phase0 : float
-        Start phase (rad).
+        Start phase (rad), ``|phase0| <= 1e6``.
     velocity0 : float, optional
-        Absolute take-off velocity at ``phase0``; ``None`` (default): the ball
-        rests on the plate and leaves when (7.3) allows.
+        *Absolute* take-off velocity ``V`` at ``phase0`` (not relative to the
+        plate), ``|V| <= 1e6`` and not below the plate's ``Gamma cos(phase0)``;
+        ``None`` (default): the ball rests on the plate and leaves when (7.3)
+        allows.
     tol : float
-        Landing-phase tolerance of the first-root solver.
+        Landing-phase tolerance of the first-root solver, in (0, 1e-6].
     chatter_tol : float
-        Phase error accepted when a chattering sequence is summed in closed form.
+        Phase error accepted when a chattering sequence is summed in closed
+        form, in (0, 1e-6].
     apex : bool
         Compute the largest ball-plate separation of each flight.
 
@@ -91,14 +102,17 @@ def orbit(gamma: float, restitution: float, n_impacts: int, phase0: float = 0.0,
     """
     gamma = check_gamma(gamma)
     restitution = check_restitution(restitution)
-    n_impacts = check_int("n_impacts", n_impacts, 1)
-    check_real("tol", tol, low=0.0, low_open=True)
-    check_real("chatter_tol", chatter_tol, low=0.0, low_open=True)
+    n_impacts = check_count("n_impacts", n_impacts, 1)
+    tol = check_tol("tol", tol)
+    chatter_tol = check_tol("chatter_tol", chatter_tol)
+    apex = check_bool("apex", apex)
     k0, theta0, u0 = start_state(gamma, phase0, velocity0)
     (to_k, to_th, to_u, la_k, la_th, la_w, tau, outcome, wait, apex_arr, steps, n_done,
-     wait0) = run_orbit(gamma, restitution, np.int64(k0), theta0, u0, n_impacts, tol,
-                        chatter_tol, apex)
+     wait0, status) = run_orbit(gamma, restitution, np.int64(k0), theta0, u0, n_impacts, tol,
+                                chatter_tol, apex)
     n = int(n_done)
+    if status == SOLVER_FAILED:
+        raise_solver_failure(gamma, restitution, to_k[n], to_th[n], to_u[n], n)
     sl = slice(0, n)
     to_phase = TWO_PI * to_k[sl] + to_th[sl]
     la_phase = TWO_PI * la_k[sl] + la_th[sl]
@@ -146,6 +160,45 @@ class Trajectory:
         return pd.DataFrame({"phase": self.phase, "ball": self.ball, "plate": self.plate})
 
 
+def raise_solver_failure(gamma, restitution, k, theta, u, flight):
+    """Turn a landing-solver failure reported by a compiled kernel into a
+    ``RuntimeError`` that says where it happened."""
+    raise RuntimeError(
+        f"bounceball: the landing solver did not converge on flight {flight} "
+        f"(gamma={gamma!r}, restitution={restitution!r}, take-off cycle {int(k)}, "
+        f"phase {float(theta)!r}, relative velocity {float(u)!r}); this is a bug, "
+        f"please report the input")
+
+
+@njit(cache=True)
+def _sample_flights(phases, gamma, takeoff, landing, v_takeoff, ball):
+    """Write the ballistic height (4.3) of every flight into ``ball`` at the
+    sample phases inside it. Both ``phases`` and the flights are in time
+    order, so one merge pass does it; returns the number of loop iterations
+    (the work, linear in samples + flights)."""
+    n = phases.size
+    j = 0
+    work = 0
+    for i in range(takeoff.size):
+        t0 = takeoff[i]
+        # a sample at a landing that is also the next take-off belongs to the next flight
+        while j > 0 and phases[j - 1] >= t0:
+            j -= 1
+            work += 1
+        while j < n and phases[j] < t0:
+            j += 1
+            work += 1
+        p0 = gamma * math.sin(t0)
+        v0 = v_takeoff[i]
+        while j < n and phases[j] <= landing[i]:
+            tau = phases[j] - t0
+            ball[j] = p0 + v0 * tau - 0.5 * tau ** 2
+            j += 1
+            work += 1
+        work += 1
+    return work
+
+
 def trajectory(gamma: float, restitution: float, n_cycles: float, phase0: float = 0.0,
                velocity0: float | None = None, *, points_per_cycle: int = 400,
                skip_cycles: float = 0.0, **kwargs) -> Trajectory:
@@ -156,14 +209,43 @@ def trajectory(gamma: float, restitution: float, n_cycles: float, phase0: float 
     ``[phase0 + 2 pi skip_cycles, phase0 + 2 pi (skip_cycles + n_cycles)]``. While the ball
     flies it follows the parabola (4.3); on the plate (riding or chattering
     below the solver's resolution) it sits on the plate.
+
+    Parameters
+    ----------
+    gamma, restitution, phase0, velocity0
+        As for :func:`orbit` (``velocity0`` is the absolute take-off velocity).
+    n_cycles : float
+        Drive cycles sampled, > 0.
+    points_per_cycle : int
+        Samples per drive cycle, >= 2; ``points_per_cycle * n_cycles`` at most 2e7.
+    skip_cycles : float
+        Drive cycles computed but not sampled, >= 0.
+    **kwargs
+        ``tol``, ``chatter_tol`` of :func:`orbit`.
+
+    The cost is linear in the cycles: the orbit is computed once (its length
+    estimated from the flights per cycle) and sampled in one merge pass.
     """
     gamma = check_gamma(gamma)
-    check_real("n_cycles", n_cycles, low=0.0, low_open=True)
-    check_real("skip_cycles", skip_cycles, low=0.0)
+    restitution = check_restitution(restitution)
+    n_cycles = check_real("n_cycles", n_cycles, low=0.0, low_open=True)
+    skip_cycles = check_real("skip_cycles", skip_cycles, low=0.0)
     points_per_cycle = check_int("points_per_cycle", points_per_cycle, 2)
+    unknown = set(kwargs) - {"tol", "chatter_tol"}
+    if unknown:
+        raise TypeError(f"trajectory() got unexpected keyword arguments {sorted(unknown)}")
+    n_samples = points_per_cycle * n_cycles
+    if n_samples > MAX_SAMPLES:
+        raise ValueError(f"points_per_cycle * n_cycles must be at most {MAX_SAMPLES:g} samples, "
+                         f"got {points_per_cycle} * {n_cycles!r}")
+    k0, _, _ = start_state(gamma, phase0, velocity0)
+    phase0 = float(phase0)
+    if skip_cycles + n_cycles > MAX_FLIGHTS:
+        raise ValueError(f"skip_cycles + n_cycles must be at most {MAX_FLIGHTS:g} cycles, "
+                         f"got {skip_cycles!r} + {n_cycles!r}")
     phi_start = phase0 + TWO_PI * skip_cycles
     phi_end = phi_start + TWO_PI * n_cycles
-    phases = np.linspace(phi_start, phi_end, int(points_per_cycle * n_cycles) + 1)
+    phases = np.linspace(phi_start, phi_end, int(n_samples) + 1)
     ball = gamma * np.sin(phases)  # on the plate unless in flight
     plate = gamma * np.sin(phases)
     n_guess = 64
@@ -171,16 +253,14 @@ def trajectory(gamma: float, restitution: float, n_cycles: float, phase0: float 
         df = orbit(gamma, restitution, n_guess, phase0, velocity0, apex=False, **kwargs)
         if len(df) == 0 or df["landing_phase"].iloc[-1] >= phi_end or len(df) < n_guess:
             break
-        n_guess *= 4
-    for row in df.itertuples(index=False):
-        if row.landing_phase < phi_start:
-            continue
-        if row.takeoff_phase > phi_end:
-            break
-        m = (phases >= row.takeoff_phase) & (phases <= row.landing_phase)
-        if not np.any(m):
-            continue
-        tau = phases[m] - row.takeoff_phase
-        # ballistic flight (4.3) in dimensionless form
-        ball[m] = gamma * math.sin(row.takeoff_phase) + row.velocity_takeoff * tau - 0.5 * tau**2
+        if n_guess >= MAX_FLIGHTS:
+            raise ValueError(f"the requested window (skip_cycles + n_cycles = "
+                             f"{skip_cycles + n_cycles:g}) needs more than {MAX_FLIGHTS:g} flights")
+        # flights per cycle so far, with a margin: one more call almost always suffices
+        covered = max(df["landing_phase"].iloc[-1] - phase0, TWO_PI)
+        n_guess = min(MAX_FLIGHTS, max(4 * n_guess, int(1.25 * n_guess * (phi_end - phase0)
+                                                        / covered) + 64))
+    if len(df):
+        _sample_flights(phases, gamma, df["takeoff_phase"].to_numpy(),
+                        df["landing_phase"].to_numpy(), df["velocity_takeoff"].to_numpy(), ball)
     return Trajectory(phases, ball, plate)
