@@ -34,5 +34,10 @@ figures-dem: $(STAMP)
 bench-dem: $(STAMP)
 	cd figures && ../$(PY) bench_dem.py
 
+# dem against LAMMPS from the same beds (issue 8): about 20 min on 2 cores, skipped without
+# lmp; `python figures/lammps_crosscheck.py --full` for the long version
+lammps-crosscheck: $(STAMP)
+	cd figures && ../$(PY) lammps_crosscheck.py
+
 clean:
 	rm -rf $(VENV) build src/*.egg-info

@@ -24,6 +24,7 @@ from .tables import table_names, thesis_table
 from . import measure
 from .compare import compare, effective_restitution, measure_flights, rest_height
 from .sweep import grid, run_sweep
+from . import lammps
 
 __version__ = "0.1.0"
 
