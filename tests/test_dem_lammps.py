@@ -537,7 +537,7 @@ def test_single_impact_restitution_in_both_codes(tmp_path):
 def test_resting_bed_floor_force_is_its_weight(tmp_path):
     """A settled bed of 100 discs (Table 4.1, periodic) at rest: the floor
     carries the weight in LAMMPS as in dem (< 0.1 %), also on 2 MPI ranks."""
-    sc = dem.Scene.preset("table_4_1", gamma=0.0, integrator="verlet")
+    sc = dem.Scene.preset("table_4_1", gamma=0.0, integrator="verlet", settle_time=0.15)
     sim = dem.Simulation(sc, 20)
     sim.settle()
     s0 = L.BedState.from_simulation(sim)
@@ -594,3 +594,49 @@ def test_stuck_tangential_spring_keeps_oscillating_in_lammps(tmp_path):
 def test_stuck_tangential_spring_in_dem_is_undamped_like_lammps(tmp_path):
     lmp, dm = _stuck_disc(tmp_path)
     assert dm[1] == pytest.approx(lmp[1], rel=0.05)
+
+
+@needs_lmp
+@pytest.mark.parametrize("gamma, gamma_h, frame", [(0.0, 0.5, "lab"), (0.6, 0.4, "container"),
+                                                   (0.6, 0.0, "container")])
+def test_horizontal_and_two_axis_drives_match_dem(tmp_path, gamma, gamma_h, frame):
+    """A disc riding a plate that moves sideways (wiggle x) or both ways (the
+    container frame's inertial force): same lab-frame motion in both codes."""
+    sc = small_scene(gamma=gamma, gamma_h=gamma_h, mu_pw=0.5)
+    w = 2 * math.pi * sc.frequency
+    m = dem.particle_mass(1e-3, 2500.0)
+    s0 = one_particle(y=0.5e-3 - m * 9.81 / sc.contacts()["kn_pw"],
+                      v=(sc.amplitude_h * w, sc.amplitude * w))
+    deck = L.write_deck(sc, tmp_path, cycles=1, state=s0, samples_per_cycle=40, frame=frame,
+                        dump_every=245)
+    assert deck.frame == frame
+    r = L.run(deck)
+    sim = s0.to_simulation(sc, 40)
+    res = sim.run(1)
+    p, q = r.probes, res.probes
+    weight = m * 9.81
+    assert np.allclose(p["floor_normal"], q["floor_normal"], rtol=0, atol=0.02 * weight)
+    assert np.allclose(p["com_height"], q["com_height"], rtol=0, atol=1e-8)
+    assert np.allclose(p["kinetic_energy"], q["kinetic_energy"], rtol=1e-3, atol=1e-12)
+    assert np.allclose(r.final.positions, sim.positions, rtol=0, atol=1e-8)
+    assert np.allclose(r.final.velocities, sim.velocities, rtol=0, atol=1e-5)
+    # dumps are turned into the lab frame as the final state is
+    last = r.dump[r.dump["step"] == deck.n_steps]
+    assert np.array_equal(last[["x", "y"]].to_numpy(), r.final.positions)
+    assert np.allclose(last[["vx", "vy"]].to_numpy(), r.final.velocities, rtol=1e-12, atol=0)
+
+
+@needs_lmp
+@pytest.mark.slow
+def test_lammps_settles_the_seeded_grid(tmp_path):
+    """state=None: LAMMPS settles dem's seeded grid with the walls at rest,
+    then vibrates; at Gamma = 0.5 the bed rides the plate and the floor carries
+    its weight on average (the plate's acceleration averages out)."""
+    sc = dem.Scene.preset("table_4_1", gamma=0.5, settle_time=0.15, integrator="verlet")
+    deck = L.write_deck(sc, tmp_path, cycles=2, samples_per_cycle=20)
+    assert deck.settle_steps > 0
+    p = L.run(deck).probes
+    late = p[p["cycle"] > 1]
+    assert late["floor_normal"].mean() == pytest.approx(deck.weight, rel=0.02)
+    assert late["floor_normal"].min() > 0.3 * deck.weight      # never leaves (Gamma < 1)
+    assert (late["com_height"] < 6 * sc.d_max).all()

@@ -901,7 +901,7 @@ def read_dump(path, deck: Deck | None = None) -> pd.DataFrame:
 
 
 def _container_to_lab(state: BedState, deck: Deck, step: int) -> BedState:
-    ox, oy, ovx, ovy = (float(v) for v in _drive_offset(deck, np.array([step])))
+    ox, oy, ovx, ovy = (float(np.ravel(v)[0]) for v in _drive_offset(deck, np.array([step])))
     return BedState(state.positions + [ox, oy], state.velocities + [ovx, ovy], state.spins,
                     state.diameters, state.ids, state.density)
 
