@@ -533,28 +533,38 @@ def test_single_impact_restitution_in_both_codes(tmp_path):
         assert e_l < e_d      # LAMMPS dissipates a little more (see figures/lammps_crosscheck.py)
 
 
-@needs_lmp
-def test_resting_bed_floor_force_is_its_weight(tmp_path):
-    """A settled bed of 100 discs (Table 4.1, periodic) at rest: the floor
-    carries the weight in LAMMPS as in dem (< 0.1 %), also on 2 MPI ranks."""
+@pytest.fixture(scope="module")
+def settled_small_bed():
     sc = dem.Scene.preset("table_4_1", gamma=0.0, integrator="verlet", settle_time=0.15)
     sim = dem.Simulation(sc, 20)
     sim.settle()
-    s0 = L.BedState.from_simulation(sim)
-    sc0 = sc.replace(settle_time=0.0)
-    deck = L.write_deck(sc0, tmp_path / "np1", cycles=2, state=s0, samples_per_cycle=20)
+    return sc.replace(settle_time=0.0), L.BedState.from_simulation(sim)
+
+
+@needs_lmp
+def test_resting_bed_floor_force_is_its_weight(tmp_path, settled_small_bed):
+    """A settled bed of 100 discs (Table 4.1, periodic) at rest: the floor
+    carries the weight in LAMMPS as in dem (to 1e-4; measured ~1e-6)."""
+    sc0, s0 = settled_small_bed
+    deck = L.write_deck(sc0, tmp_path, cycles=2, state=s0, samples_per_cycle=20)
     r = L.run(deck)
     res = s0.to_simulation(sc0, 20).run(2)
-    late_l = r.probes[r.probes["cycle"] > 1]
-    late_d = res.probes[res.probes["cycle"] > 1]
-    assert late_l["floor_normal"].mean() == pytest.approx(deck.weight, rel=1e-3)
-    assert late_d["floor_normal"].mean() == pytest.approx(deck.weight, rel=1e-3)
-    if shutil.which("mpirun"):
-        deck2 = L.write_deck(sc0, tmp_path / "np2", cycles=2, state=s0, samples_per_cycle=20)
-        r2 = L.run(deck2, np=2)
-        assert r2.ranks == 2
-        late2 = r2.probes[r2.probes["cycle"] > 1]
-        assert late2["floor_normal"].mean() == pytest.approx(deck.weight, rel=1e-3)
+    late_l = r.probes[r.probes["cycle"] > 0.5]
+    late_d = res.probes[res.probes["cycle"] > 0.5]
+    assert late_l["floor_normal"].mean() == pytest.approx(deck.weight, rel=1e-4)
+    assert late_d["floor_normal"].mean() == pytest.approx(deck.weight, rel=1e-4)
+    assert r.particle_steps_per_second > 0 and r.ranks == 1
+
+
+@needs_lmp
+@pytest.mark.skipif(shutil.which("mpirun") is None, reason="mpirun not on the PATH")
+def test_mpi_run_on_two_ranks(tmp_path, settled_small_bed):
+    sc0, s0 = settled_small_bed
+    deck = L.write_deck(sc0, tmp_path, cycles=1, state=s0, samples_per_cycle=20)
+    r = L.run(deck, np=2)
+    assert r.ranks == 2 and "2 procs" in r.log
+    late = r.probes[r.probes["cycle"] > 0.5]
+    assert late["floor_normal"].mean() == pytest.approx(deck.weight, rel=1e-4)
 
 
 def _stuck_disc(tmp_path):
