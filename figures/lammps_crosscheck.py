@@ -28,6 +28,8 @@ figures/lammps/runs/ (git-ignored), so an interrupted run resumes.
     python lammps_crosscheck.py            # 2 beds (about 20 min on 2 free cores)
     python lammps_crosscheck.py --full     # 4 beds, 200-cycle conditioning, 100-cycle runs
     python lammps_crosscheck.py --workers 1
+    python lammps_crosscheck.py --investigate   # issue 8's Gamma = 4.5 gap: long flight
+                                                # against compaction (about 15 min)
 
 Exits quietly (status 0) when LAMMPS is not on the PATH.
 """
@@ -267,6 +269,128 @@ def summarise(f: pd.DataFrame, gamma: float) -> dict:
     return out
 
 
+def coordination(positions, diameters, tol: float = 1.02) -> float:
+    """Mean number of neighbours with centres closer than ``tol (r_i + r_j)``:
+    the bed's compaction (about 1.5 for the settled grid, 3.1 crystallised)."""
+    from scipy.spatial import cKDTree
+    x = np.asarray(positions)
+    r = 0.5 * np.asarray(diameters)
+    pairs = cKDTree(x).query_pairs(2 * tol * r.max(), output_type="ndarray")
+    d = np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)
+    return float(2 * np.sum(d < tol * (r[pairs[:, 0]] + r[pairs[:, 1]])) / x.shape[0])
+
+
+def compaction_run(code: str, seed: int, cycles: float, gamma: float = 4.5) -> dict:
+    """Issue 8's Gamma = 4.5 case from a settled bed: floor force every 20
+    steps and the bed's coordination once a cycle (phase 0). ``code``:
+    ``lammps``, ``dem_verlet``, or ``lammps_tdamp`` (LAMMPS with the
+    tangential dashpot k_s dt / 2 that dem's spring increment implies)."""
+    tag = _tag(f"compaction_{code}", gamma, seed, cycles)
+    meta = RUNS / f"{tag}.json"
+    if meta.exists() and (RUNS / f"{tag}.parquet").exists():
+        return json.loads(meta.read_text())
+    st = settled_bed(seed)
+    sc = scene(gamma)
+    t0 = time.perf_counter()
+    z = []
+    if code.startswith("lammps"):
+        spc = 20 * SAMPLES
+        deck = L.write_deck(sc, RUNS / "decks" / tag, cycles=cycles, state=st,
+                            samples_per_cycle=SAMPLES, dump_every=spc, write_final=False)
+        if code == "lammps_tdamp":
+            c = sc.contacts()
+            txt = deck.input.read_text()
+            for ks, nu in ((c["ks_pp"], c["nu_pp"]), (c["ks_pw"], c["nu_pw"])):
+                old = f"linear_history {ks!r} 0.0 "
+                assert old in txt
+                txt = txt.replace(old, f"linear_history {ks!r} {ks * deck.dt / 2 / nu!r} ")
+            deck.input.write_text(txt)
+        r = L.run(deck)
+        for step, g in r.dump.groupby("step"):
+            if step > 0:
+                z.append(coordination(g[["x", "y"]].to_numpy(), g["diameter"].to_numpy()))
+        probes, weight = r.probes, deck.weight
+    else:
+        sim = st.to_simulation(sc, SAMPLES)
+        spc = sim.steps_per_sample * SAMPLES
+
+        def observe(s):
+            if s.step_count % spc == 0:
+                z.append(coordination(s.positions, 2 * s.radii))
+        res = sim.run(cycles, progress=False, observers=[observe])
+        probes, weight = res.probes, float(sim.masses.sum() * sc.gravity)
+    probes[["time", "floor_normal"]].to_parquet(RUNS / f"{tag}.parquet")
+    info = {"code": code, "gamma": gamma, "seed": seed, "cycles": cycles, "weight": weight,
+            "tag": tag, "coordination": z, "seconds": time.perf_counter() - t0}
+    meta.write_text(json.dumps(info))
+    return info
+
+
+def investigate(seeds, cycles: float, workers: int) -> dict:
+    """Long flight against compaction at Gamma = 4.5, per 10-cycle block."""
+    codes = ("lammps", "dem_verlet", "lammps_tdamp")
+    with ProcessPoolExecutor(max_workers=workers) as ex:
+        infos = list(ex.map(compaction_run, *zip(*[(c, s, cycles) for s in seeds
+                                                     for c in codes])))
+    out = {"gamma": 4.5, "cycles": cycles, "seeds": list(seeds), "block_cycles": 10, "runs": []}
+    for info in infos:
+        f = flights(info, 0)
+        z = np.array(info["coordination"])
+        split = 0.7                              # long flights (> 0.7 T) of the period-2 motion
+        blocks = []
+        for b in range(int(cycles // 10)):
+            sel = (f["cycle"] >= 10 * b) & (f["cycle"] < 10 * b + 10) & (f["flight_time"] > split)
+            blocks.append({"cycle": 10 * b + 5, "coordination": float(z[10 * b:10 * b + 10].mean()),
+                           "long_flight": float(f[sel]["flight_time"].mean()),
+                           "short_flight": float(f[(f["cycle"] >= 10 * b) & (f["cycle"] < 10 * b + 10)
+                                                   & (f["flight_time"] <= split)]
+                                                 ["flight_time"].mean())})
+        late = f[(f["cycle"] >= 40) & (f["cycle"] < 80)]
+        out["runs"].append({"code": info["code"], "seed": info["seed"], "blocks": blocks,
+                            "long_40_80": float(late[late["flight_time"] > split]
+                                                ["flight_time"].mean()),
+                            "coordination_40_80": float(z[40:80].mean()) if z.size >= 80
+                            else float("nan"), "seconds": info["seconds"]})
+    # one straight line long_flight(coordination) through every block of every run
+    pts = np.array([(b["coordination"], b["long_flight"]) for r in out["runs"]
+                    for b in r["blocks"] if np.isfinite(b["long_flight"])])
+    coef = np.polyfit(pts[:, 0], pts[:, 1], 1)
+    out["fit_long_vs_coordination"] = {"slope": float(coef[0]), "intercept": float(coef[1])}
+    for r in out["runs"]:
+        res = [b["long_flight"] - np.polyval(coef, b["coordination"]) for b in r["blocks"]
+               if np.isfinite(b["long_flight"])]
+        r["fit_residual_mean"] = float(np.mean(res))
+        r["fit_residual_rms"] = float(np.sqrt(np.mean(np.square(res))))
+    return out
+
+
+def chart_investigation(res: dict) -> None:
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    colors = {"lammps": "C3", "dem_verlet": "C0", "lammps_tdamp": "C1"}
+    marks = {0: "o", 1: "s", 2: "^", 3: "D"}
+    for r in res["runs"]:
+        c = [b["cycle"] for b in r["blocks"]]
+        lf = [b["long_flight"] for b in r["blocks"]]
+        z = [b["coordination"] for b in r["blocks"]]
+        ax[0].plot(c, lf, marker=marks.get(r["seed"], "o"), color=colors[r["code"]], ms=3,
+                   label=f"{r['code']} bed {r['seed']}")
+        ax[1].plot(z, lf, marks.get(r["seed"], "o"), color=colors[r["code"]], ms=4)
+    f = res["fit_long_vs_coordination"]
+    zz = np.linspace(1.4, 3.3, 10)
+    ax[1].plot(zz, f["slope"] * zz + f["intercept"], "k--", lw=0.8, label="one line, all runs")
+    ax[0].set_xlabel("cycle")
+    ax[0].set_ylabel("long flight / T (10-cycle means)")
+    ax[0].legend(fontsize=6)
+    ax[0].set_title("Gamma = 4.5 from settled beds: slow growth in both codes", fontsize=8)
+    ax[1].set_xlabel("coordination (neighbours closer than 1.02 (r_i + r_j)), phase 0")
+    ax[1].set_ylabel("long flight / T")
+    ax[1].legend(fontsize=7)
+    ax[1].set_title("the long flight follows the bed's compaction", fontsize=8)
+    fig.tight_layout()
+    save(fig, "lammps/gamma45_compaction.png")
+
+
 def combine(values) -> dict:
     v = np.array([x for x in values if np.isfinite(x)])
     if v.size == 0:
@@ -303,9 +427,22 @@ def main() -> int:
     ap.add_argument("--full", action="store_true", help="4 beds, longer runs")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seeds", type=int, default=None, help="number of initial beds")
+    ap.add_argument("--investigate", action="store_true",
+                    help="issue 8's Gamma = 4.5 case instead: long flight against the bed's "
+                         "compaction, 120 cycles from 2 settled beds (LAMMPS, dem, LAMMPS with "
+                         "dem's implicit tangential dashpot)")
     a = ap.parse_args()
     if L.find_lammps() is None:
         print("lammps_crosscheck: LAMMPS (lmp) is not on the PATH; skipped")
+        return 0
+    if a.investigate:
+        RUNS.mkdir(parents=True, exist_ok=True)
+        (OUT / ".gitignore").write_text("runs/\n")
+        res = investigate(range(a.seeds or 2), 120, a.workers)
+        path = OUT / "gamma45_compaction.json"
+        path.write_text(json.dumps(res, indent=1))
+        print(f"wrote {path.relative_to(HERE.parent)}")
+        chart_investigation(res)
         return 0
     cfg = dict(FULL if a.full else DEFAULT)
     if a.seeds:

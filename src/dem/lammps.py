@@ -55,6 +55,28 @@ the final state (``final.data``) are read with :func:`read_dump` and
 
 Limits: side walls are infinite planes in LAMMPS (dem's have a height,
 ``wall_height``, by default 1000 diameters); wedge hoppers are not written.
+
+Where the two codes differ (measured by ``figures/lammps_crosscheck.py``)
+-------------------------------------------------------------------------
+* Tangential spring. The thesis's spring (2.6-2.7) has no dashpot. LAMMPS
+  increments it with the mid-step velocity ``v_{n+1/2}`` (as the thesis's
+  own leap-frog code does), which keeps a stuck contact oscillating; dem
+  increments it with the end-of-step velocity predicted for its dashpots,
+  which acts as a tangential dashpot ``k_s dt / 2`` (damping ratio
+  ``omega_t dt / 4``: 0.034 at a wall, 0.11 between discs at the Table 2.3
+  step; first order in dt).
+* Contact onset. dem averages the normal force over a step in which a
+  contact starts or ends; LAMMPS does not, so its single-impact restitution
+  scatters by about 1.3 % with the entry phase (dem about 0.5 %), both about
+  0.8 on average.
+* Lever arms: dem uses ``r - Delta/2`` (pairs) and ``r - Delta`` (walls) for
+  the slip velocity and the torque; LAMMPS uses ``r`` for the slip velocity
+  and ``r - Delta/2`` (pairs) or ``r`` (walls) for the torque.
+* Dashpots see ``v_{n+1/2}`` in LAMMPS (half a step late), dem's predicted
+  ``v_{n+1}``.
+None of these moves the steady flight of the Table 2.3 bed by more than
+about 1 %; at Gamma = 4.5 the long flight grows for about 100 cycles as the
+bed compacts, at a rate that differs from run to run (see the figure script).
 """
 from __future__ import annotations
 
