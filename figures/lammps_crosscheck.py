@@ -38,6 +38,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -113,7 +114,7 @@ def settled_bed(seed: int) -> L.BedState:
 
 def _save_state(path, st: L.BedState) -> None:
     RUNS.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
     L.write_data(tmp, st, 2500.0, (-1.0, 1.0, -1.0, 1.0), title=path.stem)
     tmp.replace(path)
 
@@ -329,6 +330,8 @@ def compaction_run(code: str, seed: int, cycles: float, gamma: float = 4.5) -> d
 def investigate(seeds, cycles: float, workers: int) -> dict:
     """Long flight against compaction at Gamma = 4.5, per 10-cycle block."""
     codes = ("lammps", "dem_verlet", "lammps_tdamp")
+    for s in seeds:
+        settled_bed(s)
     with ProcessPoolExecutor(max_workers=workers) as ex:
         infos = list(ex.map(compaction_run, *zip(*[(c, s, cycles) for s in seeds
                                                      for c in codes])))
