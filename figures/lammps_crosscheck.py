@@ -45,11 +45,10 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 import numpy as np
 import pandas as pd
+from _common import HERE, save
 
 import dem
 from dem import lammps as L
-
-from _common import HERE, save
 
 OUT = HERE / "lammps"
 RUNS = OUT / "runs"

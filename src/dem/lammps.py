@@ -99,9 +99,21 @@ from .geometry import box_walls
 from .parameters import particle_mass
 from .scene import Scene
 
-__all__ = ["BedState", "Deck", "LammpsRun", "LammpsError", "find_lammps", "write_deck",
-           "write_data", "read_data", "read_state_csv", "read_probes", "read_dump", "run",
-           "chunking"]
+__all__ = [
+    "BedState",
+    "Deck",
+    "LammpsError",
+    "LammpsRun",
+    "chunking",
+    "find_lammps",
+    "read_data",
+    "read_dump",
+    "read_probes",
+    "read_state_csv",
+    "run",
+    "write_data",
+    "write_deck",
+]
 
 LAMMPS_NAMES = ("lmp", "lmp_serial", "lmp_mpi", "lammps")
 PROBE_FILE = "probes.txt"
@@ -182,14 +194,14 @@ class BedState:
         return int(self.positions.shape[0])
 
     @classmethod
-    def from_arrays(cls, positions, velocities=None, spins=None, diameters=None) -> "BedState":
+    def from_arrays(cls, positions, velocities=None, spins=None, diameters=None) -> BedState:
         """A state from arrays (ids 1..N). ``diameters`` is required."""
         if diameters is None:
             raise ValueError("diameters must be given (N values [m])")
         return cls(positions, velocities, spins, diameters, None)
 
     @classmethod
-    def from_simulation(cls, sim) -> "BedState":
+    def from_simulation(cls, sim) -> BedState:
         """The current state of a :class:`dem.Simulation` (lab frame).
 
         With the leap-frog integrator the velocities are those of the last
@@ -305,7 +317,7 @@ class Deck:
         return d
 
     @classmethod
-    def load(cls, directory) -> "Deck":
+    def load(cls, directory) -> Deck:
         """The deck written into ``directory`` (from its ``deck.json``)."""
         directory = pathlib.Path(directory)
         path = directory / META_FILE
@@ -697,7 +709,8 @@ def _command(deck: Deck, np_: int, lmp: str | None, mpirun: str | None, mpirun_a
     extra = list(mpirun_args) if mpirun_args is not None else []
     if mpirun_args is None and os.geteuid() == 0:
         try:
-            ver = subprocess.run([mp, "--version"], capture_output=True, text=True, timeout=30)
+            ver = subprocess.run([mp, "--version"], capture_output=True, text=True, timeout=30,
+                                 check=False)
             if "Open MPI" in ver.stdout + ver.stderr:
                 extra.append("--allow-run-as-root")
         except (OSError, subprocess.SubprocessError):
@@ -744,7 +757,7 @@ def run(deck: Deck, *, np: int = 1, lmp: str | None = None, mpirun: str | None =
     t0 = time.perf_counter()
     try:
         proc = subprocess.run(cmd, cwd=deck.directory, capture_output=True, text=True,
-                              timeout=timeout, env=env)
+                              timeout=timeout, env=env, check=False)
     except subprocess.TimeoutExpired as exc:
         raise LammpsError(f"LAMMPS did not finish within timeout = {timeout} s") from exc
     seconds = time.perf_counter() - t0
@@ -831,7 +844,7 @@ def read_probes(path, deck: Deck) -> pd.DataFrame:
     w = 2 * math.pi * sc.frequency
     step = r["step"].to_numpy().astype(np.int64)
     t = step * deck.dt
-    ox, oy, ovx, ovy = _drive_offset(deck, step)
+    _, oy, ovx, ovy = _drive_offset(deck, step)
     out = pd.DataFrame({"step": step, "time": t, "cycle": t * sc.frequency,
                         "phase": (w * t) % (2 * math.pi), "floor_y": oy})
     walls = box_walls(sc.width, periodic=sc.periodic, height=1.0, lid=sc.lid)
