@@ -26,7 +26,7 @@ from .tables import table_names, thesis_table
 from . import export, measure, plot
 from .compare import Comparison, compare, effective_restitution, measure_flights, rest_height
 from .sweep import grid, run_sweep
-from . import convection, fields
+from . import convection, fields, lammps
 
 __version__ = "0.1.0"
 
