@@ -4,7 +4,6 @@ phase map over (Gamma, h0/d) in the spirit of fig 3.8, from the sweeps of
 from __future__ import annotations
 
 import json
-import pathlib
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -106,7 +105,7 @@ def main():
     save(fig, "fig_dem_7_4_overlay.png")
 
     fig, ax = plt.subplots(figsize=(7, 3.2))
-    for yi, h in enumerate(depths):
+    for h in depths:
         r, s = data[h]
         for g, k in zip(s.gamma, s.dem_kind):
             ax.scatter(g, h, color=COLORS.get(k, "k"), marker="s", s=60)

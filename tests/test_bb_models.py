@@ -29,7 +29,8 @@ def test_hopper_rest_and_limits():
     r = [hopper.discharge_ratio(g, 0.1) for g in (0.3, 0.6, 0.9)]
     assert all(x < 1 for x in r) and r[0] > r[1] > r[2]
     # (8.5) joins (8.6) continuously at Gamma = 1 (the flight vanishes)
-    assert hopper.discharge_ratio(1.0 + 1e-7, 0.2) == pytest.approx(hopper.discharge_ratio(1.0, 0.2), abs=1e-3)
+    assert hopper.discharge_ratio(1.0 + 1e-7, 0.2) == pytest.approx(hopper.discharge_ratio(1.0, 0.2),
+                                                                    abs=1e-3)
     # falls with Gamma above 1
     r = [hopper.discharge_ratio(g, 0.2) for g in (1.2, 1.6, 2.0, 2.4)]
     assert all(a > b for a, b in zip(r, r[1:]))

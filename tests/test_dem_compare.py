@@ -1,6 +1,5 @@
 """DEM against the map: short deep-bed runs, the drop test, and the sweep
 runner (local processes and a dask LocalCluster)."""
-import math
 
 import numpy as np
 import pandas as pd

@@ -303,7 +303,8 @@ def test_basin_map_known_attractors_and_share_errors():
     # each cell's label is the attractor reached from its recorded (jittered) start
     for j, i in ((0, 0), (3, 7), (7, 11), (5, 2)):
         ph, u = b.start_phase[j, i], b.start_relative_velocity[j, i]
-        assert abs(ph - b.phase[i]) <= math.pi / 12 and abs(u - b.relative_velocity[j]) <= b.relative_velocity[0]
+        assert abs(ph - b.phase[i]) <= math.pi / 12
+        assert abs(u - b.relative_velocity[j]) <= b.relative_velocity[0]
         att = bb.flight_times(2.0, 0.25, ph, u + 2.0 * math.cos(ph))
         row = t[t.label == b.label[j, i]].iloc[0]
         assert tuple(float(x) for x in np.round(att.flight_times, 6)) == row.flight_times

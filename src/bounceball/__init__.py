@@ -31,5 +31,5 @@ __all__ = [
     "lyapunov_exponent", "fixed_points", "jacobian", "map_jacobian", "find_fixed_point",
     "thresholds", "stability_boundary", "restitution_from_threshold", "bifurcation_diagram",
     "lyapunov_sweep", "gamma_flight_reaches_period", "gamma_star", "QUANTITIES",
-    "two_ball", "kink_possible", "hopper", "symbolic", "units",
+    "two_ball", "kink_possible", "hopper", "plot", "symbolic", "units",
 ]

@@ -208,7 +208,7 @@ def attractors(gamma: float, restitution: float, n_starts: int = 64, *, seed: in
     phases = rng.uniform(0.0, TWO_PI, n_starts)
     rel = rng.uniform(0.0, vmax, n_starts)
     groups: dict = {}
-    for ph, ur in zip(phases, rel):
+    for ph, ur in zip(phases, rel, strict=True):
         v0 = ur + gamma * math.cos(ph)
         att = flight_times(gamma, restitution, ph, v0, **kwargs)
         key = att.signature()

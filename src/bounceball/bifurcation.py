@@ -138,7 +138,9 @@ def gamma_flight_reaches_period(m: int = 1) -> float:
     (closed form for m = 1: ``sqrt(pi^2 + 1)``, where V* = pi is the plate
     velocity at take-off)."""
     m = check_int("m", m, 1)
-    f = lambda g: _flight_from_rest(g)[1] - TWO_PI * m
+    def f(g):
+        return _flight_from_rest(g)[1] - TWO_PI * m
+
     lo, hi = 1.0 + 1e-9, 1.5
     while f(hi) < 0:
         lo, hi = hi, hi * 1.5

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import pathlib
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -128,7 +129,7 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
     if top_labels:
         # names on secondary top axes (the title moves above them); a name closer
         # than 4 % of the width to its left neighbour goes one row higher
-        inside = [(n, g, h.get_color()) for (n, g), h in zip(items, handles) if lo <= g <= hi]
+        inside = [(n, g, h.get_color()) for (n, g), h in zip(items, handles, strict=True) if lo <= g <= hi]
         rows: list[list] = [[], []]
         level_prev, g_prev = 1, -math.inf
         for n, g, c in inside:
@@ -143,13 +144,13 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
             top.tick_params(labelsize=7, length=3 + 9 * level, pad=1)
             top.grid(False)
             top.set_gid("threshold_names")
-            for lab, (_, _, c) in zip(top.get_xticklabels(), row):
+            for lab, (_, _, c) in zip(top.get_xticklabels(), row, strict=True):
                 lab.set_color(c)
             if level:
                 top.spines["top"].set_visible(False)
     if legend:
         from matplotlib.legend import Legend
-        kw = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
+        kw: dict[str, Any] = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
                   handlelength=1.5, borderaxespad=0.0)
         kw.update(legend_kw or {})
         leg = Legend(ax, handles, texts, **kw)

@@ -33,6 +33,6 @@ __version__ = "0.1.0"
 __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mass",
            "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",
            "Simulation", "SimulationError", "RunResult", "Status", "Drive", "Walls", "box_walls",
-           "measure", "compare", "Comparison", "effective_restitution", "measure_flights",
+           "measure", "export", "plot", "compare", "Comparison", "effective_restitution", "measure_flights",
            "rest_height", "fields", "convection",
            "grid", "run_sweep"]

@@ -3,8 +3,7 @@
 Commands
 --------
 preset   print a thesis scene as TOML (edit it, then ``run`` it)
-run      run a scene for a number of drive cycles; probes to CSV/Parquet,
-         snapshots, a resumable checkpoint
+run      run a scene for a number of drive cycles (probes, snapshots, a resumable checkpoint)
 compare  DEM flight times against the ball-on-a-plate map over Gamma
 render   draw a snapshot as discs to scale (PNG/PDF/SVG)
 animate  a GIF/MP4 of snapshots
@@ -22,6 +21,7 @@ import pathlib
 import re
 import sys
 import textwrap
+from typing import Any
 
 __all__ = ["main", "build_parser"]
 
@@ -274,7 +274,7 @@ def cmd_compare(args) -> int:
     result = compare(scene, args.gamma, seeds=args.seeds, cycles=args.cycles,
                      transient_cycles=args.transient, samples_per_cycle=args.samples_per_cycle,
                      restitution=args.restitution, workers=args.workers, path=args.sweep_file)
-    table = getattr(result, "summary", result)
+    table: Any = getattr(result, "summary", result)
     _write_table(table, args.output, "--output")
     if not args.output:
         table.to_csv(sys.stdout, index=False)
@@ -369,7 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "run 'dem COMMAND --help' for the options of each command.")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    overrides = dict(metavar="KEY=VALUE", action="append", type=_assignment,
+    overrides: dict[str, Any] = dict(metavar="KEY=VALUE", action="append", type=_assignment,
                      help="change one scene parameter (repeatable), e.g. --set gamma=3.0 "
                           "--set seed=2; keys as in the TOML")
 
@@ -454,13 +454,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", **overrides)
     p.set_defaults(func=cmd_compare)
 
-    color = dict(choices=["speed", "height", "spin", "none"], default="speed",
+    color: dict[str, Any] = dict(choices=["speed", "height", "spin", "none"], default="speed",
                  help="colour of the discs: speed |v|, height above the base, spin, or none "
                       "(default speed)")
-    scene_opt = dict(metavar="SCENE.toml",
+    scene_opt: dict[str, Any] = dict(metavar="SCENE.toml",
                      help="scene that wrote the snapshot (draws its walls if the snapshot "
                           "does not hold them)")
-    frame_opt = dict(choices=["lab", "container"], default="lab",
+    frame_opt: dict[str, Any] = dict(choices=["lab", "container"], default="lab",
                      help="lab frame (the base moves) or the container frame (default lab)")
 
     p = sub.add_parser("render", formatter_class=fmt, help="draw a snapshot",

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -239,7 +240,7 @@ def summarize(runs: pd.DataFrame, gammas=None, *, restitution: float = 0.0,
         k = kinds[at & ~failed.to_numpy()]
         att = bb.flight_times(float(g), restitution) if g > 1 else None
         mft = list(att.flight_times) if att is not None else []
-        row = {"gamma": float(g), "n_seeds": int(len(ok)),
+        row: dict[str, Any] = {"gamma": float(g), "n_seeds": int(len(ok)),
                "dem_kind": k["kind"].mode().iloc[0] if len(ok) else "failed",
                "n_failed": int((at & failed.to_numpy()).sum())}
         rep = k.loc[k["kind"] == row["dem_kind"], "flights_per_repeat"].dropna()
@@ -276,11 +277,12 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
 
     Every (Gamma, seed) is a separate run (spread over ``workers`` processes
     with ``threads`` numba threads each, or a dask cluster with ``client``; see
-    :func:`dem.sweep.run_sweep`; ``path`` makes it resumable). For each Gamma the summary gives the DEM's distinct flight
-    times, their seed-to-seed standard deviation and cycle-to-cycle spread, the
-    kind of motion (period-n: repeats every n drive cycles, as in
-    :mod:`bounceball`), and the map's attractor flight times for
-    ``restitution`` (0: the inelastic ball of ch. 7.2) with the differences.
+    :func:`dem.sweep.run_sweep`; ``path`` makes it resumable). For each Gamma
+    the summary gives the DEM's distinct flight times, their seed-to-seed
+    standard deviation and cycle-to-cycle spread, the kind of motion (period-n:
+    repeats every n drive cycles, as in :mod:`bounceball`), and the map's
+    attractor flight times for ``restitution`` (0: the inelastic ball of ch.
+    7.2) with the differences.
 
     Returns
     -------
@@ -357,7 +359,9 @@ def effective_restitution(scene: Scene, drop_height: float | None = None,
     total = 3 * fall + 0.05
     steps = max(1, int(total / samples / sim.dt))
     m = sim.mass
-    t, vcm, floor = [], [], []
+    t: Any = []
+    vcm: Any = []
+    floor: Any = []
     for _ in range(samples):
         sim.step(steps, vibrate=False)
         t.append(sim.t)

@@ -34,8 +34,6 @@ import math
 
 from numba import njit
 
-from .neighbors import min_image
-
 
 @njit(cache=True, inline="always")
 def normal_force(delta, vn, kn, nu):

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field as dc_field
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -146,7 +147,7 @@ def _one_cell(v, occ_frac, flux_y, crossings, cell: float, width: float, side: s
     return {"h": h, "w": w, "j_d": flow / w, "w_jd": flow, "x_centre": x_c, "found": True}
 
 
-def _arrays(ds):
+def _arrays(ds) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return (ds.v.values, (ds.occupied / ds.n_cycles).values, ds.number_flux_y.values,
             ds.crossings.values)
 
@@ -243,7 +244,7 @@ def _check_model_args(x, v_c, B, x_c, centre):
     try:
         xa = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError("x must be a numeric array [m]")
+        raise ValueError("x must be a numeric array [m]") from None
     if not np.all(np.isfinite(xa)):
         raise ValueError("x must be finite (no NaN or inf)")
     check_real("v_c", v_c)
@@ -330,7 +331,7 @@ def fit_profile(x, v, *, centre: float, model: str = "cosh") -> ProfileFit:
         xa = np.asarray(x, dtype=float).ravel()
         va = np.asarray(v, dtype=float).ravel()
     except (TypeError, ValueError):
-        raise ValueError("x and v must be numeric arrays")
+        raise ValueError("x and v must be numeric arrays") from None
     if xa.shape != va.shape:
         raise ValueError(f"x and v must have the same shape, got {xa.shape} and {va.shape}")
     if np.any(~np.isfinite(xa)):
@@ -351,7 +352,7 @@ def fit_profile(x, v, *, centre: float, model: str = "cosh") -> ProfileFit:
     def resid(p):
         return (fn(xa, p[0], p[1], np.exp(p[2]), centre) - va) / scale
 
-    best = None
+    best: Any = None
     for frac in (0.05, 0.1, 0.2, 0.4, 1.0):
         xc0 = frac * L
         denom = (np.cosh(min(L / xc0, 700.0)) - 1.0) if model == "cosh" else (i0(min(L / xc0, 700.0)) - 1.0)

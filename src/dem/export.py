@@ -23,6 +23,7 @@ import math
 import os
 import pathlib
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -176,7 +177,7 @@ def read_snapshot(source, scene=None) -> BedState:
     else:
         raise TypeError("source must be a snapshot path, a dict of snapshot arrays or a "
                         f"dem.Simulation, got {type(source).__name__}")
-    arrays = {}
+    arrays: dict[str, Any] = {}
     for name, keys in _ALIASES.items():
         key = next((k for k in keys if k in d), None)
         if key is None and name != "time":

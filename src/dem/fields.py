@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -71,7 +72,8 @@ def _as_points(name: str, value, n: int | None = None) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a numeric array of shape (N, 2), got {type(value).__name__}")
+        raise ValueError(f"{name} must be a numeric array of shape (N, 2), "
+                         f"got {type(value).__name__}") from None
     if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
         raise ValueError(f"{name} must have shape (N, 2) with N >= 1, got {arr.shape}")
     if n is not None and arr.shape[0] != n:
@@ -85,7 +87,7 @@ def _as_positive(name: str, value, n: int) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a numeric array of shape ({n},)")
+        raise ValueError(f"{name} must be a numeric array of shape ({n},)") from None
     if arr.shape != (n,):
         raise ValueError(f"{name} must have shape ({n},) (one per particle), got {arr.shape}")
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
@@ -101,7 +103,7 @@ def _check_phases(name: str, values) -> tuple:
     try:
         vals = [float(v) for v in np.atleast_1d(np.asarray(values, dtype=float))]
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a sequence of phases in [0, 2 pi) rad, got {values!r}")
+        raise ValueError(f"{name} must be a sequence of phases in [0, 2 pi) rad, got {values!r}") from None
     if not vals:
         raise ValueError(f"{name} must hold at least one phase in [0, 2 pi) rad")
     for v in vals:
@@ -642,12 +644,12 @@ class LongTermVelocity:
         self._total = _Sums(grid)
         self._current = _Sums(grid) if self.block_cycles else None
         self._blocks: list = []
-        self._prev = None
-        self._prev_cycle = None
-        self._masses = None
+        self._prev: np.ndarray | None = None
+        self._prev_cycle: int | None = None
+        self._masses: np.ndarray | None = None
         self.gaps = 0
         self._phase_used = self.phase
-        self._k = None
+        self._k: int | None = None
 
     @classmethod
     def for_simulation(cls, sim, phase: float = 0.0, *, cell_size: float | None = None,
@@ -732,7 +734,7 @@ class LongTermVelocity:
             raise ValueError("block_cycles must be set on the accumulator to keep blocks")
         if not self._blocks:
             raise ValueError(f"no complete block of block_cycles = {self.block_cycles} "
-                             f"displacements yet ({self._current.cycles} so far)")
+                             f"displacements yet ({self._current.cycles} so far)")  # type: ignore[union-attr]
         parts = [_ltv_dataset(self.grid, s, self._attrs()) for s in self._blocks]
         out = xr.concat(parts, dim="block", data_vars="all", coords="minimal",
                         compat="override", join="override", combine_attrs="override")
@@ -802,8 +804,8 @@ def combine(fields, dim: str = "block") -> xr.Dataset:
     out["first_cycle"] = f.first_cycle.min(dim)
     out["last_cycle"] = f.last_cycle.max(dim)
     ds = xr.Dataset(out)
-    for c in ds.data_vars:
-        ds[c].attrs = dict(f[c].attrs)
+    for name in ds.data_vars:
+        ds[name].attrs = dict(f[name].attrs)
     ds.attrs = dict(f.attrs)
     if "samples_outside" in f.attrs:
         ds.attrs["combined_from"] = int(f.sizes[dim])
@@ -865,7 +867,7 @@ def _check_field(field) -> None:
         raise ValueError("field must be a long-term velocity Dataset (LongTermVelocity.dataset())")
     extra = set(field.dims) - {"x", "y", "y_edge"}
     if extra:
-        raise ValueError(f"field must have only the dims x, y, y_edge, got extra {sorted(extra)} "
+        raise ValueError(f"field must have only the dims x, y, y_edge, got extra {sorted(map(str, extra))} "
                          "(pass stacked blocks as blocks=, or pool them with combine())")
 
 
@@ -919,7 +921,7 @@ class PhaseVelocity:
         self._samples = np.zeros((self.period, P), dtype=np.int64)
         self._outside = 0
         self._used = list(self.phases)
-        self._slot_of_k = None
+        self._slot_of_k: dict[int, int] | None = None
 
     @classmethod
     def for_simulation(cls, sim, phases=(0.0,), *, cell_size: float | None = None,
@@ -1046,7 +1048,7 @@ class SurfaceProfile:
             raise ValueError(f"grid must be a dem.fields.Grid, got {type(grid).__name__}")
         self.grid = grid
         self.phases = _check_phases("phases", phases)
-        self.options = dict(method=_check_choice("method", method, SURFACE_METHODS),
+        self.options: dict[str, Any] = dict(method=_check_choice("method", method, SURFACE_METHODS),
                             n_top=check_int("n_top", n_top, 1),
                             threshold=check_real("threshold", threshold, low=0.0, high=1.0,
                                                  low_open=True),
@@ -1064,7 +1066,7 @@ class SurfaceProfile:
         self._outer = np.zeros((P, nx, nx))
         self._kept: list = [[] for _ in range(P)]
         self._used = list(self.phases)
-        self._slot_of_k = None
+        self._slot_of_k: dict[int, int] | None = None
 
     @classmethod
     def for_simulation(cls, sim, phases=(0.0,), *, cell_size: float | None = None,
@@ -1116,7 +1118,7 @@ class SurfaceProfile:
         (cycle-to-cycle), ``height_cov`` (phase, x, x2) and ``n_samples``;
         with ``keep``, ``profile`` (phase, cycle, x)."""
         if not self._n.all():
-            missing = [p for p, n in zip(self._used, self._n) if n == 0]
+            missing = [p for p, n in zip(self._used, self._n, strict=True) if n == 0]
             raise ValueError(f"no surface sample recorded yet at phases {missing}")
         n = self._n.astype(float)
         mean = self._sum / n[:, None]
@@ -1329,7 +1331,7 @@ def plot_surface_profile(profile: xr.Dataset, ax=None, *, phase: float | None = 
     ax = _new_axes(ax)
     L, unit = _length_scale(profile)
     x = profile.x.values / L
-    sel = range(profile.sizes["phase"])
+    sel: list[int] | range = range(profile.sizes["phase"])
     if phase is not None:
         phase = _check_phase("phase", phase)
         sel = [int(np.argmin(np.abs(profile.phase.values - phase)))]

@@ -380,7 +380,8 @@ def flight_thresholds(summary: pd.DataFrame, runs: pd.DataFrame | None = None, *
             rate = flights_per_cycle(runs)
             rg = rate.index.to_numpy(dtype=float)
             gs = first_crossing(rg, rate.to_numpy(), rate_level,
-                                start=int(np.searchsorted(rg, gp)), rising=False)[0]
+                                start=int(np.searchsorted(rg, gp)),  # type: ignore[arg-type]  # set with i
+                                rising=False)[0]
             above = rate[rate.index > gp]
             if len(above):
                 g_min = float(above.idxmin())

@@ -218,7 +218,7 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
             if a[1] > ylim[1] or b[1] > ylim[1]:   # tall side walls: cut at the view top
                 top = ylim[1] + (ylim[1] - ylim[0])
                 seg = ((a[0], min(a[1], top)), (b[0], min(b[1], top)))
-        ax.plot(*zip(*seg), color="0.15", lw=1.6 if name == "floor" else 1.2,
+        ax.plot(*zip(*seg, strict=True), color="0.15", lw=1.6 if name == "floor" else 1.2,
                 solid_capstyle="butt", gid=f"wall:{name}")
         if name == "floor":
             ax.fill_between([min(seg[0][0], seg[1][0]), max(seg[0][0], seg[1][0])],
@@ -236,6 +236,7 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
     if arrows and bed.n:
         v = bed.velocities
         vmax_a = float(np.hypot(v[:, 0], v[:, 1]).max())
+        assert arrow_scale is not None    # set above whenever arrows
         q = ax.quiver(pos[:, 0], pos[:, 1], v[:, 0] * arrow_scale, v[:, 1] * arrow_scale,
                       angles="xy", scale_units="xy", scale=1.0, width=0.002, color="k",
                       gid="arrows")
@@ -351,7 +352,7 @@ def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
     vmax = draw_kw.pop("vmax", hi if np.isfinite(hi) else None)
     lims = draw_kw.pop("limits", lims)
     if figsize is None:
-        figsize = _figsize_for(*lims, color_by is not None)
+        figsize = _figsize_for(*lims, color_by is not None)  # type: ignore[call-arg]
     fig, ax = plt.subplots(figsize=figsize, layout="constrained")
     if color_by is not None and vmin is not None:
         label, cmap = COLOR_BY.get(color_by, ("value", "viridis")) if isinstance(color_by, str) \
@@ -370,11 +371,11 @@ def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
     if cbar is not None:
         _colorbar(ax, *cbar)
 
-    writer = None
+    writer: animation.AbstractMovieWriter | None = None
     if suffix == ".gif" and animation.writers.is_available("pillow"):
-        writer = animation.PillowWriter(fps=fps)
+        writer = animation.PillowWriter(fps=fps)  # type: ignore[arg-type]  # float fps works
     elif suffix == ".mp4" and animation.writers.is_available("ffmpeg"):
-        writer = animation.FFMpegWriter(fps=fps)
+        writer = animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]
     try:
         if writer is None:
             folder = path.with_name(path.stem + "_frames")

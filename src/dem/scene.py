@@ -16,6 +16,7 @@ import tomllib
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import tomli_w
@@ -262,7 +263,7 @@ class Scene:
 
     def contacts(self) -> dict:
         """kn, nu, ks for pairs and walls: overrides where given, else (2.14)-(2.18)."""
-        kw = dict(overlap=self.overlap, impact_velocity=self.impact_velocity,
+        kw: dict[str, Any] = dict(overlap=self.overlap, impact_velocity=self.impact_velocity,
                   diameter=self.d_mean, density=self.density)
         pp = contact_parameters(self.e_pp, ks_ratio=self.ks_ratio_pp, **kw)
         pw = contact_parameters(self.e_pw, wall=True, ks_ratio=self.ks_ratio_pw, **kw)

@@ -36,7 +36,7 @@ import threading
 import time
 import traceback
 from multiprocessing.connection import wait as _wait
-from typing import Callable, Iterable
+from typing import Any, Callable, Iterable
 
 import numpy as np
 import pandas as pd
@@ -52,7 +52,7 @@ def grid(**axes) -> list[dict]:
     """
     if not axes:
         raise ValueError("grid needs at least one axis, e.g. grid(gamma=[2.0, 3.0])")
-    points = [{}]
+    points: list[dict] = [{}]
     for name, values in axes.items():
         if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__iter__"):
             raise TypeError(f"axis {name!r} must be a sequence of values, got "
@@ -247,6 +247,7 @@ class _LocalPool:
     run OpenMP threads."""
 
     def __init__(self, n: int, threads: int | None):
+        self.ctx: Any
         if "forkserver" in mp.get_all_start_methods():
             self.ctx = mp.get_context("forkserver")
             self.ctx.set_forkserver_preload(["dem.sweep"])   # workers start with dem imported
@@ -409,9 +410,10 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         from bounceball._checks import check_int
         threads = check_int("threads", threads, 1)
         import numba
-        if threads > numba.config.NUMBA_NUM_THREADS:
+        max_threads = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]
+        if threads > max_threads:
             raise ValueError(f"threads must be <= NUMBA_NUM_THREADS = "
-                             f"{numba.config.NUMBA_NUM_THREADS}, got {threads}")
+                             f"{max_threads}, got {threads}")
     if client is None:
         try:
             pickle.dumps(func)
@@ -444,8 +446,8 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
             row["point_key"] = key
             finished[key] = row
         rows.append(row)
-    first = {}
-    for k, p in zip(keys, points):
+    first: dict = {}
+    for k, p in zip(keys, points, strict=True):
         first.setdefault(k, p)
     todo_keys = [k for k in wanted if k not in finished]
     todo = [first[k] for k in todo_keys]
@@ -454,8 +456,9 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         workers = max(1, cores // threads)
     n_proc = min(workers or cores, max(len(todo), 1))
     if client is None:
-        if threads is None:
-            threads = max(1, cores // n_proc)
+        if threads is None:      # never more than numba allows (NUMBA_NUM_THREADS may be < cores)
+            import numba
+            threads = max(1, min(cores // n_proc, numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
         if n_proc * threads > cores:
             raise ValueError(f"workers x threads must be <= the {cores} available cores, got "
                              f"{n_proc} x {threads}")
