@@ -1,19 +1,22 @@
 # Two entry points, each self-contained on a fresh clone:
-#   make figures   regenerate every figure in figures/ (the main job)
+#   make figures   regenerate the paper figures in figures/ (the main job; benchmarks -> figures/out/)
 #   make test      run the default test suite
+# and for developers: make lint, make docs, make notebooks, make check-clean.
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures figures-dem test test-slow bench bench-dem clean
+.PHONY: figures figures-dem figures-dem-plot test test-slow lint docs notebooks check-clean \
+        bench bench-dem bench-energy clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e '.[test,docs]'
 	touch $(STAMP)
 
+# paper figures rewritten in place (byte-identical reruns); timing benchmarks go to figures/out/
 figures: $(STAMP)
 	$(PY) figures/make_all.py
 
@@ -23,16 +26,45 @@ test: $(STAMP)
 test-slow: $(STAMP)
 	$(PY) -m pytest -m slow
 
+# ruff (pyflakes, pycodestyle, bugbear, numpy rules) over the code; mypy over both packages
+lint: $(STAMP)
+	$(PY) -m ruff check src tests figures notebooks docs
+	$(PY) -m mypy
+
+# HTML API reference and gallery in docs/_build/html (warnings are errors)
+docs: $(STAMP)
+	$(PY) -m sphinx -W --keep-going -q -b html docs docs/_build/html
+
+# execute the example notebooks (small settings, < 1 min each) in a scratch copy
+notebooks: $(STAMP)
+	$(PY) -m pytest -q tests/test_notebooks.py
+
+# the hygiene rule: `make figures` modifies no tracked file and leaves no untracked file behind
+# (git status and the diff of tracked files are the same before and after; on a fresh clone: empty)
+check-clean: $(STAMP)
+	@state() { git status --porcelain --untracked-files=all; git diff --binary | cksum; }; \
+	before="$$(state)"; $(MAKE) --no-print-directory figures || exit 1; after="$$(state)"; \
+	test "$$before" = "$$after" || \
+	  { echo "make figures changed the work tree:"; git status --short; exit 1; }
+
+# committed benchmark results that the README quotes (each rewrites its files in figures/)
 bench: $(STAMP)
 	$(PY) figures/bench_impact_solver.py
+
+bench-dem: $(STAMP)
+	cd figures && ../$(PY) bench_dem.py
+
+bench-energy: $(STAMP)
+	$(PY) figures/bench_dem_energy.py
 
 # DEM-vs-map figures (issue 4): long sweeps, about 1.5 h on 2 cores; resumable
 figures-dem: $(STAMP)
 	cd figures && ../$(PY) dem_deep_sweep.py --full-width && ../$(PY) fig_dem_deep.py \
 	  && ../$(PY) fig_dem_shallow.py && ../$(PY) fig_dem_speed_accuracy.py
 
-bench-dem: $(STAMP)
-	cd figures && ../$(PY) bench_dem.py
+# redraw the deep-bed DEM figures (7.4 overlay, phase map) from the stored sweeps, seconds
+figures-dem-plot: $(STAMP)
+	cd figures && ../$(PY) fig_dem_deep.py
 
 clean:
-	rm -rf $(VENV) build src/*.egg-info
+	rm -rf $(VENV) build src/*.egg-info docs/_build docs/api/generated figures/out

@@ -1,5 +1,8 @@
 """Shared helpers for the figure scripts: a headless backend, one style, and
-where outputs go (this folder)."""
+where outputs go: this folder, or ``$FIGURES_OUT`` when set (``make figures``
+sets it to ``figures/out/``, which git ignores, for the benchmarks, whose
+timings change on every run; the committed benchmark results are written only
+by their own make targets)."""
 from __future__ import annotations
 
 import os
@@ -18,11 +21,28 @@ plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 130, "font.size": 9,
                      "axes.grid": True, "grid.alpha": 0.3})
 
 
+OUT_ENV = "FIGURES_OUT"
+
+
+def output_dir() -> pathlib.Path:
+    """The folder outputs go to: ``$FIGURES_OUT`` if set (created), else ``figures/``."""
+    out = pathlib.Path(os.environ.get(OUT_ENV) or HERE)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def set_output_dir(folder) -> None:
+    """``--out FOLDER`` of the benchmark scripts: later :func:`save` calls and
+    benchmark files go there (None: leave the current choice)."""
+    if folder is not None:
+        os.environ[OUT_ENV] = str(folder)
+
+
 def save(fig, name: str) -> pathlib.Path:
-    path = HERE / name
+    path = output_dir() / name
     fig.savefig(path, bbox_inches="tight", metadata={"Software": None})  # reruns: same bytes
     plt.close(fig)
-    print(f"wrote {path.relative_to(HERE.parent)}")
+    print(f"wrote {os.path.relpath(path, HERE.parent)}")
     return path
 
 

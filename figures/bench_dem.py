@@ -15,7 +15,9 @@ LAMMPS on 1 and 2 MPI ranks in the same run, on the thesis's beds:
 Every dem run starts from the same settled state as its LAMMPS twin
 (``dem.Simulation.from_state``); LAMMPS times are its own loop time.
 Writes ``bench_dem.json``, ``bench_dem.csv`` (scaling) and ``bench_dem.png``
-(``bench_dem_quick.*`` with ``--quick``, used by ``make figures``).
+into ``figures/`` (the committed reference; ``bench_dem_quick.*`` with
+``--quick``; ``--out FOLDER`` elsewhere: ``make figures`` runs ``--quick --out
+figures/out``, git-ignored).
 Run: ``make bench-dem`` (full, ~15 min) or ``python figures/bench_dem.py --quick``.
 Throughput needs an otherwise idle machine: the numbers are only as good as that.
 """
@@ -38,7 +40,7 @@ import pandas as pd
 
 import dem
 from dem.state import Friction
-from _common import HERE, head_on_pair, save
+from _common import head_on_pair, output_dir, save, set_output_dir
 from _common import compile_time as shared_compile_time
 
 THESIS_CPU_HOURS = 8.1
@@ -342,11 +344,16 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="short runs (used by make figures)")
     ap.add_argument("--plot-only", action="store_true", help="redraw the chart from the JSON")
+    ap.add_argument("--out", metavar="FOLDER",
+                    help="write (with --plot-only: read) the outputs there instead of "
+                         "figures/, the committed reference (make figures: figures/out/)")
     args = ap.parse_args()
+    set_output_dir(args.out)
+    out = output_dir()
     q = args.quick
     stem = "bench_dem_quick" if q else "bench_dem"
     if args.plot_only:
-        plot(json.loads((HERE / f"{stem}.json").read_text()), stem)
+        plot(json.loads((out / f"{stem}.json").read_text()), stem)
         return
     results = {"machine": {"cpus": os.cpu_count(), "numba_threads": MAX_THREADS,
                            "threading_layer": None}, "quick": q}
@@ -381,8 +388,8 @@ def main():
                                for p in ("table_6_1", "table_7_1")]
     rest = restitution_vs_dt()
     results["restitution_vs_dt"] = rest.to_dict(orient="records")
-    (HERE / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
-    sc_df.to_csv(HERE / f"{stem}.csv", index=False)
+    (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
+    sc_df.to_csv(out / f"{stem}.csv", index=False)
     print(json.dumps({k: v for k, v in results.items()
                       if k not in ("scaling", "restitution_vs_dt", "beds")}, indent=1, default=float))
     print(beds.to_string())

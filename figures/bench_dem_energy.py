@@ -10,7 +10,9 @@
   steps of travel, so it is all kinetic.
 
 Writes ``bench_dem_energy.json`` and ``bench_dem_energy.png`` (about 20 s;
-``--plot-only`` redraws the figure from the JSON).
+``--plot-only`` redraws the figure from the JSON) into ``figures/``, the
+committed reference (``make bench-energy``); ``make figures`` runs it with
+``--out figures/out`` (git-ignored).
 """
 from __future__ import annotations
 
@@ -21,7 +23,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import dem
-from _common import HERE, head_on_pair, save
+from _common import head_on_pair, output_dir, save, set_output_dir
 
 R = 0.5e-3
 V0 = 1000 * R
@@ -115,14 +117,20 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--plot-only", action="store_true",
                     help="redraw the figure from bench_dem_energy.json")
-    if ap.parse_args().plot_only:
-        plot(json.loads((HERE / "bench_dem_energy.json").read_text()))
+    ap.add_argument("--out", metavar="FOLDER",
+                    help="write (with --plot-only: read) the outputs there instead of "
+                         "figures/, the committed reference (make figures: figures/out/)")
+    args = ap.parse_args()
+    set_output_dir(args.out)
+    out = output_dir()
+    if args.plot_only:
+        plot(json.loads((out / "bench_dem_energy.json").read_text()))
         return
     result = {"collisions_at_14_steps_per_contact": collisions(), "gas": []}
     for n, dmin, integ in CASES:
         for f in (0.1, 0.05, 0.025):
             result["gas"].append(gas_drift(n, dmin, integ, f))
-    (HERE / "bench_dem_energy.json").write_text(json.dumps(result, indent=2))
+    (out / "bench_dem_energy.json").write_text(json.dumps(result, indent=2))
     print(json.dumps(result["collisions_at_14_steps_per_contact"], indent=1))
     for g in result["gas"]:
         print(g)

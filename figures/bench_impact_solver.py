@@ -3,8 +3,10 @@ bifurcation diagram, and speed against accuracy versus scipy's solve_ivp
 with a terminal event (including the cases where the event approach fails).
 
 Writes ``bench_impact_solver.json``, ``bench_impact_solver.csv`` and
-``bench_impact_solver.png`` into ``figures/``. Run: ``make bench`` (also part
-of ``make figures``).
+``bench_impact_solver.png`` into ``figures/`` (the committed reference the
+README quotes): ``make bench``. ``make figures`` runs it with ``--out
+figures/out`` (git-ignored), so its fresh timings never touch the committed
+files.
 """
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ from scipy.integrate import solve_ivp
 import bounceball as bb
 from bounceball.flight import first_landing, gap
 from bounceball.mapping import sweep
-from _common import HERE, save
+from _common import output_dir, save, set_output_dir
 from _common import compile_time as shared_compile_time
 
 TWO_PI = 2 * math.pi
@@ -72,7 +74,9 @@ def reference_landing(theta0: float, u: float, gamma: float, tau0: float) -> flo
     """The landing to 30 digits: mpmath's root of the gap near a bracketing start."""
     mpmath.mp.dps = 40
     s0, c0 = mpmath.sin(theta0), mpmath.cos(theta0)
-    f = lambda t: u * t - t * t / 2 - gamma * (mpmath.sin(theta0 + t) - s0 - t * c0)
+    def f(t):
+        return u * t - t * t / 2 - gamma * (mpmath.sin(theta0 + t) - s0 - t * c0)
+
     return float(mpmath.findroot(f, mpmath.mpf(tau0)))
 
 
@@ -262,9 +266,15 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--plot-only", action="store_true",
                     help="redraw the figure from bench_impact_solver.json/.csv")
-    if ap.parse_args().plot_only:
-        plot(json.loads((HERE / "bench_impact_solver.json").read_text()),
-             pd.read_csv(HERE / "bench_impact_solver.csv"))
+    ap.add_argument("--out", metavar="FOLDER",
+                    help="write (with --plot-only: read) the outputs there instead of "
+                         "figures/, the committed reference (make figures: figures/out/)")
+    args = ap.parse_args()
+    set_output_dir(args.out)
+    out = output_dir()
+    if args.plot_only:
+        plot(json.loads((out / "bench_impact_solver.json").read_text()),
+             pd.read_csv(out / "bench_impact_solver.csv"))
         return
     results = {"machine": {"cpus": os.cpu_count(), "numba_threads": numba.config.NUMBA_NUM_THREADS,
                            "numba": numba.__version__}}
@@ -279,8 +289,8 @@ def main():
     results["speedup_vs_most_accurate_ivp"] = float(best_ivp.s_per_impact / ours.s_per_impact)
     results["grazing"] = grazing_cases()
     results["chattering"] = chattering_case()
-    (HERE / "bench_impact_solver.json").write_text(json.dumps(results, indent=2, default=float))
-    acc.to_csv(HERE / "bench_impact_solver.csv", index=False)
+    (out / "bench_impact_solver.json").write_text(json.dumps(results, indent=2, default=float))
+    acc.to_csv(out / "bench_impact_solver.csv", index=False)
     print(json.dumps({k: results[k] for k in ("compile", "throughput", "diagram_1000x2000",
                                               "speedup_vs_most_accurate_ivp", "grazing")},
                      indent=1, default=float))
