@@ -53,7 +53,7 @@ ZONE_EPS = 1e-9  # a leave-zone shorter than this is treated as absent (rounding
 
 @njit(cache=True, inline="always")
 def sin_minus_x(x):
-    """``sin(x) - x`` without cancellation (Taylor series for |x| < 0.5)."""
+    """``sin(x) - x`` without cancellation (Taylor series for ``|x| < 0.5``)."""
     if abs(x) < 0.5:
         x2 = x * x
         return x * x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (

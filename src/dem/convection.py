@@ -314,7 +314,7 @@ class ProfileFit:
 def fit_profile(x, v, *, centre: float, model: str = "cosh") -> ProfileFit:
     """Least-squares fit of a vertical velocity profile to (5.1) ``"cosh"`` or
     (5.2) ``"bessel"`` (scipy ``least_squares``; x_c fitted through its log
-    within [L/700, 100 L], L the largest |x - centre|, several starting
+    within [L/700, 100 L], L the largest ``|x - centre|``, several starting
     widths, the best kept).
 
     Parameters

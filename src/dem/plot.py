@@ -125,7 +125,7 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
         See :func:`dem.export.read_snapshot`.
     ax : matplotlib Axes, optional
     color_by : "speed", "height", "spin", array (N,) or None
-        Disc colour: speed |v| [m/s], height above the base [m], spin
+        Disc colour: speed ``|v|`` [m/s], height above the base [m], spin
         [rad/s] (diverging map centred on 0), any per-particle value, or
         one colour (``facecolor``).
     arrows : bool

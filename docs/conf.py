@@ -1,0 +1,81 @@
+"""Sphinx configuration: API reference from the numpydoc docstrings
+(autodoc + autosummary + numpydoc) and a gallery page generated from the
+figure scripts (docs/gallery.py). Build: ``make docs`` -> docs/_build/html."""
+import os
+import pathlib
+import sys
+
+DOCS = pathlib.Path(__file__).resolve().parent
+ROOT = DOCS.parent
+sys.path.insert(0, str(ROOT / "src"))
+sys.path.insert(0, str(DOCS))
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import gallery  # noqa: E402  (docs/gallery.py)
+from sphinx.ext import autosummary as _autosummary  # noqa: E402
+
+_first_sentence = _autosummary.extract_summary
+
+
+def _summary(doc, settings):
+    """autosummary's one-line summary, but never cut inside an inline literal
+    (``(v_j - v_i) . n`` holds a ". "): then the whole first paragraph."""
+    text = _first_sentence(doc, settings)
+    if text.count("``") % 2 == 0:
+        return text
+    para: list[str] = []
+    for line in doc:
+        if not line.strip():
+            if para:
+                break
+            continue
+        para.append(line.strip())
+    return " ".join(para)
+
+
+_autosummary.extract_summary = _summary
+
+project = "granular-vibration"
+author = "The granular-vibration authors"
+copyright = "2026, " + author
+release = version = "0.1.0"
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+]
+templates_path = ["_templates"]
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store"]
+root_doc = "index"
+
+# autodoc / autosummary: one page per module, members as listed in __all__
+autosummary_generate = True
+autosummary_imported_members = False
+autosummary_ignore_module_all = False   # a module's page lists its __all__
+autodoc_default_options = {"members": True, "show-inheritance": True}
+autodoc_member_order = "bysource"
+autodoc_typehints = "none"          # the numpydoc Parameters sections carry the types
+autodoc_mock_imports: list[str] = []
+
+# numpydoc: no per-member stub pages (they would need their own toctree)
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_validation_checks: set[str] = set()
+
+# the package's docstrings use :func:`name` for their own functions, resolved by the
+# current module; names that cannot be resolved stay plain text
+nitpicky = False
+suppress_warnings = ["autosummary.import_cycle"]
+
+html_theme = "alabaster"
+html_theme_options = {"description": "Vibrated granular beds after Wassgren (1996)",
+                      "page_width": "1100px", "sidebar_width": "230px"}
+html_static_path: list[str] = []
+html_title = "granular-vibration"
+
+
+def setup(app):
+    # the gallery page is generated from figures/*.py at every build (git-ignored)
+    app.connect("builder-inited", lambda app: gallery.write(DOCS / "_gen" / "gallery.rst"))

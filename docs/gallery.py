@@ -1,0 +1,94 @@
+"""The gallery page: every figure script in figures/ with its docstring, the
+make target that runs it and the PNGs it writes.
+
+``write(path)`` is called by conf.py at each build; ``entries()`` is what
+tests/test_docs.py checks (every committed PNG appears, every image exists).
+"""
+from __future__ import annotations
+
+import ast
+import pathlib
+import re
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+FIGURES = ROOT / "figures"
+
+# which make target (re)draws each script's figures
+TARGETS = {
+    "fig_4_6_trajectories.py": "make figures",
+    "fig_4_7_separation.py": "make figures",
+    "fig_7_3_inelastic_trajectories.py": "make figures",
+    "fig_7_4_flight_time.py": "make figures",
+    "fig_impact_phase.py": "make figures",
+    "fig_8_6_hopper.py": "make figures",
+    "bench_impact_solver.py": "make bench (make figures: figures/out/)",
+    "bench_dem.py": "make bench-dem (make figures: --quick into figures/out/)",
+    "bench_dem_energy.py": "make bench-energy (make figures: figures/out/)",
+    "bench_fields_cost.py": "python figures/bench_fields_cost.py",
+    "dem_deep_sweep.py": "make figures-dem",
+    "fig_dem_deep.py": "make figures-dem (redraw: make figures-dem-plot)",
+    "fig_dem_shallow.py": "make figures-dem",
+    "fig_dem_speed_accuracy.py": "make figures-dem",
+}
+
+
+def _pngs_written(source: str) -> list[str]:
+    """PNG names a script passes to save(...) as string literals; f-string
+    stems (bench_dem's ``f"{stem}.png"``) resolve to the script's own name."""
+    names = re.findall(r"""save\(\s*\w+\s*,\s*["']([\w.-]+\.png)["']""", source)
+    if re.search(r"""save\(\s*\w+\s*,\s*f["']\{stem\}\.png["']""", source):
+        names.append("{stem}.png")
+    return list(dict.fromkeys(names))
+
+
+def entries() -> list[dict]:
+    """One dict per figure script: name, title, text (docstring), target, pngs
+    (the committed ones that exist in figures/)."""
+    out = []
+    for script in sorted(FIGURES.glob("*.py")):
+        if script.name.startswith("_") or script.name == "make_all.py":
+            continue
+        src = script.read_text(encoding="utf-8")
+        doc = ast.get_docstring(ast.parse(src)) or ""
+        pngs = [p.replace("{stem}", script.stem) for p in _pngs_written(src)]
+        pngs = [p for p in pngs if (FIGURES / p).exists()]
+        title, _, rest = doc.partition("\n\n")
+        out.append({"script": script.name, "title": " ".join(title.split()) or script.stem,
+                    "text": rest.strip(), "target": TARGETS.get(script.name, ""),
+                    "pngs": pngs})
+    return out
+
+
+def _rst_text(text: str) -> str:
+    """A script docstring as reST: ``*``-bullets stay bullets; nothing else changes."""
+    return "\n".join(line.rstrip() for line in text.splitlines())
+
+
+def render() -> str:
+    lines = ["Gallery", "=======", "",
+             "Every figure script in ``figures/``, the command that regenerates it and",
+             "the figures it writes. ``make figures`` rewrites the paper figures in place",
+             "(byte-identical reruns); the benchmarks' committed results are written only",
+             "by their own targets, and ``make figures`` puts fresh timings in the",
+             "git-ignored ``figures/out/``.", ""]
+    for e in entries():
+        head = f"{e['script']}"
+        lines += [head, "-" * len(head), "", f"**{e['title']}**", ""]
+        if e["text"]:
+            lines += [_rst_text(e["text"]), ""]
+        if e["target"]:
+            lines += [f"Regenerate: ``{e['target']}``", ""]
+        for png in e["pngs"]:
+            lines += [f".. figure:: /../figures/{png}", "   :width: 100%", "",
+                      f"   ``figures/{png}``", ""]
+        if not e["pngs"]:
+            lines += ["(writes data only: no committed figure)", ""]
+    return "\n".join(lines)
+
+
+def write(path: pathlib.Path) -> pathlib.Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = render()
+    if not path.exists() or path.read_text(encoding="utf-8") != text:
+        path.write_text(text, encoding="utf-8")      # unchanged text: no rebuild
+    return path
