@@ -37,7 +37,7 @@ docs: $(STAMP)
 
 # execute the example notebooks (small settings, < 1 min each) in a scratch copy
 notebooks: $(STAMP)
-	$(PY) -m pytest -q tests/test_notebooks.py
+	$(PY) -m pytest -q -m slow tests/test_notebooks.py
 
 # the hygiene rule: `make figures` modifies no tracked file and leaves no untracked file behind
 # (git status and the diff of tracked files are the same before and after; on a fresh clone: empty)
