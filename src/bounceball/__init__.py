@@ -38,5 +38,5 @@ __all__ = [
     "lyapunov_exponent", "LyapunovExponent", "fixed_points", "jacobian", "map_jacobian", "find_fixed_point",
     "thresholds", "stability_boundary", "restitution_from_threshold", "bifurcation_diagram",
     "lyapunov_sweep", "gamma_flight_reaches_period", "gamma_star", "QUANTITIES", "MODES",
-    "two_ball", "kink_possible", "hopper", "symbolic", "units",
+    "two_ball", "kink_possible", "hopper", "plot", "symbolic", "units",
 ]

@@ -264,7 +264,10 @@ def gamma_flight_reaches_period(m: int = 1) -> float:
     (closed form for m = 1: ``sqrt(pi^2 + 1)``, where V* = pi is the plate
     velocity at take-off). ``m`` is a number of drive cycles, in [1, 1e5]."""
     m = check_m(m)
-    f = lambda g: _flight_from_rest(g)[1] - TWO_PI * m
+
+    def f(g):
+        return _flight_from_rest(g)[1] - TWO_PI * m
+
     lo, hi = 1.0 + 1e-9, 1.5
     while f(hi) < 0:
         lo, hi = hi, hi * 1.5

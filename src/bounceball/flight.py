@@ -70,7 +70,7 @@ ZONE_EPS = 1e-9  # a leave-zone shorter than this is treated as absent (rounding
 
 @njit(cache=True, inline="always")
 def sin_minus_x(x):
-    """``sin(x) - x`` without cancellation (Taylor series for |x| < 0.5)."""
+    """``sin(x) - x`` without cancellation (Taylor series for ``|x| < 0.5``)."""
     if abs(x) < 0.5:
         x2 = x * x
         return x * x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (
@@ -85,7 +85,7 @@ def one_minus_cos(x):
     if abs(x) < 0.5:
         x2 = x * x
         return x2 * (0.5 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 * (1.0 / 40320.0 - x2 * (
-            1.0 / 3628800.0 - x2 * (1.0 / 479001600.0 - x2 * (1.0 / 87178291200.0 - x2 / 20922789888000.0)))))))
+            1.0 / 3628800.0 - x2 * (1.0 / 479001600.0 - x2 * (1.0 / 87178291200.0 - x2 / 20922789888000.0)))))))  # noqa: E501
     s = math.sin(0.5 * x)
     return 2.0 * s * s
 
