@@ -200,7 +200,8 @@ def test_long_flight_lands_at_its_first_root_to_half_an_ulp(theta0, u, gamma):
     assert tau > REBASE and w < 0 and 0 < steps < 200
     with mp.workdps(50):
         th, uu, gg = mp.mpf(theta0), mp.mpf(u), mp.mpf(gamma)
-        f = lambda t: uu * t - t * t / 2 - gg * (mp.sin(th + t) - mp.sin(th) - t * mp.cos(th))
+        def f(t):
+            return uu * t - t * t / 2 - gg * (mp.sin(th + t) - mp.sin(th) - t * mp.cos(th))
         root = mp.findroot(f, mp.mpf(tau))
         err = float(root - mp.mpf(tau))
     assert abs(err) <= max(2 * np.spacing(tau), 64 * EPS * (1 + gamma) * tau / abs(w))

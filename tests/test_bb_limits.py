@@ -61,10 +61,10 @@ def run_isolated(prelude: str, n: int, timeout: float = 30.0, startup: float = 3
                                     stdout=subprocess.PIPE, stderr=err, text=True, env=env)
 
             def answer(limit):
-                ready, _, _ = select.select([proc.stdout], [], [], limit)
+                ready, _, _ = select.select([proc.stdout], [], [], limit)  # noqa: B023 (called within this iteration)
                 if not ready:
                     return None
-                line = proc.stdout.readline()
+                line = proc.stdout.readline()  # noqa: B023 (called within this iteration)
                 return json.loads(line) if line else {}
 
             try:
@@ -180,8 +180,8 @@ def test_the_gamma_bound_is_where_the_landing_phase_is_still_resolved():
             assert 0 < steps < 100
             with mp.workdps(50):
                 th, uu, gg = mp.mpf(theta0), mp.mpf(u), mp.mpf(gamma)
-                root = mp.findroot(lambda t: uu * t - t * t / 2 - gg * (
-                    mp.sin(th + t) - mp.sin(th) - t * mp.cos(th)), mp.mpf(tau))
+                root = mp.findroot(lambda t: uu * t - t * t / 2 - gg * (  # noqa: B023 (called within this iteration)
+                    mp.sin(th + t) - mp.sin(th) - t * mp.cos(th)), mp.mpf(tau))  # noqa: B023 (called within this iteration)
                 err = abs(float(root) - tau)
             assert err <= 4 * np.spacing(tau) + 1e-13, (gamma, tau, err)
             worst = max(worst, err)

@@ -197,14 +197,14 @@ def bifurcation_diagram(gammas, restitution: float, quantity: str = "flight_time
                 theta0s += [ph] * g.size
                 u0s += [ur] * g.size
                 labels += [si] * g.size
-        gs = np.array(gs)
-        vals, fts, n_valid, imp, status = sweep_starts(gs, e, np.array(theta0s), np.array(u0s),
+        g_all = np.array(gs)
+        vals, fts, n_valid, imp, status = sweep_starts(g_all, e, np.array(theta0s), np.array(u0s),
                                                        n_transient, n_record, code, tol,
                                                        chatter_tol)
-        _check_sweep_failure(status, gs, e)
+        _check_sweep_failure(status, g_all, e)
         impacts += int(imp.sum())
-        for i in range(gs.size):
-            b = {"gamma": gs[i], "values": vals[i, :n_valid[i]], "flight_times": fts[i, :n_valid[i]]}
+        for i in range(g_all.size):
+            b = {"gamma": g_all[i], "values": vals[i, :n_valid[i]], "flight_times": fts[i, :n_valid[i]]}
             if mode == "multistart":
                 b["start"] = labels[i]
             blocks.append(b)

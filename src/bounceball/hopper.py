@@ -72,7 +72,8 @@ def validity_limit(dphi: float = 0.0) -> float:
 def _validity_limit(dphi: float) -> float:
     from scipy.optimize import brentq
     lo, hi = 1.0 + 1e-9, math.sqrt(math.pi ** 2 + 1)
-    f = lambda g: takeoff_landing(g)[1] + dphi - TWO_PI
+    def f(g):
+        return takeoff_landing(g)[1] + dphi - TWO_PI
     if f(lo) > 0:
         raise ValueError(f"dphi = {dphi!r} is too long: even the flight just above Gamma = 1 "
                          f"does not leave room for the impact within the cycle (8.5)")

@@ -34,5 +34,5 @@ __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mas
            "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",
            "Simulation", "SimulationError", "RunResult", "Status", "Drive", "Walls", "box_walls",
            "measure", "export", "plot", "compare", "Comparison", "effective_restitution", "measure_flights",
-           "rest_height", "fields", "convection",
+           "rest_height", "fields", "convection", "lammps",
            "grid", "run_sweep"]

@@ -78,7 +78,8 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
     else:
         _force_chunks(p.pos, p.vel, p.v_eval, p.w_eval, p.radius, p.mass, nb.start, nb.partner,
                       nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.chunks,
-                      fb.force, fb.wall_force, fb.counts, fb.wall_counts, friction.torque, walls.a, walls.b, walls.kind,
+                      fb.force, fb.wall_force, fb.counts, fb.wall_counts, friction.torque,
+                      walls.a, walls.b, walls.kind,
                       kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic, model.box_w,
                       model.warn_overlap, a_v, a_h, w_d, t, dt)
 

@@ -152,7 +152,7 @@ class BedState:
     velocities: np.ndarray
     spins: np.ndarray
     diameters: np.ndarray
-    ids: np.ndarray
+    ids: np.ndarray | None
     density: np.ndarray | None = None
 
     def __post_init__(self):
@@ -380,20 +380,21 @@ def write_data(path, state: BedState, density: float, box: tuple, *, title: str 
              f"{state.n_particles} atoms", "1 atom types", "",
              f"{_g(xlo)} {_g(xhi)} xlo xhi", f"{_g(ylo)} {_g(yhi)} ylo yhi",
              f"{_g(-dz)} {_g(dz)} zlo zhi", "", "Atoms # sphere", ""]
+    ids = state.ids if state.ids is not None else np.arange(1, state.n_particles + 1)
     for k in range(state.n_particles):
-        lines.append(f"{state.ids[k]} 1 {_g(state.diameters[k])} {_g(density)} "
+        lines.append(f"{ids[k]} 1 {_g(state.diameters[k])} {_g(density)} "
                      f"{_g(state.positions[k, 0])} {_g(state.positions[k, 1])} 0.0")
     lines += ["", "Velocities", ""]
     for k in range(state.n_particles):
-        lines.append(f"{state.ids[k]} {_g(state.velocities[k, 0])} {_g(state.velocities[k, 1])} "
+        lines.append(f"{ids[k]} {_g(state.velocities[k, 0])} {_g(state.velocities[k, 1])} "
                      f"0.0 0.0 0.0 {_g(state.spins[k])}")
     pathlib.Path(path).write_text("\n".join(lines) + "\n")
 
 
-def _wall_planes(scene: Scene) -> list:
+def _wall_planes(scene: Scene) -> list[tuple[str, str, float | None, float | None]]:
     """(name, LAMMPS plane style, lo, hi) of dem's walls in the container frame."""
     walls = box_walls(scene.width, periodic=scene.periodic, height=1.0, lid=scene.lid)
-    out = []
+    out: list[tuple[str, str, float | None, float | None]] = []
     for name in walls.names:
         if name == "floor":
             out.append(("floor", "yplane", 0.0, None))
@@ -402,7 +403,7 @@ def _wall_planes(scene: Scene) -> list:
         elif name == "right":
             out.append(("right", "xplane", None, scene.width))
         elif name == "lid":
-            out.append(("lid", "yplane", None, float(scene.lid)))
+            out.append(("lid", "yplane", None, float(scene.lid or 0.0)))
     return out
 
 
@@ -519,7 +520,7 @@ def write_deck(scene: Scene, directory, *, cycles: float, state=None,
     gx, gy = sc.gravity * math.sin(tilt), -sc.gravity * math.cos(tilt)
     planes = _wall_planes(sc)
 
-    L = []
+    L: list[str] = []
     add = L.append
     add(f"# dem.lammps deck: scene {sc.name!r}, N = {st.n_particles}, Gamma = {sc.gamma}, "
         f"Gamma_h = {sc.gamma_h}, f = {sc.frequency} Hz, frame = {frame}")
@@ -634,7 +635,8 @@ def write_deck(scene: Scene, directory, *, cycles: float, state=None,
     deck = Deck(directory=directory, input=inp, data=data, scene=sc, dt=dt,
                 steps_per_sample=sps, samples_per_cycle=samples_per_cycle, n_steps=n_steps,
                 settle_steps=settle_steps, phase_steps=q, phase_error=phase_error, frame=frame,
-                dump_every=dump_every, bed_mass=float(masses.sum()), weight=weight, n_particles=st.n_particles,
+                dump_every=dump_every, bed_mass=float(masses.sum()), weight=weight,
+                n_particles=st.n_particles,
                 walls=[p[0] for p in planes])
     (directory / META_FILE).write_text(json.dumps(deck._meta(), indent=1))
     return deck
@@ -943,7 +945,9 @@ def _container_to_lab(state: BedState, deck: Deck, step: int) -> BedState:
 
 def _sections(path) -> tuple[list, dict]:
     lines = pathlib.Path(path).read_text().splitlines()
-    header, secs, cur = [], {}, None
+    header: list[str] = []
+    secs: dict = {}
+    cur = None
     names = ("Atoms", "Velocities", "Masses", "Ellipsoids", "Lines", "Triangles", "Bodies",
              "Bonds", "Angles", "Dihedrals", "Impropers", "Pair Coeffs", "PairIJ Coeffs")
     for ln in lines[1:]:
