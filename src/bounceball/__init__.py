@@ -12,15 +12,17 @@ positive Lyapunov exponent, "irregular" only that no period was found
 
 Main entry points
 -----------------
-orbit, trajectory           exact flights, one row per flight; dense sampler
-flight_times, attractors    the attractor from a start; all attractors by sampling
-lyapunov_exponent           the largest Lyapunov exponent with its standard error
-fixed_points, thresholds    period-m fixed points; Gamma_m, Gamma'_m (4.12)-(4.13)
-bifurcation_diagram         flight time / impact phase / separation vs Gamma
-                            (restart, continuation up and down, or multi-start)
-restitution_from_threshold  e from a measured threshold
-two_ball, kink_possible     the two-ball kink model (ch. 7.2)
-hopper                      vibrated hopper discharge (8.1)-(8.6)
+::
+
+    orbit, trajectory           exact flights, one row per flight; dense sampler
+    flight_times, attractors    the attractor from a start; all attractors by sampling
+    lyapunov_exponent           the largest Lyapunov exponent with its standard error
+    fixed_points, thresholds    period-m fixed points; Gamma_m, Gamma'_m (4.12)-(4.13)
+    bifurcation_diagram         flight time / impact phase / separation vs Gamma:
+                                restart, continuation up and down, or multi-start
+    restitution_from_threshold  e from a measured threshold
+    two_ball, kink_possible     the two-ball kink model (ch. 7.2)
+    hopper                      vibrated hopper discharge (8.1)-(8.6)
 """
 from . import hopper, plot, symbolic, units
 from .attractor import Attractor, LyapunovExponent, attractors, flight_times, lyapunov_exponent

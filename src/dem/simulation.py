@@ -510,14 +510,12 @@ class Simulation:
         p = self.particles
         off = self.base_offset
         tmp = path + ".tmp.npz"
-        np.savez(tmp, t=self.t, cycle=self.t * self.scene.frequency, phase=self.phase,
+        _atomic_savez(tmp, path if path.endswith(".npz") else path + ".npz", t=self.t, cycle=self.t * self.scene.frequency, phase=self.phase,
                  pos=p.pos, vel=p.vel, omega=p.omega, radius=p.radius, mass=p.mass,
                  floor_y=off[1], base_offset=off, wall_a=self.walls.a, wall_b=self.walls.b,
                  wall_kind=self.walls.kind, wall_names=np.array(self.walls.names, dtype=str),
                  width=self.scene.width, periodic=self.scene.periodic)
-        out = path if path.endswith(".npz") else path + ".npz"
-        os.replace(tmp, out)
-        return out
+        return path if path.endswith(".npz") else path + ".npz"
 
     # ------------------------------------------------------------ checkpoints
     _PARTICLES = ("pos", "vel", "v_eval", "omega", "w_eval", "radius", "mass", "inertia")
@@ -539,13 +537,12 @@ class Simulation:
         arrays["wall_contacts"] = self.forces.wall_contacts
         arrays["wall_collisions"] = self.forces.wall_collisions
         rows = pd.DataFrame(self._rows)
-        np.savez(tmp, version=CHECKPOINT_VERSION, t=self.t, forces_valid=self.forces_valid,
+        _atomic_savez(tmp, path, version=CHECKPOINT_VERSION, t=self.t, forces_valid=self.forces_valid,
                  settled=self.settled, cycle_index=self.cycle_index,
                  samples_per_cycle=self.samples_per_cycle, dt=self.dt, threads=self.threads,
                  scene=self.scene.to_toml(),
                  row_names=np.array(list(rows.columns), dtype=str),
                  row_data=rows.to_numpy(dtype=float) if len(rows) else np.zeros((0, 0)), **arrays)
-        os.replace(tmp, path)
 
     @classmethod
     def resume(cls, path, scene: Scene, samples_per_cycle: int = 20,
@@ -758,6 +755,20 @@ class Simulation:
         """Run ``cycles`` more drive cycles (options as for :meth:`run`)."""
         check_real("cycles", cycles, low=0.0, low_open=True)
         return self.run(self.cycle_index / self.samples_per_cycle + cycles, **options)
+
+
+def _atomic_savez(tmp, final, **arrays) -> None:
+    """``np.savez`` to ``tmp``, then rename to ``final``; on failure (a full
+    disk) the partial file is removed and ``final`` keeps its old content."""
+    try:
+        np.savez(tmp, **arrays)
+        os.replace(tmp, final)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
 
 
 def _finite_array(name: str, value) -> np.ndarray:
