@@ -510,7 +510,8 @@ class Simulation:
         p = self.particles
         off = self.base_offset
         tmp = path + ".tmp.npz"
-        _atomic_savez(tmp, path if path.endswith(".npz") else path + ".npz", t=self.t, cycle=self.t * self.scene.frequency, phase=self.phase,
+        _atomic_savez(tmp, path if path.endswith(".npz") else path + ".npz", t=self.t,
+                      cycle=self.t * self.scene.frequency, phase=self.phase,
                  pos=p.pos, vel=p.vel, omega=p.omega, radius=p.radius, mass=p.mass,
                  floor_y=off[1], base_offset=off, wall_a=self.walls.a, wall_b=self.walls.b,
                  wall_kind=self.walls.kind, wall_names=np.array(self.walls.names, dtype=str),
