@@ -36,5 +36,6 @@ def test_gallery_shows_every_committed_png_and_only_existing_ones(tmp_path):
     text = gallery.write(tmp_path / "gallery.rst").read_text(encoding="utf-8")
     shown = [line.split("/figures/")[1] for line in text.splitlines()
              if line.startswith(".. figure:: ")]
-    assert sorted(shown) == sorted(pathlib.Path(p).name for p in tracked)
+    top = [p for p in tracked if "/" not in p[len("figures/"):]]   # scripts' own subfolders aside
+    assert sorted(shown) == sorted(pathlib.Path(p).name for p in top)
     assert all((ROOT / "figures" / name).exists() for name in shown)

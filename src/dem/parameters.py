@@ -159,7 +159,7 @@ def time_step(kn: float, ks: float, diameter: float = 1e-3, density: float = 250
     r = 0.5 * diameter
     tau_trans = 2.0 * math.pi * math.sqrt(m / (3.0 * kn + 3.0 * ks))
     dt = fraction * tau_trans
-    if ks > 0.0:
+    if ks > 0.0 and 6.0 * ks * r * r > 0.0:   # (a subnormal ks: no rotational limit)
         tau_rot = 2.0 * math.pi * math.sqrt(inertia / (6.0 * ks * r * r))
         dt = fraction * min(tau_trans, tau_rot)
     if not (math.isfinite(dt) and dt > 0.0):
