@@ -22,9 +22,12 @@ def _ref():
     return json.loads(trajectory_hashes.REFERENCE.read_text())
 
 
-@pytest.mark.parametrize("name", ["table_2_3_leapfrog", "table_2_3_verlet", "table_4_1",
-                                  "table_6_1", "table_5_1"])
-def test_trajectory_hash_unchanged(name):
+@pytest.mark.parametrize("name, threads", [
+    ("table_2_3_leapfrog", 1), ("table_2_3_verlet", 1), ("table_4_1", 1), ("table_6_1", 1),
+    ("table_5_1", 1), ("table_2_3_verlet", 2), ("table_6_1", 3)])
+def test_trajectory_hash_unchanged(name, threads):
+    """Bitwise-identical trajectories with 1 force chunk (the serial engine) and with
+    2 and 3 chunks, each run on one OS thread."""
     ref = _ref()
     if ref.get("_numba") != numba.__version__:
         pytest.skip(f"reference hashes were written with numba {ref.get('_numba')}, "
@@ -32,7 +35,8 @@ def test_trajectory_hash_unchanged(name):
     old = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        assert trajectory_hashes.trajectory_hash(name) == ref[name]
+        got = trajectory_hashes.trajectory_hash(name, threads=threads)
+        assert got == ref[trajectory_hashes.key(name, threads)]
     finally:
         numba.set_num_threads(old)
 

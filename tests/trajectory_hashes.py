@@ -4,7 +4,10 @@ A refactor of :mod:`dem` must keep these bitwise identical; a change meant to
 alter physics says so in its commit and rewrites the reference with
 ``--write``. Scenes: Table 2.3 (leap-frog and Verlet), Table 4.1, and the
 frictionless periodic Table 6.1 and horizontally driven Table 5.1 beds, each
-settled briefly and run for two drive cycles (one thread unless ``--threads``).
+settled briefly and run for two drive cycles. The reference holds each scene
+with one force chunk (``threads=1``, the serial engine) and, as
+``name@threads=T``, with 2 and 3 chunks (results depend on the chunk count at
+the last bit, never on the OS threads that run them).
 
     python tests/trajectory_hashes.py            # print and compare with tests/data
     python tests/trajectory_hashes.py --write    # rewrite the reference
@@ -30,11 +33,18 @@ SCENES = {
 }
 
 
-def trajectory_hash(name: str, cycles: float = 2.0) -> str:
+CHUNKS = (1, 2, 3)
+
+
+def key(name: str, threads: int) -> str:
+    return name if threads == 1 else f"{name}@threads={threads}"
+
+
+def trajectory_hash(name: str, cycles: float = 2.0, threads: int = 1) -> str:
     import dem
     preset, over = SCENES[name]
     scene = dem.Scene.preset(preset, settle_time=0.05, **over)
-    sim = dem.Simulation(scene, samples_per_cycle=10)
+    sim = dem.Simulation(scene, samples_per_cycle=10, threads=threads)
     res = sim.run(cycles, progress=False)
     h = hashlib.sha256()
     for arr in (sim.pos, sim.vel, sim.omega):
@@ -48,17 +58,17 @@ def trajectory_hash(name: str, cycles: float = 2.0) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--write", action="store_true", help="rewrite the reference file")
-    ap.add_argument("--threads", type=int, default=1, help="numba threads (default 1)")
+    ap.add_argument("--os-threads", type=int, default=1, help="numba OS threads (default 1)")
     args = ap.parse_args(argv)
     import numba
-    numba.set_num_threads(args.threads)
-    got = {name: trajectory_hash(name) for name in SCENES}
+    numba.set_num_threads(args.os_threads)
+    got = {key(name, t): trajectory_hash(name, threads=t) for t in CHUNKS for name in SCENES}
     ref = json.loads(REFERENCE.read_text()) if REFERENCE.exists() else {}
     bad = 0
     for name, hx in got.items():
         mark = "same" if ref.get(name) == hx else ("NEW" if name not in ref else "DIFFERENT")
         bad += mark == "DIFFERENT"
-        print(f"{name:22s} {hx}  {mark}")
+        print(f"{name:32s} {hx}  {mark}")
     if args.write:
         got["_numba"] = numba.__version__
         REFERENCE.write_text(json.dumps(got, indent=1) + "\n")
