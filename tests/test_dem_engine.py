@@ -202,3 +202,35 @@ def test_wall_collisions_alternate_between_side_walls():
     order = [w for _, r in p.iterrows() for w in ("left", "right") if r[f"{w}_collisions"]]
     assert order == ["right", "left"] * 3
     assert res.trustworthy, res.flags                # e = 1: energy kept, no flag
+
+
+def test_split_work_flags_exactly_the_particles_two_chunks_add_to():
+    """A particle is shared iff a row of another chunk has it as a partner (synthetic
+    half lists with a known answer, and random ones checked against the definition)."""
+    from dem.neighbors import split_work
+    # rows 0-3, pairs (0,1) (0,3) (1,2) (2,3); two rows per chunk (no walls, equal work)
+    start = np.array([0, 2, 3, 4, 4])
+    partner = np.array([1, 3, 2, 3])
+    wstart = np.zeros(5, np.int64)
+    chunks, shared, shared_list = split_work(start, partner, wstart, 2)
+    assert list(chunks) == [0, 2, 4]
+    assert list(shared) == [0, 0, 1, 1] and list(shared_list) == [2, 3]
+    _, shared1, list1 = split_work(start, partner, wstart, 1)
+    assert not shared1.any() and list1.size == 0
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        n = int(rng.integers(5, 60))
+        rows = [np.unique(rng.integers(i + 1, n, size=rng.integers(0, 4))) if i < n - 1
+                else np.array([], int) for i in range(n)]
+        start = np.concatenate([[0], np.cumsum([len(r) for r in rows])]).astype(np.int64)
+        partner = np.concatenate(rows).astype(np.int64)
+        wstart = np.zeros(n + 1, np.int64)
+        for threads in (2, 3, 5):
+            chunks, shared, shared_list = split_work(start, partner, wstart, threads)
+            owner = np.searchsorted(chunks, np.arange(n), side="right") - 1
+            expect = np.zeros(n, bool)
+            for i in range(n):
+                for j in rows[i]:
+                    expect[j] |= owner[j] != owner[i]
+            assert np.array_equal(shared.astype(bool), expect)
+            assert np.array_equal(shared_list, np.nonzero(expect)[0])

@@ -8,18 +8,24 @@ both, the velocity-dependent forces (dashpots, tangential springs) see the
 velocity predicted to the force time, ``v + dt/2 a`` from the last
 acceleration (``v_eval``), which keeps them second-order accurate.
 
-Each step is two parallel sweeps (numba ``prange``, no atomics):
+Each step is one parallel sweep (numba ``prange``, no atomics) and a short
+second pass:
 
-1. :func:`force_sweep`: the rows of the half pair list are split into one
-   chunk per thread (:func:`dem.neighbors.work_chunks`); thread ``c`` adds the
-   forces of its rows' pairs and walls into its own buffer ``force[c]``.
-2. :func:`update_sweep`: each particle sums its buffers in thread order
-   (``force[0] + force[1] + ...``), clears them, and is integrated.
+1. :func:`sweep`: the rows of the half pair list are split into one chunk per
+   thread (:func:`dem.neighbors.split_work`); thread ``c`` adds the forces of
+   its rows' pairs and walls into its own buffer ``force[c]``. A particle that
+   no row of another chunk touches has its complete force as soon as its own
+   row is done (rows ``j > i`` never add to ``i``), and nobody else reads it
+   this step: the sweep integrates it right there, while its data is in cache.
+2. :func:`update_shared`: the few particles shared between chunks (near a
+   chunk boundary) sum their buffers in thread order
+   (``force[0] + force[1] + ...``), which are cleared, and are integrated.
 
-With one thread this is the same arithmetic, in the same order, as one
-serial sweep; with ``T`` threads the per-particle sums are grouped by chunk,
-so **results depend on the thread count** (at the last bit) but are bitwise
-reproducible for a fixed thread count, including across checkpoint/resume.
+With one thread there is no shared particle and this is one serial sweep
+that forces and integrates row by row; with ``T`` threads the sums of the
+shared particles are grouped by chunk, so **results depend on the thread
+count** (at the last bit) but are bitwise reproducible for a fixed thread
+count, including across checkpoint/resume.
 
 The loop rebuilds the neighbour lists when the fastest particle could have
 moved half a skin (or a skin relative to the walls), moves the walls with the
@@ -43,8 +49,10 @@ OK = int(Status.OK)
 NOT_FINITE = int(Status.NOT_FINITE)
 OVERLAP = int(Status.OVERLAP)
 ESCAPED = int(Status.ESCAPED)
+FORCES_ONLY = 2      # sweep mode: forces only (LEAPFROG = 0, VERLET = 1 also integrate)
 
-__all__ = ["run_steps", "force_sweep", "update_sweep", "LEAPFROG", "VERLET"]
+__all__ = ["run_steps", "sweep", "force_sweep", "update_shared", "LEAPFROG", "VERLET",
+           "FORCES_ONLY"]
 
 
 @njit(cache=True)
@@ -61,41 +69,57 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
 
 
 @njit(cache=True)
-def force_sweep(p, nb, fb, walls, model, friction, t, dt):
+def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
     """Contact forces of every pair (2.4)-(2.9) and particle-wall contact at
-    time ``t``, into the per-thread buffers of ``fb`` (which must be zero on
-    entry, except for what the caller means to add to); springs advance by
-    ``dt`` (0: evaluate only). Dashpots and springs see ``p.v_eval``/``p.w_eval``."""
+    time ``t`` into the per-thread buffers of ``fb`` (zero on entry, except
+    what the caller means to add to); springs advance by ``dt`` (0: evaluate
+    only). Dashpots and springs see ``p.v_eval``/``p.w_eval``.
+
+    ``mode`` LEAPFROG or VERLET also integrates, inside the sweep, every
+    particle that is not shared between chunks, as soon as its row is done
+    (its force is then complete: see :func:`dem.neighbors.split_work`);
+    :func:`update_shared` integrates the others. FORCES_ONLY integrates none.
+    """
     a_v, a_h, w_d = model.drive
     kn_p, nu_p, ks_p, mu_p = model.pair
     kn_w, nu_w, ks_w, mu_w = model.wall
+    gx, gy = model.gravity
     if friction is None:
-        _force_chunks(p.pos, p.vel, p.v_eval, p.w_eval, p.radius, p.mass, nb.start, nb.partner,
-                      nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.chunks,
-                      fb.force, fb.wall_force, fb.counts, fb.wall_counts, None, walls.a, walls.b, walls.kind,
-                      kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic, model.box_w,
-                      model.warn_overlap, a_v, a_h, w_d, t, dt)
+        _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, None, p.w_eval, p.radius, p.mass,
+                      p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
+                      nb.wall_hist, nb.wall_touch, nb.chunks, nb.shared, fb.force,
+                      fb.wall_force, fb.counts, fb.wall_counts, None, walls.a, walls.b,
+                      walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic,
+                      model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy, t, dt, model.dt)
     else:
-        _force_chunks(p.pos, p.vel, p.v_eval, p.w_eval, p.radius, p.mass, nb.start, nb.partner,
-                      nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.chunks,
-                      fb.force, fb.wall_force, fb.counts, fb.wall_counts, friction.torque,
-                      walls.a, walls.b, walls.kind,
-                      kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic, model.box_w,
-                      model.warn_overlap, a_v, a_h, w_d, t, dt)
+        _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.radius, p.mass,
+                      p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
+                      nb.wall_hist, nb.wall_touch, nb.chunks, nb.shared, fb.force,
+                      fb.wall_force, fb.counts, fb.wall_counts, friction.torque, walls.a,
+                      walls.b, walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w,
+                      model.periodic, model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy, t,
+                      dt, model.dt)
+
+
+@njit(cache=True)
+def force_sweep(p, nb, fb, walls, model, friction, t, dt):
+    """:func:`sweep` without integration (forces, wall forces and counts only)."""
+    sweep(p, nb, fb, walls, model, friction, t, dt, FORCES_ONLY, False)
 
 
 # The parallel loops below take plain arrays, not bundles: inside a numba
 # prange body, writes through the arrays of a NamedTuple argument are lost
 # (numba 0.60-0.68), and tuples of scalars cannot be passed in at all.
-# ``torque`` is None for a frictionless scene: every ``torque is not None``
-# branch is then removed when the specialisation is compiled.
+# ``torque`` and ``omega`` are None for a frictionless scene: every
+# ``torque is not None`` branch is then removed when the specialisation is
+# compiled.
 
 @njit(cache=True, parallel=True)
-def _force_chunks(pos, vel, v_eval, w_eval, radius, mass, start, partner, hist, wstart, wlist,
-                  wall_hist, wall_touch, chunks, force_buf, wall_force_buf, counts, wall_counts,
-                  torque, wall_a, wall_b,
-                  wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w, warn,
-                  a_v, a_h, w_d, t, dt):
+def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, start,
+                  partner, hist, wstart, wlist, wall_hist, wall_touch, chunks, shared, force_buf,
+                  wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind, kn_p,
+                  nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w, warn, a_v, a_h, w_d,
+                  gx, gy, t, dt, step):
     frictional = torque is not None
     sn = math.sin(w_d * t)
     cs = math.cos(w_d * t) * w_d
@@ -109,6 +133,7 @@ def _force_chunks(pos, vel, v_eval, w_eval, radius, mass, start, partner, hist, 
         n_contacts = 0
         n_large = 0
         max_ratio = 0.0
+        v2_max = 0.0
         for i in range(chunks[c], chunks[c + 1]):
             xi = pos[i, 0]
             yi = pos[i, 1]
@@ -187,9 +212,23 @@ def _force_chunks(pos, vel, v_eval, w_eval, radius, mass, start, partner, hist, 
                 force_buf[c, i, 1] += fy
                 wall_force_buf[c, w, 0] -= fx
                 wall_force_buf[c, w, 1] -= fy
+            # ---- particle i is complete unless another chunk adds to it: integrate it
+            if mode != FORCES_ONLY and shared[i] == 0:
+                fx = force_buf[c, i, 0]
+                fy = force_buf[c, i, 1]
+                force_buf[c, i, 0] = 0.0
+                force_buf[c, i, 1] = 0.0
+                tq = 0.0
+                if torque is not None:
+                    tq = torque[c, i]
+                    torque[c, i] = 0.0
+                v2_max = max(v2_max, _advance(pos, vel, v_eval, omega, w_eval, mass, inertia,
+                                              force_buf, torque, i, fx, fy, tq, gx, gy, step,
+                                              periodic, box_w, mode, last))
         counts[c, 0] = n_contacts
         counts[c, 1] = n_large
         counts[c, 2] = max_ratio
+        counts[c, 3] = v2_max
 
 
 @njit(cache=True, inline="always")
@@ -216,9 +255,40 @@ def _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, period
 
 
 @njit(cache=True, inline="always")
-def _gather(force_buf, torque, mass, inertia, i, gx, gy):
-    """Particle i's accelerations from its per-thread buffers (summed in
-    thread order), which are cleared; returns ``(ax, ay, alpha, fx, fy, tq)``."""
+def _advance(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, i, fx, fy, tq,
+             gx, gy, dt, periodic, box_w, integrator, last):
+    """Integrate particle i with its complete contact force ``(fx, fy)`` and
+    torque ``tq``: leap-frog (2.13), or Verlet's closing half kick followed
+    (unless ``last``) by the next step's half kick and drift. After a ``last``
+    Verlet update the force stays in buffer 0 (the next call starts from
+    it). Returns the particle's speed squared."""
+    h = 0.5 * dt
+    ax = fx / mass[i] + gx
+    ay = fy / mass[i] + gy
+    al = 0.0
+    if torque is not None:
+        al = tq / inertia[i]
+    if integrator == LEAPFROG:
+        _kick(vel, omega, i, dt, ax, ay, al)                       # (2.13)
+        _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w)
+    else:
+        _kick(vel, omega, i, h, ax, ay, al)                        # closing half kick
+        if last:                                                   # keep F_{n+1}
+            force_buf[0, i, 0] = fx
+            force_buf[0, i, 1] = fy
+            if torque is not None:
+                torque[0, i] = tq
+        else:                                                      # next: kick + drift
+            _kick(vel, omega, i, h, ax, ay, al)
+            _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic,
+                           box_w)
+    return vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
+
+
+@njit(cache=True, inline="always")
+def _gather(force_buf, torque, i):
+    """Particle i's contact force and torque from its per-thread buffers
+    (summed in thread order), which are cleared; returns ``(fx, fy, tq)``."""
     fx = force_buf[0, i, 0]
     fy = force_buf[0, i, 1]
     force_buf[0, i, 0] = 0.0
@@ -229,55 +299,59 @@ def _gather(force_buf, torque, mass, inertia, i, gx, gy):
         force_buf[c, i, 0] = 0.0
         force_buf[c, i, 1] = 0.0
     tq = 0.0
-    al = 0.0
     if torque is not None:
         tq = torque[0, i]
         torque[0, i] = 0.0
         for c in range(1, torque.shape[0]):
             tq += torque[c, i]
             torque[c, i] = 0.0
-        al = tq / inertia[i]
-    return fx / mass[i] + gx, fy / mass[i] + gy, al, fx, fy, tq
+    return fx, fy, tq
+
+
+SERIAL_BELOW = 4096    # shared particles integrated without a parallel region below this
 
 
 @njit(cache=True)
-def update_sweep(p, fb, friction, model, integrator, last):
-    """Integrate every particle with its complete force: leap-frog (2.13), or
-    Verlet's closing half kick followed (unless ``last``) by the next step's
-    half kick and drift. After a ``last`` Verlet update the complete forces
-    stay in buffer 0 (the next call starts from them). Returns the largest
-    speed squared."""
+def update_shared(p, nb, fb, friction, model, integrator, last):
+    """Integrate the particles shared between chunks (their buffers summed in
+    thread order); returns the largest speed squared of the step, including
+    the particles the sweep integrated."""
     gx, gy = model.gravity
+    v2_max = 0.0
+    for c in range(fb.counts.shape[0]):
+        v2_max = max(v2_max, fb.counts[c, 3])
+    if nb.shared_list.shape[0] == 0:
+        return v2_max
+    omega = p.omega if friction is not None else None
+    torque = friction.torque if friction is not None else None
+    if nb.shared_list.shape[0] < SERIAL_BELOW:
+        for i in nb.shared_list:
+            fx, fy, tq = _gather(fb.force, torque, i)
+            v2_max = max(v2_max, _advance(p.pos, p.vel, p.v_eval, omega, p.w_eval, p.mass,
+                                          p.inertia, fb.force, torque, i, fx, fy, tq, gx, gy,
+                                          model.dt, model.periodic, model.box_w, integrator,
+                                          last))
+        return v2_max
     if friction is None:
-        return _update_all(p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass, p.inertia, fb.force,
-                           None, gx, gy, model.dt, model.periodic, model.box_w, integrator, last)
-    return _update_all(p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass, p.inertia, fb.force,
-                       friction.torque, gx, gy, model.dt, model.periodic, model.box_w,
-                       integrator, last)
+        v2 = _update_list(nb.shared_list, p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass,
+                          p.inertia, fb.force, None, gx, gy, model.dt, model.periodic,
+                          model.box_w, integrator, last)
+    else:
+        v2 = _update_list(nb.shared_list, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
+                          p.inertia, fb.force, friction.torque, gx, gy, model.dt,
+                          model.periodic, model.box_w, integrator, last)
+    return max(v2_max, v2)
 
 
 @njit(cache=True, parallel=True)
-def _update_all(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy, dt,
-                periodic, box_w, integrator, last):
-    h = 0.5 * dt
+def _update_list(items, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy,
+                 dt, periodic, box_w, integrator, last):
     v2_max = 0.0
-    for i in prange(pos.shape[0]):
-        ax, ay, al, fx, fy, tq = _gather(force_buf, torque, mass, inertia, i, gx, gy)
-        if integrator == LEAPFROG:
-            _kick(vel, omega, i, dt, ax, ay, al)                       # (2.13)
-            _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w)
-        else:
-            _kick(vel, omega, i, h, ax, ay, al)                        # closing half kick
-            if last:                                                   # keep F_{n+1}
-                force_buf[0, i, 0] = fx
-                force_buf[0, i, 1] = fy
-                if torque is not None:
-                    torque[0, i] = tq
-            else:                                                      # next: kick + drift
-                _kick(vel, omega, i, h, ax, ay, al)
-                _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic,
-                               box_w)
-        v2 = vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
+    for k in prange(items.shape[0]):
+        i = items[k]
+        fx, fy, tq = _gather(force_buf, torque, i)
+        v2 = _advance(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, i, fx, fy,
+                      tq, gx, gy, dt, periodic, box_w, integrator, last)
         v2_max = max(v2_max, v2)
     return v2_max
 
@@ -301,7 +375,12 @@ def _kick_drift_all(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, t
     h = 0.5 * dt
     v2_max = 0.0
     for i in prange(pos.shape[0]):
-        ax, ay, al, fx, fy, tq = _gather(force_buf, torque, mass, inertia, i, gx, gy)
+        fx, fy, tq = _gather(force_buf, torque, i)
+        ax = fx / mass[i] + gx
+        ay = fy / mass[i] + gy
+        al = 0.0
+        if torque is not None:
+            al = tq / inertia[i]
         _kick(vel, omega, i, h, ax, ay, al)
         _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w)
         v2_max = max(v2_max, vel[i, 0] ** 2 + vel[i, 1] ** 2)
@@ -406,9 +485,9 @@ def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, 
             travel = 0.0
             wall_travel = 0.0
             stats.rebuilds[0] += 1
-        force_sweep(p, nb, fb, walls, model, friction, t, dt)
+        sweep(p, nb, fb, walls, model, friction, t, dt, integrator, last)
         max_ratio = _reduce_counts(fb, stats)
-        v2_max = update_sweep(p, fb, friction, model, integrator, last)
+        v2_max = update_shared(p, nb, fb, friction, model, integrator, last)
         if integrator == LEAPFROG or not last:
             t += dt
             travel += math.sqrt(v2_max) * dt

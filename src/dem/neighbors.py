@@ -210,6 +210,33 @@ def work_chunks(start, wstart, threads):
 
 
 @njit(cache=True)
+def split_work(start, partner, wstart, threads):
+    """The per-thread work split of a pair list: ``(chunks, shared, shared_list)``.
+
+    ``chunks`` are the row bounds of :func:`work_chunks`. A particle is
+    *shared* when a row of another chunk has it as a partner: its force then
+    comes from more than one thread's buffer, and it is integrated after the
+    sweep, in :func:`dem.integrate.run_steps`'s second pass. Every other
+    particle receives forces only from rows of its own chunk at or before its
+    own row (half list, ``j > i``) and nobody else reads it, so the sweep
+    integrates it as soon as its row is done. ``shared`` is the (N,) uint8
+    flag, ``shared_list`` the shared particles in ascending order (empty for
+    one chunk)."""
+    chunks = work_chunks(start, wstart, threads)
+    n = start.shape[0] - 1
+    owner = np.empty(n, np.int64)
+    for c in range(threads):
+        owner[chunks[c]:chunks[c + 1]] = c
+    shared = np.zeros(n, np.uint8)
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            j = partner[k]
+            if owner[j] != owner[i]:
+                shared[j] = 1
+    return chunks, shared, np.nonzero(shared)[0].astype(np.int64)
+
+
+@njit(cache=True)
 def rebuild(pos, radius, nb, walls, skin, periodic, box_w, offset_x, offset_y):
     """The next :class:`Neighbours`: new pair list (history carried over),
     wall candidates (history of dropped walls cleared, in place), positions
@@ -221,9 +248,9 @@ def rebuild(pos, radius, nb, walls, skin, periodic, box_w, offset_x, offset_y):
     nb.pos_built[:, :] = pos
     nb.offset_built[0] = offset_x
     nb.offset_built[1] = offset_y
-    chunks = work_chunks(start, wstart, nb.chunks.shape[0] - 1)
+    chunks, shared, shared_list = split_work(start, partner, wstart, nb.chunks.shape[0] - 1)
     return Neighbours(start, partner, hist, wstart, wlist, nb.wall_hist, nb.wall_touch,
-                      nb.pos_built, nb.offset_built, chunks)
+                      nb.pos_built, nb.offset_built, chunks, shared, shared_list)
 
 
 def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbours:
@@ -244,6 +271,7 @@ def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbo
     wstart, wlist = build_wall_candidates(pos, radius, walls.a, walls.b, walls.kind,
                                           float(offset[0]), float(offset[1]), skin, wall_hist,
                                           wall_touch)
+    chunks, shared, shared_list = split_work(start, partner, wstart, int(threads))
     return Neighbours(start, partner, np.zeros(partner.shape[0]), wstart, wlist, wall_hist,
-                      wall_touch, pos.copy(), np.array(offset, dtype=float),
-                      work_chunks(start, wstart, int(threads)))
+                      wall_touch, pos.copy(), np.array(offset, dtype=float), chunks, shared,
+                      shared_list)

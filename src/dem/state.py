@@ -16,7 +16,8 @@ Bundles
     The Verlet pair list in CSR form with one tangential-history slot per
     pair, each particle's candidate walls with their history, the positions
     and wall offset at the last build, and the split of the particle rows
-    into per-thread chunks of equal work.
+    into per-thread chunks of equal work, with the particles that two chunks
+    share (:func:`dem.neighbors.split_work`).
 ``Forces``
     Per-thread accumulation buffers (thread ``c`` writes only row ``c``):
     forces, torques, the force on each wall, and per-thread contact counts.
@@ -84,12 +85,15 @@ class Neighbours(NamedTuple):
     pos_built: np.ndarray    # (N, 2) positions at the last build
     offset_built: np.ndarray  # (2,) container offset at the last build
     chunks: np.ndarray       # (T+1,) row bounds of the per-thread chunks
+    shared: np.ndarray       # (N,) uint8: a row of another chunk has this particle as partner
+    shared_list: np.ndarray  # the shared particles, ascending (integrated after the sweep)
 
 
 class Forces(NamedTuple):
     force: np.ndarray        # (T, N, 2) per-thread contact forces [N]
     wall_force: np.ndarray   # (T, W, 2) per-thread force on each wall (by the particles)
-    counts: np.ndarray       # (T, 3) per thread: contacts, contacts above warn_overlap, max ratio
+    counts: np.ndarray       # (T, 4) per thread: contacts, contacts above warn_overlap,
+                             # max overlap ratio, max speed^2 of the particles it integrated
     wall_counts: np.ndarray  # (T, W, 2) per thread: particles touching wall w, collisions begun
     total_wall_force: np.ndarray  # (W, 2) force on each wall in the last step
     wall_contacts: np.ndarray     # (W,) particles touching each wall in the last step
@@ -148,7 +152,7 @@ def particles(pos, vel, omega, radius, mass, inertia) -> Particles:
 def forces(threads: int, n: int, n_walls: int) -> Forces:
     """Zeroed per-thread buffers for ``threads`` threads."""
     return Forces(np.zeros((threads, n, 2)), np.zeros((threads, n_walls, 2)),
-                  np.zeros((threads, 3)), np.zeros((threads, n_walls, 2), np.int64),
+                  np.zeros((threads, 4)), np.zeros((threads, n_walls, 2), np.int64),
                   np.zeros((n_walls, 2)), np.zeros(n_walls, np.int64),
                   np.zeros(n_walls, np.int64))
 
