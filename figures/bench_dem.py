@@ -156,25 +156,28 @@ def run_lammps(sim: dem.Simulation, steps: int, ranks: int) -> dict:
 
 
 # ----------------------------------------------------------------- beds
-def bed_throughput(label: str, base: dem.Simulation, copies: int, steps: int) -> list[dict]:
-    """dem at 1..MAX_THREADS threads and LAMMPS at 1 and 2 ranks, same state, same steps."""
+def bed_throughput(label: str, base: dem.Simulation, copies: int, steps: int,
+                   repeats: int = 3) -> list[dict]:
+    """dem at 1..MAX_THREADS threads and LAMMPS at 1 and 2 ranks, same state, same
+    steps; ``repeats`` interleaved rounds (the chart and ratios use the median)."""
     rows = []
-    for threads in range(1, MAX_THREADS + 1):
-        numba.set_num_threads(threads)
-        sim = tiled(base, copies, threads)
-        sec = timed_steps(sim, steps)
-        rows.append({"bed": label, "code": "dem", "threads": threads,
-                     "n_particles": sim.scene.n_particles, "steps": steps, "seconds": sec,
-                     "particle_steps_per_s": steps * sim.scene.n_particles / sec})
-    numba.set_num_threads(MAX_THREADS)
     twin = tiled(base, copies, 1)
-    for ranks in (1, 2):
-        lm = run_lammps(twin, steps, ranks)
-        if lm.get("particle_steps_per_s"):
-            rows.append({"bed": label, "code": "lammps", "threads": ranks,
-                         "n_particles": twin.scene.n_particles, "steps": steps,
-                         "seconds": lm["loop_seconds"],
-                         "particle_steps_per_s": lm["particle_steps_per_s"]})
+    for rep in range(repeats):
+        for threads in range(1, MAX_THREADS + 1):
+            numba.set_num_threads(threads)
+            sim = tiled(base, copies, threads)
+            sec = timed_steps(sim, steps)
+            rows.append({"bed": label, "code": "dem", "threads": threads, "repeat": rep,
+                         "n_particles": sim.scene.n_particles, "steps": steps, "seconds": sec,
+                         "particle_steps_per_s": steps * sim.scene.n_particles / sec})
+        numba.set_num_threads(MAX_THREADS)
+        for ranks in (1, 2):
+            lm = run_lammps(twin, steps, ranks)
+            if lm.get("particle_steps_per_s"):
+                rows.append({"bed": label, "code": "lammps", "threads": ranks, "repeat": rep,
+                             "n_particles": twin.scene.n_particles, "steps": steps,
+                             "seconds": lm["loop_seconds"],
+                             "particle_steps_per_s": lm["particle_steps_per_s"]})
     return rows
 
 
@@ -293,11 +296,11 @@ def plot(results: dict, stem: str) -> None:
     width = 0.8 / max(1, len(series))
     for k, (code, t, lab) in enumerate(series):
         vals = [beds[(beds.bed == b) & (beds.code == code) & (beds.threads == t)]
-                .particle_steps_per_s.mean() / 1e6 for b in labels]
+                .particle_steps_per_s.median() / 1e6 for b in labels]
         a.bar(np.arange(len(labels)) + (k - (len(series) - 1) / 2) * width, vals, width,
               label=lab, color=("C0" if code == "dem" else "C1"), alpha=0.5 + 0.5 * (t / 2))
     a.set_xticks(np.arange(len(labels)), labels, fontsize=7)
-    a.set_ylabel("million particle-steps / s")
+    a.set_ylabel("million particle-steps / s (median of repeats)")
     a.set_title("One run: dem threads vs LAMMPS MPI ranks (same state, same steps)", fontsize=8)
     a.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     b = ax[0, 1]
@@ -316,9 +319,10 @@ def plot(results: dict, stem: str) -> None:
     c = ax[1, 0]
     dem_b = beds[beds.code == "dem"]
     for bed, g in dem_b.groupby("bed", sort=False):
-        one = g[g.threads == 1].particle_steps_per_s.iloc[0]
-        c.plot(g.threads, g.particle_steps_per_s / one, "o-", label=bed)
+        med = g.groupby("threads").particle_steps_per_s.median()
+        c.plot(med.index, med / med.loc[1], "o-", label=bed.replace("\n", ", "))
     c.plot([1, MAX_THREADS], [1, MAX_THREADS], "k:", lw=0.8, label="ideal")
+    c.axhline(1.7, color="C3", ls="--", lw=0.8, label="issue 8 target at 2 threads (1.7x)")
     c.set_xlabel("threads")
     c.set_ylabel("speed-up over 1 thread")
     fg = results["frictionless"]
@@ -368,17 +372,16 @@ def main():
     results["beds"] = beds.to_dict(orient="records")
     for bed, g in beds.groupby("bed", sort=False):
         key = bed.split("\n")[0].replace(" ", "_").replace(".", "_")
-        d1 = g[(g.code == "dem") & (g.threads == 1)].particle_steps_per_s
-        d2 = g[(g.code == "dem") & (g.threads == 2)].particle_steps_per_s
-        l1 = g[(g.code == "lammps") & (g.threads == 1)].particle_steps_per_s
-        l2 = g[(g.code == "lammps") & (g.threads == 2)].particle_steps_per_s
-        r = {}
-        if len(d2):
-            r["thread_speedup_2"] = float(d2.iloc[0] / d1.iloc[0])
-        if len(l1):
-            r["dem_1_thread_vs_lammps_1_rank"] = float(d1.iloc[0] / l1.iloc[0])
-        if len(l2) and len(d2):
-            r["dem_2_threads_vs_lammps_2_ranks"] = float(d2.iloc[0] / l2.iloc[0])
+        med = g.groupby(["code", "threads"]).particle_steps_per_s.median()
+        d1, d2 = med.get(("dem", 1)), med.get(("dem", 2))
+        l1, l2 = med.get(("lammps", 1)), med.get(("lammps", 2))
+        r = {"median_particle_steps_per_s": {f"{c}_{t}": float(v) for (c, t), v in med.items()}}
+        if d2 is not None:
+            r["thread_speedup_2"] = float(d2 / d1)
+        if l1 is not None:
+            r["dem_1_thread_vs_lammps_1_rank"] = float(d1 / l1)
+        if l2 is not None and d2 is not None:
+            r["dem_2_threads_vs_lammps_2_ranks"] = float(d2 / l2)
         results[f"ratios_{key}"] = r
     results["table_2_3_run"] = table_2_3_full(6.0 if q else 60.0, base23)
     results["sweep_2_runs"] = sweep_throughput(2.0 if q else 20.0)

@@ -8,10 +8,11 @@ sampling (the floor force every 20 steps in both codes).
 2. Floor force of the settled Table 2.3 bed at rest, against its weight.
 3. A stuck tangential contact (a disc rolling on the floor, mu = 10): the
    tangential spring's oscillation. The thesis's spring (2.6-2.7) has no
-   dashpot; LAMMPS keeps the oscillation, dem damps it numerically (its
-   spring increment uses the end-of-step predicted velocity; an implicit
-   dashpot k_s dt / 2, damping ratio omega_t dt / 4). Measured decay
-   rates against that prediction.
+   dashpot; LAMMPS keeps the oscillation, and so does dem since its spring
+   increment uses the mid-step velocities (2026-12-15). Before, it used the
+   end-of-step predicted velocity: an implicit dashpot k_s dt / 2, damping
+   ratio omega_t dt / 4 (``predicted_dem_damping_ratio``, shown for
+   comparison). Measured decay rates of both codes.
 4. Flight times of the Table 2.3 bed at Gamma = 2, 3, 4, 4.5 in steady
    state: each initial bed (dem-settled, seeds 0, 1, ...) is first vibrated
    at that Gamma until the slow compaction of the bed is over (100 cycles at
@@ -284,7 +285,8 @@ def compaction_run(code: str, seed: int, cycles: float, gamma: float = 4.5) -> d
     """Issue 8's Gamma = 4.5 case from a settled bed: floor force every 20
     steps and the bed's coordination once a cycle (phase 0). ``code``:
     ``lammps``, ``dem_verlet``, or ``lammps_tdamp`` (LAMMPS with the
-    tangential dashpot k_s dt / 2 that dem's spring increment implies)."""
+    tangential dashpot k_s dt / 2 that dem's spring increment implied before
+    the mid-step fix)."""
     tag = _tag(f"compaction_{code}", gamma, seed, cycles)
     meta = RUNS / f"{tag}.json"
     if meta.exists() and (RUNS / f"{tag}.parquet").exists():
@@ -518,8 +520,8 @@ def chart(result: dict) -> None:
                        label=f"{code}: damping ratio {ts[code]['damping_ratio']:.4f}")
     ax[1].set_xlabel("time [ms]")
     ax[1].set_ylabel("tangential oscillation amplitude of v_x [m/s]")
-    ax[1].set_title(f"stuck disc on the floor; dem predicted omega_t dt/4 = "
-                    f"{ts['predicted_dem_damping_ratio']:.4f}", fontsize=7)
+    ax[1].set_title(f"stuck disc on the floor (the old dem spring increment damped it: "
+                    f"omega_t dt/4 = {ts['predicted_dem_damping_ratio']:.4f})", fontsize=7)
     ax[1].legend(fontsize=7)
     for code in CODES:
         for key, mk in (("mean", "o"), ("long", "^"), ("short", "v")):

@@ -106,22 +106,35 @@ def test_frictionless_scene_compiles_without_spins():
     assert np.array_equal(sim.spins, spins)     # no torque, no spin update at all
 
 
-def test_wall_lever_arm_is_distance_to_the_wall_surface():
-    """A disc sliding on the floor ends rolling with v = -omega (r - Delta): the
-    wall's contact point is on the wall's line (arm r - Delta), a pair's in the
-    middle of the overlap (arm r - Delta/2, tested by angular momentum in
-    test_dem_physics)."""
-    sc = dem.Scene(n_particles=1, d_min=1e-3, d_max=1e-3, width=0.02, gamma=0.0,
+def _rolling_disc(arm_of):
+    """A disc resting on the floor (static overlap m g / k_n) set rolling at 0.1 m/s
+    with spin -v / arm_of(r, Delta); returns (v0, w0, max |v - v0|, max |w - w0|)."""
+    sc = dem.Scene(n_particles=1, d_min=1e-3, d_max=1e-3, width=0.2, gamma=0.0,
                    settle_time=0.0, mu_pw=0.5, e_pw=0.5)
-    sim = dem.Simulation(sc, samples_per_cycle=1, threads=1)
+    sim = dem.Simulation(sc, samples_per_cycle=200, threads=1)
     r = 0.5e-3
-    sim.set_state(pos=[[0.01, r * 0.999]], vel=[[0.1, 0.0]])
-    sim.step(40000, vibrate=False)
-    delta = r - sim.positions[0, 1]
-    assert delta > 0
-    arm = -sim.velocities[0, 0] / sim.spins[0]
-    assert arm == pytest.approx(r - delta, rel=1e-6)
-    assert abs(arm - r) > 0.5 * delta        # distinguishes r - Delta from r
+    delta = float(sim.masses[0]) * 9.81 / sc.contacts()["kn_pw"]
+    v0 = 0.1
+    w0 = -v0 / arm_of(r, delta)
+    sim.set_state(positions=[[0.05, r - delta]], velocities=[[v0, 0.0]], spins=[w0])
+    rows = []
+    sim.run(0.2, observers=[lambda s: rows.append((s.velocities[0, 0], s.spins[0]))],
+            progress=False)
+    v, w = np.array(rows).T
+    return v0, w0, np.abs(v - v0).max(), np.abs(w - w0).max()
+
+
+def test_wall_lever_arm_is_distance_to_the_wall_surface():
+    """A disc rolling on the floor with v = -omega (r - Delta) has no slip at the
+    contact, so its tangential spring stays unloaded and it rolls on unchanged: the
+    wall's contact point is on the wall's line (arm r - Delta). A pair's arm is the
+    middle of the overlap (r - Delta/2, tested by angular momentum in test_dem_physics).
+    Rolling with the arm r instead (slip v Delta / (r - Delta) = 3.6e-7 m/s) loads the
+    undamped spring: an oscillation that this test sees."""
+    v0, w0, dv, dw = _rolling_disc(lambda r, delta: r - delta)
+    assert dv < 1e-9 * v0 and dw < 1e-9 * abs(w0)
+    v0, w0, dv_r, _ = _rolling_disc(lambda r, delta: r)
+    assert dv_r > 1e-7          # the test's resolution: the wrong arm is seen
 
 
 def test_public_state_is_read_only_and_complete():

@@ -595,12 +595,9 @@ def test_stuck_tangential_spring_keeps_oscillating_in_lammps(tmp_path):
 
 
 @needs_lmp
-@pytest.mark.xfail(strict=True, reason=(
-    "dem's spring increment (integrate.sweep, vt from v_eval/w_eval, the predicted end-of-step "
-    "velocities) acts as a tangential dashpot k_s dt/2 (damping ratio omega_t dt/4 = 0.034 at "
-    "the floor, 0.11 between discs at the Table 2.3 dt); the mid-step velocities vel/omega "
-    "would integrate (2.7) without it. Remove the xfail when the engine is fixed."))
 def test_stuck_tangential_spring_in_dem_is_undamped_like_lammps(tmp_path):
+    """dem integrates the spring (2.7) with mid-step velocities: no numerical dashpot,
+    the same late amplitude as LAMMPS (within 5 %)."""
     lmp, dm = _stuck_disc(tmp_path)
     assert dm[1] == pytest.approx(lmp[1], rel=0.05)
 

@@ -289,3 +289,26 @@ def test_scene_toml_round_trip(tmp_path):
     assert back.to_toml() == sc.to_toml()
     with pytest.raises(ValueError, match="unknown scene keys"):
         dem.Scene.from_dict({"gamma": 2.0, "colour": "red"})
+
+
+@pytest.mark.parametrize("integrator", ["verlet", "leapfrog"])
+def test_stuck_tangential_spring_is_undamped(integrator):
+    """The thesis's tangential spring (2.6)-(2.7) has no dashpot: a disc set rolling on
+    the floor with mu = 10 sticks, and the spring's oscillation about the rolling
+    velocity 5/7 v0 keeps its amplitude (within 3 % after 0.75 ms, ~60 periods).
+    Integrating the spring with the predicted end-of-step velocities instead damped
+    it by exp(-zeta w t), zeta = 0.034: to a tenth of its amplitude."""
+    sc = dem.Scene(n_particles=1, width=0.01, d_min=1e-3, d_max=1e-3, settle_time=0.0,
+                   integrator=integrator, gamma=0.0, mu_pw=10.0, ks_ratio_pw=0.1).validate()
+    m = dem.particle_mass(1e-3, 2500.0)
+    sim = dem.Simulation(sc, samples_per_cycle=9800, threads=1)
+    y0 = 0.5e-3 - m * 9.81 / sc.contacts()["kn_pw"]
+    sim.set_state(positions=[[0.005, y0]], velocities=[[0.01, 0.0]], spins=[0.0])
+    rows = []
+    sim.run(0.02, observers=[lambda s: rows.append((s.time, s.velocities[0, 0]))],
+            progress=False)
+    t, v = np.array(rows).T
+    x = v - 5.0 / 7.0 * 0.01
+    amp = [0.5 * np.ptp(x[(t >= a) & (t < a + 1e-4)]) for a in (1e-4, 8.5e-4)]
+    assert amp[0] > 1e-4                          # a real oscillation (v0 = 1 cm/s)
+    assert amp[1] == pytest.approx(amp[0], rel=0.03)

@@ -10,7 +10,12 @@ Per contact of particle i with j (or a wall), ``n`` points from i to j,
 * Tangential (2.6)-(2.9): the spring ``delta_s`` integrates the relative
   tangential velocity at the contact (2.5), ``F_s = k_s delta_s s``, and is
   reset to ``mu |F_n| / k_s`` (keeping its sign) whenever the spring force
-  exceeds Coulomb's limit.
+  exceeds Coulomb's limit. The increment of a step uses the velocities at the
+  middle of that step (the stored half-step velocities and spins, the wall's
+  velocity at ``t - dt/2``): a centred, undamped integration of (2.7), as the
+  thesis's model (no tangential dashpot) and LAMMPS. (The predicted
+  end-of-step velocities, used up to 2026-12, acted as a numerical tangential
+  dashpot ``k_s dt / 2``: damping ratio 0.03-0.11 at the thesis's time step.)
 * Torque (2.11) on *both* bodies, with lever arms from each centre to the
   point where the force acts: for a pair, the middle of the overlap
   (``r_i - Delta/2``, ``r_j - Delta/2``; the arms add up to the centre
@@ -117,7 +122,7 @@ TOUCH = 2      # overlapping
 
 @njit(cache=True, inline="always")
 def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_half, m_i, m_j,
-            w_i, w_j, kn, nu, ks, mu, spring, dt, frictional):
+            w_i_half, w_j_half, kn, nu, ks, mu, spring, dt, frictional, dvx_t, dvy_t):
     """Force of one contact on body i: normal (2.4), tangential (2.5)-(2.9).
 
     Parameters
@@ -128,14 +133,19 @@ def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_ha
     r_small : radius the overlap ratio refers to (``min(r_i, r_j)`` or ``r_i``).
     r_i, r_j : radii for the lever arms (``r_j = 0`` for a wall).
     arm_share : lever arms ``r - arm_share Delta``: 1/2 for pairs, 1 for walls.
-    dvx, dvy : relative velocity ``v_j - v_i`` predicted to the force time.
-    dvx_half, dvy_half : the same from the stored half-step velocities (onset).
+    dvx, dvy : relative velocity ``v_j - v_i`` predicted to the force time
+        (the normal dashpot).
+    dvx_half, dvy_half : the same from the stored half-step velocities, i.e. at
+        the middle of the step that ends at the force time (the onset average).
     m_i, m_j : masses (``m_j = inf`` for a wall); ``1/m* = 1/m_i + 1/m_j``.
-    w_i, w_j : spins predicted to the force time (``w_j = 0`` for a wall).
+    w_i_half, w_j_half : spins at the middle of the step (``w_j_half = 0`` for
+        a wall).
     kn, nu, ks, mu : the contact law (:class:`dem.state.ContactLaw`).
     spring : stored tangential extension ``delta_s`` [m].
     dt : step [s] (0 for a force evaluation without spring increment).
     frictional : compile-time constant in practice (see module notes).
+    dvx_t, dvy_t : relative velocity at the middle of the step (half-step
+        velocities; a wall's at ``t - dt/2``): the tangential spring increment.
 
     Returns
     -------
@@ -169,8 +179,8 @@ def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_ha
     if frictional:
         arm_i = r_i - arm_share * delta
         arm_j = r_j - arm_share * delta
-        if touching:
-            vt = -dvx * ny + dvy * nx - (w_j * arm_j + w_i * arm_i)        # (2.5)
+        if touching:       # (2.5), at mid-step: the spring (2.7) is integrated centred
+            vt = -dvx_t * ny + dvy_t * nx - (w_j_half * arm_j + w_i_half * arm_i)
             fs, s_new = tangential_force(spring, vt, dt, ks, mu, fn)
         fx -= fs * ny
         fy += fs * nx

@@ -127,6 +127,9 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
     oyw = a_v * sn
     wvx = a_h * cs                       # wall velocity
     wvy = a_v * cs
+    cm = math.cos(w_d * (t - 0.5 * dt)) * w_d
+    wvx_half = a_h * cm                  # wall velocity at mid-step (tangential spring)
+    wvy_half = a_v * cm
     n_chunks = chunks.shape[0] - 1
     for c in prange(n_chunks):
         wall_counts[c, :, :] = 0
@@ -140,7 +143,7 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
             ri = radius[i]
             wi = 0.0
             if torque is not None:
-                wi = w_eval[i]
+                wi = omega[i]
             # ---- pairs (i, j > i)
             for k in range(start[i], start[i + 1]):
                 j = partner[k]
@@ -148,14 +151,15 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
                 wj = 0.0
                 spring = 0.0
                 if torque is not None:
-                    wj = w_eval[j]
+                    wj = omega[j]
                     spring = hist[k]
                 state, fx, fy, fs, s_new, ai, aj, ratio = contact(
                     min_image(pos[j, 0] - xi, box_w, periodic), pos[j, 1] - yi, ri + rj,
                     min(ri, rj), ri, rj, 0.5,
                     v_eval[j, 0] - v_eval[i, 0], v_eval[j, 1] - v_eval[i, 1],
                     vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], mass[i], mass[j],
-                    wi, wj, kn_p, nu_p, ks_p, mu_p, spring, dt, frictional)
+                    wi, wj, kn_p, nu_p, ks_p, mu_p, spring, dt, frictional,
+                    vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1])
                 if state == FAR:
                     if torque is not None:
                         if hist[k] != 0.0:
@@ -187,7 +191,8 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
                     min_image(cx - xi, box_w, periodic) if kind == 0 else cx - xi, cy - yi,
                     ri, ri, ri, 0.0, 1.0,
                     wvx - v_eval[i, 0], wvy - v_eval[i, 1], wvx - vel[i, 0], wvy - vel[i, 1],
-                    mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional)
+                    mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
+                    wvx_half - vel[i, 0], wvy_half - vel[i, 1])
                 if state == TOUCH:                 # contact and collision counts per wall
                     wall_counts[c, w, 0] += 1
                     if wall_touch[i, w] == 0 and dt > 0.0:

@@ -58,13 +58,13 @@ Limits: side walls are infinite planes in LAMMPS (dem's have a height,
 
 Where the two codes differ (measured by ``figures/lammps_crosscheck.py``)
 -------------------------------------------------------------------------
-* Tangential spring. The thesis's spring (2.6-2.7) has no dashpot. LAMMPS
-  increments it with the mid-step velocity ``v_{n+1/2}`` (as the thesis's
-  own leap-frog code does), which keeps a stuck contact oscillating; dem
-  increments it with the end-of-step velocity predicted for its dashpots,
-  which acts as a tangential dashpot ``k_s dt / 2`` (damping ratio
-  ``omega_t dt / 4``: 0.034 at a wall, 0.11 between discs at the Table 2.3
-  step; first order in dt).
+* Tangential spring. The thesis's spring (2.6-2.7) has no dashpot. Both
+  codes increment it with the mid-step velocity ``v_{n+1/2}`` (as the
+  thesis's own leap-frog code does), which keeps a stuck contact
+  oscillating. (Until 2026-12-15 dem used the end-of-step velocity predicted
+  for its dashpots, which acted as a tangential dashpot ``k_s dt / 2``:
+  damping ratio ``omega_t dt / 4``, 0.034 at a wall, 0.11 between discs at
+  the Table 2.3 step.)
 * Contact onset. dem averages the normal force over a step in which a
   contact starts or ends; LAMMPS does not, so its single-impact restitution
   scatters by about 1.3 % with the entry phase (dem about 0.5 %), both about
