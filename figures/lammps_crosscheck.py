@@ -42,6 +42,7 @@ import math
 import os
 import sys
 import time
+import multiprocessing
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 import numpy as np
@@ -50,6 +51,10 @@ from _common import HERE, save
 
 import dem
 from dem import lammps as L
+
+# workers are spawned: the parent has run dem's OpenMP kernels, and GNU OpenMP
+# aborts a process forked after that
+_SPAWN = multiprocessing.get_context("spawn")
 
 OUT = HERE / "lammps"
 RUNS = OUT / "runs"
@@ -333,7 +338,7 @@ def investigate(seeds, cycles: float, workers: int) -> dict:
     codes = ("lammps", "dem_verlet", "lammps_tdamp")
     for s in seeds:
         settled_bed(s)
-    with ProcessPoolExecutor(max_workers=workers) as ex:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=_SPAWN) as ex:
         infos = list(ex.map(compaction_run, *zip(*[(c, s, cycles) for s in seeds
                                                      for c in codes])))
     out = {"gamma": 4.5, "cycles": cycles, "seeds": list(seeds), "block_cycles": 10, "runs": []}
@@ -409,7 +414,7 @@ def run_flights(cfg: dict, workers: int) -> list:
     for s in seeds:
         settled_bed(s)
     infos = []
-    with ProcessPoolExecutor(max_workers=workers) as ex:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=_SPAWN) as ex:
         pending = {ex.submit(precondition, g, s, cfg["pre"][g]): ("pre", g, s)
                    for g in sorted(GAMMAS, reverse=True) for s in seeds}
         while pending:
