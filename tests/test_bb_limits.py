@@ -180,8 +180,11 @@ def test_the_gamma_bound_is_where_the_landing_phase_is_still_resolved():
             assert 0 < steps < 100
             with mp.workdps(50):
                 th, uu, gg = mp.mpf(theta0), mp.mpf(u), mp.mpf(gamma)
-                root = mp.findroot(lambda t: uu * t - t * t / 2 - gg * (  # noqa: B023 (called within this iteration)
-                    mp.sin(th + t) - mp.sin(th) - t * mp.cos(th)), mp.mpf(tau))  # noqa: B023 (called within this iteration)
+                def f(t):
+                    return uu * t - t * t / 2 - gg * (  # noqa: B023 (called within this iteration)
+                        mp.sin(th + t) - mp.sin(th) - t * mp.cos(th))  # noqa: B023 (called within this iteration)
+                root = mp.findroot(f, mp.mpf(tau), verify=False)
+                assert abs(f(root)) <= 1e-6 * np.spacing(tau) * abs(w)
                 err = abs(float(root) - tau)
             assert err <= 4 * np.spacing(tau) + 1e-13, (gamma, tau, err)
             worst = max(worst, err)
