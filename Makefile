@@ -35,7 +35,8 @@ lint: $(STAMP)
 docs: $(STAMP)
 	$(PY) -m sphinx -W --keep-going -q -b html docs docs/_build/html
 
-# execute the example notebooks (small settings, < 1 min each) in a scratch copy
+# execute the example notebooks with their committed settings (< 1 min each) in a scratch copy;
+# `make test` executes them too, with the smaller settings of tests/test_notebooks.py
 notebooks: $(STAMP)
 	$(PY) -m pytest -q -m slow tests/test_notebooks.py
 
