@@ -27,9 +27,11 @@ No case may crash the process, hang, raise anything else (``SystemError``,
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import inspect
 import math
+import pathlib
 import re
 from dataclasses import dataclass, fields, is_dataclass
 
@@ -40,6 +42,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 import bounceball as bb
 from bounceball import hopper, units
+from bounceball import plot as bbplot
 from bounceball._checks import GAMMA_MAX, M_MAX, M_MAX_NUMERIC, MAX_FLIGHTS, TOL_MAX
 from bounceball.flight import gap_far
 
@@ -78,7 +81,24 @@ class Choice:
 
 @dataclass(frozen=True)
 class Gammas:
-    pass
+    optional: bool = False      # None is a valid value
+
+
+@dataclass(frozen=True)
+class Custom:
+    """Hand-written (label, value, expectation) rows, for parameters that are
+    not numbers (tables, Axes, colours, markers ...)."""
+    rows: tuple
+
+
+@dataclass(frozen=True)
+class Make:
+    """A value built in the child process just before the call (a fresh
+    figure, a result object): ``Make(factory)``."""
+    factory: object
+
+    def __repr__(self):
+        return f"Make({getattr(self.factory, '__name__', self.factory)})"
 
 
 @dataclass(frozen=True)
@@ -158,7 +178,8 @@ def values_for(spec, base):
                 ("strings", ["a"], "raise"), ("nan", [1.5, NAN], "raise"),
                 ("inf", [INF], "raise"), ("negative", [-1.0, 2.0], "raise"),
                 ("huge", [1e300], "raise"), ("above", [GAMMA_MAX * 2], "raise"),
-                ("bools", [True, False], "raise"), ("None", None, "raise"),
+                ("bools", [True, False], "raise"),
+                ("None", None, "either" if spec.optional else "raise"),
                 ("ragged", [[1.0], [2.0, 3.0]], "raise"), ("complex", [1 + 1j], "raise"),
                 ("dict", {"a": 1.0}, "raise"),
                 ("tuple", tuple(base), "same"), ("array", np.array(base), "same"),
@@ -174,6 +195,8 @@ def values_for(spec, base):
                 ("huge", (1.0, 1e300), "raise"), ("None", None, "either"),
                 ("array", np.array(base), "same"),
                 ("np items", (np.float64(base[0]), np.float64(base[1])), "same")]
+    elif isinstance(spec, Custom):
+        out += list(spec.rows)
     else:  # pragma: no cover
         raise TypeError(spec)
     return out
@@ -205,6 +228,128 @@ def trajectory_to_frame():
 
 def symbolic_derive():
     return bb.symbolic.derive()
+
+
+# --- bounceball.plot: every drawing call runs on a fresh figure (Agg) and
+# returns what it drew (line data, images, texts, limits), so "same" compares
+# pictures and "ok" means nothing non-finite was drawn where a number is
+def _drawn_summary(out):
+    from matplotlib.axes import Axes
+    if isinstance(out, Axes):
+        items = []
+        for ln in out.get_lines():
+            items.append(("line", np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float),
+                          ln.get_marker(), float(ln.get_markersize()), repr(ln.get_color()),
+                          ln.get_label()))
+        for im in out.get_images():
+            items.append(("image", np.asarray(im.get_array()), tuple(im.get_extent())))
+        for leg in [out.get_legend(), *[a for a in out.artists if type(a).__name__ == "Legend"]]:
+            if leg is not None:
+                items.append(("legend", tuple(t.get_text() for t in leg.get_texts())))
+        items.append(("text", out.get_xlabel(), out.get_ylabel(), out.get_title()))
+        items.append(("limits", tuple(out.get_xlim()), tuple(out.get_ylim())))
+        return items
+    if isinstance(out, pathlib.Path):
+        return (out.name, out.stat().st_size > 0)
+    return out
+
+
+def drawn(func):
+    """``func`` called on a fresh Agg figure; returns :func:`_drawn_summary` of its result."""
+    @functools.wraps(func)
+    def call(*args, **kwargs):
+        import matplotlib.pyplot as plt
+        try:
+            return _drawn_summary(func(*args, **kwargs))
+        finally:
+            plt.close("all")
+    return call
+
+
+def new_axes():
+    import matplotlib.pyplot as plt
+    return plt.subplots(figsize=(2, 1.5))[1]
+
+
+def new_figure():
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(1, 1))
+    ax.plot([0, 1], [0, 1])
+    return fig
+
+
+def scratch(name):
+    """A path in the child's scratch folder (its working directory)."""
+    def make():
+        return pathlib.Path.cwd() / name
+    make.__name__ = f"scratch({name})"
+    return make
+
+
+def small_diagram():
+    if "diagram" not in _CACHE:
+        _CACHE["diagram"] = bb.bifurcation_diagram([2.0, 2.5, 3.0], 0.5, n_transient=50,
+                                                   n_record=8)
+    return _CACHE["diagram"].copy()
+
+
+def small_lyapunov():
+    return bb.lyapunov_sweep([1.5, 2.0, 4.0], 0.0, n_transient=20, n_record=40, n_blocks=4)
+
+
+def small_trajectory():
+    return bb.trajectory(2.5, 0.5, 1.0, points_per_cycle=20)
+
+
+def small_basins():
+    if "basins" not in _CACHE:
+        _CACHE["basins"] = bbplot.basin_map(2.0, 0.5, 3, 2, n_transient=50, n_record=20)
+    return _CACHE["basins"]
+
+
+def basin_map_to_frame():
+    """``BasinMap.to_frame`` of one fixed basin map."""
+    return small_basins().to_frame()
+
+
+def hopper_curve():
+    return hopper.discharge_curve([1.5, 2.0, 2.5], 0.2)
+
+
+def _frame_rows(make_base, columns, what):
+    """Bad tables: not a table, missing a column, empty, text in a number column."""
+    def missing(col):
+        def make():
+            return make_base().drop(columns=[col])
+        make.__name__ = f"{what} without {col}"
+        return make
+
+    def emptied():
+        return make_base().iloc[:0]
+
+    def words():
+        df = make_base()
+        df[columns[0]] = "abc"
+        return df
+    rows = [("base table", Make(make_base), "same"), ("None", None, "raise"),
+            ("str", "table", "raise"), ("int", 3, "raise"), ("dict", {"a": 1}, "raise"),
+            ("list", [1.0, 2.0], "raise"), ("empty", Make(emptied), "raise"),
+            ("text column", Make(words), "raise")]
+    rows += [(f"no {c}", Make(missing(c)), "raise") for c in columns]
+    return Custom(tuple(rows))
+
+
+AXES = Custom((("None", None, "ok"), ("axes", Make(new_axes), "ok"), ("str", "ax", "raise"),
+               ("int", 1, "raise"), ("figure", Make(new_figure), "raise")))
+AXES_REQUIRED = Custom((("axes", Make(new_axes), "ok"), ("None", None, "raise"),
+                        ("str", "ax", "raise"), ("figure", Make(new_figure), "raise")))
+COLOR = Custom((("name", "red", "ok"), ("cycle", "C2", "ok"), ("rgb", (0.1, 0.2, 0.3), "ok"),
+                ("grey", "0.5", "ok"), ("unknown", "colour", "raise"), ("int", 5, "raise"),
+                ("nan", NAN, "raise"), ("short tuple", (0.1, 0.2), "raise"),
+                ("out of range", (2.0, 0.0, 0.0), "raise"), ("dict", {"a": 1}, "raise")))
+TEXT = Custom((("text", "a label", "ok"), ("empty", "", "ok"), ("int", 3, "raise"),
+               ("nan", NAN, "raise"), ("list", ["a"], "raise"), ("None", None, "raise")))
+TEXT_OPTIONAL = Custom(TEXT.rows[:-1] + (("None", None, "ok"),))
 
 
 @dataclass(frozen=True)
@@ -338,6 +483,94 @@ ENTRIES = [
     Entry("LyapunovExponent.positive", lyapunov_positive, dict(z=3.0),
           dict(z=Real(0.0, 100.0))),
     Entry("Trajectory.to_frame", trajectory_to_frame, {}, {}),
+    # bounceball.plot
+    Entry("plot.save_figure", drawn(bbplot.save_figure),
+          dict(fig=Make(new_figure), path=Make(scratch("f.png")), dpi=50.0),
+          dict(fig=Custom((("figure", Make(new_figure), "ok"), ("None", None, "raise"),
+                           ("str", "fig", "raise"), ("axes", Make(new_axes), "raise"))),
+               path=Custom((("png", Make(scratch("f.png")), "ok"), ("pdf", "f.pdf", "ok"),
+                            ("svg", "f.svg", "ok"), ("str", "f.png", "same"),
+                            ("no folder", "/no/such/folder/f.png", "raise"),
+                            ("suffix", "f.xyz", "raise"), ("no suffix", "f", "raise"),
+                            ("int", 5, "raise"), ("None", None, "raise"),
+                            ("list", ["f.png"], "raise"))),
+               dpi=Real(0.0, 2400.0, low_open=True, optional=True))),
+    Entry("plot.threshold_marks", bbplot.threshold_marks,
+          dict(restitution=0.0, gamma_max=8.0, gamma_min=1.0),
+          dict(restitution=E, gamma_max=GAMMA,
+               gamma_min=Real(0.0, GAMMA_MAX))),
+    Entry("plot.mark_thresholds", drawn(bbplot.mark_thresholds),
+          dict(ax=Make(new_axes), marks={"a": 0.3, "b": (0.6, "second")}, legend=True,
+               top_labels=True, colors=None, legend_kw=None),
+          dict(ax=AXES_REQUIRED,
+               marks=Custom((("dict", {"a": 0.5}, "ok"), ("empty", {}, "ok"),
+                             ("described", {"a": (0.5, "text")}, "ok"),
+                             ("nan", {"a": NAN}, "raise"), ("inf", {"a": INF}, "raise"),
+                             ("text value", {"a": "x"}, "raise"), ("bool", {"a": True}, "raise"),
+                             ("long tuple", {"a": (0.5, "t", 3)}, "raise"),
+                             ("list", [0.5], "raise"), ("None", None, "raise"),
+                             ("str", "a", "raise"))),
+               legend=Bool(), top_labels=Bool(),
+               colors=Custom((("None", None, "ok"), ("list", ["r", "b"], "ok"),
+                              ("short", ["r"], "raise"), ("unknown", ["colour", "r"], "raise"),
+                              ("str", "rb", "raise"), ("int", 3, "raise"))),
+               legend_kw=Custom((("None", None, "ok"), ("empty", {}, "ok"),
+                                 ("fontsize", {"fontsize": 9}, "ok"),
+                                 ("unknown key", {"colour": 1}, "raise"),
+                                 ("str", "x", "raise"), ("list", [1], "raise"))))),
+    Entry("plot.plot_bifurcation", drawn(bbplot.plot_bifurcation),
+          dict(diagram=Make(small_diagram), ax=None, thresholds="auto", hue=None, color="k",
+               marker=",", markersize=1.0, label=None),
+          dict(diagram=_frame_rows(small_diagram, ("gamma", "value"), "diagram"), ax=AXES,
+               thresholds=Custom((("auto", "auto", "ok"), ("None", None, "ok"), ("empty", {}, "ok"),
+                                  ("dict", {"x": 2.2}, "ok"), ("unknown", "colour", "raise"),
+                                  ("int", 5, "raise"), ("nan", {"x": NAN}, "raise"),
+                                  ("list", [2.2], "raise"))),
+               hue=Custom((("None", None, "ok"), ("column", "quantity", "ok"),
+                           ("unknown", "colour", "raise"), ("int", 5, "raise"),
+                           ("list", ["gamma"], "raise"))),
+               color=COLOR,
+               marker=Custom(((",", ",", "ok"), ("dot", ".", "ok"), ("circle", "o", "ok"),
+                              ("unknown", "colour", "raise"), ("None", None, "raise"),
+                              ("nan", NAN, "raise"), ("list", ["o"], "raise"))),
+               markersize=Real(0.0, 1000.0), label=TEXT_OPTIONAL)),
+    Entry("plot.plot_lyapunov", drawn(bbplot.plot_lyapunov),
+          dict(lyapunov=Make(small_lyapunov), ax=None, color="C3"),
+          dict(lyapunov=_frame_rows(small_lyapunov, ("gamma", "lyapunov"), "lyapunov"), ax=AXES,
+               color=COLOR)),
+    Entry("plot.plot_trajectory", drawn(bbplot.plot_trajectory),
+          dict(trajectory=Make(small_trajectory), ax=None, ball_label="ball", plate_label="plate",
+               color="C3"),
+          dict(trajectory=Custom(_frame_rows(lambda: small_trajectory().to_frame(),
+                                             ("phase", "ball", "plate"), "trajectory").rows
+                                 + (("Trajectory", Make(small_trajectory), "same"),)),
+               ax=AXES, ball_label=TEXT, plate_label=TEXT, color=COLOR)),
+    Entry("plot.basin_map", bbplot.basin_map,
+          dict(gamma=2.0, restitution=0.5, n_phase=3, n_velocity=2, max_relative_velocity=4.0,
+               jitter=True, seed=0),
+          dict(gamma=GAMMA, restitution=E, n_phase=Int(2, 1024), n_velocity=Int(2, 1024),
+               max_relative_velocity=Real(0.0, 1e6, low_open=True, optional=True),
+               jitter=Bool(), seed=Int(0))),
+    Entry("plot.plot_basins", drawn(bbplot.plot_basins),
+          dict(basins=Make(small_basins), ax=None, fixed_points=True, cmap="tab10"),
+          dict(basins=Custom((("BasinMap", Make(small_basins), "same"), ("None", None, "raise"),
+                              ("frame", Make(basin_map_to_frame), "raise"),
+                              ("str", "basins", "raise"))),
+               ax=AXES, fixed_points=Bool(),
+               cmap=Custom((("tab10", "tab10", "ok"), ("viridis", "viridis", "ok"),
+                            ("unknown", "colour", "raise"), ("int", 5, "raise"),
+                            ("None", None, "raise"), ("list", ["r"], "raise"))))),
+    Entry("plot.plot_hopper", drawn(bbplot.plot_hopper),
+          dict(dphi=(0.05, 0.2), gammas=[1.0, 1.5, 2.0, 2.5], ax=None),
+          dict(dphi=Custom((("one", 0.2, "ok"), ("list", [0.05, 0.2], "same"),
+                            ("array", np.array([0.05, 0.2]), "same"),
+                            ("curve", Make(hopper_curve), "ok"), ("empty", (), "raise"),
+                            ("nan", NAN, "raise"), ("zero", 0.0, "raise"),
+                            ("negative", (-0.1,), "raise"), ("2 pi", TWO_PI, "raise"),
+                            ("str", "0.2", "raise"), ("None", None, "raise"),
+                            ("bool", True, "raise"), ("inf in list", (0.1, INF), "raise"))),
+               gammas=Gammas(optional=True), ax=AXES)),
+    Entry("BasinMap.to_frame", basin_map_to_frame, {}, {}),
 ]
 BY_NAME = {e.name: e for e in ENTRIES}
 
@@ -430,6 +663,7 @@ def run_case(i: int) -> dict:
     kwargs = dict(entry.kwargs)
     if case.param is not None:
         kwargs[case.param] = case.value
+    kwargs = {k: (v.factory() if isinstance(v, Make) else v) for k, v in kwargs.items()}
     out = entry.func(**kwargs)
     return {"has_nan": _has_nan(out), "digest": _digest(out)}
 
@@ -439,7 +673,9 @@ def run_case(i: int) -> dict:
 @pytest.fixture(scope="module")
 def results():
     from test_bb_limits import run_isolated
-    prelude = (f"import importlib.util, sys\n"
+    prelude = (f"import importlib.util, os, sys, tempfile\n"
+               f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
+               f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
                f"spec = importlib.util.spec_from_file_location('catalogue', {__file__!r})\n"
                f"mod = importlib.util.module_from_spec(spec); sys.modules['catalogue'] = mod\n"
                f"spec.loader.exec_module(mod)\n"
@@ -514,6 +750,9 @@ def test_every_entry_point_has_a_row():
         names |= {f"{cls_name}.{m}" for m, f in vars(cls).items()
                   if inspect.isfunction(f) and not m.startswith("_")}
     names |= {f"Trajectory.{m}" for m, f in vars(bb.orbit.__globals__["Trajectory"]).items()
+              if inspect.isfunction(f) and not m.startswith("_")}
+    names |= {f"plot.{n}" for n in bbplot.__all__ if inspect.isfunction(getattr(bbplot, n))}
+    names |= {f"BasinMap.{m}" for m, f in vars(bbplot.BasinMap).items()
               if inspect.isfunction(f) and not m.startswith("_")}
     missing = names - set(BY_NAME)
     assert not missing, f"entry points without a catalogue row: {sorted(missing)}"

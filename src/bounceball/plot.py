@@ -23,7 +23,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ._checks import check_gamma, check_int, check_real, check_restitution
+from ._checks import (GAMMA_MAX, VELOCITY_MAX, check_bool, check_count, check_gamma,
+                      check_int, check_real, check_restitution)
 
 __all__ = ["save_figure", "mark_thresholds", "threshold_marks", "plot_bifurcation",
            "plot_lyapunov", "plot_trajectory", "BasinMap", "basin_map", "plot_basins",
@@ -40,18 +41,98 @@ QUANTITY_LABELS = {
 }
 
 
+MAX_DPI = 2400.0
+"""Highest resolution :func:`save_figure` renders at (a 6.5 x 4 inch figure is then
+15600 x 9600 pixels, 600 MB of RGBA)."""
+MAX_BASIN_CELLS = 1024
+"""Most cells along either axis of :func:`basin_map` (about 1.5 ms each: a
+1024 x 1024 map takes about 25 min)."""
+
+
+def _check_ax(ax, optional: bool = True):
+    """``ax`` as a matplotlib Axes (``None``: a new figure, when ``optional``)."""
+    from matplotlib.axes import Axes
+    if ax is None and optional:
+        return None
+    if not isinstance(ax, Axes):
+        alt = " (or None for a new figure)" if optional else ""
+        raise TypeError(f"ax must be a matplotlib Axes{alt}, got {type(ax).__name__}")
+    return ax
+
+
 def _axes(ax, figsize=(6.5, 4.0)):
+    ax = _check_ax(ax)
     if ax is not None:
         return ax
     import matplotlib.pyplot as plt
     return plt.subplots(figsize=figsize, layout="constrained")[1]
 
 
+def _check_color(name: str, color):
+    import matplotlib.colors as mcolors
+    if not mcolors.is_color_like(color):
+        raise ValueError(f"{name} must be a matplotlib colour ('k', 'C3', '0.5', an RGB "
+                         f"tuple in [0, 1] ...), got {color!r}")
+    return color
+
+
+def _check_text(name: str, text, optional: bool = False):
+    if text is None and optional:
+        return None
+    if not isinstance(text, str):
+        raise TypeError(f"{name} must be a string{' or None' if optional else ''}, "
+                        f"got {text!r}")
+    return text
+
+
+def _check_frame(name: str, table, columns, source: str) -> pd.DataFrame:
+    """A non-empty DataFrame with numeric ``columns``."""
+    if not isinstance(table, pd.DataFrame) or not set(columns) <= set(table.columns):
+        raise TypeError(f"{name} must be a DataFrame with columns {', '.join(columns)} "
+                        f"(from {source})")
+    if table.empty:
+        raise ValueError(f"{name} is empty: nothing to draw")
+    for c in columns:
+        if table[c].dtype.kind not in "biuf":
+            raise ValueError(f"{name}: column {c} must hold numbers, got dtype {table[c].dtype}")
+    return table
+
+
+def _check_marks(name: str, marks) -> dict:
+    """``{name: gamma}`` or ``{name: (gamma, description)}`` with finite Gamma values."""
+    if not isinstance(marks, dict):
+        raise TypeError(f"{name} must be a dict {{name: gamma}} or {{name: (gamma, description)}}, "
+                        f"got {type(marks).__name__}")
+    out = {}
+    for k, v in marks.items():
+        g, desc = (v if isinstance(v, tuple) and len(v) == 2 else (v, ""))
+        if isinstance(v, tuple) and len(v) != 2:
+            raise ValueError(f"{name}[{k!r}] must be gamma or (gamma, description), got {v!r}")
+        check_real(f"{name}[{k!r}]", g)
+        _check_text(f"{name}[{k!r}] description", desc)
+        out[str(k)] = (float(g), desc)
+    return out
+
+
 def save_figure(fig, path, *, dpi: float | None = None, **kwargs) -> pathlib.Path:
     """Save ``fig`` so that reruns give identical files: no software or date
     stamp in the metadata (PNG, PDF, SVG), tight bounding box. Returns the path."""
+    from matplotlib.figure import Figure
+    if not isinstance(fig, Figure):
+        raise TypeError(f"fig must be a matplotlib Figure (ax.figure for an Axes), "
+                        f"got {type(fig).__name__}")
+    if not isinstance(path, (str, pathlib.PurePath)):
+        raise TypeError(f"path must be a file name (str or pathlib.Path), got {path!r}")
     path = pathlib.Path(path)
     suffix = path.suffix.lower()
+    formats = fig.canvas.get_supported_filetypes()
+    if suffix[1:] not in formats:
+        raise ValueError(f"path must end in a figure format ({', '.join(sorted(formats))}), "
+                         f"got {path.name!r}")
+    if not path.parent.is_dir():
+        raise ValueError(f"path: folder {path.parent} does not exist")
+    if dpi is not None:
+        dpi = check_real("dpi", dpi, low=0.0, high=MAX_DPI, low_open=True)
     meta = {".png": {"Software": None}, ".pdf": {"Creator": None, "Producer": None,
                                                  "CreationDate": None},
             ".svg": {"Creator": None, "Date": None}}.get(suffix)
@@ -76,7 +157,8 @@ def threshold_marks(restitution: float, gamma_max: float, gamma_min: float = 0.0
     from .bifurcation import gamma_flight_reaches_period, gamma_star
     from .fixed_points import thresholds
     e = check_restitution(restitution)
-    gmax = check_real("gamma_max", gamma_max, low=0.0)
+    gmax = check_gamma(gamma_max, "gamma_max")
+    gamma_min = check_real("gamma_min", gamma_min, low=0.0, high=GAMMA_MAX)
     marks = {}
     m = 1
     while True:
@@ -114,9 +196,23 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
     legend, top_labels : bool
         Draw the legend of values / the names along the top edge.
     """
-    if not marks:
+    _check_ax(ax, optional=False)
+    norm = _check_marks("marks", marks)
+    check_bool("legend", legend)
+    check_bool("top_labels", top_labels)
+    if colors is not None:
+        if isinstance(colors, str) or not isinstance(colors, (list, tuple)):
+            raise TypeError(f"colors must be a list of colours (one per mark) or None, "
+                            f"got {colors!r}")
+        if len(colors) < len(norm):
+            raise ValueError(f"colors has {len(colors)} colours for {len(norm)} marks")
+        for c in colors:
+            _check_color("colors", c)
+    if legend_kw is not None and not isinstance(legend_kw, dict):
+        raise TypeError(f"legend_kw must be a dict of matplotlib Legend options or None, "
+                        f"got {legend_kw!r}")
+    if not norm:
         return ax
-    norm = {k: (v if isinstance(v, tuple) else (v, "")) for k, v in marks.items()}
     items = sorted(((k, float(v[0])) for k, v in norm.items()), key=lambda kv: kv[1])
     lo, hi = ax.get_xlim()
     handles, texts = [], []
@@ -153,7 +249,10 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
         kw: dict[str, Any] = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
                   handlelength=1.5, borderaxespad=0.0)
         kw.update(legend_kw or {})
-        leg = Legend(ax, handles, texts, **kw)
+        try:
+            leg = Legend(ax, handles, texts, **kw)
+        except TypeError as exc:
+            raise TypeError(f"legend_kw: {exc}") from None
         ax.add_artist(leg)
         leg.set_clip_on(False)   # add_artist clips to the axes; this legend sits outside
     return ax
@@ -185,17 +284,31 @@ def plot_bifurcation(diagram: pd.DataFrame, ax=None, *, thresholds="auto", hue: 
     -------
     matplotlib Axes
     """
-    if not isinstance(diagram, pd.DataFrame) or not {"gamma", "value"} <= set(diagram.columns):
-        raise TypeError("diagram must be a DataFrame with columns gamma and value "
-                        "(from bounceball.bifurcation_diagram)")
+    _check_frame("diagram", diagram, ("gamma", "value"), "bounceball.bifurcation_diagram")
+    if thresholds is not None and not (isinstance(thresholds, str) and thresholds == "auto"):
+        if isinstance(thresholds, str):
+            raise ValueError(f"thresholds must be 'auto', a dict or None, got {thresholds!r}")
+        thresholds = _check_marks("thresholds", thresholds)
+    if hue is not None and (not isinstance(hue, str) or hue not in diagram.columns):
+        raise ValueError(f"hue must be None or a column of the diagram "
+                         f"({', '.join(map(str, diagram.columns))}), got {hue!r}")
+    _check_color("color", color)
+    from matplotlib.markers import MarkerStyle
+    try:
+        MarkerStyle(marker)
+    except (ValueError, TypeError):
+        raise ValueError(f"marker must be a matplotlib marker (',', '.', 'o' ...), "
+                         f"got {marker!r}") from None
+    markersize = check_real("markersize", markersize, low=0.0, high=1000.0)
+    _check_text("label", label, optional=True)
     ax = _axes(ax)
     quantity = str(diagram["quantity"].iloc[0]) if "quantity" in diagram and len(diagram) else ""
     scale = 1.0 / TWO_PI if quantity == "impact_phase" else 1.0
     groups = [(None, diagram)] if hue is None else list(diagram.groupby(hue, sort=False))
     for i, (key, grp) in enumerate(groups):
         c = color if hue is None else f"C{i % 10}"
-        ax.plot(grp["gamma"], grp["value"] * scale, marker, ms=markersize, mew=0, lw=0,
-                color=c, rasterized=True)
+        ax.plot(grp["gamma"], grp["value"] * scale, ls="none", marker=marker, ms=markersize,
+                mew=0, lw=0, color=c, rasterized=True)
         text = label if hue is None else f"{hue} = {key}"
         if text is not None:   # a visible legend marker (a pixel would not show)
             ax.plot([], [], ".", ms=5, color=c, label=text)
@@ -209,12 +322,11 @@ def plot_bifurcation(diagram: pd.DataFrame, ax=None, *, thresholds="auto", hue: 
         ax.set_xlim(g0 - pad, g1 + pad)
     if thresholds is not None:
         if isinstance(thresholds, str):
-            if thresholds != "auto":
-                raise ValueError(f"thresholds must be 'auto', a dict or None, got {thresholds!r}")
             e = diagram.attrs.get("restitution")
-            marks = threshold_marks(e, *ax.get_xlim()[::-1]) if e is not None else {}
+            lo, hi = ax.get_xlim()
+            marks = threshold_marks(e, min(hi, GAMMA_MAX), max(lo, 0.0)) if e is not None else {}
         else:
-            marks = dict(thresholds)
+            marks = thresholds
         mark_thresholds(ax, marks)
     if hue is not None or label is not None:
         ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=7, frameon=False,
@@ -227,9 +339,8 @@ def plot_lyapunov(lyapunov: pd.DataFrame, ax=None, *, color="C3"):
     (:func:`bounceball.lyapunov_sweep`). Finite values are dots; Gamma values
     where the motion rides the plate (lambda = -inf, superstable) are a rug
     along the bottom edge, so they do not stretch the scale."""
-    if not isinstance(lyapunov, pd.DataFrame) or not {"gamma", "lyapunov"} <= set(lyapunov):
-        raise TypeError("lyapunov must be a DataFrame with columns gamma and lyapunov "
-                        "(from bounceball.lyapunov_sweep)")
+    _check_frame("lyapunov", lyapunov, ("gamma", "lyapunov"), "bounceball.lyapunov_sweep")
+    _check_color("color", color)
     ax = _axes(ax, (6.5, 2.0))
     lam = lyapunov["lyapunov"].to_numpy(float)
     g = lyapunov["gamma"].to_numpy(float)
@@ -259,11 +370,13 @@ def plot_trajectory(trajectory, ax=None, *, ball_label: str = "ball  P(φ)",
     """Ball and plate heights (P units) against time in drive periods, from
     :func:`bounceball.trajectory` (a ``Trajectory`` or its ``to_frame()``).
     Time starts at 0 at the first sample."""
-    if hasattr(trajectory, "to_frame"):
+    if hasattr(trajectory, "to_frame") and not isinstance(trajectory, pd.DataFrame):
         trajectory = trajectory.to_frame()
-    if not isinstance(trajectory, pd.DataFrame) or not {"phase", "ball", "plate"} <= set(trajectory):
-        raise TypeError("trajectory must be a bounceball.trajectory result or a DataFrame with "
-                        "columns phase, ball, plate")
+    _check_frame("trajectory", trajectory, ("phase", "ball", "plate"),
+                 "bounceball.trajectory, or its to_frame()")
+    _check_text("ball_label", ball_label)
+    _check_text("plate_label", plate_label)
+    _check_color("color", color)
     ax = _axes(ax, (6.5, 2.5))
     t = (trajectory["phase"] - trajectory["phase"].iloc[0]) / TWO_PI
     ax.plot(t, trajectory["plate"], color="0.4", lw=1, label=plate_label)
@@ -354,11 +467,22 @@ def basin_map(gamma: float, restitution: float, n_phase: int = 48, n_velocity: i
     from .attractor import flight_times
     gamma = check_gamma(gamma)
     restitution = check_restitution(restitution)
-    n_phase = check_int("n_phase", n_phase, 2)
-    n_velocity = check_int("n_velocity", n_velocity, 2)
+    n_phase = check_count("n_phase", n_phase, 2, MAX_BASIN_CELLS)
+    n_velocity = check_count("n_velocity", n_velocity, 2, MAX_BASIN_CELLS)
+    jitter = check_bool("jitter", jitter)
     check_int("seed", seed, 0)
-    vmax = 2.0 * (gamma + math.pi) if max_relative_velocity is None else check_real(
-        "max_relative_velocity", max_relative_velocity, low=0.0, low_open=True)
+    if max_relative_velocity is None:
+        vmax = 2.0 * (gamma + math.pi)
+        if gamma + vmax > VELOCITY_MAX:
+            raise ValueError(f"gamma = {gamma!r} is too large for the default velocity range "
+                             f"2 (gamma + pi): take-off velocities would exceed "
+                             f"{VELOCITY_MAX:g}; give max_relative_velocity")
+    else:
+        vmax = check_real("max_relative_velocity", max_relative_velocity, low=0.0,
+                          low_open=True)
+        if gamma + vmax > VELOCITY_MAX:
+            raise ValueError(f"max_relative_velocity + gamma must be at most {VELOCITY_MAX:g} "
+                             f"(the largest take-off velocity), got {vmax!r} + {gamma!r}")
     dph, du = TWO_PI / n_phase, vmax / n_velocity
     phase_c = (np.arange(n_phase) + 0.5) * dph
     u_c = (np.arange(n_velocity) + 0.5) * du
@@ -414,11 +538,17 @@ def plot_basins(basins: BasinMap, ax=None, *, fixed_points: bool = True, cmap="t
     if not isinstance(basins, BasinMap):
         raise TypeError(f"basins must be a BasinMap from bounceball.plot.basin_map, "
                         f"got {type(basins).__name__}")
+    check_bool("fixed_points", fixed_points)
+    import matplotlib
+    if not isinstance(cmap, matplotlib.colors.Colormap) and (
+            not isinstance(cmap, str) or cmap not in matplotlib.colormaps):
+        raise ValueError(f"cmap must be a matplotlib colormap or its name ('tab10', "
+                         f"'viridis' ...), got {cmap!r}")
     import matplotlib.colors as mcolors
     from matplotlib.patches import Patch
     ax = _axes(ax, (6.5, 4.0))
     n_lab = len(basins.attractors)
-    base = __import__("matplotlib").colormaps[cmap]
+    base = cmap if isinstance(cmap, mcolors.Colormap) else matplotlib.colormaps[cmap]
     colors = [base(i % base.N) for i in range(n_lab)]
     cm = mcolors.ListedColormap(colors)
     dph = basins.phase[1] - basins.phase[0]
@@ -458,16 +588,22 @@ def plot_hopper(dphi=(0.05, 0.2, 0.5, 1.0), gammas=None, ax=None):
     ``dphi`` may also be one or a list of DataFrames from
     :func:`bounceball.hopper.discharge_curve`."""
     from . import hopper
-    ax = _axes(ax, (6.0, 4.0))
     gammas = np.linspace(0.0, 3.2, 641) if gammas is None else gammas
+    if isinstance(dphi, np.ndarray) and dphi.ndim == 1:
+        dphi = list(dphi)
     items = dphi if isinstance(dphi, (list, tuple)) else [dphi]
+    if not items:
+        raise ValueError("dphi must hold at least one impact duration (or discharge curve)")
     curves = []
     for it in items:
         if isinstance(it, pd.DataFrame):
+            _check_frame("dphi", it, ("gamma", "ratio", "dphi"), "bounceball.hopper.discharge_curve")
             curves.append(it)
         else:
-            check_real("dphi", it, low=0.0, low_open=True)
-            curves.append(hopper.discharge_curve(gammas, it))
+            check_real("dphi", it, low=0.0, high=TWO_PI, low_open=True, high_open=True)
+    ax = _axes(ax, (6.0, 4.0))
+    curves = [it if isinstance(it, pd.DataFrame) else hopper.discharge_curve(gammas, it)
+              for it in items]
     for i, c in enumerate(curves):
         if c.empty:
             continue
