@@ -75,7 +75,7 @@ def test_dem_round_trip_in_subprocesses(small_scene, tmp_path):
     r = run("bounceball", "diagram", "--restitution", "1.5", "--gamma", "1:5:10", "-o", "d.png",
             cwd=tmp_path)
     assert r.returncode == 2
-    one_line_error(r.stderr, "--restitution", "[0.0, 1.0]")
+    one_line_error(r.stderr, "--restitution", "[0, 1]")
     r = run("dem", "--help")
     assert r.returncode == 0
     for cmd in ("preset", "run", "compare", "render", "animate", "export"):

@@ -11,125 +11,29 @@ basins       basin map of the coexisting attractors over the take-off state
 trajectory   ball and plate heights over a few cycles
 hopper       vibrated-hopper discharge D/D0 against Gamma (8.5)-(8.6)
 
-Exit codes: 0 success, 2 bad input (one line on stderr naming the parameter).
+Exit codes: 0 success, 2 bad input (one line on stderr naming the option), 1 a
+failed write (e.g. a full disk), 130 interrupted.
 """
 from __future__ import annotations
 
 import argparse
-import math
-import pathlib
 import sys
-import textwrap
+
+from ._cli import (Parser as _Parser, UsageError, check_output, count as _count, doc as _doc,
+                   gammas as _gammas, number as _number, number_list as _list, run_main,
+                   use_agg as _plt)
 
 __all__ = ["main", "build_parser"]
 
 PROG = "bounceball"
 
 
-class UsageError(Exception):
-    """Bad input found by the command line itself (exit code 2)."""
+def _image(path: str | None, what: str = "--output"):
+    return None if path is None else check_output(path, (".png", ".pdf", ".svg"), what)
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):
-        raise UsageError(f"{message} (see '{self.prog} --help')")
-
-
-def _doc(*paragraphs: str) -> str:
-    return "\n\n".join(textwrap.fill(p, 78) for p in paragraphs)
-
-
-def _number(low=None, high=None, low_open=False):
-    lo_b, hi_b = ("(" if low_open else "["), "]"
-    rng = f"{lo_b}{'-inf' if low is None else low}, {'inf' if high is None else high}{hi_b}"
-
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be a number in {rng}, got {text!r}") from None
-        bad = (not math.isfinite(v) or (low is not None and (v < low or (low_open and v == low)))
-               or (high is not None and v > high))
-        if bad:
-            raise argparse.ArgumentTypeError(f"must be a number in {rng}, got {text!r}")
-        return v
-    parse.__name__ = "number"
-    return parse
-
-
-def _count(low):
-    def parse(text):
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
-        if v < low:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
-        return v
-    parse.__name__ = "integer"
-    return parse
-
-
-def _list(parse_one):
-    def parse(text):
-        vals = [parse_one(x) for x in text.split(",") if x.strip()]
-        if not vals:
-            raise argparse.ArgumentTypeError(f"must be a comma list of numbers, got {text!r}")
-        return vals
-    parse.__name__ = "list"
-    return parse
-
-
-def _gammas(text: str):
-    """``start:stop:count`` (evenly spaced, ends included) or ``1.5,2,3``."""
-    import numpy as np
-    try:
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) != 3:
-                raise ValueError
-            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if n < 1 or not (math.isfinite(a) and math.isfinite(b)) or b < a:
-                raise ValueError
-            vals = np.linspace(a, b, n)
-        else:
-            vals = np.array([float(x) for x in text.split(",") if x.strip()])
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"must be start:stop:count (e.g. 1:5:1000, stop >= start, count >= 1) or a comma "
-            f"list (e.g. 1.5,2,3), got {text!r}") from None
-    if vals.size == 0 or not np.all(np.isfinite(vals)) or np.any(vals < 0):
-        raise argparse.ArgumentTypeError(f"values must be finite and >= 0, got {text!r}")
-    return vals
-
-
-def _image(path: str | None, what: str = "--output") -> pathlib.Path | None:
-    if path is None:
-        return None
-    p = pathlib.Path(path)
-    if p.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise UsageError(f"{what} must end in .png, .pdf or .svg, got {p.name!r}")
-    if not p.parent.exists():
-        raise UsageError(f"{what}: folder {p.parent} does not exist")
-    return p
-
-
-def _table(path: str | None, what: str = "--csv") -> pathlib.Path | None:
-    if path is None:
-        return None
-    p = pathlib.Path(path)
-    if p.suffix.lower() != ".csv":
-        raise UsageError(f"{what} must end in .csv, got {p.name!r}")
-    if not p.parent.exists():
-        raise UsageError(f"{what}: folder {p.parent} does not exist")
-    return p
-
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+def _table(path: str | None, what: str = "--csv"):
+    return None if path is None else check_output(path, (".csv",), what)
 
 
 def _save(ax, out):
@@ -349,20 +253,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Run the command line; returns the exit code (0 ok, 2 bad input)."""
-    parser = build_parser()
-    cmd = "?"
-    try:
-        args = parser.parse_args(argv)
-        cmd = args.command
-        return int(args.func(args) or 0)
-    except UsageError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except ValueError as exc:                    # the library's bad-input errors
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        print(f"{PROG} {cmd}: error: {msg}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG} {cmd}: interrupted", file=sys.stderr)
-        return 130
+    """Run the command line; returns the exit code (0 ok, 2 bad input, 1 a
+    failed write, 130 interrupted)."""
+    return run_main(build_parser(), PROG, argv)

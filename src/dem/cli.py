@@ -20,67 +20,19 @@ import math
 import pathlib
 import re
 import sys
-import textwrap
 from typing import Any
+
+from bounceball._cli import (Parser as _Parser, UsageError, check_output as _check_output,
+                             count as _count, doc as _doc, gammas as parse_gammas,
+                             number, run_main, use_agg as _matplotlib)
 
 __all__ = ["main", "build_parser"]
 
 PROG = "dem"
 
 
-class UsageError(Exception):
-    """Bad input found by the command line itself (exit code 2)."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line error (no usage dump) and exit code 2."""
-
-    def error(self, message):
-        raise UsageError(f"{message} (see '{self.prog} --help')")
-
-
-def _doc(*paragraphs: str) -> str:
-    return "\n\n".join(textwrap.fill(p, 78) for p in paragraphs)
-
-
 # ---------------------------------------------------------------- value parsers
-def _positive(name):
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
-        if not (math.isfinite(v) and v > 0):
-            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
-        return v
-    parse.__name__ = name
-    return parse
-
-
-def _unit(name):
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            v = math.nan
-        if not (0.0 <= v <= 1.0):
-            raise argparse.ArgumentTypeError(f"must be a number in [0, 1], got {text!r}")
-        return v
-    parse.__name__ = name
-    return parse
-
-
-def _count(low):
-    def parse(text):
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
-        if v < low:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
-        return v
-    parse.__name__ = "integer"
-    return parse
+_POSITIVE = number(0.0, low_open=True)
 
 
 _PHASE = re.compile(r"^\s*([0-9.eE+-]*)\s*\*?\s*(pi|π)?\s*(?:/\s*([0-9.eE+]+))?\s*$")
@@ -104,30 +56,6 @@ def parse_phase(text: str) -> float:
 
 def parse_phases(text: str) -> list[float]:
     return [parse_phase(p) for p in text.split(",") if p.strip()]
-
-
-def parse_gammas(text: str):
-    """Gamma values: ``start:stop:count`` (evenly spaced, both ends included)
-    or a comma list ``1.5,2,3``."""
-    import numpy as np
-    try:
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) != 3:
-                raise ValueError
-            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if n < 1 or not (math.isfinite(a) and math.isfinite(b)) or b < a:
-                raise ValueError
-            vals = np.linspace(a, b, n)
-        else:
-            vals = np.array([float(x) for x in text.split(",") if x.strip()])
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"must be start:stop:count (e.g. 1:5:1000, stop >= start, count >= 1) or a comma "
-            f"list (e.g. 1.5,2,3), got {text!r}") from None
-    if vals.size == 0 or not np.all(np.isfinite(vals)) or np.any(vals < 0):
-        raise argparse.ArgumentTypeError(f"values must be finite and >= 0, got {text!r}")
-    return vals
 
 
 def _ints(text: str) -> list[int]:
@@ -194,22 +122,6 @@ def _write_table(df, path: str | None, what: str) -> None:
         df.to_csv(p, index=False)
     else:
         raise UsageError(f"{what} must end in .csv or .parquet, got {p.name!r}")
-
-
-def _check_output(path: str, suffixes, what: str) -> pathlib.Path:
-    p = pathlib.Path(path)
-    if p.suffix.lower() not in suffixes:
-        raise UsageError(f"{what} must end in one of {', '.join(suffixes)}, got {p.name!r}")
-    if not p.parent.exists():
-        raise UsageError(f"{what}: folder {p.parent} does not exist")
-    return p
-
-
-def _matplotlib():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
 
 
 # ---------------------------------------------------------------- commands
@@ -401,7 +313,7 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example: dem run bed.toml --cycles 50 --checkpoint bed.ckpt.npz "
                               "--snapshots snaps --snapshot-phases 0,pi/2 --probes probes.parquet")
     p.add_argument("scene", help="scene TOML file")
-    p.add_argument("--cycles", required=True, type=_positive("cycles"),
+    p.add_argument("--cycles", required=True, type=_POSITIVE,
                    help="total drive cycles of the run (> 0; a resumed run continues towards it)")
     p.add_argument("--samples-per-cycle", type=_count(1), default=20, metavar="N",
                    help="probe samples per cycle (default 20)")
@@ -415,7 +327,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint", metavar="FILE",
                    help="checkpoint file (.npz), rewritten every --checkpoint-every cycles; "
                         "if it exists the run resumes from it")
-    p.add_argument("--checkpoint-every", type=_positive("checkpoint_every"), default=1.0,
+    p.add_argument("--checkpoint-every", type=_POSITIVE, default=1.0,
                    metavar="CYCLES", help="cycles between checkpoints (default 1)")
     p.add_argument("--restart", action="store_true",
                    help="ignore an existing checkpoint and start again from the scene")
@@ -438,13 +350,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="Gamma values: start:stop:count or a comma list")
     p.add_argument("--seeds", type=_ints, default=[0, 1, 2], metavar="S1,S2,..",
                    help="random seeds of the particle placement (default 0,1,2)")
-    p.add_argument("--cycles", type=_positive("cycles"), default=20.0,
+    p.add_argument("--cycles", type=_POSITIVE, default=20.0,
                    help="drive cycles per run (default 20)")
-    p.add_argument("--transient", type=_positive("transient"), default=6.0, metavar="CYCLES",
+    p.add_argument("--transient", type=_POSITIVE, default=6.0, metavar="CYCLES",
                    help="cycles left out before flights are counted (default 6)")
     p.add_argument("--samples-per-cycle", type=_count(1), default=200, metavar="N",
                    help="floor-force samples per cycle (default 200)")
-    p.add_argument("--restitution", type=_unit("restitution"), default=0.0,
+    p.add_argument("--restitution", type=number(0.0, 1.0), default=0.0,
                    help="restitution e of the map's ball (default 0: completely inelastic)")
     p.add_argument("--workers", type=_count(1), default=None, help="processes (default: all cores)")
     p.add_argument("--sweep-file", metavar="FILE.parquet",
@@ -474,7 +386,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
     p.add_argument("--scene", **scene_opt)
     p.add_argument("--frame", **frame_opt)
-    p.add_argument("--dpi", type=_positive("dpi"), default=150, help="resolution (default 150)")
+    p.add_argument("--dpi", type=_POSITIVE, default=150, help="resolution (default 150)")
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("animate", formatter_class=fmt, help="a movie of snapshots",
@@ -485,12 +397,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("snapshots", nargs="+",
                    help="a folder of snapshots, a glob pattern in quotes, or files")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="movie (.gif or .mp4)")
-    p.add_argument("--fps", type=_positive("fps"), default=10.0, help="frames per second (default 10)")
+    p.add_argument("--fps", type=_POSITIVE, default=10.0, help="frames per second (default 10)")
     p.add_argument("--color-by", **color)
     p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
     p.add_argument("--scene", **scene_opt)
     p.add_argument("--frame", **frame_opt)
-    p.add_argument("--dpi", type=_positive("dpi"), default=100, help="resolution (default 100)")
+    p.add_argument("--dpi", type=_POSITIVE, default=100, help="resolution (default 100)")
     p.set_defaults(func=cmd_animate)
 
     p = sub.add_parser("probes", formatter_class=fmt, help="plot a probe table",
@@ -500,11 +412,11 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example: dem probes probes.csv -o probes.png")
     p.add_argument("table", help="probe table written by 'dem run' (.csv or .parquet)")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="image (.png/.pdf/.svg)")
-    p.add_argument("--weight", type=_positive("weight"), default=None, metavar="NEWTON",
+    p.add_argument("--weight", type=_POSITIVE, default=None, metavar="NEWTON",
                    help="bed weight M g [N] (default: the mean floor force over whole cycles)")
-    p.add_argument("--frequency", type=_positive("frequency"), default=None, metavar="HZ",
+    p.add_argument("--frequency", type=_POSITIVE, default=None, metavar="HZ",
                    help="drive frequency [Hz] (default: from the table)")
-    p.add_argument("--threshold", type=_positive("threshold"), default=0.02,
+    p.add_argument("--threshold", type=_POSITIVE, default=0.02,
                    help="flight while the floor force is below this fraction of the weight "
                         "(default 0.02)")
     p.set_defaults(func=cmd_probes)
@@ -526,28 +438,14 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _failures() -> tuple:
+    from .simulation import SimulationError
+    return (SimulationError, OSError)
+
+
 def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 ok, 2 bad input, 1 failure)."""
-    parser = build_parser()
-    cmd = "?"
-    try:
-        args = parser.parse_args(argv)
-        cmd = args.command
-        return int(args.func(args) or 0)
-    except UsageError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except (ValueError, FileNotFoundError) as exc:   # the library's bad-input errors
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        print(f"{PROG} {cmd}: error: {msg}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG} {cmd}: interrupted (a --checkpoint, if given, holds the last "
-              "completed checkpoint; rerun the same command to resume)", file=sys.stderr)
-        return 130
-    except Exception as exc:
-        from .simulation import SimulationError
-        if isinstance(exc, (SimulationError, OSError)):
-            print(f"{PROG} {cmd}: failed: {exc}", file=sys.stderr)
-            return 1
-        raise
+    return run_main(build_parser(), PROG, argv, bad_input=(ValueError, FileNotFoundError),
+                    failures=_failures,
+                    interrupted="interrupted (a --checkpoint, if given, holds the last "
+                                "completed checkpoint; rerun the same command to resume)")
