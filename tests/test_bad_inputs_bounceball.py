@@ -811,3 +811,230 @@ def test_orbit_arguments_either_work_or_name_the_parameter(gamma, e, n):
         return
     assert np.isfinite(df.select_dtypes("number").to_numpy()).all()
     assert len(df) <= n
+
+
+# --- the command line: every option of every command ------------------------------
+# Each row runs ``python -m bounceball`` in process (in the watched child, in a
+# scratch folder) with the base arguments of one command and one option
+# changed. Bad input must end with exit code 2 and one line on stderr that
+# names the option, with no traceback; "ok" must exit 0; "either" may do both.
+
+@dataclass(frozen=True)
+class Opt:
+    kind: str                   # number count gammas list choice flag image csv
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    required: bool = False
+    try_high: bool = True       # run the upper end itself (False where that is a long job)
+
+
+E_OPT = Opt("number", 0.0, 1.0, required=True)
+GAMMA_OPT = Opt("number", 0.0, required=True)
+CLI = {
+    "diagram": (["--restitution", "0.5", "--gamma", "2:3:3", "--transient", "5", "--record", "5",
+                 "--min-flight-time", "0", "--csv", "d.csv"],     # images only in --output rows
+                {"--restitution": E_OPT, "--gamma": Opt("gammas", required=True),
+                 "--quantity": Opt("choice"), "--transient": Opt("count", 0, MAX_FLIGHTS),
+                 "--record": Opt("count", 1, MAX_FLIGHTS), "--min-flight-time": Opt("number", 0.0),
+                 "--no-thresholds": Opt("flag"), "--output": Opt("image"), "--csv": Opt("csv")}),
+    "thresholds": (["--restitution", "0.5", "--m", "2"],
+                   {"--restitution": E_OPT, "--m": Opt("count", 1)}),
+    "attractors": (["--gamma", "2", "--restitution", "0.25", "--starts", "3", "--seed", "0"],
+                   {"--gamma": GAMMA_OPT, "--restitution": E_OPT, "--starts": Opt("count", 1, 100_000),
+                    "--seed": Opt("count", 0)}),
+    "basins": (["--gamma", "2", "--restitution", "0.25", "--n-phase", "2", "--n-velocity", "2",
+                "--seed", "0", "--csv", "b.csv"],
+               {"--gamma": GAMMA_OPT, "--restitution": E_OPT, "--n-phase": Opt("count", 2),
+                "--n-velocity": Opt("count", 2), "--seed": Opt("count", 0),
+                "--output": Opt("image"), "--csv": Opt("csv")}),
+    "trajectory": (["--gamma", "2.5", "--restitution", "0.25", "--cycles", "1", "--skip", "0",
+                    "--phase0", "0", "--velocity0", "3", "-o", "t.png"],
+                   {"--gamma": GAMMA_OPT, "--restitution": E_OPT,
+                    "--cycles": Opt("number", 0.0, 50_000.0, low_open=True, try_high=False),
+                    "--skip": Opt("number", 0.0, 1e6, try_high=False),
+                    "--phase0": Opt("number"), "--velocity0": Opt("number"),
+                    "--output": Opt("image", required=True)}),
+    "hopper": (["--dphi", "0.2", "--gamma-max", "3", "-o", "h.png"],
+               {"--dphi": Opt("list", 0.0, low_open=True),
+                "--gamma-max": Opt("number", 0.0, 1e6, low_open=True),
+                "--output": Opt("image", required=True)}),
+}
+
+
+def cli_values(opt: Opt):
+    """(label, text, expectation) for one option."""
+    out = [("empty", "", "raise")]
+    if opt.kind == "number":
+        out += [("word", "abc", "raise"), ("nan", "nan", "raise"), ("inf", "inf", "raise"),
+                ("-inf", "-inf", "raise"), ("overflow", "1e400", "raise"),
+                ("two", "1,2", "raise")]
+        if opt.low is not None:
+            out += [("below", repr(opt.low - 1.0), "raise"),
+                    ("low", repr(opt.low), "raise" if opt.low_open else "either")]
+        else:
+            out.append(("-huge", "-1e300", "either"))
+        if opt.high is not None:
+            out += [("above", repr(opt.high + 1.0), "raise"), ("huge", "1e300", "raise")]
+            if opt.try_high:
+                out.append(("high", repr(opt.high), "either"))
+        else:
+            out.append(("huge", "1e300", "either"))
+    elif opt.kind == "count":
+        out += [("word", "abc", "raise"), ("float", "1.5", "raise"), ("exp", "1e3", "raise"),
+                ("nan", "nan", "raise"), ("below", str(int(opt.low) - 1), "raise"),
+                ("very negative", "-" + "9" * 30, "raise"), ("low", str(int(opt.low)), "either")]
+        if opt.high is not None:     # the upper end itself would be a long job: not run
+            out += [("above", str(int(opt.high) + 1), "raise"), ("huge", "9" * 30, "raise")]
+        else:
+            out.append(("huge", "9" * 30, "either"))
+    elif opt.kind == "gammas":
+        out += [("reversed", "3:2:3", "raise"), ("two parts", "2:3", "raise"),
+                ("zero count", "2:3:0", "raise"), ("huge count", "2:3:1000000000", "raise"),
+                ("words", "a,b", "raise"), ("negative", "-1,2", "raise"), ("nan", "nan", "raise"),
+                ("inf", "2:inf:3", "raise"), ("huge", "1e300", "raise"), ("above", "2e6", "raise"),
+                ("list", "2,2.5", "ok"), ("one", "2", "ok")]
+    elif opt.kind == "list":
+        out += [("word", "a", "raise"), ("zero", "0", "raise"), ("negative", "-1", "raise"),
+                ("one bad", "0.2,x", "raise"), ("nan", "nan", "raise"), ("inf", "inf", "raise"),
+                ("above 2 pi", "7", "raise"), ("commas", ",", "raise"), ("two", "0.1,0.3", "ok")]
+    elif opt.kind == "choice":
+        out += [("unknown", "colour", "raise"), ("case", "FLIGHT_TIME", "raise")]
+    elif opt.kind == "flag":
+        out = []                # no value: only "given" and "unknown value" rows below
+    elif opt.kind in ("image", "csv"):
+        good = "x.png" if opt.kind == "image" else "x.csv"
+        out += [("suffix", "x.jpg" if opt.kind == "image" else "x.txt", "raise"),
+                ("no suffix", "x", "raise"), ("no folder", f"/no/such/dir/{good}", "raise"),
+                ("good", good, "ok")]
+        if opt.kind == "image":
+            out += [("pdf", "x.pdf", "ok"), ("svg", "x.svg", "ok")]
+    else:  # pragma: no cover
+        raise TypeError(opt)
+    return out
+
+
+@dataclass(frozen=True)
+class CliCase:
+    command: str
+    option: str
+    label: str
+    argv: tuple
+    expect: str
+
+
+def _with(base: list, option: str, value) -> list:
+    """``base`` with ``option`` set to ``value`` (None: left out); -o is --output."""
+    argv, i = [], 0
+    while i < len(base):
+        name = "--output" if base[i] == "-o" else base[i]
+        if name == option:
+            i += 2
+            continue
+        argv.append(base[i])
+        i += 1
+    if value is not None:
+        argv += [option] if value is True else [option, value]
+    return argv
+
+
+def build_cli_cases() -> list[CliCase]:
+    cases = []
+    for cmd, (base, opts) in CLI.items():
+        cases.append(CliCase(cmd, "", "base", tuple([cmd, *base]), "ok"))
+        cases.append(CliCase(cmd, "--colour", "unknown option", tuple([cmd, *base, "--colour", "1"]),
+                             "raise"))
+        for option, opt in opts.items():
+            if opt.kind == "flag":
+                cases.append(CliCase(cmd, option, "given", tuple([cmd, *_with(base, option, True)]),
+                                     "ok"))
+                cases.append(CliCase(cmd, option, "with a value",
+                                     tuple([cmd, *base, f"{option}=1"]), "raise"))
+                continue
+            cases.append(CliCase(cmd, option, "no value", tuple([cmd, *base, option]), "raise"))
+            if opt.required:
+                cases.append(CliCase(cmd, option, "left out",
+                                     tuple([cmd, *_with(base, option, None)]), "raise"))
+            for label, text, expect in cli_values(opt):
+                cases.append(CliCase(cmd, option, label, tuple([cmd, *_with(base, option, text)]),
+                                     expect))
+    cases.append(CliCase("", "COMMAND", "no command", (), "raise"))
+    cases.append(CliCase("", "COMMAND", "unknown command", ("colour",), "raise"))
+    return cases
+
+
+CLI_CASES = build_cli_cases()
+
+
+def run_cli(i: int) -> dict:
+    import contextlib
+    import io
+
+    from bounceball import cli
+    case = CLI_CASES[i]
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = cli.main(list(case.argv))
+    return {"code": code, "stderr": err.getvalue(), "stdout_lines": len(out.getvalue().splitlines())}
+
+
+@pytest.fixture(scope="module")
+def cli_results():
+    from test_bb_limits import run_isolated
+    prelude = (f"import importlib.util, os, sys, tempfile\n"
+               f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
+               f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
+               f"spec = importlib.util.spec_from_file_location('catalogue', {__file__!r})\n"
+               f"mod = importlib.util.module_from_spec(spec); sys.modules['catalogue'] = mod\n"
+               f"spec.loader.exec_module(mod)\n"
+               f"run = mod.run_cli\n")
+    res = run_isolated(prelude, len(CLI_CASES), timeout=TIMEOUT)
+    print(f"\nbounceball command-line catalogue: {len(CLI_CASES)} cases over {len(CLI)} commands")
+    return res
+
+
+def _check_cli(case: CliCase, r: dict) -> str | None:
+    if r["status"] != "returned":
+        return f"{r['status']}: {r.get('type', '')} {r.get('message', '')}".strip()
+    code, err = r["code"], r["stderr"]
+    if "Traceback" in err:
+        return f"traceback on stderr: {err[-300:]}"
+    if case.expect == "ok" or (case.expect == "either" and code == 0):
+        return None if code == 0 else f"exit {code}: {err.strip()}"
+    if code != 2:
+        return f"exit {code} instead of 2: {err.strip()[:300]}"
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    if len(lines) != 1:
+        return f"{len(lines)} lines on stderr instead of one: {err[:300]}"
+    if case.option and case.option not in lines[0]:
+        return f"message does not name {case.option}: {lines[0]}"
+    return None
+
+
+@pytest.mark.parametrize("command", [*CLI, ""])
+def test_command_line_catalogue(cli_results, command):
+    problems = []
+    for i, case in enumerate(CLI_CASES):
+        if case.command != command:
+            continue
+        msg = _check_cli(case, cli_results[i])
+        if msg:
+            problems.append(f"bounceball {' '.join(case.argv)} [{case.label}, expect "
+                            f"{case.expect}]: {msg}")
+    assert not problems, "\n".join(problems)
+
+
+def test_every_option_has_a_row():
+    """A new command or option of ``python -m bounceball`` must join the catalogue."""
+    import argparse
+
+    from bounceball import cli
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert set(sub.choices) == set(CLI), "commands without catalogue rows"
+    for cmd, p in sub.choices.items():
+        options = {max(a.option_strings, key=len) for a in p._actions
+                   if a.option_strings and not isinstance(a, argparse._HelpAction)}
+        assert options == set(CLI[cmd][1]), (cmd, sorted(options ^ set(CLI[cmd][1])))
+        required = {max(a.option_strings, key=len) for a in p._actions if a.required}
+        assert required <= {o for o, spec in CLI[cmd][1].items() if spec.required}, cmd

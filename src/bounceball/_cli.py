@@ -86,27 +86,36 @@ def number_list(parse_one):
     return parse
 
 
+MAX_GAMMAS = 1_000_000
+"""Most Gamma values one option accepts."""
+
+
 def gammas(text: str):
     """Gamma values: ``start:stop:count`` (evenly spaced, both ends included)
-    or a comma list ``1.5,2,3``; each finite and >= 0."""
+    or a comma list ``1.5,2,3``; each finite, in [0, GAMMA_MAX], at most
+    ``MAX_GAMMAS`` of them."""
     import numpy as np
+
+    from ._checks import GAMMA_MAX
     try:
         if ":" in text:
             parts = text.split(":")
             if len(parts) != 3:
                 raise ValueError
             a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if n < 1 or not (math.isfinite(a) and math.isfinite(b)) or b < a:
+            if not 1 <= n <= MAX_GAMMAS or not (math.isfinite(a) and math.isfinite(b)) or b < a:
                 raise ValueError
             vals = np.linspace(a, b, n)
         else:
             vals = np.array([float(x) for x in text.split(",") if x.strip()])
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"must be start:stop:count (e.g. 1:5:1000, stop >= start, count >= 1) or a comma "
-            f"list (e.g. 1.5,2,3), got {text!r}") from None
-    if vals.size == 0 or not np.all(np.isfinite(vals)) or np.any(vals < 0):
-        raise argparse.ArgumentTypeError(f"values must be finite and >= 0, got {text!r}")
+            f"must be start:stop:count (e.g. 1:5:1000, stop >= start, 1 <= count <= "
+            f"{MAX_GAMMAS}) or a comma list (e.g. 1.5,2,3), got {text!r}") from None
+    if (vals.size == 0 or vals.size > MAX_GAMMAS or not np.all(np.isfinite(vals))
+            or np.any(vals < 0) or np.any(vals > GAMMA_MAX)):
+        raise argparse.ArgumentTypeError(f"values must be finite and in [0, {GAMMA_MAX:g}] "
+                                         f"(at most {MAX_GAMMAS}), got {text!r}")
     return vals
 
 

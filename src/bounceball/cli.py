@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ._checks import GAMMA_MAX, MAX_FLIGHTS
 from ._cli import (Parser as _Parser, UsageError, check_output, count as _count, doc as _doc,
                    gammas as _gammas, number as _number, number_list as _list, run_main,
                    use_agg as _plt)
@@ -52,6 +53,9 @@ def cmd_diagram(args) -> int:
     d = bifurcation_diagram(args.gamma, args.restitution, args.quantity,
                             n_transient=args.transient, n_record=args.record,
                             min_flight_time=args.min_flight_time)
+    if d.empty:
+        raise UsageError(f"--min-flight-time {args.min_flight_time:g} leaves out every recorded "
+                         f"flight: nothing to write")
     if csv is not None:
         d.to_csv(csv, index=False)
         print(f"{PROG}: wrote {csv} ({len(d)} rows)", file=sys.stderr)
@@ -167,9 +171,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quantity", default="flight_time",
                    choices=["flight_time", "impact_phase", "separation", "impact_velocity"],
                    help="what to record per flight (default flight_time, in T)")
-    p.add_argument("--transient", type=_count(0), default=500, metavar="N",
+    p.add_argument("--transient", type=_count(0, MAX_FLIGHTS), default=500, metavar="N",
                    help="flights discarded per Gamma (default 500)")
-    p.add_argument("--record", type=_count(1), default=200, metavar="N",
+    p.add_argument("--record", type=_count(1, MAX_FLIGHTS), default=200, metavar="N",
                    help="flights recorded per Gamma (default 200)")
     p.add_argument("--min-flight-time", type=_number(0.0), default=0.0, metavar="T",
                    help="leave out flights shorter than this many T, e.g. 0.01 for "
@@ -200,7 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
                               "--starts 500 --seed 1")
     p.add_argument("--gamma", required=True, **gamma_opt)
     p.add_argument("--restitution", required=True, **e_opt)
-    p.add_argument("--starts", type=_count(1), default=200, help="random starts (default 200)")
+    p.add_argument("--starts", type=_count(1, 100_000), default=200, help="random starts (default 200)")
     p.add_argument("--seed", type=_count(0), default=0, help="random seed (default 0)")
     p.set_defaults(func=cmd_attractors)
 
@@ -229,9 +233,10 @@ def build_parser() -> argparse.ArgumentParser:
                               "--cycles 4 --skip 200 -o trajectory.png")
     p.add_argument("--gamma", required=True, **gamma_opt)
     p.add_argument("--restitution", required=True, **e_opt)
-    p.add_argument("--cycles", type=_number(0.0, low_open=True), default=4.0,
-                   help="cycles drawn (default 4)")
-    p.add_argument("--skip", type=_number(0.0), default=0.0, help="cycles skipped first (default 0)")
+    p.add_argument("--cycles", type=_number(0.0, 50_000.0, low_open=True), default=4.0,
+                   help="cycles drawn, at most 50000 (default 4)")
+    p.add_argument("--skip", type=_number(0.0, 1e6), default=0.0,
+                   help="cycles skipped first, at most 1e6 (default 0)")
     p.add_argument("--phase0", type=_number(), default=0.0, help="start phase [rad] (default 0)")
     p.add_argument("--velocity0", type=_number(), default=None,
                    help="absolute take-off velocity at phase0 (default: at rest on the plate)")
@@ -245,7 +250,7 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example: bounceball hopper --dphi 0.05,0.2,0.5 -o hopper.png")
     p.add_argument("--dphi", type=_list(_number(0.0, low_open=True)), default=[0.05, 0.2, 0.5, 1.0],
                    metavar="D1,D2,..", help="impact durations w dt > 0 (default 0.05,0.2,0.5,1)")
-    p.add_argument("--gamma-max", type=_number(0.0, low_open=True), default=3.2,
+    p.add_argument("--gamma-max", type=_number(0.0, GAMMA_MAX, low_open=True), default=3.2,
                    help="largest Gamma (default 3.2)")
     p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
     p.set_defaults(func=cmd_hopper)
