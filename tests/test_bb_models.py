@@ -92,6 +92,16 @@ def test_validity_limit_uses_dphi():
     c = hopper.discharge_curve(np.linspace(0.5, 3.0, 26), 0.2)
     assert c.attrs["limit"] == pytest.approx(lims[2])
     assert c.gamma.max() <= lims[2] and min(c.attrs["outside"]) > lims[2]
+    # the limit itself is inside the model (the curve ends exactly there), just above is not
+    for d in (1e-9, 1e-3, 0.05, 0.2, 0.5, 1.0, 2.0):
+        lim = hopper.validity_limit(d)
+        assert 0.0 < hopper.discharge_ratio(lim, d) < 1.0
+        with pytest.raises(ValueError, match="outside the hopper model"):
+            hopper.discharge_ratio(lim + 1e-9, d)
+    # dphi -> 0: the limit tends to where the flight alone fills the cycle, from below
+    small = [hopper.validity_limit(d) for d in (1e-2, 1e-4, 1e-6)]
+    assert all(a < b for a, b in zip(small, small[1:])) and small[-1] < lims[0]
+    assert lims[0] - small[-1] < 1e-5
     with pytest.raises(ValueError, match="dphi"):
         hopper.validity_limit(-0.1)
     with pytest.raises(ValueError, match="dphi"):

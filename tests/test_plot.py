@@ -332,13 +332,20 @@ def test_basin_map_known_attractors_and_share_errors():
 
 def test_plot_hopper_curves_end_where_the_model_ends():
     ax = bplot.plot_hopper((0.2, 1.0), np.linspace(0.0, 3.2, 161))
-    curves = [ln for ln in ax.lines if ln.get_label().startswith("Δφ")]
+    curves = [ln for ln in ax.lines if ln.get_label().startswith("Δφ = ")]
     assert len(curves) == 2
     for ln, dphi in zip(curves, (0.2, 1.0)):
         ref = bb.hopper.discharge_curve(np.linspace(0.0, 3.2, 161), dphi)
-        assert np.allclose(ln.get_ydata(), ref.ratio)
+        lim = bb.hopper.validity_limit(dphi)
+        # the samples, then the exact end of the model (not the last sample before it)
+        assert np.allclose(ln.get_ydata()[:-1], ref.ratio)
+        assert ln.get_xdata()[-1] == lim and ref.gamma.iloc[-1] < lim
+        assert ln.get_ydata()[-1] == bb.hopper.discharge_ratio(lim, dphi)
         phi0, phi1 = bb.hopper.takeoff_landing(ln.get_xdata()[-1])
         assert phi1 + dphi <= 2 * math.pi                       # last point still valid
+    # the short-impact limit, where every curve's end tends as dphi -> 0
+    limit = [ln for ln in ax.lines if ln.get_label().startswith("Δφ → 0")]
+    assert len(limit) == 1 and limit[0].get_xdata()[0] == bb.hopper.validity_limit(0.0)
     ends = [ln for ln in ax.lines if ln.get_marker() == "o" and len(ln.get_xdata())]
     assert len(ends) == 2
     with pytest.raises(ValueError, match="dphi"):

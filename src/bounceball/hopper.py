@@ -55,8 +55,12 @@ def validity_limit(dphi: float = 0.0) -> float:
     ----------
     dphi : float
         Dimensionless impact duration ``w Delta t`` in [0, 2 pi); the default 0
-        is the short-impact limit (about 2.9, just below ``sqrt(pi^2 + 1)``,
-        where the flight reaches one period). A longer impact lowers the limit.
+        is the short-impact limit, about 2.975: the bed, taking off at
+        ``phi_0 = arcsin(1/Gamma)``, lands exactly at the end of the cycle
+        (below ``sqrt(pi^2 + 1) = 3.30``, where the flight itself lasts a whole
+        period). A longer impact lowers the limit; as ``dphi -> 0`` it rises to
+        the short-impact limit. The returned Gamma itself is inside the model
+        (``discharge_ratio(validity_limit(dphi), dphi)`` works).
 
     Raises
     ------
@@ -77,7 +81,14 @@ def _validity_limit(dphi: float) -> float:
     if f(lo) > 0:
         raise ValueError(f"dphi = {dphi!r} is too long: even the flight just above Gamma = 1 "
                          f"does not leave room for the impact within the cycle (8.5)")
-    return brentq(f, lo, hi, xtol=1e-14)
+    g = brentq(f, lo, hi, xtol=1e-14)
+    # the root to within xtol may sit a few ulps outside: step down until the limit itself
+    # passes discharge_ratio's test phi_1 + dphi <= 2 pi (so the curve can end exactly there)
+    for _ in range(1000):
+        if not takeoff_landing(g)[1] + dphi > TWO_PI:
+            break
+        g = math.nextafter(g, 0.0)
+    return g
 
 
 def discharge_ratio(gamma: float, dphi: float) -> float:

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from ._checks import (GAMMA_MAX, VELOCITY_MAX, check_bool, check_count, check_gamma,
-                      check_int, check_real, check_restitution)
+                      check_gammas, check_int, check_real, check_restitution)
 
 __all__ = ["save_figure", "mark_thresholds", "threshold_marks", "plot_bifurcation",
            "plot_lyapunov", "plot_trajectory", "BasinMap", "basin_map", "plot_basins",
@@ -588,7 +588,7 @@ def plot_hopper(dphi=(0.05, 0.2, 0.5, 1.0), gammas=None, ax=None):
     ``dphi`` may also be one or a list of DataFrames from
     :func:`bounceball.hopper.discharge_curve`."""
     from . import hopper
-    gammas = np.linspace(0.0, 3.2, 641) if gammas is None else gammas
+    gammas = np.linspace(0.0, 3.2, 641) if gammas is None else check_gammas(gammas)
     if isinstance(dphi, np.ndarray) and dphi.ndim == 1:
         dphi = list(dphi)
     items = dphi if isinstance(dphi, (list, tuple)) else [dphi]
@@ -607,10 +607,22 @@ def plot_hopper(dphi=(0.05, 0.2, 0.5, 1.0), gammas=None, ax=None):
     for i, c in enumerate(curves):
         if c.empty:
             continue
-        ax.plot(c["gamma"], c["ratio"], color=f"C{i}", label=f"Δφ = {c['dphi'].iloc[0]:g}")
-        if c.attrs.get("outside"):
-            ax.plot(c["gamma"].iloc[-1], c["ratio"].iloc[-1], "o", mfc="w", mec=f"C{i}", ms=5)
+        d = float(c["dphi"].iloc[0])
+        g, r = c["gamma"].to_numpy(float), c["ratio"].to_numpy(float)
+        lim = c.attrs.get("limit")
+        ends = bool(c.attrs.get("outside")) and lim is not None and lim > 1.0
+        if ends and g[-1] < lim:   # end exactly at validity_limit(dphi), not at the last sample
+            g, r = np.append(g, lim), np.append(r, hopper.discharge_ratio(lim, d))
+        ax.plot(g, r, color=f"C{i}", label=f"Δφ = {d:g}")
+        if ends:
+            ax.plot(g[-1], r[-1], "o", mfc="w", mec=f"C{i}", ms=5)
     ax.plot([], [], "o", mfc="w", mec="0.3", ms=5, label="model ends: landing + Δφ\nleaves the cycle")
+    g0 = hopper.validity_limit(0.0)
+    if gammas.max() >= g0:
+        ax.axvline(g0, color="0.4", lw=0.8, ls=":",
+                   label=f"Δφ → 0: ends at Γ = {g0:.3f}\n(landing at the cycle's end)")
+    pad = 0.02 * float(np.ptp(gammas) or 1.0)
+    ax.set_xlim(float(gammas.min()) - pad, float(gammas.max()) + pad)
     ax.set_xlabel("Γ = aω²/g")
     ax.set_ylabel("D / D₀")
     ax.set_ylim(0, 1.08)
