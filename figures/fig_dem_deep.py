@@ -44,14 +44,16 @@ def main():
     ax = fig.add_subplot(gs_[:, :2])
     ax_alt = fig.add_subplot(gs_[0, 2])
     ax_rate = fig.add_subplot(gs_[1, 2], sharex=ax_alt)
-    ax.plot(curve.gamma, curve.value, ",", color="0.6", label="inelastic ball (fig 7.4)")
+    ax.plot(curve.gamma, curve.value, ",", color="0.6")
+    ax.plot([], [], ".", color="0.6", ms=4, label="inelastic ball (fig 7.4)")   # a pixel would not show
     ok = raw[raw.error.isna()]
     if "all_flights" in ok:   # every detected flight (newer sweeps record them)
         for j, (g, fl) in enumerate(zip(ok.gamma, ok.all_flights)):
             ax.plot(np.full(len(fl), g), fl, ".", color="C2", ms=2, alpha=0.4,
                     label="every DEM flight after the transient" if j == 0 else None)
     for k, col in (("flight_1", "C0"), ("flight_2", "C3")):
-        ax.plot(ok.gamma, ok[k], ".", color=col, ms=4, alpha=0.5)
+        ax.plot(ok.gamma, ok[k], ".", color=col, ms=4, alpha=0.5,
+                label=f"DEM flight {k[-1]} of each run (seed)")
     for k, col in (("1", "C0"), ("2", "C3")):
         ax.errorbar(summ.gamma, summ[f"dem_flight_{k}"], yerr=summ[f"dem_seed_std_{k}"],
                     fmt="o-", ms=3, lw=0.8, color=col, capsize=2,
@@ -94,7 +96,7 @@ def main():
     ax_alt.axhline(ALT, color="k", lw=0.6, ls=":")
     ax_alt.set_ylabel("odd/even alternation [T]", fontsize=7)
     ax_alt.set_title(f"Γ'₁: alternation first > {ALT} T", fontsize=7)
-    ax_alt.legend(fontsize=5.5)
+    ax_alt.legend(fontsize=5.5, loc="upper left")   # Γ < 3.5: every curve is near 0 there
     ax_rate.axhline(RATE, color="k", lw=0.6, ls=":")
     ax_rate.set_ylabel("flights per cycle", fontsize=7)
     ax_rate.set_xlabel("Γ")
@@ -126,7 +128,7 @@ def main():
     ax.set_yticks(depths)
     ax.set_ylim(min(depths) - 8, max(depths) + 8)
     ax.set_xlabel("Γ")
-    ax.set_ylabel("h0/d")
+    ax.set_ylabel("bed depth  $h_0/d$")
     ax.legend(fontsize=6, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.22))
     fig.suptitle("DEM flight behaviour (majority of 3 seeds; Table 3.1 parameters, W/d = 40; "
                  "period-n: repeats every n drive cycles)", fontsize=8)

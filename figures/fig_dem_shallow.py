@@ -6,7 +6,9 @@ the measured critical Gamma (ch. 4.4), as a function of how dilated the bed
 is when dropped, beside the dilation the vibrated bed has at impact. Writes
 ``fig_dem_4_8.png``, ``fig_dem_4_9.png``, ``fig_dem_effective_restitution.png``
 and ``data/shallow.json`` (+ ``data/shallow.parquet``). About 15 minutes on
-two cores with the thesis's 5 s transient + 5 s average."""
+two cores with the thesis's 5 s transient + 5 s average. ``--plot-only``
+redraws fig 4.8 from the stored sweep in seconds (figs 4.9 and the drop test
+need their runs)."""
 from __future__ import annotations
 
 import argparse
@@ -32,17 +34,13 @@ def expansion_point(scene: str, gamma: float, seed: int, transient: float, avera
     return {"expansion": e["expansion"], "cycle_std": e["cycle_std"], "h_cm0": h0}
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--transient", type=float, default=5.0, help="s (thesis: 5)")
-    ap.add_argument("--average", type=float, default=5.0, help="s (thesis: 5)")
-    a = ap.parse_args()
-    scene = dem.Scene.preset("table_4_1")
-    pts = dem.grid(scene=[scene.to_toml()], gamma=list(GAMMAS), seed=list(range(a.seeds)),
-                   transient=[a.transient], average=[a.average])
-    raw = dem.run_sweep(expansion_point, pts, HERE / "data" / "shallow.parquet")
-    ok = raw[raw.error.isna()]
+def plot_expansion(raw: pd.DataFrame, a) -> tuple[float, pd.DataFrame]:
+    """Fig 4.8 from the sweep table; returns (Gamma_c, per-Gamma mean and std)."""
+    ok = raw[raw.error.isna() & (raw.transient == a.transient) & (raw.average == a.average)
+             & (raw.seed < a.seeds)]
+    if ok.empty:
+        raise SystemExit(f"no stored points with transient {a.transient} s, average "
+                         f"{a.average} s: run without --plot-only")
     summ = ok.groupby("gamma").expansion.agg(["mean", "std"]).reset_index()
     jumps = np.diff(summ["mean"].to_numpy())
     k = int(np.argmax(jumps[: int(np.searchsorted(summ.gamma, 3.0))]))
@@ -53,14 +51,33 @@ def main():
     ax.errorbar(summ.gamma, summ["mean"], yerr=summ["std"], fmt="o-", ms=3, color="C0",
                 capsize=2, label=f"mean ± seed std ({a.seeds} seeds)")
     ax.axvline(gamma_c, color="C3", ls=":", lw=1)
-    ax.text(gamma_c, ax.get_ylim()[1] * 0.9, f" sudden expansion at Γc ≈ {gamma_c:.2f}\n"
+    ax.text(gamma_c, ax.get_ylim()[1] * 0.9, f" sudden expansion at $\\Gamma_\\mathrm{{c}}$ ≈ {gamma_c:.2f}\n"
             " (thesis: 1.7-1.8)", fontsize=7, color="C3")
     ax.set_xlabel("Γ")
-    ax.set_ylabel("(h_cm - h_cm,0) ω²/g")
+    ax.set_ylabel(r"expansion  $(h_\mathrm{cm} - h_{\mathrm{cm},0})\,\omega^2/g$")
     ax.set_title(f"Shallow bed expansion (Table 4.1; transient {a.transient} s, average "
                  f"{a.average} s; thesis 5 s + 5 s)", fontsize=8)
     ax.legend(fontsize=7)
     save(fig, "fig_dem_4_8.png")
+    return gamma_c, summ
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--transient", type=float, default=5.0, help="s (thesis: 5)")
+    ap.add_argument("--average", type=float, default=5.0, help="s (thesis: 5)")
+    ap.add_argument("--plot-only", action="store_true",
+                    help="redraw fig 4.8 from data/shallow.parquet (no DEM runs)")
+    a = ap.parse_args()
+    if a.plot_only:
+        plot_expansion(pd.read_parquet(HERE / "data" / "shallow.parquet"), a)
+        return
+    scene = dem.Scene.preset("table_4_1")
+    pts = dem.grid(scene=[scene.to_toml()], gamma=list(GAMMAS), seed=list(range(a.seeds)),
+                   transient=[a.transient], average=[a.average])
+    raw = dem.run_sweep(expansion_point, pts, HERE / "data" / "shallow.parquet")
+    gamma_c, summ = plot_expansion(raw, a)
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
     diss, dil_impact = {}, {}
@@ -116,7 +133,7 @@ def main():
                    label=f"vibrated bed's dilation at impact, Γ = {gamma}")
     ax.set_xscale("symlog", linthresh=0.02)
     ax.set_xlabel("dilation of the dropped bed (height above the lowest centres x (1 + dilation))")
-    ax.set_ylabel("effective restitution e_eff")
+    ax.set_ylabel(r"effective restitution $e_\mathrm{eff}$")
     ax.set_title("Drop test of the Table 4.1 bed (2 d drop onto a fixed floor)", fontsize=8)
     ax.legend(fontsize=6, loc="upper right")
     save(fig, "fig_dem_effective_restitution.png")

@@ -25,7 +25,9 @@ Writes ``data/speed_accuracy.csv`` (one row per setting),
 ``data/speed_accuracy_raw.parquet`` (every run; resumable),
 ``fig_dem_speed_accuracy.png`` and ``fig_map_vs_dem_cost.png``.
 Run: ``python figures/fig_dem_speed_accuracy.py [--plot-only]`` (about 30 min
-on two cores; ``--plot-only`` re-reads the bed runs and redoes only the pairs).
+on two cores; ``--plot-only`` re-reads the bed runs and redoes only the pairs;
+``--redraw`` only redraws both figures from ``data/speed_accuracy.csv`` and
+``data/map_costs.json``).
 """
 from __future__ import annotations
 
@@ -238,9 +240,10 @@ def plot(df: pd.DataFrame, mp: dict):
                label=f"overlap {g.overlap.min():.1%} … {g.overlap.max():.0%} at τ/14: "
                      f"{g.restitution_error.abs().min():.2%} … {g.restitution_error.abs().max():.2%}"
                      " (τ ∝ overlap)")
-    for _, r in df[df.refused != ""].iterrows():
-        ax[0].annotate("refused dt", (r.steps_per_contact, abs(r.restitution_error)), fontsize=6,
-                       color="C3", xytext=(3, -8), textcoords="offset points")
+    ref = df[df.refused != ""]
+    if len(ref):   # one legend entry, not a label per point (they sat on each other)
+        ax[0].plot(ref.steps_per_contact, ref.restitution_error.abs(), "o", ms=10, mfc="none",
+                   mec="C3", label="dt above the scene's check, forced (Scene refuses it)")
     ax[0].legend(fontsize=6)
 
     # (b) flight time of the bed at Gamma = 2 against the map; (c) Gamma'_1
@@ -254,11 +257,14 @@ def plot(df: pd.DataFrame, mp: dict):
             a.errorbar(g.cost_seconds, g[col_y], yerr=g[col_e], fmt=mk + "-", color=col,
                        capsize=2, ms=4, lw=0.8,
                        label=f"{'time step' if what == 'dt' else 'stiffness'} ({integ})")
-            for _, r in g.iterrows():
+            # each family's labels on its own side of the points, so they do not collide
+            dx, dy, ha, va = {"C0": (3, 4, "left", "bottom"), "C1": (-4, 4, "right", "bottom"),
+                              "C2": (4, -4, "left", "top")}[col]
+            for _, r in g.iterrows() if k == 0 else ():   # (c): same costs, labelled in (b)
                 bad = r.status != "ok"
                 a.annotate(label(r).split(" ")[0] + (f" ✗ {r.status}" if bad else ""),
-                           (r.cost_seconds, r[col_y]), fontsize=5.5,
-                           color="C3" if bad else "0.2", xytext=(3, 3), textcoords="offset points")
+                           (r.cost_seconds, r[col_y]), fontsize=5.5, ha=ha, va=va,
+                           color="C3" if bad else col, xytext=(dx, dy), textcoords="offset points")
         a.set_xscale("log")
         a.set_xlabel(f"cost per run [s, one core]: particle-steps x "
                      f"{mp['dem_seconds_per_particle_step'] * 1e9:.0f} ns\n"
@@ -269,6 +275,7 @@ def plot(df: pd.DataFrame, mp: dict):
     ax[2].axhline(mp["gamma_prime_e0"], color="k", lw=0.8, ls="--")
     ax[2].text(ax[2].get_xlim()[0], mp["gamma_prime_e0"], " map, e = 0 (4.13)", fontsize=6,
                va="bottom")
+    ax[2].set_title("settings at the same costs as in the middle panel", fontsize=7)
     ax[2].axhline(3.6, color="0.5", lw=0.8, ls=":")
     ax[2].text(ax[2].get_xlim()[0], 3.6, " thesis simulation", fontsize=6, va="top", color="0.4")
     ax[1].legend(fontsize=6, loc="lower right")
@@ -283,8 +290,13 @@ def plot(df: pd.DataFrame, mp: dict):
     # map against DEM: the same question, answer and cost of each
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ok = df[df.bed_flight.notna()]
-    ax[0].errorbar(ok.cost_seconds, ok.bed_flight, yerr=ok.bed_flight_seed_std, fmt="o",
-                   color="C0", capsize=2, ms=4, label="DEM bed (each setting)")
+    families = [("dt", "leapfrog", "C0", "o", "DEM, time step varied (leapfrog)"),
+                ("dt", "verlet", "C1", "s", "DEM, time step varied (verlet)"),
+                ("overlap", "leapfrog", "C2", "^", "DEM, stiffness varied (leapfrog)")]
+    for what, integ, col, mk, lab in families:   # settings as in fig_dem_speed_accuracy
+        g = ok[(ok.varied == what) & (ok.integrator == integ)]
+        ax[0].errorbar(g.cost_seconds, g.bed_flight, yerr=g.bed_flight_seed_std, fmt=mk,
+                       color=col, capsize=2, ms=4, label=lab)
     ax[0].plot(mp["flight_e0_seconds"], mp["flight_e0"], "k*", ms=12, label="map, e = 0")
     default = df[(df.varied == "dt") & (df.steps_per_contact == 14) & (df.integrator == "leapfrog")]
     if len(default):
@@ -294,29 +306,25 @@ def plot(df: pd.DataFrame, mp: dict):
                        f"{mp['flight_e0_seconds'] * 1e3:.1f} ms "
                        f"({r.cost_seconds / mp['flight_e0_seconds']:.0f}x cheaper)",
                        (0.03, 0.55), xycoords="axes fraction", fontsize=7)
-    for _, r in ok.iterrows():
-        ax[0].annotate(label(r).split(" ")[0], (r.cost_seconds, r.bed_flight), fontsize=5.5,
-                       xytext=(3, 2), textcoords="offset points")
     ax[0].set_xscale("log")
     ax[0].set_xlabel("cost [s, one core]")
     ax[0].set_ylabel(f"flight time at Γ = {GAMMA_FLIGHT} [T]")
     ax[0].set_title("flight time at Γ = 2", fontsize=8)
-    ax[0].legend(fontsize=6)
+    ax[0].legend(fontsize=6, loc="lower left")
     okg = df[df.gamma_prime.notna()]
     nruns = len(GAMMAS_DOUBLING)
-    ax[1].errorbar(okg.cost_seconds * nruns, okg.gamma_prime, yerr=okg.gamma_prime_seed_std,
-                   fmt="o", color="C3", capsize=2, ms=4, label=f"DEM bed ({nruns} Γ runs per seed)")
+    for what, integ, col, mk, lab in families:
+        g = okg[(okg.varied == what) & (okg.integrator == integ)]
+        ax[1].errorbar(g.cost_seconds * nruns, g.gamma_prime, yerr=g.gamma_prime_seed_std,
+                       fmt=mk, color=col, capsize=2, ms=4, label=f"{lab}, {nruns} Γ runs per seed")
     ax[1].plot(mp["gamma_prime_seconds"], mp["gamma_prime_e0"], "k*", ms=12,
                label="map, e = 0: closed form (4.13)")
     ax[1].axhline(3.6, color="0.5", lw=0.8, ls=":", label="thesis simulation")
-    for _, r in okg.iterrows():
-        ax[1].annotate(label(r).split(" ")[0], (r.cost_seconds * nruns, r.gamma_prime),
-                       fontsize=5.5, xytext=(3, 2), textcoords="offset points")
     ax[1].set_xscale("log")
     ax[1].set_xlabel("cost of one located Γ'₁ [s, one core]")
     ax[1].set_ylabel("Γ'₁")
     ax[1].set_title("period doubling Γ'₁", fontsize=8)
-    ax[1].legend(fontsize=6)
+    ax[1].legend(fontsize=6, loc="lower left")
     fig.suptitle("The map and the DEM answering the same question (DEM: Table 3.1 bed, h0/d = 10)",
                  fontsize=8)
     fig.tight_layout()
@@ -324,6 +332,12 @@ def plot(df: pd.DataFrame, mp: dict):
 
 
 def main():
+    if "--redraw" in sys.argv:   # both figures from the stored tables, nothing rerun
+        df = pd.read_csv(HERE / "data" / "speed_accuracy.csv")
+        for c in ("refused", "error_message"):
+            df[c] = df[c].astype(object).where(df[c].notna(), "")
+        plot(df, json.loads((HERE / "data" / "map_costs.json").read_text()))
+        return
     mp = map_costs()
     mp["dem_seconds_per_particle_step"], mp["dem_cost_source"] = seconds_per_particle_step()
     (HERE / "data" / "map_costs.json").write_text(json.dumps(mp, indent=2))
