@@ -827,6 +827,7 @@ class Opt:
     low_open: bool = False
     required: bool = False
     try_high: bool = True       # run the upper end itself (False where that is a long job)
+    choices: tuple = ()         # the valid values of a choice ("either": some need other options)
 
 
 E_OPT = Opt("number", 0.0, 1.0, required=True)
@@ -835,7 +836,11 @@ CLI = {
     "diagram": (["--restitution", "0.5", "--gamma", "2:3:3", "--transient", "5", "--record", "5",
                  "--min-flight-time", "0", "--csv", "d.csv"],     # images only in --output rows
                 {"--restitution": E_OPT, "--gamma": Opt("gammas", required=True),
-                 "--quantity": Opt("choice"), "--transient": Opt("count", 0, MAX_FLIGHTS),
+                 "--quantity": Opt("choice", choices=("impact_phase", "separation")),
+                 "--mode": Opt("choice", choices=("continuation", "multistart")),
+                 "--start": Opt("choice", choices=("fixed-point",)),
+                 "--starts": Opt("count", 1, 1000), "--seed": Opt("count", 0),
+                 "--transient": Opt("count", 0, MAX_FLIGHTS),
                  "--record": Opt("count", 1, MAX_FLIGHTS), "--min-flight-time": Opt("number", 0.0),
                  "--no-thresholds": Opt("flag"), "--output": Opt("image"), "--csv": Opt("csv")}),
     "thresholds": (["--restitution", "0.5", "--m", "2"],
@@ -899,7 +904,8 @@ def cli_values(opt: Opt):
                 ("one bad", "0.2,x", "raise"), ("nan", "nan", "raise"), ("inf", "inf", "raise"),
                 ("above 2 pi", "7", "raise"), ("commas", ",", "raise"), ("two", "0.1,0.3", "ok")]
     elif opt.kind == "choice":
-        out += [("unknown", "colour", "raise"), ("case", "FLIGHT_TIME", "raise")]
+        out += [("unknown", "colour", "raise"), ("case", "COLOUR", "raise")]
+        out += [(f"={c}", c, "either") for c in opt.choices]
     elif opt.kind == "flag":
         out = []                # no value: only "given" and "unknown value" rows below
     elif opt.kind in ("image", "csv"):

@@ -253,3 +253,27 @@ def test_console_scripts_point_at_the_mains():
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
     assert scripts == {"dem": "dem.cli:main", "bounceball": "bounceball.cli:main"}
     assert dcli.main is __import__("dem.cli", fromlist=["main"]).main
+
+
+def test_bounceball_diagram_continuation_shows_the_period_doubling(tmp_path, capsys, monkeypatch):
+    """e = 0.5: from rest the ball chatters; continued from the stable period-1
+    fixed point the diagram has one impact phase below Gamma'_1 = 1.527 and
+    two just above it (the period doubling), in both sweeps."""
+    monkeypatch.chdir(tmp_path)
+    assert bcli.main(["diagram", "--restitution", "0.5", "--gamma", "1.1:1.62:27",
+                      "--quantity", "impact_phase", "--mode", "continuation",
+                      "--start", "fixed-point", "--transient", "400", "--record", "40",
+                      "--csv", "d.csv", "-o", "d.png"]) == 0
+    d = pd.read_csv("d.csv")
+    assert set(d.sweep) == {"up", "down"}
+    phases = d.groupby(["sweep", "gamma"]).value.apply(lambda v: len(set(np.round(v, 6))))
+    for sweep in ("up", "down"):
+        n = phases[sweep]
+        assert (n[n.index < 1.5] == 1).all(), n
+        assert (n[(n.index > 1.55) & (n.index < 1.62)] == 2).all(), n
+    assert pathlib.Path("d.png").read_bytes()[:8] == PNG_MAGIC
+    capsys.readouterr()
+    # the fixed-point start needs a first Gamma where that fixed point is stable
+    assert bcli.main(["diagram", "--restitution", "0.5", "--gamma", "2:3:3", "--start",
+                      "fixed-point", "--csv", "d.csv"]) == 2
+    one_line_error(capsys.readouterr().err, "--start", "Gamma'_1")

@@ -50,9 +50,23 @@ def cmd_diagram(args) -> int:
     if out is None and csv is None:
         raise UsageError("give -o/--output IMAGE and/or --csv TABLE")
     from .bifurcation import bifurcation_diagram
-    d = bifurcation_diagram(args.gamma, args.restitution, args.quantity,
+    phase0, velocity0, start = 0.0, None, "rest"
+    if args.start == "fixed-point":
+        from .fixed_points import fixed_points, thresholds
+        g0 = float(min(args.gamma))
+        fp = fixed_points(g0, args.restitution)
+        fp = fp[fp["stable"] & fp["physical"]]
+        if fp.empty:
+            g1, g1p = thresholds(args.restitution)
+            raise UsageError(f"--start fixed-point: the first Gamma {g0:g} has no stable "
+                             f"period-1 fixed point (it needs Gamma_1 = {g1:.4g} <= Gamma "
+                             f"<= Gamma'_1 = {g1p:.4g} for e = {args.restitution:g})")
+        phase0, velocity0 = float(fp["phase"].iloc[0]), float(fp["velocity"].iloc[0])
+        start = f"the period-1 fixed point at Γ = {g0:g}"
+    d = bifurcation_diagram(args.gamma, args.restitution, args.quantity, mode=args.mode,
                             n_transient=args.transient, n_record=args.record,
-                            min_flight_time=args.min_flight_time)
+                            phase0=phase0, velocity0=velocity0, n_starts=args.starts,
+                            seed=args.seed, min_flight_time=args.min_flight_time)
     if d.empty:
         raise UsageError(f"--min-flight-time {args.min_flight_time:g} leaves out every recorded "
                          f"flight: nothing to write")
@@ -62,10 +76,12 @@ def cmd_diagram(args) -> int:
     if out is not None:
         _plt()
         from .plot import plot_bifurcation
-        ax = plot_bifurcation(d, thresholds=None if args.no_thresholds else "auto")
+        hue = {"continuation": "sweep", "multistart": "start"}.get(args.mode)
+        ax = plot_bifurcation(d, thresholds=None if args.no_thresholds else "auto", hue=hue)
         ax.figure.set_size_inches(7.5, 4.0)
-        ax.set_title(f"{args.quantity.replace('_', ' ')} on the attractor from "
-                     f"{'rest' if args.velocity0 is None else 'the given start'}, "
+        how = {"restart": "each Γ from", "continuation": "continued up and down from",
+               "multistart": f"each Γ from {args.starts} starts, the first"}[args.mode]
+        ax.set_title(f"{args.quantity.replace('_', ' ')} on the attractor: {how} {start}, "
                      f"e = {args.restitution:g}", fontsize=9)
         _save(ax, out)
     return 0
@@ -163,8 +179,11 @@ def build_parser() -> argparse.ArgumentParser:
                            "one start (default: at rest on the plate at phase 0) after "
                            "--transient flights; the thresholds Gamma_m, Gamma'_m (4.12)-(4.13) "
                            "are marked along the top."),
-                       epilog="example: bounceball diagram --restitution 0.5 --gamma 1:5:1000 "
-                              "--quantity impact_phase -o diagram.png --csv diagram.csv")
+                       epilog="examples:\n"
+                              "  bounceball diagram --restitution 0.5 --gamma 1:5:1000 "
+                              "--quantity impact_phase -o diagram.png --csv diagram.csv\n"
+                              "  bounceball diagram --restitution 0.5 --gamma 1.1:5:1000 "
+                              "--mode continuation --start fixed-point -o doubling.png")
     p.add_argument("--restitution", required=True, **e_opt)
     p.add_argument("--gamma", required=True, type=_gammas, metavar="GAMMAS",
                    help="Gamma values: start:stop:count (e.g. 1:5:1000) or a comma list")
@@ -178,10 +197,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--min-flight-time", type=_number(0.0), default=0.0, metavar="T",
                    help="leave out flights shorter than this many T, e.g. 0.01 for "
                         "chattering bounces (default 0)")
+    p.add_argument("--mode", default="restart", choices=["restart", "continuation", "multistart"],
+                   help="restart: every Gamma from the start (default); continuation: each "
+                        "Gamma from where the previous one ended, sweeping up then down "
+                        "(hysteresis shows where the sweeps differ); multistart: every Gamma "
+                        "from --starts starts (the first is the start, the others random)")
+    p.add_argument("--start", default="rest", choices=["rest", "fixed-point"],
+                   help="rest: at rest on the plate at phase 0 (default); fixed-point: on the "
+                        "stable period-1 fixed point (4.10)-(4.11) of the first Gamma, which "
+                        "must lie in [Gamma_1, Gamma'_1]")
+    p.add_argument("--starts", type=_count(1, 1000), default=8, metavar="N",
+                   help="starts per Gamma with --mode multistart (default 8)")
+    p.add_argument("--seed", type=_count(0), default=0,
+                   help="seed of the random starts of --mode multistart (default 0)")
     p.add_argument("--no-thresholds", action="store_true", help="do not mark the thresholds")
     p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
     p.add_argument("--csv", metavar="TABLE", help="tidy table gamma,flight,quantity,value (.csv)")
-    p.set_defaults(func=cmd_diagram, velocity0=None)
+    p.set_defaults(func=cmd_diagram)
 
     p = sub.add_parser("thresholds", formatter_class=fmt, help="Gamma_m and Gamma'_m",
                        description=_doc("Print Gamma_m (the period-m fixed point appears) and "
