@@ -57,7 +57,7 @@ def test_dem_run_in_a_subprocess_and_bad_input_exit_2(small_scene, tmp_path):
     assert len(list((tmp_path / "snaps").glob("*.npz"))) == 1   # pi/2 at cycle 0.25; 0 at 1.0
     r = run("dem", "run", str(small_scene), "--cycles", "-1")
     assert r.returncode == 2
-    one_line_error(r.stderr, "--cycles", "> 0")
+    one_line_error(r.stderr, "--cycles", "(0, 1e+06]")
 
 
 def test_bounceball_diagram_in_a_subprocess(tmp_path):

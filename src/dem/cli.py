@@ -33,6 +33,7 @@ PROG = "dem"
 
 # ---------------------------------------------------------------- value parsers
 _POSITIVE = number(0.0, low_open=True)
+_CYCLES = number(0.0, 1e6, low_open=True)     # drive cycles of one run (1e6 cycles: days)
 
 
 _PHASE = re.compile(r"^\s*([0-9.eE+-]*)\s*\*?\s*(pi|π)?\s*(?:/\s*([0-9.eE+]+))?\s*$")
@@ -82,20 +83,33 @@ def _assignment(text: str):
 
 
 # ---------------------------------------------------------------- helpers
-def _load_scene(path: str, overrides):
+def _load_scene(path: str, overrides, what: str = "scene"):
     from .scene import Scene
     p = pathlib.Path(path)
     if not p.exists():
-        raise UsageError(f"scene: file {path} does not exist")
+        raise UsageError(f"{what}: file {path} does not exist")
+    if not p.is_file():
+        raise UsageError(f"{what}: {path} is not a file")
     try:
         sc = Scene.from_toml(p)
     except Exception as exc:                         # tomllib errors, unknown keys
-        if isinstance(exc, (ValueError, TypeError)):
-            raise UsageError(f"scene {path}: {exc}") from None
+        if isinstance(exc, (ValueError, TypeError, UnicodeDecodeError)):
+            raise UsageError(f"{what} {path}: {str(exc).strip().splitlines()[0]}") from None
         raise
     if overrides:
-        sc = sc.replace(**_checked_overrides(overrides))
+        sc = _with_overrides(sc.replace, overrides)
     return sc
+
+
+def _with_overrides(make, overrides, **kwargs):
+    """``make(**kwargs, **overrides)``; a value the scene refuses is reported as ``--set``."""
+    try:
+        return make(**kwargs, **_checked_overrides(overrides))
+    except (ValueError, TypeError) as exc:
+        if not overrides:
+            raise
+        raise UsageError(f"--set {' '.join(f'{k}={v!r}' for k, v in overrides)}: "
+                         f"{str(exc).strip().splitlines()[0]}") from None
 
 
 def _checked_overrides(overrides) -> dict:
@@ -136,7 +150,7 @@ def cmd_preset(args) -> int:
         return 0
     if args.name not in PRESETS:
         raise UsageError(f"name must be one of {', '.join(PRESETS)}; got {args.name!r}")
-    sc = Scene.preset(args.name, printed=args.printed, **_checked_overrides(args.set))
+    sc = _with_overrides(Scene.preset, args.set or [], name=args.name, printed=args.printed)
     sys.stdout.write(sc.to_toml())
     return 0
 
@@ -144,8 +158,15 @@ def cmd_preset(args) -> int:
 def cmd_run(args) -> int:
     from .simulation import Simulation
     scene = _load_scene(args.scene, args.set)
-    if args.probes:
+    if args.probes is not None:
         _check_output(args.probes, (".csv", ".parquet"), "--probes")
+    if args.checkpoint is not None:
+        _check_output(args.checkpoint, (".npz",), "--checkpoint")
+    if args.snapshots is not None and not args.snapshots.strip():
+        raise UsageError("--snapshots needs a folder name")
+    if args.cycles * args.samples_per_cycle < 1:
+        raise UsageError(f"--samples-per-cycle {args.samples_per_cycle} takes no probe sample in "
+                         f"--cycles {args.cycles:g}: give more cycles or samples")
     phases = args.snapshot_phases
     if args.snapshots and phases is None:
         phases = [0.0]
@@ -163,7 +184,7 @@ def cmd_run(args) -> int:
                   checkpoint=ckpt, checkpoint_every=args.checkpoint_every,
                   progress=args.progress)
     _write_table(res.probes, args.probes, "--probes")
-    print(f"{PROG} run: {scene.n_particles} particles, {res.probes['cycle'].iloc[-1]:.2f} cycles "
+    print(f"{PROG} run: {scene.n_particles} particles, {sim.time * scene.frequency:.2f} cycles "
           f"(t = {sim.time:.4g} s), {res.steps} steps in {res.seconds:.1f} s "
           f"({res.particle_steps_per_second:.3g} particle-steps/s); largest overlap "
           f"{100 * res.max_overlap:.2f} % of a radius; {len(res.snapshots)} snapshots"
@@ -176,10 +197,12 @@ def cmd_run(args) -> int:
 def cmd_compare(args) -> int:
     from .compare import compare
     scene = _load_scene(args.scene, args.set)
-    if args.output:
+    if args.output is not None:
         _check_output(args.output, (".csv", ".parquet"), "--output")
-    if args.plot:
+    if args.plot is not None:
         _check_output(args.plot, (".png", ".pdf", ".svg"), "--plot")
+    if args.sweep_file is not None:
+        _check_output(args.sweep_file, (".parquet",), "--sweep-file")
     if args.transient >= args.cycles:
         raise UsageError(f"--transient must be below --cycles = {args.cycles:g}, "
                          f"got {args.transient:g}")
@@ -188,9 +211,9 @@ def cmd_compare(args) -> int:
                      restitution=args.restitution, workers=args.workers, path=args.sweep_file)
     table: Any = getattr(result, "summary", result)
     _write_table(table, args.output, "--output")
-    if not args.output:
+    if args.output is None:
         table.to_csv(sys.stdout, index=False)
-    if args.plot:
+    if args.plot is not None:
         plt = _matplotlib()
         from .plot import plot_comparison, save_figure
         ax = plot_comparison(result, restitution=args.restitution)
@@ -204,7 +227,7 @@ def cmd_compare(args) -> int:
 def _scene_opt(args):
     if getattr(args, "scene", None) is None:
         return None
-    return _load_scene(args.scene, [])
+    return _load_scene(args.scene, [], "--scene")
 
 
 def cmd_render(args) -> int:
@@ -241,13 +264,23 @@ def cmd_probes(args) -> int:
     import pandas as pd
     out = _check_output(args.output, (".png", ".pdf", ".svg"), "--output")
     p = pathlib.Path(args.table)
-    if not p.exists():
+    if not p.is_file():
         raise UsageError(f"table: file {p} does not exist")
-    df = pd.read_parquet(p) if p.suffix.lower() == ".parquet" else pd.read_csv(p)
+    need = {"time", "cycle", "floor_normal", "com_height"}
+    try:
+        df = pd.read_parquet(p) if p.suffix.lower() == ".parquet" else pd.read_csv(p)
+    except (ValueError, OSError, UnicodeDecodeError) as exc:   # not a table
+        raise UsageError(f"table {p}: not a probe table ({str(exc).strip()[:80]})") from None
+    if not need <= set(df.columns) or df.empty:
+        raise UsageError(f"table {p}: not a probe table of 'dem run' (needs the columns "
+                         f"{', '.join(sorted(need))})")
     plt = _matplotlib()
     from .plot import plot_probes, save_figure
-    axes = plot_probes(df, weight=args.weight, frequency=args.frequency,
-                       threshold=args.threshold)
+    import warnings
+    with warnings.catch_warnings():      # the error below says what is wrong
+        warnings.simplefilter("ignore", RuntimeWarning)
+        axes = plot_probes(df, weight=args.weight, frequency=args.frequency,
+                           threshold=args.threshold)
     save_figure(axes[0].figure, out)
     plt.close(axes[0].figure)
     print(f"{PROG} probes: wrote {out}", file=sys.stderr)
@@ -256,7 +289,7 @@ def cmd_probes(args) -> int:
 
 def cmd_export(args) -> int:
     from .export import FORMATS, export
-    out = pathlib.Path(args.output) if args.output else pathlib.Path(args.snapshot).with_suffix(
+    out = pathlib.Path(args.output) if args.output is not None else pathlib.Path(args.snapshot).with_suffix(
         FORMATS[args.format])
     if not out.parent.exists():
         raise UsageError(f"--output: folder {out.parent} does not exist")
@@ -313,9 +346,9 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example: dem run bed.toml --cycles 50 --checkpoint bed.ckpt.npz "
                               "--snapshots snaps --snapshot-phases 0,pi/2 --probes probes.parquet")
     p.add_argument("scene", help="scene TOML file")
-    p.add_argument("--cycles", required=True, type=_POSITIVE,
+    p.add_argument("--cycles", required=True, type=_CYCLES,
                    help="total drive cycles of the run (> 0; a resumed run continues towards it)")
-    p.add_argument("--samples-per-cycle", type=_count(1), default=20, metavar="N",
+    p.add_argument("--samples-per-cycle", type=_count(1, 100_000), default=20, metavar="N",
                    help="probe samples per cycle (default 20)")
     p.add_argument("--probes", metavar="FILE", help="write the probes to FILE (.csv or .parquet)")
     p.add_argument("--snapshots", metavar="DIR",
@@ -350,15 +383,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="Gamma values: start:stop:count or a comma list")
     p.add_argument("--seeds", type=_ints, default=[0, 1, 2], metavar="S1,S2,..",
                    help="random seeds of the particle placement (default 0,1,2)")
-    p.add_argument("--cycles", type=_POSITIVE, default=20.0,
+    p.add_argument("--cycles", type=_CYCLES, default=20.0,
                    help="drive cycles per run (default 20)")
-    p.add_argument("--transient", type=_POSITIVE, default=6.0, metavar="CYCLES",
+    p.add_argument("--transient", type=_CYCLES, default=6.0, metavar="CYCLES",
                    help="cycles left out before flights are counted (default 6)")
-    p.add_argument("--samples-per-cycle", type=_count(1), default=200, metavar="N",
+    p.add_argument("--samples-per-cycle", type=_count(1, 100_000), default=200, metavar="N",
                    help="floor-force samples per cycle (default 200)")
     p.add_argument("--restitution", type=number(0.0, 1.0), default=0.0,
                    help="restitution e of the map's ball (default 0: completely inelastic)")
-    p.add_argument("--workers", type=_count(1), default=None, help="processes (default: all cores)")
+    p.add_argument("--workers", type=_count(1, 1024), default=None, help="processes (default: all cores)")
     p.add_argument("--sweep-file", metavar="FILE.parquet",
                    help="keep every run in this Parquet file (a rerun skips finished runs)")
     p.add_argument("-o", "--output", metavar="FILE", help="table file (.csv or .parquet)")
@@ -386,7 +419,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
     p.add_argument("--scene", **scene_opt)
     p.add_argument("--frame", **frame_opt)
-    p.add_argument("--dpi", type=_POSITIVE, default=150, help="resolution (default 150)")
+    p.add_argument("--dpi", type=number(0.0, 2400.0, low_open=True), default=150,
+                   help="resolution (default 150)")
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("animate", formatter_class=fmt, help="a movie of snapshots",
@@ -397,12 +431,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("snapshots", nargs="+",
                    help="a folder of snapshots, a glob pattern in quotes, or files")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="movie (.gif or .mp4)")
-    p.add_argument("--fps", type=_POSITIVE, default=10.0, help="frames per second (default 10)")
+    p.add_argument("--fps", type=number(0.0, 1000.0, low_open=True), default=10.0,
+                   help="frames per second (default 10)")
     p.add_argument("--color-by", **color)
     p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
     p.add_argument("--scene", **scene_opt)
     p.add_argument("--frame", **frame_opt)
-    p.add_argument("--dpi", type=_POSITIVE, default=100, help="resolution (default 100)")
+    p.add_argument("--dpi", type=number(0.0, 2400.0, low_open=True), default=100,
+                   help="resolution (default 100)")
     p.set_defaults(func=cmd_animate)
 
     p = sub.add_parser("probes", formatter_class=fmt, help="plot a probe table",

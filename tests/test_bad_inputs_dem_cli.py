@@ -1,0 +1,264 @@
+"""Bad-input catalogue of the ``dem`` command line (``python -m dem``): every
+option and positional argument of every command.
+
+The same rules as the bounceball command line (tests/test_bad_inputs_bounceball.py,
+whose row machinery this reuses): each row runs ``dem.cli.main(argv)`` in
+process, in one watched child (``run_isolated``: timeout, crash detection), in
+a scratch folder holding a tiny scene, a snapshot and a probe table. Bad input
+must end with exit code 2 and one line on stderr naming the option (for a
+positional argument: its name or the bad value), with no traceback; "ok" must
+exit 0; "either" may do both. ``compare`` starts worker processes, so only its
+base call and its bad rows run.
+"""
+from __future__ import annotations
+
+import argparse
+
+import pytest
+from test_bad_inputs_bounceball import TIMEOUT, CliCase, Opt, _check_cli, _with, cli_values
+
+SCENE, SNAP, PROBES, TEXT = "bed.toml", "s.npz", "p.csv", "other.txt"
+
+SET = Opt("set")
+COLOR = Opt("choice", choices=("height", "spin", "none"))
+FRAME = Opt("choice", choices=("container",))
+POSITIVE = Opt("number", 0.0, low_open=True)
+DPI = Opt("number", 0.0, 2400.0, low_open=True, try_high=False)
+
+# command: (positional arguments, their specs, base options, option specs)
+CLI = {
+    "preset": (["table_4_1"], {"name": Opt("name")}, [],
+               {"--list": Opt("flag"), "--printed": Opt("flag"), "--set": SET}),
+    "run": ([SCENE], {"scene": Opt("infile")},
+            ["--cycles", "0.1", "--samples-per-cycle", "10", "--probes", "out.csv"],
+            {"--cycles": Opt("number", 0.0, 1e6, low_open=True, try_high=False),
+             "--samples-per-cycle": Opt("count", 1, 100_000),
+             "--probes": Opt("table"), "--snapshots": Opt("dir"),
+             "--snapshot-phases": Opt("phases"), "--checkpoint": Opt("npz"),
+             "--checkpoint-every": POSITIVE, "--restart": Opt("flag"),
+             "--no-progress": Opt("flag"), "--set": SET}),
+    "compare": ([SCENE], {"scene": Opt("infile")},
+                ["--gamma", "2.5", "--seeds", "0", "--cycles", "2", "--transient", "1",
+                 "--samples-per-cycle", "20", "--workers", "1", "-o", "c.csv"],
+                {"--gamma": Opt("gammas", required=True), "--seeds": Opt("ints"),
+                 "--cycles": Opt("number", 0.0, 1e6, low_open=True),
+                 "--transient": Opt("number", 0.0, 1e6, low_open=True),
+                 "--samples-per-cycle": Opt("count", 1, 100_000),
+                 "--restitution": Opt("number", 0.0, 1.0), "--workers": Opt("count", 1, 1024),
+                 "--sweep-file": Opt("parquet"), "--output": Opt("table"),
+                 "--plot": Opt("image"), "--set": SET}),
+    "render": ([SNAP], {"snapshot": Opt("snapshot")}, ["-o", "r.png", "--dpi", "40"],
+               {"--output": Opt("image", required=True), "--color-by": COLOR,
+                "--arrows": Opt("flag"), "--scene": Opt("infile"), "--frame": FRAME,
+                "--dpi": DPI}),
+    "animate": ([SNAP], {"snapshots": Opt("snapshot")},
+                ["-o", "a.gif", "--fps", "4", "--dpi", "30"],
+                {"--output": Opt("anim", required=True), "--fps": Opt("number", 0.0, 1000.0,
+                                                                      low_open=True),
+                 "--color-by": COLOR, "--arrows": Opt("flag"), "--scene": Opt("infile"),
+                 "--frame": FRAME, "--dpi": DPI}),
+    "probes": ([PROBES], {"table": Opt("intable")}, ["-o", "pr.png"],
+               {"--output": Opt("image", required=True), "--weight": POSITIVE,
+                "--frequency": POSITIVE, "--threshold": POSITIVE}),
+    "export": ([SNAP], {"snapshot": Opt("snapshot")}, ["--format", "xyz", "-o", "e.xyz"],
+               {"--format": Opt("choice", required=True, choices=("vtk", "lammps")),
+                "--output": Opt("file"), "--scene": Opt("infile")}),
+}
+ONLY_BAD = {"compare"}       # its good rows would each start a worker process
+
+
+def dem_values(opt: Opt):
+    """(label, text, expectation) for one option or positional argument."""
+    no_folder = "no_such_dir/"          # relative: the scratch folder; nothing makes it
+    if opt.kind == "set":
+        return [("no =", "gamma", "raise"), ("unknown key", "gama=3", "raise"),
+                ("refused value", "gamma=-2", "raise"), ("text", "gamma=abc", "raise"),
+                ("nan", "gamma=nan", "raise"), ("inf", "gamma=inf", "raise"),
+                ("bool", "gamma=true", "raise"), ("empty", "", "raise"),
+                ("good", "gamma=3.0", "ok"), ("seed", "seed=2", "ok")]
+    if opt.kind == "phases":
+        return [("empty", "", "either"), ("above 2 pi", "7", "raise"), ("2 pi", "2pi", "raise"),
+                ("negative", "-1", "raise"), ("word", "x", "raise"), ("by zero", "pi/0", "raise"),
+                ("one bad", "0,x", "raise"), ("nan", "nan", "raise"),
+                ("good", "0,pi/2", "either")]     # it needs --snapshots as well
+    if opt.kind == "ints":
+        return [("empty", "", "raise"), ("word", "a", "raise"), ("negative", "-1", "raise"),
+                ("float", "1.5", "raise"), ("one bad", "0,x", "raise"), ("two", "0,1", "ok")]
+    if opt.kind in ("table", "parquet", "anim", "file", "npz"):
+        good = {"table": "t.csv", "parquet": "t.parquet", "anim": "x.gif", "file": "x.xyz",
+                "npz": "ck.npz"}
+        rows = [("no folder", no_folder + good[opt.kind], "raise"), ("good", good[opt.kind], "ok")]
+        if opt.kind != "file":
+            rows += [("suffix", "x.xlsx", "raise"), ("no suffix", "x", "raise")]
+        return rows
+    if opt.kind == "dir":
+        # a missing folder is made (so not under no_folder, which must stay missing)
+        return [("nested", "made/by/run/snaps", "ok"), ("good", "snaps", "ok"),
+                ("empty", "", "raise")]
+    if opt.kind == "infile":
+        return [("missing", "missing.toml", "raise"), ("not toml", TEXT, "raise"),
+                ("folder", ".", "raise"), ("good", SCENE, "ok")]
+    if opt.kind == "snapshot":
+        return [("missing", "nope.npz", "raise"), ("not a snapshot", TEXT, "raise"),
+                ("scene file", SCENE, "raise")]
+    if opt.kind == "intable":
+        return [("missing", "nope.csv", "raise"), ("not a table", TEXT, "raise"),
+                ("scene file", SCENE, "raise")]
+    if opt.kind == "name":
+        return [("unknown", "table_9", "raise"), ("empty", "", "raise"),
+                ("good", "table_3_1", "ok")]
+    if opt.kind in ("image",):
+        return cli_values(opt)
+    return cli_values(opt)
+
+
+def build_cases() -> list[CliCase]:
+    cases = []
+    for cmd, (pos, pos_specs, base, opts) in CLI.items():
+        argv0 = [cmd, *pos]
+        cases.append(CliCase(cmd, "", "base", tuple([*argv0, *base]), "ok"))
+        cases.append(CliCase(cmd, "--colour", "unknown option",
+                             tuple([*argv0, *base, "--colour", "1"]), "raise"))
+        rows = []
+        for i, (name, spec) in enumerate(pos_specs.items()):
+            for label, text, expect in dem_values(spec):
+                argv = [cmd, *pos[:i], text, *pos[i + 1:], *base]
+                rows.append(CliCase(cmd, name, label, tuple(argv), expect))
+        for option, opt in opts.items():
+            if opt.kind == "flag":
+                rows.append(CliCase(cmd, option, "given",
+                                    tuple([*argv0, *_with(base, option, True)]), "ok"))
+                rows.append(CliCase(cmd, option, "with a value",
+                                    tuple([*argv0, *base, f"{option}=1"]), "raise"))
+                continue
+            rows.append(CliCase(cmd, option, "no value", tuple([*argv0, *base, option]), "raise"))
+            if opt.required:
+                rows.append(CliCase(cmd, option, "left out",
+                                    tuple([*argv0, *_with(base, option, None)]), "raise"))
+            for label, text, expect in dem_values(opt):
+                rows.append(CliCase(cmd, option, label,
+                                    tuple([*argv0, *_with(base, option, text)]), expect))
+        if cmd in ONLY_BAD:
+            rows = [c for c in rows if c.expect == "raise"]
+        cases += rows
+    cases.append(CliCase("", "COMMAND", "no command", (), "raise"))
+    cases.append(CliCase("", "COMMAND", "unknown command", ("colour",), "raise"))
+    return cases
+
+
+CASES = build_cases()
+
+
+def prepare() -> None:
+    """The scratch folder's inputs: a tiny scene, a snapshot, a probe table, a text file."""
+    import pathlib
+
+    import numpy as np
+
+    import dem
+    sc = dem.Scene(n_particles=24, width=0.01, settle_time=0.02, gamma=2.5)
+    sc.to_toml(SCENE)
+    np.savez(SNAP, t=0.0, pos=np.zeros((1, 2)) + 0.005, vel=np.zeros((1, 2)), omega=np.zeros(1),
+             radius=np.full(1, 5e-4), mass=np.ones(1), floor_y=0.0)
+    # a bed resting on the floor (Gamma = 1): its floor force gives the weight
+    res = dem.Simulation(sc.replace(gamma=1.0), samples_per_cycle=20, threads=1).run(
+        1.0, progress=False)
+    res.probes.to_csv(PROBES, index=False)
+    pathlib.Path(TEXT).write_text("not a scene, a snapshot or a table [[\n")
+
+
+def run_cli(i: int) -> dict:
+    import contextlib
+    import io
+
+    from dem import cli
+    case = CASES[i]
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = cli.main(list(case.argv))
+    return {"code": code, "stderr": err.getvalue()}
+
+
+def _run(indices: list[int]) -> dict:
+    """Run the rows ``indices`` in one watched child; returns {index: result}."""
+    from test_bb_limits import run_isolated
+    prelude = (f"import importlib.util, os, sys, tempfile\n"
+               f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
+               f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
+               f"sys.path.insert(0, {str(__import__('pathlib').Path(__file__).parent)!r})\n"
+               f"spec = importlib.util.spec_from_file_location('dem_cli_catalogue', {__file__!r})\n"
+               f"mod = importlib.util.module_from_spec(spec); sys.modules['dem_cli_catalogue'] = mod\n"
+               f"spec.loader.exec_module(mod)\n"
+               f"mod.prepare()\n"
+               f"ROWS = {indices!r}\n"
+               f"def run(i):\n"
+               f"    return mod.run_cli(ROWS[i])\n")
+    # compare's base call starts a worker process (numba cache load): allow it 2 min
+    res = run_isolated(prelude, len(indices), timeout=max(TIMEOUT, 120.0))
+    return dict(zip(indices, res))
+
+
+# the default suite: the rows that must fail before any work (bad input), and the base
+# call of each command but compare (a worker process; tests/test_cli.py runs compare);
+# the rows that do real work (good values, range ends) are slow-marked
+FAST = [i for i, c in enumerate(CASES)
+        if c.expect == "raise" or (c.label == "base" and c.command not in ONLY_BAD)]
+
+
+@pytest.fixture(scope="module")
+def results():
+    res = _run(FAST)
+    print(f"\ndem command-line catalogue: {len(res)} of {len(CASES)} cases over {len(CLI)} "
+          f"commands (the rest: -m slow)")
+    return res
+
+
+def _check(case: CliCase, r: dict) -> str | None:
+    """As the bounceball rows; a positional argument may be named by its value instead."""
+    positional = case.option and not case.option.startswith("-") and case.option != "COMMAND"
+    if positional and r.get("status") == "returned" and r["code"] == 2:
+        line = r["stderr"].strip().splitlines()[-1] if r["stderr"].strip() else ""
+        value = case.argv[1] if len(case.argv) > 1 else ""
+        if case.option not in line and value and value in line:
+            return _check(CliCase(case.command, "", case.label, case.argv, case.expect), r)
+    return _check_cli(case, r)
+
+
+def _problems(results: dict, command: str) -> list[str]:
+    out = []
+    for i, r in results.items():
+        case = CASES[i]
+        if case.command != command:
+            continue
+        msg = _check(case, r)
+        if msg:
+            out.append(f"dem {' '.join(case.argv)} [{case.label}, expect {case.expect}]: {msg}")
+    return out
+
+
+@pytest.mark.parametrize("command", [*CLI, ""])
+def test_command_line_catalogue(results, command):
+    problems = _problems(results, command)
+    assert not problems, "\n".join(problems)
+
+
+@pytest.mark.slow
+def test_command_line_catalogue_rows_that_do_work():
+    """Good values and range ends (real runs, drawings, one compare)."""
+    rest = _run([i for i in range(len(CASES)) if i not in set(FAST)])
+    problems = [p for cmd in [*CLI, ""] for p in _problems(rest, cmd)]
+    assert not problems, "\n".join(problems)
+
+
+def test_every_option_has_a_row():
+    """A new command, option or positional argument of ``python -m dem`` must join."""
+    from dem import cli
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert set(sub.choices) == set(CLI), "commands without catalogue rows"
+    for cmd, p in sub.choices.items():
+        options = {max(a.option_strings, key=len) for a in p._actions
+                   if a.option_strings and not isinstance(a, argparse._HelpAction)}
+        positional = {a.dest for a in p._actions if not a.option_strings}
+        assert options == set(CLI[cmd][3]), (cmd, sorted(options ^ set(CLI[cmd][3])))
+        assert positional == set(CLI[cmd][1]), (cmd, sorted(positional ^ set(CLI[cmd][1])))
