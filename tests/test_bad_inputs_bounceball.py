@@ -27,9 +27,11 @@ No case may crash the process, hang, raise anything else (``SystemError``,
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import inspect
 import math
+import pathlib
 import re
 from dataclasses import dataclass, fields, is_dataclass
 
@@ -40,6 +42,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 import bounceball as bb
 from bounceball import hopper, units
+from bounceball import plot as bbplot
 from bounceball._checks import GAMMA_MAX, M_MAX, M_MAX_NUMERIC, MAX_FLIGHTS, TOL_MAX
 from bounceball.flight import gap_far
 
@@ -78,7 +81,24 @@ class Choice:
 
 @dataclass(frozen=True)
 class Gammas:
-    pass
+    optional: bool = False      # None is a valid value
+
+
+@dataclass(frozen=True)
+class Custom:
+    """Hand-written (label, value, expectation) rows, for parameters that are
+    not numbers (tables, Axes, colours, markers ...)."""
+    rows: tuple
+
+
+@dataclass(frozen=True)
+class Make:
+    """A value built in the child process just before the call (a fresh
+    figure, a result object): ``Make(factory)``."""
+    factory: object
+
+    def __repr__(self):
+        return f"Make({getattr(self.factory, '__name__', self.factory)})"
 
 
 @dataclass(frozen=True)
@@ -158,7 +178,8 @@ def values_for(spec, base):
                 ("strings", ["a"], "raise"), ("nan", [1.5, NAN], "raise"),
                 ("inf", [INF], "raise"), ("negative", [-1.0, 2.0], "raise"),
                 ("huge", [1e300], "raise"), ("above", [GAMMA_MAX * 2], "raise"),
-                ("bools", [True, False], "raise"), ("None", None, "raise"),
+                ("bools", [True, False], "raise"),
+                ("None", None, "either" if spec.optional else "raise"),
                 ("ragged", [[1.0], [2.0, 3.0]], "raise"), ("complex", [1 + 1j], "raise"),
                 ("dict", {"a": 1.0}, "raise"),
                 ("tuple", tuple(base), "same"), ("array", np.array(base), "same"),
@@ -174,6 +195,8 @@ def values_for(spec, base):
                 ("huge", (1.0, 1e300), "raise"), ("None", None, "either"),
                 ("array", np.array(base), "same"),
                 ("np items", (np.float64(base[0]), np.float64(base[1])), "same")]
+    elif isinstance(spec, Custom):
+        out += list(spec.rows)
     else:  # pragma: no cover
         raise TypeError(spec)
     return out
@@ -205,6 +228,128 @@ def trajectory_to_frame():
 
 def symbolic_derive():
     return bb.symbolic.derive()
+
+
+# --- bounceball.plot: every drawing call runs on a fresh figure (Agg) and
+# returns what it drew (line data, images, texts, limits), so "same" compares
+# pictures and "ok" means nothing non-finite was drawn where a number is
+def _drawn_summary(out):
+    from matplotlib.axes import Axes
+    if isinstance(out, Axes):
+        items = []
+        for ln in out.get_lines():
+            items.append(("line", np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float),
+                          ln.get_marker(), float(ln.get_markersize()), repr(ln.get_color()),
+                          ln.get_label()))
+        for im in out.get_images():
+            items.append(("image", np.asarray(im.get_array()), tuple(im.get_extent())))
+        for leg in [out.get_legend(), *[a for a in out.artists if type(a).__name__ == "Legend"]]:
+            if leg is not None:
+                items.append(("legend", tuple(t.get_text() for t in leg.get_texts())))
+        items.append(("text", out.get_xlabel(), out.get_ylabel(), out.get_title()))
+        items.append(("limits", tuple(out.get_xlim()), tuple(out.get_ylim())))
+        return items
+    if isinstance(out, pathlib.Path):
+        return (out.name, out.stat().st_size > 0)
+    return out
+
+
+def drawn(func):
+    """``func`` called on a fresh Agg figure; returns :func:`_drawn_summary` of its result."""
+    @functools.wraps(func)
+    def call(*args, **kwargs):
+        import matplotlib.pyplot as plt
+        try:
+            return _drawn_summary(func(*args, **kwargs))
+        finally:
+            plt.close("all")
+    return call
+
+
+def new_axes():
+    import matplotlib.pyplot as plt
+    return plt.subplots(figsize=(2, 1.5))[1]
+
+
+def new_figure():
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(1, 1))
+    ax.plot([0, 1], [0, 1])
+    return fig
+
+
+def scratch(name):
+    """A path in the child's scratch folder (its working directory)."""
+    def make():
+        return pathlib.Path.cwd() / name
+    make.__name__ = f"scratch({name})"
+    return make
+
+
+def small_diagram():
+    if "diagram" not in _CACHE:
+        _CACHE["diagram"] = bb.bifurcation_diagram([2.0, 2.5, 3.0], 0.5, n_transient=50,
+                                                   n_record=8)
+    return _CACHE["diagram"].copy()
+
+
+def small_lyapunov():
+    return bb.lyapunov_sweep([1.5, 2.0, 4.0], 0.0, n_transient=20, n_record=40, n_blocks=4)
+
+
+def small_trajectory():
+    return bb.trajectory(2.5, 0.5, 1.0, points_per_cycle=20)
+
+
+def small_basins():
+    if "basins" not in _CACHE:
+        _CACHE["basins"] = bbplot.basin_map(2.0, 0.5, 3, 2, n_transient=50, n_record=20)
+    return _CACHE["basins"]
+
+
+def basin_map_to_frame():
+    """``BasinMap.to_frame`` of one fixed basin map."""
+    return small_basins().to_frame()
+
+
+def hopper_curve():
+    return hopper.discharge_curve([1.5, 2.0, 2.5], 0.2)
+
+
+def _frame_rows(make_base, columns, what):
+    """Bad tables: not a table, missing a column, empty, text in a number column."""
+    def missing(col):
+        def make():
+            return make_base().drop(columns=[col])
+        make.__name__ = f"{what} without {col}"
+        return make
+
+    def emptied():
+        return make_base().iloc[:0]
+
+    def words():
+        df = make_base()
+        df[columns[0]] = "abc"
+        return df
+    rows = [("base table", Make(make_base), "same"), ("None", None, "raise"),
+            ("str", "table", "raise"), ("int", 3, "raise"), ("dict", {"a": 1}, "raise"),
+            ("list", [1.0, 2.0], "raise"), ("empty", Make(emptied), "raise"),
+            ("text column", Make(words), "raise")]
+    rows += [(f"no {c}", Make(missing(c)), "raise") for c in columns]
+    return Custom(tuple(rows))
+
+
+AXES = Custom((("None", None, "ok"), ("axes", Make(new_axes), "ok"), ("str", "ax", "raise"),
+               ("int", 1, "raise"), ("figure", Make(new_figure), "raise")))
+AXES_REQUIRED = Custom((("axes", Make(new_axes), "ok"), ("None", None, "raise"),
+                        ("str", "ax", "raise"), ("figure", Make(new_figure), "raise")))
+COLOR = Custom((("name", "red", "ok"), ("cycle", "C2", "ok"), ("rgb", (0.1, 0.2, 0.3), "ok"),
+                ("grey", "0.5", "ok"), ("unknown", "colour", "raise"), ("int", 5, "raise"),
+                ("nan", NAN, "raise"), ("short tuple", (0.1, 0.2), "raise"),
+                ("out of range", (2.0, 0.0, 0.0), "raise"), ("dict", {"a": 1}, "raise")))
+TEXT = Custom((("text", "a label", "ok"), ("empty", "", "ok"), ("int", 3, "raise"),
+               ("nan", NAN, "raise"), ("list", ["a"], "raise"), ("None", None, "raise")))
+TEXT_OPTIONAL = Custom(TEXT.rows[:-1] + (("None", None, "ok"),))
 
 
 @dataclass(frozen=True)
@@ -338,6 +483,94 @@ ENTRIES = [
     Entry("LyapunovExponent.positive", lyapunov_positive, dict(z=3.0),
           dict(z=Real(0.0, 100.0))),
     Entry("Trajectory.to_frame", trajectory_to_frame, {}, {}),
+    # bounceball.plot
+    Entry("plot.save_figure", drawn(bbplot.save_figure),
+          dict(fig=Make(new_figure), path=Make(scratch("f.png")), dpi=50.0),
+          dict(fig=Custom((("figure", Make(new_figure), "ok"), ("None", None, "raise"),
+                           ("str", "fig", "raise"), ("axes", Make(new_axes), "raise"))),
+               path=Custom((("png", Make(scratch("f.png")), "ok"), ("pdf", "f.pdf", "ok"),
+                            ("svg", "f.svg", "ok"), ("str", "f.png", "same"),
+                            ("no folder", "/no/such/folder/f.png", "raise"),
+                            ("suffix", "f.xyz", "raise"), ("no suffix", "f", "raise"),
+                            ("int", 5, "raise"), ("None", None, "raise"),
+                            ("list", ["f.png"], "raise"))),
+               dpi=Real(0.0, 2400.0, low_open=True, optional=True))),
+    Entry("plot.threshold_marks", bbplot.threshold_marks,
+          dict(restitution=0.0, gamma_max=8.0, gamma_min=1.0),
+          dict(restitution=E, gamma_max=GAMMA,
+               gamma_min=Real(0.0, GAMMA_MAX))),
+    Entry("plot.mark_thresholds", drawn(bbplot.mark_thresholds),
+          dict(ax=Make(new_axes), marks={"a": 0.3, "b": (0.6, "second")}, legend=True,
+               top_labels=True, colors=None, legend_kw=None),
+          dict(ax=AXES_REQUIRED,
+               marks=Custom((("dict", {"a": 0.5}, "ok"), ("empty", {}, "ok"),
+                             ("described", {"a": (0.5, "text")}, "ok"),
+                             ("nan", {"a": NAN}, "raise"), ("inf", {"a": INF}, "raise"),
+                             ("text value", {"a": "x"}, "raise"), ("bool", {"a": True}, "raise"),
+                             ("long tuple", {"a": (0.5, "t", 3)}, "raise"),
+                             ("list", [0.5], "raise"), ("None", None, "raise"),
+                             ("str", "a", "raise"))),
+               legend=Bool(), top_labels=Bool(),
+               colors=Custom((("None", None, "ok"), ("list", ["r", "b"], "ok"),
+                              ("short", ["r"], "raise"), ("unknown", ["colour", "r"], "raise"),
+                              ("str", "rb", "raise"), ("int", 3, "raise"))),
+               legend_kw=Custom((("None", None, "ok"), ("empty", {}, "ok"),
+                                 ("fontsize", {"fontsize": 9}, "ok"),
+                                 ("unknown key", {"colour": 1}, "raise"),
+                                 ("str", "x", "raise"), ("list", [1], "raise"))))),
+    Entry("plot.plot_bifurcation", drawn(bbplot.plot_bifurcation),
+          dict(diagram=Make(small_diagram), ax=None, thresholds="auto", hue=None, color="k",
+               marker=",", markersize=1.0, label=None),
+          dict(diagram=_frame_rows(small_diagram, ("gamma", "value"), "diagram"), ax=AXES,
+               thresholds=Custom((("auto", "auto", "ok"), ("None", None, "ok"), ("empty", {}, "ok"),
+                                  ("dict", {"x": 2.2}, "ok"), ("unknown", "colour", "raise"),
+                                  ("int", 5, "raise"), ("nan", {"x": NAN}, "raise"),
+                                  ("list", [2.2], "raise"))),
+               hue=Custom((("None", None, "ok"), ("column", "quantity", "ok"),
+                           ("unknown", "colour", "raise"), ("int", 5, "raise"),
+                           ("list", ["gamma"], "raise"))),
+               color=COLOR,
+               marker=Custom(((",", ",", "ok"), ("dot", ".", "ok"), ("circle", "o", "ok"),
+                              ("unknown", "colour", "raise"), ("None", None, "raise"),
+                              ("nan", NAN, "raise"), ("list", ["o"], "raise"))),
+               markersize=Real(0.0, 1000.0), label=TEXT_OPTIONAL)),
+    Entry("plot.plot_lyapunov", drawn(bbplot.plot_lyapunov),
+          dict(lyapunov=Make(small_lyapunov), ax=None, color="C3"),
+          dict(lyapunov=_frame_rows(small_lyapunov, ("gamma", "lyapunov"), "lyapunov"), ax=AXES,
+               color=COLOR)),
+    Entry("plot.plot_trajectory", drawn(bbplot.plot_trajectory),
+          dict(trajectory=Make(small_trajectory), ax=None, ball_label="ball", plate_label="plate",
+               color="C3"),
+          dict(trajectory=Custom(_frame_rows(lambda: small_trajectory().to_frame(),
+                                             ("phase", "ball", "plate"), "trajectory").rows
+                                 + (("Trajectory", Make(small_trajectory), "same"),)),
+               ax=AXES, ball_label=TEXT, plate_label=TEXT, color=COLOR)),
+    Entry("plot.basin_map", bbplot.basin_map,
+          dict(gamma=2.0, restitution=0.5, n_phase=3, n_velocity=2, max_relative_velocity=4.0,
+               jitter=True, seed=0),
+          dict(gamma=GAMMA, restitution=E, n_phase=Int(2, 1024), n_velocity=Int(2, 1024),
+               max_relative_velocity=Real(0.0, 1e6, low_open=True, optional=True),
+               jitter=Bool(), seed=Int(0))),
+    Entry("plot.plot_basins", drawn(bbplot.plot_basins),
+          dict(basins=Make(small_basins), ax=None, fixed_points=True, cmap="tab10"),
+          dict(basins=Custom((("BasinMap", Make(small_basins), "same"), ("None", None, "raise"),
+                              ("frame", Make(basin_map_to_frame), "raise"),
+                              ("str", "basins", "raise"))),
+               ax=AXES, fixed_points=Bool(),
+               cmap=Custom((("tab10", "tab10", "ok"), ("viridis", "viridis", "ok"),
+                            ("unknown", "colour", "raise"), ("int", 5, "raise"),
+                            ("None", None, "raise"), ("list", ["r"], "raise"))))),
+    Entry("plot.plot_hopper", drawn(bbplot.plot_hopper),
+          dict(dphi=(0.05, 0.2), gammas=[1.0, 1.5, 2.0, 2.5], ax=None),
+          dict(dphi=Custom((("one", 0.2, "ok"), ("list", [0.05, 0.2], "same"),
+                            ("array", np.array([0.05, 0.2]), "same"),
+                            ("curve", Make(hopper_curve), "ok"), ("empty", (), "raise"),
+                            ("nan", NAN, "raise"), ("zero", 0.0, "raise"),
+                            ("negative", (-0.1,), "raise"), ("2 pi", TWO_PI, "raise"),
+                            ("str", "0.2", "raise"), ("None", None, "raise"),
+                            ("bool", True, "raise"), ("inf in list", (0.1, INF), "raise"))),
+               gammas=Gammas(optional=True), ax=AXES)),
+    Entry("BasinMap.to_frame", basin_map_to_frame, {}, {}),
 ]
 BY_NAME = {e.name: e for e in ENTRIES}
 
@@ -430,6 +663,7 @@ def run_case(i: int) -> dict:
     kwargs = dict(entry.kwargs)
     if case.param is not None:
         kwargs[case.param] = case.value
+    kwargs = {k: (v.factory() if isinstance(v, Make) else v) for k, v in kwargs.items()}
     out = entry.func(**kwargs)
     return {"has_nan": _has_nan(out), "digest": _digest(out)}
 
@@ -439,7 +673,9 @@ def run_case(i: int) -> dict:
 @pytest.fixture(scope="module")
 def results():
     from test_bb_limits import run_isolated
-    prelude = (f"import importlib.util, sys\n"
+    prelude = (f"import importlib.util, os, sys, tempfile\n"
+               f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
+               f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
                f"spec = importlib.util.spec_from_file_location('catalogue', {__file__!r})\n"
                f"mod = importlib.util.module_from_spec(spec); sys.modules['catalogue'] = mod\n"
                f"spec.loader.exec_module(mod)\n"
@@ -515,6 +751,9 @@ def test_every_entry_point_has_a_row():
                   if inspect.isfunction(f) and not m.startswith("_")}
     names |= {f"Trajectory.{m}" for m, f in vars(bb.orbit.__globals__["Trajectory"]).items()
               if inspect.isfunction(f) and not m.startswith("_")}
+    names |= {f"plot.{n}" for n in bbplot.__all__ if inspect.isfunction(getattr(bbplot, n))}
+    names |= {f"BasinMap.{m}" for m, f in vars(bbplot.BasinMap).items()
+              if inspect.isfunction(f) and not m.startswith("_")}
     missing = names - set(BY_NAME)
     assert not missing, f"entry points without a catalogue row: {sorted(missing)}"
 
@@ -572,3 +811,236 @@ def test_orbit_arguments_either_work_or_name_the_parameter(gamma, e, n):
         return
     assert np.isfinite(df.select_dtypes("number").to_numpy()).all()
     assert len(df) <= n
+
+
+# --- the command line: every option of every command ------------------------------
+# Each row runs ``python -m bounceball`` in process (in the watched child, in a
+# scratch folder) with the base arguments of one command and one option
+# changed. Bad input must end with exit code 2 and one line on stderr that
+# names the option, with no traceback; "ok" must exit 0; "either" may do both.
+
+@dataclass(frozen=True)
+class Opt:
+    kind: str                   # number count gammas list choice flag image csv
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    required: bool = False
+    try_high: bool = True       # run the upper end itself (False where that is a long job)
+    choices: tuple = ()         # the valid values of a choice ("either": some need other options)
+
+
+E_OPT = Opt("number", 0.0, 1.0, required=True)
+GAMMA_OPT = Opt("number", 0.0, required=True)
+CLI = {
+    "diagram": (["--restitution", "0.5", "--gamma", "2:3:3", "--transient", "5", "--record", "5",
+                 "--min-flight-time", "0", "--csv", "d.csv"],     # images only in --output rows
+                {"--restitution": E_OPT, "--gamma": Opt("gammas", required=True),
+                 "--quantity": Opt("choice", choices=("impact_phase", "separation")),
+                 "--mode": Opt("choice", choices=("continuation", "multistart")),
+                 "--start": Opt("choice", choices=("fixed-point",)),
+                 "--starts": Opt("count", 1, 1000), "--seed": Opt("count", 0),
+                 "--transient": Opt("count", 0, MAX_FLIGHTS),
+                 "--record": Opt("count", 1, MAX_FLIGHTS), "--min-flight-time": Opt("number", 0.0),
+                 "--no-thresholds": Opt("flag"), "--output": Opt("image"), "--csv": Opt("csv")}),
+    "thresholds": (["--restitution", "0.5", "--m", "2"],
+                   {"--restitution": E_OPT, "--m": Opt("count", 1)}),
+    "attractors": (["--gamma", "2", "--restitution", "0.25", "--starts", "3", "--seed", "0"],
+                   {"--gamma": GAMMA_OPT, "--restitution": E_OPT, "--starts": Opt("count", 1, 100_000),
+                    "--seed": Opt("count", 0)}),
+    "basins": (["--gamma", "2", "--restitution", "0.25", "--n-phase", "2", "--n-velocity", "2",
+                "--seed", "0", "--csv", "b.csv"],
+               {"--gamma": GAMMA_OPT, "--restitution": E_OPT, "--n-phase": Opt("count", 2),
+                "--n-velocity": Opt("count", 2), "--seed": Opt("count", 0),
+                "--output": Opt("image"), "--csv": Opt("csv")}),
+    "trajectory": (["--gamma", "2.5", "--restitution", "0.25", "--cycles", "1", "--skip", "0",
+                    "--phase0", "0", "--velocity0", "3", "-o", "t.png"],
+                   {"--gamma": GAMMA_OPT, "--restitution": E_OPT,
+                    "--cycles": Opt("number", 0.0, 50_000.0, low_open=True, try_high=False),
+                    "--skip": Opt("number", 0.0, 1e6, try_high=False),
+                    "--phase0": Opt("number"), "--velocity0": Opt("number"),
+                    "--output": Opt("image", required=True)}),
+    "hopper": (["--dphi", "0.2", "--gamma-max", "3", "-o", "h.png"],
+               {"--dphi": Opt("list", 0.0, low_open=True),
+                "--gamma-max": Opt("number", 0.0, 1e6, low_open=True),
+                "--output": Opt("image", required=True)}),
+}
+
+
+def cli_values(opt: Opt):
+    """(label, text, expectation) for one option."""
+    out = [("empty", "", "raise")]
+    if opt.kind == "number":
+        out += [("word", "abc", "raise"), ("nan", "nan", "raise"), ("inf", "inf", "raise"),
+                ("-inf", "-inf", "raise"), ("overflow", "1e400", "raise"),
+                ("two", "1,2", "raise")]
+        if opt.low is not None:
+            out += [("below", repr(opt.low - 1.0), "raise"),
+                    ("low", repr(opt.low), "raise" if opt.low_open else "either")]
+        else:
+            out.append(("-huge", "-1e300", "either"))
+        if opt.high is not None:
+            out += [("above", repr(opt.high + 1.0), "raise"), ("huge", "1e300", "raise")]
+            if opt.try_high:
+                out.append(("high", repr(opt.high), "either"))
+        else:
+            out.append(("huge", "1e300", "either"))
+    elif opt.kind == "count":
+        out += [("word", "abc", "raise"), ("float", "1.5", "raise"), ("exp", "1e3", "raise"),
+                ("nan", "nan", "raise"), ("below", str(int(opt.low) - 1), "raise"),
+                ("very negative", "-" + "9" * 30, "raise"), ("low", str(int(opt.low)), "either")]
+        if opt.high is not None:     # the upper end itself would be a long job: not run
+            out += [("above", str(int(opt.high) + 1), "raise"), ("huge", "9" * 30, "raise")]
+        else:
+            out.append(("huge", "9" * 30, "either"))
+    elif opt.kind == "gammas":
+        out += [("reversed", "3:2:3", "raise"), ("two parts", "2:3", "raise"),
+                ("zero count", "2:3:0", "raise"), ("huge count", "2:3:1000000000", "raise"),
+                ("words", "a,b", "raise"), ("negative", "-1,2", "raise"), ("nan", "nan", "raise"),
+                ("inf", "2:inf:3", "raise"), ("huge", "1e300", "raise"), ("above", "2e6", "raise"),
+                ("list", "2,2.5", "ok"), ("one", "2", "ok")]
+    elif opt.kind == "list":
+        out += [("word", "a", "raise"), ("zero", "0", "raise"), ("negative", "-1", "raise"),
+                ("one bad", "0.2,x", "raise"), ("nan", "nan", "raise"), ("inf", "inf", "raise"),
+                ("above 2 pi", "7", "raise"), ("commas", ",", "raise"), ("two", "0.1,0.3", "ok")]
+    elif opt.kind == "choice":
+        out += [("unknown", "colour", "raise"), ("case", "COLOUR", "raise")]
+        out += [(f"={c}", c, "either") for c in opt.choices]
+    elif opt.kind == "flag":
+        out = []                # no value: only "given" and "unknown value" rows below
+    elif opt.kind in ("image", "csv"):
+        good = "x.png" if opt.kind == "image" else "x.csv"
+        out += [("suffix", "x.jpg" if opt.kind == "image" else "x.txt", "raise"),
+                ("no suffix", "x", "raise"), ("no folder", f"/no/such/dir/{good}", "raise"),
+                ("good", good, "ok")]
+        if opt.kind == "image":
+            out += [("pdf", "x.pdf", "ok"), ("svg", "x.svg", "ok")]
+    else:  # pragma: no cover
+        raise TypeError(opt)
+    return out
+
+
+@dataclass(frozen=True)
+class CliCase:
+    command: str
+    option: str
+    label: str
+    argv: tuple
+    expect: str
+
+
+def _with(base: list, option: str, value) -> list:
+    """``base`` with ``option`` set to ``value`` (None: left out); -o is --output."""
+    argv, i = [], 0
+    while i < len(base):
+        name = "--output" if base[i] == "-o" else base[i]
+        if name == option:
+            i += 2
+            continue
+        argv.append(base[i])
+        i += 1
+    if value is not None:
+        argv += [option] if value is True else [option, value]
+    return argv
+
+
+def build_cli_cases() -> list[CliCase]:
+    cases = []
+    for cmd, (base, opts) in CLI.items():
+        cases.append(CliCase(cmd, "", "base", tuple([cmd, *base]), "ok"))
+        cases.append(CliCase(cmd, "--colour", "unknown option", tuple([cmd, *base, "--colour", "1"]),
+                             "raise"))
+        for option, opt in opts.items():
+            if opt.kind == "flag":
+                cases.append(CliCase(cmd, option, "given", tuple([cmd, *_with(base, option, True)]),
+                                     "ok"))
+                cases.append(CliCase(cmd, option, "with a value",
+                                     tuple([cmd, *base, f"{option}=1"]), "raise"))
+                continue
+            cases.append(CliCase(cmd, option, "no value", tuple([cmd, *base, option]), "raise"))
+            if opt.required:
+                cases.append(CliCase(cmd, option, "left out",
+                                     tuple([cmd, *_with(base, option, None)]), "raise"))
+            for label, text, expect in cli_values(opt):
+                cases.append(CliCase(cmd, option, label, tuple([cmd, *_with(base, option, text)]),
+                                     expect))
+    cases.append(CliCase("", "COMMAND", "no command", (), "raise"))
+    cases.append(CliCase("", "COMMAND", "unknown command", ("colour",), "raise"))
+    return cases
+
+
+CLI_CASES = build_cli_cases()
+
+
+def run_cli(i: int) -> dict:
+    import contextlib
+    import io
+
+    from bounceball import cli
+    case = CLI_CASES[i]
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = cli.main(list(case.argv))
+    return {"code": code, "stderr": err.getvalue(), "stdout_lines": len(out.getvalue().splitlines())}
+
+
+@pytest.fixture(scope="module")
+def cli_results():
+    from test_bb_limits import run_isolated
+    prelude = (f"import importlib.util, os, sys, tempfile\n"
+               f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
+               f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
+               f"spec = importlib.util.spec_from_file_location('catalogue', {__file__!r})\n"
+               f"mod = importlib.util.module_from_spec(spec); sys.modules['catalogue'] = mod\n"
+               f"spec.loader.exec_module(mod)\n"
+               f"run = mod.run_cli\n")
+    res = run_isolated(prelude, len(CLI_CASES), timeout=TIMEOUT)
+    print(f"\nbounceball command-line catalogue: {len(CLI_CASES)} cases over {len(CLI)} commands")
+    return res
+
+
+def _check_cli(case: CliCase, r: dict) -> str | None:
+    if r["status"] != "returned":
+        return f"{r['status']}: {r.get('type', '')} {r.get('message', '')}".strip()
+    code, err = r["code"], r["stderr"]
+    if "Traceback" in err:
+        return f"traceback on stderr: {err[-300:]}"
+    if case.expect == "ok" or (case.expect == "either" and code == 0):
+        return None if code == 0 else f"exit {code}: {err.strip()}"
+    if code != 2:
+        return f"exit {code} instead of 2: {err.strip()[:300]}"
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    if len(lines) != 1:
+        return f"{len(lines)} lines on stderr instead of one: {err[:300]}"
+    if case.option and case.option not in lines[0]:
+        return f"message does not name {case.option}: {lines[0]}"
+    return None
+
+
+@pytest.mark.parametrize("command", [*CLI, ""])
+def test_command_line_catalogue(cli_results, command):
+    problems = []
+    for i, case in enumerate(CLI_CASES):
+        if case.command != command:
+            continue
+        msg = _check_cli(case, cli_results[i])
+        if msg:
+            problems.append(f"bounceball {' '.join(case.argv)} [{case.label}, expect "
+                            f"{case.expect}]: {msg}")
+    assert not problems, "\n".join(problems)
+
+
+def test_every_option_has_a_row():
+    """A new command or option of ``python -m bounceball`` must join the catalogue."""
+    import argparse
+
+    from bounceball import cli
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert set(sub.choices) == set(CLI), "commands without catalogue rows"
+    for cmd, p in sub.choices.items():
+        options = {max(a.option_strings, key=len) for a in p._actions
+                   if a.option_strings and not isinstance(a, argparse._HelpAction)}
+        assert options == set(CLI[cmd][1]), (cmd, sorted(options ^ set(CLI[cmd][1])))
+        required = {max(a.option_strings, key=len) for a in p._actions if a.required}
+        assert required <= {o for o, spec in CLI[cmd][1].items() if spec.required}, cmd

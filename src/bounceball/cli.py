@@ -11,125 +11,30 @@ basins       basin map of the coexisting attractors over the take-off state
 trajectory   ball and plate heights over a few cycles
 hopper       vibrated-hopper discharge D/D0 against Gamma (8.5)-(8.6)
 
-Exit codes: 0 success, 2 bad input (one line on stderr naming the parameter).
+Exit codes: 0 success, 2 bad input (one line on stderr naming the option), 1 a
+failed write (e.g. a full disk), 130 interrupted.
 """
 from __future__ import annotations
 
 import argparse
-import math
-import pathlib
 import sys
-import textwrap
+
+from ._checks import GAMMA_MAX, MAX_FLIGHTS
+from ._cli import (Parser as _Parser, UsageError, check_output, count as _count, doc as _doc,
+                   gammas as _gammas, number as _number, number_list as _list, run_main,
+                   use_agg as _plt)
 
 __all__ = ["main", "build_parser"]
 
 PROG = "bounceball"
 
 
-class UsageError(Exception):
-    """Bad input found by the command line itself (exit code 2)."""
+def _image(path: str | None, what: str = "--output"):
+    return None if path is None else check_output(path, (".png", ".pdf", ".svg"), what)
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):
-        raise UsageError(f"{message} (see '{self.prog} --help')")
-
-
-def _doc(*paragraphs: str) -> str:
-    return "\n\n".join(textwrap.fill(p, 78) for p in paragraphs)
-
-
-def _number(low=None, high=None, low_open=False):
-    lo_b, hi_b = ("(" if low_open else "["), "]"
-    rng = f"{lo_b}{'-inf' if low is None else low}, {'inf' if high is None else high}{hi_b}"
-
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be a number in {rng}, got {text!r}") from None
-        bad = (not math.isfinite(v) or (low is not None and (v < low or (low_open and v == low)))
-               or (high is not None and v > high))
-        if bad:
-            raise argparse.ArgumentTypeError(f"must be a number in {rng}, got {text!r}")
-        return v
-    parse.__name__ = "number"
-    return parse
-
-
-def _count(low):
-    def parse(text):
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
-        if v < low:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
-        return v
-    parse.__name__ = "integer"
-    return parse
-
-
-def _list(parse_one):
-    def parse(text):
-        vals = [parse_one(x) for x in text.split(",") if x.strip()]
-        if not vals:
-            raise argparse.ArgumentTypeError(f"must be a comma list of numbers, got {text!r}")
-        return vals
-    parse.__name__ = "list"
-    return parse
-
-
-def _gammas(text: str):
-    """``start:stop:count`` (evenly spaced, ends included) or ``1.5,2,3``."""
-    import numpy as np
-    try:
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) != 3:
-                raise ValueError
-            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if n < 1 or not (math.isfinite(a) and math.isfinite(b)) or b < a:
-                raise ValueError
-            vals = np.linspace(a, b, n)
-        else:
-            vals = np.array([float(x) for x in text.split(",") if x.strip()])
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"must be start:stop:count (e.g. 1:5:1000, stop >= start, count >= 1) or a comma "
-            f"list (e.g. 1.5,2,3), got {text!r}") from None
-    if vals.size == 0 or not np.all(np.isfinite(vals)) or np.any(vals < 0):
-        raise argparse.ArgumentTypeError(f"values must be finite and >= 0, got {text!r}")
-    return vals
-
-
-def _image(path: str | None, what: str = "--output") -> pathlib.Path | None:
-    if path is None:
-        return None
-    p = pathlib.Path(path)
-    if p.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise UsageError(f"{what} must end in .png, .pdf or .svg, got {p.name!r}")
-    if not p.parent.exists():
-        raise UsageError(f"{what}: folder {p.parent} does not exist")
-    return p
-
-
-def _table(path: str | None, what: str = "--csv") -> pathlib.Path | None:
-    if path is None:
-        return None
-    p = pathlib.Path(path)
-    if p.suffix.lower() != ".csv":
-        raise UsageError(f"{what} must end in .csv, got {p.name!r}")
-    if not p.parent.exists():
-        raise UsageError(f"{what}: folder {p.parent} does not exist")
-    return p
-
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+def _table(path: str | None, what: str = "--csv"):
+    return None if path is None else check_output(path, (".csv",), what)
 
 
 def _save(ax, out):
@@ -145,19 +50,38 @@ def cmd_diagram(args) -> int:
     if out is None and csv is None:
         raise UsageError("give -o/--output IMAGE and/or --csv TABLE")
     from .bifurcation import bifurcation_diagram
-    d = bifurcation_diagram(args.gamma, args.restitution, args.quantity,
+    phase0, velocity0, start = 0.0, None, "rest"
+    if args.start == "fixed-point":
+        from .fixed_points import fixed_points, thresholds
+        g0 = float(min(args.gamma))
+        fp = fixed_points(g0, args.restitution)
+        fp = fp[fp["stable"] & fp["physical"]]
+        if fp.empty:
+            g1, g1p = thresholds(args.restitution)
+            raise UsageError(f"--start fixed-point: the first Gamma {g0:g} has no stable "
+                             f"period-1 fixed point (it needs Gamma_1 = {g1:.4g} <= Gamma "
+                             f"<= Gamma'_1 = {g1p:.4g} for e = {args.restitution:g})")
+        phase0, velocity0 = float(fp["phase"].iloc[0]), float(fp["velocity"].iloc[0])
+        start = f"the period-1 fixed point at Γ = {g0:g}"
+    d = bifurcation_diagram(args.gamma, args.restitution, args.quantity, mode=args.mode,
                             n_transient=args.transient, n_record=args.record,
-                            min_flight_time=args.min_flight_time)
+                            phase0=phase0, velocity0=velocity0, n_starts=args.starts,
+                            seed=args.seed, min_flight_time=args.min_flight_time)
+    if d.empty:
+        raise UsageError(f"--min-flight-time {args.min_flight_time:g} leaves out every recorded "
+                         f"flight: nothing to write")
     if csv is not None:
         d.to_csv(csv, index=False)
         print(f"{PROG}: wrote {csv} ({len(d)} rows)", file=sys.stderr)
     if out is not None:
         _plt()
         from .plot import plot_bifurcation
-        ax = plot_bifurcation(d, thresholds=None if args.no_thresholds else "auto")
+        hue = {"continuation": "sweep", "multistart": "start"}.get(args.mode)
+        ax = plot_bifurcation(d, thresholds=None if args.no_thresholds else "auto", hue=hue)
         ax.figure.set_size_inches(7.5, 4.0)
-        ax.set_title(f"{args.quantity.replace('_', ' ')} on the attractor from "
-                     f"{'rest' if args.velocity0 is None else 'the given start'}, "
+        how = {"restart": "each Γ from", "continuation": "continued up and down from",
+               "multistart": f"each Γ from {args.starts} starts, the first"}[args.mode]
+        ax.set_title(f"{args.quantity.replace('_', ' ')} on the attractor: {how} {start}, "
                      f"e = {args.restitution:g}", fontsize=9)
         _save(ax, out)
     return 0
@@ -255,25 +179,41 @@ def build_parser() -> argparse.ArgumentParser:
                            "one start (default: at rest on the plate at phase 0) after "
                            "--transient flights; the thresholds Gamma_m, Gamma'_m (4.12)-(4.13) "
                            "are marked along the top."),
-                       epilog="example: bounceball diagram --restitution 0.5 --gamma 1:5:1000 "
-                              "--quantity impact_phase -o diagram.png --csv diagram.csv")
+                       epilog="examples:\n"
+                              "  bounceball diagram --restitution 0.5 --gamma 1:5:1000 "
+                              "--quantity impact_phase -o diagram.png --csv diagram.csv\n"
+                              "  bounceball diagram --restitution 0.5 --gamma 1.1:5:1000 "
+                              "--mode continuation --start fixed-point -o doubling.png")
     p.add_argument("--restitution", required=True, **e_opt)
     p.add_argument("--gamma", required=True, type=_gammas, metavar="GAMMAS",
                    help="Gamma values: start:stop:count (e.g. 1:5:1000) or a comma list")
     p.add_argument("--quantity", default="flight_time",
                    choices=["flight_time", "impact_phase", "separation", "impact_velocity"],
                    help="what to record per flight (default flight_time, in T)")
-    p.add_argument("--transient", type=_count(0), default=500, metavar="N",
+    p.add_argument("--transient", type=_count(0, MAX_FLIGHTS), default=500, metavar="N",
                    help="flights discarded per Gamma (default 500)")
-    p.add_argument("--record", type=_count(1), default=200, metavar="N",
+    p.add_argument("--record", type=_count(1, MAX_FLIGHTS), default=200, metavar="N",
                    help="flights recorded per Gamma (default 200)")
     p.add_argument("--min-flight-time", type=_number(0.0), default=0.0, metavar="T",
                    help="leave out flights shorter than this many T, e.g. 0.01 for "
                         "chattering bounces (default 0)")
+    p.add_argument("--mode", default="restart", choices=["restart", "continuation", "multistart"],
+                   help="restart: every Gamma from the start (default); continuation: each "
+                        "Gamma from where the previous one ended, sweeping up then down "
+                        "(hysteresis shows where the sweeps differ); multistart: every Gamma "
+                        "from --starts starts (the first is the start, the others random)")
+    p.add_argument("--start", default="rest", choices=["rest", "fixed-point"],
+                   help="rest: at rest on the plate at phase 0 (default); fixed-point: on the "
+                        "stable period-1 fixed point (4.10)-(4.11) of the first Gamma, which "
+                        "must lie in [Gamma_1, Gamma'_1]")
+    p.add_argument("--starts", type=_count(1, 1000), default=8, metavar="N",
+                   help="starts per Gamma with --mode multistart (default 8)")
+    p.add_argument("--seed", type=_count(0), default=0,
+                   help="seed of the random starts of --mode multistart (default 0)")
     p.add_argument("--no-thresholds", action="store_true", help="do not mark the thresholds")
     p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
     p.add_argument("--csv", metavar="TABLE", help="tidy table gamma,flight,quantity,value (.csv)")
-    p.set_defaults(func=cmd_diagram, velocity0=None)
+    p.set_defaults(func=cmd_diagram)
 
     p = sub.add_parser("thresholds", formatter_class=fmt, help="Gamma_m and Gamma'_m",
                        description=_doc("Print Gamma_m (the period-m fixed point appears) and "
@@ -296,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
                               "--starts 500 --seed 1")
     p.add_argument("--gamma", required=True, **gamma_opt)
     p.add_argument("--restitution", required=True, **e_opt)
-    p.add_argument("--starts", type=_count(1), default=200, help="random starts (default 200)")
+    p.add_argument("--starts", type=_count(1, 100_000), default=200, help="random starts (default 200)")
     p.add_argument("--seed", type=_count(0), default=0, help="random seed (default 0)")
     p.set_defaults(func=cmd_attractors)
 
@@ -325,9 +265,10 @@ def build_parser() -> argparse.ArgumentParser:
                               "--cycles 4 --skip 200 -o trajectory.png")
     p.add_argument("--gamma", required=True, **gamma_opt)
     p.add_argument("--restitution", required=True, **e_opt)
-    p.add_argument("--cycles", type=_number(0.0, low_open=True), default=4.0,
-                   help="cycles drawn (default 4)")
-    p.add_argument("--skip", type=_number(0.0), default=0.0, help="cycles skipped first (default 0)")
+    p.add_argument("--cycles", type=_number(0.0, 50_000.0, low_open=True), default=4.0,
+                   help="cycles drawn, at most 50000 (default 4)")
+    p.add_argument("--skip", type=_number(0.0, 1e6), default=0.0,
+                   help="cycles skipped first, at most 1e6 (default 0)")
     p.add_argument("--phase0", type=_number(), default=0.0, help="start phase [rad] (default 0)")
     p.add_argument("--velocity0", type=_number(), default=None,
                    help="absolute take-off velocity at phase0 (default: at rest on the plate)")
@@ -341,7 +282,7 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example: bounceball hopper --dphi 0.05,0.2,0.5 -o hopper.png")
     p.add_argument("--dphi", type=_list(_number(0.0, low_open=True)), default=[0.05, 0.2, 0.5, 1.0],
                    metavar="D1,D2,..", help="impact durations w dt > 0 (default 0.05,0.2,0.5,1)")
-    p.add_argument("--gamma-max", type=_number(0.0, low_open=True), default=3.2,
+    p.add_argument("--gamma-max", type=_number(0.0, GAMMA_MAX, low_open=True), default=3.2,
                    help="largest Gamma (default 3.2)")
     p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
     p.set_defaults(func=cmd_hopper)
@@ -349,20 +290,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Run the command line; returns the exit code (0 ok, 2 bad input)."""
-    parser = build_parser()
-    cmd = "?"
-    try:
-        args = parser.parse_args(argv)
-        cmd = args.command
-        return int(args.func(args) or 0)
-    except UsageError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except ValueError as exc:                    # the library's bad-input errors
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        print(f"{PROG} {cmd}: error: {msg}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG} {cmd}: interrupted", file=sys.stderr)
-        return 130
+    """Run the command line; returns the exit code (0 ok, 2 bad input, 1 a
+    failed write, 130 interrupted)."""
+    return run_main(build_parser(), PROG, argv)

@@ -20,67 +20,20 @@ import math
 import pathlib
 import re
 import sys
-import textwrap
 from typing import Any
+
+from bounceball._cli import (Parser as _Parser, UsageError, check_output as _check_output,
+                             count as _count, doc as _doc, gammas as parse_gammas,
+                             number, run_main, use_agg as _matplotlib)
 
 __all__ = ["main", "build_parser"]
 
 PROG = "dem"
 
 
-class UsageError(Exception):
-    """Bad input found by the command line itself (exit code 2)."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line error (no usage dump) and exit code 2."""
-
-    def error(self, message):
-        raise UsageError(f"{message} (see '{self.prog} --help')")
-
-
-def _doc(*paragraphs: str) -> str:
-    return "\n\n".join(textwrap.fill(p, 78) for p in paragraphs)
-
-
 # ---------------------------------------------------------------- value parsers
-def _positive(name):
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
-        if not (math.isfinite(v) and v > 0):
-            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
-        return v
-    parse.__name__ = name
-    return parse
-
-
-def _unit(name):
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            v = math.nan
-        if not (0.0 <= v <= 1.0):
-            raise argparse.ArgumentTypeError(f"must be a number in [0, 1], got {text!r}")
-        return v
-    parse.__name__ = name
-    return parse
-
-
-def _count(low):
-    def parse(text):
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
-        if v < low:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
-        return v
-    parse.__name__ = "integer"
-    return parse
+_POSITIVE = number(0.0, low_open=True)
+_CYCLES = number(0.0, 1e6, low_open=True)     # drive cycles of one run (1e6 cycles: days)
 
 
 _PHASE = re.compile(r"^\s*([0-9.eE+-]*)\s*\*?\s*(pi|π)?\s*(?:/\s*([0-9.eE+]+))?\s*$")
@@ -104,30 +57,6 @@ def parse_phase(text: str) -> float:
 
 def parse_phases(text: str) -> list[float]:
     return [parse_phase(p) for p in text.split(",") if p.strip()]
-
-
-def parse_gammas(text: str):
-    """Gamma values: ``start:stop:count`` (evenly spaced, both ends included)
-    or a comma list ``1.5,2,3``."""
-    import numpy as np
-    try:
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) != 3:
-                raise ValueError
-            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if n < 1 or not (math.isfinite(a) and math.isfinite(b)) or b < a:
-                raise ValueError
-            vals = np.linspace(a, b, n)
-        else:
-            vals = np.array([float(x) for x in text.split(",") if x.strip()])
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"must be start:stop:count (e.g. 1:5:1000, stop >= start, count >= 1) or a comma "
-            f"list (e.g. 1.5,2,3), got {text!r}") from None
-    if vals.size == 0 or not np.all(np.isfinite(vals)) or np.any(vals < 0):
-        raise argparse.ArgumentTypeError(f"values must be finite and >= 0, got {text!r}")
-    return vals
 
 
 def _ints(text: str) -> list[int]:
@@ -154,20 +83,33 @@ def _assignment(text: str):
 
 
 # ---------------------------------------------------------------- helpers
-def _load_scene(path: str, overrides):
+def _load_scene(path: str, overrides, what: str = "scene"):
     from .scene import Scene
     p = pathlib.Path(path)
     if not p.exists():
-        raise UsageError(f"scene: file {path} does not exist")
+        raise UsageError(f"{what}: file {path} does not exist")
+    if not p.is_file():
+        raise UsageError(f"{what}: {path} is not a file")
     try:
         sc = Scene.from_toml(p)
     except Exception as exc:                         # tomllib errors, unknown keys
-        if isinstance(exc, (ValueError, TypeError)):
-            raise UsageError(f"scene {path}: {exc}") from None
+        if isinstance(exc, (ValueError, TypeError, UnicodeDecodeError)):
+            raise UsageError(f"{what} {path}: {str(exc).strip().splitlines()[0]}") from None
         raise
     if overrides:
-        sc = sc.replace(**_checked_overrides(overrides))
+        sc = _with_overrides(sc.replace, overrides)
     return sc
+
+
+def _with_overrides(make, overrides, **kwargs):
+    """``make(**kwargs, **overrides)``; a value the scene refuses is reported as ``--set``."""
+    try:
+        return make(**kwargs, **_checked_overrides(overrides))
+    except (ValueError, TypeError) as exc:
+        if not overrides:
+            raise
+        raise UsageError(f"--set {' '.join(f'{k}={v!r}' for k, v in overrides)}: "
+                         f"{str(exc).strip().splitlines()[0]}") from None
 
 
 def _checked_overrides(overrides) -> dict:
@@ -196,22 +138,6 @@ def _write_table(df, path: str | None, what: str) -> None:
         raise UsageError(f"{what} must end in .csv or .parquet, got {p.name!r}")
 
 
-def _check_output(path: str, suffixes, what: str) -> pathlib.Path:
-    p = pathlib.Path(path)
-    if p.suffix.lower() not in suffixes:
-        raise UsageError(f"{what} must end in one of {', '.join(suffixes)}, got {p.name!r}")
-    if not p.parent.exists():
-        raise UsageError(f"{what}: folder {p.parent} does not exist")
-    return p
-
-
-def _matplotlib():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
 # ---------------------------------------------------------------- commands
 def cmd_preset(args) -> int:
     from .scene import PRESETS, Scene
@@ -224,7 +150,7 @@ def cmd_preset(args) -> int:
         return 0
     if args.name not in PRESETS:
         raise UsageError(f"name must be one of {', '.join(PRESETS)}; got {args.name!r}")
-    sc = Scene.preset(args.name, printed=args.printed, **_checked_overrides(args.set))
+    sc = _with_overrides(Scene.preset, args.set or [], name=args.name, printed=args.printed)
     sys.stdout.write(sc.to_toml())
     return 0
 
@@ -232,8 +158,15 @@ def cmd_preset(args) -> int:
 def cmd_run(args) -> int:
     from .simulation import Simulation
     scene = _load_scene(args.scene, args.set)
-    if args.probes:
+    if args.probes is not None:
         _check_output(args.probes, (".csv", ".parquet"), "--probes")
+    if args.checkpoint is not None:
+        _check_output(args.checkpoint, (".npz",), "--checkpoint")
+    if args.snapshots is not None and not args.snapshots.strip():
+        raise UsageError("--snapshots needs a folder name")
+    if args.cycles * args.samples_per_cycle < 1:
+        raise UsageError(f"--samples-per-cycle {args.samples_per_cycle} takes no probe sample in "
+                         f"--cycles {args.cycles:g}: give more cycles or samples")
     phases = args.snapshot_phases
     if args.snapshots and phases is None:
         phases = [0.0]
@@ -251,7 +184,7 @@ def cmd_run(args) -> int:
                   checkpoint=ckpt, checkpoint_every=args.checkpoint_every,
                   progress=args.progress)
     _write_table(res.probes, args.probes, "--probes")
-    print(f"{PROG} run: {scene.n_particles} particles, {res.probes['cycle'].iloc[-1]:.2f} cycles "
+    print(f"{PROG} run: {scene.n_particles} particles, {sim.time * scene.frequency:.2f} cycles "
           f"(t = {sim.time:.4g} s), {res.steps} steps in {res.seconds:.1f} s "
           f"({res.particle_steps_per_second:.3g} particle-steps/s); largest overlap "
           f"{100 * res.max_overlap:.2f} % of a radius; {len(res.snapshots)} snapshots"
@@ -264,10 +197,12 @@ def cmd_run(args) -> int:
 def cmd_compare(args) -> int:
     from .compare import compare
     scene = _load_scene(args.scene, args.set)
-    if args.output:
+    if args.output is not None:
         _check_output(args.output, (".csv", ".parquet"), "--output")
-    if args.plot:
+    if args.plot is not None:
         _check_output(args.plot, (".png", ".pdf", ".svg"), "--plot")
+    if args.sweep_file is not None:
+        _check_output(args.sweep_file, (".parquet",), "--sweep-file")
     if args.transient >= args.cycles:
         raise UsageError(f"--transient must be below --cycles = {args.cycles:g}, "
                          f"got {args.transient:g}")
@@ -276,9 +211,9 @@ def cmd_compare(args) -> int:
                      restitution=args.restitution, workers=args.workers, path=args.sweep_file)
     table: Any = getattr(result, "summary", result)
     _write_table(table, args.output, "--output")
-    if not args.output:
+    if args.output is None:
         table.to_csv(sys.stdout, index=False)
-    if args.plot:
+    if args.plot is not None:
         plt = _matplotlib()
         from .plot import plot_comparison, save_figure
         ax = plot_comparison(result, restitution=args.restitution)
@@ -292,7 +227,7 @@ def cmd_compare(args) -> int:
 def _scene_opt(args):
     if getattr(args, "scene", None) is None:
         return None
-    return _load_scene(args.scene, [])
+    return _load_scene(args.scene, [], "--scene")
 
 
 def cmd_render(args) -> int:
@@ -329,13 +264,23 @@ def cmd_probes(args) -> int:
     import pandas as pd
     out = _check_output(args.output, (".png", ".pdf", ".svg"), "--output")
     p = pathlib.Path(args.table)
-    if not p.exists():
+    if not p.is_file():
         raise UsageError(f"table: file {p} does not exist")
-    df = pd.read_parquet(p) if p.suffix.lower() == ".parquet" else pd.read_csv(p)
+    need = {"time", "cycle", "floor_normal", "com_height"}
+    try:
+        df = pd.read_parquet(p) if p.suffix.lower() == ".parquet" else pd.read_csv(p)
+    except (ValueError, OSError, UnicodeDecodeError) as exc:   # not a table
+        raise UsageError(f"table {p}: not a probe table ({str(exc).strip()[:80]})") from None
+    if not need <= set(df.columns) or df.empty:
+        raise UsageError(f"table {p}: not a probe table of 'dem run' (needs the columns "
+                         f"{', '.join(sorted(need))})")
     plt = _matplotlib()
     from .plot import plot_probes, save_figure
-    axes = plot_probes(df, weight=args.weight, frequency=args.frequency,
-                       threshold=args.threshold)
+    import warnings
+    with warnings.catch_warnings():      # the error below says what is wrong
+        warnings.simplefilter("ignore", RuntimeWarning)
+        axes = plot_probes(df, weight=args.weight, frequency=args.frequency,
+                           threshold=args.threshold)
     save_figure(axes[0].figure, out)
     plt.close(axes[0].figure)
     print(f"{PROG} probes: wrote {out}", file=sys.stderr)
@@ -344,7 +289,7 @@ def cmd_probes(args) -> int:
 
 def cmd_export(args) -> int:
     from .export import FORMATS, export
-    out = pathlib.Path(args.output) if args.output else pathlib.Path(args.snapshot).with_suffix(
+    out = pathlib.Path(args.output) if args.output is not None else pathlib.Path(args.snapshot).with_suffix(
         FORMATS[args.format])
     if not out.parent.exists():
         raise UsageError(f"--output: folder {out.parent} does not exist")
@@ -401,9 +346,9 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example: dem run bed.toml --cycles 50 --checkpoint bed.ckpt.npz "
                               "--snapshots snaps --snapshot-phases 0,pi/2 --probes probes.parquet")
     p.add_argument("scene", help="scene TOML file")
-    p.add_argument("--cycles", required=True, type=_positive("cycles"),
+    p.add_argument("--cycles", required=True, type=_CYCLES,
                    help="total drive cycles of the run (> 0; a resumed run continues towards it)")
-    p.add_argument("--samples-per-cycle", type=_count(1), default=20, metavar="N",
+    p.add_argument("--samples-per-cycle", type=_count(1, 100_000), default=20, metavar="N",
                    help="probe samples per cycle (default 20)")
     p.add_argument("--probes", metavar="FILE", help="write the probes to FILE (.csv or .parquet)")
     p.add_argument("--snapshots", metavar="DIR",
@@ -415,7 +360,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint", metavar="FILE",
                    help="checkpoint file (.npz), rewritten every --checkpoint-every cycles; "
                         "if it exists the run resumes from it")
-    p.add_argument("--checkpoint-every", type=_positive("checkpoint_every"), default=1.0,
+    p.add_argument("--checkpoint-every", type=_POSITIVE, default=1.0,
                    metavar="CYCLES", help="cycles between checkpoints (default 1)")
     p.add_argument("--restart", action="store_true",
                    help="ignore an existing checkpoint and start again from the scene")
@@ -438,15 +383,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="Gamma values: start:stop:count or a comma list")
     p.add_argument("--seeds", type=_ints, default=[0, 1, 2], metavar="S1,S2,..",
                    help="random seeds of the particle placement (default 0,1,2)")
-    p.add_argument("--cycles", type=_positive("cycles"), default=20.0,
+    p.add_argument("--cycles", type=_CYCLES, default=20.0,
                    help="drive cycles per run (default 20)")
-    p.add_argument("--transient", type=_positive("transient"), default=6.0, metavar="CYCLES",
+    p.add_argument("--transient", type=_CYCLES, default=6.0, metavar="CYCLES",
                    help="cycles left out before flights are counted (default 6)")
-    p.add_argument("--samples-per-cycle", type=_count(1), default=200, metavar="N",
+    p.add_argument("--samples-per-cycle", type=_count(1, 100_000), default=200, metavar="N",
                    help="floor-force samples per cycle (default 200)")
-    p.add_argument("--restitution", type=_unit("restitution"), default=0.0,
+    p.add_argument("--restitution", type=number(0.0, 1.0), default=0.0,
                    help="restitution e of the map's ball (default 0: completely inelastic)")
-    p.add_argument("--workers", type=_count(1), default=None, help="processes (default: all cores)")
+    p.add_argument("--workers", type=_count(1, 1024), default=None, help="processes (default: all cores)")
     p.add_argument("--sweep-file", metavar="FILE.parquet",
                    help="keep every run in this Parquet file (a rerun skips finished runs)")
     p.add_argument("-o", "--output", metavar="FILE", help="table file (.csv or .parquet)")
@@ -474,7 +419,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
     p.add_argument("--scene", **scene_opt)
     p.add_argument("--frame", **frame_opt)
-    p.add_argument("--dpi", type=_positive("dpi"), default=150, help="resolution (default 150)")
+    p.add_argument("--dpi", type=number(0.0, 2400.0, low_open=True), default=150,
+                   help="resolution (default 150)")
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("animate", formatter_class=fmt, help="a movie of snapshots",
@@ -485,12 +431,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("snapshots", nargs="+",
                    help="a folder of snapshots, a glob pattern in quotes, or files")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="movie (.gif or .mp4)")
-    p.add_argument("--fps", type=_positive("fps"), default=10.0, help="frames per second (default 10)")
+    p.add_argument("--fps", type=number(0.0, 1000.0, low_open=True), default=10.0,
+                   help="frames per second (default 10)")
     p.add_argument("--color-by", **color)
     p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
     p.add_argument("--scene", **scene_opt)
     p.add_argument("--frame", **frame_opt)
-    p.add_argument("--dpi", type=_positive("dpi"), default=100, help="resolution (default 100)")
+    p.add_argument("--dpi", type=number(0.0, 2400.0, low_open=True), default=100,
+                   help="resolution (default 100)")
     p.set_defaults(func=cmd_animate)
 
     p = sub.add_parser("probes", formatter_class=fmt, help="plot a probe table",
@@ -500,11 +448,11 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example: dem probes probes.csv -o probes.png")
     p.add_argument("table", help="probe table written by 'dem run' (.csv or .parquet)")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="image (.png/.pdf/.svg)")
-    p.add_argument("--weight", type=_positive("weight"), default=None, metavar="NEWTON",
+    p.add_argument("--weight", type=_POSITIVE, default=None, metavar="NEWTON",
                    help="bed weight M g [N] (default: the mean floor force over whole cycles)")
-    p.add_argument("--frequency", type=_positive("frequency"), default=None, metavar="HZ",
+    p.add_argument("--frequency", type=_POSITIVE, default=None, metavar="HZ",
                    help="drive frequency [Hz] (default: from the table)")
-    p.add_argument("--threshold", type=_positive("threshold"), default=0.02,
+    p.add_argument("--threshold", type=_POSITIVE, default=0.02,
                    help="flight while the floor force is below this fraction of the weight "
                         "(default 0.02)")
     p.set_defaults(func=cmd_probes)
@@ -526,28 +474,14 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _failures() -> tuple:
+    from .simulation import SimulationError
+    return (SimulationError, OSError)
+
+
 def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 ok, 2 bad input, 1 failure)."""
-    parser = build_parser()
-    cmd = "?"
-    try:
-        args = parser.parse_args(argv)
-        cmd = args.command
-        return int(args.func(args) or 0)
-    except UsageError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except (ValueError, FileNotFoundError) as exc:   # the library's bad-input errors
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        print(f"{PROG} {cmd}: error: {msg}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG} {cmd}: interrupted (a --checkpoint, if given, holds the last "
-              "completed checkpoint; rerun the same command to resume)", file=sys.stderr)
-        return 130
-    except Exception as exc:
-        from .simulation import SimulationError
-        if isinstance(exc, (SimulationError, OSError)):
-            print(f"{PROG} {cmd}: failed: {exc}", file=sys.stderr)
-            return 1
-        raise
+    return run_main(build_parser(), PROG, argv, bad_input=(ValueError, FileNotFoundError),
+                    failures=_failures,
+                    interrupted="interrupted (a --checkpoint, if given, holds the last "
+                                "completed checkpoint; rerun the same command to resume)")
