@@ -1,0 +1,1047 @@
+"""Surface waves, bin velocity spectra and kinks of a deep vibrated bed, and
+the per-Gamma phase-map classification of thesis fig 3.8 (ch. 3.2, eq 3.4;
+ch. 6; ch. 7.3).
+
+Bin velocity spectra (3.4)
+--------------------------
+The container (container frame, :mod:`dem.fields`) is cut into vertical
+bins about 5 d wide spanning the whole height. At every sample (the thesis:
+20 per cycle) :class:`BinSeries` stores the mass-averaged velocity of each
+bin, (3.4) ``v_b(t) = sum_n m_n v_n(t) / M_b``, relative to the container,
+and the fraction of the bin's floor covered by particles touching it (a
+local floor contact signal, standing in for the thesis's floor force per
+section, which the engine does not split by x), into arrays allocated once.
+:func:`bin_spectra` forms the Fourier spectra of both velocity components
+(and of the contact signal) over a whole multiple of four cycles, so that
+f/2 and f/4 fall exactly on frequency lines; :func:`subharmonic_peaks`
+reports the power at f/2 and f/4 against the spectrum's background.
+
+Significance of a peak
+~~~~~~~~~~~~~~~~~~~~~~
+``significance = P(f_k) / median{P(f) : 0 < |f - f_k| <= window f, f not
+within one line of f_k}``, with ``P`` the periodogram averaged over the
+bins. For a single periodogram of white noise ``P`` is exponentially
+distributed, so ``P / median > s`` has probability ``2**-s``: the default
+threshold :data:`SIGNIFICANCE_LEVEL` = 10 is a false alarm rate of about
+1e-3 per tested line (less after averaging over bins).
+
+The ``uniform_fraction`` of a peak, ``|mean_b Z_b|^2 / mean_b |Z_b|^2`` of
+the bins' complex Fourier coefficients ``Z_b``, separates a bed-wide
+oscillation at f/2 (period doubling of the whole bed: 1) from swaying
+standing waves or out-of-phase sections (kinks), whose bins cancel (near 0).
+
+Surface waves (ch. 6)
+---------------------
+From free-surface profiles sampled once per cycle at one phase
+(:class:`dem.fields.SurfaceProfile` with ``keep=True``), :func:`surface_waves`
+removes the mean profile (a mound) and each cycle's mean height and takes the
+discrete Fourier transform over the cycles: f/2 waves alternate between two
+shapes (a peak becomes a trough the next cycle: power at 1/2 per cycle), f/4
+waves repeat after four cycles (1/4 per cycle). The spatial spectrum of the
+dominant subharmonic's shape gives the number of wave peaks n and the
+wavelength ``lambda = W / n`` (quantised: W / lambda is a whole number in a
+periodic bed, a multiple of 1/2 between side walls, where the thesis finds
+anti-nodes at the walls and a cosine series is used).
+
+Kinks (ch. 7.3)
+---------------
+A kink lies between two sections of the bed that leave and land on the base
+a cycle apart. :func:`kinks` takes the bins' floor contact (or vertical
+velocity) at f/2: its phase is the same within a section and differs by pi
+between sections. Each bin's coefficient is projected on the bed's principal
+phase; kinks are where the projection changes sign along x (interpolated),
+bins whose f/2 amplitude is below ``min_amplitude`` of their signal's
+scatter are left out.
+
+Phase map (fig 3.8)
+-------------------
+:func:`classify_phenomena` joins the detectors of one run (wall convection
+(3.3), the mound, the period-doubling alternation of :mod:`dem.measure`, the
+bin spectra, surface waves and kinks) into the flags of :data:`PHENOMENA`;
+:func:`phase_map` pools runs (seeds) per Gamma and :func:`phenomenon_ranges`
+reads off each phenomenon's Gamma range beside the thesis's
+(:data:`THESIS_RANGES`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from bounceball._checks import check_int, check_real
+
+from . import measure
+from .fields import (TWO_PI, WallConvection, _as_points, _as_positive, _base_velocity,
+                     _check_choice, _cycle_of, _scene_attrs, container_frame)
+
+__all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "SurfaceWaves",
+           "surface_waves", "Kinks", "kinks", "Phenomena", "classify_phenomena", "phase_map",
+           "phenomenon_ranges", "plot_bin_spectra", "plot_surface_waves", "plot_kinks",
+           "plot_phase_map", "PHENOMENA", "THESIS_RANGES", "SIGNIFICANCE_LEVEL",
+           "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL"]
+
+#: Peak power over the median background above which a subharmonic counts
+#: (false alarm about 2**-10 per line for one white-noise periodogram).
+SIGNIFICANCE_LEVEL = 10.0
+#: Samples per cycle the bin spectra need (thesis: twenty).
+MIN_SAMPLES_PER_CYCLE = 20
+#: Smallest f/2 amplitude, as a fraction of a bin signal's sqrt(2) x standard
+#: deviation (1 for a pure f/2 sinusoid), for a bin to belong to a section.
+KINK_AMPLITUDE = 0.2
+#: A peak whose bins move in phase more than this (uniform_fraction) is a
+#: bed-wide oscillation, not a wave.
+UNIFORM_LEVEL = 0.5
+#: Classes of fig 3.8, in the order of the map.
+PHENOMENA = ("convection", "mound", "f2_waves", "period_doubling", "kinks", "long_flight",
+             "f4_waves")
+#: Gamma ranges of the thesis's simulations (ch. 3.2, fig 3.8; h0/d = 20, f = 20 Hz):
+#: (onset, end or None for "to at least 7").
+THESIS_RANGES = {
+    "convection": (1.0, None), "mound": (1.0, 1.6), "f2_waves": (1.6, 3.6),
+    "period_doubling": (3.6, 4.8), "kinks": (3.6, None), "long_flight": (4.8, None),
+    "f4_waves": (4.8, None),
+}
+HARMONICS = {"f/2": 0.5, "f/4": 0.25}
+COMPONENTS = ("vx", "vy", "floor_contact")
+REFERENCES = ("base", "lab")
+
+
+# --------------------------------------------------------------------------- checks
+def _check_bool(name: str, value) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def _check_kind(name: str, ds, kind: str, what: str) -> xr.Dataset:
+    if not isinstance(ds, xr.Dataset) or ds.attrs.get("kind") != kind:
+        raise ValueError(f"{name} must be a {what} Dataset, got {type(ds).__name__}")
+    return ds
+
+
+def _bin_index(x: np.ndarray, width: float, n_bins: int, periodic: bool) -> np.ndarray:
+    b = np.floor(x / width * n_bins).astype(np.int64)
+    if periodic:
+        return np.mod(b, n_bins)
+    return b
+
+
+# --------------------------------------------------------------------------- (3.4)
+def bin_velocity(positions, velocities, masses, radii, *, width: float, n_bins: int,
+                 periodic: bool = False, reference=(0.0, 0.0), floor_gap: float = 0.05
+                 ) -> dict:
+    """One sample of (3.4): the mass-averaged velocity of each vertical bin.
+
+    Parameters
+    ----------
+    positions : array (N, 2)
+        Centres in the container frame [m] (``x`` from the left wall, ``y`` up
+        from the floor; :func:`dem.fields.container_frame`).
+    velocities : array (N, 2)
+        Lab-frame velocities [m/s].
+    masses, radii : array (N,)
+        [kg], [m].
+    width : float
+        Container width W [m]; the bins are ``n_bins`` equal slices of [0, W].
+    n_bins : int
+        Number of bins (thesis: bins about 5 d wide, ``round(W / 5 d)``).
+    periodic : bool
+        Wrap ``x`` into [0, W) (a periodic bed).
+    reference : (vx, vy)
+        Velocity subtracted [m/s] (the container's, for velocities relative to it).
+    floor_gap : float
+        A particle touches the floor when ``y - r <= floor_gap * r``.
+
+    Returns
+    -------
+    dict of arrays (n_bins,)
+        ``vx``, ``vy`` [m/s] (3.4; NaN in an empty bin), ``mass`` [kg],
+        ``floor_contact``: the summed diameters of the particles touching the
+        floor over the bin width (about 1 when a bin's bottom layer rests on
+        the floor, 0 in flight).
+    """
+    width = check_real("width", width, low=0.0, low_open=True)
+    n_bins = check_int("n_bins", n_bins, 1)
+    periodic = _check_bool("periodic", periodic)
+    floor_gap = check_real("floor_gap", floor_gap, low=0.0)
+    p = _as_points("positions", positions)
+    v = _as_points("velocities", velocities, p.shape[0])
+    m = _as_positive("masses", masses, p.shape[0])
+    r = _as_positive("radii", radii, p.shape[0])
+    ref = np.asarray(reference, dtype=float)
+    if ref.shape != (2,) or not np.all(np.isfinite(ref)):
+        raise ValueError(f"reference must be a finite (vx, vy) pair [m/s], got {reference!r}")
+    return _bin_velocity(p, v - ref, m, r, width, n_bins, periodic, floor_gap)
+
+
+def _bin_velocity(p, v, m, r, width, n_bins, periodic, floor_gap) -> dict:
+    b = _bin_index(p[:, 0], width, n_bins, periodic)
+    ok = (b >= 0) & (b < n_bins)
+    b, mm, vv = b[ok], m[ok], v[ok]
+    mass = np.bincount(b, weights=mm, minlength=n_bins)
+    mvx = np.bincount(b, weights=mm * vv[:, 0], minlength=n_bins)
+    mvy = np.bincount(b, weights=mm * vv[:, 1], minlength=n_bins)
+    touch = (p[ok, 1] - r[ok]) <= floor_gap * r[ok]
+    cover = np.bincount(b[touch], weights=2.0 * r[ok][touch], minlength=n_bins)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        vx = np.where(mass > 0, mvx / mass, np.nan)
+        vy = np.where(mass > 0, mvy / mass, np.nan)
+    return {"vx": vx, "vy": vy, "mass": mass, "floor_contact": cover / (width / n_bins)}
+
+
+class BinSeries:
+    """Streaming record of the bin velocities (3.4) and floor contact at
+    every sample; an observer for ``Simulation.run(observers=[...])``.
+
+    Memory is allocated once: ``n_cycles * samples_per_cycle`` rows of
+    ``n_bins`` values per signal. Samples after the arrays are full are not
+    recorded and counted in ``attrs["samples_dropped"]`` of :meth:`dataset`.
+
+    Parameters
+    ----------
+    width : float
+        Container width W [m].
+    n_bins : int
+        Vertical bins (see :meth:`for_simulation`: about 5 d wide).
+    n_cycles : int
+        Cycles to record (sizes the arrays).
+    samples_per_cycle : int
+        Samples per cycle of the run, >= :data:`MIN_SAMPLES_PER_CYCLE` (as
+        an observer it must equal the simulation's).
+    periodic : bool
+        Periodic bed (x wrapped).
+    reference : ``"base"`` or ``"lab"``
+        Velocities relative to the container (default) or the lab.
+    start_cycle : int
+        First cycle recorded (skip the transient).
+    floor_gap : float
+        As :func:`bin_velocity`.
+    """
+
+    def __init__(self, width: float, n_bins: int, n_cycles: int, samples_per_cycle: int = 20, *,
+                 periodic: bool = False, reference: str = "base", start_cycle: int = 0,
+                 floor_gap: float = 0.05, attrs: dict | None = None):
+        self.width = check_real("width", width, low=0.0, low_open=True)
+        self.n_bins = check_int("n_bins", n_bins, 1)
+        self.n_cycles = check_int("n_cycles", n_cycles, 1)
+        self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle,
+                                           MIN_SAMPLES_PER_CYCLE)
+        if self.n_cycles * self.samples_per_cycle * self.n_bins > 50_000_000:
+            raise ValueError(f"n_cycles * samples_per_cycle * n_bins must be at most 5e7 "
+                             f"(400 MB per signal), got {self.n_cycles} * "
+                             f"{self.samples_per_cycle} * {self.n_bins}")
+        self.periodic = _check_bool("periodic", periodic)
+        self.reference = _check_choice("reference", reference, REFERENCES)
+        self.start_cycle = check_int("start_cycle", start_cycle, 0)
+        self.floor_gap = check_real("floor_gap", floor_gap, low=0.0)
+        self.attrs = dict(attrs or {})
+        rows = self.n_cycles * self.samples_per_cycle
+        self._t = np.zeros(rows)
+        self._vx = np.zeros((rows, self.n_bins))
+        self._vy = np.zeros((rows, self.n_bins))
+        self._mass = np.zeros((rows, self.n_bins))
+        self._contact = np.zeros((rows, self.n_bins))
+        self._n = 0
+        self.dropped = 0
+        self.frequency: float | None = None
+
+    @classmethod
+    def for_simulation(cls, sim, n_cycles: int, *, bin_diameters: float = 5.0,
+                       **kw) -> "BinSeries":
+        """Bins about ``bin_diameters`` mean diameters wide over ``sim``'s container."""
+        bin_diameters = check_real("bin_diameters", bin_diameters, low=0.0, low_open=True)
+        sc = sim.scene
+        n_bins = max(1, int(round(sc.width / (bin_diameters * sc.d_mean))))
+        out = cls(float(sc.width), n_bins, n_cycles, sim.samples_per_cycle,
+                  periodic=bool(sc.periodic), **kw)
+        out.frequency = float(sc.frequency)
+        return out
+
+    def __call__(self, sim) -> None:
+        S = sim.samples_per_cycle
+        if S != self.samples_per_cycle:
+            raise ValueError(f"samples_per_cycle = {self.samples_per_cycle} of the BinSeries "
+                             f"differs from the simulation's {S}")
+        if self.frequency is None or "scene" not in self.attrs:
+            self.frequency = float(sim.scene.frequency)
+            self.attrs = {**_scene_attrs(sim), **self.attrs}
+        k = int(round(sim.phase / TWO_PI * S)) % S
+        if _cycle_of(sim, k) < self.start_cycle:
+            return
+        pos = container_frame(sim.positions, sim.base_offset, self.width, self.periodic)
+        ref = _base_velocity(sim) if self.reference == "base" else np.zeros(2)
+        self._store(sim.time, _bin_velocity(pos, sim.velocities - ref, sim.masses, sim.radii,
+                                            self.width, self.n_bins, self.periodic,
+                                            self.floor_gap))
+
+    def add(self, positions, velocities, masses, radii, *, time: float,
+            reference_velocity=(0.0, 0.0)) -> None:
+        """Add one sample from plain arrays (container-frame positions [m],
+        lab velocities [m/s]) taken at ``time`` [s]; ``reference_velocity`` is
+        subtracted (the container's velocity for ``reference="base"``)."""
+        time = check_real("time", time, low=0.0)
+        if self._n and time <= self._t[self._n - 1]:
+            raise ValueError(f"time must increase from sample to sample, got {time} after "
+                             f"{self._t[self._n - 1]}")
+        self._store(time, bin_velocity(positions, velocities, masses, radii, width=self.width,
+                                       n_bins=self.n_bins, periodic=self.periodic,
+                                       reference=reference_velocity, floor_gap=self.floor_gap))
+
+    def _store(self, t, b) -> None:
+        if self._n >= self._t.size:
+            self.dropped += 1
+            return
+        i = self._n
+        self._t[i] = t
+        self._vx[i] = b["vx"]
+        self._vy[i] = b["vy"]
+        self._mass[i] = b["mass"]
+        self._contact[i] = b["floor_contact"]
+        self._n += 1
+
+    def dataset(self, frequency: float | None = None) -> xr.Dataset:
+        """The recorded series: ``vx``, ``vy`` [m/s], ``mass`` [kg] and
+        ``floor_contact`` on dims (time, bin). ``frequency`` [Hz] is needed
+        only for a series filled by :meth:`add` (an observer knows it)."""
+        if self._n < 2:
+            raise ValueError(f"BinSeries holds {self._n} samples; record at least 2 first")
+        if frequency is not None:
+            self.frequency = check_real("frequency", frequency, low=0.0, low_open=True)
+        if self.frequency is None:
+            raise ValueError("frequency must be given for a BinSeries filled by add()")
+        n = self._n
+        t = self._t[:n].copy()
+        x = (np.arange(self.n_bins) + 0.5) * self.width / self.n_bins
+        tb = ("time", "bin")
+        return xr.Dataset(
+            {"vx": (tb, self._vx[:n].copy(), {"units": "m/s", "long_name":
+                                              f"bin velocity x (3.4) rel. {self.reference}"}),
+             "vy": (tb, self._vy[:n].copy(), {"units": "m/s", "long_name":
+                                              f"bin velocity y (3.4) rel. {self.reference}"}),
+             "mass": (tb, self._mass[:n].copy(), {"units": "kg"}),
+             "floor_contact": (tb, self._contact[:n].copy(), {
+                 "units": "1", "long_name": "floor covered by touching particles / bin width"})},
+            coords={"time": ("time", t, {"units": "s"}),
+                    "cycle": ("time", t * self.frequency, {"units": "cycle"}),
+                    "x": ("bin", x, {"units": "m", "long_name": "bin centre"})},
+            attrs={"kind": "bin_series", "equation": "3.4", "width": self.width,
+                   "n_bins": self.n_bins, "periodic": int(self.periodic),
+                   "reference": self.reference, "frequency": self.frequency,
+                   "samples_per_cycle": self.samples_per_cycle, "start_cycle": self.start_cycle,
+                   "samples_dropped": int(self.dropped), "floor_gap": self.floor_gap,
+                   **self.attrs})
+
+
+# --------------------------------------------------------------------------- spectra
+def _whole_cycles(ds: xr.Dataset, multiple: int) -> tuple[int, int]:
+    S = int(ds.attrs["samples_per_cycle"])
+    C = ds.sizes["time"] // S
+    C -= C % multiple
+    if C < 2 * multiple:
+        raise ValueError(f"series must span at least {2 * multiple} whole cycles, got "
+                         f"{ds.sizes['time'] / S:.3g}")
+    return C, S
+
+
+def bin_spectra(series: xr.Dataset) -> xr.Dataset:
+    """Fourier spectra of the bin velocities (3.4) and floor contact.
+
+    The last ``C`` whole cycles of the series are used, ``C`` a multiple of 4
+    (so f/2 and f/4 lie on frequency lines ``k f / C``); each bin's signal
+    minus its mean is transformed (rectangular window: the drive's
+    harmonics fall exactly on lines too). Empty-bin samples (NaN) are set to
+    the bin's mean.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``power`` (component, bin, frequency): one-sided periodogram, the
+        mean square of the signal carried by each line [units^2] (sums to
+        the variance); ``mean_power`` (component, frequency): averaged over
+        the bins; ``re``/``im`` (component, bin, frequency): the complex
+        amplitude of each line's sinusoid (``2/N`` times the DFT, interior
+        lines). ``frequency`` in Hz and ``ratio`` = frequency / f.
+    """
+    _check_kind("series", series, "bin_series", "BinSeries.dataset()")
+    C, S = _whole_cycles(series, 4)
+    N = C * S
+    f = float(series.attrs["frequency"])
+    comps = []
+    for c in COMPONENTS:
+        a = series[c].values[-N:]
+        mean = np.nanmean(a, axis=0) if np.isfinite(a).any() else np.zeros(a.shape[1])
+        a = np.where(np.isfinite(a), a, np.nan_to_num(mean)[None, :]) - np.nan_to_num(mean)
+        comps.append(np.fft.rfft(a, axis=0).T / N)        # (bin, freq)
+    Z = np.stack(comps)                                   # (component, bin, freq)
+    amp = 2.0 * Z
+    amp[..., 0] = Z[..., 0]
+    if N % 2 == 0:
+        amp[..., -1] = Z[..., -1]
+    power = np.abs(amp) ** 2 / 2.0
+    power[..., 0] = np.abs(Z[..., 0]) ** 2
+    if N % 2 == 0:
+        power[..., -1] = np.abs(Z[..., -1]) ** 2
+    freq = np.fft.rfftfreq(N, d=1.0 / (S * f))
+    dims = ("component", "bin", "frequency")
+    return xr.Dataset(
+        {"power": (dims, power, {"units": "signal^2", "long_name": "periodogram (one-sided)"}),
+         "mean_power": (("component", "frequency"), power.mean(axis=1), {"units": "signal^2"}),
+         "re": (dims, amp.real, {"units": "signal"}), "im": (dims, amp.imag, {"units": "signal"})},
+        coords={"component": ("component", list(COMPONENTS)),
+                "frequency": ("frequency", freq, {"units": "Hz"}),
+                "ratio": ("frequency", freq / f, {"units": "1", "long_name": "frequency / f"}),
+                "x": ("bin", series.x.values, {"units": "m"})},
+        attrs={"kind": "bin_spectra", "frequency": f, "cycles": C, "samples_per_cycle": S,
+               **{k: v for k, v in series.attrs.items() if k not in ("kind", "frequency")}})
+
+
+def _significance(P: np.ndarray, ratio: np.ndarray, target: float, window: float,
+                  skip: float) -> tuple[int, float, float]:
+    k = int(np.argmin(np.abs(ratio - target)))
+    d = np.abs(ratio - target)
+    window = max(window, 4.0 * skip)                    # at least 3 lines on each side
+    harmonic = np.abs(ratio - np.round(ratio)) < 0.5 * skip   # the drive's own lines
+    near = (d <= window) & (d > skip * 1.0001) & (ratio > 0) & ~harmonic
+    bg = float(np.median(P[near]))
+    return k, bg, (float(P[k] / bg) if bg > 0 else (math.inf if P[k] > 0 else 0.0))
+
+
+def subharmonic_peaks(spectra: xr.Dataset, *, components=("vx", "vy"), window: float = 0.2,
+                      threshold: float = SIGNIFICANCE_LEVEL) -> pd.DataFrame:
+    """Peaks at f/2 and f/4 of :func:`bin_spectra` with their significance.
+
+    Parameters
+    ----------
+    spectra : Dataset from :func:`bin_spectra`
+    components : sequence of ``"vx"``, ``"vy"``, ``"floor_contact"``
+    window : float
+        Background lines within ``window * f`` of the peak (in (0, 0.5];
+        widened to 4 lines when the run is short); the peak's own line, its
+        immediate neighbours and the drive's harmonics ``k f`` are excluded.
+    threshold : float
+        Significance (peak power / median background) for ``detected``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per component and harmonic: ``component``, ``harmonic``
+        (``"f/2"``, ``"f/4"``), ``frequency`` [Hz], ``power`` (bin mean),
+        ``background``, ``significance``, ``detected``, ``uniform_fraction``
+        (1: all bins in phase; 0: they cancel), ``amplitude`` (rms over the
+        bins of the line's sinusoid amplitude).
+    """
+    _check_kind("spectra", spectra, "bin_spectra", "bin_spectra()")
+    comps = [components] if isinstance(components, str) else list(components)
+    if not comps:
+        raise ValueError("components must name at least one of " + str(list(COMPONENTS)))
+    for c in comps:
+        _check_choice("components", c, COMPONENTS)
+    window = check_real("window", window, low=0.0, high=0.5, low_open=True)
+    threshold = check_real("threshold", threshold, low=0.0, low_open=True)
+    ratio = spectra.ratio.values
+    skip = 1.0 / float(spectra.attrs["cycles"])         # one line
+    rows = []
+    for c in comps:
+        P = spectra.mean_power.sel(component=c).values
+        for name, target in HARMONICS.items():
+            k, bg, sig = _significance(P, ratio, target, window, skip)
+            z = (spectra.re.sel(component=c).values[:, k]
+                 + 1j * spectra.im.sel(component=c).values[:, k])
+            tot = float(np.mean(np.abs(z) ** 2))
+            rows.append({"component": c, "harmonic": name,
+                         "frequency": float(spectra.frequency.values[k]), "power": float(P[k]),
+                         "background": bg, "significance": sig, "detected": bool(sig >= threshold),
+                         "uniform_fraction": float(abs(z.mean()) ** 2 / tot) if tot > 0 else 0.0,
+                         "amplitude": math.sqrt(tot)})
+    return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------- surface waves
+@dataclass(frozen=True)
+class SurfaceWaves:
+    """Standing surface waves from profiles sampled once per cycle (ch. 6).
+
+    Attributes
+    ----------
+    subharmonic : ``"f/2"``, ``"f/4"`` or None
+        The significant temporal subharmonic with the larger variance
+        fraction (None: neither reaches the threshold).
+    f2_fraction, f4_fraction : float
+        Shares of the profile's cycle-to-cycle variance (mound and mean
+        height removed) that alternate every cycle (f/2) and repeat after
+        four cycles (f/4); 1 for a pure wave of that kind.
+    f2_significance, f4_significance : float
+        Their power over the median power of the other temporal lines.
+    n_peaks : float
+        Wave peaks across the width, ``W / lambda`` (whole in a periodic bed;
+        multiples of 1/2 between walls).
+    wavelength : float
+        ``lambda = W / n_peaks`` [m].
+    spatial_significance : float
+        Power of the chosen spatial mode over the median of the others.
+    skewness : float
+        Skewness of the wave's height over x at its extreme (0 for a
+        sinusoid; cusps, sharp peaks and flat troughs, are strongly positive).
+    shape : ``"round"`` or ``"cusp"`` (skewness above 0.5)
+    spatial : pandas.Series
+        Spatial power per mode, indexed by ``n_peaks``.
+    temporal : pandas.Series
+        Mean temporal power per line, indexed by cycles^-1 (0 .. 1/2).
+    amplitude : float
+        rms wave height of the dominant subharmonic [m] (half peak-to-trough
+        for a sinusoid times 1/sqrt(2)).
+    """
+
+    subharmonic: str | None
+    f2_fraction: float
+    f4_fraction: float
+    f2_significance: float
+    f4_significance: float
+    n_peaks: float
+    wavelength: float
+    spatial_significance: float
+    skewness: float
+    shape: str
+    amplitude: float
+    width: float
+    spatial: pd.Series = field(repr=False)
+    temporal: pd.Series = field(repr=False)
+    mean_profile: np.ndarray = field(repr=False)
+    wave_profile: np.ndarray = field(repr=False)
+    x: np.ndarray = field(repr=False)
+
+
+def _profiles(profile, width, periodic, phase):
+    if isinstance(profile, xr.Dataset):
+        _check_kind("profile", profile, "surface_profile", "SurfaceProfile.dataset()")
+        if "profile" not in profile:
+            raise ValueError("profile must hold the per-cycle profiles: SurfaceProfile(..., keep=True)")
+        s = 0
+        if phase is not None:
+            phase = check_real("phase", phase, low=0.0, high=TWO_PI, high_open=True)
+            d = np.abs(profile.phase.values - phase)
+            s = int(np.argmin(d))
+            if d[s] > 1e-6:
+                raise ValueError(f"phase must be one of {list(profile.phase.values)}, got {phase}")
+        H = profile.profile.values[s]
+        H = H[np.all(np.isfinite(H), axis=1)]
+        return H, float(profile.attrs["width"]), bool(int(profile.attrs["periodic"])), \
+            profile.x.values
+    if width is None:
+        raise ValueError("width must be given with a plain array of profiles")
+    width = check_real("width", width, low=0.0, low_open=True)
+    periodic = _check_bool("periodic", periodic)
+    try:
+        H = np.asarray(profile, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("profile must be a (cycle, x) array of heights [m]") from None
+    if H.ndim != 2 or H.shape[1] < 4:
+        raise ValueError(f"profile must have shape (cycles, columns >= 4), got {H.shape}")
+    if not np.all(np.isfinite(H)):
+        raise ValueError("profile must be finite")
+    x = (np.arange(H.shape[1]) + 0.5) * width / H.shape[1]
+    return H, width, periodic, x
+
+
+def _spatial_power(shape: np.ndarray, periodic: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Power per mode and the modes' n_peaks (= W / lambda) of a (complex) shape over x."""
+    nx = shape.shape[-1]
+    if periodic:
+        F = np.fft.fft(shape) / nx
+        n = np.arange(1, nx // 2 + 1)
+        P = np.abs(F[n]) ** 2 + np.abs(F[-n]) ** 2
+        if nx % 2 == 0:
+            P[-1] = np.abs(F[nx // 2]) ** 2
+        return P, n.astype(float)
+    from scipy.fft import dct
+    F = dct(shape.real, type=2, norm="ortho") + 1j * dct(shape.imag, type=2, norm="ortho")
+    m = np.arange(1, nx)
+    return np.abs(F[m]) ** 2, m / 2.0          # m half wavelengths across W
+
+
+def surface_waves(profile, *, width: float | None = None, periodic: bool = False,
+                  phase: float | None = None, threshold: float = SIGNIFICANCE_LEVEL,
+                  cusp_skewness: float = 0.5) -> SurfaceWaves:
+    """Standing waves from surface profiles sampled once per cycle.
+
+    Parameters
+    ----------
+    profile : Dataset or array (cycles, columns)
+        A :class:`dem.fields.SurfaceProfile` Dataset recorded with
+        ``keep=True`` (its ``profile`` at ``phase``, default the first), or
+        heights [m] with ``width`` and ``periodic``. At least 8 cycles; the
+        last multiple of 4 is used.
+    threshold : float
+        Significance for a temporal subharmonic (power over the median of
+        the other lines, excluding 0, 1/4 and 1/2 per cycle).
+    cusp_skewness : float
+        Skewness above which the shape is ``"cusp"``.
+
+    Notes
+    -----
+    With ``d_c(x)`` the profile of cycle ``c`` minus the mean profile and
+    minus its own mean over x, ``Z(nu, x) = (1/C) sum_c d_c(x) exp(-2 pi i nu
+    c)``. The f/2 fraction is ``sum_x |Z(1/2)|^2 / sum_x var_c``, the f/4
+    fraction ``2 sum_x |Z(1/4)|^2 / sum_x var_c``. The spatial spectrum is
+    that of ``Z`` at the dominant subharmonic (or, with none, the mean over
+    cycles of each ``d_c``'s spectrum).
+    """
+    threshold = check_real("threshold", threshold, low=0.0, low_open=True)
+    cusp_skewness = check_real("cusp_skewness", cusp_skewness, low=0.0)
+    H, W, periodic, x = _profiles(profile, width, periodic, phase)
+    C = H.shape[0] - H.shape[0] % 4
+    if C < 8:
+        raise ValueError(f"profile must hold at least 8 cycles, got {H.shape[0]}")
+    H = H[-C:]
+    mean_profile = H.mean(axis=0)
+    d = H - mean_profile[None, :]
+    d -= d.mean(axis=1, keepdims=True)
+    var = float(np.mean(d ** 2))
+    Z = np.fft.fft(d, axis=0) / C                     # (nu = k / C, x)
+    P = np.mean(np.abs(Z[: C // 2 + 1]) ** 2, axis=1)  # two-sided power per line
+    nu = np.arange(C // 2 + 1) / C
+    others = np.ones(nu.size, dtype=bool)
+    others[[0, C // 4, C // 2]] = False
+    bg = float(np.median(P[others]))
+
+    def sig(k):
+        return float(P[k] / bg) if bg > 0 else (math.inf if P[k] > 0 else 0.0)
+
+    f2 = float(P[C // 2] / var) if var > 0 else 0.0
+    f4 = float(2 * P[C // 4] / var) if var > 0 else 0.0
+    s2, s4 = sig(C // 2), sig(C // 4)
+    cands = []
+    if s2 >= threshold:
+        cands.append((f2, "f/2", Z[C // 2]))
+    if s4 >= threshold:
+        cands.append((f4, "f/4", Z[C // 4]))
+    if cands:
+        frac, sub, shape = max(cands, key=lambda c: c[0])
+        Ps, modes = _spatial_power(shape, periodic)
+        # the wave at its extreme: the shape rotated onto its principal phase
+        ph = 0.5 * np.angle(np.sum(shape ** 2))
+        wave = np.real(shape * np.exp(-1j * ph))
+        k_ext = int(np.argmax(np.abs(d @ wave)))
+        extreme = d[k_ext] * np.sign(d[k_ext] @ wave)
+        amp = math.sqrt(float(np.mean(np.abs(shape) ** 2)) * (1.0 if sub == "f/2" else 4.0))
+    else:
+        sub = None
+        Ps = np.mean([_spatial_power(r.astype(complex), periodic)[0] for r in d], axis=0)
+        modes = _spatial_power(d[0].astype(complex), periodic)[1]
+        wave = np.zeros_like(mean_profile)
+        extreme = d[int(np.argmax(np.sum(d ** 2, axis=1)))]
+        amp = math.sqrt(var)
+    j = int(np.argmax(Ps))
+    rest = np.delete(Ps, j)
+    med = float(np.median(rest)) if rest.size else 0.0
+    ssig = float(Ps[j] / med) if med > 0 else (math.inf if Ps[j] > 0 else 0.0)
+    sd = float(extreme.std())
+    skew = float(np.mean((extreme - extreme.mean()) ** 3) / sd ** 3) if sd > 0 else 0.0
+    n = float(modes[j])
+    return SurfaceWaves(sub, f2, f4, s2, s4, n, W / n, ssig, skew,
+                        "cusp" if skew > cusp_skewness else "round", amp, W,
+                        pd.Series(Ps, index=pd.Index(modes, name="n_peaks"), name="power"),
+                        pd.Series(P, index=pd.Index(nu, name="per_cycle"), name="power"),
+                        mean_profile, wave, x)
+
+
+# --------------------------------------------------------------------------- kinks
+@dataclass(frozen=True)
+class Kinks:
+    """Kinks of a bed from the bins' f/2 phase (ch. 7.3).
+
+    Attributes
+    ----------
+    n_kinks : int
+    positions : ndarray
+        Kink positions x [m] (container frame), increasing.
+    spacing : float or None
+        Mean distance between neighbouring kinks ``l`` [m] (across the seam
+        in a periodic bed); None with fewer than 2 kinks.
+    section : ndarray of int
+        Per bin: +1 / -1 (the two sections landing a cycle apart), 0 where
+        the f/2 amplitude is below ``min_amplitude``.
+    projection : ndarray
+        Per bin: the f/2 coefficient projected on the principal phase.
+    relative_amplitude : ndarray
+        Per bin: f/2 amplitude over sqrt(2) times the signal's standard deviation.
+    phase : ndarray
+        Per bin: phase of the f/2 coefficient [rad].
+    x : ndarray
+        Bin centres [m].
+    signal : str
+    period_two_bins : int
+        Bins with a significant f/2 motion.
+    """
+
+    n_kinks: int
+    positions: np.ndarray
+    spacing: float | None
+    section: np.ndarray = field(repr=False)
+    projection: np.ndarray = field(repr=False)
+    relative_amplitude: np.ndarray = field(repr=False)
+    phase: np.ndarray = field(repr=False)
+    x: np.ndarray = field(repr=False)
+    signal: str = "floor_contact"
+    period_two_bins: int = 0
+    width: float = 0.0
+    periodic: bool = False
+
+
+def kinks(series: xr.Dataset, *, signal: str = "floor_contact",
+          min_amplitude: float = KINK_AMPLITUDE) -> Kinks:
+    """Kinks from a :class:`BinSeries` Dataset.
+
+    Parameters
+    ----------
+    series : BinSeries Dataset
+        At least 4 whole cycles (the last even number of cycles is used).
+    signal : ``"floor_contact"`` (default) or ``"vy"``
+        The bins' floor contact (sections land a cycle apart) or vertical
+        velocity.
+    min_amplitude : float
+        In (0, 1]: bins whose f/2 amplitude is below this fraction of
+        ``sqrt(2)`` times their signal's standard deviation do not vote.
+
+    Notes
+    -----
+    With ``Z_b`` the f/2 Fourier coefficient of bin ``b``, the principal
+    phase is ``phi_0 = arg(sum_b Z_b^2) / 2`` (the two sections sit at
+    ``phi_0`` and ``phi_0 + pi``); ``p_b = Re(Z_b exp(-i phi_0))``. A kink is
+    a sign change of ``p`` between neighbouring voting bins (and across the
+    seam of a periodic bed), placed where ``p`` interpolates to zero.
+    """
+    _check_kind("series", series, "bin_series", "BinSeries.dataset()")
+    _check_choice("signal", signal, ("floor_contact", "vy"))
+    min_amplitude = check_real("min_amplitude", min_amplitude, low=0.0, high=1.0, low_open=True)
+    C, S = _whole_cycles(series, 2)
+    N = C * S
+    a = series[signal].values[-N:]
+    mean = np.nanmean(a, axis=0)
+    a = np.where(np.isfinite(a), a, mean[None, :]) - mean[None, :]
+    t = np.arange(N)
+    Z = (2.0 / N) * (a * np.exp(-1j * np.pi * t / S)[:, None]).sum(axis=0)   # f/2 line
+    std = a.std(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rel = np.where(std > 0, np.abs(Z) / (math.sqrt(2.0) * std), 0.0)
+    phi0 = 0.5 * np.angle(np.sum(Z ** 2))
+    p = np.real(Z * np.exp(-1j * phi0))
+    vote = rel >= min_amplitude
+    sec = np.where(vote, np.sign(p), 0).astype(int)
+    x = series.x.values
+    W = float(series.attrs["width"])
+    periodic = bool(int(series.attrs["periodic"]))
+    idx = np.nonzero(sec)[0]
+    pos = []
+    pairs = list(zip(idx[:-1], idx[1:], strict=True))
+    if periodic and idx.size >= 2:
+        pairs.append((idx[-1], idx[0]))
+    for i, j in pairs:
+        if sec[i] == sec[j]:
+            continue
+        xi, xj = x[i], x[j]
+        if xj <= xi:
+            xj += W
+        xk = xi + (xj - xi) * p[i] / (p[i] - p[j])
+        pos.append(xk - W if xk >= W else xk)
+    pos_arr = np.sort(np.array(pos, dtype=float))
+    n = pos_arr.size
+    spacing: float | None = None
+    if n >= 2:
+        gaps = np.diff(pos_arr)
+        if periodic:
+            gaps = np.append(gaps, pos_arr[0] + W - pos_arr[-1])
+        spacing = float(gaps.mean())
+    return Kinks(n, pos_arr, spacing, sec, p, rel, np.angle(Z), x, signal, int(vote.sum()), W,
+                 periodic)
+
+
+# --------------------------------------------------------------------------- classifier
+@dataclass(frozen=True)
+class Phenomena:
+    """Which fig 3.8 phenomena one run shows.
+
+    ``flags`` maps each name of :data:`PHENOMENA` to True/False (None when
+    its detector was not given); ``evidence`` holds the numbers behind them.
+    """
+
+    flags: dict
+    evidence: dict
+
+    @property
+    def present(self) -> list:
+        """The names flagged True, in the order of :data:`PHENOMENA`."""
+        return [k for k in PHENOMENA if self.flags.get(k)]
+
+
+def _peak(peaks: pd.DataFrame, component: str, harmonic: str):
+    r = peaks[(peaks["component"] == component) & (peaks["harmonic"] == harmonic)]
+    return None if r.empty else r.iloc[0]
+
+
+def classify_phenomena(*, convection=None, mound: dict | None = None,
+                       peaks: pd.DataFrame | None = None, surface: SurfaceWaves | None = None,
+                       flights: pd.DataFrame | None = None, kinks: Kinks | None = None,
+                       convection_sigma: float = 2.0,
+                       alternation_level: float = measure.ALTERNATION_LEVEL,
+                       long_flight: float = measure.LONG_FLIGHT,
+                       uniform_level: float = UNIFORM_LEVEL) -> Phenomena:
+    """Join one run's detectors into the phase-map classes of fig 3.8.
+
+    Rules (each uses only its own detector; a missing detector gives None):
+
+    * ``convection``: the wall indicator (3.3) ``dy_w < 0``, by more than
+      ``convection_sigma`` errors when an error is known
+      (:func:`dem.fields.wall_convection`; a float is taken as ``dy_w``).
+    * ``mound``: ``mound["detected"]`` (:func:`dem.fields.mound`).
+    * ``period_doubling``: two flight times, the odd/even alternation of the
+      flights (:func:`dem.measure.alternation`) above ``alternation_level`` T.
+    * ``long_flight``: one flight longer than ``long_flight`` T (spanning two
+      cycles) in most flights: the single flight again above Gamma*_1.
+    * ``kinks``: at least one kink (:func:`kinks`).
+    * ``f2_waves``: the surface alternates every cycle (``surface.subharmonic
+      == "f/2"``), or the horizontal bin velocity has a significant f/2 peak
+      whose bins do not move together (``uniform_fraction < uniform_level``).
+    * ``f4_waves``: likewise at f/4 (surface, or vx / vy peak not uniform).
+
+    ``peaks`` is :func:`subharmonic_peaks` output; ``flights`` is
+    :func:`dem.measure.detect_flights` output (after the transient).
+    """
+    convection_sigma = check_real("convection_sigma", convection_sigma, low=0.0)
+    alternation_level = check_real("alternation_level", alternation_level, low=0.0, low_open=True)
+    long_flight = check_real("long_flight", long_flight, low=0.0, low_open=True)
+    uniform_level = check_real("uniform_level", uniform_level, low=0.0, high=1.0)
+    flags: dict[str, Any] = dict.fromkeys(PHENOMENA)
+    ev: dict[str, Any] = {}
+    if convection is not None:
+        if isinstance(convection, WallConvection):
+            dy, err = convection.dy_w, convection.error
+        else:
+            dy, err = check_real("convection", convection), None
+        ev["dy_w"], ev["dy_w_error"] = dy, err
+        flags["convection"] = bool(dy < 0 and (err is None or dy < -convection_sigma * err))
+    if mound is not None:
+        if not isinstance(mound, dict) or "detected" not in mound:
+            raise ValueError("mound must be the dict of dem.fields.mound()")
+        flags["mound"] = bool(mound["detected"])
+        ev["mound_height"] = float(mound["height"])
+    if flights is not None:
+        if not isinstance(flights, pd.DataFrame) or "flight_time" not in flights:
+            raise ValueError("flights must be a DataFrame with a flight_time column "
+                             "(dem.measure.detect_flights)")
+        ft = flights["flight_time"].to_numpy(dtype=float)
+        if ft.size < 4:
+            raise ValueError(f"flights must hold at least 4 flights, got {ft.size}")
+        alt = measure.alternation(ft)
+        share = float(np.mean(ft > long_flight))
+        ev.update(alternation=alt, long_flight_share=share)
+        flags["period_doubling"] = bool(alt > alternation_level)
+        flags["long_flight"] = bool(share > 0.5)
+    if kinks is not None:
+        if not isinstance(kinks, Kinks):
+            raise ValueError(f"kinks must be a dem.waves.Kinks, got {type(kinks).__name__}")
+        flags["kinks"] = kinks.n_kinks >= 1
+        ev["n_kinks"] = kinks.n_kinks
+        ev["kink_spacing"] = kinks.spacing
+    if surface is not None and not isinstance(surface, SurfaceWaves):
+        raise ValueError(f"surface must be a dem.waves.SurfaceWaves, got {type(surface).__name__}")
+    if peaks is not None:
+        if not isinstance(peaks, pd.DataFrame) or not {"component", "harmonic", "detected",
+                                                       "uniform_fraction"} <= set(peaks):
+            raise ValueError("peaks must be the DataFrame of dem.waves.subharmonic_peaks()")
+    for name, harm in (("f2_waves", "f/2"), ("f4_waves", "f/4")):
+        votes = []
+        if surface is not None:
+            votes.append(surface.subharmonic == harm)
+            ev[f"surface_{harm}_fraction"] = surface.f2_fraction if harm == "f/2" \
+                else surface.f4_fraction
+        if peaks is not None:
+            comps = ("vx",) if harm == "f/2" else ("vx", "vy")
+            for c in comps:
+                r = _peak(peaks, c, harm)
+                if r is not None:
+                    ev[f"{c}_{harm}_significance"] = float(r["significance"])
+                    votes.append(bool(r["detected"]) and r["uniform_fraction"] < uniform_level)
+        if votes:
+            flags[name] = any(votes)
+    return Phenomena(flags, ev)
+
+
+def _flag_value(z) -> float:
+    if z is None or (isinstance(z, float) and math.isnan(z)):
+        return np.nan
+    return float(bool(z))
+
+
+def phase_map(runs: pd.DataFrame) -> pd.DataFrame:
+    """Fraction of runs (seeds) showing each phenomenon, per Gamma.
+
+    ``runs`` has a ``gamma`` column and one boolean (or None/NaN: not
+    measured) column per name of :data:`PHENOMENA` it covers, e.g. rows of
+    ``{"gamma": g, "seed": s, **classify_phenomena(...).flags}``.
+
+    Returns
+    -------
+    pandas.DataFrame indexed by Gamma: the share of runs flagged per
+    phenomenon (NaN-free: unmeasured runs are left out of the share; a
+    phenomenon no run at a Gamma measured is absent from that row's mean
+    and reported as -1) and ``n_runs``.
+    """
+    if not isinstance(runs, pd.DataFrame) or "gamma" not in runs or runs.empty:
+        raise ValueError("runs must be a non-empty DataFrame with a gamma column")
+    cols = [c for c in PHENOMENA if c in runs]
+    if not cols:
+        raise ValueError(f"runs must have at least one column of {list(PHENOMENA)}")
+    g = runs["gamma"].to_numpy(dtype=float)
+    if not np.all(np.isfinite(g)):
+        raise ValueError("runs.gamma must be finite")
+    out = {}
+    for c in cols:
+        v = runs[c].map(_flag_value)
+        share = v.groupby(g).mean()
+        out[c] = share.fillna(-1.0)
+    res = pd.DataFrame(out)
+    res["n_runs"] = runs.groupby(g).size()
+    res.index.name = "gamma"
+    return res.sort_index()
+
+
+def phenomenon_ranges(pmap: pd.DataFrame, *, level: float = 0.5) -> pd.DataFrame:
+    """Each phenomenon's Gamma range from :func:`phase_map`: the lowest and the
+    highest Gamma where at least ``level`` of the runs show it (``onset``,
+    ``end``; None when never), beside :data:`THESIS_RANGES`."""
+    if not isinstance(pmap, pd.DataFrame) or pmap.empty:
+        raise ValueError("pmap must be the non-empty DataFrame of phase_map()")
+    level = check_real("level", level, low=0.0, high=1.0, low_open=True)
+    rows = []
+    for c in PHENOMENA:
+        if c not in pmap:
+            continue
+        on = pmap.index[pmap[c] >= level].to_numpy(dtype=float)
+        th = THESIS_RANGES[c]
+        rows.append({"phenomenon": c, "onset": float(on.min()) if on.size else None,
+                     "end": float(on.max()) if on.size else None,
+                     "gammas_seen": int(on.size), "thesis_onset": th[0], "thesis_end": th[1]})
+    df = pd.DataFrame(rows).set_index("phenomenon")
+    for c in ("onset", "end", "thesis_end"):
+        col = df[c].astype(object)
+        df[c] = col.where(col.notna(), None)
+    return df
+
+
+# --------------------------------------------------------------------------- plots
+def _new_axes(ax, figsize=(6.0, 3.5)):
+    if ax is None:
+        import matplotlib.pyplot as plt
+        _, ax = plt.subplots(figsize=figsize)
+    return ax
+
+
+def plot_bin_spectra(spectra: xr.Dataset, peaks: pd.DataFrame | None = None, ax=None, *,
+                     components=("vx", "vy"), max_ratio: float = 2.0):
+    """Bin-averaged spectra (log power against frequency / f) with the f/2 and
+    f/4 lines marked (filled marker: detected). Returns the Axes."""
+    _check_kind("spectra", spectra, "bin_spectra", "bin_spectra()")
+    max_ratio = check_real("max_ratio", max_ratio, low=0.0, low_open=True)
+    ax = _new_axes(ax)
+    r = spectra.ratio.values
+    sel = (r > 0) & (r <= max_ratio)
+    for c in [components] if isinstance(components, str) else components:
+        _check_choice("components", c, COMPONENTS)
+        P = spectra.mean_power.sel(component=c).values
+        line, = ax.semilogy(r[sel], P[sel], lw=0.8, label=c)
+        if peaks is not None:
+            for _, row in peaks[peaks["component"] == c].iterrows():
+                k = int(np.argmin(np.abs(spectra.frequency.values - row["frequency"])))
+                ax.plot(r[k], P[k], "o", ms=6, color=line.get_color(),
+                        mfc=line.get_color() if row["detected"] else "none")
+                ax.annotate(f"{row['harmonic']} ({row['significance']:.0f})", (r[k], P[k]),
+                            textcoords="offset points", xytext=(4, 4), fontsize=7)
+    for v in HARMONICS.values():
+        ax.axvline(v, color="0.6", lw=0.6, ls=":")
+    ax.set_xlabel("frequency / f")
+    ax.set_ylabel("power per line [(m/s)$^2$]")
+    ax.legend(frameon=False)
+    return ax
+
+
+def plot_surface_waves(waves: SurfaceWaves, axes=None, *, d: float | None = None):
+    """Two panels: the mean profile with the wave shape on top, and the spatial
+    spectrum against the number of peaks n (the chosen mode marked). Lengths
+    in ``d`` when given. Returns the two Axes."""
+    if not isinstance(waves, SurfaceWaves):
+        raise ValueError(f"waves must be a SurfaceWaves, got {type(waves).__name__}")
+    L, unit = (1.0, " [m]") if d is None else (check_real("d", d, low=0.0, low_open=True), "/d")
+    if axes is None:
+        import matplotlib.pyplot as plt
+        _, axes = plt.subplots(1, 2, figsize=(9, 3.2))
+    a0, a1 = axes
+    a0.plot(waves.x / L, waves.mean_profile / L, color="k", lw=1, label="mean")
+    if waves.subharmonic:
+        s = waves.amplitude / max(float(np.sqrt(np.mean(waves.wave_profile ** 2))), 1e-300)
+        for sgn in (1, -1):
+            a0.plot(waves.x / L, (waves.mean_profile + sgn * s * waves.wave_profile) / L,
+                    lw=0.9, label=f"{waves.subharmonic} wave, {'+' if sgn > 0 else '-'}")
+    a0.set_xlabel("x" + unit)
+    a0.set_ylabel("surface height" + unit)
+    a0.set_title(f"n = {waves.n_peaks:g}, lambda = {waves.wavelength / L:.3g}{unit.strip()}, "
+                 f"{waves.shape}", fontsize=8)
+    a0.legend(frameon=False, fontsize=7)
+    a1.semilogy(waves.spatial.index, waves.spatial.values, ".-", lw=0.8)
+    a1.plot(waves.n_peaks, waves.spatial.loc[waves.n_peaks], "o", mfc="none", ms=9, color="C3")
+    a1.set_xlabel("wave peaks across the width, n = W / lambda")
+    a1.set_ylabel("spatial power")
+    return a0, a1
+
+
+def plot_kinks(k: Kinks, ax=None, *, d: float | None = None):
+    """The bins' f/2 projection against x with the sections shaded and the
+    kinks marked. Returns the Axes."""
+    if not isinstance(k, Kinks):
+        raise ValueError(f"k must be a Kinks, got {type(k).__name__}")
+    L, unit = (1.0, " [m]") if d is None else (check_real("d", d, low=0.0, low_open=True), "/d")
+    ax = _new_axes(ax)
+    colors = np.where(k.section > 0, "C0", np.where(k.section < 0, "C3", "0.6"))
+    ax.bar(k.x / L, k.projection, width=0.9 * (k.x[1] - k.x[0]) / L if k.x.size > 1 else 1,
+           color=colors)
+    for xk in k.positions:
+        ax.axvline(xk / L, color="k", lw=1, ls="--")
+    ax.axhline(0, color="k", lw=0.5)
+    sp = "" if k.spacing is None else f", l = {k.spacing / L:.3g}{unit.strip()}"
+    ax.set_title(f"{k.n_kinks} kink(s){sp}", fontsize=8)
+    ax.set_xlabel("x" + unit)
+    ax.set_ylabel(f"f/2 projection of {k.signal}")
+    return ax
+
+
+def plot_phase_map(pmap: pd.DataFrame, ax=None, *, thesis: bool = True, level: float = 0.5):
+    """fig 3.8: one row per phenomenon, a marker at every Gamma, filled by the
+    share of runs showing it; the thesis's ranges as grey bars. Returns the Axes."""
+    if not isinstance(pmap, pd.DataFrame) or pmap.empty:
+        raise ValueError("pmap must be the non-empty DataFrame of phase_map()")
+    level = check_real("level", level, low=0.0, high=1.0, low_open=True)
+    ax = _new_axes(ax, (7.0, 3.2))
+    names = [c for c in PHENOMENA if c in pmap]
+    g = pmap.index.to_numpy(dtype=float)
+    gmax = max(7.0, float(g.max()) if g.size else 7.0)
+    for i, c in enumerate(names):
+        if thesis:
+            lo, hi = THESIS_RANGES[c]
+            ax.barh(i, (gmax if hi is None else hi) - lo, left=lo, height=0.6, color="0.85",
+                    zorder=0, label="thesis (fig 3.8)" if i == 0 else None)
+        share = pmap[c].to_numpy(dtype=float)
+        ok = share >= 0
+        ax.scatter(g[ok], np.full(ok.sum(), i), c=share[ok], cmap="Blues", vmin=0, vmax=1,
+                   edgecolors="k", linewidths=0.5, s=28, zorder=2)
+        seen = ok & (share >= level)
+        ax.scatter(g[seen], np.full(seen.sum(), i), marker="x", color="C3", s=14, zorder=3,
+                   label=f"share >= {level:g}" if i == 0 else None)
+    ax.set_yticks(range(len(names)), [n.replace("_", " ") for n in names])
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_xlim(-0.1, gmax + 0.1)
+    ax.legend(frameon=False, fontsize=7, loc="lower right")
+    return ax
