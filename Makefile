@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures figures-dem figures-dem-plot test test-slow lint docs notebooks check-clean \
+.PHONY: figures figures-dem figures-dem-plot figures-waves test test-slow lint docs notebooks check-clean \
         bench bench-dem bench-energy clean
 
 $(STAMP): pyproject.toml
@@ -65,6 +65,11 @@ figures-dem: $(STAMP)
 # redraw the deep-bed DEM figures (7.4 overlay, phase map) from the stored sweeps, seconds
 figures-dem-plot: $(STAMP)
 	cd figures && ../$(PY) fig_dem_deep.py
+
+# standing waves, kinks and the deep-bed phase map (issue 10; fig 3.8, 6.14-6.15, 7.5-7.7):
+# hours (`python figures/fig_dem_waves.py --estimate`); resumable; --quick: a few minutes
+figures-waves: $(STAMP)
+	cd figures && nice -n 19 ../$(PY) fig_dem_waves.py
 
 # dem against LAMMPS from the same beds (issue 8): about 20 min on 2 cores, skipped without
 # lmp; `python figures/lammps_crosscheck.py --full` for the long version

@@ -64,6 +64,56 @@ def _runs():
                          "alternation": [0.0, 0.2], "error": [None, None]})
 
 
+# dem.waves fixtures: a standing f/2 sway in 4 bins over 8 cycles, alternating profiles
+def _bin_series(cycles=8, fill=True):
+    from dem import waves
+    bs = waves.BinSeries(0.04, 4, cycles, 20)
+    if fill:
+        x = np.array([0.005, 0.015, 0.025, 0.035])
+        r, m = np.full(4, 5e-4), np.ones(4)
+        for i in range(cycles * 20):
+            t = (i + 1) / 400.0
+            v = 0.01 * np.sin(np.pi * 20 * t) * np.array([1.0, -1.0, 1.0, -1.0])
+            bs.add(np.column_stack([x, [5e-4, 5e-4, 3e-3, 3e-3] if (i // 20) % 2 else
+                                    [3e-3, 3e-3, 5e-4, 5e-4]]),
+                   np.column_stack([v, 0.0 * v]), m, r, time=t)
+    return bs
+
+
+def _series():
+    return _bin_series().dataset(frequency=20.0)
+
+
+def _spectra():
+    from dem import waves
+    return waves.bin_spectra(_series())
+
+
+def _wave_profiles():
+    x = (np.arange(40) + 0.5) / 40
+    return 0.02 + 1e-3 * np.cos(2 * np.pi * 3 * x)[None, :] * ((-1.0) ** np.arange(12))[:, None]
+
+
+def _surface():
+    from dem import waves
+    return waves.surface_waves(_wave_profiles(), width=0.04, periodic=True)
+
+
+def _kinks():
+    from dem import waves
+    return waves.kinks(_series())
+
+
+def _pmap():
+    from dem import waves
+    return waves.phase_map(pd.DataFrame({"gamma": [1.0, 2.0, 2.0], "kinks": [False, True, None]}))
+
+
+def _peaks():
+    from dem import waves
+    return waves.subharmonic_peaks(_spectra())
+
+
 def _point(x):
     return {"y": 2 * x}
 
@@ -133,6 +183,43 @@ ENTRIES: dict[str, Entry] = {
     "Simulation.resume": Entry(dem.Simulation.resume,
                                lambda: {"path": "/nonexistent_dir_xyz/ck.npz",
                                         "scene": _small_scene()}),
+    # dem.waves (issue 10): detectors on synthetic series, classifier, plots
+    "BinSeries": Entry(lambda **kw: __import__("dem.waves").waves.BinSeries(**kw),
+                       lambda: dict(width=0.04, n_bins=4, n_cycles=8)),
+    "BinSeries.add": Entry(lambda **kw: _bin_series(fill=False).add(**kw),
+                           lambda: dict(positions=[[0.01, 5e-4]], velocities=[[0.0, 0.1]],
+                                        masses=[1e-6], radii=[5e-4], time=0.01)),
+    "BinSeries.dataset": Entry(lambda **kw: _bin_series().dataset(**kw),
+                               lambda: {"frequency": 20.0}),
+    "BinSeries.for_simulation": Entry(
+        lambda **kw: __import__("dem.waves").waves.BinSeries.for_simulation(**kw),
+        lambda: {"sim": dem.Simulation(_small_scene(), threads=1), "n_cycles": 4}),
+    "bin_velocity": Entry(lambda **kw: __import__("dem.waves").waves.bin_velocity(**kw),
+                          lambda: dict(positions=[[0.01, 5e-4], [0.03, 2e-3]],
+                                       velocities=[[0.0, 0.1], [0.1, 0.0]], masses=[1e-6, 1e-6],
+                                       radii=[5e-4, 5e-4], width=0.04, n_bins=2)),
+    "bin_spectra": Entry(lambda **kw: __import__("dem.waves").waves.bin_spectra(**kw),
+                         lambda: {"series": _series()}),
+    "subharmonic_peaks": Entry(lambda **kw: __import__("dem.waves").waves.subharmonic_peaks(**kw),
+                               lambda: {"spectra": _spectra()}),
+    "surface_waves": Entry(lambda **kw: __import__("dem.waves").waves.surface_waves(**kw),
+                           lambda: dict(profile=_wave_profiles(), width=0.04, periodic=True)),
+    "kinks": Entry(lambda **kw: __import__("dem.waves").waves.kinks(**kw),
+                   lambda: {"series": _series()}),
+    "classify_phenomena": Entry(lambda **kw: __import__("dem.waves").waves.classify_phenomena(**kw),
+                                lambda: dict(flights=pd.DataFrame({"flight_time": [0.6] * 6}))),
+    "phase_map": Entry(lambda **kw: __import__("dem.waves").waves.phase_map(**kw),
+                       lambda: {"runs": pd.DataFrame({"gamma": [1.0, 2.0], "kinks": [False, True]})}),
+    "phenomenon_ranges": Entry(lambda **kw: __import__("dem.waves").waves.phenomenon_ranges(**kw),
+                               lambda: {"pmap": _pmap()}),
+    "plot_bin_spectra": Entry(lambda **kw: __import__("dem.waves").waves.plot_bin_spectra(**kw),
+                              lambda: {"spectra": _spectra(), "peaks": _peaks()}),
+    "plot_surface_waves": Entry(lambda **kw: __import__("dem.waves").waves.plot_surface_waves(**kw),
+                                lambda: {"waves": _surface()}),
+    "plot_kinks": Entry(lambda **kw: __import__("dem.waves").waves.plot_kinks(**kw),
+                        lambda: {"k": _kinks()}),
+    "plot_phase_map": Entry(lambda **kw: __import__("dem.waves").waves.plot_phase_map(**kw),
+                            lambda: {"pmap": _pmap()}),
 }
 
 
@@ -414,6 +501,82 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("Simulation.resume", "path", v, names="checkpoint") for v in
       ("/nonexistent_dir_xyz/ck.npz", os.path.abspath(__file__))],
     bad("Simulation.resume", "samples_per_cycle", 0, names="checkpoint"),
+    # dem.waves
+    *[bad("BinSeries", "width", v) for v in (0.0, -1.0, NAN, "0.1")],
+    *[bad("BinSeries", "n_bins", v) for v in (0, 2.5, True)],
+    *[bad("BinSeries", "n_cycles", v) for v in (0, -3, NAN, 10**9)],
+    *[bad("BinSeries", "samples_per_cycle", v) for v in (10, 19, 0)],
+    bad("BinSeries", "reference", "com"),
+    bad("BinSeries", "periodic", "yes"),
+    bad("BinSeries", "floor_gap", -0.1),
+    good("BinSeries", "samples_per_cycle", np.int64(40), lambda b: b.samples_per_cycle == 40),
+    *[bad("BinSeries.add", "positions", v) for v in ([[NAN, 0.0]], [[0.0, 0.0, 0.0]], "x")],
+    bad("BinSeries.add", "velocities", [[0.0, 0.1], [0.0, 0.0]]),
+    bad("BinSeries.add", "masses", [0.0]),
+    bad("BinSeries.add", "radii", [-1e-3]),
+    *[bad("BinSeries.add", "time", v) for v in (-1.0, NAN, "1")],
+    bad("BinSeries.add", "reference_velocity", [NAN, 0.0]),
+    *[bad("BinSeries.dataset", "frequency", v) for v in (0.0, -20.0, INF)],
+    good("BinSeries.dataset", "frequency", 20.0, lambda ds: ds.vx.shape == (160, 4)),
+    bad("BinSeries.for_simulation", "bin_diameters", 0.0),
+    bad("BinSeries.for_simulation", "n_cycles", 0),
+    *[bad("bin_velocity", "n_bins", v) for v in (0, -1, 1.5)],
+    *[bad("bin_velocity", "width", v) for v in (0.0, NAN)],
+    bad("bin_velocity", "masses", [1e-6]),
+    bad("bin_velocity", "reference", (0.0,)),
+    bad("bin_velocity", "positions", [[0.01, NAN], [0.03, 0.0]]),
+    good("bin_velocity", "n_bins", 1, lambda b: b["vx"].shape == (1,) and b["mass"][0] == 2e-6),
+    bad("bin_spectra", "series", None),
+    bad("bin_spectra", "series", _bin_series(cycles=6).dataset(frequency=20.0), names="cycles",
+        label="6cycles"),
+    good("bin_spectra", "series", _series(), lambda sp: sp.attrs["cycles"] == 8),
+    *[bad("subharmonic_peaks", "window", v) for v in (0.0, 0.6, NAN)],
+    *[bad("subharmonic_peaks", "threshold", v) for v in (0.0, -1.0)],
+    *[bad("subharmonic_peaks", "components", v) for v in (["vz"], [])],
+    bad("subharmonic_peaks", "spectra", pd.DataFrame()),
+    good("subharmonic_peaks", "components", "vx", lambda df: len(df) == 2),
+    *[bad("surface_waves", "profile", v) for v in (np.zeros((4, 40)), np.zeros((12, 2)),
+                                                   np.full((12, 40), NAN), "abc")],
+    bad("surface_waves", "width", None),
+    bad("surface_waves", "width", -1.0),
+    bad("surface_waves", "periodic", 1),
+    bad("surface_waves", "threshold", 0.0),
+    bad("surface_waves", "cusp_skewness", -1.0),
+    good("surface_waves", "periodic", True, lambda w: w.n_peaks == 3 and w.subharmonic == "f/2"),
+    bad("kinks", "series", None),
+    bad("kinks", "signal", "vx"),
+    *[bad("kinks", "min_amplitude", v) for v in (0.0, 1.5, NAN)],
+    good("kinks", "signal", "vy", lambda k: k.section.shape == (4,)),
+    good("kinks", "signal", "floor_contact", lambda k: k.n_kinks == 1),
+    bad("classify_phenomena", "flights", pd.DataFrame({"flight_time": [0.6]})),
+    bad("classify_phenomena", "flights", pd.DataFrame({"t": [0.6] * 5})),
+    bad("classify_phenomena", "mound", {"height": 1.0}),
+    bad("classify_phenomena", "kinks", 3),
+    bad("classify_phenomena", "surface", "f/2"),
+    bad("classify_phenomena", "peaks", pd.DataFrame({"x": [1]})),
+    bad("classify_phenomena", "convection", NAN),
+    bad("classify_phenomena", "convection_sigma", -1.0),
+    bad("classify_phenomena", "alternation_level", 0.0),
+    bad("classify_phenomena", "uniform_level", 2.0),
+    good("classify_phenomena", "convection", -1e-4,
+         lambda p: p.flags["convection"] is True and p.flags["period_doubling"] is False),
+    *[bad("phase_map", "runs", v) for v in (None, pd.DataFrame(), pd.DataFrame({"gamma": [1.0]}),
+                                             pd.DataFrame({"gamma": [NAN], "kinks": [True]}))],
+    good("phase_map", "runs", pd.DataFrame({"gamma": [1.0, 1.0], "mound": [True, False]}),
+         lambda pm: pm.loc[1.0, "mound"] == 0.5),
+    *[bad("phenomenon_ranges", "level", v) for v in (0.0, 1.5, NAN)],
+    bad("phenomenon_ranges", "pmap", pd.DataFrame()),
+    good("phenomenon_ranges", "level", 1.0, lambda r: r.loc["kinks", "onset"] == 2.0),
+    bad("plot_bin_spectra", "spectra", None),
+    bad("plot_bin_spectra", "max_ratio", 0.0),
+    bad("plot_bin_spectra", "components", ["vz"]),
+    bad("plot_surface_waves", "waves", None),
+    bad("plot_surface_waves", "d", 0.0),
+    bad("plot_kinks", "k", None),
+    bad("plot_kinks", "d", -1.0),
+    bad("plot_phase_map", "pmap", pd.DataFrame()),
+    bad("plot_phase_map", "level", 0.0),
+    good("plot_phase_map", "thesis", False),
 ]
 BY_ID = {}
 for _c in CASES:

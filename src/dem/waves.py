@@ -284,6 +284,10 @@ class BinSeries:
         lab velocities [m/s]) taken at ``time`` [s]; ``reference_velocity`` is
         subtracted (the container's velocity for ``reference="base"``)."""
         time = check_real("time", time, low=0.0)
+        rv = np.asarray(reference_velocity, dtype=float)
+        if rv.shape != (2,) or not np.all(np.isfinite(rv)):
+            raise ValueError(f"reference_velocity must be a finite (vx, vy) pair [m/s], got "
+                             f"{reference_velocity!r}")
         if self._n and time <= self._t[self._n - 1]:
             raise ValueError(f"time must increase from sample to sample, got {time} after "
                              f"{self._t[self._n - 1]}")
@@ -399,6 +403,13 @@ def bin_spectra(series: xr.Dataset) -> xr.Dataset:
                **{k: v for k, v in series.attrs.items() if k not in ("kind", "frequency")}})
 
 
+def _ratio(peak: float, background: float, total: float) -> float:
+    """peak / background, the background floored at 1e-12 of the total power
+    (a noise-free signal gives a large finite number, not inf); 0 if all is 0."""
+    floor = max(background, 1e-12 * total)
+    return float(peak / floor) if floor > 0 else 0.0
+
+
 def _significance(P: np.ndarray, ratio: np.ndarray, target: float, window: float,
                   skip: float) -> tuple[int, float, float]:
     k = int(np.argmin(np.abs(ratio - target)))
@@ -407,7 +418,7 @@ def _significance(P: np.ndarray, ratio: np.ndarray, target: float, window: float
     harmonic = np.abs(ratio - np.round(ratio)) < 0.5 * skip   # the drive's own lines
     near = (d <= window) & (d > skip * 1.0001) & (ratio > 0) & ~harmonic
     bg = float(np.median(P[near]))
-    return k, bg, (float(P[k] / bg) if bg > 0 else (math.inf if P[k] > 0 else 0.0))
+    return k, bg, _ratio(float(P[k]), bg, float(P.sum()))
 
 
 def subharmonic_peaks(spectra: xr.Dataset, *, components=("vx", "vy"), window: float = 0.2,
@@ -609,7 +620,7 @@ def surface_waves(profile, *, width: float | None = None, periodic: bool = False
     bg = float(np.median(P[others]))
 
     def sig(k):
-        return float(P[k] / bg) if bg > 0 else (math.inf if P[k] > 0 else 0.0)
+        return _ratio(float(P[k]), bg, float(P.sum()))
 
     f2 = float(P[C // 2] / var) if var > 0 else 0.0
     f4 = float(2 * P[C // 4] / var) if var > 0 else 0.0
@@ -638,7 +649,7 @@ def surface_waves(profile, *, width: float | None = None, periodic: bool = False
     j = int(np.argmax(Ps))
     rest = np.delete(Ps, j)
     med = float(np.median(rest)) if rest.size else 0.0
-    ssig = float(Ps[j] / med) if med > 0 else (math.inf if Ps[j] > 0 else 0.0)
+    ssig = _ratio(float(Ps[j]), med, float(Ps.sum()))
     sd = float(extreme.std())
     skew = float(np.mean((extreme - extreme.mean()) ** 3) / sd ** 3) if sd > 0 else 0.0
     n = float(modes[j])

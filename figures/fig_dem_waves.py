@@ -1,0 +1,279 @@
+"""Deep-bed phase map (thesis fig 3.8), standing-wave wavelengths (figs 6.14,
+6.15) and kinks (ch. 7.3) from the DEM with the dem.waves detectors.
+
+Every run records, after a transient, the bin velocities (3.4) and floor
+contact at every sample (dem.waves.BinSeries), the free surface once per
+cycle (dem.fields.SurfaceProfile, keep=True), the long-term velocity
+(dem.fields.LongTermVelocity) and the floor force (flights, dem.measure);
+dem.waves.classify_phenomena turns them into the fig 3.8 classes.
+
+Modes
+-----
+``--quick``   a few minutes: a small Table 3.1-like bed (W/d = 30, h0/d = 10)
+              at five Gammas, one seed, 24 cycles; one small periodic Table
+              6.1-like bed at Gamma = 3; the two-ball check. Writes
+              ``fig_dem_waves_quick.json`` and ``fig_dem_waves_quick.png``.
+(default)     the thesis's runs: Table 3.1 (W/d = 100, h0/d = 20, Gamma 0-7
+              step 0.2, 3 seeds), Table 6.1 (lambda against Gamma 1.6-3.6 at
+              15 Hz and against f = 8-15 Hz at Gamma = 3, fit
+              lambda/d = lambda0/d + (g_eff/d)/f^2), Table 7.1 (kinks at
+              Gamma = 6, f = 25 Hz). Hours: see ``--estimate``. Writes
+              ``fig_dem_waves.json`` / ``.png`` (resumable sweep in
+              ``data/dem_waves_sweep.parquet``).
+``--estimate`` print the full mode's wall time from the engine's measured
+              speed (particle steps per second, ``--rate``) and exit.
+
+Run under ``nice -n 19`` (``make figures-waves`` does).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import pathlib
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import _common  # noqa: E402,F401  (headless backend, style)
+from _common import HERE, save  # noqa: E402
+
+import dem  # noqa: E402
+from dem import fields, measure, waves  # noqa: E402
+
+SAMPLES = 20
+#: particle steps per second of one single-threaded run on this machine
+#: (figures/bench_dem.json: 3.2e7 on Table 2.3; shared cores give less)
+DEFAULT_RATE = 2.5e7
+
+QUICK = {
+    "phase_map": dict(preset="table_3_1", W_d=30, h0_d=10, gammas=[1.4, 2.4, 3.4, 4.4, 5.6],
+                      seeds=[0], cycles=24, transient=8),
+    "waves": dict(preset="table_6_1", W_d=60, h0_d=8, gammas=[3.0], frequencies=[15.0],
+                  seeds=[0], cycles=24, transient=8),
+    "kinks": None,
+}
+FULL = {
+    "phase_map": dict(preset="table_3_1", W_d=100, h0_d=20,
+                      gammas=[round(0.2 * i, 1) for i in range(36)], seeds=[0, 1, 2],
+                      cycles=120, transient=20),
+    "waves_gamma": dict(preset="table_6_1", W_d=200, h0_d=15,
+                        gammas=[round(1.6 + 0.2 * i, 1) for i in range(11)],
+                        frequencies=[15.0], seeds=[0, 1, 2], cycles=80, transient=20),
+    "waves_frequency": dict(preset="table_6_1", W_d=200, h0_d=15, gammas=[3.0],
+                            frequencies=[8.0, 9.0, 10.0, 11.0, 12.0, 15.0], seeds=[0, 1, 2],
+                            cycles=80, transient=20),
+    "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[4.4, 5.0, 5.5, 6.0, 6.5, 7.0],
+                  frequencies=[25.0], seeds=[0, 1], cycles=80, transient=20),
+}
+THESIS = {
+    "phase_map_fig_3_8": waves.THESIS_RANGES,
+    "wavelength_fig_6_15": {"lambda0_over_d": 19.3, "g_eff_m_s2": 4.7},
+    "wavelength_fig_6_14": "independent of Gamma (1.6-3.6 at 15 Hz)",
+    "f2_range_mu_pp_1": [1.8, 3.6], "f2_range_mu_pp_0": [1.4, 3.6],
+    "kink_spacing": {"experiments": "h0/l = 0.27 (Gamma - 4)", "douady": "h0/l = 0.16 (Gamma - 4.2)"},
+}
+
+
+def scene_for(preset: str, W_d: float, h0_d: float, gamma: float, seed: int,
+              frequency: float | None = None) -> dem.Scene:
+    """The preset's bed resized to W/d x h0/d (N = W/d h0/d discs, as Table 3.1's 2000)."""
+    base = dem.Scene.preset(preset)
+    d = base.d_mean
+    kw = dict(n_particles=int(round(W_d * h0_d)), width=W_d * d, gamma=gamma, seed=seed)
+    if frequency is not None:
+        kw["frequency"] = frequency
+    return base.replace(**kw)
+
+
+def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cycles: int,
+              transient: int, frequency: float | None = None, threads: int = 1) -> dict:
+    """One run: every detector of dem.waves and the fig 3.8 flags (JSON-able dict)."""
+    sc = scene_for(preset, W_d, h0_d, gamma, seed, frequency)
+    sim = dem.Simulation(sc, samples_per_cycle=SAMPLES, threads=threads)
+    rec = cycles - transient
+    bins = waves.BinSeries.for_simulation(sim, rec, start_cycle=transient)
+    prof = fields.SurfaceProfile.for_simulation(sim, keep=True, start_cycle=transient)
+    ltv = fields.LongTermVelocity.for_simulation(sim, start_cycle=transient, block_cycles=4)
+    t0 = time.perf_counter()
+    res = sim.run(cycles, observers=[bins, prof, ltv], progress=False)
+    out: dict = {"preset": preset, "gamma": gamma, "seed": seed, "frequency": sc.frequency,
+                 "W_over_d": W_d, "h0_over_d": h0_d, "n_particles": sc.n_particles,
+                 "cycles": cycles, "transient": transient, "seconds": time.perf_counter() - t0,
+                 "particle_steps": res.steps * sc.n_particles, "flags_engine": res.flags}
+    weight = float(sim.masses.sum() * sc.gravity)
+    fl = measure.detect_flights(res.probes["time"], res.probes["floor_normal"], weight,
+                                sc.frequency)
+    fl = fl[fl["cycle"] >= transient]
+    series = bins.dataset()
+    spectra = waves.bin_spectra(series)
+    peaks = waves.subharmonic_peaks(spectra)
+    surf = waves.surface_waves(prof.dataset())
+    kk = waves.kinks(series)
+    conv = None
+    if not sc.periodic:
+        try:
+            conv = fields.wall_convection(ltv.dataset(), blocks=ltv.blocks())
+        except ValueError as exc:
+            out["convection_error"] = str(exc)
+    mnd = fields.mound(prof.dataset()) if not sc.periodic else None
+    ph = waves.classify_phenomena(convection=conv, mound=mnd, peaks=peaks, surface=surf,
+                                  flights=fl if len(fl) >= 4 else None, kinks=kk)
+    out.update({k: v for k, v in ph.flags.items()})
+    out["evidence"] = {k: (None if v is None else float(v)) for k, v in ph.evidence.items()}
+    out["peaks"] = peaks.to_dict("records")
+    out["surface"] = {"subharmonic": surf.subharmonic, "n_peaks": surf.n_peaks,
+                      "wavelength_over_d": surf.wavelength / sc.d_mean,
+                      "f2_fraction": surf.f2_fraction, "f4_fraction": surf.f4_fraction,
+                      "f2_significance": surf.f2_significance,
+                      "f4_significance": surf.f4_significance, "shape": surf.shape}
+    out["kinks_found"] = {"n": kk.n_kinks, "positions_over_d": (kk.positions / sc.d_mean).tolist(),
+                          "spacing_over_d": None if kk.spacing is None else kk.spacing / sc.d_mean,
+                          "period_two_bins": kk.period_two_bins}
+    out["flight_times"] = fl["flight_time"].round(4).tolist()
+    return out
+
+
+def _points(block: dict) -> list[dict]:
+    freqs = block.get("frequencies", [None])
+    return [dict(preset=block["preset"], W_d=block["W_d"], h0_d=block["h0_d"], gamma=g, seed=s,
+                 cycles=block["cycles"], transient=block["transient"], frequency=f)
+            for g in block["gammas"] for f in freqs for s in block["seeds"]]
+
+
+def estimate(plan: dict, rate: float) -> dict:
+    """Wall time of every block from dt, N and the cycles (``rate`` particle steps/s/core)."""
+    out, total = {}, 0.0
+    for name, block in plan.items():
+        if block is None:
+            continue
+        ps = 0.0
+        for p in _points(block):
+            sc = scene_for(p["preset"], p["W_d"], p["h0_d"], p["gamma"], p["seed"], p["frequency"])
+            steps = math.ceil(1.0 / sc.frequency / sc.time_step() / SAMPLES) * SAMPLES
+            ps += steps * p["cycles"] * sc.n_particles
+        out[name] = {"runs": len(_points(block)), "particle_steps": ps,
+                     "core_hours": ps / rate / 3600}
+        total += ps / rate / 3600
+    out["total_core_hours"] = total
+    out["wall_hours_on_2_cores"] = total / 2
+    out["rate_particle_steps_per_s"] = rate
+    return out
+
+
+def fit_dispersion(rows: list[dict]) -> dict | None:
+    """Least squares lambda/d = lambda0/d + (g_eff/d)/f^2 over the runs with f/2 waves."""
+    r = [x for x in rows if x["surface"]["subharmonic"] == "f/2"]
+    if len({x["frequency"] for x in r}) < 2:
+        return None
+    f = np.array([x["frequency"] for x in r])
+    lam = np.array([x["surface"]["wavelength_over_d"] for x in r])
+    A = np.column_stack([np.ones_like(f), 1.0 / f ** 2])
+    (l0, ge), *_ = np.linalg.lstsq(A, lam, rcond=None)
+    d = dem.Scene.preset("table_6_1").d_mean
+    return {"lambda0_over_d": float(l0), "g_eff_m_s2": float(ge * d), "runs": len(r)}
+
+
+def two_ball_check(rows: list[dict]) -> list[dict]:
+    """bounceball.kink_possible(Gamma) (inelastic ball) against the kink detector."""
+    from bounceball import kink_possible
+    out = []
+    for g in sorted({x["gamma"] for x in rows}):
+        found = [x["kinks"] for x in rows if x["gamma"] == g]
+        out.append({"gamma": g, "kink_possible": bool(kink_possible(g)),
+                    "kinks_detected_in_runs": int(sum(bool(v) for v in found)),
+                    "runs": len(found)})
+    return out
+
+
+def figure(pm_rows: list[dict], wave_rows: list[dict]):
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(2, 1, figsize=(7.5, 6.2), height_ratios=[1.3, 1])
+    pm = waves.phase_map(pd.DataFrame(pm_rows))
+    waves.plot_phase_map(pm, axes[0])
+    g = pm_rows[0]
+    axes[0].set_title(f"DEM phase map (fig 3.8): W/d = {g['W_over_d']}, h0/d = {g['h0_over_d']}, "
+                      f"f = {g['frequency']:g} Hz, {len({r['seed'] for r in pm_rows})} seed(s)",
+                      fontsize=8)
+    ax = axes[1]
+    for r in pm_rows + wave_rows:
+        s = r["surface"]
+        ax.plot(r["gamma"], s["wavelength_over_d"], "o" if s["subharmonic"] else "x",
+                color="C0" if r["preset"] == "table_3_1" else "C1", mfc="none")
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_ylabel(r"$\lambda/d$ (surface, dominant mode)")
+    ax.set_title("wavelengths (o: a temporal subharmonic found; x: none); blue Table 3.1-like, "
+                 "orange Table 6.1-like", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--estimate", action="store_true")
+    ap.add_argument("--rate", type=float, default=DEFAULT_RATE)
+    ap.add_argument("--workers", type=int, default=1)
+    a = ap.parse_args(argv)
+    plan = QUICK if a.quick else FULL
+    if a.estimate:
+        print(json.dumps(estimate(FULL, a.rate), indent=1))
+        return
+    t0 = time.perf_counter()
+    stem = "fig_dem_waves_quick" if a.quick else "fig_dem_waves"
+    results: dict = {}
+    for name, block in plan.items():
+        if block is None:
+            continue
+        pts = _points(block)
+        if a.quick:
+            rows = [run_point(**p) for p in pts]
+        else:
+            df = dem.run_sweep(run_point, pts, HERE / "data" / "dem_waves_sweep.parquet",
+                               workers=a.workers)
+            rows = df.to_dict("records")
+        results[name] = rows
+        print(f"{name}: {len(rows)} runs, {time.perf_counter() - t0:.0f} s so far", flush=True)
+    pm_rows = results["phase_map"]
+    wave_rows = [r for k, v in results.items() if k.startswith("waves") for r in v]
+    pm = waves.phase_map(pd.DataFrame(pm_rows))
+    ranges = waves.phenomenon_ranges(pm)
+    summary = {
+        "mode": "quick" if a.quick else "full",
+        "wall_seconds": time.perf_counter() - t0,
+        "phase_map": {"share_per_gamma": pm.reset_index().to_dict("records"),
+                      "ranges": ranges.reset_index().to_dict("records")},
+        "wavelengths": [{"gamma": r["gamma"], "frequency": r["frequency"], "seed": r["seed"],
+                         **r["surface"]} for r in wave_rows],
+        "dispersion_fit": fit_dispersion(wave_rows),
+        "kinks": [{"gamma": r["gamma"], "seed": r["seed"], **r["kinks_found"]}
+                  for r in results.get("kinks", pm_rows)],
+        "two_ball_check": two_ball_check(pm_rows),
+        "thesis": THESIS,
+        "runs": results,
+    }
+    path = HERE / f"{stem}.json"
+    path.write_text(json.dumps(summary, indent=1, default=_json_default) + "\n")
+    print(f"wrote {path.name}")
+    fig = figure(pm_rows, wave_rows)
+    if a.quick:
+        save(fig, "fig_dem_waves_quick.png")
+    else:
+        save(fig, "fig_dem_waves.png")
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.bool_):
+        return bool(o)
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o).__name__)
+
+
+if __name__ == "__main__":
+    main()
