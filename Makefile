@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
 .PHONY: figures figures-dem figures-dem-plot test test-slow lint docs notebooks check-clean \
-        bench bench-dem bench-energy clean
+        bench bench-dem bench-energy figures-ch5 clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -70,6 +70,11 @@ figures-dem-plot: $(STAMP)
 # lmp; `python figures/lammps_crosscheck.py --full` for the long version
 lammps-crosscheck: $(STAMP)
 	cd figures && ../$(PY) lammps_crosscheck.py
+
+# Chapter 5 (issue 9): side-wall convection sweeps, figures and numbers; resumable.
+# `make figures-ch5 CH5=--quick` runs the tiny beds (~6 min); see figures/ch5_sweep.py
+figures-ch5: $(STAMP)
+	cd figures && ../$(PY) ch5_sweep.py $(CH5) && ../$(PY) fig_dem_ch5.py $(CH5)
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info docs/_build docs/api/generated figures/out

@@ -11,6 +11,7 @@ from types import SimpleNamespace
 
 import matplotlib
 import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
 from hypothesis import given, settings
@@ -550,6 +551,9 @@ _PV.add(_P, _P, _M, phase=0.0)
 _PV_DS = _PV.dataset()
 _ACC = fl.LongTermVelocity(GRID)
 _GOOD_NC = fl.save_field(_FIELD, os.path.join(tempfile.mkdtemp(), "field.nc"))
+_WALL_PROBES = pd.DataFrame({"cycle": np.arange(16) / 8, "phase": TWO_PI * (np.arange(16) % 8) / 8,
+                             **{f"{w}_{k}": np.ones(16) for w in ("floor", "left", "right")
+                                for k in ("normal", "tangential")}})
 _FAKE_SIM = SimpleNamespace(scene=SimpleNamespace(width=0.02, d_max=1e-3, periodic=False),
                             positions=_P, base_offset=np.zeros(2), radii=np.full(10, 4e-4))
 
@@ -591,6 +595,9 @@ GOOD = {
     cv.profile_bessel: dict(x=X50, v_c=0.1, B=0.01, x_c=0.003, centre=0.025),
     cv.fit_profile: dict(x=X50, v=np.cos(X50 * 60), centre=0.025, model="cosh"),
     cv.fit_vertical_profile: dict(field=_FIELD, height=3e-3, model="cosh", blocks=None),
+    cv.heap_tilt: dict(profile=_SURF_DS, phase=None),
+    cv.wall_shear_by_phase: dict(probes=_WALL_PROBES, weight=1.0, bins=4, walls=None,
+                                 start_cycle=0.0, flight_level=0.02, counts=None),
 }
 
 NAN = float("nan")
@@ -642,6 +649,10 @@ BAD_VALUES = {
                          centre=[NAN], model=["parabola"]),
     cv.fit_vertical_profile: dict(field=[_SURF_DS], height=[-1.0], model=["sin"],
                                   blocks=[_FIELD]),
+    cv.heap_tilt: dict(profile=[_FIELD], phase=[1.0, 7.0]),
+    cv.wall_shear_by_phase: dict(probes=[None, pd.DataFrame()], weight=[0.0, NAN, -1.0],
+                                 bins=[1, 2.5, 400], walls=["box"], start_cycle=[-1.0, NAN, 99.0],
+                                 flight_level=[0.0, 1.5], counts=["wall_collisions", ["nope"]]),
 }
 
 CATALOGUE = [(fn, {**GOOD[fn], name: value})

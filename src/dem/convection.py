@@ -2,7 +2,9 @@
 ch. 5.2, figs 5.4-5.13): the convection cell centre height h, the boundary
 layer width w at height h, the downward number flux j_d through w at h, the
 flow w j_d, and least-squares fits of the vertical velocity profile to
-(5.1) (cosh) and (5.2) (I_0).
+(5.1) (cosh) and (5.2) (I_0); the tilt of an asymmetric heap (fig 5.3); and
+the floor and side-wall forces on the bed binned by drive phase, with the
+wall impulse in and out of flight (figs 5.14-5.16, the asymmetric-drag check).
 
 Definitions (ch. 5.2, fig 5.4), for the cell next to one wall
 ----------------------------------------------------------------
@@ -44,12 +46,13 @@ import xarray as xr
 from scipy.optimize import least_squares
 from scipy.special import i0
 
-from bounceball._checks import check_real
+from bounceball._checks import check_int, check_real
 
 from .fields import _check_blocks, _check_field
 
 __all__ = ["downward_flow", "convection_cells", "vertical_profile", "horizontal_profile",
-           "profile_cosh", "profile_bessel", "ProfileFit", "fit_profile", "fit_vertical_profile"]
+           "profile_cosh", "profile_bessel", "ProfileFit", "fit_profile", "fit_vertical_profile",
+           "heap_tilt", "wall_shear_by_phase", "COUNT_COLUMNS"]
 
 SIDES = ("left", "right")
 MODELS = ("cosh", "bessel")
@@ -414,3 +417,250 @@ def fit_vertical_profile(field: xr.Dataset, height: float | None = None, *, mode
             se = e.std(axis=0, ddof=1) / math.sqrt(len(ests))
             fit.block_errors = {"v_c": float(se[0]), "B": float(se[1]), "x_c": float(se[2])}
     return fit
+
+
+# --------------------------------------------------------------------------- asymmetric heap
+def heap_tilt(profile: xr.Dataset, *, phase: float | None = None) -> dict:
+    """Tilt of the free surface (thesis fig 5.3: with a horizontal drive the
+    heap leans to one side; with the vertical drive alone it is symmetric).
+
+    The least-squares slope of the mean surface height against x over all
+    columns, ``slope = sum_i c_i h_i`` with ``c_i = (x_i - <x>) / sum (x - <x>)^2``;
+    its cycle-to-cycle scatter is ``sqrt(c^T C c)`` from the column covariance
+    ``C`` of :class:`dem.fields.SurfaceProfile` (as :func:`dem.fields.mound`).
+
+    Parameters
+    ----------
+    profile : xarray.Dataset
+        :meth:`dem.fields.SurfaceProfile.dataset`.
+    phase : float, optional
+        One of the profile's phases [rad] (default: the first).
+
+    Returns
+    -------
+    dict
+        ``slope`` (dh/dx, dimensionless; > 0: higher at the right wall),
+        ``drop`` = slope W [m] (right minus left across the container),
+        ``scatter`` [m] and ``stderr`` [m] of ``drop`` (scatter / sqrt(samples)),
+        ``n_samples``, ``phase`` [rad].
+    """
+    if not isinstance(profile, xr.Dataset) or profile.attrs.get("kind") != "surface_profile":
+        raise ValueError("profile must be a surface profile Dataset (SurfaceProfile.dataset())")
+    if phase is None:
+        s = 0
+    else:
+        phase = check_real("phase", phase, low=0.0, high=2 * math.pi, high_open=True)
+        dist = np.abs(profile.phase.values - phase)
+        s = int(np.argmin(dist))
+        if dist[s] > 1e-6:
+            raise ValueError(f"phase must be one of the profile's phases "
+                             f"{list(profile.phase.values)}, got {phase}")
+    x = profile.x.values
+    if x.size < 2:
+        raise ValueError("profile must have at least 2 columns for a tilt")
+    W = float(profile.attrs["width"])
+    c = (x - x.mean()) / np.sum((x - x.mean()) ** 2)
+    h = profile.height.values[s]
+    cov = profile.height_cov.values[s]
+    slope = float(c @ h)
+    scatter = float(math.sqrt(max(c @ cov @ c, 0.0))) * W
+    n = int(profile.n_samples.values[s])
+    return {"slope": slope, "drop": slope * W, "scatter": scatter,
+            "stderr": scatter / math.sqrt(n), "n_samples": n,
+            "phase": float(profile.phase.values[s])}
+
+
+# --------------------------------------------------------------------------- wall forces by phase
+#: Per-sample count columns :func:`wall_shear_by_phase` bins when a probe
+#: table has them. The engine does not count particle-wall collisions yet
+#: (fig 5.16 needs a per-step counter: collisions begun at each side wall
+#: since the previous sample); when it adds such columns under these names,
+#: the same call bins them by phase with no change here.
+COUNT_COLUMNS = ("wall_collisions", "left_collisions", "right_collisions")
+
+
+def _wall_normals(names, walls) -> dict:
+    """Unit normal (into the box) of each named wall: from ``walls`` (a
+    :class:`dem.Walls`, e.g. ``sim.walls``) or from the engine's own box."""
+    if walls is None:
+        from .geometry import box_walls
+        walls = box_walls(1.0, periodic=False, height=1.0, lid=1.0)
+    if not (hasattr(walls, "names") and hasattr(walls, "unit_normals")):
+        raise ValueError(f"walls must be a dem.Walls (e.g. sim.walls) or None, got "
+                         f"{type(walls).__name__}")
+    normals = dict(zip(walls.names, walls.unit_normals()))
+    missing = [n for n in names if n not in normals]
+    if missing:
+        raise ValueError(f"walls has no wall named {missing} (has {list(walls.names)})")
+    return {n: normals[n] for n in names}
+
+
+def _circular_run(mask: np.ndarray):
+    """(first, last) index of the longest circular run of True, or None."""
+    n = mask.size
+    if not mask.any():
+        return None
+    if mask.all():
+        return 0, n - 1
+    start = int(np.argmin(mask))                 # a False: runs cannot wrap past it
+    best, cur, best_end = 0, 0, -1
+    for k in range(1, n + 1):
+        i = (start + k) % n
+        cur = cur + 1 if mask[i] else 0
+        if cur > best:
+            best, best_end = cur, i
+    return (best_end - best + 1) % n, best_end
+
+
+def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, walls=None,
+                        start_cycle: float = 0.0, flight_level: float = 0.02,
+                        counts=None) -> pd.DataFrame:
+    """Vertical forces of the floor and the side walls on the bed, binned by
+    drive phase over many cycles (thesis figs 5.14-5.15), and the wall
+    impulse per cycle in and out of flight (the asymmetric-drag check of
+    ch. 5.2-5.3: a net downward wall shear while the bed is in flight).
+
+    The probes hold, per sample, the force each wall feels from the bed as
+    a normal (``<wall>_normal``, positive pushing on the wall) and a
+    tangential (``<wall>_tangential``, along ``t = (n_y, -n_x)``) part, ``n``
+    the wall's unit normal into the box. The force of wall k on the bed is
+    ``N n - T t``, so its vertical part is ``N n_y + T n_x``: the floor's
+    normal force, and for the side walls their shear (+T on the left wall,
+    -T on the right one in the engine's box). Forces are instantaneous (the
+    last step of each sample); their mean over many cycles at a phase is
+    the phase-resolved mean force.
+
+    Parameters
+    ----------
+    probes : pandas.DataFrame
+        :attr:`dem.RunResult.probes` (columns ``phase``, ``cycle`` and the
+        wall forces [N]).
+    weight : float
+        The bed's weight ``M g`` [N]; forces are returned in bed weights.
+    bins : int
+        Equal phase bins over the cycle (choose a divisor of the run's
+        ``samples_per_cycle`` so each bin holds the same sample phases).
+    walls : dem.Walls, optional
+        The walls the probes name (``sim.walls``); default: the engine's
+        box (``floor``, ``left``, ``right``, ``lid``), those the probes have.
+    start_cycle : float
+        Only samples with ``cycle >= start_cycle`` (skip the transient).
+    flight_level : float
+        A bin is *in flight* when the mean floor force is below this many
+        bed weights (as :func:`dem.measure.detect_flights`).
+    counts : sequence of str, optional
+        Per-sample count columns to bin as well (mean count per sample);
+        default: those of :data:`COUNT_COLUMNS` the probes have (none until
+        the engine counts wall collisions, fig 5.16).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per bin: ``phase`` (bin centre [rad]), ``phase_fraction``
+        (centre / 2 pi), ``floor``, ``walls`` (both side walls), each side
+        wall by name, ``wall_normal`` (sum of the side walls' normal push),
+        ``total`` (all walls' vertical force) -- in bed weights -- each with
+        ``<name>_err`` (standard error over cycles of the per-cycle bin
+        means), ``n_samples``, ``in_flight`` and the ``counts`` columns.
+        ``attrs["impulse"]``: the impulses per cycle in units of ``M g T``
+        (the mean of the force in weights over the cycle, or over its flight
+        or ground bins times their share of the cycle) for ``walls``,
+        ``floor`` and ``total``, each ``_cycle``, ``_flight``, ``_ground``
+        with ``_err`` (standard error over the complete cycles), and
+        ``flight_fraction``, ``takeoff_phase``, ``landing_phase`` [rad] (edges
+        of the longest run of flight bins; NaN if the bed never flies),
+        ``n_cycles``. In a steady state ``total_cycle`` is 1 (the bed's
+        momentum is periodic): a check of the signs.
+    """
+    if not isinstance(probes, pd.DataFrame):
+        raise ValueError(f"probes must be a pandas DataFrame (RunResult.probes), got "
+                         f"{type(probes).__name__}")
+    weight = check_real("weight", weight, low=0.0, low_open=True)
+    bins = check_int("bins", bins, 2)
+    start_cycle = check_real("start_cycle", start_cycle, low=0.0)
+    flight_level = check_real("flight_level", flight_level, low=0.0, high=1.0, low_open=True)
+    for c in ("phase", "cycle"):
+        if c not in probes:
+            raise ValueError(f"probes lacks the column {c!r} (has {list(probes.columns)})")
+    names = [c[:-len("_normal")] for c in probes.columns if c.endswith("_normal")
+             and c[:-len("_normal")] + "_tangential" in probes]
+    if "floor" not in names:
+        raise ValueError("probes must hold floor_normal and floor_tangential")
+    if counts is None:
+        counts = [c for c in COUNT_COLUMNS if c in probes]
+    else:
+        if isinstance(counts, str) or not all(isinstance(c, str) for c in counts):
+            raise ValueError(f"counts must be a sequence of column names, got {counts!r}")
+        missing = [c for c in counts if c not in probes]
+        if missing:
+            raise ValueError(f"counts names columns the probes lack: {missing}")
+        counts = list(counts)
+    normals = _wall_normals(names, walls)
+    p = probes[probes["cycle"] >= start_cycle - 1e-9]
+    if p.empty:
+        raise ValueError(f"no probe sample at cycle >= start_cycle = {start_cycle:g}")
+    cols = ["phase", "cycle"] + [f"{n}_{k}" for n in names for k in ("normal", "tangential")] + counts
+    arr = {c: p[c].to_numpy(dtype=float) for c in cols}
+    for c, a in arr.items():
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"probes[{c!r}] must be finite")
+    frac = np.mod(arr["phase"] / (2 * math.pi), 1.0)
+    b = np.floor(frac * bins + 1e-9).astype(np.int64) % bins
+    cyc = np.floor(arr["cycle"] + 1e-9).astype(np.int64)
+    side = [n for n in names if n not in ("floor", "lid")]
+    fy = {n: (arr[f"{n}_normal"] * normals[n][1] + arr[f"{n}_tangential"] * normals[n][0]) / weight
+          for n in names}
+    series = {"floor": fy["floor"], "walls": sum((fy[n] for n in side), np.zeros_like(frac)),
+              **{n: fy[n] for n in side},
+              "wall_normal": sum((arr[f"{n}_normal"] for n in side), np.zeros_like(frac)) / weight,
+              "total": sum(fy.values()), **{c: arr[c] for c in counts}}
+    cycles = np.unique(cyc)
+    if cycles.size < 2:
+        raise ValueError("probes must span at least 2 cycles after start_cycle (errors are "
+                         "taken over cycles)")
+    ci = np.searchsorted(cycles, cyc)
+    shape = (cycles.size, bins)
+    n_cb = np.zeros(shape)
+    np.add.at(n_cb, (ci, b), 1.0)
+    table = {"phase": (np.arange(bins) + 0.5) / bins * 2 * math.pi,
+             "phase_fraction": (np.arange(bins) + 0.5) / bins}
+    per_cycle = {}
+    for name, v in series.items():
+        s_cb = np.zeros(shape)
+        np.add.at(s_cb, (ci, b), v)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            m_cb = np.where(n_cb > 0, s_cb / np.maximum(n_cb, 1), np.nan)
+        per_cycle[name] = m_cb
+        n_c = np.sum(n_cb > 0, axis=0)
+        mean = np.nansum(m_cb, axis=0) / np.maximum(n_c, 1)
+        var = np.nansum((m_cb - mean) ** 2, axis=0) / np.maximum(n_c - 1, 1)
+        table[name] = np.where(n_c > 0, mean, np.nan)
+        table[name + "_err"] = np.where(n_c > 1, np.sqrt(var / np.maximum(n_c, 1)), np.nan)
+    table["n_samples"] = n_cb.sum(axis=0).astype(int)
+    if np.any(table["n_samples"] == 0):
+        empty = np.nonzero(table["n_samples"] == 0)[0]
+        raise ValueError(f"bins = {bins} leaves phase bins {empty.tolist()} without a sample: "
+                         "use a divisor of the run's samples_per_cycle")
+    flight = table["floor"] < flight_level
+    table["in_flight"] = flight
+    df = pd.DataFrame(table)
+    complete = np.all(n_cb > 0, axis=1)
+    imp = {"n_cycles": int(complete.sum())}
+    for name in ("walls", "floor", "total"):
+        m = per_cycle[name][complete]
+        for part, sel in (("cycle", np.ones(bins, bool)), ("flight", flight), ("ground", ~flight)):
+            per = m[:, sel].sum(axis=1) / bins if sel.any() else np.zeros(m.shape[0])
+            imp[f"{name}_{part}"] = float(per.mean()) if per.size else float("nan")
+            imp[f"{name}_{part}_err"] = (float(per.std(ddof=1) / math.sqrt(per.size))
+                                         if per.size > 1 else float("nan"))
+    imp["flight_fraction"] = float(flight.mean())
+    run = _circular_run(flight)
+    if run is None:
+        imp["takeoff_phase"] = imp["landing_phase"] = float("nan")
+    else:
+        imp["takeoff_phase"] = run[0] / bins * 2 * math.pi
+        imp["landing_phase"] = ((run[1] + 1) % bins) / bins * 2 * math.pi
+    df.attrs = {"impulse": imp, "bins": bins, "weight": weight, "start_cycle": start_cycle,
+                "units": "bed weights (M g); impulses in M g T", "side_walls": side,
+                "counts": list(counts)}
+    return df

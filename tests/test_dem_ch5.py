@@ -1,0 +1,299 @@
+"""Chapter 5 pipeline (issue 9): the wall forces by phase and the heap tilt of
+dem.convection on inputs with known answers, the engine's probe signs
+through the vertical force balance of a resting column, and the sweep ->
+netCDF -> figures -> numbers pipeline of figures/ch5_sweep.py and
+figures/fig_dem_ch5.py on two tiny beds."""
+import json
+import math
+import pathlib
+import sys
+
+import matplotlib
+import numba
+import numpy as np
+import pandas as pd
+import pytest
+
+matplotlib.use("Agg")
+
+import dem  # noqa: E402
+from dem import convection as cv  # noqa: E402
+from dem import fields as fl  # noqa: E402
+from dem.geometry import box_walls  # noqa: E402
+from dem.sweep import point_key  # noqa: E402
+
+FIGURES = pathlib.Path(__file__).resolve().parents[1] / "figures"
+TWO_PI = 2 * math.pi
+
+
+@pytest.fixture(autouse=True, scope="module")
+def one_numba_thread():
+    """The beds here are tiny: one numba thread (on a loaded machine a
+    parallel region waiting for a second thread makes a run ~100x slower)."""
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(old)
+
+
+# --------------------------------------------------------------------------- synthetic probes
+def probes_from_bed_forces(fy, fx=None, walls=None):
+    """Probe columns (as dem.Simulation.measure writes them) for given forces
+    *on the bed* per wall: N = F . n, T = -F . t with t = (n_y, -n_x)."""
+    walls = walls or box_walls(1.0, periodic=False, height=1.0)
+    normals = dict(zip(walls.names, walls.unit_normals()))
+    out = {}
+    for name, y in fy.items():
+        x = np.zeros_like(y) if fx is None or name not in fx else fx[name]
+        n = normals[name]
+        t = np.array([n[1], -n[0]])
+        out[f"{name}_normal"] = x * n[0] + y * n[1]
+        out[f"{name}_tangential"] = -(x * t[0] + y * t[1])
+    return out
+
+
+def synthetic_cycles(n_cycles=6, S=20, noise=0.0, seed=0):
+    """A bed of weight 1 N: on the base for phase/2pi < 0.5 (floor 2 N), in
+    flight above (floor 0); the left wall pulls it down by 0.1 N in flight,
+    the right one pushes it up by 0.05 N on the base; the walls press with
+    0.3 N each."""
+    rng = np.random.default_rng(seed)
+    k = np.tile(np.arange(S), n_cycles)
+    c = np.repeat(np.arange(n_cycles), S)
+    frac = k / S
+    ground = frac < 0.5
+    floor = np.where(ground, 2.0, 0.0) + noise * rng.standard_normal(k.size)
+    left = np.where(ground, 0.0, -0.1)
+    right = np.where(ground, 0.05, 0.0)
+    cols = probes_from_bed_forces({"floor": floor, "left": left, "right": right},
+                                  fx={"left": np.full(k.size, 0.3), "right": np.full(k.size, -0.3)})
+    return pd.DataFrame({"time": (c + frac) / 20.0, "cycle": c + frac, "phase": TWO_PI * frac,
+                         **cols})
+
+
+def test_wall_shear_by_phase_recovers_known_forces_and_impulses():
+    p = synthetic_cycles()
+    t = cv.wall_shear_by_phase(p, 1.0, bins=10)
+    ground = t.phase_fraction < 0.5
+    assert np.allclose(t.floor[ground], 2.0) and np.allclose(t.floor[~ground], 0.0)
+    assert np.allclose(t.left[~ground], -0.1) and np.allclose(t.left[ground], 0.0)
+    assert np.allclose(t.right[ground], 0.05) and np.allclose(t.right[~ground], 0.0)
+    assert np.allclose(t.walls, t.left + t.right)
+    assert np.allclose(t.wall_normal, 0.6)           # both walls pressed by 0.3 N
+    assert np.allclose(t.floor_err, 0.0) and (t.n_samples == 12).all()
+    assert (t.in_flight == ~ground).all()
+    imp = t.attrs["impulse"]
+    # impulses in M g T: force (weights) x share of the cycle
+    assert imp["walls_flight"] == pytest.approx(-0.05)
+    assert imp["walls_ground"] == pytest.approx(0.025)
+    assert imp["walls_cycle"] == pytest.approx(-0.025)
+    assert imp["floor_cycle"] == pytest.approx(1.0)
+    assert imp["total_cycle"] == pytest.approx(0.975)
+    assert imp["flight_fraction"] == 0.5 and imp["n_cycles"] == 6
+    assert imp["takeoff_phase"] == pytest.approx(math.pi)
+    assert imp["landing_phase"] == pytest.approx(0.0)
+
+
+def test_wall_shear_errors_are_the_standard_error_over_cycles():
+    sigma, n = 0.2, 400
+    t = cv.wall_shear_by_phase(synthetic_cycles(n_cycles=n, noise=sigma, seed=3), 1.0, bins=20,
+                               start_cycle=0)
+    # one sample per bin per cycle: error = sigma / sqrt(n) within its own scatter
+    assert np.allclose(t.floor_err, sigma / math.sqrt(n), rtol=0.2)
+    assert abs(t.floor[t.phase_fraction < 0.5] - 2.0).max() < 5 * sigma / math.sqrt(n)
+    imp = t.attrs["impulse"]
+    # the per-cycle floor impulse sums 20 noisy samples of weight 1/20 each
+    assert imp["floor_cycle_err"] == pytest.approx(sigma * math.sqrt(20) / 20 / math.sqrt(n),
+                                                   rel=0.2)
+
+
+def test_wall_shear_skips_the_transient_and_bins_count_columns():
+    p = synthetic_cycles(n_cycles=8)
+    p.loc[p.cycle < 2, "floor_normal"] = 50.0              # a transient to skip
+    p["wall_collisions"] = np.where(p.phase < math.pi, 1.0, 3.0)
+    t = cv.wall_shear_by_phase(p, 1.0, bins=4, start_cycle=2)
+    assert t.attrs["impulse"]["n_cycles"] == 6 and np.allclose(t.floor, [2, 2, 0, 0])
+    assert np.allclose(t.wall_collisions, [1, 1, 3, 3])
+    assert t.attrs["counts"] == ["wall_collisions"]
+
+
+def test_wall_shear_bad_input_is_refused_by_name():
+    p = synthetic_cycles()
+    for kwargs, name in ((dict(weight=0.0), "weight"), (dict(weight=1.0, bins=1), "bins"),
+                         (dict(weight=1.0, bins=40), "bins"),
+                         (dict(weight=1.0, start_cycle=99.0), "start_cycle"),
+                         (dict(weight=1.0, flight_level=2.0), "flight_level"),
+                         (dict(weight=1.0, counts=["nope"]), "counts"),
+                         (dict(weight=1.0, walls="box"), "walls")):
+        with pytest.raises(ValueError, match=name):
+            cv.wall_shear_by_phase(p, **kwargs)
+    with pytest.raises(ValueError, match="probes"):
+        cv.wall_shear_by_phase(p.drop(columns="floor_normal"), 1.0)
+    with pytest.raises(ValueError, match="probes"):
+        cv.wall_shear_by_phase(p.to_dict(), 1.0)
+    q = p.copy()
+    q.loc[3, "left_tangential"] = np.nan
+    with pytest.raises(ValueError, match="left_tangential"):
+        cv.wall_shear_by_phase(q, 1.0)
+    with pytest.raises(ValueError, match="2 cycles"):
+        cv.wall_shear_by_phase(p[p.cycle < 1], 1.0)
+
+
+@pytest.mark.parametrize("side, tilt", [("left", -90.0), ("right", 90.0)])
+def test_wall_friction_on_a_sliding_disc_has_the_sign_and_size_of_its_momentum_change(side, tilt):
+    """Signs of the engine's probes: gravity tilted sideways presses one disc
+    on a side wall while it slides down it; the wall's friction pushes it
+    up. The binned wall force, integrated over the run, is the disc's change
+    of vertical momentum (and the floor, never touched, gives nothing)."""
+    sc = dem.Scene.preset("table_5_2", n_particles=1, width=10e-3, gamma=0.0, settle_time=0.0,
+                          tilt_deg=tilt)
+    sim = dem.Simulation(sc, samples_per_cycle=100, threads=1)
+    r = float(sim.radii[0])
+    x = r if side == "left" else sc.width - r
+    sim.set_state(pos=[[x, 0.5]], vel=[[0.0, -0.5]])           # far above the floor
+    m = float(sim.masses[0])
+    res = sim.run(2, progress=False)
+    dv = float(sim.velocities[0, 1]) + 0.5
+    assert dv > 0.05                                 # friction slowed the slide
+    weight = m * sc.gravity
+    t = cv.wall_shear_by_phase(res.probes, weight, bins=50, walls=sim.walls)
+    assert t[side].sum() > 0 and np.allclose(t.floor, 0.0)
+    other = "right" if side == "left" else "left"
+    assert np.allclose(t[other], 0.0)
+    impulse = t.attrs["impulse"]["walls_cycle"] * 2 * weight / sc.frequency   # 2 cycles of M g T
+    assert impulse == pytest.approx(m * dv, rel=0.1)
+    assert t.wall_normal.mean() == pytest.approx(1.0, rel=0.05)              # pressed by m g
+
+
+# --------------------------------------------------------------------------- heap tilt
+def test_heap_tilt_recovers_a_known_slope_and_scatter():
+    g = fl.Grid(width=40e-3, height=20e-3, cell_size=1e-3)
+    sp = fl.SurfaceProfile(g)
+    rng = np.random.default_rng(1)
+    slope, sigma, n = 0.05, 0.3e-3, 200
+    for c in range(n):
+        # one particle per column at the surface height, offset by a common noise
+        h = 5e-3 + slope * g.x + sigma * rng.standard_normal()
+        sp.add(np.column_stack([g.x, h - 4e-4]), np.full(g.nx, 4e-4), phase=0.0, cycle=c)
+    ht = cv.heap_tilt(sp.dataset())
+    assert ht["slope"] == pytest.approx(slope, rel=1e-9)     # a common offset has no tilt
+    assert ht["drop"] == pytest.approx(slope * 40e-3, rel=1e-9)
+    assert ht["scatter"] < 1e-12 and ht["n_samples"] == n
+    sp2 = fl.SurfaceProfile(g)
+    for c in range(n):
+        tilt = sigma * rng.standard_normal()
+        h = 5e-3 + (tilt / 40e-3) * (g.x - 20e-3)
+        sp2.add(np.column_stack([g.x, h - 4e-4]), np.full(g.nx, 4e-4), phase=0.0, cycle=c)
+    ht2 = cv.heap_tilt(sp2.dataset())
+    assert ht2["scatter"] == pytest.approx(sigma, rel=0.15)
+    assert abs(ht2["drop"]) < 4 * ht2["stderr"]
+    with pytest.raises(ValueError, match="profile"):
+        cv.heap_tilt(None)
+    with pytest.raises(ValueError, match="phase"):
+        cv.heap_tilt(sp.dataset(), phase=1.0)
+
+
+# --------------------------------------------------------------------------- the pipeline
+@pytest.fixture(scope="module")
+def pipeline(tmp_path_factory):
+    """Two tiny beds through ch5_sweep.run_point (walls with the force record,
+    periodic with fields only), stored as a sweep table and drawn by
+    fig_dem_ch5 with every study pointed at them."""
+    sys.path.insert(0, str(FIGURES))
+    import ch5_sweep as cs
+    import fig_dem_ch5 as fd
+    tmp = tmp_path_factory.mktemp("ch5")
+    mp = pytest.MonkeyPatch()
+    mp.setattr(cs, "DATA", tmp)
+    run = dict(cycles=10, start=2, block=2, settle=0.1)
+    walls = cs._pt("test", run, width_d=10, h0_d=6, spc=100, record="forces")
+    periodic = cs._pt("test", run, width_d=10, h0_d=6, lateral="periodic")
+    rows = []
+    for p in (walls, periodic):
+        rows.append({**p, **cs.run_point(**p), "error": None, "point_key": point_key(p)})
+    pd.DataFrame(rows).to_parquet(cs.table_path("test"), index=False)
+    studies = {s: [walls] for s in ("fig_5_1", "fig_5_4", "w_vs_W", "h_vs_h0", "vs_aw",
+                                    "vs_mu_pw", "vs_e", "forces")}
+    studies.update(fig_5_3=[walls, periodic], onset=[walls, periodic], periodic=[walls, periodic])
+    saved = []
+
+    def save(fig, name):
+        path = tmp / name
+        fig.savefig(path)
+        matplotlib.pyplot.close(fig)
+        saved.append(path)
+        return path
+    mp.setattr(fd, "save", save)
+    mp.setattr(fd, "HERE", tmp)
+    runs = fd.Runs("test", studies)
+    nums = fd.Numbers("test")
+    for fn in (fd.fig_5_1, fd.fig_5_3, fd.fig_5_4, fd.fig_onset, fd.fig_5_8, fd.fig_5_14):
+        fn(runs, nums, "_test")
+    yield dict(cs=cs, fd=fd, tmp=tmp, rows=pd.DataFrame(rows), saved=saved, nums=nums,
+               walls=walls, periodic=periodic)
+    mp.undo()
+
+
+def test_pipeline_stores_fields_and_scalars(pipeline):
+    cs, tmp, rows = pipeline["cs"], pipeline["tmp"], pipeline["rows"]
+    for _, r in rows.iterrows():
+        field = fl.load_field(tmp / r.ltv_file)
+        assert field.attrs["kind"] == "long_term_velocity" and int(field.n_cycles) == 8
+        assert fl.load_field(tmp / r.blocks_file).sizes["block"] == 4
+        assert fl.load_field(tmp / r.surface_file).attrs["kind"] == "surface_profile"
+        assert dem.Scene.from_toml(tmp / r.scene_file).n_particles == 60
+        assert np.load(tmp / r.snapshot_file)["pos"].shape == (60, 2)
+        assert r.trustworthy and r.n_particles == 60
+    w, p = rows.iloc[0], rows.iloc[1]
+    # frictional walls carry particles down; periodic sides do not (thesis ch. 3.2)
+    assert w.dy_w_d < 0 and w.dy_w_d < -3 * w.dy_w_err_d
+    assert abs(p.dy_w_d) < 3 * p.dy_w_err_d + 0.005
+    assert abs(w.dy_w_d) > 3 * abs(p.dy_w_d)
+    assert cs.stem_of(pipeline["walls"]) in w.ltv_file
+    forces = pd.read_csv(tmp / w.forces_file)
+    assert len(forces) == 50 and forces.in_flight.any()
+    assert w.impulse_total_cycle == pytest.approx(1.0, abs=0.1)    # momentum balance
+    assert w.impulse_walls_flight < 0                               # the asymmetric drag
+    assert fl.load_field(tmp / w.phase_file).sizes["phase"] == 6
+
+
+def test_pipeline_draws_every_figure_and_writes_the_numbers(pipeline):
+    names = {p.name for p in pipeline["saved"]}
+    assert names == {f"fig_dem_{s}_test.png" for s in ("5_1_5_2", "5_3", "5_4_5_7", "onset",
+                                                        "5_8_5_13", "5_14_5_16", "5_17")}
+    assert all(p.stat().st_size > 10_000 for p in pipeline["saved"])
+    items = pd.DataFrame(pipeline["nums"].items)
+    assert {"fig 5.1", "fig 5.2", "fig 5.3", "fig 5.4-5.5", "onset (ch. 3.2)", "fig 5.9",
+            "figs 5.14-5.15", "fig 5.16", "ch. 5.2 periodic"} <= set(items["item"])
+    assert set(items.verdict) <= {"agrees", "disagrees", "not resolved", "not measured", ""}
+    row = items[(items["item"] == "onset (ch. 3.2)") & items.quantity.str.contains("walls")]
+    assert row.verdict.iloc[0] == "agrees"
+    json.dumps(pipeline["nums"].items)         # plain JSON: no numpy scalars, no NaN
+    assert not any(isinstance(v, float) and math.isnan(v) for it in pipeline["nums"].items
+                   for v in it.values())
+
+
+def test_study_points_are_valid_beds_and_shared_points_run_once():
+    sys.path.insert(0, str(FIGURES))
+    import ch5_sweep as cs
+    for mode in ("quick", "full"):
+        S = cs.studies(mode)
+        pts = cs.all_points(mode)
+        keys = [point_key(p) for p in pts]
+        assert len(keys) == len(set(keys))
+        assert set(keys) == {point_key(p) for ps in S.values() for p in ps}
+        assert len(pts) < sum(len(ps) for ps in S.values())        # the base bed is shared
+        for p in pts:
+            sc = cs.make_scene(**{k: p[k] for k in ("preset", "width_d", "h0_d", "gamma",
+                                                     "gamma_h", "frequency", "mu_pw", "e",
+                                                     "lateral", "seed", "settle")})
+            assert sc.n_particles == round(p["width_d"] * p["h0_d"])
+            assert p["cycles"] - p["start"] >= 2 * p["block"]
+    full = {point_key(p): p for p in cs.all_points("full")}
+    assert any(p["width_d"] == 100 and p["h0_d"] == 20 and p["gamma"] == 1.5 and
+               p["cycles"] == 821 for p in full.values())                    # fig 5.1
+    assert any(p["width_d"] == 50 and p["h0_d"] == 75 and p["gamma"] == 1.6 for p in full.values())
+    with pytest.raises(ValueError, match="mode"):
+        cs.studies("medium")
+    with pytest.raises(ValueError, match="only"):
+        cs.all_points("quick", only=["fig_9_9"])
