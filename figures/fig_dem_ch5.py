@@ -146,7 +146,7 @@ def seed_mean(rows: pd.DataFrame, col: str, err_col: str, by) -> pd.DataFrame:
         e_block = float(np.sqrt(np.sum(g[err_col] ** 2)) / n)
         e_seed = float(g[col].std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
         out.append({**dict(zip(by if isinstance(by, list) else [by],
-                               key if isinstance(key, tuple) else (key,))),
+                               key if isinstance(key, tuple) else (key,), strict=True)),
                     col: m, err_col: max(e_block, e_seed), "seeds": sorted(g.seed.tolist()),
                     "n_cycles": int(g.n_cycles.iloc[0])})
     return pd.DataFrame(out)
@@ -598,7 +598,7 @@ def fig_5_14(runs: Runs, nums: Numbers, sfx: str):
         pv = Runs.load(row, "phase_file")
         ph = pv.phase.values
         fig, axs = plt.subplots(2, 3, figsize=(12, 5.5))
-        for ax, p in zip(axs.flat, ph):
+        for ax, p in zip(axs.flat, ph, strict=False):
             fl.plot_phase_velocity(pv, float(p), ax)
             ax.set_ylim(-1, row.h0_d * 1.5 + 2)
             ax.title.set_fontsize(8)

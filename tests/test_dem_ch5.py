@@ -41,7 +41,7 @@ def probes_from_bed_forces(fy, fx=None, walls=None):
     """Probe columns (as dem.Simulation.measure writes them) for given forces
     *on the bed* per wall: N = F . n, T = -F . t with t = (n_y, -n_x)."""
     walls = walls or box_walls(1.0, periodic=False, height=1.0)
-    normals = dict(zip(walls.names, walls.unit_normals()))
+    normals = dict(zip(walls.names, walls.unit_normals(), strict=True))
     out = {}
     for name, y in fy.items():
         x = np.zeros_like(y) if fx is None or name not in fx else fx[name]

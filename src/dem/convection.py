@@ -488,7 +488,7 @@ def _wall_normals(names, walls) -> dict:
     if not (hasattr(walls, "names") and hasattr(walls, "unit_normals")):
         raise ValueError(f"walls must be a dem.Walls (e.g. sim.walls) or None, got "
                          f"{type(walls).__name__}")
-    normals = dict(zip(walls.names, walls.unit_normals()))
+    normals = dict(zip(walls.names, walls.unit_normals(), strict=True))
     missing = [n for n in names if n not in normals]
     if missing:
         raise ValueError(f"walls has no wall named {missing} (has {list(walls.names)})")
