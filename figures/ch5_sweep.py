@@ -59,9 +59,11 @@ forces      1       0.13 M             2                     9
 all         118     15 M               ~125 (2.1 h)          ~560 (9 h)
 ==========  ======  =================  ====================  ========================
 
-The idle rate, ~1000 particle-cycles per second per core at 20 Hz (19 600
-steps a cycle), is bench_dem's ~50 ns per particle step; the loaded rate is
-the quick table's (tiny beds: pessimistic for the large ones).
+The idle rate, 1000 particle-cycles per second per core at 20 Hz (19 600
+steps a cycle), is conservative: measured on an idle core, one thread, the
+1000-disc Table 5.2 bed ran 1400 particle-cycles/s (27 M particle steps/s),
+a 160-disc bed 870. The loaded rate is the quick table's (tiny beds on a
+machine at load ~11).
 
 Numba threads. Each sweep worker runs numba with ``--threads`` threads
 (default 1): on a busy machine a parallel region waiting for a second

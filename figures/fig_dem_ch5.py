@@ -297,7 +297,9 @@ def _fits(field, blocks, cells, row, nums, item, draw=None):
             nums.add(item, f"fit ({'5.1' if model == 'cosh' else '5.2'}) {k}/d", getattr(f, k) / d,
                      err, thesis=f"{THESIS_FIT[model][k]:g}" if "5.4" in item else "",
                      unit="d/cycle" if k != "x_c" else "1", n_cycles=int(field.n_cycles),
-                     note=f"rms {f.rms / d:.3g} d/cycle at h/d = {h / d:.2f}")
+                     note=f"rms {f.rms / d:.3g} d/cycle at h/d = {h / d:.2f}"
+                          + ("" if f.block_errors else "; Jacobian error only (fit_profile's "
+                             "covariance of the correlated B, x_c can come out far too small)"))
         if draw is not None:
             xs = np.linspace(0, float(field.attrs["width"]), 300)
             draw.plot(xs / float(field.attrs["width"]), f.predict(xs) / d, ls,
