@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
 .PHONY: figures figures-dem figures-dem-plot test test-slow lint docs notebooks check-clean \
-        bench bench-dem bench-energy figures-ch5 clean
+        bench bench-dem bench-energy figures-ch5 figures-ch5-plot clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -75,6 +75,10 @@ lammps-crosscheck: $(STAMP)
 # `make figures-ch5 CH5=--quick` runs the tiny beds (~6 min); see figures/ch5_sweep.py
 figures-ch5: $(STAMP)
 	cd figures && ../$(PY) ch5_sweep.py $(CH5) && ../$(PY) fig_dem_ch5.py $(CH5)
+
+# redraw the chapter-5 figures and dem_ch5.json from the committed figures/data/ch5/, seconds
+figures-ch5-plot: $(STAMP)
+	cd figures && ../$(PY) fig_dem_ch5.py $(CH5)
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info docs/_build docs/api/generated figures/out

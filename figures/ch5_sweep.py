@@ -94,13 +94,15 @@ from dem import fields as fl
 from dem.sweep import point_key
 
 HERE = pathlib.Path(__file__).resolve().parent
-DATA = HERE / "data" / "ch5"
+DATA = HERE / "data" / "ch5"      # committed: one packed netCDF per study + the runs table
+RAW = HERE / "out" / "ch5"        # git-ignored: per-point files and the resumable sweep table
 TWO_PI = 2 * math.pi
 #: fig 5.17 phases / 2 pi (thesis)
 PHASES_5_17 = (0.16, 0.40, 0.60, 0.72, 0.74, 0.76)
-#: particle-cycles per second per core on an idle machine at 20 Hz (bench_dem: ~50 ns per
-#: particle step, 19 600 steps per cycle at the Table 5.2 time step)
-IDLE_RATE = 1000.0
+#: particle-cycles per second of one worker at 20 Hz (14 700 steps per cycle at the Table
+#: 5.2 time step): measured on the fig 5.1 bed (2000 discs), one numba thread under nice 19
+#: on the shared 2-core machine with the other core busy (790 /s, 54 ns per particle step)
+IDLE_RATE = 790.0
 
 
 # --------------------------------------------------------------------------- one point
@@ -159,7 +161,7 @@ def run_point(*, mode: str, preset: str, width_d: float, h0_d: float, gamma: flo
                        frequency=frequency, mu_pw=mu_pw, e=e, lateral=lateral, seed=seed,
                        settle=settle)
     d = scene.d_mean
-    out_dir = DATA / mode
+    out_dir = RAW / mode
     out_dir.mkdir(parents=True, exist_ok=True)
     stem = stem_of(point)
     sim = dem.Simulation(scene, samples_per_cycle=spc)
@@ -215,8 +217,9 @@ def run_point(*, mode: str, preset: str, width_d: float, h0_d: float, gamma: flo
         probes.to_parquet(out_dir / files["probes_file"], index=False)
         weight = float(sim.masses.sum()) * scene.gravity
         bins = spc // 2 if spc % 2 == 0 else spc
+        counts = [c for c in cv.COUNT_COLUMNS if c in probes] + ["com_height"]
         table = cv.wall_shear_by_phase(probes, weight, bins=bins, walls=sim.walls,
-                                       start_cycle=start)
+                                       start_cycle=start, counts=counts)
         files["forces_file"] = f"{stem}_forces.csv"
         table.to_csv(out_dir / files["forces_file"], index=False)
         row.update({f"impulse_{k}": v for k, v in table.attrs["impulse"].items()})
@@ -245,13 +248,16 @@ def studies(mode: str) -> dict:
         raise ValueError(f"mode must be 'quick' or 'full', got {mode!r}")
     q = mode == "quick"
     # cycles run, first recorded cycle, block length, settling time [s]
+    # the Table 5.2 studies run as long as the onset points (60 cycles, 40 averaged in 5
+    # blocks of 8) so that the points of the same bed are shared: the base bed and the
+    # Gamma points of figs 5.10-5.11 are onset points
     run = (dict(cycles=25, start=5, block=5, settle=0.15) if q else
-           dict(cycles=130, start=30, block=10, settle=0.3))
-    onset_run = run if q else dict(cycles=60, start=20, block=8, settle=0.3)
+           dict(cycles=60, start=20, block=8, settle=0.3))
+    onset_run = run
     base = dict(width_d=16, h0_d=10) if q else dict(width_d=50, h0_d=20)
     S = {}
     S["fig_5_1"] = [_pt(mode, dict(cycles=50, start=10, block=10, settle=0.15) if q else
-                        dict(cycles=821, start=21, block=50, settle=0.3),
+                        dict(cycles=421, start=21, block=25, settle=0.3),
                         width_d=40 if q else 100, h0_d=8 if q else 20, gamma=1.5)]
     r53 = (dict(cycles=40, start=10, block=6, settle=0.15) if q else
            dict(cycles=100, start=50, block=10, settle=0.3))
@@ -260,8 +266,8 @@ def studies(mode: str) -> dict:
     S["fig_5_4"] = [_pt(mode, dict(cycles=40, start=8, block=8, settle=0.15) if q else
                         dict(cycles=160, start=30, block=13, settle=0.3),
                         width_d=16 if q else 50, h0_d=24 if q else 75, gamma=1.6)]
-    gammas = [0.8, 1.2, 1.6, 2.0] if q else [round(g, 1) for g in np.arange(0.8, 2.01, 0.1)]
-    seeds = [0] if q else [0, 1]
+    gammas = [0.8, 1.2, 1.6, 2.0] if q else [0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.6, 1.8, 2.0]
+    seeds = [0]
     S["onset"] = [_pt(mode, onset_run, gamma=g, lateral=lat, seed=s,
                       **(dict(width_d=15, h0_d=10) if q else base))
                   for lat in ("walls", "periodic") for g in gammas for s in seeds]
@@ -319,15 +325,167 @@ def particle_cycles(p: dict) -> float:
     return sc.n_particles * (p["cycles"] + p["settle"] * sc.frequency) * steps / ref
 
 
+# --------------------------------------------------------------------------- packing
+#: what each study's figures read back, packed into one netCDF per study (the
+#: other studies' numbers are all in the runs table)
+PACKED = {"fig_5_1": ("ltv", "surface", "snapshot"),
+          "fig_5_3": ("ltv", "surface", "snapshot"),
+          "fig_5_4": ("ltv", "blocks", "surface"),
+          "forces": ("ltv", "forces", "phase")}
+_PART_FILE = {"ltv": "ltv_file", "blocks": "blocks_file", "surface": "surface_file",
+              "snapshot": "snapshot_file", "forces": "forces_file", "phase": "phase_file"}
+
+
+def packed_dir(mode: str) -> pathlib.Path:
+    """Where a mode's packed files go: ``figures/data/ch5/full/`` (committed)
+    for the thesis-sized runs, the git-ignored ``figures/out/ch5/packed/<mode>/``
+    for the quick and test modes."""
+    return DATA / mode if mode == "full" else RAW / "packed" / mode
+
+
+def packed_path(mode: str, study: str) -> pathlib.Path:
+    """The packed netCDF of one study's fields."""
+    return packed_dir(mode) / f"{study}.nc"
+
+
+def packed_table_path(mode: str) -> pathlib.Path:
+    """The packed copy of the sweep table (every run's scalars)."""
+    return packed_dir(mode) / "runs.parquet"
+
+
+def _snapshot_dataset(path) -> "xr.Dataset":
+    import xarray as xr
+    with np.load(path, allow_pickle=False) as z:
+        d = {k: z[k] for k in z.files}
+    ds = xr.Dataset({
+        "pos": (("particle", "xy"), d["pos"]), "vel": (("particle", "xy"), d["vel"]),
+        "omega": ("particle", d["omega"]), "radius": ("particle", d["radius"]),
+        "mass": ("particle", d["mass"]), "base_offset": ("xy", d["base_offset"]),
+        "wall_a": (("wall", "xy"), d["wall_a"]), "wall_b": (("wall", "xy"), d["wall_b"]),
+        "wall_kind": ("wall", d["wall_kind"].astype(np.int32))})
+    ds.attrs = {k: float(d[k]) for k in ("t", "cycle", "phase", "floor_y", "width")}
+    ds.attrs["periodic"] = int(bool(d["periodic"]))
+    ds.attrs["wall_names"] = [str(n) for n in d["wall_names"]]
+    return ds
+
+
+def snapshot_dict(ds) -> dict:
+    """The snapshot arrays of :func:`dem.export.read_snapshot` from a packed snapshot."""
+    out = {k: ds[k].values for k in ds.data_vars}
+    out.update({k: np.float64(ds.attrs[k]) for k in ("t", "cycle", "phase", "floor_y", "width")})
+    out["periodic"] = bool(ds.attrs["periodic"])
+    out["wall_names"] = np.array(ds.attrs["wall_names"])
+    out["wall_kind"] = out["wall_kind"].astype(np.int64)
+    return out
+
+
+def _part_dataset(row, part: str):
+    """One stored part of a run as a Dataset (None if the run has none)."""
+    import xarray as xr
+    col = _PART_FILE[part]
+    name = row.get(col)
+    if not isinstance(name, str) or not (RAW / name).exists():
+        return None
+    path = RAW / name
+    if part == "snapshot":
+        return _snapshot_dataset(path)
+    if part == "forces":
+        t = pd.read_csv(path)
+        ds = xr.Dataset.from_dataframe(t.rename_axis("bin"))
+        ds["in_flight"] = ds.in_flight.astype(np.int8)
+        return ds
+    return fl.load_field(path)
+
+
+def pack(mode: str, studies_: dict | None = None) -> list:
+    """Write the committed files of one mode from the raw runs: the sweep
+    table (``runs.parquet``) and, per study of :data:`PACKED`, one netCDF
+    holding each run's parts with variables and dimensions prefixed
+    ``p<k>__<part>__`` (netCDF3 has no groups) and the parts' attributes as
+    JSON; float fields stored as float32. ``studies_``: the study points
+    (default :func:`studies` of the mode). Returns the paths written."""
+    import json
+
+    import xarray as xr
+    src = table_path(mode)
+    if not src.exists():
+        raise SystemExit(f"{src} not found: run the sweep first")
+    table = pd.read_parquet(src)
+    ok = table[table.error.isna()].set_index("point_key", drop=False)
+    packed_dir(mode).mkdir(parents=True, exist_ok=True)
+    out = [packed_table_path(mode)]
+    table.to_parquet(out[0], index=False)
+    for study, parts in PACKED.items():
+        keys = [point_key(p) for p in (studies_ or studies(mode)).get(study, [])]
+        keys = [k for k in keys if k in ok.index]
+        if not keys:
+            continue
+        pk = xr.Dataset()
+        attrs = {}
+        for k, key in enumerate(keys):
+            row = ok.loc[key]
+            attrs[f"p{k}__point_key"] = key
+            for part in parts:
+                ds = _part_dataset(row, part)
+                if ds is None:
+                    continue
+                pre = f"p{k}__{part}__"
+                names = set(ds.variables) | set(ds.dims)
+                ds = ds.rename({n: pre + str(n) for n in names})
+                for v in ds.data_vars:
+                    if ds[v].dtype == np.float64 and ds[v].size > 64:
+                        ds[v] = ds[v].astype(np.float32)
+                attrs[pre + "attrs"] = json.dumps(ds.attrs, default=float)
+                pk = pk.merge(ds.drop_attrs() if hasattr(ds, "drop_attrs") else
+                              ds.assign_attrs({}), combine_attrs="override")
+        pk.attrs = {"study": study, "sweep_mode": mode, "n_runs": len(keys), **attrs}
+        path = packed_path(mode, study)
+        pk.to_netcdf(path, engine="scipy")
+        out.append(path)
+    return out
+
+
+def load_packed(mode: str, study: str) -> dict:
+    """``{point_key: {part: Dataset}}`` from a study's packed netCDF (the
+    inverse of :func:`pack`; attributes and dtypes of the fields restored,
+    floats as float64)."""
+    import json
+
+    import xarray as xr
+    path = packed_path(mode, study)
+    if not path.exists():
+        return {}
+    pk = xr.load_dataset(path, engine="scipy")
+    out = {}
+    k = 0
+    while f"p{k}__point_key" in pk.attrs:
+        key = pk.attrs[f"p{k}__point_key"]
+        out[key] = {}
+        for part in PACKED[study]:
+            pre = f"p{k}__{part}__"
+            if pre + "attrs" not in pk.attrs:
+                continue
+            names = [v for v in pk.variables if str(v).startswith(pre)]
+            ds = pk[[v for v in names if v in pk.data_vars]]
+            ds = ds.rename({n: n[len(pre):] for n in set(ds.variables) | set(ds.dims)})
+            for v in ds.data_vars:
+                if ds[v].dtype == np.float32:
+                    ds[v] = ds[v].astype(np.float64)
+            ds.attrs = json.loads(pk.attrs[pre + "attrs"])
+            out[key][part] = ds
+        k += 1
+    return out
+
+
 def table_path(mode: str) -> pathlib.Path:
-    return DATA / mode / "runs.parquet"
+    return RAW / mode / "runs.parquet"
 
 
 def estimate(mode: str, workers: int) -> pd.DataFrame:
     """Particle-cycles and estimated wall time per study: at the idle rate and
     at the rate measured in this mode's table (if it exists)."""
     measured = None
-    path = table_path("quick")
+    path = table_path(mode)
     if path.exists():
         t = pd.read_parquet(path)
         t = t[t.error.isna()]
@@ -340,7 +498,7 @@ def estimate(mode: str, workers: int) -> pd.DataFrame:
         big = max(particle_cycles(p) for p in ps)
         idle = max(pc / (IDLE_RATE * workers), big / IDLE_RATE)
         rows.append({"study": name, "points": len(ps), "particle_cycles": pc,
-                     "idle_minutes": idle / 60,
+                     "minutes_at_790": idle / 60,
                      "measured_rate_minutes": (max(pc / (measured * workers), big / measured) / 60
                                                if measured else math.nan)})
     pts = all_points(mode)
@@ -348,7 +506,7 @@ def estimate(mode: str, workers: int) -> pd.DataFrame:
     big = max(particle_cycles(p) for p in pts)
     idle = max(pc / (IDLE_RATE * workers), big / IDLE_RATE)
     rows.append({"study": "all (distinct points)", "points": len(pts), "particle_cycles": pc,
-                 "idle_minutes": idle / 60,
+                 "minutes_at_790": idle / 60,
                  "measured_rate_minutes": (max(pc / (measured * workers), big / measured) / 60
                                            if measured else math.nan)})
     df = pd.DataFrame(rows)
@@ -361,7 +519,7 @@ def run(mode: str, *, workers: int = 1, threads: int = 1, only=None) -> pd.DataF
     sys.path.insert(0, str(HERE))
     import ch5_sweep                      # workers import the point function by module name
     pts = all_points(mode, only)
-    (DATA / mode).mkdir(parents=True, exist_ok=True)
+    (RAW / mode).mkdir(parents=True, exist_ok=True)
     t = time.perf_counter()
     table = dem.run_sweep(ch5_sweep.run_point, pts, table_path(mode), workers=workers,
                           threads=threads)
@@ -380,19 +538,28 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=1, help="numba threads per worker")
     ap.add_argument("--only", nargs="+", help="run only these studies")
     ap.add_argument("--estimate", action="store_true", help="print the cost estimate and exit")
+    ap.add_argument("--pack", action="store_true",
+                    help="only pack the stored runs into figures/data/ch5/<mode>/ and exit")
     a = ap.parse_args(argv)
     mode = "quick" if a.quick else "full"
     workers = a.workers or (1 if a.quick else 2)
+    if a.pack:
+        for path in pack(mode):
+            print("packed", path.relative_to(HERE.parent))
+        return
     if a.estimate:
         df = estimate(mode, workers)
         print(df.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
         tot = df.iloc[-1]
-        print(f"total: {tot.idle_minutes:.0f} min on {workers} idle cores"
-              + (f", {tot.measured_rate_minutes:.0f} min at the measured quick rate "
+        print(f"total: {tot.minutes_at_790:.0f} min on {workers} worker(s) at {IDLE_RATE:g} "
+              "particle-cycles/s each"
+              + (f", {tot.measured_rate_minutes:.0f} min at the rate measured in this mode's runs "
                  f"({df.attrs['measured_rate']:.0f} particle-cycles/s per worker)"
                  if df.attrs["measured_rate"] else ""))
         return
     run(mode, workers=workers, threads=a.threads, only=a.only)
+    for path in pack(mode):
+        print("packed", path.relative_to(HERE.parent))
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from _common import HERE, save
+from _common import HERE, output_dir, save, set_output_dir
 
 sys.path.insert(0, str(HERE))
 import ch5_sweep as cs  # noqa: E402
@@ -55,11 +55,13 @@ THESIS_FLIGHT = {"takeoff": 0.20, "falls": 0.54, "landing": 0.64}
 
 # --------------------------------------------------------------------------- loading
 class Runs:
-    """The stored runs of one mode, looked up by their sweep points."""
+    """The committed runs of one mode (``figures/data/ch5/<mode>/``: the
+    sweep table and one packed netCDF per study, see ``ch5_sweep.pack``),
+    looked up by their sweep points."""
 
     def __init__(self, mode: str, studies: dict | None = None):
         self.mode = mode
-        path = cs.table_path(mode)
+        path = cs.packed_table_path(mode)
         if not path.exists():
             raise SystemExit(f"{path} not found: run figures/ch5_sweep.py"
                              f"{' --quick' if mode == 'quick' else ''} first")
@@ -67,24 +69,27 @@ class Runs:
         self.failed = t[t.error.notna()] if "error" in t else t.iloc[:0]
         self.table = t[t.error.isna()].set_index("point_key", drop=False)
         self.studies = cs.studies(mode) if studies is None else studies
+        self.parts = {}
+        for study in cs.PACKED:                  # a run shared by studies: union of parts
+            for key, parts in cs.load_packed(mode, study).items():
+                self.parts.setdefault(key, {}).update(parts)
 
     def rows(self, study: str) -> pd.DataFrame:
         keys = [point_key(p) for p in self.studies.get(study, [])]
         have = [k for k in keys if k in self.table.index]
         return self.table.loc[have].reset_index(drop=True)
 
-    @staticmethod
-    def load(row, col):
-        name = row[col]
-        path = cs.DATA / name
-        return fl.load_field(path) if name.endswith(".nc") else path
-
-    @staticmethod
-    def blocks(row):
-        """The run's cycle blocks, or None where they are not kept (the quick
-        mode's are not committed: their errors are already in the table)."""
-        path = cs.DATA / row["blocks_file"]
-        return fl.load_field(path) if path.exists() else None
+    def part(self, row, name: str):
+        """A stored part of a run (``ltv``, ``blocks``, ``surface``, ``phase``:
+        Datasets; ``forces``: DataFrame; ``snapshot``: dict), or None."""
+        ds = self.parts.get(row["point_key"], {}).get(name)
+        if ds is None or name not in ("forces", "snapshot"):
+            return ds
+        if name == "snapshot":
+            return cs.snapshot_dict(ds)
+        t = ds.to_dataframe().reset_index(drop=True)
+        t["in_flight"] = t.in_flight.astype(bool)
+        return t
 
 
 def aw_number(row) -> float:
@@ -176,12 +181,12 @@ def _num(v):
 
 
 # --------------------------------------------------------------------------- figures
-def _bed(ax, row, title, top_d):
+def _bed(ax, runs, row, title, top_d):
     """The stored last snapshot of a run, container frame, axes in d."""
     from matplotlib.ticker import FuncFormatter
     d = row["d_mean"]
     W = row["width_d"] * d
-    dem.plot.draw_bed(str(Runs.load(row, "snapshot_file")), ax, color_by=None, frame="container",
+    dem.plot.draw_bed(runs.part(row, "snapshot"), ax, color_by=None, frame="container",
                       colorbar=False, title=False,
                       limits=((-0.02 * W, 1.02 * W), (-1.0 * d, top_d * d)))
     fmt = FuncFormatter(lambda v, _: f"{v / d:g}")
@@ -197,15 +202,15 @@ def _crop(ax, row, above=4.0):
     ax.set_ylim(-1, row["h0_d"] * 1.15 + above)
 
 
-def fig_5_1(runs: Runs, nums: Numbers, sfx: str):
+def fig_5_1(runs: Runs, nums: Numbers):
     r = runs.rows("fig_5_1")
     if r.empty:
         return
     row = r.iloc[0]
-    field, prof = Runs.load(row, "ltv_file"), Runs.load(row, "surface_file")
+    field, prof = runs.part(row, "ltv"), runs.part(row, "surface")
     cells = cv.convection_cells(field)
     fig, axs = plt.subplots(3, 1, figsize=(8, 9.5), gridspec_kw={"height_ratios": [1.1, 0.8, 1.3]})
-    _bed(axs[0], row, f"fig 5.1: bed after {int(row.cycles)} cycles, Γ = {row.gamma:g}, "
+    _bed(axs[0], runs, row, f"fig 5.1: bed after {int(row.cycles)} cycles, Γ = {row.gamma:g}, "
                       f"W/d = {row.width_d:g}, h0/d = {row.h0_d:g}", row.h0_d * 1.5 + 3)
     fl.plot_surface_profile(prof, axs[1])
     m = fl.mound(prof)
@@ -217,7 +222,7 @@ def fig_5_1(runs: Runs, nums: Numbers, sfx: str):
     axs[2].set_title(f"fig 5.2: long-term velocity over {int(field.n_cycles)} cycles "
                      f"(Δy_w = {row.dy_w_d:.3f} ± {row.dy_w_err_d:.3f} d/cycle)", fontsize=8)
     fig.tight_layout()
-    save(fig, f"fig_dem_5_1_5_2{sfx}.png")
+    save(fig, "fig_dem_5_1_5_2.png")
     n = int(row.n_cycles)
     nums.add("fig 5.1", "mound: centre minus walls height", row.mound_d, row.mound_err_d,
              thesis="rounded mound, lowest at the walls (no number)", unit="d", n_cycles=n,
@@ -230,7 +235,7 @@ def fig_5_1(runs: Runs, nums: Numbers, sfx: str):
              n_cycles=n, verdict_="agrees" if row.found_left and row.found_right else "disagrees")
 
 
-def fig_5_3(runs: Runs, nums: Numbers, sfx: str):
+def fig_5_3(runs: Runs, nums: Numbers):
     r = runs.rows("fig_5_3")
     if r.empty:
         return
@@ -238,13 +243,13 @@ def fig_5_3(runs: Runs, nums: Numbers, sfx: str):
     tilts = {}
     for j, (_, row) in enumerate(r.sort_values("gamma_h", ascending=False).iterrows()):
         lab = f"Γ_v = {row.gamma:g}, Γ_h = {row.gamma_h:g}"
-        _bed(axs[0, j], row, f"bed after {int(row.cycles)} cycles, {lab}", row.h0_d * 2.2 + 3)
-        field = Runs.load(row, "ltv_file")
+        _bed(axs[0, j], runs, row, f"bed after {int(row.cycles)} cycles, {lab}", row.h0_d * 2.2 + 3)
+        field = runs.part(row, "ltv")
         fl.plot_long_term_velocity(field, axs[1, j])
         axs[1, j].set_ylim(-1, row.h0_d * 2.2 + 3)
         axs[1, j].set_title(f"long-term velocity over {int(field.n_cycles)} cycles, {lab}",
                             fontsize=8)
-        prof = Runs.load(row, "surface_file")
+        prof = runs.part(row, "surface")
         h = prof.height.values[0] / row.d_mean
         x = prof.x.values / row.d_mean
         axs[2, 0].plot(x, h, label=f"{lab}: right − left {row.tilt_d:+.2f} ± {row.tilt_err_d:.2f} d")
@@ -256,7 +261,7 @@ def fig_5_3(runs: Runs, nums: Numbers, sfx: str):
     fig.suptitle("fig 5.3 (Table 5.1): vertical + horizontal drive heaps to one side; "
                  "without the horizontal drive the bed stays level", fontsize=9)
     fig.tight_layout()
-    save(fig, f"fig_dem_5_3{sfx}.png")
+    save(fig, "fig_dem_5_3.png")
     for gh, row in tilts.items():
         nums.add("fig 5.3", f"surface drop right - left, Gamma_h = {gh:g}", row.tilt_d,
                  row.tilt_err_d, unit="d", n_cycles=int(row.n_cycles),
@@ -315,13 +320,13 @@ def _fits(field, blocks, cells, row, nums, item, draw=None):
         _ = centre
 
 
-def fig_5_4(runs: Runs, nums: Numbers, sfx: str):
+def fig_5_4(runs: Runs, nums: Numbers):
     r = runs.rows("fig_5_4")
     if r.empty:
         return
     row = r.iloc[0]
     d = row.d_mean
-    field, blocks = Runs.load(row, "ltv_file"), Runs.blocks(row)
+    field, blocks = runs.part(row, "ltv"), runs.part(row, "blocks")
     cells = cv.convection_cells(field)
     fig = plt.figure(figsize=(11, 8))
     gs = fig.add_gridspec(2, 3, width_ratios=[1.2, 1, 1])
@@ -352,7 +357,7 @@ def fig_5_4(runs: Runs, nums: Numbers, sfx: str):
     ax7.set_ylabel("centreline v/d per cycle")
     ax7.set_title("fig 5.7: centreline vertical velocity", fontsize=8)
     fig.tight_layout()
-    save(fig, f"fig_dem_5_4_5_7{sfx}.png")
+    save(fig, "fig_dem_5_4_5_7.png")
     n = int(row.n_cycles)
     nums.add("fig 5.4", "convection cells found", float(cells.found.sum()), thesis="2",
              unit="cells", n_cycles=n, verdict_="agrees" if cells.found.all() else "disagrees")
@@ -361,7 +366,7 @@ def fig_5_4(runs: Runs, nums: Numbers, sfx: str):
                  unit=unit, n_cycles=n, note=f"half spread between cells {row[f'{q}_d_spread']:.3g}")
 
 
-def fig_onset(runs: Runs, nums: Numbers, sfx: str):
+def fig_onset(runs: Runs, nums: Numbers):
     fig, ax = plt.subplots(figsize=(7, 4))
     marks = {"walls": "o-", "periodic": "s--"}
     for study, col in (("onset", "C0"), ("onset_3_1", "C2")):
@@ -376,26 +381,43 @@ def fig_onset(runs: Runs, nums: Numbers, sfx: str):
                         color=col if lat == "walls" else "0.4" if study == "onset" else "0.7",
                         label=f"{lat}, {bed}")
             for _, p in g.iterrows():
-                exp = "~0" if (lat == "periodic" or p.gamma < 1.0) else "<0"
+                exp = "~0" if (lat == "periodic" or p.gamma <= 1.0) else "<0"
                 nums.add("onset (ch. 3.2)", f"Delta y_w, {lat}, Gamma = {p.gamma:g}, {r.preset.iloc[0]}",
                          p.dy_w_d, p.dy_w_err_d, unit="d/cycle", seeds=p.seeds,
                          n_cycles=p.n_cycles,
                          thesis="< 0 for Gamma > 1" if exp == "<0" else "0",
                          verdict_=verdict(p.dy_w_d, p.dy_w_err_d, exp, DYW_TOL))
+            if lat == "walls":
+                g = g.sort_values("gamma")
+                neg = (g.dy_w_d < -2 * g.dy_w_err_d) & (g.dy_w_d < -DYW_TOL)
+                # onset: between the last Gamma without convection and the first with it,
+                # counting from below (every higher Gamma convecting)
+                tail = np.flip(np.cumprod(np.flip(neg.to_numpy())).astype(bool))
+                if tail.any() and not tail.all():
+                    k = int(np.argmax(tail))
+                    lo, hi = float(g.gamma.iloc[k - 1]), float(g.gamma.iloc[k])
+                    nums.add("onset (ch. 3.2)", f"onset Gamma of side-wall convection (walls), "
+                             f"{r.preset.iloc[0]}", 0.5 * (lo + hi), 0.5 * (hi - lo),
+                             thesis="1 (convection for Gamma > 1)", unit="1",
+                             seeds=sorted({x for ss in g.seeds for x in ss}),
+                             n_cycles=int(g.n_cycles.iloc[0]),
+                             verdict_=verdict(0.5 * (lo + hi) - 1.0, 0.5 * (hi - lo), "~0"),
+                             note=f"last Gamma without Delta y_w < 0: {lo:g}, first of the "
+                                  f"convecting run above it: {hi:g}")
     ax.axhline(0, color="k", lw=0.6)
     ax.axvline(1.0, color="0.6", lw=0.6, ls=":")
     ax.set_xlabel("Γ")
     ax.set_ylabel("Δy_w / d per cycle (3.3)")
     ax.set_title("side-wall convection onset: Δy_w < 0 with walls for Γ > 1, ≈ 0 periodic", fontsize=9)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
-    save(fig, f"fig_dem_onset{sfx}.png")
+    save(fig, "fig_dem_onset.png")
 
 
 def _errbar(ax, x, r, col, label=None, **kw):
     ax.errorbar(x, r[col], yerr=r[col + "_err"], fmt="o-", ms=4, capsize=2, label=label, **kw)
 
 
-def fig_5_8(runs: Runs, nums: Numbers, sfx: str):
+def fig_5_8(runs: Runs, nums: Numbers):
     fig, axs = plt.subplots(2, 3, figsize=(12, 7))
     # fig 5.8: w vs W for several h0
     r = runs.rows("w_vs_W")
@@ -504,15 +526,15 @@ def fig_5_8(runs: Runs, nums: Numbers, sfx: str):
         ax.axhline(0, color="0.5", lw=0.5)
     fig.suptitle("Table 5.2 studies (data: mean of the two cells ± block error)", fontsize=9)
     fig.tight_layout()
-    save(fig, f"fig_dem_5_8_5_13{sfx}.png")
+    save(fig, "fig_dem_5_8_5_13.png")
 
 
-def fig_5_14(runs: Runs, nums: Numbers, sfx: str):
+def fig_5_14(runs: Runs, nums: Numbers):
     r = runs.rows("forces")
     if r.empty:
         return
     row = r.iloc[0]
-    t = pd.read_csv(cs.DATA / row.forces_file)
+    t = runs.part(row, "forces")
     x = t.phase_fraction
     fig, axs = plt.subplots(2, 2, figsize=(11, 6.5))
     for ax, col, title in ((axs[0, 0], "floor", "fig 5.14a: floor"),
@@ -539,34 +561,38 @@ def fig_5_14(runs: Runs, nums: Numbers, sfx: str):
     ax.set_title("fig 5.15: wall shear while in flight (enlarged)", fontsize=8)
     ax.legend(fontsize=7, frameon=False)
     ax = axs[1, 1]
-    counts = [c for c in cv.COUNT_COLUMNS if c in t]
-    if counts:
-        for c in counts:
-            rate = t[c] * row.spc * row.frequency
-            ax.plot(x, rate, label=c)
-        ax.set_ylabel("collisions per second")
-        ax.set_title("fig 5.16: wall collision rate", fontsize=8)
-        ax.legend(fontsize=7)
+    imp = {k[8:]: row[k] for k in row.index if k.startswith("impulse_")}
+    coll = None
+    if "com_height" in t and any(c in t for c in cv.COUNT_COLUMNS) and t.in_flight.any():
+        coll = cv.wall_collisions_in_flight(t, int(row.spc), float(row.frequency))
+        ax.plot(x, coll["rate"], "-", lw=1, color="C3", label="both side walls")
+        for c in ("left_collisions", "right_collisions"):
+            if c in t:
+                ax.plot(x, t[c] * row.spc * row.frequency, lw=0.6, alpha=0.6,
+                        label=c.split("_")[0])
+        for ph, ls in ((coll["takeoff_phase"], ":"), (coll["apex_phase"], "--"),
+                       (coll["landing_phase"], ":")):
+            ax.axvline(ph / TWO_PI, color="0.3", lw=0.8, ls=ls)
+        ax.set_xlabel("φ / 2π")
+        ax.set_ylabel("wall collisions per second")
+        ax.set_title(f"fig 5.16: wall collision rate (dotted: take-off, landing; dashed: apex); "
+                     f"falling/rising = {coll['ratio']:.2f} ± {coll['ratio_err']:.2f}", fontsize=8)
+        ax.legend(fontsize=7, frameon=False)
     else:
         ax.axis("off")
-        imp = {k[8:]: row[k] for k in row.index if k.startswith("impulse_")}
-        ax.text(0.0, 1.0, "wall impulse per cycle / (m_tot g T):\n"
-                f"  in flight   {imp['walls_flight']:+.4f} ± {imp['walls_flight_err']:.4f}\n"
-                f"  on the base {imp['walls_ground']:+.4f} ± {imp['walls_ground_err']:.4f}\n"
-                f"  whole cycle {imp['walls_cycle']:+.4f} ± {imp['walls_cycle_err']:.4f}\n"
-                f"check: floor + walls over a cycle = {imp['total_cycle']:.3f} ± "
-                f"{imp['total_cycle_err']:.3f} (momentum balance: 1)\n"
-                f"{int(imp['n_cycles'])} cycles, {int(row.spc)} samples per cycle\n\n"
-                "fig 5.16 (wall collisions by phase) is not drawn: the engine\n"
-                "has no per-step wall-collision counter yet. When the probes gain\n"
-                f"a column {cv.COUNT_COLUMNS}, wall_shear_by_phase bins it\n"
-                "and this panel draws the rate.", va="top", fontsize=8, family="monospace",
-                transform=ax.transAxes)
+    ax.text(0.02, 0.98 if coll is None else 0.97,
+            "wall shear impulse per cycle / (m_tot g T):\n"
+            f"  in flight   {imp['walls_flight']:+.4f} ± {imp['walls_flight_err']:.4f}\n"
+            f"  on the base {imp['walls_ground']:+.4f} ± {imp['walls_ground_err']:.4f}\n"
+            f"  whole cycle {imp['walls_cycle']:+.4f} ± {imp['walls_cycle_err']:.4f}\n"
+            f"floor + walls = {imp['total_cycle']:.3f} ± {imp['total_cycle_err']:.3f} (1)",
+            va="top", fontsize=6.5, family="monospace", transform=ax.transAxes,
+            bbox=dict(facecolor="white", alpha=0.8, lw=0))
     fig.suptitle(f"Table 5.2 bed, W/d = {row.width_d:g}, h0/d = {row.h0_d:g}, Γ = {row.gamma:g}, "
                  f"f = {row.frequency:g} Hz: forces averaged over {int(row.impulse_n_cycles)} cycles",
                  fontsize=9)
     fig.tight_layout()
-    save(fig, f"fig_dem_5_14_5_16{sfx}.png")
+    save(fig, "fig_dem_5_14_5_16.png")
     n = int(row.impulse_n_cycles)
     for part, thesis, exp in (("flight", "net downward (< 0) while in flight", "<0"),
                               ("ground", "", ""), ("cycle", "net downward over a cycle", "<0")):
@@ -592,12 +618,25 @@ def fig_5_14(runs: Runs, nums: Numbers, sfx: str):
     nums.add("figs 5.14-5.15", "landing phase / 2 pi", row.impulse_landing_phase / TWO_PI,
              1.0 / (row.spc // 2), thesis=f"{THESIS_FLIGHT['landing']:g}", unit="1", n_cycles=n,
              note="bin width as uncertainty")
-    nums.add("fig 5.16", "wall collisions by phase", math.nan, thesis="fewer collisions while "
-             "the bed falls than while it rises", verdict_="not measured",
-             note="needs a per-step wall-collision counter in the engine "
-                  f"(probe columns {list(cv.COUNT_COLUMNS)})")
-    if isinstance(row.get("phase_file"), str):
-        pv = Runs.load(row, "phase_file")
+    if coll is not None:
+        for part in ("rising", "falling"):
+            nums.add("fig 5.16", f"side-wall collision rate in flight, {part}", coll[part],
+                     coll[part + "_err"], unit="1/s", n_cycles=n,
+                     note=f"{coll['n_' + part]} phase bins; apex at phase/2pi = "
+                          f"{coll['apex_phase'] / TWO_PI:.2f} (max com height above the base)")
+        nums.add("fig 5.16", "collision rate falling / rising", coll["ratio"], coll["ratio_err"],
+                 thesis="< 1 (fewer collisions as the bed falls back)", unit="1", n_cycles=n,
+                 verdict_=verdict(1.0 - coll["ratio"], coll["ratio_err"], ">0"))
+        nums.add("fig 5.16", "apex (bed starts falling back) phase / 2 pi",
+                 coll["apex_phase"] / TWO_PI, 1.0 / len(t),
+                 thesis=f"{THESIS_FLIGHT['falls']:g}", unit="1", n_cycles=n,
+                 note="bin width as uncertainty")
+    else:
+        nums.add("fig 5.16", "wall collisions by phase", math.nan, verdict_="not measured",
+                 thesis="fewer collisions while the bed falls than while it rises",
+                 note="the forces run has no collision counts or no flight")
+    pv = runs.part(row, "phase")
+    if pv is not None:
         ph = pv.phase.values
         fig, axs = plt.subplots(2, 3, figsize=(12, 5.5))
         for ax, p in zip(axs.flat, ph, strict=False):
@@ -610,19 +649,21 @@ def fig_5_14(runs: Runs, nums: Numbers, sfx: str):
                      f"{int(pv.n_samples.values.min())} cycles (arrows scaled per panel)",
                      fontsize=9)
         fig.tight_layout()
-        save(fig, f"fig_dem_5_17{sfx}.png")
+        save(fig, "fig_dem_5_17.png")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--quick", action="store_true",
+                    help="the quick runs; outputs to figures/out/ch5_quick/ (git-ignored)")
+    ap.add_argument("--out", default=None, help="folder for the figures and numbers")
     a = ap.parse_args(argv)
     mode = "quick" if a.quick else "full"
-    sfx = "_quick" if a.quick else ""
+    set_output_dir(a.out or (HERE / "out" / "ch5_quick" if a.quick else None))
     runs = Runs(mode)
     nums = Numbers(mode)
     for fn in (fig_5_1, fig_5_3, fig_5_4, fig_onset, fig_5_8, fig_5_14):
-        fn(runs, nums, sfx)
+        fn(runs, nums)
     t = runs.table
     meta = {"mode": mode, "runs": int(len(t)), "failed_runs": int(len(runs.failed)),
             "code_versions": sorted(map(str, t.code_version.unique())) if len(t) else [],
@@ -632,9 +673,10 @@ def main(argv=None):
             "uncertainty": "standard error over cycle blocks (block_cycles per run) and, where "
                            "there are several seeds, the larger of that and seed std/sqrt(n)"}
     out = {"meta": meta, "numbers": nums.items}
-    (HERE / f"dem_ch5{sfx}.json").write_text(json.dumps(out, indent=1))
-    pd.DataFrame(nums.items).to_csv(HERE / f"dem_ch5{sfx}.csv", index=False)
-    print(f"wrote figures/dem_ch5{sfx}.json, .csv ({len(nums.items)} numbers)")
+    folder = output_dir()
+    (folder / "dem_ch5.json").write_text(json.dumps(out, indent=1) + "\n")
+    pd.DataFrame(nums.items).to_csv(folder / "dem_ch5.csv", index=False)
+    print(f"wrote {folder / 'dem_ch5.json'}, .csv ({len(nums.items)} numbers)")
     v = pd.DataFrame(nums.items).verdict.value_counts()
     print(v.to_string())
 

@@ -204,7 +204,8 @@ def pipeline(tmp_path_factory):
     import fig_dem_ch5 as fd
     tmp = tmp_path_factory.mktemp("ch5")
     mp = pytest.MonkeyPatch()
-    mp.setattr(cs, "DATA", tmp)
+    mp.setattr(cs, "RAW", tmp / "raw")
+    mp.setattr(cs, "DATA", tmp / "data")
     run = dict(cycles=10, start=2, block=2, settle=0.1)
     walls = cs._pt("test", run, width_d=10, h0_d=6, spc=100, record="forces")
     periodic = cs._pt("test", run, width_d=10, h0_d=6, lateral="periodic")
@@ -215,6 +216,7 @@ def pipeline(tmp_path_factory):
     studies = {s: [walls] for s in ("fig_5_1", "fig_5_4", "w_vs_W", "h_vs_h0", "vs_aw",
                                     "vs_mu_pw", "vs_e", "forces")}
     studies.update(fig_5_3=[walls, periodic], onset=[walls, periodic], periodic=[walls, periodic])
+    packed = cs.pack("test", studies)
     saved = []
 
     def save(fig, name):
@@ -228,9 +230,9 @@ def pipeline(tmp_path_factory):
     runs = fd.Runs("test", studies)
     nums = fd.Numbers("test")
     for fn in (fd.fig_5_1, fd.fig_5_3, fd.fig_5_4, fd.fig_onset, fd.fig_5_8, fd.fig_5_14):
-        fn(runs, nums, "_test")
-    yield dict(cs=cs, fd=fd, tmp=tmp, rows=pd.DataFrame(rows), saved=saved, nums=nums,
-               walls=walls, periodic=periodic)
+        fn(runs, nums)
+    yield dict(cs=cs, fd=fd, tmp=tmp / "raw", rows=pd.DataFrame(rows), saved=saved, nums=nums,
+               walls=walls, periodic=periodic, packed=packed, runs=runs)
     mp.undo()
 
 
@@ -259,8 +261,8 @@ def test_pipeline_stores_fields_and_scalars(pipeline):
 
 def test_pipeline_draws_every_figure_and_writes_the_numbers(pipeline):
     names = {p.name for p in pipeline["saved"]}
-    assert names == {f"fig_dem_{s}_test.png" for s in ("5_1_5_2", "5_3", "5_4_5_7", "onset",
-                                                        "5_8_5_13", "5_14_5_16", "5_17")}
+    assert names == {f"fig_dem_{s}.png" for s in ("5_1_5_2", "5_3", "5_4_5_7", "onset",
+                                                   "5_8_5_13", "5_14_5_16", "5_17")}
     assert all(p.stat().st_size > 10_000 for p in pipeline["saved"])
     items = pd.DataFrame(pipeline["nums"].items)
     assert {"fig 5.1", "fig 5.2", "fig 5.3", "fig 5.4-5.5", "onset (ch. 3.2)", "fig 5.9",
@@ -268,6 +270,11 @@ def test_pipeline_draws_every_figure_and_writes_the_numbers(pipeline):
     assert set(items.verdict) <= {"agrees", "disagrees", "not resolved", "not measured", ""}
     row = items[(items["item"] == "onset (ch. 3.2)") & items.quantity.str.contains("walls")]
     assert row.verdict.iloc[0] == "agrees"
+    # fig 5.16 from the engine's wall-collision counts: measured, not a placeholder
+    f516 = items[items["item"] == "fig 5.16"]
+    assert "not measured" not in set(f516.verdict)
+    rate = f516[f516.quantity.str.contains("rising")]["dem"].iloc[0]
+    assert rate > 0
     json.dumps(pipeline["nums"].items)         # plain JSON: no numpy scalars, no NaN
     assert not any(isinstance(v, float) and math.isnan(v) for it in pipeline["nums"].items
                    for v in it.values())
@@ -291,9 +298,86 @@ def test_study_points_are_valid_beds_and_shared_points_run_once():
             assert p["cycles"] - p["start"] >= 2 * p["block"]
     full = {point_key(p): p for p in cs.all_points("full")}
     assert any(p["width_d"] == 100 and p["h0_d"] == 20 and p["gamma"] == 1.5 and
-               p["cycles"] == 821 for p in full.values())                    # fig 5.1
+               p["cycles"] - p["start"] >= 400 for p in full.values())       # fig 5.1
+    gammas = {p["gamma"] for p in cs.studies("full")["onset"]}
+    assert min(gammas) == 0.8 and max(gammas) == 2.0 and 1.0 in gammas
+    assert {p["lateral"] for p in cs.studies("full")["onset"]} == {"walls", "periodic"}
     assert any(p["width_d"] == 50 and p["h0_d"] == 75 and p["gamma"] == 1.6 for p in full.values())
     with pytest.raises(ValueError, match="mode"):
         cs.studies("medium")
     with pytest.raises(ValueError, match="only"):
         cs.all_points("quick", only=["fig_9_9"])
+
+
+def test_packed_study_files_give_back_the_stored_runs(pipeline):
+    """One netCDF per study (figures/data/ch5/<mode>/<study>.nc): every part of
+    every run comes back with its attributes, float32 precision."""
+    cs, tmp, rows = pipeline["cs"], pipeline["tmp"], pipeline["rows"]
+    names = {p.name for p in pipeline["packed"]}
+    assert names == {"runs.parquet"} | {f"{s}.nc" for s in cs.PACKED}
+    back = cs.load_packed("test", "fig_5_3")
+    assert set(back) == set(rows.point_key)
+    for _, r in rows.iterrows():
+        got = back[r.point_key]
+        assert set(got) == set(cs.PACKED["fig_5_3"])
+        raw = fl.load_field(tmp / r.ltv_file)
+        assert got["ltv"].attrs == raw.attrs
+        for v in raw.data_vars:
+            np.testing.assert_allclose(got["ltv"][v].values, raw[v].values, rtol=1e-6,
+                                       atol=1e-7 * float(np.nanmax(np.abs(raw[v].values)) or 1))
+        snap = cs.snapshot_dict(got["snapshot"])
+        with np.load(tmp / r.snapshot_file) as z:
+            assert np.allclose(snap["pos"], z["pos"], rtol=1e-6)
+            assert list(snap["wall_names"]) == list(z["wall_names"])
+            assert bool(snap["periodic"]) == bool(z["periodic"])
+    forces = pipeline["runs"].part(rows.iloc[0], "forces")
+    raw = pd.read_csv(tmp / rows.iloc[0].forces_file)
+    assert list(forces.columns) == list(raw.columns)
+    assert np.allclose(forces.floor, raw.floor, rtol=1e-6) and forces.in_flight.dtype == bool
+    assert cs.load_packed("test", "onset") == {}          # onset: numbers only, no fields
+
+
+def _flight_table(bins=20, rise=(30.0, 2.0), fall=(10.0, 1.0)):
+    """A wall_shear_by_phase-like table: flight over bins 6-15, apex (max
+    com height) at bin 10; collision counts per sample rise[0] / fall[0]."""
+    k = np.arange(bins)
+    fly = (k >= 6) & (k <= 15)
+    h = np.where(fly, 5.0 - (k - 10.0) ** 2 / 25.0, 0.0)
+    c = np.where(fly & (k < 10), rise[0], np.where(fly, fall[0], 50.0))
+    e = np.where(fly & (k < 10), rise[1], np.where(fly, fall[1], 0.0))
+    return pd.DataFrame({"phase": (k + 0.5) / bins * TWO_PI, "in_flight": fly,
+                         "left_collisions": c / 2, "left_collisions_err": e / 2,
+                         "right_collisions": c / 2, "right_collisions_err": e / 2,
+                         "com_height": h})
+
+
+def test_wall_collisions_in_flight_splits_at_the_apex():
+    t = _flight_table()
+    out = cv.wall_collisions_in_flight(t, samples_per_cycle=40, frequency=20.0)
+    scale = 40 * 20.0                           # counts per sample -> per second
+    assert out["rising"] == pytest.approx(30.0 * scale)
+    assert out["falling"] == pytest.approx(10.0 * scale)
+    assert out["n_rising"] == 4 and out["n_falling"] == 6
+    assert out["ratio"] == pytest.approx(1 / 3)
+    # errors: two walls' bin errors in quadrature, then the mean over the bins
+    assert out["rising_err"] == pytest.approx(math.sqrt(4 * 2 * 1.0 ** 2) / 4 * scale)
+    assert out["apex_phase"] == pytest.approx(10 / 20 * TWO_PI)
+    assert out["takeoff_phase"] == pytest.approx(6 / 20 * TWO_PI)
+    assert out["landing_phase"] == pytest.approx(16 / 20 * TWO_PI)
+    assert np.allclose(out["rate"][:6], 50.0 * scale)
+
+
+def test_wall_collisions_in_flight_refuses_bad_input_by_name():
+    t = _flight_table()
+    for kwargs, name in ((dict(samples_per_cycle=0, frequency=20.0), "samples_per_cycle"),
+                         (dict(samples_per_cycle=40, frequency=0.0), "frequency"),
+                         (dict(samples_per_cycle=40, frequency=20.0, height="nope"), "height"),
+                         (dict(samples_per_cycle=40, frequency=20.0, columns=["x"]), "columns"),
+                         (dict(samples_per_cycle=40, frequency=20.0, columns="left_collisions"),
+                          "columns")):
+        with pytest.raises(ValueError, match=name):
+            cv.wall_collisions_in_flight(t, **kwargs)
+    with pytest.raises(ValueError, match="table"):
+        cv.wall_collisions_in_flight(t.drop(columns="in_flight"), 40, 20.0)
+    with pytest.raises(ValueError, match="flight"):
+        cv.wall_collisions_in_flight(t.assign(in_flight=False), 40, 20.0)

@@ -554,6 +554,9 @@ _GOOD_NC = fl.save_field(_FIELD, os.path.join(tempfile.mkdtemp(), "field.nc"))
 _WALL_PROBES = pd.DataFrame({"cycle": np.arange(16) / 8, "phase": TWO_PI * (np.arange(16) % 8) / 8,
                              **{f"{w}_{k}": np.ones(16) for w in ("floor", "left", "right")
                                 for k in ("normal", "tangential")}})
+_FLIGHT_TABLE = pd.DataFrame({"phase": TWO_PI * (np.arange(8) + 0.5) / 8,
+                              "in_flight": np.arange(8) % 8 >= 4,
+                              "left_collisions": np.ones(8), "com_height": np.arange(8) % 6})
 _FAKE_SIM = SimpleNamespace(scene=SimpleNamespace(width=0.02, d_max=1e-3, periodic=False),
                             positions=_P, base_offset=np.zeros(2), radii=np.full(10, 4e-4))
 
@@ -598,6 +601,8 @@ GOOD = {
     cv.heap_tilt: dict(profile=_SURF_DS, phase=None),
     cv.wall_shear_by_phase: dict(probes=_WALL_PROBES, weight=1.0, bins=4, walls=None,
                                  start_cycle=0.0, flight_level=0.02, counts=None),
+    cv.wall_collisions_in_flight: dict(table=_FLIGHT_TABLE, samples_per_cycle=8, frequency=20.0,
+                                       columns=None, height="com_height"),
 }
 
 NAN = float("nan")
@@ -653,6 +658,9 @@ BAD_VALUES = {
     cv.wall_shear_by_phase: dict(probes=[None, pd.DataFrame()], weight=[0.0, NAN, -1.0],
                                  bins=[1, 2.5, 400], walls=["box"], start_cycle=[-1.0, NAN, 99.0],
                                  flight_level=[0.0, 1.5], counts=["wall_collisions", ["nope"]]),
+    cv.wall_collisions_in_flight: dict(table=[None, pd.DataFrame()], samples_per_cycle=[0, 2.5],
+                                       frequency=[0.0, NAN, -1.0], columns=["left", ["nope"], []],
+                                       height=["nope", 3]),
 }
 
 CATALOGUE = [(fn, {**GOOD[fn], name: value})

@@ -52,7 +52,7 @@ from .fields import _check_blocks, _check_field
 
 __all__ = ["downward_flow", "convection_cells", "vertical_profile", "horizontal_profile",
            "profile_cosh", "profile_bessel", "ProfileFit", "fit_profile", "fit_vertical_profile",
-           "heap_tilt", "wall_shear_by_phase", "COUNT_COLUMNS"]
+           "heap_tilt", "wall_shear_by_phase", "wall_collisions_in_flight", "COUNT_COLUMNS"]
 
 SIDES = ("left", "right")
 MODELS = ("cosh", "bessel")
@@ -471,11 +471,10 @@ def heap_tilt(profile: xr.Dataset, *, phase: float | None = None) -> dict:
 
 
 # --------------------------------------------------------------------------- wall forces by phase
-#: Per-sample count columns :func:`wall_shear_by_phase` bins when a probe
-#: table has them. The engine does not count particle-wall collisions yet
-#: (fig 5.16 needs a per-step counter: collisions begun at each side wall
-#: since the previous sample); when it adds such columns under these names,
-#: the same call bins them by phase with no change here.
+#: Per-sample count columns :func:`wall_shear_by_phase` bins by default when a
+#: probe table has them: the engine's ``<wall>_collisions`` (contacts with a
+#: wall begun since the previous sample, fig 5.16) for the side walls of its
+#: box, and a ``wall_collisions`` total if a caller adds one.
 COUNT_COLUMNS = ("wall_collisions", "left_collisions", "right_collisions")
 
 
@@ -550,8 +549,8 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
         bed weights (as :func:`dem.measure.detect_flights`).
     counts : sequence of str, optional
         Per-sample count columns to bin as well (mean count per sample);
-        default: those of :data:`COUNT_COLUMNS` the probes have (none until
-        the engine counts wall collisions, fig 5.16).
+        default: those of :data:`COUNT_COLUMNS` the probes have (the
+        engine's ``left_collisions``, ``right_collisions``: fig 5.16).
 
     Returns
     -------
@@ -664,3 +663,89 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
                 "units": "bed weights (M g); impulses in M g T", "side_walls": side,
                 "counts": list(counts)}
     return df
+
+
+def wall_collisions_in_flight(table: pd.DataFrame, samples_per_cycle: int, frequency: float, *,
+                              columns=None, height: str = "com_height") -> dict:
+    """Side-wall collision rate while the bed rises and while it falls back
+    (thesis fig 5.16, ch. 5.3: fewer collisions as the bed falls than as it
+    moves up relative to the base, hence a net downward wall shear).
+
+    The flight is the longest run of ``in_flight`` bins of a
+    :func:`wall_shear_by_phase` table; it is split at its apex, the flight
+    bin where ``height`` (binned with ``counts=[..., height]``, e.g. the
+    probes' ``com_height``: the bed's mean height above the base) is
+    largest. Before the apex the bed moves up relative to the walls, after
+    it down.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`wall_shear_by_phase` with the collision columns and
+        ``height`` among its counts.
+    samples_per_cycle : int
+        Of the run (the counts are collisions begun per sample interval).
+    frequency : float
+        Drive frequency [Hz].
+    columns : sequence of str, optional
+        Collision columns summed (default: those of :data:`COUNT_COLUMNS` in
+        the table, ``wall_collisions`` alone when present).
+    height : str
+        The binned bed height column.
+
+    Returns
+    -------
+    dict
+        ``rate`` (array per bin [collisions/s], all walls), ``rising``,
+        ``falling`` (mean rates [1/s] over the flight bins before / from
+        the apex) with ``_err`` (from the bins' standard errors),
+        ``ratio`` = falling / rising with ``ratio_err``, ``apex_phase`` and
+        ``takeoff_phase``, ``landing_phase`` [rad], ``n_rising``,
+        ``n_falling`` (bins).
+    """
+    if not isinstance(table, pd.DataFrame) or "in_flight" not in table:
+        raise ValueError("table must be a wall_shear_by_phase DataFrame (with in_flight)")
+    samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle, 1)
+    frequency = check_real("frequency", frequency, low=0.0, low_open=True)
+    if not isinstance(height, str) or height not in table:
+        raise ValueError(f"height must name a binned column of table, got {height!r}")
+    if columns is None:
+        columns = (["wall_collisions"] if "wall_collisions" in table else
+                   [c for c in COUNT_COLUMNS if c in table])
+    if isinstance(columns, str) or not columns or not all(
+            isinstance(c, str) and c in table for c in columns):
+        raise ValueError(f"columns must name collision columns of table, got {columns!r}")
+    scale = samples_per_cycle * frequency
+    rate = sum(table[c].to_numpy(float) for c in columns) * scale
+    err = np.sqrt(sum(table[c + "_err"].to_numpy(float) ** 2 if c + "_err" in table else
+                      np.zeros(len(table)) for c in columns)) * scale
+    flight = table["in_flight"].to_numpy(bool)
+    run = _circular_run(flight)
+    n = len(table)
+    if run is None:
+        raise ValueError("table has no flight bins (the bed never leaves the base)")
+    idx = [(run[0] + k) % n for k in range(((run[1] - run[0]) % n) + 1)]
+    if len(idx) < 2:
+        raise ValueError("the flight spans fewer than 2 bins: too few to split at the apex")
+    hy = table[height].to_numpy(float)[idx]
+    a = int(np.argmax(hy))
+    a = min(max(a, 1), len(idx) - 1)          # both parts hold at least one bin
+    parts = {"rising": idx[:a], "falling": idx[a:]}
+    out = {"rate": rate, "columns": list(columns)}
+    for name, sel in parts.items():
+        out[name] = float(rate[sel].mean())
+        e = err[sel]
+        out[name + "_err"] = float(np.sqrt(np.sum(e ** 2)) / len(sel)) if np.all(
+            np.isfinite(e)) else float("nan")
+        out["n_" + name] = len(sel)
+    r, f = out["rising"], out["falling"]
+    out["ratio"] = f / r if r > 0 else float("nan")
+    out["ratio_err"] = (abs(out["ratio"]) * math.hypot(out["rising_err"] / r,
+                                                        out["falling_err"] / f)
+                        if r > 0 and f > 0 else float("nan"))
+    ph = table["phase"].to_numpy(float)
+    width = 2 * math.pi / n
+    out["apex_phase"] = float(ph[idx[a]] - 0.5 * width)
+    out["takeoff_phase"] = float(ph[idx[0]] - 0.5 * width) % (2 * math.pi)
+    out["landing_phase"] = float(ph[idx[-1]] + 0.5 * width) % (2 * math.pi)
+    return out
