@@ -1,69 +1,64 @@
 """Chapter 5 runs (issue 9): side-wall convection, mounds, the asymmetric heap
 and the wall forces by phase, every run one point of :func:`dem.run_sweep`.
 
-Each point runs one bed, streams its fields (:mod:`dem.fields`: the
+Each point runs one bed and streams its fields (:mod:`dem.fields`: the
 long-term velocity 3.1-3.2 with cycle blocks, the surface profile at phase
-0, for the force runs the phase-averaged velocities of fig 5.17) and writes
-them as netCDF under ``figures/data/ch5/<mode>/`` beside the bed's last
-snapshot (npz) and its scene (TOML); the scalars (Delta y_w 3.3, h, w, j_d,
-w j_d of ch. 5.2 with block errors, mound and heap tilt, wall impulses in
-and out of flight) go to
-``figures/data/ch5/<mode>/runs.parquet``. The table is resumable: an
-interrupted sweep continues where it stopped, and points shared by several
-studies (the Table 5.2 base bed) run once. ``fig_dem_ch5.py`` draws the
-figures, fits (5.1)/(5.2) to the stored field of fig 5.4 (the fits
-are left out of the sweep: on the noisy profile of a tiny bed one fit can take
-seconds) and writes the chapter-5 numbers from the stored runs.
+0, for the force run also the probes binned by phase and the phase-averaged
+velocities of fig 5.17); the scalars (Delta y_w 3.3, h, w, j_d, w j_d of
+ch. 5.2 with block errors, mound and heap tilt, wall impulses in and out of
+flight) are the rows of the sweep table.
 
-Studies (:func:`studies`; ``--only NAME`` runs one):
+Where things go:
+
+* ``figures/out/ch5/<mode>/`` (git-ignored): the resumable sweep table
+  ``runs.parquet`` and each run's files (netCDF fields, last snapshot npz,
+  scene TOML, probes). An interrupted sweep continues where it stopped, and
+  points shared by several studies run once.
+* ``figures/data/ch5/full/`` (committed, written by :func:`pack` after each
+  full sweep or with ``--pack``): ``runs.parquet`` (every run's scalars) and
+  one netCDF per study whose figure needs fields (:data:`PACKED`: fig_5_1,
+  fig_5_3, fig_5_4, forces). ``fig_dem_ch5.py`` reads only these, so the
+  figures and ``dem_ch5.json`` redraw on a fresh clone
+  (``make figures-ch5-plot``). Quick-mode packs go to
+  ``figures/out/ch5/packed/quick/``.
+
+Studies (:func:`studies`; ``--only NAME`` runs those named):
 
 ==========  =============================================================
-fig_5_1     fig 5.1/5.2: W/d = 100, h0/d = 20, Gamma = 1.5 (821 cycles, 800 averaged)
-fig_5_3     fig 5.3: Table 5.1 (Gamma_v = 1.5, Gamma_h = 0.3) and Gamma_h = 0
-fig_5_4     figs 5.4-5.7: W/d = 50, h0/d = 75, Gamma = 1.6 (130 cycles averaged)
-onset       ch. 3.2: Delta y_w, Gamma 0.8-2.0, walls and periodic (Table 5.2 bed)
-onset_3_1   the same on the phase-map bed of Table 3.1 (mu = 0.1; full mode only)
-w_vs_W      fig 5.8: w against W/d for h0/d = 10, 20, 30
-h_vs_h0     fig 5.9: h against h0/d at W/d = 50
-vs_aw       figs 5.10, 5.11: h and w j_d against a w / sqrt(g d) (Gamma, f)
-vs_mu_pw    fig 5.12: w j_d against the wall friction mu_pw
-vs_e        fig 5.13: w j_d against e = e_pp = e_pw
-periodic    ch. 5.2: periodic sides give j_d = 0 (beside the walled base bed)
-forces      figs 5.14-5.17: wall forces by phase (200 samples a cycle; quick 100)
+fig_5_1     fig 5.1/5.2: W/d = 100, h0/d = 20, Gamma = 1.5; 421 cycles, 400 averaged
+            (the thesis: 821 cycles, 800 averaged)
+fig_5_3     fig 5.3: Table 5.1 (W/d = 100, h0/d = 10, Gamma_v = 1.5, Gamma_h = 0.3) and
+            Gamma_h = 0; 100 cycles, the last 50 averaged (as the thesis)
+fig_5_4     figs 5.4-5.7: W/d = 50, h0/d = 75, Gamma = 1.6; 160 cycles, 130 averaged (as
+            the thesis), 10 blocks of 13 for the fit errors
+onset       ch. 3.2: Delta y_w at Gamma 0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.6, 1.8, 2.0, walls
+            and periodic sides (Table 5.2 bed, W/d = 50, h0/d = 20), seed 0; 60 cycles,
+            40 averaged in 5 blocks of 8
+onset_3_1   the same on the phase-map bed of Table 3.1 (W/d = 100, mu_pw = 0.1)
+w_vs_W      fig 5.8: w against W/d = 20-100 for h0/d = 10, 20, 30
+h_vs_h0     fig 5.9: h against h0/d = 10-75 at W/d = 50
+vs_aw       figs 5.10, 5.11: h and w j_d against a w / sqrt(g d) (Gamma 1.2-2.0 at 20 Hz,
+            15 and 25 Hz at Gamma 1.6)
+vs_mu_pw    fig 5.12: w j_d against the wall friction mu_pw = 0.1-1.0
+vs_e        fig 5.13: w j_d against e = e_pp = e_pw = 0.3-0.95
+periodic    ch. 5.2: periodic sides give j_d = 0 (the onset's Gamma = 1.6 pair)
+forces      figs 5.14-5.17: wall forces and wall collisions by phase, Table 5.2 bed at
+            Gamma = 1.6; 200 samples a cycle, 120 cycles, 100 averaged (as the thesis)
 ==========  =============================================================
+
+The Table 5.2 studies run 60 cycles (40 averaged) like the onset, so their
+Gamma = 1.2-2.0 points and the base bed are the onset's points; the thesis
+does not say how long its Table 5.2 runs were.
 
 Modes. ``--quick``: tiny beds (W/d 10-40, h0/d 6-24, 60-384 discs) and 25-50
-cycles, a check of the whole pipeline: 27 runs, 2.7e9 particle steps,
-measured 693 s on 1 worker x 1 thread of the shared 2-core machine (load
-~11 from other jobs; 224 particle-cycles/s), ~6 minutes with ``--workers 2``,
-under 3 minutes on an idle core. Full mode: the thesis's beds and cycle
-counts (``--estimate`` prints this table from the point list, at the idle
-rate and at the rate measured in the quick table; studies share points, the
-last row counts each once):
-
-==========  ======  =================  ====================  ========================
-study       runs    particle-cycles    2 idle cores [min]    at the loaded rate [min]
-==========  ======  =================  ====================  ========================
-fig_5_1     1       1.65 M             28 (one run, 1 core)  123
-fig_5_3     2       0.21 M             2                     8
-fig_5_4     1       0.62 M             10 (one run, 1 core)  46
-onset       52      3.4 M              29                    128
-onset_3_1   26      3.4 M              29                    128
-w_vs_W      15      2.2 M              19                    83
-h_vs_h0     5       1.3 M              11                    47
-vs_aw       7       0.97 M             8                     36
-vs_mu_pw    6       0.82 M             7                     30
-vs_e        7       0.88 M             7                     33
-periodic    2       0.27 M             2                     10
-forces      1       0.13 M             2                     9
-all         118     15 M               ~125 (2.1 h)          ~560 (9 h)
-==========  ======  =================  ====================  ========================
-
-The idle rate, 1000 particle-cycles per second per core at 20 Hz (19 600
-steps a cycle), is conservative: measured on an idle core, one thread, the
-1000-disc Table 5.2 bed ran 1400 particle-cycles/s (27 M particle steps/s),
-a 160-disc bed 870. The loaded rate is the quick table's (tiny beds on a
-machine at load ~11).
+cycles, a check of the whole pipeline (27 runs, about 10 minutes on one
+loaded core). Full mode: the thesis's beds. ``--estimate`` prints the cost
+per study from the point list at :data:`IDLE_RATE` (measured) and at the
+rate of the runs already in the mode's table; studies share points, the last
+row counts each once. At 790 particle-cycles/s the full set (70 distinct
+points, 7.7 M particle-cycles) is about 2.7 hours on one worker; the
+session of this commit ran fig_5_1, onset, fig_5_4, forces, fig_5_3 and
+parts of the Table 5.2 studies (see ``figures/dem_ch5.json``, meta).
 
 Numba threads. Each sweep worker runs numba with ``--threads`` threads
 (default 1): on a busy machine a parallel region waiting for a second
@@ -73,8 +68,9 @@ slower with numba's default 2 threads on 2 loaded cores than with 1).
 Usage::
 
     python figures/ch5_sweep.py --quick [--workers 1] [--only forces]
-    python figures/ch5_sweep.py            # full mode (make figures-ch5)
-    python figures/ch5_sweep.py --estimate # point counts and wall-time estimate
+    python figures/ch5_sweep.py --only fig_5_1 onset   # full mode (make figures-ch5: all)
+    python figures/ch5_sweep.py --estimate             # point counts and wall-time estimate
+    python figures/ch5_sweep.py --pack                 # repack figures/data/ch5/full/
 """
 from __future__ import annotations
 
@@ -87,6 +83,7 @@ import time
 
 import numpy as np
 import pandas as pd
+import xarray as xr
 
 import dem
 from dem import convection as cv
@@ -353,8 +350,7 @@ def packed_table_path(mode: str) -> pathlib.Path:
     return packed_dir(mode) / "runs.parquet"
 
 
-def _snapshot_dataset(path) -> "xr.Dataset":
-    import xarray as xr
+def _snapshot_dataset(path) -> xr.Dataset:
     with np.load(path, allow_pickle=False) as z:
         d = {k: z[k] for k in z.files}
     ds = xr.Dataset({
@@ -381,7 +377,6 @@ def snapshot_dict(ds) -> dict:
 
 def _part_dataset(row, part: str):
     """One stored part of a run as a Dataset (None if the run has none)."""
-    import xarray as xr
     col = _PART_FILE[part]
     name = row.get(col)
     if not isinstance(name, str) or not (RAW / name).exists():
@@ -406,7 +401,6 @@ def pack(mode: str, studies_: dict | None = None) -> list:
     (default :func:`studies` of the mode). Returns the paths written."""
     import json
 
-    import xarray as xr
     src = table_path(mode)
     if not src.exists():
         raise SystemExit(f"{src} not found: run the sweep first")
@@ -451,7 +445,6 @@ def load_packed(mode: str, study: str) -> dict:
     floats as float64)."""
     import json
 
-    import xarray as xr
     path = packed_path(mode, study)
     if not path.exists():
         return {}

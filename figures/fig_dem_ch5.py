@@ -1,25 +1,30 @@
-"""Chapter 5 figures and numbers from the stored runs of ``ch5_sweep.py``
+"""Chapter 5 figures and numbers from the packed runs of ``ch5_sweep.py``
 (issue 9): side-wall convection, the mound, the asymmetric heap, the ch. 5.2
-convection measures and the wall forces by phase, beside the thesis.
+convection measures and the wall forces and collisions by phase, beside the
+thesis.
 
-Reads ``figures/data/ch5/<mode>/runs.parquet`` and the fields stored with
-each run (netCDF), and writes (``_quick`` in every name in quick mode):
+Reads ``figures/data/ch5/full/`` (the runs table and one netCDF per study,
+committed) and writes into ``figures/``:
 
-* ``fig_dem_5_1_5_2.png``   bed, surface profile and mound, long-term velocity (W/d = 100, h0/d = 20, Gamma = 1.5)
+* ``fig_dem_5_1_5_2.png``   bed, surface profile and mound, long-term velocity
+  (W/d = 100, h0/d = 20, Gamma = 1.5)
 * ``fig_dem_5_3.png``       asymmetric heap with Gamma_h = 0.3 and the same bed without it (Table 5.1)
-* ``fig_dem_5_4_5_7.png``   two interacting cells (W/d = 50, h0/d = 75, Gamma = 1.6), the (5.1)/(5.2) fits, u(y), centreline v(y)
+* ``fig_dem_5_4_5_7.png``   two interacting cells (W/d = 50, h0/d = 75, Gamma = 1.6), the
+  (5.1)/(5.2) fits, u(y), centreline v(y)
 * ``fig_dem_onset.png``     Delta y_w (3.3) against Gamma, walls and periodic sides
 * ``fig_dem_5_8_5_13.png``  w against W, h against h0 and a w, w j_d against a w, mu_pw and e
-* ``fig_dem_5_14_5_16.png`` floor and wall forces by phase, the wall shear in flight, the impulses
+* ``fig_dem_5_14_5_16.png`` floor and wall forces by phase, the wall shear in flight, the wall collision rate
 * ``fig_dem_5_17.png``      velocities relative to the centre of mass at the six phases of fig 5.17
 * ``dem_ch5.json`` / ``dem_ch5.csv``  every chapter-5 number and trend beside the thesis's,
   with the seeds, cycles and uncertainty (block errors over cycle blocks, seed spread where
-  there are several seeds), and a verdict (agrees / disagrees / not resolved)
+  there are several seeds), a verdict (agrees / disagrees / not resolved) and, in ``meta``,
+  the wall time per study
 
-Usage: ``python figures/fig_dem_ch5.py [--quick]`` (quick: 16 s on the
-loaded machine; full mode adds the block-replicate fits of fig 5.5, up to a
-few minutes; run ``ch5_sweep.py`` first). Quick-mode beds are far smaller than the thesis's:
-their numbers check the pipeline and the sign of the effects, not the values.
+A study that was not run leaves its panel empty and its numbers out. Usage:
+``python figures/fig_dem_ch5.py`` (about half a minute: the block-replicate
+fits of fig 5.5), ``--quick`` for the quick runs (outputs to the git-ignored
+``figures/out/ch5_quick/``; their beds are far smaller than the thesis's:
+they check the pipeline and the sign of the effects, not the values).
 """
 from __future__ import annotations
 
@@ -667,7 +672,10 @@ def main(argv=None):
     t = runs.table
     meta = {"mode": mode, "runs": int(len(t)), "failed_runs": int(len(runs.failed)),
             "code_versions": sorted(map(str, t.code_version.unique())) if len(t) else [],
+            "points_run": {s: f"{len(runs.rows(s))} of {len(ps)}" for s, ps in runs.studies.items()},
             "wall_seconds": {s: float(runs.rows(s).wall_seconds.sum()) for s in runs.studies},
+            "machine": "one sweep worker, one numba thread, nice 19, on a shared 2-core machine "
+                       "(the other core busy)",
             "particle_steps": float(t.particle_steps.sum()) if len(t) else 0.0,
             "untrustworthy_runs": int((~t.trustworthy.astype(bool)).sum()) if len(t) else 0,
             "uncertainty": "standard error over cycle blocks (block_cycles per run) and, where "

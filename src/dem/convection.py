@@ -641,10 +641,10 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
         raise ValueError(f"bins = {bins} leaves phase bins {empty.tolist()} without a sample: "
                          "use a divisor of the run's samples_per_cycle")
     flight = table["floor"] < flight_level
-    table["in_flight"] = flight
     df = pd.DataFrame(table)
+    df["in_flight"] = flight
     complete = np.all(n_cb > 0, axis=1)
-    imp = {"n_cycles": int(complete.sum())}
+    imp: dict[str, float] = {"n_cycles": int(complete.sum())}
     for name in ("walls", "floor", "total"):
         m = per_cycle[name][complete]
         for part, sel in (("cycle", np.ones(bins, bool)), ("flight", flight), ("ground", ~flight)):
