@@ -235,6 +235,11 @@ def fig_5_1(runs: Runs, nums: Numbers):
     nums.add("fig 5.2", "Delta y_w (3.3)", row.dy_w_d, row.dy_w_err_d,
              thesis="< 0 (particles down the walls)", unit="d/cycle", n_cycles=n,
              verdict_=verdict(row.dy_w_d, row.dy_w_err_d, "<0"))
+    for q, unit in (("h", "d"), ("w", "d"), ("w_jd", "particles/cycle")):
+        col = f"{q}_d" if q != "w_jd" else q
+        nums.add("fig 5.2", f"{q} (mean of the two cells)", row[col], row[col + "_err"],
+                 unit=unit, n_cycles=n, thesis="(no number for this bed)",
+                 note=f"half spread between cells {row[col + '_spread']:.3g}")
     nums.add("fig 5.2", "convection cells found (left, right)",
              float(row.found_left) + float(row.found_right), thesis="2", unit="cells",
              n_cycles=n, verdict_="agrees" if row.found_left and row.found_right else "disagrees")
@@ -261,7 +266,7 @@ def fig_5_3(runs: Runs, nums: Numbers):
         tilts[row.gamma_h] = row
     axs[2, 0].set_xlabel("x/d")
     axs[2, 0].set_ylabel("surface height/d (phase 0)")
-    axs[2, 0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
+    _legend(axs[2, 0], fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     axs[2, 1].axis("off")
     fig.suptitle("fig 5.3 (Table 5.1): vertical + horizontal drive heaps to one side; "
                  "without the horizontal drive the bed stays level", fontsize=9)
@@ -320,7 +325,7 @@ def _fits(field, blocks, cells, row, nums, item, draw=None):
         draw.set_xlabel("x/W")
         draw.set_ylabel("v/d per cycle")
         draw.set_title(f"fig 5.5: vertical long-term velocity at h/d = {h / d:.1f}", fontsize=8)
-        draw.legend(fontsize=6.5, loc="lower center", framealpha=0.9)
+        _legend(draw, fontsize=6.5, loc="lower center", framealpha=0.9)
         draw.set_ylim(np.nanmin(prof.values / d) * 1.3 - 0.02, np.nanmax(prof.values / d) * 1.5 + 0.02)
         _ = centre
 
@@ -414,8 +419,14 @@ def fig_onset(runs: Runs, nums: Numbers):
     ax.set_xlabel("Γ")
     ax.set_ylabel("Δy_w / d per cycle (3.3)")
     ax.set_title("side-wall convection onset: Δy_w < 0 with walls for Γ > 1, ≈ 0 periodic", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
+    _legend(ax, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     save(fig, "fig_dem_onset.png")
+
+
+def _legend(ax, **kw):
+    """A legend when the axes have labelled artists (a study not run has none)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kw)
 
 
 def _errbar(ax, x, r, col, label=None, **kw):
@@ -435,7 +446,7 @@ def fig_5_8(runs: Runs, nums: Numbers):
     axs[0, 0].set_xlabel("W/d")
     axs[0, 0].set_ylabel("w/d")
     axs[0, 0].set_title("fig 5.8: boundary layer width", fontsize=8)
-    axs[0, 0].legend(fontsize=7, frameon=False)
+    _legend(axs[0, 0], fontsize=7, frameon=False)
     for part, pts, expect, thesis in (("h0/W < 0.2", lo, "~0", "w about constant"),
                                       ("h0/W > 0.2", hi, ">0", "w proportional to W")):
         if len(pts) >= 2:
@@ -472,7 +483,7 @@ def fig_5_8(runs: Runs, nums: Numbers):
             ax.set_xlabel("a ω / (g d)^½")
             ax.set_ylabel("h/d" if col == "h_d" else "w j_d (particles/cycle)")
             ax.set_title(f"{fig_}: slope {s:.3g} ± {e:.2g}", fontsize=8)
-            ax.legend(fontsize=7, frameon=False)
+            _legend(ax, fontsize=7, frameon=False)
             nums.add(fig_, f"slope d({col})/d(a w / sqrt(g d))", s, e, thesis=thesis,
                      unit="d" if col == "h_d" else "particles/cycle",
                      n_cycles=int(r.n_cycles.iloc[0]), verdict_=verdict(s, e, exp))
@@ -526,7 +537,7 @@ def fig_5_8(runs: Runs, nums: Numbers):
         if p.lateral == "periodic":
             axs[1, 1].errorbar([0.0], [p.w_jd], yerr=[p.w_jd_err], fmt="s", color="C3",
                                label="periodic sides")
-            axs[1, 1].legend(fontsize=7, frameon=False)
+            _legend(axs[1, 1], fontsize=7, frameon=False)
     for ax in axs.flat:
         ax.axhline(0, color="0.5", lw=0.5)
     fig.suptitle("Table 5.2 studies (data: mean of the two cells ± block error)", fontsize=9)
@@ -564,7 +575,7 @@ def fig_5_14(runs: Runs, nums: Numbers):
     ax.set_xlabel("φ / 2π")
     ax.set_ylabel("wall force on the bed / m_tot g")
     ax.set_title("fig 5.15: wall shear while in flight (enlarged)", fontsize=8)
-    ax.legend(fontsize=7, frameon=False)
+    _legend(ax, fontsize=7, frameon=False)
     ax = axs[1, 1]
     imp = {k[8:]: row[k] for k in row.index if k.startswith("impulse_")}
     coll = None
@@ -582,7 +593,7 @@ def fig_5_14(runs: Runs, nums: Numbers):
         ax.set_ylabel("wall collisions per second")
         ax.set_title(f"fig 5.16: wall collision rate (dotted: take-off, landing; dashed: apex); "
                      f"falling/rising = {coll['ratio']:.2f} ± {coll['ratio_err']:.2f}", fontsize=8)
-        ax.legend(fontsize=7, frameon=False)
+        _legend(ax, fontsize=7, frameon=False)
     else:
         ax.axis("off")
     ax.text(0.02, 0.98 if coll is None else 0.97,
