@@ -31,16 +31,16 @@ fig_5_3     fig 5.3: Table 5.1 (W/d = 100, h0/d = 10, Gamma_v = 1.5, Gamma_h = 0
             Gamma_h = 0; 100 cycles, the last 50 averaged (as the thesis)
 fig_5_4     figs 5.4-5.7: W/d = 50, h0/d = 75, Gamma = 1.6; 160 cycles, 130 averaged (as
             the thesis), 10 blocks of 13 for the fit errors
-onset       ch. 3.2: Delta y_w at Gamma 0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.6, 1.8, 2.0, walls
-            and periodic sides (Table 5.2 bed, W/d = 50, h0/d = 20), seed 0; 60 cycles,
-            40 averaged in 5 blocks of 8
+onset       ch. 3.2: Delta y_w at Gamma 0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.6, 1.8, 2.0 with
+            walls, 0.8, 1.2, 1.6, 2.0 with periodic sides (Table 5.2 bed, W/d = 50,
+            h0/d = 20), seed 0; 60 cycles, 40 averaged in 5 blocks of 8
 onset_3_1   the same on the phase-map bed of Table 3.1 (W/d = 100, mu_pw = 0.1)
 w_vs_W      fig 5.8: w against W/d = 20-100 for h0/d = 10, 20, 30
 h_vs_h0     fig 5.9: h against h0/d = 10-75 at W/d = 50
 vs_aw       figs 5.10, 5.11: h and w j_d against a w / sqrt(g d) (Gamma 1.2-2.0 at 20 Hz,
             15 and 25 Hz at Gamma 1.6)
-vs_mu_pw    fig 5.12: w j_d against the wall friction mu_pw = 0.1-1.0
-vs_e        fig 5.13: w j_d against e = e_pp = e_pw = 0.3-0.95
+vs_mu_pw    fig 5.12: w j_d against the wall friction mu_pw = 0.1, 0.3, 0.5, 1.0
+vs_e        fig 5.13: w j_d against e = e_pp = e_pw = 0.5, 0.7, 0.8, 0.9, 0.95
 periodic    ch. 5.2: periodic sides give j_d = 0 (the onset's Gamma = 1.6 pair)
 forces      figs 5.14-5.17: wall forces and wall collisions by phase, Table 5.2 bed at
             Gamma = 1.6; 200 samples a cycle, 120 cycles, 100 averaged (as the thesis)
@@ -56,9 +56,13 @@ loaded core). Full mode: the thesis's beds. ``--estimate`` prints the cost
 per study from the point list at :data:`IDLE_RATE` (measured) and at the
 rate of the runs already in the mode's table; studies share points, the last
 row counts each once. At 790 particle-cycles/s the full set (70 distinct
-points, 7.7 M particle-cycles) is about 2.7 hours on one worker; the
-session of this commit ran fig_5_1, onset, fig_5_4, forces, fig_5_3 and
-parts of the Table 5.2 studies (see ``figures/dem_ch5.json``, meta).
+points, 7.1 M particle-cycles) is about 2.5 hours on one idle worker (3.4
+hours at the 586 /s the committed runs averaged on the loaded machine).
+The committed runs (``figures/dem_ch5.json``, meta ``points_run``): fig_5_1,
+onset, fig_5_4, forces, fig_5_3, and of the Table 5.2 studies only the
+points they share with the onset (the base bed, periodic, Gamma 1.2-2.0 at
+20 Hz of figs 5.10-5.11); w_vs_W, h_vs_h0, vs_mu_pw, vs_e, the 15/25 Hz
+points and onset_3_1 were not run.
 
 Numba threads. Each sweep worker runs numba with ``--threads`` threads
 (default 1): on a busy machine a parallel region waiting for a second
@@ -265,9 +269,12 @@ def studies(mode: str) -> dict:
                         width_d=16 if q else 50, h0_d=24 if q else 75, gamma=1.6)]
     gammas = [0.8, 1.2, 1.6, 2.0] if q else [0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.6, 1.8, 2.0]
     seeds = [0]
+    # periodic sides at fewer Gamma: they cost twice as much per step, and Delta y_w ~ 0 there
+    periodic_gammas = gammas if q else [0.8, 1.2, 1.6, 2.0]
     S["onset"] = [_pt(mode, onset_run, gamma=g, lateral=lat, seed=s,
                       **(dict(width_d=15, h0_d=10) if q else base))
-                  for lat in ("walls", "periodic") for g in gammas for s in seeds]
+                  for lat in ("walls", "periodic")
+                  for g in (gammas if lat == "walls" else periodic_gammas) for s in seeds]
     if not q:
         S["onset_3_1"] = [_pt(mode, onset_run, preset="table_3_1", width_d=100, h0_d=20,
                               gamma=g, lateral=lat, mu_pw=0.1)
@@ -282,9 +289,9 @@ def studies(mode: str) -> dict:
         aw += [_pt(mode, run, frequency=f, **base) for f in (15.0, 25.0)]
     S["vs_aw"] = aw
     S["vs_mu_pw"] = [_pt(mode, run, mu_pw=m, **base)
-                     for m in ([0.1, 0.4, 1.0] if q else [0.1, 0.2, 0.3, 0.5, 0.75, 1.0])]
+                     for m in ([0.1, 0.4, 1.0] if q else [0.1, 0.3, 0.5, 1.0])]
     S["vs_e"] = [_pt(mode, run, e=x, **base)
-                 for x in ([0.5, 0.8, 0.9] if q else [0.3, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95])]
+                 for x in ([0.5, 0.8, 0.9] if q else [0.5, 0.7, 0.8, 0.9, 0.95])]
     S["periodic"] = [_pt(mode, run, lateral=lat, **base) for lat in ("walls", "periodic")]
     S["forces"] = [_pt(mode, dict(cycles=30, start=6, block=6, settle=0.15) if q else
                        dict(cycles=120, start=20, block=10, settle=0.3),
@@ -389,7 +396,14 @@ def _part_dataset(row, part: str):
         ds = xr.Dataset.from_dataframe(t.rename_axis("bin"))
         ds["in_flight"] = ds.in_flight.astype(np.int8)
         return ds
-    return fl.load_field(path)
+    ds = fl.load_field(path)
+    if part == "blocks":       # the block-replicate fits of fig 5.5 read v and the occupancy
+        ds = ds[[v for v in BLOCK_VARIABLES if v in ds.data_vars]]
+    return ds
+
+
+#: what :func:`pack` keeps of the cycle blocks (vertical_profile per block)
+BLOCK_VARIABLES = ("v", "occupied", "n_cycles", "first_cycle", "last_cycle")
 
 
 def pack(mode: str, studies_: dict | None = None) -> list:

@@ -499,10 +499,18 @@ def fig_5_8(runs: Runs, nums: Numbers):
         nums.add("fig 5.12", "slope d(w j_d)/d(mu_pw)", s, e, thesis="w j_d increases with mu_pw",
                  unit="particles/cycle", n_cycles=int(r.n_cycles.iloc[0]),
                  verdict_=verdict(s, e, ">0"))
-        low = r.iloc[0]
-        nums.add("fig 5.12", f"w j_d at mu_pw = {low.mu_pw:g}", low.w_jd, low.w_jd_err,
-                 thesis="approaches 0 near mu_pw = 0.1", unit="particles/cycle",
-                 n_cycles=int(low.n_cycles), verdict_=verdict(low.w_jd, low.w_jd_err, "~0"))
+        low, top = r.iloc[0], r.iloc[-1]
+        if low.mu_pw <= 0.15 and top.mu_pw >= 0.5 and top.w_jd > 0:
+            nums.add("fig 5.12", f"w j_d at mu_pw = {low.mu_pw:g}", low.w_jd, low.w_jd_err,
+                     thesis="approaches 0 near mu_pw = 0.1", unit="particles/cycle",
+                     n_cycles=int(low.n_cycles), verdict_=verdict(low.w_jd, low.w_jd_err, "~0"))
+            ratio = low.w_jd / top.w_jd
+            err = abs(ratio) * math.hypot(low.w_jd_err / low.w_jd if low.w_jd else 0.0,
+                                          top.w_jd_err / top.w_jd)
+            nums.add("fig 5.12", f"w j_d(mu_pw = {low.mu_pw:g}) / w j_d(mu_pw = {top.mu_pw:g})",
+                     ratio, err, thesis="<< 1 (flow near 0 at mu_pw = 0.1)", unit="1",
+                     n_cycles=int(low.n_cycles), verdict_=verdict(0.5 - ratio, err, ">0"),
+                     note="agrees when the ratio is below 1/2 by two errors")
     # fig 5.13: e
     r = runs.rows("vs_e")
     if len(r):
