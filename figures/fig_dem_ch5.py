@@ -170,6 +170,8 @@ class Numbers:
 
     def add(self, item, quantity, dem_value, err=math.nan, *, thesis="", unit="",
             seeds=(0,), n_cycles=None, verdict_="", note=""):
+        if _num(dem_value) is None and verdict_ in ("", "not resolved") and thesis:
+            verdict_ = "not measured"        # no value: the study (or enough of it) was not run
         self.items.append({"item": item, "quantity": quantity, "thesis": thesis,
                            "dem": _num(dem_value), "uncertainty": _num(err), "unit": unit,
                            "seeds": list(map(int, seeds)), "n_cycles": n_cycles,
@@ -423,6 +425,10 @@ def fig_onset(runs: Runs, nums: Numbers):
     save(fig, "fig_dem_onset.png")
 
 
+def _slope_txt(s, e) -> str:
+    return f"slope {s:.3g} ± {e:.2g}" if np.isfinite(s) else "fewer than 2 beds run: no slope"
+
+
 def _legend(ax, **kw):
     """A legend when the axes have labelled artists (a study not run has none)."""
     if ax.get_legend_handles_labels()[0]:
@@ -467,7 +473,7 @@ def fig_5_8(runs: Runs, nums: Numbers):
         axs[0, 1].set_xlabel("h0/d")
         axs[0, 1].set_ylabel("h/d")
         axs[0, 1].set_title(f"fig 5.9: cell centre height, W/d = {r.width_d.iloc[0]:g}; "
-                            f"slope {s:.2f} ± {e:.2f}", fontsize=8)
+                            f"{_slope_txt(s, e)}", fontsize=8)
         nums.add("fig 5.9", "slope dh/dh0", s, e, thesis="h linear in h0 (slope > 0)", unit="1",
                  n_cycles=int(r.n_cycles.iloc[0]), verdict_=verdict(s, e, ">0"))
     # figs 5.10, 5.11: vs a w
@@ -482,7 +488,7 @@ def fig_5_8(runs: Runs, nums: Numbers):
             s, e = slope(r.aw, r[col], r[col + "_err"])
             ax.set_xlabel("a ω / (g d)^½")
             ax.set_ylabel("h/d" if col == "h_d" else "w j_d (particles/cycle)")
-            ax.set_title(f"{fig_}: slope {s:.3g} ± {e:.2g}", fontsize=8)
+            ax.set_title(f"{fig_}: {_slope_txt(s, e)}", fontsize=8)
             _legend(ax, fontsize=7, frameon=False)
             nums.add(fig_, f"slope d({col})/d(a w / sqrt(g d))", s, e, thesis=thesis,
                      unit="d" if col == "h_d" else "particles/cycle",
@@ -495,7 +501,7 @@ def fig_5_8(runs: Runs, nums: Numbers):
         s, e = slope(r.mu_pw, r.w_jd, r.w_jd_err)
         axs[1, 1].set_xlabel("μ_pw")
         axs[1, 1].set_ylabel("w j_d (particles/cycle)")
-        axs[1, 1].set_title(f"fig 5.12: slope {s:.3g} ± {e:.2g}", fontsize=8)
+        axs[1, 1].set_title(f"fig 5.12: {_slope_txt(s, e)}", fontsize=8)
         nums.add("fig 5.12", "slope d(w j_d)/d(mu_pw)", s, e, thesis="w j_d increases with mu_pw",
                  unit="particles/cycle", n_cycles=int(r.n_cycles.iloc[0]),
                  verdict_=verdict(s, e, ">0"))
@@ -519,7 +525,7 @@ def fig_5_8(runs: Runs, nums: Numbers):
         axs[1, 2].set_xlabel("ε = ε_pp = ε_pw")
         axs[1, 2].set_ylabel("w j_d (particles/cycle)")
         s, e = slope(r.e, r.w_jd, r.w_jd_err)
-        axs[1, 2].set_title(f"fig 5.13: slope {s:.3g} ± {e:.2g}", fontsize=8)
+        axs[1, 2].set_title(f"fig 5.13: {_slope_txt(s, e)}", fontsize=8)
         nums.add("fig 5.13", "slope d(w j_d)/de", s, e, thesis="w j_d falls with e",
                  unit="particles/cycle", n_cycles=int(r.n_cycles.iloc[0]),
                  verdict_=verdict(s, e, "<0"))
