@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
 .PHONY: figures figures-dem figures-dem-plot figures-waves test test-slow lint docs notebooks check-clean \
-        bench bench-dem bench-energy clean
+        bench bench-dem bench-energy figures-ch5 figures-ch5-plot clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -76,6 +76,15 @@ figures-waves: $(STAMP)
 # lmp; `python figures/lammps_crosscheck.py --full` for the long version
 lammps-crosscheck: $(STAMP)
 	cd figures && ../$(PY) lammps_crosscheck.py
+
+# Chapter 5 (issue 9): side-wall convection sweeps, figures and numbers; resumable.
+# `make figures-ch5 CH5=--quick` runs the tiny beds (~6 min); see figures/ch5_sweep.py
+figures-ch5: $(STAMP)
+	cd figures && ../$(PY) ch5_sweep.py $(CH5) && ../$(PY) fig_dem_ch5.py $(CH5)
+
+# redraw the chapter-5 figures and dem_ch5.json from the committed figures/data/ch5/, seconds
+figures-ch5-plot: $(STAMP)
+	cd figures && ../$(PY) fig_dem_ch5.py $(CH5)
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info docs/_build docs/api/generated figures/out
