@@ -266,13 +266,12 @@ def test_particles_that_do_not_fit_are_refused():
         dem.Simulation(dem.Scene(n_particles=500, width=10e-3, lid=5e-3))
 
 
-def test_every_preset_loads_and_hoppers_say_not_yet():
+def test_every_preset_loads_and_hoppers_build_their_walls():
     for name in dem.PRESETS:
         sc = dem.Scene.preset(name)
         assert sc.n_particles == dem.thesis_table(name)["N"]
-        if sc.is_hopper:
-            with pytest.raises(NotImplementedError, match="not implemented yet"):
-                dem.Simulation(sc)
+        if sc.is_hopper:        # the wedge of dem.geometry.hopper_walls (tests/test_dem_hopper.py)
+            assert dem.Simulation(sc, threads=1).walls.names[:2] == ["left", "right"]
     # printed values stay reachable; formulas are the default
     t81 = dem.Scene.preset("table_8_1", printed=True)
     assert t81.contacts()["nu_pp"] == pytest.approx(8.337e-2)

@@ -13,6 +13,7 @@ Modules, one idea each (jax-md style):
     measure      flight detection, period classification, expansion, temperature
     compare      DEM against the bounceball map; effective restitution of a bed
     sweep        parameter sweeps on local cores or a dask.distributed cluster
+    hopper       the vibrated wedge hopper (ch. 8): filling, recycling, discharge
 
 SI units at every public boundary.
 """
@@ -27,6 +28,7 @@ from . import export, measure, plot
 from .compare import Comparison, compare, effective_restitution, measure_flights, rest_height
 from .sweep import grid, run_sweep
 from . import convection, fields, lammps
+from . import hopper
 
 __version__ = "0.1.0"
 
@@ -34,5 +36,5 @@ __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mas
            "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",
            "Simulation", "SimulationError", "RunResult", "Status", "Drive", "Walls", "box_walls",
            "measure", "export", "plot", "compare", "Comparison", "effective_restitution", "measure_flights",
-           "rest_height", "fields", "convection", "lammps",
+           "rest_height", "fields", "convection", "lammps", "hopper",
            "grid", "run_sweep"]

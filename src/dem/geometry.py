@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Drive", "Walls", "box_walls"]
+__all__ = ["Drive", "Walls", "box_walls", "hopper_walls", "wedge_grid"]
 
 SEGMENT = 0
 LINE = 1
@@ -114,3 +114,64 @@ def box_walls(width: float, *, periodic: bool, height: float, lid: float | None 
         if lid is not None:
             w.add("lid", (width, lid), (0.0, lid))
     return w
+
+
+def hopper_walls(exit_width: float, angle_deg: float, height: float, *,
+                 closed: bool = False) -> Walls:
+    """A 2D wedge hopper (thesis ch. 8): two straight walls at ``angle_deg``
+    (theta_w) from the vertical centre line, from the edges of an exit of
+    width ``exit_width`` (W_e) in the plane y = 0 up to ``height`` above it.
+
+    Container frame: the exit spans ``x_c -+ W_e/2`` with
+    ``x_c = W_e/2 + height tan(theta_w)``, so the walls' tops are at x = 0 and
+    x = ``W_e + 2 height tan(theta_w)`` (the total width). Walls named
+    ``left`` and ``right`` (their normals point into the hopper); with
+    ``closed`` a floor segment ``exit`` closes the exit (Table 8.2).
+
+    Raises
+    ------
+    ValueError
+        ``exit_width`` or ``height`` not positive and finite, ``angle_deg``
+        outside [0, 80] (converging walls would cross).
+    """
+    for name, v in (("exit_width", exit_width), ("height", height)):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
+                or not math.isfinite(v) or v <= 0:
+            raise ValueError(f"{name} must be a positive finite length [m], got {v!r}")
+    if isinstance(angle_deg, bool) or not isinstance(angle_deg, (int, float, np.floating,
+                                                                 np.integer)) \
+            or not math.isfinite(angle_deg) or not 0.0 <= angle_deg <= 80.0:
+        raise ValueError(f"angle_deg must be in [0, 80] degrees from the vertical (walls that "
+                         f"lean inwards would cross), got {angle_deg!r}")
+    we = float(exit_width)
+    h = float(height)
+    spread = h * math.tan(math.radians(float(angle_deg)))
+    xl, xr = spread, spread + we
+    w = Walls()
+    w.add("left", (0.0, h), (xl, 0.0))
+    w.add("right", (xr, 0.0), (xr + spread, h))
+    if closed:
+        w.add("exit", (xl, 0.0), (xr, 0.0))
+    return w
+
+
+def wedge_grid(n: int, exit_width: float, angle_deg: float, spacing: float,
+               clearance: float, top: float) -> np.ndarray:
+    """``n`` grid points (spacing ``spacing``) filling the wedge of
+    :func:`hopper_walls` row by row from the exit plane up, each at least
+    ``clearance`` from the walls (measured perpendicular to them). Rows above
+    the walls' ``top`` keep the width of the last row inside (they fall in
+    when the bed is poured). Returns (n, 2) centres [m]: x from the exit's
+    centre line, y above the exit plane; bottom row first."""
+    t = math.tan(math.radians(angle_deg))
+    c = math.cos(math.radians(angle_deg))
+    out: list = []
+    y = clearance
+    while len(out) < n:
+        half = 0.5 * exit_width + min(y, top) * t - clearance / c
+        m = int(math.floor(2 * half / spacing)) + 1 if half >= 0 else 0
+        xs = (np.arange(m) - 0.5 * (m - 1)) * spacing
+        for x in xs[: n - len(out)]:
+            out.append((float(x), y))
+        y += spacing
+    return np.array(out).reshape(-1, 2)

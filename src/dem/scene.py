@@ -54,7 +54,10 @@ PRESET_DRIVES = {
 _INT_FIELDS = ("n_particles", "seed")
 _STR_FIELDS = ("lateral", "dt_policy", "integrator", "name", "source")
 _OPTIONAL_FIELDS = ("lid", "wall_height", "impact_velocity", "kn_pp", "nu_pp", "ks_pp", "kn_pw",
-                    "nu_pw", "ks_pw", "dt")
+                    "nu_pw", "ks_pw", "dt", "hopper_angle_deg")
+#: 2D random packing fraction used to estimate a hopper's fill height from N
+#: (polydisperse discs poured and settled; measured by dem.hopper, about 0.82)
+HOPPER_PACKING = 0.82
 
 
 @dataclass(frozen=True)
@@ -88,6 +91,13 @@ class Scene:
     settle_time : time settled without vibration before the run [s]
     skin : Verlet-list skin as a fraction of the mean diameter
     name, source : labels (preset name; ``"formulas"`` or ``"printed"`` contact constants)
+    hopper_angle_deg : wedge hopper (thesis ch. 8): wall inclination theta_w from the
+        vertical centre line [deg], in [0, 80]; None (default) for a box. Then
+        ``width`` is the exit width W_e, ``wall_height`` the walls' height above
+        the exit plane (None: 1.5 x the estimated fill height plus 2 W_e) and the
+        geometry is :func:`dem.geometry.hopper_walls`
+    exit_closed : a hopper's exit closed by a floor segment (Table 8.2); None or
+        False: open (Table 8.1; particles leave and are handled by :mod:`dem.hopper`)
     extra : free-form metadata (not written by :meth:`to_toml`, not compared or hashed)
     """
 
@@ -128,6 +138,8 @@ class Scene:
     skin: float = 0.3
     name: str = "custom"
     source: str = "formulas"
+    hopper_angle_deg: float | None = None
+    exit_closed: bool | None = None
     extra: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self):
@@ -189,6 +201,7 @@ class Scene:
         _check_choice("source", self.source, ("formulas", "printed"))
         if not isinstance(self.extra, dict):
             raise ValueError(f"extra must be a dict, got {self.extra!r}")
+        self._check_hopper()
         self._check_fit()
         if self.dt is not None:
             check_real("dt", self.dt, low=0.0, low_open=True)
@@ -212,10 +225,60 @@ class Scene:
             warnings.warn(msg, RuntimeWarning, stacklevel=_stacklevel)
         return self
 
+    def _check_hopper(self) -> None:
+        """Wedge-hopper geometry (thesis ch. 8): angle range, walls only, the exit
+        wider than a particle, the estimated fill below the top of the walls."""
+        if self.exit_closed is not None and not isinstance(self.exit_closed, (bool, np.bool_)):
+            raise ValueError(f"exit_closed must be True, False or None, got {self.exit_closed!r}")
+        if self.hopper_angle_deg is None:
+            if self.exit_closed is not None:
+                raise ValueError("exit_closed is only for hoppers: set hopper_angle_deg too "
+                                 f"(got exit_closed={self.exit_closed!r}, hopper_angle_deg=None)")
+            return
+        check_real("hopper_angle_deg", self.hopper_angle_deg, low=0.0, high=80.0)
+        if self.periodic:
+            raise ValueError("lateral must be 'walls' for a hopper (hopper_angle_deg is set), "
+                             "got 'periodic'")
+        if self.lid is not None:
+            raise ValueError("lid must be None for a hopper (hopper_angle_deg is set)")
+        if self.tilt_deg != 0.0 or self.gamma_h != 0.0:
+            raise ValueError("tilt_deg and gamma_h must be 0 for a hopper (the wedge is symmetric "
+                             "about the vertical)")
+        h0 = self.hopper_fill_height()
+        if self.wall_height is not None and not h0 + self.d_max < self.wall_height:
+            raise ValueError(f"wall_height must exceed the fill height: n_particles = "
+                             f"{self.n_particles} fill the wedge to about {h0:.4g} m above the "
+                             f"exit (packing {HOPPER_PACKING}), got wall_height = "
+                             f"{self.wall_height:.4g} m")
+
+    def hopper_fill_height(self) -> float:
+        """Estimated free-surface height h0 [m] above the exit plane of the
+        scene's particles settled in the wedge at packing fraction
+        :data:`HOPPER_PACKING`: ``W_e h + h^2 tan(theta_w) = N <pi d^2/4> / phi``."""
+        if self.hopper_angle_deg is None:
+            raise ValueError("hopper_fill_height needs a hopper scene (hopper_angle_deg set)")
+        d2 = (self.d_max ** 3 - self.d_min ** 3) / (3 * (self.d_max - self.d_min)) \
+            if self.d_max > self.d_min else self.d_min ** 2
+        area = self.n_particles * math.pi * d2 / 4.0 / HOPPER_PACKING
+        t = math.tan(math.radians(self.hopper_angle_deg))
+        if t < 1e-12:
+            return area / self.width
+        return (-self.width + math.sqrt(self.width ** 2 + 4 * t * area)) / (2 * t)
+
+    @property
+    def hopper_height(self) -> float:
+        """Height [m] of a hopper's walls above the exit plane (``wall_height``
+        or 1.5 x the fill height + 2 W_e)."""
+        if self.wall_height is not None:
+            return float(self.wall_height)
+        return 1.5 * self.hopper_fill_height() + 2.0 * self.width
+
     def _check_fit(self) -> None:
         """The initial grid (spacing 1.1 d_max, as :class:`dem.Simulation` places
         it) must fit below the lid, the side walls, or the default wall height
         of 1000 mean diameters: refused here before any memory is allocated."""
+        if self.hopper_angle_deg is not None:
+            return                  # checked by _check_hopper (the grid fills the wedge)
         spacing = 1.1 * self.d_max
         n_cols = int((self.width - (0.0 if self.periodic else 0.1 * self.d_max)) / spacing)
         if n_cols < 1:
@@ -358,8 +421,9 @@ class Scene:
         table has them, else the thesis text's, e.g. 15 Hz and Gamma = 3 for
         Table 6.1); override it with ``frequency=`` and ``gamma=``.
         ``printed=True`` uses the printed springs, dashpots and time step instead
-        of the formulas. The hopper tables (8.1, 8.2) load, but
-        :class:`dem.Simulation` refuses them until the wedge hopper geometry exists.
+        of the formulas. The hopper tables (8.1, 8.2) set ``hopper_angle_deg``
+        (theta_w) and, for the closed Table 8.2, ``exit_closed=True``; ``width``
+        is then the exit width W_e (see :mod:`dem.hopper`).
         """
         if not isinstance(name, str) or name not in PRESETS:
             hint = ""
@@ -390,6 +454,10 @@ class Scene:
             name=name, source="printed" if printed else "formulas",
             extra={"table": t, "formula_kn_pp": kn_pp_f, "formula_kn_pw": kn_pw_f},
         )
+        if name in HOPPERS:
+            data["hopper_angle_deg"] = float(t["theta_w_deg"])
+            if name == "table_8_2":
+                data["exit_closed"] = True
         if printed:
             data.update(kn_pp=t["kn_pp"], nu_pp=t["nu_pp"], ks_pp=t["ks_pp"],
                         kn_pw=t["kn_pw"], nu_pw=t["nu_pw"], ks_pw=t["ks_pw"])
@@ -400,7 +468,8 @@ class Scene:
 
     @property
     def is_hopper(self) -> bool:
-        return self.name in HOPPERS
+        """A wedge hopper (``hopper_angle_deg`` set; thesis ch. 8)."""
+        return self.hopper_angle_deg is not None
 
 
 def _scene_table(data: dict) -> dict:
@@ -421,6 +490,8 @@ def _normalise(name: str, value):
     :meth:`Scene.validate` to refuse by name."""
     if name == "extra":
         return dict(value) if isinstance(value, Mapping) else value
+    if name == "exit_closed" and isinstance(value, np.bool_):
+        return bool(value)
     if isinstance(value, np.str_):
         return str(value)
     if name in _STR_FIELDS or value is None or isinstance(value, (bool, np.bool_)):

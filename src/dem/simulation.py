@@ -32,7 +32,7 @@ import pandas as pd
 from bounceball._checks import check_int, check_real
 
 from . import neighbors
-from .geometry import Walls, box_walls
+from .geometry import Walls, box_walls, hopper_walls, wedge_grid
 from .integrate import run_steps
 from .parameters import particle_inertia, particle_mass
 from .scene import Scene
@@ -136,10 +136,6 @@ class Simulation:
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
         scene.validate()
-        if scene.is_hopper:
-            raise NotImplementedError(
-                f"{scene.name}: the wedge-hopper geometry and particle recycling are not "
-                "implemented yet (the scene loads; general wall segments exist in dem.geometry)")
         self.scene = scene
         self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle, 1)
         self.threads = (numba.get_num_threads() if threads is None
@@ -148,9 +144,14 @@ class Simulation:
         dt0 = scene.time_step()
         self.steps_per_sample = max(1, math.ceil(period / (dt0 * self.samples_per_cycle)))
         self.dt = period / (self.steps_per_sample * self.samples_per_cycle)
-        height = scene.wall_height if scene.wall_height is not None else 1000 * scene.d_mean
-        self.walls: Walls = box_walls(scene.width, periodic=scene.periodic, height=height,
-                                      lid=scene.lid)
+        if scene.is_hopper:         # wedge hopper (ch. 8): exit plane y = 0, dem.hopper
+            height = scene.hopper_height
+            self.walls: Walls = hopper_walls(scene.width, scene.hopper_angle_deg, height,
+                                             closed=bool(scene.exit_closed))
+        else:
+            height = scene.wall_height if scene.wall_height is not None else 1000 * scene.d_mean
+            self.walls = box_walls(scene.width, periodic=scene.periodic, height=height,
+                                   lid=scene.lid)
         self.wall_arrays = WallArrays(self.walls.a, self.walls.b, self.walls.kind)
         self.model = self._model(scene, height)
         self._place_particles()
@@ -168,20 +169,54 @@ class Simulation:
         v_launch = 2.0 * max(s.amplitude, s.amplitude_h) * w
         apex = v_launch ** 2 / (2.0 * s.gravity) if s.gravity > 0 else 0.0
         top = s.lid if s.lid is not None else height
+        box_w, y_low = s.width, -5.0 * s.d_max
+        if s.is_hopper:
+            # the x bounds cover the wedge's full width; below the exit: room for the
+            # recycling depth W_e and for dem.hopper's parking rows (no-recycling mode)
+            box_w = float(self.walls.b[1, 0])
+            y_low = -(3.0 * s.width + 3.0 * s.amplitude + self.hopper_parking_depth()
+                      + 10.0 * s.d_max)
         return Model(
             pair=ContactLaw(c["kn_pp"], c["nu_pp"], c["ks_pp"], s.mu_pp),
             wall=ContactLaw(c["kn_pw"], c["nu_pw"], c["ks_pw"], s.mu_pw),
             gravity=(s.gravity * math.sin(tilt), -s.gravity * math.cos(tilt)),
-            drive=(s.amplitude, s.amplitude_h, w), periodic=s.periodic, box_w=s.width,
+            drive=(s.amplitude, s.amplitude_h, w), periodic=s.periodic, box_w=box_w,
             skin=s.skin * s.d_mean, dt=self.dt, warn_overlap=WARN_OVERLAP,
-            blowup_overlap=BLOWUP_OVERLAP, y_low=-5.0 * s.d_max,
+            blowup_overlap=BLOWUP_OVERLAP, y_low=y_low,
             y_high=top + 100 * s.d_max + (apex if s.lid is None else 0.0))
+
+    def hopper_parking_depth(self) -> float:
+        """Depth [m] of the rows below a hopper's exit where :mod:`dem.hopper`
+        parks discharged particles when they are not recycled (rows 1.5 d_max
+        apart across the hopper's width; 0 for a box)."""
+        s = self.scene
+        if not s.is_hopper:
+            return 0.0
+        per_row = max(1, int(float(self.walls.b[1, 0]) / (1.5 * s.d_max)))
+        return 1.5 * s.d_max * math.ceil(s.n_particles / per_row)
+
+    def _place_hopper(self, rng, diam) -> None:
+        """Grid in the wedge (spacing 1.1 d_max), poured by :meth:`settle`."""
+        s = self.scene
+        spacing = 1.1 * s.d_max
+        pos = wedge_grid(s.n_particles, s.width, s.hopper_angle_deg, spacing,
+                         0.55 * s.d_max + 0.05 * s.d_max, s.hopper_height)
+        pos[:, 0] += 0.5 * float(self.walls.b[1, 0])
+        top = float(pos[:, 1].max())
+        if top + 100 * s.d_max > self.model.y_high:
+            self.model = self.model._replace(y_high=top + 100 * s.d_max)
+        vel = rng.uniform(-s.init_speed, s.init_speed, (s.n_particles, 2))
+        self._new_state(pos, vel, np.zeros(s.n_particles), diam, offset=(0.0, 0.0))
+        self.t = 0.0
 
     def _place_particles(self) -> None:
         s = self.scene
         rng = np.random.default_rng(s.seed)
         n = s.n_particles
         diam = rng.uniform(s.d_min, s.d_max, n) if s.d_max > s.d_min else np.full(n, s.d_min)
+        if s.is_hopper:
+            self._place_hopper(rng, diam)
+            return
         spacing = 1.1 * s.d_max
         n_cols = int((s.width - (0.0 if s.periodic else 0.1 * s.d_max)) / spacing)
         if n_cols < 1:
@@ -316,6 +351,58 @@ class Simulation:
             self._new_state(new["pos"], new["vel"], new["omega"], new["diameters"],
                             self.base_offset)
         self.stats = rebuilds
+
+    def relocate(self, indices, positions, velocities=None, spins=None) -> None:
+        """Move the particles ``indices`` to ``positions`` (k, 2) [m, lab
+        frame] with ``velocities`` (k, 2) [m/s] and ``spins`` (k,) [rad/s]
+        (default: at rest), e.g. to recycle a hopper's discharged particles
+        (:mod:`dem.hopper`).
+
+        Their contact history (tangential springs with partners and walls,
+        wall-touch flags) and their stored forces are cleared and the
+        neighbour list is rebuilt before the next step; every other particle
+        keeps its state and history exactly. The caller must not place a
+        particle overlapping another (not checked here).
+        """
+        n = self.scene.n_particles
+        try:
+            idx = np.asarray(indices)
+        except (TypeError, ValueError):
+            raise ValueError(f"indices must be a sequence of particle indices, got {indices!r:.60}")
+        if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
+            raise ValueError(f"indices must be a 1-D sequence of integers, got {indices!r:.60}")
+        idx = idx.astype(np.int64)
+        if idx.size == 0:
+            return
+        if idx.min() < 0 or idx.max() >= n or np.unique(idx).size != idx.size:
+            raise ValueError(f"indices must be distinct particle indices in [0, {n}), "
+                             f"got {indices!r:.60}")
+        k = idx.size
+        pos = _finite_array("positions", positions)
+        vel = np.zeros((k, 2)) if velocities is None else _finite_array("velocities", velocities)
+        om = np.zeros(k) if spins is None else _finite_array("spins", spins)
+        for name, arr, shape in (("positions", pos, (k, 2)), ("velocities", vel, (k, 2)),
+                                 ("spins", om, (k,))):
+            if arr.shape != shape:
+                raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+        p = self.particles
+        p.pos[idx] = pos
+        p.vel[idx] = vel
+        p.v_eval[idx] = vel
+        p.omega[idx] = om
+        p.w_eval[idx] = om
+        nb = self.neighbours
+        moved = np.zeros(n, bool)
+        moved[idx] = True
+        rows = np.repeat(np.arange(n), np.diff(nb.start))
+        nb.hist[moved[rows] | moved[nb.partner]] = 0.0
+        nb.wall_hist[idx] = 0.0
+        nb.wall_touch[idx] = 0
+        # a displacement beyond the skin since the last build forces a rebuild
+        nb.pos_built[idx] = pos + np.array([4.0 * self.model.skin + 1.0, 0.0])
+        self.forces.force[:, idx] = 0.0
+        if self.friction is not None:
+            self.friction.torque[:, idx] = 0.0
 
     # ------------------------------------------------------------ advancing
     def step(self, n_steps: int, *, vibrate: bool = True) -> None:
