@@ -31,6 +31,8 @@ import dem
 from dem import measure
 from dem.compare import run_kinds, summarize
 from dem.sweep import point_key
+from dem import hopper as H
+from dem.geometry import hopper_walls, wedge_grid
 
 NAN, INF = float("nan"), float("inf")
 HUGE = 1e300
@@ -62,6 +64,35 @@ def _runs():
                          "n_flight_times": [1, 2], "flight_1": [0.7, 0.9],
                          "flight_2": [NAN, 1.1], "cycle_spread": [0.01, 0.01],
                          "alternation": [0.0, 0.2], "error": [None, None]})
+
+
+def _hopper_scene(**kw):
+    """A tiny open wedge hopper (Table 8.1 laws, W_e = 4 d, 40 particles)."""
+    return dem.Scene.preset("table_8_1", **{**dict(n_particles=40, width=4e-3, overlap=0.05,
+                                                   settle_time=0.03, gamma=0.0), **kw})
+
+
+def _hopper_probes():
+    ph = np.tile(np.arange(20) / 20 * 2 * np.pi, 3)
+    return pd.DataFrame({"phase": ph, "left_tangential": np.sin(ph), "right_tangential": 0.0,
+                         "left_normal": 1.0, "right_normal": 1.0, "left_collisions": 1,
+                         "right_collisions": 0})
+
+
+def _hopper_rate(rate=100.0):
+    return H.Rate(rate, 1.0, None, None, 5, 0.1, 50)
+
+
+def _hopper_field():
+    """A uniform upward long-term velocity on the grid of the tiny hopper."""
+    import xarray as xr
+    sc = _hopper_scene()
+    x = np.arange(0.0, H.hopper_width(sc), 1e-3) + 5e-4
+    y = np.arange(0.0, sc.hopper_height, 1e-3) + 5e-4
+    z = np.zeros((y.size, x.size))
+    return xr.Dataset({"u": (("y", "x"), z), "v": (("y", "x"), z + 1e-4),
+                       "occupied": (("y", "x"), z + 3), "n_cycles": ((), 3)},
+                      coords={"x": x, "y": y})
 
 
 def _point(x):
@@ -130,6 +161,53 @@ ENTRIES: dict[str, Entry] = {
                              lambda: {"n_steps": 5}),
     "Simulation.set_state": Entry(lambda **kw: dem.Simulation(_small_scene(), threads=1)
                                   .set_state(**kw), dict),
+    "Simulation.relocate": Entry(lambda **kw: dem.Simulation(_small_scene(), threads=1)
+                                 .relocate(**kw),
+                                 lambda: {"indices": [0], "positions": [[0.005, 0.02]]}),
+    # the wedge hopper (issue 11)
+    "Scene.preset(hopper)": Entry(dem.Scene.preset, lambda: {"name": "table_8_1"}),
+    "Scene.hopper_fill_height": Entry(lambda **kw: dem.Scene(**kw).hopper_fill_height(),
+                                      lambda: {"hopper_angle_deg": 45.0, "width": 0.01,
+                                               "n_particles": 100}),
+    "hopper_walls": Entry(hopper_walls, lambda: dict(exit_width=0.01, angle_deg=45.0,
+                                                     height=0.05)),
+    "wedge_grid": Entry(wedge_grid, lambda: dict(n=20, exit_width=0.01, angle_deg=45.0,
+                                                 spacing=1.2e-3, clearance=7e-4, top=0.05)),
+    "hopper.hopper_width": Entry(H.hopper_width, lambda: {"scene": _hopper_scene()}),
+    "hopper.exit_centre": Entry(H.exit_centre, lambda: {"scene": _hopper_scene()}),
+    "hopper.velocity_amplitude": Entry(H.velocity_amplitude, lambda: {"scene": _hopper_scene()}),
+    "hopper.pour": Entry(H.pour, lambda: {"scene": _hopper_scene(), "threads": 1}),
+    "hopper.fill_hopper": Entry(H.fill_hopper, lambda: {"scene": _hopper_scene(), "threads": 1}),
+    "hopper.fill_height": Entry(H.fill_height, lambda: {"sim": dem.Simulation(_hopper_scene(),
+                                                                               threads=1)}),
+    "hopper.Discharge": Entry(H.Discharge),
+    "hopper.run_discharge": Entry(H.run_discharge, lambda: dict(scene=_hopper_scene(), cycles=3,
+                                                                transient_cycles=1, threads=1)),
+    "hopper.discharge_rate": Entry(H.discharge_rate,
+                                   lambda: dict(exit_times=np.linspace(0.05, 0.95, 90),
+                                                start=0.0, stop=1.0)),
+    "hopper.rate_ratio": Entry(H.rate_ratio, lambda: dict(rate=_hopper_rate(90.0),
+                                                          rate0=_hopper_rate())),
+    "hopper.phase_rate": Entry(H.phase_rate, lambda: dict(exit_phases=[0.1, 1.0, 4.0],
+                                                          cycles=10, frequency=20.0)),
+    "hopper.effective_gravity": Entry(H.effective_gravity,
+                                      lambda: dict(phase=[0.0, 1.0], gamma=2.0, dphi=0.3)),
+    "hopper.model_phase_rate": Entry(H.model_phase_rate,
+                                     lambda: dict(phase=[0.0, 1.0], gamma=2.0, dphi=0.3)),
+    "hopper.fit_impact_duration": Entry(H.fit_impact_duration, lambda: {"ratio": 0.5}),
+    "hopper.model_residuals": Entry(H.model_residuals,
+                                    lambda: dict(gammas=[1.0, 2.0], ratios=[0.95, 0.9],
+                                                 errors=[0.02, 0.02], dphi=0.3)),
+    "hopper.beverloo_fit": Entry(H.beverloo_fit,
+                                 lambda: dict(exit_widths=[4e-3, 6e-3, 8e-3, 10e-3],
+                                              rates=[1.1e2, 2.7e2, 4.6e2, 6.7e2],
+                                              diameter=1e-3)),
+    "hopper.wall_shear_by_phase": Entry(H.wall_shear_by_phase,
+                                        lambda: {"probes": _hopper_probes()}),
+    "hopper.convection_grid": Entry(H.convection_grid,
+                                    lambda: {"sim": dem.Simulation(_hopper_scene(), threads=1)}),
+    "hopper.wall_and_centre_flow": Entry(
+        H.wall_and_centre_flow, lambda: dict(field=_hopper_field(), scene=_hopper_scene())),
     "Simulation.resume": Entry(dem.Simulation.resume,
                                lambda: {"path": "/nonexistent_dir_xyz/ck.npz",
                                         "scene": _small_scene()}),
@@ -189,7 +267,7 @@ OPTIONAL_FIELDS = {
     "lid": (R, R, OK, 0.05), "wall_height": (R, R, OK, 0.5), "impact_velocity": (R, R, R, 0.5),
     "kn_pp": (R, R, OK, 6e3), "kn_pw": (R, R, R, 1.2e4), "nu_pp": (OK, R, OK, 1e-2),
     "nu_pw": (OK, R, OK, 2e-2), "ks_pp": (R, R, OK, 5e3), "ks_pw": (OK, R, R, 1e3),
-    "dt": (R, R, R, 1e-6),
+    "dt": (R, R, R, 1e-6), "hopper_angle_deg": (OK, R, R, 45.0),
 }
 CHOICES = {"lateral": "periodic", "dt_policy": "raise", "integrator": "verlet", "source": "printed"}
 
@@ -414,6 +492,99 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("Simulation.resume", "path", v, names="checkpoint") for v in
       ("/nonexistent_dir_xyz/ck.npz", os.path.abspath(__file__))],
     bad("Simulation.resume", "samples_per_cycle", 0, names="checkpoint"),
+    # Simulation.relocate
+    *[bad("Simulation.relocate", "indices", v) for v in ([0, 0], [30], [-1], [0.5], "a", [[0]])],
+    *[bad("Simulation.relocate", "positions", v) for v in ([[0, NAN]], [[0, 0, 0]], "x",
+                                                            [[0, 0], [1, 1]])],
+    bad("Simulation.relocate", "velocities", [[0, INF]]),
+    bad("Simulation.relocate", "spins", [1.0, 2.0]),
+    good("Simulation.relocate", "indices", np.array([3], np.int32)),
+    good("Simulation.relocate", "velocities", [[0.0, -0.1]]),
+    # hopper scenes
+    *[bad("Scene.preset(hopper)", "hopper_angle_deg", v) for v in (-1.0, 85.0, NAN, "45", True)],
+    bad("Scene.preset(hopper)", "width", 1.5e-3), bad("Scene.preset(hopper)", "wall_height", 0.03),
+    bad("Scene.preset(hopper)", "lateral", "periodic"), bad("Scene.preset(hopper)", "lid", 0.2),
+    *[bad("Scene.preset(hopper)", "exit_closed", v) for v in ("yes", 1, 0.0)],
+    bad("Scene.preset(hopper)", "tilt_deg", 3.0, names="tilt_deg"),
+    bad("Scene.preset(hopper)", "gamma_h", 0.2, names="gamma_h"),
+    good("Scene.preset(hopper)", "exit_closed", np.bool_(True), _round_trips),
+    good("Scene.preset(hopper)", "hopper_angle_deg", 0.0, _round_trips),
+    bad("Scene.preset", "exit_closed", True),                  # a box scene
+    good("Scene.hopper_fill_height", "n_particles", 5000, lambda h: 0.0 < h < 1.0),
+    *[bad("hopper_walls", "exit_width", v) for v in (0.0, -1.0, NAN, "1", True)],
+    *[bad("hopper_walls", "height", v) for v in (0.0, INF)],
+    *[bad("hopper_walls", "angle_deg", v) for v in (-5.0, 90.0, NAN, None)],
+    good("hopper_walls", "closed", True, lambda w: len(w) == 3),
+    good("wedge_grid", "n", 50, lambda g: g.shape == (50, 2)),
+    *[bad(f"hopper.{f}", "scene", v, names="scene") for f in ("hopper_width", "exit_centre")
+      for v in (None, _small_scene())],
+    bad("hopper.velocity_amplitude", "scene", None),
+    *[bad(f"hopper.{f}", "scene", _small_scene()) for f in ("pour", "fill_hopper",
+                                                             "run_discharge")],
+    bad("hopper.fill_hopper", "bed", (1, 2, 3)),
+    good("hopper.fill_hopper", "samples_per_cycle", 10, lambda s: s.settled,
+         isolate=True, timeout=300),
+    good("hopper.pour", "threads", 1, lambda b: b[0].shape == (40, 2), isolate=True,
+         timeout=300),
+    *[bad("hopper.fill_height", "sim", v, names="sim") for v in (None, 5)],
+    bad("hopper.fill_height", "sim", dem.Simulation(_small_scene(), threads=1), names="scene"),
+    good("hopper.fill_height", "", None, lambda h: h > 0),
+    *[bad("hopper.Discharge", "recycle", v) for v in ("yes", 1, None)],
+    *[bad("hopper.Discharge", "seed", v) for v in (-1, 1.5, NAN)],
+    *[bad("hopper.run_discharge", "cycles", v) for v in (0, -1, NAN, INF, "2")],
+    *[bad("hopper.run_discharge", "transient_cycles", v) for v in (-1, NAN, 3, 5)],
+    *[bad("hopper.run_discharge", "block_cycles", v) for v in (0, 1.5)],
+    bad("hopper.run_discharge", "recycle", "no"),
+    bad("hopper.run_discharge", "samples_per_cycle", 0),
+    bad("hopper.run_discharge", "scene", _hopper_scene(exit_closed=True), names="exit_closed"),
+    good("hopper.run_discharge", "recycle", False, lambda r: r.inventory["parked"].iloc[-1] >= 0,
+         isolate=True, timeout=300),
+    *[bad("hopper.discharge_rate", "exit_times", v) for v in ([NAN], "a", [[0.1]])],
+    *[bad("hopper.discharge_rate", "start", v) for v in (NAN, "0")],
+    bad("hopper.discharge_rate", "stop", 0.0), bad("hopper.discharge_rate", "stop", -1.0),
+    *[bad("hopper.discharge_rate", "block", v) for v in (0.0, -0.1, 0.6, 2.0, NAN)],
+    *[bad("hopper.discharge_rate", "masses", v) for v in ([1.0], np.zeros(90), np.full(90, NAN))],
+    good("hopper.discharge_rate", "block", 0.25, lambda r: r.blocks == 4 and r.exits == 90),
+    *[bad("hopper.rate_ratio", "rate", v) for v in (None, 1.0, (1.0, 0.1))],
+    bad("hopper.rate_ratio", "rate0", _hopper_rate(0.0)),
+    *[bad("hopper.phase_rate", "exit_phases", v) for v in ([-0.1], [7.0], [NAN], "x")],
+    *[bad("hopper.phase_rate", "cycles", v) for v in (0, -1, NAN)],
+    *[bad("hopper.phase_rate", "frequency", v) for v in (0, NAN)],
+    *[bad("hopper.phase_rate", "bins", v) for v in (0, 1.5, 10**7)],
+    bad("hopper.phase_rate", "rate0", 0.0),
+    good("hopper.phase_rate", "bins", 4, lambda df: df["count"].sum() == 3),
+    *[bad(f"hopper.{f}", "gamma", v) for f in ("effective_gravity", "model_phase_rate")
+      for v in (-1.0, NAN, 5.0)],
+    *[bad("hopper.effective_gravity", "dphi", v) for v in (0.0, -1.0, 7.0, NAN)],
+    bad("hopper.effective_gravity", "dphi", 5.0, names="gamma"),   # impact past the cycle
+    bad("hopper.effective_gravity", "phase", [NAN]),
+    good("hopper.effective_gravity", "gamma", 0.5, lambda g: np.all(g > 0)),
+    *[bad("hopper.fit_impact_duration", "ratio", v) for v in (0.0, -1.0, NAN, 5.0, 0.01)],
+    *[bad("hopper.fit_impact_duration", "gamma", v) for v in (1.0, 0.5, 4.0, NAN)],
+    good("hopper.fit_impact_duration", "ratio", 0.6, lambda d: 0 < d < 2 * math.pi),
+    *[bad("hopper.model_residuals", p, v) for p, v in (("gammas", [1.0]), ("ratios", [NAN, 1.0]),
+                                                        ("errors", [0.0, 0.1]), ("dphi", 0.0),
+                                                        ("gammas", []), ("errors", "x"))],
+    *[bad("hopper.beverloo_fit", p, v) for p, v in (("exit_widths", [1e-3, 2e-3]),
+                                                     ("rates", [1.0, -1.0, 2.0, 3.0]),
+                                                     ("diameter", 0.0), ("diameter", NAN),
+                                                     ("errors", [0.0, 1.0, 1.0, 1.0]),
+                                                     ("rates", [1.0, NAN, 2.0, 3.0]))],
+    good("hopper.beverloo_fit", "errors", [2.0, 5.0, 9.0, 13.0], lambda f: 0 < f.k < 4),
+    *[bad("hopper.wall_shear_by_phase", "probes", v) for v in (None, pd.DataFrame(),
+                                                               pd.DataFrame({"phase": [0.1]}))],
+    bad("hopper.wall_shear_by_phase", "bins", 0),
+    good("hopper.wall_shear_by_phase", "bins", 5, lambda df: len(df) == 5),
+    bad("hopper.convection_grid", "sim", None),
+    bad("hopper.convection_grid", "cell_size", -1.0),
+    good("hopper.convection_grid", "cell_size", 2e-3, lambda g: g.cell >= 2e-3),
+    bad("hopper.wall_and_centre_flow", "field", _probes(), names="field"),
+    bad("hopper.wall_and_centre_flow", "band", 0.0),
+    bad("hopper.wall_and_centre_flow", "min_occupancy", 2.0),
+    bad("hopper.wall_and_centre_flow", "scene", _small_scene()),
+    good("hopper.wall_and_centre_flow", "band", 2e-3,
+         lambda d: d["centre_cells"] > 0 and d["centre_v"] == pytest.approx(1e-4)
+         and d["up_wall"] == pytest.approx(1e-4 * math.cos(math.radians(45)))),
 ]
 BY_ID = {}
 for _c in CASES:

@@ -268,9 +268,11 @@ def test_discharge_rate_of_a_regular_and_a_poisson_stream():
     assert abs(r.rate - lam) < 4 * math.sqrt(lam / T)
     assert r.error == pytest.approx(math.sqrt(lam / T), rel=0.3)     # Poisson error
     assert r.mass_rate == pytest.approx(2e-6 * r.rate)
-    q, e = H.rate_ratio(r, H.Rate(400.0, 4.0, math.nan, math.nan, 10, 1.0, 4000))
+    q, e = H.rate_ratio(r, H.Rate(400.0, 4.0, None, None, 10, 1.0, 4000))
     assert q == pytest.approx(r.rate / 400) and e == pytest.approx(
         q * math.hypot(r.error / r.rate, 0.01))
+    with pytest.raises(ValueError, match="block"):       # one block has no error
+        H.discharge_rate(t, 0.0, 2.0, block=1.5)
 
 
 def test_phase_rate_recovers_a_known_modulation():

@@ -56,6 +56,7 @@ __all__ = ["exit_centre", "hopper_width", "pour", "fill_hopper", "fill_height", 
            "DischargeRun", "run_discharge", "Rate", "discharge_rate", "rate_ratio",
            "phase_rate", "effective_gravity", "model_phase_rate", "BeverlooFit", "beverloo_fit",
            "fit_impact_duration", "model_residuals", "wall_shear_by_phase", "convection_grid",
+           "wall_and_centre_flow",
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
            "plot_convection", "plot_wall_shear", "velocity_amplitude"]
 
@@ -387,12 +388,12 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
 class Rate(NamedTuple):
     """A mean discharge rate: ``rate`` [particles/s] and its standard error
     ``error`` from ``blocks`` blocks of ``block`` seconds; ``mass_rate``,
-    ``mass_error`` [kg/s] (NaN without masses); ``exits`` counted."""
+    ``mass_error`` [kg/s] (None without masses); ``exits`` counted."""
 
     rate: float
     error: float
-    mass_rate: float
-    mass_error: float
+    mass_rate: float | None
+    mass_error: float | None
     blocks: int
     block: float
     exits: int
@@ -413,16 +414,16 @@ def discharge_rate(exit_times, start: float, stop: float, *, block: float | None
     """Mean discharge rate over ``[start, stop)`` [s] with a standard error.
 
     The window is cut into ``floor((stop - start) / block)`` blocks of
-    ``block`` seconds (default: 10 blocks); the rate is the total count over
-    the blocks' total time and the error the standard deviation of the block
-    rates over sqrt(blocks) (NaN for one block). Use whole drive cycles for
+    ``block`` seconds (default: 10 blocks; at least 2); the rate is the total
+    count over the blocks' total time and the error the standard deviation of
+    the block rates over sqrt(blocks). Use whole drive cycles for
     ``block`` in a vibrated hopper, so the phase modulation (fig 8.4) averages out.
 
     Parameters
     ----------
     exit_times : 1-D array [s]
     start, stop : float, the window [s], ``stop > start``
-    block : float, optional, block length [s] in (0, stop - start]
+    block : float, optional, block length [s] in (0, (stop - start) / 2]
     masses : 1-D array [kg], optional, one per exit (for the mass rate)
     """
     t = _times("exit_times", exit_times)
@@ -433,23 +434,23 @@ def discharge_rate(exit_times, start: float, stop: float, *, block: float | None
     span = stop - start
     if block is None:
         block = span / 10.0
-    block = check_real("block", block, low=0.0, high=span * (1 + 1e-12), low_open=True)
+    block = check_real("block", block, low=0.0, high=0.5 * span * (1 + 1e-12), low_open=True)
     m = None
     if masses is not None:
         m = _times("masses", masses)
         if m.shape != t.shape or np.any(m <= 0):
             raise ValueError(f"masses must be {t.size} positive values, one per exit")
-    nb = max(1, int(math.floor(span / block * (1 + 1e-12))))
+    nb = max(2, int(math.floor(span / block * (1 + 1e-12))))
     edges = start + block * np.arange(nb + 1)
     counts = np.histogram(t, bins=edges)[0].astype(float)
     total = nb * block
     rate = counts.sum() / total
-    err = float(np.std(counts / block, ddof=1) / math.sqrt(nb)) if nb > 1 else math.nan
-    mr, me = math.nan, math.nan
+    err = float(np.std(counts / block, ddof=1) / math.sqrt(nb))
+    mr = me = None
     if m is not None:
         mc = np.histogram(t, bins=edges, weights=m)[0]
         mr = float(mc.sum() / total)
-        me = float(np.std(mc / block, ddof=1) / math.sqrt(nb)) if nb > 1 else math.nan
+        me = float(np.std(mc / block, ddof=1) / math.sqrt(nb))
     return Rate(float(rate), err, mr, me, nb, float(block), int(counts.sum()))
 
 
@@ -462,9 +463,9 @@ def rate_ratio(rate: Rate, rate0: Rate) -> tuple[float, float]:
     if not rate0.rate > 0:
         raise ValueError(f"rate0 must have a positive rate (D0), got {rate0.rate!r}")
     q = rate.rate / rate0.rate
-    rel = math.hypot(rate.error / rate.rate if rate.rate > 0 else math.nan,
-                     rate0.error / rate0.rate)
-    return float(q), float(abs(q) * rel)
+    # first order: sigma_q^2 = (sigma / D0)^2 + (q sigma_0 / D0)^2 (also for D = 0)
+    err = math.hypot(rate.error, q * rate0.error) / rate0.rate
+    return float(q), float(err)
 
 
 def phase_rate(exit_phases, cycles: float, frequency: float, *, bins: int = 20,
@@ -677,6 +678,44 @@ def convection_grid(sim: Simulation, cell_size: float | None = None):
     sim = _check_sim(sim)
     sc = sim.scene
     return Grid(hopper_width(sc), sc.hopper_height, sc.d_max if cell_size is None else cell_size)
+
+
+def wall_and_centre_flow(field, scene: Scene, *, band: float | None = None,
+                         min_occupancy: float = 0.5) -> dict:
+    """Convection of a closed hopper from its long-term velocity field
+    (:mod:`dem.fields`, container frame of :func:`convection_grid`): the
+    mean long-term velocity *up the wall* of the cells whose centres lie within
+    ``band`` (default 3 d_max) of an inclined wall, and the mean vertical
+    long-term velocity of the cells within ``band`` of the centre line (and
+    not within ``band`` of a wall), over cells occupied in at least
+    ``min_occupancy`` of the cycles. Fig 8.3: up the walls (> 0), down the
+    centre (< 0). Values in m/cycle, with the cell counts."""
+    sc = _check_hopper_scene(scene)
+    for v in ("u", "v", "occupied", "n_cycles"):
+        if v not in field:
+            raise ValueError(f"field lacks {v!r}: pass a dem.fields long-term velocity Dataset")
+    band = 3.0 * sc.d_max if band is None else check_real("band", band, low=0.0, low_open=True)
+    min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
+    th = math.radians(sc.hopper_angle_deg)
+    xc = exit_centre(sc)
+    X, Y = np.meshgrid(field["x"].values, field["y"].values)
+    u, v = field["u"].values, field["v"].values
+    C = max(int(field["n_cycles"]), 1)
+    ok = (field["occupied"].values >= min_occupancy * C) & np.isfinite(u) & (Y > 0)
+    s = np.abs(X - xc) - 0.5 * sc.width            # horizontal distance beyond the exit edge
+    dist = (Y * math.tan(th) - s) * math.cos(th)   # perpendicular distance from the wall
+    near = ok & (dist < band) & (dist > 0)
+    side = np.sign(X - xc)                         # -1 left, +1 right
+    up_wall = side * u * math.sin(th) + v * math.cos(th)
+    centre = ok & (np.abs(X - xc) < band) & ~near
+    if not near.any() or not centre.any():
+        raise ValueError(f"field has no cells occupied in >= {min_occupancy:g} of the cycles "
+                         f"within band = {band:g} m of the walls ({int(near.sum())}) or of the "
+                         f"centre line ({int(centre.sum())}): is it the field of this scene's "
+                         "hopper (dem.hopper.convection_grid)?")
+    return {"up_wall": float(np.mean(up_wall[near])), "wall_cells": int(near.sum()),
+            "centre_v": float(np.mean(v[centre])),
+            "centre_cells": int(centre.sum()), "band": band}
 
 
 # --------------------------------------------------------------------------- plots

@@ -1,0 +1,236 @@
+"""The vibrated wedge hopper in the DEM (thesis ch. 8, figs 8.2-8.6).
+
+* fig 8.2: D/D0 against a w / sqrt(g d) at f = 20 Hz for several Gamma (Table 8.1
+  contact laws and 45 deg wedge; the bed is smaller than Table 8.1's 5000
+  particles, see the JSON's ``scene`` and ``note``), beside the experimental marks.
+* fig 8.4: instantaneous rate per phase bin over D0 beside sqrt(g_eff/g) of the model.
+* fig 8.6: the DEM's D/D0 against Gamma beside ``bounceball.hopper.discharge_ratio``
+  (8.5)-(8.6) with dphi fitted to the DEM at Gamma = 2 (fitted dphi, chi2).
+* Beverloo: D0 against the exit width, fitted k of D0 ~ (W_e - k d)^(3/2).
+* figs 8.3/8.5: the closed Table 8.2 hopper (Gamma = 2, f = 5 Hz): long-term velocity
+  field (up the inclined walls, down the centre) and the inclined-wall shear by phase.
+
+Writes ``fig_dem_hopper.json`` (every number), ``fig_dem_hopper.csv`` (the D/D0
+table) and ``fig_dem_hopper.png``. ``--quick`` (a few minutes; smaller bed, fewer
+cycles) writes into ``figures/out/`` unless ``--out`` is given.
+Run with ``make figures-hopper`` (full) or ``python figures/fig_dem_hopper.py --quick``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import pathlib
+import time
+
+import numpy as np
+import pandas as pd
+
+import _common
+from _common import plt, save
+
+import dem
+from bounceball.hopper import discharge_ratio
+from dem import hopper as H
+
+HERE = pathlib.Path(__file__).resolve().parent
+TWO_PI = 2 * math.pi
+
+# overlap: allowed overlap at the reference impact velocity (2.14)-(2.18); Table 8.1's
+# constants are overlap = 0.01. The quick mode softens them to 0.05 (dt 5x longer).
+QUICK = dict(we_d=6, n=200, overlap=0.05, cycles=10, transient=2, gammas=[0.5, 1.0, 2.0, 3.0],
+             beverloo_we=[4, 5, 6, 8], beverloo_n=250, beverloo_cycles=6, closed_cycles=4,
+             phase_gammas=[2.0], bins=10)
+FULL = dict(we_d=10, n=600, overlap=0.01, cycles=30, transient=4,
+            gammas=[0.4, 0.8, 1.2, 1.6, 2.0, 2.5, 3.0, 3.5],
+            beverloo_we=[4, 5, 6, 8, 10], beverloo_n=600, beverloo_cycles=20, closed_cycles=12,
+            phase_gammas=[2.0, 3.5], bins=20)
+
+
+def hopper_scene(p: dict, gamma: float, **kw) -> dem.Scene:
+    d = 1e-3
+    base = dict(n_particles=p["n"], width=p["we_d"] * d, gamma=gamma, settle_time=0.15,
+                overlap=p["overlap"])
+    base.update(kw)
+    return dem.Scene.preset("table_8_1", **base)
+
+
+def discharge_table(p: dict, log) -> tuple[pd.DataFrame, dict, dict]:
+    """D0 and D at each Gamma from one poured bed; returns the table, the D0
+    record and the exits of the phase-resolved Gammas."""
+    sc0 = hopper_scene(p, 0.0)
+    t0 = time.perf_counter()
+    bed = H.pour(sc0, threads=1)
+    log(f"poured {sc0.n_particles} particles in {time.perf_counter() - t0:.0f} s")
+    run0 = H.run_discharge(sc0, cycles=p["cycles"], transient_cycles=p["transient"], bed=bed,
+                           threads=1)
+    log(f"D0 = {run0.rate.rate:.1f} +- {run0.rate.error:.1f} /s ({run0.rate.exits} exits, "
+        f"h0/W_e = {run0.fill_height / sc0.width:.2f}, {run0.seconds:.0f} s)")
+    rows, phases = [], {}
+    for g in p["gammas"]:
+        sc = hopper_scene(p, g)
+        run = H.run_discharge(sc, cycles=p["cycles"], transient_cycles=p["transient"], bed=bed,
+                              threads=1)
+        q, e = H.rate_ratio(run.rate, run0.rate)
+        t_model = time.perf_counter()
+        try:
+            model0 = discharge_ratio(g, 1e-9)
+        except ValueError:
+            model0 = math.nan
+        t_model = time.perf_counter() - t_model
+        rows.append(dict(gamma=g, velocity=H.velocity_amplitude(sc), rate=run.rate.rate,
+                         rate_error=run.rate.error, exits=run.rate.exits, ratio=q, error=e,
+                         dem_seconds=run.seconds, model_short_impact=model0,
+                         model_seconds=t_model, flags=len(run.flags)))
+        log(f"Gamma = {g}: D/D0 = {q:.3f} +- {e:.3f} ({run.rate.exits} exits, {run.seconds:.0f} s)")
+        if g in p["phase_gammas"]:
+            ex = run.exits
+            ex = ex[(ex["time"] >= run.start) & (ex["time"] < run.stop)]
+            phases[g] = dict(phases=ex["phase"].to_numpy(), cycles=p["cycles"] - p["transient"])
+    d0 = dict(rate=run0.rate.rate, error=run0.rate.error, exits=run0.rate.exits,
+              mass_rate=run0.rate.mass_rate, fill_height_over_we=run0.fill_height / sc0.width,
+              seconds=run0.seconds)
+    return pd.DataFrame(rows), d0, phases
+
+
+def beverloo(p: dict, log) -> dict:
+    rows = []
+    for we in p["beverloo_we"]:
+        sc = hopper_scene(dict(p, we_d=we, n=p["beverloo_n"]), 0.0)
+        run = H.run_discharge(sc, cycles=p["beverloo_cycles"], transient_cycles=2, threads=1)
+        rows.append(dict(we_d=we, rate=run.rate.rate, error=run.rate.error,
+                         h0_over_we=run.fill_height / sc.width))
+        log(f"Beverloo W_e = {we} d: D0 = {run.rate.rate:.1f} +- {run.rate.error:.1f} /s")
+    df = pd.DataFrame(rows)
+    fit = H.beverloo_fit(df["we_d"] * 1e-3, df["rate"], 1e-3,
+                         errors=np.maximum(df["error"], 1e-3 * df["rate"]))
+    return dict(table=df.to_dict(orient="list"), C=fit.C, k=fit.k, k_error=fit.k_error,
+                rms_relative=fit.rms_relative)
+
+
+def closed_hopper(p: dict, log) -> tuple[dict, object, pd.DataFrame, dem.Scene]:
+    sc = dem.Scene.preset("table_8_2", settle_time=0.3, overlap=p["overlap"])
+    sim = dem.Simulation(sc, samples_per_cycle=20, threads=1)
+    sim.settle()
+    grid = H.convection_grid(sim)
+    ltv = dem.fields.LongTermVelocity(grid, phase=0.0, start_cycle=1)
+    t0 = time.perf_counter()
+    res = sim.run(p["closed_cycles"], progress=False, observers=[ltv])
+    field = ltv.dataset()
+    flow = H.wall_and_centre_flow(field, sc)
+    probes = res.probes[res.probes["cycle"] > 1.0]
+    shear = H.wall_shear_by_phase(probes, bins=20)
+    mean_shear = float(probes["left_tangential"].mean() - probes["right_tangential"].mean()) / 2
+    log(f"Table 8.2: up the walls {flow['up_wall'] / sc.d_mean:.3f} d/cycle, centre "
+        f"{flow['centre_v'] / sc.d_mean:.3f} d/cycle, mean wall shear up {mean_shear * 1e3:.3f} mN "
+        f"({time.perf_counter() - t0:.0f} s)")
+    out = dict(cycles=p["closed_cycles"], up_wall_d_per_cycle=flow["up_wall"] / sc.d_mean,
+               centre_v_d_per_cycle=flow["centre_v"] / sc.d_mean, wall_cells=flow["wall_cells"],
+               centre_cells=flow["centre_cells"], mean_shear_up_N=mean_shear,
+               shear_by_phase=shear[["phase", "shear", "collisions"]].to_dict(orient="list"),
+               flags=res.flags)
+    return out, field, shear, sc
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="small, short runs (a few minutes)")
+    ap.add_argument("--out", default=None, help="output folder (quick default: figures/out)")
+    args = ap.parse_args(argv)
+    p = QUICK if args.quick else FULL
+    _common.set_output_dir(args.out if args.out else (HERE / "out" if args.quick else None))
+    t_start = time.perf_counter()
+
+    def log(msg):
+        print(f"[{time.perf_counter() - t_start:6.0f} s] {msg}", flush=True)
+
+    table, d0, phases = discharge_table(p, log)
+    # fig 8.6: dphi fitted at Gamma = 2
+    r2 = table.loc[table["gamma"] == 2.0]
+    fit = dict(gamma=2.0)
+    try:
+        dphi = H.fit_impact_duration(float(r2["ratio"].iloc[0]), 2.0)
+        res = H.model_residuals(table["gamma"], table["ratio"], table["error"], dphi)
+        table["model"] = res["model"]
+        table["pull"] = res["pull"]
+        fit.update(dphi=dphi, chi2=res.attrs["chi2"], dof=res.attrs["dof"], rms=res.attrs["rms"])
+    except ValueError as exc:
+        # no dphi reproduces the DEM's D/D0 at Gamma = 2: (8.5) spans only
+        # [D/D0(dphi -> 0), D/D0(dphi = 2 pi - phi_1)] there. Report that, and the
+        # least-squares dphi over all Gamma inside the model's range instead.
+        from bounceball.hopper import takeoff_landing
+        fit.update(dphi=None, error=str(exc))
+        hi = TWO_PI - takeoff_landing(2.0)[1]
+        best = None
+        for d in np.linspace(1e-3, hi - 1e-6, 400):
+            res = H.model_residuals(table["gamma"], table["ratio"], table["error"], float(d))
+            if best is None or res.attrs["chi2"] < best[1].attrs["chi2"]:
+                best = (float(d), res)
+        dphi, res = best
+        table["model"] = res["model"]
+        table["pull"] = res["pull"]
+        fit.update(lsq_dphi=dphi, lsq_chi2=res.attrs["chi2"], lsq_dof=res.attrs["dof"],
+                   lsq_rms=res.attrs["rms"])
+    log(f"dphi fit: {fit}")
+    bev = beverloo(p, log)
+    log(f"Beverloo: k = {bev['k']:.2f} +- {bev['k_error']:.2f}, rms {bev['rms_relative']:.3f}")
+    closed, field, shear, sc82 = closed_hopper(p, log)
+
+    # ---- figure
+    fig, axs = plt.subplots(2, 3, figsize=(13, 7.5))
+    H.plot_discharge_vs_velocity(table, axs[0, 0])
+    axs[0, 0].set_title("fig 8.2: D/D0 vs vibration velocity (f = 20 Hz)", fontsize=9)
+    g_ph = p["phase_gammas"][0]
+    pr = None
+    if g_ph in phases:
+        ph = phases[g_ph]
+        pr = H.phase_rate(ph["phases"], ph["cycles"], 20.0, bins=p["bins"], rate0=d0["rate"])
+        H.plot_phase_rate(pr, g_ph, dphi, axs[0, 1])
+        axs[0, 1].set_title(rf"fig 8.4: $\dot d/\dot D_0$ by phase, $\Gamma$ = {g_ph}", fontsize=9)
+    H.plot_discharge_vs_gamma(table, dphi, axs[0, 2])
+    axs[0, 2].set_title("fig 8.6: DEM vs (8.5)-(8.6), dphi " + (
+        "fitted at Gamma = 2" if fit.get("dphi") else "least squares (none fits Gamma = 2)"),
+        fontsize=9)
+    bt = pd.DataFrame(bev["table"])
+    ax = axs[1, 0]
+    ax.errorbar(bt["we_d"], bt["rate"], yerr=bt["error"], fmt="o", capsize=3, label="DEM D0")
+    w = np.linspace(bev["k"] + 0.1, bt["we_d"].max() * 1.05, 100)
+    ax.plot(w, bev["C"] * ((w - bev["k"]) * 1e-3) ** 1.5, color="C3",
+            label=rf"$C(W_e - k d)^{{3/2}}$, k = {bev['k']:.2f}")
+    ax.set_xlabel(r"$W_e/d$")
+    ax.set_ylabel(r"$\dot D_0$ [particles/s]")
+    ax.set_title("Beverloo (2D), non-vibrated hopper", fontsize=9)
+    ax.legend(fontsize=8)
+    H.plot_convection(field, sc82, axs[1, 1])
+    axs[1, 1].set_title("fig 8.3: Table 8.2 closed, Gamma = 2, f = 5 Hz", fontsize=9)
+    H.plot_wall_shear(shear, axs[1, 2])
+    axs[1, 2].set_title("inclined-wall shear on the bed by phase", fontsize=9)
+    fig.tight_layout()
+    save(fig, "fig_dem_hopper.png")
+
+    # ---- numbers
+    out_dir = _common.output_dir()
+    table.to_csv(out_dir / "fig_dem_hopper.csv", index=False)
+    data = dict(
+        mode="quick" if args.quick else "full", params=p,
+        scene=dict(preset="table_8_1", exit_width_d=p["we_d"], n_particles=p["n"],
+                   theta_w_deg=45.0, frequency=20.0, overlap=p["overlap"],
+                   contact=("Table 8.1 formulas (nu_pp 8.337e-3)" if p["overlap"] == 0.01 else
+                            f"Table 8.1 restitutions and friction, springs for overlap "
+                            f"{p['overlap']} (softer than the table's 0.01)"),
+                   fill_height_over_we=d0["fill_height_over_we"]),
+        note=("Table 8.1 has W_e = 10 d and N = 5000 (h0/W_e = 6.5); the runs here use the "
+              "bed above (cost: 2 shared cores)."),
+        d0=d0, table=table.to_dict(orient="list"), dphi_fit=fit, beverloo=bev,
+        phase_rate=(pr.to_dict(orient="list") if pr is not None else None),
+        closed_table_8_2=closed,
+        thesis=dict(experiment={"0.3": 1.05, "0.7": 1.0, "2.8": 0.75},
+                    simulation="D/D0 decreases monotonically with a w/sqrt(g d); no rise"),
+        seconds=time.perf_counter() - t_start)
+    path = out_dir / "fig_dem_hopper.json"
+    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
