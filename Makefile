@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures figures-dem figures-dem-plot test test-slow lint docs notebooks check-clean \
+.PHONY: figures figures-dem figures-dem-plot figures-hopper test test-slow lint docs notebooks check-clean \
         bench bench-dem bench-energy clean
 
 $(STAMP): pyproject.toml
@@ -61,6 +61,12 @@ bench-energy: $(STAMP)
 figures-dem: $(STAMP)
 	cd figures && ../$(PY) dem_deep_sweep.py --full-width && ../$(PY) fig_dem_deep.py \
 	  && ../$(PY) fig_dem_shallow.py && ../$(PY) fig_dem_speed_accuracy.py
+
+# the vibrated wedge hopper in the DEM (issue 11, figs 8.2-8.6): the full mode runs a
+# 600-particle bed with Table 8.1's springs (hours on 2 shared cores);
+# `python figures/fig_dem_hopper.py --quick` (~10 min, into figures/out/) for a first look
+figures-hopper: $(STAMP)
+	cd figures && ../$(PY) fig_dem_hopper.py
 
 # redraw the deep-bed DEM figures (7.4 overlay, phase map) from the stored sweeps, seconds
 figures-dem-plot: $(STAMP)

@@ -29,6 +29,7 @@ TARGETS = {
     "fig_dem_deep.py": "make figures-dem (redraw: make figures-dem-plot)",
     "fig_dem_shallow.py": "make figures-dem",
     "fig_dem_speed_accuracy.py": "make figures-dem",
+    "fig_dem_hopper.py": "make figures-hopper (first look: --quick, into figures/out/)",
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
     "bench_frictionless_cpu.py": "python figures/bench_frictionless_cpu.py (writes figures/out/)",
 }

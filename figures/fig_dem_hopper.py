@@ -11,8 +11,11 @@
   field (up the inclined walls, down the centre) and the inclined-wall shear by phase.
 
 Writes ``fig_dem_hopper.json`` (every number), ``fig_dem_hopper.csv`` (the D/D0
-table) and ``fig_dem_hopper.png``. ``--quick`` (a few minutes; smaller bed, fewer
-cycles) writes into ``figures/out/`` unless ``--out`` is given.
+table) and ``fig_dem_hopper.png``. The default bed is small (W_e = 6 d, 200
+particles, h0/W_e ~ 1.9) with springs softened to a 5 % overlap, for cost;
+``--table`` runs Table 8.1's own bed (far too slow here). ``--quick`` (about
+10 minutes, 8 measured cycles per point) writes into ``figures/out/`` unless
+``--out`` is given.
 Run with ``make figures-hopper`` (full) or ``python figures/fig_dem_hopper.py --quick``.
 """
 from __future__ import annotations
@@ -37,14 +40,22 @@ HERE = pathlib.Path(__file__).resolve().parent
 TWO_PI = 2 * math.pi
 
 # overlap: allowed overlap at the reference impact velocity (2.14)-(2.18); Table 8.1's
-# constants are overlap = 0.01. The quick mode softens them to 0.05 (dt 5x longer).
+# constants are overlap = 0.01. The open hopper runs soften them to 0.05 (dt 5x longer);
+# the closed Table 8.2 run keeps the table's (softened, its heavy bed landing at
+# 2 a w = 1.2 m/s overlaps by 0.39 radii).
 QUICK = dict(we_d=6, n=200, overlap=0.05, cycles=10, transient=2, gammas=[0.5, 1.0, 2.0, 3.0],
-             beverloo_we=[4, 5, 6, 8], beverloo_n=250, beverloo_cycles=6, closed_cycles=4,
+             beverloo_we=[5, 6, 8], beverloo_n=250, beverloo_cycles=6, closed_cycles=3,
              phase_gammas=[2.0], bins=10)
-FULL = dict(we_d=10, n=600, overlap=0.01, cycles=30, transient=4,
-            gammas=[0.4, 0.8, 1.2, 1.6, 2.0, 2.5, 3.0, 3.5],
-            beverloo_we=[4, 5, 6, 8, 10], beverloo_n=600, beverloo_cycles=20, closed_cycles=12,
-            phase_gammas=[2.0, 3.5], bins=20)
+# the default (committed numbers): the quick bed, 3x longer, six Gamma (a w/sqrt(gd) 0.3-2.8);
+# about 40 min under nice on 2 shared cores
+FULL = dict(QUICK, cycles=30, transient=3, gammas=[0.4, 0.8, 1.2, 2.0, 2.8, 3.5],
+            beverloo_we=[5, 6, 7, 8], beverloo_cycles=16, closed_cycles=6,
+            phase_gammas=[2.0, 3.5],
+            bins=20)
+# Table 8.1 itself (W_e = 10 d, N = 5000, h0/W_e = 6.5, overlap 0.01): about 25x the cost
+# of FULL per cycle (N 25x, dt 5x shorter, rate 2.5x) -- days here; not run
+TABLE = dict(FULL, we_d=10, n=5000, overlap=0.01, beverloo_we=[6, 8, 10, 12],
+             beverloo_n=5000)
 
 
 def hopper_scene(p: dict, gamma: float, **kw) -> dem.Scene:
@@ -109,11 +120,11 @@ def beverloo(p: dict, log) -> dict:
 
 
 def closed_hopper(p: dict, log) -> tuple[dict, object, pd.DataFrame, dem.Scene]:
-    sc = dem.Scene.preset("table_8_2", settle_time=0.3, overlap=p["overlap"])
+    sc = dem.Scene.preset("table_8_2", settle_time=0.3)     # Table 8.2's springs (see note)
     sim = dem.Simulation(sc, samples_per_cycle=20, threads=1)
     sim.settle()
     grid = H.convection_grid(sim)
-    ltv = dem.fields.LongTermVelocity(grid, phase=0.0, start_cycle=1)
+    ltv = dem.fields.LongTermVelocity(grid, phase=0.0, start_cycle=1)     # cycle 0: transient
     t0 = time.perf_counter()
     res = sim.run(p["closed_cycles"], progress=False, observers=[ltv])
     field = ltv.dataset()
@@ -134,10 +145,12 @@ def closed_hopper(p: dict, log) -> tuple[dict, object, pd.DataFrame, dem.Scene]:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="small, short runs (a few minutes)")
+    ap.add_argument("--quick", action="store_true", help="small, short runs (~10 minutes)")
+    ap.add_argument("--table", action="store_true",
+                    help="Table 8.1's own bed (N = 5000, W_e = 10 d, overlap 0.01): days here")
     ap.add_argument("--out", default=None, help="output folder (quick default: figures/out)")
     args = ap.parse_args(argv)
-    p = QUICK if args.quick else FULL
+    p = QUICK if args.quick else TABLE if args.table else FULL
     _common.set_output_dir(args.out if args.out else (HERE / "out" if args.quick else None))
     t_start = time.perf_counter()
 
@@ -212,7 +225,7 @@ def main(argv=None) -> None:
     out_dir = _common.output_dir()
     table.to_csv(out_dir / "fig_dem_hopper.csv", index=False)
     data = dict(
-        mode="quick" if args.quick else "full", params=p,
+        mode="quick" if args.quick else "table" if args.table else "full", params=p,
         scene=dict(preset="table_8_1", exit_width_d=p["we_d"], n_particles=p["n"],
                    theta_w_deg=45.0, frequency=20.0, overlap=p["overlap"],
                    contact=("Table 8.1 formulas (nu_pp 8.337e-3)" if p["overlap"] == 0.01 else

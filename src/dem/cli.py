@@ -219,7 +219,7 @@ def cmd_preset(args) -> int:
         from .tables import thesis_table
         for name in PRESETS:
             t = thesis_table(name)
-            print(f"{name}  N = {int(t['N'])}" + ("  (hopper: DEM not implemented)"
+            print(f"{name}  N = {int(t['N'])}" + ("  (wedge hopper: dem.hopper)"
                                                  if name in ("table_8_1", "table_8_2") else ""))
         return 0
     if args.name not in PRESETS:

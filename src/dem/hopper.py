@@ -125,12 +125,15 @@ def pour(scene: Scene, *, threads: int | None = None) -> tuple[np.ndarray, np.nd
     """Pour the scene's particles into the hopper with the exit closed: the
     seeded grid in the wedge falls and settles for ``scene.settle_time``
     without vibration. Returns ``(positions, diameters)`` of the settled bed
-    (container frame, t = 0) for :func:`fill_hopper`; it depends only on
-    the geometry, particles, contact laws, seed and settle time, not on the drive."""
+    for :func:`fill_hopper`, with x measured from the exit's centre line and
+    y above the exit plane (so the bed fits any scene with the same
+    particles, exit and angle: the drive and wall height may differ)."""
     sc = _check_hopper_scene(scene)
-    sim = Simulation(sc.replace(exit_closed=True, gamma=0.0), 20, threads)
+    sim = Simulation(sc.replace(exit_closed=True), 20, threads)
     sim.settle()
-    return np.array(sim.positions), 2.0 * np.array(sim.radii)
+    pos = np.array(sim.positions)
+    pos[:, 0] -= exit_centre(sc)
+    return pos, 2.0 * np.array(sim.radii)
 
 
 def fill_hopper(scene: Scene, *, samples_per_cycle: int = 20, threads: int | None = None,
@@ -138,10 +141,10 @@ def fill_hopper(scene: Scene, *, samples_per_cycle: int = 20, threads: int | Non
     """A hopper simulation started from a poured, settled bed.
 
     The particles are poured onto the closed exit (:func:`pour`, or ``bed``
-    from an earlier :func:`pour` of the same scene); the run then starts from
-    that bed (positions, diameters; no contact history) at rest relative to
-    the hopper, whose velocity at t = 0 is ``a w``, with the exit open
-    unless ``scene.exit_closed``.
+    from an earlier :func:`pour` of a scene with the same particles, exit and
+    angle); the run then starts from that bed (positions, diameters; no
+    contact history) at rest relative to the hopper, whose velocity at t = 0
+    is ``a w``, with the exit open unless ``scene.exit_closed``.
 
     Parameters
     ----------
@@ -149,7 +152,7 @@ def fill_hopper(scene: Scene, *, samples_per_cycle: int = 20, threads: int | Non
         A hopper scene (``hopper_angle_deg`` set).
     samples_per_cycle, threads : as for :class:`Simulation`.
     bed : (positions (N, 2), diameters (N,)), optional
-        A poured bed to start from (skips the pouring).
+        A poured bed from :func:`pour` (x from the exit's centre line).
 
     Returns
     -------
@@ -161,12 +164,16 @@ def fill_hopper(scene: Scene, *, samples_per_cycle: int = 20, threads: int | Non
         bed = pour(sc, threads=threads)
     if not isinstance(bed, tuple) or len(bed) != 2:
         raise ValueError("bed must be a (positions, diameters) pair from dem.hopper.pour")
-    pos, diam = bed
+    pos = np.array(bed[0], dtype=float)
+    if pos.shape != (sc.n_particles, 2):
+        raise ValueError(f"bed positions must have shape {(sc.n_particles, 2)} (the scene's "
+                         f"n_particles), got {pos.shape}")
+    pos[:, 0] += exit_centre(sc)
     a = sc.amplitude
     w = TWO_PI * sc.frequency
     vel = np.zeros((sc.n_particles, 2))
     vel[:, 1] = a * w
-    return Simulation.from_state(sc, pos, vel, None, diam, samples_per_cycle=samples_per_cycle,
+    return Simulation.from_state(sc, pos, vel, None, bed[1], samples_per_cycle=samples_per_cycle,
                                  threads=threads)
 
 

@@ -267,11 +267,14 @@ class Scene:
 
     @property
     def hopper_height(self) -> float:
-        """Height [m] of a hopper's walls above the exit plane (``wall_height``
-        or 1.5 x the fill height + 2 W_e)."""
+        """Height [m] of a hopper's walls above the exit plane: ``wall_height``,
+        or 1.5 x the fill height + 2 W_e + the apex of a particle leaving at
+        twice the drive's peak speed (so that splashed particles stay inside)."""
         if self.wall_height is not None:
             return float(self.wall_height)
-        return 1.5 * self.hopper_fill_height() + 2.0 * self.width
+        v = 2.0 * self.amplitude * 2.0 * math.pi * self.frequency
+        apex = v * v / (2.0 * self.gravity) if self.gravity > 0 else 0.0
+        return 1.5 * self.hopper_fill_height() + 2.0 * self.width + apex
 
     def _check_fit(self) -> None:
         """The initial grid (spacing 1.1 d_max, as :class:`dem.Simulation` places
