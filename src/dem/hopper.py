@@ -73,6 +73,13 @@ def _check_hopper_scene(scene) -> Scene:
     return scene
 
 
+def _angle(scene: Scene) -> float:
+    """theta_w [deg] of a hopper scene."""
+    if scene.hopper_angle_deg is None:
+        raise ValueError("scene must be a hopper (hopper_angle_deg set)")
+    return float(scene.hopper_angle_deg)
+
+
 def _check_sim(sim) -> Simulation:
     if not isinstance(sim, Simulation):
         raise TypeError(f"sim must be a dem.Simulation, got {type(sim).__name__}")
@@ -83,7 +90,7 @@ def _check_sim(sim) -> Simulation:
 def hopper_width(scene: Scene) -> float:
     """Width [m] between the tops of the hopper's walls."""
     sc = _check_hopper_scene(scene)
-    return sc.width + 2.0 * sc.hopper_height * math.tan(math.radians(sc.hopper_angle_deg))
+    return sc.width + 2.0 * sc.hopper_height * math.tan(math.radians(_angle(sc)))
 
 
 def exit_centre(scene: Scene) -> float:
@@ -213,14 +220,15 @@ class Discharge:
         self.recycle = check_bool("recycle", recycle)
         self.seed = check_int("seed", seed, 0)
         self._rng = np.random.default_rng(self.seed)
-        self._prev_y: np.ndarray | None = None
+        self._started = False
+        self._prev_y = np.zeros(0)
         self._prev_t = 0.0
-        self._cross: np.ndarray | None = None
-        self._parked: np.ndarray | None = None
+        self._cross = np.zeros(0)
+        self._parked = np.zeros(0, bool)
         self._park_pos: np.ndarray | None = None
         self._rows: list = []
         self._inv: list = []
-        self.exit_count: np.ndarray | None = None
+        self.exit_count = np.zeros(0, np.int64)
         #: largest overlap [m] of a re-placed particle with the bed (0 by construction)
         self.max_placement_overlap = 0.0
 
@@ -233,7 +241,8 @@ class Discharge:
         t = sim.time
         off = sim.base_offset
         y = sim.positions[:, 1] - off[1]
-        if self._prev_y is None:
+        if not self._started:
+            self._started = True
             self._prev_y = y.copy()
             self._prev_t = t
             self._cross = np.full(n, np.nan)
@@ -250,7 +259,7 @@ class Discharge:
         if gone.size:
             times = np.where(np.isnan(self._cross[gone]), t, self._cross[gone])
             w = TWO_PI * sc.frequency
-            for i, te in zip(gone, times):
+            for i, te in zip(gone, times, strict=True):
                 self._rows.append((te, (w * te) % TWO_PI, te * sc.frequency, int(i),
                                    float(sim.masses[i]), t))
             self.exit_count[gone] += 1
@@ -273,7 +282,7 @@ class Discharge:
         pos = np.array(sim.positions) - off
         r = np.array(sim.radii)
         xc = exit_centre(sc)
-        th = math.radians(sc.hopper_angle_deg)
+        th = math.radians(_angle(sc))
         tan, sin, cos = math.tan(th), math.sin(th), math.cos(th)
         keep = np.ones(sc.n_particles, bool)
         keep[idx] = False
@@ -664,10 +673,12 @@ def wall_shear_by_phase(probes: pd.DataFrame, *, bins: int = 20) -> pd.DataFrame
     bins = check_int("bins", bins, 1)
     ph = probes["phase"].to_numpy(float)
     k = np.minimum((ph / TWO_PI * bins).astype(int), bins - 1)
+    coll = (probes["left_collisions"] + probes["right_collisions"]).to_numpy(float)
     df = pd.DataFrame({"bin": k, "shear_left": probes["left_tangential"].to_numpy(float),
                        "shear_right": -probes["right_tangential"].to_numpy(float),
-                       "normal": 0.5 * (probes["left_normal"] + probes["right_normal"]).to_numpy(float),
-                       "collisions": (probes["left_collisions"] + probes["right_collisions"]).to_numpy(float)})
+                       "normal": 0.5 * (probes["left_normal"]
+                                        + probes["right_normal"]).to_numpy(float),
+                       "collisions": coll})
     g = df.groupby("bin")
     out = g.mean()
     out["samples"] = g.size()
@@ -703,7 +714,7 @@ def wall_and_centre_flow(field, scene: Scene, *, band: float | None = None,
             raise ValueError(f"field lacks {v!r}: pass a dem.fields long-term velocity Dataset")
     band = 3.0 * sc.d_max if band is None else check_real("band", band, low=0.0, low_open=True)
     min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
-    th = math.radians(sc.hopper_angle_deg)
+    th = math.radians(_angle(sc))
     xc = exit_centre(sc)
     X, Y = np.meshgrid(field["x"].values, field["y"].values)
     u, v = field["u"].values, field["v"].values
@@ -808,8 +819,8 @@ def plot_convection(field, scene: Scene, ax=None, **kw):
     ax = _axes(ax)
     plot_long_term_velocity(field, ax, **kw)
     L = sc.d_mean if "d_mean" in field.attrs else 1.0
-    w = hopper_walls(sc.width, sc.hopper_angle_deg, sc.hopper_height, closed=bool(sc.exit_closed))
-    for a, b in zip(w.a, w.b):
+    w = hopper_walls(sc.width, _angle(sc), sc.hopper_height, closed=bool(sc.exit_closed))
+    for a, b in zip(w.a, w.b, strict=True):
         ax.plot([a[0] / L, b[0] / L], [a[1] / L, b[1] / L], color="k", lw=1.5)
     return ax
 

@@ -368,7 +368,8 @@ class Simulation:
         try:
             idx = np.asarray(indices)
         except (TypeError, ValueError):
-            raise ValueError(f"indices must be a sequence of particle indices, got {indices!r:.60}")
+            raise ValueError(f"indices must be a sequence of particle indices, got "
+                             f"{indices!r:.60}") from None
         if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
             raise ValueError(f"indices must be a 1-D sequence of integers, got {indices!r:.60}")
         idx = idx.astype(np.int64)
