@@ -44,18 +44,17 @@ TWO_PI = 2 * math.pi
 # the closed Table 8.2 run keeps the table's (softened, its heavy bed landing at
 # 2 a w = 1.2 m/s overlaps by 0.39 radii).
 QUICK = dict(we_d=6, n=200, overlap=0.05, cycles=10, transient=2, gammas=[0.5, 1.0, 2.0, 3.0],
-             beverloo_we=[5, 6, 8], beverloo_n=250, beverloo_cycles=6, closed_cycles=3,
+             beverloo_we=[5, 6, 8, 10], beverloo_cycles=6, closed_cycles=3,
              phase_gammas=[2.0], bins=10)
 # the default (committed numbers): the quick bed, 3x longer, six Gamma (a w/sqrt(gd) 0.3-2.8);
 # about 40 min under nice on 2 shared cores
 FULL = dict(QUICK, cycles=30, transient=3, gammas=[0.4, 0.8, 1.2, 2.0, 2.8, 3.5],
-            beverloo_we=[5, 6, 7, 8], beverloo_cycles=16, closed_cycles=6,
+            beverloo_we=[5, 6, 7, 8, 10], beverloo_cycles=12, closed_cycles=6,
             phase_gammas=[2.0, 3.5],
             bins=20)
 # Table 8.1 itself (W_e = 10 d, N = 5000, h0/W_e = 6.5, overlap 0.01): about 25x the cost
 # of FULL per cycle (N 25x, dt 5x shorter, rate 2.5x) -- days here; not run
-TABLE = dict(FULL, we_d=10, n=5000, overlap=0.01, beverloo_we=[6, 8, 10, 12],
-             beverloo_n=5000)
+TABLE = dict(FULL, we_d=10, n=5000, overlap=0.01, beverloo_we=[6, 8, 10, 12])
 
 
 def hopper_scene(p: dict, gamma: float, **kw) -> dem.Scene:
@@ -105,18 +104,31 @@ def discharge_table(p: dict, log) -> tuple[pd.DataFrame, dict, dict]:
 
 
 def beverloo(p: dict, log) -> dict:
+    """D0 against W_e at a fixed head h0 = 2 W_e (N from the fill formula);
+    runs whose exit arched over (a cycle without exits) are left out of the fit."""
     rows = []
     for we in p["beverloo_we"]:
-        sc = hopper_scene(dict(p, we_d=we, n=p["beverloo_n"]), 0.0)
+        sc = hopper_scene(dict(p, we_d=we), 0.0)
+        sc = sc.replace(n_particles=H.particles_for_fill(sc, 2.0 * sc.width))
         run = H.run_discharge(sc, cycles=p["beverloo_cycles"], transient_cycles=2, threads=1)
-        rows.append(dict(we_d=we, rate=run.rate.rate, error=run.rate.error,
-                         h0_over_we=run.fill_height / sc.width))
-        log(f"Beverloo W_e = {we} d: D0 = {run.rate.rate:.1f} +- {run.rate.error:.1f} /s")
+        clog = H.clogged(run.exits["time"], run.start, run.stop, 1.0 / sc.frequency)
+        rows.append(dict(we_d=we, n_particles=sc.n_particles, rate=run.rate.rate,
+                         error=run.rate.error, h0_over_we=run.fill_height / sc.width,
+                         clogged=clog))
+        log(f"Beverloo W_e = {we} d (N = {sc.n_particles}): D0 = {run.rate.rate:.1f} +- "
+            f"{run.rate.error:.1f} /s, h0/W_e = {run.fill_height / sc.width:.2f}"
+            + (" (clogged)" if clog else ""))
     df = pd.DataFrame(rows)
-    fit = H.beverloo_fit(df["we_d"] * 1e-3, df["rate"], 1e-3,
-                         errors=np.maximum(df["error"], 1e-3 * df["rate"]))
-    return dict(table=df.to_dict(orient="list"), C=fit.C, k=fit.k, k_error=fit.k_error,
-                rms_relative=fit.rms_relative)
+    ok = df[~df["clogged"]]
+    out = dict(table=df.to_dict(orient="list"), fitted_widths=ok["we_d"].tolist())
+    if len(ok) >= 3:
+        fit = H.beverloo_fit(ok["we_d"] * 1e-3, ok["rate"], 1e-3,
+                             errors=np.maximum(ok["error"], 1e-3 * ok["rate"]))
+        out.update(C=fit.C, k=fit.k, k_error=fit.k_error, rms_relative=fit.rms_relative)
+    else:
+        out.update(C=None, k=None, k_error=None, rms_relative=None,
+                   error="fewer than 3 unclogged widths")
+    return out
 
 
 def closed_hopper(p: dict, log) -> tuple[dict, object, pd.DataFrame, dem.Scene]:
@@ -186,7 +198,7 @@ def main(argv=None) -> None:
                    lsq_rms=res.attrs["rms"])
     log(f"dphi fit: {fit}")
     bev = beverloo(p, log)
-    log(f"Beverloo: k = {bev['k']:.2f} +- {bev['k_error']:.2f}, rms {bev['rms_relative']:.3f}")
+    log(f"Beverloo: {bev}")
     closed, field, shear, sc82 = closed_hopper(p, log)
 
     # ---- figure
@@ -206,10 +218,15 @@ def main(argv=None) -> None:
         fontsize=9)
     bt = pd.DataFrame(bev["table"])
     ax = axs[1, 0]
-    ax.errorbar(bt["we_d"], bt["rate"], yerr=bt["error"], fmt="o", capsize=3, label="DEM D0")
-    w = np.linspace(bev["k"] + 0.1, bt["we_d"].max() * 1.05, 100)
-    ax.plot(w, bev["C"] * ((w - bev["k"]) * 1e-3) ** 1.5, color="C3",
-            label=rf"$C(W_e - k d)^{{3/2}}$, k = {bev['k']:.2f}")
+    free = ~bt["clogged"].astype(bool)
+    ax.errorbar(bt["we_d"][free], bt["rate"][free], yerr=bt["error"][free], fmt="o", capsize=3,
+                label=r"DEM $\dot D_0$ ($h_0 = 2 W_e$)")
+    if (~free).any():
+        ax.plot(bt["we_d"][~free], bt["rate"][~free], "x", color="k", label="clogged (not fitted)")
+    if bev["k"] is not None:
+        w = np.linspace(max(bev["k"], 0.0) + 0.1, bt["we_d"].max() * 1.05, 100)
+        ax.plot(w, bev["C"] * ((w - bev["k"]) * 1e-3) ** 1.5, color="C3",
+                label=rf"$C(W_e - k d)^{{3/2}}$, k = {bev['k']:.2f} $\pm$ {bev['k_error']:.2f}")
     ax.set_xlabel(r"$W_e/d$")
     ax.set_ylabel(r"$\dot D_0$ [particles/s]")
     ax.set_title("Beverloo (2D), non-vibrated hopper", fontsize=9)

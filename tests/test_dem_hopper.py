@@ -38,6 +38,20 @@ def test_presets_are_hoppers_with_the_tables_geometry():
     assert dem.Scene.from_toml_text(s2.to_toml()) == s2
 
 
+def test_particles_for_fill_inverts_the_fill_height():
+    sc = dem.Scene.preset("table_8_1")
+    n = H.particles_for_fill(sc, 6.5 * sc.width)
+    assert n == pytest.approx(5000, rel=0.01)        # Table 8.1: N = 5000 <-> h0/W_e = 6.5
+    h = sc.replace(n_particles=n).hopper_fill_height()
+    assert h == pytest.approx(6.5 * sc.width, rel=1e-3)
+
+
+def test_clogged_flags_a_gap_in_the_exits():
+    t = (np.arange(1000) + 0.5) * 1e-3
+    assert not H.clogged(t, 0.0, 1.0, 0.05)
+    assert H.clogged(t[(t < 0.4) | (t > 0.5)], 0.0, 1.0, 0.05)
+
+
 def test_table_8_1_dashpot_defaults_to_the_formula_printed_value_reachable():
     assert dem.Scene.preset("table_8_1").contacts()["nu_pp"] == pytest.approx(8.337e-3, rel=1e-3)
     assert dem.Scene.preset("table_8_1", printed=True).contacts()["nu_pp"] == pytest.approx(8.337e-2)
@@ -379,15 +393,25 @@ def test_plots_draw(tmp_path):
 # --------------------------------------------------------------------------- slow runs
 @pytest.mark.slow
 def test_d0_stable_across_seeds_and_recycling_agrees_with_draining():
+    """The figure script's bed (W_e = 6 d, 200 particles; W_e = 4 d clogs):
+    D0 of two seeds agree within 3 sigma, and a draining hopper (parking, no
+    recycling) discharges at the recycled rate while its head stays above W_e;
+    particles are conserved at every sample over thousands of real exits."""
+    def scene(seed, n=200):
+        return tiny(seed=seed, n_particles=n, width=6e-3, settle_time=0.15)
     rates = []
     for seed in (0, 1):
-        run = H.run_discharge(tiny(seed=seed, n_particles=150), cycles=30, transient_cycles=4,
-                              threads=1, block_cycles=2)
+        run = H.run_discharge(scene(seed), cycles=20, transient_cycles=3, threads=1)
+        inv = run.inventory
+        assert np.all(inv["in_hopper"] + inv["below"] + inv["parked"] == 200)
         rates.append(run.rate)
     diff = abs(rates[0].rate - rates[1].rate)
     assert diff < 3 * math.hypot(rates[0].error, rates[1].error)
-    drain = H.run_discharge(tiny(seed=0, n_particles=150), cycles=6, transient_cycles=2,
-                            recycle=False, threads=1, block_cycles=1)
+    # a deeper bed (h0 ~ 3.5 W_e) drained for 4 cycles (~180 exits): the head stays > 2.5 W_e
+    drain = H.run_discharge(scene(0, 600), cycles=5, transient_cycles=1, recycle=False,
+                            threads=1)
+    assert drain.inventory["parked"].iloc[-1] == len(drain.exits)
+    assert np.all(drain.inventory.sum(axis=1) - drain.inventory["time"] == 600)
     assert abs(drain.rate.rate - rates[0].rate) < 3 * math.hypot(drain.rate.error, rates[0].error)
 
 

@@ -52,7 +52,7 @@ from bounceball._checks import check_bool, check_int, check_real
 from .scene import Scene
 from .simulation import Simulation
 
-__all__ = ["exit_centre", "hopper_width", "pour", "fill_hopper", "fill_height", "Discharge",
+__all__ = ["exit_centre", "hopper_width", "particles_for_fill", "clogged", "pour", "fill_hopper", "fill_height", "Discharge",
            "DischargeRun", "run_discharge", "Rate", "discharge_rate", "rate_ratio",
            "phase_rate", "effective_gravity", "model_phase_rate", "BeverlooFit", "beverloo_fit",
            "fit_impact_duration", "model_residuals", "wall_shear_by_phase", "convection_grid",
@@ -105,6 +105,30 @@ def velocity_amplitude(scene: Scene) -> float:
     w = TWO_PI * scene.frequency
     return scene.amplitude * w / math.sqrt(scene.gravity * scene.d_mean) \
         if scene.gravity > 0 else math.inf
+
+
+def particles_for_fill(scene: Scene, fill_height: float) -> int:
+    """Number of particles that fill the scene's wedge to ``fill_height`` h0
+    [m] above the exit: the inverse of :meth:`Scene.hopper_fill_height`
+    (``N = phi (W_e h0 + h0^2 tan theta_w) / <pi d^2 / 4>``, packing
+    :data:`dem.scene.HOPPER_PACKING`), rounded to the nearest integer >= 1."""
+    from .scene import HOPPER_PACKING
+    sc = _check_hopper_scene(scene)
+    h = check_real("fill_height", fill_height, low=0.0, low_open=True, high=1e3)
+    d2 = (sc.d_max ** 3 - sc.d_min ** 3) / (3 * (sc.d_max - sc.d_min)) \
+        if sc.d_max > sc.d_min else sc.d_min ** 2
+    area = sc.width * h + h * h * math.tan(math.radians(_angle(sc)))
+    return max(1, int(round(area * HOPPER_PACKING / (math.pi * d2 / 4.0))))
+
+
+def clogged(exit_times, start: float, stop: float, block: float) -> bool:
+    """True if some block of ``block`` seconds in ``[start, stop)`` saw no
+    exit: the exit arched over (2D hoppers clog for W_e of a few d) and the
+    rate is not a steady discharge rate."""
+    t = _times("exit_times", exit_times)
+    r = discharge_rate(t, start, stop, block=block)
+    edges = start + r.block * np.arange(r.blocks + 1)
+    return bool(np.any(np.histogram(t, bins=edges)[0] == 0))
 
 
 def fill_height(sim: Simulation) -> float:
