@@ -30,6 +30,7 @@ TARGETS = {
     "fig_dem_shallow.py": "make figures-dem",
     "fig_dem_speed_accuracy.py": "make figures-dem",
     "fig_dem_waves.py": "make figures-waves (hours; --quick: a few minutes)",
+    "fig_dem_hopper.py": "make figures-hopper (first look: --quick, into figures/out/)",
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
     "bench_frictionless_cpu.py": "python figures/bench_frictionless_cpu.py (writes figures/out/)",
     "ch5_sweep.py": "make figures-ch5 (runs into figures/out/ch5/, packs figures/data/ch5/)",
