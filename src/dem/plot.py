@@ -19,13 +19,27 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from bounceball.plot import mark_thresholds, save_figure, threshold_marks
+from bounceball._checks import GAMMA_MAX, check_bool, check_real, check_restitution
+from bounceball.plot import (_check_ax, _check_color, _check_frame, _check_marks,
+                             mark_thresholds, save_figure, threshold_marks)
 
 from .export import BedState, read_snapshot
 from .geometry import LINE
 
 __all__ = ["draw_bed", "animate", "plot_probes", "plot_comparison", "save_figure",
-           "COLOR_BY"]
+           "COLOR_BY", "MAX_FRAMES", "MAX_MOVIE_DPI", "MAX_FRAME_PIXELS", "MAX_GIF_PIXELS"]
+
+MAX_FRAMES = 20_000
+"""Most frames :func:`animate` draws (about 0.1 s each: half an hour)."""
+MAX_MOVIE_DPI = 1000.0
+"""Highest resolution of a movie frame [dots per inch]."""
+MAX_FIGSIZE = 100.0
+"""Largest figure side [inches]."""
+MAX_FRAME_PIXELS = 50_000_000
+"""Most pixels in one movie frame (200 MB of RGBA)."""
+MAX_GIF_PIXELS = 1_000_000_000
+"""Most pixels over all frames of a GIF: matplotlib's Pillow writer holds
+every frame in memory as RGBA until the file is written (4 GB)."""
 
 COLOR_BY = {
     "speed": ("speed |v| [m/s]", "viridis"),
@@ -35,7 +49,7 @@ COLOR_BY = {
 
 
 def _axes(ax, figsize=(6.0, 4.0)):
-    if ax is not None:
+    if _check_ax(ax) is not None:
         return ax
     import matplotlib.pyplot as plt
     return plt.subplots(figsize=figsize, layout="constrained")[1]
@@ -64,14 +78,40 @@ def _colorbar(ax, mappable, label):
     return cb
 
 
+def _check_color_by(color_by):
+    """``color_by`` as None, one of :data:`COLOR_BY` or a 1-D float array of finite values."""
+    if color_by is None:
+        return None
+    if isinstance(color_by, str):
+        if color_by not in COLOR_BY:
+            raise ValueError(f"color_by must be one of {sorted(COLOR_BY)}, an array of one "
+                             f"value per particle or None, got {color_by!r}")
+        return str(color_by)
+    if isinstance(color_by, (bool, np.bool_, dict, bytes)):
+        raise TypeError(f"color_by must be one of {sorted(COLOR_BY)}, an array of one value "
+                        f"per particle or None, got {type(color_by).__name__}")
+    try:
+        raw = np.asarray(color_by)
+    except (ValueError, TypeError):     # ragged nesting
+        raw = np.asarray(None)
+    if raw.dtype.kind not in "iuf":
+        raise TypeError(f"color_by must be one of {sorted(COLOR_BY)}, an array of one value "
+                        f"per particle or None, got {color_by!r:.60}")
+    vals = raw.astype(float)
+    if vals.ndim != 1:
+        raise ValueError(f"color_by must have one value per particle (a 1-D array), got "
+                         f"shape {vals.shape}")
+    if not np.isfinite(vals).all():
+        i = int(np.flatnonzero(~np.isfinite(vals))[0])
+        raise ValueError(f"color_by must hold finite values, got {vals[i]!r} for particle {i}")
+    return vals
+
+
 def _values(bed: BedState, color_by, frame: str):
-    """(values or None, colourbar label, cmap) for ``color_by``."""
+    """(values or None, colourbar label, cmap) for a checked ``color_by``."""
     if color_by is None:
         return None, None, None
     if isinstance(color_by, str):
-        if color_by not in COLOR_BY:
-            raise ValueError(f"color_by must be one of {sorted(COLOR_BY)}, an array of "
-                             f"{bed.n} values or None, got {color_by!r}")
         label, cmap = COLOR_BY[color_by]
         if color_by == "speed":
             v = bed.velocities
@@ -84,6 +124,91 @@ def _values(bed: BedState, color_by, frame: str):
         raise ValueError(f"color_by must have one value per particle, shape ({bed.n},), "
                          f"got {vals.shape}")
     return vals, "value", "viridis"
+
+
+def _read_bed(source, scene, name: str = "source") -> BedState:
+    """:func:`dem.export.read_snapshot` with errors naming ``name``, then the
+    drawn arrays checked: finite positions, velocities, spins, walls, and radii > 0."""
+    from .scene import Scene
+    if scene is not None and not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a dem.Scene or None, got {type(scene).__name__}")
+    try:
+        bed = read_snapshot(source, scene)
+    except FileNotFoundError as exc:
+        raise ValueError(f"{name}: {exc}") from None
+    except (ValueError, TypeError) as exc:
+        msg = str(exc)
+        raise type(exc)(msg if msg.startswith(name) else f"{name}: {msg}") from None
+    for key, arr in (("pos", bed.positions), ("vel", bed.velocities), ("omega", bed.spins),
+                     ("radius", bed.radii), ("base_offset", bed.base_offset),
+                     ("t", np.asarray(bed.time, float))):
+        if not np.isfinite(arr).all():
+            raise ValueError(f"{name}: {key!r} must hold finite values (nothing to draw for a "
+                             f"NaN or infinite {key})")
+    if bed.n and not (bed.radii > 0).all():
+        i = int(np.flatnonzero(~(bed.radii > 0))[0])
+        raise ValueError(f"{name}: 'radius' must be > 0, got {bed.radii[i]!r} for particle {i}")
+    if bed.walls is not None and not (np.isfinite(bed.walls.a).all()
+                                      and np.isfinite(bed.walls.b).all()):
+        raise ValueError(f"{name}: the walls ('wall_a', 'wall_b') must be finite")
+    if bed.width is not None and not (math.isfinite(bed.width) and bed.width > 0):
+        raise ValueError(f"{name}: 'width' must be a positive number [m], got {bed.width!r}")
+    return bed
+
+
+def _check_cmap(cmap):
+    import matplotlib
+    if cmap is None or isinstance(cmap, matplotlib.colors.Colormap):
+        return cmap
+    if not isinstance(cmap, str) or cmap not in matplotlib.colormaps:
+        raise ValueError(f"cmap must be None, a matplotlib colormap or its name ('viridis', "
+                         f"'coolwarm' ...), got {cmap!r:.60}")
+    return cmap
+
+
+def _check_limits(limits):
+    """``((x0, x1), (y0, y1))`` with finite x0 < x1, y0 < y1, or None."""
+    if limits is None:
+        return None
+    msg = "limits must be ((x0, x1), (y0, y1)) of finite numbers [m] with x0 < x1 and y0 < y1"
+    if isinstance(limits, (str, bytes, dict)):
+        raise TypeError(f"{msg}, got {limits!r:.60}")
+    try:
+        arr = np.asarray(limits)
+    except (ValueError, TypeError):
+        raise TypeError(f"{msg}, got {limits!r:.60}") from None
+    if arr.dtype.kind not in "iuf" or arr.shape != (2, 2):
+        raise TypeError(f"{msg}, got {limits!r:.60}")
+    arr = arr.astype(float)
+    if not (np.isfinite(arr).all() and arr[0, 0] < arr[0, 1] and arr[1, 0] < arr[1, 1]
+            and np.isfinite(arr[:, 1] - arr[:, 0]).all()):
+        raise ValueError(f"{msg}, got {limits!r:.80}")
+    return (float(arr[0, 0]), float(arr[0, 1])), (float(arr[1, 0]), float(arr[1, 1]))
+
+
+def _check_options(*, color_by, arrows, frame, cmap, vmin, vmax, colorbar, arrow_scale, title,
+                   limits, edgecolor, facecolor):
+    """The drawing options of :func:`draw_bed` (and :func:`animate`), checked
+    before anything is read or drawn; returns the normalised values."""
+    if not isinstance(frame, str) or frame not in ("lab", "container"):
+        raise ValueError(f"frame must be 'lab' or 'container', got {frame!r:.60}")
+    color_by = _check_color_by(color_by)
+    check_bool("arrows", arrows)
+    check_bool("colorbar", colorbar)
+    _check_cmap(cmap)
+    vmin = None if vmin is None else check_real("vmin", vmin)
+    vmax = None if vmax is None else check_real("vmax", vmax)
+    if vmin is not None and vmax is not None and vmin > vmax:
+        raise ValueError(f"vmin must be <= vmax, got vmin = {vmin!r}, vmax = {vmax!r}")
+    if arrow_scale is not None:
+        arrow_scale = check_real("arrow_scale", arrow_scale, low=0.0, low_open=True)
+    if not isinstance(title, (bool, np.bool_, str)):
+        raise TypeError(f"title must be True, False or a string, got {title!r:.60}")
+    limits = _check_limits(limits)
+    _check_color("edgecolor", edgecolor)
+    _check_color("facecolor", facecolor)
+    return dict(color_by=color_by, vmin=vmin, vmax=vmax, arrow_scale=arrow_scale,
+                limits=limits, title=bool(title) if not isinstance(title, str) else title)
 
 
 def _lab_walls(bed: BedState, frame: str):
@@ -151,20 +276,38 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
         side in a collection with ``gid == "images"``.
     """
     from matplotlib.collections import EllipseCollection
-    if frame not in ("lab", "container"):
-        raise ValueError(f"frame must be 'lab' or 'container', got {frame!r}")
-    bed = read_snapshot(source, scene)
+    _check_ax(ax)
+    opts = _check_options(color_by=color_by, arrows=arrows, frame=frame, cmap=cmap, vmin=vmin,
+                          vmax=vmax, colorbar=colorbar, arrow_scale=arrow_scale, title=title,
+                          limits=limits, edgecolor=edgecolor, facecolor=facecolor)
+    color_by, vmin, vmax, limits, title = (opts["color_by"], opts["vmin"], opts["vmax"],
+                                           opts["limits"], opts["title"])
+    arrows, colorbar = bool(arrows), bool(colorbar)
+    bed = _read_bed(source, scene)
     vals, clabel, default_cmap = _values(bed, color_by, frame)
+    if vals is not None and vals.size and (vmin is None) != (vmax is None):
+        lo = vmin if vmin is not None else float(vals.min())
+        hi = vmax if vmax is not None else float(vals.max())
+        if lo > hi:
+            raise ValueError(f"{'vmin' if vmin is not None else 'vmax'} = "
+                             f"{vmin if vmin is not None else vmax!r} leaves no colour range: "
+                             f"the values span [{float(vals.min())!r}, {float(vals.max())!r}]; "
+                             "give both vmin <= vmax")
     pos = bed.positions - (bed.base_offset if frame == "container" else 0.0)
     d = 2 * bed.radii
     walls = _lab_walls(bed, frame)
-    arrow_scale = _arrow_scale(bed, arrow_scale) if arrows else None
+    arrow_scale = _arrow_scale(bed, opts["arrow_scale"]) if arrows else None
     if limits is None:
         xlim, ylim = _bed_limits(bed, pos, walls, 0.03)
         if arrows and bed.n:    # room for the arrow tips
+            assert arrow_scale is not None
             tips = pos + bed.velocities * arrow_scale
             xlim = (min(xlim[0], tips[:, 0].min()), max(xlim[1], tips[:, 0].max()))
             ylim = (min(ylim[0], tips[:, 1].min()), max(ylim[1], tips[:, 1].max()))
+        if not all(math.isfinite(x) for x in (*xlim, *ylim, xlim[1] - xlim[0],
+                                                ylim[1] - ylim[0])):
+            raise ValueError(f"{'arrow_scale' if arrows else 'source'}: the drawing spans "
+                             f"x {xlim}, y {ylim} [m], beyond double precision; pass limits")
     else:
         xlim, ylim = limits
     ax = _axes(ax, _figsize_for(xlim, ylim, vals is not None and colorbar))
@@ -174,7 +317,7 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
     cm = cmap or default_cmap
     if vals is not None:
         if isinstance(color_by, str) and color_by == "spin" and vmin is None and vmax is None:
-            s = float(np.abs(vals).max()) or 1.0
+            s = (float(np.abs(vals).max()) if vals.size else 0.0) or 1.0
             vmin, vmax = -s, s
         discs.set_array(vals)
         discs.set_cmap(cm)
@@ -270,10 +413,7 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
 def _arrow_scale(bed: BedState, arrow_scale) -> float:
     """Seconds of travel an arrow stands for: default, the fastest particle's
     arrow is two mean diameters long."""
-    if arrow_scale is not None:
-        if not (isinstance(arrow_scale, (int, float)) and math.isfinite(arrow_scale)
-                and arrow_scale > 0):
-            raise ValueError(f"arrow_scale must be a positive number [s], got {arrow_scale!r}")
+    if arrow_scale is not None:     # checked by _check_options
         return float(arrow_scale)
     v = bed.velocities
     vmax = float(np.hypot(v[:, 0], v[:, 1]).max()) if bed.n else 0.0
@@ -281,6 +421,7 @@ def _arrow_scale(bed: BedState, arrow_scale) -> float:
 
 
 def _snapshot_list(snapshots) -> list:
+    """The frames of :func:`animate`: files of a folder or glob, or the items of a sequence."""
     if isinstance(snapshots, (str, os.PathLike)):
         p = pathlib.Path(snapshots)
         if p.is_dir():
@@ -289,11 +430,44 @@ def _snapshot_list(snapshots) -> list:
             files = [pathlib.Path(x) for x in sorted(glob.glob(str(snapshots)))]
         if not files:
             raise ValueError(f"snapshots: no .npz files found at {snapshots}")
-        return files
-    items = list(snapshots)
-    if not items:
-        raise ValueError("snapshots must not be empty")
+        items: list = files
+    else:
+        if isinstance(snapshots, (dict, BedState, bytes)) or hasattr(snapshots, "walls"):
+            raise TypeError("snapshots must be a folder, a glob pattern or a sequence of "
+                            f"snapshots, got one {type(snapshots).__name__} (draw one bed "
+                            "with draw_bed, or pass [it])")
+        if not isinstance(snapshots, (list, tuple, np.ndarray)):
+            raise TypeError("snapshots must be a folder, a glob pattern or a list of snapshot "
+                            "paths / dicts / BedStates, got "
+                            f"{type(snapshots).__name__}")
+        items = list(snapshots)
+        if not items:
+            raise ValueError("snapshots must not be empty")
+    if len(items) > MAX_FRAMES:
+        raise ValueError(f"snapshots: at most {MAX_FRAMES} frames in one movie, got "
+                         f"{len(items)} (take every k-th snapshot)")
     return items
+
+
+_DRAW_KW = ("cmap", "vmin", "vmax", "arrow_scale", "title", "limits", "edgecolor", "facecolor")
+
+
+def _check_figsize(figsize):
+    msg = f"figsize must be (width, height) in inches, each in (0, {MAX_FIGSIZE:g}], or None"
+    if figsize is None:
+        return None
+    if isinstance(figsize, (str, bytes, dict)):
+        raise TypeError(f"{msg}, got {figsize!r:.60}")
+    try:
+        arr = np.asarray(figsize)
+    except (ValueError, TypeError):
+        raise TypeError(f"{msg}, got {figsize!r:.60}") from None
+    if arr.dtype.kind not in "iuf" or arr.shape != (2,):
+        raise TypeError(f"{msg}, got {figsize!r:.60}")
+    w, h = (float(x) for x in arr)
+    if not all(math.isfinite(x) and 0 < x <= MAX_FIGSIZE for x in (w, h)):
+        raise ValueError(f"{msg}, got {figsize!r:.60}")
+    return w, h
 
 
 def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
@@ -304,40 +478,72 @@ def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
     Parameters
     ----------
     snapshots : folder, glob pattern, or sequence of paths / dicts / BedStates
-        Frames, drawn in time order.
+        Frames, drawn in time order; at most :data:`MAX_FRAMES`.
     path : str or Path
-        ``.gif`` (matplotlib's Pillow writer) or ``.mp4`` (ffmpeg). When the
-        writer is not available (no ffmpeg for ``.mp4``) the frames are
-        written as PNGs into the folder ``<path without suffix>_frames`` and
-        that folder is returned (with a warning).
+        ``.gif`` (matplotlib's Pillow writer) or ``.mp4`` (ffmpeg), in an
+        existing folder. When the writer is not available (no ffmpeg for
+        ``.mp4``) the frames are written as PNGs into the folder
+        ``<path without suffix>_frames`` and that folder is returned (with a
+        warning).
     fps : float
-        Frames per second.
+        Frames per second, in (0, 1000].
     dpi, figsize :
-        Resolution and size in inches (default: the bed's aspect ratio).
+        Resolution in (0, :data:`MAX_MOVIE_DPI`] and size in inches (default:
+        the bed's aspect ratio). One frame holds at most
+        :data:`MAX_FRAME_PIXELS` pixels, a GIF at most :data:`MAX_GIF_PIXELS`
+        over all its frames (the Pillow writer keeps every frame in memory).
     color_by, scene, frame, arrows, **draw_kw :
-        As :func:`draw_bed`; the colour scale and axis limits are fixed over
-        all frames so that the movie does not flicker.
+        As :func:`draw_bed` (``draw_kw``: ``cmap``, ``vmin``, ``vmax``,
+        ``arrow_scale``, ``title``, ``limits``, ``edgecolor``,
+        ``facecolor``); the colour scale and axis limits are fixed over all
+        frames so that the movie does not flicker.
 
     Returns
     -------
     pathlib.Path
         The movie, or the folder of frames.
+
+    Every argument is checked, and every snapshot read once, before the
+    first frame is drawn.
     """
     import matplotlib.pyplot as plt
     from matplotlib import animation
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
-    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not (0 < fps <= 1000):
-        raise ValueError(f"fps must be a number in (0, 1000], got {fps!r}")
+    fps = check_real("fps", fps, low=0.0, high=1000.0, low_open=True)
+    dpi = check_real("dpi", dpi, low=0.0, high=MAX_MOVIE_DPI, low_open=True)
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a file name (str or pathlib.Path) ending in .gif or "
+                        f".mp4, got {type(path).__name__}")
     path = pathlib.Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise ValueError(f"path must end in .gif or .mp4, got {path.name!r}")
-    beds = [read_snapshot(s, scene) for s in _snapshot_list(snapshots)]
-    beds.sort(key=lambda b: b.time)
-    # one colour scale and one view for all frames
+    if not path.parent.is_dir():
+        raise ValueError(f"path: folder {path.parent} does not exist")
+    if path.is_dir():
+        raise ValueError(f"path {path} is a folder; give a file name ending in {suffix}")
+    figsize = _check_figsize(figsize)
+    unknown = sorted(set(draw_kw) - set(_DRAW_KW))
+    if unknown:
+        raise TypeError(f"animate got unexpected keyword argument(s) {', '.join(unknown)}; "
+                        f"the draw_bed options it passes on are {', '.join(_DRAW_KW)}")
+    opts = _check_options(color_by=color_by, arrows=arrows, frame=frame,
+                          cmap=draw_kw.get("cmap"), vmin=draw_kw.get("vmin"),
+                          vmax=draw_kw.get("vmax"), colorbar=True,
+                          arrow_scale=draw_kw.get("arrow_scale"),
+                          title=draw_kw.get("title", True), limits=draw_kw.get("limits"),
+                          edgecolor=draw_kw.get("edgecolor", "none"),
+                          facecolor=draw_kw.get("facecolor", "0.6"))
+    color_by = opts["color_by"]
+    sources = _snapshot_list(snapshots)
+    # one pass over the snapshots: checked, their times, one colour scale and one view
+    # for all frames (the beds are read again when drawn: only one is held at a time)
+    times = []
     lims, lo, hi = None, math.inf, -math.inf
-    for b in beds:
+    for i, src in enumerate(sources):
+        b = _read_bed(src, scene, f"snapshots[{i}]")
+        times.append(b.time)
         pos = b.positions - (b.base_offset if frame == "container" else 0.0)
         xl, yl = _bed_limits(b, pos, _lab_walls(b, frame), 0.03)
         lims = (xl, yl) if lims is None else ((min(lims[0][0], xl[0]), max(lims[0][1], xl[1])),
@@ -345,28 +551,49 @@ def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
         vals = _values(b, color_by, frame)[0]
         if vals is not None and vals.size:
             lo, hi = min(lo, float(vals.min())), max(hi, float(vals.max()))
+    order = sorted(range(len(sources)), key=lambda k: times[k])
     if isinstance(color_by, str) and color_by == "spin" and np.isfinite(lo):
         s = max(abs(lo), abs(hi)) or 1.0
         lo, hi = -s, s
-    vmin = draw_kw.pop("vmin", lo if np.isfinite(lo) else None)
-    vmax = draw_kw.pop("vmax", hi if np.isfinite(hi) else None)
-    lims = draw_kw.pop("limits", lims)
+    draw_kw = dict(draw_kw)
+    vmin = opts["vmin"] if "vmin" in draw_kw else (lo if np.isfinite(lo) else None)
+    vmax = opts["vmax"] if "vmax" in draw_kw else (hi if np.isfinite(hi) else None)
+    for k in ("vmin", "vmax", "limits"):
+        draw_kw.pop(k, None)
+    if vmin is not None and vmax is not None and vmin > vmax:
+        raise ValueError(f"vmin = {vmin!r} and vmax = {vmax!r} leave no colour range (the "
+                         f"values span [{lo!r}, {hi!r}])")
+    if opts["limits"] is not None:
+        lims = opts["limits"]
+    assert lims is not None
+    if not all(math.isfinite(x) for x in (*lims[0], *lims[1], lims[0][1] - lims[0][0],
+                                            lims[1][1] - lims[1][0])):
+        raise ValueError(f"snapshots: the beds span x {lims[0]}, y {lims[1]} [m], beyond "
+                         "double precision; pass limits")
     if figsize is None:
         figsize = _figsize_for(*lims, color_by is not None)  # type: ignore[call-arg]
+    pixels = (figsize[0] * dpi) * (figsize[1] * dpi)
+    if pixels > MAX_FRAME_PIXELS:
+        raise ValueError(f"dpi = {dpi:g} and figsize = {figsize} give {pixels:.3g} pixels a "
+                         f"frame; at most {MAX_FRAME_PIXELS:.3g} (lower dpi or figsize)")
+    if suffix == ".gif" and pixels * len(sources) > MAX_GIF_PIXELS:
+        raise ValueError(f"snapshots: {len(sources)} frames of {pixels:.3g} pixels "
+                         f"(dpi = {dpi:g}) exceed the {MAX_GIF_PIXELS:.3g} pixels a GIF may hold "
+                         "in memory; lower dpi, take fewer snapshots or write .mp4")
     fig, ax = plt.subplots(figsize=figsize, layout="constrained")
     if color_by is not None and vmin is not None:
-        label, cmap = COLOR_BY.get(color_by, ("value", "viridis")) if isinstance(color_by, str) \
-            else ("value", "viridis")
+        label, cmap = COLOR_BY[color_by] if isinstance(color_by, str) else ("value", "viridis")
         sm = ScalarMappable(Normalize(vmin, vmax), draw_kw.get("cmap") or cmap)
         cbar = (sm, label)
 
     else:
         cbar = None
 
-    def draw(b):
+    def draw(k):
         ax.clear()
-        draw_bed(b, ax, color_by=color_by, frame=frame, arrows=arrows, vmin=vmin, vmax=vmax,
-                 colorbar=False, limits=lims, **draw_kw)
+        draw_bed(_read_bed(sources[k], scene, f"snapshots[{k}]"), ax, color_by=color_by,
+                 frame=frame, arrows=arrows, vmin=vmin, vmax=vmax, colorbar=False,
+                 limits=lims, **draw_kw)
 
     if cbar is not None:
         _colorbar(ax, *cbar)
@@ -381,15 +608,15 @@ def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
             folder = path.with_name(path.stem + "_frames")
             folder.mkdir(parents=True, exist_ok=True)
             warnings.warn(f"no {'ffmpeg' if suffix == '.mp4' else 'pillow'} movie writer: "
-                          f"wrote {len(beds)} PNG frames into {folder}", RuntimeWarning,
+                          f"wrote {len(sources)} PNG frames into {folder}", RuntimeWarning,
                           stacklevel=2)
-            for i, b in enumerate(beds):
-                draw(b)
+            for i, k in enumerate(order):
+                draw(k)
                 save_figure(fig, folder / f"frame_{i:05d}.png", dpi=dpi, bbox_inches=None)
             return folder
         with writer.saving(fig, str(path), dpi):
-            for b in beds:
-                draw(b)
+            for k in order:
+                draw(k)
                 writer.grab_frame()
         return path
     finally:
@@ -429,29 +656,54 @@ def plot_probes(probes, ax=None, *, weight: float | None = None, frequency: floa
         with ``gid == "flight"``.
     """
     from .measure import detect_flights
-    if hasattr(probes, "probes"):
+    from .simulation import Simulation
+    if hasattr(probes, "probes") and not isinstance(probes, pd.DataFrame):
         probes = probes.probes
-    need = {"time", "cycle", "floor_normal", "com_height"}
-    if not isinstance(probes, pd.DataFrame) or not need <= set(probes.columns):
+    need = ("time", "cycle", "floor_normal", "com_height")
+    if not isinstance(probes, pd.DataFrame) or not set(need) <= set(probes.columns):
         raise ValueError(f"probes must be a DataFrame with columns {sorted(need)} "
                          "(dem.RunResult.probes)")
     if len(probes) < 2:
         raise ValueError(f"probes must have at least 2 rows, got {len(probes)}")
+    for c in need:
+        if probes[c].dtype.kind not in "iuf":
+            raise ValueError(f"probes: column {c} must hold numbers, got dtype {probes[c].dtype}")
+        if not np.isfinite(probes[c].to_numpy(float)).all():
+            raise ValueError(f"probes: column {c} must hold finite values")
     t = probes["time"].to_numpy(float)
     cyc = probes["cycle"].to_numpy(float)
     force = probes["floor_normal"].to_numpy(float)
+    if not (np.diff(t) > 0).all():
+        raise ValueError("probes: column time must be strictly increasing")
+    _check_probe_axes(ax)
+    if sim is not None and not isinstance(sim, Simulation):
+        raise TypeError(f"sim must be a dem.Simulation or None, got {type(sim).__name__}")
+    if weight is not None:
+        weight = check_real("weight", weight, low=0.0, low_open=True)
+    if frequency is not None:
+        frequency = check_real("frequency", frequency, low=0.0, low_open=True)
+    threshold = check_real("threshold", threshold, low=0.0, high=1.0, low_open=True,
+                           high_open=True)
+    min_flight = check_real("min_flight", min_flight, low=0.0)
+    check_bool("shade", shade)
+    given = "frequency" if frequency is not None else "sim"
     if sim is not None:
         weight = weight if weight is not None else float(np.sum(sim.masses) * sim.scene.gravity)
-        frequency = frequency if frequency is not None else sim.scene.frequency
+        frequency = frequency if frequency is not None else float(sim.scene.frequency)
+    own = float(cyc[-1] / t[-1]) if t[-1] > 0 else None     # the probes' cycle = time * f
     if frequency is None:
-        frequency = float(cyc[-1] / t[-1]) if t[-1] > 0 else None
-        if not frequency:
+        frequency = own
+        if not frequency or not (math.isfinite(frequency) and frequency > 0):
             raise ValueError("frequency must be given (the probes do not fix it)")
+    elif own is not None and abs(frequency - own) > 1e-6 * abs(own):
+        raise ValueError(f"{given}: frequency {frequency!r} Hz disagrees with the probes' "
+                         f"cycle / time = {own!r} Hz")
     if weight is None:
         whole = cyc <= math.floor(cyc[-1] + 1e-9)
-        weight = float(np.mean(force[whole]))
+        weight = float(np.mean(force[whole])) if whole.any() else math.nan
         if not weight > 0:
-            raise ValueError("weight must be given: the mean floor force is not positive")
+            raise ValueError("weight must be given: the mean floor force over whole cycles "
+                             "is not positive (or the record is shorter than one cycle)")
     if not (np.isfinite(weight) and weight > 0):
         raise ValueError(f"weight must be a positive number [N], got {weight!r}")
     flights = detect_flights(t, force, weight, frequency, threshold, min_flight)
@@ -461,7 +713,7 @@ def plot_probes(probes, ax=None, *, weight: float | None = None, frequency: floa
         fa, ha = axes
         shaded = [fa, ha]
     elif isinstance(ax, (list, tuple, np.ndarray)):
-        fa, ha = list(np.ravel(ax))[:2]
+        fa, ha = list(np.ravel(np.asarray(ax, dtype=object)))
         shaded = [fa, ha]
     else:
         fa = ax
@@ -485,6 +737,19 @@ def plot_probes(probes, ax=None, *, weight: float | None = None, frequency: floa
         handles = (handles[0] + h2[0], handles[1] + h2[1])
     fa.legend(*handles, loc="upper right", fontsize=7)
     return [fa, ha]
+
+
+def _check_probe_axes(ax):
+    """None, one Axes, or a pair of Axes (force, height)."""
+    if ax is None or not isinstance(ax, (list, tuple, np.ndarray)):
+        _check_ax(ax)
+        return
+    items = list(np.ravel(np.asarray(ax, dtype=object)))
+    if len(items) != 2:
+        raise ValueError(f"ax must be None, one Axes or a pair of Axes (force, height), got "
+                         f"{len(items)} items")
+    for a in items:
+        _check_ax(a, optional=False)
 
 
 # ---------------------------------------------------------------- compare
@@ -523,12 +788,58 @@ def plot_comparison(table, ax=None, *, thresholds="auto", map_diagram: pd.DataFr
     if not {"gamma", "dem_flight_1", "map_flight_1"} <= set(s.columns):
         raise ValueError("table must have columns gamma, dem_flight_1 and map_flight_1 "
                          "(the output of dem.compare)")
+    if s.empty:
+        raise ValueError("table is empty: nothing to draw")
+    for c in ["gamma"] + [f"{w}_{k}" for w in ("dem_flight", "map_flight", "dem_seed_std")
+                          for k in (1, 2)]:
+        if c not in s:
+            continue
+        if s[c].dtype.kind not in "iuf":
+            raise ValueError(f"table: column {c} must hold numbers, got dtype {s[c].dtype}")
+        x = s[c].to_numpy(float)
+        if c == "gamma" and not (np.isfinite(x) & (x >= 0) & (x <= GAMMA_MAX)).all():
+            raise ValueError(f"table: column gamma must hold finite values in "
+                             f"[0, {GAMMA_MAX:g}]")
+        if np.isinf(x).any() or (x < 0).any():
+            raise ValueError(f"table: column {c} must hold values >= 0 (NaN where none), "
+                             f"got {x[np.isinf(x) | (x < 0)][0]!r}")
+    flights = getattr(table, "flights", None)
+    if isinstance(flights, pd.DataFrame) and {"gamma", "flight_time"} <= set(flights.columns):
+        for c in ("gamma", "flight_time"):
+            if flights[c].dtype.kind not in "iuf" or np.isinf(flights[c].to_numpy(float)).any():
+                raise ValueError(f"table.flights: column {c} must hold finite numbers")
+    else:
+        flights = None
+    _check_ax(ax)
+    if thresholds is not None:
+        if isinstance(thresholds, str):
+            if thresholds != "auto":
+                raise ValueError(f"thresholds must be 'auto', a dict {{name: gamma}} or None, "
+                                 f"got {thresholds!r}")
+        else:
+            thresholds = _check_marks("thresholds", thresholds)
+    if map_diagram is not None:
+        _check_frame("map_diagram", map_diagram, ("gamma", "value"),
+                     "bounceball.bifurcation_diagram")
+    if restitution is None and isinstance(thresholds, str):
+        if "restitution" in s:
+            restitution, where = s["restitution"].iloc[0], "table: column restitution"
+        else:
+            restitution = getattr(table, "restitution", None)
+            where = "table.restitution"
+            if restitution is None:
+                restitution, where = s.attrs.get("restitution", 0.0), "table.attrs['restitution']"
+        try:
+            restitution = check_restitution(restitution)
+        except ValueError as exc:
+            raise ValueError(f"{where}: {exc}") from None
+    elif restitution is not None:
+        restitution = check_restitution(restitution)
     ax = _axes(ax, (7.0, 4.0))
     if map_diagram is not None:
         ax.plot(map_diagram["gamma"], map_diagram["value"], ",", color="0.6", rasterized=True)
         ax.plot([], [], ".", color="0.6", ms=4, label="map, every flight")
-    flights = getattr(table, "flights", None)
-    if isinstance(flights, pd.DataFrame) and {"gamma", "flight_time"} <= set(flights.columns):
+    if flights is not None:
         ax.plot(flights["gamma"], flights["flight_time"], ".", ms=2, color="C2", alpha=0.4,
                 label="DEM, every flight")
     g = s["gamma"].to_numpy(float)
@@ -551,16 +862,11 @@ def plot_comparison(table, ax=None, *, thresholds="auto", map_diagram: pd.DataFr
         ax.set_xlim(g.min() - pad, g.max() + pad)
     if thresholds is not None:
         if isinstance(thresholds, str):
-            e = restitution
-            if e is None:
-                if "restitution" in s:
-                    e = float(s["restitution"].iloc[0])
-                else:
-                    e = float(getattr(table, "restitution", s.attrs.get("restitution", 0.0)))
+            assert restitution is not None      # set above for "auto"
             lo, hi = ax.get_xlim()
-            marks = threshold_marks(e, hi, lo)
+            marks = threshold_marks(restitution, min(hi, GAMMA_MAX), min(max(lo, 0.0), hi))
         else:
-            marks = dict(thresholds)
+            marks = thresholds
         mark_thresholds(ax, marks, legend_kw={"loc": "upper left"})
     ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=7, frameon=False,
               borderaxespad=0.0)
