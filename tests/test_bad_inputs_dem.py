@@ -11,26 +11,42 @@ callable taking keyword arguments and the valid ones) and its rows to
 start processes set ``isolate=True`` (run in a child process with a time
 limit, so a crash or hang is caught and reported) and, if heavy,
 ``slow=True``. Run ``pytest tests/test_bad_inputs_dem.py -q`` to see its size.
+
+The ``dem.plot`` entry points (``plot.*``) are wrapped by :func:`drawn`: the
+call runs on the Agg backend, the figure is rendered (so errors matplotlib
+raises only at draw time count), and the result is a flat summary of what was
+drawn (disc offsets and colour values, line points, axis limits, the written
+file), so "must work" means "drew something finite". A value that must be
+built just before the call (a fresh Axes, a scratch file) is a :class:`Make`;
+a row may set several arguments at once (``param="vmin,vmax"``, a tuple value).
 """
 from __future__ import annotations
 
+import atexit
 import dataclasses
 import math
 import multiprocessing as mp
 import numbers
 import os
+import pathlib
+import shutil
 import sys
+import tempfile
 from dataclasses import dataclass
 from typing import Any, Callable
 
-import numpy as np
-import pandas as pd
-import pytest
+import matplotlib
 
-import dem
-from dem import measure
-from dem.compare import run_kinds, summarize
-from dem.sweep import point_key
+matplotlib.use("Agg")
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+
+import dem  # noqa: E402
+from dem import measure  # noqa: E402
+from dem import plot as dplot  # noqa: E402
+from dem.compare import run_kinds, summarize  # noqa: E402
+from dem.sweep import point_key  # noqa: E402
 
 NAN, INF = float("nan"), float("inf")
 HUGE = 1e300
@@ -66,6 +82,263 @@ def _runs():
 
 def _point(x):
     return {"y": 2 * x}
+
+
+# ---------------------------------------------------------------- dem.plot fixtures
+@dataclass(frozen=True)
+class Make:
+    """A value built just before the call (in the child process for isolated rows)."""
+    factory: Callable
+
+    def __repr__(self):
+        return f"Make({getattr(self.factory, '__name__', self.factory)})"
+
+
+_CACHE: dict = {}
+
+
+def _scratch_dir() -> pathlib.Path:
+    if "scratch" not in _CACHE:
+        d = pathlib.Path(tempfile.mkdtemp(prefix="dem_bad_plot_"))
+        atexit.register(shutil.rmtree, d, True)
+        _CACHE["scratch"] = d
+    return _CACHE["scratch"]
+
+
+def scratch(name):
+    """A fresh path ``name`` in this process's scratch folder."""
+    def make():
+        _CACHE["n"] = _CACHE.get("n", 0) + 1
+        return _scratch_dir() / f"{_CACHE['n']}_{name}"
+    make.__name__ = f"scratch({name})"
+    return make
+
+
+def _snap(n=20, seed=0):
+    """A snapshot dict of ``n`` discs 1 mm across in a 10 mm wide container."""
+    rng = np.random.default_rng(seed)
+    pos = np.column_stack([rng.uniform(0.001, 0.009, n), rng.uniform(0.001, 0.006, n)])
+    return {"t": 0.01 * seed, "pos": pos, "vel": rng.normal(0, 0.1, (n, 2)),
+            "omega": rng.normal(0, 40, n), "radius": np.full(n, 5e-4),
+            "mass": np.full(n, 1.3e-6), "floor_y": 0.0}
+
+
+def _snap_with(**changes):
+    def make():
+        return {**_snap(), **changes}
+    make.__name__ = "snapshot with " + ", ".join(changes)
+    return make
+
+
+def _snap_nan(key):
+    s = _snap()
+    s[key] = np.where(np.arange(s[key].size).reshape(s[key].shape) == 3, NAN, s[key])
+    return s
+
+
+def _empty_snap():
+    return {k: (v[:0] if isinstance(v, np.ndarray) else v) for k, v in _snap().items()}
+
+
+def _bed_state():
+    return dem.export.read_snapshot(_snap())
+
+
+def _sim():
+    """One 20-disc Simulation per process (not run; settle_time = 0)."""
+    if "sim" not in _CACHE:
+        sc = dem.Scene.preset("table_4_1", n_particles=20, width=10e-3, settle_time=0.0)
+        _CACHE["sim"] = dem.Simulation(sc, threads=1)
+    return _CACHE["sim"]
+
+
+def _npz_file():
+    path = scratch("snap.npz")()
+    np.savez(path, **_snap())
+    return path
+
+
+def _npz_folder():
+    folder = scratch("snaps")()
+    folder.mkdir()
+    for i in range(2):
+        np.savez(folder / f"snapshot_{i:08d}.npz", **_snap(seed=i))
+    return folder
+
+
+def _npz_glob():
+    return str(_npz_folder() / "snapshot_*.npz")
+
+
+def _folder_named_gif():
+    folder = scratch("movie.gif")()
+    folder.mkdir()
+    return folder
+
+
+def new_axes():
+    import matplotlib.pyplot as plt
+    return plt.subplots(figsize=(2, 1.5))[1]
+
+
+def new_figure():
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(1, 1))
+    ax.plot([0, 1], [0, 1])
+    return fig
+
+
+def axes_pair():
+    import matplotlib.pyplot as plt
+    return plt.subplots(2, 1, figsize=(2, 2))[1]
+
+
+def axes_list(k):
+    def make():
+        return [new_axes() for _ in range(k)]
+    make.__name__ = f"{k} Axes"
+    return make
+
+
+def colormap():
+    return matplotlib.colormaps["magma"]
+
+
+F_DRIVE = 20.0   # the table_4_1 preset's drive frequency [Hz] (the probes and _sim agree)
+
+
+def _plot_probes(cycles=4, samples=50):
+    """A bed that rests from phase 0 to 0.3 T and flies until 0.9 T (weight 1 N)."""
+    t = np.arange(1, cycles * samples + 1) / (samples * F_DRIVE)
+    ph = (t * F_DRIVE) % 1.0
+    force = np.where((ph >= 0.3) & (ph < 0.9), 0.0, 1.0)
+    return pd.DataFrame({"time": t, "cycle": t * F_DRIVE, "floor_normal": force,
+                         "com_height": 1e-3 + 1e-3 * (force == 0)})
+
+
+def _probes_with(column, values):
+    def make():
+        p = _plot_probes()
+        p[column] = values(p[column].to_numpy()) if callable(values) else values
+        return p
+    make.__name__ = f"probes with {column} changed"
+    return make
+
+
+def _comparison(**changes):
+    """A table like dem.compare's summary (NaN: no second flight)."""
+    def make():
+        t = pd.DataFrame({"gamma": [2.0, 3.0, 4.2], "dem_flight_1": [0.68, 0.78, 0.65],
+                          "dem_flight_2": [NAN, NAN, 1.0], "dem_seed_std_1": [0.01, 0.02, NAN],
+                          "dem_seed_std_2": [NAN, NAN, NAN], "map_flight_1": [0.741, 0.95, 0.742],
+                          "map_flight_2": [NAN, NAN, 1.167]})
+        for k, v in changes.items():
+            if v is None:
+                t = t.drop(columns=k)
+            else:
+                t[k] = v
+        return t
+    make.__name__ = "comparison " + (", ".join(f"{k}={v!r:.20}" for k, v in changes.items())
+                                     or "table")
+    return make
+
+
+@dataclass
+class _Result:          # what dem.compare returns, as far as plot_comparison reads it
+    summary: Any
+    flights: Any = None
+    restitution: Any = None
+
+
+def _result(flights=None, restitution=None, summary=None):
+    def make():
+        fl = flights() if callable(flights) else flights
+        return _Result(_comparison()() if summary is None else summary, fl, restitution)
+    make.__name__ = f"result(flights={flights is not None}, restitution={restitution!r})"
+    return make
+
+
+def _flights():
+    return pd.DataFrame({"gamma": [2.0, 2.0, 3.0], "flight_time": [0.67, 0.69, 0.78]})
+
+
+def _diagram(**changes):
+    def make():
+        d = pd.DataFrame({"gamma": [2.0, 2.5, 3.0], "value": [0.74, 0.85, 0.95]})
+        for k, v in changes.items():
+            d = d.drop(columns=k) if v is None else d.assign(**{k: v})
+        return d
+    make.__name__ = "diagram " + ", ".join(changes)
+    return make
+
+
+def _drawn_summary(out) -> dict:
+    """What a plot call drew, flat (for the finiteness check): per Axes its limits,
+    the offsets / sizes / colour values of its collections, the finite points of
+    its lines (NaN in a line is a gap: no second flight), its flight spans; for a
+    written file its name and size."""
+    from matplotlib.axes import Axes
+    if isinstance(out, pathlib.Path):
+        files = sorted(out.glob("*.png")) if out.is_dir() else [out]
+        return {"path": out.name, "files": len(files),
+                "bytes": sum(f.stat().st_size for f in files)}
+    axes = list(out) if isinstance(out, (list, tuple)) else [out]
+    assert all(isinstance(a, Axes) for a in axes), f"returned {type(out).__name__}, not Axes"
+    axes[0].figure.canvas.draw()          # errors at draw time count
+    got: dict = {"n_axes": len(axes)}
+    for i, a in enumerate(axes):
+        got[f"{i}.xlim"] = np.array(a.get_xlim())
+        got[f"{i}.ylim"] = np.array(a.get_ylim())
+        got[f"{i}.title"] = a.get_title()
+        for k, c in enumerate(a.collections):
+            name = c.get_gid() or f"collection{k}"
+            got[f"{i}.{name}.offsets"] = np.asarray(c.get_offsets(), float)
+            if hasattr(c, "get_widths"):
+                got[f"{i}.{name}.widths"] = np.asarray(c.get_widths(), float)
+            if c.get_array() is not None:
+                got[f"{i}.{name}.values"] = np.asarray(c.get_array(), float)
+        pts = []
+        for ln in a.get_lines():
+            xy = np.column_stack([np.asarray(ln.get_xdata(), float),
+                                  np.asarray(ln.get_ydata(), float)])
+            pts.append(xy[~np.isnan(xy).any(axis=1)])
+        got[f"{i}.lines"] = pts
+        got[f"{i}.line_gids"] = [str(ln.get_gid()) for ln in a.get_lines()]
+        got[f"{i}.flights"] = sum(p.get_gid() == "flight" for p in a.patches)
+    return got
+
+
+def drawn(func):
+    """``func`` on the Agg backend; returns :func:`_drawn_summary` of its result."""
+    def call(**kwargs):
+        import matplotlib.pyplot as plt
+        try:
+            return _drawn_summary(func(**kwargs))
+        finally:
+            plt.close("all")
+    call.__name__ = getattr(func, "__name__", "drawn")
+    return call
+
+
+def _discs(n, values=True):
+    """A check: ``n`` discs drawn (with colour values when ``values``), finite limits."""
+    def check(got):
+        off = got.get("0.discs.offsets")
+        ok = off is not None and off.shape == (n, 2) and got["0.discs.widths"].shape == (n,)
+        return ok and (("0.discs.values" in got) == values)
+    return check
+
+
+def _written(frames=None):
+    def check(got):
+        return got["bytes"] > 0 and (frames is None or got["files"] == frames)
+    return check
+
+
+def _flight_spans(k, axes=(0, 1)):
+    def check(got):
+        return all(got[f"{i}.flights"] == k for i in axes)
+    return check
 
 
 @dataclass(frozen=True)
@@ -133,6 +406,18 @@ ENTRIES: dict[str, Entry] = {
     "Simulation.resume": Entry(dem.Simulation.resume,
                                lambda: {"path": "/nonexistent_dir_xyz/ck.npz",
                                         "scene": _small_scene()}),
+    # dem.plot: each call on the Agg backend, rendered, summarised (see drawn)
+    "plot.draw_bed": Entry(drawn(dplot.draw_bed), lambda: {"source": _snap()}),
+    "plot.animate": Entry(drawn(dplot.animate),
+                          lambda: {"snapshots": [_snap(seed=0), _snap(seed=1)],
+                                   "path": Make(scratch("movie.gif")), "fps": 5.0, "dpi": 20.0}),
+    "plot.plot_probes": Entry(drawn(dplot.plot_probes),
+                              lambda: {"probes": _plot_probes(), "weight": 1.0}),
+    "plot.plot_comparison": Entry(drawn(dplot.plot_comparison),
+                                  lambda: {"table": _comparison()()}),
+    "plot.save_figure": Entry(drawn(dplot.save_figure),
+                              lambda: {"fig": Make(new_figure), "path": Make(scratch("f.png")),
+                                       "dpi": 20.0}),
 }
 
 
@@ -415,6 +700,222 @@ CASES: list[Case] = _scene_cases() + [
       ("/nonexistent_dir_xyz/ck.npz", os.path.abspath(__file__))],
     bad("Simulation.resume", "samples_per_cycle", 0, names="checkpoint"),
 ]
+
+
+def _plot_cases() -> list[Case]:
+    """Rows of the dem.plot entry points."""
+    D, A, P, C, S = ("plot.draw_bed", "plot.animate", "plot.plot_probes", "plot.plot_comparison",
+                     "plot.save_figure")
+    axes_bad = ("ax", 1, Make(new_figure))
+    colours_bad = ("colour", 5, NAN, (2.0, 0.0, 0.0), (0.1, 0.2))
+    many = [_snap()] * (dplot.MAX_FRAMES + 1)       # one dict, MAX_FRAMES + 1 times
+    out = [
+        # ---- draw_bed: the source and what it holds
+        *[bad(D, "source", v) for v in (None, 5, [1.0, 2.0], "/nonexistent_dir_xyz/s.npz",
+                                       os.path.abspath(__file__), {})],
+        *[bad(D, "source", Make(f)) for f in (
+            _snap_with(pos=np.zeros((20, 3))), _snap_with(vel=np.zeros((3, 2))),
+            _snap_with(pos=np.full((20, 2), "a")), _snap_with(radius=np.zeros(20)),
+            _snap_with(radius=np.full(20, -5e-4)), _snap_with(width=-1.0),
+            _snap_with(pos=np.full((20, 2), 1e308)),
+            _snap_with(wall_a=[[0.0, NAN]], wall_b=[[1.0, 0.0]], wall_kind=[0],
+                       wall_names=["floor"]))],
+        *[bad(D, "source", Make(lambda k=k: _snap_nan(k)), label=f"NaN in {k}")
+          for k in ("pos", "vel", "omega", "radius")],
+        bad(D, "source", Make(_snap_with(t=INF)), label="t = inf"),
+        good(D, "source", Make(_bed_state), _discs(20)),
+        good(D, "source", Make(_npz_file), _discs(20)),
+        good(D, "source", Make(_sim), _discs(20)),
+        good(D, "source", Make(_empty_snap), _discs(0), label="no particles"),
+        good(D, "source,color_by,arrows", (Make(_empty_snap), "spin", True), _discs(0),
+             label="no particles, spin, arrows"),
+        good(D, "source", Make(_snap_with(pos=_snap()["pos"] * 1e200)), _discs(20),
+             label="positions 1e200 m"),
+        # ---- draw_bed: options
+        *[bad(D, "ax", v) for v in axes_bad],
+        good(D, "ax", Make(new_axes), _discs(20)),
+        *[bad(D, "color_by", v) for v in ("temperature", "", b"speed", 5, True, {"a": 1},
+                                         ["a"] * 20, np.arange(4.0), np.full(20, NAN),
+                                         np.where(np.arange(20) == 5, INF, 1.0),
+                                         np.ones((20, 1)), [[1.0], [2.0, 3.0]])],
+        *[good(D, "color_by", v, _discs(20)) for v in ("speed", "height", "spin",
+                                                      np.str_("height"), list(np.linspace(0, 1, 20)),
+                                                      np.arange(20, dtype=np.int64),
+                                                      np.arange(20, dtype=np.float32))],
+        good(D, "color_by", None, _discs(20, values=False)),
+        *[bad(D, "arrows", v) for v in ("yes", 1, None)],
+        good(D, "arrows", np.bool_(True), _discs(20)),
+        *[bad(D, "scene", v) for v in ("table_4_1", 5, {"width": 0.01})],
+        good(D, "scene", dem.Scene(n_particles=20, width=0.01), _discs(20)),
+        *[bad(D, "frame", v) for v in ("body", None, 5, ["lab"], np.array(["lab", "lab"]))],
+        good(D, "frame", "container", _discs(20)),
+        *[bad(D, "cmap", v) for v in ("colour", 5, ["r"])],
+        good(D, "cmap", "magma", _discs(20)), good(D, "cmap", Make(colormap), _discs(20)),
+        *[bad(D, p, v) for p in ("vmin", "vmax") for v in (NAN, INF, "0", True, [0.0])],
+        bad(D, "vmin,vmax", (2.0, 1.0), names="vmin", label="vmin > vmax"),
+        bad(D, "vmin", 1e300, label="vmin above every value"),
+        bad(D, "vmax", -1e300, label="vmax below every value"),
+        good(D, "vmin,vmax", (np.float32(0.0), np.int64(1)), _discs(20), label="numpy limits"),
+        good(D, "vmin", 0.0, _discs(20)),
+        *[bad(D, "colorbar", v) for v in ("yes", None)],
+        good(D, "colorbar", False, _discs(20)),
+        *[bad(D, "arrow_scale", v) for v in (0.0, -1.0, NAN, INF, "0.01", True, [0.01])],
+        good(D, "arrows,arrow_scale", (True, np.float32(0.01)), _discs(20), label="float32 scale"),
+        good(D, "arrows,arrow_scale", (True, 1e300), _discs(20), label="arrows 1e300 s long"),
+        bad(D, "arrows,arrow_scale,source",
+            (True, 1e10, Make(_snap_with(vel=np.full((20, 2), 1e300)))), names="arrow_scale",
+            label="arrow tips beyond double precision"),
+        *[bad(D, "title", v) for v in (5, None, ["t"], NAN)],
+        good(D, "title", "a bed", lambda g: g["0.title"] == "a bed"),
+        good(D, "title", False, lambda g: g["0.title"] == ""),
+        *[bad(D, "limits", v) for v in ((0.0, 1.0), ((0.0, 1.0),), ((0.0, NAN), (0.0, 1.0)),
+                                       ((1.0, 0.0), (0.0, 1.0)), ((0.0, 1.0), (2.0, 2.0)),
+                                       ((0.0, INF), (0.0, 1.0)), "abc", 5,
+                                       ((-1e308, 1e308), (0.0, 1.0)),
+                                       (("a", "b"), ("c", "d")), ((0, 1), (0, 1, 2)))],
+        good(D, "limits", ((0.0, 0.01), (0.0, 0.01)),
+             lambda g: np.allclose(g["0.xlim"], (0.0, 0.01))),
+        good(D, "limits", np.array([[0, 1e300], [0, 1e300]]),
+             lambda g: g["0.xlim"][1] == 1e300, label="limits 1e300 m"),
+        *[bad(D, p, v) for p in ("edgecolor", "facecolor") for v in colours_bad],
+        good(D, "edgecolor", "k", _discs(20)),
+        good(D, "color_by,facecolor", (None, (0.1, 0.2, 0.3)), _discs(20, values=False),
+             label="one facecolor"),
+        bad(D, "colour", "red"),
+        # ---- animate: the frames
+        *[bad(A, "snapshots", v) for v in (None, 5, [], (), "/nonexistent_dir_xyz/*.npz",
+                                          "/nonexistent_dir_xyz", b"snaps", [5], [None], [{}],
+                                          ["/nonexistent_dir_xyz/s.npz"])],
+        *[bad(A, "snapshots", Make(f)) for f in (_snap, _bed_state, _sim)],
+        bad(A, "snapshots", Make(lambda: [_snap(), _snap_nan("pos")]), label="NaN in frame 1"),
+        bad(A, "snapshots", many, isolate=True, timeout=60.0, label="MAX_FRAMES + 1 frames"),
+        bad(A, "snapshots,dpi", ([_snap()] * 60, 1000.0), names="snapshots", isolate=True,
+            timeout=60.0, label="60 GIF frames at 1000 dpi"),
+        good(A, "snapshots", Make(_npz_folder), _written()),
+        good(A, "snapshots", Make(_npz_glob), _written()),
+        good(A, "snapshots", Make(lambda: (_bed_state(), _snap(seed=3))), _written(),
+             label="tuple of a BedState and a dict"),
+        good(A, "snapshots", Make(lambda: np.array([_snap(), _snap(seed=1)], dtype=object)),
+             _written(), label="object array of dicts"),
+        # ---- animate: the file and its size
+        *[bad(A, "path", v) for v in (5, None, ["m.gif"], "m.avi", "m", "m.png",
+                                     "/nonexistent_dir_xyz/m.gif")],
+        bad(A, "path", Make(_folder_named_gif), label="a folder named movie.gif"),
+        good(A, "path", Make(lambda: str(scratch("movie.GIF")())), _written(),
+             label="str path, upper-case suffix"),
+        *[bad(A, "fps", v) for v in (0.0, -1.0, NAN, INF, 1001.0, 1e300, True, "10", None)],
+        good(A, "fps", np.float32(5.0), _written()), good(A, "fps", np.int64(5), _written()),
+        *[bad(A, "dpi", v) for v in (0.0, -1.0, NAN, INF, 1001.0, True, "100", None)],
+        bad(A, "dpi", 1e300, isolate=True, timeout=60.0),
+        bad(A, "dpi,figsize", (1000.0, (100.0, 100.0)), names="dpi", label="1e10 pixels a frame"),
+        good(A, "dpi", np.float64(10.0), _written()),
+        *[bad(A, "figsize", v) for v in ((0.0, 1.0), (NAN, 1.0), (1e300, 1.0), (101.0, 1.0),
+                                        "big", (1.0,), 5, ((1.0, 2.0), (3.0, 4.0)), ("a", "b"))],
+        good(A, "figsize", (2.0, 1.5), _written()),
+        good(A, "figsize", np.array([2, 1]), _written()),
+        # ---- animate: the drawing options, checked before the first frame
+        *[bad(A, "color_by", v) for v in ("temperature", np.full(20, NAN), [1.0, 2.0, 3.0], True)],
+        good(A, "color_by", None, _written()), good(A, "color_by", "spin", _written()),
+        good(A, "color_by", np.arange(20.0), _written()),
+        *[bad(A, "frame", v) for v in ("body", None)], good(A, "frame", "container", _written()),
+        *[bad(A, "arrows", v) for v in ("yes", 1)], good(A, "arrows", True, _written()),
+        *[bad(A, "scene", v) for v in ("table_4_1", 5)],
+        good(A, "scene", dem.Scene(n_particles=20, width=0.01), _written()),
+        bad(A, "colour", "red"), bad(A, "ax", Make(new_axes)), bad(A, "colorbar", False),
+        bad(A, "source", _snap()),
+        *[bad(A, "cmap", v) for v in ("colour", 5)], good(A, "cmap", "magma", _written()),
+        *[bad(A, "vmin", v) for v in (NAN, "0", 1e300)], bad(A, "vmax", -1e300),
+        bad(A, "vmin,vmax", (1.0, 0.0), names="vmin"),
+        good(A, "vmin,vmax", (0.0, 1.0), _written()),
+        *[bad(A, "limits", v) for v in ((0.0, 1.0), ((0.0, NAN), (0.0, 1.0)))],
+        good(A, "limits", ((0.0, 0.01), (0.0, 0.01)), _written()),
+        *[bad(A, "title", v) for v in (5, None)], bad(A, "arrow_scale", -1.0),
+        *[bad(A, p, "colour") for p in ("edgecolor", "facecolor")],
+        # ---- plot_probes
+        *[bad(P, "probes", v) for v in (None, 5, "probes.csv", {"time": [0.0, 1.0]},
+                                       pd.DataFrame({"time": [0.0, 1.0]}))],
+        *[bad(P, "probes", Make(f)) for f in (
+            lambda: _plot_probes().drop(columns="com_height"), lambda: _plot_probes().iloc[:0],
+            lambda: _plot_probes().iloc[:1], _probes_with("floor_normal", "abc"),
+            _probes_with("floor_normal", lambda x: np.where(np.arange(x.size) == 7, NAN, x)),
+            _probes_with("com_height", INF), _probes_with("time", lambda x: x[::-1].copy()),
+            _probes_with("time", 0.1), _probes_with("cycle", lambda x: x.astype(object)))],
+        good(P, "probes", Make(lambda: _plot_probes().astype(np.float32)), _flight_spans(4),
+             label="float32 probes"),
+        good(P, "probes", Make(lambda: type("Run", (), {"probes": _plot_probes()})()),
+             _flight_spans(4), label="a RunResult-like object"),
+        *[bad(P, "ax", v) for v in axes_bad],
+        *[bad(P, "ax", Make(f)) for f in (axes_list(1), axes_list(3))],
+        bad(P, "ax", ["a", "b"]),
+        good(P, "ax", None, _flight_spans(4)),
+        good(P, "ax", Make(new_axes), _flight_spans(4, axes=(0,))),
+        good(P, "ax", Make(axes_pair), _flight_spans(4)),
+        good(P, "ax", Make(axes_list(2)), _flight_spans(4)),
+        *[bad(P, "weight", v) for v in (0.0, -1.0, NAN, INF, "1", True, [1.0])],
+        good(P, "weight", np.float32(1.0), _flight_spans(4)),
+        good(P, "weight", None, _flight_spans(4), label="weight estimated"),
+        good(P, "weight", HUGE, _flight_spans(0), label="weight 1e300: never loaded"),
+        bad(P, "weight,probes", (None, Make(lambda: _plot_probes(cycles=4).iloc[:30])),
+            names="weight", label="under one cycle, no weight"),
+        *[bad(P, "frequency", v) for v in (0.0, -20.0, NAN, INF, "20", True, 40.0, HUGE)],
+        good(P, "frequency", np.int64(20), _flight_spans(4)),
+        *[bad(P, "sim", v) for v in ("sim", 5, _small_scene())],
+        good(P, "sim,weight", (Make(_sim), None), _flight_spans(4), label="weight from sim"),
+        bad(P, "sim,probes", (Make(_sim), Make(lambda: _plot_probes().assign(
+            cycle=lambda d: d.time * 15.0))), names="sim", label="sim at another frequency"),
+        *[bad(P, "threshold", v) for v in (0.0, 1.0, NAN, -0.1, "0.02")],
+        good(P, "threshold", np.float32(0.05), _flight_spans(4)),
+        *[bad(P, "min_flight", v) for v in (-1.0, NAN, INF, "0")],
+        good(P, "min_flight", 0.0, _flight_spans(4)),
+        *[bad(P, "shade", v) for v in ("yes", 1, None)],
+        good(P, "shade", False, _flight_spans(0)),
+        # ---- plot_comparison
+        *[bad(C, "table", v) for v in (None, [1, 2, 3], 5, "table", pd.DataFrame({"x": [1.0]}))],
+        *[bad(C, "table", Make(f)) for f in (
+            lambda: _comparison()().iloc[:0], _comparison(gamma=None),
+            _comparison(gamma=[2.0, NAN, 4.0]), _comparison(gamma=["a", "b", "c"]),
+            _comparison(gamma=[-1.0, 2.0, 3.0]), _comparison(gamma=[2.0, 3.0, 1e300]),
+            _comparison(dem_flight_1=[0.5, INF, 0.5]), _comparison(dem_flight_1=["a"] * 3),
+            _comparison(map_flight_1=[-0.5, 0.5, 0.5]),
+            _comparison(dem_seed_std_1=[-0.01, 0.0, 0.0]),
+            _comparison(restitution=[2.0] * 3), _comparison(restitution=[NAN] * 3),
+            _result(summary=[1, 2]), _result(restitution="half"),
+            _result(flights=lambda: _flights().assign(flight_time=["a"] * 3)),
+            _result(flights=lambda: _flights().assign(gamma=[INF] * 3)))],
+        good(C, "table", Make(_result(flights=_flights)),
+             lambda g: len(g["0.lines"]) > 0, label="result with flights"),
+        good(C, "table", Make(_result(restitution=0.5)), lambda g: len(g["0.lines"]) > 0,
+             label="result with restitution"),
+        good(C, "table", Make(_comparison(gamma=[0.0, 0.5, 0.9], map_flight_1=[NAN] * 3,
+                                          map_flight_2=[NAN] * 3)),
+             lambda g: g["0.xlim"][0] < 0, label="gamma from 0, no map flights"),
+        good(C, "table", Make(_comparison(gamma=np.array([2, 3, 4]))),
+             lambda g: len(g["0.lines"]) > 0, label="integer gamma"),
+        *[bad(C, "ax", v) for v in axes_bad],
+        good(C, "ax", Make(new_axes), lambda g: len(g["0.lines"]) > 0),
+        *[bad(C, "thresholds", v) for v in ("colour", "", 5, ["a"], {"a": NAN},
+                                           {"a": (1.0, 2.0, 3.0)}, {"a": "x"})],
+        *[good(C, "thresholds", v, lambda g: len(g["0.lines"]) > 0)
+          for v in (None, {}, {"x": 2.2}, {"x": (2.2, "a mark")})],
+        *[bad(C, "map_diagram", v) for v in ("diagram", 5, {"gamma": [1.0]})],
+        *[bad(C, "map_diagram", Make(f)) for f in (_diagram(value=None),
+                                                    lambda: _diagram()().iloc[:0],
+                                                    _diagram(value=["a", "b", "c"]))],
+        good(C, "map_diagram", Make(_diagram()), lambda g: len(g["0.lines"]) > 0),
+        *[bad(C, "restitution", v) for v in (NAN, -0.1, 1.5, "0.5", True, INF)],
+        good(C, "restitution", np.float32(0.5), lambda g: len(g["0.lines"]) > 0),
+        good(C, "restitution", 1.0, lambda g: len(g["0.lines"]) > 0),
+        # ---- save_figure (bounceball.plot's, re-exported)
+        *[bad(S, "fig", v) for v in (None, "fig", Make(new_axes))],
+        *[bad(S, "path", v) for v in (5, None, "/nonexistent_dir_xyz/f.png", "f.xyz", "f")],
+        *[bad(S, "dpi", v) for v in (0.0, -1.0, NAN, 1e300, "100", True)],
+        good(S, "dpi", np.float32(20.0), _written()),
+        good(S, "path", Make(lambda: str(scratch("f.svg")())), _written(), label="an svg"),
+    ]
+    return out
+
+
+CASES += _plot_cases()
 BY_ID = {}
 for _c in CASES:
     _k, _i = _c.id, 2
@@ -427,8 +928,11 @@ for _c in CASES:
 def _call(case: Case):
     entry = ENTRIES[case.entry]
     kwargs = entry.base()
-    if case.param:
+    if "," in case.param:               # several arguments at once
+        kwargs.update(zip(case.param.split(","), case.value, strict=True))
+    elif case.param:
         kwargs[case.param] = case.value
+    kwargs = {k: (v.factory() if isinstance(v, Make) else v) for k, v in kwargs.items()}
     return entry.call(**kwargs)
 
 

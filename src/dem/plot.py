@@ -180,10 +180,19 @@ def _check_limits(limits):
     if arr.dtype.kind not in "iuf" or arr.shape != (2, 2):
         raise TypeError(f"{msg}, got {limits!r:.60}")
     arr = arr.astype(float)
-    if not (np.isfinite(arr).all() and arr[0, 0] < arr[0, 1] and arr[1, 0] < arr[1, 1]
-            and np.isfinite(arr[:, 1] - arr[:, 0]).all()):
-        raise ValueError(f"{msg}, got {limits!r:.80}")
+    if not (np.isfinite(arr).all() and _view_ok(tuple(arr[0]), tuple(arr[1]))):
+        raise ValueError(f"{msg} (x1 - x0 at least 1e-9 of |x0|, |x1|), got {limits!r:.80}")
     return (float(arr[0, 0]), float(arr[0, 1])), (float(arr[1, 0]), float(arr[1, 1]))
+
+
+def _view_ok(xlim, ylim) -> bool:
+    """Finite limits whose spans double precision resolves (span >= 1e-9 of the coordinates)."""
+    for lo, hi in (xlim, ylim):
+        span = hi - lo
+        if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(span) and span > 0
+                and span >= 1e-9 * max(abs(lo), abs(hi))):
+            return False
+    return True
 
 
 def _check_options(*, color_by, arrows, frame, cmap, vmin, vmax, colorbar, arrow_scale, title,
@@ -304,10 +313,11 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
             tips = pos + bed.velocities * arrow_scale
             xlim = (min(xlim[0], tips[:, 0].min()), max(xlim[1], tips[:, 0].max()))
             ylim = (min(ylim[0], tips[:, 1].min()), max(ylim[1], tips[:, 1].max()))
-        if not all(math.isfinite(x) for x in (*xlim, *ylim, xlim[1] - xlim[0],
-                                                ylim[1] - ylim[0])):
+        if not _view_ok(xlim, ylim):
             raise ValueError(f"{'arrow_scale' if arrows else 'source'}: the drawing spans "
-                             f"x {xlim}, y {ylim} [m], beyond double precision; pass limits")
+                             f"x {xlim}, y {ylim} [m], which double precision does not "
+                             "resolve (overflow, or discs too small for their distance "
+                             "from the origin)")
     else:
         xlim, ylim = limits
     ax = _axes(ax, _figsize_for(xlim, ylim, vals is not None and colorbar))
@@ -558,20 +568,19 @@ def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
     draw_kw = dict(draw_kw)
     vmin = opts["vmin"] if "vmin" in draw_kw else (lo if np.isfinite(lo) else None)
     vmax = opts["vmax"] if "vmax" in draw_kw else (hi if np.isfinite(hi) else None)
-    for k in ("vmin", "vmax", "limits"):
-        draw_kw.pop(k, None)
+    for key in ("vmin", "vmax", "limits"):
+        draw_kw.pop(key, None)
     if vmin is not None and vmax is not None and vmin > vmax:
         raise ValueError(f"vmin = {vmin!r} and vmax = {vmax!r} leave no colour range (the "
                          f"values span [{lo!r}, {hi!r}])")
     if opts["limits"] is not None:
         lims = opts["limits"]
     assert lims is not None
-    if not all(math.isfinite(x) for x in (*lims[0], *lims[1], lims[0][1] - lims[0][0],
-                                            lims[1][1] - lims[1][0])):
-        raise ValueError(f"snapshots: the beds span x {lims[0]}, y {lims[1]} [m], beyond "
-                         "double precision; pass limits")
+    if not _view_ok(*lims):
+        raise ValueError(f"snapshots: the beds span x {lims[0]}, y {lims[1]} [m], which "
+                         "double precision does not resolve")
     if figsize is None:
-        figsize = _figsize_for(*lims, color_by is not None)  # type: ignore[call-arg]
+        figsize = _figsize_for(*lims, color_by is not None)
     pixels = (figsize[0] * dpi) * (figsize[1] * dpi)
     if pixels > MAX_FRAME_PIXELS:
         raise ValueError(f"dpi = {dpi:g} and figsize = {figsize} give {pixels:.3g} pixels a "
