@@ -7,6 +7,10 @@ Every function draws into ``ax`` (a new figure when ``None``) and returns the
 Axes, so it works the same in scripts and notebooks. SI units on the axes
 unless a label says otherwise. :func:`save_figure` writes files that do not
 change between reruns.
+
+Every argument is checked before a snapshot is read or anything is drawn:
+bad input raises ``ValueError``/``TypeError`` naming the parameter and what
+it accepts (tests/test_bad_inputs_dem.py, the ``plot.*`` rows).
 """
 from __future__ import annotations
 
@@ -256,12 +260,14 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
     Parameters
     ----------
     source : dem.Simulation, snapshot path (.npz), dict or BedState
-        See :func:`dem.export.read_snapshot`.
+        See :func:`dem.export.read_snapshot`. Positions, velocities, spins
+        and walls must be finite and radii > 0 (a bed of no particles draws
+        its walls).
     ax : matplotlib Axes, optional
     color_by : "speed", "height", "spin", array (N,) or None
         Disc colour: speed ``|v|`` [m/s], height above the base [m], spin
-        [rad/s] (diverging map centred on 0), any per-particle value, or
-        one colour (``facecolor``).
+        [rad/s] (diverging map centred on 0), any per-particle value
+        (finite), or one colour (``facecolor``).
     arrows : bool
         Velocity arrows (lab-frame velocity). Their length in data units is
         ``arrow_scale`` seconds times the velocity (default: the fastest
@@ -271,11 +277,15 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
     frame : "lab" or "container"
         Lab frame (the base moves with the drive) or the container frame.
     cmap, vmin, vmax, colorbar :
-        Colour map, its limits, and whether to draw a colour bar.
+        Colour map (name or Colormap), its limits (finite, ``vmin <= vmax``),
+        and whether to draw a colour bar.
     title : bool or str
         ``True``: time, cycle and phase when known.
     limits : ((x0, x1), (y0, y1)), optional
-        Fixed axis limits (e.g. for the frames of a movie).
+        Fixed axis limits [m] (e.g. for the frames of a movie): finite,
+        ``x0 < x1``, ``y0 < y1``, each span at least 1e-9 of its coordinates.
+    edgecolor, facecolor :
+        Disc edge colour; disc colour when ``color_by`` is None.
 
     Returns
     -------
