@@ -52,7 +52,8 @@ from bounceball._checks import check_bool, check_int, check_real
 from .scene import Scene
 from .simulation import Simulation
 
-__all__ = ["exit_centre", "hopper_width", "particles_for_fill", "clogged", "pour", "fill_hopper", "fill_height", "Discharge",
+__all__ = ["exit_centre", "hopper_width", "particles_for_fill", "clogged", "pour", "fill_hopper",
+           "fill_height", "Discharge",
            "DischargeRun", "run_discharge", "Rate", "discharge_rate", "rate_ratio",
            "phase_rate", "effective_gravity", "model_phase_rate", "BeverlooFit", "beverloo_fit",
            "fit_impact_duration", "model_residuals", "wall_shear_by_phase", "convection_grid",
