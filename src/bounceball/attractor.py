@@ -332,6 +332,19 @@ def flight_times(gamma: float, restitution: float, phase0: float = 0.0,
         u0 = max(to_u[i0] * (1.0 + du), 0.0)
 
 
+def _check_lyapunov_record(n_transient, n_record, n_blocks, tol, chatter_tol):
+    """The checked record settings of :func:`lyapunov_exponent` (also used by
+    :func:`bounceball.bifurcation.lyapunov_sweep`)."""
+    n_transient = check_count("n_transient", n_transient, 0)
+    n_blocks = check_count("n_blocks", n_blocks, 2, 10_000)
+    n_record = check_count("n_record", n_record, n_blocks)
+    if n_transient + n_record > MAX_FLIGHTS:
+        raise ValueError(f"n_transient + n_record must be at most {MAX_FLIGHTS:g} flights, "
+                         f"got {n_transient} + {n_record}")
+    return n_transient, n_record, n_blocks, check_tol("tol", tol), check_tol("chatter_tol",
+                                                                               chatter_tol)
+
+
 def lyapunov_exponent(gamma: float, restitution: float, phase0: float = 0.0,
                       velocity0: float | None = None, *, n_transient: int = 2000,
                       n_record: int = 20000, n_blocks: int = 20, tol: float = DEFAULT_TOL,
@@ -364,14 +377,8 @@ def lyapunov_exponent(gamma: float, restitution: float, phase0: float = 0.0,
     """
     gamma = check_gamma(gamma)
     restitution = check_restitution(restitution)
-    n_transient = check_count("n_transient", n_transient, 0)
-    n_blocks = check_count("n_blocks", n_blocks, 2, 10_000)
-    n_record = check_count("n_record", n_record, n_blocks)
-    if n_transient + n_record > MAX_FLIGHTS:
-        raise ValueError(f"n_transient + n_record must be at most {MAX_FLIGHTS:g} flights, "
-                         f"got {n_transient} + {n_record}")
-    tol = check_tol("tol", tol)
-    chatter_tol = check_tol("chatter_tol", chatter_tol)
+    n_transient, n_record, n_blocks, tol, chatter_tol = _check_lyapunov_record(
+        n_transient, n_record, n_blocks, tol, chatter_tol)
     k0, th0, u0 = start_state(gamma, phase0, velocity0)
     return _lyapunov(gamma, restitution, k0, th0, u0, n_transient, n_record, n_blocks, tol,
                      chatter_tol)

@@ -12,7 +12,7 @@ from scipy.optimize import brentq
 from ._checks import (MAX_FLIGHTS, MAX_RECORDS, check_count,
                       check_gammas, check_int, check_m, check_real, check_restitution,
                       check_tol)
-from .attractor import LyapunovExponent, _lyapunov
+from .attractor import LyapunovExponent, _check_lyapunov_record, _lyapunov
 from .flight import DEFAULT_TOL, TWO_PI, landing
 from .fixed_points import thresholds
 from .impact import DEFAULT_CHATTER_TOL
@@ -231,14 +231,8 @@ def lyapunov_sweep(gammas, restitution: float, *, n_transient: int = 1000,
     """
     g = check_gammas(gammas)
     e = check_restitution(restitution)
-    n_transient = check_count("n_transient", n_transient, 0)
-    n_blocks = check_count("n_blocks", n_blocks, 2, 10_000)
-    n_record = check_count("n_record", n_record, n_blocks)
-    if n_transient + n_record > MAX_FLIGHTS:
-        raise ValueError(f"n_transient + n_record must be at most {MAX_FLIGHTS:g} flights, "
-                         f"got {n_transient} + {n_record}")
-    tol = check_tol("tol", tol)
-    chatter_tol = check_tol("chatter_tol", chatter_tol)
+    n_transient, n_record, n_blocks, tol, chatter_tol = _check_lyapunov_record(
+        n_transient, n_record, n_blocks, tol, chatter_tol)
     out = np.empty(g.size)
     err = np.empty(g.size)
     for i, gi in enumerate(g):
