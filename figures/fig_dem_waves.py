@@ -45,6 +45,7 @@ import dem  # noqa: E402
 from dem import fields, measure, waves  # noqa: E402
 
 SAMPLES = 20
+SERIES_DIR = HERE / "out" / "waves"
 #: particle steps per second of one single-threaded run on this machine
 #: (figures/bench_dem.json: 3.2e7 on Table 2.3; shared cores give less)
 DEFAULT_RATE = 2.5e7
@@ -55,6 +56,21 @@ QUICK = {
     "waves": dict(preset="table_6_1", W_d=60, h0_d=8, gammas=[3.0], frequencies=[15.0],
                   seeds=[0], cycles=24, transient=8),
     "kinks": None,
+}
+#: what fits one session on 2 cores (about 75 core-minutes): the thesis's beds,
+#: one seed, the phase map at every other Gamma of FULL and 60 cycles
+ONE_SEED = {
+    "phase_map": dict(preset="table_3_1", W_d=100, h0_d=20,
+                      gammas=[round(0.2 + 0.4 * i, 1) for i in range(18)], seeds=[0],
+                      cycles=60, transient=20),
+    "waves_gamma": dict(preset="table_6_1", W_d=200, h0_d=15,
+                        gammas=[round(1.6 + 0.2 * i, 1) for i in range(11)],
+                        frequencies=[15.0], seeds=[0], cycles=80, transient=20),
+    "waves_frequency": dict(preset="table_6_1", W_d=200, h0_d=15, gammas=[3.0],
+                            frequencies=[8.0, 9.0, 10.0, 11.0, 12.0, 15.0], seeds=[0],
+                            cycles=80, transient=20),
+    "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[4.4, 5.0, 5.5, 6.0, 6.5, 7.0],
+                  frequencies=[25.0], seeds=[0], cycles=80, transient=20),
 }
 FULL = {
     "phase_map": dict(preset="table_3_1", W_d=100, h0_d=20,
@@ -69,6 +85,7 @@ FULL = {
     "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[4.4, 5.0, 5.5, 6.0, 6.5, 7.0],
                   frequencies=[25.0], seeds=[0, 1], cycles=80, transient=20),
 }
+PLANS = {"quick": QUICK, "one_seed": ONE_SEED, "full": FULL}
 THESIS = {
     "phase_map_fig_3_8": waves.THESIS_RANGES,
     "wavelength_fig_6_15": {"lambda0_over_d": 19.3, "g_eff_m_s2": 4.7},
@@ -134,7 +151,21 @@ def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cyc
                           "spacing_over_d": None if kk.spacing is None else kk.spacing / sc.d_mean,
                           "period_two_bins": kk.period_two_bins}
     out["flight_times"] = fl["flight_time"].round(4).tolist()
+    out["series_file"] = _save_series(sc, cycles, series, prof.dataset(),
+                                      None if sc.periodic else ltv.blocks())
     return out
+
+
+def _save_series(sc: dem.Scene, cycles: int, series, surface, ltv) -> str:
+    """Keep the run's recorded signals (git-ignored ``out/waves/``) so that the
+    detectors' thresholds can be re-applied without rerunning; returns the path."""
+    SERIES_DIR.mkdir(parents=True, exist_ok=True)
+    name = (f"{sc.name}_W{sc.width / sc.d_mean:.0f}_N{sc.n_particles}_G{sc.gamma:g}_"
+            f"f{sc.frequency:g}_s{sc.seed}_c{cycles}")
+    for tag, ds in (("bins", series), ("surface", surface), ("ltv", ltv)):
+        if ds is not None:
+            ds.to_netcdf(SERIES_DIR / f"{name}_{tag}.nc")
+    return str((SERIES_DIR / name).relative_to(HERE))
 
 
 def _points(block: dict) -> list[dict]:
@@ -213,23 +244,26 @@ def figure(pm_rows: list[dict], wave_rows: list[dict]):
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="the same as --plan quick")
+    ap.add_argument("--plan", choices=sorted(PLANS), default="full",
+                    help="which runs: quick (minutes), one_seed (~75 core-minutes), full")
     ap.add_argument("--estimate", action="store_true")
     ap.add_argument("--rate", type=float, default=DEFAULT_RATE)
     ap.add_argument("--workers", type=int, default=1)
     a = ap.parse_args(argv)
-    plan = QUICK if a.quick else FULL
+    name = "quick" if a.quick else a.plan
+    plan = PLANS[name]
     if a.estimate:
-        print(json.dumps(estimate(FULL, a.rate), indent=1))
+        print(json.dumps(estimate(plan, a.rate), indent=1))
         return
     t0 = time.perf_counter()
-    stem = "fig_dem_waves_quick" if a.quick else "fig_dem_waves"
+    stem = "fig_dem_waves" if name == "full" else f"fig_dem_waves_{name}"
     results: dict = {}
     for name, block in plan.items():
         if block is None:
             continue
         pts = _points(block)
-        if a.quick:
+        if name == "quick":
             rows = [run_point(**p) for p in pts]
         else:
             df = dem.run_sweep(run_point, pts, HERE / "data" / "dem_waves_sweep.parquet",
@@ -242,7 +276,7 @@ def main(argv=None) -> None:
     pm = waves.phase_map(pd.DataFrame(pm_rows))
     ranges = waves.phenomenon_ranges(pm)
     summary = {
-        "mode": "quick" if a.quick else "full",
+        "mode": name,
         "wall_seconds": time.perf_counter() - t0,
         "phase_map": {"share_per_gamma": pm.reset_index().to_dict("records"),
                       "ranges": ranges.reset_index().to_dict("records")},
@@ -259,10 +293,7 @@ def main(argv=None) -> None:
     path.write_text(json.dumps(summary, indent=1, default=_json_default) + "\n")
     print(f"wrote {path.name}")
     fig = figure(pm_rows, wave_rows)
-    if a.quick:
-        save(fig, "fig_dem_waves_quick.png")
-    else:
-        save(fig, "fig_dem_waves.png")
+    save(fig, f"{stem}.png")
 
 
 def _json_default(o):
