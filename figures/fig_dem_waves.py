@@ -156,6 +156,13 @@ def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cyc
     return out
 
 
+def sweep_point(**point) -> dict:
+    """:func:`run_point` for :func:`dem.run_sweep`: the nested result as one
+    JSON column (the sweep table holds flat values, and the parameters must
+    not come back as outputs)."""
+    return {"result": json.dumps(run_point(**point), default=_json_default)}
+
+
 def _save_series(sc: dem.Scene, cycles: int, series, surface, ltv) -> str:
     """Keep the run's recorded signals (git-ignored ``out/waves/``) so that the
     detectors' thresholds can be re-applied without rerunning; returns the path."""
@@ -263,12 +270,14 @@ def main(argv=None) -> None:
         if block is None:
             continue
         pts = _points(block)
-        if name == "quick":
-            rows = [run_point(**p) for p in pts]
-        else:
-            df = dem.run_sweep(run_point, pts, HERE / "data" / "dem_waves_sweep.parquet",
-                               workers=a.workers)
-            rows = df.to_dict("records")
+        table = (HERE / "out" / "dem_waves_quick_sweep.parquet" if name == "quick"
+                 else HERE / "data" / "dem_waves_sweep.parquet")
+        df = dem.run_sweep(sweep_point, pts, table, workers=a.workers, threads=1)
+        failed = df[df["error"].notna()]
+        if len(failed):
+            raise SystemExit(f"{name}: {len(failed)} run(s) failed, first: "
+                             f"{failed['error'].iloc[0]}")
+        rows = [json.loads(r) for r in df["result"]]
         results[name] = rows
         print(f"{name}: {len(rows)} runs, {time.perf_counter() - t0:.0f} s so far", flush=True)
     pm_rows = results["phase_map"]
