@@ -57,19 +57,20 @@ QUICK = {
                   seeds=[0], cycles=24, transient=8),
     "kinks": None,
 }
-#: what fits one session on 2 cores (about 75 core-minutes): the thesis's beds,
-#: one seed, the phase map at every other Gamma of FULL and 60 cycles
+#: what fits one session on 2 cores beside other runs (about 1 core-hour):
+#: the thesis's beds, one seed, the phase map at every other Gamma of FULL over
+#: 60 cycles, the wavelength at every other Gamma, kinks at three Gammas
 ONE_SEED = {
     "phase_map": dict(preset="table_3_1", W_d=100, h0_d=20,
                       gammas=[round(0.2 + 0.4 * i, 1) for i in range(18)], seeds=[0],
                       cycles=60, transient=20),
     "waves_gamma": dict(preset="table_6_1", W_d=200, h0_d=15,
-                        gammas=[round(1.6 + 0.2 * i, 1) for i in range(11)],
+                        gammas=[round(1.6 + 0.4 * i, 1) for i in range(6)],
                         frequencies=[15.0], seeds=[0], cycles=80, transient=20),
     "waves_frequency": dict(preset="table_6_1", W_d=200, h0_d=15, gammas=[3.0],
                             frequencies=[8.0, 9.0, 10.0, 11.0, 12.0, 15.0], seeds=[0],
                             cycles=80, transient=20),
-    "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[4.4, 5.0, 5.5, 6.0, 6.5, 7.0],
+    "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[5.0, 6.0, 7.0],
                   frequencies=[25.0], seeds=[0], cycles=80, transient=20),
 }
 FULL = {
@@ -253,7 +254,7 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="the same as --plan quick")
     ap.add_argument("--plan", choices=sorted(PLANS), default="full",
-                    help="which runs: quick (minutes), one_seed (~75 core-minutes), full")
+                    help="which runs: quick (minutes), one_seed (~1 core-hour), full")
     ap.add_argument("--estimate", action="store_true")
     ap.add_argument("--rate", type=float, default=DEFAULT_RATE)
     ap.add_argument("--workers", type=int, default=1)
