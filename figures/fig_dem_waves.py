@@ -43,6 +43,7 @@ from _common import HERE, save  # noqa: E402
 
 import dem  # noqa: E402
 from dem import fields, measure, waves  # noqa: E402
+from dem.sweep import point_key  # noqa: E402
 
 SAMPLES = 20
 SERIES_DIR = HERE / "out" / "waves"
@@ -59,19 +60,20 @@ QUICK = {
 }
 #: what fits one session on 2 cores beside other runs (about 1 core-hour):
 #: the thesis's beds, one seed, the phase map at every other Gamma of FULL over
-#: 60 cycles, the wavelength at every other Gamma, kinks at three Gammas
+#: 60 cycles, the wavelength at every other Gamma and kinks at three Gammas
+#: over 40 cycles (30 recorded)
 ONE_SEED = {
     "phase_map": dict(preset="table_3_1", W_d=100, h0_d=20,
                       gammas=[round(0.2 + 0.4 * i, 1) for i in range(18)], seeds=[0],
                       cycles=60, transient=20),
     "waves_gamma": dict(preset="table_6_1", W_d=200, h0_d=15,
                         gammas=[round(1.6 + 0.4 * i, 1) for i in range(6)],
-                        frequencies=[15.0], seeds=[0], cycles=80, transient=20),
+                        frequencies=[15.0], seeds=[0], cycles=40, transient=10),
     "waves_frequency": dict(preset="table_6_1", W_d=200, h0_d=15, gammas=[3.0],
                             frequencies=[8.0, 9.0, 10.0, 11.0, 12.0, 15.0], seeds=[0],
-                            cycles=80, transient=20),
+                            cycles=40, transient=10),
     "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[5.0, 6.0, 7.0],
-                  frequencies=[25.0], seeds=[0], cycles=80, transient=20),
+                  frequencies=[25.0], seeds=[0], cycles=40, transient=10),
 }
 FULL = {
     "phase_map": dict(preset="table_3_1", W_d=100, h0_d=20,
@@ -255,53 +257,78 @@ def main(argv=None) -> None:
     ap.add_argument("--quick", action="store_true", help="the same as --plan quick")
     ap.add_argument("--plan", choices=sorted(PLANS), default="full",
                     help="which runs: quick (minutes), one_seed (~1 core-hour), full")
+    ap.add_argument("--blocks", nargs="+", default=None,
+                    help="run only these blocks of the plan (the summary reads them all)")
+    ap.add_argument("--table", default=None,
+                    help="sweep table (default data/dem_waves_sweep.parquet; quick: out/)")
+    ap.add_argument("--summary-only", action="store_true",
+                    help="run nothing: summarise the points already in the table "
+                         "(missing points are counted, not run)")
     ap.add_argument("--estimate", action="store_true")
     ap.add_argument("--rate", type=float, default=DEFAULT_RATE)
     ap.add_argument("--workers", type=int, default=1)
     a = ap.parse_args(argv)
-    name = "quick" if a.quick else a.plan
-    plan = PLANS[name]
+    plan_name = "quick" if a.quick else a.plan
+    plan = {k: v for k, v in PLANS[plan_name].items() if v is not None}
+    if a.blocks and not set(a.blocks) <= set(plan):
+        ap.error(f"--blocks must be among {sorted(plan)}, got {a.blocks}")
     if a.estimate:
         print(json.dumps(estimate(plan, a.rate), indent=1))
         return
     t0 = time.perf_counter()
-    stem = "fig_dem_waves" if name == "full" else f"fig_dem_waves_{name}"
+    stem = "fig_dem_waves" if plan_name == "full" else f"fig_dem_waves_{plan_name}"
+    table = pathlib.Path(a.table) if a.table else (
+        HERE / "out" / "dem_waves_quick_sweep.parquet" if plan_name == "quick"
+        else HERE / "data" / "dem_waves_sweep.parquet")
+    if not a.summary_only:
+        for block_name, block in plan.items():
+            if a.blocks and block_name not in a.blocks:
+                continue
+            df = dem.run_sweep(sweep_point, _points(block), table, workers=a.workers, threads=1)
+            failed = df[df["error"].notna()]
+            if len(failed):
+                raise SystemExit(f"{block_name}: {len(failed)} run(s) failed, first: "
+                                 f"{failed['error'].iloc[0]}")
+            print(f"{block_name}: {len(df)} runs, {time.perf_counter() - t0:.0f} s so far",
+                  flush=True)
+        if a.blocks:
+            return
+    done = pd.read_parquet(table) if table.exists() else pd.DataFrame(
+        columns=["point_key", "error", "result"])
+    done = done[done["error"].isna()].drop_duplicates("point_key", keep="last")
+    by_key = dict(zip(done["point_key"], done["result"]))
     results: dict = {}
-    for name, block in plan.items():
-        if block is None:
-            continue
+    points_run: dict = {}
+    for block_name, block in plan.items():
         pts = _points(block)
-        table = (HERE / "out" / "dem_waves_quick_sweep.parquet" if name == "quick"
-                 else HERE / "data" / "dem_waves_sweep.parquet")
-        df = dem.run_sweep(sweep_point, pts, table, workers=a.workers, threads=1)
-        failed = df[df["error"].notna()]
-        if len(failed):
-            raise SystemExit(f"{name}: {len(failed)} run(s) failed, first: "
-                             f"{failed['error'].iloc[0]}")
-        rows = [json.loads(r) for r in df["result"]]
-        results[name] = rows
-        print(f"{name}: {len(rows)} runs, {time.perf_counter() - t0:.0f} s so far", flush=True)
+        rows = [json.loads(by_key[k]) for k in map(point_key, pts) if k in by_key]
+        results[block_name] = rows
+        points_run[block_name] = f"{len(rows)} of {len(pts)}"
     pm_rows = results["phase_map"]
+    if not pm_rows:
+        raise SystemExit(f"no phase-map run in {table}: nothing to summarise")
     wave_rows = [r for k, v in results.items() if k.startswith("waves") for r in v]
     pm = waves.phase_map(pd.DataFrame(pm_rows))
     ranges = waves.phenomenon_ranges(pm)
     summary = {
-        "mode": name,
-        "wall_seconds": time.perf_counter() - t0,
+        "mode": plan_name,
+        "points_run": points_run,
+        "run_seconds": {k: float(sum(r["seconds"] for r in v)) for k, v in results.items()},
+        "summary_seconds": time.perf_counter() - t0,
         "phase_map": {"share_per_gamma": pm.reset_index().to_dict("records"),
                       "ranges": ranges.reset_index().to_dict("records")},
         "wavelengths": [{"gamma": r["gamma"], "frequency": r["frequency"], "seed": r["seed"],
                          **r["surface"]} for r in wave_rows],
         "dispersion_fit": fit_dispersion(wave_rows),
         "kinks": [{"gamma": r["gamma"], "seed": r["seed"], **r["kinks_found"]}
-                  for r in results.get("kinks", pm_rows)],
+                  for r in (results.get("kinks") or pm_rows)],
         "two_ball_check": two_ball_check(pm_rows),
         "thesis": THESIS,
         "runs": results,
     }
     path = HERE / f"{stem}.json"
     path.write_text(json.dumps(summary, indent=1, default=_json_default) + "\n")
-    print(f"wrote {path.name}")
+    print(f"wrote {path.name}: {points_run}")
     fig = figure(pm_rows, wave_rows)
     save(fig, f"{stem}.png")
 
