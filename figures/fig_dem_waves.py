@@ -141,7 +141,7 @@ def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cyc
             out["convection_error"] = str(exc)
     mnd = fields.mound(prof.dataset()) if not sc.periodic else None
     ph = waves.classify_phenomena(convection=conv, mound=mnd, peaks=peaks, surface=surf,
-                                  flights=fl if len(fl) >= 4 else None, kinks=kk)
+                                  flights=fl if len(fl) >= 4 else None, kinks=kk, cycles=rec)
     out.update({k: v for k, v in ph.flags.items()})
     out["evidence"] = {k: (None if v is None else float(v)) for k, v in ph.evidence.items()}
     out["peaks"] = peaks.to_dict("records")
@@ -156,6 +156,22 @@ def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cyc
     out["flight_times"] = fl["flight_time"].round(4).tolist()
     out["series_file"] = _save_series(sc, cycles, series, prof.dataset(),
                                       None if sc.periodic else ltv.blocks())
+    return out
+
+
+def recalibrate(row: dict) -> dict:
+    """Re-apply the flight rules of :func:`dem.waves.classify_phenomena` to a
+    stored run (runs before the flight-rate rule of ``long_flight`` carry only
+    the flight-length rule): ``long_flight`` and ``period_doubling`` from the
+    run's flight times over its recorded cycles."""
+    ft = row["flight_times"]
+    if len(ft) < 4:
+        return row
+    ph = waves.classify_phenomena(flights=pd.DataFrame({"flight_time": ft}),
+                                  cycles=row["cycles"] - row["transient"])
+    out = dict(row, long_flight=ph.flags["long_flight"],
+               period_doubling=ph.flags["period_doubling"])
+    out["evidence"] = dict(row["evidence"], flights_per_cycle=ph.evidence["flights_per_cycle"])
     return out
 
 
@@ -301,7 +317,7 @@ def main(argv=None) -> None:
     points_run: dict = {}
     for block_name, block in plan.items():
         pts = _points(block)
-        rows = [json.loads(by_key[k]) for k in map(point_key, pts) if k in by_key]
+        rows = [recalibrate(json.loads(by_key[k])) for k in map(point_key, pts) if k in by_key]
         results[block_name] = rows
         points_run[block_name] = f"{len(rows)} of {len(pts)}"
     pm_rows = results["phase_map"]

@@ -197,6 +197,23 @@ def test_classifier_joins_the_detectors():
     assert waves.classify_phenomena(peaks=uni).flags["f2_waves"] is False
 
 
+def test_long_flight_from_the_flight_rate():
+    """A deep bed above Gamma*_1 flies 1.3-1.4 T once every second cycle
+    (Table 3.1 bed, Gamma = 4.6): shorter than the ball's 1.5 T, so only the
+    flight rate tells it from period 1; one flight a cycle stays period 1."""
+    deep = pd.DataFrame({"flight_time": [1.3, 1.4] * 10})             # 20 flights
+    assert waves.classify_phenomena(flights=deep).flags["long_flight"] is False
+    p = waves.classify_phenomena(flights=deep, cycles=40)
+    assert p.flags["long_flight"] is True and p.evidence["flights_per_cycle"] == 0.5
+    assert p.flags["period_doubling"] is False
+    every_cycle = pd.DataFrame({"flight_time": [0.7] * 40})
+    assert waves.classify_phenomena(flights=every_cycle, cycles=40).flags["long_flight"] is False
+    # a short and a long flight alternating (period 2): two flights in two cycles
+    p2 = waves.classify_phenomena(flights=pd.DataFrame({"flight_time": [1.1, 0.1] * 20}),
+                                  cycles=40)
+    assert p2.flags["long_flight"] is False and p2.flags["period_doubling"] is True
+
+
 def test_phase_map_and_ranges():
     rows = []
     for g in np.arange(0.0, 7.01, 0.5):

@@ -800,7 +800,9 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
                        convection_sigma: float = 2.0,
                        alternation_level: float = measure.ALTERNATION_LEVEL,
                        long_flight: float = measure.LONG_FLIGHT,
-                       uniform_level: float = UNIFORM_LEVEL) -> Phenomena:
+                       uniform_level: float = UNIFORM_LEVEL,
+                       cycles: float | None = None,
+                       rate_level: float = measure.FLIGHT_RATE_LEVEL) -> Phenomena:
     """Join one run's detectors into the phase-map classes of fig 3.8.
 
     Rules (each uses only its own detector; a missing detector gives None):
@@ -811,8 +813,12 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
     * ``mound``: ``mound["detected"]`` (:func:`dem.fields.mound`).
     * ``period_doubling``: two flight times, the odd/even alternation of the
       flights (:func:`dem.measure.alternation`) above ``alternation_level`` T.
-    * ``long_flight``: one flight longer than ``long_flight`` T (spanning two
-      cycles) in most flights: the single flight again above Gamma*_1.
+    * ``long_flight``: the single flight again above Gamma*_1: most flights
+      longer than ``long_flight`` T (the inelastic ball's >= 1.5 T), or, when
+      ``cycles`` (the cycles the flights were recorded over) is given, fewer
+      than ``rate_level`` flights a cycle (one flight every second cycle; a
+      deep bed's flight there lasts only 1.3-1.4 T, e.g. the Table 3.1 bed at
+      Gamma = 4.6).
     * ``kinks``: at least one kink (:func:`kinks`).
     * ``f2_waves``: the surface alternates every cycle (``surface.subharmonic
       == "f/2"``), or the horizontal bin velocity has a significant f/2 peak
@@ -826,6 +832,9 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
     alternation_level = check_real("alternation_level", alternation_level, low=0.0, low_open=True)
     long_flight = check_real("long_flight", long_flight, low=0.0, low_open=True)
     uniform_level = check_real("uniform_level", uniform_level, low=0.0, high=1.0)
+    rate_level = check_real("rate_level", rate_level, low=0.0, high=1.0, low_open=True)
+    if cycles is not None:
+        cycles = check_real("cycles", cycles, low=0.0, low_open=True)
     flags: dict[str, Any] = dict.fromkeys(PHENOMENA)
     ev: dict[str, Any] = {}
     if convection is not None:
@@ -852,6 +861,10 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
         ev.update(alternation=alt, long_flight_share=share)
         flags["period_doubling"] = bool(alt > alternation_level)
         flags["long_flight"] = bool(share > 0.5)
+        if cycles is not None:
+            rate = ft.size / cycles
+            ev["flights_per_cycle"] = rate
+            flags["long_flight"] = bool(share > 0.5 or rate < rate_level)
     if kinks is not None:
         if not isinstance(kinks, Kinks):
             raise ValueError(f"kinks must be a dem.waves.Kinks, got {type(kinks).__name__}")
