@@ -40,6 +40,7 @@ Units: SI; rates in particles per second (and kg/s where masses are given).
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -239,6 +240,17 @@ class Discharge:
     inventory : pandas.DataFrame
         Per sample: ``time``, ``in_hopper`` (centres above the exit plane),
         ``below`` (between the exit plane and W_e below it), ``parked``.
+
+    Notes
+    -----
+    Checkpoints: :meth:`state_dict` / :meth:`load_state_dict` carry the whole
+    state (exit table, inventory, last positions and crossing times, parked
+    flags, the random generator), so a run checkpointed with the counter among
+    its observers (``sim.run(..., checkpoint=ck, observers=[counter])``) and
+    resumed with a fresh one (``Simulation.resume(ck, sim.scene,
+    observers=[Discharge(seed=s)])``; ``sim.scene`` is the scene of
+    :func:`fill_hopper`'s simulation, with ``settle_time = 0``) continues bit
+    for bit, counts included.
     """
 
     def __init__(self, *, recycle: bool = True, seed: int = 0):
@@ -257,12 +269,79 @@ class Discharge:
         #: largest overlap [m] of a re-placed particle with the bed (0 by construction)
         self.max_placement_overlap = 0.0
 
+    # -- checkpoints
+    _ROW_COLUMNS = 6        # time, phase, cycle, particle, mass, sample_time
+    _INV_COLUMNS = 4        # time, in_hopper, below, parked
+
+    def state_dict(self) -> dict:
+        """The counter's state as numpy arrays (for
+        :meth:`dem.Simulation.save_checkpoint`): settings, exit table and
+        inventory, last sample's heights and time, pending crossing times,
+        parked flags, exits per particle and the generator of recycled x."""
+        return dict(
+            recycle=np.array(self.recycle), seed=np.array(self.seed),
+            started=np.array(self._started), prev_t=np.array(float(self._prev_t)),
+            prev_y=np.array(self._prev_y, float), cross=np.array(self._cross, float),
+            parked=np.array(self._parked, bool), exit_count=np.array(self.exit_count, np.int64),
+            rows=np.array(self._rows, float).reshape(-1, self._ROW_COLUMNS),
+            inventory=np.array(self._inv, float).reshape(-1, self._INV_COLUMNS),
+            max_placement_overlap=np.array(float(self.max_placement_overlap)),
+            rng=np.array(json.dumps(self._rng.bit_generator.state)))
+
+    def load_state_dict(self, state) -> None:
+        """Take back a :meth:`state_dict` (from :meth:`dem.Simulation.resume`).
+        The counter must have been made with the same ``recycle`` and ``seed``;
+        an incomplete or inconsistent state raises ``ValueError``."""
+        keys = ("recycle", "seed", "started", "prev_t", "prev_y", "cross", "parked",
+                "exit_count", "rows", "inventory", "max_placement_overlap", "rng")
+        missing = [k for k in keys if k not in state]
+        if missing:
+            raise ValueError(f"Discharge state lacks {missing}")
+        st = {k: np.asarray(state[k]) for k in keys}
+        if bool(st["recycle"]) != self.recycle:
+            raise ValueError(f"recycle = {self.recycle} differs from the saved counter's "
+                             f"{bool(st['recycle'])}")
+        if int(st["seed"]) != self.seed:
+            raise ValueError(f"seed = {self.seed} differs from the saved counter's "
+                             f"{int(st['seed'])}")
+        n = st["prev_y"].shape[0] if st["prev_y"].ndim == 1 else -1
+        rows, inv = st["rows"], st["inventory"]
+        if n < 0 or any(st[k].shape != (n,) for k in ("cross", "parked", "exit_count")) \
+                or rows.ndim != 2 or rows.shape[1] != self._ROW_COLUMNS \
+                or inv.ndim != 2 or inv.shape[1] != self._INV_COLUMNS \
+                or int(st["exit_count"].sum()) != rows.shape[0]:
+            raise ValueError("Discharge state is inconsistent (array shapes, or exits per "
+                             "particle against the exit table)")
+        for k in ("prev_y", "rows", "inventory"):
+            if not np.all(np.isfinite(st[k])):
+                raise ValueError(f"Discharge state {k} holds non-finite values")
+        try:
+            rng_state = json.loads(str(st["rng"]))
+            rng = np.random.default_rng(self.seed)
+            rng.bit_generator.state = rng_state
+        except (ValueError, TypeError, KeyError) as exc:
+            raise ValueError(f"Discharge state rng is not a generator state: {exc}") from None
+        self._rng = rng
+        self._started = bool(st["started"])
+        self._prev_t = float(st["prev_t"])
+        self._prev_y = st["prev_y"].astype(float).copy()
+        self._cross = st["cross"].astype(float).copy()
+        self._parked = st["parked"].astype(bool).copy()
+        self.exit_count = st["exit_count"].astype(np.int64).copy()
+        self._rows = [(float(r[0]), float(r[1]), float(r[2]), int(r[3]), float(r[4]),
+                       float(r[5])) for r in rows]
+        self._inv = [(float(r[0]), int(r[1]), int(r[2]), int(r[3])) for r in inv]
+        self.max_placement_overlap = float(st["max_placement_overlap"])
+
     # -- observer
     def __call__(self, sim: Simulation) -> None:
         sc = sim.scene
         if sc.exit_closed:
             raise ValueError("sim must have an open exit for Discharge (exit_closed is True)")
         n = sc.n_particles
+        if self._started and self._prev_y.shape != (n,):
+            raise ValueError(f"this Discharge counted {self._prev_y.shape[0]} particles, the "
+                             f"simulation has n_particles = {n}: use a fresh counter")
         t = sim.time
         off = sim.base_offset
         y = sim.positions[:, 1] - off[1]

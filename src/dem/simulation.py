@@ -611,11 +611,20 @@ class Simulation:
     _NEIGHBOURS = ("start", "partner", "hist", "wstart", "wlist", "wall_hist", "wall_touch",
                    "pos_built", "offset_built")
 
-    def save_checkpoint(self, path) -> None:
-        """Everything needed to continue bit for bit (written atomically)."""
+    def save_checkpoint(self, path, observers=()) -> None:
+        """Everything needed to continue bit for bit (written atomically).
+
+        ``observers`` (those of the run, in order; :meth:`run` passes its own)
+        that have a ``state_dict()`` method are saved with the state: it
+        returns a mapping of names to numpy arrays of numbers, booleans or
+        strings (e.g. :class:`dem.hopper.Discharge`, whose exit table, crossing
+        times and random state would otherwise be lost on resume).
+        :meth:`resume` gives them back through their ``load_state_dict``.
+        """
         path = pathlib.Path(path)
         tmp = path.with_name(path.name + ".tmp.npz")
-        arrays = {f"p_{k}": getattr(self.particles, k) for k in self._PARTICLES}
+        arrays = _observer_arrays(observers)
+        arrays.update({f"p_{k}": getattr(self.particles, k) for k in self._PARTICLES})
         arrays.update({f"nb_{k}": getattr(self.neighbours, k) for k in self._NEIGHBOURS})
         arrays.update({f"stats_{k}": v for k, v in self.stats._asdict().items()})
         # between calls the buffers hold the complete forces (Verlet) in row 0
@@ -635,14 +644,31 @@ class Simulation:
 
     @classmethod
     def resume(cls, path, scene: Scene, samples_per_cycle: int = 20,
-               threads: int | None = None) -> "Simulation":
+               threads: int | None = None, *, observers=()) -> "Simulation":
         """Rebuild a simulation from :meth:`save_checkpoint`.
 
         ``scene`` and ``samples_per_cycle`` must be those that wrote it
         (checked; ``ValueError`` otherwise). ``threads`` defaults to the
         checkpoint's, which continues bit for bit. A truncated, corrupted or
         inconsistent file raises ``ValueError`` naming it.
+
+        ``observers``: fresh instances of the run's observers, in the order
+        given to :meth:`run`; each that has ``load_state_dict`` gets the state
+        its predecessor had when the checkpoint was written (``ValueError`` if
+        the checkpoint holds none for it, or one of another class). Pass the
+        same objects to the resumed :meth:`run`, e.g.::
+
+            counter = dem.hopper.Discharge(seed=s)
+            sim = Simulation.resume(ck, scene, observers=[counter])
+            sim.run(cycles, checkpoint=ck, observers=[counter])
+
+        States in the checkpoint that no observer takes back are reported by a
+        ``RuntimeWarning``.
         """
+        observers = tuple(observers)
+        for ob in observers:
+            if not callable(ob):
+                raise TypeError(f"observers must be callables taking the simulation, got {ob!r}")
         path = str(path)
         try:
             z = np.load(path, allow_pickle=False)
@@ -721,6 +747,7 @@ class Simulation:
             if col == "contacts" or col.endswith("_contacts") or col.endswith("_collisions"):
                 rows[col] = rows[col].astype(int)
         sim._rows = rows.to_dict(orient="records")
+        _restore_observers(path, data, observers)
         return sim
 
     # ------------------------------------------------------------ running
@@ -739,7 +766,9 @@ class Simulation:
             the sample grid) into ``snapshot_dir``, named
             ``snapshot_cycle<cycle>_phase<degrees>.npz``.
         checkpoint : path, optional
-            Checkpoint file, rewritten every ``checkpoint_every`` cycles.
+            Checkpoint file, rewritten every ``checkpoint_every`` cycles,
+            with the state of the ``observers`` that have ``state_dict()``
+            (restored by :meth:`resume` ``observers=``).
         progress : bool, optional
             tqdm bar in whole cycles (None: only on a terminal).
         stop_after_samples : int, optional
@@ -748,7 +777,10 @@ class Simulation:
             Each is called as ``observer(sim)`` after every sample (after the
             probe row is taken), e.g. a :mod:`dem.fields` accumulator; it may
             read the state (``positions``, ``velocities``, ``phase`` ...) but
-            must not change it.
+            must not change it (except through :meth:`relocate`, as
+            :class:`dem.hopper.Discharge` does). An observer with
+            ``state_dict()``/``load_state_dict()`` is checkpointed with the
+            run (see :meth:`save_checkpoint`, :meth:`resume`).
         """
         check_real("cycles", cycles, low=0.0, low_open=True)
         check_real("checkpoint_every", checkpoint_every, low=0.0, low_open=True)
@@ -807,7 +839,7 @@ class Simulation:
                     snaps.append(self.snapshot(pathlib.Path(snapshot_dir) /
                                                f"snapshot_cycle{cyc:06d}_phase{deg:03d}.npz"))
                 if checkpoint and self.cycle_index % every == 0:
-                    self.save_checkpoint(checkpoint)
+                    self.save_checkpoint(checkpoint, observers)
                     last_ckpt = str(checkpoint)
                 if self.cycle_index % S == 0:
                     bar.update(1)
@@ -859,6 +891,67 @@ def _atomic_savez(tmp, final, **arrays) -> None:
         except OSError:
             pass
         raise
+
+
+def _observer_name(ob) -> str:
+    cls = type(ob)
+    return f"{cls.__module__}.{cls.__qualname__}"
+
+
+def _observer_arrays(observers) -> dict:
+    """Checkpoint arrays of the observers with ``state_dict()``: ``observer_names``
+    (one per observer, "" for those without state) and ``obs<i>_<key>``."""
+    names, arrays = [], {}
+    for i, ob in enumerate(observers):
+        get = getattr(ob, "state_dict", None)
+        if not callable(get) or not callable(getattr(ob, "load_state_dict", None)):
+            names.append("")
+            continue
+        names.append(_observer_name(ob))
+        state = get()
+        if not isinstance(state, dict):
+            raise TypeError(f"observers[{i}] ({type(ob).__name__}).state_dict() must return a "
+                            f"dict of numpy arrays, got {type(state).__name__}")
+        for k, v in state.items():
+            a = np.asarray(v)
+            if not isinstance(k, str) or a.dtype.kind not in "biufU":
+                raise TypeError(f"observers[{i}] ({type(ob).__name__}).state_dict()[{k!r}] must "
+                                f"be a str key to an array of numbers, booleans or strings "
+                                f"(dtype {a.dtype})")
+            arrays[f"obs{i}_{k}"] = a
+    arrays["observer_names"] = np.array(names, dtype=str)
+    return arrays
+
+
+def _restore_observers(path, data: dict, observers) -> None:
+    """Give the checkpoint's observer states back (:meth:`Simulation.resume`)."""
+    import warnings
+    names = [str(x) for x in data.get("observer_names", np.array([], dtype=str))]
+    taken = set()
+    for i, ob in enumerate(observers):
+        if not callable(getattr(ob, "load_state_dict", None)):
+            continue
+        saved = names[i] if i < len(names) else ""
+        if not saved:
+            raise ValueError(f"checkpoint {path!r} holds no state for observers[{i}] "
+                             f"({type(ob).__name__}): it was written without a stateful "
+                             f"observer at that position (pass the run's observers, in order)")
+        if saved != _observer_name(ob):
+            raise ValueError(f"checkpoint {path!r}: observers[{i}] is a {_observer_name(ob)}, "
+                             f"the checkpoint holds the state of a {saved}")
+        prefix = f"obs{i}_"
+        state = {k[len(prefix):]: v for k, v in data.items() if k.startswith(prefix)}
+        try:
+            ob.load_state_dict(state)
+        except (ValueError, KeyError, TypeError) as exc:
+            raise ValueError(f"checkpoint {path!r}: the state of observers[{i}] "
+                             f"({type(ob).__name__}) cannot be restored: {exc}") from None
+        taken.add(i)
+    left = [f"observers[{i}] ({n})" for i, n in enumerate(names) if n and i not in taken]
+    if left:
+        warnings.warn(f"checkpoint {path!r} holds the state of {', '.join(left)}, not restored: "
+                      "pass fresh instances to Simulation.resume(observers=...) to continue "
+                      "their counts", RuntimeWarning, stacklevel=3)
 
 
 def _finite_array(name: str, value) -> np.ndarray:
