@@ -221,7 +221,7 @@ class Discharge:
     around it; the sample time if it was below at the first sample). It is then
     re-placed just above the free surface at rest (``recycle=True``, ch. 8.2:
     at a seeded random x across the wedge, on top of the highest particle
-    under it) or parked at rest far below the exit (``recycle=False``; parked
+    under it, in the bed or still falling through the exit) or parked at rest far below the exit (``recycle=False``; parked
     particles are held there at every sample and never counted again).
 
     Parameters
@@ -388,9 +388,13 @@ class Discharge:
         xc = exit_centre(sc)
         th = math.radians(_angle(sc))
         tan, sin, cos = math.tan(th), math.sin(th), math.cos(th)
+        # every particle still in the run, including those falling through the exit
+        # (below the exit plane but not yet W_e below it): a column left empty by
+        # the discharge puts the re-placed particle at the exit plane, right on top
+        # of them
         keep = np.ones(sc.n_particles, bool)
         keep[idx] = False
-        keep &= (pos[:, 1] >= 0.0) & ~self._parked
+        keep &= ~self._parked
         px, py, pr = pos[keep, 0], pos[keep, 1], r[keep]
         new = np.empty((idx.size, 2))
         for k, i in enumerate(idx):
