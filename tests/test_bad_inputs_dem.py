@@ -508,6 +508,9 @@ ENTRIES: dict[str, Entry] = {
     "hopper.fill_height": Entry(H.fill_height, lambda: {"sim": dem.Simulation(_hopper_scene(),
                                                                                threads=1)}),
     "hopper.Discharge": Entry(H.Discharge),
+    "export.scene_walls": Entry(dem.export.scene_walls, lambda: {"scene": _hopper_scene()}),
+    "export.container_width": Entry(dem.export.container_width,
+                                    lambda: {"scene": _hopper_scene()}),
     "hopper.Discharge.load_state_dict": Entry(
         lambda **kw: H.Discharge(seed=3).load_state_dict(**kw),
         lambda: {"state": H.Discharge(seed=3).state_dict()}),
@@ -993,6 +996,11 @@ CASES: list[Case] = _scene_cases() + [
     good("hopper.fill_height", "", None, lambda h: h > 0),
     *[bad("hopper.Discharge", "recycle", v) for v in ("yes", 1, None)],
     *[bad("hopper.Discharge", "seed", v) for v in (-1, 1.5, NAN)],
+    *[bad(f"export.{f}", "scene", v) for f in ("scene_walls", "container_width")
+      for v in (None, "table_8_1", 5)],
+    good("export.scene_walls", "", None, lambda w: w.names == ["left", "right"]),
+    good("export.container_width", "", None,
+         lambda w: w == pytest.approx(H.hopper_width(_hopper_scene()), rel=1e-14)),
     bad("hopper.Discharge.load_state_dict", "state", {}, names="lacks"),
     bad("hopper.Discharge.load_state_dict", "state", H.Discharge(seed=4).state_dict(),
         names="seed", label="other seed"),

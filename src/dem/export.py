@@ -27,10 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from .geometry import LINE, Walls, box_walls
+from .geometry import LINE, Walls, box_walls, hopper_walls
 
-__all__ = ["BedState", "read_snapshot", "scene_walls", "write_xyz", "write_vtk",
-           "write_lammps_dump", "export", "FORMATS"]
+__all__ = ["BedState", "read_snapshot", "scene_walls", "container_width", "write_xyz",
+           "write_vtk", "write_lammps_dump", "export", "FORMATS"]
 
 FORMATS = {"xyz": ".xyz", "vtk": ".vtk", "lammps": ".dump"}
 
@@ -67,7 +67,8 @@ class BedState:
     periodic : bool or None
         Laterally periodic (None: unknown).
     width : float or None
-        Container width [m] when known.
+        Container width [m] when known (a hopper's: between its walls' tops,
+        :func:`container_width`).
     step : int or None
         Time-step index, when known.
     extra : dict
@@ -98,11 +99,33 @@ class BedState:
         return float(self.base_offset[1])
 
 
+def _check_scene(scene) -> None:
+    from .scene import Scene
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
+
+
 def scene_walls(scene) -> Walls:
     """The container walls a :class:`dem.Simulation` builds for ``scene``
-    (container frame)."""
+    (container frame): the box, or for a wedge hopper (``hopper_angle_deg``
+    set) its inclined walls (and the ``exit`` segment when closed)."""
+    _check_scene(scene)
+    if scene.is_hopper:
+        return hopper_walls(scene.width, scene.hopper_angle_deg, scene.hopper_height,
+                            closed=bool(scene.exit_closed))
     height = scene.wall_height if scene.wall_height is not None else 1000 * scene.d_mean
     return box_walls(scene.width, periodic=scene.periodic, height=height, lid=scene.lid)
+
+
+def container_width(scene) -> float:
+    """Width [m] of the container a :class:`dem.Simulation` builds for
+    ``scene``: ``scene.width`` for a box (the period when periodic); for a
+    wedge hopper, whose ``width`` is the exit width W_e, the distance between
+    the tops of its walls, ``W_e + 2 h tan(theta_w)``."""
+    _check_scene(scene)
+    if scene.is_hopper:
+        return float(scene_walls(scene).b[1, 0])
+    return float(scene.width)
 
 
 def _walls_from(d: dict) -> Walls | None:
@@ -157,7 +180,8 @@ def read_snapshot(source, scene=None) -> BedState:
         return BedState(np.array(sim.positions), np.array(sim.velocities), np.array(sim.spins),
                         np.array(sim.radii), np.array(sim.masses), float(sim.time),
                         np.array(sim.base_offset, float), float(sim.phase),
-                        float(sim.time * sc.frequency), sim.walls, sc.periodic, sc.width,
+                        float(sim.time * sc.frequency), sim.walls, sc.periodic,
+                        container_width(sc),
                         getattr(sim, "step_count", None))
     if isinstance(source, BedState):
         return source
@@ -213,7 +237,7 @@ def read_snapshot(source, scene=None) -> BedState:
             periodic = bool(walls.kind[walls.index("floor")] == LINE)
     width = _scalar(d, "width")
     if width is None and scene is not None:
-        width = scene.width
+        width = container_width(scene)
     phase = _scalar(d, "phase")
     cycle = _scalar(d, "cycle")
     if scene is not None:

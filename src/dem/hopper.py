@@ -221,8 +221,9 @@ class Discharge:
     around it; the sample time if it was below at the first sample). It is then
     re-placed just above the free surface at rest (``recycle=True``, ch. 8.2:
     at a seeded random x across the wedge, on top of the highest particle
-    under it, in the bed or still falling through the exit) or parked at rest far below the exit (``recycle=False``; parked
-    particles are held there at every sample and never counted again).
+    under it, in the bed or still falling through the exit) or parked at
+    rest far below the exit (``recycle=False``; parked particles are held
+    there at every sample and never counted again).
 
     Parameters
     ----------

@@ -592,7 +592,8 @@ class Simulation:
         ``floor_y`` (base height y_b = a sin(w t) [m]), ``base_offset`` (x_b, y_b) [m],
         ``wall_a``, ``wall_b`` (W, 2) wall end points in the container frame
         [m] (lab frame: add ``base_offset``), ``wall_kind`` (0 segment, 1 line),
-        ``wall_names``, ``width`` (container width / period [m]), ``periodic``.
+        ``wall_names``, ``width`` (container width / period [m]; for a hopper
+        the width between its walls' tops, not the exit width), ``periodic``.
         """
         path = str(path)
         p = self.particles
@@ -603,7 +604,8 @@ class Simulation:
                  pos=p.pos, vel=p.vel, omega=p.omega, radius=p.radius, mass=p.mass,
                  floor_y=off[1], base_offset=off, wall_a=self.walls.a, wall_b=self.walls.b,
                  wall_kind=self.walls.kind, wall_names=np.array(self.walls.names, dtype=str),
-                 width=self.scene.width, periodic=self.scene.periodic)
+                 width=float(self.walls.b[1, 0]) if self.scene.is_hopper else self.scene.width,
+                 periodic=self.scene.periodic)
         return path if path.endswith(".npz") else path + ".npz"
 
     # ------------------------------------------------------------ checkpoints
