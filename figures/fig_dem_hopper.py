@@ -16,7 +16,9 @@ particles, h0/W_e ~ 1.9) with springs softened to a 5 % overlap, for cost;
 ``--table`` runs Table 8.1's own bed (far too slow here). ``--quick`` (about
 10 minutes, 8 measured cycles per point) writes into ``figures/out/`` unless
 ``--out`` is given.
-Run with ``make figures-hopper`` (full) or ``python figures/fig_dem_hopper.py --quick``.
+Run with ``make figures-hopper`` (full) or ``python figures/fig_dem_hopper.py --quick``;
+``--only beverloo`` reruns the Beverloo runs alone into the existing JSON's
+``beverloo`` key (same mode flags; the PNG is left as it was).
 """
 from __future__ import annotations
 
@@ -110,11 +112,13 @@ def beverloo(p: dict, log) -> dict:
     for we in p["beverloo_we"]:
         sc = hopper_scene(dict(p, we_d=we), 0.0)
         sc = sc.replace(n_particles=H.particles_for_fill(sc, 2.0 * sc.width))
+        t0 = time.perf_counter()
         run = H.run_discharge(sc, cycles=p["beverloo_cycles"], transient_cycles=2, threads=1)
         clog = H.clogged(run.exits["time"], run.start, run.stop, 1.0 / sc.frequency)
         rows.append(dict(we_d=we, n_particles=sc.n_particles, rate=run.rate.rate,
-                         error=run.rate.error, h0_over_we=run.fill_height / sc.width,
-                         clogged=clog))
+                         error=run.rate.error, exits=run.rate.exits,
+                         h0_over_we=run.fill_height / sc.width, clogged=bool(clog),
+                         flags=len(run.flags), seconds=time.perf_counter() - t0))
         log(f"Beverloo W_e = {we} d (N = {sc.n_particles}): D0 = {run.rate.rate:.1f} +- "
             f"{run.rate.error:.1f} /s, h0/W_e = {run.fill_height / sc.width:.2f}"
             + (" (clogged)" if clog else ""))
@@ -155,20 +159,53 @@ def closed_hopper(p: dict, log) -> tuple[dict, object, pd.DataFrame, dem.Scene]:
     return out, field, shear, sc
 
 
+def rerun_beverloo(p: dict, mode: str, log) -> None:
+    """``--only beverloo``: the Beverloo runs alone, written into the ``beverloo``
+    key (and the ``beverloo_*`` parameters) of the existing JSON."""
+    path = _common.output_dir() / "fig_dem_hopper.json"
+    if not path.exists():
+        raise SystemExit(f"--only beverloo updates {path}, which does not exist: run the "
+                         "whole script first")
+    data = json.loads(path.read_text())
+    if data.get("mode") != mode:
+        raise SystemExit(f"{path} was written in mode {data.get('mode')!r}, not {mode!r}: "
+                         "rerun with the same mode flags")
+    t0 = time.perf_counter()
+    bev = beverloo(p, log)
+    bev["seconds"] = time.perf_counter() - t0
+    bev["note"] = ("rerun alone (fig_dem_hopper.py --only beverloo); the PNG's Beverloo panel "
+                   "predates it")
+    log(f"Beverloo: {bev}")
+    data["beverloo"] = bev
+    params = {k: v for k, v in data["params"].items() if not k.startswith("beverloo_")}
+    params.update({k: v for k, v in p.items() if k.startswith("beverloo_")})
+    data["params"] = params
+    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    print(f"updated the beverloo key of {path}")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small, short runs (~10 minutes)")
     ap.add_argument("--table", action="store_true",
                     help="Table 8.1's own bed (N = 5000, W_e = 10 d, overlap 0.01): days here")
     ap.add_argument("--out", default=None, help="output folder (quick default: figures/out)")
+    ap.add_argument("--only", choices=["beverloo"], default=None,
+                    help="rerun only this part and replace its key in the fig_dem_hopper.json "
+                         "already in the output folder (written in the same mode); the other "
+                         "keys, the CSV and the PNG are kept as they are")
     args = ap.parse_args(argv)
     p = QUICK if args.quick else TABLE if args.table else FULL
+    mode = "quick" if args.quick else "table" if args.table else "full"
     _common.set_output_dir(args.out if args.out else (HERE / "out" if args.quick else None))
     t_start = time.perf_counter()
 
     def log(msg):
         print(f"[{time.perf_counter() - t_start:6.0f} s] {msg}", flush=True)
 
+    if args.only == "beverloo":
+        rerun_beverloo(p, mode, log)
+        return
     table, d0, phases = discharge_table(p, log)
     # fig 8.6: dphi fitted at Gamma = 2
     r2 = table.loc[table["gamma"] == 2.0]
@@ -242,7 +279,7 @@ def main(argv=None) -> None:
     out_dir = _common.output_dir()
     table.to_csv(out_dir / "fig_dem_hopper.csv", index=False)
     data = dict(
-        mode="quick" if args.quick else "table" if args.table else "full", params=p,
+        mode=mode, params=p,
         scene=dict(preset="table_8_1", exit_width_d=p["we_d"], n_particles=p["n"],
                    theta_w_deg=45.0, frequency=20.0, overlap=p["overlap"],
                    contact=("Table 8.1 formulas (nu_pp 8.337e-3)" if p["overlap"] == 0.01 else
