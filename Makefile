@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
 .PHONY: figures figures-dem figures-dem-plot figures-waves figures-hopper test test-slow lint docs \
-        notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot clean
+        notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot profile-dem clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -66,6 +66,10 @@ figures-dem: $(STAMP)
 # the vibrated wedge hopper in the DEM (issue 11, figs 8.2-8.6): the full mode runs a
 # 600-particle bed with Table 8.1's springs (hours on 2 shared cores);
 # `python figures/fig_dem_hopper.py --quick` (~10 min, into figures/out/) for a first look
+# where a DEM step's time goes on 1 and 2 threads (issue 8), ~5 min on an idle machine
+profile-dem: $(STAMP)
+	$(PY) figures/profile_dem_step.py --out figures
+
 figures-hopper: $(STAMP)
 	cd figures && ../$(PY) fig_dem_hopper.py
 
