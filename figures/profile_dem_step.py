@@ -1,0 +1,142 @@
+"""Where a DEM step's time goes, on 1 and 2 threads (issue 8: why small beds
+do not scale).
+
+For the Table 3.1 bed (N = 2000) and a 20000-disc bed of ten of them side by
+side, after the bed is settled and vibrated for a few cycles, this times
+(each a median over repeats, the state advancing as in a run):
+
+* ``step``: a whole step (``dem.integrate.run_steps``, what a run costs),
+* ``sweep``: the fused force-and-integrate sweep alone (one parallel region),
+* ``shared``: the chunk-boundary update (``update_shared``) and the per-step
+  totals (``_reduce_counts``), serial below ``SERIAL_BELOW`` shared particles,
+* ``rebuild``: one neighbour-list rebuild times the measured rebuilds per step,
+* ``fork_join``: an empty ``prange`` region of the same width (numba's
+  threading layer's own cost per parallel region).
+
+Writes ``profile_dem_step.json`` (``--out`` folder; default ``figures/out``,
+git-ignored). Needs an otherwise idle machine.
+Run: ``python figures/profile_dem_step.py``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+import time
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import dem  # noqa: E402
+from dem import integrate, neighbors  # noqa: E402
+from dem.integrate import LEAPFROG, VERLET  # noqa: E402
+
+
+@njit(cache=True, parallel=True)
+def _empty_region(out):
+    for c in prange(out.shape[0]):
+        out[c] += 1.0
+
+
+@njit(cache=True)
+def _fork_join(n, out):
+    for _ in range(n):
+        _empty_region(out)
+
+
+@njit(cache=True)
+def _sweeps_only(n, integrator, p, nb, fb, walls, model, friction, t):
+    """The sweep without the shared update (forces of shared particles pile up
+    in the buffers; fine for timing a few hundred steps)."""
+    for _ in range(n):
+        integrate.sweep(p, nb, fb, walls, model, friction, t, model.dt, integrator, False)
+        t += model.dt
+    return t
+
+
+@njit(cache=True)
+def _shared_only(n, integrator, p, nb, fb, model, friction, stats):
+    v = 0.0
+    for _ in range(n):
+        integrate._reduce_counts(fb, stats)
+        v += integrate.update_shared(p, nb, fb, friction, model, integrator, False)
+    return v
+
+
+@njit(cache=True)
+def _rebuilds(n, p, nb, walls, model, t):
+    a_v, a_h, w_d = model.drive
+    for _ in range(n):
+        nb = neighbors.rebuild(p.pos, p.radius, nb, walls, model.skin, model.periodic,
+                               model.box_w, a_h * np.sin(w_d * t), a_v * np.sin(w_d * t))
+    return nb
+
+
+def _median_time(fn, repeats):
+    fn()                                   # compile / warm the caches
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return float(np.median(out))
+
+
+def profile(scene: dem.Scene, threads: int, steps: int, repeats: int) -> dict:
+    numba.set_num_threads(threads)
+    sim = dem.Simulation(scene, threads=threads)
+    sim.run(2, progress=False)
+    integ = VERLET if scene.integrator == "verlet" else LEAPFROG
+    n = scene.n_particles
+    r0 = int(sim.stats.rebuilds[0])
+    s0 = int(sim.stats.steps[0])
+    t_step = _median_time(lambda: sim.step(steps), repeats) / steps
+    rebuild_rate = (int(sim.stats.rebuilds[0]) - r0) / (int(sim.stats.steps[0]) - s0)
+    args = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model, sim.friction)
+    t_sweep = _median_time(lambda: _sweeps_only(steps, integ, *args, sim.t), repeats) / steps
+    # the shared-particle update alone, from the buffers the last sweep left
+    t_shared = _median_time(lambda: _shared_only(steps, integ, sim.particles, sim.neighbours,
+                                                 sim.forces, sim.model, sim.friction, sim.stats),
+                            repeats) / steps
+    k = max(1, steps // 20)
+    t_rebuild = _median_time(lambda: _rebuilds(k, sim.particles, sim.neighbours,
+                                               sim.wall_arrays, sim.model, sim.t), repeats) / k
+    buf = np.zeros(threads)
+    t_fj = _median_time(lambda: _fork_join(steps, buf), repeats) / steps
+    return {"scene": scene.name, "n_particles": n, "threads": threads, "steps": steps,
+            "step_us": 1e6 * t_step, "sweep_us": 1e6 * t_sweep, "shared_us": 1e6 * t_shared,
+            "rebuild_us": 1e6 * t_rebuild, "rebuilds_per_step": rebuild_rate,
+            "rebuild_share_us": 1e6 * t_rebuild * rebuild_rate, "fork_join_us": 1e6 * t_fj,
+            "shared_particles": int(sim.neighbours.shared_list.shape[0]),
+            "particle_steps_per_s": n / t_step}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default=str(pathlib.Path(__file__).resolve().parent / "out"))
+    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    a = ap.parse_args(argv)
+    base = dem.Scene.preset("table_3_1")
+    beds = [base, base.replace(n_particles=10 * base.n_particles, width=10 * base.width)]
+    rows = []
+    for sc in beds:
+        for th in a.threads:
+            r = profile(sc, th, a.steps, a.repeats)
+            rows.append(r)
+            print(json.dumps({k: (round(v, 2) if isinstance(v, float) else v)
+                              for k, v in r.items()}), flush=True)
+    out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "profile_dem_step.json").write_text(json.dumps(
+        {"rows": rows, "threading_layer": numba.threading_layer(),
+         "cpus": numba.config.NUMBA_NUM_THREADS}, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
