@@ -289,6 +289,17 @@ def test_discharge_rate_of_a_regular_and_a_poisson_stream():
         H.discharge_rate(t, 0.0, 2.0, block=1.5)
 
 
+def test_discharge_rate_keeps_a_block_cut_short_by_the_clocks_rounding():
+    """A run's clock, summed step by step, ends 12 cycles at 0.59999999999947 s
+    (measured): the window [0.1, stop) still holds 10 whole cycles (it was 9,
+    dropping the last cycle's exits); a window a real fraction short is not
+    rounded up."""
+    t = (np.arange(500) + 0.5) * 1e-3 + 0.1            # 1000 /s over [0.1, 0.6)
+    r = H.discharge_rate(t, 0.1, 0.59999999999947, block=0.05)
+    assert r.blocks == 10 and r.exits == 500 and r.rate == pytest.approx(1000.0)
+    assert H.discharge_rate(t, 0.1, 0.5999, block=0.05).blocks == 9
+
+
 def test_phase_rate_recovers_a_known_modulation():
     rng = np.random.default_rng(2)
     f, cycles = 20.0, 4000

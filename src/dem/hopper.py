@@ -539,7 +539,10 @@ def discharge_rate(exit_times, start: float, stop: float, *, block: float | None
     """Mean discharge rate over ``[start, stop)`` [s] with a standard error.
 
     The window is cut into ``floor((stop - start) / block)`` blocks of
-    ``block`` seconds (default: 10 blocks; at least 2); the rate is the total
+    ``block`` seconds (default: 10 blocks; at least 2; a window short of a
+    whole block by rounding, up to 1e-9 of it, keeps that block: a
+    simulation's clock, summed step by step, ends 12 cycles at
+    0.59999999999947 s); the rate is the total
     count over the blocks' total time and the error the standard deviation of
     the block rates over sqrt(blocks). Use whole drive cycles for
     ``block`` in a vibrated hopper, so the phase modulation (fig 8.4) averages out.
@@ -559,13 +562,13 @@ def discharge_rate(exit_times, start: float, stop: float, *, block: float | None
     span = stop - start
     if block is None:
         block = span / 10.0
-    block = check_real("block", block, low=0.0, high=0.5 * span * (1 + 1e-12), low_open=True)
+    block = check_real("block", block, low=0.0, high=0.5 * span * (1 + 1e-9), low_open=True)
     m = None
     if masses is not None:
         m = _times("masses", masses)
         if m.shape != t.shape or np.any(m <= 0):
             raise ValueError(f"masses must be {t.size} positive values, one per exit")
-    nb = max(2, int(math.floor(span / block * (1 + 1e-12))))
+    nb = max(2, int(math.floor(span / block * (1 + 1e-9))))
     edges = start + block * np.arange(nb + 1)
     counts = np.histogram(t, bins=edges)[0].astype(float)
     total = nb * block
