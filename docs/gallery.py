@@ -29,7 +29,9 @@ TARGETS = {
     "fig_dem_deep.py": "make figures-dem (redraw: make figures-dem-plot)",
     "fig_dem_shallow.py": "make figures-dem",
     "fig_dem_speed_accuracy.py": "make figures-dem",
-    "fig_dem_waves.py": "make figures-waves (hours; --quick: a few minutes)",
+    "fig_dem_waves.py": "make figures-waves (hours; --plan one_seed: 1.5 core-hours; --quick: "
+                        "minutes; redraw: --plan one_seed --summary-only)",
+    "profile_dem_step.py": "make profile-dem",
     "fig_dem_hopper.py": "make figures-hopper (first look: --quick, into figures/out/)",
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
     "bench_frictionless_cpu.py": "python figures/bench_frictionless_cpu.py (writes figures/out/)",

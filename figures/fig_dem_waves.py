@@ -346,7 +346,10 @@ def main(argv=None) -> None:
     path.write_text(json.dumps(summary, indent=1, default=_json_default) + "\n")
     print(f"wrote {path.name}: {points_run}")
     fig = figure(pm_rows, wave_rows)
-    save(fig, f"{stem}.png")
+    if plan_name == "one_seed":                 # the committed one (named for the gallery)
+        save(fig, "fig_dem_waves_one_seed.png")
+    else:
+        save(fig, f"{stem}.png")
 
 
 def _json_default(o):
