@@ -96,7 +96,7 @@ def discharge_table(p: dict, log) -> tuple[pd.DataFrame, dict, dict]:
                          model_seconds=t_model, flags=len(run.flags)))
         log(f"Gamma = {g}: D/D0 = {q:.3f} +- {e:.3f} ({run.rate.exits} exits, {run.seconds:.0f} s)")
         if g in p["phase_gammas"]:
-            ex = run.exits
+            ex = run.crossings
             ex = ex[(ex["time"] >= run.start) & (ex["time"] < run.stop)]
             phases[g] = dict(phases=ex["phase"].to_numpy(), cycles=p["cycles"] - p["transient"])
     d0 = dict(rate=run0.rate.rate, error=run0.rate.error, exits=run0.rate.exits,
@@ -114,7 +114,7 @@ def beverloo(p: dict, log) -> dict:
         sc = sc.replace(n_particles=H.particles_for_fill(sc, 2.0 * sc.width))
         t0 = time.perf_counter()
         run = H.run_discharge(sc, cycles=p["beverloo_cycles"], transient_cycles=2, threads=1)
-        clog = H.clogged(run.exits["time"], run.start, run.stop, 1.0 / sc.frequency)
+        clog = H.clogged(run.crossings["time"], run.start, run.stop, 1.0 / sc.frequency)
         rows.append(dict(we_d=we, n_particles=sc.n_particles, rate=run.rate.rate,
                          error=run.rate.error, exits=run.rate.exits,
                          h0_over_we=run.fill_height / sc.width, clogged=bool(clog),

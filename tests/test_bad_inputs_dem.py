@@ -508,6 +508,9 @@ ENTRIES: dict[str, Entry] = {
     "hopper.fill_height": Entry(H.fill_height, lambda: {"sim": dem.Simulation(_hopper_scene(),
                                                                                threads=1)}),
     "hopper.Discharge": Entry(H.Discharge),
+    "hopper.Discharge.pending": Entry(
+        lambda **kw: H.Discharge(seed=3).pending(**kw),
+        lambda: {"sim": dem.Simulation(_hopper_scene(), threads=1)}),
     "export.scene_walls": Entry(dem.export.scene_walls, lambda: {"scene": _hopper_scene()}),
     "export.container_width": Entry(dem.export.container_width,
                                     lambda: {"scene": _hopper_scene()}),
@@ -1012,6 +1015,8 @@ CASES: list[Case] = _scene_cases() + [
         dict(H.Discharge(seed=3).state_dict(), rows=np.zeros((2, 6))), names="inconsistent",
         label="rows without counts"),
     good("hopper.Discharge.load_state_dict", "", None),
+    *[bad("hopper.Discharge.pending", "sim", v) for v in (None, 5, "sim")],
+    good("hopper.Discharge.pending", "", None, lambda df: len(df) == 0),
     *[bad("hopper.run_discharge", "cycles", v) for v in (0, -1, NAN, INF, "2")],
     *[bad("hopper.run_discharge", "transient_cycles", v) for v in (-1, NAN, 3, 5)],
     *[bad("hopper.run_discharge", "block_cycles", v) for v in (0, 1.5)],

@@ -243,6 +243,35 @@ def test_recycling_conserves_particles_over_ten_thousand_exits():
     assert obs.max_placement_overlap == 0.0
 
 
+def test_exits_and_pending_are_every_crossing_up_to_the_end():
+    """A window that ends with the run: the counted exits and the pending
+    crossings (crossed, not yet W_e below) together are exactly the fake's
+    crossings of the exit plane, each once with its exact time; the exits
+    alone miss the last fall time's worth (the bias the rate had)."""
+    sc = dem.Scene.preset("table_8_1", n_particles=200)
+    fake = FakeHopperSim(sc, speed=0.5, rng=np.random.default_rng(8))
+    obs = H.Discharge(seed=2)
+    obs(fake)
+    for _ in range(700):
+        fake.advance(1e-3)
+        obs(fake)
+    ex, pend = obs.exits, obs.pending(fake)
+    assert len(pend) > 0 and pend["sample_time"].isna().all()
+    got = pd.concat([ex[["particle", "time"]], pend[["particle", "time"]]]).sort_values(
+        ["particle", "time"]).to_numpy()
+    exact = pd.DataFrame(fake.crossings, columns=["particle", "time"]).sort_values(
+        ["particle", "time"]).to_numpy()
+    assert got.shape == exact.shape
+    np.testing.assert_array_equal(got[:, 0], exact[:, 0])
+    np.testing.assert_allclose(got[:, 1], exact[:, 1], atol=1e-12, rtol=0)
+    y = fake.pos[pend["particle"].to_numpy(), 1]
+    assert np.all((y < 0) & (y >= -sc.width))          # all still falling through the exit
+    # the last 0.02 s (the fall time W_e / speed): in the crossings, not yet in the exits
+    late = exact[:, 1] > fake.time - sc.width / 0.5
+    assert late.sum() > 0 and np.all(ex["time"] < fake.time - 0.5 * sc.width / 0.5)
+    assert len(H.Discharge().pending(fake)) == 0          # nothing observed: nothing pending
+
+
 def test_parking_without_recycling_holds_the_discharged():
     sc = dem.Scene.preset("table_8_1", n_particles=100)
     fake = FakeHopperSim(sc, speed=0.5, rng=np.random.default_rng(0))
@@ -261,6 +290,10 @@ def test_a_real_tiny_hopper_discharges_and_recycles():
     sc = tiny()
     run = H.run_discharge(sc, cycles=4, transient_cycles=1, threads=1)
     assert run.rate.exits > 20 and run.rate.rate > 0 and math.isfinite(run.rate.error)
+    # the rate counts the crossings: exits in the window plus those still falling at the end
+    cross = run.crossings
+    assert len(cross) == len(run.exits) + len(run.pending)
+    assert run.rate.exits == int(((cross["time"] >= run.start) & (cross["time"] < run.stop)).sum())
     inv = run.inventory
     assert np.all(inv["in_hopper"] + inv["below"] + inv["parked"] == sc.n_particles)
     assert not run.flags

@@ -132,6 +132,12 @@ def run_ledger(sc, cycles, recycle=True):
     assert np.all(ex["time"] <= ex["sample_time"])
     assert ledger.samples == len(counter.inventory) == len(res.probes)
     assert ledger.max_new_overlap <= 0.0                    # re-placed clear of everybody
+    # pending crossings (crossed, not yet counted): live particles falling through the exit
+    pend = counter.pending(sim)
+    y = sim.positions[:, 1] - sim.base_offset[1]
+    i = pend["particle"].to_numpy()
+    assert np.all((y[i] < 0.0) & (y[i] >= -sc.width)) and not counter._parked[i].any()
+    assert np.all(pend["time"] <= sim.time)
     assert not res.flags
     return ex, counter, ledger, res
 

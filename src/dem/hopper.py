@@ -444,6 +444,28 @@ class Discharge:
     def inventory(self) -> pd.DataFrame:
         return pd.DataFrame(self._inv, columns=["time", "in_hopper", "below", "parked"])
 
+    def pending(self, sim: Simulation) -> pd.DataFrame:
+        """The particles that have crossed the exit plane downwards but were
+        not yet W_e below it at the last sample, so not yet in :attr:`exits`
+        (each is counted a few hundredths of a second later, at its fall below
+        W_e): the columns of :attr:`exits`, ``sample_time`` NaN. A rate over a
+        window that ends with the run needs them: without them the last
+        0.04 s or so of crossings are missing (in a 1-cycle block at 20 Hz,
+        about 40 % of its exits)."""
+        if not (hasattr(sim, "scene") and hasattr(sim, "masses")):
+            raise TypeError(f"sim must be the dem.Simulation this counter observed, got "
+                            f"{type(sim).__name__}")
+        cols = ["time", "phase", "cycle", "particle", "mass", "sample_time"]
+        if not self._started:
+            return pd.DataFrame({c: np.zeros(0, np.int64 if c == "particle" else float)
+                                 for c in cols})
+        idx = np.flatnonzero(np.isfinite(self._cross) & ~self._parked)
+        te = self._cross[idx]
+        f = sim.scene.frequency
+        return pd.DataFrame({"time": te, "phase": (TWO_PI * f * te) % TWO_PI, "cycle": te * f,
+                             "particle": idx.astype(np.int64),
+                             "mass": np.array(sim.masses)[idx], "sample_time": np.nan})
+
 
 @dataclass
 class DischargeRun:
@@ -453,7 +475,11 @@ class DischargeRun:
     ----------
     scene : the scene run (its ``gamma`` and ``frequency``)
     exits, inventory : from :class:`Discharge`
-    rate : :class:`Rate` over the measured window (after ``transient_cycles``)
+    pending : :meth:`Discharge.pending` at the end (crossed, not yet counted)
+    crossings : (property) ``exits`` and ``pending`` together: every downward
+        crossing of the exit plane in the run, the table the rates come from
+    rate : :class:`Rate` of ``crossings`` over the measured window (after
+        ``transient_cycles``, up to the end of the run)
     start, stop : the window [s]
     fill_height : h0 [m] of the settled bed before the exit opened
     probes : the run's probe table
@@ -470,6 +496,17 @@ class DischargeRun:
     probes: pd.DataFrame
     seconds: float
     flags: list = field(default_factory=list)
+    pending: pd.DataFrame | None = None
+
+    @property
+    def crossings(self) -> pd.DataFrame:
+        if self.pending is None or len(self.pending) == 0:
+            return self.exits.copy()
+        if len(self.exits) == 0:
+            return self.pending.copy()
+        return pd.DataFrame({c: np.concatenate([self.exits[c].to_numpy(),
+                                                self.pending[c].to_numpy()])
+                             for c in self.exits.columns})
 
 
 def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
@@ -478,7 +515,9 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
                   observers=(), bed: tuple | None = None) -> DischargeRun:
     """Fill the hopper (:func:`fill_hopper`), open it and run ``cycles``
     drive cycles with a :class:`Discharge` observer; the rate is measured
-    after ``transient_cycles`` (the start-up of the flow).
+    after ``transient_cycles`` (the start-up of the flow) to the end of the
+    run, from the crossings of the exit plane (the counted exits and those
+    still falling at the end, :meth:`Discharge.pending`).
 
     ``gamma = 0`` gives the non-vibrated D0 (cycles still count periods of
     ``scene.frequency``). ``block_cycles``: cycles per block of the rate's
@@ -503,10 +542,12 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
     res = sim.run(cycles, progress=False, observers=(counter,) + obs)
     T = 1.0 / sc.frequency
     start, stop = transient_cycles * T, sim.time
-    rate = discharge_rate(counter.exits["time"].to_numpy(), start, stop,
-                          block=block_cycles * T, masses=counter.exits["mass"].to_numpy())
-    return DischargeRun(sc, counter.exits, counter.inventory, rate, start, stop, h0, res.probes,
-                        res.seconds, res.flags)
+    run = DischargeRun(sc, counter.exits, counter.inventory, None, start, stop, h0,
+                       res.probes, res.seconds, res.flags, counter.pending(sim))
+    cross = run.crossings
+    run.rate = discharge_rate(cross["time"].to_numpy(), start, stop, block=block_cycles * T,
+                              masses=cross["mass"].to_numpy())
+    return run
 
 
 # --------------------------------------------------------------------------- rates
