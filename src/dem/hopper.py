@@ -500,13 +500,17 @@ class DischargeRun:
 
     @property
     def crossings(self) -> pd.DataFrame:
-        if self.pending is None or len(self.pending) == 0:
-            return self.exits.copy()
-        if len(self.exits) == 0:
-            return self.pending.copy()
-        return pd.DataFrame({c: np.concatenate([self.exits[c].to_numpy(),
-                                                self.pending[c].to_numpy()])
-                             for c in self.exits.columns})
+        return _join_crossings(self.exits, self.pending)
+
+
+def _join_crossings(exits: pd.DataFrame, pending: pd.DataFrame | None) -> pd.DataFrame:
+    """The counted exits and the still-falling crossings in one table."""
+    if pending is None or len(pending) == 0:
+        return exits.copy()
+    if len(exits) == 0:
+        return pending.copy()
+    return pd.DataFrame({c: np.concatenate([exits[c].to_numpy(), pending[c].to_numpy()])
+                         for c in exits.columns})
 
 
 def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
@@ -542,12 +546,12 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
     res = sim.run(cycles, progress=False, observers=(counter,) + obs)
     T = 1.0 / sc.frequency
     start, stop = transient_cycles * T, sim.time
-    run = DischargeRun(sc, counter.exits, counter.inventory, None, start, stop, h0,
-                       res.probes, res.seconds, res.flags, counter.pending(sim))
-    cross = run.crossings
-    run.rate = discharge_rate(cross["time"].to_numpy(), start, stop, block=block_cycles * T,
-                              masses=cross["mass"].to_numpy())
-    return run
+    pending = counter.pending(sim)
+    cross = _join_crossings(counter.exits, pending)
+    rate = discharge_rate(cross["time"].to_numpy(), start, stop, block=block_cycles * T,
+                          masses=cross["mass"].to_numpy())
+    return DischargeRun(sc, counter.exits, counter.inventory, rate, start, stop, h0,
+                        res.probes, res.seconds, res.flags, pending)
 
 
 # --------------------------------------------------------------------------- rates
