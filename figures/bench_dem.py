@@ -9,7 +9,9 @@ LAMMPS on 1 and 2 MPI ranks in the same run, on the thesis's beds:
 * memory per particle, compile time (cold / from the cache),
 * the frictionless specialisation against the full kernel on the Table 6.1
   and 7.1 scenes (frictionless, periodic),
-* sweep mode (two independent runs, one per core),
+* sweep mode (two independent runs, one per core), and per bed the same bed
+  run twice at once, one process per core (``dem_2_runs``): what this machine
+  gives two cores of independent work, the ceiling of any thread speed-up,
 * restitution error against the time step.
 
 Every dem run starts from the same settled state as its LAMMPS twin
@@ -156,28 +158,63 @@ def run_lammps(sim: dem.Simulation, steps: int, ranks: int) -> dict:
 
 
 # ----------------------------------------------------------------- beds
+_BARRIER = None
+
+
+def _init_copy_worker(barrier) -> None:
+    global _BARRIER
+    _BARRIER = barrier
+    numba.set_num_threads(1)
+
+
+def _timed_copy(scene, pos, vel, spins, diameters, steps: int) -> float:
+    """One run of the two-runs ceiling: build, warm up, wait for the other
+    process, then time ``steps`` steps on one thread."""
+    sim = dem.Simulation.from_state(scene, pos, vel, spins, diameters, threads=1)
+    sim.step(1)
+    _BARRIER.wait()
+    t = time.perf_counter()
+    sim.step(steps)
+    return time.perf_counter() - t
+
+
 def bed_throughput(label: str, base: dem.Simulation, copies: int, steps: int,
                    repeats: int = 3) -> list[dict]:
-    """dem at 1..MAX_THREADS threads and LAMMPS at 1 and 2 ranks, same state, same
-    steps; ``repeats`` interleaved rounds (the chart and ratios use the median)."""
+    """dem at 1..MAX_THREADS threads, two independent one-thread runs of the
+    same bed at once (``dem_2_runs``: the machine's own ceiling for two cores,
+    whatever the code), and LAMMPS at 1 and 2 ranks; same state, same steps;
+    ``repeats`` interleaved rounds (the chart and ratios use the median)."""
+    import concurrent.futures as cf
+    import multiprocessing as mp
     rows = []
     twin = tiled(base, copies, 1)
-    for rep in range(repeats):
-        for threads in range(1, MAX_THREADS + 1):
-            numba.set_num_threads(threads)
-            sim = tiled(base, copies, threads)
-            sec = timed_steps(sim, steps)
-            rows.append({"bed": label, "code": "dem", "threads": threads, "repeat": rep,
-                         "n_particles": sim.scene.n_particles, "steps": steps, "seconds": sec,
-                         "particle_steps_per_s": steps * sim.scene.n_particles / sec})
-        numba.set_num_threads(MAX_THREADS)
-        for ranks in (1, 2):
-            lm = run_lammps(twin, steps, ranks)
-            if lm.get("particle_steps_per_s"):
-                rows.append({"bed": label, "code": "lammps", "threads": ranks, "repeat": rep,
-                             "n_particles": twin.scene.n_particles, "steps": steps,
-                             "seconds": lm["loop_seconds"],
-                             "particle_steps_per_s": lm["particle_steps_per_s"]})
+    state = (twin.scene, twin.positions, twin.velocities, twin.spins, 2 * twin.radii, steps)
+    ctx = mp.get_context("spawn")
+    barrier = ctx.Barrier(2)
+    with cf.ProcessPoolExecutor(2, mp_context=ctx, initializer=_init_copy_worker,
+                                initargs=(barrier,)) as pool:
+        for rep in range(repeats):
+            for threads in range(1, MAX_THREADS + 1):
+                numba.set_num_threads(threads)
+                sim = tiled(base, copies, threads)
+                sec = timed_steps(sim, steps)
+                rows.append({"bed": label, "code": "dem", "threads": threads, "repeat": rep,
+                             "n_particles": sim.scene.n_particles, "steps": steps,
+                             "seconds": sec,
+                             "particle_steps_per_s": steps * sim.scene.n_particles / sec})
+            numba.set_num_threads(MAX_THREADS)
+            secs = [f.result() for f in [pool.submit(_timed_copy, *state) for _ in range(2)]]
+            rows.append({"bed": label, "code": "dem_2_runs", "threads": 2, "repeat": rep,
+                         "n_particles": twin.scene.n_particles, "steps": steps,
+                         "seconds": max(secs),
+                         "particle_steps_per_s": 2 * steps * twin.scene.n_particles / max(secs)})
+            for ranks in (1, 2):
+                lm = run_lammps(twin, steps, ranks)
+                if lm.get("particle_steps_per_s"):
+                    rows.append({"bed": label, "code": "lammps", "threads": ranks,
+                                 "repeat": rep, "n_particles": twin.scene.n_particles,
+                                 "steps": steps, "seconds": lm["loop_seconds"],
+                                 "particle_steps_per_s": lm["particle_steps_per_s"]})
     return rows
 
 
@@ -321,6 +358,11 @@ def plot(results: dict, stem: str) -> None:
     for bed, g in dem_b.groupby("bed", sort=False):
         med = g.groupby("threads").particle_steps_per_s.median()
         c.plot(med.index, med / med.loc[1], "o-", label=bed.replace("\n", ", "))
+    two = beds[beds.code == "dem_2_runs"]
+    for k, (bed, g) in enumerate(two.groupby("bed", sort=False)):
+        one = dem_b[(dem_b.bed == bed) & (dem_b.threads == 1)].particle_steps_per_s.median()
+        c.plot([2], [g.particle_steps_per_s.median() / one], "x", ms=8, color=f"C{k}",
+               label="two independent 1-thread runs" if k == 0 else None)
     c.plot([1, MAX_THREADS], [1, MAX_THREADS], "k:", lw=0.8, label="ideal")
     c.axhline(1.7, color="C3", ls="--", lw=0.8, label="issue 8 target at 2 threads (1.7x)")
     c.set_xlabel("threads")
@@ -376,8 +418,13 @@ def main():
         d1, d2 = med.get(("dem", 1)), med.get(("dem", 2))
         l1, l2 = med.get(("lammps", 1)), med.get(("lammps", 2))
         r = {"median_particle_steps_per_s": {f"{c}_{t}": float(v) for (c, t), v in med.items()}}
+        two = med.get(("dem_2_runs", 2))
         if d2 is not None:
             r["thread_speedup_2"] = float(d2 / d1)
+        if two is not None:
+            r["two_runs_speedup"] = float(two / d1)
+            if d2 is not None:
+                r["thread_speedup_of_two_runs_ceiling"] = float(d2 / two)
         if l1 is not None:
             r["dem_1_thread_vs_lammps_1_rank"] = float(d1 / l1)
         if l2 is not None and d2 is not None:

@@ -217,33 +217,84 @@ def test_wall_collisions_alternate_between_side_walls():
     assert res.trustworthy, res.flags                # e = 1: energy kept, no flag
 
 
+def _owner_of(chunks, rows):
+    owner = np.empty(rows.size, np.int64)
+    for c in range(chunks.size - 1):
+        owner[rows[chunks[c]:chunks[c + 1]]] = c
+    return owner
+
+
 def test_split_work_flags_exactly_the_particles_two_chunks_add_to():
     """A particle is shared iff a row of another chunk has it as a partner (synthetic
-    half lists with a known answer, and random ones checked against the definition)."""
+    half lists with a known answer, and random ones checked against the definition);
+    every row is in exactly one chunk, ascending within it."""
     from dem.neighbors import split_work
-    # rows 0-3, pairs (0,1) (0,3) (1,2) (2,3); two rows per chunk (no walls, equal work)
+    # rows 0-3 on a line along x, pairs (0,1) (0,3) (1,2) (2,3); equal work: the
+    # strips are {0, 1} and {2, 3}
     start = np.array([0, 2, 3, 4, 4])
     partner = np.array([1, 3, 2, 3])
     wstart = np.zeros(5, np.int64)
-    chunks, shared, shared_list = split_work(start, partner, wstart, 2)
-    assert list(chunks) == [0, 2, 4]
+    pos = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]])
+    chunks, rows, shared, shared_list = split_work(start, partner, wstart, 2, pos, False, 4.0)
+    assert list(chunks) == [0, 2, 4] and list(rows) == [0, 1, 2, 3]
     assert list(shared) == [0, 0, 1, 1] and list(shared_list) == [2, 3]
-    _, shared1, list1 = split_work(start, partner, wstart, 1)
-    assert not shared1.any() and list1.size == 0
+    # the same particles in the other order along x: chunk 0 is the left strip
+    chunks, rows, shared, _ = split_work(start, partner, wstart, 2, pos[::-1].copy(), False, 4.0)
+    owner = _owner_of(chunks, rows)
+    assert owner[3] == 0 and owner[0] == 1 and np.all(np.diff(owner[::-1]) >= 0)
+    _, rows1, shared1, list1 = split_work(start, partner, wstart, 1, pos, False, 4.0)
+    assert list(rows1) == [0, 1, 2, 3] and not shared1.any() and list1.size == 0
     rng = np.random.default_rng(5)
     for _ in range(20):
         n = int(rng.integers(5, 60))
-        rows = [np.unique(rng.integers(i + 1, n, size=rng.integers(0, 4))) if i < n - 1
-                else np.array([], int) for i in range(n)]
-        start = np.concatenate([[0], np.cumsum([len(r) for r in rows])]).astype(np.int64)
-        partner = np.concatenate(rows).astype(np.int64)
+        rows_ = [np.unique(rng.integers(i + 1, n, size=rng.integers(0, 4))) if i < n - 1
+                 else np.array([], int) for i in range(n)]
+        start = np.concatenate([[0], np.cumsum([len(r) for r in rows_])]).astype(np.int64)
+        partner = np.concatenate(rows_).astype(np.int64)
         wstart = np.zeros(n + 1, np.int64)
+        pos = rng.random((n, 2)) * [3.0, 1.0]
         for threads in (2, 3, 5):
-            chunks, shared, shared_list = split_work(start, partner, wstart, threads)
-            owner = np.searchsorted(chunks, np.arange(n), side="right") - 1
+            chunks, rows, shared, shared_list = split_work(start, partner, wstart, threads, pos,
+                                                           bool(rng.integers(2)), 3.0)
+            assert np.array_equal(np.sort(rows), np.arange(n))
+            for c in range(threads):
+                assert np.all(np.diff(rows[chunks[c]:chunks[c + 1]]) > 0)
+            owner = _owner_of(chunks, rows)
             expect = np.zeros(n, bool)
             for i in range(n):
-                for j in rows[i]:
+                for j in rows_[i]:
                     expect[j] |= owner[j] != owner[i]
             assert np.array_equal(shared.astype(bool), expect)
             assert np.array_equal(shared_list, np.nonzero(expect)[0])
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_work_split_is_strips_across_the_long_side_of_the_bed(periodic):
+    """A bed 10x wider than deep, numbered layer by layer: two chunks split it
+    into a left and a right half of equal work, so the shared particles are
+    about one column (tens), not one layer (hundreds) as a split of the
+    index range would give; a bed deeper than wide is split into layers."""
+    from dem.neighbors import build_pairs, split_work
+    d = 1.0
+    nx, ny = 200, 20
+    x, y = np.meshgrid((np.arange(nx) + 0.5) * d, (np.arange(ny) + 0.5) * d)
+    pos = np.column_stack([x.ravel(), y.ravel()])       # layer by layer (index = row-major)
+    radius = np.full(pos.shape[0], 0.5 * d)
+    start, partner = build_pairs(pos, radius, 0.1 * d, periodic, nx * d)
+    wstart = np.zeros(pos.shape[0] + 1, np.int64)
+    chunks, rows, shared, shared_list = split_work(start, partner, wstart, 2, pos, periodic,
+                                                   nx * d)
+    owner = _owner_of(chunks, rows)
+    left = pos[:, 0] < 0.5 * nx * d
+    assert np.mean(owner[left] == 0) > 0.98 and np.mean(owner[~left] == 1) > 0.98
+    work = np.diff(start) + 1
+    assert abs(work[owner == 0].sum() / work.sum() - 0.5) < 0.02
+    # one boundary column (two with the periodic seam) of ny particles, not a layer of nx
+    assert 0 < shared_list.size <= (2 if periodic else 1) * 2 * ny
+    # the same bed stood on its side: the strips are layers
+    upright = pos[:, ::-1].copy()
+    start, partner = build_pairs(upright, radius, 0.1 * d, False, nx * d)
+    chunks, rows, _, shared_list = split_work(start, partner, wstart, 2, upright, False, nx * d)
+    owner = _owner_of(chunks, rows)
+    assert np.mean(owner[upright[:, 1] < 0.5 * nx * d] == 0) > 0.98
+    assert 0 < shared_list.size <= 2 * ny

@@ -12,8 +12,9 @@ Each step is one parallel sweep (numba ``prange``, no atomics) and a short
 second pass:
 
 1. :func:`sweep`: the rows of the half pair list are split into one chunk per
-   thread (:func:`dem.neighbors.split_work`); thread ``c`` adds the forces of
-   its rows' pairs and walls into its own buffer ``force[c]``. A particle that
+   thread, a strip across the bed each (:func:`dem.neighbors.split_work`);
+   thread ``c`` adds the forces of its rows' pairs and walls into its own
+   buffer ``force[c]`` (wall totals in chunk-local arrays, copied out once). A particle that
    no row of another chunk touches has its complete force as soon as its own
    row is done (rows ``j > i`` never add to ``i``), and nobody else reads it
    this step: the sweep integrates it right there, while its data is in cache.
@@ -39,6 +40,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from .contact import FAR, TOUCH, closest_on_wall, contact
@@ -87,14 +89,14 @@ def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
     if friction is None:
         _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, None, p.w_eval, p.radius, p.mass,
                       p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
-                      nb.wall_hist, nb.wall_touch, nb.chunks, nb.shared, fb.force,
+                      nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
                       fb.wall_force, fb.counts, fb.wall_counts, None, walls.a, walls.b,
                       walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic,
                       model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy, t, dt, model.dt)
     else:
         _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.radius, p.mass,
                       p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
-                      nb.wall_hist, nb.wall_touch, nb.chunks, nb.shared, fb.force,
+                      nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
                       fb.wall_force, fb.counts, fb.wall_counts, friction.torque, walls.a,
                       walls.b, walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w,
                       model.periodic, model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy, t,
@@ -116,7 +118,8 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 
 @njit(cache=True, parallel=True)
 def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, start,
-                  partner, hist, wstart, wlist, wall_hist, wall_touch, chunks, shared, force_buf,
+                  partner, hist, wstart, wlist, wall_hist, wall_touch, chunks, rows, shared,
+                  force_buf,
                   wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind, kn_p,
                   nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w, warn, a_v, a_h, w_d,
                   gx, gy, t, dt, step):
@@ -131,13 +134,19 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
     wvx_half = a_h * cm                  # wall velocity at mid-step (tangential spring)
     wvy_half = a_v * cm
     n_chunks = chunks.shape[0] - 1
+    n_walls = wall_kind.shape[0]
     for c in prange(n_chunks):
-        wall_counts[c, :, :] = 0
+        # this chunk's wall totals stay local until the chunk is done: rows of
+        # the (T, W, 2) buffers are shorter than a cache line, and writing
+        # them on every wall contact would bounce the line between cores
+        wall_f = np.zeros((n_walls, 2))
+        wall_n = np.zeros((n_walls, 2), np.int64)
         n_contacts = 0
         n_large = 0
         max_ratio = 0.0
         v2_max = 0.0
-        for i in range(chunks[c], chunks[c + 1]):
+        for r in range(chunks[c], chunks[c + 1]):
+            i = rows[r]
             xi = pos[i, 0]
             yi = pos[i, 1]
             ri = radius[i]
@@ -194,9 +203,9 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
                     mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
                     wvx_half - vel[i, 0], wvy_half - vel[i, 1])
                 if state == TOUCH:                 # contact and collision counts per wall
-                    wall_counts[c, w, 0] += 1
+                    wall_n[w, 0] += 1
                     if wall_touch[i, w] == 0 and dt > 0.0:
-                        wall_counts[c, w, 1] += 1
+                        wall_n[w, 1] += 1
                     wall_touch[i, w] = 1
                 else:
                     wall_touch[i, w] = 0
@@ -215,8 +224,8 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
                     torque[c, i] += ai * fs
                 force_buf[c, i, 0] += fx
                 force_buf[c, i, 1] += fy
-                wall_force_buf[c, w, 0] -= fx
-                wall_force_buf[c, w, 1] -= fy
+                wall_f[w, 0] -= fx
+                wall_f[w, 1] -= fy
             # ---- particle i is complete unless another chunk adds to it: integrate it
             if mode != FORCES_ONLY and shared[i] == 0:
                 fx = force_buf[c, i, 0]
@@ -230,6 +239,11 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
                 v2_max = max(v2_max, _advance(pos, vel, v_eval, omega, w_eval, mass, inertia,
                                               force_buf, torque, i, fx, fy, tq, gx, gy, step,
                                               periodic, box_w, mode, last))
+        for w in range(n_walls):
+            wall_force_buf[c, w, 0] += wall_f[w, 0]
+            wall_force_buf[c, w, 1] += wall_f[w, 1]
+            wall_counts[c, w, 0] = wall_n[w, 0]
+            wall_counts[c, w, 1] = wall_n[w, 1]
         counts[c, 0] = n_contacts
         counts[c, 1] = n_large
         counts[c, 2] = max_ratio

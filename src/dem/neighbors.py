@@ -15,8 +15,9 @@ that by the fastest particle's travel).
 one place lists are set up); :func:`rebuild` makes the next one, carrying the
 history over. Every loop over particles runs in parallel (numba ``prange``)
 and each iteration writes only its own row, so the lists are the same for
-any thread count; :func:`work_chunks` splits the rows into per-thread chunks
-of equal work (pairs + walls) for the force sweep of :mod:`dem.integrate`.
+any thread count; :func:`split_work` splits the rows into per-thread chunks
+of equal work (pairs + walls), strips across the bed, for the force sweep of
+:mod:`dem.integrate`.
 """
 from __future__ import annotations
 
@@ -190,50 +191,97 @@ def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offs
     return wstart, wlist
 
 
+STRIP_BINS = 64          # bins per chunk of the strip histogram (balance to ~1/64 of a chunk)
+
+
 @njit(cache=True)
-def work_chunks(start, wstart, threads):
-    """Row bounds (``threads + 1``) splitting rows into chunks of about equal
-    work (pairs + walls + 1 per row): thread c sweeps rows
-    ``chunks[c] .. chunks[c+1]``."""
+def strip_owner(pos, start, wstart, threads, periodic, box_w):
+    """The chunk of every particle: ``threads`` strips across the bed's longer
+    extent (x or y), of about equal work (pairs + walls + 1 per row).
+
+    Strips keep the boundary between chunks short: the particles two chunks
+    share lie along ``threads - 1`` lines (and the periodic seam) across the
+    bed's short side, not along a line through the bed's index order (which
+    for a bed built in layers runs across its whole width). The work is
+    balanced on a histogram of ``STRIP_BINS`` bins per chunk; all particles
+    of a bin go to one chunk. One thread: every particle in chunk 0."""
     n = start.shape[0] - 1
-    total = start[n] + wstart[n] + n
-    chunks = np.zeros(threads + 1, np.int64)
-    chunks[threads] = n
-    c = 1
-    done = 0
+    owner = np.zeros(n, np.int64)
+    if threads == 1 or n == 0:
+        return owner
+    lo_x = hi_x = pos[0, 0]
+    lo_y = hi_y = pos[0, 1]
     for i in range(n):
-        done += (start[i + 1] - start[i]) + (wstart[i + 1] - wstart[i]) + 1
-        while c < threads and done * threads >= c * total:
-            chunks[c] = i + 1
+        lo_x = min(lo_x, pos[i, 0])
+        hi_x = max(hi_x, pos[i, 0])
+        lo_y = min(lo_y, pos[i, 1])
+        hi_y = max(hi_y, pos[i, 1])
+    axis = 0 if hi_x - lo_x >= hi_y - lo_y else 1
+    lo = lo_x if axis == 0 else lo_y
+    span = (hi_x - lo_x) if axis == 0 else (hi_y - lo_y)
+    if axis == 0 and periodic:
+        lo = 0.0
+        span = box_w
+    nbins = STRIP_BINS * threads
+    weight = np.zeros(nbins, np.int64)
+    bin_of = np.zeros(n, np.int64)
+    total = 0
+    for i in range(n):
+        b = 0
+        if span > 0.0:
+            b = min(nbins - 1, max(0, int((pos[i, axis] - lo) / span * nbins)))
+        bin_of[i] = b
+        w = (start[i + 1] - start[i]) + (wstart[i + 1] - wstart[i]) + 1
+        weight[b] += w
+        total += w
+    chunk_of_bin = np.zeros(nbins, np.int64)
+    c = 0
+    done = 0
+    for b in range(nbins):
+        # bin b goes to chunk c while the work before it is below c+1 shares
+        while c < threads - 1 and done * threads >= (c + 1) * total:
             c += 1
-    return chunks
+        chunk_of_bin[b] = c
+        done += weight[b]
+    for i in range(n):
+        owner[i] = chunk_of_bin[bin_of[i]]
+    return owner
 
 
 @njit(cache=True)
-def split_work(start, partner, wstart, threads):
-    """The per-thread work split of a pair list: ``(chunks, shared, shared_list)``.
+def split_work(start, partner, wstart, threads, pos, periodic, box_w):
+    """The per-thread work split of a pair list: ``(chunks, rows, shared, shared_list)``.
 
-    ``chunks`` are the row bounds of :func:`work_chunks`. A particle is
-    *shared* when a row of another chunk has it as a partner: its force then
-    comes from more than one thread's buffer, and it is integrated after the
-    sweep, in :func:`dem.integrate.run_steps`'s second pass. Every other
-    particle receives forces only from rows of its own chunk at or before its
-    own row (half list, ``j > i``) and nobody else reads it, so the sweep
-    integrates it as soon as its row is done. ``shared`` is the (N,) uint8
-    flag, ``shared_list`` the shared particles in ascending order (empty for
-    one chunk)."""
-    chunks = work_chunks(start, wstart, threads)
+    Thread ``c`` sweeps the rows ``rows[chunks[c]:chunks[c+1]]``, in
+    ascending order: the particles of its strip (:func:`strip_owner`, from
+    the positions ``pos`` of the list's build). A particle is *shared* when a
+    row of another chunk has it as a partner: its force then comes from more
+    than one thread's buffer, and it is integrated after the sweep, in
+    :func:`dem.integrate.run_steps`'s second pass. Every other particle
+    receives forces only from rows of its own chunk at or before its own row
+    (half list, ``j > i``, rows ascending) and nobody else reads it, so the
+    sweep integrates it as soon as its row is done. ``shared`` is the (N,)
+    uint8 flag, ``shared_list`` the shared particles in ascending order
+    (empty for one chunk, where ``rows`` is ``0 .. N-1``)."""
     n = start.shape[0] - 1
-    owner = np.empty(n, np.int64)
+    owner = strip_owner(pos, start, wstart, threads, periodic, box_w)
+    chunks = np.zeros(threads + 1, np.int64)
+    for i in range(n):
+        chunks[owner[i] + 1] += 1
     for c in range(threads):
-        owner[chunks[c]:chunks[c + 1]] = c
+        chunks[c + 1] += chunks[c]
+    rows = np.empty(n, np.int64)
+    fill = chunks[:threads].copy()
+    for i in range(n):
+        rows[fill[owner[i]]] = i
+        fill[owner[i]] += 1
     shared = np.zeros(n, np.uint8)
     for i in range(n):
         for k in range(start[i], start[i + 1]):
             j = partner[k]
             if owner[j] != owner[i]:
                 shared[j] = 1
-    return chunks, shared, np.nonzero(shared)[0].astype(np.int64)
+    return chunks, rows, shared, np.nonzero(shared)[0].astype(np.int64)
 
 
 @njit(cache=True)
@@ -248,9 +296,10 @@ def rebuild(pos, radius, nb, walls, skin, periodic, box_w, offset_x, offset_y):
     nb.pos_built[:, :] = pos
     nb.offset_built[0] = offset_x
     nb.offset_built[1] = offset_y
-    chunks, shared, shared_list = split_work(start, partner, wstart, nb.chunks.shape[0] - 1)
+    chunks, rows, shared, shared_list = split_work(start, partner, wstart,
+                                                   nb.chunks.shape[0] - 1, pos, periodic, box_w)
     return Neighbours(start, partner, hist, wstart, wlist, nb.wall_hist, nb.wall_touch,
-                      nb.pos_built, nb.offset_built, chunks, shared, shared_list)
+                      nb.pos_built, nb.offset_built, chunks, rows, shared, shared_list)
 
 
 def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbours:
@@ -271,7 +320,8 @@ def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbo
     wstart, wlist = build_wall_candidates(pos, radius, walls.a, walls.b, walls.kind,
                                           float(offset[0]), float(offset[1]), skin, wall_hist,
                                           wall_touch)
-    chunks, shared, shared_list = split_work(start, partner, wstart, int(threads))
+    chunks, rows, shared, shared_list = split_work(start, partner, wstart, int(threads), pos,
+                                                   periodic, box_w)
     return Neighbours(start, partner, np.zeros(partner.shape[0]), wstart, wlist, wall_hist,
-                      wall_touch, pos.copy(), np.array(offset, dtype=float), chunks, shared,
-                      shared_list)
+                      wall_touch, pos.copy(), np.array(offset, dtype=float), chunks, rows,
+                      shared, shared_list)

@@ -708,9 +708,11 @@ class Simulation:
         sim.particles = sim.particles._make(
             np.ascontiguousarray(p[k], dtype=float) for k in cls._PARTICLES)
         nb_tuple = sim.neighbours._replace(**nb)
-        chunks, shared, shared_list = neighbors.split_work(nb_tuple.start, nb_tuple.partner,
-                                                           nb_tuple.wstart, sim.threads)
-        sim.neighbours = nb_tuple._replace(chunks=chunks, shared=shared, shared_list=shared_list)
+        chunks, rows, shared, shared_list = neighbors.split_work(
+            nb_tuple.start, nb_tuple.partner, nb_tuple.wstart, sim.threads, nb_tuple.pos_built,
+            sim.model.periodic, sim.model.box_w)
+        sim.neighbours = nb_tuple._replace(chunks=chunks, rows=rows, shared=shared,
+                                           shared_list=shared_list)
         force = need("force")
         torque = need("torque")
         wall_force = need("wall_force")

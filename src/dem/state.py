@@ -16,8 +16,8 @@ Bundles
     The Verlet pair list in CSR form with one tangential-history slot per
     pair, each particle's candidate walls with their history, the positions
     and wall offset at the last build, and the split of the particle rows
-    into per-thread chunks of equal work, with the particles that two chunks
-    share (:func:`dem.neighbors.split_work`).
+    into per-thread chunks of equal work (strips across the bed), with the
+    particles that two chunks share (:func:`dem.neighbors.split_work`).
 ``Forces``
     Per-thread accumulation buffers (thread ``c`` writes only row ``c``):
     forces, torques, the force on each wall, and per-thread contact counts.
@@ -84,7 +84,8 @@ class Neighbours(NamedTuple):
     wall_touch: np.ndarray   # (N, W) uint8: particle i touched wall w in the last step
     pos_built: np.ndarray    # (N, 2) positions at the last build
     offset_built: np.ndarray  # (2,) container offset at the last build
-    chunks: np.ndarray       # (T+1,) row bounds of the per-thread chunks
+    chunks: np.ndarray       # (T+1,) bounds in ``rows`` of the per-thread chunks
+    rows: np.ndarray         # (N,) the rows of chunk c at chunks[c]:chunks[c+1], ascending
     shared: np.ndarray       # (N,) uint8: a row of another chunk has this particle as partner
     shared_list: np.ndarray  # the shared particles, ascending (integrated after the sweep)
 
