@@ -439,6 +439,19 @@ def _errbar(ax, x, r, col, label=None, **kw):
     ax.errorbar(x, r[col], yerr=r[col + "_err"], fmt="o-", ms=4, capsize=2, label=label, **kw)
 
 
+def _trend_panel(ax, nums, r, x, col, xlabel, ylabel, fig_, title, quantity, *, thesis, unit,
+                 expect):
+    """One trend panel: ``r[col]`` against ``r[x]`` with error bars, the
+    weighted slope in the title (after ``fig_: title``) and in ``nums``."""
+    _errbar(ax, r[x], r, col)
+    s, e = slope(r[x], r[col], r[col + "_err"])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(f"{fig_}: {title}{_slope_txt(s, e)}", fontsize=8)
+    nums.add(fig_, quantity, s, e, thesis=thesis, unit=unit, n_cycles=int(r.n_cycles.iloc[0]),
+             verdict_=verdict(s, e, expect))
+
+
 def fig_5_8(runs: Runs, nums: Numbers):
     fig, axs = plt.subplots(2, 3, figsize=(12, 7))
     # fig 5.8: w vs W for several h0
@@ -468,14 +481,9 @@ def fig_5_8(runs: Runs, nums: Numbers):
     r = runs.rows("h_vs_h0")
     if len(r):
         r = r.sort_values("h0_d")
-        _errbar(axs[0, 1], r.h0_d, r, "h_d")
-        s, e = slope(r.h0_d, r.h_d, r.h_d_err)
-        axs[0, 1].set_xlabel("h0/d")
-        axs[0, 1].set_ylabel("h/d")
-        axs[0, 1].set_title(f"fig 5.9: cell centre height, W/d = {r.width_d.iloc[0]:g}; "
-                            f"{_slope_txt(s, e)}", fontsize=8)
-        nums.add("fig 5.9", "slope dh/dh0", s, e, thesis="h linear in h0 (slope > 0)", unit="1",
-                 n_cycles=int(r.n_cycles.iloc[0]), verdict_=verdict(s, e, ">0"))
+        _trend_panel(axs[0, 1], nums, r, "h0_d", "h_d", "h0/d", "h/d", "fig 5.9",
+                     f"cell centre height, W/d = {r.width_d.iloc[0]:g}; ", "slope dh/dh0",
+                     thesis="h linear in h0 (slope > 0)", unit="1", expect=">0")
     # figs 5.10, 5.11: vs a w
     r = runs.rows("vs_aw").copy()
     if len(r):
@@ -497,14 +505,9 @@ def fig_5_8(runs: Runs, nums: Numbers):
     r = runs.rows("vs_mu_pw")
     if len(r):
         r = r.sort_values("mu_pw")
-        _errbar(axs[1, 1], r.mu_pw, r, "w_jd")
-        s, e = slope(r.mu_pw, r.w_jd, r.w_jd_err)
-        axs[1, 1].set_xlabel("μ_pw")
-        axs[1, 1].set_ylabel("w j_d (particles/cycle)")
-        axs[1, 1].set_title(f"fig 5.12: {_slope_txt(s, e)}", fontsize=8)
-        nums.add("fig 5.12", "slope d(w j_d)/d(mu_pw)", s, e, thesis="w j_d increases with mu_pw",
-                 unit="particles/cycle", n_cycles=int(r.n_cycles.iloc[0]),
-                 verdict_=verdict(s, e, ">0"))
+        _trend_panel(axs[1, 1], nums, r, "mu_pw", "w_jd", "μ_pw", "w j_d (particles/cycle)",
+                     "fig 5.12", "", "slope d(w j_d)/d(mu_pw)",
+                     thesis="w j_d increases with mu_pw", unit="particles/cycle", expect=">0")
         low, top = r.iloc[0], r.iloc[-1]
         if low.mu_pw <= 0.15 and top.mu_pw >= 0.5 and top.w_jd > 0:
             nums.add("fig 5.12", f"w j_d at mu_pw = {low.mu_pw:g}", low.w_jd, low.w_jd_err,
@@ -521,14 +524,9 @@ def fig_5_8(runs: Runs, nums: Numbers):
     r = runs.rows("vs_e")
     if len(r):
         r = r.sort_values("e")
-        _errbar(axs[1, 2], r.e, r, "w_jd")
-        axs[1, 2].set_xlabel("ε = ε_pp = ε_pw")
-        axs[1, 2].set_ylabel("w j_d (particles/cycle)")
-        s, e = slope(r.e, r.w_jd, r.w_jd_err)
-        axs[1, 2].set_title(f"fig 5.13: {_slope_txt(s, e)}", fontsize=8)
-        nums.add("fig 5.13", "slope d(w j_d)/de", s, e, thesis="w j_d falls with e",
-                 unit="particles/cycle", n_cycles=int(r.n_cycles.iloc[0]),
-                 verdict_=verdict(s, e, "<0"))
+        _trend_panel(axs[1, 2], nums, r, "e", "w_jd", "ε = ε_pp = ε_pw",
+                     "w j_d (particles/cycle)", "fig 5.13", "", "slope d(w j_d)/de",
+                     thesis="w j_d falls with e", unit="particles/cycle", expect="<0")
         for part, sel in (("e <= 0.7", r.e <= 0.7 + 1e-9), ("e >= 0.7", r.e >= 0.7 - 1e-9)):
             g = r[sel]
             s2, e2 = slope(g.e, g.w_jd, g.w_jd_err) if len(g) >= 2 else (math.nan, math.nan)

@@ -49,9 +49,9 @@ QUICK = dict(we_d=6, n=200, overlap=0.05, cycles=10, transient=2, gammas=[0.5, 1
              beverloo_we=[5, 6, 8, 10], beverloo_cycles=6, closed_cycles=3,
              phase_gammas=[2.0], bins=10)
 # the default (committed numbers): the quick bed, 3x longer, six Gamma (a w/sqrt(gd) 0.3-2.8);
-# about 40 min under nice on 2 shared cores
+# the closed Table 8.2 bed over 24 cycles (23 averaged); about 40 min under nice on 2 shared cores
 FULL = dict(QUICK, cycles=30, transient=3, gammas=[0.4, 0.8, 1.2, 2.0, 2.8, 3.5],
-            beverloo_we=[5, 6, 7, 8, 10], beverloo_cycles=12, closed_cycles=6,
+            beverloo_we=[5, 6, 7, 8, 10], beverloo_cycles=12, closed_cycles=24,
             phase_gammas=[2.0, 3.5],
             bins=20)
 # Table 8.1 itself (W_e = 10 d, N = 5000, h0/W_e = 6.5, overlap 0.01): about 25x the cost

@@ -27,12 +27,12 @@ No case may crash the process, hang, raise anything else (``SystemError``,
 """
 from __future__ import annotations
 
-import functools
 import hashlib
 import inspect
 import math
 import pathlib
 import re
+import sys
 from dataclasses import dataclass, fields, is_dataclass
 
 import numpy as np
@@ -45,6 +45,8 @@ from bounceball import hopper, units
 from bounceball import plot as bbplot
 from bounceball._checks import GAMMA_MAX, M_MAX, M_MAX_NUMERIC, MAX_FLIGHTS, TOL_MAX
 from bounceball.flight import gap_far
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # children load this file by path
+from _catalogue import drawn_with, new_axes, new_figure  # noqa: E402,F401
 
 TWO_PI = 2 * math.pi
 NAN, INF = float("nan"), float("inf")
@@ -254,28 +256,7 @@ def _drawn_summary(out):
     return out
 
 
-def drawn(func):
-    """``func`` called on a fresh Agg figure; returns :func:`_drawn_summary` of its result."""
-    @functools.wraps(func)
-    def call(*args, **kwargs):
-        import matplotlib.pyplot as plt
-        try:
-            return _drawn_summary(func(*args, **kwargs))
-        finally:
-            plt.close("all")
-    return call
-
-
-def new_axes():
-    import matplotlib.pyplot as plt
-    return plt.subplots(figsize=(2, 1.5))[1]
-
-
-def new_figure():
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(1, 1))
-    ax.plot([0, 1], [0, 1])
-    return fig
+drawn = drawn_with(_drawn_summary)   # plot entry -> what it drew
 
 
 def scratch(name):

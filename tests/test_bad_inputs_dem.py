@@ -49,6 +49,8 @@ from dem.compare import run_kinds, summarize  # noqa: E402
 from dem.sweep import point_key  # noqa: E402
 from dem import hopper as H  # noqa: E402
 from dem.geometry import hopper_walls, wedge_grid  # noqa: E402
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # children load this file by path
+from _catalogue import drawn_with, new_axes, new_figure  # noqa: E402,F401
 
 NAN, INF = float("nan"), float("inf")
 HUGE = 1e300
@@ -257,18 +259,6 @@ def _folder_named_gif():
     return folder
 
 
-def new_axes():
-    import matplotlib.pyplot as plt
-    return plt.subplots(figsize=(2, 1.5))[1]
-
-
-def new_figure():
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(1, 1))
-    ax.plot([0, 1], [0, 1])
-    return fig
-
-
 def axes_pair():
     import matplotlib.pyplot as plt
     return plt.subplots(2, 1, figsize=(2, 2))[1]
@@ -389,16 +379,7 @@ def _drawn_summary(out) -> dict:
     return got
 
 
-def drawn(func):
-    """``func`` on the Agg backend; returns :func:`_drawn_summary` of its result."""
-    def call(**kwargs):
-        import matplotlib.pyplot as plt
-        try:
-            return _drawn_summary(func(**kwargs))
-        finally:
-            plt.close("all")
-    call.__name__ = getattr(func, "__name__", "drawn")
-    return call
+drawn = drawn_with(_drawn_summary)   # plot entry -> what it drew
 
 
 def _discs(n, values=True):

@@ -238,10 +238,6 @@ def test_split_work_flags_exactly_the_particles_two_chunks_add_to():
     chunks, rows, shared, shared_list = split_work(start, partner, wstart, 2, pos, False, 4.0)
     assert list(chunks) == [0, 2, 4] and list(rows) == [0, 1, 2, 3]
     assert list(shared) == [0, 0, 1, 1] and list(shared_list) == [2, 3]
-    # the same particles in the other order along x: chunk 0 is the left strip
-    chunks, rows, shared, _ = split_work(start, partner, wstart, 2, pos[::-1].copy(), False, 4.0)
-    owner = _owner_of(chunks, rows)
-    assert owner[3] == 0 and owner[0] == 1 and np.all(np.diff(owner[::-1]) >= 0)
     _, rows1, shared1, list1 = split_work(start, partner, wstart, 1, pos, False, 4.0)
     assert list(rows1) == [0, 1, 2, 3] and not shared1.any() and list1.size == 0
     rng = np.random.default_rng(5)
@@ -298,3 +294,25 @@ def test_work_split_is_strips_across_the_long_side_of_the_bed(periodic):
     owner = _owner_of(chunks, rows)
     assert np.mean(owner[upright[:, 1] < 0.5 * nx * d] == 0) > 0.98
     assert 0 < shared_list.size <= 2 * ny
+
+
+def test_work_split_keeps_index_ranges_when_strips_would_interleave_the_arrays():
+    """Layers numbered in random order within each layer: strips would give
+    both cores particles in the same cache lines of every per-particle array,
+    so the split stays with index ranges (one layer shared) when that costs
+    less by MIXED_GROUP_COST; strips when the index order runs across the bed."""
+    from dem.neighbors import MIXED_GROUP_COST, _split_cost, build_pairs, index_owner, split_work
+    rng = np.random.default_rng(3)
+    nx, ny = 40, 20
+    x, y = np.meshgrid(np.arange(nx) + 0.5, np.arange(ny) + 0.5)
+    pos = np.column_stack([x.ravel(), y.ravel()])
+    for k in range(ny):                                   # scramble within each layer
+        pos[k * nx:(k + 1) * nx] = pos[k * nx + rng.permutation(nx)]
+    radius = np.full(pos.shape[0], 0.5)
+    start, partner = build_pairs(pos, radius, 0.1, False, float(nx))
+    wstart = np.zeros(pos.shape[0] + 1, np.int64)
+    chunks, rows, shared, _ = split_work(start, partner, wstart, 2, pos, False, float(nx))
+    owner = _owner_of(chunks, rows)
+    assert np.array_equal(owner, index_owner(start, wstart, 2))          # index ranges
+    assert np.array_equal(rows, np.arange(pos.shape[0]))
+    assert _split_cost(owner, shared) < MIXED_GROUP_COST * nx

@@ -12,10 +12,11 @@ Each step is one parallel sweep (numba ``prange``, no atomics) and a short
 second pass:
 
 1. :func:`sweep`: the rows of the half pair list are split into one chunk per
-   thread, a strip across the bed each (:func:`dem.neighbors.split_work`);
-   thread ``c`` adds the forces of its rows' pairs and walls into its own
-   buffer ``force[c]`` (wall totals in chunk-local arrays, copied out once). A particle that
-   no row of another chunk touches has its complete force as soon as its own
+   thread (index ranges or strips across the bed, whichever shares less:
+   :func:`dem.neighbors.split_work`); thread ``c`` adds the forces of its
+   rows' pairs and walls into its own buffer ``force[c]`` (wall totals in
+   chunk-local arrays, copied out once). A particle that no row of another
+   chunk touches has its complete force as soon as its own
    row is done (rows ``j > i`` never add to ``i``), and nobody else reads it
    this step: the sweep integrates it right there, while its data is in cache.
 2. :func:`update_shared`: the few particles shared between chunks (near a

@@ -16,8 +16,8 @@ one place lists are set up); :func:`rebuild` makes the next one, carrying the
 history over. Every loop over particles runs in parallel (numba ``prange``)
 and each iteration writes only its own row, so the lists are the same for
 any thread count; :func:`split_work` splits the rows into per-thread chunks
-of equal work (pairs + walls), strips across the bed, for the force sweep of
-:mod:`dem.integrate`.
+of equal work (pairs + walls: index ranges or strips across the bed,
+whichever shares less) for the force sweep of :mod:`dem.integrate`.
 """
 from __future__ import annotations
 
@@ -249,14 +249,67 @@ def strip_owner(pos, start, wstart, threads, periodic, box_w):
 
 
 @njit(cache=True)
+def index_owner(start, wstart, threads):
+    """The chunk of every particle when chunks are contiguous ranges of the
+    particle index of about equal work (pairs + walls + 1 per row)."""
+    n = start.shape[0] - 1
+    owner = np.zeros(n, np.int64)
+    total = start[n] + wstart[n] + n
+    c = 0
+    done = 0
+    for i in range(n):
+        owner[i] = c
+        done += (start[i + 1] - start[i]) + (wstart[i + 1] - wstart[i]) + 1
+        while c < threads - 1 and done * threads >= (c + 1) * total:
+            c += 1
+    return owner
+
+
+@njit(cache=True)
+def _shared_flags(owner, start, partner):
+    n = start.shape[0] - 1
+    shared = np.zeros(n, np.uint8)
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            j = partner[k]
+            if owner[j] != owner[i]:
+                shared[j] = 1
+    return shared
+
+
+# Cost of a split, in units of one shared particle (summed and integrated after
+# the sweep, about 0.1 us): a group of 4 consecutive particles (one cache line
+# of an (N, 2) float64 array) owned by two chunks makes the cores write the
+# same lines of every per-particle array each step, measured here at about 6
+# shared particles' worth (Table 3.1 bed, 2 threads).
+MIXED_GROUP_COST = 8
+
+
+@njit(cache=True)
+def _split_cost(owner, shared):
+    n = owner.shape[0]
+    mixed = 0
+    for g in range(0, n - 3, 4):
+        o = owner[g]
+        if owner[g + 1] != o or owner[g + 2] != o or owner[g + 3] != o:
+            mixed += 1
+    return int(shared.sum()) + MIXED_GROUP_COST * mixed
+
+
+@njit(cache=True)
 def split_work(start, partner, wstart, threads, pos, periodic, box_w):
     """The per-thread work split of a pair list: ``(chunks, rows, shared, shared_list)``.
 
     Thread ``c`` sweeps the rows ``rows[chunks[c]:chunks[c+1]]``, in
-    ascending order: the particles of its strip (:func:`strip_owner`, from
-    the positions ``pos`` of the list's build). A particle is *shared* when a
-    row of another chunk has it as a partner: its force then comes from more
-    than one thread's buffer, and it is integrated after the sweep, in
+    ascending order. Two splits of equal work are tried and the cheaper kept
+    (:data:`MIXED_GROUP_COST`): contiguous index ranges
+    (:func:`index_owner`), best when the index order follows the bed's
+    layers and the bed is not much wider than deep, and strips across the
+    bed's long side (:func:`strip_owner`, from the positions ``pos`` of the
+    list's build), best for wide beds numbered layer by layer or tiled, whose
+    index ranges would share a whole layer. A particle is *shared* when a row
+    of another chunk has it as a partner: its force then comes from more than
+    one thread's buffer, and it is integrated after the sweep, in
     :func:`dem.integrate.run_steps`'s second pass. Every other particle
     receives forces only from rows of its own chunk at or before its own row
     (half list, ``j > i``, rows ascending) and nobody else reads it, so the
@@ -264,7 +317,14 @@ def split_work(start, partner, wstart, threads, pos, periodic, box_w):
     uint8 flag, ``shared_list`` the shared particles in ascending order
     (empty for one chunk, where ``rows`` is ``0 .. N-1``)."""
     n = start.shape[0] - 1
-    owner = strip_owner(pos, start, wstart, threads, periodic, box_w)
+    owner = index_owner(start, wstart, threads)
+    shared = _shared_flags(owner, start, partner)
+    if threads > 1:
+        strips = strip_owner(pos, start, wstart, threads, periodic, box_w)
+        shared_s = _shared_flags(strips, start, partner)
+        if _split_cost(strips, shared_s) < _split_cost(owner, shared):
+            owner = strips
+            shared = shared_s
     chunks = np.zeros(threads + 1, np.int64)
     for i in range(n):
         chunks[owner[i] + 1] += 1
@@ -275,12 +335,6 @@ def split_work(start, partner, wstart, threads, pos, periodic, box_w):
     for i in range(n):
         rows[fill[owner[i]]] = i
         fill[owner[i]] += 1
-    shared = np.zeros(n, np.uint8)
-    for i in range(n):
-        for k in range(start[i], start[i + 1]):
-            j = partner[k]
-            if owner[j] != owner[i]:
-                shared[j] = 1
     return chunks, rows, shared, np.nonzero(shared)[0].astype(np.int64)
 
 

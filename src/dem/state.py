@@ -16,7 +16,7 @@ Bundles
     The Verlet pair list in CSR form with one tangential-history slot per
     pair, each particle's candidate walls with their history, the positions
     and wall offset at the last build, and the split of the particle rows
-    into per-thread chunks of equal work (strips across the bed), with the
+    into per-thread chunks of equal work (index ranges or strips), with the
     particles that two chunks share (:func:`dem.neighbors.split_work`).
 ``Forces``
     Per-thread accumulation buffers (thread ``c`` writes only row ``c``):
