@@ -269,10 +269,12 @@ class Scene:
     def hopper_height(self) -> float:
         """Height [m] of a hopper's walls above the exit plane: ``wall_height``,
         or 1.5 x the fill height + 2 W_e + the apex of a particle leaving at
-        twice the drive's peak speed (so that splashed particles stay inside)."""
+        four times the drive's peak speed (so that splashed particles stay
+        inside: at twice, a Table 8.1 bed at Gamma = 3.5 threw a disc over the
+        wall top, about 2.8 times the peak speed up)."""
         if self.wall_height is not None:
             return float(self.wall_height)
-        v = 2.0 * self.amplitude * 2.0 * math.pi * self.frequency
+        v = 4.0 * self.amplitude * 2.0 * math.pi * self.frequency
         apex = v * v / (2.0 * self.gravity) if self.gravity > 0 else 0.0
         return 1.5 * self.hopper_fill_height() + 2.0 * self.width + apex
 

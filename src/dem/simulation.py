@@ -430,9 +430,20 @@ class Simulation:
         if status != Status.ESCAPED:
             return ""
         m = self.model
+        pos, vel = self.particles.pos, self.particles.vel
+        a_v, _, w_d = m.drive
+        y_low = m.y_low + a_v * math.sin(w_d * self.t)
+        out = (pos[:, 1] < y_low) | (pos[:, 1] > m.y_high)
+        if not m.periodic:
+            out |= (pos[:, 0] < -0.5 * m.box_w) | (pos[:, 0] > 1.5 * m.box_w)
+        who = ""
+        if out.any():
+            i = int(np.argmax(out))
+            who = (f"; particle {i} at ({pos[i, 0]:.4g}, {pos[i, 1]:.4g}) m moving "
+                   f"({vel[i, 0]:.3g}, {vel[i, 1]:.3g}) m/s")
         return (f" (domain: {m.y_low:.4g} m below the base to {m.y_high:.4g} m"
                 + ("" if m.periodic else f", x in [{-0.5 * m.box_w:.4g}, {1.5 * m.box_w:.4g}] m")
-                + ")")
+                + who + ")")
 
     @property
     def drive(self) -> tuple:
