@@ -35,6 +35,7 @@ TARGETS = {
     "fig_dem_hopper.py": "make figures-hopper (first look: --quick, into figures/out/)",
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
     "bench_frictionless_cpu.py": "python figures/bench_frictionless_cpu.py (writes figures/out/)",
+    "bench_engine_ab.py": "python figures/bench_engine_ab.py --commit REV (writes figures/out/)",
     "ch5_sweep.py": "make figures-ch5 (runs into figures/out/ch5/, packs figures/data/ch5/)",
     "fig_dem_ch5.py": "make figures-ch5 (redraw from figures/data/ch5/: make figures-ch5-plot)",
 }

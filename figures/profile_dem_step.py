@@ -7,6 +7,9 @@ side, after the bed is settled and vibrated for a few cycles, this times
 
 * ``step``: a whole step (``dem.integrate.run_steps``, what a run costs),
 * ``sweep``: the fused force-and-integrate sweep alone (one parallel region),
+* ``forces``: the sweep evaluating forces only with dt = 0 (springs not
+  advanced, nothing integrated), so every call sees the same state: the one
+  timing here that does not drift with the bed's phase,
 * ``shared``: the chunk-boundary update (``update_shared``) and the per-step
   totals (``_reduce_counts``), serial below ``SERIAL_BELOW`` shared particles,
 * ``rebuild``: one neighbour-list rebuild times the measured rebuilds per step,
@@ -58,6 +61,14 @@ def _sweeps_only(n, integrator, p, nb, fb, walls, model, friction, t):
 
 
 @njit(cache=True)
+def _forces_only(n, p, nb, fb, walls, model, friction, t):
+    """Forces at a fixed state (dt = 0: springs frozen, nothing moves)."""
+    for _ in range(n):
+        integrate.sweep(p, nb, fb, walls, model, friction, t, 0.0, integrate.FORCES_ONLY, False)
+        fb.force[:, :, :] = 0.0
+
+
+@njit(cache=True)
 def _shared_only(n, integrator, p, nb, fb, model, friction, stats):
     v = 0.0
     for _ in range(n):
@@ -97,6 +108,7 @@ def profile(scene: dem.Scene, threads: int, steps: int, repeats: int) -> dict:
     rebuild_rate = (int(sim.stats.rebuilds[0]) - r0) / (int(sim.stats.steps[0]) - s0)
     args = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model, sim.friction)
     t_sweep = _median_time(lambda: _sweeps_only(steps, integ, *args, sim.t), repeats) / steps
+    t_forces = _median_time(lambda: _forces_only(steps, *args, sim.t), repeats) / steps
     # the shared-particle update alone, from the buffers the last sweep left
     t_shared = _median_time(lambda: _shared_only(steps, integ, sim.particles, sim.neighbours,
                                                  sim.forces, sim.model, sim.friction, sim.stats),
@@ -107,7 +119,8 @@ def profile(scene: dem.Scene, threads: int, steps: int, repeats: int) -> dict:
     buf = np.zeros(threads)
     t_fj = _median_time(lambda: _fork_join(steps, buf), repeats) / steps
     return {"scene": scene.name, "n_particles": n, "threads": threads, "steps": steps,
-            "step_us": 1e6 * t_step, "sweep_us": 1e6 * t_sweep, "shared_us": 1e6 * t_shared,
+            "step_us": 1e6 * t_step, "sweep_us": 1e6 * t_sweep, "forces_us": 1e6 * t_forces,
+            "shared_us": 1e6 * t_shared,
             "rebuild_us": 1e6 * t_rebuild, "rebuilds_per_step": rebuild_rate,
             "rebuild_share_us": 1e6 * t_rebuild * rebuild_rate, "fork_join_us": 1e6 * t_fj,
             "shared_particles": int(sim.neighbours.shared_list.shape[0]),

@@ -48,7 +48,7 @@ from scipy.special import i0
 
 from bounceball._checks import check_int, check_real
 
-from .fields import _check_blocks, _check_field, profile_sample
+from .fields import _check_blocks, _check_field, _profile_sample
 
 __all__ = ["downward_flow", "convection_cells", "vertical_profile", "horizontal_profile",
            "profile_cosh", "profile_bessel", "ProfileFit", "fit_profile", "fit_vertical_profile",
@@ -446,7 +446,7 @@ def heap_tilt(profile: xr.Dataset, *, phase: float | None = None) -> dict:
     """
     if not isinstance(profile, xr.Dataset) or profile.attrs.get("kind") != "surface_profile":
         raise ValueError("profile must be a surface profile Dataset (SurfaceProfile.dataset())")
-    s = profile_sample(profile, phase)
+    s = _profile_sample(profile, phase)
     x = profile.x.values
     if x.size < 2:
         raise ValueError("profile must have at least 2 columns for a tilt")

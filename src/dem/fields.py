@@ -99,7 +99,7 @@ def _check_phase(name: str, value) -> float:
     return check_real(name, value, low=0.0, high=TWO_PI, high_open=True)
 
 
-def profile_sample(profile: xr.Dataset, phase) -> int:
+def _profile_sample(profile: xr.Dataset, phase) -> int:
     """Index of the sample of a surface profile taken at ``phase`` [rad] (the
     first when ``phase`` is None); ``ValueError`` unless it is one of them."""
     if phase is None:
@@ -1190,7 +1190,7 @@ def mound(profile: xr.Dataset, *, phase: float | None = None, centre_fraction: f
                                  low_open=True)
     wall_fraction = check_real("wall_fraction", wall_fraction, low=0.0, high=0.5, low_open=True)
     n_sigma = check_real("n_sigma", n_sigma, low=0.0)
-    s = profile_sample(profile, phase)
+    s = _profile_sample(profile, phase)
     x = profile.x.values
     W = float(profile.attrs["width"])
     centre = np.abs(x - 0.5 * W) <= 0.5 * centre_fraction * W

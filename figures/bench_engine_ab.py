@@ -1,0 +1,115 @@
+"""Engine A/B (issue 8): this tree's dem against the dem of another commit, on
+the same bed, interleaved in one run, so that the VM's day-to-day speed
+cancels out of the ratio.
+
+The other commit is checked out into a temporary git worktree; each repeat
+runs one fresh process per engine (``PYTHONPATH`` set to that engine's
+``src``), alternating A, B, A, B, ... Each process builds the preset, settles
+it (its own engine), warms up one step and times ``--steps`` vibrated steps
+``--inner`` times on ``--threads`` threads. The beds differ between engines
+when their physics differs (a process settles its own bed), so the ratio is
+of throughput on statistically alike beds, not of identical trajectories.
+
+Writes ``bench_engine_ab.json`` (every timing and the medians) into
+``figures/out/`` (git-ignored; ``--out`` elsewhere). Needs git and an
+otherwise idle machine.
+
+    python figures/bench_engine_ab.py --commit 5bea430        # session 2's serial engine
+    python figures/bench_engine_ab.py --commit 677afd1 --preset table_3_1 --threads 2
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+CHILD = r"""
+import json, sys, time
+import numba
+threads = int(sys.argv[2]); steps = int(sys.argv[3]); inner = int(sys.argv[4])
+numba.set_num_threads(threads)
+import dem
+sc = dem.Scene.preset(sys.argv[1])
+try:
+    sim = dem.Simulation(sc, threads=threads)
+except TypeError:                     # engines before the threads keyword
+    sim = dem.Simulation(sc)
+sim.settle()
+sim.step(1)
+out = []
+for _ in range(inner):
+    t = time.perf_counter()
+    sim.step(steps)
+    out.append(time.perf_counter() - t)
+print(json.dumps({"seconds": out, "n_particles": sc.n_particles}))
+"""
+
+
+def _run(src: pathlib.Path, preset: str, threads: int, steps: int, inner: int) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(src), NUMBA_NUM_THREADS=str(max(threads, 1)))
+    r = subprocess.run([sys.executable, "-c", CHILD, preset, str(threads), str(steps),
+                        str(inner)], capture_output=True, text=True, env=env, cwd=tempfile.gettempdir())
+    if r.returncode != 0:
+        raise SystemExit(f"engine at {src} failed:\n{r.stderr[-2000:]}")
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--commit", required=True, help="the other engine's commit (B)")
+    ap.add_argument("--preset", default="table_2_3")
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--inner", type=int, default=5, help="timed blocks per process")
+    ap.add_argument("--repeats", type=int, default=2, help="processes per engine")
+    ap.add_argument("--out", default=str(HERE / "out"))
+    a = ap.parse_args(argv)
+    if a.threads < 1 or a.steps < 1 or a.inner < 1 or a.repeats < 1:
+        raise SystemExit("--threads, --steps, --inner and --repeats must be >= 1")
+    if shutil.which("git") is None:
+        raise SystemExit("bench_engine_ab needs git")
+    rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", a.commit + "^{commit}"],
+                         capture_output=True, text=True)
+    if rev.returncode != 0:
+        raise SystemExit(f"--commit {a.commit!r} is not a commit of {ROOT}")
+    sha = rev.stdout.strip()
+    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+    tmp = pathlib.Path(tempfile.mkdtemp(prefix="dem_ab_"))
+    wt = tmp / "b"
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-f", str(wt), sha],
+                   check=True, capture_output=True)
+    runs = {"A": [], "B": []}
+    try:
+        for k in range(a.repeats):
+            for tag, src in (("A", ROOT / "src"), ("B", wt / "src")):
+                r = _run(src, a.preset, a.threads, a.steps, a.inner)
+                rates = [a.steps * r["n_particles"] / s for s in r["seconds"]]
+                runs[tag].extend(rates)
+                print(f"repeat {k} {tag}: " + " ".join(f"{x / 1e6:.1f}" for x in rates)
+                      + " e6 particle-steps/s", flush=True)
+    finally:
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(wt)],
+                       capture_output=True)
+        shutil.rmtree(tmp, ignore_errors=True)
+    med = {t: statistics.median(v) for t, v in runs.items()}
+    res = {"A": {"commit": head, "label": "this tree"}, "B": {"commit": sha},
+           "preset": a.preset, "threads": a.threads, "steps": a.steps,
+           "particle_steps_per_s": runs, "median": med, "ratio_A_over_B": med["A"] / med["B"]}
+    out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "bench_engine_ab.json").write_text(json.dumps(res, indent=1) + "\n")
+    print(f"median A {med['A'] / 1e6:.1f}e6, B {med['B'] / 1e6:.1f}e6, A/B = {res['ratio_A_over_B']:.3f}")
+
+
+if __name__ == "__main__":
+    main()
