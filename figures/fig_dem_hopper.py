@@ -11,7 +11,8 @@
   field (up the inclined walls, down the centre) and the inclined-wall shear by phase.
 
 Writes ``fig_dem_hopper.json`` (every number), ``fig_dem_hopper.csv`` (the D/D0
-table) and ``fig_dem_hopper.png``. The default bed is small (W_e = 6 d, 200
+table, averaged over the seeds' beds), ``fig_dem_hopper_seeds.csv`` (every bed and
+Gamma) and ``fig_dem_hopper.png``. The default bed is small (W_e = 6 d, 200
 particles, h0/W_e ~ 1.9) with springs softened to a 5 % overlap, for cost;
 ``--table`` runs Table 8.1's own bed (far too slow here). ``--quick`` (about
 10 minutes, 8 measured cycles per point) writes into ``figures/out/`` unless
@@ -46,11 +47,12 @@ TWO_PI = 2 * math.pi
 # the closed Table 8.2 run keeps the table's (softened, its heavy bed landing at
 # 2 a w = 1.2 m/s overlaps by 0.39 radii).
 QUICK = dict(we_d=6, n=200, overlap=0.05, cycles=10, transient=2, gammas=[0.5, 1.0, 2.0, 3.0],
+             seeds=[0],
              beverloo_we=[5, 6, 8, 10], beverloo_cycles=6, closed_cycles=3,
              phase_gammas=[2.0], bins=10)
 # the default (committed numbers): the quick bed, 3x longer, six Gamma (a w/sqrt(gd) 0.3-2.8);
 # the closed Table 8.2 bed over 24 cycles (23 averaged); about 40 min under nice on 2 shared cores
-FULL = dict(QUICK, cycles=30, transient=3, gammas=[0.4, 0.8, 1.2, 2.0, 2.8, 3.5],
+FULL = dict(QUICK, cycles=30, transient=3, gammas=[0.4, 0.8, 1.2, 2.0, 2.8, 3.5], seeds=[0, 1, 2],
             beverloo_we=[5, 6, 7, 8, 10], beverloo_cycles=12, closed_cycles=24,
             phase_gammas=[2.0, 3.5],
             bins=20)
@@ -68,41 +70,73 @@ def hopper_scene(p: dict, gamma: float, **kw) -> dem.Scene:
 
 
 def discharge_table(p: dict, log) -> tuple[pd.DataFrame, dict, dict]:
-    """D0 and D at each Gamma from one poured bed; returns the table, the D0
-    record and the exits of the phase-resolved Gammas."""
-    sc0 = hopper_scene(p, 0.0)
-    t0 = time.perf_counter()
-    bed = H.pour(sc0, threads=1)
-    log(f"poured {sc0.n_particles} particles in {time.perf_counter() - t0:.0f} s")
-    run0 = H.run_discharge(sc0, cycles=p["cycles"], transient_cycles=p["transient"], bed=bed,
-                           threads=1)
-    log(f"D0 = {run0.rate.rate:.1f} +- {run0.rate.error:.1f} /s ({run0.rate.exits} exits, "
-        f"h0/W_e = {run0.fill_height / sc0.width:.2f}, {run0.seconds:.0f} s)")
-    rows, phases = [], {}
-    for g in p["gammas"]:
-        sc = hopper_scene(p, g)
-        run = H.run_discharge(sc, cycles=p["cycles"], transient_cycles=p["transient"], bed=bed,
-                              threads=1)
-        q, e = H.rate_ratio(run.rate, run0.rate)
+    """D0 and D at each Gamma, each seed from its own poured bed (shared by its
+    Gammas); returns the table (per Gamma: D/D0 as the mean over seeds of
+    each bed's D/D0, error the larger of the propagated one and the seeds'
+    standard error), the D0 record and the pooled exits of the phase-resolved
+    Gammas."""
+    per_seed, d0s, phases = [], [], {}
+    for seed in p["seeds"]:
+        sc0 = hopper_scene(p, 0.0, seed=seed)
+        t0 = time.perf_counter()
+        bed = H.pour(sc0, threads=1)
+        log(f"seed {seed}: poured {sc0.n_particles} particles in {time.perf_counter() - t0:.0f} s")
+        run0 = H.run_discharge(sc0, cycles=p["cycles"], transient_cycles=p["transient"],
+                               bed=bed, threads=1)
+        log(f"seed {seed}: D0 = {run0.rate.rate:.1f} +- {run0.rate.error:.1f} /s "
+            f"({run0.rate.exits} exits, h0/W_e = {run0.fill_height / sc0.width:.2f}, "
+            f"{run0.seconds:.0f} s)")
+        d0s.append(dict(seed=seed, rate=run0.rate.rate, error=run0.rate.error,
+                        exits=run0.rate.exits, mass_rate=run0.rate.mass_rate,
+                        fill_height_over_we=run0.fill_height / sc0.width, seconds=run0.seconds))
+        for g in p["gammas"]:
+            sc = hopper_scene(p, g, seed=seed)
+            run = H.run_discharge(sc, cycles=p["cycles"], transient_cycles=p["transient"],
+                                  bed=bed, threads=1)
+            q, e = H.rate_ratio(run.rate, run0.rate)
+            per_seed.append(dict(seed=seed, gamma=g, velocity=H.velocity_amplitude(sc),
+                                 rate=run.rate.rate, rate_error=run.rate.error,
+                                 exits=run.rate.exits, ratio=q, error=e,
+                                 dem_seconds=run.seconds, flags=len(run.flags)))
+            log(f"seed {seed}, Gamma = {g}: D/D0 = {q:.3f} +- {e:.3f} ({run.rate.exits} exits, "
+                f"{run.seconds:.0f} s)")
+            if g in p["phase_gammas"]:
+                ex = run.crossings
+                ex = ex[(ex["time"] >= run.start) & (ex["time"] < run.stop)]
+                ph = phases.setdefault(g, dict(phases=[], cycles=0.0))
+                ph["phases"].append(ex["phase"].to_numpy())
+                ph["cycles"] += p["cycles"] - p["transient"]
+    for ph in phases.values():
+        ph["phases"] = np.concatenate(ph["phases"])
+    seeds = pd.DataFrame(per_seed)
+    rows = []
+    for g, grp in seeds.groupby("gamma", sort=True):
+        n = len(grp)
+        mean = float(grp["ratio"].mean())
+        prop = float(np.sqrt((grp["error"] ** 2).sum()) / n)
+        sem = float(grp["ratio"].std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
         t_model = time.perf_counter()
         try:
             model0 = discharge_ratio(g, 1e-9)
         except ValueError:
             model0 = math.nan
         t_model = time.perf_counter() - t_model
-        rows.append(dict(gamma=g, velocity=H.velocity_amplitude(sc), rate=run.rate.rate,
-                         rate_error=run.rate.error, exits=run.rate.exits, ratio=q, error=e,
-                         dem_seconds=run.seconds, model_short_impact=model0,
-                         model_seconds=t_model, flags=len(run.flags)))
-        log(f"Gamma = {g}: D/D0 = {q:.3f} +- {e:.3f} ({run.rate.exits} exits, {run.seconds:.0f} s)")
-        if g in p["phase_gammas"]:
-            ex = run.crossings
-            ex = ex[(ex["time"] >= run.start) & (ex["time"] < run.stop)]
-            phases[g] = dict(phases=ex["phase"].to_numpy(), cycles=p["cycles"] - p["transient"])
-    d0 = dict(rate=run0.rate.rate, error=run0.rate.error, exits=run0.rate.exits,
-              mass_rate=run0.rate.mass_rate, fill_height_over_we=run0.fill_height / sc0.width,
-              seconds=run0.seconds)
-    return pd.DataFrame(rows), d0, phases
+        rows.append(dict(gamma=g, velocity=float(grp["velocity"].iloc[0]),
+                         rate=float(grp["rate"].mean()),
+                         rate_error=float(np.sqrt((grp["rate_error"] ** 2).sum()) / n),
+                         exits=int(grp["exits"].sum()), ratio=mean, error=max(prop, sem),
+                         seed_scatter=sem, seeds=n, dem_seconds=float(grp["dem_seconds"].sum()),
+                         model_short_impact=model0, model_seconds=t_model,
+                         flags=int(grp["flags"].sum())))
+    d0 = pd.DataFrame(d0s)
+    n = len(d0)
+    d0_rec = dict(rate=float(d0["rate"].mean()),
+                  error=float(np.sqrt((d0["error"] ** 2).sum()) / n),
+                  seed_scatter=float(d0["rate"].std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0,
+                  exits=int(d0["exits"].sum()), mass_rate=float(d0["mass_rate"].mean()),
+                  fill_height_over_we=float(d0["fill_height_over_we"].mean()),
+                  seconds=float(d0["seconds"].sum()), per_seed=d0.to_dict(orient="list"))
+    return pd.DataFrame(rows), d0_rec, phases, seeds
 
 
 def beverloo(p: dict, log) -> dict:
@@ -206,7 +240,7 @@ def main(argv=None) -> None:
     if args.only == "beverloo":
         rerun_beverloo(p, mode, log)
         return
-    table, d0, phases = discharge_table(p, log)
+    table, d0, phases, seeds = discharge_table(p, log)
     # fig 8.6: dphi fitted at Gamma = 2
     r2 = table.loc[table["gamma"] == 2.0]
     fit = dict(gamma=2.0)
@@ -278,6 +312,7 @@ def main(argv=None) -> None:
     # ---- numbers
     out_dir = _common.output_dir()
     table.to_csv(out_dir / "fig_dem_hopper.csv", index=False)
+    seeds.to_csv(out_dir / "fig_dem_hopper_seeds.csv", index=False)
     data = dict(
         mode=mode, params=p,
         scene=dict(preset="table_8_1", exit_width_d=p["we_d"], n_particles=p["n"],
