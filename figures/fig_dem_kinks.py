@@ -131,12 +131,12 @@ def run_point(p: dict, gamma: float, seed: int, threads: int = 1):
     return row, sim, kk, ltv_ds, pv_ds
 
 
-def figure(row, sim, kk, ltv_ds, pv_ds, name: str) -> None:
+def figure(row, sim, kk, ltv_ds, pv_ds) -> None:
     d = sim.scene.d_mean
     fig, axs = plt.subplots(4, 1, figsize=(10, 11))
     dem.plot.draw_bed(sim, axs[0], color_by=np.asarray(sim.velocities)[:, 1], title=False)
-    axs[0].set_title(f"fig 7.5: Table 7.1 bed at the end of the run (phase 0), Γ = {row['gamma']:g};"
-                     f" kinks found: {row['n_kinks']}", fontsize=9)
+    axs[0].set_title(f"fig 7.5: Table 7.1 bed at the end of the run (phase 0), Γ = {row['gamma']:g},"
+                     f" coloured by v_y [m/s]; kinks found: {row['n_kinks']}", fontsize=9)
     fields.plot_long_term_velocity(ltv_ds, axs[1])
     axs[1].set_title("fig 7.6: long-term velocity (cycles "
                      f"{row['transient']}-{row['cycles']})", fontsize=9)
@@ -146,10 +146,11 @@ def figure(row, sim, kk, ltv_ds, pv_ds, name: str) -> None:
                      + (f" (profile correlation between the two: "
                         f"{row['phase0_swap_correlation']:.2f})" if m else ""), fontsize=9)
     for ax in axs[1:]:
+        ax.set_ylim(-1.0, 1.4 * row["h0_over_d"])
         for x0 in kk.positions:
             ax.axvline(x0 / d, color="C3", ls="--", lw=1)
     fig.tight_layout()
-    save(fig, name)
+    save(fig, "fig_dem_7_5_7_7.png")
 
 
 def main(argv=None) -> None:
@@ -172,7 +173,7 @@ def main(argv=None) -> None:
                                                   "h0_over_l", "phase0_swap_correlation",
                                                   "seconds")}), flush=True)
             if first:
-                figure(row, sim, kk, ltv_ds, pv_ds, "fig_dem_7_5_7_7.png")
+                figure(row, sim, kk, ltv_ds, pv_ds)
                 first = False
     out = _common.output_dir() / "fig_dem_kinks.json"
     out.write_text(json.dumps({"mode": "quick" if a.quick else "full", "params": p,

@@ -970,7 +970,7 @@ def plot_discharge_vs_gamma(table: pd.DataFrame, dphi: float, ax=None):
 def plot_convection(field, scene: Scene, ax=None, **kw):
     """Fig 8.3: the long-term velocity field of a closed hopper
     (:mod:`dem.fields`) with the walls drawn, framed on the cells the bed
-    occupied (the walls reach far above it)."""
+    occupied in at least half the cycles (the walls reach far above it)."""
     from .fields import plot_long_term_velocity
     from .geometry import hopper_walls
     sc = _check_hopper_scene(scene)
@@ -981,8 +981,9 @@ def plot_convection(field, scene: Scene, ax=None, **kw):
     for a, b in zip(w.a, w.b, strict=True):
         ax.plot([a[0] / L, b[0] / L], [a[1] / L, b[1] / L], color="k", lw=1.5)
     if "occupied" in field:
-        occ = np.asarray(field["occupied"].values) > 0
-        if occ.any():
+        cycles = np.asarray(field["occupied"].values)
+        occ = cycles >= 0.5 * cycles.max()         # the bed, not the odd splashed disc
+        if cycles.max() > 0:
             x = np.asarray(field.x.values)[occ.any(axis=0)] / L
             y = np.asarray(field.y.values)[occ.any(axis=1)] / L
             pad = 5.0 * sc.d_max / L
