@@ -49,6 +49,7 @@ import numpy as np
 import pandas as pd
 from _common import HERE, save
 
+import bounceball as bb
 import dem
 from dem import lammps as L
 
@@ -490,7 +491,7 @@ def main() -> int:
                         "relative": combine([p / b_.get(k, np.nan)
                                              for p, b_ in zip(paired, per["lammps"])])}
             gres[f"{c}_minus_lammps"] = d
-        gres["inelastic_ball"] = list(map(float, dem.compare.bb.flight_times(g, 0.0).flight_times))
+        gres["inelastic_ball"] = list(map(float, bb.flight_times(g, 0.0).flight_times))
         result["flights"][f"{g:g}"] = gres
     result["seconds"] = time.perf_counter() - t0
     path = OUT / "lammps_crosscheck.json"
