@@ -218,18 +218,55 @@ def rerun_beverloo(p: dict, mode: str, log) -> None:
     print(f"updated the beverloo key of {path}")
 
 
+def discharge_only(p: dict, mode: str, log) -> None:
+    """``--only discharge``: D0, D/D0 per Gamma and fig 8.4's phase rate
+    alone, written to ``fig_dem_hopper_discharge_<mode>.json`` and ``.csv``
+    in the output folder (the main JSON, CSV and PNG are left as they are)."""
+    t0 = time.perf_counter()
+    table, d0, phases, seeds = discharge_table(p, log)
+    pr = None
+    for g in p["phase_gammas"]:
+        if g in phases:
+            pr = H.phase_rate(phases[g]["phases"], phases[g]["cycles"], 20.0, bins=p["bins"],
+                              rate0=d0["rate"])
+            break
+    out_dir = _common.output_dir()
+    stem = f"fig_dem_hopper_discharge_{mode}"
+    table.to_csv(out_dir / f"{stem}.csv", index=False)
+    data = dict(mode=mode, params=p, d0=d0, table=table.to_dict(orient="list"),
+                seeds=seeds.to_dict(orient="list"),
+                phase_rate=(pr.to_dict(orient="list") if pr is not None else None),
+                seconds=time.perf_counter() - t0)
+    (out_dir / f"{stem}.json").write_text(json.dumps(data, indent=1, default=float) + "\n")
+    print(f"wrote {out_dir / stem}.json")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small, short runs (~10 minutes)")
     ap.add_argument("--table", action="store_true",
                     help="Table 8.1's own bed (N = 5000, W_e = 10 d, overlap 0.01): days here")
     ap.add_argument("--out", default=None, help="output folder (quick default: figures/out)")
-    ap.add_argument("--only", choices=["beverloo"], default=None,
-                    help="rerun only this part and replace its key in the fig_dem_hopper.json "
-                         "already in the output folder (written in the same mode); the other "
-                         "keys, the CSV and the PNG are kept as they are")
+    ap.add_argument("--only", choices=["beverloo", "discharge"], default=None,
+                    help="beverloo: rerun only the Beverloo runs and replace their key in the "
+                         "fig_dem_hopper.json already in the output folder (written in the "
+                         "same mode); discharge: only D0, D/D0 and the phase rate, into "
+                         "fig_dem_hopper_discharge_<mode>.json/.csv")
+    ap.add_argument("--gammas", type=float, nargs="+", default=None,
+                    help="override the mode's Gammas (and use the first one of them that is "
+                         "a phase Gamma for fig 8.4)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=None, help="override the seeds")
+    ap.add_argument("--cycles", type=int, default=None, help="override cycles per run")
     args = ap.parse_args(argv)
-    p = QUICK if args.quick else TABLE if args.table else FULL
+    p = dict(QUICK if args.quick else TABLE if args.table else FULL)
+    if args.gammas:
+        p["gammas"] = list(args.gammas)
+    if args.seeds:
+        p["seeds"] = list(args.seeds)
+    if args.cycles:
+        if args.cycles <= p["transient"]:
+            raise SystemExit(f"--cycles must exceed the transient ({p['transient']} cycles)")
+        p["cycles"] = args.cycles
     mode = "quick" if args.quick else "table" if args.table else "full"
     _common.set_output_dir(args.out if args.out else (HERE / "out" if args.quick else None))
     t_start = time.perf_counter()
@@ -239,6 +276,9 @@ def main(argv=None) -> None:
 
     if args.only == "beverloo":
         rerun_beverloo(p, mode, log)
+        return
+    if args.only == "discharge":
+        discharge_only(p, mode, log)
         return
     table, d0, phases, seeds = discharge_table(p, log)
     # fig 8.6: dphi fitted at Gamma = 2
