@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures figures-dem figures-dem-plot figures-waves figures-hopper test test-slow lint docs \
+.PHONY: figures figures-dem figures-dem-plot figures-waves figures-kinks figures-hopper test test-slow lint docs \
         notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot profile-dem clean
 
 $(STAMP): pyproject.toml
@@ -81,6 +81,10 @@ figures-dem-plot: $(STAMP)
 # hours (`python figures/fig_dem_waves.py --estimate`); resumable; --quick: a few minutes
 figures-waves: $(STAMP)
 	cd figures && nice -n 19 ../$(PY) fig_dem_waves.py
+
+# kinks in the Table 7.1 bed (figs 7.5-7.7, kink spacing at Gamma 6.5, 7, 7.5): ~20 min, 1 core
+figures-kinks: $(STAMP)
+	cd figures && ../$(PY) fig_dem_kinks.py --gammas 7 6.5 7.5
 
 # dem against LAMMPS from the same beds (issue 8): about 20 min on 2 cores, skipped without
 # lmp; `python figures/lammps_crosscheck.py --full` for the long version

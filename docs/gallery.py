@@ -36,7 +36,7 @@ TARGETS = {
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
     "bench_frictionless_cpu.py": "python figures/bench_frictionless_cpu.py (writes figures/out/)",
     "bench_engine_ab.py": "python figures/bench_engine_ab.py --commit REV (writes figures/out/)",
-    "fig_dem_kinks.py": "python figures/fig_dem_kinks.py (Table 7.1 at Gamma = 7, ~5 min; "
+    "fig_dem_kinks.py": "make figures-kinks (Table 7.1 at Gamma 7, 6.5, 7.5, ~20 min; "
                         "--quick into figures/out/)",
     "ch5_sweep.py": "make figures-ch5 (runs into figures/out/ch5/, packs figures/data/ch5/)",
     "fig_dem_ch5.py": "make figures-ch5 (redraw from figures/data/ch5/: make figures-ch5-plot)",
