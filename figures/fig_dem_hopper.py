@@ -218,18 +218,23 @@ def rerun_beverloo(p: dict, mode: str, log) -> None:
     print(f"updated the beverloo key of {path}")
 
 
+def phase_rate_of(p: dict, phases: dict, d0: dict):
+    """Fig 8.4: ``(Gamma, rate table)`` of the first phase Gamma that was run
+    (``(None, None)`` if none was)."""
+    for g in p["phase_gammas"]:
+        if g in phases:
+            return g, H.phase_rate(phases[g]["phases"], phases[g]["cycles"], 20.0,
+                                   bins=p["bins"], rate0=d0["rate"])
+    return None, None
+
+
 def discharge_only(p: dict, mode: str, log) -> None:
     """``--only discharge``: D0, D/D0 per Gamma and fig 8.4's phase rate
     alone, written to ``fig_dem_hopper_discharge_<mode>.json`` and ``.csv``
     in the output folder (the main JSON, CSV and PNG are left as they are)."""
     t0 = time.perf_counter()
     table, d0, phases, seeds = discharge_table(p, log)
-    pr = None
-    for g in p["phase_gammas"]:
-        if g in phases:
-            pr = H.phase_rate(phases[g]["phases"], phases[g]["cycles"], 20.0, bins=p["bins"],
-                              rate0=d0["rate"])
-            break
+    _, pr = phase_rate_of(p, phases, d0)
     out_dir = _common.output_dir()
     stem = f"fig_dem_hopper_discharge_{mode}"
     table.to_csv(out_dir / f"{stem}.csv", index=False)
@@ -316,11 +321,8 @@ def main(argv=None) -> None:
     fig, axs = plt.subplots(2, 3, figsize=(13, 7.5))
     H.plot_discharge_vs_velocity(table, axs[0, 0])
     axs[0, 0].set_title("fig 8.2: D/D0 vs vibration velocity (f = 20 Hz)", fontsize=9)
-    g_ph = p["phase_gammas"][0]
-    pr = None
-    if g_ph in phases:
-        ph = phases[g_ph]
-        pr = H.phase_rate(ph["phases"], ph["cycles"], 20.0, bins=p["bins"], rate0=d0["rate"])
+    g_ph, pr = phase_rate_of(p, phases, d0)
+    if pr is not None:
         H.plot_phase_rate(pr, g_ph, dphi, axs[0, 1])
         axs[0, 1].set_title(rf"fig 8.4: $\dot d/\dot D_0$ by phase, $\Gamma$ = {g_ph}", fontsize=9)
     H.plot_discharge_vs_gamma(table, dphi, axs[0, 2])
