@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures figures-dem figures-dem-plot figures-waves figures-kinks figures-hopper test test-slow lint docs \
+.PHONY: figures figures-dem figures-dem-plot figures-waves figures-kinks figures-hopper figures-hopper-table test test-slow lint docs \
         notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot profile-dem clean
 
 $(STAMP): pyproject.toml
@@ -63,15 +63,19 @@ figures-dem: $(STAMP)
 	cd figures && ../$(PY) dem_deep_sweep.py --full-width && ../$(PY) fig_dem_deep.py \
 	  && ../$(PY) fig_dem_shallow.py && ../$(PY) fig_dem_speed_accuracy.py
 
-# the vibrated wedge hopper in the DEM (issue 11, figs 8.2-8.6): the full mode runs a
-# 600-particle bed with Table 8.1's springs (hours on 2 shared cores);
-# `python figures/fig_dem_hopper.py --quick` (~10 min, into figures/out/) for a first look
 # where a DEM step's time goes on 1 and 2 threads (issue 8), ~5 min on an idle machine
 profile-dem: $(STAMP)
 	$(PY) figures/profile_dem_step.py --out figures
 
+# the vibrated wedge hopper in the DEM (issue 11, figs 8.2-8.6): figures-hopper runs a
+# reduced bed (200 discs, springs for 5 % overlap; ~5 min on one core), figures-hopper-table
+# Table 8.1's own bed (5000 discs, 1 % overlap; ~1.5 h on one core);
+# `python figures/fig_dem_hopper.py --quick` (~10 min, into figures/out/) for a first look
 figures-hopper: $(STAMP)
 	cd figures && ../$(PY) fig_dem_hopper.py
+
+figures-hopper-table: $(STAMP)
+	cd figures && ../$(PY) fig_dem_hopper.py --table
 
 # redraw the deep-bed DEM figures (7.4 overlay, phase map) from the stored sweeps, seconds
 figures-dem-plot: $(STAMP)

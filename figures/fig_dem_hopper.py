@@ -14,7 +14,8 @@ Writes ``fig_dem_hopper.json`` (every number), ``fig_dem_hopper.csv`` (the D/D0
 table, averaged over the seeds' beds), ``fig_dem_hopper_seeds.csv`` (every bed and
 Gamma) and ``fig_dem_hopper.png``. The default bed is small (W_e = 6 d, 200
 particles, h0/W_e ~ 1.9) with springs softened to a 5 % overlap, for cost;
-``--table`` runs Table 8.1's own bed (far too slow here). ``--quick`` (about
+``--table`` runs Table 8.1's own bed (about 1.5 h on one core) and writes
+``fig_dem_hopper_table.*`` instead. ``--quick`` (about
 10 minutes, 8 measured cycles per point) writes into ``figures/out/`` unless
 ``--out`` is given.
 Run with ``make figures-hopper`` (full) or ``python figures/fig_dem_hopper.py --quick``;
@@ -56,8 +57,8 @@ FULL = dict(QUICK, cycles=30, transient=3, gammas=[0.4, 0.8, 1.2, 2.0, 2.8, 3.5]
             beverloo_we=[5, 6, 7, 8, 10], beverloo_cycles=12, closed_cycles=24,
             phase_gammas=[2.0, 3.5],
             bins=20)
-# Table 8.1 itself (W_e = 10 d, N = 5000, h0/W_e = 6.5, overlap 0.01): about 25x the cost
-# of FULL per cycle (N 25x, dt 5x shorter, rate 2.5x) -- days here; not run
+# Table 8.1 itself (W_e = 10 d, N = 5000, h0/W_e = 6.5, overlap 0.01): 3-4 min per Gamma
+# and seed on one core (make figures-hopper-table)
 TABLE = dict(FULL, we_d=10, n=5000, overlap=0.01, beverloo_we=[6, 8, 10, 12])
 
 
@@ -196,7 +197,8 @@ def closed_hopper(p: dict, log) -> tuple[dict, object, pd.DataFrame, dem.Scene]:
 def rerun_beverloo(p: dict, mode: str, log) -> None:
     """``--only beverloo``: the Beverloo runs alone, written into the ``beverloo``
     key (and the ``beverloo_*`` parameters) of the existing JSON."""
-    path = _common.output_dir() / "fig_dem_hopper.json"
+    path = _common.output_dir() / ("fig_dem_hopper_table.json" if mode == "table"
+                                   else "fig_dem_hopper.json")
     if not path.exists():
         raise SystemExit(f"--only beverloo updates {path}, which does not exist: run the "
                          "whole script first")
@@ -250,7 +252,8 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small, short runs (~10 minutes)")
     ap.add_argument("--table", action="store_true",
-                    help="Table 8.1's own bed (N = 5000, W_e = 10 d, overlap 0.01): days here")
+                    help="Table 8.1's own bed (N = 5000, W_e = 10 d, overlap 0.01; ~1.5 h), "
+                         "written to fig_dem_hopper_table.*")
     ap.add_argument("--out", default=None, help="output folder (quick default: figures/out)")
     ap.add_argument("--only", choices=["beverloo", "discharge"], default=None,
                     help="beverloo: rerun only the Beverloo runs and replace their key in the "
@@ -349,12 +352,14 @@ def main(argv=None) -> None:
     H.plot_wall_shear(shear, axs[1, 2])
     axs[1, 2].set_title("inclined-wall shear on the bed by phase", fontsize=9)
     fig.tight_layout()
-    save(fig, "fig_dem_hopper.png")
+    # Table 8.1's own bed (--table) writes beside the default run, not over it
+    stem = "fig_dem_hopper_table" if mode == "table" else "fig_dem_hopper"
+    save(fig, f"{stem}.png")
 
     # ---- numbers
     out_dir = _common.output_dir()
-    table.to_csv(out_dir / "fig_dem_hopper.csv", index=False)
-    seeds.to_csv(out_dir / "fig_dem_hopper_seeds.csv", index=False)
+    table.to_csv(out_dir / f"{stem}.csv", index=False)
+    seeds.to_csv(out_dir / f"{stem}_seeds.csv", index=False)
     data = dict(
         mode=mode, params=p,
         scene=dict(preset="table_8_1", exit_width_d=p["we_d"], n_particles=p["n"],
@@ -371,7 +376,7 @@ def main(argv=None) -> None:
         thesis=dict(experiment={"0.3": 1.05, "0.7": 1.0, "2.8": 0.75},
                     simulation="D/D0 decreases monotonically with a w/sqrt(g d); no rise"),
         seconds=time.perf_counter() - t_start)
-    path = out_dir / "fig_dem_hopper.json"
+    path = out_dir / f"{stem}.json"
     path.write_text(json.dumps(data, indent=1, default=float) + "\n")
     print(f"wrote {path}")
 
