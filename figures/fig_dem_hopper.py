@@ -25,6 +25,7 @@ Run with ``make figures-hopper`` (full) or ``python figures/fig_dem_hopper.py --
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import math
 import pathlib
@@ -70,42 +71,108 @@ def hopper_scene(p: dict, gamma: float, **kw) -> dem.Scene:
     return dem.Scene.preset("table_8_1", **base)
 
 
-def discharge_table(p: dict, log) -> tuple[pd.DataFrame, dict, dict]:
+class RunStore:
+    """Finished discharge runs on disk, one JSON per (seed, Gamma) (Gamma 0 is
+    the seed's D0), so that an interrupted or split-up job continues where it
+    stopped: a run is reused only if it was made with the same bed and run
+    parameters (``KEY``). The store lives in the git-ignored ``figures/out/``;
+    ``--fresh`` ignores it. Each seed's poured bed is remade (seeded, the same
+    bed) only when one of its runs is missing."""
+
+    KEY = ("we_d", "n", "overlap", "cycles", "transient", "bins")
+
+    def __init__(self, folder: pathlib.Path | None, p: dict):
+        self.folder = folder
+        # ... and the same dem source (any change to the package invalidates the store)
+        src = pathlib.Path(dem.__file__).resolve().parent
+        digest = hashlib.sha1()
+        for f in sorted(src.glob("*.py")):
+            digest.update(f.name.encode() + f.read_bytes())
+        self.key = {**{k: p[k] for k in self.KEY}, "dem_source": digest.hexdigest()}
+        if folder is not None:
+            folder.mkdir(parents=True, exist_ok=True)
+
+    def _path(self, seed: int, gamma: float) -> pathlib.Path:
+        return self.folder / f"seed{seed}_gamma{gamma:g}.json"
+
+    def get(self, seed: int, gamma: float) -> dict | None:
+        if self.folder is None or not self._path(seed, gamma).exists():
+            return None
+        rec = json.loads(self._path(seed, gamma).read_text())
+        return rec if rec.get("key") == self.key else None
+
+    def put(self, seed: int, gamma: float, rec: dict) -> None:
+        if self.folder is not None:
+            tmp = self._path(seed, gamma).with_suffix(".tmp")
+            tmp.write_text(json.dumps(dict(rec, key=self.key), default=float) + "\n")
+            tmp.replace(self._path(seed, gamma))
+
+
+def _discharge_run(sc: dem.Scene, p: dict, bed, want_phases: bool) -> dict:
+    """One discharge run as a plain record (the Rate, seconds, flags, and the
+    exit phases inside the measured window when asked)."""
+    run = H.run_discharge(sc, cycles=p["cycles"], transient_cycles=p["transient"], bed=bed,
+                          threads=1)
+    rec = dict(rate=run.rate._asdict(), seconds=run.seconds, flags=len(run.flags),
+               fill_height_over_we=run.fill_height / sc.width)
+    if want_phases:
+        ex = run.crossings
+        ex = ex[(ex["time"] >= run.start) & (ex["time"] < run.stop)]
+        rec["phases"] = ex["phase"].to_numpy().tolist()
+    return rec
+
+
+def discharge_table(p: dict, log, store: RunStore | None = None):
     """D0 and D at each Gamma, each seed from its own poured bed (shared by its
     Gammas); returns the table (per Gamma: D/D0 as the mean over seeds of
     each bed's D/D0, error the larger of the propagated one and the seeds'
-    standard error), the D0 record and the pooled exits of the phase-resolved
-    Gammas."""
+    standard error), the D0 record, the pooled exits of the phase-resolved
+    Gammas and the per-seed table. Finished runs are taken from ``store``
+    when it has them."""
+    store = store or RunStore(None, p)
     per_seed, d0s, phases = [], [], {}
     for seed in p["seeds"]:
-        sc0 = hopper_scene(p, 0.0, seed=seed)
-        t0 = time.perf_counter()
-        bed = H.pour(sc0, threads=1)
-        log(f"seed {seed}: poured {sc0.n_particles} particles in {time.perf_counter() - t0:.0f} s")
-        run0 = H.run_discharge(sc0, cycles=p["cycles"], transient_cycles=p["transient"],
-                               bed=bed, threads=1)
-        log(f"seed {seed}: D0 = {run0.rate.rate:.1f} +- {run0.rate.error:.1f} /s "
-            f"({run0.rate.exits} exits, h0/W_e = {run0.fill_height / sc0.width:.2f}, "
-            f"{run0.seconds:.0f} s)")
-        d0s.append(dict(seed=seed, rate=run0.rate.rate, error=run0.rate.error,
-                        exits=run0.rate.exits, mass_rate=run0.rate.mass_rate,
-                        fill_height_over_we=run0.fill_height / sc0.width, seconds=run0.seconds))
+        bed = None
+
+        def run_or_reuse(gamma: float, seed=seed) -> dict:
+            nonlocal bed
+            rec = store.get(seed, gamma)
+            if rec is not None:
+                log(f"seed {seed}, Gamma = {gamma}: reused from {store.folder}")
+                return rec
+            sc0 = hopper_scene(p, 0.0, seed=seed)
+            if bed is None:
+                t0 = time.perf_counter()
+                bed = H.pour(sc0, threads=1)
+                log(f"seed {seed}: poured {sc0.n_particles} particles in "
+                    f"{time.perf_counter() - t0:.0f} s")
+            rec = _discharge_run(hopper_scene(p, gamma, seed=seed), p, bed,
+                                 gamma in p["phase_gammas"])
+            store.put(seed, gamma, rec)
+            return rec
+
+        r0 = run_or_reuse(0.0)
+        rate0 = H.Rate(**r0["rate"])
+        log(f"seed {seed}: D0 = {rate0.rate:.1f} +- {rate0.error:.1f} /s "
+            f"({rate0.exits} exits, h0/W_e = {r0['fill_height_over_we']:.2f}, "
+            f"{r0['seconds']:.0f} s)")
+        d0s.append(dict(seed=seed, rate=rate0.rate, error=rate0.error, exits=rate0.exits,
+                        mass_rate=rate0.mass_rate,
+                        fill_height_over_we=r0["fill_height_over_we"], seconds=r0["seconds"]))
         for g in p["gammas"]:
             sc = hopper_scene(p, g, seed=seed)
-            run = H.run_discharge(sc, cycles=p["cycles"], transient_cycles=p["transient"],
-                                  bed=bed, threads=1)
-            q, e = H.rate_ratio(run.rate, run0.rate)
+            r = run_or_reuse(g)
+            rate = H.Rate(**r["rate"])
+            q, e = H.rate_ratio(rate, rate0)
             per_seed.append(dict(seed=seed, gamma=g, velocity=H.velocity_amplitude(sc),
-                                 rate=run.rate.rate, rate_error=run.rate.error,
-                                 exits=run.rate.exits, ratio=q, error=e,
-                                 dem_seconds=run.seconds, flags=len(run.flags)))
-            log(f"seed {seed}, Gamma = {g}: D/D0 = {q:.3f} +- {e:.3f} ({run.rate.exits} exits, "
-                f"{run.seconds:.0f} s)")
+                                 rate=rate.rate, rate_error=rate.error,
+                                 exits=rate.exits, ratio=q, error=e,
+                                 dem_seconds=r["seconds"], flags=r["flags"]))
+            log(f"seed {seed}, Gamma = {g}: D/D0 = {q:.3f} +- {e:.3f} ({rate.exits} exits, "
+                f"{r['seconds']:.0f} s)")
             if g in p["phase_gammas"]:
-                ex = run.crossings
-                ex = ex[(ex["time"] >= run.start) & (ex["time"] < run.stop)]
                 ph = phases.setdefault(g, dict(phases=[], cycles=0.0))
-                ph["phases"].append(ex["phase"].to_numpy())
+                ph["phases"].append(np.asarray(r["phases"], dtype=float))
                 ph["cycles"] += p["cycles"] - p["transient"]
     for ph in phases.values():
         ph["phases"] = np.concatenate(ph["phases"])
@@ -230,12 +297,12 @@ def phase_rate_of(p: dict, phases: dict, d0: dict):
     return None, None
 
 
-def discharge_only(p: dict, mode: str, log) -> None:
+def discharge_only(p: dict, mode: str, log, store: RunStore | None = None) -> None:
     """``--only discharge``: D0, D/D0 per Gamma and fig 8.4's phase rate
     alone, written to ``fig_dem_hopper_discharge_<mode>.json`` and ``.csv``
     in the output folder (the main JSON, CSV and PNG are left as they are)."""
     t0 = time.perf_counter()
-    table, d0, phases, seeds = discharge_table(p, log)
+    table, d0, phases, seeds = discharge_table(p, log, store)
     _, pr = phase_rate_of(p, phases, d0)
     out_dir = _common.output_dir()
     stem = f"fig_dem_hopper_discharge_{mode}"
@@ -265,6 +332,9 @@ def main(argv=None) -> None:
                          "a phase Gamma for fig 8.4)")
     ap.add_argument("--seeds", type=int, nargs="+", default=None, help="override the seeds")
     ap.add_argument("--cycles", type=int, default=None, help="override cycles per run")
+    ap.add_argument("--fresh", action="store_true",
+                    help="rerun every discharge run (default: reuse the finished runs kept in "
+                         "<out>/hopper_runs/<mode>/, made with the same parameters and dem source)")
     args = ap.parse_args(argv)
     p = dict(QUICK if args.quick else TABLE if args.table else FULL)
     if args.gammas:
@@ -282,13 +352,16 @@ def main(argv=None) -> None:
     def log(msg):
         print(f"[{time.perf_counter() - t_start:6.0f} s] {msg}", flush=True)
 
+    out = _common.output_dir()
+    store = RunStore(None if args.fresh else
+                     (HERE / "out" if out == HERE else out) / "hopper_runs" / mode, p)
     if args.only == "beverloo":
         rerun_beverloo(p, mode, log)
         return
     if args.only == "discharge":
-        discharge_only(p, mode, log)
+        discharge_only(p, mode, log, store)
         return
-    table, d0, phases, seeds = discharge_table(p, log)
+    table, d0, phases, seeds = discharge_table(p, log, store)
     # fig 8.6: dphi fitted at Gamma = 2
     r2 = table.loc[table["gamma"] == 2.0]
     fit = dict(gamma=2.0)
