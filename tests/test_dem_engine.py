@@ -316,3 +316,26 @@ def test_work_split_keeps_index_ranges_when_strips_would_interleave_the_arrays()
     assert np.array_equal(owner, index_owner(start, wstart, 2))          # index ranges
     assert np.array_equal(rows, np.arange(pos.shape[0]))
     assert _split_cost(owner, shared) < MIXED_GROUP_COST * nx
+
+
+def test_a_simulation_runs_its_kernels_on_its_own_thread_count(monkeypatch):
+    """numba's thread count inside the kernels is the simulation's ``threads``
+    (a 1-thread run must not wake numba's other worker, which then spins on
+    the other core between steps), and the caller's count is restored."""
+    import dem.simulation as S
+    seen = []
+    real = S.run_steps
+
+    def spy(*args):
+        seen.append(numba.get_num_threads())
+        return real(*args)
+
+    monkeypatch.setattr(S, "run_steps", spy)
+    before = numba.get_num_threads()
+    sim = dem.Simulation(dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.0),
+                         threads=1)
+    sim.step(5)
+    assert seen == [1] and numba.get_num_threads() == before
+    with S.kernel_threads(10 ** 6):          # never more than numba's pool
+        assert numba.get_num_threads() == numba.config.NUMBA_NUM_THREADS
+    assert numba.get_num_threads() == before

@@ -18,6 +18,7 @@ serial engine exactly.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import pathlib
@@ -46,6 +47,29 @@ BLOWUP_OVERLAP = 0.5     # an overlap of half a radius means the run has blown u
 FLAG_OVERLAP = 0.2       # an overlap of a fifth of a radius flags the result
 ENERGY_MARGIN = 1.5      # kinetic energy above 1.5 x Simulation.energy_bound flags the result
 CHECKPOINT_VERSION = 2
+
+
+@contextlib.contextmanager
+def kernel_threads(threads: int):
+    """Run numba's parallel regions on ``threads`` threads (at most numba's
+    pool) for the duration of the block, then restore the caller's count.
+
+    The engine splits its work into ``threads`` chunks, but every ``prange``
+    region starts as many OpenMP threads as numba's current count. A
+    one-thread simulation left at the default count woke the idle worker at
+    every step, and the worker spun between steps: one run kept both cores
+    busy and two runs side by side each ran at half speed. Results do not
+    depend on this count (the chunks fix the summation order)."""
+    want = max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    before = numba.get_num_threads()
+    if want == before:
+        yield
+        return
+    numba.set_num_threads(want)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
 
 
 class SimulationError(RuntimeError):
@@ -254,9 +278,10 @@ class Simulation:
 
     def _rebuild_lists(self, offset) -> None:
         m = self.model
-        self.neighbours = neighbors.build(self.particles.pos, self.particles.radius,
-                                          self.wall_arrays, m.skin, m.periodic, m.box_w,
-                                          offset, self.threads)
+        with kernel_threads(self.threads):
+            self.neighbours = neighbors.build(self.particles.pos, self.particles.radius,
+                                              self.wall_arrays, m.skin, m.periodic, m.box_w,
+                                              offset, self.threads)
 
     @classmethod
     def from_state(cls, scene: Scene, positions, velocities=None, spins=None, diameters=None,
@@ -418,10 +443,11 @@ class Simulation:
         s = self.scene
         model = self.model if vibrate else self.model._replace(
             drive=(0.0, 0.0, self.model.drive[2]))
-        status, done, t, self.neighbours = run_steps(
-            n_steps, self.t, VERLET if s.integrator == "verlet" else LEAPFROG,
-            self.forces_valid, self.particles, self.neighbours, self.forces, self.wall_arrays,
-            model, self.friction, self.stats)
+        with kernel_threads(self.threads):
+            status, done, t, self.neighbours = run_steps(
+                n_steps, self.t, VERLET if s.integrator == "verlet" else LEAPFROG,
+                self.forces_valid, self.particles, self.neighbours, self.forces,
+                self.wall_arrays, model, self.friction, self.stats)
         self.t = t
         self.forces_valid = True
         return Status(status)
