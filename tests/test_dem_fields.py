@@ -148,6 +148,47 @@ def test_streaming_add_forms_displacements_from_consecutive_cycles_and_skips_gap
     assert int(whole.n_cycles) == 3 and np.allclose(whole.v.values[whole.occupied.values > 0], d[1])
 
 
+def test_period_cycles_removes_the_alternation_of_a_period_two_bed():
+    """A bed that alternates between two states every cycle (f/2 waves, period
+    doubling) on top of a slow drift: one-cycle displacements binned at their
+    end show the alternation as a flow of +-A per cycle; comparing positions
+    two cycles apart recovers the drift exactly, per cycle, and its fluxes and
+    crossings."""
+    rng = np.random.default_rng(11)
+    n = 600
+    p0 = np.column_stack([rng.uniform(0, GRID.width, n), rng.uniform(2 * CELL, 6 * CELL, n)])
+    m = np.full(n, 1e-6)
+    drift = np.array([0.0, 0.01]) * CELL                 # per cycle
+    jump = np.where((p0[:, 0] < 0.5 * GRID.width)[:, None], 1.0, -1.0) * np.array([0.0, 1.5]) * CELL
+
+    def at(c):                                            # alternates: +jump in odd cycles
+        return p0 + c * drift + (c % 2) * jump
+
+    one = fl.LongTermVelocity(GRID)
+    two = fl.LongTermVelocity(GRID, period_cycles=2)
+    for c in range(12):
+        one.add(at(c), m, cycle=c)
+        if c % 2 == 0:                                    # the observer skips odd cycles
+            two.add(at(c), m, cycle=c)
+    d1, d2 = one.dataset(), two.dataset()
+    assert int(d1.n_cycles) == 11 and int(d2.n_cycles) == 5 and d2.attrs["gaps"] == 0
+    assert d2.attrs["period_cycles"] == 2
+    occ = d2.occupied.values > 0
+    assert np.allclose(d2.v.values[occ], drift[1], atol=1e-15)      # the drift, per cycle
+    assert np.allclose(d2.u.values[occ], 0.0, atol=1e-15)
+    # one-cycle displacements: cells see +-(jump) far above the drift
+    assert np.nanmax(np.abs(d1.v.values)) > 50 * drift[1]
+    # flux and crossings per cycle: the total number flux is n * drift / area per cycle
+    A = GRID.cell ** 2
+    assert float(d2.number_flux_y.sum()) * A == pytest.approx(n * drift[1], rel=1e-9)
+    with pytest.raises(ValueError, match="period_cycles"):
+        fl.LongTermVelocity(GRID, period_cycles=0)
+    gap = fl.LongTermVelocity(GRID, period_cycles=2)
+    gap.add(at(0), m, cycle=0)
+    gap.add(at(1), m, cycle=1)                           # not 2 cycles later: a gap, no sum
+    assert gap.gaps == 1 and gap.n_cycles == 0
+
+
 def test_blocks_pool_back_to_the_whole_run():
     rng = np.random.default_rng(5)
     acc = fl.LongTermVelocity(GRID, block_cycles=3)
@@ -570,7 +611,8 @@ GOOD = {
     fl.cell_velocity: dict(positions=_P, velocities=_P, masses=_M, grid=GRID, reference=(0, 0)),
     fl.surface_height: dict(positions=_P, radii=_M, grid=GRID, method="top", n_top=1,
                             threshold=0.4, window=3),
-    fl.LongTermVelocity: dict(grid=GRID, phase=0.0, bin_at="end", start_cycle=0, block_cycles=None),
+    fl.LongTermVelocity: dict(grid=GRID, phase=0.0, bin_at="end", start_cycle=0, block_cycles=None,
+                              period_cycles=1),
     _ACC.add: dict(positions=_P, masses=_M, cycle=None),
     _ACC.add_pair: dict(before=_P, after=_P, masses=_M, cycle=None),
     fl.long_term_velocity: dict(positions=[_P, _P], masses=_M, grid=GRID, bin_at="end"),
@@ -621,6 +663,7 @@ BAD_VALUES = {
     fl.surface_height: dict(positions=[_NAN], radii=[-_M, _M[:3]], grid=[None], method=["max"],
                             n_top=[0, 1.5], threshold=[0.0, 1.5, NAN], window=[0, 2]),
     fl.LongTermVelocity: dict(grid=[None], phase=[-0.1, TWO_PI, 7.0, NAN], bin_at=["middle"],
+                              period_cycles=[0, 1.5, "2"],
                               start_cycle=[-1, 0.5], block_cycles=[0, 2.5]),
     _ACC.add: dict(positions=[_NAN, _P[:, :1]], masses=[_M[:4], -_M], cycle=[-1, 1.5]),
     _ACC.add_pair: dict(before=[_NAN], after=[_NAN, _P[:3]], masses=[_M * 0]),

@@ -635,6 +635,15 @@ class LongTermVelocity:
         (:meth:`blocks`, for uncertainties); memory then grows by one set of
         grid arrays per block. Without it memory is independent of the
         number of cycles.
+    period_cycles : int
+        Cycles between the compared positions (default 1, eq. 3.1). A bed
+        whose motion repeats every k cycles (period doubling, f/2 waves:
+        k = 2) is at a different place at the phase of consecutive cycles,
+        and one-cycle displacements binned at one end show that alternation
+        as a large spurious flow; with ``period_cycles = k`` positions are
+        compared k cycles apart (cycles ``start_cycle``, ``start_cycle + k``,
+        ...) and every displacement, flux and crossing count is divided by
+        k, so the fields stay per cycle.
     attrs : dict, optional
         Extra metadata for the Datasets (as an observer the scene's
         ``d_mean``, ``frequency``, ``gamma`` and name are added).
@@ -646,7 +655,8 @@ class LongTermVelocity:
     """
 
     def __init__(self, grid: Grid, phase: float = 0.0, *, bin_at: str = "end",
-                 start_cycle: int = 0, block_cycles: int | None = None, attrs: dict | None = None):
+                 start_cycle: int = 0, block_cycles: int | None = None, period_cycles: int = 1,
+                 attrs: dict | None = None):
         if not isinstance(grid, Grid):
             raise ValueError(f"grid must be a dem.fields.Grid, got {type(grid).__name__}")
         self.grid = grid
@@ -654,6 +664,7 @@ class LongTermVelocity:
         self.bin_at = _check_choice("bin_at", bin_at, BIN_AT)
         self.start_cycle = check_int("start_cycle", start_cycle, 0)
         self.block_cycles = _check_optional_int("block_cycles", block_cycles, 1)
+        self.period_cycles = check_int("period_cycles", period_cycles, 1)
         self.attrs = dict(attrs or {})
         self._total = _Sums(grid)
         self._current = _Sums(grid) if self.block_cycles else None
@@ -681,7 +692,7 @@ class LongTermVelocity:
         if _sample_index(sim.phase, S) != self._k:
             return
         cycle = _cycle_of(sim, self._k)
-        if cycle < self.start_cycle:
+        if cycle < self.start_cycle or (cycle - self.start_cycle) % self.period_cycles:
             return
         g = self.grid
         self.add(container_frame(sim.positions, sim.base_offset, g.width, g.periodic),
@@ -690,8 +701,9 @@ class LongTermVelocity:
     # -- plain arrays
     def add(self, positions, masses, *, cycle: int | None = None) -> None:
         """Record the container-frame ``positions`` (N, 2) [m] at the phase of
-        cycle ``cycle`` (default: the one after the last); from the second
-        call on, the displacement since the previous call joins the sums."""
+        cycle ``cycle`` (default: ``period_cycles`` after the last); from the
+        second call on, the displacement since the previous call joins the
+        sums."""
         p = _as_points("positions", positions)
         m = _as_positive("masses", masses, p.shape[0])
         if cycle is not None:
@@ -705,17 +717,23 @@ class LongTermVelocity:
         self._masses = m
         if prev is None:
             return
-        if cycle is not None and prev_cycle is not None and cycle != prev_cycle + 1:
+        if cycle is not None and prev_cycle is not None and cycle != prev_cycle + self.period_cycles:
             self.gaps += 1
             return
         self.add_pair(prev, p, m, cycle=cycle)
 
     def add_pair(self, before, after, masses, *, cycle: int | None = None) -> None:
-        """Add one cycle's displacement from ``before`` to ``after`` (container
-        frame, the same phase one cycle apart) without touching the stored
-        previous positions (for offline or synthetic data)."""
+        """Add one displacement from ``before`` to ``after`` (container frame,
+        the same phase ``period_cycles`` apart; divided by ``period_cycles``)
+        without touching the stored previous positions (for offline or
+        synthetic data)."""
         b = bin_displacements(before, after, masses, self.grid, bin_at=self.bin_at)
         cn, cm = line_crossings(before, after, masses, self.grid)
+        k = self.period_cycles
+        if k != 1:
+            for name in ("u", "v", "dx", "dy", "mass_dx", "mass_dy"):
+                b[name] = b[name] / k
+            cn, cm = cn / k, cm / k
         self._total.add(b, cn, cm, cycle)
         if self._current is not None:
             self._current.add(b, cn, cm, cycle)
@@ -730,7 +748,8 @@ class LongTermVelocity:
 
     def _attrs(self) -> dict:
         return {"phase": self._phase_used, "phase_requested": self.phase, "bin_at": self.bin_at,
-                "start_cycle": self.start_cycle, "gaps": self.gaps, **self.attrs}
+                "start_cycle": self.start_cycle, "period_cycles": self.period_cycles,
+                "gaps": self.gaps, **self.attrs}
 
     def dataset(self) -> xr.Dataset:
         """The fields over all cycles so far (dims ``y``, ``x``; ``y_edge`` for
