@@ -50,12 +50,15 @@ TWO_PI = 2 * math.pi
 # 2 a w = 1.2 m/s overlaps by 0.39 radii).
 QUICK = dict(we_d=6, n=200, overlap=0.05, cycles=10, transient=2, gammas=[0.5, 1.0, 2.0, 3.0],
              seeds=[0],
-             beverloo_we=[5, 6, 8, 10], beverloo_cycles=6, closed_cycles=3,
+             beverloo_we=[5, 6, 8, 10], beverloo_cycles=6, closed_cycles=5, closed_transient=1,
+             closed_block=None,
              phase_gammas=[2.0], bins=10)
 # the default (committed numbers): the quick bed, 3x longer, six Gamma (a w/sqrt(gd) 0.3-2.8);
-# the closed Table 8.2 bed over 24 cycles (23 averaged); about 40 min under nice on 2 shared cores
+# the closed Table 8.2 bed over 40 cycles, 10 of transient, positions compared 2 cycles apart
+# (the bed carries f/2 waves), blocks of 5 such displacements for the error
 FULL = dict(QUICK, cycles=30, transient=3, gammas=[0.4, 0.8, 1.2, 2.0, 2.8, 3.5], seeds=[0, 1, 2],
-            beverloo_we=[5, 6, 7, 8, 10], beverloo_cycles=12, closed_cycles=24,
+            beverloo_we=[5, 6, 7, 8, 10], beverloo_cycles=12, closed_cycles=40,
+            closed_transient=10, closed_block=5,
             phase_gammas=[2.0, 3.5],
             bins=20)
 # Table 8.1 itself (W_e = 10 d, N = 5000, h0/W_e = 6.5, overlap 0.01): 3-4 min per Gamma
@@ -237,28 +240,95 @@ def beverloo(p: dict, log) -> dict:
     return out
 
 
-def closed_hopper(p: dict, log) -> tuple[dict, object, pd.DataFrame, dem.Scene]:
-    sc = dem.Scene.preset("table_8_2", settle_time=0.3)     # Table 8.2's springs (see note)
+def closed_hopper(p: dict, log, printed: bool = False):
+    """Figs 8.3/8.5: the closed Table 8.2 hopper at Gamma = 2, f = 5 Hz, with the
+    contact constants from the table's restitutions (e_pp = 0.9, the default)
+    or as printed (``printed``: the printed nu_pp is 10x the formula's, which
+    makes e_pp = 0.33). The long-term velocity compares positions at phase 0
+    two cycles apart (``period_cycles = 2``): the surface carries f/2 waves,
+    and one-cycle displacements would show their alternation as flow.
+    Returns (record, field, shear table, scene)."""
+    sc = dem.Scene.preset("table_8_2", settle_time=0.3, printed=printed)
     sim = dem.Simulation(sc, samples_per_cycle=20, threads=1)
     sim.settle()
     grid = H.convection_grid(sim)
-    ltv = dem.fields.LongTermVelocity(grid, phase=0.0, start_cycle=1)     # cycle 0: transient
+    ltv = dem.fields.LongTermVelocity(grid, phase=0.0, start_cycle=p["closed_transient"],
+                                      period_cycles=2, block_cycles=p["closed_block"])
     t0 = time.perf_counter()
     res = sim.run(p["closed_cycles"], progress=False, observers=[ltv])
     field = ltv.dataset()
     flow = H.wall_and_centre_flow(field, sc)
-    probes = res.probes[res.probes["cycle"] > 1.0]
+    d = sc.d_mean
+    per_block = dict(up_wall=[], centre_v=[])
+    if p["closed_block"]:
+        blocks = ltv.blocks()
+        for k in range(blocks.sizes["block"]):
+            try:
+                fb = H.wall_and_centre_flow(blocks.isel(block=k), sc)
+            except ValueError:          # a block without enough occupied cells
+                continue
+            per_block["up_wall"].append(fb["up_wall"] / d)
+            per_block["centre_v"].append(fb["centre_v"] / d)
+    errors = {k: (float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else None)
+              for k, v in per_block.items()}
+    probes = res.probes[res.probes["cycle"] > p["closed_transient"]]
     shear = H.wall_shear_by_phase(probes, bins=20)
     mean_shear = float(probes["left_tangential"].mean() - probes["right_tangential"].mean()) / 2
-    log(f"Table 8.2: up the walls {flow['up_wall'] / sc.d_mean:.3f} d/cycle, centre "
-        f"{flow['centre_v'] / sc.d_mean:.3f} d/cycle, mean wall shear up {mean_shear * 1e3:.3f} mN "
-        f"({time.perf_counter() - t0:.0f} s)")
-    out = dict(cycles=p["closed_cycles"], up_wall_d_per_cycle=flow["up_wall"] / sc.d_mean,
-               centre_v_d_per_cycle=flow["centre_v"] / sc.d_mean, wall_cells=flow["wall_cells"],
+    label = "printed" if printed else "formulas"
+    log(f"Table 8.2 ({label}): up the walls {flow['up_wall'] / d:.3f} +- {errors['up_wall']} "
+        f"d/cycle, centre {flow['centre_v'] / d:.3f} +- {errors['centre_v']} d/cycle, mean wall "
+        f"shear up {mean_shear * 1e3:.3f} mN ({time.perf_counter() - t0:.0f} s)")
+    out = dict(constants=label, restitution_pp=_pair_restitution(sc),
+               cycles=p["closed_cycles"], transient=p["closed_transient"], period_cycles=2,
+               up_wall_d_per_cycle=flow["up_wall"] / d, up_wall_error=errors["up_wall"],
+               centre_v_d_per_cycle=flow["centre_v"] / d, centre_v_error=errors["centre_v"],
+               per_block=per_block, wall_cells=flow["wall_cells"],
                centre_cells=flow["centre_cells"], mean_shear_up_N=mean_shear,
                shear_by_phase=shear[["phase", "shear", "collisions"]].to_dict(orient="list"),
-               flags=res.flags)
+               flags=res.flags, seconds=time.perf_counter() - t0)
     return out, field, shear, sc
+
+
+def _pair_restitution(sc: dem.Scene) -> float:
+    """The particle-pair restitution the scene's spring and dashpot give
+    (linear spring-dashpot, m* = m/2 of the mean particle)."""
+    from dem.parameters import particle_mass
+    c = sc.contacts()
+    m_eff = 0.5 * particle_mass(sc.d_mean, sc.density)
+    zeta = c["nu_pp"] / (2.0 * math.sqrt(c["kn_pp"] * m_eff))
+    return float(math.exp(-math.pi * zeta / math.sqrt(1.0 - zeta * zeta))) if zeta < 1 else 0.0
+
+
+def closed_figure(p: dict, log) -> None:
+    """Figs 8.3/8.5 with both sets of Table 8.2 constants: the long-term velocity
+    fields and the inclined-wall shear by phase; writes
+    ``fig_dem_hopper_closed.json`` and ``fig_dem_hopper_closed.png``."""
+    t0 = time.perf_counter()
+    runs = {}
+    fig, axs = plt.subplots(2, 2, figsize=(10, 7.5))
+    for col, printed in enumerate((False, True)):
+        rec, field, shear, sc = closed_hopper(p, log, printed=printed)
+        runs[rec["constants"]] = rec
+        err = rec["up_wall_error"]
+        H.plot_convection(field, sc, axs[0, col])
+        axs[0, col].set_title(
+            f"fig 8.3, Table 8.2 {'as printed' if printed else 'from the formulas'} "
+            f"(e_pp = {rec['restitution_pp']:.2f}):\nup the walls "
+            f"{rec['up_wall_d_per_cycle']:+.2f}" + (f" $\\pm$ {err:.2f}" if err else "")
+            + " d/cycle", fontsize=9)
+        H.plot_wall_shear(shear, axs[1, col])
+        axs[1, col].set_title(f"inclined-wall shear on the bed by phase "
+                              f"(mean {rec['mean_shear_up_N'] * 1e3:+.2f} mN up)", fontsize=9)
+    fig.tight_layout()
+    save(fig, "fig_dem_hopper_closed.png")
+    data = dict(scene="table_8_2", gamma=2.0, frequency=5.0, params={
+        k: p[k] for k in ("closed_cycles", "closed_transient", "closed_block")}, runs=runs,
+        thesis="particles move up along the inclined walls and down in the centre (fig 8.3, "
+               "20 cycles averaged); f/2 waves on the free surface",
+        seconds=time.perf_counter() - t0)
+    path = _common.output_dir() / "fig_dem_hopper_closed.json"
+    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    print(f"wrote {path}")
 
 
 def rerun_beverloo(p: dict, mode: str, log) -> None:
@@ -322,11 +392,12 @@ def main(argv=None) -> None:
                     help="Table 8.1's own bed (N = 5000, W_e = 10 d, overlap 0.01; ~1.5 h), "
                          "written to fig_dem_hopper_table.*")
     ap.add_argument("--out", default=None, help="output folder (quick default: figures/out)")
-    ap.add_argument("--only", choices=["beverloo", "discharge"], default=None,
+    ap.add_argument("--only", choices=["beverloo", "discharge", "closed"], default=None,
                     help="beverloo: rerun only the Beverloo runs and replace their key in the "
                          "fig_dem_hopper.json already in the output folder (written in the "
                          "same mode); discharge: only D0, D/D0 and the phase rate, into "
-                         "fig_dem_hopper_discharge_<mode>.json/.csv")
+                         "fig_dem_hopper_discharge_<mode>.json/.csv; closed: only the closed "
+                         "Table 8.2 hopper, into fig_dem_hopper_closed.json/.png")
     ap.add_argument("--gammas", type=float, nargs="+", default=None,
                     help="override the mode's Gammas (and use the first one of them that is "
                          "a phase Gamma for fig 8.4)")
@@ -361,6 +432,9 @@ def main(argv=None) -> None:
     if args.only == "discharge":
         discharge_only(p, mode, log, store)
         return
+    if args.only == "closed":
+        closed_figure(p, log)
+        return
     table, d0, phases, seeds = discharge_table(p, log, store)
     # fig 8.6: dphi fitted at Gamma = 2
     r2 = table.loc[table["gamma"] == 2.0]
@@ -391,22 +465,21 @@ def main(argv=None) -> None:
     log(f"dphi fit: {fit}")
     bev = beverloo(p, log)
     log(f"Beverloo: {bev}")
-    closed, field, shear, sc82 = closed_hopper(p, log)
 
     # ---- figure
-    fig, axs = plt.subplots(2, 3, figsize=(13, 7.5))
+    fig, axs = plt.subplots(2, 2, figsize=(10, 7.5))
     H.plot_discharge_vs_velocity(table, axs[0, 0])
     axs[0, 0].set_title("fig 8.2: D/D0 vs vibration velocity (f = 20 Hz)", fontsize=9)
     g_ph, pr = phase_rate_of(p, phases, d0)
     if pr is not None:
         H.plot_phase_rate(pr, g_ph, dphi, axs[0, 1])
         axs[0, 1].set_title(rf"fig 8.4: $\dot d/\dot D_0$ by phase, $\Gamma$ = {g_ph}", fontsize=9)
-    H.plot_discharge_vs_gamma(table, dphi, axs[0, 2])
-    axs[0, 2].set_title("fig 8.6: DEM vs (8.5)-(8.6), dphi " + (
+    H.plot_discharge_vs_gamma(table, dphi, axs[1, 0])
+    axs[1, 0].set_title("fig 8.6: DEM vs (8.5)-(8.6), dphi " + (
         "fitted at Gamma = 2" if fit.get("dphi") else "least squares (none fits Gamma = 2)"),
         fontsize=9)
     bt = pd.DataFrame(bev["table"])
-    ax = axs[1, 0]
+    ax = axs[1, 1]
     free = ~bt["clogged"].astype(bool)
     ax.errorbar(bt["we_d"][free], bt["rate"][free], yerr=bt["error"][free], fmt="o", capsize=3,
                 label=r"DEM $\dot D_0$ ($h_0 = 2 W_e$)")
@@ -420,14 +493,13 @@ def main(argv=None) -> None:
     ax.set_ylabel(r"$\dot D_0$ [particles/s]")
     ax.set_title("Beverloo (2D), non-vibrated hopper", fontsize=9)
     ax.legend(fontsize=8)
-    H.plot_convection(field, sc82, axs[1, 1])
-    axs[1, 1].set_title("fig 8.3: Table 8.2 closed, Gamma = 2, f = 5 Hz", fontsize=9)
-    H.plot_wall_shear(shear, axs[1, 2])
-    axs[1, 2].set_title("inclined-wall shear on the bed by phase", fontsize=9)
     fig.tight_layout()
     # Table 8.1's own bed (--table) writes beside the default run, not over it
+    if mode == "table":
+        save(fig, "fig_dem_hopper_table.png")
+    else:
+        save(fig, "fig_dem_hopper.png")
     stem = "fig_dem_hopper_table" if mode == "table" else "fig_dem_hopper"
-    save(fig, f"{stem}.png")
 
     # ---- numbers
     out_dir = _common.output_dir()
@@ -445,13 +517,15 @@ def main(argv=None) -> None:
               "bed above (cost: 2 shared cores)."),
         d0=d0, table=table.to_dict(orient="list"), dphi_fit=fit, beverloo=bev,
         phase_rate=(pr.to_dict(orient="list") if pr is not None else None),
-        closed_table_8_2=closed,
+        closed_table_8_2="fig_dem_hopper_closed.json (the full and quick modes)",
         thesis=dict(experiment={"0.3": 1.05, "0.7": 1.0, "2.8": 0.75},
                     simulation="D/D0 decreases monotonically with a w/sqrt(g d); no rise"),
         seconds=time.perf_counter() - t_start)
     path = out_dir / f"{stem}.json"
     path.write_text(json.dumps(data, indent=1, default=float) + "\n")
     print(f"wrote {path}")
+    if mode != "table":             # the closed Table 8.2 hopper does not depend on the mode's bed
+        closed_figure(p, log)
 
 
 if __name__ == "__main__":
