@@ -16,6 +16,7 @@ otherwise idle machine.
 
     python figures/bench_engine_ab.py --commit 5bea430        # session 2's serial engine
     python figures/bench_engine_ab.py --commit 677afd1 --preset table_3_1 --threads 2
+    python figures/bench_engine_ab.py --commit 5bea430 043877a acdcdee --repeats 3   # bisect
 """
 from __future__ import annotations
 
@@ -65,7 +66,9 @@ def _run(src: pathlib.Path, preset: str, threads: int, steps: int, inner: int) -
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--commit", required=True, help="the other engine's commit (B)")
+    ap.add_argument("--commit", required=True, nargs="+",
+                    help="the other engines' commits (B, or B1, B2, ... for several: a bisection "
+                         "in one interleaved run)")
     ap.add_argument("--preset", default="table_2_3")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--steps", type=int, default=20000)
@@ -77,38 +80,51 @@ def main(argv=None) -> None:
         raise SystemExit("--threads, --steps, --inner and --repeats must be >= 1")
     if shutil.which("git") is None:
         raise SystemExit("bench_engine_ab needs git")
-    rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", a.commit + "^{commit}"],
-                         capture_output=True, text=True)
-    if rev.returncode != 0:
-        raise SystemExit(f"--commit {a.commit!r} is not a commit of {ROOT}")
-    sha = rev.stdout.strip()
+    shas = []
+    for c in a.commit:
+        rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", c + "^{commit}"],
+                             capture_output=True, text=True)
+        if rev.returncode != 0:
+            raise SystemExit(f"--commit {c!r} is not a commit of {ROOT}")
+        shas.append(rev.stdout.strip())
     head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
                           text=True).stdout.strip()
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="dem_ab_"))
-    wt = tmp / "b"
-    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-f", str(wt), sha],
-                   check=True, capture_output=True)
-    runs = {"A": [], "B": []}
+    engines = {"A": ROOT / "src"}
+    runs: dict[str, list] = {"A": []}
     try:
+        for k, sha in enumerate(shas):
+            tag = "B" if len(shas) == 1 else f"B{k + 1}"
+            wt = tmp / tag
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-f", str(wt),
+                            sha], check=True, capture_output=True)
+            engines[tag] = wt / "src"
+            runs[tag] = []
+        order = list(engines)
         for k in range(a.repeats):
-            for tag, src in (("A", ROOT / "src"), ("B", wt / "src")):
-                r = _run(src, a.preset, a.threads, a.steps, a.inner)
+            for tag in (order if k % 2 == 0 else order[::-1]):      # interleaved, alternating
+                r = _run(engines[tag], a.preset, a.threads, a.steps, a.inner)
                 rates = [a.steps * r["n_particles"] / s for s in r["seconds"]]
                 runs[tag].extend(rates)
                 print(f"repeat {k} {tag}: " + " ".join(f"{x / 1e6:.1f}" for x in rates)
                       + " e6 particle-steps/s", flush=True)
     finally:
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(wt)],
-                       capture_output=True)
+        for tag, src in engines.items():
+            if tag != "A":
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
+                                str(src.parent)], capture_output=True)
         shutil.rmtree(tmp, ignore_errors=True)
     med = {t: statistics.median(v) for t, v in runs.items()}
-    res = {"A": {"commit": head, "label": "this tree"}, "B": {"commit": sha},
+    res = {"A": {"commit": head, "label": "this tree"},
+           **{t: {"commit": sha} for t, sha in zip([t for t in engines if t != "A"], shas)},
            "preset": a.preset, "threads": a.threads, "steps": a.steps,
-           "particle_steps_per_s": runs, "median": med, "ratio_A_over_B": med["A"] / med["B"]}
+           "particle_steps_per_s": runs, "median": med,
+           **{f"ratio_A_over_{t}": med["A"] / med[t] for t in med if t != "A"}}
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench_engine_ab.json").write_text(json.dumps(res, indent=1) + "\n")
-    print(f"median A {med['A'] / 1e6:.1f}e6, B {med['B'] / 1e6:.1f}e6, A/B = {res['ratio_A_over_B']:.3f}")
+    print("median " + ", ".join(f"{t} ({res[t]['commit'][:7]}) {m / 1e6:.1f}e6"
+                                for t, m in med.items()))
 
 
 if __name__ == "__main__":

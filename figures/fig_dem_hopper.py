@@ -54,11 +54,11 @@ QUICK = dict(we_d=6, n=200, overlap=0.05, cycles=10, transient=2, gammas=[0.5, 1
              closed_block=None,
              phase_gammas=[2.0], bins=10)
 # the default (committed numbers): the quick bed, 3x longer, six Gamma (a w/sqrt(gd) 0.3-2.8);
-# the closed Table 8.2 bed over 40 cycles, 10 of transient, positions compared 2 cycles apart
-# (the bed carries f/2 waves), blocks of 5 such displacements for the error
+# the closed Table 8.2 bed over 120 cycles, 20 of transient, positions compared 2 cycles apart
+# (the bed carries f/2 waves), blocks of 5 such displacements (10 cycles) for the error
 FULL = dict(QUICK, cycles=30, transient=3, gammas=[0.4, 0.8, 1.2, 2.0, 2.8, 3.5], seeds=[0, 1, 2],
-            beverloo_we=[5, 6, 7, 8, 10], beverloo_cycles=12, closed_cycles=40,
-            closed_transient=10, closed_block=5,
+            beverloo_we=[5, 6, 7, 8, 10], beverloo_cycles=12, closed_cycles=120,
+            closed_transient=20, closed_block=5,
             phase_gammas=[2.0, 3.5],
             bins=20)
 # Table 8.1 itself (W_e = 10 d, N = 5000, h0/W_e = 6.5, overlap 0.01): 3-4 min per Gamma
@@ -259,7 +259,8 @@ def closed_hopper(p: dict, log, printed: bool = False):
     field = ltv.dataset()
     flow = H.wall_and_centre_flow(field, sc)
     d = sc.d_mean
-    per_block = dict(up_wall=[], centre_v=[])
+    keys = ("up_wall", "up_left", "up_right", "centre_v")
+    per_block: dict[str, list] = {k: [] for k in keys}
     if p["closed_block"]:
         blocks = ltv.blocks()
         for k in range(blocks.sizes["block"]):
@@ -267,8 +268,8 @@ def closed_hopper(p: dict, log, printed: bool = False):
                 fb = H.wall_and_centre_flow(blocks.isel(block=k), sc)
             except ValueError:          # a block without enough occupied cells
                 continue
-            per_block["up_wall"].append(fb["up_wall"] / d)
-            per_block["centre_v"].append(fb["centre_v"] / d)
+            for key in keys:
+                per_block[key].append(fb[key] / d)
     errors = {k: (float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else None)
               for k, v in per_block.items()}
     probes = res.probes[res.probes["cycle"] > p["closed_transient"]]
@@ -276,11 +277,14 @@ def closed_hopper(p: dict, log, printed: bool = False):
     mean_shear = float(probes["left_tangential"].mean() - probes["right_tangential"].mean()) / 2
     label = "printed" if printed else "formulas"
     log(f"Table 8.2 ({label}): up the walls {flow['up_wall'] / d:.3f} +- {errors['up_wall']} "
-        f"d/cycle, centre {flow['centre_v'] / d:.3f} +- {errors['centre_v']} d/cycle, mean wall "
-        f"shear up {mean_shear * 1e3:.3f} mN ({time.perf_counter() - t0:.0f} s)")
+        f"(left {flow['up_left'] / d:.3f}, right {flow['up_right'] / d:.3f}) d/cycle, "
+        f"centre {flow['centre_v'] / d:.3f} +- {errors['centre_v']} d/cycle, mean wall shear "
+        f"up {mean_shear * 1e3:.3f} mN ({time.perf_counter() - t0:.0f} s)")
     out = dict(constants=label, restitution_pp=_pair_restitution(sc),
                cycles=p["closed_cycles"], transient=p["closed_transient"], period_cycles=2,
                up_wall_d_per_cycle=flow["up_wall"] / d, up_wall_error=errors["up_wall"],
+               up_left_d_per_cycle=flow["up_left"] / d, up_left_error=errors["up_left"],
+               up_right_d_per_cycle=flow["up_right"] / d, up_right_error=errors["up_right"],
                centre_v_d_per_cycle=flow["centre_v"] / d, centre_v_error=errors["centre_v"],
                per_block=per_block, wall_cells=flow["wall_cells"],
                centre_cells=flow["centre_cells"], mean_shear_up_N=mean_shear,
@@ -315,7 +319,8 @@ def closed_figure(p: dict, log) -> None:
             f"fig 8.3, Table 8.2 {'as printed' if printed else 'from the formulas'} "
             f"(e_pp = {rec['restitution_pp']:.2f}):\nup the walls "
             f"{rec['up_wall_d_per_cycle']:+.2f}" + (f" $\\pm$ {err:.2f}" if err else "")
-            + " d/cycle", fontsize=9)
+            + f" d/cycle (left {rec['up_left_d_per_cycle']:+.2f}, right "
+            f"{rec['up_right_d_per_cycle']:+.2f})", fontsize=9)
         H.plot_wall_shear(shear, axs[1, col])
         axs[1, col].set_title(f"inclined-wall shear on the bed by phase "
                               f"(mean {rec['mean_shear_up_N'] * 1e3:+.2f} mN up)", fontsize=9)

@@ -411,6 +411,43 @@ def test_wall_shear_by_phase_on_known_signals():
         np.all(df["samples"] == 5)
 
 
+def test_wall_and_centre_flow_of_a_known_field():
+    """A synthetic fig 8.3 field on the closed Table 8.2 hopper's grid: the
+    left wall's band moves up its wall at 2 mm/cycle, the right one at
+    1 mm/cycle, the centre down at 3 mm/cycle, everything else at rest; an
+    empty cell is left out."""
+    import xarray as xr
+    sc = dem.Scene.preset("table_8_2")
+    cell = 1e-3
+    x = np.arange(0.0, H.hopper_width(sc), cell) + 0.5 * cell
+    y = np.arange(0.0, 30 * cell, cell) + 0.5 * cell
+    X, Y = np.meshgrid(x, y)
+    th = math.radians(sc.hopper_angle_deg)
+    xc = H.exit_centre(sc)
+    dist = (Y * math.tan(th) - (np.abs(X - xc) - 0.5 * sc.width)) * math.cos(th)
+    band = 3.0 * sc.d_max
+    near = (dist > 0) & (dist < band)
+    side = np.sign(X - xc)
+    speed = np.where(side < 0, 2e-3, 1e-3)
+    u = np.where(near, side * speed * math.sin(th), 0.0)   # along the wall, upward
+    v = np.where(near, speed * math.cos(th), 0.0)
+    centre = (np.abs(X - xc) < band) & ~near
+    v = np.where(centre, -3e-3, v)
+    occ = np.where(dist > 0, 10, 0)
+    u, v = np.where(occ > 0, u, np.nan), np.where(occ > 0, v, np.nan)
+    field = xr.Dataset({"u": (("y", "x"), u), "v": (("y", "x"), v),
+                        "occupied": (("y", "x"), occ), "n_cycles": ((), 10)},
+                       coords={"x": x, "y": y})
+    out = H.wall_and_centre_flow(field, sc)
+    n_left, n_right = int((near & (side < 0)).sum()), int((near & (side > 0)).sum())
+    assert out["up_left"] == pytest.approx(2e-3, rel=1e-12)
+    assert out["up_right"] == pytest.approx(1e-3, rel=1e-12)
+    assert out["up_wall"] == pytest.approx((2e-3 * n_left + 1e-3 * n_right) / (n_left + n_right),
+                                           rel=1e-12)
+    assert out["centre_v"] == pytest.approx(-3e-3, rel=1e-12)
+    assert out["wall_cells"] == n_left + n_right and out["centre_cells"] == int(centre.sum())
+
+
 def test_velocity_amplitude_of_fig_8_2():
     sc = dem.Scene.preset("table_8_1", gamma=2.0)   # a w / sqrt(g d) = Gamma g / (w sqrt(g d))
     w = TWO_PI * 20.0

@@ -864,7 +864,9 @@ def wall_and_centre_flow(field, scene: Scene, *, band: float | None = None,
     long-term velocity of the cells within ``band`` of the centre line (and
     not within ``band`` of a wall), over cells occupied in at least
     ``min_occupancy`` of the cycles. Fig 8.3: up the walls (> 0), down the
-    centre (< 0). Values in m/cycle, with the cell counts."""
+    centre (< 0). Values in m/cycle, with the cell counts; ``up_left`` and
+    ``up_right`` are the two walls' bands alone (a bed that climbs one wall
+    shows as a difference)."""
     sc = _check_hopper_scene(scene)
     for v in ("u", "v", "occupied", "n_cycles"):
         if v not in field:
@@ -888,7 +890,10 @@ def wall_and_centre_flow(field, scene: Scene, *, band: float | None = None,
                          f"within band = {band:g} m of the walls ({int(near.sum())}) or of the "
                          f"centre line ({int(centre.sum())}): is it the field of this scene's "
                          "hopper (dem.hopper.convection_grid)?")
+    left, right = near & (side < 0), near & (side > 0)
     return {"up_wall": float(np.mean(up_wall[near])), "wall_cells": int(near.sum()),
+            "up_left": float(np.mean(up_wall[left])) if left.any() else math.nan,
+            "up_right": float(np.mean(up_wall[right])) if right.any() else math.nan,
             "centre_v": float(np.mean(v[centre])),
             "centre_cells": int(centre.sum()), "band": band}
 
