@@ -95,20 +95,21 @@ class RunStore:
         if folder is not None:
             folder.mkdir(parents=True, exist_ok=True)
 
-    def _path(self, seed: int, gamma: float) -> pathlib.Path:
-        return self.folder / f"seed{seed}_gamma{gamma:g}.json"
+    @staticmethod
+    def name(seed: int, gamma: float) -> str:
+        return f"seed{seed}_gamma{gamma:g}"
 
-    def get(self, seed: int, gamma: float) -> dict | None:
-        if self.folder is None or not self._path(seed, gamma).exists():
+    def get(self, name: str) -> dict | None:
+        if self.folder is None or not (self.folder / f"{name}.json").exists():
             return None
-        rec = json.loads(self._path(seed, gamma).read_text())
+        rec = json.loads((self.folder / f"{name}.json").read_text())
         return rec if rec.get("key") == self.key else None
 
-    def put(self, seed: int, gamma: float, rec: dict) -> None:
+    def put(self, name: str, rec: dict) -> None:
         if self.folder is not None:
-            tmp = self._path(seed, gamma).with_suffix(".tmp")
+            tmp = self.folder / f"{name}.tmp"
             tmp.write_text(json.dumps(dict(rec, key=self.key), default=float) + "\n")
-            tmp.replace(self._path(seed, gamma))
+            tmp.replace(self.folder / f"{name}.json")
 
 
 def _discharge_run(sc: dem.Scene, p: dict, bed, want_phases: bool) -> dict:
@@ -139,7 +140,7 @@ def discharge_table(p: dict, log, store: RunStore | None = None):
 
         def run_or_reuse(gamma: float, seed=seed) -> dict:
             nonlocal bed
-            rec = store.get(seed, gamma)
+            rec = store.get(store.name(seed, gamma))
             if rec is not None:
                 log(f"seed {seed}, Gamma = {gamma}: reused from {store.folder}")
                 return rec
@@ -151,7 +152,7 @@ def discharge_table(p: dict, log, store: RunStore | None = None):
                     f"{time.perf_counter() - t0:.0f} s")
             rec = _discharge_run(hopper_scene(p, gamma, seed=seed), p, bed,
                                  gamma in p["phase_gammas"])
-            store.put(seed, gamma, rec)
+            store.put(store.name(seed, gamma), rec)
             return rec
 
         r0 = run_or_reuse(0.0)
@@ -210,23 +211,33 @@ def discharge_table(p: dict, log, store: RunStore | None = None):
     return pd.DataFrame(rows), d0_rec, phases, seeds
 
 
-def beverloo(p: dict, log) -> dict:
+def beverloo(p: dict, log, store: RunStore | None = None) -> dict:
     """D0 against W_e at a fixed head h0 = 2 W_e (N from the fill formula);
-    runs whose exit arched over (a cycle without exits) are left out of the fit."""
+    runs whose exit arched over (a cycle without exits) are left out of the fit.
+    Finished widths are taken from ``store`` when it has them."""
+    store = store or RunStore(None, p)
     rows = []
     for we in p["beverloo_we"]:
         sc = hopper_scene(dict(p, we_d=we), 0.0)
         sc = sc.replace(n_particles=H.particles_for_fill(sc, 2.0 * sc.width))
-        t0 = time.perf_counter()
-        run = H.run_discharge(sc, cycles=p["beverloo_cycles"], transient_cycles=2, threads=1)
-        clog = H.clogged(run.crossings["time"], run.start, run.stop, 1.0 / sc.frequency)
-        rows.append(dict(we_d=we, n_particles=sc.n_particles, rate=run.rate.rate,
-                         error=run.rate.error, exits=run.rate.exits,
-                         h0_over_we=run.fill_height / sc.width, clogged=bool(clog),
-                         flags=len(run.flags), seconds=time.perf_counter() - t0))
-        log(f"Beverloo W_e = {we} d (N = {sc.n_particles}): D0 = {run.rate.rate:.1f} +- "
-            f"{run.rate.error:.1f} /s, h0/W_e = {run.fill_height / sc.width:.2f}"
-            + (" (clogged)" if clog else ""))
+        name = f"beverloo_we{we:g}_cycles{p['beverloo_cycles']}"
+        row = store.get(name)
+        if row is None:
+            t0 = time.perf_counter()
+            run = H.run_discharge(sc, cycles=p["beverloo_cycles"], transient_cycles=2,
+                                  threads=1)
+            clog = H.clogged(run.crossings["time"], run.start, run.stop, 1.0 / sc.frequency)
+            row = dict(we_d=we, n_particles=sc.n_particles, rate=run.rate.rate,
+                       error=run.rate.error, exits=run.rate.exits,
+                       h0_over_we=run.fill_height / sc.width, clogged=bool(clog),
+                       flags=len(run.flags), seconds=time.perf_counter() - t0)
+            store.put(name, row)
+        run_rate, run_err = row["rate"], row["error"]
+        row = {k: v for k, v in row.items() if k != "key"}
+        rows.append(row)
+        log(f"Beverloo W_e = {we} d (N = {sc.n_particles}): D0 = {run_rate:.1f} +- "
+            f"{run_err:.1f} /s, h0/W_e = {row['h0_over_we']:.2f}"
+            + (" (clogged)" if row["clogged"] else ""))
     df = pd.DataFrame(rows)
     ok = df[~df["clogged"]]
     out = dict(table=df.to_dict(orient="list"), fitted_widths=ok["we_d"].tolist())
@@ -468,7 +479,7 @@ def main(argv=None) -> None:
         fit.update(lsq_dphi=dphi, lsq_chi2=res.attrs["chi2"], lsq_dof=res.attrs["dof"],
                    lsq_rms=res.attrs["rms"])
     log(f"dphi fit: {fit}")
-    bev = beverloo(p, log)
+    bev = beverloo(p, log, store)
     log(f"Beverloo: {bev}")
 
     # ---- figure
