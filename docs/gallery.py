@@ -32,7 +32,8 @@ TARGETS = {
     "fig_dem_waves.py": "make figures-waves (hours; --plan one_seed: 1.5 core-hours; --quick: "
                         "minutes; redraw: --plan one_seed --summary-only)",
     "profile_dem_step.py": "make profile-dem",
-    "fig_dem_hopper.py": "make figures-hopper (first look: --quick, into figures/out/)",
+    "fig_dem_hopper.py": "make figures-hopper (reduced bed, closed Table 8.2); make "
+                         "figures-hopper-table (Table 8.1 bed); first look: --quick",
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
     "bench_frictionless_cpu.py": "python figures/bench_frictionless_cpu.py (writes figures/out/)",
     "bench_engine_ab.py": "python figures/bench_engine_ab.py --commit REV (writes figures/out/)",
