@@ -339,3 +339,7 @@ def test_a_simulation_runs_its_kernels_on_its_own_thread_count(monkeypatch):
     with S.kernel_threads(10 ** 6):          # never more than numba's pool
         assert numba.get_num_threads() == numba.config.NUMBA_NUM_THREADS
     assert numba.get_num_threads() == before
+    for bad in (0, 1.5, "2"):
+        with pytest.raises((ValueError, TypeError), match="threads"):
+            with S.kernel_threads(bad):
+                pass

@@ -60,7 +60,8 @@ def kernel_threads(threads: int):
     every step, and the worker spun between steps: one run kept both cores
     busy and two runs side by side each ran at half speed. Results do not
     depend on this count (the chunks fix the summation order)."""
-    want = max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
+    threads = check_int("threads", threads, 1)
+    want = min(threads, numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     before = numba.get_num_threads()
     if want == before:
         yield
