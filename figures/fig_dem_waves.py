@@ -75,18 +75,28 @@ ONE_SEED = {
     "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[5.0, 6.0, 7.0],
                   frequencies=[25.0], seeds=[0], cycles=40, transient=10),
 }
+#: the thesis's runs (blocks run in this order), sized to fit one session on 2 free cores (about 4.5
+#: core-hours at 2.7e7 particle steps/s per core): fig 3.8 at every 0.2 of
+#: Gamma with 3 seeds over 60 cycles (40 recorded); the Table 6.1 bed's f/2
+#: range and wavelength at Gamma 1.2-4.0 with mu_pp = 0 (the preset, 3 seeds)
+#: and mu_pp = 1 (one seed), and against f at Gamma = 3 (3 seeds); kinks in
+#: the Table 7.1 bed at six Gammas (2 seeds)
 FULL = {
     "phase_map": dict(preset="table_3_1", W_d=100, h0_d=20,
                       gammas=[round(0.2 * i, 1) for i in range(36)], seeds=[0, 1, 2],
-                      cycles=120, transient=20),
+                      cycles=60, transient=20),
+    "waves_friction": dict(preset="table_6_1", W_d=200, h0_d=15,
+                           gammas=[round(1.2 + 0.2 * i, 1) for i in range(15)],
+                           frequencies=[15.0], seeds=[0], cycles=60, transient=20,
+                           mu_pp=1.0),
     "waves_gamma": dict(preset="table_6_1", W_d=200, h0_d=15,
-                        gammas=[round(1.6 + 0.2 * i, 1) for i in range(11)],
-                        frequencies=[15.0], seeds=[0, 1, 2], cycles=80, transient=20),
+                        gammas=[round(1.2 + 0.2 * i, 1) for i in range(15)],
+                        frequencies=[15.0], seeds=[0, 1, 2], cycles=60, transient=20),
     "waves_frequency": dict(preset="table_6_1", W_d=200, h0_d=15, gammas=[3.0],
                             frequencies=[8.0, 9.0, 10.0, 11.0, 12.0, 15.0], seeds=[0, 1, 2],
-                            cycles=80, transient=20),
+                            cycles=60, transient=20),
     "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[4.4, 5.0, 5.5, 6.0, 6.5, 7.0],
-                  frequencies=[25.0], seeds=[0, 1], cycles=80, transient=20),
+                  frequencies=[25.0], seeds=[0, 1], cycles=60, transient=20),
 }
 PLANS = {"quick": QUICK, "one_seed": ONE_SEED, "full": FULL}
 THESIS = {
@@ -99,20 +109,24 @@ THESIS = {
 
 
 def scene_for(preset: str, W_d: float, h0_d: float, gamma: float, seed: int,
-              frequency: float | None = None) -> dem.Scene:
-    """The preset's bed resized to W/d x h0/d (N = W/d h0/d discs, as Table 3.1's 2000)."""
+              frequency: float | None = None, mu_pp: float | None = None) -> dem.Scene:
+    """The preset's bed resized to W/d x h0/d (N = W/d h0/d discs, as Table 3.1's 2000),
+    optionally at another drive frequency or particle friction ``mu_pp``."""
     base = dem.Scene.preset(preset)
     d = base.d_mean
     kw = dict(n_particles=int(round(W_d * h0_d)), width=W_d * d, gamma=gamma, seed=seed)
     if frequency is not None:
         kw["frequency"] = frequency
+    if mu_pp is not None:
+        kw["mu_pp"] = mu_pp
     return base.replace(**kw)
 
 
 def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cycles: int,
-              transient: int, frequency: float | None = None, threads: int = 1) -> dict:
+              transient: int, frequency: float | None = None, threads: int = 1,
+              mu_pp: float | None = None) -> dict:
     """One run: every detector of dem.waves and the fig 3.8 flags (JSON-able dict)."""
-    sc = scene_for(preset, W_d, h0_d, gamma, seed, frequency)
+    sc = scene_for(preset, W_d, h0_d, gamma, seed, frequency, mu_pp)
     sim = dem.Simulation(sc, samples_per_cycle=SAMPLES, threads=threads)
     rec = cycles - transient
     bins = waves.BinSeries.for_simulation(sim, rec, start_cycle=transient)
@@ -122,6 +136,7 @@ def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cyc
     res = sim.run(cycles, observers=[bins, prof, ltv], progress=False)
     out: dict = {"preset": preset, "gamma": gamma, "seed": seed, "frequency": sc.frequency,
                  "W_over_d": W_d, "h0_over_d": h0_d, "n_particles": sc.n_particles,
+                 "mu_pp": sc.mu_pp,
                  "cycles": cycles, "transient": transient, "seconds": time.perf_counter() - t0,
                  "particle_steps": res.steps * sc.n_particles, "flags_engine": res.flags}
     weight = float(sim.masses.sum() * sc.gravity)
@@ -195,10 +210,14 @@ def _save_series(sc: dem.Scene, cycles: int, series, surface, ltv) -> str:
 
 
 def _points(block: dict) -> list[dict]:
+    """The block's runs, seed by seed (an interrupted sweep leaves whole seeds);
+    ``mu_pp`` joins a point only where the block sets it (the keys of the
+    preset's own runs stay as they were)."""
     freqs = block.get("frequencies", [None])
+    extra = {"mu_pp": block["mu_pp"]} if "mu_pp" in block else {}
     return [dict(preset=block["preset"], W_d=block["W_d"], h0_d=block["h0_d"], gamma=g, seed=s,
-                 cycles=block["cycles"], transient=block["transient"], frequency=f)
-            for g in block["gammas"] for f in freqs for s in block["seeds"]]
+                 cycles=block["cycles"], transient=block["transient"], frequency=f, **extra)
+            for s in block["seeds"] for g in block["gammas"] for f in freqs]
 
 
 def estimate(plan: dict, rate: float) -> dict:
@@ -209,7 +228,8 @@ def estimate(plan: dict, rate: float) -> dict:
             continue
         ps = 0.0
         for p in _points(block):
-            sc = scene_for(p["preset"], p["W_d"], p["h0_d"], p["gamma"], p["seed"], p["frequency"])
+            sc = scene_for(p["preset"], p["W_d"], p["h0_d"], p["gamma"], p["seed"], p["frequency"],
+                           p.get("mu_pp"))
             steps = math.ceil(1.0 / sc.frequency / sc.time_step() / SAMPLES) * SAMPLES
             ps += steps * p["cycles"] * sc.n_particles
         out[name] = {"runs": len(_points(block)), "particle_steps": ps,
