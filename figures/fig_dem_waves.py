@@ -98,7 +98,22 @@ FULL = {
     "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[4.4, 5.0, 5.5, 6.0, 6.5, 7.0],
                   frequencies=[25.0], seeds=[0, 1], cycles=60, transient=20),
 }
-PLANS = {"quick": QUICK, "one_seed": ONE_SEED, "full": FULL}
+#: the part of FULL that fits one session beside other work (about 3
+#: core-hours on this machine's dense beds, 6-15e6 particle steps/s per run):
+#: fig 3.8 with seed 0 at every 0.2 of Gamma and seeds 1, 2 at every 0.4 from
+#: 1.0 to 7.0; the Table 6.1 bed's f/2 range with mu_pp = 0 and 1 at every 0.4
+#: from 1.2 to 4.0 (seed 0), run first. Every run is also a FULL run (same point keys).
+THREE_SEED = {
+    "waves_gamma": dict(FULL["waves_gamma"], seeds=[0],
+                        gammas=[round(1.2 + 0.4 * i, 1) for i in range(8)]),
+    "waves_friction": dict(FULL["waves_friction"], seeds=[0],
+                           gammas=[round(1.2 + 0.4 * i, 1) for i in range(8)]),
+    "phase_map": dict(FULL["phase_map"], seeds=[0, 1, 2],
+                      gammas_by_seed={0: FULL["phase_map"]["gammas"],
+                                      1: [round(1.0 + 0.4 * i, 1) for i in range(16)],
+                                      2: [round(1.0 + 0.4 * i, 1) for i in range(16)]}),
+}
+PLANS = {"quick": QUICK, "one_seed": ONE_SEED, "three_seed": THREE_SEED, "full": FULL}
 THESIS = {
     "phase_map_fig_3_8": waves.THESIS_RANGES,
     "wavelength_fig_6_15": {"lambda0_over_d": 19.3, "g_eff_m_s2": 4.7},
@@ -215,9 +230,10 @@ def _points(block: dict) -> list[dict]:
     preset's own runs stay as they were)."""
     freqs = block.get("frequencies", [None])
     extra = {"mu_pp": block["mu_pp"]} if "mu_pp" in block else {}
+    by_seed = block.get("gammas_by_seed", {})
     return [dict(preset=block["preset"], W_d=block["W_d"], h0_d=block["h0_d"], gamma=g, seed=s,
                  cycles=block["cycles"], transient=block["transient"], frequency=f, **extra)
-            for s in block["seeds"] for g in block["gammas"] for f in freqs]
+            for s in block["seeds"] for g in by_seed.get(s, block["gammas"]) for f in freqs]
 
 
 def estimate(plan: dict, rate: float) -> dict:
@@ -292,7 +308,8 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="the same as --plan quick")
     ap.add_argument("--plan", choices=sorted(PLANS), default="full",
-                    help="which runs: quick (minutes), one_seed (~1 core-hour), full")
+                    help="which runs: quick (minutes), one_seed (~1 core-hour), three_seed "
+                         "(~3 core-hours), full")
     ap.add_argument("--blocks", nargs="+", default=None,
                     help="run only these blocks of the plan (the summary reads them all)")
     ap.add_argument("--table", default=None,
@@ -366,8 +383,10 @@ def main(argv=None) -> None:
     path.write_text(json.dumps(summary, indent=1, default=_json_default) + "\n")
     print(f"wrote {path.name}: {points_run}")
     fig = figure(pm_rows, wave_rows)
-    if plan_name == "one_seed":                 # the committed one (named for the gallery)
+    if plan_name == "one_seed":                 # the committed ones (named for the gallery)
         save(fig, "fig_dem_waves_one_seed.png")
+    elif plan_name == "three_seed":
+        save(fig, "fig_dem_waves_three_seed.png")
     else:
         save(fig, f"{stem}.png")
 
