@@ -130,7 +130,15 @@ def within_reach(dx, dy, rs, dvx, dvy, dt):
     d2 = dx * dx + dy * dy
     if d2 < rs * rs:
         return True
-    reach = rs + 1.25 * (0.5 * dt) * math.sqrt(dvx * dvx + dvy * dvy)
+    margin = 1.25 * (0.5 * dt)
+    # a bound on the reach without the square root (|dv| <= |dvx| + |dvy|, with a
+    # factor that covers rounding): rejects almost every far pair, and only
+    # pairs it rejects are far by the exact test below, so the outcome is that
+    # of the exact test alone
+    bound = rs + margin * ((abs(dvx) + abs(dvy)) * 1.000001)
+    if d2 >= bound * bound:
+        return False
+    reach = rs + margin * math.sqrt(dvx * dvx + dvy * dvy)
     return d2 < reach * reach
 
 
