@@ -40,12 +40,11 @@ specialisation with no tangential springs, spins or torques (see
 from __future__ import annotations
 
 import math
-import types
 
 import numpy as np
 from numba import njit, prange
 
-from .contact import FAR, TOUCH, closest_on_wall, contact, within_reach
+from .contact import FAR, TOUCH, closest_on_wall, contact
 from .neighbors import min_image, rebuild
 from .state import LEAPFROG, VERLET, Status
 
@@ -57,21 +56,6 @@ FORCES_ONLY = 2      # sweep mode: forces only (LEAPFROG = 0, VERLET = 1 also in
 
 __all__ = ["run_steps", "sweep", "force_sweep", "update_shared", "LEAPFROG", "VERLET",
            "FORCES_ONLY"]
-
-
-def _serial_and_parallel(py_func):
-    """Two compilations of one loop body: serial (``prange`` runs as ``range``,
-    no parallel region to enter: what one chunk or a few particles need) and
-    parallel. Each is a copy of the function under its own name, so that
-    numba's cache keeps them apart (it files compiled code by name)."""
-    out = []
-    for suffix, parallel in (("_serial", False), ("_parallel", True)):
-        f = types.FunctionType(py_func.__code__, py_func.__globals__, py_func.__name__ + suffix,
-                               py_func.__defaults__, py_func.__closure__)
-        f.__qualname__ = py_func.__qualname__ + suffix
-        f.__doc__ = py_func.__doc__
-        out.append(njit(cache=True, parallel=parallel)(f))
-    return tuple(out)
 
 
 @njit(cache=True)
@@ -103,23 +87,21 @@ def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
     kn_p, nu_p, ks_p, mu_p = model.pair
     kn_w, nu_w, ks_w, mu_w = model.wall
     gx, gy = model.gravity
-    omega = p.omega if friction is not None else None
-    torque = friction.torque if friction is not None else None
-    if nb.chunks.shape[0] == 2:           # one chunk: no parallel region to enter
-        _sweep_serial(mode, last, p.pos, p.vel, p.v_eval, omega, p.w_eval, p.radius, p.mass,
+    if friction is None:
+        _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, None, p.w_eval, p.radius, p.mass,
                       p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
                       nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
-                      fb.wall_force, fb.counts, fb.wall_counts, torque, walls.a, walls.b,
+                      fb.wall_force, fb.counts, fb.wall_counts, None, walls.a, walls.b,
                       walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic,
                       model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy, t, dt, model.dt)
     else:
-        _sweep_parallel(mode, last, p.pos, p.vel, p.v_eval, omega, p.w_eval, p.radius, p.mass,
-                        p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
-                        nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
-                        fb.wall_force, fb.counts, fb.wall_counts, torque, walls.a, walls.b,
-                        walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w,
-                        model.periodic, model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy,
-                        t, dt, model.dt)
+        _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.radius, p.mass,
+                      p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
+                      nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
+                      fb.wall_force, fb.counts, fb.wall_counts, friction.torque, walls.a,
+                      walls.b, walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w,
+                      model.periodic, model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy, t,
+                      dt, model.dt)
 
 
 @njit(cache=True)
@@ -135,6 +117,7 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 # ``torque is not None`` branch is then removed when the specialisation is
 # compiled.
 
+@njit(cache=True, parallel=True)
 def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, start,
                   partner, hist, wstart, wlist, wall_hist, wall_touch, chunks, rows, shared,
                   force_buf,
@@ -175,25 +158,23 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
             for k in range(start[i], start[i + 1]):
                 j = partner[k]
                 rj = radius[j]
-                dx = min_image(pos[j, 0] - xi, box_w, periodic)
-                dy = pos[j, 1] - yi
-                dvx = v_eval[j, 0] - v_eval[i, 0]
-                dvy = v_eval[j, 1] - v_eval[i, 1]
-                if not within_reach(dx, dy, ri + rj, dvx, dvy, dt):    # FAR: test first
-                    if torque is not None:
-                        if hist[k] != 0.0:
-                            hist[k] = 0.0     # (write only when needed: memory traffic)
-                    continue
                 wj = 0.0
                 spring = 0.0
                 if torque is not None:
                     wj = omega[j]
                     spring = hist[k]
                 state, fx, fy, fs, s_new, ai, aj, ratio = contact(
-                    dx, dy, ri + rj, min(ri, rj), ri, rj, 0.5, dvx, dvy,
+                    min_image(pos[j, 0] - xi, box_w, periodic), pos[j, 1] - yi, ri + rj,
+                    min(ri, rj), ri, rj, 0.5,
+                    v_eval[j, 0] - v_eval[i, 0], v_eval[j, 1] - v_eval[i, 1],
                     vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], mass[i], mass[j],
                     wi, wj, kn_p, nu_p, ks_p, mu_p, spring, dt, frictional,
                     vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1])
+                if state == FAR:
+                    if torque is not None:
+                        if hist[k] != 0.0:
+                            hist[k] = 0.0     # (write only when needed: memory traffic)
+                    continue
                 if state == TOUCH:
                     max_ratio = max(max_ratio, ratio)
                     if ratio > warn:
@@ -213,22 +194,13 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
                 kind = wall_kind[w]
                 cx, cy = closest_on_wall(xi, yi, wall_a[w, 0] + oxw, wall_a[w, 1] + oyw,
                                          wall_b[w, 0] + oxw, wall_b[w, 1] + oyw, kind)
-                dx = min_image(cx - xi, box_w, periodic) if kind == 0 else cx - xi
-                dy = cy - yi
-                dvx = wvx - v_eval[i, 0]
-                dvy = wvy - v_eval[i, 1]
-                if not within_reach(dx, dy, ri, dvx, dvy, dt):          # FAR: test first
-                    if wall_touch[i, w] != 0:
-                        wall_touch[i, w] = 0
-                    if torque is not None:
-                        if wall_hist[i, w] != 0.0:
-                            wall_hist[i, w] = 0.0
-                    continue
                 spring = 0.0
                 if torque is not None:
                     spring = wall_hist[i, w]
                 state, fx, fy, fs, s_new, ai, aj, ratio = contact(
-                    dx, dy, ri, ri, ri, 0.0, 1.0, dvx, dvy, wvx - vel[i, 0], wvy - vel[i, 1],
+                    min_image(cx - xi, box_w, periodic) if kind == 0 else cx - xi, cy - yi,
+                    ri, ri, ri, 0.0, 1.0,
+                    wvx - v_eval[i, 0], wvy - v_eval[i, 1], wvx - vel[i, 0], wvy - vel[i, 1],
                     mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
                     wvx_half - vel[i, 0], wvy_half - vel[i, 1])
                 if state == TOUCH:                 # contact and collision counts per wall
@@ -238,6 +210,11 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
                     wall_touch[i, w] = 1
                 else:
                     wall_touch[i, w] = 0
+                if state == FAR:
+                    if torque is not None:
+                        if wall_hist[i, w] != 0.0:
+                            wall_hist[i, w] = 0.0
+                    continue
                 if state == TOUCH:
                     max_ratio = max(max_ratio, ratio)
                     if ratio > warn:
@@ -260,24 +237,9 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
                 if torque is not None:
                     tq = torque[c, i]
                     torque[c, i] = 0.0
-                spin = 0.0
-                spin_pred = 0.0
-                if torque is not None:
-                    spin = omega[i]
-                    spin_pred = w_eval[i]
-                (pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, v_eval[i, 0], v_eval[i, 1],
-                 spin_pred) = _advance(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, v_eval[i, 0],
-                                    v_eval[i, 1], spin_pred, mass[i], inertia[i], fx, fy, tq, gx,
-                                    gy, step, periodic, box_w, mode, last, frictional)
-                if torque is not None:
-                    omega[i] = spin
-                    w_eval[i] = spin_pred
-                if mode == VERLET and last:           # keep F_{n+1} for the next call
-                    force_buf[0, i, 0] = fx
-                    force_buf[0, i, 1] = fy
-                    if torque is not None:
-                        torque[0, i] = tq
-                v2_max = max(v2_max, vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
+                v2_max = max(v2_max, _advance(pos, vel, v_eval, omega, w_eval, mass, inertia,
+                                              force_buf, torque, i, fx, fy, tq, gx, gy, step,
+                                              periodic, box_w, mode, last))
         for w in range(n_walls):
             wall_force_buf[c, w, 0] += wall_f[w, 0]
             wall_force_buf[c, w, 1] += wall_f[w, 1]
@@ -289,67 +251,81 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
         counts[c, 3] = v2_max
 
 
-_sweep_serial, _sweep_parallel = _serial_and_parallel(_sweep_chunks)
-
-
-# The kick/drift helpers take and return scalars only: an inlined helper that
-# takes arrays makes numba increment and decrement every array's reference
-# count on each call (atomic operations, 18 per particle for the nine arrays
-# of an update), which cost more than the update itself.
-
 @njit(cache=True, inline="always")
-def _kick(vx, vy, w, kick, ax, ay, al, frictional):
-    """``v += kick a`` (and the spin ``w`` when ``frictional``)."""
-    vx += kick * ax
-    vy += kick * ay
-    if frictional:
-        w += kick * al
-    return vx, vy, w
+def _kick(vel, omega, i, kick, ax, ay, al):
+    """``v += kick a`` (and the spin, unless ``omega`` is None)."""
+    vel[i, 0] += kick * ax
+    vel[i, 1] += kick * ay
+    if omega is not None:
+        omega[i] += kick * al
 
 
 @njit(cache=True, inline="always")
-def _drift_predict(x, y, vx, vy, w, w_pred, dt, h, ax, ay, al, periodic, box_w, frictional):
+def _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w):
     """``x += dt v``, then the velocities predicted to the next force time,
-    ``v + h a`` with ``h = dt/2`` (spin likewise; ``w_pred`` is returned
-    unchanged when not ``frictional``); wraps x in a periodic box. Returns
-    ``(x, y, vx_pred, vy_pred, w_pred)``."""
-    x += dt * vx
-    y += dt * vy
-    vx_pred = vx + h * ax
-    vy_pred = vy + h * ay
-    if frictional:
-        w_pred = w + h * al
+    ``v + h a`` with ``h = dt/2`` (spin likewise); wraps x in a periodic box."""
+    pos[i, 0] += dt * vel[i, 0]
+    pos[i, 1] += dt * vel[i, 1]
+    v_eval[i, 0] = vel[i, 0] + h * ax
+    v_eval[i, 1] = vel[i, 1] + h * ay
+    if omega is not None:
+        w_eval[i] = omega[i] + h * al
     if periodic:
-        x -= box_w * math.floor(x / box_w)
-    return x, y, vx_pred, vy_pred, w_pred
+        pos[i, 0] -= box_w * math.floor(pos[i, 0] / box_w)
 
 
 @njit(cache=True, inline="always")
-def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, gx, gy, dt,
-             periodic, box_w, integrator, last, frictional):
-    """Integrate one particle with its complete contact force ``(fx, fy)`` and
+def _advance(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, i, fx, fy, tq,
+             gx, gy, dt, periodic, box_w, integrator, last):
+    """Integrate particle i with its complete contact force ``(fx, fy)`` and
     torque ``tq``: leap-frog (2.13), or Verlet's closing half kick followed
-    (unless ``last``) by the next step's half kick and drift. Takes and returns
-    the particle's ``(x, y, vx, vy, w, vx_pred, vy_pred, w_pred)`` (after a
-    ``last`` Verlet update the position and predictions are unchanged; the
-    caller keeps the force for the next call)."""
+    (unless ``last``) by the next step's half kick and drift. After a ``last``
+    Verlet update the force stays in buffer 0 (the next call starts from
+    it). Returns the particle's speed squared."""
     h = 0.5 * dt
-    ax = fx / m + gx
-    ay = fy / m + gy
+    ax = fx / mass[i] + gx
+    ay = fy / mass[i] + gy
     al = 0.0
-    if frictional:
-        al = tq / inertia
+    if torque is not None:
+        al = tq / inertia[i]
     if integrator == LEAPFROG:
-        vx, vy, w = _kick(vx, vy, w, dt, ax, ay, al, frictional)                   # (2.13)
-        x, y, vx_pred, vy_pred, w_pred = _drift_predict(x, y, vx, vy, w, w_pred, dt, h, ax, ay,
-                                                        al, periodic, box_w, frictional)
+        _kick(vel, omega, i, dt, ax, ay, al)                       # (2.13)
+        _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w)
     else:
-        vx, vy, w = _kick(vx, vy, w, h, ax, ay, al, frictional)           # closing half kick
-        if not last:                                                     # next: kick + drift
-            vx, vy, w = _kick(vx, vy, w, h, ax, ay, al, frictional)
-            x, y, vx_pred, vy_pred, w_pred = _drift_predict(x, y, vx, vy, w, w_pred, dt, h, ax,
-                                                            ay, al, periodic, box_w, frictional)
-    return x, y, vx, vy, w, vx_pred, vy_pred, w_pred
+        _kick(vel, omega, i, h, ax, ay, al)                        # closing half kick
+        if last:                                                   # keep F_{n+1}
+            force_buf[0, i, 0] = fx
+            force_buf[0, i, 1] = fy
+            if torque is not None:
+                torque[0, i] = tq
+        else:                                                      # next: kick + drift
+            _kick(vel, omega, i, h, ax, ay, al)
+            _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic,
+                           box_w)
+    return vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
+
+
+@njit(cache=True, inline="always")
+def _gather(force_buf, torque, i):
+    """Particle i's contact force and torque from its per-thread buffers
+    (summed in thread order), which are cleared; returns ``(fx, fy, tq)``."""
+    fx = force_buf[0, i, 0]
+    fy = force_buf[0, i, 1]
+    force_buf[0, i, 0] = 0.0
+    force_buf[0, i, 1] = 0.0
+    for c in range(1, force_buf.shape[0]):
+        fx += force_buf[c, i, 0]
+        fy += force_buf[c, i, 1]
+        force_buf[c, i, 0] = 0.0
+        force_buf[c, i, 1] = 0.0
+    tq = 0.0
+    if torque is not None:
+        tq = torque[0, i]
+        torque[0, i] = 0.0
+        for c in range(1, torque.shape[0]):
+            tq += torque[c, i]
+            torque[c, i] = 0.0
+    return fx, fy, tq
 
 
 SERIAL_BELOW = 4096    # shared particles integrated without a parallel region below this
@@ -364,70 +340,40 @@ def update_shared(p, nb, fb, friction, model, integrator, last):
     v2_max = 0.0
     for c in range(fb.counts.shape[0]):
         v2_max = max(v2_max, fb.counts[c, 3])
-    n_shared = nb.shared_list.shape[0]
-    if n_shared == 0:
+    if nb.shared_list.shape[0] == 0:
         return v2_max
     omega = p.omega if friction is not None else None
     torque = friction.torque if friction is not None else None
-    if n_shared < SERIAL_BELOW:
-        v2 = _update_serial(nb.shared_list, p.pos, p.vel, p.v_eval, omega, p.w_eval, p.mass,
-                            p.inertia, fb.force, torque, gx, gy, model.dt, model.periodic,
-                            model.box_w, integrator, last)
+    if nb.shared_list.shape[0] < SERIAL_BELOW:
+        for i in nb.shared_list:
+            fx, fy, tq = _gather(fb.force, torque, i)
+            v2_max = max(v2_max, _advance(p.pos, p.vel, p.v_eval, omega, p.w_eval, p.mass,
+                                          p.inertia, fb.force, torque, i, fx, fy, tq, gx, gy,
+                                          model.dt, model.periodic, model.box_w, integrator,
+                                          last))
+        return v2_max
+    if friction is None:
+        v2 = _update_list(nb.shared_list, p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass,
+                          p.inertia, fb.force, None, gx, gy, model.dt, model.periodic,
+                          model.box_w, integrator, last)
     else:
-        v2 = _update_parallel(nb.shared_list, p.pos, p.vel, p.v_eval, omega, p.w_eval, p.mass,
-                              p.inertia, fb.force, torque, gx, gy, model.dt, model.periodic,
-                              model.box_w, integrator, last)
+        v2 = _update_list(nb.shared_list, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
+                          p.inertia, fb.force, friction.torque, gx, gy, model.dt,
+                          model.periodic, model.box_w, integrator, last)
     return max(v2_max, v2)
 
 
-def _update_items(items, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx,
-                  gy, dt, periodic, box_w, integrator, last):
-    """Sum the buffers of particles ``items`` in thread order (``force[0] +
-    force[1] + ...``; cleared), integrate them (:func:`_advance`); after a
-    ``last`` Verlet update the force stays in buffer 0. Returns the largest
-    speed squared. Compiled twice below, serial and parallel (the loops are
-    independent: each item is one particle)."""
-    frictional = torque is not None
+@njit(cache=True, parallel=True)
+def _update_list(items, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy,
+                 dt, periodic, box_w, integrator, last):
     v2_max = 0.0
     for k in prange(items.shape[0]):
         i = items[k]
-        fx = force_buf[0, i, 0]            # buffer 0 first, then the others in order
-        fy = force_buf[0, i, 1]
-        force_buf[0, i, 0] = 0.0
-        force_buf[0, i, 1] = 0.0
-        for c in range(1, force_buf.shape[0]):
-            fx += force_buf[c, i, 0]
-            fy += force_buf[c, i, 1]
-            force_buf[c, i, 0] = 0.0
-            force_buf[c, i, 1] = 0.0
-        tq = 0.0
-        spin = 0.0
-        spin_pred = 0.0
-        if torque is not None:
-            tq = torque[0, i]
-            torque[0, i] = 0.0
-            for c in range(1, torque.shape[0]):
-                tq += torque[c, i]
-                torque[c, i] = 0.0
-            spin = omega[i]
-            spin_pred = w_eval[i]
-        (pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, v_eval[i, 0], v_eval[i, 1],
-         spin_pred) = _advance(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, v_eval[i, 0],
-                               v_eval[i, 1], spin_pred, mass[i], inertia[i], fx, fy, tq, gx, gy,
-                               dt, periodic, box_w, integrator, last, frictional)
-        if torque is not None:
-            omega[i] = spin
-            w_eval[i] = spin_pred
-        if integrator == VERLET and last:                  # keep F_{n+1} for the next call
-            force_buf[0, i, 0] = fx
-            force_buf[0, i, 1] = fy
-            if torque is not None:
-                torque[0, i] = tq
-        v2_max = max(v2_max, vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
+        fx, fy, tq = _gather(force_buf, torque, i)
+        v2 = _advance(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, i, fx, fy,
+                      tq, gx, gy, dt, periodic, box_w, integrator, last)
+        v2_max = max(v2_max, v2)
     return v2_max
-
-
-_update_serial, _update_parallel = _serial_and_parallel(_update_items)
 
 
 @njit(cache=True)
@@ -446,41 +392,17 @@ def _first_kick_drift(p, fb, friction, model):
 @njit(cache=True, parallel=True)
 def _kick_drift_all(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy,
                     dt, periodic, box_w):
-    frictional = torque is not None
     h = 0.5 * dt
     v2_max = 0.0
     for i in prange(pos.shape[0]):
-        fx = force_buf[0, i, 0]            # buffer 0 first, then the others in order
-        fy = force_buf[0, i, 1]
-        force_buf[0, i, 0] = 0.0
-        force_buf[0, i, 1] = 0.0
-        for c in range(1, force_buf.shape[0]):
-            fx += force_buf[c, i, 0]
-            fy += force_buf[c, i, 1]
-            force_buf[c, i, 0] = 0.0
-            force_buf[c, i, 1] = 0.0
-        tq = 0.0
-        spin = 0.0
-        spin_pred = 0.0
-        al = 0.0
-        if torque is not None:
-            tq = torque[0, i]
-            torque[0, i] = 0.0
-            for c in range(1, torque.shape[0]):
-                tq += torque[c, i]
-                torque[c, i] = 0.0
-            spin = omega[i]
-            spin_pred = w_eval[i]
-            al = tq / inertia[i]
+        fx, fy, tq = _gather(force_buf, torque, i)
         ax = fx / mass[i] + gx
         ay = fy / mass[i] + gy
-        vel[i, 0], vel[i, 1], spin = _kick(vel[i, 0], vel[i, 1], spin, h, ax, ay, al, frictional)
-        pos[i, 0], pos[i, 1], v_eval[i, 0], v_eval[i, 1], spin_pred = _drift_predict(
-            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, spin_pred, dt, h, ax, ay, al,
-            periodic, box_w, frictional)
+        al = 0.0
         if torque is not None:
-            omega[i] = spin
-            w_eval[i] = spin_pred
+            al = tq / inertia[i]
+        _kick(vel, omega, i, h, ax, ay, al)
+        _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w)
         v2_max = max(v2_max, vel[i, 0] ** 2 + vel[i, 1] ** 2)
     return v2_max
 
