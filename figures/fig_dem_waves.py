@@ -102,12 +102,14 @@ FULL = {
 #: core-hours on this machine's dense beds, 6-15e6 particle steps/s per run):
 #: fig 3.8 with seed 0 at every 0.2 of Gamma and seeds 1, 2 at every 0.4 from
 #: 1.0 to 7.0; the Table 6.1 bed's f/2 range with mu_pp = 0 and 1 at every 0.4
-#: from 1.2 to 4.0 (seed 0), run first. Every run is also a FULL run (same point keys).
+#: from 1.2 to 4.0 and at 1.4, 1.8 (the thesis's two onsets; seed 0), run first.
+#: Every run is also a FULL run (same point keys).
 THREE_SEED = {
     "waves_gamma": dict(FULL["waves_gamma"], seeds=[0],
-                        gammas=[round(1.2 + 0.4 * i, 1) for i in range(8)]),
+                        gammas=sorted([round(1.2 + 0.4 * i, 1) for i in range(8)] + [1.4, 1.8])),
     "waves_friction": dict(FULL["waves_friction"], seeds=[0],
-                           gammas=[round(1.2 + 0.4 * i, 1) for i in range(8)]),
+                           gammas=sorted([round(1.2 + 0.4 * i, 1) for i in range(8)]
+                                         + [1.4, 1.8])),
     "phase_map": dict(FULL["phase_map"], seeds=[0, 1, 2],
                       gammas_by_seed={0: FULL["phase_map"]["gammas"],
                                       1: [round(1.0 + 0.4 * i, 1) for i in range(16)],
@@ -282,7 +284,41 @@ def two_ball_check(rows: list[dict]) -> list[dict]:
     return out
 
 
-def figure(pm_rows: list[dict], wave_rows: list[dict]):
+def onsets_per_seed(rows: list[dict]) -> dict:
+    """Each phenomenon's Gamma range seed by seed (:func:`dem.waves.phenomenon_ranges`
+    of one seed's runs), and the mean and standard deviation of the onsets and
+    ends over the seeds that show it: the seed-to-seed uncertainty of fig 3.8."""
+    df = pd.DataFrame(rows)
+    per_seed = {}
+    for seed, grp in df.groupby("seed"):
+        rng = waves.phenomenon_ranges(waves.phase_map(grp))
+        per_seed[int(seed)] = {k: {"onset": v["onset"], "end": v["end"]}
+                               for k, v in rng.to_dict("index").items()}
+    out: dict = {"per_seed": per_seed, "spread": {}}
+    for name in waves.PHENOMENA:
+        for edge in ("onset", "end"):
+            vals = [r[name][edge] for r in per_seed.values()
+                    if name in r and r[name][edge] is not None]
+            out["spread"].setdefault(name, {})[edge] = (
+                None if not vals else {"mean": float(np.mean(vals)),
+                                       "std": float(np.std(vals, ddof=1)) if len(vals) > 1
+                                       else None, "seeds": len(vals)})
+    return out
+
+
+def f2_range(rows: list[dict]) -> dict | None:
+    """Gamma range of the f/2 waves (share of seeds >= 1/2) and the Gammas
+    flagged, for one bed's runs (e.g. one mu_pp)."""
+    if not rows:
+        return None
+    pm = waves.phase_map(pd.DataFrame(rows))
+    rng = waves.phenomenon_ranges(pm).loc["f2_waves"]
+    return {"onset": rng["onset"], "end": rng["end"],
+            "gammas": [float(g) for g in pm.index],
+            "share": [float(v) for v in pm["f2_waves"]], "runs": len(rows)}
+
+
+def figure(pm_rows: list[dict], wave_rows: list[dict], friction_rows: list[dict] | None = None):
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(2, 1, figsize=(7.5, 6.2), height_ratios=[1.3, 1])
     pm = waves.phase_map(pd.DataFrame(pm_rows))
@@ -292,14 +328,16 @@ def figure(pm_rows: list[dict], wave_rows: list[dict]):
                       f"f = {g['frequency']:g} Hz, {len({r['seed'] for r in pm_rows})} seed(s)",
                       fontsize=8)
     ax = axes[1]
-    for r in pm_rows + wave_rows:
+    for r in pm_rows + wave_rows + (friction_rows or []):
         s = r["surface"]
+        colour = "C0" if r["preset"] == "table_3_1" else (
+            "C2" if r.get("mu_pp", 0.0) > 0 else "C1")
         ax.plot(r["gamma"], s["wavelength_over_d"], "o" if s["subharmonic"] else "x",
-                color="C0" if r["preset"] == "table_3_1" else "C1", mfc="none")
+                color=colour, mfc="none")
     ax.set_xlabel(r"$\Gamma$")
     ax.set_ylabel(r"$\lambda/d$ (surface, dominant mode)")
     ax.set_title("wavelengths (o: a temporal subharmonic found; x: none); blue Table 3.1-like, "
-                 "orange Table 6.1-like", fontsize=8)
+                 "orange Table 6.1-like, green Table 6.1 with $\\mu_{pp}$ = 1", fontsize=8)
     fig.tight_layout()
     return fig
 
@@ -360,7 +398,10 @@ def main(argv=None) -> None:
     pm_rows = results["phase_map"]
     if not pm_rows:
         raise SystemExit(f"no phase-map run in {table}: nothing to summarise")
-    wave_rows = [r for k, v in results.items() if k.startswith("waves") for r in v]
+    wave_rows = [r for k, v in results.items() if k.startswith("waves") and k != "waves_friction"
+                 for r in v]
+    friction_rows = results.get("waves_friction", [])
+    wave_gamma_rows = results.get("waves_gamma", [])
     pm = waves.phase_map(pd.DataFrame(pm_rows))
     ranges = waves.phenomenon_ranges(pm)
     summary = {
@@ -369,7 +410,14 @@ def main(argv=None) -> None:
         "run_seconds": {k: float(sum(r["seconds"] for r in v)) for k, v in results.items()},
         "summary_seconds": time.perf_counter() - t0,
         "phase_map": {"share_per_gamma": pm.reset_index().to_dict("records"),
-                      "ranges": ranges.reset_index().to_dict("records")},
+                      "ranges": ranges.reset_index().to_dict("records"),
+                      "seeds": onsets_per_seed(pm_rows)},
+        "f2_range_table_6_1": {
+            "mu_pp_0": f2_range(wave_gamma_rows),
+            "mu_pp_1": f2_range(friction_rows),
+            "mu_pp_0_same_gammas_as_mu_pp_1": f2_range(
+                [r for r in wave_gamma_rows if r["gamma"] in {x["gamma"] for x in friction_rows}
+                 and r["seed"] in {x["seed"] for x in friction_rows}])},
         "wavelengths": [{"gamma": r["gamma"], "frequency": r["frequency"], "seed": r["seed"],
                          **r["surface"]} for r in wave_rows],
         "dispersion_fit": fit_dispersion(wave_rows),
@@ -382,7 +430,7 @@ def main(argv=None) -> None:
     path = HERE / f"{stem}.json"
     path.write_text(json.dumps(summary, indent=1, default=_json_default) + "\n")
     print(f"wrote {path.name}: {points_run}")
-    fig = figure(pm_rows, wave_rows)
+    fig = figure(pm_rows, wave_rows, friction_rows)
     if plan_name == "one_seed":                 # the committed ones (named for the gallery)
         save(fig, "fig_dem_waves_one_seed.png")
     elif plan_name == "three_seed":
