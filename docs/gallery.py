@@ -29,8 +29,9 @@ TARGETS = {
     "fig_dem_deep.py": "make figures-dem (redraw: make figures-dem-plot)",
     "fig_dem_shallow.py": "make figures-dem",
     "fig_dem_speed_accuracy.py": "make figures-dem",
-    "fig_dem_waves.py": "make figures-waves (hours; --plan one_seed: 1.5 core-hours; --quick: "
-                        "minutes; redraw: --plan one_seed --summary-only)",
+    "fig_dem_waves.py": "make figures-waves (hours; --plan three_seed: ~3 core-hours; --plan "
+                        "one_seed: 1.5 core-hours; --quick: minutes; redraw: --plan three_seed "
+                        "--summary-only)",
     "profile_dem_step.py": "make profile-dem",
     "fig_dem_hopper.py": "make figures-hopper (reduced bed, closed Table 8.2); make "
                          "figures-hopper-table (Table 8.1 bed); first look: --quick",

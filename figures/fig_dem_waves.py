@@ -88,7 +88,7 @@ FULL = {
     "waves_friction": dict(preset="table_6_1", W_d=200, h0_d=15,
                            gammas=[round(1.2 + 0.2 * i, 1) for i in range(15)],
                            frequencies=[15.0], seeds=[0], cycles=60, transient=20,
-                           mu_pp=1.0),
+                           mu_pp=1.0, ks_ratio_pp=1.0),
     "waves_gamma": dict(preset="table_6_1", W_d=200, h0_d=15,
                         gammas=[round(1.2 + 0.2 * i, 1) for i in range(15)],
                         frequencies=[15.0], seeds=[0, 1, 2], cycles=60, transient=20),
@@ -126,9 +126,12 @@ THESIS = {
 
 
 def scene_for(preset: str, W_d: float, h0_d: float, gamma: float, seed: int,
-              frequency: float | None = None, mu_pp: float | None = None) -> dem.Scene:
+              frequency: float | None = None, mu_pp: float | None = None,
+              ks_ratio_pp: float | None = None) -> dem.Scene:
     """The preset's bed resized to W/d x h0/d (N = W/d h0/d discs, as Table 3.1's 2000),
-    optionally at another drive frequency or particle friction ``mu_pp``."""
+    optionally at another drive frequency or particle friction ``mu_pp`` (with a
+    tangential spring ``ks_ratio_pp``: Table 6.1's is 0, so ``mu_pp`` alone has
+    no effect there)."""
     base = dem.Scene.preset(preset)
     d = base.d_mean
     kw = dict(n_particles=int(round(W_d * h0_d)), width=W_d * d, gamma=gamma, seed=seed)
@@ -136,14 +139,16 @@ def scene_for(preset: str, W_d: float, h0_d: float, gamma: float, seed: int,
         kw["frequency"] = frequency
     if mu_pp is not None:
         kw["mu_pp"] = mu_pp
+    if ks_ratio_pp is not None:
+        kw["ks_ratio_pp"] = ks_ratio_pp
     return base.replace(**kw)
 
 
 def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cycles: int,
               transient: int, frequency: float | None = None, threads: int = 1,
-              mu_pp: float | None = None) -> dict:
+              mu_pp: float | None = None, ks_ratio_pp: float | None = None) -> dict:
     """One run: every detector of dem.waves and the fig 3.8 flags (JSON-able dict)."""
-    sc = scene_for(preset, W_d, h0_d, gamma, seed, frequency, mu_pp)
+    sc = scene_for(preset, W_d, h0_d, gamma, seed, frequency, mu_pp, ks_ratio_pp)
     sim = dem.Simulation(sc, samples_per_cycle=SAMPLES, threads=threads)
     rec = cycles - transient
     bins = waves.BinSeries.for_simulation(sim, rec, start_cycle=transient)
@@ -153,7 +158,7 @@ def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cyc
     res = sim.run(cycles, observers=[bins, prof, ltv], progress=False)
     out: dict = {"preset": preset, "gamma": gamma, "seed": seed, "frequency": sc.frequency,
                  "W_over_d": W_d, "h0_over_d": h0_d, "n_particles": sc.n_particles,
-                 "mu_pp": sc.mu_pp,
+                 "mu_pp": sc.mu_pp, "ks_ratio_pp": sc.ks_ratio_pp,
                  "cycles": cycles, "transient": transient, "seconds": time.perf_counter() - t0,
                  "particle_steps": res.steps * sc.n_particles, "flags_engine": res.flags}
     weight = float(sim.masses.sum() * sc.gravity)
@@ -231,7 +236,7 @@ def _points(block: dict) -> list[dict]:
     ``mu_pp`` joins a point only where the block sets it (the keys of the
     preset's own runs stay as they were)."""
     freqs = block.get("frequencies", [None])
-    extra = {"mu_pp": block["mu_pp"]} if "mu_pp" in block else {}
+    extra = {k: block[k] for k in ("mu_pp", "ks_ratio_pp") if k in block}
     by_seed = block.get("gammas_by_seed", {})
     return [dict(preset=block["preset"], W_d=block["W_d"], h0_d=block["h0_d"], gamma=g, seed=s,
                  cycles=block["cycles"], transient=block["transient"], frequency=f, **extra)
@@ -247,7 +252,7 @@ def estimate(plan: dict, rate: float) -> dict:
         ps = 0.0
         for p in _points(block):
             sc = scene_for(p["preset"], p["W_d"], p["h0_d"], p["gamma"], p["seed"], p["frequency"],
-                           p.get("mu_pp"))
+                           p.get("mu_pp"), p.get("ks_ratio_pp"))
             steps = math.ceil(1.0 / sc.frequency / sc.time_step() / SAMPLES) * SAMPLES
             ps += steps * p["cycles"] * sc.n_particles
         out[name] = {"runs": len(_points(block)), "particle_steps": ps,
