@@ -75,12 +75,13 @@ ONE_SEED = {
     "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[5.0, 6.0, 7.0],
                   frequencies=[25.0], seeds=[0], cycles=40, transient=10),
 }
-#: the thesis's runs (blocks run in this order), sized to fit one session on 2 free cores (about 4.5
-#: core-hours at 2.7e7 particle steps/s per core): fig 3.8 at every 0.2 of
-#: Gamma with 3 seeds over 60 cycles (40 recorded); the Table 6.1 bed's f/2
-#: range and wavelength at Gamma 1.2-4.0 with mu_pp = 0 (the preset, 3 seeds)
-#: and mu_pp = 1 (one seed), and against f at Gamma = 3 (3 seeds); kinks in
-#: the Table 7.1 bed at six Gammas (2 seeds)
+#: the thesis's runs (blocks run in this order): fig 3.8 at every 0.2 of Gamma
+#: with 3 seeds over 60 cycles (40 recorded); the Table 6.1 bed's f/2 range and
+#: wavelength at Gamma 1.2-4.0 with mu_pp = 0 (the preset, 3 seeds) and
+#: mu_pp = 1 with a tangential spring (one seed), and against f at Gamma = 3
+#: (3 seeds); kinks in the Table 7.1 bed at six Gammas (2 seeds). ``--estimate``
+#: assumes 2.5e7 particle steps/s; the dense beds here ran at 6-15e6 per run
+#: (2 runs on 2 cores), so expect 2-4x its hours.
 FULL = {
     "phase_map": dict(preset="table_3_1", W_d=100, h0_d=20,
                       gammas=[round(0.2 * i, 1) for i in range(36)], seeds=[0, 1, 2],
@@ -233,8 +234,8 @@ def _save_series(sc: dem.Scene, cycles: int, series, surface, ltv) -> str:
 
 def _points(block: dict) -> list[dict]:
     """The block's runs, seed by seed (an interrupted sweep leaves whole seeds);
-    ``mu_pp`` joins a point only where the block sets it (the keys of the
-    preset's own runs stay as they were)."""
+    ``mu_pp`` and ``ks_ratio_pp`` join a point only where the block sets them
+    (the keys of the preset's own runs stay as they were)."""
     freqs = block.get("frequencies", [None])
     extra = {k: block[k] for k in ("mu_pp", "ks_ratio_pp") if k in block}
     by_seed = block.get("gammas_by_seed", {})
