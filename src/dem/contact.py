@@ -121,6 +121,20 @@ TOUCH = 2      # overlapping
 
 
 @njit(cache=True, inline="always")
+def within_reach(dx, dy, rs, dvx, dvy, dt):
+    """Whether a pair (or a wall) at separation ``(dx, dy)`` with contact
+    distance ``rs`` and predicted relative velocity ``(dvx, dvy)`` touches or
+    may touch within the step (:func:`onset_force`'s reach, ``1.25 |dv|
+    dt/2``). False is :func:`contact`'s FAR: a sweep may test this first, so
+    that a far pair costs only the loads it needs."""
+    d2 = dx * dx + dy * dy
+    if d2 < rs * rs:
+        return True
+    reach = rs + 1.25 * (0.5 * dt) * math.sqrt(dvx * dvx + dvy * dvy)
+    return d2 < reach * reach
+
+
+@njit(cache=True, inline="always")
 def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_half, m_i, m_j,
             w_i_half, w_j_half, kn, nu, ks, mu, spring, dt, frictional, dvx_t, dvy_t):
     """Force of one contact on body i: normal (2.4), tangential (2.5)-(2.9).
@@ -154,12 +168,10 @@ def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_ha
         force (along ``s``, for the torques ``arm * fs``); the new spring;
         the lever arms; the overlap in ``r_small``.
     """
+    if not within_reach(dx, dy, rs, dvx, dvy, dt):
+        return FAR, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     d2 = dx * dx + dy * dy
     touching = d2 < rs * rs
-    if not touching:
-        reach = rs + 1.25 * (0.5 * dt) * math.sqrt(dvx * dvx + dvy * dvy)
-        if d2 >= reach * reach:
-            return FAR, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     d = math.sqrt(d2)
     nx = dx / d
     ny = dy / d

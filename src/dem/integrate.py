@@ -44,7 +44,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .contact import FAR, TOUCH, closest_on_wall, contact
+from .contact import FAR, TOUCH, closest_on_wall, contact, within_reach
 from .neighbors import min_image, rebuild
 from .state import LEAPFROG, VERLET, Status
 
@@ -87,7 +87,17 @@ def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
     kn_p, nu_p, ks_p, mu_p = model.pair
     kn_w, nu_w, ks_w, mu_w = model.wall
     gx, gy = model.gravity
-    if friction is None:
+    omega = p.omega if friction is not None else None
+    torque = friction.torque if friction is not None else None
+    if nb.chunks.shape[0] == 2:            # one chunk: the serial sweep
+        _sweep_one_chunk(mode, last, p.pos, p.vel, p.v_eval, omega, p.w_eval, p.radius, p.mass,
+                         p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
+                         nb.wall_hist, nb.wall_touch, nb.rows, nb.shared, fb.force,
+                         fb.wall_force, fb.counts, fb.wall_counts, torque, walls.a, walls.b,
+                         walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w,
+                         model.periodic, model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy,
+                         t, dt, model.dt)
+    elif friction is None:
         _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, None, p.w_eval, p.radius, p.mass,
                       p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
                       nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
@@ -249,6 +259,213 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
         counts[c, 1] = n_large
         counts[c, 2] = max_ratio
         counts[c, 3] = v2_max
+
+
+# One chunk (one thread, and every run of a sweep) runs this serial
+# sweep: no parallel region to enter each step, and kick/drift helpers that
+# take and return scalars. An inlined helper that takes arrays makes numba
+# increment and decrement each array's reference count on every call (18
+# atomic operations per particle update here): a serial compile of
+# :func:`_sweep_chunks` is 3-4x slower than its parallel one for that reason.
+# The arithmetic is :func:`_sweep_chunks`'s for ``c = 0``, in the same order,
+# so both give the same bits (tests/test_dem_engine.py runs the parallel
+# sweep on one chunk and compares). The parallel sweep keeps its
+# array-taking helpers: tuple results written into arrays inside a ``prange``
+# body are the first suspect of round eight's cold-cache failures.
+
+@njit(cache=True)
+def _sweep_one_chunk(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, start,
+                     partner, hist, wstart, wlist, wall_hist, wall_touch, rows, shared,
+                     force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b,
+                     wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w,
+                     warn, a_v, a_h, w_d, gx, gy, t, dt, step):
+    frictional = torque is not None
+    sn = math.sin(w_d * t)
+    cs = math.cos(w_d * t) * w_d
+    oxw = a_h * sn
+    oyw = a_v * sn
+    wvx = a_h * cs                       # wall velocity
+    wvy = a_v * cs
+    cm = math.cos(w_d * (t - 0.5 * dt)) * w_d
+    wvx_half = a_h * cm                  # wall velocity at mid-step (tangential spring)
+    wvy_half = a_v * cm
+    n_walls = wall_kind.shape[0]
+    wall_f = np.zeros((n_walls, 2))
+    wall_n = np.zeros((n_walls, 2), np.int64)
+    n_contacts = 0
+    n_large = 0
+    max_ratio = 0.0
+    v2_max = 0.0
+    for r in range(rows.shape[0]):
+        i = rows[r]
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        ri = radius[i]
+        wi = 0.0
+        if torque is not None:
+            wi = omega[i]
+        # ---- pairs (i, j > i); a far pair is rejected on positions and
+        # predicted velocities alone (the test contact() makes first)
+        for k in range(start[i], start[i + 1]):
+            j = partner[k]
+            rj = radius[j]
+            dx = min_image(pos[j, 0] - xi, box_w, periodic)
+            dy = pos[j, 1] - yi
+            dvx = v_eval[j, 0] - v_eval[i, 0]
+            dvy = v_eval[j, 1] - v_eval[i, 1]
+            if not within_reach(dx, dy, ri + rj, dvx, dvy, dt):
+                if torque is not None:
+                    if hist[k] != 0.0:
+                        hist[k] = 0.0     # (write only when needed: memory traffic)
+                continue
+            wj = 0.0
+            spring = 0.0
+            if torque is not None:
+                wj = omega[j]
+                spring = hist[k]
+            state, fx, fy, fs, s_new, ai, aj, ratio = contact(
+                dx, dy, ri + rj, min(ri, rj), ri, rj, 0.5, dvx, dvy,
+                vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], mass[i], mass[j],
+                wi, wj, kn_p, nu_p, ks_p, mu_p, spring, dt, frictional,
+                vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1])
+            if state == TOUCH:
+                max_ratio = max(max_ratio, ratio)
+                if ratio > warn:
+                    n_large += 1
+                n_contacts += 1
+            if torque is not None:
+                hist[k] = s_new
+                torque[0, i] += ai * fs
+                torque[0, j] += aj * fs
+            force_buf[0, i, 0] += fx
+            force_buf[0, i, 1] += fy
+            force_buf[0, j, 0] -= fx
+            force_buf[0, j, 1] -= fy
+        # ---- walls of particle i
+        for kw in range(wstart[i], wstart[i + 1]):
+            w = wlist[kw]
+            kind = wall_kind[w]
+            cx, cy = closest_on_wall(xi, yi, wall_a[w, 0] + oxw, wall_a[w, 1] + oyw,
+                                     wall_b[w, 0] + oxw, wall_b[w, 1] + oyw, kind)
+            dx = min_image(cx - xi, box_w, periodic) if kind == 0 else cx - xi
+            dy = cy - yi
+            dvx = wvx - v_eval[i, 0]
+            dvy = wvy - v_eval[i, 1]
+            if not within_reach(dx, dy, ri, dvx, dvy, dt):
+                if wall_touch[i, w] != 0:
+                    wall_touch[i, w] = 0
+                if torque is not None:
+                    if wall_hist[i, w] != 0.0:
+                        wall_hist[i, w] = 0.0
+                continue
+            spring = 0.0
+            if torque is not None:
+                spring = wall_hist[i, w]
+            state, fx, fy, fs, s_new, ai, aj, ratio = contact(
+                dx, dy, ri, ri, ri, 0.0, 1.0, dvx, dvy, wvx - vel[i, 0], wvy - vel[i, 1],
+                mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
+                wvx_half - vel[i, 0], wvy_half - vel[i, 1])
+            if state == TOUCH:                 # contact and collision counts per wall
+                wall_n[w, 0] += 1
+                if wall_touch[i, w] == 0 and dt > 0.0:
+                    wall_n[w, 1] += 1
+                wall_touch[i, w] = 1
+                max_ratio = max(max_ratio, ratio)
+                if ratio > warn:
+                    n_large += 1
+                n_contacts += 1
+            else:
+                wall_touch[i, w] = 0
+            if torque is not None:
+                wall_hist[i, w] = s_new
+                torque[0, i] += ai * fs
+            force_buf[0, i, 0] += fx
+            force_buf[0, i, 1] += fy
+            wall_f[w, 0] -= fx
+            wall_f[w, 1] -= fy
+        # ---- particle i is complete (no other chunk): integrate it
+        if mode != FORCES_ONLY and shared[i] == 0:
+            fx = force_buf[0, i, 0]
+            fy = force_buf[0, i, 1]
+            force_buf[0, i, 0] = 0.0
+            force_buf[0, i, 1] = 0.0
+            tq = 0.0
+            spin = 0.0
+            spin_pred = 0.0
+            if torque is not None:
+                tq = torque[0, i]
+                torque[0, i] = 0.0
+                spin = omega[i]
+                spin_pred = w_eval[i]
+            x, y, vx, vy, spin, vx_pred, vy_pred, spin_pred = _advance_scalar(
+                pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, v_eval[i, 0], v_eval[i, 1],
+                spin_pred, mass[i], inertia[i], fx, fy, tq, gx, gy, step, periodic, box_w,
+                mode, last, frictional)
+            pos[i, 0] = x
+            pos[i, 1] = y
+            vel[i, 0] = vx
+            vel[i, 1] = vy
+            v_eval[i, 0] = vx_pred
+            v_eval[i, 1] = vy_pred
+            if torque is not None:
+                omega[i] = spin
+                w_eval[i] = spin_pred
+            if mode == VERLET and last:           # keep F_{n+1} for the next call
+                force_buf[0, i, 0] = fx
+                force_buf[0, i, 1] = fy
+                if torque is not None:
+                    torque[0, i] = tq
+            v2_max = max(v2_max, vx * vx + vy * vy)
+    for w in range(n_walls):
+        wall_force_buf[0, w, 0] += wall_f[w, 0]
+        wall_force_buf[0, w, 1] += wall_f[w, 1]
+        wall_counts[0, w, 0] = wall_n[w, 0]
+        wall_counts[0, w, 1] = wall_n[w, 1]
+    counts[0, 0] = n_contacts
+    counts[0, 1] = n_large
+    counts[0, 2] = max_ratio
+    counts[0, 3] = v2_max
+
+
+@njit(cache=True, inline="always")
+def _kick_scalar(vx, vy, w, kick, ax, ay, al, frictional):
+    """:func:`_kick` on scalars: ``v += kick a`` (the spin when ``frictional``)."""
+    vx += kick * ax
+    vy += kick * ay
+    if frictional:
+        w += kick * al
+    return vx, vy, w
+
+
+@njit(cache=True, inline="always")
+def _advance_scalar(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, gx, gy,
+                    dt, periodic, box_w, integrator, last, frictional):
+    """:func:`_advance` on one particle's scalars ``(x, y, vx, vy, w, vx_pred,
+    vy_pred, w_pred)``, returned updated (the same operations in the same
+    order; after a ``last`` Verlet update only the velocities change, and
+    the caller keeps the force)."""
+    h = 0.5 * dt
+    ax = fx / m + gx
+    ay = fy / m + gy
+    al = 0.0
+    if frictional:
+        al = tq / inertia
+    if integrator == LEAPFROG:
+        vx, vy, w = _kick_scalar(vx, vy, w, dt, ax, ay, al, frictional)          # (2.13)
+    else:
+        vx, vy, w = _kick_scalar(vx, vy, w, h, ax, ay, al, frictional)           # closing half
+        if not last:
+            vx, vy, w = _kick_scalar(vx, vy, w, h, ax, ay, al, frictional)       # next half
+    if integrator == LEAPFROG or not last:   # drift, velocities predicted to the force time
+        x += dt * vx
+        y += dt * vy
+        vx_pred = vx + h * ax
+        vy_pred = vy + h * ay
+        if frictional:
+            w_pred = w + h * al
+        if periodic:
+            x -= box_w * math.floor(x / box_w)
+    return x, y, vx, vy, w, vx_pred, vy_pred, w_pred
 
 
 @njit(cache=True, inline="always")
