@@ -99,22 +99,19 @@ FULL = {
     "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[4.4, 5.0, 5.5, 6.0, 6.5, 7.0],
                   frequencies=[25.0], seeds=[0, 1], cycles=60, transient=20),
 }
-#: the part of FULL that fits one session beside other work (about 3
+#: the part of FULL that fits two sessions beside other work (about 6
 #: core-hours on this machine's dense beds, 6-15e6 particle steps/s per run):
-#: fig 3.8 with seed 0 at every 0.2 of Gamma and seeds 1, 2 at every 0.4 from
-#: 1.0 to 7.0; the Table 6.1 bed's f/2 range with mu_pp = 0 and 1 at every 0.4
-#: from 1.2 to 4.0 and at 1.4, 1.8 (the thesis's two onsets; seed 0), run first.
-#: Every run is also a FULL run (same point keys).
+#: fig 3.8 with seeds 0, 1, 2 at every 0.2 of Gamma from 0 to 7 (FULL's phase
+#: map); the Table 6.1 bed's f/2 range with mu_pp = 0 and 1 at every 0.4
+#: from 1.2 to 4.0 and at 1.4, 1.8 (the thesis's two onsets; seed 0), run
+#: first. Every run is also a FULL run (same point keys).
 THREE_SEED = {
     "waves_gamma": dict(FULL["waves_gamma"], seeds=[0],
                         gammas=sorted([round(1.2 + 0.4 * i, 1) for i in range(8)] + [1.4, 1.8])),
     "waves_friction": dict(FULL["waves_friction"], seeds=[0],
                            gammas=sorted([round(1.2 + 0.4 * i, 1) for i in range(8)]
                                          + [1.4, 1.8])),
-    "phase_map": dict(FULL["phase_map"], seeds=[0, 1, 2],
-                      gammas_by_seed={0: FULL["phase_map"]["gammas"],
-                                      1: [round(1.0 + 0.4 * i, 1) for i in range(16)],
-                                      2: [round(1.0 + 0.4 * i, 1) for i in range(16)]}),
+    "phase_map": FULL["phase_map"],
 }
 PLANS = {"quick": QUICK, "one_seed": ONE_SEED, "three_seed": THREE_SEED, "full": FULL}
 THESIS = {
@@ -353,7 +350,7 @@ def main(argv=None) -> None:
     ap.add_argument("--quick", action="store_true", help="the same as --plan quick")
     ap.add_argument("--plan", choices=sorted(PLANS), default="full",
                     help="which runs: quick (minutes), one_seed (~1 core-hour), three_seed "
-                         "(~3 core-hours), full")
+                         "(~6 core-hours), full")
     ap.add_argument("--blocks", nargs="+", default=None,
                     help="run only these blocks of the plan (the summary reads them all)")
     ap.add_argument("--table", default=None,
