@@ -346,8 +346,9 @@ def test_a_simulation_runs_its_kernels_on_its_own_thread_count(monkeypatch):
 
 
 
-def _sweep_args(sim, serial):
-    """The argument list :func:`dem.integrate.sweep` gives either sweep, on
+
+def _sweep_args(sim):
+    """The argument list :func:`dem.integrate.sweep` gives the chunk sweep, on
     copies; returns it and the arrays a sweep may write, by name."""
     p, nb, fb, w, m = sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model
     frictional = sim.friction is not None
@@ -359,37 +360,46 @@ def _sweep_args(sim, serial):
     torque = sim.friction.torque.copy() if frictional else None
     if frictional:
         out.update(omega=omega, torque=torque)
-    work = [nb.rows, nb.shared] if serial else [nb.chunks, nb.rows, nb.shared]
     a_v, a_h, w_d = m.drive
     args = [out["pos"], out["vel"], out["v_eval"], omega, out["w_eval"], p.radius, p.mass,
             p.inertia, nb.start, nb.partner, out["hist"], nb.wstart, nb.wlist, out["wall_hist"],
-            out["wall_touch"], *work, out["force"], out["wall_force"], out["counts"],
-            out["wall_counts"], torque, w.a, w.b, w.kind, *m.pair, *m.wall, m.periodic, m.box_w,
-            m.warn_overlap, a_v, a_h, w_d, *m.gravity, sim.t, m.dt, m.dt]
+            out["wall_touch"], nb.chunks, nb.rows, nb.shared, out["force"], out["wall_force"],
+            out["counts"], out["wall_counts"], torque, w.a, w.b, w.kind, *m.pair, *m.wall,
+            m.periodic, m.box_w, m.warn_overlap, a_v, a_h, w_d, *m.gravity, sim.t, m.dt, m.dt]
     return args, out
 
 
+@pytest.mark.parametrize("threads", [2, 3])
 @pytest.mark.parametrize("preset", ["table_2_3", "table_6_1"])
 @pytest.mark.parametrize("mode,last", [(0, False), (1, False), (1, True), (2, False)])
-def test_serial_sweep_is_the_parallel_sweep_on_one_chunk(preset, mode, last):
-    """The one-chunk sweep (scalar kick/drift helpers, a far pair rejected
-    first) is a second copy of the chunked sweep's arithmetic: every array it
-    writes must come out bitwise equal to the parallel sweep's on one chunk,
-    for leap-frog (0), Verlet (1; ``last`` keeps the force) and forces only (2)."""
+def test_parallel_sweep_writes_the_bits_of_its_chunks_run_in_turn(preset, mode, last, threads):
+    """The chunks of one sweep run at once on the threads and write only what
+    is theirs (their own buffers; the particles no other chunk touches): the
+    parallel sweep must write exactly what :func:`dem.integrate._sweep_rows`
+    writes chunk after chunk, for leap-frog (0), Verlet (1; ``last`` keeps the
+    force) and forces only (2), frictional and frictionless."""
     from dem import integrate
     kw = dict(n_particles=300, width=0.02) if preset == "table_2_3" else dict(
         n_particles=300, width=0.03, gamma=2.5, frequency=20.0)
     sim = dem.Simulation(dem.Scene.preset(preset, settle_time=0.1, **kw), samples_per_cycle=10,
-                         threads=1)
+                         threads=threads)
     sim.settle()
     sim.step(50)                                     # on the base: pairs and walls touching
-    assert sim.neighbours.chunks.shape[0] == 2 and sim.contact_count > 100
-    serial_args, serial = _sweep_args(sim, True)
-    parallel_args, parallel = _sweep_args(sim, False)
-    integrate._sweep_one_chunk(mode, last, *serial_args)
-    integrate._sweep_chunks(mode, last, *parallel_args)
-    for name, a in serial.items():
+    assert sim.contact_count > 100 and sim.neighbours.shared_list.shape[0] > 0
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        parallel_args, parallel = _sweep_args(sim)
+        integrate._sweep_chunks(mode, last, *parallel_args)
+    finally:
+        numba.set_num_threads(old)
+    in_turn_args, in_turn = _sweep_args(sim)
+    chunks = sim.neighbours.chunks
+    for c in range(threads):
+        integrate._sweep_rows(c, chunks[c], chunks[c + 1], mode, last,
+                              *(in_turn_args[:15] + in_turn_args[16:]))
+    for name, a in in_turn.items():
         assert np.array_equal(a, parallel[name]), name
-    moved = np.count_nonzero(serial["pos"] != sim.particles.pos)
-    assert moved == 0 if (mode == 2 or last) else moved > 300
-    assert np.count_nonzero(serial["force"] if mode == 2 else serial["vel"] != sim.particles.vel)
+    moved = np.count_nonzero(in_turn["pos"] != sim.particles.pos)
+    shared = sim.neighbours.shared_list.shape[0]
+    assert moved == 0 if (mode == 2 or last) else moved > 300 - shared - 30

@@ -44,7 +44,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .contact import FAR, TOUCH, closest_on_wall, contact, within_reach
+from .contact import TOUCH, closest_on_wall, contact, within_reach
 from .neighbors import min_image, rebuild
 from .state import LEAPFROG, VERLET, Status
 
@@ -87,17 +87,7 @@ def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
     kn_p, nu_p, ks_p, mu_p = model.pair
     kn_w, nu_w, ks_w, mu_w = model.wall
     gx, gy = model.gravity
-    omega = p.omega if friction is not None else None
-    torque = friction.torque if friction is not None else None
-    if nb.chunks.shape[0] == 2:            # one chunk: the serial sweep
-        _sweep_one_chunk(mode, last, p.pos, p.vel, p.v_eval, omega, p.w_eval, p.radius, p.mass,
-                         p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
-                         nb.wall_hist, nb.wall_touch, nb.rows, nb.shared, fb.force,
-                         fb.wall_force, fb.counts, fb.wall_counts, torque, walls.a, walls.b,
-                         walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w,
-                         model.periodic, model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy,
-                         t, dt, model.dt)
-    elif friction is None:
+    if friction is None:
         _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, None, p.w_eval, p.radius, p.mass,
                       p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
                       nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
@@ -130,155 +120,45 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 @njit(cache=True, parallel=True)
 def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, start,
                   partner, hist, wstart, wlist, wall_hist, wall_touch, chunks, rows, shared,
-                  force_buf,
-                  wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind, kn_p,
-                  nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w, warn, a_v, a_h, w_d,
-                  gx, gy, t, dt, step):
-    frictional = torque is not None
-    sn = math.sin(w_d * t)
-    cs = math.cos(w_d * t) * w_d
-    oxw = a_h * sn
-    oyw = a_v * sn
-    wvx = a_h * cs                       # wall velocity
-    wvy = a_v * cs
-    cm = math.cos(w_d * (t - 0.5 * dt)) * w_d
-    wvx_half = a_h * cm                  # wall velocity at mid-step (tangential spring)
-    wvy_half = a_v * cm
+                  force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b,
+                  wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w,
+                  warn, a_v, a_h, w_d, gx, gy, t, dt, step):
+    """:func:`_sweep_rows` for every chunk, one chunk per thread; one chunk
+    runs directly, without entering a parallel region."""
     n_chunks = chunks.shape[0] - 1
-    n_walls = wall_kind.shape[0]
+    if n_chunks == 1:
+        _sweep_rows(0, chunks[0], chunks[1], mode, last, pos, vel, v_eval, omega, w_eval, radius,
+                    mass, inertia, start, partner, hist, wstart, wlist, wall_hist, wall_touch,
+                    rows, shared, force_buf, wall_force_buf, counts, wall_counts, torque, wall_a,
+                    wall_b, wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic,
+                    box_w, warn, a_v, a_h, w_d, gx, gy, t, dt, step)
+        return
     for c in prange(n_chunks):
-        # this chunk's wall totals stay local until the chunk is done: rows of
-        # the (T, W, 2) buffers are shorter than a cache line, and writing
-        # them on every wall contact would bounce the line between cores
-        wall_f = np.zeros((n_walls, 2))
-        wall_n = np.zeros((n_walls, 2), np.int64)
-        n_contacts = 0
-        n_large = 0
-        max_ratio = 0.0
-        v2_max = 0.0
-        for r in range(chunks[c], chunks[c + 1]):
-            i = rows[r]
-            xi = pos[i, 0]
-            yi = pos[i, 1]
-            ri = radius[i]
-            wi = 0.0
-            if torque is not None:
-                wi = omega[i]
-            # ---- pairs (i, j > i)
-            for k in range(start[i], start[i + 1]):
-                j = partner[k]
-                rj = radius[j]
-                wj = 0.0
-                spring = 0.0
-                if torque is not None:
-                    wj = omega[j]
-                    spring = hist[k]
-                state, fx, fy, fs, s_new, ai, aj, ratio = contact(
-                    min_image(pos[j, 0] - xi, box_w, periodic), pos[j, 1] - yi, ri + rj,
-                    min(ri, rj), ri, rj, 0.5,
-                    v_eval[j, 0] - v_eval[i, 0], v_eval[j, 1] - v_eval[i, 1],
-                    vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], mass[i], mass[j],
-                    wi, wj, kn_p, nu_p, ks_p, mu_p, spring, dt, frictional,
-                    vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1])
-                if state == FAR:
-                    if torque is not None:
-                        if hist[k] != 0.0:
-                            hist[k] = 0.0     # (write only when needed: memory traffic)
-                    continue
-                if state == TOUCH:
-                    max_ratio = max(max_ratio, ratio)
-                    if ratio > warn:
-                        n_large += 1
-                    n_contacts += 1
-                if torque is not None:
-                    hist[k] = s_new
-                    torque[c, i] += ai * fs
-                    torque[c, j] += aj * fs
-                force_buf[c, i, 0] += fx
-                force_buf[c, i, 1] += fy
-                force_buf[c, j, 0] -= fx
-                force_buf[c, j, 1] -= fy
-            # ---- walls of particle i
-            for kw in range(wstart[i], wstart[i + 1]):
-                w = wlist[kw]
-                kind = wall_kind[w]
-                cx, cy = closest_on_wall(xi, yi, wall_a[w, 0] + oxw, wall_a[w, 1] + oyw,
-                                         wall_b[w, 0] + oxw, wall_b[w, 1] + oyw, kind)
-                spring = 0.0
-                if torque is not None:
-                    spring = wall_hist[i, w]
-                state, fx, fy, fs, s_new, ai, aj, ratio = contact(
-                    min_image(cx - xi, box_w, periodic) if kind == 0 else cx - xi, cy - yi,
-                    ri, ri, ri, 0.0, 1.0,
-                    wvx - v_eval[i, 0], wvy - v_eval[i, 1], wvx - vel[i, 0], wvy - vel[i, 1],
-                    mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
-                    wvx_half - vel[i, 0], wvy_half - vel[i, 1])
-                if state == TOUCH:                 # contact and collision counts per wall
-                    wall_n[w, 0] += 1
-                    if wall_touch[i, w] == 0 and dt > 0.0:
-                        wall_n[w, 1] += 1
-                    wall_touch[i, w] = 1
-                else:
-                    wall_touch[i, w] = 0
-                if state == FAR:
-                    if torque is not None:
-                        if wall_hist[i, w] != 0.0:
-                            wall_hist[i, w] = 0.0
-                    continue
-                if state == TOUCH:
-                    max_ratio = max(max_ratio, ratio)
-                    if ratio > warn:
-                        n_large += 1
-                    n_contacts += 1
-                if torque is not None:
-                    wall_hist[i, w] = s_new
-                    torque[c, i] += ai * fs
-                force_buf[c, i, 0] += fx
-                force_buf[c, i, 1] += fy
-                wall_f[w, 0] -= fx
-                wall_f[w, 1] -= fy
-            # ---- particle i is complete unless another chunk adds to it: integrate it
-            if mode != FORCES_ONLY and shared[i] == 0:
-                fx = force_buf[c, i, 0]
-                fy = force_buf[c, i, 1]
-                force_buf[c, i, 0] = 0.0
-                force_buf[c, i, 1] = 0.0
-                tq = 0.0
-                if torque is not None:
-                    tq = torque[c, i]
-                    torque[c, i] = 0.0
-                v2_max = max(v2_max, _advance(pos, vel, v_eval, omega, w_eval, mass, inertia,
-                                              force_buf, torque, i, fx, fy, tq, gx, gy, step,
-                                              periodic, box_w, mode, last))
-        for w in range(n_walls):
-            wall_force_buf[c, w, 0] += wall_f[w, 0]
-            wall_force_buf[c, w, 1] += wall_f[w, 1]
-            wall_counts[c, w, 0] = wall_n[w, 0]
-            wall_counts[c, w, 1] = wall_n[w, 1]
-        counts[c, 0] = n_contacts
-        counts[c, 1] = n_large
-        counts[c, 2] = max_ratio
-        counts[c, 3] = v2_max
+        _sweep_rows(c, chunks[c], chunks[c + 1], mode, last, pos, vel, v_eval, omega, w_eval,
+                    radius, mass, inertia, start, partner, hist, wstart, wlist, wall_hist,
+                    wall_touch, rows, shared, force_buf, wall_force_buf, counts, wall_counts,
+                    torque, wall_a, wall_b, wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w,
+                    mu_w, periodic, box_w, warn, a_v, a_h, w_d, gx, gy, t, dt, step)
 
 
-# One chunk (one thread, and every run of a sweep) runs this serial
-# sweep: no parallel region to enter each step, and kick/drift helpers that
-# take and return scalars. An inlined helper that takes arrays makes numba
-# increment and decrement each array's reference count on every call (18
-# atomic operations per particle update here): a serial compile of
-# :func:`_sweep_chunks` is 3-4x slower than its parallel one for that reason.
-# The arithmetic is :func:`_sweep_chunks`'s for ``c = 0``, in the same order,
-# so both give the same bits (tests/test_dem_engine.py runs the parallel
-# sweep on one chunk and compares). The parallel sweep keeps its
-# array-taking helpers: tuple results written into arrays inside a ``prange``
-# body are the first suspect of round eight's cold-cache failures.
+# The rows of one chunk: a plain (serial) compiled function, which the
+# parallel loop calls once per chunk and a one-chunk run calls directly (no
+# parallel region to enter each step). Its kick/drift helpers take and return
+# scalars: an inlined helper that takes arrays makes numba increment and
+# decrement each array's reference count on every call (18 atomic
+# operations per particle update here, more than the update itself).
 
 @njit(cache=True)
-def _sweep_one_chunk(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, start,
-                     partner, hist, wstart, wlist, wall_hist, wall_touch, rows, shared,
-                     force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b,
-                     wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w,
-                     warn, a_v, a_h, w_d, gx, gy, t, dt, step):
+def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, radius, mass,
+                inertia, start, partner, hist, wstart, wlist, wall_hist, wall_touch, rows, shared,
+                force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind,
+                kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w, warn, a_v, a_h,
+                w_d, gx, gy, t, dt, step):
+    """Forces of rows ``rows[row_lo:row_hi]`` (chunk ``c``) into buffer ``c``,
+    and the integration of every particle of theirs that no other chunk
+    touches (see :func:`sweep`). Wall totals stay local until the chunk is
+    done: rows of the (T, W, 2) buffers are shorter than a cache line, and
+    writing them on every wall contact would bounce the line between cores."""
     frictional = torque is not None
     sn = math.sin(w_d * t)
     cs = math.cos(w_d * t) * w_d
@@ -296,7 +176,7 @@ def _sweep_one_chunk(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, 
     n_large = 0
     max_ratio = 0.0
     v2_max = 0.0
-    for r in range(rows.shape[0]):
+    for r in range(row_lo, row_hi):
         i = rows[r]
         xi = pos[i, 0]
         yi = pos[i, 1]
@@ -335,12 +215,12 @@ def _sweep_one_chunk(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, 
                 n_contacts += 1
             if torque is not None:
                 hist[k] = s_new
-                torque[0, i] += ai * fs
-                torque[0, j] += aj * fs
-            force_buf[0, i, 0] += fx
-            force_buf[0, i, 1] += fy
-            force_buf[0, j, 0] -= fx
-            force_buf[0, j, 1] -= fy
+                torque[c, i] += ai * fs
+                torque[c, j] += aj * fs
+            force_buf[c, i, 0] += fx
+            force_buf[c, i, 1] += fy
+            force_buf[c, j, 0] -= fx
+            force_buf[c, j, 1] -= fy
         # ---- walls of particle i
         for kw in range(wstart[i], wstart[i + 1]):
             w = wlist[kw]
@@ -378,23 +258,23 @@ def _sweep_one_chunk(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, 
                 wall_touch[i, w] = 0
             if torque is not None:
                 wall_hist[i, w] = s_new
-                torque[0, i] += ai * fs
-            force_buf[0, i, 0] += fx
-            force_buf[0, i, 1] += fy
+                torque[c, i] += ai * fs
+            force_buf[c, i, 0] += fx
+            force_buf[c, i, 1] += fy
             wall_f[w, 0] -= fx
             wall_f[w, 1] -= fy
-        # ---- particle i is complete (no other chunk): integrate it
+        # ---- particle i is complete unless another chunk adds to it: integrate it
         if mode != FORCES_ONLY and shared[i] == 0:
-            fx = force_buf[0, i, 0]
-            fy = force_buf[0, i, 1]
-            force_buf[0, i, 0] = 0.0
-            force_buf[0, i, 1] = 0.0
+            fx = force_buf[c, i, 0]
+            fy = force_buf[c, i, 1]
+            force_buf[c, i, 0] = 0.0
+            force_buf[c, i, 1] = 0.0
             tq = 0.0
             spin = 0.0
             spin_pred = 0.0
             if torque is not None:
-                tq = torque[0, i]
-                torque[0, i] = 0.0
+                tq = torque[c, i]
+                torque[c, i] = 0.0
                 spin = omega[i]
                 spin_pred = w_eval[i]
             x, y, vx, vy, spin, vx_pred, vy_pred, spin_pred = _advance_scalar(
@@ -410,21 +290,21 @@ def _sweep_one_chunk(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, 
             if torque is not None:
                 omega[i] = spin
                 w_eval[i] = spin_pred
-            if mode == VERLET and last:           # keep F_{n+1} for the next call
+            if mode == VERLET and last:           # keep F_{n+1} for the next call, in buffer 0
                 force_buf[0, i, 0] = fx
                 force_buf[0, i, 1] = fy
                 if torque is not None:
                     torque[0, i] = tq
             v2_max = max(v2_max, vx * vx + vy * vy)
     for w in range(n_walls):
-        wall_force_buf[0, w, 0] += wall_f[w, 0]
-        wall_force_buf[0, w, 1] += wall_f[w, 1]
-        wall_counts[0, w, 0] = wall_n[w, 0]
-        wall_counts[0, w, 1] = wall_n[w, 1]
-    counts[0, 0] = n_contacts
-    counts[0, 1] = n_large
-    counts[0, 2] = max_ratio
-    counts[0, 3] = v2_max
+        wall_force_buf[c, w, 0] += wall_f[w, 0]
+        wall_force_buf[c, w, 1] += wall_f[w, 1]
+        wall_counts[c, w, 0] = wall_n[w, 0]
+        wall_counts[c, w, 1] = wall_n[w, 1]
+    counts[c, 0] = n_contacts
+    counts[c, 1] = n_large
+    counts[c, 2] = max_ratio
+    counts[c, 3] = v2_max
 
 
 @njit(cache=True, inline="always")
