@@ -277,7 +277,7 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
                 torque[c, i] = 0.0
                 spin = omega[i]
                 spin_pred = w_eval[i]
-            x, y, vx, vy, spin, vx_pred, vy_pred, spin_pred = _advance_scalar(
+            x, y, vx, vy, spin, vx_pred, vy_pred, spin_pred = _advance(
                 pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, v_eval[i, 0], v_eval[i, 1],
                 spin_pred, mass[i], inertia[i], fx, fy, tq, gx, gy, step, periodic, box_w,
                 mode, last, frictional)
@@ -307,9 +307,12 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
     counts[c, 3] = v2_max
 
 
+OPENING = 3      # _advance mode: Verlet's opening half kick and drift (a call's first step)
+
+
 @njit(cache=True, inline="always")
-def _kick_scalar(vx, vy, w, kick, ax, ay, al, frictional):
-    """:func:`_kick` on scalars: ``v += kick a`` (the spin when ``frictional``)."""
+def _kick(vx, vy, w, kick, ax, ay, al, frictional):
+    """``v += kick a`` (and the spin ``w`` when ``frictional``)."""
     vx += kick * ax
     vy += kick * ay
     if frictional:
@@ -318,12 +321,15 @@ def _kick_scalar(vx, vy, w, kick, ax, ay, al, frictional):
 
 
 @njit(cache=True, inline="always")
-def _advance_scalar(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, gx, gy,
-                    dt, periodic, box_w, integrator, last, frictional):
-    """:func:`_advance` on one particle's scalars ``(x, y, vx, vy, w, vx_pred,
-    vy_pred, w_pred)``, returned updated (the same operations in the same
-    order; after a ``last`` Verlet update only the velocities change, and
-    the caller keeps the force)."""
+def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, gx, gy, dt,
+             periodic, box_w, integrator, last, frictional):
+    """Integrate one particle with its complete contact force ``(fx, fy)`` and
+    torque ``tq``: leap-frog (2.13); Verlet's closing half kick followed
+    (unless ``last``) by the next step's half kick; OPENING, one half kick.
+    Then (not after a ``last`` Verlet update) the drift ``x += dt v`` and the
+    velocities predicted to the next force time, ``v + dt/2 a``; x wraps in a
+    periodic box. Takes and returns the particle's ``(x, y, vx, vy, w,
+    vx_pred, vy_pred, w_pred)`` as scalars (see :func:`_sweep_rows`)."""
     h = 0.5 * dt
     ax = fx / m + gx
     ay = fy / m + gy
@@ -331,12 +337,13 @@ def _advance_scalar(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, f
     if frictional:
         al = tq / inertia
     if integrator == LEAPFROG:
-        vx, vy, w = _kick_scalar(vx, vy, w, dt, ax, ay, al, frictional)          # (2.13)
+        vx, vy, w = _kick(vx, vy, w, dt, ax, ay, al, frictional)                 # (2.13)
     else:
-        vx, vy, w = _kick_scalar(vx, vy, w, h, ax, ay, al, frictional)           # closing half
-        if not last:
-            vx, vy, w = _kick_scalar(vx, vy, w, h, ax, ay, al, frictional)       # next half
-    if integrator == LEAPFROG or not last:   # drift, velocities predicted to the force time
+        if integrator == VERLET:
+            vx, vy, w = _kick(vx, vy, w, h, ax, ay, al, frictional)              # closing half
+        if integrator == OPENING or not last:
+            vx, vy, w = _kick(vx, vy, w, h, ax, ay, al, frictional)              # opening half
+    if integrator != VERLET or not last:
         x += dt * vx
         y += dt * vy
         vx_pred = vx + h * ax
@@ -348,84 +355,99 @@ def _advance_scalar(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, f
     return x, y, vx, vy, w, vx_pred, vy_pred, w_pred
 
 
-@njit(cache=True, inline="always")
-def _kick(vel, omega, i, kick, ax, ay, al):
-    """``v += kick a`` (and the spin, unless ``omega`` is None)."""
-    vel[i, 0] += kick * ax
-    vel[i, 1] += kick * ay
-    if omega is not None:
-        omega[i] += kick * al
-
-
-@njit(cache=True, inline="always")
-def _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w):
-    """``x += dt v``, then the velocities predicted to the next force time,
-    ``v + h a`` with ``h = dt/2`` (spin likewise); wraps x in a periodic box."""
-    pos[i, 0] += dt * vel[i, 0]
-    pos[i, 1] += dt * vel[i, 1]
-    v_eval[i, 0] = vel[i, 0] + h * ax
-    v_eval[i, 1] = vel[i, 1] + h * ay
-    if omega is not None:
-        w_eval[i] = omega[i] + h * al
-    if periodic:
-        pos[i, 0] -= box_w * math.floor(pos[i, 0] / box_w)
-
-
-@njit(cache=True, inline="always")
-def _advance(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, i, fx, fy, tq,
-             gx, gy, dt, periodic, box_w, integrator, last):
-    """Integrate particle i with its complete contact force ``(fx, fy)`` and
-    torque ``tq``: leap-frog (2.13), or Verlet's closing half kick followed
-    (unless ``last``) by the next step's half kick and drift. After a ``last``
-    Verlet update the force stays in buffer 0 (the next call starts from
-    it). Returns the particle's speed squared."""
-    h = 0.5 * dt
-    ax = fx / mass[i] + gx
-    ay = fy / mass[i] + gy
-    al = 0.0
-    if torque is not None:
-        al = tq / inertia[i]
-    if integrator == LEAPFROG:
-        _kick(vel, omega, i, dt, ax, ay, al)                       # (2.13)
-        _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w)
-    else:
-        _kick(vel, omega, i, h, ax, ay, al)                        # closing half kick
-        if last:                                                   # keep F_{n+1}
+@njit(cache=True)
+def _update_items(items, lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
+                  torque, gx, gy, dt, periodic, box_w, integrator, last):
+    """Particles ``items[lo:hi]`` (``items`` None: particles ``lo..hi-1``):
+    their forces summed over the per-thread buffers in thread order
+    (``force[0] + force[1] + ...``; cleared), then :func:`_advance`. After a
+    ``last`` Verlet update the force stays in buffer 0 (the next call starts
+    from it). Returns the largest speed squared."""
+    frictional = torque is not None
+    v2_max = 0.0
+    for k in range(lo, hi):
+        i = k
+        if items is not None:
+            i = items[k]
+        fx = force_buf[0, i, 0]
+        fy = force_buf[0, i, 1]
+        force_buf[0, i, 0] = 0.0
+        force_buf[0, i, 1] = 0.0
+        for c in range(1, force_buf.shape[0]):
+            fx += force_buf[c, i, 0]
+            fy += force_buf[c, i, 1]
+            force_buf[c, i, 0] = 0.0
+            force_buf[c, i, 1] = 0.0
+        tq = 0.0
+        spin = 0.0
+        spin_pred = 0.0
+        if torque is not None:
+            tq = torque[0, i]
+            torque[0, i] = 0.0
+            for c in range(1, torque.shape[0]):
+                tq += torque[c, i]
+                torque[c, i] = 0.0
+            spin = omega[i]
+            spin_pred = w_eval[i]
+        x, y, vx, vy, spin, vx_pred, vy_pred, spin_pred = _advance(
+            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, v_eval[i, 0], v_eval[i, 1],
+            spin_pred, mass[i], inertia[i], fx, fy, tq, gx, gy, dt, periodic, box_w, integrator,
+            last, frictional)
+        pos[i, 0] = x
+        pos[i, 1] = y
+        vel[i, 0] = vx
+        vel[i, 1] = vy
+        v_eval[i, 0] = vx_pred
+        v_eval[i, 1] = vy_pred
+        if torque is not None:
+            omega[i] = spin
+            w_eval[i] = spin_pred
+        if integrator == VERLET and last:                  # keep F_{n+1} for the next call
             force_buf[0, i, 0] = fx
             force_buf[0, i, 1] = fy
             if torque is not None:
                 torque[0, i] = tq
-        else:                                                      # next: kick + drift
-            _kick(vel, omega, i, h, ax, ay, al)
-            _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic,
-                           box_w)
-    return vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
+        v2_max = max(v2_max, vx * vx + vy * vy)
+    return v2_max
 
 
-@njit(cache=True, inline="always")
-def _gather(force_buf, torque, i):
-    """Particle i's contact force and torque from its per-thread buffers
-    (summed in thread order), which are cleared; returns ``(fx, fy, tq)``."""
-    fx = force_buf[0, i, 0]
-    fy = force_buf[0, i, 1]
-    force_buf[0, i, 0] = 0.0
-    force_buf[0, i, 1] = 0.0
-    for c in range(1, force_buf.shape[0]):
-        fx += force_buf[c, i, 0]
-        fy += force_buf[c, i, 1]
-        force_buf[c, i, 0] = 0.0
-        force_buf[c, i, 1] = 0.0
-    tq = 0.0
-    if torque is not None:
-        tq = torque[0, i]
-        torque[0, i] = 0.0
-        for c in range(1, torque.shape[0]):
-            tq += torque[c, i]
-            torque[c, i] = 0.0
-    return fx, fy, tq
+@njit(cache=True, parallel=True)
+def _update_blocks(items, n, n_blocks, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
+                   torque, gx, gy, dt, periodic, box_w, integrator, last):
+    """:func:`_update_items` over ``n`` items in ``n_blocks`` blocks, one per
+    thread (the items are independent: each is one particle)."""
+    v2 = np.zeros(n_blocks)
+    for b in prange(n_blocks):
+        v2[b] = _update_items(items, b * n // n_blocks, (b + 1) * n // n_blocks, pos, vel,
+                              v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy,
+                              dt, periodic, box_w, integrator, last)
+    return v2.max()
 
 
-SERIAL_BELOW = 4096    # shared particles integrated without a parallel region below this
+SERIAL_BELOW = 4096    # particles integrated without a parallel region below this
+
+
+@njit(cache=True)
+def _update(items, n, p, fb, friction, model, integrator, last):
+    """:func:`_update_items` for ``n`` items, serial below SERIAL_BELOW or on
+    one chunk, else in one block per chunk."""
+    gx, gy = model.gravity
+    n_blocks = fb.force.shape[0]
+    if n < SERIAL_BELOW or n_blocks == 1:
+        if friction is None:
+            return _update_items(items, 0, n, p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass,
+                                 p.inertia, fb.force, None, gx, gy, model.dt, model.periodic,
+                                 model.box_w, integrator, last)
+        return _update_items(items, 0, n, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
+                             p.inertia, fb.force, friction.torque, gx, gy, model.dt,
+                             model.periodic, model.box_w, integrator, last)
+    if friction is None:
+        return _update_blocks(items, n, n_blocks, p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass,
+                              p.inertia, fb.force, None, gx, gy, model.dt, model.periodic,
+                              model.box_w, integrator, last)
+    return _update_blocks(items, n, n_blocks, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
+                          p.inertia, fb.force, friction.torque, gx, gy, model.dt,
+                          model.periodic, model.box_w, integrator, last)
 
 
 @njit(cache=True)
@@ -433,75 +455,21 @@ def update_shared(p, nb, fb, friction, model, integrator, last):
     """Integrate the particles shared between chunks (their buffers summed in
     thread order); returns the largest speed squared of the step, including
     the particles the sweep integrated."""
-    gx, gy = model.gravity
     v2_max = 0.0
     for c in range(fb.counts.shape[0]):
         v2_max = max(v2_max, fb.counts[c, 3])
-    if nb.shared_list.shape[0] == 0:
+    n_shared = nb.shared_list.shape[0]
+    if n_shared == 0:
         return v2_max
-    omega = p.omega if friction is not None else None
-    torque = friction.torque if friction is not None else None
-    if nb.shared_list.shape[0] < SERIAL_BELOW:
-        for i in nb.shared_list:
-            fx, fy, tq = _gather(fb.force, torque, i)
-            v2_max = max(v2_max, _advance(p.pos, p.vel, p.v_eval, omega, p.w_eval, p.mass,
-                                          p.inertia, fb.force, torque, i, fx, fy, tq, gx, gy,
-                                          model.dt, model.periodic, model.box_w, integrator,
-                                          last))
-        return v2_max
-    if friction is None:
-        v2 = _update_list(nb.shared_list, p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass,
-                          p.inertia, fb.force, None, gx, gy, model.dt, model.periodic,
-                          model.box_w, integrator, last)
-    else:
-        v2 = _update_list(nb.shared_list, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
-                          p.inertia, fb.force, friction.torque, gx, gy, model.dt,
-                          model.periodic, model.box_w, integrator, last)
-    return max(v2_max, v2)
-
-
-@njit(cache=True, parallel=True)
-def _update_list(items, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy,
-                 dt, periodic, box_w, integrator, last):
-    v2_max = 0.0
-    for k in prange(items.shape[0]):
-        i = items[k]
-        fx, fy, tq = _gather(force_buf, torque, i)
-        v2 = _advance(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, i, fx, fy,
-                      tq, gx, gy, dt, periodic, box_w, integrator, last)
-        v2_max = max(v2_max, v2)
-    return v2_max
+    return max(v2_max, _update(nb.shared_list, n_shared, p, fb, friction, model, integrator,
+                               last))
 
 
 @njit(cache=True)
 def _first_kick_drift(p, fb, friction, model):
     """Verlet: half kick and drift of a call's first step from the forces
     kept in the buffers; returns the largest speed squared."""
-    gx, gy = model.gravity
-    if friction is None:
-        return _kick_drift_all(p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass, p.inertia,
-                               fb.force, None, gx, gy, model.dt, model.periodic, model.box_w)
-    return _kick_drift_all(p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass, p.inertia,
-                           fb.force, friction.torque, gx, gy, model.dt, model.periodic,
-                           model.box_w)
-
-
-@njit(cache=True, parallel=True)
-def _kick_drift_all(pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy,
-                    dt, periodic, box_w):
-    h = 0.5 * dt
-    v2_max = 0.0
-    for i in prange(pos.shape[0]):
-        fx, fy, tq = _gather(force_buf, torque, i)
-        ax = fx / mass[i] + gx
-        ay = fy / mass[i] + gy
-        al = 0.0
-        if torque is not None:
-            al = tq / inertia[i]
-        _kick(vel, omega, i, h, ax, ay, al)
-        _drift_predict(pos, vel, v_eval, omega, w_eval, i, dt, h, ax, ay, al, periodic, box_w)
-        v2_max = max(v2_max, vel[i, 0] ** 2 + vel[i, 1] ** 2)
-    return v2_max
+    return _update(None, p.pos.shape[0], p, fb, friction, model, OPENING, False)
 
 
 @njit(cache=True)
