@@ -23,8 +23,11 @@ second pass:
    chunk boundary) sum their buffers in thread order
    (``force[0] + force[1] + ...``), which are cleared, and are integrated.
 
-With one thread there is no shared particle and this is one serial sweep
-that forces and integrates row by row; with ``T`` threads the sums of the
+Both passes are plain (serial) compiled functions over a range of rows or
+particles, :func:`_sweep_rows` and :func:`_update_items`, which the parallel
+loops call once per chunk and a one-chunk run calls directly, without
+entering a parallel region. With one thread there is no shared particle and
+this is one serial sweep that forces and integrates row by row; with ``T`` threads the sums of the
 shared particles are grouped by chunk, so **results depend on the thread
 count** (at the last bit) but are bitwise reproducible for a fixed thread
 count, including across checkpoint/resume.
