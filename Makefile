@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
 .PHONY: figures figures-dem figures-dem-plot figures-waves figures-kinks figures-hopper figures-hopper-table test test-slow lint docs \
-        notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot profile-dem clean
+        notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -66,6 +66,10 @@ figures-dem: $(STAMP)
 # where a DEM step's time goes on 1 and 2 threads (issue 8), ~5 min on an idle machine
 profile-dem: $(STAMP)
 	$(PY) figures/profile_dem_step.py --out figures
+
+# per-chunk cost of the force sweep (prints; needs an idle machine)
+profile-dem-chunks: $(STAMP)
+	$(PY) figures/profile_dem_chunks.py
 
 # the vibrated wedge hopper in the DEM (issue 11, figs 8.2-8.6): figures-hopper runs a
 # reduced bed (200 discs, springs for 5 % overlap; ~5 min on one core), figures-hopper-table

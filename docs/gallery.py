@@ -33,6 +33,7 @@ TARGETS = {
                         "one_seed: 1.5 core-hours; --quick: minutes; redraw: --plan three_seed "
                         "--summary-only)",
     "profile_dem_step.py": "make profile-dem",
+    "profile_dem_chunks.py": "make profile-dem-chunks",
     "fig_dem_hopper.py": "make figures-hopper (reduced bed, closed Table 8.2); make "
                          "figures-hopper-table (Table 8.1 bed); first look: --quick",
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
