@@ -266,7 +266,11 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
             force_buf[c, i, 1] += fy
             wall_f[w, 0] -= fx
             wall_f[w, 1] -= fy
-        # ---- particle i is complete unless another chunk adds to it: integrate it
+        # ---- particle i is complete unless another chunk adds to it: integrate it.
+        # The load/_advance/store below is repeated in _update_items on purpose:
+        # a helper taking the arrays would bring back the reference-count
+        # operations on every particle (see above), and a call per particle
+        # would cost more than the update.
         if mode != FORCES_ONLY and shared[i] == 0:
             fx = force_buf[c, i, 0]
             fy = force_buf[c, i, 1]
