@@ -49,7 +49,7 @@ from dem.sweep import point_key  # noqa: E402
 G = 9.81
 TWO_PI = 2 * math.pi
 #: Delta y_w [d/cycle] below which the walls count as still (convection: 0.01-0.1 d/cycle)
-DYW_TOL = 1e-3
+DYW_TOL = fl.CONVECTION_FLOOR
 #: surface tilt [d] across the container below which a bed counts as level (one grain)
 TILT_TOL = 1.0
 #: numbers the thesis prints (ch. 5.2, fig 5.5 caption; fig 5.14-5.15 text)

@@ -156,6 +156,7 @@ def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cyc
     res = sim.run(cycles, observers=[bins, prof, ltv], progress=False)
     out: dict = {"preset": preset, "gamma": gamma, "seed": seed, "frequency": sc.frequency,
                  "W_over_d": W_d, "h0_over_d": h0_d, "n_particles": sc.n_particles,
+                 "d_mean": sc.d_mean,
                  "mu_pp": sc.mu_pp, "ks_ratio_pp": sc.ks_ratio_pp,
                  "cycles": cycles, "transient": transient, "seconds": time.perf_counter() - t0,
                  "particle_steps": res.steps * sc.n_particles, "flags_engine": res.flags}
@@ -195,18 +196,32 @@ def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cyc
 
 
 def recalibrate(row: dict) -> dict:
-    """Re-apply the flight rules of :func:`dem.waves.classify_phenomena` to a
-    stored run (runs before the flight-rate rule of ``long_flight`` carry only
-    the flight-length rule): ``long_flight`` and ``period_doubling`` from the
-    run's flight times over its recorded cycles."""
+    """Re-apply to a stored run the rules added after it ran, from the run's
+    own numbers (the new rules only add conditions, so this is what the run
+    would now give):
+
+    * ``long_flight`` and ``period_doubling`` from its flight times over its
+      recorded cycles (the flight-rate rule of ``long_flight``);
+    * the magnitude floors of ``convection`` (|Delta y_w| >=
+      ``fields.CONVECTION_FLOOR`` d/cycle) and ``mound`` (height >=
+      ``fields.MOUND_FLOOR`` d): a bed at rest has almost no scatter, so its
+      creep and its wall-ordered surface passed as significant before."""
+    out = dict(row)
+    ev = dict(row["evidence"])
+    d = row.get("d_mean") or dem.Scene.preset(row["preset"]).d_mean
+    if row.get("convection") and ev.get("dy_w") is not None:
+        out["convection"] = bool(-ev["dy_w"] >= fields.CONVECTION_FLOOR * d)
+        ev["dy_w_floor"] = fields.CONVECTION_FLOOR * d
+    if row.get("mound") and ev.get("mound_height") is not None:
+        out["mound"] = bool(ev["mound_height"] >= fields.MOUND_FLOOR * d)
     ft = row["flight_times"]
-    if len(ft) < 4:
-        return row
-    ph = waves.classify_phenomena(flights=pd.DataFrame({"flight_time": ft}),
-                                  cycles=row["cycles"] - row["transient"])
-    out = dict(row, long_flight=ph.flags["long_flight"],
-               period_doubling=ph.flags["period_doubling"])
-    out["evidence"] = dict(row["evidence"], flights_per_cycle=ph.evidence["flights_per_cycle"])
+    if len(ft) >= 4:
+        ph = waves.classify_phenomena(flights=pd.DataFrame({"flight_time": ft}),
+                                      cycles=row["cycles"] - row["transient"])
+        out.update(long_flight=ph.flags["long_flight"],
+                   period_doubling=ph.flags["period_doubling"])
+        ev["flights_per_cycle"] = ph.evidence["flights_per_cycle"]
+    out["evidence"] = ev
     return out
 
 

@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import dem  # noqa: E402
 from dem import convection as cv  # noqa: E402
 from dem import fields as fl  # noqa: E402
+from dem import waves  # noqa: E402
 
 CELL = 1.0e-3
 GRID = fl.Grid(width=20 * CELL, height=10 * CELL, cell_size=CELL)
@@ -442,6 +443,61 @@ def test_mound_is_detected_only_above_the_cycle_to_cycle_scatter():
     assert 0.5 * sigma < mound["scatter"] < 2 * sigma
 
 
+def test_a_settled_bed_has_no_mound_however_still_it_is():
+    """A bed at rest has no cycle-to-cycle scatter, so a static relief of a
+    tenth of a diameter (a wall-ordered packing) passes the scatter test; the
+    floor of fields.MOUND_FLOOR diameters rejects it and keeps a real mound."""
+    g = fl.Grid(40 * CELL, 30 * CELL, CELL)
+    x = g.x
+    centre = np.abs(x - g.width / 2) <= 0.1 * g.width
+    found = {}
+    for relief in (0.1, 2.0):
+        sp = fl.SurfaceProfile(g, phases=(0.0,), attrs={"d_mean": CELL})
+        for c in range(40):
+            # the same bed every cycle: the centre columns one relief higher
+            p, r = stacks(np.full(x.size, 15), g, 0.5 * CELL)
+            p[:, 1] += np.where(centre[np.searchsorted(x, p[:, 0])], relief * CELL, 0.0)
+            sp.add(p, r, phase=0.0, cycle=c)
+        ds = sp.dataset()
+        found[relief] = (fl.mound(ds), fl.mound(ds, floor=0.0))
+    (still, still_no_floor), (real, _) = found[0.1], found[2.0]
+    assert still["height"] == pytest.approx(0.1 * CELL) and still["scatter"] < 1e-5 * CELL
+    assert still_no_floor["detected"] and not still["detected"]
+    assert still["floor"] == pytest.approx(fl.MOUND_FLOOR * CELL)
+    assert real["detected"] and real["height"] == pytest.approx(2.0 * CELL)
+
+
+def _creeping_walls(speed_d: float, cycles: int = 41):
+    """A bed whose wall columns sink ``speed_d`` diameters a cycle (with a
+    small cycle-to-cycle jitter), the rest still: (field, blocks)."""
+    g = fl.Grid(20 * CELL, 10 * CELL, CELL)
+    gx, gy = np.meshgrid(g.x, (np.arange(8) + 0.5) * CELL)
+    q0 = np.column_stack([gx.ravel(), gy.ravel()])
+    wall = (q0[:, 0] < CELL) | (q0[:, 0] > g.width - CELL)
+    rng = np.random.default_rng(3)
+    frames = [q0 - np.outer(wall, [0.0, 1.0]) * CELL * (speed_d * c + 0.01 * speed_d
+                                                        * rng.normal())
+              for c in range(cycles)]
+    return fl.long_term_velocity(frames, np.full(len(q0), 1e-6), g, block_cycles=8,
+                                 attrs={"d_mean": CELL})
+
+
+@pytest.mark.parametrize("speed_d,convecting", [(5e-4, False), (2e-3, True), (0.05, True)])
+def test_wall_creep_below_the_floor_is_not_convection(speed_d, convecting):
+    """A settled bed (Gamma <= 1) creeps down the walls by up to 7e-4 d/cycle
+    with a tiny block error: significant against the error, not convection.
+    Above fields.CONVECTION_FLOOR (1e-3 d/cycle) the same flow counts."""
+    field, blocks = _creeping_walls(speed_d)
+    wc = fl.wall_convection(field, blocks=blocks)
+    assert wc.dy_w == pytest.approx(-speed_d * CELL, rel=0.05)
+    assert wc.dy_w < -10 * wc.error                     # the error alone would accept it
+    assert wc.floor == pytest.approx(fl.CONVECTION_FLOOR * CELL)
+    assert wc.significant() is convecting
+    assert fl.wall_convection(field, blocks=blocks, floor=0.0).significant()
+    flags = waves.classify_phenomena(convection=wc).flags
+    assert flags["convection"] is convecting
+
+
 # --------------------------------------------------------------------------- phase-averaged velocity
 def test_phase_velocity_relative_to_base_com_and_lab():
     pts, ms, centres = symmetric_points(GRID, np.random.default_rng(9))
@@ -617,7 +673,7 @@ GOOD = {
     _ACC.add_pair: dict(before=_P, after=_P, masses=_M, cycle=None),
     fl.long_term_velocity: dict(positions=[_P, _P], masses=_M, grid=GRID, bin_at="end"),
     fl.combine: dict(fields=[_FIELD, _FIELD], dim="block"),
-    fl.wall_convection: dict(field=_FIELD, blocks=None, min_occupancy=0.5),
+    fl.wall_convection: dict(field=_FIELD, blocks=None, min_occupancy=0.5, floor=1e-3),
     fl.PhaseVelocity: dict(grid=GRID, phases=(0.0,), reference="base", period=1, start_cycle=0),
     _PV.add: dict(positions=_P, velocities=_P, masses=_M, phase=0.0, cycle=0,
                   reference_velocity=None),
@@ -625,7 +681,7 @@ GOOD = {
                             window=3, start_cycle=0, keep=False),
     _SURF.add: dict(positions=_P, radii=_M, phase=0.0, cycle=0),
     fl.mound: dict(profile=_SURF_DS, phase=None, centre_fraction=0.2, wall_fraction=0.1,
-                   n_sigma=1.0),
+                   n_sigma=1.0, floor=0.5),
     fl.save_field: dict(field=_FIELD, path="unused.nc"),
     fl.load_field: dict(path=_GOOD_NC),
     fl.plot_long_term_velocity: dict(field=_FIELD, kind="quiver", scale=None, min_occupancy=0.5),
@@ -670,7 +726,8 @@ BAD_VALUES = {
     fl.long_term_velocity: dict(positions=[[_P], [_P, _NAN]], masses=[_M[:2]], grid=[None],
                                 bin_at=["mid"]),
     fl.combine: dict(fields=[[], [1, 2], _FIELD]),
-    fl.wall_convection: dict(field=[_SURF_DS, None], blocks=[_FIELD], min_occupancy=[1.5, -0.1]),
+    fl.wall_convection: dict(field=[_SURF_DS, None], blocks=[_FIELD], min_occupancy=[1.5, -0.1],
+                             floor=[-1e-3, NAN, "big"]),
     fl.PhaseVelocity: dict(grid=[None], phases=[(), (0.0, 7.0), (-1.0,), "x"],
                            reference=["wall"], period=[0], start_cycle=[-2]),
     _PV.add: dict(positions=[_NAN], velocities=[_P[:3], _NAN], masses=[_M[:1]],
@@ -679,7 +736,7 @@ BAD_VALUES = {
                             threshold=[0.0, 2.0], window=[4], start_cycle=[-1], keep=["no"]),
     _SURF.add: dict(positions=[_NAN], radii=[_M[:2], -_M], phase=[0.5, -0.5], cycle=[-3]),
     fl.mound: dict(profile=[_FIELD], phase=[1.0, 9.0], centre_fraction=[0.0, 2.0],
-                   wall_fraction=[0.0, 0.6], n_sigma=[-1.0, NAN]),
+                   wall_fraction=[0.0, 0.6], n_sigma=[-1.0, NAN], floor=[-0.5, NAN]),
     fl.save_field: dict(field=[{"a": 1}]),
     fl.load_field: dict(path=[__file__]),
     fl.plot_long_term_velocity: dict(field=[_SURF_DS], kind=["arrows"], scale=[0.0, -1.0],

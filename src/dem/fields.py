@@ -59,12 +59,25 @@ from bounceball._checks import check_int, check_real
 
 __all__ = ["Grid", "container_frame", "displacement", "bin_displacements", "line_crossings",
            "cell_velocity", "surface_height", "LongTermVelocity", "long_term_velocity",
-           "combine", "wall_convection", "WallConvection", "PhaseVelocity", "SurfaceProfile",
+           "combine", "wall_convection", "WallConvection", "CONVECTION_FLOOR", "MOUND_FLOOR",
+           "PhaseVelocity", "SurfaceProfile",
            "mound", "save_field", "load_field", "plot_long_term_velocity",
            "plot_surface_profile", "plot_phase_velocity"]
 
 TWO_PI = 2.0 * math.pi
 BIN_AT = ("end", "start", "midpoint")
+#: Delta y_w (3.3) [d/cycle] a downflow at the walls must exceed to count as
+#: side-wall convection. A settled bed that never leaves the base (Gamma <= 1)
+#: still creeps by up to 7e-4 d/cycle (the Table 3.1 bed, 40 cycles:
+#: ``fig_dem_waves.py --plan three_seed``), with a block error so small that
+#: the creep alone passes a test against the error; convection runs at 0.01-0.1
+#: d/cycle (thesis ch. 5; ``fig_dem_ch5.py``).
+CONVECTION_FLOOR = 1e-3
+#: Mound height [d] (centre minus walls) a mound must exceed. A settled bed's
+#: surface next to a wall is ordered by the wall and sits 0.07-0.09 d lower
+#: than the centre with no motion at all (the same runs); the thesis's mound
+#: (fig 5.1) is a few d high.
+MOUND_FLOOR = 0.5
 
 
 # --------------------------------------------------------------------------- input checks
@@ -848,11 +861,28 @@ def combine(fields, dim: str = "block") -> xr.Dataset:
 @dataclass(frozen=True)
 class WallConvection:
     """Delta y_w (3.3) [m/cycle] with its block standard error (None without
-    blocks) and the number of wall cells averaged."""
+    blocks), the number of wall cells averaged and the magnitude ``floor``
+    [m/cycle] a downflow must exceed (:data:`CONVECTION_FLOOR` diameters per
+    cycle; 0 for none)."""
 
     dy_w: float
     error: float | None
     n_cells: int
+    floor: float = 0.0
+
+    def significant(self, n_sigma: float = 2.0) -> bool:
+        """Side-wall convection: ``dy_w < 0``, below ``-n_sigma`` errors when
+        an error is known, and at least ``floor`` in magnitude."""
+        n_sigma = check_real("n_sigma", n_sigma, low=0.0)
+        return bool(self.dy_w < 0 and -self.dy_w >= self.floor
+                    and (self.error is None or self.dy_w < -n_sigma * self.error))
+
+
+def _diameter(ds: xr.Dataset) -> float:
+    """The particle diameter of a field's scene (``attrs["d_mean"]``, set when
+    the recorder was built from a simulation), else the cell size (the
+    thesis's cells are just over a diameter)."""
+    return float(ds.attrs.get("d_mean", ds.attrs["cell_size"]))
 
 
 def _wall_mask(field: xr.Dataset, min_occupancy: float) -> xr.DataArray:
@@ -863,7 +893,8 @@ def _wall_mask(field: xr.Dataset, min_occupancy: float) -> xr.DataArray:
 
 
 def wall_convection(field: xr.Dataset, *, blocks: xr.Dataset | None = None,
-                    min_occupancy: float = 0.5) -> WallConvection:
+                    min_occupancy: float = 0.5,
+                    floor: float = CONVECTION_FLOOR) -> WallConvection:
     """The wall convection indicator (3.3): the mean vertical long-term
     displacement per cycle of the cells next to the side walls (the first and
     last column; in a periodic bed the columns at the seam). Negative: the
@@ -874,10 +905,13 @@ def wall_convection(field: xr.Dataset, *, blocks: xr.Dataset | None = None,
     ``blocks`` (a Dataset with a ``block`` dimension, e.g.
     :meth:`LongTermVelocity.blocks` or several seeds stacked), the error is the
     standard deviation of the blocks' Delta y_w over sqrt(n_blocks), on the
-    same cells.
+    same cells. ``floor`` [d/cycle] is the magnitude a downflow must reach for
+    :meth:`WallConvection.significant` (default :data:`CONVECTION_FLOOR`; d
+    from ``attrs["d_mean"]``, else the cell size).
     """
     _check_field(field)
     min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
+    floor = check_real("floor", floor, low=0.0)
     mask = _wall_mask(field, min_occupancy)
     n = int(mask.sum())
     if n == 0:
@@ -892,7 +926,7 @@ def wall_convection(field: xr.Dataset, *, blocks: xr.Dataset | None = None,
         if nb < 2:
             raise ValueError("blocks must hold at least 2 blocks with occupied wall cells")
         err = float(per.std(ddof=1) / math.sqrt(nb))
-    return WallConvection(dy, err, n)
+    return WallConvection(dy, err, n, floor * _diameter(field))
 
 
 def _check_field(field) -> None:
@@ -1185,7 +1219,8 @@ class SurfaceProfile:
 
 
 def mound(profile: xr.Dataset, *, phase: float | None = None, centre_fraction: float = 0.2,
-          wall_fraction: float = 0.1, n_sigma: float = 1.0) -> dict:
+          wall_fraction: float = 0.1, n_sigma: float = 1.0,
+          floor: float = MOUND_FLOOR) -> dict:
     """Mound detection on a :class:`SurfaceProfile` Dataset.
 
     The mound height is the mean surface height of the central columns
@@ -1194,14 +1229,17 @@ def mound(profile: xr.Dataset, *, phase: float | None = None, centre_fraction: f
     width on each side, at least one column each). The mound is detected
     when that height exceeds ``n_sigma`` times its cycle-to-cycle scatter
     (the standard deviation over samples of the per-sample centre-minus-wall
-    difference, from the column covariance).
+    difference, from the column covariance) and ``floor`` diameters (default
+    :data:`MOUND_FLOOR`; d from ``attrs["d_mean"]``, else the cell size): a
+    bed at rest has no scatter, and its wall-ordered packing alone is a
+    fraction of a diameter lower at the walls.
 
     Returns
     -------
     dict
         ``height`` [m], ``scatter`` [m], ``stderr`` (scatter / sqrt(samples))
-        [m], ``centre_height``, ``wall_height`` [m], ``detected`` (bool),
-        ``n_samples`` and ``phase`` [rad].
+        [m], ``centre_height``, ``wall_height`` [m], ``floor`` [m],
+        ``detected`` (bool), ``n_samples`` and ``phase`` [rad].
     """
     if not isinstance(profile, xr.Dataset) or profile.attrs.get("kind") != "surface_profile":
         raise ValueError("profile must be a surface profile Dataset (SurfaceProfile.dataset())")
@@ -1209,6 +1247,7 @@ def mound(profile: xr.Dataset, *, phase: float | None = None, centre_fraction: f
                                  low_open=True)
     wall_fraction = check_real("wall_fraction", wall_fraction, low=0.0, high=0.5, low_open=True)
     n_sigma = check_real("n_sigma", n_sigma, low=0.0)
+    floor = check_real("floor", floor, low=0.0) * _diameter(profile)
     s = _profile_sample(profile, phase)
     x = profile.x.values
     W = float(profile.attrs["width"])
@@ -1228,7 +1267,9 @@ def mound(profile: xr.Dataset, *, phase: float | None = None, centre_fraction: f
     n = int(profile.n_samples.values[s])
     return {"height": height, "scatter": scatter, "stderr": scatter / math.sqrt(n),
             "centre_height": float(h[centre].mean()), "wall_height": float(h[walls].mean()),
-            "detected": bool(height > 0 and height > n_sigma * scatter), "n_samples": n,
+            "floor": floor,
+            "detected": bool(height > 0 and height > n_sigma * scatter and height >= floor),
+            "n_samples": n,
             "phase": float(profile.phase.values[s])}
 
 

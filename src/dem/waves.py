@@ -808,9 +808,11 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
     Rules (each uses only its own detector; a missing detector gives None):
 
     * ``convection``: the wall indicator (3.3) ``dy_w < 0``, by more than
-      ``convection_sigma`` errors when an error is known
-      (:func:`dem.fields.wall_convection`; a float is taken as ``dy_w``).
-    * ``mound``: ``mound["detected"]`` (:func:`dem.fields.mound`).
+      ``convection_sigma`` errors when an error is known and by at least the
+      indicator's floor (:meth:`dem.fields.WallConvection.significant`: a
+      bed at rest creeps; a float is taken as ``dy_w`` with no error or floor).
+    * ``mound``: ``mound["detected"]`` (:func:`dem.fields.mound`: above the
+      scatter and :data:`dem.fields.MOUND_FLOOR` diameters).
     * ``period_doubling``: two flight times, the odd/even alternation of the
       flights (:func:`dem.measure.alternation`) above ``alternation_level`` T.
     * ``long_flight``: the single flight again above Gamma*_1: most flights
@@ -838,12 +840,10 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
     flags: dict[str, Any] = dict.fromkeys(PHENOMENA)
     ev: dict[str, Any] = {}
     if convection is not None:
-        if isinstance(convection, WallConvection):
-            dy, err = convection.dy_w, convection.error
-        else:
-            dy, err = check_real("convection", convection), None
-        ev["dy_w"], ev["dy_w_error"] = dy, err
-        flags["convection"] = bool(dy < 0 and (err is None or dy < -convection_sigma * err))
+        conv = convection if isinstance(convection, WallConvection) else \
+            WallConvection(check_real("convection", convection), None, 0)
+        ev["dy_w"], ev["dy_w_error"], ev["dy_w_floor"] = conv.dy_w, conv.error, conv.floor
+        flags["convection"] = conv.significant(convection_sigma)
     if mound is not None:
         if not isinstance(mound, dict) or "detected" not in mound:
             raise ValueError("mound must be the dict of dem.fields.mound()")
