@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures figures-dem figures-dem-plot figures-waves figures-kinks figures-hopper figures-hopper-table test test-slow lint docs \
+.PHONY: figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table test test-slow lint docs \
         notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks clean
 
 $(STAMP): pyproject.toml
@@ -93,6 +93,11 @@ figures-waves: $(STAMP)
 # kinks in the Table 7.1 bed (figs 7.5-7.7, kink spacing at Gamma 6.5, 7, 7.5): ~20 min, 1 core
 figures-kinks: $(STAMP)
 	cd figures && ../$(PY) fig_dem_kinks.py --gammas 7 6.5 7.5
+
+# the same bed with side walls (mu_pw = 1): which convection wins near a wall (ch. 7.3);
+# ~15 min on 2 threads
+figures-kinks-walls: $(STAMP)
+	cd figures && ../$(PY) fig_dem_kinks.py --walls 1.0 --gammas 7 6.5 7.5 --threads 2
 
 # dem against LAMMPS from the same beds (issue 8): about 20 min on 2 cores, skipped without
 # lmp; `python figures/lammps_crosscheck.py --full` for the long version

@@ -40,6 +40,7 @@ TARGETS = {
     "bench_frictionless_cpu.py": "python figures/bench_frictionless_cpu.py (writes figures/out/)",
     "bench_engine_ab.py": "python figures/bench_engine_ab.py --commit REV (writes figures/out/)",
     "fig_dem_kinks.py": "make figures-kinks (Table 7.1 at Gamma 7, 6.5, 7.5, ~20 min; "
+                        "make figures-kinks-walls: the same with side walls; "
                         "--quick into figures/out/)",
     "ch5_sweep.py": "make figures-ch5 (runs into figures/out/ch5/, packs figures/data/ch5/)",
     "fig_dem_ch5.py": "make figures-ch5 (redraw from figures/data/ch5/: make figures-ch5-plot)",

@@ -25,6 +25,13 @@ Writes ``fig_dem_kinks.json`` and ``fig_dem_7_5_7_7.png`` (``--out``
 elsewhere; ``--quick``: a 60 x 20 bed for 12 cycles, into ``figures/out/``).
 Run: ``python figures/fig_dem_kinks.py`` (Gamma = 7, 40 cycles: about 5 min on
 one core) or ``--gammas 6 6.5 7 --seeds 0 1``.
+
+``--walls MU_PW`` replaces the periodic sides by walls of friction MU_PW
+(k_s = k_n there, dt 0.08 of the caged period; the particles stay frictionless) and adds, for each wall,
+Delta y_w (3.3) of that wall alone, the distance to the nearest kink and
+which flow wins there (ch. 7.3: the kink's cell drives particles up at a
+nearby wall, side-wall convection down at a wall far from any kink); writes
+``fig_dem_kinks_walls.json`` and ``fig_dem_7_5_7_7_walls.png``.
 """
 from __future__ import annotations
 
@@ -48,10 +55,35 @@ QUICK = dict(W_d=60, h0_d=20, cycles=12, transient=4)
 THESIS = {"experiments": "h0/l = 0.27 (Gamma - 4)", "douady": "h0/l = 0.16 (Gamma - 4.2)"}
 
 
-def scene_for(p: dict, gamma: float, seed: int) -> dem.Scene:
+def scene_for(p: dict, gamma: float, seed: int, wall_mu: float | None = None) -> dem.Scene:
+    """The Table 7.1 bed; with ``wall_mu``, side walls of that friction (and
+    k_s = k_n at the walls) instead of periodic sides (ch. 7.3: the two
+    convection mechanisms compete)."""
     base = dem.Scene.preset("table_7_1")
+    kw = {}
+    if wall_mu is not None:
+        # the wall's tangential spring (k_s = k_n, as Table 5.1's walls) is the
+        # stiffest spring now: dt from 0.08 instead of 0.1 of the caged period
+        kw = dict(lateral="walls", mu_pw=wall_mu, ks_ratio_pw=1.0, dt_fraction=0.08)
     return base.replace(n_particles=int(p["W_d"] * p["h0_d"]), width=p["W_d"] * base.d_mean,
-                        gamma=gamma, seed=seed)
+                        gamma=gamma, seed=seed, **kw)
+
+
+def wall_flows(ltv, blocks, positions, d: float, width: float) -> list[dict]:
+    """Delta y_w (3.3) at each wall alone [d/cycle] with its block error, the
+    distance from that wall to the nearest kink [d], and which way the wall
+    cells go: "down" (side-wall convection wins), "up" (the kink's cell wins,
+    ch. 7.3) or "still" (within 2 errors or the floor of 0)."""
+    out = []
+    for side, x_wall in (("left", 0.0), ("right", width)):
+        wc = fields.wall_convection(ltv, blocks=blocks, side=side)
+        moving = abs(wc.dy_w) > 2 * wc.error and abs(wc.dy_w) >= wc.floor
+        out.append({"side": side, "dy_w_d_per_cycle": wc.dy_w / d,
+                    "error_d_per_cycle": wc.error / d,
+                    "nearest_kink_d": (float(np.min(np.abs(np.asarray(positions) - x_wall)) / d)
+                                       if len(positions) else None),
+                    "flow": ("still" if not moving else "down" if wc.dy_w < 0 else "up")})
+    return out
 
 
 def _column_profile(ds, var: str, weight: str) -> np.ndarray:
@@ -102,8 +134,9 @@ def swap_correlation(pv) -> float:
     return float(np.corrcoef(a[ok], b[ok])[0, 1])
 
 
-def run_point(p: dict, gamma: float, seed: int, threads: int = 1):
-    sc = scene_for(p, gamma, seed)
+def run_point(p: dict, gamma: float, seed: int, threads: int = 1,
+              wall_mu: float | None = None):
+    sc = scene_for(p, gamma, seed, wall_mu)
     sim = dem.Simulation(sc, samples_per_cycle=SAMPLES, threads=threads)
     rec = p["cycles"] - p["transient"]
     bins = waves.BinSeries.for_simulation(sim, rec, start_cycle=p["transient"])
@@ -128,6 +161,9 @@ def run_point(p: dict, gamma: float, seed: int, threads: int = 1):
            "period_two_bins": kk.period_two_bins,
            "kink_flow": kink_flow(ltv_ds, kk.positions, d, W),
            "phase0_swap_correlation": swap_correlation(pv_ds)}
+    if wall_mu is not None:
+        row["wall_mu"] = wall_mu
+        row["walls"] = wall_flows(ltv_ds, ltv.blocks(), kk.positions, d, W)
     return row, sim, kk, ltv_ds, pv_ds
 
 
@@ -135,8 +171,9 @@ def figure(row, sim, kk, ltv_ds, pv_ds) -> None:
     d = sim.scene.d_mean
     fig, axs = plt.subplots(4, 1, figsize=(10, 11))
     dem.plot.draw_bed(sim, axs[0], color_by=np.asarray(sim.velocities)[:, 1], title=False)
-    axs[0].set_title(f"fig 7.5: Table 7.1 bed at the end of the run (phase 0), Γ = {row['gamma']:g},"
-                     f" coloured by v_y [m/s]; kinks found: {row['n_kinks']}", fontsize=9)
+    sides = (f", side walls μ_pw = {row['wall_mu']:g}" if "wall_mu" in row else "")
+    axs[0].set_title(f"fig 7.5: Table 7.1 bed at the end of the run (phase 0), Γ = {row['gamma']:g}"
+                     f"{sides}, coloured by v_y [m/s]; kinks found: {row['n_kinks']}", fontsize=9)
     fields.plot_long_term_velocity(ltv_ds, axs[1])
     axs[1].set_title("fig 7.6: long-term velocity (cycles "
                      f"{row['transient']}-{row['cycles']})", fontsize=9)
@@ -149,8 +186,16 @@ def figure(row, sim, kk, ltv_ds, pv_ds) -> None:
         ax.set_ylim(-1.0, 1.4 * row["h0_over_d"])
         for x0 in kk.positions:
             ax.axvline(x0 / d, color="C3", ls="--", lw=1)
+    if "walls" in row:
+        flows = "; ".join(f"{w['side']} wall {w['dy_w_d_per_cycle']:+.3f} ± "
+                          f"{w['error_d_per_cycle']:.3f} d/cycle ({w['flow']})"
+                          for w in row["walls"])
+        axs[1].set_title(axs[1].get_title() + f"; Δy_w {flows}", fontsize=8)
     fig.tight_layout()
-    save(fig, "fig_dem_7_5_7_7.png")
+    if "walls" in row:
+        save(fig, "fig_dem_7_5_7_7_walls.png")
+    else:
+        save(fig, "fig_dem_7_5_7_7.png")
 
 
 def main(argv=None) -> None:
@@ -159,24 +204,30 @@ def main(argv=None) -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--quick", action="store_true", help="a small bed, 12 cycles (figures/out/)")
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--walls", type=float, default=None, metavar="MU_PW",
+                    help="side walls of this friction instead of periodic sides (ch. 7.3: "
+                         "which convection wins near a wall); writes fig_dem_kinks_walls.*")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     p = QUICK if a.quick else FULL
     _common.set_output_dir(a.out if a.out else (HERE / "out" if a.quick else None))
+    suffix = "" if a.walls is None else "_walls"
     rows = []
     first = True
     for g in a.gammas:
         for s in a.seeds:
-            row, sim, kk, ltv_ds, pv_ds = run_point(p, g, s, a.threads)
+            row, sim, kk, ltv_ds, pv_ds = run_point(p, g, s, a.threads, a.walls)
             rows.append(row)
             print(json.dumps({k: row[k] for k in ("gamma", "seed", "n_kinks", "positions_over_d",
                                                   "h0_over_l", "phase0_swap_correlation",
-                                                  "seconds")}), flush=True)
+                                                  "seconds")} | {"walls": row.get("walls")}),
+                  flush=True)
             if first:
                 figure(row, sim, kk, ltv_ds, pv_ds)
                 first = False
-    out = _common.output_dir() / "fig_dem_kinks.json"
+    out = _common.output_dir() / f"fig_dem_kinks{suffix}.json"
     out.write_text(json.dumps({"mode": "quick" if a.quick else "full", "params": p,
+                               "wall_mu": a.walls,
                                "thesis": THESIS, "runs": rows}, indent=1, default=float) + "\n")
     print(f"wrote {out}")
 

@@ -496,6 +496,23 @@ def test_wall_creep_below_the_floor_is_not_convection(speed_d, convecting):
     assert fl.wall_convection(field, blocks=blocks, floor=0.0).significant()
     flags = waves.classify_phenomena(convection=wc).flags
     assert flags["convection"] is convecting
+    left, right = (fl.wall_convection(field, blocks=blocks, side=s) for s in ("left", "right"))
+    assert left.dy_w == pytest.approx(wc.dy_w, rel=1e-9) and right.dy_w == pytest.approx(wc.dy_w)
+    assert left.n_cells + right.n_cells == wc.n_cells
+
+
+def test_one_wall_alone():
+    """side= picks the first or last column: a bed sinking at the left wall
+    and rising at the right one has Delta y_w = 0 over both walls."""
+    g = fl.Grid(20 * CELL, 10 * CELL, CELL)
+    gx, gy = np.meshgrid(g.x, (np.arange(8) + 0.5) * CELL)
+    q0 = np.column_stack([gx.ravel(), gy.ravel()])
+    sign = np.where(q0[:, 0] < CELL, -1.0, np.where(q0[:, 0] > g.width - CELL, 1.0, 0.0))
+    frames = [q0 + np.outer(sign, [0.0, 0.01 * CELL * c]) for c in range(9)]
+    field = fl.long_term_velocity(frames, np.full(len(q0), 1e-6), g)
+    both, left, right = (fl.wall_convection(field, side=s) for s in ("both", "left", "right"))
+    assert left.dy_w == pytest.approx(-0.01 * CELL) and right.dy_w == pytest.approx(0.01 * CELL)
+    assert abs(both.dy_w) < 1e-12 * CELL and left.significant() and not right.significant()
 
 
 # --------------------------------------------------------------------------- phase-averaged velocity
@@ -673,7 +690,8 @@ GOOD = {
     _ACC.add_pair: dict(before=_P, after=_P, masses=_M, cycle=None),
     fl.long_term_velocity: dict(positions=[_P, _P], masses=_M, grid=GRID, bin_at="end"),
     fl.combine: dict(fields=[_FIELD, _FIELD], dim="block"),
-    fl.wall_convection: dict(field=_FIELD, blocks=None, min_occupancy=0.5, floor=1e-3),
+    fl.wall_convection: dict(field=_FIELD, blocks=None, min_occupancy=0.5, floor=1e-3,
+                             side="left"),
     fl.PhaseVelocity: dict(grid=GRID, phases=(0.0,), reference="base", period=1, start_cycle=0),
     _PV.add: dict(positions=_P, velocities=_P, masses=_M, phase=0.0, cycle=0,
                   reference_velocity=None),
@@ -727,7 +745,7 @@ BAD_VALUES = {
                                 bin_at=["mid"]),
     fl.combine: dict(fields=[[], [1, 2], _FIELD]),
     fl.wall_convection: dict(field=[_SURF_DS, None], blocks=[_FIELD], min_occupancy=[1.5, -0.1],
-                             floor=[-1e-3, NAN, "big"]),
+                             floor=[-1e-3, NAN, "big"], side=["top", 0]),
     fl.PhaseVelocity: dict(grid=[None], phases=[(), (0.0, 7.0), (-1.0,), "x"],
                            reference=["wall"], period=[0], start_cycle=[-2]),
     _PV.add: dict(positions=[_NAN], velocities=[_P[:3], _NAN], masses=[_M[:1]],

@@ -885,16 +885,20 @@ def _diameter(ds: xr.Dataset) -> float:
     return float(ds.attrs.get("d_mean", ds.attrs["cell_size"]))
 
 
-def _wall_mask(field: xr.Dataset, min_occupancy: float) -> xr.DataArray:
+WALL_SIDES = ("both", "left", "right")
+
+
+def _wall_mask(field: xr.Dataset, min_occupancy: float, side: str = "both") -> xr.DataArray:
     frac = field.occupied / field.n_cycles
     nx = field.sizes["x"]
-    edge = xr.DataArray(np.isin(np.arange(nx), [0, nx - 1]), dims="x")
+    cols = {"both": [0, nx - 1], "left": [0], "right": [nx - 1]}[side]
+    edge = xr.DataArray(np.isin(np.arange(nx), cols), dims="x")
     return (frac >= min_occupancy) & edge
 
 
 def wall_convection(field: xr.Dataset, *, blocks: xr.Dataset | None = None,
-                    min_occupancy: float = 0.5,
-                    floor: float = CONVECTION_FLOOR) -> WallConvection:
+                    min_occupancy: float = 0.5, floor: float = CONVECTION_FLOOR,
+                    side: str = "both") -> WallConvection:
     """The wall convection indicator (3.3): the mean vertical long-term
     displacement per cycle of the cells next to the side walls (the first and
     last column; in a periodic bed the columns at the seam). Negative: the
@@ -907,12 +911,16 @@ def wall_convection(field: xr.Dataset, *, blocks: xr.Dataset | None = None,
     standard deviation of the blocks' Delta y_w over sqrt(n_blocks), on the
     same cells. ``floor`` [d/cycle] is the magnitude a downflow must reach for
     :meth:`WallConvection.significant` (default :data:`CONVECTION_FLOOR`; d
-    from ``attrs["d_mean"]``, else the cell size).
+    from ``attrs["d_mean"]``, else the cell size). ``side``: ``"both"``
+    walls (3.3), or the ``"left"`` (first column) or ``"right"`` (last) wall
+    alone (ch. 7.3: a kink near one wall reverses the flow at that wall).
     """
     _check_field(field)
     min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
     floor = check_real("floor", floor, low=0.0)
-    mask = _wall_mask(field, min_occupancy)
+    if side not in WALL_SIDES:
+        raise ValueError(f"side must be one of {WALL_SIDES}, got {side!r}")
+    mask = _wall_mask(field, min_occupancy, side)
     n = int(mask.sum())
     if n == 0:
         raise ValueError(f"no wall cell held a particle in at least min_occupancy = "
