@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
 .PHONY: figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table test test-slow lint docs \
-        notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks clean
+        notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -70,6 +70,11 @@ profile-dem: $(STAMP)
 # per-chunk cost of the force sweep (prints; needs an idle machine)
 profile-dem-chunks: $(STAMP)
 	$(PY) figures/profile_dem_chunks.py
+
+# where a 2-thread step of the thesis's small beds loses time, against the machine's
+# own limit for chunks of that size (issue 8): about a minute, needs an idle machine
+profile-dem-threads: $(STAMP)
+	cd figures && ../$(PY) profile_dem_threads.py
 
 # the vibrated wedge hopper in the DEM (issue 11, figs 8.2-8.6): figures-hopper runs a
 # reduced bed (200 discs, springs for 5 % overlap; ~5 min on one core), figures-hopper-table

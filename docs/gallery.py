@@ -34,6 +34,7 @@ TARGETS = {
                         "--summary-only)",
     "profile_dem_step.py": "make profile-dem",
     "profile_dem_chunks.py": "make profile-dem-chunks",
+    "profile_dem_threads.py": "make profile-dem-threads",
     "fig_dem_hopper.py": "make figures-hopper (reduced bed, closed Table 8.2); make "
                          "figures-hopper-table (Table 8.1 bed); first look: --quick",
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
