@@ -278,16 +278,25 @@ def estimate(plan: dict, rate: float) -> dict:
 
 
 def fit_dispersion(rows: list[dict]) -> dict | None:
-    """Least squares lambda/d = lambda0/d + (g_eff/d)/f^2 over the runs with f/2 waves."""
+    """:func:`dem.waves.fit_dispersion` over the runs whose surface alternates
+    (f/2), with the mean and spread of lambda/d at each frequency."""
     r = [x for x in rows if x["surface"]["subharmonic"] == "f/2"]
     if len({x["frequency"] for x in r}) < 2:
         return None
-    f = np.array([x["frequency"] for x in r])
-    lam = np.array([x["surface"]["wavelength_over_d"] for x in r])
-    A = np.column_stack([np.ones_like(f), 1.0 / f ** 2])
-    (l0, ge), *_ = np.linalg.lstsq(A, lam, rcond=None)
     d = dem.Scene.preset("table_6_1").d_mean
-    return {"lambda0_over_d": float(l0), "g_eff_m_s2": float(ge * d), "runs": len(r)}
+    f = np.array([x["frequency"] for x in r])
+    lam = np.array([x["surface"]["wavelength_over_d"] for x in r]) * d
+    fit = waves.fit_dispersion(f, lam, diameter=d)
+    fit["per_frequency"] = [
+        {"frequency": float(fk), "runs_with_waves": int((f == fk).sum()),
+         "runs": sum(1 for x in rows if x["frequency"] == fk),
+         "wavelength_over_d_mean": float(np.mean(lam[f == fk]) / d),
+         "wavelength_over_d_sd": float(np.std(lam[f == fk], ddof=1) / d) if (f == fk).sum() > 1
+         else None,
+         "thesis_fit_over_d": THESIS["wavelength_fig_6_15"]["lambda0_over_d"]
+         + THESIS["wavelength_fig_6_15"]["g_eff_m_s2"] / d / fk ** 2}
+        for fk in sorted(set(f))]
+    return fit
 
 
 def two_ball_check(rows: list[dict]) -> list[dict]:

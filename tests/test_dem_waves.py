@@ -272,3 +272,29 @@ def test_small_dem_run_observers_and_shapes():
     assert w.wavelength > 0 and math.isfinite(w.f2_fraction)
     k = waves.kinks(ds)
     assert k.section.shape == (3,)
+
+
+def test_dispersion_fit_recovers_a_known_law():
+    """fig 6.15's lambda/d = lambda0/d + (g_eff/d)/f^2: exact data give the
+    law back with zero error; noisy data give it within a few errors."""
+    d = 1e-3
+    f = np.repeat([8.0, 9.0, 10.0, 11.0, 12.0, 15.0], 3)
+    lam = (19.3 + 4.7 / d / f ** 2) * d
+    fit = waves.fit_dispersion(f, lam, diameter=d)
+    assert fit["lambda0_over_d"] == pytest.approx(19.3) and fit["g_eff_m_s2"] == pytest.approx(4.7)
+    assert fit["lambda0_over_d_error"] < 1e-9 and fit["runs"] == 18 and fit["frequencies"] == 6
+    rng = np.random.default_rng(4)
+    noisy = waves.fit_dispersion(f, lam + rng.normal(0, 2 * d, f.size), diameter=d)
+    assert abs(noisy["lambda0_over_d"] - 19.3) < 4 * noisy["lambda0_over_d_error"]
+    assert abs(noisy["g_eff_m_s2"] - 4.7) < 4 * noisy["g_eff_m_s2_error"]
+    assert 1.0 < noisy["rms_residual_over_d"] < 3.0
+    two = waves.fit_dispersion([10.0, 12.0], lam[[6, 12]], diameter=d)
+    assert two["lambda0_over_d_error"] is None and two["lambda0_over_d"] == pytest.approx(19.3)
+    for bad in (dict(frequency=[10.0, 10.0], wavelength=[0.05, 0.06]),
+                dict(frequency=[10.0, 12.0], wavelength=[0.05]),
+                dict(frequency=[10.0, -12.0], wavelength=[0.05, 0.04]),
+                dict(frequency=[[10.0, 12.0]], wavelength=[0.05, 0.04])):
+        with pytest.raises(ValueError):
+            waves.fit_dispersion(**bad, diameter=d)
+    with pytest.raises(ValueError, match="diameter"):
+        waves.fit_dispersion(f, lam, diameter=0.0)

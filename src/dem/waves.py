@@ -80,7 +80,7 @@ from .fields import (TWO_PI, WallConvection, _as_points, _as_positive, _base_vel
 
 __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "SurfaceWaves",
            "surface_waves", "Kinks", "kinks", "Phenomena", "classify_phenomena", "phase_map",
-           "phenomenon_ranges", "plot_bin_spectra", "plot_surface_waves", "plot_kinks",
+           "phenomenon_ranges", "fit_dispersion", "plot_bin_spectra", "plot_surface_waves", "plot_kinks",
            "plot_phase_map", "PHENOMENA", "THESIS_RANGES", "SIGNIFICANCE_LEVEL",
            "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL"]
 
@@ -958,6 +958,60 @@ def phenomenon_ranges(pmap: pd.DataFrame, *, level: float = 0.5) -> pd.DataFrame
 
 
 # --------------------------------------------------------------------------- plots
+def _positive_1d(name: str, value) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a 1-D numeric array") from None
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D array, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError(f"{name} must be finite and > 0")
+    return arr
+
+
+def fit_dispersion(frequency, wavelength, *, diameter: float) -> dict:
+    """Least-squares fit of the f/2 wavelength against the drive frequency,
+    ``lambda/d = lambda0/d + (g_eff/d) / f**2`` (thesis fig 6.15: lambda0/d =
+    19.3, g_eff = 4.7 m/s^2), with standard errors from the residuals.
+
+    Parameters
+    ----------
+    frequency : array of drive frequencies f [Hz], one per run with waves
+        (at least two different ones)
+    wavelength : array of the runs' wavelengths lambda [m]
+    diameter : particle diameter d [m]
+
+    Returns
+    -------
+    dict
+        ``lambda0_over_d``, ``g_eff_m_s2`` and their standard errors
+        ``*_error`` (None with only two runs: no residual is left), ``runs``,
+        ``frequencies`` (distinct), ``rms_residual_over_d``.
+    """
+    f, lam = (_positive_1d(n, v) for n, v in (("frequency", frequency),
+                                              ("wavelength", wavelength)))
+    if lam.shape != f.shape:
+        raise ValueError(f"wavelength must have one value per frequency ({f.size}), "
+                         f"got {lam.size}")
+    d = check_real("diameter", diameter, low=0.0, low_open=True)
+    if np.unique(f).size < 2:
+        raise ValueError(f"frequency must hold at least 2 different values, got {np.unique(f)}")
+    A = np.column_stack([np.ones_like(f), 1.0 / f ** 2])
+    y = lam / d
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    resid = y - A @ coef
+    dof = f.size - 2
+    err: list[float | None] = [None, None]
+    if dof > 0:
+        cov = float(resid @ resid) / dof * np.linalg.inv(A.T @ A)
+        err = [float(math.sqrt(cov[0, 0])), float(math.sqrt(cov[1, 1]) * d)]
+    return {"lambda0_over_d": float(coef[0]), "lambda0_over_d_error": err[0],
+            "g_eff_m_s2": float(coef[1] * d), "g_eff_m_s2_error": err[1], "runs": int(f.size),
+            "frequencies": int(np.unique(f).size),
+            "rms_residual_over_d": float(math.sqrt(np.mean(resid ** 2)))}
+
+
 def _new_axes(ax, figsize=(6.0, 3.5)):
     if ax is None:
         import matplotlib.pyplot as plt
