@@ -447,7 +447,9 @@ def main(argv=None) -> None:
                  and r["seed"] in {x["seed"] for x in friction_rows}])},
         "wavelengths": [{"gamma": r["gamma"], "frequency": r["frequency"], "seed": r["seed"],
                          **r["surface"]} for r in wave_rows],
-        "dispersion_fit": fit_dispersion(wave_rows),
+        # fig 6.15 is at Gamma = 3: the frequency block alone (the Gamma block's
+        # 15 Hz runs at other Gamma would weigh 15 Hz more)
+        "dispersion_fit": fit_dispersion(results.get("waves_frequency", [])),
         "kinks": [{"gamma": r["gamma"], "seed": r["seed"], **r["kinks_found"]}
                   for r in (results.get("kinks") or pm_rows)],
         "two_ball_check": two_ball_check(pm_rows),
