@@ -100,9 +100,9 @@ figures-kinks: $(STAMP)
 	cd figures && ../$(PY) fig_dem_kinks.py --gammas 7 6.5 7.5
 
 # the same bed with side walls (mu_pw = 1): which convection wins near a wall (ch. 7.3);
-# ~15 min on 2 threads
+# 9 runs, ~25 min on 2 threads
 figures-kinks-walls: $(STAMP)
-	cd figures && ../$(PY) fig_dem_kinks.py --walls 1.0 --gammas 7 6.5 7.5 --threads 2
+	cd figures && ../$(PY) fig_dem_kinks.py --walls 1.0 --gammas 7 6.5 7.5 --seeds 0 1 2 --threads 2
 
 # dem against LAMMPS from the same beds (issue 8): about 20 min on 2 cores, skipped without
 # lmp; `python figures/lammps_crosscheck.py --full` for the long version

@@ -20,6 +20,8 @@ Modes
               Gamma = 6, f = 25 Hz). Hours: see ``--estimate``. Writes
               ``fig_dem_waves.json`` / ``.png`` (resumable sweep in
               ``data/dem_waves_sweep.parquet``).
+              Also fig 3.8 at h0/d = 10 and 40 (one seed, every 0.4 of
+              Gamma; ``phase_map_by_depth`` in the JSON).
 ``--estimate`` print the full mode's wall time from the engine's measured
               speed (particle steps per second, ``--rate``) and exit.
 
@@ -98,6 +100,14 @@ FULL = {
                             cycles=60, transient=20),
     "kinks": dict(preset="table_7_1", W_d=200, h0_d=40, gammas=[4.4, 5.0, 5.5, 6.0, 6.5, 7.0],
                   frequencies=[25.0], seeds=[0, 1], cycles=60, transient=20),
+    # fig 3.8 at the other two depths of ch. 3 (one seed, every 0.4 of Gamma;
+    # the thesis's experiments: Gamma'_1 = 4.2 at h0/d = 10, 3.0 at 40)
+    "phase_map_h10": dict(preset="table_3_1", W_d=100, h0_d=10,
+                          gammas=[round(0.2 + 0.4 * i, 1) for i in range(18)], seeds=[0],
+                          cycles=60, transient=20),
+    "phase_map_h40": dict(preset="table_3_1", W_d=100, h0_d=40,
+                          gammas=[round(0.2 + 0.4 * i, 1) for i in range(18)], seeds=[0],
+                          cycles=60, transient=20),
 }
 #: the part of FULL that fits two sessions beside other work (about 6
 #: core-hours on this machine's dense beds, 6-15e6 particle steps/s per run):
@@ -453,6 +463,14 @@ def main(argv=None) -> None:
         "kinks": [{"gamma": r["gamma"], "seed": r["seed"], **r["kinks_found"]}
                   for r in (results.get("kinks") or pm_rows)],
         "two_ball_check": two_ball_check(pm_rows),
+        # fig 3.8 at the other depths: ranges and per-seed onsets, as for h0/d = 20
+        "phase_map_by_depth": {
+            f"h0/d = {v[0]['h0_over_d']:g}": {
+                "runs": len(v),
+                "ranges": waves.phenomenon_ranges(waves.phase_map(pd.DataFrame(v)))
+                .reset_index().to_dict("records"),
+                "seeds": onsets_per_seed(v)}
+            for k, v in results.items() if k.startswith("phase_map_h") and v},
         "thesis": THESIS,
         "runs": results,
     }
