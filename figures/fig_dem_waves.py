@@ -463,6 +463,7 @@ def main(argv=None) -> None:
         "kinks": [{"gamma": r["gamma"], "seed": r["seed"], **r["kinks_found"]}
                   for r in (results.get("kinks") or pm_rows)],
         "two_ball_check": two_ball_check(pm_rows),
+        "two_ball_check_table_7_1": two_ball_check(results.get("kinks") or []),
         # fig 3.8 at the other depths: ranges and per-seed onsets, as for h0/d = 20
         "phase_map_by_depth": {
             f"h0/d = {v[0]['h0_over_d']:g}": {
