@@ -126,7 +126,7 @@ THREE_SEED = {
 PLANS = {"quick": QUICK, "one_seed": ONE_SEED, "three_seed": THREE_SEED, "full": FULL}
 THESIS = {
     "phase_map_fig_3_8": waves.THESIS_RANGES,
-    "wavelength_fig_6_15": {"lambda0_over_d": 19.3, "g_eff_m_s2": 4.7},
+    "wavelength_fig_6_15": waves.THESIS_DISPERSION,
     "wavelength_fig_6_14": "independent of Gamma (1.6-3.6 at 15 Hz)",
     "f2_range_mu_pp_1": [1.8, 3.6], "f2_range_mu_pp_0": [1.4, 3.6],
     "kink_spacing": {"experiments": "h0/l = 0.27 (Gamma - 4)", "douady": "h0/l = 0.16 (Gamma - 4.2)"},
@@ -355,9 +355,13 @@ def f2_range(rows: list[dict]) -> dict | None:
             "share": [float(v) for v in pm["f2_waves"]], "runs": len(rows)}
 
 
-def figure(pm_rows: list[dict], wave_rows: list[dict], friction_rows: list[dict] | None = None):
+def figure(pm_rows: list[dict], wave_rows: list[dict], friction_rows: list[dict] | None = None,
+           frequency_rows: list[dict] | None = None):
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(2, 1, figsize=(7.5, 6.2), height_ratios=[1.3, 1])
+    alternating = [r for r in (frequency_rows or []) if r["surface"]["subharmonic"] == "f/2"]
+    n = 3 if alternating else 2
+    fig, axes = plt.subplots(n, 1, figsize=(7.5, 6.2 + 2.8 * (n - 2)),
+                             height_ratios=[1.3, 1, 1][:n])
     pm = waves.phase_map(pd.DataFrame(pm_rows))
     waves.plot_phase_map(pm, axes[0])
     g = pm_rows[0]
@@ -375,6 +379,15 @@ def figure(pm_rows: list[dict], wave_rows: list[dict], friction_rows: list[dict]
     ax.set_ylabel(r"$\lambda/d$ (surface, dominant mode)")
     ax.set_title("wavelengths (o: a temporal subharmonic found; x: none); blue Table 3.1-like, "
                  "orange Table 6.1-like, green Table 6.1 with $\\mu_{pp}$ = 1", fontsize=8)
+    if alternating:
+        d = dem.Scene.preset("table_6_1").d_mean
+        f = np.array([r["frequency"] for r in alternating])
+        lam = np.array([r["surface"]["wavelength_over_d"] for r in alternating]) * d
+        waves.plot_dispersion(f, lam, axes[2], diameter=d)
+        silent = sorted({r["frequency"] for r in frequency_rows or []} - set(f.tolist()))
+        axes[2].set_title(f"fig 6.15: Table 6.1 bed at Γ = 3, runs whose surface alternates "
+                          f"({len(alternating)} of {len(frequency_rows or [])}; none at "
+                          f"{', '.join(f'{x:g}' for x in silent)} Hz)", fontsize=8)
     fig.tight_layout()
     return fig
 
@@ -478,7 +491,7 @@ def main(argv=None) -> None:
     path = HERE / f"{stem}.json"
     path.write_text(json.dumps(summary, indent=1, default=_json_default) + "\n")
     print(f"wrote {path.name}: {points_run}")
-    fig = figure(pm_rows, wave_rows, friction_rows)
+    fig = figure(pm_rows, wave_rows, friction_rows, results.get("waves_frequency"))
     if plan_name == "one_seed":                 # the committed ones (named for the gallery)
         save(fig, "fig_dem_waves_one_seed.png")
     elif plan_name == "three_seed":

@@ -298,3 +298,19 @@ def test_dispersion_fit_recovers_a_known_law():
             waves.fit_dispersion(**bad, diameter=d)
     with pytest.raises(ValueError, match="diameter"):
         waves.fit_dispersion(f, lam, diameter=0.0)
+
+
+def test_plot_dispersion_draws_runs_fit_and_thesis():
+    import matplotlib
+    matplotlib.use("Agg")
+    d = 1e-3
+    f = np.array([11.0, 12.0, 15.0, 15.0])
+    lam = np.array([50.0, 46.0, 40.0, 40.0]) * d
+    ax = waves.plot_dispersion(f, lam, diameter=d)
+    assert len(ax.lines) == 2 and len(ax.collections) == 1          # fit, thesis; the runs
+    fit = waves.fit_dispersion(f, lam, diameter=d)
+    x, y = ax.lines[0].get_data()
+    assert y[0] == pytest.approx(fit["lambda0_over_d"] + fit["g_eff_m_s2"] / d / x[0] ** 2)
+    assert len(waves.plot_dispersion(f[:1], lam[:1], diameter=d, thesis=False).lines) == 0
+    with pytest.raises(ValueError, match="thesis"):
+        waves.plot_dispersion(f, lam, diameter=d, thesis="yes")

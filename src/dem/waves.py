@@ -80,8 +80,10 @@ from .fields import (TWO_PI, WallConvection, _as_points, _as_positive, _base_vel
 
 __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "SurfaceWaves",
            "surface_waves", "Kinks", "kinks", "Phenomena", "classify_phenomena", "phase_map",
-           "phenomenon_ranges", "fit_dispersion", "plot_bin_spectra", "plot_surface_waves", "plot_kinks",
-           "plot_phase_map", "PHENOMENA", "THESIS_RANGES", "SIGNIFICANCE_LEVEL",
+           "phenomenon_ranges", "fit_dispersion", "plot_dispersion", "plot_bin_spectra",
+           "plot_surface_waves", "plot_kinks",
+           "plot_phase_map", "PHENOMENA", "THESIS_RANGES", "THESIS_DISPERSION",
+           "SIGNIFICANCE_LEVEL",
            "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL"]
 
 #: Peak power over the median background above which a subharmonic counts
@@ -1093,6 +1095,41 @@ def plot_kinks(k: Kinks, ax=None, *, d: float | None = None):
     ax.set_title(f"{k.n_kinks} kink(s){sp}", fontsize=8)
     ax.set_xlabel("x" + unit)
     ax.set_ylabel(f"f/2 projection of {k.signal}")
+    return ax
+
+
+#: Fig 6.15's fit in the thesis: lambda0/d and g_eff [m/s^2].
+THESIS_DISPERSION = {"lambda0_over_d": 19.3, "g_eff_m_s2": 4.7}
+
+
+def plot_dispersion(frequency, wavelength, ax=None, *, diameter: float, thesis: bool = True,
+                    **scatter):
+    """Fig 6.15: the runs' wavelength lambda/d against the drive frequency
+    with the fit of :func:`fit_dispersion` (when two frequencies or more) and
+    the thesis's fit. ``frequency`` [Hz] and ``wavelength`` [m] as for
+    :func:`fit_dispersion`; ``scatter`` goes to ``Axes.scatter``. Returns the
+    Axes."""
+    f = _positive_1d("frequency", frequency)
+    lam = _positive_1d("wavelength", wavelength)
+    if lam.shape != f.shape:
+        raise ValueError(f"wavelength must have one value per frequency ({f.size}), "
+                         f"got {lam.size}")
+    d = check_real("diameter", diameter, low=0.0, low_open=True)
+    thesis = _check_bool("thesis", thesis)
+    ax = _new_axes(ax)
+    ax.scatter(f, lam / d, **({"color": "C0", "label": "runs"} | scatter))
+    grid = np.linspace(0.9 * f.min(), 1.1 * f.max(), 100)
+    if np.unique(f).size >= 2:
+        fit = fit_dispersion(f, lam, diameter=d)
+        ax.plot(grid, fit["lambda0_over_d"] + fit["g_eff_m_s2"] / d / grid ** 2, color="C0",
+                label=f"fit: {fit['lambda0_over_d']:.1f} + {fit['g_eff_m_s2']:.2f} m/s$^2$/(d f$^2$)")
+    if thesis:
+        t = THESIS_DISPERSION
+        ax.plot(grid, t["lambda0_over_d"] + t["g_eff_m_s2"] / d / grid ** 2, color="0.4", ls="--",
+                label=f"thesis: {t['lambda0_over_d']:g} + {t['g_eff_m_s2']:g} m/s$^2$/(d f$^2$)")
+    ax.set_xlabel("f [Hz]")
+    ax.set_ylabel(r"$\lambda/d$")
+    ax.legend(fontsize=7)
     return ax
 
 
