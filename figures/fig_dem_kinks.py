@@ -134,6 +134,34 @@ def swap_correlation(pv) -> float:
     return float(np.corrcoef(a[ok], b[ok])[0, 1])
 
 
+#: a wall is "near" a kink within this many diameters: half the kinks' spacing
+#: of 100 d in the 200 d bed, the width of the cell on either side of a kink
+NEAR_KINK_D = 50.0
+
+
+def wall_summary(rows: list[dict], near_d: float = NEAR_KINK_D) -> dict:
+    """The walls' Delta y_w [d/cycle] pooled over runs: walls with a kink
+    within ``near_d`` against the others (farther kink or none): mean, its
+    standard error from the spread over walls, the count, and how many flow
+    up / down / neither (ch. 7.3: near a kink the kink's cell pushes the
+    particles up the wall, far from it side-wall convection takes them down)."""
+    groups: dict = {"near": [], "far": []}
+    for r in rows:
+        for w in r.get("walls", []):
+            near = w["nearest_kink_d"] is not None and w["nearest_kink_d"] <= near_d
+            groups["near" if near else "far"].append(w)
+    out: dict = {"near_kink_d": near_d}
+    for name, ws in groups.items():
+        v = np.array([w["dy_w_d_per_cycle"] for w in ws])
+        out[name] = {"walls": len(ws),
+                     "mean_d_per_cycle": float(v.mean()) if len(v) else None,
+                     "stderr_d_per_cycle": float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) > 1
+                     else None,
+                     **{flow: sum(w["flow"] == flow for w in ws) for flow in ("up", "down",
+                                                                              "still")}}
+    return out
+
+
 def run_point(p: dict, gamma: float, seed: int, threads: int = 1,
               wall_mu: float | None = None):
     sc = scene_for(p, gamma, seed, wall_mu)
@@ -208,10 +236,20 @@ def main(argv=None) -> None:
                     help="side walls of this friction instead of periodic sides (ch. 7.3: "
                          "which convection wins near a wall); writes fig_dem_kinks_walls.*")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--summary-only", action="store_true",
+                    help="run nothing: re-make the summary of the JSON already written")
     a = ap.parse_args(argv)
     p = QUICK if a.quick else FULL
     _common.set_output_dir(a.out if a.out else (HERE / "out" if a.quick else None))
     suffix = "" if a.walls is None else "_walls"
+    if a.summary_only:
+        out = _common.output_dir() / f"fig_dem_kinks{suffix}.json"
+        summary = json.loads(out.read_text())
+        if a.walls is not None:
+            summary["wall_summary"] = wall_summary(summary["runs"])
+        out.write_text(json.dumps(summary, indent=1, default=float) + "\n")
+        print(f"wrote {out}")
+        return
     rows = []
     first = True
     for g in a.gammas:
@@ -226,9 +264,11 @@ def main(argv=None) -> None:
                 figure(row, sim, kk, ltv_ds, pv_ds)
                 first = False
     out = _common.output_dir() / f"fig_dem_kinks{suffix}.json"
-    out.write_text(json.dumps({"mode": "quick" if a.quick else "full", "params": p,
-                               "wall_mu": a.walls,
-                               "thesis": THESIS, "runs": rows}, indent=1, default=float) + "\n")
+    summary = {"mode": "quick" if a.quick else "full", "params": p, "wall_mu": a.walls,
+               "thesis": THESIS, "runs": rows}
+    if a.walls is not None:
+        summary["wall_summary"] = wall_summary(rows)
+    out.write_text(json.dumps(summary, indent=1, default=float) + "\n")
     print(f"wrote {out}")
 
 
