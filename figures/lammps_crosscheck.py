@@ -24,7 +24,7 @@ sampling (the floor force every 20 steps in both codes).
    shared/lammps/analyze_flight.py).
 
 Writes figures/lammps/lammps_crosscheck.json and .png; runs are cached in
-figures/lammps/runs/ (git-ignored), so an interrupted run resumes.
+figures/lammps/runs/ (git-ignored), so an interrupted run resumes::
 
     python lammps_crosscheck.py            # 2 beds (about 20 min on 2 free cores)
     python lammps_crosscheck.py --full     # 4 beds, 200-cycle conditioning, 100-cycle runs
