@@ -73,16 +73,18 @@ def wall_flows(ltv, blocks, positions, d: float, width: float) -> list[dict]:
     """Delta y_w (3.3) at each wall alone [d/cycle] with its block error, the
     distance from that wall to the nearest kink [d], and which way the wall
     cells go: "down" (side-wall convection wins), "up" (the kink's cell wins,
-    ch. 7.3) or "still" (within 2 errors or the floor of 0)."""
+    ch. 7.3) or "still" (within 2 errors of 0 or below the floor,
+    :meth:`dem.fields.WallConvection.significant`, mirrored for "up")."""
     out = []
     for side, x_wall in (("left", 0.0), ("right", width)):
         wc = fields.wall_convection(ltv, blocks=blocks, side=side)
-        moving = abs(wc.dy_w) > 2 * wc.error and abs(wc.dy_w) >= wc.floor
+        up = fields.WallConvection(-wc.dy_w, wc.error, wc.n_cells, wc.floor)  # mirrored
         out.append({"side": side, "dy_w_d_per_cycle": wc.dy_w / d,
                     "error_d_per_cycle": wc.error / d,
                     "nearest_kink_d": (float(np.min(np.abs(np.asarray(positions) - x_wall)) / d)
                                        if len(positions) else None),
-                    "flow": ("still" if not moving else "down" if wc.dy_w < 0 else "up")})
+                    "flow": ("down" if wc.significant() else "up" if up.significant()
+                             else "still")})
     return out
 
 

@@ -219,9 +219,10 @@ def recalibrate(row: dict) -> dict:
     out = dict(row)
     ev = dict(row["evidence"])
     d = row.get("d_mean") or dem.Scene.preset(row["preset"]).d_mean
-    if row.get("convection") and ev.get("dy_w") is not None:
-        out["convection"] = bool(-ev["dy_w"] >= fields.CONVECTION_FLOOR * d)
+    if ev.get("dy_w") is not None:
         ev["dy_w_floor"] = fields.CONVECTION_FLOOR * d
+        out["convection"] = fields.WallConvection(ev["dy_w"], ev["dy_w_error"], 0,
+                                                  ev["dy_w_floor"]).significant()
     if row.get("mound") and ev.get("mound_height") is not None:
         out["mound"] = bool(ev["mound_height"] >= fields.MOUND_FLOOR * d)
     ft = row["flight_times"]
@@ -303,8 +304,8 @@ def fit_dispersion(rows: list[dict]) -> dict | None:
          "wavelength_over_d_mean": float(np.mean(lam[f == fk]) / d),
          "wavelength_over_d_sd": float(np.std(lam[f == fk], ddof=1) / d) if (f == fk).sum() > 1
          else None,
-         "thesis_fit_over_d": THESIS["wavelength_fig_6_15"]["lambda0_over_d"]
-         + THESIS["wavelength_fig_6_15"]["g_eff_m_s2"] / d / fk ** 2}
+         "thesis_fit_over_d": float(waves.dispersion_law(fk, **waves.THESIS_DISPERSION,
+                                                          diameter=d))}
         for fk in sorted(set(f))]
     return fit
 

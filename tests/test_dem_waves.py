@@ -280,6 +280,7 @@ def test_dispersion_fit_recovers_a_known_law():
     d = 1e-3
     f = np.repeat([8.0, 9.0, 10.0, 11.0, 12.0, 15.0], 3)
     lam = (19.3 + 4.7 / d / f ** 2) * d
+    assert np.allclose(waves.dispersion_law(f, **waves.THESIS_DISPERSION, diameter=d), lam / d)
     fit = waves.fit_dispersion(f, lam, diameter=d)
     assert fit["lambda0_over_d"] == pytest.approx(19.3) and fit["g_eff_m_s2"] == pytest.approx(4.7)
     assert fit["lambda0_over_d_error"] < 1e-9 and fit["runs"] == 18 and fit["frequencies"] == 6

@@ -80,7 +80,7 @@ from .fields import (TWO_PI, WallConvection, _as_points, _as_positive, _base_vel
 
 __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "SurfaceWaves",
            "surface_waves", "Kinks", "kinks", "Phenomena", "classify_phenomena", "phase_map",
-           "phenomenon_ranges", "fit_dispersion", "plot_dispersion", "plot_bin_spectra",
+           "phenomenon_ranges", "fit_dispersion", "dispersion_law", "plot_dispersion", "plot_bin_spectra",
            "plot_surface_waves", "plot_kinks",
            "plot_phase_map", "PHENOMENA", "THESIS_RANGES", "THESIS_DISPERSION",
            "SIGNIFICANCE_LEVEL",
@@ -959,7 +959,7 @@ def phenomenon_ranges(pmap: pd.DataFrame, *, level: float = 0.5) -> pd.DataFrame
     return df
 
 
-# --------------------------------------------------------------------------- plots
+# --------------------------------------------------------------------------- wavelength against f
 def _positive_1d(name: str, value) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
@@ -970,6 +970,33 @@ def _positive_1d(name: str, value) -> np.ndarray:
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ValueError(f"{name} must be finite and > 0")
     return arr
+
+
+#: Fig 6.15's fit in the thesis: lambda0/d and g_eff [m/s^2].
+THESIS_DISPERSION = {"lambda0_over_d": 19.3, "g_eff_m_s2": 4.7}
+
+
+def _dispersion_data(frequency, wavelength, diameter) -> tuple[np.ndarray, np.ndarray, float]:
+    """Checked (f [Hz], lambda [m], d [m]) for :func:`fit_dispersion` and
+    :func:`plot_dispersion`."""
+    f, lam = (_positive_1d(n, v) for n, v in (("frequency", frequency),
+                                              ("wavelength", wavelength)))
+    if lam.shape != f.shape:
+        raise ValueError(f"wavelength must have one value per frequency ({f.size}), "
+                         f"got {lam.size}")
+    return f, lam, check_real("diameter", diameter, low=0.0, low_open=True)
+
+
+def dispersion_law(frequency, lambda0_over_d: float, g_eff_m_s2: float, diameter: float):
+    """Fig 6.15's law, lambda/d = lambda0/d + (g_eff/d) / f**2, at the drive
+    frequencies ``frequency`` [Hz] (g_eff [m/s^2], d [m]); e.g.
+    ``dispersion_law(f, **THESIS_DISPERSION, diameter=d)``."""
+    f = _positive_1d("frequency", np.atleast_1d(frequency))
+    lambda0_over_d = check_real("lambda0_over_d", lambda0_over_d)
+    g_eff_m_s2 = check_real("g_eff_m_s2", g_eff_m_s2)
+    diameter = check_real("diameter", diameter, low=0.0, low_open=True)
+    out = lambda0_over_d + g_eff_m_s2 / diameter / f ** 2
+    return out if np.ndim(frequency) else float(out[0])
 
 
 def fit_dispersion(frequency, wavelength, *, diameter: float) -> dict:
@@ -991,12 +1018,7 @@ def fit_dispersion(frequency, wavelength, *, diameter: float) -> dict:
         ``*_error`` (None with only two runs: no residual is left), ``runs``,
         ``frequencies`` (distinct), ``rms_residual_over_d``.
     """
-    f, lam = (_positive_1d(n, v) for n, v in (("frequency", frequency),
-                                              ("wavelength", wavelength)))
-    if lam.shape != f.shape:
-        raise ValueError(f"wavelength must have one value per frequency ({f.size}), "
-                         f"got {lam.size}")
-    d = check_real("diameter", diameter, low=0.0, low_open=True)
+    f, lam, d = _dispersion_data(frequency, wavelength, diameter)
     if np.unique(f).size < 2:
         raise ValueError(f"frequency must hold at least 2 different values, got {np.unique(f)}")
     A = np.column_stack([np.ones_like(f), 1.0 / f ** 2])
@@ -1014,6 +1036,7 @@ def fit_dispersion(frequency, wavelength, *, diameter: float) -> dict:
             "rms_residual_over_d": float(math.sqrt(np.mean(resid ** 2)))}
 
 
+# --------------------------------------------------------------------------- plots
 def _new_axes(ax, figsize=(6.0, 3.5)):
     if ax is None:
         import matplotlib.pyplot as plt
@@ -1098,10 +1121,6 @@ def plot_kinks(k: Kinks, ax=None, *, d: float | None = None):
     return ax
 
 
-#: Fig 6.15's fit in the thesis: lambda0/d and g_eff [m/s^2].
-THESIS_DISPERSION = {"lambda0_over_d": 19.3, "g_eff_m_s2": 4.7}
-
-
 def plot_dispersion(frequency, wavelength, ax=None, *, diameter: float, thesis: bool = True,
                     **scatter):
     """Fig 6.15: the runs' wavelength lambda/d against the drive frequency
@@ -1109,23 +1128,19 @@ def plot_dispersion(frequency, wavelength, ax=None, *, diameter: float, thesis: 
     the thesis's fit. ``frequency`` [Hz] and ``wavelength`` [m] as for
     :func:`fit_dispersion`; ``scatter`` goes to ``Axes.scatter``. Returns the
     Axes."""
-    f = _positive_1d("frequency", frequency)
-    lam = _positive_1d("wavelength", wavelength)
-    if lam.shape != f.shape:
-        raise ValueError(f"wavelength must have one value per frequency ({f.size}), "
-                         f"got {lam.size}")
-    d = check_real("diameter", diameter, low=0.0, low_open=True)
+    f, lam, d = _dispersion_data(frequency, wavelength, diameter)
     thesis = _check_bool("thesis", thesis)
     ax = _new_axes(ax)
     ax.scatter(f, lam / d, **({"color": "C0", "label": "runs"} | scatter))
     grid = np.linspace(0.9 * f.min(), 1.1 * f.max(), 100)
     if np.unique(f).size >= 2:
         fit = fit_dispersion(f, lam, diameter=d)
-        ax.plot(grid, fit["lambda0_over_d"] + fit["g_eff_m_s2"] / d / grid ** 2, color="C0",
+        ax.plot(grid, dispersion_law(grid, fit["lambda0_over_d"], fit["g_eff_m_s2"], d), color="C0",
                 label=f"fit: {fit['lambda0_over_d']:.1f} + {fit['g_eff_m_s2']:.2f} m/s$^2$/(d f$^2$)")
     if thesis:
         t = THESIS_DISPERSION
-        ax.plot(grid, t["lambda0_over_d"] + t["g_eff_m_s2"] / d / grid ** 2, color="0.4", ls="--",
+        ax.plot(grid, dispersion_law(grid, t["lambda0_over_d"], t["g_eff_m_s2"], d), color="0.4",
+                ls="--",
                 label=f"thesis: {t['lambda0_over_d']:g} + {t['g_eff_m_s2']:g} m/s$^2$/(d f$^2$)")
     ax.set_xlabel("f [Hz]")
     ax.set_ylabel(r"$\lambda/d$")
