@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
 .PHONY: figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table test test-slow lint docs \
-        notebooks check-clean bench bench-dem bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
+        notebooks check-clean bench bench-dem bench-dem-sort bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -54,6 +54,9 @@ bench: $(STAMP)
 
 bench-dem: $(STAMP)
 	cd figures && ../$(PY) bench_dem.py
+
+bench-dem-sort: $(STAMP)
+	cd figures && ../$(PY) bench_dem_sort.py
 
 bench-energy: $(STAMP)
 	$(PY) figures/bench_dem_energy.py

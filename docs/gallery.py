@@ -23,6 +23,7 @@ TARGETS = {
     "fig_8_6_hopper.py": "make figures",
     "bench_impact_solver.py": "make bench (make figures: figures/out/)",
     "bench_dem.py": "make bench-dem (make figures: --quick into figures/out/)",
+    "bench_dem_sort.py": "make bench-dem-sort (~15 min, idle machine; --quick: 1 min)",
     "bench_dem_energy.py": "make bench-energy (make figures: figures/out/)",
     "bench_fields_cost.py": "python figures/bench_fields_cost.py",
     "dem_deep_sweep.py": "make figures-dem",

@@ -9,7 +9,8 @@ What it writes, and why ``git status`` stays clean afterwards:
   here they write into ``figures/out/`` (git-ignored). The committed results
   that the README quotes are written only by their own targets: ``make bench``
   (``bench_impact_solver.*``), ``make bench-dem`` (``bench_dem.*``, the full 60
-  cycles) and ``make bench-energy`` (``bench_dem_energy.*``).
+  cycles), ``make bench-dem-sort`` (``bench_dem_sort.*``) and ``make bench-energy``
+  (``bench_dem_energy.*``).
 * The DEM-against-map figures (``fig_dem_*``, ``fig_map_vs_dem_cost``) come from
   ``make figures-dem`` (about 1.5 h); ``make figures-dem-plot`` redraws the deep
   bed's from the stored sweeps in ``figures/data/`` in seconds.
@@ -38,6 +39,7 @@ BENCHMARKS = [                # (script, extra arguments); each also gets --out 
     ("bench_impact_solver.py", []),
     ("bench_dem.py", ["--quick"]),   # 6 cycles here; `make bench-dem` runs the full 60
     ("bench_dem_energy.py", []),     # e = 1 energy conservation (issue 3), ~20 s
+    ("bench_dem_sort.py", ["--quick"]),  # spatial sorting, ~1 min; `make bench-dem-sort`: full
 ]
 
 

@@ -302,6 +302,25 @@ def test_a_real_tiny_hopper_discharges_and_recycles():
     assert run.fill_height > sc.width
 
 
+def test_a_sorted_hopper_recycles_the_users_particles():
+    """Spatial sorting under recycling (the scene that scatters the numbering
+    most): the observer's particle indices are the user's, every particle
+    is accounted for, and the engine's rows really were renumbered."""
+    sc = tiny()
+    sim = H.fill_hopper(sc, threads=1, sort_every=50)
+    radii = sim.radii.copy()
+    counter = H.Discharge(seed=sc.seed)
+    res = sim.run(3, progress=False, observers=(counter,))
+    assert not np.array_equal(sim.engine_order, np.arange(sc.n_particles))
+    assert np.array_equal(sim.radii, radii)           # particle k is still particle k
+    assert len(counter.exits) > 10 and not res.flags
+    inv = counter.inventory
+    assert np.all(inv["in_hopper"] + inv["below"] + inv["parked"] == sc.n_particles)
+    # an exit's mass is its particle's (the user's index)
+    ex = counter.exits
+    np.testing.assert_array_equal(ex["mass"].to_numpy(), sim.masses[ex["particle"].to_numpy()])
+
+
 # --------------------------------------------------------------------------- measures
 def test_discharge_rate_of_a_regular_and_a_poisson_stream():
     t = (np.arange(2000) + 0.5) * 1e-3               # 1000 /s exactly

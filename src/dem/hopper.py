@@ -170,7 +170,7 @@ def pour(scene: Scene, *, threads: int | None = None) -> tuple[np.ndarray, np.nd
 
 
 def fill_hopper(scene: Scene, *, samples_per_cycle: int = 20, threads: int | None = None,
-                bed: tuple | None = None) -> Simulation:
+                bed: tuple | None = None, sort_every: int = 0) -> Simulation:
     """A hopper simulation started from a poured, settled bed.
 
     The particles are poured onto the closed exit (:func:`pour`, or ``bed``
@@ -183,7 +183,10 @@ def fill_hopper(scene: Scene, *, samples_per_cycle: int = 20, threads: int | Non
     ----------
     scene : Scene
         A hopper scene (``hopper_angle_deg`` set).
-    samples_per_cycle, threads : as for :class:`Simulation`.
+    samples_per_cycle, threads, sort_every : as for :class:`Simulation`
+        (recycling moves particles from the exit to the top of the bed, so a
+        long discharge scatters the numbering fastest of all scenes:
+        ``sort_every=1000`` keeps it in spatial order).
     bed : (positions (N, 2), diameters (N,)), optional
         A poured bed from :func:`pour` (x from the exit's centre line).
 
@@ -193,6 +196,7 @@ def fill_hopper(scene: Scene, *, samples_per_cycle: int = 20, threads: int | Non
         Settled (``settled = True``), at t = 0.
     """
     sc = _check_hopper_scene(scene)
+    check_int("sort_every", sort_every, 0)
     if bed is None:
         bed = pour(sc, threads=threads)
     if not isinstance(bed, tuple) or len(bed) != 2:
@@ -207,7 +211,7 @@ def fill_hopper(scene: Scene, *, samples_per_cycle: int = 20, threads: int | Non
     vel = np.zeros((sc.n_particles, 2))
     vel[:, 1] = a * w
     return Simulation.from_state(sc, pos, vel, None, bed[1], samples_per_cycle=samples_per_cycle,
-                                 threads=threads)
+                                 threads=threads, sort_every=sort_every)
 
 
 # --------------------------------------------------------------------------- recycling
@@ -516,7 +520,8 @@ def _join_crossings(exits: pd.DataFrame, pending: pd.DataFrame | None) -> pd.Dat
 def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
                   recycle: bool = True, samples_per_cycle: int = 20,
                   threads: int | None = None, block_cycles: int = 1,
-                  observers=(), bed: tuple | None = None) -> DischargeRun:
+                  observers=(), bed: tuple | None = None,
+                  sort_every: int = 0) -> DischargeRun:
     """Fill the hopper (:func:`fill_hopper`), open it and run ``cycles``
     drive cycles with a :class:`Discharge` observer; the rate is measured
     after ``transient_cycles`` (the start-up of the flow) to the end of the
@@ -527,7 +532,7 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
     ``scene.frequency``). ``block_cycles``: cycles per block of the rate's
     error (:func:`discharge_rate`). ``observers`` run beside the counter.
     ``bed``: a poured bed from :func:`pour` (shared between runs that differ
-    only in the drive).
+    only in the drive). ``sort_every``: as for :func:`fill_hopper`.
     """
     sc = _check_hopper_scene(scene)
     if sc.exit_closed:
@@ -539,8 +544,10 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
     check_bool("recycle", recycle)
     check_int("samples_per_cycle", samples_per_cycle, 1)
     block_cycles = check_int("block_cycles", block_cycles, 1)
+    check_int("sort_every", sort_every, 0)
     obs = tuple(observers)
-    sim = fill_hopper(sc, samples_per_cycle=samples_per_cycle, threads=threads, bed=bed)
+    sim = fill_hopper(sc, samples_per_cycle=samples_per_cycle, threads=threads, bed=bed,
+                      sort_every=sort_every)
     h0 = fill_height(sim)
     counter = Discharge(recycle=recycle, seed=sc.seed)
     res = sim.run(cycles, progress=False, observers=(counter,) + obs)

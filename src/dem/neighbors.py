@@ -18,6 +18,13 @@ and each iteration writes only its own row, so the lists are the same for
 any thread count; :func:`split_work` splits the rows into per-thread chunks
 of equal work (pairs + walls: index ranges or strips across the bed,
 whichever shares less) for the force sweep of :mod:`dem.integrate`.
+
+:func:`spatial_order` and :func:`permute` keep the particle arrays in
+spatial order (LAMMPS's ``atom_modify sort``): as a bed mixes, particles
+that touch drift apart in the arrays, every contact then loads from a
+distant place in memory, and the two chunks of a two-thread sweep come to
+share particles everywhere. :class:`dem.Simulation` re-sorts every
+``sort_every`` steps when asked; its public arrays stay in the user's order.
 """
 from __future__ import annotations
 
@@ -379,3 +386,104 @@ def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbo
     return Neighbours(start, partner, np.zeros(partner.shape[0]), wstart, wlist, wall_hist,
                       wall_touch, pos.copy(), np.array(offset, dtype=float), chunks, rows,
                       shared, shared_list)
+
+
+SORT_LINE = 0.5          # height of the lines of spatial_order, in mean diameters
+
+
+def spatial_order(pos, line, periodic, box_w, strips=1) -> np.ndarray:
+    """A spatial order of the particles: ``order[k]`` is the particle that
+    goes to row k.
+
+    The bed is cut into ``strips`` strips of equal width along its longer
+    extent (x or y; one per thread), each strip into horizontal lines of
+    height ``line``, and the order runs strip by strip, line by line from
+    the bottom, and along x within a line (a stable sort: ties keep their
+    order). A particle's neighbours then lie in its own line or the next
+    few, close to it in the arrays, and contiguous index ranges of equal
+    work are close to the strips that :func:`split_work` looks for.
+
+    The lines run the strip's whole width: on a shuffled 20000-disc bed
+    (``figures/bench_dem_sort.py``, its ``order_variants``) lines cut into
+    blocks 20 diameters wide ran 1.2x slower on one thread, and one strip
+    instead of one per thread 1.2x slower on two; the height of the lines
+    (half a diameter, :data:`SORT_LINE`, or one neighbour cell) made no
+    difference."""
+    pos = np.asarray(pos, dtype=float)
+    n = pos.shape[0]
+    if n == 0:
+        return np.zeros(0, np.int64)
+    lo = pos.min(axis=0)
+    extent = pos.max(axis=0) - lo
+    if periodic:
+        lo[0] = 0.0
+        extent[0] = box_w
+    long_axis = 0 if extent[0] >= extent[1] else 1
+    strip = np.zeros(n, np.int64)
+    if strips > 1 and extent[long_axis] > 0.0:
+        u = (pos[:, long_axis] - lo[long_axis]) / extent[long_axis]
+        strip = np.clip(np.floor(u * strips), 0, strips - 1).astype(np.int64)
+    lines = np.floor((pos[:, 1] - lo[1]) / line).astype(np.int64)
+    return np.lexsort((pos[:, 0], lines, strip)).astype(np.int64)
+
+
+@njit(cache=True)
+def _permute_pairs(start, partner, hist, rank):
+    """The half pair list in the new numbering (``rank[old] = new``): each
+    pair goes to the row of its lower new index, partners sorted, with its
+    history."""
+    n = start.shape[0] - 1
+    new_start = np.zeros(n + 1, np.int64)
+    for i in range(n):
+        a = rank[i]
+        for k in range(start[i], start[i + 1]):
+            new_start[min(a, rank[partner[k]]) + 1] += 1
+    for i in range(n):
+        new_start[i + 1] += new_start[i]
+    fill = new_start[:n].copy()
+    new_partner = np.empty(partner.shape[0], np.int64)
+    new_hist = np.empty(partner.shape[0])
+    for i in range(n):
+        a = rank[i]
+        for k in range(start[i], start[i + 1]):
+            b = rank[partner[k]]
+            row = min(a, b)
+            new_partner[fill[row]] = max(a, b)
+            new_hist[fill[row]] = hist[k]
+            fill[row] += 1
+    for i in range(n):
+        lo, hi = new_start[i], new_start[i + 1]
+        if hi - lo > 1:
+            o = np.argsort(new_partner[lo:hi]) + lo
+            new_partner[lo:hi] = new_partner[o]
+            new_hist[lo:hi] = new_hist[o]
+    return new_start, new_partner, new_hist
+
+
+def _permute_rows(rows_start, items, order):
+    """A CSR list with its rows taken in ``order`` (row k = old row order[k])."""
+    counts = np.diff(rows_start)[order]
+    new_start = np.zeros(order.shape[0] + 1, np.int64)
+    np.cumsum(counts, out=new_start[1:])
+    within = np.arange(new_start[-1]) - np.repeat(new_start[:-1], counts)
+    return new_start, items[np.repeat(rows_start[:-1][order], counts) + within]
+
+
+def permute(nb: Neighbours, order, periodic, box_w) -> Neighbours:
+    """The neighbour bundle renumbered so that new row k is old row
+    ``order[k]``: the same pairs and walls with the same tangential springs
+    and touch flags, the same build positions (so the next rebuild comes when
+    it would have), and a new work split for as many threads as before."""
+    order = np.asarray(order, dtype=np.int64)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.shape[0])
+    start, partner, hist = _permute_pairs(nb.start, nb.partner, nb.hist, rank)
+    wstart, wlist = _permute_rows(nb.wstart, nb.wlist, order)
+    pos_built = np.ascontiguousarray(nb.pos_built[order])
+    chunks, rows, shared, shared_list = split_work(start, partner, wstart,
+                                                   nb.chunks.shape[0] - 1, pos_built, periodic,
+                                                   box_w)
+    return Neighbours(start, partner, hist, wstart, wlist,
+                      np.ascontiguousarray(nb.wall_hist[order]),
+                      np.ascontiguousarray(nb.wall_touch[order]), pos_built,
+                      nb.offset_built.copy(), chunks, rows, shared, shared_list)

@@ -15,6 +15,16 @@ chunks the force sweep is split into (each run by one thread): the result
 depends on it at the last bit (per-particle force sums are grouped by chunk),
 not on how many cores actually run the chunks. ``threads=1`` reproduces the
 serial engine exactly.
+
+Spatial sorting (``sort_every``, off by default): every ``sort_every`` steps
+the engine renumbers its rows in spatial order (:func:`dem.neighbors.spatial_order`,
+LAMMPS's ``atom_modify sort``), which keeps a mixing bed fast. The public
+arrays (``positions``, ``velocities`` ..., :meth:`set_state`,
+:meth:`relocate`, snapshots) stay in the user's particle order; only the
+engine's rows move. A sorted run sums the forces of each particle in another
+order, so it differs from an unsorted one at the last bit (and, the dynamics
+being chaotic, visibly after many cycles); it is bitwise reproducible for a
+fixed ``sort_every`` and thread count, across checkpoint/resume too.
 """
 from __future__ import annotations
 
@@ -37,7 +47,7 @@ from .geometry import Walls, box_walls, hopper_walls, wedge_grid
 from .integrate import run_steps
 from .parameters import particle_inertia, particle_mass
 from .scene import Scene
-from .state import (LEAPFROG, VERLET, ContactLaw, Friction, Model, Status, WallArrays,
+from .state import (LEAPFROG, VERLET, ContactLaw, Friction, Model, Particles, Status, WallArrays,
                     forces, particles, stats)
 
 __all__ = ["Simulation", "SimulationError", "RunResult"]
@@ -143,6 +153,12 @@ class Simulation:
     threads : int, optional
         Force-sweep chunks, one thread each (default: numba's thread count,
         i.e. every core numba was given). Results depend on it bitwise.
+    sort_every : int, optional
+        Re-sort the engine's rows in space after every ``sort_every`` steps
+        (at the end of the sample, or :meth:`step` call, in which they are
+        reached; 0, the default: never). LAMMPS sorts every 1000 steps. It
+        changes the result at the last bit (see the module notes), not the
+        user's particle order.
 
     Notes
     -----
@@ -154,10 +170,12 @@ class Simulation:
     The state lives in the bundles ``particles``, ``neighbours``, ``forces``
     and ``stats`` (:mod:`dem.state`); read it through the read-only
     properties ``positions``, ``velocities``, ``spins``, ``radii``, ``masses``,
-    ``inertias``, ``wall_forces``, ``contact_count``, ``step_count``.
+    ``inertias``, ``wall_forces``, ``contact_count``, ``step_count``, all in
+    the user's particle order; ``engine_order`` maps the engine's rows to it.
     """
 
-    def __init__(self, scene: Scene, samples_per_cycle: int = 20, threads: int | None = None):
+    def __init__(self, scene: Scene, samples_per_cycle: int = 20, threads: int | None = None,
+                 *, sort_every: int = 0):
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
         scene.validate()
@@ -165,6 +183,10 @@ class Simulation:
         self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle, 1)
         self.threads = (numba.get_num_threads() if threads is None
                         else check_int("threads", threads, 1))
+        self.sort_every = check_int("sort_every", sort_every, 0)
+        self._order: np.ndarray | None = None   # engine row -> particle (None: identity)
+        self._rank: np.ndarray | None = None    # particle -> engine row
+        self._sort_clock = 0                    # steps since the last sort
         period = 1.0 / scene.frequency
         dt0 = scene.time_step()
         self.steps_per_sample = max(1, math.ceil(period / (dt0 * self.samples_per_cycle)))
@@ -286,7 +308,8 @@ class Simulation:
 
     @classmethod
     def from_state(cls, scene: Scene, positions, velocities=None, spins=None, diameters=None,
-                   *, samples_per_cycle: int = 20, threads: int | None = None) -> "Simulation":
+                   *, samples_per_cycle: int = 20, threads: int | None = None,
+                   sort_every: int = 0) -> "Simulation":
         """A simulation started from a given configuration instead of the
         seeded grid (e.g. the initial bed of another code).
 
@@ -304,7 +327,7 @@ class Simulation:
         diameters : array (N,), optional
             [m], within the scene's ``[d_min, d_max]`` (default: the scene's
             mean diameter); masses and moments of inertia follow from them.
-        samples_per_cycle, threads : as for :class:`Simulation`.
+        samples_per_cycle, threads, sort_every : as for :class:`Simulation`.
         """
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
@@ -331,7 +354,7 @@ class Simulation:
         if om.shape != (n,):
             raise ValueError(f"spins must have shape {(n,)}, got {om.shape}")
         sc = scene.replace(n_particles=n, settle_time=0.0)
-        sim = cls(sc, samples_per_cycle, threads)
+        sim = cls(sc, samples_per_cycle, threads, sort_every=sort_every)
         sim.set_state(positions=pos, velocities=vel, spins=om, diameters=diam)
         return sim
 
@@ -340,9 +363,11 @@ class Simulation:
         """Replace positions [m], velocities [m/s], spins [rad/s] or diameters
         [m] (masses and inertias follow); rebuilds the neighbour list and
         clears contact history. ``pos``, ``vel``, ``omega`` are the engine's
-        short names for the first three."""
+        short names for the first three. Arrays are in the user's particle
+        order; the engine's rows are put back in that order (a sorted
+        simulation sorts again after ``sort_every`` more steps)."""
         n = self.scene.n_particles
-        p = self.particles
+        p: Particles = self.particles._make(self._user(a) for a in self.particles)
         new = {"positions": p.pos, "velocities": p.vel, "spins": p.omega,
                "diameters": 2.0 * p.radius}
         given = (("positions", positions, "pos", pos, (n, 2)),
@@ -365,6 +390,8 @@ class Simulation:
         pos, vel, omega = new["positions"], new["velocities"], new["spins"]
         new["pos"], new["vel"], new["omega"] = pos, vel, omega
         rebuilds = self.stats
+        self._order = self._rank = None
+        self._sort_clock = 0
         if diameters is None:           # keep masses bitwise (no recomputation)
             self.particles = particles(new["pos"], new["vel"], new["omega"], p.radius, p.mass,
                                        p.inertia)
@@ -405,6 +432,8 @@ class Simulation:
             raise ValueError(f"indices must be distinct particle indices in [0, {n}), "
                              f"got {indices!r:.60}")
         k = idx.size
+        if self._rank is not None:
+            idx = self._rank[idx]           # the particles' engine rows
         pos = _finite_array("positions", positions)
         vel = np.zeros((k, 2)) if velocities is None else _finite_array("velocities", velocities)
         om = np.zeros(k) if spins is None else _finite_array("spins", spins)
@@ -451,7 +480,53 @@ class Simulation:
                 self.wall_arrays, model, self.friction, self.stats)
         self.t = t
         self.forces_valid = True
+        if status == Status.OK and self.sort_every:
+            self._sort_clock += int(done)
+            if self._sort_clock >= self.sort_every:
+                self.sort()
         return Status(status)
+
+    def sort(self) -> None:
+        """Renumber the engine's rows in spatial order now
+        (:func:`dem.neighbors.spatial_order`; :meth:`run` does it every
+        ``sort_every`` steps). The state is only moved: every particle keeps
+        its position, velocity, spin, contact springs and forces bit for bit,
+        and the public arrays keep the user's order."""
+        m = self.model
+        line = neighbors.SORT_LINE * 2.0 * float(self.particles.radius.mean())
+        order = neighbors.spatial_order(self.particles.pos, line, m.periodic, m.box_w,
+                                        self.threads)
+        self.particles = self.particles._make(np.ascontiguousarray(a[order])
+                                              for a in self.particles)
+        with kernel_threads(self.threads):
+            self.neighbours = neighbors.permute(self.neighbours, order, m.periodic, m.box_w)
+        self.forces = self.forces._replace(
+            force=np.ascontiguousarray(self.forces.force[:, order]))
+        if self.friction is not None:
+            self.friction = Friction(np.ascontiguousarray(self.friction.torque[:, order]))
+        self._set_order(order if self._order is None else self._order[order])
+        self._sort_clock = 0
+
+    def _set_order(self, order) -> None:
+        if order is None or np.array_equal(order, np.arange(order.shape[0])):
+            self._order = self._rank = None
+            return
+        self._order = np.asarray(order, dtype=np.int64)
+        self._rank = np.empty_like(self._order)
+        self._rank[self._order] = np.arange(self._order.shape[0])
+
+    def _user(self, a: np.ndarray) -> np.ndarray:
+        """An engine array in the user's particle order (the array itself
+        when the engine's rows are in that order)."""
+        return a if self._rank is None else a[self._rank]
+
+    @property
+    def engine_order(self) -> np.ndarray:
+        """The particle held in each engine row (identity unless sorted):
+        the engine's own arrays (``pos``, ``vel`` ..., the bundles) are in
+        this order, ``positions`` etc. are not."""
+        n = self.scene.n_particles
+        return np.arange(n) if self._order is None else self._view(self._order)
 
     def _bound_note(self, status: Status) -> str:
         if status != Status.ESCAPED:
@@ -466,7 +541,8 @@ class Simulation:
         who = ""
         if out.any():
             i = int(np.argmax(out))
-            who = (f"; particle {i} at ({pos[i, 0]:.4g}, {pos[i, 1]:.4g}) m moving "
+            pid = i if self._order is None else int(self._order[i])
+            who = (f"; particle {pid} at ({pos[i, 0]:.4g}, {pos[i, 1]:.4g}) m moving "
                    f"({vel[i, 0]:.3g}, {vel[i, 1]:.3g}) m/s")
         return (f" (domain: {m.y_low:.4g} m below the base to {m.y_high:.4g} m"
                 + ("" if m.periodic else f", x in [{-0.5 * m.box_w:.4g}, {1.5 * m.box_w:.4g}] m")
@@ -502,35 +578,40 @@ class Simulation:
         v.flags.writeable = False
         return v
 
+    def _public(self, a: np.ndarray) -> np.ndarray:
+        """A read-only engine array in the user's particle order (a view
+        unless the rows are sorted, then a copy)."""
+        return self._view(self._user(a))
+
     @property
     def positions(self) -> np.ndarray:
         """Particle centres (N, 2) [m] in the lab frame (read-only view)."""
-        return self._view(self.particles.pos)
+        return self._public(self.particles.pos)
 
     @property
     def velocities(self) -> np.ndarray:
         """Particle velocities (N, 2) [m/s] (leap-frog: at the last half step; read-only)."""
-        return self._view(self.particles.vel)
+        return self._public(self.particles.vel)
 
     @property
     def spins(self) -> np.ndarray:
         """Angular velocities (N,) [rad/s] (read-only)."""
-        return self._view(self.particles.omega)
+        return self._public(self.particles.omega)
 
     @property
     def radii(self) -> np.ndarray:
         """Particle radii (N,) [m] (read-only)."""
-        return self._view(self.particles.radius)
+        return self._public(self.particles.radius)
 
     @property
     def masses(self) -> np.ndarray:
         """Particle masses (N,) [kg] (spheres of the scene's density; read-only)."""
-        return self._view(self.particles.mass)
+        return self._public(self.particles.mass)
 
     @property
     def inertias(self) -> np.ndarray:
         """Moments of inertia (N,) [kg m^2] (spheres; read-only)."""
-        return self._view(self.particles.inertia)
+        return self._public(self.particles.inertia)
 
     @property
     def wall_forces(self) -> np.ndarray:
@@ -583,7 +664,8 @@ class Simulation:
         return M * (2.0 * v_b * v_b + s.gravity * max(height, 0.0) + s.init_speed ** 2)
 
     # Short names of the engine's arrays (writable: low-level use, e.g. tests
-    # that corrupt a state on purpose; prefer set_state).
+    # that corrupt a state on purpose; prefer set_state). They are in the
+    # engine's row order (engine_order), not the user's, once sorted.
     pos = property(lambda self: self.particles.pos)
     vel = property(lambda self: self.particles.vel)
     omega = property(lambda self: self.particles.omega)
@@ -634,7 +716,7 @@ class Simulation:
         the width between its walls' tops, not the exit width), ``periodic``.
         """
         path = str(path)
-        p = self.particles
+        p: Particles = self.particles._make(self._user(a) for a in self.particles)
         off = self.base_offset
         tmp = path + ".tmp.npz"
         _atomic_savez(tmp, path if path.endswith(".npz") else path + ".npz", t=self.t,
@@ -674,6 +756,9 @@ class Simulation:
         arrays["wall_force"] = self.forces.total_wall_force
         arrays["wall_contacts"] = self.forces.wall_contacts
         arrays["wall_collisions"] = self.forces.wall_collisions
+        arrays["engine_order"] = self.engine_order
+        arrays["sort_every"] = self.sort_every
+        arrays["sort_clock"] = self._sort_clock
         rows = pd.DataFrame(self._rows)
         _atomic_savez(tmp, path, version=CHECKPOINT_VERSION, t=self.t, forces_valid=self.forces_valid,
                  settled=self.settled, cycle_index=self.cycle_index,
@@ -684,12 +769,14 @@ class Simulation:
 
     @classmethod
     def resume(cls, path, scene: Scene, samples_per_cycle: int = 20,
-               threads: int | None = None, *, observers=()) -> "Simulation":
+               threads: int | None = None, *, observers=(),
+               sort_every: int | None = None) -> "Simulation":
         """Rebuild a simulation from :meth:`save_checkpoint`.
 
         ``scene`` and ``samples_per_cycle`` must be those that wrote it
         (checked; ``ValueError`` otherwise). ``threads`` defaults to the
-        checkpoint's, which continues bit for bit. A truncated, corrupted or
+        checkpoint's, which continues bit for bit, and so does ``sort_every``
+        (checkpoints written before spatial sorting existed: 0). A truncated, corrupted or
         inconsistent file raises ``ValueError`` naming it.
 
         ``observers``: fresh instances of the run's observers, in the order
@@ -709,6 +796,8 @@ class Simulation:
         for ob in observers:
             if not callable(ob):
                 raise TypeError(f"observers must be callables taking the simulation, got {ob!r}")
+        if sort_every is not None:
+            sort_every = check_int("sort_every", sort_every, 0)
         path = str(path)
         try:
             z = np.load(path, allow_pickle=False)
@@ -736,7 +825,9 @@ class Simulation:
             raise ValueError(f"samples_per_cycle = {samples_per_cycle} differs from the "
                              f"checkpoint's {spc} ({path!r}): resume with samples_per_cycle={spc}")
         ck_threads = int(need("threads"))
-        sim = cls(scene, samples_per_cycle, ck_threads if threads is None else threads)
+        ck_sort = int(data.get("sort_every", 0))
+        sim = cls(scene, samples_per_cycle, ck_threads if threads is None else threads,
+                  sort_every=ck_sort if sort_every is None else sort_every)
         if float(need("dt")) != sim.dt:
             raise ValueError(f"checkpoint {path!r} was written with dt = {float(data['dt'])!r}, "
                              f"this scene gives {sim.dt!r}")
@@ -770,6 +861,15 @@ class Simulation:
         for k in st._fields:
             arr = need(f"stats_{k}")
             getattr(st, k)[:] = arr
+        order = np.asarray(data.get("engine_order", np.arange(n)))
+        if order.shape != (n,) or order.dtype.kind not in "iu" or \
+                not np.array_equal(np.sort(order), np.arange(n)):
+            raise ValueError(f"checkpoint {path!r}: engine_order is not a permutation of "
+                             f"the {n} particles")
+        sim._set_order(order.astype(np.int64))
+        sim._sort_clock = int(data.get("sort_clock", 0))
+        if sim._sort_clock < 0:
+            raise ValueError(f"checkpoint {path!r}: negative sort_clock")
         sim.t = float(need("t"))
         sim.forces_valid = bool(need("forces_valid"))
         sim.settled = bool(need("settled"))
