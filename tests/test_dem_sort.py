@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import dem
 from dem import neighbors
@@ -189,3 +191,38 @@ def test_sort_every_is_checked():
     for bad in (-1, 1.5, "10", True):
         with pytest.raises(ValueError, match="sort_every"):
             dem.Simulation(sc, sort_every=bad)
+
+
+def _brute_pairs(pos, radius, skin, periodic, box_w):
+    n = pos.shape[0]
+    rows = []
+    for i in range(n):
+        dx = pos[i + 1:, 0] - pos[i, 0]
+        if periodic:
+            dx = dx - box_w * np.round(dx / box_w)
+        dy = pos[i + 1:, 1] - pos[i, 1]
+        cut = radius[i] + radius[i + 1:] + skin
+        rows.append(np.flatnonzero(dx * dx + dy * dy < cut * cut) + i + 1)
+    start = np.concatenate([[0], np.cumsum([r.size for r in rows])])
+    return start, np.concatenate(rows) if rows else np.zeros(0, np.int64)
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(1, 80), width_d=st.floats(1.2, 30.0), periodic=st.booleans(),
+       seed=st.integers(0, 2**31 - 1))
+def test_pair_list_is_every_pair_within_reach_sorted(n, width_d, periodic, seed):
+    """The cell-list build against the O(N^2) definition, including periodic
+    boxes one or two cells wide and positions outside the period."""
+    rng = np.random.default_rng(seed)
+    d = 1e-3
+    box_w = width_d * d
+    pos = np.column_stack([rng.uniform(-0.2 * box_w, 1.2 * box_w, n),
+                           rng.uniform(0.0, 8 * d, n)])
+    radius = rng.uniform(0.4 * d, 0.6 * d, n)
+    skin = 0.3 * d
+    if periodic and box_w < 2 * (2 * radius.max() + skin):
+        return          # narrower than two reaches: a pair would touch through two images
+    start, partner = neighbors.build_pairs(pos, radius, skin, periodic, box_w)
+    ref_start, ref_partner = _brute_pairs(pos, radius, skin, periodic, box_w)
+    assert np.array_equal(start, ref_start)
+    assert np.array_equal(partner, ref_partner)

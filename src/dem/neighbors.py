@@ -45,10 +45,21 @@ def min_image(dx, box_w, periodic):
 
 
 @njit(cache=True, inline="always")
-def _scan_row(i, pos, radius, skin, periodic, box_w, head, nxt, cx, cy, nx, ny, out, fill):
-    """Partners ``j > i`` of row i closer than ``r_i + r_j + skin``: written to
-    ``out[fill:]`` when ``fill >= 0``, only counted otherwise. Returns the count."""
+def _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items, cx, cy, nx, ny,
+              out, fill):
+    """Partners ``j > i`` of row i closer than ``r_i + r_j + skin``: written,
+    in ascending order, to ``out[fill:]`` when ``fill >= 0``, only counted
+    otherwise. Returns the count.
+
+    The minimum image here is a compare and a shift, not the sweep's
+    ``floor`` (the same pairs: a listed pair is far closer than half the
+    period), and the periodic column wraps by a compare, not a modulo: the
+    integer divisions cost about half of a list build."""
     count = 0
+    xi = pos[i, 0]
+    yi = pos[i, 1]
+    ri = radius[i]
+    half = 0.5 * box_w
     for ddy in range(-1, 2):
         jy = cy[i] + ddy
         if jy < 0 or jy >= ny:
@@ -59,20 +70,32 @@ def _scan_row(i, pos, radius, skin, periodic, box_w, head, nxt, cx, cy, nx, ny, 
                 # with fewer than 3 columns the wrapped neighbours coincide
                 if (nx == 1 and ddx != 0) or (nx == 2 and ddx == -1):
                     continue
-                jx %= nx
+                if jx < 0:
+                    jx += nx
+                elif jx >= nx:
+                    jx -= nx
             elif jx < 0 or jx >= nx:
                 continue
-            j = head[jy * nx + jx]
-            while j >= 0:
+            c = jy * nx + jx
+            for q in range(cell_start[c], cell_start[c + 1]):
+                j = cell_items[q]
                 if j > i:
-                    dx = min_image(pos[j, 0] - pos[i, 0], box_w, periodic)
-                    dy = pos[j, 1] - pos[i, 1]
-                    cut = radius[i] + radius[j] + skin
+                    dx = pos[j, 0] - xi
+                    if periodic:
+                        while dx > half:
+                            dx -= box_w
+                        while dx < -half:
+                            dx += box_w
+                    dy = pos[j, 1] - yi
+                    cut = ri + radius[j] + skin
                     if dx * dx + dy * dy < cut * cut:
-                        if fill >= 0:
-                            out[fill + count] = j
+                        if fill >= 0:             # insert into the sorted row
+                            k = fill + count
+                            while k > fill and out[k - 1] > j:
+                                out[k] = out[k - 1]
+                                k -= 1
+                            out[k] = j
                         count += 1
-                j = nxt[j]
     return count
 
 
@@ -81,6 +104,9 @@ def build_pairs(pos, radius, skin, periodic, box_w):
     """All pairs (i < j) with centre distance below ``r_i + r_j + skin``.
 
     Returns ``(start, partner)``: CSR rows over i, partners sorted by j.
+    The particles are binned into cells by a counting sort (each cell's
+    particles contiguous, ascending); rows are scanned twice in parallel,
+    to count and to fill.
     """
     n = pos.shape[0]
     r_max = 0.0
@@ -105,12 +131,14 @@ def build_pairs(pos, radius, skin, periodic, box_w):
         nx = int((x_max - x_min) / cell) + 1
         cell_x = cell
     ny = int((y_max - y_min) / cell) + 1
-    head = np.full(nx * ny, -1, np.int64)
-    nxt = np.full(n, -1, np.int64)
+    cell_start = np.zeros(nx * ny + 1, np.int64)
     cx = np.empty(n, np.int64)
     cy = np.empty(n, np.int64)
     for i in range(n):
-        ix = int((pos[i, 0] - x_min) / cell_x)
+        x = pos[i, 0]
+        if periodic:        # a position outside the period is binned by its image inside
+            x -= box_w * math.floor(x / box_w)
+        ix = int((x - x_min) / cell_x)
         if ix >= nx:
             ix = nx - 1
         if ix < 0:
@@ -118,23 +146,28 @@ def build_pairs(pos, radius, skin, periodic, box_w):
         iy = int((pos[i, 1] - y_min) / cell)
         if iy >= ny:
             iy = ny - 1
-        c = iy * nx + ix
         cx[i] = ix
         cy[i] = iy
-        nxt[i] = head[c]
-        head[c] = i
+        cell_start[iy * nx + ix + 1] += 1
+    for c in range(nx * ny):
+        cell_start[c + 1] += cell_start[c]
+    fill_cell = cell_start[:nx * ny].copy()
+    cell_items = np.empty(n, np.int64)
+    for i in range(n):
+        c = cy[i] * nx + cx[i]
+        cell_items[fill_cell[c]] = i
+        fill_cell[c] += 1
     counts = np.zeros(n, np.int64)
     for i in prange(n):                                     # pass 1: count
-        counts[i] = _scan_row(i, pos, radius, skin, periodic, box_w, head, nxt, cx, cy, nx, ny,
-                              counts, -1)
+        counts[i] = _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items,
+                              cx, cy, nx, ny, counts, -1)
     start = np.zeros(n + 1, np.int64)
     for i in range(n):
         start[i + 1] = start[i] + counts[i]
     partner = np.empty(start[n], np.int64)
-    for i in prange(n):                                     # pass 2: fill, sort the row
-        _scan_row(i, pos, radius, skin, periodic, box_w, head, nxt, cx, cy, nx, ny, partner,
-                  start[i])
-        partner[start[i]:start[i + 1]] = np.sort(partner[start[i]:start[i + 1]])
+    for i in prange(n):                                     # pass 2: fill, sorted
+        _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items, cx, cy, nx,
+                  ny, partner, start[i])
     return start, partner
 
 
