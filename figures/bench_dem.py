@@ -12,7 +12,10 @@ LAMMPS on 1 and 2 MPI ranks in the same run, on the thesis's beds:
 * sweep mode (two independent runs, one per core), and per bed the same bed
   run twice at once, one process per core (``dem_2_runs``): what this machine
   gives two cores of independent work, the ceiling of any thread speed-up,
-* restitution error against the time step.
+* restitution error against the time step,
+* each bed also with its rows sorted in space first (``dem_sorted``:
+  ``Simulation.sort()``, what ``sort_every`` does; LAMMPS sorts its atoms
+  every 1000 steps by default).
 
 Every dem run starts from the same settled state as its LAMMPS twin
 (``dem.Simulation.from_state``); LAMMPS times are its own loop time.
@@ -196,12 +199,15 @@ def bed_throughput(label: str, base: dem.Simulation, copies: int, steps: int,
         for rep in range(repeats):
             for threads in range(1, MAX_THREADS + 1):
                 numba.set_num_threads(threads)
-                sim = tiled(base, copies, threads)
-                sec = timed_steps(sim, steps)
-                rows.append({"bed": label, "code": "dem", "threads": threads, "repeat": rep,
-                             "n_particles": sim.scene.n_particles, "steps": steps,
-                             "seconds": sec,
-                             "particle_steps_per_s": steps * sim.scene.n_particles / sec})
+                for code in ("dem", "dem_sorted"):
+                    sim = tiled(base, copies, threads)
+                    if code == "dem_sorted":       # rows in spatial order (sort_every)
+                        sim.sort()
+                    sec = timed_steps(sim, steps)
+                    rows.append({"bed": label, "code": code, "threads": threads, "repeat": rep,
+                                 "n_particles": sim.scene.n_particles, "steps": steps,
+                                 "seconds": sec,
+                                 "particle_steps_per_s": steps * sim.scene.n_particles / sec})
             numba.set_num_threads(MAX_THREADS)
             secs = [f.result() for f in [pool.submit(_timed_copy, *state) for _ in range(2)]]
             rows.append({"bed": label, "code": "dem_2_runs", "threads": 2, "repeat": rep,
@@ -328,6 +334,8 @@ def plot(results: dict, stem: str) -> None:
     labels = list(dict.fromkeys(beds.bed))
     series = [("dem", t, f"dem, {t} thread{'s' if t > 1 else ''}") for t in
               sorted(beds[beds.code == "dem"].threads.unique())]
+    series += [("dem_sorted", t, f"dem sorted, {t} thread{'s' if t > 1 else ''}") for t in
+               sorted(beds[beds.code == "dem_sorted"].threads.unique())]
     series += [("lammps", r, f"LAMMPS, {r} rank{'s' if r > 1 else ''}") for r in
                sorted(beds[beds.code == "lammps"].threads.unique())]
     width = 0.8 / max(1, len(series))
@@ -335,7 +343,8 @@ def plot(results: dict, stem: str) -> None:
         vals = [beds[(beds.bed == b) & (beds.code == code) & (beds.threads == t)]
                 .particle_steps_per_s.median() / 1e6 for b in labels]
         a.bar(np.arange(len(labels)) + (k - (len(series) - 1) / 2) * width, vals, width,
-              label=lab, color=("C0" if code == "dem" else "C1"), alpha=0.5 + 0.5 * (t / 2))
+              label=lab, color={"dem": "C0", "dem_sorted": "C2"}.get(code, "C1"),
+              alpha=0.5 + 0.5 * (t / 2))
     a.set_xticks(np.arange(len(labels)), labels, fontsize=7)
     a.set_ylabel("million particle-steps / s (median of repeats)")
     a.set_title("One run: dem threads vs LAMMPS MPI ranks (same state, same steps)", fontsize=8)
@@ -429,6 +438,15 @@ def main():
             r["dem_1_thread_vs_lammps_1_rank"] = float(d1 / l1)
         if l2 is not None and d2 is not None:
             r["dem_2_threads_vs_lammps_2_ranks"] = float(d2 / l2)
+        s1, s2 = med.get(("dem_sorted", 1)), med.get(("dem_sorted", 2))
+        if s1 is not None and s2 is not None:
+            r["sorted_thread_speedup_2"] = float(s2 / s1)
+            r["sorted_vs_unsorted_1"] = float(s1 / d1)
+            r["sorted_vs_unsorted_2"] = float(s2 / d2)
+            if l1 is not None:
+                r["dem_sorted_1_thread_vs_lammps_1_rank"] = float(s1 / l1)
+            if l2 is not None:
+                r["dem_sorted_2_threads_vs_lammps_2_ranks"] = float(s2 / l2)
         results[f"ratios_{key}"] = r
     results["table_2_3_run"] = table_2_3_full(6.0 if q else 60.0, base23)
     results["sweep_2_runs"] = sweep_throughput(2.0 if q else 20.0)

@@ -175,11 +175,12 @@ def cmd_run(args) -> int:
     sim = None
     ckpt = pathlib.Path(args.checkpoint) if args.checkpoint else None
     if ckpt is not None and ckpt.exists() and not args.restart:
-        sim = Simulation.resume(ckpt, scene, args.samples_per_cycle)
+        sim = Simulation.resume(ckpt, scene, args.samples_per_cycle,
+                                sort_every=args.sort_every)
         print(f"{PROG} run: resuming {ckpt} at cycle {sim.time * scene.frequency:.2f} "
               f"of {args.cycles:g}", file=sys.stderr)
     if sim is None:
-        sim = Simulation(scene, args.samples_per_cycle)
+        sim = Simulation(scene, args.samples_per_cycle, sort_every=args.sort_every or 0)
     res = sim.run(args.cycles, snapshot_phases=phases or (), snapshot_dir=args.snapshots,
                   checkpoint=ckpt, checkpoint_every=args.checkpoint_every,
                   progress=args.progress)
@@ -366,6 +367,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="ignore an existing checkpoint and start again from the scene")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="progress bar (default: only on a terminal)")
+    p.add_argument("--sort-every", type=_count(0, 10**9), default=None, metavar="STEPS",
+                   help="re-sort the engine's rows in space every STEPS steps (0: never; "
+                        "default 0, or the checkpoint's when resuming)")
     p.add_argument("--set", **overrides)
     p.set_defaults(func=cmd_run)
 
