@@ -108,13 +108,9 @@ def test_spatial_order_runs_strip_by_strip_and_line_by_line():
     two = pos[neighbors.spatial_order(pos, 1.0, False, 0.0, strips=2)]
     assert np.all(two[:80, 0] < 20) and np.all(two[80:, 0] > 20)
     assert np.array_equal(two[:20, 0], np.arange(20) + 0.5) and np.all(two[:20, 1] == 0.5)
-    # strips hold equal numbers of particles: a periodic box twice as wide
-    # as the bed splits the bed, not the period, in two
+    # periodic: the strips split the period, not the occupied extent
     per = pos[neighbors.spatial_order(pos, 1.0, True, 80.0, strips=2)]
-    assert np.array_equal(per, two)
-    crowded = np.vstack([pos, pos[pos[:, 0] < 10] + [0.0, 10.0]])      # 40 more on the left
-    c2 = crowded[neighbors.spatial_order(crowded, 1.0, False, 0.0, strips=2)]
-    assert np.all(c2[:100, 0] < 15) and np.all(c2[100:, 0] > 14)
+    assert np.array_equal(per[:, 0], got[:, 0]) and np.array_equal(per[:, 1], got[:, 1])
     # a tall bed: strips along y (bands), lines still horizontal
     tall = pos[:, ::-1]
     t2 = tall[neighbors.spatial_order(tall, 1.0, False, 0.0, strips=2)]

@@ -428,8 +428,8 @@ def spatial_order(pos, line, periodic, box_w, strips=1) -> np.ndarray:
     """A spatial order of the particles: ``order[k]`` is the particle that
     goes to row k.
 
-    The bed is cut into ``strips`` strips of equal particle numbers along its
-    longer extent (x or y; one per thread), each strip into horizontal lines of
+    The bed is cut into ``strips`` strips of equal width along its longer
+    extent (x or y; one per thread), each strip into horizontal lines of
     height ``line``, and the order runs strip by strip, line by line from
     the bottom, and along x within a line (a stable sort: ties keep their
     order). A particle's neighbours then lie in its own line or the next
@@ -453,10 +453,9 @@ def spatial_order(pos, line, periodic, box_w, strips=1) -> np.ndarray:
         extent[0] = box_w
     long_axis = 0 if extent[0] >= extent[1] else 1
     strip = np.zeros(n, np.int64)
-    if strips > 1 and extent[long_axis] > 0.0:     # equal numbers of particles per strip
-        rank = np.empty(n, np.int64)
-        rank[np.argsort(pos[:, long_axis], kind="stable")] = np.arange(n)
-        strip = rank * strips // n
+    if strips > 1 and extent[long_axis] > 0.0:
+        u = (pos[:, long_axis] - lo[long_axis]) / extent[long_axis]
+        strip = np.clip(np.floor(u * strips), 0, strips - 1).astype(np.int64)
     lines = np.floor((pos[:, 1] - lo[1]) / line).astype(np.int64)
     return np.lexsort((pos[:, 0], lines, strip)).astype(np.int64)
 
