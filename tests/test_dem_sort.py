@@ -226,3 +226,19 @@ def test_pair_list_is_every_pair_within_reach_sorted(n, width_d, periodic, seed)
     ref_start, ref_partner = _brute_pairs(pos, radius, skin, periodic, box_w)
     assert np.array_equal(start, ref_start)
     assert np.array_equal(partner, ref_partner)
+
+
+def test_a_sorted_three_chunk_frictionless_run_resumes_bit_for_bit(tmp_path):
+    """Three strips (an odd count), the frictionless kernel, leap-frog."""
+    sc = _scene("table_6_1", n_particles=240)
+    every = dem.Simulation(sc, samples_per_cycle=10).steps_per_sample
+    full = dem.Simulation(sc, samples_per_cycle=10, threads=3, sort_every=every)
+    full.run(0.5, progress=False)
+    assert full.neighbours.chunks.size == 4 and full._order is not None
+    ck = tmp_path / "ck3.npz"
+    part = dem.Simulation(sc, samples_per_cycle=10, threads=3, sort_every=every)
+    part.run(0.5, checkpoint=ck, checkpoint_every=0.1, stop_after_samples=2, progress=False)
+    again = dem.Simulation.resume(ck, sc, samples_per_cycle=10)
+    again.run(0.5, progress=False)
+    assert np.array_equal(full.positions, again.positions)
+    assert np.array_equal(full.velocities, again.velocities)
