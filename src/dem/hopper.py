@@ -544,7 +544,6 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
     check_bool("recycle", recycle)
     check_int("samples_per_cycle", samples_per_cycle, 1)
     block_cycles = check_int("block_cycles", block_cycles, 1)
-    check_int("sort_every", sort_every, 0)
     obs = tuple(observers)
     sim = fill_hopper(sc, samples_per_cycle=samples_per_cycle, threads=threads, bed=bed,
                       sort_every=sort_every)

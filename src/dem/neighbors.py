@@ -502,15 +502,22 @@ def _permute_rows(rows_start, items, order):
     return new_start, items[np.repeat(rows_start[:-1][order], counts) + within]
 
 
+def inverse_permutation(order) -> np.ndarray:
+    """``rank`` with ``rank[order[k]] = k``: where each old row went."""
+    order = np.asarray(order, dtype=np.int64)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.shape[0])
+    return rank
+
+
 def permute(nb: Neighbours, order, periodic, box_w) -> Neighbours:
     """The neighbour bundle renumbered so that new row k is old row
     ``order[k]``: the same pairs and walls with the same tangential springs
     and touch flags, the same build positions (so the next rebuild comes when
     it would have), and a new work split for as many threads as before."""
     order = np.asarray(order, dtype=np.int64)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(order.shape[0])
-    start, partner, hist = _permute_pairs(nb.start, nb.partner, nb.hist, rank)
+    start, partner, hist = _permute_pairs(nb.start, nb.partner, nb.hist,
+                                          inverse_permutation(order))
     wstart, wlist = _permute_rows(nb.wstart, nb.wlist, order)
     pos_built = np.ascontiguousarray(nb.pos_built[order])
     chunks, rows, shared, shared_list = split_work(start, partner, wstart,

@@ -498,8 +498,7 @@ class Simulation:
                                         self.threads)
         self.particles = self.particles._make(np.ascontiguousarray(a[order])
                                               for a in self.particles)
-        with kernel_threads(self.threads):
-            self.neighbours = neighbors.permute(self.neighbours, order, m.periodic, m.box_w)
+        self.neighbours = neighbors.permute(self.neighbours, order, m.periodic, m.box_w)
         self.forces = self.forces._replace(
             force=np.ascontiguousarray(self.forces.force[:, order]))
         if self.friction is not None:
@@ -507,13 +506,13 @@ class Simulation:
         self._set_order(order if self._order is None else self._order[order])
         self._sort_clock = 0
 
-    def _set_order(self, order) -> None:
-        if order is None or np.array_equal(order, np.arange(order.shape[0])):
+    def _set_order(self, order: np.ndarray) -> None:
+        """Engine row k holds particle ``order[k]`` (identity: stored as None)."""
+        if np.array_equal(order, np.arange(order.shape[0])):
             self._order = self._rank = None
             return
         self._order = np.asarray(order, dtype=np.int64)
-        self._rank = np.empty_like(self._order)
-        self._rank[self._order] = np.arange(self._order.shape[0])
+        self._rank = neighbors.inverse_permutation(self._order)
 
     def _user(self, a: np.ndarray) -> np.ndarray:
         """An engine array in the user's particle order (the array itself
