@@ -708,9 +708,9 @@ def wall_collisions_in_flight(table: pd.DataFrame, samples_per_cycle: int, frequ
             isinstance(c, str) and c in table for c in columns):
         raise ValueError(f"columns must name collision columns of table, got {columns!r}")
     scale = samples_per_cycle * frequency
-    rate = sum(table[c].to_numpy(float) for c in columns) * scale
-    err = np.sqrt(sum(table[c + "_err"].to_numpy(float) ** 2 if c + "_err" in table else
-                      np.zeros(len(table)) for c in columns)) * scale
+    rate = np.asarray(sum(table[c].to_numpy(float) for c in columns), dtype=float) * scale
+    err = np.sqrt(np.asarray(sum(table[c + "_err"].to_numpy(float) ** 2 if c + "_err" in table
+                                 else np.zeros(len(table)) for c in columns), dtype=float)) * scale
     flight = table["in_flight"].to_numpy(bool)
     run = _circular_run(flight)
     n = len(table)
@@ -723,7 +723,7 @@ def wall_collisions_in_flight(table: pd.DataFrame, samples_per_cycle: int, frequ
     a = int(np.argmax(hy))
     a = min(max(a, 1), len(idx) - 1)          # both parts hold at least one bin
     parts = {"rising": idx[:a], "falling": idx[a:]}
-    out = {"rate": rate, "columns": list(columns)}
+    out: dict[str, Any] = {"rate": rate, "columns": list(columns)}
     for name, sel in parts.items():
         out[name] = float(rate[sel].mean())
         e = err[sel]
