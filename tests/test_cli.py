@@ -94,7 +94,9 @@ def test_dem_round_trip_in_subprocesses(small_scene, tmp_path):
     p2 = pd.read_csv(tmp_path / "probes.csv")
     assert len(p2) == 20 and np.array_equal(p2.time.iloc[:10], p.time)
     snaps = sorted((tmp_path / "snaps").glob("*.npz"))
-    assert [f.name for f in snaps] == ["snapshot_00000005.npz", "snapshot_00000020.npz"]
+    # phase pi/2 of cycle 0 (t = T/4) in the first run, phase 0 of cycle 1 (t = T) after resuming
+    assert [f.name for f in snaps] == ["snapshot_cycle000000_phase090.npz",
+                                       "snapshot_cycle000001_phase000.npz"]
     r = run("dem", "render", str(snaps[-1]), "-o", "bed.png", "--scene", str(small_scene),
             "--arrows", cwd=tmp_path)
     assert r.returncode == 0 and (tmp_path / "bed.png").read_bytes()[:8] == PNG_MAGIC
