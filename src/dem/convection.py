@@ -708,9 +708,9 @@ def wall_collisions_in_flight(table: pd.DataFrame, samples_per_cycle: int, frequ
             isinstance(c, str) and c in table for c in columns):
         raise ValueError(f"columns must name collision columns of table, got {columns!r}")
     scale = samples_per_cycle * frequency
-    rate = np.asarray(sum(table[c].to_numpy(float) for c in columns), dtype=float) * scale
-    err = np.sqrt(np.asarray(sum(table[c + "_err"].to_numpy(float) ** 2 if c + "_err" in table
-                                 else np.zeros(len(table)) for c in columns), dtype=float)) * scale
+    rate = np.sum([table[c].to_numpy(float) for c in columns], axis=0) * scale
+    err = np.sqrt(np.sum([table[c + "_err"].to_numpy(float) ** 2 if c + "_err" in table else
+                          np.zeros(len(table)) for c in columns], axis=0)) * scale
     flight = table["in_flight"].to_numpy(bool)
     run = _circular_run(flight)
     n = len(table)
