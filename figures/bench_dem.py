@@ -44,7 +44,7 @@ import numpy as np
 import pandas as pd
 
 import dem
-from dem.state import Friction
+from dem._engine.state import Friction
 from _common import head_on_pair, output_dir, save, set_output_dir
 from _common import compile_time as shared_compile_time
 

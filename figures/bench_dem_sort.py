@@ -109,7 +109,7 @@ def order_variants(base: dem.Simulation, copies: int, steps: int, repeats: int) 
     pos = ref.positions[shuffle]
     d = ref.scene.d_mean
     cell = 2 * float(ref.radii.max()) + ref.model.skin
-    line = dem.neighbors.SORT_LINE * d
+    line = dem._engine.neighbors.SORT_LINE * d
     variants = {"as built": np.arange(n),
                 "lines 1 cell high": shuffle[_lines(pos, cell)],
                 "lines d/2 high, 20 d blocks": shuffle[_lines(pos, line, 20 * d)],

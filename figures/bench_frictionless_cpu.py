@@ -13,7 +13,7 @@ import numba
 import numpy as np
 
 import dem
-from dem.state import Friction
+from dem._engine.state import Friction
 from _common import HERE
 
 

@@ -92,7 +92,7 @@ import xarray as xr
 import dem
 from dem import convection as cv
 from dem import fields as fl
-from dem.sweep import point_key
+from dem.io.sweep import point_key
 
 HERE = pathlib.Path(__file__).resolve().parent
 DATA = HERE / "data" / "ch5"      # committed: one packed netCDF per study + the runs table

@@ -44,7 +44,7 @@ import ch5_sweep as cs  # noqa: E402
 import dem  # noqa: E402
 from dem import convection as cv  # noqa: E402
 from dem import fields as fl  # noqa: E402
-from dem.sweep import point_key  # noqa: E402
+from dem.io.sweep import point_key  # noqa: E402
 
 G = 9.81
 TWO_PI = 2 * math.pi
@@ -219,12 +219,12 @@ def fig_5_1(runs: Runs, nums: Numbers):
     fig, axs = plt.subplots(3, 1, figsize=(8, 9.5), gridspec_kw={"height_ratios": [1.1, 0.8, 1.3]})
     _bed(axs[0], runs, row, f"fig 5.1: bed after {int(row.cycles)} cycles, Γ = {row.gamma:g}, "
                       f"W/d = {row.width_d:g}, h0/d = {row.h0_d:g}", row.h0_d * 1.5 + 3)
-    fl.plot_surface_profile(prof, axs[1])
+    dem.plot.plot_surface_profile(prof, axs[1])
     m = fl.mound(prof)
     axs[1].set_title(f"surface at phase 0 over {int(m['n_samples'])} cycles: mound "
                      f"{m['height'] / row.d_mean:.2f} d ± {m['stderr'] / row.d_mean:.2f} d "
                      f"({'detected' if m['detected'] else 'not detected'})", fontsize=8)
-    fl.plot_long_term_velocity(field, axs[2], cells=cells)
+    dem.plot.plot_long_term_velocity(field, axs[2], cells=cells)
     _crop(axs[2], row)
     axs[2].set_title(f"fig 5.2: long-term velocity over {int(field.n_cycles)} cycles "
                      f"(Δy_w = {row.dy_w_d:.3f} ± {row.dy_w_err_d:.3f} d/cycle)", fontsize=8)
@@ -257,7 +257,7 @@ def fig_5_3(runs: Runs, nums: Numbers):
         lab = f"Γ_v = {row.gamma:g}, Γ_h = {row.gamma_h:g}"
         _bed(axs[0, j], runs, row, f"bed after {int(row.cycles)} cycles, {lab}", row.h0_d * 2.2 + 3)
         field = runs.part(row, "ltv")
-        fl.plot_long_term_velocity(field, axs[1, j])
+        dem.plot.plot_long_term_velocity(field, axs[1, j])
         axs[1, j].set_ylim(-1, row.h0_d * 2.2 + 3)
         axs[1, j].set_title(f"long-term velocity over {int(field.n_cycles)} cycles, {lab}",
                             fontsize=8)
@@ -343,7 +343,7 @@ def fig_5_4(runs: Runs, nums: Numbers):
     fig = plt.figure(figsize=(11, 8))
     gs = fig.add_gridspec(2, 3, width_ratios=[1.2, 1, 1])
     ax = fig.add_subplot(gs[:, 0])
-    fl.plot_long_term_velocity(field, ax, cells=cells)
+    dem.plot.plot_long_term_velocity(field, ax, cells=cells)
     _crop(ax, row)
     ax.set_title(f"fig 5.4: W/d = {row.width_d:g}, h0/d = {row.h0_d:g}, Γ = {row.gamma:g}\n"
                  f"{int(field.n_cycles)} cycles; cells: h, w (red)", fontsize=8)
@@ -668,7 +668,7 @@ def fig_5_14(runs: Runs, nums: Numbers):
         ph = pv.phase.values
         fig, axs = plt.subplots(2, 3, figsize=(12, 5.5))
         for ax, p in zip(axs.flat, ph, strict=False):
-            fl.plot_phase_velocity(pv, float(p), ax)
+            dem.plot.plot_phase_velocity(pv, float(p), ax)
             ax.set_ylim(-1, row.h0_d * 1.5 + 2)
             ax.title.set_fontsize(8)
         for ax in list(axs.flat)[len(ph):]:

@@ -11,8 +11,8 @@ import pandas as pd
 
 import bounceball as bb
 from _common import HERE, save
-from dem.compare import summarize
-from dem.measure import (ALTERNATION_LEVEL as ALT, FLIGHT_RATE_LEVEL as RATE,
+from dem.analysis.compare import summarize
+from dem.analysis.measure import (ALTERNATION_LEVEL as ALT, FLIGHT_RATE_LEVEL as RATE,
                          flight_thresholds, flights_per_cycle)
 
 # kinds of motion (dem.measure.classify_period): period-n repeats every n drive cycles

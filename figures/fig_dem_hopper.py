@@ -325,14 +325,14 @@ def closed_figure(p: dict, log) -> None:
         rec, field, shear, sc = closed_hopper(p, log, printed=printed)
         runs[rec["constants"]] = rec
         err = rec["up_wall_error"]
-        H.plot_convection(field, sc, axs[0, col])
+        dem.plot.plot_convection(field, sc, axs[0, col])
         axs[0, col].set_title(
             f"fig 8.3, Table 8.2 {'as printed' if printed else 'from the formulas'} "
             f"(e_pp = {rec['restitution_pp']:.2f}):\nup the walls "
             f"{rec['up_wall_d_per_cycle']:+.2f}" + (f" $\\pm$ {err:.2f}" if err else "")
             + f" d/cycle (left {rec['up_left_d_per_cycle']:+.2f}, right "
             f"{rec['up_right_d_per_cycle']:+.2f})", fontsize=9)
-        H.plot_wall_shear(shear, axs[1, col])
+        dem.plot.plot_wall_shear(shear, axs[1, col])
         axs[1, col].set_title(f"inclined-wall shear on the bed by phase "
                               f"(mean {rec['mean_shear_up_N'] * 1e3:+.2f} mN up)", fontsize=9)
     fig.tight_layout()
@@ -484,13 +484,13 @@ def main(argv=None) -> None:
 
     # ---- figure
     fig, axs = plt.subplots(2, 2, figsize=(10, 7.5))
-    H.plot_discharge_vs_velocity(table, axs[0, 0])
+    dem.plot.plot_discharge_vs_velocity(table, axs[0, 0])
     axs[0, 0].set_title("fig 8.2: D/D0 vs vibration velocity (f = 20 Hz)", fontsize=9)
     g_ph, pr = phase_rate_of(p, phases, d0)
     if pr is not None:
-        H.plot_phase_rate(pr, g_ph, dphi, axs[0, 1])
+        dem.plot.plot_phase_rate(pr, g_ph, dphi, axs[0, 1])
         axs[0, 1].set_title(rf"fig 8.4: $\dot d/\dot D_0$ by phase, $\Gamma$ = {g_ph}", fontsize=9)
-    H.plot_discharge_vs_gamma(table, dphi, axs[1, 0])
+    dem.plot.plot_discharge_vs_gamma(table, dphi, axs[1, 0])
     axs[1, 0].set_title("fig 8.6: DEM vs (8.5)-(8.6), dphi " + (
         "fitted at Gamma = 2" if fit.get("dphi") else "least squares (none fits Gamma = 2)"),
         fontsize=9)

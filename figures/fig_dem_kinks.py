@@ -204,11 +204,11 @@ def figure(row, sim, kk, ltv_ds, pv_ds) -> None:
     sides = (f", side walls μ_pw = {row['wall_mu']:g}" if "wall_mu" in row else "")
     axs[0].set_title(f"fig 7.5: Table 7.1 bed at the end of the run (phase 0), Γ = {row['gamma']:g}"
                      f"{sides}, coloured by v_y [m/s]; kinks found: {row['n_kinks']}", fontsize=9)
-    fields.plot_long_term_velocity(ltv_ds, axs[1])
+    dem.plot.plot_long_term_velocity(ltv_ds, axs[1])
     axs[1].set_title("fig 7.6: long-term velocity (cycles "
                      f"{row['transient']}-{row['cycles']})", fontsize=9)
     for m, ax in zip(range(2), axs[2:]):
-        fields.plot_phase_velocity(pv_ds, 0.0, ax, cycle_mod=m)
+        dem.plot.plot_phase_velocity(pv_ds, 0.0, ax, cycle_mod=m)
         ax.set_title(f"fig 7.7: velocity at phase 0, {'even' if m == 0 else 'odd'} cycles"
                      + (f" (profile correlation between the two: "
                         f"{row['phase0_swap_correlation']:.2f})" if m else ""), fontsize=9)

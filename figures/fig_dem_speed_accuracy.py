@@ -42,8 +42,8 @@ import pandas as pd
 import bounceball as bb
 import dem
 from _common import HERE, head_on_pair, save
-from dem.compare import run_kinds
-from dem.measure import ALTERNATION_LEVEL as ALT, first_crossing
+from dem.analysis.compare import run_kinds
+from dem.analysis.measure import ALTERNATION_LEVEL as ALT, first_crossing
 
 H0, WIDTH_D = 10, 40
 BED = dict(n_particles=H0 * WIDTH_D, width=WIDTH_D * 1e-3)

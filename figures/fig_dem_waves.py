@@ -45,7 +45,7 @@ from _common import HERE, save  # noqa: E402
 
 import dem  # noqa: E402
 from dem import fields, measure, waves  # noqa: E402
-from dem.sweep import point_key  # noqa: E402
+from dem.io.sweep import point_key  # noqa: E402
 
 SAMPLES = 20
 SERIES_DIR = HERE / "out" / "waves"
@@ -364,7 +364,7 @@ def figure(pm_rows: list[dict], wave_rows: list[dict], friction_rows: list[dict]
     fig, axes = plt.subplots(n, 1, figsize=(7.5, 6.2 + 2.8 * (n - 2)),
                              height_ratios=[1.3, 1, 1][:n])
     pm = waves.phase_map(pd.DataFrame(pm_rows))
-    waves.plot_phase_map(pm, axes[0])
+    dem.plot.plot_phase_map(pm, axes[0])
     g = pm_rows[0]
     axes[0].set_title(f"DEM phase map (fig 3.8): W/d = {g['W_over_d']}, h0/d = {g['h0_over_d']}, "
                       f"f = {g['frequency']:g} Hz, {len({r['seed'] for r in pm_rows})} seed(s)",
@@ -384,7 +384,7 @@ def figure(pm_rows: list[dict], wave_rows: list[dict], friction_rows: list[dict]
         d = dem.Scene.preset("table_6_1").d_mean
         f = np.array([r["frequency"] for r in alternating])
         lam = np.array([r["surface"]["wavelength_over_d"] for r in alternating]) * d
-        waves.plot_dispersion(f, lam, axes[2], diameter=d)
+        dem.plot.plot_dispersion(f, lam, axes[2], diameter=d)
         silent = sorted({r["frequency"] for r in frequency_rows or []} - set(f.tolist()))
         axes[2].set_title(f"fig 6.15: Table 6.1 bed at Γ = 3, runs whose surface alternates "
                           f"({len(alternating)} of {len(frequency_rows or [])}; none at "

@@ -18,11 +18,11 @@ import numba
 
 import dem
 from dem import integrate
-from dem.integrate import FORCES_ONLY
+from dem._engine.integrate import FORCES_ONLY
 
 
 def sweep_args(sim: dem.Simulation) -> tuple:
-    """The chunk sweep's arguments, as :func:`dem.integrate.sweep` builds them."""
+    """The chunk sweep's arguments, as :func:`dem._engine.integrate.sweep` builds them."""
     p, nb, fb, w, m = sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model
     omega = p.omega if sim.friction is not None else None
     torque = sim.friction.torque if sim.friction is not None else None

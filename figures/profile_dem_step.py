@@ -5,7 +5,7 @@ For the Table 3.1 bed (N = 2000) and a 20000-disc bed of ten of them side by
 side, after the bed is settled and vibrated for a few cycles, this times
 (each a median over repeats, the state advancing as in a run):
 
-* ``step``: a whole step (``dem.integrate.run_steps``, what a run costs),
+* ``step``: a whole step (``dem._engine.integrate.run_steps``, what a run costs),
 * ``sweep``: the fused force-and-integrate sweep alone (one parallel region),
 * ``forces``: the sweep evaluating forces only with dt = 0 (springs not
   advanced, nothing integrated), so every call sees the same state: the one
@@ -35,7 +35,7 @@ from numba import njit, prange
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import dem  # noqa: E402
 from dem import integrate, neighbors  # noqa: E402
-from dem.integrate import LEAPFROG, VERLET  # noqa: E402
+from dem._engine.integrate import LEAPFROG, VERLET  # noqa: E402
 
 
 @njit(cache=True, parallel=True)

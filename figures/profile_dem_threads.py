@@ -6,7 +6,7 @@ loops on a settled bed at rest (no list rebuilds), one JSON line per bed:
   (``machine_speedup``: what any 2-chunk split of that size can reach here);
 * the engine: the 1-chunk step (sweep and shared update), the 2-chunk sweep
   alone, with the serial shared-particle update it uses
-  (:func:`dem.integrate.update_shared`), and with that update done instead
+  (:func:`dem._engine.integrate.update_shared`), and with that update done instead
   by each shared particle's own chunk in a second parallel region (an
   alternative, not used: ``owned_shared``; it needs index-range chunks).
 
@@ -28,7 +28,7 @@ from numba import njit, prange
 import _common
 import dem
 from dem import integrate
-from dem.state import LEAPFROG
+from dem._engine.state import LEAPFROG
 
 
 @njit

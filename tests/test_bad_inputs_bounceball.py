@@ -43,7 +43,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 import bounceball as bb
 from bounceball import hopper, units
 from bounceball import plot as bbplot
-from bounceball._checks import GAMMA_MAX, M_MAX, M_MAX_NUMERIC, MAX_FLIGHTS, TOL_MAX
+from bounceball.validation import GAMMA_MAX, M_MAX, M_MAX_NUMERIC, MAX_FLIGHTS, TOL_MAX
 from bounceball.flight import gap_far
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # children load this file by path
 from _catalogue import drawn_with, new_axes, new_figure  # noqa: E402,F401

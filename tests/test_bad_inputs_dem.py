@@ -45,8 +45,8 @@ import pytest  # noqa: E402
 import dem  # noqa: E402
 from dem import measure  # noqa: E402
 from dem import plot as dplot  # noqa: E402
-from dem.compare import run_kinds, summarize  # noqa: E402
-from dem.sweep import point_key  # noqa: E402
+from dem.analysis.compare import run_kinds, summarize  # noqa: E402
+from dem.io.sweep import point_key  # noqa: E402
 from dem import hopper as H  # noqa: E402
 from dem.geometry import hopper_walls, wedge_grid  # noqa: E402
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # children load this file by path
@@ -563,16 +563,16 @@ ENTRIES: dict[str, Entry] = {
     "dispersion_law": Entry(lambda **kw: __import__("dem.waves").waves.dispersion_law(**kw),
                             lambda: dict(frequency=[10.0, 15.0], lambda0_over_d=19.3,
                                          g_eff_m_s2=4.7, diameter=1e-3)),
-    "plot_dispersion": Entry(lambda **kw: __import__("dem.waves").waves.plot_dispersion(**kw),
+    "plot_dispersion": Entry(lambda **kw: __import__("dem").plot.plot_dispersion(**kw),
                              lambda: dict(frequency=[10.0, 12.0, 15.0],
                                           wavelength=[0.066, 0.052, 0.040], diameter=1e-3)),
-    "plot_bin_spectra": Entry(lambda **kw: __import__("dem.waves").waves.plot_bin_spectra(**kw),
+    "plot_bin_spectra": Entry(lambda **kw: __import__("dem").plot.plot_bin_spectra(**kw),
                               lambda: {"spectra": _spectra(), "peaks": _peaks()}),
-    "plot_surface_waves": Entry(lambda **kw: __import__("dem.waves").waves.plot_surface_waves(**kw),
+    "plot_surface_waves": Entry(lambda **kw: __import__("dem").plot.plot_surface_waves(**kw),
                                 lambda: {"waves": _surface()}),
-    "plot_kinks": Entry(lambda **kw: __import__("dem.waves").waves.plot_kinks(**kw),
+    "plot_kinks": Entry(lambda **kw: __import__("dem").plot.plot_kinks(**kw),
                         lambda: {"k": _kinks()}),
-    "plot_phase_map": Entry(lambda **kw: __import__("dem.waves").waves.plot_phase_map(**kw),
+    "plot_phase_map": Entry(lambda **kw: __import__("dem").plot.plot_phase_map(**kw),
                             lambda: {"pmap": _pmap()}),
     # dem.plot: each call on the Agg backend, rendered, summarised (see drawn)
     "plot.draw_bed": Entry(drawn(dplot.draw_bed), lambda: {"source": _snap()}),

@@ -1,6 +1,6 @@
 """Limits of double precision (issue 12): huge Gamma, velocities, counts and
 tolerances are refused with a ValueError naming the parameter, and the bound
-Gamma <= 1e6 (derived in bounceball._checks) is where the motion is still
+Gamma <= 1e6 (derived in bounceball.validation) is where the motion is still
 resolved. Calls that used to crash or hang run in a watched subprocess.
 
 ``run_isolated`` is the harness: one child process runs the calls one after
@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import bounceball as bb
-from bounceball._checks import GAMMA_MAX, MAX_FLIGHTS, TOL_MAX, VELOCITY_MAX
+from bounceball.validation import GAMMA_MAX, MAX_FLIGHTS, TOL_MAX, VELOCITY_MAX
 
 TWO_PI = 2 * math.pi
 SRC = str(Path(__file__).resolve().parents[1] / "src")
@@ -164,7 +164,7 @@ def test_harness_reports_hangs_and_crashes():
 
 
 def test_the_gamma_bound_is_where_the_landing_phase_is_still_resolved():
-    """The derivation in bounceball._checks: the landing phase is within a
+    """The derivation in bounceball.validation: the landing phase is within a
     few units of the spacing of tau ~ 2 V (eps Gamma scale) of the 50-digit
     root, so at Gamma = 1e6 with take-off velocities up to 3 Gamma it is
     resolved to 1e-9 rad; the error grows linearly with Gamma (1e3 too)."""

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 import dem
-from dem.compare import SUMMARY_COLUMNS, run_kinds, summarize
+from dem.analysis.compare import SUMMARY_COLUMNS, run_kinds, summarize
 
 DEEP = dict(n_particles=800, width=40e-3)   # Table 3.1 bed, h0/d = 20, narrowed to W/d = 40
 

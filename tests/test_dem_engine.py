@@ -228,7 +228,7 @@ def test_split_work_flags_exactly_the_particles_two_chunks_add_to():
     """A particle is shared iff a row of another chunk has it as a partner (synthetic
     half lists with a known answer, and random ones checked against the definition);
     every row is in exactly one chunk, ascending within it."""
-    from dem.neighbors import split_work
+    from dem._engine.neighbors import split_work
     # rows 0-3 on a line along x, pairs (0,1) (0,3) (1,2) (2,3); equal work: the
     # strips are {0, 1} and {2, 3}
     start = np.array([0, 2, 3, 4, 4])
@@ -270,7 +270,7 @@ def test_work_split_is_strips_across_the_long_side_of_the_bed(periodic):
     into a left and a right half of equal work, so the shared particles are
     about one column (tens), not one layer (hundreds) as a split of the
     index range would give; a bed deeper than wide is split into layers."""
-    from dem.neighbors import build_pairs, split_work
+    from dem._engine.neighbors import build_pairs, split_work
     d = 1.0
     nx, ny = 200, 20
     x, y = np.meshgrid((np.arange(nx) + 0.5) * d, (np.arange(ny) + 0.5) * d)
@@ -301,7 +301,7 @@ def test_work_split_keeps_index_ranges_when_strips_would_interleave_the_arrays()
     both cores particles in the same cache lines of every per-particle array,
     so the split stays with index ranges (one layer shared) when that costs
     less by MIXED_GROUP_COST; strips when the index order runs across the bed."""
-    from dem.neighbors import MIXED_GROUP_COST, _split_cost, build_pairs, index_owner, split_work
+    from dem._engine.neighbors import MIXED_GROUP_COST, _split_cost, build_pairs, index_owner, split_work
     rng = np.random.default_rng(3)
     nx, ny = 40, 20
     x, y = np.meshgrid(np.arange(nx) + 0.5, np.arange(ny) + 0.5)
@@ -348,7 +348,7 @@ def test_a_simulation_runs_its_kernels_on_its_own_thread_count(monkeypatch):
 
 
 def _sweep_args(sim):
-    """The argument list :func:`dem.integrate.sweep` gives the chunk sweep, on
+    """The argument list :func:`dem._engine.integrate.sweep` gives the chunk sweep, on
     copies; returns it and the arrays a sweep may write, by name."""
     p, nb, fb, w, m = sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model
     frictional = sim.friction is not None
@@ -375,7 +375,7 @@ def _sweep_args(sim):
 def test_parallel_sweep_writes_the_bits_of_its_chunks_run_in_turn(preset, mode, last, threads):
     """The chunks of one sweep run at once on the threads and write only what
     is theirs (their own buffers; the particles no other chunk touches): the
-    parallel sweep must write exactly what :func:`dem.integrate._sweep_rows`
+    parallel sweep must write exactly what :func:`dem._engine.integrate._sweep_rows`
     writes chunk after chunk, for leap-frog (0), Verlet (1; ``last`` keeps the
     force) and forces only (2), frictional and frictionless."""
     from dem import integrate

@@ -635,16 +635,16 @@ def test_save_load_round_trip(tmp_path, walled_run):
 
 def test_plots_return_axes_with_the_field_drawn(walled_run):
     ds = walled_run.ltv.dataset()
-    ax = fl.plot_long_term_velocity(ds, cells=cv.convection_cells(ds))
+    ax = dem.plot.plot_long_term_velocity(ds, cells=cv.convection_cells(ds))
     q = ax.collections[0]
     assert q.N == int((ds.occupied / ds.n_cycles >= 0.5).sum())
     assert ax.get_xlabel() == "x/d"
-    ax2 = fl.plot_long_term_velocity(ds, kind="streamlines")
+    ax2 = dem.plot.plot_long_term_velocity(ds, kind="streamlines")
     assert len(ax2.collections) >= 1
-    ax3 = fl.plot_surface_profile(walled_run.sp.dataset())
+    ax3 = dem.plot.plot_surface_profile(walled_run.sp.dataset())
     assert len(ax3.lines) == 1 and np.allclose(ax3.lines[0].get_ydata(),
                                               walled_run.sp.dataset().height.values[0] / 1e-3)
-    ax4 = fl.plot_phase_velocity(walled_run.pv.dataset(), walled_run.flying)
+    ax4 = dem.plot.plot_phase_velocity(walled_run.pv.dataset(), walled_run.flying)
     assert ax4.collections[0].N > 50
     plt.close("all")
 
@@ -702,9 +702,9 @@ GOOD = {
                    n_sigma=1.0, floor=0.5),
     fl.save_field: dict(field=_FIELD, path="unused.nc"),
     fl.load_field: dict(path=_GOOD_NC),
-    fl.plot_long_term_velocity: dict(field=_FIELD, kind="quiver", scale=None, min_occupancy=0.5),
-    fl.plot_surface_profile: dict(profile=_SURF_DS, phase=None),
-    fl.plot_phase_velocity: dict(velocity=_PV_DS, phase=0.0, cycle_mod=0, scale=None,
+    dem.plot.plot_long_term_velocity: dict(field=_FIELD, kind="quiver", scale=None, min_occupancy=0.5),
+    dem.plot.plot_surface_profile: dict(profile=_SURF_DS, phase=None),
+    dem.plot.plot_phase_velocity: dict(velocity=_PV_DS, phase=0.0, cycle_mod=0, scale=None,
                                  min_number=0.2),
     cv.downward_flow: dict(field=_FIELD, side="left"),
     cv.convection_cells: dict(field=_FIELD, blocks=None, min_occupancy=0.5),
@@ -757,10 +757,10 @@ BAD_VALUES = {
                    wall_fraction=[0.0, 0.6], n_sigma=[-1.0, NAN], floor=[-0.5, NAN]),
     fl.save_field: dict(field=[{"a": 1}]),
     fl.load_field: dict(path=[__file__]),
-    fl.plot_long_term_velocity: dict(field=[_SURF_DS], kind=["arrows"], scale=[0.0, -1.0],
+    dem.plot.plot_long_term_velocity: dict(field=[_SURF_DS], kind=["arrows"], scale=[0.0, -1.0],
                                      min_occupancy=[2.0]),
-    fl.plot_surface_profile: dict(profile=[_FIELD], phase=[7.0, -1.0]),
-    fl.plot_phase_velocity: dict(velocity=[_FIELD], phase=[7.0, 1.0], scale=[0.0],
+    dem.plot.plot_surface_profile: dict(profile=[_FIELD], phase=[7.0, -1.0]),
+    dem.plot.plot_phase_velocity: dict(velocity=[_FIELD], phase=[7.0, 1.0], scale=[0.0],
                                  min_number=[-1.0]),
     cv.downward_flow: dict(field=[_SURF_DS], side=["top"]),
     cv.convection_cells: dict(field=[_PV_DS], blocks=[_FIELD], min_occupancy=[1.1]),

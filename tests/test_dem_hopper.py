@@ -479,14 +479,14 @@ def test_plots_draw(tmp_path):
     import matplotlib.pyplot as plt
     t = pd.DataFrame({"velocity": [0.5, 1.0], "gamma": [0.6, 1.3], "ratio": [1.0, 0.9],
                       "error": [0.02, 0.02]})
-    H.plot_discharge_vs_velocity(t)
-    H.plot_discharge_vs_gamma(t, 0.3)
+    dem.plot.plot_discharge_vs_velocity(t)
+    dem.plot.plot_discharge_vs_gamma(t, 0.3)
     pr = H.phase_rate(np.linspace(0, 6, 100), 10, 20.0, rate0=200.0)
-    H.plot_phase_rate(pr, 2.0, 0.3)
+    dem.plot.plot_phase_rate(pr, 2.0, 0.3)
     probes = pd.DataFrame({"phase": [0.1, 3.0], "left_tangential": [1.0, 2.0],
                            "right_tangential": [0.0, 1.0], "left_normal": 1.0, "right_normal": 1.0,
                            "left_collisions": 1, "right_collisions": 0})
-    H.plot_wall_shear(H.wall_shear_by_phase(probes, bins=4))
+    dem.plot.plot_wall_shear(H.wall_shear_by_phase(probes, bins=4))
     plt.close("all")
 
 

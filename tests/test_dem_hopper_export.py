@@ -12,7 +12,7 @@ import pytest
 
 import dem
 from dem import hopper as H
-from dem.export import container_width, read_snapshot, scene_walls, write_lammps_dump, write_xyz
+from dem.io.export import container_width, read_snapshot, scene_walls, write_lammps_dump, write_xyz
 
 
 def tiny(**kw):

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 import bounceball as bb
-from dem.measure import (alternation, classify_period, detect_flights, expansion,
+from dem.analysis.measure import (alternation, classify_period, detect_flights, expansion,
                          first_crossing, flight_thresholds, flights_per_cycle, temperature_cycles)
 
 F = 20.0

@@ -1,5 +1,5 @@
 """Spatial sorting of the engine's rows (``Simulation(sort_every=...)``,
-:func:`dem.neighbors.spatial_order`, :func:`dem.neighbors.permute`): a sort
+:func:`dem._engine.neighbors.spatial_order`, :func:`dem._engine.neighbors.permute`): a sort
 moves the state without changing it, the public arrays stay in the user's
 order, a sorted run follows the unsorted one to rounding, and it is bitwise
 reproducible, across checkpoint/resume too."""

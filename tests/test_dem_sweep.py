@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 
 import dem
-from dem.sweep import available_cores, point_key
+from dem.io.sweep import available_cores, point_key
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TWO = min(2, available_cores())

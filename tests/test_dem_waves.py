@@ -237,15 +237,15 @@ def test_plots_draw(tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     sp = waves.bin_spectra(_standing_wave_series())
-    ax = waves.plot_bin_spectra(sp, waves.subharmonic_peaks(sp))
+    ax = dem.plot.plot_bin_spectra(sp, waves.subharmonic_peaks(sp))
     assert len(ax.lines) >= 4
-    a0, a1 = waves.plot_surface_waves(waves.surface_waves(_profiles(4, 24, 2), width=0.1,
+    a0, a1 = dem.plot.plot_surface_waves(waves.surface_waves(_profiles(4, 24, 2), width=0.1,
                                                           periodic=True), d=1e-3)
     assert "n = 4" in a0.get_title()
-    ax = waves.plot_kinks(waves.kinks(_kinked_series([5, 10, 15, 20])))
+    ax = dem.plot.plot_kinks(waves.kinks(_kinked_series([5, 10, 15, 20])))
     assert "4 kink" in ax.get_title()
     pm = waves.phase_map(pd.DataFrame({"gamma": [1.0, 2.0], "kinks": [False, True]}))
-    waves.plot_phase_map(pm)
+    dem.plot.plot_phase_map(pm)
     plt.close("all")
 
 
@@ -307,11 +307,11 @@ def test_plot_dispersion_draws_runs_fit_and_thesis():
     d = 1e-3
     f = np.array([11.0, 12.0, 15.0, 15.0])
     lam = np.array([50.0, 46.0, 40.0, 40.0]) * d
-    ax = waves.plot_dispersion(f, lam, diameter=d)
+    ax = dem.plot.plot_dispersion(f, lam, diameter=d)
     assert len(ax.lines) == 2 and len(ax.collections) == 1          # fit, thesis; the runs
     fit = waves.fit_dispersion(f, lam, diameter=d)
     x, y = ax.lines[0].get_data()
     assert y[0] == pytest.approx(fit["lambda0_over_d"] + fit["g_eff_m_s2"] / d / x[0] ** 2)
-    assert len(waves.plot_dispersion(f[:1], lam[:1], diameter=d, thesis=False).lines) == 0
+    assert len(dem.plot.plot_dispersion(f[:1], lam[:1], diameter=d, thesis=False).lines) == 0
     with pytest.raises(ValueError, match="thesis"):
-        waves.plot_dispersion(f, lam, diameter=d, thesis="yes")
+        dem.plot.plot_dispersion(f, lam, diameter=d, thesis="yes")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import dem
-from dem.export import export, read_snapshot, write_lammps_dump, write_vtk, write_xyz
+from dem.io.export import export, read_snapshot, write_lammps_dump, write_vtk, write_xyz
 
 
 def synthetic(n=7, seed=3, **extra):

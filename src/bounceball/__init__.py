@@ -8,7 +8,7 @@ A ``period`` is always counted in drive cycles; "chaotic" means a significantly
 positive Lyapunov exponent, "irregular" only that no period was found
 (:mod:`bounceball.attractor`). ``Gamma`` and start velocities are limited to
 1e6, where double precision stops resolving the landing phase
-(:mod:`bounceball._checks`).
+(:mod:`bounceball.validation`).
 
 Main entry points
 -----------------
@@ -24,7 +24,10 @@ Main entry points
     two_ball, kink_possible     the two-ball kink model (ch. 7.2)
     hopper                      vibrated hopper discharge (8.1)-(8.6)
 """
-from . import hopper, plot, symbolic, units
+from . import hopper
+from . import plot
+from . import symbolic
+from . import units
 from .attractor import Attractor, LyapunovExponent, attractors, flight_times, lyapunov_exponent
 from .bifurcation import (MODES, QUANTITIES, bifurcation_diagram, gamma_flight_reaches_period,
                           gamma_star, lyapunov_sweep)

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ._checks import (MAX_FLIGHTS, VELOCITY_MAX, check_count, check_gamma, check_int, check_real,
+from .validation import (MAX_FLIGHTS, VELOCITY_MAX, check_count, check_gamma, check_int, check_real,
                       check_restitution, check_tol)
 from .flight import DEFAULT_TOL, TWO_PI
 from .impact import BOUNCE, DEFAULT_CHATTER_TOL

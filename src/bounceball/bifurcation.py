@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from ._checks import (MAX_FLIGHTS, MAX_RECORDS, check_count,
+from .validation import (MAX_FLIGHTS, MAX_RECORDS, check_count,
                       check_gammas, check_int, check_m, check_real, check_restitution,
                       check_tol)
 from .attractor import LyapunovExponent, _check_lyapunov_record, _lyapunov

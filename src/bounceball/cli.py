@@ -19,8 +19,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._checks import GAMMA_MAX, MAX_FLIGHTS
-from ._cli import (Parser as _Parser, UsageError, check_output, count as _count, doc as _doc,
+from .validation import GAMMA_MAX, MAX_FLIGHTS
+from .clitools import (Parser as _Parser, UsageError, check_output, count as _count, doc as _doc,
                    gammas as _gammas, number as _number, number_list as _list, run_main,
                    use_agg as _plt)
 

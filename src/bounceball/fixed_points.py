@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from ._checks import (M_MAX_NUMERIC, check_gamma, check_m, check_real, check_restitution,
+from .validation import (M_MAX_NUMERIC, check_gamma, check_m, check_real, check_restitution,
                       check_velocity)
 from .flight import DEFAULT_TOL, TWO_PI, landing
 from .impact import DEFAULT_CHATTER_TOL

@@ -56,12 +56,13 @@ how a ball leaves after riding the plate (eq. 7.3), where ``g = g' = g'' = 0``.
 """
 from __future__ import annotations
 
+from .units import TWO_PI
+
 import math
 
 import numpy as np
 from numba import njit
 
-TWO_PI = 2.0 * math.pi
 DEFAULT_TOL = 1e-13
 MAX_STEPS = 100_000  # far beyond any flight seen (< 100 steps); reaching it is reported
 REBASE = 32.0  # longest local time before the solver's time origin moves (about 5 T)

@@ -17,7 +17,7 @@ from functools import lru_cache
 import pandas as pd
 from scipy.integrate import quad
 
-from ._checks import check_gamma, check_gammas, check_positive, check_real
+from .validation import check_gamma, check_gammas, check_positive, check_real
 from .flight import DEFAULT_TOL, TWO_PI, landing
 
 __all__ = ["takeoff_landing", "discharge_ratio", "discharge_rate", "discharge_curve",

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ._checks import check_count, check_gamma, check_int, check_real, check_restitution
+from .validation import check_count, check_gamma, check_int, check_real, check_restitution
 from .orbit import MAX_SAMPLES, PHASE_MAX, trajectory
 
 __all__ = ["TwoBallMotion", "two_ball", "kink_possible"]

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
-from ._checks import (MAX_FLIGHTS, check_bool, check_count, check_gamma, check_int,
+from .validation import (MAX_FLIGHTS, check_bool, check_count, check_gamma, check_int,
                       check_real, check_restitution, check_tol, check_velocity)
 from .flight import DEFAULT_TOL, TWO_PI
 from .impact import DEFAULT_CHATTER_TOL, OUTCOMES
@@ -72,7 +72,7 @@ def orbit(gamma: float, restitution: float, n_impacts: int, phase0: float = 0.0,
     ----------
     gamma : float
         ``Gamma = a w^2 / g`` in [0, 1e6] (the bound is where double precision
-        stops resolving the landing phase, see :mod:`bounceball._checks`).
+        stops resolving the landing phase, see :mod:`bounceball.validation`).
     restitution : float
         Coefficient of restitution ``e`` in [0, 1] (4.4).
     n_impacts : int

@@ -15,6 +15,8 @@ Vocabulary on the plots follows :class:`bounceball.Attractor`: a motion
 """
 from __future__ import annotations
 
+from .units import TWO_PI
+
 import math
 import pathlib
 from dataclasses import dataclass
@@ -23,14 +25,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ._checks import (GAMMA_MAX, VELOCITY_MAX, check_bool, check_count, check_gamma,
+from .validation import (check_ax, check_color, check_frame, check_marks, check_text,
+                         GAMMA_MAX, VELOCITY_MAX, check_bool, check_count, check_gamma,
                       check_gammas, check_int, check_real, check_restitution)
 
 __all__ = ["save_figure", "mark_thresholds", "threshold_marks", "plot_bifurcation",
            "plot_lyapunov", "plot_trajectory", "BasinMap", "basin_map", "plot_basins",
            "plot_hopper"]
 
-TWO_PI = 2.0 * math.pi
 _SUB = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 
 QUANTITY_LABELS = {
@@ -49,69 +51,22 @@ MAX_BASIN_CELLS = 1024
 1024 x 1024 map takes about 25 min)."""
 
 
-def _check_ax(ax, optional: bool = True):
-    """``ax`` as a matplotlib Axes (``None``: a new figure, when ``optional``)."""
-    from matplotlib.axes import Axes
-    if ax is None and optional:
-        return None
-    if not isinstance(ax, Axes):
-        alt = " (or None for a new figure)" if optional else ""
-        raise TypeError(f"ax must be a matplotlib Axes{alt}, got {type(ax).__name__}")
-    return ax
 
 
 def _axes(ax, figsize=(6.5, 4.0)):
-    ax = _check_ax(ax)
+    ax = check_ax(ax)
     if ax is not None:
         return ax
     import matplotlib.pyplot as plt
     return plt.subplots(figsize=figsize, layout="constrained")[1]
 
 
-def _check_color(name: str, color):
-    import matplotlib.colors as mcolors
-    if not mcolors.is_color_like(color):
-        raise ValueError(f"{name} must be a matplotlib colour ('k', 'C3', '0.5', an RGB "
-                         f"tuple in [0, 1] ...), got {color!r}")
-    return color
 
 
-def _check_text(name: str, text, optional: bool = False):
-    if text is None and optional:
-        return None
-    if not isinstance(text, str):
-        raise TypeError(f"{name} must be a string{' or None' if optional else ''}, "
-                        f"got {text!r}")
-    return text
 
 
-def _check_frame(name: str, table, columns, source: str) -> pd.DataFrame:
-    """A non-empty DataFrame with numeric ``columns``."""
-    if not isinstance(table, pd.DataFrame) or not set(columns) <= set(table.columns):
-        raise TypeError(f"{name} must be a DataFrame with columns {', '.join(columns)} "
-                        f"(from {source})")
-    if table.empty:
-        raise ValueError(f"{name} is empty: nothing to draw")
-    for c in columns:
-        if table[c].dtype.kind not in "biuf":
-            raise ValueError(f"{name}: column {c} must hold numbers, got dtype {table[c].dtype}")
-    return table
 
 
-def _check_marks(name: str, marks) -> dict:
-    """``{name: gamma}`` or ``{name: (gamma, description)}`` with finite Gamma values."""
-    if not isinstance(marks, dict):
-        raise TypeError(f"{name} must be a dict {{name: gamma}} or {{name: (gamma, description)}}, "
-                        f"got {type(marks).__name__}")
-    out = {}
-    for k, v in marks.items():
-        g, desc = (v if isinstance(v, tuple) and len(v) == 2 else (v, ""))
-        if isinstance(v, tuple) and len(v) != 2:
-            raise ValueError(f"{name}[{k!r}] must be gamma or (gamma, description), got {v!r}")
-        check_real(f"{name}[{k!r}]", g)
-        _check_text(f"{name}[{k!r}] description", desc)
-        out[str(k)] = (float(g), desc)
-    return out
 
 
 def save_figure(fig, path, *, dpi: float | None = None, **kwargs) -> pathlib.Path:
@@ -196,8 +151,8 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
     legend, top_labels : bool
         Draw the legend of values / the names along the top edge.
     """
-    _check_ax(ax, optional=False)
-    norm = _check_marks("marks", marks)
+    check_ax(ax, optional=False)
+    norm = check_marks("marks", marks)
     check_bool("legend", legend)
     check_bool("top_labels", top_labels)
     if colors is not None:
@@ -207,7 +162,7 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
         if len(colors) < len(norm):
             raise ValueError(f"colors has {len(colors)} colours for {len(norm)} marks")
         for c in colors:
-            _check_color("colors", c)
+            check_color("colors", c)
     if legend_kw is not None and not isinstance(legend_kw, dict):
         raise TypeError(f"legend_kw must be a dict of matplotlib Legend options or None, "
                         f"got {legend_kw!r}")
@@ -284,15 +239,15 @@ def plot_bifurcation(diagram: pd.DataFrame, ax=None, *, thresholds="auto", hue: 
     -------
     matplotlib Axes
     """
-    _check_frame("diagram", diagram, ("gamma", "value"), "bounceball.bifurcation_diagram")
+    check_frame("diagram", diagram, ("gamma", "value"), "bounceball.bifurcation_diagram")
     if thresholds is not None and not (isinstance(thresholds, str) and thresholds == "auto"):
         if isinstance(thresholds, str):
             raise ValueError(f"thresholds must be 'auto', a dict or None, got {thresholds!r}")
-        thresholds = _check_marks("thresholds", thresholds)
+        thresholds = check_marks("thresholds", thresholds)
     if hue is not None and (not isinstance(hue, str) or hue not in diagram.columns):
         raise ValueError(f"hue must be None or a column of the diagram "
                          f"({', '.join(map(str, diagram.columns))}), got {hue!r}")
-    _check_color("color", color)
+    check_color("color", color)
     from matplotlib.markers import MarkerStyle
     try:
         MarkerStyle(marker)
@@ -300,7 +255,7 @@ def plot_bifurcation(diagram: pd.DataFrame, ax=None, *, thresholds="auto", hue: 
         raise ValueError(f"marker must be a matplotlib marker (',', '.', 'o' ...), "
                          f"got {marker!r}") from None
     markersize = check_real("markersize", markersize, low=0.0, high=1000.0)
-    _check_text("label", label, optional=True)
+    check_text("label", label, optional=True)
     ax = _axes(ax)
     quantity = str(diagram["quantity"].iloc[0]) if "quantity" in diagram and len(diagram) else ""
     scale = 1.0 / TWO_PI if quantity == "impact_phase" else 1.0
@@ -339,8 +294,8 @@ def plot_lyapunov(lyapunov: pd.DataFrame, ax=None, *, color="C3"):
     (:func:`bounceball.lyapunov_sweep`). Finite values are dots; Gamma values
     where the motion rides the plate (lambda = -inf, superstable) are a rug
     along the bottom edge, so they do not stretch the scale."""
-    _check_frame("lyapunov", lyapunov, ("gamma", "lyapunov"), "bounceball.lyapunov_sweep")
-    _check_color("color", color)
+    check_frame("lyapunov", lyapunov, ("gamma", "lyapunov"), "bounceball.lyapunov_sweep")
+    check_color("color", color)
     ax = _axes(ax, (6.5, 2.0))
     lam = lyapunov["lyapunov"].to_numpy(float)
     g = lyapunov["gamma"].to_numpy(float)
@@ -372,11 +327,11 @@ def plot_trajectory(trajectory, ax=None, *, ball_label: str = "ball  P(φ)",
     Time starts at 0 at the first sample."""
     if hasattr(trajectory, "to_frame") and not isinstance(trajectory, pd.DataFrame):
         trajectory = trajectory.to_frame()
-    _check_frame("trajectory", trajectory, ("phase", "ball", "plate"),
+    check_frame("trajectory", trajectory, ("phase", "ball", "plate"),
                  "bounceball.trajectory, or its to_frame()")
-    _check_text("ball_label", ball_label)
-    _check_text("plate_label", plate_label)
-    _check_color("color", color)
+    check_text("ball_label", ball_label)
+    check_text("plate_label", plate_label)
+    check_color("color", color)
     ax = _axes(ax, (6.5, 2.5))
     t = (trajectory["phase"] - trajectory["phase"].iloc[0]) / TWO_PI
     ax.plot(t, trajectory["plate"], color="0.4", lw=1, label=plate_label)
@@ -597,7 +552,7 @@ def plot_hopper(dphi=(0.05, 0.2, 0.5, 1.0), gammas=None, ax=None):
     curves = []
     for it in items:
         if isinstance(it, pd.DataFrame):
-            _check_frame("dphi", it, ("gamma", "ratio", "dphi"), "bounceball.hopper.discharge_curve")
+            check_frame("dphi", it, ("gamma", "ratio", "dphi"), "bounceball.hopper.discharge_curve")
             curves.append(it)
         else:
             check_real("dphi", it, low=0.0, high=TWO_PI, low_open=True, high_open=True)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 
-from ._checks import check_positive, check_real
+from .validation import check_positive, check_real
 
 __all__ = ["G_STANDARD", "omega", "gamma_from_amplitude", "amplitude_from_gamma", "length_scale",
            "velocity_scale", "to_dimensionless", "to_si"]

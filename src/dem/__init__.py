@@ -22,12 +22,13 @@ from .parameters import (ContactParameters, contact_parameters, particle_inertia
                          particle_mass, time_step)
 from .scene import PRESETS, Scene
 from .simulation import RunResult, Simulation, SimulationError
-from .state import Status
+from ._engine.state import Status
 from .tables import table_names, thesis_table
-from . import export, measure, plot
-from .compare import Comparison, compare, effective_restitution, measure_flights, rest_height
-from .sweep import grid, run_sweep
-from . import convection, fields, lammps
+from .io import export, lammps
+from .analysis import measure, fields, convection, waves
+from .analysis.compare import Comparison, compare, effective_restitution, measure_flights, rest_height
+from .io.sweep import grid, run_sweep
+from . import plot
 from . import hopper
 
 __version__ = "0.1.0"
@@ -36,5 +37,5 @@ __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mas
            "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",
            "Simulation", "SimulationError", "RunResult", "Status", "Drive", "Walls", "box_walls",
            "measure", "export", "plot", "compare", "Comparison", "effective_restitution", "measure_flights",
-           "rest_height", "fields", "convection", "lammps", "hopper",
+           "rest_height", "fields", "convection", "waves", "lammps", "hopper",
            "grid", "run_sweep"]

@@ -22,7 +22,7 @@ import re
 import sys
 from typing import Any
 
-from bounceball._cli import (Parser as _Parser, UsageError, check_output as _check_output,
+from bounceball.clitools import (Parser as _Parser, UsageError, check_output as _check_output,
                              count as _count, doc as _doc, gammas as parse_gammas,
                              number, run_main, use_agg as _matplotlib)
 
@@ -196,7 +196,7 @@ def cmd_run(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from .compare import compare
+    from .analysis.compare import compare
     scene = _load_scene(args.scene, args.set)
     if args.output is not None:
         _check_output(args.output, (".csv", ".parquet"), "--output")
@@ -289,7 +289,7 @@ def cmd_probes(args) -> int:
 
 
 def cmd_export(args) -> int:
-    from .export import FORMATS, export
+    from .io.export import FORMATS, export
     out = pathlib.Path(args.output) if args.output is not None else pathlib.Path(args.snapshot).with_suffix(
         FORMATS[args.format])
     if not out.parent.exists():

@@ -25,14 +25,11 @@ it is parked instead (at rest, in rows far below the exit, out of the run).
 
 Measures
 --------
-- :func:`discharge_rate`: mean rate D over ``[start, stop)`` with a standard
-  error from blocks of whole cycles; :func:`rate_ratio` D/D0 with its error.
-- :func:`phase_rate`: instantaneous rate per phase bin over many cycles
-  (fig 8.4); :func:`effective_gravity` the model's g_eff/g (8.2)-(8.3), whose
-  square root is the model's instantaneous rate over D0 (8.1).
-- :func:`beverloo_fit`: D0 = C (W_e - k d)^(3/2) for the 2D hopper, fitted k.
-- :func:`fit_impact_duration`: dphi of (8.5) from one measured D/D0 (the
-  thesis fits it at Gamma = 2); :func:`model_residuals` the fit quality.
+The rates and fits (:func:`discharge_rate`, :func:`rate_ratio`,
+:func:`phase_rate`, :func:`effective_gravity`, :func:`beverloo_fit`,
+:func:`fit_impact_duration`, ...) live in :mod:`dem.analysis.discharge` and
+are importable from here too. Pictures: :mod:`dem.plot.hopper`.
+
 - :func:`wall_shear_by_phase`: shear of the inclined walls on the bed and
   wall collisions per phase bin (the ch. 5 mechanism behind fig 8.3).
 
@@ -43,26 +40,27 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from bounceball._checks import check_bool, check_int, check_real
+from bounceball.validation import check_bool, check_int, check_real
+
+from .constants import TWO_PI
 
 from .scene import Scene
 from .simulation import Simulation
+from .analysis.discharge import (BeverlooFit, Rate, beverloo_fit, clogged, discharge_rate,
+                                 effective_gravity, fit_impact_duration, model_phase_rate,
+                                 model_residuals, phase_rate, rate_ratio)
 
 __all__ = ["exit_centre", "hopper_width", "particles_for_fill", "clogged", "pour", "fill_hopper",
            "fill_height", "Discharge",
            "DischargeRun", "run_discharge", "Rate", "discharge_rate", "rate_ratio",
            "phase_rate", "effective_gravity", "model_phase_rate", "BeverlooFit", "beverloo_fit",
            "fit_impact_duration", "model_residuals", "wall_shear_by_phase", "convection_grid",
-           "wall_and_centre_flow",
-           "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
-           "plot_convection", "plot_wall_shear", "velocity_amplitude"]
+           "wall_and_centre_flow", "velocity_amplitude"]
 
-TWO_PI = 2.0 * math.pi
 
 
 # --------------------------------------------------------------------------- geometry
@@ -123,14 +121,6 @@ def particles_for_fill(scene: Scene, fill_height: float) -> int:
     return max(1, int(round(area * HOPPER_PACKING / (math.pi * d2 / 4.0))))
 
 
-def clogged(exit_times, start: float, stop: float, block: float) -> bool:
-    """True if some block of ``block`` seconds in ``[start, stop)`` saw no
-    exit: the exit arched over (2D hoppers clog for W_e of a few d) and the
-    rate is not a steady discharge rate."""
-    t = _times("exit_times", exit_times)
-    r = discharge_rate(t, start, stop, block=block)
-    edges = start + r.block * np.arange(r.blocks + 1)
-    return bool(np.any(np.histogram(t, bins=edges)[0] == 0))
 
 
 def fill_height(sim: Simulation) -> float:
@@ -560,256 +550,26 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
                         res.probes, res.seconds, res.flags, pending)
 
 
-# --------------------------------------------------------------------------- rates
-class Rate(NamedTuple):
-    """A mean discharge rate: ``rate`` [particles/s] and its standard error
-    ``error`` from ``blocks`` blocks of ``block`` seconds; ``mass_rate``,
-    ``mass_error`` [kg/s] (None without masses); ``exits`` counted."""
-
-    rate: float
-    error: float
-    mass_rate: float | None
-    mass_error: float | None
-    blocks: int
-    block: float
-    exits: int
 
 
-def _times(name, values) -> np.ndarray:
-    try:
-        a = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a 1-D array of numbers, got {values!r:.60}") from None
-    if a.ndim != 1 or not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be a 1-D array of finite numbers")
-    return a
 
 
-def discharge_rate(exit_times, start: float, stop: float, *, block: float | None = None,
-                   masses=None) -> Rate:
-    """Mean discharge rate over ``[start, stop)`` [s] with a standard error.
-
-    The window is cut into ``floor((stop - start) / block)`` blocks of
-    ``block`` seconds (default: 10 blocks; at least 2; a window short of a
-    whole block by rounding, up to 1e-9 of it, keeps that block: a
-    simulation's clock, summed step by step, ends 12 cycles at
-    0.59999999999947 s); the rate is the total
-    count over the blocks' total time and the error the standard deviation of
-    the block rates over sqrt(blocks). Use whole drive cycles for
-    ``block`` in a vibrated hopper, so the phase modulation (fig 8.4) averages out.
-
-    Parameters
-    ----------
-    exit_times : 1-D array [s]
-    start, stop : float, the window [s], ``stop > start``
-    block : float, optional, block length [s] in (0, (stop - start) / 2]
-    masses : 1-D array [kg], optional, one per exit (for the mass rate)
-    """
-    t = _times("exit_times", exit_times)
-    start = check_real("start", start)
-    stop = check_real("stop", stop)
-    if not stop > start:
-        raise ValueError(f"stop must be > start = {start!r}, got {stop!r}")
-    span = stop - start
-    if block is None:
-        block = span / 10.0
-    block = check_real("block", block, low=0.0, high=0.5 * span * (1 + 1e-9), low_open=True)
-    m = None
-    if masses is not None:
-        m = _times("masses", masses)
-        if m.shape != t.shape or np.any(m <= 0):
-            raise ValueError(f"masses must be {t.size} positive values, one per exit")
-    nb = max(2, int(math.floor(span / block * (1 + 1e-9))))
-    edges = start + block * np.arange(nb + 1)
-    counts = np.histogram(t, bins=edges)[0].astype(float)
-    total = nb * block
-    rate = counts.sum() / total
-    err = float(np.std(counts / block, ddof=1) / math.sqrt(nb))
-    mr = me = None
-    if m is not None:
-        mc = np.histogram(t, bins=edges, weights=m)[0]
-        mr = float(mc.sum() / total)
-        me = float(np.std(mc / block, ddof=1) / math.sqrt(nb))
-    return Rate(float(rate), err, mr, me, nb, float(block), int(counts.sum()))
 
 
-def rate_ratio(rate: Rate, rate0: Rate) -> tuple[float, float]:
-    """``(D/D0, error)``: the ratio of two :class:`Rate` s and its first-order
-    error from both standard errors (independent runs)."""
-    for name, r in (("rate", rate), ("rate0", rate0)):
-        if not isinstance(r, Rate):
-            raise TypeError(f"{name} must be a dem.hopper.Rate, got {type(r).__name__}")
-    if not rate0.rate > 0:
-        raise ValueError(f"rate0 must have a positive rate (D0), got {rate0.rate!r}")
-    q = rate.rate / rate0.rate
-    # first order: sigma_q^2 = (sigma / D0)^2 + (q sigma_0 / D0)^2 (also for D = 0)
-    err = math.hypot(rate.error, q * rate0.error) / rate0.rate
-    return float(q), float(err)
 
 
-def phase_rate(exit_phases, cycles: float, frequency: float, *, bins: int = 20,
-               rate0: float | None = None) -> pd.DataFrame:
-    """Instantaneous discharge rate against drive phase (fig 8.4): exits per
-    phase bin over ``cycles`` cycles, divided by the bin's duration.
-
-    Returns a frame with ``phase_lo``, ``phase_hi``, ``phase`` (bin centre,
-    rad), ``count``, ``rate`` [1/s] and ``error`` (Poisson, sqrt(count)), and
-    ``ratio``/``ratio_error`` (rate / ``rate0``) when ``rate0`` [1/s] is given.
-    """
-    ph = _times("exit_phases", exit_phases)
-    if np.any(ph < 0) or np.any(ph >= TWO_PI):
-        raise ValueError("exit_phases must lie in [0, 2 pi)")
-    cycles = check_real("cycles", cycles, low=0.0, low_open=True)
-    frequency = check_real("frequency", frequency, low=0.0, low_open=True)
-    bins = check_int("bins", bins, 1)
-    if bins > 100000:
-        raise ValueError(f"bins must be <= 100000, got {bins}")
-    edges = np.linspace(0.0, TWO_PI, bins + 1)
-    counts = np.histogram(ph, bins=edges)[0].astype(float)
-    dur = cycles / frequency / bins
-    df = pd.DataFrame({"phase_lo": edges[:-1], "phase_hi": edges[1:],
-                       "phase": 0.5 * (edges[:-1] + edges[1:]), "count": counts.astype(int),
-                       "rate": counts / dur, "error": np.sqrt(counts) / dur})
-    if rate0 is not None:
-        rate0 = check_real("rate0", rate0, low=0.0, low_open=True)
-        df["ratio"] = df["rate"] / rate0
-        df["ratio_error"] = df["error"] / rate0
-    return df
 
 
-# --------------------------------------------------------------------------- the model
-def effective_gravity(phase, gamma: float, dphi: float) -> np.ndarray:
-    """The model's effective gravity over g at drive phase ``phase`` [rad]
-    (8.2)-(8.3): ``1 - Gamma sin(phi)`` while the bed rests, 0 in flight
-    (``phi_0 <= phi < phi_1``, the inelastic bed of (7.1)-(7.3)), and the mean
-    deceleration ``dV / dphi`` over the impact ``phi_1 <= phi < phi_1 + dphi``.
-    ``sqrt`` of it is the model's instantaneous rate over D0 (8.1). Its cycle
-    mean is :func:`bounceball.hopper.discharge_ratio` (8.5) less the rest
-    term over the impact interval, which (8.5) keeps (short impact,
-    ``t_1 + dt ~ t_1``); the two agree as dphi -> 0."""
-    from bounceball.hopper import takeoff_landing
-    phi = np.asarray(phase, dtype=float)
-    if not np.all(np.isfinite(phi)):
-        raise ValueError("phase must be finite")
-    gamma = check_real("gamma", gamma, low=0.0, high=math.sqrt(math.pi ** 2 + 1))
-    dphi = check_real("dphi", dphi, low=0.0, high=TWO_PI, low_open=True, high_open=True)
-    p = np.mod(phi, TWO_PI)
-    g = np.maximum(1.0 - gamma * np.sin(p), 0.0)
-    if gamma <= 1.0:
-        return g
-    phi0, phi1 = takeoff_landing(gamma)
-    if phi1 + dphi > TWO_PI:
-        raise ValueError(f"gamma = {gamma:g} with dphi = {dphi:g}: the impact ends after the "
-                         "cycle (outside the model, bounceball.hopper.validity_limit)")
-    dv = gamma * math.cos(phi1) - gamma * math.cos(phi0) + (phi1 - phi0)
-    g = np.where((p >= phi0) & (p < phi1), 0.0, g)
-    g = np.where((p >= phi1) & (p < phi1 + dphi), dv / dphi, g)
-    return g
 
 
-def model_phase_rate(phase, gamma: float, dphi: float) -> np.ndarray:
-    """The model's instantaneous rate over D0: ``sqrt(g_eff / g)`` (8.1)."""
-    return np.sqrt(effective_gravity(phase, gamma, dphi))
 
 
-def fit_impact_duration(ratio: float, gamma: float = 2.0) -> float:
-    """dphi for which (8.5) gives D/D0 = ``ratio`` at ``gamma`` (the thesis
-    fits it at Gamma = 2, f = 20 Hz). (8.5) grows with dphi from its
-    short-impact limit; a ratio outside the reachable range is refused."""
-    from scipy.optimize import brentq
-    from bounceball.hopper import discharge_ratio, takeoff_landing
-    ratio = check_real("ratio", ratio, low=0.0, low_open=True)
-    gamma = check_real("gamma", gamma, low=1.0, high=math.sqrt(math.pi ** 2 + 1), low_open=True)
-    phi1 = takeoff_landing(gamma)[1]
-    hi = TWO_PI - phi1 - 1e-12
-    lo = 1e-12
-    f_lo, f_hi = discharge_ratio(gamma, lo) - ratio, discharge_ratio(gamma, hi) - ratio
-    if f_lo > 0 or f_hi < 0:
-        raise ValueError(f"ratio = {ratio:g} is outside the range of (8.5) at gamma = {gamma:g}: "
-                         f"[{f_lo + ratio:.4f}, {f_hi + ratio:.4f}] for dphi in (0, {hi:.3f})")
-    return float(brentq(lambda d: discharge_ratio(gamma, d) - ratio, lo, hi, xtol=1e-13))
 
 
-def model_residuals(gammas, ratios, errors, dphi: float) -> pd.DataFrame:
-    """Measured D/D0 against (8.5)-(8.6) with ``dphi``: per Gamma the model,
-    the residual and the residual in standard errors (``pull``; NaN outside
-    the model's range). ``attrs``: ``chi2`` and ``dof`` over the points in
-    range, ``rms`` of the residuals."""
-    from bounceball.hopper import discharge_ratio
-    g = _times("gammas", gammas)
-    r = _times("ratios", ratios)
-    e = _times("errors", errors)
-    if not (g.shape == r.shape == e.shape) or g.size == 0:
-        raise ValueError("gammas, ratios and errors must be non-empty and of equal length")
-    if np.any(e <= 0):
-        raise ValueError("errors must be positive")
-    dphi = check_real("dphi", dphi, low=0.0, high=TWO_PI, low_open=True, high_open=True)
-    model = []
-    for gm in g:
-        try:
-            model.append(discharge_ratio(float(gm), dphi))
-        except ValueError:
-            model.append(math.nan)
-    m = np.array(model)
-    df = pd.DataFrame({"gamma": g, "ratio": r, "error": e, "model": m, "residual": r - m,
-                       "pull": (r - m) / e})
-    ok = np.isfinite(m)
-    df.attrs["chi2"] = float(np.sum(df["pull"][ok] ** 2))
-    df.attrs["dof"] = int(ok.sum()) - 1
-    df.attrs["rms"] = float(np.sqrt(np.mean(df["residual"][ok] ** 2))) if ok.any() else math.nan
-    return df
 
 
-# --------------------------------------------------------------------------- Beverloo
-class BeverlooFit(NamedTuple):
-    """2D Beverloo law ``D0 = C (W_e - k d)^(3/2)``: ``C`` [1/(s m^1.5)],
-    ``k``, their standard errors and the rms relative residual."""
-
-    C: float
-    k: float
-    C_error: float
-    k_error: float
-    rms_relative: float
 
 
-def beverloo_fit(exit_widths, rates, diameter: float, *, errors=None) -> BeverlooFit:
-    """Fit ``rate = C (W_e - k d)^(3/2)`` (2D Beverloo: D0 ~ rho sqrt(g)
-    (W_e - k d)^(3/2)) to rates [1/s or kg/s] at exit widths [m]; at least
-    three widths. Weighted by ``errors`` if given."""
-    from scipy.optimize import curve_fit
-    w = _times("exit_widths", exit_widths)
-    q = _times("rates", rates)
-    d = check_real("diameter", diameter, low=0.0, low_open=True)
-    if w.shape != q.shape or w.size < 3:
-        raise ValueError("exit_widths and rates must have equal length >= 3")
-    if np.any(w <= 0) or np.any(q <= 0):
-        raise ValueError("exit_widths and rates must be positive")
-    sig = None
-    if errors is not None:
-        sig = _times("errors", errors)
-        if sig.shape != w.shape or np.any(sig <= 0):
-            raise ValueError("errors must be positive, one per rate")
-    x = w / d
-
-    def law(x, C, k):
-        return C * np.clip(x - k, 1e-9, None) ** 1.5
-
-    # start: linear fit of rate^(2/3) against x
-    A = np.vstack([x, np.ones_like(x)]).T
-    s, c0 = np.linalg.lstsq(A, q ** (2 / 3), rcond=None)[0]
-    k0 = -c0 / s if s > 0 else 1.0
-    C0 = s ** 1.5 if s > 0 else q.max() / x.max() ** 1.5
-    try:
-        popt, pcov = curve_fit(law, x, q, p0=(C0, min(k0, 0.99 * x.min())), sigma=sig,
-                               absolute_sigma=sig is not None, maxfev=20000)
-    except RuntimeError as exc:
-        raise ValueError(f"the Beverloo fit did not converge: {exc}") from None
-    perr = np.sqrt(np.diag(pcov)) if np.all(np.isfinite(pcov)) else np.full(2, math.nan)
-    C, k = popt
-    rel = law(x, C, k) / q - 1.0
-    C_si = C / d ** 1.5          # rate = C_si (W - k d)^1.5 with W in metres
-    return BeverlooFit(float(C_si), float(k), float(perr[0] / d ** 1.5), float(perr[1]),
-                       float(np.sqrt(np.mean(rel ** 2))))
 
 
 # --------------------------------------------------------------------------- walls, fields
@@ -853,9 +613,9 @@ def wall_shear_by_phase(probes: pd.DataFrame, *, bins: int = 20) -> pd.DataFrame
 
 
 def convection_grid(sim: Simulation, cell_size: float | None = None):
-    """A :class:`dem.fields.Grid` over the hopper (container frame: x from the
+    """A :class:`dem.analysis.fields.Grid` over the hopper (container frame: x from the
     left wall's top, y up from the exit plane, up to the walls' top)."""
-    from .fields import Grid
+    from .analysis.fields import Grid
     sim = _check_sim(sim)
     sc = sim.scene
     return Grid(hopper_width(sc), sc.hopper_height, sc.d_max if cell_size is None else cell_size)
@@ -864,7 +624,7 @@ def convection_grid(sim: Simulation, cell_size: float | None = None):
 def wall_and_centre_flow(field, scene: Scene, *, band: float | None = None,
                          min_occupancy: float = 0.5) -> dict:
     """Convection of a closed hopper from its long-term velocity field
-    (:mod:`dem.fields`, container frame of :func:`convection_grid`): the
+    (:mod:`dem.analysis.fields`, container frame of :func:`convection_grid`): the
     mean long-term velocity *up the wall* of the cells whose centres lie within
     ``band`` (default 3 d_max) of an inclined wall, and the mean vertical
     long-term velocity of the cells within ``band`` of the centre line (and
@@ -876,7 +636,7 @@ def wall_and_centre_flow(field, scene: Scene, *, band: float | None = None,
     sc = _check_hopper_scene(scene)
     for v in ("u", "v", "occupied", "n_cycles"):
         if v not in field:
-            raise ValueError(f"field lacks {v!r}: pass a dem.fields long-term velocity Dataset")
+            raise ValueError(f"field lacks {v!r}: pass a dem.analysis.fields long-term velocity Dataset")
     band = 3.0 * sc.d_max if band is None else check_real("band", band, low=0.0, low_open=True)
     min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
     th = math.radians(_angle(sc))
@@ -904,117 +664,15 @@ def wall_and_centre_flow(field, scene: Scene, *, band: float | None = None,
             "centre_cells": int(centre.sum()), "band": band}
 
 
-# --------------------------------------------------------------------------- plots
-def _axes(ax):
-    if ax is None:
-        import matplotlib.pyplot as plt
-        _, ax = plt.subplots(figsize=(5, 3.6))
-    return ax
 
 
-def _frame(df, cols, name):
-    if not isinstance(df, pd.DataFrame):
-        raise TypeError(f"{name} must be a pandas DataFrame, got {type(df).__name__}")
-    missing = [c for c in cols if c not in df.columns]
-    if missing:
-        raise ValueError(f"{name} lacks columns {missing}")
 
 
-def plot_discharge_vs_velocity(table: pd.DataFrame, ax=None):
-    """Fig 8.2: D/D0 against ``a w / sqrt(g d)`` (columns ``velocity``,
-    ``ratio``, ``error``), with the thesis's experimental marks (1.05 at 0.3,
-    1 at 0.7, 0.75 at 2.8)."""
-    _frame(table, ("velocity", "ratio", "error"), "table")
-    ax = _axes(ax)
-    ax.errorbar(table["velocity"], table["ratio"], yerr=table["error"], fmt="o-", color="C0",
-                capsize=3, label="DEM (this code)")
-    ax.plot([0.3, 0.7, 2.8], [1.05, 1.0, 0.75], "s", mfc="none", color="k",
-            label="experiment (thesis text)")
-    ax.axhline(1.0, color="0.6", lw=0.8)
-    ax.set_xlabel(r"$a\omega/\sqrt{g d}$")
-    ax.set_ylabel(r"$\dot D/\dot D_0$")
-    ax.legend(fontsize=8)
-    return ax
 
 
-def plot_phase_rate(rates: pd.DataFrame, gamma: float, dphi: float | None = None, ax=None):
-    """Fig 8.4: instantaneous rate over D0 per phase bin (``phase``,
-    ``ratio``, ``ratio_error``) beside sqrt(g_eff/g) of the model (and
-    g_eff/g itself) for ``gamma`` (and ``dphi`` when Gamma > 1)."""
-    _frame(rates, ("phase", "ratio", "ratio_error"), "rates")
-    ax = _axes(ax)
-    x = rates["phase"] / TWO_PI
-    ax.errorbar(x, rates["ratio"], yerr=rates["ratio_error"], fmt="o-", capsize=2, color="C0",
-                label=r"DEM $\dot d/\dot D_0$")
-    phi = np.linspace(0, TWO_PI, 721)[:-1]
-    if gamma <= 1.0 or dphi is not None:
-        g = effective_gravity(phi, gamma, dphi if dphi is not None else 1.0)
-        ax.plot(phi / TWO_PI, np.sqrt(g), color="C3", label=r"model $\sqrt{g_{eff}/g}$ (8.1)-(8.3)")
-        ax.plot(phi / TWO_PI, g, color="C3", ls=":", lw=1, label=r"$g_{eff}/g$")
-    ax.set_xlabel(r"$\phi/2\pi$")
-    ax.set_ylabel(r"$\dot d/\dot D_0$")
-    ax.set_title(rf"$\Gamma$ = {gamma:g}", fontsize=9)
-    ax.legend(fontsize=7)
-    return ax
 
 
-def plot_discharge_vs_gamma(table: pd.DataFrame, dphi: float, ax=None):
-    """Fig 8.6: DEM D/D0 against Gamma (``gamma``, ``ratio``, ``error``)
-    beside (8.5)-(8.6) with ``dphi``."""
-    from bounceball.hopper import discharge_curve
-    _frame(table, ("gamma", "ratio", "error"), "table")
-    dphi = check_real("dphi", dphi, low=0.0, high=TWO_PI, low_open=True, high_open=True)
-    ax = _axes(ax)
-    ax.errorbar(table["gamma"], table["ratio"], yerr=table["error"], fmt="o", capsize=3,
-                color="C0", label="DEM")
-    g = np.linspace(0.0, max(3.0, float(table["gamma"].max())), 400)
-    curve = discharge_curve(g, dphi)
-    ax.plot(curve["gamma"], curve["ratio"], color="C3",
-            label=rf"(8.5)-(8.6), $\Delta\phi$ = {dphi:.3g}")
-    ax.axhline(1.0, color="0.6", lw=0.8)
-    ax.set_xlabel(r"$\Gamma$")
-    ax.set_ylabel(r"$\dot D/\dot D_0$")
-    ax.legend(fontsize=8)
-    return ax
 
 
-def plot_convection(field, scene: Scene, ax=None, **kw):
-    """Fig 8.3: the long-term velocity field of a closed hopper
-    (:mod:`dem.fields`) with the walls drawn, framed on the cells the bed
-    occupied in at least half the cycles (the walls reach far above it)."""
-    from .fields import plot_long_term_velocity
-    from .geometry import hopper_walls
-    sc = _check_hopper_scene(scene)
-    ax = _axes(ax)
-    plot_long_term_velocity(field, ax, **kw)
-    L = sc.d_mean if "d_mean" in field.attrs else 1.0
-    w = hopper_walls(sc.width, _angle(sc), sc.hopper_height, closed=bool(sc.exit_closed))
-    for a, b in zip(w.a, w.b, strict=True):
-        ax.plot([a[0] / L, b[0] / L], [a[1] / L, b[1] / L], color="k", lw=1.5)
-    if "occupied" in field:
-        cycles = np.asarray(field["occupied"].values)
-        occ = cycles >= 0.5 * cycles.max()         # the bed, not the odd splashed disc
-        if cycles.max() > 0:
-            x = np.asarray(field.x.values)[occ.any(axis=0)] / L
-            y = np.asarray(field.y.values)[occ.any(axis=1)] / L
-            pad = 5.0 * sc.d_max / L
-            ax.set_xlim(x.min() - pad, x.max() + pad)
-            ax.set_ylim(min(0.0, y.min()) - pad, y.max() + pad)
-    return ax
 
 
-def plot_wall_shear(shear: pd.DataFrame, ax=None):
-    """Inclined-wall shear on the bed (up the wall positive) and wall
-    collisions against phase (:func:`wall_shear_by_phase`)."""
-    _frame(shear, ("phase", "shear", "collisions"), "shear")
-    ax = _axes(ax)
-    x = shear["phase"] / TWO_PI
-    ax.plot(x, shear["shear"] * 1e3, "o-", color="C0", label="shear on bed, up the wall [mN]")
-    ax.axhline(0.0, color="0.6", lw=0.8)
-    ax.set_xlabel(r"$\phi/2\pi$")
-    ax.set_ylabel("wall shear [mN]")
-    ax2 = ax.twinx()
-    ax2.plot(x, shear["collisions"], "s--", color="C1", ms=3, label="collisions / sample")
-    ax2.set_ylabel("wall collisions per sample", color="C1")
-    ax.legend(fontsize=7, loc="upper left")
-    return ax

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bounceball._checks import check_real
+from bounceball.validation import check_real
 
 __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mass",
            "particle_inertia"]

@@ -21,14 +21,14 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from bounceball._checks import check_int, check_real
+from bounceball.validation import check_int, check_real
 
+from .constants import G_STANDARD
 from .parameters import contact_parameters, time_step
 from .tables import table_names, thesis_table
 
 __all__ = ["Scene", "PRESETS", "PRESET_DRIVES"]
 
-G = 9.81
 PRESETS = ("table_2_3", "table_3_1", "table_4_1", "table_5_1", "table_5_2", "table_6_1",
            "table_7_1", "table_8_1", "table_8_2")
 HOPPERS = ("table_8_1", "table_8_2")
@@ -112,7 +112,7 @@ class Scene:
     frequency: float = 20.0
     gamma: float = 2.0
     gamma_h: float = 0.0
-    gravity: float = G
+    gravity: float = G_STANDARD
     tilt_deg: float = 0.0
     e_pp: float = 0.8
     e_pw: float = 0.8

@@ -1,7 +1,7 @@
 """The simulation: a :class:`Simulation` holds the state of one scene and
 advances it, sampling probes and writing snapshots and checkpoints as it goes
 (HOOMD-style: state + plugged-in observers; the hot loop is
-:func:`dem.integrate.run_steps` over the bundles of :mod:`dem.state`).
+:func:`dem._engine.integrate.run_steps` over the bundles of :mod:`dem._engine.state`).
 
 Time is chunked into samples: a cycle ``T = 1/f`` is split into
 ``samples_per_cycle`` equal chunks of an integer number of steps, so ``dt``
@@ -17,7 +17,7 @@ not on how many cores actually run the chunks. ``threads=1`` reproduces the
 serial engine exactly.
 
 Spatial sorting (``sort_every``, off by default): every ``sort_every`` steps
-the engine renumbers its rows in spatial order (:func:`dem.neighbors.spatial_order`,
+the engine renumbers its rows in spatial order (:func:`dem._engine.neighbors.spatial_order`,
 LAMMPS's ``atom_modify sort``), which keeps a mixing bed fast. The public
 arrays (``positions``, ``velocities`` ..., :meth:`set_state`,
 :meth:`relocate`, snapshots) stay in the user's particle order; only the
@@ -40,14 +40,14 @@ import numba
 import numpy as np
 import pandas as pd
 
-from bounceball._checks import check_int, check_real
+from bounceball.validation import check_int, check_real
 
-from . import neighbors
+from ._engine import neighbors
 from .geometry import Walls, box_walls, hopper_walls, wedge_grid
-from .integrate import run_steps
+from ._engine.integrate import run_steps
 from .parameters import particle_inertia, particle_mass
 from .scene import Scene
-from .state import (LEAPFROG, VERLET, ContactLaw, Friction, Model, Particles, Status, WallArrays,
+from ._engine.state import (LEAPFROG, VERLET, ContactLaw, Friction, Model, Particles, Status, WallArrays,
                     forces, particles, stats)
 
 __all__ = ["Simulation", "SimulationError", "RunResult"]
@@ -168,7 +168,7 @@ class Simulation:
     that has not been done. :meth:`from_state` starts from given arrays instead.
 
     The state lives in the bundles ``particles``, ``neighbours``, ``forces``
-    and ``stats`` (:mod:`dem.state`); read it through the read-only
+    and ``stats`` (:mod:`dem._engine.state`); read it through the read-only
     properties ``positions``, ``velocities``, ``spins``, ``radii``, ``masses``,
     ``inertias``, ``wall_forces``, ``contact_count``, ``step_count``, all in
     the user's particle order; ``engine_order`` maps the engine's rows to it.
@@ -488,7 +488,7 @@ class Simulation:
 
     def sort(self) -> None:
         """Renumber the engine's rows in spatial order now
-        (:func:`dem.neighbors.spatial_order`; :meth:`run` does it every
+        (:func:`dem._engine.neighbors.spatial_order`; :meth:`run` does it every
         ``sort_every`` steps). The state is only moved: every particle keeps
         its position, velocity, spin, contact springs and forces bit for bit,
         and the public arrays keep the user's order."""
@@ -916,7 +916,7 @@ class Simulation:
             Stop after this many samples (for tests of interruption).
         observers : sequence of callables
             Each is called as ``observer(sim)`` after every sample (after the
-            probe row is taken), e.g. a :mod:`dem.fields` accumulator; it may
+            probe row is taken), e.g. a :mod:`dem.analysis.fields` accumulator; it may
             read the state (``positions``, ``velocities``, ``phase`` ...) but
             must not change it (except through :meth:`relocate`, as
             :class:`dem.hopper.Discharge` does). An observer with

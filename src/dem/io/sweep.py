@@ -68,7 +68,7 @@ def grid(**axes) -> list[dict]:
 
 def code_version() -> str:
     """Package version plus the git commit of the source tree, when known."""
-    from . import __version__
+    from .. import __version__
     here = pathlib.Path(__file__).resolve().parent
     try:
         sha = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True,
@@ -250,7 +250,7 @@ class _LocalPool:
         self.ctx: Any
         if "forkserver" in mp.get_all_start_methods():
             self.ctx = mp.get_context("forkserver")
-            self.ctx.set_forkserver_preload(["dem.sweep"])   # workers start with dem imported
+            self.ctx.set_forkserver_preload(["dem.io.sweep"])   # workers start with dem imported
         else:
             self.ctx = mp.get_context("spawn")
         self.threads = threads
@@ -401,13 +401,13 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         raise ValueError(f"progress must be True, False or None, got {progress!r}")
     cores = available_cores()
     if workers is not None:
-        from bounceball._checks import check_int
+        from bounceball.validation import check_int
         workers = check_int("workers", workers, 1)
         if client is None and workers > cores:
             raise ValueError(f"workers must be <= the {cores} available cores (no "
                              f"oversubscription), got {workers}")
     if threads is not None:
-        from bounceball._checks import check_int
+        from bounceball.validation import check_int
         threads = check_int("threads", threads, 1)
         import numba
         max_threads = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]

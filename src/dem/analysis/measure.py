@@ -32,7 +32,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from bounceball._checks import check_int, check_real
+from bounceball.validation import check_int, check_real
 
 __all__ = ["detect_flights", "classify_period", "alternation", "expansion", "temperature_cycles",
            "first_crossing", "flights_per_cycle", "flight_thresholds", "ALTERNATION_LEVEL",

@@ -11,13 +11,13 @@ is no fixed-slot table to overflow. The lists must be rebuilt before any
 particle has moved ``skin / 2`` since the last build (the integrator bounds
 that by the fastest particle's travel).
 
-:func:`build` makes a :class:`dem.state.Neighbours` bundle from scratch (the
+:func:`build` makes a :class:`dem._engine.state.Neighbours` bundle from scratch (the
 one place lists are set up); :func:`rebuild` makes the next one, carrying the
 history over. Every loop over particles runs in parallel (numba ``prange``)
 and each iteration writes only its own row, so the lists are the same for
 any thread count; :func:`split_work` splits the rows into per-thread chunks
 of equal work (pairs + walls: index ranges or strips across the bed,
-whichever shares less) for the force sweep of :mod:`dem.integrate`.
+whichever shares less) for the force sweep of :mod:`dem._engine.integrate`.
 
 :func:`spatial_order` and :func:`permute` keep the particle arrays in
 spatial order (LAMMPS's ``atom_modify sort``): as a bed mixes, particles
@@ -350,7 +350,7 @@ def split_work(start, partner, wstart, threads, pos, periodic, box_w):
     index ranges would share a whole layer. A particle is *shared* when a row
     of another chunk has it as a partner: its force then comes from more than
     one thread's buffer, and it is integrated after the sweep, in
-    :func:`dem.integrate.run_steps`'s second pass. Every other particle
+    :func:`dem._engine.integrate.run_steps`'s second pass. Every other particle
     receives forces only from rows of its own chunk at or before its own row
     (half list, ``j > i``, rows ascending) and nobody else reads it, so the
     sweep integrates it as soon as its row is done. ``shared`` is the (N,)
@@ -402,7 +402,7 @@ def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbo
     Parameters
     ----------
     pos, radius : particle centres (N, 2) and radii (N,) [m]
-    walls : :class:`dem.state.WallArrays`
+    walls : :class:`dem._engine.state.WallArrays`
     skin, periodic, box_w : list skin [m], lateral periodicity and period [m]
     offset : container offset (x, y) at the build [m]
     threads : number of force-sweep chunks

@@ -96,7 +96,7 @@ def gammas(text: str):
     ``MAX_GAMMAS`` of them."""
     import numpy as np
 
-    from ._checks import GAMMA_MAX
+    from .validation import GAMMA_MAX
     try:
         if ":" in text:
             parts = text.split(":")

@@ -1,6 +1,14 @@
-"""Input validation: every public entry point checks its arguments here first,
-so bad input fails with a ``ValueError`` naming the parameter and its allowed
-range before any work starts.
+"""Input validation for both packages: every public entry point of
+:mod:`bounceball` and :mod:`dem` checks its arguments here first, so bad input
+fails with a ``ValueError`` (or ``TypeError``) naming the parameter and its
+allowed range before any work starts.
+
+Generic checkers (:func:`check_real`, :func:`check_int`, :func:`check_bool`,
+:func:`check_count`, :func:`check_restitution`), plot arguments
+(:func:`check_ax`, :func:`check_color`, :func:`check_text`, :func:`check_frame`,
+:func:`check_marks`) and the map's limits of double precision below. This is
+public API: :mod:`dem` imports it, and tests/test_public_api.py refuses imports
+of another package's private names.
 
 Limits of double precision
 --------------------------
@@ -27,6 +35,7 @@ import math
 import numbers
 
 import numpy as np
+import pandas as pd
 
 
 def check_real(name: str, value, low: float | None = None, high: float | None = None,
@@ -77,7 +86,7 @@ def check_gamma(gamma, name: str = "gamma") -> float:
         raise ValueError(
             f"{name} must be in [0, {GAMMA_MAX:g}], got {v!r}: beyond that double precision "
             f"cannot resolve the landing phases (error ~ 2.2e-16 * {name} rad; see "
-            f"bounceball._checks)")
+            f"bounceball.validation)")
     return v
 
 
@@ -87,7 +96,7 @@ def check_velocity(name: str, value) -> float:
     if abs(v) > VELOCITY_MAX:
         raise ValueError(
             f"{name} must be in [-{VELOCITY_MAX:g}, {VELOCITY_MAX:g}], got {v!r}: beyond that "
-            f"double precision cannot resolve the landing phases (see bounceball._checks)")
+            f"double precision cannot resolve the landing phases (see bounceball.validation)")
     return v
 
 
@@ -150,3 +159,60 @@ def check_gammas(gammas, name: str = "gammas") -> np.ndarray:
         bad = arr[~(np.isfinite(arr) & (arr >= 0) & (arr <= GAMMA_MAX))][0]
         raise ValueError(f"{name} must all be finite and in [0, {GAMMA_MAX:g}], got {bad!r}")
     return arr
+
+
+def check_ax(ax, optional: bool = True):
+    """``ax`` as a matplotlib Axes (``None``: a new figure, when ``optional``)."""
+    from matplotlib.axes import Axes
+    if ax is None and optional:
+        return None
+    if not isinstance(ax, Axes):
+        alt = " (or None for a new figure)" if optional else ""
+        raise TypeError(f"ax must be a matplotlib Axes{alt}, got {type(ax).__name__}")
+    return ax
+
+
+def check_color(name: str, color):
+    import matplotlib.colors as mcolors
+    if not mcolors.is_color_like(color):
+        raise ValueError(f"{name} must be a matplotlib colour ('k', 'C3', '0.5', an RGB "
+                         f"tuple in [0, 1] ...), got {color!r}")
+    return color
+
+
+def check_text(name: str, text, optional: bool = False):
+    if text is None and optional:
+        return None
+    if not isinstance(text, str):
+        raise TypeError(f"{name} must be a string{' or None' if optional else ''}, "
+                        f"got {text!r}")
+    return text
+
+
+def check_frame(name: str, table, columns, source: str) -> pd.DataFrame:
+    """A non-empty DataFrame with numeric ``columns``."""
+    if not isinstance(table, pd.DataFrame) or not set(columns) <= set(table.columns):
+        raise TypeError(f"{name} must be a DataFrame with columns {', '.join(columns)} "
+                        f"(from {source})")
+    if table.empty:
+        raise ValueError(f"{name} is empty: nothing to draw")
+    for c in columns:
+        if table[c].dtype.kind not in "biuf":
+            raise ValueError(f"{name}: column {c} must hold numbers, got dtype {table[c].dtype}")
+    return table
+
+
+def check_marks(name: str, marks) -> dict:
+    """``{name: gamma}`` or ``{name: (gamma, description)}`` with finite Gamma values."""
+    if not isinstance(marks, dict):
+        raise TypeError(f"{name} must be a dict {{name: gamma}} or {{name: (gamma, description)}}, "
+                        f"got {type(marks).__name__}")
+    out = {}
+    for k, v in marks.items():
+        g, desc = (v if isinstance(v, tuple) and len(v) == 2 else (v, ""))
+        if isinstance(v, tuple) and len(v) != 2:
+            raise ValueError(f"{name}[{k!r}] must be gamma or (gamma, description), got {v!r}")
+        check_real(f"{name}[{k!r}]", g)
+        check_text(f"{name}[{k!r}] description", desc)
+        out[str(k)] = (float(g), desc)
+    return out

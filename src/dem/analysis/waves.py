@@ -4,7 +4,7 @@ ch. 6; ch. 7.3).
 
 Bin velocity spectra (3.4)
 --------------------------
-The container (container frame, :mod:`dem.fields`) is cut into vertical
+The container (container frame, :mod:`dem.analysis.fields`) is cut into vertical
 bins about 5 d wide spanning the whole height. At every sample (the thesis:
 20 per cycle) :class:`BinSeries` stores the mass-averaged velocity of each
 bin, (3.4) ``v_b(t) = sum_n m_n v_n(t) / M_b``, relative to the container,
@@ -33,7 +33,7 @@ standing waves or out-of-phase sections (kinks), whose bins cancel (near 0).
 Surface waves (ch. 6)
 ---------------------
 From free-surface profiles sampled once per cycle at one phase
-(:class:`dem.fields.SurfaceProfile` with ``keep=True``), :func:`surface_waves`
+(:class:`dem.analysis.fields.SurfaceProfile` with ``keep=True``), :func:`surface_waves`
 removes the mean profile (a mound) and each cycle's mean height and takes the
 discrete Fourier transform over the cycles: f/2 waves alternate between two
 shapes (a peak becomes a trough the next cycle: power at 1/2 per cycle), f/4
@@ -56,7 +56,7 @@ scatter are left out.
 Phase map (fig 3.8)
 -------------------
 :func:`classify_phenomena` joins the detectors of one run (wall convection
-(3.3), the mound, the period-doubling alternation of :mod:`dem.measure`, the
+(3.3), the mound, the period-doubling alternation of :mod:`dem.analysis.measure`, the
 bin spectra, surface waves and kinks) into the flags of :data:`PHENOMENA`;
 :func:`phase_map` pools runs (seeds) per Gamma and :func:`phenomenon_ranges`
 reads off each phenomenon's Gamma range beside the thesis's
@@ -72,18 +72,17 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from bounceball._checks import check_int, check_real
+from bounceball.validation import check_int, check_real
 
 from . import measure
-from .fields import (TWO_PI, WallConvection, _as_points, _as_positive, _base_velocity,
+from ..constants import TWO_PI
+from .fields import (WallConvection, _as_points, _as_positive, _base_velocity,
                      _check_choice, _cycle_of, _scene_attrs, container_frame)
 
 __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "SurfaceWaves",
            "surface_waves", "Kinks", "kinks", "Phenomena", "classify_phenomena", "phase_map",
-           "phenomenon_ranges", "fit_dispersion", "dispersion_law", "plot_dispersion", "plot_bin_spectra",
-           "plot_surface_waves", "plot_kinks",
-           "plot_phase_map", "PHENOMENA", "THESIS_RANGES", "THESIS_DISPERSION",
-           "SIGNIFICANCE_LEVEL",
+           "phenomenon_ranges", "fit_dispersion", "dispersion_law", "PHENOMENA", "THESIS_RANGES",
+           "THESIS_DISPERSION", "SIGNIFICANCE_LEVEL",
            "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL"]
 
 #: Peak power over the median background above which a subharmonic counts
@@ -142,7 +141,7 @@ def bin_velocity(positions, velocities, masses, radii, *, width: float, n_bins: 
     ----------
     positions : array (N, 2)
         Centres in the container frame [m] (``x`` from the left wall, ``y`` up
-        from the floor; :func:`dem.fields.container_frame`).
+        from the floor; :func:`dem.analysis.fields.container_frame`).
     velocities : array (N, 2)
         Lab-frame velocities [m/s].
     masses, radii : array (N,)
@@ -584,7 +583,7 @@ def surface_waves(profile, *, width: float | None = None, periodic: bool = False
     Parameters
     ----------
     profile : Dataset or array (cycles, columns)
-        A :class:`dem.fields.SurfaceProfile` Dataset recorded with
+        A :class:`dem.analysis.fields.SurfaceProfile` Dataset recorded with
         ``keep=True`` (its ``profile`` at ``phase``, default the first), or
         heights [m] with ``width`` and ``periodic``. At least 8 cycles; the
         last multiple of 4 is used.
@@ -811,12 +810,12 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
 
     * ``convection``: the wall indicator (3.3) ``dy_w < 0``, by more than
       ``convection_sigma`` errors when an error is known and by at least the
-      indicator's floor (:meth:`dem.fields.WallConvection.significant`: a
+      indicator's floor (:meth:`dem.analysis.fields.WallConvection.significant`: a
       bed at rest creeps; a float is taken as ``dy_w`` with no error or floor).
-    * ``mound``: ``mound["detected"]`` (:func:`dem.fields.mound`: above the
-      scatter and :data:`dem.fields.MOUND_FLOOR` diameters).
+    * ``mound``: ``mound["detected"]`` (:func:`dem.analysis.fields.mound`: above the
+      scatter and :data:`dem.analysis.fields.MOUND_FLOOR` diameters).
     * ``period_doubling``: two flight times, the odd/even alternation of the
-      flights (:func:`dem.measure.alternation`) above ``alternation_level`` T.
+      flights (:func:`dem.analysis.measure.alternation`) above ``alternation_level`` T.
     * ``long_flight``: the single flight again above Gamma*_1: most flights
       longer than ``long_flight`` T (the inelastic ball's >= 1.5 T), or, when
       ``cycles`` (the cycles the flights were recorded over) is given, fewer
@@ -830,7 +829,7 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
     * ``f4_waves``: likewise at f/4 (surface, or vx / vy peak not uniform).
 
     ``peaks`` is :func:`subharmonic_peaks` output; ``flights`` is
-    :func:`dem.measure.detect_flights` output (after the transient).
+    :func:`dem.analysis.measure.detect_flights` output (after the transient).
     """
     convection_sigma = check_real("convection_sigma", convection_sigma, low=0.0)
     alternation_level = check_real("alternation_level", alternation_level, low=0.0, low_open=True)
@@ -848,13 +847,13 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
         flags["convection"] = conv.significant(convection_sigma)
     if mound is not None:
         if not isinstance(mound, dict) or "detected" not in mound:
-            raise ValueError("mound must be the dict of dem.fields.mound()")
+            raise ValueError("mound must be the dict of dem.analysis.fields.mound()")
         flags["mound"] = bool(mound["detected"])
         ev["mound_height"] = float(mound["height"])
     if flights is not None:
         if not isinstance(flights, pd.DataFrame) or "flight_time" not in flights:
             raise ValueError("flights must be a DataFrame with a flight_time column "
-                             "(dem.measure.detect_flights)")
+                             "(dem.analysis.measure.detect_flights)")
         ft = flights["flight_time"].to_numpy(dtype=float)
         if ft.size < 4:
             raise ValueError(f"flights must hold at least 4 flights, got {ft.size}")
@@ -869,16 +868,16 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
             flags["long_flight"] = bool(share > 0.5 or rate < rate_level)
     if kinks is not None:
         if not isinstance(kinks, Kinks):
-            raise ValueError(f"kinks must be a dem.waves.Kinks, got {type(kinks).__name__}")
+            raise ValueError(f"kinks must be a dem.analysis.waves.Kinks, got {type(kinks).__name__}")
         flags["kinks"] = kinks.n_kinks >= 1
         ev["n_kinks"] = kinks.n_kinks
         ev["kink_spacing"] = kinks.spacing
     if surface is not None and not isinstance(surface, SurfaceWaves):
-        raise ValueError(f"surface must be a dem.waves.SurfaceWaves, got {type(surface).__name__}")
+        raise ValueError(f"surface must be a dem.analysis.waves.SurfaceWaves, got {type(surface).__name__}")
     if peaks is not None:
         if not isinstance(peaks, pd.DataFrame) or not {"component", "harmonic", "detected",
                                                        "uniform_fraction"} <= set(peaks):
-            raise ValueError("peaks must be the DataFrame of dem.waves.subharmonic_peaks()")
+            raise ValueError("peaks must be the DataFrame of dem.analysis.waves.subharmonic_peaks()")
     for name, harm in (("f2_waves", "f/2"), ("f4_waves", "f/4")):
         votes = []
         if surface is not None:
@@ -1036,142 +1035,13 @@ def fit_dispersion(frequency, wavelength, *, diameter: float) -> dict:
             "rms_residual_over_d": float(math.sqrt(np.mean(resid ** 2)))}
 
 
-# --------------------------------------------------------------------------- plots
-def _new_axes(ax, figsize=(6.0, 3.5)):
-    if ax is None:
-        import matplotlib.pyplot as plt
-        _, ax = plt.subplots(figsize=figsize)
-    return ax
 
 
-def plot_bin_spectra(spectra: xr.Dataset, peaks: pd.DataFrame | None = None, ax=None, *,
-                     components=("vx", "vy"), max_ratio: float = 2.0):
-    """Bin-averaged spectra (log power against frequency / f) with the f/2 and
-    f/4 lines marked (filled marker: detected). Returns the Axes."""
-    _check_kind("spectra", spectra, "bin_spectra", "bin_spectra()")
-    max_ratio = check_real("max_ratio", max_ratio, low=0.0, low_open=True)
-    ax = _new_axes(ax)
-    r = spectra.ratio.values
-    sel = (r > 0) & (r <= max_ratio)
-    for c in [components] if isinstance(components, str) else components:
-        _check_choice("components", c, COMPONENTS)
-        P = spectra.mean_power.sel(component=c).values
-        line, = ax.semilogy(r[sel], P[sel], lw=0.8, label=c)
-        if peaks is not None:
-            for _, row in peaks[peaks["component"] == c].iterrows():
-                k = int(np.argmin(np.abs(spectra.frequency.values - row["frequency"])))
-                ax.plot(r[k], P[k], "o", ms=6, color=line.get_color(),
-                        mfc=line.get_color() if row["detected"] else "none")
-                ax.annotate(f"{row['harmonic']} ({row['significance']:.0f})", (r[k], P[k]),
-                            textcoords="offset points", xytext=(4, 4), fontsize=7)
-    for v in HARMONICS.values():
-        ax.axvline(v, color="0.6", lw=0.6, ls=":")
-    ax.set_xlabel("frequency / f")
-    ax.set_ylabel("power per line [(m/s)$^2$]")
-    ax.legend(frameon=False)
-    return ax
 
 
-def plot_surface_waves(waves: SurfaceWaves, axes=None, *, d: float | None = None):
-    """Two panels: the mean profile with the wave shape on top, and the spatial
-    spectrum against the number of peaks n (the chosen mode marked). Lengths
-    in ``d`` when given. Returns the two Axes."""
-    if not isinstance(waves, SurfaceWaves):
-        raise ValueError(f"waves must be a SurfaceWaves, got {type(waves).__name__}")
-    L, unit = (1.0, " [m]") if d is None else (check_real("d", d, low=0.0, low_open=True), "/d")
-    if axes is None:
-        import matplotlib.pyplot as plt
-        _, axes = plt.subplots(1, 2, figsize=(9, 3.2))
-    a0, a1 = axes
-    a0.plot(waves.x / L, waves.mean_profile / L, color="k", lw=1, label="mean")
-    if waves.subharmonic:
-        s = waves.amplitude / max(float(np.sqrt(np.mean(waves.wave_profile ** 2))), 1e-300)
-        for sgn in (1, -1):
-            a0.plot(waves.x / L, (waves.mean_profile + sgn * s * waves.wave_profile) / L,
-                    lw=0.9, label=f"{waves.subharmonic} wave, {'+' if sgn > 0 else '-'}")
-    a0.set_xlabel("x" + unit)
-    a0.set_ylabel("surface height" + unit)
-    a0.set_title(f"n = {waves.n_peaks:g}, lambda = {waves.wavelength / L:.3g}{unit.strip()}, "
-                 f"{waves.shape}", fontsize=8)
-    a0.legend(frameon=False, fontsize=7)
-    a1.semilogy(waves.spatial.index, waves.spatial.values, ".-", lw=0.8)
-    a1.plot(waves.n_peaks, waves.spatial.loc[waves.n_peaks], "o", mfc="none", ms=9, color="C3")
-    a1.set_xlabel("wave peaks across the width, n = W / lambda")
-    a1.set_ylabel("spatial power")
-    return a0, a1
 
 
-def plot_kinks(k: Kinks, ax=None, *, d: float | None = None):
-    """The bins' f/2 projection against x with the sections shaded and the
-    kinks marked. Returns the Axes."""
-    if not isinstance(k, Kinks):
-        raise ValueError(f"k must be a Kinks, got {type(k).__name__}")
-    L, unit = (1.0, " [m]") if d is None else (check_real("d", d, low=0.0, low_open=True), "/d")
-    ax = _new_axes(ax)
-    colors = np.where(k.section > 0, "C0", np.where(k.section < 0, "C3", "0.6"))
-    ax.bar(k.x / L, k.projection, width=0.9 * (k.x[1] - k.x[0]) / L if k.x.size > 1 else 1,
-           color=colors)
-    for xk in k.positions:
-        ax.axvline(xk / L, color="k", lw=1, ls="--")
-    ax.axhline(0, color="k", lw=0.5)
-    sp = "" if k.spacing is None else f", l = {k.spacing / L:.3g}{unit.strip()}"
-    ax.set_title(f"{k.n_kinks} kink(s){sp}", fontsize=8)
-    ax.set_xlabel("x" + unit)
-    ax.set_ylabel(f"f/2 projection of {k.signal}")
-    return ax
 
 
-def plot_dispersion(frequency, wavelength, ax=None, *, diameter: float, thesis: bool = True,
-                    **scatter):
-    """Fig 6.15: the runs' wavelength lambda/d against the drive frequency
-    with the fit of :func:`fit_dispersion` (when two frequencies or more) and
-    the thesis's fit. ``frequency`` [Hz] and ``wavelength`` [m] as for
-    :func:`fit_dispersion`; ``scatter`` goes to ``Axes.scatter``. Returns the
-    Axes."""
-    f, lam, d = _dispersion_data(frequency, wavelength, diameter)
-    thesis = _check_bool("thesis", thesis)
-    ax = _new_axes(ax)
-    ax.scatter(f, lam / d, **({"color": "C0", "label": "runs"} | scatter))
-    grid = np.linspace(0.9 * f.min(), 1.1 * f.max(), 100)
-    if np.unique(f).size >= 2:
-        fit = fit_dispersion(f, lam, diameter=d)
-        ax.plot(grid, dispersion_law(grid, fit["lambda0_over_d"], fit["g_eff_m_s2"], d), color="C0",
-                label=f"fit: {fit['lambda0_over_d']:.1f} + {fit['g_eff_m_s2']:.2f} m/s$^2$/(d f$^2$)")
-    if thesis:
-        t = THESIS_DISPERSION
-        ax.plot(grid, dispersion_law(grid, t["lambda0_over_d"], t["g_eff_m_s2"], d), color="0.4",
-                ls="--",
-                label=f"thesis: {t['lambda0_over_d']:g} + {t['g_eff_m_s2']:g} m/s$^2$/(d f$^2$)")
-    ax.set_xlabel("f [Hz]")
-    ax.set_ylabel(r"$\lambda/d$")
-    ax.legend(fontsize=7)
-    return ax
 
 
-def plot_phase_map(pmap: pd.DataFrame, ax=None, *, thesis: bool = True, level: float = 0.5):
-    """fig 3.8: one row per phenomenon, a marker at every Gamma, filled by the
-    share of runs showing it; the thesis's ranges as grey bars. Returns the Axes."""
-    if not isinstance(pmap, pd.DataFrame) or pmap.empty:
-        raise ValueError("pmap must be the non-empty DataFrame of phase_map()")
-    level = check_real("level", level, low=0.0, high=1.0, low_open=True)
-    ax = _new_axes(ax, (7.0, 3.2))
-    names = [c for c in PHENOMENA if c in pmap]
-    g = pmap.index.to_numpy(dtype=float)
-    gmax = max(7.0, float(g.max()) if g.size else 7.0)
-    for i, c in enumerate(names):
-        if thesis:
-            lo, hi = THESIS_RANGES[c]
-            ax.barh(i, (gmax if hi is None else hi) - lo, left=lo, height=0.6, color="0.85",
-                    zorder=0, label="thesis (fig 3.8)" if i == 0 else None)
-        share = pmap[c].to_numpy(dtype=float)
-        ok = share >= 0
-        ax.scatter(g[ok], np.full(ok.sum(), i), c=share[ok], cmap="Blues", vmin=0, vmax=1,
-                   edgecolors="k", linewidths=0.5, s=28, zorder=2)
-        seen = ok & (share >= level)
-        ax.scatter(g[seen], np.full(seen.sum(), i), marker="x", color="C3", s=14, zorder=3,
-                   label=f"share >= {level:g}" if i == 0 else None)
-    ax.set_yticks(range(len(names)), [n.replace("_", " ") for n in names])
-    ax.set_xlabel(r"$\Gamma$")
-    ax.set_xlim(-0.1, gmax + 0.1)
-    ax.legend(frameon=False, fontsize=7, loc="lower right")
-    return ax

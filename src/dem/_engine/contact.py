@@ -26,12 +26,12 @@ Per contact of particle i with j (or a wall), ``n`` points from i to j,
   Both cases are one routine, :func:`contact`, with ``arm_share`` 1/2 or 1.
 
 :func:`contact` is the one contact routine for particle pairs and walls; the
-sweep of :mod:`dem.integrate` calls it for every pair and wall candidate (it is
+sweep of :mod:`dem._engine.integrate` calls it for every pair and wall candidate (it is
 inlined, so that numba passes no arrays across calls). A frictionless scene
 compiles it with ``frictional=False`` as a constant, which removes the
 tangential spring, its history and all torques from the generated code.
 
-Contact laws are :class:`dem.state.ContactLaw` tuples ``(kn, nu, ks, mu)``.
+Contact laws are :class:`dem._engine.state.ContactLaw` tuples ``(kn, nu, ks, mu)``.
 """
 from __future__ import annotations
 
@@ -154,7 +154,7 @@ def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_ha
     m_i, m_j : masses (``m_j = inf`` for a wall); ``1/m* = 1/m_i + 1/m_j``.
     w_i_half, w_j_half : spins at the middle of the step (``w_j_half = 0`` for
         a wall).
-    kn, nu, ks, mu : the contact law (:class:`dem.state.ContactLaw`).
+    kn, nu, ks, mu : the contact law (:class:`dem._engine.state.ContactLaw`).
     spring : stored tangential extension ``delta_s`` [m].
     dt : step [s] (0 for a force evaluation without spring increment).
     frictional : compile-time constant in practice (see module notes).

@@ -11,7 +11,7 @@ Definitions (ch. 5.2, fig 5.4), for the cell next to one wall
 * ``D(y, s)``: the net number of particles per cycle going *down* through the
   horizontal segment from the wall to a distance ``s`` from it at height
   ``y`` -- counted from the exact line crossings of
-  :class:`dem.fields.LongTermVelocity` (the thesis counts the particles that
+  :class:`dem.analysis.fields.LongTermVelocity` (the thesis counts the particles that
   cross the plane from the wall to the convection cell at height h each
   cycle). Along ``s``, ``D`` grows while the long-term vertical velocity is
   downward and peaks where it turns upward; along ``y`` the peak grows while
@@ -27,10 +27,10 @@ Definitions (ch. 5.2, fig 5.4), for the cell next to one wall
 * w j_d = D(h, w) [particles/cycle]; j_d = D(h, w) / w [particles/(m cycle)].
 
 Uncertainties come from independent replicates stacked along a ``block``
-dimension: the accumulator's :meth:`~dem.fields.LongTermVelocity.blocks`
+dimension: the accumulator's :meth:`~dem.analysis.fields.LongTermVelocity.blocks`
 (cycle blocks), or the Datasets of several seeds joined with
 ``xarray.concat(..., dim="block")``. The central value is taken from the
-pooled field (:func:`dem.fields.combine` for seeds) and the error is the
+pooled field (:func:`dem.analysis.fields.combine` for seeds) and the error is the
 standard deviation of the replicate estimates over the square root of their
 number.
 """
@@ -46,7 +46,7 @@ import xarray as xr
 from scipy.optimize import least_squares
 from scipy.special import i0
 
-from bounceball._checks import check_int, check_real
+from bounceball.validation import check_int, check_real
 
 from .fields import _check_blocks, _check_field, _profile_sample
 
@@ -162,8 +162,8 @@ def convection_cells(field: xr.Dataset, *, blocks: xr.Dataset | None = None,
     Parameters
     ----------
     field : xarray.Dataset
-        From :meth:`dem.fields.LongTermVelocity.dataset` (or pooled with
-        :func:`dem.fields.combine`).
+        From :meth:`dem.analysis.fields.LongTermVelocity.dataset` (or pooled with
+        :func:`dem.analysis.fields.combine`).
     blocks : xarray.Dataset, optional
         Replicates along ``block`` (cycle blocks or seeds) for the errors.
     min_occupancy : float
@@ -427,12 +427,12 @@ def heap_tilt(profile: xr.Dataset, *, phase: float | None = None) -> dict:
     The least-squares slope of the mean surface height against x over all
     columns, ``slope = sum_i c_i h_i`` with ``c_i = (x_i - <x>) / sum (x - <x>)^2``;
     its cycle-to-cycle scatter is ``sqrt(c^T C c)`` from the column covariance
-    ``C`` of :class:`dem.fields.SurfaceProfile` (as :func:`dem.fields.mound`).
+    ``C`` of :class:`dem.analysis.fields.SurfaceProfile` (as :func:`dem.analysis.fields.mound`).
 
     Parameters
     ----------
     profile : xarray.Dataset
-        :meth:`dem.fields.SurfaceProfile.dataset`.
+        :meth:`dem.analysis.fields.SurfaceProfile.dataset`.
     phase : float, optional
         One of the profile's phases [rad] (default: the first).
 
@@ -474,7 +474,7 @@ def _wall_normals(names, walls) -> dict:
     """Unit normal (into the box) of each named wall: from ``walls`` (a
     :class:`dem.Walls`, e.g. ``sim.walls``) or from the engine's own box."""
     if walls is None:
-        from .geometry import box_walls
+        from ..geometry import box_walls
         walls = box_walls(1.0, periodic=False, height=1.0, lid=1.0)
     if not (hasattr(walls, "names") and hasattr(walls, "unit_normals")):
         raise ValueError(f"walls must be a dem.Walls (e.g. sim.walls) or None, got "
@@ -538,7 +538,7 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
         Only samples with ``cycle >= start_cycle`` (skip the transient).
     flight_level : float
         A bin is *in flight* when the mean floor force is below this many
-        bed weights (as :func:`dem.measure.detect_flights`).
+        bed weights (as :func:`dem.analysis.measure.detect_flights`).
     counts : sequence of str, optional
         Per-sample count columns to bin as well (mean count per sample);
         default: those of :data:`COUNT_COLUMNS` the probes have (the

@@ -13,7 +13,7 @@ second pass:
 
 1. :func:`sweep`: the rows of the half pair list are split into one chunk per
    thread (index ranges or strips across the bed, whichever shares less:
-   :func:`dem.neighbors.split_work`); thread ``c`` adds the forces of its
+   :func:`dem._engine.neighbors.split_work`); thread ``c`` adds the forces of its
    rows' pairs and walls into its own buffer ``force[c]`` (wall totals in
    chunk-local arrays, copied out once). A particle that no row of another
    chunk touches has its complete force as soon as its own
@@ -34,11 +34,11 @@ count, including across checkpoint/resume.
 
 The loop rebuilds the neighbour lists when the fastest particle could have
 moved half a skin (or a skin relative to the walls), moves the walls with the
-drive, and stops early with a :class:`dem.state.Status` when the run blows up.
+drive, and stops early with a :class:`dem._engine.state.Status` when the run blows up.
 
 A frictionless scene passes ``friction=None``: numba then compiles a
 specialisation with no tangential springs, spins or torques (see
-:mod:`dem.state`).
+:mod:`dem._engine.state`).
 """
 from __future__ import annotations
 
@@ -83,7 +83,7 @@ def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
 
     ``mode`` LEAPFROG or VERLET also integrates, inside the sweep, every
     particle that is not shared between chunks, as soon as its row is done
-    (its force is then complete: see :func:`dem.neighbors.split_work`);
+    (its force is then complete: see :func:`dem._engine.neighbors.split_work`);
     :func:`update_shared` integrates the others. FORCES_ONLY integrates none.
     """
     a_v, a_h, w_d = model.drive

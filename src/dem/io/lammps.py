@@ -1,6 +1,6 @@
 """A bridge to LAMMPS: the same bed, written as a LAMMPS input deck, run by
 LAMMPS (serial or ``mpirun -np N``) and read back into the tables that
-:mod:`dem.measure` takes. This is how a scene goes to a cluster: LAMMPS's MPI
+:mod:`dem.analysis.measure` takes. This is how a scene goes to a cluster: LAMMPS's MPI
 domain decomposition runs single beds too large for one machine; sweeps stay
 with :func:`dem.run_sweep` (dask).
 
@@ -48,7 +48,7 @@ on the bed, the bed's kinetic energies, mean height and centre-of-mass
 velocity to ``probes.txt``; :func:`read_probes` turns it into the probe table
 of :class:`dem.RunResult` (``time``, ``cycle``, ``phase``, ``floor_y``,
 ``<wall>_normal``, ``<wall>_tangential``, ``com_height``, ``temperature``,
-``kinetic_energy``), so that ``dem.measure.detect_flights(p["time"],
+``kinetic_energy``), so that ``dem.analysis.measure.detect_flights(p["time"],
 p["floor_normal"], ...)`` works unchanged. Optional dumps (``dump.txt``) and
 the final state (``final.data``) are read with :func:`read_dump` and
 :func:`read_data`.
@@ -93,11 +93,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from bounceball._checks import check_int, check_real
+from bounceball.validation import check_int, check_real
 
-from .geometry import box_walls
-from .parameters import particle_mass
-from .scene import Scene
+from ..geometry import box_walls
+from ..parameters import particle_mass
+from ..scene import Scene
 
 __all__ = [
     "BedState",
@@ -217,7 +217,7 @@ class BedState:
 
     def to_simulation(self, scene: Scene, samples_per_cycle: int = 20):
         """``dem.Simulation.from_state(scene, ...)`` started from this state."""
-        from .simulation import Simulation
+        from ..simulation import Simulation
         return Simulation.from_state(scene, samples_per_cycle=samples_per_cycle,
                                      **self.simulation_kwargs())
 
@@ -323,7 +323,7 @@ class Deck:
         path = directory / META_FILE
         if not path.exists():
             raise FileNotFoundError(f"no {META_FILE} in {directory}: not a deck written by "
-                                    "dem.lammps.write_deck")
+                                    "dem.io.lammps.write_deck")
         d = json.loads(path.read_text())
         d["directory"] = directory
         d["input"] = directory / pathlib.Path(d["input"]).name
@@ -340,7 +340,7 @@ def _g(x: float) -> str:
 def _resolve_state(scene: Scene, state) -> tuple[BedState, bool]:
     """The state to write and whether it came from the seeded grid (unsettled)."""
     if state is None:
-        from .simulation import Simulation
+        from ..simulation import Simulation
         sim = Simulation(scene)          # seeded grid, not settled
         return BedState.from_simulation(sim), True
     if isinstance(state, BedState):
@@ -354,7 +354,7 @@ def _resolve_state(scene: Scene, state) -> tuple[BedState, bool]:
             raise ValueError(f"state has unknown keys {sorted(unknown)}; allowed: {sorted(keys)}")
         return BedState.from_arrays(state.get("positions"), state.get("velocities"),
                                     state.get("spins"), state.get("diameters")), False
-    raise TypeError("state must be None, a dem.Simulation, a dem.lammps.BedState or a dict "
+    raise TypeError("state must be None, a dem.Simulation, a dem.io.lammps.BedState or a dict "
                     f"of arrays, got {type(state).__name__}")
 
 
@@ -376,7 +376,7 @@ def write_data(path, state: BedState, density: float, box: tuple, *, title: str 
     if not (xlo < xhi and ylo < yhi):
         raise ValueError(f"box must be (xlo, xhi, ylo, yhi) with xlo < xhi and ylo < yhi, got {box}")
     dz = float(state.diameters.max())
-    lines = [f"LAMMPS data file written by dem.lammps: {title}", "",
+    lines = [f"LAMMPS data file written by dem.io.lammps: {title}", "",
              f"{state.n_particles} atoms", "1 atom types", "",
              f"{_g(xlo)} {_g(xhi)} xlo xhi", f"{_g(ylo)} {_g(yhi)} ylo yhi",
              f"{_g(-dz)} {_g(dz)} zlo zhi", "", "Atoms # sphere", ""]
@@ -522,7 +522,7 @@ def write_deck(scene: Scene, directory, *, cycles: float, state=None,
 
     L: list[str] = []
     add = L.append
-    add(f"# dem.lammps deck: scene {sc.name!r}, N = {st.n_particles}, Gamma = {sc.gamma}, "
+    add(f"# dem.io.lammps deck: scene {sc.name!r}, N = {st.n_particles}, Gamma = {sc.gamma}, "
         f"Gamma_h = {sc.gamma_h}, f = {sc.frequency} Hz, frame = {frame}")
     add("# written for LAMMPS 29 Sep 2021 or later (GRANULAR package); SI units")
     add("units           si")
@@ -747,7 +747,7 @@ def run(deck: Deck, *, np: int = 1, lmp: str | None = None, mpirun: str | None =
         different mass than dem.
     """
     if not isinstance(deck, Deck):
-        raise TypeError(f"deck must be a dem.lammps.Deck, got {type(deck).__name__}")
+        raise TypeError(f"deck must be a dem.io.lammps.Deck, got {type(deck).__name__}")
     np_ = check_int("np", np, 1)
     if timeout is not None:
         check_real("timeout", timeout, low=0.0, low_open=True)
@@ -840,7 +840,7 @@ def read_probes(path, deck: Deck) -> pd.DataFrame:
     r = pd.DataFrame(raw, columns=cols)
     missing = [c for c in ("step", "ke", "erot", "ymean", "vcmx", "vcmy") if c not in r]
     if missing:
-        raise LammpsError(f"{path}: columns {missing} missing (not a dem.lammps probe file)")
+        raise LammpsError(f"{path}: columns {missing} missing (not a dem.io.lammps probe file)")
     r = r[r["step"] > 0].reset_index(drop=True)       # the t = 0 row (before any step)
     sc = deck.scene
     w = 2 * math.pi * sc.frequency

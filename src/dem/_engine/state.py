@@ -1,5 +1,5 @@
 """The engine's state as named bundles of plain arrays (jax-md style), passed
-to the compiled kernels of :mod:`dem.neighbors` and :mod:`dem.integrate`.
+to the compiled kernels of :mod:`dem._engine.neighbors` and :mod:`dem._engine.integrate`.
 
 Numba compiles and caches functions over ``NamedTuple`` s of arrays (a
 jitclass would not cache), so every kernel takes a few bundles instead of
@@ -17,7 +17,7 @@ Bundles
     pair, each particle's candidate walls with their history, the positions
     and wall offset at the last build, and the split of the particle rows
     into per-thread chunks of equal work (index ranges or strips), with the
-    particles that two chunks share (:func:`dem.neighbors.split_work`).
+    particles that two chunks share (:func:`dem._engine.neighbors.split_work`).
 ``Forces``
     Per-thread accumulation buffers (thread ``c`` writes only row ``c``):
     forces, torques, the force on each wall, and per-thread contact counts.

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .geometry import LINE, Walls, box_walls, hopper_walls
+from ..geometry import LINE, Walls, box_walls, hopper_walls
 
 __all__ = ["BedState", "read_snapshot", "scene_walls", "container_width", "write_xyz",
            "write_vtk", "write_lammps_dump", "export", "FORMATS"]
@@ -100,7 +100,7 @@ class BedState:
 
 
 def _check_scene(scene) -> None:
-    from .scene import Scene
+    from ..scene import Scene
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
 
@@ -171,7 +171,7 @@ def read_snapshot(source, scene=None) -> BedState:
     FileNotFoundError, ValueError
         Naming the file or the missing / malformed key.
     """
-    from .scene import Scene
+    from ..scene import Scene
     if scene is not None and not isinstance(scene, Scene):
         raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
     if hasattr(source, "positions") and hasattr(source, "scene") and hasattr(source, "walls"):

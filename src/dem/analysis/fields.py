@@ -44,7 +44,7 @@ Fields come back as :class:`xarray.Dataset` objects with cell coordinates in
 metres and a ``units`` attribute on every variable; :func:`save_field` and
 :func:`load_field` write and read netCDF (netCDF3 via scipy, no extra
 library). The ch. 5.2 convection measures built on these fields are in
-:mod:`dem.convection`.
+:mod:`dem.analysis.convection`.
 """
 from __future__ import annotations
 
@@ -55,16 +55,16 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from bounceball._checks import check_int, check_real
+from bounceball.validation import check_int, check_real
+
+from ..constants import TWO_PI
 
 __all__ = ["Grid", "container_frame", "displacement", "bin_displacements", "line_crossings",
            "cell_velocity", "surface_height", "LongTermVelocity", "long_term_velocity",
            "combine", "wall_convection", "WallConvection", "CONVECTION_FLOOR", "MOUND_FLOOR",
            "PhaseVelocity", "SurfaceProfile",
-           "mound", "save_field", "load_field", "plot_long_term_velocity",
-           "plot_surface_profile", "plot_phase_velocity"]
+           "mound", "save_field", "load_field"]
 
-TWO_PI = 2.0 * math.pi
 BIN_AT = ("end", "start", "midpoint")
 #: Delta y_w (3.3) [d/cycle] a downflow at the walls must exceed to count as
 #: side-wall convection. A settled bed that never leaves the base (Gamma <= 1)
@@ -319,7 +319,7 @@ def bin_displacements(before, after, masses, grid: Grid, *, bin_at: str = "end")
         empty cells) and ``outside`` (particles not on the grid).
     """
     if not isinstance(grid, Grid):
-        raise ValueError(f"grid must be a dem.fields.Grid, got {type(grid).__name__}")
+        raise ValueError(f"grid must be a dem.analysis.fields.Grid, got {type(grid).__name__}")
     _check_choice("bin_at", bin_at, BIN_AT)
     a = _as_points("before", before)
     b = _as_points("after", after, a.shape[0])
@@ -364,7 +364,7 @@ def line_crossings(before, after, masses, grid: Grid):
         (below it after): mass conservation.
     """
     if not isinstance(grid, Grid):
-        raise ValueError(f"grid must be a dem.fields.Grid, got {type(grid).__name__}")
+        raise ValueError(f"grid must be a dem.analysis.fields.Grid, got {type(grid).__name__}")
     a = _as_points("before", before)
     b = _as_points("after", after, a.shape[0])
     m = _as_positive("masses", masses, a.shape[0])
@@ -404,7 +404,7 @@ def cell_velocity(positions, velocities, masses, grid: Grid, reference=(0.0, 0.0
         means ``vx``/``vy`` [m/s] (NaN in empty cells) and ``outside``.
     """
     if not isinstance(grid, Grid):
-        raise ValueError(f"grid must be a dem.fields.Grid, got {type(grid).__name__}")
+        raise ValueError(f"grid must be a dem.analysis.fields.Grid, got {type(grid).__name__}")
     p = _as_points("positions", positions)
     v = _as_points("velocities", velocities, p.shape[0])
     m = _as_positive("masses", masses, p.shape[0])
@@ -452,7 +452,7 @@ def surface_height(positions, radii, grid: Grid, *, method: str = "top", n_top: 
         An empty column has height 0 (bare floor).
     """
     if not isinstance(grid, Grid):
-        raise ValueError(f"grid must be a dem.fields.Grid, got {type(grid).__name__}")
+        raise ValueError(f"grid must be a dem.analysis.fields.Grid, got {type(grid).__name__}")
     _check_choice("method", method, SURFACE_METHODS)
     n_top = check_int("n_top", n_top, 1)
     threshold = check_real("threshold", threshold, low=0.0, high=1.0, low_open=True)
@@ -671,7 +671,7 @@ class LongTermVelocity:
                  start_cycle: int = 0, block_cycles: int | None = None, period_cycles: int = 1,
                  attrs: dict | None = None):
         if not isinstance(grid, Grid):
-            raise ValueError(f"grid must be a dem.fields.Grid, got {type(grid).__name__}")
+            raise ValueError(f"grid must be a dem.analysis.fields.Grid, got {type(grid).__name__}")
         self.grid = grid
         self.phase = _check_phase("phase", phase)
         self.bin_at = _check_choice("bin_at", bin_at, BIN_AT)
@@ -775,7 +775,7 @@ class LongTermVelocity:
     def blocks(self) -> xr.Dataset:
         """The fields of each complete block of ``block_cycles`` displacements,
         stacked along a ``block`` dimension (for :func:`combine` and the
-        uncertainties of :mod:`dem.convection`)."""
+        uncertainties of :mod:`dem.analysis.convection`)."""
         if self.block_cycles is None:
             raise ValueError("block_cycles must be set on the accumulator to keep blocks")
         if not self._blocks:
@@ -980,7 +980,7 @@ class PhaseVelocity:
     def __init__(self, grid: Grid, phases=(0.0,), *, reference: str = "base", period: int = 1,
                  start_cycle: int = 0, attrs: dict | None = None):
         if not isinstance(grid, Grid):
-            raise ValueError(f"grid must be a dem.fields.Grid, got {type(grid).__name__}")
+            raise ValueError(f"grid must be a dem.analysis.fields.Grid, got {type(grid).__name__}")
         self.grid = grid
         self.phases = _check_phases("phases", phases)
         self.reference = _check_choice("reference", reference, self.REFERENCES)
@@ -1120,7 +1120,7 @@ class SurfaceProfile:
                  threshold: float = 0.4, window: int = 3, start_cycle: int = 0,
                  keep: bool = False, attrs: dict | None = None):
         if not isinstance(grid, Grid):
-            raise ValueError(f"grid must be a dem.fields.Grid, got {type(grid).__name__}")
+            raise ValueError(f"grid must be a dem.analysis.fields.Grid, got {type(grid).__name__}")
         self.grid = grid
         self.phases = _check_phases("phases", phases)
         self.options: dict[str, Any] = dict(method=_check_choice("method", method, SURFACE_METHODS),
@@ -1306,154 +1306,20 @@ def load_field(path) -> xr.Dataset:
     except Exception as exc:          # scipy/xarray raise several types for a foreign file
         raise ValueError(f"path {path!r} is not a netCDF3 field file: {exc}") from None
     if ds.attrs.get("kind") not in ("long_term_velocity", "phase_velocity", "surface_profile"):
-        raise ValueError(f"path {path!r} does not hold a dem.fields Dataset (no 'kind' attribute)")
+        raise ValueError(f"path {path!r} does not hold a dem.analysis.fields Dataset (no 'kind' attribute)")
     for c in ds.data_vars:
         if ds[c].dtype.kind == "i":
             ds[c] = ds[c].astype(np.int32)
     return ds
 
 
-# --------------------------------------------------------------------------- plots
-def _length_scale(ds):
-    d = ds.attrs.get("d_mean")
-    return (float(d), "/d") if d else (1.0, " [m]")
 
 
-def _new_axes(ax):
-    if ax is None:
-        import matplotlib.pyplot as plt
-        _, ax = plt.subplots(figsize=(7, 4))
-    return ax
 
 
-def _draw_container(ax, ds, scale, top):
-    if not int(ds.attrs.get("periodic", 0)):
-        W = float(ds.attrs["width"]) / scale
-        ax.plot([0, 0, W, W], [top, 0, 0, top], color="k", lw=1.5)
-    else:
-        ax.axhline(0, color="k", lw=1.5)
 
 
-def plot_long_term_velocity(field: xr.Dataset, ax=None, *, kind: str = "quiver",
-                            scale: float | None = None, min_occupancy: float = 0.5,
-                            cells=None):
-    """Quiver (thesis figs 5.2, 5.4) or streamline plot of the long-term
-    velocity; lengths in particle diameters when ``attrs["d_mean"]`` is known.
-
-    Parameters
-    ----------
-    field : long-term velocity Dataset
-    kind : ``"quiver"`` or ``"streamlines"``
-    scale : float, optional
-        Quiver arrow length per (displacement per cycle), in plot lengths
-        (default: the 90th-percentile arrow one cell long, so that a few
-        fast surface cells do not shrink the rest; the thesis also scales).
-    min_occupancy : float
-        Draw only cells occupied in at least this fraction of the cycles.
-    cells : DataFrame, optional
-        :func:`dem.convection.convection_cells` output: the centres and the
-        boundary-layer widths are marked (fig 5.4).
-
-    Returns
-    -------
-    matplotlib.axes.Axes
-    """
-    _check_field(field)
-    _check_choice("kind", kind, ("quiver", "streamlines"))
-    min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
-    if scale is not None:
-        scale = check_real("scale", scale, low=0.0, low_open=True)
-    ax = _new_axes(ax)
-    L, unit = _length_scale(field)
-    x = field.x.values / L
-    y = field.y.values / L
-    ok = (field.occupied / field.n_cycles >= min_occupancy).values
-    u = np.where(ok, field.u.values, np.nan) / L
-    v = np.where(ok, field.v.values, np.nan) / L
-    if kind == "quiver":
-        speed = float(np.nanpercentile(np.hypot(u, v)[ok], 90)) if np.any(ok) else 0.0
-        s = scale if scale is not None else (float(field.attrs["cell_size"]) / L / speed
-                                             if speed > 0 else 1.0)
-        X, Y = np.meshgrid(x, y)
-        ax.quiver(X[ok], Y[ok], u[ok] * s, v[ok] * s, angles="xy", scale_units="xy", scale=1.0,
-                  width=0.003)
-    else:
-        ax.streamplot(x, y, np.nan_to_num(u), np.nan_to_num(v), density=1.2, linewidth=0.8,
-                      color=np.nan_to_num(np.hypot(u, v)), cmap="viridis")
-    top = y[ok.any(axis=1)].max() + 1.0 if ok.any() else y[-1]
-    _draw_container(ax, field, L, top)
-    if cells is not None:
-        for side, r in cells.iterrows():
-            if not r.get("found", True) or not np.isfinite(r["h"]):
-                continue
-            xw = 0.0 if side == "left" else float(field.attrs["width"])
-            sgn = 1.0 if side == "left" else -1.0
-            ax.plot([xw / L, (xw + sgn * r["w"]) / L], [r["h"] / L] * 2, color="tab:red", lw=2)
-            ax.plot((xw + sgn * r["w"]) / L, r["h"] / L, "o", color="tab:red")
-    ax.set_xlabel("x" + unit)
-    ax.set_ylabel("y" + unit)
-    ax.set_aspect("equal")
-    ax.set_title(f"long-term velocity over {int(field.n_cycles)} cycles")
-    return ax
 
 
-def plot_surface_profile(profile: xr.Dataset, ax=None, *, phase: float | None = None):
-    """Mean free-surface height against x with the cycle-to-cycle scatter as a
-    band (all phases of the Dataset, or only ``phase``). Returns the Axes."""
-    if not isinstance(profile, xr.Dataset) or profile.attrs.get("kind") != "surface_profile":
-        raise ValueError("profile must be a surface profile Dataset (SurfaceProfile.dataset())")
-    ax = _new_axes(ax)
-    L, unit = _length_scale(profile)
-    x = profile.x.values / L
-    sel: list[int] | range = range(profile.sizes["phase"])
-    if phase is not None:
-        phase = _check_phase("phase", phase)
-        sel = [int(np.argmin(np.abs(profile.phase.values - phase)))]
-    for s in sel:
-        h = profile.height.values[s] / L
-        e = profile.height_std.values[s] / L
-        lab = f"phase/2pi = {profile.phase.values[s] / TWO_PI:.2f}"
-        line, = ax.plot(x, h, label=lab)
-        ax.fill_between(x, h - e, h + e, color=line.get_color(), alpha=0.25, lw=0)
-    ax.set_xlabel("x" + unit)
-    ax.set_ylabel("surface height" + unit)
-    ax.legend(frameon=False)
-    return ax
 
 
-def plot_phase_velocity(velocity: xr.Dataset, phase: float, ax=None, *, cycle_mod: int = 0,
-                        scale: float | None = None, min_number: float = 0.2):
-    """Quiver of phase-averaged velocities at one phase (thesis fig 5.17);
-    cells with a mean number of particles below ``min_number`` are left out.
-    Returns the Axes."""
-    if not isinstance(velocity, xr.Dataset) or velocity.attrs.get("kind") != "phase_velocity":
-        raise ValueError("velocity must be a phase velocity Dataset (PhaseVelocity.dataset())")
-    phase = _check_phase("phase", phase)
-    if scale is not None:
-        scale = check_real("scale", scale, low=0.0, low_open=True)
-    min_number = check_real("min_number", min_number, low=0.0)
-    d = np.abs(velocity.phase.values - phase)
-    if d.min() > 1e-6:
-        raise ValueError(f"phase must be one of {list(velocity.phase.values)}, got {phase}")
-    v = velocity.isel(phase=int(np.argmin(d)))
-    if "cycle_mod" in v.dims:
-        v = v.isel(cycle_mod=check_int("cycle_mod", cycle_mod, 0))
-    ax = _new_axes(ax)
-    L, unit = _length_scale(velocity)
-    x, y = velocity.x.values / L, velocity.y.values / L
-    ok = (v.number >= min_number).values & np.isfinite(v.vx.values)
-    X, Y = np.meshgrid(x, y)
-    vx, vy = v.vx.values, v.vy.values
-    speed = float(np.nanpercentile(np.hypot(vx[ok], vy[ok]), 90)) if ok.any() else 0.0
-    s = scale if scale is not None else (float(velocity.attrs["cell_size"]) / L / speed
-                                         if speed > 0 else 1.0)
-    ax.quiver(X[ok], Y[ok], vx[ok] * s, vy[ok] * s, angles="xy", scale_units="xy", scale=1.0,
-              width=0.003)
-    top = y[ok.any(axis=1)].max() + 1.0 if ok.any() else y[-1]
-    _draw_container(ax, velocity, L, top)
-    ax.set_xlabel("x" + unit)
-    ax.set_ylabel("y" + unit)
-    ax.set_aspect("equal")
-    ax.set_title(f"velocity rel. {velocity.attrs['reference']} at phase/2pi = "
-                 f"{float(v.phase) / TWO_PI:.2f}")
-    return ax

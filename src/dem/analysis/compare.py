@@ -22,12 +22,12 @@ import numpy as np
 import pandas as pd
 
 import bounceball as bb
-from bounceball._checks import check_int, check_real, check_restitution
+from bounceball.validation import check_int, check_real, check_restitution
 
 from .measure import alternation, classify_period, detect_flights
-from .scene import Scene
-from .simulation import Simulation
-from .sweep import run_sweep
+from ..scene import Scene
+from ..simulation import Simulation
+from ..io.sweep import run_sweep
 
 __all__ = ["measure_flights", "compare", "Comparison", "summarize", "run_kinds",
            "effective_restitution", "rest_height"]
@@ -38,10 +38,10 @@ def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float
                     min_flight: float = 0.05, tol: float = 0.05) -> dict:
     """Run ``scene`` for ``cycles`` and detect its flights (after the transient).
 
-    Returns a dict: ``flights`` (DataFrame of :func:`dem.measure.detect_flights`
+    Returns a dict: ``flights`` (DataFrame of :func:`dem.analysis.measure.detect_flights`
     after ``transient_cycles``), ``kind`` (``"period-n"``: repeats every n drive
     cycles; ``"irregular"``; ``"no flight"``; ``"too few flights"``: see
-    :func:`dem.measure.classify_period`), ``period_cycles`` and
+    :func:`dem.analysis.measure.classify_period`), ``period_cycles`` and
     ``flights_per_repeat`` (None unless periodic), ``flight_times`` (distinct, T),
     ``spread`` (largest cycle-to-cycle standard deviation, T), ``probes``, the
     run's cost (``steps``, ``particle_steps``, ``particle_steps_per_second``,
@@ -69,7 +69,7 @@ def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float
 
 
 def _classify(flights, takeoffs, tol: float) -> dict:
-    """:func:`dem.measure.classify_period` of one run's flights (take-offs in
+    """:func:`dem.analysis.measure.classify_period` of one run's flights (take-offs in
     drive cycles, or None); 'no flight' / 'too few flights' below 3 flights."""
     flights = np.asarray(flights, float)
     if flights.size >= 3:
@@ -177,7 +177,7 @@ def run_kinds(runs: pd.DataFrame, tol: float = 0.05) -> pd.DataFrame:
     """Kind and flights per repeat of every run, classified from its flights.
 
     Runs that store ``all_flights`` (and ``all_takeoffs``) are classified
-    again with :func:`dem.measure.classify_period`, so tables written by older
+    again with :func:`dem.analysis.measure.classify_period`, so tables written by older
     versions (which counted periods in flights and called an aperiodic run
     'chaotic') read in today's vocabulary; without take-offs the period in
     cycles is the summed flight time rounded up. Failed runs get 'failed'.
@@ -221,7 +221,7 @@ def summarize(runs: pd.DataFrame, gammas=None, *, restitution: float = 0.0,
     times, mean over the seeds whose motion had the majority number of flight
     times, T) with their seed standard deviations ``dem_seed_std_1/2`` and the
     mean cycle-to-cycle spread ``dem_cycle_spread``; ``dem_alternation`` (mean
-    over seeds of :func:`dem.measure.alternation`) and its seed std; the map's
+    over seeds of :func:`dem.analysis.measure.alternation`) and its seed std; the map's
     attractor for ``restitution`` (``map_kind``: bounceball's kinds, where
     'chaotic' means a positive Lyapunov exponent; ``map_flight_1/2``) and
     ``diff_1``/``diff_2`` (DEM minus map).
@@ -277,7 +277,7 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
 
     Every (Gamma, seed) is a separate run (spread over ``workers`` processes
     with ``threads`` numba threads each, or a dask cluster with ``client``; see
-    :func:`dem.sweep.run_sweep`; ``path`` makes it resumable). For each Gamma
+    :func:`dem.io.sweep.run_sweep`; ``path`` makes it resumable). For each Gamma
     the summary gives the DEM's distinct flight times, their seed-to-seed
     standard deviation and cycle-to-cycle spread, the kind of motion (period-n:
     repeats every n drive cycles, as in :mod:`bounceball`), and the map's

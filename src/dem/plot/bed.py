@@ -1,7 +1,5 @@
-"""Pictures of DEM beds and runs: the bed as discs to scale with its walls
-(:func:`draw_bed`), a movie of snapshots (:func:`animate`), the probe time
-series with the detected flights shaded (:func:`plot_probes`) and DEM flight
-times beside the ball-on-a-plate map (:func:`plot_comparison`).
+"""Pictures of DEM beds: the bed as discs to scale with its walls
+(:func:`draw_bed`) and a movie of snapshots (:func:`animate`).
 
 Every function draws into ``ax`` (a new figure when ``None``) and returns the
 Axes, so it works the same in scripts and notebooks. SI units on the axes
@@ -21,16 +19,14 @@ import pathlib
 import warnings
 
 import numpy as np
-import pandas as pd
 
-from bounceball._checks import GAMMA_MAX, check_bool, check_real, check_restitution
-from bounceball.plot import (_check_ax, _check_color, _check_frame, _check_marks,
-                             mark_thresholds, save_figure, threshold_marks)
+from bounceball.validation import check_bool, check_real
+from bounceball.plot import (check_ax, check_color, save_figure)
 
-from .export import BedState, read_snapshot
-from .geometry import LINE
+from ..io.export import BedState, read_snapshot
+from ..geometry import LINE
 
-__all__ = ["draw_bed", "animate", "plot_probes", "plot_comparison", "save_figure",
+__all__ = ["draw_bed", "animate", "save_figure",
            "COLOR_BY", "MAX_FRAMES", "MAX_MOVIE_DPI", "MAX_FRAME_PIXELS", "MAX_GIF_PIXELS"]
 
 MAX_FRAMES = 20_000
@@ -53,7 +49,7 @@ COLOR_BY = {
 
 
 def _axes(ax, figsize=(6.0, 4.0)):
-    if _check_ax(ax) is not None:
+    if check_ax(ax) is not None:
         return ax
     import matplotlib.pyplot as plt
     return plt.subplots(figsize=figsize, layout="constrained")[1]
@@ -131,9 +127,9 @@ def _values(bed: BedState, color_by, frame: str):
 
 
 def _read_bed(source, scene, name: str = "source") -> BedState:
-    """:func:`dem.export.read_snapshot` with errors naming ``name``, then the
+    """:func:`dem.io.export.read_snapshot` with errors naming ``name``, then the
     drawn arrays checked: finite positions, velocities, spins, walls, and radii > 0."""
-    from .scene import Scene
+    from ..scene import Scene
     if scene is not None and not isinstance(scene, Scene):
         raise TypeError(f"scene must be a dem.Scene or None, got {type(scene).__name__}")
     try:
@@ -218,8 +214,8 @@ def _check_options(*, color_by, arrows, frame, cmap, vmin, vmax, colorbar, arrow
     if not isinstance(title, (bool, np.bool_, str)):
         raise TypeError(f"title must be True, False or a string, got {title!r:.60}")
     limits = _check_limits(limits)
-    _check_color("edgecolor", edgecolor)
-    _check_color("facecolor", facecolor)
+    check_color("edgecolor", edgecolor)
+    check_color("facecolor", facecolor)
     return dict(color_by=color_by, vmin=vmin, vmax=vmax, arrow_scale=arrow_scale,
                 limits=limits, title=bool(title) if not isinstance(title, str) else title)
 
@@ -260,7 +256,7 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
     Parameters
     ----------
     source : dem.Simulation, snapshot path (.npz), dict or BedState
-        See :func:`dem.export.read_snapshot`. Positions, velocities, spins
+        See :func:`dem.io.export.read_snapshot`. Positions, velocities, spins
         and walls must be finite and radii > 0 (a bed of no particles draws
         its walls).
     ax : matplotlib Axes, optional
@@ -295,7 +291,7 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
         side in a collection with ``gid == "images"``.
     """
     from matplotlib.collections import EllipseCollection
-    _check_ax(ax)
+    check_ax(ax)
     opts = _check_options(color_by=color_by, arrows=arrows, frame=frame, cmap=cmap, vmin=vmin,
                           vmax=vmax, colorbar=colorbar, arrow_scale=arrow_scale, title=title,
                           limits=limits, edgecolor=edgecolor, facecolor=facecolor)
@@ -642,251 +638,9 @@ def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
         plt.close(fig)
 
 
-# ---------------------------------------------------------------- probes
-def plot_probes(probes, ax=None, *, weight: float | None = None, frequency: float | None = None,
-                sim=None, threshold: float = 0.02, min_flight: float = 0.05,
-                shade: bool = True):
-    """Floor normal force and centre-of-mass height (4.14) against time in
-    cycles, with the flights that :func:`dem.measure.detect_flights` finds
-    shaded.
-
-    Parameters
-    ----------
-    probes : pandas.DataFrame or RunResult
-        :attr:`dem.RunResult.probes` (columns ``time``, ``cycle``,
-        ``floor_normal``, ``com_height``).
-    ax : Axes, pair of Axes, or None
-        Two Axes (force, height); one Axes (height on a twin y axis); None:
-        a new figure with two panels.
-    weight : float, optional
-        The bed's weight M g [N] (the force is drawn in units of it); taken
-        from ``sim`` if given, else estimated as the mean floor force over the
-        whole cycles of the record (momentum balance; good once the
-        transient is over).
-    frequency : float, optional
-        Drive frequency [Hz]; default from ``sim`` or the probes' ``cycle / time``.
-    threshold, min_flight :
-        Passed to :func:`dem.measure.detect_flights`.
-
-    Returns
-    -------
-    list of two Axes
-        ``[force_axes, height_axes]``; each flight is an ``axvspan`` patch
-        with ``gid == "flight"``.
-    """
-    from .measure import detect_flights
-    from .simulation import Simulation
-    if hasattr(probes, "probes") and not isinstance(probes, pd.DataFrame):
-        probes = probes.probes
-    need = ("time", "cycle", "floor_normal", "com_height")
-    if not isinstance(probes, pd.DataFrame) or not set(need) <= set(probes.columns):
-        raise ValueError(f"probes must be a DataFrame with columns {sorted(need)} "
-                         "(dem.RunResult.probes)")
-    if len(probes) < 2:
-        raise ValueError(f"probes must have at least 2 rows, got {len(probes)}")
-    for c in need:
-        if probes[c].dtype.kind not in "iuf":
-            raise ValueError(f"probes: column {c} must hold numbers, got dtype {probes[c].dtype}")
-        if not np.isfinite(probes[c].to_numpy(float)).all():
-            raise ValueError(f"probes: column {c} must hold finite values")
-    t = probes["time"].to_numpy(float)
-    cyc = probes["cycle"].to_numpy(float)
-    force = probes["floor_normal"].to_numpy(float)
-    if not (np.diff(t) > 0).all():
-        raise ValueError("probes: column time must be strictly increasing")
-    _check_probe_axes(ax)
-    if sim is not None and not isinstance(sim, Simulation):
-        raise TypeError(f"sim must be a dem.Simulation or None, got {type(sim).__name__}")
-    if weight is not None:
-        weight = check_real("weight", weight, low=0.0, low_open=True)
-    if frequency is not None:
-        frequency = check_real("frequency", frequency, low=0.0, low_open=True)
-    threshold = check_real("threshold", threshold, low=0.0, high=1.0, low_open=True,
-                           high_open=True)
-    min_flight = check_real("min_flight", min_flight, low=0.0)
-    check_bool("shade", shade)
-    given = "frequency" if frequency is not None else "sim"
-    if sim is not None:
-        weight = weight if weight is not None else float(np.sum(sim.masses) * sim.scene.gravity)
-        frequency = frequency if frequency is not None else float(sim.scene.frequency)
-    own = float(cyc[-1] / t[-1]) if t[-1] > 0 else None     # the probes' cycle = time * f
-    if frequency is None:
-        frequency = own
-        if not frequency or not (math.isfinite(frequency) and frequency > 0):
-            raise ValueError("frequency must be given (the probes do not fix it)")
-    elif own is not None and abs(frequency - own) > 1e-6 * abs(own):
-        raise ValueError(f"{given}: frequency {frequency!r} Hz disagrees with the probes' "
-                         f"cycle / time = {own!r} Hz")
-    if weight is None:
-        whole = cyc <= math.floor(cyc[-1] + 1e-9)
-        weight = float(np.mean(force[whole])) if whole.any() else math.nan
-        if not weight > 0:
-            raise ValueError("weight must be given: the mean floor force over whole cycles "
-                             "is not positive (or the record is shorter than one cycle)")
-    if not (np.isfinite(weight) and weight > 0):
-        raise ValueError(f"weight must be a positive number [N], got {weight!r}")
-    flights = detect_flights(t, force, weight, frequency, threshold, min_flight)
-    import matplotlib.pyplot as plt
-    if ax is None:
-        fig, axes = plt.subplots(2, 1, figsize=(7.0, 4.5), sharex=True, layout="constrained")
-        fa, ha = axes
-        shaded = [fa, ha]
-    elif isinstance(ax, (list, tuple, np.ndarray)):
-        fa, ha = list(np.ravel(np.asarray(ax, dtype=object)))
-        shaded = [fa, ha]
-    else:
-        fa = ax
-        ha = ax.twinx()
-        shaded = [fa]
-    fa.plot(cyc, force / weight, color="C0", lw=0.9, label="floor normal force")
-    fa.set_ylabel("floor force / bed weight")
-    ha.plot(cyc, probes["com_height"].to_numpy(float) * 1e3, color="C3", lw=0.9,
-            label="centre-of-mass height")
-    ha.set_ylabel("centre of mass above base [mm]")
-    for a in shaded:
-        a.set_xlabel("time [cycles]")
-        if shade:
-            for i, row in enumerate(flights.itertuples()):
-                a.axvspan(row.takeoff * frequency, row.impact * frequency, color="C1",
-                          alpha=0.18, lw=0, gid="flight",
-                          label="flight (detected)" if i == 0 else None)
-    handles = fa.get_legend_handles_labels()
-    if ha is not fa and len(shaded) == 1:
-        h2 = ha.get_legend_handles_labels()
-        handles = (handles[0] + h2[0], handles[1] + h2[1])
-    fa.legend(*handles, loc="upper right", fontsize=7)
-    return [fa, ha]
 
 
-def _check_probe_axes(ax):
-    """None, one Axes, or a pair of Axes (force, height)."""
-    if ax is None or not isinstance(ax, (list, tuple, np.ndarray)):
-        _check_ax(ax)
-        return
-    items = list(np.ravel(np.asarray(ax, dtype=object)))
-    if len(items) != 2:
-        raise ValueError(f"ax must be None, one Axes or a pair of Axes (force, height), got "
-                         f"{len(items)} items")
-    for a in items:
-        _check_ax(a, optional=False)
 
 
-# ---------------------------------------------------------------- compare
-def _summary_table(table) -> pd.DataFrame:
-    if isinstance(table, pd.DataFrame):
-        return table
-    if hasattr(table, "summary") and isinstance(table.summary, pd.DataFrame):
-        return table.summary
-    raise TypeError("table must be the DataFrame that dem.compare returns or an object with a "
-                    f".summary DataFrame, got {type(table).__name__}")
 
 
-def plot_comparison(table, ax=None, *, thresholds="auto", map_diagram: pd.DataFrame | None = None,
-                    restitution: float | None = None):
-    """DEM flight times beside the ball-on-a-plate map, from :func:`dem.compare`.
-
-    Parameters
-    ----------
-    table : DataFrame or result with ``.summary`` (and optionally ``.flights``)
-        Columns ``gamma``, ``dem_flight_1`` (``dem_flight_2``), optional
-        ``dem_seed_std_1/2`` (error bars), ``map_flight_1`` (``map_flight_2``).
-        With ``.flights`` (one row per DEM flight, columns ``gamma`` and
-        ``flight_time``) every flight is drawn as a small dot.
-    thresholds : "auto", dict or None
-        Thresholds of the map for ``restitution`` (default: the table's
-        ``restitution`` column or attribute, else 0) marked along the top.
-    map_diagram : DataFrame, optional
-        A :func:`bounceball.bifurcation_diagram` of flight times drawn
-        behind the points in grey.
-
-    Returns
-    -------
-    matplotlib Axes
-    """
-    s = _summary_table(table)
-    if not {"gamma", "dem_flight_1", "map_flight_1"} <= set(s.columns):
-        raise ValueError("table must have columns gamma, dem_flight_1 and map_flight_1 "
-                         "(the output of dem.compare)")
-    if s.empty:
-        raise ValueError("table is empty: nothing to draw")
-    for c in ["gamma"] + [f"{w}_{k}" for w in ("dem_flight", "map_flight", "dem_seed_std")
-                          for k in (1, 2)]:
-        if c not in s:
-            continue
-        if s[c].dtype.kind not in "iuf":
-            raise ValueError(f"table: column {c} must hold numbers, got dtype {s[c].dtype}")
-        x = s[c].to_numpy(float)
-        if c == "gamma" and not (np.isfinite(x) & (x >= 0) & (x <= GAMMA_MAX)).all():
-            raise ValueError(f"table: column gamma must hold finite values in "
-                             f"[0, {GAMMA_MAX:g}]")
-        if np.isinf(x).any() or (x < 0).any():
-            raise ValueError(f"table: column {c} must hold values >= 0 (NaN where none), "
-                             f"got {x[np.isinf(x) | (x < 0)][0]!r}")
-    flights = getattr(table, "flights", None)
-    if isinstance(flights, pd.DataFrame) and {"gamma", "flight_time"} <= set(flights.columns):
-        for c in ("gamma", "flight_time"):
-            if flights[c].dtype.kind not in "iuf" or np.isinf(flights[c].to_numpy(float)).any():
-                raise ValueError(f"table.flights: column {c} must hold finite numbers")
-    else:
-        flights = None
-    _check_ax(ax)
-    if thresholds is not None:
-        if isinstance(thresholds, str):
-            if thresholds != "auto":
-                raise ValueError(f"thresholds must be 'auto', a dict {{name: gamma}} or None, "
-                                 f"got {thresholds!r}")
-        else:
-            thresholds = _check_marks("thresholds", thresholds)
-    if map_diagram is not None:
-        _check_frame("map_diagram", map_diagram, ("gamma", "value"),
-                     "bounceball.bifurcation_diagram")
-    if restitution is None and isinstance(thresholds, str):
-        if "restitution" in s:
-            restitution, where = s["restitution"].iloc[0], "table: column restitution"
-        else:
-            restitution = getattr(table, "restitution", None)
-            where = "table.restitution"
-            if restitution is None:
-                restitution, where = s.attrs.get("restitution", 0.0), "table.attrs['restitution']"
-        try:
-            restitution = check_restitution(restitution)
-        except ValueError as exc:
-            raise ValueError(f"{where}: {exc}") from None
-    elif restitution is not None:
-        restitution = check_restitution(restitution)
-    ax = _axes(ax, (7.0, 4.0))
-    if map_diagram is not None:
-        ax.plot(map_diagram["gamma"], map_diagram["value"], ",", color="0.6", rasterized=True)
-        ax.plot([], [], ".", color="0.6", ms=4, label="map, every flight")
-    if flights is not None:
-        ax.plot(flights["gamma"], flights["flight_time"], ".", ms=2, color="C2", alpha=0.4,
-                label="DEM, every flight")
-    g = s["gamma"].to_numpy(float)
-    for k, mk in ((1, "o"), (2, "s")):
-        col = f"dem_flight_{k}"
-        if col not in s or not np.isfinite(s[col].to_numpy(float)).any():
-            continue
-        err = s.get(f"dem_seed_std_{k}")
-        ax.errorbar(g, s[col], yerr=None if err is None else err.fillna(0.0), fmt=mk, ms=5,
-                    color="C0", mfc="C0" if k == 1 else "w", capsize=2, lw=1,
-                    label=f"DEM flight {k} (mean ± seed std)")
-    for k, mk in ((1, "x"), (2, "+")):
-        col = f"map_flight_{k}"
-        if col in s and np.isfinite(s[col].to_numpy(float)).any():
-            ax.plot(g, s[col], mk, ms=7, color="C3", label=f"map flight {k}")
-    ax.set_xlabel("Γ = aω²/g")
-    ax.set_ylabel("flight time  Δt / T")
-    if len(g):
-        pad = 0.05 * (g.max() - g.min() or 1.0)
-        ax.set_xlim(g.min() - pad, g.max() + pad)
-    if thresholds is not None:
-        if isinstance(thresholds, str):
-            assert restitution is not None      # set above for "auto"
-            lo, hi = ax.get_xlim()
-            marks = threshold_marks(restitution, min(hi, GAMMA_MAX), min(max(lo, 0.0), hi))
-        else:
-            marks = thresholds
-        mark_thresholds(ax, marks, legend_kw={"loc": "upper left"})
-    ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=7, frameon=False,
-              borderaxespad=0.0)
-    return ax

@@ -1,0 +1,14 @@
+"""Measurements on runs: observers that record while a run steps, and functions
+that reduce what they recorded.
+
+    measure      flight detection, period classification, expansion, temperature
+    fields       the container frame, grids, long-term velocity and surface fields (ch. 5)
+    convection   convection cells and their fits (5.1)-(5.2), wall forces by phase
+    waves        bin spectra (3.4), surface waves, kinks, the phase map (fig 3.8)
+    compare      the DEM against the bounceball map; a bed's effective restitution
+
+Each module is also reachable from the top: ``dem.fields``, ``dem.waves``, ...
+"""
+from . import measure, fields, convection, waves, compare  # noqa: F401
+
+__all__ = ["measure", "fields", "convection", "waves", "compare"]

@@ -1,0 +1,131 @@
+"""DEM flight times beside the ball-on-a-plate map (:func:`plot_comparison`).
+"""
+from __future__ import annotations
+
+from .bed import _axes
+import numpy as np
+import pandas as pd
+from bounceball.validation import GAMMA_MAX, check_restitution
+from bounceball.plot import (check_ax, check_frame, check_marks,
+                             mark_thresholds, threshold_marks)
+
+
+# ---------------------------------------------------------------- compare
+def _summary_table(table) -> pd.DataFrame:
+    if isinstance(table, pd.DataFrame):
+        return table
+    if hasattr(table, "summary") and isinstance(table.summary, pd.DataFrame):
+        return table.summary
+    raise TypeError("table must be the DataFrame that dem.compare returns or an object with a "
+                    f".summary DataFrame, got {type(table).__name__}")
+
+
+def plot_comparison(table, ax=None, *, thresholds="auto", map_diagram: pd.DataFrame | None = None,
+                    restitution: float | None = None):
+    """DEM flight times beside the ball-on-a-plate map, from :func:`dem.compare`.
+
+    Parameters
+    ----------
+    table : DataFrame or result with ``.summary`` (and optionally ``.flights``)
+        Columns ``gamma``, ``dem_flight_1`` (``dem_flight_2``), optional
+        ``dem_seed_std_1/2`` (error bars), ``map_flight_1`` (``map_flight_2``).
+        With ``.flights`` (one row per DEM flight, columns ``gamma`` and
+        ``flight_time``) every flight is drawn as a small dot.
+    thresholds : "auto", dict or None
+        Thresholds of the map for ``restitution`` (default: the table's
+        ``restitution`` column or attribute, else 0) marked along the top.
+    map_diagram : DataFrame, optional
+        A :func:`bounceball.bifurcation_diagram` of flight times drawn
+        behind the points in grey.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    s = _summary_table(table)
+    if not {"gamma", "dem_flight_1", "map_flight_1"} <= set(s.columns):
+        raise ValueError("table must have columns gamma, dem_flight_1 and map_flight_1 "
+                         "(the output of dem.compare)")
+    if s.empty:
+        raise ValueError("table is empty: nothing to draw")
+    for c in ["gamma"] + [f"{w}_{k}" for w in ("dem_flight", "map_flight", "dem_seed_std")
+                          for k in (1, 2)]:
+        if c not in s:
+            continue
+        if s[c].dtype.kind not in "iuf":
+            raise ValueError(f"table: column {c} must hold numbers, got dtype {s[c].dtype}")
+        x = s[c].to_numpy(float)
+        if c == "gamma" and not (np.isfinite(x) & (x >= 0) & (x <= GAMMA_MAX)).all():
+            raise ValueError(f"table: column gamma must hold finite values in "
+                             f"[0, {GAMMA_MAX:g}]")
+        if np.isinf(x).any() or (x < 0).any():
+            raise ValueError(f"table: column {c} must hold values >= 0 (NaN where none), "
+                             f"got {x[np.isinf(x) | (x < 0)][0]!r}")
+    flights = getattr(table, "flights", None)
+    if isinstance(flights, pd.DataFrame) and {"gamma", "flight_time"} <= set(flights.columns):
+        for c in ("gamma", "flight_time"):
+            if flights[c].dtype.kind not in "iuf" or np.isinf(flights[c].to_numpy(float)).any():
+                raise ValueError(f"table.flights: column {c} must hold finite numbers")
+    else:
+        flights = None
+    check_ax(ax)
+    if thresholds is not None:
+        if isinstance(thresholds, str):
+            if thresholds != "auto":
+                raise ValueError(f"thresholds must be 'auto', a dict {{name: gamma}} or None, "
+                                 f"got {thresholds!r}")
+        else:
+            thresholds = check_marks("thresholds", thresholds)
+    if map_diagram is not None:
+        check_frame("map_diagram", map_diagram, ("gamma", "value"),
+                     "bounceball.bifurcation_diagram")
+    if restitution is None and isinstance(thresholds, str):
+        if "restitution" in s:
+            restitution, where = s["restitution"].iloc[0], "table: column restitution"
+        else:
+            restitution = getattr(table, "restitution", None)
+            where = "table.restitution"
+            if restitution is None:
+                restitution, where = s.attrs.get("restitution", 0.0), "table.attrs['restitution']"
+        try:
+            restitution = check_restitution(restitution)
+        except ValueError as exc:
+            raise ValueError(f"{where}: {exc}") from None
+    elif restitution is not None:
+        restitution = check_restitution(restitution)
+    ax = _axes(ax, (7.0, 4.0))
+    if map_diagram is not None:
+        ax.plot(map_diagram["gamma"], map_diagram["value"], ",", color="0.6", rasterized=True)
+        ax.plot([], [], ".", color="0.6", ms=4, label="map, every flight")
+    if flights is not None:
+        ax.plot(flights["gamma"], flights["flight_time"], ".", ms=2, color="C2", alpha=0.4,
+                label="DEM, every flight")
+    g = s["gamma"].to_numpy(float)
+    for k, mk in ((1, "o"), (2, "s")):
+        col = f"dem_flight_{k}"
+        if col not in s or not np.isfinite(s[col].to_numpy(float)).any():
+            continue
+        err = s.get(f"dem_seed_std_{k}")
+        ax.errorbar(g, s[col], yerr=None if err is None else err.fillna(0.0), fmt=mk, ms=5,
+                    color="C0", mfc="C0" if k == 1 else "w", capsize=2, lw=1,
+                    label=f"DEM flight {k} (mean ± seed std)")
+    for k, mk in ((1, "x"), (2, "+")):
+        col = f"map_flight_{k}"
+        if col in s and np.isfinite(s[col].to_numpy(float)).any():
+            ax.plot(g, s[col], mk, ms=7, color="C3", label=f"map flight {k}")
+    ax.set_xlabel("Γ = aω²/g")
+    ax.set_ylabel("flight time  Δt / T")
+    if len(g):
+        pad = 0.05 * (g.max() - g.min() or 1.0)
+        ax.set_xlim(g.min() - pad, g.max() + pad)
+    if thresholds is not None:
+        if isinstance(thresholds, str):
+            assert restitution is not None      # set above for "auto"
+            lo, hi = ax.get_xlim()
+            marks = threshold_marks(restitution, min(hi, GAMMA_MAX), min(max(lo, 0.0), hi))
+        else:
+            marks = thresholds
+        mark_thresholds(ax, marks, legend_kw={"loc": "upper left"})
+    ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=7, frameon=False,
+              borderaxespad=0.0)
+    return ax

@@ -1,0 +1,128 @@
+"""Pictures of the vibrated hopper (ch. 8): discharge against velocity and Gamma
+(figs 8.2, 8.6), rates by phase, convection and wall shear.
+"""
+from __future__ import annotations
+
+from ..analysis.discharge import effective_gravity
+from ..constants import TWO_PI
+from ..hopper import _angle, _check_hopper_scene
+import numpy as np
+import pandas as pd
+from bounceball.validation import check_real
+from ..scene import Scene
+
+
+# --------------------------------------------------------------------------- plots
+def _axes(ax):
+    if ax is None:
+        import matplotlib.pyplot as plt
+        _, ax = plt.subplots(figsize=(5, 3.6))
+    return ax
+
+
+def _frame(df, cols, name):
+    if not isinstance(df, pd.DataFrame):
+        raise TypeError(f"{name} must be a pandas DataFrame, got {type(df).__name__}")
+    missing = [c for c in cols if c not in df.columns]
+    if missing:
+        raise ValueError(f"{name} lacks columns {missing}")
+
+
+def plot_discharge_vs_velocity(table: pd.DataFrame, ax=None):
+    """Fig 8.2: D/D0 against ``a w / sqrt(g d)`` (columns ``velocity``,
+    ``ratio``, ``error``), with the thesis's experimental marks (1.05 at 0.3,
+    1 at 0.7, 0.75 at 2.8)."""
+    _frame(table, ("velocity", "ratio", "error"), "table")
+    ax = _axes(ax)
+    ax.errorbar(table["velocity"], table["ratio"], yerr=table["error"], fmt="o-", color="C0",
+                capsize=3, label="DEM (this code)")
+    ax.plot([0.3, 0.7, 2.8], [1.05, 1.0, 0.75], "s", mfc="none", color="k",
+            label="experiment (thesis text)")
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    ax.set_xlabel(r"$a\omega/\sqrt{g d}$")
+    ax.set_ylabel(r"$\dot D/\dot D_0$")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_phase_rate(rates: pd.DataFrame, gamma: float, dphi: float | None = None, ax=None):
+    """Fig 8.4: instantaneous rate over D0 per phase bin (``phase``,
+    ``ratio``, ``ratio_error``) beside sqrt(g_eff/g) of the model (and
+    g_eff/g itself) for ``gamma`` (and ``dphi`` when Gamma > 1)."""
+    _frame(rates, ("phase", "ratio", "ratio_error"), "rates")
+    ax = _axes(ax)
+    x = rates["phase"] / TWO_PI
+    ax.errorbar(x, rates["ratio"], yerr=rates["ratio_error"], fmt="o-", capsize=2, color="C0",
+                label=r"DEM $\dot d/\dot D_0$")
+    phi = np.linspace(0, TWO_PI, 721)[:-1]
+    if gamma <= 1.0 or dphi is not None:
+        g = effective_gravity(phi, gamma, dphi if dphi is not None else 1.0)
+        ax.plot(phi / TWO_PI, np.sqrt(g), color="C3", label=r"model $\sqrt{g_{eff}/g}$ (8.1)-(8.3)")
+        ax.plot(phi / TWO_PI, g, color="C3", ls=":", lw=1, label=r"$g_{eff}/g$")
+    ax.set_xlabel(r"$\phi/2\pi$")
+    ax.set_ylabel(r"$\dot d/\dot D_0$")
+    ax.set_title(rf"$\Gamma$ = {gamma:g}", fontsize=9)
+    ax.legend(fontsize=7)
+    return ax
+
+
+def plot_discharge_vs_gamma(table: pd.DataFrame, dphi: float, ax=None):
+    """Fig 8.6: DEM D/D0 against Gamma (``gamma``, ``ratio``, ``error``)
+    beside (8.5)-(8.6) with ``dphi``."""
+    from bounceball.hopper import discharge_curve
+    _frame(table, ("gamma", "ratio", "error"), "table")
+    dphi = check_real("dphi", dphi, low=0.0, high=TWO_PI, low_open=True, high_open=True)
+    ax = _axes(ax)
+    ax.errorbar(table["gamma"], table["ratio"], yerr=table["error"], fmt="o", capsize=3,
+                color="C0", label="DEM")
+    g = np.linspace(0.0, max(3.0, float(table["gamma"].max())), 400)
+    curve = discharge_curve(g, dphi)
+    ax.plot(curve["gamma"], curve["ratio"], color="C3",
+            label=rf"(8.5)-(8.6), $\Delta\phi$ = {dphi:.3g}")
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_ylabel(r"$\dot D/\dot D_0$")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_convection(field, scene: Scene, ax=None, **kw):
+    """Fig 8.3: the long-term velocity field of a closed hopper
+    (:mod:`dem.analysis.fields`) with the walls drawn, framed on the cells the bed
+    occupied in at least half the cycles (the walls reach far above it)."""
+    from .analysis.fields import plot_long_term_velocity
+    from .geometry import hopper_walls
+    sc = _check_hopper_scene(scene)
+    ax = _axes(ax)
+    plot_long_term_velocity(field, ax, **kw)
+    L = sc.d_mean if "d_mean" in field.attrs else 1.0
+    w = hopper_walls(sc.width, _angle(sc), sc.hopper_height, closed=bool(sc.exit_closed))
+    for a, b in zip(w.a, w.b, strict=True):
+        ax.plot([a[0] / L, b[0] / L], [a[1] / L, b[1] / L], color="k", lw=1.5)
+    if "occupied" in field:
+        cycles = np.asarray(field["occupied"].values)
+        occ = cycles >= 0.5 * cycles.max()         # the bed, not the odd splashed disc
+        if cycles.max() > 0:
+            x = np.asarray(field.x.values)[occ.any(axis=0)] / L
+            y = np.asarray(field.y.values)[occ.any(axis=1)] / L
+            pad = 5.0 * sc.d_max / L
+            ax.set_xlim(x.min() - pad, x.max() + pad)
+            ax.set_ylim(min(0.0, y.min()) - pad, y.max() + pad)
+    return ax
+
+
+def plot_wall_shear(shear: pd.DataFrame, ax=None):
+    """Inclined-wall shear on the bed (up the wall positive) and wall
+    collisions against phase (:func:`wall_shear_by_phase`)."""
+    _frame(shear, ("phase", "shear", "collisions"), "shear")
+    ax = _axes(ax)
+    x = shear["phase"] / TWO_PI
+    ax.plot(x, shear["shear"] * 1e3, "o-", color="C0", label="shear on bed, up the wall [mN]")
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set_xlabel(r"$\phi/2\pi$")
+    ax.set_ylabel("wall shear [mN]")
+    ax2 = ax.twinx()
+    ax2.plot(x, shear["collisions"], "s--", color="C1", ms=3, label="collisions / sample")
+    ax2.set_ylabel("wall collisions per sample", color="C1")
+    ax.legend(fontsize=7, loc="upper left")
+    return ax

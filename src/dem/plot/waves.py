@@ -1,0 +1,154 @@
+"""Pictures of :mod:`dem.waves`: bin spectra, surface waves, kinks, the dispersion
+law (fig 6.15) and the phase map (fig 3.8).
+"""
+from __future__ import annotations
+
+from ..analysis.fields import _check_choice
+from ..analysis.waves import (COMPONENTS, HARMONICS, PHENOMENA, THESIS_DISPERSION, THESIS_RANGES, Kinks,
+                              SurfaceWaves, _check_bool, _check_kind, _dispersion_data, dispersion_law,
+                              fit_dispersion)
+import numpy as np
+import pandas as pd
+import xarray as xr
+from bounceball.validation import check_real
+
+
+# --------------------------------------------------------------------------- plots
+def _new_axes(ax, figsize=(6.0, 3.5)):
+    if ax is None:
+        import matplotlib.pyplot as plt
+        _, ax = plt.subplots(figsize=figsize)
+    return ax
+
+
+def plot_bin_spectra(spectra: xr.Dataset, peaks: pd.DataFrame | None = None, ax=None, *,
+                     components=("vx", "vy"), max_ratio: float = 2.0):
+    """Bin-averaged spectra (log power against frequency / f) with the f/2 and
+    f/4 lines marked (filled marker: detected). Returns the Axes."""
+    _check_kind("spectra", spectra, "bin_spectra", "bin_spectra()")
+    max_ratio = check_real("max_ratio", max_ratio, low=0.0, low_open=True)
+    ax = _new_axes(ax)
+    r = spectra.ratio.values
+    sel = (r > 0) & (r <= max_ratio)
+    for c in [components] if isinstance(components, str) else components:
+        _check_choice("components", c, COMPONENTS)
+        P = spectra.mean_power.sel(component=c).values
+        line, = ax.semilogy(r[sel], P[sel], lw=0.8, label=c)
+        if peaks is not None:
+            for _, row in peaks[peaks["component"] == c].iterrows():
+                k = int(np.argmin(np.abs(spectra.frequency.values - row["frequency"])))
+                ax.plot(r[k], P[k], "o", ms=6, color=line.get_color(),
+                        mfc=line.get_color() if row["detected"] else "none")
+                ax.annotate(f"{row['harmonic']} ({row['significance']:.0f})", (r[k], P[k]),
+                            textcoords="offset points", xytext=(4, 4), fontsize=7)
+    for v in HARMONICS.values():
+        ax.axvline(v, color="0.6", lw=0.6, ls=":")
+    ax.set_xlabel("frequency / f")
+    ax.set_ylabel("power per line [(m/s)$^2$]")
+    ax.legend(frameon=False)
+    return ax
+
+
+def plot_surface_waves(waves: SurfaceWaves, axes=None, *, d: float | None = None):
+    """Two panels: the mean profile with the wave shape on top, and the spatial
+    spectrum against the number of peaks n (the chosen mode marked). Lengths
+    in ``d`` when given. Returns the two Axes."""
+    if not isinstance(waves, SurfaceWaves):
+        raise ValueError(f"waves must be a SurfaceWaves, got {type(waves).__name__}")
+    L, unit = (1.0, " [m]") if d is None else (check_real("d", d, low=0.0, low_open=True), "/d")
+    if axes is None:
+        import matplotlib.pyplot as plt
+        _, axes = plt.subplots(1, 2, figsize=(9, 3.2))
+    a0, a1 = axes
+    a0.plot(waves.x / L, waves.mean_profile / L, color="k", lw=1, label="mean")
+    if waves.subharmonic:
+        s = waves.amplitude / max(float(np.sqrt(np.mean(waves.wave_profile ** 2))), 1e-300)
+        for sgn in (1, -1):
+            a0.plot(waves.x / L, (waves.mean_profile + sgn * s * waves.wave_profile) / L,
+                    lw=0.9, label=f"{waves.subharmonic} wave, {'+' if sgn > 0 else '-'}")
+    a0.set_xlabel("x" + unit)
+    a0.set_ylabel("surface height" + unit)
+    a0.set_title(f"n = {waves.n_peaks:g}, lambda = {waves.wavelength / L:.3g}{unit.strip()}, "
+                 f"{waves.shape}", fontsize=8)
+    a0.legend(frameon=False, fontsize=7)
+    a1.semilogy(waves.spatial.index, waves.spatial.values, ".-", lw=0.8)
+    a1.plot(waves.n_peaks, waves.spatial.loc[waves.n_peaks], "o", mfc="none", ms=9, color="C3")
+    a1.set_xlabel("wave peaks across the width, n = W / lambda")
+    a1.set_ylabel("spatial power")
+    return a0, a1
+
+
+def plot_kinks(k: Kinks, ax=None, *, d: float | None = None):
+    """The bins' f/2 projection against x with the sections shaded and the
+    kinks marked. Returns the Axes."""
+    if not isinstance(k, Kinks):
+        raise ValueError(f"k must be a Kinks, got {type(k).__name__}")
+    L, unit = (1.0, " [m]") if d is None else (check_real("d", d, low=0.0, low_open=True), "/d")
+    ax = _new_axes(ax)
+    colors = np.where(k.section > 0, "C0", np.where(k.section < 0, "C3", "0.6"))
+    ax.bar(k.x / L, k.projection, width=0.9 * (k.x[1] - k.x[0]) / L if k.x.size > 1 else 1,
+           color=colors)
+    for xk in k.positions:
+        ax.axvline(xk / L, color="k", lw=1, ls="--")
+    ax.axhline(0, color="k", lw=0.5)
+    sp = "" if k.spacing is None else f", l = {k.spacing / L:.3g}{unit.strip()}"
+    ax.set_title(f"{k.n_kinks} kink(s){sp}", fontsize=8)
+    ax.set_xlabel("x" + unit)
+    ax.set_ylabel(f"f/2 projection of {k.signal}")
+    return ax
+
+
+def plot_dispersion(frequency, wavelength, ax=None, *, diameter: float, thesis: bool = True,
+                    **scatter):
+    """Fig 6.15: the runs' wavelength lambda/d against the drive frequency
+    with the fit of :func:`fit_dispersion` (when two frequencies or more) and
+    the thesis's fit. ``frequency`` [Hz] and ``wavelength`` [m] as for
+    :func:`fit_dispersion`; ``scatter`` goes to ``Axes.scatter``. Returns the
+    Axes."""
+    f, lam, d = _dispersion_data(frequency, wavelength, diameter)
+    thesis = _check_bool("thesis", thesis)
+    ax = _new_axes(ax)
+    ax.scatter(f, lam / d, **({"color": "C0", "label": "runs"} | scatter))
+    grid = np.linspace(0.9 * f.min(), 1.1 * f.max(), 100)
+    if np.unique(f).size >= 2:
+        fit = fit_dispersion(f, lam, diameter=d)
+        ax.plot(grid, dispersion_law(grid, fit["lambda0_over_d"], fit["g_eff_m_s2"], d), color="C0",
+                label=f"fit: {fit['lambda0_over_d']:.1f} + {fit['g_eff_m_s2']:.2f} m/s$^2$/(d f$^2$)")
+    if thesis:
+        t = THESIS_DISPERSION
+        ax.plot(grid, dispersion_law(grid, t["lambda0_over_d"], t["g_eff_m_s2"], d), color="0.4",
+                ls="--",
+                label=f"thesis: {t['lambda0_over_d']:g} + {t['g_eff_m_s2']:g} m/s$^2$/(d f$^2$)")
+    ax.set_xlabel("f [Hz]")
+    ax.set_ylabel(r"$\lambda/d$")
+    ax.legend(fontsize=7)
+    return ax
+
+
+def plot_phase_map(pmap: pd.DataFrame, ax=None, *, thesis: bool = True, level: float = 0.5):
+    """fig 3.8: one row per phenomenon, a marker at every Gamma, filled by the
+    share of runs showing it; the thesis's ranges as grey bars. Returns the Axes."""
+    if not isinstance(pmap, pd.DataFrame) or pmap.empty:
+        raise ValueError("pmap must be the non-empty DataFrame of phase_map()")
+    level = check_real("level", level, low=0.0, high=1.0, low_open=True)
+    ax = _new_axes(ax, (7.0, 3.2))
+    names = [c for c in PHENOMENA if c in pmap]
+    g = pmap.index.to_numpy(dtype=float)
+    gmax = max(7.0, float(g.max()) if g.size else 7.0)
+    for i, c in enumerate(names):
+        if thesis:
+            lo, hi = THESIS_RANGES[c]
+            ax.barh(i, (gmax if hi is None else hi) - lo, left=lo, height=0.6, color="0.85",
+                    zorder=0, label="thesis (fig 3.8)" if i == 0 else None)
+        share = pmap[c].to_numpy(dtype=float)
+        ok = share >= 0
+        ax.scatter(g[ok], np.full(ok.sum(), i), c=share[ok], cmap="Blues", vmin=0, vmax=1,
+                   edgecolors="k", linewidths=0.5, s=28, zorder=2)
+        seen = ok & (share >= level)
+        ax.scatter(g[seen], np.full(seen.sum(), i), marker="x", color="C3", s=14, zorder=3,
+                   label=f"share >= {level:g}" if i == 0 else None)
+    ax.set_yticks(range(len(names)), [n.replace("_", " ") for n in names])
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_xlim(-0.1, gmax + 0.1)
+    ax.legend(frameon=False, fontsize=7, loc="lower right")
+    return ax
