@@ -17,7 +17,7 @@ import time
 import numba
 
 import dem
-from dem import integrate
+from dem._engine import integrate
 from dem._engine.integrate import FORCES_ONLY
 
 

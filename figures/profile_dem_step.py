@@ -34,7 +34,7 @@ from numba import njit, prange
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import dem  # noqa: E402
-from dem import integrate, neighbors  # noqa: E402
+from dem._engine import integrate, neighbors  # noqa: E402
 from dem._engine.integrate import LEAPFROG, VERLET  # noqa: E402
 
 

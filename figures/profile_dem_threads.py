@@ -27,7 +27,7 @@ from numba import njit, prange
 
 import _common
 import dem
-from dem import integrate
+from dem._engine import integrate
 from dem._engine.state import LEAPFROG
 
 

@@ -86,7 +86,8 @@ def test_resume_with_threads_is_identical(tmp_path):
     full.run(0.6, progress=False)
     ck = tmp_path / "ck.npz"
     s1 = dem.Simulation(sc, samples_per_cycle=10, threads=2)
-    s1.run(0.6, checkpoint=ck, checkpoint_every=0.1, stop_after_samples=3, progress=False)
+    s1.run(0.6, observers=[dem.Checkpoint(ck, every=0.1, final=False)], stop_after_samples=3,
+           progress=False)
     s2 = dem.Simulation.resume(ck, sc, samples_per_cycle=10)
     assert s2.threads == 2
     s2.run(0.6, progress=False)
@@ -378,7 +379,7 @@ def test_parallel_sweep_writes_the_bits_of_its_chunks_run_in_turn(preset, mode, 
     parallel sweep must write exactly what :func:`dem._engine.integrate._sweep_rows`
     writes chunk after chunk, for leap-frog (0), Verlet (1; ``last`` keeps the
     force) and forces only (2), frictional and frictionless."""
-    from dem import integrate
+    from dem._engine import integrate
     kw = dict(n_particles=300, width=0.02) if preset == "table_2_3" else dict(
         n_particles=300, width=0.03, gamma=2.5, frequency=20.0)
     sim = dem.Simulation(dem.Scene.preset(preset, settle_time=0.1, **kw), samples_per_cycle=10,
@@ -411,7 +412,7 @@ def test_block_update_is_the_serial_update(frictional, integrator, last):
     """Integrating many particles in one block per thread (shared particles
     above SERIAL_BELOW, Verlet's opening kick of a large bed) gives the serial
     update's bits: leap-frog (0), Verlet (1), the opening half kick (3)."""
-    from dem import integrate
+    from dem._engine import integrate
     rng = np.random.default_rng(7)
     n, threads = integrate.SERIAL_BELOW + 123, 3
     items = np.sort(rng.choice(2 * n, n, replace=False)).astype(np.int64)

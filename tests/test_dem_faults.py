@@ -23,7 +23,7 @@ def checkpoint(tmp_path):
     sc = _scene()
     sim = dem.Simulation(sc, samples_per_cycle=10, threads=1)
     ck = tmp_path / "ck.npz"
-    sim.run(0.5, checkpoint=ck, checkpoint_every=0.1, progress=False)
+    sim.run(0.5, observers=[dem.Checkpoint(ck, every=0.1)], progress=False)
     return sc, ck
 
 
@@ -80,26 +80,27 @@ def test_unwritable_folders_fail_before_the_run(tmp_path):
         ro.chmod(0o500)
         target = str(ro / "sub")
     sim = dem.Simulation(_scene(), samples_per_cycle=10, threads=1)
-    with pytest.raises(ValueError, match="snapshot_dir"):
-        sim.run(1, snapshot_phases=[0.0], snapshot_dir=target, progress=False)
-    with pytest.raises(ValueError, match="checkpoint"):
-        sim.run(1, checkpoint=os.path.join(target, "ck.npz"), progress=False)
+    with pytest.raises(ValueError, match="Snapshots folder"):
+        sim.run(1, observers=[dem.Snapshots(target, phases=[0.0])], progress=False)
+    with pytest.raises(ValueError, match="Checkpoint path"):
+        sim.run(1, observers=[dem.Checkpoint(os.path.join(target, "ck.npz"))], progress=False)
     assert sim.step_count == 0                            # nothing ran
 
 
 @pytest.mark.parametrize("phase", [-0.1, 2 * math.pi, 7.0, float("nan")])
 def test_snapshot_phase_outside_cycle_is_rejected(tmp_path, phase):
-    sim = dem.Simulation(_scene(), samples_per_cycle=10, threads=1)
-    with pytest.raises(ValueError, match="snapshot_phases"):
-        sim.run(1, snapshot_phases=[phase], snapshot_dir=tmp_path, progress=False)
+    with pytest.raises(ValueError, match="phases"):
+        dem.Snapshots(tmp_path, phases=[phase])
 
 
 def test_snapshots_are_named_by_cycle_and_phase_and_document_walls(tmp_path):
     sim = dem.Simulation(_scene(), samples_per_cycle=4, threads=1)
-    r = sim.run(2, snapshot_phases=[0.0, math.pi / 2], snapshot_dir=tmp_path, progress=False)
+    r = sim.run(2, observers=[dem.Snapshots(tmp_path, phases=[0.0, math.pi / 2])], progress=False)
     names = sorted(os.path.basename(p) for p in r.snapshots)
-    assert names == ["snapshot_cycle000001_phase000.npz", "snapshot_cycle000001_phase090.npz",
-                     "snapshot_cycle000002_phase000.npz"][:len(names)] or len(names) == 4
+    # the start (phase 0 of cycle 0), then every sample at phase 0 or pi/2 up to cycle 2
+    assert names == ["snapshot_cycle000000_phase000.npz", "snapshot_cycle000000_phase090.npz",
+                     "snapshot_cycle000001_phase000.npz", "snapshot_cycle000001_phase090.npz",
+                     "snapshot_cycle000002_phase000.npz"]
     with np.load(r.snapshots[0]) as z:
         assert {"cycle", "phase", "wall_a", "wall_b", "wall_kind", "wall_names",
                 "base_offset", "width", "periodic"} <= set(z.files)

@@ -47,12 +47,13 @@ def test_resumed_hopper_run_continues_exactly(bed, tmp_path, recycle):
     sim = H.fill_hopper(sc, bed=bed, threads=1, samples_per_cycle=SPC)
     first = H.Discharge(recycle=recycle, seed=7)
     stateless = []                                 # an observer without state beside it
-    sim.run(CYCLES, progress=False, observers=[first, stateless.append],
-            checkpoint=ck, checkpoint_every=1.0, stop_after_samples=2 * SPC + 7)
+    sim.run(CYCLES, progress=False,
+            observers=[first, stateless.append, dem.Checkpoint(ck, every=1.0, final=False)],
+            stop_after_samples=2 * SPC + 7)
     assert sim.cycle_index == 2 * SPC + 7
     with np.load(ck) as z:
         at_checkpoint = int(z["obs0_exit_count"].sum())
-        assert list(z["observer_names"]) == ["dem.hopper.Discharge", ""]
+        assert list(z["observer_names"]) == ["dem.hopper.Discharge", "", ""]
     assert 0 < at_checkpoint < len(first.exits)    # exits before and after the checkpoint
     counter = H.Discharge(recycle=recycle, seed=7)
     # the scene that wrote the checkpoint: fill_hopper's (settle_time = 0)
@@ -72,8 +73,7 @@ def test_resume_without_the_counter_warns_and_a_wrong_counter_is_refused(bed, tm
     sc = scene()
     ck = tmp_path / "hopper.npz"
     sim = H.fill_hopper(sc, bed=bed, threads=1, samples_per_cycle=SPC)
-    sim.run(0.5, progress=False, observers=[H.Discharge(seed=7)], checkpoint=ck,
-            checkpoint_every=0.5)
+    sim.run(0.5, progress=False, observers=[H.Discharge(seed=7), dem.Checkpoint(ck, every=0.5)])
     sc = sim.scene
     with pytest.warns(RuntimeWarning, match="Discharge"):
         dem.Simulation.resume(ck, sc, samples_per_cycle=SPC)
@@ -84,8 +84,8 @@ def test_resume_without_the_counter_warns_and_a_wrong_counter_is_refused(bed, tm
                               observers=[H.Discharge(recycle=False, seed=7)])
     # a checkpoint written without the counter holds no state for one
     ck2 = tmp_path / "plain.npz"
-    sim.run_for(0.5, progress=False, checkpoint=ck2, checkpoint_every=0.5)
-    with pytest.raises(ValueError, match="holds no state for observers"):
+    sim.run_for(0.5, progress=False, observers=[dem.Checkpoint(ck2, every=0.5)])
+    with pytest.raises(ValueError, match="holds the state of 0 observer"):
         dem.Simulation.resume(ck2, sc, samples_per_cycle=SPC, observers=[H.Discharge(seed=7)])
     # an edited (inconsistent) counter state is refused, naming the checkpoint
     with np.load(ck) as z:

@@ -223,7 +223,7 @@ def test_data_file_round_trips_exactly(tmp_path):
     sim = dem.Simulation(sc)
     rng = np.random.default_rng(3)
     spins = rng.normal(0, 50, sc.n_particles)
-    st0 = L.BedState(sim.positions, sim.velocities, spins, 2 * sim.radii, None)
+    st0 = L.BedState(sim.positions, sim.velocities, spins, sim.radii)
     L.write_data(tmp_path / "a.data", st0, sc.density, (-0.01, 0.11, -0.01, 0.1))
     back = L.read_data(tmp_path / "a.data")
     for name in ("positions", "velocities", "spins", "diameters"):
@@ -245,7 +245,7 @@ def test_data_round_trip_property(tmp_path_factory, rows, perm):
     n = len(rows)
     a = np.array(rows)
     ids = np.array([p for p in perm if p < n]) + 1
-    s0 = L.BedState(a[:, :2], a[:, 2:4][:, ::-1], a[:, 4], a[:, 3], ids)
+    s0 = L.BedState(a[:, :2], a[:, 2:4][:, ::-1], a[:, 4], a[:, 3] / 2, ids=ids)
     path = tmp_path_factory.mktemp("rt") / "x.data"
     L.write_data(path, s0, 2500.0, (-2e3, 2e3, -2e3, 2e3))
     back = L.read_data(path)
@@ -412,7 +412,7 @@ def test_chunking_is_simulations():
     (lambda d: L.BedState.from_arrays([[0.0, 0.0]], None, None, None), "diameters"),
     (lambda d: L.BedState.from_arrays([[0.0, np.nan]], None, None, [1e-3]), "positions"),
     (lambda d: L.BedState.from_arrays([[0.0, 0.0]], None, None, [-1e-3]), "diameters"),
-    (lambda d: L.BedState([[0.0, 0.0], [1.0, 1.0]], None, None, [1e-3, 1e-3], [1, 1]), "ids"),
+    (lambda d: L.BedState([[0.0, 0.0], [1.0, 1.0]], None, None, [5e-4, 5e-4], ids=[1, 1]), "ids"),
     (lambda d: L.write_data(d / "x.data", one_particle(), 0.0, (0, 1, 0, 1)), "density"),
     (lambda d: L.write_data(d / "x.data", one_particle(), 2500.0, (1, 0, 0, 1)), "box"),
     (lambda d: L.chunking(dem.Scene(), 0), "samples_per_cycle"),

@@ -201,7 +201,8 @@ def test_same_seed_same_run_and_resume_is_identical(tmp_path):
     assert a.probes.equals(b.probes)
     ck = tmp_path / "ck.npz"
     s1 = dem.Simulation(sc)
-    s1.run(1.0, checkpoint=ck, checkpoint_every=0.25, stop_after_samples=7)  # "killed"
+    s1.run(1.0, observers=[dem.Checkpoint(ck, every=0.25, final=False)],
+           stop_after_samples=7)  # "killed": no final checkpoint
     s2 = dem.Simulation.resume(ck, sc)
     assert s2.cycle_index == 5
     c = s2.run(1.0)
@@ -224,9 +225,9 @@ def test_frictionless_kernel_matches_full_kernel_without_friction():
 
 def test_snapshots_are_plain_npz(tmp_path):
     sc = dem.Scene.preset("table_4_1", gamma=1.5, settle_time=0.02, n_particles=30, width=10e-3)
-    r = dem.Simulation(sc, samples_per_cycle=10).run(1, snapshot_phases=[0.0, math.pi],
-                                                      snapshot_dir=tmp_path)
-    assert len(r.snapshots) == 2
+    r = dem.Simulation(sc, samples_per_cycle=10).run(
+        1, observers=[dem.Snapshots(tmp_path, phases=[0.0, math.pi])])
+    assert len(r.snapshots) == 3               # cycle 0 (the start), phase pi, cycle 1
     with np.load(r.snapshots[0]) as z:
         assert z["pos"].shape == (30, 2) and set(z.files) >= {"t", "pos", "vel", "omega", "radius"}
 
@@ -235,10 +236,10 @@ def test_blow_up_stops_with_message_and_keeps_checkpoint(tmp_path):
     sc = dem.Scene.preset("table_4_1", gamma=2.0, settle_time=0.0, n_particles=30, width=10e-3)
     sim = dem.Simulation(sc)
     ck = tmp_path / "ck.npz"
-    sim.run(0.2, checkpoint=ck, checkpoint_every=0.05)
+    sim.run(0.2, observers=[dem.Checkpoint(ck, every=0.05)])
     sim.vel[0] = np.nan
     with pytest.raises(dem.SimulationError, match="non-finite") as exc:
-        sim.run(1.0, checkpoint=ck, checkpoint_every=0.05)
+        sim.run(1.0, observers=[dem.Checkpoint(ck, every=0.05)])
     assert exc.value.checkpoint == str(ck)
     good = dem.Simulation.resume(ck, sc)
     assert np.all(np.isfinite(good.vel))

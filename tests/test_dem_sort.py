@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import dem
-from dem import neighbors
+from dem._engine import neighbors
 
 
 def _scene(preset="table_2_3", **kw):
@@ -139,7 +139,8 @@ def test_sorting_is_bitwise_reproducible_and_resumes_bit_for_bit(tmp_path):
     assert np.array_equal(full.positions, again.positions)
     ck = tmp_path / "ck.npz"
     s1 = dem.Simulation(sc, samples_per_cycle=10, threads=2, sort_every=every)
-    s1.run(0.6, checkpoint=ck, checkpoint_every=0.1, stop_after_samples=3, progress=False)
+    s1.run(0.6, observers=[dem.Checkpoint(ck, every=0.1, final=False)], stop_after_samples=3,
+           progress=False)
     assert s1._order is not None and s1._sort_clock > 0
     s2 = dem.Simulation.resume(ck, sc, samples_per_cycle=10)
     assert s2.sort_every == every and np.array_equal(s2.engine_order, s1.engine_order)
@@ -237,7 +238,8 @@ def test_a_sorted_three_chunk_frictionless_run_resumes_bit_for_bit(tmp_path):
     assert full.neighbours.chunks.size == 4 and full._order is not None
     ck = tmp_path / "ck3.npz"
     part = dem.Simulation(sc, samples_per_cycle=10, threads=3, sort_every=every)
-    part.run(0.5, checkpoint=ck, checkpoint_every=0.1, stop_after_samples=2, progress=False)
+    part.run(0.5, observers=[dem.Checkpoint(ck, every=0.1, final=False)], stop_after_samples=2,
+             progress=False)
     again = dem.Simulation.resume(ck, sc, samples_per_cycle=10)
     again.run(0.5, progress=False)
     assert np.array_equal(full.positions, again.positions)

@@ -181,9 +181,14 @@ def cmd_run(args) -> int:
               f"of {args.cycles:g}", file=sys.stderr)
     if sim is None:
         sim = Simulation(scene, args.samples_per_cycle, sort_every=args.sort_every or 0)
-    res = sim.run(args.cycles, snapshot_phases=phases or (), snapshot_dir=args.snapshots,
-                  checkpoint=ckpt, checkpoint_every=args.checkpoint_every,
-                  progress=args.progress)
+    from .io.checkpoint import Checkpoint
+    from .io.snapshot import Snapshots
+    writers: list = []
+    if phases:
+        writers.append(Snapshots(args.snapshots, phases=phases))
+    if ckpt is not None:
+        writers.append(Checkpoint(ckpt, every=args.checkpoint_every))
+    res = sim.run(args.cycles, observers=writers, progress=args.progress)
     _write_table(res.probes, args.probes, "--probes")
     print(f"{PROG} run: {scene.n_particles} particles, {sim.time * scene.frequency:.2f} cycles "
           f"(t = {sim.time:.4g} s), {res.steps} steps in {res.seconds:.1f} s "

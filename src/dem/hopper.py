@@ -55,7 +55,7 @@ from .analysis.discharge import (BeverlooFit, Rate, beverloo_fit, clogged, disch
                                  model_residuals, phase_rate, rate_ratio)
 
 __all__ = ["exit_centre", "hopper_width", "particles_for_fill", "clogged", "pour", "fill_hopper",
-           "fill_height", "Discharge",
+           "fill_height", "Discharge", "ExitLedger", "SurfaceInserter", "Parking",
            "DischargeRun", "run_discharge", "Rate", "discharge_rate", "rate_ratio",
            "phase_rate", "effective_gravity", "model_phase_rate", "BeverlooFit", "beverloo_fit",
            "fit_impact_duration", "model_residuals", "wall_shear_by_phase", "convection_grid",
@@ -205,19 +205,183 @@ def fill_hopper(scene: Scene, *, samples_per_cycle: int = 20, threads: int | Non
 
 
 # --------------------------------------------------------------------------- recycling
+class ExitLedger:
+    """The exits of a hopper: which particles left, when, at which phase.
+
+    A particle is *discharged* when its centre is more than ``depth`` (W_e)
+    below the exit plane (container frame) at a sample. Its exit time is the
+    last downward crossing of the exit plane (linear interpolation between the
+    two samples around it; the sample time if it was below at the first
+    sample). Testable without a simulation: :meth:`update` takes heights.
+    """
+
+    ROW_COLUMNS = ("time", "phase", "cycle", "particle", "mass", "sample_time")
+    INVENTORY_COLUMNS = ("time", "in_hopper", "below", "parked")
+
+    def __init__(self):
+        self.started = False
+        self.prev_y = np.zeros(0)
+        self.prev_t = 0.0
+        self.cross = np.zeros(0)
+        self.rows: list = []
+        self.inventory_rows: list = []
+        self.exit_count = np.zeros(0, np.int64)
+
+    def start(self, t: float, y: np.ndarray) -> None:
+        """The first sample: heights ``y`` above the exit plane at time ``t``."""
+        n = y.shape[0]
+        self.started = True
+        self.prev_y = y.copy()
+        self.prev_t = t
+        self.cross = np.full(n, np.nan)
+        self.exit_count = np.zeros(n, np.int64)
+
+    def update(self, t: float, y: np.ndarray, depth: float, frequency: float, masses,
+               excluded: np.ndarray) -> np.ndarray:
+        """Record the crossings of the exit plane since the last sample and the
+        particles now ``depth`` below it (not ``excluded``); returns their indices."""
+        prev = self.prev_y
+        down = (prev >= 0.0) & (y < 0.0)
+        if np.any(down):
+            frac = prev[down] / (prev[down] - y[down])
+            self.cross[down] = self.prev_t + frac * (t - self.prev_t)
+        up = (prev < 0.0) & (y >= 0.0)
+        self.cross[up] = np.nan
+        gone = np.flatnonzero((y < -depth) & ~excluded)
+        if gone.size:
+            times = np.where(np.isnan(self.cross[gone]), t, self.cross[gone])
+            w = TWO_PI * frequency
+            for i, te in zip(gone, times, strict=True):
+                self.rows.append((te, (w * te) % TWO_PI, te * frequency, int(i),
+                                  float(masses[i]), t))
+            self.exit_count[gone] += 1
+            self.cross[gone] = np.nan
+        return gone
+
+    def close_sample(self, t: float, y: np.ndarray, parked: np.ndarray) -> None:
+        """Heights after the sample's moves; one inventory row."""
+        self.prev_y = y.copy()
+        self.prev_t = t
+        self.inventory_rows.append((t, int(np.sum((y >= 0) & ~parked)),
+                                    int(np.sum((y < 0) & ~parked)), int(parked.sum())))
+
+    @property
+    def exits(self) -> pd.DataFrame:
+        return pd.DataFrame(self.rows, columns=list(self.ROW_COLUMNS))
+
+    @property
+    def inventory(self) -> pd.DataFrame:
+        return pd.DataFrame(self.inventory_rows, columns=list(self.INVENTORY_COLUMNS))
+
+    def pending(self, frequency: float, masses, parked: np.ndarray) -> pd.DataFrame:
+        """Crossings of the exit plane not yet counted (see :meth:`Discharge.pending`)."""
+        cols = list(self.ROW_COLUMNS)
+        if not self.started:
+            return pd.DataFrame({c: np.zeros(0, np.int64 if c == "particle" else float)
+                                 for c in cols})
+        idx = np.flatnonzero(np.isfinite(self.cross) & ~parked)
+        te = self.cross[idx]
+        return pd.DataFrame({"time": te, "phase": (TWO_PI * frequency * te) % TWO_PI,
+                             "cycle": te * frequency, "particle": idx.astype(np.int64),
+                             "mass": np.array(masses)[idx], "sample_time": np.nan})
+
+
+class SurfaceInserter:
+    """Re-places discharged particles just above the free surface, at rest
+    (thesis ch. 8.2): at a seeded random x across the wedge, on top of the
+    highest particle under it (in the bed or still falling through the exit)."""
+
+    def __init__(self, seed: int = 0):
+        self.seed = check_int("seed", seed, 0)
+        self.rng = np.random.default_rng(self.seed)
+        #: largest overlap [m] of a re-placed particle with the bed (0 by construction)
+        self.max_placement_overlap = 0.0
+
+    def positions(self, scene: Scene, pos: np.ndarray, radii: np.ndarray, idx: np.ndarray,
+                  parked: np.ndarray) -> np.ndarray:
+        """New container-frame centres for the particles ``idx`` of a bed at ``pos``."""
+        sc = scene
+        r = radii
+        xc = exit_centre(sc)
+        th = math.radians(_angle(sc))
+        tan, sin, cos = math.tan(th), math.sin(th), math.cos(th)
+        # every particle still in the run, including those falling through the exit
+        # (below the exit plane but not yet W_e below it): a column left empty by
+        # the discharge puts the re-placed particle at the exit plane, right on top
+        # of them
+        keep = np.ones(sc.n_particles, bool)
+        keep[idx] = False
+        keep &= ~parked
+        px, py, pr = pos[keep, 0], pos[keep, 1], r[keep]
+        new = np.empty((idx.size, 2))
+        for k, i in enumerate(idx):
+            ri = r[i]
+            h_top = float(np.max(py + pr)) if py.size else 0.0
+            half = 0.5 * sc.width + h_top * tan - ri / cos - 0.01 * ri
+            half = max(half, 0.0)
+            x = xc + self.rng.uniform(-half, half)
+            dx = px - x
+            near = np.abs(dx) < pr + ri
+            yy = ri
+            if np.any(near):
+                yy = max(yy, float(np.max(py[near] + np.sqrt((pr[near] + ri) ** 2 - dx[near] ** 2))))
+            beyond = abs(x - xc) - 0.5 * sc.width
+            if beyond > 0 and sin > 0:
+                yy = max(yy, beyond / tan + ri / sin)
+            yy += 0.02 * ri
+            new[k] = (x, yy)
+            if px.size:
+                gap = np.hypot(px - x, py - yy) - (pr + ri)
+                self.max_placement_overlap = max(self.max_placement_overlap,
+                                                 float(max(0.0, -gap.min())))
+            px, py, pr = np.append(px, x), np.append(py, yy), np.append(pr, ri)
+        return new
+
+
+class Parking:
+    """Holds discharged particles at rest in rows far below the exit, out of the
+    run (``Discharge(recycle=False)``): parked particles are never counted again."""
+
+    def __init__(self):
+        self.parked = np.zeros(0, bool)
+        self._park_pos: np.ndarray | None = None
+
+    def start(self, n: int) -> None:
+        self.parked = np.zeros(n, bool)
+
+    def park(self, idx: np.ndarray) -> None:
+        self.parked[idx] = True
+
+    def slots(self, scene: Scene) -> np.ndarray:
+        """The parking position [m, container frame] of every particle."""
+        if self._park_pos is None:
+            sc = scene
+            width = hopper_width(sc)
+            step = 1.5 * sc.d_max
+            per_row = max(1, int(width / step))
+            j = np.arange(sc.n_particles)
+            top = -(3.0 * sc.width + 2.0 * sc.amplitude)
+            self._park_pos = np.stack([(j % per_row + 0.5) * step, top - (j // per_row) * step],
+                                      axis=1)
+        return self._park_pos
+
+    def hold(self, sim: Simulation) -> None:
+        """Put every parked particle back at its slot, at rest."""
+        idx = np.flatnonzero(self.parked)
+        sim.relocate(idx, self.slots(sim.scene)[idx])
+
+
 class Discharge:
     """Observer counting the particles that leave the hopper and recycling
     (or parking) them; pass it in ``Simulation.run(observers=[...])``.
 
-    A particle is *discharged* when its centre is more than W_e below the exit
-    plane (container frame) at a sample. Its exit time is the last downward
-    crossing of the exit plane (linear interpolation between the two samples
-    around it; the sample time if it was below at the first sample). It is then
-    re-placed just above the free surface at rest (``recycle=True``, ch. 8.2:
-    at a seeded random x across the wedge, on top of the highest particle
-    under it, in the bed or still falling through the exit) or parked at
-    rest far below the exit (``recycle=False``; parked particles are held
-    there at every sample and never counted again).
+    It joins three parts: an :class:`ExitLedger` (a particle is *discharged*
+    when its centre is more than W_e below the exit plane at a sample; its exit
+    time is the last downward crossing of the exit plane), a
+    :class:`SurfaceInserter` (``recycle=True``, ch. 8.2: re-placed just above
+    the free surface at rest, at a seeded random x across the wedge) and a
+    :class:`Parking` (``recycle=False``: held at rest far below the exit at
+    every sample and never counted again).
 
     Parameters
     ----------
@@ -241,7 +405,7 @@ class Discharge:
     Checkpoints: :meth:`state_dict` / :meth:`load_state_dict` carry the whole
     state (exit table, inventory, last positions and crossing times, parked
     flags, the random generator), so a run checkpointed with the counter among
-    its observers (``sim.run(..., checkpoint=ck, observers=[counter])``) and
+    its observers (``sim.run(..., observers=[counter, dem.Checkpoint(ck)])``) and
     resumed with a fresh one (``Simulation.resume(ck, sim.scene,
     observers=[Discharge(seed=s)])``; ``sim.scene`` is the scene of
     :func:`fill_hopper`'s simulation, with ``settle_time = 0``) continues bit
@@ -250,38 +414,54 @@ class Discharge:
 
     def __init__(self, *, recycle: bool = True, seed: int = 0):
         self.recycle = check_bool("recycle", recycle)
-        self.seed = check_int("seed", seed, 0)
-        self._rng = np.random.default_rng(self.seed)
-        self._started = False
-        self._prev_y = np.zeros(0)
-        self._prev_t = 0.0
-        self._cross = np.zeros(0)
-        self._parked = np.zeros(0, bool)
-        self._park_pos: np.ndarray | None = None
-        self._rows: list = []
-        self._inv: list = []
-        self.exit_count = np.zeros(0, np.int64)
-        #: largest overlap [m] of a re-placed particle with the bed (0 by construction)
-        self.max_placement_overlap = 0.0
+        self.ledger = ExitLedger()
+        self.inserter = SurfaceInserter(seed)
+        self.parking = Parking()
+        self.seed = self.inserter.seed
+
+    # views kept for readers of the counter's state
+    @property
+    def exit_count(self) -> np.ndarray:
+        """Exits per particle."""
+        return self.ledger.exit_count
+
+    @property
+    def max_placement_overlap(self) -> float:
+        """Largest overlap [m] of a re-placed particle with the bed (0 by construction)."""
+        return self.inserter.max_placement_overlap
+
+    @property
+    def _rng(self) -> np.random.Generator:
+        return self.inserter.rng
+
+    @property
+    def _parked(self) -> np.ndarray:
+        return self.parking.parked
+
+    @property
+    def _inv(self) -> list:
+        return self.ledger.inventory_rows
 
     # -- checkpoints
-    _ROW_COLUMNS = 6        # time, phase, cycle, particle, mass, sample_time
-    _INV_COLUMNS = 4        # time, in_hopper, below, parked
+    _ROW_COLUMNS = len(ExitLedger.ROW_COLUMNS)              # time, phase, cycle, particle, mass, sample_time
+    _INV_COLUMNS = len(ExitLedger.INVENTORY_COLUMNS)        # time, in_hopper, below, parked
 
     def state_dict(self) -> dict:
         """The counter's state as numpy arrays (for
         :meth:`dem.Simulation.save_checkpoint`): settings, exit table and
         inventory, last sample's heights and time, pending crossing times,
         parked flags, exits per particle and the generator of recycled x."""
+        lg = self.ledger
         return dict(
             recycle=np.array(self.recycle), seed=np.array(self.seed),
-            started=np.array(self._started), prev_t=np.array(float(self._prev_t)),
-            prev_y=np.array(self._prev_y, float), cross=np.array(self._cross, float),
-            parked=np.array(self._parked, bool), exit_count=np.array(self.exit_count, np.int64),
-            rows=np.array(self._rows, float).reshape(-1, self._ROW_COLUMNS),
-            inventory=np.array(self._inv, float).reshape(-1, self._INV_COLUMNS),
-            max_placement_overlap=np.array(float(self.max_placement_overlap)),
-            rng=np.array(json.dumps(self._rng.bit_generator.state)))
+            started=np.array(lg.started), prev_t=np.array(float(lg.prev_t)),
+            prev_y=np.array(lg.prev_y, float), cross=np.array(lg.cross, float),
+            parked=np.array(self.parking.parked, bool),
+            exit_count=np.array(lg.exit_count, np.int64),
+            rows=np.array(lg.rows, float).reshape(-1, self._ROW_COLUMNS),
+            inventory=np.array(lg.inventory_rows, float).reshape(-1, self._INV_COLUMNS),
+            max_placement_overlap=np.array(float(self.inserter.max_placement_overlap)),
+            rng=np.array(json.dumps(self.inserter.rng.bit_generator.state)))
 
     def load_state_dict(self, state) -> None:
         """Take back a :meth:`state_dict` (from :meth:`dem.Simulation.resume`).
@@ -316,17 +496,18 @@ class Discharge:
             rng.bit_generator.state = rng_state
         except (ValueError, TypeError, KeyError) as exc:
             raise ValueError(f"Discharge state rng is not a generator state: {exc}") from None
-        self._rng = rng
-        self._started = bool(st["started"])
-        self._prev_t = float(st["prev_t"])
-        self._prev_y = st["prev_y"].astype(float).copy()
-        self._cross = st["cross"].astype(float).copy()
-        self._parked = st["parked"].astype(bool).copy()
-        self.exit_count = st["exit_count"].astype(np.int64).copy()
-        self._rows = [(float(r[0]), float(r[1]), float(r[2]), int(r[3]), float(r[4]),
-                       float(r[5])) for r in rows]
-        self._inv = [(float(r[0]), int(r[1]), int(r[2]), int(r[3])) for r in inv]
-        self.max_placement_overlap = float(st["max_placement_overlap"])
+        self.inserter.rng = rng
+        lg = self.ledger
+        lg.started = bool(st["started"])
+        lg.prev_t = float(st["prev_t"])
+        lg.prev_y = st["prev_y"].astype(float).copy()
+        lg.cross = st["cross"].astype(float).copy()
+        self.parking.parked = st["parked"].astype(bool).copy()
+        lg.exit_count = st["exit_count"].astype(np.int64).copy()
+        lg.rows = [(float(r[0]), float(r[1]), float(r[2]), int(r[3]), float(r[4]),
+                    float(r[5])) for r in rows]
+        lg.inventory_rows = [(float(r[0]), int(r[1]), int(r[2]), int(r[3])) for r in inv]
+        self.inserter.max_placement_overlap = float(st["max_placement_overlap"])
 
     # -- observer
     def __call__(self, sim: Simulation) -> None:
@@ -334,109 +515,36 @@ class Discharge:
         if sc.exit_closed:
             raise ValueError("sim must have an open exit for Discharge (exit_closed is True)")
         n = sc.n_particles
-        if self._started and self._prev_y.shape != (n,):
-            raise ValueError(f"this Discharge counted {self._prev_y.shape[0]} particles, the "
+        lg = self.ledger
+        if lg.started and lg.prev_y.shape != (n,):
+            raise ValueError(f"this Discharge counted {lg.prev_y.shape[0]} particles, the "
                              f"simulation has n_particles = {n}: use a fresh counter")
         t = sim.time
         off = sim.base_offset
         y = sim.positions[:, 1] - off[1]
-        if not self._started:
-            self._started = True
-            self._prev_y = y.copy()
-            self._prev_t = t
-            self._cross = np.full(n, np.nan)
-            self._parked = np.zeros(n, bool)
-            self.exit_count = np.zeros(n, np.int64)
-        prev = self._prev_y
-        down = (prev >= 0.0) & (y < 0.0)
-        if np.any(down):
-            frac = prev[down] / (prev[down] - y[down])
-            self._cross[down] = self._prev_t + frac * (t - self._prev_t)
-        up = (prev < 0.0) & (y >= 0.0)
-        self._cross[up] = np.nan
-        gone = np.flatnonzero((y < -sc.width) & ~self._parked)
+        if not lg.started:
+            lg.start(t, y)
+            self.parking.start(n)
+        gone = lg.update(t, y, sc.width, sc.frequency, sim.masses, self.parking.parked)
         if gone.size:
-            times = np.where(np.isnan(self._cross[gone]), t, self._cross[gone])
-            w = TWO_PI * sc.frequency
-            for i, te in zip(gone, times, strict=True):
-                self._rows.append((te, (w * te) % TWO_PI, te * sc.frequency, int(i),
-                                   float(sim.masses[i]), t))
-            self.exit_count[gone] += 1
-            self._cross[gone] = np.nan
             if self.recycle:
-                self._place_on_surface(sim, gone)
+                new = self.inserter.positions(sc, np.array(sim.positions) - off,
+                                              np.array(sim.radii), gone, self.parking.parked)
+                sim.relocate(gone, new + off)
             else:
-                self._parked[gone] = True
-        if not self.recycle and np.any(self._parked):
-            self._hold_parked(sim)
-        y = sim.positions[:, 1] - sim.base_offset[1]
-        self._prev_y = y.copy()
-        self._prev_t = t
-        self._inv.append((t, int(np.sum((y >= 0) & ~self._parked)),
-                          int(np.sum((y < 0) & ~self._parked)), int(self._parked.sum())))
-
-    def _place_on_surface(self, sim: Simulation, idx: np.ndarray) -> None:
-        sc = sim.scene
-        off = sim.base_offset
-        pos = np.array(sim.positions) - off
-        r = np.array(sim.radii)
-        xc = exit_centre(sc)
-        th = math.radians(_angle(sc))
-        tan, sin, cos = math.tan(th), math.sin(th), math.cos(th)
-        # every particle still in the run, including those falling through the exit
-        # (below the exit plane but not yet W_e below it): a column left empty by
-        # the discharge puts the re-placed particle at the exit plane, right on top
-        # of them
-        keep = np.ones(sc.n_particles, bool)
-        keep[idx] = False
-        keep &= ~self._parked
-        px, py, pr = pos[keep, 0], pos[keep, 1], r[keep]
-        new = np.empty((idx.size, 2))
-        for k, i in enumerate(idx):
-            ri = r[i]
-            h_top = float(np.max(py + pr)) if py.size else 0.0
-            half = 0.5 * sc.width + h_top * tan - ri / cos - 0.01 * ri
-            half = max(half, 0.0)
-            x = xc + self._rng.uniform(-half, half)
-            dx = px - x
-            near = np.abs(dx) < pr + ri
-            yy = ri
-            if np.any(near):
-                yy = max(yy, float(np.max(py[near] + np.sqrt((pr[near] + ri) ** 2 - dx[near] ** 2))))
-            beyond = abs(x - xc) - 0.5 * sc.width
-            if beyond > 0 and sin > 0:
-                yy = max(yy, beyond / tan + ri / sin)
-            yy += 0.02 * ri
-            new[k] = (x, yy)
-            if px.size:
-                gap = np.hypot(px - x, py - yy) - (pr + ri)
-                self.max_placement_overlap = max(self.max_placement_overlap,
-                                                 float(max(0.0, -gap.min())))
-            px, py, pr = np.append(px, x), np.append(py, yy), np.append(pr, ri)
-        sim.relocate(idx, new + off)
-
-    def _hold_parked(self, sim: Simulation) -> None:
-        sc = sim.scene
-        if self._park_pos is None:
-            width = hopper_width(sc)
-            step = 1.5 * sc.d_max
-            per_row = max(1, int(width / step))
-            j = np.arange(sc.n_particles)
-            top = -(3.0 * sc.width + 2.0 * sc.amplitude)
-            self._park_pos = np.stack([(j % per_row + 0.5) * step, top - (j // per_row) * step],
-                                      axis=1)
-        idx = np.flatnonzero(self._parked)
-        sim.relocate(idx, self._park_pos[idx])
+                self.parking.park(gone)
+        if not self.recycle and np.any(self.parking.parked):
+            self.parking.hold(sim)
+        lg.close_sample(t, sim.positions[:, 1] - sim.base_offset[1], self.parking.parked)
 
     # -- results
     @property
     def exits(self) -> pd.DataFrame:
-        return pd.DataFrame(self._rows, columns=["time", "phase", "cycle", "particle", "mass",
-                                                 "sample_time"])
+        return self.ledger.exits
 
     @property
     def inventory(self) -> pd.DataFrame:
-        return pd.DataFrame(self._inv, columns=["time", "in_hopper", "below", "parked"])
+        return self.ledger.inventory
 
     def pending(self, sim: Simulation) -> pd.DataFrame:
         """The particles that have crossed the exit plane downwards but were
@@ -449,16 +557,7 @@ class Discharge:
         if not (hasattr(sim, "scene") and hasattr(sim, "masses")):
             raise TypeError(f"sim must be the dem.Simulation this counter observed, got "
                             f"{type(sim).__name__}")
-        cols = ["time", "phase", "cycle", "particle", "mass", "sample_time"]
-        if not self._started:
-            return pd.DataFrame({c: np.zeros(0, np.int64 if c == "particle" else float)
-                                 for c in cols})
-        idx = np.flatnonzero(np.isfinite(self._cross) & ~self._parked)
-        te = self._cross[idx]
-        f = sim.scene.frequency
-        return pd.DataFrame({"time": te, "phase": (TWO_PI * f * te) % TWO_PI, "cycle": te * f,
-                             "particle": idx.astype(np.int64),
-                             "mass": np.array(sim.masses)[idx], "sample_time": np.nan})
+        return self.ledger.pending(sim.scene.frequency, sim.masses, self.parking.parked)
 
 
 @dataclass

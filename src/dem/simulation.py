@@ -30,10 +30,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
-import pathlib
 import time
-import zipfile
 from dataclasses import dataclass, field
 
 import numba
@@ -46,6 +43,8 @@ from ._engine import neighbors
 from .geometry import Walls, box_walls, hopper_walls, wedge_grid
 from ._engine.integrate import run_steps
 from .parameters import particle_inertia, particle_mass
+from .io.checkpoint import load_checkpoint, save_checkpoint
+from .io.snapshot import Snapshots, write_snapshot
 from .scene import Scene
 from ._engine.state import (LEAPFROG, VERLET, ContactLaw, Friction, Model, Particles, Status, WallArrays,
                     forces, particles, stats)
@@ -203,6 +202,7 @@ class Simulation:
         self.model = self._model(scene, height)
         self._place_particles()
         self.settled = scene.settle_time == 0.0
+        self._in_sample = False
         self.cycle_index = 0     # samples taken in the current run plan
         self._rows: list = []
 
@@ -703,198 +703,44 @@ class Simulation:
         return row
 
     def snapshot(self, path) -> str:
-        """Write the particles' state to ``path`` (npz, readable with numpy alone).
-
-        Keys: ``t`` (time [s]), ``cycle`` (t f), ``phase`` (drive phase [rad],
-        in [0, 2 pi)), ``pos`` (N, 2) [m, lab frame], ``vel`` (N, 2) [m/s],
-        ``omega`` (N,) [rad/s], ``radius`` (N,) [m], ``mass`` (N,) [kg],
-        ``floor_y`` (base height y_b = a sin(w t) [m]), ``base_offset`` (x_b, y_b) [m],
-        ``wall_a``, ``wall_b`` (W, 2) wall end points in the container frame
-        [m] (lab frame: add ``base_offset``), ``wall_kind`` (0 segment, 1 line),
-        ``wall_names``, ``width`` (container width / period [m]; for a hopper
-        the width between its walls' tops, not the exit width), ``periodic``.
-        """
-        path = str(path)
-        p: Particles = self.particles._make(self._user(a) for a in self.particles)
-        off = self.base_offset
-        tmp = path + ".tmp.npz"
-        _atomic_savez(tmp, path if path.endswith(".npz") else path + ".npz", t=self.t,
-                      cycle=self.t * self.scene.frequency, phase=self.phase,
-                 pos=p.pos, vel=p.vel, omega=p.omega, radius=p.radius, mass=p.mass,
-                 floor_y=off[1], base_offset=off, wall_a=self.walls.a, wall_b=self.walls.b,
-                 wall_kind=self.walls.kind, wall_names=np.array(self.walls.names, dtype=str),
-                 width=float(self.walls.b[1, 0]) if self.scene.is_hopper else self.scene.width,
-                 periodic=self.scene.periodic)
-        return path if path.endswith(".npz") else path + ".npz"
+        """Write the particles' state to ``path`` now (npz; keys in
+        :func:`dem.io.snapshot.write_snapshot`). Returns the file written."""
+        return write_snapshot(self, path)
 
     # ------------------------------------------------------------ checkpoints
-    _PARTICLES = ("pos", "vel", "v_eval", "omega", "w_eval", "radius", "mass", "inertia")
-    _NEIGHBOURS = ("start", "partner", "hist", "wstart", "wlist", "wall_hist", "wall_touch",
-                   "pos_built", "offset_built")
-
     def save_checkpoint(self, path, observers=()) -> None:
-        """Everything needed to continue bit for bit (written atomically).
-
-        ``observers`` (those of the run, in order; :meth:`run` passes its own)
-        that have a ``state_dict()`` method are saved with the state: it
-        returns a mapping of names to numpy arrays of numbers, booleans or
-        strings (e.g. :class:`dem.hopper.Discharge`, whose exit table, crossing
-        times and random state would otherwise be lost on resume).
-        :meth:`resume` gives them back through their ``load_state_dict``.
-        """
-        path = pathlib.Path(path)
-        tmp = path.with_name(path.name + ".tmp.npz")
-        arrays = _observer_arrays(observers)
-        arrays.update({f"p_{k}": getattr(self.particles, k) for k in self._PARTICLES})
-        arrays.update({f"nb_{k}": getattr(self.neighbours, k) for k in self._NEIGHBOURS})
-        arrays.update({f"stats_{k}": v for k, v in self.stats._asdict().items()})
-        # between calls the buffers hold the complete forces (Verlet) in row 0
-        arrays["force"] = self.forces.force[0]
-        arrays["torque"] = (self.friction.torque[0] if self.friction is not None
-                            else np.zeros(self.scene.n_particles))
-        arrays["wall_force"] = self.forces.total_wall_force
-        arrays["wall_contacts"] = self.forces.wall_contacts
-        arrays["wall_collisions"] = self.forces.wall_collisions
-        arrays["engine_order"] = self.engine_order
-        arrays["sort_every"] = self.sort_every
-        arrays["sort_clock"] = self._sort_clock
-        rows = pd.DataFrame(self._rows)
-        _atomic_savez(tmp, path, version=CHECKPOINT_VERSION, t=self.t, forces_valid=self.forces_valid,
-                 settled=self.settled, cycle_index=self.cycle_index,
-                 samples_per_cycle=self.samples_per_cycle, dt=self.dt, threads=self.threads,
-                 scene=self.scene.to_toml(),
-                 row_names=np.array(list(rows.columns), dtype=str),
-                 row_data=rows.to_numpy(dtype=float) if len(rows) else np.zeros((0, 0)), **arrays)
+        """Write everything needed to continue bit for bit to ``path`` now,
+        with the state of the stateful ``observers``
+        (:func:`dem.io.checkpoint.save_checkpoint`; during a run, attach a
+        :class:`dem.Checkpoint` writer instead)."""
+        save_checkpoint(self, path, observers)
 
     @classmethod
     def resume(cls, path, scene: Scene, samples_per_cycle: int = 20,
                threads: int | None = None, *, observers=(),
                sort_every: int | None = None) -> "Simulation":
-        """Rebuild a simulation from :meth:`save_checkpoint`.
+        """Rebuild a simulation from a checkpoint, bit for bit
+        (:func:`dem.io.checkpoint.load_checkpoint`: ``scene`` and
+        ``samples_per_cycle`` must be those that wrote it; ``threads`` and
+        ``sort_every`` default to the checkpoint's; ``observers``: fresh
+        instances of the run's stateful observers, in order, which get their
+        predecessors' state back)."""
+        return load_checkpoint(cls, path, scene, samples_per_cycle, threads,
+                               observers=observers, sort_every=sort_every)
 
-        ``scene`` and ``samples_per_cycle`` must be those that wrote it
-        (checked; ``ValueError`` otherwise). ``threads`` defaults to the
-        checkpoint's, which continues bit for bit, and so does ``sort_every``
-        (checkpoints written before spatial sorting existed: 0). A truncated, corrupted or
-        inconsistent file raises ``ValueError`` naming it.
-
-        ``observers``: fresh instances of the run's observers, in the order
-        given to :meth:`run`; each that has ``load_state_dict`` gets the state
-        its predecessor had when the checkpoint was written (``ValueError`` if
-        the checkpoint holds none for it, or one of another class). Pass the
-        same objects to the resumed :meth:`run`, e.g.::
-
-            counter = dem.hopper.Discharge(seed=s)
-            sim = Simulation.resume(ck, scene, observers=[counter])
-            sim.run(cycles, checkpoint=ck, observers=[counter])
-
-        States in the checkpoint that no observer takes back are reported by a
-        ``RuntimeWarning``.
-        """
-        observers = tuple(observers)
-        for ob in observers:
-            if not callable(ob):
-                raise TypeError(f"observers must be callables taking the simulation, got {ob!r}")
-        if sort_every is not None:
-            sort_every = check_int("sort_every", sort_every, 0)
-        path = str(path)
-        try:
-            z = np.load(path, allow_pickle=False)
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-            raise ValueError(f"checkpoint {path!r} cannot be read: {exc}") from None
-        try:
-            with z:
-                data = {k: z[k] for k in z.files}
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError) as exc:
-            raise ValueError(f"checkpoint {path!r} is truncated or corrupted: {exc}") from None
-
-        def need(key):
-            if key not in data:
-                raise ValueError(f"checkpoint {path!r} lacks {key!r} (not a dem checkpoint, or "
-                                 "written by an older version)")
-            return data[key]
-
-        if int(need("version")) != CHECKPOINT_VERSION:
-            raise ValueError(f"checkpoint {path!r} has version {int(data['version'])}, "
-                             f"this dem reads version {CHECKPOINT_VERSION}")
-        if str(need("scene")) != scene.to_toml():
-            raise ValueError(f"scene does not match the scene of checkpoint {path!r}")
-        spc = int(need("samples_per_cycle"))
-        if spc != samples_per_cycle:
-            raise ValueError(f"samples_per_cycle = {samples_per_cycle} differs from the "
-                             f"checkpoint's {spc} ({path!r}): resume with samples_per_cycle={spc}")
-        ck_threads = int(need("threads"))
-        ck_sort = int(data.get("sort_every", 0))
-        sim = cls(scene, samples_per_cycle, ck_threads if threads is None else threads,
-                  sort_every=ck_sort if sort_every is None else sort_every)
-        if float(need("dt")) != sim.dt:
-            raise ValueError(f"checkpoint {path!r} was written with dt = {float(data['dt'])!r}, "
-                             f"this scene gives {sim.dt!r}")
-        p = {k: need(f"p_{k}").copy() for k in cls._PARTICLES}
-        nb = {k: need(f"nb_{k}").copy() for k in cls._NEIGHBOURS}
-        _check_checkpoint_arrays(path, p, nb, scene.n_particles, len(sim.walls))
-        sim.particles = sim.particles._make(
-            np.ascontiguousarray(p[k], dtype=float) for k in cls._PARTICLES)
-        nb_tuple = sim.neighbours._replace(**nb)
-        chunks, rows, shared, shared_list = neighbors.split_work(
-            nb_tuple.start, nb_tuple.partner, nb_tuple.wstart, sim.threads, nb_tuple.pos_built,
-            sim.model.periodic, sim.model.box_w)
-        sim.neighbours = nb_tuple._replace(chunks=chunks, rows=rows, shared=shared,
-                                           shared_list=shared_list)
-        force = need("force")
-        torque = need("torque")
-        wall_force = need("wall_force")
-        n, nw = scene.n_particles, len(sim.walls)
-        if force.shape != (n, 2) or torque.shape != (n,) or wall_force.shape != (nw, 2):
-            raise ValueError(f"checkpoint {path!r}: force arrays have wrong shapes")
-        sim.forces.force[0] = force
-        sim.forces.total_wall_force[:] = wall_force
-        for k in ("wall_contacts", "wall_collisions"):
-            arr = need(k)
-            if arr.shape != (nw,):
-                raise ValueError(f"checkpoint {path!r}: {k} has the wrong shape")
-            getattr(sim.forces, k)[:] = arr
-        if sim.friction is not None:
-            sim.friction.torque[0] = torque
-        st = sim.stats
-        for k in st._fields:
-            arr = need(f"stats_{k}")
-            getattr(st, k)[:] = arr
-        order = np.asarray(data.get("engine_order", np.arange(n)))
-        if order.shape != (n,) or order.dtype.kind not in "iu" or \
-                not np.array_equal(np.sort(order), np.arange(n)):
-            raise ValueError(f"checkpoint {path!r}: engine_order is not a permutation of "
-                             f"the {n} particles")
-        sim._set_order(order.astype(np.int64))
-        sim._sort_clock = int(data.get("sort_clock", 0))
-        if sim._sort_clock < 0:
-            raise ValueError(f"checkpoint {path!r}: negative sort_clock")
-        sim.t = float(need("t"))
-        sim.forces_valid = bool(need("forces_valid"))
-        sim.settled = bool(need("settled"))
-        sim.cycle_index = int(need("cycle_index"))
-        if not (math.isfinite(sim.t) and sim.cycle_index >= 0):
-            raise ValueError(f"checkpoint {path!r}: invalid time or cycle index")
-        expect_t = sim.cycle_index * sim.steps_per_sample * sim.dt
-        if sim.settled and abs(sim.t - expect_t) > 1e-6 * max(1.0, abs(expect_t)) + 10 * sim.dt:
-            raise ValueError(f"checkpoint {path!r}: time {sim.t!r} s does not match its cycle "
-                             f"index {sim.cycle_index} (expected {expect_t!r} s)")
-        names = [str(x) for x in need("row_names")]
-        row_data = need("row_data")
-        if names and (row_data.ndim != 2 or row_data.shape[1] != len(names)):
-            raise ValueError(f"checkpoint {path!r}: probe table has the wrong shape")
-        rows = pd.DataFrame(row_data, columns=names) if names else pd.DataFrame()
-        for col in rows.columns:
-            if col == "contacts" or col.endswith("_contacts") or col.endswith("_collisions"):
-                rows[col] = rows[col].astype(int)
-        sim._rows = rows.to_dict(orient="records")
-        _restore_observers(path, data, observers)
-        return sim
+    @property
+    def between_samples(self) -> bool:
+        """True when the state is that of a whole sample (not interrupted
+        inside a step or between a step and its bookkeeping): what a
+        checkpoint may hold."""
+        if self._in_sample or not self.settled:
+            return False
+        expect = self.cycle_index * self.steps_per_sample * self.dt
+        return abs(self.t - expect) <= 1e-9 * max(1.0, abs(expect)) + 0.5 * self.dt
 
     # ------------------------------------------------------------ running
-    def run(self, cycles: float, *, snapshot_phases=(), snapshot_dir=None,
-            checkpoint=None, checkpoint_every: float = 1.0, progress: bool | None = None,
-            stop_after_samples: int | None = None, observers=()) -> RunResult:
+    def run(self, cycles: float, *, observers=(), progress: bool | None = None,
+            stop_after_samples: int | None = None) -> RunResult:
         """Run until ``cycles`` drive cycles have been sampled **in total**
         (a resumed run continues towards it; :meth:`run_for` adds cycles).
 
@@ -902,68 +748,71 @@ class Simulation:
         ----------
         cycles : float
             Total cycles of the run plan.
-        snapshot_phases : sequence of float
-            Phases (rad, in [0, 2 pi)) at which to write snapshots (rounded to
-            the sample grid) into ``snapshot_dir``, named
-            ``snapshot_cycle<cycle>_phase<degrees>.npz``.
-        checkpoint : path, optional
-            Checkpoint file, rewritten every ``checkpoint_every`` cycles,
-            with the state of the ``observers`` that have ``state_dict()``
-            (restored by :meth:`resume` ``observers=``).
+        observers : sequence of callables
+            Each is called as ``observer(sim)`` after every sample (after the
+            probe row is taken), in order: measurements (the accumulators of
+            :mod:`dem.fields`, :mod:`dem.waves`, :class:`dem.hopper.Discharge`)
+            and writers (:class:`dem.Snapshots`, :class:`dem.Checkpoint`). An
+            observer may read the state (``positions``, ``velocities``,
+            ``phase`` ...) but must not change it (except through
+            :meth:`relocate`, as :class:`dem.hopper.Discharge` does). Optional
+            hooks: ``prepare(sim)`` before any work (check output paths),
+            ``begin_run(sim, observers)`` once after settling, and
+            ``end_run(sim, error)`` once at the end (``error`` None, the
+            :class:`SimulationError`, or the ``KeyboardInterrupt``). An
+            observer with ``state_dict()``/``load_state_dict()`` is saved in
+            checkpoints and restored by :meth:`resume`.
         progress : bool, optional
             tqdm bar in whole cycles (None: only on a terminal).
         stop_after_samples : int, optional
             Stop after this many samples (for tests of interruption).
-        observers : sequence of callables
-            Each is called as ``observer(sim)`` after every sample (after the
-            probe row is taken), e.g. a :mod:`dem.analysis.fields` accumulator; it may
-            read the state (``positions``, ``velocities``, ``phase`` ...) but
-            must not change it (except through :meth:`relocate`, as
-            :class:`dem.hopper.Discharge` does). An observer with
-            ``state_dict()``/``load_state_dict()`` is checkpointed with the
-            run (see :meth:`save_checkpoint`, :meth:`resume`).
+
+        Examples
+        --------
+        >>> sim.run(60, observers=[field, dem.Snapshots("snaps", phases=[0.0]),
+        ...                        dem.Checkpoint("bed.ckpt.npz", every=5)])  # doctest: +SKIP
         """
         check_real("cycles", cycles, low=0.0, low_open=True)
-        check_real("checkpoint_every", checkpoint_every, low=0.0, low_open=True)
         if stop_after_samples is not None:
             check_int("stop_after_samples", stop_after_samples, 1)
+        if progress is not None and not isinstance(progress, bool):
+            raise TypeError(f"progress must be True, False or None, got {progress!r}")
+        if isinstance(observers, (str, bytes)) or not hasattr(observers, "__iter__"):
+            raise TypeError(f"observers must be a sequence of callables, got {observers!r}")
         observers = tuple(observers)
         for ob in observers:
             if not callable(ob):
                 raise TypeError(f"observers must be callables taking the simulation, got {ob!r}")
         S = self.samples_per_cycle
-        phases = []
-        for ph in snapshot_phases:
-            ph = check_real("snapshot_phases", ph, low=0.0, high=2 * math.pi, high_open=True)
-            phases.append(ph)
-        snap_idx = {int(round(p / (2 * math.pi) * S)) % S for p in phases}
-        if snap_idx and snapshot_dir is None:
-            raise ValueError("snapshot_dir must be given with snapshot_phases")
-        if snap_idx:
-            _check_writable_dir("snapshot_dir", snapshot_dir)
-        if checkpoint:
-            _check_writable_dir("checkpoint", pathlib.Path(checkpoint).parent)
+        for ob in observers:                    # writers check their paths before any work
+            prepare = getattr(ob, "prepare", None)
+            if callable(prepare):
+                prepare(self)
         if not self.settled:
             self.settle()
+        for ob in observers:
+            begin = getattr(ob, "begin_run", None)
+            if callable(begin):
+                begin(self, observers)
         total = int(round(cycles * S))
-        every = max(1, int(round(checkpoint_every * S)))
         from tqdm.auto import tqdm
         bar = tqdm(total=math.ceil(total / S), initial=self.cycle_index // S, unit="cycle",
                    disable=(None if progress is None else not progress), leave=False)
-        snaps = []
         steps0 = self.step_count
         t_wall = time.perf_counter()
-        last_ckpt = str(checkpoint) if checkpoint and pathlib.Path(checkpoint).exists() else None
         taken = 0
         ke_ratio = 0.0
         ke_start = self.measure()["kinetic_energy"]     # energy the run starts with
+        error: BaseException | None = None
         try:
             while self.cycle_index < total:
+                self._in_sample = True      # a Ctrl-C from here on leaves a partial sample
                 status = self._advance(self.steps_per_sample)
                 if status != Status.OK:
+                    last = [ob.last_good for ob in observers if getattr(ob, "last_good", None)]
                     raise SimulationError(
                         f"run stopped at t = {self.t:.6g} s (cycle {self.t * self.scene.frequency:.3f}):"
-                        f" {status.message}{self._bound_note(status)}", last_ckpt)
+                        f" {status.message}{self._bound_note(status)}", last[-1] if last else None)
                 self.cycle_index += 1
                 taken += 1
                 row = self.measure()
@@ -974,23 +823,24 @@ class Simulation:
                     ke_ratio = max(ke_ratio, row["kinetic_energy"] / bound)
                 for ob in observers:
                     ob(self)
-                if self.cycle_index % S in snap_idx:
-                    cyc = self.cycle_index // S
-                    deg = int(round(360.0 * (self.cycle_index % S) / S))
-                    snaps.append(self.snapshot(pathlib.Path(snapshot_dir) /
-                                               f"snapshot_cycle{cyc:06d}_phase{deg:03d}.npz"))
-                if checkpoint and self.cycle_index % every == 0:
-                    self.save_checkpoint(checkpoint, observers)
-                    last_ckpt = str(checkpoint)
+                self._in_sample = False
                 if self.cycle_index % S == 0:
                     bar.update(1)
                 if stop_after_samples is not None and taken >= stop_after_samples:
                     break
+        except BaseException as exc:
+            error = exc
+            raise
         finally:
             bar.close()
+            for ob in observers:
+                end = getattr(ob, "end_run", None)
+                if callable(end):
+                    end(self, error)
         seconds = time.perf_counter() - t_wall
         steps = self.step_count - steps0
         flags = self._guard_flags(ke_ratio)
+        snaps = [f for ob in observers if isinstance(ob, Snapshots) for f in ob.written]
         return RunResult(
             probes=pd.DataFrame(self._rows), large_overlaps=int(self.stats.large_overlaps[0]),
             max_overlap=float(self.stats.max_overlap[0]), steps=steps, seconds=seconds,
@@ -1020,81 +870,6 @@ class Simulation:
         return self.run(self.cycle_index / self.samples_per_cycle + cycles, **options)
 
 
-def _atomic_savez(tmp, final, **arrays) -> None:
-    """``np.savez`` to ``tmp``, then rename to ``final``; on failure (a full
-    disk) the partial file is removed and ``final`` keeps its old content."""
-    try:
-        np.savez(tmp, **arrays)
-        os.replace(tmp, final)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
-def _observer_name(ob) -> str:
-    cls = type(ob)
-    return f"{cls.__module__}.{cls.__qualname__}"
-
-
-def _observer_arrays(observers) -> dict:
-    """Checkpoint arrays of the observers with ``state_dict()``: ``observer_names``
-    (one per observer, "" for those without state) and ``obs<i>_<key>``."""
-    names, arrays = [], {}
-    for i, ob in enumerate(observers):
-        get = getattr(ob, "state_dict", None)
-        if not callable(get) or not callable(getattr(ob, "load_state_dict", None)):
-            names.append("")
-            continue
-        names.append(_observer_name(ob))
-        state = get()
-        if not isinstance(state, dict):
-            raise TypeError(f"observers[{i}] ({type(ob).__name__}).state_dict() must return a "
-                            f"dict of numpy arrays, got {type(state).__name__}")
-        for k, v in state.items():
-            a = np.asarray(v)
-            if not isinstance(k, str) or a.dtype.kind not in "biufU":
-                raise TypeError(f"observers[{i}] ({type(ob).__name__}).state_dict()[{k!r}] must "
-                                f"be a str key to an array of numbers, booleans or strings "
-                                f"(dtype {a.dtype})")
-            arrays[f"obs{i}_{k}"] = a
-    arrays["observer_names"] = np.array(names, dtype=str)
-    return arrays
-
-
-def _restore_observers(path, data: dict, observers) -> None:
-    """Give the checkpoint's observer states back (:meth:`Simulation.resume`)."""
-    import warnings
-    names = [str(x) for x in data.get("observer_names", np.array([], dtype=str))]
-    taken = set()
-    for i, ob in enumerate(observers):
-        if not callable(getattr(ob, "load_state_dict", None)):
-            continue
-        saved = names[i] if i < len(names) else ""
-        if not saved:
-            raise ValueError(f"checkpoint {path!r} holds no state for observers[{i}] "
-                             f"({type(ob).__name__}): it was written without a stateful "
-                             f"observer at that position (pass the run's observers, in order)")
-        if saved != _observer_name(ob):
-            raise ValueError(f"checkpoint {path!r}: observers[{i}] is a {_observer_name(ob)}, "
-                             f"the checkpoint holds the state of a {saved}")
-        prefix = f"obs{i}_"
-        state = {k[len(prefix):]: v for k, v in data.items() if k.startswith(prefix)}
-        try:
-            ob.load_state_dict(state)
-        except (ValueError, KeyError, TypeError) as exc:
-            raise ValueError(f"checkpoint {path!r}: the state of observers[{i}] "
-                             f"({type(ob).__name__}) cannot be restored: {exc}") from None
-        taken.add(i)
-    left = [f"observers[{i}] ({n})" for i, n in enumerate(names) if n and i not in taken]
-    if left:
-        warnings.warn(f"checkpoint {path!r} holds the state of {', '.join(left)}, not restored: "
-                      "pass fresh instances to Simulation.resume(observers=...) to continue "
-                      "their counts", RuntimeWarning, stacklevel=3)
-
-
 def _finite_array(name: str, value) -> np.ndarray:
     """``value`` as a float array, or ``ValueError`` naming ``name``."""
     try:
@@ -1106,52 +881,6 @@ def _finite_array(name: str, value) -> np.ndarray:
     return arr
 
 
-def _check_writable_dir(name: str, folder) -> None:
-    """Create ``folder`` if needed and prove it writable before the run starts."""
-    d = pathlib.Path(folder)
-    try:
-        d.mkdir(parents=True, exist_ok=True)
-        probe = d / f".dem_write_test_{os.getpid()}"
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as exc:
-        raise ValueError(f"{name}: folder {str(d)!r} is not writable ({exc.strerror or exc})") \
-            from None
 
 
-def _check_checkpoint_arrays(path, p, nb, n, n_walls) -> None:
-    """Shapes, finiteness and index ranges of a checkpoint's state."""
-    def bad(what):
-        raise ValueError(f"checkpoint {path!r}: {what}")
 
-    for k in ("pos", "vel", "v_eval"):
-        if p[k].shape != (n, 2):
-            bad(f"{k} has shape {p[k].shape}, expected {(n, 2)}")
-    for k in ("omega", "w_eval", "radius", "mass", "inertia"):
-        if p[k].shape != (n,):
-            bad(f"{k} has shape {p[k].shape}, expected {(n,)}")
-    for k, v in p.items():
-        if not np.all(np.isfinite(v)):
-            bad(f"{k} holds non-finite values")
-    if np.any(p["radius"] <= 0) or np.any(p["mass"] <= 0) or np.any(p["inertia"] <= 0):
-        bad("radius, mass and inertia must be positive")
-    for rows, items, name in ((nb["start"], nb["partner"], "start/partner"),
-                              (nb["wstart"], nb["wlist"], "wstart/wlist")):
-        if rows.shape != (n + 1,) or rows[0] != 0 or np.any(np.diff(rows) < 0) or \
-                rows[-1] != items.shape[0]:
-            bad(f"{name}: row index array is not a monotone CSR index over {n} particles")
-    if nb["hist"].shape != nb["partner"].shape:
-        bad("hist and partner differ in length")
-    row_of = np.repeat(np.arange(n), np.diff(nb["start"]))
-    if nb["partner"].size and (np.any(nb["partner"] <= row_of) or np.any(nb["partner"] >= n)):
-        bad("partner indices out of range (each must exceed its row and be < N)")
-    if nb["wlist"].size and (np.any(nb["wlist"] < 0) or np.any(nb["wlist"] >= n_walls)):
-        bad("wall indices out of range")
-    if nb["wall_hist"].shape != (n, n_walls) or nb["wall_touch"].shape != (n, n_walls) or \
-            nb["pos_built"].shape != (n, 2) or \
-            nb["offset_built"].shape != (2,):
-        bad("neighbour arrays have wrong shapes")
-    for k in ("start", "partner", "wstart", "wlist"):
-        if nb[k].dtype.kind not in "iu":
-            bad(f"{k} must be an integer array")
-        nb[k] = nb[k].astype(np.int64)

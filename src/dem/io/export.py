@@ -22,12 +22,12 @@ from __future__ import annotations
 import math
 import os
 import pathlib
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from ..geometry import LINE, Walls, box_walls, hopper_walls
+from .bed_state import BedState
 
 __all__ = ["BedState", "read_snapshot", "scene_walls", "container_width", "write_xyz",
            "write_vtk", "write_lammps_dump", "export", "FORMATS"]
@@ -43,60 +43,6 @@ _ALIASES = {
     "masses": ("mass", "masses"),
     "time": ("t", "time"),
 }
-
-
-@dataclass
-class BedState:
-    """The state of a bed at one instant, from any source (SI units).
-
-    Attributes
-    ----------
-    positions, velocities : ndarray (N, 2)
-        Lab frame [m], [m/s].
-    spins, radii, masses : ndarray (N,)
-        [rad/s], [m], [kg].
-    time : float
-        [s] since the drive started.
-    base_offset : ndarray (2,)
-        Container displacement from rest (x, y) [m] (from the snapshot's
-        ``base_offset``, else ``(0, floor_y)``, else 0).
-    phase, cycle : float or None
-        Drive phase [rad] and cycle count, when known.
-    walls : dem.Walls or None
-        In the container frame (add ``base_offset`` for the lab frame).
-    periodic : bool or None
-        Laterally periodic (None: unknown).
-    width : float or None
-        Container width [m] when known (a hopper's: between its walls' tops,
-        :func:`container_width`).
-    step : int or None
-        Time-step index, when known.
-    extra : dict
-        Any other arrays the snapshot held.
-    """
-
-    positions: np.ndarray
-    velocities: np.ndarray
-    spins: np.ndarray
-    radii: np.ndarray
-    masses: np.ndarray
-    time: float = 0.0
-    base_offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
-    phase: float | None = None
-    cycle: float | None = None
-    walls: Walls | None = None
-    periodic: bool | None = None
-    width: float | None = None
-    step: int | None = None
-    extra: dict = field(default_factory=dict)
-
-    @property
-    def n(self) -> int:
-        return int(self.positions.shape[0])
-
-    @property
-    def floor_y(self) -> float:
-        return float(self.base_offset[1])
 
 
 def _check_scene(scene) -> None:
@@ -175,14 +121,7 @@ def read_snapshot(source, scene=None) -> BedState:
     if scene is not None and not isinstance(scene, Scene):
         raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
     if hasattr(source, "positions") and hasattr(source, "scene") and hasattr(source, "walls"):
-        sim = source
-        sc = sim.scene
-        return BedState(np.array(sim.positions), np.array(sim.velocities), np.array(sim.spins),
-                        np.array(sim.radii), np.array(sim.masses), float(sim.time),
-                        np.array(sim.base_offset, float), float(sim.phase),
-                        float(sim.time * sc.frequency), sim.walls, sc.periodic,
-                        container_width(sc),
-                        getattr(sim, "step_count", None))
+        return BedState.from_simulation(source)
     if isinstance(source, BedState):
         return source
     where = "snapshot"
@@ -249,17 +188,28 @@ def read_snapshot(source, scene=None) -> BedState:
     known = {k for keys in _ALIASES.values() for k in keys} | {
         "floor_y", "base_offset", "phase", "cycle", "step", "width", "periodic", "wall_a",
         "wall_b", "wall_kind", "wall_names", "walls_a", "walls_b", "walls_kind", "walls_names"}
-    return BedState(pos, arrays["velocities"], arrays["spins"], arrays["radii"],
-                    arrays["masses"], time, offset,
-                    None if phase is None else float(phase),
-                    None if cycle is None else float(cycle), walls,
-                    None if periodic is None else bool(periodic),
-                    None if width is None else float(width),
-                    None if step is None else int(step),
-                    {k: v for k, v in d.items() if k not in known})
+    try:
+        return BedState(pos, arrays["velocities"], arrays["spins"], arrays["radii"],
+                        masses=arrays["masses"], time=time, base_offset=offset,
+                        phase=None if phase is None else float(phase),
+                        cycle=None if cycle is None else float(cycle), walls=walls,
+                        periodic=None if periodic is None else bool(periodic),
+                        width=None if width is None else float(width),
+                        step=None if step is None else int(step),
+                        extra={k: v for k, v in d.items() if k not in known})
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
 
 
 # ---------------------------------------------------------------- writers
+def _masses(bed: BedState) -> np.ndarray:
+    """The masses every export format writes (a state read from LAMMPS has none)."""
+    if bed.masses is None:
+        raise ValueError("the state holds no masses (a BedState from a LAMMPS file): "
+                         "export a snapshot or a dem.Simulation")
+    return bed.masses
+
+
 def _g(x) -> str:
     return repr(float(x))
 
@@ -299,10 +249,10 @@ def write_xyz(source, path, *, scene=None) -> pathlib.Path:
         head.insert(0, f'Lattice="{_g(bed.width)} 0.0 0.0 0.0 {_g(yhi - ylo)} 0.0 0.0 0.0 '
                        f'{_g(2 * bed.radii.max() if bed.n else 1.0)}"')
     lines = [str(bed.n), " ".join(head)]
-    p, v = bed.positions, bed.velocities
+    p, v, m = bed.positions, bed.velocities, _masses(bed)
     for i in range(bed.n):
         lines.append(f"X {_g(p[i, 0])} {_g(p[i, 1])} 0.0 {_g(v[i, 0])} {_g(v[i, 1])} 0.0 "
-                     f"{_g(bed.radii[i])} {_g(bed.masses[i])} {_g(bed.spins[i])}")
+                     f"{_g(bed.radii[i])} {_g(m[i])} {_g(bed.spins[i])}")
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -335,7 +285,7 @@ def write_vtk(source, path, *, scene=None) -> pathlib.Path:
     # further arrays as field data: every reader loads these (a second SCALARS
     # block is skipped by VTK's reader unless ReadAllScalars is on)
     out.append("FIELD PointArrays 3")
-    for name, values in (("diameter", 2 * bed.radii), ("mass", bed.masses), ("spin", bed.spins)):
+    for name, values in (("diameter", 2 * bed.radii), ("mass", _masses(bed)), ("spin", bed.spins)):
         out.append(f"{name} 1 {n} double")
         out += [_g(x) for x in values]
     path.write_text("\n".join(out) + "\n")
@@ -364,10 +314,10 @@ def write_lammps_dump(source, path, *, scene=None, timestep: int | None = None) 
            f"ITEM: BOX BOUNDS {'pp' if bed.periodic else 'ff'} ff pp",
            f"{_g(xlo)} {_g(xhi)}", f"{_g(ylo)} {_g(yhi)}", f"{_g(-rmax)} {_g(rmax)}",
            "ITEM: ATOMS id type x y z vx vy vz radius omegaz mass"]
-    p, v = bed.positions, bed.velocities
+    p, v, m = bed.positions, bed.velocities, _masses(bed)
     for i in range(bed.n):
         out.append(f"{i + 1} 1 {_g(p[i, 0])} {_g(p[i, 1])} 0.0 {_g(v[i, 0])} {_g(v[i, 1])} 0.0 "
-                   f"{_g(bed.radii[i])} {_g(bed.spins[i])} {_g(bed.masses[i])}")
+                   f"{_g(bed.radii[i])} {_g(bed.spins[i])} {_g(m[i])}")
     path.write_text("\n".join(out) + "\n")
     return path
 

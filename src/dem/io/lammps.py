@@ -98,6 +98,7 @@ from bounceball.validation import check_int, check_real
 from ..geometry import box_walls
 from ..parameters import particle_mass
 from ..scene import Scene
+from .bed_state import BedState
 
 __all__ = [
     "BedState",
@@ -125,101 +126,6 @@ META_FILE = "deck.json"
 
 class LammpsError(RuntimeError):
     """LAMMPS is missing, failed, or wrote something this module cannot read."""
-
-
-# --------------------------------------------------------------------------- state
-@dataclass(frozen=True)
-class BedState:
-    """Positions, velocities, spins and diameters of a bed (SI, lab frame).
-
-    Attributes
-    ----------
-    positions : ndarray (N, 2)
-        Centres [m].
-    velocities : ndarray (N, 2)
-        [m/s].
-    spins : ndarray (N,)
-        Angular velocities about z [rad/s].
-    diameters : ndarray (N,)
-        [m].
-    ids : ndarray (N,) of int
-        Particle ids (1-based, as in LAMMPS); the rows are sorted by id.
-    density : ndarray (N,) or None
-        Per-particle density [kg/m^3] where the source gives one.
-    """
-
-    positions: np.ndarray
-    velocities: np.ndarray
-    spins: np.ndarray
-    diameters: np.ndarray
-    ids: np.ndarray | None
-    density: np.ndarray | None = None
-
-    def __post_init__(self):
-        pos = np.array(self.positions, dtype=float)
-        if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1:
-            raise ValueError(f"positions must have shape (N, 2) with N >= 1, got {pos.shape}")
-        n = pos.shape[0]
-        vel = np.zeros((n, 2)) if self.velocities is None else np.array(self.velocities, float)
-        spin = np.zeros(n) if self.spins is None else np.array(self.spins, float)
-        diam = np.array(self.diameters, dtype=float)
-        ids = np.arange(1, n + 1) if self.ids is None else np.array(self.ids)
-        for name, arr, shape in (("velocities", vel, (n, 2)), ("spins", spin, (n,)),
-                                 ("diameters", diam, (n,)), ("ids", ids, (n,))):
-            if arr.shape != shape:
-                raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
-        for name, arr in (("positions", pos), ("velocities", vel), ("spins", spin),
-                          ("diameters", diam)):
-            if not np.all(np.isfinite(arr)):
-                raise ValueError(f"{name} must be finite")
-        if np.any(diam <= 0):
-            raise ValueError("diameters must be positive")
-        if not np.issubdtype(ids.dtype, np.integer) or np.any(ids < 1) or \
-                np.unique(ids).size != n:
-            raise ValueError("ids must be distinct integers >= 1")
-        dens = None
-        if self.density is not None:
-            dens = np.array(self.density, dtype=float)
-            if dens.shape != (n,) or not np.all(np.isfinite(dens)) or np.any(dens <= 0):
-                raise ValueError(f"density must be {n} finite positive values")
-        object.__setattr__(self, "positions", pos)
-        object.__setattr__(self, "velocities", vel)
-        object.__setattr__(self, "spins", spin)
-        object.__setattr__(self, "diameters", diam)
-        object.__setattr__(self, "ids", ids.astype(np.int64))
-        object.__setattr__(self, "density", dens)
-
-    @property
-    def n_particles(self) -> int:
-        return int(self.positions.shape[0])
-
-    @classmethod
-    def from_arrays(cls, positions, velocities=None, spins=None, diameters=None) -> BedState:
-        """A state from arrays (ids 1..N). ``diameters`` is required."""
-        if diameters is None:
-            raise ValueError("diameters must be given (N values [m])")
-        return cls(positions, velocities, spins, diameters, None)
-
-    @classmethod
-    def from_simulation(cls, sim) -> BedState:
-        """The current state of a :class:`dem.Simulation` (lab frame).
-
-        With the leap-frog integrator the velocities are those of the last
-        half step (see ``Simulation.velocities``).
-        """
-        return cls(np.array(sim.positions), np.array(sim.velocities), np.array(sim.spins),
-                   2.0 * np.array(sim.radii), None)
-
-    def simulation_kwargs(self) -> dict:
-        """Keyword arguments for :meth:`dem.Simulation.from_state`."""
-        return {"positions": self.positions, "velocities": self.velocities,
-                "spins": self.spins, "diameters": self.diameters}
-
-    def to_simulation(self, scene: Scene, samples_per_cycle: int = 20):
-        """``dem.Simulation.from_state(scene, ...)`` started from this state."""
-        from ..simulation import Simulation
-        return Simulation.from_state(scene, samples_per_cycle=samples_per_cycle,
-                                     **self.simulation_kwargs())
 
 
 # --------------------------------------------------------------------------- timing
@@ -354,7 +260,7 @@ def _resolve_state(scene: Scene, state) -> tuple[BedState, bool]:
             raise ValueError(f"state has unknown keys {sorted(unknown)}; allowed: {sorted(keys)}")
         return BedState.from_arrays(state.get("positions"), state.get("velocities"),
                                     state.get("spins"), state.get("diameters")), False
-    raise TypeError("state must be None, a dem.Simulation, a dem.io.lammps.BedState or a dict "
+    raise TypeError("state must be None, a dem.Simulation, a dem.BedState or a dict "
                     f"of arrays, got {type(state).__name__}")
 
 
@@ -940,7 +846,7 @@ def read_dump(path, deck: Deck | None = None) -> pd.DataFrame:
 def _container_to_lab(state: BedState, deck: Deck, step: int) -> BedState:
     ox, oy, ovx, ovy = (float(np.ravel(v)[0]) for v in _drive_offset(deck, np.array([step])))
     return BedState(state.positions + [ox, oy], state.velocities + [ovx, ovy], state.spins,
-                    state.diameters, state.ids, state.density)
+                    state.radii, ids=state.ids, density=state.density)
 
 
 def _sections(path) -> tuple[list, dict]:
@@ -1015,7 +921,8 @@ def read_data(path) -> BedState:
             vel[k] = float(r[1]), float(r[2])
             spin[k] = float(r[6])
     order = np.argsort(ids)
-    return BedState(pos[order], vel[order], spin[order], diam[order], ids[order], dens[order])
+    return BedState(pos[order], vel[order], spin[order], diam[order] / 2.0, ids=ids[order],
+                    density=dens[order])
 
 
 def read_state_csv(path) -> BedState:
@@ -1039,5 +946,5 @@ def read_state_csv(path) -> BedState:
     spin = df["omega_radps"].to_numpy(float) if "omega_radps" in df else np.zeros(n)
     dens = (df["mass_kg"].to_numpy(float) / (4.0 / 3.0 * math.pi * (0.5 * d) ** 3)
             if "mass_kg" in df else None)
-    return BedState(df[["x_m", "y_m"]].to_numpy(float), vel, spin, d,
-                    df["id"].to_numpy(np.int64), dens)
+    return BedState(df[["x_m", "y_m"]].to_numpy(float), vel, spin, d / 2.0,
+                    ids=df["id"].to_numpy(np.int64), density=dens)
