@@ -36,9 +36,9 @@ docs: $(STAMP)
 	$(PY) -m sphinx -W --keep-going -q -b html docs docs/_build/html
 
 # execute the example notebooks with their committed settings (< 1 min each) in a scratch copy;
-# `make test` executes them too, with the smaller settings of tests/test_notebooks.py
+# `make test` executes them too, with the smaller settings of tests/docs/test_notebooks.py
 notebooks: $(STAMP)
-	$(PY) -m pytest -q -m slow tests/test_notebooks.py
+	$(PY) -m pytest -q -m slow tests/docs/test_notebooks.py
 
 # the hygiene rule: `make figures` modifies no tracked file and leaves no untracked file behind
 # (git status and the diff of tracked files are the same before and after; on a fresh clone: empty)

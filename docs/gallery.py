@@ -2,7 +2,7 @@
 make target that runs it and the PNGs it writes.
 
 ``write(path)`` is called by conf.py at each build; ``entries()`` is what
-tests/test_docs.py checks (every committed PNG appears, every image exists).
+tests/docs/test_docs.py checks (every committed PNG appears, every image exists).
 """
 from __future__ import annotations
 

@@ -111,11 +111,9 @@ def make_scene(*, preset, width_d, h0_d, gamma, gamma_h, frequency, mu_pw, e, la
                settle):
     """The bed of one point: the preset's particles and contacts in a
     container W/d wide holding N = (W/d)(h0/d) discs (the thesis's N)."""
-    base = dem.Scene.preset(preset)
-    d = base.d_mean
-    return dem.Scene.preset(preset, n_particles=int(round(width_d * h0_d)), width=width_d * d,
-                            gamma=gamma, gamma_h=gamma_h, frequency=frequency, mu_pw=mu_pw,
-                            e_pp=e, e_pw=e, lateral=lateral, seed=seed, settle_time=settle)
+    return dem.Scene.preset(preset, width_d=width_d, h0_d=h0_d, gamma=gamma, gamma_h=gamma_h,
+                            frequency=frequency, mu_pw=mu_pw, e_pp=e, e_pw=e, lateral=lateral,
+                            seed=seed, settle_time=settle)
 
 
 def stem_of(point: dict) -> str:

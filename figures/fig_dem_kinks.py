@@ -59,14 +59,13 @@ def scene_for(p: dict, gamma: float, seed: int, wall_mu: float | None = None) ->
     """The Table 7.1 bed; with ``wall_mu``, side walls of that friction (and
     k_s = k_n at the walls) instead of periodic sides (ch. 7.3: the two
     convection mechanisms compete)."""
-    base = dem.Scene.preset("table_7_1")
-    kw = {}
+    kw: dict = {}
     if wall_mu is not None:
         # the wall's tangential spring (k_s = k_n, as Table 5.1's walls) is the
         # stiffest spring now: dt from 0.08 instead of 0.1 of the caged period
         kw = dict(lateral="walls", mu_pw=wall_mu, ks_ratio_pw=1.0, dt_fraction=0.08)
-    return base.replace(n_particles=int(p["W_d"] * p["h0_d"]), width=p["W_d"] * base.d_mean,
-                        gamma=gamma, seed=seed, **kw)
+    return dem.Scene.preset("table_7_1", width_d=p["W_d"], h0_d=p["h0_d"], gamma=gamma, seed=seed,
+                            **kw)
 
 
 def wall_flows(ltv, blocks, positions, d: float, width: float) -> list[dict]:

@@ -140,16 +140,14 @@ def scene_for(preset: str, W_d: float, h0_d: float, gamma: float, seed: int,
     optionally at another drive frequency or particle friction ``mu_pp`` (with a
     tangential spring ``ks_ratio_pp``: Table 6.1's is 0, so ``mu_pp`` alone has
     no effect there)."""
-    base = dem.Scene.preset(preset)
-    d = base.d_mean
-    kw = dict(n_particles=int(round(W_d * h0_d)), width=W_d * d, gamma=gamma, seed=seed)
+    kw: dict = dict(gamma=gamma, seed=seed)
     if frequency is not None:
         kw["frequency"] = frequency
     if mu_pp is not None:
         kw["mu_pp"] = mu_pp
     if ks_ratio_pp is not None:
         kw["ks_ratio_pp"] = ks_ratio_pp
-    return base.replace(**kw)
+    return dem.Scene.preset(preset, width_d=W_d, h0_d=h0_d, **kw)
 
 
 def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cycles: int,

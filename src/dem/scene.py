@@ -415,11 +415,21 @@ class Scene:
         return dataclasses.replace(self, **changes)
 
     @classmethod
-    def preset(cls, name: str, *, printed: bool = False, **overrides) -> "Scene":
+    def preset(cls, name: str, *, width_d: float | None = None, h0_d: float | None = None,
+               printed: bool = False, **overrides) -> "Scene":
         """The scene of one thesis simulation table (the names in :data:`PRESETS`:
         ``table_2_3`` ... ``table_8_2``; :func:`dem.table_names` also lists
         ``experiments_2_1``, the bead and lid masses of the experiments, which is
-        not a scene).
+        not a scene), optionally resized.
+
+        Sizing (in mean diameters ``d = (d_min + d_max) / 2``): ``width_d`` sets
+        the container width ``W = width_d d`` (a hopper's exit width W_e), and
+        ``h0_d`` the bed depth at rest, from which the particle count is derived:
+        ``N = round(W/d h0/d)`` (the thesis's own rule: Table 3.1's 100 x 20 =
+        2000 discs); for a hopper, the discs that fill its wedge to ``h0``
+        (:func:`dem.hopper.particles_for_fill`). ``width_d`` alone keeps the
+        table's N; ``h0_d`` alone keeps its width. Giving ``width_d`` with
+        ``width=``, or ``h0_d`` with ``n_particles=``, is refused.
 
         Geometry comes from ``W_over_d`` and ``N``. The drive is the table's
         own (:data:`PRESET_DRIVES`: the printed ``f`` and ``Gamma`` where the
@@ -469,6 +479,25 @@ class Scene:
             if "dt" in t:
                 data["dt"] = t["dt"]
         data.update(overrides)
+        d_mean = 0.5 * (data["d_min"] + data["d_max"])
+        if width_d is not None:
+            if "width" in overrides:
+                raise ValueError("give width_d (in diameters) or width (in metres), not both")
+            width_d = check_real("width_d", width_d, low=0.0, low_open=True, high=1e6)
+            data["width"] = width_d * d_mean
+        if h0_d is not None:
+            if "n_particles" in overrides:
+                raise ValueError("give h0_d (depth in diameters) or n_particles, not both")
+            h0_d = check_real("h0_d", h0_d, low=0.0, low_open=True, high=1e6)
+            if name in HOPPERS:
+                from .hopper import particles_for_fill
+                data["n_particles"] = particles_for_fill(cls(**data), h0_d * d_mean)
+            else:
+                n = int(round(data["width"] / d_mean * h0_d))
+                if n < 1:
+                    raise ValueError(f"h0_d = {h0_d:g} in a bed {data['width'] / d_mean:g} d wide "
+                                     "holds no particle: give a deeper or wider bed")
+                data["n_particles"] = n
         return cls(**data)
 
     @property

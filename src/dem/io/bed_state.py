@@ -138,7 +138,10 @@ class BedState:
         """A state from arrays (ids 1..N). ``diameters`` is required."""
         if diameters is None:
             raise ValueError("diameters must be given (N values [m])")
-        return cls(positions, velocities, spins, np.asarray(diameters, dtype=float) / 2.0)
+        d = np.asarray(diameters, dtype=float)
+        if d.size and (not np.all(np.isfinite(d)) or np.any(d <= 0)):
+            raise ValueError("diameters must be finite and positive [m]")
+        return cls(positions, velocities, spins, d / 2.0)
 
     @classmethod
     def from_simulation(cls, sim) -> BedState:

@@ -8,7 +8,7 @@ change between reruns.
 
 Every argument is checked before a snapshot is read or anything is drawn:
 bad input raises ``ValueError``/``TypeError`` naming the parameter and what
-it accepts (tests/test_bad_inputs_dem.py, the ``plot.*`` rows).
+it accepts (tests/dem/test_bad_inputs_dem.py, the ``plot.*`` rows).
 """
 from __future__ import annotations
 

@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 
 import dem
+import scenes  # tests/scenes.py (on the path by conftest)
 
 
 def _scene(**kw):
-    base = dict(gamma=2.0, settle_time=0.0, n_particles=30, width=10e-3)
-    base.update(kw)
-    return dem.Scene.preset("table_4_1", **base)
+    return scenes.shallow_bed(**{"gamma": 2.0, "settle_time": 0.0, **kw})
 
 
 @pytest.fixture

@@ -14,7 +14,7 @@ import pytest
 
 import dem
 
-sys.path.insert(0, str(pathlib.Path(__file__).parent))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))   # tests/trajectory_hashes.py
 import trajectory_hashes  # noqa: E402
 
 

@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 import dem
+import scenes  # tests/scenes.py (on the path by conftest)
 from dem import hopper as H
 
 CYCLES = 4.0
@@ -19,9 +20,8 @@ SPC = 20
 def scene(**kw):
     """A tiny vibrated open hopper (W_e = 6 d, 60 particles, springs for a 10 % overlap): it
     discharges some tens of particles a cycle."""
-    base = dict(n_particles=60, width=6e-3, overlap=0.1, settle_time=0.08, gamma=2.0)
-    base.update(kw)
-    return dem.Scene.preset("table_8_1", **base)
+    return scenes.hopper_bed(**{"n_particles": 60, "width": 6e-3, "overlap": 0.1,
+                                "settle_time": 0.08, "gamma": 2.0, **kw})
 
 
 @pytest.fixture(scope="module")

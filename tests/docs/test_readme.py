@@ -10,7 +10,7 @@ every `make` target it names exists.
   (default ``DEFAULT_TIMEOUT``): the README should say how long the block takes.
 * ``make X`` in an inline code span or a shell block must be a Makefile target.
 
-``README_TEST_PATH=other.md pytest tests/test_readme.py`` checks another file
+``README_TEST_PATH=other.md pytest tests/docs/test_readme.py`` checks another file
 (a draft of the README) the same way.
 """
 from __future__ import annotations
@@ -24,7 +24,7 @@ import sys
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 README = pathlib.Path(os.environ.get("README_TEST_PATH") or ROOT / "README.md")
 MAKEFILE = ROOT / "Makefile"
 DEFAULT_TIMEOUT = 120.0      # seconds per block; shared 2-core machines run slower than a laptop

@@ -11,14 +11,13 @@ import numpy as np
 import pytest
 
 import dem
+import scenes  # tests/scenes.py (on the path by conftest)
 from dem import hopper as H
 from dem.io.export import container_width, read_snapshot, scene_walls, write_lammps_dump, write_xyz
 
 
 def tiny(**kw):
-    base = dict(n_particles=40, width=4e-3, overlap=0.05, settle_time=0.0)
-    base.update(kw)
-    return dem.Scene.preset("table_8_1", **base)
+    return scenes.hopper_bed(**kw)
 
 
 @pytest.mark.parametrize("closed", [False, True])

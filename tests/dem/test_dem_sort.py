@@ -11,15 +11,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import dem
+import scenes  # tests/scenes.py (on the path by conftest)
 from dem._engine import neighbors
 
 
 def _scene(preset="table_2_3", **kw):
-    base = dict(n_particles=300, settle_time=0.02)
-    if preset == "table_2_3":
-        base["width"] = 0.02
-    base.update(kw)
-    return dem.Scene.preset(preset, **base)
+    return scenes.deep_bed(preset, **kw)
 
 
 def _shuffled(sim, seed=0):

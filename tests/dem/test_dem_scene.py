@@ -185,3 +185,37 @@ def test_toml_errors_name_the_input(tmp_path):
         dem.Scene.from_toml_text("scene = 5\n")
     with pytest.raises(TypeError, match="data"):
         dem.Scene.from_dict([("gamma", 2.0)])
+
+
+# ---------------------------------------------------------------- sizing a preset (issue 26)
+def test_preset_sizes_a_bed_in_diameters():
+    base = dem.Scene.preset("table_3_1")
+    d = base.d_mean
+    assert base.n_particles == 2000 and base.width == pytest.approx(100 * d)   # the table: 100 x 20
+    s = dem.Scene.preset("table_3_1", width_d=40, h0_d=10)
+    assert s.n_particles == 400 and s.width == pytest.approx(40 * d, rel=1e-15)
+    assert dem.Scene.preset("table_3_1", h0_d=40).n_particles == 4000          # the table's width
+    wide = dem.Scene.preset("table_3_1", width_d=200)                            # the table's N
+    assert wide.n_particles == 2000 and wide.width == pytest.approx(200 * d)
+    # everything else is the table's, and overrides still apply
+    assert s.replace(n_particles=2000, width=base.width) == base
+    assert dem.Scene.preset("table_3_1", width_d=40, h0_d=10, gamma=3.5).gamma == 3.5
+
+
+def test_preset_sizes_a_hopper_by_its_fill_height():
+    sc = dem.Scene.preset("table_8_1", width_d=12, h0_d=30)
+    d = sc.d_mean
+    assert sc.width == pytest.approx(12 * d)
+    assert sc.hopper_fill_height() / d == pytest.approx(30, rel=0.02)     # N rounded to an integer
+    assert sc.n_particles == dem.hopper.particles_for_fill(sc, 30 * d)
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(width_d=0.0), "width_d"), (dict(width_d=-5), "width_d"), (dict(width_d=float("nan")), "width_d"),
+    (dict(width_d="40"), "width_d"), (dict(h0_d=0), "h0_d"), (dict(h0_d=float("inf")), "h0_d"),
+    (dict(width_d=40, width=0.1), "not both"), (dict(h0_d=10, n_particles=10), "not both"),
+    (dict(width_d=1, h0_d=0.1), "holds no particle"),
+])
+def test_preset_sizing_refuses_bad_sizes(kw, match):
+    with pytest.raises(ValueError, match=match):
+        dem.Scene.preset("table_3_1", **kw)

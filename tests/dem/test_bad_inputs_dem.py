@@ -49,8 +49,10 @@ from dem.analysis.compare import run_kinds, summarize  # noqa: E402
 from dem.io.sweep import point_key  # noqa: E402
 from dem import hopper as H  # noqa: E402
 from dem.geometry import hopper_walls, wedge_grid  # noqa: E402
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # children load this file by path
+_TESTS = pathlib.Path(__file__).resolve().parents[1]       # tests/: shared helpers; siblings
+sys.path[:0] = [str(_TESTS), str(_TESTS / "bounceball"), str(_TESTS / "dem")]  # children load us by path
 from _catalogue import drawn_with, new_axes, new_figure  # noqa: E402,F401
+import scenes  # noqa: E402
 
 NAN, INF = float("nan"), float("inf")
 HUGE = 1e300
@@ -59,7 +61,7 @@ SMALL = dict(n_particles=30, width=10e-3, settle_time=0.02)
 
 # ---------------------------------------------------------------- fixtures
 def _small_scene():
-    return dem.Scene.preset("table_4_1", **SMALL)
+    return scenes.shallow_bed(**SMALL)
 
 
 def _signal():
@@ -136,8 +138,7 @@ def _peaks():
 
 def _hopper_scene(**kw):
     """A tiny open wedge hopper (Table 8.1 laws, W_e = 4 d, 40 particles)."""
-    return dem.Scene.preset("table_8_1", **{**dict(n_particles=40, width=4e-3, overlap=0.05,
-                                                   settle_time=0.03, gamma=0.0), **kw})
+    return scenes.hopper_bed(**{"settle_time": 0.03, "gamma": 0.0, **kw})
 
 
 def _hopper_probes():
@@ -697,6 +698,10 @@ CASES: list[Case] = _scene_cases() + [
     bad("Scene.preset", "colour", "red"), bad("Scene.preset", "gamma", NAN),
     good("Scene.preset", "gamma", np.float32(3.0), lambda sc: sc.gamma == 3.0),
     good("Scene.preset", "n_particles", np.int64(50), _round_trips),
+    *[bad("Scene.preset", "width_d", v) for v in (NAN, 0.0, -3.0, "40", [40])],
+    *[bad("Scene.preset", "h0_d", v) for v in (NAN, 0.0, float("inf"), "10")],
+    good("Scene.preset", "width_d", np.float32(40.0), lambda sc: sc.n_particles == 100),
+    good("Scene.preset", "h0_d", 20, lambda sc: sc.n_particles == round(sc.width / sc.d_mean * 20)),
     # TOML text
     *[bad("Scene.from_toml_text", "text", v) for v in (None, 5, b"[scene]\n", "[scene\n",
                                                        "n_particles = \n")],
@@ -1379,7 +1384,7 @@ def _outcome_isolated(key: str, timeout: float) -> tuple:
 
 
 def _child(key, conn):
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    sys.path[:0] = [os.path.dirname(os.path.abspath(__file__)), str(_TESTS)]
     conn.send(outcome(key))
 
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import dem
+import scenes  # tests/scenes.py (on the path by conftest)
 
 R = 0.5e-3
 V0 = 1000 * R  # the reference impact velocity of appendix III
@@ -13,10 +14,7 @@ V0 = 1000 * R  # the reference impact velocity of appendix III
 
 def lone(n=1, **kw):
     """A scene of n monodisperse particles, no gravity, no settling."""
-    base = dict(n_particles=n, d_min=2 * R, d_max=2 * R, width=0.05, lateral="walls",
-                gravity=0.0, gamma=0.0, init_speed=0.0, settle_time=0.0, mu_pp=0.0, mu_pw=0.0)
-    base.update(kw)
-    return dem.Scene(**base).validate()
+    return scenes.lone_discs(n, radius=R, **kw)
 
 
 def run_until_apart(sim, max_steps=100000, chunk=20):

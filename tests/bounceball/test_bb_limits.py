@@ -3,98 +3,19 @@ tolerances are refused with a ValueError naming the parameter, and the bound
 Gamma <= 1e6 (derived in bounceball.validation) is where the motion is still
 resolved. Calls that used to crash or hang run in a watched subprocess.
 
-``run_isolated`` is the harness: one child process runs the calls one after
-the other; the parent waits at most ``timeout`` seconds for each, records a
-hang (and restarts the child after it) or a crash (the child died), so one
-bad call cannot take the test session down or stall it.
+The calls run through ``_catalogue.run_isolated``, the harness every
+bad-input catalogue shares (a hang or crash is recorded, not suffered).
 """
-import json
 import math
-import os
-import select
-import subprocess
-import sys
-import tempfile
-import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import bounceball as bb
+from _catalogue import run_isolated
 from bounceball.validation import GAMMA_MAX, MAX_FLIGHTS, TOL_MAX, VELOCITY_MAX
 
 TWO_PI = 2 * math.pi
-SRC = str(Path(__file__).resolve().parents[1] / "src")
-
-_CHILD = r"""
-import json, sys, time, traceback
-exec(sys.argv[1])                       # prelude: defines run(i) -> JSON-able dict
-print(json.dumps({"ready": True}), flush=True)
-for line in sys.stdin:
-    i = int(line)
-    t = time.perf_counter()
-    try:
-        out = run(i)
-        out.setdefault("status", "returned")
-    except BaseException as exc:        # noqa: BLE001 - everything is reported
-        out = {"status": "raised", "type": type(exc).__name__, "message": str(exc)}
-    out["seconds"] = time.perf_counter() - t
-    out["i"] = i
-    print(json.dumps(out, default=repr), flush=True)
-"""
-
-
-def run_isolated(prelude: str, n: int, timeout: float = 30.0, startup: float = 300.0) -> list:
-    """Run ``run(0) .. run(n-1)`` (defined by ``prelude``) in a child process.
-
-    Returns one dict per call: ``status`` is ``returned``/``raised`` (with the
-    child's fields), ``hang`` (no answer within ``timeout`` s; the child is
-    killed and a new one continues) or ``crash`` (the child died, e.g. a
-    segmentation fault; ``returncode`` is kept)."""
-    env = dict(os.environ, PYTHONPATH=SRC + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    results: list = [None] * n
-    todo = list(range(n))
-    while todo:
-        with tempfile.TemporaryFile() as err:
-            proc = subprocess.Popen([sys.executable, "-c", _CHILD, prelude], stdin=subprocess.PIPE,
-                                    stdout=subprocess.PIPE, stderr=err, text=True, env=env)
-
-            def answer(limit):
-                ready, _, _ = select.select([proc.stdout], [], [], limit)  # noqa: B023 (called within this iteration)
-                if not ready:
-                    return None
-                line = proc.stdout.readline()  # noqa: B023 (called within this iteration)
-                return json.loads(line) if line else {}
-
-            try:
-                hello = answer(startup)
-                if not hello:
-                    err.seek(0)
-                    raise RuntimeError(f"isolated child did not start: {err.read()[-2000:]!r}")
-                while todo:
-                    i = todo[0]
-                    t0 = time.perf_counter()
-                    proc.stdin.write(f"{i}\n")
-                    proc.stdin.flush()
-                    out = answer(timeout)
-                    if out is None:
-                        results[i] = {"status": "hang", "seconds": time.perf_counter() - t0, "i": i}
-                        todo.pop(0)
-                        break
-                    if out == {}:
-                        proc.wait(timeout=10)
-                        results[i] = {"status": "crash", "returncode": proc.returncode, "i": i}
-                        todo.pop(0)
-                        break
-                    results[i] = out
-                    todo.pop(0)
-            finally:
-                if proc.poll() is None:
-                    proc.kill()
-                proc.wait(timeout=10)
-    return results
-
 
 REPRODUCERS = [
     # (call, expected): "gamma" -> ValueError naming gamma; "ok" -> must return

@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 import dem
+import scenes  # tests/scenes.py (on the path by conftest)
 from bounceball.hopper import discharge_ratio
 from dem import hopper as H
 from dem.geometry import hopper_walls, wedge_grid
@@ -20,9 +21,7 @@ TWO_PI = 2 * math.pi
 def tiny(**kw):
     """A cheap open hopper: W_e = 4 d, 60 particles, softer contacts (overlap 5 %
     of a radius, dt 5x the table's) so that a discharge takes seconds."""
-    base = dict(n_particles=60, width=4e-3, overlap=0.05, settle_time=0.08, gamma=0.0)
-    base.update(kw)
-    return dem.Scene.preset("table_8_1", **base)
+    return scenes.hopper_bed(**{"n_particles": 60, "settle_time": 0.08, "gamma": 0.0, **kw})
 
 
 # --------------------------------------------------------------------------- scene

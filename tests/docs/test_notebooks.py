@@ -4,7 +4,7 @@ Each notebook keeps its settings in one cell tagged ``parameters`` (the
 papermill convention). The default suite executes every notebook with the
 smaller settings of ``SMOKE`` below injected after that cell, so that all three
 take well under a minute together once numba's cache is warm; ``make
-notebooks`` (``pytest -m slow tests/test_notebooks.py``) executes them as
+notebooks`` (``pytest -m slow tests/docs/test_notebooks.py``) executes them as
 committed. Notebooks run in memory in a scratch directory and are never written
 back; the committed files must carry no outputs, so executing one never dirties
 git.
@@ -18,7 +18,7 @@ import time
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 TIMEOUT_S = 300          # per cell; shared CI machines are slower than the budget's machine
 
@@ -88,7 +88,7 @@ def _execute(path, tmp_path, monkeypatch, overrides):
     if overrides:
         i = _parameters_cell(nb, path.name)
         cell = nbformat.v4.new_code_cell(
-            "# injected by tests/test_notebooks.py\n"
+            "# injected by tests/docs/test_notebooks.py\n"
             + "\n".join(f"{k} = {v!r}" for k, v in overrides.items()))
         cell.metadata["tags"] = ["injected-parameters"]
         nb.cells.insert(i + 1, cell)

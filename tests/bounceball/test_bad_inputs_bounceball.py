@@ -45,7 +45,8 @@ from bounceball import hopper, units
 from bounceball import plot as bbplot
 from bounceball.validation import GAMMA_MAX, M_MAX, M_MAX_NUMERIC, MAX_FLIGHTS, TOL_MAX
 from bounceball.flight import gap_far
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # children load this file by path
+_TESTS = pathlib.Path(__file__).resolve().parents[1]       # tests/: shared helpers; siblings
+sys.path[:0] = [str(_TESTS), str(_TESTS / "bounceball"), str(_TESTS / "dem")]  # children load us by path
 from _catalogue import drawn_with, new_axes, new_figure  # noqa: E402,F401
 
 TWO_PI = 2 * math.pi
@@ -653,7 +654,7 @@ def run_case(i: int) -> dict:
 
 @pytest.fixture(scope="module")
 def results():
-    from test_bb_limits import run_isolated
+    from _catalogue import run_isolated
     prelude = (f"import importlib.util, os, sys, tempfile\n"
                f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
                f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
@@ -967,7 +968,7 @@ def run_cli(i: int) -> dict:
 
 @pytest.fixture(scope="module")
 def cli_results():
-    from test_bb_limits import run_isolated
+    from _catalogue import run_isolated
     prelude = (f"import importlib.util, os, sys, tempfile\n"
                f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
                f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"

@@ -13,9 +13,14 @@ base call and its bad rows run.
 from __future__ import annotations
 
 import argparse
+import pathlib
+import sys
 
 import pytest
-from test_bad_inputs_bounceball import TIMEOUT, CliCase, Opt, _check_cli, _with, cli_values
+
+_TESTS = pathlib.Path(__file__).resolve().parents[1]       # tests/: shared helpers; siblings
+sys.path[:0] = [str(_TESTS), str(_TESTS / "bounceball"), str(_TESTS / "dem")]  # children load us by path
+from test_bad_inputs_bounceball import TIMEOUT, CliCase, Opt, _check_cli, _with, cli_values  # noqa: E402
 
 SCENE, SNAP, PROBES, TEXT = "bed.toml", "s.npz", "p.csv", "other.txt"
 
@@ -182,7 +187,7 @@ def run_cli(i: int) -> dict:
 
 def _run(indices: list[int]) -> dict:
     """Run the rows ``indices`` in one watched child; returns {index: result}."""
-    from test_bb_limits import run_isolated
+    from _catalogue import run_isolated
     prelude = (f"import importlib.util, os, sys, tempfile\n"
                f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
                f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"

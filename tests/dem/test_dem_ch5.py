@@ -22,7 +22,7 @@ from dem import fields as fl  # noqa: E402
 from dem.geometry import box_walls  # noqa: E402
 from dem.io.sweep import point_key  # noqa: E402
 
-FIGURES = pathlib.Path(__file__).resolve().parents[1] / "figures"
+FIGURES = pathlib.Path(__file__).resolve().parents[2] / "figures"
 TWO_PI = 2 * math.pi
 
 
