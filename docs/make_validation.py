@@ -1,0 +1,618 @@
+"""Validation pages, generated: for every thesis model or simulation figure and
+table, the thesis's value with its section (docs/validation/thesis_values.toml),
+ours with its uncertainty and seeds (read from the committed result files in
+figures/, never retyped), the verdict and the command that regenerates it.
+
+    python docs/make_validation.py           # rewrite docs/validation/chapter_*.rst
+                                             # and the README's headline table
+    python docs/make_validation.py --check   # exit 1 if any of them is out of date
+
+docs/conf.py runs ``write_all()`` at every build; tests/test_validation_pages.py
+runs ``--check``, so a result file that changes without its pages fails the tests.
+The map's values (chapters 4 and 7) are computed here with :mod:`bounceball`.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import pathlib
+import sys
+import tomllib
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+FIG = ROOT / "figures"
+OUT = DOCS / "validation"
+README = ROOT / "README.md"
+THESIS = OUT / "thesis_values.toml"
+HEAD_START, HEAD_END = "<!-- headline:start -->", "<!-- headline:end -->"
+
+CHAPTERS = {
+    2: "Chapter 2: the model, its cost and LAMMPS",
+    3: "Chapter 3: the phase map",
+    4: "Chapter 4: shallow beds",
+    5: "Chapter 5: side-wall convection",
+    6: "Chapter 6: standing surface waves",
+    7: "Chapter 7: kinks and kink convection",
+    8: "Chapter 8: vibrating hopper flows",
+}
+
+
+# ------------------------------------------------------------------ helpers
+_cache: dict[str, object] = {}
+
+
+def load(rel: str):
+    """A committed result file of figures/ (JSON), read once."""
+    if rel not in _cache:
+        _cache[rel] = json.loads((FIG / rel).read_text(encoding="utf-8"))
+    return _cache[rel]
+
+
+def g(x: float | None, digits: int = 3) -> str:
+    """A number with ``digits`` significant digits (no exponent for the usual range)."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    x = float(x)
+    if x == 0:
+        return "0"
+    mag = math.floor(math.log10(abs(x)))
+    if mag < -4 or mag > 6:
+        return f"{x:.{digits - 1}e}"
+    dec = max(digits - 1 - mag, 0)
+    return f"{x:.{dec}f}"
+
+
+def pm(x: float, err: float | None, digits: int = 2) -> str:
+    """``x ± err`` with ``err`` to ``digits`` significant digits and x to match."""
+    if err is None or (isinstance(err, float) and math.isnan(err)):
+        return g(x, 3)
+    if err == 0 or abs(err) < 1e-9 * max(abs(x), 1e-300):     # a spread of rounding noise
+        return f"{g(x, 3)} ± 0"
+    dec = max(digits - 1 - math.floor(math.log10(abs(err))), 0)
+    return f"{x:.{dec}f} ± {err:.{dec}f}"
+
+
+def rng(lo, hi) -> str:
+    if lo is None:
+        return "none"
+    return g(lo, 2) if hi is None or hi == lo else f"{g(lo, 2)}–{g(hi, 2)}"
+
+
+PRETTY = [("Gamma'_1", "Γ'₁"), ("Gamma*_1", "Γ*₁"), ("Gamma_1", "Γ₁"), ("Gamma", "Γ"),
+          ("mu_pw", "μ_pw"), ("mu_pp", "μ_pp"), ("lambda0", "λ0"), ("lambda", "λ"),
+          ("Delta phi", "Δφ"), ("sqrt(pi^2 + 1)", "√(π² + 1)"), ("sqrt(pi^2 + 4)", "√(π² + 4)"),
+          ("a w / sqrt(g d)", "a ω/√(g d)"), ("phi/2pi", "φ/2π"), ("m/s^2", "m/s²")]
+
+
+def pretty(text: str) -> str:
+    """The data file's ASCII names as symbols (Gamma'_1 -> Γ'₁, mu_pw -> μ_pw, ...)."""
+    for a, b in PRETTY:
+        text = text.replace(a, b)
+    return text
+
+
+def _sec(it: dict) -> str:
+    return f" ({it['section']})" if it.get("section") else ""
+
+
+class Ours:
+    """Our value of one item: the text, the seeds it pools and its source file."""
+
+    def __init__(self, text: str, seeds: str, source: str):
+        self.text, self.seeds, self.source = text, seeds, source
+
+
+# ------------------------------------------------------------------ chapter 2
+def table_2_2():
+    b = load("bench_dem.json")["table_2_3_run"]
+    thesis_s = 8.1 * 3600
+    return Ours(f"{g(b['seconds'], 2)} s on {b['threads']} threads for the {g(b['cycles'], 2)} cycles "
+                f"({g(thesis_s / b['seconds'], 2)}× less than the thesis's 8.1 h)",
+                "one run", "figures/bench_dem.json")
+
+
+def lammps_flight():
+    f = load("lammps/lammps_crosscheck.json")["flights"]
+    parts = []
+    for gam in ("2", "3"):
+        lm, dv = f[gam]["lammps"]["mean"], f[gam]["dem_verlet"]["mean"]
+        parts.append(f"Γ = {gam}: LAMMPS {pm(lm['mean'], lm['sem'])} T, dem {pm(dv['mean'], dv['sem'])} T")
+    n = f["2"]["lammps"]["mean"]["n"]
+    return Ours("; ".join(parts), f"{n} beds (paired)", "figures/lammps/lammps_crosscheck.json")
+
+
+def lammps_restitution():
+    r = load("lammps/lammps_crosscheck.json")["restitution"]
+    txt = "; ".join(f"{k}: LAMMPS {pm(r[k]['lammps']['mean'], r[k]['lammps']['sem'])}, "
+                    f"dem {pm(r[k]['dem']['mean'], r[k]['dem']['sem'])}" for k in ("wall", "pair"))
+    return Ours(txt, "16 impact timings", "figures/lammps/lammps_crosscheck.json")
+
+
+# ------------------------------------------------------------------ chapter 3
+def _phase(name: str):
+    pm_ = load("fig_dem_waves.json")["phase_map"]
+    per = pm_["seeds"]["per_seed"]
+    spread = pm_["seeds"]["spread"][name]
+    seeds = sorted(per)
+    per_txt = " / ".join(rng(per[s][name]["onset"], per[s][name]["end"]) for s in seeds)
+    onset = ("none" if spread["onset"] is None else
+             pm(spread["onset"]["mean"], spread["onset"]["std"]))
+    return Ours(f"onset {onset} (mean ± sd over seeds); per seed {per_txt}",
+                f"{len(seeds)} seeds, ΔΓ = 0.2, 60 cycles", "figures/fig_dem_waves.json")
+
+
+def _h10(name: str):
+    """Contiguous ranges of one phenomenon in the h0/d = 10 runs (one seed)."""
+    runs = sorted(load("fig_dem_waves.json")["runs"]["phase_map_h10"], key=lambda r: r["gamma"])
+    spans, start, prev = [], None, None
+    for r in runs:
+        if r[name]:
+            start = r["gamma"] if start is None else start
+            prev = r["gamma"]
+        elif start is not None:
+            spans.append((start, prev))
+            start = None
+    if start is not None:
+        spans.append((start, prev))
+    step = round(runs[1]["gamma"] - runs[0]["gamma"], 3)
+    txt = ", ".join(rng(a, b) for a, b in spans) or "none"
+    return txt, f"seed {runs[0]['seed']}, ΔΓ = {g(step, 1)}, W/d = {runs[0]['W_over_d']}, 60 cycles"
+
+
+def gamma_prime_h10():
+    txt, seeds = _h10("period_doubling")
+    return Ours(f"period doubling at {txt}", seeds, "figures/fig_dem_waves.json")
+
+
+def f2_h10():
+    txt, seeds = _h10("f2_waves")
+    return Ours(f"f/2 flagged at {txt}", seeds, "figures/fig_dem_waves.json")
+
+
+def f4_h10():
+    txt, seeds = _h10("f4_waves")
+    return Ours(f"f/4 flagged at {txt}", seeds, "figures/fig_dem_waves.json")
+
+
+def thresholds_flights():
+    d = load("data/deep_thresholds.json")["dem"]
+    parts = []
+    for key, label in (("20_w100", "h0/d 20, W/d 100"), ("20", "h0/d 20, W/d 40"),
+                       ("10", "h0/d 10, W/d 40"), ("40", "h0/d 40, W/d 40")):
+        e = d[key]
+        star = g(e["gamma_star"], 3) if e["gamma_star"] is not None else "not reached"
+        parts.append(f"{label}: Γ'₁ {g(e['gamma_prime'], 3)}, Γ*₁ {star}")
+    return Ours("; ".join(parts), "3 seeds pooled, ΔΓ = 0.2, 20 cycles",
+                "figures/data/deep_thresholds.json")
+
+
+# ------------------------------------------------------------------ chapter 4
+def _bb():
+    import bounceball
+    return bounceball
+
+
+def thresholds_e025():
+    bb = _bb()
+    a, b = bb.thresholds(0.25)
+    return Ours(f"{a:.3f}, {b:.3f}", "exact", "bounceball.thresholds(0.25)")
+
+
+def higher_e025():
+    bb = _bb()
+    return Ours(f"{bb.thresholds(0.25, 2)[0]:.3f}, {bb.thresholds(0.25, 3)[0]:.3f}", "exact",
+                "bounceball.thresholds(0.25, m)")
+
+
+def separation():
+    bb = _bb()
+    return Ours(f"model curve; jump at Γ₁ = {bb.thresholds(0.25)[0]:.3f} on the fixed-point branch",
+                "exact", "figures/fig_4_7_separation.png")
+
+
+def expansion():
+    s = load("data/shallow.json")
+    ex = {round(e["gamma"], 2): e for e in s["expansion"]}
+    top = max(ex)
+    return Ours(f"Γ_c = {g(s['gamma_c'], 3)}: expansion {pm(ex[1.7]['mean'], ex[1.7]['std'])} at 1.7, "
+                f"{pm(ex[1.8]['mean'], ex[1.8]['std'])} at 1.8 (ω²/g units); smooth up to "
+                f"{g(top, 2)} ({g(ex[top]['mean'], 3)})",
+                f"{s['seeds']} seeds (± seed sd)", "figures/data/shallow.json")
+
+
+def temperature():
+    s = load("data/shallow.json")["dissipated_share"]
+    per = " / ".join(f"{100 * x:.0f} %" for x in s["1.7"]["per_seed"])
+    return Ours(f"dissipated in {100 * s['1.7']['mean']:.0f} ± {100 * s['1.7']['std']:.0f} % of the "
+                f"cycles at 1.7 (per seed {per}); in {100 * s['1.8']['mean']:.0f} % at 1.8",
+                "3 seeds (± seed sd)", "figures/data/shallow.json")
+
+
+def e_eff():
+    s = load("data/shallow.json")
+    dil = {round(e["dilation"], 2): e for e in s["e_eff_vs_dilation"]}
+    land = s["dilation_at_impact"]["1.7"]
+    return Ours(f"settled bed {pm(s['e_eff_drop_mean'], s['e_eff_drop_std'])}; dilated 10 % "
+                f"{pm(dil[0.1]['mean'], dil[0.1]['std'])}, 20 % {pm(dil[0.2]['mean'], dil[0.2]['std'])}; "
+                f"the vibrated bed's dilation at landing (Γ = 1.7): {pm(land['mean'], land['std'])}",
+                f"{s['seeds']} seeds (± seed sd)", "figures/data/shallow.json")
+
+
+def e_from_gc():
+    bb = _bb()
+    s = load("data/shallow.json")
+    sn = bb.restitution_from_threshold(1.8)
+    pd_ = bb.restitution_from_threshold(1.8, "period-doubling")
+    return Ours(f"(4.12): {sn:.3f}; (4.13): {pd_:.3f}; from the DEM's Γ_c = {g(s['gamma_c'], 3)} "
+                f"by (4.12): {s['e_from_gamma_c_saddle_node']:.2f}", "exact",
+                "bounceball.restitution_from_threshold")
+
+
+# ------------------------------------------------------------------ chapter 6
+def shapes():
+    return Ours("not run", "–", "–")
+
+
+def wavelength_gamma():
+    w = [x for x in load("fig_dem_waves.json")["wavelengths"]
+         if x["frequency"] == 15.0 and x["seed"] == 0]
+    seen: dict[float, float] = {}
+    for x in w:
+        if x["subharmonic"] == "f/2":
+            seen.setdefault(x["gamma"], x["wavelength_over_d"])
+    none = sorted({x["gamma"] for x in w if x["gamma"] not in seen})
+    txt = ", ".join(f"{g(k, 2)}: {g(v, 2)}" for k, v in sorted(seen.items()))
+    return Ours(f"λ/d at Γ {txt}; no f/2 surface wave at Γ = {', '.join(g(x, 2) for x in none)}",
+                "seed 0, 60 cycles", "figures/fig_dem_waves.json")
+
+
+def dispersion():
+    d = load("fig_dem_waves.json")["dispersion_fit"]
+    per = "; ".join(f"{g(p['frequency'], 2)} Hz: {pm(p['wavelength_over_d_mean'], p['wavelength_over_d_sd'] or None)}"
+                    f" (thesis fit {g(p['thesis_fit_over_d'], 3)})" for p in d["per_frequency"])
+    return Ours(f"λ0/d = {pm(d['lambda0_over_d'], d['lambda0_over_d_error'])}, g_eff = "
+                f"{pm(d['g_eff_m_s2'], d['g_eff_m_s2_error'])} m/s² over {d['runs']} runs at "
+                f"{d['frequencies']} frequencies with surface waves; λ/d {per}",
+                "3 seeds, 60 cycles (fit errors from the residuals)", "figures/fig_dem_waves.json")
+
+
+def f2_friction():
+    d = load("fig_dem_waves.json")["f2_range_table_6_1"]
+    return Ours(f"μ_pp = 0: {rng(d['mu_pp_0']['onset'], d['mu_pp_0']['end'])}; μ_pp = 1: "
+                f"{rng(d['mu_pp_1']['onset'], d['mu_pp_1']['end'])} (last Γ run: "
+                f"{g(max(d['mu_pp_1']['gammas']), 2)})",
+                f"seed 0, {d['mu_pp_0']['runs']} + {d['mu_pp_1']['runs']} runs, 60 cycles",
+                "figures/fig_dem_waves.json")
+
+
+# ------------------------------------------------------------------ chapter 7
+def inelastic_thresholds():
+    bb = _bb()
+    a, b = bb.thresholds(0.0)
+    return Ours(f"Γ₁ = {a:.3f}, Γ'₁ = {b:.3f}, Γ₂ = {bb.thresholds(0.0, 2)[0]:.3f}", "exact",
+                "bounceball.thresholds(0)")
+
+
+def flight_t():
+    bb = _bb()
+    lo, hi = math.pi, math.sqrt(math.pi ** 2 + 1)
+    below = bb.flight_times(0.5 * (lo + hi), 0.0)
+    above = bb.flight_times(hi + 0.05, 0.0)
+    return Ours(f"flight T only from √(π²+1) = {hi:.3f}; at Γ = {0.5 * (lo + hi):.2f}: "
+                f"{below.flight_times[0]:.3f} T, at {hi + 0.05:.2f}: {above.flight_times[0]:.3f} T",
+                "exact", "bounceball.flight_times")
+
+
+def gamma_star():
+    return Ours(f"{_bb().gamma_star():.3f}", "exact", "bounceball.gamma_star()")
+
+
+def kinks_71():
+    k = load("fig_dem_waves.json")["kinks"]
+    by: dict[float, list] = {}
+    for r in k:
+        by.setdefault(r["gamma"], []).append(r)
+    parts = []
+    for gam in sorted(by):
+        rs = sorted(by[gam], key=lambda r: r["seed"])
+        ns = "/".join(str(int(r["n"])) for r in rs)
+        sp = {r["spacing_over_d"] for r in rs if r["spacing_over_d"]}
+        parts.append(f"Γ {g(gam, 2)}: {ns}" + (f" (spacing {', '.join(g(s, 3) for s in sorted(sp))} d)"
+                                                  if sp else ""))
+    seeds = sorted({r["seed"] for r in k})
+    return Ours("kinks per seed at " + "; ".join(parts),
+                f"seeds {', '.join(map(str, seeds))}, 60 cycles", "figures/fig_dem_waves.json")
+
+
+def kink_flow():
+    runs = load("fig_dem_kinks.json")["runs"]
+    parts = []
+    for r in sorted(runs, key=lambda r: r["gamma"]):
+        v = ", ".join(g(f["v_at_kink_d_per_cycle"], 3) for f in r["kink_flow"])
+        parts.append(f"Γ {g(r['gamma'], 2)}: {v} d/cycle at the kinks (bed mean "
+                     f"{g(r['kink_flow'][0]['v_mean_d_per_cycle'], 2)})")
+    return Ours("; ".join(parts), f"seed {runs[0]['seed']}, {runs[0]['cycles']} cycles",
+                "figures/fig_dem_kinks.json")
+
+
+def swap():
+    runs = load("fig_dem_kinks.json")["runs"]
+    txt = ", ".join(f"{g(r['phase0_swap_correlation'], 2)} at Γ {g(r['gamma'], 2)}"
+                    for r in sorted(runs, key=lambda r: r["gamma"]))
+    return Ours(f"correlation {txt}", f"seed {runs[0]['seed']}, {runs[0]['cycles']} cycles",
+                "figures/fig_dem_kinks.json")
+
+
+def spacing():
+    d = load("fig_dem_kinks.json")
+    runs = sorted(d["runs"], key=lambda r: r["gamma"])
+    txt = ", ".join(f"{g(r['h0_over_l'], 2)} at Γ {g(r['gamma'], 2)}" for r in runs)
+    return Ours(f"spontaneous spacing l = {g(runs[0]['spacing_over_d'], 3)} d: h0/l = {txt} "
+                f"(W/d = {d['params']['W_d']} allows only l = W/n)",
+                f"seed {runs[0]['seed']}, {runs[0]['cycles']} cycles", "figures/fig_dem_kinks.json")
+
+
+def walls():
+    d = load("fig_dem_kinks_walls.json")
+    s = d["wall_summary"]
+    n, f = s["near"], s["far"]
+    return Ours(f"walls with a kink within {g(s['near_kink_d'], 2)} d: {pm(n['mean_d_per_cycle'], n['stderr_d_per_cycle'])} "
+                f"d/cycle (up/down/neither {n['up']}/{n['down']}/{n['still']} of {n['walls']}); "
+                f"without: {pm(f['mean_d_per_cycle'], f['stderr_d_per_cycle'])} "
+                f"({f['up']}/{f['down']}/{f['still']} of {f['walls']})",
+                f"{len(d['runs'])} runs (3 seeds × 3 Γ), {d['params']['cycles']} cycles",
+                "figures/fig_dem_kinks_walls.json")
+
+
+def two_ball():
+    d = load("fig_dem_waves.json")
+    rows = d["two_ball_check"] + d["two_ball_check_table_7_1"]
+    with_k = [r for r in rows if r["kinks_detected_in_runs"]]
+    bad = [r for r in with_k if not r["kink_possible"]]
+    first = min(r["gamma"] for r in d["two_ball_check"] if r["kink_possible"])
+    return Ours(f"kinks in {sum(r['kinks_detected_in_runs'] for r in with_k)} runs, "
+                f"{len(bad)} of them where kink_possible is false (it is true from Γ = {g(first, 2)})",
+                f"{sum(r['runs'] for r in rows)} runs", "figures/fig_dem_waves.json")
+
+
+# ------------------------------------------------------------------ chapter 8
+def discharge():
+    d = load("fig_dem_hopper_table.json")
+    t = d["table"]
+    pts = "; ".join(f"{g(v, 2)}: {pm(r, e)}" for v, r, e in zip(t["velocity"], t["ratio"], t["error"]))
+    return Ours(f"D/D0 at a ω/√(g d) = {pts}", f"{t['seeds'][0]} beds, {d['params']['cycles']} cycles, "
+                f"{g(d['scene']['frequency'], 2)} Hz only", "figures/fig_dem_hopper_table.json")
+
+
+def closed():
+    d = load("fig_dem_hopper_closed.json")["runs"]
+    parts = []
+    for key, label in (("formulas", "formula constants"), ("printed", "printed constants")):
+        r = d[key]
+        parts.append(f"{label} (e_pp {g(r['restitution_pp'], 2)}): up the left wall "
+                     f"{pm(r['up_left_d_per_cycle'], r['up_left_error'])}, right "
+                     f"{pm(r['up_right_d_per_cycle'], r['up_right_error'])}, centre "
+                     f"{pm(r['centre_v_d_per_cycle'], r['centre_v_error'])} d/cycle")
+    return Ours("; ".join(parts), f"one seed, {d['formulas']['cycles']} cycles",
+                "figures/fig_dem_hopper_closed.json")
+
+
+def phase_rate():
+    p = load("fig_dem_hopper_table.json")["phase_rate"]
+    lo = min(range(len(p["ratio"])), key=lambda i: p["ratio"][i])
+    hi = max(range(len(p["ratio"])), key=lambda i: p["ratio"][i])
+    return Ours(f"lowest {pm(p['ratio'][lo], p['ratio_error'][lo])} D0 at φ/2π = "
+                f"{p['phase'][lo] / (2 * math.pi):.2f}, highest {pm(p['ratio'][hi], p['ratio_error'][hi])} D0 "
+                f"at {p['phase'][hi] / (2 * math.pi):.2f}", "3 beds pooled, Γ = 2",
+                "figures/fig_dem_hopper_table.json")
+
+
+def model():
+    d = load("fig_dem_hopper_table.json")
+    f = d["dphi_fit"]
+    t = d["table"]
+    i = t["gamma"].index(f["gamma"])
+    pulls = ", ".join(g(x, 2) for x in t["pull"] if x is not None and not math.isnan(x))
+    return Ours(f"DEM D/D0 = {g(t['ratio'][i], 3)} at Γ = {g(f['gamma'], 2)} lies outside what (8.5) can give "
+                f"for any Δφ; least-squares Δφ = {g(f['lsq_dphi'], 3)} (the largest allowed), "
+                f"χ² = {g(f['lsq_chi2'], 4)} on {f['lsq_dof']} dof (pulls {pulls})",
+                "3 beds", "figures/fig_dem_hopper_table.json")
+
+
+def beverloo():
+    d = load("fig_dem_hopper_table.json")
+    b, d0 = d["beverloo"], d["d0"]
+    return Ours(f"D0 = {pm(d0['rate'], d0['error'])} particles/s; k = {pm(b['k'], b['k_error'])} "
+                f"(rms {100 * b['rms_relative']:.1f} %)", "3 beds (D0); 1 bed per width (k)",
+                "figures/fig_dem_hopper_table.json")
+
+
+OURS = {
+    "table_2_2": table_2_2, "lammps_flight": lammps_flight, "lammps_restitution": lammps_restitution,
+    "3.8_convection": lambda: _phase("convection"), "3.8_mound": lambda: _phase("mound"),
+    "3.8_f2_waves": lambda: _phase("f2_waves"),
+    "3.8_period_doubling": lambda: _phase("period_doubling"),
+    "3.8_kinks": lambda: _phase("kinks"), "3.8_long_flight": lambda: _phase("long_flight"),
+    "3.8_f4_waves": lambda: _phase("f4_waves"), "3.8_thresholds_flights": thresholds_flights,
+    "3.7_gamma_prime_h10": gamma_prime_h10, "3.7_f2_h10": f2_h10, "3.7_f4_h10": f4_h10,
+    "4.6_thresholds": thresholds_e025, "4.2_higher": higher_e025, "4.7_separation": separation,
+    "4.8_expansion": expansion, "4.9_temperature": temperature, "4.4_e_eff": e_eff,
+    "4.4_e_from_gc": e_from_gc,
+    "6.13_shapes": shapes, "6.14_wavelength_gamma": wavelength_gamma, "6.15_dispersion": dispersion,
+    "6.2_f2_friction": f2_friction,
+    "7.3_thresholds": inelastic_thresholds, "7.2_flight_T": flight_t, "7.4_gamma_star": gamma_star,
+    "7.5_kinks": kinks_71, "7.6_kink_flow": kink_flow, "7.7_swap": swap, "7.2_spacing": spacing,
+    "7.3_walls": walls, "7.2_two_ball": two_ball,
+    "8.2_discharge": discharge, "8.3_closed": closed, "8.4_phase_rate": phase_rate,
+    "8.6_model": model, "8.1_beverloo": beverloo,
+}
+
+
+# ------------------------------------------------------------------ rendering
+def thesis_values() -> dict:
+    return tomllib.loads(THESIS.read_text(encoding="utf-8"))
+
+
+def _cell(text: str) -> str:
+    """Text for one list-table cell (escape what RST would read as markup)."""
+    text = str(text).replace("\\", "\\\\").replace("*", "\\*").replace("|", "\\|")
+    text = text.replace("`", "'").replace("_", "\\_")
+    return text or "–"
+
+
+def _table(header: list[str], rows: list[list[str]], widths: list[int]) -> list[str]:
+    out = [".. list-table::", "   :header-rows: 1", "   :class: longtable",
+           f"   :widths: {' '.join(map(str, widths))}", ""]
+    for row in [header] + rows:
+        for k, c in enumerate(row):
+            lines = _cell(c).splitlines() or ["–"]
+            out.append(("   * - " if k == 0 else "     - ") + lines[0])
+            out.extend("       " + ln for ln in lines[1:])
+    out.append("")
+    return out
+
+
+def _title(text: str, ch: str = "=") -> list[str]:
+    return [text, ch * len(text), ""]
+
+
+def _items(tv: dict, chapter: int) -> list[dict]:
+    return [it for it in tv["item"] if it["chapter"] == chapter]
+
+
+def render_items(tv: dict, chapter: int) -> tuple[list[str], list[str]]:
+    rows, quotes = [], []
+    for it in _items(tv, chapter):
+        o = OURS[it["id"]]()
+        rows.append([f"{it['item']}: {pretty(it['what'])}", pretty(it["thesis"]) + _sec(it),
+                     f"{o.text} [{o.seeds}; {o.source}]", f"{it['verdict']}: {pretty(it['why'])}",
+                     it["command"]])
+        if it.get("quote"):
+            quotes.append(f"* **{_cell(it['item'])}** ({_cell(it['section'])}): "
+                          f"\"{_cell(it['quote'])}\"")
+    return rows, quotes
+
+
+def render_ch5(tv: dict) -> tuple[list[str], list[str], list[str]]:
+    d = load("dem_ch5.json")
+    meta = {c["item"]: c for c in tv["ch5"]}
+    over = {(o["item"], o["quantity"]): o for o in tv.get("ch5_override", [])}
+    rows, quotes, notes = [], [], []
+    for n in d["numbers"]:
+        m = meta[n["item"]]
+        o = over.get((n["item"], n["quantity"]))
+        thesis = (o or {}).get("thesis", n["thesis"]) or "(no number)"
+        verdict = (o["verdict"] + ": " + pretty(o["why"])) if o else (n["verdict"] or "(a measurement)")
+        seeds = ", ".join(map(str, n["seeds"]))
+        cyc = f", {n['n_cycles']} cycles" if n.get("n_cycles") else ""
+        unit = "" if n["unit"] in ("1", "") else " " + n["unit"]
+        note = f" ({n['note']})" if n.get("note") else ""
+        rows.append([f"{n['item']}: {n['quantity']}", f"{thesis} ({m['section']})",
+                     f"{pm(n['dem'], n['uncertainty'])}{unit}{note} [seed {seeds}{cyc}]",
+                     verdict, m["command"]])
+    for m in tv["ch5"]:
+        if m.get("quote"):
+            quotes.append(f"* **{_cell(m['item'])}** ({_cell(m['section'])}): \"{_cell(m['quote'])}\"")
+        if m.get("note"):
+            notes.append(f"* **{_cell(m['item'])}**: {_cell(pretty(m['note']))}")
+    return rows, quotes, notes
+
+
+INTRO = {
+    2: "The thesis's contact model (§2.2) and its benchmark cost (Table 2.2), and the "
+       "cross-check of ``dem`` against LAMMPS on the same beds.",
+    3: "The deep-bed phase map of fig 3.8 (simulations, §3.2) on the Table 3.1 bed, and the "
+       "experimental map of fig 3.7 at h0/d = 10 (§3.3, §6.1), which the DEM is also held to.",
+    4: "The reduced model of §4.2 (``bounceball``) and the shallow Table 4.1 bed of §4.3-4.4 "
+       "(``dem``).",
+    5: "Every number of the chapter-5 studies in ``figures/dem_ch5.json`` (written by "
+       "``figures/fig_dem_ch5.py``), with the uncertainty stated there: "
+       "{uncertainty}. {runs} runs; code version {code}.",
+    6: "Standing waves on the Table 6.1 bed (W/d = 200, h0/d = 15, frictionless, periodic sides).",
+    7: "The two-ball model of §7.2 (``bounceball``) and the kinks of the Table 7.1 bed (§7.3).",
+    8: "The vibrated wedge hopper: Table 8.1 (open, discharging) and Table 8.2 (closed).",
+}
+
+
+def page(tv: dict, chapter: int) -> str:
+    lines = [".. This page is generated by docs/make_validation.py from figures/ and",
+             "   docs/validation/thesis_values.toml: edit those, not this file.", ""]
+    lines += _title(CHAPTERS[chapter])
+    intro = INTRO[chapter]
+    notes: list[str] = []
+    if chapter == 5:
+        meta = load("dem_ch5.json")["meta"]
+        intro = intro.format(uncertainty=meta["uncertainty"], runs=meta["runs"],
+                             code=", ".join(meta["code_versions"]))
+        rows, quotes, notes = render_ch5(tv)
+    else:
+        rows, quotes = render_items(tv, chapter)
+    lines += [intro, ""]
+    lines += _table(["thesis item", "thesis (section)", "ours [seeds; source]", "verdict", "command"],
+                    rows, [18, 20, 30, 22, 10])
+    if notes:
+        lines += _title("What the thesis says here", "-") + notes + [""]
+    if quotes:
+        lines += _title("The thesis's words", "-") + quotes + [""]
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def headline(tv: dict) -> str:
+    rows = ["| thesis item | thesis | ours | verdict | detail |", "|---|---|---|---|---|"]
+    for it in tv["item"]:
+        if not it.get("headline"):
+            continue
+        o = OURS[it["id"]]()
+        text = o.text.split("; per seed")[0]
+        cells = [f"{it['item']}: {pretty(it.get('short', it['what']))}",
+                 pretty(it["thesis"]) + _sec(it), text, it["verdict"]]
+        cells = [c.replace("*", "\\*").replace("|", "\\|") for c in cells]
+        rows.append("| " + " | ".join(cells) + f" | [chapter {it['chapter']}]"
+                    f"(docs/validation/chapter_{it['chapter']}.rst) |")
+    return "\n".join(rows)
+
+
+def outputs() -> dict[pathlib.Path, str]:
+    """Every generated file and its text (the README with its headline table replaced)."""
+    tv = thesis_values()
+    out = {OUT / f"chapter_{c}.rst": page(tv, c) for c in CHAPTERS}
+    text = README.read_text(encoding="utf-8")
+    a, b = text.index(HEAD_START) + len(HEAD_START), text.index(HEAD_END)
+    out[README] = text[:a] + "\n" + headline(tv) + "\n" + text[b:]
+    return out
+
+
+def write_all() -> list[pathlib.Path]:
+    """Write the files that changed; returns them."""
+    changed = []
+    for path, text in outputs().items():
+        if not path.exists() or path.read_text(encoding="utf-8") != text:
+            path.write_text(text, encoding="utf-8")
+            changed.append(path)
+    return changed
+
+
+def stale() -> list[pathlib.Path]:
+    return [p for p, t in outputs().items()
+            if not p.exists() or p.read_text(encoding="utf-8") != t]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--check", action="store_true", help="exit 1 if a generated file is out of date")
+    args = ap.parse_args(argv)
+    if args.check:
+        bad = stale()
+        for p in bad:
+            print(f"out of date: {p.relative_to(ROOT)} (run python docs/make_validation.py)")
+        return 1 if bad else 0
+    for p in write_all():
+        print(f"wrote {p.relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT / "src"))
+    raise SystemExit(main())
