@@ -12,6 +12,8 @@ sys.path.insert(0, str(DOCS))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import gallery  # noqa: E402  (docs/gallery.py)
+import make_validation  # noqa: E402  (docs/make_validation.py)
+import dem  # noqa: E402
 from sphinx.ext import autosummary as _autosummary  # noqa: E402
 
 _first_sentence = _autosummary.extract_summary
@@ -38,7 +40,7 @@ _autosummary.extract_summary = _summary
 project = "granular-vibration"
 author = "The granular-vibration authors"
 copyright = "2026, " + author
-release = version = "0.1.0"
+release = version = dem.__version__      # single-sourced from pyproject.toml
 
 extensions = [
     "sphinx.ext.autodoc",
@@ -76,6 +78,24 @@ html_static_path: list[str] = []
 html_title = "granular-vibration"
 
 
+def _architecture(path: pathlib.Path) -> None:
+    """docs/_gen/architecture.inc: ARCHITECTURE.md shown as text when the file
+    exists, a note when it does not (so the build never fails on it)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if (ROOT / "ARCHITECTURE.md").exists():
+        text = (".. literalinclude:: ../../ARCHITECTURE.md\n"
+                "   :language: markdown\n")
+    else:
+        text = "*ARCHITECTURE.md is not in this checkout yet.*\n"
+    if not path.exists() or path.read_text() != text:
+        path.write_text(text)
+
+
+def _generate(app):
+    gallery.write(DOCS / "_gen" / "gallery.rst")     # from figures/*.py (git-ignored)
+    _architecture(DOCS / "_gen" / "architecture.inc")
+    make_validation.write_all()     # docs/validation/chapter_*.rst from figures/*.json (committed)
+
+
 def setup(app):
-    # the gallery page is generated from figures/*.py at every build (git-ignored)
-    app.connect("builder-inited", lambda app: gallery.write(DOCS / "_gen" / "gallery.rst"))
+    app.connect("builder-inited", _generate)

@@ -33,7 +33,11 @@ from .fixed_points import (find_fixed_point, fixed_points, jacobian, map_jacobia
 from .kinks import kink_possible, two_ball
 from .orbit import ORBIT_COLUMNS, orbit, trajectory
 
-__version__ = "0.1.0"
+try:                    # the version of the installed distribution (pyproject.toml)
+    from importlib.metadata import PackageNotFoundError as _NotFound, version as _version
+    __version__ = _version("granular-vibration")
+except _NotFound:       # run from a source tree that was never installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "orbit", "trajectory", "ORBIT_COLUMNS", "flight_times", "attractors", "Attractor",

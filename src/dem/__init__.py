@@ -30,7 +30,11 @@ from .sweep import grid, run_sweep
 from . import convection, fields, lammps
 from . import hopper
 
-__version__ = "0.1.0"
+try:                    # the version of the installed distribution (pyproject.toml)
+    from importlib.metadata import PackageNotFoundError as _NotFound, version as _version
+    __version__ = _version("granular-vibration")
+except _NotFound:       # run from a source tree that was never installed
+    __version__ = "0+unknown"
 
 __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mass",
            "particle_inertia", "thesis_table", "table_names", "Scene", "PRESETS",

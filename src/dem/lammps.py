@@ -74,6 +74,7 @@ Where the two codes differ (measured by ``figures/lammps_crosscheck.py``)
   and ``r - Delta/2`` (pairs) or ``r`` (walls) for the torque.
 * Dashpots see ``v_{n+1/2}`` in LAMMPS (half a step late), dem's predicted
   ``v_{n+1}``.
+
 None of these moves the steady flight of the Table 2.3 bed by more than
 about 1 %; at Gamma = 4.5 the long flight grows for about 100 cycles as the
 bed compacts, at a rate that differs from run to run (see the figure script).

@@ -70,15 +70,17 @@ class Scene:
     are accepted and stored as Python ``int``/``float`` (so :meth:`to_toml`
     writes plain TOML numbers).
 
-    Attributes (SI)
-    ---------------
+    All attributes are in SI units.
+
+    Attributes
+    ----------
     n_particles, d_min, d_max, density : particles (diameters uniform in [d_min, d_max])
     width : container width [m]
     lateral : ``"walls"`` or ``"periodic"``
     lid : lid height above the floor [m] or None
     wall_height : side-wall height [m] (None: 1000 mean diameters)
     frequency, gamma, gamma_h : drive ``y = a sin(w t)`` with ``Gamma = a w^2/g``; ``gamma_h`` horizontal
-    gravity, tilt_deg : |g| and tilt of gravity from -y (degrees)
+    gravity, tilt_deg : magnitude of g [m/s^2] and tilt of gravity from -y (degrees)
     e_pp, e_pw, mu_pp, mu_pw : restitutions and friction coefficients
     overlap, impact_velocity : allowed overlap (fraction of mean radius) at the
         reference impact velocity (None: 1000 mean radii/s) for (2.14)-(2.18)
