@@ -39,3 +39,45 @@ def test_gallery_shows_every_committed_png_and_only_existing_ones(tmp_path):
     top = [p for p in tracked if "/" not in p[len("figures/"):]]   # scripts' own subfolders aside
     assert sorted(shown) == sorted(pathlib.Path(p).name for p in top)
     assert all((ROOT / "figures" / name).exists() for name in shown)
+
+
+# ------------------------------------------------------------------ pages and the API reference
+def _public_modules(package: str) -> set[str]:
+    """Every importable module of a package whose dotted path has no _private part."""
+    base = ROOT / "src"
+    names = set()
+    for path in (base / package).rglob("*.py"):
+        parts = list(path.relative_to(base).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        if any(p.startswith("_") for p in parts) or parts[-1] == "__main__":
+            continue
+        names.add(".".join(parts))
+    return names
+
+
+def test_api_reference_lists_every_public_module():
+    text = (ROOT / "docs" / "api" / "index.rst").read_text(encoding="utf-8")
+    listed = {line.strip() for line in text.splitlines() if line.startswith("   ")
+              and not line.strip().startswith(":")}
+    missing = sorted((_public_modules("dem") | _public_modules("bounceball")) - listed)
+    assert not missing, f"docs/api/index.rst lacks {missing}"
+    assert "dem.lammps" in listed
+
+
+def _toctree(path: pathlib.Path) -> set[str]:
+    lines = path.read_text(encoding="utf-8").splitlines()
+    return {ln.strip() for ln in lines if ln.startswith("   ") and ln.strip()
+            and not ln.strip().startswith(":")}
+
+
+@pytest.mark.parametrize("folder", ["guide", "validation"])
+def test_every_page_of_a_folder_is_in_its_toctree(folder):
+    pages = {p.stem for p in (ROOT / "docs" / folder).glob("*.rst") if p.stem != "index"}
+    assert pages, folder
+    assert pages <= _toctree(ROOT / "docs" / folder / "index.rst")
+
+
+def test_index_links_guide_validation_architecture_and_changelog():
+    toc = _toctree(ROOT / "docs" / "index.rst")
+    assert {"guide/index", "validation/index", "api/index", "architecture", "changelog"} <= toc
