@@ -270,7 +270,8 @@ def wavelength_gamma():
 
 def dispersion():
     d = load("fig_dem_waves.json")["dispersion_fit"]
-    per = "; ".join(f"{g(p['frequency'], 2)} Hz: {pm(p['wavelength_over_d_mean'], p['wavelength_over_d_sd'] or None)}"
+    per = "; ".join(f"{g(p['frequency'], 2)} Hz: "
+                    f"{pm(p['wavelength_over_d_mean'], p['wavelength_over_d_sd'] or None)}"
                     f" (thesis fit {g(p['thesis_fit_over_d'], 3)})" for p in d["per_frequency"])
     return Ours(f"λ0/d = {pm(d['lambda0_over_d'], d['lambda0_over_d_error'])}, g_eff = "
                 f"{pm(d['g_eff_m_s2'], d['g_eff_m_s2_error'])} m/s² over {d['runs']} runs at "
@@ -358,7 +359,8 @@ def walls():
     d = load("fig_dem_kinks_walls.json")
     s = d["wall_summary"]
     n, f = s["near"], s["far"]
-    return Ours(f"walls with a kink within {g(s['near_kink_d'], 2)} d: {pm(n['mean_d_per_cycle'], n['stderr_d_per_cycle'])} "
+    return Ours(f"walls with a kink within {g(s['near_kink_d'], 2)} d: "
+                f"{pm(n['mean_d_per_cycle'], n['stderr_d_per_cycle'])} "
                 f"d/cycle (up/down/neither {n['up']}/{n['down']}/{n['still']} of {n['walls']}); "
                 f"without: {pm(f['mean_d_per_cycle'], f['stderr_d_per_cycle'])} "
                 f"({f['up']}/{f['down']}/{f['still']} of {f['walls']})",
@@ -381,7 +383,8 @@ def two_ball():
 def discharge():
     d = load("fig_dem_hopper_table.json")
     t = d["table"]
-    pts = "; ".join(f"{g(v, 2)}: {pm(r, e)}" for v, r, e in zip(t["velocity"], t["ratio"], t["error"]))
+    pts = "; ".join(f"{g(v, 2)}: {pm(r, e)}"
+                    for v, r, e in zip(t["velocity"], t["ratio"], t["error"], strict=True))
     return Ours(f"D/D0 at a ω/√(g d) = {pts}", f"{t['seeds'][0]} beds, {d['params']['cycles']} cycles, "
                 f"{g(d['scene']['frequency'], 2)} Hz only", "figures/fig_dem_hopper_table.json")
 
@@ -404,7 +407,8 @@ def phase_rate():
     lo = min(range(len(p["ratio"])), key=lambda i: p["ratio"][i])
     hi = max(range(len(p["ratio"])), key=lambda i: p["ratio"][i])
     return Ours(f"lowest {pm(p['ratio'][lo], p['ratio_error'][lo])} D0 at φ/2π = "
-                f"{p['phase'][lo] / (2 * math.pi):.2f}, highest {pm(p['ratio'][hi], p['ratio_error'][hi])} D0 "
+                f"{p['phase'][lo] / (2 * math.pi):.2f}, highest "
+                f"{pm(p['ratio'][hi], p['ratio_error'][hi])} D0 "
                 f"at {p['phase'][hi] / (2 * math.pi):.2f}", "3 beds pooled, Γ = 2",
                 "figures/fig_dem_hopper_table.json")
 
@@ -415,7 +419,8 @@ def model():
     t = d["table"]
     i = t["gamma"].index(f["gamma"])
     pulls = ", ".join(g(x, 2) for x in t["pull"] if x is not None and not math.isnan(x))
-    return Ours(f"DEM D/D0 = {g(t['ratio'][i], 3)} at Γ = {g(f['gamma'], 2)} lies outside what (8.5) can give "
+    return Ours(f"DEM D/D0 = {g(t['ratio'][i], 3)} at Γ = {g(f['gamma'], 2)} lies outside what "
+                f"(8.5) can give "
                 f"for any Δφ; least-squares Δφ = {g(f['lsq_dphi'], 3)} (the largest allowed), "
                 f"χ² = {g(f['lsq_chi2'], 4)} on {f['lsq_dof']} dof (pulls {pulls})",
                 "3 beds", "figures/fig_dem_hopper_table.json")
