@@ -118,6 +118,21 @@ def test_every_make_target_named_exists():
     assert not missing, f"README names make targets that the Makefile lacks: {missing}"
 
 
+MAX_LINES = 250
+
+
+def test_readme_is_a_short_guide():
+    n = TEXT.count("\n")
+    assert n <= MAX_LINES, f"{README.name} has {n} lines; results and history belong in docs/"
+
+
+def test_relative_links_point_at_files():
+    """[text](path) links that are not URLs name files of the repository."""
+    missing = [t for t in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", FENCE.sub("", TEXT))
+               if "://" not in t and not (README.parent / t).exists()]
+    assert not missing, f"{README.name} links to missing files: {missing}"
+
+
 # ------------------------------------------------------------------ the parser itself
 def test_parser_on_a_known_text():
     text = ("intro `make figures` and `make -j2 test`\n\n"
