@@ -429,8 +429,10 @@ def model():
 def beverloo():
     d = load("fig_dem_hopper_table.json")
     b, d0 = d["beverloo"], d["d0"]
-    return Ours(f"D0 = {pm(d0['rate'], d0['error'])} particles/s; k = {pm(b['k'], b['k_error'])} "
-                f"(rms {100 * b['rms_relative']:.1f} %)", "3 beds (D0); 1 bed per width (k)",
+    return Ours(f"D0 = {pm(d0['rate'], d0['error'])} particles/s; "
+                f"k = {pm(b['k'], b['k_error'])} "
+                f"(rms {100 * b['rms_relative']:.1f} %)", f"3 beds (D0); {len(b['fitted_widths'])} exit widths, "
+                f"{d['params']['beverloo_cycles']} cycles each (k)",
                 "figures/fig_dem_hopper_table.json")
 
 
