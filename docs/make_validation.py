@@ -431,7 +431,8 @@ def beverloo():
     b, d0 = d["beverloo"], d["d0"]
     return Ours(f"D0 = {pm(d0['rate'], d0['error'])} particles/s; "
                 f"k = {pm(b['k'], b['k_error'])} "
-                f"(rms {100 * b['rms_relative']:.1f} %)", f"3 beds (D0); {len(b['fitted_widths'])} exit widths, "
+                f"(rms {100 * b['rms_relative']:.1f} %)",
+                f"3 beds (D0); {len(b['fitted_widths'])} exit widths, "
                 f"{d['params']['beverloo_cycles']} cycles each (k)",
                 "figures/fig_dem_hopper_table.json")
 
