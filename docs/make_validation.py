@@ -517,12 +517,13 @@ def render_ch5(tv: dict) -> tuple[list[str], list[str], list[str]]:
         cyc = f", {n['n_cycles']} cycles" if n.get("n_cycles") else ""
         unit = "" if n["unit"] in ("1", "") else " " + n["unit"]
         note = f" ({n['note']})" if n.get("note") else ""
-        rows.append([f"{n['item']}: {n['quantity']}", f"{thesis} ({m['section']})",
+        rows.append([f"{n['item']}: {n['quantity']}", f"{thesis} ({pretty(m['section'])})",
                      f"{pm(n['dem'], n['uncertainty'])}{unit}{note} [seed {seeds}{cyc}]",
                      verdict, m["command"]])
     for m in tv["ch5"]:
         if m.get("quote"):
-            quotes.append(f"* **{_cell(m['item'])}** ({_cell(m['section'])}): \"{_cell(m['quote'])}\"")
+            quotes.append(f"* **{_cell(m['item'])}** ({_cell(pretty(m['section']))}): "
+                          f"\"{_cell(m['quote'])}\"")
         if m.get("note"):
             notes.append(f"* **{_cell(m['item'])}**: {_cell(pretty(m['note']))}")
     return rows, quotes, notes
