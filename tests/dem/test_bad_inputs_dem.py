@@ -796,6 +796,8 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("compare", "gammas", v) for v in ([NAN], [-2.0], ["x"], "2.0", [], [[2.0, 3.0]], [INF])],
     *[bad("compare", "seeds", v) for v in (5, (-1,), (), (1.5,), (True,), "01")],
     *[bad("compare", "cycles", v) for v in (0, -1, NAN, INF)],
+    *[bad("compare", "threshold", v) for v in (NAN, 0.0, 1.0, -0.1, "0.02")],
+    *[bad("compare", "min_flight", v) for v in (NAN, -0.1, INF, None)],
     *[bad("compare", "transient_cycles", v) for v in (5, -1, NAN)],
     *[bad("compare", "samples_per_cycle", v) for v in (0, 2.5, True)],
     *[bad("compare", "restitution", v) for v in (NAN, 2.0)],

@@ -137,3 +137,30 @@ def test_drop_test_and_rest_height_check_their_input_first():
     assert dem.rest_height(sc, settle_time=0.0) == pytest.approx(
         dem.rest_height(sc.replace(settle_time=0.0)))
     assert dem.rest_height(sc, settle_time=0.0) != pytest.approx(dem.rest_height(sc))
+
+
+def test_summary_gives_a_flight_time_for_an_irregular_bed():
+    """The new-user trial's bed: one 0.065 T re-bounce among 14 flights of about
+    0.69 T is 'irregular' (no distinct flight times), yet the summary reports its
+    mean and median flight and their spread (issue 26.4)."""
+    rng = np.random.default_rng(0)
+    flights = list(0.69 + 0.005 * rng.standard_normal(14))
+    flights.insert(6, 0.065)
+    takeoffs = list(np.arange(len(flights)) + 0.1)
+    runs = pd.DataFrame([{
+        "gamma": 2.5, "seed": 0, "kind": "irregular", "flights_per_repeat": None,
+        "n_flight_times": 0, "all_flights": flights, "all_takeoffs": takeoffs,
+        "alternation": float("nan"), "flight_1": float("nan"), "flight_2": float("nan"),
+        "cycle_spread": 0.1, "error": None}])
+    row = summarize(runs, restitution=0.0).iloc[0]
+    assert row["dem_kind"] == "irregular" and np.isnan(row["dem_flight_1"])
+    f = np.array(flights)
+    assert row["dem_mean_flight"] == pytest.approx(f.mean())
+    assert row["dem_median_flight"] == pytest.approx(np.median(f))
+    assert abs(row["dem_median_flight"] - 0.69) < 0.01            # the typical flight
+    assert row["dem_flight_std"] == pytest.approx(f.std(ddof=1))
+    assert row["dem_n_flights"] == 15
+    # a bed that never flies has no flight time, stated as NaN with zero flights
+    still = runs.assign(all_flights=[[]], all_takeoffs=[[]], kind="no flight")
+    r0 = summarize(still).iloc[0]
+    assert r0["dem_n_flights"] == 0 and np.isnan(r0["dem_mean_flight"])

@@ -109,12 +109,13 @@ def _check_gammas(gammas) -> np.ndarray:
 
 
 def _flight_point(scene: str, gamma: float, seed: int, cycles: float, transient_cycles: float,
-                  samples_per_cycle: int) -> dict:
+                  samples_per_cycle: int, threshold: float = 0.02, min_flight: float = 0.05) -> dict:
     """Sweep worker: one (Gamma, seed) point of :func:`compare` (``scene`` as TOML
     text, so that the results table records it)."""
     sc = Scene.from_toml_text(scene)
     m = measure_flights(sc.replace(gamma=gamma, seed=seed), cycles=cycles,
-                        transient_cycles=transient_cycles, samples_per_cycle=samples_per_cycle)
+                        transient_cycles=transient_cycles, samples_per_cycle=samples_per_cycle,
+                        threshold=threshold, min_flight=min_flight)
     ft = list(m["flight_times"]) if m["kind"].startswith("period") else []
     fl = m["flights"]
     return {"kind": m["kind"], "flights_per_repeat": m["flights_per_repeat"],
@@ -124,9 +125,21 @@ def _flight_point(scene: str, gamma: float, seed: int, cycles: float, transient_
             "alternation": (alternation(fl["flight_time"]) if len(fl) >= 4 else float("nan")),
             "flight_1": ft[0] if ft else float("nan"),
             "flight_2": ft[1] if len(ft) > 1 else float("nan"),
+            **_flight_stats(fl["flight_time"].to_numpy(float)),
             "cycle_spread": m["spread"], "seconds": m["seconds"],
             "particle_steps": m["particle_steps"], "large_overlaps": m["large_overlaps"],
             "max_overlap": m["max_overlap"]}
+
+
+def _flight_stats(flights: np.ndarray) -> dict:
+    """Mean, median and standard deviation of every flight [T] (NaN without flights):
+    a flight time for every bed that flies, periodic or not."""
+    f = np.asarray(flights, float)
+    f = f[np.isfinite(f)]
+    return {"mean_flight": float(f.mean()) if f.size else float("nan"),
+            "median_flight": float(np.median(f)) if f.size else float("nan"),
+            "flight_std": float(f.std(ddof=1)) if f.size > 1 else float("nan"),
+            "n_flights": int(f.size)}
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -155,8 +168,9 @@ class Comparison:
     def __repr__(self) -> str:
         n_seeds = self.flights["seed"].nunique() if "seed" in self.flights else 0
         failed = int(self.flights["error"].notna().sum()) if "error" in self.flights else 0
-        cols = [c for c in ("gamma", "n_seeds", "dem_kind", "dem_flight_1", "dem_flight_2",
-                            "map_kind", "map_flight_1", "map_flight_2", "diff_1", "diff_2")
+        cols = [c for c in ("gamma", "n_seeds", "dem_kind", "dem_mean_flight",
+                            "dem_median_flight", "dem_flight_1", "dem_flight_2", "map_kind",
+                            "map_flight_1", "map_flight_2", "diff_1", "diff_2")
                 if c in self.summary]
         table = self.summary[cols].to_string(index=False, float_format=lambda v: f"{v:.3f}")
         return (f"Comparison of {len(self.summary)} Gamma x {n_seeds} seeds "
@@ -168,6 +182,7 @@ class Comparison:
 
 
 SUMMARY_COLUMNS = ("gamma", "n_seeds", "dem_kind", "n_failed", "dem_flights_per_repeat",
+                   "dem_mean_flight", "dem_median_flight", "dem_flight_std", "dem_n_flights",
                    "dem_flight_1", "dem_flight_2", "dem_seed_std_1", "dem_seed_std_2",
                    "dem_cycle_spread", "dem_alternation", "dem_alternation_std", "map_kind",
                    "map_flight_1", "map_flight_2", "diff_1", "diff_2")
@@ -217,7 +232,10 @@ def summarize(runs: pd.DataFrame, gammas=None, *, restitution: float = 0.0,
     ``dem_kind`` (the most common kind of the runs, :func:`run_kinds`:
     ``period-n`` repeats every n drive cycles, ``irregular``, ``no flight``,
     ``too few flights``; ``failed`` if no run succeeded) and
-    ``dem_flights_per_repeat``; ``dem_flight_1``/``dem_flight_2`` (distinct flight
+    ``dem_flights_per_repeat``; ``dem_mean_flight``, ``dem_median_flight`` and
+    ``dem_flight_std`` (over every flight of the Gamma's successful runs, pooled:
+    a flight time for every bed that flies, whatever its kind) and
+    ``dem_n_flights``; ``dem_flight_1``/``dem_flight_2`` (distinct flight
     times, mean over the seeds whose motion had the majority number of flight
     times, T) with their seed standard deviations ``dem_seed_std_1/2`` and the
     mean cycle-to-cycle spread ``dem_cycle_spread``; ``dem_alternation`` (mean
@@ -248,6 +266,10 @@ def summarize(runs: pd.DataFrame, gammas=None, *, restitution: float = 0.0,
         for c in ("dem_flight_1", "dem_flight_2", "dem_seed_std_1", "dem_seed_std_2",
                   "dem_cycle_spread", "dem_alternation", "dem_alternation_std"):
             row[c] = float("nan")
+        pooled = [np.asarray(f, float) for f in ok["all_flights"]
+                  if f is not None and np.ndim(f) > 0] if "all_flights" in ok else []
+        stats = _flight_stats(np.concatenate(pooled) if pooled else np.zeros(0))
+        row.update({f"dem_{k}": v for k, v in stats.items()})
         if len(ok):
             n_major = int(ok["n_flight_times"].mode().iloc[0])
             sel = ok[ok["n_flight_times"] == n_major]
@@ -271,7 +293,8 @@ def summarize(runs: pd.DataFrame, gammas=None, *, restitution: float = 0.0,
 
 def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
             transient_cycles: float = 6, samples_per_cycle: int = 200,
-            restitution: float = 0.0, client=None, workers: int | None = None,
+            restitution: float = 0.0, threshold: float = 0.02, min_flight: float = 0.05,
+            client=None, workers: int | None = None,
             threads: int | None = None, path=None) -> Comparison:
     """DEM flight times against the ball-on-a-plate map over a list of Gamma.
 
@@ -282,7 +305,11 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
     standard deviation and cycle-to-cycle spread, the kind of motion (period-n:
     repeats every n drive cycles, as in :mod:`bounceball`), and the map's
     attractor flight times for ``restitution`` (0: the inelastic ball of ch.
-    7.2) with the differences.
+    7.2) with the differences. Every bed that flies also gets its mean and
+    median flight and their spread, periodic or not. ``threshold`` and
+    ``min_flight`` are :func:`dem.analysis.measure.detect_flights`'s (the floor
+    force below ``threshold`` bed weights is a flight; shorter flights than
+    ``min_flight`` T are dropped).
 
     Returns
     -------
@@ -304,12 +331,17 @@ def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,
     if not seeds:
         raise ValueError("seeds must not be empty")
     restitution = check_restitution(restitution)
+    threshold = check_real("threshold", threshold, low=0.0, high=1.0, low_open=True, high_open=True)
+    min_flight = check_real("min_flight", min_flight, low=0.0)
     if scene.is_hopper:
         raise NotImplementedError(f"{scene.name}: dem.Simulation cannot run hopper scenes yet")
     text = scene.to_toml()
     points = [{"scene": text, "gamma": float(g), "seed": s, "cycles": cycles,
                "transient_cycles": transient_cycles, "samples_per_cycle": samples_per_cycle}
               for g in gammas for s in seeds]
+    detection = {k: v for k, v in (("threshold", threshold), ("min_flight", min_flight))
+                 if v != {"threshold": 0.02, "min_flight": 0.05}[k]}   # defaults keep old stores' keys
+    points = [{**p, **detection} for p in points]
     raw = run_sweep(_flight_point, points, path, client=client, workers=workers, threads=threads)
     if raw["error"].notna().all():
         raise RuntimeError(f"every DEM run of compare() failed; the first: {raw['error'].iloc[0]}"
