@@ -180,11 +180,46 @@ def threshold_marks(restitution: float, gamma_max: float, gamma_min: float = 0.0
                        key=lambda kv: kv[1]))
 
 
+_MARKS_ATTR = "_bounceball_threshold_marks"   # what mark_thresholds drew on an axes
+_LABEL_ROWS = 4                                # rows of names along the top edge
+_LINESTYLES = ("--", ":", "-.", (0, (5, 1, 1, 1)))
+
+
+def _label_rows(items, lo: float, hi: float, n_rows: int = _LABEL_ROWS) -> list[list]:
+    """``(name, gamma, colour)`` items, sorted by Gamma, spread over rows so that
+    two names of one row are at least 4 % of the width apart (the lowest row
+    that has room; the last row takes the rest). With ``n_rows = 2``: a name
+    closer than 4 % to its left neighbour goes one row higher (the layout of
+    one set of marks, kept so that the committed figures do not change)."""
+    if n_rows == 2:
+        two: list[list] = [[], []]
+        level_prev, g_prev = 1, -math.inf
+        for item in items:
+            level = 1 if (item[1] - g_prev) / (hi - lo) < 0.04 and level_prev == 0 else 0
+            two[level].append(item)
+            level_prev, g_prev = level, item[1]
+        return two
+    rows: list[list] = [[] for _ in range(_LABEL_ROWS)]
+    last = [-math.inf] * _LABEL_ROWS
+    for item in items:
+        g = item[1]
+        level = next((r for r in range(_LABEL_ROWS) if (g - last[r]) / (hi - lo) >= 0.04),
+                     _LABEL_ROWS - 1)
+        rows[level].append(item)
+        last[level] = g
+    return rows
+
+
 def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = True,
-                    colors=None, legend_kw: dict | None = None):
+                    colors=None, legend_kw: dict | None = None, group: str | None = None):
     """Mark Gamma values as dashed vertical lines, named on a top axis (so the
     names never sit on the data) and listed with their values in a legend
     outside the axes on the right.
+
+    Called again on the same axes (two diagrams on one axes, e.g. two
+    restitutions) it adds its marks to the earlier ones: one legend lists them
+    all, the names along the top are spread over up to four rows so that they
+    do not overlap, and each call's lines get their own colours and line style.
 
     Parameters
     ----------
@@ -195,11 +230,15 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
         legend reads ``name = value  (description)``.
     legend, top_labels : bool
         Draw the legend of values / the names along the top edge.
+    group : str, optional
+        What this call's marks belong to (e.g. ``"e = 0.5"``), added to their
+        legend entries.
     """
     _check_ax(ax, optional=False)
     norm = _check_marks("marks", marks)
     check_bool("legend", legend)
     check_bool("top_labels", top_labels)
+    _check_text("group", group, optional=True)
     if colors is not None:
         if isinstance(colors, str) or not isinstance(colors, (list, tuple)):
             raise TypeError(f"colors must be a list of colours (one per mark) or None, "
@@ -213,26 +252,32 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
                         f"got {legend_kw!r}")
     if not norm:
         return ax
+    drawn = getattr(ax, _MARKS_ATTR, None)
+    if drawn is None:
+        drawn = {"entries": [], "artists": [], "calls": 0}
+        setattr(ax, _MARKS_ATTR, drawn)
+    for artist in drawn["artists"]:         # the earlier calls' names and legend, redrawn
+        artist.remove()
+    drawn["artists"] = []
     items = sorted(((k, float(v[0])) for k, v in norm.items()), key=lambda kv: kv[1])
     lo, hi = ax.get_xlim()
-    handles, texts = [], []
+    first = len(drawn["entries"])
+    ls = _LINESTYLES[drawn["calls"] % len(_LINESTYLES)]
+    drawn["calls"] += 1
     for i, (name, g) in enumerate(items):
-        c = colors[i] if colors is not None else f"C{i % 10}"
+        c = colors[i] if colors is not None else f"C{(first + i) % 10}"
         desc = norm[name][1]
-        handles.append(ax.axvline(g, color=c, lw=0.8, ls="--", zorder=0.5, label="_threshold"))
-        texts.append(f"{name} = {g:.3f}" + (f"  ({desc})" if desc else ""))
+        h = ax.axvline(g, color=c, lw=0.8, ls=ls, zorder=0.5, label="_threshold")
+        drawn["entries"].append((name, g, h, f"{name} = {g:.3f}" + (f"  ({desc})" if desc else ""),
+                                 group))
+    several = drawn["calls"] > 1          # name each entry's set once there are two
     ax.set_xlim(lo, hi)
+    entries = drawn["entries"]
     if top_labels:
-        # names on secondary top axes (the title moves above them); a name closer
-        # than 4 % of the width to its left neighbour goes one row higher
-        inside = [(n, g, h.get_color()) for (n, g), h in zip(items, handles, strict=True) if lo <= g <= hi]
-        rows: list[list] = [[], []]
-        level_prev, g_prev = 1, -math.inf
-        for n, g, c in inside:
-            level = 1 if (g - g_prev) / (hi - lo) < 0.04 and level_prev == 0 else 0
-            rows[level].append((n, g, c))
-            level_prev, g_prev = level, g
-        for level, row in enumerate(rows):
+        # names on secondary top axes (the title moves above them), one per row of names
+        inside = sorted(((n, g, h.get_color()) for n, g, h, _, _ in entries if lo <= g <= hi),
+                        key=lambda x: x[1])
+        for level, row in enumerate(_label_rows(inside, lo, hi, _LABEL_ROWS if several else 2)):
             if not row:
                 continue
             top = ax.secondary_xaxis("top")
@@ -244,17 +289,21 @@ def mark_thresholds(ax, marks: dict, *, legend: bool = True, top_labels: bool = 
                 lab.set_color(c)
             if level:
                 top.spines["top"].set_visible(False)
+            drawn["artists"].append(top)
     if legend:
         from matplotlib.legend import Legend
         kw: dict[str, Any] = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
                   handlelength=1.5, borderaxespad=0.0)
         kw.update(legend_kw or {})
         try:
-            leg = Legend(ax, handles, texts, **kw)
+            leg = Legend(ax, [e[2] for e in entries],
+                         [e[3] + (f"  [{e[4]}]" if several and e[4] else "") for e in entries],
+                         **kw)
         except TypeError as exc:
             raise TypeError(f"legend_kw: {exc}") from None
         ax.add_artist(leg)
         leg.set_clip_on(False)   # add_artist clips to the axes; this legend sits outside
+        drawn["artists"].append(leg)
     return ax
 
 
@@ -327,7 +376,8 @@ def plot_bifurcation(diagram: pd.DataFrame, ax=None, *, thresholds="auto", hue: 
             marks = threshold_marks(e, min(hi, GAMMA_MAX), max(lo, 0.0)) if e is not None else {}
         else:
             marks = thresholds
-        mark_thresholds(ax, marks)
+        e = diagram.attrs.get("restitution")
+        mark_thresholds(ax, marks, group=None if e is None else f"e = {float(e):g}")
     if hue is not None or label is not None:
         ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=7, frameon=False,
                   borderaxespad=0.0)

@@ -419,15 +419,30 @@ def draw_bed(source, ax=None, color_by="speed", arrows: bool = False, *, scene=N
         _colorbar(ax, discs, clabel)
     if title is True:
         parts = [f"t = {bed.time:.4g} s"]
-        if bed.cycle is not None:
-            parts.append(f"cycle {bed.cycle:.2f}")
-        if bed.phase is not None:
-            parts.append(f"phase {bed.phase / math.pi:.2f} π")
+        cycle, phase = _cycle_phase(bed.cycle, bed.phase)
+        if cycle is not None:
+            parts.append(f"cycle {cycle:.2f}")
+        if phase is not None:
+            parts.append(f"phase {phase / math.pi:.2f} π")
         ax.set_title(f"{bed.n} particles, " + ", ".join(parts), fontsize=9,
                      pad=14 if arrows else 6)
     elif isinstance(title, str):
         ax.set_title(title, fontsize=9, pad=14 if arrows else 6)
     return ax
+
+
+_PHASE_TOL = 1e-6      # rad: a phase this close below 2 pi is phase 0 of the next cycle
+
+
+def _cycle_phase(cycle, phase):
+    """Cycle and phase for a title: a phase within ``_PHASE_TOL`` below 2 pi
+    (the end of a whole cycle, ``w t mod 2 pi`` one rounding short) is phase 0,
+    and the cycle count, if as close below a whole number, that number."""
+    if phase is not None and 2 * math.pi - float(phase) < _PHASE_TOL:
+        phase = 0.0
+        if cycle is not None and abs(float(cycle) - round(float(cycle))) < _PHASE_TOL:
+            cycle = float(round(float(cycle)))
+    return cycle, phase
 
 
 def _arrow_scale(bed: BedState, arrow_scale) -> float:
@@ -488,6 +503,34 @@ def _check_figsize(figsize):
     if not all(math.isfinite(x) and 0 < x <= MAX_FIGSIZE for x in (w, h)):
         raise ValueError(f"{msg}, got {figsize!r:.60}")
     return w, h
+
+
+# margins of a movie frame [inch]: tick labels and axis labels on the left and at
+# the bottom, the title on top (more with the velocity key), the colour bar on the right
+_MOVIE_MARGINS = {"left": 0.75, "bottom": 0.5, "top": 0.4, "top_arrows": 0.55,
+                  "right": 0.15, "right_cbar": 0.85, "cbar_gap": 0.08, "cbar_width": 0.12}
+
+
+def _movie_layout(figsize, xlim, ylim, colorbar: bool, arrows: bool):
+    """Figure-fraction rectangles of the axes and of the colour bar for a movie
+    frame of ``figsize`` inches: the axes box has the view's aspect ratio (so
+    that ``set_aspect('equal')`` leaves it where it is), centred in the space
+    the margins leave, with the colour bar just to its right."""
+    m = _MOVIE_MARGINS
+    fw, fh = float(figsize[0]), float(figsize[1])
+    right = m["right_cbar"] if colorbar else m["right"]
+    top = m["top_arrows"] if arrows else m["top"]
+    avail_w = max(fw - m["left"] - right, 0.2)
+    avail_h = max(fh - m["bottom"] - top, 0.2)
+    aspect = (ylim[1] - ylim[0]) / max(xlim[1] - xlim[0], 1e-300)
+    w, h = avail_w, avail_w * aspect
+    if h > avail_h:
+        w, h = avail_h / aspect, avail_h
+    x0 = m["left"] + 0.5 * (avail_w - w)
+    y0 = m["bottom"] + 0.5 * (avail_h - h)
+    ax_rect = (x0 / fw, y0 / fh, w / fw, h / fh)
+    cbar_rect = ((x0 + w + m["cbar_gap"]) / fw, y0 / fh, m["cbar_width"] / fw, h / fh)
+    return ax_rect, cbar_rect
 
 
 def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
@@ -599,23 +642,24 @@ def animate(snapshots, path, *, fps: float = 10.0, color_by="speed", scene=None,
         raise ValueError(f"snapshots: {len(sources)} frames of {pixels:.3g} pixels "
                          f"(dpi = {dpi:g}) exceed the {MAX_GIF_PIXELS:.3g} pixels a GIF may hold "
                          "in memory; lower dpi, take fewer snapshots or write .mp4")
-    fig, ax = plt.subplots(figsize=figsize, layout="constrained")
-    if color_by is not None and vmin is not None:
+    with_cbar = color_by is not None and vmin is not None
+    # One fixed layout for every frame: the axes and the colour bar are placed once,
+    # in inches, from the view (no layout engine, which re-ran on every frame and
+    # moved the bed as tick labels and the colour bar came and went)
+    fig = plt.figure(figsize=figsize)
+    ax_rect, cbar_rect = _movie_layout(figsize, *lims, with_cbar, bool(arrows))
+    ax = fig.add_axes(ax_rect)
+    if with_cbar:
         label, cmap = COLOR_BY[color_by] if isinstance(color_by, str) else ("value", "viridis")
         sm = ScalarMappable(Normalize(vmin, vmax), draw_kw.get("cmap") or cmap)
-        cbar = (sm, label)
-
-    else:
-        cbar = None
+        fig.colorbar(sm, cax=fig.add_axes(cbar_rect)).set_label(label)
 
     def draw(k):
         ax.clear()
         draw_bed(_read_bed(sources[k], scene, f"snapshots[{k}]"), ax, color_by=color_by,
                  frame=frame, arrows=arrows, vmin=vmin, vmax=vmax, colorbar=False,
                  limits=lims, **draw_kw)
-
-    if cbar is not None:
-        _colorbar(ax, *cbar)
+        ax.set_position(ax_rect)      # set_aspect may not move it: the box already fits
 
     writer: animation.AbstractMovieWriter | None = None
     if suffix == ".gif" and animation.writers.is_available("pillow"):
