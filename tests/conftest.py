@@ -15,3 +15,9 @@ if os.environ.get("CI"):
 import numba  # noqa: E402
 
 numba.set_num_threads(1)
+
+# No first-compile notice of dem.warmup on stderr (tests check stderr line by
+# line, and a fresh clone compiles in the first test that runs the engine); the
+# notice's own tests turn it on in their subprocesses. Set before any test
+# starts a subprocess, which inherits it.
+os.environ.setdefault("DEM_COMPILE_NOTICE", "0")

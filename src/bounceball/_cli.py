@@ -8,26 +8,68 @@ code 2 with one line on stderr naming the option (no traceback).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import difflib
 import math
+import os
 import pathlib
 import re
 import sys
 import textwrap
-from typing import Callable
+from typing import Callable, Iterator
 
 __all__ = ["UsageError", "Parser", "doc", "number", "count", "number_list", "gammas",
-           "check_output", "use_agg", "run_main"]
+           "check_output", "check_writable", "output_files", "did_you_mean", "use_agg", "run_main"]
 
 
 class UsageError(Exception):
     """Bad input found by the command line itself (exit code 2)."""
 
 
+# A value after an option that starts with "-" and a digit (or is -inf/-nan) is a
+# value, not an option: argparse's own test takes only plain numbers such as -1 or
+# -0.5, so ``--gamma -1:5:10`` or ``--dphi -1,2`` were "expected one argument".
+_NEGATIVE_VALUE = re.compile(r"^-(\.?\d|inf|nan)", re.IGNORECASE)
+
+
+def did_you_mean(word: str, choices) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices`` (difflib), or ''."""
+    close = difflib.get_close_matches(word, list(choices), n=2, cutoff=0.6)
+    if not close:
+        return ""
+    return " (did you mean " + " or ".join(repr(c) for c in close) + "?)"
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with a one-line error (no usage dump) and exit code 2."""
+    """argparse with a one-line error (no usage dump) and exit code 2, no
+    abbreviated options (``--gamma`` is not taken for ``--gamma-max``), values
+    that start with a minus sign (``--gamma -1:5:10``), and a "did you mean"
+    for an unknown option."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs["allow_abbrev"] = False
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_VALUE
 
     def error(self, message):
         raise UsageError(f"{message} (see '{self.prog} --help')")
+
+    def _command_parser(self, namespace) -> argparse.ArgumentParser:
+        sub = next((a for a in self._actions if isinstance(a, argparse._SubParsersAction)), None)
+        command = getattr(namespace, sub.dest, None) if sub is not None else None
+        if sub is None or command not in sub.choices:
+            return self
+        return sub.choices[command]
+
+    def parse_args(self, args=None, namespace=None):
+        ns, extras = self.parse_known_args(args, namespace)
+        if extras:
+            parser = self._command_parser(ns)
+            options = [o for a in parser._actions for o in a.option_strings if o.startswith("--")]
+            hints = "".join(did_you_mean(x.split("=", 1)[0], options)
+                            for x in extras if x.startswith("--"))
+            parser.error(f"unrecognized arguments: {' '.join(extras)}{hints}")
+        return ns
 
 
 def doc(*paragraphs: str) -> str:
@@ -112,22 +154,71 @@ def gammas(text: str):
         raise argparse.ArgumentTypeError(
             f"must be start:stop:count (e.g. 1:5:1000, stop >= start, 1 <= count <= "
             f"{MAX_GAMMAS}) or a comma list (e.g. 1.5,2,3), got {text!r}") from None
-    if (vals.size == 0 or vals.size > MAX_GAMMAS or not np.all(np.isfinite(vals))
-            or np.any(vals < 0) or np.any(vals > GAMMA_MAX)):
-        raise argparse.ArgumentTypeError(f"values must be finite and in [0, {GAMMA_MAX:g}] "
-                                         f"(at most {MAX_GAMMAS}), got {text!r}")
+    if vals.size == 0 or vals.size > MAX_GAMMAS:
+        raise argparse.ArgumentTypeError(f"must hold 1 to {MAX_GAMMAS} values, got {text!r}")
+    if not np.all(np.isfinite(vals)):
+        raise argparse.ArgumentTypeError(f"values must be finite, got {text!r}")
+    if np.any(vals < 0) or np.any(vals > GAMMA_MAX):
+        bad = vals[(vals < 0) | (vals > GAMMA_MAX)][0]
+        raise argparse.ArgumentTypeError(f"Gamma must be in [0, {GAMMA_MAX:g}], got {bad:g} "
+                                         f"(in {text!r})")
     return vals
 
 
 def check_output(path: str, suffixes, what: str) -> pathlib.Path:
-    """An output file name: one of ``suffixes``, in a folder that exists."""
+    """An output file name: one of ``suffixes``, not a folder, in a folder that
+    exists and can be written to (checked by creating and removing a scratch
+    file there), so that a command fails before its work, not after it."""
     p = pathlib.Path(path)
     if p.suffix.lower() not in suffixes:
         raise UsageError(f"{what} must end in {', '.join(suffixes[:-1])}"
                          f"{' or ' if len(suffixes) > 1 else ''}{suffixes[-1]}, got {p.name!r}")
-    if not p.parent.is_dir():
-        raise UsageError(f"{what}: folder {p.parent} does not exist")
+    return check_writable(p, what)
+
+
+def check_writable(p: pathlib.Path, what: str) -> pathlib.Path:
+    """``p`` can be written as a file (see :func:`check_output`)."""
+    folder = p.parent
+    if p.is_dir():
+        raise UsageError(f"{what}: {p} is a folder, not a file name")
+    if not folder.is_dir():
+        raise UsageError(f"{what}: folder {folder} does not exist")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise UsageError(f"{what}: {p} exists and cannot be written")
+    import tempfile
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise UsageError(f"{what}: cannot write into folder {folder} "
+                         f"({exc.strerror or type(exc).__name__})") from None
     return p
+
+
+@contextlib.contextmanager
+def output_files(*paths) -> Iterator[None]:
+    """Remove the outputs a failed command created or began to rewrite: on any
+    exception (a full disk, a file-size limit, Ctrl-C, a failed run), each of
+    ``paths`` (None: skipped) that did not exist before, or whose size or
+    modification time changed, is deleted, so that no truncated file is left
+    under a requested name."""
+    def stamp(q: pathlib.Path):
+        try:
+            st = q.stat()
+        except OSError:
+            return None
+        return (st.st_size, st.st_mtime_ns)
+    files = [pathlib.Path(q) for q in paths if q is not None]
+    before = {q: stamp(q) for q in files}
+    try:
+        yield
+    except BaseException:
+        for q in files:
+            now = stamp(q)
+            if now is not None and now != before[q] and q.is_file():
+                with contextlib.suppress(OSError):
+                    q.unlink()
+        raise
 
 
 def use_agg():
@@ -157,6 +248,12 @@ def _message(exc: BaseException, parser, command: str) -> str:
     return f"{opt}: {msg}" if opt else msg
 
 
+OUTPUT_OPTIONS = ("output", "csv", "probes", "plot")
+"""Destinations of the options that name one output file: a failed command
+removes what it wrote there (see :func:`output_files`; checkpoints and sweep
+files are kept, they are for resuming)."""
+
+
 def run_main(parser: argparse.ArgumentParser, prog: str, argv, *,
              bad_input: tuple = (ValueError,),
              failures: Callable[[], tuple] = lambda: (OSError,),
@@ -164,12 +261,14 @@ def run_main(parser: argparse.ArgumentParser, prog: str, argv, *,
     """Parse ``argv``, run ``args.func(args)`` and return the exit code: 0 done,
     2 bad input (``UsageError`` or one of ``bad_input``: one line on stderr
     naming the option), 1 a failure of one of ``failures()`` (e.g. a full disk),
-    130 interrupted. Anything else is a bug and keeps its traceback."""
+    130 interrupted. Anything else is a bug and keeps its traceback. On any
+    failure the partial files of ``OUTPUT_OPTIONS`` are removed."""
     cmd = "?"
     try:
         args = parser.parse_args(argv)
         cmd = args.command
-        return int(args.func(args) or 0)
+        with output_files(*(getattr(args, dest, None) for dest in OUTPUT_OPTIONS)):
+            return int(args.func(args) or 0)
     except UsageError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2

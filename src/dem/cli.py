@@ -8,7 +8,8 @@ compare  DEM flight times against the ball-on-a-plate map over Gamma
 render   draw a snapshot as discs to scale (PNG/PDF/SVG)
 animate  a GIF/MP4 of snapshots
 probes   plot a probe table (floor force, centre of mass, flights)
-export   a snapshot as extended XYZ, VTK (ParaView) or a LAMMPS dump
+export   a snapshot as extended XYZ, VTK (ParaView), a LAMMPS dump or a LAMMPS data file
+warm     compile the numba kernels ahead (once per machine; the first run otherwise does it)
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming the
 parameter), 1 a run that failed (e.g. blew up), 130 interrupted.
@@ -23,7 +24,8 @@ import sys
 from typing import Any
 
 from bounceball._cli import (Parser as _Parser, UsageError, check_output as _check_output,
-                             count as _count, doc as _doc, gammas as parse_gammas,
+                             check_writable as _check_writable, count as _count,
+                             did_you_mean as _did_you_mean, doc as _doc, gammas as parse_gammas,
                              number, run_main, use_agg as _matplotlib)
 
 __all__ = ["main", "build_parser"]
@@ -121,8 +123,10 @@ def _checked_overrides(overrides) -> dict:
     changes = dict(overrides or [])
     unknown = sorted(set(changes) - allowed)
     if unknown:
-        raise UsageError(f"--set: unknown scene key {unknown[0]!r}; allowed: "
-                         f"{', '.join(sorted(allowed))}")
+        hint = _did_you_mean(unknown[0], allowed)
+        raise UsageError(f"--set: unknown scene key {unknown[0]!r}{hint}; "
+                         + ("the keys are those of 'dem preset NAME'" if hint else
+                            f"allowed: {', '.join(sorted(allowed))}"))
     return changes
 
 
@@ -175,12 +179,13 @@ def cmd_run(args) -> int:
     sim = None
     ckpt = pathlib.Path(args.checkpoint) if args.checkpoint else None
     if ckpt is not None and ckpt.exists() and not args.restart:
-        sim = Simulation.resume(ckpt, scene, args.samples_per_cycle,
+        sim = Simulation.resume(ckpt, scene, args.samples_per_cycle, args.threads,
                                 sort_every=args.sort_every)
         print(f"{PROG} run: resuming {ckpt} at cycle {sim.time * scene.frequency:.2f} "
               f"of {args.cycles:g}", file=sys.stderr)
     if sim is None:
-        sim = Simulation(scene, args.samples_per_cycle, sort_every=args.sort_every or 0)
+        sim = Simulation(scene, args.samples_per_cycle, args.threads,
+                         sort_every=args.sort_every or 0)
     res = sim.run(args.cycles, snapshot_phases=phases or (), snapshot_dir=args.snapshots,
                   checkpoint=ckpt, checkpoint_every=args.checkpoint_every,
                   progress=args.progress)
@@ -209,7 +214,8 @@ def cmd_compare(args) -> int:
                          f"got {args.transient:g}")
     result = compare(scene, args.gamma, seeds=args.seeds, cycles=args.cycles,
                      transient_cycles=args.transient, samples_per_cycle=args.samples_per_cycle,
-                     restitution=args.restitution, workers=args.workers, path=args.sweep_file)
+                     restitution=args.restitution, workers=args.workers, threads=args.threads,
+                     path=args.sweep_file)
     table: Any = getattr(result, "summary", result)
     _write_table(table, args.output, "--output")
     if args.output is None:
@@ -288,18 +294,53 @@ def cmd_probes(args) -> int:
     return 0
 
 
+_EXPORTS = {   # --format: (suffix, what the file is, what reads it)
+    "xyz": (".xyz", "extended XYZ", "ASE, OVITO"),
+    "vtk": (".vtk", "legacy VTK polydata", "ParaView: Glyph > Sphere scaled by 'diameter'"),
+    "lammps": (".dump", "LAMMPS text dump (one timestep; not a data file)",
+               "LAMMPS read_dump, OVITO; for read_data use --format lammps-data"),
+    "lammps-data": (".data", "LAMMPS data file (atom_style sphere, with velocities)",
+                    "LAMMPS read_data"),
+}
+
+
 def cmd_export(args) -> int:
-    from .export import FORMATS, export
-    out = pathlib.Path(args.output) if args.output is not None else pathlib.Path(args.snapshot).with_suffix(
-        FORMATS[args.format])
-    if not out.parent.exists():
-        raise UsageError(f"--output: folder {out.parent} does not exist")
-    export(args.snapshot, out, args.format, scene=_scene_opt(args))
-    print(f"{PROG} export: wrote {out}", file=sys.stderr)
+    from .export import export
+    suffix, what, readers = _EXPORTS[args.format]
+    out = (pathlib.Path(args.output) if args.output is not None
+           else pathlib.Path(args.snapshot).with_suffix(suffix))
+    _check_writable(out, "--output")
+    snap = pathlib.Path(args.snapshot)
+    if not snap.is_file():
+        raise UsageError(f"snapshot: file {snap} does not exist")
+    from bounceball._cli import output_files
+    with output_files(out):
+        if args.format == "lammps-data":
+            from .lammps import write_snapshot_data
+            write_snapshot_data(out, snap, scene=_scene_opt(args))
+        else:
+            export(snap, out, args.format, scene=_scene_opt(args))
+    print(f"{PROG} export: wrote {out}: {what}, for {readers}", file=sys.stderr)
+    return 0
+
+
+def cmd_warm(args) -> int:
+    from . import warmup
+    warmup.warm(threads=args.threads, stream=sys.stderr)
     return 0
 
 
 # ---------------------------------------------------------------- parser
+_THREADS_HELP = {
+    "run": "threads of the run: the force sweep's chunks (default: numba's thread count, i.e. "
+           "every core; a resumed run: the checkpoint's, which continues bit for bit). On a "
+           "busy machine give 1. Results are bitwise reproducible for a fixed N",
+    "compare": "numba threads of each worker process (default: the cores over --workers)",
+    "warm": "threads the kernels are compiled and tried with (default: numba's thread count)",
+    "*": "numba threads (accepted by every command; this one runs no DEM kernel)",
+}
+
+
 def build_parser() -> argparse.ArgumentParser:
     fmt = argparse.RawDescriptionHelpFormatter
     ap = _Parser(prog=PROG, formatter_class=fmt,
@@ -310,8 +351,11 @@ def build_parser() -> argparse.ArgumentParser:
                         "  dem preset table_3_1 > bed.toml\n"
                         "  dem run bed.toml --cycles 50 --probes probes.csv "
                         "--snapshots snaps --snapshot-phases 0,pi\n"
-                        "  dem render snaps/snapshot_00000200.npz -o bed.png\n"
+                        "  dem render snaps/snapshot_cycle000020_phase000.npz -o bed.png\n"
+                        "  dem export snaps/snapshot_cycle000020_phase000.npz --format "
+                        "lammps-data -o bed.data\n"
                         "  dem compare bed.toml --gamma 2,3,4 --seeds 0,1 -o table.csv\n"
+                        "  dem warm                     # compile the kernels once, ahead\n"
                         "run 'dem COMMAND --help' for the options of each command.")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
@@ -415,8 +459,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", formatter_class=fmt, help="draw a snapshot",
                        description=_doc("Draw the particles of a snapshot as discs to scale with "
                                    "the walls and the base."),
-                       epilog="example: dem render snaps/snapshot_00000200.npz -o bed.png "
-                              "--color-by height --arrows")
+                       epilog="example: dem render snaps/snapshot_cycle000020_phase000.npz "
+                              "-o bed.png --color-by height --arrows\n"
+                              "(snapshots are named by drive cycle and phase in degrees: "
+                              "snapshot_cycle000020_phase090.npz is phase pi/2 of cycle 20)")
     p.add_argument("snapshot", help="snapshot file (.npz)")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="image (.png/.pdf/.svg)")
     p.add_argument("--color-by", **color)
@@ -464,17 +510,40 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("export", formatter_class=fmt, help="a snapshot in another format",
                        description=_doc("Write a snapshot as extended XYZ (ASE, OVITO), legacy VTK "
                                    "polydata (ParaView: apply Glyph > Sphere scaled by "
-                                   "'diameter') or a LAMMPS text dump (OVITO, read_dump). "
-                                   "Positions in the lab frame, z = 0, SI units."),
-                       epilog="example: dem export snaps/snapshot_00000200.npz --format vtk "
-                              "-o bed.vtk")
+                                   "'diameter'), a LAMMPS text dump (--format lammps: one "
+                                   "timestep of atoms for read_dump or OVITO) or a LAMMPS data "
+                                   "file (--format lammps-data: atom_style sphere with "
+                                   "velocities and spins, for read_data; the density from "
+                                   "--scene or the snapshot's masses). Positions in the lab "
+                                   "frame, z = 0, SI units."),
+                       epilog="examples:\n"
+                              "  dem export snaps/snapshot_cycle000020_phase000.npz --format vtk "
+                              "-o bed.vtk\n"
+                              "  dem export snaps/snapshot_cycle000020_phase000.npz --format "
+                              "lammps-data -o bed.data")
     p.add_argument("snapshot", help="snapshot file (.npz)")
-    p.add_argument("--format", required=True, choices=["xyz", "vtk", "lammps"],
-                   help="output format")
+    p.add_argument("--format", required=True, choices=list(_EXPORTS),
+                   help="xyz, vtk, lammps (a dump) or lammps-data (a data file)")
     p.add_argument("-o", "--output", metavar="FILE",
-                   help="output file (default: the snapshot's name with .xyz/.vtk/.dump)")
+                   help="output file (default: the snapshot's name with "
+                        ".xyz/.vtk/.dump/.data)")
     p.add_argument("--scene", **scene_opt)
     p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("warm", formatter_class=fmt, help="compile the numba kernels ahead",
+                       description=_doc("Compile the DEM's numba kernels (contact forces, "
+                                        "neighbour lists, the time stepper; with and without "
+                                        "friction, and spatial sorting) into numba's cache, so "
+                                        "that the first real run starts at once. A cold "
+                                        "compile takes minutes, once per machine (and again "
+                                        "after the engine's source changes); 'make warm' runs "
+                                        "this. The cache folder is numba's (NUMBA_CACHE_DIR "
+                                        "if set, else __pycache__ beside the sources)."),
+                       epilog="example: dem warm --threads 1")
+    p.set_defaults(func=cmd_warm)
+    for name, command in sub.choices.items():
+        command.add_argument("--threads", type=_count(1, 1024), default=None, metavar="N",
+                             help=_THREADS_HELP.get(name, _THREADS_HELP["*"]))
     return ap
 
 

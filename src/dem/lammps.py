@@ -95,7 +95,7 @@ import pandas as pd
 
 from bounceball._checks import check_int, check_real
 
-from .geometry import box_walls
+from .geometry import SEGMENT, box_walls
 from .parameters import particle_mass
 from .scene import Scene
 
@@ -113,6 +113,7 @@ __all__ = [
     "run",
     "write_data",
     "write_deck",
+    "write_snapshot_data",
 ]
 
 LAMMPS_NAMES = ("lmp", "lmp_serial", "lmp_mpi", "lammps")
@@ -389,6 +390,53 @@ def write_data(path, state: BedState, density: float, box: tuple, *, title: str 
         lines.append(f"{ids[k]} {_g(state.velocities[k, 0])} {_g(state.velocities[k, 1])} "
                      f"0.0 0.0 0.0 {_g(state.spins[k])}")
     pathlib.Path(path).write_text("\n".join(lines) + "\n")
+
+
+def write_snapshot_data(path, source, *, scene: Scene | None = None) -> pathlib.Path:
+    """Write a snapshot as a LAMMPS data file (``atom_style sphere``, for ``read_data``).
+
+    ``source`` is anything :func:`dem.export.read_snapshot` reads (a snapshot
+    ``.npz``, a dict, a :class:`dem.Simulation`); ``scene`` fills keys the
+    snapshot lacks and gives the density. The density is the scene's, else
+    the snapshot's masses over ``4/3 pi r^3`` (one value: ``ValueError`` if the
+    particles differ). The box: laterally periodic beds ``[0, W]``; otherwise
+    the walls and particles with ``2 d_max`` to spare; in y from ``5 d_max``
+    below the base (or the lowest particle) to ``100 d_max`` above the highest
+    particle. Positions in the lab frame, as the snapshot stores them.
+    """
+    from .export import read_snapshot
+    if scene is not None and not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
+    bed = read_snapshot(source, scene=scene)
+    state = BedState.from_arrays(bed.positions, bed.velocities, bed.spins, 2.0 * bed.radii)
+    if scene is not None:
+        density = float(scene.density)
+    else:
+        rho = np.asarray(bed.masses, float) / (4.0 / 3.0 * math.pi * np.asarray(bed.radii) ** 3)
+        if not (np.all(np.isfinite(rho)) and np.all(rho > 0)):
+            raise ValueError("snapshot masses and radii must give a finite positive density")
+        density = float(np.median(rho))
+        if np.max(np.abs(rho - density)) > 1e-9 * density:
+            raise ValueError(f"snapshot particles have different densities ({rho.min():.6g} to "
+                             f"{rho.max():.6g} kg/m^3); a LAMMPS data file here holds one")
+    d_max = float(state.diameters.max())
+    pos = state.positions
+    width = bed.width if bed.width is not None else (scene.width if scene is not None else None)
+    if bed.periodic and width is not None:
+        xlo, xhi = 0.0, float(width)
+    else:
+        xs = [float(pos[:, 0].min()), float(pos[:, 0].max())]
+        if bed.walls is not None and len(bed.walls.a):       # the segments (side walls)
+            seg = np.asarray(bed.walls.kind) == SEGMENT
+            ends = np.concatenate([bed.walls.a[seg, 0], bed.walls.b[seg, 0]]) + bed.base_offset[0]
+            xs += [float(ends.min()), float(ends.max())] if ends.size else []
+        xlo, xhi = min(xs) - 2 * d_max, max(xs) + 2 * d_max
+    ylo = min(bed.floor_y, float(pos[:, 1].min())) - 5.0 * d_max
+    yhi = float(pos[:, 1].max()) + 100.0 * d_max
+    out = pathlib.Path(path)
+    write_data(out, state, density, (xlo, xhi, ylo, yhi),
+               title=f"snapshot t={_g(bed.time)} s N={state.n_particles}")
+    return out
 
 
 def _wall_planes(scene: Scene) -> list[tuple[str, str, float | None, float | None]]:

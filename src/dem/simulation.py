@@ -42,7 +42,7 @@ import pandas as pd
 
 from bounceball._checks import check_int, check_real
 
-from . import neighbors
+from . import neighbors, warmup
 from .geometry import Walls, box_walls, hopper_walls, wedge_grid
 from .integrate import run_steps
 from .parameters import particle_inertia, particle_mass
@@ -179,6 +179,7 @@ class Simulation:
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
         scene.validate()
+        warmup.notice()      # a cold numba cache: say what compiles, for how long (dem.warmup)
         self.scene = scene
         self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle, 1)
         self.threads = (numba.get_num_threads() if threads is None
