@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table test test-slow lint docs \
+.PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table test test-slow lint docs \
         notebooks check-clean bench bench-dem bench-dem-sort bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
 
 $(STAMP): pyproject.toml
@@ -19,6 +19,15 @@ $(STAMP): pyproject.toml
 # paper figures rewritten in place (byte-identical reruns); timing benchmarks go to figures/out/
 figures: $(STAMP)
 	$(PY) figures/make_all.py
+
+# compile the DEM's numba kernels ahead into numba's cache (a cold first run otherwise
+# spends 2-6 min doing it, once per machine; see figures/bench_first_run.json)
+warm: $(STAMP)
+	$(PY) -m dem warm
+
+# cold and warm time of the README's first DEM block (fresh numba cache), ~3-8 min
+bench-first-run: $(STAMP)
+	$(PY) figures/bench_first_run.py
 
 test: $(STAMP)
 	$(PY) -m pytest

@@ -24,6 +24,7 @@ COLOR = Opt("choice", choices=("height", "spin", "none"))
 FRAME = Opt("choice", choices=("container",))
 POSITIVE = Opt("number", 0.0, low_open=True)
 DPI = Opt("number", 0.0, 2400.0, low_open=True, try_high=False)
+THREADS = Opt("count", 1, 1024)       # on every command (issue 27.6)
 
 # command: (positional arguments, their specs, base options, option specs)
 CLI = {
@@ -62,10 +63,15 @@ CLI = {
                {"--output": Opt("image", required=True), "--weight": POSITIVE,
                 "--frequency": POSITIVE, "--threshold": POSITIVE}),
     "export": ([SNAP], {"snapshot": Opt("snapshot")}, ["--format", "xyz", "-o", "e.xyz"],
-               {"--format": Opt("choice", required=True, choices=("vtk", "lammps")),
+               {"--format": Opt("choice", required=True, choices=("vtk", "lammps", "lammps-data")),
                 "--output": Opt("file"), "--scene": Opt("infile")}),
+    "warm": ([], {}, [], {}),
 }
-ONLY_BAD = {"compare"}       # its good rows would each start a worker process
+for _spec in CLI.values():
+    _spec[3]["--threads"] = THREADS
+# compare: its good rows would each start a worker process; warm: its base call runs
+# three beds (tests/test_cli_polish.py runs it in a subprocess)
+ONLY_BAD = {"compare", "warm"}
 
 
 def dem_values(opt: Opt):

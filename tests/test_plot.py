@@ -143,6 +143,48 @@ def test_animate_gif_has_one_frame_per_snapshot(tmp_path):
         assert im.n_frames == 3 and im.info["duration"] == 200
 
 
+def test_animate_layout_is_the_same_in_every_frame(tmp_path):
+    """Issue 27.7: the colour bar is on every frame (it was missing on the first
+    two), the axes do not move between frames, and nothing is clipped at the
+    frame's edges (the colour-bar label was)."""
+    from PIL import Image, ImageSequence
+    snaps = []
+    for i in range(4):
+        s = snapshot(n=20, seed=i)
+        s["t"] = 0.01 * i
+        s["vel"] = s["vel"] * (1 + 3 * i)           # speeds, and tick labels, change
+        snaps.append(s)
+    out = dplot.animate(snaps, tmp_path / "run.gif", dpi=60,
+                        scene=dem.Scene(n_particles=20, width=0.012))
+    boxes = []
+    with Image.open(out) as im:
+        for fr in ImageSequence.Iterator(im):
+            a = np.asarray(fr.convert("RGB")).astype(int)
+            dark = (a < 200).any(axis=2)
+            rows, cols = np.nonzero(dark)
+            black = (a < 80).all(axis=2)            # the spines of the axes and colour bar
+            boxes.append((tuple(np.nonzero(black.sum(axis=0) > 0.4 * a.shape[0])[0]),
+                          tuple(np.nonzero(black.sum(axis=1) > 0.4 * a.shape[1])[0])))
+            # the colour bar's strip right of the axes holds colour on every frame
+            colour = (a.max(axis=2) - a.min(axis=2)) > 60
+            assert colour[:, int(0.8 * a.shape[1]):].sum() > 50
+            # nothing touches the frame's edges
+            assert rows.min() > 0 and cols.min() > 0
+            assert rows.max() < a.shape[0] - 1 and cols.max() < a.shape[1] - 1
+    assert len(set(boxes)) == 1, boxes
+
+
+def test_snapshot_title_at_a_whole_cycle_is_phase_zero_of_the_next():
+    """Issue 27.7: the last snapshot of a run (t = 6 T, w t mod 2 pi one
+    rounding short of 2 pi) is titled cycle 6, phase 0, not phase 2.00 pi."""
+    s = snapshot()
+    s.update(t=0.3, cycle=5.999999999999999, phase=2 * math.pi - 4e-15)
+    title = dplot.draw_bed(s).get_title()
+    assert "phase 0.00 π" in title and "cycle 6.00" in title and "2.00 π" not in title
+    s.update(cycle=2.5, phase=math.pi)
+    assert "cycle 2.50, phase 1.00 π" in dplot.draw_bed(s).get_title()
+
+
 def test_animate_without_a_writer_writes_png_frames(tmp_path, monkeypatch):
     from matplotlib import animation
     monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
@@ -269,6 +311,40 @@ def test_plot_bifurcation_points_and_threshold_labels_off_the_data():
         assert not _inside_axes(ax, t), t.get_text()
     with pytest.raises(TypeError, match="diagram"):
         bplot.plot_bifurcation(pd.DataFrame({"g": [1]}))
+
+
+def test_two_diagrams_on_one_axes_keep_readable_threshold_labels():
+    """Issue 27.7: a second plot_bifurcation on the same axes merges its marks
+    with the first's: one legend naming both sets, and no two names along the
+    top overlap (they used to be drawn twice over each other)."""
+    g = np.linspace(1.0, 5.0, 41)
+    ax = bplot.plot_bifurcation(bb.bifurcation_diagram(g, 0.5, n_transient=30, n_record=5))
+    bplot.plot_bifurcation(bb.bifurcation_diagram(g, 0.3, n_transient=30, n_record=5), ax=ax,
+                           color="C3")
+    fig = ax.figure
+    fig.set_size_inches(7.5, 4.0)
+    fig.canvas.draw()
+    legends = [a for a in ax.artists if isinstance(a, matplotlib.legend.Legend)]
+    assert len(legends) == 1
+    texts = [t.get_text() for t in legends[0].get_texts()]
+    lo, hi = ax.get_xlim()
+    m05, m03 = bplot.threshold_marks(0.5, hi, lo), bplot.threshold_marks(0.3, hi, lo)
+    assert len(m05) >= 6 and len(m03) >= 4
+    assert len(texts) == len(m05) + len(m03)
+    assert sum("[e = 0.5]" in t for t in texts) == len(m05)
+    assert sum("[e = 0.3]" in t for t in texts) == len(m03)
+    labels = [t for a in ax.child_axes for t in a.get_xticklabels() if t.get_text()]
+    assert len(labels) == len(m05) + len(m03)
+    r = fig.canvas.get_renderer()
+    boxes = [t.get_window_extent(r) for t in labels]
+    for i, b in enumerate(boxes):
+        for c in boxes[i + 1:]:
+            assert not b.overlaps(c), "two threshold names overlap"
+    # one diagram alone: names as before (two rows at most), no set in the legend
+    ax1 = bplot.plot_bifurcation(bb.bifurcation_diagram(g, 0.5, n_transient=30, n_record=5))
+    leg = [a for a in ax1.artists if isinstance(a, matplotlib.legend.Legend)][0]
+    assert not any("[e =" in t.get_text() for t in leg.get_texts())
+    assert len(ax1.child_axes) <= 2
 
 
 def test_plot_lyapunov_rug_for_minus_infinity():
