@@ -138,6 +138,20 @@ def test_dem_run_threads_then_export_lammps_dump_and_data(bed, tmp_path):
     assert np.array_equal(back.positions, sim.positions)
     assert np.array_equal(back.velocities, sim.velocities)
     assert np.array_equal(back.diameters, 2 * sim.radii)
+    # dem animate: the colour bar and the axes stand still from frame to frame
+    sim.run(0.5, progress=False)
+    sim.snapshot(tmp_path / "s2.npz")
+    r = run("dem", "animate", "s.npz", "s2.npz", "-o", "a.gif", "--dpi", "50", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    from PIL import Image, ImageSequence
+    spines = []
+    with Image.open(tmp_path / "a.gif") as im:
+        for fr in ImageSequence.Iterator(im):
+            a = np.asarray(fr.convert("RGB")).astype(int)
+            black = (a < 80).all(axis=2)
+            spines.append((tuple(np.nonzero(black.sum(axis=0) > 0.4 * a.shape[0])[0]),
+                           tuple(np.nonzero(black.sum(axis=1) > 0.4 * a.shape[1])[0])))
+    assert len(spines) == 2 and spines[0] == spines[1] and spines[0][0]
 
 
 def test_dem_run_failure_leaves_no_partial_output(bed, tmp_path):

@@ -29,9 +29,11 @@ __all__ = ["notice", "set_notice", "is_cold", "cache_dir", "warm", "COLD_MINUTES
 ENV = "DEM_COMPILE_NOTICE"
 """Environment variable: ``0`` (or ``off``, ``no``, ``false``) silences :func:`notice`."""
 
-COLD_MINUTES = "2 (idle machine) to 6 (busy machine)"
-"""How long a cold compile takes, in minutes, as the notice says: about 2 on an
-idle 2-core machine, 6 on one shared with other jobs (``figures/bench_first_run.json``)."""
+COLD_MINUTES = "2 (an idle machine) to 8 (a busy one)"
+"""How long a cold compile takes, in minutes, as the notice says: 87 s of CPU
+time (``figures/bench_first_run.json``: the README's first DEM block cold, one
+thread), so about 2 min on an idle machine; 7.7 min of wall time on a 2-core
+machine shared with other jobs (load 12)."""
 
 _TICK = 20.0                  # seconds between "still compiling" lines
 _enabled: bool | None = None  # None: follow the environment
