@@ -646,3 +646,26 @@ def test_lammps_settles_the_seeded_grid(tmp_path):
     assert late["floor_normal"].mean() == pytest.approx(deck.weight, rel=0.02)
     assert late["floor_normal"].min() > 0.3 * deck.weight      # never leaves (Gamma < 1)
     assert (late["com_height"] < 6 * sc.d_max).all()
+
+
+def test_write_snapshot_data_from_a_snapshot_file(tmp_path):
+    """Issue 27.6 / the new-user trial: a LAMMPS data file from a snapshot
+    (write_data with export.read_snapshot's BedState raised AttributeError)."""
+    n = 5
+    pos = np.column_stack([np.linspace(0.001, 0.009, n), np.full(n, 0.002)])
+    r = np.full(n, 5e-4)
+    snap = dict(t=0.1, pos=pos, vel=np.ones((n, 2)) * 0.01, omega=np.arange(n, dtype=float),
+                radius=r, mass=2500.0 * 4 / 3 * np.pi * r ** 3, floor_y=0.0, width=0.01,
+                periodic=True)
+    np.savez(tmp_path / "s.npz", **snap)
+    out = dem.lammps.write_snapshot_data(tmp_path / "s.data", tmp_path / "s.npz")
+    back = dem.lammps.read_data(out)
+    assert np.array_equal(back.positions, pos) and np.array_equal(back.spins, snap["omega"])
+    assert np.allclose(back.density, 2500.0, rtol=1e-12)
+    text = out.read_text()
+    assert "0 0.01 xlo xhi" in text or "0.0 0.01 xlo xhi" in text      # the periodic box
+    with pytest.raises(ValueError, match="different densities"):
+        dem.lammps.write_snapshot_data(tmp_path / "x.data",
+                                       dict(snap, mass=snap["mass"] * np.arange(1, n + 1)))
+    with pytest.raises(TypeError, match="scene"):
+        dem.lammps.write_snapshot_data(tmp_path / "x.data", tmp_path / "s.npz", scene="bed.toml")
