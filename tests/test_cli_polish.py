@@ -100,6 +100,10 @@ def test_dem_bad_input_before_the_work(bed, tmp_path):
                           cwd=tmp_path))
     assert "--threads" in line and "[1, 1024]" in line
     assert not list(tmp_path.iterdir())
+    # a mistyped key in a scene file, too
+    (tmp_path / "typo.toml").write_text(bed.read_text().replace("gamma =", "gama ="))
+    line = error_line(run("dem", "run", "typo.toml", "--cycles", "0.1", cwd=tmp_path))
+    assert "unknown scene keys 'gama' (did you mean 'gamma'?)" in line
 
 
 def test_dem_help_names_the_snapshots_runs_write_and_every_command_has_threads():

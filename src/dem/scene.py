@@ -60,6 +60,17 @@ _OPTIONAL_FIELDS = ("lid", "wall_height", "impact_velocity", "kn_pp", "nu_pp", "
 HOPPER_PACKING = 0.82
 
 
+
+def _unknown_keys(unknown, names) -> str:
+    """The message for scene keys that do not exist: each with the closest
+    existing key (difflib), then the keys there are."""
+    import difflib
+    parts = []
+    for key in sorted(map(str, unknown)):
+        close = difflib.get_close_matches(key, sorted(names), n=1, cutoff=0.6)
+        parts.append(f"{key!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+    return f"unknown scene keys {', '.join(parts)}; allowed: {sorted(names)}"
+
 @dataclass(frozen=True)
 class Scene:
     """A vibrated bed. Defaults: the benchmark bed of Table 2.3.
@@ -370,7 +381,7 @@ class Scene:
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = set(data) - names
         if unknown:
-            raise ValueError(f"unknown scene keys {sorted(map(str, unknown))}; allowed: {sorted(names)}")
+            raise ValueError(_unknown_keys(unknown, names))
         return cls(**data)
 
     @classmethod
@@ -411,7 +422,7 @@ class Scene:
         names = {f.name for f in dataclasses.fields(self)}
         unknown = set(changes) - names
         if unknown:
-            raise ValueError(f"unknown scene keys {sorted(unknown)}; allowed: {sorted(names)}")
+            raise ValueError(_unknown_keys(unknown, names))
         return dataclasses.replace(self, **changes)
 
     @classmethod
@@ -440,7 +451,7 @@ class Scene:
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = set(overrides) - names
         if unknown:
-            raise ValueError(f"unknown scene keys {sorted(unknown)}; allowed: {sorted(names)}")
+            raise ValueError(_unknown_keys(unknown, names))
         t = thesis_table(name)
         frequency, gamma, _ = PRESET_DRIVES[name]
         d_mean = 0.5 * (t["d_min"] + t["d_max"])
