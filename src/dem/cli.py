@@ -307,12 +307,12 @@ _EXPORTS = {   # --format: (suffix, what the file is, what reads it)
 def cmd_export(args) -> int:
     from .export import export
     suffix, what, readers = _EXPORTS[args.format]
-    out = (pathlib.Path(args.output) if args.output is not None
-           else pathlib.Path(args.snapshot).with_suffix(suffix))
-    _check_writable(out, "--output")
     snap = pathlib.Path(args.snapshot)
     if not snap.is_file():
-        raise UsageError(f"snapshot: file {snap} does not exist")
+        raise UsageError(f"snapshot: {snap} is not a file" if snap.exists()
+                         else f"snapshot: file {snap} does not exist")
+    out = pathlib.Path(args.output) if args.output is not None else snap.with_suffix(suffix)
+    _check_writable(out, "--output")
     from bounceball._cli import output_files
     with output_files(out):
         if args.format == "lammps-data":
