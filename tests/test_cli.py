@@ -54,7 +54,8 @@ def test_dem_run_in_a_subprocess_and_bad_input_exit_2(small_scene, tmp_path):
     p = pd.read_csv(tmp_path / "probes.csv")
     assert len(p) == 10 and p.cycle.iloc[-1] == pytest.approx(0.5)
     assert {"floor_normal", "com_height", "temperature"} <= set(p.columns)
-    assert len(list((tmp_path / "snaps").glob("*.npz"))) == 1   # pi/2 at cycle 0.25; 0 at 1.0
+    # the start (phase 0 of cycle 0) and pi/2 at cycle 0.25; 0.5 cycles reach no other
+    assert len(list((tmp_path / "snaps").glob("*.npz"))) == 2
     r = run("dem", "run", str(small_scene), "--cycles", "-1")
     assert r.returncode == 2
     one_line_error(r.stderr, "--cycles", "(0, 1e+06]")
@@ -94,8 +95,10 @@ def test_dem_round_trip_in_subprocesses(small_scene, tmp_path):
     p2 = pd.read_csv(tmp_path / "probes.csv")
     assert len(p2) == 20 and np.array_equal(p2.time.iloc[:10], p.time)
     snaps = sorted((tmp_path / "snaps").glob("*.npz"))
-    # phase pi/2 of cycle 0 (t = T/4) in the first run, phase 0 of cycle 1 (t = T) after resuming
-    assert [f.name for f in snaps] == ["snapshot_cycle000000_phase090.npz",
+    # the start and phase pi/2 of cycle 0 (t = T/4) in the first run, phase 0 of cycle 1
+    # (t = T) after resuming (the resumed run does not write the start again)
+    assert [f.name for f in snaps] == ["snapshot_cycle000000_phase000.npz",
+                                       "snapshot_cycle000000_phase090.npz",
                                        "snapshot_cycle000001_phase000.npz"]
     r = run("dem", "render", str(snaps[-1]), "-o", "bed.png", "--scene", str(small_scene),
             "--arrows", cwd=tmp_path)
@@ -163,7 +166,7 @@ def test_dem_compare_animate_probes_in_process(small_scene, tmp_path, capsys, mo
     assert dcli.main(["animate", "sn", "-o", "run.gif", "--fps", "4"]) == 0
     from PIL import Image
     with Image.open("run.gif") as im:
-        assert im.n_frames == 4
+        assert im.n_frames == 5            # the start and the four phases of cycle 0
     for fmt, first in (("xyz", "24"), ("lammps", "ITEM: TIMESTEP")):
         snap = sorted(pathlib.Path("sn").glob("*.npz"))[0]
         assert dcli.main(["export", str(snap), "--format", fmt]) == 0

@@ -39,6 +39,7 @@ import pandas as pd
 
 from bounceball.validation import check_int, check_real
 
+from . import warmup
 from ._engine import neighbors
 from .geometry import Walls, box_walls, hopper_walls, wedge_grid
 from ._engine.integrate import run_steps
@@ -178,6 +179,7 @@ class Simulation:
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
         scene.validate()
+        warmup.notice()      # a cold numba cache: say what compiles, for how long (dem.warmup)
         self.scene = scene
         self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle, 1)
         self.threads = (numba.get_num_threads() if threads is None

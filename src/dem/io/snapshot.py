@@ -47,7 +47,12 @@ def write_snapshot(sim, path) -> str:
     off = sim.base_offset
     walls = sim.walls
     scene = sim.scene
-    atomic_savez(final, t=sim.time, cycle=sim.time * scene.frequency, phase=sim.phase,
+    # a whole cycle is phase 0 of the next one (not 2 pi - 1e-15 of this one)
+    phase = float(sim.phase)
+    phase = 0.0 if 2 * math.pi - phase < 1e-9 else phase
+    cycle = sim.time * scene.frequency
+    cycle = float(round(cycle)) if abs(cycle - round(cycle)) < 1e-9 else cycle
+    atomic_savez(final, t=sim.time, cycle=cycle, phase=phase,
                  pos=sim.positions, vel=sim.velocities, omega=sim.spins, radius=sim.radii,
                  mass=sim.masses, floor_y=off[1], base_offset=off, wall_a=walls.a,
                  wall_b=walls.b, wall_kind=walls.kind,
