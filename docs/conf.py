@@ -83,7 +83,7 @@ def _architecture(path: pathlib.Path) -> None:
     exists, a note when it does not (so the build never fails on it)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     if (ROOT / "ARCHITECTURE.md").exists():
-        text = (".. literalinclude:: ../../ARCHITECTURE.md\n"
+        text = (".. literalinclude:: ../ARCHITECTURE.md\n"   # relative to docs/architecture.rst
                 "   :language: markdown\n")
     else:
         text = "*ARCHITECTURE.md is not in this checkout yet.*\n"

@@ -284,7 +284,8 @@ def closed_hopper(p: dict, log, printed: bool = False):
     errors = {k: (float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else None)
               for k, v in per_block.items()}
     probes = res.probes[res.probes["cycle"] > p["closed_transient"]]
-    shear = H.wall_shear_by_phase(probes, bins=20)
+    shear = dem.convection.wall_shear_by_phase(probes, 1.0, bins=20, walls=sim.walls)   # in N
+    shear["collisions"] = shear["left_collisions"] + shear["right_collisions"]
     mean_shear = float(probes["left_tangential"].mean() - probes["right_tangential"].mean()) / 2
     label = "printed" if printed else "formulas"
     log(f"Table 8.2 ({label}): up the walls {flow['up_wall'] / d:.3f} +- {errors['up_wall']} "

@@ -30,8 +30,10 @@ The rates and fits (:func:`discharge_rate`, :func:`rate_ratio`,
 :func:`fit_impact_duration`, ...) live in :mod:`dem.analysis.discharge` and
 are importable from here too. Pictures: :mod:`dem.plot.hopper`.
 
-- :func:`wall_shear_by_phase`: shear of the inclined walls on the bed and
-  wall collisions per phase bin (the ch. 5 mechanism behind fig 8.3).
+- :func:`dem.convection.wall_shear_by_phase` (the one wall shear by phase,
+  for boxes and hoppers): with ``walls=sim.walls`` the shear of the inclined
+  walls on the bed up the slope and the wall collisions per phase bin (the
+  ch. 5 mechanism behind fig 8.3).
 
 Units: SI; rates in particles per second (and kg/s where masses are given).
 """
@@ -58,7 +60,7 @@ __all__ = ["exit_centre", "hopper_width", "particles_for_fill", "clogged", "pour
            "fill_height", "Discharge", "ExitLedger", "SurfaceInserter", "Parking",
            "DischargeRun", "run_discharge", "Rate", "discharge_rate", "rate_ratio",
            "phase_rate", "effective_gravity", "model_phase_rate", "BeverlooFit", "beverloo_fit",
-           "fit_impact_duration", "model_residuals", "wall_shear_by_phase", "convection_grid",
+           "fit_impact_duration", "model_residuals", "convection_grid",
            "wall_and_centre_flow", "velocity_amplitude"]
 
 
@@ -672,45 +674,6 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
 
 
 # --------------------------------------------------------------------------- walls, fields
-def wall_shear_by_phase(probes: pd.DataFrame, *, bins: int = 20) -> pd.DataFrame:
-    """Shear of each inclined wall on the bed along the wall, positive *up*
-    the wall [N], the normal force and the collisions begun, averaged per
-    phase bin over the probe table of a hopper run (fig 8.5's mechanism).
-
-    Columns: ``phase`` (bin centre), ``shear_left``, ``shear_right``,
-    ``shear`` (their mean), ``normal``, ``collisions`` (per sample, both walls),
-    ``samples``. The wall tangents of :func:`dem.geometry.hopper_walls` point
-    down the left wall and up the right one; the bed feels minus the force it
-    exerts, hence the signs.
-    """
-    if not isinstance(probes, pd.DataFrame):
-        raise TypeError(f"probes must be a pandas DataFrame, got {type(probes).__name__}")
-    need = ("phase", "left_tangential", "right_tangential", "left_normal", "right_normal",
-            "left_collisions", "right_collisions")
-    missing = [c for c in need if c not in probes.columns]
-    if missing:
-        raise ValueError(f"probes lacks the hopper wall columns {missing}")
-    if len(probes) == 0:
-        raise ValueError("probes must not be empty")
-    bins = check_int("bins", bins, 1)
-    ph = probes["phase"].to_numpy(float)
-    k = np.minimum((ph / TWO_PI * bins).astype(int), bins - 1)
-    coll = (probes["left_collisions"] + probes["right_collisions"]).to_numpy(float)
-    df = pd.DataFrame({"bin": k, "shear_left": probes["left_tangential"].to_numpy(float),
-                       "shear_right": -probes["right_tangential"].to_numpy(float),
-                       "normal": 0.5 * (probes["left_normal"]
-                                        + probes["right_normal"]).to_numpy(float),
-                       "collisions": coll})
-    g = df.groupby("bin")
-    out = g.mean()
-    out["samples"] = g.size()
-    out = out.reindex(range(bins))
-    out["phase"] = (np.arange(bins) + 0.5) * TWO_PI / bins
-    out["shear"] = 0.5 * (out["shear_left"] + out["shear_right"])
-    return out.reset_index(drop=True)[["phase", "shear_left", "shear_right", "shear", "normal",
-                                       "collisions", "samples"]]
-
-
 def convection_grid(sim: Simulation, cell_size: float | None = None):
     """A :class:`dem.analysis.fields.Grid` over the hopper (container frame: x from the
     left wall's top, y up from the exit plane, up to the walls' top)."""

@@ -141,13 +141,6 @@ def _hopper_scene(**kw):
     return scenes.hopper_bed(**{"settle_time": 0.03, "gamma": 0.0, **kw})
 
 
-def _hopper_probes():
-    ph = np.tile(np.arange(20) / 20 * 2 * np.pi, 3)
-    return pd.DataFrame({"phase": ph, "left_tangential": np.sin(ph), "right_tangential": 0.0,
-                         "left_normal": 1.0, "right_normal": 1.0, "left_collisions": 1,
-                         "right_collisions": 0})
-
-
 def _hopper_rate(rate=100.0):
     return H.Rate(rate, 1.0, None, None, 5, 0.1, 50)
 
@@ -520,8 +513,6 @@ ENTRIES: dict[str, Entry] = {
                                  lambda: dict(exit_widths=[4e-3, 6e-3, 8e-3, 10e-3],
                                               rates=[1.1e2, 2.7e2, 4.6e2, 6.7e2],
                                               diameter=1e-3)),
-    "hopper.wall_shear_by_phase": Entry(H.wall_shear_by_phase,
-                                        lambda: {"probes": _hopper_probes()}),
     "hopper.convection_grid": Entry(H.convection_grid,
                                     lambda: {"sim": dem.Simulation(_hopper_scene(), threads=1)}),
     "hopper.wall_and_centre_flow": Entry(
@@ -530,7 +521,7 @@ ENTRIES: dict[str, Entry] = {
                                lambda: {"path": "/nonexistent_dir_xyz/ck.npz",
                                         "scene": _small_scene()}),
     # dem.waves (issue 10): detectors on synthetic series, classifier, plots
-    "BinSeries": Entry(lambda **kw: __import__("dem.waves").waves.BinSeries(**kw),
+    "BinSeries": Entry(lambda **kw: __import__("dem").waves.BinSeries(**kw),
                        lambda: dict(width=0.04, n_bins=4, n_cycles=8)),
     "BinSeries.add": Entry(lambda **kw: _bin_series(fill=False).add(**kw),
                            lambda: dict(positions=[[0.01, 5e-4]], velocities=[[0.0, 0.1]],
@@ -538,30 +529,30 @@ ENTRIES: dict[str, Entry] = {
     "BinSeries.dataset": Entry(lambda **kw: _bin_series().dataset(**kw),
                                lambda: {"frequency": 20.0}),
     "BinSeries.for_simulation": Entry(
-        lambda **kw: __import__("dem.waves").waves.BinSeries.for_simulation(**kw),
+        lambda **kw: __import__("dem").waves.BinSeries.for_simulation(**kw),
         lambda: {"sim": dem.Simulation(_small_scene(), threads=1), "n_cycles": 4}),
-    "bin_velocity": Entry(lambda **kw: __import__("dem.waves").waves.bin_velocity(**kw),
+    "bin_velocity": Entry(lambda **kw: __import__("dem").waves.bin_velocity(**kw),
                           lambda: dict(positions=[[0.01, 5e-4], [0.03, 2e-3]],
                                        velocities=[[0.0, 0.1], [0.1, 0.0]], masses=[1e-6, 1e-6],
                                        radii=[5e-4, 5e-4], width=0.04, n_bins=2)),
-    "bin_spectra": Entry(lambda **kw: __import__("dem.waves").waves.bin_spectra(**kw),
+    "bin_spectra": Entry(lambda **kw: __import__("dem").waves.bin_spectra(**kw),
                          lambda: {"series": _series()}),
-    "subharmonic_peaks": Entry(lambda **kw: __import__("dem.waves").waves.subharmonic_peaks(**kw),
+    "subharmonic_peaks": Entry(lambda **kw: __import__("dem").waves.subharmonic_peaks(**kw),
                                lambda: {"spectra": _spectra()}),
-    "surface_waves": Entry(lambda **kw: __import__("dem.waves").waves.surface_waves(**kw),
+    "surface_waves": Entry(lambda **kw: __import__("dem").waves.surface_waves(**kw),
                            lambda: dict(profile=_wave_profiles(), width=0.04, periodic=True)),
-    "kinks": Entry(lambda **kw: __import__("dem.waves").waves.kinks(**kw),
+    "kinks": Entry(lambda **kw: __import__("dem").waves.kinks(**kw),
                    lambda: {"series": _series()}),
-    "classify_phenomena": Entry(lambda **kw: __import__("dem.waves").waves.classify_phenomena(**kw),
+    "classify_phenomena": Entry(lambda **kw: __import__("dem").waves.classify_phenomena(**kw),
                                 lambda: dict(flights=pd.DataFrame({"flight_time": [0.6] * 6}))),
-    "phase_map": Entry(lambda **kw: __import__("dem.waves").waves.phase_map(**kw),
+    "phase_map": Entry(lambda **kw: __import__("dem").waves.phase_map(**kw),
                        lambda: {"runs": pd.DataFrame({"gamma": [1.0, 2.0], "kinks": [False, True]})}),
-    "phenomenon_ranges": Entry(lambda **kw: __import__("dem.waves").waves.phenomenon_ranges(**kw),
+    "phenomenon_ranges": Entry(lambda **kw: __import__("dem").waves.phenomenon_ranges(**kw),
                                lambda: {"pmap": _pmap()}),
-    "fit_dispersion": Entry(lambda **kw: __import__("dem.waves").waves.fit_dispersion(**kw),
+    "fit_dispersion": Entry(lambda **kw: __import__("dem").waves.fit_dispersion(**kw),
                             lambda: dict(frequency=[10.0, 12.0, 15.0],
                                          wavelength=[0.066, 0.052, 0.040], diameter=1e-3)),
-    "dispersion_law": Entry(lambda **kw: __import__("dem.waves").waves.dispersion_law(**kw),
+    "dispersion_law": Entry(lambda **kw: __import__("dem").waves.dispersion_law(**kw),
                             lambda: dict(frequency=[10.0, 15.0], lambda0_over_d=19.3,
                                          g_eff_m_s2=4.7, diameter=1e-3)),
     "plot_dispersion": Entry(lambda **kw: __import__("dem").plot.plot_dispersion(**kw),
@@ -1079,10 +1070,6 @@ CASES: list[Case] = _scene_cases() + [
                                                      ("errors", [0.0, 1.0, 1.0, 1.0]),
                                                      ("rates", [1.0, NAN, 2.0, 3.0]))],
     good("hopper.beverloo_fit", "errors", [2.0, 5.0, 9.0, 13.0], lambda f: 0 < f.k < 4),
-    *[bad("hopper.wall_shear_by_phase", "probes", v) for v in (None, pd.DataFrame(),
-                                                               pd.DataFrame({"phase": [0.1]}))],
-    bad("hopper.wall_shear_by_phase", "bins", 0),
-    good("hopper.wall_shear_by_phase", "bins", 5, lambda df: len(df) == 5),
     bad("hopper.convection_grid", "sim", None),
     bad("hopper.convection_grid", "cell_size", -1.0),
     good("hopper.convection_grid", "cell_size", 2e-3, lambda g: g.cell >= 2e-3),

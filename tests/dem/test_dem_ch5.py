@@ -127,8 +127,11 @@ def test_wall_shear_bad_input_is_refused_by_name():
                          (dict(weight=1.0, walls="box"), "walls")):
         with pytest.raises(ValueError, match=name):
             cv.wall_shear_by_phase(p, **kwargs)
-    with pytest.raises(ValueError, match="probes"):
-        cv.wall_shear_by_phase(p.drop(columns="floor_normal"), 1.0)
+    with pytest.raises(ValueError, match="probes"):         # no wall's force pair at all
+        cv.wall_shear_by_phase(p[["phase", "cycle"]], 1.0)
+    # without a floor (an open hopper) the side walls are still binned, never in flight
+    nf = cv.wall_shear_by_phase(p.drop(columns=["floor_normal", "floor_tangential"]), 1.0, bins=10)
+    assert nf["floor"].isna().all() and not nf["in_flight"].any() and nf["left"].notna().all()
     with pytest.raises(ValueError, match="probes"):
         cv.wall_shear_by_phase(p.to_dict(), 1.0)
     q = p.copy()

@@ -418,15 +418,29 @@ def test_beverloo_fit_recovers_k():
 
 
 def test_wall_shear_by_phase_on_known_signals():
+    """The one wall shear by phase (dem.convection) on an open hopper's inclined
+    walls: the shear up each wall is +T on the left wall and -T on the right one
+    (their tangents point down the left wall and up the right one), there is no
+    floor and so no flight, and the counts are binned per sample."""
     S = 20
     ph = np.tile((np.arange(S) + 0.0) / S * TWO_PI, 5)
-    probes = pd.DataFrame({"phase": ph, "left_tangential": np.sin(ph),
+    cycle = np.arange(ph.size) / S
+    probes = pd.DataFrame({"phase": ph, "cycle": cycle, "left_tangential": np.sin(ph),
                            "right_tangential": -np.sin(ph), "left_normal": 1.0,
                            "right_normal": 3.0, "left_collisions": 1, "right_collisions": 2})
-    df = H.wall_shear_by_phase(probes, bins=S)
-    np.testing.assert_allclose(df["shear"], np.sin(np.arange(S) / S * TWO_PI), atol=1e-12)
-    assert np.all(df["normal"] == 2.0) and np.all(df["collisions"] == 3) and \
-        np.all(df["samples"] == 5)
+    walls = dem.geometry.hopper_walls(4e-3, 45.0, 0.05)
+    df = dem.convection.wall_shear_by_phase(probes, 1.0, bins=S, walls=walls)
+    expect = np.sin(np.arange(S) / S * TWO_PI)
+    for col in ("left_shear", "right_shear", "shear"):
+        np.testing.assert_allclose(df[col], expect, atol=1e-12)
+    assert np.all(df["wall_normal"] == 4.0) and np.all(df["n_samples"] == 5)
+    assert np.all(df["left_collisions"] == 1) and np.all(df["right_collisions"] == 2)
+    assert df["floor"].isna().all() and not df["in_flight"].any()
+    # vertical walls of a box: the shear up the wall is the wall's vertical force
+    box = dem.convection.wall_shear_by_phase(probes.assign(floor_normal=1.0, floor_tangential=0.0),
+                                             1.0, bins=S)
+    np.testing.assert_allclose(box["left_shear"], box["left"], atol=1e-12)
+    np.testing.assert_allclose(box["right_shear"], box["right"], atol=1e-12)
 
 
 def test_wall_and_centre_flow_of_a_known_field():
@@ -482,10 +496,13 @@ def test_plots_draw(tmp_path):
     dem.plot.plot_discharge_vs_gamma(t, 0.3)
     pr = H.phase_rate(np.linspace(0, 6, 100), 10, 20.0, rate0=200.0)
     dem.plot.plot_phase_rate(pr, 2.0, 0.3)
-    probes = pd.DataFrame({"phase": [0.1, 3.0], "left_tangential": [1.0, 2.0],
-                           "right_tangential": [0.0, 1.0], "left_normal": 1.0, "right_normal": 1.0,
-                           "left_collisions": 1, "right_collisions": 0})
-    dem.plot.plot_wall_shear(H.wall_shear_by_phase(probes, bins=4))
+    k = np.arange(8)
+    probes = pd.DataFrame({"phase": TWO_PI * (k % 4) / 4, "cycle": k / 4,
+                           "left_tangential": np.cos(k), "right_tangential": np.sin(k),
+                           "left_normal": 1.0, "right_normal": 1.0,
+                           "left_collisions": k % 2, "right_collisions": 0})
+    dem.plot.plot_wall_shear(dem.convection.wall_shear_by_phase(
+        probes, 1.0, bins=4, walls=dem.geometry.hopper_walls(4e-3, 45.0, 0.05)))
     plt.close("all")
 
 

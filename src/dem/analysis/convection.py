@@ -506,10 +506,12 @@ def _circular_run(mask: np.ndarray):
 def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, walls=None,
                         start_cycle: float = 0.0, flight_level: float = 0.02,
                         counts=None) -> pd.DataFrame:
-    """Vertical forces of the floor and the side walls on the bed, binned by
-    drive phase over many cycles (thesis figs 5.14-5.15), and the wall
-    impulse per cycle in and out of flight (the asymmetric-drag check of
-    ch. 5.2-5.3: a net downward wall shear while the bed is in flight).
+    """Forces of the floor and the side walls on the bed, binned by drive
+    phase over many cycles (thesis figs 5.14-5.15; for the inclined walls of a
+    hopper, the shear of fig 8.3's mechanism), and the wall impulse per cycle
+    in and out of flight (the asymmetric-drag check of ch. 5.2-5.3: a net
+    downward wall shear while the bed is in flight). The one wall-shear-by-phase
+    of the package, for boxes and hoppers alike.
 
     The probes hold, per sample, the force each wall feels from the bed as
     a normal (``<wall>_normal``, positive pushing on the wall) and a
@@ -517,9 +519,14 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
     the wall's unit normal into the box. The force of wall k on the bed is
     ``N n - T t``, so its vertical part is ``N n_y + T n_x``: the floor's
     normal force, and for the side walls their shear (+T on the left wall,
-    -T on the right one in the engine's box). Forces are instantaneous (the
-    last step of each sample); their mean over many cycles at a phase is
-    the phase-resolved mean force.
+    -T on the right one in the engine's box). The *shear along a wall*, up
+    the wall positive, is the component of that force along the wall's unit
+    tangent ``u`` with ``u_y > 0``: ``-T (t . u)`` (for vertical side walls
+    their vertical force; for a hopper's inclined walls their pull up or
+    down the slope). Forces are instantaneous (the last step of each sample);
+    their mean over many cycles at a phase is the phase-resolved mean force.
+    A container without a floor (an open hopper) has no floor columns and
+    no flight: its bins all count as on the ground.
 
     Parameters
     ----------
@@ -527,7 +534,8 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
         :attr:`dem.RunResult.probes` (columns ``phase``, ``cycle`` and the
         wall forces [N]).
     weight : float
-        The bed's weight ``M g`` [N]; forces are returned in bed weights.
+        The bed's weight ``M g`` [N]; forces are returned in bed weights
+        (``weight=1.0``: in newtons).
     bins : int
         Equal phase bins over the cycle (choose a divisor of the run's
         ``samples_per_cycle`` so each bin holds the same sample phases).
@@ -549,7 +557,9 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
     pandas.DataFrame
         One row per bin: ``phase`` (bin centre [rad]), ``phase_fraction``
         (centre / 2 pi), ``floor``, ``walls`` (both side walls), each side
-        wall by name, ``wall_normal`` (sum of the side walls' normal push),
+        wall by name, ``<wall>_shear`` (each side wall's shear along it, up
+        positive) and ``shear`` (their mean), ``wall_normal`` (sum of the side
+        walls' normal push),
         ``total`` (all walls' vertical force) -- in bed weights -- each with
         ``<name>_err`` (standard error over cycles of the per-cycle bin
         means), ``n_samples``, ``in_flight`` and the ``counts`` columns.
@@ -575,8 +585,10 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
             raise ValueError(f"probes lacks the column {c!r} (has {list(probes.columns)})")
     names = [c[:-len("_normal")] for c in probes.columns if c.endswith("_normal")
              and c[:-len("_normal")] + "_tangential" in probes]
-    if "floor" not in names:
-        raise ValueError("probes must hold floor_normal and floor_tangential")
+    side = [n for n in names if n not in ("floor", "lid", "exit")]
+    if "floor" not in names and not side:
+        raise ValueError("probes must hold <wall>_normal and <wall>_tangential columns of the "
+                         f"floor or the side walls (has {list(probes.columns)})")
     if counts is None:
         counts = [c for c in COUNT_COLUMNS if c in probes]
     else:
@@ -598,11 +610,18 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
     frac = np.mod(arr["phase"] / (2 * math.pi), 1.0)
     b = np.floor(frac * bins + 1e-9).astype(np.int64) % bins
     cyc = np.floor(arr["cycle"] + 1e-9).astype(np.int64)
-    side = [n for n in names if n not in ("floor", "lid")]
     fy = {n: (arr[f"{n}_normal"] * normals[n][1] + arr[f"{n}_tangential"] * normals[n][0]) / weight
           for n in names}
-    series = {"floor": fy["floor"], "walls": sum((fy[n] for n in side), np.zeros_like(frac)),
-              **{n: fy[n] for n in side},
+    up = {}                          # -T (t . u): t = (n_y, -n_x), u along the wall with u_y > 0
+    for n in side:
+        t_y = -normals[n][0]
+        up[f"{n}_shear"] = (-np.sign(t_y) * arr[f"{n}_tangential"] / weight if t_y != 0.0
+                            else np.full_like(frac, np.nan))
+    no_floor = np.full_like(frac, np.nan)
+    series = {"floor": fy.get("floor", no_floor),
+              "walls": sum((fy[n] for n in side), np.zeros_like(frac)),
+              **{n: fy[n] for n in side}, **up,
+              "shear": (sum(up.values()) / len(up)) if up else no_floor,
               "wall_normal": sum((arr[f"{n}_normal"] for n in side), np.zeros_like(frac)) / weight,
               "total": sum(fy.values()), **{c: arr[c] for c in counts}}
     cycles = np.unique(cyc)
@@ -627,12 +646,14 @@ def wall_shear_by_phase(probes: pd.DataFrame, weight: float, *, bins: int = 20, 
         var = np.nansum((m_cb - mean) ** 2, axis=0) / np.maximum(n_c - 1, 1)
         table[name] = np.where(n_c > 0, mean, np.nan)
         table[name + "_err"] = np.where(n_c > 1, np.sqrt(var / np.maximum(n_c, 1)), np.nan)
+        if not np.isfinite(v).any():         # a quantity this container lacks (no floor)
+            table[name] = table[name + "_err"] = np.full(bins, np.nan)
     table["n_samples"] = n_cb.sum(axis=0).astype(int)
     if np.any(table["n_samples"] == 0):
         empty = np.nonzero(table["n_samples"] == 0)[0]
         raise ValueError(f"bins = {bins} leaves phase bins {empty.tolist()} without a sample: "
                          "use a divisor of the run's samples_per_cycle")
-    flight = table["floor"] < flight_level
+    flight = table["floor"] < flight_level       # NaN (no floor): never in flight
     df = pd.DataFrame(table)
     df["in_flight"] = flight
     complete = np.all(n_cb > 0, axis=1)

@@ -112,17 +112,25 @@ def plot_convection(field, scene: Scene, ax=None, **kw):
 
 
 def plot_wall_shear(shear: pd.DataFrame, ax=None):
-    """Inclined-wall shear on the bed (up the wall positive) and wall
-    collisions against phase (:func:`wall_shear_by_phase`)."""
-    _frame(shear, ("phase", "shear", "collisions"), "shear")
+    """Inclined-wall shear on the bed (up the wall positive, the mean of the two
+    walls) and wall collisions per sample against phase, from
+    :func:`dem.convection.wall_shear_by_phase` with ``walls=sim.walls`` (in
+    newtons with ``weight=1.0``)."""
+    _frame(shear, ("phase", "shear"), "shear")
     ax = _axes(ax)
     x = shear["phase"] / TWO_PI
-    ax.plot(x, shear["shear"] * 1e3, "o-", color="C0", label="shear on bed, up the wall [mN]")
+    unit = "N" if shear.attrs.get("weight", 1.0) == 1.0 else "bed weights"
+    scale = 1e3 if unit == "N" else 1.0
+    label = "mN" if unit == "N" else "M g"
+    ax.plot(x, shear["shear"] * scale, "o-", color="C0", label=f"shear on bed, up the wall [{label}]")
     ax.axhline(0.0, color="0.6", lw=0.8)
     ax.set_xlabel(r"$\phi/2\pi$")
-    ax.set_ylabel("wall shear [mN]")
-    ax2 = ax.twinx()
-    ax2.plot(x, shear["collisions"], "s--", color="C1", ms=3, label="collisions / sample")
-    ax2.set_ylabel("wall collisions per sample", color="C1")
+    ax.set_ylabel(f"wall shear [{label}]")
+    counts = [c for c in shear.attrs.get("counts", ()) if c in shear and c != "wall_collisions"]
+    if counts:
+        ax2 = ax.twinx()
+        ax2.plot(x, sum(shear[c] for c in counts), "s--", color="C1", ms=3,
+                 label="collisions / sample")
+        ax2.set_ylabel("wall collisions per sample", color="C1")
     ax.legend(fontsize=7, loc="upper left")
     return ax
