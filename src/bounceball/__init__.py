@@ -38,7 +38,7 @@ from .orbit import ORBIT_COLUMNS, orbit, trajectory
 
 try:                    # the version of the installed distribution (pyproject.toml)
     from importlib.metadata import PackageNotFoundError as _NotFound, version as _version
-    __version__ = _version("granular-vibration")
+    __version__ = _version("granular-vibration") or "0+unknown"   # None: broken metadata
 except _NotFound:       # run from a source tree that was never installed
     __version__ = "0+unknown"
 
