@@ -220,3 +220,23 @@ def test_bad_sweep_arguments_are_refused_before_work(tmp_path):
         dem.grid(name="abc")
     with pytest.raises(ValueError, match="axis 'gamma' must not be empty"):
         dem.grid(gamma=[])
+
+
+def test_a_sweep_at_the_top_level_of_a_script_fails_at_once_with_the_guard(tmp_path):
+    """issue 26.7: run_sweep (or dem.compare) at the top level of a plain script,
+    without ``if __name__ == "__main__":``, used to die with multiprocessing's
+    bootstrapping message and one "WorkerDied ... (a crash or an out-of-memory kill)"
+    row per point. Now it stops at once and says where to put the guard (~20 s:
+    two interpreters import dem)."""
+    (tmp_path / "work.py").write_text("def f(x):\n    return {'y': 2 * x}\n")
+    script = tmp_path / "script.py"
+    script.write_text("import sys\nsys.path.insert(0, %r)\nfrom work import f\nimport dem\n"
+                      "rows = dem.run_sweep(f, [{'x': 1}, {'x': 2}], workers=1, threads=1,\n"
+                      "                     progress=False)\nprint('ROWS', len(rows))\n"
+                      % str(tmp_path))
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                       timeout=600, cwd=tmp_path)
+    assert r.returncode != 0
+    assert 'if __name__ == "__main__":' in r.stderr and str(script) in r.stderr
+    assert "WorkerDied" not in r.stderr and "ROWS" not in r.stdout
+    assert r.stderr.count("RuntimeError") <= 2          # the parent's error, not one per point

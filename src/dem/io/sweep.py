@@ -163,6 +163,28 @@ def _evaluate(func: Callable, point: dict, threads: int | None = None) -> dict:
                 "traceback": traceback.format_exc(limit=5)}
 
 
+UNGUARDED_EXIT = 78
+"""Exit code of a worker whose start re-ran a sweep at the top level of the user's
+script (a call not under ``if __name__ == "__main__":``)."""
+
+UNGUARDED_MESSAGE = (
+    "run_sweep (or dem.compare) was called at the top level of the script {script}, which "
+    "every worker process imports again when it starts (multiprocessing's forkserver and "
+    "spawn do): put the call under\n\n    if __name__ == \"__main__\":\n        ...\n")
+
+
+def _refuse_unguarded_main() -> None:
+    """Inside a worker that is importing the user's script (multiprocessing names it
+    ``__mp_main__``), a sweep started at that script's top level cannot run: leave
+    with :data:`UNGUARDED_EXIT`, which the parent turns into a clear error at once (instead of multiprocessing's bootstrapping message and one
+    WorkerDied row per point)."""
+    frame = sys._getframe(1)
+    while frame is not None:
+        if frame.f_globals.get("__name__") == "__mp_main__":
+            os._exit(UNGUARDED_EXIT)        # the parent raises the error with the message
+        frame = frame.f_back
+
+
 def _died_row(point: dict, exitcode) -> dict:
     if exitcode is not None and exitcode < 0:
         try:
@@ -316,6 +338,10 @@ class _LocalPool:
                 if (conn in ready or proc.sentinel in ready) and w[2] is not None:
                     proc.join(5)
                     code = proc.exitcode
+                    if code == UNGUARDED_EXIT:
+                        main = sys.modules.get("__main__")
+                        raise RuntimeError(UNGUARDED_MESSAGE.format(
+                            script=getattr(main, "__file__", "?")))
                     w[2] = None
                     self._replace(w)
                     yield index, _died_row(point, code)
@@ -414,6 +440,7 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         if threads > max_threads:
             raise ValueError(f"threads must be <= NUMBA_NUM_THREADS = "
                              f"{max_threads}, got {threads}")
+    _refuse_unguarded_main()
     if client is None:
         try:
             pickle.dumps(func)
