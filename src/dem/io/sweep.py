@@ -176,8 +176,9 @@ UNGUARDED_MESSAGE = (
 def _refuse_unguarded_main() -> None:
     """Inside a worker that is importing the user's script (multiprocessing names it
     ``__mp_main__``), a sweep started at that script's top level cannot run: leave
-    with :data:`UNGUARDED_EXIT`, which the parent turns into a clear error at once (instead of multiprocessing's bootstrapping message and one
-    WorkerDied row per point)."""
+    with :data:`UNGUARDED_EXIT`, which the parent turns into a clear error at once
+    (instead of multiprocessing's bootstrapping message and one WorkerDied row per
+    point)."""
     frame = sys._getframe(1)
     while frame is not None:
         if frame.f_globals.get("__name__") == "__mp_main__":
