@@ -35,6 +35,7 @@ import sys
 import threading
 import time
 import traceback
+import types
 from multiprocessing.connection import wait as _wait
 from typing import Any, Callable, Iterable
 
@@ -179,7 +180,7 @@ def _refuse_unguarded_main() -> None:
     with :data:`UNGUARDED_EXIT`, which the parent turns into a clear error at once
     (instead of multiprocessing's bootstrapping message and one WorkerDied row per
     point)."""
-    frame = sys._getframe(1)
+    frame: types.FrameType | None = sys._getframe(1)
     while frame is not None:
         if frame.f_globals.get("__name__") == "__mp_main__":
             os._exit(UNGUARDED_EXIT)        # the parent raises the error with the message
