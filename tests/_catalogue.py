@@ -5,6 +5,10 @@ rows live with each package, the machinery here):
   the parent waits at most ``timeout`` seconds for each, records a hang (and
   restarts the child after it) or a crash (the child died), so one bad call
   cannot take the test session down or stall it;
+* the command-line rows: :class:`Opt` (what an option takes), :func:`cli_values`
+  (the bad, edge and good values to try for it), :class:`CliCase`, :func:`_with`
+  (the base arguments with one option changed) and :func:`_check_cli` (exit code
+  2 and one line naming the option, no traceback), for both command lines;
 * fresh Matplotlib targets for the plot entry points, and the wrapper that
   calls a plot function and reduces what it drew to a summary the catalogue
   checks.
@@ -12,6 +16,7 @@ rows live with each package, the machinery here):
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 import json
 import os
 import select
@@ -123,3 +128,113 @@ def run_isolated(prelude: str, n: int, timeout: float = 30.0, startup: float = 3
                     proc.kill()
                 proc.wait(timeout=10)
     return results
+
+
+# ---------------------------------------------------------------- command-line rows
+TIMEOUT = 30.0  # seconds per case (the slowest valid case takes ~1 s)
+
+
+@dataclass(frozen=True)
+class Opt:
+    kind: str                   # number count gammas list choice flag image csv
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    required: bool = False
+    try_high: bool = True       # run the upper end itself (False where that is a long job)
+    choices: tuple = ()         # the valid values of a choice ("either": some need other options)
+
+
+def cli_values(opt: Opt):
+    """(label, text, expectation) for one option."""
+    out = [("empty", "", "raise")]
+    if opt.kind == "number":
+        out += [("word", "abc", "raise"), ("nan", "nan", "raise"), ("inf", "inf", "raise"),
+                ("-inf", "-inf", "raise"), ("overflow", "1e400", "raise"),
+                ("two", "1,2", "raise")]
+        if opt.low is not None:
+            out += [("below", repr(opt.low - 1.0), "raise"),
+                    ("low", repr(opt.low), "raise" if opt.low_open else "either")]
+        else:
+            out.append(("-huge", "-1e300", "either"))
+        if opt.high is not None:
+            out += [("above", repr(opt.high + 1.0), "raise"), ("huge", "1e300", "raise")]
+            if opt.try_high:
+                out.append(("high", repr(opt.high), "either"))
+        else:
+            out.append(("huge", "1e300", "either"))
+    elif opt.kind == "count":
+        out += [("word", "abc", "raise"), ("float", "1.5", "raise"), ("exp", "1e3", "raise"),
+                ("nan", "nan", "raise"), ("below", str(int(opt.low) - 1), "raise"),
+                ("very negative", "-" + "9" * 30, "raise"), ("low", str(int(opt.low)), "either")]
+        if opt.high is not None:     # the upper end itself would be a long job: not run
+            out += [("above", str(int(opt.high) + 1), "raise"), ("huge", "9" * 30, "raise")]
+        else:
+            out.append(("huge", "9" * 30, "either"))
+    elif opt.kind == "gammas":
+        out += [("reversed", "3:2:3", "raise"), ("two parts", "2:3", "raise"),
+                ("zero count", "2:3:0", "raise"), ("huge count", "2:3:1000000000", "raise"),
+                ("words", "a,b", "raise"), ("negative", "-1,2", "raise"), ("nan", "nan", "raise"),
+                ("inf", "2:inf:3", "raise"), ("huge", "1e300", "raise"), ("above", "2e6", "raise"),
+                ("list", "2,2.5", "ok"), ("one", "2", "ok")]
+    elif opt.kind == "list":
+        out += [("word", "a", "raise"), ("zero", "0", "raise"), ("negative", "-1", "raise"),
+                ("one bad", "0.2,x", "raise"), ("nan", "nan", "raise"), ("inf", "inf", "raise"),
+                ("above 2 pi", "7", "raise"), ("commas", ",", "raise"), ("two", "0.1,0.3", "ok")]
+    elif opt.kind == "choice":
+        out += [("unknown", "colour", "raise"), ("case", "COLOUR", "raise")]
+        out += [(f"={c}", c, "either") for c in opt.choices]
+    elif opt.kind == "flag":
+        out = []                # no value: only "given" and "unknown value" rows below
+    elif opt.kind in ("image", "csv"):
+        good = "x.png" if opt.kind == "image" else "x.csv"
+        out += [("suffix", "x.jpg" if opt.kind == "image" else "x.txt", "raise"),
+                ("no suffix", "x", "raise"), ("no folder", f"/no/such/dir/{good}", "raise"),
+                ("good", good, "ok")]
+        if opt.kind == "image":
+            out += [("pdf", "x.pdf", "ok"), ("svg", "x.svg", "ok")]
+    else:  # pragma: no cover
+        raise TypeError(opt)
+    return out
+
+
+@dataclass(frozen=True)
+class CliCase:
+    command: str
+    option: str
+    label: str
+    argv: tuple
+    expect: str
+
+
+def _with(base: list, option: str, value) -> list:
+    """``base`` with ``option`` set to ``value`` (None: left out); -o is --output."""
+    argv, i = [], 0
+    while i < len(base):
+        name = "--output" if base[i] == "-o" else base[i]
+        if name == option:
+            i += 2
+            continue
+        argv.append(base[i])
+        i += 1
+    if value is not None:
+        argv += [option] if value is True else [option, value]
+    return argv
+
+
+def _check_cli(case: CliCase, r: dict) -> str | None:
+    if r["status"] != "returned":
+        return f"{r['status']}: {r.get('type', '')} {r.get('message', '')}".strip()
+    code, err = r["code"], r["stderr"]
+    if "Traceback" in err:
+        return f"traceback on stderr: {err[-300:]}"
+    if case.expect == "ok" or (case.expect == "either" and code == 0):
+        return None if code == 0 else f"exit {code}: {err.strip()}"
+    if code != 2:
+        return f"exit {code} instead of 2: {err.strip()[:300]}"
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    if len(lines) != 1:
+        return f"{len(lines)} lines on stderr instead of one: {err[:300]}"
+    if case.option and case.option not in lines[0]:
+        return f"message does not name {case.option}: {lines[0]}"
+    return None

@@ -47,11 +47,11 @@ from bounceball.validation import GAMMA_MAX, M_MAX, M_MAX_NUMERIC, MAX_FLIGHTS, 
 from bounceball.flight import gap_far
 _TESTS = pathlib.Path(__file__).resolve().parents[1]       # tests/: shared helpers; siblings
 sys.path[:0] = [str(_TESTS), str(_TESTS / "bounceball"), str(_TESTS / "dem")]  # children load us by path
-from _catalogue import drawn_with, new_axes, new_figure  # noqa: E402,F401
+from _catalogue import (TIMEOUT, CliCase, Opt, _check_cli, _with, cli_values,  # noqa: E402,F401
+                        drawn_with, new_axes, new_figure)
 
 TWO_PI = 2 * math.pi
 NAN, INF = float("nan"), float("inf")
-TIMEOUT = 30.0  # seconds per case (the slowest valid case takes ~1 s)
 
 
 # --- parameter kinds -------------------------------------------------------------
@@ -802,15 +802,6 @@ def test_orbit_arguments_either_work_or_name_the_parameter(gamma, e, n):
 # changed. Bad input must end with exit code 2 and one line on stderr that
 # names the option, with no traceback; "ok" must exit 0; "either" may do both.
 
-@dataclass(frozen=True)
-class Opt:
-    kind: str                   # number count gammas list choice flag image csv
-    low: float | None = None
-    high: float | None = None
-    low_open: bool = False
-    required: bool = False
-    try_high: bool = True       # run the upper end itself (False where that is a long job)
-    choices: tuple = ()         # the valid values of a choice ("either": some need other options)
 
 
 E_OPT = Opt("number", 0.0, 1.0, required=True)
@@ -850,81 +841,10 @@ CLI = {
 }
 
 
-def cli_values(opt: Opt):
-    """(label, text, expectation) for one option."""
-    out = [("empty", "", "raise")]
-    if opt.kind == "number":
-        out += [("word", "abc", "raise"), ("nan", "nan", "raise"), ("inf", "inf", "raise"),
-                ("-inf", "-inf", "raise"), ("overflow", "1e400", "raise"),
-                ("two", "1,2", "raise")]
-        if opt.low is not None:
-            out += [("below", repr(opt.low - 1.0), "raise"),
-                    ("low", repr(opt.low), "raise" if opt.low_open else "either")]
-        else:
-            out.append(("-huge", "-1e300", "either"))
-        if opt.high is not None:
-            out += [("above", repr(opt.high + 1.0), "raise"), ("huge", "1e300", "raise")]
-            if opt.try_high:
-                out.append(("high", repr(opt.high), "either"))
-        else:
-            out.append(("huge", "1e300", "either"))
-    elif opt.kind == "count":
-        out += [("word", "abc", "raise"), ("float", "1.5", "raise"), ("exp", "1e3", "raise"),
-                ("nan", "nan", "raise"), ("below", str(int(opt.low) - 1), "raise"),
-                ("very negative", "-" + "9" * 30, "raise"), ("low", str(int(opt.low)), "either")]
-        if opt.high is not None:     # the upper end itself would be a long job: not run
-            out += [("above", str(int(opt.high) + 1), "raise"), ("huge", "9" * 30, "raise")]
-        else:
-            out.append(("huge", "9" * 30, "either"))
-    elif opt.kind == "gammas":
-        out += [("reversed", "3:2:3", "raise"), ("two parts", "2:3", "raise"),
-                ("zero count", "2:3:0", "raise"), ("huge count", "2:3:1000000000", "raise"),
-                ("words", "a,b", "raise"), ("negative", "-1,2", "raise"), ("nan", "nan", "raise"),
-                ("inf", "2:inf:3", "raise"), ("huge", "1e300", "raise"), ("above", "2e6", "raise"),
-                ("list", "2,2.5", "ok"), ("one", "2", "ok")]
-    elif opt.kind == "list":
-        out += [("word", "a", "raise"), ("zero", "0", "raise"), ("negative", "-1", "raise"),
-                ("one bad", "0.2,x", "raise"), ("nan", "nan", "raise"), ("inf", "inf", "raise"),
-                ("above 2 pi", "7", "raise"), ("commas", ",", "raise"), ("two", "0.1,0.3", "ok")]
-    elif opt.kind == "choice":
-        out += [("unknown", "colour", "raise"), ("case", "COLOUR", "raise")]
-        out += [(f"={c}", c, "either") for c in opt.choices]
-    elif opt.kind == "flag":
-        out = []                # no value: only "given" and "unknown value" rows below
-    elif opt.kind in ("image", "csv"):
-        good = "x.png" if opt.kind == "image" else "x.csv"
-        out += [("suffix", "x.jpg" if opt.kind == "image" else "x.txt", "raise"),
-                ("no suffix", "x", "raise"), ("no folder", f"/no/such/dir/{good}", "raise"),
-                ("good", good, "ok")]
-        if opt.kind == "image":
-            out += [("pdf", "x.pdf", "ok"), ("svg", "x.svg", "ok")]
-    else:  # pragma: no cover
-        raise TypeError(opt)
-    return out
 
 
-@dataclass(frozen=True)
-class CliCase:
-    command: str
-    option: str
-    label: str
-    argv: tuple
-    expect: str
 
 
-def _with(base: list, option: str, value) -> list:
-    """``base`` with ``option`` set to ``value`` (None: left out); -o is --output."""
-    argv, i = [], 0
-    while i < len(base):
-        name = "--output" if base[i] == "-o" else base[i]
-        if name == option:
-            i += 2
-            continue
-        argv.append(base[i])
-        i += 1
-    if value is not None:
-        argv += [option] if value is True else [option, value]
-    return argv
 
 
 def build_cli_cases() -> list[CliCase]:
@@ -982,22 +902,6 @@ def cli_results():
     return res
 
 
-def _check_cli(case: CliCase, r: dict) -> str | None:
-    if r["status"] != "returned":
-        return f"{r['status']}: {r.get('type', '')} {r.get('message', '')}".strip()
-    code, err = r["code"], r["stderr"]
-    if "Traceback" in err:
-        return f"traceback on stderr: {err[-300:]}"
-    if case.expect == "ok" or (case.expect == "either" and code == 0):
-        return None if code == 0 else f"exit {code}: {err.strip()}"
-    if code != 2:
-        return f"exit {code} instead of 2: {err.strip()[:300]}"
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    if len(lines) != 1:
-        return f"{len(lines)} lines on stderr instead of one: {err[:300]}"
-    if case.option and case.option not in lines[0]:
-        return f"message does not name {case.option}: {lines[0]}"
-    return None
 
 
 @pytest.mark.parametrize("command", [*CLI, ""])

@@ -20,7 +20,7 @@ import pytest
 
 _TESTS = pathlib.Path(__file__).resolve().parents[1]       # tests/: shared helpers; siblings
 sys.path[:0] = [str(_TESTS), str(_TESTS / "bounceball"), str(_TESTS / "dem")]  # children load us by path
-from test_bad_inputs_bounceball import TIMEOUT, CliCase, Opt, _check_cli, _with, cli_values  # noqa: E402
+from _catalogue import TIMEOUT, CliCase, Opt, _check_cli, _with, cli_values  # noqa: E402
 
 SCENE, SNAP, PROBES, TEXT = "bed.toml", "s.npz", "p.csv", "other.txt"
 
