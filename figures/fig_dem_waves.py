@@ -44,7 +44,7 @@ import _common  # noqa: E402,F401  (headless backend, style)
 from _common import HERE, save  # noqa: E402
 
 import dem  # noqa: E402
-from dem import fields, measure, waves  # noqa: E402
+from dem import fields, waves  # noqa: E402
 from dem.io.sweep import point_key  # noqa: E402
 
 SAMPLES = 20
@@ -153,53 +153,25 @@ def scene_for(preset: str, W_d: float, h0_d: float, gamma: float, seed: int,
 def run_point(preset: str, W_d: float, h0_d: float, gamma: float, seed: int, cycles: int,
               transient: int, frequency: float | None = None, threads: int = 1,
               mu_pp: float | None = None, ks_ratio_pp: float | None = None) -> dict:
-    """One run: every detector of dem.waves and the fig 3.8 flags (JSON-able dict)."""
+    """One run: every detector of dem.waves and the fig 3.8 flags (JSON-able dict),
+    through dem.PhenomenaRecorder."""
     sc = scene_for(preset, W_d, h0_d, gamma, seed, frequency, mu_pp, ks_ratio_pp)
     sim = dem.Simulation(sc, samples_per_cycle=SAMPLES, threads=threads)
-    rec = cycles - transient
-    bins = waves.BinSeries.for_simulation(sim, rec, start_cycle=transient)
-    prof = fields.SurfaceProfile.for_simulation(sim, keep=True, start_cycle=transient)
-    ltv = fields.LongTermVelocity.for_simulation(sim, start_cycle=transient, block_cycles=4)
+    recorder = dem.PhenomenaRecorder.for_simulation(sim, cycles=cycles, transient=transient)
     t0 = time.perf_counter()
-    res = sim.run(cycles, observers=[bins, prof, ltv], progress=False)
+    res = sim.run(cycles, observers=[recorder], progress=False)
     out: dict = {"preset": preset, "gamma": gamma, "seed": seed, "frequency": sc.frequency,
                  "W_over_d": W_d, "h0_over_d": h0_d, "n_particles": sc.n_particles,
                  "d_mean": sc.d_mean,
                  "mu_pp": sc.mu_pp, "ks_ratio_pp": sc.ks_ratio_pp,
                  "cycles": cycles, "transient": transient, "seconds": time.perf_counter() - t0,
                  "particle_steps": res.steps * sc.n_particles, "flags_engine": res.flags}
-    weight = float(sim.masses.sum() * sc.gravity)
-    fl = measure.detect_flights(res.probes["time"], res.probes["floor_normal"], weight,
-                                sc.frequency)
-    fl = fl[fl["cycle"] >= transient]
-    series = bins.dataset()
-    spectra = waves.bin_spectra(series)
-    peaks = waves.subharmonic_peaks(spectra)
-    surf = waves.surface_waves(prof.dataset())
-    kk = waves.kinks(series)
-    conv = None
-    if not sc.periodic:
-        try:
-            conv = fields.wall_convection(ltv.dataset(), blocks=ltv.blocks())
-        except ValueError as exc:
-            out["convection_error"] = str(exc)
-    mnd = fields.mound(prof.dataset()) if not sc.periodic else None
-    ph = waves.classify_phenomena(convection=conv, mound=mnd, peaks=peaks, surface=surf,
-                                  flights=fl if len(fl) >= 4 else None, kinks=kk, cycles=rec)
-    out.update({k: v for k, v in ph.flags.items()})
-    out["evidence"] = {k: (None if v is None else float(v)) for k, v in ph.evidence.items()}
-    out["peaks"] = peaks.to_dict("records")
-    out["surface"] = {"subharmonic": surf.subharmonic, "n_peaks": surf.n_peaks,
-                      "wavelength_over_d": surf.wavelength / sc.d_mean,
-                      "f2_fraction": surf.f2_fraction, "f4_fraction": surf.f4_fraction,
-                      "f2_significance": surf.f2_significance,
-                      "f4_significance": surf.f4_significance, "shape": surf.shape}
-    out["kinks_found"] = {"n": kk.n_kinks, "positions_over_d": (kk.positions / sc.d_mean).tolist(),
-                          "spacing_over_d": None if kk.spacing is None else kk.spacing / sc.d_mean,
-                          "period_two_bins": kk.period_two_bins}
-    out["flight_times"] = fl["flight_time"].round(4).tolist()
-    out["series_file"] = _save_series(sc, cycles, series, prof.dataset(),
-                                      None if sc.periodic else ltv.blocks())
+    found = recorder.phenomena()
+    out.update(found.attrs)                      # convection_error, when there is one
+    rec = found.to_dict()
+    out.update(rec["flags"])
+    out.update({k: rec[k] for k in ("evidence", "peaks", "surface", "kinks_found", "flight_times")})
+    out["series_file"] = _save_series(sc, cycles, found.series, found.profile, found.field_blocks)
     return out
 
 

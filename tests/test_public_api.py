@@ -23,7 +23,7 @@ PUBLIC_MODULES = [
     "bounceball.clitools", "bounceball.fixed_points", "bounceball.flight", "bounceball.hopper",
     "bounceball.impact", "bounceball.kinks", "bounceball.mapping", "bounceball.orbit",
     "bounceball.plot", "bounceball.symbolic", "bounceball.units", "bounceball.validation",
-    "dem", "dem.analysis", "dem.analysis.compare", "dem.analysis.convection",
+    "dem", "dem.analysis", "dem.analysis.compare", "dem.analysis.convection", "dem.analysis.recorder",
     "dem.analysis.discharge", "dem.analysis.fields", "dem.analysis.measure",
     "dem.analysis.waves", "dem.cli", "dem.constants", "dem.geometry", "dem.hopper", "dem.io",
     "dem.io.bed_state", "dem.io.checkpoint", "dem.io.export", "dem.io.files", "dem.io.lammps",
@@ -38,7 +38,7 @@ DEM_ALL = {
     "RunResult", "Status", "Drive", "Walls", "box_walls", "measure", "export", "plot",
     "compare", "Comparison", "effective_restitution", "measure_flights", "rest_height",
     "fields", "convection", "waves", "lammps", "hopper", "grid", "run_sweep", "Checkpoint",
-    "Snapshots", "BedState",
+    "Snapshots", "BedState", "PhenomenaRecorder", "RunPhenomena",
 }
 
 

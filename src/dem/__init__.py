@@ -29,6 +29,7 @@ from .analysis import measure, fields, convection, waves
 from .analysis.compare import Comparison, compare, effective_restitution, measure_flights, rest_height
 from .io.sweep import grid, run_sweep
 from .io.bed_state import BedState
+from .analysis.recorder import PhenomenaRecorder, RunPhenomena
 from .io.checkpoint import Checkpoint
 from .io.snapshot import Snapshots
 from . import plot
@@ -45,4 +46,5 @@ __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mas
            "Simulation", "SimulationError", "RunResult", "Status", "Drive", "Walls", "box_walls",
            "measure", "export", "plot", "compare", "Comparison", "effective_restitution", "measure_flights",
            "rest_height", "fields", "convection", "waves", "lammps", "hopper",
-           "grid", "run_sweep", "Checkpoint", "Snapshots", "BedState"]
+           "grid", "run_sweep", "Checkpoint", "Snapshots", "BedState",
+           "PhenomenaRecorder", "RunPhenomena"]

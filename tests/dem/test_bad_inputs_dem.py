@@ -531,6 +531,10 @@ ENTRIES: dict[str, Entry] = {
     "BinSeries.for_simulation": Entry(
         lambda **kw: __import__("dem").waves.BinSeries.for_simulation(**kw),
         lambda: {"sim": dem.Simulation(_small_scene(), threads=1), "n_cycles": 4}),
+    "PhenomenaRecorder.for_simulation": Entry(
+        dem.PhenomenaRecorder.for_simulation,
+        lambda: {"sim": dem.Simulation(_small_scene(), samples_per_cycle=20, threads=1),
+                 "cycles": 10, "transient": 2}),
     "bin_velocity": Entry(lambda **kw: __import__("dem").waves.bin_velocity(**kw),
                           lambda: dict(positions=[[0.01, 5e-4], [0.03, 2e-3]],
                                        velocities=[[0.0, 0.1], [0.1, 0.0]], masses=[1e-6, 1e-6],
@@ -889,6 +893,12 @@ CASES: list[Case] = _scene_cases() + [
     good("BinSeries.dataset", "frequency", 20.0, lambda ds: ds.vx.shape == (160, 4)),
     bad("BinSeries.for_simulation", "bin_diameters", 0.0),
     bad("BinSeries.for_simulation", "n_cycles", 0),
+    *[bad("PhenomenaRecorder.for_simulation", "cycles", v) for v in (0, 2.5, NAN, "10", True)],
+    *[bad("PhenomenaRecorder.for_simulation", "transient", v) for v in (-1, 10, 11, 1.5)],
+    *[bad("PhenomenaRecorder.for_simulation", "block_cycles", v) for v in (0, -2, 1.5)],
+    bad("PhenomenaRecorder.for_simulation", "bin_diameters", 0.0),
+    good("PhenomenaRecorder.for_simulation", "transient", 0,
+         lambda r: r.record_cycles == 10 and r.velocity is None),   # table_4_1: periodic
     *[bad("bin_velocity", "n_bins", v) for v in (0, -1, 1.5)],
     *[bad("bin_velocity", "width", v) for v in (0.0, NAN)],
     bad("bin_velocity", "masses", [1e-6]),

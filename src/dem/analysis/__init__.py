@@ -6,9 +6,11 @@ that reduce what they recorded.
     convection   convection cells and their fits (5.1)-(5.2), wall forces by phase
     waves        bin spectra (3.4), surface waves, kinks, the phase map (fig 3.8)
     compare      the DEM against the bounceball map; a bed's effective restitution
+    recorder     one observer for the phenomena of the phase map (fig 3.8), with evidence
+    discharge    the hopper's rates and fits (ch. 8)
 
 Each module is also reachable from the top: ``dem.fields``, ``dem.waves``, ...
 """
-from . import measure, fields, convection, waves, compare  # noqa: F401
+from . import measure, fields, convection, waves, compare, discharge, recorder  # noqa: F401
 
-__all__ = ["measure", "fields", "convection", "waves", "compare"]
+__all__ = ["measure", "fields", "convection", "waves", "compare", "discharge", "recorder"]
