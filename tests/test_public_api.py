@@ -29,7 +29,8 @@ PUBLIC_MODULES = [
     "dem.io.bed_state", "dem.io.checkpoint", "dem.io.export", "dem.io.files", "dem.io.lammps",
     "dem.io.snapshot", "dem.io.sweep", "dem.parameters", "dem.plot", "dem.plot.bed",
     "dem.plot.comparison", "dem.plot.fields", "dem.plot.hopper", "dem.plot.probes",
-    "dem.plot.waves", "dem.scene", "dem.simulation", "dem.tables", "dem.warmup",
+    "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies", "dem.studies.base",
+    "dem.studies.phase_map", "dem.tables", "dem.warmup",
 ]
 
 DEM_ALL = {
@@ -38,7 +39,7 @@ DEM_ALL = {
     "RunResult", "Status", "Drive", "Walls", "box_walls", "measure", "export", "plot",
     "compare", "Comparison", "effective_restitution", "measure_flights", "rest_height",
     "fields", "convection", "waves", "lammps", "hopper", "grid", "run_sweep", "Checkpoint",
-    "Snapshots", "BedState", "PhenomenaRecorder", "RunPhenomena",
+    "Snapshots", "BedState", "PhenomenaRecorder", "RunPhenomena", "studies",
 }
 
 

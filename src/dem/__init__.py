@@ -34,6 +34,7 @@ from .io.checkpoint import Checkpoint
 from .io.snapshot import Snapshots
 from . import plot
 from . import hopper
+from . import studies
 
 try:                    # the version of the installed distribution (pyproject.toml)
     from importlib.metadata import PackageNotFoundError as _NotFound, version as _version
@@ -47,4 +48,4 @@ __all__ = ["ContactParameters", "contact_parameters", "time_step", "particle_mas
            "measure", "export", "plot", "compare", "Comparison", "effective_restitution", "measure_flights",
            "rest_height", "fields", "convection", "waves", "lammps", "hopper",
            "grid", "run_sweep", "Checkpoint", "Snapshots", "BedState",
-           "PhenomenaRecorder", "RunPhenomena"]
+           "PhenomenaRecorder", "RunPhenomena", "studies"]

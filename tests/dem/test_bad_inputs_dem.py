@@ -531,6 +531,9 @@ ENTRIES: dict[str, Entry] = {
     "BinSeries.for_simulation": Entry(
         lambda **kw: __import__("dem").waves.BinSeries.for_simulation(**kw),
         lambda: {"sim": dem.Simulation(_small_scene(), threads=1), "n_cycles": 4}),
+    "studies.PhaseMap": Entry(dem.studies.PhaseMap,
+                              lambda: {"scene": _small_scene(), "gammas": [2.0], "cycles": 12,
+                                       "transient": 4}),
     "PhenomenaRecorder.for_simulation": Entry(
         dem.PhenomenaRecorder.for_simulation,
         lambda: {"sim": dem.Simulation(_small_scene(), samples_per_cycle=20, threads=1),
@@ -893,6 +896,13 @@ CASES: list[Case] = _scene_cases() + [
     good("BinSeries.dataset", "frequency", 20.0, lambda ds: ds.vx.shape == (160, 4)),
     bad("BinSeries.for_simulation", "bin_diameters", 0.0),
     bad("BinSeries.for_simulation", "n_cycles", 0),
+    *[bad("studies.PhaseMap", "scene", v) for v in (None, "table_3_1", 5)],
+    *[bad("studies.PhaseMap", "gammas", v) for v in ([], [NAN], [-1.0], "2", [[1.0, 2.0]])],
+    *[bad("studies.PhaseMap", "seeds", v) for v in ((), (-1,), (1.5,), "0", 3)],
+    *[bad("studies.PhaseMap", "cycles", v) for v in (0, 1, 2.5, NAN)],
+    *[bad("studies.PhaseMap", "transient", v) for v in (-1, 5, 12, 1.5)],
+    *[bad("studies.PhaseMap", "samples_per_cycle", v) for v in (0, 10, 20.5)],
+    good("studies.PhaseMap", "seeds", (0, 1, 2), lambda s: len(s.plan()) == 3),
     *[bad("PhenomenaRecorder.for_simulation", "cycles", v) for v in (0, 2.5, NAN, "10", True)],
     *[bad("PhenomenaRecorder.for_simulation", "transient", v) for v in (-1, 10, 11, 1.5)],
     *[bad("PhenomenaRecorder.for_simulation", "block_cycles", v) for v in (0, -2, 1.5)],

@@ -1,0 +1,18 @@
+"""The thesis's studies as library calls, on any bed (issue 26).
+
+Each study takes a scene and the swept values, builds its plan of runs
+(``estimate()`` gives the cost first), runs it on :func:`dem.run_sweep` (local
+processes or a dask cluster) resumably from one store folder, and returns a
+result with ``table`` (one row per run), ``summary()`` (beside the thesis's
+values when the scene is the thesis's), ``plot()``, ``save()``/``load()``.
+
+    phase_map    which phenomena a deep bed shows at each Gamma (figs 3.7-3.8)
+
+The other studies of the thesis (convection, standing waves, kinks, the hopper,
+flights against the map, the LAMMPS cross-check) still run from their figure
+scripts in ``figures/``; they move here next.
+"""
+from . import base
+from .phase_map import PhaseMap, PhaseMapResult
+
+__all__ = ["base", "PhaseMap", "PhaseMapResult"]

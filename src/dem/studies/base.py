@@ -1,0 +1,173 @@
+"""What every study shares: a plan of runs, its cost, a run store, a result.
+
+A study is a plan of independent runs (one per point: a scene and the swept
+values) executed by :func:`dem.run_sweep` on local processes or a dask cluster.
+Its store is one folder::
+
+    store/
+      runs.parquet      the sweep table (one row per finished run; resumable)
+      series/<key>.nc   each run's recorded series (xarray, netCDF), so that
+                        thresholds can be applied again without rerunning
+
+A finished run is never rerun: a second call with the same store reads it back.
+"""
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from bounceball.validation import check_int, check_real
+
+from ..io.sweep import point_key, run_sweep
+from ..scene import Scene
+
+__all__ = ["Plan", "Estimate", "StudyResult", "run_store", "series_path",
+           "PARTICLE_STEPS_PER_SECOND"]
+
+PARTICLE_STEPS_PER_SECOND = 2.0e7
+"""Default rate of one engine thread for cost estimates [particle-steps/s]: below
+the committed benchmarks of the thesis's beds on one core (figures/bench_dem.json,
+about 3e7), so that an estimate errs long; pass ``rate=`` for your machine."""
+
+
+def run_store(store) -> pathlib.Path | None:
+    """The store folder (created), or None for a study kept in memory."""
+    if store is None:
+        return None
+    if not isinstance(store, (str, pathlib.PurePath)) or not str(store).strip():
+        raise TypeError(f"store must be a folder path or None, got {store!r}")
+    p = pathlib.Path(store)
+    if p.exists() and not p.is_dir():
+        raise ValueError(f"store: {str(p)!r} exists and is not a folder")
+    (p / "series").mkdir(parents=True, exist_ok=True)
+    return p
+
+
+def series_path(store: str | None, point: dict) -> str | None:
+    """Where a run keeps its series in the store: ``series/<point key hash>.nc``."""
+    if store is None:
+        return None
+    import hashlib
+    name = hashlib.sha1(point_key(point).encode()).hexdigest()[:16]
+    return str(pathlib.Path(store) / "series" / f"{name}.nc")
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The cost of a plan before it runs."""
+
+    runs: int
+    particle_steps: float
+    core_seconds: float
+    wall_seconds: float
+    workers: int
+
+    def __str__(self) -> str:
+        return (f"{self.runs} runs, {self.particle_steps:.3g} particle-steps: about "
+                f"{self.core_seconds / 3600:.2g} core-hours, {self.wall_seconds / 60:.3g} min on "
+                f"{self.workers} worker(s)")
+
+
+def steps_of(scene: Scene, cycles: float, samples_per_cycle: int) -> int:
+    """Time steps of a run of ``cycles`` (the engine's chunking of a cycle into
+    ``samples_per_cycle`` samples of whole steps), plus its settling."""
+    period = 1.0 / scene.frequency
+    per_sample = max(1, math.ceil(period / (scene.time_step() * samples_per_cycle)))
+    settle = math.ceil(scene.settle_time / scene.time_step()) if scene.settle_time else 0
+    return int(round(cycles * samples_per_cycle)) * per_sample + settle
+
+
+@dataclass
+class Plan:
+    """The runs of a study: ``func(**point)`` for every point (see
+    :func:`dem.run_sweep`), with the scenes they run (for :meth:`estimate`)."""
+
+    func: Any
+    points: list
+    scenes: list
+    cycles: list
+    samples_per_cycle: int
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def estimate(self, *, workers: int | None = None, threads: int = 1,
+                 rate: float = PARTICLE_STEPS_PER_SECOND) -> Estimate:
+        """Particle-steps, core-hours and wall time of the plan (``rate`` per
+        thread; ``workers`` processes of ``threads`` threads, default the cores)."""
+        import os
+        rate = check_real("rate", rate, low=0.0, low_open=True)
+        threads = check_int("threads", threads, 1)
+        cores = os.cpu_count() or 1
+        workers = max(1, cores // threads) if workers is None else check_int("workers", workers, 1)
+        ps = float(sum(sc.n_particles * steps_of(sc, c, self.samples_per_cycle)
+                       for sc, c in zip(self.scenes, self.cycles, strict=True)))
+        core_s = ps / rate
+        per_run = [sc.n_particles * steps_of(sc, c, self.samples_per_cycle) / rate
+                   for sc, c in zip(self.scenes, self.cycles, strict=True)]
+        # runs spread over the workers: at least the longest run, at most all of them in turn
+        wall = max(max(per_run, default=0.0), core_s / (workers * threads)) if per_run else 0.0
+        return Estimate(len(self.points), ps, core_s, wall, workers)
+
+    def run(self, store=None, *, client=None, workers: int | None = None,
+            threads: int | None = None, progress: bool | None = None) -> pd.DataFrame:
+        """Run the plan (points already in ``store`` are read back, not rerun)."""
+        folder = run_store(store)
+        path = None if folder is None else folder / "runs.parquet"
+        return run_sweep(self.func, self.points, path, client=client, workers=workers,
+                         threads=threads, progress=progress)
+
+
+@dataclass(frozen=True, eq=False)
+class StudyResult:
+    """A study's result: ``table`` (one row per run), the study's ``params``;
+    subclasses add ``summary()`` and ``plot()``. :meth:`save` / :meth:`load`
+    keep it as JSON beside the store (the table as records)."""
+
+    table: pd.DataFrame
+    params: dict = field(default_factory=dict)
+
+    kind = "study"
+
+    def save(self, path) -> pathlib.Path:
+        """Write ``{kind, params, table, summary}`` as JSON to ``path``."""
+        path = pathlib.Path(path)
+        data = {"kind": self.kind, "params": self.params,
+                "table": json.loads(self.table.to_json(orient="records", double_precision=15)),
+                "summary": self.summary()}
+        path.write_text(json.dumps(data, indent=1, default=_json_default) + "\n")
+        return path
+
+    @classmethod
+    def load(cls, path) -> "StudyResult":
+        """Read back a :meth:`save` file of this kind of study."""
+        path = pathlib.Path(path)
+        try:
+            data = json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"path {str(path)!r} is not a saved study: {exc}") from None
+        if not isinstance(data, dict) or data.get("kind") != cls.kind:
+            raise ValueError(f"path {str(path)!r} does not hold a {cls.kind} study "
+                             f"(kind {data.get('kind') if isinstance(data, dict) else None!r})")
+        return cls(pd.DataFrame(data["table"]), data.get("params", {}))
+
+    def summary(self) -> dict:               # pragma: no cover - every study defines it
+        raise NotImplementedError
+
+
+def _json_default(v):
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.floating,)):
+        return float(v)
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, (np.bool_,)):
+        return bool(v)
+    return str(v)

@@ -1,0 +1,239 @@
+"""The phase map of a deep bed (thesis figs 3.7-3.8): which phenomena a bed shows
+at each Gamma.
+
+    study = dem.studies.PhaseMap(scene, gammas=np.arange(1.0, 7.01, 0.2), seeds=(0, 1, 2),
+                                 cycles=60, transient=20)
+    print(study.estimate())                 # the cost first
+    result = study.run(store="runs/phase_map", workers=2)
+    result.summary()                        # onsets and ends beside fig 3.8's ranges
+    result.plot()
+
+Each run is one :class:`dem.PhenomenaRecorder` over ``cycles`` cycles after
+``transient``; its flags and evidence are the table's columns and its recorded
+series are kept in the store (``series/<key>.nc``). The summary pools the seeds
+per Gamma (:func:`dem.waves.phase_map`: the share of seeds flagging each
+phenomenon) and reads off each phenomenon's Gamma range
+(:func:`dem.waves.phenomenon_ranges`), beside the thesis's simulation ranges of
+fig 3.8 (:data:`dem.waves.THESIS_RANGES`, the Table 3.1 bed) when the scene is
+the Table 3.1 bed.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from bounceball.validation import check_gammas, check_int, check_real
+
+from ..analysis import waves as _waves
+from ..analysis.recorder import PhenomenaRecorder
+from ..scene import Scene
+from .base import Plan, StudyResult, run_store, series_path
+
+__all__ = ["PhaseMap", "PhaseMapResult", "write_series", "read_series"]
+
+SAMPLES_PER_CYCLE = 20          # the thesis's 20 bin samples a cycle (ch. 3.4)
+
+
+def run_point(scene: str, gamma: float, seed: int, cycles: int, transient: int,
+              samples_per_cycle: int = SAMPLES_PER_CYCLE, threads: int = 1,
+              series: str | None = None) -> dict:
+    """One run of the phase map (a :func:`dem.run_sweep` worker): the scene (TOML
+    text) at ``gamma`` and ``seed``, recorded after ``transient`` cycles; returns
+    the flags (one column per phenomenon), the evidence (``ev_<name>``), the
+    flights' mean and median and the run's cost; the recorded series go to
+    ``series`` (netCDF) when given."""
+    from ..simulation import Simulation
+    sc = Scene.from_toml_text(scene).replace(gamma=gamma, seed=seed)
+    sim = Simulation(sc, samples_per_cycle=samples_per_cycle, threads=threads)
+    rec = PhenomenaRecorder.for_simulation(sim, cycles=cycles, transient=transient)
+    res = sim.run(cycles, observers=[rec], progress=False)
+    found = rec.phenomena()
+    out: dict = {k: found.flags.get(k) for k in _waves.PHENOMENA}
+    out.update({f"ev_{k}": (None if v is None else float(v)) for k, v in found.evidence.items()})
+    ft = found.flight_times()
+    out.update(mean_flight=ft["mean"], median_flight=ft["median"], n_flights=ft["n"],
+               surface_shape=found.surface.shape,
+               surface_wavelength_d=found.surface.wavelength / sc.d_mean,
+               n_kinks=found.kinks.n_kinks, engine_flags="; ".join(res.flags),
+               particle_steps=res.steps * sc.n_particles, seconds=res.seconds)
+    if series is not None:
+        write_series(series, found.datasets(), scene=scene, gamma=gamma, seed=seed,
+                     cycles=cycles, transient=transient)
+        out["series_written"] = True
+    return out
+
+
+def write_series(path, datasets: dict, **attrs) -> None:
+    """The recorded series of one run in one netCDF file: each Dataset's
+    variables and dimensions prefixed by its name (``series_vx``,
+    ``profile_height`` ...), its attributes as JSON in ``<name>_attrs``;
+    :func:`read_series` splits them again."""
+    import json
+
+    import xarray as xr
+    parts = []
+    for name, ds in datasets.items():
+        p = f"{name}_"
+        ren = {v: p + str(v) for v in ds.variables}
+        ren.update({d: p + str(d) for d in ds.dims if d not in ds.variables})
+        parts.append(ds.rename(ren).assign_attrs({}))
+        attrs[f"{name}_attrs"] = json.dumps(ds.attrs, default=str)
+    merged = xr.merge(parts, combine_attrs="drop") if parts else xr.Dataset()
+    merged.attrs = {k: (json.dumps(v) if isinstance(v, (list, dict)) else v)
+                    for k, v in attrs.items()}
+    merged.to_netcdf(path)
+
+
+def read_series(path) -> dict:
+    """The Datasets of :func:`write_series` (``series``, ``profile``, ``field_blocks``)."""
+    import json
+
+    import xarray as xr
+    with xr.open_dataset(path) as f:
+        merged = f.load()
+    out = {}
+    for name in ("series", "profile", "field_blocks"):
+        p = f"{name}_"
+        keep = [v for v in merged.variables if str(v).startswith(p)]
+        if not keep:
+            continue
+        ds = merged[[v for v in keep if v not in merged.dims]]
+        ds = ds.rename({**{v: str(v)[len(p):] for v in ds.variables},
+                        **{d: str(d)[len(p):] for d in ds.dims if d not in ds.variables}})
+        ds.attrs = json.loads(merged.attrs.get(f"{name}_attrs", "{}"))
+        out[name] = ds
+    return out
+
+
+class PhaseMap:
+    """The plan of a phase map: ``scene`` at every Gamma of ``gammas`` with every
+    seed of ``seeds``, ``cycles`` cycles each, recorded after ``transient``.
+
+    Parameters
+    ----------
+    scene : dem.Scene
+        The bed (e.g. ``dem.Scene.preset("table_3_1")``, or one of your own;
+        :meth:`dem.Scene.preset` sizes a thesis bed with ``width_d``/``h0_d``).
+    gammas : sequence of float
+        Gamma values (>= 0).
+    seeds : sequence of int
+        Seeds of the initial state (one run per Gamma and seed).
+    cycles, transient : int
+        Cycles per run, and the first cycles left out of every measurement.
+    samples_per_cycle : int
+        At least 20 (the bin spectra of ch. 3.4).
+    """
+
+    kind = "phase_map"
+
+    def __init__(self, scene: Scene, *, gammas, seeds=(0,), cycles: int = 60,
+                 transient: int = 20, samples_per_cycle: int = SAMPLES_PER_CYCLE):
+        if not isinstance(scene, Scene):
+            raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
+        if scene.is_hopper:
+            raise ValueError("scene must be a bed on a plate, not a hopper (see dem.hopper)")
+        self.scene = scene
+        self.gammas = [float(g) for g in check_gammas(gammas)]
+        if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+            raise ValueError(f"seeds must be a sequence of integers >= 0, got {seeds!r}")
+        self.seeds = [check_int("seeds", s, 0) for s in seeds]
+        if not self.seeds:
+            raise ValueError("seeds must not be empty")
+        self.cycles = check_int("cycles", cycles, 2)
+        self.transient = check_int("transient", transient, 0)
+        if self.transient >= self.cycles - 7:
+            raise ValueError(f"transient must leave at least 8 recorded cycles of cycles = "
+                             f"{self.cycles} (the surface-wave detector's minimum), got "
+                             f"{self.transient}")
+        self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle,
+                                           _waves.MIN_SAMPLES_PER_CYCLE)
+
+    def plan(self, store=None, *, threads: int = 1) -> Plan:
+        """The runs (points for :func:`dem.run_sweep`)."""
+        folder = run_store(store)
+        text = self.scene.to_toml()
+        points, scenes = [], []
+        for g in self.gammas:
+            for s in self.seeds:
+                p = {"scene": text, "gamma": g, "seed": s, "cycles": self.cycles,
+                     "transient": self.transient, "samples_per_cycle": self.samples_per_cycle}
+                p["series"] = series_path(None if folder is None else str(folder), p)
+                points.append(p)
+                scenes.append(self.scene.replace(gamma=g, seed=s))
+        return Plan(run_point, points, scenes, [self.cycles] * len(points),
+                    self.samples_per_cycle)
+
+    def estimate(self, **kw):
+        """The cost of the plan (:meth:`dem.studies.base.Plan.estimate`)."""
+        return self.plan().estimate(**kw)
+
+    def run(self, store=None, *, client=None, workers: int | None = None,
+            threads: int | None = None, progress: bool | None = None) -> "PhaseMapResult":
+        """Run every point not yet in ``store`` and return the result."""
+        table = self.plan(store).run(store, client=client, workers=workers, threads=threads,
+                                     progress=progress)
+        return PhaseMapResult(table, self.params())
+
+    def params(self) -> dict:
+        return {"scene": self.scene.to_toml(), "scene_name": self.scene.name,
+                "gammas": self.gammas, "seeds": self.seeds, "cycles": self.cycles,
+                "transient": self.transient, "samples_per_cycle": self.samples_per_cycle}
+
+
+class PhaseMapResult(StudyResult):
+    """A phase map: ``table`` (one row per run: gamma, seed, flags, ``ev_*``
+    evidence, flights, cost, ``error``), :meth:`shares`, :meth:`ranges`,
+    :meth:`summary` and :meth:`plot`."""
+
+    kind = "phase_map"
+
+    @property
+    def ok(self) -> pd.DataFrame:
+        """The runs that finished without an error."""
+        t = self.table
+        return t[t["error"].isna()] if "error" in t else t
+
+    def shares(self) -> pd.DataFrame:
+        """The share of seeds showing each phenomenon per Gamma (:func:`dem.waves.phase_map`)."""
+        if self.ok.empty:
+            raise ValueError("no run of this phase map finished without an error")
+        return _waves.phase_map(self.ok)
+
+    def ranges(self, level: float = 0.5) -> pd.DataFrame:
+        """Each phenomenon's Gamma range where at least ``level`` of the seeds show it,
+        beside fig 3.8's (:func:`dem.waves.phenomenon_ranges`)."""
+        level = check_real("level", level, low=0.0, high=1.0, low_open=True)
+        return _waves.phenomenon_ranges(self.shares(), level=level)
+
+    def summary(self, level: float = 0.5) -> dict:
+        """Per phenomenon its onset and end (the Gamma range of ``level`` of the
+        seeds), the number of Gammas it was seen at, and, for the Table 3.1 bed,
+        the thesis's fig 3.8 range with a verdict: ``agrees`` when the onset is
+        within one Gamma step of the thesis's, ``disagrees`` otherwise (``not
+        seen`` when the phenomenon never reaches ``level``)."""
+        rng = self.ranges(level)
+        step = float(np.min(np.diff(sorted(set(self.ok["gamma"]))))) if \
+            self.ok["gamma"].nunique() > 1 else math.inf
+        thesis_bed = self.params.get("scene_name") == "table_3_1"
+        out: dict = {"level": level, "gamma_step": step, "runs": int(len(self.table)),
+                     "failed": int(len(self.table) - len(self.ok)), "phenomena": {}}
+        for name, r in rng.iterrows():
+            row = {"onset": r["onset"], "end": r["end"], "gammas_seen": int(r["gammas_seen"])}
+            if thesis_bed:
+                row.update(thesis_onset=r["thesis_onset"], thesis_end=r["thesis_end"])
+                if r["onset"] is None:
+                    row["verdict"] = "not seen"
+                else:
+                    row["verdict"] = ("agrees" if abs(r["onset"] - r["thesis_onset"]) <= step
+                                      + 1e-9 else "disagrees")
+            out["phenomena"][str(name)] = row
+        return out
+
+    def plot(self, ax=None, *, level: float = 0.5):
+        """The map (:func:`dem.plot.plot_phase_map`), with fig 3.8's ranges for the
+        Table 3.1 bed."""
+        from ..plot import plot_phase_map
+        return plot_phase_map(self.shares(), ax, thesis=self.params.get("scene_name")
+                              == "table_3_1", level=level)

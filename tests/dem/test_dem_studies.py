@@ -1,0 +1,107 @@
+"""dem.studies (issue 26): a study on a tiny bed from Python: its plan and cost,
+its table and summary, the store that resumes without rerunning, save/load, plot."""
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+import dem
+from dem.studies import PhaseMap, PhaseMapResult
+
+
+def tiny_bed():
+    return dem.Scene.preset("table_3_1", width_d=20, h0_d=5, settle_time=0.05)
+
+
+def test_phase_map_plan_and_estimate():
+    study = PhaseMap(tiny_bed(), gammas=[1.5, 2.5], seeds=(0, 1), cycles=12, transient=4)
+    plan = study.plan()
+    assert len(plan) == 4 and {p["gamma"] for p in plan.points} == {1.5, 2.5}
+    assert all(p["series"] is None for p in plan.points)            # no store, no files
+    e = study.estimate(workers=2, rate=1e7)
+    sc = tiny_bed()
+    one = sc.n_particles * dem.studies.base.steps_of(sc, 12, 20)
+    assert e.runs == 4 and e.particle_steps == pytest.approx(4 * one)
+    assert e.core_seconds == pytest.approx(4 * one / 1e7)
+    assert e.wall_seconds == pytest.approx(2 * one / 1e7)           # two rounds of two workers
+    assert "core-hours" in str(e)
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    store = tmp_path_factory.mktemp("pm")
+    study = PhaseMap(tiny_bed(), gammas=[1.5, 2.5], seeds=(0,), cycles=12, transient=4)
+    result = study.run(store, workers=1, threads=1, progress=False)
+    return study, store, result
+
+
+def test_phase_map_table_summary_and_store(finished):
+    study, store, result = finished
+    t = result.table
+    assert len(t) == 2 and t["error"].isna().all()
+    assert set(dem.waves.PHENOMENA) <= set(t.columns)
+    assert (t["particle_steps"] > 0).all() and t["median_flight"].notna().all()
+    # the series of every run are in the store, one netCDF each
+    files = sorted((store / "series").glob("*.nc"))
+    assert len(files) == 2 and set(t["series"]) == {str(f) for f in files}
+    import xarray as xr
+    with xr.open_dataset(files[0]) as ds:
+        assert ds.attrs["cycles"] == 12 and any(v.startswith("series_") for v in ds.data_vars)
+    # the detectors run again on the stored series, without rerunning (thresholds re-applied)
+    back = dem.studies.phase_map.read_series(t["series"].iloc[1])
+    assert {"series", "profile", "field_blocks"} == set(back)
+    peaks = dem.waves.subharmonic_peaks(dem.waves.bin_spectra(back["series"]))
+    assert len(peaks) > 0 and "significance" in peaks
+    s = result.summary()
+    assert s["runs"] == 2 and s["failed"] == 0 and s["gamma_step"] == pytest.approx(1.0)
+    assert set(s["phenomena"]) <= set(dem.waves.PHENOMENA)
+    for row in s["phenomena"].values():             # the Table 3.1 bed: beside fig 3.8
+        assert row["verdict"] in ("agrees", "disagrees", "not seen")
+        assert "thesis_onset" in row
+    shares = result.shares()
+    assert list(shares.index) == [1.5, 2.5] and (shares["n_runs"] == 1).all()
+
+
+def test_phase_map_resumes_without_rerunning(finished):
+    study, store, result = finished
+    again = study.run(store, workers=1, threads=1, progress=False)
+    # read back from the store: the recorded cost of each run is the first run's
+    pd.testing.assert_series_equal(again.table["seconds"], result.table["seconds"])
+    bigger = PhaseMap(tiny_bed(), gammas=[1.5], seeds=(0,), cycles=12, transient=4)
+    part = bigger.run(store, workers=1, threads=1, progress=False)
+    assert part.table["seconds"].iloc[0] == result.table["seconds"].iloc[0]
+
+
+def test_phase_map_save_load_and_plot(finished, tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    _, _, result = finished
+    path = result.save(tmp_path / "pm.json")
+    back = PhaseMapResult.load(path)
+    assert back.params == result.params
+    assert back.summary() == result.summary()
+    ax = result.plot()
+    assert ax is not None
+    plt.close("all")
+    (tmp_path / "other.json").write_text('{"kind": "convection"}')
+    with pytest.raises(ValueError, match="phase_map"):
+        PhaseMapResult.load(tmp_path / "other.json")
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(gammas=[]), "gammas"), (dict(gammas=[-1.0]), "gammas"), (dict(seeds=()), "seeds"),
+    (dict(seeds=(-1,)), "seeds"), (dict(cycles=1), "cycles"), (dict(cycles=12, transient=5), "transient"),
+    (dict(samples_per_cycle=10), "samples_per_cycle"),
+])
+def test_phase_map_bad_input(kw, match):
+    base = dict(gammas=[2.0], seeds=(0,), cycles=12, transient=4)
+    base.update(kw)
+    with pytest.raises(ValueError, match=match):
+        PhaseMap(tiny_bed(), **base)
+    with pytest.raises(TypeError, match="scene"):
+        PhaseMap("table_3_1", gammas=[2.0])
+    with pytest.raises(ValueError, match="hopper"):
+        PhaseMap(dem.Scene.preset("table_8_1"), gammas=[2.0])
+    with pytest.raises(TypeError, match="store"):
+        PhaseMap(tiny_bed(), gammas=[2.0], cycles=12, transient=4).plan(store=5)
