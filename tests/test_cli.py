@@ -282,3 +282,32 @@ def test_bounceball_diagram_continuation_shows_the_period_doubling(tmp_path, cap
     assert bcli.main(["diagram", "--restitution", "0.5", "--gamma", "2:3:3", "--start",
                       "fixed-point", "--csv", "d.csv"]) == 2
     one_line_error(capsys.readouterr().err, "--start", "Gamma'_1")
+
+
+def test_dem_study_phase_map_runs_resumes_and_summarises(tmp_path):
+    """issue 26.6: ``dem study phase_map`` on a 100-disc Table 3.1 bed: the cost
+    first, the runs kept in --store (a rerun reads them back), --summary-only
+    summarises the store, the result saved as JSON and drawn (~40 s)."""
+    import json
+    sc = __import__("dem").Scene.preset("table_3_1", width_d=20, h0_d=5, settle_time=0.05)
+    sc.to_toml(tmp_path / "bed.toml")
+    args = ["dem", "study", "phase_map", "bed.toml", "--gammas", "1.5,2.5", "--cycles", "12",
+            "--transient", "4", "--workers", "1", "--threads", "1", "--store", "runs",
+            "--no-progress"]
+    r = run(*args, "-o", "pm.json", "--plot", "pm.png", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "2 runs" in r.stderr and "core-hours" in r.stderr
+    saved = json.loads((tmp_path / "pm.json").read_text())
+    assert saved["kind"] == "phase_map" and len(saved["table"]) == 2
+    assert saved["summary"]["runs"] == 2 and "convection" in saved["summary"]["phenomena"]
+    assert (tmp_path / "pm.png").read_bytes()[:8] == PNG_MAGIC
+    assert len(list((tmp_path / "runs" / "series").glob("*.nc"))) == 2
+    again = run(*args, cwd=tmp_path)                      # everything is in the store
+    assert again.returncode == 0, again.stderr
+    assert json.loads(again.stdout) == saved["summary"]
+    only = run(*args, "--summary-only", cwd=tmp_path)
+    assert only.returncode == 0 and json.loads(only.stdout) == saved["summary"]
+    r = run("dem", "study", "phase_map", "bed.toml", "--gammas", "2", "--cycles", "10",
+            "--transient", "4", "--estimate", cwd=tmp_path)
+    assert r.returncode == 2
+    one_line_error(r.stderr, "--transient", "--cycles")

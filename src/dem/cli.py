@@ -10,6 +10,7 @@ animate  a GIF/MP4 of snapshots
 probes   plot a probe table (floor force, centre of mass, flights)
 export   a snapshot as extended XYZ, VTK (ParaView), a LAMMPS dump or a LAMMPS data file
 warm     compile the numba kernels ahead (once per machine; the first run otherwise does it)
+study    a thesis study on a scene (``dem study phase_map bed.toml --gammas 1:7:31 ...``)
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming the
 parameter), 1 a run that failed (e.g. blew up), 130 interrupted.
@@ -236,6 +237,69 @@ def cmd_compare(args) -> int:
     return 0
 
 
+STUDIES = ("phase_map",)
+
+
+def cmd_study(args) -> int:
+    import json
+    from .studies import PhaseMap, PhaseMapResult
+    scene = _load_scene(args.scene, args.set)
+    if args.output is not None:
+        _check_output(args.output, (".json",), "--output")
+    if args.plot is not None:
+        _check_output(args.plot, (".png", ".pdf", ".svg"), "--plot")
+    if args.summary_only and args.store is None:
+        raise UsageError("--summary-only needs --store DIR (the runs to summarise)")
+    if args.store is not None and not args.store.strip():
+        raise UsageError("--store needs a folder name")
+    if args.transient > args.cycles - 8:
+        raise UsageError(f"--transient {args.transient} must leave at least 8 recorded cycles "
+                         f"of --cycles {args.cycles} (the surface-wave detector's minimum)")
+    if args.store is not None and pathlib.Path(args.store).exists() and \
+            not pathlib.Path(args.store).is_dir():
+        raise UsageError(f"--store: {args.store} exists and is not a folder")
+    try:
+        study = PhaseMap(scene, gammas=args.gammas, seeds=args.seeds, cycles=args.cycles,
+                         transient=args.transient)
+    except ValueError as exc:
+        raise UsageError(f"--{_option_of(str(exc))}: {exc}") from None
+    estimate = study.estimate(workers=args.workers, threads=args.threads or 1)
+    print(f"{PROG} study {args.name}: {estimate}", file=sys.stderr)
+    if args.estimate:
+        return 0
+    if args.summary_only:
+        import pandas as pd
+        table = pd.read_parquet(pathlib.Path(args.store) / "runs.parquet")
+        from .io.sweep import point_key
+        keys = {point_key(p) for p in study.plan(args.store).points}
+        table = table[table["point_key"].isin(keys)].reset_index(drop=True)
+        if table.empty:
+            raise UsageError(f"--store: {args.store} holds no finished run of this plan")
+        result = PhaseMapResult(table, study.params())
+    else:
+        result = study.run(args.store, workers=args.workers, threads=args.threads,
+                           progress=args.progress)
+    summary = result.summary()
+    text = json.dumps(summary, indent=1, default=str)
+    if args.output is not None:
+        result.save(args.output)
+    else:
+        print(text)
+    if args.plot is not None:
+        plt = _matplotlib()
+        from .plot import save_figure
+        ax = result.plot()
+        save_figure(ax.figure, args.plot)
+        plt.close(ax.figure)
+    return 0
+
+
+def _option_of(message: str) -> str:
+    """The option a study's ValueError names (its first word, as an option)."""
+    word = message.split()[0] if message else "gammas"
+    return {"samples_per_cycle": "samples-per-cycle"}.get(word, word)
+
+
 def _scene_opt(args):
     if getattr(args, "scene", None) is None:
         return None
@@ -342,6 +406,7 @@ _THREADS_HELP = {
            "busy machine give 1. Results are bitwise reproducible for a fixed N",
     "compare": "numba threads of each worker process (default: the cores over --workers)",
     "warm": "threads the kernels are compiled and tried with (default: numba's thread count)",
+    "study": "numba threads of each worker process (default: the cores over --workers)",
     "*": "numba threads (accepted by every command; this one runs no DEM kernel)",
 }
 
@@ -546,6 +611,44 @@ def build_parser() -> argparse.ArgumentParser:
                                         "if set, else __pycache__ beside the sources)."),
                        epilog="example: dem warm --threads 1")
     p.set_defaults(func=cmd_warm)
+
+    p = sub.add_parser("study", formatter_class=fmt, help="a thesis study on a scene",
+                       description=_doc("Run one of the thesis's studies (dem.studies) on "
+                                        "SCENE: phase_map runs SCENE at every Gamma and seed "
+                                        "and records the phenomena of fig 3.8 (convection, "
+                                        "mound, f/2 and f/4 waves, period doubling, kinks, "
+                                        "long flights). The cost is printed first; with "
+                                        "--store the runs are kept and a rerun continues "
+                                        "where it stopped. The summary (JSON: each "
+                                        "phenomenon's Gamma range, beside fig 3.8's for the "
+                                        "Table 3.1 bed) goes to --output or stdout."),
+                       epilog="example: dem study phase_map bed.toml --gammas 1:7:31 "
+                              "--seeds 0,1,2 --cycles 60 --transient 20 --workers 2 "
+                              "--store runs/ -o phase_map.json --plot phase_map.png")
+    p.add_argument("name", choices=STUDIES, help="the study")
+    p.add_argument("scene", help="scene TOML file")
+    p.add_argument("--gammas", required=True, type=parse_gammas, metavar="GAMMAS",
+                   help="Gamma values: start:stop:count or a comma list")
+    p.add_argument("--seeds", type=_ints, default=[0], metavar="S1,S2,..",
+                   help="random seeds of the particle placement (default 0)")
+    p.add_argument("--cycles", type=_count(2, 10**6), default=60,
+                   help="drive cycles per run (default 60)")
+    p.add_argument("--transient", type=_count(0, 10**6), default=20, metavar="CYCLES",
+                   help="cycles left out before recording (default 20; at least 8 recorded)")
+    p.add_argument("--workers", type=_count(1, 1024), default=None,
+                   help="processes (default: all cores)")
+    p.add_argument("--store", metavar="DIR",
+                   help="keep every run here (runs.parquet, series/*.nc); a rerun skips "
+                        "finished runs")
+    p.add_argument("--estimate", action="store_true", help="print the cost and stop")
+    p.add_argument("--summary-only", action="store_true",
+                   help="summarise the runs already in --store; run nothing")
+    p.add_argument("--no-progress", dest="progress", action="store_false", default=None,
+                   help="no progress bar")
+    p.add_argument("-o", "--output", metavar="FILE.json", help="the study's result (JSON)")
+    p.add_argument("--plot", metavar="FILE", help="also draw it (.png/.pdf/.svg)")
+    p.add_argument("--set", **overrides)
+    p.set_defaults(func=cmd_study)
     for name, command in sub.choices.items():
         command.add_argument("--threads", type=_count(1, 1024), default=None, metavar="N",
                              help=_THREADS_HELP.get(name, _THREADS_HELP["*"]))

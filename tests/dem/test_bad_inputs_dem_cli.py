@@ -71,12 +71,22 @@ CLI = {
                {"--format": Opt("choice", required=True, choices=("vtk", "lammps", "lammps-data")),
                 "--output": Opt("file"), "--scene": Opt("infile")}),
     "warm": ([], {}, [], {}),
+    "study": (["phase_map", SCENE], {"name": Opt("choice", choices=("phase_map",)),
+                                     "scene": Opt("infile")},
+              ["--gammas", "2", "--cycles", "12", "--transient", "4", "--estimate"],
+              {"--gammas": Opt("gammas", required=True), "--seeds": Opt("ints"),
+               "--cycles": Opt("count", 2, 10**6), "--transient": Opt("count", 0, 10**6),
+               "--workers": Opt("count", 1, 1024), "--store": Opt("dir"),
+               "--estimate": Opt("flag"), "--summary-only": Opt("flag"),
+               "--no-progress": Opt("flag"), "--output": Opt("file"), "--plot": Opt("image"),
+               "--set": SET}),
 }
 for _spec in CLI.values():
     _spec[3]["--threads"] = THREADS
 # compare: its good rows would each start a worker process; warm: its base call runs
-# three beds (tests/test_cli_polish.py runs it in a subprocess)
-ONLY_BAD = {"compare", "warm"}
+# three beds (tests/test_cli_polish.py runs it in a subprocess); study: its base call only
+# prints the estimate, tests/test_cli.py runs a study by subprocess
+ONLY_BAD = {"compare", "warm", "study"}
 
 
 def dem_values(opt: Opt):
