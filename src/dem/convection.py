@@ -259,14 +259,27 @@ def _check_model_args(x, v_c, B, x_c, centre):
 def profile_cosh(x, v_c: float, B: float, x_c: float, centre: float) -> np.ndarray:
     """(5.1): ``v = v_c + B (1 - cosh((x - centre) / x_c))`` (centre = W/2)."""
     _check_model_args(x, v_c, B, x_c, centre)
-    return _cosh(x, v_c, B, x_c, centre)
+    return _finite_profile("(5.1)", _cosh, x, v_c, B, x_c, centre)
 
 
 def profile_bessel(x, v_c: float, B: float, x_c: float, centre: float) -> np.ndarray:
     """(5.2): ``v = v_c + B (1 - I_0((x - centre) / x_c))`` (the thesis's text
     calls I_0 "first-order"; the equation has the zeroth-order I_0)."""
     _check_model_args(x, v_c, B, x_c, centre)
-    return _bessel(x, v_c, B, x_c, centre)
+    return _finite_profile("(5.2)", _bessel, x, v_c, B, x_c, centre)
+
+
+def _finite_profile(eq, fn, x, v_c, B, x_c, centre) -> np.ndarray:
+    """``fn``'s profile, or ``ValueError`` naming ``B`` and ``x_c`` where it
+    overflows float64 (IEEE would give -inf or nan silently)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        v = fn(x, v_c, B, x_c, centre)
+    if not np.all(np.isfinite(v)):
+        arg = float(np.max(np.abs(np.asarray(x, float) - centre))) / x_c
+        raise ValueError(f"the profile {eq} overflows float64 with B = {B!r} and x_c = {x_c!r} "
+                         f"(|x - centre| / x_c up to {arg:.4g}): B (1 - cosh) must stay below "
+                         f"1.8e308 in magnitude; lower B or raise x_c")
+    return v
 
 
 def _cosh(x, v_c, B, x_c, centre):

@@ -22,6 +22,8 @@ from __future__ import annotations
 import math
 import os
 import pathlib
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -154,6 +156,14 @@ def _scalar(d: dict, *keys):
     return None
 
 
+def is_temporary(path) -> bool:
+    """Whether ``path`` names a writer's temporary file (``*.tmp*`` or
+    ``*.part``, e.g. ``snapshot_x.npz.tmp.npz`` left by a killed writer, or a
+    dot-file): readers of folders and globs of snapshots skip these."""
+    name = pathlib.Path(path).name
+    return name.startswith(".") or ".tmp" in name or name.endswith(".part")
+
+
 def read_snapshot(source, scene=None) -> BedState:
     """A :class:`BedState` from a snapshot file (``.npz`` written by
     :meth:`dem.Simulation.snapshot`), a dict of the same keys, or a
@@ -194,8 +204,9 @@ def read_snapshot(source, scene=None) -> BedState:
         try:
             with np.load(path, allow_pickle=False) as z:
                 d = {k: z[k] for k in z.files}
-        except (OSError, ValueError, EOFError) as exc:
-            raise ValueError(f"snapshot file {path} is not a readable .npz file ({exc})") from None
+        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
+            raise ValueError(f"snapshot file {path} is not a readable .npz file "
+                             f"({type(exc).__name__}: {exc})") from None
     elif isinstance(source, dict):
         d = dict(source)
     else:
@@ -216,6 +227,12 @@ def read_snapshot(source, scene=None) -> BedState:
         if arrays[name].shape != shape:
             raise ValueError(f"{where}: {_ALIASES[name][0]!r} must have shape {shape}, "
                              f"got {arrays[name].shape}")
+    for name in ("positions", "velocities", "spins", "radii", "masses", "time"):
+        if arrays[name] is not None and not np.all(np.isfinite(arrays[name])):
+            bad = np.flatnonzero(~np.isfinite(np.atleast_1d(arrays[name])).reshape(
+                np.atleast_1d(arrays[name]).shape[0], -1).all(axis=1))
+            raise ValueError(f"{where}: {_ALIASES[name][0]!r} ({name}) must be finite; "
+                             f"row {int(bad[0])} is not ({bad.size} rows in all)")
     time = float(arrays["time"]) if arrays["time"] is not None else 0.0
     if "base_offset" in d:
         offset = np.asarray(d["base_offset"], float).reshape(2)

@@ -57,6 +57,8 @@ import xarray as xr
 
 from bounceball._checks import check_int, check_real
 
+from ._resumable import Resumable
+
 __all__ = ["Grid", "container_frame", "displacement", "bin_displacements", "line_crossings",
            "cell_velocity", "surface_height", "LongTermVelocity", "long_term_velocity",
            "combine", "wall_convection", "WallConvection", "CONVECTION_FLOOR", "MOUND_FLOOR",
@@ -149,6 +151,11 @@ def _check_optional_int(name: str, value, low: int):
 
 
 # --------------------------------------------------------------------------- grid
+MAX_CELLS = 10_000_000
+"""Most cells a :class:`Grid` may have (the accumulators keep about 16 float
+arrays of them: 1.3 GB at the limit)."""
+
+
 @dataclass(frozen=True)
 class Grid:
     """Square cells over the container (container frame, SI).
@@ -178,6 +185,12 @@ class Grid:
         check_real("height", self.height, low=0.0, low_open=True)
         if not isinstance(self.periodic, (bool, np.bool_)):
             raise ValueError(f"periodic must be True or False, got {self.periodic!r}")
+        cells = self.nx * self.ny
+        if cells > MAX_CELLS:
+            raise ValueError(f"cell_size = {self.cell_size:g} m gives {self.nx} x {self.ny} = "
+                             f"{cells:.3g} cells over width = {self.width:g} m and height = "
+                             f"{self.height:g} m; at most {MAX_CELLS:.0e} cells (an accumulator "
+                             f"keeps about 16 arrays of them): raise cell_size or lower height")
 
     @classmethod
     def for_simulation(cls, sim, cell_size: float | None = None,
@@ -625,7 +638,7 @@ def _ltv_dataset(grid: Grid, s: _Sums, attrs: dict) -> xr.Dataset:
     return xr.Dataset(data, coords=coords, attrs=a)
 
 
-class LongTermVelocity:
+class LongTermVelocity(Resumable):
     """Streaming long-term velocity (3.1)-(3.2), number density, mass and line
     crossings per cell; an observer for ``Simulation.run(observers=[...])``.
 
@@ -666,6 +679,9 @@ class LongTermVelocity:
     If a cycle is missed (the observer not called at the phase in some
     cycle), no displacement is formed across the gap (``attrs["gaps"]``).
     """
+
+    _CONFIG = ("grid", "phase", "bin_at", "start_cycle", "block_cycles", "period_cycles")
+    _NESTED = {"Grid": Grid, "_Sums": _Sums}
 
     def __init__(self, grid: Grid, phase: float = 0.0, *, bin_at: str = "end",
                  start_cycle: int = 0, block_cycles: int | None = None, period_cycles: int = 1,
@@ -824,6 +840,16 @@ def combine(fields, dim: str = "block") -> xr.Dataset:
         fields = list(fields)
         if not fields or not all(isinstance(f, xr.Dataset) for f in fields):
             raise ValueError("fields must be a Dataset or a non-empty sequence of Datasets")
+        for i, f in enumerate(fields[1:], 1):
+            for c in ("x", "y"):
+                a, b = fields[0].get(c), f.get(c)
+                if a is None or b is None or a.shape != b.shape \
+                        or not np.allclose(a, b, rtol=1e-12, atol=0.0):
+                    def size(d):
+                        return "none" if d is None else str(d.size)
+                    raise ValueError(f"fields must share one grid: fields[{i}] has "
+                                     f"{size(b)} cells along {c} and fields[0] {size(a)} (or "
+                                     f"the cell centres differ); pool fields of one Grid")
         fields = xr.concat(fields, dim=dim, data_vars="all", coords="minimal",
                            compat="override", join="override", combine_attrs="override")
     if dim not in fields.dims:
@@ -954,7 +980,7 @@ def _check_blocks(blocks, field) -> None:
 
 
 # --------------------------------------------------------------------------- phase-averaged velocity
-class PhaseVelocity:
+class PhaseVelocity(Resumable):
     """Instantaneous velocities per cell averaged at chosen phases over many
     cycles (thesis figs 5.17, 7.7): mass-weighted, relative to the container
     (``reference="base"``), to the bed's centre of mass (``"com"``) or the lab
@@ -976,6 +1002,8 @@ class PhaseVelocity:
     """
 
     REFERENCES = ("base", "com", "lab")
+    _CONFIG = ("grid", "phases", "reference", "period", "start_cycle")
+    _NESTED = {"Grid": Grid}
 
     def __init__(self, grid: Grid, phases=(0.0,), *, reference: str = "base", period: int = 1,
                  start_cycle: int = 0, attrs: dict | None = None):
@@ -1098,7 +1126,7 @@ class PhaseVelocity:
 
 
 # --------------------------------------------------------------------------- surface profile
-class SurfaceProfile:
+class SurfaceProfile(Resumable):
     """Free-surface height per column (:func:`surface_height`) at chosen
     phases, averaged over cycles with its cycle-to-cycle scatter and the
     covariance between columns (for :func:`mound`).
@@ -1115,6 +1143,9 @@ class SurfaceProfile:
         Also keep every sampled profile (memory grows with the cycles; for
         wave spectra).
     """
+
+    _CONFIG = ("grid", "phases", "options", "start_cycle", "keep")
+    _NESTED = {"Grid": Grid}
 
     def __init__(self, grid: Grid, phases=(0.0,), *, method: str = "top", n_top: int = 1,
                  threshold: float = 0.4, window: int = 3, start_cycle: int = 0,
@@ -1287,15 +1318,79 @@ def save_field(field: xr.Dataset, path) -> str:
     if not isinstance(field, xr.Dataset):
         raise ValueError(f"field must be an xarray Dataset, got {type(field).__name__}")
     path = str(path)
-    field.to_netcdf(path, engine="scipy")
+    out = field.copy()
+    out.attrs = {k: v for k, v in field.attrs.items() if k != CHECKSUM_ATTR}
+    out.attrs[CHECKSUM_ATTR] = field_checksum(out)
+    out.to_netcdf(path, engine="scipy")
     return path
+
+
+CHECKSUM_ATTR = "dem_sha256"
+"""Attribute of a saved field holding :func:`field_checksum` of its contents."""
+
+REQUIRED_VARIABLES = {
+    "long_term_velocity": ("u", "v", "u_var", "v_var", "occupied", "number", "mass",
+                           "n_cycles"),
+    "phase_velocity": ("vx", "vy", "mass", "number", "n_samples"),
+    "surface_profile": ("height", "height_std", "height_cov", "n_samples"),
+}
+"""Data variables each kind of field file must hold (checked by :func:`load_field`)."""
+
+
+def _canonical(value):
+    """An attribute or value in a form that survives a netCDF3 round trip."""
+    if isinstance(value, (np.ndarray, np.generic)):
+        value = np.asarray(value)
+        if value.ndim == 0:
+            return _canonical(value.item())
+        if value.dtype.kind in "biu":
+            return np.asarray(value, np.int64).tolist()
+        if value.dtype.kind == "f":
+            return [float(x).hex() for x in np.asarray(value, np.float64).ravel()]
+        return value.astype(str).tolist()
+    if isinstance(value, bool):
+        return int(value)
+    if isinstance(value, float):
+        return float(value).hex()
+    if isinstance(value, (list, tuple)):
+        return [_canonical(v) for v in value]
+    return value if isinstance(value, (int, str)) else str(value)
+
+
+def field_checksum(field: xr.Dataset) -> str:
+    """SHA-256 over a field's variables (names, dims, values as int64/float64
+    bytes, their attributes) and its attributes (without the checksum): the
+    value :func:`save_field` stores and :func:`load_field` verifies."""
+    import hashlib
+    import json
+    h = hashlib.sha256()
+    for name in sorted(map(str, field.variables)):
+        var = field.variables[name]
+        a = np.asarray(var.values)
+        kind = a.dtype.kind
+        canon = (np.ascontiguousarray(a, np.int64) if kind in "biu" else
+                 np.ascontiguousarray(a, np.float64) if kind == "f" else
+                 np.ascontiguousarray(a.astype(str)))
+        h.update(json.dumps([name, list(var.dims), list(canon.shape), canon.dtype.str,
+                             {str(k): _canonical(v) for k, v in sorted(var.attrs.items())}])
+                 .encode())
+        h.update(canon.tobytes() if canon.dtype.kind != "U" else "\0".join(canon.ravel())
+                 .encode())
+    h.update(json.dumps({str(k): _canonical(v) for k, v in sorted(field.attrs.items())
+                         if k != CHECKSUM_ATTR}, sort_keys=True).encode())
+    return h.hexdigest()
 
 
 def load_field(path) -> xr.Dataset:
     """Read a field written by :func:`save_field` (loaded into memory).
 
     Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming
-    ``path`` for a file that is not a field written by :func:`save_field`.
+    ``path`` for a file that is not a field written by :func:`save_field`:
+    unreadable, without a known ``kind`` or one of its
+    :data:`REQUIRED_VARIABLES`, or whose contents differ from the checksum
+    :func:`save_field` stored (a damaged or edited file). Files written
+    before the checksum existed (no ``dem_sha256`` attribute) are read
+    unverified.
     """
     import os
     path = str(path)
@@ -1305,8 +1400,19 @@ def load_field(path) -> xr.Dataset:
         ds = xr.load_dataset(path, engine="scipy")
     except Exception as exc:          # scipy/xarray raise several types for a foreign file
         raise ValueError(f"path {path!r} is not a netCDF3 field file: {exc}") from None
-    if ds.attrs.get("kind") not in ("long_term_velocity", "phase_velocity", "surface_profile"):
+    kind = ds.attrs.get("kind")
+    if kind not in REQUIRED_VARIABLES:
         raise ValueError(f"path {path!r} does not hold a dem.fields Dataset (no 'kind' attribute)")
+    missing = [v for v in REQUIRED_VARIABLES[kind] if v not in ds.data_vars]
+    if missing:
+        raise ValueError(f"path {path!r}: the {kind} field lacks the variables {missing} "
+                         f"(not a complete file written by save_field)")
+    saved = ds.attrs.get(CHECKSUM_ATTR)
+    if saved is not None:
+        if field_checksum(ds) != str(saved):
+            raise ValueError(f"path {path!r}: the contents differ from the checksum save_field "
+                             f"stored ({CHECKSUM_ATTR}): the file is damaged or was edited")
+        del ds.attrs[CHECKSUM_ATTR]
     for c in ds.data_vars:
         if ds[c].dtype.kind == "i":
             ds[c] = ds[c].astype(np.int32)

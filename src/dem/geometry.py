@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Drive", "Walls", "box_walls", "hopper_walls", "wedge_grid"]
+__all__ = ["Drive", "Walls", "box_walls", "check_positions", "hopper_walls", "wedge_grid"]
 
 SEGMENT = 0
 LINE = 1
@@ -175,3 +175,135 @@ def wedge_grid(n: int, exit_width: float, angle_deg: float, spacing: float,
             out.append((float(x), y))
         y += spacing
     return np.array(out).reshape(-1, 2)
+
+
+DEEP_OVERLAP = 0.5   # an overlap of half the (smaller) radius: the engine's blow-up level
+
+
+def check_positions(walls: Walls, positions, radii, *, offset=(0.0, 0.0), model=None,
+                    others=None, other_radii=None, moved=None, name: str = "positions") -> None:
+    """Refuse discs that a run cannot start from, with a ``ValueError`` naming
+    ``name`` (``positions``), the offending row and where it is.
+
+    A disc ``positions[k]`` (lab frame [m]; the container is displaced by
+    ``offset``) with radius ``radii[k]`` is refused when
+
+    - its centre is on the wrong side of a wall: below the floor, outside a
+      side wall or a hopper's wedge, above the lid (for a segment the test
+      applies across the segment's span: its height range for a steep wall,
+      its width for a flat one; an infinite line everywhere);
+    - it overlaps a wall by more than ``DEEP_OVERLAP`` of its radius;
+    - it overlaps another disc by more than ``DEEP_OVERLAP`` of the smaller
+      radius (coincident discs included: the contact law divides by the
+      distance);
+    - ``model`` (a :class:`dem.state.Model`) is given and the centre is outside
+      the engine's domain (``y_low``/``y_high``; ``x`` within half a width of
+      a walled box), which would stop the run at its first check.
+
+    ``others`` (M, 2) and ``other_radii`` are discs that stay where they are
+    (checked against ``positions`` only); rows listed in ``moved`` are left out
+    of them (the discs being moved). Overlaps above ``DEEP_OVERLAP`` stop the
+    engine anyway; the checks only say so before the work, not after.
+    """
+    pos = np.asarray(positions, float).reshape(-1, 2)
+    r = np.broadcast_to(np.asarray(radii, float), (pos.shape[0],))
+    off = np.asarray(offset, float).reshape(2)
+    periodic = bool(model.periodic) if model is not None else False
+    box_w = float(model.box_w) if model is not None else 0.0
+    rel = pos - off                                    # container frame
+
+    def where(k: int) -> str:
+        return f"{name}[{k}] = ({pos[k, 0]:.6g}, {pos[k, 1]:.6g}) m (radius {r[k]:.4g} m)"
+
+    if model is not None:
+        low = float(model.y_low)
+        bad = (rel[:, 1] < low) | (pos[:, 1] > float(model.y_high))
+        if not periodic:
+            bad |= (pos[:, 0] < -0.5 * box_w) | (pos[:, 0] > 1.5 * box_w)
+        if np.any(bad):
+            k = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"{where(k)} is outside the simulated domain (heights "
+                             f"{low:.4g} to {float(model.y_high):.4g} m above the base"
+                             + ("" if periodic else f", x within half a width of [0, {box_w:.4g}] m")
+                             + ")")
+    if len(walls) and pos.shape[0]:
+        a, b = walls.a, walls.b
+        t = b - a
+        length = np.linalg.norm(t, axis=1)
+        t = t / length[:, None]
+        nrm = np.stack([-t[:, 1], t[:, 0]], axis=1)          # points into the container
+        d = rel[:, None, :] - a[None, :, :]                   # (N, W, 2)
+        along = np.einsum("nwk,wk->nw", d, t)
+        signed = np.einsum("nwk,wk->nw", d, nrm)
+        line = walls.kind == LINE
+        s = np.where(line[None, :], along, np.clip(along, 0.0, length[None, :]))
+        closest = a[None, :, :] + s[..., None] * t[None, :, :]
+        dist = np.linalg.norm(rel[:, None, :] - closest, axis=2)
+        steep = np.abs(t[:, 1]) > 1e-12
+        lo = np.where(steep, np.minimum(a[:, 1], b[:, 1]), np.minimum(a[:, 0], b[:, 0]))
+        hi = np.where(steep, np.maximum(a[:, 1], b[:, 1]), np.maximum(a[:, 0], b[:, 0]))
+        coord = np.where(steep[None, :], rel[:, 1:2], rel[:, 0:1])
+        span = line[None, :] | ((coord >= lo[None, :]) & (coord <= hi[None, :]))
+        behind = span & (signed < 0.0)
+        if np.any(behind):
+            k, w = (int(v[0]) for v in np.nonzero(behind))
+            side = {"floor": "below the floor", "lid": "above the lid"}.get(
+                walls.names[w], f"outside the wall {walls.names[w]!r}")
+            raise ValueError(f"{where(k)} is {side}: its centre is {-signed[k, w]:.4g} m on the "
+                             f"wrong side of the wall {walls.names[w]!r} (the container frame's "
+                             f"walls; discs must start inside the container)")
+        deep = dist < (1.0 - DEEP_OVERLAP) * r[:, None]
+        if np.any(deep):
+            k, w = (int(v[0]) for v in np.nonzero(deep))
+            raise ValueError(f"{where(k)} overlaps the wall {walls.names[w]!r} by "
+                             f"{1.0 - dist[k, w] / r[k]:.3g} of its radius (at most "
+                             f"{DEEP_OVERLAP} allowed: the run would blow up)")
+    _check_pairs(pos, r, others, other_radii, moved, periodic, box_w, where, name)
+
+
+def _check_pairs(pos, r, others, other_radii, moved, periodic, box_w, where, name) -> None:
+    """Deep overlaps among ``pos`` and between ``pos`` and the fixed ``others``."""
+    from scipy.spatial import cKDTree
+
+    if others is not None:
+        opos = np.asarray(others, float).reshape(-1, 2)
+        orad = np.asarray(other_radii, float).reshape(-1)
+        keep = np.ones(opos.shape[0], bool)
+        if moved is not None:
+            keep[np.asarray(moved, np.int64)] = False
+        label = np.flatnonzero(keep)
+        opos, orad = opos[keep], orad[keep]
+    else:
+        opos, orad, label = np.zeros((0, 2)), np.zeros(0), np.zeros(0, np.int64)
+    n = pos.shape[0]
+    allp = np.vstack([pos, opos])
+    allr = np.concatenate([r, orad])
+    if allp.shape[0] < 2 or n == 0:
+        return
+    reach = 2.0 * float(allr.max())
+    src = np.arange(allp.shape[0])
+    pts = allp.copy()
+    if periodic and box_w > 0:              # images across the lateral period
+        pts[:, 0] = np.mod(pts[:, 0], box_w)
+        lo, hi = pts[:, 0] < reach, pts[:, 0] > box_w - reach
+        pts = np.vstack([pts, pts[lo] + [box_w, 0.0], pts[hi] - [box_w, 0.0]])
+        src = np.concatenate([src, src[lo], src[hi]])
+    tree = cKDTree(pts)
+    pairs = tree.query_pairs(reach, output_type="ndarray")
+    if pairs.size == 0:
+        return
+    i, j = src[pairs[:, 0]], src[pairs[:, 1]]
+    gap = np.linalg.norm(pts[pairs[:, 0]] - pts[pairs[:, 1]], axis=1)
+    i, j = np.minimum(i, j), np.maximum(i, j)
+    ratio = (allr[i] + allr[j] - gap) / np.minimum(allr[i], allr[j])
+    bad = (i != j) & (i < n) & (ratio > DEEP_OVERLAP)
+    if not np.any(bad):
+        return
+    m = int(np.flatnonzero(bad)[0])
+    k, q, dist = int(i[m]), int(j[m]), float(gap[m])
+    what = "coincide" if dist == 0.0 else f"overlap by {ratio[m]:.3g} of the smaller radius"
+    other = (f"{name}[{q}]" if q < n
+             else f"particle {int(label[q - n])}, which stays where it is")
+    raise ValueError(f"{where(k)} and {other} {what} (centres {dist:.4g} m apart; at most "
+                     f"{DEEP_OVERLAP} of the smaller radius allowed: the contact law would "
+                     f"divide by zero or the run blow up)")

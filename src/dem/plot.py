@@ -27,7 +27,7 @@ from bounceball._checks import GAMMA_MAX, check_bool, check_real, check_restitut
 from bounceball.plot import (_check_ax, _check_color, _check_frame, _check_marks,
                              mark_thresholds, save_figure, threshold_marks)
 
-from .export import BedState, read_snapshot
+from .export import BedState, is_temporary, read_snapshot
 from .geometry import LINE
 
 __all__ = ["draw_bed", "animate", "plot_probes", "plot_comparison", "save_figure",
@@ -448,6 +448,7 @@ def _snapshot_list(snapshots) -> list:
             files = sorted(p.glob("*.npz"))
         else:
             files = [pathlib.Path(x) for x in sorted(glob.glob(str(snapshots)))]
+        files = [f for f in files if not is_temporary(f)]   # a writer's partial files
         if not files:
             raise ValueError(f"snapshots: no .npz files found at {snapshots}")
         items: list = files

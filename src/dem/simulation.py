@@ -43,7 +43,7 @@ import pandas as pd
 from bounceball._checks import check_int, check_real
 
 from . import neighbors
-from .geometry import Walls, box_walls, hopper_walls, wedge_grid
+from .geometry import Walls, box_walls, check_positions, hopper_walls, wedge_grid
 from .integrate import run_steps
 from .parameters import particle_inertia, particle_mass
 from .scene import Scene
@@ -387,6 +387,9 @@ class Simulation:
             if name == "diameters" and np.any(arr <= 0):
                 raise ValueError("diameters must be positive")
             new[name] = arr
+        if positions is not None or pos is not None or diameters is not None:
+            check_positions(self.walls, new["positions"], 0.5 * new["diameters"],
+                            offset=self.base_offset, model=self.model)
         pos, vel, omega = new["positions"], new["velocities"], new["spins"]
         new["pos"], new["vel"], new["omega"] = pos, vel, omega
         rebuilds = self.stats
@@ -414,8 +417,10 @@ class Simulation:
         Their contact history (tangential springs with partners and walls,
         wall-touch flags) and their stored forces are cleared and the
         neighbour list is rebuilt before the next step; every other particle
-        keeps its state and history exactly. The caller must not place a
-        particle overlapping another (not checked here).
+        keeps its state and history exactly. A disc placed outside the
+        container, in a wall or deeply overlapping another disc (more than half
+        the smaller radius) is refused with a ``ValueError`` naming
+        ``positions`` (:func:`dem.geometry.check_positions`).
         """
         n = self.scene.n_particles
         try:
@@ -432,6 +437,7 @@ class Simulation:
             raise ValueError(f"indices must be distinct particle indices in [0, {n}), "
                              f"got {indices!r:.60}")
         k = idx.size
+        user_idx = idx
         if self._rank is not None:
             idx = self._rank[idx]           # the particles' engine rows
         pos = _finite_array("positions", positions)
@@ -441,6 +447,9 @@ class Simulation:
                                  ("spins", om, (k,))):
             if arr.shape != shape:
                 raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+        check_positions(self.walls, pos, self.radii[user_idx], offset=self.base_offset,
+                        model=self.model, others=self.positions, other_radii=self.radii,
+                        moved=user_idx)
         p = self.particles
         p.pos[idx] = pos
         p.vel[idx] = vel

@@ -75,6 +75,7 @@ import xarray as xr
 from bounceball._checks import check_int, check_real
 
 from . import measure
+from ._resumable import Resumable
 from .fields import (TWO_PI, WallConvection, _as_points, _as_positive, _base_velocity,
                      _check_choice, _cycle_of, _scene_attrs, container_frame)
 
@@ -195,7 +196,7 @@ def _bin_velocity(p, v, m, r, width, n_bins, periodic, floor_gap) -> dict:
     return {"vx": vx, "vy": vy, "mass": mass, "floor_contact": cover / (width / n_bins)}
 
 
-class BinSeries:
+class BinSeries(Resumable):
     """Streaming record of the bin velocities (3.4) and floor contact at
     every sample; an observer for ``Simulation.run(observers=[...])``.
 
@@ -223,6 +224,9 @@ class BinSeries:
     floor_gap : float
         As :func:`bin_velocity`.
     """
+
+    _CONFIG = ("width", "n_bins", "n_cycles", "samples_per_cycle", "periodic", "reference",
+               "start_cycle", "floor_gap")
 
     def __init__(self, width: float, n_bins: int, n_cycles: int, samples_per_cycle: int = 20, *,
                  periodic: bool = False, reference: str = "base", start_cycle: int = 0,
