@@ -544,6 +544,12 @@ def run_discharge(scene: Scene, *, cycles: float, transient_cycles: float = 2.0,
     check_bool("recycle", recycle)
     check_int("samples_per_cycle", samples_per_cycle, 1)
     block_cycles = check_int("block_cycles", block_cycles, 1)
+    window = round(cycles * samples_per_cycle) / samples_per_cycle - transient_cycles
+    if block_cycles > 0.5 * window * (1 + 1e-9):     # discharge_rate needs two blocks
+        raise ValueError(f"block_cycles must be <= half the measuring window (cycles - "
+                         f"transient_cycles) / 2 = {0.5 * window:.6g} cycles, so that the rate's "
+                         f"error has at least two blocks; got {block_cycles} (raise cycles or "
+                         f"lower transient_cycles)")
     obs = tuple(observers)
     sim = fill_hopper(sc, samples_per_cycle=samples_per_cycle, threads=threads, bed=bed,
                       sort_every=sort_every)

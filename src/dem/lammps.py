@@ -103,6 +103,7 @@ __all__ = [
     "BedState",
     "Deck",
     "LammpsError",
+    "LammpsFileError",
     "LammpsRun",
     "chunking",
     "find_lammps",
@@ -125,6 +126,11 @@ META_FILE = "deck.json"
 
 class LammpsError(RuntimeError):
     """LAMMPS is missing, failed, or wrote something this module cannot read."""
+
+
+class LammpsFileError(LammpsError, ValueError):
+    """A LAMMPS file that is truncated or malformed (a ``LammpsError`` and a
+    ``ValueError``, naming the file and the line)."""
 
 
 # --------------------------------------------------------------------------- state
@@ -898,34 +904,20 @@ def read_dump(path, deck: Deck | None = None) -> pd.DataFrame:
     while i < len(lines):
         if not lines[i].startswith("ITEM: TIMESTEP"):
             if lines[i].strip():
-                raise LammpsError(f"{path}:{i + 1}: expected 'ITEM: TIMESTEP', got {lines[i]!r}")
+                raise LammpsFileError(f"{path}:{i + 1}: expected 'ITEM: TIMESTEP', got {lines[i]!r}")
             i += 1
             continue
-        step = int(lines[i + 1])
-        if not lines[i + 2].startswith("ITEM: NUMBER OF ATOMS"):
-            raise LammpsError(f"{path}:{i + 3}: expected 'ITEM: NUMBER OF ATOMS'")
-        n = int(lines[i + 3])
-        j = i + 4
-        if not lines[j].startswith("ITEM: BOX BOUNDS"):
-            raise LammpsError(f"{path}:{j + 1}: expected 'ITEM: BOX BOUNDS'")
-        j += 4
-        if not lines[j].startswith("ITEM: ATOMS"):
-            raise LammpsError(f"{path}:{j + 1}: expected 'ITEM: ATOMS'")
-        names = [rename.get(c, c) for c in lines[j].split()[2:]]
-        if "id" not in names:
-            raise LammpsError(f"{path}: dump has no 'id' column")
-        rows = lines[j + 1: j + 1 + n]
-        if len(rows) != n or any(r.startswith("ITEM:") for r in rows):
-            rows = [r for r in rows if not r.startswith("ITEM:")]
-            raise LammpsError(f"{path}: step {step} announces {n} atoms, holds fewer")
-        arr = np.array([r.split() for r in rows], dtype=float).reshape(n, len(names))
-        df = pd.DataFrame(arr, columns=names)
-        df["id"] = df["id"].astype(np.int64)
-        df.insert(0, "step", step)
-        frames.append(df.sort_values("id"))
-        i = j + 1 + n
+        try:
+            frame, i = _dump_frame(path, lines, i, rename)
+        except (IndexError, ValueError) as exc:
+            if isinstance(exc, LammpsFileError):
+                raise
+            raise LammpsFileError(f"{path}: the dump frame starting at line {i + 1} is "
+                                  f"truncated or malformed ({type(exc).__name__}: {exc})") \
+                from None
+        frames.append(frame)
     if not frames:
-        raise LammpsError(f"{path} holds no dump frames")
+        raise LammpsFileError(f"{path} holds no dump frames")
     out = pd.concat(frames, ignore_index=True)
     if deck is not None:
         out.insert(1, "time", out["step"] * deck.dt)
@@ -935,6 +927,33 @@ def read_dump(path, deck: Deck | None = None) -> pd.DataFrame:
                 if col in out:
                     out[col] = out[col] + off
     return out
+
+
+def _dump_frame(path, lines: list, i: int, rename: dict):
+    """One frame of a dump starting at ``lines[i]`` (``ITEM: TIMESTEP``):
+    its table and the index of the line after it."""
+    step = int(lines[i + 1])
+    if not lines[i + 2].startswith("ITEM: NUMBER OF ATOMS"):
+        raise LammpsFileError(f"{path}:{i + 3}: expected 'ITEM: NUMBER OF ATOMS'")
+    n = int(lines[i + 3])
+    j = i + 4
+    if not lines[j].startswith("ITEM: BOX BOUNDS"):
+        raise LammpsFileError(f"{path}:{j + 1}: expected 'ITEM: BOX BOUNDS'")
+    j += 4
+    if not lines[j].startswith("ITEM: ATOMS"):
+        raise LammpsFileError(f"{path}:{j + 1}: expected 'ITEM: ATOMS'")
+    names = [rename.get(c, c) for c in lines[j].split()[2:]]
+    if "id" not in names:
+        raise LammpsFileError(f"{path}: dump has no 'id' column")
+    rows = lines[j + 1: j + 1 + n]
+    if len(rows) != n or any(r.startswith("ITEM:") for r in rows):
+        rows = [r for r in rows if not r.startswith("ITEM:")]
+        raise LammpsFileError(f"{path}: step {step} announces {n} atoms, holds fewer")
+    arr = np.array([r.split() for r in rows], dtype=float).reshape(n, len(names))
+    df = pd.DataFrame(arr, columns=names)
+    df["id"] = df["id"].astype(np.int64)
+    df.insert(0, "step", step)
+    return df.sort_values("id"), j + 1 + n
 
 
 def _container_to_lab(state: BedState, deck: Deck, step: int) -> BedState:

@@ -169,6 +169,11 @@ class Scene:
         check_real("gamma", self.gamma, low=0.0)
         check_real("gamma_h", self.gamma_h, low=0.0)
         check_real("gravity", self.gravity, low=0.0)
+        if self.gravity == 0 and (self.gamma > 0 or self.gamma_h > 0):
+            k = "gamma" if self.gamma > 0 else "gamma_h"
+            raise ValueError(f"gravity must be > 0 when {k} > 0: the drive amplitude is "
+                             f"{k} g / w^2, so gravity = 0 with {k} = {getattr(self, k)!r} "
+                             f"means no drive (set {k} = 0 for an undriven bed)")
         for k, v in (("gamma", self.amplitude), ("gamma_h", self.amplitude_h)):
             if not math.isfinite(v):
                 raise ValueError(f"{k} gives a drive amplitude that is not finite ({v})")
@@ -216,10 +221,13 @@ class Scene:
             raise ValueError(f"frequency must be <= 1/dt = {1 / dt:.4g} Hz (at least one time "
                              f"step per drive period), got {self.frequency!r}")
         if dt > dt_lim:
-            msg = (f"dt must be <= {dt_lim:.4g} s, the stability limit (period / pi) of the "
-                   f"stiffest caged particle (2.20)-(2.21) with the lightest particle and the "
-                   f"stiffer of the pair and wall springs; got {dt:.4g} s (lower dt_fraction "
-                   "or set dt)")
+            digits = 4                  # enough digits that the limit and dt read differently
+            while digits < 17 and f"{dt_lim:.{digits}g}" == f"{dt:.{digits}g}":
+                digits += 1
+            msg = (f"dt must be <= {dt_lim:.{digits}g} s, the stability limit (period / pi) of "
+                   f"the stiffest caged particle (2.20)-(2.21) with the lightest particle and the "
+                   f"stiffer of the pair and wall springs; got {dt:.{digits}g} s (lower "
+                   "dt_fraction or set dt)")
             if self.dt_policy == "raise":
                 raise ValueError(msg)
             warnings.warn(msg, RuntimeWarning, stacklevel=_stacklevel)
@@ -381,6 +389,9 @@ class Scene:
                 data = tomllib.load(fh)
             except tomllib.TOMLDecodeError as exc:
                 raise ValueError(f"path {str(path)!r} is not valid TOML: {exc}") from exc
+            except UnicodeDecodeError as exc:
+                raise ValueError(f"path {str(path)!r} is not a TOML text file (not UTF-8: "
+                                 f"{exc.reason} at byte {exc.start})") from None
         return cls.from_dict(_scene_table(data))
 
     @classmethod
@@ -478,7 +489,19 @@ class Scene:
 
 
 def _scene_table(data: dict) -> dict:
-    table = data.get("scene", data)
+    """The scene's table of a TOML document: ``[scene]`` (nothing else beside
+    it) or, without it, the document's own keys (refused when empty: an empty
+    file is not a scene)."""
+    if not data:
+        raise ValueError("the TOML holds no [scene] table and no scene keys (an empty file "
+                         "would silently be the default bed): write a [scene] table")
+    if "scene" not in data:
+        return data
+    other = sorted(k for k in data if k != "scene")
+    if other:
+        raise ValueError(f"unknown top-level table(s) or keys {other} beside [scene]: a scene "
+                         f"file holds only the [scene] table")
+    table = data["scene"]
     if not isinstance(table, dict):
         raise ValueError(f"scene must be a TOML table, got {table!r}")
     return table

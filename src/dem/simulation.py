@@ -940,6 +940,8 @@ class Simulation:
         for ob in observers:
             if not callable(ob):
                 raise TypeError(f"observers must be callables taking the simulation, got {ob!r}")
+        if progress is not None and not isinstance(progress, (bool, np.bool_)):
+            raise TypeError(f"progress must be True, False or None, got {progress!r}")
         S = self.samples_per_cycle
         phases = []
         for ph in snapshot_phases:

@@ -22,6 +22,7 @@ parameter, the outputs, the code version and the seed.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import multiprocessing as mp
@@ -35,13 +36,36 @@ import sys
 import threading
 import time
 import traceback
+import uuid
 from multiprocessing.connection import wait as _wait
 from typing import Any, Callable, Iterable
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["run_sweep", "grid", "code_version", "point_key", "available_cores"]
+__all__ = ["run_sweep", "grid", "code_version", "point_key", "available_cores",
+           "RESERVED_COLUMNS", "SweepSaveError"]
+
+RESERVED_COLUMNS = ("error", "traceback", "signal", "point_key", "threads", "code_version")
+"""Columns :func:`run_sweep` writes itself: no parameter or output may take
+these names (refused by name)."""
+
+_INT64 = 2 ** 63
+
+
+class SweepSaveError(OSError):
+    """The sweep's table could not be written (disk full, a file-size limit,
+    ...). ``rows`` (a DataFrame) holds every row this run computed, stored or
+    not, so nothing computed is lost; ``path`` is the table's path."""
+
+    def __init__(self, message: str, path, rows: pd.DataFrame, errno: int | None = None):
+        super().__init__(errno, message, str(path))
+        self.message = message
+        self.path = str(path)
+        self.rows = rows
+
+    def __str__(self) -> str:
+        return self.message
 
 
 def grid(**axes) -> list[dict]:
@@ -97,6 +121,10 @@ def _normalise(name: str, value):
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (numbers.Integral, np.integer)):
+        if not -_INT64 <= int(value) < _INT64:
+            raise ValueError(f"sweep parameter {name!r} = {int(value)} does not fit a Parquet "
+                             f"int64 column (integers must lie in [-2**63, 2**63)); pass it "
+                             f"as a float or a string")
         return int(value)
     if isinstance(value, (numbers.Real, np.floating)):
         v = float(value)
@@ -157,6 +185,10 @@ def _evaluate(func: Callable, point: dict, threads: int | None = None) -> dict:
         clash = set(out) & set(point)
         if clash:
             raise ValueError(f"sweep function outputs {sorted(clash)} clash with parameter names")
+        own = set(out) & set(RESERVED_COLUMNS)
+        if own:
+            raise ValueError(f"sweep function outputs {sorted(own)} are named like columns "
+                             f"run_sweep writes itself {RESERVED_COLUMNS}: rename them")
         return {**point, **out, "error": None}
     except Exception as exc:  # noqa: BLE001 -- recorded, the sweep goes on
         return {**point, "error": f"{type(exc).__name__}: {exc}",
@@ -367,6 +399,9 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         no error) are skipped; new rows are appended and the file rewritten
         after every finished point, so an interrupted sweep loses nothing. Rows
         of other sweeps sharing the file are kept there but not returned.
+        Several processes may sweep into one file at once: each rewrite takes
+        a lock (``path + '.lock'``), re-reads the file and merges its rows
+        into it, and writes through a temporary file of its own.
     client : dask.distributed.Client, optional
         Spread the points over this cluster; default: local worker processes.
     workers : int, optional
@@ -385,6 +420,18 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         parameters, the outputs, ``error`` (None if it succeeded; a crashed
         worker gives ``"WorkerDied: ... killed by SIGSEGV"`` and the ``signal``
         column), ``point_key``, ``threads`` and ``code_version``.
+
+    Raises
+    ------
+    ValueError, TypeError
+        Before any work: bad arguments, a parameter named like a column the
+        sweep writes itself (:data:`RESERVED_COLUMNS`), a value a Parquet
+        column cannot hold (an integer beyond int64). An output named like
+        one of those columns fails its point (recorded in ``error``).
+    SweepSaveError
+        (an ``OSError``) when the table cannot be written (disk full, a
+        file-size limit): the file keeps its earlier rows and the exception's
+        ``rows`` every row this run computed.
     """
     if not callable(func):
         raise TypeError(f"func must be callable, got {type(func).__name__}")
@@ -396,6 +443,11 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
     for p in points:
         if not isinstance(p, dict) or not all(isinstance(k, str) for k in p):
             raise TypeError(f"points must be dicts with str keys, got {p!r}")
+    for p in points:
+        own = sorted(set(p) & set(RESERVED_COLUMNS))
+        if own:
+            raise ValueError(f"points: parameters {own} are named like columns run_sweep "
+                             f"writes itself {RESERVED_COLUMNS}: rename them")
     keys = [point_key(p) for p in points]        # refuses values a table cannot hold
     if progress is not None and not isinstance(progress, (bool, np.bool_)):
         raise ValueError(f"progress must be True, False or None, got {progress!r}")
@@ -463,20 +515,32 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
             raise ValueError(f"workers x threads must be <= the {cores} available cores, got "
                              f"{n_proc} x {threads}")
 
+    new_rows: list[dict] = []                     # the rows this run computed
+
     def save():
         if path is None:
             return
-        tmp = path.with_name(path.name + ".tmp")
         try:
-            pd.DataFrame(rows).to_parquet(tmp, index=False)
-        except Exception as exc:  # noqa: BLE001 -- the newest row does not fit the table
-            bad = rows.pop()
-            rows.append({c: bad[c] for c in names if c in bad} | {
-                "point_key": bad["point_key"], "code_version": version,
-                "error": f"outputs could not be stored beside the earlier rows of {path.name}: "
-                         f"{type(exc).__name__}: {exc}"})
-            pd.DataFrame(rows).to_parquet(tmp, index=False)
-        os.replace(tmp, path)
+            with _locked(path):
+                # other processes may share the file: re-read it and merge before rewriting
+                disk = _read_rows(path) if path.exists() else rows
+                try:
+                    _write_rows(path, _merge(disk, new_rows, names))
+                except OSError:
+                    raise
+                except Exception as exc:  # noqa: BLE001 -- the newest row does not fit the table
+                    bad = new_rows.pop()
+                    new_rows.append({c: bad[c] for c in names if c in bad} | {
+                        "point_key": bad["point_key"], "code_version": version,
+                        "error": f"outputs could not be stored beside the earlier rows of "
+                                 f"{path.name}: {type(exc).__name__}: {exc}"})
+                    _write_rows(path, _merge(disk, new_rows, names))
+        except OSError as exc:
+            raise SweepSaveError(
+                f"path {str(path)!r}: the sweep table could not be written "
+                f"({type(exc).__name__}: {exc}); the file keeps the rows stored before, and "
+                f"the {len(new_rows)} rows this run computed are in this exception's .rows",
+                path, pd.DataFrame(new_rows), getattr(exc, "errno", None)) from exc
 
     from tqdm.auto import tqdm
     bar = tqdm(total=len(wanted), initial=len(wanted) - len(todo), unit="point",
@@ -494,9 +558,15 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
                 row["point_key"] = todo_keys[i]
                 row["threads"] = threads
                 row["code_version"] = version
-                rows.append(row)
+                if client is None and str(row.get("error", "")).startswith("WorkerDied") \
+                        and getattr(func, "__module__", None) == "__main__":
+                    row["error"] += (" (func is defined in the main script: a script that "
+                                     "calls run_sweep must do so under "
+                                     "`if __name__ == '__main__':`, or every worker re-runs it "
+                                     "when it imports func)")
+                new_rows.append(row)
                 save()
-                finished[row["point_key"]] = rows[-1]
+                finished[row["point_key"]] = new_rows[-1]
                 bar.update(1)
         ok = True
     finally:
@@ -505,6 +575,53 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
             pool.close(kill=not ok)
     ours = [finished[k] for k in wanted if k in finished]
     return pd.DataFrame(ours)
+
+
+@contextlib.contextmanager
+def _locked(path: pathlib.Path):
+    """An exclusive lock on ``path + '.lock'`` (``fcntl.flock``; no lock where
+    the OS has none), held while the table is re-read, merged and rewritten,
+    so that sweeps in several processes sharing one file lose no rows."""
+    try:
+        import fcntl
+    except ImportError:          # not POSIX
+        yield
+        return
+    lock = path.with_name(path.name + ".lock")
+    with open(lock, "a") as fh:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+
+
+def _read_rows(path: pathlib.Path) -> list[dict]:
+    try:
+        return pd.read_parquet(path).to_dict(orient="records")
+    except OSError:
+        raise
+    except Exception as exc:  # noqa: BLE001 -- name the file
+        raise ValueError(f"path {str(path)!r} is not a readable Parquet sweep table: "
+                         f"{type(exc).__name__}: {exc}") from exc
+
+
+def _write_rows(path: pathlib.Path, rows: list[dict]) -> None:
+    """Write the table to a temporary file of this process, then move it into place."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    try:
+        pd.DataFrame(rows).to_parquet(tmp, index=False)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _merge(disk: list[dict], new: list[dict], names) -> list[dict]:
+    """The file's rows with this run's rows in place of those of the same point."""
+    keys = {r["point_key"] for r in new}
+    return [r for r in disk if _row_key(r, names) not in keys] + list(new)
 
 
 def _kind(n) -> str:
