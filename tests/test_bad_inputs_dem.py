@@ -167,6 +167,15 @@ def _point(x):
     return {"y": 2 * x}
 
 
+def _own_error(x):
+    """A point function whose output is named like the sweep's own ``error`` column (W02)."""
+    return {"error": "my own error column", "y": x}
+
+
+def _walls_scene():
+    return dem.Scene.preset("table_4_1", lateral="walls", **SMALL)
+
+
 # ---------------------------------------------------------------- dem.plot fixtures
 @dataclass(frozen=True)
 class Make:
@@ -251,6 +260,74 @@ def _npz_folder():
 
 def _npz_glob():
     return str(_npz_folder() / "snapshot_*.npz")
+
+
+def _npz_folder_with_partial():
+    """Two snapshots and the partial temporary file a writer killed mid-write leaves (F-snap)."""
+    folder = _npz_folder()
+    raw = (folder / "snapshot_00000001.npz").read_bytes()
+    (folder / "snapshot_00000002.npz.tmp.npz").write_bytes(raw[: len(raw) // 2])
+    return folder
+
+
+def _npz_damaged(how):
+    """A snapshot file truncated to half or with 16 bytes overwritten in its data (L04, L05)."""
+    def make():
+        path = _npz_file()
+        raw = bytearray(path.read_bytes())
+        if how == "truncated":
+            raw = raw[: len(raw) // 2]
+        else:
+            mid = len(raw) // 2
+            raw[mid:mid + 16] = bytes(range(16))          # within pos's data: a CRC error
+        path.write_bytes(bytes(raw))
+        return path
+    make.__name__ = f"a {how} snapshot file"
+    return make
+
+
+def _npz_nan():
+    path = scratch("nan.npz")()
+    np.savez(path, **_snap_nan("pos"))
+    return path
+
+
+def _ltv_field(cell=1e-3):
+    """A long-term velocity field of 3 displacements of 20 discs on a 10 mm wide grid."""
+    from dem import fields as fl
+    ltv = fl.LongTermVelocity(fl.Grid(0.01, 0.005, cell, True))
+    rng = np.random.default_rng(1)
+    p = rng.uniform(0.0, 0.005, (20, 2))
+    for c in range(4):
+        ltv.add(p + rng.normal(0.0, 1e-4, p.shape), np.full(20, 1e-6), cycle=c)
+    return ltv.dataset()
+
+
+def _field_without_v():
+    from dem import fields as fl
+    return fl.save_field(_ltv_field().drop_vars("v"), scratch("no_v.nc")())
+
+
+def _dump(text):
+    def make():
+        path = scratch("dump.txt")()
+        path.write_text(text)
+        return path
+    make.__name__ = "a dump file"
+    return make
+
+
+_DUMP_HEAD = ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp ff pp\n"
+              "0 1\n0 1\n-0.5 0.5\nITEM: ATOMS id x y\n")
+
+
+def _toml_file(data: bytes):
+    def make():
+        path = scratch("scene.toml")()
+        path.write_bytes(data)
+        return path
+    make.__name__ = "a scene file"
+    return make
 
 
 def _folder_named_gif():
@@ -468,6 +545,23 @@ ENTRIES: dict[str, Entry] = {
     "Simulation.relocate": Entry(lambda **kw: dem.Simulation(_small_scene(), threads=1)
                                  .relocate(**kw),
                                  lambda: {"indices": [0], "positions": [[0.005, 0.02]]}),
+    # files and analyses of round 3 (issue 31)
+    "Scene.from_toml": Entry(dem.Scene.from_toml,
+                             lambda: {"path": Make(_toml_file(b"[scene]\ngamma = 2.0\n"))}),
+    "export.read_snapshot": Entry(dem.export.read_snapshot, lambda: {"source": Make(_npz_file)}),
+    "export.export": Entry(dem.export.export, lambda: {"source": Make(_npz_file),
+                                                       "path": Make(scratch("bed.xyz"))}),
+    "fields.Grid": Entry(lambda **kw: __import__("dem.fields").fields.Grid(**kw),
+                         lambda: dict(width=0.01, height=0.01, cell_size=1e-3)),
+    "fields.combine": Entry(lambda **kw: __import__("dem.fields").fields.combine(**kw),
+                            lambda: {"fields": [_ltv_field()] * 2}),
+    "fields.load_field": Entry(lambda **kw: __import__("dem.fields").fields.load_field(**kw),
+                               lambda: {"path": Make(_field_without_v)}),
+    "convection.profile_cosh": Entry(
+        lambda **kw: __import__("dem.convection").convection.profile_cosh(**kw),
+        lambda: dict(x=np.linspace(0.0, 0.05, 11), v_c=0.1, B=1e-3, x_c=0.003, centre=0.025)),
+    "lammps.read_dump": Entry(lambda **kw: __import__("dem.lammps").lammps.read_dump(**kw),
+                              lambda: {"path": Make(_dump(_DUMP_HEAD + "1 0.1 0.2\n2 0.3 0.4\n"))}),
     # the wedge hopper (issue 11)
     "Scene.preset(hopper)": Entry(dem.Scene.preset, lambda: {"name": "table_8_1"}),
     "Scene.hopper_fill_height": Entry(lambda **kw: dem.Scene(**kw).hopper_fill_height(),
@@ -632,7 +726,7 @@ NAMES = {("ks_ratio_pp", 0.0): "dt", ("ks_pp", 0.0): "dt", ("ks_ratio_pw", HUGE)
 FLOAT_FIELDS = {
     "d_min": (R, R, R, 1.0e-3), "d_max": (R, R, R, 1.1e-3), "density": (R, R, OK, 2000.0),
     "width": (R, R, OK, 0.05), "frequency": (R, R, R, 15.0), "gamma": (OK, R, OK, 3.0),
-    "gamma_h": (OK, R, OK, 0.3), "gravity": (OK, R, OK, 9.0), "tilt_deg": (OK, OK, R, 5.0),
+    "gamma_h": (OK, R, OK, 0.3), "gravity": (R, R, OK, 9.0), "tilt_deg": (OK, OK, R, 5.0),
     "e_pp": (R, R, R, 0.5), "e_pw": (R, R, R, 0.5), "mu_pp": (OK, R, OK, 0.5),
     "mu_pw": (OK, R, OK, 0.5), "overlap": (R, R, R, 0.02), "ks_ratio_pp": (R, R, OK, 0.5),
     "ks_ratio_pw": (OK, R, R, 0.5), "dt_fraction": (R, R, R, 0.05), "init_speed": (OK, R, OK, 0.1),
@@ -728,6 +822,58 @@ CASES: list[Case] = _scene_cases() + [
     bad("run_sweep", "path", "/nonexistent_dir_xyz/s.parquet"),
     bad("run_sweep", "path", os.path.dirname(os.path.abspath(__file__))),
     good("run_sweep", "workers", np.int64(1), lambda df: list(df.y) == [2.0] and df.error.isna().all()),
+    *[bad("run_sweep", "points", [{c: 1.0}], names=f"'{c}'") for c in (
+        "error", "point_key", "traceback", "signal", "threads", "code_version")],
+    *[bad("run_sweep", "points", [{"x": v}], names="'x'") for v in (2 ** 64, -2 ** 63 - 1,
+                                                                   [1, 2 ** 70])],
+    good("run_sweep", "func", _own_error,
+         lambda df: "['error']" in df.error[0] and "named like columns" in df.error[0],
+         label="an output named error"),
+    # scene files (S11, S20, X10)
+    *[bad("Scene.from_toml_text", "text", t, names=k, label=lab) for t, k, lab in (
+        ("", "no [scene]", "empty"), ("# nothing\n", "no [scene]", "only a comment"),
+        ("[scene]\ngamma = 2.0\n[run]\ncycles = 3\n", "run", "a [run] table"),
+        ("gamma = 2.0\n[run]\ncycles = 3\n", "run", "flat keys and a [run] table"))],
+    good("Scene.from_toml_text", "text", "gamma = 2.5\n", lambda sc: sc.gamma == 2.5,
+         label="flat scene keys"),
+    *[bad("Scene.from_toml", "path", Make(_toml_file(b)), names="scene.toml", label=lab)
+      for b, lab in ((b"", "empty file"), (b"PK\x03\x04\x14\x00\x00\x08\xff\xfe", "binary"),
+                     (b"[scene]\n[run]\n", "a [run] table"))],
+    bad("Scene.from_toml", "path", Make(_npz_file), names="snap.npz", label="a snapshot"),
+    good("Scene.from_toml", "", None, lambda sc: sc.gamma == 2.0),
+    # snapshot files (D22, X01, L04, L05, F-snapcorrupt, F-snap)
+    *[bad("export.read_snapshot", "source", Make(_npz_damaged(h)), names="snap.npz",
+          label=f"a {h} file") for h in ("truncated", "overwritten")],
+    bad("export.read_snapshot", "source", Make(_npz_nan), names="'pos'", label="NaN in pos"),
+    *[bad("export.read_snapshot", "source", Make(lambda k=k: _snap_nan(k)), names=f"'{k}'",
+          label=f"NaN in {k}") for k in ("pos", "vel", "omega", "radius", "mass")],
+    good("export.read_snapshot", "", None, lambda b: b.positions.shape == (20, 2)),
+    bad("export.export", "source", Make(_npz_nan), names="'pos'", label="NaN in pos"),
+    bad("export.export", "source", Make(_npz_damaged("truncated")), names="snap.npz",
+        label="a truncated file"),
+    good("export.export", "", None, lambda p: p.stat().st_size > 0),
+    # fields (D01, D11, D13) and the convection profiles (D17)
+    bad("fields.Grid", "cell_size", 1e-7),
+    bad("fields.Grid", "width,height,cell_size", (1e-3, 1.0, 1e-7), names="cell_size",
+        label="745 GiB of cells"),
+    good("fields.Grid", "cell_size", 1e-5, lambda g: g.nx * g.ny == 10 ** 6),
+    bad("fields.load_field", "path", Make(_field_without_v), names="'v'", label="no v"),
+    bad("fields.combine", "fields", [_ltv_field(), _ltv_field(2e-3)], names="one grid",
+        label="a 1 mm and a 2 mm grid"),
+    good("fields.combine", "", None, lambda ds: int(ds.n_cycles) == 6),
+    *[bad("convection.profile_cosh", "B", v) for v in (1e308, -1e308)],
+    bad("convection.profile_cosh", "B,x_c", (1e10, 1e-6), names="x_c", label="a tiny x_c"),
+    good("convection.profile_cosh", "B", 1e300, lambda v: np.all(np.isfinite(v)),
+         label="a huge but finite profile"),
+    # lammps dumps (D29)
+    *[bad("lammps.read_dump", "path", Make(_dump(t)), names="dump.txt", label=lab) for t, lab in (
+        (_DUMP_HEAD + "1 0.1 0.2\n2 0.3\n", "a short last row"),
+        (_DUMP_HEAD + "1 0.1 0.2\n", "a missing row"),
+        (_DUMP_HEAD[:40], "cut in the header"),
+        ("ITEM: TIMESTEP\n", "cut after TIMESTEP"),
+        (_DUMP_HEAD.replace("\n2\n", "\ntwo\n", 1), "a word for the atom count"),
+        ("", "empty"))],
+    good("lammps.read_dump", "", None, lambda df: len(df) == 2),
     # measure.detect_flights
     *[bad("detect_flights", "floor_force", v) for v in (
         np.where(np.arange(400) == 7, NAN, 1.0), np.where(np.arange(400) == 7, INF, 1.0),
@@ -850,6 +996,22 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("Simulation.from_state", "diameters", v) for v in ([1e-3], [NAN, 1e-3], [0.0, 1e-3],
                                                             [5e-3, 5e-3], [-1e-3, 1e-3])],
     bad("Simulation.from_state", "scene", None),
+    # positions against the container and each other (issue 31: M19-M23, X06, RW210, M24)
+    *[bad("Simulation.from_state", "positions", v, label=lab) for v, lab in (
+        ([[0.002, -0.001], [0.006, 0.001]], "below the floor"),
+        ([[0.002, 0.00015], [0.006, 0.001]], "deep in the floor"),
+        ([[0.002, 0.001], [0.002, 0.001]], "coincident"),
+        ([[0.002, 0.001], [0.0021, 0.001]], "90 % overlapping"),
+        ([[0.002, 1e3], [0.006, 0.001]], "above the domain"))],
+    *[bad("Simulation.from_state", "scene,positions", (_walls_scene(), v), names="positions",
+          label=lab) for v, lab in (([[-0.003, 0.001], [0.006, 0.001]], "outside the walls"),
+                                    ([[0.0001, 0.001], [0.006, 0.001]], "in a wall"),
+                                    ([[0.0101, 0.001], [0.006, 0.001]], "in the right wall"))],
+    bad("Simulation.from_state", "scene,positions",
+        (dem.Scene.preset("table_4_1", lid=0.01, **SMALL), [[0.003, 0.0102], [0.006, 0.001]]),
+        names="positions", label="above the lid"),
+    good("Simulation.from_state", "positions", [[0.002, 0.000502], [0.0031, 0.001]],
+         lambda sim: sim.scene.n_particles == 2, label="on the floor, touching"),
     good("Simulation.from_state", "diameters", np.array([1e-3, 1e-3]),
          lambda sim: sim.scene.n_particles == 2 and sim.radii[0] == 0.5e-3),
     *[bad("Simulation.run", "cycles", v) for v in (0, -1, NAN, INF, "2", None)],
@@ -867,6 +1029,11 @@ CASES: list[Case] = _scene_cases() + [
                                                       ("omega", np.zeros(29)),
                                                       ("diameters", np.zeros(30)),
                                                       ("diameters", np.full(30, NAN)))],
+    bad("Simulation.set_state", "pos", np.full((30, 2), 0.003), names="pos",
+        label="all discs at one point"),
+    bad("Simulation.set_state", "positions", np.tile([0.003, -0.002], (30, 1)),
+        label="all below the floor"),
+    bad("Simulation.run", "progress", "yes"), bad("Simulation.run", "progress", 1),
     *[bad("Simulation.resume", "path", v, names="checkpoint") for v in
       ("/nonexistent_dir_xyz/ck.npz", os.path.abspath(__file__))],
     bad("Simulation.resume", "samples_per_cycle", 0, names="checkpoint"),
@@ -971,6 +1138,12 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("Simulation.relocate", "indices", v) for v in ([0, 0], [30], [-1], [0.5], "a", [[0]])],
     *[bad("Simulation.relocate", "positions", v) for v in ([[0, NAN]], [[0, 0, 0]], "x",
                                                             [[0, 0], [1, 1]])],
+    bad("Simulation.relocate", "positions",
+        [dem.Simulation(_small_scene(), threads=1).positions[1].tolist()],
+        label="onto disc 1"),
+    bad("Simulation.relocate", "positions", [[0.005, -0.002]], label="below the floor"),
+    bad("Simulation.relocate", "indices,positions", ([0, 1], [[0.005, 0.02], [0.005, 0.02]]),
+        names="positions", label="two onto one spot"),
     bad("Simulation.relocate", "velocities", [[0, INF]]),
     bad("Simulation.relocate", "spins", [1.0, 2.0]),
     good("Simulation.relocate", "indices", np.array([3], np.int32)),
@@ -1033,7 +1206,9 @@ CASES: list[Case] = _scene_cases() + [
     good("hopper.Discharge.pending", "", None, lambda df: len(df) == 0),
     *[bad("hopper.run_discharge", "cycles", v) for v in (0, -1, NAN, INF, "2")],
     *[bad("hopper.run_discharge", "transient_cycles", v) for v in (-1, NAN, 3, 5)],
-    *[bad("hopper.run_discharge", "block_cycles", v) for v in (0, 1.5)],
+    *[bad("hopper.run_discharge", "block_cycles", v) for v in (0, 1.5, 2)],
+    bad("hopper.run_discharge", "cycles,transient_cycles", (2, 1), names="block_cycles",
+        label="a window of one block"),
     *[bad("hopper.run_discharge", "sort_every", v) for v in (-1, 2.5)],
     bad("hopper.run_discharge", "recycle", "no"),
     bad("hopper.run_discharge", "samples_per_cycle", 0),
@@ -1179,6 +1354,10 @@ def _plot_cases() -> list[Case]:
         bad(A, "snapshots,dpi", ([_snap()] * 60, 1000.0), names="snapshots", isolate=True,
             timeout=60.0, label="60 GIF frames at 1000 dpi"),
         good(A, "snapshots", Make(_npz_folder), _written()),
+        good(A, "snapshots", Make(_npz_folder_with_partial), _written(),
+             label="a folder with a partial .npz.tmp.npz"),
+        good(A, "snapshots", Make(lambda: str(_npz_folder_with_partial() / "*.npz")),
+             _written(), label="a glob matching a partial .npz.tmp.npz"),
         good(A, "snapshots", Make(_npz_glob), _written()),
         good(A, "snapshots", Make(lambda: (_bed_state(), _snap(seed=3))), _written(),
              label="tuple of a BedState and a dict"),
@@ -1383,6 +1562,9 @@ def _child(key, conn):
     conn.send(outcome(key))
 
 
+VALUE_ERROR_SUBCLASSES = ("LammpsFileError",)   # raised as ValueErrors that say more
+
+
 def _marks(case: Case):
     return [pytest.mark.slow] if case.slow else []
 
@@ -1395,7 +1577,8 @@ def test_bad_input(key):
     if case.raises:
         assert got[0] == "raised", f"{key}: expected ValueError/TypeError, the call worked"
         kind, msg = got[1], got[2]
-        assert kind in ("ValueError", "TypeError") or kind.endswith("DecodeError"), \
+        assert kind in ("ValueError", "TypeError") or kind.endswith("DecodeError") \
+            or kind in VALUE_ERROR_SUBCLASSES, \
             f"{key}: raised {kind}: {msg}"
         want = case.names or case.param
         assert want in msg, f"{key}: the message does not name {want!r}: {msg}"

@@ -48,8 +48,10 @@ class Resumable:
         except (TypeError, ValueError) as exc:
             raise ValueError(f"{name} state: unreadable skeleton ({exc})") from None
         if not isinstance(skeleton, dict) or skeleton.get("format") != _FORMAT \
-                or skeleton.get("class") != name or not isinstance(skeleton.get("attrs"), dict):
-            raise ValueError(f"{name} state: the skeleton is not a format-{_FORMAT} {name} state")
+                or not isinstance(skeleton.get("attrs"), dict):
+            raise ValueError(f"{name} state: the skeleton is not a format-{_FORMAT} state")
+        if skeleton.get("class") != name:
+            raise ValueError(f"the state is of a {skeleton.get('class')}, not of a {name}")
         saved = skeleton["attrs"]
         missing = sorted(set(vars(self)) - set(saved))
         if missing:

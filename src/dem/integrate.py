@@ -29,8 +29,10 @@ loops call once per chunk and a one-chunk run calls directly, without
 entering a parallel region. With one thread there is no shared particle and
 this is one serial sweep that forces and integrates row by row; with ``T`` threads the sums of the
 shared particles are grouped by chunk, so **results depend on the thread
-count** (at the last bit) but are bitwise reproducible for a fixed thread
-count, including across checkpoint/resume.
+count** (at the last bit in a step, which the chaotic bed grows to a particle
+diameter within 1-2 cycles: runs with different thread counts agree in their
+statistics only) but are bitwise reproducible for a fixed thread count,
+including across checkpoint/resume.
 
 The loop rebuilds the neighbour lists when the fastest particle could have
 moved half a skin (or a skin relative to the walls), moves the walls with the

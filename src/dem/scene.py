@@ -392,7 +392,11 @@ class Scene:
             except UnicodeDecodeError as exc:
                 raise ValueError(f"path {str(path)!r} is not a TOML text file (not UTF-8: "
                                  f"{exc.reason} at byte {exc.start})") from None
-        return cls.from_dict(_scene_table(data))
+        try:
+            table = _scene_table(data)
+        except ValueError as exc:
+            raise ValueError(f"path {str(path)!r}: {exc}") from None
+        return cls.from_dict(table)
 
     @classmethod
     def from_toml_text(cls, text: str) -> "Scene":

@@ -12,8 +12,11 @@ Reproducibility: same scene, seed, ``samples_per_cycle`` and ``threads`` on
 the same platform give bitwise identical runs, with or without an
 interruption and resume from a checkpoint. ``threads`` is the number of
 chunks the force sweep is split into (each run by one thread): the result
-depends on it at the last bit (per-particle force sums are grouped by chunk),
-not on how many cores actually run the chunks. ``threads=1`` reproduces the
+depends on it (per-particle force sums are grouped by chunk), not on how many
+cores actually run the chunks. The difference is at the last bit in one step,
+but the bed is chaotic: a ``threads=1`` and a ``threads=2`` run part by about
+a diameter within 1-2 cycles, and only their statistics agree (e.g. the mean
+centre-of-mass height, within its standard error). ``threads=1`` reproduces the
 serial engine exactly.
 
 Spatial sorting (``sort_every``, off by default): every ``sort_every`` steps
@@ -22,8 +25,8 @@ LAMMPS's ``atom_modify sort``), which keeps a mixing bed fast. The public
 arrays (``positions``, ``velocities`` ..., :meth:`set_state`,
 :meth:`relocate`, snapshots) stay in the user's particle order; only the
 engine's rows move. A sorted run sums the forces of each particle in another
-order, so it differs from an unsorted one at the last bit (and, the dynamics
-being chaotic, visibly after many cycles); it is bitwise reproducible for a
+order, so it differs from an unsorted one at the last bit in a step (and, the
+dynamics being chaotic, by a diameter within a few cycles); it is bitwise reproducible for a
 fixed ``sort_every`` and thread count, across checkpoint/resume too.
 """
 from __future__ import annotations
@@ -152,13 +155,14 @@ class Simulation:
         Probe samples per drive cycle (fixes the step chunking).
     threads : int, optional
         Force-sweep chunks, one thread each (default: numba's thread count,
-        i.e. every core numba was given). Results depend on it bitwise.
+        i.e. every core numba was given). Results depend on it: other thread
+        counts give statistically equal, not identical, runs (module notes).
     sort_every : int, optional
         Re-sort the engine's rows in space after every ``sort_every`` steps
         (at the end of the sample, or :meth:`step` call, in which they are
         reached; 0, the default: never). LAMMPS sorts every 1000 steps. It
-        changes the result at the last bit (see the module notes), not the
-        user's particle order.
+        changes the trajectory (at the last bit in a step, which chaos grows;
+        see the module notes), not the user's particle order.
 
     Notes
     -----
