@@ -560,6 +560,9 @@ ENTRIES: dict[str, Entry] = {
     "convection.profile_cosh": Entry(
         lambda **kw: __import__("dem.convection").convection.profile_cosh(**kw),
         lambda: dict(x=np.linspace(0.0, 0.05, 11), v_c=0.1, B=1e-3, x_c=0.003, centre=0.025)),
+    "convection.vertical_profile": Entry(
+        lambda **kw: __import__("dem.convection").convection.vertical_profile(**kw),
+        lambda: dict(field=_ltv_field(), height=0.002)),
     "lammps.read_dump": Entry(lambda **kw: __import__("dem.lammps").lammps.read_dump(**kw),
                               lambda: {"path": Make(_dump(_DUMP_HEAD + "1 0.1 0.2\n2 0.3 0.4\n"))}),
     # the wedge hopper (issue 11)
@@ -858,6 +861,9 @@ CASES: list[Case] = _scene_cases() + [
         label="745 GiB of cells"),
     good("fields.Grid", "cell_size", 1e-5, lambda g: g.nx * g.ny == 10 ** 6),
     bad("fields.load_field", "path", Make(_field_without_v), names="'v'", label="no v"),
+    bad("convection.vertical_profile", "field", _ltv_field().drop_vars("v"), names="'v'",
+        label="no v"),
+    good("convection.vertical_profile", "", None, lambda p: p.sizes["x"] == 10),
     bad("fields.combine", "fields", [_ltv_field(), _ltv_field(2e-3)], names="one grid",
         label="a 1 mm and a 2 mm grid"),
     good("fields.combine", "", None, lambda ds: int(ds.n_cycles) == 6),

@@ -200,6 +200,11 @@ def test_readers_of_snapshot_folders_skip_a_killed_writers_partial_file(tmp_path
         assert os.path.getsize(out) > 0
     with pytest.raises(ValueError, match="snapshot_002.npz.tmp.npz"):
         dem.export.read_snapshot(folder / "snapshot_002.npz.tmp.npz")
+    # dem animate snaps/*.npz: the shell's expansion of the glob holds the partial file too
+    from dem.cli import main
+    files = sorted(str(f) for f in folder.glob("*.npz"))
+    assert len(files) == 3
+    assert main(["animate", *files, "-o", str(tmp_path / "c.gif"), "--dpi", "20"]) == 0
 
 
 def test_dem_export_of_a_nan_snapshot_fails_and_writes_nothing(tmp_path):

@@ -247,8 +247,11 @@ def cmd_render(args) -> int:
 def cmd_animate(args) -> int:
     out = _check_output(args.output, (".gif", ".mp4"), "--output")
     _matplotlib()
+    from .export import is_temporary
     from .plot import animate
-    snaps = args.snapshots[0] if len(args.snapshots) == 1 else args.snapshots
+    # a shell glob (snaps/*.npz) also expands to a killed writer's partial files: skip them
+    snaps = args.snapshots[0] if len(args.snapshots) == 1 else [
+        s for s in args.snapshots if not is_temporary(s)]
     color = None if args.color_by == "none" else args.color_by
     import warnings
     with warnings.catch_warnings(record=True) as caught:

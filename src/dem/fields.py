@@ -966,6 +966,11 @@ def wall_convection(field: xr.Dataset, *, blocks: xr.Dataset | None = None,
 def _check_field(field) -> None:
     if not isinstance(field, xr.Dataset) or field.attrs.get("kind") != "long_term_velocity":
         raise ValueError("field must be a long-term velocity Dataset (LongTermVelocity.dataset())")
+    missing = [v for v in REQUIRED_VARIABLES["long_term_velocity"] if v not in field.data_vars]
+    missing += [a for a in ("cell_size", "width") if a not in field.attrs]
+    if missing:
+        raise ValueError(f"field lacks {missing}: not a complete long-term velocity Dataset "
+                         f"(LongTermVelocity.dataset())")
     extra = set(field.dims) - {"x", "y", "y_edge"}
     if extra:
         raise ValueError(f"field must have only the dims x, y, y_edge, got extra {sorted(map(str, extra))} "
