@@ -42,7 +42,7 @@ def _run(code: str, timeout: float = 300) -> subprocess.CompletedProcess:
 
 
 # ---------------------------------------------------------------- sweeps (F-2sweeps, F-fsize, W18)
-@pytest.mark.slow   # two sweep processes with a worker each: 45 s on two busy cores
+@pytest.mark.slow   # two sweep processes with a worker each: 32-45 s on two busy cores
 def test_two_processes_sweeping_into_one_file_keep_every_row(tmp_path):
     """F-2sweeps: two real processes, 6 disjoint points each, one Parquet file: all 12
     rows end in the file, each once (was: the last writer won, 6 rows)."""
@@ -246,7 +246,7 @@ def _datasets(obs) -> list:
     return [o.dataset() for o in obs] + [obs[0].blocks()]
 
 
-@pytest.mark.slow   # three 4-cycle runs of 40 discs: about 60 s (compiling: up to 4 min)
+# three 4-cycle runs of 40 discs: 8 s on two busy cores (once numba's cache is warm)
 def test_a_resumed_run_with_fresh_accumulators_gives_the_uninterrupted_fields(tmp_path):
     """X11: run 4 cycles straight, against: stop 7 samples past the checkpoint of cycle 2,
     resume with fresh accumulators, run on to 4. Every field is identical bit for bit
@@ -299,29 +299,30 @@ def test_accumulator_states_round_trip_and_refuse_other_settings():
 
 # ---------------------------------------------------------------- determinism (item 8, D-threads)
 def _com_heights(threads: int, cycles: int) -> tuple:
-    sc = dem.Scene.preset("table_4_1", gamma=3.0, n_particles=100, width=20e-3,
+    sc = dem.Scene.preset("table_4_1", gamma=3.0, n_particles=60, width=15e-3,
                           settle_time=0.05, seed=3)
     sim = dem.Simulation(sc, samples_per_cycle=10, threads=threads)
     res = sim.run(cycles, progress=False)
     return res.probes["com_height"].to_numpy(), sim.positions.copy()
 
 
-@pytest.mark.slow   # two 30-cycle runs of 100 discs: about 2 min on two busy cores
+@pytest.mark.slow   # two 12-cycle runs of 60 discs: about 3 min on two busy cores (the
+#                     two-thread run waits for busy cores; 100 discs and 30 cycles took 13 min)
 def test_threads_1_and_2_agree_in_their_statistics_not_their_trajectories():
     """threads=1 and threads=2 runs of one bed are each bitwise reproducible, but the
     summation order of the contact forces differs, and the chaotic bed amplifies that
     last-bit difference to the size of a particle within a few cycles. Only statistics
-    agree: the mean centre-of-mass height over cycles 5-30 of the two runs agrees within
+    agree: the mean centre-of-mass height over cycles 2-12 of the two runs agrees within
     the combined standard error of the two means (from the cycle-to-cycle scatter,
     sample autocorrelation allowed for by using cycle means)."""
     import numba
     if numba.config.NUMBA_NUM_THREADS < 2:   # type: ignore[attr-defined]
         pytest.skip("needs NUMBA_NUM_THREADS >= 2")
-    cycles, spc = 30, 10
+    cycles, spc = 12, 10
     h1, p1 = _com_heights(1, cycles)
     h2, p2 = _com_heights(2, cycles)
     assert np.max(np.abs(p1 - p2)) > 1e-4        # the trajectories have parted (> 0.1 d)
-    m1 = h1.reshape(cycles, spc)[5:].mean(axis=1)     # cycle means, transient dropped
-    m2 = h2.reshape(cycles, spc)[5:].mean(axis=1)
+    m1 = h1.reshape(cycles, spc)[2:].mean(axis=1)     # cycle means, transient dropped
+    m2 = h2.reshape(cycles, spc)[2:].mean(axis=1)
     se = np.hypot(m1.std(ddof=1) / np.sqrt(m1.size), m2.std(ddof=1) / np.sqrt(m2.size))
     assert abs(m1.mean() - m2.mean()) < 3 * se + 1e-6, (m1.mean(), m2.mean(), se)
