@@ -306,7 +306,7 @@ def _com_heights(threads: int, cycles: int) -> tuple:
     return res.probes["com_height"].to_numpy(), sim.positions.copy()
 
 
-@pytest.mark.slow   # two 12-cycle runs of 60 discs: about 3 min on two busy cores (the
+@pytest.mark.slow   # two 12-cycle runs of 60 discs: 6 min on two cores at load 13 (the
 #                     two-thread run waits for busy cores; 100 discs and 30 cycles took 13 min)
 def test_threads_1_and_2_agree_in_their_statistics_not_their_trajectories():
     """threads=1 and threads=2 runs of one bed are each bitwise reproducible, but the
