@@ -22,6 +22,7 @@ import json
 import os
 import pathlib
 import platform
+import re
 import resource
 import subprocess
 import sys
@@ -31,21 +32,18 @@ import time
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 
-# The README's first DEM block (keep in step with README.md; it is run as one script).
-BLOCK = '''
-import dem
+def readme_block() -> str:
+    """The README's first DEM block (the first ``python`` block that makes a
+    ``dem.Simulation``), read from README.md so that the timing is of the block a
+    new user runs."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    for block in re.findall(r"```python\n(.*?)```", text, flags=re.S):
+        if "dem.Simulation(" in block:
+            return block
+    raise SystemExit("README.md has no python block that makes a dem.Simulation")
 
-scene = dem.Scene.preset("table_4_1", gamma=1.8, settle_time=0.05)   # 100 frictionless discs, periodic
-scene.to_toml("my_bed.toml")
-sim = dem.Simulation(scene, samples_per_cycle=20)
-res = sim.run(cycles=2, checkpoint="bed.ckpt.npz", snapshot_phases=[0.0], snapshot_dir="snaps")
-res.probes
-res.flags, res.large_overlaps, res.max_overlap, res.particle_steps_per_second
-sim = dem.Simulation.resume("bed.ckpt.npz", scene)
-sim.run_for(1.0)
-sim.positions, sim.velocities, sim.spins, sim.radii, sim.masses, sim.phase
-dem.contact_parameters(0.8)
-'''
+
+BLOCK = readme_block()
 
 
 def _load() -> list[float]:
@@ -100,8 +98,9 @@ def main(argv=None) -> dict:
         cold = run_block(cache, "cold (empty numba cache)", args.threads)
         warm = [run_block(cache, f"warm {i + 1}", args.threads) for i in range(args.warm)]
     result = {
-        "what": "wall time of the README's first DEM block (table_4_1, 100 discs, 2 + 1 "
-                "cycles) in a fresh interpreter, imports included",
+        "what": "wall time of the README's first DEM block (read from README.md) in a fresh "
+                "interpreter, imports included",
+        "block": BLOCK,
         "threads": args.threads if args.threads is not None else "numba default (all cores)",
         "cold_s": cold["seconds"],
         "warm_s": min(w["seconds"] for w in warm) if warm else None,

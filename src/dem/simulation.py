@@ -12,8 +12,11 @@ Reproducibility: same scene, seed, ``samples_per_cycle`` and ``threads`` on
 the same platform give bitwise identical runs, with or without an
 interruption and resume from a checkpoint. ``threads`` is the number of
 chunks the force sweep is split into (each run by one thread): the result
-depends on it at the last bit (per-particle force sums are grouped by chunk),
-not on how many cores actually run the chunks. ``threads=1`` reproduces the
+depends on it (per-particle force sums are grouped by chunk), not on how many
+cores actually run the chunks. The difference is at the last bit in one step,
+but the bed is chaotic: a ``threads=1`` and a ``threads=2`` run part by about
+a diameter within 1-2 cycles, and only their statistics agree (e.g. the mean
+centre-of-mass height, within its standard error). ``threads=1`` reproduces the
 serial engine exactly.
 
 Spatial sorting (``sort_every``, off by default): every ``sort_every`` steps
@@ -22,8 +25,8 @@ LAMMPS's ``atom_modify sort``), which keeps a mixing bed fast. The public
 arrays (``positions``, ``velocities`` ..., :meth:`set_state`,
 :meth:`relocate`, snapshots) stay in the user's particle order; only the
 engine's rows move. A sorted run sums the forces of each particle in another
-order, so it differs from an unsorted one at the last bit (and, the dynamics
-being chaotic, visibly after many cycles); it is bitwise reproducible for a
+order, so it differs from an unsorted one at the last bit in a step (and, the
+dynamics being chaotic, by a diameter within a few cycles); it is bitwise reproducible for a
 fixed ``sort_every`` and thread count, across checkpoint/resume too.
 """
 from __future__ import annotations
@@ -41,7 +44,7 @@ from bounceball.validation import check_int, check_real
 
 from . import warmup
 from ._engine import neighbors
-from .geometry import Walls, box_walls, hopper_walls, wedge_grid
+from .geometry import Walls, box_walls, check_positions, hopper_walls, wedge_grid
 from ._engine.integrate import run_steps
 from .parameters import particle_inertia, particle_mass
 from .io.checkpoint import load_checkpoint, save_checkpoint
@@ -152,13 +155,14 @@ class Simulation:
         Probe samples per drive cycle (fixes the step chunking).
     threads : int, optional
         Force-sweep chunks, one thread each (default: numba's thread count,
-        i.e. every core numba was given). Results depend on it bitwise.
+        i.e. every core numba was given). Results depend on it: other thread
+        counts give statistically equal, not identical, runs (module notes).
     sort_every : int, optional
         Re-sort the engine's rows in space after every ``sort_every`` steps
         (at the end of the sample, or :meth:`step` call, in which they are
         reached; 0, the default: never). LAMMPS sorts every 1000 steps. It
-        changes the result at the last bit (see the module notes), not the
-        user's particle order.
+        changes the trajectory (at the last bit in a step, which chaos grows;
+        see the module notes), not the user's particle order.
 
     Notes
     -----
@@ -389,6 +393,9 @@ class Simulation:
             if name == "diameters" and np.any(arr <= 0):
                 raise ValueError("diameters must be positive")
             new[name] = arr
+        if positions is not None or pos is not None or diameters is not None:
+            check_positions(self.walls, new["positions"], 0.5 * new["diameters"],
+                            offset=self.base_offset, model=self.model)
         pos, vel, omega = new["positions"], new["velocities"], new["spins"]
         new["pos"], new["vel"], new["omega"] = pos, vel, omega
         rebuilds = self.stats
@@ -416,8 +423,10 @@ class Simulation:
         Their contact history (tangential springs with partners and walls,
         wall-touch flags) and their stored forces are cleared and the
         neighbour list is rebuilt before the next step; every other particle
-        keeps its state and history exactly. The caller must not place a
-        particle overlapping another (not checked here).
+        keeps its state and history exactly. A disc placed outside the
+        container, in a wall or deeply overlapping another disc (more than half
+        the smaller radius) is refused with a ``ValueError`` naming
+        ``positions`` (:func:`dem.geometry.check_positions`).
         """
         n = self.scene.n_particles
         try:
@@ -434,6 +443,7 @@ class Simulation:
             raise ValueError(f"indices must be distinct particle indices in [0, {n}), "
                              f"got {indices!r:.60}")
         k = idx.size
+        user_idx = idx
         if self._rank is not None:
             idx = self._rank[idx]           # the particles' engine rows
         pos = _finite_array("positions", positions)
@@ -443,6 +453,9 @@ class Simulation:
                                  ("spins", om, (k,))):
             if arr.shape != shape:
                 raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+        check_positions(self.walls, pos, self.radii[user_idx], offset=self.base_offset,
+                        model=self.model, others=self.positions, other_radii=self.radii,
+                        moved=user_idx)
         p = self.particles
         p.pos[idx] = pos
         p.vel[idx] = vel
@@ -785,6 +798,8 @@ class Simulation:
         for ob in observers:
             if not callable(ob):
                 raise TypeError(f"observers must be callables taking the simulation, got {ob!r}")
+        if progress is not None and not isinstance(progress, (bool, np.bool_)):
+            raise TypeError(f"progress must be True, False or None, got {progress!r}")
         S = self.samples_per_cycle
         for ob in observers:                    # writers check their paths before any work
             prepare = getattr(ob, "prepare", None)

@@ -22,6 +22,8 @@ from __future__ import annotations
 import math
 import os
 import pathlib
+import zipfile
+import zlib
 from typing import Any
 
 import numpy as np
@@ -133,8 +135,9 @@ def read_snapshot(source, scene=None) -> BedState:
         try:
             with np.load(path, allow_pickle=False) as z:
                 d = {k: z[k] for k in z.files}
-        except (OSError, ValueError, EOFError) as exc:
-            raise ValueError(f"snapshot file {path} is not a readable .npz file ({exc})") from None
+        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
+            raise ValueError(f"snapshot file {path} is not a readable .npz file "
+                             f"({type(exc).__name__}: {exc})") from None
     elif isinstance(source, dict):
         d = dict(source)
     else:
@@ -155,6 +158,12 @@ def read_snapshot(source, scene=None) -> BedState:
         if arrays[name].shape != shape:
             raise ValueError(f"{where}: {_ALIASES[name][0]!r} must have shape {shape}, "
                              f"got {arrays[name].shape}")
+    for name in ("positions", "velocities", "spins", "radii", "masses", "time"):
+        if arrays[name] is not None and not np.all(np.isfinite(arrays[name])):
+            bad = np.flatnonzero(~np.isfinite(np.atleast_1d(arrays[name])).reshape(
+                np.atleast_1d(arrays[name]).shape[0], -1).all(axis=1))
+            raise ValueError(f"{where}: {_ALIASES[name][0]!r} ({name}) must be finite; "
+                             f"row {int(bad[0])} is not ({bad.size} rows in all)")
     time = float(arrays["time"]) if arrays["time"] is not None else 0.0
     if "base_offset" in d:
         offset = np.asarray(d["base_offset"], float).reshape(2)

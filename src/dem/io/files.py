@@ -25,10 +25,12 @@ def temporary_name(final: pathlib.Path) -> pathlib.Path:
 
 
 def is_temporary(path) -> bool:
-    """True for a temporary file of :func:`atomic_savez` (or of older versions,
-    which wrote ``<name>.tmp.npz``): readers of folders and globs skip these."""
+    """Whether ``path`` names a writer's temporary file: a hidden file (this
+    module's ``.<name>.<pid>.tmp``), ``*.tmp*`` anywhere in the name (older
+    versions wrote ``<name>.tmp.npz``) or ``*.part``. Readers of folders and
+    globs of snapshots skip these."""
     name = pathlib.Path(path).name
-    return name.endswith(TMP_SUFFIX) or name.endswith(".tmp.npz")
+    return name.startswith(".") or ".tmp" in name or name.endswith(".part")
 
 
 def atomic_savez(final, **arrays) -> pathlib.Path:

@@ -24,6 +24,7 @@ from bounceball.validation import check_bool, check_real
 from bounceball.plot import (check_ax, check_color, save_figure)
 
 from ..io.export import BedState, read_snapshot
+from ..io.files import is_temporary
 from ..geometry import LINE
 
 __all__ = ["draw_bed", "animate", "save_figure",
@@ -459,6 +460,7 @@ def _snapshot_list(snapshots) -> list:
             files = sorted(p.glob("*.npz"))
         else:
             files = [pathlib.Path(x) for x in sorted(glob.glob(str(snapshots)))]
+        files = [f for f in files if not is_temporary(f)]   # a writer's partial files
         if not files:
             raise ValueError(f"snapshots: no .npz files found at {snapshots}")
         items: list = files
