@@ -73,8 +73,10 @@ class BedState:
 
     def __post_init__(self):
         pos = np.array(self.positions, dtype=float)
-        if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1:
-            raise ValueError(f"positions must have shape (N, 2) with N >= 1, got {pos.shape}")
+        if pos.ndim == 1 and pos.size == 0:
+            pos = pos.reshape(0, 2)                 # an empty bed: its container alone
+        if pos.ndim != 2 or pos.shape[1] != 2:
+            raise ValueError(f"positions must have shape (N, 2), got {pos.shape}")
         n = pos.shape[0]
         vel = np.zeros((n, 2)) if self.velocities is None else np.array(self.velocities, float)
         spin = np.zeros(n) if self.spins is None else np.array(self.spins, float)
@@ -91,7 +93,8 @@ class BedState:
         for name, arr in (("positions", pos), ("velocities", vel), ("spins", spin),
                           ("radii", radii)):
             if not np.all(np.isfinite(arr)):
-                bad = int(np.nonzero((~np.isfinite(arr.reshape(n, -1))).any(axis=1))[0][0])
+                bad = int(np.nonzero((~np.isfinite(arr.reshape(n, -1))).any(axis=1))[0][0]) \
+                    if n else 0
                 raise ValueError(f"{name} must be finite (particle {bad} is not)")
         if np.any(radii <= 0):
             raise ValueError("radii must be positive")

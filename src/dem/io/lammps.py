@@ -253,6 +253,14 @@ def _g(x: float) -> str:
 
 def _resolve_state(scene: Scene, state) -> tuple[BedState, bool]:
     """The state to write and whether it came from the seeded grid (unsettled)."""
+    st, grid = _any_state(scene, state)
+    if st.n_particles < 1:
+        raise ValueError("state must hold at least one particle (positions of shape (N, 2), "
+                         "N >= 1)")
+    return st, grid
+
+
+def _any_state(scene: Scene, state) -> tuple[BedState, bool]:
     if state is None:
         from ..simulation import Simulation
         sim = Simulation(scene)          # seeded grid, not settled
