@@ -101,3 +101,27 @@ def test_bad_input_and_use_before_a_run():
     rec = dem.PhenomenaRecorder.for_simulation(sim, cycles=5, transient=1)
     with pytest.raises(ValueError, match="nothing recorded"):
         rec.phenomena()
+
+
+def test_a_resumed_recorder_gives_the_uninterrupted_phenomena(tmp_path):
+    """The recorder is checkpointed with the run (its floor samples and its parts'
+    states): stopped past a checkpoint, resumed with a fresh recorder, it ends with
+    the same flags, evidence and flights as an uninterrupted run."""
+    sc = dem.Scene.preset("table_3_1", width_d=16, h0_d=4, gamma=2.5, settle_time=0.05)
+    ref_sim = dem.Simulation(sc, samples_per_cycle=20, threads=1)
+    ref = dem.PhenomenaRecorder.for_simulation(ref_sim, cycles=10, transient=2)
+    ref_sim.run(10, observers=[ref], progress=False)
+    ck = tmp_path / "ck.npz"
+    sim = dem.Simulation(sc, samples_per_cycle=20, threads=1)
+    rec = dem.PhenomenaRecorder.for_simulation(sim, cycles=10, transient=2)
+    sim.run(10, observers=[rec, dem.Checkpoint(ck, every=1.0, final=False)], progress=False,
+            stop_after_samples=5 * 20 + 7)                  # "killed" past cycle 5's checkpoint
+    fresh_sim = dem.Simulation(sc, samples_per_cycle=20, threads=1)
+    fresh = dem.PhenomenaRecorder.for_simulation(fresh_sim, cycles=10, transient=2)
+    back = dem.Simulation.resume(ck, sim.scene, samples_per_cycle=20, threads=1,
+                                 observers=[fresh])
+    back.run(10, observers=[fresh], progress=False)
+    a, b = ref.phenomena(), fresh.phenomena()
+    assert a.flags == b.flags
+    pd.testing.assert_frame_equal(a.flights, b.flights)
+    assert json.dumps(a.to_dict(), sort_keys=True) == json.dumps(b.to_dict(), sort_keys=True)
