@@ -782,6 +782,12 @@ class Simulation:
         stop_after_samples : int, optional
             Stop after this many samples (for tests of interruption).
 
+        Notes
+        -----
+        A Ctrl-C (in the main thread) stops the run at the end of the current
+        sample, where the state is whole and a :class:`dem.Checkpoint` writes
+        it; a second Ctrl-C stops at once.
+
         Examples
         --------
         >>> sim.run(60, observers=[field, dem.Snapshots("snaps", phases=[0.0]),
@@ -821,6 +827,8 @@ class Simulation:
         ke_ratio = 0.0
         ke_start = self.measure()["kinetic_energy"]     # energy the run starts with
         error: BaseException | None = None
+        interrupts: list = []
+        restore = _defer_interrupts(interrupts)   # Ctrl-C waits for the end of the sample
         try:
             while self.cycle_index < total:
                 self._in_sample = True      # a Ctrl-C from here on leaves a partial sample
@@ -841,6 +849,8 @@ class Simulation:
                 for ob in observers:
                     ob(self)
                 self._in_sample = False
+                if interrupts:                      # Ctrl-C came during this sample
+                    raise KeyboardInterrupt
                 if self.cycle_index % S == 0:
                     bar.update(1)
                 if stop_after_samples is not None and taken >= stop_after_samples:
@@ -849,6 +859,7 @@ class Simulation:
             error = exc
             raise
         finally:
+            restore()
             bar.close()
             for ob in observers:
                 end = getattr(ob, "end_run", None)
@@ -885,6 +896,29 @@ class Simulation:
         """Run ``cycles`` more drive cycles (options as for :meth:`run`)."""
         check_real("cycles", cycles, low=0.0, low_open=True)
         return self.run(self.cycle_index / self.samples_per_cycle + cycles, **options)
+
+
+def _defer_interrupts(interrupts: list):
+    """Hold a Ctrl-C (SIGINT) until the current sample is complete, so that the
+    run stops between samples, where a checkpoint may be written; a second Ctrl-C
+    stops at once. Only in the main thread (elsewhere signals are not ours).
+    Returns the function that restores the previous handler."""
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    previous = signal.getsignal(signal.SIGINT)
+
+    def hold(signum, frame):
+        if interrupts:                      # the second Ctrl-C: now
+            raise KeyboardInterrupt
+        interrupts.append(signum)
+
+    try:
+        signal.signal(signal.SIGINT, hold)
+    except (ValueError, OSError):           # no signals here (an embedded interpreter)
+        return lambda: None
+    return lambda: signal.signal(signal.SIGINT, previous)
 
 
 def _finite_array(name: str, value) -> np.ndarray:

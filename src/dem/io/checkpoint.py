@@ -13,7 +13,8 @@ every sample (HOOMD's triggered writers)::
 
 It writes when the run starts (a run that blows up before its first period
 keeps a good file), every ``every`` cycles, and when the run ends, also on
-Ctrl-C (when the state is between samples). On a blow-up it writes nothing:
+Ctrl-C (:meth:`dem.Simulation.run` holds a Ctrl-C until the current sample is
+complete, so the state is whole). On a blow-up it writes nothing:
 the file keeps the last good state, which :class:`dem.SimulationError` names.
 
 Observers with ``state_dict()``/``load_state_dict()`` (e.g.
