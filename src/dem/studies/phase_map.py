@@ -1,5 +1,5 @@
 """The phase map of a deep bed (thesis figs 3.7-3.8): which phenomena a bed shows
-at each Gamma.
+at each Gamma::
 
     study = dem.studies.PhaseMap(scene, gammas=np.arange(1.0, 7.01, 0.2), seeds=(0, 1, 2),
                                  cycles=60, transient=20)
