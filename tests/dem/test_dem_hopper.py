@@ -217,7 +217,7 @@ def test_recycling_conserves_particles_over_ten_thousand_exits():
     obs = H.Discharge(seed=1)
     dt = 1e-3
     obs(fake)
-    while len(obs._rows) < 10_000:
+    while len(obs.ledger.rows) < 10_000:
         fake.advance(dt)
         obs(fake)
         assert np.all(fake.pos[:, 1] >= -sc.width)              # nobody left below

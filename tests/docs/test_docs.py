@@ -62,7 +62,7 @@ def test_api_reference_lists_every_public_module():
               and not line.strip().startswith(":")}
     missing = sorted((_public_modules("dem") | _public_modules("bounceball")) - listed)
     assert not missing, f"docs/api/index.rst lacks {missing}"
-    assert "dem.lammps" in listed
+    assert "dem.io.lammps" in listed
 
 
 def _toctree(path: pathlib.Path) -> set[str]:
