@@ -14,6 +14,13 @@ The contact law is the thesis's (eqs. 2.2-2.9) in LAMMPS's GRANULAR package:
 * walls: ``fix wall/gran granular`` with the particle-wall constants, one fix
   per wall (``floor``, ``left``, ``right``, ``lid``: the names of
   :func:`dem.box_walls`), moving with ``wiggle``;
+* or, with ``style="hooke/history"`` (:data:`STYLES`), LAMMPS's older and
+  faster ``pair_style gran/hooke/history`` and ``fix wall/gran
+  hooke/history``: the same springs and Coulomb cap, but a dashpot scaled by
+  the effective mass (``gamma_n m*``), here ``gamma_n = nu / m*`` with ``m*``
+  from the bed's mean mass (half of it for pairs): exact for equal masses
+  only, an approximation of the thesis's constant dashpot for speed
+  comparisons (:func:`contact_commands`);
 * velocity Verlet (``fix nve/sphere``) with sphere mass and moment of inertia
   ``2/5 m r^2`` (2D discs carrying sphere mass, as :mod:`dem.parameters`),
   ``fix enforce2d``; periodic sides are a periodic ``x`` boundary of width W.
@@ -104,7 +111,9 @@ __all__ = [
     "Deck",
     "LammpsError",
     "LammpsRun",
+    "STYLES",
     "chunking",
+    "contact_commands",
     "find_lammps",
     "read_data",
     "read_dump",
@@ -121,6 +130,7 @@ DUMP_FILE = "dump.txt"
 FINAL_DATA = "final.data"
 LOG_FILE = "log.lammps"
 META_FILE = "deck.json"
+STYLES = ("granular", "hooke/history")   # the contact styles write_deck writes
 
 
 class LammpsError(RuntimeError):
@@ -268,6 +278,8 @@ class Deck:
     n_particles : int
     walls : list of str
         Wall fixes written (dem's wall names).
+    style : str
+        The LAMMPS contact style (:data:`STYLES`).
     """
 
     directory: pathlib.Path
@@ -287,6 +299,7 @@ class Deck:
     weight: float
     n_particles: int
     walls: list = field(default_factory=list)
+    style: str = "granular"
 
     @property
     def steps_per_cycle(self) -> int:
@@ -314,6 +327,8 @@ class Deck:
         d["input"] = str(self.input)
         d["data"] = str(self.data)
         d["scene"] = self.scene.to_toml()
+        if self.style == "granular":      # the default: deck.json as before the style option
+            del d["style"]
         return d
 
     @classmethod
@@ -335,6 +350,48 @@ class Deck:
 def _g(x: float) -> str:
     """A float written so that it reads back bit for bit."""
     return repr(float(x))
+
+
+def contact_commands(scene: Scene, style: str = "granular", masses=None) -> tuple[list, str]:
+    """The LAMMPS pair commands and the ``fix wall/gran`` model of a scene's
+    contact law: ``(lines, wall_model)``.
+
+    ``style="granular"`` (the default) is the thesis's law exactly
+    (``pair_style granular``, hooke with a constant ``damping velocity``
+    dashpot, ``linear_history`` tangential spring, no tangential dashpot).
+    ``style="hooke/history"`` is ``pair_style gran/hooke/history``, whose
+    dashpot is ``gamma_n m* v_n``: written with ``gamma_n = nu / m*`` for
+    ``m*`` = half the mean mass of ``masses`` (pairs) or the mean mass
+    (walls), so equal discs get the thesis's dashpot and unequal ones an
+    approximation; the tangential dashpot is off (``gamma_t = 0``,
+    ``dampflag 0``). ``masses`` (kg) is needed for that style only.
+    """
+    if style not in STYLES:
+        raise ValueError(f"style must be one of {', '.join(map(repr, STYLES))}, got {style!r}")
+    c = scene.contacts()
+    if style == "granular":
+        lines = ["pair_style      granular",
+                 f"pair_coeff      * * hooke {_g(c['kn_pp'])} {_g(c['nu_pp'])} tangential "
+                 f"linear_history {_g(c['ks_pp'])} 0.0 {_g(scene.mu_pp)} damping velocity"]
+        wall_model = (f"granular hooke {_g(c['kn_pw'])} {_g(c['nu_pw'])} tangential "
+                      f"linear_history {_g(c['ks_pw'])} 0.0 {_g(scene.mu_pw)} damping velocity")
+        return lines, wall_model
+    if masses is None:
+        raise ValueError("masses are needed for style='hooke/history' (its dashpot is scaled "
+                         "by the mean mass)")
+    m_bar = float(np.mean(np.asarray(masses, dtype=float)))
+    if not (math.isfinite(m_bar) and m_bar > 0.0):
+        raise ValueError(f"masses must be positive and finite, got a mean of {m_bar!r}")
+    gn_pp = c["nu_pp"] / (0.5 * m_bar)
+    gn_pw = c["nu_pw"] / m_bar
+    lines = ["# gran/hooke/history: dashpot gamma_n m* v_n with gamma_n = nu / m*, m* from the",
+             "# mean mass (exact for equal discs; an approximation of the constant dashpot)",
+             f"pair_style      gran/hooke/history {_g(c['kn_pp'])} {_g(c['ks_pp'])} "
+             f"{_g(gn_pp)} 0.0 {_g(scene.mu_pp)} 0",
+             "pair_coeff      * *"]
+    wall_model = (f"hooke/history {_g(c['kn_pw'])} {_g(c['ks_pw'])} {_g(gn_pw)} 0.0 "
+                  f"{_g(scene.mu_pw)} 0")
+    return lines, wall_model
 
 
 def _resolve_state(scene: Scene, state) -> tuple[BedState, bool]:
@@ -410,7 +467,7 @@ def _wall_planes(scene: Scene) -> list[tuple[str, str, float | None, float | Non
 def write_deck(scene: Scene, directory, *, cycles: float, state=None,
                samples_per_cycle: int | None = None, settle_time: float | None = None,
                dump_every: int | None = None, frame: str = "auto",
-               write_final: bool = True) -> Deck:
+               write_final: bool = True, style: str = "granular") -> Deck:
     """Write ``scene`` as a LAMMPS input deck and data file into ``directory``.
 
     Parameters
@@ -445,6 +502,10 @@ def write_deck(scene: Scene, directory, *, cycles: float, state=None,
         ``"auto"``: lab unless the scene drives both directions.
     write_final : bool
         End with ``write_data final.data``.
+    style : {"granular", "hooke/history"}
+        The LAMMPS contact style (:func:`contact_commands`): ``"granular"``
+        (default) is the thesis's law; ``"hooke/history"`` the faster
+        mass-scaled dashpot, for speed comparisons.
 
     Returns
     -------
@@ -459,6 +520,10 @@ def write_deck(scene: Scene, directory, *, cycles: float, state=None,
     check_real("cycles", cycles, low=0.0, low_open=True)
     if frame not in ("auto", "lab", "container"):
         raise ValueError(f"frame must be 'auto', 'lab' or 'container', got {frame!r}")
+    if not isinstance(style, str):
+        raise TypeError(f"style must be a str, got {type(style).__name__}")
+    if style not in STYLES:
+        raise ValueError(f"style must be one of {', '.join(map(repr, STYLES))}, got {style!r}")
     if dump_every is not None:
         dump_every = check_int("dump_every", dump_every, 1)
     st, from_grid = _resolve_state(scene, state)
@@ -497,7 +562,6 @@ def write_deck(scene: Scene, directory, *, cycles: float, state=None,
     phase_error = (q - spc / 4) / spc
     settle_steps = int(round(settle_time / dt)) if settle_time > 0 else 0
     w = 2 * math.pi * sc.frequency
-    c = sc.contacts()
     masses = np.array([particle_mass(d, sc.density) for d in st.diameters])
     weight = float(masses.sum() * sc.gravity)
     d_max = sc.d_max
@@ -541,11 +605,8 @@ def write_deck(scene: Scene, directory, *, cycles: float, state=None,
     add("")
     add("# contact law (thesis 2.2-2.9): linear spring, constant dashpot, tangential spring")
     add("# with history capped by Coulomb friction, no tangential dashpot, no rolling/twisting")
-    add("pair_style      granular")
-    add(f"pair_coeff      * * hooke {_g(c['kn_pp'])} {_g(c['nu_pp'])} tangential linear_history "
-        f"{_g(c['ks_pp'])} 0.0 {_g(sc.mu_pp)} damping velocity")
-    wall_model = (f"granular hooke {_g(c['kn_pw'])} {_g(c['nu_pw'])} tangential linear_history "
-                  f"{_g(c['ks_pw'])} 0.0 {_g(sc.mu_pw)} damping velocity")
+    pair_lines, wall_model = contact_commands(sc, style, masses)
+    L.extend(pair_lines)
     add(f"neighbor        {_g(sc.skin * sc.d_mean)} bin")
     add("neigh_modify    delay 0 every 1 check yes")
     add(f"timestep        {_g(dt)}")
@@ -637,7 +698,7 @@ def write_deck(scene: Scene, directory, *, cycles: float, state=None,
                 settle_steps=settle_steps, phase_steps=q, phase_error=phase_error, frame=frame,
                 dump_every=dump_every, bed_mass=float(masses.sum()), weight=weight,
                 n_particles=st.n_particles,
-                walls=[p[0] for p in planes])
+                walls=[p[0] for p in planes], style=style)
     (directory / META_FILE).write_text(json.dumps(deck._meta(), indent=1))
     return deck
 
