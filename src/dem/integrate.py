@@ -61,7 +61,7 @@ __all__ = ["run_steps", "sweep", "force_sweep", "update_shared", "LEAPFROG", "VE
            "FORCES_ONLY"]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _check(pos, vel, periodic, box_w, y_low, y_high):
     for i in range(pos.shape[0]):
         for k in range(2):
@@ -74,7 +74,7 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
     """Contact forces of every pair (2.4)-(2.9) and particle-wall contact at
     time ``t`` into the per-thread buffers of ``fb`` (zero on entry, except
@@ -107,10 +107,13 @@ def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
                       dt, model.dt)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def force_sweep(p, nb, fb, walls, model, friction, t, dt):
-    """:func:`sweep` without integration (forces, wall forces and counts only)."""
-    sweep(p, nb, fb, walls, model, friction, t, dt, FORCES_ONLY, False)
+    """:func:`sweep` without integration (forces, wall forces and counts only).
+    ``mode`` and ``last`` are passed as typed values, not constants: a
+    constant argument makes numba compile a literal specialisation of the
+    whole sweep (compile time, see :func:`_sweep_chunks`)."""
+    sweep(p, nb, fb, walls, model, friction, t, dt, np.int64(FORCES_ONLY), np.bool_(False))
 
 
 # The parallel loops below take plain arrays, not bundles: inside a numba
@@ -120,25 +123,33 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 # ``torque is not None`` branch is then removed when the specialisation is
 # compiled.
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, start,
                   partner, hist, wstart, wlist, wall_hist, wall_touch, chunks, rows, shared,
                   force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b,
                   wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w,
                   warn, a_v, a_h, w_d, gx, gy, t, dt, step):
     """:func:`_sweep_rows` for every chunk, one chunk per thread; one chunk
-    runs directly, without entering a parallel region."""
+    runs directly, without entering a parallel region.
+
+    The chunk index goes to :func:`_sweep_rows` as a uint64 in both calls
+    (a constant 0, and the prange index, which numba types int64 in one
+    compilation of the loop and uint64 in another, each made their own
+    specialisation of the sweep: with the literal mode of
+    :func:`force_sweep`, 12 compilations of the largest kernel instead of 2,
+    one per friction variant). Unsigned, it also indexes without the
+    negative-index wrap."""
     n_chunks = chunks.shape[0] - 1
     if n_chunks == 1:
-        _sweep_rows(0, chunks[0], chunks[1], mode, last, pos, vel, v_eval, omega, w_eval, radius,
-                    mass, inertia, start, partner, hist, wstart, wlist, wall_hist, wall_touch,
-                    rows, shared, force_buf, wall_force_buf, counts, wall_counts, torque, wall_a,
-                    wall_b, wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic,
-                    box_w, warn, a_v, a_h, w_d, gx, gy, t, dt, step)
+        _sweep_rows(np.uint64(0), chunks[0], chunks[1], mode, last, pos, vel, v_eval, omega,
+                    w_eval, radius, mass, inertia, start, partner, hist, wstart, wlist, wall_hist,
+                    wall_touch, rows, shared, force_buf, wall_force_buf, counts, wall_counts,
+                    torque, wall_a, wall_b, wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w,
+                    mu_w, periodic, box_w, warn, a_v, a_h, w_d, gx, gy, t, dt, step)
         return
     for c in prange(n_chunks):
-        _sweep_rows(c, chunks[c], chunks[c + 1], mode, last, pos, vel, v_eval, omega, w_eval,
-                    radius, mass, inertia, start, partner, hist, wstart, wlist, wall_hist,
+        _sweep_rows(np.uint64(c), chunks[c], chunks[c + 1], mode, last, pos, vel, v_eval, omega,
+                    w_eval, radius, mass, inertia, start, partner, hist, wstart, wlist, wall_hist,
                     wall_touch, rows, shared, force_buf, wall_force_buf, counts, wall_counts,
                     torque, wall_a, wall_b, wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w,
                     mu_w, periodic, box_w, warn, a_v, a_h, w_d, gx, gy, t, dt, step)
@@ -151,7 +162,7 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
 # decrement each array's reference count on every call (18 atomic
 # operations per particle update here, more than the update itself).
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, radius, mass,
                 inertia, start, partner, hist, wstart, wlist, wall_hist, wall_touch, rows, shared,
                 force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind,
@@ -180,7 +191,11 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
     max_ratio = 0.0
     v2_max = 0.0
     for r in range(row_lo, row_hi):
-        i = rows[r]
+        # unsigned indices: numba wraps every signed index it cannot prove
+        # non-negative (a value loaded from rows/partner/wlist) as Python's
+        # negative indexing, about 3 extra instructions per access and most
+        # of a far pair's cost; the values are the same (issue 28)
+        i = np.uint32(rows[r])
         xi = pos[i, 0]
         yi = pos[i, 1]
         ri = radius[i]
@@ -189,8 +204,9 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
             wi = omega[i]
         # ---- pairs (i, j > i); a far pair is rejected on positions and
         # predicted velocities alone (the test contact() makes first)
-        for k in range(start[i], start[i + 1]):
-            j = partner[k]
+        for k0 in range(start[i], start[i + 1]):
+            k = np.uint64(k0)
+            j = np.uint32(partner[k])
             rj = radius[j]
             dx = min_image(pos[j, 0] - xi, box_w, periodic)
             dy = pos[j, 1] - yi
@@ -225,8 +241,9 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
             force_buf[c, j, 0] -= fx
             force_buf[c, j, 1] -= fy
         # ---- walls of particle i
-        for kw in range(wstart[i], wstart[i + 1]):
-            w = wlist[kw]
+        for kw0 in range(wstart[i], wstart[i + 1]):
+            kw = np.uint64(kw0)
+            w = np.uint32(wlist[kw])
             kind = wall_kind[w]
             cx, cy = closest_on_wall(xi, yi, wall_a[w, 0] + oxw, wall_a[w, 1] + oyw,
                                      wall_b[w, 0] + oxw, wall_b[w, 1] + oyw, kind)
@@ -317,7 +334,7 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
 OPENING = 3      # _advance mode: Verlet's opening half kick and drift (a call's first step)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _kick(vx, vy, w, kick, ax, ay, al, frictional):
     """``v += kick a`` (and the spin ``w`` when ``frictional``)."""
     vx += kick * ax
@@ -327,7 +344,7 @@ def _kick(vx, vy, w, kick, ax, ay, al, frictional):
     return vx, vy, w
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, gx, gy, dt,
              periodic, box_w, integrator, last, frictional):
     """Integrate one particle with its complete contact force ``(fx, fy)`` and
@@ -362,7 +379,7 @@ def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, 
     return x, y, vx, vy, w, vx_pred, vy_pred, w_pred
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _update_items(items, lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
                   torque, gx, gy, dt, periodic, box_w, integrator, last):
     """Particles ``items[lo:hi]`` (``items`` None: particles ``lo..hi-1``):
@@ -373,9 +390,9 @@ def _update_items(items, lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
     frictional = torque is not None
     v2_max = 0.0
     for k in range(lo, hi):
-        i = k
+        i = np.uint32(k)                 # unsigned: no negative-index wrap (see _sweep_rows)
         if items is not None:
-            i = items[k]
+            i = np.uint32(items[k])
         fx = force_buf[0, i, 0]
         fy = force_buf[0, i, 1]
         force_buf[0, i, 0] = 0.0
@@ -418,7 +435,7 @@ def _update_items(items, lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
     return v2_max
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def _update_blocks(items, n, n_blocks, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
                    torque, gx, gy, dt, periodic, box_w, integrator, last):
     """:func:`_update_items` over ``n`` items in ``n_blocks`` blocks, one per
@@ -434,7 +451,7 @@ def _update_blocks(items, n, n_blocks, pos, vel, v_eval, omega, w_eval, mass, in
 SERIAL_BELOW = 4096    # particles integrated without a parallel region below this
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _update(items, n, p, fb, friction, model, integrator, last):
     """:func:`_update_items` for ``n`` items, serial below SERIAL_BELOW or on
     one chunk, else in one block per chunk."""
@@ -457,7 +474,7 @@ def _update(items, n, p, fb, friction, model, integrator, last):
                           model.periodic, model.box_w, integrator, last)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def update_shared(p, nb, fb, friction, model, integrator, last):
     """Integrate the particles shared between chunks (their buffers summed in
     thread order); returns the largest speed squared of the step, including
@@ -472,14 +489,15 @@ def update_shared(p, nb, fb, friction, model, integrator, last):
                                last))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _first_kick_drift(p, fb, friction, model):
     """Verlet: half kick and drift of a call's first step from the forces
     kept in the buffers; returns the largest speed squared."""
-    return _update(None, p.pos.shape[0], p, fb, friction, model, OPENING, False)
+    return _update(None, p.pos.shape[0], p, fb, friction, model, np.int64(OPENING),
+                   np.bool_(False))      # typed, not literal: no extra specialisations
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _reduce_counts(fb, stats):
     """Per-thread contact counts and wall forces -> totals of this step."""
     n_contacts = 0
@@ -510,7 +528,7 @@ def _reduce_counts(fb, stats):
     return max_ratio
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, stats):
     """Advance the state in place by up to ``n_steps`` steps from time ``t``.
 

@@ -36,7 +36,7 @@ from numba import njit, prange
 from .state import Neighbours
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def min_image(dx, box_w, periodic):
     """Minimum-image x separation for lateral periodicity."""
     if periodic:
@@ -44,7 +44,7 @@ def min_image(dx, box_w, periodic):
     return dx
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items, cx, cy, nx, ny,
               out, fill):
     """Partners ``j > i`` of row i closer than ``r_i + r_j + skin``: written,
@@ -78,7 +78,7 @@ def _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items, cx,
                 continue
             c = jy * nx + jx
             for q in range(cell_start[c], cell_start[c + 1]):
-                j = cell_items[q]
+                j = np.uint32(cell_items[np.uint64(q)])    # unsigned: no negative-index wrap
                 if j > i:
                     dx = pos[j, 0] - xi
                     if periodic:
@@ -99,7 +99,7 @@ def _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items, cx,
     return count
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def build_pairs(pos, radius, skin, periodic, box_w):
     """All pairs (i < j) with centre distance below ``r_i + r_j + skin``.
 
@@ -171,7 +171,7 @@ def build_pairs(pos, radius, skin, periodic, box_w):
     return start, partner
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def carry_history(old_start, old_partner, old_hist, start, partner):
     """History of the new pair list: pairs present before keep their
     tangential spring; new pairs start at zero (rows sorted: merge)."""
@@ -180,16 +180,17 @@ def carry_history(old_start, old_partner, old_hist, start, partner):
     for i in prange(n):
         k_old = old_start[i]
         k_end = old_start[i + 1]
-        for k in range(start[i], start[i + 1]):
+        for k0 in range(start[i], start[i + 1]):
+            k = np.uint64(k0)
             j = partner[k]
-            while k_old < k_end and old_partner[k_old] < j:
+            while k_old < k_end and old_partner[np.uint64(k_old)] < j:
                 k_old += 1
-            if k_old < k_end and old_partner[k_old] == j:
-                hist[k] = old_hist[k_old]
+            if k_old < k_end and old_partner[np.uint64(k_old)] == j:
+                hist[k] = old_hist[np.uint64(k_old)]
     return hist
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offset_y, skin,
                           wall_hist, wall_touch):
     """For each particle, the walls closer than ``r + skin`` (CSR ``wstart``,
@@ -311,7 +312,7 @@ def _shared_flags(owner, start, partner):
     shared = np.zeros(n, np.uint8)
     for i in range(n):
         for k in range(start[i], start[i + 1]):
-            j = partner[k]
+            j = np.uint32(partner[np.uint64(k)])      # unsigned: no negative-index wrap
             if owner[j] != owner[i]:
                 shared[j] = 1
     return shared
