@@ -83,6 +83,85 @@ def kernel_threads(threads: int):
         numba.set_num_threads(before)
 
 
+# ---- the threads default and the load fallback (issue 28) -------------------------------
+THREADS_PAY_FROM = 1500     # particles: below this the default ``threads`` is one chunk
+ADAPT_TO_LOAD = True        # run a multi-chunk step on fewer OS threads when cores are busy
+LOAD_PROBE_EVERY = 1.0      # seconds between two looks at the machine's load
+_probe_cache = [-math.inf, 0]   # (time of the last probe, its count of busy tasks elsewhere)
+
+
+def default_threads(n_particles: int) -> int:
+    """``threads`` of ``Simulation(threads=None)``: one chunk below
+    :data:`THREADS_PAY_FROM` particles (where a two-thread step is no faster:
+    a 1000-disc step takes about 20-30 us, a parallel region costs 1.5-2 us
+    to enter and leave, and the two chunks share particles), else numba's
+    thread count. It depends on the bed size only, never on the load, so a
+    default run gives the same bits on a busy and on an idle machine."""
+    if n_particles < THREADS_PAY_FROM:
+        return 1
+    return int(numba.get_num_threads())
+
+
+def _own_running_tasks() -> int:
+    """Threads of this process that are running or runnable (state R)."""
+    n = 0
+    try:
+        for task in os.scandir("/proc/self/task"):
+            try:
+                with open(f"/proc/self/task/{task.name}/stat") as fh:
+                    stat = fh.read()
+            except OSError:
+                continue
+            if stat[stat.rfind(")") + 2:].startswith("R"):
+                n += 1
+    except OSError:
+        return 1
+    return n
+
+
+def busy_elsewhere() -> int:
+    """Runnable tasks on the machine that are not this process's: the
+    running count of ``/proc/loadavg`` minus this process's running threads
+    (the median of three looks 0.5 ms apart; 0 where /proc is missing). Cached
+    for :data:`LOAD_PROBE_EVERY` seconds."""
+    now = time.monotonic()
+    if now - _probe_cache[0] < LOAD_PROBE_EVERY:
+        return int(_probe_cache[1])
+    looks = []
+    for k in range(3):
+        try:
+            with open("/proc/loadavg") as fh:
+                running = int(fh.read().split()[3].split("/")[0])
+        except (OSError, ValueError, IndexError):
+            return 0
+        looks.append(max(0, running - _own_running_tasks()))
+        if k < 2:
+            time.sleep(0.0005)
+    busy = sorted(looks)[1]
+    _probe_cache[0] = now
+    _probe_cache[1] = busy
+    return busy
+
+
+def os_threads(chunks: int) -> int:
+    """OS threads to run ``chunks`` force chunks on: ``chunks`` (at most
+    numba's pool and this process's cores), fewer when other processes keep
+    cores busy (:func:`busy_elsewhere`; only if :data:`ADAPT_TO_LOAD`). The
+    result of a run depends on the chunks only, not on this count, so the
+    fallback changes speed, never bits. A step of a few tens of microseconds
+    cannot afford a thread that the scheduler has parked behind another
+    process: every parallel region then waits a time slice for it (measured:
+    a two-thread run at load 5-6 fell 4-40x behind a one-thread run)."""
+    want = min(int(chunks), numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+    if want <= 1 or not ADAPT_TO_LOAD:
+        return max(1, want)
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    return max(1, min(want, cores - busy_elsewhere()))
+
+
 class SimulationError(RuntimeError):
     """A run blew up; ``checkpoint`` names the last good checkpoint (or None)."""
 
@@ -151,8 +230,19 @@ class Simulation:
     samples_per_cycle : int
         Probe samples per drive cycle (fixes the step chunking).
     threads : int, optional
-        Force-sweep chunks, one thread each (default: numba's thread count,
-        i.e. every core numba was given). Results depend on it bitwise.
+        Force-sweep chunks, one thread each. Results depend on it bitwise
+        (and on nothing else about threads). Default (``None``): one chunk
+        for beds below :data:`THREADS_PAY_FROM` (1500) particles, where
+        threads do not pay, else numba's thread count (every core numba was
+        given); the choice depends on the bed size only, never on the
+        machine's load. Whatever the chunk count, each step runs its chunks
+        on at most as many OS threads as there are cores not kept busy by
+        other processes (:func:`os_threads`, checked about once a second):
+        on a loaded machine a multi-chunk run falls back to one OS thread
+        instead of waiting for a descheduled worker at every step. That
+        changes its speed, never its result (set
+        ``dem.simulation.ADAPT_TO_LOAD = False`` to always use ``threads``
+        OS threads).
     sort_every : int, optional
         Re-sort the engine's rows in space after every ``sort_every`` steps
         (at the end of the sample, or :meth:`step` call, in which they are
@@ -181,7 +271,7 @@ class Simulation:
         scene.validate()
         self.scene = scene
         self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle, 1)
-        self.threads = (numba.get_num_threads() if threads is None
+        self.threads = (default_threads(scene.n_particles) if threads is None
                         else check_int("threads", threads, 1))
         self.sort_every = check_int("sort_every", sort_every, 0)
         self._order: np.ndarray | None = None   # engine row -> particle (None: identity)
@@ -473,7 +563,7 @@ class Simulation:
         s = self.scene
         model = self.model if vibrate else self.model._replace(
             drive=(0.0, 0.0, self.model.drive[2]))
-        with kernel_threads(self.threads):
+        with kernel_threads(os_threads(self.threads)):
             status, done, t, self.neighbours = run_steps(
                 n_steps, self.t, VERLET if s.integrator == "verlet" else LEAPFROG,
                 self.forces_valid, self.particles, self.neighbours, self.forces,
