@@ -47,11 +47,14 @@ except TypeError:                     # engines before the threads keyword
 sim.settle()
 sim.step(1)
 out = []
+cpu = []
 for _ in range(inner):
     t = time.perf_counter()
+    c = time.process_time()
     sim.step(steps)
+    cpu.append(time.process_time() - c)
     out.append(time.perf_counter() - t)
-print(json.dumps({"seconds": out, "n_particles": sc.n_particles}))
+print(json.dumps({"seconds": out, "cpu_seconds": cpu, "n_particles": sc.n_particles}))
 """
 
 
@@ -75,6 +78,7 @@ def main(argv=None) -> None:
     ap.add_argument("--inner", type=int, default=5, help="timed blocks per process")
     ap.add_argument("--repeats", type=int, default=2, help="processes per engine")
     ap.add_argument("--out", default=str(HERE / "out"))
+    ap.add_argument("--name", help="file name of the JSON (default bench_engine_ab.json)")
     a = ap.parse_args(argv)
     if a.threads < 1 or a.steps < 1 or a.inner < 1 or a.repeats < 1:
         raise SystemExit("--threads, --steps, --inner and --repeats must be >= 1")
@@ -92,6 +96,8 @@ def main(argv=None) -> None:
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="dem_ab_"))
     engines = {"A": ROOT / "src"}
     runs: dict[str, list] = {"A": []}
+    cpu_runs: dict[str, list] = {"A": []}
+    loads = [os.getloadavg()[0]]
     try:
         for k, sha in enumerate(shas):
             tag = "B" if len(shas) == 1 else f"B{k + 1}"
@@ -100,14 +106,20 @@ def main(argv=None) -> None:
                             sha], check=True, capture_output=True)
             engines[tag] = wt / "src"
             runs[tag] = []
+            cpu_runs[tag] = []
         order = list(engines)
         for k in range(a.repeats):
             for tag in (order if k % 2 == 0 else order[::-1]):      # interleaved, alternating
                 r = _run(engines[tag], a.preset, a.threads, a.steps, a.inner)
                 rates = [a.steps * r["n_particles"] / s for s in r["seconds"]]
                 runs[tag].extend(rates)
+                cpu_rates = [a.steps * r["n_particles"] / s for s in r["cpu_seconds"]]
+                cpu_runs[tag].extend(cpu_rates)
+                loads.append(os.getloadavg()[0])
                 print(f"repeat {k} {tag}: " + " ".join(f"{x / 1e6:.1f}" for x in rates)
-                      + " e6 particle-steps/s", flush=True)
+                      + " e6 particle-steps/s (wall); CPU time: "
+                      + " ".join(f"{x / 1e6:.1f}" for x in cpu_rates)
+                      + f"; load {loads[-1]:.1f}", flush=True)
     finally:
         for tag, src in engines.items():
             if tag != "A":
@@ -115,16 +127,29 @@ def main(argv=None) -> None:
                                 str(src.parent)], capture_output=True)
         shutil.rmtree(tmp, ignore_errors=True)
     med = {t: statistics.median(v) for t, v in runs.items()}
-    res = {"A": {"commit": head, "label": "this tree"},
+    med_cpu = {t: statistics.median(v) for t, v in cpu_runs.items()}
+    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--", "src"],
+                           capture_output=True, text=True).stdout.strip()
+    res = {"A": {"commit": head, "label": "this tree"
+                 + (" (with uncommitted changes in src)" if dirty else "")},
            **{t: {"commit": sha} for t, sha in zip([t for t in engines if t != "A"], shas)},
-           "preset": a.preset, "threads": a.threads, "steps": a.steps,
-           "particle_steps_per_s": runs, "median": med,
-           **{f"ratio_A_over_{t}": med["A"] / med[t] for t in med if t != "A"}}
+           "preset": a.preset, "threads": a.threads, "steps": a.steps, "inner": a.inner,
+           "repeats": a.repeats, "particle_steps_per_s": runs, "median": med,
+           **{f"ratio_A_over_{t}": med["A"] / med[t] for t in med if t != "A"},
+           "cpu_time_particle_steps_per_s": cpu_runs, "median_cpu_time": med_cpu,
+           **{f"ratio_cpu_time_A_over_{t}": med_cpu["A"] / med_cpu[t]
+              for t in med_cpu if t != "A"},
+           "load_average_1min": {"min": min(loads), "max": max(loads), "samples": loads},
+           "cpus": os.cpu_count()}
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench_engine_ab.json").write_text(json.dumps(res, indent=1) + "\n")
+    name = a.name or "bench_engine_ab.json"
+    (out / name).write_text(json.dumps(res, indent=1) + "\n")
     print("median " + ", ".join(f"{t} ({res[t]['commit'][:7]}) {m / 1e6:.1f}e6"
                                 for t, m in med.items()))
+    print("median CPU time " + ", ".join(f"{t} {m / 1e6:.1f}e6" for t, m in med_cpu.items())
+          + "; ratios " + ", ".join(f"{k} {v:.3f}" for k, v in res.items()
+                                    if k.startswith("ratio")))
 
 
 if __name__ == "__main__":
