@@ -37,11 +37,14 @@ def test_os_threads_falls_back_when_cores_are_busy(monkeypatch):
 
 
 def test_busy_elsewhere_is_a_cached_count(monkeypatch):
-    monkeypatch.setattr(S, "_probe_cache", [-float("inf"), 0])
+    monkeypatch.setattr(S, "_probe_cache", {"t": -float("inf"), "looks": []})
     n = S.busy_elsewhere()
     assert isinstance(n, int) and n >= 0
-    stamp = S._probe_cache[0]
-    assert S.busy_elsewhere() == n and S._probe_cache[0] == stamp     # within the second
+    stamp = S._probe_cache["t"]
+    assert S.busy_elsewhere() == n and S._probe_cache["t"] == stamp   # within the second
+    monkeypatch.setattr(S, "_probe_cache", {"t": -float("inf"), "looks": [0, 5, 7]})
+    S._probe_cache["t"] = S.time.monotonic()
+    assert S.busy_elsewhere() == 5                                    # median of 3 looks
 
 
 @pytest.mark.parametrize("integrator", ["leapfrog", "verlet"])

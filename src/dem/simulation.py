@@ -87,7 +87,7 @@ def kernel_threads(threads: int):
 THREADS_PAY_FROM = 1500     # particles: below this the default ``threads`` is one chunk
 ADAPT_TO_LOAD = True        # run a multi-chunk step on fewer OS threads when cores are busy
 LOAD_PROBE_EVERY = 1.0      # seconds between two looks at the machine's load
-_probe_cache = [-math.inf, 0]   # (time of the last probe, its count of busy tasks elsewhere)
+_probe_cache: dict = {"t": -math.inf, "looks": []}   # the last looks (busy tasks elsewhere)
 
 
 def default_threads(n_particles: int) -> int:
@@ -121,26 +121,23 @@ def _own_running_tasks() -> int:
 
 def busy_elsewhere() -> int:
     """Runnable tasks on the machine that are not this process's: the
-    running count of ``/proc/loadavg`` minus this process's running threads
-    (the median of three looks 0.5 ms apart; 0 where /proc is missing). Cached
-    for :data:`LOAD_PROBE_EVERY` seconds."""
+    running count of ``/proc/loadavg`` minus this process's running threads,
+    looked at no more than once every :data:`LOAD_PROBE_EVERY` seconds; the
+    median of the last three looks (one look is a snapshot; no sleeping
+    between looks, which on a busy machine waits for the scheduler). 0 where
+    /proc is missing."""
     now = time.monotonic()
-    if now - _probe_cache[0] < LOAD_PROBE_EVERY:
-        return int(_probe_cache[1])
-    looks = []
-    for k in range(3):
+    looks = _probe_cache["looks"]
+    if now - _probe_cache["t"] >= LOAD_PROBE_EVERY or not looks:
         try:
             with open("/proc/loadavg") as fh:
                 running = int(fh.read().split()[3].split("/")[0])
         except (OSError, ValueError, IndexError):
             return 0
         looks.append(max(0, running - _own_running_tasks()))
-        if k < 2:
-            time.sleep(0.0005)
-    busy = sorted(looks)[1]
-    _probe_cache[0] = now
-    _probe_cache[1] = busy
-    return busy
+        del looks[:-3]
+        _probe_cache["t"] = now
+    return int(sorted(looks)[len(looks) // 2])
 
 
 def os_threads(chunks: int) -> int:
