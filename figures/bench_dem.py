@@ -1,12 +1,23 @@
-"""DEM benchmark (issue 8): throughput of one run on 1 and 2 threads beside
-LAMMPS on 1 and 2 MPI ranks in the same run, on the thesis's beds:
+"""DEM benchmark (issues 8 and 28): throughput of one run on 1 and 2 threads
+beside LAMMPS on 1 and 2 MPI ranks in both of its granular contact styles
+(``pair_style granular``, the thesis's law, and the faster
+``gran/hooke/history``, with the mass-scaled dashpot from the mean mass:
+:func:`dem.lammps.contact_commands`), timed interleaved in the same run;
+ratios name the faster style first (``dem_1_thread_vs_lammps_best_1_rank``).
+Beds:
 
 * Table 2.3 (N = 1000, side walls, friction; the thesis needed 8.1 CPU h for
   60 cycles on a 50 MHz Sparc 20),
 * Table 3.1 (N = 2000, W/d = 100, h0/d = 20) and a 20000-disc bed (ten
   Table 3.1 beds side by side),
 * scaling with N = 1e3 ... 1e5 (tiled settled Table 2.3 beds, same steps),
-* memory per particle, compile time (cold / from the cache),
+* memory per particle, compile time (cold, in a fresh interpreter with an
+  empty ``NUMBA_CACHE_DIR``, and the load from that cache; ``--quick``: the
+  cached load only),
+* the loaded case (``loaded`` in the JSON; ``--loaded-only`` adds it to a
+  stored JSON, ``--no-loaded`` skips it): one busy process per core while dem
+  runs on 1 thread, on 2 as the default runs them (fewer OS threads when
+  cores are busy: ``dem.simulation.os_threads``) and on 2 forced OS threads,
 * the frictionless specialisation against the full kernel on the Table 6.1
   and 7.1 scenes (frictionless, periodic),
 * sweep mode (two independent runs, one per core), and per bed the same bed
@@ -19,12 +30,14 @@ LAMMPS on 1 and 2 MPI ranks in the same run, on the thesis's beds:
 
 Every dem run starts from the same settled state as its LAMMPS twin
 (``dem.Simulation.from_state``); LAMMPS times are its own loop time.
-Writes ``bench_dem.json``, ``bench_dem.csv`` (scaling) and ``bench_dem.png``
+Writes ``bench_dem.json``, ``bench_dem.csv`` (scaling), ``bench_dem_beds.csv``
+(the per-bed medians and ratios) and ``bench_dem.png``
 into ``figures/`` (the committed reference; ``bench_dem_quick.*`` with
 ``--quick``; ``--out FOLDER`` elsewhere: ``make figures`` runs ``--quick --out
 figures/out``, git-ignored).
 Run: ``make bench-dem`` (full, ~15 min) or ``python figures/bench_dem.py --quick``.
-Throughput needs an otherwise idle machine: the numbers are only as good as that.
+Throughput needs an otherwise idle machine: the numbers are only as good as that
+(every timed row records the 1-minute load average).
 """
 from __future__ import annotations
 
@@ -35,6 +48,7 @@ import re
 import resource
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -44,20 +58,52 @@ import numpy as np
 import pandas as pd
 
 import dem
+import dem.simulation as dem_simulation
+from dem import lammps as dem_lammps
 from dem.state import Friction
 from _common import head_on_pair, output_dir, save, set_output_dir
-from _common import compile_time as shared_compile_time
 
 THESIS_CPU_HOURS = 8.1
 MAX_THREADS = numba.config.NUMBA_NUM_THREADS
 
 
-def compile_time() -> dict:
-    code = ("import time; t=time.perf_counter(); import dem; "
-            "s=dem.Simulation(dem.Scene(n_particles=20, width=0.01, settle_time=0.001)); "
-            "s.run(0.05); s2=dem.Simulation(dem.Scene.preset('table_4_1', n_particles=20, "
-            "width=0.01, settle_time=0.001)); s2.run(0.05); print(time.perf_counter()-t)")
-    return shared_compile_time(code)
+COMPILE_CODE = (
+    "import time; t=time.perf_counter(); c=time.process_time(); import dem; "
+    "s=dem.Simulation(dem.Scene(n_particles=20, width=0.01, settle_time=0.001), threads=2); "
+    "s.run(0.05, progress=False); s2=dem.Simulation(dem.Scene.preset('table_4_1', "
+    "n_particles=20, width=0.01, settle_time=0.001), threads=2); s2.run(0.05, progress=False); "
+    "print(time.perf_counter()-t, time.process_time()-c)")
+
+
+def _compile_run(env=None) -> tuple[float, float]:
+    r = subprocess.run([sys.executable, "-c", COMPILE_CODE], env=env, capture_output=True,
+                       text=True, check=True)
+    wall, cpu = r.stdout.strip().splitlines()[-1].split()
+    return float(wall), float(cpu)
+
+
+def compile_time(cold: bool = True) -> dict:
+    """Seconds to import dem and run a tiny frictional and a frictionless bed
+    (two chunks: the serial and the parallel paths) in a fresh interpreter:
+    with an empty ``NUMBA_CACHE_DIR`` (``cold_compile_s``; ``_cpu_s``: the
+    process's CPU time, what a busy machine does not inflate) and again from
+    the cache it filled (``cached_load_s``). ``cold=False`` (``--quick``)
+    measures only the load from the cache this machine has (filled first if
+    need be)."""
+    la0 = load_average()
+    out: dict = {}
+    if cold:
+        with tempfile.TemporaryDirectory() as cache:
+            env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+            out["cold_compile_s"], out["cold_compile_cpu_s"] = _compile_run(env)
+            out["cached_load_s"], out["cached_load_cpu_s"] = _compile_run(env)
+    else:
+        _compile_run()
+        out = {"cold_compile_s": None, "note": "--quick: cold compile not measured (python "
+                                               "figures/bench_dem.py --quick --compile does)"}
+        out["cached_load_s"], out["cached_load_cpu_s"] = _compile_run()
+    out["load_average"] = [la0, load_average()]
+    return out
 
 
 def settled(scene: dem.Scene) -> dem.Simulation:
@@ -86,11 +132,13 @@ def timed_steps(sim: dem.Simulation, steps: int) -> float:
 
 
 # ----------------------------------------------------------------- LAMMPS
-def lammps_input(sim: dem.Simulation, steps: int, folder: str) -> None:
-    """A walled bed as a LAMMPS input (GRANULAR: hooke + velocity damping +
-    linear_history tangential spring; floor and side walls wiggling in y)."""
+def lammps_input(sim: dem.Simulation, steps: int, folder: str, style: str = "granular") -> None:
+    """A walled bed as a LAMMPS input, floor and side walls wiggling in y, in
+    one of the two contact styles of :func:`dem.lammps.contact_commands`:
+    ``granular`` (hooke + velocity damping + linear_history tangential
+    spring: the thesis's law) or ``hooke/history`` (``gran/hooke/history``,
+    the mass-scaled dashpot from the mean mass: the faster style)."""
     sc = sim.scene
-    c = sc.contacts()
     n = sc.n_particles
     top = float(sim.positions[:, 1].max()) + 0.5
     # this LAMMPS (29 Sep 2021) turns a data-file density into 4/3 pi r^3 rho even in
@@ -109,11 +157,9 @@ def lammps_input(sim: dem.Simulation, steps: int, folder: str) -> None:
         fh.write("\n".join(lines) + "\n")
     period = 1.0 / sc.frequency
     amp = sc.amplitude
-    pp = (f"hooke {c['kn_pp']:.10g} {c['nu_pp']:.10g} tangential linear_history "
-          f"{c['ks_pp']:.10g} 0.0 {sc.mu_pp} damping velocity")
-    pw = (f"hooke {c['kn_pw']:.10g} {c['nu_pw']:.10g} tangential linear_history "
-          f"{c['ks_pw']:.10g} 0.0 {sc.mu_pw} damping velocity")
-    inp = f"""# dem bed, written by figures/bench_dem.py
+    pair_lines, pw = dem_lammps.contact_commands(sc, style, sim.masses)
+    pair = "\n".join(pair_lines)
+    inp = f"""# dem bed, written by figures/bench_dem.py ({style})
 dimension 2
 units si
 atom_style sphere
@@ -123,12 +169,11 @@ comm_modify vel yes
 read_data bed.data
 neighbor {sim.model.skin:.6g} bin
 neigh_modify delay 0 every 1 check yes
-pair_style granular
-pair_coeff * * {pp}
+{pair}
 fix grav all gravity 9.81 vector 0 -1 0
 fix integ all nve/sphere
-fix floor all wall/gran granular {pw} yplane 0.0 NULL wiggle y {amp:.10g} {period:.10g}
-fix sides all wall/gran granular {pw} xplane 0.0 {sc.width:.10g} wiggle y {amp:.10g} {period:.10g}
+fix floor all wall/gran {pw} yplane 0.0 NULL wiggle y {amp:.10g} {period:.10g}
+fix sides all wall/gran {pw} xplane 0.0 {sc.width:.10g} wiggle y {amp:.10g} {period:.10g}
 fix twod all enforce2d
 timestep {sim.dt:.10g}
 thermo {max(steps // 4, 1)}
@@ -138,12 +183,12 @@ run {steps}
         fh.write(inp)
 
 
-def run_lammps(sim: dem.Simulation, steps: int, ranks: int) -> dict:
+def run_lammps(sim: dem.Simulation, steps: int, ranks: int, style: str = "granular") -> dict:
     lmp = shutil.which("lmp")
     if lmp is None:
         return {"available": False}
     with tempfile.TemporaryDirectory() as folder:
-        lammps_input(sim, steps, folder)
+        lammps_input(sim, steps, folder, style)
         cmd = [lmp, "-in", "in.bed", "-log", "none", "-nocite"]
         if ranks > 1:
             cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
@@ -181,12 +226,43 @@ def _timed_copy(scene, pos, vel, spins, diameters, steps: int) -> float:
     return time.perf_counter() - t
 
 
+LAMMPS_STYLES = {"granular": "lammps_granular", "hooke/history": "lammps_hooke_history"}
+
+
+def load_average() -> list[float]:
+    return [round(x, 2) for x in os.getloadavg()]
+
+
+def _lammps_rows(label: str, twin: dem.Simulation, steps: int, rep: int, ranks_list) -> list:
+    """LAMMPS in both contact styles, same state and steps, the style order
+    alternating with the repeat (interleaved with dem by the caller)."""
+    rows = []
+    styles = list(LAMMPS_STYLES)
+    for ranks in ranks_list:
+        for style in (styles if rep % 2 == 0 else styles[::-1]):
+            lm = run_lammps(twin, steps, ranks, style)
+            if lm.get("particle_steps_per_s"):
+                rows.append({"bed": label, "code": LAMMPS_STYLES[style], "threads": ranks,
+                             "repeat": rep, "n_particles": twin.scene.n_particles,
+                             "steps": steps, "seconds": lm["loop_seconds"],
+                             "particle_steps_per_s": lm["particle_steps_per_s"],
+                             "load_average": load_average()})
+    return rows
+
+
 def bed_throughput(label: str, base: dem.Simulation, copies: int, steps: int,
                    repeats: int = 3) -> list[dict]:
     """dem at 1..MAX_THREADS threads, two independent one-thread runs of the
     same bed at once (``dem_2_runs``: the machine's own ceiling for two cores,
-    whatever the code), and LAMMPS at 1 and 2 ranks; same state, same steps;
-    ``repeats`` interleaved rounds (the chart and ratios use the median)."""
+    whatever the code), and LAMMPS at 1 and 2 ranks in both contact styles
+    (``lammps_granular``, ``lammps_hooke_history``); same state, same steps;
+    ``repeats`` interleaved rounds (the chart and ratios use the median).
+    dem runs as a user's simulation does (``ADAPT_TO_LOAD`` on): on an idle
+    machine ``threads`` OS threads, on a busy one fewer; each row records
+    the OS threads :func:`dem.simulation.os_threads` chose just before it
+    (``os_threads``) and the load average, so a 2-thread row measured on a
+    busy machine says so (:func:`loaded_throughput` measures the load case
+    on purpose)."""
     import concurrent.futures as cf
     import multiprocessing as mp
     rows = []
@@ -203,25 +279,97 @@ def bed_throughput(label: str, base: dem.Simulation, copies: int, steps: int,
                     sim = tiled(base, copies, threads)
                     if code == "dem_sorted":       # rows in spatial order (sort_every)
                         sim.sort()
+                    os_t = dem_simulation.os_threads(threads)
                     sec = timed_steps(sim, steps)
-                    rows.append({"bed": label, "code": code, "threads": threads, "repeat": rep,
-                                 "n_particles": sim.scene.n_particles, "steps": steps,
-                                 "seconds": sec,
-                                 "particle_steps_per_s": steps * sim.scene.n_particles / sec})
+                    rows.append({"bed": label, "code": code, "threads": threads,
+                                 "os_threads": os_t, "repeat": rep,
+                                 "n_particles": sim.scene.n_particles,
+                                 "steps": steps, "seconds": sec,
+                                 "particle_steps_per_s": steps * sim.scene.n_particles / sec,
+                                 "load_average": load_average()})
             numba.set_num_threads(MAX_THREADS)
             secs = [f.result() for f in [pool.submit(_timed_copy, *state) for _ in range(2)]]
             rows.append({"bed": label, "code": "dem_2_runs", "threads": 2, "repeat": rep,
                          "n_particles": twin.scene.n_particles, "steps": steps,
                          "seconds": max(secs),
-                         "particle_steps_per_s": 2 * steps * twin.scene.n_particles / max(secs)})
-            for ranks in (1, 2):
-                lm = run_lammps(twin, steps, ranks)
-                if lm.get("particle_steps_per_s"):
-                    rows.append({"bed": label, "code": "lammps", "threads": ranks,
-                                 "repeat": rep, "n_particles": twin.scene.n_particles,
-                                 "steps": steps, "seconds": lm["loop_seconds"],
-                                 "particle_steps_per_s": lm["particle_steps_per_s"]})
+                         "particle_steps_per_s": 2 * steps * twin.scene.n_particles / max(secs),
+                         "load_average": load_average()})
+            rows += _lammps_rows(label, twin, steps, rep, (1, 2))
     return rows
+
+
+BUSY = "import time\nt = time.time() + {limit}\nwhile time.time() < t: pass\n"
+
+
+def loaded_throughput(beds, repeats: int) -> dict:
+    """No collapse under load (issue 28, item 5): one busy process per core
+    (``python -c 'while True'``-like loops, bounded by a timeout, niceness 0)
+    while dem runs the same bed on 1 thread, with the default
+    ``threads=None`` (one chunk below 1500 discs), on 2 threads as a
+    simulation runs them (``ADAPT_TO_LOAD``: fewer OS threads when cores are
+    busy) and on 2 forced OS threads (the engine before issue 28);
+    interleaved rounds, wall time (what waiting costs).
+    ``beds`` are ``(label, settled base, copies, steps)``."""
+    cores = len(os.sched_getaffinity(0))
+    limit = 600
+    procs = [subprocess.Popen([sys.executable, "-c", BUSY.format(limit=limit)])
+             for _ in range(cores)]
+    rows = []
+    adapt = dem_simulation.ADAPT_TO_LOAD
+    t_start = time.perf_counter()
+    try:
+        time.sleep(2.0)                      # let the loops take their cores
+        la_start = load_average()
+        for rep in range(repeats):
+            for label, base, copies, steps in beds:
+                order = [("1 thread", 1, True), ("default (threads=None)", None, True),
+                         ("2 threads (default fallback)", 2, True),
+                         ("2 threads forced", 2, False)]
+                if rep % 2:
+                    order = order[::-1]
+                for case, threads, adaptive in order:
+                    dem_simulation.ADAPT_TO_LOAD = adaptive
+                    numba.set_num_threads(min(threads or MAX_THREADS, MAX_THREADS))
+                    try:
+                        sim = tiled(base, copies, threads)
+                        # the collapse being measured, fewer steps where it is expected
+                        n = steps if adaptive else max(steps // 4, 50)
+                        sec = timed_steps(sim, n)
+                        busy = dem_simulation.busy_elsewhere()
+                    finally:
+                        dem_simulation.ADAPT_TO_LOAD = adapt
+                        numba.set_num_threads(MAX_THREADS)
+                    rows.append({"bed": label, "case": case, "threads": sim.threads,
+                                 "adapt_to_load": adaptive, "repeat": rep,
+                                 "n_particles": sim.scene.n_particles, "steps": n,
+                                 "seconds": sec,
+                                 "particle_steps_per_s": n * sim.scene.n_particles / sec,
+                                 "busy_elsewhere": busy, "load_average": load_average()})
+                    print(f"loaded {label.split(chr(10))[0]} {case}: "
+                          f"{rows[-1]['particle_steps_per_s'] / 1e6:.2f}e6", flush=True)
+    finally:
+        for pr in procs:
+            pr.kill()
+            pr.wait()
+    df = pd.DataFrame(rows)
+    out = {"busy_processes": cores, "busy_niceness": 0, "load_average_at_start": la_start,
+           "load_average_at_end": load_average(),
+           "seconds": time.perf_counter() - t_start, "runs": rows}
+    for label, g in df.groupby("bed", sort=False):
+        med = g.groupby("case").particle_steps_per_s.median()
+        key = label.split("\n")[0].replace(" ", "_").replace(".", "_")
+        out[f"ratios_{key}"] = {
+            "median_particle_steps_per_s": {k: float(v) for k, v in med.items()},
+            "default_threads_None_vs_1_thread": float(med["default (threads=None)"]
+                                                      / med["1 thread"]),
+            "default_2_threads_vs_1_thread": float(med["2 threads (default fallback)"]
+                                                    / med["1 thread"]),
+            "forced_2_threads_vs_1_thread": float(med["2 threads forced"] / med["1 thread"]),
+            "worst_default_2_threads_vs_median_1_thread": float(
+                g[g.case == "2 threads (default fallback)"].particle_steps_per_s.min()
+                / med["1 thread"]),
+            "target": ">= 0.9"}
+    return out
 
 
 def table_2_3_full(cycles: float, base: dem.Simulation) -> dict:
@@ -284,12 +432,13 @@ def scaling(base: dem.Simulation, sizes, steps: int) -> pd.DataFrame:
         numba.set_num_threads(MAX_THREADS)
         twin = tiled(base, copies, 1)
         for ranks in (1, 2):
-            lm = run_lammps(twin, steps, ranks)
-            if lm.get("particle_steps_per_s"):
-                rows.append({"code": "lammps", "threads": ranks,
-                             "n_particles": twin.scene.n_particles, "steps": steps,
-                             "seconds": lm["loop_seconds"],
-                             "ns_per_particle_step": 1e9 / lm["particle_steps_per_s"]})
+            for style, code in LAMMPS_STYLES.items():
+                lm = run_lammps(twin, steps, ranks, style)
+                if lm.get("particle_steps_per_s"):
+                    rows.append({"code": code, "threads": ranks,
+                                 "n_particles": twin.scene.n_particles, "steps": steps,
+                                 "seconds": lm["loop_seconds"],
+                                 "ns_per_particle_step": 1e9 / lm["particle_steps_per_s"]})
     return pd.DataFrame(rows)
 
 
@@ -327,23 +476,39 @@ def restitution_vs_dt() -> pd.DataFrame:
 def plot(results: dict, stem: str) -> None:
     """The chart, from the results dict alone (``--plot-only`` redraws the stored JSON)."""
     beds = pd.DataFrame(results["beds"])
-    sc_df = pd.DataFrame(results["scaling"])
-    rest = pd.DataFrame(results["restitution_vs_dt"])
     fig, ax = plt.subplots(2, 2, figsize=(11, 7.5))
+    missing = [k for k in ("scaling", "restitution_vs_dt", "frictionless") if k not in results]
+    if missing:        # a --parts run: the panels it did not measure say so
+        for k, a in (("scaling", ax[0, 1]), ("restitution_vs_dt", ax[1, 1])):
+            if k in missing:
+                a.text(0.5, 0.5, f"{k}: not measured in this run (--parts)", ha="center",
+                       va="center", fontsize=8, transform=a.transAxes)
+        results = {**{"scaling": [], "restitution_vs_dt": [], "frictionless": []}, **results}
+    sc_df = pd.DataFrame(results["scaling"],
+                         columns=None if results["scaling"] else ["code", "threads",
+                                                                  "n_particles",
+                                                                  "ns_per_particle_step",
+                                                                  "state_bytes_per_particle"])
+    rest = pd.DataFrame(results["restitution_vs_dt"],
+                        columns=None if results["restitution_vs_dt"] else
+                        ["restitution", "steps_per_contact", "relative_error"])
     a = ax[0, 0]
     labels = list(dict.fromkeys(beds.bed))
     series = [("dem", t, f"dem, {t} thread{'s' if t > 1 else ''}") for t in
               sorted(beds[beds.code == "dem"].threads.unique())]
     series += [("dem_sorted", t, f"dem sorted, {t} thread{'s' if t > 1 else ''}") for t in
                sorted(beds[beds.code == "dem_sorted"].threads.unique())]
-    series += [("lammps", r, f"LAMMPS, {r} rank{'s' if r > 1 else ''}") for r in
-               sorted(beds[beds.code == "lammps"].threads.unique())]
+    for code, name in (("lammps_hooke_history", "gran/hooke/history"),
+                       ("lammps_granular", "granular"), ("lammps", "granular")):
+        series += [(code, r, f"LAMMPS {name}, {r} rank{'s' if r > 1 else ''}") for r in
+                   sorted(beds[beds.code == code].threads.unique())]
     width = 0.8 / max(1, len(series))
     for k, (code, t, lab) in enumerate(series):
         vals = [beds[(beds.bed == b) & (beds.code == code) & (beds.threads == t)]
                 .particle_steps_per_s.median() / 1e6 for b in labels]
         a.bar(np.arange(len(labels)) + (k - (len(series) - 1) / 2) * width, vals, width,
-              label=lab, color={"dem": "C0", "dem_sorted": "C2"}.get(code, "C1"),
+              label=lab, color={"dem": "C0", "dem_sorted": "C2",
+                                "lammps_hooke_history": "C3"}.get(code, "C1"),
               alpha=0.5 + 0.5 * (t / 2))
     a.set_xticks(np.arange(len(labels)), labels, fontsize=7)
     a.set_ylabel("million particle-steps / s (median of repeats)")
@@ -352,15 +517,21 @@ def plot(results: dict, stem: str) -> None:
     b = ax[0, 1]
     for (code, t), g in sc_df.groupby(["code", "threads"]):
         b.plot(g.n_particles, g.ns_per_particle_step, "o-" if code == "dem" else "s--",
-               color="C0" if code == "dem" else "C1", alpha=0.5 + 0.5 * (t / 2),
-               label=f"{code} {t}")
+               color={"dem": "C0", "lammps_hooke_history": "C3"}.get(code, "C1"),
+               alpha=0.5 + 0.5 * (t / 2), label=f"{code} {t}")
+    lim = results.get("machine_limit", {}).get("ns_per_particle_step_one_core")
+    if lim:
+        b.axhspan(lim[0], lim[1], color="k", alpha=0.1, label="machine limit, 1 core")
     b.set_xscale("log")
-    b.set_ylim(0, sc_df.ns_per_particle_step.max() * 1.2)
+    if len(sc_df):
+        b.set_ylim(0, sc_df.ns_per_particle_step.max() * 1.2)
     b.set_xlabel("N (tiled settled Table 2.3 beds)")
     b.set_ylabel("ns per particle-step")
     mem = sc_df[(sc_df.code == "dem") & (sc_df.threads == 1)].state_bytes_per_particle
+    kept = results.get("kept_from_previous_run", {}).get("keys", [])
+    old = " [previous run, older engine]" if "scaling" in kept else ""
     b.set_title(f"Cost vs N and threads/ranks; state {mem.min():.0f}-{mem.max():.0f} "
-                "B/particle", fontsize=8)
+                f"B/particle{old}", fontsize=8)
     b.legend(fontsize=7, title="code, threads/ranks", title_fontsize=7)
     c = ax[1, 0]
     dem_b = beds[beds.code == "dem"]
@@ -372,12 +543,26 @@ def plot(results: dict, stem: str) -> None:
         one = dem_b[(dem_b.bed == bed) & (dem_b.threads == 1)].particle_steps_per_s.median()
         c.plot([2], [g.particle_steps_per_s.median() / one], "x", ms=8, color=f"C{k}",
                label="two independent 1-thread runs" if k == 0 else None)
+    loaded = results.get("loaded") or {}
+    for k, bed in enumerate(dict.fromkeys(dem_b.bed)):
+        r = loaded.get("ratios_" + bed.split("\n")[0].replace(" ", "_").replace(".", "_"))
+        if r:
+            c.plot([2], [r["default_2_threads_vs_1_thread"]], "s", color=f"C{k}", mfc="none",
+                   label="loaded: default (fallback) / 1 thread" if k == 0 else None)
+            c.plot([2], [r["forced_2_threads_vs_1_thread"]], "v", color=f"C{k}", mfc="none",
+                   label="loaded: 2 forced threads / 1 thread" if k == 0 else None)
+    if loaded:
+        c.axhline(0.9, color="C7", ls="-.", lw=0.8, label="loaded target (0.9x)")
     c.plot([1, MAX_THREADS], [1, MAX_THREADS], "k:", lw=0.8, label="ideal")
     c.axhline(1.7, color="C3", ls="--", lw=0.8, label="issue 8 target at 2 threads (1.7x)")
     c.set_xlabel("threads")
     c.set_ylabel("speed-up over 1 thread")
     fg = results["frictionless"]
-    c.set_title("Thread speed-up of one run; frictionless specialisation: "
+    c.set_title(("[loaded machine: the 2-thread rows ran on 1 OS thread]\n" if any(
+                    r.get("os_threads") == 1 and r.get("threads") == 2
+                    for r in results["beds"]) else "")
+                + "Thread speed-up of one run; frictionless specialisation"
+                + (" [previous run]" if "frictionless" in kept else "") + ": "
                 + ", ".join(f"{f['preset']} {f['speedup_frictionless']:.2f}x" for f in fg),
                 fontsize=8)
     c.legend(fontsize=7)
@@ -389,16 +574,90 @@ def plot(results: dict, stem: str) -> None:
               ls=":", lw=0.8)
     d.set_xlabel("steps per contact (default about 14, dotted)")
     d.set_ylabel("|measured e / requested e - 1|")
-    d.set_title("Head-on pair: restitution error vs time step (second order)", fontsize=8)
+    d.set_title("Head-on pair: restitution error vs time step (second order)"
+                + (" [previous run]" if "restitution_vs_dt" in kept else ""), fontsize=8)
     d.legend(fontsize=7)
     fig.tight_layout()
     save(fig, f"{stem}.png")
+
+
+# The review's limit of this machine, one core, cycle-weighted over the thesis's
+# beds (instructions, not bandwidth): shared/reviews/engine-performance-r3.md, section 1.
+MACHINE_LIMIT = {"ns_per_particle_step_one_core": [6.0, 9.0],
+                 "particle_steps_per_s_one_core": [1.1e8, 1.7e8],
+                 "source": "shared/reviews/engine-performance-r3.md, section 1 (estimate)"}
+
+
+def bed_ratios(g: pd.DataFrame) -> dict:
+    """Medians and ratios of one bed; against LAMMPS the faster style first."""
+    med = g.groupby(["code", "threads"]).particle_steps_per_s.median()
+    r: dict = {}
+    d1, d2 = med.get(("dem", 1)), med.get(("dem", 2))
+    s1, s2 = med.get(("dem_sorted", 1)), med.get(("dem_sorted", 2))
+    for ranks, mine, sorted_ in ((1, d1, s1), (2, d2, s2)):
+        styles = {code: med.get((code, ranks)) for code in LAMMPS_STYLES.values()}
+        styles = {k: v for k, v in styles.items() if v is not None}
+        if not styles or mine is None:
+            continue
+        best = max(styles, key=lambda k: styles[k])
+        t = f"{ranks}_thread{'s' if ranks > 1 else ''}"
+        rk = f"{ranks}_rank{'s' if ranks > 1 else ''}"
+        r[f"lammps_best_style_{rk}"] = best.replace("lammps_", "")
+        r[f"dem_{t}_vs_lammps_best_{rk}"] = float(mine / styles[best])
+        for code, v in styles.items():
+            r[f"dem_{t}_vs_{code}_{rk}"] = float(mine / v)
+        if sorted_ is not None:
+            r[f"dem_sorted_{t}_vs_lammps_best_{rk}"] = float(sorted_ / styles[best])
+        if len(styles) == 2:
+            r[f"lammps_hooke_history_vs_granular_{rk}"] = float(
+                styles["lammps_hooke_history"] / styles["lammps_granular"])
+    if d1 is not None:
+        r["dem_1_thread_ns_per_particle_step"] = float(1e9 / d1)
+    two = med.get(("dem_2_runs", 2))
+    if d2 is not None and d1 is not None:
+        r["thread_speedup_2"] = float(d2 / d1)
+    if two is not None and d1 is not None:
+        r["two_runs_speedup"] = float(two / d1)
+        if d2 is not None:
+            r["thread_speedup_of_two_runs_ceiling"] = float(d2 / two)
+    if s1 is not None and s2 is not None and d1 is not None and d2 is not None:
+        r["sorted_thread_speedup_2"] = float(s2 / s1)
+        r["sorted_vs_unsorted_1"] = float(s1 / d1)
+        r["sorted_vs_unsorted_2"] = float(s2 / d2)
+    r["median_particle_steps_per_s"] = {f"{c}_{t}": float(v) for (c, t), v in med.items()}
+    la = [x["load_average"][0] for x in g.to_dict(orient="records") if x.get("load_average")]
+    if la:
+        r["load_average_1min_range"] = [min(la), max(la)]
+    return r
+
+
+def loaded_case(quick: bool, bases=None) -> dict:
+    """:func:`loaded_throughput` on the Table 2.3 and 3.1 beds."""
+    if bases is None:
+        bases = (settled(dem.Scene.preset("table_2_3")), settled(dem.Scene.preset("table_3_1")))
+    b23, b31 = bases
+    return loaded_throughput([("Table 2.3\nN = 1000", b23, 1, 2000 if quick else 8000),
+                              ("Table 3.1\nN = 2000", b31, 1, 1000 if quick else 4000)],
+                             2 if quick else 3)
+
+
+PARTS = ("compile", "beds", "loaded", "full_run", "sweep", "scaling", "frictionless",
+         "restitution")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="short runs (used by make figures)")
     ap.add_argument("--plot-only", action="store_true", help="redraw the chart from the JSON")
+    ap.add_argument("--no-loaded", action="store_true",
+                    help="skip the loaded case (one busy process per core)")
+    ap.add_argument("--loaded-only", action="store_true",
+                    help="measure only the loaded case and add it to the stored JSON")
+    ap.add_argument("--parts", default=",".join(PARTS),
+                    help="comma-separated sections to measure (default all: "
+                         + ",".join(PARTS) + ")")
+    ap.add_argument("--compile", action="store_true",
+                    help="with --quick: measure the cold compile too (minutes when busy)")
     ap.add_argument("--out", metavar="FOLDER",
                     help="write (with --plot-only: read) the outputs there instead of "
                          "figures/, the committed reference (make figures: figures/out/)")
@@ -411,58 +670,90 @@ def main():
         plot(json.loads((out / f"{stem}.json").read_text()), stem)
         return
     results = {"machine": {"cpus": os.cpu_count(), "numba_threads": MAX_THREADS,
-                           "threading_layer": None}, "quick": q}
-    results["compile"] = compile_time()
+                           "threading_layer": None, "load_average_at_start": load_average()},
+               "quick": q, "machine_limit": MACHINE_LIMIT}
+    if args.loaded_only:                       # add the loaded case to the stored JSON
+        results = json.loads((out / f"{stem}.json").read_text())
+        results["loaded"] = loaded_case(q)
+        (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
+        print(json.dumps({k: v for k, v in results["loaded"].items() if k != "runs"}, indent=1))
+        plot(results, stem)
+        return
+    parts = [x.strip() for x in args.parts.split(",") if x.strip()]
+    unknown = sorted(set(parts) - set(PARTS))
+    if unknown:
+        raise SystemExit(f"--parts: unknown section(s) {unknown}; choose from {list(PARTS)}")
+    if args.no_loaded and "loaded" in parts:
+        parts.remove("loaded")
+    results["parts"] = parts
+    if "compile" in parts:
+        # the cold compile takes minutes on a busy machine: --quick measures the cached load
+        results["compile"] = compile_time(cold=not q or args.compile)
     base23 = settled(dem.Scene.preset("table_2_3"))
     base31 = settled(dem.Scene.preset("table_3_1"))
-    beds = pd.DataFrame(
-        bed_throughput("Table 2.3\nN = 1000", base23, 1, 2000 if q else 20000)
-        + bed_throughput("Table 3.1\nN = 2000", base31, 1, 1000 if q else 10000)
-        + bed_throughput("10 x Table 3.1\nN = 20000", base31, 10, 200 if q else 2000))
+    reps = 2 if q else 3
+    beds = pd.DataFrame()
+    if "beds" in parts:
+        beds = pd.DataFrame(
+            bed_throughput("Table 2.3\nN = 1000", base23, 1, 2000 if q else 20000, reps)
+            + bed_throughput("Table 3.1\nN = 2000", base31, 1, 1000 if q else 10000, reps)
+            + bed_throughput("10 x Table 3.1\nN = 20000", base31, 10, 200 if q else 2000, reps))
+        results["beds"] = beds.to_dict(orient="records")
+        medians = []
+        for bed, g in beds.groupby("bed", sort=False):
+            key = bed.split("\n")[0].replace(" ", "_").replace(".", "_")
+            results[f"ratios_{key}"] = bed_ratios(g)
+            for name, v in results[f"ratios_{key}"].items():
+                if isinstance(v, (int, float)):
+                    medians.append({"bed": key, "quantity": name, "value": v})
+                elif name == "median_particle_steps_per_s":
+                    medians += [{"bed": key, "quantity": f"particle_steps_per_s_{c}",
+                                 "value": x} for c, x in v.items()]
+        # the per-bed ratios (against the faster LAMMPS style first) as a table
+        pd.DataFrame(medians).to_csv(out / f"{stem}_beds.csv", index=False)
     results["machine"]["threading_layer"] = numba.threading_layer()
-    results["beds"] = beds.to_dict(orient="records")
-    for bed, g in beds.groupby("bed", sort=False):
-        key = bed.split("\n")[0].replace(" ", "_").replace(".", "_")
-        med = g.groupby(["code", "threads"]).particle_steps_per_s.median()
-        d1, d2 = med.get(("dem", 1)), med.get(("dem", 2))
-        l1, l2 = med.get(("lammps", 1)), med.get(("lammps", 2))
-        r = {"median_particle_steps_per_s": {f"{c}_{t}": float(v) for (c, t), v in med.items()}}
-        two = med.get(("dem_2_runs", 2))
-        if d2 is not None:
-            r["thread_speedup_2"] = float(d2 / d1)
-        if two is not None:
-            r["two_runs_speedup"] = float(two / d1)
-            if d2 is not None:
-                r["thread_speedup_of_two_runs_ceiling"] = float(d2 / two)
-        if l1 is not None:
-            r["dem_1_thread_vs_lammps_1_rank"] = float(d1 / l1)
-        if l2 is not None and d2 is not None:
-            r["dem_2_threads_vs_lammps_2_ranks"] = float(d2 / l2)
-        s1, s2 = med.get(("dem_sorted", 1)), med.get(("dem_sorted", 2))
-        if s1 is not None and s2 is not None:
-            r["sorted_thread_speedup_2"] = float(s2 / s1)
-            r["sorted_vs_unsorted_1"] = float(s1 / d1)
-            r["sorted_vs_unsorted_2"] = float(s2 / d2)
-            if l1 is not None:
-                r["dem_sorted_1_thread_vs_lammps_1_rank"] = float(s1 / l1)
-            if l2 is not None:
-                r["dem_sorted_2_threads_vs_lammps_2_ranks"] = float(s2 / l2)
-        results[f"ratios_{key}"] = r
-    results["table_2_3_run"] = table_2_3_full(6.0 if q else 60.0, base23)
-    results["sweep_2_runs"] = sweep_throughput(2.0 if q else 20.0)
-    sc_df = scaling(base23, (1000, 10000, 100000), 200 if q else 2000)
-    results["scaling"] = sc_df.to_dict(orient="records")
-    results["frictionless"] = [frictionless_gain(p, 500 if q else 5000)
-                               for p in ("table_6_1", "table_7_1")]
-    rest = restitution_vs_dt()
-    results["restitution_vs_dt"] = rest.to_dict(orient="records")
+    if "loaded" in parts:
+        results["loaded"] = loaded_case(q, (base23, base31))
+    if "full_run" in parts:
+        results["table_2_3_run"] = table_2_3_full(2.0 if q else 60.0, base23)
+    if "sweep" in parts:
+        results["sweep_2_runs"] = sweep_throughput(2.0 if q else 20.0)
+    sc_df = pd.DataFrame()
+    if "scaling" in parts:
+        sc_df = scaling(base23, (1000, 10000, 100000), 200 if q else 2000)
+        results["scaling"] = sc_df.to_dict(orient="records")
+    if "frictionless" in parts:
+        results["frictionless"] = [frictionless_gain(p, 500 if q else 5000)
+                                   for p in ("table_6_1", "table_7_1")]
+    if "restitution" in parts:
+        results["restitution_vs_dt"] = restitution_vs_dt().to_dict(orient="records")
+    results["machine"]["load_average_at_end"] = load_average()
+    stored = out / f"{stem}.json"
+    if set(parts) != set(PARTS) and stored.exists():
+        # a --parts run keeps the stored sections it did not measure, and says so
+        old = json.loads(stored.read_text())
+        kept = [k for k in old if k not in results and not k.startswith("ratios_")
+                and k not in ("kept_from_previous_run",)]
+        if "beds" not in parts:
+            kept += [k for k in old if k.startswith("ratios_")]
+        for k in kept:
+            results[k] = old[k]
+        if kept:
+            results["kept_from_previous_run"] = {
+                "keys": kept, "note": "not measured by this --parts run: copied from the "
+                "previous bench_dem.json (its own run, older engine)"}
     (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
-    sc_df.to_csv(out / f"{stem}.csv", index=False)
+    if len(sc_df):
+        sc_df.to_csv(out / f"{stem}.csv", index=False)
     print(json.dumps({k: v for k, v in results.items()
-                      if k not in ("scaling", "restitution_vs_dt", "beds")}, indent=1, default=float))
+                      if k not in ("scaling", "restitution_vs_dt", "beds", "loaded")}, indent=1,
+                     default=float))
+    if "loaded" in results:
+        print(json.dumps({k: v for k, v in results["loaded"].items() if k != "runs"}, indent=1))
     print(beds.to_string())
     print(sc_df.to_string())
-    plot(results, stem)
+    if "beds" in results:
+        plot(results, stem)
 
 
 if __name__ == "__main__":
