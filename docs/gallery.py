@@ -41,6 +41,7 @@ TARGETS = {
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
     "bench_frictionless_cpu.py": "python figures/bench_frictionless_cpu.py (writes figures/out/)",
     "bench_engine_ab.py": "python figures/bench_engine_ab.py --commit REV (writes figures/out/)",
+    "bench_compile_ab.py": "python figures/bench_compile_ab.py --commit REV (writes figures/out/)",
     "fig_dem_kinks.py": "make figures-kinks (Table 7.1 at Gamma 7, 6.5, 7.5, ~20 min; "
                         "make figures-kinks-walls: the same with side walls; "
                         "--quick into figures/out/)",
