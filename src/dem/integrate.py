@@ -459,11 +459,12 @@ def _update(items, n, p, fb, friction, model, integrator, last):
     n_blocks = fb.force.shape[0]
     if n < SERIAL_BELOW or n_blocks == 1:
         if friction is None:
-            return _update_items(items, 0, n, p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass,
-                                 p.inertia, fb.force, None, gx, gy, model.dt, model.periodic,
-                                 model.box_w, integrator, last)
-        return _update_items(items, 0, n, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
-                             p.inertia, fb.force, friction.torque, gx, gy, model.dt,
+            # np.int64(0), not 0: a constant makes a literal specialisation (compile time)
+            return _update_items(items, np.int64(0), n, p.pos, p.vel, p.v_eval, None, p.w_eval,
+                                 p.mass, p.inertia, fb.force, None, gx, gy, model.dt,
+                                 model.periodic, model.box_w, integrator, last)
+        return _update_items(items, np.int64(0), n, p.pos, p.vel, p.v_eval, p.omega, p.w_eval,
+                             p.mass, p.inertia, fb.force, friction.torque, gx, gy, model.dt,
                              model.periodic, model.box_w, integrator, last)
     if friction is None:
         return _update_blocks(items, n, n_blocks, p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass,
