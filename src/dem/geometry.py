@@ -196,7 +196,7 @@ def check_positions(walls: Walls, positions, radii, *, offset=(0.0, 0.0), model=
     - it overlaps another disc by more than ``DEEP_OVERLAP`` of the smaller
       radius (coincident discs included: the contact law divides by the
       distance);
-    - ``model`` (a :class:`dem.state.Model`) is given and the centre is outside
+    - ``model`` (a :class:`dem._engine.state.Model`) is given and the centre is outside
       the engine's domain (``y_low``/``y_high``; ``x`` within half a width of
       a walled box), which would stop the run at its first check.
 
