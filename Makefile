@@ -21,7 +21,7 @@ figures: $(STAMP)
 	$(PY) figures/make_all.py
 
 # compile the DEM's numba kernels ahead into numba's cache (a cold first run otherwise
-# spends 2-6 min doing it, once per machine; see figures/bench_first_run.json)
+# spends 1-5 min doing it, once per machine; see figures/bench_first_run.json)
 warm: $(STAMP)
 	$(PY) -m dem warm
 

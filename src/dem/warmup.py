@@ -29,11 +29,12 @@ __all__ = ["notice", "set_notice", "is_cold", "cache_dir", "warm", "COLD_MINUTES
 ENV = "DEM_COMPILE_NOTICE"
 """Environment variable: ``0`` (or ``off``, ``no``, ``false``) silences :func:`notice`."""
 
-COLD_MINUTES = "2 (an idle machine) to 8 (a busy one)"
-"""How long a cold compile takes, in minutes, as the notice says: 87 s of CPU
-time (``figures/bench_first_run.json``: the README's first DEM block cold, one
-thread), so about 2 min on an idle machine; 7.7 min of wall time on a 2-core
-machine shared with other jobs (load 12)."""
+COLD_MINUTES = "1-2 (an idle machine) to 5 (a busy one)"
+"""How long a cold compile takes, in minutes, as the notice says: the README's
+first DEM block cold took 75 s (one thread, a quiet 2-core machine:
+``figures/bench_first_run.json``); before the engine's fewer specialisations of
+issue 28 it took 7.7 min of wall time on the same machine shared with other jobs
+(load 12), so a busy machine takes several times longer."""
 
 _TICK = 20.0                  # seconds between "still compiling" lines
 _enabled: bool | None = None  # None: follow the environment
