@@ -26,12 +26,10 @@ def sweep_args(sim: dem.Simulation) -> tuple:
     p, nb, fb, w, m = sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model
     omega = p.omega if sim.friction is not None else None
     torque = sim.friction.torque if sim.friction is not None else None
-    a_v, a_h, w_d = m.drive
     return (p.pos, p.vel, p.v_eval, omega, p.w_eval, p.radius, p.mass, p.inertia, nb.start,
             nb.partner, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.chunks,
             nb.rows, nb.shared, fb.force, fb.wall_force, fb.counts, fb.wall_counts, torque, w.a,
-            w.b, w.kind, *m.pair, *m.wall, m.periodic, m.box_w, m.warn_overlap, a_v, a_h, w_d,
-            *m.gravity, sim.t, 0.0, m.dt)
+            w.b, w.kind, m.periodic, integrate.run_constants(m, sim.t, 0.0))
 
 
 @numba.njit

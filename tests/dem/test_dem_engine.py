@@ -361,12 +361,12 @@ def _sweep_args(sim):
     torque = sim.friction.torque.copy() if frictional else None
     if frictional:
         out.update(omega=omega, torque=torque)
-    a_v, a_h, w_d = m.drive
+    from dem._engine.integrate import run_constants
     args = [out["pos"], out["vel"], out["v_eval"], omega, out["w_eval"], p.radius, p.mass,
             p.inertia, nb.start, nb.partner, out["hist"], nb.wstart, nb.wlist, out["wall_hist"],
             out["wall_touch"], nb.chunks, nb.rows, nb.shared, out["force"], out["wall_force"],
-            out["counts"], out["wall_counts"], torque, w.a, w.b, w.kind, *m.pair, *m.wall,
-            m.periodic, m.box_w, m.warn_overlap, a_v, a_h, w_d, *m.gravity, sim.t, m.dt, m.dt]
+            out["counts"], out["wall_counts"], torque, w.a, w.b, w.kind, m.periodic,
+            run_constants(m, sim.t, m.dt)]
     return args, out
 
 

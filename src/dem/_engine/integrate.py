@@ -88,25 +88,19 @@ def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
     (its force is then complete: see :func:`dem._engine.neighbors.split_work`);
     :func:`update_shared` integrates the others. FORCES_ONLY integrates none.
     """
-    a_v, a_h, w_d = model.drive
-    kn_p, nu_p, ks_p, mu_p = model.pair
-    kn_w, nu_w, ks_w, mu_w = model.wall
-    gx, gy = model.gravity
+    consts = run_constants(model, t, dt)
     if friction is None:
         _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, None, p.w_eval, p.radius, p.mass,
                       p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
                       nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
                       fb.wall_force, fb.counts, fb.wall_counts, None, walls.a, walls.b,
-                      walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.periodic,
-                      model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy, t, dt, model.dt)
+                      walls.kind, model.periodic, consts)
     else:
         _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.radius, p.mass,
                       p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
                       nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
                       fb.wall_force, fb.counts, fb.wall_counts, friction.torque, walls.a,
-                      walls.b, walls.kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w,
-                      model.periodic, model.box_w, model.warn_overlap, a_v, a_h, w_d, gx, gy, t,
-                      dt, model.dt)
+                      walls.b, walls.kind, model.periodic, consts)
 
 
 @njit(cache=True, error_model="numpy")
@@ -125,12 +119,27 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 # ``torque is not None`` branch is then removed when the specialisation is
 # compiled.
 
+@njit(cache=True)
+def run_constants(model, t, dt):
+    """The run constants of one force sweep packed in one float64 array, in the
+    order :func:`_sweep_rows` unpacks them (LAMMPS passes a params struct,
+    ``GranNormalParams``): the pair and wall laws (kn, nu, ks, mu), the box
+    period, the large-overlap level, the drive (a_v, a_h, omega), gravity, the
+    time ``t``, the spring increment ``dt`` and the step ``model.dt``. Every
+    value is a float64 already, so packing changes no bit (issue 25.5)."""
+    a_v, a_h, w_d = model.drive
+    kn_p, nu_p, ks_p, mu_p = model.pair
+    kn_w, nu_w, ks_w, mu_w = model.wall
+    gx, gy = model.gravity
+    return np.array((kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, model.box_w,
+                     model.warn_overlap, a_v, a_h, w_d, gx, gy, t, dt, model.dt), np.float64)
+
+
 @njit(cache=True, error_model="numpy", parallel=True)
 def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, start,
                   partner, hist, wstart, wlist, wall_hist, wall_touch, chunks, rows, shared,
                   force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b,
-                  wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w,
-                  warn, a_v, a_h, w_d, gx, gy, t, dt, step):
+                  wall_kind, periodic, consts):
     """:func:`_sweep_rows` for every chunk, one chunk per thread; one chunk
     runs directly, without entering a parallel region.
 
@@ -146,15 +155,13 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
         _sweep_rows(np.uint64(0), chunks[0], chunks[1], mode, last, pos, vel, v_eval, omega,
                     w_eval, radius, mass, inertia, start, partner, hist, wstart, wlist, wall_hist,
                     wall_touch, rows, shared, force_buf, wall_force_buf, counts, wall_counts,
-                    torque, wall_a, wall_b, wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w,
-                    mu_w, periodic, box_w, warn, a_v, a_h, w_d, gx, gy, t, dt, step)
+                    torque, wall_a, wall_b, wall_kind, periodic, consts)
         return
     for c in prange(n_chunks):
         _sweep_rows(np.uint64(c), chunks[c], chunks[c + 1], mode, last, pos, vel, v_eval, omega,
                     w_eval, radius, mass, inertia, start, partner, hist, wstart, wlist, wall_hist,
                     wall_touch, rows, shared, force_buf, wall_force_buf, counts, wall_counts,
-                    torque, wall_a, wall_b, wall_kind, kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w,
-                    mu_w, periodic, box_w, warn, a_v, a_h, w_d, gx, gy, t, dt, step)
+                    torque, wall_a, wall_b, wall_kind, periodic, consts)
 
 
 # The rows of one chunk: a plain (serial) compiled function, which the
@@ -168,13 +175,16 @@ def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, ine
 def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, radius, mass,
                 inertia, start, partner, hist, wstart, wlist, wall_hist, wall_touch, rows, shared,
                 force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind,
-                kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, periodic, box_w, warn, a_v, a_h,
-                w_d, gx, gy, t, dt, step):
+                periodic, consts):
     """Forces of rows ``rows[row_lo:row_hi]`` (chunk ``c``) into buffer ``c``,
     and the integration of every particle of theirs that no other chunk
     touches (see :func:`sweep`). Wall totals stay local until the chunk is
     done: rows of the (T, W, 2) buffers are shorter than a cache line, and
     writing them on every wall contact would bounce the line between cores."""
+    (kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, box_w, warn, a_v, a_h, w_d, gx, gy, t, dt,
+     step) = (consts[0], consts[1], consts[2], consts[3], consts[4], consts[5], consts[6],
+              consts[7], consts[8], consts[9], consts[10], consts[11], consts[12], consts[13],
+              consts[14], consts[15], consts[16], consts[17])
     frictional = torque is not None
     sn = math.sin(w_d * t)
     cs = math.cos(w_d * t) * w_d
