@@ -29,7 +29,7 @@ PUBLIC_MODULES = [
     "dem.io.bed_state", "dem.io.checkpoint", "dem.io.export", "dem.io.files", "dem.io.lammps",
     "dem.io.snapshot", "dem.io.sweep", "dem.parameters", "dem.plot", "dem.plot.bed",
     "dem.plot.comparison", "dem.plot.fields", "dem.plot.hopper", "dem.plot.probes",
-    "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies", "dem.studies.base",
+    "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies", "dem.studies.base", "dem.studies.flights",
     "dem.studies.phase_map", "dem.tables", "dem.warmup",
 ]
 

@@ -105,3 +105,62 @@ def test_phase_map_bad_input(kw, match):
         PhaseMap(dem.Scene.preset("table_8_1"), gammas=[2.0])
     with pytest.raises(TypeError, match="store"):
         PhaseMap(tiny_bed(), gammas=[2.0], cycles=12, transient=4).plan(store=5)
+
+
+# ---------------------------------------------------------------- flights against the map
+def shallow():
+    return dem.Scene.preset("table_4_1", n_particles=30, width=10e-3, settle_time=0.02)
+
+
+@pytest.fixture(scope="module")
+def flights_done(tmp_path_factory):
+    from dem.studies import FlightsAgainstMap
+    store = tmp_path_factory.mktemp("fl")
+    study = FlightsAgainstMap(shallow(), gammas=[2.0, 3.0], seeds=(0,), cycles=4, transient=1,
+                              samples_per_cycle=100)
+    return study, store, study.run(store, workers=1, threads=1, progress=False)
+
+
+def test_flights_study_is_compare_with_a_store(flights_done):
+    study, store, result = flights_done
+    t = result.table
+    assert len(t) == 2 and t["error"].isna().all() and (store / "runs.parquet").is_file()
+    s = result.summary()
+    assert s["runs"] == 2 and s["failed"] == 0 and [r["gamma"] for r in s["by_gamma"]] == [2.0, 3.0]
+    for row in s["by_gamma"]:
+        assert row["map_kind"] and row["dem_n_flights"] >= 0
+        assert row["map_flight_1"] is not None                  # the ball flies above Gamma 1
+    # the same numbers as dem.compare's summary of the same runs
+    from dem.analysis.compare import summarize
+    pd.testing.assert_frame_equal(result.comparison().summary,
+                                  summarize(t, [2.0, 3.0], restitution=0.0))
+    e = study.estimate(workers=1, rate=1e7)
+    assert e.runs == 2 and e.particle_steps > 0
+
+
+def test_flights_study_resumes_saves_and_plots(flights_done, tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from dem.studies import FlightsResult
+    study, store, result = flights_done
+    again = study.run(store, workers=1, threads=1, progress=False)
+    pd.testing.assert_series_equal(again.table["seconds"], result.table["seconds"])
+    back = FlightsResult.load(result.save(tmp_path / "fl.json"))
+    assert back.summary() == result.summary()
+    assert result.plot() is not None
+    plt.close("all")
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(gammas=[]), "gammas"), (dict(seeds=()), "seeds"), (dict(cycles=0), "cycles"),
+    (dict(transient=4), "transient"), (dict(restitution=1.5), "restitution"),
+    (dict(threshold=0.0), "threshold"), (dict(min_flight=-1), "min_flight"),
+    (dict(samples_per_cycle=0), "samples_per_cycle"),
+])
+def test_flights_study_bad_input(kw, match):
+    from dem.studies import FlightsAgainstMap
+    base = dict(gammas=[2.0], seeds=(0,), cycles=4, transient=1)
+    base.update(kw)
+    with pytest.raises(ValueError, match=match):
+        FlightsAgainstMap(shallow(), **base)

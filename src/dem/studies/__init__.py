@@ -7,12 +7,14 @@ result with ``table`` (one row per run), ``summary()`` (beside the thesis's
 values when the scene is the thesis's), ``plot()``, ``save()``/``load()``.
 
     phase_map    which phenomena a deep bed shows at each Gamma (figs 3.7-3.8)
+    flights      a bed's flight times against the bouncing-ball map (ch. 3.2, 4.3, 7.2)
 
 The other studies of the thesis (convection, standing waves, kinks, the hopper,
-flights against the map, the LAMMPS cross-check) still run from their figure
-scripts in ``figures/``; they move here next.
+the LAMMPS cross-check) still run from their figure scripts in ``figures/``;
+they move here next.
 """
 from . import base
+from .flights import FlightsAgainstMap, FlightsResult
 from .phase_map import PhaseMap, PhaseMapResult
 
-__all__ = ["base", "PhaseMap", "PhaseMapResult"]
+__all__ = ["base", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap", "FlightsResult"]

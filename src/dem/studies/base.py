@@ -139,7 +139,7 @@ class StudyResult:
         """Write ``{kind, params, table, summary}`` as JSON to ``path``."""
         path = pathlib.Path(path)
         data = {"kind": self.kind, "params": self.params,
-                "table": json.loads(self.table.to_json(orient="records", double_precision=15)),
+                "table": self.table.to_dict(orient="records"),   # floats as repr: exact
                 "summary": self.summary()}
         path.write_text(json.dumps(data, indent=1, default=_json_default) + "\n")
         return path
@@ -168,6 +168,8 @@ def _json_default(v):
         return float(v)
     if isinstance(v, np.ndarray):
         return v.tolist()
+    if isinstance(v, (pd.Timestamp,)):
+        return v.isoformat()
     if isinstance(v, (np.bool_,)):
         return bool(v)
     return str(v)
