@@ -275,7 +275,7 @@ def cmd_study(args) -> int:
         table = table[table["point_key"].isin(keys)].reset_index(drop=True)
         if table.empty:
             raise UsageError(f"--store: {args.store} holds no finished run of this plan")
-        result = PhaseMapResult(table, study.params())
+        result: Any = PhaseMapResult(table, study.params())
     else:
         result = study.run(args.store, workers=args.workers, threads=args.threads,
                            progress=args.progress)

@@ -27,7 +27,7 @@ from bounceball.validation import check_int, check_real
 from ..io.sweep import point_key, run_sweep
 from ..scene import Scene
 
-__all__ = ["Plan", "Estimate", "StudyResult", "run_store", "series_path",
+__all__ = ["Plan", "Estimate", "Study", "StudyResult", "run_store", "series_path",
            "PARTICLE_STEPS_PER_SECOND"]
 
 PARTICLE_STEPS_PER_SECOND = 2.0e7
@@ -122,6 +122,50 @@ class Plan:
         path = None if folder is None else folder / "runs.parquet"
         return run_sweep(self.func, self.points, path, client=client, workers=workers,
                          threads=threads, progress=progress)
+
+
+class Study:
+    """What every study's plan shares: the scene and the swept Gammas and seeds
+    (checked here), :meth:`estimate`, :meth:`run` and :meth:`params`. A study
+    defines ``result`` (its result class), :meth:`plan` and :meth:`_params`."""
+
+    result: type
+
+    def _check_sweep(self, scene, gammas, seeds) -> None:
+        from bounceball.validation import check_gammas
+        if not isinstance(scene, Scene):
+            raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
+        if scene.is_hopper:
+            raise ValueError("scene must be a bed on a plate, not a hopper (see dem.hopper)")
+        self.scene = scene
+        self.gammas = [float(g) for g in check_gammas(gammas)]
+        if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+            raise ValueError(f"seeds must be a sequence of integers >= 0, got {seeds!r}")
+        self.seeds = [check_int("seeds", s, 0) for s in seeds]
+        if not self.seeds:
+            raise ValueError("seeds must not be empty")
+
+    def plan(self, store=None) -> "Plan":             # pragma: no cover - every study defines it
+        raise NotImplementedError
+
+    def _params(self) -> dict:                        # pragma: no cover
+        raise NotImplementedError
+
+    def estimate(self, **kw) -> Estimate:
+        """The cost of the plan (:meth:`Plan.estimate`)."""
+        return self.plan().estimate(**kw)
+
+    def run(self, store=None, *, client=None, workers: int | None = None,
+            threads: int | None = None, progress: bool | None = None) -> "StudyResult":
+        """Run every point not yet in ``store`` and return the study's result."""
+        table = self.plan(store).run(store, client=client, workers=workers, threads=threads,
+                                     progress=progress)
+        return self.result(table, self.params())
+
+    def params(self) -> dict:
+        """The study's settings (kept with its result)."""
+        return {"scene": self.scene.to_toml(), "scene_name": self.scene.name,
+                "gammas": self.gammas, "seeds": self.seeds, **self._params()}
 
 
 @dataclass(frozen=True, eq=False)

@@ -17,16 +17,16 @@ from __future__ import annotations
 
 import pandas as pd
 
-from bounceball.validation import check_gammas, check_int, check_real, check_restitution
+from bounceball.validation import check_int, check_real, check_restitution
 
 from ..analysis.compare import Comparison, _flight_point, summarize
 from ..scene import Scene
-from .base import Plan, StudyResult, run_store
+from .base import Plan, Study, StudyResult, run_store
 
 __all__ = ["FlightsAgainstMap", "FlightsResult"]
 
 
-class FlightsAgainstMap:
+class FlightsAgainstMap(Study):
     """The plan: ``scene`` at every Gamma of ``gammas`` and seed of ``seeds``,
     ``cycles`` cycles each (flights counted after ``transient``), beside the map's
     ball of restitution ``restitution`` (0: the inelastic ball of ch. 7.2)."""
@@ -36,17 +36,7 @@ class FlightsAgainstMap:
     def __init__(self, scene: Scene, *, gammas, seeds=(0, 1, 2), cycles: float = 20,
                  transient: float = 6, samples_per_cycle: int = 200, restitution: float = 0.0,
                  threshold: float = 0.02, min_flight: float = 0.05):
-        if not isinstance(scene, Scene):
-            raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
-        if scene.is_hopper:
-            raise ValueError("scene must be a bed on a plate, not a hopper (see dem.hopper)")
-        self.scene = scene
-        self.gammas = [float(g) for g in check_gammas(gammas)]
-        if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
-            raise ValueError(f"seeds must be a sequence of integers >= 0, got {seeds!r}")
-        self.seeds = [check_int("seeds", s, 0) for s in seeds]
-        if not self.seeds:
-            raise ValueError("seeds must not be empty")
+        self._check_sweep(scene, gammas, seeds)
         self.cycles = check_real("cycles", cycles, low=0.0, low_open=True, high=1e6)
         self.transient = check_real("transient", transient, low=0.0, high=self.cycles,
                                     high_open=True)
@@ -71,23 +61,10 @@ class FlightsAgainstMap:
         return Plan(_flight_point, points, scenes, [self.cycles] * len(points),
                     self.samples_per_cycle)
 
-    def estimate(self, **kw):
-        """The cost of the plan (:meth:`dem.studies.base.Plan.estimate`)."""
-        return self.plan().estimate(**kw)
-
-    def run(self, store=None, *, client=None, workers: int | None = None,
-            threads: int | None = None, progress: bool | None = None) -> "FlightsResult":
-        """Run every point not yet in ``store`` and return the result."""
-        table = self.plan(store).run(store, client=client, workers=workers, threads=threads,
-                                     progress=progress)
-        return FlightsResult(table, self.params())
-
-    def params(self) -> dict:
-        return {"scene": self.scene.to_toml(), "scene_name": self.scene.name,
-                "gammas": self.gammas, "seeds": self.seeds, "cycles": self.cycles,
-                "transient": self.transient, "samples_per_cycle": self.samples_per_cycle,
-                "restitution": self.restitution, "threshold": self.threshold,
-                "min_flight": self.min_flight}
+    def _params(self) -> dict:
+        return {"cycles": self.cycles, "transient": self.transient,
+                "samples_per_cycle": self.samples_per_cycle, "restitution": self.restitution,
+                "threshold": self.threshold, "min_flight": self.min_flight}
 
 
 class FlightsResult(StudyResult):
@@ -121,3 +98,6 @@ class FlightsResult(StudyResult):
         from ..plot import plot_comparison
         return plot_comparison(self.comparison(), ax,
                                restitution=float(self.params.get("restitution", 0.0)))
+
+
+FlightsAgainstMap.result = FlightsResult

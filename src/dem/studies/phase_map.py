@@ -24,12 +24,12 @@ import math
 import numpy as np
 import pandas as pd
 
-from bounceball.validation import check_gammas, check_int, check_real
+from bounceball.validation import check_int, check_real
 
 from ..analysis import waves as _waves
 from ..analysis.recorder import PhenomenaRecorder
 from ..scene import Scene
-from .base import Plan, StudyResult, run_store, series_path
+from .base import Plan, Study, StudyResult, run_store, series_path
 
 __all__ = ["PhaseMap", "PhaseMapResult", "write_series", "read_series"]
 
@@ -107,7 +107,7 @@ def read_series(path) -> dict:
     return out
 
 
-class PhaseMap:
+class PhaseMap(Study):
     """The plan of a phase map: ``scene`` at every Gamma of ``gammas`` with every
     seed of ``seeds``, ``cycles`` cycles each, recorded after ``transient``.
 
@@ -130,17 +130,7 @@ class PhaseMap:
 
     def __init__(self, scene: Scene, *, gammas, seeds=(0,), cycles: int = 60,
                  transient: int = 20, samples_per_cycle: int = SAMPLES_PER_CYCLE):
-        if not isinstance(scene, Scene):
-            raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
-        if scene.is_hopper:
-            raise ValueError("scene must be a bed on a plate, not a hopper (see dem.hopper)")
-        self.scene = scene
-        self.gammas = [float(g) for g in check_gammas(gammas)]
-        if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
-            raise ValueError(f"seeds must be a sequence of integers >= 0, got {seeds!r}")
-        self.seeds = [check_int("seeds", s, 0) for s in seeds]
-        if not self.seeds:
-            raise ValueError("seeds must not be empty")
+        self._check_sweep(scene, gammas, seeds)
         self.cycles = check_int("cycles", cycles, 2)
         self.transient = check_int("transient", transient, 0)
         if self.transient >= self.cycles - 7:
@@ -150,7 +140,7 @@ class PhaseMap:
         self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle,
                                            _waves.MIN_SAMPLES_PER_CYCLE)
 
-    def plan(self, store=None, *, threads: int = 1) -> Plan:
+    def plan(self, store=None) -> Plan:
         """The runs (points for :func:`dem.run_sweep`)."""
         folder = run_store(store)
         text = self.scene.to_toml()
@@ -165,21 +155,9 @@ class PhaseMap:
         return Plan(run_point, points, scenes, [self.cycles] * len(points),
                     self.samples_per_cycle)
 
-    def estimate(self, **kw):
-        """The cost of the plan (:meth:`dem.studies.base.Plan.estimate`)."""
-        return self.plan().estimate(**kw)
-
-    def run(self, store=None, *, client=None, workers: int | None = None,
-            threads: int | None = None, progress: bool | None = None) -> "PhaseMapResult":
-        """Run every point not yet in ``store`` and return the result."""
-        table = self.plan(store).run(store, client=client, workers=workers, threads=threads,
-                                     progress=progress)
-        return PhaseMapResult(table, self.params())
-
-    def params(self) -> dict:
-        return {"scene": self.scene.to_toml(), "scene_name": self.scene.name,
-                "gammas": self.gammas, "seeds": self.seeds, "cycles": self.cycles,
-                "transient": self.transient, "samples_per_cycle": self.samples_per_cycle}
+    def _params(self) -> dict:
+        return {"cycles": self.cycles, "transient": self.transient,
+                "samples_per_cycle": self.samples_per_cycle}
 
 
 class PhaseMapResult(StudyResult):
@@ -237,3 +215,6 @@ class PhaseMapResult(StudyResult):
         from ..plot import plot_phase_map
         return plot_phase_map(self.shares(), ax, thesis=self.params.get("scene_name")
                               == "table_3_1", level=level)
+
+
+PhaseMap.result = PhaseMapResult
