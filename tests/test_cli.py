@@ -284,6 +284,33 @@ def test_bounceball_diagram_continuation_shows_the_period_doubling(tmp_path, cap
     one_line_error(capsys.readouterr().err, "--start", "Gamma'_1")
 
 
+def test_dem_study_flights_takes_its_own_options(tmp_path):
+    """The generic ``dem study``: flights on a 30-disc shallow bed with
+    ``--option restitution=0.5`` runs and summarises beside that ball; a swept value
+    the study does not take, and an option it does not have, are refused by name."""
+    import json
+    sc = __import__("dem").Scene.preset("table_4_1", n_particles=30, width=10e-3,
+                                        settle_time=0.02)
+    sc.to_toml(tmp_path / "bed.toml")
+    args = ["dem", "study", "flights", "bed.toml", "--gammas", "2,3", "--cycles", "4",
+            "--transient", "1", "--seeds", "0", "--option", "samples_per_cycle=100", "--option",
+            "restitution=0.5", "--workers", "1", "--threads", "1", "--no-progress"]
+    r = run(*args, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["restitution"] == 0.5 and out["runs"] == 2
+    assert [row["gamma"] for row in out["by_gamma"]] == [2.0, 3.0]
+    r = run(*args[:4], "--gammas", "2", "--depths", "10", "--estimate", cwd=tmp_path)
+    assert r.returncode == 2
+    one_line_error(r.stderr, "--depths", "takes no depths", "--gammas")
+    r = run(*args[:4], "--gammas", "2", "--option", "min_flite=0.1", "--estimate", cwd=tmp_path)
+    assert r.returncode == 2
+    one_line_error(r.stderr, "--option min_flite", "min_flight")
+    r = run(*args[:4], "--estimate", cwd=tmp_path)
+    assert r.returncode == 2
+    one_line_error(r.stderr, "--gammas", "required")
+
+
 def test_dem_study_phase_map_runs_resumes_and_summarises(tmp_path):
     """issue 26.6: ``dem study phase_map`` on a 100-disc Table 3.1 bed: the cost
     first, the runs kept in --store (a rerun reads them back), --summary-only
@@ -310,4 +337,4 @@ def test_dem_study_phase_map_runs_resumes_and_summarises(tmp_path):
     r = run("dem", "study", "phase_map", "bed.toml", "--gammas", "2", "--cycles", "10",
             "--transient", "4", "--estimate", cwd=tmp_path)
     assert r.returncode == 2
-    one_line_error(r.stderr, "--transient", "--cycles")
+    one_line_error(r.stderr, "--transient", "cycles = 10")

@@ -10,7 +10,8 @@ animate  a GIF/MP4 of snapshots
 probes   plot a probe table (floor force, centre of mass, flights)
 export   a snapshot as extended XYZ, VTK (ParaView), a LAMMPS dump or a LAMMPS data file
 warm     compile the numba kernels ahead (once per machine; the first run otherwise does it)
-study    a thesis study on a scene (``dem study phase_map bed.toml --gammas 1:7:31 ...``)
+study    a thesis study on a scene (``dem study phase_map bed.toml --gammas 1:7:31 ...``;
+         every study of ``dem.studies.STUDIES``)
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming the
 parameter), 1 a run that failed (e.g. blew up), 130 interrupted.
@@ -27,7 +28,7 @@ from typing import Any
 from bounceball.clitools import (Parser as _Parser, UsageError, check_output as _check_output,
                                  check_writable as _check_writable, count as _count,
                                  did_you_mean as _did_you_mean, doc as _doc, gammas as parse_gammas,
-                                 number, run_main, use_agg as _matplotlib)
+                                 number, number_list, run_main, use_agg as _matplotlib)
 
 __all__ = ["main", "build_parser"]
 
@@ -237,12 +238,52 @@ def cmd_compare(args) -> int:
     return 0
 
 
-STUDIES = ("phase_map",)
+# the swept values every study names alike; a study takes those its constructor has
+SWEPT = ("gammas", "seeds", "cycles", "transient", "frequencies", "depths", "widths")
+
+
+def _study_keywords(cls) -> dict:
+    """A study's keyword-only constructor parameters (name -> inspect.Parameter)."""
+    import inspect
+    return {n: q for n, q in inspect.signature(cls.__init__).parameters.items()
+            if q.kind is q.KEYWORD_ONLY}
+
+
+def _study_kwargs(name: str, cls, args) -> dict:
+    """The constructor keywords of study ``name`` from the swept options and ``--option``."""
+    params = _study_keywords(cls)
+    takes = ", ".join(f"--{k}" if k in SWEPT else f"--option {k}=..." for k in params)
+    kwargs: dict = {}
+    for key in SWEPT:
+        value = getattr(args, key)
+        if value is None:
+            continue
+        if key not in params:
+            raise UsageError(f"--{key}: study {name} takes no {key}; it takes {takes}")
+        if key in ("cycles", "transient") and float(value).is_integer():
+            value = int(value)
+        kwargs[key] = value
+    for key, value in args.option or []:
+        k = key.replace("-", "_")
+        if k in SWEPT and k in params:
+            raise UsageError(f"--option {key}: give it as --{k}")
+        if k not in params:
+            hint = _did_you_mean(k, [q for q in params if q not in SWEPT])
+            raise UsageError(f"--option {key}: study {name} has no option {key!r}{hint}; "
+                             f"it takes {takes}")
+        kwargs[k] = value
+    missing = [k for k, q in params.items() if q.default is q.empty and k not in kwargs]
+    if missing:
+        flag = f"--{missing[0]}" if missing[0] in SWEPT else f"--option {missing[0]}=..."
+        raise UsageError(f"{flag} is required by study {name}")
+    return kwargs
 
 
 def cmd_study(args) -> int:
     import json
-    from .studies import PhaseMap, PhaseMapResult
+
+    from .studies import STUDIES
+    cls = STUDIES[args.name]
     scene = _load_scene(args.scene, args.set)
     if args.output is not None:
         _check_output(args.output, (".json",), "--output")
@@ -252,39 +293,31 @@ def cmd_study(args) -> int:
         raise UsageError("--summary-only needs --store DIR (the runs to summarise)")
     if args.store is not None and not args.store.strip():
         raise UsageError("--store needs a folder name")
-    if args.transient > args.cycles - 8:
-        raise UsageError(f"--transient {args.transient} must leave at least 8 recorded cycles "
-                         f"of --cycles {args.cycles} (the surface-wave detector's minimum)")
     if args.store is not None and pathlib.Path(args.store).exists() and \
             not pathlib.Path(args.store).is_dir():
         raise UsageError(f"--store: {args.store} exists and is not a folder")
+    kwargs = _study_kwargs(args.name, cls, args)
     try:
-        study = PhaseMap(scene, gammas=args.gammas, seeds=args.seeds, cycles=args.cycles,
-                         transient=args.transient)
-    except ValueError as exc:
-        raise UsageError(f"--{_option_of(str(exc))}: {exc}") from None
+        study = cls(scene, **kwargs)
+    except (ValueError, TypeError) as exc:
+        raise UsageError(f"{_option_of(str(exc), kwargs)}: {exc}") from None
     estimate = study.estimate(workers=args.workers, threads=args.threads or 1)
     print(f"{PROG} study {args.name}: {estimate}", file=sys.stderr)
     if args.estimate:
         return 0
     if args.summary_only:
-        import pandas as pd
-        table = pd.read_parquet(pathlib.Path(args.store) / "runs.parquet")
-        from .io.sweep import point_key
-        keys = {point_key(p) for p in study.plan(args.store).points}
-        table = table[table["point_key"].isin(keys)].reset_index(drop=True)
-        if table.empty:
-            raise UsageError(f"--store: {args.store} holds no finished run of this plan")
-        result: Any = PhaseMapResult(table, study.params())
+        try:
+            result = study.collect(args.store)
+        except ValueError as exc:
+            raise UsageError(f"--store: {exc}") from None
     else:
         result = study.run(args.store, workers=args.workers, threads=args.threads,
                            progress=args.progress)
     summary = result.summary()
-    text = json.dumps(summary, indent=1, default=str)
     if args.output is not None:
         result.save(args.output)
     else:
-        print(text)
+        print(json.dumps(summary, indent=1, default=str))
     if args.plot is not None:
         plt = _matplotlib()
         from .plot import save_figure
@@ -294,10 +327,21 @@ def cmd_study(args) -> int:
     return 0
 
 
-def _option_of(message: str) -> str:
-    """The option a study's ValueError names (its first word, as an option)."""
-    word = message.split()[0] if message else "gammas"
-    return {"samples_per_cycle": "samples-per-cycle"}.get(word, word)
+def _first_line(cls) -> str:
+    """What a study is: the first clause of its module's docstring (``dem study -h``)."""
+    text = " ".join((sys.modules[cls.__module__].__doc__ or cls.__name__).split())
+    return re.split(r":\s|\.\s(?=[A-Z])", text, maxsplit=1)[0].rstrip(".:")
+
+
+def _option_of(message: str, kwargs: dict) -> str:
+    """The option a study's ValueError names (its first word), as the command
+    line spells it: ``--gammas`` for a swept value, ``--option name=...`` else."""
+    word = message.split()[0].strip(":,") if message else "gammas"
+    if word in SWEPT:
+        return f"--{word}"
+    if word in kwargs:
+        return f"--option {word}"
+    return "scene" if word == "scene" else f"--option {word}"
 
 
 def _scene_opt(args):
@@ -615,29 +659,42 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example: dem warm --threads 1")
     p.set_defaults(func=cmd_warm)
 
+    from .studies import STUDIES
+    listing = "; ".join(f"{k}: {_first_line(c)}" for k, c in STUDIES.items())
     p = sub.add_parser("study", formatter_class=fmt, help="a thesis study on a scene",
                        description=_doc("Run one of the thesis's studies (dem.studies) on "
-                                        "SCENE: phase_map runs SCENE at every Gamma and seed "
-                                        "and records the phenomena of fig 3.8 (convection, "
-                                        "mound, f/2 and f/4 waves, period doubling, kinks, "
-                                        "long flights). The cost is printed first; with "
-                                        "--store the runs are kept and a rerun continues "
-                                        "where it stopped. The summary (JSON: each "
-                                        "phenomenon's Gamma range, beside fig 3.8's for the "
-                                        "Table 3.1 bed) goes to --output or stdout."),
+                                        "SCENE. The swept values (--gammas, --seeds, --cycles, "
+                                        "--transient, --frequencies, --depths, --widths) go to "
+                                        "the study's keywords of the same name, and its other "
+                                        "keywords through --option NAME=VALUE; a study refuses "
+                                        "what it does not take and names what it does. The "
+                                        "cost is printed first; with --store the runs are kept "
+                                        "and a rerun continues where it stopped. The summary "
+                                        "(JSON, beside the thesis's values for a thesis bed) "
+                                        "goes to --output or stdout. The studies: "
+                                        f"{listing}."),
                        epilog="example: dem study phase_map bed.toml --gammas 1:7:31 "
                               "--seeds 0,1,2 --cycles 60 --transient 20 --workers 2 "
                               "--store runs/ -o phase_map.json --plot phase_map.png")
-    p.add_argument("name", choices=STUDIES, help="the study")
+    p.add_argument("name", choices=tuple(STUDIES), help="the study")
     p.add_argument("scene", help="scene TOML file")
-    p.add_argument("--gammas", required=True, type=parse_gammas, metavar="GAMMAS",
+    p.add_argument("--gammas", type=parse_gammas, metavar="GAMMAS",
                    help="Gamma values: start:stop:count or a comma list")
-    p.add_argument("--seeds", type=_ints, default=[0], metavar="S1,S2,..",
-                   help="random seeds of the particle placement (default 0)")
-    p.add_argument("--cycles", type=_count(2, 10**6), default=60,
-                   help="drive cycles per run (default 60)")
-    p.add_argument("--transient", type=_count(0, 10**6), default=20, metavar="CYCLES",
-                   help="cycles left out before recording (default 20; at least 8 recorded)")
+    p.add_argument("--seeds", type=_ints, metavar="S1,S2,..",
+                   help="random seeds of the particle placement (default: the study's)")
+    p.add_argument("--cycles", type=_CYCLES, default=None,
+                   help="drive cycles per run (default: the study's)")
+    p.add_argument("--transient", type=number(0.0, 1e6), default=None, metavar="CYCLES",
+                   help="cycles left out before recording (default: the study's)")
+    p.add_argument("--frequencies", type=number_list(_POSITIVE), metavar="F1,F2,..",
+                   help="drive frequencies [Hz]")
+    p.add_argument("--depths", type=number_list(_POSITIVE), metavar="H1,H2,..",
+                   help="bed depths h0/d (in mean diameters)")
+    p.add_argument("--widths", type=number_list(_POSITIVE), metavar="W1,W2,..",
+                   help="bed widths W/d (in mean diameters)")
+    p.add_argument("--option", type=_assignment, action="append", metavar="NAME=VALUE",
+                   help="another keyword of the study (a TOML value: restitution=0.5, "
+                        "printed=true); repeatable")
     p.add_argument("--workers", type=_count(1, 1024), default=None,
                    help="processes (default: all cores)")
     p.add_argument("--store", metavar="DIR",

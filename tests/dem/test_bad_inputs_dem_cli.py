@@ -71,11 +71,14 @@ CLI = {
                {"--format": Opt("choice", required=True, choices=("vtk", "lammps", "lammps-data")),
                 "--output": Opt("file"), "--scene": Opt("infile")}),
     "warm": ([], {}, [], {}),
-    "study": (["phase_map", SCENE], {"name": Opt("choice", choices=("phase_map",)),
+    "study": (["phase_map", SCENE], {"name": Opt("choice", choices=("phase_map", "flights")),
                                      "scene": Opt("infile")},
               ["--gammas", "2", "--cycles", "12", "--transient", "4", "--estimate"],
               {"--gammas": Opt("gammas", required=True), "--seeds": Opt("ints"),
-               "--cycles": Opt("count", 2, 10**6), "--transient": Opt("count", 0, 10**6),
+               "--cycles": Opt("number", 0.0, 1e6, low_open=True, try_high=False),
+               "--transient": Opt("number", 0.0, 1e6, try_high=False),
+               "--frequencies": Opt("positives"), "--depths": Opt("positives"),
+               "--widths": Opt("positives"), "--option": Opt("option"),
                "--workers": Opt("count", 1, 1024), "--store": Opt("dir"),
                "--estimate": Opt("flag"), "--summary-only": Opt("flag"),
                "--no-progress": Opt("flag"), "--output": Opt("file"), "--plot": Opt("image"),
@@ -103,6 +106,15 @@ def dem_values(opt: Opt):
                 ("negative", "-1", "raise"), ("word", "x", "raise"), ("by zero", "pi/0", "raise"),
                 ("one bad", "0,x", "raise"), ("nan", "nan", "raise"),
                 ("good", "0,pi/2", "either")]     # it needs --snapshots as well
+    if opt.kind == "positives":          # phase_map sweeps none of these: good ones refused too
+        return [("empty", "", "raise"), ("word", "a", "raise"), ("zero", "0", "raise"),
+                ("negative", "-1", "raise"), ("one bad", "10,x", "raise"), ("nan", "nan", "raise"),
+                ("inf", "inf", "raise"), ("commas", ",", "raise"), ("two", "10,20", "raise")]
+    if opt.kind == "option":
+        return [("no =", "restitution", "raise"), ("unknown key", "restitutio=0.5", "raise"),
+                ("swept key", "gammas=[2]", "raise"), ("empty", "", "raise"),
+                ("refused value", "samples_per_cycle=1", "raise"),
+                ("good", "samples_per_cycle=40", "ok")]
     if opt.kind == "ints":
         return [("empty", "", "raise"), ("word", "a", "raise"), ("negative", "-1", "raise"),
                 ("float", "1.5", "raise"), ("one bad", "0,x", "raise"), ("two", "0,1", "ok")]

@@ -164,3 +164,33 @@ def test_flights_study_bad_input(kw, match):
     base.update(kw)
     with pytest.raises(ValueError, match=match):
         FlightsAgainstMap(shallow(), **base)
+
+
+# ---------------------------------------------------------------- what every study shares
+def test_collect_reads_back_the_finished_runs_of_a_plan(finished, tmp_path):
+    """Study.collect: the result of the plan's runs already in the store, run nothing;
+    runs of other plans in the same store are left out; an empty store is refused."""
+    study, store, result = finished
+    back = study.collect(store)
+    pd.testing.assert_frame_equal(back.table, result.table)
+    assert back.summary() == result.summary()
+    part = PhaseMap(tiny_bed(), gammas=[2.5], seeds=(0,), cycles=12, transient=4).collect(store)
+    assert list(part.table["gamma"]) == [2.5]
+    with pytest.raises(ValueError, match="no finished run"):
+        PhaseMap(tiny_bed(), gammas=[3.5], seeds=(0,), cycles=12, transient=4).collect(store)
+    with pytest.raises(ValueError, match="no runs"):
+        study.collect(tmp_path / "empty")
+
+
+def test_every_study_is_registered_under_its_kind():
+    """dem.studies.STUDIES (what ``dem study NAME`` runs): each class under its own
+    kind, its result of the same kind, and a scene-first keyword-only constructor."""
+    import inspect
+
+    from dem.studies import STUDIES
+    assert {"phase_map", "flights"} <= set(STUDIES)
+    for kind, cls in STUDIES.items():
+        assert cls.kind == kind and cls.result.kind == kind
+        params = list(inspect.signature(cls.__init__).parameters.values())
+        assert params[1].name == "scene"
+        assert all(q.kind is q.KEYWORD_ONLY for q in params[2:]), kind

@@ -17,4 +17,8 @@ from . import base
 from .flights import FlightsAgainstMap, FlightsResult
 from .phase_map import PhaseMap, PhaseMapResult
 
-__all__ = ["base", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap", "FlightsResult"]
+STUDIES: dict = {cls.kind: cls for cls in (PhaseMap, FlightsAgainstMap)}
+"""Every study by its name (``kind``): what ``dem study NAME`` runs."""
+
+__all__ = ["base", "STUDIES", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap",
+           "FlightsResult"]
