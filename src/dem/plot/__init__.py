@@ -3,6 +3,7 @@
     bed          a bed as discs to scale with its walls (:func:`draw_bed`), movies (:func:`animate`)
     probes       the probe time series with the detected flights shaded (:func:`plot_probes`)
     comparison   DEM flight times beside the ball-on-a-plate map (:func:`plot_comparison`)
+    crosscheck   dem against LAMMPS: flights, single contacts, compaction (issue 8)
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
     waves        bin spectra, surface waves, kinks, dispersion (fig 6.15), phase map (fig 3.8)
     hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear
@@ -16,6 +17,7 @@ bad input raises ``ValueError``/``TypeError`` naming the parameter.
 from .bed import (COLOR_BY, MAX_FRAME_PIXELS, MAX_FRAMES, MAX_GIF_PIXELS, MAX_MOVIE_DPI, animate,
                   draw_bed, save_figure)
 from .comparison import plot_comparison
+from .crosscheck import plot_compaction, plot_crosscheck, plot_crosscheck_flights
 from .fields import plot_long_term_velocity, plot_phase_velocity, plot_surface_profile
 from .hopper import (plot_convection, plot_discharge_vs_gamma, plot_discharge_vs_velocity,
                      plot_phase_rate, plot_wall_shear)
@@ -27,4 +29,5 @@ __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison
            "plot_bin_spectra", "plot_surface_waves", "plot_kinks", "plot_dispersion", "plot_phase_map",
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
            "plot_convection", "plot_wall_shear",
+           "plot_crosscheck_flights", "plot_crosscheck", "plot_compaction",
            "COLOR_BY", "MAX_FRAMES", "MAX_MOVIE_DPI", "MAX_FRAME_PIXELS", "MAX_GIF_PIXELS"]

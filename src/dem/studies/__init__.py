@@ -8,17 +8,23 @@ values when the scene is the thesis's), ``plot()``, ``save()``/``load()``.
 
     phase_map    which phenomena a deep bed shows at each Gamma (figs 3.7-3.8)
     flights      a bed's flight times against the bouncing-ball map (ch. 3.2, 4.3, 7.2)
+    lammps_crosscheck   dem against LAMMPS from the same beds: contacts and flights (issue 8)
+    lammps_compaction   the long flight against compaction at Gamma = 4.5 in both codes
 
 The other studies of the thesis (convection, standing waves, kinks, the hopper,
 the LAMMPS cross-check) still run from their figure scripts in ``figures/``;
 they move here next.
 """
 from . import base
+from .crosscheck import (CompactionCrossCheck, CompactionResult, CrossCheckResult,
+                         LammpsCrossCheck)
 from .flights import FlightsAgainstMap, FlightsResult
 from .phase_map import PhaseMap, PhaseMapResult
 
-STUDIES: dict = {cls.kind: cls for cls in (PhaseMap, FlightsAgainstMap)}
+STUDIES: dict = {cls.kind: cls for cls in (PhaseMap, FlightsAgainstMap, LammpsCrossCheck,
+                                            CompactionCrossCheck)}
 """Every study by its name (``kind``): what ``dem study NAME`` runs."""
 
 __all__ = ["base", "STUDIES", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap",
-           "FlightsResult"]
+           "FlightsResult", "LammpsCrossCheck", "CrossCheckResult", "CompactionCrossCheck",
+           "CompactionResult"]

@@ -49,13 +49,14 @@ def run_store(store) -> pathlib.Path | None:
     return p
 
 
-def series_path(store: str | None, point: dict) -> str | None:
-    """Where a run keeps its series in the store: ``series/<point key hash>.nc``."""
+def series_path(store: str | None, point: dict, suffix: str = ".nc") -> str | None:
+    """Where a run keeps its series in the store: ``series/<point key hash>.nc``
+    (or another ``suffix``: a LAMMPS data file of a bed's state, ``.data``)."""
     if store is None:
         return None
     import hashlib
     name = hashlib.sha1(point_key(point).encode()).hexdigest()[:16]
-    return str(pathlib.Path(store) / "series" / f"{name}.nc")
+    return str(pathlib.Path(store) / "series" / f"{name}{suffix}")
 
 
 @dataclass(frozen=True)
@@ -93,6 +94,10 @@ class Plan:
     scenes: list
     cycles: list
     samples_per_cycle: int
+    requires: "Plan | None" = None
+    """A plan whose runs must finish first (e.g. the conditioning runs whose end
+    states these runs start from); kept in ``store/<requires_table>``."""
+    requires_table: str = "requires.parquet"
 
     def __len__(self) -> int:
         return len(self.points)
@@ -104,6 +109,8 @@ class Plan:
         import os
         rate = check_real("rate", rate, low=0.0, low_open=True)
         threads = check_int("threads", threads, 1)
+        first = None if self.requires is None else \
+            self.requires.estimate(workers=workers, threads=threads, rate=rate)
         cores = os.cpu_count() or 1
         workers = max(1, cores // threads) if workers is None else check_int("workers", workers, 1)
         ps = float(sum(sc.n_particles * steps_of(sc, c, self.samples_per_cycle)
@@ -113,13 +120,28 @@ class Plan:
                    for sc, c in zip(self.scenes, self.cycles, strict=True)]
         # runs spread over the workers: at least the longest run, at most all of them in turn
         wall = max(max(per_run, default=0.0), core_s / (workers * threads)) if per_run else 0.0
+        if first is not None:                   # the required runs go first, in turn
+            return Estimate(len(self.points) + first.runs, ps + first.particle_steps,
+                            core_s + first.core_seconds, wall + first.wall_seconds, workers)
         return Estimate(len(self.points), ps, core_s, wall, workers)
 
     def run(self, store=None, *, client=None, workers: int | None = None,
-            threads: int | None = None, progress: bool | None = None) -> pd.DataFrame:
-        """Run the plan (points already in ``store`` are read back, not rerun)."""
+            threads: int | None = None, progress: bool | None = None,
+            table=None) -> pd.DataFrame:
+        """Run the plan (points already in ``store`` are read back, not rerun); the
+        required plan first. ``table`` names the sweep table in place of
+        ``store/runs.parquet``."""
         folder = run_store(store)
-        path = None if folder is None else folder / "runs.parquet"
+        path = table if table is not None else None if folder is None else \
+            folder / "runs.parquet"
+        if self.requires is not None:
+            first = self.requires.run(None, client=client, workers=workers, threads=threads,
+                                      progress=progress, table=None if folder is None else
+                                      folder / self.requires_table)
+            bad = first[first["error"].notna()] if "error" in first else first.iloc[:0]
+            if len(bad):
+                raise RuntimeError(f"{len(bad)} of the {len(first)} required runs failed; "
+                                   f"the first: {bad['error'].iloc[0]}")
         return run_sweep(self.func, self.points, path, client=client, workers=workers,
                          threads=threads, progress=progress)
 
