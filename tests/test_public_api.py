@@ -25,6 +25,7 @@ PUBLIC_MODULES = [
     "bounceball.plot", "bounceball.symbolic", "bounceball.units", "bounceball.validation",
     "dem", "dem.analysis", "dem.analysis.compare", "dem.analysis.convection", "dem.analysis.recorder",
     "dem.analysis.crosscheck", "dem.plot.crosscheck", "dem.studies.crosscheck",
+    "dem.plot.shallow", "dem.studies.shallow",
     "dem.analysis.discharge", "dem.analysis.fields", "dem.analysis.measure",
     "dem.analysis.waves", "dem.cli", "dem.constants", "dem.geometry", "dem.hopper", "dem.io",
     "dem.io.bed_state", "dem.io.checkpoint", "dem.io.export", "dem.io.files", "dem.io.lammps",

@@ -10,6 +10,7 @@ values when the scene is the thesis's), ``plot()``, ``save()``/``load()``.
     flights      a bed's flight times against the bouncing-ball map (ch. 3.2, 4.3, 7.2)
     lammps_crosscheck   dem against LAMMPS from the same beds: contacts and flights (issue 8)
     lammps_compaction   the long flight against compaction at Gamma = 4.5 in both codes
+    shallow_bed  expansion, Gamma_c, temperature and effective restitution (ch. 4, figs 4.8-4.9)
 
 The other studies of the thesis (convection, standing waves, kinks, the hopper,
 the LAMMPS cross-check) still run from their figure scripts in ``figures/``;
@@ -20,11 +21,12 @@ from .crosscheck import (CompactionCrossCheck, CompactionResult, CrossCheckResul
                          LammpsCrossCheck)
 from .flights import FlightsAgainstMap, FlightsResult
 from .phase_map import PhaseMap, PhaseMapResult
+from .shallow import ShallowBed, ShallowBedResult
 
 STUDIES: dict = {cls.kind: cls for cls in (PhaseMap, FlightsAgainstMap, LammpsCrossCheck,
-                                            CompactionCrossCheck)}
+                                            CompactionCrossCheck, ShallowBed)}
 """Every study by its name (``kind``): what ``dem study NAME`` runs."""
 
 __all__ = ["base", "STUDIES", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap",
            "FlightsResult", "LammpsCrossCheck", "CrossCheckResult", "CompactionCrossCheck",
-           "CompactionResult"]
+           "CompactionResult", "ShallowBed", "ShallowBedResult"]

@@ -1,0 +1,284 @@
+"""The shallow bed of thesis ch. 4 (Table 4.1): expansion against Gamma and the
+sudden expansion at Gamma_c (fig 4.8), the granular temperature dissipated or
+not within a cycle (fig 4.9), and the bed's effective restitution from a drop
+test against the e the map infers from Gamma_c (ch. 4.4)::
+
+    study = dem.studies.ShallowBed(dem.Scene.preset("table_4_1"),
+                                   gammas=np.arange(1.0, 3.01, 0.1), seeds=(0, 1, 2))
+    result = study.run(store="runs/shallow", workers=2)
+    result.summary()["gamma_c"]          # beside the thesis's 1.7-1.8
+    result.plot()                        # fig 4.8
+
+Three kinds of run make the plan (the table's ``part``):
+
+* ``expansion``: the bed at each Gamma and seed for ``cycles`` cycles; the
+  mean dimensionless expansion (h_cm - h_cm,0) omega^2 / g over the cycles
+  after ``transient`` (:func:`dem.measure.expansion`; the thesis: 5 s + 5 s);
+* ``temperature``: at each of ``temperature_gammas``, ``temperature_cycles``
+  cycles after the transient at 50 samples a cycle: the share of cycles whose
+  granular temperature (4.15) is dissipated before the next
+  (:func:`dem.measure.temperature_cycles`), and the bed's dilation at each
+  impact; the temperature series is kept in the store;
+* ``drop``: the drop test (:func:`dem.effective_restitution`) of the bed
+  dilated by each of ``dilations``.
+
+Gamma_c is where the mean expansion jumps most between neighbouring Gammas
+below Gamma = 3 (the midpoint of that step); the map's e follows from it by
+(4.12) (saddle-node) and (4.13) (period doubling).
+"""
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+
+import numpy as np
+import pandas as pd
+
+from bounceball.validation import check_int, check_real
+
+from ..scene import Scene
+from .base import Plan, Study, StudyResult, run_store, series_path
+
+__all__ = ["ShallowBed", "ShallowBedResult", "gamma_c_of", "THESIS"]
+
+THESIS = {"gamma_c": "1.7-1.8", "e_eff_drop": 0.11, "e_from_gamma_c": 0.27}
+"""Ch. 4.3-4.4 on the Table 4.1 bed: the sudden expansion between Gamma 1.7 and
+1.8 (fig 4.8), the drop test's e_eff = 0.11, and the map's e = 0.27 at Gamma_c."""
+GAMMA_C_BELOW = 3.0
+DILATIONS = (0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
+
+
+# ---------------------------------------------------------------- runs (workers)
+def expansion_point(scene: str, gamma: float, seed: int, transient: float,
+                    average: float) -> dict:
+    """One expansion run: ``transient`` then ``average`` seconds (the thesis's
+    units for this bed) at 20 samples a cycle."""
+    from ..analysis.compare import rest_height
+    from ..analysis.measure import expansion
+    from ..simulation import Simulation
+    sc = Scene.from_toml_text(scene).replace(gamma=gamma, seed=seed)
+    h0 = rest_height(sc)
+    res = Simulation(sc, samples_per_cycle=20).run((transient + average) * sc.frequency)
+    e = expansion(res.probes, h0, gamma, sc.frequency, start_cycle=transient * sc.frequency)
+    return {"expansion": e["expansion"], "cycle_std": e["cycle_std"], "h_cm0": h0}
+
+
+def temperature_point(scene: str, gamma: float, seed: int, transient: float, cycles: float,
+                      samples_per_cycle: int, series: str | None = None) -> dict:
+    """``cycles`` cycles after ``transient`` seconds: the share of cycles whose
+    granular temperature is dissipated, the dilation of the bed at each impact
+    (centre-of-mass height above the lowest centres over that of the bed at
+    rest, minus 1), and the temperature series (to ``series``)."""
+    from ..analysis.compare import rest_height
+    from ..analysis.measure import detect_flights, temperature_cycles
+    from ..simulation import Simulation
+    base_scene = Scene.from_toml_text(scene)
+    sc = base_scene.replace(gamma=gamma, seed=seed)
+    h0 = rest_height(base_scene)
+    base = base_scene.d_max / 2
+    sim = Simulation(sc, samples_per_cycle=samples_per_cycle)
+    skip = transient * sc.frequency
+    res = sim.run(skip + cycles)
+    p = res.probes[res.probes.cycle > skip]
+    share = float(temperature_cycles(p).dissipated.mean())
+    fl = detect_flights(p.time, p.floor_normal, sim.mass.sum() * sc.gravity, sc.frequency)
+    idx = np.searchsorted(p.time.to_numpy(), fl.impact.to_numpy()) - 1
+    hc = p.com_height.to_numpy()[idx[idx >= 0]]
+    dilations = list(map(float, (hc - base) / (h0 - base) - 1))
+    if series is not None:
+        import xarray as xr
+        xr.Dataset({"temperature": ("time", p.temperature.to_numpy())},
+                   coords={"time": p.time.to_numpy()},
+                   attrs={"gamma": gamma, "seed": seed, "units": "m^2/s^2"}).to_netcdf(series)
+    return {"dissipated_share": share, "impact_dilations": json.dumps(dilations)}
+
+
+def drop_point(scene: str, seed: int, dilation: float) -> dict:
+    """The drop test of the bed dilated by ``dilation``."""
+    from ..analysis.compare import effective_restitution
+    sc = Scene.from_toml_text(scene).replace(seed=seed)
+    return {"e_eff": effective_restitution(sc, dilation=dilation)["e_eff"]}
+
+
+_PARTS: dict[str, Callable[..., dict]] = {"expansion": expansion_point,
+                                          "temperature": temperature_point, "drop": drop_point}
+
+
+def shallow_point(part: str, **kw) -> dict:
+    """The plan's worker: ``part`` is ``expansion``, ``temperature`` or ``drop``."""
+    return _PARTS[part](**kw)
+
+
+def gamma_c_of(expansion: pd.DataFrame, below: float = GAMMA_C_BELOW) -> float:
+    """Gamma_c: the midpoint of the largest rise of the mean expansion between
+    neighbouring Gammas both at most ``below`` (``expansion``: columns ``gamma``,
+    ``mean``)."""
+    e = expansion.sort_values("gamma")
+    n = int(np.searchsorted(e["gamma"].to_numpy(), below, side="right")) - 1   # the rises
+    if n < 1:
+        raise ValueError(f"gamma_c needs at least two Gammas at most {below:g}, got {n + 1}")
+    k = int(np.argmax(np.diff(e["mean"].to_numpy())[:n]))
+    return float(0.5 * (e["gamma"].iloc[k] + e["gamma"].iloc[k + 1]))
+
+
+# ---------------------------------------------------------------- the study
+class ShallowBed(Study):
+    """The plan: expansion runs at every Gamma and seed, temperature runs at
+    ``temperature_gammas``, drop tests at ``dilations``.
+
+    Parameters
+    ----------
+    scene : dem.Scene
+        The bed (``dem.Scene.preset("table_4_1")``).
+    gammas : sequence of float
+        Gammas of the expansion sweep (fig 4.8).
+    seeds : sequence of int
+    cycles, transient : float
+        Cycles of an expansion run and the first ones left out (the thesis's
+        5 s + 5 s: 200 and 100 at 20 Hz).
+    temperature_gammas : sequence of float
+        Gammas of fig 4.9 (empty: none).
+    temperature_cycles : int
+        Cycles recorded after the transient at each of them.
+    dilations : sequence of float
+        Dilations of the drop test (empty: none).
+    """
+
+    kind = "shallow_bed"
+
+    def __init__(self, scene: Scene, *, gammas, seeds=(0, 1, 2), cycles: float = 200,
+                 transient: float = 100, temperature_gammas=(1.7, 1.8),
+                 temperature_cycles: int = 20, dilations=DILATIONS):
+        from bounceball.validation import check_gammas
+        self._check_sweep(scene, gammas, seeds)
+        self.cycles = check_real("cycles", cycles, low=0.0, low_open=True, high=1e6)
+        self.transient = check_real("transient", transient, low=0.0, high=self.cycles,
+                                    high_open=True)
+        self.temperature_gammas = [float(g) for g in check_gammas(temperature_gammas)] \
+            if len(temperature_gammas) else []
+        self.temperature_cycles = check_int("temperature_cycles", temperature_cycles, 2)
+        if isinstance(dilations, (str, bytes)) or not hasattr(dilations, "__iter__"):
+            raise TypeError(f"dilations must be a sequence of numbers >= 0, got {dilations!r}")
+        self.dilations = [check_real("dilations", d, low=0.0, high=10.0) for d in dilations]
+
+    def plan(self, store=None) -> Plan:
+        folder = run_store(store)
+        sp = None if folder is None else str(folder)
+        text, f = self.scene.to_toml(), self.scene.frequency
+        tr, av = self.transient / f, (self.cycles - self.transient) / f      # seconds
+        points, scenes, cycles = [], [], []
+        for g in self.gammas:
+            for s in self.seeds:
+                points.append({"part": "expansion", "scene": text, "gamma": g, "seed": s,
+                               "transient": tr, "average": av})
+                scenes.append(self.scene.replace(gamma=g, seed=s))
+                cycles.append(self.cycles)
+        for g in self.temperature_gammas:
+            for s in self.seeds:
+                p = {"part": "temperature", "scene": text, "gamma": g, "seed": s,
+                     "transient": tr, "cycles": self.temperature_cycles,
+                     "samples_per_cycle": 50}
+                p["series"] = series_path(sp, p)
+                points.append(p)
+                scenes.append(self.scene.replace(gamma=g, seed=s))
+                cycles.append(self.transient + self.temperature_cycles)
+        for d in self.dilations:
+            for s in self.seeds:
+                points.append({"part": "drop", "scene": text, "seed": s, "dilation": d})
+                scenes.append(self.scene.replace(seed=s))
+                cycles.append(1.0)
+        return Plan(shallow_point, points, scenes, cycles, 20)
+
+    def _params(self) -> dict:
+        return {"cycles": self.cycles, "transient": self.transient,
+                "temperature_gammas": self.temperature_gammas,
+                "temperature_cycles": self.temperature_cycles, "dilations": self.dilations}
+
+
+class ShallowBedResult(StudyResult):
+    """The shallow bed: ``table`` (one row per run, ``part`` naming its kind),
+    :meth:`expansion`, :meth:`summary`, :meth:`temperature_series`, :meth:`plot`."""
+
+    kind = "shallow_bed"
+
+    def _part(self, part: str) -> pd.DataFrame:
+        t = self.table
+        rows = t[t["part"] == part]
+        if "error" in rows and rows["error"].notna().any():
+            raise ValueError(f"a {part} run failed: {rows['error'].dropna().iloc[0]}")
+        return rows
+
+    def expansion(self) -> pd.DataFrame:
+        """Fig 4.8: per Gamma the mean expansion and its standard deviation over seeds."""
+        rows = self._part("expansion")
+        if rows.empty:
+            raise ValueError("this study has no expansion runs")
+        return rows.groupby("gamma").expansion.agg(["mean", "std"]).reset_index()
+
+    def summary(self) -> dict:
+        """Gamma_c and the map's e from it ((4.12), (4.13)); the dissipated share
+        and the dilation at impact per temperature Gamma; the drop test's e_eff
+        against dilation; the thesis's values beside them with verdicts: Gamma_c
+        agrees when it lies in the thesis's 1.7-1.8 (within one Gamma step), the
+        drop test when 0.11 lies within two seed deviations of e_eff."""
+        import bounceball as bb
+        p = self.params
+        f = float(Scene.from_toml_text(p["scene"]).frequency) if "scene" in p else 20.0
+        summ = self.expansion()
+        gamma_c = gamma_c_of(summ)
+        step = float(np.min(np.diff(summ["gamma"].to_numpy()))) if len(summ) > 1 else 0.0
+        out: dict = {"gamma_c": gamma_c, "transient_s": float(p.get("transient", 100)) / f,
+                     "average_s": (float(p.get("cycles", 200)) - float(p.get("transient", 100)))
+                     / f, "seeds": len(p.get("seeds", [])),
+                     "e_from_gamma_c_saddle_node": bb.restitution_from_threshold(gamma_c,
+                                                                                  "saddle-node"),
+                     "e_from_gamma_c_period_doubling": bb.restitution_from_threshold(
+                         max(gamma_c, 1.0), "period-doubling")}
+        drops = self._part("drop")
+        if not drops.empty:
+            de = drops.groupby("dilation").e_eff.agg(["mean", "std"]).reset_index()
+            compact = drops[drops.dilation == 0].e_eff
+            out.update(e_eff_drop_mean=float(compact.mean()),
+                       e_eff_drop_std=float(compact.std(ddof=1)),
+                       e_eff_vs_dilation=de.to_dict(orient="records"))
+        temp = self._part("temperature")
+        if not temp.empty:
+            diss, dil = {}, {}
+            for g, rows in temp.sort_values("seed").groupby("gamma"):
+                shares = rows["dissipated_share"].astype(float).tolist()
+                diss[f"{g:g}"] = {"mean": float(np.mean(shares)),
+                                  "std": float(np.std(shares, ddof=1)), "per_seed": shares}
+                d = [x for v in rows["impact_dilations"] for x in json.loads(v)]
+                dil[f"{g:g}"] = {"mean": float(np.mean(d)), "std": float(np.std(d, ddof=1)),
+                                 "n_impacts": len(d)}
+            out.update(dilation_at_impact=dil, dissipated_share=diss)
+        out["thesis"] = dict(THESIS)
+        if p.get("scene_name") == "table_4_1":
+            out["verdicts"] = {
+                "gamma_c": "agrees" if 1.7 - step - 1e-9 <= gamma_c <= 1.8 + step + 1e-9
+                else "disagrees"}
+            if "e_eff_drop_mean" in out:
+                out["verdicts"]["e_eff_drop"] = (
+                    "agrees" if abs(out["e_eff_drop_mean"] - THESIS["e_eff_drop"])
+                    <= 2 * out["e_eff_drop_std"] else "disagrees")
+        out["expansion"] = summ.to_dict(orient="records")
+        return out
+
+    def temperature_series(self, gamma: float, seed: int = 0):
+        """The stored granular temperature of the temperature run at (``gamma``,
+        ``seed``) as an xarray Dataset (needs the store the study ran in)."""
+        import xarray as xr
+        t = self._part("temperature")
+        rows = t[np.isclose(t["gamma"], gamma) & (t["seed"] == seed)]
+        if rows.empty or not isinstance(rows["series"].iloc[0], str):
+            raise ValueError(f"no stored temperature run at gamma = {gamma:g}, seed = {seed}")
+        with xr.open_dataset(rows["series"].iloc[0]) as ds:
+            return ds.load()
+
+    def plot(self, ax=None):
+        """Fig 4.8: expansion against Gamma with Gamma_c (:func:`dem.plot.plot_expansion`)."""
+        from ..plot import plot_expansion
+        return plot_expansion(self, ax)
+
+
+ShallowBed.result = ShallowBedResult
