@@ -194,3 +194,34 @@ def test_every_study_is_registered_under_its_kind():
         params = list(inspect.signature(cls.__init__).parameters.values())
         assert params[1].name == "scene"
         assert all(q.kind is q.KEYWORD_ONLY for q in params[2:]), kind
+
+
+def test_a_moved_store_keeps_its_runs(finished, tmp_path):
+    """The series paths are context, not identity (dem.studies.base.CONTEXT): a
+    store copied elsewhere (a fresh clone of committed runs) is read back without
+    rerunning, with the paths of its new place."""
+    import shutil
+    study, store, result = finished
+    moved = tmp_path / "moved"
+    shutil.copytree(store, moved)
+    again = study.run(moved, workers=1, threads=1, progress=False)
+    pd.testing.assert_series_equal(again.table["seconds"], result.table["seconds"])
+    assert all(str(p).startswith(str(moved)) for p in again.table["series"])
+    assert all(str(p).startswith(str(moved)) for p in study.collect(moved).table["series"])
+
+
+def test_run_sweep_context_keys_are_not_identity(tmp_path):
+    from dem.io.sweep import run_sweep
+    pts = [{"x": 1.0, "out": "a"}, {"x": 2.0, "out": "b"}]
+    first = run_sweep(_double, pts, tmp_path / "t.parquet", workers=1, context=("out",))
+    moved = [{"x": 1.0, "out": "c"}, {"x": 2.0, "out": "d"}]
+    again = run_sweep(_double, moved, tmp_path / "t.parquet", workers=1, context=("out",))
+    assert list(again["out"]) == ["c", "d"] and list(again["y"]) == list(first["y"])
+    assert list(again["point_key"]) == list(first["point_key"])
+    with pytest.raises(TypeError, match="context"):
+        run_sweep(_double, pts, None, workers=1, context="out")
+
+
+def _double(x, out):
+    import os
+    return {"y": 2 * x, "pid": os.getpid()}

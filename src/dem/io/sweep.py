@@ -410,7 +410,7 @@ def _dask_rows(client, func, points, threads):
 # ---------------------------------------------------------------- the sweep
 def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
               client=None, workers: int | None = None, threads: int | None = None,
-              progress: bool | None = None) -> pd.DataFrame:
+              progress: bool | None = None, context=()) -> pd.DataFrame:
     """Evaluate ``func(**point)`` for every point and collect a table.
 
     Parameters
@@ -440,6 +440,11 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         ``workers x threads`` must not exceed the cores.
     progress : bool, optional
         tqdm bar over points (None: only on a terminal).
+    context : sequence of str
+        Point keys passed to ``func`` that are not part of a point's identity
+        (e.g. where a run writes its files: a store that moves, or a fresh
+        clone, keeps its finished points); a finished point is returned with
+        the context values of the point asked for.
 
     Returns
     -------
@@ -476,7 +481,11 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         if own:
             raise ValueError(f"points: parameters {own} are named like columns run_sweep "
                              f"writes itself {RESERVED_COLUMNS}: rename them")
-    keys = [point_key(p) for p in points]        # refuses values a table cannot hold
+    if isinstance(context, str) or not all(isinstance(c, str) for c in context):
+        raise TypeError(f"context must be a sequence of point keys (str), got {context!r}")
+    context = tuple(context)
+    keys = [point_key({k: v for k, v in p.items() if k not in context})
+            for p in points]                      # refuses values a table cannot hold
     if progress is not None and not isinstance(progress, (bool, np.bool_)):
         raise ValueError(f"progress must be True, False or None, got {progress!r}")
     cores = available_cores()
@@ -516,7 +525,7 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
                              f"{type(exc).__name__}: {exc}") from exc
     _check_kinds(points, done, path)
     wanted = dict.fromkeys(keys)                  # distinct keys, in order
-    names = sorted({k for p in points for k in p})
+    names = sorted({k for p in points for k in p if k not in context})
     rows: list[dict] = []                         # every row of the file; ours are returned
     finished: dict[str, dict] = {}
     for row in done.to_dict(orient="records"):
@@ -602,7 +611,8 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         bar.close()
         if pool is not None:
             pool.close(kill=not ok)
-    ours = [finished[k] for k in wanted if k in finished]
+    ours = [finished[k] | {c: first[k][c] for c in context if c in first[k]}
+            for k in wanted if k in finished]
     return pd.DataFrame(ours)
 
 

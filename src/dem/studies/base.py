@@ -27,7 +27,7 @@ from bounceball.validation import check_int, check_real
 from ..io.sweep import point_key, run_sweep
 from ..scene import Scene
 
-__all__ = ["Plan", "Estimate", "Study", "StudyResult", "run_store", "series_path",
+__all__ = ["Plan", "Estimate", "Study", "StudyResult", "run_store", "series_path", "CONTEXT",
            "PARTICLE_STEPS_PER_SECOND"]
 
 PARTICLE_STEPS_PER_SECOND = 2.0e7
@@ -49,13 +49,21 @@ def run_store(store) -> pathlib.Path | None:
     return p
 
 
+CONTEXT = ("series", "settled", "start", "out", "folder")
+"""Point keys that name files in the store: passed to the workers, but not part
+of a run's identity (:func:`dem.run_sweep`'s ``context``), so that a store keeps
+its finished runs when it moves (a fresh clone of committed runs)."""
+
+
 def series_path(store: str | None, point: dict, suffix: str = ".nc") -> str | None:
     """Where a run keeps its series in the store: ``series/<point key hash>.nc``
-    (or another ``suffix``: a LAMMPS data file of a bed's state, ``.data``)."""
+    (or another ``suffix``: a LAMMPS data file of a bed's state, ``.data``); the
+    hash leaves out the :data:`CONTEXT` keys (other files' paths)."""
     if store is None:
         return None
     import hashlib
-    name = hashlib.sha1(point_key(point).encode()).hexdigest()[:16]
+    ident = {k: v for k, v in point.items() if k not in CONTEXT}
+    name = hashlib.sha1(point_key(ident).encode()).hexdigest()[:16]
     return str(pathlib.Path(store) / "series" / f"{name}{suffix}")
 
 
@@ -143,7 +151,7 @@ class Plan:
                 raise RuntimeError(f"{len(bad)} of the {len(first)} required runs failed; "
                                    f"the first: {bad['error'].iloc[0]}")
         return run_sweep(self.func, self.points, path, client=client, workers=workers,
-                         threads=threads, progress=progress)
+                         threads=threads, progress=progress, context=CONTEXT)
 
 
 class Study:
@@ -198,9 +206,13 @@ class Study:
         if path is None or not path.exists():
             raise ValueError(f"store {str(store)!r} holds no runs (no runs.parquet)")
         table = pd.read_parquet(path)
-        keys = {point_key(p) for p in self.plan(store).points}
+        points = {point_key({k: v for k, v in p.items() if k not in CONTEXT}): p
+                  for p in self.plan(store).points}
         if "point_key" in table:
-            table = table[table["point_key"].isin(keys)].reset_index(drop=True)
+            table = table[table["point_key"].isin(points)].reset_index(drop=True)
+            for c in CONTEXT:                       # the files where this store keeps them
+                if c in table:
+                    table[c] = [points[k].get(c) for k in table["point_key"]]
         if table.empty:
             raise ValueError(f"store {str(store)!r} holds no finished run of this plan")
         return self.result(table, self.params())

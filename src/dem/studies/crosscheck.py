@@ -120,10 +120,12 @@ def condition_point(scene: str, gamma: float, seed: int, cycles: float, samples_
 
 def flight_point(scene: str, code: str, gamma: float, seed: int, cycles: float, start: str,
                  samples_per_cycle: int, threshold: float, max_gap_samples: int,
-                 transient: float, series: str | None = None) -> dict:
+                 transient: float, series: str | None = None,
+                 precondition: float | None = None) -> dict:
     """One production run of ``code`` from the conditioned bed ``start``: the
     floor force every sample (kept in ``series``, netCDF), its flights'
-    statistics (:func:`dem.analysis.crosscheck.flight_statistics`) and cost."""
+    statistics (:func:`dem.analysis.crosscheck.flight_statistics`) and cost.
+    ``precondition`` (the cycles that made ``start``) names the run; unused."""
     import xarray as xr
     L = _lammps()
     st = L.read_data(start)
@@ -359,7 +361,7 @@ class LammpsCrossCheck(_InFiles):
         self.contacts = bool(contacts)
 
     def _settled(self, folder, seed: int) -> str | None:
-        key = {"settled": self.scene.to_toml(), "seed": seed,
+        key = {"bed": self.scene.to_toml(), "seed": seed,
                "samples_per_cycle": self.samples_per_cycle}
         return series_path(None if folder is None else str(folder), key, ".data")
 
@@ -388,7 +390,7 @@ class LammpsCrossCheck(_InFiles):
                 pre_cycles.append(n_pre)
                 for c in self.codes:
                     p = {"part": "flights", "scene": text, "code": c, "gamma": g, "seed": s,
-                         "cycles": n, "start": pre["out"],
+                         "cycles": n, "precondition": n_pre, "start": pre["out"],
                          "samples_per_cycle": self.samples_per_cycle,
                          "threshold": self.threshold, "max_gap_samples": self.max_gap_samples,
                          "transient": self.transient}
@@ -589,7 +591,7 @@ class CompactionCrossCheck(_InFiles):
         points, scenes = [], []
         for g in self.gammas:
             for s in self.seeds:
-                settled = series_path(sp, {"settled": text, "seed": s,
+                settled = series_path(sp, {"bed": text, "seed": s,
                                            "samples_per_cycle": self.samples_per_cycle}, ".data")
                 for c in self.codes:
                     p = {"scene": text, "code": c, "gamma": g, "seed": s, "cycles": self.cycles,
