@@ -585,15 +585,20 @@ def plot_basins(basins: BasinMap, ax=None, *, fixed_points: bool = True, cmap="t
 
 # ---------------------------------------------------------------- hopper
 def plot_hopper(dphi=(0.05, 0.2, 0.5, 1.0), gammas=None, ax=None):
-    """Vibrated-hopper discharge D/D0 against Gamma, (8.5)-(8.6), one curve
-    per impact duration ``dphi``. Each curve stops where the model stops
-    (the bed would land after the end of the cycle, ``phi_1 + dphi > 2 pi``);
-    the end is marked with an open circle.
+    """Vibrated-hopper discharge D/D0 against Gamma, (8.5)-(8.6) and their
+    extension to flights longer than a cycle (:mod:`bounceball.hopper`), one
+    curve per impact duration ``dphi``, by default over Gamma in [0, 4] (the
+    range of the thesis's experiments, fig 8.6). Dotted lines mark where the
+    bed's flight fills the cycle (``sqrt(pi^2 + 1)``: above it the bed never
+    rests and ``D/D0 = sqrt(dphi / 2 pi)``) and the period doubling
+    ``Gamma'_1 = sqrt(pi^2 + 4)`` (7.5), when inside the range drawn. Gamma
+    values above the model's range (:data:`bounceball.hopper.MODEL_GAMMA_MAX`)
+    are left out.
 
     ``dphi`` may also be one or a list of DataFrames from
     :func:`bounceball.hopper.discharge_curve`."""
     from . import hopper
-    gammas = np.linspace(0.0, 3.2, 641) if gammas is None else check_gammas(gammas)
+    gammas = np.linspace(0.0, 4.0, 801) if gammas is None else check_gammas(gammas)
     if isinstance(dphi, np.ndarray) and dphi.ndim == 1:
         dphi = list(dphi)
     items = dphi if isinstance(dphi, (list, tuple)) else [dphi]
@@ -613,23 +618,20 @@ def plot_hopper(dphi=(0.05, 0.2, 0.5, 1.0), gammas=None, ax=None):
         if c.empty:
             continue
         d = float(c["dphi"].iloc[0])
-        g, r = c["gamma"].to_numpy(float), c["ratio"].to_numpy(float)
-        lim = c.attrs.get("limit")
-        ends = bool(c.attrs.get("outside")) and lim is not None and lim > 1.0
-        if ends and g[-1] < lim:   # end exactly at validity_limit(dphi), not at the last sample
-            g, r = np.append(g, lim), np.append(r, hopper.discharge_ratio(lim, d))
-        ax.plot(g, r, color=f"C{i}", label=f"Δφ = {d:g}")
-        if ends:
-            ax.plot(g[-1], r[-1], "o", mfc="w", mec=f"C{i}", ms=5)
-    ax.plot([], [], "o", mfc="w", mec="0.3", ms=5, label="model ends: landing + Δφ\nleaves the cycle")
-    g0 = hopper.validity_limit(0.0)
-    if gammas.max() >= g0:
-        ax.axvline(g0, color="0.4", lw=0.8, ls=":",
-                   label=f"Δφ → 0: ends at Γ = {g0:.3f}\n(landing at the cycle's end)")
+        ax.plot(c["gamma"].to_numpy(float), c["ratio"].to_numpy(float), color=f"C{i}",
+                label=f"Δφ = {d:g}")
+    marks = ((hopper.GAMMA_FLIGHT_FILLS_CYCLE, "0.4", ":",
+              f"Γ = {hopper.GAMMA_FLIGHT_FILLS_CYCLE:.3f}: flight fills the cycle\n"
+              "(no rest: D/D₀ = √(Δφ/2π))"),
+             (hopper.GAMMA_PERIOD_DOUBLING, "0.6", "--",
+              f"Γ'₁ = {hopper.GAMMA_PERIOD_DOUBLING:.3f}: period doubling (7.5)"))
+    for g_mark, color, ls, label in marks:
+        if gammas.min() <= g_mark <= gammas.max():
+            ax.axvline(g_mark, color=color, lw=0.8, ls=ls, label=label)
     pad = 0.02 * float(np.ptp(gammas) or 1.0)
     ax.set_xlim(float(gammas.min()) - pad, float(gammas.max()) + pad)
     ax.set_xlabel("Γ = aω²/g")
     ax.set_ylabel("D / D₀")
     ax.set_ylim(0, 1.08)
-    ax.legend(fontsize=8, loc="lower left")
+    ax.legend(fontsize=7, loc="upper right")
     return ax
