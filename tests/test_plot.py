@@ -406,24 +406,27 @@ def test_basin_map_known_attractors_and_share_errors():
         bplot.plot_basins(t)
 
 
-def test_plot_hopper_curves_end_where_the_model_ends():
-    ax = bplot.plot_hopper((0.2, 1.0), np.linspace(0.0, 3.2, 161))
+def test_plot_hopper_curves_run_to_gamma_4_as_the_experiments():
+    """Changed with issue 30: the curves used to stop at validity_limit(dphi)
+    (landing + dphi after 2 pi, about 2.9); the extended model runs on, by
+    default to Gamma = 4 (fig 8.6's experiments), with the flight-fills-the-
+    cycle and period-doubling Gammas marked."""
+    ax = bplot.plot_hopper((0.2, 1.0))
     curves = [ln for ln in ax.lines if ln.get_label().startswith("Δφ = ")]
     assert len(curves) == 2
     for ln, dphi in zip(curves, (0.2, 1.0)):
-        ref = bb.hopper.discharge_curve(np.linspace(0.0, 3.2, 161), dphi)
-        lim = bb.hopper.validity_limit(dphi)
-        # the samples, then the exact end of the model (not the last sample before it)
-        assert np.allclose(ln.get_ydata()[:-1], ref.ratio)
-        assert ln.get_xdata()[-1] == lim and ref.gamma.iloc[-1] < lim
-        assert ln.get_ydata()[-1] == bb.hopper.discharge_ratio(lim, dphi)
-        phi0, phi1 = bb.hopper.takeoff_landing(ln.get_xdata()[-1])
-        assert phi1 + dphi <= 2 * math.pi                       # last point still valid
-    # the short-impact limit, where every curve's end tends as dphi -> 0
-    limit = [ln for ln in ax.lines if ln.get_label().startswith("Δφ → 0")]
-    assert len(limit) == 1 and limit[0].get_xdata()[0] == bb.hopper.validity_limit(0.0)
-    ends = [ln for ln in ax.lines if ln.get_marker() == "o" and len(ln.get_xdata())]
-    assert len(ends) == 2
+        ref = bb.hopper.discharge_curve(np.linspace(0.0, 4.0, 801), dphi)
+        assert np.array_equal(ln.get_xdata(), ref.gamma) and np.allclose(ln.get_ydata(), ref.ratio)
+        assert ln.get_xdata()[-1] == 4.0
+        # no rest between sqrt(pi^2 + 1) and Gamma'_1: the impact alone, sqrt(dphi / 2 pi)
+        flat = (ref.gamma > 3.31) & (ref.gamma < 3.72)
+        assert np.allclose(ref.ratio[flat], math.sqrt(dphi / (2 * math.pi)), rtol=1e-9)
+    marks = sorted(ln.get_xdata()[0] for ln in ax.lines if ln.get_label().startswith("Γ"))
+    assert marks == [bb.hopper.GAMMA_FLIGHT_FILLS_CYCLE, bb.hopper.GAMMA_PERIOD_DOUBLING]
+    # a range past the model's end: the curve stops at the last Gamma inside it
+    ax = bplot.plot_hopper(0.2, np.linspace(0.0, 8.0, 81))
+    (ln,) = [ln for ln in ax.lines if ln.get_label().startswith("Δφ = ")]
+    assert ln.get_xdata()[-1] == pytest.approx(6.5)
     with pytest.raises(ValueError, match="dphi"):
         bplot.plot_hopper((0.0,))
 

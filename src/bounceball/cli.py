@@ -150,7 +150,7 @@ def cmd_hopper(args) -> int:
     from .plot import plot_hopper
     _plt()
     ax = plot_hopper(tuple(args.dphi), np.linspace(0.0, args.gamma_max, 641))
-    ax.set_title("Effective-gravity hopper discharge model (8.5)-(8.6)", fontsize=9)
+    ax.set_title("Effective-gravity hopper discharge model (8.5)-(8.6), extended", fontsize=9)
     _save(ax, out)
     return 0
 
@@ -278,12 +278,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("hopper", formatter_class=fmt, help="hopper discharge D/D0",
                        description=_doc("Draw the effective-gravity discharge ratio D/D0 "
                                         "(8.5)-(8.6) against Gamma for impact durations "
-                                        "--dphi; each curve ends where the model stops."),
+                                        "--dphi, extended past one flight per cycle "
+                                        "(bounceball.hopper); Gamma above the model's end, "
+                                        "Gamma'_2 = 6.594, is left out."),
                        epilog="example: bounceball hopper --dphi 0.05,0.2,0.5 -o hopper.png")
     p.add_argument("--dphi", type=_list(_number(0.0, low_open=True)), default=[0.05, 0.2, 0.5, 1.0],
                    metavar="D1,D2,..", help="impact durations w dt > 0 (default 0.05,0.2,0.5,1)")
-    p.add_argument("--gamma-max", type=_number(0.0, GAMMA_MAX, low_open=True), default=3.2,
-                   help="largest Gamma (default 3.2)")
+    p.add_argument("--gamma-max", type=_number(0.0, GAMMA_MAX, low_open=True), default=4.0,
+                   help="largest Gamma (default 4, as the experiments of fig 8.6)")
     p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
     p.set_defaults(func=cmd_hopper)
     return ap

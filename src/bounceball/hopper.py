@@ -19,16 +19,22 @@ and for Gamma <= 1, "D/D0 = 1/(2 pi) int_0^(2 pi) sqrt(1 - Gamma sin phi) dphi"
 Where the thesis stops, and what is done here
 ---------------------------------------------
 (8.5) is written for a bed that leaves and lands within one cycle
-``[0, 2 pi)``. The thesis's own fig 8.6 compares it with experiments up to
-"Gamma = 4.0, the maximum Gamma examined"; its ch. 7.2 describes the flights
-there: "When Gamma_1 < Gamma < Gamma'_1 (3.1 < Gamma < 3.7), two trajectories
-appear with flight time Delta t = T", and "For Gamma'_1 < Gamma < Gamma_2 ...
+``[0, 2 pi)``, which holds up to Gamma = 2.975 (:func:`validity_limit`). The
+thesis's fig 8.6 compares it with experiments run "up to Gamma = 4.0, the
+maximum Gamma examined in these experiments" (ch. 8.2); its ch. 7.2 describes
+the inelastic bed's flights there: "When Gamma_1 < Gamma < Gamma'_1 (3.1 <
+Gamma < 3.7), two trajectories appear with flight time Delta t = T", and "For
+Gamma'_1 < Gamma < Gamma_2 ...
 the ball has a single trajectory but with two flight times, Delta t_1 > T and
 Delta t_2 < T ... each trajectory repeats every two oscillation cycles", until
 "Gamma*_1 = 4.6", above which "the ball has a single flight time" (with
-``Gamma'_m = sqrt(m^2 pi^2 + 4)``, 7.5). The thesis gives no formula for these
-motions. The extension here keeps (8.1)-(8.3) and the short-impact assumption
-unchanged and only drops the restriction to one flight per cycle:
+``Gamma'_m = sqrt(m^2 pi^2 + 4)``, 7.5). (The flights of exactly T that
+appear at ``Gamma_1 = pi`` (7.4) would leave the plate where it still pushes
+the bed, ``Gamma sin phi < 1``, until ``sqrt(pi^2 + 1)``; the bed that rides
+the plate as (7.3) says reaches them only from there.) The thesis gives no
+discharge formula for these motions. The extension here keeps (8.1)-(8.3)
+and the short-impact assumption unchanged and only drops the restriction to
+one flight per cycle:
 
 * The bed's motion is the attractor of the inelastic ball reached from rest
   (exact map of :mod:`bounceball`, restitution 0), one period of which lasts
@@ -64,8 +70,8 @@ nothing), where it has infinite slope. Momentum balance over a period
 (``sum of rest integrals of (1 - Gamma sin phi) + sum of dV = 2 pi C``, the
 hopper supports the bed's weight on average) and the Cauchy-Schwarz inequality
 bound it: ``D/D0 <= sqrt((R + n dphi) / (2 pi C))``, R the phase spent at rest
-and n the landings per period, so ``D/D0 <= 1`` whenever the impacts are no
-longer than the flights (:func:`bed_cycle` gives every term).
+and n the landings per period, so ``D/D0 <= 1`` whenever an impact is no
+longer than the mean flight (:func:`bed_cycle` gives every term).
 """
 from __future__ import annotations
 
@@ -76,7 +82,7 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import quad
 
-from .validation import (check_gamma, check_gammas, check_positive, check_real)
+from .validation import check_gamma, check_gammas, check_positive, check_real
 from .flight import DEFAULT_TOL, TWO_PI, landing
 
 __all__ = ["takeoff_landing", "discharge_ratio", "discharge_rate", "discharge_curve",
@@ -119,7 +125,7 @@ def _rest_integral(a: float, b: float, gamma: float) -> float:
     if not cuts:
         return piece(a, b)
     ends = [a, *cuts, b]
-    return sum(piece(lo, hi) for lo, hi in zip(ends, ends[1:]))
+    return sum(piece(lo, hi) for lo, hi in zip(ends, ends[1:], strict=False))
 
 
 def _check_dphi(dphi) -> float:
@@ -178,14 +184,14 @@ def _validity_limit(dphi: float) -> float:
 _OUTCOME_STICK = 2        # bounceball.impact.STICK: the bed rides the hopper after landing
 _FIRST_FLIGHTS = 64       # flights searched for a ride before the motion is called bouncing
 _TRANSIENT = 2000         # flights discarded on a bouncing attractor before its period is sought
-_RECORD = 512             # flights recorded there (even: see _bouncing_cycle)
+_RECORD = 512             # flights recorded there (even: a mean over it cancels alternation)
 _MAX_TRANSIENT = 256_000  # transient reached by doubling near a bifurcation (slow convergence)
 _PERIOD_TOL = 1e-10       # take-off phases repeating to this define the period
 
 
 def _ride_integrals(gamma: float, start: np.ndarray, end: np.ndarray) -> np.ndarray:
     return np.array([_rest_integral(float(a), float(b), gamma) if b > a else 0.0
-                     for a, b in zip(start, end)])
+                     for a, b in zip(start, end, strict=True)])
 
 
 @lru_cache(maxsize=4096)
@@ -208,28 +214,28 @@ def _cycle(gamma: float) -> tuple:
         if status == SOLVER_FAILED:
             raise_solver_failure(gamma, 0.0, to_k[n_done], to_th[n_done], to_u[n_done],
                                  int(n_done))
-        return (TWO_PI * to_k + to_th, TWO_PI * la_k + la_th, -la_w, outcome, wait,
-                to_th, to_u)
+        return TWO_PI * to_k + to_th, TWO_PI * la_k + la_th, -la_w, outcome, wait, to_th
 
-    takeoff, land, dv, outcome, wait, theta, u = run(_FIRST_FLIGHTS)
-    sticks = np.flatnonzero(outcome == _OUTCOME_STICK)
-    if sticks.size:
+    def closed_by_ride(takeoff, land, dv, outcome, wait):
         # a ride ends at phi_0 with the plate's velocity: the state the bed left rest in,
         # so the flights up to the first ride are one exact period of the motion
-        j = int(sticks[0]) + 1
+        j = int(np.flatnonzero(outcome == _OUTCOME_STICK)[0]) + 1
         release = np.where(outcome[:j] == _OUTCOME_STICK, land[:j] + wait[:j], land[:j])
         cycles = (release[-1] - takeoff[0]) / TWO_PI
         rest = _ride_integrals(gamma, land[:j], release)
         return (takeoff[:j], land[:j], release, np.maximum(dv[:j], 0.0), rest,
                 float(round(cycles)), True)
-    # the bed never rests: every landing relaunches it at once (4.7 with e = 0)
+
+    takeoff, land, dv, outcome, wait, theta = run(_FIRST_FLIGHTS)
+    if np.any(outcome == _OUTCOME_STICK):
+        return closed_by_ride(takeoff, land, dv, outcome, wait)
+    # the bed never rests: every landing relaunches it at once (7.2)
     n_tr = _TRANSIENT
     while True:
-        takeoff, land, dv, outcome, wait, theta, u = run(n_tr + _RECORD + 1)
+        takeoff, land, dv, outcome, wait, theta = run(n_tr + _RECORD + 1)
         if np.any(outcome == _OUTCOME_STICK):      # rests after a long transient after all
-            break
-        sl = slice(n_tr, n_tr + _RECORD)
-        th = theta[sl]
+            return closed_by_ride(takeoff, land, dv, outcome, wait)
+        th = theta[n_tr:n_tr + _RECORD]
         period = None
         for p in (1, 2, 4):
             d = (th[p:] - th[:-p] + math.pi) % TWO_PI - math.pi
@@ -239,19 +245,14 @@ def _cycle(gamma: float) -> tuple:
         if period is not None or 2 * n_tr > _MAX_TRANSIENT:
             break
         n_tr *= 2
-    if np.any(outcome == _OUTCOME_STICK):
-        # not seen in this range (tested), but exact if it happens: restart from the ride
-        j0 = int(np.flatnonzero(outcome == _OUTCOME_STICK)[0])
-        raise RuntimeError(f"bounceball.hopper: the bed at gamma={gamma!r} first rests after "
-                           f"flight {j0}, beyond the {_FIRST_FLIGHTS} flights searched; "
-                           "this is a bug, please report the input")
+    # one period of the relaunched motion, or (none found: at a period doubling, where the
+    # motion alternates about its limit) an even record, whose mean cancels the alternation
     n = period if period is not None else _RECORD
     i = slice(n_tr, n_tr + n)
     cycles = (takeoff[n_tr + n] - takeoff[n_tr]) / TWO_PI
     if period is not None:
         cycles = float(round(cycles))
-    zero = np.zeros(n)
-    return (takeoff[i], land[i], land[i], np.maximum(dv[i], 0.0), zero, float(cycles),
+    return (takeoff[i], land[i], land[i], np.maximum(dv[i], 0.0), np.zeros(n), float(cycles),
             period is not None)
 
 
@@ -285,8 +286,10 @@ def bed_cycle(gamma: float) -> pd.DataFrame:
         phase spent riding the hopper after it; ``rest_integral``, ``int
         sqrt(1 - Gamma sin phi) dphi`` over that ride. ``attrs``: ``gamma``,
         ``cycles`` (the period in drive cycles; the flights span exactly
-        that), ``periodic`` (False only at a bifurcation point, where the
-        flights are a long record of the slowly converging motion).
+        that; close to a period doubling, where the motion converges slowly,
+        it may be closed after twice its smallest period), ``periodic``
+        (False only at a bifurcation point, where the flights are a long
+        record of the slowly converging motion).
         ``discharge_ratio(gamma, dphi) = (rest_integral.sum() +
         sqrt(dphi) * sqrt(impact_velocity).sum()) / (2 pi cycles)``.
 

@@ -343,6 +343,7 @@ class Entry:
 
 
 GAMMA = Real(0.0, GAMMA_MAX)
+HOPPER_GAMMA = Real(0.0, hopper.MODEL_GAMMA_MAX)   # the hopper model ends at Gamma'_2 (7.5)
 E = Real(0.0, 1.0)
 PHASE = Real(-1e6, 1e6)
 VEL = Real(-1e6, 1e6, optional=True)
@@ -431,11 +432,13 @@ ENTRIES = [
     Entry("hopper.takeoff_landing", hopper.takeoff_landing, dict(gamma=2.0),
           dict(gamma=Real(1.0, GAMMA_MAX, low_open=True))),
     Entry("hopper.discharge_ratio", hopper.discharge_ratio, dict(gamma=2.0, dphi=0.125),
-          dict(gamma=GAMMA, dphi=Real(0.0, TWO_PI, low_open=True, high_open=True))),
+          dict(gamma=HOPPER_GAMMA, dphi=Real(0.0, TWO_PI, low_open=True, high_open=True))),
+    Entry("hopper.bed_cycle", hopper.bed_cycle, dict(gamma=2.0),
+          dict(gamma=Real(1.0, hopper.MODEL_GAMMA_MAX, low_open=True))),
     Entry("hopper.discharge_rate", hopper.discharge_rate,
           dict(gamma=2.0, dphi=0.125, bulk_density=1500.0, outlet_diameter=0.01,
                particle_diameter=1e-3, g=9.81, c=0.58, k=1.4),
-          dict(gamma=GAMMA, dphi=Real(0.0, TWO_PI, low_open=True, high_open=True),
+          dict(gamma=HOPPER_GAMMA, dphi=Real(0.0, TWO_PI, low_open=True, high_open=True),
                bulk_density=Real(0.0, low_open=True), outlet_diameter=Real(0.0, low_open=True),
                particle_diameter=Real(0.0), g=G, c=Real(0.0, low_open=True), k=Real(0.0))),
     Entry("hopper.discharge_curve", hopper.discharge_curve, dict(gammas=[1.5, 2.0], dphi=0.125),
@@ -724,7 +727,7 @@ def test_catalogue_size(results):
 def test_every_entry_point_has_a_row():
     """A new public function must join the catalogue."""
     names = {n for n in bb.__all__ if callable(getattr(bb, n)) and inspect.isfunction(getattr(bb, n))}
-    names |= {f"hopper.{n}" for n in hopper.__all__}
+    names |= {f"hopper.{n}" for n in hopper.__all__ if callable(getattr(hopper, n))}
     names |= {f"units.{n}" for n in units.__all__ if inspect.isfunction(getattr(units, n))}
     names |= {f"symbolic.{n}" for n in bb.symbolic.__all__ if inspect.isfunction(getattr(bb.symbolic, n))}
     # public methods of the public result types

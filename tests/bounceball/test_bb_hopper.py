@@ -41,7 +41,7 @@ def _oracle_flights(gamma, n_max=6000, dt=2e-3):
     for _ in range(n_max):
         v = gamma * math.cos(theta)
 
-        def gap(t):
+        def gap(t, theta=theta, v=v):
             return gamma * math.sin(theta) + v * t - 0.5 * t * t - gamma * np.sin(theta + t)
         k = int(np.argmax(gap(grid) <= 0))      # first grid point at or below the plate
         assert gap(grid[k]) <= 0
@@ -164,7 +164,7 @@ def test_below_the_old_cut_the_values_are_85_as_written():
     from scipy.integrate import quad
     for gamma in (1.2, 2.0, 2.9):
         phi0, phi1 = hopper.takeoff_landing(gamma)
-        f = lambda p: math.sqrt(max(1 - gamma * math.sin(p), 0.0))  # noqa: E731
+        f = lambda p, gamma=gamma: math.sqrt(max(1 - gamma * math.sin(p), 0.0))  # noqa: E731
         rest = quad(f, 0, phi0, epsabs=1e-13)[0] + quad(f, phi1, TWO_PI, epsabs=1e-13)[0]
         dv = gamma * math.cos(phi1) - gamma * math.cos(phi0) + (phi1 - phi0)
         ref = (rest + math.sqrt(dv) * math.sqrt(0.2)) / TWO_PI

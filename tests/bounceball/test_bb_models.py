@@ -45,13 +45,19 @@ def test_hopper_phases_from_inelastic_ball():
     assert p1 == pytest.approx(2.0 * math.sin(phi1), abs=1e-10)
 
 
-def test_hopper_refuses_outside_its_cycle():
+def test_hopper_goes_past_where_the_landing_leaves_the_cycle():
+    """Changed with issue 30: the model used to refuse Gamma above
+    validity_limit() (landing after 2 pi); it now follows the bed's landing into
+    the next cycle and its longer flights (tests/bounceball/test_bb_hopper.py),
+    up to MODEL_GAMMA_MAX, and refuses only beyond that."""
     lim = hopper.validity_limit()
     assert 2.5 < lim < math.sqrt(math.pi ** 2 + 1)
-    with pytest.raises(ValueError, match="outside the hopper model"):
-        hopper.discharge_ratio(lim + 0.01, 0.05)
-    c = hopper.discharge_curve(np.linspace(0, 4, 41), 0.1)
-    assert c.ratio.notna().all() and len(c.attrs["outside"]) > 0
+    assert 0 < hopper.discharge_ratio(lim + 0.01, 0.05) < hopper.discharge_ratio(lim, 0.05)
+    with pytest.raises(ValueError, match="gamma must be in"):
+        hopper.discharge_ratio(hopper.MODEL_GAMMA_MAX + 0.01, 0.05)
+    c = hopper.discharge_curve(np.linspace(0, 8, 81), 0.1)
+    assert c.ratio.notna().all() and c.gamma.max() == pytest.approx(6.5)
+    assert min(c.attrs["outside"]) == pytest.approx(6.6)
 
 
 def test_beverloo_rate():
@@ -81,23 +87,25 @@ def test_discharge_curve_refuses_bad_gammas(gammas):
 
 
 def test_validity_limit_uses_dphi():
-    """It ignored dphi: the limit is where phi_1 + dphi = 2 pi."""
+    """It ignored dphi: the limit is where phi_1 + dphi = 2 pi. Since issue 30
+    it only marks where (8.5) as written (one cycle [0, 2 pi)) ends: the model
+    goes on past it without a jump."""
     lims = [hopper.validity_limit(d) for d in (0.0, 0.05, 0.2, 0.5)]
     assert all(a > b for a, b in zip(lims, lims[1:]))
     for d, lim in zip((0.0, 0.05, 0.2, 0.5), lims):
         assert hopper.takeoff_landing(lim)[1] + d == pytest.approx(2 * math.pi, abs=1e-10)
-        hopper.discharge_ratio(lim - 1e-6, max(d, 1e-9))  # just inside: fine
-        with pytest.raises(ValueError, match="outside the hopper model"):
-            hopper.discharge_ratio(lim + 1e-3, max(d, 1e-9))
+        d = max(d, 1e-9)
+        inside, past = hopper.discharge_ratio(lim - 1e-6, d), hopper.discharge_ratio(lim + 1e-3, d)
+        assert 0 < past < inside and inside - past < 1e-2
     c = hopper.discharge_curve(np.linspace(0.5, 3.0, 26), 0.2)
-    assert c.attrs["limit"] == pytest.approx(lims[2])
-    assert c.gamma.max() <= lims[2] and min(c.attrs["outside"]) > lims[2]
-    # the limit itself is inside the model (the curve ends exactly there), just above is not
+    assert c.attrs["limit"] == hopper.MODEL_GAMMA_MAX and c.attrs["outside"] == []
+    assert c.gamma.max() == 3.0 and c.gamma.max() > lims[2]
+    # the condition holds at the limit itself, not just above it
     for d in (1e-9, 1e-3, 0.05, 0.2, 0.5, 1.0, 2.0):
         lim = hopper.validity_limit(d)
+        assert hopper.takeoff_landing(lim)[1] + d <= 2 * math.pi
+        assert hopper.takeoff_landing(math.nextafter(lim, 10.0))[1] + d > 2 * math.pi - 1e-12
         assert 0.0 < hopper.discharge_ratio(lim, d) < 1.0
-        with pytest.raises(ValueError, match="outside the hopper model"):
-            hopper.discharge_ratio(lim + 1e-9, d)
     # dphi -> 0: the limit tends to where the flight alone fills the cycle, from below
     small = [hopper.validity_limit(d) for d in (1e-2, 1e-4, 1e-6)]
     assert all(a < b for a, b in zip(small, small[1:])) and small[-1] < lims[0]
