@@ -398,11 +398,12 @@ def test_fit_impact_duration_round_trips():
 
 
 def test_model_residuals_zero_for_the_model_itself():
-    g = np.array([0.5, 1.0, 1.5, 2.0, 2.5, 4.0])
-    r = np.array([discharge_ratio(x, 0.4) if x < 2.9 else 0.5 for x in g])
+    # (issue 30: Gamma = 4 is inside the extended model now; 7 is past its end, Gamma'_2)
+    g = np.array([0.5, 1.0, 1.5, 2.0, 2.5, 4.0, 7.0])
+    r = np.array([discharge_ratio(x, 0.4) if x < 6.5 else 0.5 for x in g])
     df = H.model_residuals(g, r, np.full(g.size, 0.02), 0.4)
-    assert df.attrs["chi2"] == pytest.approx(0.0, abs=1e-20) and df.attrs["dof"] == 4
-    assert np.isnan(df["model"].iloc[-1])         # Gamma = 4 outside (8.5)
+    assert df.attrs["chi2"] == pytest.approx(0.0, abs=1e-20) and df.attrs["dof"] == 5
+    assert np.isnan(df["model"].iloc[-1])         # Gamma = 7 outside the model
 
 
 def test_beverloo_fit_recovers_k():
