@@ -218,6 +218,14 @@ def vertical_profile(field: xr.Dataset, height: float, *, min_occupancy: float =
     cell = float(field.attrs["cell_size"])
     height = check_real("height", height, low=0.0, high=field.sizes["y"] * cell)
     min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
+    return _vertical_profile(field, height, min_occupancy)
+
+
+def _vertical_profile(field: xr.Dataset, height: float, min_occupancy: float) -> xr.DataArray:
+    """:func:`vertical_profile` without its checks: reads only ``v``,
+    ``occupied`` and ``n_cycles`` (also of one cycle block, whose other
+    variables a store may have left out)."""
+    cell = float(field.attrs["cell_size"])
     occ = (field.occupied / field.n_cycles).values
     v = np.where(occ >= min_occupancy, field.v.values, np.nan)
     return xr.DataArray(_profile_at(v, height, cell), dims="x", coords={"x": field.x.values},
@@ -419,9 +427,13 @@ def fit_vertical_profile(field: xr.Dataset, height: float | None = None, *, mode
         nb = blocks.sizes["block"]
         if nb < 2:
             raise ValueError("blocks must hold at least 2 blocks")
+        lack = [v for v in ("v", "occupied", "n_cycles") if v not in blocks.variables]
+        if lack:
+            raise ValueError(f"blocks lacks {lack} (LongTermVelocity.blocks())")
         ests = []
         for b in range(nb):
-            pb = vertical_profile(blocks.isel(block=b), height, min_occupancy=min_occupancy)
+            # a block replicate needs only v and the occupancy (checked by _check_blocks)
+            pb = _vertical_profile(blocks.isel(block=b), height, min_occupancy)
             if np.count_nonzero(np.isfinite(pb.values)) >= 4:
                 f = fit_profile(pb.x.values, pb.values, centre=centre, model=model)
                 ests.append((f.v_c, f.B, f.x_c))

@@ -8,13 +8,17 @@ values when the scene is the thesis's), ``plot()``, ``save()``/``load()``.
 
     phase_map    which phenomena a deep bed shows at each Gamma (figs 3.7-3.8)
     flights      a bed's flight times against the bouncing-ball map (ch. 3.2, 4.3, 7.2)
+    convection   side-wall convection (ch. 5): cells, fits (5.1)/(5.2), w, h, w j_d against
+                 W, h0, a omega, mu_pw, e; the onset; wall forces and collisions by phase
 
-The other studies of the thesis (convection, standing waves, kinks, the hopper,
+The other studies of the thesis (standing waves, kinks, the hopper,
 the LAMMPS cross-check) still run from their figure scripts in ``figures/``;
 they move here next.
 """
 from . import base
+from .convection import Convection, ConvectionResult
 from .flights import FlightsAgainstMap, FlightsResult
 from .phase_map import PhaseMap, PhaseMapResult
 
-__all__ = ["base", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap", "FlightsResult"]
+__all__ = ["base", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap", "FlightsResult",
+           "Convection", "ConvectionResult"]

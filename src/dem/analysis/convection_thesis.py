@@ -1,0 +1,429 @@
+"""The chapter-5 numbers of a :class:`dem.studies.Convection` study beside the
+thesis's: one list of records per ``sweep`` (:data:`dem.studies.convection.SWEEPS`),
+each with the DEM value, its uncertainty (cycle-block errors, the seed spread
+where there are several seeds, slope errors), the thesis's value or statement
+and a verdict (``agrees`` / ``disagrees`` / ``not resolved`` / ``not
+measured``; :func:`dem.analysis.trends.verdict`).
+
+The thesis's printed numbers: the fits (5.1)/(5.2) of fig 5.5
+(:data:`THESIS_FIT`), the flight phases of figs 5.14-5.16
+(:data:`THESIS_FLIGHT`); the other figures give trends (signs), which the
+verdicts test. These are the numbers of ``figures/dem_ch5.json``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from . import convection as cv
+from . import fields as fl
+from .trends import seed_mean, slope, verdict
+
+__all__ = ["numbers", "trends", "fits", "onset_gamma", "aw_number", "THESIS_FIT",
+           "THESIS_FLIGHT", "DYW_TOL", "TILT_TOL"]
+
+G = 9.81
+TWO_PI = 2 * math.pi
+#: Delta y_w [d/cycle] below which the walls count as still (convection: 0.01-0.1 d/cycle)
+DYW_TOL = fl.CONVECTION_FLOOR
+#: surface tilt [d] across the container below which a bed counts as level (one grain)
+TILT_TOL = 1.0
+#: numbers the thesis prints (ch. 5.2, fig 5.5 caption)
+THESIS_FIT = {"cosh": {"v_c": 0.14, "B": 0.0030, "x_c": 3.86},
+              "bessel": {"v_c": 0.14, "B": 0.0055, "x_c": 3.56}}
+#: flight phases / 2 pi the thesis reads off figs 5.14-5.16
+THESIS_FLIGHT = {"takeoff": 0.20, "falls": 0.54, "landing": 0.64}
+
+
+class _Numbers:
+    """The records of one sweep, in order."""
+
+    def __init__(self, thesis_scene: bool):
+        self.thesis_scene = thesis_scene
+        self.items: list = []
+
+    def add(self, item, quantity, dem_value, err=math.nan, *, thesis="", unit="",
+            seeds=(0,), n_cycles=None, verdict_="", note=""):
+        if _num(dem_value) is None and verdict_ in ("", "not resolved") and thesis:
+            verdict_ = "not measured"        # no value: the study (or enough of it) was not run
+        if not self.thesis_scene:
+            thesis, verdict_ = "", ""
+        self.items.append({"item": item, "quantity": quantity, "thesis": thesis,
+                           "dem": _num(dem_value), "uncertainty": _num(err), "unit": unit,
+                           "seeds": list(map(int, seeds)), "n_cycles": n_cycles,
+                           "verdict": verdict_, "note": note})
+
+
+def _num(v):
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if v is None:
+        return None
+    v = float(v)
+    return None if not math.isfinite(v) else float(f"{v:.4g}")
+
+
+def aw_number(row) -> float:
+    """Dimensionless velocity amplitude a omega / sqrt(g d) (figs 5.10, 5.11)."""
+    w = TWO_PI * row["frequency"]
+    return row["gamma"] * G / w / math.sqrt(G * row["d_mean"])
+
+
+def numbers(result, *, block_fits: bool = True) -> list:
+    """The records of ``result``'s sweep (see the module docstring);
+    ``block_fits``: the fit errors of fig 5.5 also from the cycle-block
+    replicates (about half a minute on the thesis's bed)."""
+    nums = _Numbers(result.thesis_scene)
+    _SWEEP_NUMBERS[result.sweep](result, nums, block_fits)
+    return nums.items
+
+
+# --------------------------------------------------------------------------- one bed
+def _cells(res, nums, block_fits):
+    r = res.ok
+    if r.empty:
+        return
+    row = r.iloc[0]
+    n = int(row.n_cycles)
+    nums.add("fig 5.1", "mound: centre minus walls height", row.mound_d, row.mound_err_d,
+             thesis="rounded mound, lowest at the walls (no number)", unit="d", n_cycles=n,
+             verdict_=verdict(row.mound_d, row.mound_err_d, ">0"))
+    nums.add("fig 5.2", "Delta y_w (3.3)", row.dy_w_d, row.dy_w_err_d,
+             thesis="< 0 (particles down the walls)", unit="d/cycle", n_cycles=n,
+             verdict_=verdict(row.dy_w_d, row.dy_w_err_d, "<0"))
+    for q, unit in (("h", "d"), ("w", "d"), ("w_jd", "particles/cycle")):
+        col = f"{q}_d" if q != "w_jd" else q
+        nums.add("fig 5.2", f"{q} (mean of the two cells)", row[col], row[col + "_err"],
+                 unit=unit, n_cycles=n, thesis="(no number for this bed)",
+                 note=f"half spread between cells {row[col + '_spread']:.3g}")
+    nums.add("fig 5.2", "convection cells found (left, right)",
+             float(row.found_left) + float(row.found_right), thesis="2", unit="cells",
+             n_cycles=n, verdict_="agrees" if row.found_left and row.found_right else "disagrees")
+
+
+def _heap(res, nums, block_fits):
+    r = res.ok
+    if r.empty:
+        return
+    tilts = {row.gamma_h: row for _, row in r.sort_values("gamma_h", ascending=False).iterrows()}
+    for gh, row in tilts.items():
+        nums.add("fig 5.3", f"surface drop right - left, Gamma_h = {gh:g}", row.tilt_d,
+                 row.tilt_err_d, unit="d", n_cycles=int(row.n_cycles),
+                 thesis="heap on one side" if gh > 0 else "no preferred side",
+                 verdict_=verdict(row.tilt_d, row.tilt_err_d, "~0", TILT_TOL) if gh == 0 else
+                 ("agrees" if abs(row.tilt_d) > 3 * row.tilt_err_d else "not resolved"))
+    if 0.0 in tilts and len(tilts) == 2:
+        a, b = tilts[max(tilts)], tilts[0.0]
+        ratio = abs(b.tilt_d) / abs(a.tilt_d) if a.tilt_d else math.nan
+        nums.add("fig 5.3", "|tilt without| / |tilt with horizontal drive|", ratio,
+                 thesis="asymmetry goes without the horizontal drive (<< 1)", unit="1",
+                 verdict_="agrees" if ratio < 0.5 and abs(a.tilt_d) > 3 * a.tilt_err_d
+                 else "not resolved")
+
+
+def fits(res, row, *, block_fits: bool = True) -> dict | None:
+    """(5.1) and (5.2) through the vertical profile at the mean cell height of
+    one run's stored long-term velocity: ``{"h", "profile", "cosh", "bessel"}``
+    (:class:`dem.analysis.convection.ProfileFit`), None without a cell."""
+    key = ("fits", row["point_key"] if "point_key" in row else id(row), block_fits)
+    cache = res._cache
+    if key in cache:
+        return cache[key]
+    field, blocks = res.part(row, "ltv"), res.part(row, "blocks")
+    if field is None:
+        return None
+    cells = cv.convection_cells(field)
+    out = None
+    if cells.found.any():
+        h = float(cells.h[cells.found].mean())
+        out = {"h": h, "cells": cells,
+               "profile": cv.vertical_profile(field, h, min_occupancy=0.9)}
+        for model in ("cosh", "bessel"):
+            # block replicates fitted only when asked: on the noisy profile of one block
+            # of a tiny bed a fit can run to its evaluation limit (seconds each)
+            out[model] = cv.fit_vertical_profile(field, h, model=model,
+                                                 blocks=blocks if block_fits else None)
+    cache[key] = out
+    return out
+
+
+def _profile(res, nums, block_fits):
+    r = res.ok
+    if r.empty:
+        return
+    row = r.iloc[0]
+    d = row.d_mean
+    item = "fig 5.4-5.5"
+    f = fits(res, row, block_fits=block_fits)
+    field = res.part(row, "ltv")
+    if f is None:
+        nums.add(item, "(5.1)/(5.2) fits", math.nan, note="no convection cell found")
+    else:
+        for model in ("cosh", "bessel"):
+            fit = f[model]
+            be = fit.block_errors or {}
+            for k, scale in (("v_c", d), ("B", d), ("x_c", d)):
+                err = max(fit.errors[k], be.get(k, 0.0)) / scale
+                nums.add(item, f"fit ({'5.1' if model == 'cosh' else '5.2'}) {k}/d",
+                         getattr(fit, k) / d, err, thesis=f"{THESIS_FIT[model][k]:g}",
+                         unit="d/cycle" if k != "x_c" else "1", n_cycles=int(field.n_cycles),
+                         note=f"rms {fit.rms / d:.3g} d/cycle at h/d = {f['h'] / d:.2f}"
+                              + ("" if fit.block_errors else "; Jacobian error only "
+                                 "(fit_profile's covariance of the correlated B, x_c can come "
+                                 "out far too small)"))
+    cells = cv.convection_cells(field)
+    n = int(row.n_cycles)
+    nums.add("fig 5.4", "convection cells found", float(cells.found.sum()), thesis="2",
+             unit="cells", n_cycles=n, verdict_="agrees" if cells.found.all() else "disagrees")
+    for q, unit in (("h", "d"), ("w", "d")):
+        nums.add("fig 5.4", f"{q}/d (mean of the two cells)", row[f"{q}_d"], row[f"{q}_d_err"],
+                 unit=unit, n_cycles=n, note=f"half spread between cells {row[f'{q}_d_spread']:.3g}")
+
+
+# --------------------------------------------------------------------------- onset
+def onset_gamma(g: pd.DataFrame):
+    """The onset of side-wall convection from seed means of Delta y_w against
+    Gamma (columns gamma, dy_w_d, dy_w_err_d): between the last Gamma without
+    Delta y_w < 0 (beyond 2 errors and :data:`DYW_TOL`) and the first of the
+    convecting run above it; ``(lo, hi)`` or None when there is no such pair."""
+    g = g.sort_values("gamma")
+    neg = (g.dy_w_d < -2 * g.dy_w_err_d) & (g.dy_w_d < -DYW_TOL)
+    tail = np.flip(np.cumprod(np.flip(neg.to_numpy())).astype(bool))
+    if tail.any() and not tail.all():
+        k = int(np.argmax(tail))
+        return float(g.gamma.iloc[k - 1]), float(g.gamma.iloc[k])
+    return None
+
+
+def _onset(res, nums, block_fits):
+    r = res.ok
+    if r.empty:
+        return
+    s = seed_mean(r, "dy_w_d", "dy_w_err_d", ["lateral", "gamma"])
+    preset = r.preset.iloc[0]
+    for lat, g in s.groupby("lateral"):
+        for _, p in g.iterrows():
+            exp = "~0" if (lat == "periodic" or p.gamma <= 1.0) else "<0"
+            nums.add("onset (ch. 3.2)", f"Delta y_w, {lat}, Gamma = {p.gamma:g}, {preset}",
+                     p.dy_w_d, p.dy_w_err_d, unit="d/cycle", seeds=p.seeds,
+                     n_cycles=p.n_cycles,
+                     thesis="< 0 for Gamma > 1" if exp == "<0" else "0",
+                     verdict_=verdict(p.dy_w_d, p.dy_w_err_d, exp, DYW_TOL))
+        if lat == "walls":
+            g = g.sort_values("gamma")
+            lohi = onset_gamma(g)
+            if lohi is not None:
+                lo, hi = lohi
+                nums.add("onset (ch. 3.2)", f"onset Gamma of side-wall convection (walls), "
+                         f"{preset}", 0.5 * (lo + hi), 0.5 * (hi - lo),
+                         thesis="1 (convection for Gamma > 1)", unit="1",
+                         seeds=sorted({x for ss in g.seeds for x in ss}),
+                         n_cycles=int(g.n_cycles.iloc[0]),
+                         verdict_=verdict(0.5 * (lo + hi) - 1.0, 0.5 * (hi - lo), "~0"),
+                         note=f"last Gamma without Delta y_w < 0: {lo:g}, first of the "
+                              f"convecting run above it: {hi:g}")
+
+
+# --------------------------------------------------------------------------- trends
+def _trend(nums, r, x, col, fig_, quantity, *, thesis, unit, expect):
+    s, e = slope(r[x], r[col], r[col + "_err"])
+    nums.add(fig_, quantity, s, e, thesis=thesis, unit=unit, n_cycles=int(r.n_cycles.iloc[0]),
+             verdict_=verdict(s, e, expect))
+
+
+def width_parts(r: pd.DataFrame) -> tuple[list, list]:
+    """The beds of fig 5.8 split at h0/W = 0.2 (shallow, deep), in h0 then W order."""
+    lo, hi = [], []
+    for _, g in r.groupby("h0_d"):
+        for _, p in g.sort_values("width_d").iterrows():
+            (lo if p.h0_d / p.width_d < 0.2 else hi).append(p)
+    return lo, hi
+
+
+def _width(res, nums, block_fits):
+    lo, hi = width_parts(res.ok)
+    for part, pts, expect, thesis in (("h0/W < 0.2", lo, "~0", "w about constant"),
+                                      ("h0/W > 0.2", hi, ">0", "w proportional to W")):
+        if len(pts) >= 2:
+            df = pd.DataFrame(pts)
+            s, e = slope(df.width_d, df.w_d, df.w_d_err)
+            nums.add("fig 5.8", f"slope dw/dW, {part}", s, e, thesis=thesis, unit="1",
+                     n_cycles=int(df.n_cycles.iloc[0]), verdict_=verdict(s, e, expect),
+                     note=f"{len(pts)} beds")
+        else:
+            nums.add("fig 5.8", f"slope dw/dW, {part}", math.nan, thesis=thesis,
+                     note=f"{len(pts)} beds in this mode: not measured")
+
+
+def _depth(res, nums, block_fits):
+    r = res.ok
+    if len(r):
+        _trend(nums, r.sort_values("h0_d"), "h0_d", "h_d", "fig 5.9", "slope dh/dh0",
+               thesis="h linear in h0 (slope > 0)", unit="1", expect=">0")
+
+
+def _drive(res, nums, block_fits):
+    r = res.ok.copy()
+    if not len(r):
+        return
+    r["aw"] = [aw_number(p) for _, p in r.iterrows()]
+    r = r.sort_values("aw")
+    for col, fig_, exp, thesis in (("h_d", "fig 5.10", "<0", "h decreases"),
+                                   ("w_jd", "fig 5.11", ">0", "w j_d increases")):
+        s, e = slope(r.aw, r[col], r[col + "_err"])
+        nums.add(fig_, f"slope d({col})/d(a w / sqrt(g d))", s, e, thesis=thesis,
+                 unit="d" if col == "h_d" else "particles/cycle",
+                 n_cycles=int(r.n_cycles.iloc[0]), verdict_=verdict(s, e, exp))
+
+
+def _wall_friction(res, nums, block_fits):
+    r = res.ok
+    if not len(r):
+        return
+    r = r.sort_values("mu_pw")
+    _trend(nums, r, "mu_pw", "w_jd", "fig 5.12", "slope d(w j_d)/d(mu_pw)",
+           thesis="w j_d increases with mu_pw", unit="particles/cycle", expect=">0")
+    low, top = r.iloc[0], r.iloc[-1]
+    if low.mu_pw <= 0.15 and top.mu_pw >= 0.5 and top.w_jd > 0:
+        nums.add("fig 5.12", f"w j_d at mu_pw = {low.mu_pw:g}", low.w_jd, low.w_jd_err,
+                 thesis="approaches 0 near mu_pw = 0.1", unit="particles/cycle",
+                 n_cycles=int(low.n_cycles), verdict_=verdict(low.w_jd, low.w_jd_err, "~0"))
+        ratio = low.w_jd / top.w_jd
+        err = abs(ratio) * math.hypot(low.w_jd_err / low.w_jd if low.w_jd else 0.0,
+                                      top.w_jd_err / top.w_jd)
+        nums.add("fig 5.12", f"w j_d(mu_pw = {low.mu_pw:g}) / w j_d(mu_pw = {top.mu_pw:g})",
+                 ratio, err, thesis="<< 1 (flow near 0 at mu_pw = 0.1)", unit="1",
+                 n_cycles=int(low.n_cycles), verdict_=verdict(0.5 - ratio, err, ">0"),
+                 note="agrees when the ratio is below 1/2 by two errors")
+
+
+def _restitution(res, nums, block_fits):
+    r = res.ok
+    if not len(r):
+        return
+    r = r.sort_values("e")
+    _trend(nums, r, "e", "w_jd", "fig 5.13", "slope d(w j_d)/de",
+           thesis="w j_d falls with e", unit="particles/cycle", expect="<0")
+    for part, sel in (("e <= 0.7", r.e <= 0.7 + 1e-9), ("e >= 0.7", r.e >= 0.7 - 1e-9)):
+        g = r[sel]
+        s2, e2 = slope(g.e, g.w_jd, g.w_jd_err) if len(g) >= 2 else (math.nan, math.nan)
+        nums.add("fig 5.13", f"slope d(w j_d)/de, {part}", s2, e2,
+                 thesis="falls sharply above e = 0.7" if ">" in part else "falls slowly",
+                 unit="particles/cycle", verdict_=verdict(s2, e2, "<0"),
+                 note=f"{len(g)} beds")
+
+
+def _periodic(res, nums, block_fits):
+    for _, p in res.ok.iterrows():
+        nums.add("ch. 5.2 periodic", f"w j_d, {p.lateral}", p.w_jd, p.w_jd_err,
+                 thesis="0 with periodic sides" if p.lateral == "periodic" else "> 0",
+                 unit="particles/cycle", n_cycles=int(p.n_cycles),
+                 verdict_=verdict(p.w_jd, p.w_jd_err, "~0" if p.lateral == "periodic" else ">0"))
+        nums.add("ch. 5.2 periodic", f"Delta y_w, {p.lateral}", p.dy_w_d, p.dy_w_err_d,
+                 thesis="0" if p.lateral == "periodic" else "< 0", unit="d/cycle",
+                 n_cycles=int(p.n_cycles),
+                 verdict_=verdict(p.dy_w_d, p.dy_w_err_d, "~0" if p.lateral == "periodic" else "<0",
+                                  DYW_TOL))
+
+
+# --------------------------------------------------------------------------- forces
+def collisions(res, row) -> dict | None:
+    """The wall collision rate in flight of one force run (fig 5.16,
+    :func:`dem.analysis.convection.wall_collisions_in_flight`), or None."""
+    t = res.part(row, "forces")
+    if t is None or not ("com_height" in t and any(c in t for c in cv.COUNT_COLUMNS)
+                         and t.in_flight.any()):
+        return None
+    return cv.wall_collisions_in_flight(t, int(row.samples_per_cycle), float(row.frequency))
+
+
+def _forces(res, nums, block_fits):
+    r = res.ok
+    if r.empty:
+        return
+    row = r.iloc[0]
+    t = res.part(row, "forces")
+    coll = collisions(res, row)
+    n = int(row.impulse_n_cycles)
+    for part, thesis, exp in (("flight", "net downward (< 0) while in flight", "<0"),
+                              ("ground", "", ""), ("cycle", "net downward over a cycle", "<0")):
+        v, e = row[f"impulse_walls_{part}"], row[f"impulse_walls_{part}_err"]
+        nums.add("figs 5.14-5.15", f"wall shear impulse per cycle, {part}", v, e, thesis=thesis,
+                 unit="m_tot g T", n_cycles=n, verdict_=verdict(v, e, exp) if exp else "")
+    fl_, cy = row.impulse_walls_flight, row.impulse_walls_cycle
+    share = fl_ / cy if cy else math.nan
+    share_err = abs(share) * math.hypot(row.impulse_walls_flight_err / fl_ if fl_ else 0.0,
+                                        row.impulse_walls_cycle_err / cy if cy else 0.0)
+    nums.add("figs 5.14-5.15", "share of the net wall impulse delivered in flight", share,
+             share_err, thesis="most of it (> 0.5)", unit="1", n_cycles=n,
+             verdict_=verdict(share - 0.5, share_err, ">0"),
+             note="flight + ground = cycle; the rest comes at and after the impact")
+    nums.add("figs 5.14-5.15", "momentum balance: floor + walls impulse per cycle",
+             row.impulse_total_cycle, row.impulse_total_cycle_err, thesis="1 (steady state)",
+             unit="m_tot g T", n_cycles=n,
+             verdict_=verdict(row.impulse_total_cycle - 1.0, row.impulse_total_cycle_err, "~0"),
+             note="a check of the probe signs and of the phase sampling")
+    spc = int(row.samples_per_cycle)
+    nums.add("figs 5.14-5.15", "take-off phase / 2 pi", row.impulse_takeoff_phase / TWO_PI,
+             1.0 / (spc // 2), thesis=f"~{THESIS_FLIGHT['takeoff']:g} (bed rests 0-0.20)",
+             unit="1", n_cycles=n, note="bin width as uncertainty")
+    nums.add("figs 5.14-5.15", "landing phase / 2 pi", row.impulse_landing_phase / TWO_PI,
+             1.0 / (spc // 2), thesis=f"{THESIS_FLIGHT['landing']:g}", unit="1", n_cycles=n,
+             note="bin width as uncertainty")
+    if coll is not None:
+        for part in ("rising", "falling"):
+            nums.add("fig 5.16", f"side-wall collision rate in flight, {part}", coll[part],
+                     coll[part + "_err"], unit="1/s", n_cycles=n,
+                     note=f"{coll['n_' + part]} phase bins; apex at phase/2pi = "
+                          f"{coll['apex_phase'] / TWO_PI:.2f} (max com height above the base)")
+        nums.add("fig 5.16", "collision rate falling / rising", coll["ratio"], coll["ratio_err"],
+                 thesis="< 1 (fewer collisions as the bed falls back)", unit="1", n_cycles=n,
+                 verdict_=verdict(1.0 - coll["ratio"], coll["ratio_err"], ">0"))
+        nums.add("fig 5.16", "apex (bed starts falling back) phase / 2 pi",
+                 coll["apex_phase"] / TWO_PI, 1.0 / len(t),
+                 thesis=f"{THESIS_FLIGHT['falls']:g}", unit="1", n_cycles=n,
+                 note="bin width as uncertainty")
+    else:
+        nums.add("fig 5.16", "wall collisions by phase", math.nan, verdict_="not measured",
+                 thesis="fewer collisions while the bed falls than while it rises",
+                 note="the forces run has no collision counts or no flight")
+
+
+_SWEEP_NUMBERS = {"cells": _cells, "heap": _heap, "profile": _profile, "onset": _onset,
+                  "width": _width, "depth": _depth, "drive": _drive,
+                  "wall_friction": _wall_friction, "restitution": _restitution,
+                  "periodic": _periodic, "forces": _forces}
+
+#: the swept columns a trend is taken against, and the measures
+_AXES = {"width_d": "widths", "h0_d": "depths", "gamma": "gammas", "frequency": "frequencies",
+         "mu_pw": "mu_pw", "e": "restitution", "gamma_h": "gammas_h"}
+_MEASURES = (("h_d", "h_d_err"), ("w_d", "w_d_err"), ("w_jd", "w_jd_err"),
+             ("dy_w_d", "dy_w_err_d"))
+
+
+def trends(result) -> dict:
+    """``{axis: {measure: {"slope", "error", "n"}}}`` for every swept column with
+    more than one value: the weighted slope (:func:`dem.analysis.trends.slope`)
+    of the seed means (:func:`dem.analysis.trends.seed_mean`) of h, w, w j_d
+    and Delta y_w, with the other swept values at their first value."""
+    r = result.ok
+    out: dict = {}
+    for col, name in _AXES.items():
+        if col not in r or r[col].nunique(dropna=True) < 2:
+            continue
+        others = [c for c in _AXES if c != col and c in r and r[c].notna().all()]
+        sel = r
+        for c in others:                       # the line through the first value of the others
+            sel = sel[sel[c] == r[c].iloc[0]]
+        if "lateral" in sel and sel["lateral"].nunique() > 1:
+            sel = sel[sel["lateral"] == sel["lateral"].iloc[0]]
+        out[name] = {}
+        for m, e in _MEASURES:
+            if m not in sel or not {"seed", "n_cycles"} <= set(sel):
+                continue
+            g = seed_mean(sel, m, e, col)
+            s, err = slope(g[col], g[m], g[e]) if len(g) >= 2 else (math.nan, math.nan)
+            out[name][m] = {"slope": _num(s), "error": _num(err), "n": int(len(g))}
+    return out
