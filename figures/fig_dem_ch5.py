@@ -61,7 +61,7 @@ def main(argv=None):
         res = {name: ConvectionResult.combine([s.collect(store) for s in plans])
                for name, plans in S.items()}
     except ValueError as exc:
-        raise SystemExit(f"{exc} (run figures/ch5_sweep.py{' --quick' if a.quick else ''})")
+        raise SystemExit(f"{exc} (run figures/ch5_sweep.py{' --quick' if a.quick else ''})") from None
     full = mode == "full"           # block-replicate fits of fig 5.5 on the thesis's beds only
     figures = {"fig_dem_5_1_5_2.png": pc.figure_cells(res["fig_5_1"]),
                "fig_dem_5_3.png": pc.figure_heap(res["fig_5_3"]),

@@ -1,12 +1,9 @@
-"""Chapter 5 pipeline (issue 9): the wall forces by phase and the heap tilt of
-dem.convection on inputs with known answers, the engine's probe signs
-through the vertical force balance of a resting column, and the sweep ->
-netCDF -> figures -> numbers pipeline of figures/ch5_sweep.py and
-figures/fig_dem_ch5.py on two tiny beds."""
-import json
+"""Chapter 5 measures (issue 9): the wall forces by phase, the heap tilt and the
+wall collisions in flight of dem.convection on inputs with known answers, and
+the engine's probe signs through the force on a disc sliding down a wall. The
+study that runs them (dem.studies.Convection: runs, store, summary, figures)
+is tested in test_studies_convection.py."""
 import math
-import pathlib
-import sys
 
 import matplotlib
 import numba
@@ -20,9 +17,7 @@ import dem  # noqa: E402
 from dem import convection as cv  # noqa: E402
 from dem import fields as fl  # noqa: E402
 from dem.geometry import box_walls  # noqa: E402
-from dem.io.sweep import point_key  # noqa: E402
 
-FIGURES = pathlib.Path(__file__).resolve().parents[2] / "figures"
 TWO_PI = 2 * math.pi
 
 
@@ -194,151 +189,6 @@ def test_heap_tilt_recovers_a_known_slope_and_scatter():
         cv.heap_tilt(None)
     with pytest.raises(ValueError, match="phase"):
         cv.heap_tilt(sp.dataset(), phase=1.0)
-
-
-# --------------------------------------------------------------------------- the pipeline
-@pytest.fixture(scope="module")
-def pipeline(tmp_path_factory):
-    """Two tiny beds through ch5_sweep.run_point (walls with the force record,
-    periodic with fields only), stored as a sweep table and drawn by
-    fig_dem_ch5 with every study pointed at them."""
-    sys.path.insert(0, str(FIGURES))
-    import ch5_sweep as cs
-    import fig_dem_ch5 as fd
-    tmp = tmp_path_factory.mktemp("ch5")
-    mp = pytest.MonkeyPatch()
-    mp.setattr(cs, "RAW", tmp / "raw")
-    mp.setattr(cs, "DATA", tmp / "data")
-    run = dict(cycles=10, start=2, block=2, settle=0.1)
-    walls = cs._pt("test", run, width_d=10, h0_d=6, spc=100, record="forces")
-    periodic = cs._pt("test", run, width_d=10, h0_d=6, lateral="periodic")
-    rows = []
-    for p in (walls, periodic):
-        rows.append({**p, **cs.run_point(**p), "error": None, "point_key": point_key(p)})
-    pd.DataFrame(rows).to_parquet(cs.table_path("test"), index=False)
-    studies = {s: [walls] for s in ("fig_5_1", "fig_5_4", "w_vs_W", "h_vs_h0", "vs_aw",
-                                    "vs_mu_pw", "vs_e", "forces")}
-    studies.update(fig_5_3=[walls, periodic], onset=[walls, periodic], periodic=[walls, periodic])
-    packed = cs.pack("test", studies)
-    saved = []
-
-    def save(fig, name):
-        path = tmp / name
-        fig.savefig(path)
-        matplotlib.pyplot.close(fig)
-        saved.append(path)
-        return path
-    mp.setattr(fd, "save", save)
-    mp.setattr(fd, "HERE", tmp)
-    runs = fd.Runs("test", studies)
-    nums = fd.Numbers("test")
-    for fn in (fd.fig_5_1, fd.fig_5_3, fd.fig_5_4, fd.fig_onset, fd.fig_5_8, fd.fig_5_14):
-        fn(runs, nums)
-    yield dict(cs=cs, fd=fd, tmp=tmp / "raw", rows=pd.DataFrame(rows), saved=saved, nums=nums,
-               walls=walls, periodic=periodic, packed=packed, runs=runs)
-    mp.undo()
-
-
-def test_pipeline_stores_fields_and_scalars(pipeline):
-    cs, tmp, rows = pipeline["cs"], pipeline["tmp"], pipeline["rows"]
-    for _, r in rows.iterrows():
-        field = fl.load_field(tmp / r.ltv_file)
-        assert field.attrs["kind"] == "long_term_velocity" and int(field.n_cycles) == 8
-        assert fl.load_field(tmp / r.blocks_file).sizes["block"] == 4
-        assert fl.load_field(tmp / r.surface_file).attrs["kind"] == "surface_profile"
-        assert dem.Scene.from_toml(tmp / r.scene_file).n_particles == 60
-        assert np.load(tmp / r.snapshot_file)["pos"].shape == (60, 2)
-        assert r.trustworthy and r.n_particles == 60
-    w, p = rows.iloc[0], rows.iloc[1]
-    # frictional walls carry particles down, significantly; periodic sides give zero
-    # within their (large, on this 60-disc 8-cycle bed) block error (thesis ch. 3.2). The
-    # thesis-sized comparison is in figures/dem_ch5.json.
-    assert w.dy_w_d < 0 and w.dy_w_d < -3 * w.dy_w_err_d
-    assert abs(p.dy_w_d) < 3 * p.dy_w_err_d + 0.005
-    assert cs.stem_of(pipeline["walls"]) in w.ltv_file
-    forces = pd.read_csv(tmp / w.forces_file)
-    assert len(forces) == 50 and forces.in_flight.any()
-    assert w.impulse_total_cycle == pytest.approx(1.0, abs=0.1)    # momentum balance
-    assert w.impulse_walls_flight < 0                               # the asymmetric drag
-    assert fl.load_field(tmp / w.phase_file).sizes["phase"] == 6
-
-
-def test_pipeline_draws_every_figure_and_writes_the_numbers(pipeline):
-    names = {p.name for p in pipeline["saved"]}
-    assert names == {f"fig_dem_{s}.png" for s in ("5_1_5_2", "5_3", "5_4_5_7", "onset",
-                                                   "5_8_5_13", "5_14_5_16", "5_17")}
-    assert all(p.stat().st_size > 10_000 for p in pipeline["saved"])
-    items = pd.DataFrame(pipeline["nums"].items)
-    assert {"fig 5.1", "fig 5.2", "fig 5.3", "fig 5.4-5.5", "onset (ch. 3.2)", "fig 5.9",
-            "figs 5.14-5.15", "fig 5.16", "ch. 5.2 periodic"} <= set(items["item"])
-    assert set(items.verdict) <= {"agrees", "disagrees", "not resolved", "not measured", ""}
-    row = items[(items["item"] == "onset (ch. 3.2)") & items.quantity.str.contains("walls")]
-    assert row.verdict.iloc[0] == "agrees"
-    # fig 5.16 from the engine's wall-collision counts: measured, not a placeholder
-    f516 = items[items["item"] == "fig 5.16"]
-    assert "not measured" not in set(f516.verdict)
-    rate = f516[f516.quantity.str.contains("rising")]["dem"].iloc[0]
-    assert rate > 0
-    json.dumps(pipeline["nums"].items)         # plain JSON: no numpy scalars, no NaN
-    assert not any(isinstance(v, float) and math.isnan(v) for it in pipeline["nums"].items
-                   for v in it.values())
-
-
-def test_study_points_are_valid_beds_and_shared_points_run_once():
-    sys.path.insert(0, str(FIGURES))
-    import ch5_sweep as cs
-    for mode in ("quick", "full"):
-        S = cs.studies(mode)
-        pts = cs.all_points(mode)
-        keys = [point_key(p) for p in pts]
-        assert len(keys) == len(set(keys))
-        assert set(keys) == {point_key(p) for ps in S.values() for p in ps}
-        assert len(pts) < sum(len(ps) for ps in S.values())        # the base bed is shared
-        for p in pts:
-            sc = cs.make_scene(**{k: p[k] for k in ("preset", "width_d", "h0_d", "gamma",
-                                                     "gamma_h", "frequency", "mu_pw", "e",
-                                                     "lateral", "seed", "settle")})
-            assert sc.n_particles == round(p["width_d"] * p["h0_d"])
-            assert p["cycles"] - p["start"] >= 2 * p["block"]
-    full = {point_key(p): p for p in cs.all_points("full")}
-    assert any(p["width_d"] == 100 and p["h0_d"] == 20 and p["gamma"] == 1.5 and
-               p["cycles"] - p["start"] >= 400 for p in full.values())       # fig 5.1
-    gammas = {p["gamma"] for p in cs.studies("full")["onset"]}
-    assert min(gammas) == 0.8 and max(gammas) == 2.0 and 1.0 in gammas
-    assert {p["lateral"] for p in cs.studies("full")["onset"]} == {"walls", "periodic"}
-    assert any(p["width_d"] == 50 and p["h0_d"] == 75 and p["gamma"] == 1.6 for p in full.values())
-    with pytest.raises(ValueError, match="mode"):
-        cs.studies("medium")
-    with pytest.raises(ValueError, match="only"):
-        cs.all_points("quick", only=["fig_9_9"])
-
-
-def test_packed_study_files_give_back_the_stored_runs(pipeline):
-    """One netCDF per study (figures/data/ch5/<mode>/<study>.nc): every part of
-    every run comes back with its attributes, float32 precision."""
-    cs, tmp, rows = pipeline["cs"], pipeline["tmp"], pipeline["rows"]
-    names = {p.name for p in pipeline["packed"]}
-    assert names == {"runs.parquet"} | {f"{s}.nc" for s in cs.PACKED}
-    back = cs.load_packed("test", "fig_5_3")
-    assert set(back) == set(rows.point_key)
-    for _, r in rows.iterrows():
-        got = back[r.point_key]
-        assert set(got) == set(cs.PACKED["fig_5_3"])
-        raw = fl.load_field(tmp / r.ltv_file)
-        assert got["ltv"].attrs == raw.attrs
-        for v in raw.data_vars:
-            np.testing.assert_allclose(got["ltv"][v].values, raw[v].values, rtol=1e-6,
-                                       atol=1e-7 * float(np.nanmax(np.abs(raw[v].values)) or 1))
-        snap = cs.snapshot_dict(got["snapshot"])
-        with np.load(tmp / r.snapshot_file) as z:
-            assert np.allclose(snap["pos"], z["pos"], rtol=1e-6)
-            assert list(snap["wall_names"]) == list(z["wall_names"])
-            assert bool(snap["periodic"]) == bool(z["periodic"])
-    forces = pipeline["runs"].part(rows.iloc[0], "forces")
-    raw = pd.read_csv(tmp / rows.iloc[0].forces_file)
-    assert list(forces.columns) == list(raw.columns)
-    assert np.allclose(forces.floor, raw.floor, rtol=1e-6) and forces.in_flight.dtype == bool
-    assert cs.load_packed("test", "onset") == {}          # onset: numbers only, no fields
 
 
 def _flight_table(bins=20, rise=(30.0, 2.0), fall=(10.0, 1.0)):

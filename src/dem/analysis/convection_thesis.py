@@ -235,7 +235,8 @@ def _trend(nums, r, x, col, fig_, quantity, *, thesis, unit, expect):
 
 def width_parts(r: pd.DataFrame) -> tuple[list, list]:
     """The beds of fig 5.8 split at h0/W = 0.2 (shallow, deep), in h0 then W order."""
-    lo, hi = [], []
+    lo: list = []
+    hi: list = []
     for _, g in r.groupby("h0_d"):
         for _, p in g.sort_values("width_d").iterrows():
             (lo if p.h0_d / p.width_d < 0.2 else hi).append(p)

@@ -172,7 +172,9 @@ def run_point(*, scene: str, width_d: float, h0_d: float, gamma: float, gamma_h:
     cells = cv.convection_cells(field, blocks=blocks)
     row = {"preset": sc.name, "n_particles": sc.n_particles, "d_mean": d,
            "n_cycles": int(field.n_cycles), "n_blocks": int(blocks.sizes["block"]),
-           "dy_w_d": wc.dy_w / d, "dy_w_err_d": wc.error / d, "n_wall_cells": wc.n_cells}
+           "dy_w_d": wc.dy_w / d,
+           "dy_w_err_d": math.nan if wc.error is None else wc.error / d,
+           "n_wall_cells": wc.n_cells}
     for q, (name, scale) in {"h": ("h_d", d), "w": ("w_d", d), "w_jd": ("w_jd", 1.0),
                              "j_d": ("j_d_d", 1.0 / d)}.items():
         row[name], row[name + "_err"], row[name + "_spread"] = _side_mean(cells, q, scale)
@@ -363,6 +365,8 @@ class Convection(Study):
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
         self._check_sweep(scene, [scene.gamma] if gammas is None else gammas, seeds)
+        if len(set(self.gammas)) != len(self.gammas):
+            raise ValueError(f"gammas must not repeat a value, got {self.gammas}")
         if sweep not in SWEEPS:
             raise ValueError(f"sweep must be one of {list(SWEEPS)}, got {sweep!r}")
         self.sweep = sweep

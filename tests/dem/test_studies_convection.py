@@ -1,0 +1,248 @@
+"""dem.studies.Convection (issue 26, thesis ch. 5): the plan and its cost, two
+tiny beds run into a store (walls and periodic sides, wall forces by phase),
+the table, the series kept per run, the summary beside the thesis, resume
+without rerunning, collect, save/load, plot and bad input; the trends and
+verdicts (dem.analysis.trends) on tables with known answers."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import dem
+from dem.analysis import convection_thesis as ct
+from dem.analysis.trends import seed_mean, slope, verdict
+from dem.studies import Convection, ConvectionResult
+from dem.studies.convection import bed_scene, read_run_series
+
+
+def tiny():
+    return dem.Scene.preset("table_5_2", settle_time=0.1)
+
+
+RUN = dict(widths=[10], depths=[6], cycles=10, transient=2, block_cycles=2,
+           samples_per_cycle=100, record="forces")
+
+
+def test_plan_is_the_product_of_the_swept_values_and_sizes_beds_by_preset():
+    study = Convection(tiny(), sweep="width", widths=[10, 14], depths=[5, 6], cycles=10,
+                       transient=2, block_cycles=2)
+    plan = study.plan()
+    assert len(plan) == 4
+    assert [(p["h0_d"], p["width_d"]) for p in plan.points] == [(5, 10), (5, 14), (6, 10), (6, 14)]
+    assert all("series" not in p for p in plan.points)              # no store, no files
+    assert [sc.n_particles for sc in plan.scenes] == [50, 70, 60, 84]   # N = (W/d)(h0/d)
+    sc = plan.scenes[3]
+    assert sc.width == pytest.approx(14 * sc.d_mean) and sc.e_pp == 0.8 and sc.mu_pw == 1.0
+    e = study.estimate(workers=1, rate=1e7)
+    assert e.runs == 4 and e.particle_steps == pytest.approx(
+        sum(s.n_particles * dem.studies.base.steps_of(s, 10, 20) for s in plan.scenes))
+    # the swept values default to the scene's own; e sets e_pp = e_pw
+    one = Convection(tiny(), restitution=[0.5]).points()[0]
+    assert (one["width_d"], one["h0_d"], one["gamma"], one["e"]) == (50, 20, 1.6, 0.5)
+    b = bed_scene(tiny(), width_d=10, h0_d=6, gamma=1.2, gamma_h=0.0, frequency=25.0,
+                  mu_pw=0.3, e=0.5, lateral="periodic", seed=2)
+    assert (b.gamma, b.frequency, b.mu_pw, b.e_pp, b.e_pw, b.lateral, b.seed, b.settle_time) == \
+        (1.2, 25.0, 0.3, 0.5, 0.5, "periodic", 2, 0.1)       # the scene's own settle_time kept
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    store = tmp_path_factory.mktemp("ch5")
+    forces = Convection(tiny(), sweep="forces", **RUN)
+    periodic = Convection(tiny(), sweep="periodic", laterals=["walls", "periodic"], **RUN)
+    a = forces.run(store, workers=1, threads=1, progress=False)
+    b = periodic.run(store, workers=1, threads=1, progress=False)    # walls: forces' run
+    return dict(store=store, forces=forces, periodic=periodic, a=a, b=b)
+
+
+def test_runs_record_the_chapter_5_scalars_and_their_series(finished):
+    a, b = finished["a"], finished["b"]
+    assert len(a.table) == 1 and len(b.table) == 2 and b.table["error"].isna().all()
+    assert b.table["point_key"].iloc[0] == a.table["point_key"].iloc[0]     # shared, run once
+    w, p = b.ok.iloc[0], b.ok.iloc[1]
+    assert (w.lateral, p.lateral) == ("walls", "periodic") and w.n_particles == 60
+    # frictional walls carry particles down, significantly; periodic sides give zero within
+    # their (large, on this 60-disc 8-cycle bed) block error (thesis ch. 3.2)
+    assert w.dy_w_d < 0 and w.dy_w_d < -3 * w.dy_w_err_d
+    assert abs(p.dy_w_d) < 3 * p.dy_w_err_d + 0.005
+    assert w.impulse_total_cycle == pytest.approx(1.0, abs=0.1)      # momentum balance
+    assert w.impulse_walls_flight < 0                                 # the asymmetric drag
+    assert int(w.n_cycles) == 8 and int(w.n_blocks) == 4 and w.trustworthy
+    assert {"fit_cosh_v_c_d", "fit_bessel_x_c_err_d", "found_left", "w_jd_right",
+            "mound_d", "tilt_d"} <= set(b.table.columns)
+    files = sorted((finished["store"] / "series").glob("*.nc"))
+    assert len(files) == 2 and set(b.table["series"]) == {str(f) for f in files}
+    back = read_run_series(w.series)
+    assert set(back) == {"ltv", "blocks", "surface", "snapshot", "forces", "phase"}
+    assert b.part(w, "ltv").attrs["kind"] == "long_term_velocity"
+    assert b.part(w, "blocks").sizes["block"] == 4
+    assert b.part(w, "snapshot")["pos"].shape == (60, 2)
+    forces = b.part(w, "forces")
+    assert len(forces) == 50 and forces.in_flight.dtype == bool and forces.in_flight.any()
+    assert b.part(w, "phase").sizes["phase"] == 6
+    # thresholds re-applied on the stored fields, without rerunning: the same h as the run's
+    cells = dem.convection.convection_cells(b.part(w, "ltv"), blocks=b.part(w, "blocks"))
+    f = cells[cells.found]
+    assert float((f.h / w.d_mean).mean()) == pytest.approx(w.h_d)
+
+
+def test_summary_gives_the_sweeps_numbers_beside_the_thesis(finished):
+    s = finished["a"].summary()
+    assert s["sweep"] == "forces" and s["runs"] == 1 and s["failed"] == 0 and s["planned"] == 1
+    items = pd.DataFrame(s["numbers"])
+    assert set(items["item"]) == {"figs 5.14-5.15", "fig 5.16"}
+    assert set(items.verdict) <= {"agrees", "disagrees", "not resolved", "not measured", ""}
+    f516 = items[items["item"] == "fig 5.16"]
+    assert "not measured" not in set(f516.verdict)      # from the engine's collision counts
+    assert f516[f516.quantity.str.contains("rising")]["dem"].iloc[0] > 0
+    bal = items[items.quantity.str.contains("momentum balance")].iloc[0]
+    assert bal.verdict == "agrees" and bal.thesis.startswith("1")
+    json.dumps(s)                                        # plain JSON, no NaN
+    assert not any(isinstance(v, float) and math.isnan(v) for it in s["numbers"]
+                   for v in it.values())
+    p = pd.DataFrame(finished["b"].summary()["numbers"])
+    assert list(p.quantity) == ["w j_d, walls", "Delta y_w, walls", "w j_d, periodic",
+                                "Delta y_w, periodic"]
+    assert p.verdict.iloc[1] == "agrees" and p.verdict.iloc[3] == "agrees"
+
+
+def test_a_second_run_reads_the_store_back_and_collect_runs_nothing(finished, tmp_path):
+    store, a, b = finished["store"], finished["a"], finished["b"]
+    again = finished["periodic"].run(store, workers=1, threads=1, progress=False)
+    pd.testing.assert_series_equal(again.table["run_seconds"], b.table["run_seconds"])
+    got = finished["forces"].collect(store)
+    assert list(got.table["run_seconds"]) == list(a.table["run_seconds"])
+    # a study of points not run: collect leaves them out, and runs nothing
+    more = Convection(tiny(), sweep="periodic", laterals=["walls", "periodic"], seeds=[0, 7], **RUN)
+    part = more.collect(store)
+    assert len(part.table) == 2 and part.summary()["planned"] == 4
+    with pytest.raises(ValueError, match="store"):
+        more.collect(tmp_path)
+
+
+def test_save_load_and_plot(finished, tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    a, b = finished["a"], finished["b"]
+    back = ConvectionResult.load(a.save(tmp_path / "c.json"))
+    assert back.summary()["numbers"] == a.summary()["numbers"]
+    with pytest.raises(ValueError, match="convection"):
+        dem.studies.PhaseMapResult.load(tmp_path / "c.json")
+    for res, q in ((a, None), (b, None), (b, "dy_w_d")):
+        ax = res.plot(quantity=q)
+        assert isinstance(ax, matplotlib.axes.Axes) and ax.has_data()
+        plt.close(ax.figure)
+    for fig in (dem.plot.convection.figure_forces(a), dem.plot.convection.figure_phase_velocity(a),
+                dem.plot.convection.figure_cells(b)):
+        assert fig is not None
+        plt.close(fig)
+    with pytest.raises(ValueError, match="quantity"):
+        a.plot(quantity="speed")
+    with pytest.raises(TypeError, match="ax"):
+        a.plot(ax="axes")
+    both = ConvectionResult.combine([b, finished["periodic"].collect(finished["store"])])
+    assert len(both.table) == 2                        # shared runs once
+    with pytest.raises(ValueError, match="sweep"):
+        ConvectionResult.combine([a, b])
+
+
+# --------------------------------------------------------------------------- known answers
+def _table(**cols):
+    n = len(next(iter(cols.values())))
+    base = dict(seed=[0] * n, n_cycles=[40] * n, lateral=["walls"] * n, preset=["table_5_2"] * n,
+                d_mean=[1e-3] * n, gamma=[1.6] * n, frequency=[20.0] * n, width_d=[50] * n,
+                h0_d=[20] * n, mu_pw=[1.0] * n, e=[0.8] * n, gamma_h=[0.0] * n)
+    base.update(cols)
+    return pd.DataFrame(base)
+
+
+def test_trend_numbers_recover_known_slopes_and_verdicts():
+    W = np.array([20.0, 30.0, 50.0, 75.0, 100.0] * 2)
+    h0 = np.array([10.0] * 5 + [30.0] * 5)
+    w = np.where(h0 / W < 0.2, 4.0, 0.2 * W)             # constant when shallow, ~W when deep
+    t = _table(width_d=W, h0_d=h0, w_d=w, w_d_err=np.full(10, 0.1))
+    res = ConvectionResult(t, {"sweep": "width", "scene_name": "table_5_2"})
+    nums = {n["quantity"]: n for n in res.numbers()}
+    deep = nums["slope dw/dW, h0/W > 0.2"]
+    assert deep["dem"] == pytest.approx(0.2) and deep["verdict"] == "agrees"
+    assert nums["slope dw/dW, h0/W < 0.2"]["verdict"] == "agrees"          # ~0
+    mu = _table(mu_pw=[0.1, 0.3, 0.5, 1.0], w_jd=[0.0, 2.0, 4.0, 9.0], w_jd_err=[0.2] * 4)
+    nums = ConvectionResult(mu, {"sweep": "wall_friction", "scene_name": "table_5_2"}).numbers()
+    assert [n["verdict"] for n in nums] == ["agrees", "agrees", "agrees"]
+    assert nums[0]["dem"] == pytest.approx(10.0, rel=0.05)
+    # not a thesis bed: the numbers without the thesis's column or verdicts
+    other = ConvectionResult(mu, {"sweep": "wall_friction", "scene_name": "custom"}).numbers()
+    assert all(n["thesis"] == "" and n["verdict"] == "" for n in other)
+    tr = ConvectionResult(mu.assign(h_d=1.0, h_d_err=0.1, w_d=1.0, w_d_err=0.1, dy_w_d=-0.01,
+                                    dy_w_err_d=0.001), {"sweep": "wall_friction"}).trends()
+    assert tr["mu_pw"]["w_jd"]["slope"] == pytest.approx(10.0, rel=0.05)
+    assert tr["mu_pw"]["h_d"]["slope"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_onset_is_read_between_the_last_still_and_the_first_convecting_gamma():
+    g = [0.8, 0.9, 1.0, 1.1, 1.2]
+    t = _table(gamma=g, dy_w_d=[0.0, 0.0005, -0.02, -0.03, -0.05], dy_w_err_d=[0.002] * 5)
+    assert ct.onset_gamma(t) == (0.9, 1.0)
+    nums = ConvectionResult(t, {"sweep": "onset", "scene_name": "table_5_2"}).numbers()
+    on = nums[-1]
+    assert on["quantity"].startswith("onset Gamma") and on["dem"] == pytest.approx(0.95)
+    assert on["uncertainty"] == pytest.approx(0.05) and on["verdict"] == "agrees"
+    assert ct.onset_gamma(t.assign(dy_w_d=-0.05)) is None               # convecting everywhere
+
+
+def test_slope_verdict_and_seed_mean():
+    x = np.arange(6.0)
+    s, e = slope(x, 2 * x + 1)
+    assert s == pytest.approx(2.0) and e == pytest.approx(0.0, abs=1e-12)
+    rng = np.random.default_rng(0)
+    y = 0.5 * x + rng.normal(0, 0.1, 6)
+    s, e = slope(x, y, np.full(6, 1e-4))                 # errors far below the scatter
+    assert abs(s - 0.5) < 4 * e and e > 0.01
+    assert all(math.isnan(v) for v in slope([1.0], [2.0]))
+    assert verdict(-1.0, 0.1, "<0") == "agrees" and verdict(1.0, 0.1, "<0") == "disagrees"
+    assert verdict(0.1, 0.1, ">0") == "not resolved" and verdict(0.01, 0.001, "~0", 0.02) == "agrees"
+    assert verdict(math.nan, 0.1, ">0") == "not resolved"
+    with pytest.raises(ValueError, match="expect"):
+        verdict(1.0, 0.1, "positive")
+    with pytest.raises(ValueError, match="x and y"):
+        slope([1.0, 2.0], [1.0])
+    t = pd.DataFrame({"gamma": [1.0, 1.0, 2.0], "seed": [0, 1, 0], "v": [1.0, 3.0, 5.0],
+                      "v_err": [0.1, 0.1, 0.1], "n_cycles": [40, 40, 40]})
+    m = seed_mean(t, "v", "v_err", "gamma")
+    assert list(m.v) == [2.0, 5.0] and m.v_err.iloc[0] == pytest.approx(math.sqrt(2) / math.sqrt(2))
+    assert m.seeds.iloc[0] == [0, 1] and m.v_err.iloc[1] == pytest.approx(0.1)
+    with pytest.raises(ValueError, match="missing"):
+        seed_mean(t.drop(columns="seed"), "v", "v_err", "gamma")
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(sweep="everything"), "sweep"),
+    (dict(widths=[1.0]), "widths"),
+    (dict(depths=[]), "depths"),
+    (dict(restitution=[1.5]), "restitution"),
+    (dict(mu_pw=[-0.1]), "mu_pw"),
+    (dict(frequencies=[0.0]), "frequencies"),
+    (dict(laterals=["open"]), "laterals"),
+    (dict(gammas=[1.2, 1.2]), "gammas"),
+    (dict(cycles=10, transient=8, block_cycles=2), "transient"),
+    (dict(record="probes"), "record"),
+    (dict(seeds=[]), "seeds"),
+    (dict(samples_per_cycle=2), "samples_per_cycle"),
+])
+def test_bad_input_is_refused_by_name(kw, match):
+    with pytest.raises(ValueError, match=match):
+        Convection(tiny(), **kw)
+
+
+def test_a_bed_of_ones_own_runs_only_at_its_size():
+    own = tiny().replace(name="custom")
+    assert len(Convection(own).points()) == 1
+    with pytest.raises(ValueError, match="widths"):
+        Convection(own, widths=[20])
+    with pytest.raises(TypeError, match="scene"):
+        Convection("table_5_2")
