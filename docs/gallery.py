@@ -46,7 +46,7 @@ TARGETS = {
     "fig_dem_kinks.py": "make figures-kinks (Table 7.1 at Gamma 7, 6.5, 7.5, ~20 min; "
                         "make figures-kinks-walls: the same with side walls; "
                         "--quick into figures/out/)",
-    "ch5_sweep.py": "make figures-ch5 (runs into figures/out/ch5/, packs figures/data/ch5/)",
+    "ch5_sweep.py": "make figures-ch5 (dem.studies.Convection into figures/data/ch5/full/)",
     "fig_dem_ch5.py": "make figures-ch5 (redraw from figures/data/ch5/: make figures-ch5-plot)",
 }
 

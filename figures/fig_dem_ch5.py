@@ -47,6 +47,12 @@ TREND_PANELS = {"w_vs_W": "width", "h_vs_h0": "depth", "vs_aw": "drive",
                 "vs_mu_pw": "wall_friction", "vs_e": "restitution", "periodic": "periodic"}
 
 
+def maybe_save(fig, name: str) -> None:
+    """Save a figure (a study not run has none)."""
+    if fig is not None:
+        save(fig, name)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true",
@@ -63,18 +69,18 @@ def main(argv=None):
     except ValueError as exc:
         raise SystemExit(f"{exc} (run figures/ch5_sweep.py{' --quick' if a.quick else ''})") from None
     full = mode == "full"           # block-replicate fits of fig 5.5 on the thesis's beds only
-    figures = {"fig_dem_5_1_5_2.png": pc.figure_cells(res["fig_5_1"]),
-               "fig_dem_5_3.png": pc.figure_heap(res["fig_5_3"]),
-               "fig_dem_5_4_5_7.png": pc.figure_profile(res["fig_5_4"], block_fits=full),
-               "fig_dem_onset.png": pc.figure_onset([res[k] for k in ("onset", "onset_3_1")
-                                                     if k in res]),
-               "fig_dem_5_8_5_13.png": pc.figure_trends({v: res[k] for k, v in
-                                                         TREND_PANELS.items()}),
-               "fig_dem_5_14_5_16.png": pc.figure_forces(res["forces"]),
-               "fig_dem_5_17.png": pc.figure_phase_velocity(res["forces"])}
-    for name, fig in figures.items():
-        if fig is not None:
-            save(fig, name)
+    cells, heap = pc.figure_cells(res["fig_5_1"]), pc.figure_heap(res["fig_5_3"])
+    maybe_save(cells, "fig_dem_5_1_5_2.png")
+    maybe_save(heap, "fig_dem_5_3.png")
+    profile = pc.figure_profile(res["fig_5_4"], block_fits=full)
+    maybe_save(profile, "fig_dem_5_4_5_7.png")
+    onset = pc.figure_onset([res[k] for k in ("onset", "onset_3_1") if k in res])
+    maybe_save(onset, "fig_dem_onset.png")
+    trends = pc.figure_trends({v: res[k] for k, v in TREND_PANELS.items()})
+    maybe_save(trends, "fig_dem_5_8_5_13.png")
+    forces, phases = pc.figure_forces(res["forces"]), pc.figure_phase_velocity(res["forces"])
+    maybe_save(forces, "fig_dem_5_14_5_16.png")
+    maybe_save(phases, "fig_dem_5_17.png")
     numbers = []
     for name in ORDER:
         if name in res:

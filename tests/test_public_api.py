@@ -23,13 +23,15 @@ PUBLIC_MODULES = [
     "bounceball.clitools", "bounceball.fixed_points", "bounceball.flight", "bounceball.hopper",
     "bounceball.impact", "bounceball.kinks", "bounceball.mapping", "bounceball.orbit",
     "bounceball.plot", "bounceball.symbolic", "bounceball.units", "bounceball.validation",
-    "dem", "dem.analysis", "dem.analysis.compare", "dem.analysis.convection", "dem.analysis.recorder",
+    "dem", "dem.analysis", "dem.analysis.compare", "dem.analysis.convection",
+    "dem.analysis.convection_thesis", "dem.analysis.recorder", "dem.analysis.trends",
     "dem.analysis.discharge", "dem.analysis.fields", "dem.analysis.measure",
     "dem.analysis.waves", "dem.cli", "dem.constants", "dem.geometry", "dem.hopper", "dem.io",
     "dem.io.bed_state", "dem.io.checkpoint", "dem.io.export", "dem.io.files", "dem.io.lammps",
     "dem.io.snapshot", "dem.io.sweep", "dem.parameters", "dem.plot", "dem.plot.bed",
-    "dem.plot.comparison", "dem.plot.fields", "dem.plot.hopper", "dem.plot.probes",
-    "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies", "dem.studies.base", "dem.studies.flights",
+    "dem.plot.comparison", "dem.plot.convection", "dem.plot.fields", "dem.plot.hopper", "dem.plot.probes",
+    "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies", "dem.studies.base", "dem.studies.convection",
+    "dem.studies.flights",
     "dem.studies.phase_map", "dem.tables", "dem.warmup",
 ]
 

@@ -64,6 +64,14 @@ def _small_scene():
     return scenes.shallow_bed(**SMALL)
 
 
+def _convection_result():
+    """A convection result of one run, from its table alone (a trend sweep)."""
+    t = pd.DataFrame({"seed": [0, 0], "n_cycles": [8, 8], "mu_pw": [0.1, 1.0],
+                      "w_jd": [0.1, 2.0], "w_jd_err": [0.1, 0.1], "lateral": ["walls"] * 2,
+                      "d_mean": [1e-3] * 2, "gamma": [1.6] * 2, "frequency": [20.0] * 2})
+    return dem.studies.ConvectionResult(t, {"sweep": "wall_friction"})
+
+
 def _signal():
     """A floor force with four clean flights of 0.5 T at 20 Hz (100 samples a cycle)."""
     t = np.arange(400) / 400 / 20.0 * 4      # 4 cycles, 100 samples each
@@ -633,6 +641,20 @@ ENTRIES: dict[str, Entry] = {
     "studies.FlightsAgainstMap": Entry(dem.studies.FlightsAgainstMap,
                                        lambda: {"scene": _small_scene(), "gammas": [2.0],
                                                 "cycles": 4, "transient": 1}),
+    "studies.Convection": Entry(dem.studies.Convection,
+                                lambda: {"scene": dem.Scene.preset("table_5_2"), "cycles": 12,
+                                         "transient": 4, "block_cycles": 2}),
+    "studies.ConvectionResult.plot": Entry(lambda **kw: _convection_result().plot(**kw)),
+    "analysis.trends.slope": Entry(lambda **kw: __import__("dem").analysis.trends.slope(**kw),
+                                   lambda: {"x": [1.0, 2.0, 3.0], "y": [2.0, 4.0, 6.5]}),
+    "analysis.trends.verdict": Entry(
+        lambda **kw: __import__("dem").analysis.trends.verdict(**kw),
+        lambda: {"value": 1.0, "err": 0.1, "expect": ">0"}),
+    "analysis.trends.seed_mean": Entry(
+        lambda **kw: __import__("dem").analysis.trends.seed_mean(**kw),
+        lambda: {"rows": pd.DataFrame({"gamma": [1.0, 1.0], "seed": [0, 1], "v": [1.0, 2.0],
+                                       "v_err": [0.1, 0.1], "n_cycles": [8, 8]}),
+                 "col": "v", "err_col": "v_err", "by": "gamma"}),
     "studies.PhaseMap": Entry(dem.studies.PhaseMap,
                               lambda: {"scene": _small_scene(), "gammas": [2.0], "cycles": 12,
                                        "transient": 4}),
@@ -1092,6 +1114,32 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("studies.FlightsAgainstMap", "min_flight", v) for v in (-1.0, NAN, INF)],
     *[bad("studies.FlightsAgainstMap", "samples_per_cycle", v) for v in (0, 2.5)],
     good("studies.FlightsAgainstMap", "seeds", (0, 1), lambda s: len(s.plan()) == 2),
+    *[bad("studies.Convection", "scene", v) for v in (None, "table_5_2")],
+    *[bad("studies.Convection", "sweep", v) for v in ("fig_5_8", "", 5)],
+    *[bad("studies.Convection", "gammas", v) for v in ([], [NAN], [-1.0], [1.2, 1.2])],
+    *[bad("studies.Convection", "widths", v) for v in ([], [1.0], [NAN], ["50"])],
+    *[bad("studies.Convection", "depths", v) for v in ([], [0.1], [INF])],
+    *[bad("studies.Convection", "frequencies", v) for v in ([0.0], [-20.0], [NAN])],
+    *[bad("studies.Convection", "mu_pw", v) for v in ([-0.1], [NAN], [0.1, 0.1])],
+    *[bad("studies.Convection", "restitution", v) for v in ([0.0], [1.5], [NAN])],
+    *[bad("studies.Convection", "gammas_h", v) for v in ([-0.3], [NAN])],
+    *[bad("studies.Convection", "laterals", v) for v in (["open"], [], ["walls", "walls"])],
+    *[bad("studies.Convection", "seeds", v) for v in ((), (-1,), "0")],
+    *[bad("studies.Convection", "cycles", v) for v in (0, 2, 2.5, NAN)],
+    *[bad("studies.Convection", "transient", v) for v in (-1, 9, 1.5)],
+    *[bad("studies.Convection", "block_cycles", v) for v in (0, 5, NAN)],
+    *[bad("studies.Convection", "samples_per_cycle", v) for v in (0, 3, 20.5)],
+    *[bad("studies.Convection", "record", v) for v in ("probes", None)],
+    good("studies.Convection", "widths", [20, 30], lambda s: len(s.plan()) == 2),
+    good("studies.Convection", "laterals", ["walls", "periodic"],
+         lambda s: {p["lateral"] for p in s.points()} == {"walls", "periodic"}),
+    *[bad("studies.ConvectionResult.plot", "quantity", v) for v in ("speed", 5)],
+    *[bad("studies.ConvectionResult.plot", "ax", v) for v in ("axes", 5)],
+    *[bad("analysis.trends.slope", "y", v, names="x and y") for v in ([1.0], [[1.0, 2.0, 3.0]])],
+    *[bad("analysis.trends.verdict", "expect", v) for v in ("positive", None, "<")],
+    *[bad("analysis.trends.seed_mean", "rows", v) for v in (None, {"v": [1.0]})],
+    bad("analysis.trends.seed_mean", "col", "speed", names="missing"),
+    good("analysis.trends.verdict", "expect", "~0", lambda v: v == "disagrees"),
     *[bad("studies.PhaseMap", "scene", v) for v in (None, "table_3_1", 5)],
     *[bad("studies.PhaseMap", "gammas", v) for v in ([], [NAN], [-1.0], "2", [[1.0, 2.0]])],
     *[bad("studies.PhaseMap", "seeds", v) for v in ((), (-1,), (1.5,), "0", 3)],

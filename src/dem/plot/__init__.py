@@ -6,6 +6,7 @@
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
     waves        bin spectra, surface waves, kinks, dispersion (fig 6.15), phase map (fig 3.8)
     hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear
+    convection   a dem.studies.Convection study: one Axes, or the figures of ch. 5 (5.1-5.17)
 
 Every function draws into ``ax`` (a new figure when ``None``) and returns the
 Axes, so it works the same in scripts and notebooks; SI units on the axes unless
@@ -15,7 +16,9 @@ bad input raises ``ValueError``/``TypeError`` naming the parameter.
 """
 from .bed import (COLOR_BY, MAX_FRAME_PIXELS, MAX_FRAMES, MAX_GIF_PIXELS, MAX_MOVIE_DPI, animate,
                   draw_bed, save_figure)
+from . import convection
 from .comparison import plot_comparison
+from .convection import plot_convection_study
 from .fields import plot_long_term_velocity, plot_phase_velocity, plot_surface_profile
 from .hopper import (plot_convection, plot_discharge_vs_gamma, plot_discharge_vs_velocity,
                      plot_phase_rate, plot_wall_shear)
@@ -26,5 +29,5 @@ __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison
            "plot_long_term_velocity", "plot_surface_profile", "plot_phase_velocity",
            "plot_bin_spectra", "plot_surface_waves", "plot_kinks", "plot_dispersion", "plot_phase_map",
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
-           "plot_convection", "plot_wall_shear",
+           "plot_convection", "plot_wall_shear", "plot_convection_study", "convection",
            "COLOR_BY", "MAX_FRAMES", "MAX_MOVIE_DPI", "MAX_FRAME_PIXELS", "MAX_GIF_PIXELS"]
