@@ -126,7 +126,7 @@ lammps-crosscheck: $(STAMP)
 figures-ch5: $(STAMP)
 	cd figures && ../$(PY) ch5_sweep.py $(CH5) && ../$(PY) fig_dem_ch5.py $(CH5)
 
-# redraw the chapter-5 figures and dem_ch5.json from the committed figures/data/ch5/, seconds
+# redraw the chapter-5 figures and dem_ch5.json from the committed store figures/data/ch5/full/ (no run), seconds
 figures-ch5-plot: $(STAMP)
 	cd figures && ../$(PY) fig_dem_ch5.py $(CH5)
 

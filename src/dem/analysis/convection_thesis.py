@@ -408,7 +408,8 @@ def trends(result) -> dict:
     """``{axis: {measure: {"slope", "error", "n"}}}`` for every swept column with
     more than one value: the weighted slope (:func:`dem.analysis.trends.slope`)
     of the seed means (:func:`dem.analysis.trends.seed_mean`) of h, w, w j_d
-    and Delta y_w, with the other swept values at their first value."""
+    and Delta y_w, along the line where the other swept values (and the side
+    boundaries) take their most common value."""
     r = result.ok
     out: dict = {}
     for col, name in _AXES.items():
@@ -416,10 +417,10 @@ def trends(result) -> dict:
             continue
         others = [c for c in _AXES if c != col and c in r and r[c].notna().all()]
         sel = r
-        for c in others:                       # the line through the first value of the others
-            sel = sel[sel[c] == r[c].iloc[0]]
+        for c in others:                # the line through the most common value of the others
+            sel = sel[sel[c] == sel[c].mode().iloc[0]]
         if "lateral" in sel and sel["lateral"].nunique() > 1:
-            sel = sel[sel["lateral"] == sel["lateral"].iloc[0]]
+            sel = sel[sel["lateral"] == sel["lateral"].mode().iloc[0]]
         out[name] = {}
         for m, e in _MEASURES:
             if m not in sel or not {"seed", "n_cycles"} <= set(sel):
