@@ -246,3 +246,44 @@ def test_a_bed_of_ones_own_runs_only_at_its_size():
         Convection(own, widths=[20])
     with pytest.raises(TypeError, match="scene"):
         Convection("table_5_2")
+
+
+# --------------------------------------------------------------------------- the committed store
+FIGURES = __import__("pathlib").Path(__file__).resolve().parents[2] / "figures"
+
+
+def _committed_numbers(monkeypatch, block_fits):
+    import sys
+    monkeypatch.syspath_prepend(str(FIGURES))
+    monkeypatch.chdir(FIGURES)
+    sys.modules.pop("ch5_sweep", None)
+    import ch5_sweep as cs
+    import fig_dem_ch5 as fd
+    S = cs.studies("full")
+    committed = json.loads((FIGURES / "dem_ch5.json").read_text())
+    got = []
+    for name in fd.ORDER:
+        res = ConvectionResult.combine([s.collect(cs.STORES["full"]) for s in S[name]])
+        planned = res.params["planned"]
+        assert committed["meta"]["points_run"][name] == f"{len(res.ok)} of {planned}"
+        assert len(res.ok) == (0 if name == "onset_3_1" else planned)
+        got += [{**{k: n[k] for k in list(n)[:-1]}, "mode": "full", "note": n["note"]}
+                for n in res.numbers(block_fits=block_fits)]
+    return got, committed["numbers"]
+
+
+def test_the_committed_chapter_5_store_gives_back_dem_ch5_json(monkeypatch):
+    """figures/data/ch5/full/ (migrated from the old packed store) holds every
+    planned run but onset_3_1's, and the studies' numbers are those of the
+    committed figures/dem_ch5.json, to the digit (nothing is run; the fit
+    errors of fig 5.5 from the cycle blocks in the slow test below)."""
+    got, committed = _committed_numbers(monkeypatch, block_fits=False)
+    fits = [n["item"] == "fig 5.4-5.5" for n in committed]
+    assert sum(fits) == 6 and len(got) == len(committed)
+    assert [g for g, f in zip(got, fits) if not f] == [c for c, f in zip(committed, fits) if not f]
+
+
+@pytest.mark.slow
+def test_the_committed_store_gives_back_the_fits_of_fig_5_5(monkeypatch):
+    got, committed = _committed_numbers(monkeypatch, block_fits=True)
+    assert got == committed
