@@ -433,7 +433,12 @@ class Convection(Study):
         return out
 
     def plan(self, store=None) -> Plan:
-        """The runs (points of :func:`run_point` for :func:`dem.run_sweep`)."""
+        """The runs (points of :func:`run_point` for :func:`dem.run_sweep`).
+
+        Each point names its series file in ``store`` as given (``series``),
+        so a study resumes from the same store path: a relative path from the
+        same folder, as ``figures/ch5_sweep.py`` does, or the same absolute one.
+        """
         folder = run_store(store)
         pts = self.points(None if folder is None else str(store))
         scenes = [bed_scene(self.scene, **{k: p.get(k) for k in (
