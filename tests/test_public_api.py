@@ -29,9 +29,9 @@ PUBLIC_MODULES = [
     "dem.analysis.waves", "dem.cli", "dem.constants", "dem.geometry", "dem.hopper", "dem.io",
     "dem.io.bed_state", "dem.io.checkpoint", "dem.io.export", "dem.io.files", "dem.io.lammps",
     "dem.io.snapshot", "dem.io.sweep", "dem.parameters", "dem.plot", "dem.plot.bed",
-    "dem.plot.comparison", "dem.plot.convection", "dem.plot.fields", "dem.plot.hopper", "dem.plot.probes",
-    "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies", "dem.studies.base", "dem.studies.convection",
-    "dem.studies.flights",
+    "dem.plot.comparison", "dem.plot.convection", "dem.plot.fields", "dem.plot.hopper",
+    "dem.plot.probes", "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies",
+    "dem.studies.base", "dem.studies.convection", "dem.studies.flights",
     "dem.studies.phase_map", "dem.tables", "dem.warmup",
 ]
 
