@@ -39,12 +39,13 @@ def main():
     if a.estimate:
         return
     result = study.run(HERE / "data" / "shallow")
-    for name, draw in (("fig_dem_4_8.png", dem.plot.plot_expansion),
-                       ("fig_dem_4_9.png", dem.plot.plot_temperature),
-                       ("fig_dem_effective_restitution.png", dem.plot.plot_drop_test)):
-        ax = draw(result)
-        save(ax.figure, name)
-        plt.close(ax.figure)
+    fig = dem.plot.plot_expansion(result).figure
+    save(fig, "fig_dem_4_8.png")
+    fig = dem.plot.plot_temperature(result).figure
+    save(fig, "fig_dem_4_9.png")
+    fig = dem.plot.plot_drop_test(result).figure
+    save(fig, "fig_dem_effective_restitution.png")
+    plt.close("all")
     summary = result.summary()
     (HERE / "data" / "shallow.json").write_text(json.dumps(summary, indent=2, default=float))
     print(json.dumps({k: v for k, v in summary.items() if k != "expansion"}, indent=1,

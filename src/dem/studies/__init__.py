@@ -11,22 +11,25 @@ values when the scene is the thesis's), ``plot()``, ``save()``/``load()``.
     lammps_crosscheck   dem against LAMMPS from the same beds: contacts and flights (issue 8)
     lammps_compaction   the long flight against compaction at Gamma = 4.5 in both codes
     shallow_bed  expansion, Gamma_c, temperature and effective restitution (ch. 4, figs 4.8-4.9)
+    convection   side-wall convection (ch. 5): cells, fits (5.1)/(5.2), w, h, w j_d against
+                 W, h0, a omega, mu_pw, e; the onset; wall forces and collisions by phase
 
-The other studies of the thesis (convection, standing waves, kinks, the hopper,
-the LAMMPS cross-check) still run from their figure scripts in ``figures/``;
-they move here next.
+The other studies of the thesis (standing waves, kinks, the hopper) still run
+from their figure scripts in ``figures/``; they move here next.
 """
 from . import base
 from .crosscheck import (CompactionCrossCheck, CompactionResult, CrossCheckResult,
                          LammpsCrossCheck)
+from .convection import Convection, ConvectionResult
 from .flights import FlightsAgainstMap, FlightsResult
 from .phase_map import PhaseMap, PhaseMapResult
 from .shallow import ShallowBed, ShallowBedResult
 
-STUDIES: dict = {cls.kind: cls for cls in (PhaseMap, FlightsAgainstMap, LammpsCrossCheck,
-                                            CompactionCrossCheck, ShallowBed)}
+STUDIES: dict = {cls.kind: cls for cls in (PhaseMap, FlightsAgainstMap, Convection, ShallowBed,
+                                            LammpsCrossCheck, CompactionCrossCheck)}
 """Every study by its name (``kind``): what ``dem study NAME`` runs."""
 
 __all__ = ["base", "STUDIES", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap",
            "FlightsResult", "LammpsCrossCheck", "CrossCheckResult", "CompactionCrossCheck",
-           "CompactionResult", "ShallowBed", "ShallowBedResult"]
+           "CompactionResult", "ShallowBed", "ShallowBedResult", "Convection",
+           "ConvectionResult"]
