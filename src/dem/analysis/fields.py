@@ -985,6 +985,31 @@ def _check_blocks(blocks, field) -> None:
 
 
 # --------------------------------------------------------------------------- phase-averaged velocity
+def _phase_slot(obs, sim):
+    """Where a phase-sampling observer (``phases``, ``start_cycle``, ``grid``)
+    stands at this sample: ``(slot, cycle, container-frame positions)`` when the
+    sample falls on one of its phases after ``start_cycle``, else None. On the
+    first sample its phases are put on the simulation's sample grid."""
+    S = sim.samples_per_cycle
+    if obs._slot_of_k is None:
+        ks = [_sample_index(p, S) for p in obs.phases]
+        if len(set(ks)) != len(ks):
+            raise ValueError(f"phases {obs.phases} fall on the same sample of the "
+                             f"{S}-per-cycle grid; give distinct phases 2 pi k / {S}")
+        obs._slot_of_k = {k: s for s, k in enumerate(ks)}
+        obs._used = [TWO_PI * k / S for k in ks]
+        obs.attrs = {**_scene_attrs(sim), **obs.attrs}
+    k = _sample_index(sim.phase, S)
+    slot = obs._slot_of_k.get(k)
+    if slot is None:
+        return None
+    cycle = _cycle_of(sim, k)
+    if cycle < obs.start_cycle:
+        return None
+    g = obs.grid
+    return slot, cycle, container_frame(sim.positions, sim.base_offset, g.width, g.periodic)
+
+
 class PhaseVelocity(Resumable):
     """Instantaneous velocities per cell averaged at chosen phases over many
     cycles (thesis figs 5.17, 7.7): mass-weighted, relative to the container
@@ -1037,24 +1062,10 @@ class PhaseVelocity(Resumable):
         return cls(Grid.for_simulation(sim, cell_size, height), phases, **kw)
 
     def __call__(self, sim) -> None:
-        S = sim.samples_per_cycle
-        if self._slot_of_k is None:
-            ks = [_sample_index(p, S) for p in self.phases]
-            if len(set(ks)) != len(ks):
-                raise ValueError(f"phases {self.phases} fall on the same sample of the "
-                                 f"{S}-per-cycle grid; give distinct phases 2 pi k / {S}")
-            self._slot_of_k = {k: s for s, k in enumerate(ks)}
-            self._used = [TWO_PI * k / S for k in ks]
-            self.attrs = {**_scene_attrs(sim), **self.attrs}
-        k = _sample_index(sim.phase, S)
-        slot = self._slot_of_k.get(k)
-        if slot is None:
+        at = _phase_slot(self, sim)
+        if at is None:
             return
-        cycle = _cycle_of(sim, k)
-        if cycle < self.start_cycle:
-            return
-        g = self.grid
-        pos = container_frame(sim.positions, sim.base_offset, g.width, g.periodic)
+        slot, cycle, pos = at
         vel = sim.velocities
         if self.reference == "base":
             ref = _base_velocity(sim)
@@ -1185,25 +1196,11 @@ class SurfaceProfile(Resumable):
         return cls(Grid.for_simulation(sim, cell_size, height), phases, **kw)
 
     def __call__(self, sim) -> None:
-        S = sim.samples_per_cycle
-        if self._slot_of_k is None:
-            ks = [_sample_index(p, S) for p in self.phases]
-            if len(set(ks)) != len(ks):
-                raise ValueError(f"phases {self.phases} fall on the same sample of the "
-                                 f"{S}-per-cycle grid")
-            self._slot_of_k = {k: s for s, k in enumerate(ks)}
-            self._used = [TWO_PI * k / S for k in ks]
-            self.attrs = {**_scene_attrs(sim), **self.attrs}
-        k = _sample_index(sim.phase, S)
-        slot = self._slot_of_k.get(k)
-        if slot is None:
+        at = _phase_slot(self, sim)
+        if at is None:
             return
-        cycle = _cycle_of(sim, k)
-        if cycle < self.start_cycle:
-            return
-        g = self.grid
-        pos = container_frame(sim.positions, sim.base_offset, g.width, g.periodic)
-        self._add(slot, cycle, surface_height(pos, sim.radii, g, **self.options))
+        slot, cycle, pos = at
+        self._add(slot, cycle, surface_height(pos, sim.radii, self.grid, **self.options))
 
     def add(self, positions, radii, *, phase: float, cycle: int = 0) -> None:
         """Add one sample (container-frame positions [m], radii [m]) at one of

@@ -27,6 +27,21 @@ def _summary(summary, need: str) -> dict:
     return summary
 
 
+def _panels(axes, n: int, figsize) -> list:
+    """``n`` Axes side by side: the given ones (checked) or a new figure's."""
+    if axes is None:
+        import matplotlib.pyplot as plt
+        _, axes = plt.subplots(1, n, figsize=figsize)
+    if isinstance(axes, (str, bytes)) or not hasattr(axes, "__iter__"):
+        raise TypeError(f"axes must be a sequence of {n} Axes, got {type(axes).__name__}")
+    axes = list(axes)
+    if len(axes) != n:
+        raise ValueError(f"axes must be {n} Axes, got {len(axes)}")
+    for a in axes:
+        check_ax(a)
+    return axes
+
+
 def plot_crosscheck_flights(summary, ax=None):
     """Steady-state flight times against Gamma for every code (mean, or long and
     short flights of period doubling, +- standard error over beds), with the
@@ -85,15 +100,7 @@ def plot_crosscheck(summary, axes=None):
     list of matplotlib Axes
     """
     s = _summary(summary, "restitution")
-    if axes is None:
-        import matplotlib.pyplot as plt
-        _, axes = plt.subplots(1, 4, figsize=(16, 3.9))
-    axes = list(axes)
-    if len(axes) != 4:
-        raise ValueError(f"axes must be four Axes, got {len(axes)}")
-    for a in axes:
-        check_ax(a)
-    ax = axes
+    ax = _panels(axes, 4, (16, 3.9))
     r = s["restitution"]
     for k, kind in enumerate(("wall", "pair")):
         for j, code in enumerate(("dem", "lammps")):
@@ -151,14 +158,7 @@ def plot_compaction(summary, axes=None):
     list of matplotlib Axes
     """
     s = _summary(summary, "runs")
-    if axes is None:
-        import matplotlib.pyplot as plt
-        _, axes = plt.subplots(1, 2, figsize=(10, 3.8))
-    ax = list(axes)
-    if len(ax) != 2:
-        raise ValueError(f"axes must be two Axes, got {len(ax)}")
-    for a in ax:
-        check_ax(a)
+    ax = _panels(axes, 2, (10, 3.8))
     marks = {0: "o", 1: "s", 2: "^", 3: "D"}
     for r in s["runs"]:
         c = [b["cycle"] for b in r["blocks"]]

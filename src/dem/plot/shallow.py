@@ -12,12 +12,19 @@ from .bed import _axes
 __all__ = ["plot_expansion", "plot_temperature", "plot_drop_test"]
 
 
-def _result(result):
+def _start(result, ax, figsize, need: str | None = None):
+    """The checked result, the Axes to draw into and the result's summary
+    (which must hold ``need``)."""
     if not (hasattr(result, "summary") and hasattr(result, "table") and
             getattr(result, "kind", None) == "shallow_bed"):
         raise TypeError(f"result must be a dem.studies.ShallowBedResult, got "
                         f"{type(result).__name__}")
-    return result
+    check_ax(ax)
+    s = result.summary()
+    if need is not None and need not in s:
+        what = {"dissipated_share": "temperature runs", "e_eff_vs_dilation": "drop tests"}
+        raise ValueError(f"this study has no {what.get(need, need)}")
+    return result, _axes(ax, figsize), s
 
 
 def plot_expansion(result, ax=None):
@@ -33,10 +40,7 @@ def plot_expansion(result, ax=None):
     -------
     matplotlib Axes
     """
-    r = _result(result)
-    check_ax(ax)
-    ax = _axes(ax, (6.0, 4.0))
-    s = r.summary()
+    r, ax, s = _start(result, ax, (6.0, 4.0))
     runs = r.table[r.table["part"] == "expansion"]
     summ = r.expansion()
     ax.plot(runs.gamma, runs.expansion, ".", color="0.6", ms=3, label="each seed")
@@ -57,12 +61,7 @@ def plot_expansion(result, ax=None):
 def plot_temperature(result, ax=None, *, seed: int = 0):
     """Fig 4.9: the granular temperature (4.15) of ``seed`` at every temperature
     Gamma of the study, with the share of cycles dissipated over all seeds."""
-    r = _result(result)
-    check_ax(ax)
-    ax = _axes(ax, (6.0, 3.5))
-    s = r.summary()
-    if "dissipated_share" not in s:
-        raise ValueError("this study has no temperature runs")
+    r, ax, s = _start(result, ax, (6.0, 3.5), "dissipated_share")
     for k, (g, d) in enumerate(s["dissipated_share"].items()):
         ds = r.temperature_series(float(g), seed)
         t = ds["time"].to_numpy()
@@ -82,12 +81,7 @@ def plot_drop_test(result, ax=None):
     """The drop test's effective restitution against the dilation of the dropped
     bed, beside the thesis's 0.11, the map's e from Gamma_c (4.12) and the
     vibrated bed's dilation at impact."""
-    r = _result(result)
-    check_ax(ax)
-    ax = _axes(ax, (6.0, 3.8))
-    s = r.summary()
-    if "e_eff_vs_dilation" not in s:
-        raise ValueError("this study has no drop tests")
+    r, ax, s = _start(result, ax, (6.0, 3.8), "e_eff_vs_dilation")
     drops = r.table[r.table["part"] == "drop"]
     dil = [x["dilation"] for x in s["e_eff_vs_dilation"]]
     ax.plot(drops.dilation, drops.e_eff, ".", color="0.6", ms=4, label="each seed")
