@@ -83,7 +83,8 @@ from .fields import (WallConvection, _as_points, _as_positive, _base_velocity,
 __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "SurfaceWaves",
            "surface_waves", "Kinks", "kinks", "Phenomena", "classify_phenomena", "phase_map",
            "phenomenon_ranges", "fit_dispersion", "dispersion_law", "PHENOMENA", "THESIS_RANGES",
-           "THESIS_DISPERSION", "SIGNIFICANCE_LEVEL",
+           "THESIS_DISPERSION", "THESIS_F2_RANGE", "onsets_per_seed", "f2_range",
+           "dispersion_of_runs", "SIGNIFICANCE_LEVEL",
            "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL"]
 
 #: Peak power over the median background above which a subharmonic counts
@@ -1039,13 +1040,114 @@ def fit_dispersion(frequency, wavelength, *, diameter: float) -> dict:
             "rms_residual_over_d": float(math.sqrt(np.mean(resid ** 2)))}
 
 
+# --------------------------------------------------------------------------- over runs and seeds
+#: The Gamma range of f/2 waves in the thesis's Table 6.1 bed (ch. 6): with
+#: particle friction mu_pp = 1 and without.
+THESIS_F2_RANGE = {"mu_pp_1": (1.8, 3.6), "mu_pp_0": (1.4, 3.6)}
 
 
+def _runs_frame(runs) -> pd.DataFrame:
+    df = runs if isinstance(runs, pd.DataFrame) else pd.DataFrame(list(runs))
+    if "gamma" not in df:
+        raise ValueError("runs must have a gamma column")
+    return df
 
 
+def onsets_per_seed(runs, *, level: float = 0.5) -> dict:
+    """Each phenomenon's Gamma range seed by seed, and its spread over the seeds:
+    the seed-to-seed uncertainty of fig 3.8.
+
+    Parameters
+    ----------
+    runs : DataFrame or records
+        One row per run with ``gamma``, ``seed`` and the flags of :data:`PHENOMENA`.
+
+    Returns
+    -------
+    dict
+        ``per_seed``: {seed: {phenomenon: {onset, end}}} (:func:`phenomenon_ranges`
+        of that seed's runs alone); ``spread``: {phenomenon: {onset, end}}, each
+        None when no seed shows it, else the ``mean``, the standard deviation
+        ``std`` (None for one seed) and the number of ``seeds`` that show it.
+    """
+    df = _runs_frame(runs)
+    if "seed" not in df or df.empty:
+        raise ValueError("runs must be a non-empty table with a seed column")
+    per_seed = {}
+    for seed, grp in df.groupby("seed"):
+        rng = phenomenon_ranges(phase_map(grp), level=level)
+        per_seed[int(seed)] = {k: {"onset": v["onset"], "end": v["end"]}
+                               for k, v in rng.to_dict("index").items()}
+    out: dict = {"per_seed": per_seed, "spread": {}}
+    for name in PHENOMENA:
+        for edge in ("onset", "end"):
+            vals = [r[name][edge] for r in per_seed.values()
+                    if name in r and r[name][edge] is not None]
+            out["spread"].setdefault(name, {})[edge] = (
+                None if not vals else {"mean": float(np.mean(vals)),
+                                       "std": float(np.std(vals, ddof=1)) if len(vals) > 1
+                                       else None, "seeds": len(vals)})
+    return out
 
 
+def f2_range(runs, *, level: float = 0.5) -> dict | None:
+    """The Gamma range of f/2 waves of one bed's runs (ch. 6: the share of seeds
+    flagging ``f2_waves`` at least ``level``): ``onset``, ``end``, the ``gammas``
+    run, the ``share`` at each and the number of ``runs``; None without runs."""
+    df = runs if isinstance(runs, pd.DataFrame) else pd.DataFrame(list(runs))
+    if df.empty:
+        return None
+    df = _runs_frame(df)
+    pm = phase_map(df)
+    if "f2_waves" not in pm:
+        raise ValueError("runs must have an f2_waves column")
+    rng = phenomenon_ranges(pm, level=level).loc["f2_waves"]
+    return {"onset": rng["onset"], "end": rng["end"],
+            "gammas": [float(g) for g in pm.index],
+            "share": [float(v) for v in pm["f2_waves"]], "runs": int(len(df))}
 
 
+def dispersion_of_runs(runs, *, diameter: float) -> dict | None:
+    """Fig 6.15 from a set of runs: :func:`fit_dispersion` over the runs whose
+    surface alternates (``surface_subharmonic == "f/2"``), with the mean and
+    spread of lambda/d at each frequency beside the thesis's fit.
 
+    Parameters
+    ----------
+    runs : DataFrame or records
+        ``frequency`` [Hz], ``surface_subharmonic`` and ``surface_wavelength_d``
+        (lambda/d) per run.
+    diameter : float
+        The mean diameter d [m].
 
+    Returns
+    -------
+    dict or None
+        The fit's entries and ``per_frequency`` (``frequency``,
+        ``runs_with_waves``, ``runs``, ``wavelength_over_d_mean`` and ``_sd``
+        (None for one run), ``thesis_fit_over_d``); None when fewer than two
+        frequencies have runs with f/2 waves.
+    """
+    df = runs if isinstance(runs, pd.DataFrame) else pd.DataFrame(list(runs))
+    d = check_real("diameter", diameter, low=0.0, low_open=True)
+    if df.empty:
+        return None
+    for c in ("frequency", "surface_subharmonic", "surface_wavelength_d"):
+        if c not in df:
+            raise ValueError(f"runs must have a {c} column")
+    r = df[df["surface_subharmonic"] == "f/2"]
+    if r["frequency"].nunique() < 2:
+        return None
+    f = r["frequency"].to_numpy(dtype=float)
+    lam = r["surface_wavelength_d"].to_numpy(dtype=float) * d
+    fit = fit_dispersion(f, lam, diameter=d)
+    all_f = df["frequency"].to_numpy(dtype=float)
+    fit["per_frequency"] = [
+        {"frequency": float(fk), "runs_with_waves": int((f == fk).sum()),
+         "runs": int((all_f == fk).sum()),
+         "wavelength_over_d_mean": float(np.mean(lam[f == fk]) / d),
+         "wavelength_over_d_sd": float(np.std(lam[f == fk], ddof=1) / d) if (f == fk).sum() > 1
+         else None,
+         "thesis_fit_over_d": float(dispersion_law(fk, **THESIS_DISPERSION, diameter=d))}
+        for fk in sorted(set(f))]
+    return fit

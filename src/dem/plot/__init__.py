@@ -20,11 +20,13 @@ from .fields import plot_long_term_velocity, plot_phase_velocity, plot_surface_p
 from .hopper import (plot_convection, plot_discharge_vs_gamma, plot_discharge_vs_velocity,
                      plot_phase_rate, plot_wall_shear)
 from .probes import plot_probes
-from .waves import plot_bin_spectra, plot_dispersion, plot_kinks, plot_phase_map, plot_surface_waves
+from .waves import (plot_bin_spectra, plot_dispersion, plot_kink_spacing, plot_kinks, plot_phase_map,
+                    plot_surface_waves, plot_wavelengths)
 
 __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison",
            "plot_long_term_velocity", "plot_surface_profile", "plot_phase_velocity",
            "plot_bin_spectra", "plot_surface_waves", "plot_kinks", "plot_dispersion", "plot_phase_map",
+           "plot_wavelengths", "plot_kink_spacing",
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
            "plot_convection", "plot_wall_shear",
            "COLOR_BY", "MAX_FRAMES", "MAX_MOVIE_DPI", "MAX_FRAME_PIXELS", "MAX_GIF_PIXELS"]

@@ -152,3 +152,67 @@ def plot_phase_map(pmap: pd.DataFrame, ax=None, *, thesis: bool = True, level: f
     ax.set_xlim(-0.1, gmax + 0.1)
     ax.legend(frameon=False, fontsize=7, loc="lower right")
     return ax
+
+
+def plot_wavelengths(runs: pd.DataFrame, ax=None, *, diameter: float, thesis: bool = True):
+    """The standing waves' wavelength of a set of runs (a
+    :class:`dem.studies.StandingWavesResult` table: ``gamma``, ``frequency``,
+    ``surface_subharmonic``, ``surface_wavelength_d``): fig 6.15 (lambda/d against
+    f, :func:`plot_dispersion` of the runs with f/2 waves) when they span two
+    frequencies or more with f/2 waves, else fig 6.14 (lambda/d against Gamma;
+    o: a temporal subharmonic found, x: none). Returns the Axes."""
+    from bounceball.validation import check_ax
+    check_ax(ax)
+    if not isinstance(runs, pd.DataFrame) or runs.empty:
+        raise ValueError("runs must be a non-empty DataFrame of runs")
+    missing = {"gamma", "frequency", "surface_subharmonic", "surface_wavelength_d"} - set(runs)
+    if missing:
+        raise ValueError(f"runs lack the columns {sorted(missing)}")
+    d = check_real("diameter", diameter, low=0.0, low_open=True)
+    f2 = runs[runs["surface_subharmonic"] == "f/2"]
+    if f2["frequency"].nunique() >= 2:
+        ax = plot_dispersion(f2["frequency"].to_numpy(float),
+                             f2["surface_wavelength_d"].to_numpy(float) * d, ax, diameter=d,
+                             thesis=thesis)
+        ax.set_title(f"fig 6.15: {len(f2)} of {len(runs)} runs with f/2 surface waves",
+                     fontsize=8)
+        return ax
+    ax = _new_axes(ax)
+    for i, (f, grp) in enumerate(runs.groupby("frequency")):
+        seen = grp["surface_subharmonic"].notna()
+        ax.plot(grp["gamma"][seen], grp["surface_wavelength_d"][seen], "o", mfc="none",
+                color=f"C{i}", label=f"{f:g} Hz")
+        ax.plot(grp["gamma"][~seen], grp["surface_wavelength_d"][~seen], "x", color=f"C{i}")
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_ylabel(r"$\lambda/d$ (surface, dominant mode)")
+    ax.set_title("fig 6.14: wavelength (o: a temporal subharmonic found; x: none)", fontsize=8)
+    ax.legend(fontsize=7)
+    return ax
+
+
+def plot_kink_spacing(gamma, h0_over_l, ax=None, *, thesis: bool = True):
+    """h0/l of the kinks against Gamma (ch. 7.3) with the experiments' 0.27 (Gamma - 4)
+    and Douady's 0.16 (Gamma - 4.2) when ``thesis``; runs without kinks (NaN)
+    are left out. Returns the Axes."""
+    from bounceball.validation import check_ax
+
+    from ..analysis.kinks import h0_over_l as law
+    check_ax(ax)
+    g = np.asarray(gamma, dtype=float).ravel()
+    r = np.asarray(h0_over_l, dtype=float).ravel()
+    if g.size == 0 or g.shape != r.shape:
+        raise ValueError(f"gamma and h0_over_l must be non-empty and of one length, got "
+                         f"{g.size} and {r.size}")
+    thesis = _check_bool("thesis", thesis)
+    ax = _new_axes(ax)
+    ok = np.isfinite(r)
+    ax.plot(g[ok], r[ok], "o", color="C0", label="runs with kinks")
+    if thesis:
+        grid = np.linspace(min(4.0, g.min()), max(7.5, g.max()), 50)
+        ax.plot(grid, law(grid, "experiments"), "--", color="0.4",
+                label=r"experiments: 0.27 ($\Gamma$ - 4)")
+        ax.plot(grid, law(grid, "douady"), ":", color="0.4", label=r"Douady: 0.16 ($\Gamma$ - 4.2)")
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_ylabel(r"$h_0/l$")
+    ax.legend(fontsize=7)
+    return ax

@@ -162,6 +162,27 @@ class Study:
                                      progress=progress)
         return self.result(table, self.params())
 
+    def collect(self, store) -> "StudyResult":
+        """The result of the runs of this plan already in ``store`` (nothing is
+        run): the summary of a study stopped part-way, or re-read later.
+
+        Raises
+        ------
+        ValueError
+            When ``store`` holds no finished run of this plan.
+        """
+        folder = run_store(store)
+        path = folder / "runs.parquet" if folder is not None else None
+        if path is None or not path.exists():
+            raise ValueError(f"store {str(store)!r} holds no runs (no runs.parquet)")
+        table = pd.read_parquet(path)
+        keys = {point_key(p) for p in self.plan(store).points}
+        if "point_key" in table:
+            table = table[table["point_key"].isin(keys)].reset_index(drop=True)
+        if table.empty:
+            raise ValueError(f"store {str(store)!r} holds no finished run of this plan")
+        return self.result(table, self.params())
+
     def params(self) -> dict:
         """The study's settings (kept with its result)."""
         return {"scene": self.scene.to_toml(), "scene_name": self.scene.name,

@@ -86,15 +86,16 @@ def write_series(path, datasets: dict, **attrs) -> None:
     merged.to_netcdf(path)
 
 
-def read_series(path) -> dict:
-    """The Datasets of :func:`write_series` (``series``, ``profile``, ``field_blocks``)."""
+def read_series(path, names=("series", "profile", "field_blocks")) -> dict:
+    """The Datasets of :func:`write_series` (by default ``series``, ``profile``,
+    ``field_blocks``: a phase-map run's; ``names``: those written)."""
     import json
 
     import xarray as xr
     with xr.open_dataset(path) as f:
         merged = f.load()
     out = {}
-    for name in ("series", "profile", "field_blocks"):
+    for name in names:
         p = f"{name}_"
         keep = [v for v in merged.variables if str(v).startswith(p)]
         if not keep:
