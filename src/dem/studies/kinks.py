@@ -212,7 +212,8 @@ class KinksResult(StudyResult):
         out = []
         for r in _records(self.ok):
             row = {"gamma": r["gamma"], "seed": r["seed"], "n_particles": r["n_particles"],
-                   "W_over_d": r["width_d"], "h0_over_d": r["h0_d"], "cycles": r["cycles"],
+                   "W_over_d": _whole(r["width_d"]), "h0_over_d": _whole(r["h0_d"]),
+                   "cycles": r["cycles"],
                    "transient": r["transient"], "seconds": r["seconds"],
                    "flags": json.loads(r["engine_flags"]), "n_kinks": int(r["n_kinks"]),
                    "positions_over_d": json.loads(r["positions_over_d"]),
@@ -294,6 +295,11 @@ class KinksResult(StudyResult):
         return plot_kink_spacing(t["gamma"].to_numpy(float),
                                  pd.to_numeric(t["h0_over_l"], errors="coerce").to_numpy(float),
                                  ax)
+
+
+def _whole(v):
+    """A size as an int when it is a whole number (200, not 200.0)."""
+    return int(v) if isinstance(v, float) and v.is_integer() else v
 
 
 def _mean_sd(values) -> dict | None:

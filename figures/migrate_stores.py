@@ -1,4 +1,7 @@
-"""One-off migration (issue 26): the runs of ``data/dem_waves_sweep.parquet``
+"""One-off migration (issue 26) of the runs of fig_dem_waves.py and fig_dem_kinks.py
+from before the studies into the studies' stores.
+
+The runs of ``data/dem_waves_sweep.parquet``
 (the sweep table of fig_dem_waves.py before the studies: one JSON record per
 run, keyed by preset, W/d, h0/d, Gamma, seed, f, cycles) into the stores of
 :class:`dem.studies.PhaseMap` and :class:`dem.studies.StandingWaves`
@@ -11,7 +14,12 @@ Each record gets the rules added after it ran
 every summary) and becomes a table row by :func:`dem.studies.waves.record_row`.
 The series of those runs were never kept (git-ignored ``out/waves/``).
 
-Run once: ``python figures/migrate_waves_store.py`` (seconds; rewrites the two stores).
+The runs of ``fig_dem_kinks.json`` and ``fig_dem_kinks_walls.json`` (the old
+script kept no store: its JSON holds every number of a run) into the store of
+:class:`dem.studies.Kinks` (``data/kinks``), one table row per run
+(``particle_steps`` unknown: None; no series, so figs 7.5-7.7 need a rerun).
+
+Run once: ``python figures/migrate_stores.py`` (seconds; rewrites the three stores).
 """
 from __future__ import annotations
 
@@ -23,6 +31,7 @@ import sys
 import pandas as pd
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import fig_dem_kinks as kfig  # noqa: E402
 import fig_dem_waves as fig  # noqa: E402
 
 import dem  # noqa: E402
@@ -83,6 +92,33 @@ def main() -> None:
         pd.DataFrame(list(rows[kind].values())).to_parquet(folder / "runs.parquet", index=False)
         print(f"{store}: {len(rows[kind])} runs")
     print(f"of {len(by_key)} in {LEGACY}")
+    kink_rows: dict = {}
+    for name in ("fig_dem_kinks.json", "fig_dem_kinks_walls.json"):
+        old = json.loads(pathlib.Path(name).read_text())
+        walls = old.get("wall_mu")
+        for r in old["runs"]:
+            study = kfig.study_of(old["params"], [r["gamma"]], [r["seed"]], walls)
+            p = study.plan(kfig.STORE).points[0]
+            kink_rows[point_key(p)] = {**p, **kink_outputs(r), "error": None,
+                                       "point_key": point_key(p), "threads": None,
+                                       "code_version": None}
+    folder = dem.studies.base.run_store(kfig.STORE)
+    pd.DataFrame(list(kink_rows.values())).to_parquet(folder / "runs.parquet", index=False)
+    print(f"{kfig.STORE}: {len(kink_rows)} runs")
+
+
+def kink_outputs(r: dict) -> dict:
+    """A run of the old fig_dem_kinks JSON as a row of dem.studies.Kinks's table."""
+    return {"n_kinks": r["n_kinks"], "positions_over_d": json.dumps(r["positions_over_d"]),
+            "spacing_over_d": r["spacing_over_d"], "h0_over_l": r["h0_over_l"],
+            "experiments_h0_over_l": r["experiments_h0_over_l"],
+            "douady_h0_over_l": r["douady_h0_over_l"], "period_two_bins": r["period_two_bins"],
+            "kink_flow": json.dumps(r["kink_flow"]),
+            "phase0_swap_correlation": r["phase0_swap_correlation"],
+            "walls": json.dumps(r["walls"]) if "walls" in r else None,
+            "n_particles": r["n_particles"], "mu_pw": r.get("wall_mu"),
+            "engine_flags": json.dumps(r["flags"]), "particle_steps": None,
+            "seconds": r["seconds"]}
 
 
 if __name__ == "__main__":
