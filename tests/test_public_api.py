@@ -24,13 +24,13 @@ PUBLIC_MODULES = [
     "bounceball.impact", "bounceball.kinks", "bounceball.mapping", "bounceball.orbit",
     "bounceball.plot", "bounceball.symbolic", "bounceball.units", "bounceball.validation",
     "dem", "dem.analysis", "dem.analysis.compare", "dem.analysis.convection", "dem.analysis.recorder",
-    "dem.analysis.discharge", "dem.analysis.fields", "dem.analysis.measure",
+    "dem.analysis.discharge", "dem.analysis.fields", "dem.analysis.measure", "dem.analysis.kinks",
     "dem.analysis.waves", "dem.cli", "dem.constants", "dem.geometry", "dem.hopper", "dem.io",
     "dem.io.bed_state", "dem.io.checkpoint", "dem.io.export", "dem.io.files", "dem.io.lammps",
     "dem.io.snapshot", "dem.io.sweep", "dem.parameters", "dem.plot", "dem.plot.bed",
     "dem.plot.comparison", "dem.plot.fields", "dem.plot.hopper", "dem.plot.probes",
     "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies", "dem.studies.base", "dem.studies.flights",
-    "dem.studies.phase_map", "dem.tables", "dem.warmup",
+    "dem.studies.phase_map", "dem.studies.waves", "dem.studies.kinks", "dem.tables", "dem.warmup",
 ]
 
 DEM_ALL = {

@@ -64,6 +64,38 @@ def _small_scene():
     return scenes.shallow_bed(**SMALL)
 
 
+def _ltv(cycles: int = 3):
+    """A long-term velocity of a 10 d x 4 d grid, one particle per cell, each
+    moving down 0.1 d a cycle (with blocks of one cycle)."""
+    fl = __import__("dem").fields
+    d = 1e-3
+    g = fl.Grid(10 * d, 4 * d, d)
+    X, Y = np.meshgrid(g.x, g.y)
+    p = np.stack([X.ravel(), Y.ravel()], axis=1)
+    acc = fl.LongTermVelocity(g, block_cycles=1)
+    rng = np.random.default_rng(0)
+    for _ in range(cycles):
+        acc.add_pair(p - [0.0, -0.1 * d] - rng.normal(0, 1e-6, p.shape), p, np.ones(len(p)))
+    return acc
+
+
+def _pv():
+    """A phase velocity of period 2 whose odd cycles mirror the even ones."""
+    import xarray as xr
+    s = np.sin(np.linspace(0, 2 * np.pi, 12, endpoint=False))
+    vy = np.stack([np.tile(s, (3, 1)), np.tile(-s, (3, 1))])[:, None]
+    dims = ("cycle_mod", "phase", "y", "x")
+    return xr.Dataset({"vy": (dims, vy), "mass": (dims, np.ones_like(vy))},
+                      coords={"phase": [0.0], "cycle_mod": [0, 1]})
+
+
+def _wave_runs():
+    return pd.DataFrame({"gamma": [2.0, 2.0, 3.0], "seed": [0, 1, 0],
+                         "f2_waves": [True, False, True], "frequency": [10.0, 15.0, 15.0],
+                         "surface_subharmonic": ["f/2", "f/2", None],
+                         "surface_wavelength_d": [66.3, 40.2, 50.0]})
+
+
 def _signal():
     """A floor force with four clean flights of 0.5 T at 20 Hz (100 samples a cycle)."""
     t = np.arange(400) / 400 / 20.0 * 4      # 4 cycles, 100 samples each
@@ -636,6 +668,40 @@ ENTRIES: dict[str, Entry] = {
     "studies.PhaseMap": Entry(dem.studies.PhaseMap,
                               lambda: {"scene": _small_scene(), "gammas": [2.0], "cycles": 12,
                                        "transient": 4}),
+    "studies.StandingWaves": Entry(dem.studies.StandingWaves,
+                                   lambda: {"scene": _small_scene(), "gammas": [2.0],
+                                            "cycles": 12, "transient": 4}),
+    "studies.Kinks": Entry(dem.studies.Kinks,
+                           lambda: {"scene": _small_scene(), "gammas": [7.0], "cycles": 12,
+                                    "transient": 4}),
+    "kinks.kink_flow": Entry(lambda **kw: __import__("dem").analysis.kinks.kink_flow(**kw),
+                             lambda: dict(ltv=_ltv().dataset(), positions=[5e-3], d=1e-3,
+                                          width=10e-3)),
+    "kinks.wall_flows": Entry(lambda **kw: __import__("dem").analysis.kinks.wall_flows(**kw),
+                              lambda: dict(ltv=_ltv().dataset(), blocks=_ltv().blocks(),
+                                           positions=[5e-3], d=1e-3, width=10e-3)),
+    "kinks.swap_correlation": Entry(
+        lambda **kw: __import__("dem").analysis.kinks.swap_correlation(**kw),
+        lambda: {"pv": _pv()}),
+    "kinks.wall_summary": Entry(lambda **kw: __import__("dem").analysis.kinks.wall_summary(**kw),
+                                lambda: {"runs": [{"walls": [{"dy_w_d_per_cycle": -0.1,
+                                                              "nearest_kink_d": 10.0,
+                                                              "flow": "down"}]}]}),
+    "kinks.two_ball_check": Entry(
+        lambda **kw: __import__("dem").analysis.kinks.two_ball_check(**kw),
+        lambda: {"runs": pd.DataFrame({"gamma": [7.0], "kinks": [True]})}),
+    "kinks.h0_over_l": Entry(lambda **kw: __import__("dem").analysis.kinks.h0_over_l(**kw),
+                             lambda: {"gamma": 7.0}),
+    "onsets_per_seed": Entry(lambda **kw: __import__("dem").waves.onsets_per_seed(**kw),
+                             lambda: {"runs": _wave_runs()}),
+    "f2_range": Entry(lambda **kw: __import__("dem").waves.f2_range(**kw),
+                      lambda: {"runs": _wave_runs()}),
+    "dispersion_of_runs": Entry(lambda **kw: __import__("dem").waves.dispersion_of_runs(**kw),
+                                lambda: {"runs": _wave_runs(), "diameter": 1e-3}),
+    "plot_wavelengths": Entry(lambda **kw: __import__("dem").plot.plot_wavelengths(**kw),
+                              lambda: {"runs": _wave_runs(), "diameter": 1e-3}),
+    "plot_kink_spacing": Entry(lambda **kw: __import__("dem").plot.plot_kink_spacing(**kw),
+                               lambda: {"gamma": [6.5, 7.0], "h0_over_l": [0.4, NAN]}),
     "PhenomenaRecorder.for_simulation": Entry(
         dem.PhenomenaRecorder.for_simulation,
         lambda: {"sim": dem.Simulation(_small_scene(), samples_per_cycle=20, threads=1),
@@ -1092,6 +1158,63 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("studies.FlightsAgainstMap", "min_flight", v) for v in (-1.0, NAN, INF)],
     *[bad("studies.FlightsAgainstMap", "samples_per_cycle", v) for v in (0, 2.5)],
     good("studies.FlightsAgainstMap", "seeds", (0, 1), lambda s: len(s.plan()) == 2),
+    *[bad("studies.StandingWaves", "scene", v) for v in (None, "table_6_1")],
+    *[bad("studies.StandingWaves", "gammas", v) for v in ([], [NAN], [-1.0], "2")],
+    *[bad("studies.StandingWaves", "frequencies", v) for v in ([], [0.0], [-5.0], [NAN], ["a"])],
+    *[bad("studies.StandingWaves", "seeds", v) for v in ((), (-1,), "0")],
+    *[bad("studies.StandingWaves", "cycles", v) for v in (0, 1, 2.5, NAN)],
+    *[bad("studies.StandingWaves", "transient", v) for v in (-1, 5, 1.5)],
+    *[bad("studies.StandingWaves", "widths", v) for v in ([], [0.0], [NAN], ["a"])],
+    *[bad("studies.StandingWaves", "depths", v) for v in ([], [-2.0], [INF])],
+    *[bad("studies.StandingWaves", "samples_per_cycle", v) for v in (0, 10, 20.5)],
+    good("studies.StandingWaves", "frequencies", [10.0, 15.0], lambda s: len(s.plan()) == 2),
+    good("studies.StandingWaves", "widths", [10, 20], lambda s: len(s.plan()) == 2),
+    *[bad("studies.Kinks", "scene", v) for v in (None, "table_7_1")],
+    *[bad("studies.Kinks", "gammas", v) for v in ([], [NAN], [-1.0])],
+    *[bad("studies.Kinks", "seeds", v) for v in ((), (-1,))],
+    *[bad("studies.Kinks", "cycles", v) for v in (0, 2.5, NAN)],
+    *[bad("studies.Kinks", "transient", v) for v in (-1, 9, 1.5)],
+    *[bad("studies.Kinks", "wall_friction", v) for v in (-0.1, NAN, INF, "rough")],
+    *[bad("studies.Kinks", "block_cycles", v) for v in (0, 9, 1.5)],
+    *[bad("studies.Kinks", "samples_per_cycle", v) for v in (0, 10)],
+    *[bad("studies.Kinks", "depths", v) for v in ([], [0.0])],
+    good("studies.Kinks", "wall_friction", 1.0,
+         lambda s: "walls" in s.plan().points[0]["scene"]),
+    *[bad("kinks.kink_flow", "ltv", v) for v in (None, _pv())],
+    *[bad("kinks.kink_flow", "positions", v) for v in ([NAN], ["a"])],
+    *[bad("kinks.kink_flow", "d", v) for v in (0.0, -1e-3, NAN)],
+    *[bad("kinks.kink_flow", "width", v) for v in (0.0, NAN)],
+    good("kinks.kink_flow", "positions", [], lambda r: r == []),
+    *[bad("kinks.wall_flows", "ltv", v) for v in (None, _pv())],
+    bad("kinks.wall_flows", "d", 0.0),
+    good("kinks.wall_flows", "positions", [], lambda r: [w["nearest_kink_d"] for w in r]
+         == [None, None]),
+    *[bad("kinks.swap_correlation", "pv", v) for v in (None, _pv().isel(cycle_mod=[0]))],
+    good("kinks.swap_correlation", "pv", _pv(), lambda r: abs(r + 1.0) < 1e-12),
+    *[bad("kinks.wall_summary", "runs", v) for v in (None, "runs", 5)],
+    *[bad("kinks.wall_summary", "near_d", v) for v in (-1.0, NAN)],
+    good("kinks.wall_summary", "near_d", 5.0, lambda r: r["far"]["walls"] == 1),
+    *[bad("kinks.two_ball_check", "runs", v) for v in (pd.DataFrame({"gamma": [7.0]}),)],
+    good("kinks.two_ball_check", "runs", [], lambda r: r == []),
+    *[bad("kinks.h0_over_l", "gamma", v) for v in (NAN, "7")],
+    bad("kinks.h0_over_l", "law", "mine"),
+    *[bad("onsets_per_seed", "runs", v) for v in (pd.DataFrame(), pd.DataFrame({"gamma": [1.0]}))],
+    bad("onsets_per_seed", "level", 0.0),
+    good("onsets_per_seed", "level", 1.0, lambda r: r["per_seed"][0]["f2_waves"]["onset"] == 2.0),
+    *[bad("f2_range", "runs", v) for v in (pd.DataFrame({"seed": [0]}),
+                                            pd.DataFrame({"gamma": [1.0], "mound": [True]}))],
+    good("f2_range", "runs", [], lambda r: r is None),
+    *[bad("dispersion_of_runs", "diameter", v) for v in (0.0, NAN)],
+    bad("dispersion_of_runs", "runs", pd.DataFrame({"frequency": [10.0]})),
+    good("dispersion_of_runs", "diameter", 1e-3,
+         lambda r: r["runs"] == 2 and r["lambda0_over_d_error"] is None),
+    *[bad("plot_wavelengths", "runs", v) for v in (None, pd.DataFrame(),
+                                                    pd.DataFrame({"gamma": [1.0]}))],
+    *[bad("plot_wavelengths", "diameter", v) for v in (0.0, NAN)],
+    bad("plot_wavelengths", "ax", "axes"),
+    *[bad("plot_kink_spacing", "gamma", v) for v in ([], [6.5])],
+    bad("plot_kink_spacing", "thesis", "no"),
+    bad("plot_kink_spacing", "ax", 5),
     *[bad("studies.PhaseMap", "scene", v) for v in (None, "table_3_1", 5)],
     *[bad("studies.PhaseMap", "gammas", v) for v in ([], [NAN], [-1.0], "2", [[1.0, 2.0]])],
     *[bad("studies.PhaseMap", "seeds", v) for v in ((), (-1,), (1.5,), "0", 3)],

@@ -81,7 +81,10 @@ def _periodic_dx(x: np.ndarray, x0: float, width: float) -> np.ndarray:
 def _check_geometry(positions, d, width) -> tuple[np.ndarray, float, float]:
     d = check_real("d", d, low=0.0, low_open=True)
     width = check_real("width", width, low=0.0, low_open=True)
-    pos = np.asarray(positions, dtype=float).ravel()
+    try:
+        pos = np.asarray(positions, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"positions must be kink positions x [m], got {positions!r}") from None
     if not np.all(np.isfinite(pos)):
         raise ValueError("positions must be finite")
     return pos, d, width
@@ -151,13 +154,14 @@ def wall_flows(ltv: xr.Dataset, blocks: xr.Dataset | None, positions, d: float,
     and ``flow``: "down" (side-wall convection wins:
     :meth:`dem.fields.WallConvection.significant`), "up" (the kink's cell wins;
     the same test mirrored) or "still"."""
+    _dataset("ltv", ltv, ("v", "mass", "occupied"))
     pos, d, width = _check_geometry(positions, d, width)
     out = []
     for side, x_wall in (("left", 0.0), ("right", width)):
         wc = wall_convection(ltv, blocks=blocks, side=side)
         up = WallConvection(-wc.dy_w, wc.error, wc.n_cells, wc.floor)  # mirrored
         out.append({"side": side, "dy_w_d_per_cycle": wc.dy_w / d,
-                    "error_d_per_cycle": wc.error / d,
+                    "error_d_per_cycle": None if wc.error is None else wc.error / d,
                     "nearest_kink_d": (float(np.min(np.abs(pos - x_wall)) / d)
                                        if len(pos) else None),
                     "flow": ("down" if wc.significant() else "up" if up.significant()

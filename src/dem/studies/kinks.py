@@ -135,7 +135,8 @@ class Kinks(Study):
     samples_per_cycle : int
         At least 20.
     block_cycles : int
-        Cycles per block of the long-term velocity (the walls' Delta y_w errors).
+        Cycles per block of the long-term velocity (the walls' Delta y_w errors:
+        with walls, at least 2 blocks of the recorded cycles).
     """
 
     kind = "kinks"
@@ -159,6 +160,11 @@ class Kinks(Study):
         if self.block_cycles > self.cycles - self.transient:
             raise ValueError(f"block_cycles must be at most the recorded cycles "
                              f"({self.cycles - self.transient}), got {self.block_cycles}")
+        if self.wall_friction is not None and \
+                2 * self.block_cycles > self.cycles - self.transient:
+            raise ValueError(f"block_cycles must leave at least 2 blocks of the "
+                             f"{self.cycles - self.transient} recorded cycles with walls (the "
+                             f"error of Delta y_w), got {self.block_cycles}")
         self._beds = [(w, h, walled(sized(scene, w, h), self.wall_friction))
                       for w in self.widths for h in self.depths]
 
@@ -267,7 +273,7 @@ class KinksResult(StudyResult):
             flows = [f for fl in grp["kink_flow"] for f in fl]
             by[f"{g:g}"] = {
                 "runs": int(len(grp)),
-                "n_kinks_per_seed": {int(s): int(n) for s, n in zip(grp["seed"], grp["n_kinks"],
+                "n_kinks_per_seed": {str(s): int(n) for s, n in zip(grp["seed"], grp["n_kinks"],
                                                                     strict=True)},
                 "share_with_kinks": float(len(kinked) / len(grp)),
                 "spacing_over_d": _mean_sd(kinked["spacing_over_d"]),

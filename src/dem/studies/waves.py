@@ -65,7 +65,8 @@ def _sizes(name: str, values) -> list:
 def sized(scene: Scene, width_d: float | None = None, h0_d: float | None = None) -> Scene:
     """``scene`` resized to ``width_d`` x ``h0_d`` mean diameters by
     :meth:`dem.Scene.preset` (its preset's bed with every other field of
-    ``scene`` kept); the scene itself when both are None."""
+    ``scene`` kept: a width alone keeps the scene's N, a depth alone its
+    width); the scene itself when both are None."""
     if width_d is None and h0_d is None:
         return scene
     if scene.name not in PRESETS:
@@ -77,6 +78,8 @@ def sized(scene: Scene, width_d: float | None = None, h0_d: float | None = None)
                  if f.name not in skip and getattr(scene, f.name) != getattr(base, f.name)}
     if width_d is None:
         overrides["width"] = scene.width
+    if h0_d is None:
+        overrides["n_particles"] = scene.n_particles
     return Scene.preset(scene.name, width_d=width_d, h0_d=h0_d, **overrides)
 
 
@@ -357,15 +360,15 @@ class StandingWavesResult(StudyResult):
         gammas = sorted(set(t["gamma"]))
         step = float(np.min(np.diff(gammas))) if len(gammas) > 1 else math.inf
         out: dict = {"runs": int(len(self.table)), "failed": int(len(self.table) - len(t)),
-                     "beds": sorted({(float(w), float(h)) for w, h in
-                                     zip(t["width_d"], t["h0_d"], strict=True)}),
+                     "beds": [list(b) for b in sorted({(float(w), float(h)) for w, h in
+                                                       zip(t["width_d"], t["h0_d"], strict=True)})],
                      "by_frequency": {}, "dispersion": {}}
         for f in sorted(set(t["frequency"])):
             sel = self._select(frequency=f)
             rng = _waves.f2_range(sel)
             on = _waves.onsets_per_seed(sel)
             row: dict = {"f2_range": rng,
-                         "f2_onset_per_seed": {s: v.get("f2_waves", {}).get("onset")
+                         "f2_onset_per_seed": {str(s): v.get("f2_waves", {}).get("onset")
                                                for s, v in on["per_seed"].items()},
                          "f2_onset_spread": on["spread"]["f2_waves"]["onset"],
                          "wavelength_over_d": [
@@ -377,7 +380,7 @@ class StandingWavesResult(StudyResult):
                              for g, grp in sel.groupby("gamma")]}
             if thesis_f2 is not None:
                 row["thesis_f2_range"] = list(thesis_f2)
-                row["verdict"] = ("not seen" if rng["onset"] is None else
+                row["verdict"] = ("not seen" if rng is None or rng["onset"] is None else
                                   "agrees" if abs(rng["onset"] - thesis_f2[0]) <= step + 1e-9
                                   else "disagrees")
             out["by_frequency"][f"{f:g}"] = row
