@@ -82,7 +82,10 @@ def figure(result, walls: bool) -> None:
                           for w in row["walls"])
         axs[1].set_title(axs[1].get_title() + f"; Δy_w {flows}", fontsize=8)
     fig.tight_layout()
-    save(fig, "fig_dem_7_5_7_7_walls.png" if walls else "fig_dem_7_5_7_7.png")
+    if walls:
+        save(fig, "fig_dem_7_5_7_7_walls.png")
+    else:
+        save(fig, "fig_dem_7_5_7_7.png")
 
 
 def main(argv=None) -> None:

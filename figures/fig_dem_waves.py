@@ -235,7 +235,13 @@ def main(argv=None) -> None:
     path = HERE / f"{stem}.json"
     path.write_text(json.dumps(summary, indent=1, default=_json_default) + "\n")
     print(f"wrote {path.name}: {summary['points_run']}")
-    save(figure(results), f"{stem}.png")
+    fig = figure(results)
+    if plan_name == "one_seed":                 # the committed ones (named for the gallery)
+        save(fig, "fig_dem_waves_one_seed.png")
+    elif plan_name == "three_seed":
+        save(fig, "fig_dem_waves_three_seed.png")
+    else:
+        save(fig, f"{stem}.png")
 
 
 def _json_default(o):

@@ -19,7 +19,7 @@ script kept no store: its JSON holds every number of a run) into the store of
 :class:`dem.studies.Kinks` (``data/kinks``), one table row per run
 (``particle_steps`` unknown: None; no series, so figs 7.5-7.7 need a rerun).
 
-Run once: ``python figures/migrate_stores.py`` (seconds; rewrites the three stores).
+Run once: ``python figures/data/migrate_stores.py`` (seconds; rewrites the three stores).
 """
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ import sys
 
 import pandas as pd
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))      # figures/
 import fig_dem_kinks as kfig  # noqa: E402
 import fig_dem_waves as fig  # noqa: E402
 
