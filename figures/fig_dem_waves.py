@@ -118,14 +118,14 @@ def _ok(result):
 
 def _rows(result, block) -> list[dict]:
     """A block's runs for the JSON: the table's columns, the bed's size beside them."""
-    from dem.studies.waves import _records
+    from dem.studies.waves import records
     drop = {"scene", "series", "point_key", "code_version", "threads", "traceback", "signal",
             "peaks", "flight_times"}
     if result is None:
         return []
     t = _ok(result)
     return [{"W_over_d": block["W_d"], "h0_over_d": block["h0_d"], **r}
-            for r in _records(t[[c for c in t.columns if c not in drop]])]
+            for r in records(t[[c for c in t.columns if c not in drop]])]
 
 
 def summarise(plan_name: str, plan: dict, results: dict, t0: float) -> dict:

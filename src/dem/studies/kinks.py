@@ -34,7 +34,7 @@ from ..analysis import waves as _waves
 from ..scene import Scene
 from .base import Plan, Study, StudyResult, run_store, series_path
 from .phase_map import read_series, write_series
-from .waves import _records, _sizes, size_labels, sized
+from .waves import records, _sizes, size_labels, sized
 
 __all__ = ["Kinks", "KinksResult"]
 
@@ -216,7 +216,7 @@ class KinksResult(StudyResult):
         ``kink_flow``, ``walls`` as lists, ``flags`` the engine's), the bed's size
         as ``W_over_d``/``h0_over_d`` (the keys of fig 7.5-7.7's JSON)."""
         out = []
-        for r in _records(self.ok):
+        for r in records(self.ok):
             row = {"gamma": r["gamma"], "seed": r["seed"], "n_particles": r["n_particles"],
                    "W_over_d": _whole(r["width_d"]), "h0_over_d": _whole(r["h0_d"]),
                    "cycles": r["cycles"],

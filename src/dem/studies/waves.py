@@ -43,7 +43,8 @@ from ..scene import PRESETS, Scene
 from .base import Plan, Study, StudyResult, run_store, series_path
 from .phase_map import write_series
 
-__all__ = ["StandingWaves", "StandingWavesResult", "sized", "record_row", "recalibrate_record"]
+__all__ = ["StandingWaves", "StandingWavesResult", "sized", "record_row", "recalibrate_record",
+           "records"]
 
 SAMPLES_PER_CYCLE = 20          # the thesis's 20 bin samples a cycle (ch. 3.4)
 SURFACE_KEYS = ("subharmonic", "n_peaks", "wavelength_over_d", "f2_fraction", "f4_fraction",
@@ -313,7 +314,7 @@ class StandingWavesResult(StudyResult):
         cols = {("surface_wavelength_d" if k == "wavelength_over_d" else f"surface_{k}"): k
                 for k in SURFACE_KEYS}
         rec = t[["gamma", "frequency", "seed", *cols]].rename(columns=cols)
-        return _records(rec)
+        return records(rec)
 
     def kinks(self) -> list[dict]:
         """Per run: gamma, seed and its kinks (``n``, ``positions_over_d``,
@@ -321,7 +322,7 @@ class StandingWavesResult(StudyResult):
         return [{"gamma": r["gamma"], "seed": r["seed"], "n": int(r["n_kinks"]),
                  "positions_over_d": json.loads(r["kink_positions_d"]),
                  "spacing_over_d": _none(r["kink_spacing_d"]),
-                 "period_two_bins": int(r["period_two_bins"])} for r in _records(self.ok)]
+                 "period_two_bins": int(r["period_two_bins"])} for r in records(self.ok)]
 
     def f2_range(self, frequency=None) -> dict | None:
         """The Gamma range of f/2 waves (:func:`dem.waves.f2_range`) of the runs
@@ -412,7 +413,7 @@ def _none(v):
     return None if v is None or (isinstance(v, float) and math.isnan(v)) else v
 
 
-def _records(df: pd.DataFrame) -> list[dict]:
+def records(df: pd.DataFrame) -> list[dict]:
     """Rows as plain Python values (numpy scalars unwrapped, NaN as None)."""
     out = []
     for r in df.to_dict(orient="records"):
