@@ -338,3 +338,36 @@ def test_dem_study_phase_map_runs_resumes_and_summarises(tmp_path):
             "--transient", "4", "--estimate", cwd=tmp_path)
     assert r.returncode == 2
     one_line_error(r.stderr, "--transient", "cycles = 10")
+
+
+def test_dem_study_standing_waves_and_kinks(tmp_path):
+    """issue 26.3: ``dem study standing_waves`` with --frequencies and --widths, and
+    ``dem study kinks`` with --option wall_friction=..., on 80-disc beds: the
+    summary on stdout, the runs in the store (a rerun reads them back)."""
+    import json
+    dem = __import__("dem")
+    dem.Scene.preset("table_6_1", width_d=20, h0_d=4, settle_time=0.05).to_toml(
+        tmp_path / "waves.toml")
+    dem.Scene.preset("table_7_1", width_d=20, h0_d=4, settle_time=0.05).to_toml(
+        tmp_path / "kinks.toml")
+    common = ["--workers", "1", "--threads", "1", "--no-progress", "--store", "runs"]
+    args = ["dem", "study", "standing_waves", "waves.toml", "--gammas", "3", "--frequencies",
+            "12,15", "--widths", "20", "--cycles", "12", "--transient", "4", *common]
+    r = run(*args, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["runs"] == 2 and set(out["by_frequency"]) == {"12", "15"}
+    assert out["beds"] == [[20.0, 4.0]] and list(out["dispersion"]) == ["3"]
+    again = run(*args, "--summary-only", cwd=tmp_path)
+    assert again.returncode == 0 and json.loads(again.stdout) == out
+    r = run("dem", "study", "kinks", "kinks.toml", "--gammas", "7", "--cycles", "8",
+            "--transient", "4", "--option", "wall_friction=1.0", "--option", "block_cycles=2",
+            *common, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["runs"] == 1 and list(out["by_gamma"]) == ["7"]
+    assert out["walls"]["near"]["walls"] + out["walls"]["far"]["walls"] == 2
+    r = run("dem", "study", "kinks", "kinks.toml", "--gammas", "7", "--frequencies", "20",
+            "--estimate", cwd=tmp_path)
+    assert r.returncode == 2
+    one_line_error(r.stderr, "--frequencies", "takes no frequencies")

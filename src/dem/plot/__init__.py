@@ -27,11 +27,13 @@ from .hopper import (plot_convection, plot_discharge_vs_gamma, plot_discharge_vs
                      plot_phase_rate, plot_wall_shear)
 from .probes import plot_probes
 from .shallow import plot_drop_test, plot_expansion, plot_temperature
-from .waves import plot_bin_spectra, plot_dispersion, plot_kinks, plot_phase_map, plot_surface_waves
+from .waves import (plot_bin_spectra, plot_dispersion, plot_kink_spacing, plot_kinks, plot_phase_map,
+                    plot_surface_waves, plot_wavelengths)
 
 __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison",
            "plot_long_term_velocity", "plot_surface_profile", "plot_phase_velocity",
            "plot_bin_spectra", "plot_surface_waves", "plot_kinks", "plot_dispersion", "plot_phase_map",
+           "plot_wavelengths", "plot_kink_spacing",
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
            "plot_convection", "plot_wall_shear",
            "plot_crosscheck_flights", "plot_crosscheck", "plot_compaction",

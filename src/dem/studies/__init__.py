@@ -8,28 +8,33 @@ values when the scene is the thesis's), ``plot()``, ``save()``/``load()``.
 
     phase_map    which phenomena a deep bed shows at each Gamma (figs 3.7-3.8)
     flights      a bed's flight times against the bouncing-ball map (ch. 3.2, 4.3, 7.2)
+    standing_waves  surface waves, their f/2 range and the dispersion law (ch. 6, figs 6.13-6.15)
+    kinks        kinks, their spacing and the flow at them and at side walls (ch. 7.3, Table 7.1)
     lammps_crosscheck   dem against LAMMPS from the same beds: contacts and flights (issue 8)
     lammps_compaction   the long flight against compaction at Gamma = 4.5 in both codes
     shallow_bed  expansion, Gamma_c, temperature and effective restitution (ch. 4, figs 4.8-4.9)
     convection   side-wall convection (ch. 5): cells, fits (5.1)/(5.2), w, h, w j_d against
                  W, h0, a omega, mu_pw, e; the onset; wall forces and collisions by phase
 
-The other studies of the thesis (standing waves, kinks, the hopper) still run
-from their figure scripts in ``figures/``; they move here next.
+The hopper's studies still run from their figure script in ``figures/``; they
+move here next.
 """
 from . import base
 from .crosscheck import (CompactionCrossCheck, CompactionResult, CrossCheckResult,
                          LammpsCrossCheck)
 from .convection import Convection, ConvectionResult
 from .flights import FlightsAgainstMap, FlightsResult
+from .kinks import Kinks, KinksResult
 from .phase_map import PhaseMap, PhaseMapResult
 from .shallow import ShallowBed, ShallowBedResult
+from .waves import StandingWaves, StandingWavesResult
 
 STUDIES: dict = {cls.kind: cls for cls in (PhaseMap, FlightsAgainstMap, Convection, ShallowBed,
-                                            LammpsCrossCheck, CompactionCrossCheck)}
+                                            StandingWaves, Kinks, LammpsCrossCheck,
+                                            CompactionCrossCheck)}
 """Every study by its name (``kind``): what ``dem study NAME`` runs."""
 
 __all__ = ["base", "STUDIES", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap",
            "FlightsResult", "LammpsCrossCheck", "CrossCheckResult", "CompactionCrossCheck",
            "CompactionResult", "ShallowBed", "ShallowBedResult", "Convection",
-           "ConvectionResult"]
+           "ConvectionResult", "StandingWaves", "StandingWavesResult", "Kinks", "KinksResult"]
