@@ -30,7 +30,7 @@ PUBLIC_MODULES = [
     "dem.io.snapshot", "dem.io.sweep", "dem.parameters", "dem.plot", "dem.plot.bed",
     "dem.plot.comparison", "dem.plot.fields", "dem.plot.hopper", "dem.plot.probes",
     "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies", "dem.studies.base", "dem.studies.flights",
-    "dem.studies.phase_map", "dem.tables", "dem.warmup",
+    "dem.studies.hopper", "dem.studies.phase_map", "dem.tables", "dem.warmup",
 ]
 
 DEM_ALL = {

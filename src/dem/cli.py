@@ -11,6 +11,7 @@ probes   plot a probe table (floor force, centre of mass, flights)
 export   a snapshot as extended XYZ, VTK (ParaView), a LAMMPS dump or a LAMMPS data file
 warm     compile the numba kernels ahead (once per machine; the first run otherwise does it)
 study    a thesis study on a scene (``dem study phase_map bed.toml --gammas 1:7:31 ...``)
+hopper   discharge runs of an open wedge hopper: D0 and D/D0 per Gamma (thesis ch. 8)
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming the
 parameter), 1 a run that failed (e.g. blew up), 130 interrupted.
@@ -27,7 +28,7 @@ from typing import Any
 from bounceball.clitools import (Parser as _Parser, UsageError, check_output as _check_output,
                                  check_writable as _check_writable, count as _count,
                                  did_you_mean as _did_you_mean, doc as _doc, gammas as parse_gammas,
-                                 number, run_main, use_agg as _matplotlib)
+                                 number, number_list, run_main, use_agg as _matplotlib)
 
 __all__ = ["main", "build_parser"]
 
@@ -163,6 +164,11 @@ def cmd_preset(args) -> int:
 def cmd_run(args) -> int:
     from .simulation import Simulation
     scene = _load_scene(args.scene, args.set)
+    if scene.is_hopper and not scene.exit_closed:
+        raise UsageError(f"scene {args.scene} is an open hopper (hopper_angle_deg set, the exit "
+                         f"open): its particles leave through the exit, which 'dem run' does "
+                         f"not recycle; run its discharge with 'dem hopper {args.scene} "
+                         f"--gammas ...' instead")
     if args.probes is not None:
         _check_output(args.probes, (".csv", ".parquet"), "--probes")
     if args.checkpoint is not None:
@@ -402,6 +408,84 @@ def cmd_warm(args) -> int:
     return 0
 
 
+def cmd_hopper(args) -> int:
+    from .studies import HopperDischarge
+    scene = _load_scene(args.scene, args.set)
+    if not scene.is_hopper:
+        raise UsageError(f"scene {args.scene} is not a hopper (no hopper_angle_deg): 'dem "
+                         f"hopper' discharges a wedge hopper such as 'dem preset table_8_1'")
+    if scene.exit_closed:
+        raise UsageError(f"scene {args.scene} is a closed hopper (exit_closed = true): it does "
+                         f"not discharge; 'dem hopper' needs an open one (e.g. 'dem preset "
+                         f"table_8_1'); the closed hopper is the closed_hopper study")
+    if args.output is not None:
+        _check_output(args.output, (".json",), "--output")
+    if args.plot is not None:
+        _check_output(args.plot, (".png", ".pdf", ".svg"), "--plot")
+    if args.store is not None:
+        if not args.store.strip():
+            raise UsageError("--store needs a folder name")
+        if pathlib.Path(args.store).exists() and not pathlib.Path(args.store).is_dir():
+            raise UsageError(f"--store: {args.store} exists and is not a folder")
+    if args.transient >= args.cycles:
+        raise UsageError(f"--transient must be below --cycles = {args.cycles:g}, "
+                         f"got {args.transient:g}")
+    if min(args.gammas) <= 0.0:
+        raise UsageError("--gammas must all be > 0: the zero-vibration rate D0 is always run")
+    try:
+        study = HopperDischarge(scene, gammas=args.gammas, frequencies=args.frequency,
+                                seeds=args.seeds, cycles=args.cycles, transient=args.transient,
+                                widths=args.widths or (),
+                                samples_per_cycle=args.samples_per_cycle)
+    except ValueError as exc:
+        raise UsageError(f"--{_hopper_option(str(exc))}: {exc}") from None
+    print(f"{PROG} hopper: {study.estimate(workers=args.workers, threads=args.threads or 1)}",
+          file=sys.stderr)
+    if args.estimate:
+        return 0
+    result = study.run(args.store, workers=args.workers, threads=args.threads,
+                       progress=args.progress)
+    table = result.table
+    failed = table[table["error"].notna()] if "error" in table else table.iloc[:0]
+    if len(failed):
+        print(f"{PROG} hopper: {len(failed)} of {len(table)} run(s) failed; the first: "
+              f"{failed['error'].iloc[0]}", file=sys.stderr)
+        if len(failed) == len(table):
+            return 1
+    for f in result.frequencies():
+        d0 = result.d0(f)
+        print(f"f = {f:g} Hz: D0 = {d0['rate']:.1f} +- {max(d0['error'], d0['seed_scatter']):.1f}"
+              f" particles/s ({d0['exits']} exits, {len(d0['per_seed']['seed'])} seed(s), "
+              f"h0/W_e = {d0['fill_height_over_we']:.2f})")
+        rates = result.ratios(f)
+        cols = ["gamma", "velocity", "rate", "rate_error", "ratio", "error", "exits", "seeds"]
+        print(rates[cols].rename(columns={"velocity": "a_w/sqrt(gd)", "rate": "D",
+                                          "rate_error": "D_error", "ratio": "D/D0",
+                                          "error": "D/D0_error"})
+              .to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    if study.widths:
+        bev = result.beverloo()
+        print("Beverloo: " + (f"k = {bev['k']:.3f} +- {bev['k_error']:.3f}, C = {bev['C']:.4g}"
+                              if bev["k"] is not None else bev.get("error", "no fit")))
+    if args.output is not None:
+        result.save(args.output)
+        print(f"{PROG} hopper: result -> {args.output}", file=sys.stderr)
+    if args.plot is not None:
+        plt = _matplotlib()
+        from .plot import save_figure
+        ax = result.plot()
+        ax.set_title(f"{scene.name}: D/D0 against the vibration velocity", fontsize=9)
+        save_figure(ax.figure, args.plot)
+        plt.close(ax.figure)
+    return 0
+
+
+def _hopper_option(message: str) -> str:
+    """The ``dem hopper`` option a HopperDischarge ValueError names."""
+    word = message.split()[0] if message else "gammas"
+    return {"frequencies": "frequency", "samples_per_cycle": "samples-per-cycle"}.get(word, word)
+
+
 # ---------------------------------------------------------------- parser
 _THREADS_HELP = {
     "run": "threads of the run: the force sweep's chunks (default: numba's thread count, i.e. "
@@ -409,6 +493,7 @@ _THREADS_HELP = {
            "busy machine give 1. Results are bitwise reproducible for a fixed N",
     "compare": "numba threads of each worker process (default: the cores over --workers)",
     "warm": "threads the kernels are compiled and tried with (default: numba's thread count)",
+    "hopper": "numba threads of each worker process (default: the cores over --workers)",
     "study": "numba threads of each worker process (default: the cores over --workers)",
     "*": "numba threads (accepted by every command; this one runs no DEM kernel)",
 }
@@ -428,6 +513,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "  dem export snaps/snapshot_cycle000020_phase000.npz --format "
                         "lammps-data -o bed.data\n"
                         "  dem compare bed.toml --gamma 2,3,4 --seeds 0,1 -o table.csv\n"
+                        "  dem hopper hopper.toml --gammas 1,2,3 --seeds 0,1 --cycles 20\n"
                         "  dem warm                     # compile the kernels once, ahead\n"
                         "run 'dem COMMAND --help' for the options of each command.")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -519,6 +605,52 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE", help="also draw the comparison (.png/.pdf/.svg)")
     p.add_argument("--set", **overrides)
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("hopper", formatter_class=fmt,
+                       help="discharge runs of an open wedge hopper (D0, D/D0)",
+                       description=_doc("Discharge the open wedge hopper of SCENE (thesis ch. 8, "
+                                        "e.g. 'dem preset table_8_1'): each seed's bed is "
+                                        "poured with the exit closed, then discharged with "
+                                        "recycling at Gamma = 0 (D0) and at every Gamma of "
+                                        "--gammas; the rate is counted after --transient "
+                                        "cycles. Prints D0 and, per Gamma, D and D/D0 with "
+                                        "their errors (dem.studies.HopperDischarge; figs 8.2, "
+                                        "8.6). With --widths also D0 against the exit width "
+                                        "and Beverloo's fit. With --store a rerun reads the "
+                                        "finished runs back."),
+                       epilog="example: dem preset table_8_1 --set n_particles=200 > hopper.toml\n"
+                              "  dem hopper hopper.toml --gammas 0.5,1,2,3 --frequency 20 "
+                              "--seeds 0,1 --cycles 20 --store runs/ -o hopper.json "
+                              "--plot hopper.png")
+    p.add_argument("scene", help="scene TOML file of an open hopper")
+    p.add_argument("--gammas", required=True, type=parse_gammas, metavar="GAMMAS",
+                   help="Gamma values > 0: start:stop:count or a comma list (D0 at Gamma = 0 "
+                        "is always run)")
+    p.add_argument("--frequency", type=number_list(_POSITIVE), default=None, metavar="HZ",
+                   help="drive frequencies [Hz], a comma list (default: the scene's)")
+    p.add_argument("--seeds", type=_ints, default=[0], metavar="S1,S2,..",
+                   help="seeds of the poured bed (default 0)")
+    p.add_argument("--cycles", type=_CYCLES, default=20.0,
+                   help="drive cycles per run (default 20)")
+    p.add_argument("--transient", type=number(0.0, 1e6), default=3.0, metavar="CYCLES",
+                   help="cycles left out before the exits are counted (default 3)")
+    p.add_argument("--widths", type=number_list(_POSITIVE), default=None, metavar="W1,W2,..",
+                   help="also D0 at these exit widths W_e/d (filled to h0 = 2 W_e) and "
+                        "Beverloo's fit D0 ~ (W_e - k d)^(3/2)")
+    p.add_argument("--samples-per-cycle", type=_count(1, 100_000), default=20, metavar="N",
+                   help="samples per cycle (the exit test runs at each; default 20)")
+    p.add_argument("--workers", type=_count(1, 1024), default=None,
+                   help="processes (default: all cores)")
+    p.add_argument("--store", metavar="DIR",
+                   help="keep every run here (runs.parquet, series/*.nc); a rerun skips "
+                        "finished runs")
+    p.add_argument("--estimate", action="store_true", help="print the cost and stop")
+    p.add_argument("--no-progress", dest="progress", action="store_false", default=None,
+                   help="no progress bar")
+    p.add_argument("-o", "--output", metavar="FILE.json", help="the study's result (JSON)")
+    p.add_argument("--plot", metavar="FILE", help="also draw D/D0 (fig 8.2; .png/.pdf/.svg)")
+    p.add_argument("--set", **overrides)
+    p.set_defaults(func=cmd_hopper)
 
     color: dict[str, Any] = dict(choices=["speed", "height", "spin", "none"], default="speed",
                  help="colour of the discs: speed |v|, height above the base, spin, or none "

@@ -23,6 +23,7 @@ sys.path[:0] = [str(_TESTS), str(_TESTS / "bounceball"), str(_TESTS / "dem")]  #
 from _catalogue import TIMEOUT, CliCase, Opt, _check_cli, _with, cli_values  # noqa: E402
 
 SCENE, SNAP, PROBES, TEXT = "bed.toml", "s.npz", "p.csv", "other.txt"
+HOPPER = "hopper.toml"        # an open wedge hopper (dem hopper)
 
 SET = Opt("set")
 COLOR = Opt("choice", choices=("height", "spin", "none"))
@@ -80,6 +81,18 @@ CLI = {
                "--estimate": Opt("flag"), "--summary-only": Opt("flag"),
                "--no-progress": Opt("flag"), "--output": Opt("file"), "--plot": Opt("image"),
                "--set": SET}),
+    # issue 26.6: the base call only prints the estimate; tests/dem/test_studies_hopper.py
+    # runs a discharge by the command line
+    "hopper": ([HOPPER], {"scene": Opt("hopperfile")},
+               ["--gammas", "2", "--cycles", "4", "--transient", "1", "--estimate"],
+               {"--gammas": Opt("hopper_gammas", required=True),
+                "--frequency": Opt("positives"), "--seeds": Opt("ints"),
+                "--cycles": Opt("number", 0.0, 1e6, low_open=True, try_high=False),
+                "--transient": Opt("number", 0.0, 1e6),
+                "--widths": Opt("positives"), "--samples-per-cycle": Opt("count", 1, 100_000),
+                "--workers": Opt("count", 1, 1024), "--store": Opt("dir"),
+                "--estimate": Opt("flag"), "--no-progress": Opt("flag"),
+                "--output": Opt("json"), "--plot": Opt("image"), "--set": SET}),
 }
 for _spec in CLI.values():
     _spec[3]["--threads"] = THREADS
@@ -103,6 +116,19 @@ def dem_values(opt: Opt):
                 ("negative", "-1", "raise"), ("word", "x", "raise"), ("by zero", "pi/0", "raise"),
                 ("one bad", "0,x", "raise"), ("nan", "nan", "raise"),
                 ("good", "0,pi/2", "either")]     # it needs --snapshots as well
+    if opt.kind == "positives":
+        return [("empty", "", "raise"), ("word", "a", "raise"), ("zero", "0", "raise"),
+                ("negative", "-1", "raise"), ("one bad", "10,x", "raise"), ("nan", "nan", "raise"),
+                ("inf", "inf", "raise"), ("commas", ",", "raise"), ("two", "10,20", "ok")]
+    if opt.kind == "hopper_gammas":
+        return cli_values(Opt("gammas")) + [("zero", "0,2", "raise")]
+    if opt.kind == "json":
+        return [("no folder", no_folder + "x.json", "raise"), ("suffix", "x.csv", "raise"),
+                ("no suffix", "x", "raise"), ("good", "x.json", "ok")]
+    if opt.kind == "hopperfile":
+        return [("missing", "missing.toml", "raise"), ("not toml", TEXT, "raise"),
+                ("folder", ".", "raise"), ("not a hopper", SCENE, "raise"),
+                ("good", HOPPER, "ok")]
     if opt.kind == "ints":
         return [("empty", "", "raise"), ("word", "a", "raise"), ("negative", "-1", "raise"),
                 ("float", "1.5", "raise"), ("one bad", "0,x", "raise"), ("two", "0,1", "ok")]
@@ -163,6 +189,9 @@ def build_cases() -> list[CliCase]:
         if cmd in ONLY_BAD:
             rows = [c for c in rows if c.expect == "raise"]
         cases += rows
+    # issue 26.6: an open hopper is for 'dem hopper', not 'dem run' ("settling blew up")
+    cases.append(CliCase("run", "scene", "open hopper", ("run", HOPPER, "--cycles", "0.1"),
+                         "raise"))
     cases.append(CliCase("", "COMMAND", "no command", (), "raise"))
     cases.append(CliCase("", "COMMAND", "unknown command", ("colour",), "raise"))
     return cases
@@ -187,6 +216,8 @@ def prepare() -> None:
         1.0, progress=False)
     res.probes.to_csv(PROBES, index=False)
     pathlib.Path(TEXT).write_text("not a scene, a snapshot or a table [[\n")
+    dem.Scene.preset("table_8_1", n_particles=40, width=4e-3, overlap=0.05,
+                     settle_time=0.0).to_toml(HOPPER)
 
 
 def run_cli(i: int) -> dict:

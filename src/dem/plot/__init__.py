@@ -5,7 +5,7 @@
     comparison   DEM flight times beside the ball-on-a-plate map (:func:`plot_comparison`)
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
     waves        bin spectra, surface waves, kinks, dispersion (fig 6.15), phase map (fig 3.8)
-    hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear
+    hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear, Beverloo
 
 Every function draws into ``ax`` (a new figure when ``None``) and returns the
 Axes, so it works the same in scripts and notebooks; SI units on the axes unless
@@ -17,8 +17,8 @@ from .bed import (COLOR_BY, MAX_FRAME_PIXELS, MAX_FRAMES, MAX_GIF_PIXELS, MAX_MO
                   draw_bed, save_figure)
 from .comparison import plot_comparison
 from .fields import plot_long_term_velocity, plot_phase_velocity, plot_surface_profile
-from .hopper import (plot_convection, plot_discharge_vs_gamma, plot_discharge_vs_velocity,
-                     plot_phase_rate, plot_wall_shear)
+from .hopper import (plot_beverloo, plot_convection, plot_discharge_vs_gamma,
+                     plot_discharge_vs_velocity, plot_phase_rate, plot_wall_shear)
 from .probes import plot_probes
 from .waves import plot_bin_spectra, plot_dispersion, plot_kinks, plot_phase_map, plot_surface_waves
 
@@ -26,5 +26,5 @@ __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison
            "plot_long_term_velocity", "plot_surface_profile", "plot_phase_velocity",
            "plot_bin_spectra", "plot_surface_waves", "plot_kinks", "plot_dispersion", "plot_phase_map",
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
-           "plot_convection", "plot_wall_shear",
+           "plot_convection", "plot_wall_shear", "plot_beverloo",
            "COLOR_BY", "MAX_FRAMES", "MAX_MOVIE_DPI", "MAX_FRAME_PIXELS", "MAX_GIF_PIXELS"]

@@ -134,3 +134,28 @@ def plot_wall_shear(shear: pd.DataFrame, ax=None):
         ax2.set_ylabel("wall collisions per sample", color="C1")
     ax.legend(fontsize=7, loc="upper left")
     return ax
+
+
+def plot_beverloo(table: pd.DataFrame, *, C: float | None = None, k: float | None = None,
+                  k_error: float | None = None, diameter: float = 1e-3, ax=None):
+    """Beverloo's law for the 2D hopper: D0 against W_e/d (``we_d``, ``rate``,
+    ``error``, ``clogged``: clogged widths drawn as crosses, not fitted) and the
+    fit ``C (W_e - k d)^(3/2)`` when ``C`` and ``k`` are given (``diameter`` d [m])."""
+    _frame(table, ("we_d", "rate", "error", "clogged"), "table")
+    diameter = check_real("diameter", diameter, low=0.0, low_open=True)
+    ax = _axes(ax)
+    free = ~table["clogged"].astype(bool)
+    ax.errorbar(table["we_d"][free], table["rate"][free], yerr=table["error"][free], fmt="o",
+                capsize=3, label=r"DEM $\dot D_0$ ($h_0 = 2 W_e$)")
+    if (~free).any():
+        ax.plot(table["we_d"][~free], table["rate"][~free], "x", color="k",
+                label="clogged (not fitted)")
+    if C is not None and k is not None:
+        w = np.linspace(max(k, 0.0) + 0.1, float(table["we_d"].max()) * 1.05, 100)
+        err = "" if k_error is None else rf" $\pm$ {k_error:.2f}"
+        ax.plot(w, C * ((w - k) * diameter) ** 1.5, color="C3",
+                label=rf"$C(W_e - k d)^{{3/2}}$, k = {k:.2f}{err}")
+    ax.set_xlabel(r"$W_e/d$")
+    ax.set_ylabel(r"$\dot D_0$ [particles/s]")
+    ax.legend(fontsize=8)
+    return ax

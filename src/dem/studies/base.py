@@ -217,3 +217,32 @@ def _json_default(v):
     if isinstance(v, (np.bool_,)):
         return bool(v)
     return str(v)
+
+
+def check_seeds(seeds, name: str = "seeds") -> list[int]:
+    """A non-empty sequence of integer seeds >= 0 (as :meth:`Study._check_sweep`)."""
+    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+        raise ValueError(f"{name} must be a sequence of integers >= 0, got {seeds!r}")
+    out = [check_int(name, s, 0) for s in seeds]
+    if not out:
+        raise ValueError(f"{name} must not be empty")
+    return out
+
+
+def check_hopper_scene(scene, *, closed: bool) -> Scene:
+    """The scene of a hopper study (thesis ch. 8): a :class:`dem.Scene` with
+    ``hopper_angle_deg`` set, its exit open (``closed=False``: discharge, Table
+    8.1) or closed (``closed=True``: the closed hopper of Table 8.2).
+    :meth:`Study._check_sweep` refuses hoppers; the hopper studies use this."""
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
+    if not scene.is_hopper:
+        raise ValueError(f"scene must be a wedge hopper (hopper_angle_deg set, e.g. "
+                         f"Scene.preset({'table_8_2' if closed else 'table_8_1'!r})), got "
+                         f"{scene.name!r} without hopper_angle_deg")
+    if bool(scene.exit_closed) != closed:
+        raise ValueError("scene must be a closed hopper (exit_closed = true, e.g. "
+                         "Scene.preset('table_8_2'))" if closed else
+                         "scene must be an open hopper (exit_closed = false, e.g. "
+                         "Scene.preset('table_8_1')): a closed one does not discharge")
+    return scene
