@@ -443,8 +443,8 @@ def cmd_hopper(args) -> int:
           file=sys.stderr)
     if args.estimate:
         return 0
-    result = study.run(args.store, workers=args.workers, threads=args.threads,
-                       progress=args.progress)
+    result: Any = study.run(args.store, workers=args.workers, threads=args.threads,
+                            progress=args.progress)
     table = result.table
     failed = table[table["error"].notna()] if "error" in table else table.iloc[:0]
     if len(failed):

@@ -56,10 +56,12 @@ def test_discharge_table_and_summary(discharged):
     t = result.table
     assert len(t) == 9 and t["error"].isna().all()
     assert (t["exits"] > 0).all() and (t["rate"] > 0).all()
-    # the same bed per seed: its D0 and its Gammas share one poured bed (same fill)
+    # the same bed per seed: its D0 and its Gammas share one poured bed (the fill height
+    # is read on columns from the walls' tops, which rise with the amplitude: within 5 %)
     d = t[t["role"] == "discharge"]
     for _, grp in d.groupby("seed"):
-        assert grp["fill_height_over_we"].nunique() == 1
+        h = grp["fill_height_over_we"]
+        assert h.max() - h.min() < 0.05 * h.mean()
     d0 = result.d0()
     assert d0["rate"] == pytest.approx(d[d["gamma"] == 0]["rate"].mean())
     assert d0["per_seed"]["seed"] == [0, 1]

@@ -90,8 +90,8 @@ def plot_convection(field, scene: Scene, ax=None, **kw):
     """Fig 8.3: the long-term velocity field of a closed hopper
     (:mod:`dem.analysis.fields`) with the walls drawn, framed on the cells the bed
     occupied in at least half the cycles (the walls reach far above it)."""
-    from .analysis.fields import plot_long_term_velocity
-    from .geometry import hopper_walls
+    from ..geometry import hopper_walls
+    from .fields import plot_long_term_velocity
     sc = _check_hopper_scene(scene)
     ax = _axes(ax)
     plot_long_term_velocity(field, ax, **kw)

@@ -624,7 +624,7 @@ def _trend(table: pd.DataFrame) -> dict:
 
 def _beside_experiment(table: pd.DataFrame) -> list:
     x, y, e = (table[c].to_numpy(float) for c in ("velocity", "ratio", "error"))
-    rows = []
+    rows: list[dict] = []
     for v, thesis in THESIS_FIG_8_2.items():
         if len(x) and x.min() <= v <= x.max():
             dem_v, err = float(np.interp(v, x, y)), float(np.interp(v, x, e))
@@ -694,9 +694,9 @@ def closed_point(scene: str, gamma: float, frequency: float, seed: int, cycles: 
     per_block: dict[str, list] = {k: [] for k in _FLOW_KEYS}
     if block_cycles:
         blocks = ltv.blocks()
-        for k in range(blocks.sizes["block"]):
+        for b in range(blocks.sizes["block"]):
             try:
-                fb = H.wall_and_centre_flow(blocks.isel(block=k), sc)
+                fb = H.wall_and_centre_flow(blocks.isel(block=b), sc)
             except ValueError:          # a block without enough occupied cells
                 continue
             for key in _FLOW_KEYS:
@@ -709,7 +709,7 @@ def closed_point(scene: str, gamma: float, frequency: float, seed: int, cycles: 
     left, right = float(probes["left_tangential"].mean()), float(probes["right_tangential"].mean())
     cols = [c for c in ("phase", "shear", "collisions", "left_shear", "right_shear",
                         "left_collisions", "right_collisions") if c in shear]
-    out = dict(restitution_pp=pair_restitution(sc), wall_cells=flow["wall_cells"],
+    out: dict = dict(restitution_pp=pair_restitution(sc), wall_cells=flow["wall_cells"],
                centre_cells=flow["centre_cells"],
                mean_shear_up_N=(left - right) / 2, left_shear_up_N=left, right_shear_up_N=-right,
                per_block=json.dumps(per_block),
