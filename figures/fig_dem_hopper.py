@@ -110,8 +110,12 @@ def discharge_outputs(p: dict, mode: str, result, seconds: float) -> None:
                            ax=axs[1, 1])
     axs[1, 1].set_title("Beverloo (2D), non-vibrated hopper", fontsize=9)
     fig.tight_layout()
+    # Table 8.1's own bed (--table) writes beside the default run, not over it
+    if mode == "table":
+        save(fig, "fig_dem_hopper_table.png")
+    else:
+        save(fig, "fig_dem_hopper.png")
     stem = "fig_dem_hopper_table" if mode == "table" else "fig_dem_hopper"
-    save(fig, f"{stem}.png")
     out_dir = _common.output_dir()
     table.to_csv(out_dir / f"{stem}.csv", index=False)
     result.seeds_table().to_csv(out_dir / f"{stem}_seeds.csv", index=False)

@@ -46,6 +46,7 @@ from .base import (Plan, Study, StudyResult, check_hopper_scene, check_seeds, ru
 
 __all__ = ["HopperDischarge", "HopperDischargeResult", "ClosedHopper", "ClosedHopperResult",
            "discharge_point", "closed_point", "read_hopper_series", "pair_restitution",
+           "with_constants",
            "THESIS_FIG_8_2"]
 
 SAMPLES_PER_CYCLE = 20
