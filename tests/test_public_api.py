@@ -33,7 +33,7 @@ PUBLIC_MODULES = [
     "dem.io.snapshot", "dem.io.sweep", "dem.parameters", "dem.plot", "dem.plot.bed",
     "dem.plot.comparison", "dem.plot.convection", "dem.plot.fields", "dem.plot.hopper",
     "dem.plot.probes", "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies",
-    "dem.studies.base", "dem.studies.convection", "dem.studies.flights",
+    "dem.studies.base", "dem.studies.convection", "dem.studies.flights", "dem.studies.hopper",
     "dem.studies.phase_map", "dem.studies.waves", "dem.studies.kinks", "dem.tables", "dem.warmup",
 ]
 

@@ -7,7 +7,7 @@
     shallow      the shallow bed: expansion (fig 4.8), temperature (fig 4.9), drop test
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
     waves        bin spectra, surface waves, kinks, dispersion (fig 6.15), phase map (fig 3.8)
-    hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear
+    hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear, Beverloo
     convection   a dem.studies.Convection study: one Axes, or the figures of ch. 5 (5.1-5.17)
 
 Every function draws into ``ax`` (a new figure when ``None``) and returns the
@@ -23,8 +23,8 @@ from .comparison import plot_comparison
 from .crosscheck import plot_compaction, plot_crosscheck, plot_crosscheck_flights
 from .convection import plot_convection_study
 from .fields import plot_long_term_velocity, plot_phase_velocity, plot_surface_profile
-from .hopper import (plot_convection, plot_discharge_vs_gamma, plot_discharge_vs_velocity,
-                     plot_phase_rate, plot_wall_shear)
+from .hopper import (plot_beverloo, plot_convection, plot_discharge_vs_gamma,
+                     plot_discharge_vs_velocity, plot_phase_rate, plot_wall_shear)
 from .probes import plot_probes
 from .shallow import plot_drop_test, plot_expansion, plot_temperature
 from .waves import (plot_bin_spectra, plot_dispersion, plot_kink_spacing, plot_kinks, plot_phase_map,
@@ -35,8 +35,8 @@ __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison
            "plot_bin_spectra", "plot_surface_waves", "plot_kinks", "plot_dispersion", "plot_phase_map",
            "plot_wavelengths", "plot_kink_spacing",
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
-           "plot_convection", "plot_wall_shear",
+           "plot_convection", "plot_wall_shear", "plot_beverloo",
            "plot_crosscheck_flights", "plot_crosscheck", "plot_compaction",
            "plot_expansion", "plot_temperature", "plot_drop_test",
-           "plot_convection", "plot_wall_shear", "plot_convection_study", "convection",
+           "plot_convection_study", "convection",
            "COLOR_BY", "MAX_FRAMES", "MAX_MOVIE_DPI", "MAX_FRAME_PIXELS", "MAX_GIF_PIXELS"]

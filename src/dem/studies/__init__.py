@@ -15,26 +15,28 @@ values when the scene is the thesis's), ``plot()``, ``save()``/``load()``.
     shallow_bed  expansion, Gamma_c, temperature and effective restitution (ch. 4, figs 4.8-4.9)
     convection   side-wall convection (ch. 5): cells, fits (5.1)/(5.2), w, h, w j_d against
                  W, h0, a omega, mu_pw, e; the onset; wall forces and collisions by phase
-
-The hopper's studies still run from their figure script in ``figures/``; they
-move here next.
+    hopper_discharge  an open hopper's D/D0 against Gamma, D0, Beverloo (figs 8.2, 8.4, 8.6)
+    closed_hopper     a closed hopper's flow up the walls and wall shear (fig 8.3)
 """
 from . import base
 from .crosscheck import (CompactionCrossCheck, CompactionResult, CrossCheckResult,
                          LammpsCrossCheck)
 from .convection import Convection, ConvectionResult
 from .flights import FlightsAgainstMap, FlightsResult
+from .hopper import (ClosedHopper, ClosedHopperResult, HopperDischarge,
+                     HopperDischargeResult)
 from .kinks import Kinks, KinksResult
 from .phase_map import PhaseMap, PhaseMapResult
 from .shallow import ShallowBed, ShallowBedResult
 from .waves import StandingWaves, StandingWavesResult
 
 STUDIES: dict = {cls.kind: cls for cls in (PhaseMap, FlightsAgainstMap, Convection, ShallowBed,
-                                            StandingWaves, Kinks, LammpsCrossCheck,
-                                            CompactionCrossCheck)}
+                                            StandingWaves, Kinks, HopperDischarge, ClosedHopper,
+                                            LammpsCrossCheck, CompactionCrossCheck)}
 """Every study by its name (``kind``): what ``dem study NAME`` runs."""
 
 __all__ = ["base", "STUDIES", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap",
            "FlightsResult", "LammpsCrossCheck", "CrossCheckResult", "CompactionCrossCheck",
            "CompactionResult", "ShallowBed", "ShallowBedResult", "Convection",
-           "ConvectionResult", "StandingWaves", "StandingWavesResult", "Kinks", "KinksResult"]
+           "ConvectionResult", "StandingWaves", "StandingWavesResult", "Kinks", "KinksResult",
+           "HopperDischarge", "HopperDischargeResult", "ClosedHopper", "ClosedHopperResult"]
