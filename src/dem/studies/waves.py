@@ -135,7 +135,7 @@ def recalibrate_record(record: dict, d_mean: float) -> dict:
     :data:`dem.fields.CONVECTION_FLOOR` d/cycle) and ``mound`` (height >=
     :data:`dem.fields.MOUND_FLOOR` d). ``record``: flags at the top level, with
     ``evidence``, ``flight_times``, ``cycles`` and ``transient`` (the rows of the
-    sweep table ``figures/data/dem_waves_sweep.parquet`` of before the studies)."""
+    sweep table of ``figures/fig_dem_waves.py`` before the studies)."""
     out = dict(record)
     ev = dict(record["evidence"])
     if ev.get("dy_w") is not None:
