@@ -371,3 +371,73 @@ def test_dem_study_standing_waves_and_kinks(tmp_path):
             "--estimate", cwd=tmp_path)
     assert r.returncode == 2
     one_line_error(r.stderr, "--frequencies", "takes no frequencies")
+
+
+# every study of the registry from the command line: its cost (each with the values it
+# sweeps; a hopper study on a hopper), and a tiny run of those no other test runs by CLI
+_STUDY_ARGS = {
+    "phase_map": ("box", ["--gammas", "2", "--cycles", "12", "--transient", "4"]),
+    "flights": ("box", ["--gammas", "2,3", "--cycles", "4", "--transient", "1"]),
+    "convection": ("box", ["--gammas", "1.6", "--widths", "20", "--depths", "5",
+                           "--option", "sweep='onset'"]),
+    "shallow_bed": ("box", ["--gammas", "1,2", "--cycles", "16", "--transient", "8"]),
+    "standing_waves": ("box", ["--gammas", "3", "--frequencies", "12,15"]),
+    "kinks": ("box", ["--gammas", "7", "--depths", "5"]),
+    "hopper_discharge": ("hopper", ["--gammas", "1,2", "--frequencies", "20"]),
+    "closed_hopper": ("hopper", ["--gammas", "1.5", "--option", "mirror=true", "--set",
+                                 "exit_closed=true"]),
+    "lammps_crosscheck": ("box", ["--gammas", "2,4", "--seeds", "0,1", "--option",
+                                  "precondition=[20, 100]"]),
+    "lammps_compaction": ("box", ["--cycles", "20", "--option", "block_cycles=5", "--option",
+                                  "late=[10, 20]"]),
+}
+
+
+def test_every_registered_study_has_cli_arguments():
+    assert set(_STUDY_ARGS) == set(__import__("dem").studies.STUDIES)
+
+
+@pytest.fixture(scope="module")
+def study_scenes(tmp_path_factory):
+    d = tmp_path_factory.mktemp("study_scenes")
+    dem_ = __import__("dem")
+    dem_.Scene.preset("table_4_1", n_particles=40, width=10e-3, settle_time=0.02).to_toml(
+        d / "box.toml")
+    dem_.Scene.preset("table_8_1", n_particles=40, width=4e-3, overlap=0.05,
+                      settle_time=0.0).to_toml(d / "hopper.toml")
+    return d
+
+
+@pytest.mark.parametrize("name", sorted(_STUDY_ARGS))
+def test_dem_study_estimates_every_study(name, study_scenes):
+    scene, args = _STUDY_ARGS[name]
+    r = run("dem", "study", name, f"{scene}.toml", *args, "--estimate", cwd=study_scenes)
+    assert r.returncode == 0, r.stderr
+    assert "runs" in r.stderr and "core-hours" in r.stderr and r.stdout == ""
+
+
+def test_dem_study_shallow_bed_and_dem_only_crosscheck_run(tmp_path):
+    """Tiny runs of two studies by CLI: the shallow bed's expansion, temperature and
+    drop test (JSON on stdout), and the cross-check with dem alone (no lmp needed)."""
+    import json
+    dem_ = __import__("dem")
+    dem_.Scene.preset("table_4_1", n_particles=40, width=10e-3, settle_time=0.02).to_toml(
+        tmp_path / "box.toml")
+    common = ["--workers", "1", "--threads", "1", "--no-progress", "--seeds", "0"]
+    r = run("dem", "study", "shallow_bed", "box.toml", "--gammas", "1,1.5,2", "--cycles", "10",
+            "--transient", "6", "--option", "temperature_gammas=[1.8]", "--option",
+            "temperature_cycles=2", "--option", "dilations=[0.0]", *common,
+            "--store", "shallow", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["gamma_c"] in (1.25, 1.75) and "1.8" in out["dissipated_share"]
+    assert [x["dilation"] for x in out["e_eff_vs_dilation"]] == [0.0]
+    dem_.Scene.preset("table_2_3", width_d=12, h0_d=8, settle_time=0.05).to_toml(
+        tmp_path / "bed.toml")
+    r = run("dem", "study", "lammps_crosscheck", "bed.toml", "--gammas", "2", "--cycles", "4",
+            "--transient", "1", "--option", "precondition=1", "--option",
+            "codes=['dem_verlet']", "--option", "contacts=false", "--option",
+            "samples_per_cycle=100", *common, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["flights"]["2"]["dem_verlet"]["per_seed"][0]["n_flights"] >= 1
