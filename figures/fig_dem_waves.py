@@ -19,7 +19,8 @@ Modes
               Table 7.1 (kinks at Gamma 4.4-7, f = 25 Hz). Hours: ``--estimate``.
               ``--plan one_seed`` / ``three_seed``: the parts of it that ran
               first. Writes ``fig_dem_waves[_<plan>].json`` / ``.png``.
-``--summary-only`` run nothing: summarise the runs already in the stores.
+``--summary-only``
+              run nothing: summarise the runs already in the stores.
 
 Run under ``nice -n 19`` (``make figures-waves`` does).
 """

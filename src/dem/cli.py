@@ -10,8 +10,7 @@ animate  a GIF/MP4 of snapshots
 probes   plot a probe table (floor force, centre of mass, flights)
 export   a snapshot as extended XYZ, VTK (ParaView), a LAMMPS dump or a LAMMPS data file
 warm     compile the numba kernels ahead (once per machine; the first run otherwise does it)
-study    a thesis study on a scene (``dem study phase_map bed.toml --gammas 1:7:31 ...``;
-         every study of ``dem.studies.STUDIES``)
+study    any study of ``dem.studies.STUDIES`` on a scene (``dem study phase_map bed.toml ...``)
 hopper   discharge runs of an open wedge hopper: D0 and D/D0 per Gamma (thesis ch. 8)
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming the

@@ -1,5 +1,5 @@
 """Measurements on runs: observers that record while a run steps, and functions
-that reduce what they recorded.
+that reduce what they recorded::
 
     measure      flight detection, period classification, expansion, temperature
     fields       the container frame, grids, long-term velocity and surface fields (ch. 5)

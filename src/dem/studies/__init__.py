@@ -4,7 +4,8 @@ Each study takes a scene and the swept values, builds its plan of runs
 (``estimate()`` gives the cost first), runs it on :func:`dem.run_sweep` (local
 processes or a dask cluster) resumably from one store folder, and returns a
 result with ``table`` (one row per run), ``summary()`` (beside the thesis's
-values when the scene is the thesis's), ``plot()``, ``save()``/``load()``.
+values when the scene is the thesis's), ``plot()``, ``save()``/``load()``. The
+studies, by the name ``dem study NAME`` knows them by::
 
     phase_map    which phenomena a deep bed shows at each Gamma (figs 3.7-3.8)
     flights      a bed's flight times against the bouncing-ball map (ch. 3.2, 4.3, 7.2)

@@ -131,7 +131,7 @@ def recalibrate_record(record: dict, d_mean: float) -> dict:
     """A run record of before the current rules, with them applied from its own
     numbers (they only add conditions, so this is what the run would now give):
     ``long_flight`` and ``period_doubling`` from its flight times (the
-    flight-rate rule), and the magnitude floors of ``convection`` (|Delta y_w| >=
+    flight-rate rule), and the magnitude floors of ``convection`` (``|Delta y_w|`` >=
     :data:`dem.fields.CONVECTION_FLOOR` d/cycle) and ``mound`` (height >=
     :data:`dem.fields.MOUND_FLOOR` d). ``record``: flags at the top level, with
     ``evidence``, ``flight_times``, ``cycles`` and ``transient`` (the rows of the
