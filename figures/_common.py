@@ -58,29 +58,3 @@ def compile_time(code: str) -> dict:
                                text=True, check=True)
             out[label] = float(r.stdout.strip().splitlines()[-1])
     return out
-
-
-def head_on_pair(restitution: float, gap: float = 0.001, **scene_kw) -> tuple[float, float, float]:
-    """Collide two 1 mm discs head-on at the reference velocity (1000 radii/s)
-    with no gravity, starting ``gap`` diameters apart; returns ``(measured
-    restitution, time step, wall seconds)``. ``scene_kw`` go to
-    :class:`dem.Scene` (dt, dt_fraction, overlap, integrator...)."""
-    import time
-
-    import dem
-    r = 0.5e-3
-    v0 = 1000 * r
-    sc = dem.Scene(n_particles=2, d_min=2 * r, d_max=2 * r, width=0.05, gravity=0.0, gamma=0.0,
-                   init_speed=0.0, settle_time=0.0, mu_pp=0.0, mu_pw=0.0, e_pp=restitution,
-                   e_pw=restitution, dt_policy="warn", **scene_kw)
-    sim = dem.Simulation(sc, samples_per_cycle=1)
-    sim.set_state(pos=[[0.02, 0.01], [0.02 + 2 * r * (1 + gap), 0.01]],
-                  vel=[[v0 / 2, 0.0], [-v0 / 2, 0.0]])
-    t = time.perf_counter()
-    steps = 0
-    while True:
-        sim.step(5, vibrate=False)
-        steps += 5
-        if sim.contact_count == 0 and steps > 10:
-            break
-    return (sim.vel[1, 0] - sim.vel[0, 0]) / v0, sim.dt, time.perf_counter() - t

@@ -23,7 +23,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import dem
-from _common import head_on_pair, output_dir, save, set_output_dir
+from _common import output_dir, save, set_output_dir
+from dem.bench.accuracy import head_on_pair
 
 R = 0.5e-3
 V0 = 1000 * R

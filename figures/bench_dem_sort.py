@@ -40,7 +40,8 @@ import pandas as pd
 
 import dem
 from _common import output_dir, save, set_output_dir
-from bench_dem import run_lammps, settled, tiled, timed_steps
+from dem.bench.engine import settled, tiled, timed_steps
+from dem.bench.lammps import run_lammps
 
 MAX_THREADS = min(2, numba.config.NUMBA_NUM_THREADS)
 SORT_EVERY = 1000

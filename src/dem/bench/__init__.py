@@ -1,0 +1,25 @@
+"""Measure the engine on your own bed: throughput, scaling, memory, LAMMPS.
+
+    engine     timed steps of a settled bed, tiled beds, scaling with N and
+               threads, the memory of a state, the busy-machine case, the
+               two-runs ceiling, compile time (:mod:`dem.bench.engine`)
+    lammps     the same bed timed in LAMMPS in both of its granular pair styles
+               (``granular``, ``gran/hooke/history``), interleaved with dem, and
+               the ratios against the faster style (:mod:`dem.bench.lammps`)
+    accuracy   speed against accuracy: the head-on pair's restitution error,
+               a setting's bed summary and failure class (:mod:`dem.bench.accuracy`)
+
+The pictures are in :mod:`dem.plot.bench`. These functions time what they are
+given and return plain dicts and DataFrames; the numbers are only as good as
+the machine is idle (every timed row records the 1-minute load average).
+``figures/bench_dem.py`` and ``figures/fig_dem_speed_accuracy.py`` call them.
+
+Example
+-------
+>>> from dem.bench import engine
+>>> base = engine.settled(dem.Scene.preset("table_2_3"))      # doctest: +SKIP
+>>> engine.scaling(base, (1000, 10000), steps=200)           # doctest: +SKIP
+"""
+from . import accuracy, engine, lammps
+
+__all__ = ["engine", "lammps", "accuracy"]

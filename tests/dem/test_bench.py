@@ -1,0 +1,237 @@
+"""dem.bench (issue 26.5): the measures of the benchmark scripts, on synthetic
+inputs with known answers (no timing is asserted)."""
+from __future__ import annotations
+
+import json
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+
+from dem.bench import accuracy, engine, lammps  # noqa: E402
+from dem.plot.bench import plot_bench, plot_map_vs_dem_cost, plot_speed_accuracy  # noqa: E402
+from scenes import shallow_bed  # noqa: E402
+
+FIGURES = os.path.join(os.path.dirname(__file__), "..", "..", "figures")
+
+
+def _rows(bed, med: dict, spread: float = 10.0) -> list[dict]:
+    """Two repeats per (code, threads) whose median is ``med[(code, threads)]``."""
+    out = []
+    for (code, threads), v in med.items():
+        for k, x in enumerate((v - spread, v + spread)):
+            out.append({"bed": bed, "code": code, "threads": threads, "repeat": k,
+                        "particle_steps_per_s": x, "load_average": [1.0 + k, 1.0, 1.0]})
+    return out
+
+
+MED = {("dem", 1): 100.0, ("dem", 2): 180.0, ("dem_sorted", 1): 110.0, ("dem_sorted", 2): 200.0,
+       ("dem_2_runs", 2): 190.0, ("lammps_granular", 1): 50.0, ("lammps_hooke_history", 1): 80.0,
+       ("lammps_granular", 2): 90.0, ("lammps_hooke_history", 2): 150.0}
+
+
+def test_bed_ratios_from_fixed_timings():
+    r = lammps.bed_ratios(_rows("Table 2.3\nN = 1000", MED))
+    assert r["lammps_best_style_1_rank"] == "hooke_history"
+    assert r["dem_1_thread_vs_lammps_best_1_rank"] == pytest.approx(100 / 80)
+    assert r["dem_2_threads_vs_lammps_best_2_ranks"] == pytest.approx(180 / 150)
+    assert r["dem_1_thread_vs_lammps_granular_1_rank"] == pytest.approx(2.0)
+    assert r["dem_sorted_2_threads_vs_lammps_best_2_ranks"] == pytest.approx(200 / 150)
+    assert r["lammps_hooke_history_vs_granular_2_ranks"] == pytest.approx(150 / 90)
+    assert r["dem_1_thread_ns_per_particle_step"] == pytest.approx(1e7)
+    assert r["thread_speedup_2"] == pytest.approx(1.8)
+    assert r["two_runs_speedup"] == pytest.approx(1.9)
+    assert r["thread_speedup_of_two_runs_ceiling"] == pytest.approx(180 / 190)
+    assert r["sorted_vs_unsorted_1"] == pytest.approx(1.1)
+    assert r["median_particle_steps_per_s"]["dem_2_runs_2"] == pytest.approx(190.0)
+    assert r["load_average_1min_range"] == [1.0, 2.0]
+
+
+def test_bed_ratios_leave_out_what_is_missing():
+    only = {k: v for k, v in MED.items() if not k[0].startswith("lammps")}
+    r = lammps.bed_ratios(_rows("b", only))
+    assert not any("lammps" in k for k in r)
+    assert r["thread_speedup_2"] == pytest.approx(1.8)
+    with pytest.raises(ValueError, match="columns"):
+        lammps.bed_ratios([{"code": "dem"}])
+
+
+def test_bed_table_keys_and_long_table():
+    rows = _rows("Table 2.3\nN = 1000", MED) + _rows("10 x Table 3.1\nN = 20000", MED)
+    ratios, table = lammps.bed_table(pd.DataFrame(rows))
+    assert list(ratios) == ["ratios_Table_2_3", "ratios_10_x_Table_3_1"]
+    assert list(table.columns) == ["bed", "quantity", "value"]
+    t23 = table[table.bed == "Table_2_3"].set_index("quantity").value
+    assert t23["particle_steps_per_s_dem_1"] == pytest.approx(100.0)
+    assert t23["thread_speedup_2"] == pytest.approx(1.8)
+    assert "lammps_best_style_1_rank" not in t23     # strings stay in the JSON only
+
+
+def test_bed_key():
+    assert engine.bed_key("Table 2.3\nN = 1000") == "Table_2_3"
+    with pytest.raises(ValueError, match="label"):
+        engine.bed_key("")
+
+
+def test_loaded_ratios_from_fixed_timings():
+    cases = {"1 thread": [100, 100], "default (threads=None)": [95, 97],
+             "2 threads (default fallback)": [90, 110], "2 threads forced": [20, 30]}
+    rows = [{"bed": "Table 3.1\nN = 2000", "case": c, "particle_steps_per_s": v}
+            for c, vs in cases.items() for v in vs]
+    r = engine.loaded_ratios(rows)["ratios_Table_3_1"]
+    assert r["default_threads_None_vs_1_thread"] == pytest.approx(0.96)
+    assert r["default_2_threads_vs_1_thread"] == pytest.approx(1.0)
+    assert r["forced_2_threads_vs_1_thread"] == pytest.approx(0.25)
+    assert r["worst_default_2_threads_vs_median_1_thread"] == pytest.approx(0.9)
+    with pytest.raises(ValueError, match="case"):
+        engine.loaded_ratios(rows[:2])
+
+
+@pytest.fixture(scope="module")
+def base():
+    return engine.settled(shallow_bed())
+
+
+def test_tiled_copies_and_state_bytes(base):
+    two = engine.tiled(base, 2, 1)
+    n = base.scene.n_particles
+    assert two.scene.n_particles == 2 * n
+    assert two.scene.width == pytest.approx(2 * base.scene.width)
+    np.testing.assert_allclose(two.positions[n:, 0] - two.positions[:n, 0], base.scene.width)
+
+    def fixed(sim):   # without the neighbour list (pairs vary): affine in the discs
+        return engine.state_bytes(sim) - sum(a.nbytes for a in sim.neighbours
+                                             if isinstance(a, np.ndarray))
+    one, three = engine.tiled(base, 1, 1), engine.tiled(base, 3, 1)
+    assert fixed(one) > 0
+    assert fixed(three) - fixed(two) == fixed(two) - fixed(one) > 0
+    assert fixed(two) - fixed(one) >= n * 8 * 5      # positions, velocities, spin at least
+    assert engine.state_bytes(one) >= one.positions.nbytes + one.velocities.nbytes
+
+
+def test_scaling_rows_are_consistent(base):
+    df = engine.scaling(base, [base.scene.n_particles, 2 * base.scene.n_particles], 5,
+                        lammps=False)
+    assert len(df) == 2 * engine.MAX_THREADS
+    assert set(df.n_particles) == {base.scene.n_particles, 2 * base.scene.n_particles}
+    np.testing.assert_allclose(df.ns_per_particle_step,
+                               df.seconds / (df.steps * df.n_particles) * 1e9)
+    assert (df.state_bytes_per_particle > 0).all()
+    with pytest.raises(ValueError, match="sizes"):
+        engine.scaling(base, [], 5)
+
+
+def test_lammps_input_writes_both_styles(base, tmp_path):
+    for style in lammps.LAMMPS_STYLES:
+        lammps.lammps_input(base, 10, str(tmp_path), style)
+        text = (tmp_path / "in.bed").read_text()
+        assert "run 10" in text and f"({style})" in text
+        assert (tmp_path / "bed.data").read_text().count("\n") > 2 * base.scene.n_particles
+    with pytest.raises(ValueError, match="style"):
+        lammps.lammps_input(base, 10, str(tmp_path), "gran/hertz")
+
+
+# ------------------------------------------------------------- accuracy
+def test_pair_error_of_a_fine_step_is_small():
+    err, spread, sec = accuracy.pair_error(100, 0.01, "leapfrog", phases=2)
+    assert abs(err) < 5e-3 and spread < 5e-3 and sec > 0
+    coarse, _, _ = accuracy.pair_error(5, 0.01, "leapfrog", phases=2)
+    assert abs(coarse) > abs(err)
+
+
+def _raw(alternations: dict, flights=(0.5,) * 12) -> pd.DataFrame:
+    rows = []
+    for seed, alts in alternations.items():
+        rows.append({"seed": seed, "gamma": 2.0, "alternation": 0.01, "error": None,
+                     "seconds": 1.0, "particle_steps": 100, "large_overlaps": 1,
+                     "max_overlap": 0.02, "all_flights": list(flights), "kind": "period-1"})
+        for g, a in zip(accuracy.GAMMAS_DOUBLING, alts, strict=True):
+            rows.append({"seed": seed, "gamma": float(g), "alternation": a, "error": None,
+                         "seconds": 1.0, "particle_steps": 100, "large_overlaps": 0,
+                         "max_overlap": 0.01, "all_flights": list(flights), "kind": "period-1"})
+    return pd.DataFrame(rows)
+
+
+def test_summarize_locates_gamma_prime_per_seed():
+    ramp = [0.0, 0.0, 0.05, 0.15, 0.2, 0.3, 0.3]      # crosses 0.1 halfway between 3.6 and 3.8
+    later = [0.0, 0.0, 0.0, 0.05, 0.15, 0.3, 0.3]     # halfway between 3.8 and 4.0
+    row = accuracy.summarize({"varied": "dt"}, _raw({0: ramp, 1: later}), seeds=(0, 1))
+    assert json.loads(row["gamma_prime_seeds"]) == [3.7, 3.9]
+    assert row["gamma_prime"] == pytest.approx(3.8)
+    assert row["gamma_prime_seed_std"] == pytest.approx(np.std([3.7, 3.9], ddof=1))
+    assert row["bed_flight"] == pytest.approx(0.5)
+    assert row["bed_flight_cycle_spread"] == pytest.approx(0.0)
+    assert row["n_runs"] == 16 and row["n_failed"] == 0 and row["large_overlaps"] == 2
+    assert row["status"] == "ok"
+
+
+def test_status_of_each_class():
+    ok = {"gamma_prime_seeds": "[3.7, 3.9]", "alternation_at_2": 0.0, "max_overlap": 0.01}
+    assert accuracy.status_of(ok) == "ok"
+    assert accuracy.status_of({**ok, "refused": "dt too large"}) == "refused"
+    assert accuracy.status_of({**ok, "refused": "dt too large", "forced": True}) == "ok"
+    assert accuracy.status_of({**ok, "n_failed": 1}) == "blew up"
+    assert accuracy.status_of({**ok, "max_overlap": 0.2}) == "runaway overlaps"
+    assert accuracy.status_of({**ok, "gamma_prime_seeds": "[3.7, null]"}) == "wrong bifurcation"
+    assert accuracy.status_of({**ok, "alternation_at_2": 0.5}) == "wrong bifurcation"
+
+
+def test_refused_and_labels():
+    sc = accuracy.scene_for(3, 0.01, "leapfrog", True, n_particles=20, width=0.01)
+    assert accuracy.refused(sc) != ""
+    assert accuracy.refused(accuracy.scene_for(14, 0.01, "leapfrog", n_particles=20,
+                                               width=0.01)) == ""
+    assert accuracy.setting_label({"varied": "overlap", "overlap": 0.005}) == "0.5% overlap"
+    assert accuracy.setting_label({"varied": "dt", "steps_per_contact": 3, "forced": True,
+                                   "integrator": "verlet"}) == "τ/3(forced) verlet"
+
+
+def test_seconds_per_particle_step_from_a_benchmark():
+    bench = {"ratios_Table_2_3": {"median_particle_steps_per_s": {"dem_1": 2e7}}}
+    sec, src = accuracy.seconds_per_particle_step(None, bench)
+    assert sec == pytest.approx(5e-8) and "bench_dem.json" in src
+    with pytest.raises(ValueError, match="Table 2.3"):
+        accuracy.seconds_per_particle_step(None, {})
+
+
+# ------------------------------------------------------------- pictures
+def test_plot_bench_returns_its_axes():
+    rows = _rows("Table 2.3\nN = 1000", MED)
+    results = {"beds": rows, "scaling": [
+        {"code": "dem", "threads": 1, "n_particles": n, "ns_per_particle_step": 10.0,
+         "state_bytes_per_particle": 300.0} for n in (1000, 10000)],
+        "restitution_vs_dt": [{"restitution": 0.8, "steps_per_contact": s,
+                               "relative_error": 1 / s ** 2} for s in (10, 20)],
+        "frictionless": [{"preset": "table_6_1", "speedup_frictionless": 1.3}]}
+    ax = plot_bench(results)
+    assert ax.shape == (2, 2) and len(ax[0, 0].patches) > 0
+    with pytest.raises(ValueError, match="beds"):
+        plot_bench({})
+    import matplotlib.pyplot as plt
+    plt.close("all")
+
+
+def test_plot_speed_accuracy_from_the_committed_table():
+    df = pd.read_csv(os.path.join(FIGURES, "data", "speed_accuracy.csv"))
+    for c in ("refused", "error_message"):
+        df[c] = df[c].astype(object).where(df[c].notna(), "")
+    mp = json.loads(open(os.path.join(FIGURES, "data", "map_costs.json")).read())
+    assert len(plot_speed_accuracy(df, mp)) == 3
+    assert len(plot_map_vs_dem_cost(df, mp)) == 2
+    with pytest.raises(ValueError, match="costs"):
+        plot_speed_accuracy(df, {})
+    with pytest.raises(ValueError, match="axes"):
+        plot_map_vs_dem_cost(df, mp, axes=[None])
+    import matplotlib.pyplot as plt
+    plt.close("all")
+
+
+def test_head_on_pair_checks_its_input():
+    with pytest.raises(ValueError, match="restitution"):
+        accuracy.head_on_pair(0.0)
+    with pytest.raises(ValueError, match="gap"):
+        accuracy.head_on_pair(0.8, gap=-1.0)
