@@ -654,6 +654,43 @@ ENTRIES: dict[str, Entry] = {
         lambda: {"time": np.arange(200) / 2000.0, "floor_force": np.r_[np.ones(50), np.zeros(50),
                                                                        np.ones(100)],
                  "weight": 1.0, "frequency": 20.0}),
+    "bench.lammps.bed_ratios": Entry(
+        lambda **kw: __import__("dem.bench").bench.lammps.bed_ratios(**kw),
+        lambda: {"g": [{"code": "dem", "threads": 1, "particle_steps_per_s": 1e6}]}),
+    "bench.lammps.bed_table": Entry(
+        lambda **kw: __import__("dem.bench").bench.lammps.bed_table(**kw),
+        lambda: {"beds": [{"bed": "b", "code": "dem", "threads": 1,
+                           "particle_steps_per_s": 1e6}]}),
+    "bench.lammps.lammps_input": Entry(
+        lambda **kw: __import__("dem.bench").bench.lammps.lammps_input(**kw),
+        lambda: {"sim": "not a simulation", "steps": 10, "folder": "."}),
+    "bench.engine.bed_key": Entry(
+        lambda **kw: __import__("dem.bench").bench.engine.bed_key(**kw),
+        lambda: {"label": "Table 2.3\nN = 1000"}),
+    "bench.engine.loaded_ratios": Entry(
+        lambda **kw: __import__("dem.bench").bench.engine.loaded_ratios(**kw),
+        lambda: {"runs": [{"bed": "b", "case": c, "particle_steps_per_s": 1e6}
+                          for c in ("1 thread", "default (threads=None)",
+                                    "2 threads (default fallback)", "2 threads forced")]}),
+    "bench.engine.restitution_vs_dt": Entry(
+        lambda **kw: __import__("dem.bench").bench.engine.restitution_vs_dt(**kw),
+        lambda: {"restitutions": [0.8], "dt_fractions": [0.1]}),
+    "bench.engine.scaling": Entry(
+        lambda **kw: __import__("dem.bench").bench.engine.scaling(**kw),
+        lambda: {"base": None, "sizes": [10], "steps": 2, "lammps": False}),
+    "bench.accuracy.head_on_pair": Entry(
+        lambda **kw: __import__("dem.bench").bench.accuracy.head_on_pair(**kw),
+        lambda: {"restitution": 0.8}),
+    "bench.accuracy.pair_error": Entry(
+        lambda **kw: __import__("dem.bench").bench.accuracy.pair_error(**kw),
+        lambda: {"steps_per_contact": 20, "overlap": 0.01, "integrator": "leapfrog",
+                 "phases": 1}),
+    "bench.accuracy.status_of": Entry(
+        lambda **kw: __import__("dem.bench").bench.accuracy.status_of(**kw),
+        lambda: {"row": {"gamma_prime_seeds": "[3.7]", "alternation_at_2": 0.0}}),
+    "bench.accuracy.summarize": Entry(
+        lambda **kw: __import__("dem.bench").bench.accuracy.summarize(**kw),
+        lambda: {"row": {}, "raw": None}),
     "studies.ShallowBed": Entry(dem.studies.ShallowBed,
                                 lambda: {"scene": _small_scene(), "gammas": [1.0, 2.0],
                                          "cycles": 16, "transient": 8}),
@@ -1157,6 +1194,33 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("analysis.crosscheck.merged_flights", "min_flight", v) for v in (-1.0, NAN)],
     *[bad("analysis.crosscheck.merged_flights", "transient", v) for v in (-1.0, NAN)],
     good("analysis.crosscheck.merged_flights", "max_gap_samples", 0, lambda f: len(f) == 1),
+    *[bad("bench.lammps.bed_ratios", "g", v) for v in ([{"code": "dem"}], None)],
+    *[bad("bench.lammps.bed_table", "beds", v)
+      for v in ([{"code": "dem", "threads": 1, "particle_steps_per_s": 1.0}],
+                [{"bed": "", "code": "dem", "threads": 1, "particle_steps_per_s": 1.0}])],
+    *[bad("bench.lammps.lammps_input", "sim", v) for v in ("not a simulation", None)],
+    *[bad("bench.engine.bed_key", "label", v) for v in ("", None, 3)],
+    *[bad("bench.engine.loaded_ratios", "runs", v)
+      for v in ([{"bed": "b", "case": "1 thread", "particle_steps_per_s": 1.0}], [{"x": 1}])],
+    *[bad("bench.engine.restitution_vs_dt", "restitutions", v, isolate=True)
+      for v in ([0.0], [1.5], [NAN], ["a"])],
+    *[bad("bench.engine.restitution_vs_dt", "dt_fractions", v, isolate=True)
+      for v in ([0.0], [2.0], [NAN])],
+    good("bench.engine.restitution_vs_dt", "dt_fractions", [0.05],
+         lambda df: len(df) == 1 and np.isfinite(df.relative_error).all(), isolate=True),
+    *[bad("bench.engine.scaling", "base", v) for v in (None, "table_2_3")],
+    *[bad("bench.accuracy.head_on_pair", "restitution", v, isolate=True)
+      for v in (0.0, -0.5, 1.5, NAN, "0.8")],
+    *[bad("bench.accuracy.head_on_pair", "gap", v, isolate=True) for v in (0.0, -1.0, NAN)],
+    *[bad("bench.accuracy.pair_error", "steps_per_contact", v, isolate=True)
+      for v in (0, -3, NAN, INF)],
+    *[bad("bench.accuracy.pair_error", "phases", v, isolate=True) for v in (0, 1.5)],
+    good("bench.accuracy.pair_error", "phases", 2,
+         lambda r: len(r) == 3 and all(np.isfinite(r)), isolate=True),
+    *[bad("bench.accuracy.status_of", "row", v) for v in (None, [1, 2])],
+    *[bad("bench.accuracy.status_of", "runaway", v) for v in (0.0, -1.0, NAN)],
+    good("bench.accuracy.status_of", "level", 0.1, lambda s: s == "ok"),
+    *[bad("bench.accuracy.summarize", "raw", v) for v in (None, [1, 2])],
     *[bad("studies.ShallowBed", "scene", v) for v in (None, "table_4_1")],
     *[bad("studies.ShallowBed", "gammas", v) for v in ([], [NAN], [-1.0], "2")],
     *[bad("studies.ShallowBed", "seeds", v) for v in ((), (-1,), "0")],

@@ -58,9 +58,9 @@ BUSY_CODE = "import time\nt = time.time() + {limit}\nwhile time.time() < t: pass
 """One busy process of :func:`loaded_throughput` (a bounded spin loop)."""
 
 
-def _check_sim(sim) -> Simulation:
+def _check_sim(sim, name: str = "sim") -> Simulation:
     if not isinstance(sim, Simulation):
-        raise TypeError(f"sim must be a dem.Simulation, got {type(sim).__name__}")
+        raise TypeError(f"{name} must be a dem.Simulation, got {type(sim).__name__}")
     return sim
 
 
@@ -72,8 +72,12 @@ def load_average() -> list[float]:
 def bed_key(label: str) -> str:
     """The JSON key of a bed label: its first line, spaces and dots as ``_``
     (``"Table 2.3\\nN = 1000"`` -> ``"Table_2_3"``)."""
+    return _bed_key(label)
+
+
+def _bed_key(label, name: str = "label") -> str:
     if not isinstance(label, str) or not label.strip():
-        raise ValueError(f"label must be a non-empty string, got {label!r}")
+        raise ValueError(f"{name} must be a non-empty string, got {label!r}")
     return label.split("\n")[0].replace(" ", "_").replace(".", "_")
 
 
@@ -153,7 +157,7 @@ def tiled(base: Simulation, copies: int, threads: int | None) -> Simulation:
     -------
     dem.Simulation
     """
-    _check_sim(base)
+    _check_sim(base, "base")
     copies = check_int("copies", copies)
     if threads is not None:
         threads = check_int("threads", threads)
@@ -209,7 +213,7 @@ def scaling(base: Simulation, sizes, steps: int, lammps: bool = True) -> pd.Data
         ``pairs_per_particle``.
     """
     from .lammps import LAMMPS_STYLES, run_lammps
-    _check_sim(base)
+    _check_sim(base, "base")
     if isinstance(sizes, (str, bytes)) or not hasattr(sizes, "__iter__"):
         raise ValueError(f"sizes must be a sequence of particle numbers, got {sizes!r}")
     sizes = [check_int("sizes", n) for n in sizes]
@@ -335,7 +339,9 @@ def loaded_throughput(beds, repeats: int, busy_seconds: float = 600.0,
     for b in beds:
         if not (isinstance(b, (tuple, list)) and len(b) == 4):
             raise ValueError(f"beds must hold (label, base, copies, steps) tuples, got {b!r}")
-        bed_key(b[0]), _check_sim(b[1]), check_int("copies", b[2]), check_int("steps", b[3])
+        _bed_key(b[0], "beds (label)")
+        _check_sim(b[1], "beds")
+        check_int("copies", b[2]), check_int("steps", b[3])
     repeats = check_int("repeats", repeats)
     limit = check_positive("busy_seconds", busy_seconds)
     cores = len(os.sched_getaffinity(0))
@@ -403,7 +409,7 @@ def loaded_ratios(runs) -> dict:
         if missing:
             raise ValueError(f"runs of bed {label!r} lack the case(s) {missing}")
         one = med["1 thread"]
-        out[f"ratios_{bed_key(label)}"] = {
+        out[f"ratios_{_bed_key(label, 'runs (bed)')}"] = {
             "median_particle_steps_per_s": {k: float(v) for k, v in med.items()},
             "default_threads_None_vs_1_thread": float(med["default (threads=None)"] / one),
             "default_2_threads_vs_1_thread": float(med["2 threads (default fallback)"] / one),
@@ -418,7 +424,7 @@ def loaded_ratios(runs) -> dict:
 def full_run(base: Simulation, cycles: float) -> dict:
     """``cycles`` drive cycles of ``base``'s state on every thread, with probes,
     and the cost of a 60-cycle run against the thesis's (:data:`THESIS_CPU_HOURS`)."""
-    _check_sim(base)
+    _check_sim(base, "base")
     cycles = check_positive("cycles", cycles)
     sim = tiled(base, 1, MAX_THREADS)
     res = sim.run(cycles, progress=False)

@@ -186,6 +186,7 @@ def bed_throughput(label: str, base, copies: int, steps: int, repeats: int = 3) 
     """
     from .. import simulation as dem_simulation
     bed_key(label)
+    engine._check_sim(base, "base")
     copies = check_int("copies", copies)
     steps = check_int("steps", steps)
     repeats = check_int("repeats", repeats)
@@ -307,7 +308,7 @@ def bed_table(beds) -> tuple[dict, pd.DataFrame]:
         raise ValueError("beds must have a 'bed' column")
     ratios, medians = {}, []
     for bed, g in df.groupby("bed", sort=False):
-        key = bed_key(bed)
+        key = engine._bed_key(bed, "beds (bed labels)")
         ratios[f"ratios_{key}"] = r = bed_ratios(g)
         for name, v in r.items():
             if isinstance(v, (int, float)):
