@@ -235,3 +235,43 @@ def test_head_on_pair_checks_its_input():
         accuracy.head_on_pair(0.0)
     with pytest.raises(ValueError, match="gap"):
         accuracy.head_on_pair(0.8, gap=-1.0)
+
+
+# ------------------------------------------------------------- sorting
+def test_line_order_numbers_lines_along_x():
+    from dem.bench import sorting
+    pos = np.array([[2.0, 0.0], [0.0, 1.0], [1.0, 0.1], [0.5, 1.2]])
+    # lines 1 high from the lowest point: (0, 2) in the first, (1, 3) in the second, by x
+    assert sorting.line_order(pos, 1.0).tolist() == [2, 0, 1, 3]
+    # blocks 1.5 wide first: x < 1.5 before x >= 1.5
+    assert sorting.line_order(pos, 1.0, 1.5).tolist() == [2, 1, 3, 0]
+    with pytest.raises(ValueError, match="line"):
+        sorting.line_order(pos, 0.0)
+
+
+def test_renumbered_and_pair_spread(base):
+    from dem.bench import sorting
+    n = base.scene.n_particles
+    rev = sorting.renumbered(base, np.arange(n)[::-1], 1)
+    np.testing.assert_allclose(rev.positions[::-1], base.positions - base.base_offset)
+    assert sorting.pair_spread(base) >= 0
+    with pytest.raises(ValueError, match="order"):
+        sorting.renumbered(base, np.zeros(n, int), 1)
+
+
+def test_sorting_summary_from_fixed_timings():
+    from dem.bench import sorting
+    limit = pd.DataFrame([
+        {"bed": "Table 3.1\nN = 2000", "numbering": nb, "code": "dem", "sorted": so,
+         "threads": t, "particle_steps_per_s": v}
+        for t in range(1, sorting.MAX_THREADS + 1)
+        for nb, so, v in (("ordered", False, 100.0), ("ordered", True, 101.0),
+                          ("shuffled", False, 50.0), ("shuffled", True, 98.0))])
+    variants = pd.DataFrame([{"order": "as built", "threads": 1, "particle_steps_per_s": 7.0}])
+    out = sorting.summary(limit, pd.DataFrame(), variants)
+    assert out["order_variants_median"] == {"as built, 1 thread": 7.0}
+    r = out["Table_3_1"]["threads_1"]
+    assert r["gain_of_sorting_shuffled"] == pytest.approx(98 / 50)
+    assert r["shuffled_sorted_vs_ordered"] == pytest.approx(0.98)
+    with pytest.raises(TypeError, match="mixing"):
+        sorting.summary(limit, None, variants)

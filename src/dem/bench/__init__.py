@@ -8,11 +8,13 @@
                the ratios against the faster style (:mod:`dem.bench.lammps`)
     accuracy   speed against accuracy: the head-on pair's restitution error,
                a setting's bed summary and failure class (:mod:`dem.bench.accuracy`)
+    sorting    what rows in spatial order gain: shuffled beds, orders, a mixing
+               bed (:mod:`dem.bench.sorting`)
 
 The pictures are in :mod:`dem.plot.bench`. These functions time what they are
 given and return plain dicts and DataFrames; the numbers are only as good as
 the machine is idle (every timed row records the 1-minute load average).
-``figures/bench_dem.py`` and ``figures/fig_dem_speed_accuracy.py`` call them.
+``figures/bench_dem.py``, ``bench_dem_sort.py`` and ``fig_dem_speed_accuracy.py`` call them.
 
 Example
 -------
@@ -20,6 +22,6 @@ Example
 >>> base = engine.settled(dem.Scene.preset("table_2_3"))      # doctest: +SKIP
 >>> engine.scaling(base, (1000, 10000), steps=200)           # doctest: +SKIP
 """
-from . import accuracy, engine, lammps
+from . import accuracy, engine, lammps, sorting
 
-__all__ = ["engine", "lammps", "accuracy"]
+__all__ = ["engine", "lammps", "accuracy", "sorting"]
