@@ -20,67 +20,9 @@ import argparse
 import json
 
 import matplotlib.pyplot as plt
-import numpy as np
 
-import dem
 from _common import output_dir, save, set_output_dir
-from dem.bench.accuracy import head_on_pair
-
-R = 0.5e-3
-V0 = 1000 * R
-BOX = 0.02
-
-
-def floor_collision(gap_steps: float, dt_fraction: float = 0.1) -> float:
-    """Energy error of an e = 1 disc hitting the floor, ``gap_steps`` steps of travel away."""
-    sc = dem.Scene(n_particles=1, d_min=2 * R, d_max=2 * R, width=0.05, gravity=0.0, gamma=0.0,
-                   init_speed=0.0, settle_time=0.0, mu_pp=0.0, mu_pw=0.0, e_pp=1.0, e_pw=1.0,
-                   dt_fraction=dt_fraction)
-    sim = dem.Simulation(sc, samples_per_cycle=1)
-    sim.set_state(pos=[[0.025, R + V0 * sim.dt * gap_steps]], vel=[[0.0, -V0]])
-    while not (sim.velocities[0, 1] > 0 and sim.contact_count == 0):
-        sim.step(5, vibrate=False)
-    return (sim.velocities[0, 1] / V0) ** 2 - 1
-
-
-def collisions(n_timings: int = 20) -> dict:
-    out = {}
-    phases = np.linspace(0.0, 1.0, n_timings, endpoint=False)
-    dt = dem.contact_parameters(1.0).duration / 14   # about the default step: spaces the timings
-    pair = np.array([head_on_pair(1.0, gap=V0 * dt * (3 + p) / (2 * R))[0] ** 2 - 1
-                     for p in phases])
-    wall = np.array([floor_collision(3 + p) for p in phases])
-    for name, err in (("pair", pair), ("floor", wall)):
-        out[name] = {"mean": float(err.mean()), "rms": float(np.sqrt((err ** 2).mean())),
-                     "max_abs": float(np.abs(err).max()), "timings": n_timings}
-    return out
-
-
-def force_free(sim) -> bool:
-    reach = 4.0 * np.abs(sim.vel).max() * sim.dt
-    x, y, r = sim.pos[:, 0], sim.pos[:, 1], sim.radius
-    walls = np.minimum.reduce([x - r, BOX - x - r, y - r, BOX - y - r])
-    dist = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) - (r[:, None] + r[None, :])
-    np.fill_diagonal(dist, np.inf)
-    return walls.min() > reach and dist.min() > reach
-
-
-def gas_drift(n: int, d_min: float, integrator: str, dt_fraction: float,
-              default_steps: int = 100_000) -> dict:
-    sc = dem.Scene(n_particles=n, d_min=d_min, d_max=2 * R, width=BOX, lid=BOX, gravity=0.0,
-                   gamma=0.0, init_speed=0.3, settle_time=0.0, mu_pp=0.0, mu_pw=0.0, e_pp=1.0,
-                   e_pw=1.0, seed=4, dt_fraction=dt_fraction, integrator=integrator)
-    sim = dem.Simulation(sc)
-    steps = int(round(default_steps * 0.1 / dt_fraction))
-    ke = []
-    for _ in range(100):
-        sim.step(steps // 100, vibrate=False)
-        if force_free(sim):
-            ke.append(0.5 * (sim.mass * (sim.vel ** 2).sum(axis=1)).sum())
-    ke = np.array(ke)
-    return {"n_particles": n, "d_min": d_min, "integrator": integrator, "dt_fraction": dt_fraction,
-            "steps": steps, "samples": len(ke), "max_rel_change": float(np.abs(ke / ke[0] - 1).max())}
-
+from dem.bench.energy import R, collisions, gas_drift
 
 CASES = [(40, 2 * R, "leapfrog"), (40, 2 * R, "verlet"), (120, 1.6 * R, "leapfrog")]
 

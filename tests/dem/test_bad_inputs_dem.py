@@ -685,6 +685,13 @@ ENTRIES: dict[str, Entry] = {
         lambda **kw: __import__("dem.bench").bench.accuracy.pair_error(**kw),
         lambda: {"steps_per_contact": 20, "overlap": 0.01, "integrator": "leapfrog",
                  "phases": 1}),
+    "bench.energy.floor_collision": Entry(
+        lambda **kw: __import__("dem.bench").bench.energy.floor_collision(**kw),
+        lambda: {"gap_steps": 3.0}),
+    "bench.energy.gas_drift": Entry(
+        lambda **kw: __import__("dem.bench").bench.energy.gas_drift(**kw),
+        lambda: {"n": 10, "d_min": 1e-3, "integrator": "leapfrog", "dt_fraction": 0.1,
+                 "default_steps": 1000}),
     "bench.accuracy.status_of": Entry(
         lambda **kw: __import__("dem.bench").bench.accuracy.status_of(**kw),
         lambda: {"row": {"gamma_prime_seeds": "[3.7]", "alternation_at_2": 0.0}}),
@@ -1217,6 +1224,13 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("bench.accuracy.pair_error", "phases", v, isolate=True) for v in (0, 1.5)],
     good("bench.accuracy.pair_error", "phases", 2,
          lambda r: len(r) == 3 and all(np.isfinite(r)), isolate=True),
+    *[bad("bench.energy.floor_collision", "gap_steps", v, isolate=True)
+      for v in (0.0, -1.0, NAN, INF)],
+    good("bench.energy.floor_collision", "gap_steps", 3.5, lambda e: abs(e) < 1e-2,
+         isolate=True),
+    *[bad("bench.energy.gas_drift", "n", v, isolate=True) for v in (0, 1, 2.5)],
+    *[bad("bench.energy.gas_drift", "dt_fraction", v, isolate=True) for v in (0.0, 2.0, NAN)],
+    *[bad("bench.energy.gas_drift", "default_steps", v, isolate=True) for v in (0, 50)],
     *[bad("bench.accuracy.status_of", "row", v) for v in (None, [1, 2])],
     *[bad("bench.accuracy.status_of", "runaway", v) for v in (0.0, -1.0, NAN)],
     good("bench.accuracy.status_of", "level", 0.1, lambda s: s == "ok"),

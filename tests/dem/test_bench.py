@@ -275,3 +275,27 @@ def test_sorting_summary_from_fixed_timings():
     assert r["shuffled_sorted_vs_ordered"] == pytest.approx(0.98)
     with pytest.raises(TypeError, match="mixing"):
         sorting.summary(limit, None, variants)
+
+
+# ------------------------------------------------------------- energy
+def test_elastic_collisions_conserve_energy():
+    from dem.bench import energy
+    c = energy.collisions(2)
+    for k in ("pair", "floor"):
+        assert c[k]["timings"] == 2
+        assert abs(c[k]["mean"]) < 1e-2 and c[k]["rms"] >= abs(c[k]["mean"]) - 1e-15
+    with pytest.raises(ValueError, match="n_timings"):
+        energy.collisions(0)
+
+
+def test_force_free_of_a_lone_disc():
+    from dem.bench import energy
+
+    class Lone:      # what force_free reads of a simulation
+        pos = np.array([[0.01, 0.01], [0.015, 0.01]])
+        vel = np.array([[1.0, 0.0], [0.0, 0.0]])
+        radius = np.array([0.5e-3, 0.5e-3])
+        dt = 1e-6
+    assert energy.force_free(Lone)
+    Lone.pos = np.array([[0.01, 0.01], [0.01 + 1.0e-3 + 1e-6, 0.01]])   # 1 um apart, 4 um reach
+    assert not energy.force_free(Lone)

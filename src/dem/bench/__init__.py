@@ -10,11 +10,14 @@
                a setting's bed summary and failure class (:mod:`dem.bench.accuracy`)
     sorting    what rows in spatial order gain: shuffled beds, orders, a mixing
                bed (:mod:`dem.bench.sorting`)
+    energy     energy conservation with e = 1: one collision, a box of discs
+               (:mod:`dem.bench.energy`)
 
 The pictures are in :mod:`dem.plot.bench`. These functions time what they are
 given and return plain dicts and DataFrames; the numbers are only as good as
 the machine is idle (every timed row records the 1-minute load average).
-``figures/bench_dem.py``, ``bench_dem_sort.py`` and ``fig_dem_speed_accuracy.py`` call them.
+``figures/bench_dem.py``, ``bench_dem_sort.py``, ``bench_dem_energy.py`` and
+``fig_dem_speed_accuracy.py`` call them.
 
 Example
 -------
@@ -22,6 +25,6 @@ Example
 >>> base = engine.settled(dem.Scene.preset("table_2_3"))      # doctest: +SKIP
 >>> engine.scaling(base, (1000, 10000), steps=200)           # doctest: +SKIP
 """
-from . import accuracy, engine, lammps, sorting
+from . import accuracy, energy, engine, lammps, sorting
 
-__all__ = ["engine", "lammps", "accuracy", "sorting"]
+__all__ = ["engine", "lammps", "accuracy", "sorting", "energy"]
