@@ -3,7 +3,7 @@ load in this tree against another commit, interleaved.
 
 Each round runs, for each engine, one fresh interpreter with an empty
 ``NUMBA_CACHE_DIR`` (the cold compile) and a second one from the cache it
-filled (the cached load), on the code of ``bench_dem.compile_time`` (import
+filled (the cached load), on the code of ``dem.bench.engine.compile_time`` (import
 dem, a tiny frictional and a frictionless bed on two chunks). Wall and CPU
 seconds are recorded (CPU time is what a busy machine inflates least); the
 order of the engines alternates between rounds.
