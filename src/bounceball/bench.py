@@ -53,7 +53,7 @@ def throughput(e: float, threads: int, n_gamma: int = 200, n_flights: int = 5000
         ``restitution``, ``threads``, ``impacts``, ``seconds``, ``impacts_per_s``.
     """
     e = check_restitution(e)
-    threads = check_count("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
+    threads = check_count("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     n_gamma = check_count("n_gamma", n_gamma, 2)
     n_flights = check_count("n_flights", n_flights, 1)
     gammas = np.linspace(1.2, 7.5, n_gamma) if e == 0 else np.linspace(0.5, 7.5, n_gamma)
@@ -64,7 +64,7 @@ def throughput(e: float, threads: int, n_gamma: int = 200, n_flights: int = 5000
         t = time.perf_counter()
         _, _, _, imp, _ = sweep(gammas, e, 0.0, 0.0, 0, n_flights, 0, 1e-13, 1e-13)
         best = min(best, time.perf_counter() - t)
-    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     n = int(imp.sum())
     return {"restitution": e, "threads": threads, "impacts": n, "seconds": best,
             "impacts_per_s": n / best}
@@ -121,8 +121,8 @@ def ivp_landing(theta0: float, u: float, gamma: float, rtol: float,
 
     def ev(t, y):
         return y[0] - gamma * math.sin(t)
-    ev.terminal = True
-    ev.direction = -1
+    ev.terminal = True  # type: ignore[attr-defined]
+    ev.direction = -1  # type: ignore[attr-defined]
     sol = solve_ivp(rhs, (theta0, theta0 + 4 * (v0 + gamma + 2) + 10), (p0 + 1e-300, v0),
                     method=method, rtol=rtol, atol=rtol * 1e-3, events=ev)
     if sol.t_events[0].size == 0:
@@ -211,7 +211,7 @@ def grazing_cases(n: int = 200, rng=None) -> dict:
     """
     n = check_count("n", n, 1)
     rng = _rng(rng)
-    cases = []
+    cases: list[tuple[float, float, float, float, float]] = []
     while len(cases) < n:
         th, tg = rng.uniform(0, TWO_PI), rng.uniform(0.3, 10.0)
         s0, c0 = math.sin(th), math.cos(th)

@@ -208,13 +208,13 @@ def summarize(row: dict, raw: pd.DataFrame, gamma_flight: float = GAMMA_FLIGHT,
     row["bed_flight_seed_std"] = float(means.std(ddof=1)) if len(means) > 1 else np.nan
     row["bed_flight_cycle_spread"] = (float(np.mean([f.std() for f in per_seed]))
                                       if per_seed else np.nan)
-    gps = []
+    located: list[float] = []
     for s in seeds:
         per = ok[(ok.seed == s) & ~np.isclose(ok.gamma, gamma_flight)].sort_values("gamma")
         gp = (first_crossing(per.gamma.to_numpy(), per.alternation.to_numpy(), level)[0]
               if len(per) == len(gammas_doubling) else None)
-        gps.append(np.nan if gp is None else gp)
-    gps = np.array(gps, dtype=float)
+        located.append(np.nan if gp is None else gp)
+    gps = np.array(located, dtype=float)
     row["gamma_prime_seeds"] = json.dumps([None if np.isnan(x) else round(x, 4) for x in gps])
     row["gamma_prime"] = float(np.nanmean(gps)) if np.isfinite(gps).any() else np.nan
     row["gamma_prime_seed_std"] = (float(np.nanstd(gps, ddof=1))

@@ -98,12 +98,12 @@ def gas_drift(n: int, d_min: float, integrator: str, dt_fraction: float,
                    e_pw=1.0, seed=4, dt_fraction=dt_fraction, integrator=integrator)
     sim = Simulation(sc)
     steps = int(round(default_steps * 0.1 / dt_fraction))
-    ke = []
+    samples: list[float] = []
     for _ in range(100):
         sim.step(steps // 100, vibrate=False)
         if force_free(sim):
-            ke.append(0.5 * (sim.mass * (sim.vel ** 2).sum(axis=1)).sum())
-    ke = np.array(ke)
+            samples.append(0.5 * (sim.mass * (sim.vel ** 2).sum(axis=1)).sum())
+    ke = np.array(samples)
     return {"n_particles": n, "d_min": d_min, "integrator": integrator, "dt_fraction": dt_fraction,
             "steps": steps, "samples": len(ke),
             "max_rel_change": float(np.abs(ke / ke[0] - 1).max())}

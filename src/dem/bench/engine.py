@@ -40,7 +40,7 @@ __all__ = ["MAX_THREADS", "THESIS_CPU_HOURS", "COMPILE_CODE", "BUSY_CODE", "load
            "scaling", "two_runs", "loaded_throughput", "loaded_ratios", "full_run",
            "sweep_throughput", "frictionless_gain", "restitution_vs_dt"]
 
-MAX_THREADS = numba.config.NUMBA_NUM_THREADS
+MAX_THREADS = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]
 """Most threads numba offers on this machine (the scaling runs 1 ... this)."""
 THESIS_CPU_HOURS = 8.1
 """The thesis's cost of the Table 2.3 run (60 cycles) on a 50 MHz Sparc 20, CPU hours."""

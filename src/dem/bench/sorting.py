@@ -26,7 +26,7 @@ from .lammps import run_lammps
 __all__ = ["MAX_THREADS", "SORT_EVERY", "pair_spread", "renumbered", "line_order",
            "mixed_limit", "order_variants", "mixing_run", "summary"]
 
-MAX_THREADS = min(2, numba.config.NUMBA_NUM_THREADS)
+MAX_THREADS = min(2, numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
 """Threads of the sorting runs (1 and 2)."""
 SORT_EVERY = 1000
 """``sort_every`` of the sorted mixing run (LAMMPS's default sort interval)."""

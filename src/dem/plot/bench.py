@@ -85,10 +85,10 @@ def plot_bench(results: dict, axes=None):
     ax, fig = _grid(axes, (2, 2), (11, 7.5))
     missing = [k for k in ("scaling", "restitution_vs_dt", "frictionless") if k not in results]
     if missing:        # a --parts run: the panels it did not measure say so
-        for k, a in (("scaling", ax[0, 1]), ("restitution_vs_dt", ax[1, 1])):
-            if k in missing:
-                a.text(0.5, 0.5, f"{k}: not measured in this run (--parts)", ha="center",
-                       va="center", fontsize=8, transform=a.transAxes)
+        for part, pa in (("scaling", ax[0, 1]), ("restitution_vs_dt", ax[1, 1])):
+            if part in missing:
+                pa.text(0.5, 0.5, f"{part}: not measured in this run (--parts)", ha="center",
+                       va="center", fontsize=8, transform=pa.transAxes)
         results = {**{"scaling": [], "restitution_vs_dt": [], "frictionless": []}, **results}
     sc_df = pd.DataFrame(results["scaling"],
                          columns=None if results["scaling"] else ["code", "threads",
