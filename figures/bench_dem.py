@@ -64,7 +64,8 @@ MACHINE_LIMIT = {"ns_per_particle_step_one_core": [6.0, 9.0],
 
 def plot(results: dict, stem: str) -> None:
     """The chart, from the results dict alone (``--plot-only`` redraws the stored JSON)."""
-    save(plot_bench(results).flat[0].figure, f"{stem}.png")
+    fig = plot_bench(results).flat[0].figure
+    save(fig, f"{stem}.png")
 
 
 def loaded_case(quick: bool, bases=None) -> dict:

@@ -92,8 +92,10 @@ def run(bed=True):
 
 
 def plot(df: pd.DataFrame, mp: dict):
-    save(plot_speed_accuracy(df, mp).flat[0].figure, "fig_dem_speed_accuracy.png")
-    save(plot_map_vs_dem_cost(df, mp).flat[0].figure, "fig_map_vs_dem_cost.png")
+    fig = plot_speed_accuracy(df, mp).flat[0].figure
+    save(fig, "fig_dem_speed_accuracy.png")
+    fig = plot_map_vs_dem_cost(df, mp).flat[0].figure
+    save(fig, "fig_map_vs_dem_cost.png")
 
 
 def main():
