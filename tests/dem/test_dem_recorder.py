@@ -48,8 +48,12 @@ def test_phenomena_equal_the_detectors_assembled_by_hand(walled_run):
     conv = fields.wall_convection(ltv.dataset(), blocks=ltv.blocks())
     ph = waves.classify_phenomena(convection=conv, mound=fields.mound(prof.dataset()),
                                   peaks=peaks, surface=waves.surface_waves(prof.dataset()),
-                                  flights=fl, kinks=waves.kinks(series), cycles=8)
+                                  flights=fl, kinks=waves.kinks(series), cycles=8,
+                                  standing=waves.standing_wave(
+                                      prof.dataset(), min_amplitude=waves.STANDING_AMPLITUDE_D
+                                      * sim.scene.d_mean))
     assert found.flags == ph.flags
+    assert found.flags["standing_f2"] in (True, False) and found.standing is not None
     assert found.evidence.keys() == ph.evidence.keys()
     for k, v in ph.evidence.items():
         assert found.evidence[k] == v or (v is not None and np.isnan(v) and np.isnan(found.evidence[k]))

@@ -62,6 +62,8 @@ class RunPhenomena:
     peaks : pandas.DataFrame
         Subharmonic peaks of the bin spectra (:func:`dem.waves.subharmonic_peaks`).
     surface : dem.waves.SurfaceWaves
+    standing : dem.waves.StandingWave or None
+        The standing f/2 wave, centre-of-mass motion removed (:func:`dem.waves.standing_wave`).
     kinks : dem.waves.Kinks
     convection : dem.fields.WallConvection or None
     mound : dict or None
@@ -84,6 +86,7 @@ class RunPhenomena:
     profile: Any = None
     field_blocks: Any = None
     attrs: dict = field(default_factory=dict)
+    standing: Any = None
 
     @property
     def present(self) -> list:
@@ -122,6 +125,14 @@ class RunPhenomena:
                             "wavelength_over_d": s.wavelength / d, "f2_fraction": s.f2_fraction,
                             "f4_fraction": s.f4_fraction, "f2_significance": s.f2_significance,
                             "f4_significance": s.f4_significance, "shape": s.shape},
+                "standing": None if self.standing is None else {
+                    "detected": self.standing.detected, "n_peaks": _json_float(self.standing.n_peaks),
+                    "wavelength_over_d": _json_float(self.standing.wavelength / d),
+                    "swap": self.standing.swap, "significance": self.standing.significance,
+                    "p_value": self.standing.p_value,
+                    "amplitude_over_d": self.standing.amplitude / d,
+                    "long_wave": self.standing.long_wave,
+                    "uniform_swap": self.standing.uniform_swap},
                 "kinks_found": {"n": k.n_kinks, "positions_over_d": (k.positions / d).tolist(),
                                 "spacing_over_d": None if k.spacing is None else k.spacing / d,
                                 "period_two_bins": k.period_two_bins}}
@@ -159,8 +170,13 @@ _EVIDENCE = {                      # which evidence entries belong to which phen
     "long_flight": lambda k: k in ("long_flight_share", "flights_per_cycle"),
     "kinks": lambda k: k in ("n_kinks", "kink_spacing"),
     "f2_waves": lambda k: "f/2" in k,
+    "standing_f2": lambda k: k.startswith("standing"),
     "f4_waves": lambda k: "f/4" in k,
 }
+
+
+def _json_float(v) -> float | None:
+    return None if v is None or math.isnan(v) else float(v)
 
 
 def _fmt(v) -> str:
@@ -292,6 +308,8 @@ class PhenomenaRecorder:
         peaks = _waves.subharmonic_peaks(spectra)
         profile = self.profile.dataset()
         surf = _waves.surface_waves(profile)
+        standing = _waves.standing_wave(
+            profile, min_amplitude=_waves.STANDING_AMPLITUDE_D * self._diameter)
         kk = _waves.kinks(series)
         conv, blocks, attrs = None, None, {}
         if self.velocity is not None:
@@ -303,8 +321,9 @@ class PhenomenaRecorder:
         mnd = _fields.mound(profile) if not self._periodic else None
         ph = _waves.classify_phenomena(convection=conv, mound=mnd, peaks=peaks, surface=surf,
                                        flights=fl if len(fl) >= 4 else None, kinks=kk,
+                                       standing=standing,
                                        cycles=self.record_cycles, **thresholds)
         return RunPhenomena(flags=dict(ph.flags), evidence=dict(ph.evidence), flights=fl,
                             peaks=peaks, surface=surf, kinks=kk, convection=conv, mound=mnd,
                             diameter=self._diameter, series=series, profile=profile,
-                            field_blocks=blocks, attrs=attrs)
+                            field_blocks=blocks, attrs=attrs, standing=standing)

@@ -81,11 +81,12 @@ from .fields import (WallConvection, _as_points, _as_positive, _base_velocity,
                      _check_choice, _cycle_of, _scene_attrs, container_frame)
 
 __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "SurfaceWaves",
-           "surface_waves", "Kinks", "kinks", "Phenomena", "classify_phenomena", "phase_map",
+           "surface_waves", "StandingWave", "standing_wave", "Kinks", "kinks", "Phenomena", "classify_phenomena", "phase_map",
            "phenomenon_ranges", "fit_dispersion", "dispersion_law", "PHENOMENA", "THESIS_RANGES",
-           "THESIS_DISPERSION", "THESIS_F2_RANGE", "onsets_per_seed", "f2_range",
+           "THESIS_DISPERSION", "THESIS_F2_RANGE", "onsets_per_seed", "f2_range", "f2_signals",
            "dispersion_of_runs", "SIGNIFICANCE_LEVEL",
-           "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL"]
+           "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL", "STANDING_SHUFFLES",
+           "STANDING_P_VALUE", "STANDING_SWAP", "STANDING_AMPLITUDE_D"]
 
 #: Peak power over the median background above which a subharmonic counts
 #: (false alarm about 2**-10 per line for one white-noise periodogram).
@@ -99,12 +100,15 @@ KINK_AMPLITUDE = 0.2
 #: bed-wide oscillation, not a wave.
 UNIFORM_LEVEL = 0.5
 #: Classes of fig 3.8, in the order of the map.
-PHENOMENA = ("convection", "mound", "f2_waves", "period_doubling", "kinks", "long_flight",
-             "f4_waves")
+PHENOMENA = ("convection", "mound", "f2_waves", "standing_f2", "period_doubling", "kinks",
+             "long_flight", "f4_waves")
 #: Gamma ranges of the thesis's simulations (ch. 3.2, fig 3.8; h0/d = 20, f = 20 Hz):
-#: (onset, end or None for "to at least 7").
+#: (onset, end or None for "to at least 7"). ``f2_waves`` is the spectral flag
+#: (bin spectra or surface alternation), ``standing_f2`` the standing wave itself
+#: (:func:`standing_wave`); the thesis's f/2 waves end at Gamma'_1 = 3.6, with
+#: only "poorly formed" ones appearing intermittently up to Gamma*_1.
 THESIS_RANGES = {
-    "convection": (1.0, None), "mound": (1.0, 1.6), "f2_waves": (1.6, 3.6),
+    "convection": (1.0, None), "mound": (1.0, 1.6), "f2_waves": (1.6, 3.6), "standing_f2": (1.6, 3.6),
     "period_doubling": (3.6, 4.8), "kinks": (3.6, None), "long_flight": (4.8, None),
     "f4_waves": (4.8, None),
 }
@@ -666,6 +670,222 @@ def surface_waves(profile, *, width: float | None = None, periodic: bool = False
                         mean_profile, wave, x)
 
 
+# --------------------------------------------------------------------------- standing f/2 wave
+#: Shuffles of the cycles behind the standing wave's p-value (p >= 1/(1 + this)).
+STANDING_SHUFFLES = 199
+#: p-value at or below which the standing wave's swap counts.
+STANDING_P_VALUE = 0.01
+#: Smallest swap correlation of the mode (1: its sign flips every cycle).
+STANDING_SWAP = 0.5
+#: Smallest rms height of the swapping mode, in mean diameters, used by
+#: :class:`dem.PhenomenaRecorder` (a wave, not the surface's grain-scale jitter).
+STANDING_AMPLITUDE_D = 0.25
+
+
+@dataclass(frozen=True)
+class StandingWave:
+    """The f/2 standing surface wave itself, centre-of-mass motion removed
+    (:func:`standing_wave`; ch. 6, ch. 3.2's "poorly formed" waves between
+    Gamma'_1 and Gamma*_1).
+
+    Attributes
+    ----------
+    detected : bool
+        The dominant swapping mode has a wavelength below ``max_wavelength``,
+        swaps sign from cycle to cycle (``swap >= min_swap``), beats the
+        shuffled-cycle null (``p_value <= p_level``) and has at least
+        ``min_amplitude`` rms height.
+    n_peaks : float
+        ``W / lambda`` of the dominant swapping mode (NaN when nothing swaps).
+    wavelength : float
+        ``lambda = W / n_peaks`` [m].
+    swap : float
+        The mode's swap correlation ``-Re <b_c b*_{c+1}> / <|b_c|^2>`` over
+        consecutive cycles: 1 when nodes and antinodes exchange every cycle, 0
+        for a random surface, -1 for a shape that stays.
+    swap_power : float
+        ``-Re <b_c b*_{c+1}>`` of the mode [m^2] (its height's swapping variance).
+    amplitude : float
+        ``sqrt(swap_power)``: rms height of the swapping wave [m].
+    significance : float
+        ``swap_power`` over the median of the shuffled-cycle null's largest
+        swap power (about 1 for noise).
+    p_value : float
+        Share of the ``shuffles`` cycle shuffles whose largest swap power over
+        the short modes reaches the observed one, ``(1 + k) / (1 + shuffles)``.
+    long_wave : bool
+        The largest swap power is in a mode of wavelength >= ``max_wavelength``
+        (a tilt or sections out of phase: kinks), not a surface wave.
+    uniform_swap : float
+        Swap correlation of the spatially uniform part (the mean surface
+        height): near 1 when the whole bed flies with period 2 (period
+        doubling, no wave), near 0 or below otherwise.
+    uniform_amplitude : float
+        rms cycle-to-cycle swing of the mean surface height [m].
+    width : float
+    spatial : pandas.Series
+        Swap power per mode [m^2], indexed by ``n_peaks``.
+    """
+
+    detected: bool
+    n_peaks: float
+    wavelength: float
+    swap: float
+    swap_power: float
+    amplitude: float
+    significance: float
+    p_value: float
+    long_wave: bool
+    uniform_swap: float
+    uniform_amplitude: float
+    width: float
+    spatial: pd.Series = field(repr=False)
+
+
+def _profile_stack(profile, width, periodic):
+    """(phases, cycles, columns) heights, W, periodic from a SurfaceProfile
+    Dataset (every phase; cycles with a gap at any phase left out) or an array."""
+    if isinstance(profile, xr.Dataset):
+        _check_kind("profile", profile, "surface_profile", "SurfaceProfile.dataset()")
+        if "profile" not in profile:
+            raise ValueError("profile must hold the per-cycle profiles: SurfaceProfile(..., keep=True)")
+        H = np.asarray(profile.profile.values, dtype=float)
+        if H.ndim == 2:
+            H = H[None]
+        ok = np.all(np.isfinite(H), axis=(0, 2))
+        return H[:, ok], float(profile.attrs["width"]), bool(int(profile.attrs["periodic"]))
+    H, W, periodic, _ = _profiles(profile, width, periodic, None)
+    return H[None], W, periodic
+
+
+def _mode_heights(d: np.ndarray, periodic: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Complex mode coefficients scaled so that mean |b|^2 is the mode's mean
+    square height over x, and the modes' n_peaks (= W / lambda)."""
+    nx = d.shape[-1]
+    if periodic:
+        F = np.fft.fft(d, axis=-1) / nx
+        n = np.arange(1, nx // 2 + 1)
+        b = math.sqrt(2.0) * F[..., n]
+        if nx % 2 == 0:
+            b[..., -1] = F[..., nx // 2]
+        return b, n.astype(float)
+    from scipy.fft import dct
+    F = dct(d, type=2, norm="ortho", axis=-1) / math.sqrt(nx)
+    m = np.arange(1, nx)
+    return F[..., m].astype(complex), m / 2.0
+
+
+def _swap_power(b: np.ndarray) -> np.ndarray:
+    """-Re <b_c conj(b_{c+1})> over phases and consecutive cycles, per mode."""
+    return -np.mean(np.real(b[:, :-1] * np.conj(b[:, 1:])), axis=(0, 1))
+
+
+def standing_wave(profile, *, width: float | None = None, periodic: bool = False,
+                  max_wavelength: float | None = None, min_amplitude: float = 0.0,
+                  min_swap: float = STANDING_SWAP, p_level: float = STANDING_P_VALUE,
+                  shuffles: int = STANDING_SHUFFLES, seed: int = 0) -> StandingWave:
+    """Detect an f/2 standing surface wave, separated from period doubling of the
+    bed's flight (ch. 3.2, ch. 6).
+
+    An f/2 standing wave is a spatial mode of the surface whose nodes and
+    antinodes exchange every cycle: seen once a cycle at a fixed phase, its
+    sign flips from one cycle to the next. A bed whose whole surface flies
+    with period 2 (period doubling, Gamma'_1 < Gamma < Gamma*_1) also gives an
+    f/2 line in the bin spectra (3.4), but in the spatially uniform part only;
+    here that part (the centre-of-mass motion: each cycle's mean height) and the
+    bed's mean profile are removed first, so it cannot count.
+
+    Parameters
+    ----------
+    profile : Dataset or array (cycles, columns)
+        A :class:`dem.analysis.fields.SurfaceProfile` Dataset recorded with
+        ``keep=True`` (every phase it holds is used, the same cycles at each),
+        or heights [m] with ``width`` and ``periodic``. At least 8 cycles.
+    max_wavelength : float, optional
+        Waves are modes with ``lambda < max_wavelength`` [m] (default: the
+        width W). Longer modes (a tilt, sections a cycle apart between kinks)
+        are measured but do not count.
+    min_amplitude : float
+        Smallest rms height of the swapping wave [m].
+    min_swap : float
+        Smallest swap correlation of the mode (0-1).
+    p_level : float
+        Largest p-value against the shuffled-cycle null (0-1).
+    shuffles : int
+        Random permutations of the cycles for the null (>= 19).
+    seed : int
+        Seed of the permutations (the result is reproducible).
+
+    Returns
+    -------
+    StandingWave
+
+    Notes
+    -----
+    With ``H_c(x)`` the profile of cycle ``c``, ``u_c`` its mean over x and
+    ``d_c(x) = H_c(x) - u_c - <H_c(x) - u_c>_c``, each mode ``k`` of ``d_c``
+    (Fourier in a periodic bed, ``n = k``; cosine between side walls, antinodes
+    at the walls, ``n = k / 2``) has coefficients ``b_c`` scaled to its rms
+    height. The swap power ``S_k = -Re <b_c b*_{c+1}>_c`` is positive only
+    when the mode flips sign from cycle to cycle (for ``b_c = A (-1)^c + noise``
+    it is ``|A|^2``) and is independent of where along x the wave sits. The
+    dominant swapping mode is ``argmax_k S_k`` over all modes; it is a wave when
+    its wavelength ``W / n`` is below ``max_wavelength``. The null: the same
+    largest ``S_k`` over the short modes after randomly permuting the cycles,
+    which keeps every mode's amplitude distribution and destroys only the
+    order of the cycles. A poorly formed wave that appears intermittently
+    (ch. 3.2) swaps in some pairs of cycles only and has a lower swap
+    correlation.
+    """
+    min_amplitude = check_real("min_amplitude", min_amplitude, low=0.0)
+    min_swap = check_real("min_swap", min_swap, low=-1.0, high=1.0)
+    p_level = check_real("p_level", p_level, low=0.0, high=1.0, low_open=True)
+    shuffles = check_int("shuffles", shuffles, 19)
+    seed = check_int("seed", seed, 0)
+    H, W, periodic = _profile_stack(profile, width, periodic)
+    if max_wavelength is None:
+        max_wavelength = W
+    max_wavelength = check_real("max_wavelength", max_wavelength, low=0.0, low_open=True)
+    if H.shape[1] < 8:
+        raise ValueError(f"profile must hold at least 8 cycles, got {H.shape[1]}")
+    u = H.mean(axis=2)                                         # (phase, cycle): the mean height
+    du = u - u.mean(axis=1, keepdims=True)
+    uvar = float(np.mean(du ** 2))
+    uswap = float(-np.mean(du[:, :-1] * du[:, 1:]))
+    uniform_swap = uswap / uvar if uvar > 0 else 0.0
+    d = H - u[..., None]
+    d -= d.mean(axis=1, keepdims=True)                         # the bed's mean profile
+    b, n = _mode_heights(d, periodic)
+    S = _swap_power(b)
+    V = np.mean(np.abs(b) ** 2, axis=(0, 1))
+    short = W / n < max_wavelength * (1 - 1e-9)
+    if not np.any(short):
+        raise ValueError(f"max_wavelength = {max_wavelength} leaves no mode (shortest "
+                         f"wavelength {W / n.max()})")
+    j_all = int(np.argmax(S))
+    j = int(np.flatnonzero(short)[np.argmax(S[short])])
+    long_wave = bool(not short[j_all] and S[j_all] > S[j])
+    obs = float(S[j])
+    rng = np.random.default_rng(seed)
+    C = b.shape[1]
+    null = np.empty(shuffles)
+    bs = b[..., short]
+    for i in range(shuffles):
+        null[i] = float(np.max(_swap_power(bs[:, rng.permutation(C)])))
+    p = float((1 + np.count_nonzero(null >= obs)) / (1 + shuffles))
+    med = float(np.median(null))
+    sig = _ratio(obs, med, float(np.sum(V))) if obs > 0 else 0.0
+    swap = obs / float(V[j]) if V[j] > 0 else 0.0
+    swaps = obs > 0
+    amp = math.sqrt(obs) if swaps else 0.0
+    detected = bool(swaps and not long_wave and swap >= min_swap and p <= p_level
+                    and amp >= min_amplitude)
+    nn = float(n[j]) if swaps else math.nan
+    return StandingWave(detected, nn, W / nn if swaps else math.nan, float(swap), obs, amp,
+                        float(sig), p, long_wave, float(uniform_swap), math.sqrt(uvar), W,
+                        pd.Series(S, index=pd.Index(n, name="n_peaks"), name="swap_power"))
+
+
 # --------------------------------------------------------------------------- kinks
 @dataclass(frozen=True)
 class Kinks:
@@ -803,6 +1023,7 @@ def _peak(peaks: pd.DataFrame, component: str, harmonic: str):
 def classify_phenomena(*, convection=None, mound: dict | None = None,
                        peaks: pd.DataFrame | None = None, surface: SurfaceWaves | None = None,
                        flights: pd.DataFrame | None = None, kinks: Kinks | None = None,
+                       standing: StandingWave | None = None,
                        convection_sigma: float = 2.0,
                        alternation_level: float = measure.ALTERNATION_LEVEL,
                        long_flight: float = measure.LONG_FLIGHT,
@@ -832,6 +1053,9 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
       == "f/2"``), or the horizontal bin velocity has a significant f/2 peak
       whose bins do not move together (``uniform_fraction < uniform_level``).
     * ``f4_waves``: likewise at f/4 (surface, or vx / vy peak not uniform).
+    * ``standing_f2``: the standing f/2 wave itself, centre-of-mass motion
+      removed (``standing.detected``, :func:`standing_wave`); unlike
+      ``f2_waves`` it does not fire for a bed that only flies with period 2.
 
     ``peaks`` is :func:`subharmonic_peaks` output; ``flights`` is
     :func:`dem.analysis.measure.detect_flights` output (after the transient).
@@ -877,6 +1101,15 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
         flags["kinks"] = kinks.n_kinks >= 1
         ev["n_kinks"] = kinks.n_kinks
         ev["kink_spacing"] = kinks.spacing
+    if standing is not None:
+        if not isinstance(standing, StandingWave):
+            raise ValueError(f"standing must be a dem.analysis.waves.StandingWave, got "
+                             f"{type(standing).__name__}")
+        flags["standing_f2"] = standing.detected
+        ev.update(standing_swap=standing.swap, standing_significance=standing.significance,
+                  standing_p_value=standing.p_value, standing_n_peaks=standing.n_peaks,
+                  standing_wavelength=standing.wavelength, standing_amplitude=standing.amplitude,
+                  standing_uniform_swap=standing.uniform_swap)
     if surface is not None and not isinstance(surface, SurfaceWaves):
         raise ValueError(f"surface must be a dem.analysis.waves.SurfaceWaves, got {type(surface).__name__}")
     if peaks is not None:
@@ -1080,6 +1313,8 @@ def onsets_per_seed(runs, *, level: float = 0.5) -> dict:
                                for k, v in rng.to_dict("index").items()}
     out: dict = {"per_seed": per_seed, "spread": {}}
     for name in PHENOMENA:
+        if name not in df:           # a store from before this flag: not reported
+            continue
         for edge in ("onset", "end"):
             vals = [r[name][edge] for r in per_seed.values()
                     if name in r and r[name][edge] is not None]
@@ -1090,21 +1325,50 @@ def onsets_per_seed(runs, *, level: float = 0.5) -> dict:
     return out
 
 
-def f2_range(runs, *, level: float = 0.5) -> dict | None:
+def f2_range(runs, *, level: float = 0.5, flag: str = "f2_waves") -> dict | None:
     """The Gamma range of f/2 waves of one bed's runs (ch. 6: the share of seeds
-    flagging ``f2_waves`` at least ``level``): ``onset``, ``end``, the ``gammas``
-    run, the ``share`` at each and the number of ``runs``; None without runs."""
+    flagging ``flag`` at least ``level``): ``onset``, ``end``, the ``gammas``
+    run, the ``share`` at each and the number of ``runs``; None without runs.
+    ``flag``: ``"f2_waves"`` (the spectral f/2 flag) or ``"standing_f2"`` (the
+    standing wave itself, :func:`standing_wave`)."""
+    if flag not in ("f2_waves", "standing_f2"):
+        raise ValueError(f"flag must be 'f2_waves' or 'standing_f2', got {flag!r}")
     df = runs if isinstance(runs, pd.DataFrame) else pd.DataFrame(list(runs))
     if df.empty:
         return None
     df = _runs_frame(df)
+    if flag not in df:
+        raise ValueError(f"runs must have an {flag} column")
     pm = phase_map(df)
-    if "f2_waves" not in pm:
-        raise ValueError("runs must have an f2_waves column")
-    rng = phenomenon_ranges(pm, level=level).loc["f2_waves"]
+    rng = phenomenon_ranges(pm, level=level).loc[flag]
     return {"onset": rng["onset"], "end": rng["end"],
             "gammas": [float(g) for g in pm.index],
-            "share": [float(v) for v in pm["f2_waves"]], "runs": int(len(df))}
+            "share": [float(v) for v in pm[flag]], "runs": int(len(df))}
+
+
+def f2_signals(runs, *, level: float = 0.5) -> dict | None:
+    """Both f/2 signals of one bed's runs side by side (ch. 3.2, ch. 6): the
+    ``spectral`` range (``f2_waves``: bin-spectrum line or surface alternation,
+    which also carries the bed's own period-2 flight) and the ``standing``
+    range (``standing_f2``: the standing wave, centre-of-mass motion removed),
+    with the onset of ``period_doubling`` (Gamma'_1 from the flights) and
+    ``standing_end_minus_gamma1_prime``; the thesis's f/2 waves end at Gamma'_1.
+    None when the runs have no ``standing_f2`` column (a store from before the
+    standing-wave detector)."""
+    df = _runs_frame(runs)
+    if "standing_f2" not in df or df.empty:
+        return None
+    pm = phase_map(df)
+    rng = phenomenon_ranges(pm, level=level)
+    g1 = rng.loc["period_doubling", "onset"] if "period_doubling" in rng.index else None
+    st = f2_range(df, level=level, flag="standing_f2")
+    sp = f2_range(df, level=level) if "f2_waves" in df else None
+    end = None if st is None else st["end"]
+    return {"spectral": sp, "standing": st, "gamma1_prime": g1,
+            "standing_end_minus_gamma1_prime": (None if end is None or g1 is None
+                                                else float(end - g1)),
+            "thesis": {"f2_waves": list(THESIS_RANGES["f2_waves"]),
+                       "gamma1_prime": THESIS_RANGES["period_doubling"][0]}}
 
 
 def dispersion_of_runs(runs, *, diameter: float) -> dict | None:

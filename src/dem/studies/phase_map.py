@@ -56,6 +56,7 @@ def run_point(scene: str, gamma: float, seed: int, cycles: int, transient: int,
     out.update(mean_flight=ft["mean"], median_flight=ft["median"], n_flights=ft["n"],
                surface_shape=found.surface.shape,
                surface_wavelength_d=found.surface.wavelength / sc.d_mean,
+               standing_wavelength_d=found.standing.wavelength / sc.d_mean,
                n_kinks=found.kinks.n_kinks, engine_flags="; ".join(res.flags),
                particle_steps=res.steps * sc.n_particles, seconds=res.seconds)
     if series is not None:
@@ -188,7 +189,10 @@ class PhaseMapResult(StudyResult):
 
     def summary(self, level: float = 0.5) -> dict:
         """Per phenomenon its onset and end (the Gamma range of ``level`` of the
-        seeds), the number of Gammas it was seen at, and, for the Table 3.1 bed,
+        seeds), the number of Gammas it was seen at (``standing_f2`` only when the
+        runs recorded it), ``f2_signals`` (:func:`dem.waves.f2_signals`: the
+        spectral f/2 range beside the standing wave's and Gamma'_1; absent for a
+        store from before the standing-wave detector), and, for the Table 3.1 bed,
         the thesis's fig 3.8 range with a verdict: ``agrees`` when the onset is
         within one Gamma step of the thesis's, ``disagrees`` otherwise (``not
         seen`` when the phenomenon never reaches ``level``)."""
@@ -208,6 +212,9 @@ class PhaseMapResult(StudyResult):
                     row["verdict"] = ("agrees" if abs(r["onset"] - r["thesis_onset"]) <= step
                                       + 1e-9 else "disagrees")
             out["phenomena"][str(name)] = row
+        both = _waves.f2_signals(self.ok, level=level)   # None for a store before standing_f2
+        if both is not None:
+            out["f2_signals"] = both
         return out
 
     def plot(self, ax=None, *, level: float = 0.5):

@@ -112,6 +112,10 @@ def record_row(record: dict) -> dict:
     s = record["surface"]
     for k in SURFACE_KEYS:
         out["surface_wavelength_d" if k == "wavelength_over_d" else f"surface_{k}"] = s[k]
+    st = record.get("standing")
+    if st is not None:
+        out.update(standing_wavelength_d=st["wavelength_over_d"],
+                   standing_amplitude_d=st["amplitude_over_d"])
     k = record["kinks_found"]
     out.update(n_kinks=int(k["n"]), kink_positions_d=json.dumps(list(k["positions_over_d"])),
                kink_spacing_d=k["spacing_over_d"], period_two_bins=int(k["period_two_bins"]),
@@ -350,7 +354,9 @@ class StandingWavesResult(StudyResult):
         return _waves.THESIS_F2_RANGE["mu_pp_1" if friction else "mu_pp_0"]
 
     def summary(self) -> dict:
-        """Per frequency: the f/2 Gamma range and its onset per seed (with mean and
+        """Per frequency: the f/2 Gamma range (spectral) and, when the runs recorded
+        it, the standing wave's (``standing_f2_range``, :func:`dem.waves.f2_signals`)
+        beside Gamma'_1, the f/2 onset per seed (with mean and
         sd over seeds) and lambda/d per Gamma (mean, sd over seeds, runs with f/2
         waves); per Gamma run at >= 2 frequencies, the dispersion fit of fig 6.15.
         For the Table 6.1 bed the thesis's f/2 range and fit beside them, with a
@@ -379,6 +385,11 @@ class StandingWavesResult(StudyResult):
                               "sd": (float(grp["surface_wavelength_d"].std(ddof=1))
                                      if len(grp) > 1 else None)}
                              for g, grp in sel.groupby("gamma")]}
+            both = _waves.f2_signals(sel)     # None for a store before standing_f2
+            if both is not None:
+                row["standing_f2_range"] = both["standing"]
+                row["gamma1_prime"] = both["gamma1_prime"]
+                row["standing_end_minus_gamma1_prime"] = both["standing_end_minus_gamma1_prime"]
             if thesis_f2 is not None:
                 row["thesis_f2_range"] = list(thesis_f2)
                 row["verdict"] = ("not seen" if rng is None or rng["onset"] is None else
