@@ -128,7 +128,8 @@ class RunPhenomena:
                 "standing": None if self.standing is None else {
                     "detected": self.standing.detected, "n_peaks": _json_float(self.standing.n_peaks),
                     "wavelength_over_d": _json_float(self.standing.wavelength / d),
-                    "swap": self.standing.swap, "significance": self.standing.significance,
+                    "swap": self.standing.swap, "swap_share": self.standing.swap_share,
+                    "significance": self.standing.significance,
                     "p_value": self.standing.p_value,
                     "amplitude_over_d": self.standing.amplitude / d,
                     "long_wave": self.standing.long_wave,

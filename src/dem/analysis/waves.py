@@ -86,7 +86,7 @@ __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "Sur
            "THESIS_DISPERSION", "THESIS_F2_RANGE", "onsets_per_seed", "f2_range", "f2_signals",
            "dispersion_of_runs", "SIGNIFICANCE_LEVEL",
            "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL", "STANDING_SHUFFLES",
-           "STANDING_P_VALUE", "STANDING_SWAP", "STANDING_AMPLITUDE_D"]
+           "STANDING_P_VALUE", "STANDING_SWAP", "STANDING_SHARE", "STANDING_AMPLITUDE_D"]
 
 #: Peak power over the median background above which a subharmonic counts
 #: (false alarm about 2**-10 per line for one white-noise periodogram).
@@ -677,6 +677,9 @@ STANDING_SHUFFLES = 199
 STANDING_P_VALUE = 0.01
 #: Smallest swap correlation of the mode (1: its sign flips every cycle).
 STANDING_SWAP = 0.5
+#: Smallest share of consecutive cycle pairs in which the mode swaps (a wave
+#: present most of the time, not "poorly formed ... intermittently", ch. 3.2).
+STANDING_SHARE = 0.5
 #: Smallest rms height of the swapping mode, in mean diameters, used by
 #: :class:`dem.PhenomenaRecorder` (a wave, not the surface's grain-scale jitter).
 STANDING_AMPLITUDE_D = 0.25
@@ -692,7 +695,8 @@ class StandingWave:
     ----------
     detected : bool
         The dominant swapping mode has a wavelength below ``max_wavelength``,
-        swaps sign from cycle to cycle (``swap >= min_swap``), beats the
+        swaps sign from cycle to cycle (``swap >= min_swap``) in most pairs of
+        cycles (``swap_share >= min_share``), beats the
         shuffled-cycle null (``p_value <= p_level``) and has at least
         ``min_amplitude`` rms height.
     n_peaks : float
@@ -703,6 +707,10 @@ class StandingWave:
         The mode's swap correlation ``-Re <b_c b*_{c+1}> / <|b_c|^2>`` over
         consecutive cycles: 1 when nodes and antinodes exchange every cycle, 0
         for a random surface, -1 for a shape that stays.
+    swap_share : float
+        Share of consecutive cycle pairs in which the mode swaps by at least
+        half its mean swap power at that phase (``-Re b_c b*_{c+1} >= S / 2``): near
+        1 for a steady wave, the share of time present for an intermittent one.
     swap_power : float
         ``-Re <b_c b*_{c+1}>`` of the mode [m^2] (its height's swapping variance).
     amplitude : float
@@ -731,6 +739,7 @@ class StandingWave:
     n_peaks: float
     wavelength: float
     swap: float
+    swap_share: float
     swap_power: float
     amplitude: float
     significance: float
@@ -743,8 +752,9 @@ class StandingWave:
 
 
 def _profile_stack(profile, width, periodic):
-    """(phases, cycles, columns) heights, W, periodic from a SurfaceProfile
-    Dataset (every phase; cycles with a gap at any phase left out) or an array."""
+    """(phases, cycles, columns) heights, W, periodic and the cycles' numbers from a
+    SurfaceProfile Dataset (every phase; cycles with a gap at any phase left out)
+    or an array."""
     if isinstance(profile, xr.Dataset):
         _check_kind("profile", profile, "surface_profile", "SurfaceProfile.dataset()")
         if "profile" not in profile:
@@ -753,9 +763,10 @@ def _profile_stack(profile, width, periodic):
         if H.ndim == 2:
             H = H[None]
         ok = np.all(np.isfinite(H), axis=(0, 2))
-        return H[:, ok], float(profile.attrs["width"]), bool(int(profile.attrs["periodic"]))
+        return (H[:, ok], float(profile.attrs["width"]), bool(int(profile.attrs["periodic"])),
+                np.flatnonzero(ok))
     H, W, periodic, _ = _profiles(profile, width, periodic, None)
-    return H[None], W, periodic
+    return H[None], W, periodic, np.arange(H.shape[0])
 
 
 def _mode_heights(d: np.ndarray, periodic: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -775,14 +786,16 @@ def _mode_heights(d: np.ndarray, periodic: bool) -> tuple[np.ndarray, np.ndarray
     return F[..., m].astype(complex), m / 2.0
 
 
-def _swap_power(b: np.ndarray) -> np.ndarray:
-    """-Re <b_c conj(b_{c+1})> over phases and consecutive cycles, per mode."""
-    return -np.mean(np.real(b[:, :-1] * np.conj(b[:, 1:])), axis=(0, 1))
+def _swap_power(b: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+    """-Re <b_c conj(b_{c+1})> over phases and the consecutive cycles ``pairs``
+    (indices i with cycles i, i + 1 one cycle apart), per mode."""
+    return -np.mean(np.real(b[:, pairs] * np.conj(b[:, pairs + 1])), axis=(0, 1))
 
 
 def standing_wave(profile, *, width: float | None = None, periodic: bool = False,
                   max_wavelength: float | None = None, min_amplitude: float = 0.0,
-                  min_swap: float = STANDING_SWAP, p_level: float = STANDING_P_VALUE,
+                  min_swap: float = STANDING_SWAP, min_share: float = STANDING_SHARE,
+                  p_level: float = STANDING_P_VALUE,
                   shuffles: int = STANDING_SHUFFLES, seed: int = 0) -> StandingWave:
     """Detect an f/2 standing surface wave, separated from period doubling of the
     bed's flight (ch. 3.2, ch. 6).
@@ -808,7 +821,9 @@ def standing_wave(profile, *, width: float | None = None, periodic: bool = False
     min_amplitude : float
         Smallest rms height of the swapping wave [m].
     min_swap : float
-        Smallest swap correlation of the mode (0-1).
+        Smallest swap correlation of the mode (-1 to 1).
+    min_share : float
+        Smallest share of cycle pairs in which the mode swaps (0-1).
     p_level : float
         Largest p-value against the shuffled-cycle null (0-1).
     shuffles : int
@@ -834,29 +849,33 @@ def standing_wave(profile, *, width: float | None = None, periodic: bool = False
     largest ``S_k`` over the short modes after randomly permuting the cycles,
     which keeps every mode's amplitude distribution and destroys only the
     order of the cycles. A poorly formed wave that appears intermittently
-    (ch. 3.2) swaps in some pairs of cycles only and has a lower swap
-    correlation.
+    (ch. 3.2) swaps in some pairs of cycles only: its ``swap_share`` is the
+    share of the time it is there.
     """
     min_amplitude = check_real("min_amplitude", min_amplitude, low=0.0)
     min_swap = check_real("min_swap", min_swap, low=-1.0, high=1.0)
+    min_share = check_real("min_share", min_share, low=0.0, high=1.0)
     p_level = check_real("p_level", p_level, low=0.0, high=1.0, low_open=True)
     shuffles = check_int("shuffles", shuffles, 19)
     seed = check_int("seed", seed, 0)
-    H, W, periodic = _profile_stack(profile, width, periodic)
+    H, W, periodic, cyc = _profile_stack(profile, width, periodic)
     if max_wavelength is None:
         max_wavelength = W
     max_wavelength = check_real("max_wavelength", max_wavelength, low=0.0, low_open=True)
     if H.shape[1] < 8:
         raise ValueError(f"profile must hold at least 8 cycles, got {H.shape[1]}")
+    pairs = np.flatnonzero(np.diff(cyc) == 1)                  # cycles c, c + 1 both recorded
+    if pairs.size < 4:
+        raise ValueError("profile must hold at least 4 pairs of consecutive cycles")
     u = H.mean(axis=2)                                         # (phase, cycle): the mean height
     du = u - u.mean(axis=1, keepdims=True)
     uvar = float(np.mean(du ** 2))
-    uswap = float(-np.mean(du[:, :-1] * du[:, 1:]))
+    uswap = float(-np.mean(du[:, pairs] * du[:, pairs + 1]))
     uniform_swap = uswap / uvar if uvar > 0 else 0.0
     d = H - u[..., None]
     d -= d.mean(axis=1, keepdims=True)                         # the bed's mean profile
     b, n = _mode_heights(d, periodic)
-    S = _swap_power(b)
+    S = _swap_power(b, pairs)
     V = np.mean(np.abs(b) ** 2, axis=(0, 1))
     short = W / n < max_wavelength * (1 - 1e-9)
     if not np.any(short):
@@ -871,17 +890,20 @@ def standing_wave(profile, *, width: float | None = None, periodic: bool = False
     null = np.empty(shuffles)
     bs = b[..., short]
     for i in range(shuffles):
-        null[i] = float(np.max(_swap_power(bs[:, rng.permutation(C)])))
+        null[i] = float(np.max(_swap_power(bs[:, rng.permutation(C)], pairs)))
     p = float((1 + np.count_nonzero(null >= obs)) / (1 + shuffles))
     med = float(np.median(null))
     sig = _ratio(obs, med, float(np.sum(V))) if obs > 0 else 0.0
     swap = obs / float(V[j]) if V[j] > 0 else 0.0
     swaps = obs > 0
+    prod = -np.real(b[:, pairs, j] * np.conj(b[:, pairs + 1, j]))   # (phase, pair)
+    per_phase = prod.mean(axis=1, keepdims=True)                      # each phase's own level
+    share = float(np.mean((prod >= 0.5 * per_phase) & (per_phase > 0))) if swaps else 0.0
     amp = math.sqrt(obs) if swaps else 0.0
-    detected = bool(swaps and not long_wave and swap >= min_swap and p <= p_level
-                    and amp >= min_amplitude)
+    detected = bool(swaps and not long_wave and swap >= min_swap and share >= min_share
+                    and p <= p_level and amp >= min_amplitude)
     nn = float(n[j]) if swaps else math.nan
-    return StandingWave(detected, nn, W / nn if swaps else math.nan, float(swap), obs, amp,
+    return StandingWave(detected, nn, W / nn if swaps else math.nan, float(swap), share, obs, amp,
                         float(sig), p, long_wave, float(uniform_swap), math.sqrt(uvar), W,
                         pd.Series(S, index=pd.Index(n, name="n_peaks"), name="swap_power"))
 
@@ -1106,7 +1128,8 @@ def classify_phenomena(*, convection=None, mound: dict | None = None,
             raise ValueError(f"standing must be a dem.analysis.waves.StandingWave, got "
                              f"{type(standing).__name__}")
         flags["standing_f2"] = standing.detected
-        ev.update(standing_swap=standing.swap, standing_significance=standing.significance,
+        ev.update(standing_swap=standing.swap, standing_swap_share=standing.swap_share,
+                  standing_significance=standing.significance,
                   standing_p_value=standing.p_value, standing_n_peaks=standing.n_peaks,
                   standing_wavelength=standing.wavelength, standing_amplitude=standing.amplitude,
                   standing_uniform_swap=standing.uniform_swap)

@@ -20,6 +20,7 @@ the Table 3.1 bed.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -31,7 +32,7 @@ from ..analysis.recorder import PhenomenaRecorder
 from ..scene import Scene
 from .base import Plan, Study, StudyResult, run_store, series_path
 
-__all__ = ["PhaseMap", "PhaseMapResult", "write_series", "read_series"]
+__all__ = ["PhaseMap", "PhaseMapResult", "write_series", "read_series", "standing_columns"]
 
 SAMPLES_PER_CYCLE = 20          # the thesis's 20 bin samples a cycle (ch. 3.4)
 
@@ -109,6 +110,26 @@ def read_series(path, names=("series", "profile", "field_blocks")) -> dict:
     return out
 
 
+def standing_columns(path, d_mean: float,
+                     min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D) -> dict:
+    """The standing-wave columns of one run from its series file (``path``, of
+    :func:`write_series`; the surface profiles): ``standing_f2`` and the
+    ``ev_standing_*`` evidence of :func:`dem.waves.standing_wave` (amplitude floor
+    ``min_amplitude_d`` x ``d_mean``), and ``standing_wavelength_d``, as
+    :func:`run_point` now records them; for runs recorded before the detector."""
+    d_mean = check_real("d_mean", d_mean, low=0.0, low_open=True)
+    min_amplitude_d = check_real("min_amplitude_d", min_amplitude_d, low=0.0)
+    prof = read_series(path, names=("profile",)).get("profile")
+    if prof is None:
+        raise ValueError(f"{path} holds no surface profiles")
+    sw = _waves.standing_wave(prof, min_amplitude=min_amplitude_d * d_mean)
+    ph = _waves.classify_phenomena(standing=sw)
+    out: dict = {"standing_f2": ph.flags["standing_f2"]}
+    out.update({f"ev_{k}": float(v) for k, v in ph.evidence.items()})
+    out["standing_wavelength_d"] = sw.wavelength / d_mean
+    return out
+
+
 class PhaseMap(Study):
     """The plan of a phase map: ``scene`` at every Gamma of ``gammas`` with every
     seed of ``seeds``, ``cycles`` cycles each, recorded after ``transient``.
@@ -174,6 +195,30 @@ class PhaseMapResult(StudyResult):
         """The runs that finished without an error."""
         t = self.table
         return t[t["error"].isna()] if "error" in t else t
+
+    def with_standing_waves(self, min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D
+                            ) -> "PhaseMapResult":
+        """This result with the standing-wave columns (:func:`standing_columns`)
+        computed again from every run's series file in the store (for a store
+        recorded before :func:`dem.waves.standing_wave`, or another amplitude
+        floor); nothing is rerun. Runs without a series file are left as they are
+        (``standing_f2`` None)."""
+        t = self.table.copy()
+        rows = []
+        for _, r in t.iterrows():
+            path = r.get("series")
+            ok = isinstance(path, str) and (r.get("error") is None or
+                                            (isinstance(r.get("error"), float)
+                                             and math.isnan(r["error"])))
+            if ok and os.path.exists(path):
+                rows.append(standing_columns(path, Scene.from_toml_text(r["scene"]).d_mean,
+                                             min_amplitude_d))
+            else:
+                rows.append({"standing_f2": None})
+        new = pd.DataFrame(rows, index=t.index)
+        for c in new:
+            t[c] = new[c]
+        return type(self)(t, dict(self.params))
 
     def shares(self) -> pd.DataFrame:
         """The share of seeds showing each phenomenon per Gamma (:func:`dem.waves.phase_map`)."""
