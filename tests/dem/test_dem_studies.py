@@ -62,6 +62,27 @@ def test_phase_map_table_summary_and_store(finished):
     assert list(shares.index) == [1.5, 2.5] and (shares["n_runs"] == 1).all()
 
 
+def test_phase_map_reports_both_f2_signals(finished):
+    _, _, result = finished
+    t = result.table
+    assert t["standing_f2"].isin([True, False]).all() and "ev_standing_swap" in t
+    s = result.summary()
+    both = s["f2_signals"]
+    assert set(both) >= {"spectral", "standing", "gamma1_prime", "standing_end_minus_gamma1_prime"}
+    assert both["standing"]["gammas"] == [1.5, 2.5]
+    assert both["spectral"]["share"] == [float(v) for v in t.sort_values("gamma")["f2_waves"]]
+    # a store from before the detector: no standing column, no f2_signals, nothing else changed
+    old = PhaseMapResult(t.drop(columns=[c for c in t if "standing" in c]), result.params)
+    so = old.summary()
+    assert "f2_signals" not in so and "standing_f2" not in so["phenomena"]
+    assert so["phenomena"]["f2_waves"] == s["phenomena"]["f2_waves"]
+    # re-derived from the stored series: the same flags and evidence as recorded
+    again = old.with_standing_waves()
+    assert list(again.table["standing_f2"]) == list(t["standing_f2"])
+    pd.testing.assert_series_equal(again.table["ev_standing_swap"], t["ev_standing_swap"])
+    assert again.summary()["f2_signals"] == both
+
+
 def test_phase_map_resumes_without_rerunning(finished):
     study, store, result = finished
     again = study.run(store, workers=1, threads=1, progress=False)

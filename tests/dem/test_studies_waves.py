@@ -86,6 +86,10 @@ def test_standing_waves_table_and_summary(waves_done):
     assert row["thesis_f2_range"] == [1.4, 3.6]               # the Table 6.1 bed, mu_pp = 0
     assert row["verdict"] in ("agrees", "disagrees", "not seen")
     assert row["wavelength_over_d"][0]["runs"] == 1 and row["wavelength_over_d"][0]["sd"] is None
+    # both f/2 signals: the spectral range and the standing wave's, beside Gamma'_1
+    assert row["standing_f2_range"]["gammas"] == [3.0] and "gamma1_prime" in row
+    assert row["standing_f2_range"]["share"] == [float(t[t["frequency"] == 15.0]["standing_f2"].iloc[0])]
+    assert "standing_wavelength_d" in t and t["ev_standing_p_value"].between(0, 1).all()
     assert list(s["dispersion"]) == ["3"]                      # one Gamma at two frequencies
     fit = s["dispersion"]["3"]
     f2 = (t["surface_subharmonic"] == "f/2").sum()
