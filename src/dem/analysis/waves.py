@@ -81,7 +81,8 @@ from .fields import (WallConvection, _as_points, _as_positive, _base_velocity,
                      _check_choice, _cycle_of, _scene_attrs, container_frame)
 
 __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "SurfaceWaves",
-           "surface_waves", "StandingWave", "standing_wave", "Kinks", "kinks", "Phenomena", "classify_phenomena", "phase_map",
+           "surface_waves", "StandingWave", "standing_wave", "Kinks", "kinks", "Phenomena",
+           "classify_phenomena", "phase_map",
            "phenomenon_ranges", "fit_dispersion", "dispersion_law", "PHENOMENA", "THESIS_RANGES",
            "THESIS_DISPERSION", "THESIS_F2_RANGE", "onsets_per_seed", "f2_range", "f2_signals",
            "dispersion_of_runs", "SIGNIFICANCE_LEVEL",
