@@ -1,0 +1,57 @@
+"""Issue 29.2: the spectral f/2 range against the standing f/2 wave's. ``--bed
+small``: a small deep bed (Table 3.1, W/d = 40, h0/d = 10, seed 0, Gamma =
+2.0-6.8 every 0.4; 13 runs, about 0.1 core-hour); ``--bed thesis``: the Table
+3.1 bed itself (W/d = 100, h0/d = 20, seed 0) at Gamma = 4.4, 5.2, 6.0, where
+its spectral f/2 flag stays on above Gamma'_1 (3 runs, about 0.1 core-hour);
+60 cycles with 20 of transient::
+
+    nice -n 10 python figures/data/standing_f2/run.py --bed small --store runs/standing_f2_small
+
+writes ``figures/data/standing_f2/phase_map_<bed>.json`` (the result: table and
+params, :meth:`dem.studies.PhaseMapResult.save`) and ``summary_<bed>.json`` (its
+summary with ``f2_signals``). The standing-wave columns are derived again from
+the store's series files (:meth:`dem.studies.PhaseMapResult.with_standing_waves`),
+so a store recorded before the detector gives the same numbers.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+
+import numpy as np
+
+import dem
+
+HERE = pathlib.Path(__file__).resolve().parent
+
+
+def study(bed: str) -> dem.studies.PhaseMap:
+    if bed == "small":
+        scene = dem.Scene.preset("table_3_1", width_d=40, h0_d=10)
+        gammas = [round(g, 1) for g in np.arange(2.0, 7.01, 0.4)]
+    else:
+        scene, gammas = dem.Scene.preset("table_3_1"), [4.4, 5.2, 6.0]
+    return dem.studies.PhaseMap(scene, gammas=gammas, seeds=(0,), cycles=60, transient=20)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bed", choices=("small", "thesis"), default="small")
+    ap.add_argument("--store", required=True, help="run store (series files kept there)")
+    ap.add_argument("--workers", type=int, default=1)
+    args = ap.parse_args()
+    st = study(args.bed)
+    print(st.estimate(workers=args.workers), flush=True)
+    res = st.run(store=args.store, workers=args.workers).with_standing_waves()
+    res.save(HERE / f"phase_map_{args.bed}.json")
+    summary = res.summary()
+    (HERE / f"summary_{args.bed}.json").write_text(json.dumps(summary, indent=1) + "\n")
+    both = summary["f2_signals"]
+    print("spectral f/2:", both["spectral"]["onset"], "-", both["spectral"]["end"],
+          "| standing f/2:", both["standing"]["onset"], "-", both["standing"]["end"],
+          "| Gamma'_1:", both["gamma1_prime"])
+
+
+if __name__ == "__main__":
+    main()
