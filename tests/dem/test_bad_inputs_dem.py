@@ -763,6 +763,8 @@ ENTRIES: dict[str, Entry] = {
                    lambda: {"series": _series()}),
     "standing_wave": Entry(lambda **kw: __import__("dem").waves.standing_wave(**kw),
                            lambda: dict(profile=_wave_profiles(), width=0.04, periodic=True)),
+    "thesis_range": Entry(lambda **kw: __import__("dem").waves.thesis_range(**kw),
+                          lambda: {"name": "standing_f2"}),
     "f2_signals": Entry(lambda **kw: __import__("dem").waves.f2_signals(**kw),
                         lambda: {"runs": _wave_runs().assign(standing_f2=[True, False, False])}),
     "studies.phase_map.standing_columns": Entry(
@@ -1415,6 +1417,8 @@ CASES: list[Case] = _scene_cases() + [
     good("f2_signals", "runs", _wave_runs(), lambda r: r is None),
     good("f2_signals", "level", 0.5, lambda r: r["standing"]["end"] == 2.0),
     bad("f2_range", "flag", "kinks"),
+    *[bad("thesis_range", "name", v) for v in ("waves", None)],
+    good("thesis_range", "name", "standing_f2", lambda r: r == (1.6, 3.6)),
     bad("studies.phase_map.standing_columns", "d_mean", 0.0),
     bad("studies.phase_map.standing_columns", "min_amplitude_d", -1.0),
     bad("kinks", "series", None),

@@ -84,7 +84,8 @@ __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "Sur
            "surface_waves", "StandingWave", "standing_wave", "Kinks", "kinks", "Phenomena",
            "classify_phenomena", "phase_map",
            "phenomenon_ranges", "fit_dispersion", "dispersion_law", "PHENOMENA", "THESIS_RANGES",
-           "THESIS_DISPERSION", "THESIS_F2_RANGE", "onsets_per_seed", "f2_range", "f2_signals",
+           "THESIS_DISPERSION", "THESIS_F2_RANGE", "thesis_range", "onsets_per_seed", "f2_range",
+           "f2_signals",
            "dispersion_of_runs", "SIGNIFICANCE_LEVEL",
            "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL", "STANDING_SHUFFLES",
            "STANDING_P_VALUE", "STANDING_SWAP", "STANDING_SHARE", "STANDING_AMPLITUDE_D"]
@@ -105,15 +106,24 @@ PHENOMENA = ("convection", "mound", "f2_waves", "standing_f2", "period_doubling"
              "long_flight", "f4_waves")
 #: Gamma ranges of the thesis's simulations (ch. 3.2, fig 3.8; h0/d = 20, f = 20 Hz):
 #: (onset, end or None for "to at least 7"). ``f2_waves`` is the spectral flag
-#: (bin spectra or surface alternation), ``standing_f2`` the standing wave itself
-#: (:func:`standing_wave`); the thesis's f/2 waves end at Gamma'_1 = 3.6, with
+#: (bin spectra or surface alternation); the standing wave itself
+#: (``standing_f2``, :func:`standing_wave`) is compared with the same f/2 range
+#: (:func:`thesis_range`): the thesis's f/2 waves end at Gamma'_1 = 3.6, with
 #: only "poorly formed" ones appearing intermittently up to Gamma*_1.
 THESIS_RANGES = {
-    "convection": (1.0, None), "mound": (1.0, 1.6), "f2_waves": (1.6, 3.6), "standing_f2": (1.6, 3.6),
+    "convection": (1.0, None), "mound": (1.0, 1.6), "f2_waves": (1.6, 3.6),
     "period_doubling": (3.6, 4.8), "kinks": (3.6, None), "long_flight": (4.8, None),
     "f4_waves": (4.8, None),
 }
 HARMONICS = {"f/2": 0.5, "f/4": 0.25}
+
+
+def thesis_range(name: str) -> tuple:
+    """The thesis's Gamma range of a phenomenon of :data:`PHENOMENA`
+    (:data:`THESIS_RANGES`; ``standing_f2``: the f/2 waves' range)."""
+    if name not in PHENOMENA:
+        raise ValueError(f"name must be one of {list(PHENOMENA)}, got {name!r}")
+    return THESIS_RANGES["f2_waves" if name == "standing_f2" else name]
 COMPONENTS = ("vx", "vy", "floor_contact")
 REFERENCES = ("base", "lab")
 
@@ -1209,7 +1219,7 @@ def phenomenon_ranges(pmap: pd.DataFrame, *, level: float = 0.5) -> pd.DataFrame
         if c not in pmap:
             continue
         on = pmap.index[pmap[c] >= level].to_numpy(dtype=float)
-        th = THESIS_RANGES[c]
+        th = thesis_range(c)
         rows.append({"phenomenon": c, "onset": float(on.min()) if on.size else None,
                      "end": float(on.max()) if on.size else None,
                      "gammas_seen": int(on.size), "thesis_onset": th[0], "thesis_end": th[1]})

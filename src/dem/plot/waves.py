@@ -4,7 +4,7 @@ law (fig 6.15) and the phase map (fig 3.8).
 from __future__ import annotations
 
 from ..analysis.fields import _check_choice
-from ..analysis.waves import (COMPONENTS, HARMONICS, PHENOMENA, THESIS_DISPERSION, THESIS_RANGES, Kinks,
+from ..analysis.waves import (COMPONENTS, HARMONICS, PHENOMENA, THESIS_DISPERSION, Kinks, thesis_range,
                               SurfaceWaves, _check_bool, _check_kind, _dispersion_data, dispersion_law,
                               fit_dispersion)
 import numpy as np
@@ -137,7 +137,7 @@ def plot_phase_map(pmap: pd.DataFrame, ax=None, *, thesis: bool = True, level: f
     gmax = max(7.0, float(g.max()) if g.size else 7.0)
     for i, c in enumerate(names):
         if thesis:
-            lo, hi = THESIS_RANGES[c]
+            lo, hi = thesis_range(c)
             ax.barh(i, (gmax if hi is None else hi) - lo, left=lo, height=0.6, color="0.85",
                     zorder=0, label="thesis (fig 3.8)" if i == 0 else None)
         share = pmap[c].to_numpy(dtype=float)
