@@ -20,6 +20,7 @@ the Table 3.1 bed.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -31,7 +32,7 @@ from ..analysis.recorder import PhenomenaRecorder
 from ..scene import Scene
 from .base import Plan, Study, StudyResult, run_store, series_path
 
-__all__ = ["PhaseMap", "PhaseMapResult", "write_series", "read_series"]
+__all__ = ["PhaseMap", "PhaseMapResult", "write_series", "read_series", "standing_columns"]
 
 SAMPLES_PER_CYCLE = 20          # the thesis's 20 bin samples a cycle (ch. 3.4)
 
@@ -56,6 +57,7 @@ def run_point(scene: str, gamma: float, seed: int, cycles: int, transient: int,
     out.update(mean_flight=ft["mean"], median_flight=ft["median"], n_flights=ft["n"],
                surface_shape=found.surface.shape,
                surface_wavelength_d=found.surface.wavelength / sc.d_mean,
+               standing_wavelength_d=found.standing.wavelength / sc.d_mean,
                n_kinks=found.kinks.n_kinks, engine_flags="; ".join(res.flags),
                particle_steps=res.steps * sc.n_particles, seconds=res.seconds)
     if series is not None:
@@ -105,6 +107,26 @@ def read_series(path, names=("series", "profile", "field_blocks")) -> dict:
                         **{d: str(d)[len(p):] for d in ds.dims if d not in ds.variables}})
         ds.attrs = json.loads(merged.attrs.get(f"{name}_attrs", "{}"))
         out[name] = ds
+    return out
+
+
+def standing_columns(path, d_mean: float,
+                     min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D) -> dict:
+    """The standing-wave columns of one run from its series file (``path``, of
+    :func:`write_series`; the surface profiles): ``standing_f2`` and the
+    ``ev_standing_*`` evidence of :func:`dem.waves.standing_wave` (amplitude floor
+    ``min_amplitude_d`` x ``d_mean``), and ``standing_wavelength_d``, as
+    :func:`run_point` now records them; for runs recorded before the detector."""
+    d_mean = check_real("d_mean", d_mean, low=0.0, low_open=True)
+    min_amplitude_d = check_real("min_amplitude_d", min_amplitude_d, low=0.0)
+    prof = read_series(path, names=("profile",)).get("profile")
+    if prof is None:
+        raise ValueError(f"{path} holds no surface profiles")
+    sw = _waves.standing_wave(prof, min_amplitude=min_amplitude_d * d_mean)
+    ph = _waves.classify_phenomena(standing=sw)
+    out: dict = {"standing_f2": ph.flags["standing_f2"]}
+    out.update({f"ev_{k}": float(v) for k, v in ph.evidence.items()})
+    out["standing_wavelength_d"] = sw.wavelength / d_mean
     return out
 
 
@@ -174,6 +196,30 @@ class PhaseMapResult(StudyResult):
         t = self.table
         return t[t["error"].isna()] if "error" in t else t
 
+    def with_standing_waves(self, min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D
+                            ) -> "PhaseMapResult":
+        """This result with the standing-wave columns (:func:`standing_columns`)
+        computed again from every run's series file in the store (for a store
+        recorded before :func:`dem.waves.standing_wave`, or another amplitude
+        floor); nothing is rerun. Runs without a series file are left as they are
+        (``standing_f2`` None)."""
+        t = self.table.copy()
+        rows = []
+        for _, r in t.iterrows():
+            path = r.get("series")
+            ok = isinstance(path, str) and (r.get("error") is None or
+                                            (isinstance(r.get("error"), float)
+                                             and math.isnan(r["error"])))
+            if ok and os.path.exists(path):
+                rows.append(standing_columns(path, Scene.from_toml_text(r["scene"]).d_mean,
+                                             min_amplitude_d))
+            else:
+                rows.append({"standing_f2": None})
+        new = pd.DataFrame(rows, index=t.index)
+        for c in new:
+            t[c] = new[c]
+        return type(self)(t, dict(self.params))
+
     def shares(self) -> pd.DataFrame:
         """The share of seeds showing each phenomenon per Gamma (:func:`dem.waves.phase_map`)."""
         if self.ok.empty:
@@ -188,7 +234,10 @@ class PhaseMapResult(StudyResult):
 
     def summary(self, level: float = 0.5) -> dict:
         """Per phenomenon its onset and end (the Gamma range of ``level`` of the
-        seeds), the number of Gammas it was seen at, and, for the Table 3.1 bed,
+        seeds), the number of Gammas it was seen at (``standing_f2`` only when the
+        runs recorded it), ``f2_signals`` (:func:`dem.waves.f2_signals`: the
+        spectral f/2 range beside the standing wave's and Gamma'_1; absent for a
+        store from before the standing-wave detector), and, for the Table 3.1 bed,
         the thesis's fig 3.8 range with a verdict: ``agrees`` when the onset is
         within one Gamma step of the thesis's, ``disagrees`` otherwise (``not
         seen`` when the phenomenon never reaches ``level``)."""
@@ -208,6 +257,9 @@ class PhaseMapResult(StudyResult):
                     row["verdict"] = ("agrees" if abs(r["onset"] - r["thesis_onset"]) <= step
                                       + 1e-9 else "disagrees")
             out["phenomena"][str(name)] = row
+        both = _waves.f2_signals(self.ok, level=level)   # None for a store before standing_f2
+        if both is not None:
+            out["f2_signals"] = both
         return out
 
     def plot(self, ax=None, *, level: float = 0.5):
