@@ -35,6 +35,7 @@ import pandas as pd
 from bounceball.validation import check_int, check_real
 
 __all__ = ["detect_flights", "classify_period", "alternation", "expansion", "temperature_cycles",
+           "TEMPERATURE_CRITERIA", "THESIS_FLOOR_FRACTION",
            "first_crossing", "flights_per_cycle", "flight_thresholds", "ALTERNATION_LEVEL",
            "FLIGHT_RATE_LEVEL", "LONG_FLIGHT"]
 
@@ -263,20 +264,75 @@ def expansion(probes: pd.DataFrame, h_cm0: float, gamma: float, frequency: float
             "n_cycles": int(per_cycle.size), "gamma": gamma}
 
 
-def temperature_cycles(probes: pd.DataFrame, dissipated_fraction: float = 0.05) -> pd.DataFrame:
+TEMPERATURE_CRITERIA = ("end", "floor")
+"""The criteria of :func:`temperature_cycles`: ``end`` (the value at the end of
+the drive cycle against the cycle's peak) and ``floor`` (the least value
+between the cycle's peak and the next cycle's peak against the peak)."""
+THESIS_FLOOR_FRACTION = 0.03
+"""Fig 4.9's "completely dissipated" under the ``floor`` criterion: between
+one impact and the next the temperature falls to at most 3 % of the impact's
+peak (1.5 decades), where the trace of the figure's linear axis lies on its
+zero line; a trace still at 10 % of its peak (one decade) is visibly not
+dissipated. (The thesis prints no level; see the shallow-bed study's summary
+for the shares at 1 % and 10 % too.)"""
+
+
+def temperature_cycles(probes: pd.DataFrame, dissipated_fraction: float = 0.05, *,
+                       criterion: str = "end") -> pd.DataFrame:
     """Granular temperature (4.15) per cycle: its peak, its value at the end
-    of the cycle, and whether it was dissipated before the next cycle (end
-    value below ``dissipated_fraction`` of the peak; thesis fig 4.9)."""
+    of the cycle, the least value between this cycle's peak and the next's
+    (``floor``; to the last sample for the last cycle), and whether it was
+    dissipated before the next cycle (thesis fig 4.9).
+
+    Parameters
+    ----------
+    probes : DataFrame
+        Columns ``cycle`` and ``temperature``.
+    dissipated_fraction : float
+        A cycle is dissipated when its measured value is at most this fraction
+        of its peak (the thesis's "completely dissipated" under ``floor``:
+        :data:`THESIS_FLOOR_FRACTION`, 0.03).
+    criterion : {"end", "floor"}
+        ``end`` (the default, the committed numbers' meaning): the value at the
+        last sample of the drive cycle, which may already hold the rise of the
+        next impact or the lift-off; ``floor``: the least value after the
+        cycle's peak (its impact) and before the next cycle's peak, the level
+        fig 4.9's trace falls to before the next impact. Under ``floor`` the
+        last cycle (no next impact bounds it) and cycles with fewer than half
+        the median samples (a part of a cycle at the record's ends) are left
+        out.
+
+    Returns
+    -------
+    DataFrame
+        One row per cycle: ``cycle``, ``peak``, ``end``, ``floor``,
+        ``decades`` (log10 of peak / floor) and ``dissipated``.
+    """
     check_real("dissipated_fraction", dissipated_fraction, low=0.0, high=1.0)
+    if not isinstance(criterion, str) or criterion not in TEMPERATURE_CRITERIA:
+        raise ValueError(f"criterion must be one of {list(TEMPERATURE_CRITERIA)}, "
+                         f"got {criterion!r}")
     _probes(probes, ["cycle", "temperature"])
-    c = np.floor(probes["cycle"] - 1e-9).astype(int)
+    c = np.floor(probes["cycle"].to_numpy(float) - 1e-9).astype(int)
+    temp = probes["temperature"].to_numpy(float)
+    cycles = np.unique(c)
+    peak_at = np.array([np.flatnonzero(c == k)[np.argmax(temp[c == k])] for k in cycles])
+    counts = np.array([np.count_nonzero(c == k) for k in cycles])
     rows = []
-    for cyc, grp in probes.groupby(c):
-        peak = float(grp["temperature"].max())
-        end = float(grp["temperature"].iloc[-1])
-        rows.append({"cycle": int(cyc), "peak": peak, "end": end,
-                     "dissipated": bool(end <= dissipated_fraction * peak)})
-    return pd.DataFrame(rows)
+    for i, cyc in enumerate(cycles):
+        if criterion == "floor" and (i + 1 == cycles.size or counts[i] < 0.5 * np.median(counts)):
+            continue                # no next impact to bound it, or a part of a cycle
+        peak = float(temp[peak_at[i]])
+        end = float(temp[np.flatnonzero(c == cyc)[-1]])
+        stop = peak_at[i + 1] if i + 1 < cycles.size else temp.size - 1
+        floor = float(temp[peak_at[i]:stop + 1].min())
+        value = end if criterion == "end" else floor
+        rows.append({"cycle": int(cyc), "peak": peak, "end": end, "floor": floor,
+                     "decades": float(np.log10(peak / floor)) if floor > 0 and peak > 0
+                     else float("inf"),
+                     "dissipated": bool(value <= dissipated_fraction * peak)})
+    return pd.DataFrame(rows, columns=["cycle", "peak", "end", "floor", "decades",
+                                       "dissipated"])
 
 
 # ------------------------------------------------------ threshold locators

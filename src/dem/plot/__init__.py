@@ -4,7 +4,8 @@
     probes       the probe time series with the detected flights shaded (:func:`plot_probes`)
     comparison   DEM flight times beside the ball-on-a-plate map (:func:`plot_comparison`)
     crosscheck   dem against LAMMPS: flights, single contacts, compaction (issue 8)
-    shallow      the shallow bed: expansion (fig 4.8), temperature (fig 4.9), drop test
+    shallow      the shallow bed: expansion (fig 4.8), temperature (fig 4.9), drop test,
+                 Gamma_c against depth, friction, restitution (ch. 4.3)
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
     waves        bin spectra, surface waves, kinks, dispersion (fig 6.15), phase map (fig 3.8)
     hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear, Beverloo
@@ -26,7 +27,7 @@ from .fields import plot_long_term_velocity, plot_phase_velocity, plot_surface_p
 from .hopper import (plot_beverloo, plot_convection, plot_discharge_vs_gamma,
                      plot_discharge_vs_velocity, plot_phase_rate, plot_wall_shear)
 from .probes import plot_probes
-from .shallow import plot_drop_test, plot_expansion, plot_temperature
+from .shallow import plot_drop_test, plot_expansion, plot_gamma_c_trends, plot_temperature
 from .waves import (plot_bin_spectra, plot_dispersion, plot_kink_spacing, plot_kinks, plot_phase_map,
                     plot_surface_waves, plot_wavelengths)
 
@@ -37,6 +38,6 @@ __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
            "plot_convection", "plot_wall_shear", "plot_beverloo",
            "plot_crosscheck_flights", "plot_crosscheck", "plot_compaction",
-           "plot_expansion", "plot_temperature", "plot_drop_test",
+           "plot_expansion", "plot_temperature", "plot_drop_test", "plot_gamma_c_trends",
            "plot_convection_study", "convection",
            "COLOR_BY", "MAX_FRAMES", "MAX_MOVIE_DPI", "MAX_FRAME_PIXELS", "MAX_GIF_PIXELS"]

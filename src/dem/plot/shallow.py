@@ -1,7 +1,8 @@
 """The shallow bed of thesis ch. 4 (:class:`dem.studies.ShallowBed`): expansion
 against Gamma (fig 4.8, :func:`plot_expansion`), the granular temperature
 (fig 4.9, :func:`plot_temperature`), the drop test against dilation
-(:func:`plot_drop_test`).
+(:func:`plot_drop_test`), Gamma_c against depth, friction and restitution
+(ch. 4.3, :func:`plot_gamma_c_trends`).
 """
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from bounceball.plot import check_ax
 
 from .bed import _axes
 
-__all__ = ["plot_expansion", "plot_temperature", "plot_drop_test"]
+__all__ = ["plot_expansion", "plot_temperature", "plot_drop_test", "plot_gamma_c_trends"]
 
 
 def _start(result, ax, figsize, need: str | None = None):
@@ -22,7 +23,8 @@ def _start(result, ax, figsize, need: str | None = None):
     check_ax(ax)
     s = result.summary()
     if need is not None and need not in s:
-        what = {"dissipated_share": "temperature runs", "e_eff_vs_dilation": "drop tests"}
+        what = {"dissipated_share": "temperature runs", "e_eff_vs_dilation": "drop tests",
+                "gamma_c_trends": "depths, friction or restitution swept"}
         raise ValueError(f"this study has no {what.get(need, need)}")
     return result, _axes(ax, figsize), s
 
@@ -104,4 +106,47 @@ def plot_drop_test(result, ax=None):
     ax.set_ylabel(r"effective restitution $e_\mathrm{eff}$")
     ax.set_title("Drop test of the bed (2 d drop onto a fixed floor)", fontsize=8)
     ax.legend(fontsize=6, loc="upper right")
+    return ax
+
+
+_FACTOR_LABELS = {"depth": "bed depth $h_0/d$", "friction": r"friction $\mu_{pp} = \mu_{pw}$",
+                  "restitution": r"restitution $e_{pp} = e_{pw}$"}
+
+
+def plot_gamma_c_trends(result, ax=None, *, factor: str = "depth"):
+    """Ch. 4.3 (fig 4.3's trends in the simulations): Gamma_c of each seed (grey)
+    and its mean +- seed deviation against one ``factor`` (``depth``,
+    ``friction`` or ``restitution``), with the fitted slope, the thesis's
+    direction and the verdict.
+
+    Parameters
+    ----------
+    result : dem.studies.ShallowBedResult
+        A study with ``depths``, ``friction`` or ``restitution`` swept.
+    ax : matplotlib Axes, optional
+    factor : {"depth", "friction", "restitution"}
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    if not isinstance(factor, str) or factor not in _FACTOR_LABELS:
+        raise ValueError(f"factor must be one of {list(_FACTOR_LABELS)}, got {factor!r}")
+    r, ax, s = _start(result, ax, (4.0, 3.5), "gamma_c_trends")
+    if factor not in s["gamma_c_trends"]:
+        raise ValueError(f"this study did not sweep {factor}")
+    t = s["gamma_c_trends"][factor]
+    for v in t["values"]:
+        ax.plot([v["value"]] * len(v["gamma_c_per_seed"]), v["gamma_c_per_seed"], ".",
+                color="0.6", ms=4)
+    x = [v["value"] for v in t["values"]]
+    ax.errorbar(x, [v["gamma_c_mean"] for v in t["values"]],
+                yerr=[v["gamma_c_std"] for v in t["values"]], fmt="o-", color="C0", capsize=2,
+                label=f"mean ± seed std ({len(t['values'][0]['seeds'])} seeds)")
+    want = {">0": "rises", "<0": "falls"}[t["thesis"]]
+    ax.set_title(f"dΓc/dx = {t['slope']:.3g} ± {t['slope_err']:.2g}\n(thesis: {want}; "
+                 f"{t['verdict']})", fontsize=8)
+    ax.set_xlabel(_FACTOR_LABELS[factor])
+    ax.set_ylabel(r"$\Gamma_\mathrm{c}$ (largest rise of the expansion)")
+    ax.legend(fontsize=6)
     return ax

@@ -36,14 +36,21 @@ import pandas as pd
 
 from bounceball.validation import check_int, check_real
 
-from ..scene import Scene
+from ..scene import PRESETS, Scene
 from .base import Plan, Study, StudyResult, run_store, series_path
 
-__all__ = ["ShallowBed", "ShallowBedResult", "gamma_c_of", "THESIS"]
+__all__ = ["ShallowBed", "ShallowBedResult", "gamma_c_of", "gamma_c_trends", "dilation_at_e_eff",
+           "THESIS",
+           "THESIS_TRENDS"]
 
-THESIS = {"gamma_c": "1.7-1.8", "e_eff_drop": 0.11, "e_from_gamma_c": 0.27}
+THESIS = {"gamma_c": "1.7-1.8", "e_eff_drop": 0.11, "e_from_gamma_c": 0.27,
+          "temperature_dissipated": "at 1.7, not at 1.8"}
 """Ch. 4.3-4.4 on the Table 4.1 bed: the sudden expansion between Gamma 1.7 and
 1.8 (fig 4.8), the drop test's e_eff = 0.11, and the map's e = 0.27 at Gamma_c."""
+THESIS_TRENDS = {"depth": ">0", "friction": ">0", "restitution": "<0"}
+"""Ch. 4.3 (fig 4.3): Gamma_c rises with the depth h0/d and the friction mu, and
+as the restitution e falls (the sign of dGamma_c/dx expected for each factor)."""
+FACTORS = ("depth", "friction", "restitution")
 GAMMA_C_BELOW = 3.0
 DILATIONS = (0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
 
@@ -121,6 +128,80 @@ def gamma_c_of(expansion: pd.DataFrame, below: float = GAMMA_C_BELOW) -> float:
     return float(0.5 * (e["gamma"].iloc[k] + e["gamma"].iloc[k + 1]))
 
 
+def gamma_c_trends(expansion_rows: pd.DataFrame, beds, below: float = GAMMA_C_BELOW) -> dict:
+    """Gamma_c against depth, friction and restitution (ch. 4.3, fig 4.3).
+
+    Parameters
+    ----------
+    expansion_rows : DataFrame
+        The expansion runs (columns ``scene``, ``gamma``, ``seed``, ``expansion``).
+    beds : sequence of (factor, value, scene TOML text)
+        Each bed of the trends (:meth:`ShallowBed.variants`).
+    below : float
+        Gamma_c is sought at Gammas at most this (:func:`gamma_c_of`).
+
+    Returns
+    -------
+    dict
+        Per factor: ``values`` (per value: Gamma_c of each seed, their mean and
+        standard deviation, ``at_edge`` when a seed's Gamma_c is in the sweep's
+        last step, so that it may lie beyond it), the least-squares ``slope``
+        dGamma_c/dx over the seeds' Gamma_c with its standard error
+        (:func:`dem.analysis.trends.slope`), the thesis's expected sign and the
+        verdict (:func:`dem.analysis.trends.verdict`: beyond two errors).
+    """
+    from ..analysis.trends import slope, verdict
+    out: dict = {}
+    for factor in FACTORS:
+        mine = [(v, t) for f, v, t in beds if f == factor]
+        if not mine:
+            continue
+        values, xs, ys = [], [], []
+        for v, text in sorted(mine):
+            rows = expansion_rows[expansion_rows["scene"] == text]
+            if rows.empty:
+                raise ValueError(f"no expansion runs of the {factor} = {v:g} bed")
+            gs = np.unique(rows["gamma"][rows["gamma"] <= below].to_numpy())
+            last = 0.5 * (gs[-2] + gs[-1]) if gs.size > 1 else np.nan
+            per_seed, seeds, edge = [], [], False
+            for seed, g in rows.groupby("seed"):
+                gc = gamma_c_of(g.rename(columns={"expansion": "mean"})[["gamma", "mean"]],
+                                below)
+                per_seed.append(gc)
+                seeds.append(int(seed))
+                edge |= bool(abs(gc - last) < 1e-9)
+                xs.append(float(v))
+                ys.append(gc)
+            values.append({"value": float(v), "gamma_c_per_seed": per_seed, "seeds": seeds,
+                           "gamma_c_mean": float(np.mean(per_seed)),
+                           "gamma_c_std": float(np.std(per_seed, ddof=1))
+                           if len(per_seed) > 1 else float("nan"), "at_edge": bool(edge)})
+        b, err = slope(xs, ys)
+        expect = THESIS_TRENDS[factor]
+        out[factor] = {"values": values, "slope": b, "slope_err": err, "thesis": expect,
+                       "verdict": verdict(b, err, expect)}
+    return out
+
+
+def dilation_at_e_eff(drops: pd.DataFrame, level: float) -> dict:
+    """The dilation at which the drop test's e_eff first falls to ``level`` (the
+    thesis's 0.11, ch. 4.4), per seed by linear interpolation between the
+    tested dilations (:func:`dem.measure.first_crossing`), with the mean and
+    standard deviation over the seeds that cross (``None`` for a seed whose
+    e_eff never falls to ``level``)."""
+    from ..analysis.measure import first_crossing
+    per_seed, seeds = [], []
+    for seed, g in drops.sort_values("dilation").groupby("seed"):
+        x, _ = first_crossing(g["dilation"].to_numpy(float), g["e_eff"].to_numpy(float),
+                              level, rising=False)
+        per_seed.append(x)
+        seeds.append(int(seed))
+    ok = [x for x in per_seed if x is not None]
+    return {"level": float(level), "seeds": seeds, "per_seed": per_seed,
+            "mean": float(np.mean(ok)) if ok else float("nan"),
+            "std": float(np.std(ok, ddof=1)) if len(ok) > 1 else float("nan")}
+
+
 # ---------------------------------------------------------------- the study
 class ShallowBed(Study):
     """The plan: expansion runs at every Gamma and seed, temperature runs at
@@ -148,7 +229,8 @@ class ShallowBed(Study):
 
     def __init__(self, scene: Scene, *, gammas, seeds=(0, 1, 2), cycles: float = 200,
                  transient: float = 100, temperature_gammas=(1.7, 1.8),
-                 temperature_cycles: int = 20, dilations=DILATIONS):
+                 temperature_cycles: int = 20, dilations=DILATIONS, depths=(),
+                 friction=(), restitution=()):
         from bounceball.validation import check_gammas
         self._check_sweep(scene, gammas, seeds)
         self.cycles = check_real("cycles", cycles, low=0.0, low_open=True, high=1e6)
@@ -160,6 +242,33 @@ class ShallowBed(Study):
         if isinstance(dilations, (str, bytes)) or not hasattr(dilations, "__iter__"):
             raise TypeError(f"dilations must be a sequence of numbers >= 0, got {dilations!r}")
         self.dilations = [check_real("dilations", d, low=0.0, high=10.0) for d in dilations]
+        self.depths = self._values("depths", depths, 0.0, 1e3, low_open=True)
+        self.friction = self._values("friction", friction, 0.0, 10.0)
+        self.restitution = self._values("restitution", restitution, 0.0, 1.0, low_open=True)
+        if self.depths and self.scene.name not in PRESETS:
+            raise ValueError(f"depths needs a preset scene (dem.Scene.preset) to size each bed, "
+                             f"got a scene named {self.scene.name!r}")
+
+    @staticmethod
+    def _values(name, values, low, high, low_open=False) -> list[float]:
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+            raise TypeError(f"{name} must be a sequence of numbers in [{low:g}, {high:g}], "
+                            f"got {values!r}")
+        return [check_real(name, v, low=low, high=high, low_open=low_open) for v in values]
+
+    def variants(self) -> list[tuple[str, float, Scene]]:
+        """The beds of the Gamma_c trends (ch. 4.3, fig 4.3), one factor at a time
+        around the study's scene: ``(factor, value, scene)`` for each of
+        ``depths`` (each bed sized by ``Scene.preset(name, h0_d=...)``),
+        ``friction`` (mu_pp = mu_pw) and ``restitution`` (e_pp = e_pw)."""
+        import dataclasses
+        sc = self.scene
+        keep = {f.name: getattr(sc, f.name) for f in dataclasses.fields(sc)
+                if f.name not in ("n_particles", "name")}
+        out = [("depth", h, Scene.preset(sc.name, h0_d=h, **keep)) for h in self.depths]
+        out += [("friction", m, sc.replace(mu_pp=m, mu_pw=m)) for m in self.friction]
+        out += [("restitution", e, sc.replace(e_pp=e, e_pw=e)) for e in self.restitution]
+        return out
 
     def plan(self, store=None) -> Plan:
         folder = run_store(store)
@@ -167,12 +276,19 @@ class ShallowBed(Study):
         text, f = self.scene.to_toml(), self.scene.frequency
         tr, av = self.transient / f, (self.cycles - self.transient) / f      # seconds
         points, scenes, cycles = [], [], []
-        for g in self.gammas:
-            for s in self.seeds:
-                points.append({"part": "expansion", "scene": text, "gamma": g, "seed": s,
-                               "transient": tr, "average": av})
-                scenes.append(self.scene.replace(gamma=g, seed=s))
-                cycles.append(self.cycles)
+        beds = [self.scene] + [v[2] for v in self.variants()]
+        texts: list[str] = []
+        for bed in beds:                       # the study's bed first, each other bed once
+            if bed.to_toml() not in texts:
+                texts.append(bed.to_toml())
+        for t in texts:
+            bed = Scene.from_toml_text(t)
+            for g in self.gammas:
+                for s in self.seeds:
+                    points.append({"part": "expansion", "scene": t, "gamma": g, "seed": s,
+                                   "transient": tr, "average": av})
+                    scenes.append(bed.replace(gamma=g, seed=s))
+                    cycles.append(self.cycles)
         for g in self.temperature_gammas:
             for s in self.seeds:
                 p = {"part": "temperature", "scene": text, "gamma": g, "seed": s,
@@ -192,7 +308,10 @@ class ShallowBed(Study):
     def _params(self) -> dict:
         return {"cycles": self.cycles, "transient": self.transient,
                 "temperature_gammas": self.temperature_gammas,
-                "temperature_cycles": self.temperature_cycles, "dilations": self.dilations}
+                "temperature_cycles": self.temperature_cycles, "dilations": self.dilations,
+                **({"depths": self.depths, "friction": self.friction,
+                    "restitution": self.restitution}
+                   if self.depths or self.friction or self.restitution else {})}
 
 
 class ShallowBedResult(StudyResult):
@@ -211,9 +330,26 @@ class ShallowBedResult(StudyResult):
     def expansion(self) -> pd.DataFrame:
         """Fig 4.8: per Gamma the mean expansion and its standard deviation over seeds."""
         rows = self._part("expansion")
+        if "scene" in self.params and "scene" in rows:          # the study's own bed
+            rows = rows[rows["scene"] == self.params["scene"]]
         if rows.empty:
             raise ValueError("this study has no expansion runs")
         return rows.groupby("gamma").expansion.agg(["mean", "std"]).reset_index()
+
+    def study(self) -> "ShallowBed":
+        """The study these runs came from (rebuilt from :attr:`params`)."""
+        p = self.params
+        keys = ("cycles", "transient", "temperature_gammas", "temperature_cycles", "dilations",
+                "depths", "friction", "restitution")
+        return ShallowBed(Scene.from_toml_text(p["scene"]), gammas=p["gammas"],
+                          seeds=p["seeds"], **{k: p[k] for k in keys if k in p})
+
+    def trends(self) -> dict:
+        """Gamma_c per depth, friction and restitution with its seed spread and
+        the slope of each beside the thesis's direction (:func:`gamma_c_trends`;
+        empty when the study swept none)."""
+        beds = [(f, v, sc.to_toml()) for f, v, sc in self.study().variants()]
+        return gamma_c_trends(self._part("expansion"), beds) if beds else {}
 
     def summary(self) -> dict:
         """Gamma_c and the map's e from it ((4.12), (4.13)); the dissipated share
@@ -240,7 +376,8 @@ class ShallowBedResult(StudyResult):
             compact = drops[drops.dilation == 0].e_eff
             out.update(e_eff_drop_mean=float(compact.mean()),
                        e_eff_drop_std=float(compact.std(ddof=1)),
-                       e_eff_vs_dilation=de.to_dict(orient="records"))
+                       e_eff_vs_dilation=de.to_dict(orient="records"),
+                       dilation_at_thesis_e_eff=dilation_at_e_eff(drops, THESIS["e_eff_drop"]))
         temp = self._part("temperature")
         if not temp.empty:
             diss, dil = {}, {}
@@ -252,17 +389,77 @@ class ShallowBedResult(StudyResult):
                 dil[f"{g:g}"] = {"mean": float(np.mean(d)), "std": float(np.std(d, ddof=1)),
                                  "n_impacts": len(d)}
             out.update(dilation_at_impact=dil, dissipated_share=diss)
+            thesis_diss = self.dissipation()
+            if thesis_diss:
+                out["dissipated_share_thesis"] = thesis_diss
         out["thesis"] = dict(THESIS)
         if p.get("scene_name") == "table_4_1":
             out["verdicts"] = {
                 "gamma_c": "agrees" if 1.7 - step - 1e-9 <= gamma_c <= 1.8 + step + 1e-9
                 else "disagrees"}
+            td = out.get("dissipated_share_thesis", {}).get("per_gamma", {})
+            if "1.7" in td and "1.8" in td:
+                # fig 4.9: dissipated at 1.7 (>= 90 % of the cycles in every seed), not
+                # at 1.8 (<= 10 % in every seed)
+                out["verdicts"]["temperature_dissipated"] = (
+                    "agrees" if min(td["1.7"]["share"]) >= 0.9 and max(td["1.8"]["share"]) <= 0.1
+                    else "disagrees")
             if "e_eff_drop_mean" in out:
                 out["verdicts"]["e_eff_drop"] = (
                     "agrees" if abs(out["e_eff_drop_mean"] - THESIS["e_eff_drop"])
                     <= 2 * out["e_eff_drop_std"] else "disagrees")
+        trends = self.trends() if any(p.get(k) for k in ("depths", "friction",
+                                                             "restitution")) else {}
+        if trends:
+            out["gamma_c_trends"] = trends
+            out["thesis"]["gamma_c_trends"] = dict(THESIS_TRENDS)
+            out.setdefault("verdicts", {}).update(
+                {f"gamma_c_vs_{k}": v["verdict"] for k, v in trends.items()})
         out["expansion"] = summ.to_dict(orient="records")
         return out
+
+    def dissipation(self, fraction: float | None = None, criterion: str = "floor") -> dict:
+        """Fig 4.9 from the stored temperature series: per temperature Gamma, the
+        share of cycles dissipated in each seed under ``criterion`` and
+        ``fraction`` (default: the thesis's "completely dissipated",
+        :data:`dem.measure.THESIS_FLOOR_FRACTION` of the peak reached between
+        impacts), its mean and seed deviation, the decades the temperature
+        falls between impacts (log10 peak / floor: per seed median, least and
+        most), and the shares at 1 % and 10 % beside it. Empty when the study
+        has no temperature runs or their series are not on disk."""
+        import pathlib
+
+        from ..analysis.measure import THESIS_FLOOR_FRACTION, temperature_cycles
+        fraction = THESIS_FLOOR_FRACTION if fraction is None else fraction
+        temp = self._part("temperature")
+        if temp.empty or not all(isinstance(x, str) and pathlib.Path(x).exists()
+                                 for x in temp.get("series", [None])):
+            return {}
+        f = float(Scene.from_toml_text(self.params["scene"]).frequency) \
+            if "scene" in self.params else 20.0
+        out: dict = {}
+        for g, rows in temp.sort_values("seed").groupby("gamma"):
+            per: dict = {"seeds": [], "share": [], "share_1pc": [], "share_10pc": [],
+                         "decades_median": [], "decades_min": [], "decades_max": [],
+                         "n_cycles": []}
+            for _, r in rows.iterrows():
+                ds = self.temperature_series(float(g), int(r["seed"]))
+                probes = pd.DataFrame({"cycle": ds["time"].to_numpy() * f,
+                                       "temperature": ds["temperature"].to_numpy()})
+                tc = temperature_cycles(probes, fraction, criterion=criterion)
+                per["seeds"].append(int(r["seed"]))
+                per["share"].append(float(tc.dissipated.mean()))
+                for key, q in (("share_1pc", 0.01), ("share_10pc", 0.1)):
+                    per[key].append(float(temperature_cycles(
+                        probes, q, criterion=criterion).dissipated.mean()))
+                per["decades_median"].append(float(tc.decades.median()))
+                per["decades_min"].append(float(tc.decades.min()))
+                per["decades_max"].append(float(tc.decades.max()))
+                per["n_cycles"].append(len(tc))
+            sh = per["share"]
+            out[f"{g:g}"] = {**per, "mean": float(np.mean(sh)),
+                             "std": float(np.std(sh, ddof=1)) if len(sh) > 1 else float("nan")}
+        return {"criterion": criterion, "fraction": float(fraction), "per_gamma": out}
 
     def temperature_series(self, gamma: float, seed: int = 0):
         """The stored granular temperature of the temperature run at (``gamma``,
