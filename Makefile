@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table test test-slow lint docs \
+.PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table figures-shallow-trends test test-slow lint docs \
         notebooks check-clean bench bench-dem bench-dem-sort bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
 
 $(STAMP): pyproject.toml
@@ -74,6 +74,11 @@ bench-energy: $(STAMP)
 figures-dem: $(STAMP)
 	cd figures && ../$(PY) dem_deep_sweep.py --full-width && ../$(PY) fig_dem_deep.py \
 	  && ../$(PY) fig_dem_shallow.py && ../$(PY) fig_dem_speed_accuracy.py
+
+# Gamma_c of the Table 4.1 bed against depth, friction and restitution (issue 30, ch. 4.3):
+# ~25 min on one busy core from nothing; the committed store is read back
+figures-shallow-trends: $(STAMP)
+	cd figures && ../$(PY) fig_dem_shallow_trends.py
 
 # where a DEM step's time goes on 1 and 2 threads (issue 8), ~5 min on an idle machine
 profile-dem: $(STAMP)

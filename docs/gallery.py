@@ -29,6 +29,7 @@ TARGETS = {
     "dem_deep_sweep.py": "make figures-dem",
     "fig_dem_deep.py": "make figures-dem (redraw: make figures-dem-plot)",
     "fig_dem_shallow.py": "make figures-dem",
+    "fig_dem_shallow_trends.py": "make figures-shallow-trends (~25 min from nothing, one core)",
     "fig_dem_speed_accuracy.py": "make figures-dem",
     "fig_dem_waves.py": "make figures-waves (hours; --plan three_seed: ~3 core-hours; --plan "
                         "one_seed: 1.5 core-hours; --quick: minutes; redraw: --plan three_seed "

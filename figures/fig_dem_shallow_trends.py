@@ -1,11 +1,16 @@
 """Gamma_c of the shallow bed (Table 4.1: 100 frictionless discs, W/d = 25,
 h0/d = 4, e = 0.8, periodic, 20 Hz) against the depth h0/d, the friction
 mu = mu_pp = mu_pw and the restitution e = e_pp = e_pw, one factor at a time
-around the table's bed (thesis ch. 4.3, fig 4.3: Gamma_c rises with h0/d and
-with mu, and as e falls), through :class:`dem.studies.ShallowBed`. Writes
-``fig_dem_shallow_trends.png`` and ``data/shallow_trends.json``; the runs are
-kept in ``data/shallow_trends/`` (committed: a rerun reads them back; from
-nothing about 20 minutes on one core with the default reduced sweep)."""
+around the table's bed, through :class:`dem.studies.ShallowBed` (thesis ch. 4.3:
+"The critical transition occurs for higher Gamma when h0/d and mu increase and
+when e decreases"; fig 4.3 shows the experiments' counterpart). A reduced
+sweep: Gamma 1.4-2.6 in steps of 0.2, 3 seeds, 50 cycles of which 25 are the
+transient (1.25 s + 1.25 s; the thesis: 5 s + 5 s), h0/d in {2, 4, 6}, mu in
+{0, 0.5}, e in {0.6, 0.8} (e = 0.95 left out: its Gamma_c would lie near or
+below the grid's 1.4). Writes ``fig_dem_shallow_trends.png`` and
+``data/shallow_trends.json``; the runs are kept in ``data/shallow_trends/``
+(committed: a rerun reads them back; from nothing about 25 minutes on one busy
+core)."""
 from __future__ import annotations
 
 import argparse
@@ -41,7 +46,10 @@ def main():
     if a.estimate:
         return
     result = study.run(HERE / "data" / "shallow_trends", workers=a.workers, threads=1)
-    save(dem.plot.plot_gamma_c_trends(result).figure, "fig_dem_shallow_trends.png")
+    fig, axes = plt.subplots(1, 3, figsize=(11.0, 3.8), constrained_layout=True)
+    for ax, factor in zip(axes, ("depth", "friction", "restitution"), strict=True):
+        dem.plot.plot_gamma_c_trends(result, ax, factor=factor)
+    save(fig, "fig_dem_shallow_trends.png")
     plt.close("all")
     summary = result.summary()
     (HERE / "data" / "shallow_trends.json").write_text(json.dumps(summary, indent=2,

@@ -156,8 +156,11 @@ def test_gamma_c_trends_known_slopes():
     edge = gamma_c_trends(_expansion_rows("a", [(2.5, 2.5, 2.5)]), [("friction", 0.0, "a")])
     assert edge["friction"]["values"][0]["at_edge"]
     assert edge["friction"]["verdict"] == "not resolved"      # one value: no slope
-    with pytest.raises(ValueError, match="no expansion runs"):
-        gamma_c_trends(_expansion_rows("a", [(1.5,)]), [("depth", 2.0, "zz")])
+    part = gamma_c_trends(_expansion_rows("a", [(1.5, 1.7)]), [("depth", 2.0, "a"),
+                                                                ("depth", 4.0, "zz"),
+                                                                ("friction", 0.5, "zz")])
+    assert part["depth"]["missing"] == [4.0] and len(part["depth"]["values"]) == 1
+    assert "friction" not in part                                # nothing of it run yet
 
 
 def test_dilation_at_thesis_e_eff():

@@ -148,7 +148,9 @@ def gamma_c_trends(expansion_rows: pd.DataFrame, beds, below: float = GAMMA_C_BE
         last step, so that it may lie beyond it), the least-squares ``slope``
         dGamma_c/dx over the seeds' Gamma_c with its standard error
         (:func:`dem.analysis.trends.slope`), the thesis's expected sign and the
-        verdict (:func:`dem.analysis.trends.verdict`: beyond two errors).
+        verdict (:func:`dem.analysis.trends.verdict`: beyond two errors), and
+        the ``missing`` values (beds with no run yet: left out; a factor with
+        none run is left out).
     """
     from ..analysis.trends import slope, verdict
     out: dict = {}
@@ -156,11 +158,12 @@ def gamma_c_trends(expansion_rows: pd.DataFrame, beds, below: float = GAMMA_C_BE
         mine = [(v, t) for f, v, t in beds if f == factor]
         if not mine:
             continue
-        values, xs, ys = [], [], []
+        values, xs, ys, missing = [], [], [], []
         for v, text in sorted(mine):
             rows = expansion_rows[expansion_rows["scene"] == text]
-            if rows.empty:
-                raise ValueError(f"no expansion runs of the {factor} = {v:g} bed")
+            if rows.empty:                  # not run (yet): a study collected part-way
+                missing.append(float(v))
+                continue
             gs = np.unique(rows["gamma"][rows["gamma"] <= below].to_numpy())
             last = 0.5 * (gs[-2] + gs[-1]) if gs.size > 1 else np.nan
             per_seed, seeds, edge = [], [], False
@@ -176,10 +179,12 @@ def gamma_c_trends(expansion_rows: pd.DataFrame, beds, below: float = GAMMA_C_BE
                            "gamma_c_mean": float(np.mean(per_seed)),
                            "gamma_c_std": float(np.std(per_seed, ddof=1))
                            if len(per_seed) > 1 else float("nan"), "at_edge": bool(edge)})
+        if not values:
+            continue
         b, err = slope(xs, ys)
         expect = THESIS_TRENDS[factor]
         out[factor] = {"values": values, "slope": b, "slope_err": err, "thesis": expect,
-                       "verdict": verdict(b, err, expect)}
+                       "verdict": verdict(b, err, expect), "missing": missing}
     return out
 
 
