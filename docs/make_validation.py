@@ -223,19 +223,29 @@ def expansion():
 
 
 def temperature():
-    s = load("data/shallow.json")["dissipated_share"]
-    per = " / ".join(f"{100 * x:.0f} %" for x in s["1.7"]["per_seed"])
-    return Ours(f"dissipated in {100 * s['1.7']['mean']:.0f} ± {100 * s['1.7']['std']:.0f} % of the "
-                f"cycles at 1.7 (per seed {per}); in {100 * s['1.8']['mean']:.0f} % at 1.8",
-                "3 seeds (± seed sd)", "figures/data/shallow.json")
+    s = load("data/shallow.json")
+    th = s["dissipated_share_thesis"]
+    t17, t18 = th["per_gamma"]["1.7"], th["per_gamma"]["1.8"]
+    per = lambda d, k="share": " / ".join(f"{100 * x:.0f} %" for x in d[k])  # noqa: E731
+    dec = lambda d: " / ".join(f"{x:.2f}" for x in d["decades_median"])  # noqa: E731
+    old = s["dissipated_share"]
+    return Ours(f"least temperature between impacts <= {100 * th['fraction']:.0f} % of the peak: "
+                f"at 1.7 in {per(t17)} of the cycles (seeds 0 / 1 / 2), at 1.8 in {per(t18)}; "
+                f"median fall {dec(t17)} decades at 1.7, {dec(t18)} at 1.8 (at 1 %: {per(t17, 'share_1pc')} "
+                f"at 1.7; at 10 %: {per(t18, 'share_10pc')} at 1.8); the old end-of-cycle test "
+                f"(< 5 %): {100 * old['1.7']['mean']:.0f} ± {100 * old['1.7']['std']:.0f} % at 1.7",
+                "3 seeds x 20 cycles", "figures/data/shallow.json")
 
 
 def e_eff():
     s = load("data/shallow.json")
     dil = {round(e["dilation"], 2): e for e in s["e_eff_vs_dilation"]}
     land = s["dilation_at_impact"]["1.7"]
+    at = s["dilation_at_thesis_e_eff"]
+    per = " / ".join("none" if x is None else f"{x:.2f}" for x in at["per_seed"])
     return Ours(f"settled bed {pm(s['e_eff_drop_mean'], s['e_eff_drop_std'])}; dilated 10 % "
                 f"{pm(dil[0.1]['mean'], dil[0.1]['std'])}, 20 % {pm(dil[0.2]['mean'], dil[0.2]['std'])}; "
+                f"e_eff = 0.11 at dilation {pm(at['mean'], at['std'])} (per seed {per}); "
                 f"the vibrated bed's dilation at landing (Γ = 1.7): {pm(land['mean'], land['std'])}",
                 f"{s['seeds']} seeds (± seed sd)", "figures/data/shallow.json")
 
