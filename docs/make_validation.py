@@ -250,6 +250,21 @@ def e_eff():
                 f"{s['seeds']} seeds (± seed sd)", "figures/data/shallow.json")
 
 
+def gamma_c_trends():
+    t = load("data/shallow_trends.json")["gamma_c_trends"]
+    name = {"depth": "h0/d", "friction": "μ", "restitution": "e"}
+    parts = []
+    for k in ("depth", "friction", "restitution"):
+        if k not in t:
+            continue
+        vals = ", ".join(f"{g(v['value'], 3)}: {pm(v['gamma_c_mean'], v['gamma_c_std'])}"
+                         for v in t[k]["values"])
+        parts.append(f"Γ_c at {name[k]} = {vals}; slope {pm(t[k]['slope'], t[k]['slope_err'])} "
+                     f"({t[k]['verdict']})")
+    return Ours("; ".join(parts), "3 seeds (± seed sd; slope ± standard error)",
+                "figures/data/shallow_trends.json")
+
+
 def e_from_gc():
     bb = _bb()
     s = load("data/shallow.json")
@@ -457,7 +472,7 @@ OURS = {
     "3.7_gamma_prime_h10": gamma_prime_h10, "3.7_f2_h10": f2_h10, "3.7_f4_h10": f4_h10,
     "4.6_thresholds": thresholds_e025, "4.2_higher": higher_e025, "4.7_separation": separation,
     "4.8_expansion": expansion, "4.9_temperature": temperature, "4.4_e_eff": e_eff,
-    "4.4_e_from_gc": e_from_gc,
+    "4.4_e_from_gc": e_from_gc, "4.3_gamma_c_trends": gamma_c_trends,
     "6.13_shapes": shapes, "6.14_wavelength_gamma": wavelength_gamma, "6.15_dispersion": dispersion,
     "6.2_f2_friction": f2_friction,
     "7.3_thresholds": inelastic_thresholds, "7.2_flight_T": flight_t, "7.4_gamma_star": gamma_star,

@@ -306,7 +306,8 @@ def temperature_cycles(probes: pd.DataFrame, dissipated_fraction: float = 0.05, 
     -------
     DataFrame
         One row per cycle: ``cycle``, ``peak``, ``end``, ``floor``,
-        ``decades`` (log10 of peak / floor) and ``dissipated``.
+        ``decades`` (log10 of peak / floor; a floor of 0 counts as the
+        smallest normal float, a peak of 0 as 0 decades) and ``dissipated``.
     """
     check_real("dissipated_fraction", dissipated_fraction, low=0.0, high=1.0)
     if not isinstance(criterion, str) or criterion not in TEMPERATURE_CRITERIA:
@@ -318,6 +319,7 @@ def temperature_cycles(probes: pd.DataFrame, dissipated_fraction: float = 0.05, 
     cycles = np.unique(c)
     peak_at = np.array([np.flatnonzero(c == k)[np.argmax(temp[c == k])] for k in cycles])
     counts = np.array([np.count_nonzero(c == k) for k in cycles])
+    tiny = float(np.finfo(float).tiny)         # a floor of 0: about 308 decades below
     rows = []
     for i, cyc in enumerate(cycles):
         if criterion == "floor" and (i + 1 == cycles.size or counts[i] < 0.5 * np.median(counts)):
@@ -328,8 +330,7 @@ def temperature_cycles(probes: pd.DataFrame, dissipated_fraction: float = 0.05, 
         floor = float(temp[peak_at[i]:stop + 1].min())
         value = end if criterion == "end" else floor
         rows.append({"cycle": int(cyc), "peak": peak, "end": end, "floor": floor,
-                     "decades": float(np.log10(peak / floor)) if floor > 0 and peak > 0
-                     else float("inf"),
+                     "decades": float(np.log10(peak / max(floor, tiny))) if peak > 0 else 0.0,
                      "dissipated": bool(value <= dissipated_fraction * peak)})
     return pd.DataFrame(rows, columns=["cycle", "peak", "end", "floor", "decades",
                                        "dissipated"])

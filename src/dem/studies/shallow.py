@@ -47,6 +47,8 @@ THESIS = {"gamma_c": "1.7-1.8", "e_eff_drop": 0.11, "e_from_gamma_c": 0.27,
           "temperature_dissipated": "at 1.7, not at 1.8"}
 """Ch. 4.3-4.4 on the Table 4.1 bed: the sudden expansion between Gamma 1.7 and
 1.8 (fig 4.8), the drop test's e_eff = 0.11, and the map's e = 0.27 at Gamma_c."""
+E_EFF_THESIS = 0.11
+"""The drop test's effective restitution of the thesis's bed (ch. 4.4)."""
 THESIS_TRENDS = {"depth": ">0", "friction": ">0", "restitution": "<0"}
 """Ch. 4.3 (fig 4.3): Gamma_c rises with the depth h0/d and the friction mu, and
 as the restitution e falls (the sign of dGamma_c/dx expected for each factor)."""
@@ -382,7 +384,7 @@ class ShallowBedResult(StudyResult):
             out.update(e_eff_drop_mean=float(compact.mean()),
                        e_eff_drop_std=float(compact.std(ddof=1)),
                        e_eff_vs_dilation=de.to_dict(orient="records"),
-                       dilation_at_thesis_e_eff=dilation_at_e_eff(drops, THESIS["e_eff_drop"]))
+                       dilation_at_thesis_e_eff=dilation_at_e_eff(drops, E_EFF_THESIS))
         temp = self._part("temperature")
         if not temp.empty:
             diss, dil = {}, {}
