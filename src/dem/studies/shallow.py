@@ -22,6 +22,14 @@ Three kinds of run make the plan (the table's ``part``):
 * ``drop``: the drop test (:func:`dem.effective_restitution`) of the bed
   dilated by each of ``dilations``.
 
+With ``depths``, ``friction`` or ``restitution`` the expansion runs are
+repeated on each such bed (one factor at a time), and the summary gives
+Gamma_c per seed and its trend against each factor (``gamma_c_trends``,
+beside ch. 4.3's "the critical transition occurs for higher Gamma when h0/d
+and mu increase and when e decreases"). Fig 4.9 is judged from the stored
+temperature series by the least temperature between impacts
+(:meth:`ShallowBedResult.dissipation`, ``dissipated_share_thesis``).
+
 Gamma_c is where the mean expansion jumps most between neighbouring Gammas
 below Gamma = 3 (the midpoint of that step); the map's e follows from it by
 (4.12) (saddle-node) and (4.13) (period doubling).
@@ -230,6 +238,13 @@ class ShallowBed(Study):
         Cycles recorded after the transient at each of them.
     dilations : sequence of float
         Dilations of the drop test (empty: none).
+    depths, friction, restitution : sequence of float
+        The Gamma_c trends of ch. 4.3, one factor at a time around ``scene``:
+        expansion runs at every Gamma and seed on the bed of each depth h0/d
+        (sized by ``Scene.preset(scene.name, h0_d=...)``: a preset scene is
+        needed), each friction mu_pp = mu_pw in [0, 10] and each restitution
+        e_pp = e_pw in (0, 1]; a bed equal to ``scene`` is run once (empty:
+        none; see :meth:`ShallowBedResult.trends`).
     """
 
     kind = "shallow_bed"
