@@ -223,21 +223,46 @@ def expansion():
 
 
 def temperature():
-    s = load("data/shallow.json")["dissipated_share"]
-    per = " / ".join(f"{100 * x:.0f} %" for x in s["1.7"]["per_seed"])
-    return Ours(f"dissipated in {100 * s['1.7']['mean']:.0f} ± {100 * s['1.7']['std']:.0f} % of the "
-                f"cycles at 1.7 (per seed {per}); in {100 * s['1.8']['mean']:.0f} % at 1.8",
-                "3 seeds (± seed sd)", "figures/data/shallow.json")
+    s = load("data/shallow.json")
+    th = s["dissipated_share_thesis"]
+    t17, t18 = th["per_gamma"]["1.7"], th["per_gamma"]["1.8"]
+    per = lambda d, k="share": " / ".join(f"{100 * x:.0f} %" for x in d[k])  # noqa: E731
+    dec = lambda d: " / ".join(f"{x:.2f}" for x in d["decades_median"])  # noqa: E731
+    old = s["dissipated_share"]
+    return Ours(f"least temperature between impacts <= {100 * th['fraction']:.0f} % of the peak: "
+                f"at 1.7 in {per(t17)} of the cycles (seeds 0 / 1 / 2), at 1.8 in {per(t18)}; "
+                f"median fall {dec(t17)} decades at 1.7, {dec(t18)} at 1.8 (at 1 %: {per(t17, 'share_1pc')} "
+                f"at 1.7; at 10 %: {per(t18, 'share_10pc')} at 1.8); the old end-of-cycle test "
+                f"(< 5 %): {100 * old['1.7']['mean']:.0f} ± {100 * old['1.7']['std']:.0f} % at 1.7",
+                "3 seeds x 20 cycles", "figures/data/shallow.json")
 
 
 def e_eff():
     s = load("data/shallow.json")
     dil = {round(e["dilation"], 2): e for e in s["e_eff_vs_dilation"]}
     land = s["dilation_at_impact"]["1.7"]
+    at = s["dilation_at_thesis_e_eff"]
+    per = " / ".join("none" if x is None else f"{x:.2f}" for x in at["per_seed"])
     return Ours(f"settled bed {pm(s['e_eff_drop_mean'], s['e_eff_drop_std'])}; dilated 10 % "
                 f"{pm(dil[0.1]['mean'], dil[0.1]['std'])}, 20 % {pm(dil[0.2]['mean'], dil[0.2]['std'])}; "
+                f"e_eff = 0.11 at dilation {pm(at['mean'], at['std'])} (per seed {per}); "
                 f"the vibrated bed's dilation at landing (Γ = 1.7): {pm(land['mean'], land['std'])}",
                 f"{s['seeds']} seeds (± seed sd)", "figures/data/shallow.json")
+
+
+def gamma_c_trends():
+    t = load("data/shallow_trends.json")["gamma_c_trends"]
+    name = {"depth": "h0/d", "friction": "μ", "restitution": "e"}
+    parts = []
+    for k in ("depth", "friction", "restitution"):
+        if k not in t:
+            continue
+        vals = ", ".join(f"{g(v['value'], 3)}: {pm(v['gamma_c_mean'], v['gamma_c_std'])}"
+                         for v in t[k]["values"])
+        parts.append(f"Γ_c at {name[k]} = {vals}; slope {pm(t[k]['slope'], t[k]['slope_err'])} "
+                     f"({t[k]['verdict']})")
+    return Ours("; ".join(parts), "3 seeds (± seed sd; slope ± standard error)",
+                "figures/data/shallow_trends.json")
 
 
 def e_from_gc():
@@ -447,7 +472,7 @@ OURS = {
     "3.7_gamma_prime_h10": gamma_prime_h10, "3.7_f2_h10": f2_h10, "3.7_f4_h10": f4_h10,
     "4.6_thresholds": thresholds_e025, "4.2_higher": higher_e025, "4.7_separation": separation,
     "4.8_expansion": expansion, "4.9_temperature": temperature, "4.4_e_eff": e_eff,
-    "4.4_e_from_gc": e_from_gc,
+    "4.4_e_from_gc": e_from_gc, "4.3_gamma_c_trends": gamma_c_trends,
     "6.13_shapes": shapes, "6.14_wavelength_gamma": wavelength_gamma, "6.15_dispersion": dispersion,
     "6.2_f2_friction": f2_friction,
     "7.3_thresholds": inelastic_thresholds, "7.2_flight_T": flight_t, "7.4_gamma_star": gamma_star,

@@ -205,14 +205,17 @@ class Study:
         path = folder / "runs.parquet" if folder is not None else None
         if path is None or not path.exists():
             raise ValueError(f"store {str(store)!r} holds no runs (no runs.parquet)")
+        from ..io.sweep import _row_key
         table = pd.read_parquet(path)
-        points = {point_key({k: v for k, v in p.items() if k not in CONTEXT}): p
-                  for p in self.plan(store).points}
-        if "point_key" in table:
-            table = table[table["point_key"].isin(points)].reset_index(drop=True)
-            for c in CONTEXT:                       # the files where this store keeps them
-                if c in table:
-                    table[c] = [points[k].get(c) for k in table["point_key"]]
+        plan = self.plan(store).points
+        points = {point_key({k: v for k, v in p.items() if k not in CONTEXT}): p for p in plan}
+        names = sorted({k for p in plan for k in p if k not in CONTEXT})
+        # rows of older tables carry no key: theirs from their parameter columns (as run_sweep)
+        table["point_key"] = [_row_key(r, names) for r in table.to_dict(orient="records")]
+        table = table[table["point_key"].isin(points)].reset_index(drop=True)
+        for c in CONTEXT:                           # the files where this store keeps them
+            if c in table:
+                table[c] = [points[k].get(c) for k in table["point_key"]]
         if table.empty:
             raise ValueError(f"store {str(store)!r} holds no finished run of this plan")
         return self.result(table, self.params())
