@@ -985,32 +985,51 @@ def _check_blocks(blocks, field) -> None:
 
 
 # --------------------------------------------------------------------------- phase-averaged velocity
-def _phase_slot(obs, sim):
-    """Where a phase-sampling observer (``phases``, ``start_cycle``, ``grid``)
-    stands at this sample: ``(slot, cycle, container-frame positions)`` when the
-    sample falls on one of its phases after ``start_cycle``, else None. On the
-    first sample its phases are put on the simulation's sample grid."""
-    S = sim.samples_per_cycle
-    if obs._slot_of_k is None:
-        ks = [_sample_index(p, S) for p in obs.phases]
-        if len(set(ks)) != len(ks):
-            raise ValueError(f"phases {obs.phases} fall on the same sample of the "
-                             f"{S}-per-cycle grid; give distinct phases 2 pi k / {S}")
-        obs._slot_of_k = {k: s for s, k in enumerate(ks)}
-        obs._used = [TWO_PI * k / S for k in ks]
-        obs.attrs = {**_scene_attrs(sim), **obs.attrs}
-    k = _sample_index(sim.phase, S)
-    slot = obs._slot_of_k.get(k)
-    if slot is None:
-        return None
-    cycle = _cycle_of(sim, k)
-    if cycle < obs.start_cycle:
-        return None
-    g = obs.grid
-    return slot, cycle, container_frame(sim.positions, sim.base_offset, g.width, g.periodic)
+class _PhaseSampler:
+    """What the phase-sampling observers (``phases``, ``start_cycle``, ``grid``)
+    share: where they stand at a sample (:meth:`_at`) and their construction on
+    a simulation's grid (:meth:`for_simulation`)."""
+
+    phases: tuple
+    start_cycle: int
+    grid: "Grid"
+    attrs: dict
+
+    def _init_slots(self) -> None:
+        self._used = list(self.phases)
+        self._slot_of_k: dict[int, int] | None = None
+
+    @classmethod
+    def for_simulation(cls, sim, phases=(0.0,), *, cell_size: float | None = None,
+                       height: float | None = None, **kw):
+        """The observer on the grid of ``sim``'s container (:meth:`Grid.for_simulation`)."""
+        return cls(Grid.for_simulation(sim, cell_size, height), phases, **kw)  # type: ignore[call-arg]
+
+    def _at(self, sim):
+        """``(slot, cycle, container-frame positions)`` when this sample falls on
+        one of the phases after ``start_cycle``, else None. On the first sample
+        the phases are put on the simulation's sample grid."""
+        S = sim.samples_per_cycle
+        if self._slot_of_k is None:
+            ks = [_sample_index(p, S) for p in self.phases]
+            if len(set(ks)) != len(ks):
+                raise ValueError(f"phases {self.phases} fall on the same sample of the "
+                                 f"{S}-per-cycle grid; give distinct phases 2 pi k / {S}")
+            self._slot_of_k = {k: s for s, k in enumerate(ks)}
+            self._used = [TWO_PI * k / S for k in ks]
+            self.attrs = {**_scene_attrs(sim), **self.attrs}
+        k = _sample_index(sim.phase, S)
+        slot = self._slot_of_k.get(k)
+        if slot is None:
+            return None
+        cycle = _cycle_of(sim, k)
+        if cycle < self.start_cycle:
+            return None
+        g = self.grid
+        return slot, cycle, container_frame(sim.positions, sim.base_offset, g.width, g.periodic)
 
 
-class PhaseVelocity(Resumable):
+class PhaseVelocity(_PhaseSampler, Resumable):
     """Instantaneous velocities per cell averaged at chosen phases over many
     cycles (thesis figs 5.17, 7.7): mass-weighted, relative to the container
     (``reference="base"``), to the bed's centre of mass (``"com"``) or the lab
@@ -1053,16 +1072,10 @@ class PhaseVelocity(Resumable):
         self._mvy = np.zeros(shape)
         self._samples = np.zeros((self.period, P), dtype=np.int64)
         self._outside = 0
-        self._used = list(self.phases)
-        self._slot_of_k: dict[int, int] | None = None
-
-    @classmethod
-    def for_simulation(cls, sim, phases=(0.0,), *, cell_size: float | None = None,
-                       height: float | None = None, **kw) -> "PhaseVelocity":
-        return cls(Grid.for_simulation(sim, cell_size, height), phases, **kw)
+        self._init_slots()
 
     def __call__(self, sim) -> None:
-        at = _phase_slot(self, sim)
+        at = self._at(sim)
         if at is None:
             return
         slot, cycle, pos = at
@@ -1142,7 +1155,7 @@ class PhaseVelocity(Resumable):
 
 
 # --------------------------------------------------------------------------- surface profile
-class SurfaceProfile(Resumable):
+class SurfaceProfile(_PhaseSampler, Resumable):
     """Free-surface height per column (:func:`surface_height`) at chosen
     phases, averaged over cycles with its cycle-to-cycle scatter and the
     covariance between columns (for :func:`mound`).
@@ -1187,16 +1200,10 @@ class SurfaceProfile(Resumable):
         self._sum = np.zeros((P, nx))
         self._outer = np.zeros((P, nx, nx))
         self._kept: list = [[] for _ in range(P)]
-        self._used = list(self.phases)
-        self._slot_of_k: dict[int, int] | None = None
-
-    @classmethod
-    def for_simulation(cls, sim, phases=(0.0,), *, cell_size: float | None = None,
-                       height: float | None = None, **kw) -> "SurfaceProfile":
-        return cls(Grid.for_simulation(sim, cell_size, height), phases, **kw)
+        self._init_slots()
 
     def __call__(self, sim) -> None:
-        at = _phase_slot(self, sim)
+        at = self._at(sim)
         if at is None:
             return
         slot, cycle, pos = at
