@@ -76,13 +76,11 @@ def test_coordination_of_lattices():
     d = 1e-3
     i, j = np.meshgrid(np.arange(12), np.arange(12))
     square = np.c_[i.ravel(), j.ravel()] * d
-    inner = (i.ravel() > 0) & (i.ravel() < 11) & (j.ravel() > 0) & (j.ravel() < 11)
     # every disc touches 4 (inner discs) or fewer (the edge): mean 4 (1 - 1/12)
     assert cc.coordination(square, np.full(144, d)) == pytest.approx(4 * (1 - 1 / 12))
     hexagonal = np.c_[(i + 0.5 * (j % 2)).ravel(), j.ravel() * math.sqrt(3) / 2] * d
     assert cc.coordination(hexagonal, np.full(144, d)) > 5.0
     assert cc.coordination(square * 1.1, np.full(144, d)) == 0.0
-    assert inner.sum() == 100
     with pytest.raises(ValueError, match="positions"):
         cc.coordination(np.zeros((3, 3)), np.ones(3))
 
