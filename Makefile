@@ -29,8 +29,10 @@ warm: $(STAMP)
 bench-first-run: $(STAMP)
 	$(PY) figures/bench_first_run.py
 
+# the suite over every core (pytest-xdist; a file's tests stay on one worker, so its
+# module-scoped fixtures are built once); `pytest` alone runs it in one process
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest -n auto --dist loadfile
 
 test-slow: $(STAMP)
 	$(PY) -m pytest -m slow

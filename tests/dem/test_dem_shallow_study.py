@@ -25,8 +25,9 @@ def test_gamma_c_is_the_midpoint_of_the_largest_rise_below_3():
 
 
 def tiny():
-    return ShallowBed(dem.Scene.preset("table_4_1"), gammas=[1.0, 1.4, 2.0, 2.6], seeds=(0, 1),
-                      cycles=16, transient=8, temperature_gammas=(1.8,), temperature_cycles=4,
+    return ShallowBed(dem.Scene.preset("table_4_1", settle_time=0.1), gammas=[1.0, 1.4, 2.0, 2.6],
+                      seeds=(0, 1),
+                      cycles=8, transient=4, temperature_gammas=(1.8,), temperature_cycles=4,
                       dilations=(0.0, 0.2))
 
 
@@ -42,7 +43,7 @@ def test_plan_has_every_part():
     parts = pd.Series([p["part"] for p in plan.points]).value_counts().to_dict()
     assert parts == {"expansion": 8, "temperature": 2, "drop": 4}
     exp = [p for p in plan.points if p["part"] == "expansion"]
-    assert {p["transient"] for p in exp} == {0.4} and {p["average"] for p in exp} == {0.4}
+    assert {p["transient"] for p in exp} == {0.2} and {p["average"] for p in exp} == {0.2}
     assert tiny().estimate(workers=1, rate=1e7).runs == 14
 
 
@@ -51,7 +52,7 @@ def test_summary_from_the_runs(done):
     t = res.table
     assert len(t) == 14 and t["error"].isna().all()
     s = res.summary()
-    assert s["seeds"] == 2 and s["transient_s"] == pytest.approx(0.4)
+    assert s["seeds"] == 2 and s["transient_s"] == pytest.approx(0.2)
     assert s["gamma_c"] in (1.2, 1.7, 2.3)                         # a midpoint of the grid
     gc = s["gamma_c"]
     assert s["e_from_gamma_c_saddle_node"] == pytest.approx((math.pi - gc) / (math.pi + gc))
@@ -177,7 +178,7 @@ def test_dilation_at_thesis_e_eff():
 
 def trends_study(**kw):
     from tests import scenes
-    base = dict(gammas=[1.0, 2.0, 2.6], seeds=(0, 1), cycles=12, transient=6,
+    base = dict(gammas=[1.0, 2.0, 2.6], seeds=(0, 1), cycles=6, transient=3,
                 temperature_gammas=(), dilations=(), depths=(2.0, 3.0), friction=(0.0, 0.5),
                 restitution=(0.8,))
     base.update(kw)

@@ -96,7 +96,9 @@ def temperature_point(scene: str, gamma: float, seed: int, transient: float, cyc
     sim = Simulation(sc, samples_per_cycle=samples_per_cycle)
     skip = transient * sc.frequency
     res = sim.run(skip + cycles)
-    p = res.probes[res.probes.cycle > skip]
+    # the samples after the transient: half a sample's spacing of slack, so a sample that
+    # falls on the transient's end by rounding (cycle 4.0000000001) is not counted in
+    p = res.probes[res.probes.cycle > skip + 0.5 / samples_per_cycle]
     share = float(temperature_cycles(p).dissipated.mean())
     fl = detect_flights(p.time, p.floor_normal, sim.mass.sum() * sc.gravity, sc.frequency)
     idx = np.searchsorted(p.time.to_numpy(), fl.impact.to_numpy()) - 1
