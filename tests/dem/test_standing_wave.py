@@ -157,3 +157,27 @@ def test_f2_signals_report_both_ranges():
     assert waves.f2_signals(old) is None
     assert "standing_f2" not in waves.onsets_per_seed(old)["spread"]
     assert "standing_f2" not in waves.phenomenon_ranges(waves.phase_map(old)).index
+
+
+def test_f2_signals_per_seed_gives_each_seeds_end_against_its_own_gamma1_prime():
+    from dem.analysis.waves import f2_signals
+    gammas = [2.0, 2.4, 2.8, 3.2, 3.6, 4.0, 4.4]
+    rows = []
+    # seed 0: standing f/2 on 2.4-3.2, period doubling from 3.6; seed 1: standing to 3.6,
+    # doubling from 4.4; the spectral line stays on from 2.4 to the end in both
+    for seed, (st_end, g1) in enumerate([(3.2, 3.6), (3.6, 4.4)]):
+        for g in gammas:
+            rows.append({"gamma": g, "seed": seed, "f2_waves": g >= 2.4,
+                         "standing_f2": 2.4 <= g <= st_end, "period_doubling": g >= g1})
+    out = f2_signals(pd.DataFrame(rows))
+    per = out["per_seed"]
+    assert [r["seed"] for r in per["seeds"]] == [0, 1]
+    assert [r["standing_end"] for r in per["seeds"]] == [3.2, 3.6]
+    assert [r["gamma1_prime"] for r in per["seeds"]] == [3.6, 4.4]
+    assert [r["spectral_end"] for r in per["seeds"]] == [4.4, 4.4]
+    d = per["stats"]["standing_end_minus_gamma1_prime"]
+    assert d["mean"] == pytest.approx(-0.6) and d["sd"] == pytest.approx(np.std([-0.4, -0.8],
+                                                                                 ddof=1))
+    assert d["seeds_with_value"] == 2
+    # one seed: no per-seed block (the committed one-seed summaries keep their keys)
+    assert "per_seed" not in f2_signals(pd.DataFrame(rows[:len(gammas)]))

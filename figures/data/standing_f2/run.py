@@ -3,9 +3,10 @@ small``: a small deep bed (Table 3.1, W/d = 40, h0/d = 10, seed 0, Gamma =
 2.0-6.8 every 0.4; 13 runs, about 0.1 core-hour); ``--bed thesis``: the Table
 3.1 bed itself (W/d = 100, h0/d = 20, seed 0) at Gamma = 4.4, 5.2, 6.0, where
 its spectral f/2 flag stays on above Gamma'_1 (3 runs, about 0.1 core-hour);
-60 cycles with 20 of transient::
+60 cycles with 20 of transient; ``--seeds`` (default 0)::
 
-    nice -n 10 python figures/data/standing_f2/run.py --bed small --store runs/standing_f2_small
+    nice -n 10 python figures/data/standing_f2/run.py --bed small --seeds 0 1 2 \
+        --store runs/standing_f2_small
 
 writes ``figures/data/standing_f2/phase_map_<bed>.json`` (the result: table and
 params, :meth:`dem.studies.PhaseMapResult.save`) and ``summary_<bed>.json`` (its
@@ -26,13 +27,13 @@ import dem
 HERE = pathlib.Path(__file__).resolve().parent
 
 
-def study(bed: str) -> dem.studies.PhaseMap:
+def study(bed: str, seeds=(0,)) -> dem.studies.PhaseMap:
     if bed == "small":
         scene = dem.Scene.preset("table_3_1", width_d=40, h0_d=10)
         gammas = [round(g, 1) for g in np.arange(2.0, 7.01, 0.4)]
     else:
         scene, gammas = dem.Scene.preset("table_3_1"), [4.4, 5.2, 6.0]
-    return dem.studies.PhaseMap(scene, gammas=gammas, seeds=(0,), cycles=60, transient=20)
+    return dem.studies.PhaseMap(scene, gammas=gammas, seeds=tuple(seeds), cycles=60, transient=20)
 
 
 def main() -> None:
@@ -40,8 +41,10 @@ def main() -> None:
     ap.add_argument("--bed", choices=("small", "thesis"), default="small")
     ap.add_argument("--store", required=True, help="run store (series files kept there)")
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0],
+                    help="seeds (default 0; the committed small bed ran 0 1 2)")
     args = ap.parse_args()
-    st = study(args.bed)
+    st = study(args.bed, args.seeds)
     print(st.estimate(workers=args.workers), flush=True)
     res = st.run(store=args.store, workers=args.workers).with_standing_waves()
     res.save(HERE / f"phase_map_{args.bed}.json")

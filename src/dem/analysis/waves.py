@@ -1398,11 +1398,38 @@ def f2_signals(runs, *, level: float = 0.5) -> dict | None:
     st = f2_range(df, level=level, flag="standing_f2")
     sp = f2_range(df, level=level) if "f2_waves" in df else None
     end = None if st is None else st["end"]
-    return {"spectral": sp, "standing": st, "gamma1_prime": g1,
-            "standing_end_minus_gamma1_prime": (None if end is None or g1 is None
-                                                else float(end - g1)),
-            "thesis": {"f2_waves": list(THESIS_RANGES["f2_waves"]),
-                       "gamma1_prime": THESIS_RANGES["period_doubling"][0]}}
+    out = {"spectral": sp, "standing": st, "gamma1_prime": g1,
+           "standing_end_minus_gamma1_prime": (None if end is None or g1 is None
+                                               else float(end - g1)),
+           "thesis": {"f2_waves": list(THESIS_RANGES["f2_waves"]),
+                      "gamma1_prime": THESIS_RANGES["period_doubling"][0]}}
+    if "seed" in df and df["seed"].nunique() > 1:
+        out["per_seed"] = _f2_signals_per_seed(df, level)
+    return out
+
+
+def _f2_signals_per_seed(df: pd.DataFrame, level: float) -> dict:
+    """Each seed's spectral and standing f/2 ranges and Gamma'_1 (the ranges of
+    :func:`f2_signals` on that seed's runs alone), with the mean and the sample
+    standard deviation over the seeds where a value exists."""
+    rows = []
+    for seed, runs in df.groupby("seed"):
+        one = f2_signals(runs.drop(columns="seed"), level=level) or {}
+        sp, st = one.get("spectral") or {}, one.get("standing") or {}
+        rows.append({"seed": int(seed), "spectral_onset": sp.get("onset"),
+                     "spectral_end": sp.get("end"), "standing_onset": st.get("onset"),
+                     "standing_end": st.get("end"), "gamma1_prime": one.get("gamma1_prime"),
+                     "standing_end_minus_gamma1_prime":
+                         one.get("standing_end_minus_gamma1_prime")})
+    stats = {}
+    for key in rows[0]:
+        if key == "seed":
+            continue
+        v = np.array([r[key] for r in rows if r[key] is not None], dtype=float)
+        stats[key] = {"mean": float(v.mean()) if v.size else None,
+                      "sd": float(v.std(ddof=1)) if v.size > 1 else None,
+                      "seeds_with_value": int(v.size)}
+    return {"seeds": rows, "stats": stats}
 
 
 def dispersion_of_runs(runs, *, diameter: float) -> dict | None:
