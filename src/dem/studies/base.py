@@ -13,6 +13,7 @@ A finished run is never rerun: a second call with the same store reads it back.
 """
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import pathlib
@@ -27,8 +28,8 @@ from bounceball.validation import check_int, check_real
 from ..io.sweep import point_key, run_sweep
 from ..scene import Scene
 
-__all__ = ["Plan", "Estimate", "Study", "StudyResult", "run_store", "series_path", "CONTEXT",
-           "PARTICLE_STEPS_PER_SECOND"]
+__all__ = ["Plan", "Estimate", "Study", "StudyResult", "Runs", "run_store", "series_path",
+           "CONTEXT", "PARTICLE_STEPS_PER_SECOND"]
 
 PARTICLE_STEPS_PER_SECOND = 2.0e7
 """Default rate of one engine thread for cost estimates [particle-steps/s]: below
@@ -154,12 +155,59 @@ class Plan:
                          threads=threads, progress=progress, context=CONTEXT)
 
 
+class Runs:
+    """A plan's runs, collected one by one, as every study's :meth:`Study.plan`
+    builds them: :meth:`add` names a point's file in the store and keeps the
+    point with its scene and cycles; :meth:`plan` makes the :class:`Plan`.
+
+    Parameters
+    ----------
+    store : str or path or None
+        The store folder (created, :func:`run_store`); None: a plan in memory,
+        whose points name no files.
+
+    Attributes
+    ----------
+    where : str or None
+        The store folder as text, for the files a point names
+        (:func:`series_path`).
+    """
+
+    def __init__(self, store):
+        folder = run_store(store)
+        self.where = None if folder is None else str(folder)
+        self.points: list = []
+        self.scenes: list = []
+        self.cycles: list = []
+
+    def add(self, point: dict, scene: Scene, cycles: float, *, file: str | None = "series",
+            suffix: str = ".nc") -> dict:
+        """Keep ``point`` (run on ``scene`` for ``cycles``), with
+        ``point[file]`` its file in the store (:func:`series_path` of the point
+        so far, ending ``suffix``); ``file=None``: a point without a file.
+        Returns the point."""
+        if file is not None:
+            point[file] = series_path(self.where, point, suffix)
+        self.points.append(point)
+        self.scenes.append(scene)
+        self.cycles.append(cycles)
+        return point
+
+    def plan(self, func, samples_per_cycle: int, **kwargs) -> Plan:
+        """The :class:`Plan` of ``func`` over the points kept (``kwargs``:
+        ``requires``, ``requires_table``)."""
+        return Plan(func, self.points, self.scenes, self.cycles, samples_per_cycle, **kwargs)
+
+
 class Study:
     """What every study's plan shares: the scene and the swept Gammas and seeds
     (checked here), :meth:`estimate`, :meth:`run` and :meth:`params`. A study
-    defines ``result`` (its result class), :meth:`plan` and :meth:`_params`."""
+    defines ``result`` (its result class), :meth:`plan` (with :class:`Runs`
+    and :meth:`grid`) and ``settings``, the names of the attributes that
+    :meth:`params` keeps beside the sweep's (or its own :meth:`_params`)."""
 
     result: type
+    settings: tuple = ()
 
     def _check_sweep(self, scene, gammas, seeds) -> None:
         from bounceball.validation import check_gammas
@@ -178,8 +226,16 @@ class Study:
     def plan(self, store=None) -> "Plan":             # pragma: no cover - every study defines it
         raise NotImplementedError
 
-    def _params(self) -> dict:                        # pragma: no cover
-        raise NotImplementedError
+    def _params(self) -> dict:
+        """The study's own settings: its attributes named in ``settings``."""
+        return {name: getattr(self, name) for name in self.settings}
+
+    @staticmethod
+    def grid(*axes) -> "itertools.product":
+        """Every combination of the values of ``axes``, the last varying
+        fastest: the nested loops of a plan (``for g, s in
+        self.grid(self.gammas, self.seeds)``)."""
+        return itertools.product(*axes)
 
     def estimate(self, **kw) -> Estimate:
         """The cost of the plan (:meth:`Plan.estimate`)."""

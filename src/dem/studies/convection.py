@@ -408,28 +408,18 @@ class Convection(Study):
         Gamma, f, mu_pw, e, seeds); with ``series`` paths when ``store`` is given."""
         text = self.scene.to_toml()
         out = []
-        for lat in self.laterals:
-            for gh in self.gammas_h:
-                for h0 in self.depths:
-                    for w in self.widths:
-                        for g in self.gammas:
-                            for f in self.frequencies:
-                                for mu in self.mu_pw:
-                                    for e in self.restitution:
-                                        for s in self.seeds:
-                                            p = dict(scene=text, width_d=w, h0_d=h0, gamma=g,
-                                                     gamma_h=gh, frequency=f, mu_pw=mu, e=e,
-                                                     lateral=lat, seed=s, cycles=self.cycles,
-                                                     transient=self.transient,
-                                                     block_cycles=self.block_cycles,
-                                                     samples_per_cycle=self.samples_per_cycle,
-                                                     record=self.record)
-                                            if e is None:
-                                                del p["e"]
-                                            p["series"] = series_path(store, p)
-                                            if store is None:
-                                                del p["series"]
-                                            out.append(p)
+        for lat, gh, h0, w, g, f, mu, e, s in self.grid(
+                self.laterals, self.gammas_h, self.depths, self.widths, self.gammas,
+                self.frequencies, self.mu_pw, self.restitution, self.seeds):
+            p = dict(scene=text, width_d=w, h0_d=h0, gamma=g, gamma_h=gh, frequency=f, mu_pw=mu,
+                     e=e, lateral=lat, seed=s, cycles=self.cycles, transient=self.transient,
+                     block_cycles=self.block_cycles, samples_per_cycle=self.samples_per_cycle,
+                     record=self.record)
+            if e is None:
+                del p["e"]
+            if store is not None:
+                p["series"] = series_path(store, p)
+            out.append(p)
         return out
 
     def plan(self, store=None) -> Plan:
@@ -464,13 +454,11 @@ class Convection(Study):
             table["series"] = [points[k].get("series") for k in have]
         return self.result(table, self.params())
 
+    settings = ("sweep", "widths", "depths", "frequencies", "mu_pw", "restitution", "gammas_h",
+                "laterals", "cycles", "transient", "block_cycles", "samples_per_cycle", "record")
+
     def _params(self) -> dict:
-        return {"sweep": self.sweep, "widths": self.widths, "depths": self.depths,
-                "frequencies": self.frequencies, "mu_pw": self.mu_pw,
-                "restitution": self.restitution, "gammas_h": self.gammas_h,
-                "laterals": self.laterals, "cycles": self.cycles, "transient": self.transient,
-                "block_cycles": self.block_cycles, "samples_per_cycle": self.samples_per_cycle,
-                "record": self.record, "planned": len(self.points())}
+        return {**super()._params(), "planned": len(self.points())}
 
 
 def _check_lateral(name: str, v) -> str:

@@ -43,7 +43,7 @@ from bounceball.validation import check_int, check_real
 
 from ..analysis import crosscheck as _cc
 from ..scene import Scene
-from .base import Plan, Study, StudyResult, run_store, series_path
+from .base import Plan, Runs, Study, StudyResult, series_path
 
 __all__ = ["LammpsCrossCheck", "CrossCheckResult", "CompactionCrossCheck", "CompactionResult",
            "CODES", "attractor_period"]
@@ -311,6 +311,13 @@ class _InFiles(Study):
 
 
 
+def settled_path(where: str | None, scene: str, seed: int, samples_per_cycle: int) -> str | None:
+    """Where the store ``where`` keeps the settled bed (a LAMMPS data file) of
+    ``scene`` (TOML text) and ``seed`` that every code starts from; None in memory."""
+    return series_path(where, {"bed": scene, "seed": seed,
+                               "samples_per_cycle": samples_per_cycle}, ".data")
+
+
 class LammpsCrossCheck(_InFiles):
     """The plan: the single contacts, then each (Gamma, seed) bed conditioned for
     ``precondition`` cycles, then every code of ``codes`` for ``cycles`` cycles
@@ -360,53 +367,38 @@ class LammpsCrossCheck(_InFiles):
             raise TypeError(f"contacts must be True or False, got {contacts!r}")
         self.contacts = bool(contacts)
 
-    def _settled(self, folder, seed: int) -> str | None:
-        key = {"bed": self.scene.to_toml(), "seed": seed,
-               "samples_per_cycle": self.samples_per_cycle}
-        return series_path(None if folder is None else str(folder), key, ".data")
 
     def plan(self, store=None) -> Plan:
         """The production runs (and the single contacts), requiring the conditioning."""
-        folder = run_store(store)
-        sp = None if folder is None else str(folder)
-        text = self.scene.to_toml()
-        pre_pts, pre_scenes, pre_cycles = [], [], []
-        points, scenes, cycles = [], [], []
+        runs, pre = Runs(store), Runs(store)
+        text, spc = self.scene.to_toml(), self.samples_per_cycle
         if self.contacts:
-            p = {"part": "contacts", "scene": text, "samples_per_cycle": self.samples_per_cycle,
-                 "settled": self._settled(folder, 0)}
-            p["folder"] = series_path(sp, p, ".lammps")
-            points.append(p)
-            scenes.append(self.scene.replace(n_particles=2))
-            cycles.append(REST_CYCLES)
+            runs.add({"part": "contacts", "scene": text,
+                      "samples_per_cycle": self.samples_per_cycle,
+                      "settled": settled_path(runs.where, text, 0, spc)},
+                     self.scene.replace(n_particles=2), REST_CYCLES, file="folder",
+                     suffix=".lammps")
         for g, n, n_pre in zip(self.gammas, self.cycles, self.precondition, strict=True):
             for s in self.seeds:
-                pre = {"scene": text, "gamma": g, "seed": s, "cycles": n_pre,
-                       "samples_per_cycle": self.samples_per_cycle,
-                       "settled": self._settled(folder, s)}
-                pre["out"] = series_path(sp, pre, ".data")
-                pre_pts.append(pre)
-                pre_scenes.append(self.scene.replace(gamma=g, seed=s))
-                pre_cycles.append(n_pre)
+                start = pre.add({"scene": text, "gamma": g, "seed": s, "cycles": n_pre,
+                                 "samples_per_cycle": self.samples_per_cycle,
+                                 "settled": settled_path(runs.where, text, s, spc)},
+                                self.scene.replace(gamma=g, seed=s), n_pre, file="out",
+                                suffix=".data")["out"]
                 for c in self.codes:
-                    p = {"part": "flights", "scene": text, "code": c, "gamma": g, "seed": s,
-                         "cycles": n, "precondition": n_pre, "start": pre["out"],
-                         "samples_per_cycle": self.samples_per_cycle,
-                         "threshold": self.threshold, "max_gap_samples": self.max_gap_samples,
-                         "transient": self.transient}
-                    p["series"] = series_path(sp, p)
-                    points.append(p)
-                    scenes.append(self.scene.replace(gamma=g, seed=s))
-                    cycles.append(n)
-        first = Plan(condition_point, pre_pts, pre_scenes, pre_cycles, CONDITIONING_SAMPLES)
-        return Plan(study_point, points, scenes, cycles, self.samples_per_cycle,
-                    requires=first, requires_table="conditioning.parquet")
+                    runs.add({"part": "flights", "scene": text, "code": c, "gamma": g, "seed": s,
+                              "cycles": n, "precondition": n_pre, "start": start,
+                              "samples_per_cycle": self.samples_per_cycle,
+                              "threshold": self.threshold,
+                              "max_gap_samples": self.max_gap_samples,
+                              "transient": self.transient},
+                             self.scene.replace(gamma=g, seed=s), n)
+        return runs.plan(study_point, self.samples_per_cycle,
+                         requires=pre.plan(condition_point, CONDITIONING_SAMPLES),
+                         requires_table="conditioning.parquet")
 
-    def _params(self) -> dict:
-        return {"cycles": self.cycles, "precondition": self.precondition,
-                "transient": self.transient, "codes": self.codes,
-                "samples_per_cycle": self.samples_per_cycle, "threshold": self.threshold,
-                "max_gap_samples": self.max_gap_samples, "contacts": self.contacts}
+    settings = ("cycles", "precondition", "transient", "codes", "samples_per_cycle", "threshold",
+                "max_gap_samples", "contacts")
 
 
 class CrossCheckResult(StudyResult):
@@ -585,27 +577,16 @@ class CompactionCrossCheck(_InFiles):
         self.late = [a, b]
 
     def plan(self, store=None) -> Plan:
-        folder = run_store(store)
-        sp = None if folder is None else str(folder)
-        text = self.scene.to_toml()
-        points, scenes = [], []
-        for g in self.gammas:
-            for s in self.seeds:
-                settled = series_path(sp, {"bed": text, "seed": s,
-                                           "samples_per_cycle": self.samples_per_cycle}, ".data")
-                for c in self.codes:
-                    p = {"scene": text, "code": c, "gamma": g, "seed": s, "cycles": self.cycles,
-                         "samples_per_cycle": self.samples_per_cycle, "settled": settled}
-                    p["series"] = series_path(sp, p)
-                    points.append(p)
-                    scenes.append(self.scene.replace(gamma=g, seed=s))
-        return Plan(compaction_point, points, scenes, [self.cycles] * len(points),
-                    self.samples_per_cycle)
+        runs, text = Runs(store), self.scene.to_toml()
+        for g, s in self.grid(self.gammas, self.seeds):
+            settled = settled_path(runs.where, text, s, self.samples_per_cycle)
+            for c in self.codes:
+                runs.add({"scene": text, "code": c, "gamma": g, "seed": s, "cycles": self.cycles,
+                          "samples_per_cycle": self.samples_per_cycle, "settled": settled},
+                         self.scene.replace(gamma=g, seed=s), self.cycles)
+        return runs.plan(compaction_point, self.samples_per_cycle)
 
-    def _params(self) -> dict:
-        return {"cycles": self.cycles, "codes": self.codes,
-                "samples_per_cycle": self.samples_per_cycle, "block_cycles": self.block_cycles,
-                "split": self.split, "late": self.late}
+    settings = ("cycles", "codes", "samples_per_cycle", "block_cycles", "split", "late")
 
 
 class CompactionResult(StudyResult):

@@ -21,7 +21,7 @@ from bounceball.validation import check_int, check_real, check_restitution
 
 from ..analysis.compare import Comparison, _flight_point, summarize
 from ..scene import Scene
-from .base import Plan, Study, StudyResult, run_store
+from .base import Plan, Runs, Study, StudyResult
 
 __all__ = ["FlightsAgainstMap", "FlightsResult"]
 
@@ -46,25 +46,19 @@ class FlightsAgainstMap(Study):
                                     high_open=True)
         self.min_flight = check_real("min_flight", min_flight, low=0.0, high=1e3)
 
-    def plan(self, store=None) -> Plan:
-        """The runs (the points of :func:`dem.compare`)."""
-        run_store(store)
-        text = self.scene.to_toml()
-        points, scenes = [], []
-        for g in self.gammas:
-            for s in self.seeds:
-                points.append({"scene": text, "gamma": g, "seed": s, "cycles": self.cycles,
-                               "transient_cycles": self.transient,
-                               "samples_per_cycle": self.samples_per_cycle,
-                               "threshold": self.threshold, "min_flight": self.min_flight})
-                scenes.append(self.scene.replace(gamma=g, seed=s))
-        return Plan(_flight_point, points, scenes, [self.cycles] * len(points),
-                    self.samples_per_cycle)
+    settings = ("cycles", "transient", "samples_per_cycle", "restitution", "threshold",
+                "min_flight")
 
-    def _params(self) -> dict:
-        return {"cycles": self.cycles, "transient": self.transient,
-                "samples_per_cycle": self.samples_per_cycle, "restitution": self.restitution,
-                "threshold": self.threshold, "min_flight": self.min_flight}
+    def plan(self, store=None) -> Plan:
+        """The runs (the points of :func:`dem.compare`; no series files)."""
+        runs, text = Runs(store), self.scene.to_toml()
+        for g, s in self.grid(self.gammas, self.seeds):
+            runs.add({"scene": text, "gamma": g, "seed": s, "cycles": self.cycles,
+                      "transient_cycles": self.transient,
+                      "samples_per_cycle": self.samples_per_cycle,
+                      "threshold": self.threshold, "min_flight": self.min_flight},
+                     self.scene.replace(gamma=g, seed=s), self.cycles, file=None)
+        return runs.plan(_flight_point, self.samples_per_cycle)
 
 
 class FlightsResult(StudyResult):

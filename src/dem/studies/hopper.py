@@ -41,8 +41,7 @@ import pandas as pd
 from bounceball.validation import check_bool, check_gammas, check_int, check_real
 
 from ..scene import Scene
-from .base import (Plan, Study, StudyResult, check_hopper_scene, check_seeds, run_store,
-                   series_path)
+from .base import Plan, Runs, Study, StudyResult, check_hopper_scene, check_seeds
 
 __all__ = ["HopperDischarge", "HopperDischargeResult", "ClosedHopper", "ClosedHopperResult",
            "discharge_point", "closed_point", "read_hopper_series", "pair_restitution",
@@ -294,42 +293,28 @@ class HopperDischarge(Study):
     def plan(self, store=None) -> Plan:
         """The runs: per frequency and seed its D0 and every Gamma, then the
         Beverloo widths (points for :func:`dem.run_sweep`)."""
-        folder = run_store(store)
-        where = None if folder is None else str(folder)
-        text = self.scene.to_toml()
-        points, scenes, cycles = [], [], []
-
-        def add(p: dict, sc: Scene, c: float) -> None:
-            p["series"] = series_path(where, p)
-            points.append(p)
-            scenes.append(sc)
-            cycles.append(c)
-
-        for f in self.frequencies:
-            for s in self.seeds:
-                for g in [0.0] + self.gammas:
-                    add({"scene": text, "role": "discharge", "gamma": g, "frequency": f,
-                         "seed": s, "cycles": self.cycles, "transient": self.transient,
-                         "samples_per_cycle": self.samples_per_cycle},
-                        self.scene.replace(gamma=g, frequency=f, seed=s), self.cycles)
+        runs, text = Runs(store), self.scene.to_toml()
+        for f, s, g in self.grid(self.frequencies, self.seeds, [0.0] + self.gammas):
+            runs.add({"scene": text, "role": "discharge", "gamma": g, "frequency": f,
+                      "seed": s, "cycles": self.cycles, "transient": self.transient,
+                      "samples_per_cycle": self.samples_per_cycle},
+                     self.scene.replace(gamma=g, frequency=f, seed=s), self.cycles)
         for w in self.widths:
             sc = self.beverloo_scene(w)
             for s in self.beverloo_seeds:
-                add({"scene": sc.to_toml(), "role": "beverloo", "width_d": w, "gamma": 0.0,
-                     "frequency": float(self.scene.frequency), "seed": s,
-                     "cycles": self.beverloo_cycles, "transient": self.beverloo_transient,
-                     "samples_per_cycle": self.samples_per_cycle},
-                    sc.replace(seed=s), self.beverloo_cycles)
-        return Plan(discharge_point, points, scenes, cycles, self.samples_per_cycle)
+                runs.add({"scene": sc.to_toml(), "role": "beverloo", "width_d": w, "gamma": 0.0,
+                          "frequency": float(self.scene.frequency), "seed": s,
+                          "cycles": self.beverloo_cycles, "transient": self.beverloo_transient,
+                          "samples_per_cycle": self.samples_per_cycle},
+                         sc.replace(seed=s), self.beverloo_cycles)
+        return runs.plan(discharge_point, self.samples_per_cycle)
+
+    settings = ("frequencies", "cycles", "transient", "widths", "head", "beverloo_cycles",
+                "beverloo_transient", "beverloo_seeds", "fit_gamma", "samples_per_cycle",
+                "printed", "bins")
 
     def _params(self) -> dict:
-        return {"frequencies": self.frequencies, "cycles": self.cycles,
-                "transient": self.transient, "widths": self.widths, "head": self.head,
-                "beverloo_cycles": self.beverloo_cycles,
-                "beverloo_transient": self.beverloo_transient,
-                "beverloo_seeds": self.beverloo_seeds, "fit_gamma": self.fit_gamma,
-                "samples_per_cycle": self.samples_per_cycle, "printed": self.printed,
-                "bins": self.bins, "d_mean": self.scene.d_mean,
+        return {**super()._params(), "d_mean": self.scene.d_mean,
                 "exit_width_d": self.scene.width / self.scene.d_mean}
 
 
@@ -813,34 +798,21 @@ class ClosedHopper(Study):
 
     def plan(self, store=None) -> Plan:
         """The runs: per constants, Gamma, frequency, seed and mirror."""
-        folder = run_store(store)
-        where = None if folder is None else str(folder)
-        points, scenes = [], []
+        runs = Runs(store)
         for pr in self.printed:
             sc = self.scene_for(pr)
             text = sc.to_toml()
-            for g in self.gammas:
-                for f in self.frequencies:
-                    for s in self.seeds:
-                        for m in self.mirror:
-                            p = {"scene": text, "constants": "printed" if pr else "formulas",
-                                 "gamma": g, "frequency": f, "seed": s, "mirror": m,
-                                 "cycles": self.cycles, "transient": self.transient,
-                                 "period_cycles": self.period_cycles,
-                                 "block_cycles": self.block_cycles, "bins": self.bins,
-                                 "samples_per_cycle": self.samples_per_cycle}
-                            p["series"] = series_path(where, p)
-                            points.append(p)
-                            scenes.append(sc.replace(gamma=g, frequency=f, seed=s))
-        return Plan(closed_point, points, scenes, [self.cycles] * len(points),
-                    self.samples_per_cycle)
+            for g, f, s, m in self.grid(self.gammas, self.frequencies, self.seeds, self.mirror):
+                runs.add({"scene": text, "constants": "printed" if pr else "formulas",
+                          "gamma": g, "frequency": f, "seed": s, "mirror": m,
+                          "cycles": self.cycles, "transient": self.transient,
+                          "period_cycles": self.period_cycles, "block_cycles": self.block_cycles,
+                          "bins": self.bins, "samples_per_cycle": self.samples_per_cycle},
+                         sc.replace(gamma=g, frequency=f, seed=s), self.cycles)
+        return runs.plan(closed_point, self.samples_per_cycle)
 
-    def _params(self) -> dict:
-        return {"frequencies": self.frequencies, "cycles": self.cycles,
-                "transient": self.transient, "period_cycles": self.period_cycles,
-                "block_cycles": self.block_cycles, "printed": self.printed,
-                "mirror": self.mirror, "bins": self.bins,
-                "samples_per_cycle": self.samples_per_cycle}
+    settings = ("frequencies", "cycles", "transient", "period_cycles", "block_cycles", "printed",
+                "mirror", "bins", "samples_per_cycle")
 
 
 def _sequence(name: str, values) -> list:

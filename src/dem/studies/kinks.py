@@ -32,9 +32,9 @@ from ..analysis import fields as _fields
 from ..analysis import kinks as _kinks
 from ..analysis import waves as _waves
 from ..scene import Scene
-from .base import Plan, Study, StudyResult, run_store, series_path
+from .base import Plan, Runs, Study, StudyResult
 from .phase_map import read_series, write_series
-from .waves import records, _sizes, size_labels, sized
+from .waves import records, _sizes, sized, sized_beds
 
 __all__ = ["Kinks", "KinksResult"]
 
@@ -168,30 +168,23 @@ class Kinks(Study):
         self._beds = [(w, h, walled(sized(scene, w, h), self.wall_friction))
                       for w in self.widths for h in self.depths]
 
+    settings = ("cycles", "transient", "widths", "depths", "wall_friction", "samples_per_cycle",
+                "block_cycles")
+
     def plan(self, store=None) -> Plan:
         """The runs (points for :func:`dem.run_sweep`), Gamma by Gamma, seed by seed."""
-        folder = run_store(store)
-        points, scenes = [], []
-        for w, h, bed in self._beds:
-            text = bed.to_toml()
-            wd, hd = size_labels(bed, w, h)
-            for g in self.gammas:
-                for s in self.seeds:
-                    p = {"scene": text, "gamma": g, "seed": s, "cycles": self.cycles,
-                         "transient": self.transient, "width_d": wd, "h0_d": hd,
-                         "samples_per_cycle": self.samples_per_cycle,
-                         "block_cycles": self.block_cycles}
-                    p["series"] = series_path(None if folder is None else str(folder), p)
-                    points.append(p)
-                    scenes.append(bed.replace(gamma=g, seed=s))
-        return Plan(run_point, points, scenes, [self.cycles] * len(points),
-                    self.samples_per_cycle)
+        runs = Runs(store)
+        for text, wd, hd, bed in sized_beds(self._beds):
+            for g, s in self.grid(self.gammas, self.seeds):
+                runs.add({"scene": text, "gamma": g, "seed": s, "cycles": self.cycles,
+                          "transient": self.transient, "width_d": wd, "h0_d": hd,
+                          "samples_per_cycle": self.samples_per_cycle,
+                          "block_cycles": self.block_cycles},
+                         bed.replace(gamma=g, seed=s), self.cycles)
+        return runs.plan(run_point, self.samples_per_cycle)
 
     def _params(self) -> dict:
-        return {"cycles": self.cycles, "transient": self.transient, "widths": self.widths,
-                "depths": self.depths, "wall_friction": self.wall_friction,
-                "samples_per_cycle": self.samples_per_cycle, "block_cycles": self.block_cycles,
-                "d_mean": self.scene.d_mean}
+        return {**super()._params(), "d_mean": self.scene.d_mean}
 
 
 class KinksResult(StudyResult):

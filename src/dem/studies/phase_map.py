@@ -30,7 +30,7 @@ from bounceball.validation import check_int, check_real
 from ..analysis import waves as _waves
 from ..analysis.recorder import PhenomenaRecorder
 from ..scene import Scene
-from .base import Plan, Study, StudyResult, run_store, series_path
+from .base import Plan, Runs, Study, StudyResult
 
 __all__ = ["PhaseMap", "PhaseMapResult", "write_series", "read_series", "standing_columns"]
 
@@ -163,24 +163,16 @@ class PhaseMap(Study):
         self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle,
                                            _waves.MIN_SAMPLES_PER_CYCLE)
 
+    settings = ("cycles", "transient", "samples_per_cycle")
+
     def plan(self, store=None) -> Plan:
         """The runs (points for :func:`dem.run_sweep`)."""
-        folder = run_store(store)
-        text = self.scene.to_toml()
-        points, scenes = [], []
-        for g in self.gammas:
-            for s in self.seeds:
-                p = {"scene": text, "gamma": g, "seed": s, "cycles": self.cycles,
-                     "transient": self.transient, "samples_per_cycle": self.samples_per_cycle}
-                p["series"] = series_path(None if folder is None else str(folder), p)
-                points.append(p)
-                scenes.append(self.scene.replace(gamma=g, seed=s))
-        return Plan(run_point, points, scenes, [self.cycles] * len(points),
-                    self.samples_per_cycle)
-
-    def _params(self) -> dict:
-        return {"cycles": self.cycles, "transient": self.transient,
-                "samples_per_cycle": self.samples_per_cycle}
+        runs, text = Runs(store), self.scene.to_toml()
+        for g, s in self.grid(self.gammas, self.seeds):
+            runs.add({"scene": text, "gamma": g, "seed": s, "cycles": self.cycles,
+                      "transient": self.transient, "samples_per_cycle": self.samples_per_cycle},
+                     self.scene.replace(gamma=g, seed=s), self.cycles)
+        return runs.plan(run_point, self.samples_per_cycle)
 
 
 class PhaseMapResult(StudyResult):

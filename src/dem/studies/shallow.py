@@ -45,7 +45,7 @@ import pandas as pd
 from bounceball.validation import check_int, check_real
 
 from ..scene import PRESETS, Scene
-from .base import Plan, Study, StudyResult, run_store, series_path
+from .base import Plan, Runs, Study, StudyResult
 
 __all__ = ["ShallowBed", "ShallowBedResult", "gamma_c_of", "gamma_c_trends", "dilation_at_e_eff",
            "THESIS",
@@ -293,11 +293,9 @@ class ShallowBed(Study):
         return out
 
     def plan(self, store=None) -> Plan:
-        folder = run_store(store)
-        sp = None if folder is None else str(folder)
+        runs = Runs(store)
         text, f = self.scene.to_toml(), self.scene.frequency
         tr, av = self.transient / f, (self.cycles - self.transient) / f      # seconds
-        points, scenes, cycles = [], [], []
         beds = [self.scene] + [v[2] for v in self.variants()]
         texts: list[str] = []
         for bed in beds:                       # the study's bed first, each other bed once
@@ -305,35 +303,27 @@ class ShallowBed(Study):
                 texts.append(bed.to_toml())
         for t in texts:
             bed = Scene.from_toml_text(t)
-            for g in self.gammas:
-                for s in self.seeds:
-                    points.append({"part": "expansion", "scene": t, "gamma": g, "seed": s,
-                                   "transient": tr, "average": av})
-                    scenes.append(bed.replace(gamma=g, seed=s))
-                    cycles.append(self.cycles)
-        for g in self.temperature_gammas:
-            for s in self.seeds:
-                p = {"part": "temperature", "scene": text, "gamma": g, "seed": s,
-                     "transient": tr, "cycles": self.temperature_cycles,
-                     "samples_per_cycle": 50}
-                p["series"] = series_path(sp, p)
-                points.append(p)
-                scenes.append(self.scene.replace(gamma=g, seed=s))
-                cycles.append(self.transient + self.temperature_cycles)
-        for d in self.dilations:
-            for s in self.seeds:
-                points.append({"part": "drop", "scene": text, "seed": s, "dilation": d})
-                scenes.append(self.scene.replace(seed=s))
-                cycles.append(1.0)
-        return Plan(shallow_point, points, scenes, cycles, 20)
+            for g, s in self.grid(self.gammas, self.seeds):
+                runs.add({"part": "expansion", "scene": t, "gamma": g, "seed": s,
+                          "transient": tr, "average": av},
+                         bed.replace(gamma=g, seed=s), self.cycles, file=None)
+        for g, s in self.grid(self.temperature_gammas, self.seeds):
+            runs.add({"part": "temperature", "scene": text, "gamma": g, "seed": s,
+                      "transient": tr, "cycles": self.temperature_cycles,
+                      "samples_per_cycle": 50},
+                     self.scene.replace(gamma=g, seed=s), self.transient + self.temperature_cycles)
+        for d, s in self.grid(self.dilations, self.seeds):
+            runs.add({"part": "drop", "scene": text, "seed": s, "dilation": d},
+                     self.scene.replace(seed=s), 1.0, file=None)
+        return runs.plan(shallow_point, 20)
+
+    settings = ("cycles", "transient", "temperature_gammas", "temperature_cycles", "dilations")
 
     def _params(self) -> dict:
-        return {"cycles": self.cycles, "transient": self.transient,
-                "temperature_gammas": self.temperature_gammas,
-                "temperature_cycles": self.temperature_cycles, "dilations": self.dilations,
-                **({"depths": self.depths, "friction": self.friction,
-                    "restitution": self.restitution}
-                   if self.depths or self.friction or self.restitution else {})}
+        variants = ({"depths": self.depths, "friction": self.friction,
+                     "restitution": self.restitution}
+                    if self.depths or self.friction or self.restitution else {})
+        return {**super()._params(), **variants}
 
 
 class ShallowBedResult(StudyResult):

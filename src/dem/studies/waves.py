@@ -40,7 +40,7 @@ from ..analysis import waves as _waves
 from ..analysis.kinks import two_ball_check
 from ..analysis.recorder import PhenomenaRecorder
 from ..scene import PRESETS, Scene
-from .base import Plan, Study, StudyResult, run_store, series_path
+from .base import Plan, Runs, Study, StudyResult
 from .phase_map import write_series
 
 __all__ = ["StandingWaves", "StandingWavesResult", "sized", "record_row", "recalibrate_record",
@@ -82,6 +82,14 @@ def sized(scene: Scene, width_d: float | None = None, h0_d: float | None = None)
     if h0_d is None:
         overrides["n_particles"] = scene.n_particles
     return Scene.preset(scene.name, width_d=width_d, h0_d=h0_d, **overrides)
+
+
+def sized_beds(beds):
+    """``(TOML text, W/d, h0/d, scene)`` of every ``(width_d, h0_d, scene)`` of
+    ``beds`` (:func:`sized`), W/d and h0/d as :func:`size_labels`: the beds a
+    sized study's plan runs."""
+    for w, h, bed in beds:
+        yield (bed.to_toml(), *size_labels(bed, w, h), bed)
 
 
 def size_labels(scene: Scene, width_d, h0_d) -> tuple[float, float]:
@@ -243,31 +251,22 @@ class StandingWaves(Study):
         self.samples_per_cycle = check_int("samples_per_cycle", samples_per_cycle,
                                            _waves.MIN_SAMPLES_PER_CYCLE)
 
+    settings = ("frequencies", "cycles", "transient", "widths", "depths", "samples_per_cycle")
+
     def plan(self, store=None) -> Plan:
         """The runs, bed by bed and seed by seed (an interrupted sweep leaves whole seeds)."""
-        folder = run_store(store)
-        points, scenes = [], []
-        for w, h, bed in self._beds:
-            text = bed.to_toml()
-            wd, hd = size_labels(bed, w, h)
-            for s in self.seeds:
-                for g in self.gammas:
-                    for f in self.frequencies:
-                        p = {"scene": text, "gamma": g, "seed": s, "frequency": f,
-                             "cycles": self.cycles, "transient": self.transient,
-                             "width_d": wd, "h0_d": hd,
-                             "samples_per_cycle": self.samples_per_cycle}
-                        p["series"] = series_path(None if folder is None else str(folder), p)
-                        points.append(p)
-                        scenes.append(bed.replace(gamma=g, seed=s, frequency=f))
-        return Plan(run_point, points, scenes, [self.cycles] * len(points),
-                    self.samples_per_cycle)
+        runs = Runs(store)
+        for text, wd, hd, bed in sized_beds(self._beds):
+            for s, g, f in self.grid(self.seeds, self.gammas, self.frequencies):
+                runs.add({"scene": text, "gamma": g, "seed": s, "frequency": f,
+                          "cycles": self.cycles, "transient": self.transient,
+                          "width_d": wd, "h0_d": hd, "samples_per_cycle": self.samples_per_cycle},
+                         bed.replace(gamma=g, seed=s, frequency=f), self.cycles)
+        return runs.plan(run_point, self.samples_per_cycle)
 
     def _params(self) -> dict:
-        return {"frequencies": self.frequencies, "cycles": self.cycles,
-                "transient": self.transient, "widths": self.widths, "depths": self.depths,
-                "samples_per_cycle": self.samples_per_cycle, "d_mean": self.scene.d_mean,
-                "mu_pp": self.scene.mu_pp, "ks_ratio_pp": self.scene.ks_ratio_pp}
+        return {**super()._params(), "d_mean": self.scene.d_mean, "mu_pp": self.scene.mu_pp,
+                "ks_ratio_pp": self.scene.ks_ratio_pp}
 
 
 def _within(value, error, target) -> str:
