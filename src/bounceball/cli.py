@@ -20,9 +20,9 @@ import argparse
 import sys
 
 from .validation import GAMMA_MAX, MAX_FLIGHTS
-from .clitools import (Parser as _Parser, UsageError, check_output, count as _count, doc as _doc,
-                   gammas as _gammas, number as _number, number_list as _list, run_main,
-                   use_agg as _plt)
+from .clitools import (Command, UsageError, arg, build_parser as _build, check_output,
+                       count as _count, doc as _doc, gammas as _gammas, number as _number,
+                       number_list as _list, run_main, use_agg as _plt)
 
 __all__ = ["main", "build_parser"]
 
@@ -156,139 +156,124 @@ def cmd_hopper(args) -> int:
 
 
 # ---------------------------------------------------------------- parser
+_E = dict(type=_number(0.0, 1.0), metavar="E", help="coefficient of restitution e in [0, 1] (4.4)")
+_GAMMA = arg("--gamma", required=True, type=_number(0.0), metavar="GAMMA",
+             help="Gamma = a w^2/g >= 0")
+_RESTITUTION = arg("--restitution", required=True, **_E)
+_IMAGE = arg("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
+
+COMMANDS = (
+    Command("diagram", cmd_diagram, "bifurcation diagram over Gamma", (
+        "Sweep Gamma and record a quantity on the attractor reached from "
+        "one start (default: at rest on the plate at phase 0) after "
+        "--transient flights; the thresholds Gamma_m, Gamma'_m (4.12)-(4.13) "
+        "are marked along the top.",),
+        "examples:\n"
+        "  bounceball diagram --restitution 0.5 --gamma 1:5:1000 "
+        "--quantity impact_phase -o diagram.png --csv diagram.csv\n"
+        "  bounceball diagram --restitution 0.5 --gamma 1.1:5:1000 "
+        "--mode continuation --start fixed-point -o doubling.png", (
+            _RESTITUTION,
+            arg("--gamma", required=True, type=_gammas, metavar="GAMMAS",
+                help="Gamma values: start:stop:count (e.g. 1:5:1000) or a comma list"),
+            arg("--quantity", default="flight_time",
+                choices=["flight_time", "impact_phase", "separation", "impact_velocity"],
+                help="what to record per flight (default flight_time, in T)"),
+            arg("--transient", type=_count(0, MAX_FLIGHTS), default=500, metavar="N",
+                help="flights discarded per Gamma (default 500)"),
+            arg("--record", type=_count(1, MAX_FLIGHTS), default=200, metavar="N",
+                help="flights recorded per Gamma (default 200)"),
+            arg("--min-flight-time", type=_number(0.0), default=0.0, metavar="T",
+                help="leave out flights shorter than this many T, e.g. 0.01 for "
+                     "chattering bounces (default 0)"),
+            arg("--mode", default="restart", choices=["restart", "continuation", "multistart"],
+                help="restart: every Gamma from the start (default); continuation: each "
+                     "Gamma from where the previous one ended, sweeping up then down "
+                     "(hysteresis shows where the sweeps differ); multistart: every Gamma "
+                     "from --starts starts (the first is the start, the others random)"),
+            arg("--start", default="rest", choices=["rest", "fixed-point"],
+                help="rest: at rest on the plate at phase 0 (default); fixed-point: on the "
+                     "stable period-1 fixed point (4.10)-(4.11) of the first Gamma, which "
+                     "must lie in [Gamma_1, Gamma'_1]"),
+            arg("--starts", type=_count(1, 1000), default=8, metavar="N",
+                help="starts per Gamma with --mode multistart (default 8)"),
+            arg("--seed", type=_count(0), default=0,
+                help="seed of the random starts of --mode multistart (default 0)"),
+            arg("--no-thresholds", action="store_true", help="do not mark the thresholds"),
+            _IMAGE,
+            arg("--csv", metavar="TABLE", help="tidy table gamma,flight,quantity,value (.csv)"))),
+    Command("thresholds", cmd_thresholds, "Gamma_m and Gamma'_m", (
+        "Print Gamma_m (the period-m fixed point appears) and "
+        "Gamma'_m (it period-doubles), (4.12)-(4.13), for "
+        "m = 1 ... --m, as CSV.",),
+        "example: bounceball thresholds --restitution 0.5 --m 2", (
+            _RESTITUTION, arg("--m", type=_count(1), default=1, help="largest m (default 1)"))),
+    Command("attractors", cmd_attractors, "attractors from random starts", (
+        "Start from --starts random take-offs (phase uniform "
+        "in [0, 2 pi), velocity relative to the plate uniform "
+        "in [0, 2 (Gamma + pi)]) and list each attractor "
+        "reached with its share of starts and the share's "
+        "binomial standard error, as CSV. 'period' counts "
+        "drive cycles.",),
+        "example: bounceball attractors --gamma 2 --restitution 0.25 --starts 500 --seed 1", (
+            _GAMMA, _RESTITUTION,
+            arg("--starts", type=_count(1, 100_000), default=200,
+                help="random starts (default 200)"),
+            arg("--seed", type=_count(0), default=0, help="random seed (default 0)"))),
+    Command("basins", cmd_basins, "basin map of the attractors", (
+        "Colour a grid of take-off states (phase x velocity "
+        "relative to the plate) by the attractor each reaches; "
+        "one jittered start per cell (stratified sampling, "
+        "seeded). The attractors with their shares and "
+        "standard errors are printed as CSV.",),
+        "example: bounceball basins --gamma 2 --restitution 0.25 "
+        "--n-phase 64 --n-velocity 40 -o basins.png", (
+            _GAMMA, _RESTITUTION,
+            arg("--n-phase", type=_count(2), default=48, help="cells in phase (default 48)"),
+            arg("--n-velocity", type=_count(2), default=32, help="cells in velocity (default 32)"),
+            arg("--seed", type=_count(0), default=0, help="jitter seed (default 0)"),
+            _IMAGE, arg("--csv", metavar="TABLE", help="one row per cell (.csv)"))),
+    Command("trajectory", cmd_trajectory, "ball and plate over time", (
+        "Draw the ball's and the plate's heights P = p w^2/g "
+        "over --cycles drive cycles after --skip cycles.",),
+        "example: bounceball trajectory --gamma 2.5 --restitution 0.25 "
+        "--cycles 4 --skip 200 -o trajectory.png", (
+            _GAMMA, _RESTITUTION,
+            arg("--cycles", type=_number(0.0, 50_000.0, low_open=True), default=4.0,
+                help="cycles drawn, at most 50000 (default 4)"),
+            arg("--skip", type=_number(0.0, 1e6), default=0.0,
+                help="cycles skipped first, at most 1e6 (default 0)"),
+            arg("--phase0", type=_number(), default=0.0, help="start phase [rad] (default 0)"),
+            arg("--velocity0", type=_number(), default=None,
+                help="absolute take-off velocity at phase0 (default: at rest on the plate)"),
+            _IMAGE)),
+    Command("hopper", cmd_hopper, "hopper discharge D/D0", (
+        "Draw the effective-gravity discharge ratio D/D0 "
+        "(8.5)-(8.6) against Gamma for impact durations "
+        "--dphi, extended past one flight per cycle "
+        "(bounceball.hopper); Gamma above the model's end, "
+        "Gamma'_2 = 6.594, is left out.",),
+        "example: bounceball hopper --dphi 0.05,0.2,0.5 -o hopper.png", (
+            arg("--dphi", type=_list(_number(0.0, low_open=True)), default=[0.05, 0.2, 0.5, 1.0],
+                metavar="D1,D2,..", help="impact durations w dt > 0 (default 0.05,0.2,0.5,1)"),
+            arg("--gamma-max", type=_number(0.0, GAMMA_MAX, low_open=True), default=4.0,
+                help="largest Gamma (default 4, as the experiments of fig 8.6)"),
+            _IMAGE)),
+)
+"""The commands of ``python -m bounceball``, in the order of its help."""
+
+
 def build_parser() -> argparse.ArgumentParser:
-    fmt = argparse.RawDescriptionHelpFormatter
-    ap = _Parser(prog=PROG, formatter_class=fmt,
-                 description=_doc("The exact bouncing-ball map of a vibrated bed (Wassgren "
-                                  "1996, ch. 4.2, 7.2, 8.3): a ball with restitution e on a "
-                                  "plate moving as b = a sin(w t). Dimensionless: Gamma = a "
-                                  "w^2/g, phases in rad, flight times in periods T."),
-                 epilog="examples:\n"
-                        "  bounceball diagram --restitution 0.5 --gamma 1:5:1000 -o diagram.png\n"
-                        "  bounceball thresholds --restitution 0.25 --m 2\n"
-                        "  bounceball basins --gamma 2 --restitution 0.25 -o basins.png\n"
-                        "run 'bounceball COMMAND --help' for the options of each command.")
-    sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    sub.required = True
-    e_opt = dict(type=_number(0.0, 1.0), metavar="E",
-                 help="coefficient of restitution e in [0, 1] (4.4)")
-
-    p = sub.add_parser("diagram", formatter_class=fmt, help="bifurcation diagram over Gamma",
-                       description=_doc(
-                           "Sweep Gamma and record a quantity on the attractor reached from "
-                           "one start (default: at rest on the plate at phase 0) after "
-                           "--transient flights; the thresholds Gamma_m, Gamma'_m (4.12)-(4.13) "
-                           "are marked along the top."),
-                       epilog="examples:\n"
-                              "  bounceball diagram --restitution 0.5 --gamma 1:5:1000 "
-                              "--quantity impact_phase -o diagram.png --csv diagram.csv\n"
-                              "  bounceball diagram --restitution 0.5 --gamma 1.1:5:1000 "
-                              "--mode continuation --start fixed-point -o doubling.png")
-    p.add_argument("--restitution", required=True, **e_opt)
-    p.add_argument("--gamma", required=True, type=_gammas, metavar="GAMMAS",
-                   help="Gamma values: start:stop:count (e.g. 1:5:1000) or a comma list")
-    p.add_argument("--quantity", default="flight_time",
-                   choices=["flight_time", "impact_phase", "separation", "impact_velocity"],
-                   help="what to record per flight (default flight_time, in T)")
-    p.add_argument("--transient", type=_count(0, MAX_FLIGHTS), default=500, metavar="N",
-                   help="flights discarded per Gamma (default 500)")
-    p.add_argument("--record", type=_count(1, MAX_FLIGHTS), default=200, metavar="N",
-                   help="flights recorded per Gamma (default 200)")
-    p.add_argument("--min-flight-time", type=_number(0.0), default=0.0, metavar="T",
-                   help="leave out flights shorter than this many T, e.g. 0.01 for "
-                        "chattering bounces (default 0)")
-    p.add_argument("--mode", default="restart", choices=["restart", "continuation", "multistart"],
-                   help="restart: every Gamma from the start (default); continuation: each "
-                        "Gamma from where the previous one ended, sweeping up then down "
-                        "(hysteresis shows where the sweeps differ); multistart: every Gamma "
-                        "from --starts starts (the first is the start, the others random)")
-    p.add_argument("--start", default="rest", choices=["rest", "fixed-point"],
-                   help="rest: at rest on the plate at phase 0 (default); fixed-point: on the "
-                        "stable period-1 fixed point (4.10)-(4.11) of the first Gamma, which "
-                        "must lie in [Gamma_1, Gamma'_1]")
-    p.add_argument("--starts", type=_count(1, 1000), default=8, metavar="N",
-                   help="starts per Gamma with --mode multistart (default 8)")
-    p.add_argument("--seed", type=_count(0), default=0,
-                   help="seed of the random starts of --mode multistart (default 0)")
-    p.add_argument("--no-thresholds", action="store_true", help="do not mark the thresholds")
-    p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
-    p.add_argument("--csv", metavar="TABLE", help="tidy table gamma,flight,quantity,value (.csv)")
-    p.set_defaults(func=cmd_diagram)
-
-    p = sub.add_parser("thresholds", formatter_class=fmt, help="Gamma_m and Gamma'_m",
-                       description=_doc("Print Gamma_m (the period-m fixed point appears) and "
-                                        "Gamma'_m (it period-doubles), (4.12)-(4.13), for "
-                                        "m = 1 ... --m, as CSV."),
-                       epilog="example: bounceball thresholds --restitution 0.5 --m 2")
-    p.add_argument("--restitution", required=True, **e_opt)
-    p.add_argument("--m", type=_count(1), default=1, help="largest m (default 1)")
-    p.set_defaults(func=cmd_thresholds)
-
-    gamma_opt = dict(type=_number(0.0), metavar="GAMMA", help="Gamma = a w^2/g >= 0")
-    p = sub.add_parser("attractors", formatter_class=fmt, help="attractors from random starts",
-                       description=_doc("Start from --starts random take-offs (phase uniform "
-                                        "in [0, 2 pi), velocity relative to the plate uniform "
-                                        "in [0, 2 (Gamma + pi)]) and list each attractor "
-                                        "reached with its share of starts and the share's "
-                                        "binomial standard error, as CSV. 'period' counts "
-                                        "drive cycles."),
-                       epilog="example: bounceball attractors --gamma 2 --restitution 0.25 "
-                              "--starts 500 --seed 1")
-    p.add_argument("--gamma", required=True, **gamma_opt)
-    p.add_argument("--restitution", required=True, **e_opt)
-    p.add_argument("--starts", type=_count(1, 100_000), default=200, help="random starts (default 200)")
-    p.add_argument("--seed", type=_count(0), default=0, help="random seed (default 0)")
-    p.set_defaults(func=cmd_attractors)
-
-    p = sub.add_parser("basins", formatter_class=fmt, help="basin map of the attractors",
-                       description=_doc("Colour a grid of take-off states (phase x velocity "
-                                        "relative to the plate) by the attractor each reaches; "
-                                        "one jittered start per cell (stratified sampling, "
-                                        "seeded). The attractors with their shares and "
-                                        "standard errors are printed as CSV."),
-                       epilog="example: bounceball basins --gamma 2 --restitution 0.25 "
-                              "--n-phase 64 --n-velocity 40 -o basins.png")
-    p.add_argument("--gamma", required=True, **gamma_opt)
-    p.add_argument("--restitution", required=True, **e_opt)
-    p.add_argument("--n-phase", type=_count(2), default=48, help="cells in phase (default 48)")
-    p.add_argument("--n-velocity", type=_count(2), default=32,
-                   help="cells in velocity (default 32)")
-    p.add_argument("--seed", type=_count(0), default=0, help="jitter seed (default 0)")
-    p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
-    p.add_argument("--csv", metavar="TABLE", help="one row per cell (.csv)")
-    p.set_defaults(func=cmd_basins)
-
-    p = sub.add_parser("trajectory", formatter_class=fmt, help="ball and plate over time",
-                       description=_doc("Draw the ball's and the plate's heights P = p w^2/g "
-                                        "over --cycles drive cycles after --skip cycles."),
-                       epilog="example: bounceball trajectory --gamma 2.5 --restitution 0.25 "
-                              "--cycles 4 --skip 200 -o trajectory.png")
-    p.add_argument("--gamma", required=True, **gamma_opt)
-    p.add_argument("--restitution", required=True, **e_opt)
-    p.add_argument("--cycles", type=_number(0.0, 50_000.0, low_open=True), default=4.0,
-                   help="cycles drawn, at most 50000 (default 4)")
-    p.add_argument("--skip", type=_number(0.0, 1e6), default=0.0,
-                   help="cycles skipped first, at most 1e6 (default 0)")
-    p.add_argument("--phase0", type=_number(), default=0.0, help="start phase [rad] (default 0)")
-    p.add_argument("--velocity0", type=_number(), default=None,
-                   help="absolute take-off velocity at phase0 (default: at rest on the plate)")
-    p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
-    p.set_defaults(func=cmd_trajectory)
-
-    p = sub.add_parser("hopper", formatter_class=fmt, help="hopper discharge D/D0",
-                       description=_doc("Draw the effective-gravity discharge ratio D/D0 "
-                                        "(8.5)-(8.6) against Gamma for impact durations "
-                                        "--dphi, extended past one flight per cycle "
-                                        "(bounceball.hopper); Gamma above the model's end, "
-                                        "Gamma'_2 = 6.594, is left out."),
-                       epilog="example: bounceball hopper --dphi 0.05,0.2,0.5 -o hopper.png")
-    p.add_argument("--dphi", type=_list(_number(0.0, low_open=True)), default=[0.05, 0.2, 0.5, 1.0],
-                   metavar="D1,D2,..", help="impact durations w dt > 0 (default 0.05,0.2,0.5,1)")
-    p.add_argument("--gamma-max", type=_number(0.0, GAMMA_MAX, low_open=True), default=4.0,
-                   help="largest Gamma (default 4, as the experiments of fig 8.6)")
-    p.add_argument("-o", "--output", metavar="IMAGE", help="image (.png/.pdf/.svg)")
-    p.set_defaults(func=cmd_hopper)
-    return ap
+    """The parser of ``python -m bounceball``: one subcommand per :data:`COMMANDS` row."""
+    return _build(PROG, _doc("The exact bouncing-ball map of a vibrated bed (Wassgren "
+                             "1996, ch. 4.2, 7.2, 8.3): a ball with restitution e on a "
+                             "plate moving as b = a sin(w t). Dimensionless: Gamma = a "
+                             "w^2/g, phases in rad, flight times in periods T."),
+                  "examples:\n"
+                  "  bounceball diagram --restitution 0.5 --gamma 1:5:1000 -o diagram.png\n"
+                  "  bounceball thresholds --restitution 0.25 --m 2\n"
+                  "  bounceball basins --gamma 2 --restitution 0.25 -o basins.png\n"
+                  "run 'bounceball COMMAND --help' for the options of each command.", COMMANDS)
 
 
 def main(argv=None) -> int:

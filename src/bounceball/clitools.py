@@ -1,7 +1,9 @@
 """What the two command lines (``python -m bounceball``, ``python -m dem``)
-share: a parser whose errors are one line, value parsers that say the allowed
-range, output-file checks, and ``run_main``, which turns bad input into exit
-code 2 with one line on stderr naming the option (no traceback).
+share: a parser whose errors are one line, commands declared as data
+(:class:`Command`, :func:`arg`, :func:`build_parser`: a command table as ASE's
+``ase.cli``), value parsers that say the allowed range, output-file checks, and
+``run_main``, which turns bad input into exit code 2 with one line on stderr
+naming the option (no traceback).
 
 ``dem`` imports ``bounceball`` (never the other way round), so this lives here.
 """
@@ -16,10 +18,12 @@ import pathlib
 import re
 import sys
 import textwrap
-from typing import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any, Callable, Iterator
 
-__all__ = ["UsageError", "Parser", "doc", "number", "count", "number_list", "gammas",
-           "check_output", "check_writable", "output_files", "did_you_mean", "use_agg", "run_main"]
+__all__ = ["UsageError", "Parser", "Command", "arg", "build_parser", "doc", "number", "count",
+           "number_list", "gammas", "check_output", "check_writable", "output_files",
+           "did_you_mean", "use_agg", "run_main"]
 
 
 class UsageError(Exception):
@@ -75,6 +79,58 @@ class Parser(argparse.ArgumentParser):
 def doc(*paragraphs: str) -> str:
     """Paragraphs wrapped to 78 columns, for ``description=``."""
     return "\n\n".join(textwrap.fill(p, 78) for p in paragraphs)
+
+
+def arg(*flags: str, **kwargs: Any) -> tuple:
+    """One argument of a :class:`Command`, as data: what
+    ``parser.add_argument(*flags, **kwargs)`` takes."""
+    return flags, kwargs
+
+
+@dataclass(frozen=True)
+class Command:
+    """A subcommand declared as data (a row of the command table).
+
+    Parameters
+    ----------
+    name : str
+        What the user types (``dem run``).
+    func : callable
+        ``func(args) -> exit code``, called with the parsed arguments.
+    help : str
+        The one line in the command list of ``PROG --help``.
+    description : tuple of str
+        The paragraphs of ``PROG NAME --help`` (wrapped by :func:`doc`).
+    epilog : str, optional
+        The examples, printed as written.
+    args : tuple
+        The arguments, :func:`arg` rows, added in order.
+    """
+
+    name: str
+    func: Callable
+    help: str
+    description: tuple
+    epilog: str | None = None
+    args: tuple = ()
+
+
+def build_parser(prog: str, description: str, epilog: str, commands) -> Parser:
+    """The :class:`Parser` of a command line: ``prog`` with its description and
+    epilog (printed as given), and a subcommand for each :class:`Command` of
+    ``commands``, in order; the chosen one is ``args.command``, its function
+    ``args.func``."""
+    fmt = argparse.RawDescriptionHelpFormatter
+    ap = Parser(prog=prog, formatter_class=fmt, description=description, epilog=epilog)
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    sub.required = True
+    for c in commands:
+        p = sub.add_parser(c.name, formatter_class=fmt, help=c.help,
+                           description=doc(*c.description), epilog=c.epilog)
+        for flags, kwargs in c.args:
+            p.add_argument(*flags, **kwargs)
+        p.set_defaults(func=c.func)
+    return ap
 
 
 def _range_text(low, high, low_open) -> str:

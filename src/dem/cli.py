@@ -19,13 +19,15 @@ parameter), 1 a run that failed (e.g. blew up), 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import pathlib
 import re
 import sys
 from typing import Any
 
-from bounceball.clitools import (Parser as _Parser, UsageError, check_output as _check_output,
+from bounceball.clitools import (Command, UsageError, arg, build_parser as _build,
+                                 check_output as _check_output,
                                  check_writable as _check_writable, count as _count,
                                  did_you_mean as _did_you_mean, doc as _doc, gammas as parse_gammas,
                                  number, number_list, run_main, use_agg as _matplotlib)
@@ -542,308 +544,283 @@ _THREADS_HELP = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
-    fmt = argparse.RawDescriptionHelpFormatter
-    ap = _Parser(prog=PROG, formatter_class=fmt,
-                 description=_doc("2D soft-particle DEM of vibrated granular beds (Wassgren 1996). "
-                             "SI units throughout; the drive is y = a sin(2 pi f t) with "
-                             "Gamma = a (2 pi f)^2 / g."),
-                 epilog="examples:\n"
-                        "  dem preset table_3_1 > bed.toml\n"
-                        "  dem run bed.toml --cycles 50 --probes probes.csv "
-                        "--snapshots snaps --snapshot-phases 0,pi\n"
-                        "  dem render snaps/snapshot_cycle000020_phase000.npz -o bed.png\n"
-                        "  dem export snaps/snapshot_cycle000020_phase000.npz --format "
-                        "lammps-data -o bed.data\n"
-                        "  dem compare bed.toml --gamma 2,3,4 --seeds 0,1 -o table.csv\n"
-                        "  dem hopper hopper.toml --gammas 1,2,3 --seeds 0,1 --cycles 20\n"
-                        "  dem warm                     # compile the kernels once, ahead\n"
-                        "run 'dem COMMAND --help' for the options of each command.")
-    sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    sub.required = True
-    overrides: dict[str, Any] = dict(metavar="KEY=VALUE", action="append", type=_assignment,
-                     help="change one scene parameter (repeatable), e.g. --set gamma=3.0 "
-                          "--set seed=2; keys as in the TOML")
+_SET = arg("--set", metavar="KEY=VALUE", action="append", type=_assignment,
+           help="change one scene parameter (repeatable), e.g. --set gamma=3.0 "
+                "--set seed=2; keys as in the TOML")
+_SCENE = arg("scene", help="scene TOML file")
+_SAMPLES = dict(type=_count(1, 100_000), metavar="N")
+_WORKERS = arg("--workers", type=_count(1, 1024), default=None, help="processes (default: all cores)")
+#: what a study's command takes: a store, the cost first, a progress bar, the result
+_STORE = (arg("--store", metavar="DIR",
+              help="keep every run here (runs.parquet, series/*.nc); a rerun skips "
+                   "finished runs"),
+          arg("--estimate", action="store_true", help="print the cost and stop"))
+_RESULT = (arg("--no-progress", dest="progress", action="store_false", default=None,
+               help="no progress bar"),
+           arg("-o", "--output", metavar="FILE.json", help="the study's result (JSON)"))
+#: how a snapshot is drawn (render, animate)
+_DRAWING = (
+    arg("--color-by", choices=["speed", "height", "spin", "none"], default="speed",
+        help="colour of the discs: speed |v|, height above the base, spin, or none "
+             "(default speed)"),
+    arg("--arrows", action="store_true", help="draw velocity arrows"),
+    arg("--scene", metavar="SCENE.toml",
+        help="scene that wrote the snapshot (draws its walls if the snapshot "
+             "does not hold them)"),
+    arg("--frame", choices=["lab", "container"], default="lab",
+        help="lab frame (the base moves) or the container frame (default lab)"))
 
-    p = sub.add_parser("preset", formatter_class=fmt,
-                       help="print a thesis scene as TOML",
-                       description=_doc("Print the scene of one of the thesis's parameter tables as "
-                                   "TOML on stdout (redirect it to a file, edit, then 'dem run' "
-                                   "it). Without a name: list the presets."),
-                       epilog="example: dem preset table_4_1 --set gamma=3.0 > shallow.toml")
-    p.add_argument("name", nargs="?", help="table name, e.g. table_3_1 (see 'dem preset --list')")
-    p.add_argument("--list", action="store_true", help="list the presets and their particle counts")
-    p.add_argument("--printed", action="store_true",
-                   help="use the table's printed springs, dashpots and time step instead of "
-                        "the formulas (2.14)-(2.21)")
-    p.add_argument("--set", **overrides)
-    p.set_defaults(func=cmd_preset)
 
-    p = sub.add_parser("run", formatter_class=fmt, help="run a scene for a number of cycles",
-                       description=_doc(
-                           "Settle the bed of SCENE (a TOML file from 'dem preset' or "
-                           "Scene.to_toml) without vibration, then vibrate it until --cycles "
-                           "drive cycles have been sampled. The probe table (time, cycle, "
-                           "phase, floor_y, wall forces, com_height, temperature, "
-                           "kinetic_energy, contacts; SI) goes to --probes or, without it, to "
-                           "stdout as CSV.",
-                           "With --checkpoint the run is resumable: rerun the same command "
-                           "after an interruption and it continues from the checkpoint bit for "
-                           "bit (--cycles is the total, not an increment)."),
-                       epilog="example: dem run bed.toml --cycles 50 --checkpoint bed.ckpt.npz "
-                              "--snapshots snaps --snapshot-phases 0,pi/2 --probes probes.parquet")
-    p.add_argument("scene", help="scene TOML file")
-    p.add_argument("--cycles", required=True, type=_CYCLES,
-                   help="total drive cycles of the run (> 0; a resumed run continues towards it)")
-    p.add_argument("--samples-per-cycle", type=_count(1, 100_000), default=20, metavar="N",
-                   help="probe samples per cycle (default 20)")
-    p.add_argument("--probes", metavar="FILE", help="write the probes to FILE (.csv or .parquet)")
-    p.add_argument("--snapshots", metavar="DIR",
-                   help="write particle snapshots (npz: t, pos, vel, omega, radius, mass, "
-                        "floor_y) into DIR")
-    p.add_argument("--snapshot-phases", type=parse_phases, metavar="PHASES",
-                   help="drive phases in radians for the snapshots, comma separated: "
-                        "0,pi/2,pi,3pi/2 (default 0: one snapshot per cycle)")
-    p.add_argument("--checkpoint", metavar="FILE",
-                   help="checkpoint file (.npz), rewritten every --checkpoint-every cycles; "
-                        "if it exists the run resumes from it")
-    p.add_argument("--checkpoint-every", type=_POSITIVE, default=1.0,
-                   metavar="CYCLES", help="cycles between checkpoints (default 1)")
-    p.add_argument("--restart", action="store_true",
-                   help="ignore an existing checkpoint and start again from the scene")
-    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                   help="progress bar (default: only on a terminal)")
-    p.add_argument("--sort-every", type=_count(0, 10**9), default=None, metavar="STEPS",
-                   help="re-sort the engine's rows in space every STEPS steps (0: never; "
-                        "default 0, or the checkpoint's when resuming)")
-    p.add_argument("--set", **overrides)
-    p.set_defaults(func=cmd_run)
+def _dpi(default: int) -> tuple:
+    return arg("--dpi", type=number(0.0, 2400.0, low_open=True), default=default,
+               help=f"resolution (default {default})")
 
-    p = sub.add_parser("compare", formatter_class=fmt,
-                       help="DEM flight times against the ball-on-a-plate map",
-                       description=_doc("Run SCENE at every Gamma and seed (one process per core), "
-                                   "detect the bed's flights from the floor force and set them "
-                                   "beside the flight times of the map's attractor "
-                                   "(bounceball). Flight times are in drive periods T. The "
-                                   "table goes to --output or stdout (CSV)."),
-                       epilog="example: dem compare bed.toml --gamma 2:4:5 --seeds 0,1,2 "
-                              "--cycles 20 -o table.csv --plot table.png")
-    p.add_argument("scene", help="scene TOML file")
-    p.add_argument("--gamma", required=True, type=parse_gammas, metavar="GAMMAS",
-                   help="Gamma values: start:stop:count or a comma list")
-    p.add_argument("--seeds", type=_ints, default=[0, 1, 2], metavar="S1,S2,..",
-                   help="random seeds of the particle placement (default 0,1,2)")
-    p.add_argument("--cycles", type=_CYCLES, default=20.0,
-                   help="drive cycles per run (default 20)")
-    p.add_argument("--transient", type=_CYCLES, default=6.0, metavar="CYCLES",
-                   help="cycles left out before flights are counted (default 6)")
-    p.add_argument("--samples-per-cycle", type=_count(1, 100_000), default=200, metavar="N",
-                   help="floor-force samples per cycle (default 200)")
-    p.add_argument("--restitution", type=number(0.0, 1.0), default=0.0,
-                   help="restitution e of the map's ball (default 0: completely inelastic)")
-    p.add_argument("--workers", type=_count(1, 1024), default=None, help="processes (default: all cores)")
-    p.add_argument("--sweep-file", metavar="FILE.parquet",
-                   help="keep every run in this Parquet file (a rerun skips finished runs)")
-    p.add_argument("-o", "--output", metavar="FILE", help="table file (.csv or .parquet)")
-    p.add_argument("--plot", metavar="FILE", help="also draw the comparison (.png/.pdf/.svg)")
-    p.add_argument("--set", **overrides)
-    p.set_defaults(func=cmd_compare)
 
-    p = sub.add_parser("hopper", formatter_class=fmt,
-                       help="discharge runs of an open wedge hopper (D0, D/D0)",
-                       description=_doc("Discharge the open wedge hopper of SCENE (thesis ch. 8, "
-                                        "e.g. 'dem preset table_8_1'): each seed's bed is "
-                                        "poured with the exit closed, then discharged with "
-                                        "recycling at Gamma = 0 (D0) and at every Gamma of "
-                                        "--gammas; the rate is counted after --transient "
-                                        "cycles. Prints D0 and, per Gamma, D and D/D0 with "
-                                        "their errors (dem.studies.HopperDischarge; figs 8.2, "
-                                        "8.6). With --widths also D0 against the exit width "
-                                        "and Beverloo's fit. With --store a rerun reads the "
-                                        "finished runs back."),
-                       epilog="example: dem preset table_8_1 --set n_particles=200 > hopper.toml\n"
-                              "  dem hopper hopper.toml --gammas 0.5,1,2,3 --frequency 20 "
-                              "--seeds 0,1 --cycles 20 --store runs/ -o hopper.json "
-                              "--plot hopper.png")
-    p.add_argument("scene", help="scene TOML file of an open hopper")
-    p.add_argument("--gammas", required=True, type=parse_gammas, metavar="GAMMAS",
-                   help="Gamma values > 0: start:stop:count or a comma list (D0 at Gamma = 0 "
-                        "is always run)")
-    p.add_argument("--frequency", type=number_list(_POSITIVE), default=None, metavar="HZ",
-                   help="drive frequencies [Hz], a comma list (default: the scene's)")
-    p.add_argument("--seeds", type=_ints, default=[0], metavar="S1,S2,..",
-                   help="seeds of the poured bed (default 0)")
-    p.add_argument("--cycles", type=_CYCLES, default=20.0,
-                   help="drive cycles per run (default 20)")
-    p.add_argument("--transient", type=number(0.0, 1e6), default=3.0, metavar="CYCLES",
-                   help="cycles left out before the exits are counted (default 3)")
-    p.add_argument("--widths", type=number_list(_POSITIVE), default=None, metavar="W1,W2,..",
-                   help="also D0 at these exit widths W_e/d (filled to h0 = 2 W_e) and "
-                        "Beverloo's fit D0 ~ (W_e - k d)^(3/2)")
-    p.add_argument("--samples-per-cycle", type=_count(1, 100_000), default=20, metavar="N",
-                   help="samples per cycle (the exit test runs at each; default 20)")
-    p.add_argument("--workers", type=_count(1, 1024), default=None,
-                   help="processes (default: all cores)")
-    p.add_argument("--store", metavar="DIR",
-                   help="keep every run here (runs.parquet, series/*.nc); a rerun skips "
-                        "finished runs")
-    p.add_argument("--estimate", action="store_true", help="print the cost and stop")
-    p.add_argument("--no-progress", dest="progress", action="store_false", default=None,
-                   help="no progress bar")
-    p.add_argument("-o", "--output", metavar="FILE.json", help="the study's result (JSON)")
-    p.add_argument("--plot", metavar="FILE", help="also draw D/D0 (fig 8.2; .png/.pdf/.svg)")
-    p.add_argument("--set", **overrides)
-    p.set_defaults(func=cmd_hopper)
-
-    color: dict[str, Any] = dict(choices=["speed", "height", "spin", "none"], default="speed",
-                 help="colour of the discs: speed |v|, height above the base, spin, or none "
-                      "(default speed)")
-    scene_opt: dict[str, Any] = dict(metavar="SCENE.toml",
-                     help="scene that wrote the snapshot (draws its walls if the snapshot "
-                          "does not hold them)")
-    frame_opt: dict[str, Any] = dict(choices=["lab", "container"], default="lab",
-                     help="lab frame (the base moves) or the container frame (default lab)")
-
-    p = sub.add_parser("render", formatter_class=fmt, help="draw a snapshot",
-                       description=_doc("Draw the particles of a snapshot as discs to scale with "
-                                   "the walls and the base."),
-                       epilog="example: dem render snaps/snapshot_cycle000020_phase000.npz "
-                              "-o bed.png --color-by height --arrows\n"
-                              "(snapshots are named by drive cycle and phase in degrees: "
-                              "snapshot_cycle000020_phase090.npz is phase pi/2 of cycle 20)")
-    p.add_argument("snapshot", help="snapshot file (.npz)")
-    p.add_argument("-o", "--output", required=True, metavar="FILE", help="image (.png/.pdf/.svg)")
-    p.add_argument("--color-by", **color)
-    p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
-    p.add_argument("--scene", **scene_opt)
-    p.add_argument("--frame", **frame_opt)
-    p.add_argument("--dpi", type=number(0.0, 2400.0, low_open=True), default=150,
-                   help="resolution (default 150)")
-    p.set_defaults(func=cmd_render)
-
-    p = sub.add_parser("animate", formatter_class=fmt, help="a movie of snapshots",
-                       description=_doc("Draw snapshots in time order into a GIF (Pillow) or MP4 "
-                                   "(needs ffmpeg; without it the frames are written as PNGs "
-                                   "into a folder next to the output)."),
-                       epilog="example: dem animate snaps -o run.gif --fps 10")
-    p.add_argument("snapshots", nargs="+",
-                   help="a folder of snapshots, a glob pattern in quotes, or files")
-    p.add_argument("-o", "--output", required=True, metavar="FILE", help="movie (.gif or .mp4)")
-    p.add_argument("--fps", type=number(0.0, 1000.0, low_open=True), default=10.0,
-                   help="frames per second (default 10)")
-    p.add_argument("--color-by", **color)
-    p.add_argument("--arrows", action="store_true", help="draw velocity arrows")
-    p.add_argument("--scene", **scene_opt)
-    p.add_argument("--frame", **frame_opt)
-    p.add_argument("--dpi", type=number(0.0, 2400.0, low_open=True), default=100,
-                   help="resolution (default 100)")
-    p.set_defaults(func=cmd_animate)
-
-    p = sub.add_parser("probes", formatter_class=fmt, help="plot a probe table",
-                       description=_doc("Plot the floor normal force (in units of the bed weight) "
-                                   "and the centre-of-mass height against time in cycles, with "
-                                   "the detected flights shaded."),
-                       epilog="example: dem probes probes.csv -o probes.png")
-    p.add_argument("table", help="probe table written by 'dem run' (.csv or .parquet)")
-    p.add_argument("-o", "--output", required=True, metavar="FILE", help="image (.png/.pdf/.svg)")
-    p.add_argument("--weight", type=_POSITIVE, default=None, metavar="NEWTON",
-                   help="bed weight M g [N] (default: the mean floor force over whole cycles)")
-    p.add_argument("--frequency", type=_POSITIVE, default=None, metavar="HZ",
-                   help="drive frequency [Hz] (default: from the table)")
-    p.add_argument("--threshold", type=_POSITIVE, default=0.02,
-                   help="flight while the floor force is below this fraction of the weight "
-                        "(default 0.02)")
-    p.set_defaults(func=cmd_probes)
-
-    p = sub.add_parser("export", formatter_class=fmt, help="a snapshot in another format",
-                       description=_doc("Write a snapshot as extended XYZ (ASE, OVITO), legacy VTK "
-                                   "polydata (ParaView: apply Glyph > Sphere scaled by "
-                                   "'diameter'), a LAMMPS text dump (--format lammps: one "
-                                   "timestep of atoms for read_dump or OVITO) or a LAMMPS data "
-                                   "file (--format lammps-data: atom_style sphere with "
-                                   "velocities and spins, for read_data; the density from "
-                                   "--scene or the snapshot's masses). Positions in the lab "
-                                   "frame, z = 0, SI units."),
-                       epilog="examples:\n"
-                              "  dem export snaps/snapshot_cycle000020_phase000.npz --format vtk "
-                              "-o bed.vtk\n"
-                              "  dem export snaps/snapshot_cycle000020_phase000.npz --format "
-                              "lammps-data -o bed.data")
-    p.add_argument("snapshot", help="snapshot file (.npz)")
-    p.add_argument("--format", required=True, choices=list(_EXPORTS),
-                   help="xyz, vtk, lammps (a dump) or lammps-data (a data file)")
-    p.add_argument("-o", "--output", metavar="FILE",
-                   help="output file (default: the snapshot's name with "
-                        ".xyz/.vtk/.dump/.data)")
-    p.add_argument("--scene", **scene_opt)
-    p.set_defaults(func=cmd_export)
-
-    p = sub.add_parser("warm", formatter_class=fmt, help="compile the numba kernels ahead",
-                       description=_doc("Compile the DEM's numba kernels (contact forces, "
-                                        "neighbour lists, the time stepper; with and without "
-                                        "friction, and spatial sorting) into numba's cache, so "
-                                        "that the first real run starts at once. A cold "
-                                        "compile takes minutes, once per machine (and again "
-                                        "after the engine's source changes); 'make warm' runs "
-                                        "this. The cache folder is numba's (NUMBA_CACHE_DIR "
-                                        "if set, else __pycache__ beside the sources)."),
-                       epilog="example: dem warm --threads 1")
-    p.set_defaults(func=cmd_warm)
-
+def _commands() -> tuple:
+    """The commands of ``dem``, in the order of its help (:class:`Command` rows)."""
     from .studies import STUDIES
     listing = "; ".join(f"{k}: {_first_line(c)}" for k, c in STUDIES.items())
-    p = sub.add_parser("study", formatter_class=fmt, help="a thesis study on a scene",
-                       description=_doc("Run one of the thesis's studies (dem.studies) on "
-                                        "SCENE. The swept values (--gammas, --seeds, --cycles, "
-                                        "--transient, --frequencies, --depths, --widths) go to "
-                                        "the study's keywords of the same name, and its other "
-                                        "keywords through --option NAME=VALUE; a study refuses "
-                                        "what it does not take and names what it does. The "
-                                        "cost is printed first; with --store the runs are kept "
-                                        "and a rerun continues where it stopped. The summary "
-                                        "(JSON, beside the thesis's values for a thesis bed) "
-                                        "goes to --output or stdout. The studies: "
-                                        f"{listing}."),
-                       epilog="example: dem study phase_map bed.toml --gammas 1:7:31 "
-                              "--seeds 0,1,2 --cycles 60 --transient 20 --workers 2 "
-                              "--store runs/ -o phase_map.json --plot phase_map.png")
-    p.add_argument("name", choices=tuple(STUDIES), help="the study")
-    p.add_argument("scene", help="scene TOML file")
-    p.add_argument("--gammas", type=parse_gammas, metavar="GAMMAS",
-                   help="Gamma values: start:stop:count or a comma list")
-    p.add_argument("--seeds", type=_ints, metavar="S1,S2,..",
-                   help="random seeds of the particle placement (default: the study's)")
-    p.add_argument("--cycles", type=_CYCLES, default=None,
-                   help="drive cycles per run (default: the study's)")
-    p.add_argument("--transient", type=number(0.0, 1e6), default=None, metavar="CYCLES",
-                   help="cycles left out before recording (default: the study's)")
-    p.add_argument("--frequencies", type=number_list(_POSITIVE), metavar="F1,F2,..",
-                   help="drive frequencies [Hz]")
-    p.add_argument("--depths", type=number_list(_POSITIVE), metavar="H1,H2,..",
-                   help="bed depths h0/d (in mean diameters)")
-    p.add_argument("--widths", type=number_list(_POSITIVE), metavar="W1,W2,..",
-                   help="bed widths W/d (in mean diameters)")
-    p.add_argument("--option", type=_assignment, action="append", metavar="NAME=VALUE",
-                   help="another keyword of the study (a TOML value: restitution=0.5, "
-                        "printed=true); repeatable")
-    p.add_argument("--workers", type=_count(1, 1024), default=None,
-                   help="processes (default: all cores)")
-    p.add_argument("--store", metavar="DIR",
-                   help="keep every run here (runs.parquet, series/*.nc); a rerun skips "
-                        "finished runs")
-    p.add_argument("--estimate", action="store_true", help="print the cost and stop")
-    p.add_argument("--summary-only", action="store_true",
-                   help="summarise the runs already in --store; run nothing")
-    p.add_argument("--no-progress", dest="progress", action="store_false", default=None,
-                   help="no progress bar")
-    p.add_argument("-o", "--output", metavar="FILE.json", help="the study's result (JSON)")
-    p.add_argument("--plot", metavar="FILE", help="also draw it (.png/.pdf/.svg)")
-    p.add_argument("--set", **overrides)
-    p.set_defaults(func=cmd_study)
-    for name, command in sub.choices.items():
-        command.add_argument("--threads", type=_count(1, 1024), default=None, metavar="N",
-                             help=_THREADS_HELP.get(name, _THREADS_HELP["*"]))
-    return ap
+    return (
+        Command("preset", cmd_preset, "print a thesis scene as TOML", (
+            "Print the scene of one of the thesis's parameter tables as "
+            "TOML on stdout (redirect it to a file, edit, then 'dem run' "
+            "it). Without a name: list the presets.",),
+            "example: dem preset table_4_1 --set gamma=3.0 > shallow.toml", (
+                arg("name", nargs="?", help="table name, e.g. table_3_1 (see 'dem preset --list')"),
+                arg("--list", action="store_true",
+                    help="list the presets and their particle counts"),
+                arg("--printed", action="store_true",
+                    help="use the table's printed springs, dashpots and time step instead of "
+                         "the formulas (2.14)-(2.21)"),
+                _SET)),
+        Command("run", cmd_run, "run a scene for a number of cycles", (
+            "Settle the bed of SCENE (a TOML file from 'dem preset' or "
+            "Scene.to_toml) without vibration, then vibrate it until --cycles "
+            "drive cycles have been sampled. The probe table (time, cycle, "
+            "phase, floor_y, wall forces, com_height, temperature, "
+            "kinetic_energy, contacts; SI) goes to --probes or, without it, to "
+            "stdout as CSV.",
+            "With --checkpoint the run is resumable: rerun the same command "
+            "after an interruption and it continues from the checkpoint bit for "
+            "bit (--cycles is the total, not an increment)."),
+            "example: dem run bed.toml --cycles 50 --checkpoint bed.ckpt.npz "
+            "--snapshots snaps --snapshot-phases 0,pi/2 --probes probes.parquet", (
+                _SCENE,
+                arg("--cycles", required=True, type=_CYCLES,
+                    help="total drive cycles of the run (> 0; a resumed run continues towards it)"),
+                arg("--samples-per-cycle", default=20, help="probe samples per cycle (default 20)",
+                    **_SAMPLES),
+                arg("--probes", metavar="FILE", help="write the probes to FILE (.csv or .parquet)"),
+                arg("--snapshots", metavar="DIR",
+                    help="write particle snapshots (npz: t, pos, vel, omega, radius, mass, "
+                         "floor_y) into DIR"),
+                arg("--snapshot-phases", type=parse_phases, metavar="PHASES",
+                    help="drive phases in radians for the snapshots, comma separated: "
+                         "0,pi/2,pi,3pi/2 (default 0: one snapshot per cycle)"),
+                arg("--checkpoint", metavar="FILE",
+                    help="checkpoint file (.npz), rewritten every --checkpoint-every cycles; "
+                         "if it exists the run resumes from it"),
+                arg("--checkpoint-every", type=_POSITIVE, default=1.0,
+                    metavar="CYCLES", help="cycles between checkpoints (default 1)"),
+                arg("--restart", action="store_true",
+                    help="ignore an existing checkpoint and start again from the scene"),
+                arg("--progress", action=argparse.BooleanOptionalAction, default=None,
+                    help="progress bar (default: only on a terminal)"),
+                arg("--sort-every", type=_count(0, 10**9), default=None, metavar="STEPS",
+                    help="re-sort the engine's rows in space every STEPS steps (0: never; "
+                         "default 0, or the checkpoint's when resuming)"),
+                _SET)),
+        Command("compare", cmd_compare, "DEM flight times against the ball-on-a-plate map", (
+            "Run SCENE at every Gamma and seed (one process per core), "
+            "detect the bed's flights from the floor force and set them "
+            "beside the flight times of the map's attractor "
+            "(bounceball). Flight times are in drive periods T. The "
+            "table goes to --output or stdout (CSV).",),
+            "example: dem compare bed.toml --gamma 2:4:5 --seeds 0,1,2 "
+            "--cycles 20 -o table.csv --plot table.png", (
+                _SCENE,
+                arg("--gamma", required=True, type=parse_gammas, metavar="GAMMAS",
+                    help="Gamma values: start:stop:count or a comma list"),
+                arg("--seeds", type=_ints, default=[0, 1, 2], metavar="S1,S2,..",
+                    help="random seeds of the particle placement (default 0,1,2)"),
+                arg("--cycles", type=_CYCLES, default=20.0, help="drive cycles per run (default 20)"),
+                arg("--transient", type=_CYCLES, default=6.0, metavar="CYCLES",
+                    help="cycles left out before flights are counted (default 6)"),
+                arg("--samples-per-cycle", default=200,
+                    help="floor-force samples per cycle (default 200)", **_SAMPLES),
+                arg("--restitution", type=number(0.0, 1.0), default=0.0,
+                    help="restitution e of the map's ball (default 0: completely inelastic)"),
+                _WORKERS,
+                arg("--sweep-file", metavar="FILE.parquet",
+                    help="keep every run in this Parquet file (a rerun skips finished runs)"),
+                arg("-o", "--output", metavar="FILE", help="table file (.csv or .parquet)"),
+                arg("--plot", metavar="FILE", help="also draw the comparison (.png/.pdf/.svg)"),
+                _SET)),
+        Command("hopper", cmd_hopper, "discharge runs of an open wedge hopper (D0, D/D0)", (
+            "Discharge the open wedge hopper of SCENE (thesis ch. 8, "
+            "e.g. 'dem preset table_8_1'): each seed's bed is "
+            "poured with the exit closed, then discharged with "
+            "recycling at Gamma = 0 (D0) and at every Gamma of "
+            "--gammas; the rate is counted after --transient "
+            "cycles. Prints D0 and, per Gamma, D and D/D0 with "
+            "their errors (dem.studies.HopperDischarge; figs 8.2, "
+            "8.6). With --widths also D0 against the exit width "
+            "and Beverloo's fit. With --store a rerun reads the "
+            "finished runs back.",),
+            "example: dem preset table_8_1 --set n_particles=200 > hopper.toml\n"
+            "  dem hopper hopper.toml --gammas 0.5,1,2,3 --frequency 20 "
+            "--seeds 0,1 --cycles 20 --store runs/ -o hopper.json "
+            "--plot hopper.png", (
+                arg("scene", help="scene TOML file of an open hopper"),
+                arg("--gammas", required=True, type=parse_gammas, metavar="GAMMAS",
+                    help="Gamma values > 0: start:stop:count or a comma list (D0 at Gamma = 0 "
+                         "is always run)"),
+                arg("--frequency", type=number_list(_POSITIVE), default=None, metavar="HZ",
+                    help="drive frequencies [Hz], a comma list (default: the scene's)"),
+                arg("--seeds", type=_ints, default=[0], metavar="S1,S2,..",
+                    help="seeds of the poured bed (default 0)"),
+                arg("--cycles", type=_CYCLES, default=20.0, help="drive cycles per run (default 20)"),
+                arg("--transient", type=number(0.0, 1e6), default=3.0, metavar="CYCLES",
+                    help="cycles left out before the exits are counted (default 3)"),
+                arg("--widths", type=number_list(_POSITIVE), default=None, metavar="W1,W2,..",
+                    help="also D0 at these exit widths W_e/d (filled to h0 = 2 W_e) and "
+                         "Beverloo's fit D0 ~ (W_e - k d)^(3/2)"),
+                arg("--samples-per-cycle", default=20,
+                    help="samples per cycle (the exit test runs at each; default 20)", **_SAMPLES),
+                _WORKERS, *_STORE, *_RESULT,
+                arg("--plot", metavar="FILE", help="also draw D/D0 (fig 8.2; .png/.pdf/.svg)"),
+                _SET)),
+        Command("render", cmd_render, "draw a snapshot", (
+            "Draw the particles of a snapshot as discs to scale with "
+            "the walls and the base.",),
+            "example: dem render snaps/snapshot_cycle000020_phase000.npz "
+            "-o bed.png --color-by height --arrows\n"
+            "(snapshots are named by drive cycle and phase in degrees: "
+            "snapshot_cycle000020_phase090.npz is phase pi/2 of cycle 20)", (
+                arg("snapshot", help="snapshot file (.npz)"),
+                arg("-o", "--output", required=True, metavar="FILE",
+                    help="image (.png/.pdf/.svg)"),
+                *_DRAWING, _dpi(150))),
+        Command("animate", cmd_animate, "a movie of snapshots", (
+            "Draw snapshots in time order into a GIF (Pillow) or MP4 "
+            "(needs ffmpeg; without it the frames are written as PNGs "
+            "into a folder next to the output).",),
+            "example: dem animate snaps -o run.gif --fps 10", (
+                arg("snapshots", nargs="+",
+                    help="a folder of snapshots, a glob pattern in quotes, or files"),
+                arg("-o", "--output", required=True, metavar="FILE", help="movie (.gif or .mp4)"),
+                arg("--fps", type=number(0.0, 1000.0, low_open=True), default=10.0,
+                    help="frames per second (default 10)"),
+                *_DRAWING, _dpi(100))),
+        Command("probes", cmd_probes, "plot a probe table", (
+            "Plot the floor normal force (in units of the bed weight) "
+            "and the centre-of-mass height against time in cycles, with "
+            "the detected flights shaded.",),
+            "example: dem probes probes.csv -o probes.png", (
+                arg("table", help="probe table written by 'dem run' (.csv or .parquet)"),
+                arg("-o", "--output", required=True, metavar="FILE",
+                    help="image (.png/.pdf/.svg)"),
+                arg("--weight", type=_POSITIVE, default=None, metavar="NEWTON",
+                    help="bed weight M g [N] (default: the mean floor force over whole cycles)"),
+                arg("--frequency", type=_POSITIVE, default=None, metavar="HZ",
+                    help="drive frequency [Hz] (default: from the table)"),
+                arg("--threshold", type=_POSITIVE, default=0.02,
+                    help="flight while the floor force is below this fraction of the weight "
+                         "(default 0.02)"))),
+        Command("export", cmd_export, "a snapshot in another format", (
+            "Write a snapshot as extended XYZ (ASE, OVITO), legacy VTK "
+            "polydata (ParaView: apply Glyph > Sphere scaled by "
+            "'diameter'), a LAMMPS text dump (--format lammps: one "
+            "timestep of atoms for read_dump or OVITO) or a LAMMPS data "
+            "file (--format lammps-data: atom_style sphere with "
+            "velocities and spins, for read_data; the density from "
+            "--scene or the snapshot's masses). Positions in the lab "
+            "frame, z = 0, SI units.",),
+            "examples:\n"
+            "  dem export snaps/snapshot_cycle000020_phase000.npz --format vtk "
+            "-o bed.vtk\n"
+            "  dem export snaps/snapshot_cycle000020_phase000.npz --format "
+            "lammps-data -o bed.data", (
+                arg("snapshot", help="snapshot file (.npz)"),
+                arg("--format", required=True, choices=list(_EXPORTS),
+                    help="xyz, vtk, lammps (a dump) or lammps-data (a data file)"),
+                arg("-o", "--output", metavar="FILE",
+                    help="output file (default: the snapshot's name with "
+                         ".xyz/.vtk/.dump/.data)"),
+                _DRAWING[2])),
+        Command("warm", cmd_warm, "compile the numba kernels ahead", (
+            "Compile the DEM's numba kernels (contact forces, "
+            "neighbour lists, the time stepper; with and without "
+            "friction, and spatial sorting) into numba's cache, so "
+            "that the first real run starts at once. A cold "
+            "compile takes minutes, once per machine (and again "
+            "after the engine's source changes); 'make warm' runs "
+            "this. The cache folder is numba's (NUMBA_CACHE_DIR "
+            "if set, else __pycache__ beside the sources).",),
+            "example: dem warm --threads 1"),
+        Command("study", cmd_study, "a thesis study on a scene", (
+            "Run one of the thesis's studies (dem.studies) on "
+            "SCENE. The swept values (--gammas, --seeds, --cycles, "
+            "--transient, --frequencies, --depths, --widths) go to "
+            "the study's keywords of the same name, and its other "
+            "keywords through --option NAME=VALUE; a study refuses "
+            "what it does not take and names what it does. The "
+            "cost is printed first; with --store the runs are kept "
+            "and a rerun continues where it stopped. The summary "
+            "(JSON, beside the thesis's values for a thesis bed) "
+            "goes to --output or stdout. The studies: "
+            f"{listing}.",),
+            "example: dem study phase_map bed.toml --gammas 1:7:31 "
+            "--seeds 0,1,2 --cycles 60 --transient 20 --workers 2 "
+            "--store runs/ -o phase_map.json --plot phase_map.png", (
+                arg("name", choices=tuple(STUDIES), help="the study"),
+                _SCENE,
+                arg("--gammas", type=parse_gammas, metavar="GAMMAS",
+                    help="Gamma values: start:stop:count or a comma list"),
+                arg("--seeds", type=_ints, metavar="S1,S2,..",
+                    help="random seeds of the particle placement (default: the study's)"),
+                arg("--cycles", type=_CYCLES, default=None,
+                    help="drive cycles per run (default: the study's)"),
+                arg("--transient", type=number(0.0, 1e6), default=None, metavar="CYCLES",
+                    help="cycles left out before recording (default: the study's)"),
+                arg("--frequencies", type=number_list(_POSITIVE), metavar="F1,F2,..",
+                    help="drive frequencies [Hz]"),
+                arg("--depths", type=number_list(_POSITIVE), metavar="H1,H2,..",
+                    help="bed depths h0/d (in mean diameters)"),
+                arg("--widths", type=number_list(_POSITIVE), metavar="W1,W2,..",
+                    help="bed widths W/d (in mean diameters)"),
+                arg("--option", type=_assignment, action="append", metavar="NAME=VALUE",
+                    help="another keyword of the study (a TOML value: restitution=0.5, "
+                         "printed=true); repeatable"),
+                _WORKERS, *_STORE,
+                arg("--summary-only", action="store_true",
+                    help="summarise the runs already in --store; run nothing"),
+                *_RESULT,
+                arg("--plot", metavar="FILE", help="also draw it (.png/.pdf/.svg)"),
+                _SET)),
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``dem``: a subcommand per row of the command table, each
+    with ``--threads`` last."""
+    commands = [dataclasses.replace(c, args=(*c.args, arg(
+        "--threads", type=_count(1, 1024), default=None, metavar="N",
+        help=_THREADS_HELP.get(c.name, _THREADS_HELP["*"])))) for c in _commands()]
+    return _build(PROG, _doc("2D soft-particle DEM of vibrated granular beds (Wassgren 1996). "
+                             "SI units throughout; the drive is y = a sin(2 pi f t) with "
+                             "Gamma = a (2 pi f)^2 / g."),
+                  "examples:\n"
+                  "  dem preset table_3_1 > bed.toml\n"
+                  "  dem run bed.toml --cycles 50 --probes probes.csv "
+                  "--snapshots snaps --snapshot-phases 0,pi\n"
+                  "  dem render snaps/snapshot_cycle000020_phase000.npz -o bed.png\n"
+                  "  dem export snaps/snapshot_cycle000020_phase000.npz --format "
+                  "lammps-data -o bed.data\n"
+                  "  dem compare bed.toml --gamma 2,3,4 --seeds 0,1 -o table.csv\n"
+                  "  dem hopper hopper.toml --gammas 1,2,3 --seeds 0,1 --cycles 20\n"
+                  "  dem warm                     # compile the kernels once, ahead\n"
+                  "run 'dem COMMAND --help' for the options of each command.", commands)
 
 
 def _failures() -> tuple:
