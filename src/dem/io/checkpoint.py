@@ -36,7 +36,7 @@ import pandas as pd
 from bounceball.validation import check_int, check_real
 
 from .._engine.neighbors import split_work
-from .files import atomic_savez, check_file_target
+from .files import Writer, atomic_savez
 
 __all__ = ["save_checkpoint", "load_checkpoint", "Checkpoint", "CHECKPOINT_VERSION"]
 
@@ -334,7 +334,7 @@ def _check_arrays(path, p, nb, n, n_walls) -> None:
         nb[k] = nb[k].astype(np.int64)
 
 
-class Checkpoint:
+class Checkpoint(Writer):
     """Writer of a resumable checkpoint: pass it in ``Simulation.run(observers=[...])``.
 
     Parameters
@@ -366,30 +366,24 @@ class Checkpoint:
         self._observers: tuple = ()
         self._period = 0
 
+    target_name = "Checkpoint path"
+
     def __repr__(self) -> str:
         return f"Checkpoint({str(self.path)!r}, every={self.every:g})"
 
-    def prepare(self, sim) -> None:
-        """Check the path before the run does any work."""
-        check_file_target("Checkpoint path", self.path)
-
-    def begin_run(self, sim, observers) -> None:
+    def _start(self, sim, observers: tuple) -> None:
         """Remember the run's observers and write the starting state."""
-        self.prepare(sim)
-        self._observers = tuple(observers)
+        self._observers = observers
         self._period = max(1, int(round(self.every * sim.samples_per_cycle)))
         self.write(sim)
 
-    def __call__(self, sim) -> None:
-        if not self._period:
-            raise RuntimeError("Checkpoint is called by Simulation.run (pass it in observers=)")
-        if sim.cycle_index % self._period == 0:
-            self.write(sim)
+    def _due(self, sim) -> bool:
+        return sim.cycle_index % self._period == 0
 
     def end_run(self, sim, error) -> None:
         """A final write when the run ended normally or was interrupted between
         samples; none after a blow-up (the file keeps the last good state)."""
-        if not self.final or not self._period:
+        if not self.final or not self._started:
             return
         if error is None or (isinstance(error, KeyboardInterrupt) and sim.between_samples):
             self.write(sim)
@@ -404,3 +398,5 @@ class Checkpoint:
         save_checkpoint(sim, self.path, self._observers)
         self.last_good = str(self.path)
         return self.last_good
+
+    _write = write

@@ -14,7 +14,7 @@ import pathlib
 
 import numpy as np
 
-__all__ = ["atomic_savez", "check_writable_dir", "check_file_target", "is_temporary"]
+__all__ = ["atomic_savez", "check_writable_dir", "check_file_target", "is_temporary", "Writer"]
 
 TMP_SUFFIX = ".tmp"
 
@@ -82,3 +82,52 @@ def check_file_target(name: str, path) -> pathlib.Path:
         raise ValueError(f"{name}: {str(p)!r} is a folder; give a file name (e.g. bed.ckpt.npz)")
     check_writable_dir(name, p.parent)
     return p
+
+
+class Writer:
+    """What a run's writers share (:class:`dem.Checkpoint`,
+    :class:`dem.Snapshots`): an observer of ``Simulation.run(observers=[...])``
+    with a trigger, HOOMD's ``write.GSD(trigger, filename)``. When the run
+    begins it checks its target (:meth:`prepare`) and fixes the trigger on the
+    run's sample grid; after every sample it writes when the trigger is due.
+
+    A writer names its target in ``target`` (the attribute holding the path),
+    ``target_name`` (what messages call it) and ``target_check``
+    (:func:`check_file_target` or :func:`check_writable_dir`), and defines
+    ``_start(sim, observers)`` (the trigger, and a write of the start if it
+    makes one), ``_due(sim)`` and ``_write(sim)``.
+    """
+
+    target = "path"
+    target_name = "path"
+    target_check = staticmethod(check_file_target)
+    _started = False
+
+    def prepare(self, sim) -> None:
+        """Check the target (a folder is created) before the run does any work."""
+        type(self).target_check(self.target_name, getattr(self, self.target))
+
+    def begin_run(self, sim, observers) -> None:
+        """Check the target, then fix the trigger for ``sim``'s sample grid."""
+        self.prepare(sim)
+        self._started = True
+        self._start(sim, tuple(observers))
+
+    def __call__(self, sim) -> None:
+        if not self._started:
+            raise RuntimeError(f"{type(self).__name__} is called by Simulation.run "
+                               f"(pass it in observers=)")
+        if self._due(sim):
+            self._write(sim)
+
+    def end_run(self, sim, error) -> None:
+        """Nothing to finish: every file is complete when written."""
+
+    def _start(self, sim, observers: tuple) -> None:    # pragma: no cover - writers define it
+        raise NotImplementedError
+
+    def _due(self, sim) -> bool:                        # pragma: no cover
+        raise NotImplementedError
+
+    def _write(self, sim) -> None:                      # pragma: no cover
+        raise NotImplementedError

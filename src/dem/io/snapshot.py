@@ -18,7 +18,7 @@ import numpy as np
 
 from bounceball.validation import check_int, check_real
 
-from .files import atomic_savez, check_writable_dir
+from .files import Writer, atomic_savez, check_writable_dir
 
 __all__ = ["write_snapshot", "snapshot_name", "Snapshots"]
 
@@ -62,7 +62,7 @@ def write_snapshot(sim, path) -> str:
     return final
 
 
-class Snapshots:
+class Snapshots(Writer):
     """Writer of snapshots at drive phases: pass it in ``Simulation.run(observers=[...])``.
 
     Parameters
@@ -105,38 +105,28 @@ class Snapshots:
         self._slots: set[int] = set()
         self._S = 0
 
+    target, target_name, target_check = "folder", "Snapshots folder", staticmethod(
+        check_writable_dir)
+
     def __repr__(self) -> str:
         return f"Snapshots({str(self.folder)!r}, phases={self.phases}, every={self.every})"
 
-    def prepare(self, sim) -> None:
-        """Check (and create) the folder before the run does any work."""
-        check_writable_dir("Snapshots folder", self.folder)
-
-    def begin_run(self, sim, observers) -> None:
+    def _start(self, sim, observers: tuple) -> None:
         """Fix the sample slots for ``sim``'s sample grid; write the start at cycle 0."""
-        self.prepare(sim)
         S = sim.samples_per_cycle
         self._S = S
         self._slots = {int(round(p / (2 * math.pi) * S)) % S for p in self.phases}
         self.written = []
-        if sim.cycle_index == 0:          # the starting state is phase 0 of cycle 0
-            self._maybe_write(sim, only_new=True)
+        if sim.cycle_index == 0 and self._due(sim):   # the start is phase 0 of cycle 0
+            self._write(sim, only_new=True)
 
-    def __call__(self, sim) -> None:
-        if not self._S:
-            raise RuntimeError("Snapshots is called by Simulation.run (pass it in observers=)")
-        self._maybe_write(sim)
+    def _due(self, sim) -> bool:
+        cycle, k = divmod(sim.cycle_index, self._S)
+        return k in self._slots and not cycle % self.every
 
-    def _maybe_write(self, sim, only_new: bool = False) -> None:
-        S = self._S
-        k = sim.cycle_index % S
-        cycle = sim.cycle_index // S
-        if k not in self._slots or cycle % self.every:
-            return
-        path = self.folder / snapshot_name(cycle, int(round(360.0 * k / S)))
+    def _write(self, sim, only_new: bool = False) -> None:
+        cycle, k = divmod(sim.cycle_index, self._S)
+        path = self.folder / snapshot_name(cycle, int(round(360.0 * k / self._S)))
         if only_new and path.exists():
             return
         self.written.append(write_snapshot(sim, path))
-
-    def end_run(self, sim, error) -> None:
-        """Nothing to finish: every snapshot is complete when written."""
