@@ -287,9 +287,7 @@ def container_frame(positions, base_offset, width: float | None = None,
         raise ValueError(f"base_offset must be a finite (x, y) pair [m], got {base_offset!r}")
     p = p - off
     if periodic:
-        if width is None:
-            raise ValueError("width must be given for a periodic bed")
-        w = check_real("width", width, low=0.0, low_open=True)
+        w = _periodic_width(width)
         p[:, 0] -= w * np.floor(p[:, 0] / w)
         p[p[:, 0] >= w, 0] = 0.0
     return p
@@ -302,11 +300,16 @@ def displacement(before, after, width: float | None = None, periodic: bool = Fal
     b = _as_points("after", after, a.shape[0])
     d = b - a
     if periodic:
-        if width is None:
-            raise ValueError("width must be given for a periodic bed")
-        w = check_real("width", width, low=0.0, low_open=True)
+        w = _periodic_width(width)
         d[:, 0] -= w * np.round(d[:, 0] / w)
     return d
+
+
+def _periodic_width(width) -> float:
+    """The period [m] of a periodic bed: ``width``, which must be given (> 0)."""
+    if width is None:
+        raise ValueError("width must be given for a periodic bed")
+    return check_real("width", width, low=0.0, low_open=True)
 
 
 def _binning_points(grid: Grid, before, after, d, bin_at):
@@ -339,23 +342,37 @@ def bin_displacements(before, after, masses, grid: Grid, *, bin_at: str = "end")
     m = _as_positive("masses", masses, a.shape[0])
     d = displacement(a, b, grid.width, grid.periodic)
     p = _binning_points(grid, a, b, d, bin_at)
-    flat, inside = grid.cells(p)
-    flat, m_in, d_in = flat[inside], m[inside], d[inside]
+    (mass, number, mass_dx, mass_dy, dx, dy), outside = _cell_sums(grid, p, m, d, plain=True)
+    return {"mass": mass, "number": number, "mass_dx": mass_dx, "mass_dy": mass_dy, "dx": dx,
+            "dy": dy, "outside": outside, "u": _mass_mean(mass_dx, mass),
+            "v": _mass_mean(mass_dy, mass)}
+
+
+def _cell_sums(grid: Grid, points, masses, values, *, plain: bool = False) -> tuple:
+    """The particles at ``points`` binned on ``grid``'s cells: per cell (ny, nx)
+    the mass, the number and the mass-weighted sums of both components of
+    ``values`` (N, 2) (the sums of (3.1), of :func:`cell_velocity`), with
+    ``plain`` also their unweighted sums; and the number off the grid.
+    Returns ``(list of arrays, outside)``."""
+    flat, inside = grid.cells(points)
+    flat, m_in, w_in = flat[inside], masses[inside], values[inside]
     n_cells = grid.nx * grid.ny
     shape = (grid.ny, grid.nx)
 
     def total(w):
         return np.bincount(flat, weights=w, minlength=n_cells).reshape(shape)
 
-    mass = total(m_in)
-    out = {"mass": mass, "number": total(None).astype(float),
-           "mass_dx": total(m_in * d_in[:, 0]), "mass_dy": total(m_in * d_in[:, 1]),
-           "dx": total(d_in[:, 0]), "dy": total(d_in[:, 1]),
-           "outside": int(np.count_nonzero(~inside))}
+    sums = [total(m_in), total(None).astype(float), total(m_in * w_in[:, 0]),
+            total(m_in * w_in[:, 1])]
+    if plain:
+        sums += [total(w_in[:, 0]), total(w_in[:, 1])]
+    return sums, int(np.count_nonzero(~inside))
+
+
+def _mass_mean(mass_sum, mass) -> np.ndarray:
+    """A cell mean from its mass-weighted sum (NaN in empty cells)."""
     with np.errstate(invalid="ignore", divide="ignore"):
-        out["u"] = np.where(mass > 0, out["mass_dx"] / mass, np.nan)
-        out["v"] = np.where(mass > 0, out["mass_dy"] / mass, np.nan)
-    return out
+        return np.where(mass > 0, mass_sum / mass, np.nan)
 
 
 def line_crossings(before, after, masses, grid: Grid):
@@ -424,22 +441,9 @@ def cell_velocity(positions, velocities, masses, grid: Grid, reference=(0.0, 0.0
     ref = np.asarray(reference, dtype=float)
     if ref.shape != (2,) or not np.all(np.isfinite(ref)):
         raise ValueError(f"reference must be a finite (vx, vy) pair [m/s], got {reference!r}")
-    rel = v - ref
-    flat, inside = grid.cells(p)
-    flat, m_in, r_in = flat[inside], m[inside], rel[inside]
-    n_cells = grid.nx * grid.ny
-    shape = (grid.ny, grid.nx)
-
-    def total(w):
-        return np.bincount(flat, weights=w, minlength=n_cells).reshape(shape)
-
-    mass = total(m_in)
-    out = {"mass": mass, "number": total(None).astype(float), "mass_vx": total(m_in * r_in[:, 0]),
-           "mass_vy": total(m_in * r_in[:, 1]), "outside": int(np.count_nonzero(~inside))}
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out["vx"] = np.where(mass > 0, out["mass_vx"] / mass, np.nan)
-        out["vy"] = np.where(mass > 0, out["mass_vy"] / mass, np.nan)
-    return out
+    (mass, number, mass_vx, mass_vy), outside = _cell_sums(grid, p, m, v - ref)
+    return {"mass": mass, "number": number, "mass_vx": mass_vx, "mass_vy": mass_vy,
+            "outside": outside, "vx": _mass_mean(mass_vx, mass), "vy": _mass_mean(mass_vy, mass)}
 
 
 SURFACE_METHODS = ("top", "density")
@@ -987,8 +991,10 @@ def _check_blocks(blocks, field) -> None:
 # --------------------------------------------------------------------------- phase-averaged velocity
 class _PhaseSampler:
     """What the phase-sampling observers (``phases``, ``start_cycle``, ``grid``)
-    share: where they stand at a sample (:meth:`_at`) and their construction on
-    a simulation's grid (:meth:`for_simulation`)."""
+    share: where they stand at a sample (:meth:`_at`; as an observer each
+    sample on a phase goes to their ``_sample(sim, slot, cycle, positions)``),
+    the slot of a sample added by hand (:meth:`_slot`) and their construction
+    on a simulation's grid (:meth:`for_simulation`)."""
 
     phases: tuple
     start_cycle: int
@@ -1027,6 +1033,23 @@ class _PhaseSampler:
             return None
         g = self.grid
         return slot, cycle, container_frame(sim.positions, sim.base_offset, g.width, g.periodic)
+
+    def __call__(self, sim) -> None:
+        at = self._at(sim)
+        if at is not None:
+            self._sample(sim, *at)
+
+    def _sample(self, sim, slot: int, cycle: int, pos) -> None:   # pragma: no cover
+        raise NotImplementedError
+
+    def _slot(self, phase, cycle) -> tuple[int, int]:
+        """``(slot, cycle)`` of a sample added at ``phase`` (one of the configured
+        phases) of ``cycle`` (an integer >= 0), both checked."""
+        phase = _check_phase("phase", phase)
+        slots = [s for s, p in enumerate(self.phases) if abs(p - phase) < 1e-9]
+        if not slots:
+            raise ValueError(f"phase must be one of the configured phases {self.phases}, got {phase}")
+        return slots[0], check_int("cycle", cycle, 0)
 
 
 class PhaseVelocity(_PhaseSampler, Resumable):
@@ -1074,11 +1097,7 @@ class PhaseVelocity(_PhaseSampler, Resumable):
         self._outside = 0
         self._init_slots()
 
-    def __call__(self, sim) -> None:
-        at = self._at(sim)
-        if at is None:
-            return
-        slot, cycle, pos = at
+    def _sample(self, sim, slot: int, cycle: int, pos) -> None:
         vel = sim.velocities
         if self.reference == "base":
             ref = _base_velocity(sim)
@@ -1095,11 +1114,7 @@ class PhaseVelocity(_PhaseSampler, Resumable):
         one of the configured ``phases``. ``reference_velocity`` is the
         container's velocity for ``reference="base"`` (required then); for
         ``"com"`` the centre-of-mass velocity is computed here."""
-        phase = _check_phase("phase", phase)
-        slots = [s for s, p in enumerate(self.phases) if abs(p - phase) < 1e-9]
-        if not slots:
-            raise ValueError(f"phase must be one of the configured phases {self.phases}, got {phase}")
-        cycle = check_int("cycle", cycle, 0)
+        slot, cycle = self._slot(phase, cycle)
         p = _as_points("positions", positions)
         v = _as_points("velocities", velocities, p.shape[0])
         m = _as_positive("masses", masses, p.shape[0])
@@ -1114,7 +1129,7 @@ class PhaseVelocity(_PhaseSampler, Resumable):
             ref = np.zeros(2)
         if cycle < self.start_cycle:
             return
-        self._add(slots[0], cycle, p, v, m, ref)
+        self._add(slot, cycle, p, v, m, ref)
 
     def _add(self, slot, cycle, pos, vel, masses, ref):
         b = cell_velocity(pos, vel, masses, self.grid, ref)
@@ -1202,24 +1217,16 @@ class SurfaceProfile(_PhaseSampler, Resumable):
         self._kept: list = [[] for _ in range(P)]
         self._init_slots()
 
-    def __call__(self, sim) -> None:
-        at = self._at(sim)
-        if at is None:
-            return
-        slot, cycle, pos = at
+    def _sample(self, sim, slot: int, cycle: int, pos) -> None:
         self._add(slot, cycle, surface_height(pos, sim.radii, self.grid, **self.options))
 
     def add(self, positions, radii, *, phase: float, cycle: int = 0) -> None:
         """Add one sample (container-frame positions [m], radii [m]) at one of
         the configured phases."""
-        phase = _check_phase("phase", phase)
-        slots = [s for s, p in enumerate(self.phases) if abs(p - phase) < 1e-9]
-        if not slots:
-            raise ValueError(f"phase must be one of the configured phases {self.phases}, got {phase}")
-        cycle = check_int("cycle", cycle, 0)
+        slot, cycle = self._slot(phase, cycle)
         h = surface_height(positions, radii, self.grid, **self.options)
         if cycle >= self.start_cycle:
-            self._add(slots[0], cycle, h)
+            self._add(slot, cycle, h)
 
     def _add(self, slot, cycle, h):
         self._n[slot] += 1

@@ -172,18 +172,24 @@ def _check_limits(limits):
     if limits is None:
         return None
     msg = "limits must be ((x0, x1), (y0, y1)) of finite numbers [m] with x0 < x1 and y0 < y1"
-    if isinstance(limits, (str, bytes, dict)):
-        raise TypeError(f"{msg}, got {limits!r:.60}")
-    try:
-        arr = np.asarray(limits)
-    except (ValueError, TypeError):
-        raise TypeError(f"{msg}, got {limits!r:.60}") from None
-    if arr.dtype.kind not in "iuf" or arr.shape != (2, 2):
-        raise TypeError(f"{msg}, got {limits!r:.60}")
-    arr = arr.astype(float)
+    arr = _numbers(limits, (2, 2), msg).astype(float)
     if not (np.isfinite(arr).all() and _view_ok(tuple(arr[0]), tuple(arr[1]))):
         raise ValueError(f"{msg} (x1 - x0 at least 1e-9 of |x0|, |x1|), got {limits!r:.80}")
     return (float(arr[0, 0]), float(arr[0, 1])), (float(arr[1, 0]), float(arr[1, 1]))
+
+
+def _numbers(value, shape: tuple, msg: str) -> np.ndarray:
+    """``value`` as a numeric array of ``shape``; anything else (text, a dict, a
+    ragged or wrong-shaped sequence) is a TypeError: ``msg, got value``."""
+    if isinstance(value, (str, bytes, dict)):
+        raise TypeError(f"{msg}, got {value!r:.60}")
+    try:
+        arr = np.asarray(value)
+    except (ValueError, TypeError):
+        raise TypeError(f"{msg}, got {value!r:.60}") from None
+    if arr.dtype.kind not in "iuf" or arr.shape != shape:
+        raise TypeError(f"{msg}, got {value!r:.60}")
+    return arr
 
 
 def _view_ok(xlim, ylim) -> bool:
@@ -489,15 +495,7 @@ def _check_figsize(figsize):
     msg = f"figsize must be (width, height) in inches, each in (0, {MAX_FIGSIZE:g}], or None"
     if figsize is None:
         return None
-    if isinstance(figsize, (str, bytes, dict)):
-        raise TypeError(f"{msg}, got {figsize!r:.60}")
-    try:
-        arr = np.asarray(figsize)
-    except (ValueError, TypeError):
-        raise TypeError(f"{msg}, got {figsize!r:.60}") from None
-    if arr.dtype.kind not in "iuf" or arr.shape != (2,):
-        raise TypeError(f"{msg}, got {figsize!r:.60}")
-    w, h = (float(x) for x in arr)
+    w, h = (float(x) for x in _numbers(figsize, (2,), msg))
     if not all(math.isfinite(x) and 0 < x <= MAX_FIGSIZE for x in (w, h)):
         raise ValueError(f"{msg}, got {figsize!r:.60}")
     return w, h
