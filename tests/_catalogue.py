@@ -130,7 +130,50 @@ def run_isolated(prelude: str, n: int, timeout: float = 30.0, startup: float = 3
     return results
 
 
+def module_prelude(path: str, name: str, *lines: str) -> str:
+    """A :func:`run_isolated` prelude: the child works in a scratch folder
+    (removed at its exit) with Matplotlib's Agg backend, imports the catalogue
+    file ``path`` as module ``mod`` (``sys.modules[name]``; its folder first on
+    ``sys.path``), then runs ``lines``, which define ``run(i)``."""
+    return (f"import importlib.util, os, sys, tempfile\n"
+            f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
+            f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
+            f"sys.path.insert(0, {str(Path(path).parent)!r})\n"
+            f"spec = importlib.util.spec_from_file_location({name!r}, {str(path)!r})\n"
+            f"mod = importlib.util.module_from_spec(spec); sys.modules[{name!r}] = mod\n"
+            f"spec.loader.exec_module(mod)\n" + "".join(f"{line}\n" for line in lines))
+
+
 # ---------------------------------------------------------------- command-line rows
+def parser_options(parser) -> dict:
+    """``{command: (options, positionals, required)}`` of a command line's
+    ``argparse`` parser: each option by its longest flag (``--help`` left out),
+    each positional argument by its name, the options it must be given; for
+    the test that every option has a catalogue row."""
+    import argparse
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    out = {}
+    for cmd, p in sub.choices.items():
+        flags = [a for a in p._actions
+                 if a.option_strings and not isinstance(a, argparse._HelpAction)]
+        out[cmd] = ({max(a.option_strings, key=len) for a in flags},
+                    {a.dest for a in p._actions if not a.option_strings},
+                    {max(a.option_strings, key=len) for a in flags if a.required})
+    return out
+
+
+def assert_rows_cover(parser, rows: dict) -> dict:
+    """Every command, option and positional argument of ``parser`` has a
+    catalogue row: ``rows`` is ``{command: (options, positionals)}`` (names as
+    :func:`parser_options`). Returns :func:`parser_options` of ``parser``."""
+    found = parser_options(parser)
+    assert set(found) == set(rows), "commands without catalogue rows"
+    for cmd, (options, positional, _) in found.items():
+        assert options == set(rows[cmd][0]), (cmd, sorted(options ^ set(rows[cmd][0])))
+        assert positional == set(rows[cmd][1]), (cmd, sorted(positional ^ set(rows[cmd][1])))
+    return found
+
+
 TIMEOUT = 30.0  # seconds per case (the slowest valid case takes ~1 s)
 
 

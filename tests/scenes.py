@@ -46,3 +46,54 @@ def simulation(scene: dem.Scene | None = None, **kw) -> dem.Simulation:
     base = dict(samples_per_cycle=10, threads=1)
     base.update(kw)
     return dem.Simulation(shallow_bed() if scene is None else scene, **base)
+
+
+# ---------------------------------------------------------------- what every study's tests check
+def study_refuses(make, scene, base: dict, kw: dict, match: str, error=ValueError) -> None:
+    """``make(scene, **base, **kw)`` raises ``error`` whose message matches ``match``
+    (a study's bad-input rows: ``base`` valid, ``kw`` the one bad setting)."""
+    import pytest
+    with pytest.raises(error, match=match):
+        make(scene, **{**base, **kw})
+
+
+def run_once(study, store):
+    """``(study, store, result)``: ``study`` run on ``store`` (one worker, one
+    thread, no progress bar), what a study's finished fixture returns."""
+    return study, store, study.run(store, workers=1, threads=1, progress=False)
+
+
+def ok_table(result, runs: int):
+    """The table of a study's ``result``, checked: ``runs`` rows, none failed."""
+    t = result.table
+    assert len(t) == runs and t["error"].isna().all(), t.get("error")
+    return t
+
+
+def reruns_nothing(done, *, whole_table: bool = False):
+    """A finished fixture ``(study, store, result)``'s study run again on its
+    store runs nothing: the stored timings come back (``whole_table``: the
+    whole table). Returns the second result."""
+    import pandas as pd
+    study, store, result = done
+    again = study.run(store, workers=1, threads=1, progress=False)
+    if whole_table:
+        pd.testing.assert_frame_equal(again.table, result.table)
+    else:
+        pd.testing.assert_series_equal(again.table["seconds"], result.table["seconds"])
+    return again
+
+
+def resumes_and_saves(done, tmp_path, *, whole_table: bool = False, as_json: bool = False):
+    """:func:`reruns_nothing`, and the result saved and loaded back has the
+    same summary (``as_json``: compared as JSON). Returns the result."""
+    import json
+    reruns_nothing(done, whole_table=whole_table)
+    result = done[2]
+    back = type(result).load(result.save(tmp_path / f"{result.kind}.json"))
+    if as_json:
+        assert json.dumps(back.summary(), sort_keys=True) == \
+            json.dumps(result.summary(), sort_keys=True)
+    else:
+        assert back.summary() == result.summary()
+    return result

@@ -658,19 +658,13 @@ def run_case(i: int) -> dict:
 
 @pytest.fixture(scope="module")
 def results():
-    from _catalogue import run_isolated
-    prelude = (f"import importlib.util, os, sys, tempfile\n"
-               f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
-               f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
-               f"spec = importlib.util.spec_from_file_location('catalogue', {__file__!r})\n"
-               f"mod = importlib.util.module_from_spec(spec); sys.modules['catalogue'] = mod\n"
-               f"spec.loader.exec_module(mod)\n"
-               f"import bounceball as bb\n"
-               f"bb.orbit(2.0, 0.5, 3); bb.flight_times(2.0, 0.5, n_transient=10, n_record=9)\n"
-               f"bb.bifurcation_diagram([2.0], 0.5, n_transient=1, n_record=1)\n"
-               f"bb.bifurcation_diagram([2.0], 0.5, mode='continuation', n_transient=1, n_record=1)\n"
-               f"bb.lyapunov_exponent(2.0, 0.5, n_record=4, n_blocks=2)\n"
-               f"run = mod.run_case\n")
+    from _catalogue import module_prelude, run_isolated
+    prelude = module_prelude(
+        __file__, "catalogue", "import bounceball as bb",
+        "bb.orbit(2.0, 0.5, 3); bb.flight_times(2.0, 0.5, n_transient=10, n_record=9)",
+        "bb.bifurcation_diagram([2.0], 0.5, n_transient=1, n_record=1)",
+        "bb.bifurcation_diagram([2.0], 0.5, mode='continuation', n_transient=1, n_record=1)",
+        "bb.lyapunov_exponent(2.0, 0.5, n_record=4, n_blocks=2)", "run = mod.run_case")
     res = run_isolated(prelude, len(CASES), timeout=TIMEOUT)
     summary = pd.Series([r["status"] for r in res]).value_counts().to_dict()
     print(f"\nbounceball bad-input catalogue: {len(CASES)} cases over {len(ENTRIES)} entry "
@@ -892,14 +886,8 @@ def run_cli(i: int) -> dict:
 
 @pytest.fixture(scope="module")
 def cli_results():
-    from _catalogue import run_isolated
-    prelude = (f"import importlib.util, os, sys, tempfile\n"
-               f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
-               f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
-               f"spec = importlib.util.spec_from_file_location('catalogue', {__file__!r})\n"
-               f"mod = importlib.util.module_from_spec(spec); sys.modules['catalogue'] = mod\n"
-               f"spec.loader.exec_module(mod)\n"
-               f"run = mod.run_cli\n")
+    from _catalogue import module_prelude, run_isolated
+    prelude = module_prelude(__file__, "catalogue", "run = mod.run_cli")
     res = run_isolated(prelude, len(CLI_CASES), timeout=TIMEOUT)
     print(f"\nbounceball command-line catalogue: {len(CLI_CASES)} cases over {len(CLI)} commands")
     return res
@@ -922,15 +910,9 @@ def test_command_line_catalogue(cli_results, command):
 
 def test_every_option_has_a_row():
     """A new command or option of ``python -m bounceball`` must join the catalogue."""
-    import argparse
+    from _catalogue import assert_rows_cover
 
     from bounceball import cli
-    parser = cli.build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    assert set(sub.choices) == set(CLI), "commands without catalogue rows"
-    for cmd, p in sub.choices.items():
-        options = {max(a.option_strings, key=len) for a in p._actions
-                   if a.option_strings and not isinstance(a, argparse._HelpAction)}
-        assert options == set(CLI[cmd][1]), (cmd, sorted(options ^ set(CLI[cmd][1])))
-        required = {max(a.option_strings, key=len) for a in p._actions if a.required}
+    found = assert_rows_cover(cli.build_parser(), {c: (v[1], ()) for c, v in CLI.items()})
+    for cmd, (_, _, required) in found.items():
         assert required <= {o for o, spec in CLI[cmd][1].items() if spec.required}, cmd

@@ -340,13 +340,21 @@ def _field_without_v():
     return fl.save_field(_ltv_field().drop_vars("v"), scratch("no_v.nc")())
 
 
-def _dump(text):
+def _file(name: str, content: str | bytes, what: str):
+    """A factory of a scratch file ``name`` holding ``content`` (named ``what`` in the row ids)."""
     def make():
-        path = scratch("dump.txt")()
-        path.write_text(text)
+        path = scratch(name)()
+        if isinstance(content, bytes):
+            path.write_bytes(content)
+        else:
+            path.write_text(content)
         return path
-    make.__name__ = "a dump file"
+    make.__name__ = what
     return make
+
+
+def _dump(text):
+    return _file("dump.txt", text, "a dump file")
 
 
 _DUMP_HEAD = ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp ff pp\n"
@@ -354,12 +362,7 @@ _DUMP_HEAD = ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp 
 
 
 def _toml_file(data: bytes):
-    def make():
-        path = scratch("scene.toml")()
-        path.write_bytes(data)
-        return path
-    make.__name__ = "a scene file"
-    return make
+    return _file("scene.toml", data, "a scene file")
 
 
 def _folder_named_gif():

@@ -12,7 +12,6 @@ base call and its bad rows run.
 """
 from __future__ import annotations
 
-import argparse
 import pathlib
 import sys
 
@@ -246,18 +245,10 @@ def run_cli(i: int) -> dict:
 
 def _run(indices: list[int]) -> dict:
     """Run the rows ``indices`` in one watched child; returns {index: result}."""
-    from _catalogue import run_isolated
-    prelude = (f"import importlib.util, os, sys, tempfile\n"
-               f"import atexit, shutil; os.environ['MPLBACKEND'] = 'Agg'; _d = tempfile.mkdtemp()\n"
-               f"os.chdir(_d); atexit.register(shutil.rmtree, _d, True)\n"
-               f"sys.path.insert(0, {str(__import__('pathlib').Path(__file__).parent)!r})\n"
-               f"spec = importlib.util.spec_from_file_location('dem_cli_catalogue', {__file__!r})\n"
-               f"mod = importlib.util.module_from_spec(spec); sys.modules['dem_cli_catalogue'] = mod\n"
-               f"spec.loader.exec_module(mod)\n"
-               f"mod.prepare()\n"
-               f"ROWS = {indices!r}\n"
-               f"def run(i):\n"
-               f"    return mod.run_cli(ROWS[i])\n")
+    from _catalogue import module_prelude, run_isolated
+    prelude = module_prelude(__file__, "dem_cli_catalogue", "mod.prepare()",
+                             f"ROWS = {indices!r}", "def run(i):",
+                             "    return mod.run_cli(ROWS[i])")
     # compare's base call starts a worker process (numba cache load): allow it 2 min
     res = run_isolated(prelude, len(indices), timeout=max(TIMEOUT, 120.0))
     return dict(zip(indices, res))
@@ -317,13 +308,7 @@ def test_command_line_catalogue_rows_that_do_work():
 
 def test_every_option_has_a_row():
     """A new command, option or positional argument of ``python -m dem`` must join."""
+    from _catalogue import assert_rows_cover
+
     from dem import cli
-    parser = cli.build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    assert set(sub.choices) == set(CLI), "commands without catalogue rows"
-    for cmd, p in sub.choices.items():
-        options = {max(a.option_strings, key=len) for a in p._actions
-                   if a.option_strings and not isinstance(a, argparse._HelpAction)}
-        positional = {a.dest for a in p._actions if not a.option_strings}
-        assert options == set(CLI[cmd][3]), (cmd, sorted(options ^ set(CLI[cmd][3])))
-        assert positional == set(CLI[cmd][1]), (cmd, sorted(positional ^ set(CLI[cmd][1])))
+    assert_rows_cover(cli.build_parser(), {c: (v[3], v[1]) for c, v in CLI.items()})

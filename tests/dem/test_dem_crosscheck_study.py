@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from scenes import ok_table, run_once, resumes_and_saves, study_refuses
 
 import dem
 from dem.analysis import crosscheck as cc
@@ -113,13 +114,12 @@ def dem_only(tmp_path_factory):
     st = LammpsCrossCheck(small_bed(), gammas=[2.0, 4.0], seeds=(0,), cycles=6,
                           precondition=2, transient=1, samples_per_cycle=100,
                           codes=("dem_verlet", "dem_leapfrog"), contacts=False)
-    return st, store, st.run(store, workers=1, threads=1, progress=False)
+    return run_once(st, store)
 
 
 def test_dem_only_crosscheck_table_summary_and_store(dem_only):
     st, store, res = dem_only
-    t = res.table
-    assert len(t) == 4 and t["error"].isna().all()
+    ok_table(res, 4)
     assert (store / "conditioning.parquet").is_file() and (store / "runs.parquet").is_file()
     assert len(list((store / "series").glob("*.nc"))) == 4
     assert len(list((store / "series").glob("*.data"))) == 3     # 1 settled, 2 conditioned
@@ -139,11 +139,8 @@ def test_crosscheck_resumes_saves_and_plots(dem_only, tmp_path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    st, store, res = dem_only
-    again = st.run(store, workers=1, threads=1, progress=False)
-    pd.testing.assert_series_equal(again.table["seconds"], res.table["seconds"])
-    back = CrossCheckResult.load(res.save(tmp_path / "cc.json"))
-    assert json.dumps(back.summary(), sort_keys=True) == json.dumps(res.summary(), sort_keys=True)
+    res = resumes_and_saves(dem_only, tmp_path, as_json=True)
+    assert isinstance(res, CrossCheckResult)
     assert res.plot() is not None
     plt.close("all")
 
@@ -157,10 +154,9 @@ def test_crosscheck_resumes_saves_and_plots(dem_only, tmp_path):
     (dict(contacts="yes"), "contacts"),
 ])
 def test_crosscheck_bad_input(kw, match):
-    base = dict(gammas=[2.0], seeds=(0,), cycles=6, transient=1)
-    base.update(kw)
-    with pytest.raises((ValueError, TypeError), match=match):
-        LammpsCrossCheck(small_bed(), **base)
+    study_refuses(LammpsCrossCheck, small_bed(),
+                  dict(gammas=[2.0], seeds=(0,), cycles=6, transient=1), kw, match,
+                  error=(ValueError, TypeError))
 
 
 @pytest.mark.parametrize("kw, match", [

@@ -3,12 +3,12 @@ plan of every part on the Table 4.1 bed, Gamma_c on synthetic expansions, the
 store that resumes, save/load, the three pictures, bad input."""
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
 import pandas as pd
 import pytest
+from scenes import ok_table, run_once, resumes_and_saves, study_refuses
 
 import dem
 from dem.studies import ShallowBed, ShallowBedResult
@@ -34,7 +34,7 @@ def tiny():
 def done(tmp_path_factory):
     store = tmp_path_factory.mktemp("shallow")
     st = tiny()
-    return st, store, st.run(store, workers=1, threads=1, progress=False)
+    return run_once(st, store)
 
 
 def test_plan_has_every_part():
@@ -48,8 +48,7 @@ def test_plan_has_every_part():
 
 def test_summary_from_the_runs(done):
     st, store, res = done
-    t = res.table
-    assert len(t) == 14 and t["error"].isna().all()
+    ok_table(res, 14)
     s = res.summary()
     assert s["seeds"] == 2 and s["transient_s"] == pytest.approx(0.4)
     assert s["gamma_c"] in (1.2, 1.7, 2.3)                         # a midpoint of the grid
@@ -72,11 +71,8 @@ def test_resumes_saves_and_plots(done, tmp_path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    st, store, res = done
-    again = st.run(store, workers=1, threads=1, progress=False)
-    pd.testing.assert_frame_equal(again.table, res.table)
-    back = ShallowBedResult.load(res.save(tmp_path / "s.json"))
-    assert json.dumps(back.summary(), sort_keys=True) == json.dumps(res.summary(), sort_keys=True)
+    res = resumes_and_saves(done, tmp_path, whole_table=True, as_json=True)
+    assert isinstance(res, ShallowBedResult)
     for draw in (dem.plot.plot_expansion, dem.plot.plot_temperature, dem.plot.plot_drop_test):
         assert draw(res) is not None
     with pytest.raises(TypeError, match="ShallowBedResult"):
@@ -91,10 +87,9 @@ def test_resumes_saves_and_plots(done, tmp_path):
     (dict(dilations=0.1), "dilations"),
 ])
 def test_bad_input(kw, match):
-    base = dict(gammas=[1.0, 2.0], seeds=(0,), cycles=16, transient=8)
-    base.update(kw)
-    with pytest.raises((ValueError, TypeError), match=match):
-        ShallowBed(dem.Scene.preset("table_4_1"), **base)
+    study_refuses(ShallowBed, dem.Scene.preset("table_4_1"),
+                  dict(gammas=[1.0, 2.0], seeds=(0,), cycles=16, transient=8), kw, match,
+                  error=(ValueError, TypeError))
 
 
 # ------------------------------------------------ issue 30: fig 4.9, ch. 4.3 trends, e_eff

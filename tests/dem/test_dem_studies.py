@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
+from scenes import ok_table, reruns_nothing, run_once, resumes_and_saves, study_refuses
 
 import dem
 from dem.studies import PhaseMap, PhaseMapResult
@@ -37,8 +38,7 @@ def finished(tmp_path_factory):
 
 def test_phase_map_table_summary_and_store(finished):
     study, store, result = finished
-    t = result.table
-    assert len(t) == 2 and t["error"].isna().all()
+    t = ok_table(result, 2)
     assert set(dem.waves.PHENOMENA) <= set(t.columns)
     assert (t["particle_steps"] > 0).all() and t["median_flight"].notna().all()
     # the series of every run are in the store, one netCDF each
@@ -85,9 +85,7 @@ def test_phase_map_reports_both_f2_signals(finished):
 
 def test_phase_map_resumes_without_rerunning(finished):
     study, store, result = finished
-    again = study.run(store, workers=1, threads=1, progress=False)
-    # read back from the store: the recorded cost of each run is the first run's
-    pd.testing.assert_series_equal(again.table["seconds"], result.table["seconds"])
+    reruns_nothing(finished)      # read back from the store: each run's cost is the first run's
     bigger = PhaseMap(tiny_bed(), gammas=[1.5], seeds=(0,), cycles=12, transient=4)
     part = bigger.run(store, workers=1, threads=1, progress=False)
     assert part.table["seconds"].iloc[0] == result.table["seconds"].iloc[0]
@@ -116,10 +114,7 @@ def test_phase_map_save_load_and_plot(finished, tmp_path):
     (dict(samples_per_cycle=10), "samples_per_cycle"),
 ])
 def test_phase_map_bad_input(kw, match):
-    base = dict(gammas=[2.0], seeds=(0,), cycles=12, transient=4)
-    base.update(kw)
-    with pytest.raises(ValueError, match=match):
-        PhaseMap(tiny_bed(), **base)
+    study_refuses(PhaseMap, tiny_bed(), dict(gammas=[2.0], seeds=(0,), cycles=12, transient=4), kw, match)
     with pytest.raises(TypeError, match="scene"):
         PhaseMap("table_3_1", gammas=[2.0])
     with pytest.raises(ValueError, match="hopper"):
@@ -139,13 +134,13 @@ def flights_done(tmp_path_factory):
     store = tmp_path_factory.mktemp("fl")
     study = FlightsAgainstMap(shallow(), gammas=[2.0, 3.0], seeds=(0,), cycles=4, transient=1,
                               samples_per_cycle=100)
-    return study, store, study.run(store, workers=1, threads=1, progress=False)
+    return run_once(study, store)
 
 
 def test_flights_study_is_compare_with_a_store(flights_done):
     study, store, result = flights_done
-    t = result.table
-    assert len(t) == 2 and t["error"].isna().all() and (store / "runs.parquet").is_file()
+    t = ok_table(result, 2)
+    assert (store / "runs.parquet").is_file()
     s = result.summary()
     assert s["runs"] == 2 and s["failed"] == 0 and [r["gamma"] for r in s["by_gamma"]] == [2.0, 3.0]
     for row in s["by_gamma"]:
@@ -163,12 +158,10 @@ def test_flights_study_resumes_saves_and_plots(flights_done, tmp_path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     from dem.studies import FlightsResult
-    study, store, result = flights_done
-    again = study.run(store, workers=1, threads=1, progress=False)
-    pd.testing.assert_series_equal(again.table["seconds"], result.table["seconds"])
-    back = FlightsResult.load(result.save(tmp_path / "fl.json"))
-    assert back.summary() == result.summary()
+    result = resumes_and_saves(flights_done, tmp_path)
+    assert isinstance(result, FlightsResult)
     assert result.plot() is not None
     plt.close("all")
 
@@ -181,10 +174,8 @@ def test_flights_study_resumes_saves_and_plots(flights_done, tmp_path):
 ])
 def test_flights_study_bad_input(kw, match):
     from dem.studies import FlightsAgainstMap
-    base = dict(gammas=[2.0], seeds=(0,), cycles=4, transient=1)
-    base.update(kw)
-    with pytest.raises(ValueError, match=match):
-        FlightsAgainstMap(shallow(), **base)
+    study_refuses(FlightsAgainstMap, shallow(),
+                  dict(gammas=[2.0], seeds=(0,), cycles=4, transient=1), kw, match)
 
 
 # ---------------------------------------------------------------- what every study shares

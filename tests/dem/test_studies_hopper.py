@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from scenes import ok_table, reruns_nothing, run_once, resumes_and_saves, study_refuses
 
 import dem
 from dem.studies import ClosedHopper, ClosedHopperResult, HopperDischarge, HopperDischargeResult
@@ -48,13 +49,12 @@ def discharged(tmp_path_factory):
     study = HopperDischarge(open_hopper(), gammas=[1.0, 2.5], seeds=(0, 1), cycles=4,
                             transient=1, widths=[4, 5, 6], beverloo_seeds=[0],
                             beverloo_cycles=3, beverloo_transient=1)
-    return study, store, study.run(store, workers=1, threads=1, progress=False)
+    return run_once(study, store)
 
 
 def test_discharge_table_and_summary(discharged):
     study, store, result = discharged
-    t = result.table
-    assert len(t) == 9 and t["error"].isna().all()
+    t = ok_table(result, 9)
     assert (t["exits"] > 0).all() and (t["rate"] > 0).all()
     # the same bed per seed: its D0 and its Gammas share one poured bed (the fill height
     # is read on columns from the walls' tops, which rise with the amplitude: within 5 %)
@@ -110,8 +110,7 @@ def test_discharge_series_in_the_store(discharged):
 
 def test_discharge_resumes_without_rerunning(discharged):
     study, store, result = discharged
-    again = study.run(store, workers=1, threads=1, progress=False)
-    pd.testing.assert_series_equal(again.table["seconds"], result.table["seconds"])
+    reruns_nothing(discharged)
     part = HopperDischarge(open_hopper(), gammas=[2.5], seeds=(1,), cycles=4, transient=1)
     back = part.run(store, workers=1, threads=1, progress=False)
     old = result.table[(result.table["seed"] == 1) & (result.table["role"] == "discharge")
@@ -152,10 +151,8 @@ def test_discharge_save_load_and_plot(discharged, tmp_path):
     (dict(bins=0), "bins"), (dict(samples_per_cycle=0), "samples_per_cycle"),
 ])
 def test_discharge_bad_input(kw, match):
-    base = dict(gammas=[2.0], seeds=(0,), cycles=4, transient=1)
-    base.update(kw)
-    with pytest.raises(ValueError, match=match):
-        HopperDischarge(open_hopper(), **base)
+    study_refuses(HopperDischarge, open_hopper(),
+                  dict(gammas=[2.0], seeds=(0,), cycles=4, transient=1), kw, match)
 
 
 def test_hopper_studies_refuse_other_scenes():
@@ -189,13 +186,13 @@ def closed_done(tmp_path_factory):
     store = tmp_path_factory.mktemp("ch")
     study = ClosedHopper(closed_hopper(), seeds=(0,), cycles=6, transient=1, block_cycles=1,
                          mirror=(False, True))
-    return study, store, study.run(store, workers=1, threads=1, progress=False)
+    return run_once(study, store)
 
 
 def test_closed_hopper_table_summary_and_mirror(closed_done):
     study, store, result = closed_done
-    t = result.table
-    assert len(t) == 2 and t["error"].isna().all() and list(t["mirror"]) == [False, True]
+    t = ok_table(result, 2)
+    assert list(t["mirror"]) == [False, True]
     for k in ("up_wall", "up_left", "up_right", "centre_v"):
         assert np.isfinite(t[f"{k}_d_per_cycle"]).all()
     rec = result.record("formulas")
@@ -223,11 +220,8 @@ def test_closed_hopper_resumes_saves_and_plots(closed_done, tmp_path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    study, store, result = closed_done
-    again = study.run(store, workers=1, threads=1, progress=False)
-    pd.testing.assert_series_equal(again.table["seconds"], result.table["seconds"])
-    back = ClosedHopperResult.load(result.save(tmp_path / "ch.json"))
-    assert back.summary() == result.summary()
+    result = resumes_and_saves(closed_done, tmp_path)
+    assert isinstance(result, ClosedHopperResult)
     assert result.plot() is not None
     ax = dem.plot.plot_convection(result.field(), result.scene())
     assert ax is not None
@@ -242,10 +236,8 @@ def test_closed_hopper_resumes_saves_and_plots(closed_done, tmp_path):
     (dict(mirror=(True, True)), "mirror"),
 ])
 def test_closed_hopper_bad_input(kw, match):
-    base = dict(cycles=6, transient=1)
-    base.update(kw)
-    with pytest.raises((ValueError, TypeError), match=match):
-        ClosedHopper(closed_hopper(), **base)
+    study_refuses(ClosedHopper, closed_hopper(), dict(cycles=6, transient=1), kw, match,
+                  error=(ValueError, TypeError))
 
 
 # ---------------------------------------------------------------- dem hopper

@@ -9,6 +9,7 @@ import matplotlib
 import numpy as np
 import pandas as pd
 import pytest
+from scenes import ok_table, reruns_nothing, run_once, study_refuses
 
 import dem
 from dem.studies import Kinks, KinksResult, StandingWaves, StandingWavesResult
@@ -52,13 +53,12 @@ def waves_done(tmp_path_factory):
     store = tmp_path_factory.mktemp("sw")
     study = StandingWaves(wave_bed(), gammas=[3.0], frequencies=[12.0, 15.0], seeds=(0,),
                           cycles=12, transient=4)
-    return study, store, study.run(store, workers=1, threads=1, progress=False)
+    return run_once(study, store)
 
 
 def test_standing_waves_table_and_summary(waves_done):
     study, store, result = waves_done
-    t = result.table
-    assert len(t) == 2 and t["error"].isna().all()
+    t = ok_table(result, 2)
     assert set(dem.waves.PHENOMENA) <= set(t.columns)
     for c in ("surface_subharmonic", "surface_wavelength_d", "surface_n_peaks", "n_kinks",
               "kink_positions_d", "mean_flight", "particle_steps", "width_d", "h0_d"):
@@ -102,8 +102,7 @@ def test_standing_waves_table_and_summary(waves_done):
 
 def test_standing_waves_resume_save_load_plot(waves_done, tmp_path):
     study, store, result = waves_done
-    again = study.run(store, workers=1, threads=1, progress=False)
-    pd.testing.assert_series_equal(again.table["seconds"], result.table["seconds"])
+    reruns_nothing(waves_done)
     part = StandingWaves(wave_bed(), gammas=[3.0], frequencies=[15.0], seeds=(0,), cycles=12,
                          transient=4).collect(store)
     assert len(part.table) == 1 and part.table["frequency"].iloc[0] == 15.0
@@ -124,10 +123,8 @@ def test_standing_waves_resume_save_load_plot(waves_done, tmp_path):
     (dict(samples_per_cycle=10), "samples_per_cycle"),
 ])
 def test_standing_waves_bad_input(kw, match):
-    base = dict(gammas=[3.0], seeds=(0,), cycles=12, transient=4)
-    base.update(kw)
-    with pytest.raises(ValueError, match=match):
-        StandingWaves(wave_bed(), **base)
+    study_refuses(StandingWaves, wave_bed(),
+                  dict(gammas=[3.0], seeds=(0,), cycles=12, transient=4), kw, match)
     with pytest.raises(TypeError, match="scene"):
         StandingWaves("table_6_1", gammas=[3.0])
     mine = dem.Scene(n_particles=20, width=0.01)
@@ -148,8 +145,7 @@ def kinks_done(tmp_path_factory):
 
 def test_kinks_table_runs_and_summary(kinks_done):
     study, walls, store, result, walled = kinks_done
-    t = result.table
-    assert len(t) == 1 and t["error"].isna().all()
+    ok_table(result, 1)
     run = result.runs()[0]
     assert run["W_over_d"] == 20 and run["h0_over_d"] == 4 and run["gamma"] == 7.0
     assert run["experiments_h0_over_l"] == pytest.approx(0.27 * 3)
@@ -206,9 +202,6 @@ def test_kinks_series_resume_save_load_plot(kinks_done, tmp_path):
     (dict(wall_friction=1.0, cycles=10, transient=4, block_cycles=4), "2 blocks"),
 ])
 def test_kinks_bad_input(kw, match):
-    base = dict(gammas=[7.0], seeds=(0,), cycles=12, transient=4)
-    base.update(kw)
-    with pytest.raises(ValueError, match=match):
-        Kinks(kink_bed(), **base)
+    study_refuses(Kinks, kink_bed(), dict(gammas=[7.0], seeds=(0,), cycles=12, transient=4), kw, match)
     with pytest.raises(ValueError, match="hopper"):
         Kinks(dem.Scene.preset("table_8_1"), gammas=[7.0])
