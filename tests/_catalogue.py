@@ -79,13 +79,14 @@ for line in sys.stdin:
 """
 
 
-def run_isolated(prelude: str, n: int, timeout: float = 30.0, startup: float = 300.0) -> list:
+def run_isolated(prelude: str, n: int, timeout=30.0, startup: float = 300.0) -> list:
     """Run ``run(0) .. run(n-1)`` (defined by ``prelude``) in a child process.
 
     Returns one dict per call: ``status`` is ``returned``/``raised`` (with the
-    child's fields), ``hang`` (no answer within ``timeout`` s; the child is
-    killed and a new one continues) or ``crash`` (the child died, e.g. a
-    segmentation fault; ``returncode`` is kept)."""
+    child's fields), ``hang`` (no answer within ``timeout`` s, a number or one
+    per call; the child is killed and a new one continues) or ``crash`` (the
+    child died, e.g. a segmentation fault; ``returncode`` is kept)."""
+    limits = [float(timeout)] * n if isinstance(timeout, (int, float)) else list(timeout)
     env = dict(os.environ, PYTHONPATH=SRC + os.pathsep + os.environ.get("PYTHONPATH", ""))
     results: list = [None] * n
     todo = list(range(n))
@@ -111,7 +112,7 @@ def run_isolated(prelude: str, n: int, timeout: float = 30.0, startup: float = 3
                     t0 = time.perf_counter()
                     proc.stdin.write(f"{i}\n")
                     proc.stdin.flush()
-                    out = answer(timeout)
+                    out = answer(limits[i])
                     if out is None:
                         results[i] = {"status": "hang", "seconds": time.perf_counter() - t0, "i": i}
                         todo.pop(0)

@@ -25,7 +25,6 @@ from __future__ import annotations
 import atexit
 import dataclasses
 import math
-import multiprocessing as mp
 import numbers
 import os
 import pathlib
@@ -814,6 +813,8 @@ ENTRIES: dict[str, Entry] = {
                           lambda: {"name": "standing_f2"}),
     "f2_signals": Entry(lambda **kw: __import__("dem").waves.f2_signals(**kw),
                         lambda: {"runs": _wave_runs().assign(standing_f2=[True, False, False])}),
+    "studies.base.Runs": Entry(lambda **kw: __import__("dem").studies.base.Runs(**kw),
+                               lambda: {"store": None}),
     "studies.phase_map.standing_columns": Entry(
         lambda **kw: __import__("dem").studies.phase_map.standing_columns(**kw),
         lambda: {"path": "/nonexistent/series.nc", "d_mean": 1e-3}),
@@ -1417,6 +1418,12 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("analysis.trends.seed_mean", "rows", v) for v in (None, {"v": [1.0]})],
     bad("analysis.trends.seed_mean", "col", "speed", names="missing"),
     good("analysis.trends.verdict", "expect", "~0", lambda v: v == "disagrees"),
+    *[bad("studies.base.Runs", "store", v) for v in (5, "", "  ", ["runs"])],
+    bad("studies.base.Runs", "store", Make(_file("runs.parquet", "not a folder", "a file")),
+        label="a file"),
+    good("studies.base.Runs", "store", None, check=lambda r: r.where is None and not r.points),
+    good("studies.base.Runs", "store", Make(scratch("store")),
+         check=lambda r: pathlib.Path(r.where, "series").is_dir()),
     *[bad("studies.PhaseMap", "scene", v) for v in (None, "table_3_1", 5)],
     *[bad("studies.PhaseMap", "gammas", v) for v in ([], [NAN], [-1.0], "2", [[1.0, 2.0]])],
     *[bad("studies.PhaseMap", "seeds", v) for v in ((), (-1,), (1.5,), "0", 3)],
@@ -1961,28 +1968,37 @@ def outcome(key: str) -> tuple:
     return ("ok", bool(passed), _non_finite(result))
 
 
-def _outcome_isolated(key: str, timeout: float) -> tuple:
-    ctx = mp.get_context("forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn")
-    parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(key, child))
-    proc.start()
-    child.close()
-    if not parent.poll(timeout):
-        proc.kill()
-        proc.join()
-        return ("hang", timeout)
-    try:
-        got = parent.recv()
-    except EOFError:
-        proc.join()
-        return ("crash", proc.exitcode)
-    proc.join()
-    return got
+_ISOLATED: dict = {}
 
 
-def _child(key, conn):
-    sys.path[:0] = [os.path.dirname(os.path.abspath(__file__)), str(_TESTS)]
-    conn.send(outcome(key))
+def _outcome_isolated(key: str, session) -> tuple:
+    """The outcome of an isolated row: with the other isolated rows selected in
+    this session, in one watched child (:func:`_catalogue.run_isolated`: each
+    row within its own ``timeout``; a hang or a crash is recorded as
+    ``("hang", timeout)`` or ``("crash", returncode)`` and a new child goes on)."""
+    if key not in _ISOLATED:
+        from _catalogue import module_prelude, run_isolated
+        keys = [k for k in _selected_isolated(session) if k not in _ISOLATED]
+        keys = keys if key in keys else [key, *keys]
+        prelude = module_prelude(__file__, "dem_catalogue", f"KEYS = {keys!r}", "def run(i):",
+                                 "    return {'got': list(mod.outcome(KEYS[i]))}")
+        for k, r in zip(keys, run_isolated(prelude, len(keys),
+                                           timeout=[BY_ID[k].timeout for k in keys]), strict=True):
+            _ISOLATED[k] = (tuple(r["got"]) if r["status"] == "returned" else
+                            ("hang", BY_ID[k].timeout) if r["status"] == "hang" else
+                            ("crash", r.get("returncode", f"{r.get('type')}: {r.get('message')}")))
+    return _ISOLATED[key]
+
+
+def _selected_isolated(session) -> list:
+    """The keys of this module's isolated rows among the session's selected tests."""
+    out = []
+    for item in session.items:
+        key = getattr(getattr(item, "callspec", None), "params", {}).get("key")
+        if getattr(item, "module", None) is sys.modules[__name__] and key in BY_ID \
+                and BY_ID[key].isolate:
+            out.append(key)
+    return out
 
 
 VALUE_ERROR_SUBCLASSES = ("LammpsFileError",)   # raised as ValueErrors that say more
@@ -1993,9 +2009,9 @@ def _marks(case: Case):
 
 
 @pytest.mark.parametrize("key", [pytest.param(k, marks=_marks(c), id=k) for k, c in BY_ID.items()])
-def test_bad_input(key):
+def test_bad_input(key, request):
     case = BY_ID[key]
-    got = _outcome_isolated(key, case.timeout) if case.isolate else outcome(key)
+    got = _outcome_isolated(key, request.session) if case.isolate else outcome(key)
     assert got[0] in ("ok", "raised"), f"{key}: {got}"     # no crash, no hang
     if case.raises:
         assert got[0] == "raised", f"{key}: expected ValueError/TypeError, the call worked"
