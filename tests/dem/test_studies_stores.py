@@ -9,7 +9,6 @@ store must be a point of the studies the figure scripts build for it.
 """
 from __future__ import annotations
 
-import os
 import pathlib
 import sys
 
@@ -25,7 +24,7 @@ def in_figures(monkeypatch):
     """Run from figures/ (the stores' series paths are relative to it)."""
     monkeypatch.chdir(FIGURES)
     monkeypatch.setattr(sys, "path", [str(FIGURES), *sys.path])
-    os.environ.setdefault("MPLBACKEND", "Agg")
+    monkeypatch.setenv("MPLBACKEND", "Agg")
 
 
 def _studies(store: str) -> list:
