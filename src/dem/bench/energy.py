@@ -88,7 +88,7 @@ def gas_drift(n: int, d_min: float, integrator: str, dt_fraction: float,
     -------
     dict
         ``n_particles``, ``d_min``, ``integrator``, ``dt_fraction``, ``steps``,
-        ``samples``, ``max_rel_change`` (largest |KE / KE_0 - 1|).
+        ``samples``, ``max_rel_change`` (largest ``|KE / KE_0 - 1|``).
     """
     n = check_int("n", n, 2)
     dt_fraction = check_real("dt_fraction", dt_fraction, 0.0, 1.0, low_open=True)

@@ -4,8 +4,7 @@
     probes       the probe time series with the detected flights shaded (:func:`plot_probes`)
     comparison   DEM flight times beside the ball-on-a-plate map (:func:`plot_comparison`)
     crosscheck   dem against LAMMPS: flights, single contacts, compaction (issue 8)
-    shallow      the shallow bed: expansion (fig 4.8), temperature (fig 4.9), drop test,
-                 Gamma_c against depth, friction, restitution (ch. 4.3)
+    shallow      the shallow bed: figs 4.8, 4.9, the drop test, Gamma_c trends (ch. 4.3)
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
     waves        bin spectra, surface waves, kinks, dispersion (fig 6.15), phase map (fig 3.8)
     hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear, Beverloo

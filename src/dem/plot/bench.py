@@ -193,7 +193,7 @@ def plot_bench(results: dict, axes=None):
 def plot_speed_accuracy(settings, costs: dict, axes=None):
     """DEM error against cost (``figures/fig_dem_speed_accuracy.png``).
 
-    (a) restitution error of a head-on pair against steps per contact;
+    Panel (a): the restitution error of a head-on pair against steps per contact;
     (b) the bed's flight time at Gamma = 2 and (c) its Gamma'_1 against the
     cost of a run, beside the map's answers (e = 0). Failed settings are
     marked and named in the title.
