@@ -24,8 +24,8 @@ from dem._engine.integrate import FORCES_ONLY
 def sweep_args(sim: dem.Simulation) -> tuple:
     """The chunk sweep's arguments, as :func:`dem._engine.integrate.sweep` builds them."""
     p, nb, fb, w, m = sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model
-    omega = p.omega if sim.friction is not None else None
-    torque = sim.friction.torque if sim.friction is not None else None
+    omega = p.omega
+    torque = sim._kernel_friction.torque
     return (p.pos, p.vel, p.v_eval, omega, p.w_eval, p.radius, p.mass, p.inertia, nb.start,
             nb.partner, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.chunks,
             nb.rows, nb.shared, fb.force, fb.wall_force, fb.counts, fb.wall_counts, torque, w.a,

@@ -106,12 +106,14 @@ def profile(scene: dem.Scene, threads: int, steps: int, repeats: int) -> dict:
     s0 = int(sim.stats.steps[0])
     t_step = _median_time(lambda: sim.step(steps), repeats) / steps
     rebuild_rate = (int(sim.stats.rebuilds[0]) - r0) / (int(sim.stats.steps[0]) - s0)
-    args = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model, sim.friction)
+    args = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model,
+            sim._kernel_friction)
     t_sweep = _median_time(lambda: _sweeps_only(steps, integ, *args, sim.t), repeats) / steps
     t_forces = _median_time(lambda: _forces_only(steps, *args, sim.t), repeats) / steps
     # the shared-particle update alone, from the buffers the last sweep left
     t_shared = _median_time(lambda: _shared_only(steps, integ, sim.particles, sim.neighbours,
-                                                 sim.forces, sim.model, sim.friction, sim.stats),
+                                                 sim.forces, sim.model, sim._kernel_friction,
+                                                 sim.stats),
                             repeats) / steps
     k = max(1, steps // 20)
     t_rebuild = _median_time(lambda: _rebuilds(k, sim.particles, sim.neighbours,

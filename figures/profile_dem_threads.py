@@ -69,10 +69,6 @@ def _owned(items, bounds, pos, vel, v_eval, omega, w_eval, mass, inertia, force,
 @njit
 def _owned_update(p, nb, fb, friction, model, bounds):
     gx, gy = model.gravity
-    if friction is None:
-        return _owned(nb.shared_list, bounds, p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass,
-                      p.inertia, fb.force, None, gx, gy, model.dt, model.periodic, model.box_w,
-                      LEAPFROG, False)
     return _owned(nb.shared_list, bounds, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
                   p.inertia, fb.force, friction.torque, gx, gy, model.dt, model.periodic,
                   model.box_w, LEAPFROG, False)
@@ -123,8 +119,8 @@ def profile(preset: str, repeats: int) -> dict:
         sims[threads] = s
 
     def run(sim, variant, bounds):
-        a = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model, sim.friction,
-             sim.stats)
+        a = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model,
+             sim._kernel_friction, sim.stats)
         return lambda m: _steps(m, variant, *a, sim.time, bounds)
 
     two = sims[2]

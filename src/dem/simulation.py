@@ -52,7 +52,7 @@ from .io.checkpoint import load_checkpoint, save_checkpoint
 from .io.snapshot import Snapshots, write_snapshot
 from .scene import Scene
 from ._engine.state import (LEAPFROG, VERLET, ContactLaw, Friction, Model, Particles, Status, WallArrays,
-                    forces, particles, stats)
+                    forces, frictionless, particles, stats)
 
 __all__ = ["Simulation", "SimulationError", "RunResult"]
 
@@ -61,6 +61,7 @@ BLOWUP_OVERLAP = 0.5     # an overlap of half a radius means the run has blown u
 FLAG_OVERLAP = 0.2       # an overlap of a fifth of a radius flags the result
 ENERGY_MARGIN = 1.5      # kinetic energy above 1.5 x Simulation.energy_bound flags the result
 CHECKPOINT_VERSION = 2
+_FRICTIONLESS = frictionless()   # the kernels' friction argument for a frictionless scene
 
 
 @contextlib.contextmanager
@@ -580,7 +581,7 @@ class Simulation:
             status, done, t, self.neighbours = run_steps(
                 n_steps, self.t, VERLET if s.integrator == "verlet" else LEAPFROG,
                 self.forces_valid, self.particles, self.neighbours, self.forces,
-                self.wall_arrays, model, self.friction, self.stats)
+                self.wall_arrays, model, self._kernel_friction, self.stats)
         self.t = t
         self.forces_valid = True
         if status == Status.OK and self.sort_every:
@@ -588,6 +589,13 @@ class Simulation:
             if self._sort_clock >= self.sort_every:
                 self.sort()
         return Status(status)
+
+    @property
+    def _kernel_friction(self) -> Friction:
+        """The kernels' ``friction`` argument: the torque buffers, or for a
+        frictionless scene a buffer without columns (the springs, spins and
+        torques are skipped at run time; :func:`dem._engine.state.frictionless`)."""
+        return self.friction if self.friction is not None else _FRICTIONLESS
 
     def sort(self) -> None:
         """Renumber the engine's rows in spatial order now

@@ -357,8 +357,8 @@ def _sweep_args(sim):
     out.update({k: getattr(nb, k).copy() for k in ("hist", "wall_hist", "wall_touch")})
     out.update(force=fb.force.copy(), wall_force=fb.wall_force.copy(), counts=fb.counts.copy(),
                wall_counts=fb.wall_counts.copy())
-    omega = p.omega.copy() if frictional else None
-    torque = sim.friction.torque.copy() if frictional else None
+    omega = p.omega.copy()
+    torque = sim._kernel_friction.torque.copy()      # (T, 0) when frictionless
     if frictional:
         out.update(omega=omega, torque=torque)
     from dem._engine.integrate import run_constants
@@ -404,35 +404,3 @@ def test_parallel_sweep_writes_the_bits_of_its_chunks_run_in_turn(preset, mode, 
     moved = np.count_nonzero(in_turn["pos"] != sim.particles.pos)
     shared = sim.neighbours.shared_list.shape[0]
     assert moved == 0 if (mode == 2 or last) else moved > 300 - shared - 30
-
-
-@pytest.mark.parametrize("frictional", [True, False])
-@pytest.mark.parametrize("integrator,last", [(0, False), (1, False), (1, True), (3, False)])
-def test_block_update_is_the_serial_update(frictional, integrator, last):
-    """Integrating many particles in one block per thread (shared particles
-    above SERIAL_BELOW, Verlet's opening kick of a large bed) gives the serial
-    update's bits: leap-frog (0), Verlet (1), the opening half kick (3)."""
-    from dem._engine import integrate
-    rng = np.random.default_rng(7)
-    n, threads = integrate.SERIAL_BELOW + 123, 3
-    items = np.sort(rng.choice(2 * n, n, replace=False)).astype(np.int64)
-
-    def state():
-        r = np.random.default_rng(11)
-        arrays = [r.normal(size=(2 * n, 2)) for _ in range(3)]          # pos, vel, v_eval
-        spins = [r.normal(size=2 * n) for _ in range(2)] if frictional else [None, np.zeros(2 * n)]
-        mass, inertia = r.uniform(1, 2, 2 * n), r.uniform(1, 2, 2 * n)
-        force = r.normal(size=(threads, 2 * n, 2))
-        torque = r.normal(size=(threads, 2 * n)) if frictional else None
-        return [*arrays, spins[0], spins[1], mass, inertia, force, torque]
-
-    tail = (0.0, -9.81, 1e-5, True, 3.0, integrator, last)
-    serial, blocks = state(), state()
-    v_serial = integrate._update_items(items, 0, n, *serial, *tail)
-    v_blocks = integrate._update_blocks(items, n, threads, *blocks, *tail)
-    assert v_serial == v_blocks
-    for a, b in zip(serial, blocks):
-        assert (a is None and b is None) or np.array_equal(a, b)
-    untouched = np.setdiff1d(np.arange(2 * n), items)
-    assert np.array_equal(serial[0][untouched], state()[0][untouched])
-    assert not np.array_equal(serial[1][items], state()[1][items])

@@ -38,9 +38,13 @@ The loop rebuilds the neighbour lists when the fastest particle could have
 moved half a skin (or a skin relative to the walls), moves the walls with the
 drive, and stops early with a :class:`dem._engine.state.Status` when the run blows up.
 
-A frictionless scene passes ``friction=None``: numba then compiles a
-specialisation with no tangential springs, spins or torques (see
-:mod:`dem._engine.state`).
+A frictionless scene passes a :class:`dem._engine.state.Friction` whose torque
+buffer has no columns, shape ``(T, 0)``: the kernels then skip the tangential
+springs, spins and torques at run time (one branch per contact and particle,
+taken the same way throughout a run). Until issue 28 it passed ``None`` and
+numba compiled a second specialisation of every kernel without them: it ran
+0.97-1.12x as fast as the full kernel on the same scene and doubled the
+compile time (issue 28, items 3 and 6).
 """
 from __future__ import annotations
 
@@ -53,6 +57,11 @@ from .contact import TOUCH, closest_on_wall, contact, within_reach
 from .neighbors import min_image, rebuild
 from .state import LEAPFROG, VERLET, Status
 
+# The per-step wrappers (sweep, force_sweep, update_shared, _first_kick_drift,
+# _update) are inlined into run_steps in numba's IR (inline="always"): compiled
+# as functions of their own, each one's finalisation took another 2-6 s (idle
+# CPU) of the cold compile over the kernels it calls, for no run-time gain
+# (issue 28, item 6: figures/bench_compile_kernels.py).
 OK = int(Status.OK)
 NOT_FINITE = int(Status.NOT_FINITE)
 OVERLAP = int(Status.OVERLAP)
@@ -76,7 +85,7 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
     return OK
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
     """Contact forces of every pair (2.4)-(2.9) and particle-wall contact at
     time ``t`` into the per-thread buffers of ``fb`` (zero on entry, except
@@ -89,21 +98,14 @@ def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
     :func:`update_shared` integrates the others. FORCES_ONLY integrates none.
     """
     consts = run_constants(model, t, dt)
-    if friction is None:
-        _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, None, p.w_eval, p.radius, p.mass,
-                      p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
-                      nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
-                      fb.wall_force, fb.counts, fb.wall_counts, None, walls.a, walls.b,
-                      walls.kind, model.periodic, consts)
-    else:
-        _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.radius, p.mass,
-                      p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist,
-                      nb.wall_hist, nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force,
-                      fb.wall_force, fb.counts, fb.wall_counts, friction.torque, walls.a,
-                      walls.b, walls.kind, model.periodic, consts)
+    _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.radius, p.mass,
+                  p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist, nb.wall_hist,
+                  nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force, fb.wall_force,
+                  fb.counts, fb.wall_counts, friction.torque, walls.a, walls.b, walls.kind,
+                  model.periodic, consts)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def force_sweep(p, nb, fb, walls, model, friction, t, dt):
     """:func:`sweep` without integration (forces, wall forces and counts only).
     ``mode`` and ``last`` are passed as typed values, not constants: a
@@ -115,9 +117,9 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 # The parallel loops below take plain arrays, not bundles: inside a numba
 # prange body, writes through the arrays of a NamedTuple argument are lost
 # (numba 0.60-0.68), and tuples of scalars cannot be passed in at all.
-# ``torque`` and ``omega`` are None for a frictionless scene: every
-# ``torque is not None`` branch is then removed when the specialisation is
-# compiled.
+# ``torque`` has no columns for a frictionless scene (``frictional`` below):
+# the springs, spins and torques are then skipped at run time, in the same
+# compiled code as a frictional scene's.
 
 @njit(cache=True)
 def run_constants(model, t, dt):
@@ -185,7 +187,8 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
      step) = (consts[0], consts[1], consts[2], consts[3], consts[4], consts[5], consts[6],
               consts[7], consts[8], consts[9], consts[10], consts[11], consts[12], consts[13],
               consts[14], consts[15], consts[16], consts[17])
-    frictional = torque is not None
+    # frictionless at run time: a (T, 0) torque buffer (see dem._engine.state.Friction)
+    frictional = torque.shape[1] != 0
     sn = math.sin(w_d * t)
     cs = math.cos(w_d * t) * w_d
     oxw = a_h * sn
@@ -212,7 +215,7 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
         yi = pos[i, 1]
         ri = radius[i]
         wi = 0.0
-        if torque is not None:
+        if frictional:
             wi = omega[i]
         # ---- pairs (i, j > i); a far pair is rejected on positions and
         # predicted velocities alone (the test contact() makes first)
@@ -225,13 +228,13 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
             dvx = v_eval[j, 0] - v_eval[i, 0]
             dvy = v_eval[j, 1] - v_eval[i, 1]
             if not within_reach(dx, dy, ri + rj, dvx, dvy, dt):
-                if torque is not None:
+                if frictional:
                     if hist[k] != 0.0:
                         hist[k] = 0.0     # (write only when needed: memory traffic)
                 continue
             wj = 0.0
             spring = 0.0
-            if torque is not None:
+            if frictional:
                 wj = omega[j]
                 spring = hist[k]
             state, fx, fy, fs, s_new, ai, aj, ratio = contact(
@@ -244,7 +247,7 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
                 if ratio > warn:
                     n_large += 1
                 n_contacts += 1
-            if torque is not None:
+            if frictional:
                 hist[k] = s_new
                 torque[c, i] += ai * fs
                 torque[c, j] += aj * fs
@@ -266,12 +269,12 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
             if not within_reach(dx, dy, ri, dvx, dvy, dt):
                 if wall_touch[i, w] != 0:
                     wall_touch[i, w] = 0
-                if torque is not None:
+                if frictional:
                     if wall_hist[i, w] != 0.0:
                         wall_hist[i, w] = 0.0
                 continue
             spring = 0.0
-            if torque is not None:
+            if frictional:
                 spring = wall_hist[i, w]
             state, fx, fy, fs, s_new, ai, aj, ratio = contact(
                 dx, dy, ri, ri, ri, 0.0, 1.0, dvx, dvy, wvx - vel[i, 0], wvy - vel[i, 1],
@@ -288,7 +291,7 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
                 n_contacts += 1
             else:
                 wall_touch[i, w] = 0
-            if torque is not None:
+            if frictional:
                 wall_hist[i, w] = s_new
                 torque[c, i] += ai * fs
             force_buf[c, i, 0] += fx
@@ -308,7 +311,7 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
             tq = 0.0
             spin = 0.0
             spin_pred = 0.0
-            if torque is not None:
+            if frictional:
                 tq = torque[c, i]
                 torque[c, i] = 0.0
                 spin = omega[i]
@@ -323,13 +326,13 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
             vel[i, 1] = vy
             v_eval[i, 0] = vx_pred
             v_eval[i, 1] = vy_pred
-            if torque is not None:
+            if frictional:
                 omega[i] = spin
                 w_eval[i] = spin_pred
             if mode == VERLET and last:           # keep F_{n+1} for the next call, in buffer 0
                 force_buf[0, i, 0] = fx
                 force_buf[0, i, 1] = fy
-                if torque is not None:
+                if frictional:
                     torque[0, i] = tq
             v2_max = max(v2_max, vx * vx + vy * vy)
     for w in range(n_walls):
@@ -399,7 +402,7 @@ def _update_items(items, lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
     (``force[0] + force[1] + ...``; cleared), then :func:`_advance`. After a
     ``last`` Verlet update the force stays in buffer 0 (the next call starts
     from it). Returns the largest speed squared."""
-    frictional = torque is not None
+    frictional = torque.shape[1] != 0      # a (T, 0) buffer: frictionless (see sweep)
     v2_max = 0.0
     for k in range(lo, hi):
         i = np.uint32(k)                 # unsigned: no negative-index wrap (see _sweep_rows)
@@ -417,7 +420,7 @@ def _update_items(items, lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
         tq = 0.0
         spin = 0.0
         spin_pred = 0.0
-        if torque is not None:
+        if frictional:
             tq = torque[0, i]
             torque[0, i] = 0.0
             for c in range(1, torque.shape[0]):
@@ -435,59 +438,34 @@ def _update_items(items, lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
         vel[i, 1] = vy
         v_eval[i, 0] = vx_pred
         v_eval[i, 1] = vy_pred
-        if torque is not None:
+        if frictional:
             omega[i] = spin
             w_eval[i] = spin_pred
         if integrator == VERLET and last:                  # keep F_{n+1} for the next call
             force_buf[0, i, 0] = fx
             force_buf[0, i, 1] = fy
-            if torque is not None:
+            if frictional:
                 torque[0, i] = tq
         v2_max = max(v2_max, vx * vx + vy * vy)
     return v2_max
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
-def _update_blocks(items, n, n_blocks, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
-                   torque, gx, gy, dt, periodic, box_w, integrator, last):
-    """:func:`_update_items` over ``n`` items in ``n_blocks`` blocks, one per
-    thread (the items are independent: each is one particle)."""
-    v2 = np.zeros(n_blocks)
-    for b in prange(n_blocks):
-        v2[b] = _update_items(items, b * n // n_blocks, (b + 1) * n // n_blocks, pos, vel,
-                              v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy,
-                              dt, periodic, box_w, integrator, last)
-    return v2.max()
-
-
-SERIAL_BELOW = 4096    # particles integrated without a parallel region below this
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _update(items, n, p, fb, friction, model, integrator, last):
-    """:func:`_update_items` for ``n`` items, serial below SERIAL_BELOW or on
-    one chunk, else in one block per chunk."""
+    """:func:`_update_items` for the ``n`` particles ``items``, serially.
+
+    (Until issue 28, 4096 or more were integrated in one block per thread, in
+    a parallel kernel of their own; so many shared particles are rare, a
+    particle's update takes a few nanoseconds, and the kernel took its share
+    of the cold compile. The bits are the same: each item is one particle.)"""
     gx, gy = model.gravity
-    n_blocks = fb.force.shape[0]
-    if n < SERIAL_BELOW or n_blocks == 1:
-        if friction is None:
-            # np.int64(0), not 0: a constant makes a literal specialisation (compile time)
-            return _update_items(items, np.int64(0), n, p.pos, p.vel, p.v_eval, None, p.w_eval,
-                                 p.mass, p.inertia, fb.force, None, gx, gy, model.dt,
-                                 model.periodic, model.box_w, integrator, last)
-        return _update_items(items, np.int64(0), n, p.pos, p.vel, p.v_eval, p.omega, p.w_eval,
-                             p.mass, p.inertia, fb.force, friction.torque, gx, gy, model.dt,
-                             model.periodic, model.box_w, integrator, last)
-    if friction is None:
-        return _update_blocks(items, n, n_blocks, p.pos, p.vel, p.v_eval, None, p.w_eval, p.mass,
-                              p.inertia, fb.force, None, gx, gy, model.dt, model.periodic,
-                              model.box_w, integrator, last)
-    return _update_blocks(items, n, n_blocks, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
-                          p.inertia, fb.force, friction.torque, gx, gy, model.dt,
-                          model.periodic, model.box_w, integrator, last)
+    # np.int64(0), not 0: a constant makes a literal specialisation (compile time)
+    return _update_items(items, np.int64(0), n, p.pos, p.vel, p.v_eval, p.omega, p.w_eval,
+                         p.mass, p.inertia, fb.force, friction.torque, gx, gy, model.dt,
+                         model.periodic, model.box_w, integrator, last)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def update_shared(p, nb, fb, friction, model, integrator, last):
     """Integrate the particles shared between chunks (their buffers summed in
     thread order); returns the largest speed squared of the step, including
@@ -502,11 +480,14 @@ def update_shared(p, nb, fb, friction, model, integrator, last):
                                last))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _first_kick_drift(p, fb, friction, model):
     """Verlet: half kick and drift of a call's first step from the forces
     kept in the buffers; returns the largest speed squared."""
-    return _update(None, p.pos.shape[0], p, fb, friction, model, np.int64(OPENING),
+    # every particle as an index array, as update_shared passes its list: items=None
+    # would make a second specialisation of _update and _update_items (compile time)
+    n = p.pos.shape[0]
+    return _update(np.arange(n), n, p, fb, friction, model, np.int64(OPENING),
                    np.bool_(False))      # typed, not literal: no extra specialisations
 
 
@@ -582,8 +563,7 @@ def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, 
         p.v_eval[:, :] = p.vel
         p.w_eval[:] = p.omega
         fb.force[:, :, :] = 0.0
-        if friction is not None:
-            friction.torque[:, :] = 0.0
+        friction.torque[:, :] = 0.0
     if integrator == VERLET:
         if need_rebuild:
             nb = rebuild(p.pos, p.radius, nb, walls, skin, model.periodic, model.box_w,

@@ -13,9 +13,11 @@ that by the fastest particle's travel).
 
 :func:`build` makes a :class:`dem._engine.state.Neighbours` bundle from scratch (the
 one place lists are set up); :func:`rebuild` makes the next one, carrying the
-history over. Every loop over particles runs in parallel (numba ``prange``)
-and each iteration writes only its own row, so the lists are the same for
-any thread count; :func:`split_work` splits the rows into per-thread chunks
+history over. The pair search's loops over particles run in parallel (numba
+``prange``; the history carry-over and the wall candidates, a small part of
+a build, run serially since issue 28: fewer parallel kernels to compile) and
+each iteration writes only its own row, so the lists are the same for any
+thread count; :func:`split_work` splits the rows into per-thread chunks
 of equal work (pairs + walls: index ranges or strips across the bed,
 whichever shares less) for the force sweep of :mod:`dem._engine.integrate`.
 
@@ -171,13 +173,17 @@ def build_pairs(pos, radius, skin, periodic, box_w):
     return start, partner
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@njit(cache=True, error_model="numpy")
 def carry_history(old_start, old_partner, old_hist, start, partner):
     """History of the new pair list: pairs present before keep their
-    tangential spring; new pairs start at zero (rows sorted: merge)."""
+    tangential spring; new pairs start at zero (rows sorted: merge).
+
+    Serial, as :func:`build_wall_candidates`: a few nanoseconds per pair at
+    a rebuild every few hundred steps, while a parallel kernel costs
+    seconds of every cold compile (issue 28, item 6); the result is the same."""
     n = start.shape[0] - 1
     hist = np.zeros(partner.shape[0])
-    for i in prange(n):
+    for i in range(n):
         k_old = old_start[i]
         k_end = old_start[i + 1]
         for k0 in range(start[i], start[i + 1]):
@@ -190,7 +196,7 @@ def carry_history(old_start, old_partner, old_hist, start, partner):
     return hist
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@njit(cache=True, error_model="numpy")
 def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offset_y, skin,
                           wall_hist, wall_touch):
     """For each particle, the walls closer than ``r + skin`` (CSR ``wstart``,
@@ -201,7 +207,7 @@ def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offs
     nw = wall_a.shape[0]
     near = np.zeros((n, nw), np.bool_)
     counts = np.zeros(n, np.int64)
-    for i in prange(n):
+    for i in range(n):
         for w in range(nw):
             ax = wall_a[w, 0] + offset_x
             ay = wall_a[w, 1] + offset_y
@@ -223,7 +229,7 @@ def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offs
     for i in range(n):
         wstart[i + 1] = wstart[i] + counts[i]
     wlist = np.empty(wstart[n], np.int64)
-    for i in prange(n):
+    for i in range(n):
         k = wstart[i]
         for w in range(nw):
             if near[i, w]:

@@ -30,10 +30,12 @@ Bundles
     Counters accumulated by the kernels (1-element arrays, updated in place).
 
 ``friction`` is not a bundle field but a kernel argument: a ``Friction``
-(the torque buffers) for a frictional scene, ``None`` for a frictionless one.
-Numba compiles a separate specialisation for ``None`` in which every
-tangential-spring, spin and torque statement is removed before code
-generation (dead-branch pruning of ``friction is None``).
+(the torque buffers, ``(T, N)``) for a frictional scene; for a frictionless
+one a ``Friction`` with a ``(T, 0)`` buffer (:func:`frictionless`), on which
+the kernels skip every tangential-spring, spin and torque statement at run
+time. (Until issue 28 a frictionless scene passed ``None``, which made numba
+compile a second specialisation of every kernel: 0.97-1.12x the speed, twice
+the compile.)
 """
 from __future__ import annotations
 
@@ -43,7 +45,7 @@ from typing import NamedTuple
 import numpy as np
 
 __all__ = ["Particles", "Neighbours", "Forces", "Friction", "WallArrays", "ContactLaw",
-           "Model", "Stats", "Status", "particles", "forces", "stats", "LEAPFROG", "VERLET"]
+           "Model", "Stats", "Status", "particles", "forces", "frictionless", "stats", "LEAPFROG", "VERLET"]
 
 LEAPFROG = 0
 VERLET = 1
@@ -102,7 +104,7 @@ class Forces(NamedTuple):
 
 
 class Friction(NamedTuple):
-    torque: np.ndarray       # (T, N) per-thread torques [N m]
+    torque: np.ndarray       # (T, N) per-thread torques [N m]; (T, 0): frictionless scene
 
 
 class WallArrays(NamedTuple):
@@ -156,6 +158,12 @@ def forces(threads: int, n: int, n_walls: int) -> Forces:
                   np.zeros((threads, 4)), np.zeros((threads, n_walls, 2), np.int64),
                   np.zeros((n_walls, 2)), np.zeros(n_walls, np.int64),
                   np.zeros(n_walls, np.int64))
+
+
+def frictionless(threads: int = 1) -> Friction:
+    """The ``friction`` kernel argument of a frictionless scene: no torque
+    columns, so the kernels skip the springs, spins and torques."""
+    return Friction(np.zeros((threads, 0)))
 
 
 def stats() -> Stats:
