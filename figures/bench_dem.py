@@ -15,9 +15,12 @@ Beds:
   empty ``NUMBA_CACHE_DIR``, and the load from that cache; ``--quick``: the
   cached load only),
 * the loaded case (``loaded`` in the JSON; ``--loaded-only`` adds it to a
-  stored JSON, ``--no-loaded`` skips it): one busy process per core while dem
-  runs on 1 thread, on 2 as the default runs them (fewer OS threads when
-  cores are busy: ``dem.simulation.os_threads``) and on 2 forced OS threads,
+  stored JSON, with ``loaded_ambient``, the same without busy loops, under
+  whatever else runs; ``--no-loaded`` skips it): one busy process per core
+  while dem runs on 1 thread, with the default ``threads=None``, on 2 as the
+  default runs them (fewer OS threads when cores are busy:
+  ``dem.simulation.os_threads``) and on 2 forced OS threads, on the Table 2.3,
+  3.1 and 20000-disc beds,
 * the frictionless specialisation against the full kernel on the Table 6.1
   and 7.1 scenes (frictionless, periodic),
 * sweep mode (two independent runs, one per core), and per bed the same bed
@@ -68,14 +71,18 @@ def plot(results: dict, stem: str) -> None:
     save(fig, f"{stem}.png")
 
 
-def loaded_case(quick: bool, bases=None) -> dict:
-    """:func:`dem.bench.engine.loaded_throughput` on the Table 2.3 and 3.1 beds."""
+def loaded_case(quick: bool, bases=None, busy_processes=None) -> dict:
+    """:func:`dem.bench.engine.loaded_throughput` on the Table 2.3 and 3.1 beds
+    and ten Table 3.1 beds side by side (N = 20000); ``busy_processes=0``:
+    without busy loops (the machine's own load)."""
     if bases is None:
         bases = (settled(dem.Scene.preset("table_2_3")), settled(dem.Scene.preset("table_3_1")))
     b23, b31 = bases
     return engine.loaded_throughput([("Table 2.3\nN = 1000", b23, 1, 2000 if quick else 8000),
-                                     ("Table 3.1\nN = 2000", b31, 1, 1000 if quick else 4000)],
-                                    2 if quick else 3)
+                                     ("Table 3.1\nN = 2000", b31, 1, 1000 if quick else 4000),
+                                     ("10 x Table 3.1\nN = 20000", b31, 10,
+                                      100 if quick else 400)],
+                                    2 if quick else 3, busy_processes=busy_processes)
 
 
 PARTS = ("compile", "beds", "loaded", "full_run", "sweep", "scaling", "frictionless",
@@ -111,9 +118,14 @@ def main():
                "quick": q, "machine_limit": MACHINE_LIMIT}
     if args.loaded_only:                       # add the loaded case to the stored JSON
         results = json.loads((out / f"{stem}.json").read_text())
-        results["loaded"] = loaded_case(q)
+        bases = (settled(dem.Scene.preset("table_2_3")), settled(dem.Scene.preset("table_3_1")))
+        # interleaved in time: the machine's own load, the explicit busy loops, again
+        results["loaded_ambient"] = loaded_case(q, bases, busy_processes=0)
+        results["loaded"] = loaded_case(q, bases)
         (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
-        print(json.dumps({k: v for k, v in results["loaded"].items() if k != "runs"}, indent=1))
+        for key in ("loaded_ambient", "loaded"):
+            print(key, json.dumps({k: v for k, v in results[key].items() if k != "runs"},
+                                  indent=1))
         plot(results, stem)
         return
     parts = [x.strip() for x in args.parts.split(",") if x.strip()]

@@ -708,6 +708,9 @@ ENTRIES: dict[str, Entry] = {
     "bench.engine.scaling": Entry(
         lambda **kw: __import__("dem.bench").bench.engine.scaling(**kw),
         lambda: {"base": None, "sizes": [10], "steps": 2, "lammps": False}),
+    "bench.engine.threading_setups": Entry(
+        lambda **kw: __import__("dem.bench").bench.engine.threading_setups(**kw),
+        lambda: {"base": None, "preset": "table_2_3", "sizes": [(1, 10)]}),
     "bench.accuracy.head_on_pair": Entry(
         lambda **kw: __import__("dem.bench").bench.accuracy.head_on_pair(**kw),
         lambda: {"restitution": 0.8}),
@@ -1355,6 +1358,7 @@ CASES: list[Case] = _scene_cases() + [
     good("bench.engine.restitution_vs_dt", "dt_fractions", [0.05],
          lambda df: len(df) == 1 and np.isfinite(df.relative_error).all(), isolate=True),
     *[bad("bench.engine.scaling", "base", v) for v in (None, "table_2_3")],
+    *[bad("bench.engine.threading_setups", "base", v) for v in (None, "table_2_3")],
     *[bad("bench.accuracy.head_on_pair", "restitution", v, isolate=True)
       for v in (0.0, -0.5, 1.5, NAN, "0.8")],
     *[bad("bench.accuracy.head_on_pair", "gap", v, isolate=True) for v in (0.0, -1.0, NAN)],

@@ -199,6 +199,22 @@ def test_dask_killed_worker_is_recorded_and_the_sweep_goes_on(tmp_path):
     assert rest.error.isna().all() and list(rest.y) == [0, 2, 8]
 
 
+def test_a_dask_sweep_runs_one_numba_thread_per_worker():
+    """With ``client=`` and no ``threads`` each point runs on one numba thread
+    (a cluster runs a worker per core; numba would start one thread per core in
+    each: issue 28, item 5); ``threads=`` still overrides."""
+    distributed = pytest.importorskip("distributed")
+    import numba
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        out = dem.run_sweep(_threads, dem.grid(x=[0, 1]), client=client)
+        assert (out.numba_threads == 1).all() and (out.threads == 1).all()
+        if numba.config.NUMBA_NUM_THREADS >= 2:
+            two = dem.run_sweep(_threads, [{"x": 0}], client=client, threads=2)
+            assert two.numba_threads.iloc[0] == 2
+
+
 def test_bad_sweep_arguments_are_refused_before_work(tmp_path):
     with pytest.raises(ValueError, match="points must not be empty"):
         dem.run_sweep(_crash, [])

@@ -19,6 +19,7 @@ particle-steps per second, each timed row with the 1-minute load average
 """
 from __future__ import annotations
 
+import json
 import os
 import resource
 import subprocess
@@ -306,11 +307,12 @@ _LOADED_CASES = (("1 thread", 1, True), ("default (threads=None)", None, True),
 
 
 def loaded_throughput(beds, repeats: int, busy_seconds: float = 600.0,
-                      verbose: bool = True) -> dict:
+                      verbose: bool = True, busy_processes: int | None = None) -> dict:
     """No collapse under load (issue 28, item 5).
 
-    One busy process per core (a bounded spin loop, niceness 0) while dem
-    runs each bed on 1 thread, with the default ``threads=None``, on 2
+    One busy process per core (a bounded spin loop, niceness 0; or
+    ``busy_processes`` of them, 0: only what else runs on the machine) while
+    dem runs each bed on 1 thread, with the default ``threads=None``, on 2
     threads as a simulation runs them (``ADAPT_TO_LOAD``: fewer OS threads
     when cores are busy) and on 2 forced OS threads (the engine before issue
     28); interleaved rounds (the order reversed every other round), wall time.
@@ -324,6 +326,9 @@ def loaded_throughput(beds, repeats: int, busy_seconds: float = 600.0,
         Upper bound on the life of the busy processes (they are killed at the end).
     verbose : bool
         Print each run's throughput.
+    busy_processes : int, optional
+        Busy processes to start (default one per core; 0: none, the machine's
+        own load only).
 
     Returns
     -------
@@ -345,13 +350,14 @@ def loaded_throughput(beds, repeats: int, busy_seconds: float = 600.0,
     repeats = check_int("repeats", repeats)
     limit = check_positive("busy_seconds", busy_seconds)
     cores = len(os.sched_getaffinity(0))
+    n_busy = cores if busy_processes is None else check_int("busy_processes", busy_processes, 0)
     procs = [subprocess.Popen([sys.executable, "-c", BUSY_CODE.format(limit=limit)])
-             for _ in range(cores)]
+             for _ in range(n_busy)]
     rows = []
     adapt = dem_simulation.ADAPT_TO_LOAD
     t_start = time.perf_counter()
     try:
-        time.sleep(2.0)                      # let the loops take their cores
+        time.sleep(2.0 if procs else 0.0)    # let the loops take their cores
         la_start = load_average()
         for rep in range(repeats):
             for label, base, copies, steps in beds:
@@ -380,7 +386,7 @@ def loaded_throughput(beds, repeats: int, busy_seconds: float = 600.0,
         for pr in procs:
             pr.kill()
             pr.wait()
-    out = {"busy_processes": cores, "busy_niceness": 0, "load_average_at_start": la_start,
+    out = {"busy_processes": n_busy, "busy_niceness": 0, "load_average_at_start": la_start,
            "load_average_at_end": load_average(),
            "seconds": time.perf_counter() - t_start, "runs": rows}
     out.update(loaded_ratios(pd.DataFrame(rows)))
@@ -467,9 +473,11 @@ def sweep_throughput(cycles: float, runs: int = 2, preset: str = "table_2_3") ->
 
 
 def frictionless_gain(preset: str, steps: int) -> dict:
-    """The specialisation without spins and torques (``friction=None``) against
-    the full kernel running the same frictionless scene (mu = 0: the same
-    physics), one thread, from the same settled state.
+    """The frictionless path (spins, torques and springs skipped at run time:
+    a ``(T, 0)`` torque buffer, :func:`dem._engine.state.frictionless`; until
+    issue 28 a ``friction=None`` specialisation) against the full kernel
+    running the same frictionless scene (mu = 0: the same physics), one
+    thread, from the same settled state.
 
     Returns
     -------
@@ -520,3 +528,117 @@ def restitution_vs_dt(restitutions=(0.3, 0.8, 0.95),
             rows.append({"restitution": e, "dt_fraction": frac, "steps_per_contact": tau / dt,
                          "measured": e_meas, "relative_error": e_meas / e - 1})
     return pd.DataFrame(rows)
+
+
+# ------------------------------------------- the threading layer and wait policy
+SETUP_CHILD = r"""
+import json, sys, time
+import numpy as np
+import numba
+import dem
+from dem import simulation as S
+from dem.bench.engine import tiled
+S.ADAPT_TO_LOAD = False                  # the raw thread count: no fallback
+f = np.load(sys.argv[1])
+base = dem.Simulation.from_state(dem.Scene.preset(str(f["preset"])), f["pos"], f["vel"],
+                                 f["spins"], f["diam"], threads=1)
+out = []
+for copies, steps in json.loads(sys.argv[2]):
+    for threads in (1, 2, 1, 2):
+        numba.set_num_threads(threads)
+        sim = tiled(base, copies, threads)
+        sim.step(1)
+        t = time.perf_counter()
+        sim.step(steps)
+        sec = time.perf_counter() - t
+        out.append({"copies": copies, "threads": threads, "steps": steps, "seconds": sec,
+                    "particle_steps_per_s": steps * sim.scene.n_particles / sec})
+print(json.dumps({"layer": numba.threading_layer(), "runs": out}))
+"""
+"""One child of :func:`threading_setups`: 1 and 2 forced OS threads on tiled copies
+of a stored bed, twice each, interleaved; prints the layer numba chose."""
+
+THREADING_SETUPS = {"omp (default wait policy)": {"NUMBA_THREADING_LAYER": "omp"},
+                    "omp, OMP_WAIT_POLICY=passive": {"NUMBA_THREADING_LAYER": "omp",
+                                                     "OMP_WAIT_POLICY": "passive"},
+                    "workqueue": {"NUMBA_THREADING_LAYER": "workqueue"}}
+"""The threading set-ups :func:`threading_setups` compares (environment of each child)."""
+
+
+def threading_setups(base: Simulation, preset: str, sizes, rounds: int = 2,
+                     busy_processes: int | None = None, setups=None) -> dict:
+    """Two forced threads against one under load, per numba threading layer and
+    OpenMP wait policy (issue 28, item 5): each set-up (:data:`THREADING_SETUPS`)
+    runs in a fresh interpreter (the layer and the wait policy are fixed when
+    the threads start), the set-ups in turn, the order reversed every other
+    round, with ``busy_processes`` busy loops (default one per core; 0: none).
+
+    Parameters
+    ----------
+    base : dem.Simulation
+        A settled bed of ``preset`` (its state is what every child starts from).
+    preset : str
+    sizes : sequence of (copies, steps)
+    rounds : int
+    busy_processes : int, optional
+    setups : dict, optional
+        Name -> environment (default :data:`THREADING_SETUPS`).
+
+    Returns
+    -------
+    dict
+        ``runs`` (one row per timed run), ``ratios`` (per set-up and bed size:
+        median 2-thread / median 1-thread throughput), ``busy_processes``,
+        ``load_average`` (start, end).
+    """
+    _check_sim(base, "base")
+    Scene.preset(preset)
+    sizes = [(check_int("copies", c), check_int("steps", s)) for c, s in sizes]
+    rounds = check_int("rounds", rounds)
+    setups = dict(THREADING_SETUPS if setups is None else setups)
+    cores = len(os.sched_getaffinity(0))
+    n_busy = cores if busy_processes is None else check_int("busy_processes", busy_processes, 0)
+    rows: list[dict] = []
+    la0 = load_average()
+    with tempfile.TemporaryDirectory() as tmp:
+        state = os.path.join(tmp, "bed.npz")
+        np.savez(state, preset=preset, pos=base.positions, vel=base.velocities,
+                 spins=base.spins, diam=2 * base.radii)
+        procs = [subprocess.Popen([sys.executable, "-c", BUSY_CODE.format(limit=3600)])
+                 for _ in range(n_busy)]
+        try:
+            time.sleep(2.0 if procs else 0.0)
+            names = list(setups)
+            for rep in range(rounds):
+                for name in (names[::-1] if rep % 2 else names):
+                    env = {k: v for k, v in os.environ.items()
+                           if k not in ("NUMBA_THREADING_LAYER", "OMP_WAIT_POLICY")}
+                    env.update(setups[name])
+                    r = subprocess.run([sys.executable, "-c", SETUP_CHILD, state,
+                                        json.dumps(sizes)], env=env, capture_output=True,
+                                       text=True)
+                    if r.returncode != 0:
+                        rows.append({"setup": name, "round": rep, "error": r.stderr[-500:]})
+                        continue
+                    got = json.loads(r.stdout.strip().splitlines()[-1])
+                    for row in got["runs"]:
+                        rows.append({"setup": name, "layer": got["layer"], "round": rep,
+                                     "n_particles": row["copies"] * base.scene.n_particles,
+                                     **row, "load_average": load_average()})
+        finally:
+            for pr in procs:
+                pr.kill()
+                pr.wait()
+    df = pd.DataFrame([r for r in rows if "error" not in r])
+    ratios: dict = {}
+    if len(df):
+        for (name, n), g in df.groupby(["setup", "n_particles"], sort=False):
+            med = g.groupby("threads").particle_steps_per_s.median()
+            ratios.setdefault(name, {})[str(n)] = {
+                "1_thread": float(med.get(1, np.nan)), "2_threads": float(med.get(2, np.nan)),
+                "2_threads_vs_1_thread": float(med.get(2, np.nan) / med.get(1, np.nan))}
+    return {"busy_processes": n_busy, "preset": preset, "rounds": rounds,
+            "load_average": [la0, load_average()], "runs": rows, "ratios": ratios}
+
+
+__all__ += ["threading_setups", "THREADING_SETUPS", "SETUP_CHILD"]

@@ -436,7 +436,9 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         Local processes (default: all cores, at most one per point).
     threads : int, optional
         numba threads in each worker (default ``max(1, cores // workers)``
-        locally; with ``client``: left to the cluster unless given).
+        locally; with ``client``: 1, one thread per dask worker, since a
+        cluster usually runs a worker per core and numba would otherwise
+        start a thread per core in each of them: issue 28, item 5).
         ``workers x threads`` must not exceed the cores.
     progress : bool, optional
         tqdm bar over points (None: only on a terminal).
@@ -544,6 +546,8 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
 
     if client is None and workers is None and threads is not None:
         workers = max(1, cores // threads)
+    if client is not None and threads is None:
+        threads = 1                  # one numba thread per dask worker (no oversubscription)
     n_proc = min(workers or cores, max(len(todo), 1))
     if client is None:
         if threads is None:      # never more than numba allows (NUMBA_NUM_THREADS may be < cores)

@@ -16,7 +16,7 @@ from ..bench.accuracy import E_PAIR, GAMMA_FLIGHT, GAMMAS_DOUBLING, PHASES, sett
 from ..bench.engine import MAX_THREADS
 from ..parameters import contact_parameters, time_step
 
-__all__ = ["plot_bench", "plot_speed_accuracy", "plot_map_vs_dem_cost"]
+__all__ = ["plot_bench", "plot_speed_accuracy", "plot_map_vs_dem_cost", "plot_threading_setups"]
 
 
 def _grid(axes, shape, figsize):
@@ -335,3 +335,43 @@ def plot_map_vs_dem_cost(settings, costs: dict, axes=None):
     return ax
 
 
+
+
+def plot_threading_setups(results: dict, ax=None):
+    """Two forced threads against one under load, per threading set-up and bed
+    size (:func:`dem.bench.engine.threading_setups`): bars of the median
+    2-thread / 1-thread throughput, with the 0.9x target of issue 28, item 5.
+
+    Parameters
+    ----------
+    results : dict
+        What :func:`dem.bench.engine.threading_setups` returns (``ratios``).
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    if not isinstance(results, dict) or not isinstance(results.get("ratios"), dict):
+        raise ValueError("results must be the dict dem.bench.engine.threading_setups returns")
+    ax = check_ax(ax)
+    if ax is None:
+        import matplotlib.pyplot as plt
+        ax = plt.subplots(figsize=(6.4, 3.6))[1]
+    ratios = results["ratios"]
+    names = list(ratios)
+    sizes = sorted({int(n) for r in ratios.values() for n in r})
+    width = 0.8 / max(1, len(sizes))
+    for k, n in enumerate(sizes):
+        vals = [ratios[s].get(str(n), {}).get("2_threads_vs_1_thread", np.nan) for s in names]
+        ax.bar(np.arange(len(names)) + (k - (len(sizes) - 1) / 2) * width, vals, width,
+               label=f"N = {n}")
+    ax.axhline(0.9, color="C3", ls="--", lw=0.8, label="target (0.9x)")
+    ax.axhline(1.0, color="k", ls=":", lw=0.8)
+    ax.set_xticks(np.arange(len(names)), [s.replace(", ", ",\n") for s in names], fontsize=8)
+    ax.set_ylabel("2 forced threads / 1 thread")
+    ax.set_title(f"{results.get('busy_processes')} busy processes besides the machine's own "
+                 f"load (load average {results.get('load_average', [[None]])[0][0]})",
+                 fontsize=8)
+    ax.legend(fontsize=7)
+    return ax
