@@ -11,6 +11,12 @@ the last bit, never on the OS threads that run them).
 
     python tests/trajectory_hashes.py            # print and compare with tests/data
     python tests/trajectory_hashes.py --write    # rewrite the reference
+    python tests/trajectory_hashes.py --default-threads   # threads=None, numba's OS threads
+
+``--default-threads`` runs every scene as a user would (``Simulation(threads=None)``
+on all of numba's threads, the load fallback on) and compares it with the
+reference of the chunk count the default picks (one chunk for these beds,
+which are all below ``dem.simulation.THREADS_PAY_FROM``).
 """
 from __future__ import annotations
 
@@ -40,7 +46,7 @@ def key(name: str, threads: int) -> str:
     return name if threads == 1 else f"{name}@threads={threads}"
 
 
-def trajectory_hash(name: str, cycles: float = 2.0, threads: int = 1) -> str:
+def trajectory_hash(name: str, cycles: float = 2.0, threads: int | None = 1) -> str:
     import dem
     preset, over = SCENES[name]
     scene = dem.Scene.preset(preset, settle_time=0.05, **over)
@@ -59,8 +65,24 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--write", action="store_true", help="rewrite the reference file")
     ap.add_argument("--os-threads", type=int, default=1, help="numba OS threads (default 1)")
+    ap.add_argument("--default-threads", action="store_true",
+                    help="threads=None on numba's default OS threads, against the reference "
+                         "of the chunk count the default picks")
     args = ap.parse_args(argv)
     import numba
+    if args.default_threads:
+        import dem
+        ref = json.loads(REFERENCE.read_text())
+        bad = 0
+        for name in SCENES:
+            preset, over = SCENES[name]
+            chunks = dem.simulation.default_threads(dem.Scene.preset(preset, **over).n_particles)
+            hx = trajectory_hash(name, threads=None)
+            mark = "same" if ref.get(key(name, chunks)) == hx else "DIFFERENT"
+            bad += mark != "same"
+            print(f"{name:32s} {hx}  {mark} (default: {chunks} chunk(s), "
+                  f"{numba.get_num_threads()} OS threads)")
+        return 1 if bad else 0
     numba.set_num_threads(args.os_threads)
     got = {key(name, t): trajectory_hash(name, threads=t) for t in CHUNKS for name in SCENES}
     ref = json.loads(REFERENCE.read_text()) if REFERENCE.exists() else {}

@@ -560,8 +560,10 @@ def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, 
     need_rebuild = not valid or travel > 0.5 * skin or travel + wall_travel > skin
 
     if not valid:
-        p.v_eval[:, :] = p.vel
-        p.w_eval[:] = p.omega
+        for i in range(n):     # loops, not slice copies: no broadcast checks to compile
+            p.v_eval[i, 0] = p.vel[i, 0]
+            p.v_eval[i, 1] = p.vel[i, 1]
+            p.w_eval[i] = p.omega[i]
         fb.force[:, :, :] = 0.0
         friction.torque[:, :] = 0.0
     if integrator == VERLET:

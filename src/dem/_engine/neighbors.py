@@ -394,7 +394,9 @@ def rebuild(pos, radius, nb, walls, skin, periodic, box_w, offset_x, offset_y):
     hist = carry_history(nb.start, nb.partner, nb.hist, start, partner)
     wstart, wlist = build_wall_candidates(pos, radius, walls.a, walls.b, walls.kind, offset_x,
                                           offset_y, skin, nb.wall_hist, nb.wall_touch)
-    nb.pos_built[:, :] = pos
+    for i in range(pos.shape[0]):        # a loop, not a slice copy: no broadcast checks
+        nb.pos_built[i, 0] = pos[i, 0]
+        nb.pos_built[i, 1] = pos[i, 1]
     nb.offset_built[0] = offset_x
     nb.offset_built[1] = offset_y
     chunks, rows, shared, shared_list = split_work(start, partner, wstart,
