@@ -310,7 +310,7 @@ def loaded_throughput(beds, repeats: int, busy_seconds: float = 600.0,
                       verbose: bool = True, busy_processes: int | None = None) -> dict:
     """No collapse under load (issue 28, item 5).
 
-    One busy process per core (a bounded spin loop, niceness 0; or
+    One busy process per core (a bounded spin loop at this process's niceness; or
     ``busy_processes`` of them, 0: only what else runs on the machine) while
     dem runs each bed on 1 thread, with the default ``threads=None``, on 2
     threads as a simulation runs them (``ADAPT_TO_LOAD``: fewer OS threads
@@ -386,7 +386,8 @@ def loaded_throughput(beds, repeats: int, busy_seconds: float = 600.0,
         for pr in procs:
             pr.kill()
             pr.wait()
-    out = {"busy_processes": n_busy, "busy_niceness": 0, "load_average_at_start": la_start,
+    out = {"busy_processes": n_busy, "busy_niceness": os.nice(0),
+           "load_average_at_start": la_start,
            "load_average_at_end": load_average(),
            "seconds": time.perf_counter() - t_start, "runs": rows}
     out.update(loaded_ratios(pd.DataFrame(rows)))
@@ -637,7 +638,8 @@ def threading_setups(base: Simulation, preset: str, sizes, rounds: int = 2,
             ratios.setdefault(name, {})[str(n)] = {
                 "1_thread": float(med.get(1, np.nan)), "2_threads": float(med.get(2, np.nan)),
                 "2_threads_vs_1_thread": float(med.get(2, np.nan) / med.get(1, np.nan))}
-    return {"busy_processes": n_busy, "preset": preset, "rounds": rounds,
+    return {"busy_processes": n_busy, "busy_niceness": os.nice(0), "preset": preset,
+            "rounds": rounds,
             "load_average": [la0, load_average()], "runs": rows, "ratios": ratios}
 
 
