@@ -29,12 +29,14 @@ __all__ = ["notice", "set_notice", "is_cold", "cache_dir", "warm", "COLD_MINUTES
 ENV = "DEM_COMPILE_NOTICE"
 """Environment variable: ``0`` (or ``off``, ``no``, ``false``) silences :func:`notice`."""
 
-COLD_MINUTES = "1-2 (an idle machine) to 5 (a busy one)"
-"""How long a cold compile takes, in minutes, as the notice says: the README's
-first DEM block cold took 75 s (one thread, a quiet 2-core machine:
-``figures/bench_first_run.json``); before the engine's fewer specialisations of
-issue 28 it took 7.7 min of wall time on the same machine shared with other jobs
-(load 12), so a busy machine takes several times longer."""
+COLD_MINUTES = "1 (an idle machine) to 4 (a busy one)"
+"""How long a cold compile takes, in minutes, as the notice says. Issue 28
+(items 3 and 6: one kernel set for frictional and frictionless scenes, fewer
+parallel kernels, the per-step wrappers inlined) halved it: 41 s of CPU time
+against 87 s for the engine before (211 s against 445 s of wall time at load
+4-8 on this 2-core machine; ``figures/bench_compile_ab_issue28_items36.json``).
+Before issue 28's first fewer specialisations it took 7.7 min of wall time at
+load 12."""
 
 _TICK = 20.0                  # seconds between "still compiling" lines
 _enabled: bool | None = None  # None: follow the environment
