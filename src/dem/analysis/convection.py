@@ -52,7 +52,9 @@ from .fields import _check_blocks, _check_field, _profile_sample
 
 __all__ = ["downward_flow", "convection_cells", "vertical_profile", "horizontal_profile",
            "profile_cosh", "profile_bessel", "ProfileFit", "fit_profile", "fit_vertical_profile",
-           "heap_tilt", "wall_shear_by_phase", "wall_collisions_in_flight", "COUNT_COLUMNS"]
+           "heap_tilt", "wall_shear_by_phase", "wall_collisions_in_flight", "COUNT_COLUMNS",
+           "cycle_error_factor", "linearity", "entry_velocity", "centreline_velocity",
+           "downward_flow_profile", "impact_phase", "bottom_gap"]
 
 SIDES = ("left", "right")
 MODELS = ("cosh", "bessel")
@@ -786,4 +788,474 @@ def wall_collisions_in_flight(table: pd.DataFrame, samples_per_cycle: int, frequ
     out["apex_phase"] = float(ph[idx[a]] - 0.5 * width)
     out["takeoff_phase"] = float(ph[idx[0]] - 0.5 * width) % (2 * math.pi)
     out["landing_phase"] = float(ph[idx[-1]] + 0.5 * width) % (2 * math.pi)
+    return out
+
+
+# --------------------------------------------------------------------------- figs 5.6, 5.7, 5.17
+def cycle_error_factor(field: xr.Dataset, blocks: xr.Dataset, *, var: str = "v",
+                       min_occupancy: float = 0.9) -> float:
+    """How far the cycle-block standard error of a long-term velocity
+    component departs from the one that treats the cycles as independent.
+
+    The median, over the cells occupied in at least ``min_occupancy`` of the
+    cycles, of ``SE_blocks(var) / sqrt(var_var / occupied)``: the standard
+    error over the ``blocks`` replicates against the per-cycle scatter the
+    field keeps (``<var>_var``). Used to put a block-calibrated error on a
+    component the blocks of a store do not keep (the horizontal ``u`` of
+    fig 5.6 when the blocks hold only ``v``).
+
+    Raises
+    ------
+    ValueError
+        When ``blocks`` lacks ``var`` or holds fewer than 2 blocks, or no cell
+        qualifies.
+    """
+    _check_field(field)
+    _check_blocks(blocks, field)
+    if var not in ("u", "v"):
+        raise ValueError(f"var must be 'u' or 'v', got {var!r}")
+    min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
+    if var not in blocks or blocks.sizes["block"] < 2:
+        raise ValueError(f"blocks must hold {var!r} in at least 2 blocks")
+    b = blocks[var].values
+    nb = b.shape[0]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        se_b = np.nanstd(b, axis=0, ddof=1) / math.sqrt(nb) if nb > 1 else np.full(b.shape[1:], np.nan)
+        naive = np.sqrt(field[var + "_var"].values / field.occupied.values)
+        ratio = se_b / naive
+    occ = (field.occupied / field.n_cycles).values
+    ok = (occ >= min_occupancy) & np.isfinite(ratio) & (naive > 0) & np.all(np.isfinite(b), axis=0)
+    if not ok.any():
+        raise ValueError("no cell occupied in min_occupancy of the cycles with finite block values")
+    return float(np.median(ratio[ok]))
+
+
+def linearity(y, values, *, errors=None, replicates=None) -> dict:
+    """Is a profile linear in y? (eq. 5.4: w j_d and the centreline velocity
+    of fig 5.7 linear in the height above the base.)
+
+    A straight line ``a + b y`` weighted by ``1/errors^2`` (unweighted
+    without errors) and a quadratic ``a + b y + c y^2``; the curvature is
+    reported as ``2 c (y_max - y_min) / b``, the change of the local slope
+    across the range in units of the mean slope (0 for a line, about 1 when
+    the slope doubles across the range, -1 when it falls to 0).
+
+    Parameters
+    ----------
+    y, values : 1-D arrays
+        Heights and the profile (NaN pairs dropped; at least 4 points).
+    errors : 1-D array, optional
+        The values' standard errors (default: the standard error of the
+        ``replicates``' mean, when given).
+    replicates : 2-D array (replicate, y), optional
+        Independent replicates (cycle blocks, seeds): the curvature's error
+        is then the standard error of the replicates' curvature coefficients
+        (which carries the correlation between neighbouring rows), otherwise
+        that of the weighted quadratic fit.
+
+    Returns
+    -------
+    dict
+        ``slope``, ``slope_err``, ``intercept``, ``intercept_err`` (line;
+        errors scaled by the reduced chi^2 when above 1), ``chi2``, ``dof``,
+        ``p_value`` (chi^2 of the line with the given errors; NaN without
+        errors), ``r2`` (unweighted coefficient of determination),
+        ``residuals`` (values - line), ``rms``, ``curvature`` and
+        ``curvature_err``, ``n``, ``error_source`` (``"errors"``,
+        ``"replicates"`` or ``"none"``).
+    """
+    from scipy.stats import chi2 as chi2_dist
+    try:
+        ya = np.asarray(y, dtype=float)
+        va = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("y and values must be numeric arrays") from None
+    if ya.ndim != 1 or ya.shape != va.shape:
+        raise ValueError(f"y and values must be 1-D of one length, got {ya.shape} and {va.shape}")
+    reps = None
+    if replicates is not None:
+        reps = np.asarray(replicates, dtype=float)
+        if reps.ndim != 2 or reps.shape[1] != ya.size or reps.shape[0] < 2:
+            raise ValueError(f"replicates must be 2-D (at least 2 replicates, {ya.size} heights), "
+                             f"got shape {reps.shape}")
+    if errors is not None:
+        ea = np.asarray(errors, dtype=float)
+        if ea.shape != ya.shape:
+            raise ValueError(f"errors must match y's shape {ya.shape}, got {ea.shape}")
+        source = "errors"
+    elif reps is not None:
+        ea = np.nanstd(reps, axis=0, ddof=1) / np.sqrt(np.sum(np.isfinite(reps), axis=0))
+        source = "replicates"
+    else:
+        ea = None
+        source = "none"
+    ok = np.isfinite(ya) & np.isfinite(va)
+    if ea is not None:
+        ok &= np.isfinite(ea) & (ea > 0)
+    if reps is not None:
+        ok &= np.all(np.isfinite(reps), axis=0)
+    if ok.sum() < 4:
+        raise ValueError(f"values must hold at least 4 finite points (with finite errors), got "
+                         f"{int(ok.sum())}")
+    yy, vv = ya[ok], va[ok]
+    if np.ptp(yy) == 0:
+        raise ValueError("y must span a range")
+    w = np.ones_like(yy) if ea is None else 1.0 / ea[ok] ** 2
+    y0, span = float(yy.min()), float(np.ptp(yy))
+    t = (yy - y0) / span                          # conditioned abscissa in [0, 1]
+
+    def wfit(deg, vals):
+        X = np.vander(t, deg + 1, increasing=True)
+        A = X.T @ (w[:, None] * X)
+        beta = np.linalg.solve(A, X.T @ (w * vals))
+        return beta, np.linalg.inv(A), vals - X @ beta
+
+    (a1, b1), cov1, res = wfit(1, vv)
+    n = int(yy.size)
+    dof = n - 2
+    chi2 = float(np.sum(w * res ** 2)) if ea is not None else math.nan
+    scale = max(chi2 / dof, 1.0) if ea is not None else float(np.sum(res ** 2) / dof)
+    cov1 = cov1 * scale
+    slope, slope_err = b1 / span, math.sqrt(cov1[1, 1]) / span
+    intercept = a1 - b1 * y0 / span
+    J = np.array([1.0, -y0 / span])
+    intercept_err = math.sqrt(max(float(J @ cov1 @ J), 0.0))
+    ss_tot = float(np.sum((vv - vv.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(res ** 2)) / ss_tot if ss_tot > 0 else math.nan
+    (_, b2, c2), cov2, res2 = wfit(2, vv)
+    curv = 2.0 * c2 / b1 if b1 != 0 else math.nan   # (2 c span^2 / span) / (b1 / span)
+    if reps is not None:
+        cs = np.array([wfit(2, r[ok])[0][2] for r in reps])
+        c_err = float(cs.std(ddof=1) / math.sqrt(cs.size))
+    else:
+        s2 = (max(float(np.sum(w * res2 ** 2)) / max(n - 3, 1), 1.0) if ea is not None
+              else float(np.sum(res2 ** 2) / max(n - 3, 1)))
+        c_err = math.sqrt(cov2[2, 2] * s2)
+    curv_err = abs(2.0 * c_err / b1) if b1 != 0 else math.nan
+    p = float(chi2_dist.sf(chi2, dof)) if ea is not None and dof > 0 else math.nan
+    return {"slope": float(slope), "slope_err": float(slope_err), "intercept": float(intercept),
+            "intercept_err": intercept_err, "chi2": chi2, "dof": dof, "p_value": p, "r2": r2,
+            "residuals": res, "y": yy, "rms": float(math.sqrt(np.mean(res ** 2))),
+            "curvature": float(curv), "curvature_err": float(curv_err), "n": n,
+            "error_source": source}
+
+
+def _line(a: np.ndarray, x: float, cell: float) -> np.ndarray:
+    """a (ny, nx) along the vertical line at x (linear between column centres)."""
+    return _profile_at(np.asarray(a, float).T, x, cell)
+
+
+def _line_err(se: np.ndarray, x: float, cell: float) -> np.ndarray:
+    """The standard error of :func:`_line` from the cells' independent
+    standard errors se (ny, nx): weights squared, as for any linear mix."""
+    a2 = np.asarray(se, float).T                  # (nx, ny): interpolate along x
+    nx = a2.shape[0]
+    if nx == 1:
+        return a2[0].copy()
+    r = x / cell - 0.5
+    j0 = int(np.clip(math.floor(r), 0, nx - 2))
+    t = float(np.clip(r - j0, 0.0, 1.0))
+    a, b = a2[j0], a2[j0 + 1]
+    out = np.sqrt((1 - t) ** 2 * a ** 2 + t ** 2 * b ** 2)
+    out = np.where(np.isnan(a), b, out)
+    return np.where(np.isnan(b), a, out)
+
+
+def _line_rows(field, x, height, min_occupancy, below: bool | None):
+    cell = float(field.attrs["cell_size"])
+    occ = _line((field.occupied / field.n_cycles).values, x, cell)
+    y = field.y.values
+    keep = occ >= min_occupancy
+    if below is True:
+        keep &= y < height
+    elif below is False:
+        keep &= y >= height
+    return cell, y, keep
+
+
+def entry_velocity(field: xr.Dataset, x: float, height: float, *, side: str,
+                   blocks: xr.Dataset | None = None, min_occupancy: float = 0.9,
+                   n_sigma: float = 2.0) -> dict:
+    """The horizontal long-term velocity u(y) on the vertical line through a
+    convection cell's centre (fig 5.6) and the sign test of ch. 5.2:
+    "particles enter the upward flow in the bulk at all depths below the
+    convection cell center", and leave it above the centre.
+
+    Below ``height`` the flow should point away from the ``side`` wall (into
+    the bulk: u > 0 for the left cell, u < 0 for the right one), above it
+    toward the wall.
+
+    Parameters
+    ----------
+    field : xarray.Dataset
+        A long-term velocity field.
+    x, height : float
+        The cell centre [m] (:func:`convection_cells`: ``x_centre``, ``h``).
+    side : ``"left"`` or ``"right"``
+        The wall the cell belongs to.
+    blocks : xarray.Dataset, optional
+        Cycle-block replicates. With ``u`` in them the errors are the block
+        standard errors of u; with only ``v`` (a packed store) they are the
+        per-cycle standard error ``sqrt(u_var / occupied)`` times
+        ``max(1, k)``, k the :func:`cycle_error_factor` of v (never below the
+        independent-cycle error); without blocks the per-cycle error alone.
+    min_occupancy : float
+        Rows whose cells on the line are occupied in fewer of the cycles
+        (the free surface, above the bed) are left out.
+    n_sigma : float
+        A row's sign counts as *significant* beyond this many errors.
+
+    Returns
+    -------
+    dict
+        ``y``, ``u``, ``u_err`` [m, m/cycle] of the rows kept, ``below``
+        (mask), ``into_bulk`` (+1 / -1: the sign of u into the bulk);
+        ``fraction_below`` (rows below h whose u points into the bulk) with
+        ``fraction_below_err`` (binomial spread of the rows' sign
+        probabilities ``Phi(|u|/u_err)``), ``significant_below`` (the
+        fraction beyond ``n_sigma``), ``contrary_below`` (rows whose u points
+        the other way beyond ``n_sigma``), ``n_below``; the same for the return
+        flow above h (``fraction_above`` ...); ``error_source``,
+        ``error_factor`` (k, or NaN).
+    """
+    from scipy.stats import norm
+    _check_field(field)
+    if side not in SIDES:
+        raise ValueError(f"side must be one of {list(SIDES)}, got {side!r}")
+    W = float(field.attrs["width"])
+    x = check_real("x", x, low=0.0, high=W)
+    height = check_real("height", height, low=0.0, low_open=True)
+    min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
+    n_sigma = check_real("n_sigma", n_sigma, low=0.0, low_open=True)
+    cell, y, keep = _line_rows(field, x, height, min_occupancy, None)
+    u = _line(field.u.values, x, cell)
+    k = math.nan
+    if blocks is not None and "u" in blocks:
+        _check_blocks(blocks, field)
+        ub = np.array([_line(blocks.u.values[i], x, cell) for i in range(blocks.sizes["block"])])
+        err = np.nanstd(ub, axis=0, ddof=1) / math.sqrt(ub.shape[0])
+        source = "cycle blocks (u)"
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            naive = _line_err(np.sqrt(field.u_var.values / field.occupied.values), x, cell)
+        if blocks is not None:
+            k = cycle_error_factor(field, blocks, var="v", min_occupancy=min_occupancy)
+            err = naive * max(1.0, k)
+            source = "per-cycle scatter of u x max(1, block/cycle error ratio of v)"
+        else:
+            err = naive
+            source = "per-cycle scatter of u (cycles taken as independent)"
+    keep &= np.isfinite(u) & np.isfinite(err) & (err > 0)
+    s = 1.0 if side == "left" else -1.0
+    out: dict[str, Any] = {"y": y[keep], "u": u[keep], "u_err": err[keep],
+                           "below": y[keep] < height, "into_bulk": s, "error_source": source,
+                           "error_factor": k, "x": x, "height": height, "side": side}
+    for part, sel, sgn in (("below", y[keep] < height, s), ("above", y[keep] >= height, -s)):
+        uu, ee = u[keep][sel], err[keep][sel]
+        n = int(uu.size)
+        out["n_" + part] = n
+        if n == 0:
+            out.update({f"fraction_{part}": math.nan, f"fraction_{part}_err": math.nan,
+                        f"significant_{part}": math.nan, f"contrary_{part}": 0})
+            continue
+        p = norm.cdf(sgn * uu / ee)               # probability each row's true sign is right
+        out[f"fraction_{part}"] = float(np.mean(sgn * uu > 0))
+        out[f"fraction_{part}_err"] = float(math.sqrt(np.sum(p * (1 - p))) / n)
+        out[f"significant_{part}"] = float(np.mean(sgn * uu > n_sigma * ee))
+        out[f"contrary_{part}"] = int(np.sum(sgn * uu < -n_sigma * ee))
+    return out
+
+
+def centreline_velocity(field: xr.Dataset, height: float, *, blocks: xr.Dataset | None = None,
+                        x: float | None = None, min_occupancy: float = 0.9) -> dict:
+    """The vertical long-term velocity on the centreline against height
+    (fig 5.7) from the base up to ``height`` (the cell centre), with the
+    :func:`linearity` test of eq. 5.4 (the centreline velocity, like the
+    upward flux, proportional to w j_d(y) = j_e y).
+
+    Errors: the cycle-block standard errors of v with ``blocks`` (and the
+    curvature's error from the blocks' own fits), else the per-cycle scatter
+    ``sqrt(v_var / occupied)``. ``x`` defaults to W/2. Returns the
+    :func:`linearity` dict with ``y``, ``v``, ``v_err`` of the rows used
+    (``y_all``, ``v_all``: every occupied row, for the figure).
+    """
+    _check_field(field)
+    W = float(field.attrs["width"])
+    x = 0.5 * W if x is None else check_real("x", x, low=0.0, high=W)
+    height = check_real("height", height, low=0.0, low_open=True)
+    min_occupancy = check_real("min_occupancy", min_occupancy, low=0.0, high=1.0)
+    cell, y, keep_all = _line_rows(field, x, height, min_occupancy, None)
+    v = _line(field.v.values, x, cell)
+    keep = keep_all & (y < height) & np.isfinite(v)
+    reps = None
+    if blocks is not None:
+        _check_blocks(blocks, field)
+        reps = np.array([_line(blocks.v.values[i], x, cell) for i in range(blocks.sizes["block"])])
+        err = np.nanstd(reps, axis=0, ddof=1) / math.sqrt(reps.shape[0])
+        keep &= np.all(np.isfinite(reps), axis=0)
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            err = _line_err(np.sqrt(field.v_var.values / field.occupied.values), x, cell)
+    keep &= np.isfinite(err) & (err > 0)
+    out = linearity(y[keep], v[keep], errors=err[keep],
+                    replicates=None if reps is None else reps[:, keep])
+    out["error_source"] = "cycle blocks" if reps is not None else "per-cycle scatter"
+    out.update(v=v[keep], v_err=err[keep], y_all=y[keep_all], v_all=v[keep_all], x=x,
+               height=height)
+    return out
+
+
+def downward_flow_profile(field: xr.Dataset, w: float, height: float, *, side: str) -> dict:
+    """w j_d(y) = D(y, w), the net downward flow through the segment from the
+    ``side`` wall to the distance ``w`` at each grid line below ``height``
+    (the cell centre), and its :func:`linearity` (eq. 5.4: w j_d(y) =
+    j_e y). No errors: the crossings are kept for the whole run only (the
+    curvature's error is that of the unweighted quadratic fit)."""
+    _check_field(field)
+    if side not in SIDES:
+        raise ValueError(f"side must be one of {list(SIDES)}, got {side!r}")
+    W = float(field.attrs["width"])
+    w = check_real("w", w, low=0.0, high=W, low_open=True)
+    height = check_real("height", height, low=0.0, low_open=True)
+    D = downward_flow(field, side)
+    ye = D.y_edge.values
+    prof = np.array([np.interp(w, D.distance.values, D.values[k]) for k in range(ye.size)])
+    keep = (ye > 0) & (ye <= height)
+    out = linearity(ye[keep], prof[keep])
+    out.update(flow=prof[keep], w=w, height=height, side=side,
+               zero_intercept=float(out["intercept"] / (out["slope"] * height))
+               if out["slope"] else math.nan)
+    return out
+
+
+def impact_phase(table: pd.DataFrame, column: str = "floor") -> dict:
+    """The phase of the bed's impact on the base (figs 5.14, 5.17): the
+    force-weighted centroid of the phase bins of a :func:`wall_shear_by_phase`
+    table around the largest peak of ``column`` (the contiguous bins above
+    half its maximum), its error from the bins' standard errors and the bin
+    width (``1 / (bins sqrt 12)`` in quadrature), and the first bin where the
+    force returns after the flight (the first contact).
+
+    Returns
+    -------
+    dict
+        ``phase`` and ``phase_err`` (fractions of the cycle), ``peak`` (the
+        maximum, in the table's units), ``first_contact`` (fraction; NaN
+        without a flight), ``n_bins`` (bins in the centroid).
+    """
+    if not isinstance(table, pd.DataFrame) or "phase_fraction" not in table:
+        raise ValueError("table must be a wall_shear_by_phase DataFrame (with phase_fraction)")
+    if not isinstance(column, str) or column not in table:
+        raise ValueError(f"column must name a force column of table, got {column!r}")
+    f = table[column].to_numpy(float)
+    e = table[column + "_err"].to_numpy(float) if column + "_err" in table else np.zeros_like(f)
+    if not np.all(np.isfinite(f)):
+        raise ValueError(f"table[{column!r}] must be finite")
+    n = f.size
+    k = int(np.argmax(f))
+    half = 0.5 * f[k]
+    idx = [k]
+    for step in (-1, 1):                           # the contiguous run above half max, circular
+        j = k
+        while len(idx) < n:
+            j = (j + step) % n
+            if f[j] < half or j in idx:
+                break
+            idx.append(j)
+    idx = sorted(idx, key=lambda j: ((j - k + n // 2) % n))
+    ph = table["phase_fraction"].to_numpy(float)
+    rel = np.array([((ph[j] - ph[k] + 0.5) % 1.0) - 0.5 for j in idx])   # unwrapped about k
+    fw = f[idx]
+    c = float(np.sum(rel * fw) / np.sum(fw))
+    var = float(np.sum(((rel - c) / np.sum(fw)) ** 2 * e[idx] ** 2))
+    err = math.sqrt(var + (1.0 / (n * math.sqrt(12))) ** 2)
+    first = math.nan
+    if "in_flight" in table and table["in_flight"].any():
+        run = _circular_run(table["in_flight"].to_numpy(bool))
+        if run is not None:
+            first = float(((run[1] + 1) % n) / n)
+    return {"phase": float((ph[k] + c) % 1.0), "phase_err": err, "peak": float(f[k]),
+            "first_contact": first, "n_bins": len(idx)}
+
+
+def bottom_gap(phase_field: xr.Dataset, phase: float, *, rest: float, quantile: float = 1.0,
+               wall_fraction: float = 0.15, centre_fraction: float = 0.3) -> dict:
+    """The gap between the base and the bottom of the bed at the walls and at
+    the centre at one phase of a :class:`dem.analysis.fields.PhaseVelocity`
+    Dataset (fig 5.17: "near the walls the separation distance from the
+    particles and the base is not as great as it is at the centerline. As a
+    result, these regions near the walls collide with the base first").
+
+    In each column the bed's bottom is the height at which the mean number of
+    particle centres counted up from the base reaches ``quantile``; the gap
+    is its rise above the bottom at the ``rest`` phase (the bed on the base).
+
+    Parameters
+    ----------
+    phase_field : xarray.Dataset
+        With ``number`` (phase, y, x) and a ``phase`` coordinate [rad].
+    phase, rest : float
+        Phases [rad] among the Dataset's (the one examined, the one at rest).
+    quantile : float
+        Particles counted up from the base that mark the bottom.
+    wall_fraction, centre_fraction : float
+        Columns within ``wall_fraction`` W of either wall, and within
+        ``centre_fraction`` W / 2 of the centreline.
+
+    Returns
+    -------
+    dict
+        ``walls``, ``centre`` [m] (mean gap over the region's columns) with
+        ``walls_err``, ``centre_err`` (spread over the columns / sqrt(n):
+        the stored phase averages keep no per-cycle data),
+        ``difference`` = centre - walls with ``difference_err``,
+        ``gap`` (per column), ``x``.
+    """
+    if not isinstance(phase_field, xr.Dataset) or "number" not in phase_field \
+            or "phase" not in phase_field.coords:
+        raise ValueError("phase_field must be a PhaseVelocity Dataset (number, phase)")
+    quantile = check_real("quantile", quantile, low=0.0, low_open=True)
+    wall_fraction = check_real("wall_fraction", wall_fraction, low=0.0, high=0.5, low_open=True)
+    centre_fraction = check_real("centre_fraction", centre_fraction, low=0.0, high=1.0,
+                                 low_open=True)
+
+    def index(name, p):
+        p = check_real(name, p)
+        dd = np.abs(phase_field.phase.values - p)
+        i = int(np.argmin(dd))
+        if dd[i] > 1e-6:
+            raise ValueError(f"{name} must be one of the Dataset's phases "
+                             f"{list(phase_field.phase.values)}, got {p}")
+        return i
+
+    i, i0_ = index("phase", phase), index("rest", rest)
+    cell = float(phase_field.attrs["cell_size"])
+
+    def bottom(num):                               # (ny, nx) -> (nx,)
+        cum = np.cumsum(np.nan_to_num(num), axis=0)
+        out = np.full(num.shape[1], np.nan)
+        for c in range(num.shape[1]):
+            k = int(np.searchsorted(cum[:, c], quantile))
+            if k >= num.shape[0]:
+                continue
+            below = cum[k - 1, c] if k > 0 else 0.0
+            frac = (quantile - below) / max(cum[k, c] - below, 1e-300)
+            out[c] = (k + frac) * cell
+        return out
+
+    num = phase_field.number.values
+    gap = bottom(num[i]) - bottom(num[i0_])
+    x = phase_field.x.values
+    W = float(phase_field.attrs["width"])
+    walls = (x < wall_fraction * W) | (x > (1 - wall_fraction) * W)
+    centre = np.abs(x - 0.5 * W) <= 0.5 * centre_fraction * W
+    out: dict[str, Any] = {"gap": gap, "x": x}
+    for name, sel in (("walls", walls), ("centre", centre)):
+        g = gap[sel & np.isfinite(gap)]
+        if g.size < 2:
+            raise ValueError(f"wall_fraction and centre_fraction leave fewer than 2 {name} columns")
+        out[name] = float(g.mean())
+        out[name + "_err"] = float(g.std(ddof=1) / math.sqrt(g.size))
+    out["difference"] = out["centre"] - out["walls"]
+    out["difference_err"] = math.hypot(out["centre_err"], out["walls_err"])
     return out

@@ -21,8 +21,8 @@ from . import convection as cv
 from . import fields as fl
 from .trends import seed_mean, slope, verdict
 
-__all__ = ["numbers", "trends", "fits", "onset_gamma", "aw_number", "THESIS_FIT",
-           "THESIS_FLIGHT", "DYW_TOL", "TILT_TOL"]
+__all__ = ["numbers", "trends", "fits", "onset_gamma", "aw_number", "entry_and_centreline",
+           "landing", "THESIS_FIT", "THESIS_FLIGHT", "THESIS_LANDING", "DYW_TOL", "TILT_TOL"]
 
 G = 9.81
 TWO_PI = 2 * math.pi
@@ -180,6 +180,84 @@ def _profile(res, nums, block_fits):
     for q, unit in (("h", "d"), ("w", "d")):
         nums.add("fig 5.4", f"{q}/d (mean of the two cells)", row[f"{q}_d"], row[f"{q}_d_err"],
                  unit=unit, n_cycles=n, note=f"half spread between cells {row[f'{q}_d_spread']:.3g}")
+    _entry_and_centreline(res, row, field, cells, nums)
+
+
+def entry_and_centreline(res, row) -> dict | None:
+    """Figs 5.6 and 5.7 of one run's stored long-term velocity: the
+    horizontal velocity through each cell centre
+    (:func:`dem.analysis.convection.entry_velocity`), w j_d(y) at each wall
+    (:func:`~dem.analysis.convection.downward_flow_profile`) and the
+    centreline velocity up to the mean cell height
+    (:func:`~dem.analysis.convection.centreline_velocity`), errors over the
+    stored cycle blocks; None without a field or a cell."""
+    key = ("entry", row["point_key"] if "point_key" in row else id(row))
+    cache = res._cache
+    if key in cache:
+        return cache[key]
+    field, blocks = res.part(row, "ltv"), res.part(row, "blocks")
+    out = None
+    if field is not None:
+        cells = cv.convection_cells(field)
+        if cells.found.any():
+            out = {"entry": {}, "flow": {}}
+            for side in ("right", "left"):
+                c = cells.loc[side]
+                if c.found:
+                    out["entry"][side] = cv.entry_velocity(field, float(c.x_centre), float(c.h),
+                                                           side=side, blocks=blocks)
+                    out["flow"][side] = cv.downward_flow_profile(field, float(c.w), float(c.h),
+                                                                 side=side)
+            out["centreline"] = cv.centreline_velocity(field, float(cells.h[cells.found].mean()),
+                                                       blocks=blocks)
+    cache[key] = out
+    return out
+
+
+def _entry_and_centreline(res, row, field, cells, nums):
+    e = entry_and_centreline(res, row)
+    if e is None:
+        return
+    d, h0, n = float(row.d_mean), float(row.h0_d), int(field.n_cycles)
+    for side, ev in e["entry"].items():
+        nums.add("fig 5.6", f"depths below h where u enters the upward flow, {side} cell",
+                 ev["fraction_below"], ev["fraction_below_err"], unit="1", n_cycles=n,
+                 thesis="1 (at all depths below the cell centre)",
+                 verdict_="agrees" if ev["contrary_below"] == 0 else "disagrees",
+                 note=f"{ev['n_below']} rows; {ev['significant_below']:.2f} of them beyond 2 "
+                      f"errors, {ev['contrary_below']} contrary beyond 2 errors; error: "
+                      f"{ev['error_source']} (ratio {ev['error_factor']:.2f})")
+        nums.add("fig 5.6", f"depths above h where u returns toward the wall, {side} cell",
+                 ev["fraction_above"], ev["fraction_above_err"], unit="1", n_cycles=n,
+                 thesis="a small region from the free surface to the cell centre",
+                 verdict_="agrees" if ev["contrary_above"] == 0 and ev["n_above"] else
+                 "disagrees",
+                 note=f"{ev['n_above']} rows; {ev['contrary_above']} contrary beyond 2 errors")
+    c = e["centreline"]
+    nums.add("fig 5.7", "centreline v: slope of the line against y/h0", c["slope"] * h0,
+             c["slope_err"] * h0, unit="d/cycle", n_cycles=n, thesis="> 0 (upward flow grows "
+             "with y)", verdict_=verdict(c["slope"], c["slope_err"], ">0"),
+             note=f"{c['n']} rows from the base to y/h0 = {c['height'] / d / h0:.2f} (the mean "
+                  f"cell centre); intercept {c['intercept'] / d:.3g} +- "
+                  f"{c['intercept_err'] / d:.2g} d/cycle")
+    nums.add("fig 5.7", "centreline v: chi^2 / dof of the line (block errors)",
+             c["chi2"] / c["dof"], math.sqrt(2.0 / c["dof"]), unit="1", n_cycles=n,
+             thesis="linear (eq. 5.4)", verdict_="agrees" if c["p_value"] > 0.05 else "disagrees",
+             note=f"chi^2 = {c['chi2']:.1f} on {c['dof']} dof, p = {c['p_value']:.2f}; R^2 = "
+                  f"{c['r2']:.3f}; rms residual {c['rms'] / d:.2g} d/cycle; uncertainty: "
+                  f"sqrt(2/dof); neighbouring rows are correlated")
+    nums.add("fig 5.7", "centreline v: curvature (slope change across 0..h / mean slope)",
+             c["curvature"], c["curvature_err"], unit="1", n_cycles=n,
+             thesis="0 (linear, eq. 5.4)",
+             verdict_=verdict(c["curvature"], c["curvature_err"], "~0", zero_sigma=2.0),
+             note="quadratic term of each cycle block's fit for the error")
+    for side, fv in e["flow"].items():
+        nums.add("fig 5.7", f"w j_d(y) = D(y, w), {side} wall: curvature", fv["curvature"],
+                 fv["curvature_err"], unit="1", n_cycles=n, thesis="0 (w j_d = j_e y, eq. 5.4)",
+                 note=f"R^2 of the line {fv['r2']:.4f}; intercept / (slope h) = "
+                      f"{fv['zero_intercept']:.3f}; {fv['n']} grid lines; no block error (the "
+                      f"store keeps the line crossings for the whole run only): the error is "
+                      f"the residual scatter's, on correlated (cumulative) rows, so too small")
 
 
 # --------------------------------------------------------------------------- onset
@@ -256,6 +334,23 @@ def _width(res, nums, block_fits):
         else:
             nums.add("fig 5.8", f"slope dw/dW, {part}", math.nan, thesis=thesis,
                      note=f"{len(pts)} beds in this mode: not measured")
+    r = res.ok
+    per = []
+    for h0, g in r.groupby("h0_d"):
+        if len(g) >= 2:
+            _flat(nums, g.sort_values("width_d"), "width_d", "h_d", f"W (h0/d = {h0:g})",
+                  unit="1", thesis="h independent of W")
+            s, e = slope(g.width_d, g.h_d, g.h_d_err)
+            if np.isfinite(s) and np.isfinite(e) and e > 0:
+                per.append((s, e))
+    if len(per) >= 2:
+        w_ = np.array([1 / e ** 2 for _, e in per])
+        sm = float(np.sum(w_ * np.array([s for s, _ in per])) / w_.sum())
+        em = float(1 / math.sqrt(w_.sum()))
+        nums.add("ch. 5.2 trends", "slope dh/dW, weighted mean over the depths", sm, em,
+                 unit="1", thesis="h independent of W", n_cycles=int(r.n_cycles.iloc[0]),
+                 verdict_=verdict(sm, em, "~0", zero_sigma=2.0),
+                 note=f"{len(per)} depths (h0/d {', '.join(f'{v:g}' for v in sorted(r.h0_d.unique()))})")
 
 
 def _depth(res, nums, block_fits):
@@ -277,6 +372,29 @@ def _drive(res, nums, block_fits):
         nums.add(fig_, f"slope d({col})/d(a w / sqrt(g d))", s, e, thesis=thesis,
                  unit="d" if col == "h_d" else "particles/cycle",
                  n_cycles=int(r.n_cycles.iloc[0]), verdict_=verdict(s, e, exp))
+    r20 = r[np.isclose(r.frequency, r.frequency.mode().iloc[0])]
+    g16 = r[np.isclose(r.gamma, r.gamma.mode().iloc[0])]
+    _flat(nums, r20, "gamma", "w_d", "Gamma", thesis="w independent of Gamma")
+    _flat(nums, g16, "frequency", "w_d", "f", unit="d/Hz", thesis="w independent of f")
+
+
+def _flat(nums, r, x, col, label, *, thesis, unit=None, expect="~0", item="ch. 5.2 trends"):
+    """One trend of ch. 5.2: the weighted slope of ``col`` against ``x`` over
+    the rows ``r`` with its error, flat within 2 errors (``expect="~0"``) or
+    of the expected sign."""
+    if len(r) < 2 or r[x].nunique() < 2:
+        return
+    s, e = slope(r[x], r[col], r[col + "_err"])
+    q = col.split("_")[0]
+    span = float(r[x].max() - r[x].min())
+    mean = float(r[col].mean())
+    nums.add(item, f"slope d{q}/d{label}", s, e, unit=unit or f"d/{label}",
+             thesis=thesis, n_cycles=int(r.n_cycles.iloc[0]),
+             seeds=sorted({int(v) for v in r.seed}),
+             verdict_=verdict(s, e, expect, zero_sigma=2.0),
+             note=f"{len(r)} beds, {label} {r[x].min():g}-{r[x].max():g}; change across the "
+                  f"range {s * span / mean:+.2f} +- {e * span / abs(mean):.2f} of the mean "
+                  f"{q} = {mean:.3g} d" + ("; flat means within 2 errors" if expect == "~0" else ""))
 
 
 def _wall_friction(res, nums, block_fits):
@@ -298,6 +416,8 @@ def _wall_friction(res, nums, block_fits):
                  ratio, err, thesis="<< 1 (flow near 0 at mu_pw = 0.1)", unit="1",
                  n_cycles=int(low.n_cycles), verdict_=verdict(0.5 - ratio, err, ">0"),
                  note="agrees when the ratio is below 1/2 by two errors")
+    _flat(nums, r, "mu_pw", "w_d", "mu_pw", unit="d", thesis="w independent of mu_pw")
+    _flat(nums, r, "mu_pw", "h_d", "mu_pw", unit="d", thesis="h independent of mu_pw")
 
 
 def _restitution(res, nums, block_fits):
@@ -314,6 +434,8 @@ def _restitution(res, nums, block_fits):
                  thesis="falls sharply above e = 0.7" if ">" in part else "falls slowly",
                  unit="particles/cycle", verdict_=verdict(s2, e2, "<0"),
                  note=f"{len(g)} beds")
+    _flat(nums, r, "e", "w_d", "e", unit="d", expect="<0", thesis="w falls with e")
+    _flat(nums, r, "e", "h_d", "e", unit="d", thesis="h independent of e")
 
 
 def _periodic(res, nums, block_fits):
@@ -386,10 +508,72 @@ def _forces(res, nums, block_fits):
                  coll["apex_phase"] / TWO_PI, 1.0 / len(t),
                  thesis=f"{THESIS_FLIGHT['falls']:g}", unit="1", n_cycles=n,
                  note="bin width as uncertainty")
+        _landing(res, row, t, nums, n)
     else:
         nums.add("fig 5.16", "wall collisions by phase", math.nan, verdict_="not measured",
                  thesis="fewer collisions while the bed falls than while it rises",
                  note="the forces run has no collision counts or no flight")
+
+
+#: fig 5.17's phases / 2 pi: the walls land at 0.72, a consolidation wave at 0.74, 0.76
+THESIS_LANDING = {"walls": 0.72, "wave": (0.74, 0.76)}
+
+
+def landing(res, row) -> dict | None:
+    """Fig 5.17 of one force run: the impact phase of the floor force
+    (:func:`dem.analysis.convection.impact_phase`) and the gap under the bed
+    at the walls and the centre at each stored phase
+    (:func:`~dem.analysis.convection.bottom_gap`, the first stored phase as
+    the bed at rest); None without the parts."""
+    t, pv = res.part(row, "forces"), res.part(row, "phase")
+    if t is None or pv is None:
+        return None
+    ph = pv.phase.values
+    return {"impact": cv.impact_phase(t),
+            "gaps": {float(p) / TWO_PI: cv.bottom_gap(pv, float(p), rest=float(ph[0]))
+                     for p in ph}}
+
+
+def _landing(res, row, t, nums, n):
+    lg = landing(res, row)
+    if lg is None:
+        return
+    d = float(row.d_mean)
+    imp = lg["impact"]
+    nums.add("fig 5.17", "impact phase (centroid of the floor force peak) / 2 pi", imp["phase"],
+             imp["phase_err"], thesis=f"{THESIS_LANDING['walls']:g} (the walls land)", unit="1",
+             n_cycles=n,
+             verdict_=verdict(imp["phase"] - THESIS_LANDING["walls"], imp["phase_err"], "~0",
+                              zero_sigma=2.0),
+             note=f"peak {imp['peak']:.3g} bed weights; first floor contact after the flight at "
+                  f"{imp['first_contact']:.3f}; error from the bins' cycle errors and the bin "
+                  f"width")
+    fl_ = [p for p in lg["gaps"] if p < imp["first_contact"] - 1e-9 and lg["gaps"][p]["walls"] > 0]
+    if fl_:
+        p = max(fl_)
+        g = lg["gaps"][p]
+        nums.add("fig 5.17", f"gap under the bed at phase {p:.2f}, centre minus walls",
+                 g["difference"] / d, g["difference_err"] / d, unit="d", n_cycles=n,
+                 thesis="> 0 (the walls nearer the base: they land first)",
+                 verdict_=verdict(g["difference"], g["difference_err"], ">0"),
+                 note=f"walls {g['walls'] / d:.3f} +- {g['walls_err'] / d:.2g} d, centre "
+                      f"{g['centre'] / d:.3f} +- {g['centre_err'] / d:.2g} d (the last stored "
+                      f"phase in flight); error: spread over the columns (the stored phase "
+                      f"averages keep no per-cycle data)")
+    near = min(lg["gaps"], key=lambda q: abs(q - THESIS_LANDING["walls"]))
+    g = lg["gaps"][near]
+    nums.add("fig 5.17", f"gap under the bed at the centre, phase {near:.2f}", g["centre"] / d,
+             g["centre_err"] / d, unit="d", n_cycles=n,
+             thesis="> 0 (at 0.72 the walls have landed, the centre not yet)",
+             verdict_=verdict(g["centre"], g["centre_err"], ">0"),
+             note=f"walls {g['walls'] / d:.3f} +- {g['walls_err'] / d:.2g} d: the whole bottom "
+                  f"is on the base by this phase; the stored phases (0.60, then 0.72) do not "
+                  f"resolve when each part lands")
+    nums.add("fig 5.17", "consolidation wave up through the bed (phases 0.74, 0.76)", math.nan,
+             thesis="propagates up from the base after the walls land",
+             verdict_="not measured",
+             note="the stored phase velocities are relative to the centre of mass, at six phases, "
+                  "without per-cycle data: no front height with an error can be read")
 
 
 _SWEEP_NUMBERS = {"cells": _cells, "heap": _heap, "profile": _profile, "onset": _onset,

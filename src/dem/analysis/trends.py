@@ -53,18 +53,22 @@ def slope(x, y, err=None) -> tuple[float, float]:
     return float(beta[1]), float(math.sqrt(max(cov[1, 1], 0.0)))
 
 
-def verdict(value, err, expect: str, tol: float = 0.0) -> str:
+def verdict(value, err, expect: str, tol: float = 0.0, *, zero_sigma: float = 3.0) -> str:
     """``agrees``/``disagrees``/``not resolved`` for an expected sign
-    (``"<0"``, ``">0"``: beyond 2 errors) or ``"~0"`` (within 3 errors, or
-    within ``tol``: a size below which the effect counts as absent, e.g. a
-    wall drift of 0.001 d per cycle where convection gives 0.01-0.1). A value
+    (``"<0"``, ``">0"``: beyond 2 errors) or ``"~0"`` (within ``zero_sigma``
+    errors, default 3, or within ``tol``: a size below which the effect
+    counts as absent, e.g. a wall drift of 0.001 d per cycle where convection
+    gives 0.01-0.1; the flat trends of ch. 5.2 use ``zero_sigma=2``). A value
     or error that is not finite is ``not resolved``."""
     if expect not in EXPECTATIONS:
         raise ValueError(f"expect must be one of {list(EXPECTATIONS)}, got {expect!r}")
+    zero_sigma = float(zero_sigma)
+    if not (math.isfinite(zero_sigma) and zero_sigma > 0):
+        raise ValueError(f"zero_sigma must be a finite number > 0, got {zero_sigma!r}")
     if not (np.isfinite(value) and np.isfinite(err)):
         return "not resolved"
     if expect == "~0":
-        return "agrees" if abs(value) <= max(3 * err, tol) else "disagrees"
+        return "agrees" if abs(value) <= max(zero_sigma * err, tol) else "disagrees"
     s = 1.0 if expect == ">0" else -1.0
     if s * value > 2 * err:
         return "agrees"
