@@ -49,12 +49,13 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import pathlib
 import time
 
 import dem
-from dem.studies import Convection
+from dem.studies import Convection as _Convection
 
 HERE = pathlib.Path(__file__).resolve().parent
 #: the stores, relative to figures/ (the runs' series paths are stored relative to it)
@@ -69,11 +70,13 @@ def store(mode: str) -> str:
     return STORES[mode]
 
 
-def studies(mode: str) -> dict:
-    """``{name: [Convection, ...]}`` of one mode (``"quick"`` or ``"full"``)."""
+def studies(mode: str, seeds=(0,)) -> dict:
+    """``{name: [Convection, ...]}`` of one mode (``"quick"`` or ``"full"``);
+    ``seeds``: the seeds of every study (the committed runs: seed 0)."""
     if mode not in STORES:
         raise ValueError(f"mode must be one of {list(STORES)}, got {mode!r}")
     q = mode == "quick"
+    Convection = functools.partial(_Convection, seeds=list(seeds))  # noqa: N806
 
     def pick(quick, full):
         return quick if q else full

@@ -53,6 +53,26 @@ def maybe_save(fig, name: str) -> None:
         save(fig, name)
 
 
+def three_seeds(mode: str, S: dict, res: dict) -> dict:
+    """The cost of seeds 0-2 for every study (``Convection.estimate()``, one worker):
+    the runs and core-hours of the 3-seed plans and of the seeds 1, 2 they add."""
+    S3 = cs.studies(mode, seeds=(0, 1, 2))
+    e1 = [s.estimate(workers=1) for plans in S.values() for s in plans]
+    e3 = [s.estimate(workers=1) for plans in S3.values() for s in plans]
+    ran = [s.estimate(workers=1) for k, plans in S.items() for s in plans if k != "onset_3_1"]
+    h = sum(e.core_seconds for e in e3) / 3600
+    add = (sum(e.core_seconds for e in e3) - sum(e.core_seconds for e in e1)) / 3600
+    return {"runs": int(sum(e.runs for e in e3)), "core_hours": round(h, 2),
+            "added_runs": int(sum(e.runs for e in e3) - sum(e.runs for e in e1)),
+            "added_core_hours": round(add, 2),
+            "estimate_over_measured": round(sum(e.core_seconds for e in ran) / max(
+                1.0, float(sum(r.ok.wall_seconds.sum() for k, r in res.items()
+                               if k != "onset_3_1"))), 3),
+            "how": "dem.studies.Convection(..., seeds=[0, 1, 2]).estimate(workers=1) per study "
+                   "(the rate of dem.studies.base; estimate_over_measured compares it with the "
+                   "committed runs' wall seconds)"}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true",
@@ -99,7 +119,9 @@ def main(argv=None):
             "particle_steps": float(t.particle_steps.sum()) if len(t) else 0.0,
             "untrustworthy_runs": int((~t.trustworthy.astype(bool)).sum()) if len(t) else 0,
             "uncertainty": "standard error over cycle blocks (block_cycles per run) and, where "
-                           "there are several seeds, the larger of that and seed std/sqrt(n)"}
+                           "there are several seeds, the larger of that and seed std/sqrt(n)",
+            "seeds": "every run has one seed (0); no error over seeds",
+            "three_seeds": three_seeds(mode, S, res)}
     folder = output_dir()
     (folder / "dem_ch5.json").write_text(json.dumps({"meta": meta, "numbers": numbers},
                                                     indent=1) + "\n")
