@@ -335,6 +335,19 @@ def _ltv_field(cell=1e-3):
     return ltv.dataset()
 
 
+def _phase_numbers():
+    """A PhaseVelocity-like Dataset: one disc a cell at rest (phase 0), the
+    bottom row empty at phase 1."""
+    import xarray as xr
+    rest = np.ones((6, 10))
+    up = rest.copy()
+    up[0] = 0.0
+    return xr.Dataset({"number": (("phase", "y", "x"), np.stack([rest, up]))},
+                      coords={"phase": [0.0, 1.0], "x": (np.arange(10) + 0.5) * 1e-3,
+                              "y": (np.arange(6) + 0.5) * 1e-3},
+                      attrs={"cell_size": 1e-3, "width": 0.01})
+
+
 def _field_without_v():
     from dem import fields as fl
     return fl.save_field(_ltv_field().drop_vars("v"), scratch("no_v.nc")())
@@ -595,6 +608,27 @@ ENTRIES: dict[str, Entry] = {
     "convection.vertical_profile": Entry(
         lambda **kw: __import__("dem").convection.vertical_profile(**kw),
         lambda: dict(field=_ltv_field(), height=0.002)),
+    # figs 5.6, 5.7, 5.17 (issue 30)
+    "convection.linearity": Entry(
+        lambda **kw: __import__("dem").convection.linearity(**kw),
+        lambda: dict(y=np.linspace(0.0, 1.0, 6), values=np.linspace(0.0, 1.0, 6) ** 2)),
+    "convection.entry_velocity": Entry(
+        lambda **kw: __import__("dem").convection.entry_velocity(**kw),
+        lambda: dict(field=_ltv_field(), x=0.005, height=0.002, side="left",
+                     min_occupancy=0.0)),
+    "convection.centreline_velocity": Entry(
+        lambda **kw: __import__("dem").convection.centreline_velocity(**kw),
+        lambda: dict(field=_ltv_field(), height=0.004)),
+    "convection.downward_flow_profile": Entry(
+        lambda **kw: __import__("dem").convection.downward_flow_profile(**kw),
+        lambda: dict(field=_ltv_field(), w=0.002, height=0.004, side="left")),
+    "convection.impact_phase": Entry(
+        lambda **kw: __import__("dem").convection.impact_phase(**kw),
+        lambda: {"table": pd.DataFrame({"phase_fraction": np.arange(10) / 10 + 0.05,
+                                        "floor": np.r_[np.zeros(9), 5.0]})}),
+    "convection.bottom_gap": Entry(
+        lambda **kw: __import__("dem").convection.bottom_gap(**kw),
+        lambda: dict(phase_field=_phase_numbers(), phase=1.0, rest=0.0)),
     "lammps.read_dump": Entry(lambda **kw: __import__("dem").lammps.read_dump(**kw),
                               lambda: {"path": Make(_dump(_DUMP_HEAD + "1 0.1 0.2\n2 0.3 0.4\n"))}),
     # the wedge hopper (issue 11)
@@ -1041,6 +1075,28 @@ CASES: list[Case] = _scene_cases() + [
     bad("convection.profile_cosh", "B,x_c", (1e10, 1e-6), names="x_c", label="a tiny x_c"),
     good("convection.profile_cosh", "B", 1e300, lambda v: np.all(np.isfinite(v)),
          label="a huge but finite profile"),
+    # figs 5.6, 5.7, 5.17 (issue 30)
+    bad("convection.linearity", "values", np.ones(5), names="one length"),
+    bad("convection.linearity", "y", np.ones(6), names="y must span"),
+    bad("convection.linearity", "replicates", np.ones((1, 6))),
+    bad("convection.entry_velocity", "side", "middle"),
+    bad("convection.entry_velocity", "x", 1.0),
+    bad("convection.entry_velocity", "height", -1.0),
+    bad("convection.entry_velocity", "n_sigma", 0.0),
+    bad("convection.entry_velocity", "field", _ltv_field().drop_vars("u"), names="'u'",
+        label="no u"),
+    bad("convection.centreline_velocity", "height", 0.0),
+    bad("convection.centreline_velocity", "x", -1.0),
+    bad("convection.centreline_velocity", "min_occupancy", 2.0),
+    bad("convection.downward_flow_profile", "side", "up"),
+    bad("convection.downward_flow_profile", "w", 0.0),
+    bad("convection.impact_phase", "column", "lid"),
+    bad("convection.impact_phase", "table", [1, 2], names="wall_shear_by_phase"),
+    bad("convection.bottom_gap", "phase", 0.5),
+    bad("convection.bottom_gap", "quantile", 0.0),
+    bad("convection.bottom_gap", "wall_fraction", 0.9),
+    bad("convection.bottom_gap", "phase_field", [1], names="PhaseVelocity"),
+    good("convection.bottom_gap", "", None, lambda g: abs(g["walls"] - 1e-3) < 1e-12),
     # lammps dumps (D29)
     *[bad("lammps.read_dump", "path", Make(_dump(t)), names="dump.txt", label=lab) for t, lab in (
         (_DUMP_HEAD + "1 0.1 0.2\n2 0.3\n", "a short last row"),
