@@ -196,7 +196,7 @@ def entry_and_centreline(res, row) -> dict | None:
     if key in cache:
         return cache[key]
     field, blocks = res.part(row, "ltv"), res.part(row, "blocks")
-    out = None
+    out: dict | None = None
     if field is not None:
         cells = cv.convection_cells(field)
         if cells.found.any():
