@@ -348,6 +348,11 @@ def _phase_numbers():
                       attrs={"cell_size": 1e-3, "width": 0.01})
 
 
+def xr_empty():
+    import xarray as xr
+    return xr.Dataset()
+
+
 def _field_without_v():
     from dem import fields as fl
     return fl.save_field(_ltv_field().drop_vars("v"), scratch("no_v.nc")())
@@ -629,6 +634,10 @@ ENTRIES: dict[str, Entry] = {
     "convection.bottom_gap": Entry(
         lambda **kw: __import__("dem").convection.bottom_gap(**kw),
         lambda: dict(phase_field=_phase_numbers(), phase=1.0, rest=0.0)),
+    "convection.settled_layer": Entry(
+        lambda **kw: __import__("dem").convection.settled_layer(**kw),
+        lambda: dict(phase_field=_phase_numbers().assign(
+            vy=(("phase", "y", "x"), np.zeros((2, 6, 10)))), phase=1.0, threshold=0.01)),
     "lammps.read_dump": Entry(lambda **kw: __import__("dem").lammps.read_dump(**kw),
                               lambda: {"path": Make(_dump(_DUMP_HEAD + "1 0.1 0.2\n2 0.3 0.4\n"))}),
     # the wedge hopper (issue 11)
@@ -1097,6 +1106,12 @@ CASES: list[Case] = _scene_cases() + [
     bad("convection.bottom_gap", "wall_fraction", 0.9),
     bad("convection.bottom_gap", "phase_field", [1], names="PhaseVelocity"),
     good("convection.bottom_gap", "", None, lambda g: abs(g["walls"] - 1e-3) < 1e-12),
+    bad("convection.settled_layer", "threshold", -1.0),
+    bad("convection.settled_layer", "phase", 0.5),
+    bad("convection.settled_layer", "min_number", 0.0),
+    bad("convection.settled_layer", "phase_field", xr_empty(), names="PhaseVelocity",
+        label="no vy"),
+    good("convection.settled_layer", "", None, lambda r: r["through"] == 1.0),
     # lammps dumps (D29)
     *[bad("lammps.read_dump", "path", Make(_dump(t)), names="dump.txt", label=lab) for t, lab in (
         (_DUMP_HEAD + "1 0.1 0.2\n2 0.3\n", "a short last row"),

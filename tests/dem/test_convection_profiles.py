@@ -216,3 +216,33 @@ def test_flat_verdict_within_two_sigma():
     assert verdict(2.9, 1.0, "~0") == "agrees"           # the default stays 3 sigma
     with pytest.raises(ValueError, match="zero_sigma"):
         verdict(1.0, 1.0, "~0", zero_sigma=0.0)
+
+
+def _velocity_ds(settled_walls=5, settled_centre=3, nx=20, ny=15):
+    """Bottom rows at rest (relative to the bottom), the rows above falling at
+    0.1 m/s; phase 0: every column settled through."""
+    x = (np.arange(nx) + 0.5) * CELL
+    vy = np.full((2, ny, nx), 0.3)                # a common offset (e.g. the c.o.m.) drops out
+    for c in range(nx):
+        k = settled_walls if (x[c] < 0.15 * W or x[c] > 0.85 * W) else settled_centre
+        vy[1, k:, c] -= 0.1
+    num = np.ones((2, ny, nx))
+    num[:, 12:] = 0.0                             # the bed is 12 rows deep
+    return xr.Dataset({"vy": (("phase", "y", "x"), vy), "number": (("phase", "y", "x"), num)},
+                      coords={"phase": [0.5, 4.5], "x": x, "y": (np.arange(ny) + 0.5) * CELL},
+                      attrs={"cell_size": CELL, "width": W})
+
+
+def test_settled_layer_is_the_part_at_rest_below_the_falling_bed():
+    r = cv.settled_layer(_velocity_ds(), 4.5, threshold=0.05)
+    assert r["walls"] == pytest.approx(5 * CELL) and r["centre"] == pytest.approx(3 * CELL)
+    assert r["walls_fraction"] == pytest.approx(5 / 12) and r["bed"] == pytest.approx(12 * CELL)
+    assert r["through"] == 0.0 and r["walls_err"] == 0.0
+    done = cv.settled_layer(_velocity_ds(), 0.5, threshold=0.05)
+    assert done["through"] == 1.0 and done["centre_fraction"] == 1.0
+    # a threshold above the falling speed: nothing counts as falling
+    assert cv.settled_layer(_velocity_ds(), 4.5, threshold=0.2)["through"] == 1.0
+    with pytest.raises(ValueError, match="threshold"):
+        cv.settled_layer(_velocity_ds(), 4.5, threshold=0.0)
+    with pytest.raises(ValueError, match="phase"):
+        cv.settled_layer(_velocity_ds(), 1.0, threshold=0.05)

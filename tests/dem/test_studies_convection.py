@@ -94,7 +94,7 @@ def test_summary_gives_the_sweeps_numbers_beside_the_thesis(finished):
     s = finished["a"].summary()
     assert s["sweep"] == "forces" and s["runs"] == 1 and s["failed"] == 0 and s["planned"] == 1
     items = pd.DataFrame(s["numbers"])
-    assert set(items["item"]) == {"figs 5.14-5.15", "fig 5.16"}
+    assert set(items["item"]) == {"figs 5.14-5.15", "fig 5.16", "fig 5.17"}
     assert set(items.verdict) <= {"agrees", "disagrees", "not resolved", "not measured", ""}
     f516 = items[items["item"] == "fig 5.16"]
     assert "not measured" not in set(f516.verdict)      # from the engine's collision counts

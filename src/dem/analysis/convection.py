@@ -54,7 +54,7 @@ __all__ = ["downward_flow", "convection_cells", "vertical_profile", "horizontal_
            "profile_cosh", "profile_bessel", "ProfileFit", "fit_profile", "fit_vertical_profile",
            "heap_tilt", "wall_shear_by_phase", "wall_collisions_in_flight", "COUNT_COLUMNS",
            "cycle_error_factor", "linearity", "entry_velocity", "centreline_velocity",
-           "downward_flow_profile", "impact_phase", "bottom_gap"]
+           "downward_flow_profile", "impact_phase", "bottom_gap", "settled_layer"]
 
 SIDES = ("left", "right")
 MODELS = ("cosh", "bessel")
@@ -1258,4 +1258,95 @@ def bottom_gap(phase_field: xr.Dataset, phase: float, *, rest: float, quantile: 
         out[name + "_err"] = float(g.std(ddof=1) / math.sqrt(g.size))
     out["difference"] = out["centre"] - out["walls"]
     out["difference_err"] = math.hypot(out["centre_err"], out["walls_err"])
+    return out
+
+
+def settled_layer(phase_field: xr.Dataset, phase: float, *, threshold: float,
+                  min_number: float = 0.5, wall_fraction: float = 0.15,
+                  centre_fraction: float = 0.3) -> dict:
+    """The layer of the bed already at rest on the base after the impact, at
+    the walls and at the centre, at one phase of a
+    :class:`dem.analysis.fields.PhaseVelocity` Dataset (fig 5.17's
+    consolidation wave: "particles continue to collect on the base").
+
+    In each column the velocity is taken relative to its lowest row (the
+    bed's bottom, on the base once it has landed: check with
+    :func:`bottom_gap`; any common reference, base or centre of mass, drops
+    out). The settled layer reaches up to the lowest row from which every row
+    above it, to the top of the bed (rows holding at least ``min_number``
+    particle centres on average), still falls faster than ``threshold``
+    relative to the bottom; a column in which no such row exists has settled
+    through (the wave has passed).
+
+    Parameters
+    ----------
+    phase_field : xarray.Dataset
+        With ``vy``, ``number`` (phase, y, x) and a ``phase`` coordinate [rad].
+    phase : float
+        One of its phases [rad].
+    threshold : float
+        Speed [m/s] above which a row counts as still falling.
+    min_number, wall_fraction, centre_fraction : float
+        The bed's rows; the wall and centre columns (as :func:`bottom_gap`).
+
+    Returns
+    -------
+    dict
+        ``walls``, ``centre`` [m] (mean settled thickness over the region's
+        columns) with ``_err`` (column spread / sqrt(n)), ``walls_fraction``,
+        ``centre_fraction`` (of each column's bed thickness) with ``_err``,
+        ``bed`` [m] (mean bed thickness), ``through`` (share of all columns
+        settled through), ``settled`` per column.
+    """
+    if not isinstance(phase_field, xr.Dataset) or not {"vy", "number"} <= set(phase_field) \
+            or "phase" not in phase_field.coords:
+        raise ValueError("phase_field must be a PhaseVelocity Dataset (vy, number, phase)")
+    threshold = check_real("threshold", threshold, low=0.0, low_open=True)
+    min_number = check_real("min_number", min_number, low=0.0, low_open=True)
+    wall_fraction = check_real("wall_fraction", wall_fraction, low=0.0, high=0.5, low_open=True)
+    centre_fraction = check_real("centre_fraction", centre_fraction, low=0.0, high=1.0,
+                                 low_open=True)
+    phase = check_real("phase", phase)
+    dd = np.abs(phase_field.phase.values - phase)
+    i = int(np.argmin(dd))
+    if dd[i] > 1e-6:
+        raise ValueError(f"phase must be one of the Dataset's phases "
+                         f"{list(phase_field.phase.values)}, got {phase}")
+    cell = float(phase_field.attrs["cell_size"])
+    vy, num = phase_field.vy.values[i], phase_field.number.values[i]
+    nx = vy.shape[1]
+    settled = np.full(nx, np.nan)
+    bed = np.full(nx, np.nan)
+    through = np.zeros(nx, bool)
+    for c in range(nx):
+        rows = np.nonzero((num[:, c] >= min_number) & np.isfinite(vy[:, c]))[0]
+        if rows.size < 2:
+            continue
+        rows = rows[: int(np.argmax(np.diff(np.r_[rows, rows[-1] + 2]) > 1)) + 1]  # contiguous
+        rel = vy[rows, c] - vy[rows[0], c]
+        falling = rel < -threshold
+        # the lowest row from which every row up to the top falls
+        tail = np.flip(np.cumprod(np.flip(falling)).astype(bool))
+        bed[c] = (rows[-1] + 1) * cell
+        if tail.any():
+            settled[c] = rows[int(np.argmax(tail))] * cell
+        else:
+            settled[c] = bed[c]
+            through[c] = True
+    x = phase_field.x.values
+    W = float(phase_field.attrs["width"])
+    regions = {"walls": (x < wall_fraction * W) | (x > (1 - wall_fraction) * W),
+               "centre": np.abs(x - 0.5 * W) <= 0.5 * centre_fraction * W}
+    out: dict[str, Any] = {"settled": settled, "x": x, "bed": float(np.nanmean(bed)),
+                           "through": float(np.mean(through[np.isfinite(bed)]))}
+    for name, sel in regions.items():
+        ok = sel & np.isfinite(settled)
+        if ok.sum() < 2:
+            raise ValueError(f"wall_fraction and centre_fraction leave fewer than 2 {name} "
+                             f"columns in the bed")
+        s, fr = settled[ok], settled[ok] / bed[ok]
+        out[name] = float(s.mean())
+        out[name + "_err"] = float(s.std(ddof=1) / math.sqrt(s.size))
+        out[name + "_fraction"] = float(fr.mean())
+        out[name + "_fraction_err"] = float(fr.std(ddof=1) / math.sqrt(fr.size))
     return out

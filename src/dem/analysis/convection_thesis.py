@@ -22,7 +22,8 @@ from . import fields as fl
 from .trends import seed_mean, slope, verdict
 
 __all__ = ["numbers", "trends", "fits", "onset_gamma", "aw_number", "entry_and_centreline",
-           "landing", "THESIS_FIT", "THESIS_FLIGHT", "THESIS_LANDING", "DYW_TOL", "TILT_TOL"]
+           "landing", "THESIS_FIT", "THESIS_FLIGHT", "THESIS_LANDING", "SETTLED_THRESHOLD",
+           "DYW_TOL", "TILT_TOL"]
 
 G = 9.81
 TWO_PI = 2 * math.pi
@@ -382,7 +383,7 @@ def _flat(nums, r, x, col, label, *, thesis, unit=None, expect="~0", item="ch. 5
     """One trend of ch. 5.2: the weighted slope of ``col`` against ``x`` over
     the rows ``r`` with its error, flat within 2 errors (``expect="~0"``) or
     of the expected sign."""
-    if len(r) < 2 or r[x].nunique() < 2:
+    if col not in r or col + "_err" not in r or len(r) < 2 or r[x].nunique() < 2:
         return
     s, e = slope(r[x], r[col], r[col + "_err"])
     q = col.split("_")[0]
@@ -517,6 +518,9 @@ def _forces(res, nums, block_fits):
 
 #: fig 5.17's phases / 2 pi: the walls land at 0.72, a consolidation wave at 0.74, 0.76
 THESIS_LANDING = {"walls": 0.72, "wave": (0.74, 0.76)}
+#: a row of the bed still falls when it moves down faster than this share of a omega
+#: relative to its column's bottom (fig 5.17's settled layer)
+SETTLED_THRESHOLD = 0.2
 
 
 def landing(res, row) -> dict | None:
@@ -524,14 +528,21 @@ def landing(res, row) -> dict | None:
     (:func:`dem.analysis.convection.impact_phase`) and the gap under the bed
     at the walls and the centre at each stored phase
     (:func:`~dem.analysis.convection.bottom_gap`, the first stored phase as
-    the bed at rest); None without the parts."""
+    the bed at rest) and, at the stored phases after the first contact, the
+    layer settled on the base (:func:`~dem.analysis.convection.settled_layer`,
+    rows falling slower than :data:`SETTLED_THRESHOLD` a omega); None
+    without the parts."""
     t, pv = res.part(row, "forces"), res.part(row, "phase")
     if t is None or pv is None:
         return None
     ph = pv.phase.values
-    return {"impact": cv.impact_phase(t),
+    imp = cv.impact_phase(t)
+    thr = SETTLED_THRESHOLD * float(row["gamma"]) * G / (TWO_PI * float(row["frequency"]))
+    return {"impact": imp,
             "gaps": {float(p) / TWO_PI: cv.bottom_gap(pv, float(p), rest=float(ph[0]))
-                     for p in ph}}
+                     for p in ph},
+            "settled": {float(p) / TWO_PI: cv.settled_layer(pv, float(p), threshold=thr)
+                        for p in ph if float(p) / TWO_PI > imp["first_contact"]}}
 
 
 def _landing(res, row, t, nums, n):
@@ -569,11 +580,34 @@ def _landing(res, row, t, nums, n):
              note=f"walls {g['walls'] / d:.3f} +- {g['walls_err'] / d:.2g} d: the whole bottom "
                   f"is on the base by this phase; the stored phases (0.60, then 0.72) do not "
                   f"resolve when each part lands")
-    nums.add("fig 5.17", "consolidation wave up through the bed (phases 0.74, 0.76)", math.nan,
-             thesis="propagates up from the base after the walls land",
-             verdict_="not measured",
-             note="the stored phase velocities are relative to the centre of mass, at six phases, "
-                  "without per-cycle data: no front height with an error can be read")
+    thr = SETTLED_THRESHOLD * float(row.gamma) * G / (TWO_PI * float(row.frequency))
+    layers = lg["settled"]
+    if near in layers:
+        s = layers[near]
+        diff = s["walls_fraction"] - s["centre_fraction"]
+        err = math.hypot(s["walls_fraction_err"], s["centre_fraction_err"])
+        nums.add("fig 5.17", f"settled layer at phase {near:.2f}, walls minus centre (share of "
+                 f"the bed)", diff, err, unit="1", n_cycles=n,
+                 thesis="> 0 (the walls land first, at 0.72)", verdict_=verdict(diff, err, ">0"),
+                 note=f"walls {s['walls_fraction']:.3f} +- {s['walls_fraction_err']:.2g} "
+                      f"({s['walls'] / d:.1f} d), centre {s['centre_fraction']:.3f} +- "
+                      f"{s['centre_fraction_err']:.2g} ({s['centre'] / d:.1f} d) of a "
+                      f"{s['bed'] / d:.1f} d bed at rest on the base (rows falling slower than "
+                      f"{SETTLED_THRESHOLD:g} a omega = {thr:.3g} m/s relative to the bottom); "
+                      f"error: spread over the columns")
+    for p in THESIS_LANDING["wave"]:
+        q = min(layers, key=lambda v: abs(v - p))
+        if abs(q - p) > 0.005:
+            continue
+        s = layers[q]
+        nums.add("fig 5.17", f"settled share of the bed at the centre, phase {q:.2f}",
+                 s["centre_fraction"], s["centre_fraction_err"], unit="1", n_cycles=n,
+                 thesis=f"< 1 (a consolidation wave still rising through the bed at {p:g})",
+                 verdict_="agrees" if 1.0 - s["centre_fraction"] > 2 * s["centre_fraction_err"]
+                 else "disagrees",
+                 note=f"walls {s['walls_fraction']:.3f} +- {s['walls_fraction_err']:.2g}; "
+                      f"{s['through']:.2f} of all columns settled through; agrees when below 1 "
+                      f"by two errors")
 
 
 _SWEEP_NUMBERS = {"cells": _cells, "heap": _heap, "profile": _profile, "onset": _onset,
