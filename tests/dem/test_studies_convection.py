@@ -171,6 +171,19 @@ def test_trend_numbers_recover_known_slopes_and_verdicts():
     deep = nums["slope dw/dW, h0/W > 0.2"]
     assert deep["dem"] == pytest.approx(0.2) and deep["verdict"] == "agrees"
     assert nums["slope dw/dW, h0/W < 0.2"]["verdict"] == "agrees"          # ~0
+    assert not any(q.startswith("slope dh/dW") for q in nums)   # no h in this table
+    # ch. 5.2: h independent of W, flat within 2 errors, per depth and over the depths
+    flat = {n["quantity"]: n for n in ConvectionResult(
+        t.assign(h_d=0.7 * h0, h_d_err=0.2), {"sweep": "width", "scene_name": "table_5_2"}
+    ).numbers()}
+    both = flat["slope dh/dW, weighted mean over the depths"]
+    assert both["dem"] == pytest.approx(0.0, abs=1e-9) and both["verdict"] == "agrees"
+    assert flat["slope dh/dW (h0/d = 10)"]["verdict"] == "agrees"
+    tilted = {n["quantity"]: n for n in ConvectionResult(
+        t.assign(h_d=0.7 * h0 + 0.05 * W, h_d_err=0.2),
+        {"sweep": "width", "scene_name": "table_5_2"}).numbers()}
+    both = tilted["slope dh/dW, weighted mean over the depths"]
+    assert both["dem"] == pytest.approx(0.05) and both["verdict"] == "disagrees"
     mu = _table(mu_pw=[0.1, 0.3, 0.5, 1.0], w_jd=[0.0, 2.0, 4.0, 9.0], w_jd_err=[0.2] * 4)
     nums = ConvectionResult(mu, {"sweep": "wall_friction", "scene_name": "table_5_2"}).numbers()
     assert [n["verdict"] for n in nums] == ["agrees", "agrees", "agrees"]

@@ -336,8 +336,8 @@ def _width(res, nums, block_fits):
             nums.add("fig 5.8", f"slope dw/dW, {part}", math.nan, thesis=thesis,
                      note=f"{len(pts)} beds in this mode: not measured")
     r = res.ok
-    per = []
-    for h0, g in r.groupby("h0_d"):
+    per: list = []
+    for h0, g in (r.groupby("h0_d") if {"h_d", "h_d_err"} <= set(r) else ()):
         if len(g) >= 2:
             _flat(nums, g.sort_values("width_d"), "width_d", "h_d", f"W (h0/d = {h0:g})",
                   unit="1", thesis="h independent of W")
