@@ -674,6 +674,33 @@ _FLIGHT_TABLE = pd.DataFrame({"phase": TWO_PI * (np.arange(8) + 0.5) / 8,
 _FAKE_SIM = SimpleNamespace(scene=SimpleNamespace(width=0.02, d_max=1e-3, periodic=False),
                             positions=_P, base_offset=np.zeros(2), radii=np.full(10, 4e-4))
 
+
+
+def _blocked_field():
+    """6 displacements (3 blocks of 2) of one disc a cell with noisy velocities."""
+    acc = fl.LongTermVelocity(GRID, block_cycles=2)
+    rng = np.random.default_rng(11)
+    xs, ys = np.meshgrid(GRID.x, GRID.y)
+    c = np.column_stack([xs.ravel(), ys.ravel()])
+    for k in range(6):
+        after = c + rng.uniform(-0.3, 0.3, c.shape) * CELL
+        d = np.column_stack([np.where(after[:, 1] < 5 * CELL, 1e-5, -1e-5), 2e-3 * after[:, 1]])
+        acc.add_pair(after - d - rng.normal(0, 2e-6, c.shape), after, np.full(len(c), 1e-6),
+                     cycle=k)
+    return acc.dataset(), acc.blocks()
+
+
+_F6, _B6 = _blocked_field()
+_PH_X = (np.arange(10) + 0.5) * CELL
+_PHASES = xr.Dataset({"number": (("phase", "y", "x"), np.stack([np.ones((6, 10)),
+                                                                np.r_[np.zeros((1, 10)),
+                                                                      np.ones((5, 10))]])),
+                      "vy": (("phase", "y", "x"), np.zeros((2, 6, 10)))},
+                     coords={"phase": [0.0, 1.0], "x": _PH_X, "y": (np.arange(6) + 0.5) * CELL},
+                     attrs={"cell_size": CELL, "width": 10 * CELL})
+_IMPACT = pd.DataFrame({"phase_fraction": (np.arange(10) + 0.5) / 10,
+                        "floor": np.r_[np.zeros(9), 5.0], "floor_err": np.full(10, 0.1)})
+
 GOOD = {
     fl.Grid: dict(width=0.02, height=0.01, cell_size=1e-3, periodic=False),
     fl.Grid.for_simulation: dict(sim=_FAKE_SIM, cell_size=None, height=None),
@@ -719,6 +746,17 @@ GOOD = {
                                  start_cycle=0.0, flight_level=0.02, counts=None),
     cv.wall_collisions_in_flight: dict(table=_FLIGHT_TABLE, samples_per_cycle=8, frequency=20.0,
                                        columns=None, height="com_height"),
+    cv.cycle_error_factor: dict(field=_F6, blocks=_B6, var="v", min_occupancy=0.5),
+    cv.linearity: dict(y=X50, values=X50 ** 2, errors=None, replicates=None),
+    cv.entry_velocity: dict(field=_F6, x=5e-3, height=5e-3, side="left", blocks=_B6,
+                            min_occupancy=0.5, n_sigma=2.0),
+    cv.centreline_velocity: dict(field=_F6, height=8e-3, blocks=_B6, x=None, min_occupancy=0.5),
+    cv.downward_flow_profile: dict(field=_F6, w=4e-3, height=8e-3, side="left"),
+    cv.impact_phase: dict(table=_IMPACT, column="floor"),
+    cv.bottom_gap: dict(phase_field=_PHASES, phase=1.0, rest=0.0, quantile=1.0,
+                        wall_fraction=0.15, centre_fraction=0.3),
+    cv.settled_layer: dict(phase_field=_PHASES, phase=1.0, threshold=0.01, min_number=0.5,
+                           wall_fraction=0.15, centre_fraction=0.3),
 }
 
 NAN = float("nan")
@@ -779,6 +817,19 @@ BAD_VALUES = {
     cv.wall_collisions_in_flight: dict(table=[None, pd.DataFrame()], samples_per_cycle=[0, 2.5],
                                        frequency=[0.0, NAN, -1.0], columns=["left", ["nope"], []],
                                        height=["nope", 3]),
+    cv.cycle_error_factor: dict(field=[_SURF_DS], blocks=[_FIELD], var=["w"],
+                                min_occupancy=[1.5]),
+    cv.linearity: dict(y=[X50[:3], "abc"], values=[X50[:10]], errors=[X50[:5]],
+                       replicates=[np.ones((1, 50))]),
+    cv.entry_velocity: dict(field=[_SURF_DS], x=[-1.0, NAN], height=[0.0, NAN], side=["top"],
+                            min_occupancy=[2.0], n_sigma=[0.0]),
+    cv.centreline_velocity: dict(field=[None], height=[-1.0], x=[1.0], min_occupancy=[-0.5]),
+    cv.downward_flow_profile: dict(field=[_PV_DS], w=[0.0, 1.0], height=[NAN], side=["up"]),
+    cv.impact_phase: dict(table=[None, pd.DataFrame()], column=["lid", 3]),
+    cv.bottom_gap: dict(phase_field=[_FIELD], phase=[0.5, NAN], rest=[2.0], quantile=[0.0],
+                        wall_fraction=[0.0, 0.9], centre_fraction=[0.0, 2.0]),
+    cv.settled_layer: dict(phase_field=[_SURF_DS], phase=[0.5], threshold=[0.0, NAN],
+                           min_number=[0.0], wall_fraction=[0.6], centre_fraction=[-1.0]),
 }
 
 CATALOGUE = [(fn, {**GOOD[fn], name: value})
