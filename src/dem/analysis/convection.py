@@ -4,7 +4,12 @@ layer width w at height h, the downward number flux j_d through w at h, the
 flow w j_d, and least-squares fits of the vertical velocity profile to
 (5.1) (cosh) and (5.2) (I_0); the tilt of an asymmetric heap (fig 5.3); and
 the floor and side-wall forces on the bed binned by drive phase, with the
-wall impulse in and out of flight (figs 5.14-5.16, the asymmetric-drag check).
+wall impulse in and out of flight (figs 5.14-5.16, the asymmetric-drag check);
+the flow into the upward bulk at every depth through a cell centre
+(:func:`entry_velocity`, fig 5.6), the linearity of the centreline velocity and
+of w j_d(y) (:func:`centreline_velocity`, :func:`downward_flow_profile`,
+:func:`linearity`, fig 5.7 and eq. 5.4), and the landing of fig 5.17
+(:func:`impact_phase`, :func:`bottom_gap`, :func:`settled_layer`).
 
 Definitions (ch. 5.2, fig 5.4), for the cell next to one wall
 ----------------------------------------------------------------
