@@ -160,7 +160,8 @@ def summarise(plan_name: str, plan: dict, results: dict, t0: float) -> dict:
         "wavelengths": [w for r in wave_results for w in r.wavelengths()],
         # fig 6.15 is at Gamma = 3: the frequency block alone
         "dispersion_fit": None if freq is None else freq.dispersion(),
-        "kinks": kinks.kinks() if kinks is not None else [],
+        # Table 7.1's runs when the plan has them, else fig 3.8's (each run's kinks)
+        "kinks": kinks.kinks() if kinks is not None else pm.kinks(),
         "two_ball_check": two_ball_check(pm.ok),
         "two_ball_check_table_7_1": kinks.two_ball_check() if kinks is not None else [],
         "phase_map_by_depth": {

@@ -122,6 +122,28 @@ def test_two_ball_check_counts_the_flagged_runs_beside_kink_possible():
     assert kk.two_ball_check([]) == []
 
 
+def test_kink_columns_and_kinks_per_run_round_trip():
+    found = {"n": 2, "positions_over_d": [12.5, 112.25], "spacing_over_d": 99.75,
+             "period_two_bins": 17}
+    cols = kk.kink_columns(found)
+    assert cols == {"n_kinks": 2, "kink_positions_d": "[12.5, 112.25]", "kink_spacing_d": 99.75,
+                    "period_two_bins": 17}
+    none = kk.kink_columns({"n": 0, "positions_over_d": [], "spacing_over_d": None,
+                            "period_two_bins": 0})
+    runs = pd.DataFrame([{"gamma": 7.0, "seed": 1, **cols}, {"gamma": 2.0, "seed": 0, **none}])
+    runs.loc[1, "kink_spacing_d"] = np.nan               # a parquet column's missing spacing
+    back = kk.kinks_per_run(runs)
+    assert back == [{"gamma": 7.0, "seed": 1, "n": 2, "positions_over_d": [12.5, 112.25],
+                     "spacing_over_d": 99.75, "period_two_bins": 17},
+                    {"gamma": 2.0, "seed": 0, "n": 0, "positions_over_d": [],
+                     "spacing_over_d": None, "period_two_bins": 0}]
+    assert kk.kinks_per_run([]) == []
+    with pytest.raises(ValueError, match="kink_positions_d"):   # a table with the number only
+        kk.kinks_per_run(runs.drop(columns=["kink_positions_d"]))
+    with pytest.raises(ValueError, match="found"):
+        kk.kink_columns({"n": 1})
+
+
 def test_h0_over_l_laws():
     assert kk.h0_over_l(7.0) == pytest.approx(0.27 * 3.0)
     assert kk.h0_over_l(7.0, "douady") == pytest.approx(0.16 * 2.8)

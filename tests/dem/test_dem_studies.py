@@ -62,6 +62,21 @@ def test_phase_map_table_summary_and_store(finished):
     assert list(shares.index) == [1.5, 2.5] and (shares["n_runs"] == 1).all()
 
 
+def test_phase_map_keeps_each_runs_kinks(finished):
+    _, _, result = finished
+    t = result.table
+    assert {"n_kinks", "kink_positions_d", "kink_spacing_d", "period_two_bins"} <= set(t.columns)
+    k = result.kinks()
+    assert [(r["gamma"], r["seed"]) for r in k] == [(1.5, 0), (2.5, 0)]
+    for r, n in zip(k, t.sort_values("gamma")["n_kinks"], strict=True):
+        assert r["n"] == n == len(r["positions_over_d"])
+        assert r["period_two_bins"] >= 0
+    # a store from before the positions were kept says so
+    old = PhaseMapResult(t.drop(columns=["kink_positions_d"]), result.params)
+    with pytest.raises(ValueError, match="kink_positions_d"):
+        old.kinks()
+
+
 def test_phase_map_reports_both_f2_signals(finished):
     _, _, result = finished
     t = result.table

@@ -18,10 +18,14 @@ that leave and land on the base a cycle apart. Around it:
 * :func:`two_ball_check` (ch. 7.2): the inelastic two-ball model's
   :func:`bounceball.kink_possible` against the kinks the detector finds;
 * :func:`h0_over_l` and :data:`THESIS_KINK_SPACING`: the kinks' spacing l
-  against the experiments' h0/l = 0.27 (Gamma - 4) and Douady's 0.16 (Gamma - 4.2).
+  against the experiments' h0/l = 0.27 (Gamma - 4) and Douady's 0.16 (Gamma - 4.2);
+* :func:`kink_columns` and :func:`kinks_per_run`: a run's kinks as the columns
+  of a study's table (:class:`dem.studies.PhaseMap`, :class:`dem.studies.StandingWaves`)
+  and back as one record per run (Table 7.1's kinks, fig 3.8's kink region).
 """
 from __future__ import annotations
 
+import json
 import math
 import warnings
 
@@ -34,7 +38,8 @@ from bounceball.validation import check_real
 from .fields import WallConvection, wall_convection
 
 __all__ = ["column_profile", "kink_flow", "swap_correlation", "wall_flows", "wall_summary",
-           "two_ball_check", "h0_over_l", "THESIS_KINK_SPACING", "NEAR_KINK_D"]
+           "two_ball_check", "h0_over_l", "kink_columns", "kinks_per_run", "KINK_COLUMNS",
+           "THESIS_KINK_SPACING", "NEAR_KINK_D"]
 
 #: The thesis's laws for the spacing l of kinks (ch. 7.3): h0/l = slope (Gamma - onset).
 THESIS_KINK_SPACING = {"experiments": {"slope": 0.27, "onset": 4.0},
@@ -225,6 +230,75 @@ def two_ball_check(runs) -> list[dict]:
                     "kinks_detected_in_runs": int(sum(_truthy(v) for v in found)),
                     "runs": len(found)})
     return out
+
+
+#: the table columns of a run's kinks (:func:`kink_columns`)
+KINK_COLUMNS = ("n_kinks", "kink_positions_d", "kink_spacing_d", "period_two_bins")
+
+
+def kink_columns(found: dict) -> dict:
+    """A run's kinks as table columns: ``n_kinks``, ``kink_positions_d`` (JSON
+    list of the positions x/d), ``kink_spacing_d`` (mean spacing l/d, None for
+    fewer than two kinks) and ``period_two_bins`` (bins leaving the base a cycle
+    apart from the bed's mean).
+
+    ``found``: the ``kinks_found`` record of
+    :meth:`dem.analysis.recorder.RunPhenomena.to_dict` (``n``,
+    ``positions_over_d``, ``spacing_over_d``, ``period_two_bins``)."""
+    if not isinstance(found, dict):
+        raise TypeError(f"found must be a dict (RunPhenomena.to_dict()['kinks_found']), "
+                        f"got {type(found).__name__}")
+    missing = [k for k in ("n", "positions_over_d", "spacing_over_d", "period_two_bins")
+               if k not in found]
+    if missing:
+        raise ValueError(f"found lacks {missing} (RunPhenomena.to_dict()['kinks_found'])")
+    pos = [float(x) for x in found["positions_over_d"]]
+    if not all(math.isfinite(x) for x in pos):
+        raise ValueError(f"found: positions_over_d must be finite, got {pos}")
+    sp = found["spacing_over_d"]
+    return {"n_kinks": int(found["n"]), "kink_positions_d": json.dumps(pos),
+            "kink_spacing_d": None if sp is None else float(sp),
+            "period_two_bins": int(found["period_two_bins"])}
+
+
+def kinks_per_run(runs) -> list[dict]:
+    """Per run: ``gamma``, ``seed`` and its kinks (``n``, ``positions_over_d``,
+    ``spacing_over_d``, ``period_two_bins``), in the order of ``runs``.
+
+    ``runs``: a study's table (DataFrame or records) with ``gamma``, ``seed``
+    and the :data:`KINK_COLUMNS` of :func:`kink_columns`.
+
+    Raises
+    ------
+    ValueError
+        When a column is missing (a store written before the table kept the
+        kinks' positions: :class:`dem.studies.PhaseMap` before issue 26).
+    """
+    if isinstance(runs, (str, bytes, dict)) or not (isinstance(runs, pd.DataFrame)
+                                                    or hasattr(runs, "__iter__")):
+        raise TypeError(f"runs must be a DataFrame or a list of records, got "
+                        f"{type(runs).__name__}")
+    df = runs if isinstance(runs, pd.DataFrame) else pd.DataFrame(list(runs))
+    if df.empty:
+        return []
+    missing = [c for c in ("gamma", "seed", *KINK_COLUMNS) if c not in df]
+    if missing:
+        raise ValueError(f"runs lack the columns {missing} (a table from before the kinks' "
+                         f"positions were kept; the run's series hold them: rerun, or "
+                         f"re-detect with dem.waves.kinks)")
+    out = []
+    for r in df.to_dict(orient="records"):
+        sp = r["kink_spacing_d"]
+        out.append({"gamma": _plain(r["gamma"]), "seed": int(r["seed"]), "n": int(r["n_kinks"]),
+                    "positions_over_d": json.loads(r["kink_positions_d"]),
+                    "spacing_over_d": None if sp is None or (isinstance(sp, float)
+                                                             and math.isnan(sp)) else float(sp),
+                    "period_two_bins": int(r["period_two_bins"])})
+    return out
+
+
+def _plain(v):
+    return v.item() if isinstance(v, np.generic) else v
 
 
 def _truthy(v) -> bool:

@@ -28,6 +28,7 @@ import pandas as pd
 from bounceball.validation import check_int, check_real
 
 from ..analysis import waves as _waves
+from ..analysis.kinks import kink_columns, kinks_per_run
 from ..analysis.recorder import PhenomenaRecorder
 from ..scene import Scene
 from .base import Plan, Study, StudyResult, run_store, series_path
@@ -43,8 +44,9 @@ def run_point(scene: str, gamma: float, seed: int, cycles: int, transient: int,
     """One run of the phase map (a :func:`dem.run_sweep` worker): the scene (TOML
     text) at ``gamma`` and ``seed``, recorded after ``transient`` cycles; returns
     the flags (one column per phenomenon), the evidence (``ev_<name>``), the
-    flights' mean and median and the run's cost; the recorded series go to
-    ``series`` (netCDF) when given."""
+    flights' mean and median, the kinks (:func:`dem.analysis.kinks.kink_columns`:
+    their number, positions, spacing) and the run's cost; the recorded series go
+    to ``series`` (netCDF) when given."""
     from ..simulation import Simulation
     sc = Scene.from_toml_text(scene).replace(gamma=gamma, seed=seed)
     sim = Simulation(sc, samples_per_cycle=samples_per_cycle, threads=threads)
@@ -58,7 +60,7 @@ def run_point(scene: str, gamma: float, seed: int, cycles: int, transient: int,
                surface_shape=found.surface.shape,
                surface_wavelength_d=found.surface.wavelength / sc.d_mean,
                standing_wavelength_d=found.standing.wavelength / sc.d_mean,
-               n_kinks=found.kinks.n_kinks, engine_flags="; ".join(res.flags),
+               **kink_columns(found.to_dict()["kinks_found"]), engine_flags="; ".join(res.flags),
                particle_steps=res.steps * sc.n_particles, seconds=res.seconds)
     if series is not None:
         write_series(series, found.datasets(), scene=scene, gamma=gamma, seed=seed,
@@ -185,8 +187,8 @@ class PhaseMap(Study):
 
 class PhaseMapResult(StudyResult):
     """A phase map: ``table`` (one row per run: gamma, seed, flags, ``ev_*``
-    evidence, flights, cost, ``error``), :meth:`shares`, :meth:`ranges`,
-    :meth:`summary` and :meth:`plot`."""
+    evidence, flights, kinks, cost, ``error``), :meth:`shares`, :meth:`ranges`,
+    :meth:`kinks`, :meth:`summary` and :meth:`plot`."""
 
     kind = "phase_map"
 
@@ -219,6 +221,24 @@ class PhaseMapResult(StudyResult):
         for c in new:
             t[c] = new[c]
         return type(self)(t, dict(self.params))
+
+    def kinks(self) -> list[dict]:
+        """Per run, seed by seed and Gamma by Gamma: gamma, seed and its kinks
+        (``n``, ``positions_over_d``, ``spacing_over_d``, ``period_two_bins``;
+        :func:`dem.analysis.kinks.kinks_per_run`): where fig 3.8's kink region
+        puts them.
+
+        Raises
+        ------
+        ValueError
+            For a table without the kinks' positions (runs recorded before they
+            were kept; ``figures/data/migrate_issue26.py`` added them to the
+            committed store from the runs' own records).
+        """
+        t = self.ok
+        if t.empty:
+            raise ValueError("no run of this phase map finished without an error")
+        return kinks_per_run(t.sort_values(["seed", "gamma"], kind="stable"))
 
     def shares(self) -> pd.DataFrame:
         """The share of seeds showing each phenomenon per Gamma (:func:`dem.waves.phase_map`)."""

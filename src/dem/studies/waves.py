@@ -37,7 +37,7 @@ from bounceball.validation import check_int, check_real
 
 from ..analysis import fields as _fields
 from ..analysis import waves as _waves
-from ..analysis.kinks import two_ball_check
+from ..analysis.kinks import kink_columns, kinks_per_run, two_ball_check
 from ..analysis.recorder import PhenomenaRecorder
 from ..scene import PRESETS, Scene
 from .base import Plan, Study, StudyResult, run_store, series_path
@@ -116,9 +116,7 @@ def record_row(record: dict) -> dict:
     if st is not None:
         out.update(standing_wavelength_d=st["wavelength_over_d"],
                    standing_amplitude_d=st["amplitude_over_d"])
-    k = record["kinks_found"]
-    out.update(n_kinks=int(k["n"]), kink_positions_d=json.dumps(list(k["positions_over_d"])),
-               kink_spacing_d=k["spacing_over_d"], period_two_bins=int(k["period_two_bins"]),
+    out.update(kink_columns(record["kinks_found"]),
                peaks=json.dumps(record["peaks"], default=_waves_json))
     return out
 
@@ -322,11 +320,8 @@ class StandingWavesResult(StudyResult):
 
     def kinks(self) -> list[dict]:
         """Per run: gamma, seed and its kinks (``n``, ``positions_over_d``,
-        ``spacing_over_d``, ``period_two_bins``)."""
-        return [{"gamma": r["gamma"], "seed": r["seed"], "n": int(r["n_kinks"]),
-                 "positions_over_d": json.loads(r["kink_positions_d"]),
-                 "spacing_over_d": _none(r["kink_spacing_d"]),
-                 "period_two_bins": int(r["period_two_bins"])} for r in records(self.ok)]
+        ``spacing_over_d``, ``period_two_bins``; :func:`dem.analysis.kinks.kinks_per_run`)."""
+        return kinks_per_run(self.ok)
 
     def f2_range(self, frequency=None) -> dict | None:
         """The Gamma range of f/2 waves (:func:`dem.waves.f2_range`) of the runs
