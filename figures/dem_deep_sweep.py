@@ -1,16 +1,19 @@
 """Deep-bed flight-time sweeps (Table 3.1 scene): Gamma from 1.2 to 7 in
 steps of 0.2 at h0/d = 10, 20, 40, three seeds each, against the inelastic
-ball of bounceball. Results go to ``figures/data/deep_h<h0>.parquet``
-(resumable: an interrupted run continues where it stopped).
+ball of bounceball, through :class:`dem.studies.FlightsAgainstMap`. The runs
+go to one store, ``figures/data/deep`` (resumable: an interrupted run
+continues where it stopped; a finished run is read back, not rerun); each
+bed's per-Gamma summary to ``figures/data/deep_h<h0>[_w<W/d>]_summary.csv``.
 
 The phase map uses a container narrowed from the thesis's W/d = 100 to
 W/d = 40 (about 30 minutes on two cores for the three depths); h0/d = 20 is
 also run at the full W/d = 100 (2000 particles, about 20 minutes), the
-fig 7.4 overlay's main curve. Files: ``deep_h<h0>.parquet`` at W/d = 40,
-``deep_h<h0>_w<W/d>.parquet`` otherwise.
+fig 7.4 overlay's main curve. The committed runs are those of
+``dem.compare`` at commit b4151c3, moved into the store by
+``figures/data/migrate_issue26.py``.
 
 Run: ``make figures-dem`` (all DEM figures) or
-``python figures/dem_deep_sweep.py [--depths 20] [--width 40]``.
+``python figures/dem_deep_sweep.py [--depths 20] [--width 40] [--estimate]``.
 """
 from __future__ import annotations
 
@@ -21,22 +24,23 @@ import time
 import numpy as np
 
 import dem
+from dem.studies import FlightsAgainstMap
 
 HERE = pathlib.Path(__file__).resolve().parent
+STORE = HERE / "data" / "deep"
 GAMMAS = np.round(np.arange(1.2, 7.01, 0.2), 2)
 
 
-def sweep_depth(h0: int, width_d: int, seeds, cycles: float, transient: float):
-    d = 1e-3
-    scene = dem.Scene.preset("table_3_1", n_particles=int(h0 * width_d), width=width_d * d)
-    stem = f"deep_h{h0}" + ("" if width_d == 40 else f"_w{width_d}")
-    path = HERE / "data" / f"{stem}.parquet"
-    t = time.perf_counter()
-    out = dem.compare(scene, GAMMAS, seeds=seeds, cycles=cycles, transient_cycles=transient,
-                      path=path)
-    out.summary.to_csv(HERE / "data" / f"{stem}_summary.csv", index=False)
-    print(f"h0/d = {h0}, W/d = {width_d}: {time.perf_counter() - t:.0f} s")
-    return out
+def study_of(h0: float, width_d: float, seeds=(0, 1, 2), cycles: float = 20,
+             transient: float = 6) -> FlightsAgainstMap:
+    """The sweep of one bed: the Table 3.1 bed sized W/d x h0/d by Scene.preset."""
+    return FlightsAgainstMap(dem.Scene.preset("table_3_1", width_d=width_d, h0_d=h0),
+                             gammas=GAMMAS, seeds=seeds, cycles=cycles, transient=transient)
+
+
+def stem(h0: float, width_d: float = 40) -> str:
+    """The name of a bed's summary CSV (W/d = 40 unmarked)."""
+    return f"deep_h{h0:g}" + ("" if width_d == 40 else f"_w{width_d:g}")
 
 
 def main():
@@ -49,12 +53,24 @@ def main():
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--cycles", type=float, default=20)
     ap.add_argument("--transient", type=float, default=6)
+    ap.add_argument("--workers", type=int, default=None,
+                    help="processes (default: one per core)")
+    ap.add_argument("--estimate", action="store_true", help="print the cost and run nothing")
     a = ap.parse_args()
     runs = [(h0, w) for w in a.width for h0 in a.depths]
     if a.full_width and (20, 100) not in runs:
         runs.append((20, 100))
     for h0, w in runs:
-        sweep_depth(h0, w, list(range(a.seeds)), a.cycles, a.transient)
+        study = study_of(h0, w, range(a.seeds), a.cycles, a.transient)
+        print(f"h0/d = {h0}, W/d = {w}: {study.estimate(workers=a.workers)}", flush=True)
+        if a.estimate:
+            continue
+        t = time.perf_counter()
+        res = study.run(STORE, workers=a.workers, threads=1)
+        res.comparison().summary.to_csv(HERE / "data" / f"{stem(h0, w)}_summary.csv",
+                                        index=False)
+        print(f"h0/d = {h0}, W/d = {w}: {len(res.table)} runs, "
+              f"{time.perf_counter() - t:.0f} s", flush=True)
 
 
 if __name__ == "__main__":

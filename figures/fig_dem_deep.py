@@ -1,6 +1,7 @@
 """Fig 7.4 overlay (DEM deep bed vs the inelastic ball) and a flight-behaviour
-phase map over (Gamma, h0/d) in the spirit of fig 3.8, from the sweeps of
-``dem_deep_sweep.py`` (run first; ``make figures-dem`` does both)."""
+phase map over (Gamma, h0/d) in the spirit of fig 3.8, from the runs of
+``dem_deep_sweep.py`` in the store ``data/deep`` (read back through
+:class:`dem.studies.FlightsAgainstMap`; ``make figures-dem`` runs both)."""
 from __future__ import annotations
 
 import json
@@ -11,34 +12,32 @@ import pandas as pd
 
 import bounceball as bb
 from _common import HERE, save
-from dem.analysis.compare import summarize
 from dem.analysis.measure import (ALTERNATION_LEVEL as ALT, FLIGHT_RATE_LEVEL as RATE,
                          flight_thresholds, flights_per_cycle)
+from dem_deep_sweep import STORE, study_of
 
 # kinds of motion (dem.measure.classify_period): period-n repeats every n drive cycles
 COLORS = {"period-1": "C0", "period-2": "C3", "period-3": "C4", "period-4": "C1", "irregular": "0.5"}
 LABELS = {"irregular": "irregular (no repeat within 0.05 T)"}
 
 
-def stem(h0, width_d=40):
-    return f"deep_h{h0}" + ("" if width_d == 40 else f"_w{width_d}")
-
-
-def load(h0, width_d=40):
-    """The runs of one sweep and their per-Gamma summary, rebuilt by the library
-    (so the kinds read in today's vocabulary whichever version wrote the runs)."""
-    raw = pd.read_parquet(HERE / "data" / f"{stem(h0, width_d)}.parquet")
-    return raw, summarize(raw)
-
-
 def main():
-    depths = [h for h in (10, 20, 40) if (HERE / "data" / f"deep_h{h}_summary.csv").exists()]
+    # every bed's runs (table) and per-Gamma summary, read back from the store; the
+    # kinds are those of today's library whichever version wrote the runs
+    data = {}
+    for h, w in ((10, 40), (20, 40), (40, 40), (20, 100)):
+        try:
+            res = study_of(h, w).collect(STORE)
+        except ValueError:                   # this bed not run yet
+            continue
+        data[h if w == 40 else f"{h}_w{w}"] = (res.table, res.comparison().summary)
+    depths = [h for h in (10, 20, 40) if h in data]
     if 20 not in depths:
         raise SystemExit("run figures/dem_deep_sweep.py first")
     curve = bb.bifurcation_diagram(np.linspace(1.0, 7.2, 1241), 0.0, n_transient=300, n_record=32)
-    full = (HERE / "data" / f"{stem(20, 100)}_summary.csv").exists()
+    full = "20_w100" in data
     width_main = 100 if full else 40
-    raw, summ = load(20, width_main)
+    raw, summ = data["20_w100" if full else 20]
     fig = plt.figure(figsize=(10.5, 4.8))
     gs_ = fig.add_gridspec(2, 3)
     ax = fig.add_subplot(gs_[:, :2])
@@ -59,14 +58,13 @@ def main():
                     fmt="o-", ms=3, lw=0.8, color=col, capsize=2,
                     label=f"DEM flight {k} (mean ± seed std)")
     if full:   # the narrowed bed beside the full-width one
-        s40 = load(20)[1]
+        s40 = data[20][1]
         ax.plot(s40.gamma, s40.dem_flight_1, "-", color="C0", lw=0.6, alpha=0.6,
                 label="DEM flight 1, W/d = 40")
         ax.plot(s40.gamma, s40.dem_flight_2, "-", color="C3", lw=0.6, alpha=0.6)
     irr = summ[~summ.dem_kind.str.startswith("period")]
     ax.plot(irr.gamma, np.full(len(irr), 0.06), "x", color="0.3", ms=5,
             label="DEM irregular (no repeat within 0.05 T)")
-    data = {h: load(h) for h in depths}   # (raw, summary) per depth at W/d = 40
     thr = {h: flight_thresholds(data[h][1], data[h][0]) for h in depths}
     if full:
         thr["20_w100"] = flight_thresholds(summ, raw)

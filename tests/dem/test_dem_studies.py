@@ -261,3 +261,41 @@ def test_run_sweep_context_keys_are_not_identity(tmp_path):
 def _double(x, out):
     import os
     return {"y": 2 * x, "pid": os.getpid()}
+
+
+# --------------------------------------------------------------------------- committed stores
+FIGURES = __import__("pathlib").Path(__file__).resolve().parents[2] / "figures"
+
+
+def test_the_committed_deep_store_gives_back_deep_thresholds_json():
+    """figures/data/deep (dem.compare's runs of b4151c3, migrated with the detection
+    keys they used) read back through FlightsAgainstMap: every bed's 90 runs and the
+    thresholds of figures/data/deep_thresholds.json to the digit (nothing is run)."""
+    import json
+
+    import numpy as np
+
+    from dem.analysis.measure import flight_thresholds
+    from dem.studies import FlightsAgainstMap
+    committed = json.loads((FIGURES / "data" / "deep_thresholds.json").read_text())["dem"]
+    gammas = np.round(np.arange(1.2, 7.01, 0.2), 2)
+    for key, (h, w) in {"10": (10, 40), "20": (20, 40), "40": (40, 40),
+                        "20_w100": (20, 100)}.items():
+        bed = dem.Scene.preset("table_3_1", width_d=w, h0_d=h)
+        res = FlightsAgainstMap(bed, gammas=gammas).collect(FIGURES / "data" / "deep")
+        assert len(res.table) == 90 and res.table["error"].isna().all()
+        got = flight_thresholds(res.comparison().summary, res.table)
+        assert json.loads(json.dumps(got)) == committed[key]
+
+
+def test_the_committed_phase_map_store_gives_back_the_three_seed_kinks():
+    """figures/data/waves/phase_map read back through PhaseMap: the kinks of every
+    fig 3.8 run as figures/fig_dem_waves_three_seed.json lists them."""
+    import json
+    committed = json.loads((FIGURES / "fig_dem_waves_three_seed.json").read_text())["kinks"]
+    bed = dem.Scene.preset("table_3_1", width_d=100, h0_d=20)
+    study = PhaseMap(bed, gammas=[round(0.2 * i, 1) for i in range(36)], seeds=(0, 1, 2))
+    res = study.collect(FIGURES / "data" / "waves" / "phase_map")
+    assert len(res.ok) == 108
+    assert res.kinks() == committed
+    assert sum(k["n"] > 0 for k in committed) == 8
