@@ -441,3 +441,119 @@ def test_dem_study_shallow_bed_and_dem_only_crosscheck_run(tmp_path):
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["flights"]["2"]["dem_verlet"]["per_seed"][0]["n_flights"] >= 1
+
+
+def _store_state(store: pathlib.Path) -> dict:
+    """Every file of a study's store (its lock aside) with its bytes and mtime."""
+    return {str(p.relative_to(store)): (p.read_bytes(), p.stat().st_mtime_ns)
+            for p in sorted(store.rglob("*")) if p.is_file() and p.suffix != ".lock"}
+
+
+def _without(value, keys: tuple):
+    """A JSON value with the entries named ``keys`` left out, at any depth."""
+    if isinstance(value, dict):
+        return {k: _without(v, keys) for k, v in value.items() if k not in keys}
+    if isinstance(value, list):
+        return [_without(v, keys) for v in value]
+    return value
+
+
+def _run_and_resume(args: list, cwd: pathlib.Path, store: str, capsys, monkeypatch,
+                    timings: tuple = ()):
+    """``dem study ...`` twice into one store: the summary (stdout JSON) and the
+    store's table of the first (a real subprocess); the second (``main(argv)`` in
+    this process, to save an interpreter start) reruns nothing: every file of the
+    store untouched, the same summary but for ``timings`` (times measured while
+    summarising)."""
+    import json
+    r = run(*args, "--store", store, cwd=cwd)
+    assert r.returncode == 0, r.stderr
+    assert "core-hours" in r.stderr                      # the cost first
+    summary = json.loads(r.stdout)
+    before = _store_state(cwd / store)
+    assert "runs.parquet" in before
+    monkeypatch.chdir(cwd)
+    capsys.readouterr()
+    assert dcli.main([*args[1:], "--store", store]) == 0
+    out = capsys.readouterr()
+    assert "core-hours" in out.err
+    assert _without(json.loads(out.out), timings) == _without(summary, timings)
+    assert _store_state(cwd / store) == before           # nothing was rerun or rewritten
+    return summary, pd.read_parquet(cwd / store / "runs.parquet")
+
+
+_TINY = ["--workers", "1", "--threads", "1", "--no-progress", "--seeds", "0"]
+
+
+def test_dem_study_convection_runs_and_resumes(tmp_path, capsys, monkeypatch):
+    """``dem study convection`` end to end: one 60-disc Table 5.2 bed (W/d = 10,
+    h0/d = 6) for 10 cycles; the cells' summary beside figs 5.1-5.2."""
+    __import__("dem").Scene.preset("table_5_2", settle_time=0.1).to_toml(tmp_path / "ch5.toml")
+    s, t = _run_and_resume(["dem", "study", "convection", "ch5.toml", "--gammas", "1.6",
+                            "--widths", "10", "--depths", "6", "--cycles", "10", "--transient",
+                            "2", "--option", "block_cycles=2", "--option",
+                            "samples_per_cycle=100", *_TINY], tmp_path, "conv", capsys, monkeypatch)
+    assert s["sweep"] == "cells" and s["planned"] == s["runs"] == 1 and s["failed"] == 0
+    by = {n["quantity"]: n for n in s["numbers"]}
+    dy = by["Delta y_w (3.3)"]
+    assert dy["n_cycles"] == 8 and dy["seeds"] == [0] and math.isfinite(dy["dem"])
+    assert dy["verdict"] in ("agrees", "disagrees", "inconclusive")
+    assert len(t) == 1 and t["error"].isna().all()
+    assert (t["width_d"].iloc[0], t["h0_d"].iloc[0], t["n_particles"].iloc[0]) == (10, 6, 60)
+    assert t["dy_w_d"].iloc[0] == pytest.approx(dy["dem"], abs=1e-3)
+    assert t["n_blocks"].iloc[0] == 4 and (tmp_path / t["series"].iloc[0]).exists()
+
+
+def test_dem_study_hopper_discharge_runs_and_resumes(tmp_path, capsys, monkeypatch):
+    """``dem study hopper_discharge`` end to end: a 60-disc Table 8.1 wedge (W_e =
+    5 d), its D0 and one Gamma for 4 cycles; D and D/D0 in the summary."""
+    __import__("dem").Scene.preset("table_8_1", width_d=5, n_particles=60, overlap=0.05,
+                                   settle_time=0.1).to_toml(tmp_path / "hopper.toml")
+    s, t = _run_and_resume(["dem", "study", "hopper_discharge", "hopper.toml", "--gammas", "2",
+                            "--cycles", "4", "--transient", "1", *_TINY], tmp_path, "hd",
+                           capsys, monkeypatch, timings=("model_seconds",))   # the model's, timed at summary
+    assert s["runs"] == 2 and s["failed"] == 0 and list(s["by_frequency"]) == ["20"]
+    f20 = s["by_frequency"]["20"]
+    assert f20["d0"]["rate"] > 0 and f20["d0"]["exits"] > 0
+    assert f20["table"]["gamma"] == [2.0] and f20["table"]["rate"][0] > 0
+    assert f20["table"]["ratio"][0] == pytest.approx(f20["table"]["rate"][0] / f20["d0"]["rate"])
+    assert sorted(t["gamma"]) == [0.0, 2.0] and t["error"].isna().all()
+    assert (t["exits"] > 0).all() and set(t["role"]) == {"discharge"}
+
+
+def test_dem_study_closed_hopper_runs_and_resumes(tmp_path, capsys, monkeypatch):
+    """``dem study closed_hopper`` end to end: Table 8.2's closed wedge with 120
+    discs for 6 cycles; the flow up the walls and down the centre (fig 8.3)."""
+    __import__("dem").Scene.preset("table_8_2", n_particles=120, settle_time=0.1).to_toml(
+        tmp_path / "closed.toml")
+    s, t = _run_and_resume(["dem", "study", "closed_hopper", "closed.toml", "--cycles", "6",
+                            "--transient", "1", "--option", "block_cycles=1", *_TINY],
+                           tmp_path, "ch", capsys, monkeypatch)
+    assert s["runs"] == 1 and s["failed"] == 0 and len(s["groups"]) == 1
+    g = s["groups"][0]
+    assert (g["gamma"], g["frequency"], g["mirror"]) == (2.0, 5.0, False)
+    for k in ("up_wall", "up_left", "up_right", "centre_v"):
+        assert math.isfinite(g[k]) and g[f"{k}_error"] > 0
+        assert g[k] == pytest.approx(t[f"{k}_d_per_cycle"].iloc[0])
+    assert g["verdict_fig_8_3"] in ("agrees", "disagrees", "inconclusive")
+    assert len(t) == 1 and t["error"].isna().all() and t["cycles"].iloc[0] == 6
+
+
+def test_dem_study_lammps_compaction_dem_only_runs_and_resumes(tmp_path, capsys, monkeypatch):
+    """``dem study lammps_compaction`` with dem alone (no lmp in CI): a 96-disc
+    Table 2.3 bed at Gamma 4.5 for 4 cycles in blocks of 2; long flight and
+    coordination per block and their fit."""
+    __import__("dem").Scene.preset("table_2_3", width_d=12, h0_d=8, settle_time=0.05).to_toml(
+        tmp_path / "bed.toml")
+    s, t = _run_and_resume(["dem", "study", "lammps_compaction", "bed.toml", "--cycles", "4",
+                            "--option", "codes=['dem_verlet']", "--option",
+                            "samples_per_cycle=100", "--option", "block_cycles=2", "--option",
+                            "late=[2, 4]", *_TINY], tmp_path, "lc", capsys, monkeypatch)
+    assert s["gamma"] == 4.5 and s["seeds"] == [0] and s["block_cycles"] == 2
+    (one,) = s["runs"]
+    assert (one["code"], one["seed"]) == ("dem_verlet", 0)
+    assert [b["cycle"] for b in one["blocks"]] == [1, 3]
+    assert all(0.0 <= b["coordination"] < 6.0 for b in one["blocks"])
+    assert math.isfinite(s["fit_long_vs_coordination"]["slope"])
+    assert list(t["code"]) == ["dem_verlet"] and t["error"].isna().all()
+    assert t["gamma"].iloc[0] == 4.5
