@@ -684,6 +684,13 @@ ENTRIES: dict[str, Entry] = {
         lambda: {"time": np.arange(200) / 2000.0, "floor_force": np.r_[np.ones(50), np.zeros(50),
                                                                        np.ones(100)],
                  "weight": 1.0, "frequency": 20.0}),
+    "bench.fields.observer_cost": Entry(
+        lambda **kw: __import__("dem.bench").bench.fields.observer_cost(**kw),
+        lambda: {"scene": dem.Scene.preset("table_5_2", width_d=8, h0_d=5, settle_time=0.02),
+                 "cycles": 1}),
+    "bench.fields.field_observers": Entry(
+        lambda **kw: __import__("dem.bench").bench.fields.field_observers(**kw),
+        lambda: {"sim": dem.Simulation(dem.Scene.preset("table_5_2", width_d=8, h0_d=5))}),
     "bench.lammps.bed_ratios": Entry(
         lambda **kw: __import__("dem.bench").bench.lammps.bed_ratios(**kw),
         lambda: {"g": [{"code": "dem", "threads": 1, "particle_steps_per_s": 1e6}]}),
@@ -1356,6 +1363,11 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("analysis.crosscheck.merged_flights", "min_flight", v) for v in (-1.0, NAN)],
     *[bad("analysis.crosscheck.merged_flights", "transient", v) for v in (-1.0, NAN)],
     good("analysis.crosscheck.merged_flights", "max_gap_samples", 0, lambda f: len(f) == 1),
+    *[bad("bench.fields.observer_cost", "scene", v) for v in (None, "table_5_2")],
+    *[bad("bench.fields.observer_cost", "cycles", v) for v in (0, -1, 1.5, NAN)],
+    bad("bench.fields.observer_cost", "heavy", "yes"),
+    *[bad("bench.fields.field_observers", "sim", v) for v in (None, "sim")],
+    bad("bench.fields.field_observers", "heavy", 2),
     *[bad("bench.lammps.bed_ratios", "g", v) for v in ([{"code": "dem"}], None)],
     *[bad("bench.lammps.bed_table", "beds", v)
       for v in ([{"code": "dem", "threads": 1, "particle_steps_per_s": 1.0}],

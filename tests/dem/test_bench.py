@@ -299,3 +299,27 @@ def test_force_free_of_a_lone_disc():
     assert energy.force_free(Lone)
     Lone.pos = np.array([[0.01, 0.01], [0.01 + 1.0e-3 + 1e-6, 0.01]])   # 1 um apart, 4 um reach
     assert not energy.force_free(Lone)
+
+
+# ------------------------------------------------------------- fields
+def test_observer_cost_times_every_field_observer():
+    """dem.bench.fields on a 40-disc Table 5.2 bed for 2 cycles: every observer
+    called once a sample, its time counted inside the run's."""
+    import dem
+    from dem.bench import fields
+    sc = dem.Scene.preset("table_5_2", width_d=8, h0_d=5, settle_time=0.02)
+    r = fields.observer_cost(sc, cycles=2, heavy=True)
+    assert r["n_particles"] == 40 and r["cycles"] == 2
+    assert set(r["per_observer_ms_per_cycle"]) == {
+        "long_term_velocity", "phase_velocity_6", "surface_top", "phase_velocity_all_base",
+        "phase_velocity_all_com", "surface_density_all"}
+    assert 0.0 < r["observer_seconds"] < r["run_seconds"]
+    assert r["engine_seconds"] == pytest.approx(r["run_seconds"] - r["observer_seconds"])
+    assert r["cost_fraction"] == pytest.approx(r["observer_seconds"] / r["engine_seconds"])
+    sim = dem.Simulation(sc)
+    light = fields.field_observers(sim)
+    assert set(light) == {"long_term_velocity", "phase_velocity_6", "surface_top"}
+    sim.run(1, observers=list(light.values()), progress=False)
+    assert {o.calls for o in light.values()} == {sim.samples_per_cycle}
+    with pytest.raises(TypeError, match="obs"):
+        fields.Timed(None)

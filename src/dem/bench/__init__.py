@@ -12,12 +12,13 @@
                bed (:mod:`dem.bench.sorting`)
     energy     energy conservation with e = 1: one collision, a box of discs
                (:mod:`dem.bench.energy`)
+    fields     the field accumulators' share of a run's time (:mod:`dem.bench.fields`)
 
 The pictures are in :mod:`dem.plot.bench`. These functions time what they are
 given and return plain dicts and DataFrames; the numbers are only as good as
 the machine is idle (every timed row records the 1-minute load average).
-``figures/bench_dem.py``, ``bench_dem_sort.py``, ``bench_dem_energy.py`` and
-``fig_dem_speed_accuracy.py`` call them.
+``figures/bench_dem.py``, ``bench_dem_sort.py``, ``bench_dem_energy.py``,
+``bench_fields_cost.py`` and ``fig_dem_speed_accuracy.py`` call them.
 
 Example
 -------
@@ -25,6 +26,6 @@ Example
 >>> base = engine.settled(dem.Scene.preset("table_2_3"))      # doctest: +SKIP
 >>> engine.scaling(base, (1000, 10000), steps=200)           # doctest: +SKIP
 """
-from . import accuracy, energy, engine, lammps, sorting
+from . import accuracy, energy, engine, fields, lammps, sorting
 
-__all__ = ["engine", "lammps", "accuracy", "sorting", "energy"]
+__all__ = ["engine", "lammps", "accuracy", "sorting", "energy", "fields"]
