@@ -28,6 +28,7 @@ import math
 import numbers
 import os
 import pathlib
+import re
 import shutil
 import sys
 import tempfile
@@ -936,6 +937,9 @@ class Case:
     def id(self) -> str:
         v = self.label or (repr(self.value) if not isinstance(self.value, (pd.DataFrame, dict, list))
                            else type(self.value).__name__)
+        # no memory address in an id ("<function <lambda> at 0x7f...>"): the ids must be the
+        # same in every process (pytest-xdist's workers collect the same tests)
+        v = re.sub(r" at 0x[0-9a-fA-F]+", "", v)
         return f"{self.entry}:{self.param}={v[:40]}:{'raises' if self.raises else 'works'}"
 
 
