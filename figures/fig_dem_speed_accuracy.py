@@ -38,11 +38,9 @@ import time
 import numpy as np
 import pandas as pd
 
-import dem
 from _common import HERE, save
-from dem.bench.accuracy import (GAMMA_FLIGHT, GAMMAS_DOUBLING, SEEDS, map_costs, pair_error,
-                                refused, scene_for, seconds_per_particle_step, setting_label,
-                                summarize)
+from dem.bench.accuracy import (GAMMA_FLIGHT, evaluate_setting, map_costs, scene_for,
+                                seconds_per_particle_step, setting_label)
 from dem.plot.bench import plot_map_vs_dem_cost, plot_speed_accuracy
 
 H0, WIDTH_D = 10, 40
@@ -57,30 +55,12 @@ SETTINGS = ([("dt", f, 0.01, "leapfrog", f < 10) for f in (3, 5, 10, 14, 20, 50,
 REFERENCE = ("dt", 100, 0.01, "leapfrog")
 
 
-def run_setting(varied, spc, ov, integ, forced, bed=True) -> dict:
-    """One setting: the pair test, then (``bed``: run, else read from RAW) the bed."""
-    row = {"varied": varied, "steps_per_contact": spc, "overlap": ov, "integrator": integ,
-           "forced": forced}
-    err, err_spread, sec = pair_error(spc, ov, integ)
-    row.update(restitution_error=err, restitution_error_spread=err_spread, pair_seconds=sec)
-    row["refused"] = refused(scene_for(spc, ov, integ, True, **BED))
-    if row["refused"] and not forced:
-        row["status"] = "refused"
-        return row
-    sc = scene_for(spc, ov, integ, forced, **BED)
-    if bed:
-        raw = dem.compare(sc, [GAMMA_FLIGHT, *GAMMAS_DOUBLING], seeds=SEEDS, cycles=CYCLES,
-                          transient_cycles=TRANSIENT, path=RAW).flights
-    else:
-        raw = pd.read_parquet(RAW)
-    return summarize(row, raw[raw.scene == sc.to_toml()])
-
-
 def run(bed=True):
     rows = []
     for st in SETTINGS:
         t = time.perf_counter()
-        row = run_setting(*st, bed=bed)
+        row = evaluate_setting(*st, store=RAW, run_bed=bed, cycles=CYCLES, transient=TRANSIENT,
+                               **BED)
         rows.append(row)
         print(f"{setting_label(row):>22}: {row['status']:<18} "
               f"flight {row.get('bed_flight', np.nan):.3f} "

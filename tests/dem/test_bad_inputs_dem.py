@@ -778,6 +778,10 @@ ENTRIES: dict[str, Entry] = {
         lambda **kw: __import__("dem.bench").bench.energy.gas_drift(**kw),
         lambda: {"n": 10, "d_min": 1e-3, "integrator": "leapfrog", "dt_fraction": 0.1,
                  "default_steps": 1000}),
+    "bench.accuracy.evaluate_setting": Entry(
+        lambda **kw: __import__("dem.bench").bench.accuracy.evaluate_setting(**kw),
+        lambda: {"varied": "dt", "steps_per_contact": 3, "overlap": 0.01,
+                 "integrator": "leapfrog", "forced": False, "store": None}),
     "bench.accuracy.status_of": Entry(
         lambda **kw: __import__("dem.bench").bench.accuracy.status_of(**kw),
         lambda: {"row": {"gamma_prime_seeds": "[3.7]", "alternation_at_2": 0.0}}),
@@ -1481,6 +1485,11 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("bench.energy.gas_drift", "n", v, isolate=True) for v in (0, 1, 2.5)],
     *[bad("bench.energy.gas_drift", "dt_fraction", v, isolate=True) for v in (0.0, 2.0, NAN)],
     *[bad("bench.energy.gas_drift", "default_steps", v, isolate=True) for v in (0, 50)],
+    *[bad("bench.accuracy.evaluate_setting", "run_bed", v) for v in ("yes", 1, None)],
+    *[bad("bench.accuracy.evaluate_setting", "cycles", v) for v in (0, -1, 2.5)],
+    *[bad("bench.accuracy.evaluate_setting", "transient", v) for v in (-1, 1.5)],
+    good("bench.accuracy.evaluate_setting", "steps_per_contact", 3,     # above the stable dt
+         lambda r: r["status"] == "refused" and r["refused"] != "", isolate=True),
     *[bad("bench.accuracy.status_of", "row", v) for v in (None, [1, 2])],
     *[bad("bench.accuracy.status_of", "runaway", v) for v in (0.0, -1.0, NAN)],
     good("bench.accuracy.status_of", "level", 0.1, lambda s: s == "ok"),

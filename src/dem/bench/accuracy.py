@@ -29,7 +29,7 @@ from ..simulation import Simulation
 
 __all__ = ["E_PAIR", "PHASES", "RUNAWAY", "GAMMA_FLIGHT", "GAMMAS_DOUBLING", "SEEDS",
            "head_on_pair", "pair_error", "scene_for", "refused", "summarize", "status_of",
-           "map_costs", "seconds_per_particle_step", "setting_label"]
+           "map_costs", "seconds_per_particle_step", "setting_label", "evaluate_setting"]
 
 E_PAIR = 0.8
 """Restitution of the head-on pair of :func:`pair_error`."""
@@ -292,3 +292,57 @@ def seconds_per_particle_step(scene: Scene, bench: dict | None = None) -> tuple[
     sim.run(1)   # settle, compile
     res = sim.run(2)
     return res.seconds / (res.steps * scene.n_particles), "timed here (default setting)"
+
+
+def evaluate_setting(varied: str, steps_per_contact: float, overlap: float, integrator: str,
+                     forced: bool, *, store, run_bed: bool = True, cycles: int = 20,
+                     transient: int = 6, **bed) -> dict:
+    """One setting of the speed-accuracy study, measured: the head-on pair
+    (:func:`pair_error`), the scene's verdict on its time step (:func:`refused`:
+    a refused, unforced setting stops there, ``status`` "refused"), then the
+    bed's flight time and Gamma'_1 (:func:`summarize`) from its runs at
+    :data:`GAMMA_FLIGHT` and :data:`GAMMAS_DOUBLING` over :data:`SEEDS`.
+
+    Parameters
+    ----------
+    varied : str
+        What the setting varies (``"dt"``, ``"overlap"``), kept in the row.
+    steps_per_contact, overlap, integrator, forced
+        The setting (:func:`scene_for`).
+    store : str or path
+        The bed runs' table (:func:`dem.compare`'s ``path``: finished runs are
+        read back, never rerun).
+    run_bed : bool
+        Run the bed (missing runs only); False: read the bed's runs from
+        ``store`` alone (the pair test is always rerun: seconds).
+    cycles, transient : int
+        Recorded cycles and transient cycles of each bed run.
+    **bed
+        The bed's size (``n_particles``, ``width``: :func:`scene_for`).
+
+    Returns
+    -------
+    dict
+        The setting, the pair's ``restitution_error`` (mean and spread over
+        entry phases) and ``pair_seconds``, ``refused``, and the bed's columns
+        of :func:`summarize` with its ``status``.
+    """
+    from ..analysis.compare import compare
+    run_bed = check_bool("run_bed", run_bed)
+    cycles = check_int("cycles", cycles, 1)
+    transient = check_int("transient", transient, 0)
+    row = {"varied": varied, "steps_per_contact": steps_per_contact, "overlap": overlap,
+           "integrator": integrator, "forced": forced}
+    err, err_spread, sec = pair_error(steps_per_contact, overlap, integrator)
+    row.update(restitution_error=err, restitution_error_spread=err_spread, pair_seconds=sec)
+    row["refused"] = refused(scene_for(steps_per_contact, overlap, integrator, True, **bed))
+    if row["refused"] and not forced:
+        row["status"] = "refused"
+        return row
+    sc = scene_for(steps_per_contact, overlap, integrator, forced, **bed)
+    if run_bed:
+        raw = compare(sc, [GAMMA_FLIGHT, *GAMMAS_DOUBLING], seeds=SEEDS, cycles=cycles,
+                      transient_cycles=transient, path=store).flights
+    else:
+        raw = pd.read_parquet(store)
+    return summarize(row, raw[raw.scene == sc.to_toml()])
