@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import pathlib
+from typing import Any
 
 import numpy as np
 
@@ -100,7 +101,7 @@ class Writer:
 
     target = "path"
     target_name = "path"
-    target_check = staticmethod(check_file_target)
+    target_check: Any = staticmethod(check_file_target)   # (name, target) -> path
     _started = False
 
     def prepare(self, sim) -> None:
@@ -129,5 +130,5 @@ class Writer:
     def _due(self, sim) -> bool:                        # pragma: no cover
         raise NotImplementedError
 
-    def _write(self, sim) -> None:                      # pragma: no cover
+    def _write(self, sim) -> object:                    # pragma: no cover
         raise NotImplementedError
