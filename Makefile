@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table figures-shallow-trends test test-slow lint docs \
+.PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table figures-hopper-freq figures-hopper-walls figures-shallow-trends test test-slow lint docs \
         notebooks check-clean bench bench-dem bench-dem-sort bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
 
 $(STAMP): pyproject.toml
@@ -94,7 +94,8 @@ profile-dem-threads: $(STAMP)
 	cd figures && ../$(PY) profile_dem_threads.py
 
 # the vibrated wedge hopper in the DEM (issue 11, figs 8.2-8.6): figures-hopper runs a
-# reduced bed (200 discs, springs for 5 % overlap; ~5 min on one core), figures-hopper-table
+# reduced bed (200 discs, springs for 5 % overlap; ~3 min, and ~15 min for the closed Table
+# 8.2 hopper, on one core; the committed store figures/data/hopper/ is read back), figures-hopper-table
 # Table 8.1's own bed (5000 discs, 1 % overlap; ~1.5 h on one core);
 # `python figures/fig_dem_hopper.py --quick` (~10 min, into figures/out/) for a first look
 figures-hopper: $(STAMP)
@@ -102,6 +103,16 @@ figures-hopper: $(STAMP)
 
 figures-hopper-table: $(STAMP)
 	cd figures && ../$(PY) fig_dem_hopper.py --table
+
+# issue 30, ch. 8: the reduced bed at 10, 20, 30 Hz (figs 8.2/8.6 collapse, ~12 min on one
+# busy core) and with Table 8.1's printed dashpot (~15 min); the closed Table 8.2 hopper,
+# 3 seeds as settled and mirrored (~35 min) and fig 8.5's snapshots (~2 min). Each reads
+# the committed store figures/data/hopper/ back (figures-hopper's runs among them)
+figures-hopper-freq: $(STAMP)
+	cd figures && ../$(PY) fig_dem_hopper_freq.py
+
+figures-hopper-walls: $(STAMP)
+	cd figures && ../$(PY) fig_dem_hopper_walls.py
 
 # redraw the deep-bed DEM figures (7.4 overlay, phase map) from the stored sweeps, seconds
 figures-dem-plot: $(STAMP)

@@ -18,9 +18,10 @@ particles, h0/W_e ~ 1.9) with springs softened to a 5 % overlap, for cost;
 ``--table`` runs Table 8.1's own bed (about 1.5 h on one core) and writes
 ``fig_dem_hopper_table.*`` instead. ``--quick`` (about 10 minutes, 8 measured
 cycles per point) writes into ``figures/out/`` unless ``--out`` is given.
-Finished runs are kept in the studies' store (default
-``figures/out/hopper_store/<mode>/``, git-ignored; ``--store DIR``), so a rerun
-reads them back; ``--fresh`` runs everything again without a store.
+Finished runs are kept in the studies' store (``--store DIR``; default: for
+the full mode the committed ``figures/data/hopper/``, whose tables a rerun reads
+back without running, else ``figures/out/hopper_store/<mode>/``, git-ignored);
+``--fresh`` runs everything again without a store.
 Run with ``make figures-hopper`` (full) or ``python figures/fig_dem_hopper.py --quick``;
 ``--only discharge`` writes the open-hopper outputs alone, ``--only closed`` the
 closed Table 8.2 hopper alone.
@@ -184,7 +185,8 @@ def main(argv=None) -> None:
     ap.add_argument("--cycles", type=int, default=None, help="override cycles per run")
     ap.add_argument("--workers", type=int, default=1, help="processes (default 1)")
     ap.add_argument("--store", default=None,
-                    help="the studies' store (default figures/out/hopper_store/<mode>)")
+                    help="the studies' store (default: figures/data/hopper for the full "
+                         "mode, else figures/out/hopper_store/<mode>)")
     ap.add_argument("--fresh", action="store_true", help="rerun every run (no store)")
     args = ap.parse_args(argv)
     p = dict(QUICK if args.quick else TABLE if args.table else FULL)
@@ -199,7 +201,8 @@ def main(argv=None) -> None:
     mode = "quick" if args.quick else "table" if args.table else "full"
     _common.set_output_dir(args.out if args.out else (HERE / "out" if args.quick else None))
     store = None if args.fresh else pathlib.Path(
-        args.store or HERE / "out" / "hopper_store" / mode)
+        args.store or (HERE / "data" / "hopper" if mode == "full" else
+                       HERE / "out" / "hopper_store" / mode))
     if args.only != "closed":
         t0 = time.perf_counter()
         study = discharge_study(p)
@@ -212,9 +215,16 @@ def main(argv=None) -> None:
         t0 = time.perf_counter()
         study = closed_study(p)
         print(f"closed hopper: {study.estimate(workers=args.workers)}", flush=True)
-        # the velocity fields are read back from the store (a scratch one with --fresh)
-        result = study.run(store / "closed" if store is not None else tempfile.mkdtemp(),
-                           workers=args.workers, threads=1)
+        # the velocity fields are read back from the store (a scratch one with --fresh);
+        # the committed store keeps the table but not the fields (~11 MB a run): without
+        # them (a fresh clone) the two runs go again into the git-ignored figures/out/
+        closed_store = store / "closed" if store is not None else pathlib.Path(tempfile.mkdtemp())
+        result = study.run(closed_store, workers=args.workers, threads=1)
+        if not all(pathlib.Path(str(p)).exists() for p in result.table["series"]):
+            print(f"{closed_store}: the velocity fields are not stored; running the closed "
+                  "hopper again into figures/out/hopper_store/", flush=True)
+            result = study.run(HERE / "out" / "hopper_store" / mode / "closed",
+                               workers=args.workers, threads=1)
         closed_outputs(p, result, time.perf_counter() - t0)
 
 

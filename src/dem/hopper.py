@@ -61,7 +61,7 @@ __all__ = ["exit_centre", "hopper_width", "particles_for_fill", "clogged", "pour
            "DischargeRun", "run_discharge", "Rate", "discharge_rate", "rate_ratio",
            "phase_rate", "effective_gravity", "model_phase_rate", "BeverlooFit", "beverloo_fit",
            "fit_impact_duration", "model_residuals", "convection_grid",
-           "wall_and_centre_flow", "velocity_amplitude"]
+           "wall_and_centre_flow", "velocity_amplitude", "wall_contacts", "bed_at_phases"]
 
 
 
@@ -744,3 +744,94 @@ def wall_and_centre_flow(field, scene: Scene, *, band: float | None = None,
 
 
 
+
+
+# --------------------------------------------------------------------------- fig 8.5
+def wall_contacts(bed) -> dict:
+    """Which discs touch each wall of a bed (thesis fig 8.5): per wall name a
+    boolean array (N,), True where the disc's centre lies closer than its
+    radius to the wall (the segment, or the line of a ``line`` wall, moved
+    with the container's ``base_offset``).
+
+    Parameters
+    ----------
+    bed : dem.Simulation, dem.io.BedState, snapshot path or dict
+        Any source :func:`dem.io.export.read_snapshot` reads; it must hold
+        its walls.
+    """
+    from .io.export import read_snapshot
+    try:
+        b = read_snapshot(bed)
+    except TypeError as exc:
+        raise TypeError(f"bed: {exc}") from None
+    except (ValueError, FileNotFoundError) as exc:
+        raise ValueError(f"bed: {exc}") from None
+    if b.walls is None or len(b.walls) == 0:
+        raise ValueError("bed must hold its walls (a simulation, or a snapshot with wall_a, "
+                         "wall_b)")
+    pos = np.asarray(b.positions, float) - np.asarray(b.base_offset, float)
+    out = {}
+    for k, name in enumerate(b.walls.names):
+        a, e = np.asarray(b.walls.a[k], float), np.asarray(b.walls.b[k], float)
+        t = e - a
+        lam = ((pos - a) @ t) / float(t @ t)
+        if int(b.walls.kind[k]) == 0:
+            lam = np.clip(lam, 0.0, 1.0)
+        dist = np.hypot(*(a + lam[:, None] * t - pos).T)
+        out[str(name)] = dist < np.asarray(b.radii, float)
+    return out
+
+
+def bed_at_phases(scene: Scene, *, cycles: int, phases, mirror: bool = False,
+                  samples_per_cycle: int = 20, threads: int | None = None) -> list:
+    """The bed of a hopper at drive phases ``phases`` of the cycle after
+    ``cycles`` cycles (thesis fig 8.5: the closed Table 8.2 hopper at
+    phi/2pi = 0.30 and 0.80), settled and driven as
+    :func:`dem.studies.hopper.closed_point` does (``mirror``: the settled bed
+    mirrored left-right).
+
+    Parameters
+    ----------
+    scene : dem.Scene
+        A wedge hopper (with its drive and seed).
+    cycles : int
+        Whole cycles run before the snapshots (>= 0).
+    phases : sequence of float
+        Phases phi/(2 pi) in [0, 1), taken in increasing order within cycle
+        ``cycles`` (the time step nearest to each).
+
+    Returns
+    -------
+    list of dict
+        Per phase: ``phase`` (asked), ``phase_actual`` (of the nearest step),
+        ``time`` [s], ``bed`` (:class:`dem.io.BedState`), ``contacts``
+        (:func:`wall_contacts`) and ``contact_counts`` per wall.
+    """
+    from .io.bed_state import BedState
+    sc = _check_hopper_scene(scene)
+    cycles = check_int("cycles", cycles, 0)
+    mirror = check_bool("mirror", mirror)
+    if isinstance(phases, (str, bytes)) or not hasattr(phases, "__iter__"):
+        phases = [phases]
+    ph = sorted(check_real("phases", p, low=0.0, high=1.0, high_open=True) for p in phases)
+    if not ph:
+        raise ValueError("phases must not be empty")
+    sim = Simulation(sc, samples_per_cycle=samples_per_cycle, threads=threads)
+    sim.settle()
+    if mirror:
+        from .studies.hopper import _mirrored
+        sim = _mirrored(sim, samples_per_cycle, threads)
+    if cycles:
+        sim.run(cycles, progress=False)
+    period = 1.0 / sc.frequency
+    out = []
+    for p in ph:
+        n = int(round(((cycles + p) * period - sim.t) / sim.dt))
+        if n > 0:
+            sim.step(n)
+        bed = BedState.from_simulation(sim)
+        touch = wall_contacts(bed)
+        out.append(dict(phase=p, phase_actual=float((sim.t / period) % 1.0), time=float(sim.t),
+                        bed=bed, contacts=touch,
+                        contact_counts={k: int(v.sum()) for k, v in touch.items()}))
+    return out

@@ -64,6 +64,27 @@ def _small_scene():
     return scenes.shallow_bed(**SMALL)
 
 
+def _collapse_table():
+    """D/D0 = 1 - 0.1 v at 10 and 20 Hz, two seeds (v = Gamma sqrt(g/d) / w)."""
+    rows = []
+    for f in (10.0, 20.0):
+        for seed in (0, 1):
+            for g in (1.0, 2.0, 3.0):
+                v = g * math.sqrt(9.81 / 1e-3) / (2 * math.pi * f)
+                rows.append(dict(frequency=f, seed=seed, gamma=g, velocity=v,
+                                 ratio=1 - 0.1 * v + 0.001 * seed, error=0.01))
+    return pd.DataFrame(rows)
+
+
+def _closed_result():
+    """A closed-hopper result of two seeds, each as settled and mirrored (table only)."""
+    rows = [dict(constants="printed", seed=s, mirror=m, gamma=2.0, frequency=5.0,
+                 up_left_d_per_cycle=0.3 if m else 1.3, up_right_d_per_cycle=1.3 if m else 0.3,
+                 up_left_error=0.05, up_right_error=0.05, error=None)
+            for s in (0, 1) for m in (False, True)]
+    return dem.studies.ClosedHopperResult(pd.DataFrame(rows), {})
+
+
 def _convection_result():
     """A convection result of one run, from its table alone (a trend sweep)."""
     t = pd.DataFrame({"seed": [0, 0], "n_cycles": [8, 8], "mu_pw": [0.1, 1.0],
@@ -652,6 +673,16 @@ ENTRIES: dict[str, Entry] = {
                                     lambda: {"sim": dem.Simulation(_hopper_scene(), threads=1)}),
     "hopper.wall_and_centre_flow": Entry(
         H.wall_and_centre_flow, lambda: dict(field=_hopper_field(), scene=_hopper_scene())),
+    "hopper.wall_contacts": Entry(
+        H.wall_contacts, lambda: {"bed": dem.Simulation(_hopper_scene(), threads=1)}),
+    "hopper.bed_at_phases": Entry(
+        H.bed_at_phases, lambda: dict(scene=_hopper_scene(), cycles=0, phases=[0.3],
+                                      threads=1)),
+    "discharge.frequency_collapse": Entry(
+        __import__("dem.analysis.discharge").analysis.discharge.frequency_collapse,
+        lambda: {"table": _collapse_table()}),
+    "studies.ClosedHopperResult.asymmetry": Entry(
+        lambda **kw: _closed_result().asymmetry(**kw), lambda: {"constants": "printed"}),
     "Simulation.resume": Entry(dem.Simulation.resume,
                                lambda: {"path": "/nonexistent_dir_xyz/ck.npz",
                                         "scene": _small_scene()}),
@@ -1681,6 +1712,23 @@ CASES: list[Case] = _scene_cases() + [
     good("hopper.wall_and_centre_flow", "band", 2e-3,
          lambda d: d["centre_cells"] > 0 and d["centre_v"] == pytest.approx(1e-4)
          and d["up_wall"] == pytest.approx(1e-4 * math.cos(math.radians(45)))),
+    *[bad("hopper.wall_contacts", "bed", v) for v in (None, 5, "/nonexistent_xyz/bed.npz")],
+    *[bad("hopper.bed_at_phases", "scene", v) for v in (None, _small_scene())],
+    *[bad("hopper.bed_at_phases", "cycles", v) for v in (-1, 1.5, NAN)],
+    *[bad("hopper.bed_at_phases", "phases", v) for v in ([1.0], [-0.1], [NAN], [], "a")],
+    bad("hopper.bed_at_phases", "mirror", "yes"),
+    *[bad("discharge.frequency_collapse", "table", v)
+      for v in (None, _collapse_table().drop(columns="velocity"),
+                _collapse_table().query("frequency == 10.0"))],
+    *[bad("discharge.frequency_collapse", "min_gamma", v) for v in (-1.0, NAN, 4.0)],
+    good("discharge.frequency_collapse", "min_gamma", 1.0,
+         lambda c: c["gamma"]["points"] == 3 and c["velocity"]["points"] == 2
+         and c["velocity"]["spread"] < 1e-9 < c["gamma"]["spread"]
+         and c["verdict"] == "velocity collapses better"),
+    bad("studies.ClosedHopperResult.asymmetry", "constants", "formulas"),
+    good("studies.ClosedHopperResult.asymmetry", "constants", "printed",
+         lambda a: a["verdict"] == "seeded bed" and a["bed"] == pytest.approx(1.0)
+         and a["bias"] == pytest.approx(0.0)),
 ]
 
 

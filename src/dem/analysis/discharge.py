@@ -283,3 +283,113 @@ def beverloo_fit(exit_widths, rates, diameter: float, *, errors=None) -> Beverlo
     C_si = C / d ** 1.5          # rate = C_si (W - k d)^1.5 with W in metres
     return BeverlooFit(float(C_si), float(k), float(perr[0] / d ** 1.5), float(perr[1]),
                        float(np.sqrt(np.mean(rel ** 2))))
+
+
+# --------------------------------------------------------------------------- collapse
+COLLAPSE_VARIABLES = ("gamma", "velocity")
+
+
+def _collapse_one(table: pd.DataFrame, variable: str) -> dict:
+    """The frequencies' spread of D/D0 at equal ``variable``, per seed."""
+    freqs = sorted(set(table["frequency"].astype(float)))
+    lo = max(float(table.loc[table["frequency"] == f, variable].min()) for f in freqs)
+    hi = min(float(table.loc[table["frequency"] == f, variable].max()) for f in freqs)
+    if not hi > lo:
+        raise ValueError(f"the frequencies' ranges of {variable} do not overlap "
+                         f"(from {lo:g} to {hi:g})")
+    x = np.asarray(sorted(set(table[variable].astype(float))))
+    grid = x[(x >= lo - 1e-12) & (x <= hi + 1e-12)]
+    per_seed, noise = [], []
+    for _, mine in table.groupby("seed", sort=True):
+        curves, errs = [], []
+        for f in freqs:
+            c = mine[mine["frequency"] == f].sort_values(variable)
+            if len(c) < 2 or c[variable].min() > lo + 1e-12 or c[variable].max() < hi - 1e-12:
+                break
+            curves.append(np.interp(grid, c[variable], c["ratio"]))
+            errs.append(np.interp(grid, c[variable], c["error"]))
+        else:
+            y = np.vstack(curves)
+            per_seed.append(float(np.sqrt(np.mean(np.var(y, axis=0, ddof=1)))))
+            noise.append(float(np.sqrt(np.mean(np.vstack(errs) ** 2))))
+    if not per_seed:
+        raise ValueError("no seed was run at every frequency over the common range")
+    s = np.asarray(per_seed)
+    return dict(variable=variable, low=lo, high=hi, grid=grid.tolist(), points=int(grid.size),
+                spread=float(s.mean()),
+                spread_error=float(s.std(ddof=1) / math.sqrt(s.size)) if s.size > 1 else None,
+                per_seed=per_seed, noise=float(np.mean(noise)))
+
+
+def frequency_collapse(table: pd.DataFrame, *, min_gamma: float | None = None) -> dict:
+    """How well D/D0 measured at several drive frequencies collapses onto one
+    curve against Gamma and against the vibration velocity a w / sqrt(g d)
+    (the claim of thesis figs 8.2 and 8.6: D/D0 follows a w / sqrt(g d), and
+    does not collapse against Gamma = a w^2 / g).
+
+    For each variable, over the range that every frequency covers, each seed's
+    D/D0 of each frequency is interpolated linearly to the variable's values
+    there (every measured value in the range); the seed's ``spread`` is the
+    rms over those points of the standard deviation across frequencies. The
+    seeds' mean and its standard error (``spread_error``) are returned with
+    ``noise``, the rms single-run error at those points (the spread that noise
+    alone would give, about). A seed is the same poured bed at every
+    frequency, so the difference velocity - Gamma of the spreads is paired by
+    seed (``velocity_minus_gamma``, its standard error over seeds).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        One row per run: ``frequency``, ``seed``, ``gamma``, ``velocity``,
+        ``ratio`` (D/D0) and ``error`` (as
+        :meth:`dem.studies.HopperDischargeResult.seeds_table` per frequency,
+        with a ``frequency`` column), at least two frequencies.
+    min_gamma : float, optional
+        Only the runs with Gamma >= ``min_gamma`` (e.g. 1: the bed leaves the
+        base; below, D/D0 is close to 1 against either variable).
+
+    Returns
+    -------
+    dict
+        ``gamma`` and ``velocity`` (``low``, ``high``, ``grid``, ``points``,
+        ``spread``, ``spread_error``, ``per_seed``, ``noise``),
+        ``velocity_minus_gamma``, its ``_error``, and ``verdict``:
+        ``"velocity collapses better"`` when the paired difference is below
+        -2 standard errors, ``"Gamma collapses better"`` above +2, else
+        ``"not resolved"``.
+    """
+    if not isinstance(table, pd.DataFrame):
+        raise TypeError(f"table must be a pandas DataFrame, got {type(table).__name__}")
+    need = {"frequency", "seed", "gamma", "velocity", "ratio", "error"}
+    if not need <= set(table.columns):
+        raise ValueError(f"table must have the columns {sorted(need)}, missing "
+                         f"{sorted(need - set(table.columns))}")
+    t = table
+    if min_gamma is not None:
+        min_gamma = check_real("min_gamma", min_gamma, low=0.0)
+        t = t[t["gamma"].astype(float) >= min_gamma - 1e-12]
+        if t["frequency"].nunique() < 2:
+            raise ValueError(f"min_gamma = {min_gamma:g} leaves fewer than two frequencies")
+    if t["frequency"].nunique() < 2:
+        raise ValueError(f"table must hold at least two frequencies, got "
+                         f"{sorted(set(t['frequency']))}")
+    out: dict = {v: _collapse_one(t, v) for v in COLLAPSE_VARIABLES}
+    out["min_gamma"] = min_gamma
+    a, b = out["velocity"]["per_seed"], out["gamma"]["per_seed"]
+    d = np.asarray(a) - np.asarray(b) if len(a) == len(b) else np.asarray([])
+    if d.size:
+        out["velocity_minus_gamma"] = float(d.mean())
+        err = float(d.std(ddof=1) / math.sqrt(d.size)) if d.size > 1 else None
+        out["velocity_minus_gamma_error"] = err
+        if err is None:
+            out["verdict"] = "not resolved (one seed)"
+        elif d.mean() < -2 * err:
+            out["verdict"] = "velocity collapses better"
+        elif d.mean() > 2 * err:
+            out["verdict"] = "Gamma collapses better"
+        else:
+            out["verdict"] = "not resolved"
+    else:
+        out.update(velocity_minus_gamma=None, velocity_minus_gamma_error=None,
+                   verdict="not resolved (different seeds)")
+    return out

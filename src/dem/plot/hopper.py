@@ -159,3 +159,83 @@ def plot_beverloo(table: pd.DataFrame, *, C: float | None = None, k: float | Non
     ax.set_ylabel(r"$\dot D_0$ [particles/s]")
     ax.legend(fontsize=8)
     return ax
+
+
+_DISCHARGE_X = {"velocity": r"$a\omega/\sqrt{g d}$", "gamma": r"$\Gamma = a\omega^2/g$"}
+
+
+def plot_discharge_frequencies(table: pd.DataFrame, x: str = "velocity", ax=None):
+    """Figs 8.2 and 8.6 across frequencies: D/D0 (``ratio``, ``error``)
+    against ``x`` ("velocity": a w / sqrt(g d), fig 8.2, with the thesis's
+    experimental marks; "gamma": Gamma, fig 8.6), one curve per drive
+    ``frequency`` [Hz]. The thesis's claim is that the frequencies collapse
+    against the velocity and not against Gamma
+    (:func:`dem.analysis.discharge.frequency_collapse` measures it)."""
+    if x not in _DISCHARGE_X:
+        raise ValueError(f"x must be one of {sorted(_DISCHARGE_X)}, got {x!r}")
+    _frame(table, ("frequency", x, "ratio", "error"), "table")
+    ax = _axes(ax)
+    for k, (f, grp) in enumerate(table.groupby("frequency", sort=True)):
+        grp = grp.sort_values(x)
+        ax.errorbar(grp[x], grp["ratio"], yerr=grp["error"], fmt="o-", ms=4, capsize=2,
+                    color=f"C{k}", label=f"DEM, f = {float(f):g} Hz")
+    if x == "velocity":
+        ax.plot([0.3, 0.7, 2.8], [1.05, 1.0, 0.75], "s", mfc="none", color="k",
+                label="experiment (thesis text)")
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    ax.set_xlabel(_DISCHARGE_X[x])
+    ax.set_ylabel(r"$\dot D/\dot D_0$")
+    ax.legend(fontsize=7)
+    return ax
+
+
+def plot_wall_contacts(snapshot: dict, ax=None, *, colors=("C3", "C0", "C2")):
+    """Fig 8.5: a hopper bed at one phase (a record of
+    :func:`dem.hopper.bed_at_phases`: ``bed``, ``contacts``, ``phase``) in the
+    container frame, the discs touching each wall filled in that wall's colour
+    (``colors`` in wall order; the others grey), with the count per wall in
+    the legend."""
+    from matplotlib.lines import Line2D
+    from .bed import draw_bed
+    if not isinstance(snapshot, dict) or not {"bed", "contacts"} <= set(snapshot):
+        raise TypeError("snapshot must be a record of dem.hopper.bed_at_phases (a dict with "
+                        "'bed' and 'contacts')")
+    bed, contacts = snapshot["bed"], snapshot["contacts"]
+    n = len(bed.radii)
+    if isinstance(colors, str) or len(colors) < len(contacts):
+        raise ValueError(f"colors must give one colour per wall ({len(contacts)}), got {colors!r}")
+    fc = np.array(["0.75"] * n, dtype=object)
+    handles = []
+    for (name, touch), c in zip(contacts.items(), colors, strict=False):
+        touch = np.asarray(touch, bool)
+        if touch.shape != (n,):
+            raise ValueError(f"contacts[{name!r}] must have shape ({n},), got {touch.shape}")
+        fc[touch] = c
+        handles.append(Line2D([], [], marker="o", ls="none", color=c,
+                              label=f"touching {name}: {int(touch.sum())}"))
+    ax = _axes(ax)
+    draw_bed(bed, ax, color_by=None, frame="container", colorbar=False, title=False,
+             facecolor="0.75")
+    discs = next(c for c in ax.collections if c.get_gid() == "discs")
+    discs.set_facecolor(list(fc))
+    pos = np.asarray(bed.positions, float) - np.asarray(bed.base_offset, float)
+    r = float(np.max(bed.radii))
+    top = float(pos[:, 1].max()) + 6 * r
+    walls = bed.walls
+    x0, x1 = float(pos[:, 0].min()) - 6 * r, float(pos[:, 0].max()) + 6 * r
+    if walls is not None and "left" in walls.names and "right" in walls.names:
+        # the walls where they reach the top of the view
+        for name, k in (("left", 0), ("right", 1)):
+            a, e = walls.a[walls.index(name)], walls.b[walls.index(name)]
+            lam = (top - a[1]) / (e[1] - a[1]) if e[1] != a[1] else 0.0
+            xw = float(a[0] + np.clip(lam, 0.0, 1.0) * (e[0] - a[0]))
+            x0, x1 = (min(x0, xw - 2 * r), x1) if k == 0 else (x0, max(x1, xw + 2 * r))
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(-4 * r, top)
+    ax.set_aspect("equal")
+    ph = snapshot.get("phase_actual", snapshot.get("phase"))
+    if ph is not None:
+        ax.set_title(rf"$\phi/2\pi$ = {float(ph):.2f}", fontsize=9)
+    ax.legend(handles=handles, fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.08),
+              ncol=len(handles), frameon=False)
+    return ax

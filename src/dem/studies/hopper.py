@@ -857,7 +857,8 @@ class ClosedHopperResult(StudyResult):
     """A closed hopper: ``table`` (one row per run: ``constants``, ``gamma``,
     ``frequency``, ``seed``, ``mirror``, the flow up each wall and down the
     centre in d/cycle with block errors, the walls' shear), :meth:`record`,
-    :meth:`shear`, :meth:`field`, :meth:`walls`, :meth:`summary`, :meth:`plot`."""
+    :meth:`shear`, :meth:`field`, :meth:`walls`, :meth:`asymmetry`, :meth:`summary`,
+    :meth:`plot`."""
 
     kind = "closed_hopper"
 
@@ -963,6 +964,69 @@ class ClosedHopperResult(StudyResult):
             row["mean_shear_up_N"] = float(grp["mean_shear_up_N"].astype(float).mean())
             rows.append(row)
         return pd.DataFrame(rows)
+
+    def asymmetry(self, constants: str = "formulas", *, gamma=None, frequency=None) -> dict:
+        """Whether the difference between the two walls' flows (left minus
+        right, L - R, in d/cycle) is the seeded bed's or the hopper's: needs
+        each seed run both as settled and mirrored (``mirror=(False, True)``).
+
+        Mirroring a bed swaps its walls, so a difference carried by the bed
+        changes sign with the mirror while one that belongs to the hopper (or
+        the engine) keeps it. Per seed, ``bias`` = (L - R + (L - R)_mirrored) / 2
+        and ``bed`` = (L - R - (L - R)_mirrored) / 2; returned per seed (with
+        the block errors propagated) and as the seeds' means with errors (the
+        larger of the seeds' standard error and the propagated one), the
+        seeds whose ``bed`` (``bed_resolved_seeds``) or ``bias``
+        (``bias_resolved_seeds``) exceeds two of its errors, and the verdict:
+        ``"bias"`` when the seeds' mean bias exceeds two errors, ``"seeded
+        bed"`` when instead some seed's bed part does (its asymmetry follows
+        its bed through the mirror; the sign may differ between seeds),
+        ``"both"`` or ``"neither resolved"``.
+        """
+        t = self.ok
+        t = t[t["constants"] == constants]
+        if gamma is not None:
+            t = t[np.isclose(t["gamma"].astype(float), gamma)]
+        if frequency is not None:
+            t = t[np.isclose(t["frequency"].astype(float), frequency)]
+        rows = []
+        for seed, grp in t.groupby("seed", sort=True):
+            m = grp["mirror"].astype(bool)
+            if m.sum() != 1 or (~m).sum() != 1:
+                continue
+            a, b = grp[~m].iloc[0], grp[m].iloc[0]
+
+            def lr(r):
+                e = float(np.hypot(float(r["up_left_error"]), float(r["up_right_error"])))
+                return float(r["up_left_d_per_cycle"] - r["up_right_d_per_cycle"]), e
+            (x0, e0), (x1, e1) = lr(a), lr(b)
+            rows.append(dict(seed=int(seed), left=float(a["up_left_d_per_cycle"]),
+                             right=float(a["up_right_d_per_cycle"]),
+                             left_mirrored=float(b["up_left_d_per_cycle"]),
+                             right_mirrored=float(b["up_right_d_per_cycle"]),
+                             left_minus_right=x0, left_minus_right_error=e0,
+                             left_minus_right_mirrored=x1, left_minus_right_mirrored_error=e1,
+                             bias=(x0 + x1) / 2, bed=(x0 - x1) / 2,
+                             part_error=float(np.hypot(e0, e1)) / 2))
+        if not rows:
+            raise ValueError(f"asymmetry needs a seed run both with mirror=False and "
+                             f"mirror=True with constants = {constants!r}")
+        df = pd.DataFrame(rows)
+        n = len(df)
+        out: dict = dict(constants=constants, seeds=df["seed"].tolist(),
+                         per_seed=df.to_dict(orient="list"))
+        for k in ("bias", "bed", "left_minus_right", "left_minus_right_mirrored"):
+            prop = float(np.sqrt((df["part_error" if k in ("bias", "bed") else
+                                    f"{k}_error"] ** 2).sum()) / n)
+            out[k] = float(df[k].mean())
+            out[f"{k}_error"] = max(prop, _sem(df[k]))
+        out["bed_resolved_seeds"] = int((df["bed"].abs() > 2 * df["part_error"]).sum())
+        out["bias_resolved_seeds"] = int((df["bias"].abs() > 2 * df["part_error"]).sum())
+        big = {"bias": abs(out["bias"]) > 2 * out["bias_error"],
+               "bed": out["bed_resolved_seeds"] > 0}
+        out["verdict"] = ("both" if all(big.values()) else "bias" if big["bias"] else
+                          "seeded bed" if big["bed"] else "neither resolved")
+        return out
 
     def summary(self) -> dict:
         """Per constants, Gamma, frequency and mirror (:meth:`walls`): the flow

@@ -1,0 +1,138 @@
+"""Issue 30, chapter 8: the collapse of D/D0 across frequencies (figs 8.2, 8.6),
+the closed hopper's wall asymmetry split into bed and bias (fig 8.3), and the
+wall contacts of fig 8.5 -- on synthetic tables and tiny beds."""
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+
+import dem  # noqa: E402
+from dem.analysis.discharge import frequency_collapse  # noqa: E402
+
+C = math.sqrt(9.81 / 1e-3) / (2 * math.pi)      # velocity = C Gamma / f
+
+
+def _table(law, freqs=(10.0, 20.0, 30.0), seeds=(0, 1, 2), gammas=(0.5, 1, 1.5, 2, 2.5, 3, 3.5)):
+    rng = np.random.default_rng(1)
+    rows = []
+    for f in freqs:
+        for s in seeds:
+            for g in gammas:
+                v = C * g / f
+                rows.append(dict(frequency=f, seed=s, gamma=g, velocity=v,
+                                 ratio=law(g, v) + 0.002 * rng.standard_normal(), error=0.002))
+    return pd.DataFrame(rows)
+
+
+def test_collapse_finds_the_variable_the_data_follow():
+    by_v = frequency_collapse(_table(lambda g, v: 1.0 - 0.1 * v))
+    assert by_v["verdict"] == "velocity collapses better"
+    assert by_v["velocity"]["spread"] < 0.01 < by_v["gamma"]["spread"]
+    # the velocity range every frequency covers: 30 Hz's top to 10 Hz's bottom
+    assert by_v["velocity"]["low"] == pytest.approx(C * 0.5 / 10)
+    assert by_v["velocity"]["high"] == pytest.approx(C * 3.5 / 30)
+    by_g = frequency_collapse(_table(lambda g, v: 1.0 - 0.05 * g))
+    assert by_g["verdict"] == "Gamma collapses better"
+    assert by_g["gamma"]["spread"] < 0.01 < by_g["velocity"]["spread"]
+    # noise alone: neither resolved, spreads at the noise level
+    flat = frequency_collapse(_table(lambda g, v: 1.0))
+    assert flat["verdict"] == "not resolved"
+    assert flat["gamma"]["spread"] == pytest.approx(0.002, rel=0.6)
+    # Gamma >= 1 only drops the points below
+    assert frequency_collapse(_table(lambda g, v: 1.0), min_gamma=1.0)["gamma"]["low"] == 1.0
+
+
+def test_collapse_pairs_seeds_and_needs_overlap():
+    one = frequency_collapse(_table(lambda g, v: 1 - 0.1 * v, seeds=(0,)))
+    assert one["verdict"] == "not resolved (one seed)" and one["gamma"]["spread_error"] is None
+    with pytest.raises(ValueError, match="do not overlap"):
+        frequency_collapse(_table(lambda g, v: 1.0, freqs=(1.0, 100.0), gammas=(1, 2)))
+
+
+def _closed(lr_plain, lr_mirrored):
+    rows = []
+    for s, (a, b) in enumerate(zip(lr_plain, lr_mirrored, strict=True)):
+        for m, x in ((False, a), (True, b)):
+            rows.append(dict(constants="printed", seed=s, mirror=m, gamma=2.0, frequency=5.0,
+                             up_left_d_per_cycle=0.5 + x / 2, up_right_d_per_cycle=0.5 - x / 2,
+                             up_left_error=0.02, up_right_error=0.02, error=None))
+    return dem.studies.ClosedHopperResult(pd.DataFrame(rows), {})
+
+
+def test_asymmetry_tells_a_bias_from_the_seeded_bed():
+    bias = _closed([-1.0, -1.1, -0.9], [-1.0, -1.1, -0.9]).asymmetry("printed")
+    assert bias["verdict"] == "bias" and bias["bias"] == pytest.approx(-1.0)
+    assert bias["bed"] == pytest.approx(0.0) and bias["bed_resolved_seeds"] == 0
+    both = _closed([-1.0, -1.1, -0.9], [-1.0, -0.9, -1.1]).asymmetry("printed")
+    assert both["verdict"] == "both" and both["bed_resolved_seeds"] == 2
+    bed = _closed([1.0, -0.5, 0.8], [-1.0, 0.5, -0.8]).asymmetry("printed")
+    assert bed["verdict"] == "seeded bed" and bed["bias"] == pytest.approx(0.0)
+    assert bed["bed_resolved_seeds"] == 3 and abs(bed["bed"]) < 2 * bed["bed_error"]
+    assert bed["per_seed"]["bed"] == pytest.approx([1.0, -0.5, 0.8])
+    # the propagated block error: hypot(0.02, 0.02) per difference, halved and over 3 seeds
+    assert bed["bias_error"] == pytest.approx(math.hypot(0.02 * math.sqrt(2), 0.02 * math.sqrt(2))
+                                              / 2 / math.sqrt(3))
+    with pytest.raises(ValueError, match="mirror=True"):
+        _closed([1.0], [1.0]).asymmetry("formulas")
+
+
+def _bed(x, y, r):
+    walls = dem.geometry.hopper_walls(0.01, 45.0, 0.02, closed=True)
+    n = len(x)
+    return dict(pos=np.column_stack([x, y]), vel=np.zeros((n, 2)), omega=np.zeros(n),
+                radius=np.full(n, r), mass=np.ones(n), floor_y=0.0, t=0.0,
+                base_offset=np.array([0.0, 0.003]), wall_a=walls.a, wall_b=walls.b,
+                wall_kind=walls.kind, wall_names=np.array(walls.names))
+
+
+def test_wall_contacts_by_distance_to_each_wall():
+    # walls: left from (0, 0.02) to (0.02, 0); exit from (0.02, 0) to (0.03, 0); base at +3 mm
+    r = 1e-3
+    x = np.array([0.025, 0.025, 0.01 + 0.9 * r / math.sqrt(2) + 1e-4, 0.01 + 2 * r, 0.04])
+    y = np.array([0.9 * r, 1.1 * r, 0.01, 0.01, 0.001]) + 0.003
+    touch = dem.hopper.wall_contacts(_bed(x, y, r))
+    assert touch["exit"].tolist() == [True, False, False, False, False]
+    d_left = (x + (y - 0.003) - 0.02) / math.sqrt(2)
+    assert touch["left"].tolist() == list(np.abs(d_left) < r)
+    assert touch["left"][2] and not touch["left"][3]
+    assert not touch["right"].any()
+
+
+def test_bed_at_phases_and_its_picture():
+    sc = dem.Scene.preset("table_8_2", n_particles=60, settle_time=0.05)
+    snaps = dem.hopper.bed_at_phases(sc, cycles=0, phases=[0.8, 0.3], threads=1)
+    assert [s["phase"] for s in snaps] == [0.3, 0.8]
+    for s in snaps:
+        assert s["phase_actual"] == pytest.approx(s["phase"], abs=1e-3)
+        assert s["contact_counts"] == {k: int(v.sum()) for k, v in s["contacts"].items()}
+    assert snaps[1]["time"] == pytest.approx(0.8 / sc.frequency, abs=1e-4)
+    fig, ax = plt.subplots()
+    s = dict(snaps[1])
+    s["contacts"] = {k: np.zeros(60, bool) for k in s["contacts"]}
+    s["contacts"]["left"][:5] = True
+    dem.plot.plot_wall_contacts(s, ax)
+    discs = next(c for c in ax.collections if c.get_gid() == "discs")
+    fc = discs.get_facecolors()
+    assert len(fc) == 60
+    red = matplotlib.colors.to_rgba("C3")
+    assert all(np.allclose(fc[i], red) for i in range(5)) and not np.allclose(fc[5], red)
+    plt.close(fig)
+    with pytest.raises(TypeError, match="snapshot"):
+        dem.plot.plot_wall_contacts({"bed": None})
+
+
+def test_plot_discharge_frequencies():
+    t = _table(lambda g, v: 1 - 0.1 * v, seeds=(0,))
+    fig, ax = plt.subplots()
+    dem.plot.plot_discharge_frequencies(t, "gamma", ax)
+    assert len(ax.containers) == 3          # one errorbar per frequency
+    with pytest.raises(ValueError, match="x must be"):
+        dem.plot.plot_discharge_frequencies(t, "phase", ax)
+    plt.close(fig)
