@@ -11,7 +11,8 @@ from ``dem.studies.HopperDischarge``.
   against Gamma. The 20 Hz runs are those of ``fig_dem_hopper.py`` (one store).
 * Printed: the same 200-disc bed with Table 8.1's own springs (1 % overlap),
   once with the formulas' dashpot (e_pp = 0.8) and once with the printed
-  nu_pp = 8.337e-2 (10x the formula, e_pp = 0.043), at 20 Hz, 3 seeds, beside the
+  nu_pp = 8.337e-2 (10x the formula, e_pp = 0.043), at 20 Hz, Gamma 0.4, 2, 3.5,
+  seed 0 (``PRINTED_*``: reduced for cost), beside the
   thesis's simulated D/D0 (a monotonic fall with a w / sqrt(g d), no rise at
   low velocity) and fig 8.2's experimental marks.
 
@@ -42,8 +43,10 @@ STORE = HERE / "data" / "hopper"
 FREQUENCIES = [10.0, 20.0, 30.0]
 # the FULL mode's Gammas and two between them (a denser velocity overlap across frequencies)
 GAMMAS = sorted(base.FULL["gammas"] + [1.0, 1.6])
-# the printed-dashpot comparison: fewer Gammas (its springs make each run ~5x dearer)
+# the printed-dashpot comparison: fewer Gammas and seeds (its springs make each run ~5x
+# dearer, and the machine was shared)
 PRINTED_GAMMAS = [0.4, 2.0, 3.5]
+PRINTED_SEEDS = [0]
 
 
 def frequency_study() -> dem.studies.HopperDischarge:
@@ -63,7 +66,7 @@ def constants_study(printed: bool) -> dem.studies.HopperDischarge:
     scene = dem.Scene.preset("table_8_1", width_d=p["we_d"], n_particles=p["n"],
                              settle_time=0.15, overlap=0.01)
     return dem.studies.HopperDischarge(
-        scene, gammas=PRINTED_GAMMAS, seeds=p["seeds"], cycles=p["cycles"],
+        scene, gammas=PRINTED_GAMMAS, seeds=PRINTED_SEEDS, cycles=p["cycles"],
         transient=p["transient"], fit_gamma=2.0, bins=p["bins"], printed=printed)
 
 
@@ -105,15 +108,20 @@ def frequency_outputs(result) -> None:
         seeds, min_gamma=1.0)}
     for a, b in ((10.0, 20.0), (20.0, 30.0), (10.0, 30.0)):
         pair = seeds[seeds["frequency"].isin([a, b])]
+        if pair["frequency"].nunique() < 2:
+            continue
         collapse[f"{a:g}_{b:g}_Hz"] = frequency_collapse(pair)
+    # the seeds' mean curves (every Gamma with a finished run; no seed pairing, no error)
+    collapse["seed_means"] = frequency_collapse(table.assign(seed=0))
     fig, axs = plt.subplots(1, 2, figsize=(10, 4))
     dem.plot.plot_discharge_frequencies(table, "velocity", axs[0])
     dem.plot.plot_discharge_frequencies(table, "gamma", axs[1])
     c = collapse["all"]
     for ax, v, fig_no in ((axs[0], "velocity", "8.2"), (axs[1], "gamma", "8.6")):
-        ax.set_title(f"fig {fig_no}: spread across f {c[v]['spread']:.3f} $\\pm$ "
-                     f"{c[v]['spread_error']:.3f} over {c[v]['low']:.2g}-{c[v]['high']:.2g}",
-                     fontsize=9)
+        err = c[v]["spread_error"]
+        ax.set_title(f"fig {fig_no}: spread across f {c[v]['spread']:.3f}"
+                     + (f" $\\pm$ {err:.3f}" if err is not None else "")
+                     + f" over {c[v]['low']:.2g}-{c[v]['high']:.2g}", fontsize=9)
     fig.tight_layout()
     save(fig, "fig_dem_hopper_freq.png")
     out = _common.output_dir()
@@ -151,7 +159,7 @@ def printed_outputs(formulas, printed) -> None:
     write_json(out / "fig_dem_hopper_printed.json", dict(
         scene=dict(preset="table_8_1", exit_width_d=base.FULL["we_d"],
                    n_particles=base.FULL["n"], overlap=0.01, frequency=20.0),
-        params=formulas.params, runs=recs,
+        gammas=PRINTED_GAMMAS, seeds=PRINTED_SEEDS, params=formulas.params, runs=recs,
         thesis_simulation=dem.studies.hopper.THESIS_SIMULATION))
 
 

@@ -136,3 +136,10 @@ def test_plot_discharge_frequencies():
     with pytest.raises(ValueError, match="x must be"):
         dem.plot.plot_discharge_frequencies(t, "phase", ax)
     plt.close(fig)
+
+
+def test_collapse_range_shrinks_to_what_every_seed_covers():
+    t = _table(lambda g, v: 1.0 - 0.1 * v)
+    t = t[~((t["frequency"] == 10.0) & (t["seed"] == 1) & (t["gamma"] > 2.0))]   # failed runs
+    c = frequency_collapse(t)
+    assert c["gamma"]["high"] == 2.0 and len(c["gamma"]["per_seed"]) == 3

@@ -292,8 +292,9 @@ COLLAPSE_VARIABLES = ("gamma", "velocity")
 def _collapse_one(table: pd.DataFrame, variable: str) -> dict:
     """The frequencies' spread of D/D0 at equal ``variable``, per seed."""
     freqs = sorted(set(table["frequency"].astype(float)))
-    lo = max(float(table.loc[table["frequency"] == f, variable].min()) for f in freqs)
-    hi = min(float(table.loc[table["frequency"] == f, variable].max()) for f in freqs)
+    # the range every frequency's curve of every seed covers (a failed run shortens it)
+    curves = table.groupby(["frequency", "seed"])[variable]
+    lo, hi = float(curves.min().max()), float(curves.max().min())
     if not hi > lo:
         raise ValueError(f"the frequencies' ranges of {variable} do not overlap "
                          f"(from {lo:g} to {hi:g})")
@@ -327,7 +328,8 @@ def frequency_collapse(table: pd.DataFrame, *, min_gamma: float | None = None) -
     (the claim of thesis figs 8.2 and 8.6: D/D0 follows a w / sqrt(g d), and
     does not collapse against Gamma = a w^2 / g).
 
-    For each variable, over the range that every frequency covers, each seed's
+    For each variable, over the range that every frequency's curve of every
+    seed covers, each seed's
     D/D0 of each frequency is interpolated linearly to the variable's values
     there (every measured value in the range); the seed's ``spread`` is the
     rms over those points of the standard deviation across frequencies. The
