@@ -462,6 +462,86 @@ def beverloo():
                 "figures/fig_dem_hopper_table.json")
 
 
+def frequencies():
+    d = load("fig_dem_hopper_freq.json")
+    c = d["collapse"]
+    parts = []
+    for key, label in (("all", "all Γ"), ("gamma_above_1", "Γ ≥ 1")):
+        x = c[key]
+        parts.append(f"{label}: spread of D/D0 across 10/20/30 Hz at equal a ω/√(g d) "
+                     f"{pm(x['velocity']['spread'], x['velocity']['spread_error'], 1)} "
+                     f"(a ω/√(g d) {g(x['velocity']['low'], 2)}-{g(x['velocity']['high'], 2)}), "
+                     f"at equal Γ {pm(x['gamma']['spread'], x['gamma']['spread_error'], 1)} "
+                     f"(Γ {g(x['gamma']['low'], 2)}-{g(x['gamma']['high'], 2)}); velocity - Γ "
+                     f"{pm(x['velocity_minus_gamma'], x['velocity_minus_gamma_error'], 1)} "
+                     f"(noise {g(x['velocity']['noise'], 2)}): {x['verdict']}")
+    t = d["table"]
+    top = {f: max((v, r, e) for v, r, e, ff in zip(t["velocity"], t["ratio"], t["error"],
+                                                    t["frequency"], strict=True) if ff == f)
+           for f in d["frequencies"]}
+    parts.append("at Γ = 3.5: " + ", ".join(
+        f"{g(f, 2)} Hz {pm(r, e)} (a ω/√(g d) {g(v, 2)})" for f, (v, r, e) in top.items()))
+    return Ours("; ".join(parts), f"seeds {', '.join(map(str, d['params']['seeds']))} paired, "
+                f"{d['params']['cycles']:g} cycles, W_e = 6 d, 200 discs",
+                "figures/fig_dem_hopper_freq.json")
+
+
+def printed_discharge():
+    top = load("fig_dem_hopper_printed.json")
+    d = top["runs"]
+    parts = []
+    for key, label in (("formulas", "formula dashpot"), ("printed", "printed dashpot")):
+        r = d[key]
+        t, tr = r["table"], r["trend"]
+        exp = "; ".join(f"at {g(x['velocity'], 2)} {pm(x['dem'], x['error'])} vs {g(x['thesis'], 3)}"
+                        for x in r["thesis_fig_8_2"] if x["dem"] is not None)
+        # fig 8.2's 0.75 at 2.8 beside the top velocity run (2.76 at Gamma 3.5, 20 Hz)
+        hi, hi_e = t["ratio"][-1], t["error"][-1]
+        exp += (f"; at {g(t['velocity'][-1], 3)} {pm(hi, hi_e)} vs 0.75 at 2.8 "
+                f"({(hi - 0.75) / hi_e:+.1f} errors)")
+        parts.append(f"{label} (e_pp {g(r['restitution_pp'], 2)}): D/D0 "
+                     + ", ".join(g(x, 3) for x in t["ratio"])
+                     + f" at a ω/√(g d) {g(t['velocity'][0], 2)}-{g(t['velocity'][-1], 2)}, slope "
+                     f"{pm(tr['slope'], tr['slope_error'])} ({tr['verdict']}), largest rise "
+                     f"{g(tr['largest_rise_in_errors'], 2)} errors, lowest velocity "
+                     f"{g(r['low_velocity_rise_in_errors'], 2)} errors from 1; experiment {exp}")
+    return Ours("; ".join(parts), f"seeds {', '.join(map(str, top['seeds']))}, 30 cycles, "
+                "20 Hz, W_e = 6 d, 200 discs, "
+                "Table 8.1 springs (1 % overlap)", "figures/fig_dem_hopper_printed.json")
+
+
+def walls_asymmetry():
+    d = load("fig_dem_hopper_walls.json")
+    a = d["asymmetry"]
+    w = {bool(m): (L, le, R, re_) for m, L, le, R, re_ in zip(
+        d["walls"]["mirror"], d["walls"]["up_left"], d["walls"]["up_left_error"],
+        d["walls"]["up_right"], d["walls"]["up_right_error"], strict=True)}
+    parts = [f"{'mirrored' if m else 'as settled'}: left {pm(L, le)}, right {pm(R, re_)} d/cycle"
+             for m, (L, le, R, re_) in sorted(w.items())]
+    per = ", ".join(f"{s}: {pm(x, e)}" for s, x, e in zip(
+        a["per_seed"]["seed"], a["per_seed"]["left_minus_right"],
+        a["per_seed"]["left_minus_right_error"], strict=True))
+    perm = ", ".join(f"{s}: {pm(x, e)}" for s, x, e in zip(
+        a["per_seed"]["seed"], a["per_seed"]["left_minus_right_mirrored"],
+        a["per_seed"]["left_minus_right_mirrored_error"], strict=True))
+    parts.append(f"L - R per seed {per}; mirrored {perm}; bias (keeps its sign) "
+                 f"{pm(a['bias'], a['bias_error'])}, bed part (flips) {pm(a['bed'], a['bed_error'])}"
+                 f" ({a['bed_resolved_seeds']} of {len(a['seeds'])} seeds resolved): {a['verdict']}")
+    return Ours("; ".join(parts), f"seeds {', '.join(map(str, a['seeds']))}, each as settled and "
+                f"mirrored, {d['params']['cycles']} cycles, printed constants",
+                "figures/fig_dem_hopper_walls.json")
+
+
+def snapshots_8_5():
+    d = load("fig_dem_hopper_8_5.json")
+    parts = [f"{s['phase']:.3g}: " + "/".join(str(v) for v in s["contact_counts"].values())
+             for s in d["snapshots"]]
+    names = "/".join(d["snapshots"][0]["contact_counts"])
+    return Ours(f"discs touching the {names} walls at φ/2π = " + "; ".join(parts),
+                f"seed {d['seed']}, after {d['cycles']} cycles, printed constants",
+                "figures/fig_dem_hopper_8_5.json")
+
+
 OURS = {
     "table_2_2": table_2_2, "lammps_flight": lammps_flight, "lammps_restitution": lammps_restitution,
     "3.8_convection": lambda: _phase("convection"), "3.8_mound": lambda: _phase("mound"),
@@ -480,6 +560,8 @@ OURS = {
     "7.3_walls": walls, "7.2_two_ball": two_ball,
     "8.2_discharge": discharge, "8.3_closed": closed, "8.4_phase_rate": phase_rate,
     "8.6_model": model, "8.1_beverloo": beverloo,
+    "8.2_frequencies": frequencies, "8.1_printed": printed_discharge,
+    "8.3_walls": walls_asymmetry, "8.5_snapshots": snapshots_8_5,
 }
 
 

@@ -12,7 +12,7 @@ from ``dem.studies.HopperDischarge``.
 * Printed: the same 200-disc bed with Table 8.1's own springs (1 % overlap),
   once with the formulas' dashpot (e_pp = 0.8) and once with the printed
   nu_pp = 8.337e-2 (10x the formula, e_pp = 0.043), at 20 Hz, Gamma 0.4, 2, 3.5,
-  seed 0 (``PRINTED_*``: reduced for cost), beside the
+  seeds 0-2 (``PRINTED_*``: reduced for cost), beside the
   thesis's simulated D/D0 (a monotonic fall with a w / sqrt(g d), no rise at
   low velocity) and fig 8.2's experimental marks.
 
@@ -46,7 +46,7 @@ GAMMAS = sorted(base.FULL["gammas"] + [1.0, 1.6])
 # the printed-dashpot comparison: fewer Gammas and seeds (its springs make each run ~5x
 # dearer, and the machine was shared)
 PRINTED_GAMMAS = [0.4, 2.0, 3.5]
-PRINTED_SEEDS = [0]
+PRINTED_SEEDS = [0, 1, 2]
 
 
 def frequency_study() -> dem.studies.HopperDischarge:

@@ -43,6 +43,8 @@ SEEDS = [0, 1]          # 3 were planned; 2 fitted the time (each run ~8 min on 
 CYCLES, TRANSIENT = 60, 10
 SNAP_CYCLES = 10            # fig 8.3 averages 20 cycles; the snapshots are taken after 10 (cost)
 PHASES = (0.30, 0.80)
+# the contact counts also along the landing (the figure draws PHASES only)
+SCAN = (0.70, 0.75, 0.825, 0.85, 0.875, 0.90, 0.925, 0.95, 0.975)
 
 
 def walls_study() -> dem.studies.ClosedHopper:
@@ -66,7 +68,7 @@ def main(argv=None) -> None:
     ap.add_argument("--workers", type=int, default=1)
     args = ap.parse_args(argv)
     study = walls_study()
-    print(f"closed hopper, 3 seeds x mirror: {study.estimate(workers=args.workers)}", flush=True)
+    print(f"closed hopper, seeds x mirror: {study.estimate(workers=args.workers)}", flush=True)
     if args.estimate:
         return
     if args.only != "snapshots":
@@ -130,9 +132,9 @@ def snapshot_outputs() -> dict:
     """Fig 8.5: the seed-0 bed of fig 8.3 at phases 0.30 and 0.80, wall contacts marked."""
     sc = dem.studies.hopper.with_constants(
         dem.Scene.preset("table_8_2", settle_time=0.3), True).replace(seed=0)
-    snaps = dem.hopper.bed_at_phases(sc, cycles=SNAP_CYCLES, phases=PHASES)
+    snaps = dem.hopper.bed_at_phases(sc, cycles=SNAP_CYCLES, phases=PHASES + SCAN)
     fig, axs = plt.subplots(2, 1, figsize=(6, 6))
-    for s, ax in zip(snaps, axs, strict=True):
+    for s, ax in zip([s for s in snaps if s["phase"] in PHASES], axs, strict=True):
         dem.plot.plot_wall_contacts(s, ax)
     fig.tight_layout()
     save(fig, "fig_dem_hopper_8_5.png")
