@@ -32,7 +32,6 @@ import argparse
 import json
 import pathlib
 import tempfile
-import time
 
 import pandas as pd
 
@@ -204,15 +203,14 @@ def main(argv=None) -> None:
         args.store or (HERE / "data" / "hopper" if mode == "full" else
                        HERE / "out" / "hopper_store" / mode))
     if args.only != "closed":
-        t0 = time.perf_counter()
         study = discharge_study(p)
         print(f"open hopper: {study.estimate(workers=args.workers)}", flush=True)
         result = study.run(None if store is None else store / "discharge",
                            workers=args.workers, threads=1)
-        discharge_outputs(p, mode, result, time.perf_counter() - t0)
+        # the runs' own cost (read back from the store: a rerun writes the same JSON)
+        discharge_outputs(p, mode, result, float(result.table["total_seconds"].sum()))
     if args.only == "closed" or (args.only is None and mode != "table"):
         # the closed Table 8.2 hopper does not depend on the mode's bed
-        t0 = time.perf_counter()
         study = closed_study(p)
         print(f"closed hopper: {study.estimate(workers=args.workers)}", flush=True)
         # the velocity fields are read back from the store (a scratch one with --fresh);
@@ -225,7 +223,7 @@ def main(argv=None) -> None:
                   "hopper again into figures/out/hopper_store/", flush=True)
             result = study.run(HERE / "out" / "hopper_store" / mode / "closed",
                                workers=args.workers, threads=1)
-        closed_outputs(p, result, time.perf_counter() - t0)
+        closed_outputs(p, result, float(result.table["seconds"].sum()))
 
 
 if __name__ == "__main__":
