@@ -4,7 +4,7 @@ And the bed at phases 0.30 and 0.80 with its wall contacts (fig 8.5).
 
 * Walls: ``dem.studies.ClosedHopper`` with Table 8.2's printed constants
   (e_pp = 0.33, the run of ``fig_dem_hopper.py`` whose right wall flows about
-  5x its left), seeds 0 and 1, 60 cycles (10 of transient; the 120 of
+  5x its left), seeds 0, 1, 2, 60 cycles (10 of transient; the 120 of
   ``fig_dem_hopper.py`` halved for cost), each bed as settled and mirrored left-right
   before the drive (``mirror``): a left-right difference that changes sign
   with the mirror belongs to the seeded bed; one that keeps its sign belongs
@@ -37,7 +37,7 @@ import dem
 
 HERE = pathlib.Path(__file__).resolve().parent
 STORE = HERE / "data" / "hopper" / "closed"
-SEEDS = [0, 1]          # 3 were planned; 2 fitted the time (each run ~8 min on the shared core)
+SEEDS = [0, 1, 2]
 # half of fig_dem_hopper.py's 120 cycles (and 10, not 20, of transient) for cost: 5 blocks
 # of 10 cycles per run for the block errors
 CYCLES, TRANSIENT = 60, 10
