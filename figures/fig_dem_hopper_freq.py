@@ -34,7 +34,6 @@ import _common
 from _common import plt, save
 
 import dem
-from dem.analysis.discharge import frequency_collapse
 
 import fig_dem_hopper as base
 
@@ -96,23 +95,10 @@ def main(argv=None) -> None:
     outputs(results)
 
 
-def _by_frequency(result, method: str) -> pd.DataFrame:
-    return pd.concat([getattr(result, method)(f).assign(frequency=f)
-                      for f in result.frequencies()], ignore_index=True)
-
-
 def frequency_outputs(result) -> None:
     """D/D0 against Gamma and a w / sqrt(g d) at 10, 20, 30 Hz and the collapse."""
-    table, seeds = _by_frequency(result, "ratios"), _by_frequency(result, "seeds_table")
-    collapse = {"all": frequency_collapse(seeds), "gamma_above_1": frequency_collapse(
-        seeds, min_gamma=1.0)}
-    for a, b in ((10.0, 20.0), (20.0, 30.0), (10.0, 30.0)):
-        pair = seeds[seeds["frequency"].isin([a, b])]
-        if pair["frequency"].nunique() < 2:
-            continue
-        collapse[f"{a:g}_{b:g}_Hz"] = frequency_collapse(pair)
-    # the seeds' mean curves (every Gamma with a finished run; no seed pairing, no error)
-    collapse["seed_means"] = frequency_collapse(table.assign(seed=0))
+    table, seeds = result.by_frequency("ratios"), result.by_frequency("seeds_table")
+    collapse = result.frequency_collapse()
     fig, axs = plt.subplots(1, 2, figsize=(10, 4))
     dem.plot.plot_discharge_frequencies(table, "velocity", axs[0])
     dem.plot.plot_discharge_frequencies(table, "gamma", axs[1])

@@ -93,6 +93,19 @@ def test_discharge_table_and_summary(discharged):
     json.dumps(s)                                           # JSON-serialisable
 
 
+def test_by_frequency_stacks_and_the_collapse_needs_two_frequencies(discharged):
+    _, _, result = discharged
+    stacked = result.by_frequency("seeds_table")
+    assert set(stacked["frequency"]) == set(result.frequencies())
+    assert len(stacked) == len(result.seeds_table())
+    ratios = result.by_frequency()
+    assert ratios["ratio"].tolist() == result.ratios()["ratio"].tolist()
+    with pytest.raises(ValueError, match="method"):
+        result.by_frequency("d0")
+    with pytest.raises(ValueError, match="two frequencies"):
+        result.frequency_collapse()
+
+
 def test_discharge_series_in_the_store(discharged):
     _, store, result = discharged
     files = sorted((store / "series").glob("*.nc"))

@@ -410,6 +410,41 @@ class HopperDischargeResult(StudyResult):
             raise ValueError("this study has no finished pair of a D0 and a vibrated run")
         return pd.DataFrame(rows)
 
+    def by_frequency(self, method: str = "ratios") -> pd.DataFrame:
+        """:meth:`ratios` (or ``method="seeds_table"``: :meth:`seeds_table`) of
+        every frequency, stacked, with a ``frequency`` column [Hz]."""
+        if method not in ("ratios", "seeds_table"):
+            raise ValueError(f"method must be 'ratios' or 'seeds_table', got {method!r}")
+        return pd.concat([getattr(self, method)(f).assign(frequency=f)
+                          for f in self.frequencies()], ignore_index=True)
+
+    def frequency_collapse(self) -> dict:
+        """Figs 8.2 and 8.6 across drive frequencies
+        (:func:`dem.analysis.discharge.frequency_collapse`): the spread of D/D0
+        between frequencies at equal Gamma and at equal a w / sqrt(g d), paired
+        by seed, over every Gamma (``all``), over Gamma >= 1 (``gamma_above_1``),
+        for each pair of frequencies (``"10_20_Hz"`` ...), and of the seeds'
+        mean curves (``seed_means``: every Gamma with a finished run, no seed
+        pairing, no error). Needs two frequencies or more."""
+        from ..analysis.discharge import frequency_collapse
+        freqs = self.frequencies()
+        if len(freqs) < 2:
+            raise ValueError(f"the collapse needs two frequencies or more, this study ran "
+                             f"{freqs}")
+        seeds = self.by_frequency("seeds_table")
+        out = {"all": frequency_collapse(seeds),
+               "gamma_above_1": frequency_collapse(seeds, min_gamma=1.0)}
+        # neighbouring frequencies first (10-20, 20-30 Hz), then the wider pairs (10-30)
+        pairs = sorted(((i, j) for i in range(len(freqs)) for j in range(i + 1, len(freqs))),
+                       key=lambda ij: (ij[1] - ij[0], ij[0]))
+        for i, j in pairs:
+            a, b = freqs[i], freqs[j]
+            pair = seeds[seeds["frequency"].isin([a, b])]
+            if pair["frequency"].nunique() == 2:
+                out[f"{a:g}_{b:g}_Hz"] = frequency_collapse(pair)
+        out["seed_means"] = frequency_collapse(self.by_frequency("ratios").assign(seed=0))
+        return out
+
     def ratios(self, frequency: float | None = None) -> pd.DataFrame:
         """D/D0 per Gamma (figs 8.2, 8.6): the mean over seeds of each bed's
         D/D0, its ``error`` the larger of the propagated one and the seeds'
