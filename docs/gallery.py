@@ -44,6 +44,12 @@ TARGETS = {
     "bench_engine_ab.py": "python figures/bench_engine_ab.py --commit REV (writes figures/out/)",
     "bench_first_run.py": "make bench-first-run (a fresh numba cache: cold, then warm; 3-8 min)",
     "bench_compile_ab.py": "python figures/bench_compile_ab.py --commit REV (writes figures/out/)",
+    "bench_compile_kernels.py": "python figures/bench_compile_kernels.py (writes figures/out/)",
+    "bench_threading_setup.py": "python figures/bench_threading_setup.py (load it first: busy "
+                                "loops are part of the measurement)",
+    "fig_dem_hopper_freq.py": "make figures-hopper-freq (10, 20, 30 Hz; printed dashpot)",
+    "fig_dem_hopper_walls.py": "make figures-hopper-walls (closed hopper, 3 seeds mirrored; "
+                               "fig 8.5 snapshots)",
     "fig_dem_kinks.py": "make figures-kinks (Table 7.1 at Gamma 7, 6.5, 7.5, ~20 min; "
                         "make figures-kinks-walls: the same with side walls; "
                         "--quick into figures/out/)",

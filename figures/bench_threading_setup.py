@@ -34,9 +34,11 @@ def main(argv=None) -> dict:
     base = engine.settled(dem.Scene.preset("table_3_1"))
     res = engine.threading_setups(base, "table_3_1", [(1, 500), (10, 60)], a.rounds,
                                   busy_processes=a.busy)
-    (output_dir() / f"{a.name}.json").write_text(json.dumps(res, indent=1, default=float) + "\n")
+    stem = a.name
+    (output_dir() / f"{stem}.json").write_text(json.dumps(res, indent=1, default=float) + "\n")
     print(json.dumps(res["ratios"], indent=1))
-    save(plot_threading_setups(res).figure, f"{a.name}.png")
+    fig = plot_threading_setups(res).figure
+    save(fig, f"{stem}.png")
     return res
 
 

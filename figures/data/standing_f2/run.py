@@ -3,7 +3,10 @@ small``: a small deep bed (Table 3.1, W/d = 40, h0/d = 10, seed 0, Gamma =
 2.0-6.8 every 0.4; 13 runs, about 0.1 core-hour); ``--bed thesis``: the Table
 3.1 bed itself (W/d = 100, h0/d = 20, seed 0) at Gamma = 4.4, 5.2, 6.0, where
 its spectral f/2 flag stays on above Gamma'_1 (3 runs, about 0.1 core-hour);
-60 cycles with 20 of transient; ``--seeds`` (default 0)::
+``--bed depth_h10`` / ``depth_h20`` / ``depth_h40``: the Table 3.1 bed at W/d =
+100 and h0/d = 10, 20, 40 over the small bed's Gammas (issue 29.3: 13 runs a
+seed, about 0.25, 0.5 and 1 core-hour a seed); 60 cycles with 20 of transient;
+``--seeds`` (default 0)::
 
     nice -n 10 python figures/data/standing_f2/run.py --bed small --seeds 0 1 2 \
         --store runs/standing_f2_small
@@ -28,9 +31,12 @@ HERE = pathlib.Path(__file__).resolve().parent
 
 
 def study(bed: str, seeds=(0,)) -> dem.studies.PhaseMap:
+    full_range = [round(g, 1) for g in np.arange(2.0, 7.01, 0.4)]
     if bed == "small":
-        scene = dem.Scene.preset("table_3_1", width_d=40, h0_d=10)
-        gammas = [round(g, 1) for g in np.arange(2.0, 7.01, 0.4)]
+        scene, gammas = dem.Scene.preset("table_3_1", width_d=40, h0_d=10), full_range
+    elif bed.startswith("depth_h"):       # issue 29.3: W/d = 100 at h0/d = 10, 20, 40
+        scene = dem.Scene.preset("table_3_1", width_d=100, h0_d=int(bed[len("depth_h"):]))
+        gammas = full_range
     else:
         scene, gammas = dem.Scene.preset("table_3_1"), [4.4, 5.2, 6.0]
     return dem.studies.PhaseMap(scene, gammas=gammas, seeds=tuple(seeds), cycles=60, transient=20)
@@ -38,7 +44,8 @@ def study(bed: str, seeds=(0,)) -> dem.studies.PhaseMap:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--bed", choices=("small", "thesis"), default="small")
+    ap.add_argument("--bed", choices=("small", "thesis", "depth_h10", "depth_h20", "depth_h40"),
+                    default="small")
     ap.add_argument("--store", required=True, help="run store (series files kept there)")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0],
