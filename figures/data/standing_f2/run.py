@@ -30,15 +30,16 @@ import dem
 HERE = pathlib.Path(__file__).resolve().parent
 
 
-def study(bed: str, seeds=(0,)) -> dem.studies.PhaseMap:
+def study(bed: str, seeds=(0,), gammas=None) -> dem.studies.PhaseMap:
     full_range = [round(g, 1) for g in np.arange(2.0, 7.01, 0.4)]
     if bed == "small":
-        scene, gammas = dem.Scene.preset("table_3_1", width_d=40, h0_d=10), full_range
+        scene, gammas_of_bed = dem.Scene.preset("table_3_1", width_d=40, h0_d=10), full_range
     elif bed.startswith("depth_h"):       # issue 29.3: W/d = 100 at h0/d = 10, 20, 40
         scene = dem.Scene.preset("table_3_1", width_d=100, h0_d=int(bed[len("depth_h"):]))
-        gammas = full_range
+        gammas_of_bed = full_range
     else:
-        scene, gammas = dem.Scene.preset("table_3_1"), [4.4, 5.2, 6.0]
+        scene, gammas_of_bed = dem.Scene.preset("table_3_1"), [4.4, 5.2, 6.0]
+    gammas = gammas_of_bed if gammas is None else gammas
     return dem.studies.PhaseMap(scene, gammas=gammas, seeds=tuple(seeds), cycles=60, transient=20)
 
 
@@ -50,8 +51,11 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0],
                     help="seeds (default 0; the committed small bed ran 0 1 2)")
+    ap.add_argument("--gammas", type=float, nargs="+", default=None,
+                    help="Gammas in place of the bed's own (the committed thesis bed: "
+                         "2.0 2.4 2.8 3.2 3.6 4.0 4.4 5.2 6.0)")
     args = ap.parse_args()
-    st = study(args.bed, args.seeds)
+    st = study(args.bed, args.seeds, args.gammas)
     print(st.estimate(workers=args.workers), flush=True)
     res = st.run(store=args.store, workers=args.workers).with_standing_waves()
     res.save(HERE / f"phase_map_{args.bed}.json")
