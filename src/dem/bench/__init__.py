@@ -12,7 +12,8 @@
                bed (:mod:`dem.bench.sorting`)
     energy     energy conservation with e = 1: one collision, a box of discs
                (:mod:`dem.bench.energy`)
-    fields     the field accumulators' share of a run's time (:mod:`dem.bench.fields`)
+    fields     the field accumulators' share of a run's time
+               (:mod:`dem.bench.fields`)
 
 The pictures are in :mod:`dem.plot.bench`. These functions time what they are
 given and return plain dicts and DataFrames; the numbers are only as good as
