@@ -5,6 +5,7 @@ timings change on every run; the committed benchmark results are written only
 by their own make targets)."""
 from __future__ import annotations
 
+import json
 import os
 import pathlib
 import subprocess
@@ -36,6 +37,12 @@ def set_output_dir(folder) -> None:
     benchmark files go there (None: leave the current choice)."""
     if folder is not None:
         os.environ[OUT_ENV] = str(folder)
+
+
+def write_json(path: pathlib.Path, data: dict) -> None:
+    """``data`` as indented JSON (numpy scalars as floats, NaN kept) at ``path``."""
+    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    print(f"wrote {path}")
 
 
 def save(fig, name: str) -> pathlib.Path:

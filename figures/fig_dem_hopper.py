@@ -29,14 +29,13 @@ closed Table 8.2 hopper alone.
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import tempfile
 
 import pandas as pd
 
 import _common
-from _common import plt, save
+from _common import plt, save, write_json
 
 import dem
 
@@ -83,10 +82,6 @@ def closed_study(p: dict) -> dem.studies.ClosedHopper:
         transient=p["closed_transient"], period_cycles=2, block_cycles=p["closed_block"],
         printed=(False, True), bins=20)
 
-
-def write_json(path: pathlib.Path, data: dict) -> None:
-    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
-    print(f"wrote {path}")
 
 
 def discharge_outputs(p: dict, mode: str, result, seconds: float) -> None:

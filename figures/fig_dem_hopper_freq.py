@@ -25,13 +25,12 @@ Run with ``make figures-hopper-freq``.
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 
 import pandas as pd
 
 import _common
-from _common import plt, save
+from _common import plt, save, write_json
 
 import dem
 
@@ -68,10 +67,6 @@ def constants_study(printed: bool) -> dem.studies.HopperDischarge:
         scene, gammas=PRINTED_GAMMAS, seeds=PRINTED_SEEDS, cycles=p["cycles"],
         transient=p["transient"], fit_gamma=2.0, bins=p["bins"], printed=printed)
 
-
-def write_json(path: pathlib.Path, data: dict) -> None:
-    path.write_text(json.dumps(data, indent=1, default=float, allow_nan=True) + "\n")
-    print(f"wrote {path}")
 
 
 def main(argv=None) -> None:

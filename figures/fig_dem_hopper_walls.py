@@ -24,13 +24,12 @@ reads them back; the snapshots (about 2 minutes) are run each time.
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 
 import numpy as np
 
 import _common
-from _common import plt, save
+from _common import plt, save, write_json
 
 import dem
 
@@ -55,10 +54,6 @@ def walls_study() -> dem.studies.ClosedHopper:
         transient=TRANSIENT, period_cycles=2, block_cycles=5, printed=True,
         mirror=(False, True), bins=20)
 
-
-def write_json(path: pathlib.Path, data: dict) -> None:
-    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
-    print(f"wrote {path}")
 
 
 def main(argv=None) -> None:
