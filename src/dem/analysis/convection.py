@@ -53,7 +53,7 @@ from scipy.special import i0
 
 from bounceball.validation import check_int, check_real
 
-from .fields import _check_blocks, _check_field, _profile_sample
+from .fields import _check_blocks, _check_field, _phase_slot, _profile_sample
 
 __all__ = ["downward_flow", "convection_cells", "vertical_profile", "horizontal_profile",
            "profile_cosh", "profile_bessel", "ProfileFit", "fit_profile", "fit_vertical_profile",
@@ -1225,13 +1225,7 @@ def bottom_gap(phase_field: xr.Dataset, phase: float, *, rest: float, quantile: 
                                  low_open=True)
 
     def index(name, p):
-        p = check_real(name, p)
-        dd = np.abs(phase_field.phase.values - p)
-        i = int(np.argmin(dd))
-        if dd[i] > 1e-6:
-            raise ValueError(f"{name} must be one of the Dataset's phases "
-                             f"{list(phase_field.phase.values)}, got {p}")
-        return i
+        return _phase_slot(phase_field.phase.values, check_real(name, p), name, "the Dataset's")
 
     i, i0_ = index("phase", phase), index("rest", rest)
     cell = float(phase_field.attrs["cell_size"])

@@ -119,12 +119,17 @@ def _profile_sample(profile: xr.Dataset, phase) -> int:
     first when ``phase`` is None); ``ValueError`` unless it is one of them."""
     if phase is None:
         return 0
-    phase = _check_phase("phase", phase)
-    d = np.abs(profile.phase.values - phase)
+    return _phase_slot(profile.phase.values, _check_phase("phase", phase), "phase",
+                       "the profile's")
+
+
+def _phase_slot(phases, phase: float, name: str, owner: str) -> int:
+    """Index of ``phase`` among the recorded ``phases`` (to 1e-6);
+    ``ValueError`` naming ``name`` and listing ``owner``'s phases otherwise."""
+    d = np.abs(np.asarray(phases) - phase)
     s = int(np.argmin(d))
     if d[s] > 1e-6:
-        raise ValueError(f"phase must be one of the profile's phases {list(profile.phase.values)}, "
-                         f"got {phase}")
+        raise ValueError(f"{name} must be one of {owner} phases {list(phases)}, got {phase}")
     return s
 
 
