@@ -204,8 +204,10 @@ def test_bottom_gap_measures_the_rise_of_the_bottom_at_the_walls_and_the_centre(
     assert g["walls"] == pytest.approx(1 * CELL) and g["centre"] == pytest.approx(3 * CELL)
     assert g["difference"] == pytest.approx(2 * CELL)
     assert cv.bottom_gap(_phase_ds(), 0.5, rest=0.5)["difference"] == 0.0
-    with pytest.raises(ValueError, match="phase"):
+    with pytest.raises(ValueError, match=r"phase must be one of the Dataset's phases .*got 1\.0"):
         cv.bottom_gap(_phase_ds(), 1.0, rest=0.5)
+    with pytest.raises(ValueError, match="rest must be one of the Dataset's phases"):
+        cv.bottom_gap(_phase_ds(), 3.8, rest=1.0)
     with pytest.raises(ValueError, match="phase_field"):
         cv.bottom_gap(xr.Dataset(), 3.8, rest=0.5)
 
