@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
 .PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table figures-hopper-freq figures-hopper-walls figures-shallow-trends test test-slow lint docs \
-        notebooks check-clean bench bench-dem bench-dem-sort bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
+        notebooks check-clean bench bench-dem bench-dem-sort bench-estimate bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -68,6 +68,10 @@ bench-dem: $(STAMP)
 
 bench-dem-sort: $(STAMP)
 	cd figures && ../$(PY) bench_dem_sort.py
+
+# the studies' cost estimates against their committed stores' runs (issue 26), seconds
+bench-estimate: $(STAMP)
+	cd figures && ../$(PY) bench_estimate.py
 
 bench-energy: $(STAMP)
 	$(PY) figures/bench_dem_energy.py

@@ -69,7 +69,7 @@ def three_seeds(mode: str, S: dict, res: dict) -> dict:
                 1.0, float(sum(r.ok.wall_seconds.sum() for k, r in res.items()
                                if k != "onset_3_1"))), 3),
             "how": "dem.studies.Convection(..., seeds=[0, 1, 2]).estimate(workers=1) per study "
-                   "(the rate of dem.studies.base; estimate_over_measured compares it with the "
+                   "(at Convection.rate; estimate_over_measured compares it with the "
                    "committed runs' wall seconds)"}
 
 

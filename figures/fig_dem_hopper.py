@@ -199,7 +199,9 @@ def main(argv=None) -> None:
                        HERE / "out" / "hopper_store" / mode))
     if args.only != "closed":
         study = discharge_study(p)
-        print(f"open hopper: {study.estimate(workers=args.workers)}", flush=True)
+        cost = study.estimate(workers=args.workers,
+                              store=None if store is None else store / "discharge")
+        print(f"open hopper: {cost}", flush=True)
         result = study.run(None if store is None else store / "discharge",
                            workers=args.workers, threads=1)
         # the runs' own cost (read back from the store: a rerun writes the same JSON)

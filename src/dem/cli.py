@@ -308,7 +308,8 @@ def cmd_study(args) -> int:
         study = cls(scene, **kwargs)
     except (ValueError, TypeError) as exc:
         raise UsageError(f"{_option_of(str(exc), kwargs)}: {exc}") from None
-    estimate = study.estimate(workers=args.workers, threads=args.threads or 1)
+    estimate = study.estimate(workers=args.workers, threads=args.threads or 1,
+                              store=args.store)
     print(f"{PROG} study {args.name}: {estimate}", file=sys.stderr)
     if args.estimate:
         return 0
@@ -484,8 +485,9 @@ def cmd_hopper(args) -> int:
                                 samples_per_cycle=args.samples_per_cycle)
     except ValueError as exc:
         raise UsageError(f"--{_hopper_option(str(exc))}: {exc}") from None
-    print(f"{PROG} hopper: {study.estimate(workers=args.workers, threads=args.threads or 1)}",
-          file=sys.stderr)
+    cost = study.estimate(workers=args.workers, threads=args.threads or 1,
+                          store=None if args.store is None else pathlib.Path(args.store) / "discharge")
+    print(f"{PROG} hopper: {cost}", file=sys.stderr)
     if args.estimate:
         return 0
     result: Any = study.run(args.store, workers=args.workers, threads=args.threads,

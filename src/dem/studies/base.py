@@ -50,6 +50,14 @@ def run_store(store) -> pathlib.Path | None:
     return p
 
 
+def run_store_table(store) -> pathlib.Path:
+    """The sweep table of the store folder ``store`` (``runs.parquet``; the
+    folder is not created)."""
+    if not isinstance(store, (str, pathlib.PurePath)) or not str(store).strip():
+        raise TypeError(f"store must be a folder path, got {store!r}")
+    return pathlib.Path(store) / "runs.parquet"
+
+
 CONTEXT = ("series", "settled", "start", "out", "folder")
 """Point keys that name files in the store: passed to the workers, but not part
 of a run's identity (:func:`dem.run_sweep`'s ``context``), so that a store keeps
@@ -70,18 +78,60 @@ def series_path(store: str | None, point: dict, suffix: str = ".nc") -> str | No
 
 @dataclass(frozen=True)
 class Estimate:
-    """The cost of a plan before it runs."""
+    """The cost of a plan before it runs: the runs still to do and their
+    particle-steps, core time and wall time at ``rate``; ``done`` runs already
+    in the store (not counted), ``measured`` when ``rate`` comes from them."""
 
     runs: int
     particle_steps: float
     core_seconds: float
     wall_seconds: float
     workers: int
+    done: int = 0
+    rate: float = PARTICLE_STEPS_PER_SECOND
+    measured: bool = False
 
     def __str__(self) -> str:
-        return (f"{self.runs} runs, {self.particle_steps:.3g} particle-steps: about "
+        text = (f"{self.runs} runs, {self.particle_steps:.3g} particle-steps: about "
                 f"{self.core_seconds / 3600:.2g} core-hours, {self.wall_seconds / 60:.3g} min on "
                 f"{self.workers} worker(s)")
+        if self.done:
+            how = "measured on them" if self.measured else "assumed"
+            text += (f" ({self.done} more in the store; {self.rate:.3g} particle-steps/s "
+                     f"a thread, {how})")
+        return text
+
+
+def store_costs(path, points: list, steps: list) -> tuple[set, float, float]:
+    """The points of a plan already finished in the sweep table ``path`` (read,
+    nothing created): their indices, and the particle-steps and thread seconds
+    of those that record their time (``total_seconds`` or ``wall_seconds``,
+    else ``seconds`` or ``run_seconds``, times the row's ``threads``), for
+    :meth:`Plan.estimate`."""
+    if path is None:
+        return set(), 0.0, 0.0
+    path = pathlib.Path(path)
+    if not path.is_file():
+        return set(), 0.0, 0.0
+    from ..io.sweep import _row_key
+    table = pd.read_parquet(path)
+    keys = [point_key({k: v for k, v in p.items() if k not in CONTEXT}) for p in points]
+    names = sorted({k for p in points for k in p if k not in CONTEXT})
+    # a run's whole time (pour, settle, run) where the study records it
+    clock = next((c for c in ("total_seconds", "wall_seconds", "seconds", "run_seconds")
+                  if c in table), None)
+    timed: dict = {}
+    for r in table.to_dict(orient="records"):
+        if isinstance(r.get("error"), str) and r["error"]:
+            continue
+        sec = float(r[clock]) if clock is not None and r.get(clock) is not None else math.nan
+        threads = r.get("threads")
+        threads = 1 if threads is None or not np.isfinite(float(threads)) else float(threads)
+        timed[_row_key(r, names)] = sec * threads
+    done = {i for i, k in enumerate(keys) if k in timed}
+    ps = sum(steps[i] for i in done if np.isfinite(timed[keys[i]]))
+    sec = sum(timed[keys[i]] for i in done if np.isfinite(timed[keys[i]]))
+    return done, float(ps), float(sec)
 
 
 def steps_of(scene: Scene, cycles: float, samples_per_cycle: int) -> int:
@@ -107,32 +157,51 @@ class Plan:
     """A plan whose runs must finish first (e.g. the conditioning runs whose end
     states these runs start from); kept in ``store/<requires_table>``."""
     requires_table: str = "requires.parquet"
+    rate: float = PARTICLE_STEPS_PER_SECOND
+    """Particle-steps per second of one thread on these beds, for
+    :meth:`estimate` when no store has measured it (the study's default)."""
 
     def __len__(self) -> int:
         return len(self.points)
 
     def estimate(self, *, workers: int | None = None, threads: int = 1,
-                 rate: float = PARTICLE_STEPS_PER_SECOND) -> Estimate:
-        """Particle-steps, core-hours and wall time of the plan (``rate`` per
-        thread; ``workers`` processes of ``threads`` threads, default the cores)."""
+                 rate: float | None = None, store=None, table=None) -> Estimate:
+        """Particle-steps, core-hours and wall time of the plan's runs still to
+        do, ``workers`` processes of ``threads`` threads (default the cores).
+
+        ``store``: the runs already finished there are not counted, and the
+        thread seconds they took set the rate (particle-steps per second of one
+        thread, measured on this machine and these beds), unless ``rate`` is
+        given; without either, :attr:`rate` (the study's default). ``table``
+        names the sweep table in place of ``store/runs.parquet`` (as :meth:`run`)."""
         import os
-        rate = check_real("rate", rate, low=0.0, low_open=True)
+        if rate is not None:
+            rate = check_real("rate", rate, low=0.0, low_open=True)
         threads = check_int("threads", threads, 1)
-        first = None if self.requires is None else \
-            self.requires.estimate(workers=workers, threads=threads, rate=rate)
         cores = os.cpu_count() or 1
         workers = max(1, cores // threads) if workers is None else check_int("workers", workers, 1)
-        ps = float(sum(sc.n_particles * steps_of(sc, c, self.samples_per_cycle)
-                       for sc, c in zip(self.scenes, self.cycles, strict=True)))
-        core_s = ps / rate
-        per_run = [sc.n_particles * steps_of(sc, c, self.samples_per_cycle) / rate
-                   for sc, c in zip(self.scenes, self.cycles, strict=True)]
+        steps = [float(sc.n_particles * steps_of(sc, c, self.samples_per_cycle))
+                 for sc, c in zip(self.scenes, self.cycles, strict=True)]
+        path = table if table is not None else None if store is None else \
+            run_store_table(store)
+        done, done_ps, done_s = store_costs(path, self.points, steps)
+        measured = rate is None and done_ps > 0 and done_s > 0
+        if rate is None:
+            rate = done_ps / done_s if measured else self.rate
+        first = None if self.requires is None else self.requires.estimate(
+            workers=workers, threads=threads, rate=rate,
+            table=None if store is None else pathlib.Path(store) / self.requires_table)
+        per_run = [s / rate for i, s in enumerate(steps) if i not in done]
+        core_s = sum(per_run)
         # runs spread over the workers: at least the longest run, at most all of them in turn
-        wall = max(max(per_run, default=0.0), core_s / (workers * threads)) if per_run else 0.0
+        wall = max(max(per_run), core_s / (workers * threads)) if per_run else 0.0
+        ps = float(sum(s for i, s in enumerate(steps) if i not in done))
+        est = Estimate(len(per_run), ps, core_s, wall, workers, len(done), rate, measured)
         if first is not None:                   # the required runs go first, in turn
-            return Estimate(len(self.points) + first.runs, ps + first.particle_steps,
-                            core_s + first.core_seconds, wall + first.wall_seconds, workers)
-        return Estimate(len(self.points), ps, core_s, wall, workers)
+            return Estimate(est.runs + first.runs, ps + first.particle_steps,
+                            core_s + first.core_seconds, wall + first.wall_seconds, workers,
+                            est.done + first.done, rate, measured or first.measured)
+        return est
 
     def run(self, store=None, *, client=None, workers: int | None = None,
             threads: int | None = None, progress: bool | None = None,
@@ -237,9 +306,34 @@ class Study:
         self.grid(self.gammas, self.seeds)``)."""
         return itertools.product(*axes)
 
-    def estimate(self, **kw) -> Estimate:
-        """The cost of the plan (:meth:`Plan.estimate`)."""
-        return self.plan().estimate(**kw)
+    rate: float = PARTICLE_STEPS_PER_SECOND
+    """Particle-steps per second of one thread on this study's beds, the
+    estimate's rate when no store has measured it."""
+
+    def estimate(self, *, workers: int | None = None, threads: int = 1,
+                 rate: float | None = None, store=None) -> Estimate:
+        """The cost of the plan's runs not yet in ``store`` (:meth:`Plan.estimate`:
+        at the rate the store's finished runs took, else ``rate``, else the
+        study's :attr:`rate`)."""
+        plan = self.plan()                      # in memory: the store is only read
+        plan.rate = self.rate
+        return plan.estimate(workers=workers, threads=threads, rate=rate, store=store)
+
+    def calibration(self, store) -> dict:
+        """How the estimate's default rate compares with the runs of this plan
+        finished in ``store``: ``runs``, their ``particle_steps`` and
+        ``thread_seconds``, the ``rate`` they ran at, the study's
+        ``default_rate`` and ``ratio`` (the time they took over the time the
+        default rate estimates: above 1, the estimate was short)."""
+        plan = self.plan()
+        path = run_store_table(store)
+        steps = [float(sc.n_particles * steps_of(sc, c, plan.samples_per_cycle))
+                 for sc, c in zip(plan.scenes, plan.cycles, strict=True)]
+        done, ps, sec = store_costs(path, plan.points, steps)
+        if not done or ps <= 0 or sec <= 0:
+            raise ValueError(f"store {str(store)!r} holds no timed finished run of this plan")
+        return dict(runs=len(done), particle_steps=ps, thread_seconds=sec, rate=ps / sec,
+                    default_rate=self.rate, ratio=sec / (ps / self.rate))
 
     def run(self, store=None, *, client=None, workers: int | None = None,
             threads: int | None = None, progress: bool | None = None) -> "StudyResult":

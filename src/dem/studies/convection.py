@@ -454,6 +454,11 @@ class Convection(Study):
             table["series"] = [points[k].get("series") for k in have]
         return self.result(table, self.params())
 
+    rate = 1.4e7
+    """Particle-steps per second of one thread for :meth:`estimate` without a
+    store: the committed chapter-5 runs took 0.9e7-1.7e7 (median 1.5e7;
+    ``figures/bench_estimate.json``): beds at Gamma below 2 touch the plate
+    most of a cycle, and the fields cost."""
     settings = ("sweep", "widths", "depths", "frequencies", "mu_pw", "restitution", "gammas_h",
                 "laterals", "cycles", "transient", "block_cycles", "samples_per_cycle", "record")
 

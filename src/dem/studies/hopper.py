@@ -309,6 +309,11 @@ class HopperDischarge(Study):
                          sc.replace(seed=s), self.beverloo_cycles)
         return runs.plan(discharge_point, self.samples_per_cycle)
 
+    rate = 4.0e6
+    """Particle-steps per second of one thread for :meth:`estimate` without a
+    store: the committed discharge runs took 2.5e6-1.25e7, the small beds
+    slowest (pouring, recycling and sampling dominate 200 discs;
+    ``figures/bench_estimate.json``)."""
     settings = ("frequencies", "cycles", "transient", "widths", "head", "beverloo_cycles",
                 "beverloo_transient", "beverloo_seeds", "fit_gamma", "samples_per_cycle",
                 "printed", "bins")
@@ -846,6 +851,10 @@ class ClosedHopper(Study):
                          sc.replace(gamma=g, frequency=f, seed=s), self.cycles)
         return runs.plan(closed_point, self.samples_per_cycle)
 
+    rate = 6.0e6
+    """Particle-steps per second of one thread for :meth:`estimate` without a
+    store: the committed closed Table 8.2 runs took 6.6e6, a dense
+    bed in contact all cycle (``figures/bench_estimate.json``)."""
     settings = ("frequencies", "cycles", "transient", "period_cycles", "block_cycles", "printed",
                 "mirror", "bins", "samples_per_cycle")
 

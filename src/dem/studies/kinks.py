@@ -168,6 +168,10 @@ class Kinks(Study):
         self._beds = [(w, h, walled(sized(scene, w, h), self.wall_friction))
                       for w in self.widths for h in self.depths]
 
+    rate = 8.0e6
+    """Particle-steps per second of one thread for :meth:`estimate` without a
+    store: the committed periodic Table 7.1 runs took 8.1e6 (8000
+    discs), the walled ones 2.0e7 (``figures/bench_estimate.json``)."""
     settings = ("cycles", "transient", "widths", "depths", "wall_friction", "samples_per_cycle",
                 "block_cycles")
 
