@@ -176,6 +176,27 @@ def f4_h10():
     return Ours(f"f/4 flagged at {txt}", seeds, "figures/fig_dem_waves.json")
 
 
+def standing_f2(bed: str):
+    """The standing f/2 wave's range against each seed's Gamma'_1 and the
+    spectral f/2 line's end (figures/data/standing_f2/summary_<bed>.json)."""
+    rel = f"data/standing_f2/summary_{bed}.json"
+    d = load(rel)["f2_signals"]
+    per, st = d["per_seed"]["seeds"], d["per_seed"]["stats"]
+
+    def each(key):
+        return " / ".join(g(r[key], 2) if r[key] is not None else "–" for r in per)
+    step = load(rel)["gamma_step"]
+    gap = st["standing_end_minus_gamma1_prime"]
+    text = (f"standing wave {rng(d['standing']['onset'], d['standing']['end'])} "
+            f"(at least half the seeds); per seed it ends at {each('standing_end')}, "
+            f"Γ'₁ {each('gamma1_prime')}: end − Γ'₁ = "
+            f"{pm(gap['mean'], gap['sd'])} "
+            f"(mean ± sd over seeds); the spectral f/2 line ends at {each('spectral_end')}")
+    gammas = d["standing"]["gammas"]
+    return Ours(text, f"{len(per)} seeds, Γ {g(min(gammas), 2)}–{g(max(gammas), 2)} "
+                f"(ΔΓ ≤ {g(step, 2)}), 60 cycles", f"figures/{rel}")
+
+
 def thresholds_flights():
     d = load("data/deep_thresholds.json")["dem"]
     parts = []
@@ -549,6 +570,8 @@ OURS = {
     "3.8_period_doubling": lambda: _phase("period_doubling"),
     "3.8_kinks": lambda: _phase("kinks"), "3.8_long_flight": lambda: _phase("long_flight"),
     "3.8_f4_waves": lambda: _phase("f4_waves"), "3.8_thresholds_flights": thresholds_flights,
+    "3.8_f2_standing": lambda: standing_f2("thesis"),
+    "3.8_f2_standing_small": lambda: standing_f2("small"),
     "3.7_gamma_prime_h10": gamma_prime_h10, "3.7_f2_h10": f2_h10, "3.7_f4_h10": f4_h10,
     "4.6_thresholds": thresholds_e025, "4.2_higher": higher_e025, "4.7_separation": separation,
     "4.8_expansion": expansion, "4.9_temperature": temperature, "4.4_e_eff": e_eff,
