@@ -26,6 +26,8 @@ TARGETS = {
     "bench_dem_sort.py": "make bench-dem-sort (~15 min, idle machine; --quick: 1 min)",
     "bench_dem_energy.py": "make bench-energy (make figures: figures/out/)",
     "bench_fields_cost.py": "python figures/bench_fields_cost.py",
+    "bench_sweep_warm.py": "python figures/bench_sweep_warm.py --dask (cold caches: minutes; "
+                           "writes figures/out/)",
     "bench_estimate.py": "make bench-estimate (seconds: reads the committed stores, runs nothing)",
     "dem_deep_sweep.py": "make figures-dem",
     "fig_dem_deep.py": "make figures-dem (redraw: make figures-dem-plot)",

@@ -215,6 +215,60 @@ def test_a_dask_sweep_runs_one_numba_thread_per_worker():
             assert two.numba_threads.iloc[0] == 2
 
 
+
+def _warm_log(monkeypatch, cold):
+    """Replace dem.warmup's compile and cache check by records (nothing compiles)."""
+    from dem import warmup
+    calls = []
+    monkeypatch.setattr(warmup, "is_cold", lambda: cold)
+    monkeypatch.setattr(warmup, "warm", lambda threads=None, stream=None: calls.append(threads)
+                        or 0.0)
+    return calls
+
+
+@pytest.mark.parametrize("cold, warmed", [(True, [1]), (None, [1]), (False, [])])
+def test_a_cold_engine_is_compiled_once_before_the_workers_start(monkeypatch, cold, warmed):
+    """issue 28: with two workers on a cold cache each would compile the engine
+    (43 s of CPU apiece); run_sweep compiles it here first, once, and only when
+    the cache is cold (or cannot be read)."""
+    from dem.io import sweep
+    calls = _warm_log(monkeypatch, cold)
+    monkeypatch.setattr(sweep, "_uses_engine", lambda func: True)
+    sweep._warm_engine(None)
+    assert calls == warmed
+
+
+def test_warm_is_chosen_by_the_function_and_the_workers(monkeypatch):
+    from dem.io import sweep
+    chosen = []
+    monkeypatch.setattr(sweep, "_warm_engine", lambda client: chosen.append(client))
+    dem.run_sweep(_threads, dem.grid(x=[0, 1]), workers=1)          # not a dem function
+    dem.run_sweep(_threads, dem.grid(x=[0, 1]), workers=1, warm=True)
+    assert chosen == [None]
+    dem.run_sweep(_threads, dem.grid(x=[0, 1]), workers=1, warm=False)
+    assert chosen == [None]
+    assert sweep._uses_engine(dem.studies.phase_map.run_point)
+    assert not sweep._uses_engine(_threads) and not sweep._uses_engine(len)
+    with pytest.raises(ValueError, match="warm must be True, False or None"):
+        dem.run_sweep(_threads, [{"x": 0}], warm="yes")
+
+
+def test_a_dask_sweep_loads_the_engine_on_every_worker_first(monkeypatch, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    from dem.io import sweep
+    calls = _warm_log(monkeypatch, False)
+    mark = tmp_path / "loaded"
+
+    def load():                                # runs on the worker (pickled by value)
+        mark.write_text("loaded")
+        return 0.0
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        monkeypatch.setattr(sweep, "_load_engine", load)
+        sweep._warm_engine(client)
+    assert calls == [] and mark.read_text() == "loaded"   # warm here; the workers load it
+
 def test_bad_sweep_arguments_are_refused_before_work(tmp_path):
     with pytest.raises(ValueError, match="points must not be empty"):
         dem.run_sweep(_crash, [])

@@ -391,6 +391,31 @@ class _LocalPool:
                 w[0].join(1)
 
 
+def _uses_engine(func) -> bool:
+    """Whether ``func`` is one of the ``dem`` package's (its runs need the engine)."""
+    module = getattr(func, "__module__", None) or ""
+    return module == "dem" or module.startswith("dem.")
+
+
+def _load_engine() -> float:
+    """Load (or compile) the engine's kernels in this process, quietly: a dask
+    worker's first task (:func:`run_sweep`'s ``warm``)."""
+    import io
+
+    from ..warmup import warm
+    return warm(threads=1, stream=io.StringIO())
+
+
+def _warm_engine(client) -> None:
+    """Compile the engine into numba's cache here when it is cold, then (with
+    ``client``) have every dask worker load it before the points go out."""
+    from .. import warmup
+    if warmup.is_cold() is not False:
+        warmup.warm(threads=1)
+    if client is not None:
+        client.run(_load_engine)
+
+
 def _dask_rows(client, func, points, threads):
     """Yield ``(index, row)`` per point from a dask cluster; a point whose workers died
     (``KilledWorker``) or that failed inside dask is recorded as failed."""
@@ -410,7 +435,7 @@ def _dask_rows(client, func, points, threads):
 # ---------------------------------------------------------------- the sweep
 def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
               client=None, workers: int | None = None, threads: int | None = None,
-              progress: bool | None = None, context=()) -> pd.DataFrame:
+              progress: bool | None = None, context=(), warm: bool | None = None) -> pd.DataFrame:
     """Evaluate ``func(**point)`` for every point and collect a table.
 
     Parameters
@@ -447,6 +472,14 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
         (e.g. where a run writes its files: a store that moves, or a fresh
         clone, keeps its finished points); a finished point is returned with
         the context values of the point asked for.
+    warm : bool, optional
+        Compile the DEM engine's kernels into numba's cache in this process
+        before the workers start (:func:`dem.warmup.warm`), so that they load
+        it in seconds instead of each compiling it at once on a cold cache
+        (issue 28: 43 s of CPU a worker); with ``client``, each dask worker
+        then loads the kernels before the first point. Default (None): when
+        ``func`` is a ``dem`` function and more than one worker (or a
+        cluster) runs the points; a warm cache costs a second.
 
     Returns
     -------
@@ -490,6 +523,8 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
             for p in points]                      # refuses values a table cannot hold
     if progress is not None and not isinstance(progress, (bool, np.bool_)):
         raise ValueError(f"progress must be True, False or None, got {progress!r}")
+    if warm is not None and not isinstance(warm, (bool, np.bool_)):
+        raise ValueError(f"warm must be True, False or None, got {warm!r}")
     cores = available_cores()
     if workers is not None:
         from bounceball.validation import check_int
@@ -590,6 +625,9 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
     pool = None
     ok = False
     try:
+        if todo and (bool(warm) if warm is not None else
+                     _uses_engine(func) and (client is not None or n_proc > 1)):
+            _warm_engine(client)
         if todo:
             if client is not None:
                 source = _dask_rows(client, func, todo, threads)
