@@ -5,7 +5,7 @@ Each case runs in a fresh Python process with an empty ``NUMBA_CACHE_DIR``: a
 two-point :class:`dem.studies.PhaseMap` on a tiny bed over two local worker
 processes (``--dask``: also a process-based dask ``LocalCluster`` of two
 workers). Measured: wall time and the CPU time of the process and all its
-children (``resource.getrusage``), cases interleaved and repeated, since this
+workers (psutil), cases interleaved and repeated, since this
 shared machine's load varies. CPU time is the number to trust on a busy
 machine; the wall time gains only where workers outnumber idle cores.
 
@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -32,7 +31,7 @@ from _common import HERE, save, write_json
 CHILD = r"""
 import sys, dem
 scene = dem.Scene.preset("table_3_1", width_d=12, h0_d=3, settle_time=0.02)
-study = dem.studies.PhaseMap(scene, gammas=[1.5, 2.5], seeds=[0], cycles=6, transient=2)
+study = dem.studies.PhaseMap(scene, gammas=[1.5, 2.5], seeds=[0], cycles=10, transient=2)
 warm = sys.argv[1] == "warm"
 if sys.argv[2] == "dask":
     import distributed
@@ -47,19 +46,43 @@ else:
 """
 
 
+def _tree_cpu(proc, seen: dict) -> None:
+    """Record the CPU seconds of ``proc`` and every descendant now alive into
+    ``seen`` (pid -> last reading: a worker's time is kept after it exits)."""
+    import psutil
+    try:
+        procs = [proc] + proc.children(recursive=True)
+    except psutil.Error:
+        return
+    for p in procs:
+        try:
+            t = p.cpu_times()
+            seen[p.pid] = t.user + t.system
+        except psutil.Error:
+            pass
+
+
 def one(warm: bool, how: str) -> dict:
-    """One cold sweep in a fresh process: wall and CPU seconds (process + children)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    with tempfile.TemporaryDirectory() as cache:
+    """One cold sweep in a fresh process: wall seconds, and the CPU seconds of
+    the process and its workers (psutil, read every 0.2 s while they run, so
+    a worker's last reading may miss up to 0.2 s)."""
+    import psutil
+    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryFile("w+") as log:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache, DEM_COMPILE_NOTICE="0")
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-c", CHILD, "warm" if warm else "cold", how],
-                       env=env, check=True, capture_output=True)
+        child = subprocess.Popen([sys.executable, "-c", CHILD, "warm" if warm else "cold", how],
+                                 env=env, stdout=subprocess.DEVNULL, stderr=log, text=True)
+        proc, seen = psutil.Process(child.pid), {}
+        while child.poll() is None:
+            _tree_cpu(proc, seen)
+            time.sleep(0.2)
         wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return dict(how=how, warm=warm, wall_seconds=wall, cpu_seconds=cpu,
-                load=os.getloadavg()[0])
+        log.seek(0)
+        err = log.read()
+        if child.returncode:
+            raise SystemExit(f"the {how} sweep failed:\n{err[-3000:]}")
+    return dict(how=how, warm=warm, wall_seconds=wall, cpu_seconds=sum(seen.values()),
+                processes=len(seen), load=os.getloadavg()[0])
 
 
 def main() -> None:

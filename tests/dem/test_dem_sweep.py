@@ -228,9 +228,9 @@ def _warm_log(monkeypatch, cold):
 
 @pytest.mark.parametrize("cold, warmed", [(True, [1]), (None, [1]), (False, [])])
 def test_a_cold_engine_is_compiled_once_before_the_workers_start(monkeypatch, cold, warmed):
-    """issue 28: with two workers on a cold cache each would compile the engine
-    (43 s of CPU apiece); run_sweep compiles it here first, once, and only when
-    the cache is cold (or cannot be read)."""
+    """issue 28: with two dask workers on a cold cache each would compile the
+    engine; run_sweep compiles it here first, once, and only when the cache is
+    cold (or cannot be read)."""
     from dem.io import sweep
     calls = _warm_log(monkeypatch, cold)
     monkeypatch.setattr(sweep, "_uses_engine", lambda func: True)
@@ -243,10 +243,14 @@ def test_warm_is_chosen_by_the_function_and_the_workers(monkeypatch):
     chosen = []
     monkeypatch.setattr(sweep, "_warm_engine", lambda client: chosen.append(client))
     dem.run_sweep(_threads, dem.grid(x=[0, 1]), workers=1)          # not a dem function
+    monkeypatch.setattr(sweep, "_uses_engine", lambda func: True)
+    dem.run_sweep(_threads, dem.grid(x=[0, 1]), workers=TWO)        # local: not by default
+    assert chosen == []
     dem.run_sweep(_threads, dem.grid(x=[0, 1]), workers=1, warm=True)
     assert chosen == [None]
     dem.run_sweep(_threads, dem.grid(x=[0, 1]), workers=1, warm=False)
     assert chosen == [None]
+    monkeypatch.undo()
     assert sweep._uses_engine(dem.studies.phase_map.run_point)
     assert not sweep._uses_engine(_threads) and not sweep._uses_engine(len)
     with pytest.raises(ValueError, match="warm must be True, False or None"):

@@ -475,11 +475,15 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
     warm : bool, optional
         Compile the DEM engine's kernels into numba's cache in this process
         before the workers start (:func:`dem.warmup.warm`), so that they load
-        it in seconds instead of each compiling it at once on a cold cache
-        (issue 28: 43 s of CPU a worker); with ``client``, each dask worker
-        then loads the kernels before the first point. Default (None): when
-        ``func`` is a ``dem`` function and more than one worker (or a
-        cluster) runs the points; a warm cache costs a second.
+        it instead of each compiling it at once on a cold cache; with
+        ``client``, each dask worker then loads the kernels before its first
+        point. Default (None): with ``client`` when ``func`` is a ``dem``
+        function. Measured on a cold cache, two workers, a busy 2-core
+        machine (``figures/bench_sweep_warm.json``, one run each): a dask
+        cluster took 328 s and 67 CPU-s warmed against 691 s and 126 CPU-s;
+        local processes 379 s and 52 CPU-s against 137 s and 64 CPU-s (two
+        compiles side by side get two shares of a busy machine), so local
+        sweeps do not warm unless asked. A warm cache costs a second.
 
     Returns
     -------
@@ -626,7 +630,7 @@ def run_sweep(func: Callable[..., dict], points: Iterable[dict], path=None, *,
     ok = False
     try:
         if todo and (bool(warm) if warm is not None else
-                     _uses_engine(func) and (client is not None or n_proc > 1)):
+                     client is not None and _uses_engine(func)):
             _warm_engine(client)
         if todo:
             if client is not None:
