@@ -15,12 +15,13 @@ Writes ``fig_dem_hopper.json`` (every number), ``fig_dem_hopper.csv`` (the D/D0
 table, averaged over the seeds' beds), ``fig_dem_hopper_seeds.csv`` (every bed and
 Gamma) and ``fig_dem_hopper.png``. The default bed is small (W_e = 6 d, 200
 particles, h0/W_e ~ 1.9) with springs softened to a 5 % overlap, for cost;
-``--table`` runs Table 8.1's own bed (about 1.5 h on one core) and writes
-``fig_dem_hopper_table.*`` instead. ``--quick`` (about 10 minutes, 8 measured
+``--table`` runs Table 8.1's own bed (25 runs of 5-13 min on one busy core:
+about 3.5 core-hours) and writes ``fig_dem_hopper_table.*`` instead. ``--quick`` (about 10 minutes, 8 measured
 cycles per point) writes into ``figures/out/`` unless ``--out`` is given.
 Finished runs are kept in the studies' store (``--store DIR``; default: for
-the full mode the committed ``figures/data/hopper/``, whose tables a rerun reads
-back without running, else ``figures/out/hopper_store/<mode>/``, git-ignored);
+the full mode the committed ``figures/data/hopper/``, for ``--table``
+``figures/data/hopper/table/``, whose tables a rerun reads back without running,
+else ``figures/out/hopper_store/<mode>/``, git-ignored);
 ``--fresh`` runs everything again without a store.
 Run with ``make figures-hopper`` (full) or ``python figures/fig_dem_hopper.py --quick``;
 ``--only discharge`` writes the open-hopper outputs alone, ``--only closed`` the
@@ -180,7 +181,8 @@ def main(argv=None) -> None:
     ap.add_argument("--workers", type=int, default=1, help="processes (default 1)")
     ap.add_argument("--store", default=None,
                     help="the studies' store (default: figures/data/hopper for the full "
-                         "mode, else figures/out/hopper_store/<mode>)")
+                         "mode, figures/data/hopper/table for --table, else "
+                         "figures/out/hopper_store/<mode>)")
     ap.add_argument("--fresh", action="store_true", help="rerun every run (no store)")
     args = ap.parse_args(argv)
     p = dict(QUICK if args.quick else TABLE if args.table else FULL)
@@ -196,6 +198,7 @@ def main(argv=None) -> None:
     _common.set_output_dir(args.out if args.out else (HERE / "out" if args.quick else None))
     store = None if args.fresh else pathlib.Path(
         args.store or (HERE / "data" / "hopper" if mode == "full" else
+                       HERE / "data" / "hopper" / "table" if mode == "table" else
                        HERE / "out" / "hopper_store" / mode))
     if args.only != "closed":
         study = discharge_study(p)
