@@ -88,7 +88,12 @@ __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "Sur
            "f2_signals",
            "dispersion_of_runs", "SIGNIFICANCE_LEVEL",
            "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL", "STANDING_SHUFFLES",
-           "STANDING_P_VALUE", "STANDING_SWAP", "STANDING_SHARE", "STANDING_AMPLITUDE_D"]
+           "STANDING_P_VALUE", "STANDING_SWAP", "STANDING_SHARE", "STANDING_AMPLITUDE_D",
+           "HarmonicWave", "harmonic_wave", "synthetic_surface", "WAVE_LAGS", "SYNTHETIC_SHAPES",
+           "DESPIKE_LEVEL", "FUNDAMENTAL_SHARE", "MAX_HARMONIC", "HARMONIC_SWAP",
+           "HARMONIC_CUSP_SKEWNESS", "dispersion_quantised_of_runs",
+           "predicted_modes", "fit_dispersion_quantised", "synthetic_dispersion",
+           "THESIS_F4_DISPERSION", "THESIS_F4_DIAMETER"]
 
 #: Peak power over the median background above which a subharmonic counts
 #: (false alarm about 2**-10 per line for one white-noise periodogram).
@@ -919,6 +924,420 @@ def standing_wave(profile, *, width: float | None = None, periodic: bool = False
                         pd.Series(S, index=pd.Index(n, name="n_peaks"), name="swap_power"))
 
 
+# --------------------------------------------------------------------------- slow, cusped waves
+#: Lag in cycles at which a subharmonic wave's odd spatial harmonics change
+#: sign (f/2: every cycle; f/4: every second cycle).
+WAVE_LAGS = {"f/2": 1, "f/4": 2}
+#: Shapes of :func:`synthetic_surface`.
+SYNTHETIC_SHAPES = ("round", "cusp", "trochoid")
+#: Spike threshold of :func:`harmonic_wave`: a column more than this many
+#: robust standard deviations above its 5-column running median is a particle
+#: in flight above the surface, not the surface (0: no despiking).
+DESPIKE_LEVEL = 5.0
+#: Smallest share of the largest swap power a mode needs to be a candidate
+#: fundamental of :func:`harmonic_wave` (a sub-multiple n/3 whose own mode does
+#: not swap cannot win on its harmonics alone).
+FUNDAMENTAL_SHARE = 0.25
+#: Odd harmonics m = 1, 3, ..., summed into a candidate's score.
+MAX_HARMONIC = 7
+#: Smallest swap correlation of the harmonic wave (its swap power over the
+#: variance of its modes): ``1 - 2 p`` for a wave that skips a change of sign
+#: in a share ``p`` of the cycles, so 0.3 admits phase slips in up to a third
+#: of them; noise gives about 0.1 (calibrated on :func:`synthetic_surface`).
+HARMONIC_SWAP = 0.3
+#: Skewness above which :func:`harmonic_wave` calls a wave cusped: the wave's
+#: modes of a noise-free ``1 - 2|sin|`` cusp give 0.50, a trochoid (k a = 0.9)
+#: 0.95, a sinusoid 0; with noise of half the amplitude 0.2, 0.4 and 0.0.
+HARMONIC_CUSP_SKEWNESS = 0.1
+
+
+@dataclass(frozen=True)
+class HarmonicWave:
+    """A subharmonic standing wave scored with its odd spatial harmonics
+    (:func:`harmonic_wave`; ch. 6, figs 6.13-6.15: slow, cusped f/2 waves and
+    the f/4 waves, only cusped in the thesis).
+
+    Attributes
+    ----------
+    detected : bool
+        The best candidate fundamental swaps (``swap >= min_swap``), beats the
+        shuffled-cycle null (``p_value <= p_level``), has at least
+        ``min_amplitude`` rms height and a wavelength below ``max_wavelength``.
+    harmonic : ``"f/2"`` or ``"f/4"``
+    n_peaks : float
+        ``W / lambda`` of the fundamental (NaN when nothing swaps).
+    wavelength : float
+        ``lambda = W / n_peaks`` [m].
+    score : float
+        The candidate's swap power summed over its odd harmonics n, 3n, 5n, ...
+        (:data:`MAX_HARMONIC`) [m^2].
+    fundamental_power : float
+        Swap power of the fundamental mode alone [m^2].
+    harmonic_share : float
+        Share of ``score`` carried by the harmonics 3n, 5n, ... (0 for a
+        sinusoid; larger for sharp cusps).
+    swap : float
+        ``score`` over the variance of the same modes (1: they flip sign every
+        ``lag`` cycles; 0: a random surface).
+    significance : float
+        ``score`` over the median of the shuffled null's best score.
+    p_value : float
+        ``(1 + k) / (1 + shuffles)``, ``k`` the shuffles scoring at least as high.
+    amplitude : float
+        ``sqrt(score)``: rms height of the swapping wave [m].
+    skewness : float
+        Skewness over x of the profiles restricted to modes n and above,
+        averaged over the cycles (0 for a sinusoid, > 0 for cusps: sharp peaks,
+        round troughs).
+    shape : ``"round"`` or ``"cusp"`` (skewness above ``cusp_skewness``)
+    spikes : int
+        Profile columns replaced as particles in flight (despiking).
+    lag : int
+        1 (f/2) or 2 (f/4).
+    width : float
+    spatial : pandas.Series
+        Swap power per mode [m^2], indexed by ``n_peaks``.
+    scores : pandas.Series
+        The harmonic score of every mode as a fundamental (0 where not a candidate).
+    """
+
+    detected: bool
+    harmonic: str
+    n_peaks: float
+    wavelength: float
+    score: float
+    fundamental_power: float
+    harmonic_share: float
+    swap: float
+    significance: float
+    p_value: float
+    amplitude: float
+    skewness: float
+    shape: str
+    spikes: int
+    lag: int
+    width: float
+    spatial: pd.Series = field(repr=False)
+    scores: pd.Series = field(repr=False)
+
+
+def _despike(H: np.ndarray, periodic: bool, level: float) -> tuple[np.ndarray, int]:
+    """Columns of each profile more than ``level`` robust standard deviations
+    (1.4826 x the median absolute deviation from a 5-column running median,
+    at least a tenth of the profile's standard deviation) above that median
+    are set to it: a particle in flight above the surface."""
+    if level <= 0:
+        return H, 0
+    from scipy.ndimage import median_filter
+    size = [1] * (H.ndim - 1) + [5]
+    med = median_filter(H, size=size, mode="wrap" if periodic else "nearest")
+    r = H - med
+    mad = 1.4826 * np.median(np.abs(r), axis=-1, keepdims=True)
+    floor = 0.1 * H.std(axis=-1, keepdims=True)
+    spike = r > level * np.maximum(mad, floor)
+    return np.where(spike, med, H), int(np.count_nonzero(spike))
+
+
+def _lag_pairs(cyc: np.ndarray, lag: int) -> np.ndarray:
+    """Indices i of recorded cycles with the cycle ``lag`` later also recorded."""
+    pos = {int(c): i for i, c in enumerate(cyc)}
+    return np.array([i for i, c in enumerate(cyc) if int(c) + lag in pos], dtype=np.int64), \
+        np.array([pos[int(c) + lag] for c in cyc if int(c) + lag in pos], dtype=np.int64)
+
+
+def _harmonic_scores(S: np.ndarray, short: np.ndarray, share: float,
+                     max_harmonic: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per mode index j (n = (j + 1) n_1): the summed positive swap power of its
+    odd harmonics, where j is a candidate (short, swap power >= ``share`` x the
+    largest among the short modes), else 0; and the candidates."""
+    M = S.size
+    Sp = np.clip(S, 0.0, None)
+    top = float(Sp[short].max()) if np.any(short) else 0.0
+    cand = short & (Sp > 0) & (Sp >= share * top)
+    T = np.zeros(M)
+    for j in np.flatnonzero(cand):
+        idx = (j + 1) * np.arange(1, max_harmonic + 1, 2) - 1
+        T[j] = float(Sp[idx[idx < M]].sum())
+    return T, cand
+
+
+def harmonic_wave(profile, *, width: float | None = None, periodic: bool = False,
+                  harmonic: str = "f/2", max_wavelength: float | None = None,
+                  min_amplitude: float = 0.0, min_swap: float = HARMONIC_SWAP,
+                  p_level: float = STANDING_P_VALUE, shuffles: int = STANDING_SHUFFLES,
+                  despike: float = DESPIKE_LEVEL, fundamental_share: float = FUNDAMENTAL_SHARE,
+                  max_harmonic: int = MAX_HARMONIC, cusp_skewness: float = HARMONIC_CUSP_SKEWNESS,
+                  seed: int = 0) -> HarmonicWave:
+    """Detect a slow or cusped subharmonic standing wave and its number of peaks
+    n, scoring each candidate fundamental with its odd spatial harmonics (ch. 6;
+    figs 6.13-6.15).
+
+    A standing wave seen once a cycle at a fixed phase changes sign every
+    cycle (f/2) or every second cycle (f/4). A cusped wave (sharp peaks that
+    become troughs the next time) is not a sinusoid: with peaks at x = k lambda
+    one time and at (k + 1/2) lambda the next, its odd spatial harmonics n, 3n,
+    5n, ... change sign and its even ones (2n, 4n, ...) stay. The surface's
+    cycle-to-cycle wandering (the pattern drifting along x, phase slips,
+    particles thrown from the cusps) spreads the power of one Fourier line in
+    time (:func:`surface_waves`'s score) without stopping the sign change from
+    one cycle to the next, which this detector measures.
+
+    Parameters
+    ----------
+    profile : Dataset or array (cycles, columns)
+        As :func:`standing_wave` (every phase of a SurfaceProfile Dataset is used).
+    harmonic : ``"f/2"`` or ``"f/4"``
+        The subharmonic: sign change after ``lag`` = 1 or 2 cycles.
+    max_wavelength : float, optional
+        Waves are modes with ``lambda < max_wavelength`` [m] (default W).
+    min_amplitude : float
+        Smallest rms height of the wave [m].
+    min_swap : float
+        Smallest swap correlation (-1 to 1).
+    p_level : float
+        Largest p-value against the shuffled-cycle null (0-1].
+    shuffles : int
+        Random permutations of the cycles for the null (>= 19).
+    despike : float
+        :data:`DESPIKE_LEVEL`; 0 keeps every column.
+    fundamental_share : float
+        In (0, 1]: :data:`FUNDAMENTAL_SHARE`.
+    max_harmonic : int
+        Odd harmonics 1, 3, ..., ``max_harmonic`` (>= 1) in a score.
+    cusp_skewness : float
+        Skewness above which the shape is ``"cusp"`` (:data:`HARMONIC_CUSP_SKEWNESS`).
+    seed : int
+        Seed of the permutations.
+
+    Returns
+    -------
+    HarmonicWave
+
+    Notes
+    -----
+    With ``b_c(k)`` the mode coefficients of the profile of cycle ``c`` minus
+    its mean height (the centre-of-mass motion) and minus the mean profile
+    (:func:`standing_wave`), the swap power of mode ``k`` at lag ``L`` is
+    ``S_k = -Re <b_c b*_{c+L}>_c``. A mode ``j`` whose ``S_j`` is at least
+    ``fundamental_share`` of the largest over the short modes is a candidate;
+    its score is ``T_j = sum_{m odd <= max_harmonic} max(S_{m j}, 0)``. The
+    wave's fundamental is ``argmax T_j``; the null is the same largest score
+    after randomly permuting the cycles.
+    """
+    if harmonic not in WAVE_LAGS:
+        raise ValueError(f"harmonic must be one of {list(WAVE_LAGS)}, got {harmonic!r}")
+    lag = WAVE_LAGS[harmonic]
+    min_amplitude = check_real("min_amplitude", min_amplitude, low=0.0)
+    min_swap = check_real("min_swap", min_swap, low=-1.0, high=1.0)
+    p_level = check_real("p_level", p_level, low=0.0, high=1.0, low_open=True)
+    shuffles = check_int("shuffles", shuffles, 19)
+    despike = check_real("despike", despike, low=0.0)
+    fundamental_share = check_real("fundamental_share", fundamental_share, low=0.0, high=1.0,
+                                   low_open=True)
+    max_harmonic = check_int("max_harmonic", max_harmonic, 1)
+    cusp_skewness = check_real("cusp_skewness", cusp_skewness, low=0.0)
+    seed = check_int("seed", seed, 0)
+    H, W, periodic, cyc = _profile_stack(profile, width, periodic)
+    if max_wavelength is None:
+        max_wavelength = W
+    max_wavelength = check_real("max_wavelength", max_wavelength, low=0.0, low_open=True)
+    if H.shape[1] < 8:
+        raise ValueError(f"profile must hold at least 8 cycles, got {H.shape[1]}")
+    i0, i1 = _lag_pairs(cyc, lag)
+    if i0.size < 4:
+        raise ValueError(f"profile must hold at least 4 pairs of cycles {lag} apart")
+    H, spikes = _despike(H, periodic, despike)
+    e = H - H.mean(axis=2, keepdims=True)                      # centre-of-mass motion out
+    d = e - e.mean(axis=1, keepdims=True)                      # the bed's mean profile out
+    b, n = _mode_heights(d, periodic)
+    short = W / n < max_wavelength * (1 - 1e-9)
+    if not np.any(short):
+        raise ValueError(f"max_wavelength = {max_wavelength} leaves no mode (shortest "
+                         f"wavelength {W / n.max()})")
+
+    def swap_of(bb):
+        return -np.mean(np.real(bb[:, i0] * np.conj(bb[:, i1])), axis=(0, 1))
+
+    S = swap_of(b)
+    V = np.mean(np.abs(b) ** 2, axis=(0, 1))
+    T, cand = _harmonic_scores(S, short, fundamental_share, max_harmonic)
+    rng = np.random.default_rng(seed)
+    C = b.shape[1]
+    null = np.empty(shuffles)
+    for i in range(shuffles):
+        Tn, _ = _harmonic_scores(swap_of(b[:, rng.permutation(C)]), short,
+                                 fundamental_share, max_harmonic)
+        null[i] = float(Tn.max())
+    found = bool(np.any(cand))
+    j = int(np.argmax(T)) if found else -1
+    obs = float(T[j]) if found else 0.0
+    idx = (j + 1) * np.arange(1, max_harmonic + 1, 2) - 1 if found else np.array([], int)
+    idx = idx[idx < n.size]
+    var = float(V[idx].sum()) if found else 0.0
+    swap = obs / var if var > 0 else 0.0
+    p = float((1 + np.count_nonzero(null >= obs)) / (1 + shuffles)) if found else 1.0
+    med = float(np.median(null))
+    sig = _ratio(obs, med, float(V.sum())) if obs > 0 else 0.0
+    amp = math.sqrt(obs)
+    fund = float(S[j]) if found else 0.0
+    skew = 0.0
+    if found:
+        keep = np.zeros(n.size, dtype=bool)
+        keep[j:] = True
+        skew = _mode_skewness(e, periodic, keep, b[..., j])
+    detected = bool(found and swap >= min_swap and p <= p_level and amp >= min_amplitude)
+    nn = float(n[j]) if found else math.nan
+    return HarmonicWave(detected, harmonic, nn, W / nn if found else math.nan, obs, fund,
+                        (obs - max(fund, 0.0)) / obs if obs > 0 else 0.0, float(swap),
+                        float(sig), p, amp, float(skew),
+                        "cusp" if skew > cusp_skewness else "round", spikes, lag, W,
+                        pd.Series(S, index=pd.Index(n, name="n_peaks"), name="swap_power"),
+                        pd.Series(T, index=pd.Index(n, name="n_peaks"), name="score"))
+
+
+def _mode_skewness(d: np.ndarray, periodic: bool, keep: np.ndarray,
+                   fundamental: np.ndarray) -> float:
+    """Skewness over x of each profile ``d`` (centre of mass out, the mean
+    profile kept: it holds a standing cusp's even harmonics) restricted to the
+    modes ``keep`` (the wave's fundamental and shorter ones), averaged over the
+    cycles weighted by the fundamental's power."""
+    nx = d.shape[-1]
+    if periodic:
+        F = np.fft.rfft(d, axis=-1)
+        mask = np.zeros(F.shape[-1], dtype=bool)
+        mask[1:][: keep.size] = keep
+        hp = np.fft.irfft(np.where(mask, F, 0.0), n=nx, axis=-1)
+    else:
+        from scipy.fft import dct, idct
+        F = dct(d, type=2, norm="ortho", axis=-1)
+        mask = np.zeros(nx, dtype=bool)
+        mask[1:][: keep.size] = keep
+        hp = idct(np.where(mask, F, 0.0), type=2, norm="ortho", axis=-1)
+    sd = hp.std(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sk = np.where(sd > 0, np.mean((hp - hp.mean(axis=-1, keepdims=True)) ** 3, axis=-1)
+                      / sd ** 3, 0.0)
+    w = np.abs(fundamental) ** 2
+    return float(np.sum(sk * w) / np.sum(w)) if np.sum(w) > 0 else 0.0
+
+
+def synthetic_surface(n_peaks: float, *, cycles: int = 80, columns: int = 200,
+                      width: float = 0.2, amplitude: float = 3e-3, shape: str = "round",
+                      harmonic: str = "f/2", sharpness: float = 0.9, noise: float = 0.0,
+                      com_amplitude: float = 0.0, com_period_two: float = 0.0,
+                      mean_height: float = 0.015, mound: float = 0.0, drift: float = 0.0,
+                      slips: float = 0.0, spikes: float = 0.0, spike_height: float | None = None,
+                      periodic: bool = True, seed: int = 0) -> np.ndarray:
+    """Free-surface profiles of a standing subharmonic wave with a known number of
+    peaks, once a cycle at one phase, for calibrating :func:`harmonic_wave`,
+    :func:`standing_wave` and :func:`surface_waves` (ch. 6, fig 6.13: round and
+    cusped f/2 waves; only cusped f/4 waves).
+
+    Parameters
+    ----------
+    n_peaks : float
+        Wave peaks across the width, ``W / lambda`` (> 0; whole in a periodic
+        bed, a multiple of 1/2 between walls, antinodes at the walls).
+    cycles, columns : int
+        Profiles (>= 8) and columns over ``width`` [m] (>= 8).
+    amplitude : float
+        Half the peak-to-trough height [m] (>= 0).
+    shape : ``"round"``, ``"cusp"`` or ``"trochoid"``
+        ``round``: ``cos(k x)``; ``cusp``: ``1 - 2 |sin(k x / 2)|`` (sharp
+        peaks, round troughs; odd harmonics fall as 1/m^2); ``trochoid``: a
+        Gerstner wave with ``k a = sharpness`` (a cusp at the crest as it
+        tends to 1).
+    harmonic : ``"f/2"`` (peaks become troughs every cycle) or ``"f/4"`` (the
+        temporal factor ``sqrt(2) cos(pi c / 2 + pi / 4)``: after two cycles).
+    sharpness : float
+        ``k a`` of the trochoid, in (0, 1).
+    noise : float
+        rms white noise per column [m].
+    com_amplitude : float
+        rms random cycle-to-cycle change of the mean height [m] (centre of mass).
+    com_period_two : float
+        Mean height up and down every other cycle [m] (the bed's own period-2
+        flight, no wave).
+    mean_height, mound : float
+        The bed's mean height and a parabolic mound's height at mid-width [m].
+    drift : float
+        rms random walk of the wave's position per cycle, in wavelengths
+        (periodic beds only).
+    slips : float
+        Probability per cycle that the wave skips one change of sign (a phase
+        slip: it keeps its shape one cycle longer), in [0, 1).
+    spikes : float
+        Share of columns topped by a particle in flight, each ``spike_height``
+        (default 4 ``amplitude`` + 2 mm) above the surface.
+    periodic : bool
+    seed : int
+
+    Returns
+    -------
+    ndarray (cycles, columns) of heights [m] (x at the column centres).
+    """
+    n_peaks = check_real("n_peaks", n_peaks, low=0.0, low_open=True)
+    cycles = check_int("cycles", cycles, 8)
+    columns = check_int("columns", columns, 8)
+    width = check_real("width", width, low=0.0, low_open=True)
+    amplitude = check_real("amplitude", amplitude, low=0.0)
+    _check_choice("shape", shape, SYNTHETIC_SHAPES)
+    if harmonic not in WAVE_LAGS:
+        raise ValueError(f"harmonic must be one of {list(WAVE_LAGS)}, got {harmonic!r}")
+    sharpness = check_real("sharpness", sharpness, low=0.0, high=1.0, low_open=True,
+                           high_open=True)
+    noise, com_amplitude, com_period_two = (check_real(k, v, low=0.0) for k, v in (
+        ("noise", noise), ("com_amplitude", com_amplitude), ("com_period_two", com_period_two)))
+    mean_height = check_real("mean_height", mean_height)
+    mound = check_real("mound", mound)
+    drift = check_real("drift", drift, low=0.0)
+    slips = check_real("slips", slips, low=0.0, high=1.0, high_open=True)
+    spikes = check_real("spikes", spikes, low=0.0, high=1.0)
+    spike_height = (4 * amplitude + 2e-3 if spike_height is None
+                    else check_real("spike_height", spike_height, low=0.0))
+    periodic = _check_bool("periodic", periodic)
+    seed = check_int("seed", seed, 0)
+    if periodic and abs(n_peaks - round(n_peaks)) > 1e-9:
+        raise ValueError(f"n_peaks must be whole in a periodic bed, got {n_peaks}")
+    if not periodic and abs(2 * n_peaks - round(2 * n_peaks)) > 1e-9:
+        raise ValueError(f"n_peaks must be a multiple of 1/2 between walls, got {n_peaks}")
+    if not periodic and drift > 0:
+        raise ValueError("drift must be 0 between walls (the antinodes stay at the walls)")
+    rng = np.random.default_rng(seed)
+    x = (np.arange(columns) + 0.5) * width / columns
+    k = TWO_PI * n_peaks / width
+    c = np.arange(cycles)
+    lag = WAVE_LAGS[harmonic]
+    # the wave's own clock: one tick a cycle, one tick lost at each phase slip
+    tick = c - np.cumsum(rng.random(cycles) < slips) if slips else c
+    s = (-1.0) ** tick if lag == 1 else math.sqrt(2) * np.cos(np.pi * tick / 2 + np.pi / 4)
+    shift = np.cumsum(drift * rng.standard_normal(cycles)) / n_peaks * width if drift else \
+        np.zeros(cycles)
+
+    def g(theta):                                    # the shape, crest at theta = 0, in [-1, 1]
+        if shape == "round":
+            return np.cos(theta)
+        if shape == "cusp":
+            return 1.0 - 2.0 * np.abs(np.sin(np.mod(theta, TWO_PI) / 2.0))
+        th = np.linspace(-np.pi, np.pi, 2001)
+        xs, ys = th - sharpness * np.sin(th), sharpness * np.cos(th)
+        ys = (ys - ys.min()) / (ys.max() - ys.min()) * 2 - 1
+        return np.interp(np.mod(theta + np.pi, TWO_PI) - np.pi, xs, ys)
+
+    H = np.empty((cycles, columns))
+    for i in range(cycles):
+        th = k * (x[None, :] - shift[i])[0]
+        up, down = g(th), g(th + np.pi)              # peaks, and peaks where troughs were
+        H[i] = amplitude * (0.5 * (1 + s[i]) * up + 0.5 * (1 - s[i]) * down)
+    H += mean_height + mound * (1 - (2 * x / width - 1) ** 2)[None, :]
+    H += (com_amplitude * rng.standard_normal(cycles) + com_period_two * (-1.0) ** c)[:, None]
+    if noise:
+        H += noise * rng.standard_normal(H.shape)
+    if spikes:
+        H += spike_height * (rng.random(H.shape) < spikes)
+    return H
+
+
 # --------------------------------------------------------------------------- kinks
 @dataclass(frozen=True)
 class Kinks:
@@ -1245,6 +1664,13 @@ def _positive_1d(name: str, value) -> np.ndarray:
 
 #: Fig 6.15's fit in the thesis: lambda0/d and g_eff [m/s^2].
 THESIS_DISPERSION = {"lambda0_over_d": 19.3, "g_eff_m_s2": 4.7}
+#: Fig 6.12's fit (ch. 6.1, the experiments' f/4 waves at Gamma = 6.8, 1.3 mm
+#: glass spheres, h0/d = 18, f = 15-40 Hz): lambda/d = lambda0/d + (g_eff/d)/f**2.
+#: The figure's axis is (1/omega)^2 while its caption and the text write the
+#: fit with f; with d = 1.3 mm and f in Hz the law gives lambda/d = 45 at 25 Hz.
+THESIS_F4_DISPERSION = {"lambda0_over_d": 20.56, "g_eff_m_s2": 19.85}
+#: The particle diameter of the experiments behind fig 6.12 [m].
+THESIS_F4_DIAMETER = 1.3e-3
 
 
 def _dispersion_data(frequency, wavelength, diameter) -> tuple[np.ndarray, np.ndarray, float]:
@@ -1306,6 +1732,178 @@ def fit_dispersion(frequency, wavelength, *, diameter: float) -> dict:
             "frequencies": int(np.unique(f).size),
             "rms_residual_over_d": float(math.sqrt(np.mean(resid ** 2)))}
 
+
+def predicted_modes(frequency, *, width: float, diameter: float,
+                    lambda0_over_d: float = THESIS_DISPERSION["lambda0_over_d"],
+                    g_eff_m_s2: float = THESIS_DISPERSION["g_eff_m_s2"],
+                    step: float = 1.0) -> np.ndarray:
+    """The number of wave peaks a bed of width W allows nearest the law of fig
+    6.15 (ch. 6.2: "the wavelengths will be equal to W/n where n is a positive
+    integer"): the multiple of ``step`` nearest ``W / lambda_law(f)``, at least
+    ``step``.
+
+    Parameters
+    ----------
+    frequency : array of drive frequencies [Hz]
+    width, diameter : W and d [m]
+    lambda0_over_d, g_eff_m_s2 : the law (default the thesis's, fig 6.15)
+    step : 1 (periodic bed, W = n lambda) or 0.5 (side walls with antinodes at
+        both: n a multiple of 1/2)
+
+    Returns
+    -------
+    ndarray of n, one per frequency.
+    """
+    f = _positive_1d("frequency", np.atleast_1d(frequency))
+    width = check_real("width", width, low=0.0, low_open=True)
+    diameter = check_real("diameter", diameter, low=0.0, low_open=True)
+    step = _check_step(step)
+    lam = dispersion_law(f, lambda0_over_d, g_eff_m_s2, diameter) * diameter
+    if np.any(lam <= 0):
+        raise ValueError("the law must give positive wavelengths at every frequency")
+    return np.maximum(step, step * np.round(width / lam / step))
+
+
+def _check_step(step) -> float:
+    step = check_real("step", step, low=0.0, low_open=True)
+    if step not in (0.5, 1.0):
+        raise ValueError(f"step must be 1 (periodic) or 0.5 (side walls), got {step}")
+    return step
+
+
+def synthetic_dispersion(frequency, *, width: float, diameter: float, lambda0_over_d: float,
+                         g_eff_m_s2: float, scatter_over_d: float = 0.0, step: float = 1.0,
+                         seed: int = 0) -> np.ndarray:
+    """Observed numbers of wave peaks drawn from the law of fig 6.15: each run's
+    preferred wavelength ``lambda/d = lambda0/d + (g_eff/d)/f**2`` plus Gaussian
+    scatter (``scatter_over_d``, in diameters), quantised to the nearest allowed
+    n (a multiple of ``step``, :func:`predicted_modes`); to test
+    :func:`fit_dispersion_quantised` against known parameters."""
+    f = _positive_1d("frequency", np.atleast_1d(frequency))
+    width = check_real("width", width, low=0.0, low_open=True)
+    diameter = check_real("diameter", diameter, low=0.0, low_open=True)
+    scatter_over_d = check_real("scatter_over_d", scatter_over_d, low=0.0)
+    step = _check_step(step)
+    seed = check_int("seed", seed, 0)
+    lam_d = dispersion_law(f, lambda0_over_d, g_eff_m_s2, diameter)
+    lam_d = lam_d + scatter_over_d * np.random.default_rng(seed).standard_normal(f.size)
+    if np.any(lam_d <= 0):
+        raise ValueError("the law and its scatter must give positive wavelengths")
+    return np.maximum(step, step * np.round(width / diameter / lam_d / step))
+
+
+def fit_dispersion_quantised(frequency, n_peaks, *, width: float, diameter: float,
+                             step: float = 1.0, law: dict | None = None) -> dict:
+    """Fig 6.15's fit with the wavelengths quantised to W/n (ch. 6.2), beside
+    the plain fit.
+
+    Each run's observed number of peaks ``n`` is the allowed mode nearest its
+    preferred wavenumber ``q(f) = (W/d) / (lambda0/d + (g_eff/d)/f**2)``, so
+    ``n = q + e`` with a rounding error ``e`` uniform over one ``step``
+    (variance ``step**2 / 12``) on top of any run-to-run scatter. The plain fit
+    (:func:`fit_dispersion` of ``lambda = W/n``) weighs every run alike in
+    lambda, although a step in n at low frequency (large lambda, small n) is a
+    large step in lambda; here the model is fitted in n (nonlinear least
+    squares, ``lambda0/d >= 0``, ``g_eff >= 0``) with the residual variance
+    floored at the rounding's, so even runs that all fall on the law's own
+    modes get the error that the quantisation alone leaves.
+
+    Parameters
+    ----------
+    frequency : array of drive frequencies f [Hz] (at least 2 different)
+    n_peaks : array of observed peaks across the width (multiples of ``step``)
+    width, diameter : W and d [m]
+    step : 1 (periodic bed) or 0.5 (side walls)
+    law : dict, optional
+        ``lambda0_over_d`` and ``g_eff_m_s2`` of the law whose predicted modes
+        (:func:`predicted_modes`) each run is compared with (default the
+        thesis's, :data:`THESIS_DISPERSION`).
+
+    Returns
+    -------
+    dict
+        ``plain`` (:func:`fit_dispersion`); ``quantised``: ``lambda0_over_d``,
+        ``g_eff_m_s2``, their standard errors, ``rms_residual_n`` (in peaks),
+        ``variance_floor_n`` (``step**2 / 12``), ``floored`` (the residual
+        variance was below the floor), ``at_bound``; ``consistent``: the range
+        of each parameter over every law that rounds to all the observed n
+        (a linear programme; None when no law does: the runs scatter by more
+        than the quantisation); ``runs``: per run ``frequency``,
+        ``n_observed``, ``n_predicted``, ``lambda_law_over_d``,
+        ``q_law`` (W / lambda_law) and ``agrees``; ``agree_share``.
+    """
+    from scipy.optimize import least_squares, linprog
+    f = _positive_1d("frequency", np.atleast_1d(frequency))
+    n = _positive_1d("n_peaks", np.atleast_1d(n_peaks))
+    if n.shape != f.shape:
+        raise ValueError(f"n_peaks must have one value per frequency ({f.size}), got {n.size}")
+    width = check_real("width", width, low=0.0, low_open=True)
+    d = check_real("diameter", diameter, low=0.0, low_open=True)
+    step = _check_step(step)
+    if np.any(np.abs(n / step - np.round(n / step)) > 1e-9):
+        raise ValueError(f"n_peaks must be multiples of step = {step}, got {n.tolist()}")
+    if np.unique(f).size < 2:
+        raise ValueError(f"frequency must hold at least 2 different values, got {np.unique(f)}")
+    law = dict(THESIS_DISPERSION if law is None else law)
+    if set(law) != {"lambda0_over_d", "g_eff_m_s2"}:
+        raise ValueError(f"law must have lambda0_over_d and g_eff_m_s2, got {sorted(law)}")
+    Wd = width / d
+    u = 1.0 / (d * f ** 2)                                    # (g_eff/d)/f^2 = g_eff * u
+    plain = fit_dispersion(f, width / n, diameter=d)
+
+    def resid(p):
+        return n - Wd / (p[0] + p[1] * u)
+
+    start = np.array([plain["lambda0_over_d"], plain["g_eff_m_s2"]])
+    if np.any(start < 0) or np.any(start[0] + start[1] * u <= 0):
+        start = np.array([law["lambda0_over_d"], law["g_eff_m_s2"]])
+    start = np.maximum(start, 1e-6)
+    sol = least_squares(resid, start, bounds=([0.0, 0.0], [np.inf, np.inf]), method="trf")
+    r = sol.fun
+    dof = f.size - 2
+    floor = step ** 2 / 12.0
+    rv = float(r @ r) / dof if dof > 0 else 0.0
+    s2 = max(rv, floor)
+    J = sol.jac
+    err: list[float | None] = [None, None]
+    try:
+        cov = s2 * np.linalg.inv(J.T @ J)
+        err = [float(math.sqrt(cov[0, 0])), float(math.sqrt(cov[1, 1]))]
+    except np.linalg.LinAlgError:
+        pass
+    quant = {"lambda0_over_d": float(sol.x[0]), "lambda0_over_d_error": err[0],
+             "g_eff_m_s2": float(sol.x[1]), "g_eff_m_s2_error": err[1],
+             "rms_residual_n": float(math.sqrt(np.mean(r ** 2))), "variance_floor_n": floor,
+             "residual_variance_n": rv if dof > 0 else None, "floored": bool(rv < floor),
+             "at_bound": bool(np.any(sol.active_mask != 0)), "runs": int(f.size)}
+    # every (lambda0/d, g_eff) whose rounded modes are all the observed ones
+    lo = Wd / (n + step / 2) * (1 + 1e-9)          # half-open: a tie rounds one way only
+    hi = np.where(n - step / 2 > 0, Wd / np.maximum(n - step / 2, 1e-300) * (1 - 1e-9), np.inf)
+    A = np.vstack([-np.column_stack([np.ones_like(u), u]),
+                   np.column_stack([np.ones_like(u), u])[np.isfinite(hi)]])
+    bvec = np.concatenate([-lo, hi[np.isfinite(hi)]])
+    consistent: dict | None = {}
+    for i, key in enumerate(("lambda0_over_d", "g_eff_m_s2")):
+        ends = []
+        for sign in (1.0, -1.0):
+            c = np.zeros(2)
+            c[i] = sign
+            lp = linprog(c, A_ub=A, b_ub=bvec, bounds=[(0, None), (0, None)], method="highs")
+            if lp.status == 2:                                  # infeasible
+                consistent = None
+                break
+            ends.append(None if lp.status == 3 else float(lp.x[i]))   # 3: unbounded
+        if consistent is None:
+            break
+        consistent[key] = ends
+    pred = predicted_modes(f, width=width, diameter=d, step=step, **law)
+    lam_law = dispersion_law(f, law["lambda0_over_d"], law["g_eff_m_s2"], d)
+    runs = [{"frequency": float(fk), "n_observed": float(nk), "n_predicted": float(pk),
+             "lambda_law_over_d": float(lk), "q_law": float(Wd / lk), "agrees": bool(nk == pk)}
+            for fk, nk, pk, lk in zip(f, n, pred, lam_law, strict=True)]
+    return {"plain": plain, "quantised": quant, "consistent": consistent, "law": law,
+            "runs": runs, "agree_share": float(np.mean(n == pred)), "step": step,
+            "width_over_d": float(Wd)}
 
 # --------------------------------------------------------------------------- over runs and seeds
 #: The Gamma range of f/2 waves in the thesis's Table 6.1 bed (ch. 6): with
@@ -1430,6 +2028,58 @@ def _f2_signals_per_seed(df: pd.DataFrame, level: float) -> dict:
                       "sd": float(v.std(ddof=1)) if v.size > 1 else None,
                       "seeds_with_value": int(v.size)}
     return {"seeds": rows, "stats": stats}
+
+
+def dispersion_quantised_of_runs(runs, *, diameter: float, source: str = "surface",
+                                 law: dict | None = None) -> dict | None:
+    """:func:`fit_dispersion_quantised` over a set of runs with f/2 waves.
+
+    Parameters
+    ----------
+    runs : DataFrame or records
+        ``frequency`` [Hz], ``width_d`` (W/d), ``periodic`` (bool; default True
+        when absent) and, for ``source="surface"``, ``surface_subharmonic`` and
+        ``surface_n_peaks`` (:func:`surface_waves`), for ``source="harmonic"``,
+        ``harmonic_f2`` and ``harmonic_f2_n_peaks`` (:func:`harmonic_wave`).
+    diameter : float
+        The mean diameter d [m].
+    source : ``"surface"`` or ``"harmonic"``
+        Which detector's runs and n.
+    law : dict, optional
+        As :func:`fit_dispersion_quantised`.
+
+    Returns
+    -------
+    dict or None
+        The fit's dict with ``source`` and ``runs_used``; None when the runs
+        with waves span fewer than two frequencies.
+    """
+    df = runs if isinstance(runs, pd.DataFrame) else pd.DataFrame(list(runs))
+    d = check_real("diameter", diameter, low=0.0, low_open=True)
+    if source not in ("surface", "harmonic"):
+        raise ValueError(f"source must be 'surface' or 'harmonic', got {source!r}")
+    det, ncol = (("surface_subharmonic", "surface_n_peaks") if source == "surface"
+                 else ("harmonic_f2", "harmonic_f2_n_peaks"))
+    for c in ("frequency", "width_d", det, ncol):
+        if c not in df:
+            raise ValueError(f"runs must have a {c} column")
+    if df.empty:
+        return None
+    mask = (df[det] == "f/2") if source == "surface" else df[det].fillna(False).astype(bool)
+    r = df[mask]
+    if r["frequency"].nunique() < 2:
+        return None
+    widths = r["width_d"].unique()
+    if widths.size != 1:
+        raise ValueError(f"runs must share one width_d, got {sorted(widths)}")
+    periodic = bool(r["periodic"].all()) if "periodic" in r else True
+    out = fit_dispersion_quantised(r["frequency"].to_numpy(dtype=float),
+                                   r[ncol].to_numpy(dtype=float),
+                                   width=float(widths[0]) * d, diameter=d,
+                                   step=1.0 if periodic else 0.5, law=law)
+    out["source"] = source
+    out["runs_used"] = int(len(r))
+    return out
 
 
 def dispersion_of_runs(runs, *, diameter: float) -> dict | None:

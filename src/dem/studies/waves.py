@@ -41,10 +41,10 @@ from ..analysis.kinks import kink_columns, kinks_per_run, two_ball_check
 from ..analysis.recorder import PhenomenaRecorder
 from ..scene import PRESETS, Scene
 from .base import Plan, Runs, Study, StudyResult
-from .phase_map import write_series
+from .phase_map import read_series, write_series
 
 __all__ = ["StandingWaves", "StandingWavesResult", "sized", "record_row", "recalibrate_record",
-           "records"]
+           "records", "harmonic_columns", "HARMONIC_KEYS"]
 
 SAMPLES_PER_CYCLE = 20          # the thesis's 20 bin samples a cycle (ch. 3.4)
 SURFACE_KEYS = ("subharmonic", "n_peaks", "wavelength_over_d", "f2_fraction", "f4_fraction",
@@ -194,6 +194,38 @@ def run_point(scene: str, gamma: float, seed: int, frequency: float, cycles: int
     return out
 
 
+# --------------------------------------------------------------------------- re-analysis
+#: The :class:`dem.waves.HarmonicWave` entries :func:`harmonic_columns` keeps,
+#: per subharmonic (``harmonic_f2_<key>``, ``harmonic_f4_<key>``).
+HARMONIC_KEYS = ("n_peaks", "swap", "p_value", "significance", "harmonic_share", "skewness",
+                 "shape", "spikes")
+
+
+def harmonic_columns(path, d_mean: float,
+                     min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D) -> dict:
+    """The calibrated surface-wave detector (:func:`dem.waves.harmonic_wave`) on
+    one run's series file (``path``, :func:`dem.studies.phase_map.write_series`;
+    its surface profiles), at f/2 and f/4: ``harmonic_f2`` / ``harmonic_f4``
+    (detected), ``harmonic_f2_wavelength_d``, ``harmonic_f2_amplitude_d`` and
+    the entries :data:`HARMONIC_KEYS` (likewise ``harmonic_f4_*``); the
+    amplitude floor is ``min_amplitude_d`` x ``d_mean`` (ch. 6, figs 6.13-6.15)."""
+    d_mean = check_real("d_mean", d_mean, low=0.0, low_open=True)
+    min_amplitude_d = check_real("min_amplitude_d", min_amplitude_d, low=0.0)
+    prof = read_series(path, names=("profile",)).get("profile")
+    if prof is None:
+        raise ValueError(f"{path} holds no surface profiles")
+    out: dict = {}
+    for harm, tag in (("f/2", "f2"), ("f/4", "f4")):
+        hw = _waves.harmonic_wave(prof, harmonic=harm, min_amplitude=min_amplitude_d * d_mean)
+        out[f"harmonic_{tag}"] = hw.detected
+        out[f"harmonic_{tag}_wavelength_d"] = hw.wavelength / d_mean
+        out[f"harmonic_{tag}_amplitude_d"] = hw.amplitude / d_mean
+        for k in HARMONIC_KEYS:
+            v = getattr(hw, k)
+            out[f"harmonic_{tag}_{k}"] = v if isinstance(v, str) else float(v)
+    return out
+
+
 # --------------------------------------------------------------------------- the study
 def _check_cycles(cycles, transient) -> tuple[int, int]:
     cycles = check_int("cycles", cycles, 2)
@@ -340,6 +372,46 @@ class StandingWavesResult(StudyResult):
     def two_ball_check(self) -> list[dict]:
         """:func:`dem.analysis.kinks.two_ball_check` of the runs."""
         return two_ball_check(self.ok)
+
+    def with_harmonic_waves(self, min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D
+                            ) -> "StandingWavesResult":
+        """This result with the calibrated detector's columns
+        (:func:`harmonic_columns`) computed from every run's series file in the
+        store, and ``periodic`` from each run's scene; nothing is rerun. Runs
+        without a series file keep ``harmonic_f2`` None."""
+        import os
+        t = self.table.copy()
+        rows = []
+        for _, r in t.iterrows():
+            path = r.get("series")
+            err = r.get("error")
+            ok = isinstance(path, str) and (err is None or (isinstance(err, float)
+                                                            and math.isnan(err)))
+            sc = Scene.from_toml_text(r["scene"])
+            row: dict = {"periodic": bool(sc.periodic)}
+            if ok and os.path.exists(path):
+                row.update(harmonic_columns(path, sc.d_mean, min_amplitude_d))
+            else:
+                row.update(harmonic_f2=None, harmonic_f4=None)
+            rows.append(row)
+        new = pd.DataFrame(rows, index=t.index)
+        for c in new:
+            t[c] = new[c]
+        return type(self)(t, dict(self.params))
+
+    def dispersion_quantised(self, gamma=None, source: str = "harmonic") -> dict | None:
+        """Fig 6.15's fit with the wavelengths quantised to W/n, beside the plain
+        fit, and each run's n against the thesis's law
+        (:func:`dem.waves.dispersion_quantised_of_runs`) over the runs at
+        ``gamma`` (all when None); ``source="harmonic"`` needs
+        :meth:`with_harmonic_waves` first."""
+        t = self._select(gamma=gamma)
+        if source == "harmonic" and "harmonic_f2" not in t:
+            raise ValueError("source='harmonic' needs the detector's columns: call "
+                             "with_harmonic_waves() first")
+        if "periodic" not in t:
+            t = t.assign(periodic=[bool(Scene.from_toml_text(x).periodic) for x in t["scene"]])
+        return _waves.dispersion_quantised_of_runs(t, diameter=self.diameter, source=source)
 
     def _thesis_f2(self) -> tuple | None:
         if self.params.get("scene_name") != "table_6_1":
