@@ -100,6 +100,30 @@ def test_standing_waves_table_and_summary(waves_done):
     json.dumps(s)                                              # JSON-able
 
 
+def test_standing_waves_with_the_calibrated_detector(waves_done):
+    """Issue 29.5: the harmonic-wave columns derived from the stored series, and
+    the quantised dispersion fit from them (nothing is rerun)."""
+    _, _, result = waves_done
+    with pytest.raises(ValueError, match="with_harmonic_waves"):
+        result.dispersion_quantised()
+    again = result.with_harmonic_waves()
+    t = again.table
+    assert len(t) == 2 and t["periodic"].all()
+    for tag in ("f2", "f4"):
+        assert t[f"harmonic_{tag}"].isin([True, False]).all()
+        assert t[f"harmonic_{tag}_p_value"].between(0, 1).all()
+        assert t[f"harmonic_{tag}_shape"].isin(["round", "cusp"]).all()
+    found = t[t["harmonic_f2"].astype(bool)]
+    n = 20.0 / found["harmonic_f2_wavelength_d"]
+    assert np.allclose(n, found["harmonic_f2_n_peaks"])        # W / lambda, whole (periodic)
+    fit = again.dispersion_quantised(gamma=3.0)
+    if found["frequency"].nunique() == 2:
+        assert fit["source"] == "harmonic" and fit["runs_used"] == 2
+    else:
+        assert fit is None
+    assert result.table.shape[1] < t.shape[1]                  # the result itself unchanged
+
+
 def test_standing_waves_resume_save_load_plot(waves_done, tmp_path):
     study, store, result = waves_done
     reruns_nothing(waves_done)
