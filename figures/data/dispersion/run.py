@@ -1,31 +1,156 @@
-"""Issue 29.5: the Table 6.1 bed (W/d = 200, h0/d = 15, the bed of
+"""Issue 29.5: fig 6.15 with the calibrated surface-wave detector and the
+wavelengths quantised to W/n.
+
+Runs: the Table 6.1 bed (W/d = 200, h0/d = 15, periodic: the bed of
 ``fig_dem_waves.py``'s frequency block) at Gamma = 3 and f = 8, 9, 10 Hz,
 ``--cycles`` (default 100) with 20 of transient (80 recorded, the issue's
-minimum), seeds ``--seeds``; the series files kept in the store so the
-surface-wave detector can be applied again without rerunning::
+minimum), seeds ``--seeds``; their series files stay in the store so the
+detector can be applied again without rerunning::
 
-    nice -n 10 python figures/data/dispersion/run.py --seeds 0 \
-        --store figures/data/dispersion/store
+    nice -n 10 python figures/data/dispersion/run.py --seeds 0
 
 ``--estimate`` prints the plan's cost and runs nothing (``--seeds 0 1 2``: the
-issue's plan).
+issue's plan); ``--summary-only`` runs nothing.
+
+Summary (``figures/data/dispersion/summary.json``): the runs of this store with
+:func:`dem.waves.harmonic_wave` (f/2 and f/4) beside the old detector
+(:func:`dem.waves.surface_waves`), each run's n against the n the thesis's law
+predicts, and the plain and quantised fits (:func:`dem.waves.fit_dispersion_quantised`)
+over (a) the committed frequency block of ``figures/data/waves/standing_waves``
+(60 cycles, 3 seeds, 8-15 Hz; its series files were never kept, so only its
+stored surface_waves numbers), (b) this store's runs with the calibrated
+detector, (c) (b) with (a)'s 11, 12, 15 Hz runs; and the f/4 waves of the
+committed Table 7.1 runs (25 Hz only) beside the experiments' f/4 law (fig 6.12).
 """
 from __future__ import annotations
 
 import argparse
+import json
 import pathlib
 
+import numpy as np
+import pandas as pd
+
 import dem
+from dem import waves
+from dem.studies.waves import records
 
 HERE = pathlib.Path(__file__).resolve().parent
+FIGURES = HERE.parents[1]
 FREQUENCIES = (8.0, 9.0, 10.0)
+#: the committed store of fig_dem_waves.py and its two blocks read here
+WAVES_STORE = FIGURES / "data" / "waves" / "standing_waves"
+OLD_FREQUENCIES = (8.0, 9.0, 10.0, 11.0, 12.0, 15.0)
+
+
+def bed():
+    return dem.Scene.preset("table_6_1", width_d=200, h0_d=15)
 
 
 def study(seeds=(0,), cycles: int = 100, transient: int = 20,
           frequencies=FREQUENCIES) -> dem.studies.StandingWaves:
-    bed = dem.Scene.preset("table_6_1", width_d=200, h0_d=15)
-    return dem.studies.StandingWaves(bed, gammas=[3.0], frequencies=list(frequencies),
+    return dem.studies.StandingWaves(bed(), gammas=[3.0], frequencies=list(frequencies),
                                      seeds=tuple(seeds), cycles=cycles, transient=transient)
+
+
+def old_frequency_block():
+    """fig_dem_waves.py's FULL "waves_frequency" block, as committed (60 cycles)."""
+    return dem.studies.StandingWaves(bed(), gammas=[3.0], frequencies=list(OLD_FREQUENCIES),
+                                     seeds=(0, 1, 2), cycles=60, transient=20).collect(WAVES_STORE)
+
+
+def old_kink_block():
+    """fig_dem_waves.py's "kinks" block (Table 7.1, W/d = 200, h0/d = 40, 25 Hz)."""
+    sc = dem.Scene.preset("table_7_1", width_d=200, h0_d=40)
+    return dem.studies.StandingWaves(sc, gammas=[4.4, 5.0, 5.5, 6.0, 6.5, 7.0],
+                                     frequencies=[25.0], seeds=(0, 1), cycles=60,
+                                     transient=20).collect(WAVES_STORE)
+
+
+RUN_COLUMNS = ["frequency", "seed", "cycles", "transient", "surface_subharmonic",
+               "surface_n_peaks", "surface_f2_significance", "surface_shape", "f2_waves",
+               "ev_vx_f/2_significance", "standing_f2", "ev_standing_n_peaks",
+               "ev_standing_swap", "ev_standing_p_value"]
+
+
+def _law_n(f, d):
+    return waves.predicted_modes(f, width=200 * d, diameter=d).tolist()
+
+
+def summarise(res) -> dict:
+    d = res.diameter
+    new = res.with_harmonic_waves()
+    t = new.ok
+    cols = [c for c in RUN_COLUMNS if c in t] + [c for c in t if c.startswith("harmonic_")]
+    runs = records(t[cols])
+    for r in runs:
+        r["n_law"] = _law_n(r["frequency"], d)[0]
+    out: dict = {"bed": {"preset": "table_6_1", "W_over_d": 200, "h0_over_d": 15,
+                         "periodic": True, "gamma": 3.0, "d_mean": d},
+                 "thesis": {"fig_6_15": waves.THESIS_DISPERSION,
+                            "fig_6_12_f4_experiments": {**waves.THESIS_F4_DISPERSION,
+                                                        "gamma": 6.8,
+                                                        "diameter": waves.THESIS_F4_DIAMETER}},
+                 "detector": {"harmonic_swap": waves.HARMONIC_SWAP,
+                              "p_value": waves.STANDING_P_VALUE,
+                              "shuffles": waves.STANDING_SHUFFLES,
+                              "min_amplitude_d": waves.STANDING_AMPLITUDE_D,
+                              "despike": waves.DESPIKE_LEVEL,
+                              "fundamental_share": waves.FUNDAMENTAL_SHARE,
+                              "max_harmonic": waves.MAX_HARMONIC},
+                 "runs_8_10_hz": runs,
+                 "run_seconds": float(t["seconds"].sum()),
+                 "particle_steps": float(t["particle_steps"].sum())}
+    old = old_frequency_block()
+    ot = old.ok.assign(periodic=True)
+    out["old_store"] = {"runs": len(ot), "series_files_present": int(sum(
+        isinstance(p, str) and (FIGURES / p).exists() for p in ot["series"]))}
+    fits = {"a_committed_plain": old.dispersion(),
+            "a_committed_quantised": waves.dispersion_quantised_of_runs(ot, diameter=d)}
+    nt = t.assign(periodic=True)
+    fits["b_new_runs_harmonic"] = waves.dispersion_quantised_of_runs(nt, diameter=d,
+                                                                     source="harmonic")
+    hi = ot[ot["frequency"] > 10.0]
+    both = pd.DataFrame({
+        "frequency": np.concatenate([nt["frequency"], hi["frequency"]]),
+        "width_d": 200.0, "periodic": True,
+        "harmonic_f2": np.concatenate([nt["harmonic_f2"].astype(bool),
+                                       hi["surface_subharmonic"] == "f/2"]),
+        "harmonic_f2_n_peaks": np.concatenate([nt["harmonic_f2_n_peaks"],
+                                               hi["surface_n_peaks"]])})
+    fits["c_new_8_10_with_committed_11_15"] = waves.dispersion_quantised_of_runs(
+        both, diameter=d, source="harmonic")
+    out["fits"] = fits
+    out["f4"] = f4_summary(new, d)
+    return out
+
+
+def f4_summary(new, d) -> dict:
+    kk = old_kink_block().ok
+    law25 = float(waves.dispersion_law(25.0, **waves.THESIS_F4_DISPERSION,
+                                       diameter=waves.THESIS_F4_DIAMETER))
+    law25_own_d = float(waves.dispersion_law(25.0, **waves.THESIS_F4_DISPERSION,
+                                             diameter=float(kk["d_mean"].iloc[0])))
+    rows = records(kk[["gamma", "seed", "cycles", "surface_subharmonic", "surface_n_peaks",
+                       "surface_wavelength_d", "surface_f4_significance", "f4_waves",
+                       "ev_vy_f/4_significance", "surface_shape"]])
+    seen = [r for r in rows if r["surface_subharmonic"] == "f/4"]
+    nt = new.ok
+    return {"frequencies_with_f4_runs": sorted({25.0}),
+            "table_7_1_runs_25_hz": rows,
+            "surface_f4_runs": len(seen),
+            "surface_f4_wavelength_over_d": [r["surface_wavelength_d"] for r in seen],
+            "experiments_f4_law_at_25_hz_over_d": law25,
+            "experiments_f4_law_at_25_hz_over_d_with_the_bed_s_d": law25_own_d,
+            "experiments_f4_law_with_omega_at_25_hz_over_d": float(
+                waves.THESIS_F4_DISPERSION["lambda0_over_d"]
+                + waves.THESIS_F4_DISPERSION["g_eff_m_s2"] / waves.THESIS_F4_DIAMETER
+                / (2 * np.pi * 25.0) ** 2),
+            "new_runs_harmonic_f4_detected": int(nt["harmonic_f4"].astype(bool).sum()),
+            "law_against_frequency": None,
+            "why_no_law": "f/4 waves need Gamma > Gamma*_1 (4.8); the only stored runs "
+                          "there are Table 7.1's, all at 25 Hz: one frequency, no "
+                          "wavelength-against-frequency line"}
 
 
 def main() -> None:
@@ -35,13 +160,20 @@ def main() -> None:
     ap.add_argument("--cycles", type=int, default=100)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--estimate", action="store_true")
+    ap.add_argument("--summary-only", action="store_true")
     args = ap.parse_args()
     st = study(args.seeds, args.cycles)
     print(st.estimate(workers=args.workers), flush=True)
     if args.estimate:
         return
-    res = st.run(store=args.store, workers=args.workers, threads=1)
-    print(res.table[["frequency", "seed", "seconds", "error"]].to_string(), flush=True)
+    res = st.collect(args.store) if args.summary_only else \
+        st.run(store=args.store, workers=args.workers, threads=1)
+    summary = summarise(res)
+    (HERE / "summary.json").write_text(json.dumps(summary, indent=1, default=float) + "\n")
+    for k, v in summary["fits"].items():
+        q = None if v is None else v.get("quantised", v)
+        print(k, None if q is None else {x: q.get(x) for x in (
+            "lambda0_over_d", "lambda0_over_d_error", "g_eff_m_s2", "g_eff_m_s2_error")})
 
 
 if __name__ == "__main__":

@@ -1038,7 +1038,7 @@ def _despike(H: np.ndarray, periodic: bool, level: float) -> tuple[np.ndarray, i
     return np.where(spike, med, H), int(np.count_nonzero(spike))
 
 
-def _lag_pairs(cyc: np.ndarray, lag: int) -> np.ndarray:
+def _lag_pairs(cyc: np.ndarray, lag: int) -> tuple[np.ndarray, np.ndarray]:
     """Indices i of recorded cycles with the cycle ``lag`` later also recorded."""
     pos = {int(c): i for i, c in enumerate(cyc)}
     return np.array([i for i, c in enumerate(cyc) if int(c) + lag in pos], dtype=np.int64), \
@@ -1877,8 +1877,8 @@ def fit_dispersion_quantised(frequency, n_peaks, *, width: float, diameter: floa
              "residual_variance_n": rv if dof > 0 else None, "floored": bool(rv < floor),
              "at_bound": bool(np.any(sol.active_mask != 0)), "runs": int(f.size)}
     # every (lambda0/d, g_eff) whose rounded modes are all the observed ones
-    lo = Wd / (n + step / 2) * (1 + 1e-9)          # half-open: a tie rounds one way only
-    hi = np.where(n - step / 2 > 0, Wd / np.maximum(n - step / 2, 1e-300) * (1 - 1e-9), np.inf)
+    lo = Wd / (n + step / 2) * (1 + 1e-6)          # half-open: a tie rounds one way only
+    hi = np.where(n - step / 2 > 0, Wd / np.maximum(n - step / 2, 1e-300) * (1 - 1e-6), np.inf)
     A = np.vstack([-np.column_stack([np.ones_like(u), u]),
                    np.column_stack([np.ones_like(u), u])[np.isfinite(hi)]])
     bvec = np.concatenate([-lo, hi[np.isfinite(hi)]])
