@@ -200,3 +200,17 @@ def test_f4_law_of_the_experiments():
                                diameter=waves.THESIS_F4_DIAMETER)
     assert lam == pytest.approx(20.56 + 19.85 / 1.3e-3 / 625)
     assert math.isclose(lam, 45.0, abs_tol=0.1)
+
+
+def test_windows_follow_a_wave_that_changes_its_number_of_peaks():
+    a = waves.synthetic_surface(2, shape="cusp", amplitude=3e-3, seed=1, cycles=40, **MESS)
+    b = waves.synthetic_surface(3, shape="cusp", amplitude=3e-3, seed=2, cycles=40, **MESS)
+    H = np.vstack([a, b])
+    whole = detect(H)
+    assert whole.detected and whole.n_peaks in (2.0, 3.0)
+    w = waves.harmonic_wave_windows(H, width=W, periodic=True, window_cycles=20,
+                                    step_cycles=20, shuffles=99)
+    assert w["first_cycle"].tolist() == [0, 20, 40, 60]
+    assert w["detected"].all() and w["n_peaks"].tolist() == [2.0, 2.0, 3.0, 3.0]
+    with pytest.raises(ValueError, match="window_cycles"):
+        waves.harmonic_wave_windows(H, width=W, periodic=True, window_cycles=100)

@@ -33,6 +33,7 @@ import pandas as pd
 
 import dem
 from dem import waves
+from dem.studies.phase_map import read_series
 from dem.studies.waves import records
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -83,8 +84,15 @@ def summarise(res) -> dict:
     t = new.ok
     cols = [c for c in RUN_COLUMNS if c in t] + [c for c in t if c.startswith("harmonic_")]
     runs = records(t[cols])
-    for r in runs:
+    for r, path in zip(runs, t["series"], strict=True):
         r["n_law"] = _law_n(r["frequency"], d)[0]
+        prof = read_series(path, names=("profile",))["profile"]
+        w = waves.harmonic_wave_windows(prof, window_cycles=20, step_cycles=10,
+                                        min_amplitude=waves.STANDING_AMPLITUDE_D * d)
+        r["windows_20_cycles"] = records(w)
+        r["windows_n_count"] = {f"{k:g}": int(v) for k, v in
+                                w.loc[w["detected"], "n_peaks"].value_counts().items()}
+        r["windows_detected"] = int(w["detected"].sum())
     out: dict = {"bed": {"preset": "table_6_1", "W_over_d": 200, "h0_over_d": 15,
                          "periodic": True, "gamma": 3.0, "d_mean": d},
                  "thesis": {"fig_6_15": waves.THESIS_DISPERSION,

@@ -91,7 +91,7 @@ __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "Sur
            "STANDING_P_VALUE", "STANDING_SWAP", "STANDING_SHARE", "STANDING_AMPLITUDE_D",
            "HarmonicWave", "harmonic_wave", "synthetic_surface", "WAVE_LAGS", "SYNTHETIC_SHAPES",
            "DESPIKE_LEVEL", "FUNDAMENTAL_SHARE", "MAX_HARMONIC", "HARMONIC_SWAP",
-           "HARMONIC_CUSP_SKEWNESS", "dispersion_quantised_of_runs",
+           "HARMONIC_CUSP_SKEWNESS", "dispersion_quantised_of_runs", "harmonic_wave_windows",
            "predicted_modes", "fit_dispersion_quantised", "synthetic_dispersion",
            "THESIS_F4_DISPERSION", "THESIS_F4_DIAMETER"]
 
@@ -1194,6 +1194,49 @@ def harmonic_wave(profile, *, width: float | None = None, periodic: bool = False
                         pd.Series(S, index=pd.Index(n, name="n_peaks"), name="swap_power"),
                         pd.Series(T, index=pd.Index(n, name="n_peaks"), name="score"))
 
+
+def harmonic_wave_windows(profile, *, width: float | None = None, periodic: bool = False,
+                          window_cycles: int = 20, step_cycles: int = 10,
+                          **kw) -> pd.DataFrame:
+    """:func:`harmonic_wave` over windows of ``window_cycles`` consecutive
+    recorded cycles, every ``step_cycles``: whether a slow wave keeps one
+    number of peaks or switches between neighbouring modes during a run (at
+    8 Hz the Table 6.1 bed's cusps swap between n = 2 and 3).
+
+    Parameters
+    ----------
+    profile : Dataset or array (cycles, columns)
+        As :func:`harmonic_wave`.
+    window_cycles : int
+        Cycles per window (>= 8).
+    step_cycles : int
+        Cycles between window starts (>= 1).
+    **kw
+        Passed on to :func:`harmonic_wave` (``harmonic``, ``min_amplitude``, ...).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per window: ``first_cycle`` (index of its first recorded
+        cycle), ``detected``, ``n_peaks``, ``swap``, ``p_value``, ``amplitude`` [m].
+    """
+    window_cycles = check_int("window_cycles", window_cycles, 8)
+    step_cycles = check_int("step_cycles", step_cycles, 1)
+    H, W, periodic, cyc = _profile_stack(profile, width, periodic)
+    C = int(cyc[-1]) + 1 if cyc.size else 0            # the cycles, gaps included
+    if C < window_cycles:
+        raise ValueError(f"window_cycles must be at most the {C} recorded cycles, got "
+                         f"{window_cycles}")
+    full = np.full((H.shape[0], C, H.shape[2]), np.nan)
+    full[:, cyc] = H                                   # a gap stays a gap (NaN: left out)
+    rows = []
+    for a in range(0, C - window_cycles + 1, step_cycles):
+        ds = xr.Dataset({"profile": (("phase", "cycle", "x"), full[:, a:a + window_cycles])},
+                        attrs={"kind": "surface_profile", "width": W, "periodic": int(periodic)})
+        r = harmonic_wave(ds, **kw)
+        rows.append({"first_cycle": int(a), "detected": r.detected, "n_peaks": r.n_peaks,
+                     "swap": r.swap, "p_value": r.p_value, "amplitude": r.amplitude})
+    return pd.DataFrame(rows)
 
 def _mode_skewness(d: np.ndarray, periodic: bool, keep: np.ndarray,
                    fundamental: np.ndarray) -> float:
