@@ -93,6 +93,9 @@ def summarise(res) -> dict:
         r["windows_n_count"] = {f"{k:g}": int(v) for k, v in
                                 w.loc[w["detected"], "n_peaks"].value_counts().items()}
         r["windows_detected"] = int(w["detected"].sum())
+        raw = waves.harmonic_wave(prof, despike=0.0, min_amplitude=waves.STANDING_AMPLITUDE_D * d)
+        r["no_despike"] = {"detected": raw.detected, "n_peaks": raw.n_peaks, "swap": raw.swap,
+                           "p_value": raw.p_value}
     out: dict = {"bed": {"preset": "table_6_1", "W_over_d": 200, "h0_over_d": 15,
                          "periodic": True, "gamma": 3.0, "d_mean": d},
                  "thesis": {"fig_6_15": waves.THESIS_DISPERSION,
@@ -128,7 +131,19 @@ def summarise(res) -> dict:
                                                hi["surface_n_peaks"]])})
     fits["c_new_8_10_with_committed_11_15"] = waves.dispersion_quantised_of_runs(
         both, diameter=d, source="harmonic")
+    # sensitivity: the 8 Hz wave swaps between n = 2 and 3 (windows); with n = 2 there
+    alt = both.copy()
+    alt.loc[alt["frequency"] == 8.0, "harmonic_f2_n_peaks"] = 2.0
+    fits["c_sensitivity_8_hz_as_n_2"] = waves.dispersion_quantised_of_runs(
+        alt, diameter=d, source="harmonic")
     out["fits"] = fits
+    rate = float(t["particle_steps"].sum() / t["seconds"].sum())
+    out["cost"] = {"measured_particle_steps_per_second": rate,
+                   "issue_plan_3_seeds_8_9_10_hz": str(study((0, 1, 2)).estimate(
+                       workers=1, rate=rate)),
+                   "remaining_seeds_1_2": str(study((1, 2)).estimate(workers=1, rate=rate)),
+                   "run_here": str(study(tuple(sorted(set(int(x) for x in t["seed"])))).estimate(
+                       workers=1, rate=rate))}
     out["f4"] = f4_summary(new, d)
     return out
 
