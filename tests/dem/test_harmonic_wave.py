@@ -214,3 +214,19 @@ def test_windows_follow_a_wave_that_changes_its_number_of_peaks():
     assert w["detected"].all() and w["n_peaks"].tolist() == [2.0, 2.0, 3.0, 3.0]
     with pytest.raises(ValueError, match="window_cycles"):
         waves.harmonic_wave_windows(H, width=W, periodic=True, window_cycles=100)
+
+
+def test_the_drift_of_a_moving_wave_is_measured_through_its_sign_changes():
+    x = (np.arange(NX) + 0.5) * W / NX
+    c = np.arange(80)[:, None]
+    # n = 4 moving by 1/80 wavelength a cycle: one wavelength over the run (79/80 measured)
+    H = 3e-3 * (-1.0) ** c * np.cos(2 * np.pi * 4 * (x[None, :] - c / 80 * W / 4) / W)
+    r = detect(H + 1e-4 * np.random.default_rng(0).standard_normal(H.shape))
+    assert r.detected and r.n_peaks == 4
+    assert r.drift == pytest.approx(79 / 80, abs=0.02)
+    still = detect(waves.synthetic_surface(4, amplitude=3e-3, seed=1, noise=1e-4, width=W,
+                                           columns=NX))
+    assert abs(still.drift) < 0.02
+    walls = detect(waves.synthetic_surface(4, amplitude=3e-3, periodic=False, seed=1,
+                                           noise=1e-4, width=W, columns=NX), periodic=False)
+    assert walls.drift == 0.0

@@ -992,6 +992,11 @@ class HarmonicWave:
     shape : ``"round"`` or ``"cusp"`` (skewness above ``cusp_skewness``)
     spikes : int
         Profile columns replaced as particles in flight (despiking).
+    drift : float
+        Net displacement of the fundamental along x from the first to the last
+        recorded cycle, in wavelengths (from the unwrapped phase of ``b_c**2``,
+        blind to the sign changes; 0 between walls, where modes cannot move;
+        NaN when nothing swaps).
     lag : int
         1 (f/2) or 2 (f/4).
     width : float
@@ -1015,6 +1020,7 @@ class HarmonicWave:
     skewness: float
     shape: str
     spikes: int
+    drift: float
     lag: int
     width: float
     spatial: pd.Series = field(repr=False)
@@ -1187,10 +1193,16 @@ def harmonic_wave(profile, *, width: float | None = None, periodic: bool = False
         skew = _mode_skewness(e, periodic, keep, b[..., j])
     detected = bool(found and swap >= min_swap and p <= p_level and amp >= min_amplitude)
     nn = float(n[j]) if found else math.nan
+    drift = math.nan
+    if found:
+        drift = 0.0
+        if periodic:     # b = A exp(-i k x0): x0 / lambda = -arg(b) / 2 pi, b**2 blind to the sign
+            ph = np.unwrap(np.angle(b[0, :, j] ** 2))
+            drift = float(-(ph[-1] - ph[0]) / (4 * np.pi))
     return HarmonicWave(detected, harmonic, nn, W / nn if found else math.nan, obs, fund,
                         (obs - max(fund, 0.0)) / obs if obs > 0 else 0.0, float(swap),
                         float(sig), p, amp, float(skew),
-                        "cusp" if skew > cusp_skewness else "round", spikes, lag, W,
+                        "cusp" if skew > cusp_skewness else "round", spikes, drift, lag, W,
                         pd.Series(S, index=pd.Index(n, name="n_peaks"), name="swap_power"),
                         pd.Series(T, index=pd.Index(n, name="n_peaks"), name="score"))
 

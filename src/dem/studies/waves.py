@@ -198,7 +198,7 @@ def run_point(scene: str, gamma: float, seed: int, frequency: float, cycles: int
 #: The :class:`dem.waves.HarmonicWave` entries :func:`harmonic_columns` keeps,
 #: per subharmonic (``harmonic_f2_<key>``, ``harmonic_f4_<key>``).
 HARMONIC_KEYS = ("n_peaks", "swap", "p_value", "significance", "harmonic_share", "skewness",
-                 "shape", "spikes")
+                 "shape", "spikes", "drift")
 
 
 def harmonic_columns(path, d_mean: float,
