@@ -230,3 +230,26 @@ def test_the_drift_of_a_moving_wave_is_measured_through_its_sign_changes():
     walls = detect(waves.synthetic_surface(4, amplitude=3e-3, periodic=False, seed=1,
                                            noise=1e-4, width=W, columns=NX), periodic=False)
     assert walls.drift == 0.0
+
+
+@pytest.mark.slow
+def test_false_alarms_on_many_flat_beds():
+    """The calibration check of the docs: no wave on 100 white-noise flat beds
+    (with the centre of mass, mound and spikes of MESS) nor on 50 temporally
+    red ones (each mode an AR(1) process with rho = 0.8, smoothed over 15
+    columns); the nominal rate is at most 1 % (p <= 0.01) before the swap and
+    amplitude conditions."""
+    from scipy.ndimage import uniform_filter1d
+    white = sum(waves.harmonic_wave(waves.synthetic_surface(3, amplitude=0.0, seed=1000 + s,
+                                                            **MESS),
+                                    width=W, periodic=True).detected for s in range(100))
+    rng = np.random.default_rng(0)
+    red = 0
+    for _ in range(50):
+        X = np.zeros((80, NX))
+        e = 1e-3 * rng.standard_normal((80, NX))
+        for c in range(1, 80):
+            X[c] = 0.8 * X[c - 1] + e[c]
+        X = 4 * uniform_filter1d(X, 15, axis=1, mode="wrap")
+        red += waves.harmonic_wave(0.015 + X, width=W, periodic=True).detected
+    assert white == 0 and red == 0
