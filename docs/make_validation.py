@@ -325,6 +325,29 @@ def dispersion():
                 "3 seeds, 60 cycles (fit errors from the residuals)", "figures/fig_dem_waves.json")
 
 
+def dispersion_quantised():
+    """Fig 6.15 with the calibrated detector at 8-10 Hz and the fit in n = W/lambda
+    (issue 29.5, figures/data/dispersion/summary.json)."""
+    d = load("data/dispersion/summary.json")
+    runs = sorted(d["runs_8_10_hz"], key=lambda r: r["frequency"])
+    seen = ", ".join(f"{g(r['frequency'], 2)} Hz n = {g(r['harmonic_f2_n_peaks'], 1)}"
+                     for r in runs)
+    law = ", ".join(f"{g(r['frequency'], 2)} Hz {g(r['n_law'], 1)}" for r in runs
+                    if r.get("n_law") is not None)
+    both = d["fits"]["c_new_8_10_with_committed_11_15"]
+    q, pl = both["quantised"], both["plain"]
+    text = (f"the calibrated detector (waves.harmonic_wave) finds a cusped f/2 wave at {seen}"
+            + (f" (the thesis's law: {law})" if law else "") +
+            f"; with the committed 11-15 Hz runs, fitted in n: λ0/d = "
+            f"{pm(q['lambda0_over_d'], q['lambda0_over_d_error'])}, g_eff = "
+            f"{pm(q['g_eff_m_s2'], q['g_eff_m_s2_error'])} m/s² (plain fit "
+            f"{pm(pl['lambda0_over_d'], pl['lambda0_over_d_error'])}, "
+            f"{pm(pl['g_eff_m_s2'], pl['g_eff_m_s2_error'])} m/s²) over {q['runs']} runs; "
+            f"{round(100 * both['agree_share'])} % of runs on the law's n")
+    return Ours(text, f"8-10 Hz seed 0, {runs[0]['cycles']} cycles; 11-15 Hz 3 seeds, 60 cycles",
+                "figures/data/dispersion/summary.json")
+
+
 def f2_friction():
     d = load("fig_dem_waves.json")["f2_range_table_6_1"]
     return Ours(f"μ_pp = 0: {rng(d['mu_pp_0']['onset'], d['mu_pp_0']['end'])}; μ_pp = 1: "
@@ -577,6 +600,7 @@ OURS = {
     "4.8_expansion": expansion, "4.9_temperature": temperature, "4.4_e_eff": e_eff,
     "4.4_e_from_gc": e_from_gc, "4.3_gamma_c_trends": gamma_c_trends,
     "6.13_shapes": shapes, "6.14_wavelength_gamma": wavelength_gamma, "6.15_dispersion": dispersion,
+    "6.15_dispersion_quantised": dispersion_quantised,
     "6.2_f2_friction": f2_friction,
     "7.3_thresholds": inelastic_thresholds, "7.2_flight_T": flight_t, "7.4_gamma_star": gamma_star,
     "7.5_kinks": kinks_71, "7.6_kink_flow": kink_flow, "7.7_swap": swap, "7.2_spacing": spacing,
