@@ -37,7 +37,8 @@ PUBLIC_MODULES = [
     "dem.plot.comparison", "dem.plot.convection", "dem.plot.fields", "dem.plot.hopper",
     "dem.plot.probes", "dem.plot.waves", "dem.scene", "dem.simulation", "dem.studies",
     "dem.studies.base", "dem.studies.convection", "dem.studies.flights", "dem.studies.hopper",
-    "dem.studies.phase_map", "dem.studies.waves", "dem.studies.kinks", "dem.tables", "dem.warmup",
+    "dem.studies.phase_map", "dem.studies.waves", "dem.studies.kinks", "dem.studies.kink_spacing",
+    "dem.tables", "dem.warmup",
 ]
 
 DEM_ALL = {

@@ -180,6 +180,13 @@ def _surface():
     return waves.surface_waves(_wave_profiles(), width=0.04, periodic=True)
 
 
+def _state_dict(lift=0.0):
+    """A 20 x 2 square packing (d = 1 mm), as dem.studies.kink_spacing.bed_state gives."""
+    x, y = np.meshgrid((np.arange(20) + 0.5) * 1e-3, (np.arange(2) + 0.5) * 1e-3 + lift)
+    return {"positions": np.column_stack([x.ravel(), y.ravel()]), "velocities": np.zeros((40, 2)),
+            "spins": np.zeros(40), "diameters": np.full(40, 1e-3)}
+
+
 def _kinks():
     from dem import waves
     return waves.kinks(_series())
@@ -845,6 +852,28 @@ ENTRIES: dict[str, Entry] = {
     "studies.Kinks": Entry(dem.studies.Kinks,
                            lambda: {"scene": _small_scene(), "gammas": [7.0], "cycles": 12,
                                     "transient": 4}),
+    "studies.KinkSpacing": Entry(dem.studies.KinkSpacing,
+                                 lambda: {"scene": dem.Scene.preset("table_7_1", width_d=40,
+                                                                    h0_d=4),
+                                          "gammas": [6.0, 5.8], "cycles": 8, "record": 4}),
+    "kinks.kink_gaps": Entry(lambda **kw: __import__("dem").analysis.kinks.kink_gaps(**kw),
+                             lambda: {"positions": [10.0, 30.0], "width": 40.0,
+                                      "periodic": True}),
+    "kinks.vanish_events": Entry(
+        lambda **kw: __import__("dem").analysis.kinks.vanish_events(**kw),
+        lambda: {"gammas": [6.0, 5.8], "positions": [[0.0, 20.0], []], "width": 40.0,
+                 "h0": 10.0, "periodic": True}),
+    "kinks.spacing_fit": Entry(lambda **kw: __import__("dem").analysis.kinks.spacing_fit(**kw),
+                               lambda: {"gamma": [5.0, 6.0, 7.0],
+                                        "h0_over_l": [0.3, 0.5, 0.8]}),
+    "kink_spacing.seed_sections": Entry(
+        lambda **kw: __import__("dem").studies.kink_spacing.seed_sections(**kw),
+        lambda: {"a": _state_dict(), "b": _state_dict(0.4e-3), "width": 20e-3, "sections": 2,
+                 "periodic": True, "d": 1e-3}),
+    "kink_spacing.lift_overlaps": Entry(
+        lambda **kw: __import__("dem").studies.kink_spacing.lift_overlaps(**kw),
+        lambda: {"positions": _state_dict()["positions"], "radii": np.full(40, 0.5e-3),
+                 "width": 20e-3, "periodic": True, "d": 1e-3}),
     "kinks.kink_flow": Entry(lambda **kw: __import__("dem").analysis.kinks.kink_flow(**kw),
                              lambda: dict(ltv=_ltv().dataset(), positions=[5e-3], d=1e-3,
                                           width=10e-3)),
@@ -1411,6 +1440,46 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("studies.Kinks", "depths", v) for v in ([], [0.0])],
     good("studies.Kinks", "wall_friction", 1.0,
          lambda s: "walls" in s.plan().points[0]["scene"]),
+    *[bad("studies.KinkSpacing", "scene", v) for v in (None, "table_7_1")],
+    *[bad("studies.KinkSpacing", "gammas", v, names=n) for v, n in (
+        ([], "gammas"), ([NAN], "gammas"), ([5.8, 6.0], "descending"), ([6.0, 6.0], "descending"))],
+    *[bad("studies.KinkSpacing", "seeds", v) for v in ((), (-1,))],
+    *[bad("studies.KinkSpacing", "sections", v) for v in ((3,), (1,), (), "2", 2.0, (4.5,), (8,))],
+    *[bad("studies.KinkSpacing", "cycles", v) for v in (3, 2.5, NAN)],
+    *[bad("studies.KinkSpacing", "record", v) for v in (3, 9, NAN)],
+    *[bad("studies.KinkSpacing", "seed_gamma", v) for v in (0.0, -1.0, NAN, INF, "6")],
+    *[bad("studies.KinkSpacing", "seed_cycles", v) for v in (1, 2.5)],
+    *[bad("studies.KinkSpacing", "stop_when_gone", v) for v in ("yes", 1, None)],
+    *[bad("studies.KinkSpacing", "samples_per_cycle", v) for v in (0, 10)],
+    *[bad("studies.KinkSpacing", "depths", v) for v in ([], [0.0])],
+    good("studies.KinkSpacing", "sections", (2, 4),
+         lambda s: [p["sections"] for p in s.plan().points] == [2, 4]),
+    good("studies.KinkSpacing", "seed_gamma", np.float32(7.0),
+         lambda s: s.plan().scenes[0].gamma == 7.0),
+    *[bad("kinks.kink_gaps", "positions", v) for v in ([NAN], ["a"], [-1.0], [41.0])],
+    *[bad("kinks.kink_gaps", "width", v) for v in (0.0, NAN, "40")],
+    bad("kinks.kink_gaps", "periodic", "yes"),
+    good("kinks.kink_gaps", "positions", [], lambda r: r.size == 0),
+    *[bad("kinks.vanish_events", "gammas", v) for v in ([], [NAN, 5.8], "6")],
+    *[bad("kinks.vanish_events", "positions", v) for v in ([[0.0]], "ab", None, [[0.0], [NAN]])],
+    *[bad("kinks.vanish_events", "h0", v) for v in (0.0, NAN)],
+    good("kinks.vanish_events", "positions", [[], []], lambda r: r == []),
+    *[bad("kinks.spacing_fit", "h0_over_l", v, names="gamma") for v in ([0.3], [0.3, NAN, 0.8])],
+    good("kinks.spacing_fit", "gamma", [6.0, 6.0, 6.0], lambda r: r["slope"] is None),
+    *[bad("kink_spacing.seed_sections", "a", v) for v in (None, {"positions": []})],
+    bad("kink_spacing.seed_sections", "b", {"positions": np.zeros((3, 2)), "velocities": 0,
+                                            "spins": 0, "diameters": 0}),
+    *[bad("kink_spacing.seed_sections", "sections", v) for v in (1, 3, 2.5)],
+    *[bad("kink_spacing.seed_sections", "width", v) for v in (0.0, NAN)],
+    bad("kink_spacing.seed_sections", "d", 0.0),
+    good("kink_spacing.seed_sections", "sections", 4,
+         lambda r: len(r["boundaries"]) == 4 and r["positions"].shape == (40, 2)),
+    *[bad("kink_spacing.lift_overlaps", "positions", v) for v in (np.zeros((40, 3)),
+                                                                   np.zeros(40))],
+    *[bad("kink_spacing.lift_overlaps", "d", v) for v in (0.0, NAN)],
+    *[bad("kink_spacing.lift_overlaps", "tolerance_d", v) for v in (-1.0, NAN)],
+    bad("kink_spacing.lift_overlaps", "max_passes", 0),
+    good("kink_spacing.lift_overlaps", "periodic", False, lambda r: r[1] == 0),
     *[bad("kinks.kink_flow", "ltv", v) for v in (None, _pv())],
     *[bad("kinks.kink_flow", "positions", v) for v in ([NAN], ["a"])],
     *[bad("kinks.kink_flow", "d", v) for v in (0.0, -1e-3, NAN)],

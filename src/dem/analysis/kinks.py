@@ -19,6 +19,11 @@ that leave and land on the base a cycle apart. Around it:
   :func:`bounceball.kink_possible` against the kinks the detector finds;
 * :func:`h0_over_l` and :data:`THESIS_KINK_SPACING`: the kinks' spacing l
   against the experiments' h0/l = 0.27 (Gamma - 4) and Douady's 0.16 (Gamma - 4.2);
+* :func:`kink_gaps`, :func:`vanish_events` and :func:`spacing_fit` (fig 7.2, the
+  experiments' protocol, :class:`dem.studies.KinkSpacing`): the gaps between
+  the kinks, the steps of a descending Gamma ramp at which kinks vanish with
+  the spacing they had just before, and the straight line h0/l = slope Gamma +
+  intercept through those transitions;
 * :func:`kink_columns` and :func:`kinks_per_run`: a run's kinks as the columns
   of a study's table (:class:`dem.studies.PhaseMap`, :class:`dem.studies.StandingWaves`)
   and back as one record per run (Table 7.1's kinks, fig 3.8's kink region).
@@ -33,12 +38,13 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from bounceball.validation import check_real
+from bounceball.validation import check_gammas, check_real
 
 from .fields import WallConvection, wall_convection
 
 __all__ = ["column_profile", "kink_flow", "swap_correlation", "wall_flows", "wall_summary",
-           "two_ball_check", "h0_over_l", "kink_columns", "kinks_per_run", "KINK_COLUMNS",
+           "two_ball_check", "h0_over_l", "kink_gaps", "vanish_events", "spacing_fit",
+           "kink_columns", "kinks_per_run", "KINK_COLUMNS",
            "THESIS_KINK_SPACING", "NEAR_KINK_D"]
 
 #: The thesis's laws for the spacing l of kinks (ch. 7.3): h0/l = slope (Gamma - onset).
@@ -229,6 +235,128 @@ def two_ball_check(runs) -> list[dict]:
         out.append({"gamma": g, "kink_possible": bool(kink_possible(g)),
                     "kinks_detected_in_runs": int(sum(_truthy(v) for v in found)),
                     "runs": len(found)})
+    return out
+
+
+def kink_gaps(positions, width: float, periodic: bool) -> np.ndarray:
+    """The distances between neighbouring kinks (fig 7.2's l), in the units of
+    ``positions`` and ``width``.
+
+    Parameters
+    ----------
+    positions : sequence of float
+        The kinks' x in [0, ``width``] (any order).
+    width : float
+        The container width W.
+    periodic : bool
+        A periodic bed: the gap across the seam counts too (n kinks, n gaps;
+        between walls n - 1 gaps).
+
+    Returns
+    -------
+    ndarray of the gaps (empty below two kinks).
+    """
+    width = check_real("width", width, low=0.0, low_open=True)
+    if not isinstance(periodic, (bool, np.bool_)):
+        raise TypeError(f"periodic must be True or False, got {periodic!r}")
+    try:
+        pos = np.sort(np.asarray(positions, dtype=float).ravel())
+    except (TypeError, ValueError):
+        raise ValueError(f"positions must be kink positions x, got {positions!r:.60}") from None
+    if not np.all(np.isfinite(pos)) or (pos.size and (pos[0] < 0 or pos[-1] > width)):
+        raise ValueError(f"positions must be finite and in [0, width = {width:g}], got "
+                         f"{pos.tolist()!r:.80}")
+    if pos.size < 2:
+        return np.zeros(0)
+    gaps = np.diff(pos)
+    if periodic:
+        gaps = np.append(gaps, pos[0] + width - pos[-1])
+    return gaps
+
+
+def vanish_events(gammas, positions, *, width: float, h0: float, periodic: bool) -> list[dict]:
+    """The steps of a descending Gamma ramp at which kinks vanish (fig 7.2, the
+    experiments' protocol of ch. 7.1: "the Gamma at which a kink suddenly
+    disappears is recorded. The distance between the kinks just prior to the
+    transition is the critical kink separation distance").
+
+    Parameters
+    ----------
+    gammas : sequence of float
+        The ramp's Gamma, step by step (descending).
+    positions : sequence of sequences of float
+        The kinks found at the end of each step (x, same units as ``width``).
+    width, h0 : float
+        Container width W and bed depth h0 (same units).
+    periodic : bool
+        As :func:`kink_gaps`.
+
+    Returns
+    -------
+    list of dict, one per step with fewer kinks than the step before, that
+    step having had a spacing (two kinks or more): ``gamma`` (the step where
+    they are gone), ``gamma_before``, ``n_before``, ``n_after``, ``l_min`` (the
+    smallest gap before: the pair nearest each other goes first), ``l_mean``
+    (the mean gap before) and ``h0_over_l`` = h0 / ``l_min``.
+    """
+    g = check_gammas(gammas)
+    h0 = check_real("h0", h0, low=0.0, low_open=True)
+    if isinstance(positions, (str, bytes)) or not hasattr(positions, "__len__") or \
+            len(positions) != g.size:
+        raise ValueError(f"positions must hold one list of kink positions per step "
+                         f"({g.size}), got {positions!r:.60}")
+    gaps = [kink_gaps(p, width, periodic) for p in positions]
+    counts = [int(np.asarray(p, dtype=float).size) for p in positions]
+    out = []
+    for i in range(1, g.size):
+        if counts[i] < counts[i - 1] and gaps[i - 1].size:
+            lo = float(gaps[i - 1].min())
+            out.append({"gamma": float(g[i]), "gamma_before": float(g[i - 1]),
+                        "n_before": counts[i - 1], "n_after": counts[i], "l_min": lo,
+                        "l_mean": float(gaps[i - 1].mean()), "h0_over_l": h0 / lo})
+    return out
+
+
+def spacing_fit(gamma, h0_over_l) -> dict:
+    """The straight line h0/l = slope Gamma + intercept through the transitions
+    (fig 7.2), beside the experiments' slope 0.27 (zero near Gamma = 4.0) and
+    Douady's 0.16 (Gamma - 4.2).
+
+    Parameters
+    ----------
+    gamma, h0_over_l : sequences of float of one length
+        The transitions' Gamma and h0/l (:func:`vanish_events`).
+
+    Returns
+    -------
+    dict: ``n``; ``slope``, ``intercept`` and ``gamma_at_zero`` (where h0/l
+    reaches 0: - intercept / slope) with standard errors ``*_se`` from the
+    residuals (None with fewer than three transitions; all None with fewer than
+    two distinct Gamma), and ``thesis``: :data:`THESIS_KINK_SPACING`.
+    """
+    g = np.asarray(gamma, dtype=float).ravel()
+    r = np.asarray(h0_over_l, dtype=float).ravel()
+    if g.shape != r.shape:
+        raise ValueError(f"gamma and h0_over_l must be of one length, got {g.size} and {r.size}")
+    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(r))):
+        raise ValueError("gamma and h0_over_l must be finite")
+    out: dict = {"n": int(g.size), "slope": None, "slope_se": None, "intercept": None,
+                 "intercept_se": None, "gamma_at_zero": None, "gamma_at_zero_se": None,
+                 "thesis": {k: dict(v) for k, v in THESIS_KINK_SPACING.items()}}
+    if np.unique(g).size < 2:
+        return out
+    A = np.column_stack([g, np.ones_like(g)])
+    coef, *_ = np.linalg.lstsq(A, r, rcond=None)
+    a, b = float(coef[0]), float(coef[1])
+    out.update(slope=a, intercept=b, gamma_at_zero=-b / a if a != 0 else None)
+    if g.size >= 3:
+        res = r - A @ coef
+        s2 = float(res @ res) / (g.size - 2)
+        cov = s2 * np.linalg.inv(A.T @ A)
+        out.update(slope_se=math.sqrt(cov[0, 0]), intercept_se=math.sqrt(cov[1, 1]))
+        if a != 0:      # delta method for -b/a
+            jac = np.array([b / a ** 2, -1.0 / a])
+            out["gamma_at_zero_se"] = float(math.sqrt(max(jac @ cov @ jac, 0.0)))
     return out
 
 

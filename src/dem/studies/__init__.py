@@ -11,6 +11,8 @@ studies, by the name ``dem study NAME`` knows them by::
     flights      a bed's flight times against the bouncing-ball map (ch. 3.2, 4.3, 7.2)
     standing_waves  surface waves, their f/2 range and the dispersion law (ch. 6, figs 6.13-6.15)
     kinks        kinks, their spacing and the flow at them and at side walls (ch. 7.3, Table 7.1)
+    kink_spacing the minimum spacing of kinks by the experiments' protocol: seeded kinks, Gamma
+                 lowered step by step until they vanish (ch. 7.1, fig 7.2)
     lammps_crosscheck   dem against LAMMPS from the same beds: contacts and flights (issue 8)
     lammps_compaction   the long flight against compaction at Gamma = 4.5 in both codes
     shallow_bed  expansion, Gamma_c, temperature and effective restitution (ch. 4, figs 4.8-4.9)
@@ -26,13 +28,15 @@ from .convection import Convection, ConvectionResult
 from .flights import FlightsAgainstMap, FlightsResult
 from .hopper import (ClosedHopper, ClosedHopperResult, HopperDischarge,
                      HopperDischargeResult)
+from .kink_spacing import KinkSpacing, KinkSpacingResult
 from .kinks import Kinks, KinksResult
 from .phase_map import PhaseMap, PhaseMapResult
 from .shallow import ShallowBed, ShallowBedResult
 from .waves import StandingWaves, StandingWavesResult
 
 STUDIES: dict = {cls.kind: cls for cls in (PhaseMap, FlightsAgainstMap, Convection, ShallowBed,
-                                            StandingWaves, Kinks, HopperDischarge, ClosedHopper,
+                                            StandingWaves, Kinks, KinkSpacing, HopperDischarge,
+                                            ClosedHopper,
                                             LammpsCrossCheck, CompactionCrossCheck)}
 """Every study by its name (``kind``): what ``dem study NAME`` runs."""
 
@@ -40,4 +44,5 @@ __all__ = ["base", "STUDIES", "PhaseMap", "PhaseMapResult", "FlightsAgainstMap",
            "FlightsResult", "LammpsCrossCheck", "CrossCheckResult", "CompactionCrossCheck",
            "CompactionResult", "ShallowBed", "ShallowBedResult", "Convection",
            "ConvectionResult", "StandingWaves", "StandingWavesResult", "Kinks", "KinksResult",
+           "KinkSpacing", "KinkSpacingResult",
            "HopperDischarge", "HopperDischargeResult", "ClosedHopper", "ClosedHopperResult"]
