@@ -265,9 +265,9 @@ def run_point(scene: str, gammas: list, seed: int, sections: int, cycles: int, r
     steps_total = 0
     seconds = 0.0
     sim = Simulation(sc0.replace(gamma=seed_gamma), samples_per_cycle=S, threads=threads)
-    res = sim.run(seed_cycles)
+    res = sim.run(seed_cycles, progress=False)
     a = bed_state(sim)
-    res2 = sim.run(seed_cycles + 1)
+    res2 = sim.run(seed_cycles + 1, progress=False)
     b = bed_state(sim)
     for r in (res, res2):
         flags += list(r.flags)
