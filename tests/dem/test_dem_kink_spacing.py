@@ -215,6 +215,9 @@ def test_the_study_runs_a_ramp_into_its_store_and_reads_it_back(ramp_done, tmp_p
     assert set(s["beds"]["W20_h4"]["kinks_by_gamma"]) == {"6", "5"}
     assert s["n_events"] == len(result.events()) == len(ramp["events"])
     assert s["fit"]["thesis"]["experiments"]["slope"] == 0.27
+    assert s["fit_mean_spacing"]["n"] == s["n_events"]
+    first = ramp["steps"][0]["n_kinks"]
+    assert len(s["unstable_at_seeding"]) == int(first < 2)
     ser = result.series(0)
     assert {"step00", "step01", "final"} <= set(ser)
     assert ser["step01"].sizes["time"] == 4 * S
@@ -274,3 +277,36 @@ def test_bad_input(kw, match):
         KinkSpacing(tiny_bed(), gammas=[6.0], stop_when_gone="yes")
     with pytest.raises(TypeError, match="scene"):
         KinkSpacing("table_7_1", gammas=[6.0])
+
+
+def test_the_result_from_a_known_table():
+    """A hand-made ramp (16 seeded, 8 at the first step, then 8 -> 4 -> 2): the
+    events, both fits, the spacing that did not last at seeding."""
+    def step(g, pos):
+        return {"gamma": g, "n_kinks": len(pos), "positions_over_d": pos,
+                "spacing_over_d": 400 / len(pos) if pos else None, "period_two_bins": 70}
+    steps = [step(7.0, list(range(0, 400, 50))), step(6.0, list(range(0, 400, 50))),
+             step(5.0, [0, 100, 200, 300]), step(4.5, [0, 200])]
+    ev = K.vanish_events([s["gamma"] for s in steps], [s["positions_over_d"] for s in steps],
+                         width=400, h0=20, periodic=True)
+    row = {"width_d": 400.0, "h0_d": 20.0, "seed": 0, "sections": 16, "seeded_kinks": 16,
+           "lifted": 3, "n_particles": 8000, "periodic": True, "cycles": 20, "record": 8,
+           "seed_gamma": 7.0, "engine_flags": "[]", "steps": json.dumps(steps),
+           "events": json.dumps(ev), "lowest_gamma_with_kinks": 4.5, "seconds": 1.0,
+           "error": None}
+    res = KinkSpacingResult(pd.DataFrame([row]), {})
+    e = res.events()
+    np.testing.assert_allclose(e["l_min"], [50, 100])
+    np.testing.assert_allclose(e["h0_over_l"], [0.4, 0.2])
+    np.testing.assert_allclose(e["h0_over_l_mean"], [0.4, 0.2])
+    s = res.summary()
+    assert s["fit"]["slope"] == pytest.approx(0.4) and s["fit"]["gamma_at_zero"] == pytest.approx(4.0)
+    assert s["fit_mean_spacing"]["slope"] == pytest.approx(0.4)
+    assert s["unstable_at_seeding"] == [{"seed": 0, "sections": 16, "W_over_d": 400,
+                                         "h0_over_d": 20, "gamma": 7.0, "seeded_kinks": 16,
+                                         "n_kinks_first": 8, "l_seeded": 25.0,
+                                         "h0_over_l": 0.8}]
+    assert s["beds"]["W400_h20"]["kinks_by_gamma"]["5"] == {"seed0_sections16": 4}
+    assert list(res.steps()["min_gap_over_d"]) == [50.0, 50.0, 100.0, 200.0]
+    assert res.plot() is not None
+    plt.close("all")

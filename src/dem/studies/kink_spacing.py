@@ -427,7 +427,8 @@ class KinkSpacing(Study):
 class KinkSpacingResult(StudyResult):
     """Kink spacing: ``table`` (one row per ramp: width_d, h0_d, seed,
     sections, the steps and transitions as JSON, cost, ``error``),
-    :meth:`ramps`, :meth:`events`, :meth:`steps`, :meth:`series`,
+    :meth:`ramps`, :meth:`events`, :meth:`steps`, :meth:`unstable_at_seeding`,
+    :meth:`series`,
     :meth:`summary` and :meth:`plot`."""
 
     kind = "kink_spacing"
@@ -475,10 +476,28 @@ class KinkSpacingResult(StudyResult):
         before): the ramp's W_over_d, h0_over_d, seed, sections and the
         :func:`dem.analysis.kinks.vanish_events` record (l in d)."""
         rows = [{"W_over_d": r["W_over_d"], "h0_over_d": r["h0_over_d"], "seed": r["seed"],
-                 "sections": r["sections"], **e} for r in self.ramps() for e in r["events"]]
+                 "sections": r["sections"], **e, "h0_over_l_mean": r["h0_over_d"] / e["l_mean"]}
+                for r in self.ramps() for e in r["events"]]
         cols = ["W_over_d", "h0_over_d", "seed", "sections", "gamma", "gamma_before", "n_before",
-                "n_after", "l_min", "l_mean", "h0_over_l"]
+                "n_after", "l_min", "l_mean", "h0_over_l", "h0_over_l_mean"]
         return pd.DataFrame(rows, columns=cols)
+
+    def unstable_at_seeding(self) -> list[dict]:
+        """The ramps whose first step ends with fewer kinks than were seeded:
+        the seeded spacing l = W / sections did not last at the first Gamma
+        (a bound, h0/l above what that Gamma allows, not a transition found by
+        lowering Gamma; the seeding's own disturbance may share in it)."""
+        out = []
+        for r in self.ramps():
+            first = r["steps"][0]
+            if first["n_kinks"] < r["seeded_kinks"]:
+                l_seed = r["W_over_d"] / r["sections"]
+                out.append({"seed": r["seed"], "sections": r["sections"],
+                            "W_over_d": r["W_over_d"], "h0_over_d": r["h0_over_d"],
+                            "gamma": first["gamma"], "seeded_kinks": r["seeded_kinks"],
+                            "n_kinks_first": first["n_kinks"], "l_seeded": l_seed,
+                            "h0_over_l": r["h0_over_d"] / l_seed})
+        return out
 
     def series(self, index: int = 0) -> dict:
         """The bins of every step of ramp ``index`` of :attr:`ok` (``step00``,
@@ -499,8 +518,10 @@ class KinkSpacingResult(StudyResult):
         """The ramps; per bed (W/d x h0/d) and Gamma the kinks per ramp; the
         transitions (Gamma, l/d before, h0/l), the spacing at which kinks
         vanished per bed, and the fit of h0/l against Gamma through all the
-        transitions (:func:`dem.analysis.kinks.spacing_fit`) beside the
-        experiments' 0.27 (Gamma - 4.0) and Douady's 0.16 (Gamma - 4.2)."""
+        transitions (:func:`dem.analysis.kinks.spacing_fit`; ``fit`` with l the
+        smallest gap before, ``fit_mean_spacing`` with the mean gap) beside the
+        experiments' 0.27 (Gamma - 4.0) and Douady's 0.16 (Gamma - 4.2), and
+        :meth:`unstable_at_seeding`."""
         ramps = self.ramps()
         beds: dict = {}
         for r in ramps:
@@ -514,12 +535,17 @@ class KinkSpacingResult(StudyResult):
             b["events"] += [{"seed": r["seed"], "sections": r["sections"], **e}
                             for e in r["events"]]
         ev = self.events()
-        fit = _kinks.spacing_fit(ev["gamma"].to_numpy(float), ev["h0_over_l"].to_numpy(float))
+        g = ev["gamma"].to_numpy(float)
+        fit = _kinks.spacing_fit(g, ev["h0_over_l"].to_numpy(float))
+        fit_mean = _kinks.spacing_fit(g, ev["h0_over_l_mean"].to_numpy(float))
         return {"ramps": int(len(self.table)), "failed": int(len(self.table) - len(ramps)),
                 "protocol": ("seeded sections flying out of phase, then Gamma lowered step by "
                              "step from each step's final state; a transition is a step with "
-                             "fewer kinks than the one before, l the smallest gap before it"),
+                             "fewer kinks than the one before, l the smallest gap before it "
+                             "(fit) or the mean gap before it (fit_mean_spacing)"),
                 "beds": beds, "n_events": int(len(ev)), "fit": fit,
+                "fit_mean_spacing": fit_mean,
+                "unstable_at_seeding": self.unstable_at_seeding(),
                 "first_events": [{"seed": r["seed"], "sections": r["sections"],
                                   "W_over_d": r["W_over_d"], "h0_over_d": r["h0_over_d"],
                                   **r["events"][0]} for r in ramps if r["events"]],
