@@ -372,12 +372,42 @@ def swap():
 
 
 def spacing():
-    d = load("fig_dem_kinks.json")
-    runs = sorted(d["runs"], key=lambda r: r["gamma"])
-    txt = ", ".join(f"{g(r['h0_over_l'], 2)} at Γ {g(r['gamma'], 2)}" for r in runs)
-    return Ours(f"spontaneous spacing l = {g(runs[0]['spacing_over_d'], 3)} d: h0/l = {txt} "
-                f"(W/d = {d['params']['W_d']} allows only l = W/n)",
-                f"seed {runs[0]['seed']}, {runs[0]['cycles']} cycles", "figures/fig_dem_kinks.json")
+    d = load("data/kink_spacing/ramp_w400_h10_s16.json")
+    s = d["summary"]
+    ev = [e for b in s["beds"].values() for e in b["events"]]
+    f, fm = s["fit"], s["fit_mean_spacing"]
+    txt = "; ".join(f"Γ {g(e['gamma_before'], 2)} → {g(e['gamma'], 2)}: {e['n_before']} → "
+                    f"{e['n_after']} kinks, smallest gap {g(e['l_min'], 3)} d, mean "
+                    f"{g(e['l_mean'], 3)} d" for e in ev)
+    un = s["unstable_at_seeding"]
+    seeded = (f"; the seeded l = {g(un[0]['l_seeded'], 3)} d (h0/l {g(un[0]['h0_over_l'], 2)}) did "
+              f"not last at Γ {g(un[0]['gamma'], 2)} ({un[0]['seeded_kinks']} → "
+              f"{un[0]['n_kinks_first']})" if un else "")
+    r = d["table"][0]
+    return Ours(f"one seeded ramp 7.0 → 4.0 (W/d 400, h0/d 10, 30 Hz): {txt}; h0/l against Γ "
+                f"with the smallest gap: slope {pm(f['slope'], f['slope_se'])}, zero at "
+                f"{pm(f['gamma_at_zero'], f['gamma_at_zero_se'])}; with the mean gap: slope "
+                f"{pm(fm['slope'], fm['slope_se'])}, zero at "
+                f"{pm(fm['gamma_at_zero'], fm['gamma_at_zero_se'])}{seeded}",
+                f"seed {r['seed']}, {r['sections']} sections, {r['cycles']} cycles a step",
+                "figures/data/kink_spacing/ramp_w400_h10_s16.json")
+
+
+def kinks_seeded():
+    from dem.analysis.kinks import kink_gaps
+    d = load("data/kink_spacing/table_7_1.json")
+    rows = sorted(d["table"], key=lambda r: r["seed"])
+    parts = []
+    for r in rows:
+        st = json.loads(r["steps"])[0]
+        gaps = kink_gaps(st["positions_over_d"], r["width_d"], bool(r["periodic"]))
+        parts.append(f"seed {r['seed']}: {st['n_kinks']} "
+                     f"(gaps {', '.join(g(x, 3) for x in gaps)} d)")
+    r0 = rows[0]
+    return Ours("Γ 6.0 from two seeded sections a cycle apart: " + "; ".join(parts),
+                f"seeds {', '.join(str(r['seed']) for r in rows)}; {r0['seed_cycles']} cycles to "
+                f"seed, then {r0['cycles']}, kinks over the last {r0['record']}",
+                "figures/data/kink_spacing/table_7_1.json")
 
 
 def walls():
@@ -556,7 +586,8 @@ OURS = {
     "6.13_shapes": shapes, "6.14_wavelength_gamma": wavelength_gamma, "6.15_dispersion": dispersion,
     "6.2_f2_friction": f2_friction,
     "7.3_thresholds": inelastic_thresholds, "7.2_flight_T": flight_t, "7.4_gamma_star": gamma_star,
-    "7.5_kinks": kinks_71, "7.6_kink_flow": kink_flow, "7.7_swap": swap, "7.2_spacing": spacing,
+    "7.5_kinks": kinks_71, "7.5_seeded": kinks_seeded, "7.6_kink_flow": kink_flow, "7.7_swap": swap,
+    "7.2_spacing": spacing,
     "7.3_walls": walls, "7.2_two_ball": two_ball,
     "8.2_discharge": discharge, "8.3_closed": closed, "8.4_phase_rate": phase_rate,
     "8.6_model": model, "8.1_beverloo": beverloo,
