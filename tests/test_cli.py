@@ -383,6 +383,8 @@ _STUDY_ARGS = {
     "shallow_bed": ("box", ["--gammas", "1,2", "--cycles", "16", "--transient", "8"]),
     "standing_waves": ("box", ["--gammas", "3", "--frequencies", "12,15"]),
     "kinks": ("box", ["--gammas", "7", "--depths", "5"]),
+    "kink_spacing": ("box", ["--gammas", "7,6.8", "--widths", "40", "--depths", "5",
+                             "--option", "sections=[2]"]),
     "hopper_discharge": ("hopper", ["--gammas", "1,2", "--frequencies", "20"]),
     "closed_hopper": ("hopper", ["--gammas", "1.5", "--option", "mirror=true", "--set",
                                  "exit_closed=true"]),
