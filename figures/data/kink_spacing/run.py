@@ -6,8 +6,9 @@ from the flat bed), 24 cycles, kinks over the last 8 (fig 7.5: two kinks);
 ``--plan ramp``: one descending ramp, Gamma 7.0 -> 4.0 in 0.2 steps of 20
 cycles, on the Table 7.1 bed at the experiments' 30 Hz, W/d = 400, h0/d =
 ``--depth`` (default 10), seeded with ``--sections`` (default 16: l = 25 d);
-``--plan full``: the issue's whole plan (three depths 10/20/40, 3 seeds, and
-Table 7.1 with 3 seeds), for ``--estimate`` only unless asked::
+``--plan full``: the issue's whole plan (three depths 10/20/40 seeded with 16,
+8, 4 sections, 3 seeds, every ramp to Gamma = 4.0, and Table 7.1 with 3
+seeds), for ``--estimate`` only unless asked::
 
     nice -n 10 python figures/data/kink_spacing/run.py --plan table_7_1 --seeds 0 1 2
     nice -n 10 python figures/data/kink_spacing/run.py --plan ramp --seeds 0
@@ -39,10 +40,12 @@ def studies(plan: str, seeds, depth: float = 10, sections: int = 16) -> dict:
     if plan == "ramp":
         return {f"ramp_w400_h{depth:g}_s{sections}": dem.studies.KinkSpacing(
             bed, gammas=RAMP, seeds=seeds, sections=(sections,), cycles=20, record=8)}
-    full = dem.studies.KinkSpacing(bed, gammas=RAMP, seeds=(0, 1, 2), sections=(sections,),
-                                   cycles=20, record=8, depths=(10, 20, 40),
-                                   stop_when_gone=False)
-    return {"full_ramps": full, "full_table_7_1": dem.studies.KinkSpacing(
+    # the seeded l = 2.5 h0 (h0/l = 0.4, the most kinks the h0/d = 10 ramp kept at 7.0 was
+    # half of that): 16, 8, 4 sections at h0/d = 10, 20, 40 in the 400 d bed
+    full = {f"full_h{h}": dem.studies.KinkSpacing(
+        bed, gammas=RAMP, seeds=(0, 1, 2), sections=(n,), cycles=20, record=8, depths=(h,),
+        stop_when_gone=False) for h, n in ((10, 16), (20, 8), (40, 4))}
+    return {**full, "full_table_7_1": dem.studies.KinkSpacing(
         dem.Scene.preset("table_7_1"), gammas=[6.0], seeds=(0, 1, 2), sections=(2,),
         cycles=24, record=8)}
 
