@@ -1,7 +1,9 @@
 """How far the studies' cost estimates are from the runs they planned: for every
 committed store, :meth:`dem.studies.Study.calibration` (the particle-steps of
 the finished runs, the thread seconds they took, the rate they ran at and that
-time over the time the study's default rate predicts).
+time over the time the study's default rate predicts, ``ratio``, and the time
+the single default of 2e7 particle-steps/s predicts, ``ratio_single_default``:
+the one rate every study used before each had its own).
 
 A ratio above 1 means ``estimate()`` without a store is short by that factor;
 with ``store=``, ``estimate()`` uses the measured rate of the runs already
@@ -71,9 +73,12 @@ def main() -> None:
         except ValueError:                       # a plan whose runs are elsewhere
             continue
         n = study.plan().scenes[0].n_particles
-        rows.append(dict(case=label, store=store, n_particles=n, **c))
+        base = dem.studies.base.PARTICLE_STEPS_PER_SECOND
+        rows.append(dict(case=label, store=store, n_particles=n, **c,
+                         ratio_single_default=c["thread_seconds"] / (c["particle_steps"] / base)))
         print(f"{label:45s} {c['runs']:3d} runs  {c['rate']:9.3g} particle-steps/s  "
-              f"x{c['ratio']:.2f} the default estimate", flush=True)
+              f"x{c['ratio']:.2f} the study's estimate, x{rows[-1]['ratio_single_default']:.2f}"
+              f" the single default's", flush=True)
     table = pd.DataFrame(rows)
     out = output_dir()
     table.to_csv(out / "bench_estimate.csv", index=False)
@@ -85,16 +90,26 @@ def main() -> None:
         "default_rate": dem.studies.base.PARTICLE_STEPS_PER_SECOND,
         "cases": rows,
         "median_ratio": {k: float(v["ratio"].median()) for k, v in by_kind.items() if len(v)},
+        "median_ratio_single_default": {k: float(v["ratio_single_default"].median())
+                                        for k, v in by_kind.items() if len(v)},
         "median_rate": {k: float(v["rate"].median()) for k, v in by_kind.items() if len(v)},
     })
     fig, ax = plt.subplots(figsize=(7, 0.28 * len(table) + 1.2))
     y = np.arange(len(table))
-    ax.barh(y, table["ratio"], color=["C3" if "hopper" in c else "C0" for c in table["case"]])
+    ax.barh(y - 0.2, table["ratio_single_default"], height=0.4, color="0.7",
+            label="the single default, 2e7 /s")
+    ax.barh(y + 0.2, table["ratio"], height=0.4,
+            color=["C3" if "hopper" in c else "C0" for c in table["case"]],
+            label="the study's own rate")
+    ax.legend(fontsize=7)
     ax.axvline(1.0, color="k", lw=0.8)
     ax.set_yticks(y, [f"{c} ({n} discs)" for c, n in zip(table["case"], table["n_particles"])],
                   fontsize=7)
     ax.set_xscale("log")
-    ax.set_xlabel("time taken / time estimated at the default rate")
+    ticks = [0.25, 0.5, 1, 2, 4, 8]
+    ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+    ax.xaxis.set_minor_locator(plt.NullLocator())
+    ax.set_xlabel("time taken / time estimated")
     ax.set_title("Study estimates against their committed runs (shared 2-core machine)",
                  fontsize=9)
     fig.tight_layout()
