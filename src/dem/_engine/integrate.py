@@ -8,31 +8,37 @@ both, the velocity-dependent forces (dashpots, tangential springs) see the
 velocity predicted to the force time, ``v + dt/2 a`` from the last
 acceleration (``v_eval``), which keeps them second-order accurate.
 
-Each step is one parallel sweep (numba ``prange``, no atomics) and a short
-second pass:
+Each step is two passes (numba ``prange`` over chunks, no atomics; one chunk
+runs serially, without entering a parallel region):
 
-1. :func:`sweep`: the rows of the half pair list are split into one chunk per
-   thread (index ranges or strips across the bed, whichever shares less:
-   :func:`dem._engine.neighbors.split_work`); thread ``c`` adds the forces of its
-   rows' pairs and walls into its own buffer ``force[c]`` (wall totals in
-   chunk-local arrays, copied out once). A particle that no row of another
-   chunk touches has its complete force as soon as its own
-   row is done (rows ``j > i`` never add to ``i``), and nobody else reads it
-   this step: the sweep integrates it right there, while its data is in cache.
-2. :func:`update_shared`: the few particles shared between chunks (near a
-   chunk boundary) sum their buffers in thread order
-   (``force[0] + force[1] + ...``), which are cleared, and are integrated.
+1. :func:`sweep`, the force pass: thread ``c`` sweeps its chunk of the half
+   pair list (index ranges or strips across the bed, whichever shares less:
+   :func:`dem._engine.neighbors.split_work`) as a flat list of uint32 pairs
+   (``nb.pair_i``, ``nb.pair_j``, in runs of consecutive rows:
+   :func:`dem._engine.neighbors.pair_traversal`), then its particles' walls,
+   adding forces and torques into its own buffer ``force[c]`` (wall totals in
+   chunk-local arrays, copied out once): :func:`_sweep_segments`.
+2. :func:`update`, the update pass over the particles (index ranges, one per
+   chunk): each particle's force summed over the buffers in thread order
+   (``force[0] + force[1] + ...``), which are cleared, and integrated
+   (:func:`_update_range`, :func:`_advance`).
 
-Both passes are plain (serial) compiled functions over a range of rows or
-particles, :func:`_sweep_rows` and :func:`_update_items`, which the parallel
-loops call once per chunk and a one-chunk run calls directly, without
-entering a parallel region. With one thread there is no shared particle and
-this is one serial sweep that forces and integrates row by row; with ``T`` threads the sums of the
-shared particles are grouped by chunk, so **results depend on the thread
-count** (at the last bit in a step, which the chaotic bed grows to a particle
-diameter within 1-2 cycles: runs with different thread counts agree in their
-statistics only) but are bitwise reproducible for a fixed thread count,
-including across checkpoint/resume.
+A particle's forces add up in the order of its chunk's rows whatever the
+passes' layout: the pairs of row ``i`` come after every pair ``(r, i)`` of an
+earlier row, and nothing adds to ``i`` after its own row's pairs and walls
+(half list, ``j > i``, rows ascending within a chunk), so the pair loop can
+run over all pairs before the walls. **Results depend on the chunk count**
+(at the last bit in a step, which the chaotic bed grows to a particle
+diameter within 1-2 cycles: runs with different chunk counts agree in their
+statistics only) through the grouping of the buffers' sums, but are bitwise
+reproducible for a fixed count, including across checkpoint/resume and
+whatever OS threads run the chunks.
+
+Until issue 28 (part B) the sweep looped over rows and their partners and
+integrated every particle that no other chunk touches as soon as its row was
+done, the few *shared* ones in a second pass; the separate passes give the
+same bits at a lower cost (the fused update kept the particle state live
+across the row loop; figures/bench_engine_ab_issue28b_*.json).
 
 The loop rebuilds the neighbour lists when the fastest particle could have
 moved half a skin (or a skin relative to the walls), moves the walls with the
@@ -57,19 +63,17 @@ from .contact import TOUCH, closest_on_wall, contact, within_reach
 from .neighbors import min_image, rebuild
 from .state import LEAPFROG, VERLET, Status
 
-# The per-step wrappers (sweep, force_sweep, update_shared, _first_kick_drift,
-# _update) are inlined into run_steps in numba's IR (inline="always"): compiled
-# as functions of their own, each one's finalisation took another 2-6 s (idle
+# The per-step wrappers (sweep, force_sweep, update, _first_kick_drift) are
+# inlined into run_steps in numba's IR (inline="always"): compiled as
+# functions of their own, each one's finalisation took another 2-6 s (idle
 # CPU) of the cold compile over the kernels it calls, for no run-time gain
 # (issue 28, item 6: figures/bench_compile_kernels.py).
 OK = int(Status.OK)
 NOT_FINITE = int(Status.NOT_FINITE)
 OVERLAP = int(Status.OVERLAP)
 ESCAPED = int(Status.ESCAPED)
-FORCES_ONLY = 2      # sweep mode: forces only (LEAPFROG = 0, VERLET = 1 also integrate)
 
-__all__ = ["run_steps", "sweep", "force_sweep", "update_shared", "LEAPFROG", "VERLET",
-           "FORCES_ONLY"]
+__all__ = ["run_steps", "sweep", "force_sweep", "update", "LEAPFROG", "VERLET"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -86,32 +90,25 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def sweep(p, nb, fb, walls, model, friction, t, dt, mode, last):
-    """Contact forces of every pair (2.4)-(2.9) and particle-wall contact at
-    time ``t`` into the per-thread buffers of ``fb`` (zero on entry, except
-    what the caller means to add to); springs advance by ``dt`` (0: evaluate
-    only). Dashpots and springs see ``p.v_eval``/``p.w_eval``.
-
-    ``mode`` LEAPFROG or VERLET also integrates, inside the sweep, every
-    particle that is not shared between chunks, as soon as its row is done
-    (its force is then complete: see :func:`dem._engine.neighbors.split_work`);
-    :func:`update_shared` integrates the others. FORCES_ONLY integrates none.
-    """
+def sweep(p, nb, fb, walls, model, friction, t, dt):
+    """The force pass: contact forces of every pair (2.4)-(2.9) and
+    particle-wall contact at time ``t`` into the per-thread buffers of ``fb``
+    (zero on entry, except what the caller means to add to); springs advance
+    by ``dt`` (0: evaluate only). Dashpots and springs see
+    ``p.v_eval``/``p.w_eval``. Integrates nothing (:func:`update` does)."""
     consts = run_constants(model, t, dt)
-    _sweep_chunks(mode, last, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.radius, p.mass,
-                  p.inertia, nb.start, nb.partner, nb.hist, nb.wstart, nb.wlist, nb.wall_hist,
-                  nb.wall_touch, nb.chunks, nb.rows, nb.shared, fb.force, fb.wall_force,
-                  fb.counts, fb.wall_counts, friction.torque, walls.a, walls.b, walls.kind,
-                  model.periodic, consts)
+    _sweep_chunks(p.pos, p.vel, p.v_eval, p.omega, p.radius, p.mass, nb.start, nb.pair_i,
+                  nb.pair_j, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch,
+                  nb.segments, nb.seg_chunks, fb.force, fb.wall_force, fb.counts,
+                  fb.wall_counts, friction.torque, walls.a, walls.b, walls.kind, model.periodic,
+                  consts)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def force_sweep(p, nb, fb, walls, model, friction, t, dt):
-    """:func:`sweep` without integration (forces, wall forces and counts only).
-    ``mode`` and ``last`` are passed as typed values, not constants: a
-    constant argument makes numba compile a literal specialisation of the
-    whole sweep (compile time, see :func:`_sweep_chunks`)."""
-    sweep(p, nb, fb, walls, model, friction, t, dt, np.int64(FORCES_ONLY), np.bool_(False))
+    """Forces, wall forces and counts only (:func:`sweep`, which since issue
+    28 part B never integrates: the name stays for Verlet's first forces)."""
+    sweep(p, nb, fb, walls, model, friction, t, dt)
 
 
 # The parallel loops below take plain arrays, not bundles: inside a numba
@@ -124,7 +121,7 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 @njit(cache=True)
 def run_constants(model, t, dt):
     """The run constants of one force sweep packed in one float64 array, in the
-    order :func:`_sweep_rows` unpacks them (LAMMPS passes a params struct,
+    order :func:`_sweep_segments` unpacks them (LAMMPS passes a params struct,
     ``GranNormalParams``): the pair and wall laws (kn, nu, ks, mu), the box
     period, the large-overlap level, the drive (a_v, a_h, omega), gravity, the
     time ``t``, the spring increment ``dt`` and the step ``model.dt``. Every
@@ -137,56 +134,52 @@ def run_constants(model, t, dt):
                      model.warn_overlap, a_v, a_h, w_d, gx, gy, t, dt, model.dt), np.float64)
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
-def _sweep_chunks(mode, last, pos, vel, v_eval, omega, w_eval, radius, mass, inertia, start,
-                  partner, hist, wstart, wlist, wall_hist, wall_touch, chunks, rows, shared,
-                  force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b,
-                  wall_kind, periodic, consts):
-    """:func:`_sweep_rows` for every chunk, one chunk per thread; one chunk
-    runs directly, without entering a parallel region.
 
-    The chunk index goes to :func:`_sweep_rows` as a uint64 in both calls
+@njit(cache=True, error_model="numpy", parallel=True)
+def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, hist, wstart,
+                  wlist, wall_hist, wall_touch, segments, seg_chunks, force_buf, wall_force_buf,
+                  counts, wall_counts, torque, wall_a, wall_b, wall_kind, periodic, consts):
+    """:func:`_sweep_segments` for every chunk, one chunk per thread; one
+    chunk runs directly, without entering a parallel region.
+
+    The chunk index goes to :func:`_sweep_segments` as a uint64 in both calls
     (a constant 0, and the prange index, which numba types int64 in one
     compilation of the loop and uint64 in another, each made their own
-    specialisation of the sweep: with the literal mode of
-    :func:`force_sweep`, 12 compilations of the largest kernel instead of 2,
-    one per friction variant). Unsigned, it also indexes without the
+    specialisation of the sweep). Unsigned, it also indexes without the
     negative-index wrap."""
-    n_chunks = chunks.shape[0] - 1
+    n_chunks = seg_chunks.shape[0] - 1
     if n_chunks == 1:
-        _sweep_rows(np.uint64(0), chunks[0], chunks[1], mode, last, pos, vel, v_eval, omega,
-                    w_eval, radius, mass, inertia, start, partner, hist, wstart, wlist, wall_hist,
-                    wall_touch, rows, shared, force_buf, wall_force_buf, counts, wall_counts,
-                    torque, wall_a, wall_b, wall_kind, periodic, consts)
+        _sweep_segments(np.uint64(0), seg_chunks[0], seg_chunks[1], pos, vel, v_eval, omega,
+                        radius, mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
+                        wall_touch, segments, force_buf, wall_force_buf, counts, wall_counts,
+                        torque, wall_a, wall_b, wall_kind, periodic, consts)
         return
     for c in prange(n_chunks):
-        _sweep_rows(np.uint64(c), chunks[c], chunks[c + 1], mode, last, pos, vel, v_eval, omega,
-                    w_eval, radius, mass, inertia, start, partner, hist, wstart, wlist, wall_hist,
-                    wall_touch, rows, shared, force_buf, wall_force_buf, counts, wall_counts,
-                    torque, wall_a, wall_b, wall_kind, periodic, consts)
+        _sweep_segments(np.uint64(c), seg_chunks[c], seg_chunks[c + 1], pos, vel, v_eval, omega,
+                        radius, mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
+                        wall_touch, segments, force_buf, wall_force_buf, counts, wall_counts,
+                        torque, wall_a, wall_b, wall_kind, periodic, consts)
 
 
-# The rows of one chunk: a plain (serial) compiled function, which the
+# The segments of one chunk: a plain (serial) compiled function, which the
 # parallel loop calls once per chunk and a one-chunk run calls directly (no
-# parallel region to enter each step). Its kick/drift helpers take and return
-# scalars: an inlined helper that takes arrays makes numba increment and
-# decrement each array's reference count on every call (18 atomic
-# operations per particle update here, more than the update itself).
+# parallel region to enter each step).
 
 @njit(cache=True, error_model="numpy")
-def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, radius, mass,
-                inertia, start, partner, hist, wstart, wlist, wall_hist, wall_touch, rows, shared,
-                force_buf, wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind,
-                periodic, consts):
-    """Forces of rows ``rows[row_lo:row_hi]`` (chunk ``c``) into buffer ``c``,
-    and the integration of every particle of theirs that no other chunk
-    touches (see :func:`sweep`). Wall totals stay local until the chunk is
-    done: rows of the (T, W, 2) buffers are shorter than a cache line, and
-    writing them on every wall contact would bounce the line between cores."""
-    (kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, box_w, warn, a_v, a_h, w_d, gx, gy, t, dt,
-     step) = (consts[0], consts[1], consts[2], consts[3], consts[4], consts[5], consts[6],
-              consts[7], consts[8], consts[9], consts[10], consts[11], consts[12], consts[13],
-              consts[14], consts[15], consts[16], consts[17])
+def _sweep_segments(c, s_lo, s_hi, pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j,
+                    hist, wstart, wlist, wall_hist, wall_touch, segments, force_buf,
+                    wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind,
+                    periodic, consts):
+    """Forces of chunk ``c`` (row runs ``segments[s_lo:s_hi]``) into buffer
+    ``c``: first the pairs of its rows, one flat loop over the uint32 pair
+    list, then the walls of its particles (see :func:`sweep` for why this
+    order adds up every particle's forces as a row-by-row sweep would).
+    Wall totals stay local until the chunk is done: rows of the (T, W, 2)
+    buffers are shorter than a cache line, and writing them on every wall
+    contact would bounce the line between cores."""
+    (kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, box_w, warn, a_v, a_h, w_d, t, dt) = (
+        consts[0], consts[1], consts[2], consts[3], consts[4], consts[5], consts[6], consts[7],
+        consts[8], consts[9], consts[10], consts[11], consts[12], consts[15], consts[16])
     # frictionless at run time: a (T, 0) torque buffer (see dem._engine.state.Friction)
     frictional = torque.shape[1] != 0
     sn = math.sin(w_d * t)
@@ -204,27 +197,20 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
     n_contacts = 0
     n_large = 0
     max_ratio = 0.0
-    v2_max = 0.0
-    for r in range(row_lo, row_hi):
-        # unsigned indices: numba wraps every signed index it cannot prove
-        # non-negative (a value loaded from rows/partner/wlist) as Python's
-        # negative indexing, about 3 extra instructions per access and most
-        # of a far pair's cost; the values are the same (issue 28)
-        i = np.uint32(rows[r])
-        xi = pos[i, 0]
-        yi = pos[i, 1]
-        ri = radius[i]
-        wi = 0.0
-        if frictional:
-            wi = omega[i]
-        # ---- pairs (i, j > i); a far pair is rejected on positions and
-        # predicted velocities alone (the test contact() makes first)
-        for k0 in range(start[i], start[i + 1]):
+    # ---- pairs (i, j > i); a far pair is rejected on positions and predicted
+    # velocities alone (the test contact() makes first). Indices are unsigned:
+    # numba wraps every signed index it cannot prove non-negative (a value
+    # loaded from an array) as Python's negative indexing, about 3 extra
+    # instructions per access and most of a far pair's cost (issue 28)
+    for s in range(s_lo, s_hi):
+        for k0 in range(start[segments[s, 0]], start[segments[s, 1]]):
             k = np.uint64(k0)
-            j = np.uint32(partner[k])
+            i = pair_i[k]
+            j = pair_j[k]
+            ri = radius[i]
             rj = radius[j]
-            dx = min_image(pos[j, 0] - xi, box_w, periodic)
-            dy = pos[j, 1] - yi
+            dx = min_image(pos[j, 0] - pos[i, 0], box_w, periodic)
+            dy = pos[j, 1] - pos[i, 1]
             dvx = v_eval[j, 0] - v_eval[i, 0]
             dvy = v_eval[j, 1] - v_eval[i, 1]
             if not within_reach(dx, dy, ri + rj, dvx, dvy, dt):
@@ -232,9 +218,11 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
                     if hist[k] != 0.0:
                         hist[k] = 0.0     # (write only when needed: memory traffic)
                 continue
+            wi = 0.0
             wj = 0.0
             spring = 0.0
             if frictional:
+                wi = omega[i]
                 wj = omega[j]
                 spring = hist[k]
             state, fx, fy, fs, s_new, ai, aj, ratio = contact(
@@ -255,86 +243,62 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
             force_buf[c, i, 1] += fy
             force_buf[c, j, 0] -= fx
             force_buf[c, j, 1] -= fy
-        # ---- walls of particle i
-        for kw0 in range(wstart[i], wstart[i + 1]):
-            kw = np.uint64(kw0)
-            w = np.uint32(wlist[kw])
-            kind = wall_kind[w]
-            cx, cy = closest_on_wall(xi, yi, wall_a[w, 0] + oxw, wall_a[w, 1] + oyw,
-                                     wall_b[w, 0] + oxw, wall_b[w, 1] + oyw, kind)
-            dx = min_image(cx - xi, box_w, periodic) if kind == 0 else cx - xi
-            dy = cy - yi
-            dvx = wvx - v_eval[i, 0]
-            dvy = wvy - v_eval[i, 1]
-            if not within_reach(dx, dy, ri, dvx, dvy, dt):
-                if wall_touch[i, w] != 0:
+    # ---- walls of the chunk's particles
+    for s in range(s_lo, s_hi):
+        for i0 in range(segments[s, 0], segments[s, 1]):
+            i = np.uint32(i0)
+            kw_lo = wstart[i]
+            kw_hi = wstart[i + 1]
+            if kw_lo == kw_hi:
+                continue
+            xi = pos[i, 0]
+            yi = pos[i, 1]
+            ri = radius[i]
+            wi = 0.0
+            if frictional:
+                wi = omega[i]
+            for kw0 in range(kw_lo, kw_hi):
+                kw = np.uint64(kw0)
+                w = np.uint32(wlist[kw])
+                kind = wall_kind[w]
+                cx, cy = closest_on_wall(xi, yi, wall_a[w, 0] + oxw, wall_a[w, 1] + oyw,
+                                         wall_b[w, 0] + oxw, wall_b[w, 1] + oyw, kind)
+                dx = min_image(cx - xi, box_w, periodic) if kind == 0 else cx - xi
+                dy = cy - yi
+                dvx = wvx - v_eval[i, 0]
+                dvy = wvy - v_eval[i, 1]
+                if not within_reach(dx, dy, ri, dvx, dvy, dt):
+                    if wall_touch[i, w] != 0:
+                        wall_touch[i, w] = 0
+                    if frictional:
+                        if wall_hist[i, w] != 0.0:
+                            wall_hist[i, w] = 0.0
+                    continue
+                spring = 0.0
+                if frictional:
+                    spring = wall_hist[i, w]
+                state, fx, fy, fs, s_new, ai, aj, ratio = contact(
+                    dx, dy, ri, ri, ri, 0.0, 1.0, dvx, dvy, wvx - vel[i, 0], wvy - vel[i, 1],
+                    mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
+                    wvx_half - vel[i, 0], wvy_half - vel[i, 1])
+                if state == TOUCH:                 # contact and collision counts per wall
+                    wall_n[w, 0] += 1
+                    if wall_touch[i, w] == 0 and dt > 0.0:
+                        wall_n[w, 1] += 1
+                    wall_touch[i, w] = 1
+                    max_ratio = max(max_ratio, ratio)
+                    if ratio > warn:
+                        n_large += 1
+                    n_contacts += 1
+                else:
                     wall_touch[i, w] = 0
                 if frictional:
-                    if wall_hist[i, w] != 0.0:
-                        wall_hist[i, w] = 0.0
-                continue
-            spring = 0.0
-            if frictional:
-                spring = wall_hist[i, w]
-            state, fx, fy, fs, s_new, ai, aj, ratio = contact(
-                dx, dy, ri, ri, ri, 0.0, 1.0, dvx, dvy, wvx - vel[i, 0], wvy - vel[i, 1],
-                mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
-                wvx_half - vel[i, 0], wvy_half - vel[i, 1])
-            if state == TOUCH:                 # contact and collision counts per wall
-                wall_n[w, 0] += 1
-                if wall_touch[i, w] == 0 and dt > 0.0:
-                    wall_n[w, 1] += 1
-                wall_touch[i, w] = 1
-                max_ratio = max(max_ratio, ratio)
-                if ratio > warn:
-                    n_large += 1
-                n_contacts += 1
-            else:
-                wall_touch[i, w] = 0
-            if frictional:
-                wall_hist[i, w] = s_new
-                torque[c, i] += ai * fs
-            force_buf[c, i, 0] += fx
-            force_buf[c, i, 1] += fy
-            wall_f[w, 0] -= fx
-            wall_f[w, 1] -= fy
-        # ---- particle i is complete unless another chunk adds to it: integrate it.
-        # The load/_advance/store below is repeated in _update_items on purpose:
-        # a helper taking the arrays would bring back the reference-count
-        # operations on every particle (see above), and a call per particle
-        # would cost more than the update.
-        if mode != FORCES_ONLY and shared[i] == 0:
-            fx = force_buf[c, i, 0]
-            fy = force_buf[c, i, 1]
-            force_buf[c, i, 0] = 0.0
-            force_buf[c, i, 1] = 0.0
-            tq = 0.0
-            spin = 0.0
-            spin_pred = 0.0
-            if frictional:
-                tq = torque[c, i]
-                torque[c, i] = 0.0
-                spin = omega[i]
-                spin_pred = w_eval[i]
-            x, y, vx, vy, spin, vx_pred, vy_pred, spin_pred = _advance(
-                pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, v_eval[i, 0], v_eval[i, 1],
-                spin_pred, mass[i], inertia[i], fx, fy, tq, gx, gy, step, periodic, box_w,
-                mode, last, frictional)
-            pos[i, 0] = x
-            pos[i, 1] = y
-            vel[i, 0] = vx
-            vel[i, 1] = vy
-            v_eval[i, 0] = vx_pred
-            v_eval[i, 1] = vy_pred
-            if frictional:
-                omega[i] = spin
-                w_eval[i] = spin_pred
-            if mode == VERLET and last:           # keep F_{n+1} for the next call, in buffer 0
-                force_buf[0, i, 0] = fx
-                force_buf[0, i, 1] = fy
-                if frictional:
-                    torque[0, i] = tq
-            v2_max = max(v2_max, vx * vx + vy * vy)
+                    wall_hist[i, w] = s_new
+                    torque[c, i] += ai * fs
+                force_buf[c, i, 0] += fx
+                force_buf[c, i, 1] += fy
+                wall_f[w, 0] -= fx
+                wall_f[w, 1] -= fy
     for w in range(n_walls):
         wall_force_buf[c, w, 0] += wall_f[w, 0]
         wall_force_buf[c, w, 1] += wall_f[w, 1]
@@ -343,7 +307,6 @@ def _sweep_rows(c, row_lo, row_hi, mode, last, pos, vel, v_eval, omega, w_eval, 
     counts[c, 0] = n_contacts
     counts[c, 1] = n_large
     counts[c, 2] = max_ratio
-    counts[c, 3] = v2_max
 
 
 OPENING = 3      # _advance mode: Verlet's opening half kick and drift (a call's first step)
@@ -368,7 +331,7 @@ def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, 
     Then (not after a ``last`` Verlet update) the drift ``x += dt v`` and the
     velocities predicted to the next force time, ``v + dt/2 a``; x wraps in a
     periodic box. Takes and returns the particle's ``(x, y, vx, vy, w,
-    vx_pred, vy_pred, w_pred)`` as scalars (see :func:`_sweep_rows`)."""
+    vx_pred, vy_pred, w_pred)`` as scalars (see :func:`_update_range`)."""
     h = 0.5 * dt
     ax = fx / m + gx
     ay = fy / m + gy
@@ -394,20 +357,24 @@ def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, 
     return x, y, vx, vy, w, vx_pred, vy_pred, w_pred
 
 
+
+# The update pass. Its kick/drift helpers take and return scalars: an inlined
+# helper that takes arrays makes numba increment and decrement each array's
+# reference count on every call (18 atomic operations per particle update,
+# more than the update itself).
+
 @njit(cache=True, error_model="numpy")
-def _update_items(items, lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
-                  torque, gx, gy, dt, periodic, box_w, integrator, last):
-    """Particles ``items[lo:hi]`` (``items`` None: particles ``lo..hi-1``):
-    their forces summed over the per-thread buffers in thread order
-    (``force[0] + force[1] + ...``; cleared), then :func:`_advance`. After a
-    ``last`` Verlet update the force stays in buffer 0 (the next call starts
-    from it). Returns the largest speed squared."""
+def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque,
+                  gx, gy, dt, periodic, box_w, integrator, last):
+    """Particles ``lo..hi-1``: their forces summed over the per-thread buffers
+    in thread order (``force[0] + force[1] + ...``; cleared), then
+    :func:`_advance`. After a ``last`` Verlet update the force stays in
+    buffer 0 (the next call starts from it). Returns the largest speed
+    squared."""
     frictional = torque.shape[1] != 0      # a (T, 0) buffer: frictionless (see sweep)
     v2_max = 0.0
     for k in range(lo, hi):
-        i = np.uint32(k)                 # unsigned: no negative-index wrap (see _sweep_rows)
-        if items is not None:
-            i = np.uint32(items[k])
+        i = np.uint32(k)                 # unsigned: no negative-index wrap (see _sweep_segments)
         fx = force_buf[0, i, 0]
         fy = force_buf[0, i, 1]
         force_buf[0, i, 0] = 0.0
@@ -450,45 +417,46 @@ def _update_items(items, lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
     return v2_max
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _update(items, n, p, fb, friction, model, integrator, last):
-    """:func:`_update_items` for the ``n`` particles ``items``, serially.
-
-    (Until issue 28, 4096 or more were integrated in one block per thread, in
-    a parallel kernel of their own; so many shared particles are rare, a
-    particle's update takes a few nanoseconds, and the kernel took its share
-    of the cold compile. The bits are the same: each item is one particle.)"""
-    gx, gy = model.gravity
-    # np.int64(0), not 0: a constant makes a literal specialisation (compile time)
-    return _update_items(items, np.int64(0), n, p.pos, p.vel, p.v_eval, p.omega, p.w_eval,
-                         p.mass, p.inertia, fb.force, friction.torque, gx, gy, model.dt,
-                         model.periodic, model.box_w, integrator, last)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def update_shared(p, nb, fb, friction, model, integrator, last):
-    """Integrate the particles shared between chunks (their buffers summed in
-    thread order); returns the largest speed squared of the step, including
-    the particles the sweep integrated."""
+@njit(cache=True, error_model="numpy", parallel=True)
+def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx,
+                   gy, dt, periodic, box_w, integrator, last):
+    """:func:`_update_range` over ``T`` index ranges of equal length, one per
+    thread (``T`` = the buffers' count; one runs directly, without a parallel
+    region); ``v2[c]`` receives range ``c``'s largest speed squared. Each
+    particle's sum is the same whichever thread takes it. Returns the
+    largest."""
+    n = pos.shape[0]
+    n_chunks = force_buf.shape[0]
+    if n_chunks == 1:
+        return _update_range(np.int64(0), np.int64(n), pos, vel, v_eval, omega, w_eval, mass,
+                             inertia, force_buf, torque, gx, gy, dt, periodic, box_w,
+                             integrator, last)
+    for c in prange(n_chunks):
+        v2[c] = _update_range(np.int64(n * c // n_chunks), np.int64(n * (c + 1) // n_chunks),
+                              pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque,
+                              gx, gy, dt, periodic, box_w, integrator, last)
     v2_max = 0.0
-    for c in range(fb.counts.shape[0]):
-        v2_max = max(v2_max, fb.counts[c, 3])
-    n_shared = nb.shared_list.shape[0]
-    if n_shared == 0:
-        return v2_max
-    return max(v2_max, _update(nb.shared_list, n_shared, p, fb, friction, model, integrator,
-                               last))
+    for c in range(n_chunks):
+        v2_max = max(v2_max, v2[c])
+    return v2_max
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def update(p, fb, friction, model, integrator, last):
+    """The update pass: every particle's buffers summed and integrated
+    (:func:`_update_chunks`); returns the largest speed squared."""
+    gx, gy = model.gravity
+    return _update_chunks(fb.counts[:, 3], p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
+                          p.inertia, fb.force, friction.torque, gx, gy, model.dt,
+                          model.periodic, model.box_w, integrator, last)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _first_kick_drift(p, fb, friction, model):
     """Verlet: half kick and drift of a call's first step from the forces
     kept in the buffers; returns the largest speed squared."""
-    # every particle as an index array, as update_shared passes its list: items=None
-    # would make a second specialisation of _update and _update_items (compile time)
-    n = p.pos.shape[0]
-    return _update(np.arange(n), n, p, fb, friction, model, np.int64(OPENING),
-                   np.bool_(False))      # typed, not literal: no extra specialisations
+    return update(p, fb, friction, model, np.int64(OPENING),
+                  np.bool_(False))      # typed, not literal: no extra specialisations
 
 
 @njit(cache=True, error_model="numpy")
@@ -590,9 +558,9 @@ def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, 
             travel = 0.0
             wall_travel = 0.0
             stats.rebuilds[0] += 1
-        sweep(p, nb, fb, walls, model, friction, t, dt, integrator, last)
+        sweep(p, nb, fb, walls, model, friction, t, dt)              # the force pass
         max_ratio = _reduce_counts(fb, stats)
-        v2_max = update_shared(p, nb, fb, friction, model, integrator, last)
+        v2_max = update(p, fb, friction, model, integrator, last)    # the update pass
         if integrator == LEAPFROG or not last:
             t += dt
             travel += math.sqrt(v2_max) * dt

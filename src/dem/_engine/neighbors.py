@@ -386,6 +386,58 @@ def split_work(start, partner, wstart, threads, pos, periodic, box_w):
 
 
 @njit(cache=True)
+def pair_traversal(start, partner, chunks, rows):
+    """The force sweep's traversal of a split pair list: ``(pair_i, pair_j,
+    segments, seg_chunks)``.
+
+    ``pair_i[k], pair_j[k]`` (uint32) is pair ``k`` of the CSR list, ``i < j``
+    (a flat COO list: the sweep runs one loop over pairs, not rows and
+    partners, and indexes with unsigned values, without the negative-index
+    wrap). Chunk ``c``'s rows ``rows[chunks[c]:chunks[c+1]]`` are cut into
+    runs of consecutive particles, ``segments[seg_chunks[c]:seg_chunks[c+1]]``
+    (rows ``[lo, hi)``, whose pairs are ``start[lo]:start[hi]``): one segment
+    per chunk for index-range splits and one thread, a few per line of the
+    bed for strips. Sweeping the segments in order visits the pairs in the
+    order of the rows, so each particle's forces add up in the same order."""
+    n = start.shape[0] - 1
+    n_pairs = partner.shape[0]
+    pair_i = np.empty(n_pairs, np.uint32)
+    pair_j = np.empty(n_pairs, np.uint32)
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            pair_i[k] = i
+            pair_j[k] = partner[k]
+    threads = chunks.shape[0] - 1
+    count = 0
+    for c in range(threads):
+        for r in range(chunks[c], chunks[c + 1]):
+            if r == chunks[c] or rows[r] != rows[r - 1] + 1:
+                count += 1
+    segments = np.empty((count, 2), np.int64)
+    seg_chunks = np.zeros(threads + 1, np.int64)
+    s = -1
+    for c in range(threads):
+        for r in range(chunks[c], chunks[c + 1]):
+            if r == chunks[c] or rows[r] != rows[r - 1] + 1:
+                s += 1
+                segments[s, 0] = rows[r]
+            segments[s, 1] = rows[r] + 1
+        seg_chunks[c + 1] = s + 1
+    return pair_i, pair_j, segments, seg_chunks
+
+
+@njit(cache=True)
+def work_split(start, partner, wstart, threads, pos, periodic, box_w):
+    """:func:`split_work` and :func:`pair_traversal` together: the last eight
+    fields of :class:`Neighbours`, ``(chunks, rows, shared, shared_list,
+    pair_i, pair_j, segments, seg_chunks)``."""
+    chunks, rows, shared, shared_list = split_work(start, partner, wstart, threads, pos,
+                                                   periodic, box_w)
+    pair_i, pair_j, segments, seg_chunks = pair_traversal(start, partner, chunks, rows)
+    return chunks, rows, shared, shared_list, pair_i, pair_j, segments, seg_chunks
+
+
+@njit(cache=True)
 def rebuild(pos, radius, nb, walls, skin, periodic, box_w, offset_x, offset_y):
     """The next :class:`Neighbours`: new pair list (history carried over),
     wall candidates (history of dropped walls cleared, in place), positions
@@ -399,10 +451,11 @@ def rebuild(pos, radius, nb, walls, skin, periodic, box_w, offset_x, offset_y):
         nb.pos_built[i, 1] = pos[i, 1]
     nb.offset_built[0] = offset_x
     nb.offset_built[1] = offset_y
-    chunks, rows, shared, shared_list = split_work(start, partner, wstart,
-                                                   nb.chunks.shape[0] - 1, pos, periodic, box_w)
+    chunks, rows, shared, shared_list, pair_i, pair_j, segments, seg_chunks = work_split(
+        start, partner, wstart, nb.chunks.shape[0] - 1, pos, periodic, box_w)
     return Neighbours(start, partner, hist, wstart, wlist, nb.wall_hist, nb.wall_touch,
-                      nb.pos_built, nb.offset_built, chunks, rows, shared, shared_list)
+                      nb.pos_built, nb.offset_built, chunks, rows, shared, shared_list, pair_i,
+                      pair_j, segments, seg_chunks)
 
 
 def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbours:
@@ -423,11 +476,9 @@ def build(pos, radius, walls, skin, periodic, box_w, offset, threads) -> Neighbo
     wstart, wlist = build_wall_candidates(pos, radius, walls.a, walls.b, walls.kind,
                                           float(offset[0]), float(offset[1]), skin, wall_hist,
                                           wall_touch)
-    chunks, rows, shared, shared_list = split_work(start, partner, wstart, int(threads), pos,
-                                                   periodic, box_w)
     return Neighbours(start, partner, np.zeros(partner.shape[0]), wstart, wlist, wall_hist,
-                      wall_touch, pos.copy(), np.array(offset, dtype=float), chunks, rows,
-                      shared, shared_list)
+                      wall_touch, pos.copy(), np.array(offset, dtype=float),
+                      *work_split(start, partner, wstart, int(threads), pos, periodic, box_w))
 
 
 SORT_LINE = 0.5          # height of the lines of spatial_order, in mean diameters
@@ -529,10 +580,9 @@ def permute(nb: Neighbours, order, periodic, box_w) -> Neighbours:
                                           inverse_permutation(order))
     wstart, wlist = _permute_rows(nb.wstart, nb.wlist, order)
     pos_built = np.ascontiguousarray(nb.pos_built[order])
-    chunks, rows, shared, shared_list = split_work(start, partner, wstart,
-                                                   nb.chunks.shape[0] - 1, pos_built, periodic,
-                                                   box_w)
     return Neighbours(start, partner, hist, wstart, wlist,
                       np.ascontiguousarray(nb.wall_hist[order]),
                       np.ascontiguousarray(nb.wall_touch[order]), pos_built,
-                      nb.offset_built.copy(), chunks, rows, shared, shared_list)
+                      nb.offset_built.copy(),
+                      *work_split(start, partner, wstart, nb.chunks.shape[0] - 1, pos_built,
+                                  periodic, box_w))

@@ -89,7 +89,11 @@ class Neighbours(NamedTuple):
     chunks: np.ndarray       # (T+1,) bounds in ``rows`` of the per-thread chunks
     rows: np.ndarray         # (N,) the rows of chunk c at chunks[c]:chunks[c+1], ascending
     shared: np.ndarray       # (N,) uint8: a row of another chunk has this particle as partner
-    shared_list: np.ndarray  # the shared particles, ascending (integrated after the sweep)
+    shared_list: np.ndarray  # the shared particles, ascending (forces from several buffers)
+    pair_i: np.ndarray       # (P,) uint32: row of pair k (the sweep's flat COO pair list)
+    pair_j: np.ndarray       # (P,) uint32: partner of pair k (= partner, unsigned)
+    segments: np.ndarray     # (S, 2) runs [lo, hi) of consecutive rows, chunk by chunk
+    seg_chunks: np.ndarray   # (T+1,) bounds in ``segments`` of the per-thread chunks
 
 
 class Forces(NamedTuple):

@@ -35,7 +35,7 @@ import pandas as pd
 
 from bounceball.validation import check_int, check_real
 
-from .._engine.neighbors import split_work
+from .._engine.neighbors import work_split
 from .files import Writer, atomic_savez
 
 __all__ = ["save_checkpoint", "load_checkpoint", "Checkpoint", "CHECKPOINT_VERSION"]
@@ -178,11 +178,9 @@ def load_checkpoint(cls, path, scene, samples_per_cycle: int = 20,
     sim.particles = sim.particles._make(
         np.ascontiguousarray(p[k], dtype=float) for k in PARTICLE_KEYS)
     nb_tuple = sim.neighbours._replace(**nb)
-    chunks, rows, shared, shared_list = split_work(
-        nb_tuple.start, nb_tuple.partner, nb_tuple.wstart, sim.threads, nb_tuple.pos_built,
-        sim.model.periodic, sim.model.box_w)
-    sim.neighbours = nb_tuple._replace(chunks=chunks, rows=rows, shared=shared,
-                                       shared_list=shared_list)
+    split = work_split(nb_tuple.start, nb_tuple.partner, nb_tuple.wstart, sim.threads,
+                       nb_tuple.pos_built, sim.model.periodic, sim.model.box_w)
+    sim.neighbours = nb_tuple._make(tuple(nb_tuple)[:len(nb_tuple) - len(split)] + split)
     force = need("force")
     torque = need("torque")
     wall_force = need("wall_force")
