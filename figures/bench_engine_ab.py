@@ -48,13 +48,17 @@ sim.settle()
 sim.step(1)
 out = []
 cpu = []
+thread = []
 for _ in range(inner):
     t = time.perf_counter()
     c = time.process_time()
+    h = time.thread_time()
     sim.step(steps)
+    thread.append(time.thread_time() - h)
     cpu.append(time.process_time() - c)
     out.append(time.perf_counter() - t)
-print(json.dumps({"seconds": out, "cpu_seconds": cpu, "n_particles": sc.n_particles}))
+print(json.dumps({"seconds": out, "cpu_seconds": cpu, "thread_seconds": thread,
+                  "n_particles": sc.n_particles}))
 """
 
 
@@ -97,6 +101,7 @@ def main(argv=None) -> None:
     engines = {"A": ROOT / "src"}
     runs: dict[str, list] = {"A": []}
     cpu_runs: dict[str, list] = {"A": []}
+    thread_runs: dict[str, list] = {"A": []}
     loads = [os.getloadavg()[0]]
     try:
         for k, sha in enumerate(shas):
@@ -107,6 +112,7 @@ def main(argv=None) -> None:
             engines[tag] = wt / "src"
             runs[tag] = []
             cpu_runs[tag] = []
+            thread_runs[tag] = []
         order = list(engines)
         for k in range(a.repeats):
             for tag in (order if k % 2 == 0 else order[::-1]):      # interleaved, alternating
@@ -115,10 +121,14 @@ def main(argv=None) -> None:
                 runs[tag].extend(rates)
                 cpu_rates = [a.steps * r["n_particles"] / s for s in r["cpu_seconds"]]
                 cpu_runs[tag].extend(cpu_rates)
+                thread_rates = [a.steps * r["n_particles"] / s for s in r["thread_seconds"]]
+                thread_runs[tag].extend(thread_rates)
                 loads.append(os.getloadavg()[0])
                 print(f"repeat {k} {tag}: " + " ".join(f"{x / 1e6:.1f}" for x in rates)
                       + " e6 particle-steps/s (wall); CPU time: "
                       + " ".join(f"{x / 1e6:.1f}" for x in cpu_rates)
+                      + "; thread CPU time: "
+                      + " ".join(f"{x / 1e6:.1f}" for x in thread_rates)
                       + f"; load {loads[-1]:.1f}", flush=True)
     finally:
         for tag, src in engines.items():
@@ -128,6 +138,7 @@ def main(argv=None) -> None:
         shutil.rmtree(tmp, ignore_errors=True)
     med = {t: statistics.median(v) for t, v in runs.items()}
     med_cpu = {t: statistics.median(v) for t, v in cpu_runs.items()}
+    med_thread = {t: statistics.median(v) for t, v in thread_runs.items()}
     dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--", "src"],
                            capture_output=True, text=True).stdout.strip()
     res = {"A": {"commit": head, "label": "this tree"
@@ -139,6 +150,10 @@ def main(argv=None) -> None:
            "cpu_time_particle_steps_per_s": cpu_runs, "median_cpu_time": med_cpu,
            **{f"ratio_cpu_time_A_over_{t}": med_cpu["A"] / med_cpu[t]
               for t in med_cpu if t != "A"},
+           "thread_time_particle_steps_per_s": thread_runs, "median_thread_time": med_thread,
+           "ns_per_particle_step_thread_time": {t: 1e9 / m for t, m in med_thread.items()},
+           **{f"ratio_thread_time_A_over_{t}": med_thread["A"] / med_thread[t]
+              for t in med_thread if t != "A"},
            "load_average_1min": {"min": min(loads), "max": max(loads), "samples": loads},
            "cpus": os.cpu_count()}
     out = pathlib.Path(a.out)
@@ -147,6 +162,8 @@ def main(argv=None) -> None:
     (out / name).write_text(json.dumps(res, indent=1) + "\n")
     print("median " + ", ".join(f"{t} ({res[t]['commit'][:7]}) {m / 1e6:.1f}e6"
                                 for t, m in med.items()))
+    print("median thread CPU time " + ", ".join(f"{t} {m / 1e6:.1f}e6 ({1e9 / m:.1f} ns)"
+                                                for t, m in med_thread.items()))
     print("median CPU time " + ", ".join(f"{t} {m / 1e6:.1f}e6" for t, m in med_cpu.items())
           + "; ratios " + ", ".join(f"{k} {v:.3f}" for k, v in res.items()
                                     if k.startswith("ratio")))

@@ -135,6 +135,18 @@ def run_constants(model, t, dt):
 
 
 
+@njit(cache=True, error_model="numpy")
+def _relative_speed_bound(v_eval):
+    """``2 max_i (|vx_i| + |vy_i|) (1 + 1e-9)``: a bound on ``|dvx| + |dvy|``
+    of every pair (with the rounding of the differences and sums, under
+    1e-15 relative, well inside the factor), so on ``|dv|`` too."""
+    m = 0.0
+    for k in range(v_eval.shape[0]):
+        i = np.uint32(k)
+        m = max(m, abs(v_eval[i, 0]) + abs(v_eval[i, 1]))
+    return 2.0 * m * (1.0 + 1e-9)
+
+
 @njit(cache=True, error_model="numpy", parallel=True)
 def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, hist, wstart,
                   wlist, wall_hist, wall_touch, segments, seg_chunks, force_buf, wall_force_buf,
@@ -148,14 +160,18 @@ def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, 
     specialisation of the sweep). Unsigned, it also indexes without the
     negative-index wrap."""
     n_chunks = seg_chunks.shape[0] - 1
+    # the farthest any pair may reach this step beyond contact (see _sweep_segments)
+    reach_max = 1.25 * (0.5 * consts[16]) * _relative_speed_bound(v_eval)
     if n_chunks == 1:
-        _sweep_segments(np.uint64(0), seg_chunks[0], seg_chunks[1], pos, vel, v_eval, omega,
+        _sweep_segments(np.uint64(0), seg_chunks[0], seg_chunks[1], reach_max, pos, vel, v_eval,
+                        omega,
                         radius, mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
                         wall_touch, segments, force_buf, wall_force_buf, counts, wall_counts,
                         torque, wall_a, wall_b, wall_kind, periodic, consts)
         return
     for c in prange(n_chunks):
-        _sweep_segments(np.uint64(c), seg_chunks[c], seg_chunks[c + 1], pos, vel, v_eval, omega,
+        _sweep_segments(np.uint64(c), seg_chunks[c], seg_chunks[c + 1], reach_max, pos, vel,
+                        v_eval, omega,
                         radius, mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
                         wall_touch, segments, force_buf, wall_force_buf, counts, wall_counts,
                         torque, wall_a, wall_b, wall_kind, periodic, consts)
@@ -166,7 +182,8 @@ def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, 
 # parallel region to enter each step).
 
 @njit(cache=True, error_model="numpy")
-def _sweep_segments(c, s_lo, s_hi, pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j,
+def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, mass, start,
+                    pair_i, pair_j,
                     hist, wstart, wlist, wall_hist, wall_touch, segments, force_buf,
                     wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind,
                     periodic, consts):
@@ -176,7 +193,15 @@ def _sweep_segments(c, s_lo, s_hi, pos, vel, v_eval, omega, radius, mass, start,
     order adds up every particle's forces as a row-by-row sweep would).
     Wall totals stay local until the chunk is done: rows of the (T, W, 2)
     buffers are shorter than a cache line, and writing them on every wall
-    contact would bounce the line between cores."""
+    contact would bounce the line between cores.
+
+    ``reach_max`` bounds the reach of every pair beyond contact this step
+    (:func:`dem._engine.contact.within_reach` with the largest relative speed
+    :func:`_relative_speed_bound`): a pair farther than ``r_i + r_j +
+    reach_max`` is rejected on positions and radii alone, before its
+    velocities are loaded. It rejects only pairs the exact test rejects
+    (rounding is monotonic and the bound is above every pair's reach), so
+    no decision and no bit changes."""
     (kn_p, nu_p, ks_p, mu_p, kn_w, nu_w, ks_w, mu_w, box_w, warn, a_v, a_h, w_d, t, dt) = (
         consts[0], consts[1], consts[2], consts[3], consts[4], consts[5], consts[6], consts[7],
         consts[8], consts[9], consts[10], consts[11], consts[12], consts[15], consts[16])
@@ -211,6 +236,12 @@ def _sweep_segments(c, s_lo, s_hi, pos, vel, v_eval, omega, radius, mass, start,
             rj = radius[j]
             dx = min_image(pos[j, 0] - pos[i, 0], box_w, periodic)
             dy = pos[j, 1] - pos[i, 1]
+            far = ri + rj + reach_max
+            if dx * dx + dy * dy >= far * far:
+                if frictional:
+                    if hist[k] != 0.0:
+                        hist[k] = 0.0     # (write only when needed: memory traffic)
+                continue
             dvx = v_eval[j, 0] - v_eval[i, 0]
             dvy = v_eval[j, 1] - v_eval[i, 1]
             if not within_reach(dx, dy, ri + rj, dvx, dvy, dt):
@@ -364,11 +395,38 @@ def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, 
 # more than the update itself).
 
 @njit(cache=True, error_model="numpy")
+def _sum_buffers(lo, hi, force_buf, torque):
+    """Particles ``lo..hi-1``: the per-thread buffers summed into buffer 0 in
+    thread order (``force[0] + force[1] + ...``), the others cleared. With
+    one buffer there is nothing to do, and :func:`_update_chunks` does not
+    call it: the update loop itself then has no loop over buffers (which
+    cost it about 3 of its 10 ns per particle)."""
+    frictional = torque.shape[1] != 0
+    for k in range(lo, hi):
+        i = np.uint32(k)
+        fx = force_buf[0, i, 0]
+        fy = force_buf[0, i, 1]
+        for c in range(1, force_buf.shape[0]):
+            fx += force_buf[c, i, 0]
+            fy += force_buf[c, i, 1]
+            force_buf[c, i, 0] = 0.0
+            force_buf[c, i, 1] = 0.0
+        force_buf[0, i, 0] = fx
+        force_buf[0, i, 1] = fy
+        if frictional:
+            tq = torque[0, i]
+            for c in range(1, torque.shape[0]):
+                tq += torque[c, i]
+                torque[c, i] = 0.0
+            torque[0, i] = tq
+
+
+@njit(cache=True, error_model="numpy")
 def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque,
                   gx, gy, dt, periodic, box_w, integrator, last):
-    """Particles ``lo..hi-1``: their forces summed over the per-thread buffers
-    in thread order (``force[0] + force[1] + ...``; cleared), then
-    :func:`_advance`. After a ``last`` Verlet update the force stays in
+    """Particles ``lo..hi-1``: their complete force and torque read from
+    buffer 0 (cleared; :func:`_sum_buffers` has added the other threads'),
+    then :func:`_advance`. After a ``last`` Verlet update the force stays in
     buffer 0 (the next call starts from it). Returns the largest speed
     squared."""
     frictional = torque.shape[1] != 0      # a (T, 0) buffer: frictionless (see sweep)
@@ -379,20 +437,12 @@ def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_
         fy = force_buf[0, i, 1]
         force_buf[0, i, 0] = 0.0
         force_buf[0, i, 1] = 0.0
-        for c in range(1, force_buf.shape[0]):
-            fx += force_buf[c, i, 0]
-            fy += force_buf[c, i, 1]
-            force_buf[c, i, 0] = 0.0
-            force_buf[c, i, 1] = 0.0
         tq = 0.0
         spin = 0.0
         spin_pred = 0.0
         if frictional:
             tq = torque[0, i]
             torque[0, i] = 0.0
-            for c in range(1, torque.shape[0]):
-                tq += torque[c, i]
-                torque[c, i] = 0.0
             spin = omega[i]
             spin_pred = w_eval[i]
         x, y, vx, vy, spin, vx_pred, vy_pred, spin_pred = _advance(
@@ -420,11 +470,11 @@ def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_
 @njit(cache=True, error_model="numpy", parallel=True)
 def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx,
                    gy, dt, periodic, box_w, integrator, last):
-    """:func:`_update_range` over ``T`` index ranges of equal length, one per
-    thread (``T`` = the buffers' count; one runs directly, without a parallel
-    region); ``v2[c]`` receives range ``c``'s largest speed squared. Each
-    particle's sum is the same whichever thread takes it. Returns the
-    largest."""
+    """:func:`_sum_buffers` and :func:`_update_range` over ``T`` index ranges
+    of equal length, one per thread (``T`` = the buffers' count; one runs
+    :func:`_update_range` directly, without a parallel region); ``v2[c]``
+    receives range ``c``'s largest speed squared. Each particle's sum is the
+    same whichever thread takes it. Returns the largest."""
     n = pos.shape[0]
     n_chunks = force_buf.shape[0]
     if n_chunks == 1:
@@ -432,9 +482,11 @@ def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf
                              inertia, force_buf, torque, gx, gy, dt, periodic, box_w,
                              integrator, last)
     for c in prange(n_chunks):
-        v2[c] = _update_range(np.int64(n * c // n_chunks), np.int64(n * (c + 1) // n_chunks),
-                              pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque,
-                              gx, gy, dt, periodic, box_w, integrator, last)
+        lo = np.int64(n * c // n_chunks)
+        hi = np.int64(n * (c + 1) // n_chunks)
+        _sum_buffers(lo, hi, force_buf, torque)
+        v2[c] = _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
+                              torque, gx, gy, dt, periodic, box_w, integrator, last)
     v2_max = 0.0
     for c in range(n_chunks):
         v2_max = max(v2_max, v2[c])
