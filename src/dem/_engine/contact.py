@@ -115,7 +115,7 @@ def tangential_force(spring, vt, dt, ks, mu, fn):
     return fs, s
 
 
-FAR = 0        # beyond reach this step: no force, history cleared
+FAR = 0        # beyond reach this step (within_reach False): no force, history cleared
 NEAR = 1       # within reach (the contact may start inside the step), not touching
 TOUCH = 2      # overlapping
 
@@ -125,7 +125,7 @@ def within_reach(dx, dy, rs, dvx, dvy, dt):
     """Whether a pair (or a wall) at separation ``(dx, dy)`` with contact
     distance ``rs`` and predicted relative velocity ``(dvx, dvy)`` touches or
     may touch within the step (:func:`onset_force`'s reach, ``1.25 |dv|
-    dt/2``). False is :func:`contact`'s FAR: a sweep may test this first, so
+    dt/2``). False is FAR: the sweep tests this before :func:`contact`, so
     that a far pair costs only the loads it needs.
 
     A far pair is first rejected without the square root, on the bound
@@ -147,6 +147,10 @@ def within_reach(dx, dy, rs, dvx, dvy, dt):
 def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_half, m_i, m_j,
             w_i_half, w_j_half, kn, nu, ks, mu, spring, dt, frictional, dvx_t, dvy_t):
     """Force of one contact on body i: normal (2.4), tangential (2.5)-(2.9).
+
+    The caller has found the pair within reach (:func:`within_reach`; the
+    sweep tests it first, so that a far pair costs only its loads, and since
+    issue 28 part B the test is not made twice).
 
     Parameters
     ----------
@@ -173,12 +177,10 @@ def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_ha
     Returns
     -------
     state, fx, fy, fs, spring, arm_i, arm_j, ratio
-        ``state`` FAR / NEAR / TOUCH; the force on i (x, y); the tangential
+        ``state`` NEAR / TOUCH; the force on i (x, y); the tangential
         force (along ``s``, for the torques ``arm * fs``); the new spring;
         the lever arms; the overlap in ``r_small``.
     """
-    if not within_reach(dx, dy, rs, dvx, dvy, dt):
-        return FAR, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     d2 = dx * dx + dy * dy
     touching = d2 < rs * rs
     d = math.sqrt(d2)
