@@ -137,14 +137,26 @@ def run_constants(model, t, dt):
 
 @njit(cache=True, error_model="numpy")
 def _relative_speed_bound(v_eval):
-    """``2 max_i (|vx_i| + |vy_i|) (1 + 1e-9)``: a bound on ``|dvx| + |dvy|``
-    of every pair (with the rounding of the differences and sums, under
-    1e-15 relative, well inside the factor), so on ``|dv|`` too."""
-    m = 0.0
-    for k in range(v_eval.shape[0]):
+    """``((max vx - min vx) + (max vy - min vy)) (1 + 1e-9)`` over the
+    predicted velocities: a bound on ``|dvx| + |dvy|`` of every pair, hence
+    on ``|dv|``, with the rounding of the differences and sums (a few 1e-16
+    relative) well inside the factor. The spread, not twice the largest
+    speed: a bed that flies or rests as a block has nearly equal velocities,
+    and its pairs, a fraction of a micrometre apart, are then still rejected
+    (1.7 against 0.03 pairs per disc let through on Table 2.3 just after
+    take-off)."""
+    n = v_eval.shape[0]
+    if n == 0:
+        return 0.0
+    lo_x = hi_x = v_eval[0, 0]
+    lo_y = hi_y = v_eval[0, 1]
+    for k in range(n):
         i = np.uint32(k)
-        m = max(m, abs(v_eval[i, 0]) + abs(v_eval[i, 1]))
-    return 2.0 * m * (1.0 + 1e-9)
+        lo_x = min(lo_x, v_eval[i, 0])
+        hi_x = max(hi_x, v_eval[i, 0])
+        lo_y = min(lo_y, v_eval[i, 1])
+        hi_y = max(hi_y, v_eval[i, 1])
+    return ((hi_x - lo_x) + (hi_y - lo_y)) * (1.0 + 1e-9)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
@@ -196,8 +208,8 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, m
     contact would bounce the line between cores.
 
     ``reach_max`` bounds the reach of every pair beyond contact this step
-    (:func:`dem._engine.contact.within_reach` with the largest relative speed
-    :func:`_relative_speed_bound`): a pair farther than ``r_i + r_j +
+    (:func:`dem._engine.contact.within_reach` with a bound on every pair's
+    relative speed, :func:`_relative_speed_bound`): a pair farther than ``r_i + r_j +
     reach_max`` is rejected on positions and radii alone, before its
     velocities are loaded. It rejects only pairs the exact test rejects
     (rounding is monotonic and the bound is above every pair's reach), so
@@ -222,58 +234,75 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, m
     n_contacts = 0
     n_large = 0
     max_ratio = 0.0
-    # ---- pairs (i, j > i); a far pair is rejected on positions and predicted
-    # velocities alone (the test contact() makes first). Indices are unsigned:
-    # numba wraps every signed index it cannot prove non-negative (a value
-    # loaded from an array) as Python's negative indexing, about 3 extra
-    # instructions per access and most of a far pair's cost (issue 28)
+    # ---- pairs (i, j > i), in two loops (LAMMPS KOKKOS's two passes): (a)
+    # rejects the far pairs on positions and radii alone (reach_max) and lists
+    # the rest; (b) tests those exactly (within_reach, on the predicted
+    # velocities) and computes their contacts in list order, so each
+    # particle's forces add up in the same order. Loop (a) is a few loads and
+    # a compare per pair, without the contact code's registers. Indices are
+    # unsigned: numba wraps every signed index it cannot prove non-negative
+    # (a value loaded from an array) as Python's negative indexing, about 3
+    # extra instructions per access and most of a far pair's cost (issue 28)
+    n_pairs = 0
     for s in range(s_lo, s_hi):
+        n_pairs += start[segments[s, 1]] - start[segments[s, 0]]
+    near = np.empty(n_pairs, np.uint32)
+    n_near = 0
+    for s in range(s_lo, s_hi):          # (a) the pairs within reach_max, in order
         for k0 in range(start[segments[s, 0]], start[segments[s, 1]]):
             k = np.uint64(k0)
             i = pair_i[k]
             j = pair_j[k]
-            ri = radius[i]
-            rj = radius[j]
             dx = min_image(pos[j, 0] - pos[i, 0], box_w, periodic)
             dy = pos[j, 1] - pos[i, 1]
-            far = ri + rj + reach_max
+            far = radius[i] + radius[j] + reach_max
             if dx * dx + dy * dy >= far * far:
                 if frictional:
                     if hist[k] != 0.0:
                         hist[k] = 0.0     # (write only when needed: memory traffic)
                 continue
-            dvx = v_eval[j, 0] - v_eval[i, 0]
-            dvy = v_eval[j, 1] - v_eval[i, 1]
-            if not within_reach(dx, dy, ri + rj, dvx, dvy, dt):
-                if frictional:
-                    if hist[k] != 0.0:
-                        hist[k] = 0.0     # (write only when needed: memory traffic)
-                continue
-            wi = 0.0
-            wj = 0.0
-            spring = 0.0
+            near[n_near] = k0
+            n_near += 1
+    for q in range(n_near):              # (b) their contacts, in the same order
+        k = np.uint64(near[q])
+        i = pair_i[k]
+        j = pair_j[k]
+        ri = radius[i]
+        rj = radius[j]
+        dx = min_image(pos[j, 0] - pos[i, 0], box_w, periodic)
+        dy = pos[j, 1] - pos[i, 1]
+        dvx = v_eval[j, 0] - v_eval[i, 0]
+        dvy = v_eval[j, 1] - v_eval[i, 1]
+        if not within_reach(dx, dy, ri + rj, dvx, dvy, dt):
             if frictional:
-                wi = omega[i]
-                wj = omega[j]
-                spring = hist[k]
-            state, fx, fy, fs, s_new, ai, aj, ratio = contact(
-                dx, dy, ri + rj, min(ri, rj), ri, rj, 0.5, dvx, dvy,
-                vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], mass[i], mass[j],
-                wi, wj, kn_p, nu_p, ks_p, mu_p, spring, dt, frictional,
-                vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1])
-            if state == TOUCH:
-                max_ratio = max(max_ratio, ratio)
-                if ratio > warn:
-                    n_large += 1
-                n_contacts += 1
-            if frictional:
-                hist[k] = s_new
-                torque[c, i] += ai * fs
-                torque[c, j] += aj * fs
-            force_buf[c, i, 0] += fx
-            force_buf[c, i, 1] += fy
-            force_buf[c, j, 0] -= fx
-            force_buf[c, j, 1] -= fy
+                if hist[k] != 0.0:
+                    hist[k] = 0.0     # (write only when needed: memory traffic)
+            continue
+        wi = 0.0
+        wj = 0.0
+        spring = 0.0
+        if frictional:
+            wi = omega[i]
+            wj = omega[j]
+            spring = hist[k]
+        state, fx, fy, fs, s_new, ai, aj, ratio = contact(
+            dx, dy, ri + rj, min(ri, rj), ri, rj, 0.5, dvx, dvy,
+            vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], mass[i], mass[j],
+            wi, wj, kn_p, nu_p, ks_p, mu_p, spring, dt, frictional,
+            vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1])
+        if state == TOUCH:
+            max_ratio = max(max_ratio, ratio)
+            if ratio > warn:
+                n_large += 1
+            n_contacts += 1
+        if frictional:
+            hist[k] = s_new
+            torque[c, i] += ai * fs
+            torque[c, j] += aj * fs
+        force_buf[c, i, 0] += fx
+        force_buf[c, i, 1] += fy
+        force_buf[c, j, 0] -= fx
+        force_buf[c, j, 1] -= fy
     # ---- walls of the chunk's particles
     for s in range(s_lo, s_hi):
         for i0 in range(segments[s, 0], segments[s, 1]):
