@@ -1,7 +1,8 @@
 """Per-chunk cost of the force sweep (issue 8): each chunk of a 2-chunk split
 alone, both one after the other, and both in parallel, each timed from a
 compiled loop (no Python dispatch in the timing), forces only at a fixed
-settled state. If the parallel time is near one chunk's, the chunks scale;
+settled state (dt = 0; each chunk's segments of rows, reach bound 0). If the
+parallel time is near one chunk's, the chunks scale;
 the gap between the two is what a parallel sweep costs beyond its slowest
 chunk (start-up, waiting, traffic between the cores).
 
@@ -18,37 +19,35 @@ import numba
 
 import dem
 from dem._engine import integrate
-from dem._engine.integrate import FORCES_ONLY
 
 
 def sweep_args(sim: dem.Simulation) -> tuple:
     """The chunk sweep's arguments, as :func:`dem._engine.integrate.sweep` builds them."""
     p, nb, fb, w, m = sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model
-    omega = p.omega
     torque = sim._kernel_friction.torque
-    return (p.pos, p.vel, p.v_eval, omega, p.w_eval, p.radius, p.mass, p.inertia, nb.start,
-            nb.partner, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.chunks,
-            nb.rows, nb.shared, fb.force, fb.wall_force, fb.counts, fb.wall_counts, torque, w.a,
-            w.b, w.kind, m.periodic, integrate.run_constants(m, sim.t, 0.0))
+    return (p.pos, p.vel, p.v_eval, p.omega, p.radius, p.inv_mass, nb.start, nb.pair_i,
+            nb.pair_j, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.segments,
+            nb.seg_chunks, fb.force, fb.wall_force, fb.counts, fb.wall_counts, torque, w.a, w.b,
+            w.kind, m.periodic, integrate.run_constants(m, sim.t, 0.0))
 
 
 @numba.njit
 def _rows(n, c, lo, hi, a):
     for _ in range(n):
-        integrate._sweep_rows(c, lo, hi, FORCES_ONLY, False, *a)
+        integrate._sweep_segments(c, lo, hi, 0.0, *a)
 
 
 @numba.njit
 def _in_turn(n, ch, a):
     for _ in range(n):
-        integrate._sweep_rows(0, ch[0], ch[1], FORCES_ONLY, False, *a)
-        integrate._sweep_rows(1, ch[1], ch[2], FORCES_ONLY, False, *a)
+        integrate._sweep_segments(0, ch[0], ch[1], 0.0, *a)
+        integrate._sweep_segments(1, ch[1], ch[2], 0.0, *a)
 
 
 @numba.njit
 def _parallel(n, a):
     for _ in range(n):
-        integrate._sweep_chunks(FORCES_ONLY, False, *a)
+        integrate._sweep_chunks(*a)
 
 
 def _us(f, n: int) -> float:
@@ -64,8 +63,8 @@ def profile(preset: str, repeats: int) -> str:
     sim.settle()
     sim.step(20)
     args = sweep_args(sim)
-    rest = args[:15] + args[16:]                 # _sweep_rows takes no chunk bounds
-    ch = sim.neighbours.chunks
+    rest = args[:15] + args[16:]              # _sweep_segments takes no seg_chunks
+    ch = sim.neighbours.seg_chunks
     one = _us(lambda n: _rows(n, 0, ch[0], ch[1], rest), repeats)
     two = _us(lambda n: _rows(n, 1, ch[1], ch[2], rest), repeats)
     turn = _us(lambda n: _in_turn(n, ch, rest), repeats)

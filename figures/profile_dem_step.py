@@ -6,12 +6,16 @@ side, after the bed is settled and vibrated for a few cycles, this times
 (each a median over repeats, the state advancing as in a run):
 
 * ``step``: a whole step (``dem._engine.integrate.run_steps``, what a run costs),
-* ``sweep``: the fused force-and-integrate sweep alone (one parallel region),
-* ``forces``: the sweep evaluating forces only with dt = 0 (springs not
-  advanced, nothing integrated), so every call sees the same state: the one
-  timing here that does not drift with the bed's phase,
-* ``shared``: the chunk-boundary update (``update_shared``) and the per-step
-  totals (``_reduce_counts``), serial below ``SERIAL_BELOW`` shared particles,
+* ``sweep``: the force pass alone (``integrate.sweep``, one parallel region;
+  the springs advance by dt, nothing moves: the buffers pile up, fine for
+  timing a few hundred steps),
+* ``forces``: the force pass with dt = 0 (springs not advanced), so every
+  call sees the same state: the one timing here that does not drift with
+  the bed's phase,
+* ``update``: the update pass (``integrate.update``: the buffers summed and
+  every particle integrated) and the per-step totals (``_reduce_counts``);
+  until issue 28 part B the sweep integrated most particles itself and this
+  timed the chunk-boundary particles' update (``shared_us``),
 * ``rebuild``: one neighbour-list rebuild times the measured rebuilds per step,
 * ``fork_join``: an empty ``prange`` region of the same width (numba's
   threading layer's own cost per parallel region).
@@ -51,11 +55,11 @@ def _fork_join(n, out):
 
 
 @njit(cache=True)
-def _sweeps_only(n, integrator, p, nb, fb, walls, model, friction, t):
-    """The sweep without the shared update (forces of shared particles pile up
-    in the buffers; fine for timing a few hundred steps)."""
+def _sweeps_only(n, p, nb, fb, walls, model, friction, t):
+    """The force pass without the update (forces pile up in the buffers;
+    fine for timing a few hundred steps)."""
     for _ in range(n):
-        integrate.sweep(p, nb, fb, walls, model, friction, t, model.dt, integrator, False)
+        integrate.sweep(p, nb, fb, walls, model, friction, t, model.dt)
         t += model.dt
     return t
 
@@ -64,16 +68,16 @@ def _sweeps_only(n, integrator, p, nb, fb, walls, model, friction, t):
 def _forces_only(n, p, nb, fb, walls, model, friction, t):
     """Forces at a fixed state (dt = 0: springs frozen, nothing moves)."""
     for _ in range(n):
-        integrate.sweep(p, nb, fb, walls, model, friction, t, 0.0, integrate.FORCES_ONLY, False)
+        integrate.sweep(p, nb, fb, walls, model, friction, t, 0.0)
         fb.force[:, :, :] = 0.0
 
 
 @njit(cache=True)
-def _shared_only(n, integrator, p, nb, fb, model, friction, stats):
+def _update_only(n, integrator, p, fb, model, friction, stats):
     v = 0.0
     for _ in range(n):
         integrate._reduce_counts(fb, stats)
-        v += integrate.update_shared(p, nb, fb, friction, model, integrator, False)
+        v += integrate.update(p, fb, friction, model, integrator, False)
     return v
 
 
@@ -108,12 +112,12 @@ def profile(scene: dem.Scene, threads: int, steps: int, repeats: int) -> dict:
     rebuild_rate = (int(sim.stats.rebuilds[0]) - r0) / (int(sim.stats.steps[0]) - s0)
     args = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model,
             sim._kernel_friction)
-    t_sweep = _median_time(lambda: _sweeps_only(steps, integ, *args, sim.t), repeats) / steps
+    t_sweep = _median_time(lambda: _sweeps_only(steps, *args, sim.t), repeats) / steps
     t_forces = _median_time(lambda: _forces_only(steps, *args, sim.t), repeats) / steps
-    # the shared-particle update alone, from the buffers the last sweep left
-    t_shared = _median_time(lambda: _shared_only(steps, integ, sim.particles, sim.neighbours,
-                                                 sim.forces, sim.model, sim._kernel_friction,
-                                                 sim.stats),
+    # the update pass alone (on a copy of the particles: the bed does not move)
+    pc = sim.particles._make(a.copy() for a in sim.particles)
+    t_update = _median_time(lambda: _update_only(steps, integ, pc, sim.forces, sim.model,
+                                                 sim._kernel_friction, sim.stats),
                             repeats) / steps
     k = max(1, steps // 20)
     t_rebuild = _median_time(lambda: _rebuilds(k, sim.particles, sim.neighbours,
@@ -122,7 +126,7 @@ def profile(scene: dem.Scene, threads: int, steps: int, repeats: int) -> dict:
     t_fj = _median_time(lambda: _fork_join(steps, buf), repeats) / steps
     return {"scene": scene.name, "n_particles": n, "threads": threads, "steps": steps,
             "step_us": 1e6 * t_step, "sweep_us": 1e6 * t_sweep, "forces_us": 1e6 * t_forces,
-            "shared_us": 1e6 * t_shared,
+            "update_us": 1e6 * t_update,
             "rebuild_us": 1e6 * t_rebuild, "rebuilds_per_step": rebuild_rate,
             "rebuild_share_us": 1e6 * t_rebuild * rebuild_rate, "fork_join_us": 1e6 * t_fj,
             "shared_particles": int(sim.neighbours.shared_list.shape[0]),

@@ -4,11 +4,12 @@ loops on a settled bed at rest (no list rebuilds), one JSON line per bed:
 * the machine's own limit: two chunks of pure arithmetic (no shared data) as
   long as half this bed's 1-chunk step, run in turn and in parallel
   (``machine_speedup``: what any 2-chunk split of that size can reach here);
-* the engine: the 1-chunk step (sweep and shared update), the 2-chunk sweep
-  alone, with the serial shared-particle update it uses
-  (:func:`dem._engine.integrate.update_shared`), and with that update done instead
-  by each shared particle's own chunk in a second parallel region (an
-  alternative, not used: ``owned_shared``; it needs index-range chunks).
+* the engine: the 1-chunk step (force pass and update pass), the 2-chunk
+  force pass alone, and the 2-chunk step (with the update pass,
+  :func:`dem._engine.integrate.update`, a second parallel region over index
+  ranges since issue 28 part B; before it, a serial update of the particles
+  two chunks share, and an alternative ``owned_shared`` that this script
+  timed then).
 
 Writes ``profile_dem_threads.json`` (``figures/``, or ``$FIGURES_OUT``).
 Needs an idle machine::
@@ -55,36 +56,15 @@ def _arithmetic_loop(m, n, out, parallel):
             out[8] = _arithmetic(n, out[8])
 
 
-@njit(parallel=True)
-def _owned(items, bounds, pos, vel, v_eval, omega, w_eval, mass, inertia, force, torque, gx, gy,
-           dt, periodic, box_w, integrator, last):
-    v2 = np.zeros(2)
-    for c in prange(2):
-        v2[c] = integrate._update_items(items, bounds[c], bounds[c + 1], pos, vel, v_eval, omega,
-                                        w_eval, mass, inertia, force, torque, gx, gy, dt,
-                                        periodic, box_w, integrator, last)
-    return v2.max()
-
-
 @njit
-def _owned_update(p, nb, fb, friction, model, bounds):
-    gx, gy = model.gravity
-    return _owned(nb.shared_list, bounds, p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
-                  p.inertia, fb.force, friction.torque, gx, gy, model.dt, model.periodic,
-                  model.box_w, LEAPFROG, False)
-
-
-@njit
-def _steps(n, variant, p, nb, fb, walls, model, friction, stats, t, bounds):
-    """``n`` leap-frog steps without rebuilds: 0 sweep only, 1 with the serial
-    shared update, 2 with the owned shared update."""
+def _steps(n, variant, p, nb, fb, walls, model, friction, stats, t):
+    """``n`` leap-frog steps without rebuilds: 0 the force pass only, 1 with
+    the update pass."""
     for _ in range(n):
-        integrate.sweep(p, nb, fb, walls, model, friction, t, model.dt, LEAPFROG, False)
+        integrate.sweep(p, nb, fb, walls, model, friction, t, model.dt)
         integrate._reduce_counts(fb, stats)
         if variant == 1:
-            integrate.update_shared(p, nb, fb, friction, model, LEAPFROG, False)
-        elif variant == 2:
-            _owned_update(p, nb, fb, friction, model, bounds)
+            integrate.update(p, fb, friction, model, LEAPFROG, False)
         t += model.dt
 
 
@@ -98,16 +78,6 @@ def _best_us(f, m: int, repeats: int = 3) -> float:
     return best
 
 
-def _owner_bounds(nb) -> np.ndarray | None:
-    owner = np.empty(nb.rows.shape[0], np.int64)
-    for c in range(2):
-        owner[nb.rows[nb.chunks[c]:nb.chunks[c + 1]]] = c
-    o = owner[nb.shared_list]
-    if np.any(np.diff(o) < 0):
-        return None                   # strips: shared list not ordered by owner
-    return np.array([0, int((o == 0).sum()), len(o)], np.int64)
-
-
 def profile(preset: str, repeats: int) -> dict:
     base = dem.Simulation(dem.Scene.preset(preset), threads=1)
     base.settle()
@@ -118,20 +88,17 @@ def profile(preset: str, repeats: int) -> dict:
         s.step(200, vibrate=False)
         sims[threads] = s
 
-    def run(sim, variant, bounds):
+    def run(sim, variant):
         a = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model,
              sim._kernel_friction, sim.stats)
-        return lambda m: _steps(m, variant, *a, sim.time, bounds)
+        return lambda m: _steps(m, variant, *a, sim.time)
 
     two = sims[2]
-    bounds = _owner_bounds(two.neighbours)
     row = {"preset": preset, "n_particles": base.scene.n_particles,
            "shared_particles": int(two.neighbours.shared_list.shape[0]),
-           "one_chunk_step_us": _best_us(run(sims[1], 1, bounds), repeats),
-           "two_chunk_sweep_us": _best_us(run(two, 0, bounds), repeats),
-           "two_chunk_step_us": _best_us(run(two, 1, bounds), repeats),
-           "two_chunk_owned_shared_us": (None if bounds is None
-                                         else _best_us(run(two, 2, bounds), repeats))}
+           "one_chunk_step_us": _best_us(run(sims[1], 1), repeats),
+           "two_chunk_sweep_us": _best_us(run(two, 0), repeats),
+           "two_chunk_step_us": _best_us(run(two, 1), repeats)}
     row["engine_speedup"] = row["one_chunk_step_us"] / row["two_chunk_step_us"]
     # pure arithmetic chunks as long as half the 1-chunk step
     out = np.ones(16)

@@ -362,24 +362,15 @@ def _sweep_args(sim):
     if frictional:
         out.update(omega=omega, torque=torque)
     from dem._engine.integrate import run_constants
-    args = [out["pos"], out["vel"], out["v_eval"], omega, out["w_eval"], p.radius, p.mass,
-            p.inertia, nb.start, nb.partner, out["hist"], nb.wstart, nb.wlist, out["wall_hist"],
-            out["wall_touch"], nb.chunks, nb.rows, nb.shared, out["force"], out["wall_force"],
+    args = [out["pos"], out["vel"], out["v_eval"], omega, p.radius, p.inv_mass, nb.start,
+            nb.pair_i, nb.pair_j, out["hist"], nb.wstart, nb.wlist, out["wall_hist"],
+            out["wall_touch"], nb.segments, nb.seg_chunks, out["force"], out["wall_force"],
             out["counts"], out["wall_counts"], torque, w.a, w.b, w.kind, m.periodic,
             run_constants(m, sim.t, m.dt)]
     return args, out
 
 
-@pytest.mark.parametrize("threads", [2, 3])
-@pytest.mark.parametrize("preset", ["table_2_3", "table_6_1"])
-@pytest.mark.parametrize("mode,last", [(0, False), (1, False), (1, True), (2, False)])
-def test_parallel_sweep_writes_the_bits_of_its_chunks_run_in_turn(preset, mode, last, threads):
-    """The chunks of one sweep run at once on the threads and write only what
-    is theirs (their own buffers; the particles no other chunk touches): the
-    parallel sweep must write exactly what :func:`dem._engine.integrate._sweep_rows`
-    writes chunk after chunk, for leap-frog (0), Verlet (1; ``last`` keeps the
-    force) and forces only (2), frictional and frictionless."""
-    from dem._engine import integrate
+def _busy_bed(preset, threads):
     kw = dict(n_particles=300, width=0.02) if preset == "table_2_3" else dict(
         n_particles=300, width=0.03, gamma=2.5, frequency=20.0)
     sim = dem.Simulation(dem.Scene.preset(preset, settle_time=0.1, **kw), samples_per_cycle=10,
@@ -387,20 +378,86 @@ def test_parallel_sweep_writes_the_bits_of_its_chunks_run_in_turn(preset, mode, 
     sim.settle()
     sim.step(50)                                     # on the base: pairs and walls touching
     assert sim.contact_count > 100 and sim.neighbours.shared_list.shape[0] > 0
+    return sim
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+@pytest.mark.parametrize("preset", ["table_2_3", "table_6_1"])
+def test_parallel_force_pass_writes_the_bits_of_its_chunks_run_in_turn(preset, threads):
+    """The chunks of one force pass run at once on the threads and write only
+    what is theirs (their own buffers, their pairs' springs, their particles'
+    walls): the parallel pass must write exactly what
+    :func:`dem._engine.integrate._sweep_segments` writes chunk after chunk,
+    frictional and frictionless, and move nothing."""
+    from dem._engine import integrate
+    sim = _busy_bed(preset, threads)
     old = numba.get_num_threads()
     try:
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
         parallel_args, parallel = _sweep_args(sim)
-        integrate._sweep_chunks(mode, last, *parallel_args)
+        integrate._sweep_chunks(*parallel_args)
     finally:
         numba.set_num_threads(old)
     in_turn_args, in_turn = _sweep_args(sim)
-    chunks = sim.neighbours.chunks
+    seg = sim.neighbours.seg_chunks
+    reach = 1.25 * (0.5 * sim.model.dt) * integrate._relative_speed_bound(sim.particles.v_eval)
+    rest = in_turn_args[:15] + in_turn_args[16:]      # _sweep_segments takes no seg_chunks
     for c in range(threads):
-        integrate._sweep_rows(c, chunks[c], chunks[c + 1], mode, last,
-                              *(in_turn_args[:15] + in_turn_args[16:]))
+        integrate._sweep_segments(np.uint64(c), seg[c], seg[c + 1], reach, *rest)
     for name, a in in_turn.items():
         assert np.array_equal(a, parallel[name]), name
-    moved = np.count_nonzero(in_turn["pos"] != sim.particles.pos)
-    shared = sim.neighbours.shared_list.shape[0]
-    assert moved == 0 if (mode == 2 or last) else moved > 300 - shared - 30
+    assert np.array_equal(in_turn["pos"], sim.particles.pos)
+    for c in range(threads):                         # every chunk added forces
+        assert np.count_nonzero(in_turn["force"][c]) > 20
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+@pytest.mark.parametrize("preset", ["table_2_3", "table_6_1"])
+@pytest.mark.parametrize("mode,last", [(0, False), (1, False), (1, True)])
+def test_parallel_update_pass_is_the_sum_in_thread_order_then_one_update(preset, mode, last,
+                                                                         threads):
+    """The update pass over ``T`` buffers on the threads gives the bits of the
+    buffers summed in thread order (``f[0] + f[1] + ...``) followed by one
+    serial update from a single buffer, for leap-frog (0) and Verlet (1;
+    ``last`` keeps the force in buffer 0), frictional and frictionless; the
+    other buffers are left cleared."""
+    from dem._engine import integrate
+    sim = _busy_bed(preset, threads)
+    args, filled = _sweep_args(sim)
+    integrate._sweep_chunks(*args)                   # the buffers of one force pass
+    p, m = sim.particles, sim.model
+    frictional = sim.friction is not None
+    gx, gy = m.gravity
+    state = ("pos", "vel", "v_eval", "omega", "w_eval")
+
+    def copies():
+        return [getattr(p, k).copy() for k in state]
+
+    torque = filled.get("torque", sim._kernel_friction.torque.copy())
+    par = copies()
+    f_par = filled["force"].copy()
+    t_par = torque.copy()
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        v2_par = integrate._update_chunks(np.zeros(threads), *par, p.inv_mass, p.inv_inertia,
+                                          f_par, t_par, gx, gy, m.dt, m.periodic, m.box_w,
+                                          np.int64(mode), np.bool_(last))
+    finally:
+        numba.set_num_threads(old)
+    ref = copies()
+    f_ref = filled["force"][:1].copy()
+    t_ref = torque[:1].copy()
+    for c in range(1, threads):
+        f_ref[0] += filled["force"][c]
+        if frictional:
+            t_ref[0] += torque[c]
+    v2_ref = integrate._update_range(np.int64(0), np.int64(p.pos.shape[0]), *ref, p.inv_mass,
+                                     p.inv_inertia, f_ref, t_ref, gx, gy, m.dt, m.periodic,
+                                     m.box_w, np.int64(mode), np.bool_(last))
+    assert v2_par == v2_ref > 0.0
+    for k, a, b in zip(state, par, ref):
+        assert np.array_equal(a, b), k
+    assert np.array_equal(f_par[:1], f_ref) and not f_par[1:].any()
+    moved = np.count_nonzero(par[0] != p.pos)
+    assert moved == 0 if last else moved > 250

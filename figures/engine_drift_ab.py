@@ -1,0 +1,117 @@
+"""Trajectory drift of this tree's engine against another commit's (issue 28
+part B: a change meant to alter the bits, not the physics, shows how far the
+trajectories part over a short run).
+
+Each engine runs in its own process (``PYTHONPATH`` set to its ``src``; the
+other commit checked out into a temporary git worktree) from the same scene:
+the preset's initial grid (or, with ``--settle-time``, each engine's own
+short settle, as ``tests/trajectory_hashes.py``) and vibrated steps on one
+thread, saving positions and velocities after
+``--checkpoints`` steps. The drift is the largest and rms position
+difference in mean diameters and the rms velocity difference relative to the
+rms speed, at each checkpoint: rounding-level at first, growing with the
+bed's chaos (a particle diameter within 1-2 cycles, see
+``dem._engine.integrate``).
+
+    python figures/engine_drift_ab.py --commit b0addf6 --name engine_drift_issue28b.json
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+CHILD = r"""
+import sys, numpy as np, numba
+numba.set_num_threads(1)
+import dem
+preset, settle, out = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+marks = [int(x) for x in sys.argv[4].split(",")]
+sim = dem.Simulation(dem.Scene.preset(preset, settle_time=max(settle, 0.01)), threads=1)
+if settle > 0:
+    sim.settle()
+done = 0
+arrays = {"d": np.array(2.0 * sim.particles.radius.mean())}
+for m in marks:
+    sim.step(m - done)
+    done = m
+    arrays[f"pos_{m}"] = np.array(sim.positions)      # copies: the properties are views
+    arrays[f"vel_{m}"] = np.array(sim.velocities)
+np.savez(out, **arrays)
+"""
+
+
+def _run(src, preset, settle, marks, out):
+    env = dict(os.environ, PYTHONPATH=str(src), NUMBA_NUM_THREADS="1")
+    r = subprocess.run([sys.executable, "-c", CHILD, preset, str(settle), str(out),
+                        ",".join(map(str, marks))], capture_output=True, text=True, env=env,
+                       cwd=tempfile.gettempdir())
+    if r.returncode != 0:
+        raise SystemExit(f"engine at {src} failed:\n{r.stderr[-2000:]}")
+    return np.load(out)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--commit", required=True, help="the other engine's commit")
+    ap.add_argument("--presets", default="table_2_3,table_3_1")
+    ap.add_argument("--settle-time", type=float, default=0.0,
+                    help="settle first (each engine its own) [s]; 0: from the preset's "
+                         "initial grid, the same state in both")
+    ap.add_argument("--checkpoints", default="1,10,100,1000,3000,10000,19600",
+                    help="vibrated steps (after the settle, if any) at which to compare")
+    ap.add_argument("--out", default=str(HERE / "out"))
+    ap.add_argument("--name", default="engine_drift_ab.json")
+    a = ap.parse_args(argv)
+    marks = sorted({int(x) for x in a.checkpoints.split(",")})
+    if not marks or marks[0] < 1:
+        raise SystemExit("--checkpoints must be positive step counts")
+    sha = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", a.commit + "^{commit}"],
+                         capture_output=True, text=True)
+    if sha.returncode != 0:
+        raise SystemExit(f"--commit {a.commit!r} is not a commit of {ROOT}")
+    sha = sha.stdout.strip()
+    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+    tmp = pathlib.Path(tempfile.mkdtemp(prefix="dem_drift_"))
+    res = {"A": head, "B": sha, "settle_time": a.settle_time, "threads": 1, "presets": {}}
+    try:
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-f",
+                        str(tmp / "B"), sha], check=True, capture_output=True)
+        for preset in a.presets.split(","):
+            ra = _run(ROOT / "src", preset, a.settle_time, marks, tmp / "a.npz")
+            rb = _run(tmp / "B" / "src", preset, a.settle_time, marks, tmp / "b.npz")
+            d = float(ra["d"])
+            rows = []
+            for m in marks:
+                dp = np.hypot(*(ra[f"pos_{m}"] - rb[f"pos_{m}"]).T) / d
+                dv = ra[f"vel_{m}"] - rb[f"vel_{m}"]
+                v_rms = float(np.sqrt((rb[f"vel_{m}"] ** 2).sum(axis=1).mean()))
+                rows.append({"steps": m, "max_dpos_d": float(dp.max()),
+                             "rms_dpos_d": float(np.sqrt((dp ** 2).mean())),
+                             "rms_dvel_rel": float(np.sqrt((dv ** 2).sum(axis=1).mean()))
+                             / v_rms if v_rms > 0 else 0.0,
+                             "identical": bool(np.array_equal(ra[f"pos_{m}"], rb[f"pos_{m}"]))})
+                print(preset, rows[-1], flush=True)
+            res["presets"][preset] = rows
+    finally:
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tmp / "B")],
+                       capture_output=True)
+        shutil.rmtree(tmp, ignore_errors=True)
+    out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / a.name).write_text(json.dumps(res, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
