@@ -17,7 +17,10 @@ Bundles
     pair, each particle's candidate walls with their history, the positions
     and wall offset at the last build, and the split of the particle rows
     into per-thread chunks of equal work (index ranges or strips), with the
-    particles that two chunks share (:func:`dem._engine.neighbors.split_work`).
+    particles that two chunks share (:func:`dem._engine.neighbors.split_work`),
+    and the force pass's traversal of it: the pairs as a flat uint32 list and
+    each chunk's runs of consecutive rows
+    (:func:`dem._engine.neighbors.pair_traversal`).
 ``Forces``
     Per-thread accumulation buffers (thread ``c`` writes only row ``c``):
     forces, torques, the force on each wall, and per-thread contact counts.
