@@ -25,7 +25,7 @@ def sweep_args(sim: dem.Simulation) -> tuple:
     """The chunk sweep's arguments, as :func:`dem._engine.integrate.sweep` builds them."""
     p, nb, fb, w, m = sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model
     torque = sim._kernel_friction.torque
-    return (p.pos, p.vel, p.v_eval, p.omega, p.radius, p.inv_mass, nb.start, nb.pair_i,
+    return (p.pos, p.vel, p.v_eval, p.omega, p.radius, p.mass, nb.start, nb.pair_i,
             nb.pair_j, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.segments,
             nb.seg_chunks, fb.force, fb.wall_force, fb.counts, fb.wall_counts, torque, w.a, w.b,
             w.kind, m.periodic, integrate.run_constants(m, sim.t, 0.0))

@@ -362,7 +362,7 @@ def _sweep_args(sim):
     if frictional:
         out.update(omega=omega, torque=torque)
     from dem._engine.integrate import run_constants
-    args = [out["pos"], out["vel"], out["v_eval"], omega, p.radius, p.inv_mass, nb.start,
+    args = [out["pos"], out["vel"], out["v_eval"], omega, p.radius, p.mass, nb.start,
             nb.pair_i, nb.pair_j, out["hist"], nb.wstart, nb.wlist, out["wall_hist"],
             out["wall_touch"], nb.segments, nb.seg_chunks, out["force"], out["wall_force"],
             out["counts"], out["wall_counts"], torque, w.a, w.b, w.kind, m.periodic,
@@ -440,7 +440,7 @@ def test_parallel_update_pass_is_the_sum_in_thread_order_then_one_update(preset,
     old = numba.get_num_threads()
     try:
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-        v2_par = integrate._update_chunks(np.zeros(threads), *par, p.inv_mass, p.inv_inertia,
+        v2_par = integrate._update_chunks(np.zeros(threads), *par, p.mass, p.inertia,
                                           f_par, t_par, gx, gy, m.dt, m.periodic, m.box_w,
                                           np.int64(mode), np.bool_(last))
     finally:
@@ -452,8 +452,8 @@ def test_parallel_update_pass_is_the_sum_in_thread_order_then_one_update(preset,
         f_ref[0] += filled["force"][c]
         if frictional:
             t_ref[0] += torque[c]
-    v2_ref = integrate._update_range(np.int64(0), np.int64(p.pos.shape[0]), *ref, p.inv_mass,
-                                     p.inv_inertia, f_ref, t_ref, gx, gy, m.dt, m.periodic,
+    v2_ref = integrate._update_range(np.int64(0), np.int64(p.pos.shape[0]), *ref, p.mass,
+                                     p.inertia, f_ref, t_ref, gx, gy, m.dt, m.periodic,
                                      m.box_w, np.int64(mode), np.bool_(last))
     assert v2_par == v2_ref > 0.0
     for k, a, b in zip(state, par, ref):

@@ -144,8 +144,8 @@ def within_reach(dx, dy, rs, dvx, dvy, dt):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_half, inv_m_i,
-            inv_m_j, w_i_half, w_j_half, kn, nu, ks, mu, spring, dt, frictional, dvx_t, dvy_t):
+def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_half, m_i, m_j,
+            w_i_half, w_j_half, kn, nu, ks, mu, spring, dt, frictional, dvx_t, dvy_t):
     """Force of one contact on body i: normal (2.4), tangential (2.5)-(2.9).
 
     The caller has found the pair within reach (:func:`within_reach`; the
@@ -164,7 +164,7 @@ def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_ha
         (the normal dashpot).
     dvx_half, dvy_half : the same from the stored half-step velocities, i.e. at
         the middle of the step that ends at the force time (the onset average).
-    inv_m_i, inv_m_j : inverse masses (``0`` for a wall); ``1/m* = 1/m_i + 1/m_j``.
+    m_i, m_j : masses (``m_j = inf`` for a wall); ``1/m* = 1/m_i + 1/m_j``.
     w_i_half, w_j_half : spins at the middle of the step (``w_j_half = 0`` for
         a wall).
     kn, nu, ks, mu : the contact law (:class:`dem._engine.state.ContactLaw`).
@@ -189,7 +189,7 @@ def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_ha
     delta = rs - d
     vn = dvx * nx + dvy * ny
     if at_touch_or_separation(delta, vn, dt):                          # along n, on i
-        fn = onset_force(delta, dvx_half * nx + dvy_half * ny, inv_m_i + inv_m_j, kn, nu, dt)
+        fn = onset_force(delta, dvx_half * nx + dvy_half * ny, 1.0 / m_i + 1.0 / m_j, kn, nu, dt)
     else:
         fn = normal_force(delta, vn, kn, nu)
     fx = fn * nx

@@ -97,7 +97,7 @@ def sweep(p, nb, fb, walls, model, friction, t, dt):
     by ``dt`` (0: evaluate only). Dashpots and springs see
     ``p.v_eval``/``p.w_eval``. Integrates nothing (:func:`update` does)."""
     consts = run_constants(model, t, dt)
-    _sweep_chunks(p.pos, p.vel, p.v_eval, p.omega, p.radius, p.inv_mass, nb.start, nb.pair_i,
+    _sweep_chunks(p.pos, p.vel, p.v_eval, p.omega, p.radius, p.mass, nb.start, nb.pair_i,
                   nb.pair_j, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch,
                   nb.segments, nb.seg_chunks, fb.force, fb.wall_force, fb.counts,
                   fb.wall_counts, friction.torque, walls.a, walls.b, walls.kind, model.periodic,
@@ -160,7 +160,7 @@ def _relative_speed_bound(v_eval):
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def _sweep_chunks(pos, vel, v_eval, omega, radius, inv_mass, start, pair_i, pair_j, hist, wstart,
+def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, hist, wstart,
                   wlist, wall_hist, wall_touch, segments, seg_chunks, force_buf, wall_force_buf,
                   counts, wall_counts, torque, wall_a, wall_b, wall_kind, periodic, consts):
     """:func:`_sweep_segments` for every chunk, one chunk per thread; one
@@ -177,14 +177,14 @@ def _sweep_chunks(pos, vel, v_eval, omega, radius, inv_mass, start, pair_i, pair
     if n_chunks == 1:
         _sweep_segments(np.uint64(0), seg_chunks[0], seg_chunks[1], reach_max, pos, vel, v_eval,
                         omega,
-                        radius, inv_mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
+                        radius, mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
                         wall_touch, segments, force_buf, wall_force_buf, counts, wall_counts,
                         torque, wall_a, wall_b, wall_kind, periodic, consts)
         return
     for c in prange(n_chunks):
         _sweep_segments(np.uint64(c), seg_chunks[c], seg_chunks[c + 1], reach_max, pos, vel,
                         v_eval, omega,
-                        radius, inv_mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
+                        radius, mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
                         wall_touch, segments, force_buf, wall_force_buf, counts, wall_counts,
                         torque, wall_a, wall_b, wall_kind, periodic, consts)
 
@@ -194,7 +194,7 @@ def _sweep_chunks(pos, vel, v_eval, omega, radius, inv_mass, start, pair_i, pair
 # parallel region to enter each step).
 
 @njit(cache=True, error_model="numpy")
-def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, inv_mass, start,
+def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, mass, start,
                     pair_i, pair_j,
                     hist, wstart, wlist, wall_hist, wall_touch, segments, force_buf,
                     wall_force_buf, counts, wall_counts, torque, wall_a, wall_b, wall_kind,
@@ -287,7 +287,7 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, i
             spring = hist[k]
         state, fx, fy, fs, s_new, ai, aj, ratio = contact(
             dx, dy, ri + rj, min(ri, rj), ri, rj, 0.5, dvx, dvy,
-            vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], inv_mass[i], inv_mass[j],
+            vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], mass[i], mass[j],
             wi, wj, kn_p, nu_p, ks_p, mu_p, spring, dt, frictional,
             vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1])
         if state == TOUCH:
@@ -339,7 +339,7 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, i
                     spring = wall_hist[i, w]
                 state, fx, fy, fs, s_new, ai, aj, ratio = contact(
                     dx, dy, ri, ri, ri, 0.0, 1.0, dvx, dvy, wvx - vel[i, 0], wvy - vel[i, 1],
-                    inv_mass[i], 0.0, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
+                    mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
                     wvx_half - vel[i, 0], wvy_half - vel[i, 1])
                 if state == TOUCH:                 # contact and collision counts per wall
                     wall_n[w, 0] += 1
@@ -383,25 +383,21 @@ def _kick(vx, vy, w, kick, ax, ay, al, frictional):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, inv_m, inv_inertia, fx, fy, tq, gx, gy,
-             dt, periodic, box_w, integrator, last, frictional):
+def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, gx, gy, dt,
+             periodic, box_w, integrator, last, frictional):
     """Integrate one particle with its complete contact force ``(fx, fy)`` and
     torque ``tq``: leap-frog (2.13); Verlet's closing half kick followed
     (unless ``last``) by the next step's half kick; OPENING, one half kick.
     Then (not after a ``last`` Verlet update) the drift ``x += dt v`` and the
     velocities predicted to the next force time, ``v + dt/2 a``; x wraps in a
     periodic box. Takes and returns the particle's ``(x, y, vx, vy, w,
-    vx_pred, vy_pred, w_pred)`` as scalars (see :func:`_update_range`).
-
-    The accelerations multiply by the stored inverse mass and inertia (until
-    issue 28 part B, three divisions per particle, a quarter of the update
-    pass: other bits, the same physics to rounding)."""
+    vx_pred, vy_pred, w_pred)`` as scalars (see :func:`_update_range`)."""
     h = 0.5 * dt
-    ax = fx * inv_m + gx
-    ay = fy * inv_m + gy
+    ax = fx / m + gx
+    ay = fy / m + gy
     al = 0.0
     if frictional:
-        al = tq * inv_inertia
+        al = tq / inertia
     if integrator == LEAPFROG:
         vx, vy, w = _kick(vx, vy, w, dt, ax, ay, al, frictional)                 # (2.13)
     else:
@@ -455,8 +451,8 @@ def _sum_buffers(lo, hi, force_buf, torque):
 
 
 @njit(cache=True, error_model="numpy")
-def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, inv_mass, inv_inertia, force_buf,
-                  torque, gx, gy, dt, periodic, box_w, integrator, last):
+def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque,
+                  gx, gy, dt, periodic, box_w, integrator, last):
     """Particles ``lo..hi-1``: their complete force and torque read from
     buffer 0 (cleared; :func:`_sum_buffers` has added the other threads'),
     then :func:`_advance`. After a ``last`` Verlet update the force stays in
@@ -480,8 +476,8 @@ def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, inv_mass, inv_inertia
             spin_pred = w_eval[i]
         x, y, vx, vy, spin, vx_pred, vy_pred, spin_pred = _advance(
             pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], spin, v_eval[i, 0], v_eval[i, 1],
-            spin_pred, inv_mass[i], inv_inertia[i], fx, fy, tq, gx, gy, dt, periodic, box_w,
-            integrator, last, frictional)
+            spin_pred, mass[i], inertia[i], fx, fy, tq, gx, gy, dt, periodic, box_w, integrator,
+            last, frictional)
         pos[i, 0] = x
         pos[i, 1] = y
         vel[i, 0] = vx
@@ -501,8 +497,8 @@ def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, inv_mass, inv_inertia
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, inv_mass, inv_inertia, force_buf, torque,
-                   gx, gy, dt, periodic, box_w, integrator, last):
+def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx,
+                   gy, dt, periodic, box_w, integrator, last):
     """:func:`_sum_buffers` and :func:`_update_range` over ``T`` index ranges
     of equal length, one per thread (``T`` = the buffers' count; one runs
     :func:`_update_range` directly, without a parallel region); ``v2[c]``
@@ -511,15 +507,15 @@ def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, inv_mass, inv_inertia, f
     n = pos.shape[0]
     n_chunks = force_buf.shape[0]
     if n_chunks == 1:
-        return _update_range(np.int64(0), np.int64(n), pos, vel, v_eval, omega, w_eval,
-                             inv_mass, inv_inertia, force_buf, torque, gx, gy, dt, periodic,
-                             box_w, integrator, last)
+        return _update_range(np.int64(0), np.int64(n), pos, vel, v_eval, omega, w_eval, mass,
+                             inertia, force_buf, torque, gx, gy, dt, periodic, box_w,
+                             integrator, last)
     for c in prange(n_chunks):
         lo = np.int64(n * c // n_chunks)
         hi = np.int64(n * (c + 1) // n_chunks)
         _sum_buffers(lo, hi, force_buf, torque)
-        v2[c] = _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, inv_mass, inv_inertia,
-                              force_buf, torque, gx, gy, dt, periodic, box_w, integrator, last)
+        v2[c] = _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
+                              torque, gx, gy, dt, periodic, box_w, integrator, last)
     v2_max = 0.0
     for c in range(n_chunks):
         v2_max = max(v2_max, v2[c])
@@ -531,8 +527,8 @@ def update(p, fb, friction, model, integrator, last):
     """The update pass: every particle's buffers summed and integrated
     (:func:`_update_chunks`); returns the largest speed squared."""
     gx, gy = model.gravity
-    return _update_chunks(fb.counts[:, 3], p.pos, p.vel, p.v_eval, p.omega, p.w_eval,
-                          p.inv_mass, p.inv_inertia, fb.force, friction.torque, gx, gy, model.dt,
+    return _update_chunks(fb.counts[:, 3], p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
+                          p.inertia, fb.force, friction.torque, gx, gy, model.dt,
                           model.periodic, model.box_w, integrator, last)
 
 

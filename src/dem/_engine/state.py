@@ -11,7 +11,7 @@ Bundles
 ``Particles``
     Per-particle state: positions, velocities (leap-frog: at half steps),
     the velocities predicted to the next force time (``v_eval``, ``w_eval``),
-    spins, radii, masses, moments of inertia and their inverses.
+    spins, radii, masses, moments of inertia.
 ``Neighbours``
     The Verlet pair list in CSR form with one tangential-history slot per
     pair, each particle's candidate walls with their history, the positions
@@ -48,8 +48,7 @@ from typing import NamedTuple
 import numpy as np
 
 __all__ = ["Particles", "Neighbours", "Forces", "Friction", "WallArrays", "ContactLaw",
-           "Model", "Stats", "Status", "particles", "particles_from", "forces", "frictionless",
-           "stats", "LEAPFROG", "VERLET"]
+           "Model", "Stats", "Status", "particles", "forces", "frictionless", "stats", "LEAPFROG", "VERLET"]
 
 LEAPFROG = 0
 VERLET = 1
@@ -78,8 +77,6 @@ class Particles(NamedTuple):
     radius: np.ndarray    # (N,) [m]
     mass: np.ndarray      # (N,) [kg]
     inertia: np.ndarray   # (N,) [kg m^2]
-    inv_mass: np.ndarray  # (N,) 1 / mass (the update pass multiplies: issue 28 part B)
-    inv_inertia: np.ndarray  # (N,) 1 / inertia
 
 
 class Neighbours(NamedTuple):
@@ -155,20 +152,11 @@ class Stats(NamedTuple):
 
 def particles(pos, vel, omega, radius, mass, inertia) -> Particles:
     """A ``Particles`` bundle (copies; predicted velocities = current)."""
+    pos = np.array(pos, dtype=float)
     vel = np.array(vel, dtype=float)
     omega = np.array(omega, dtype=float)
-    return particles_from(pos, vel, vel.copy(), omega, omega.copy(), radius, mass, inertia)
-
-
-def particles_from(pos, vel, v_eval, omega, w_eval, radius, mass, inertia) -> Particles:
-    """A ``Particles`` bundle from every stored field (copies, C-contiguous
-    float64; a checkpoint's), with the inverse masses and inertias computed."""
-    def arr(a):
-        return np.ascontiguousarray(np.array(a, dtype=float))
-    mass = arr(mass)
-    inertia = arr(inertia)
-    return Particles(arr(pos), arr(vel), arr(v_eval), arr(omega), arr(w_eval), arr(radius),
-                     mass, inertia, 1.0 / mass, 1.0 / inertia)
+    return Particles(pos, vel, vel.copy(), omega, omega.copy(), np.array(radius, dtype=float),
+                     np.array(mass, dtype=float), np.array(inertia, dtype=float))
 
 
 def forces(threads: int, n: int, n_walls: int) -> Forces:

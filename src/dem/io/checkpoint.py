@@ -36,7 +36,6 @@ import pandas as pd
 from bounceball.validation import check_int, check_real
 
 from .._engine.neighbors import work_split
-from .._engine.state import particles_from
 from .files import Writer, atomic_savez
 
 __all__ = ["save_checkpoint", "load_checkpoint", "Checkpoint", "CHECKPOINT_VERSION"]
@@ -176,7 +175,8 @@ def load_checkpoint(cls, path, scene, samples_per_cycle: int = 20,
     p = {k: need(f"p_{k}").copy() for k in PARTICLE_KEYS}
     nb = {k: need(f"nb_{k}").copy() for k in NEIGHBOUR_KEYS}
     _check_arrays(path, p, nb, scene.n_particles, len(sim.walls))
-    sim.particles = particles_from(*(p[k] for k in PARTICLE_KEYS))
+    sim.particles = sim.particles._make(
+        np.ascontiguousarray(p[k], dtype=float) for k in PARTICLE_KEYS)
     nb_tuple = sim.neighbours._replace(**nb)
     split = work_split(nb_tuple.start, nb_tuple.partner, nb_tuple.wstart, sim.threads,
                        nb_tuple.pos_built, sim.model.periodic, sim.model.box_w)
