@@ -17,7 +17,10 @@ Bundles
     pair, each particle's candidate walls with their history, the positions
     and wall offset at the last build, and the split of the particle rows
     into per-thread chunks of equal work (index ranges or strips), with the
-    particles that two chunks share (:func:`dem._engine.neighbors.split_work`).
+    particles that two chunks share (:func:`dem._engine.neighbors.split_work`),
+    and the force pass's traversal of it: the pairs as a flat uint32 list and
+    each chunk's runs of consecutive rows
+    (:func:`dem._engine.neighbors.pair_traversal`).
 ``Forces``
     Per-thread accumulation buffers (thread ``c`` writes only row ``c``):
     forces, torques, the force on each wall, and per-thread contact counts.
@@ -89,7 +92,11 @@ class Neighbours(NamedTuple):
     chunks: np.ndarray       # (T+1,) bounds in ``rows`` of the per-thread chunks
     rows: np.ndarray         # (N,) the rows of chunk c at chunks[c]:chunks[c+1], ascending
     shared: np.ndarray       # (N,) uint8: a row of another chunk has this particle as partner
-    shared_list: np.ndarray  # the shared particles, ascending (integrated after the sweep)
+    shared_list: np.ndarray  # the shared particles, ascending (forces from several buffers)
+    pair_i: np.ndarray       # (P,) uint32: row of pair k (the sweep's flat COO pair list)
+    pair_j: np.ndarray       # (P,) uint32: partner of pair k (= partner, unsigned)
+    segments: np.ndarray     # (S, 2) runs [lo, hi) of consecutive rows, chunk by chunk
+    seg_chunks: np.ndarray   # (T+1,) bounds in ``segments`` of the per-thread chunks
 
 
 class Forces(NamedTuple):
