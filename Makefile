@@ -102,7 +102,8 @@ profile-dem-threads: $(STAMP)
 # the vibrated wedge hopper in the DEM (issue 11, figs 8.2-8.6): figures-hopper runs a
 # reduced bed (200 discs, springs for 5 % overlap; ~3 min, and ~15 min for the closed Table
 # 8.2 hopper, on one core; the committed store figures/data/hopper/ is read back), figures-hopper-table
-# Table 8.1's own bed (5000 discs, 1 % overlap; ~1.5 h on one core);
+# Table 8.1's own bed (5000 discs, 1 % overlap; 25 runs, 3.7 h of run time on a busy machine;
+# the committed store figures/data/hopper/table/ is read back);
 # `python figures/fig_dem_hopper.py --quick` (~10 min, into figures/out/) for a first look
 figures-hopper: $(STAMP)
 	cd figures && ../$(PY) fig_dem_hopper.py

@@ -59,8 +59,8 @@ FULL = dict(QUICK, cycles=30, transient=3, gammas=[0.4, 0.8, 1.2, 2.0, 2.8, 3.5]
             closed_transient=20, closed_block=5,
             phase_gammas=[2.0, 3.5],
             bins=20)
-# Table 8.1 itself (W_e = 10 d, N = 5000, h0/W_e = 6.5, overlap 0.01): 3-4 min per Gamma
-# and seed on one core (make figures-hopper-table)
+# Table 8.1 itself (W_e = 10 d, N = 5000, h0/W_e = 6.5, overlap 0.01): 5-34 min per Gamma
+# and seed on one busy core (make figures-hopper-table; store figures/data/hopper/table)
 TABLE = dict(FULL, we_d=10, n=5000, overlap=0.01, beverloo_we=[6, 8, 10, 12])
 
 
@@ -167,7 +167,7 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small, short runs (~10 minutes)")
     ap.add_argument("--table", action="store_true",
-                    help="Table 8.1's own bed (N = 5000, W_e = 10 d, overlap 0.01; ~1.5 h), "
+                    help="Table 8.1's own bed (N = 5000, W_e = 10 d, overlap 0.01; ~3.7 h), "
                          "written to fig_dem_hopper_table.*")
     ap.add_argument("--out", default=None, help="output folder (quick default: figures/out)")
     ap.add_argument("--only", choices=["discharge", "closed"], default=None,
