@@ -45,6 +45,7 @@ TARGETS = {
     "lammps_crosscheck.py": "make lammps-crosscheck (needs lmp; --investigate: the Gamma = 4.5 study)",
     "bench_frictionless_cpu.py": "python figures/bench_frictionless_cpu.py (writes figures/out/)",
     "bench_engine_ab.py": "python figures/bench_engine_ab.py --commit REV (writes figures/out/)",
+    "engine_drift_ab.py": "python figures/engine_drift_ab.py --commit REV (a JSON; no PNG)",
     "bench_first_run.py": "make bench-first-run (a fresh numba cache: cold, then warm; 3-8 min)",
     "bench_compile_ab.py": "python figures/bench_compile_ab.py --commit REV (writes figures/out/)",
     "bench_compile_kernels.py": "python figures/bench_compile_kernels.py (writes figures/out/)",
