@@ -420,7 +420,10 @@ def spacing():
     s = d["summary"]
     ev = [e for b in s["beds"].values() for e in b["events"]]
     f, fm = s["fit"], s["fit_mean_spacing"]
-    txt = "; ".join(f"Γ {g(e['gamma_before'], 2)} → {g(e['gamma'], 2)}: {e['n_before']} → "
+    seeds = sorted({r["seed"] for r in d["table"]})
+    many = len(seeds) > 1
+    txt = "; ".join((f"seed {e['seed']} " if many else "") +
+                    f"Γ {g(e['gamma_before'], 2)} → {g(e['gamma'], 2)}: {e['n_before']} → "
                     f"{e['n_after']} kinks, smallest gap {g(e['l_min'], 3)} d, mean "
                     f"{g(e['l_mean'], 3)} d" for e in ev)
     un = s["unstable_at_seeding"]
@@ -428,12 +431,14 @@ def spacing():
               f"not last at Γ {g(un[0]['gamma'], 2)} ({un[0]['seeded_kinks']} → "
               f"{un[0]['n_kinks_first']})" if un else "")
     r = d["table"][0]
-    return Ours(f"one seeded ramp 7.0 → 4.0 (W/d 400, h0/d 10, 30 Hz): {txt}; h0/l against Γ "
+    ramps = f"{len(seeds)} seeded ramps" if many else "one seeded ramp"
+    return Ours(f"{ramps} 7.0 → 4.0 (W/d 400, h0/d 10, 30 Hz): {txt}; h0/l against Γ "
                 f"with the smallest gap: slope {pm(f['slope'], f['slope_se'])}, zero at "
                 f"{pm(f['gamma_at_zero'], f['gamma_at_zero_se'])}; with the mean gap: slope "
                 f"{pm(fm['slope'], fm['slope_se'])}, zero at "
                 f"{pm(fm['gamma_at_zero'], fm['gamma_at_zero_se'])}{seeded}",
-                f"seed {r['seed']}, {r['sections']} sections, {r['cycles']} cycles a step",
+                f"seed{'s' if many else ''} {', '.join(str(x) for x in seeds)}, "
+                f"{r['sections']} sections, {r['cycles']} cycles a step",
                 "figures/data/kink_spacing/ramp_w400_h10_s16.json")
 
 
