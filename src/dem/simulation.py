@@ -389,7 +389,7 @@ class Simulation:
         inertia = np.array([particle_inertia(d, s.density) for d in diam])
         self.particles = particles(pos, vel, omega, 0.5 * np.asarray(diam, float), mass, inertia)
         self._rebuild_lists(offset)
-        self.forces = forces(self.threads, n, len(self.walls), False)
+        self.forces = forces(self.threads, n, len(self.walls))
         self.friction = Friction(np.zeros((self.threads, n))) if s.frictional else None
         self.stats = stats()
         self.forces_valid = False
@@ -494,7 +494,7 @@ class Simulation:
             self.particles = particles(new["pos"], new["vel"], new["omega"], p.radius, p.mass,
                                        p.inertia)
             self._rebuild_lists(self.base_offset)
-            self.forces = forces(self.threads, n, len(self.walls), False)
+            self.forces = forces(self.threads, n, len(self.walls))
             if self.friction is not None:
                 self.friction = Friction(np.zeros((self.threads, n)))
             self.forces_valid = False
@@ -798,10 +798,9 @@ class Simulation:
         for k, name in enumerate(self.walls.names):
             row[f"{name}_normal"] = float(-wf[k] @ normals[k])
             row[f"{name}_tangential"] = float(wf[k] @ tangents[k])
-        if self.forces.wall_contacts.shape[0]:        # counted (see wall_counters)
-            for k, name in enumerate(self.walls.names):
-                row[f"{name}_contacts"] = int(self.forces.wall_contacts[k])
-                row[f"{name}_collisions"] = int(self.forces.wall_collisions[k])
+        for k, name in enumerate(self.walls.names):
+            row[f"{name}_contacts"] = int(self.forces.wall_contacts[k])
+            row[f"{name}_collisions"] = int(self.forces.wall_collisions[k])
         p = self.particles
         m = p.mass
         M = m.sum()

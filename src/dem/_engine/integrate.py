@@ -219,8 +219,6 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, m
         consts[8], consts[9], consts[10], consts[11], consts[12], consts[15], consts[16])
     # frictionless at run time: a (T, 0) torque buffer (see dem._engine.state.Friction)
     frictional = torque.shape[1] != 0
-    # per-wall contact and collision counts only for a reader: (T, W, 0) otherwise
-    counting = wall_counts.shape[2] != 0
     sn = math.sin(w_d * t)
     cs = math.cos(w_d * t) * w_d
     oxw = a_h * sn
@@ -232,7 +230,7 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, m
     wvy_half = a_v * cm
     n_walls = wall_kind.shape[0]
     wall_f = np.zeros((n_walls, 2))
-    wall_n = np.zeros((n_walls, wall_counts.shape[2]), np.int64)
+    wall_n = np.zeros((n_walls, 2), np.int64)
     n_contacts = 0
     n_large = 0
     max_ratio = 0.0
@@ -330,7 +328,7 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, m
                 dvx = wvx - v_eval[i, 0]
                 dvy = wvy - v_eval[i, 1]
                 if not within_reach(dx, dy, ri, dvx, dvy, dt):
-                    if counting and wall_touch[i, w] != 0:
+                    if wall_touch[i, w] != 0:
                         wall_touch[i, w] = 0
                     if frictional:
                         if wall_hist[i, w] != 0.0:
@@ -343,17 +341,16 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, m
                     dx, dy, ri, ri, ri, 0.0, 1.0, dvx, dvy, wvx - vel[i, 0], wvy - vel[i, 1],
                     mass[i], math.inf, wi, 0.0, kn_w, nu_w, ks_w, mu_w, spring, dt, frictional,
                     wvx_half - vel[i, 0], wvy_half - vel[i, 1])
-                if state == TOUCH:
-                    if counting:                   # contact and collision counts per wall
-                        wall_n[w, 0] += 1
-                        if wall_touch[i, w] == 0 and dt > 0.0:
-                            wall_n[w, 1] += 1
-                        wall_touch[i, w] = 1
+                if state == TOUCH:                 # contact and collision counts per wall
+                    wall_n[w, 0] += 1
+                    if wall_touch[i, w] == 0 and dt > 0.0:
+                        wall_n[w, 1] += 1
+                    wall_touch[i, w] = 1
                     max_ratio = max(max_ratio, ratio)
                     if ratio > warn:
                         n_large += 1
                     n_contacts += 1
-                elif counting:
+                else:
                     wall_touch[i, w] = 0
                 if frictional:
                     wall_hist[i, w] = s_new
@@ -365,9 +362,8 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, m
     for w in range(n_walls):
         wall_force_buf[c, w, 0] += wall_f[w, 0]
         wall_force_buf[c, w, 1] += wall_f[w, 1]
-        if counting:
-            wall_counts[c, w, 0] = wall_n[w, 0]
-            wall_counts[c, w, 1] = wall_n[w, 1]
+        wall_counts[c, w, 0] = wall_n[w, 0]
+        wall_counts[c, w, 1] = wall_n[w, 1]
     counts[c, 0] = n_contacts
     counts[c, 1] = n_large
     counts[c, 2] = max_ratio

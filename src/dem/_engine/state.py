@@ -159,16 +159,12 @@ def particles(pos, vel, omega, radius, mass, inertia) -> Particles:
                      np.array(mass, dtype=float), np.array(inertia, dtype=float))
 
 
-def forces(threads: int, n: int, n_walls: int, wall_counters: bool = True) -> Forces:
-    """Zeroed per-thread buffers for ``threads`` threads. Without
-    ``wall_counters`` the per-wall count buffers have no entries (``wall_counts``
-    ``(T, W, 0)``, ``wall_contacts`` and ``wall_collisions`` ``(0,)``): the
-    kernels then skip the per-wall contact and collision counts."""
-    k = 2 if wall_counters else 0
-    w = n_walls if wall_counters else 0
+def forces(threads: int, n: int, n_walls: int) -> Forces:
+    """Zeroed per-thread buffers for ``threads`` threads."""
     return Forces(np.zeros((threads, n, 2)), np.zeros((threads, n_walls, 2)),
-                  np.zeros((threads, 4)), np.zeros((threads, n_walls, k), np.int64),
-                  np.zeros((n_walls, 2)), np.zeros(w, np.int64), np.zeros(w, np.int64))
+                  np.zeros((threads, 4)), np.zeros((threads, n_walls, 2), np.int64),
+                  np.zeros((n_walls, 2)), np.zeros(n_walls, np.int64),
+                  np.zeros(n_walls, np.int64))
 
 
 def frictionless(threads: int = 1) -> Friction:
