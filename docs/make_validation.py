@@ -197,6 +197,32 @@ def standing_f2(bed: str):
                 f"(ΔΓ ≤ {g(step, 2)}), 60 cycles", f"figures/{rel}")
 
 
+def low_gamma():
+    """Fig 3.8's low-Gamma column with mu_pw = 0.1 and 1.0 over 400 cycles (issue
+    29.1, figures/data/low_gamma/summary_small.json)."""
+    rel = "data/low_gamma/summary_small.json"
+    d = load(rel)
+    d_mean = 1e-3                                # Table 3.1's mean diameter [m]
+    parts = []
+    for mu, block in d["by_mu_pw"].items():
+        runs = sorted(block["runs"], key=lambda r: r["gamma"])
+        conv = [g(r["gamma"], 2) for r in runs if r["convection"]]
+        mound = [g(r["gamma"], 2) for r in runs if r["mound"]]
+        # the indicator (3.3) most like convection: the most negative dy_w in errors
+        best = min(runs, key=lambda r: r["ev_dy_w"] / r["ev_dy_w_error"])
+        floor = best["ev_dy_w_floor"] / d_mean
+        hmax = max(r["ev_mound_height"] for r in runs) / d_mean
+        parts.append(f"μ_pw = {mu}: convection at {', '.join(conv) or 'no Γ'}, a mound at "
+                     f"{', '.join(mound) or 'no Γ'} (Γ {', '.join(g(r['gamma'], 2) for r in runs)}; "
+                     f"Δy_w nearest convection {pm(best['ev_dy_w'] / d_mean, best['ev_dy_w_error'] / d_mean)}"
+                     f" d a cycle at Γ {g(best['gamma'], 2)}, where convection needs < 0 by 2 "
+                     f"errors and {g(floor, 2)} d; largest mound height {g(hmax, 2)} d)")
+    gammas = sorted({r["gamma"] for b in d["by_mu_pw"].values() for r in b["runs"]})
+    return Ours("; ".join(parts), f"seed 0, {g(d['cycles'], 3)} cycles ({g(d['transient'], 2)} "
+                f"transient), Table 3.1 at W/d 40, h0/d 10, Γ {g(gammas[0], 2)}-{g(gammas[-1], 2)}",
+                f"figures/{rel}")
+
+
 def thresholds_flights():
     d = load("data/deep_thresholds.json")["dem"]
     parts = []
@@ -629,6 +655,7 @@ OURS = {
     "3.8_kinks": lambda: _phase("kinks"), "3.8_long_flight": lambda: _phase("long_flight"),
     "3.8_f4_waves": lambda: _phase("f4_waves"), "3.8_thresholds_flights": thresholds_flights,
     "3.8_f2_standing": lambda: standing_f2("thesis"),
+    "3.8_low_gamma_mu_pw": low_gamma,
     "3.8_f2_standing_small": lambda: standing_f2("small"),
     "3.7_gamma_prime_h10": gamma_prime_h10, "3.7_f2_h10": f2_h10, "3.7_f4_h10": f4_h10,
     "4.6_thresholds": thresholds_e025, "4.2_higher": higher_e025, "4.7_separation": separation,

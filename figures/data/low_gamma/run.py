@@ -48,6 +48,8 @@ def main() -> None:
     ap.add_argument("--cycles", type=float, default=400)
     ap.add_argument("--transient", type=float, default=40)
     ap.add_argument("--estimate", action="store_true", help="print the cost and stop")
+    ap.add_argument("--summary-only", action="store_true",
+                    help="run nothing: the outputs from the runs already in the store")
     args = ap.parse_args()
     studies = {mu: study(args.bed, mu, args.seeds, args.gammas, args.cycles, args.transient)
                for mu in args.mu_pw}
@@ -58,7 +60,8 @@ def main() -> None:
         return
     out = {"bed": args.bed, "cycles": args.cycles, "transient": args.transient, "by_mu_pw": {}}
     for mu, st in studies.items():
-        res = st.run(store=pathlib.Path(args.store) / f"mu{mu:g}", workers=args.workers)
+        store = pathlib.Path(args.store) / f"mu{mu:g}"
+        res = st.collect(store) if args.summary_only else st.run(store=store, workers=args.workers)
         res.save(HERE / f"phase_map_{args.bed}_mu{mu:g}.json")
         t = res.table
         out["by_mu_pw"][f"{mu:g}"] = {
