@@ -16,73 +16,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
-import sys
-import tempfile
-import time
 
 import matplotlib.pyplot as plt
 import pandas as pd
 
 import _common
 from _common import HERE, save, write_json
-
-CHILD = r"""
-import sys, dem
-scene = dem.Scene.preset("table_3_1", width_d=12, h0_d=3, settle_time=0.02)
-study = dem.studies.PhaseMap(scene, gammas=[1.5, 2.5], seeds=[0], cycles=10, transient=2)
-warm = sys.argv[1] == "warm"
-if sys.argv[2] == "dask":
-    import distributed
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
-        dem.run_sweep(dem.studies.phase_map.run_point, study.plan().points, client=client,
-                      warm=warm, progress=False)
-else:
-    dem.run_sweep(dem.studies.phase_map.run_point, study.plan().points, workers=2, threads=1,
-                  warm=warm, progress=False)
-"""
-
-
-def _tree_cpu(proc, seen: dict) -> None:
-    """Record the CPU seconds of ``proc`` and every descendant now alive into
-    ``seen`` (pid -> last reading: a worker's time is kept after it exits)."""
-    import psutil
-    try:
-        procs = [proc] + proc.children(recursive=True)
-    except psutil.Error:
-        return
-    for p in procs:
-        try:
-            t = p.cpu_times()
-            seen[p.pid] = t.user + t.system
-        except psutil.Error:
-            pass
-
-
-def one(warm: bool, how: str) -> dict:
-    """One cold sweep in a fresh process: wall seconds, and the CPU seconds of
-    the process and its workers (psutil, read every 0.2 s while they run, so
-    a worker's last reading may miss up to 0.2 s)."""
-    import psutil
-    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryFile("w+") as log:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache, DEM_COMPILE_NOTICE="0")
-        t0 = time.perf_counter()
-        child = subprocess.Popen([sys.executable, "-c", CHILD, "warm" if warm else "cold", how],
-                                 env=env, stdout=subprocess.DEVNULL, stderr=log, text=True)
-        proc, seen = psutil.Process(child.pid), {}
-        while child.poll() is None:
-            _tree_cpu(proc, seen)
-            time.sleep(0.2)
-        wall = time.perf_counter() - t0
-        log.seek(0)
-        err = log.read()
-        if child.returncode:
-            raise SystemExit(f"the {how} sweep failed:\n{err[-3000:]}")
-    return dict(how=how, warm=warm, wall_seconds=wall, cpu_seconds=sum(seen.values()),
-                processes=len(seen), load=os.getloadavg()[0])
+from dem.bench.coldstart import cold_sweep
 
 
 def main() -> None:
@@ -98,7 +38,7 @@ def main() -> None:
     for r in range(a.repeats):
         for how in hows:
             for warm in ((True, False) if r % 2 == 0 else (False, True)):   # interleaved
-                row = one(warm, how) | {"repeat": r}
+                row = cold_sweep(warm, how) | {"repeat": r}
                 rows.append(row)
                 print(json.dumps(row), flush=True)
     table = pd.DataFrame(rows)

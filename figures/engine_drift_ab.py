@@ -19,47 +19,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import pathlib
 import shutil
 import subprocess
-import sys
 import tempfile
 
-import numpy as np
+from dem.bench.drift import drift_rows, engine_states
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
-
-CHILD = r"""
-import sys, numpy as np, numba
-numba.set_num_threads(1)
-import dem
-preset, settle, out = sys.argv[1], float(sys.argv[2]), sys.argv[3]
-marks = [int(x) for x in sys.argv[4].split(",")]
-sim = dem.Simulation(dem.Scene.preset(preset, settle_time=max(settle, 0.01)), threads=1)
-if settle > 0:
-    sim.settle()
-done = 0
-arrays = {"d": np.array(2.0 * sim.particles.radius.mean())}
-for m in marks:
-    sim.step(m - done)
-    done = m
-    arrays[f"pos_{m}"] = np.array(sim.positions)      # copies: the properties are views
-    arrays[f"vel_{m}"] = np.array(sim.velocities)
-np.savez(out, **arrays)
-"""
-
-
-def _run(src, preset, settle, marks, out):
-    env = dict(os.environ, PYTHONPATH=str(src), NUMBA_NUM_THREADS="1")
-    r = subprocess.run([sys.executable, "-c", CHILD, preset, str(settle), str(out),
-                        ",".join(map(str, marks))], capture_output=True, text=True, env=env,
-                       cwd=tempfile.gettempdir())
-    if r.returncode != 0:
-        raise SystemExit(f"engine at {src} failed:\n{r.stderr[-2000:]}")
-    return np.load(out)
-
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -89,20 +57,11 @@ def main(argv=None) -> None:
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-f",
                         str(tmp / "B"), sha], check=True, capture_output=True)
         for preset in a.presets.split(","):
-            ra = _run(ROOT / "src", preset, a.settle_time, marks, tmp / "a.npz")
-            rb = _run(tmp / "B" / "src", preset, a.settle_time, marks, tmp / "b.npz")
-            d = float(ra["d"])
-            rows = []
-            for m in marks:
-                dp = np.hypot(*(ra[f"pos_{m}"] - rb[f"pos_{m}"]).T) / d
-                dv = ra[f"vel_{m}"] - rb[f"vel_{m}"]
-                v_rms = float(np.sqrt((rb[f"vel_{m}"] ** 2).sum(axis=1).mean()))
-                rows.append({"steps": m, "max_dpos_d": float(dp.max()),
-                             "rms_dpos_d": float(np.sqrt((dp ** 2).mean())),
-                             "rms_dvel_rel": float(np.sqrt((dv ** 2).sum(axis=1).mean()))
-                             / v_rms if v_rms > 0 else 0.0,
-                             "identical": bool(np.array_equal(ra[f"pos_{m}"], rb[f"pos_{m}"]))})
-                print(preset, rows[-1], flush=True)
+            ra = engine_states(ROOT / "src", preset, a.settle_time, marks, tmp / "a.npz")
+            rb = engine_states(tmp / "B" / "src", preset, a.settle_time, marks, tmp / "b.npz")
+            rows = drift_rows(ra, rb, marks)
+            for row in rows:
+                print(preset, row, flush=True)
             res["presets"][preset] = rows
     finally:
         subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tmp / "B")],

@@ -846,6 +846,9 @@ ENTRIES: dict[str, Entry] = {
     "studies.PhaseMap": Entry(dem.studies.PhaseMap,
                               lambda: {"scene": _small_scene(), "gammas": [2.0], "cycles": 12,
                                        "transient": 4}),
+    "bench.coldstart.cold_sweep": Entry(
+        lambda **kw: __import__("dem.bench.coldstart").bench.coldstart.cold_sweep(**kw),
+        lambda: {"warm": True, "how": "local"}),
     "studies.Study.estimate": Entry(
         lambda **kw: dem.studies.PhaseMap(_small_scene(), gammas=[2.0], cycles=12,
                                           transient=4).estimate(**kw),
@@ -1674,6 +1677,7 @@ CASES: list[Case] = _scene_cases() + [
     good("studies.base.Runs", "store", Make(scratch("store")),
          check=lambda r: pathlib.Path(r.where, "series").is_dir()),
     *[bad("studies.PhaseMap", "scene", v) for v in (None, "table_3_1", 5)],
+    *[bad("bench.coldstart.cold_sweep", "how", v) for v in ("mpi", "", None)],
     *[bad("studies.Study.estimate", "store", v) for v in (5, "", "  ")],
     *[bad("studies.Study.estimate", "rate", v) for v in (0.0, -1.0, NAN)],
     *[bad("studies.Study.estimate", "workers", v) for v in (0, 1.5)],
