@@ -7,8 +7,11 @@ discs); ``--bed thesis``: Table 3.1 itself (W/d = 100, h0/d = 20, 2000 discs).
 plan: 0.8-2.0 every 0.2), ``--seeds`` (default 0), ``--cycles`` (default 400,
 40 of transient)::
 
-    nice -n 10 python figures/data/low_gamma/run.py --bed small --store runs/low_gamma_small
+    nice -n 10 python figures/data/low_gamma/run.py --bed small --store figures/data/low_gamma/small
 
+The committed store of the small bed is ``figures/data/low_gamma/small/``
+(the sweep tables; the series, 6-12 MB a run, are git-ignored), so a rerun
+there runs only what is missing. It
 writes ``figures/data/low_gamma/phase_map_<bed>_mu<mu_pw>.json`` (the result:
 table and params, :meth:`dem.studies.PhaseMapResult.save`) and
 ``summary_<bed>.json`` (each mu_pw's summary beside fig 3.8's ranges, and each
