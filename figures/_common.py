@@ -65,3 +65,17 @@ def compile_time(code: str) -> dict:
                                text=True, check=True)
             out[label] = float(r.stdout.strip().splitlines()[-1])
     return out
+
+
+def other_commit(root, commit: str) -> tuple[str, str]:
+    """``(HEAD, commit)`` of the repository at ``root`` as full hashes, for the
+    A/B scripts (``--commit`` names the other engine); exits with a message if
+    ``commit`` is not one of its commits."""
+    import subprocess
+    rev = subprocess.run(["git", "-C", str(root), "rev-parse", "--verify", commit + "^{commit}"],
+                         capture_output=True, text=True)
+    if rev.returncode != 0:
+        raise SystemExit(f"--commit {commit!r} is not a commit of {root}")
+    head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+    return head, rev.stdout.strip()

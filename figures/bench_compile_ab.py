@@ -24,6 +24,8 @@ import subprocess
 import sys
 import tempfile
 
+import _common
+
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 
@@ -54,13 +56,7 @@ def main(argv=None) -> None:
     a = ap.parse_args(argv)
     if a.repeats < 1:
         raise SystemExit("--repeats must be >= 1")
-    rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", a.commit + "^{commit}"],
-                         capture_output=True, text=True)
-    if rev.returncode != 0:
-        raise SystemExit(f"--commit {a.commit!r} is not a commit of {ROOT}")
-    sha = rev.stdout.strip()
-    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
-                          text=True).stdout.strip()
+    head, sha = _common.other_commit(ROOT, a.commit)
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="dem_compile_ab_"))
     engines = {"A": ROOT / "src", "B": tmp / "B" / "src"}
     rows = []

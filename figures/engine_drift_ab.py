@@ -24,6 +24,7 @@ import shutil
 import subprocess
 import tempfile
 
+import _common
 from dem.bench.drift import drift_rows, engine_states
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -44,13 +45,7 @@ def main(argv=None) -> None:
     marks = sorted({int(x) for x in a.checkpoints.split(",")})
     if not marks or marks[0] < 1:
         raise SystemExit("--checkpoints must be positive step counts")
-    sha = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", a.commit + "^{commit}"],
-                         capture_output=True, text=True)
-    if sha.returncode != 0:
-        raise SystemExit(f"--commit {a.commit!r} is not a commit of {ROOT}")
-    sha = sha.stdout.strip()
-    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
-                          text=True).stdout.strip()
+    head, sha = _common.other_commit(ROOT, a.commit)
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="dem_drift_"))
     res = {"A": head, "B": sha, "settle_time": a.settle_time, "threads": 1, "presets": {}}
     try:

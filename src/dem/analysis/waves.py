@@ -785,6 +785,18 @@ def _profile_stack(profile, width, periodic):
     return H[None], W, periodic, np.arange(H.shape[0])
 
 
+def _checked_stack(profile, width, periodic, max_wavelength):
+    """:func:`_profile_stack` of a recorded profile with at least 8 cycles, and
+    ``max_wavelength`` checked (default: the bed's width)."""
+    H, W, periodic, cyc = _profile_stack(profile, width, periodic)
+    if max_wavelength is None:
+        max_wavelength = W
+    max_wavelength = check_real("max_wavelength", max_wavelength, low=0.0, low_open=True)
+    if H.shape[1] < 8:
+        raise ValueError(f"profile must hold at least 8 cycles, got {H.shape[1]}")
+    return H, W, periodic, cyc, max_wavelength
+
+
 def _mode_heights(d: np.ndarray, periodic: bool) -> tuple[np.ndarray, np.ndarray]:
     """Complex mode coefficients scaled so that mean |b|^2 is the mode's mean
     square height over x, and the modes' n_peaks (= W / lambda)."""
@@ -874,12 +886,8 @@ def standing_wave(profile, *, width: float | None = None, periodic: bool = False
     p_level = check_real("p_level", p_level, low=0.0, high=1.0, low_open=True)
     shuffles = check_int("shuffles", shuffles, 19)
     seed = check_int("seed", seed, 0)
-    H, W, periodic, cyc = _profile_stack(profile, width, periodic)
-    if max_wavelength is None:
-        max_wavelength = W
-    max_wavelength = check_real("max_wavelength", max_wavelength, low=0.0, low_open=True)
-    if H.shape[1] < 8:
-        raise ValueError(f"profile must hold at least 8 cycles, got {H.shape[1]}")
+    H, W, periodic, cyc, max_wavelength = _checked_stack(profile, width, periodic,
+                                                         max_wavelength)
     pairs = np.flatnonzero(np.diff(cyc) == 1)                  # cycles c, c + 1 both recorded
     if pairs.size < 4:
         raise ValueError("profile must hold at least 4 pairs of consecutive cycles")
@@ -1143,12 +1151,8 @@ def harmonic_wave(profile, *, width: float | None = None, periodic: bool = False
     max_harmonic = check_int("max_harmonic", max_harmonic, 1)
     cusp_skewness = check_real("cusp_skewness", cusp_skewness, low=0.0)
     seed = check_int("seed", seed, 0)
-    H, W, periodic, cyc = _profile_stack(profile, width, periodic)
-    if max_wavelength is None:
-        max_wavelength = W
-    max_wavelength = check_real("max_wavelength", max_wavelength, low=0.0, low_open=True)
-    if H.shape[1] < 8:
-        raise ValueError(f"profile must hold at least 8 cycles, got {H.shape[1]}")
+    H, W, periodic, cyc, max_wavelength = _checked_stack(profile, width, periodic,
+                                                         max_wavelength)
     i0, i1 = _lag_pairs(cyc, lag)
     if i0.size < 4:
         raise ValueError(f"profile must hold at least 4 pairs of cycles {lag} apart")
