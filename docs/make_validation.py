@@ -197,30 +197,75 @@ def standing_f2(bed: str):
                 f"(ΔΓ ≤ {g(step, 2)}), 60 cycles", f"figures/{rel}")
 
 
+def _low_gamma_parts(d: dict) -> list[str]:
+    """Each mu_pw's convection and mound by Gamma from a low_gamma summary (the
+    seeds at each Gamma, Delta y_w over seeds) [1e-3 d a cycle]."""
+    d_mean = 1e-3 * 1e-3                         # Table 3.1's mean diameter [m], in 1e-3
+    parts = []
+    for mu, block in d["by_mu_pw"].items():
+        rows = block.get("by_gamma") or [
+            {"gamma": r["gamma"], "seeds": [r["seed"]], "convection": int(bool(r["convection"])),
+             "mound": int(bool(r["mound"])), "dy_w_mean": r["ev_dy_w"],
+             "dy_w_error": r["ev_dy_w_error"]} for r in block["runs"]]
+        rows = sorted(rows, key=lambda r: r["gamma"])
+        each = ", ".join(
+            f"Γ {g(r['gamma'], 2)}: {pm(r['dy_w_mean'] / d_mean, r['dy_w_error'] / d_mean)}"
+            f" ({r['convection']}/{len(r['seeds'])} conv., {r['mound']}/{len(r['seeds'])} "
+            f"mound)" for r in rows)
+        parts.append(f"μ_pw = {mu}: Δy_w [10⁻³ d a cycle] {each}")
+    return parts
+
+
+def _low_gamma_seeds(d: dict) -> str:
+    rows = [r for b in d["by_mu_pw"].values() for r in (b.get("by_gamma") or [])]
+    most = max((len(r["seeds"]) for r in rows), default=1)
+    at = sorted({g(r["gamma"], 2) for r in rows if len(r["seeds"]) == most})
+    return (f"{most} seeds at Γ {', '.join(at)}, else 1" if most > 1 else "seed 0")
+
+
 def low_gamma():
     """Fig 3.8's low-Gamma column with mu_pw = 0.1 and 1.0 over 400 cycles (issue
     29.1, figures/data/low_gamma/summary_small.json)."""
     rel = "data/low_gamma/summary_small.json"
     d = load(rel)
-    d_mean = 1e-3                                # Table 3.1's mean diameter [m]
-    parts = []
-    for mu, block in d["by_mu_pw"].items():
-        runs = sorted(block["runs"], key=lambda r: r["gamma"])
-        conv = [g(r["gamma"], 2) for r in runs if r["convection"]]
-        mound = [g(r["gamma"], 2) for r in runs if r["mound"]]
-        # the indicator (3.3) most like convection: the most negative dy_w in errors
-        best = min(runs, key=lambda r: r["ev_dy_w"] / r["ev_dy_w_error"])
-        floor = best["ev_dy_w_floor"] / d_mean
-        hmax = max(r["ev_mound_height"] for r in runs) / d_mean
-        parts.append(f"μ_pw = {mu}: convection at {', '.join(conv) or 'no Γ'}, a mound at "
-                     f"{', '.join(mound) or 'no Γ'} (Γ {', '.join(g(r['gamma'], 2) for r in runs)}; "
-                     f"Δy_w nearest convection {pm(best['ev_dy_w'] / d_mean, best['ev_dy_w_error'] / d_mean)}"
-                     f" d a cycle at Γ {g(best['gamma'], 2)}, where convection needs < 0 by 2 "
-                     f"errors and {g(floor, 2)} d; largest mound height {g(hmax, 2)} d)")
     gammas = sorted({r["gamma"] for b in d["by_mu_pw"].values() for r in b["runs"]})
-    return Ours("; ".join(parts), f"seed 0, {g(d['cycles'], 3)} cycles ({g(d['transient'], 2)} "
+    return Ours("; ".join(_low_gamma_parts(d)) + " (convection needs Δy_w < 0 by 2 errors and "
+                "1 × 10⁻³ d a cycle)",
+                f"{_low_gamma_seeds(d)}; {g(d['cycles'], 3)} cycles ({g(d['transient'], 2)} "
                 f"transient), Table 3.1 at W/d 40, h0/d 10, Γ {g(gammas[0], 2)}-{g(gammas[-1], 2)}",
                 f"figures/{rel}")
+
+
+LOW_GAMMA_VARIANTS = {"table_5_2": "Table 5.2's μ_pp = 1 and ks_pw = kn_pw/10",
+                      "mu_pp1": "μ_pp = 1 only", "ks_pw": "ks_pw = kn_pw/10 only"}
+
+
+def low_gamma_cause():
+    """Why Table 3.1 does not convect at low Gamma: the same small bed with
+    Table 5.2's particle friction, wall spring or both, mu_pw = 1 (issue 29.1,
+    figures/data/low_gamma/summary_small_<variant>.json)."""
+    parts, files = [], []
+    for variant, label in LOW_GAMMA_VARIANTS.items():
+        rel = f"data/low_gamma/summary_small_{variant}.json"
+        if not (FIG / rel).exists():
+            continue
+        files.append(f"figures/{rel}")
+        parts.append(f"{label}: " + "; ".join(_low_gamma_parts(load(rel))))
+    base = load("data/low_gamma/summary_small.json")["by_mu_pw"].get("1")
+    if base is not None:
+        parts.insert(0, "Table 3.1 itself: " + "; ".join(_low_gamma_parts(
+            {"by_mu_pw": {"1": base}})))
+    return Ours(". ".join(parts), "seed 0 (Table 3.1 itself: as its row), 400 cycles, W/d 40, "
+                "h0/d 10, μ_pw = 1", ", ".join(files))
+
+
+def low_gamma_thesis():
+    """Fig 3.8's low-Gamma column on the Table 3.1 bed itself (W/d 100, h0/d 20),
+    issue 29.1 (figures/data/low_gamma/summary_thesis.json)."""
+    rel = "data/low_gamma/summary_thesis.json"
+    d = load(rel)
+    return Ours("; ".join(_low_gamma_parts(d)), f"{_low_gamma_seeds(d)}; {g(d['cycles'], 3)} "
+                "cycles, Table 3.1 (W/d 100, h0/d 20)", f"figures/{rel}")
 
 
 def thresholds_flights():

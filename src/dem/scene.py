@@ -27,7 +27,7 @@ from .constants import G_STANDARD
 from .parameters import contact_parameters, time_step
 from .tables import table_names, thesis_table
 
-__all__ = ["Scene", "PRESETS", "PRESET_DRIVES"]
+__all__ = ["Scene", "PRESETS", "PRESET_DRIVES", "PRESET_VARIANTS"]
 
 PRESETS = ("table_2_3", "table_3_1", "table_4_1", "table_5_1", "table_5_2", "table_6_1",
            "table_7_1", "table_8_1", "table_8_2")
@@ -49,6 +49,20 @@ PRESET_DRIVES = {
     "table_7_1": (25.0, 6.0, "Table 7.1 prints f = 25 Hz, Gamma = 6.0 (fig 7.5)"),
     "table_8_1": (20.0, 2.0, "f = 20 Hz (Table 8.1, fig 8.4); Gamma varied (fig 8.2): 2.0 chosen"),
     "table_8_2": (5.0, 2.0, "Table 8.2 prints f = 5 Hz, Gamma = 2.0 (fig 8.3)"),
+}
+
+#: Alternatives to a table's printed values that the thesis's own text gives,
+#: ``{table: {variant: (changes, where the thesis gives them)}}``, taken by
+#: ``Scene.preset(name, variant=...)``. Table 3.1 prints mu_pp = mu_pw = 0.1, but
+#: Appendix II says most simulations use mu = 1.0, and the printed 0.1 gives no
+#: side-wall convection and no mound at low Gamma (issue 29.1,
+#: figures/data/low_gamma/), where fig 3.8 has both; mu_pp = 1.0 gives them.
+PRESET_VARIANTS = {
+    "table_3_1": {
+        "appendix_ii": (dict(mu_pp=1.0, mu_pw=1.0),
+                        "Appendix II: 'Most of the simulations use ... mu = 1.0'; with it the "
+                        "Table 3.1 bed convects and mounds at low Gamma as fig 3.8 shows"),
+    },
 }
 
 _INT_FIELDS = ("n_particles", "seed")
@@ -444,7 +458,7 @@ class Scene:
 
     @classmethod
     def preset(cls, name: str, *, width_d: float | None = None, h0_d: float | None = None,
-               printed: bool = False, **overrides) -> "Scene":
+               printed: bool = False, variant: str | None = None, **overrides) -> "Scene":
         """The scene of one thesis simulation table (the names in :data:`PRESETS`:
         ``table_2_3`` ... ``table_8_2``; :func:`dem.table_names` also lists
         ``experiments_2_1``, the bead and lid masses of the experiments, which is
@@ -464,7 +478,12 @@ class Scene:
         table has them, else the thesis text's, e.g. 15 Hz and Gamma = 3 for
         Table 6.1); override it with ``frequency=`` and ``gamma=``.
         ``printed=True`` uses the printed springs, dashpots and time step instead
-        of the formulas. The hopper tables (8.1, 8.2) set ``hopper_angle_deg``
+        of the formulas. ``variant`` takes one of the thesis's alternatives to a
+        table's printed values (:data:`PRESET_VARIANTS`: ``table_3_1`` with
+        ``"appendix_ii"``, mu_pp = mu_pw = 1.0); the scene keeps the table's name
+        (so the studies still compare it with the thesis) and records the
+        variant in ``extra["variant"]``; ``overrides`` apply after it.
+        The hopper tables (8.1, 8.2) set ``hopper_angle_deg``
         (theta_w) and, for the closed Table 8.2, ``exit_closed=True``; ``width``
         is then the exit width W_e (see :mod:`dem.hopper`).
         """
@@ -475,6 +494,10 @@ class Scene:
             raise ValueError(f"name must be one of {list(PRESETS)}, got {name!r}{hint}")
         if not isinstance(printed, (bool, np.bool_)):
             raise ValueError(f"printed must be True or False, got {printed!r}")
+        variants = PRESET_VARIANTS.get(name, {})
+        if variant is not None and (not isinstance(variant, str) or variant not in variants):
+            raise ValueError(f"variant of {name!r} must be None or one of {list(variants)}, got "
+                             f"{variant!r}")
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = set(overrides) - names
         if unknown:
@@ -506,6 +529,10 @@ class Scene:
                         kn_pw=t["kn_pw"], nu_pw=t["nu_pw"], ks_pw=t["ks_pw"])
             if "dt" in t:
                 data["dt"] = t["dt"]
+        if variant is not None:
+            changes, _why = variants[variant]
+            data.update(changes)
+            data["extra"] = {**data["extra"], "variant": variant}
         data.update(overrides)
         d_mean = 0.5 * (data["d_min"] + data["d_max"])
         if width_d is not None:

@@ -1127,6 +1127,9 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("Scene.preset", "name", v) for v in (NAN, None, 5, "table_9_9", "experiments_2_1",
                                                ["table_4_1"])],
     bad("Scene.preset", "printed", "yes"), good("Scene.preset", "printed", np.bool_(True)),
+    # table_4_1 has no variant; Table 3.1's is "appendix_ii" (tests/dem/test_dem_scene.py)
+    *[bad("Scene.preset", "variant", v) for v in ("appendix_ii", "x", 5, ["appendix_ii"], NAN)],
+    good("Scene.preset", "variant", None, lambda sc: "variant" not in sc.extra),
     bad("Scene.preset", "colour", "red"), bad("Scene.preset", "gamma", NAN),
     good("Scene.preset", "gamma", np.float32(3.0), lambda sc: sc.gamma == 3.0),
     good("Scene.preset", "n_particles", np.int64(50), _round_trips),

@@ -157,6 +157,28 @@ def test_preset_drives_are_their_tables():
     assert dem.Scene.preset("table_6_1", frequency=8.0).frequency == 8.0
 
 
+def test_preset_variants_are_the_thesis_text_alternatives():
+    """Table 3.1 with Appendix II's mu = 1.0 (issue 29.1): only the frictions
+    change, the name stays (studies compare it with the thesis), the variant is
+    recorded, overrides apply after it, and a resized bed keeps it."""
+    from dem.scene import PRESET_VARIANTS
+    base = dem.Scene.preset("table_3_1")
+    var = dem.Scene.preset("table_3_1", variant="appendix_ii")
+    assert (base.mu_pp, base.mu_pw) == (0.1, 0.1)          # as Table 3.1 prints
+    assert (var.mu_pp, var.mu_pw) == (1.0, 1.0)
+    assert var.name == "table_3_1" and var.extra["variant"] == "appendix_ii"
+    changed = {f.name for f in dataclasses.fields(var) if f.name != "extra"
+               and getattr(var, f.name) != getattr(base, f.name)}
+    assert changed == {"mu_pp", "mu_pw"} == set(PRESET_VARIANTS["table_3_1"]["appendix_ii"][0])
+    assert dem.Scene.preset("table_3_1", variant="appendix_ii", mu_pw=0.1).mu_pw == 0.1
+    small = dem.Scene.preset("table_3_1", variant="appendix_ii", width_d=40, h0_d=10)
+    assert (small.n_particles, small.mu_pp) == (400, 1.0)
+    from dem.studies.waves import sized
+    assert sized(small, width_d=20).mu_pp == 1.0
+    with pytest.raises(ValueError, match="variant"):
+        dem.Scene.preset("table_5_2", variant="appendix_ii")
+
+
 def test_table_names_and_presets_are_consistent():
     names = dem.table_names()
     sims = [n for n in names if "N" in dem.thesis_table(n)]     # tables of simulated beds
