@@ -20,6 +20,7 @@ onset       ch. 3.2: Delta y_w at Gamma 0.8-2.0 with walls, 0.8, 1.2, 1.6, 2.0 w
             in 5 blocks of 8
 onset_3_1   the same on the phase-map bed of Table 3.1 (W/d = 100, mu_pw = 0.1)
 w_vs_W      fig 5.8: w against W/d = 20-100 for h0/d = 10, 20, 30
+w_vs_W_wide fig 5.8's flat part (h0/W < 0.2): W/d = 150, 200 at h0/d = 10, 20
 h_vs_h0     fig 5.9: h against h0/d = 10-75 at W/d = 50
 vs_aw       figs 5.10, 5.11: h and w j_d against a w / sqrt(g d) (Gamma 1.2-2.0 at 20 Hz,
             15 and 25 Hz at Gamma 1.6)
@@ -36,7 +37,10 @@ runs: every study but onset_3_1 (``figures/dem_ch5.json``, meta ``points_run``).
 
 ``--quick``: tiny beds (W/d 10-40, h0/d 6-24) and 25-50 cycles into the
 git-ignored ``figures/out/ch5/quick/``, a check of the whole pipeline.
-``--estimate`` prints each study's cost (:meth:`dem.studies.base.Plan.estimate`).
+``--seeds 0 1 2`` runs every chosen study at these seeds (default 0; the store
+keeps each seed's run as its own point, ``fig_dem_ch5.py`` averages them).
+``--store DIR`` runs into another store (relative to figures/, e.g. a scratch
+copy of the committed one; default the mode's). ``--estimate`` prints each study's cost (:meth:`dem.studies.base.Plan.estimate`).
 Each sweep worker runs numba with ``--threads`` threads (default 1: on a busy
 machine a parallel region waiting for a second thread costs a time slice per step).
 
@@ -45,6 +49,7 @@ Usage::
     python figures/ch5_sweep.py --quick [--workers 1] [--only forces]
     python figures/ch5_sweep.py --only fig_5_1 onset   # full mode (make figures-ch5: all)
     python figures/ch5_sweep.py --estimate
+    python figures/ch5_sweep.py --only vs_e --seeds 1 2 --store out/ch5/scratch --workers 1
 """
 from __future__ import annotations
 
@@ -112,6 +117,8 @@ def studies(mode: str, seeds=(0,)) -> dict:
                                      restitution=[0.8], **run)]
     S["w_vs_W"] = [Convection(s52, sweep="width", widths=pick([10, 16, 24], [20, 30, 50, 75, 100]),
                               depths=pick([6, 10], [10, 20, 30]), **run)]
+    S["w_vs_W_wide"] = [Convection(s52, sweep="width", widths=pick([30, 40], [150, 200]),
+                                   depths=pick([6], [10, 20]), **run)]
     S["h_vs_h0"] = [Convection(s52, sweep="depth", widths=base["widths"],
                                depths=pick([6, 10, 16], [10, 20, 30, 50, 75]), **run)]
     S["vs_aw"] = [Convection(s52, sweep="drive", gammas=pick([1.2, 1.6, 2.0],
@@ -140,20 +147,28 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=1, help="numba threads per worker")
     ap.add_argument("--only", nargs="+", help="run only these studies")
     ap.add_argument("--estimate", action="store_true", help="print the cost estimate and exit")
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0],
+                    help="seeds of every chosen study (default 0)")
+    ap.add_argument("--store", default=None,
+                    help="store folder relative to figures/ (default the mode's)")
     a = ap.parse_args(argv)
     mode = "quick" if a.quick else "full"
     workers = a.workers or (1 if a.quick else 2)
-    S = studies(mode)
+    if any(s < 0 for s in a.seeds) or len(set(a.seeds)) != len(a.seeds):
+        raise SystemExit(f"--seeds must be distinct non-negative integers, got {a.seeds}")
+    S = studies(mode, seeds=a.seeds)
     unknown = set(a.only or ()) - set(S)
     if unknown:
         raise SystemExit(f"--only must name studies of {list(S)}, got {sorted(unknown)}")
     folder = store(mode)
+    if a.store:
+        folder = a.store
     for name, plans in S.items():
         if a.only and name not in a.only:
             continue
         for study in plans:
             if a.estimate:
-                print(f"{name:10s} {study.estimate(workers=workers, threads=a.threads)}")
+                print(f"{name:10s} {study.estimate(store=folder, workers=workers, threads=a.threads)}")
                 continue
             t = time.perf_counter()
             res = study.run(store=folder, workers=workers, threads=a.threads)

@@ -53,6 +53,31 @@ def maybe_save(fig, name: str) -> None:
         save(fig, name)
 
 
+def results(mode: str) -> tuple[dict, dict]:
+    """``({study: ConvectionResult}, {study: seeds})`` read back from the store
+    of ``mode``: every seed the store holds (each seed a point of its own; the
+    numbers average them, :func:`dem.analysis.convection_thesis.seed_points`),
+    ``planned`` counting the points at the study's own seeds, and fig 5.8's
+    wide beds (``w_vs_W_wide``) joined to ``w_vs_W``."""
+    store = cs.store(mode)
+    path = HERE / store / "runs.parquet"
+    if not path.exists():
+        raise ValueError(f"store: no sweep table {str(path)!r}; run the study first")
+    t = pd.read_parquet(path, columns=["seed"])
+    every = sorted({int(v) for v in t.seed}) or [0]
+    res, seeds = {}, {}
+    for name, plans in cs.studies(mode, seeds=every).items():
+        r = ConvectionResult.combine([s.collect(store) for s in plans])
+        own = sorted({int(v) for v in r.ok.seed}) or [0]
+        r.params["planned"] = r.params["planned"] * len(own) // len(every)
+        res[name], seeds[name] = r, own
+    if "w_vs_W_wide" in res:
+        wide = res.pop("w_vs_W_wide")
+        res["w_vs_W"] = ConvectionResult.combine([res["w_vs_W"], wide])
+        seeds["w_vs_W"] = sorted(set(seeds["w_vs_W"]) | set(seeds.pop("w_vs_W_wide")))
+    return res, seeds
+
+
 def three_seeds(mode: str, S: dict, res: dict) -> dict:
     """The cost of seeds 0-2 for every study (``Convection.estimate()``, one worker):
     the runs and core-hours of the 3-seed plans and of the seeds 1, 2 they add."""
@@ -66,11 +91,11 @@ def three_seeds(mode: str, S: dict, res: dict) -> dict:
             "added_runs": int(sum(e.runs for e in e3) - sum(e.runs for e in e1)),
             "added_core_hours": round(add, 2),
             "estimate_over_measured": round(sum(e.core_seconds for e in ran) / max(
-                1.0, float(sum(r.ok.wall_seconds.sum() for k, r in res.items()
+                1.0, float(sum(r.ok.wall_seconds[r.ok.seed == 0].sum() for k, r in res.items()
                                if k != "onset_3_1"))), 3),
             "how": "dem.studies.Convection(..., seeds=[0, 1, 2]).estimate(workers=1) per study "
-                   "(at Convection.rate; estimate_over_measured compares it with the "
-                   "committed runs' wall seconds)"}
+                   "(at Convection.rate; estimate_over_measured compares the seed-0 plans' "
+                   "with the committed seed-0 runs' wall seconds)"}
 
 
 def main(argv=None):
@@ -84,8 +109,7 @@ def main(argv=None):
     S = cs.studies(mode)
     store = cs.store(mode)
     try:
-        res = {name: ConvectionResult.combine([s.collect(store) for s in plans])
-               for name, plans in S.items()}
+        res, seeds = results(mode)
     except ValueError as exc:
         raise SystemExit(f"{exc} (run figures/ch5_sweep.py{' --quick' if a.quick else ''})") from None
     full = mode == "full"           # block-replicate fits of fig 5.5 on the thesis's beds only
@@ -120,7 +144,10 @@ def main(argv=None):
             "untrustworthy_runs": int((~t.trustworthy.astype(bool)).sum()) if len(t) else 0,
             "uncertainty": "standard error over cycle blocks (block_cycles per run) and, where "
                            "there are several seeds, the larger of that and seed std/sqrt(n)",
-            "seeds": "every run has one seed (0); no error over seeds",
+            "seeds": {k: v for k, v in seeds.items() if len(res[k].ok)},
+            "seed_averaging": "each point's measures averaged over its seeds, error max(block "
+                              "error of the mean, seed std/sqrt(n)); trends are slopes through "
+                              "these means weighted by their errors",
             "three_seeds": three_seeds(mode, S, res)}
     folder = output_dir()
     (folder / "dem_ch5.json").write_text(json.dumps({"meta": meta, "numbers": numbers},

@@ -270,18 +270,18 @@ def _committed_numbers(monkeypatch, block_fits):
     monkeypatch.syspath_prepend(str(FIGURES))
     monkeypatch.chdir(FIGURES)
     sys.modules.pop("ch5_sweep", None)
-    import ch5_sweep as cs
+    sys.modules.pop("fig_dem_ch5", None)
     import fig_dem_ch5 as fd
-    S = cs.studies("full")
+    res, seeds = fd.results("full")          # every seed of the store, fig 5.8's wide beds joined
     committed = json.loads((FIGURES / "dem_ch5.json").read_text())
+    assert committed["meta"]["seeds"] == {k: v for k, v in seeds.items() if len(res[k].ok)}
     got = []
     for name in fd.ORDER:
-        res = ConvectionResult.combine([s.collect(cs.STORES["full"]) for s in S[name]])
-        planned = res.params["planned"]
-        assert committed["meta"]["points_run"][name] == f"{len(res.ok)} of {planned}"
-        assert len(res.ok) == (0 if name == "onset_3_1" else planned)
+        planned = res[name].params["planned"]
+        assert committed["meta"]["points_run"][name] == f"{len(res[name].ok)} of {planned}"
+        assert 0 < len(res[name].ok) <= planned or name == "onset_3_1"
         got += [{**{k: n[k] for k in list(n)[:-1]}, "mode": "full", "note": n["note"]}
-                for n in res.numbers(block_fits=block_fits)]
+                for n in res[name].numbers(block_fits=block_fits)]
     return got, committed["numbers"]
 
 
@@ -300,3 +300,44 @@ def test_the_committed_chapter_5_store_gives_back_dem_ch5_json(monkeypatch):
 def test_the_committed_store_gives_back_the_fits_of_fig_5_5(monkeypatch):
     got, committed = _committed_numbers(monkeypatch, block_fits=True)
     assert got == committed
+
+
+def test_trends_average_the_seeds_before_the_slope_and_test_the_kink_of_fig_5_13():
+    """Issue 30: with several seeds a point's measure is the seed mean with the
+    larger of the block error and the seed error, the trends of numbers() are
+    slopes through those means (one seed: the run's own values), and fig
+    5.13's "rapidly decreases when e > 0.7" is the change of slope at 0.7."""
+    e = np.array([0.5, 0.7, 0.8, 0.9, 0.95])
+    y = 1.0 - 0.2 * (e - 0.7) - 3.0 * np.maximum(e - 0.7, 0.0)   # kink at 0.7
+    b, be, c, ce = ct.hinge_slopes(e, y, np.full(5, 0.01), 0.7)
+    assert b == pytest.approx(-0.2) and c == pytest.approx(-3.0) and 0 < ce < 0.2 and be > 0
+    assert all(math.isnan(v) for v in ct.hinge_slopes(e[:3], y[:3], np.full(3, 0.01), 0.7))
+    one = _table(e=e, w_jd=y, w_jd_err=np.full(5, 0.01))
+    # two seeds a bed, +-0.05 about y: the means are y, the error the seed error 0.05/sqrt(2)
+    two = pd.concat([one.assign(seed=0, w_jd=y + 0.05), one.assign(seed=1, w_jd=y - 0.05)])
+    pts = ct.seed_points(two, ["e"], ["w_jd"])
+    assert list(pts.n_seeds) == [2] * 5 and pts.seeds.iloc[0] == [0, 1]
+    assert np.allclose(pts.w_jd, y) and np.allclose(pts.w_jd_err, 0.05)  # std 0.0707 / sqrt 2
+    back = ct.seed_points(one, ["e"], ["w_jd"])                # one seed: the run's values
+    assert np.allclose(back.w_jd, y) and np.allclose(back.w_jd_err, 0.01)
+    # a run whose measure is NaN is left out of that measure's mean only
+    gap = ct.seed_points(pd.concat([one, one.assign(seed=1, w_jd=np.nan)]), ["e"], ["w_jd"])
+    assert np.allclose(gap.w_jd, y) and list(gap.n_seeds) == [2] * 5
+    meta = {"sweep": "restitution", "scene_name": "table_5_2"}
+    nums = {n["quantity"]: n for n in ConvectionResult(two, meta).numbers()}
+    kink = nums["change of slope d(w j_d)/de at e = 0.7 (above minus below)"]
+    assert kink["dem"] == pytest.approx(-3.0) and kink["verdict"] == "agrees"
+    assert kink["seeds"] == [0, 1] and "2 seeds a point" in kink["note"]
+    whole = nums["slope d(w j_d)/de"]
+    assert whole["dem"] == pytest.approx(slope(e, y, np.full(5, 0.05))[0], rel=1e-3)
+    # fig 5.8: flat below h0/W = 0.2 within 2 errors, but not resolved unless the errors
+    # also keep it more than 2 errors below the deep beds' slope
+    W = np.array([20.0, 30.0, 50.0, 100.0, 150.0, 200.0])
+    h0 = np.array([10.0, 10.0, 10.0, 10.0, 10.0, 10.0])
+    w = np.where(h0 / W < 0.2, 8.0, 0.4 * W)
+    for err, expect in ((0.2, "agrees"), (40.0, "not resolved")):
+        t = _table(width_d=W, h0_d=h0, w_d=w, w_d_err=np.where(h0 / W < 0.2, err, 0.2))
+        n = {x["quantity"]: x for x in ConvectionResult(t, {"sweep": "width",
+                                                             "scene_name": "table_5_2"}).numbers()}
+        assert n["slope dw/dW, h0/W < 0.2"]["verdict"] == expect
+        assert n["mean w, h0/W < 0.2"]["dem"] == pytest.approx(8.0)

@@ -22,7 +22,7 @@ from . import fields as fl
 from .trends import seed_mean, slope, verdict
 
 __all__ = ["numbers", "trends", "fits", "onset_gamma", "aw_number", "entry_and_centreline",
-           "landing", "THESIS_FIT", "THESIS_FLIGHT", "THESIS_LANDING", "SETTLED_THRESHOLD",
+           "landing", "hinge_slopes", "seed_points", "THESIS_FIT", "THESIS_FLIGHT", "THESIS_LANDING", "SETTLED_THRESHOLD",
            "DYW_TOL", "TILT_TOL"]
 
 G = 9.81
@@ -306,10 +306,64 @@ def _onset(res, nums, block_fits):
 
 
 # --------------------------------------------------------------------------- trends
+def seed_points(rows: pd.DataFrame, by: list, measures, *, extra=()) -> pd.DataFrame:
+    """One row per sweep point (the values of ``by``, a list of columns): each
+    measure of ``measures`` (e.g. ``w_d``, figs 5.8-5.13) averaged over the
+    seeds where it and its error (``<measure>_err``) are finite, with the error
+    max(block error of the mean, seed std/sqrt(n))
+    (:func:`dem.analysis.trends.seed_mean`); ``extra`` columns averaged over
+    the point's runs; ``seeds`` (all the point's seeds), ``n_seeds`` and
+    ``n_cycles``. A single seed gives its run's values and errors back, so the
+    trends of :func:`numbers` are slopes through the seed means, weighted by
+    these errors."""
+    if not isinstance(rows, pd.DataFrame):
+        raise TypeError(f"rows must be a DataFrame, got {type(rows).__name__}")
+    if isinstance(by, str) or not by:
+        raise ValueError(f"by must be a non-empty list of columns, got {by!r}")
+    by = list(by)
+    missing = sorted(({"seed", "n_cycles"} | set(by) | set(extra)) - set(rows.columns))
+    if missing:
+        raise ValueError(f"rows must have the columns seed, n_cycles, {by} and {list(extra)}; "
+                         f"missing {missing}")
+    groups = rows.groupby(by, sort=True)
+    out = groups.agg(n_cycles=("n_cycles", "first")).reset_index()
+    out["seeds"] = [sorted(int(v) for v in g.seed) for _, g in groups]
+    out["n_seeds"] = [len(v) for v in out.seeds]
+    for c in extra:
+        out[c] = groups[c].mean().to_numpy()
+    for m in measures:
+        e = m + "_err"
+        if m not in rows or e not in rows:
+            continue
+        ok = rows[np.isfinite(rows[m].astype(float)) & np.isfinite(rows[e].astype(float))]
+        if ok.empty:
+            out[m], out[e] = math.nan, math.nan
+            continue
+        sm = seed_mean(ok, m, e, list(by))[list(by) + [m, e]]
+        out = out.merge(sm, on=list(by), how="left")
+    return out
+
+
+def _all_seeds(r) -> list:
+    return sorted({int(v) for v in r.seed})
+
+
+def _seed_note(pts) -> str:
+    """'; n seeds a point' when some point has more than one seed (else '')."""
+    n = pts.n_seeds
+    if n.max() <= 1:
+        return ""
+    return (f"; {n.min()} seeds a point" if n.min() == n.max()
+            else f"; {n.min()}-{n.max()} seeds a point")
+
+
 def _trend(nums, r, x, col, fig_, quantity, *, thesis, unit, expect):
-    s, e = slope(r[x], r[col], r[col + "_err"])
+    pts = seed_points(r, [x], [col])
+    s, e = slope(pts[x], pts[col], pts[col + "_err"])
+    note = _seed_note(pts)
     nums.add(fig_, quantity, s, e, thesis=thesis, unit=unit, n_cycles=int(r.n_cycles.iloc[0]),
-             verdict_=verdict(s, e, expect))
+             seeds=_all_seeds(r), verdict_=verdict(s, e, expect),
+             note=f"{len(pts)} beds{note}" if note else "")
 
 
 def width_parts(r: pd.DataFrame) -> tuple[list, list]:
@@ -323,25 +377,58 @@ def width_parts(r: pd.DataFrame) -> tuple[list, list]:
 
 
 def _width(res, nums, block_fits):
-    lo, hi = width_parts(res.ok)
-    for part, pts, expect, thesis in (("h0/W < 0.2", lo, "~0", "w about constant"),
-                                      ("h0/W > 0.2", hi, ">0", "w proportional to W")):
-        if len(pts) >= 2:
-            df = pd.DataFrame(pts)
-            s, e = slope(df.width_d, df.w_d, df.w_d_err)
-            nums.add("fig 5.8", f"slope dw/dW, {part}", s, e, thesis=thesis, unit="1",
-                     n_cycles=int(df.n_cycles.iloc[0]), verdict_=verdict(s, e, expect),
-                     note=f"{len(pts)} beds")
-        else:
-            nums.add("fig 5.8", f"slope dw/dW, {part}", math.nan, thesis=thesis,
-                     note=f"{len(pts)} beds in this mode: not measured")
+    """Fig 5.8: the slope dw/dW of the seed means below and above h0/W = 0.2.
+    Below, "w about constant" agrees when the slope is within 2 errors of 0
+    and also more than 2 errors (combined) below the deep beds' slope, so that
+    the errors rule out w proportional to W; within 2 errors of both, it is
+    not resolved."""
     r = res.ok
+    pts = seed_points(r, ["h0_d", "width_d"], ["w_d"])
+    lo, hi = width_parts(pts)
+    fits = {}
+    for part, sel in (("h0/W < 0.2", lo), ("h0/W > 0.2", hi)):
+        df = pd.DataFrame(sel)
+        fits[part] = slope(df.width_d, df.w_d, df.w_d_err) if len(sel) >= 2 else (math.nan,
+                                                                                   math.nan)
+    for part, sel, expect, thesis in (("h0/W < 0.2", lo, "~0", "w about constant"),
+                                      ("h0/W > 0.2", hi, ">0", "w proportional to W")):
+        if len(sel) < 2:
+            nums.add("fig 5.8", f"slope dw/dW, {part}", math.nan, thesis=thesis,
+                     note=f"{len(sel)} beds in this mode: not measured")
+            continue
+        df = pd.DataFrame(sel)
+        s, e = fits[part]
+        v = verdict(s, e, expect, zero_sigma=2.0)
+        note = f"{len(sel)} beds" + _seed_note(df)
+        if expect == "~0":
+            sd, ed = fits["h0/W > 0.2"]
+            apart = sd - s > 2 * math.hypot(e, ed) if np.isfinite(sd) and np.isfinite(ed) \
+                else False
+            if v == "agrees" and not apart:
+                v = "not resolved"
+            beds = ", ".join(f"{p.width_d:g}/{p.h0_d:g}" for p in sel)
+            note += (f" (W/d / h0/d: {beds}); constant means within 2 errors of 0 and more "
+                     f"than 2 errors below the slope above h0/W = 0.2"
+                     + ("" if np.isfinite(sd) else " (not measured)"))
+        nums.add("fig 5.8", f"slope dw/dW, {part}", s, e, thesis=thesis, unit="1",
+                 n_cycles=int(df.n_cycles.iloc[0]), seeds=_all_seeds(r), verdict_=v, note=note)
+        if expect == "~0":
+            w_ = 1.0 / df.w_d_err.to_numpy(float) ** 2
+            wm = float(np.sum(w_ * df.w_d.to_numpy(float)) / w_.sum())
+            chi = float(np.sum(w_ * (df.w_d.to_numpy(float) - wm) ** 2)) / max(len(df) - 1, 1)
+            wm_err = float(math.sqrt(max(chi, 1.0) / w_.sum()))
+            nums.add("fig 5.8", f"mean w, {part}", wm, wm_err, unit="d",
+                     thesis="about constant, of the order of ten diameters (ch. 9)",
+                     n_cycles=int(df.n_cycles.iloc[0]), seeds=_all_seeds(r),
+                     note=f"{len(sel)} beds, weighted mean (error scaled by the scatter)"
+                          + _seed_note(df))
     per: list = []
     for h0, g in (r.groupby("h0_d") if {"h_d", "h_d_err"} <= set(r) else ()):
-        if len(g) >= 2:
-            _flat(nums, g.sort_values("width_d"), "width_d", "h_d", f"W (h0/d = {h0:g})",
+        if g.width_d.nunique() >= 2:
+            _flat(nums, g, "width_d", "h_d", f"W (h0/d = {h0:g})",
                   unit="1", thesis="h independent of W")
-            s, e = slope(g.width_d, g.h_d, g.h_d_err)
+            p = seed_points(g, ["width_d"], ["h_d"])
+            s, e = slope(p.width_d, p.h_d, p.h_d_err)
             if np.isfinite(s) and np.isfinite(e) and e > 0:
                 per.append((s, e))
     if len(per) >= 2:
@@ -350,7 +437,7 @@ def _width(res, nums, block_fits):
         em = float(1 / math.sqrt(w_.sum()))
         nums.add("ch. 5.2 trends", "slope dh/dW, weighted mean over the depths", sm, em,
                  unit="1", thesis="h independent of W", n_cycles=int(r.n_cycles.iloc[0]),
-                 verdict_=verdict(sm, em, "~0", zero_sigma=2.0),
+                 seeds=_all_seeds(r), verdict_=verdict(sm, em, "~0", zero_sigma=2.0),
                  note=f"{len(per)} depths (h0/d {', '.join(f'{v:g}' for v in sorted(r.h0_d.unique()))})")
 
 
@@ -366,13 +453,16 @@ def _drive(res, nums, block_fits):
     if not len(r):
         return
     r["aw"] = [aw_number(p) for _, p in r.iterrows()]
-    r = r.sort_values("aw")
+    pts = seed_points(r, ["gamma", "frequency"], ["h_d", "w_jd"], extra=["aw"]).sort_values("aw")
     for col, fig_, exp, thesis in (("h_d", "fig 5.10", "<0", "h decreases"),
                                    ("w_jd", "fig 5.11", ">0", "w j_d increases")):
-        s, e = slope(r.aw, r[col], r[col + "_err"])
+        s, e = slope(pts.aw, pts[col], pts[col + "_err"])
+        note = _seed_note(pts)
         nums.add(fig_, f"slope d({col})/d(a w / sqrt(g d))", s, e, thesis=thesis,
-                 unit="d" if col == "h_d" else "particles/cycle",
-                 n_cycles=int(r.n_cycles.iloc[0]), verdict_=verdict(s, e, exp))
+                 unit="d" if col == "h_d" else "particles/cycle", seeds=_all_seeds(r),
+                 n_cycles=int(r.n_cycles.iloc[0]), verdict_=verdict(s, e, exp),
+                 note=(f"{len(pts)} beds, a w / sqrt(g d) {pts.aw.min():.3g}-{pts.aw.max():.3g}"
+                       f"{note}") if note else "")
     r20 = r[np.isclose(r.frequency, r.frequency.mode().iloc[0])]
     g16 = r[np.isclose(r.gamma, r.gamma.mode().iloc[0])]
     _flat(nums, r20, "gamma", "w_d", "Gamma", thesis="w independent of Gamma")
@@ -380,22 +470,23 @@ def _drive(res, nums, block_fits):
 
 
 def _flat(nums, r, x, col, label, *, thesis, unit=None, expect="~0", item="ch. 5.2 trends"):
-    """One trend of ch. 5.2: the weighted slope of ``col`` against ``x`` over
-    the rows ``r`` with its error, flat within 2 errors (``expect="~0"``) or
-    of the expected sign."""
+    """One trend of ch. 5.2: the weighted slope of the seed means of ``col``
+    against ``x`` over the rows ``r`` with its error, flat within 2 errors
+    (``expect="~0"``) or of the expected sign."""
     if col not in r or col + "_err" not in r or len(r) < 2 or r[x].nunique() < 2:
         return
-    s, e = slope(r[x], r[col], r[col + "_err"])
+    pts = seed_points(r, [x], [col])
+    s, e = slope(pts[x], pts[col], pts[col + "_err"])
     q = col.split("_")[0]
-    span = float(r[x].max() - r[x].min())
-    mean = float(r[col].mean())
+    span = float(pts[x].max() - pts[x].min())
+    mean = float(pts[col].mean())
     nums.add(item, f"slope d{q}/d{label}", s, e, unit=unit or f"d/{label}",
-             thesis=thesis, n_cycles=int(r.n_cycles.iloc[0]),
-             seeds=sorted({int(v) for v in r.seed}),
+             thesis=thesis, n_cycles=int(r.n_cycles.iloc[0]), seeds=_all_seeds(r),
              verdict_=verdict(s, e, expect, zero_sigma=2.0),
-             note=f"{len(r)} beds, {label} {r[x].min():g}-{r[x].max():g}; change across the "
+             note=f"{len(pts)} beds, {label} {pts[x].min():g}-{pts[x].max():g}; change across the "
                   f"range {s * span / mean:+.2f} +- {e * span / abs(mean):.2f} of the mean "
-                  f"{q} = {mean:.3g} d" + ("; flat means within 2 errors" if expect == "~0" else ""))
+                  f"{q} = {mean:.3g} d" + ("; flat means within 2 errors" if expect == "~0" else "")
+                  + _seed_note(pts))
 
 
 def _wall_friction(res, nums, block_fits):
@@ -421,6 +512,35 @@ def _wall_friction(res, nums, block_fits):
     _flat(nums, r, "mu_pw", "h_d", "mu_pw", unit="d", thesis="h independent of mu_pw")
 
 
+def hinge_slopes(x, y, err, x0: float) -> tuple[float, float, float, float]:
+    """The weighted fit y = a + b (x - x0) + c max(x - x0, 0): the slope below
+    ``x0`` (b), the change of slope above it (c) and their errors (the
+    covariance scaled by the reduced chi^2 when above 1, as :func:`slope`);
+    fig 5.13's "decreases rapidly when e > 0.7" is c < 0. Needs points on both
+    sides of x0 and at least four points, else NaNs."""
+    x, y, e = (np.asarray(v, float) for v in (x, y, err))
+    if x.ndim != 1 or x.shape != y.shape or x.shape != e.shape:
+        raise ValueError(f"x, y and err must be 1-D of one length, got shapes {x.shape}, "
+                         f"{y.shape} and {e.shape}")
+    x0 = float(x0)
+    if not math.isfinite(x0):
+        raise ValueError(f"x0 must be finite, got {x0!r}")
+    ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(e) & (e > 0)
+    x, y, e = x[ok], y[ok], e[ok]
+    if x.size < 4 or not (np.sum(x < x0) >= 1 and np.sum(x > x0) >= 1):
+        return math.nan, math.nan, math.nan, math.nan
+    X = np.column_stack([np.ones_like(x), x - x0, np.maximum(x - x0, 0.0)])
+    w = 1.0 / e ** 2
+    A = X.T @ (w[:, None] * X)
+    beta = np.linalg.solve(A, X.T @ (w * y))
+    cov = np.linalg.inv(A)
+    dof = x.size - 3
+    if dof > 0:
+        cov = cov * max(float(np.sum(w * (y - X @ beta) ** 2) / dof), 1.0)
+    return (float(beta[1]), float(math.sqrt(cov[1, 1])), float(beta[2]),
+            float(math.sqrt(cov[2, 2])))
+
+
 def _restitution(res, nums, block_fits):
     r = res.ok
     if not len(r):
@@ -428,13 +548,20 @@ def _restitution(res, nums, block_fits):
     r = r.sort_values("e")
     _trend(nums, r, "e", "w_jd", "fig 5.13", "slope d(w j_d)/de",
            thesis="w j_d falls with e", unit="particles/cycle", expect="<0")
-    for part, sel in (("e <= 0.7", r.e <= 0.7 + 1e-9), ("e >= 0.7", r.e >= 0.7 - 1e-9)):
-        g = r[sel]
+    pts = seed_points(r, ["e"], ["w_jd"])
+    for part, sel in (("e <= 0.7", pts.e <= 0.7 + 1e-9), ("e >= 0.7", pts.e >= 0.7 - 1e-9)):
+        g = pts[sel]
         s2, e2 = slope(g.e, g.w_jd, g.w_jd_err) if len(g) >= 2 else (math.nan, math.nan)
         nums.add("fig 5.13", f"slope d(w j_d)/de, {part}", s2, e2,
                  thesis="falls sharply above e = 0.7" if ">" in part else "falls slowly",
-                 unit="particles/cycle", verdict_=verdict(s2, e2, "<0"),
-                 note=f"{len(g)} beds")
+                 unit="particles/cycle", verdict_=verdict(s2, e2, "<0"), seeds=_all_seeds(r),
+                 note=f"{len(g)} beds" + (_seed_note(g) if len(g) else ""))
+    _, _, c, ce = hinge_slopes(pts.e, pts.w_jd, pts.w_jd_err, 0.7)
+    nums.add("fig 5.13", "change of slope d(w j_d)/de at e = 0.7 (above minus below)", c, ce,
+             thesis="< 0 (decreases rapidly when e > 0.7)", unit="particles/cycle",
+             n_cycles=int(r.n_cycles.iloc[0]), seeds=_all_seeds(r), verdict_=verdict(c, ce, "<0"),
+             note=f"one weighted fit of a line with a kink at e = 0.7 through {len(pts)} beds"
+                  + _seed_note(pts))
     _flat(nums, r, "e", "w_d", "e", unit="d", expect="<0", thesis="w falls with e")
     _flat(nums, r, "e", "h_d", "e", unit="d", thesis="h independent of e")
 

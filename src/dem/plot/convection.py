@@ -298,6 +298,7 @@ def figure_onset(results):
 
 # --------------------------------------------------------------------------- trends
 def _trend_panel(ax, r, x, col, xlabel, ylabel, fig_, title):
+    r = ct.seed_points(r, [x], [col])               # seed means, as the numbers
     _errbar(ax, r[x], r, col)
     s, e = slope(r[x], r[col], r[col + "_err"])
     ax.set_xlabel(xlabel)
@@ -308,7 +309,9 @@ def _trend_panel(ax, r, x, col, xlabel, ylabel, fig_, title):
 def figure_trends(results: dict):
     """Figs 5.8-5.13 in six panels from the studies of ``results`` (keys: the
     sweeps ``width``, ``depth``, ``drive``, ``wall_friction``, ``restitution``,
-    ``periodic``; a missing or empty one leaves its panel empty)."""
+    ``periodic``; a missing or empty one leaves its panel empty). Each point is
+    the mean over its seeds (:func:`dem.analysis.convection_thesis.seed_points`),
+    the slopes those of ``dem_ch5.json``."""
     import matplotlib.pyplot as plt
     if not isinstance(results, dict):
         raise TypeError(f"results must be a dict of sweep -> ConvectionResult, got "
@@ -318,6 +321,7 @@ def figure_trends(results: dict):
     fig, axs = plt.subplots(2, 3, figsize=(12, 7))
     r = ok.get("width", empty)
     if len(r):
+        r = ct.seed_points(r, ["h0_d", "width_d"], ["w_d"])
         for h0, g in r.groupby("h0_d"):
             g = g.sort_values("width_d")
             _errbar(axs[0, 0], g.width_d, g, "w_d", label=f"h0/d = {h0:g}")
@@ -333,6 +337,7 @@ def figure_trends(results: dict):
     r = ok.get("drive", empty).copy()
     if len(r):
         r["aw"] = [ct.aw_number(p) for _, p in r.iterrows()]
+        r = ct.seed_points(r, ["gamma", "frequency"], ["h_d", "w_jd"], extra=["aw"])
         r = r.sort_values("aw")
         for ax, col, fig_ in ((axs[0, 2], "h_d", "fig 5.10"), (axs[1, 0], "w_jd", "fig 5.11")):
             for f, g in r.groupby("frequency"):
@@ -357,7 +362,8 @@ def figure_trends(results: dict):
             _legend(axs[1, 1], fontsize=7, frameon=False)
     for ax in axs.flat:
         ax.axhline(0, color="0.5", lw=0.5)
-    fig.suptitle("Table 5.2 studies (data: mean of the two cells ± block error)", fontsize=9)
+    fig.suptitle("Table 5.2 studies (data: mean of the two cells and of the seeds ± the "
+                 "larger of block and seed error)", fontsize=9)
     fig.tight_layout()
     return fig
 
