@@ -40,7 +40,8 @@ git-ignored ``figures/out/ch5/quick/``, a check of the whole pipeline.
 ``--seeds 0 1 2`` runs every chosen study at these seeds (default 0; the store
 keeps each seed's run as its own point, ``fig_dem_ch5.py`` averages them).
 ``--store DIR`` runs into another store (relative to figures/, e.g. a scratch
-copy of the committed one; default the mode's). ``--estimate`` prints each study's cost (:meth:`dem.studies.base.Plan.estimate`).
+copy of the committed one; default the mode's).
+``--estimate`` prints each study's cost (:meth:`dem.studies.base.Plan.estimate`).
 Each sweep worker runs numba with ``--threads`` threads (default 1: on a busy
 machine a parallel region waiting for a second thread costs a time slice per step).
 

@@ -22,8 +22,8 @@ from . import fields as fl
 from .trends import seed_mean, slope, verdict
 
 __all__ = ["numbers", "trends", "fits", "onset_gamma", "aw_number", "entry_and_centreline",
-           "landing", "hinge_slopes", "seed_points", "THESIS_FIT", "THESIS_FLIGHT", "THESIS_LANDING", "SETTLED_THRESHOLD",
-           "DYW_TOL", "TILT_TOL"]
+           "landing", "hinge_slopes", "seed_points", "THESIS_FIT", "THESIS_FLIGHT",
+           "THESIS_LANDING", "SETTLED_THRESHOLD", "DYW_TOL", "TILT_TOL"]
 
 G = 9.81
 TWO_PI = 2 * math.pi
