@@ -341,3 +341,12 @@ def test_trends_average_the_seeds_before_the_slope_and_test_the_kink_of_fig_5_13
                                                              "scene_name": "table_5_2"}).numbers()}
         assert n["slope dw/dW, h0/W < 0.2"]["verdict"] == expect
         assert n["mean w, h0/W < 0.2"]["dem"] == pytest.approx(8.0)
+    # the shared base bed carries the seeds of other studies: one record per side, not per run
+    per = _table(lateral=["walls", "walls", "periodic", "periodic"], seed=[0, 1, 0, 1],
+                 w_jd=[0.5, 0.3, 0.01, -0.01], w_jd_err=[0.05] * 4,
+                 dy_w_d=[-0.05, -0.03, 0.0, 0.0], dy_w_err_d=[0.005] * 4)
+    pn = ConvectionResult(per, {"sweep": "periodic", "scene_name": "table_5_2"}).numbers()
+    assert [n["quantity"] for n in pn] == ["w j_d, walls", "Delta y_w, walls",
+                                           "w j_d, periodic", "Delta y_w, periodic"]
+    assert pn[0]["dem"] == pytest.approx(0.4) and pn[0]["uncertainty"] == pytest.approx(0.1)
+    assert pn[0]["seeds"] == [0, 1] and [n["verdict"] for n in pn] == ["agrees"] * 4

@@ -308,8 +308,9 @@ def _onset(res, nums, block_fits):
 # --------------------------------------------------------------------------- trends
 def seed_points(rows: pd.DataFrame, by: list, measures, *, extra=()) -> pd.DataFrame:
     """One row per sweep point (the values of ``by``, a list of columns): each
-    measure of ``measures`` (e.g. ``w_d``, figs 5.8-5.13) averaged over the
-    seeds where it and its error (``<measure>_err``) are finite, with the error
+    measure of ``measures`` (e.g. ``w_d``, figs 5.8-5.13; or a pair
+    ``(column, error column)``) averaged over the seeds where it and its error
+    (``<measure>_err``) are finite, with the error
     max(block error of the mean, seed std/sqrt(n))
     (:func:`dem.analysis.trends.seed_mean`); ``extra`` columns averaged over
     the point's runs; ``seeds`` (all the point's seeds), ``n_seeds`` and
@@ -332,7 +333,7 @@ def seed_points(rows: pd.DataFrame, by: list, measures, *, extra=()) -> pd.DataF
     for c in extra:
         out[c] = groups[c].mean().to_numpy()
     for m in measures:
-        e = m + "_err"
+        m, e = (m, m + "_err") if isinstance(m, str) else m
         if m not in rows or e not in rows:
             continue
         ok = rows[np.isfinite(rows[m].astype(float)) & np.isfinite(rows[e].astype(float))]
@@ -496,17 +497,20 @@ def _wall_friction(res, nums, block_fits):
     r = r.sort_values("mu_pw")
     _trend(nums, r, "mu_pw", "w_jd", "fig 5.12", "slope d(w j_d)/d(mu_pw)",
            thesis="w j_d increases with mu_pw", unit="particles/cycle", expect=">0")
-    low, top = r.iloc[0], r.iloc[-1]
+    pts = seed_points(r, ["mu_pw"], ["w_jd"])
+    low, top = pts.iloc[0], pts.iloc[-1]
     if low.mu_pw <= 0.15 and top.mu_pw >= 0.5 and top.w_jd > 0:
         nums.add("fig 5.12", f"w j_d at mu_pw = {low.mu_pw:g}", low.w_jd, low.w_jd_err,
                  thesis="approaches 0 near mu_pw = 0.1", unit="particles/cycle",
-                 n_cycles=int(low.n_cycles), verdict_=verdict(low.w_jd, low.w_jd_err, "~0"))
+                 n_cycles=int(low.n_cycles), seeds=low.seeds,
+                 verdict_=verdict(low.w_jd, low.w_jd_err, "~0"))
         ratio = low.w_jd / top.w_jd
         err = abs(ratio) * math.hypot(low.w_jd_err / low.w_jd if low.w_jd else 0.0,
                                       top.w_jd_err / top.w_jd)
         nums.add("fig 5.12", f"w j_d(mu_pw = {low.mu_pw:g}) / w j_d(mu_pw = {top.mu_pw:g})",
                  ratio, err, thesis="<< 1 (flow near 0 at mu_pw = 0.1)", unit="1",
-                 n_cycles=int(low.n_cycles), verdict_=verdict(0.5 - ratio, err, ">0"),
+                 n_cycles=int(low.n_cycles), seeds=sorted(set(low.seeds) | set(top.seeds)),
+                 verdict_=verdict(0.5 - ratio, err, ">0"),
                  note="agrees when the ratio is below 1/2 by two errors")
     _flat(nums, r, "mu_pw", "w_d", "mu_pw", unit="d", thesis="w independent of mu_pw")
     _flat(nums, r, "mu_pw", "h_d", "mu_pw", unit="d", thesis="h independent of mu_pw")
@@ -567,15 +571,22 @@ def _restitution(res, nums, block_fits):
 
 
 def _periodic(res, nums, block_fits):
-    for _, p in res.ok.iterrows():
-        nums.add("ch. 5.2 periodic", f"w j_d, {p.lateral}", p.w_jd, p.w_jd_err,
-                 thesis="0 with periodic sides" if p.lateral == "periodic" else "> 0",
-                 unit="particles/cycle", n_cycles=int(p.n_cycles),
-                 verdict_=verdict(p.w_jd, p.w_jd_err, "~0" if p.lateral == "periodic" else ">0"))
-        nums.add("ch. 5.2 periodic", f"Delta y_w, {p.lateral}", p.dy_w_d, p.dy_w_err_d,
-                 thesis="0" if p.lateral == "periodic" else "< 0", unit="d/cycle",
-                 n_cycles=int(p.n_cycles),
-                 verdict_=verdict(p.dy_w_d, p.dy_w_err_d, "~0" if p.lateral == "periodic" else "<0",
+    r = res.ok
+    if r.empty:
+        return
+    pts = seed_points(r, ["lateral"], ["w_jd", ("dy_w_d", "dy_w_err_d")]).set_index("lateral")
+    for lat in r.lateral.unique():                     # the plan's order (walls, periodic)
+        p = pts.loc[lat]
+        seeds, n = p.seeds, int(p.n_cycles)
+        note = f"{len(seeds)} seeds" if len(seeds) > 1 else ""
+        nums.add("ch. 5.2 periodic", f"w j_d, {lat}", p.w_jd, p.w_jd_err,
+                 thesis="0 with periodic sides" if lat == "periodic" else "> 0",
+                 unit="particles/cycle", n_cycles=n, seeds=seeds, note=note,
+                 verdict_=verdict(p.w_jd, p.w_jd_err, "~0" if lat == "periodic" else ">0"))
+        nums.add("ch. 5.2 periodic", f"Delta y_w, {lat}", p.dy_w_d, p.dy_w_err_d,
+                 thesis="0" if lat == "periodic" else "< 0", unit="d/cycle",
+                 n_cycles=n, seeds=seeds, note=note,
+                 verdict_=verdict(p.dy_w_d, p.dy_w_err_d, "~0" if lat == "periodic" else "<0",
                                   DYW_TOL))
 
 
