@@ -382,15 +382,25 @@ def _width(res, nums, block_fits):
     Below, "w about constant" agrees when the slope is within 2 errors of 0
     and also more than 2 errors (combined) below the deep beds' slope, so that
     the errors rule out w proportional to W; within 2 errors of both, it is
-    not resolved."""
+    not resolved. Below 0.2 also: the weighted mean w, the slope over the beds
+    with a resolved flow (w j_d > 2 errors; a bed without one has no boundary
+    layer, its "cell" fills the half width) and the slope depth by depth."""
     r = res.ok
-    pts = seed_points(r, ["h0_d", "width_d"], ["w_d"])
+    pts = seed_points(r, ["h0_d", "width_d"], ["w_d", "w_jd"])
     lo, hi = width_parts(pts)
     fits = {}
     for part, sel in (("h0/W < 0.2", lo), ("h0/W > 0.2", hi)):
         df = pd.DataFrame(sel)
         fits[part] = slope(df.width_d, df.w_d, df.w_d_err) if len(sel) >= 2 else (math.nan,
                                                                                    math.nan)
+    sd, ed = fits["h0/W > 0.2"]
+
+    def flat(s, e):
+        """~0 within 2 errors, and apart from the deep beds' slope by 2 errors."""
+        v = verdict(s, e, "~0", zero_sigma=2.0)
+        apart = bool(np.isfinite(sd) and np.isfinite(ed) and sd - s > 2 * math.hypot(e, ed))
+        return "not resolved" if v == "agrees" and not apart else v
+
     for part, sel, expect, thesis in (("h0/W < 0.2", lo, "~0", "w about constant"),
                                       ("h0/W > 0.2", hi, ">0", "w proportional to W")):
         if len(sel) < 2:
@@ -399,14 +409,9 @@ def _width(res, nums, block_fits):
             continue
         df = pd.DataFrame(sel)
         s, e = fits[part]
-        v = verdict(s, e, expect, zero_sigma=2.0)
+        v = flat(s, e) if expect == "~0" else verdict(s, e, expect)
         note = f"{len(sel)} beds" + _seed_note(df)
         if expect == "~0":
-            sd, ed = fits["h0/W > 0.2"]
-            apart = sd - s > 2 * math.hypot(e, ed) if np.isfinite(sd) and np.isfinite(ed) \
-                else False
-            if v == "agrees" and not apart:
-                v = "not resolved"
             beds = ", ".join(f"{p.width_d:g}/{p.h0_d:g}" for p in sel)
             note += (f" (W/d / h0/d: {beds}); constant means within 2 errors of 0 and more "
                      f"than 2 errors below the slope above h0/W = 0.2"
@@ -423,6 +428,34 @@ def _width(res, nums, block_fits):
                      n_cycles=int(df.n_cycles.iloc[0]), seeds=_all_seeds(r),
                      note=f"{len(sel)} beds, weighted mean (error scaled by the scatter)"
                           + _seed_note(df))
+            # a bed without a resolved flow has no boundary layer: its "cell" fills the half width
+            flow = df[df.w_jd > 2 * df.w_jd_err] if "w_jd_err" in df else df.iloc[:0]
+            if len(flow) >= 2 and flow.width_d.nunique() >= 2:
+                sf, ef = slope(flow.width_d, flow.w_d, flow.w_d_err)
+                weak = df[~df.index.isin(flow.index)]
+                nums.add("fig 5.8", f"slope dw/dW, {part}, convecting beds (w j_d > 2 errors)",
+                         sf, ef, unit="1", thesis=thesis, n_cycles=int(flow.n_cycles.iloc[0]),
+                         seeds=sorted({x for ss in flow.seeds for x in ss}),
+                         verdict_=flat(sf, ef),
+                         note=f"{len(flow)} beds (W/d / h0/d: "
+                              + ", ".join(f"{q.width_d:g}/{q.h0_d:g}" for q in flow.itertuples())
+                              + "); left out, w j_d within 2 errors of 0: "
+                              + (", ".join(f"{q.width_d:g}/{q.h0_d:g} (w j_d {q.w_jd:.2g} +- "
+                                           f"{q.w_jd_err:.2g}, w/d {q.w_d:.3g})"
+                                           for q in weak.itertuples()) or "none")
+                              + _seed_note(flow))
+            for h0, g in df.groupby("h0_d"):         # the flat part depth by depth
+                if len(g) < 2:
+                    continue
+                sg, eg = slope(g.width_d, g.w_d, g.w_d_err)
+                half = ", ".join(f"{w:.3g} ({2 * w / W:.2f} of W/2)"
+                                 for w, W in zip(g.w_d, g.width_d, strict=True))
+                nums.add("fig 5.8", f"slope dw/dW, {part}, h0/d = {h0:g}", sg, eg, unit="1",
+                         thesis=thesis, n_cycles=int(g.n_cycles.iloc[0]),
+                         seeds=sorted({x for ss in g.seeds for x in ss}),
+                         verdict_=flat(sg, eg),
+                         note=f"W/d {', '.join(f'{v:g}' for v in g.width_d)}; w/d {half}"
+                              + _seed_note(g))
     per: list = []
     for h0, g in (r.groupby("h0_d") if {"h_d", "h_d_err"} <= set(r) else ()):
         if g.width_d.nunique() >= 2:
