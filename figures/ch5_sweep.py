@@ -33,7 +33,9 @@ forces      figs 5.14-5.17: wall forces and wall collisions by phase, Table 5.2 
 
 The Table 5.2 studies run 60 cycles (40 averaged) like the onset, so their
 Gamma = 1.2-2.0 points and the base bed are the onset's points. The committed
-runs: every study but onset_3_1 (``figures/dem_ch5.json``, meta ``points_run``).
+runs: every study but onset_3_1 at seed 0, and some at seeds 1 and 2 (issue 30:
+``figures/dem_ch5.json``, meta ``points_run`` and ``seeds``); the series of the
+Table 5.2 sweep runs (no figure reads them) are not committed.
 
 ``--quick``: tiny beds (W/d 10-40, h0/d 6-24) and 25-50 cycles into the
 git-ignored ``figures/out/ch5/quick/``, a check of the whole pipeline.
@@ -78,7 +80,8 @@ def store(mode: str) -> str:
 
 def studies(mode: str, seeds=(0,)) -> dict:
     """``{name: [Convection, ...]}`` of one mode (``"quick"`` or ``"full"``);
-    ``seeds``: the seeds of every study (the committed runs: seed 0)."""
+    ``seeds``: the seeds of every study (default 0; ``fig_dem_ch5.results`` reads
+    every seed the store holds)."""
     if mode not in STORES:
         raise ValueError(f"mode must be one of {list(STORES)}, got {mode!r}")
     q = mode == "quick"
