@@ -492,11 +492,13 @@ def _drive(res, nums, block_fits):
                                    ("w_jd", "fig 5.11", ">0", "w j_d increases")):
         s, e = slope(pts.aw, pts[col], pts[col + "_err"])
         note = _seed_note(pts)
+        span, mean = float(pts.aw.max() - pts.aw.min()), float(pts[col].mean())
         nums.add(fig_, f"slope d({col})/d(a w / sqrt(g d))", s, e, thesis=thesis,
                  unit="d" if col == "h_d" else "particles/cycle", seeds=_all_seeds(r),
                  n_cycles=int(r.n_cycles.iloc[0]), verdict_=verdict(s, e, exp),
-                 note=(f"{len(pts)} beds, a w / sqrt(g d) {pts.aw.min():.3g}-{pts.aw.max():.3g}"
-                       f"{note}") if note else "")
+                 note=(f"{len(pts)} beds, a w / sqrt(g d) {pts.aw.min():.3g}-{pts.aw.max():.3g}; "
+                       f"change across the range {s * span / mean:+.2f} +- "
+                       f"{e * span / abs(mean):.2f} of the mean {mean:.3g}{note}") if note else "")
     r20 = r[np.isclose(r.frequency, r.frequency.mode().iloc[0])]
     g16 = r[np.isclose(r.gamma, r.gamma.mode().iloc[0])]
     _flat(nums, r20, "gamma", "w_d", "Gamma", thesis="w independent of Gamma")
