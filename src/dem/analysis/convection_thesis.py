@@ -349,6 +349,10 @@ def _all_seeds(r) -> list:
     return sorted({int(v) for v in r.seed})
 
 
+def _union(seed_lists) -> list:
+    return sorted({int(x) for ss in seed_lists for x in ss})
+
+
 def _seed_note(pts) -> str:
     """'; n seeds a point' when some point has more than one seed (else '')."""
     n = pts.n_seeds
@@ -417,7 +421,8 @@ def _width(res, nums, block_fits):
                      f"than 2 errors below the slope above h0/W = 0.2"
                      + ("" if np.isfinite(sd) else " (not measured)"))
         nums.add("fig 5.8", f"slope dw/dW, {part}", s, e, thesis=thesis, unit="1",
-                 n_cycles=int(df.n_cycles.iloc[0]), seeds=_all_seeds(r), verdict_=v, note=note)
+                 n_cycles=int(df.n_cycles.iloc[0]), seeds=_union(df.seeds), verdict_=v,
+                 note=note)
         if expect == "~0":
             w_ = 1.0 / df.w_d_err.to_numpy(float) ** 2
             wm = float(np.sum(w_ * df.w_d.to_numpy(float)) / w_.sum())
@@ -425,7 +430,7 @@ def _width(res, nums, block_fits):
             wm_err = float(math.sqrt(max(chi, 1.0) / w_.sum()))
             nums.add("fig 5.8", f"mean w, {part}", wm, wm_err, unit="d",
                      thesis="about constant, of the order of ten diameters (ch. 9)",
-                     n_cycles=int(df.n_cycles.iloc[0]), seeds=_all_seeds(r),
+                     n_cycles=int(df.n_cycles.iloc[0]), seeds=_union(df.seeds),
                      note=f"{len(sel)} beds, weighted mean (error scaled by the scatter)"
                           + _seed_note(df))
             # a bed without a resolved flow has no boundary layer: its "cell" fills the half width
@@ -435,7 +440,7 @@ def _width(res, nums, block_fits):
                 weak = df[~df.index.isin(flow.index)]
                 nums.add("fig 5.8", f"slope dw/dW, {part}, convecting beds (w j_d > 2 errors)",
                          sf, ef, unit="1", thesis=thesis, n_cycles=int(flow.n_cycles.iloc[0]),
-                         seeds=sorted({x for ss in flow.seeds for x in ss}),
+                         seeds=_union(flow.seeds),
                          verdict_=flat(sf, ef),
                          note=f"{len(flow)} beds (W/d / h0/d: "
                               + ", ".join(f"{q.width_d:g}/{q.h0_d:g}" for q in flow.itertuples())
@@ -452,7 +457,7 @@ def _width(res, nums, block_fits):
                                  for w, W in zip(g.w_d, g.width_d, strict=True))
                 nums.add("fig 5.8", f"slope dw/dW, {part}, h0/d = {h0:g}", sg, eg, unit="1",
                          thesis=thesis, n_cycles=int(g.n_cycles.iloc[0]),
-                         seeds=sorted({x for ss in g.seeds for x in ss}),
+                         seeds=_union(g.seeds),
                          verdict_=flat(sg, eg),
                          note=f"W/d {', '.join(f'{v:g}' for v in g.width_d)}; w/d {half}"
                               + _seed_note(g))
