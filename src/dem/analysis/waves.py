@@ -93,7 +93,9 @@ __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "Sur
            "DESPIKE_LEVEL", "FUNDAMENTAL_SHARE", "MAX_HARMONIC", "HARMONIC_SWAP",
            "HARMONIC_CUSP_SKEWNESS", "dispersion_quantised_of_runs", "harmonic_wave_windows",
            "predicted_modes", "fit_dispersion_quantised", "synthetic_dispersion",
-           "THESIS_F4_DISPERSION", "THESIS_F4_DIAMETER"]
+           "THESIS_F4_DISPERSION", "THESIS_F4_DIAMETER", "WaveShape", "wave_shape",
+           "CUSP_INDEX", "SHAPE_ORDERS", "SHAPE_SNR", "SHAPE_MARGIN", "SHAPE_DESPIKE_FLOOR",
+           "wave_shape_calibration", "CALIBRATION_SHAPES"]
 
 #: Peak power over the median background above which a subharmonic counts
 #: (false alarm about 2**-10 per line for one white-noise periodogram).
@@ -1035,11 +1037,12 @@ class HarmonicWave:
     scores: pd.Series = field(repr=False)
 
 
-def _despike(H: np.ndarray, periodic: bool, level: float) -> tuple[np.ndarray, int]:
+def _despike(H: np.ndarray, periodic: bool, level: float,
+             floor: float = 0.1) -> tuple[np.ndarray, int]:
     """Columns of each profile more than ``level`` robust standard deviations
     (1.4826 x the median absolute deviation from a 5-column running median,
-    at least a tenth of the profile's standard deviation) above that median
-    are set to it: a particle in flight above the surface."""
+    at least ``floor`` times the profile's standard deviation) above that
+    median are set to it: a particle in flight above the surface."""
     if level <= 0:
         return H, 0
     from scipy.ndimage import median_filter
@@ -1047,8 +1050,7 @@ def _despike(H: np.ndarray, periodic: bool, level: float) -> tuple[np.ndarray, i
     med = median_filter(H, size=size, mode="wrap" if periodic else "nearest")
     r = H - med
     mad = 1.4826 * np.median(np.abs(r), axis=-1, keepdims=True)
-    floor = 0.1 * H.std(axis=-1, keepdims=True)
-    spike = r > level * np.maximum(mad, floor)
+    spike = r > level * np.maximum(mad, floor * H.std(axis=-1, keepdims=True))
     return np.where(spike, med, H), int(np.count_nonzero(spike))
 
 
@@ -1253,6 +1255,385 @@ def harmonic_wave_windows(profile, *, width: float | None = None, periodic: bool
         rows.append({"first_cycle": int(a), "detected": r.detected, "n_peaks": r.n_peaks,
                      "swap": r.swap, "p_value": r.p_value, "amplitude": r.amplitude})
     return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------- wave shape
+#: Odd spatial harmonics m of the wave's fundamental n whose share of the
+#: fundamental, ``sum_m a_mn / a_n``, is the cusp index of :func:`wave_shape`.
+SHAPE_ORDERS = (3, 5)
+#: Cusp index above which :func:`wave_shape` calls an f/2 wave cusped. A sine
+#: gives 0; a ``1 - 2 |sin|`` cusp 0.115 (its harmonics fall as 1/(4 m^2 - 1));
+#: a trochoid (Gerstner wave) 0.035, 0.096, 0.18 and 0.25 at k a = 0.3, 0.5,
+#: 0.7, 0.9. The threshold sits between the sine with noise (at most 0.02 in
+#: the calibration of tests/dem/test_wave_shape.py) and the cusp with noise of
+#: half its amplitude (at least 0.08).
+CUSP_INDEX = 0.05
+#: Smallest power of the fundamental per cycle over the noise floor of one
+#: mode for :func:`wave_shape` to name a shape. Below it the fundamental's
+#: phase, on which every profile is aligned, wanders by more than about 0.3
+#: rad and smears the harmonics (the third by more than a third): the shape
+#: is ``"none"``.
+SHAPE_SNR = 8.0
+#: Smallest robust scale of :func:`wave_shape`'s despiking, as a share of a
+#: profile's standard deviation (:func:`harmonic_wave` uses 0.1): at 0.1 the
+#: sharp crests of a large, short wave (k a = 0.5, 3 d high, 10 d long) are
+#: clipped as particles in flight and its cusp index falls from 0.093 to 0.05.
+SHAPE_DESPIKE_FLOOR = 0.5
+#: Errors by which :func:`wave_shape`'s cusp index must clear the threshold
+#: for a shape to be named (else ``"none"``, reason ``"unresolved"``).
+SHAPE_MARGIN = 2.0
+
+
+@dataclass(frozen=True)
+class WaveShape:
+    """How cusped a standing f/2 (or f/4) surface wave is (:func:`wave_shape`;
+    thesis fig 6.13: round f/2 waves at 25 Hz, cusped at 10 Hz, ch. 6.2).
+
+    Attributes
+    ----------
+    shape : ``"round"``, ``"cusped"`` or ``"none"``
+        ``"cusped"`` when ``cusp_index`` exceeds ``threshold`` by at least
+        ``min_margin`` errors, ``"round"`` when it falls short of it by as
+        much; otherwise ``"none"``, for the ``reason`` given.
+    reason : str
+        Why the shape is ``"none"``: ``"no wave"`` (:func:`harmonic_wave`
+        detects none), ``"weak"`` (``snr < min_snr``: the alignment too noisy)
+        or ``"unresolved"`` (``|margin| < min_margin``); ``""`` otherwise.
+    cusp_index : float
+        ``(a_3n + a_5n) / a_n``: the wave's odd spatial harmonics
+        (:data:`SHAPE_ORDERS`) over its fundamental, the profiles aligned on
+        the fundamental's crest cycle by cycle (0 for a sine; 0.115 for a
+        ``1 - 2 |sin|`` cusp; > 0 for a peaked wave, < 0 for a flat-topped
+        one). NaN when nothing swaps.
+    cusp_index_error : float
+        Its jackknife standard error over blocks of consecutive cycles.
+    asymmetry, asymmetry_error : float
+        ``a_2n / a_n`` of the aligned profiles, mean profile kept (crest
+        against trough: > 0 when the crests are sharper than the troughs, as a
+        cusp's 0.20 or a trochoid's; 0 for a sine or a wave that is as sharp
+        at its troughs as at its crests) and its error.
+    harmonics : pandas.Series
+        ``a_mn / a_n`` for m = 1, 2, ... (the even ones with the mean profile,
+        the odd ones without), indexed by m.
+    margin : float
+        ``(cusp_index - threshold) / cusp_index_error``: how many errors the
+        shape lies from the threshold (|margin| < 2: not resolved).
+    snr : float
+        Mean power of the fundamental per cycle over the noise floor of one
+        mode (the median of the modes that are not harmonics of n).
+    phase_jitter : float
+        ``sqrt(1 / (2 snr))`` [rad]: the noise on the alignment.
+    n_peaks, wavelength, amplitude : float
+        Of the wave (:func:`harmonic_wave`); the amplitude is ``a_n``, half
+        the fundamental's peak-to-trough height [m].
+    detected : bool
+        :attr:`HarmonicWave.detected` of the wave.
+    phase : int
+        Index of the recorded phase used (the one where the wave is largest).
+    cycles : int
+        Cycles aligned.
+    threshold, min_snr, min_margin : float
+    x : ndarray
+        Positions over one wavelength, crest at ``lambda / 2`` [m].
+    profile : ndarray
+        The mean aligned profile over one wavelength (odd harmonics without
+        the mean profile, even ones with it) [m], mean 0.
+    """
+
+    shape: str
+    reason: str
+    cusp_index: float
+    cusp_index_error: float
+    asymmetry: float
+    asymmetry_error: float
+    margin: float
+    snr: float
+    phase_jitter: float
+    n_peaks: float
+    wavelength: float
+    amplitude: float
+    detected: bool
+    phase: int
+    cycles: int
+    threshold: float
+    min_snr: float
+    min_margin: float
+    harmonics: pd.Series = field(repr=False)
+    x: np.ndarray = field(repr=False)
+    profile: np.ndarray = field(repr=False)
+
+    def to_dict(self, d_mean: float | None = None) -> dict:
+        """The numbers as plain floats (lengths also over ``d_mean`` when given)."""
+        out = {k: getattr(self, k) for k in (
+            "shape", "reason", "cusp_index", "cusp_index_error", "asymmetry",
+            "asymmetry_error", "margin", "snr", "phase_jitter", "n_peaks", "wavelength",
+            "amplitude", "detected", "phase", "cycles", "threshold", "min_snr", "min_margin")}
+        out = {k: (v if isinstance(v, (str, bool)) else float(v)) for k, v in out.items()}
+        out["detected"] = bool(self.detected)
+        out["harmonics"] = {int(m): float(v) for m, v in self.harmonics.items()}
+        if d_mean is not None:
+            d_mean = check_real("d_mean", d_mean, low=0.0, low_open=True)
+            out["wavelength_over_d"] = float(self.wavelength / d_mean)
+            out["amplitude_over_d"] = float(self.amplitude / d_mean)
+        return out
+
+
+def _aligned_harmonics(e: np.ndarray, d: np.ndarray, n: float, periodic: bool
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per cycle, the coefficients ``A_c(m)`` of the harmonics m n (m = 1, 2, ...)
+    of one phase's profiles, rotated so that the fundamental's crest is at
+    x = 0 (``A_c(1)`` real and >= 0): odd m from ``d`` (mean profile out), even m
+    from ``e`` (mean profile kept); the noise floor of one mode per cycle
+    [m^2]; and the orders m."""
+    nx = e.shape[-1]
+    if periodic:
+        k = int(round(n))
+        Fe, Fd = np.fft.fft(e, axis=-1) / nx, np.fft.fft(d, axis=-1) / nx
+        top = nx // 2 if nx % 2 else nx // 2 - 1          # below Nyquist: a complex line
+        orders = np.arange(1, top // k + 1)
+        rot = np.exp(-1j * np.angle(Fd[:, k]))
+        A = np.stack([(Fd if m % 2 else Fe)[:, m * k] * rot ** m for m in orders], axis=1)
+        A = 2.0 * A                                         # cos amplitude of each line
+        other = np.ones(top, dtype=bool)
+        other[k - 1::k] = False
+        noise = (4.0 * float(np.median(np.abs(Fd[:, 1:top + 1][:, other]) ** 2)) / math.log(2.0)
+                 if other.any() else 0.0)      # median of an exponential: ln 2 x its mean
+    else:
+        from scipy.fft import dct
+        k = int(round(2 * n))                               # half wavelengths across W
+        Fe = dct(e, type=2, norm="ortho", axis=-1) * math.sqrt(2.0 / nx)
+        Fd = dct(d, type=2, norm="ortho", axis=-1) * math.sqrt(2.0 / nx)
+        orders = np.arange(1, (nx - 1) // k + 1)
+        sgn = np.where(Fd[:, k] < 0, -1.0, 1.0)
+        A = np.stack([(Fd if m % 2 else Fe)[:, m * k] * sgn ** m for m in orders],
+                     axis=1).astype(complex)
+        other = np.ones(nx - 1, dtype=bool)
+        other[k - 1::k] = False
+        noise = (float(np.median(Fd[:, 1:][:, other] ** 2)) / 0.454936 if other.any()
+                 else 0.0)                     # median of chi^2(1): 0.455 x its mean
+    return A, float(noise), orders
+
+
+def _jackknife(A: np.ndarray, stat, blocks: int) -> tuple[float, float]:
+    """``stat`` of the cycles' rows ``A`` and its jackknife standard error over
+    ``blocks`` blocks of consecutive rows."""
+    value = stat(A)
+    edges = np.linspace(0, A.shape[0], blocks + 1).astype(int)
+    loo = np.array([stat(np.delete(A, np.s_[a:b], axis=0))
+                    for a, b in zip(edges[:-1], edges[1:], strict=True)])
+    loo = loo[np.isfinite(loo)]
+    if loo.size < 2:
+        return value, math.nan
+    err = math.sqrt((loo.size - 1) / loo.size * float(np.sum((loo - loo.mean()) ** 2)))
+    return value, err
+
+
+def wave_shape(profile, *, width: float | None = None, periodic: bool = False,
+               harmonic: str = "f/2", threshold: float = CUSP_INDEX,
+               min_snr: float = SHAPE_SNR, min_margin: float = SHAPE_MARGIN,
+               min_amplitude: float = 0.0,
+               despike: float = DESPIKE_LEVEL, blocks: int = 10,
+               wave: HarmonicWave | None = None, seed: int = 0) -> WaveShape:
+    """Classify a standing subharmonic surface wave as round or cusped (thesis
+    fig 6.13: f/2 waves round at 25 Hz and cusped at 10 Hz, Gamma = 2.0, W/d =
+    200, h0/d = 40; ch. 6.2: f/4 waves only cusped).
+
+    The wave is found by :func:`harmonic_wave` (its fundamental, n peaks across
+    W). Each cycle's profile (despiked, its mean height, the centre-of-mass
+    motion, removed) is shifted so that the fundamental's crest lies at x =
+    0: the two extreme configurations of the f/2 wave, peaks where the troughs
+    were a cycle before, then have the same shape. Averaged over the cycles,
+    the harmonics m n of the aligned profile, ``a_mn``, describe one
+    wavelength of the wave: a sine has only ``a_n``; a wave with sharp crests
+    (a ``1 - 2 |sin|`` cusp, a trochoid) has odd harmonics ``a_3n, a_5n > 0``,
+    and, sharper at its crests than at its troughs, ``a_2n > 0``.
+
+    Parameters
+    ----------
+    profile : Dataset or array (cycles, columns)
+        As :func:`harmonic_wave` (a SurfaceProfile Dataset with ``keep=True``,
+        or heights [m] with ``width`` and ``periodic``). With several phases,
+        the phase where the wave's fundamental is largest is used.
+    harmonic : ``"f/2"`` or ``"f/4"``
+    threshold : float
+        Cusp index above which the wave is ``"cusped"`` (:data:`CUSP_INDEX`).
+    min_snr : float
+        Smallest fundamental power per cycle over the noise floor for a shape
+        (:data:`SHAPE_SNR`; > 0).
+    min_margin : float
+        Errors by which the cusp index must clear ``threshold`` (>= 0;
+        :data:`SHAPE_MARGIN`).
+    min_amplitude : float
+        Passed to :func:`harmonic_wave` (its detection) [m].
+    despike : float
+        :data:`DESPIKE_LEVEL`; 0 keeps every column.
+    blocks : int
+        Blocks of consecutive cycles of the jackknife error (>= 2).
+    wave : HarmonicWave, optional
+        The wave already found in ``profile`` (skips :func:`harmonic_wave`).
+    seed : int
+        Seed of :func:`harmonic_wave`'s shuffles.
+
+    Returns
+    -------
+    WaveShape
+
+    Notes
+    -----
+    In a periodic bed, with ``F_c(k)`` the Fourier coefficient of mode k
+    (k waves across W) of cycle c and ``phi_c = arg F_c(n)``, the aligned
+    harmonic is ``A_c(m) = 2 F_c(m n) exp(-i m phi_c)``; between side walls
+    (cosine modes, antinodes at the walls) ``A_c(m) = F_c(m n) sign(F_c(n))^m``.
+    Odd m are taken from the profile minus the bed's mean profile (the part
+    that swaps: a mound or a static pattern cannot enter), even m with it
+    (a cusp's even harmonics do not swap: they are in the mean profile). The
+    cusp index is ``sum_{m in SHAPE_ORDERS} Re<A(m)> / Re<A(1)>``. Noise on
+    ``F_c(n)`` jitters the alignment and shrinks ``a_mn`` by about ``exp(-m^2
+    sigma^2 / 2)``, ``sigma^2 = 1 / (2 snr)``; additive noise at ``m n``
+    averages to zero, so a sine does not turn cusped with noise.
+    """
+    if harmonic not in WAVE_LAGS:
+        raise ValueError(f"harmonic must be one of {list(WAVE_LAGS)}, got {harmonic!r}")
+    threshold = check_real("threshold", threshold)
+    min_snr = check_real("min_snr", min_snr, low=0.0, low_open=True)
+    min_margin = check_real("min_margin", min_margin, low=0.0)
+    min_amplitude = check_real("min_amplitude", min_amplitude, low=0.0)
+    despike = check_real("despike", despike, low=0.0)
+    blocks = check_int("blocks", blocks, 2)
+    seed = check_int("seed", seed, 0)
+    if wave is not None and not isinstance(wave, HarmonicWave):
+        raise ValueError(f"wave must be a HarmonicWave or None, got {type(wave).__name__}")
+    H, W, periodic, cyc, _ = _checked_stack(profile, width, periodic, None)
+    if wave is None:
+        wave = harmonic_wave(profile, width=width, periodic=periodic, harmonic=harmonic,
+                             min_amplitude=min_amplitude, despike=despike, seed=seed)
+    empty = pd.Series([], dtype=float, index=pd.Index([], name="m", dtype=int), name="a_over_a1")
+    nan = math.nan
+    if not math.isfinite(wave.n_peaks):
+        return WaveShape("none", "no wave", nan, nan, nan, nan, nan, 0.0, nan, nan, nan, 0.0,
+                         False, 0, 0, threshold, min_snr, min_margin, empty, np.array([]),
+                         np.array([]))
+    n = float(wave.n_peaks)
+    H, _ = _despike(H, periodic, despike, SHAPE_DESPIKE_FLOOR)
+    e = H - H.mean(axis=2, keepdims=True)                       # centre-of-mass motion out
+    d = e - e.mean(axis=1, keepdims=True)                       # the bed's mean profile out
+    best = None
+    for p in range(H.shape[0]):
+        A, noise, orders = _aligned_harmonics(e[p], d[p], n, periodic)
+        power = float(np.mean(np.abs(A[:, 0]) ** 2))
+        if best is None or power > best[0]:
+            best = (power, p, A, noise, orders)
+    assert best is not None
+    power, p, A, noise, orders = best
+    snr = power / noise if noise > 0 else math.inf
+    jitter = math.sqrt(1.0 / (2.0 * snr)) if snr > 0 else math.inf
+    C = A.shape[0]
+    blocks = min(blocks, C)
+    use = [int(m) - 1 for m in SHAPE_ORDERS if m <= orders.size]
+
+    def ratio(idx):
+        def f(a):
+            r = np.real(a.mean(axis=0))
+            return float(sum(r[i] for i in idx) / r[0]) if r[0] > 0 else nan
+        return f
+
+    ci, ci_err = _jackknife(A, ratio(use), blocks) if use else (nan, nan)
+    asym, asym_err = _jackknife(A, ratio([1]), blocks) if orders.size >= 2 else (nan, nan)
+    mean = np.mean(A, axis=0)
+    a1 = float(np.real(mean[0]))
+    harm = pd.Series(np.real(mean) / a1 if a1 > 0 else np.full(orders.size, nan),
+                     index=pd.Index(orders.astype(int), name="m"), name="a_over_a1")
+    # one wavelength, crest at lambda / 2 (x' = x - lambda / 2 from the crest)
+    lam = W / n
+    x = (np.arange(64) + 0.5) * lam / 64
+    th = TWO_PI * (x - lam / 2) / lam
+    prof = np.sum(np.real(mean)[:, None] * np.cos(orders[:, None] * th[None, :]), axis=0)
+    if math.isfinite(ci_err) and ci_err > 0:
+        margin = (ci - threshold) / ci_err
+    elif ci_err == 0 and math.isfinite(ci):                # noise-free profiles
+        margin = math.copysign(math.inf, ci - threshold) if ci != threshold else 0.0
+    else:
+        margin = nan
+    shape, reason = "none", ""
+    if not wave.detected:
+        reason = "no wave"
+    elif snr < min_snr:
+        reason = "weak"
+    elif not (abs(margin) >= min_margin and margin != 0):   # NaN fails too
+        reason = "unresolved"
+    else:
+        shape = "cusped" if ci > threshold else "round"
+    return WaveShape(shape, reason, ci, ci_err, asym, asym_err, float(margin), float(snr),
+                     float(jitter), n, lam, max(a1, 0.0), bool(wave.detected), int(p), int(C),
+                     threshold, min_snr, min_margin, harm, x, prof)
+
+
+#: Shapes of :func:`wave_shape_calibration`: (shape, sharpness, expected label).
+CALIBRATION_SHAPES = (("round", 0.9, "round"), ("cusp", 0.9, "cusped"),
+                      ("trochoid", 0.5, "cusped"), ("trochoid", 0.9, "cusped"))
+
+
+def wave_shape_calibration(*, n_peaks=(2, 3, 4, 6, 8, 10), amplitudes=(1.5e-3, 3e-3, 6e-3),
+                           seeds=(0, 1, 2), noise: float = 1.5e-3, com_amplitude: float = 1e-3,
+                           com_period_two: float = 1e-3, drift: float = 0.05,
+                           spikes: float = 0.01, slips: float = 0.05, cycles: int = 80,
+                           columns: int = 200, width: float = 0.2,
+                           threshold: float = CUSP_INDEX) -> pd.DataFrame:
+    """:func:`wave_shape` on :func:`synthetic_surface` profiles of known shape
+    (:data:`CALIBRATION_SHAPES`: round, ``1 - 2 |sin|`` cusps, trochoids of
+    k a = 0.5 and 0.9) with noise, centre-of-mass motion (random and period
+    two), drift, phase slips and particles in flight: the calibration of
+    :data:`CUSP_INDEX` (fig 6.13).
+
+    Parameters
+    ----------
+    n_peaks, amplitudes, seeds : sequences
+        Whole numbers of peaks (periodic bed), half peak-to-trough heights [m]
+        and seeds; every combination with every shape.
+    noise, com_amplitude, com_period_two, drift, spikes, slips, cycles, columns, width :
+        As :func:`synthetic_surface`.
+    threshold : float
+        Passed to :func:`wave_shape`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per profile: ``shape``, ``sharpness``, ``expected``,
+        ``n_peaks``, ``amplitude``, ``seed``, and :func:`wave_shape`'s
+        ``label``, ``reason``, ``cusp_index``, ``cusp_index_error``,
+        ``asymmetry``, ``snr``, ``n_found``.
+    """
+    def seq(name, values, check):
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+            raise ValueError(f"{name} must be a sequence, got {values!r}")
+        out = [check(name, v) for v in values]
+        if not out:
+            raise ValueError(f"{name} must not be empty")
+        return out
+
+    n_peaks = seq("n_peaks", n_peaks, lambda k, v: check_int(k, v, 1))
+    amplitudes = seq("amplitudes", amplitudes, lambda k, v: check_real(k, v, low=0.0))
+    seeds = seq("seeds", seeds, lambda k, v: check_int(k, v, 0))
+    threshold = check_real("threshold", threshold)
+    rows = []
+    for shape, sharp, expected in CALIBRATION_SHAPES:
+        for n in n_peaks:
+            for amp in amplitudes:
+                for s in seeds:
+                    H = synthetic_surface(n, cycles=cycles, columns=columns, width=width,
+                                          amplitude=amp, shape=shape, sharpness=sharp,
+                                          noise=noise, com_amplitude=com_amplitude,
+                                          com_period_two=com_period_two, drift=drift,
+                                          spikes=spikes, slips=slips, seed=s)
+                    r = wave_shape(H, width=width, periodic=True, threshold=threshold)
+                    rows.append(dict(shape=shape, sharpness=sharp if shape == "trochoid"
+                                     else math.nan, expected=expected, n_peaks=int(n),
+                                     amplitude=float(amp), seed=int(s), label=r.shape,
+                                     reason=r.reason, cusp_index=r.cusp_index,
+                                     cusp_index_error=r.cusp_index_error,
+                                     asymmetry=r.asymmetry, snr=r.snr, n_found=r.n_peaks))
+    return pd.DataFrame(rows)
+
 
 def _mode_skewness(d: np.ndarray, periodic: bool, keep: np.ndarray,
                    fundamental: np.ndarray) -> float:

@@ -1,0 +1,156 @@
+"""Issue 29.6: the shape of a standing f/2 wave (dem.waves.wave_shape; thesis fig
+6.13: round f/2 waves at 25 Hz, cusped ones at 10 Hz) on synthetic surfaces of
+known shape (round, 1 - 2|sin| cusps, trochoids) with noise, centre-of-mass
+motion, particles in flight, drift and phase slips; no shape where there is no
+wave; the threshold's calibration (wave_shape_calibration)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from dem import waves
+
+W = 0.2             # a W/d = 200 bed for d = 1 mm
+NX = 180            # columns of about d_max = 1.1 mm
+#: a deep bed's messy surface: noise half the wave's height, the centre of mass
+#: wandering and flying with period 2, 1 % of the columns topped by a particle in
+#: flight, the wave drifting along x and skipping a change of sign now and then
+MESS = dict(noise=1.5e-3, com_amplitude=1e-3, com_period_two=2e-3, spikes=0.01, drift=0.03,
+            slips=0.05, columns=NX, width=W)
+
+#: the 1 - 2|sin(theta/2)| cusp: harmonics a_m = 8 / (pi (4 m^2 - 1)), so a_m / a_1 =
+#: 3 / (4 m^2 - 1): 1/5 at m = 2, 3/35 at 3, 3/99 at 5
+CUSP_RATIO = {2: 3 / 15, 3: 3 / 35, 5: 3 / 99}
+
+
+def shape_of(H, periodic=True, **kw):
+    return waves.wave_shape(H, width=W, periodic=periodic, **kw)
+
+
+@pytest.mark.parametrize("n", [3, 6])
+def test_noise_free_cusp_has_the_analytic_harmonics(n):
+    H = waves.synthetic_surface(n, shape="cusp", amplitude=3e-3, columns=600, width=W)
+    r = shape_of(H, despike=0.0)
+    assert r.detected and r.n_peaks == n and r.reason == ""
+    for m, v in CUSP_RATIO.items():
+        assert r.harmonics[m] == pytest.approx(v, abs=2e-3)
+    assert r.cusp_index == pytest.approx(3 / 35 + 3 / 99, abs=3e-3)
+    assert r.asymmetry == pytest.approx(0.2, abs=3e-3)
+    assert r.shape == "cusped" and r.cusp_index_error == pytest.approx(0.0, abs=1e-9)
+    # the fundamental's half peak-to-trough height: a_1 = 8 A / (3 pi)
+    assert r.amplitude == pytest.approx(8 * 3e-3 / (3 * math.pi), rel=1e-2)
+    # one wavelength, crest at lambda / 2: the crest is the sharp end
+    assert r.x.size == r.profile.size and np.argmax(r.profile) in (31, 32)
+    assert r.profile.max() - np.median(r.profile) > np.median(r.profile) - r.profile.min()
+
+
+def test_noise_free_sine_has_none():
+    H = waves.synthetic_surface(4, shape="round", amplitude=3e-3, columns=NX, width=W)
+    r = shape_of(H, despike=0.0)
+    assert r.shape == "round" and abs(r.cusp_index) < 1e-9 and abs(r.asymmetry) < 1e-9
+    assert r.profile.max() == pytest.approx(-r.profile.min(), rel=1e-6)
+
+
+@pytest.mark.parametrize("shape,sharpness,want,low,high", [
+    ("round", 0.9, "round", -0.03, 0.03),
+    ("cusp", 0.9, "cusped", 0.08, 0.14),
+    ("trochoid", 0.5, "cusped", 0.07, 0.12),
+    ("trochoid", 0.9, "cusped", 0.18, 0.27),
+])
+@pytest.mark.parametrize("n", [2, 5, 8])
+def test_messy_waves_are_classified(shape, sharpness, want, low, high, n):
+    H = waves.synthetic_surface(n, shape=shape, sharpness=sharpness, amplitude=3e-3, seed=n,
+                                **MESS)
+    r = shape_of(H)
+    assert r.n_peaks == n and r.detected
+    assert r.shape == want, r
+    assert low < r.cusp_index < high
+    assert 0 < r.cusp_index_error < 0.03 and abs(r.margin) >= waves.SHAPE_MARGIN
+    if shape != "round":                               # sharper crests than troughs
+        assert r.asymmetry > 0.15
+    else:
+        assert abs(r.asymmetry) < 0.03
+
+
+def test_waves_between_side_walls():
+    for shape, want in (("round", "round"), ("cusp", "cusped")):
+        H = waves.synthetic_surface(2.5, shape=shape, amplitude=3e-3, periodic=False, seed=4,
+                                    **{**MESS, "drift": 0.0})
+        r = shape_of(H, periodic=False)
+        assert r.n_peaks == 2.5 and r.shape == want
+
+
+def test_no_wave_gives_none():
+    """A flat bed with noise, and a bed whose whole surface flies with period 2
+    (period doubling, no wave): no shape."""
+    flat = waves.synthetic_surface(4, amplitude=0.0, **MESS)
+    pd2 = waves.synthetic_surface(4, amplitude=0.0, **{**MESS, "com_period_two": 5e-3})
+    for H in (flat, pd2):
+        r = shape_of(H)
+        assert r.shape == "none" and r.reason == "no wave"
+
+
+def test_weak_wave_gives_none_not_round():
+    """A cusp at a quarter of the noise: its alignment is too noisy to read the
+    harmonics, so no shape rather than a wrong one."""
+    H = waves.synthetic_surface(3, shape="cusp", amplitude=0.6e-3, seed=2,
+                                **{**MESS, "noise": 2.5e-3})
+    r = shape_of(H)
+    assert r.shape == "none" and r.reason in ("weak", "unresolved", "no wave")
+
+
+def test_the_error_is_the_seed_to_seed_scatter():
+    """The jackknife error over blocks of cycles against the scatter of the cusp
+    index over independent surfaces of the same wave."""
+    rs = [shape_of(waves.synthetic_surface(4, shape="cusp", amplitude=2e-3, seed=s, **MESS))
+          for s in range(8)]
+    ci = np.array([r.cusp_index for r in rs])
+    err = np.array([r.cusp_index_error for r in rs])
+    assert 0.5 < ci.std(ddof=1) / np.mean(err) < 2.0
+
+
+def test_the_phase_with_the_largest_wave_is_used():
+    import xarray as xr
+    big = waves.synthetic_surface(4, shape="cusp", amplitude=3e-3, seed=1, **MESS)
+    small = waves.synthetic_surface(4, shape="round", amplitude=1e-3, seed=1, **MESS)
+    ds = xr.Dataset({"profile": (("phase", "cycle", "x"), np.stack([small, big]))},
+                    attrs={"kind": "surface_profile", "width": W, "periodic": 1})
+    r = waves.wave_shape(ds)
+    assert r.phase == 1 and r.shape == "cusped"
+
+
+def test_to_dict_and_lengths_in_diameters():
+    H = waves.synthetic_surface(5, shape="cusp", amplitude=3e-3, seed=3, **MESS)
+    d = shape_of(H).to_dict(d_mean=1e-3)
+    assert d["shape"] == "cusped" and d["wavelength_over_d"] == pytest.approx(40.0)
+    assert set(d["harmonics"]) >= {1, 2, 3, 5} and d["harmonics"][1] == pytest.approx(1.0)
+    import json
+    json.dumps(d)
+
+
+def test_calibration_separates_the_shapes():
+    """The threshold's calibration (a small grid): no shape is given the other
+    label, and the indices of round and cusped waves lie on either side of it."""
+    df = waves.wave_shape_calibration(n_peaks=(3, 8), amplitudes=(3e-3,), seeds=(0,))
+    assert len(df) == 2 * len(waves.CALIBRATION_SHAPES)
+    named = df[df["label"] != "none"]
+    assert (named["label"] == named["expected"]).all()
+    assert len(named) >= len(df) - 1
+    r = df[df["shape"] == "round"]["cusp_index"]
+    c = df[df["expected"] == "cusped"]["cusp_index"]
+    assert r.max() < waves.CUSP_INDEX < c.min()
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(2, 10), amplitude=st.floats(1.5e-3, 6e-3), seed=st.integers(0, 10**6),
+       cusped=st.booleans())
+def test_round_never_cusped_and_cusped_never_round(n, amplitude, seed, cusped):
+    shape = "cusp" if cusped else "round"
+    H = waves.synthetic_surface(n, shape=shape, amplitude=amplitude, seed=seed, **MESS)
+    r = shape_of(H)
+    assert r.shape != ("round" if cusped else "cusped"), r
+    if amplitude >= 3e-3:                        # twice the noise: named, and right
+        assert r.shape == ("cusped" if cusped else "round"), r
