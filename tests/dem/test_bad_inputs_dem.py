@@ -977,6 +977,11 @@ ENTRIES: dict[str, Entry] = {
     "studies.waves.harmonic_columns": Entry(
         lambda **kw: __import__("dem").studies.waves.harmonic_columns(**kw),
         lambda: {"path": "/nonexistent/series.nc", "d_mean": 1e-3}),
+    "studies.waves.shape_columns": Entry(
+        lambda **kw: __import__("dem").studies.waves.shape_columns(**kw),
+        lambda: {"path": "/nonexistent/series.nc", "d_mean": 1e-3}),
+    "plot_wave_shapes": Entry(lambda **kw: __import__("dem").plot.plot_wave_shapes(**kw),
+                              lambda: {"shapes": []}),
     "thesis_range": Entry(lambda **kw: __import__("dem").waves.thesis_range(**kw),
                           lambda: {"name": "standing_f2"}),
     "f2_signals": Entry(lambda **kw: __import__("dem").waves.f2_signals(**kw),
@@ -1839,6 +1844,9 @@ CASES: list[Case] = _scene_cases() + [
     bad("dispersion_quantised_of_runs", "diameter", 0.0),
     bad("studies.waves.harmonic_columns", "d_mean", 0.0),
     bad("studies.waves.harmonic_columns", "min_amplitude_d", -1.0),
+    bad("studies.waves.shape_columns", "d_mean", 0.0),
+    bad("studies.waves.shape_columns", "min_amplitude_d", -1.0),
+    *[bad("plot_wave_shapes", "shapes", v) for v in (None, {}, [], [{"seed": 0}])],
     *[bad("f2_signals", "runs", v) for v in (pd.DataFrame({"seed": [0]}),)],
     bad("f2_signals", "level", 0.0),
     good("f2_signals", "runs", _wave_runs(), lambda r: r is None),

@@ -154,3 +154,56 @@ def test_round_never_cusped_and_cusped_never_round(n, amplitude, seed, cusped):
     assert r.shape != ("round" if cusped else "cusped"), r
     if amplitude >= 3e-3:                        # twice the noise: named, and right
         assert r.shape == ("cusped" if cusped else "round"), r
+
+
+def test_the_two_extremes_are_one_cycle_apart_and_swapped():
+    H = waves.synthetic_surface(4, shape="round", amplitude=3e-3, seed=5,
+                                **{**MESS, "slips": 0.0, "drift": 0.0})
+    r = shape_of(H)
+    assert r.surface.shape == (2, NX) and r.surface_x.size == NX
+    # peaks of one where the troughs of the other are: the two anti-correlated
+    assert np.corrcoef(r.surface[0], r.surface[1])[0, 1] < -0.5
+
+
+def _run_dict(r, frequency, seed=0, d=1e-3):
+    out = r.to_dict(d)
+    out.update(frequency=frequency, seed=seed, profile_x_d=(r.x / d).tolist(),
+               profile_d=(r.profile / d).tolist(), surface_x_d=(r.surface_x / d).tolist(),
+               surface_d=(r.surface / d).tolist())
+    return out
+
+
+def test_plot_wave_shapes_draws_fig_6_13():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from dem.plot import plot_wave_shapes
+    runs = [_run_dict(shape_of(waves.synthetic_surface(6, shape="round", amplitude=2e-3,
+                                                       seed=1, **MESS)), 25.0),
+            _run_dict(shape_of(waves.synthetic_surface(3, shape="cusp", amplitude=5e-3,
+                                                       seed=1, **MESS)), 10.0)]
+    axes = plot_wave_shapes(runs)
+    assert axes.shape == (2, 2)
+    assert axes[0, 0].get_title().startswith("25 Hz, seed 0: round")
+    assert axes[1, 0].get_title().startswith("10 Hz, seed 0: cusped")
+    assert len(axes[1, 0].lines) == 2 and len(axes[1, 1].lines) == 2
+    plt.close("all")
+    with pytest.raises(ValueError, match="shapes"):
+        plot_wave_shapes([{"frequency": 10.0}])
+
+
+def test_shape_summary_verdicts():
+    from dem.studies.waves import shape_summary
+    rows = [dict(frequency=25.0, seed=s, shape="round", cusp_index=0.01, cusp_index_error=0.01)
+            for s in (0, 1)]
+    rows += [dict(frequency=10.0, seed=0, shape="cusped", cusp_index=0.1, cusp_index_error=0.01),
+             dict(frequency=10.0, seed=1, shape="round", cusp_index=0.01, cusp_index_error=0.01)]
+    s = shape_summary(rows)
+    assert list(s) == ["25", "10"]
+    assert s["25"]["verdict"] == "agrees" and s["25"]["thesis"] == "round"
+    assert s["25"]["mean"] == pytest.approx(0.01) and s["25"]["mean_error"] == pytest.approx(
+        0.01 / math.sqrt(2))
+    assert s["10"]["verdict"] == "disagrees" and s["10"]["labels"] == ["cusped", "round"]
+    none = shape_summary([dict(frequency=10.0, seed=0, shape="none", cusp_index=None,
+                               cusp_index_error=None)])
+    assert none["10"]["verdict"] == "not resolved" and none["10"]["mean"] is None

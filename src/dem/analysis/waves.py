@@ -95,7 +95,7 @@ __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "Sur
            "predicted_modes", "fit_dispersion_quantised", "synthetic_dispersion",
            "THESIS_F4_DISPERSION", "THESIS_F4_DIAMETER", "WaveShape", "wave_shape",
            "CUSP_INDEX", "SHAPE_ORDERS", "SHAPE_SNR", "SHAPE_MARGIN", "SHAPE_DESPIKE_FLOOR",
-           "wave_shape_calibration", "CALIBRATION_SHAPES"]
+           "wave_shape_calibration", "CALIBRATION_SHAPES", "THESIS_SHAPES"]
 
 #: Peak power over the median background above which a subharmonic counts
 #: (false alarm about 2**-10 per line for one white-noise periodogram).
@@ -1338,6 +1338,12 @@ class WaveShape:
     profile : ndarray
         The mean aligned profile over one wavelength (odd harmonics without
         the mean profile, even ones with it) [m], mean 0.
+    surface : ndarray (2, columns)
+        The wave at its two extremes: the despiked profiles, mean height out,
+        of the two consecutive recorded cycles with the largest fundamental
+        (peaks of one where the troughs of the other are, for an f/2 wave) [m].
+    surface_x : ndarray
+        Their column centres [m].
     """
 
     shape: str
@@ -1361,6 +1367,8 @@ class WaveShape:
     harmonics: pd.Series = field(repr=False)
     x: np.ndarray = field(repr=False)
     profile: np.ndarray = field(repr=False)
+    surface: np.ndarray = field(repr=False)
+    surface_x: np.ndarray = field(repr=False)
 
     def to_dict(self, d_mean: float | None = None) -> dict:
         """The numbers as plain floats (lengths also over ``d_mean`` when given)."""
@@ -1512,7 +1520,7 @@ def wave_shape(profile, *, width: float | None = None, periodic: bool = False,
     if not math.isfinite(wave.n_peaks):
         return WaveShape("none", "no wave", nan, nan, nan, nan, nan, 0.0, nan, nan, nan, 0.0,
                          False, 0, 0, threshold, min_snr, min_margin, empty, np.array([]),
-                         np.array([]))
+                         np.array([]), np.zeros((0, H.shape[-1])), np.array([]))
     n = float(wave.n_peaks)
     H, _ = _despike(H, periodic, despike, SHAPE_DESPIKE_FLOOR)
     e = H - H.mean(axis=2, keepdims=True)                       # centre-of-mass motion out
@@ -1554,6 +1562,12 @@ def wave_shape(profile, *, width: float | None = None, periodic: bool = False,
         margin = math.copysign(math.inf, ci - threshold) if ci != threshold else 0.0
     else:
         margin = nan
+    i0, i1 = _lag_pairs(cyc, 1)
+    if i0.size:
+        k = int(np.argmax(np.abs(A[i0, 0]) ** 2 + np.abs(A[i1, 0]) ** 2))
+        surface = e[p][[i0[k], i1[k]]]
+    else:
+        surface = np.zeros((0, H.shape[-1]))
     shape, reason = "none", ""
     if not wave.detected:
         reason = "no wave"
@@ -1565,8 +1579,14 @@ def wave_shape(profile, *, width: float | None = None, periodic: bool = False,
         shape = "cusped" if ci > threshold else "round"
     return WaveShape(shape, reason, ci, ci_err, asym, asym_err, float(margin), float(snr),
                      float(jitter), n, lam, max(a1, 0.0), bool(wave.detected), int(p), int(C),
-                     threshold, min_snr, min_margin, harm, x, prof)
+                     threshold, min_snr, min_margin, harm, x, prof, surface,
+                     (np.arange(H.shape[-1]) + 0.5) * W / H.shape[-1])
 
+
+#: The thesis's f/2 wave shapes by drive frequency [Hz] (fig 6.13: Gamma = 2.0,
+#: W/d = 200, h0/d = 40: "f/2 round-shaped waves (top) and cusp-shaped waves
+#: (bottom)" at 25 and 10 Hz).
+THESIS_SHAPES = {25.0: "round", 10.0: "cusped"}
 
 #: Shapes of :func:`wave_shape_calibration`: (shape, sharpness, expected label).
 CALIBRATION_SHAPES = (("round", 0.9, "round"), ("cusp", 0.9, "cusped"),

@@ -6,7 +6,8 @@
     crosscheck   dem against LAMMPS: flights, single contacts, compaction (issue 8)
     shallow      the shallow bed: figs 4.8, 4.9, the drop test, Gamma_c trends (ch. 4.3)
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
-    waves        bin spectra, surface waves, kinks, dispersion (fig 6.15), phase map (fig 3.8)
+    waves        bin spectra, surface waves, kinks, dispersion (fig 6.15), phase map (fig 3.8),
+                 round and cusped f/2 waves (fig 6.13)
     hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear, Beverloo
     convection   a dem.studies.Convection study: one Axes, or the figures of ch. 5 (5.1-5.17)
 
@@ -29,12 +30,12 @@ from .hopper import (plot_beverloo, plot_convection, plot_discharge_frequencies,
 from .probes import plot_probes
 from .shallow import plot_drop_test, plot_expansion, plot_gamma_c_trends, plot_temperature
 from .waves import (plot_bin_spectra, plot_dispersion, plot_kink_spacing, plot_kinks, plot_phase_map,
-                    plot_surface_waves, plot_wavelengths)
+                    plot_surface_waves, plot_wave_shapes, plot_wavelengths)
 
 __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison",
            "plot_long_term_velocity", "plot_surface_profile", "plot_phase_velocity",
            "plot_bin_spectra", "plot_surface_waves", "plot_kinks", "plot_dispersion", "plot_phase_map",
-           "plot_wavelengths", "plot_kink_spacing",
+           "plot_wavelengths", "plot_kink_spacing", "plot_wave_shapes",
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
            "plot_convection", "plot_wall_shear", "plot_beverloo", "plot_discharge_frequencies",
            "plot_wall_contacts",

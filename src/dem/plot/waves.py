@@ -216,3 +216,63 @@ def plot_kink_spacing(gamma, h0_over_l, ax=None, *, thesis: bool = True):
     ax.set_ylabel(r"$h_0/l$")
     ax.legend(fontsize=7)
     return ax
+
+
+def plot_wave_shapes(shapes, axes=None):
+    """Fig 6.13: the f/2 wave at each drive frequency (one row each, highest
+    first: round at 25 Hz on top, cusped at 10 Hz below, in the thesis), its
+    two extreme surfaces across the bed (left) and its mean shape over one
+    wavelength, crest in the middle, beside a sine of the same fundamental
+    (right), with :func:`dem.waves.wave_shape`'s label and cusp index.
+
+    Parameters
+    ----------
+    shapes : list of dict
+        One per run, as :meth:`dem.studies.StandingWavesResult.wave_shapes`
+        (``frequency``, ``seed``, ``shape``, ``cusp_index``,
+        ``cusp_index_error``, ``n_peaks``, ``surface_x_d``, ``surface_d``,
+        ``profile_x_d``, ``profile_d``, lengths in d); the lowest seed of each
+        frequency is drawn.
+    axes : array (frequencies, 2) of Axes, optional
+
+    Returns
+    -------
+    ndarray of Axes
+    """
+    if isinstance(shapes, dict) or not hasattr(shapes, "__iter__"):
+        raise ValueError("shapes must be a list of per-run dicts (wave_shapes())")
+    shapes = list(shapes)
+    need = ("frequency", "seed", "shape", "surface_x_d", "surface_d", "profile_x_d", "profile_d")
+    for s in shapes:
+        if not isinstance(s, dict) or any(k not in s for k in need):
+            raise ValueError(f"shapes must hold dicts with {list(need)} (runs with a series file)")
+    if not shapes:
+        raise ValueError("shapes must not be empty")
+    freqs = sorted({float(s["frequency"]) for s in shapes}, reverse=True)
+    if axes is None:
+        import matplotlib.pyplot as plt
+        _, axes = plt.subplots(len(freqs), 2, figsize=(9, 2.6 * len(freqs)), squeeze=False,
+                               gridspec_kw={"width_ratios": [3, 1]})
+    axes = np.asarray(axes).reshape(len(freqs), 2)
+    for (a0, a1), f in zip(axes, freqs, strict=True):
+        s = min((r for r in shapes if float(r["frequency"]) == f), key=lambda r: r["seed"])
+        x, H = np.asarray(s["surface_x_d"]), np.asarray(s["surface_d"], dtype=float)
+        for k, h in enumerate(H.reshape(-1, x.size)):
+            a0.plot(x, h, lw=0.9, color=("C0", "C3")[k % 2], label=("cycle c", "cycle c + 1")[k % 2])
+        a0.set_xlabel("x/d")
+        a0.set_ylabel("surface - mean [d]")
+        ci, err = s.get("cusp_index"), s.get("cusp_index_error")
+        num = "" if ci is None or not np.isfinite(ci) else f", cusp index {ci:.3f} ± {err:.3f}"
+        a0.set_title(f"{f:g} Hz, seed {s['seed']}: {s['shape']}{num}"
+                     + (f", n = {s['n_peaks']:g}" if s.get("n_peaks") else ""), fontsize=8)
+        a0.legend(frameon=False, fontsize=7, loc="upper right")
+        px, pr = np.asarray(s["profile_x_d"]), np.asarray(s["profile_d"], dtype=float)
+        if px.size:
+            lam = float(px[0] + px[-1])                 # centres of equal cells over lambda
+            amp = s.get("amplitude_over_d") or (pr.max() - pr.min()) / 2
+            a1.plot(px, pr, color="k", lw=1.2, label="mean shape")
+            a1.plot(px, amp * np.cos(2 * np.pi * (px - lam / 2) / lam), "--", color="0.5",
+                    lw=0.9, label="its fundamental")
+            a1.legend(frameon=False, fontsize=7)
+        a1.set_xlabel("x/d (one wavelength)")
+    return axes

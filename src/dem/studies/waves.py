@@ -44,7 +44,8 @@ from .base import Plan, Runs, Study, StudyResult
 from .phase_map import read_series, write_series
 
 __all__ = ["StandingWaves", "StandingWavesResult", "sized", "record_row", "recalibrate_record",
-           "records", "harmonic_columns", "HARMONIC_KEYS"]
+           "records", "harmonic_columns", "HARMONIC_KEYS", "shape_columns",
+           "shape_summary"]
 
 SAMPLES_PER_CYCLE = 20          # the thesis's 20 bin samples a cycle (ch. 3.4)
 SURFACE_KEYS = ("subharmonic", "n_peaks", "wavelength_over_d", "f2_fraction", "f4_fraction",
@@ -226,6 +227,75 @@ def harmonic_columns(path, d_mean: float,
     return out
 
 
+def shape_columns(path, d_mean: float,
+                  min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D) -> dict:
+    """The f/2 wave's shape (:func:`dem.waves.wave_shape`; fig 6.13: round at 25
+    Hz, cusped at 10 Hz) from one run's series file (``path``,
+    :func:`dem.studies.phase_map.write_series`; its surface profiles):
+    ``shape`` (``"round"``, ``"cusped"``, ``"none"``) and the other entries
+    of :meth:`dem.waves.WaveShape.to_dict` (lengths also over ``d_mean``), with
+    the detection's amplitude floor ``min_amplitude_d`` x ``d_mean``; and the
+    aligned mean profile over one wavelength and the two extreme profiles, in
+    mean diameters (``profile_x_d``, ``profile_d``, ``surface_x_d``,
+    ``surface_d``)."""
+    d_mean = check_real("d_mean", d_mean, low=0.0, low_open=True)
+    min_amplitude_d = check_real("min_amplitude_d", min_amplitude_d, low=0.0)
+    prof = read_series(path, names=("profile",)).get("profile")
+    if prof is None:
+        raise ValueError(f"{path} holds no surface profiles")
+    r = _waves.wave_shape(prof, min_amplitude=min_amplitude_d * d_mean)
+    out = r.to_dict(d_mean)
+    out.update(profile_x_d=(r.x / d_mean).tolist(), profile_d=(r.profile / d_mean).tolist(),
+               surface_x_d=(r.surface_x / d_mean).tolist(),
+               surface_d=(r.surface / d_mean).tolist())
+    return out
+
+
+def shape_summary(shapes: list[dict], thesis: dict | None = None) -> dict:
+    """Per drive frequency, the shapes of :meth:`StandingWavesResult.wave_shapes`
+    over the seeds beside the thesis's (fig 6.13, :data:`dem.waves.THESIS_SHAPES`
+    by default): ``seeds``, ``labels``, ``cusp_index`` and
+    ``cusp_index_error`` per seed, their inverse-variance mean and its error
+    (``mean``, ``mean_error``, over the seeds with a finite error), ``sd``
+    over the seeds, ``n_peaks`` per seed, the ``thesis`` shape and a
+    ``verdict``: ``"agrees"`` when every seed with a shape has the thesis's and
+    at least one has, ``"disagrees"`` when one has the other, ``"not
+    resolved"`` when none has a shape ("none": no wave, too weak, or within
+    ``SHAPE_MARGIN`` errors of the threshold)."""
+    if thesis is None:
+        thesis = _waves.THESIS_SHAPES
+    out: dict = {}
+    freqs = sorted({float(r["frequency"]) for r in shapes}, reverse=True)
+    for f in freqs:
+        rs = sorted((r for r in shapes if float(r["frequency"]) == f), key=lambda r: r["seed"])
+        ci = np.array([_nan(r.get("cusp_index")) for r in rs])
+        er = np.array([_nan(r.get("cusp_index_error")) for r in rs])
+        ok = np.isfinite(ci) & np.isfinite(er) & (er > 0)
+        w = 1.0 / er[ok] ** 2 if ok.any() else np.array([])
+        labels = [r.get("shape") for r in rs]
+        want = thesis.get(f)
+        named = [x for x in labels if x in ("round", "cusped")]
+        verdict = ("not resolved" if not named else
+                   "agrees" if want is not None and all(x == want for x in named) else
+                   "disagrees" if want is not None else "no thesis value")
+        out[f"{f:g}"] = {
+            "seeds": [int(r["seed"]) for r in rs], "labels": labels,
+            "reasons": [r.get("reason") for r in rs],
+            "cusp_index": [_none(float(v)) for v in ci],
+            "cusp_index_error": [_none(float(v)) for v in er],
+            "asymmetry": [_none(_nan(r.get("asymmetry"))) for r in rs],
+            "n_peaks": [_none(_nan(r.get("n_peaks"))) for r in rs],
+            "mean": float(np.sum(w * ci[ok]) / np.sum(w)) if ok.any() else None,
+            "mean_error": float(1.0 / math.sqrt(np.sum(w))) if ok.any() else None,
+            "sd": float(np.nanstd(ci, ddof=1)) if np.isfinite(ci).sum() > 1 else None,
+            "threshold": _waves.CUSP_INDEX, "thesis": want, "verdict": verdict}
+    return out
+
+
+def _nan(v) -> float:
+    return math.nan if v is None else float(v)
+
+
 # --------------------------------------------------------------------------- the study
 def _check_cycles(cycles, transient) -> tuple[int, int]:
     cycles = check_int("cycles", cycles, 2)
@@ -398,6 +468,25 @@ class StandingWavesResult(StudyResult):
         for c in new:
             t[c] = new[c]
         return type(self)(t, dict(self.params))
+
+    def wave_shapes(self, min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D) -> list[dict]:
+        """Per run (``gamma``, ``frequency``, ``seed``, ``width_d``, ``h0_d``): the
+        f/2 wave's shape from its series file in the store
+        (:func:`shape_columns`; fig 6.13), or ``shape`` None without one;
+        nothing is rerun."""
+        import os
+        out = []
+        for _, r in self.ok.iterrows():
+            row = {k: float(r[k]) for k in ("gamma", "frequency", "width_d", "h0_d") if k in r}
+            row["seed"] = int(r["seed"])
+            path = r.get("series")
+            if isinstance(path, str) and os.path.exists(path):
+                sc = Scene.from_toml_text(r["scene"])
+                row.update(shape_columns(path, sc.d_mean, min_amplitude_d))
+            else:
+                row["shape"] = None
+            out.append(row)
+        return out
 
     def dispersion_quantised(self, gamma=None, source: str = "harmonic") -> dict | None:
         """Fig 6.15's fit with the wavelengths quantised to W/n, beside the plain
