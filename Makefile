@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-kinks figures-kinks-walls figures-hopper figures-hopper-table figures-hopper-freq figures-hopper-walls figures-shallow-trends test test-slow lint docs \
+.PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-6-13 figures-6-13-plot figures-kinks figures-kinks-walls figures-hopper figures-hopper-table figures-hopper-freq figures-hopper-walls figures-shallow-trends test test-slow lint docs \
         notebooks check-clean bench bench-dem bench-dem-sort bench-estimate bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
 
 $(STAMP): pyproject.toml
@@ -129,6 +129,15 @@ figures-dem-plot: $(STAMP)
 # hours (`python figures/fig_dem_waves.py --estimate`); resumable; --quick: a few minutes
 figures-waves: $(STAMP)
 	cd figures && nice -n 19 ../$(PY) fig_dem_waves.py
+
+# fig 6.13 (issue 29.6): round and cusped f/2 waves, Gamma 2, W/d 200, h0/d 40, 25 and 10 Hz,
+# seed 0 (~0.3 core-hours; the shapes from the store); the plot redraws from shapes.json
+figures-6-13: $(STAMP)
+	nice -n 10 $(PY) figures/data/fig_6_13/run.py --seeds 0
+	$(PY) figures/data/fig_6_13/run.py --plot
+
+figures-6-13-plot: $(STAMP)
+	$(PY) figures/data/fig_6_13/run.py --plot
 
 # kinks in the Table 7.1 bed (figs 7.5-7.7, kink spacing at Gamma 6.5, 7, 7.5): ~20 min, 1 core
 figures-kinks: $(STAMP)

@@ -324,7 +324,33 @@ def e_from_gc():
 
 # ------------------------------------------------------------------ chapter 6
 def shapes():
-    return Ours("not run", "–", "–")
+    """Fig 6.13: the f/2 waves' shapes by dem.waves.wave_shape (issue 29.6,
+    figures/data/fig_6_13/shapes.json; the threshold's calibration in
+    calibration.json)."""
+    d = load("data/fig_6_13/shapes.json")
+    cal = load("data/fig_6_13/calibration.json")["by_shape"]
+    runs = {(r["frequency"], r["seed"]): r for r in d["shapes"]}
+    parts = []
+    for f, v in d["by_frequency"].items():
+        per = []
+        for s, lab, ci, er in zip(v["seeds"], v["labels"], v["cusp_index"],
+                                  v["cusp_index_error"], strict=True):
+            r = runs[(float(f), s)]
+            n = (f", n = {g(r['n_peaks'], 2)} (λ/d {g(r['wavelength_over_d'], 3)}), "
+                 f"a_n {g(r['amplitude_over_d'], 2)} d" if r.get("n_peaks") else "")
+            why = f" ({r['reason']})" if lab == "none" and r.get("reason") else ""
+            per.append(f"seed {s} {lab}{why}, cusp index {pm(ci, er)}{n}")
+        parts.append(f"{f} Hz: " + "; ".join(per))
+    thr = d["calibration"]["threshold"]
+    text = (" | ".join(parts) + f" (cusped above {g(thr, 2)}, by 2 errors; synthetic "
+            f"calibration: sines {g(cal['round']['cusp_index_min'], 2)} to "
+            f"{g(cal['round']['cusp_index_max'], 2)}, 1 − 2|sin| cusps "
+            f"{g(cal['cusp']['cusp_index_min'], 2)} to {g(cal['cusp']['cusp_index_max'], 2)})")
+    seeds = sorted({r["seed"] for r in d["shapes"]})
+    cyc = load("data/fig_6_13/fig_6_13.json")["params"]
+    return Ours(text, f"seeds {', '.join(map(str, seeds))}; {cyc['cycles']} cycles, the last "
+                f"{cyc['cycles'] - cyc['transient']} recorded; Table 6.1 contact model",
+                "figures/data/fig_6_13/shapes.json")
 
 
 def wavelength_gamma():

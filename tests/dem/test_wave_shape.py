@@ -204,6 +204,11 @@ def test_shape_summary_verdicts():
     assert s["25"]["mean"] == pytest.approx(0.01) and s["25"]["mean_error"] == pytest.approx(
         0.01 / math.sqrt(2))
     assert s["10"]["verdict"] == "disagrees" and s["10"]["labels"] == ["cusped", "round"]
+    assert s["25"]["pooled"] == "round"              # 0.01 +- 0.007: 5.7 errors below 0.05
     none = shape_summary([dict(frequency=10.0, seed=0, shape="none", cusp_index=None,
                                cusp_index_error=None)])
     assert none["10"]["verdict"] == "not resolved" and none["10"]["mean"] is None
+    # two unresolved seeds whose pooled index clears the margin: round by the pool
+    two = shape_summary([dict(frequency=25.0, seed=s, shape="none", cusp_index=0.01,
+                              cusp_index_error=0.025) for s in (0, 1, 2)])
+    assert two["25"]["pooled"] == "round" and two["25"]["verdict"] == "agrees"

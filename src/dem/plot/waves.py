@@ -263,7 +263,8 @@ def plot_wave_shapes(shapes, axes=None):
         a0.set_ylabel("surface - mean [d]")
         ci, err = s.get("cusp_index"), s.get("cusp_index_error")
         num = "" if ci is None or not np.isfinite(ci) else f", cusp index {ci:.3f} ± {err:.3f}"
-        a0.set_title(f"{f:g} Hz, seed {s['seed']}: {s['shape']}{num}"
+        why = f" ({s['reason']})" if s["shape"] == "none" and s.get("reason") else ""
+        a0.set_title(f"{f:g} Hz, seed {s['seed']}: {s['shape']}{why}{num}"
                      + (f", n = {s['n_peaks']:g}" if s.get("n_peaks") else ""), fontsize=8)
         a0.legend(frameon=False, fontsize=7, loc="upper right")
         px, pr = np.asarray(s["profile_x_d"]), np.asarray(s["profile_d"], dtype=float)

@@ -256,12 +256,14 @@ def shape_summary(shapes: list[dict], thesis: dict | None = None) -> dict:
     over the seeds beside the thesis's (fig 6.13, :data:`dem.waves.THESIS_SHAPES`
     by default): ``seeds``, ``labels``, ``cusp_index`` and
     ``cusp_index_error`` per seed, their inverse-variance mean and its error
-    (``mean``, ``mean_error``, over the seeds with a finite error), ``sd``
-    over the seeds, ``n_peaks`` per seed, the ``thesis`` shape and a
-    ``verdict``: ``"agrees"`` when every seed with a shape has the thesis's and
-    at least one has, ``"disagrees"`` when one has the other, ``"not
-    resolved"`` when none has a shape ("none": no wave, too weak, or within
-    ``SHAPE_MARGIN`` errors of the threshold)."""
+    (``mean``, ``mean_error``, over the seeds with a finite error) and the
+    ``pooled`` shape it gives by :func:`dem.waves.wave_shape`'s rule (beyond
+    :data:`dem.waves.SHAPE_MARGIN` errors of the threshold, else ``"none"``),
+    ``sd`` over the seeds, ``n_peaks`` per seed, the ``thesis`` shape and a
+    ``verdict``: ``"agrees"`` when the pooled shape or a seed's is the
+    thesis's and none is the other, ``"disagrees"`` when one is the other,
+    ``"not resolved"`` when neither the pooled nor any seed has a shape
+    ("none": no wave, too weak, or within the margin of the threshold)."""
     if thesis is None:
         thesis = _waves.THESIS_SHAPES
     out: dict = {}
@@ -274,10 +276,15 @@ def shape_summary(shapes: list[dict], thesis: dict | None = None) -> dict:
         w = 1.0 / er[ok] ** 2 if ok.any() else np.array([])
         labels = [r.get("shape") for r in rs]
         want = thesis.get(f)
-        named = [x for x in labels if x in ("round", "cusped")]
-        verdict = ("not resolved" if not named else
-                   "agrees" if want is not None and all(x == want for x in named) else
-                   "disagrees" if want is not None else "no thesis value")
+        thr = _waves.CUSP_INDEX
+        mean = float(np.sum(w * ci[ok]) / np.sum(w)) if ok.any() else None
+        merr = float(1.0 / math.sqrt(np.sum(w))) if ok.any() else None
+        pooled = "none"
+        if mean is not None and merr is not None and abs(mean - thr) >= _waves.SHAPE_MARGIN * merr:
+            pooled = "cusped" if mean > thr else "round"
+        named = [x for x in labels + [pooled] if x in ("round", "cusped")]
+        verdict = ("not resolved" if not named else "no thesis value" if want is None else
+                   "agrees" if all(x == want for x in named) else "disagrees")
         out[f"{f:g}"] = {
             "seeds": [int(r["seed"]) for r in rs], "labels": labels,
             "reasons": [r.get("reason") for r in rs],
@@ -285,10 +292,9 @@ def shape_summary(shapes: list[dict], thesis: dict | None = None) -> dict:
             "cusp_index_error": [_none(float(v)) for v in er],
             "asymmetry": [_none(_nan(r.get("asymmetry"))) for r in rs],
             "n_peaks": [_none(_nan(r.get("n_peaks"))) for r in rs],
-            "mean": float(np.sum(w * ci[ok]) / np.sum(w)) if ok.any() else None,
-            "mean_error": float(1.0 / math.sqrt(np.sum(w))) if ok.any() else None,
+            "mean": mean, "mean_error": merr, "pooled": pooled,
             "sd": float(np.nanstd(ci, ddof=1)) if np.isfinite(ci).sum() > 1 else None,
-            "threshold": _waves.CUSP_INDEX, "thesis": want, "verdict": verdict}
+            "threshold": thr, "thesis": want, "verdict": verdict}
     return out
 
 
