@@ -339,7 +339,10 @@ def shapes():
             n = (f", n = {g(r['n_peaks'], 2)} (λ/d {g(r['wavelength_over_d'], 3)}), "
                  f"a_n {g(r['amplitude_over_d'], 2)} d" if r.get("n_peaks") else "")
             why = f" ({r['reason']})" if lab == "none" and r.get("reason") else ""
-            per.append(f"seed {s} {lab}{why}, cusp index {pm(ci, er)}{n}")
+            old = (f"; harmonic_wave's skewness {g(r['skewness'], 2)}: {r['skewness_shape']}"
+                   if r.get("skewness_shape") else "")
+            per.append(f"seed {s} {lab}{why}, cusp index {pm(ci, er)}, a_2n/a_n "
+                       f"{pm(r['asymmetry'], r['asymmetry_error'])}{n}{old}")
         parts.append(f"{f} Hz: " + "; ".join(per))
     thr = d["calibration"]["threshold"]
     text = (" | ".join(parts) + f" (cusped above {g(thr, 2)}, by 2 errors; synthetic "

@@ -93,7 +93,7 @@ def main() -> None:
            for f in FREQUENCIES}
     cost = [{"frequency": float(r["frequency"]), "seed": int(r["seed"]),
              "particle_steps": float(r["particle_steps"]),
-             "core_hours": float(r["seconds"]) / 3600.0,
+             "wall_hours": float(r["seconds"]) / 3600.0,     # one worker, nice 10, busy machine
              "estimated_core_hours": est[float(r["frequency"])]} for _, r in t.iterrows()]
     out = {"shapes": shapes, "by_frequency": waves_study.shape_summary(shapes),
            "calibration": {"threshold": dem.waves.CUSP_INDEX, "orders": dem.waves.SHAPE_ORDERS,

@@ -234,7 +234,9 @@ def shape_columns(path, d_mean: float,
     :func:`dem.studies.phase_map.write_series`; its surface profiles):
     ``shape`` (``"round"``, ``"cusped"``, ``"none"``) and the other entries
     of :meth:`dem.waves.WaveShape.to_dict` (lengths also over ``d_mean``), with
-    the detection's amplitude floor ``min_amplitude_d`` x ``d_mean``; and the
+    the detection's amplitude floor ``min_amplitude_d`` x ``d_mean``; the
+    older skewness label of :func:`dem.waves.harmonic_wave` (``skewness``,
+    ``skewness_shape``: "round" or "cusp"), for comparison; and the
     aligned mean profile over one wavelength and the two extreme profiles, in
     mean diameters (``profile_x_d``, ``profile_d``, ``surface_x_d``,
     ``surface_d``)."""
@@ -243,8 +245,10 @@ def shape_columns(path, d_mean: float,
     prof = read_series(path, names=("profile",)).get("profile")
     if prof is None:
         raise ValueError(f"{path} holds no surface profiles")
-    r = _waves.wave_shape(prof, min_amplitude=min_amplitude_d * d_mean)
+    hw = _waves.harmonic_wave(prof, min_amplitude=min_amplitude_d * d_mean)
+    r = _waves.wave_shape(prof, min_amplitude=min_amplitude_d * d_mean, wave=hw)
     out = r.to_dict(d_mean)
+    out.update(skewness=float(hw.skewness), skewness_shape=hw.shape)
     out.update(profile_x_d=(r.x / d_mean).tolist(), profile_d=(r.profile / d_mean).tolist(),
                surface_x_d=(r.surface_x / d_mean).tolist(),
                surface_d=(r.surface / d_mean).tolist())
