@@ -980,6 +980,10 @@ ENTRIES: dict[str, Entry] = {
     "studies.waves.shape_columns": Entry(
         lambda **kw: __import__("dem").studies.waves.shape_columns(**kw),
         lambda: {"path": "/nonexistent/series.nc", "d_mean": 1e-3}),
+    "studies.waves.shape_summary": Entry(
+        lambda **kw: __import__("dem").studies.waves.shape_summary(**kw),
+        lambda: {"shapes": [dict(frequency=10.0, seed=0, shape="cusped", cusp_index=0.2,
+                                 cusp_index_error=0.01)]}),
     "plot_wave_shapes": Entry(lambda **kw: __import__("dem").plot.plot_wave_shapes(**kw),
                               lambda: {"shapes": []}),
     "thesis_range": Entry(lambda **kw: __import__("dem").waves.thesis_range(**kw),
@@ -1847,6 +1851,10 @@ CASES: list[Case] = _scene_cases() + [
     bad("studies.waves.shape_columns", "d_mean", 0.0),
     bad("studies.waves.shape_columns", "min_amplitude_d", -1.0),
     *[bad("plot_wave_shapes", "shapes", v) for v in (None, {}, [], [{"seed": 0}])],
+    *[bad("studies.waves.shape_summary", "shapes", v) for v in (None, {}, "x", [{"seed": 0}])],
+    bad("studies.waves.shape_summary", "thesis", [10.0]),
+    good("studies.waves.shape_summary", "thesis", {10.0: "cusped"},
+         lambda s: s["10"]["verdict"] == "agrees" and s["10"]["pooled"] == "cusped"),
     *[bad("f2_signals", "runs", v) for v in (pd.DataFrame({"seed": [0]}),)],
     bad("f2_signals", "level", 0.0),
     good("f2_signals", "runs", _wave_runs(), lambda r: r is None),

@@ -212,3 +212,26 @@ def test_shape_summary_verdicts():
     two = shape_summary([dict(frequency=25.0, seed=s, shape="none", cusp_index=0.01,
                               cusp_index_error=0.025) for s in (0, 1, 2)])
     assert two["25"]["pooled"] == "round" and two["25"]["verdict"] == "agrees"
+
+
+def test_despiking_keeps_sharp_crests(monkeypatch):
+    """harmonic_wave's despiking floor (a tenth of the profile's sd) clips the
+    crests of a large, short trochoid as particles in flight; the shape's floor
+    (SHAPE_DESPIKE_FLOOR) keeps them: the index of the undespiked profile."""
+    H = waves.synthetic_surface(10, shape="trochoid", sharpness=0.5, amplitude=6e-3, seed=1,
+                                **{**MESS, "spikes": 0.0})
+    raw = shape_of(H, despike=0.0).cusp_index
+    kept = shape_of(H).cusp_index
+    assert kept == pytest.approx(raw, abs=0.01) and kept > 0.08
+    monkeypatch.setattr(waves, "SHAPE_DESPIKE_FLOOR", 0.1)
+    assert shape_of(H).cusp_index < 0.75 * raw
+
+
+def test_a_wave_at_the_grids_nyquist_line_has_no_shape():
+    import dataclasses
+    H = waves.synthetic_surface(3, shape="round", amplitude=3e-3, columns=20, width=W,
+                                noise=1e-4, seed=2)
+    hw = waves.harmonic_wave(H, width=W, periodic=True, shuffles=19)
+    r = shape_of(H, wave=dataclasses.replace(hw, n_peaks=10.0))     # 20 columns: Nyquist
+    assert r.shape == "none" and r.reason == "unresolved" and r.n_peaks == 10
+    assert math.isnan(r.cusp_index)

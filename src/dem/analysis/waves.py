@@ -1276,8 +1276,9 @@ CUSP_INDEX = 0.05
 SHAPE_SNR = 8.0
 #: Smallest robust scale of :func:`wave_shape`'s despiking, as a share of a
 #: profile's standard deviation (:func:`harmonic_wave` uses 0.1): at 0.1 the
-#: sharp crests of a large, short wave (k a = 0.5, 3 d high, 10 d long) are
-#: clipped as particles in flight and its cusp index falls from 0.093 to 0.05.
+#: sharp crests of a large, short wave (a k a = 0.5 trochoid 6 mm high, 10 d
+#: long) are clipped as particles in flight and its cusp index loses about a
+#: third (tests/dem/test_wave_shape.py).
 SHAPE_DESPIKE_FLOOR = 0.5
 #: Errors by which :func:`wave_shape`'s cusp index must clear the threshold
 #: for a shape to be named (else ``"none"``, reason ``"unresolved"``).
@@ -1387,7 +1388,7 @@ class WaveShape:
 
 
 def _aligned_harmonics(e: np.ndarray, d: np.ndarray, n: float, periodic: bool
-                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                       ) -> tuple[np.ndarray, float, np.ndarray]:
     """Per cycle, the coefficients ``A_c(m)`` of the harmonics m n (m = 1, 2, ...)
     of one phase's profiles, rotated so that the fundamental's crest is at
     x = 0 (``A_c(1)`` real and >= 0): odd m from ``d`` (mean profile out), even m
@@ -1399,6 +1400,8 @@ def _aligned_harmonics(e: np.ndarray, d: np.ndarray, n: float, periodic: bool
         Fe, Fd = np.fft.fft(e, axis=-1) / nx, np.fft.fft(d, axis=-1) / nx
         top = nx // 2 if nx % 2 else nx // 2 - 1          # below Nyquist: a complex line
         orders = np.arange(1, top // k + 1)
+        if not orders.size:
+            return np.zeros((e.shape[0], 0), dtype=complex), 0.0, orders
         rot = np.exp(-1j * np.angle(Fd[:, k]))
         A = np.stack([(Fd if m % 2 else Fe)[:, m * k] * rot ** m for m in orders], axis=1)
         A = 2.0 * A                                         # cos amplitude of each line
@@ -1412,6 +1415,8 @@ def _aligned_harmonics(e: np.ndarray, d: np.ndarray, n: float, periodic: bool
         Fe = dct(e, type=2, norm="ortho", axis=-1) * math.sqrt(2.0 / nx)
         Fd = dct(d, type=2, norm="ortho", axis=-1) * math.sqrt(2.0 / nx)
         orders = np.arange(1, (nx - 1) // k + 1)
+        if not orders.size:
+            return np.zeros((e.shape[0], 0), dtype=complex), 0.0, orders
         sgn = np.where(Fd[:, k] < 0, -1.0, 1.0)
         A = np.stack([(Fd if m % 2 else Fe)[:, m * k] * sgn ** m for m in orders],
                      axis=1).astype(complex)
@@ -1528,10 +1533,16 @@ def wave_shape(profile, *, width: float | None = None, periodic: bool = False,
     best = None
     for p in range(H.shape[0]):
         A, noise, orders = _aligned_harmonics(e[p], d[p], n, periodic)
+        if not orders.size:                 # the fundamental at the grid's Nyquist line
+            continue
         power = float(np.mean(np.abs(A[:, 0]) ** 2))
         if best is None or power > best[0]:
             best = (power, p, A, noise, orders)
-    assert best is not None
+    if best is None:
+        return WaveShape("none", "unresolved", nan, nan, nan, nan, nan, 0.0, nan, n, W / n,
+                         0.0, bool(wave.detected), 0, 0, threshold, min_snr, min_margin,
+                         empty, np.array([]), np.array([]), np.zeros((0, H.shape[-1])),
+                         np.array([]))
     power, p, A, noise, orders = best
     snr = power / noise if noise > 0 else math.inf
     jitter = math.sqrt(1.0 / (2.0 * snr)) if snr > 0 else math.inf

@@ -270,6 +270,15 @@ def shape_summary(shapes: list[dict], thesis: dict | None = None) -> dict:
     ("none": no wave, too weak, or within the margin of the threshold)."""
     if thesis is None:
         thesis = _waves.THESIS_SHAPES
+    if not isinstance(thesis, dict):
+        raise ValueError(f"thesis must be a dict of frequency -> shape, got {thesis!r}")
+    if isinstance(shapes, (str, bytes, dict)) or not hasattr(shapes, "__iter__"):
+        raise ValueError("shapes must be a list of per-run dicts (wave_shapes())")
+    shapes = list(shapes)
+    for r in shapes:
+        if not isinstance(r, dict) or "frequency" not in r or "seed" not in r:
+            raise ValueError("shapes must hold dicts with 'frequency' and 'seed' "
+                             "(StandingWavesResult.wave_shapes())")
     out: dict = {}
     freqs = sorted({float(r["frequency"]) for r in shapes}, reverse=True)
     for f in freqs:
@@ -487,7 +496,7 @@ class StandingWavesResult(StudyResult):
         import os
         out = []
         for _, r in self.ok.iterrows():
-            row = {k: float(r[k]) for k in ("gamma", "frequency", "width_d", "h0_d") if k in r}
+            row: dict = {k: float(r[k]) for k in ("gamma", "frequency", "width_d", "h0_d") if k in r}
             row["seed"] = int(r["seed"])
             path = r.get("series")
             if isinstance(path, str) and os.path.exists(path):
