@@ -197,6 +197,31 @@ def standing_f2(bed: str):
                 f"(ΔΓ ≤ {g(step, 2)}), 60 cycles", f"figures/{rel}")
 
 
+def depth_w100():
+    """Issue 29.3: the Table 3.1 bed at W/d = 100 against depth, 3 seeds at h0/d
+    = 10 (summary_depth_h10.json) and the thesis's bed h0/d = 20
+    (summary_thesis.json, 2 seeds): Gamma'_1, the standing f/2 wave, f/4 and
+    kinks, mean +- sd over seeds."""
+    parts, files, seeds = [], [], []
+    for depth, bed in ((10, "depth_h10"), (20, "thesis"), (40, "depth_h40")):
+        rel = f"data/standing_f2/summary_{bed}.json"
+        if not (FIG / rel).exists():
+            continue
+        d = load(rel)
+        st = d["f2_signals"]["per_seed"]["stats"]
+        ph = d["phenomena"]
+        gp = st["gamma1_prime"]
+        parts.append(
+            f"h0/d {depth}: Γ'₁ {pm(gp['mean'], gp['sd'])}, standing f/2 "
+            f"{pm(st['standing_onset']['mean'], st['standing_onset']['sd'])} to "
+            f"{pm(st['standing_end']['mean'], st['standing_end']['sd'])}, f/4 from "
+            f"{g(ph['f4_waves']['onset'], 2)}, kinks from {g(ph['kinks']['onset'], 2)}")
+        files.append(f"figures/{rel}")
+        seeds.append(f"{gp['seeds_with_value']} at h0/d {depth}")
+    return Ours("; ".join(parts) + " (ranges: where at least half the seeds show it)",
+                f"seeds: {', '.join(seeds)}; ΔΓ = 0.4, 60 cycles", ", ".join(files))
+
+
 def _low_gamma_parts(d: dict) -> list[str]:
     """Each mu_pw's convection and mound by Gamma from a low_gamma summary (the
     seeds at each Gamma, Delta y_w over seeds) [1e-3 d a cycle]."""
@@ -255,8 +280,12 @@ def low_gamma_cause():
     if base is not None:
         parts.insert(0, "Table 3.1 itself: " + "; ".join(_low_gamma_parts(
             {"by_mu_pw": {"1": base}})))
-    return Ours(". ".join(parts), "seed 0 (Table 3.1 itself: as its row), 400 cycles, W/d 40, "
-                "h0/d 10, μ_pw = 1", ", ".join(files))
+    seeds = [f"{label.split(':')[0]}: {_low_gamma_seeds(load(f.removeprefix('figures/')))}"
+             for label, f in zip([LOW_GAMMA_VARIANTS[v] for v in LOW_GAMMA_VARIANTS
+                                  if (FIG / f"data/low_gamma/summary_small_{v}.json").exists()],
+                                 files, strict=True)]
+    return Ours(". ".join(parts), "; ".join(seeds) + "; Table 3.1 itself as its row; 400 cycles, "
+                "W/d 40, h0/d 10, μ_pw = 1", ", ".join(files))
 
 
 def low_gamma_thesis():
@@ -730,6 +759,8 @@ OURS = {
     "3.8_f4_waves": lambda: _phase("f4_waves"), "3.8_thresholds_flights": thresholds_flights,
     "3.8_f2_standing": lambda: standing_f2("thesis"),
     "3.8_low_gamma_mu_pw": low_gamma,
+    "3.8_low_gamma_cause": low_gamma_cause,
+    "3.7_depth_w100": depth_w100,
     "3.8_f2_standing_small": lambda: standing_f2("small"),
     "3.7_gamma_prime_h10": gamma_prime_h10, "3.7_f2_h10": f2_h10, "3.7_f4_h10": f4_h10,
     "4.6_thresholds": thresholds_e025, "4.2_higher": higher_e025, "4.7_separation": separation,
