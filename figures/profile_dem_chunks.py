@@ -19,6 +19,7 @@ import numba
 
 import dem
 from dem._engine import integrate
+from dem._engine.jit import python_entry
 
 
 def sweep_args(sim: dem.Simulation) -> tuple:
@@ -28,7 +29,7 @@ def sweep_args(sim: dem.Simulation) -> tuple:
     return (p.pos, p.vel, p.v_eval, p.omega, p.radius, p.mass, nb.start, nb.pair_i,
             nb.pair_j, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.segments,
             nb.seg_chunks, fb.force, fb.wall_force, fb.counts, fb.wall_counts, torque, w.a, w.b,
-            w.kind, m.periodic, integrate.run_constants(m, sim.t, 0.0))
+            w.kind, m.periodic, python_entry(integrate.run_constants)(m, sim.t, 0.0))
 
 
 @numba.njit

@@ -229,7 +229,9 @@ def test_split_work_flags_exactly_the_particles_two_chunks_add_to():
     """A particle is shared iff a row of another chunk has it as a partner (synthetic
     half lists with a known answer, and random ones checked against the definition);
     every row is in exactly one chunk, ascending within it."""
+    from dem._engine.jit import python_entry
     from dem._engine.neighbors import split_work
+    split_work = python_entry(split_work)     # an internal kernel: no Python entry point
     # rows 0-3 on a line along x, pairs (0,1) (0,3) (1,2) (2,3); equal work: the
     # strips are {0, 1} and {2, 3}
     start = np.array([0, 2, 3, 4, 4])
@@ -271,7 +273,9 @@ def test_work_split_is_strips_across_the_long_side_of_the_bed(periodic):
     into a left and a right half of equal work, so the shared particles are
     about one column (tens), not one layer (hundreds) as a split of the
     index range would give; a bed deeper than wide is split into layers."""
+    from dem._engine.jit import python_entry
     from dem._engine.neighbors import build_pairs, split_work
+    split_work = python_entry(split_work)
     d = 1.0
     nx, ny = 200, 20
     x, y = np.meshgrid((np.arange(nx) + 0.5) * d, (np.arange(ny) + 0.5) * d)
@@ -302,7 +306,9 @@ def test_work_split_keeps_index_ranges_when_strips_would_interleave_the_arrays()
     both cores particles in the same cache lines of every per-particle array,
     so the split stays with index ranges (one layer shared) when that costs
     less by MIXED_GROUP_COST; strips when the index order runs across the bed."""
+    from dem._engine.jit import python_entry
     from dem._engine.neighbors import MIXED_GROUP_COST, _split_cost, build_pairs, index_owner, split_work
+    _split_cost, index_owner, split_work = map(python_entry, (_split_cost, index_owner, split_work))
     rng = np.random.default_rng(3)
     nx, ny = 40, 20
     x, y = np.meshgrid(np.arange(nx) + 0.5, np.arange(ny) + 0.5)
@@ -362,6 +368,8 @@ def _sweep_args(sim):
     if frictional:
         out.update(omega=omega, torque=torque)
     from dem._engine.integrate import run_constants
+    from dem._engine.jit import python_entry
+    run_constants = python_entry(run_constants)
     args = [out["pos"], out["vel"], out["v_eval"], omega, p.radius, p.mass, nb.start,
             nb.pair_i, nb.pair_j, out["hist"], nb.wstart, nb.wlist, out["wall_hist"],
             out["wall_touch"], nb.segments, nb.seg_chunks, out["force"], out["wall_force"],
@@ -390,20 +398,22 @@ def test_parallel_force_pass_writes_the_bits_of_its_chunks_run_in_turn(preset, t
     :func:`dem._engine.integrate._sweep_segments` writes chunk after chunk,
     frictional and frictionless, and move nothing."""
     from dem._engine import integrate
+    from dem._engine.jit import python_entry
     sim = _busy_bed(preset, threads)
     old = numba.get_num_threads()
     try:
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
         parallel_args, parallel = _sweep_args(sim)
-        integrate._sweep_chunks(*parallel_args)
+        python_entry(integrate._sweep_chunks)(*parallel_args)
     finally:
         numba.set_num_threads(old)
     in_turn_args, in_turn = _sweep_args(sim)
     seg = sim.neighbours.seg_chunks
-    reach = 1.25 * (0.5 * sim.model.dt) * integrate._relative_speed_bound(sim.particles.v_eval)
+    speed_bound = python_entry(integrate._relative_speed_bound)
+    reach = 1.25 * (0.5 * sim.model.dt) * speed_bound(sim.particles.v_eval)
     rest = in_turn_args[:15] + in_turn_args[16:]      # _sweep_segments takes no seg_chunks
     for c in range(threads):
-        integrate._sweep_segments(np.uint64(c), seg[c], seg[c + 1], reach, *rest)
+        python_entry(integrate._sweep_segments)(np.uint64(c), seg[c], seg[c + 1], reach, *rest)
     for name, a in in_turn.items():
         assert np.array_equal(a, parallel[name]), name
     assert np.array_equal(in_turn["pos"], sim.particles.pos)
@@ -422,9 +432,10 @@ def test_parallel_update_pass_is_the_sum_in_thread_order_then_one_update(preset,
     ``last`` keeps the force in buffer 0), frictional and frictionless; the
     other buffers are left cleared."""
     from dem._engine import integrate
+    from dem._engine.jit import python_entry
     sim = _busy_bed(preset, threads)
     args, filled = _sweep_args(sim)
-    integrate._sweep_chunks(*args)                   # the buffers of one force pass
+    python_entry(integrate._sweep_chunks)(*args)     # the buffers of one force pass
     p, m = sim.particles, sim.model
     frictional = sim.friction is not None
     gx, gy = m.gravity
@@ -440,9 +451,9 @@ def test_parallel_update_pass_is_the_sum_in_thread_order_then_one_update(preset,
     old = numba.get_num_threads()
     try:
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-        v2_par = integrate._update_chunks(np.zeros(threads), *par, p.mass, p.inertia,
-                                          f_par, t_par, gx, gy, m.dt, m.periodic, m.box_w,
-                                          np.int64(mode), np.bool_(last))
+        v2_par = python_entry(integrate._update_chunks)(
+            np.zeros(threads), *par, p.mass, p.inertia, f_par, t_par, gx, gy, m.dt,
+            m.periodic, m.box_w, np.int64(mode), np.bool_(last))
     finally:
         numba.set_num_threads(old)
     ref = copies()
@@ -452,9 +463,9 @@ def test_parallel_update_pass_is_the_sum_in_thread_order_then_one_update(preset,
         f_ref[0] += filled["force"][c]
         if frictional:
             t_ref[0] += torque[c]
-    v2_ref = integrate._update_range(np.int64(0), np.int64(p.pos.shape[0]), *ref, p.mass,
-                                     p.inertia, f_ref, t_ref, gx, gy, m.dt, m.periodic,
-                                     m.box_w, np.int64(mode), np.bool_(last))
+    v2_ref = python_entry(integrate._update_range)(
+        np.int64(0), np.int64(p.pos.shape[0]), *ref, p.mass, p.inertia, f_ref, t_ref, gx, gy,
+        m.dt, m.periodic, m.box_w, np.int64(mode), np.bool_(last))
     assert v2_par == v2_ref > 0.0
     for k, a, b in zip(state, par, ref):
         assert np.array_equal(a, b), k

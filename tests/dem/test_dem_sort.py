@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 import dem
 import scenes  # tests/scenes.py (on the path by conftest)
 from dem._engine import neighbors
+from dem._engine.jit import python_entry
 
 
 def _scene(preset="table_2_3", **kw):
@@ -87,9 +88,9 @@ def test_spatial_order_puts_touching_particles_close_in_the_arrays():
     assert spread(mixed) < min(0.2 * shuffled_spread, 1.5 * per_line)
     # contiguous index ranges are now strips across the long side: a 2-chunk
     # split of the sorted bed shares few particles
-    two = neighbors.split_work(mixed.neighbours.start, mixed.neighbours.partner,
-                               mixed.neighbours.wstart, 2, mixed.particles.pos,
-                               mixed.model.periodic, mixed.model.box_w)
+    two = python_entry(neighbors.split_work)(
+        mixed.neighbours.start, mixed.neighbours.partner, mixed.neighbours.wstart, 2,
+        mixed.particles.pos, mixed.model.periodic, mixed.model.box_w)
     assert two[3].size < 0.1 * sim.scene.n_particles
 
 

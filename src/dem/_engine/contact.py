@@ -37,17 +37,17 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from .jit import kernel
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def normal_force(delta, vn, kn, nu):
     """Normal force (2.4) on i along n: ``-k_n Delta + nu v_n``, with ``vn`` the
     normal relative velocity ``(v_j - v_i) . n`` predicted to the force time."""
     return -kn * delta + nu * vn
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def at_touch_or_separation(delta, vn, dt):
     """Whether the contact may start or end within the step's impulse interval
     ``t_n +- dt/2`` (overlap changing at rate ``-v_n``; 25 % margin for the
@@ -55,7 +55,7 @@ def at_touch_or_separation(delta, vn, dt):
     return delta < 0.625 * abs(vn) * dt
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def onset_force(delta, vn_half, inv_mass, kn, nu, dt):
     """Normal force (2.4) averaged over the impulse interval of a step in which
     the contact starts or ends.
@@ -84,7 +84,7 @@ def onset_force(delta, vn_half, inv_mass, kn, nu, dt):
     return f
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def closest_on_wall(px, py, ax, ay, bx, by, kind):
     """Closest point of a wall (segment, or infinite line for kind == 1)."""
     tx = bx - ax
@@ -98,7 +98,7 @@ def closest_on_wall(px, py, ax, ay, bx, by, kind):
     return ax + lam * tx, ay + lam * ty
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def tangential_force(spring, vt, dt, ks, mu, fn):
     """Tangential spring (2.6)-(2.7) capped by Coulomb friction (2.8)-(2.9).
 
@@ -120,7 +120,7 @@ NEAR = 1       # within reach (the contact may start inside the step), not touch
 TOUCH = 2      # overlapping
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def within_reach(dx, dy, rs, dvx, dvy, dt):
     """Whether a pair (or a wall) at separation ``(dx, dy)`` with contact
     distance ``rs`` and predicted relative velocity ``(dvx, dvy)`` touches or
@@ -143,7 +143,7 @@ def within_reach(dx, dy, rs, dvx, dvy, dt):
     return d2 < reach * reach
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_half, m_i, m_j,
             w_i_half, w_j_half, kn, nu, ks, mu, spring, dt, frictional, dvx_t, dvy_t):
     """Force of one contact on body i: normal (2.4), tangential (2.5)-(2.9).

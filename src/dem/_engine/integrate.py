@@ -57,9 +57,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .contact import TOUCH, closest_on_wall, contact, within_reach
+from .jit import kernel
 from .neighbors import min_image, rebuild
 from .state import LEAPFROG, VERLET, Status
 
@@ -76,7 +77,7 @@ ESCAPED = int(Status.ESCAPED)
 __all__ = ["run_steps", "sweep", "force_sweep", "update", "LEAPFROG", "VERLET"]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _check(pos, vel, periodic, box_w, y_low, y_high):
     for i in range(pos.shape[0]):
         for k in range(2):
@@ -89,7 +90,7 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
     return OK
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def sweep(p, nb, fb, walls, model, friction, t, dt):
     """The force pass: contact forces of every pair (2.4)-(2.9) and
     particle-wall contact at time ``t`` into the per-thread buffers of ``fb``
@@ -104,7 +105,7 @@ def sweep(p, nb, fb, walls, model, friction, t, dt):
                   consts)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def force_sweep(p, nb, fb, walls, model, friction, t, dt):
     """Forces, wall forces and counts only (:func:`sweep`, which since issue
     28 part B never integrates: the name stays for Verlet's first forces)."""
@@ -118,7 +119,7 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 # the springs, spins and torques are then skipped at run time, in the same
 # compiled code as a frictional scene's.
 
-@njit(cache=True)
+@kernel()
 def run_constants(model, t, dt):
     """The run constants of one force sweep packed in one float64 array, in the
     order :func:`_sweep_segments` unpacks them (LAMMPS passes a params struct,
@@ -135,7 +136,7 @@ def run_constants(model, t, dt):
 
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _relative_speed_bound(v_eval):
     """``((max vx - min vx) + (max vy - min vy)) (1 + 1e-9)`` over the
     predicted velocities: a bound on ``|dvx| + |dvy|`` of every pair, hence
@@ -159,7 +160,7 @@ def _relative_speed_bound(v_eval):
     return ((hi_x - lo_x) + (hi_y - lo_y)) * (1.0 + 1e-9)
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@kernel(error_model="numpy", parallel=True)
 def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, hist, wstart,
                   wlist, wall_hist, wall_touch, segments, seg_chunks, force_buf, wall_force_buf,
                   counts, wall_counts, torque, wall_a, wall_b, wall_kind, periodic, consts):
@@ -193,7 +194,7 @@ def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, 
 # parallel loop calls once per chunk and a one-chunk run calls directly (no
 # parallel region to enter each step).
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, mass, start,
                     pair_i, pair_j,
                     hist, wstart, wlist, wall_hist, wall_touch, segments, force_buf,
@@ -372,7 +373,7 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, m
 OPENING = 3      # _advance mode: Verlet's opening half kick and drift (a call's first step)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def _kick(vx, vy, w, kick, ax, ay, al, frictional):
     """``v += kick a`` (and the spin ``w`` when ``frictional``)."""
     vx += kick * ax
@@ -382,7 +383,7 @@ def _kick(vx, vy, w, kick, ax, ay, al, frictional):
     return vx, vy, w
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, gx, gy, dt,
              periodic, box_w, integrator, last, frictional):
     """Integrate one particle with its complete contact force ``(fx, fy)`` and
@@ -423,7 +424,7 @@ def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, 
 # reference count on every call (18 atomic operations per particle update,
 # more than the update itself).
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _sum_buffers(lo, hi, force_buf, torque):
     """Particles ``lo..hi-1``: the per-thread buffers summed into buffer 0 in
     thread order (``force[0] + force[1] + ...``), the others cleared. With
@@ -450,7 +451,7 @@ def _sum_buffers(lo, hi, force_buf, torque):
             torque[0, i] = tq
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque,
                   gx, gy, dt, periodic, box_w, integrator, last):
     """Particles ``lo..hi-1``: their complete force and torque read from
@@ -496,7 +497,7 @@ def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_
     return v2_max
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@kernel(error_model="numpy", parallel=True)
 def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx,
                    gy, dt, periodic, box_w, integrator, last):
     """:func:`_sum_buffers` and :func:`_update_range` over ``T`` index ranges
@@ -522,7 +523,7 @@ def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf
     return v2_max
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def update(p, fb, friction, model, integrator, last):
     """The update pass: every particle's buffers summed and integrated
     (:func:`_update_chunks`); returns the largest speed squared."""
@@ -532,7 +533,7 @@ def update(p, fb, friction, model, integrator, last):
                           model.periodic, model.box_w, integrator, last)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def _first_kick_drift(p, fb, friction, model):
     """Verlet: half kick and drift of a call's first step from the forces
     kept in the buffers; returns the largest speed squared."""
@@ -540,7 +541,7 @@ def _first_kick_drift(p, fb, friction, model):
                   np.bool_(False))      # typed, not literal: no extra specialisations
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _reduce_counts(fb, stats):
     """Per-thread contact counts and wall forces -> totals of this step."""
     n_contacts = 0
@@ -571,7 +572,7 @@ def _reduce_counts(fb, stats):
     return max_ratio
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(python=True, error_model="numpy")
 def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, stats):
     """Advance the state in place by up to ``n_steps`` steps from time ``t``.
 

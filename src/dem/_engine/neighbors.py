@@ -33,12 +33,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from .jit import kernel
 from .state import Neighbours
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def min_image(dx, box_w, periodic):
     """Minimum-image x separation for lateral periodicity."""
     if periodic:
@@ -46,7 +47,7 @@ def min_image(dx, box_w, periodic):
     return dx
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items, cx, cy, nx, ny,
               out, fill):
     """Partners ``j > i`` of row i closer than ``r_i + r_j + skin``: written,
@@ -101,7 +102,7 @@ def _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items, cx,
     return count
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@kernel(python=True, error_model="numpy", parallel="prange")
 def build_pairs(pos, radius, skin, periodic, box_w):
     """All pairs (i < j) with centre distance below ``r_i + r_j + skin``.
 
@@ -173,7 +174,7 @@ def build_pairs(pos, radius, skin, periodic, box_w):
     return start, partner
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def carry_history(old_start, old_partner, old_hist, start, partner):
     """History of the new pair list: pairs present before keep their
     tangential spring; new pairs start at zero (rows sorted: merge).
@@ -196,7 +197,7 @@ def carry_history(old_start, old_partner, old_hist, start, partner):
     return hist
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(python=True, error_model="numpy")
 def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offset_y, skin,
                           wall_hist, wall_touch):
     """For each particle, the walls closer than ``r + skin`` (CSR ``wstart``,
@@ -241,7 +242,7 @@ def build_wall_candidates(pos, radius, wall_a, wall_b, wall_kind, offset_x, offs
 STRIP_BINS = 64          # bins per chunk of the strip histogram (balance to ~1/64 of a chunk)
 
 
-@njit(cache=True)
+@kernel()
 def strip_owner(pos, start, wstart, threads, periodic, box_w):
     """The chunk of every particle: ``threads`` strips across the bed's longer
     extent (x or y), of about equal work (pairs + walls + 1 per row).
@@ -295,7 +296,7 @@ def strip_owner(pos, start, wstart, threads, periodic, box_w):
     return owner
 
 
-@njit(cache=True)
+@kernel()
 def index_owner(start, wstart, threads):
     """The chunk of every particle when chunks are contiguous ranges of the
     particle index of about equal work (pairs + walls + 1 per row)."""
@@ -312,7 +313,7 @@ def index_owner(start, wstart, threads):
     return owner
 
 
-@njit(cache=True)
+@kernel()
 def _shared_flags(owner, start, partner):
     n = start.shape[0] - 1
     shared = np.zeros(n, np.uint8)
@@ -332,7 +333,7 @@ def _shared_flags(owner, start, partner):
 MIXED_GROUP_COST = 8
 
 
-@njit(cache=True)
+@kernel()
 def _split_cost(owner, shared):
     n = owner.shape[0]
     mixed = 0
@@ -343,7 +344,7 @@ def _split_cost(owner, shared):
     return int(shared.sum()) + MIXED_GROUP_COST * mixed
 
 
-@njit(cache=True)
+@kernel()
 def split_work(start, partner, wstart, threads, pos, periodic, box_w):
     """The per-thread work split of a pair list: ``(chunks, rows, shared, shared_list)``.
 
@@ -385,7 +386,7 @@ def split_work(start, partner, wstart, threads, pos, periodic, box_w):
     return chunks, rows, shared, np.nonzero(shared)[0].astype(np.int64)
 
 
-@njit(cache=True)
+@kernel()
 def pair_traversal(start, partner, chunks, rows):
     """The force sweep's traversal of a split pair list: ``(pair_i, pair_j,
     segments, seg_chunks)``.
@@ -426,7 +427,7 @@ def pair_traversal(start, partner, chunks, rows):
     return pair_i, pair_j, segments, seg_chunks
 
 
-@njit(cache=True)
+@kernel(python=True)
 def work_split(start, partner, wstart, threads, pos, periodic, box_w):
     """:func:`split_work` and :func:`pair_traversal` together: the last eight
     fields of :class:`Neighbours`, ``(chunks, rows, shared, shared_list,
@@ -437,7 +438,7 @@ def work_split(start, partner, wstart, threads, pos, periodic, box_w):
     return chunks, rows, shared, shared_list, pair_i, pair_j, segments, seg_chunks
 
 
-@njit(cache=True)
+@kernel()
 def rebuild(pos, radius, nb, walls, skin, periodic, box_w, offset_x, offset_y):
     """The next :class:`Neighbours`: new pair list (history carried over),
     wall candidates (history of dropped walls cleared, in place), positions
@@ -520,7 +521,7 @@ def spatial_order(pos, line, periodic, box_w, strips=1) -> np.ndarray:
     return np.lexsort((pos[:, 0], lines, strip)).astype(np.int64)
 
 
-@njit(cache=True)
+@kernel(python=True)
 def _permute_pairs(start, partner, hist, rank):
     """The half pair list in the new numbering (``rank[old] = new``): each
     pair goes to the row of its lower new index, partners sorted, with its
