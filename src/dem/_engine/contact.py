@@ -26,10 +26,13 @@ Per contact of particle i with j (or a wall), ``n`` points from i to j,
   Both cases are one routine, :func:`contact`, with ``arm_share`` 1/2 or 1.
 
 :func:`contact` is the one contact routine for particle pairs and walls; the
-sweep of :mod:`dem._engine.integrate` calls it for every pair and wall candidate (it is
-inlined, so that numba passes no arrays across calls). A frictionless scene
-compiles it with ``frictional=False`` as a constant, which removes the
-tangential spring, its history and all torques from the generated code.
+sweep of :mod:`dem._engine.integrate` calls it for every pair and wall candidate. It
+takes and returns scalars only and is compiled once, then inlined by LLVM at
+both call sites (``forceinline``); until issue 28 (item 6) numba inlined it in
+its own IR (``inline="always"``), which typed and lowered it twice on a cold
+compile. The small helpers stay inlined in numba's IR. For a frictionless
+scene the sweep passes ``frictional=False`` at run time, which skips the
+tangential spring, its history and the torques.
 
 Contact laws are :class:`dem._engine.state.ContactLaw` tuples ``(kn, nu, ks, mu)``.
 """
@@ -143,7 +146,7 @@ def within_reach(dx, dy, rs, dvx, dvy, dt):
     return d2 < reach * reach
 
 
-@kernel(python=True, error_model="numpy", inline="always")
+@kernel(error_model="numpy", forceinline=True)
 def contact(dx, dy, rs, r_small, r_i, r_j, arm_share, dvx, dvy, dvx_half, dvy_half, m_i, m_j,
             w_i_half, w_j_half, kn, nu, ks, mu, spring, dt, frictional, dvx_t, dvy_t):
     """Force of one contact on body i: normal (2.4), tangential (2.5)-(2.9).

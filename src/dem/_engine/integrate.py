@@ -64,7 +64,7 @@ from .jit import kernel
 from .neighbors import min_image, rebuild
 from .state import LEAPFROG, VERLET, Status
 
-# The per-step wrappers (sweep, force_sweep, update, _first_kick_drift) are
+# The per-step wrappers (sweep, update) are
 # inlined into run_steps in numba's IR (inline="always"): compiled as
 # functions of their own, each one's finalisation took another 2-6 s (idle
 # CPU) of the cold compile over the kernels it calls, for no run-time gain
@@ -74,7 +74,7 @@ NOT_FINITE = int(Status.NOT_FINITE)
 OVERLAP = int(Status.OVERLAP)
 ESCAPED = int(Status.ESCAPED)
 
-__all__ = ["run_steps", "sweep", "force_sweep", "update", "LEAPFROG", "VERLET"]
+__all__ = ["run_steps", "sweep", "update", "LEAPFROG", "VERLET"]
 
 
 @kernel(error_model="numpy")
@@ -103,13 +103,6 @@ def sweep(p, nb, fb, walls, model, friction, t, dt):
                   nb.segments, nb.seg_chunks, fb.force, fb.wall_force, fb.counts,
                   fb.wall_counts, friction.torque, walls.a, walls.b, walls.kind, model.periodic,
                   consts)
-
-
-@kernel(python=True, error_model="numpy", inline="always")
-def force_sweep(p, nb, fb, walls, model, friction, t, dt):
-    """Forces, wall forces and counts only (:func:`sweep`, which since issue
-    28 part B never integrates: the name stays for Verlet's first forces)."""
-    sweep(p, nb, fb, walls, model, friction, t, dt)
 
 
 # The parallel loops below take plain arrays, not bundles: inside a numba
@@ -533,14 +526,6 @@ def update(p, fb, friction, model, integrator, last):
                           model.periodic, model.box_w, integrator, last)
 
 
-@kernel(python=True, error_model="numpy", inline="always")
-def _first_kick_drift(p, fb, friction, model):
-    """Verlet: half kick and drift of a call's first step from the forces
-    kept in the buffers; returns the largest speed squared."""
-    return update(p, fb, friction, model, np.int64(OPENING),
-                  np.bool_(False))      # typed, not literal: no extra specialisations
-
-
 @kernel(error_model="numpy")
 def _reduce_counts(fb, stats):
     """Per-thread contact counts and wall forces -> totals of this step."""
@@ -616,23 +601,14 @@ def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, 
             p.w_eval[i] = p.omega[i]
         fb.force[:, :, :] = 0.0
         friction.torque[:, :] = 0.0
-    if integrator == VERLET:
-        if need_rebuild:
-            nb = rebuild(p.pos, p.radius, nb, walls, skin, model.periodic, model.box_w,
-                         a_h * math.sin(w_d * t), a_v * math.sin(w_d * t))
-            travel = 0.0
-            wall_travel = 0.0
-            stats.rebuilds[0] += 1
-        if not valid:
-            force_sweep(p, nb, fb, walls, model, friction, t, 0.0)   # F_0, no spring increment
-            fb.wall_force[:, :, :] = 0.0
-        v2_max = _first_kick_drift(p, fb, friction, model)
-        t += dt
-        travel += math.sqrt(v2_max) * dt
-        wall_travel += wall_speed * dt
-        need_rebuild = travel > 0.5 * skin or travel + wall_travel > skin
-
-    for step in range(n_steps):
+    # One loop, with one call site each of rebuild, sweep and update (every
+    # inlined call site is typed and lowered again on a cold compile: issue
+    # 28, item 6). Verlet starts at step -1, the opening: the rebuild check,
+    # F_0 when there is no state (no spring increment, no counts), and the
+    # half kick and drift (OPENING); the same operations in the same order as
+    # a separate opening block.
+    for step in range(-1 if integrator == VERLET else 0, n_steps):
+        opening = step < 0
         last = step == n_steps - 1
         if need_rebuild:
             nb = rebuild(p.pos, p.radius, nb, walls, skin, model.periodic, model.box_w,
@@ -640,14 +616,22 @@ def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, 
             travel = 0.0
             wall_travel = 0.0
             stats.rebuilds[0] += 1
-        sweep(p, nb, fb, walls, model, friction, t, dt)              # the force pass
-        max_ratio = _reduce_counts(fb, stats)
-        v2_max = update(p, fb, friction, model, integrator, last)    # the update pass
-        if integrator == LEAPFROG or not last:
+        max_ratio = 0.0
+        if not (opening and valid):
+            sweep(p, nb, fb, walls, model, friction, t, 0.0 if opening else dt)  # force pass
+            if opening:
+                fb.wall_force[:, :, :] = 0.0          # F_0 only: no wall totals, no counts
+            else:
+                max_ratio = _reduce_counts(fb, stats)
+        v2_max = update(p, fb, friction, model, np.int64(OPENING) if opening else integrator,
+                        last and not opening)                          # the update pass
+        if opening or integrator == LEAPFROG or not last:
             t += dt
             travel += math.sqrt(v2_max) * dt
             wall_travel += wall_speed * dt
             need_rebuild = travel > 0.5 * skin or travel + wall_travel > skin
+        if opening:
+            continue
         stats.steps[0] += 1
         if max_ratio > model.blowup_overlap:
             return OVERLAP, step + 1, t, nb
