@@ -10,7 +10,10 @@ Beds:
   60 cycles on a 50 MHz Sparc 20),
 * Table 3.1 (N = 2000, W/d = 100, h0/d = 20) and a 20000-disc bed (ten
   Table 3.1 beds side by side),
-* scaling with N = 1e3 ... 1e5 (tiled settled Table 2.3 beds, same steps),
+* scaling with N = 1e3 ... 1e5 (tiled settled Table 2.3 beds, same steps), with
+  the size where 2 threads start to beat 1, what ``threads=None`` picks at
+  each size, and the two-core comparisons at 1000-2000 and 2e4-1e5 discs
+  (``scaling_summary``: :func:`dem.bench.targets.scaling_summary`),
 * memory per particle, compile time (cold, in a fresh interpreter with an
   empty ``NUMBA_CACHE_DIR``, and the load from that cache; ``--quick``: the
   cached load only),
@@ -30,6 +33,10 @@ Beds:
 * each bed also with its rows sorted in space first (``dem_sorted``:
   ``Simulation.sort()``, what ``sort_every`` does; LAMMPS sorts its atoms
   every 1000 steps by default).
+
+``targets`` lists every target of issue 28 beside its measured number, the
+machine's limit beside the ns per particle-step, and by how much a target is
+missed (:func:`dem.bench.targets.issue28_targets`).
 
 Every dem run starts from the same settled state as its LAMMPS twin
 (``dem.Simulation.from_state``); LAMMPS times are its own loop time.
@@ -55,6 +62,7 @@ import dem
 from dem.bench import engine
 from dem.bench.engine import MAX_THREADS, load_average, settled
 from dem.bench.lammps import bed_table, bed_throughput
+from dem.bench.targets import issue28_targets, scaling_summary
 from dem.plot.bench import plot_bench
 from _common import output_dir, save, set_output_dir
 
@@ -84,6 +92,11 @@ def loaded_case(quick: bool, bases=None, busy_processes=None) -> dict:
                                       100 if quick else 400)],
                                     2 if quick else 3, busy_processes=busy_processes)
 
+
+# the scaling's bed sizes (tiled Table 2.3 beds): enough between 1e3 and 1e4 to place the
+# size where 2 threads start to pay (dem.bench.targets.thread_crossover)
+SCALING_SIZES = {False: (1000, 2000, 3000, 5000, 10000, 20000, 100000),
+                 True: (1000, 10000)}
 
 PARTS = ("compile", "beds", "loaded", "full_run", "sweep", "scaling", "frictionless",
          "restitution")
@@ -148,7 +161,7 @@ def main():
             + bed_throughput("Table 3.1\nN = 2000", base31, 1, 1000 if q else 10000, reps)
             + bed_throughput("10 x Table 3.1\nN = 20000", base31, 10, 200 if q else 2000, reps))
         results["beds"] = beds.to_dict(orient="records")
-        ratios, table = bed_table(beds)
+        ratios, table = bed_table(beds, MACHINE_LIMIT["ns_per_particle_step_one_core"])
         results.update(ratios)
         # the per-bed ratios (against the faster LAMMPS style first) as a table
         table.to_csv(out / f"{stem}_beds.csv", index=False)
@@ -161,8 +174,11 @@ def main():
         results["sweep_2_runs"] = engine.sweep_throughput(2.0 if q else 20.0)
     sc_df = pd.DataFrame()
     if "scaling" in parts:
-        sc_df = engine.scaling(base23, (1000, 10000, 100000), 200 if q else 2000)
+        sc_df = engine.scaling(base23, SCALING_SIZES[q], 200 if q else 2000)
         results["scaling"] = sc_df.to_dict(orient="records")
+        # where 2 threads start to pay, what threads=None picks, the two-core targets
+        results["scaling_summary"] = scaling_summary(
+            sc_df, dem.simulation.THREADS_PAY_FROM, MACHINE_LIMIT["ns_per_particle_step_one_core"])
     if "frictionless" in parts:
         results["frictionless"] = [engine.frictionless_gain(p, 500 if q else 5000)
                                    for p in ("table_6_1", "table_7_1")]
@@ -183,6 +199,9 @@ def main():
             results["kept_from_previous_run"] = {
                 "keys": kept, "note": "not measured by this --parts run: copied from the "
                 "previous bench_dem.json (its own run, older engine)"}
+    # every issue-28 target beside its measured number (and by how much it is missed)
+    results["targets"] = issue28_targets(results, "python figures/bench_dem.py"
+                                         + (" --quick" if q else ""))
     (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
     if len(sc_df):
         sc_df.to_csv(out / f"{stem}.csv", index=False)

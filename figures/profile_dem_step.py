@@ -18,7 +18,13 @@ side, after the bed is settled and vibrated for a few cycles, this times
   timed the chunk-boundary particles' update (``shared_us``),
 * ``rebuild``: one neighbour-list rebuild times the measured rebuilds per step,
 * ``fork_join``: an empty ``prange`` region of the same width (numba's
-  threading layer's own cost per parallel region).
+  threading layer's own cost per parallel region);
+
+and, on one thread over one drive cycle of the Table 2.3 and 3.1 beds, where a
+step's time goes: the far-pair rejection, the near pairs' contacts, the walls,
+the update pass and the rebuilds (``breakdown_one_thread``,
+:func:`dem.bench.profile.step_breakdown`, thread CPU time), beside the machine's
+limit of 6-9 ns per particle-step (``shared/reviews/engine-performance-r3.md``).
 
 Writes ``profile_dem_step.json`` (``--out`` folder; default ``figures/out``,
 git-ignored). Needs an otherwise idle machine.
@@ -28,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import pathlib
 import sys
 import time
@@ -40,6 +47,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import dem  # noqa: E402
 from dem._engine import integrate, neighbors  # noqa: E402
 from dem._engine.integrate import LEAPFROG, VERLET  # noqa: E402
+from dem.bench.profile import step_breakdown  # noqa: E402
 
 
 @njit(cache=True, parallel=True)
@@ -140,7 +148,17 @@ def main(argv=None) -> None:
     ap.add_argument("--steps", type=int, default=400)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--snapshots", type=int, default=10,
+                    help="chunks of the cycle of the one-thread breakdown (0: skip it)")
     a = ap.parse_args(argv)
+    # one thread, over a cycle: pair rejection, contacts, walls, update, rebuild
+    # (dem.bench.profile.step_breakdown), beside the machine's limit
+    breakdown = []
+    for name in ([] if a.snapshots == 0 else ["table_2_3", "table_3_1"]):
+        b = step_breakdown(dem.Scene.preset(name), snapshots=a.snapshots)
+        breakdown.append(b)
+        print(json.dumps({"scene": name, **{k: round(v, 2) for k, v in b["cycle_mean"].items()}}),
+              flush=True)
     base = dem.Scene.preset("table_3_1")
     beds = [base, base.replace(n_particles=10 * base.n_particles, width=10 * base.width)]
     rows = []
@@ -153,7 +171,11 @@ def main(argv=None) -> None:
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "profile_dem_step.json").write_text(json.dumps(
-        {"rows": rows, "threading_layer": numba.threading_layer(),
+        {"rows": rows, "breakdown_one_thread": breakdown,
+         "machine_limit_ns_per_particle_step_one_core": [6.0, 9.0],
+         "machine_limit_source": "shared/reviews/engine-performance-r3.md, section 1",
+         "load_average": [round(x, 2) for x in os.getloadavg()],
+         "threading_layer": numba.threading_layer(),
          "cpus": numba.config.NUMBA_NUM_THREADS}, indent=1) + "\n")
 
 

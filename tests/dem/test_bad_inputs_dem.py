@@ -785,6 +785,21 @@ ENTRIES: dict[str, Entry] = {
     "bench.lammps.lammps_input": Entry(
         lambda **kw: __import__("dem.bench").bench.lammps.lammps_input(**kw),
         lambda: {"sim": "not a simulation", "steps": 10, "folder": "."}),
+    "bench.targets.thread_crossover": Entry(
+        lambda **kw: __import__("dem.bench").bench.targets.thread_crossover(**kw),
+        lambda: {"sizes": [1000, 10000], "ns_1": [20.0, 20.0], "ns_2": [25.0, 15.0]}),
+    "bench.targets.scaling_summary": Entry(
+        lambda **kw: __import__("dem.bench").bench.targets.scaling_summary(**kw),
+        lambda: {"scaling": [{"code": "dem", "threads": t, "n_particles": 1000,
+                              "ns_per_particle_step": 20.0} for t in (1, 2)],
+                 "threads_pay_from": 1500}),
+    "bench.targets.issue28_targets": Entry(
+        lambda **kw: __import__("dem.bench").bench.targets.issue28_targets(**kw),
+        lambda: {"results": {}}),
+    "bench.profile.step_breakdown": Entry(
+        lambda **kw: __import__("dem.bench").bench.profile.step_breakdown(**kw),
+        lambda: {"scene": dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.01),
+                 "snapshots": 1, "inner": 1, "repeats": 1}),
     "bench.engine.bed_key": Entry(
         lambda **kw: __import__("dem.bench").bench.engine.bed_key(**kw),
         lambda: {"label": "Table 2.3\nN = 1000"}),
@@ -1596,6 +1611,21 @@ CASES: list[Case] = _scene_cases() + [
                 [{"bed": "", "code": "dem", "threads": 1, "particle_steps_per_s": 1.0}])],
     *[bad("bench.lammps.lammps_input", "sim", v) for v in ("not a simulation", None)],
     *[bad("bench.engine.bed_key", "label", v) for v in ("", None, 3)],
+    *[bad("bench.lammps.bed_ratios", "limit", v) for v in ([9.0, 6.0], [1.0])],
+    *[bad("bench.targets.thread_crossover", "sizes", v)
+      for v in ([], [10000, 1000], [0, 1000], [[1000, 2000]])],
+    *[bad("bench.targets.thread_crossover", "ns_1", v) for v in ([20.0], [-1.0, 1.0])],
+    bad("bench.targets.thread_crossover", "ns_2", [float("nan"), 1.0]),
+    *[bad("bench.targets.scaling_summary", "scaling", v)
+      for v in ([{"code": "dem"}], [{"code": "lammps_granular", "threads": 1,
+                                     "n_particles": 1000, "ns_per_particle_step": 1.0}])],
+    *[bad("bench.targets.scaling_summary", "threads_pay_from", v) for v in (0, 1.5, True)],
+    *[bad("bench.targets.scaling_summary", "limit", v) for v in ([9.0, 6.0], [1.0])],
+    *[bad("bench.targets.issue28_targets", "results", v) for v in (None, [1])],
+    bad("bench.targets.issue28_targets", "command", 3),
+    *[bad("bench.profile.step_breakdown", "scene", v) for v in (None, "table_2_3")],
+    *[bad("bench.profile.step_breakdown", k, v) for k in ("snapshots", "inner", "repeats")
+      for v in (0, 1.5)],
     *[bad("bench.engine.loaded_ratios", "runs", v)
       for v in ([{"bed": "b", "case": "1 thread", "particle_steps_per_s": 1.0}], [{"x": 1}])],
     *[bad("bench.engine.restitution_vs_dt", "restitutions", v, isolate=True)

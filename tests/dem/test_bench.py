@@ -3,6 +3,7 @@ inputs with known answers (no timing is asserted)."""
 from __future__ import annotations
 
 import json
+import math
 import os
 
 import matplotlib
@@ -209,6 +210,12 @@ def test_plot_bench_returns_its_axes():
         "frictionless": [{"preset": "table_6_1", "speedup_frictionless": 1.3}]}
     ax = plot_bench(results)
     assert ax.shape == (2, 2) and len(ax[0, 0].patches) > 0
+    n_lines = len(ax[0, 1].lines)
+    # the thread crossover and the default's threshold as two vertical lines
+    results["scaling_summary"] = {"crossover": {"n": 4000.0}, "threads_pay_from": 1500}
+    ax = plot_bench(results)
+    xs = sorted(ln.get_xdata()[0] for ln in ax[0, 1].lines[n_lines:])
+    assert len(ax[0, 1].lines) == n_lines + 2 and xs == [1500, 4000.0]
     with pytest.raises(ValueError, match="beds"):
         plot_bench({})
     import matplotlib.pyplot as plt
@@ -323,3 +330,117 @@ def test_observer_cost_times_every_field_observer():
     assert {o.calls for o in light.values()} == {sim.samples_per_cycle}
     with pytest.raises(TypeError, match="obs"):
         fields.Timed(None)
+
+
+# ---- dem.bench.targets (issue 28): known answers on synthetic timings
+
+def test_thread_crossover_is_interpolated_in_log_n():
+    from dem.bench.targets import thread_crossover
+    # speed-up 0.8 at 1e3 and 1.2 at 1e4: it reaches 1 half way in log N, at 10**3.5
+    r = thread_crossover([1000, 10000], [8.0, 12.0], [10.0, 10.0])
+    assert r["how"] == "interpolated" and r["n"] == pytest.approx(10 ** 3.5)
+    assert r["speedups"] == pytest.approx([0.8, 1.2])
+    # the first winning size counts, not a later dip
+    r = thread_crossover([1e3, 1e4, 1e5], [1.0, 2.0, 1.0], [2.0, 1.0, 2.0])
+    assert r["n"] == pytest.approx(10 ** (3 + 0.5 / 1.5))
+    assert thread_crossover([1000, 2000], [2.0, 2.0], [1.0, 1.0])["how"] == \
+        "at or below the smallest size"
+    never = thread_crossover([1000, 2000], [1.0, 1.0], [2.0, 2.0])
+    assert never["n"] is None and never["how"] == "above the largest size"
+
+
+def _scaling_rows():
+    """dem on 1 and 2 threads and both LAMMPS styles on 1 and 2 ranks at four sizes:
+    the 2-thread speed-up is 0.5, 0.9, 1.1, 1.5 and 1.8 at 1000 ... 100000."""
+    speedup = {1000: 0.5, 2000: 0.9, 10000: 1.1, 20000: 1.5, 100000: 1.8}
+    rows = []
+    for n, s in speedup.items():
+        rows += [{"code": "dem", "threads": 1, "n_particles": n, "ns_per_particle_step": 20.0},
+                 {"code": "dem", "threads": 2, "n_particles": n,
+                  "ns_per_particle_step": 20.0 / s},
+                 {"code": "lammps_granular", "threads": 1, "n_particles": n,
+                  "ns_per_particle_step": 60.0},
+                 {"code": "lammps_hooke_history", "threads": 1, "n_particles": n,
+                  "ns_per_particle_step": 40.0},
+                 {"code": "lammps_granular", "threads": 2, "n_particles": n,
+                  "ns_per_particle_step": 30.0},
+                 {"code": "lammps_hooke_history", "threads": 2, "n_particles": n,
+                  "ns_per_particle_step": 25.0}]
+    return rows
+
+
+def test_scaling_summary_crossover_default_and_two_core_ratios():
+    from dem.bench.targets import scaling_summary
+    s = scaling_summary(_scaling_rows(), threads_pay_from=1500, limit=[6.0, 9.0])
+    by_n = {ln["n_particles"]: ln for ln in s["sizes"]}
+    assert by_n[1000]["lammps_best_1_rank_style"] == "hooke_history"
+    assert by_n[1000]["dem_1_thread_vs_lammps_best_1_rank"] == pytest.approx(2.0)
+    assert by_n[1000]["default_threads"] == 1 and by_n[1000]["default_vs_best"] == 1.0
+    # at 2000 the default takes 2 threads, which run at 0.9x of one
+    assert by_n[2000]["default_threads"] == 2
+    assert by_n[2000]["default_vs_best"] == pytest.approx(0.9)
+    assert by_n[1000]["dem_1_thread_over_limit"] == pytest.approx([20 / 9, 20 / 6])
+    # speed-up 0.9 at 2000 and 1.1 at 10000: 1 half way in log N
+    assert s["crossover"]["n"] == pytest.approx(math.sqrt(2000 * 10000))
+    assert s["default_one_thread_below_crossover"] is False      # 2000 takes 2 threads
+    assert scaling_summary(_scaling_rows(), 3000)["default_one_thread_below_crossover"] is True
+    # two cores: 1000-2000 on dem's faster choice (1 thread: 25/20), 2e4-1e5 on 2 threads
+    small, large = s["two_cores_small_beds"], s["two_cores_large_beds"]
+    assert small["least_ratio"] == pytest.approx(25 / 20) and small["sizes"] == [1000, 2000]
+    assert large["least_ratio"] == pytest.approx(25 / (20 / 1.5)) and large["at_n"] == 20000
+
+
+def test_issue28_targets_say_met_or_missed_and_by_how_much():
+    from dem.bench.targets import issue28_targets
+    results = {"ratios_Table_2_3": {"dem_1_thread_vs_lammps_granular_1_rank": 2.5,
+                                    "dem_1_thread_vs_lammps_hooke_history_1_rank": 2.3,
+                                    "dem_1_thread_ns_per_particle_step": 24.0,
+                                    "dem_best_vs_lammps_best_2_ranks": 2.2},
+               "machine_limit": {"ns_per_particle_step_one_core": [6.0, 9.0]},
+               "compile": {"cold_compile_s": 33.0, "cold_compile_cpu_s": 30.0},
+               "loaded": {"ratios_Table_2_3": {"default_2_threads_vs_1_thread": 0.95,
+                                               "default_threads_None_vs_1_thread": 1.0},
+                          "ratios_Table_3_1": {"default_2_threads_vs_1_thread": 0.85,
+                                               "default_threads_None_vs_1_thread": 1.0}}}
+    t = issue28_targets(results, "cmd")
+    g = t["Table_2_3: dem_1_thread_vs_lammps_granular_1_rank"]
+    assert g["met"] is False and g["missed_by"] == pytest.approx(3.0 / 2.5)
+    assert t["Table_2_3: dem_1_thread_vs_lammps_hooke_history_1_rank"]["met"] is True
+    ns = t["Table_2_3: dem_1_thread_ns_per_particle_step"]
+    assert ns["missed_by"] == pytest.approx(2.0) and ns["machine_limit_ns"] == [6.0, 9.0]
+    assert t["Table_2_3: dem_best_vs_lammps_best_2_ranks"]["met"] is True
+    assert t["Table_3_1: dem_1_thread_ns_per_particle_step"]["met"] is None   # not measured
+    c = t["cold compile, wall s"]
+    assert c["met"] is False and c["missed_by"] == pytest.approx(1.1) and c["command"] == "cmd"
+    lo = t["loaded (one busy process per core): default_2_threads_vs_1_thread, least over beds"]
+    assert lo["measured"] == 0.85 and lo["at_bed"] == "Table_3_1" and lo["met"] is False
+
+
+def test_bed_ratios_record_the_machine_limit_beside_the_cost():
+    r = lammps.bed_ratios(_rows("b", MED), limit=[6.0, 9.0])
+    assert r["machine_limit_ns_per_particle_step"] == [6.0, 9.0]
+    assert r["dem_1_thread_over_machine_limit"] == pytest.approx([1e7 / 9, 1e7 / 6])
+    # two cores: dem's faster choice (2 threads, 180) against the best on 2 ranks (150)
+    assert r["dem_best_vs_lammps_best_2_ranks"] == pytest.approx(180 / 150)
+
+
+def test_step_breakdown_parts_add_up_on_a_tiny_bed():
+    """dem.bench.profile.step_breakdown on a 40-disc bed, two chunks of a cycle:
+    every part is timed, contacts are pairs less rejection, the parts and
+    ``other`` add up to the measured step, and the counts are the bed's."""
+    import dem
+    from dem.bench.profile import PARTS, step_breakdown
+    b = step_breakdown(dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.01),
+                       snapshots=2, inner=2, repeats=1)
+    assert b["n_particles"] == 40 and len(b["snapshots"]) == 2
+    for row in b["snapshots"]:
+        assert set(PARTS) <= set(row)
+        assert row["contacts"] == pytest.approx(row["pairs"] - row["rejection"])
+        assert row["step"] == pytest.approx(row["sweep"] + row["update"] + row["rebuild"]
+                                            + row["other"])
+        assert all(row[k] > 0 for k in ("step", "sweep", "rejection", "pairs", "walls",
+                                         "update", "one_rebuild"))
+        assert 0 <= row["phase"] < 1 and row["candidate_pairs_per_particle"] > 0
+    m = b["cycle_mean"]
+    assert m["step"] == pytest.approx(np.mean([r["step"] for r in b["snapshots"]]))
+    assert b["shares"]["update"] == pytest.approx(m["update"] / m["step"])

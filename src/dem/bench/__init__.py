@@ -14,6 +14,11 @@
                (:mod:`dem.bench.energy`)
     fields     the field accumulators' share of a run's time
                (:mod:`dem.bench.fields`)
+    profile    where a one-thread step's time goes over a cycle: pair rejection,
+               contacts, walls, update, rebuild (:mod:`dem.bench.profile`)
+    targets    issue 28's targets beside a benchmark's numbers: where two
+               threads start to pay, the two-core comparison, the machine's
+               limit (:mod:`dem.bench.targets`)
 
 The pictures are in :mod:`dem.plot.bench`. These functions time what they are
 given and return plain dicts and DataFrames; the numbers are only as good as
@@ -27,6 +32,6 @@ Example
 >>> base = engine.settled(dem.Scene.preset("table_2_3"))      # doctest: +SKIP
 >>> engine.scaling(base, (1000, 10000), steps=200)           # doctest: +SKIP
 """
-from . import accuracy, energy, engine, fields, lammps, sorting
+from . import accuracy, energy, engine, fields, lammps, profile, sorting, targets
 
-__all__ = ["engine", "lammps", "accuracy", "sorting", "energy", "fields"]
+__all__ = ["engine", "lammps", "accuracy", "sorting", "energy", "fields", "profile", "targets"]

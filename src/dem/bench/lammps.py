@@ -227,16 +227,18 @@ def _check_rows(g, name: str) -> pd.DataFrame:
     return df
 
 
-def bed_ratios(g) -> dict:
+def bed_ratios(g, limit=None) -> dict:
     """Medians and ratios of one bed's rows (:func:`bed_throughput`).
 
     Against LAMMPS the faster style first: for 1 and 2 threads (ranks),
     ``lammps_best_style_<k>_rank(s)``, ``dem_<k>_thread(s)_vs_lammps_best_<k>_rank(s)``,
-    dem against each style, sorted dem against the best, and the two styles
-    against each other; then ``dem_1_thread_ns_per_particle_step``,
+    dem against each style, sorted dem against the best, the two styles
+    against each other, and ``dem_best_vs_lammps_best_2_ranks`` (the faster of
+    dem's 1 and 2 threads against the best on 2 ranks: two cores); then ``dem_1_thread_ns_per_particle_step``,
     ``thread_speedup_2``, ``two_runs_speedup``,
     ``thread_speedup_of_two_runs_ceiling``, the sorted ratios,
-    ``median_particle_steps_per_s`` (``"<code>_<threads>"`` -> median) and
+    ``median_particle_steps_per_s`` (``"<code>_<threads>"`` -> median),
+    ``machine_limit_ns_per_particle_step`` (with ``limit``) and
     ``load_average_1min_range``. A ratio whose rows are missing is left out.
 
     Parameters
@@ -244,6 +246,10 @@ def bed_ratios(g) -> dict:
     g : pandas.DataFrame or list of dict
         Rows with ``code``, ``threads``, ``particle_steps_per_s`` (optionally
         ``load_average``).
+    limit : sequence of two float, optional
+        The machine's limit, ns per particle-step on one core (low, high):
+        recorded beside dem's one-thread cost, with that cost over the
+        limit's high and low ends (``dem_1_thread_over_machine_limit``).
 
     Returns
     -------
@@ -268,11 +274,20 @@ def bed_ratios(g) -> dict:
             r[f"dem_{t}_vs_{code}_{rk}"] = float(mine / v)
         if sorted_ is not None:
             r[f"dem_sorted_{t}_vs_lammps_best_{rk}"] = float(sorted_ / styles[best])
+        if ranks == 2 and d1 is not None:       # two cores: one thread may be the faster
+            r["dem_best_vs_lammps_best_2_ranks"] = float(max(d1, d2) / styles[best])
         if len(styles) == 2:
             r[f"lammps_hooke_history_vs_granular_{rk}"] = float(
                 styles["lammps_hooke_history"] / styles["lammps_granular"])
     if d1 is not None:
         r["dem_1_thread_ns_per_particle_step"] = float(1e9 / d1)
+    if limit is not None:
+        lim = [float(x) for x in limit]
+        if len(lim) != 2 or not 0 < lim[0] <= lim[1]:
+            raise ValueError(f"limit must be two numbers 0 < low <= high, got {limit!r}")
+        r["machine_limit_ns_per_particle_step"] = lim
+        if d1 is not None:
+            r["dem_1_thread_over_machine_limit"] = [1e9 / d1 / lim[1], 1e9 / d1 / lim[0]]
     two = med.get(("dem_2_runs", 2))
     if d2 is not None and d1 is not None:
         r["thread_speedup_2"] = float(d2 / d1)
@@ -292,8 +307,10 @@ def bed_ratios(g) -> dict:
     return r
 
 
-def bed_table(beds) -> tuple[dict, pd.DataFrame]:
-    """:func:`bed_ratios` of every bed of ``beds`` (rows with a ``bed`` label).
+def bed_table(beds, limit=None) -> tuple[dict, pd.DataFrame]:
+    """:func:`bed_ratios` of every bed of ``beds`` (rows with a ``bed`` label),
+    each with the machine's ``limit`` (ns per particle-step on one core, low
+    and high; optional) beside dem's one-thread cost.
 
     Returns
     -------
@@ -309,7 +326,7 @@ def bed_table(beds) -> tuple[dict, pd.DataFrame]:
     ratios, medians = {}, []
     for bed, g in df.groupby("bed", sort=False):
         key = engine._bed_key(bed, "beds (bed labels)")
-        ratios[f"ratios_{key}"] = r = bed_ratios(g)
+        ratios[f"ratios_{key}"] = r = bed_ratios(g, limit)
         for name, v in r.items():
             if isinstance(v, (int, float)):
                 medians.append({"bed": key, "quantity": name, "value": v})

@@ -71,7 +71,8 @@ def plot_bench(results: dict, axes=None):
         The dict of ``bench_dem.json``: ``beds`` (rows of
         :func:`dem.bench.lammps.bed_throughput`) at least; optionally
         ``scaling``, ``restitution_vs_dt``, ``frictionless``, ``loaded``,
-        ``machine_limit``, ``kept_from_previous_run``.
+        ``machine_limit``, ``scaling_summary`` (the thread crossover and the
+        default's threshold, drawn on the scaling panel), ``kept_from_previous_run``.
     axes : 2 x 2 array of matplotlib Axes, optional
         Where to draw (None: a new 11 x 7.5 in figure).
 
@@ -128,6 +129,13 @@ def plot_bench(results: dict, axes=None):
     lim = results.get("machine_limit", {}).get("ns_per_particle_step_one_core")
     if lim:
         b.axhspan(lim[0], lim[1], color="k", alpha=0.1, label="machine limit, 1 core")
+    ss = results.get("scaling_summary") or {}
+    cross = (ss.get("crossover") or {}).get("n")
+    if cross:                       # where 2 threads start to beat 1 (dem.bench.targets)
+        b.axvline(cross, color="C0", ls=":", lw=1, label=f"2 threads pay from {cross:.0f}")
+    if ss.get("threads_pay_from"):
+        b.axvline(ss["threads_pay_from"], color="k", ls="-.", lw=0.8,
+                  label=f"threads=None: 2 from {ss['threads_pay_from']}")
     b.set_xscale("log")
     if len(sc_df):
         b.set_ylim(0, sc_df.ns_per_particle_step.max() * 1.2)

@@ -1,0 +1,196 @@
+"""Where a one-thread step's time goes over a drive cycle (issue 28): the
+far-pair rejection, the near pairs' contacts, the walls, the update pass and
+the rebuilds, in ns per particle-step, beside the whole step.
+
+:func:`step_breakdown` runs a settled bed through one cycle in
+``snapshots`` chunks. Each chunk's steps are timed as the run takes them
+(the cycle-weighted cost of a step), and at the start of each chunk the
+parts of a step are timed on copies of that state with the engine's own
+kernels, each in a compiled loop (no Python between calls):
+
+* ``rejection``: the pair loop with every pair rejected on positions and
+  radii alone (the first of :func:`dem._engine.integrate._sweep_segments`'s
+  two pair loops: all radii and the reach bound set to zero, which rejects
+  every pair after the same loads), no walls;
+* ``pairs``: the pair loops as a step runs them (rejection, then the exact
+  reach test and the contact law (2.4)-(2.9) of the pairs within reach), no
+  walls; ``contacts`` = ``pairs`` - ``rejection``;
+* ``walls``: the wall loop alone (an empty pair list);
+* ``sweep``: the whole force pass; ``update``: the update pass
+  (:func:`dem._engine.integrate._update_range`, leap-frog (2.13) or Verlet);
+* ``rebuild``: one neighbour-list rebuild times the rebuilds per step of the
+  chunk;
+* ``other``: the measured step less sweep, update and rebuild (the per-step
+  totals, the escape check, the reach bound, the call).
+
+Times are the calling thread's CPU time (``time.thread_time_ns``: a busy
+machine inflates them less than wall time), medians of ``repeats``.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numba import njit
+
+from bounceball.validation import check_int
+
+from .._engine import integrate, neighbors
+from .._engine.jit import python_entry
+from .._engine.state import LEAPFROG, VERLET
+from ..scene import Scene
+from ..simulation import Simulation, kernel_threads
+
+__all__ = ["step_breakdown", "PARTS"]
+
+PARTS = ("step", "sweep", "rejection", "pairs", "contacts", "walls", "update", "rebuild",
+         "other")
+"""The parts of :func:`step_breakdown`, ns per particle-step."""
+
+
+@njit(cache=True)
+def _sweeps(n, reach, pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, hist,
+            wstart, wlist, wall_hist, wall_touch, segments, force_buf, wall_force_buf, counts,
+            wall_counts, torque, wall_a, wall_b, wall_kind, periodic, consts):
+    for _ in range(n):
+        integrate._sweep_segments(np.uint64(0), 0, segments.shape[0], reach, pos, vel, v_eval,
+                                  omega, radius, mass, start, pair_i, pair_j, hist, wstart,
+                                  wlist, wall_hist, wall_touch, segments, force_buf,
+                                  wall_force_buf, counts, wall_counts, torque, wall_a, wall_b,
+                                  wall_kind, periodic, consts)
+
+
+@njit(cache=True)
+def _updates(n, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx, gy, dt,
+             periodic, box_w, integrator):
+    v2 = 0.0
+    for _ in range(n):
+        v2 = integrate._update_range(np.int64(0), np.int64(pos.shape[0]), pos, vel, v_eval,
+                                     omega, w_eval, mass, inertia, force_buf, torque, gx, gy,
+                                     dt, periodic, box_w, integrator, False)
+    return v2
+
+
+@njit(cache=True)
+def _rebuilds(n, pos, radius, nb, walls, skin, periodic, box_w, ox, oy):
+    for _ in range(n):
+        nb = neighbors.rebuild(pos, radius, nb, walls, skin, periodic, box_w, ox, oy)
+    return nb
+
+
+def _median_ns(fn, inner: int, repeats: int) -> float:
+    """Median thread-CPU nanoseconds of one call of ``fn(inner)``, per inner call."""
+    fn(1)                                           # compile and warm the caches
+    out = []
+    for _ in range(repeats):
+        t0 = time.thread_time_ns()
+        fn(inner)
+        out.append(time.thread_time_ns() - t0)
+    return float(np.median(out)) / inner
+
+
+def _parts_at(sim: Simulation, inner: int, repeats: int) -> dict:
+    """ns per particle of one sweep's parts, the update and one rebuild, on copies."""
+    p, nb, fb, w, m = sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model
+    n = p.pos.shape[0]
+    torque = sim._kernel_friction.torque
+    consts = python_entry(integrate.run_constants)(m, sim.t, m.dt)
+    reach = 1.25 * (0.5 * m.dt) * python_entry(integrate._relative_speed_bound)(p.v_eval)
+
+    def sweep(radius, start, wstart, reach_):
+        def fn(k):
+            _sweeps(k, reach_, p.pos, p.vel, p.v_eval, p.omega, radius, p.mass, start,
+                    nb.pair_i, nb.pair_j, nb.hist.copy(), wstart, nb.wlist,
+                    nb.wall_hist.copy(), nb.wall_touch.copy(), nb.segments, fb.force.copy(),
+                    fb.wall_force.copy(), fb.counts.copy(), fb.wall_counts.copy(),
+                    torque.copy(), w.a, w.b, w.kind, m.periodic, consts)
+        return _median_ns(fn, inner, repeats) / n
+
+    no_walls = np.zeros_like(nb.wstart)
+    out = {"sweep": sweep(p.radius, nb.start, nb.wstart, reach),
+           "rejection": sweep(np.zeros_like(p.radius), nb.start, no_walls, 0.0),
+           "pairs": sweep(p.radius, nb.start, no_walls, reach),
+           "walls": sweep(p.radius, np.zeros_like(nb.start), nb.wstart, reach)}
+    out["contacts"] = out["pairs"] - out["rejection"]
+    gx, gy = m.gravity
+    integ = VERLET if sim.scene.integrator == "verlet" else LEAPFROG
+
+    def update(k):
+        _updates(k, p.pos.copy(), p.vel.copy(), p.v_eval.copy(), p.omega.copy(),
+                 p.w_eval.copy(), p.mass, p.inertia, fb.force[:1].copy(), torque[:1].copy(),
+                 gx, gy, m.dt, m.periodic, m.box_w, integ)
+    out["update"] = _median_ns(update, inner, repeats) / n
+    a_v, a_h, w_d = m.drive
+
+    nb_copy = nb._make(a.copy() for a in nb)    # a rebuild writes the build positions
+
+    def rebuild(k):
+        _rebuilds(k, p.pos, p.radius, nb_copy, w, m.skin, m.periodic, m.box_w,
+                  a_h * np.sin(w_d * sim.t), a_v * np.sin(w_d * sim.t))
+    out["one_rebuild"] = _median_ns(rebuild, max(1, inner // 10), repeats) / n
+    out["candidate_pairs_per_particle"] = nb.pair_i.shape[0] / n
+    out["contacts_per_particle"] = sim.contact_count / n
+    return out
+
+
+def _snapshot(sim: Simulation, chunk: int, inner: int, repeats: int) -> dict:
+    """The parts at the current state, then ``chunk`` steps of the run, timed."""
+    n = sim.scene.n_particles
+    row = {"phase": (sim.t * sim.scene.frequency) % 1.0, **_parts_at(sim, inner, repeats)}
+    r0, s0 = int(sim.stats.rebuilds[0]), int(sim.stats.steps[0])
+    t0 = time.thread_time_ns()
+    sim.step(chunk)
+    row["step"] = (time.thread_time_ns() - t0) / (chunk * n)
+    row["rebuilds_per_step"] = ((int(sim.stats.rebuilds[0]) - r0)
+                                / (int(sim.stats.steps[0]) - s0))
+    row["rebuild"] = row["one_rebuild"] * row["rebuilds_per_step"]
+    row["other"] = row["step"] - row["sweep"] - row["update"] - row["rebuild"]
+    return row
+
+
+def step_breakdown(scene: Scene, snapshots: int = 10, inner: int = 50,
+                   repeats: int = 3) -> dict:
+    """Where a one-thread step of ``scene`` goes over one drive cycle.
+
+    Parameters
+    ----------
+    scene : dem.Scene
+        The bed; it is settled first (``Simulation.settle``), on one thread.
+    snapshots : int
+        Chunks of the cycle; the parts are timed at the start of each.
+    inner : int
+        Calls per timing of a part (one tenth of it for a rebuild).
+    repeats : int
+        Timings per part (their median is kept).
+
+    Returns
+    -------
+    dict
+        ``scene``, ``n_particles``, ``steps_per_cycle``; ``snapshots``: per
+        chunk its ``phase`` (cycles), the measured ``step`` and the parts
+        (:data:`PARTS`, ns per particle-step), ``rebuilds_per_step``,
+        ``candidate_pairs_per_particle`` and ``contacts_per_particle``;
+        ``cycle_mean``: each of those averaged over the chunks (every chunk
+        has the same number of steps, so this is the cycle-weighted cost);
+        ``shares``: each part's share of the mean step.
+    """
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
+    snapshots = check_int("snapshots", snapshots, 1)
+    inner = check_int("inner", inner, 1)
+    repeats = check_int("repeats", repeats, 1)
+    sim = Simulation(scene, threads=1)
+    sim.settle()
+    n = scene.n_particles
+    per_cycle = sim.steps_per_sample * sim.samples_per_cycle
+    chunk = max(1, per_cycle // snapshots)
+    rows = []
+    with kernel_threads(1):          # the list build's parallel loops on one thread, as a run
+        for _ in range(snapshots):
+            rows.append(_snapshot(sim, chunk, inner, repeats))
+    keys = [k for k in rows[0] if k != "phase"]
+    mean = {k: float(np.mean([r[k] for r in rows])) for k in keys}
+    shares = {k: mean[k] / mean["step"] for k in PARTS if k != "step"}
+    return {"scene": scene.name, "n_particles": n, "steps_per_cycle": per_cycle,
+            "steps_per_snapshot": chunk, "snapshots": rows, "cycle_mean": mean,
+            "shares": shares, "timer": "time.thread_time_ns (thread CPU time)"}
