@@ -26,9 +26,11 @@ from __future__ import annotations
 import types
 from typing import Any
 
-from numba import njit
+from numba import njit as _njit
 
 __all__ = ["kernel", "python_entry", "prange_only"]
+
+njit: Any = _njit      # (numba's stubs do not list the wrapper options)
 
 
 def prange_only() -> dict:
