@@ -168,8 +168,10 @@ def step_breakdown(scene: Scene, snapshots: int = 10, inner: int = 50,
     dict
         ``scene``, ``n_particles``, ``steps_per_cycle``; ``snapshots``: per
         chunk its ``phase`` (cycles), the measured ``step`` and the parts
-        (:data:`PARTS`, ns per particle-step), ``rebuilds_per_step``,
-        ``candidate_pairs_per_particle`` and ``contacts_per_particle``;
+        (:data:`PARTS`, ns per particle-step), ``one_rebuild`` (ns per
+        particle), ``rebuilds_per_step``, ``candidate_pairs_per_particle``
+        (the half list) and ``contacts_per_particle`` (touching in the step
+        before the snapshot);
         ``cycle_mean``: each of those averaged over the chunks (every chunk
         has the same number of steps, so this is the cycle-weighted cost);
         ``shares``: each part's share of the mean step.
