@@ -11,9 +11,11 @@ does). Each is lowered, optimised and turned into machine code on a cold
 compile, so :func:`kernel` drops the C wrapper of every kernel and the
 CPython entry point of the kernels that only other kernels call (they call
 the compiled function directly). Without them a cold compile of the engine
-took 30.1 s of CPU against 35.3 s (medians of 4 interleaved runs at load
-6-7, ``figures/bench_compile_ab_issue28_item6.json`` for the committed
-stage). The wrappers do no arithmetic: the trajectories are bitwise the same
+took 30.1 s of CPU against 35.3 s (a scratch A/B, medians of 4 interleaved
+runs at load 6-7); with the fewer inlined call sites of issue 28's second
+stage, 29.9 s against 37.3 s for the engine before
+(``figures/bench_compile_ab_issue28_item6.json``). The wrappers do no
+arithmetic: the trajectories are bitwise the same
 (``tests/trajectory_hashes.py``).
 
 ``parallel="prange"`` turns only the explicit ``prange`` loops into
