@@ -150,6 +150,8 @@ def main(argv=None) -> None:
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--snapshots", type=int, default=10,
                     help="chunks of the cycle of the one-thread breakdown (0: skip it)")
+    ap.add_argument("--breakdown-only", action="store_true",
+                    help="only the one-thread breakdown (no 1/2-thread rows)")
     a = ap.parse_args(argv)
     # one thread, over a cycle: pair rejection, contacts, walls, update, rebuild
     # (dem.bench.profile.step_breakdown), beside the machine's limit
@@ -162,7 +164,7 @@ def main(argv=None) -> None:
     base = dem.Scene.preset("table_3_1")
     beds = [base, base.replace(n_particles=10 * base.n_particles, width=10 * base.width)]
     rows = []
-    for sc in beds:
+    for sc in ([] if a.breakdown_only else beds):
         for th in a.threads:
             r = profile(sc, th, a.steps, a.repeats)
             rows.append(r)
