@@ -793,6 +793,11 @@ ENTRIES: dict[str, Entry] = {
         lambda: {"scaling": [{"code": "dem", "threads": t, "n_particles": 1000,
                               "ns_per_particle_step": 20.0} for t in (1, 2)],
                  "threads_pay_from": 1500}),
+    "bench.targets.bed_crossover": Entry(
+        lambda **kw: __import__("dem.bench").bench.targets.bed_crossover(**kw),
+        lambda: {"beds": [{"bed": "b", "code": "dem", "threads": t, "n_particles": 1000,
+                           "particle_steps_per_s": 1e6} for t in (1, 2)],
+                 "threads_pay_from": 1500}),
     "bench.targets.issue28_targets": Entry(
         lambda **kw: __import__("dem.bench").bench.targets.issue28_targets(**kw),
         lambda: {"results": {}}),
@@ -1623,6 +1628,10 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("bench.targets.scaling_summary", "limit", v) for v in ([9.0, 6.0], [1.0])],
     *[bad("bench.targets.issue28_targets", "results", v) for v in (None, [1])],
     bad("bench.targets.issue28_targets", "command", 3),
+    *[bad("bench.targets.bed_crossover", "beds", v)
+      for v in ([{"bed": "b", "code": "dem"}], [{"bed": "b", "code": "dem", "threads": 1,
+                                                 "n_particles": 10, "particle_steps_per_s": 1.0}])],
+    *[bad("bench.targets.bed_crossover", "threads_pay_from", v) for v in (0, 2.5, False)],
     *[bad("bench.profile.step_breakdown", "scene", v) for v in (None, "table_2_3")],
     *[bad("bench.profile.step_breakdown", k, v) for k in ("snapshots", "inner", "repeats")
       for v in (0, 1.5)],

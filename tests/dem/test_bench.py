@@ -444,3 +444,24 @@ def test_step_breakdown_parts_add_up_on_a_tiny_bed():
     m = b["cycle_mean"]
     assert m["step"] == pytest.approx(np.mean([r["step"] for r in b["snapshots"]]))
     assert b["shares"]["update"] == pytest.approx(m["update"] / m["step"])
+
+
+def test_bed_crossover_from_the_benchmark_beds():
+    from dem.bench.targets import bed_crossover
+    rows = []
+    for bed, n, s in (("Table 2.3\nN = 1000", 1000, 0.7), ("Table 3.1\nN = 2000", 2000, 0.8),
+                      ("10 x Table 3.1\nN = 20000", 20000, 1.5)):
+        for threads, v in ((1, 100.0), (2, 100.0 * s)):
+            rows += [{"bed": bed, "code": "dem", "threads": threads, "n_particles": n,
+                      "particle_steps_per_s": v * f} for f in (0.9, 1.0, 1.1)]
+        rows.append({"bed": bed, "code": "lammps_granular", "threads": 1, "n_particles": n,
+                     "particle_steps_per_s": 1.0})
+    b = bed_crossover(rows, 1500)
+    assert [ln["n_particles"] for ln in b["beds"]] == [1000, 2000, 20000]
+    assert b["beds"][1]["thread_speedup_2"] == pytest.approx(0.8)
+    # 0.8 at 2000, 1.5 at 20000: 1 at 2000 * 10 ** (0.2 / 0.7)
+    assert b["how"] == "interpolated" and b["n"] == pytest.approx(2000 * 10 ** (0.2 / 0.7))
+    assert b["default_one_thread_where_one_is_faster"] is False       # 2000 takes 2
+    assert bed_crossover(rows, 5000)["default_one_thread_where_one_is_faster"] is True
+    with pytest.raises(ValueError, match="beds"):
+        bed_crossover([r for r in rows if r["threads"] == 1], 1500)

@@ -3,7 +3,9 @@ start to beat one, the two-core comparison with LAMMPS, the distance to the
 machine's limit, and each target beside its measured number.
 
 :func:`thread_crossover` finds the bed size where a two-thread step becomes
-faster than a one-thread step, from costs measured at a few sizes;
+faster than a one-thread step, from costs measured at a few sizes
+(:func:`bed_crossover`: from the benchmark's beds, each vibrated for about a
+cycle);
 :func:`scaling_summary` turns the rows of :func:`dem.bench.engine.scaling`
 into one line per bed size (dem on 1 and 2 threads, the faster LAMMPS style
 on 1 and 2 ranks, what ``Simulation(threads=None)`` picks there and what it
@@ -21,7 +23,7 @@ import math
 import numpy as np
 import pandas as pd
 
-__all__ = ["thread_crossover", "scaling_summary", "issue28_targets", "TARGETS",
+__all__ = ["thread_crossover", "bed_crossover", "scaling_summary", "issue28_targets", "TARGETS",
            "SMALL_BEDS", "LARGE_BEDS"]
 
 SMALL_BEDS = (1000, 2000)
@@ -90,6 +92,58 @@ def thread_crossover(sizes, ns_1, ns_2) -> dict:
     f = (1.0 - s[k - 1]) / (s[k] - s[k - 1])
     out.update(n=float(math.exp(x0 + f * (x1 - x0))), how="interpolated")
     return out
+
+
+def bed_crossover(beds, threads_pay_from: int) -> dict:
+    """:func:`thread_crossover` from the per-bed rows of a benchmark
+    (:func:`dem.bench.lammps.bed_throughput`: each bed vibrated for about a
+    cycle, so the speed-ups are cycle-weighted, unlike a scaling run's few
+    thousand steps from the settled, dense state), and whether
+    ``Simulation(threads=None)`` takes one thread on every bed where one
+    thread is the faster.
+
+    Parameters
+    ----------
+    beds : pandas.DataFrame or list of dict
+        Rows with ``bed``, ``code``, ``threads``, ``n_particles``,
+        ``particle_steps_per_s``; the ``dem`` rows on 1 and 2 threads are used.
+    threads_pay_from : int
+        :data:`dem.simulation.THREADS_PAY_FROM`.
+
+    Returns
+    -------
+    dict
+        ``beds`` (per bed ``n_particles`` and ``thread_speedup_2``, by size),
+        the crossover (``n``, ``how``), ``threads_pay_from`` and
+        ``default_one_thread_where_one_is_faster``.
+    """
+    df = pd.DataFrame(beds)
+    need = {"bed", "code", "threads", "n_particles", "particle_steps_per_s"}
+    if not need <= set(df.columns):
+        raise ValueError(f"beds must have columns {sorted(need)}, got {sorted(df.columns)}")
+    if isinstance(threads_pay_from, bool) or not isinstance(threads_pay_from, (int, np.integer)) \
+            or threads_pay_from < 1:
+        raise ValueError(f"threads_pay_from must be an int >= 1, got {threads_pay_from!r}")
+    d = df[df.code == _DEM]
+    lines = []
+    for bed, g in d.groupby("bed", sort=False):
+        med = g.groupby("threads").particle_steps_per_s.median()
+        if 1 in med and 2 in med:
+            lines.append({"bed": str(bed).split("\n")[0], "n_particles": int(g.n_particles.iloc[0]),
+                          "thread_speedup_2": float(med[2] / med[1])})
+    lines.sort(key=lambda ln: ln["n_particles"])
+    if not lines:
+        raise ValueError("beds has no dem rows on both 1 and 2 threads")
+    sizes = [ln["n_particles"] for ln in lines]
+    if len(set(sizes)) != len(sizes):
+        raise ValueError(f"beds must have one bed per size, got sizes {sizes}")
+    cross = thread_crossover(sizes, [1.0] * len(lines),
+                             [1.0 / ln["thread_speedup_2"] for ln in lines])
+    return {"beds": lines, "n": cross["n"], "how": cross["how"],
+            "threads_pay_from": int(threads_pay_from),
+            "default_one_thread_where_one_is_faster": all(
+                ln["n_particles"] < threads_pay_from for ln in lines
+                if ln["thread_speedup_2"] < 1.0)}
 
 
 def _lammps_best(g: pd.DataFrame, ranks: int):
@@ -264,6 +318,16 @@ def issue28_targets(results: dict, command: str = "make bench-dem") -> dict:
             "threads_pay_from": ss["threads_pay_from"],
             "met": ss.get("default_one_thread_below_crossover"),
             "kind": "the default takes one thread below the crossover", "command": command}
+    if results.get("beds"):
+        pay_from = ss.get("threads_pay_from") or results.get("threads_pay_from")
+        if pay_from:
+            bc = bed_crossover(results["beds"], int(pay_from))
+            out["beds (about a cycle each): thread crossover"] = {
+                "measured": bc["n"], "how": bc["how"], "beds": bc["beds"],
+                "threads_pay_from": bc["threads_pay_from"],
+                "met": bc["default_one_thread_where_one_is_faster"],
+                "kind": "the default takes one thread where one is the faster",
+                "command": command}
     comp = results.get("compile", {})
     out["cold compile, wall s"] = _entry(comp.get("cold_compile_s"), TARGETS["cold_compile_s"],
                                          False, command)
