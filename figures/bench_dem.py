@@ -106,6 +106,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="short runs (used by make figures)")
     ap.add_argument("--plot-only", action="store_true", help="redraw the chart from the JSON")
+    ap.add_argument("--targets-only", action="store_true",
+                    help="recompute the scaling summary and targets of the stored JSON, redraw")
     ap.add_argument("--no-loaded", action="store_true",
                     help="skip the loaded case (one busy process per core)")
     ap.add_argument("--loaded-only", action="store_true",
@@ -115,6 +117,9 @@ def main():
                          + ",".join(PARTS) + ")")
     ap.add_argument("--compile", action="store_true",
                     help="with --quick: measure the cold compile too (minutes when busy)")
+    ap.add_argument("--no-adapt", action="store_true",
+                    help="2-thread rows on 2 OS threads (dem.simulation.ADAPT_TO_LOAD off; the "
+                         "loaded case sets it per case)")
     ap.add_argument("--out", metavar="FOLDER",
                     help="write (with --plot-only: read) the outputs there instead of "
                          "figures/, the committed reference (make figures: figures/out/)")
@@ -126,8 +131,23 @@ def main():
     if args.plot_only:
         plot(json.loads((out / f"{stem}.json").read_text()), stem)
         return
+    if args.targets_only:                      # from the stored numbers, nothing timed
+        results = json.loads((out / f"{stem}.json").read_text())
+        if results.get("scaling"):
+            results["scaling_summary"] = scaling_summary(
+                results["scaling"], dem.simulation.THREADS_PAY_FROM,
+                MACHINE_LIMIT["ns_per_particle_step_one_core"])
+        results["targets"] = issue28_targets(results, "python figures/bench_dem.py"
+                                             + (" --quick" if q else ""))
+        (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
+        print(json.dumps(results["targets"], indent=1, default=float))
+        plot(results, stem)
+        return
+    if args.no_adapt:     # the load fallback ran idle-machine 2-thread rows on 1 OS thread
+        dem.simulation.ADAPT_TO_LOAD = False
     results = {"machine": {"cpus": os.cpu_count(), "numba_threads": MAX_THREADS,
-                           "threading_layer": None, "load_average_at_start": load_average()},
+                           "threading_layer": None, "load_average_at_start": load_average(),
+                           "adapt_to_load": dem.simulation.ADAPT_TO_LOAD},
                "quick": q, "machine_limit": MACHINE_LIMIT}
     if args.loaded_only:                       # add the loaded case to the stored JSON
         results = json.loads((out / f"{stem}.json").read_text())

@@ -132,7 +132,13 @@ def plot_bench(results: dict, axes=None):
     ss = results.get("scaling_summary") or {}
     cross = (ss.get("crossover") or {}).get("n")
     if cross:                       # where 2 threads start to beat 1 (dem.bench.targets)
-        b.axvline(cross, color="C0", ls=":", lw=1, label=f"2 threads pay from {cross:.0f}")
+        b.axvline(cross, color="C0", ls=":", lw=1,
+                  label=f"2 threads pay from {cross:.0f} (these runs)")
+    beds_cross = ((results.get("targets") or {}).get(
+        "beds (about a cycle each): thread crossover") or {}).get("measured")
+    if beds_cross:                  # the same from the beds, each vibrated for about a cycle
+        b.axvline(beds_cross, color="C0", ls="--", lw=1,
+                  label=f"2 threads pay from {beds_cross:.0f} (the beds, a cycle)")
     if ss.get("threads_pay_from"):
         b.axvline(ss["threads_pay_from"], color="k", ls="-.", lw=0.8,
                   label=f"threads=None: 2 from {ss['threads_pay_from']}")
