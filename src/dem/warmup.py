@@ -29,14 +29,15 @@ __all__ = ["notice", "set_notice", "is_cold", "cache_dir", "warm", "COLD_MINUTES
 ENV = "DEM_COMPILE_NOTICE"
 """Environment variable: ``0`` (or ``off``, ``no``, ``false``) silences :func:`notice`."""
 
-COLD_MINUTES = "1 (an idle machine) to 4 (a busy one)"
-"""How long a cold compile takes, in minutes, as the notice says. Issue 28
-(items 3 and 6: one kernel set for frictional and frictionless scenes, fewer
-parallel kernels, the per-step wrappers inlined) halved it: 41 s of CPU time
-against 87 s for the engine before (211 s against 445 s of wall time at load
-4-8 on this 2-core machine; ``figures/bench_compile_ab_issue28_items36.json``).
-Before issue 28's first fewer specialisations it took 7.7 min of wall time at
-load 12."""
+COLD_MINUTES = "half a minute (an idle machine) to 2 (a busy one)"
+"""How long a cold compile takes, in minutes, as the notice says: 26 s of wall
+time on this idle 2-core machine (``compile`` of ``figures/bench_dem.json``,
+2026-12-24), about 1 min at load 6 (``figures/bench_compile_ab_issue28_item6.json``).
+Issue 28 (items 3 and 6: one kernel set for frictional and frictionless
+scenes, fewer parallel kernels, the per-step wrappers inlined, then no C or
+unneeded CPython wrappers and one call site per per-step kernel) took it
+from 87 s of CPU time to 41 s, then to 30 s at that load. Before issue 28's
+first fewer specialisations it took 7.7 min of wall time at load 12."""
 
 _TICK = 20.0                  # seconds between "still compiling" lines
 _enabled: bool | None = None  # None: follow the environment
