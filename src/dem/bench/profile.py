@@ -122,7 +122,7 @@ def _parts_at(sim: Simulation, inner: int, repeats: int) -> dict:
     out["update"] = _median_ns(update, inner, repeats) / n
     a_v, a_h, w_d = m.drive
 
-    nb_copy = nb._make(a.copy() for a in nb)    # a rebuild writes the build positions
+    nb_copy = type(nb)(*(a.copy() for a in nb))    # a rebuild writes the build positions
 
     def rebuild(k):
         _rebuilds(k, p.pos, p.radius, nb_copy, w, m.skin, m.periodic, m.box_w,

@@ -125,7 +125,7 @@ def bed_crossover(beds, threads_pay_from: int) -> dict:
             or threads_pay_from < 1:
         raise ValueError(f"threads_pay_from must be an int >= 1, got {threads_pay_from!r}")
     d = df[df.code == _DEM]
-    lines = []
+    lines: list[dict] = []
     for bed, g in d.groupby("bed", sort=False):
         med = g.groupby("threads").particle_steps_per_s.median()
         if 1 in med and 2 in med:
