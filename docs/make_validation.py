@@ -848,10 +848,15 @@ def bench_table() -> str:
     srows = []
     for n in ns:
         cell = {(x["code"], x["threads"]): x for x in sc if x["n_particles"] == n}
-        srows.append([f"{n}"] + [g(cell[(c, t)]["ns_per_particle_step"], 3)
-                                 for c, t in (("dem", 1), ("dem", 2), ("lammps", 1), ("lammps", 2))]
+
+        def lammps_best(ranks, cell=cell):   # LAMMPS's faster style (older runs: one)
+            v = [cell[(c, ranks)]["ns_per_particle_step"] for c in
+                 ("lammps", "lammps_granular", "lammps_hooke_history") if (c, ranks) in cell]
+            return g(min(v), 3) if v else "--"
+        srows.append([f"{n}"] + [g(cell[("dem", t)]["ns_per_particle_step"], 3) for t in (1, 2)]
+                     + [lammps_best(1), lammps_best(2)]
                      + [g(cell[("dem", 1)]["state_bytes_per_particle"], 3)])
-    out += ["Scaling (tiled Table 2.3 beds, ns per particle-step):", ""]
+    out += ["Scaling (tiled Table 2.3 beds, ns per particle-step; LAMMPS: its faster style):", ""]
     out += _table(["N", "dem 1 thread", "dem 2 threads", "LAMMPS 1 rank", "LAMMPS 2 ranks",
                    "dem state [B/particle]"], srows, [14, 14, 14, 14, 14, 16])
     t, sw, c = b["table_2_3_run"], b["sweep_2_runs"], b["compile"]
