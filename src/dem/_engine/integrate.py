@@ -57,13 +57,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .contact import TOUCH, closest_on_wall, contact, within_reach
+from .jit import kernel
 from .neighbors import min_image, rebuild
 from .state import LEAPFROG, VERLET, Status
 
-# The per-step wrappers (sweep, force_sweep, update, _first_kick_drift) are
+# The per-step wrappers (sweep, update) are
 # inlined into run_steps in numba's IR (inline="always"): compiled as
 # functions of their own, each one's finalisation took another 2-6 s (idle
 # CPU) of the cold compile over the kernels it calls, for no run-time gain
@@ -73,10 +74,10 @@ NOT_FINITE = int(Status.NOT_FINITE)
 OVERLAP = int(Status.OVERLAP)
 ESCAPED = int(Status.ESCAPED)
 
-__all__ = ["run_steps", "sweep", "force_sweep", "update", "LEAPFROG", "VERLET"]
+__all__ = ["run_steps", "sweep", "update", "LEAPFROG", "VERLET"]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _check(pos, vel, periodic, box_w, y_low, y_high):
     for i in range(pos.shape[0]):
         for k in range(2):
@@ -89,7 +90,7 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
     return OK
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def sweep(p, nb, fb, walls, model, friction, t, dt):
     """The force pass: contact forces of every pair (2.4)-(2.9) and
     particle-wall contact at time ``t`` into the per-thread buffers of ``fb``
@@ -104,13 +105,6 @@ def sweep(p, nb, fb, walls, model, friction, t, dt):
                   consts)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def force_sweep(p, nb, fb, walls, model, friction, t, dt):
-    """Forces, wall forces and counts only (:func:`sweep`, which since issue
-    28 part B never integrates: the name stays for Verlet's first forces)."""
-    sweep(p, nb, fb, walls, model, friction, t, dt)
-
-
 # The parallel loops below take plain arrays, not bundles: inside a numba
 # prange body, writes through the arrays of a NamedTuple argument are lost
 # (numba 0.60-0.68), and tuples of scalars cannot be passed in at all.
@@ -118,7 +112,7 @@ def force_sweep(p, nb, fb, walls, model, friction, t, dt):
 # the springs, spins and torques are then skipped at run time, in the same
 # compiled code as a frictional scene's.
 
-@njit(cache=True)
+@kernel()
 def run_constants(model, t, dt):
     """The run constants of one force sweep packed in one float64 array, in the
     order :func:`_sweep_segments` unpacks them (LAMMPS passes a params struct,
@@ -135,7 +129,7 @@ def run_constants(model, t, dt):
 
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _relative_speed_bound(v_eval):
     """``((max vx - min vx) + (max vy - min vy)) (1 + 1e-9)`` over the
     predicted velocities: a bound on ``|dvx| + |dvy|`` of every pair, hence
@@ -159,7 +153,7 @@ def _relative_speed_bound(v_eval):
     return ((hi_x - lo_x) + (hi_y - lo_y)) * (1.0 + 1e-9)
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@kernel(error_model="numpy", parallel=True)
 def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, hist, wstart,
                   wlist, wall_hist, wall_touch, segments, seg_chunks, force_buf, wall_force_buf,
                   counts, wall_counts, torque, wall_a, wall_b, wall_kind, periodic, consts):
@@ -193,7 +187,7 @@ def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, 
 # parallel loop calls once per chunk and a one-chunk run calls directly (no
 # parallel region to enter each step).
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, mass, start,
                     pair_i, pair_j,
                     hist, wstart, wlist, wall_hist, wall_touch, segments, force_buf,
@@ -372,7 +366,7 @@ def _sweep_segments(c, s_lo, s_hi, reach_max, pos, vel, v_eval, omega, radius, m
 OPENING = 3      # _advance mode: Verlet's opening half kick and drift (a call's first step)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def _kick(vx, vy, w, kick, ax, ay, al, frictional):
     """``v += kick a`` (and the spin ``w`` when ``frictional``)."""
     vx += kick * ax
@@ -382,7 +376,7 @@ def _kick(vx, vy, w, kick, ax, ay, al, frictional):
     return vx, vy, w
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, gx, gy, dt,
              periodic, box_w, integrator, last, frictional):
     """Integrate one particle with its complete contact force ``(fx, fy)`` and
@@ -423,7 +417,7 @@ def _advance(x, y, vx, vy, w, vx_pred, vy_pred, w_pred, m, inertia, fx, fy, tq, 
 # reference count on every call (18 atomic operations per particle update,
 # more than the update itself).
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _sum_buffers(lo, hi, force_buf, torque):
     """Particles ``lo..hi-1``: the per-thread buffers summed into buffer 0 in
     thread order (``force[0] + force[1] + ...``), the others cleared. With
@@ -450,7 +444,7 @@ def _sum_buffers(lo, hi, force_buf, torque):
             torque[0, i] = tq
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque,
                   gx, gy, dt, periodic, box_w, integrator, last):
     """Particles ``lo..hi-1``: their complete force and torque read from
@@ -496,7 +490,7 @@ def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_
     return v2_max
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@kernel(error_model="numpy", parallel=True)
 def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx,
                    gy, dt, periodic, box_w, integrator, last):
     """:func:`_sum_buffers` and :func:`_update_range` over ``T`` index ranges
@@ -522,7 +516,7 @@ def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf
     return v2_max
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(python=True, error_model="numpy", inline="always")
 def update(p, fb, friction, model, integrator, last):
     """The update pass: every particle's buffers summed and integrated
     (:func:`_update_chunks`); returns the largest speed squared."""
@@ -532,15 +526,7 @@ def update(p, fb, friction, model, integrator, last):
                           model.periodic, model.box_w, integrator, last)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _first_kick_drift(p, fb, friction, model):
-    """Verlet: half kick and drift of a call's first step from the forces
-    kept in the buffers; returns the largest speed squared."""
-    return update(p, fb, friction, model, np.int64(OPENING),
-                  np.bool_(False))      # typed, not literal: no extra specialisations
-
-
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _reduce_counts(fb, stats):
     """Per-thread contact counts and wall forces -> totals of this step."""
     n_contacts = 0
@@ -571,7 +557,7 @@ def _reduce_counts(fb, stats):
     return max_ratio
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(python=True, error_model="numpy")
 def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, stats):
     """Advance the state in place by up to ``n_steps`` steps from time ``t``.
 
@@ -615,23 +601,14 @@ def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, 
             p.w_eval[i] = p.omega[i]
         fb.force[:, :, :] = 0.0
         friction.torque[:, :] = 0.0
-    if integrator == VERLET:
-        if need_rebuild:
-            nb = rebuild(p.pos, p.radius, nb, walls, skin, model.periodic, model.box_w,
-                         a_h * math.sin(w_d * t), a_v * math.sin(w_d * t))
-            travel = 0.0
-            wall_travel = 0.0
-            stats.rebuilds[0] += 1
-        if not valid:
-            force_sweep(p, nb, fb, walls, model, friction, t, 0.0)   # F_0, no spring increment
-            fb.wall_force[:, :, :] = 0.0
-        v2_max = _first_kick_drift(p, fb, friction, model)
-        t += dt
-        travel += math.sqrt(v2_max) * dt
-        wall_travel += wall_speed * dt
-        need_rebuild = travel > 0.5 * skin or travel + wall_travel > skin
-
-    for step in range(n_steps):
+    # One loop, with one call site each of rebuild, sweep and update (every
+    # inlined call site is typed and lowered again on a cold compile: issue
+    # 28, item 6). Verlet starts at step -1, the opening: the rebuild check,
+    # F_0 when there is no state (no spring increment, no counts), and the
+    # half kick and drift (OPENING); the same operations in the same order as
+    # a separate opening block.
+    for step in range(-1 if integrator == VERLET else 0, n_steps):
+        opening = step < 0
         last = step == n_steps - 1
         if need_rebuild:
             nb = rebuild(p.pos, p.radius, nb, walls, skin, model.periodic, model.box_w,
@@ -639,14 +616,22 @@ def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, 
             travel = 0.0
             wall_travel = 0.0
             stats.rebuilds[0] += 1
-        sweep(p, nb, fb, walls, model, friction, t, dt)              # the force pass
-        max_ratio = _reduce_counts(fb, stats)
-        v2_max = update(p, fb, friction, model, integrator, last)    # the update pass
-        if integrator == LEAPFROG or not last:
+        max_ratio = 0.0
+        if not (opening and valid):
+            sweep(p, nb, fb, walls, model, friction, t, 0.0 if opening else dt)  # force pass
+            if opening:
+                fb.wall_force[:, :, :] = 0.0          # F_0 only: no wall totals, no counts
+            else:
+                max_ratio = _reduce_counts(fb, stats)
+        v2_max = update(p, fb, friction, model, np.int64(OPENING) if opening else integrator,
+                        last and not opening)                          # the update pass
+        if opening or integrator == LEAPFROG or not last:
             t += dt
             travel += math.sqrt(v2_max) * dt
             wall_travel += wall_speed * dt
             need_rebuild = travel > 0.5 * skin or travel + wall_travel > skin
+        if opening:
+            continue
         stats.steps[0] += 1
         if max_ratio > model.blowup_overlap:
             return OVERLAP, step + 1, t, nb
