@@ -8,28 +8,28 @@ fields), so points shared by several studies run once and an interrupted sweep
 continues where it stopped. ``fig_dem_ch5.py`` reads the store back without
 running anything (``make figures-ch5-plot``).
 
-==========  =============================================================
-fig_5_1     fig 5.1/5.2: W/d = 100, h0/d = 20, Gamma = 1.5; 421 cycles, 400 averaged
-            (the thesis: 821 cycles, 800 averaged)
-fig_5_3     fig 5.3: Table 5.1 (W/d = 100, h0/d = 10, Gamma_v = 1.5, Gamma_h = 0.3) and
-            Gamma_h = 0; 100 cycles, the last 50 averaged (as the thesis)
-fig_5_4     figs 5.4-5.7: W/d = 50, h0/d = 75, Gamma = 1.6; 160 cycles, 130 averaged (as
-            the thesis), 10 blocks of 13 for the fit errors
-onset       ch. 3.2: Delta y_w at Gamma 0.8-2.0 with walls, 0.8, 1.2, 1.6, 2.0 with
-            periodic sides (Table 5.2 bed, W/d = 50, h0/d = 20); 60 cycles, 40 averaged
-            in 5 blocks of 8
-onset_3_1   the same on the phase-map bed of Table 3.1 (W/d = 100, mu_pw = 0.1)
-w_vs_W      fig 5.8: w against W/d = 20-100 for h0/d = 10, 20, 30
-w_vs_W_wide fig 5.8's flat part (h0/W < 0.2): W/d = 150, 200 at h0/d = 10, 20
-h_vs_h0     fig 5.9: h against h0/d = 10-75 at W/d = 50
-vs_aw       figs 5.10, 5.11: h and w j_d against a w / sqrt(g d) (Gamma 1.2-2.0 at 20 Hz,
-            15 and 25 Hz at Gamma 1.6)
-vs_mu_pw    fig 5.12: w j_d against the wall friction mu_pw = 0.1, 0.3, 0.5, 1.0
-vs_e        fig 5.13: w j_d against e = e_pp = e_pw = 0.5, 0.7, 0.8, 0.9, 0.95
-periodic    ch. 5.2: periodic sides give j_d = 0 (the onset's Gamma = 1.6 pair)
-forces      figs 5.14-5.17: wall forces and wall collisions by phase, Table 5.2 bed at
-            Gamma = 1.6; 200 samples a cycle, 120 cycles, 100 averaged (as the thesis)
-==========  =============================================================
+===========  =============================================================
+fig_5_1      fig 5.1/5.2: W/d = 100, h0/d = 20, Gamma = 1.5; 421 cycles, 400 averaged
+             (the thesis: 821 cycles, 800 averaged)
+fig_5_3      fig 5.3: Table 5.1 (W/d = 100, h0/d = 10, Gamma_v = 1.5, Gamma_h = 0.3) and
+             Gamma_h = 0; 100 cycles, the last 50 averaged (as the thesis)
+fig_5_4      figs 5.4-5.7: W/d = 50, h0/d = 75, Gamma = 1.6; 160 cycles, 130 averaged (as
+             the thesis), 10 blocks of 13 for the fit errors
+onset        ch. 3.2: Delta y_w at Gamma 0.8-2.0 with walls, 0.8, 1.2, 1.6, 2.0 with
+             periodic sides (Table 5.2 bed, W/d = 50, h0/d = 20); 60 cycles, 40 averaged
+             in 5 blocks of 8
+onset_3_1    the same on the phase-map bed of Table 3.1 (W/d = 100, mu_pw = 0.1)
+w_vs_W       fig 5.8: w against W/d = 20-100 for h0/d = 10, 20, 30
+w_vs_W_wide  fig 5.8's flat part (h0/W < 0.2): W/d = 150, 200 at h0/d = 10, 20
+h_vs_h0      fig 5.9: h against h0/d = 10-75 at W/d = 50
+vs_aw        figs 5.10, 5.11: h and w j_d against a w / sqrt(g d) (Gamma 1.2-2.0 at 20 Hz,
+             15 and 25 Hz at Gamma 1.6)
+vs_mu_pw     fig 5.12: w j_d against the wall friction mu_pw = 0.1, 0.3, 0.5, 1.0
+vs_e         fig 5.13: w j_d against e = e_pp = e_pw = 0.5, 0.7, 0.8, 0.9, 0.95
+periodic     ch. 5.2: periodic sides give j_d = 0 (the onset's Gamma = 1.6 pair)
+forces       figs 5.14-5.17: wall forces and wall collisions by phase, Table 5.2 bed at
+             Gamma = 1.6; 200 samples a cycle, 120 cycles, 100 averaged (as the thesis)
+===========  =============================================================
 
 The Table 5.2 studies run 60 cycles (40 averaged) like the onset, so their
 Gamma = 1.2-2.0 points and the base bed are the onset's points. The committed

@@ -6,8 +6,7 @@
     crosscheck   dem against LAMMPS: flights, single contacts, compaction (issue 8)
     shallow      the shallow bed: figs 4.8, 4.9, the drop test, Gamma_c trends (ch. 4.3)
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
-    waves        bin spectra, surface waves, kinks, dispersion (fig 6.15), phase map (fig 3.8),
-                 round and cusped f/2 waves (fig 6.13)
+    waves        spectra, surface waves, kinks, dispersion (6.15), phase map (3.8), wave shapes (6.13)
     hopper       discharge against velocity and Gamma (figs 8.2, 8.6), rates by phase, wall shear, Beverloo
     convection   a dem.studies.Convection study: one Axes, or the figures of ch. 5 (5.1-5.17)
 
