@@ -112,6 +112,18 @@ def read_series(path, names=("series", "profile", "field_blocks")) -> dict:
     return out
 
 
+def surface_profiles(path, d_mean: float, min_amplitude_d: float) -> tuple:
+    """``(profiles, d_mean, floor)``: the surface profiles of one run's series
+    file (``path``, :func:`write_series`), ``d_mean`` checked, and the wave
+    detectors' amplitude floor ``min_amplitude_d`` x ``d_mean`` [m]."""
+    d_mean = check_real("d_mean", d_mean, low=0.0, low_open=True)
+    min_amplitude_d = check_real("min_amplitude_d", min_amplitude_d, low=0.0)
+    prof = read_series(path, names=("profile",)).get("profile")
+    if prof is None:
+        raise ValueError(f"{path} holds no surface profiles")
+    return prof, d_mean, min_amplitude_d * d_mean
+
+
 def standing_columns(path, d_mean: float,
                      min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D) -> dict:
     """The standing-wave columns of one run from its series file (``path``, of
@@ -119,12 +131,8 @@ def standing_columns(path, d_mean: float,
     ``ev_standing_*`` evidence of :func:`dem.waves.standing_wave` (amplitude floor
     ``min_amplitude_d`` x ``d_mean``), and ``standing_wavelength_d``, as
     :func:`run_point` now records them; for runs recorded before the detector."""
-    d_mean = check_real("d_mean", d_mean, low=0.0, low_open=True)
-    min_amplitude_d = check_real("min_amplitude_d", min_amplitude_d, low=0.0)
-    prof = read_series(path, names=("profile",)).get("profile")
-    if prof is None:
-        raise ValueError(f"{path} holds no surface profiles")
-    sw = _waves.standing_wave(prof, min_amplitude=min_amplitude_d * d_mean)
+    prof, d_mean, floor = surface_profiles(path, d_mean, min_amplitude_d)
+    sw = _waves.standing_wave(prof, min_amplitude=floor)
     ph = _waves.classify_phenomena(standing=sw)
     out: dict = {"standing_f2": ph.flags["standing_f2"]}
     out.update({f"ev_{k}": float(v) for k, v in ph.evidence.items()})

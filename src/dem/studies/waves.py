@@ -41,7 +41,7 @@ from ..analysis.kinks import kink_columns, kinks_per_run, two_ball_check
 from ..analysis.recorder import PhenomenaRecorder
 from ..scene import PRESETS, Scene
 from .base import Plan, Runs, Study, StudyResult
-from .phase_map import read_series, write_series
+from .phase_map import surface_profiles, write_series
 
 __all__ = ["StandingWaves", "StandingWavesResult", "sized", "record_row", "recalibrate_record",
            "records", "harmonic_columns", "HARMONIC_KEYS", "shape_columns",
@@ -210,14 +210,10 @@ def harmonic_columns(path, d_mean: float,
     (detected), ``harmonic_f2_wavelength_d``, ``harmonic_f2_amplitude_d`` and
     the entries :data:`HARMONIC_KEYS` (likewise ``harmonic_f4_*``); the
     amplitude floor is ``min_amplitude_d`` x ``d_mean`` (ch. 6, figs 6.13-6.15)."""
-    d_mean = check_real("d_mean", d_mean, low=0.0, low_open=True)
-    min_amplitude_d = check_real("min_amplitude_d", min_amplitude_d, low=0.0)
-    prof = read_series(path, names=("profile",)).get("profile")
-    if prof is None:
-        raise ValueError(f"{path} holds no surface profiles")
+    prof, d_mean, floor = surface_profiles(path, d_mean, min_amplitude_d)
     out: dict = {}
     for harm, tag in (("f/2", "f2"), ("f/4", "f4")):
-        hw = _waves.harmonic_wave(prof, harmonic=harm, min_amplitude=min_amplitude_d * d_mean)
+        hw = _waves.harmonic_wave(prof, harmonic=harm, min_amplitude=floor)
         out[f"harmonic_{tag}"] = hw.detected
         out[f"harmonic_{tag}_wavelength_d"] = hw.wavelength / d_mean
         out[f"harmonic_{tag}_amplitude_d"] = hw.amplitude / d_mean
@@ -240,13 +236,9 @@ def shape_columns(path, d_mean: float,
     aligned mean profile over one wavelength and the two extreme profiles, in
     mean diameters (``profile_x_d``, ``profile_d``, ``surface_x_d``,
     ``surface_d``)."""
-    d_mean = check_real("d_mean", d_mean, low=0.0, low_open=True)
-    min_amplitude_d = check_real("min_amplitude_d", min_amplitude_d, low=0.0)
-    prof = read_series(path, names=("profile",)).get("profile")
-    if prof is None:
-        raise ValueError(f"{path} holds no surface profiles")
-    hw = _waves.harmonic_wave(prof, min_amplitude=min_amplitude_d * d_mean)
-    r = _waves.wave_shape(prof, min_amplitude=min_amplitude_d * d_mean, wave=hw)
+    prof, d_mean, floor = surface_profiles(path, d_mean, min_amplitude_d)
+    hw = _waves.harmonic_wave(prof, min_amplitude=floor)
+    r = _waves.wave_shape(prof, min_amplitude=floor, wave=hw)
     out = r.to_dict(d_mean)
     out.update(skewness=float(hw.skewness), skewness_shape=hw.shape)
     out.update(profile_x_d=(r.x / d_mean).tolist(), profile_d=(r.profile / d_mean).tolist(),
