@@ -98,6 +98,19 @@ def loaded_case(quick: bool, bases=None, busy_processes=None) -> dict:
 SCALING_SIZES = {False: (1000, 2000, 3000, 5000, 10000, 20000, 100000),
                  True: (1000, 10000)}
 
+def add_targets(results: dict, quick: bool) -> dict:
+    """``results`` with ``scaling_summary`` (where 2 threads start to pay, what
+    threads=None picks, the two-core rows) from its scaling rows and ``targets``
+    (every issue-28 target beside its measured number and by how much it is missed)."""
+    if results.get("scaling"):
+        results["scaling_summary"] = scaling_summary(
+            results["scaling"], dem.simulation.THREADS_PAY_FROM,
+            MACHINE_LIMIT["ns_per_particle_step_one_core"])
+    results["targets"] = issue28_targets(results, "python figures/bench_dem.py"
+                                         + (" --quick" if quick else ""))
+    return results
+
+
 PARTS = ("compile", "beds", "loaded", "full_run", "sweep", "scaling", "frictionless",
          "restitution")
 
@@ -132,13 +145,7 @@ def main():
         plot(json.loads((out / f"{stem}.json").read_text()), stem)
         return
     if args.targets_only:                      # from the stored numbers, nothing timed
-        results = json.loads((out / f"{stem}.json").read_text())
-        if results.get("scaling"):
-            results["scaling_summary"] = scaling_summary(
-                results["scaling"], dem.simulation.THREADS_PAY_FROM,
-                MACHINE_LIMIT["ns_per_particle_step_one_core"])
-        results["targets"] = issue28_targets(results, "python figures/bench_dem.py"
-                                             + (" --quick" if q else ""))
+        results = add_targets(json.loads((out / f"{stem}.json").read_text()), q)
         (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
         print(json.dumps(results["targets"], indent=1, default=float))
         plot(results, stem)
@@ -196,9 +203,6 @@ def main():
     if "scaling" in parts:
         sc_df = engine.scaling(base23, SCALING_SIZES[q], 200 if q else 2000)
         results["scaling"] = sc_df.to_dict(orient="records")
-        # where 2 threads start to pay, what threads=None picks, the two-core targets
-        results["scaling_summary"] = scaling_summary(
-            sc_df, dem.simulation.THREADS_PAY_FROM, MACHINE_LIMIT["ns_per_particle_step_one_core"])
     if "frictionless" in parts:
         results["frictionless"] = [engine.frictionless_gain(p, 500 if q else 5000)
                                    for p in ("table_6_1", "table_7_1")]
@@ -219,9 +223,7 @@ def main():
             results["kept_from_previous_run"] = {
                 "keys": kept, "note": "not measured by this --parts run: copied from the "
                 "previous bench_dem.json (its own run, older engine)"}
-    # every issue-28 target beside its measured number (and by how much it is missed)
-    results["targets"] = issue28_targets(results, "python figures/bench_dem.py"
-                                         + (" --quick" if q else ""))
+    results = add_targets(results, q)
     (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
     if len(sc_df):
         sc_df.to_csv(out / f"{stem}.csv", index=False)
