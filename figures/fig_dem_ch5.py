@@ -38,7 +38,7 @@ from _common import HERE, output_dir, save, set_output_dir
 sys.path.insert(0, str(HERE))
 import ch5_sweep as cs  # noqa: E402
 from dem.plot import convection as pc  # noqa: E402
-from dem.studies import ConvectionResult  # noqa: E402
+from dem.studies.convection import collect_studies, store_seeds  # noqa: E402
 
 #: the order of the numbers in dem_ch5.json (the figures' order)
 ORDER = ("fig_5_1", "fig_5_3", "fig_5_4", "onset", "onset_3_1", "w_vs_W", "h_vs_h0", "vs_aw",
@@ -55,27 +55,11 @@ def maybe_save(fig, name: str) -> None:
 
 def results(mode: str) -> tuple[dict, dict]:
     """``({study: ConvectionResult}, {study: seeds})`` read back from the store
-    of ``mode``: every seed the store holds (each seed a point of its own; the
-    numbers average them, :func:`dem.analysis.convection_thesis.seed_points`),
-    ``planned`` counting the points at the study's own seeds, and fig 5.8's
-    wide beds (``w_vs_W_wide``) joined to ``w_vs_W``."""
+    of ``mode`` at every seed it holds (:func:`dem.studies.convection.collect_studies`),
+    fig 5.8's wide beds (``w_vs_W_wide``) joined to ``w_vs_W``."""
     store = cs.store(mode)
-    path = HERE / store / "runs.parquet"
-    if not path.exists():
-        raise ValueError(f"store: no sweep table {str(path)!r}; run the study first")
-    t = pd.read_parquet(path, columns=["seed"])
-    every = sorted({int(v) for v in t.seed}) or [0]
-    res, seeds = {}, {}
-    for name, plans in cs.studies(mode, seeds=every).items():
-        r = ConvectionResult.combine([s.collect(store) for s in plans])
-        own = sorted({int(v) for v in r.ok.seed}) or [0]
-        r.params["planned"] = r.params["planned"] * len(own) // len(every)
-        res[name], seeds[name] = r, own
-    if "w_vs_W_wide" in res:
-        wide = res.pop("w_vs_W_wide")
-        res["w_vs_W"] = ConvectionResult.combine([res["w_vs_W"], wide])
-        seeds["w_vs_W"] = sorted(set(seeds["w_vs_W"]) | set(seeds.pop("w_vs_W_wide")))
-    return res, seeds
+    return collect_studies(cs.studies(mode, seeds=store_seeds(HERE / store)), store,
+                           join={"w_vs_W_wide": "w_vs_W"})
 
 
 def three_seeds(mode: str, S: dict, res: dict) -> dict:

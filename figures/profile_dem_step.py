@@ -37,108 +37,12 @@ import json
 import os
 import pathlib
 import sys
-import time
 
 import numba
-import numpy as np
-from numba import njit, prange
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import dem  # noqa: E402
-from dem._engine import integrate, neighbors  # noqa: E402
-from dem._engine.integrate import LEAPFROG, VERLET  # noqa: E402
-from dem.bench.profile import step_breakdown  # noqa: E402
-
-
-@njit(cache=True, parallel=True)
-def _empty_region(out):
-    for c in prange(out.shape[0]):
-        out[c] += 1.0
-
-
-@njit(cache=True)
-def _fork_join(n, out):
-    for _ in range(n):
-        _empty_region(out)
-
-
-@njit(cache=True)
-def _sweeps_only(n, p, nb, fb, walls, model, friction, t):
-    """The force pass without the update (forces pile up in the buffers;
-    fine for timing a few hundred steps)."""
-    for _ in range(n):
-        integrate.sweep(p, nb, fb, walls, model, friction, t, model.dt)
-        t += model.dt
-    return t
-
-
-@njit(cache=True)
-def _forces_only(n, p, nb, fb, walls, model, friction, t):
-    """Forces at a fixed state (dt = 0: springs frozen, nothing moves)."""
-    for _ in range(n):
-        integrate.sweep(p, nb, fb, walls, model, friction, t, 0.0)
-        fb.force[:, :, :] = 0.0
-
-
-@njit(cache=True)
-def _update_only(n, integrator, p, fb, model, friction, stats):
-    v = 0.0
-    for _ in range(n):
-        integrate._reduce_counts(fb, stats)
-        v += integrate.update(p, fb, friction, model, integrator, False)
-    return v
-
-
-@njit(cache=True)
-def _rebuilds(n, p, nb, walls, model, t):
-    a_v, a_h, w_d = model.drive
-    for _ in range(n):
-        nb = neighbors.rebuild(p.pos, p.radius, nb, walls, model.skin, model.periodic,
-                               model.box_w, a_h * np.sin(w_d * t), a_v * np.sin(w_d * t))
-    return nb
-
-
-def _median_time(fn, repeats):
-    fn()                                   # compile / warm the caches
-    out = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return float(np.median(out))
-
-
-def profile(scene: dem.Scene, threads: int, steps: int, repeats: int) -> dict:
-    numba.set_num_threads(threads)
-    sim = dem.Simulation(scene, threads=threads)
-    sim.run(2, progress=False)
-    integ = VERLET if scene.integrator == "verlet" else LEAPFROG
-    n = scene.n_particles
-    r0 = int(sim.stats.rebuilds[0])
-    s0 = int(sim.stats.steps[0])
-    t_step = _median_time(lambda: sim.step(steps), repeats) / steps
-    rebuild_rate = (int(sim.stats.rebuilds[0]) - r0) / (int(sim.stats.steps[0]) - s0)
-    args = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model,
-            sim._kernel_friction)
-    t_sweep = _median_time(lambda: _sweeps_only(steps, *args, sim.t), repeats) / steps
-    t_forces = _median_time(lambda: _forces_only(steps, *args, sim.t), repeats) / steps
-    # the update pass alone (on a copy of the particles: the bed does not move)
-    pc = sim.particles._make(a.copy() for a in sim.particles)
-    t_update = _median_time(lambda: _update_only(steps, integ, pc, sim.forces, sim.model,
-                                                 sim._kernel_friction, sim.stats),
-                            repeats) / steps
-    k = max(1, steps // 20)
-    t_rebuild = _median_time(lambda: _rebuilds(k, sim.particles, sim.neighbours,
-                                               sim.wall_arrays, sim.model, sim.t), repeats) / k
-    buf = np.zeros(threads)
-    t_fj = _median_time(lambda: _fork_join(steps, buf), repeats) / steps
-    return {"scene": scene.name, "n_particles": n, "threads": threads, "steps": steps,
-            "step_us": 1e6 * t_step, "sweep_us": 1e6 * t_sweep, "forces_us": 1e6 * t_forces,
-            "update_us": 1e6 * t_update,
-            "rebuild_us": 1e6 * t_rebuild, "rebuilds_per_step": rebuild_rate,
-            "rebuild_share_us": 1e6 * t_rebuild * rebuild_rate, "fork_join_us": 1e6 * t_fj,
-            "shared_particles": int(sim.neighbours.shared_list.shape[0]),
-            "particle_steps_per_s": n / t_step}
+from dem.bench.profile import pass_times, step_breakdown  # noqa: E402
 
 
 def main(argv=None) -> None:
@@ -166,7 +70,7 @@ def main(argv=None) -> None:
     rows = []
     for sc in ([] if a.breakdown_only else beds):
         for th in a.threads:
-            r = profile(sc, th, a.steps, a.repeats)
+            r = pass_times(sc, th, a.steps, a.repeats)
             rows.append(r)
             print(json.dumps({k: (round(v, 2) if isinstance(v, float) else v)
                               for k, v in r.items()}), flush=True)

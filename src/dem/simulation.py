@@ -89,7 +89,10 @@ def kernel_threads(threads: int):
 
 
 # ---- the threads default and the load fallback (issue 28) -------------------------------
-THREADS_PAY_FROM = 1500     # particles: below this the default ``threads`` is one chunk
+THREADS_PAY_FROM = 3300     # particles: below this the default ``threads`` is one chunk
+# (issue 28: the idle benchmark of 2026-12-24, figures/bench_dem.json, ``beds (about a
+# cycle each): thread crossover``: two threads pay from about 3300 discs of the thesis's
+# flying beds; 0.91x at 1000 (Table 2.3) and 0.87x at 2000 (Table 3.1))
 ADAPT_TO_LOAD = True        # run a multi-chunk step on fewer OS threads when cores are busy
 LOAD_PROBE_EVERY = 1.0      # seconds between two looks at the machine's load
 _probe_cache: dict = {"t": -math.inf, "looks": []}   # the last looks (busy tasks elsewhere)
@@ -97,8 +100,8 @@ _probe_cache: dict = {"t": -math.inf, "looks": []}   # the last looks (busy task
 
 def default_threads(n_particles: int) -> int:
     """``threads`` of ``Simulation(threads=None)``: one chunk below
-    :data:`THREADS_PAY_FROM` particles (where a two-thread step is no faster:
-    a 1000-disc step takes about 20-30 us, a parallel region costs 1.5-2 us
+    :data:`THREADS_PAY_FROM` particles (where a two-thread step is no faster
+    over a cycle of the thesis's beds: a 1000-disc step takes about 20-30 us, a parallel region costs 1.5-2 us
     to enter and leave, and the two chunks share particles), else numba's
     thread count. It depends on the bed size only, never on the load, so a
     default run gives the same bits on a busy and on an idle machine."""
@@ -235,7 +238,7 @@ class Simulation:
         Force-sweep chunks, one thread each. Results depend on it bitwise (other thread
         counts give statistically equal, not identical, runs: module notes), and
         on nothing else about threads. Default (``None``): one chunk
-        for beds below :data:`THREADS_PAY_FROM` (1500) particles, where
+        for beds below :data:`THREADS_PAY_FROM` (3300) particles, where
         threads do not pay, else numba's thread count (every core numba was
         given); the choice depends on the bed size only, never on the
         machine's load. Whatever the chunk count, each step runs its chunks

@@ -50,6 +50,7 @@ from dem.io.sweep import point_key  # noqa: E402
 from dem import hopper as H  # noqa: E402
 from dem.geometry import hopper_walls, wedge_grid  # noqa: E402
 _TESTS = pathlib.Path(__file__).resolve().parents[1]       # tests/: shared helpers; siblings
+FIGURES_DIR = _TESTS.parent / "figures"                     # committed stores (read only)
 sys.path[:0] = [str(_TESTS), str(_TESTS / "bounceball"), str(_TESTS / "dem")]  # children load us by path
 from _catalogue import drawn_with, new_axes, new_figure  # noqa: E402,F401
 import scenes  # noqa: E402
@@ -805,6 +806,10 @@ ENTRIES: dict[str, Entry] = {
         lambda **kw: __import__("dem.bench").bench.profile.step_breakdown(**kw),
         lambda: {"scene": dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.01),
                  "snapshots": 1, "inner": 1, "repeats": 1}),
+    "bench.profile.pass_times": Entry(
+        lambda **kw: __import__("dem.bench").bench.profile.pass_times(**kw),
+        lambda: {"scene": dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.01),
+                 "threads": 1, "steps": 2, "repeats": 1}),
     "bench.engine.bed_key": Entry(
         lambda **kw: __import__("dem.bench").bench.engine.bed_key(**kw),
         lambda: {"label": "Table 2.3\nN = 1000"}),
@@ -816,6 +821,10 @@ ENTRIES: dict[str, Entry] = {
     "bench.engine.restitution_vs_dt": Entry(
         lambda **kw: __import__("dem.bench").bench.engine.restitution_vs_dt(**kw),
         lambda: {"restitutions": [0.8], "dt_fractions": [0.1]}),
+    "bench.engine.full_run": Entry(
+        lambda **kw: __import__("dem.bench").bench.engine.full_run(**kw),
+        lambda: {"base": dem.Simulation(dem.Scene.preset("table_2_3", n_particles=40,
+                                                         settle_time=0.0)), "cycles": 0.01}),
     "bench.engine.scaling": Entry(
         lambda **kw: __import__("dem.bench").bench.engine.scaling(**kw),
         lambda: {"base": None, "sizes": [10], "steps": 2, "lammps": False}),
@@ -852,6 +861,13 @@ ENTRIES: dict[str, Entry] = {
     "studies.Convection": Entry(dem.studies.Convection,
                                 lambda: {"scene": dem.Scene.preset("table_5_2"), "cycles": 12,
                                          "transient": 4, "block_cycles": 2}),
+    "studies.convection.store_seeds": Entry(
+        lambda **kw: dem.studies.convection.store_seeds(**kw),
+        lambda: {"store": str(FIGURES_DIR / "data" / "ch5" / "full")}),
+    "studies.convection.collect_studies": Entry(
+        lambda **kw: dem.studies.convection.collect_studies(**kw),
+        lambda: {"studies": {"a": [dem.studies.Convection(dem.Scene.preset("table_5_2"))]},
+                 "store": str(FIGURES_DIR / "data" / "ch5" / "full")}),
     "studies.ConvectionResult.plot": Entry(lambda **kw: _convection_result().plot(**kw)),
     "analysis.trends.slope": Entry(lambda **kw: __import__("dem").analysis.trends.slope(**kw),
                                    lambda: {"x": [1.0, 2.0, 3.0], "y": [2.0, 4.0, 6.5]}),
@@ -1604,6 +1620,8 @@ CASES: list[Case] = _scene_cases() + [
     bad("plot_wavelengths", "ax", "axes"),
     *[bad("plot_kink_spacing", "gamma", v) for v in ([], [6.5])],
     bad("plot_kink_spacing", "thesis", "no"),
+    *[bad("plot_kink_spacing", "depth", v) for v in ([10.0], [10.0, NAN], "ab")],
+    good("plot_kink_spacing", "depth", [10.0, 20.0], lambda ax: len(ax.lines) == 4),
     bad("plot_kink_spacing", "ax", 5),
     *[bad("studies.LammpsCrossCheck", "scene", v) for v in (None, "table_2_3")],
     *[bad("studies.LammpsCrossCheck", "gammas", v) for v in ([], [NAN], [-1.0], "2")],
@@ -1662,6 +1680,9 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("bench.profile.step_breakdown", "scene", v) for v in (None, "table_2_3")],
     *[bad("bench.profile.step_breakdown", k, v) for k in ("snapshots", "inner", "repeats")
       for v in (0, 1.5)],
+    *[bad("bench.profile.pass_times", "scene", v) for v in (None, "table_2_3")],
+    *[bad("bench.profile.pass_times", k, v) for k in ("threads", "steps", "repeats")
+      for v in (0, 1.5)],
     *[bad("bench.engine.loaded_ratios", "runs", v)
       for v in ([{"bed": "b", "case": "1 thread", "particle_steps_per_s": 1.0}], [{"x": 1}])],
     *[bad("bench.engine.restitution_vs_dt", "restitutions", v, isolate=True)
@@ -1670,6 +1691,10 @@ CASES: list[Case] = _scene_cases() + [
       for v in ([0.0], [2.0], [NAN])],
     good("bench.engine.restitution_vs_dt", "dt_fractions", [0.05],
          lambda df: len(df) == 1 and np.isfinite(df.relative_error).all(), isolate=True),
+    *[bad("bench.engine.full_run", "base", v) for v in (None, "table_2_3")],
+    *[bad("bench.engine.full_run", "cycles", v) for v in (0.0, -1.0, NAN, "2")],
+    *[bad("bench.engine.full_run", "threads", v) for v in (0, 1.5, "2")],
+    good("bench.engine.full_run", "threads", None, lambda r: r["threads"] == 1),
     *[bad("bench.engine.scaling", "base", v) for v in (None, "table_2_3")],
     *[bad("bench.engine.threading_setups", "base", v) for v in (None, "table_2_3")],
     *[bad("bench.accuracy.head_on_pair", "restitution", v, isolate=True)
@@ -1710,6 +1735,12 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("studies.ShallowBed", "friction", v) for v in ([-0.1], [NAN], [11.0], 0.5)],
     *[bad("studies.ShallowBed", "restitution", v) for v in ([0.0], [1.5], [NAN], 0.8)],
     good("studies.ShallowBed", "friction", (0.5,), lambda s: len(s.plan()) == 33 + 2 * 3),
+    *[bad("studies.convection.store_seeds", "store", v) for v in (None, 5, "")],
+    bad("studies.convection.store_seeds", "store", "no-such-store", "run the study"),
+    *[bad("studies.convection.collect_studies", "store", v) for v in (None, 5, "")],
+    *[bad("studies.convection.collect_studies", "studies", v)
+      for v in (None, [1], {"a": []}, {"a": ["table_5_2"]})],
+    bad("studies.convection.collect_studies", "join", {"a": "b"}, "not a study"),
     *[bad("studies.Convection", "scene", v) for v in (None, "table_5_2")],
     *[bad("studies.Convection", "sweep", v) for v in ("fig_5_8", "", 5)],
     *[bad("studies.Convection", "gammas", v) for v in ([], [NAN], [-1.0], [1.2, 1.2])],

@@ -465,3 +465,23 @@ def test_bed_crossover_from_the_benchmark_beds():
     assert bed_crossover(rows, 5000)["default_one_thread_where_one_is_faster"] is True
     with pytest.raises(ValueError, match="beds"):
         bed_crossover([r for r in rows if r["threads"] == 1], 1500)
+
+
+def test_pass_times_on_a_tiny_bed():
+    """dem.bench.profile.pass_times on a 40-disc bed: every pass is timed and
+    positive, the throughput is the bed over the step, and the caller's numba
+    thread count is restored."""
+    import numba
+
+    import dem
+    from dem.bench.profile import pass_times
+    before = numba.get_num_threads()
+    r = pass_times(dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.01),
+                   threads=1, steps=20, repeats=1)
+    assert numba.get_num_threads() == before
+    assert r["n_particles"] == 40 and r["threads"] == 1 and r["steps"] == 20
+    for k in ("step_us", "sweep_us", "forces_us", "update_us", "rebuild_us", "fork_join_us"):
+        assert np.isfinite(r[k]) and r[k] > 0, k
+    assert r["particle_steps_per_s"] == pytest.approx(40 / (1e-6 * r["step_us"]))
+    assert 0 <= r["rebuilds_per_step"] <= 1
+    assert r["rebuild_share_us"] == pytest.approx(r["rebuild_us"] * r["rebuilds_per_step"])

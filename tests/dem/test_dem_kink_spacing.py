@@ -310,3 +310,22 @@ def test_the_result_from_a_known_table():
     assert list(res.steps()["min_gap_over_d"]) == [50.0, 50.0, 100.0, 200.0]
     assert res.plot() is not None
     plt.close("all")
+    assert s["fit_by_depth"] == {}                      # one depth: no per-depth fits
+    # the same ramp at h0/d = 40 (h0/l twice as large at the same Gamma): the
+    # combined result fits each depth alone (slope 0.4 and 0.8, zero at 4.0)
+    ev40 = K.vanish_events([s_["gamma"] for s_ in steps], [s_["positions_over_d"] for s_ in steps],
+                           width=400, h0=40, periodic=True)
+    deep = KinkSpacingResult(pd.DataFrame([{**row, "h0_d": 40.0, "events": json.dumps(ev40)}]),
+                             {})
+    both = KinkSpacingResult.combine([res, deep])
+    assert len(both.table) == 2 and both.params["combined"] == 2
+    by = both.summary()["fit_by_depth"]
+    assert set(by) == {"20", "40"}
+    assert by["20"]["slope"] == pytest.approx(0.4) and by["40"]["slope"] == pytest.approx(0.8)
+    assert by["40"]["gamma_at_zero"] == pytest.approx(4.0)
+    assert len(both.plot().lines) == 2 + 2 + 1         # two depths, two laws, the fit
+    plt.close("all")
+    with pytest.raises(TypeError, match="results"):
+        KinkSpacingResult.combine([res, "x"])
+    with pytest.raises(TypeError, match="results"):
+        KinkSpacingResult.combine([])

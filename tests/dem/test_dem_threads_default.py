@@ -19,7 +19,9 @@ def test_default_threads_depends_on_the_bed_size_only():
     small = dem.Simulation(dem.Scene.preset("table_2_3", n_particles=100, width=0.02,
                                             settle_time=0.0))
     assert small.threads == 1
-    big = dem.Simulation(dem.Scene.preset("table_3_1"))      # 2000 discs
+    assert dem.Simulation(dem.Scene.preset("table_3_1")).threads == 1    # 2000 discs
+    base = dem.Scene.preset("table_3_1", settle_time=0.0)
+    big = dem.Simulation(base.replace(n_particles=2 * base.n_particles, width=2 * base.width))
     assert big.scene.n_particles >= S.THREADS_PAY_FROM
     assert big.threads == numba.get_num_threads()
     assert dem.Simulation(small.scene, threads=3).threads == 3     # explicit: as given

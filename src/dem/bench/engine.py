@@ -428,14 +428,19 @@ def loaded_ratios(runs) -> dict:
 
 
 # ------------------------------------------------------------- whole runs
-def full_run(base: Simulation, cycles: float) -> dict:
-    """``cycles`` drive cycles of ``base``'s state on every thread, with probes,
-    and the cost of a 60-cycle run against the thesis's (:data:`THESIS_CPU_HOURS`)."""
+def full_run(base: Simulation, cycles: float, threads: int | None = None) -> dict:
+    """``cycles`` drive cycles of ``base``'s state, with probes, and the cost
+    of a 60-cycle run against the thesis's (:data:`THESIS_CPU_HOURS`).
+
+    ``threads``: the run's threads; ``None`` (default) takes what
+    ``Simulation(threads=None)`` takes for the bed, as a user's run would
+    (:func:`dem.simulation.default_threads`: one thread for the Table 2.3
+    bed, where a second does not pay)."""
     _check_sim(base, "base")
     cycles = check_positive("cycles", cycles)
-    sim = tiled(base, 1, MAX_THREADS)
+    sim = tiled(base, 1, threads)
     res = sim.run(cycles, progress=False)
-    return {"cycles": cycles, "threads": MAX_THREADS, "steps": res.steps,
+    return {"cycles": cycles, "threads": sim.threads, "steps": res.steps,
             "seconds": res.seconds, "particle_steps_per_s": res.particle_steps_per_second,
             "full_60_cycle_seconds": res.seconds * 60 / cycles,
             "speedup_vs_thesis": THESIS_CPU_HOURS * 3600 / (res.seconds * 60 / cycles),

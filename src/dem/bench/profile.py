@@ -25,13 +25,19 @@ kernels, each in a compiled loop (no Python between calls):
 
 Times are the calling thread's CPU time (``time.thread_time_ns``: a busy
 machine inflates them less than wall time), medians of ``repeats``.
+
+:func:`pass_times` times the passes of a step on ``threads`` threads (issue 8:
+why small beds do not scale), in wall time: the whole step, the force pass
+with and without the springs advancing, the update pass, a rebuild and an
+empty parallel region of the same width (the threading layer's own cost).
 """
 from __future__ import annotations
 
 import time
 
+
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from bounceball.validation import check_int
 
@@ -41,7 +47,7 @@ from .._engine.state import LEAPFROG, VERLET
 from ..scene import Scene
 from ..simulation import Simulation, kernel_threads
 
-__all__ = ["step_breakdown", "PARTS"]
+__all__ = ["step_breakdown", "pass_times", "PARTS"]
 
 PARTS = ("step", "sweep", "rejection", "pairs", "contacts", "walls", "update", "rebuild",
          "other")
@@ -196,3 +202,120 @@ def step_breakdown(scene: Scene, snapshots: int = 10, inner: int = 50,
     return {"scene": scene.name, "n_particles": n, "steps_per_cycle": per_cycle,
             "steps_per_snapshot": chunk, "snapshots": rows, "cycle_mean": mean,
             "shares": shares, "timer": "time.thread_time_ns (thread CPU time)"}
+
+
+@njit(cache=True, parallel=True)
+def _empty_region(out):
+    for c in prange(out.shape[0]):
+        out[c] += 1.0
+
+
+@njit(cache=True)
+def _fork_join(n, out):
+    for _ in range(n):
+        _empty_region(out)
+
+
+@njit(cache=True)
+def _sweeps_only(n, p, nb, fb, walls, model, friction, t, dt):
+    """``n`` force passes (``dt = 0``: the springs frozen and the buffers
+    cleared, every call at the same state; else the springs advance and the
+    forces pile up in the buffers, fine for a few hundred calls)."""
+    for _ in range(n):
+        integrate.sweep(p, nb, fb, walls, model, friction, t, dt)
+        if dt == 0.0:
+            fb.force[:, :, :] = 0.0
+        t += dt
+    return t
+
+
+@njit(cache=True)
+def _update_only(n, integrator, p, fb, model, friction, stats):
+    v = 0.0
+    for _ in range(n):
+        integrate._reduce_counts(fb, stats)
+        v += integrate.update(p, fb, friction, model, integrator, False)
+    return v
+
+
+def _median_wall(fn, repeats: int) -> float:
+    """Median wall seconds of ``fn()`` over ``repeats`` calls (after a warm-up call)."""
+    fn()
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return float(np.median(out))
+
+
+def pass_times(scene: Scene, threads: int = 1, steps: int = 400, repeats: int = 5) -> dict:
+    """The passes of a step of ``scene`` on ``threads`` threads, in wall time.
+
+    The bed runs two cycles first; the timings then advance it as a run
+    would (the step), or work on its state (the passes) or on copies (the
+    update).
+
+    Parameters
+    ----------
+    scene : dem.Scene
+        The bed.
+    threads : int
+        numba threads (at least 1).
+    steps : int
+        Steps (calls) per timing; a rebuild is timed over ``steps // 20``.
+    repeats : int
+        Timings per pass (their median is kept).
+
+    Returns
+    -------
+    dict
+        ``step_us`` (a whole step), ``sweep_us`` (the force pass, springs
+        advancing), ``forces_us`` (the force pass at a frozen state, the one
+        timing that does not drift with the bed's phase), ``update_us`` (the
+        update pass and the per-step totals), ``rebuild_us`` (one rebuild),
+        ``rebuilds_per_step`` and ``rebuild_share_us``, ``fork_join_us``
+        (an empty parallel region of the same width), all microseconds per
+        step; ``shared_particles`` and ``particle_steps_per_s``.
+    """
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
+    threads = check_int("threads", threads, 1)
+    steps = check_int("steps", steps, 1)
+    repeats = check_int("repeats", repeats, 1)
+    with kernel_threads(threads):
+        return _pass_times(scene, threads, steps, repeats)
+
+
+def _pass_times(scene: Scene, threads: int, steps: int, repeats: int) -> dict:
+    sim = Simulation(scene, threads=threads)
+    sim.run(2, progress=False)
+    integ = VERLET if scene.integrator == "verlet" else LEAPFROG
+    n = scene.n_particles
+    r0, s0 = int(sim.stats.rebuilds[0]), int(sim.stats.steps[0])
+    t_step = _median_wall(lambda: sim.step(steps), repeats) / steps
+    rebuild_rate = (int(sim.stats.rebuilds[0]) - r0) / (int(sim.stats.steps[0]) - s0)
+    args = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model,
+            sim._kernel_friction)
+    m = sim.model
+    t_sweep = _median_wall(lambda: _sweeps_only(steps, *args, sim.t, m.dt), repeats) / steps
+    t_forces = _median_wall(lambda: _sweeps_only(steps, *args, sim.t, 0.0), repeats) / steps
+    pc = type(sim.particles)(*(a.copy() for a in sim.particles))   # the bed does not move
+    t_update = _median_wall(lambda: _update_only(steps, integ, pc, sim.forces, m,
+                                                 sim._kernel_friction, sim.stats),
+                            repeats) / steps
+    k = max(1, steps // 20)
+    a_v, a_h, w_d = m.drive
+    p, nb = sim.particles, sim.neighbours
+    t_rebuild = _median_wall(lambda: _rebuilds(
+        k, p.pos, p.radius, nb, sim.wall_arrays, m.skin, m.periodic, m.box_w,
+        a_h * np.sin(w_d * sim.t), a_v * np.sin(w_d * sim.t)), repeats) / k
+    buf = np.zeros(threads)
+    t_fj = _median_wall(lambda: _fork_join(steps, buf), repeats) / steps
+    return {"scene": scene.name, "n_particles": n, "threads": threads, "steps": steps,
+            "step_us": 1e6 * t_step, "sweep_us": 1e6 * t_sweep, "forces_us": 1e6 * t_forces,
+            "update_us": 1e6 * t_update, "rebuild_us": 1e6 * t_rebuild,
+            "rebuilds_per_step": rebuild_rate,
+            "rebuild_share_us": 1e6 * t_rebuild * rebuild_rate, "fork_join_us": 1e6 * t_fj,
+            "shared_particles": int(sim.neighbours.shared_list.shape[0]),
+            "particle_steps_per_s": n / t_step}

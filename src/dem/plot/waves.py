@@ -190,10 +190,11 @@ def plot_wavelengths(runs: pd.DataFrame, ax=None, *, diameter: float, thesis: bo
     return ax
 
 
-def plot_kink_spacing(gamma, h0_over_l, ax=None, *, thesis: bool = True):
+def plot_kink_spacing(gamma, h0_over_l, ax=None, *, thesis: bool = True, depth=None):
     """h0/l of the kinks against Gamma (ch. 7.3) with the experiments' 0.27 (Gamma - 4)
     and Douady's 0.16 (Gamma - 4.2) when ``thesis``; runs without kinks (NaN)
-    are left out. Returns the Axes."""
+    are left out; ``depth`` (h0/d of each point, optional) draws each depth in
+    a colour of its own (fig 7.2's depths on one line). Returns the Axes."""
     from bounceball.validation import check_ax
 
     from ..analysis.kinks import h0_over_l as law
@@ -206,7 +207,15 @@ def plot_kink_spacing(gamma, h0_over_l, ax=None, *, thesis: bool = True):
     thesis = _check_bool("thesis", thesis)
     ax = _new_axes(ax)
     ok = np.isfinite(r)
-    ax.plot(g[ok], r[ok], "o", color="C0", label="runs with kinks")
+    if depth is None:
+        ax.plot(g[ok], r[ok], "o", color="C0", label="runs with kinks")
+    else:
+        h = np.asarray(depth, dtype=float).ravel()
+        if h.shape != g.shape or not np.all(np.isfinite(h)):
+            raise ValueError(f"depth must be finite and of gamma's length {g.size}, got {h.size}")
+        for k, hk in enumerate(np.unique(h)):
+            m = ok & (h == hk)
+            ax.plot(g[m], r[m], "o", color=f"C{k}", label=f"$h_0/d$ = {hk:g}")
     if thesis:
         grid = np.linspace(min(4.0, g.min()), max(7.5, g.max()), 50)
         ax.plot(grid, law(grid, "experiments"), "--", color="0.4",

@@ -45,10 +45,10 @@ from bounceball.validation import check_bool, check_int, check_real
 
 from ..io.sweep import point_key
 from ..scene import PRESETS, Scene
-from .base import CONTEXT, Plan, Study, StudyResult, run_store, series_path
+from .base import CONTEXT, Plan, Study, StudyResult, run_store, run_store_table, series_path
 
-__all__ = ["Convection", "ConvectionResult", "run_point", "bed_scene", "write_run_series",
-           "read_run_series", "SWEEPS", "PARTS", "PHASES_5_17"]
+__all__ = ["Convection", "ConvectionResult", "collect_studies", "store_seeds", "run_point",
+           "bed_scene", "write_run_series", "read_run_series", "SWEEPS", "PARTS", "PHASES_5_17"]
 
 TWO_PI = 2 * math.pi
 #: fig 5.17 phases / 2 pi (thesis)
@@ -565,6 +565,61 @@ class ConvectionResult(StudyResult):
         params = dict(results[0].params)
         params["planned"] = sum(int(r.params.get("planned") or 0) for r in results)
         return cls(t, params)
+
+
+def store_seeds(store) -> list[int]:
+    """The seeds of the runs in the store folder ``store`` (its sweep table,
+    ``runs.parquet``), sorted; ``[0]`` if the table has none."""
+    path = run_store_table(store)
+    if not path.exists():
+        raise ValueError(f"store: no sweep table {str(path)!r}; run the study first")
+    return sorted({int(v) for v in pd.read_parquet(path, columns=["seed"]).seed}) or [0]
+
+
+def collect_studies(studies, store, join=None) -> tuple[dict, dict]:
+    """Named studies read back from one store, running nothing.
+
+    Parameters
+    ----------
+    studies : mapping of str to sequence of Convection
+        Each study's plans (e.g. walls and periodic sides), built at the
+        seeds to read (:func:`store_seeds` for every seed the store holds).
+    store : path-like
+        The store folder.
+    join : mapping of str to str, optional
+        Studies folded into another after reading (fig 5.8's wide beds
+        ``{"w_vs_W_wide": "w_vs_W"}``).
+
+    Returns
+    -------
+    (dict, dict)
+        ``{study: ConvectionResult}`` (:meth:`Convection.collect` of each
+        plan, :meth:`ConvectionResult.combine`), with ``params["planned"]``
+        counting the points at the seeds the study has runs for; and
+        ``{study: seeds}``, those seeds (each seed a point of its own; the
+        numbers average them, :func:`dem.analysis.convection_thesis.seed_points`).
+    """
+    run_store_table(store)
+    if not hasattr(studies, "items"):
+        raise TypeError(f"studies must be a mapping of names to Convection plans, got "
+                        f"{type(studies).__name__}")
+    res, seeds = {}, {}
+    for name, plans in studies.items():
+        plans = list(plans)
+        if not plans or not all(isinstance(p, Convection) for p in plans):
+            raise TypeError(f"studies[{name!r}] must be a non-empty sequence of Convection")
+        every = sorted({int(s) for p in plans for s in p.seeds})
+        r = ConvectionResult.combine([p.collect(store) for p in plans])
+        own = sorted({int(v) for v in r.ok.seed}) or [0]
+        r.params["planned"] = r.params["planned"] * len(own) // len(every)
+        res[name], seeds[name] = r, own
+    for part, into in (join or {}).items():
+        if part in res:
+            if into not in res:
+                raise ValueError(f"join: {part!r} into {into!r}, which is not a study")
+            res[into] = ConvectionResult.combine([res[into], res.pop(part)])
+            seeds[into] = sorted(set(seeds[into]) | set(seeds.pop(part)))
+    return res, seeds
 
 
 @functools.lru_cache(maxsize=16)

@@ -521,7 +521,9 @@ class KinkSpacingResult(StudyResult):
         transitions (:func:`dem.analysis.kinks.spacing_fit`; ``fit`` with l the
         smallest gap before, ``fit_mean_spacing`` with the mean gap) beside the
         experiments' 0.27 (Gamma - 4.0) and Douady's 0.16 (Gamma - 4.2), and
-        :meth:`unstable_at_seeding`."""
+        :meth:`unstable_at_seeding`; with several depths, ``fit_by_depth``
+        (the smallest-gap fit of each h0/d alone: the experiments' one line
+        through h0/d 5.5-46.1 says they agree)."""
         ramps = self.ramps()
         beds: dict = {}
         for r in ramps:
@@ -538,13 +540,16 @@ class KinkSpacingResult(StudyResult):
         g = ev["gamma"].to_numpy(float)
         fit = _kinks.spacing_fit(g, ev["h0_over_l"].to_numpy(float))
         fit_mean = _kinks.spacing_fit(g, ev["h0_over_l_mean"].to_numpy(float))
+        by_depth = {f"{_whole(float(h)):g}": _kinks.spacing_fit(
+            e["gamma"].to_numpy(float), e["h0_over_l"].to_numpy(float))
+            for h, e in ev.groupby("h0_over_d")} if ev["h0_over_d"].nunique() > 1 else {}
         return {"ramps": int(len(self.table)), "failed": int(len(self.table) - len(ramps)),
                 "protocol": ("seeded sections flying out of phase, then Gamma lowered step by "
                              "step from each step's final state; a transition is a step with "
                              "fewer kinks than the one before, l the smallest gap before it "
                              "(fit) or the mean gap before it (fit_mean_spacing)"),
                 "beds": beds, "n_events": int(len(ev)), "fit": fit,
-                "fit_mean_spacing": fit_mean,
+                "fit_mean_spacing": fit_mean, "fit_by_depth": by_depth,
                 "unstable_at_seeding": self.unstable_at_seeding(),
                 "first_events": [{"seed": r["seed"], "sections": r["sections"],
                                   "W_over_d": r["W_over_d"], "h0_over_d": r["h0_over_d"],
@@ -554,6 +559,17 @@ class KinkSpacingResult(StudyResult):
                            "douady": "h0/l = 0.16 (Gamma - 4.2)",
                            "table_7_1": "two kinks at Gamma = 6.0, 25 Hz (fig 7.5)"}}
 
+    @classmethod
+    def combine(cls, results) -> "KinkSpacingResult":
+        """One result of several kink-spacing studies (e.g. one ramp plan per
+        depth): tables joined, the first study's params with ``combined``,
+        the number of studies."""
+        results = list(results)
+        if not results or not all(isinstance(r, cls) for r in results):
+            raise TypeError("results must be a non-empty sequence of KinkSpacingResult")
+        t = pd.concat([r.table for r in results], ignore_index=True)
+        return cls(t, {**results[0].params, "combined": len(results)})
+
     def plot(self, ax=None):
         """h0/l of the transitions against Gamma with the thesis's laws
         (:func:`dem.plot.plot_kink_spacing`) and the fit through them."""
@@ -561,7 +577,9 @@ class KinkSpacingResult(StudyResult):
         ev = self.events()
         if ev.empty:
             raise ValueError("no kink vanished in these ramps: nothing to draw")
-        ax = plot_kink_spacing(ev["gamma"].to_numpy(float), ev["h0_over_l"].to_numpy(float), ax)
+        depth = ev["h0_over_d"].to_numpy(float) if ev["h0_over_d"].nunique() > 1 else None
+        ax = plot_kink_spacing(ev["gamma"].to_numpy(float), ev["h0_over_l"].to_numpy(float), ax,
+                               depth=depth)
         fit = _kinks.spacing_fit(ev["gamma"].to_numpy(float), ev["h0_over_l"].to_numpy(float))
         if fit["slope"] is not None:
             g = np.linspace(float(ev["gamma"].min()), float(ev["gamma"].max()), 20)
