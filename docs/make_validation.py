@@ -108,7 +108,8 @@ class Ours:
 def table_2_2():
     b = load("bench_dem.json")["table_2_3_run"]
     thesis_s = 8.1 * 3600
-    return Ours(f"{g(b['seconds'], 2)} s on {b['threads']} threads for the {g(b['cycles'], 2)} cycles "
+    th = f"{b['threads']} thread{'s' if b['threads'] != 1 else ''}"
+    return Ours(f"{g(b['seconds'], 2)} s on {th} for the {g(b['cycles'], 2)} cycles "
                 f"({g(thesis_s / b['seconds'], 2)}× less than the thesis's 8.1 h)",
                 "one run", "figures/bench_dem.json")
 
@@ -966,14 +967,18 @@ def bench_table() -> str:
                    "dem state [B/particle]"], srows, [14, 14, 14, 14, 14, 16])
     t, sw, c = b["table_2_3_run"], b["sweep_2_runs"], b["compile"]
     out += [f"The thesis's whole Table 2.3 run ({g(t['cycles'], 2)} cycles) takes {g(t['seconds'], 2)} s "
-            f"on {t['threads']} threads (Table 2.2: 8.1 CPU h on a 50 MHz Sparc 20). Two independent "
+            f"on {t['threads']} thread{'s' if t['threads'] != 1 else ''} (Table 2.2: 8.1 CPU h on a 50 MHz Sparc 20). Two independent "
             f"Table 2.3 runs at once (sweep mode): {g(sw['aggregate_particle_steps_per_s'] / M, 3)}e6 "
             f"particle-steps/s in aggregate. Compile from an empty numba cache "
             f"{g(c['cold_compile_s'], 3)} s ({g(c.get('cold_compile_cpu_s', c['cold_compile_s']), 3)} s "
             f"of CPU), load from the cache {g(c['cached_load_s'], 2)} s.", ""]
-    kept = b.get("kept_from_previous_run")
-    if kept:
-        out += [f"The {', '.join(kept['keys'])} figures are {kept['note']}.", ""]
+    pr = b.get("parts_run")
+    if pr:
+        la = pr["machine"]["load_average_at_start"]
+        out += [f"The {', '.join(pr['parts'])} figures come from a later run of their own "
+                f"(``python figures/bench_dem.py --parts {' '.join(pr['parts'])}``, load "
+                f"{g(la[0], 2)} at its start); every other figure here is from the whole "
+                f"benchmark run.", ""]
     return "\n".join(out)
 
 

@@ -217,12 +217,15 @@ def main():
                 and k not in ("kept_from_previous_run",)]
         if "beds" not in parts:
             kept += [k for k in old if k.startswith("ratios_")]
-        for k in kept:
-            results[k] = old[k]
+        # the stored run's machine and parts stay (listed as kept); this run's: parts_run
+        results["parts_run"] = {"parts": results.pop("parts"), "machine": results.pop("machine")}
+        kept = [k for k in kept if k != "parts_run"] + ["machine", "parts"]
+        merged = {k: results.get(k, old[k]) for k in old if k in results or k in kept}
+        results = merged | {k: v for k, v in results.items() if k not in merged}
         if kept:
             results["kept_from_previous_run"] = {
                 "keys": kept, "note": "not measured by this --parts run: copied from the "
-                "previous bench_dem.json (its own run, older engine)"}
+                "previous bench_dem.json (its own run, an engine no newer)"}
     results = add_targets(results, q)
     (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
     if len(sc_df):
