@@ -68,8 +68,8 @@ def main() -> None:
     ap.add_argument("--more-seeds", type=int, nargs="*", default=[],
                     help="seeds run at --more-gammas only")
     ap.add_argument("--more-gammas", type=float, nargs="*", default=[])
-    ap.add_argument("--cycles", type=float, default=400)
-    ap.add_argument("--transient", type=float, default=40)
+    ap.add_argument("--cycles", type=int, default=400)
+    ap.add_argument("--transient", type=int, default=40)
     ap.add_argument("--estimate", action="store_true", help="print the cost and stop")
     ap.add_argument("--summary-only", action="store_true",
                     help="run nothing: the outputs from the runs already in the store")
