@@ -572,6 +572,33 @@ def spacing():
                 "figures/data/kink_spacing/ramp_w400_h10_s16.json")
 
 
+def spacing_depths():
+    """Fig 7.2 over three depths (issue 29.4): the ramps of h0/d 10, 20 and 40
+    joined (figures/data/kink_spacing/depths.json, run.py --plan depths)."""
+    rel = "data/kink_spacing/depths.json"
+    d = load(rel)
+    s = d["summary"]
+    parts = []
+    for key, b in sorted(s["beds"].items(), key=lambda kv: kv[1]["h0_over_d"]):
+        h = b["h0_over_d"]
+        f = s["fit_by_depth"].get(f"{h:g}", {"n": len(b["events"]), "slope": None})
+        last = [min((float(gm) for gm, per in b["kinks_by_gamma"].items() if per.get(tag)),
+                    default=None) for tag in sorted({t for per in b["kinks_by_gamma"].values()
+                                                     for t in per})]
+        fit = (f"slope {pm(f['slope'], f['slope_se'])}, zero at "
+               f"{pm(f['gamma_at_zero'], f['gamma_at_zero_se'])}" if f.get("slope") is not None
+               else "no fit")
+        parts.append(f"h0/d {g(h, 2)} ({b['ramps']} ramps, {len(b['events'])} transitions): {fit}; "
+                     f"lowest Γ with kinks {', '.join(g(x, 2) for x in last)}")
+    f = s["fit"]
+    seeds = sorted({int(r["seed"]) for r in d["table"]})
+    return Ours("; ".join(parts) + f". All depths on one line (smallest gap, {f['n']} "
+                f"transitions): slope {pm(f['slope'], f['slope_se'])}, zero at "
+                f"{pm(f['gamma_at_zero'], f['gamma_at_zero_se'])}",
+                f"seeds {', '.join(map(str, seeds))} a depth; W/d 400, 30 Hz, seeded l = 2.5 h0, "
+                f"Γ 7.0 → 4.0 in 0.2, 20 cycles a step", f"figures/{rel}")
+
+
 def kinks_seeded():
     from dem.analysis.kinks import kink_gaps
     d = load("data/kink_spacing/table_7_1.json")
@@ -772,7 +799,7 @@ OURS = {
     "6.2_f2_friction": f2_friction,
     "7.3_thresholds": inelastic_thresholds, "7.2_flight_T": flight_t, "7.4_gamma_star": gamma_star,
     "7.5_kinks": kinks_71, "7.5_seeded": kinks_seeded, "7.6_kink_flow": kink_flow, "7.7_swap": swap,
-    "7.2_spacing": spacing,
+    "7.2_spacing": spacing, "7.2_spacing_depths": spacing_depths,
     "7.3_walls": walls, "7.2_two_ball": two_ball,
     "8.2_discharge": discharge, "8.3_closed": closed, "8.4_phase_rate": phase_rate,
     "8.6_model": model, "8.1_beverloo": beverloo,

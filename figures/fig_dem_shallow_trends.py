@@ -4,10 +4,10 @@ mu = mu_pp = mu_pw and the restitution e = e_pp = e_pw, one factor at a time
 around the table's bed, through :class:`dem.studies.ShallowBed` (thesis ch. 4.3:
 "The critical transition occurs for higher Gamma when h0/d and mu increase and
 when e decreases"; fig 4.3 shows the experiments' counterpart). A reduced
-sweep: Gamma 1.4-2.6 in steps of 0.2, 3 seeds, 50 cycles of which 25 are the
+sweep: Gamma 1.0-2.6 in steps of 0.2, 3 seeds, 50 cycles of which 25 are the
 transient (1.25 s + 1.25 s; the thesis: 5 s + 5 s), h0/d in {2, 4, 6}, mu in
-{0, 0.5}, e in {0.6, 0.8} (e = 0.95 left out: its Gamma_c would lie near or
-below the grid's 1.4). Writes ``fig_dem_shallow_trends.png`` and
+{0, 0.5}, e in {0.6, 0.8, 0.95} (e = 0.95 and Gamma 1.0-1.2 added on
+2026-12-24: e = 0.95's Gamma_c lies near the old grid's lowest 1.4). Writes ``fig_dem_shallow_trends.png`` and
 ``data/shallow_trends.json``; the runs are kept in ``data/shallow_trends/``
 (committed: a rerun reads them back; from nothing about 25 minutes on one busy
 core)."""
@@ -22,10 +22,10 @@ import numpy as np
 import dem
 from _common import HERE, save
 
-GAMMAS = np.round(np.arange(1.4, 2.61, 0.2), 2)
+GAMMAS = np.round(np.arange(1.0, 2.61, 0.2), 2)
 DEPTHS = (2.0, 4.0, 6.0)
 FRICTION = (0.0, 0.5)
-RESTITUTION = (0.6, 0.8)
+RESTITUTION = (0.6, 0.8, 0.95)
 
 
 def main():
