@@ -799,7 +799,7 @@ OURS = {
     "6.2_f2_friction": f2_friction,
     "7.3_thresholds": inelastic_thresholds, "7.2_flight_T": flight_t, "7.4_gamma_star": gamma_star,
     "7.5_kinks": kinks_71, "7.5_seeded": kinks_seeded, "7.6_kink_flow": kink_flow, "7.7_swap": swap,
-    "7.2_spacing": spacing, "7.2_spacing_depths": spacing_depths,
+    "7.2_spacing": spacing,
     "7.3_walls": walls, "7.2_two_ball": two_ball,
     "8.2_discharge": discharge, "8.3_closed": closed, "8.4_phase_rate": phase_rate,
     "8.6_model": model, "8.1_beverloo": beverloo,
