@@ -291,11 +291,20 @@ def low_gamma_cause():
 
 def low_gamma_thesis():
     """Fig 3.8's low-Gamma column on the Table 3.1 bed itself (W/d 100, h0/d 20),
-    issue 29.1 (figures/data/low_gamma/summary_thesis.json)."""
-    rel = "data/low_gamma/summary_thesis.json"
-    d = load(rel)
-    return Ours("; ".join(_low_gamma_parts(d)), f"{_low_gamma_seeds(d)}; {g(d['cycles'], 3)} "
-                "cycles, Table 3.1 (W/d 100, h0/d 20)", f"figures/{rel}")
+    issue 29.1: with Appendix II's mu_pp = 1 and as printed (mu_pp = 0.1), both
+    with mu_pw = 1 (figures/data/low_gamma/summary_thesis[_mu_pp1].json)."""
+    parts, files, seeds = [], [], []
+    for tag, label in (("thesis_mu_pp1", "μ_pp = 1 (Appendix II)"),
+                       ("thesis", "μ_pp = 0.1 (Table 3.1 as printed)")):
+        rel = f"data/low_gamma/summary_{tag}.json"
+        if not (FIG / rel).exists():
+            continue
+        d = load(rel)
+        files.append(f"figures/{rel}")
+        parts.append(f"{label}: " + "; ".join(_low_gamma_parts(d)))
+        seeds.append(f"{label.split(' (')[0]}: {_low_gamma_seeds(d)}, {g(d['cycles'], 3)} cycles")
+    return Ours(". ".join(parts), "; ".join(seeds) + "; Table 3.1 (W/d 100, h0/d 20)",
+                ", ".join(files))
 
 
 def thresholds_flights():
@@ -579,7 +588,7 @@ def spacing_depths():
     d = load(rel)
     s = d["summary"]
     parts = []
-    for key, b in sorted(s["beds"].items(), key=lambda kv: kv[1]["h0_over_d"]):
+    for b in sorted(s["beds"].values(), key=lambda v: v["h0_over_d"]):
         h = b["h0_over_d"]
         f = s["fit_by_depth"].get(f"{h:g}", {"n": len(b["events"]), "slope": None})
         last = [min((float(gm) for gm, per in b["kinks_by_gamma"].items() if per.get(tag)),
@@ -591,11 +600,15 @@ def spacing_depths():
         parts.append(f"h0/d {g(h, 2)} ({b['ramps']} ramps, {len(b['events'])} transitions): {fit}; "
                      f"lowest Γ with kinks {', '.join(g(x, 2) for x in last)}")
     f = s["fit"]
-    seeds = sorted({int(r["seed"]) for r in d["table"]})
+    by = {}
+    for r in d["table"]:
+        by.setdefault(float(r["h0_d"]), set()).add(int(r["seed"]))
+    seeds = "; ".join(f"h0/d {h:g}: seeds {', '.join(map(str, sorted(v)))}"
+                      for h, v in sorted(by.items()))
     return Ours("; ".join(parts) + f". All depths on one line (smallest gap, {f['n']} "
                 f"transitions): slope {pm(f['slope'], f['slope_se'])}, zero at "
                 f"{pm(f['gamma_at_zero'], f['gamma_at_zero_se'])}",
-                f"seeds {', '.join(map(str, seeds))} a depth; W/d 400, 30 Hz, seeded l = 2.5 h0, "
+                f"{seeds}; W/d 400, 30 Hz, seeded l = 2.5 h0, "
                 f"Γ 7.0 → 4.0 in 0.2, 20 cycles a step", f"figures/{rel}")
 
 
@@ -799,7 +812,7 @@ OURS = {
     "6.2_f2_friction": f2_friction,
     "7.3_thresholds": inelastic_thresholds, "7.2_flight_T": flight_t, "7.4_gamma_star": gamma_star,
     "7.5_kinks": kinks_71, "7.5_seeded": kinks_seeded, "7.6_kink_flow": kink_flow, "7.7_swap": swap,
-    "7.2_spacing": spacing,
+    "7.2_spacing": spacing, "7.2_spacing_depths": spacing_depths,
     "7.3_walls": walls, "7.2_two_ball": two_ball,
     "8.2_discharge": discharge, "8.3_closed": closed, "8.4_phase_rate": phase_rate,
     "8.6_model": model, "8.1_beverloo": beverloo,
@@ -994,7 +1007,8 @@ def bench_table() -> str:
                    "dem state [B/particle]"], srows, [14, 14, 14, 14, 14, 16])
     t, sw, c = b["table_2_3_run"], b["sweep_2_runs"], b["compile"]
     out += [f"The thesis's whole Table 2.3 run ({g(t['cycles'], 2)} cycles) takes {g(t['seconds'], 2)} s "
-            f"on {t['threads']} thread{'s' if t['threads'] != 1 else ''} (Table 2.2: 8.1 CPU h on a 50 MHz Sparc 20). Two independent "
+            f"on {t['threads']} thread{'s' if t['threads'] != 1 else ''} (Table 2.2: 8.1 CPU h "
+            f"on a 50 MHz Sparc 20). Two independent "
             f"Table 2.3 runs at once (sweep mode): {g(sw['aggregate_particle_steps_per_s'] / M, 3)}e6 "
             f"particle-steps/s in aggregate. Compile from an empty numba cache "
             f"{g(c['cold_compile_s'], 3)} s ({g(c.get('cold_compile_cpu_s', c['cold_compile_s']), 3)} s "

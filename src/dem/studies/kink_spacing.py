@@ -583,9 +583,9 @@ class KinkSpacingResult(StudyResult):
         fit = _kinks.spacing_fit(ev["gamma"].to_numpy(float), ev["h0_over_l"].to_numpy(float))
         if fit["slope"] is not None:
             g = np.linspace(float(ev["gamma"].min()), float(ev["gamma"].max()), 20)
-            ax.plot(g, fit["slope"] * g + fit["intercept"], "-", color="C0",
+            ax.plot(g, fit["slope"] * g + fit["intercept"], "-", color="k", lw=1,
                     label=f"fit: {fit['slope']:.2f} $\\Gamma$ {fit['intercept']:+.2f}")
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=7, loc="lower right")
         return ax
 
 
