@@ -210,7 +210,10 @@ def plot_kink_spacing(gamma, h0_over_l, ax=None, *, thesis: bool = True, depth=N
     if depth is None:
         ax.plot(g[ok], r[ok], "o", color="C0", label="runs with kinks")
     else:
-        h = np.asarray(depth, dtype=float).ravel()
+        try:
+            h = np.asarray(depth, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise ValueError(f"depth must be a sequence of numbers (h0/d), got {depth!r}") from None
         if h.shape != g.shape or not np.all(np.isfinite(h)):
             raise ValueError(f"depth must be finite and of gamma's length {g.size}, got {h.size}")
         for k, hk in enumerate(np.unique(h)):
