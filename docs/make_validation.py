@@ -800,7 +800,7 @@ OURS = {
     "3.8_f4_waves": lambda: _phase("f4_waves"), "3.8_thresholds_flights": thresholds_flights,
     "3.8_f2_standing": lambda: standing_f2("thesis"),
     "3.8_low_gamma_mu_pw": low_gamma,
-    "3.8_low_gamma_cause": low_gamma_cause,
+    "3.8_low_gamma_cause": low_gamma_cause, "3.8_low_gamma_thesis_bed": low_gamma_thesis,
     "3.7_depth_w100": depth_w100,
     "3.8_f2_standing_small": lambda: standing_f2("small"),
     "3.7_gamma_prime_h10": gamma_prime_h10, "3.7_f2_h10": f2_h10, "3.7_f4_h10": f4_h10,
