@@ -1318,7 +1318,7 @@ class WaveShape:
         the odd ones without), indexed by m.
     margin : float
         ``(cusp_index - threshold) / cusp_index_error``: how many errors the
-        shape lies from the threshold (|margin| < 2: not resolved).
+        shape lies from the threshold (``|margin| < 2``: not resolved).
     snr : float
         Mean power of the fundamental per cycle over the noise floor of one
         mode (the median of the modes that are not harmonics of n).
