@@ -735,6 +735,10 @@ ENTRIES: dict[str, Entry] = {
     "discharge.frequency_collapse": Entry(
         __import__("dem.analysis.discharge").analysis.discharge.frequency_collapse,
         lambda: {"table": _collapse_table()}),
+    "studies.KinkSpacingResult.combine": Entry(
+        dem.studies.KinkSpacingResult.combine,
+        lambda: {"results": [dem.studies.KinkSpacingResult.load(
+            FIGURES_DIR / "data" / "kink_spacing" / "ramp_w400_h10_s16.json")]}),
     "studies.ClosedHopperResult.asymmetry": Entry(
         lambda **kw: _closed_result().asymmetry(**kw), lambda: {"constants": "printed"}),
     "Simulation.resume": Entry(dem.Simulation.resume,
@@ -2143,6 +2147,10 @@ CASES: list[Case] = _scene_cases() + [
          lambda c: c["gamma"]["points"] == 3 and c["velocity"]["points"] == 2
          and c["velocity"]["spread"] < 1e-9 < c["gamma"]["spread"]
          and c["verdict"] == "velocity collapses better"),
+    *[bad("studies.KinkSpacingResult.combine", "results", v) for v in ([], None, ["x"], 5)],
+    good("studies.KinkSpacingResult.combine", "results", [dem.studies.KinkSpacingResult.load(
+        FIGURES_DIR / "data" / "kink_spacing" / "ramp_w400_h10_s16.json")] * 2,
+         lambda r: len(r.table) == 6 and r.params["combined"] == 2),
     bad("studies.ClosedHopperResult.asymmetry", "constants", "formulas"),
     good("studies.ClosedHopperResult.asymmetry", "constants", "printed",
          lambda a: a["verdict"] == "seeded bed" and a["bed"] == pytest.approx(1.0)

@@ -564,9 +564,9 @@ class KinkSpacingResult(StudyResult):
         """One result of several kink-spacing studies (e.g. one ramp plan per
         depth): tables joined, the first study's params with ``combined``,
         the number of studies."""
-        results = list(results)
+        results = list(results) if isinstance(results, (list, tuple)) else []
         if not results or not all(isinstance(r, cls) for r in results):
-            raise TypeError("results must be a non-empty sequence of KinkSpacingResult")
+            raise TypeError("results must be a non-empty list or tuple of KinkSpacingResult")
         t = pd.concat([r.table for r in results], ignore_index=True)
         return cls(t, {**results[0].params, "combined": len(results)})
 
