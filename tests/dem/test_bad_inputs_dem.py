@@ -741,6 +741,8 @@ ENTRIES: dict[str, Entry] = {
             FIGURES_DIR / "data" / "kink_spacing" / "ramp_w400_h10_s16.json")]}),
     "studies.ClosedHopperResult.asymmetry": Entry(
         lambda **kw: _closed_result().asymmetry(**kw), lambda: {"constants": "printed"}),
+    "plot_wall_flows": Entry(lambda **kw: __import__("dem").plot.plot_wall_flows(**kw),
+                             lambda: {"result": _closed_result(), "constants": "printed"}),
     "Simulation.resume": Entry(dem.Simulation.resume,
                                lambda: {"path": "/nonexistent_dir_xyz/ck.npz",
                                         "scene": _small_scene()}),
@@ -2155,6 +2157,10 @@ CASES: list[Case] = _scene_cases() + [
     good("studies.ClosedHopperResult.asymmetry", "constants", "printed",
          lambda a: a["verdict"] == "seeded bed" and a["bed"] == pytest.approx(1.0)
          and a["bias"] == pytest.approx(0.0)),
+    *[bad("plot_wall_flows", "constants", v) for v in ("formulas", "both", None)],
+    *[bad("plot_wall_flows", "result", v) for v in (None, pd.DataFrame())],
+    bad("plot_wall_flows", "axes", [None]),
+    good("plot_wall_flows", "constants", "printed", lambda axs: len(axs[1].containers) == 2),
 ]
 
 

@@ -195,6 +195,23 @@ def test_the_runs_helper_picks_each_detector_s_runs():
         waves.dispersion_quantised_of_runs(runs, diameter=D, source="bins")
 
 
+def test_the_runs_helper_fits_f4_waves_on_the_f4_law():
+    # f/4 waves placed on the experiments' f/4 law (fig 6.12) at its own modes: the fit
+    # with law=THESIS_F4_DISPERSION finds every run on its predicted n
+    law = waves.THESIS_F4_DISPERSION
+    f = np.array([15.0, 20.0, 25.0, 30.0, 35.0, 40.0])
+    n = np.array([waves.predicted_modes(x, width=200 * D, diameter=D, **law)[0] for x in f])
+    runs = pd.DataFrame({"frequency": f, "width_d": 200.0, "harmonic_f4": True,
+                         "harmonic_f4_n_peaks": n, "harmonic_f2": False,
+                         "harmonic_f2_n_peaks": 1.0})
+    r = waves.dispersion_quantised_of_runs(runs, diameter=D, source="harmonic_f4", law=law)
+    assert r["source"] == "harmonic_f4" and r["runs_used"] == 6 and r["agree_share"] == 1.0
+    q = r["quantised"]
+    assert abs(q["g_eff_m_s2"] - law["g_eff_m_s2"]) < 2 * q["g_eff_m_s2_error"]
+    # the f/2 columns of the same runs: no f/2 wave, no fit
+    assert waves.dispersion_quantised_of_runs(runs, diameter=D, source="harmonic") is None
+
+
 def test_f4_law_of_the_experiments():
     lam = waves.dispersion_law(25.0, **waves.THESIS_F4_DISPERSION,
                                diameter=waves.THESIS_F4_DIAMETER)

@@ -83,6 +83,26 @@ def test_asymmetry_tells_a_bias_from_the_seeded_bed():
         _closed([1.0], [1.0]).asymmetry("formulas")
 
 
+def test_plot_wall_flows_draws_each_wall_and_the_split():
+    res = _closed([1.0, -0.5, 0.8], [-1.0, 0.5, -0.8])
+    fig, axs = plt.subplots(1, 2)
+    out = dem.plot.plot_wall_flows(res, axs, constants="printed")
+    # per wall and mirror one errorbar series of three seeds; bias and bed on the right
+    assert len(out[0].containers) == 4 and len(out[1].containers) == 2
+    left = out[0].containers[0].lines[0].get_ydata()
+    assert left == pytest.approx([1.0, 0.25, 0.9])           # 0.5 + x / 2 as settled
+    bed = out[1].containers[1].lines[0].get_ydata()
+    assert bed == pytest.approx([1.0, -0.5, 0.8])
+    assert "seeded bed" in out[1].get_title()
+    plt.close(fig)
+    with pytest.raises(ValueError, match="mirror=True"):
+        dem.plot.plot_wall_flows(res, constants="formulas")
+    with pytest.raises(ValueError, match="constants"):
+        dem.plot.plot_wall_flows(res, constants="both")
+    with pytest.raises(TypeError, match="ClosedHopperResult"):
+        dem.plot.plot_wall_flows(res.table)
+
+
 def _bed(x, y, r):
     walls = dem.geometry.hopper_walls(0.01, 45.0, 0.02, closed=True)
     n = len(x)

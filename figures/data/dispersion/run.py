@@ -12,6 +12,12 @@ detector can be applied again without rerunning::
 ``--estimate`` prints the plan's cost and runs nothing (``--seeds 0 1 2``: the
 issue's plan); ``--summary-only`` runs nothing.
 
+``--plan f4``: the f/4 waves against frequency, as the experiments of fig 6.12
+measured them (Gamma = 6.8, h0/d = 18, 15-40 Hz in 5 Hz steps; here Table
+6.1's contacts, W/d = 200, periodic), into ``store_f4/`` and ``f4_sweep.json``::
+
+    nice -n 10 python figures/data/dispersion/run.py --plan f4 --seeds 0
+
 Summary (``figures/data/dispersion/summary.json``): the runs of this store with
 :func:`dem.waves.harmonic_wave` (f/2 and f/4) beside the old detector
 (:func:`dem.waves.surface_waves`), each run's n against the n the thesis's law
@@ -52,6 +58,55 @@ def study(seeds=(0,), cycles: int = 100, transient: int = 20,
           frequencies=FREQUENCIES) -> dem.studies.StandingWaves:
     return dem.studies.StandingWaves(bed(), gammas=[3.0], frequencies=list(frequencies),
                                      seeds=tuple(seeds), cycles=cycles, transient=transient)
+
+
+#: fig 6.12: the experiments' f/4 waves at Gamma = 6.8, 15-40 Hz in 5 Hz steps,
+#: all with h0/d = 18 (ch. 6.1)
+F4_GAMMA = 6.8
+F4_FREQUENCIES = (15.0, 20.0, 25.0, 30.0, 35.0, 40.0)
+F4_DEPTH = 18
+
+
+def f4_study(seeds=(0,), cycles: int = 100, transient: int = 20) -> dem.studies.StandingWaves:
+    """The f/4 waves against frequency (``--plan f4``): Table 6.1's contacts,
+    W/d = 200 periodic, at the experiments' depth, Gamma and frequencies."""
+    sc = dem.Scene.preset("table_6_1", width_d=200, h0_d=F4_DEPTH)
+    return dem.studies.StandingWaves(sc, gammas=[F4_GAMMA], frequencies=list(F4_FREQUENCIES),
+                                     seeds=tuple(seeds), cycles=cycles, transient=transient)
+
+
+F4_COLUMNS = ["frequency", "seed", "cycles", "transient", "harmonic_f4", "harmonic_f4_n_peaks",
+              "harmonic_f4_wavelength_d", "harmonic_f4_amplitude_d", "harmonic_f4_swap",
+              "harmonic_f4_p_value", "harmonic_f2", "harmonic_f2_n_peaks", "f4_waves",
+              "ev_vy_f/4_significance", "ev_vx_f/4_significance", "surface_subharmonic",
+              "surface_n_peaks", "period_doubling", "long_flight", "kinks", "mean_flight"]
+
+
+def f4_sweep_summary(res) -> dict:
+    """The f/4 sweep: per run the calibrated detector at f/4 (n, lambda/d) beside
+    the n the experiments' f/4 law allows (with this bed's d), and the fit of
+    lambda/d = lambda0/d + (g_eff/d)/f**2 quantised to W/n beside fig 6.12's."""
+    d = res.diameter
+    law = waves.THESIS_F4_DISPERSION
+    t = res.with_harmonic_waves().ok.assign(periodic=True)
+    runs = records(t[[c for c in F4_COLUMNS if c in t]])
+    for r in runs:
+        r["n_law"] = float(waves.predicted_modes(r["frequency"], width=200 * d, diameter=d,
+                                                 **law)[0])
+        r["lambda_law_over_d"] = float(waves.dispersion_law(r["frequency"], **law, diameter=d))
+    fit = waves.dispersion_quantised_of_runs(t, diameter=d, source="harmonic_f4", law=law)
+    det = [r for r in runs if r.get("harmonic_f4")]
+    return {"bed": {"preset": "table_6_1", "W_over_d": 200, "h0_over_d": F4_DEPTH,
+                    "periodic": True, "gamma": F4_GAMMA, "d_mean": d},
+            "thesis": {"fig_6_12_f4_experiments": {**law, "gamma": F4_GAMMA,
+                                                   "diameter": waves.THESIS_F4_DIAMETER,
+                                                   "h0_over_d": F4_DEPTH,
+                                                   "frequencies": list(F4_FREQUENCIES)}},
+            "runs": runs, "detected": len(det), "frequencies_detected": sorted(
+                {r["frequency"] for r in det}),
+            "n_agrees_with_law": sum(r["harmonic_f4_n_peaks"] == r["n_law"] for r in det),
+            "fit": fit, "run_seconds": float(t["seconds"].sum()),
+            "particle_steps": float(t["particle_steps"].sum())}
 
 
 def old_frequency_block():
@@ -184,7 +239,23 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--estimate", action="store_true")
     ap.add_argument("--summary-only", action="store_true")
+    ap.add_argument("--plan", choices=["f2", "f4"], default="f2",
+                    help="f2: fig 6.15 at 8-10 Hz (default); f4: the f/4 waves against "
+                         "frequency (fig 6.12's Gamma 6.8, h0/d 18, 15-40 Hz) into store_f4/")
     args = ap.parse_args()
+    if args.plan == "f4":
+        st = f4_study(args.seeds, args.cycles)
+        print(st.estimate(workers=args.workers), flush=True)
+        if args.estimate:
+            return
+        store = HERE / "store_f4"
+        res = st.collect(store) if args.summary_only else \
+            st.run(store=store, workers=args.workers, threads=1)
+        out = f4_sweep_summary(res)
+        (HERE / "f4_sweep.json").write_text(json.dumps(out, indent=1, default=float) + "\n")
+        q = (out["fit"] or {}).get("quantised", {})
+        print(f"f/4 detected in {out['detected']} of {len(out['runs'])} runs; fit", q)
+        return
     st = study(args.seeds, args.cycles)
     print(st.estimate(workers=args.workers), flush=True)
     if args.estimate:

@@ -2503,7 +2503,7 @@ def _f2_signals_per_seed(df: pd.DataFrame, level: float) -> dict:
 
 def dispersion_quantised_of_runs(runs, *, diameter: float, source: str = "surface",
                                  law: dict | None = None) -> dict | None:
-    """:func:`fit_dispersion_quantised` over a set of runs with f/2 waves.
+    """:func:`fit_dispersion_quantised` over a set of runs with f/2 (or f/4) waves.
 
     Parameters
     ----------
@@ -2511,11 +2511,13 @@ def dispersion_quantised_of_runs(runs, *, diameter: float, source: str = "surfac
         ``frequency`` [Hz], ``width_d`` (W/d), ``periodic`` (bool; default True
         when absent) and, for ``source="surface"``, ``surface_subharmonic`` and
         ``surface_n_peaks`` (:func:`surface_waves`), for ``source="harmonic"``,
-        ``harmonic_f2`` and ``harmonic_f2_n_peaks`` (:func:`harmonic_wave`).
+        ``harmonic_f2`` and ``harmonic_f2_n_peaks`` (:func:`harmonic_wave`),
+        for ``source="harmonic_f4"``, ``harmonic_f4`` and ``harmonic_f4_n_peaks``
+        (the f/4 waves of figs 6.8-6.12; pass ``law=THESIS_F4_DISPERSION``).
     diameter : float
         The mean diameter d [m].
-    source : ``"surface"`` or ``"harmonic"``
-        Which detector's runs and n.
+    source : ``"surface"``, ``"harmonic"`` or ``"harmonic_f4"``
+        Which detector's runs and n (f/2 waves, or the f/4 ones).
     law : dict, optional
         As :func:`fit_dispersion_quantised`.
 
@@ -2527,10 +2529,13 @@ def dispersion_quantised_of_runs(runs, *, diameter: float, source: str = "surfac
     """
     df = runs if isinstance(runs, pd.DataFrame) else pd.DataFrame(list(runs))
     d = check_real("diameter", diameter, low=0.0, low_open=True)
-    if source not in ("surface", "harmonic"):
-        raise ValueError(f"source must be 'surface' or 'harmonic', got {source!r}")
-    det, ncol = (("surface_subharmonic", "surface_n_peaks") if source == "surface"
-                 else ("harmonic_f2", "harmonic_f2_n_peaks"))
+    columns = {"surface": ("surface_subharmonic", "surface_n_peaks"),
+               "harmonic": ("harmonic_f2", "harmonic_f2_n_peaks"),
+               "harmonic_f4": ("harmonic_f4", "harmonic_f4_n_peaks")}
+    if source not in columns:
+        raise ValueError(f"source must be 'surface', 'harmonic' or 'harmonic_f4', got "
+                         f"{source!r}")
+    det, ncol = columns[source]
     for c in ("frequency", "width_d", det, ncol):
         if c not in df:
             raise ValueError(f"runs must have a {c} column")

@@ -239,3 +239,64 @@ def plot_wall_contacts(snapshot: dict, ax=None, *, colors=("C3", "C0", "C2")):
     ax.legend(handles=handles, fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.08),
               ncol=len(handles), frameon=False)
     return ax
+
+
+def plot_wall_flows(result, axes=None, *, constants: str = "formulas"):
+    """Fig 8.3 per seed: the flow up each inclined wall [d/cycle] with its
+    block error, as settled and mirrored (left axis), and the left-minus-right
+    difference split into the part that keeps its sign through the mirror
+    (the hopper's bias) and the part that flips (the seeded bed's), from
+    :meth:`dem.studies.ClosedHopperResult.asymmetry` (right axis).
+
+    Parameters
+    ----------
+    result : dem.studies.ClosedHopperResult
+        A closed hopper run with ``mirror=(False, True)``.
+    axes : pair of matplotlib Axes, optional
+        Where to draw (default: a new figure of two).
+    constants : {"formulas", "printed"}
+        Which constant set's runs to draw.
+    """
+    from ..studies.hopper import ClosedHopperResult
+    if not isinstance(result, ClosedHopperResult):
+        raise TypeError(f"result must be a dem.studies.ClosedHopperResult, got "
+                        f"{type(result).__name__}")
+    if constants not in ("formulas", "printed"):
+        raise ValueError(f"constants must be 'formulas' or 'printed', got {constants!r}")
+    asym = result.asymmetry(constants)
+    t = result.ok
+    t = t[t["constants"] == constants]
+    if axes is None:
+        import matplotlib.pyplot as plt
+        _, axes = plt.subplots(1, 2, figsize=(10, 4))
+    if len(axes) != 2:
+        raise ValueError(f"axes must be two Axes, got {len(axes)}")
+    ax = axes[0]
+    seeds = sorted(int(s) for s in set(t["seed"]))
+    for k, (m, lab) in enumerate(((False, "as settled"), (True, "mirrored"))):
+        rr = t[t["mirror"].astype(bool) == m].sort_values("seed")
+        x = rr["seed"].astype(float) + (k - 0.5) * 0.15
+        for side, fmt, mfc in (("left", "<", None), ("right", ">", "none")):
+            ax.errorbar(x, rr[f"up_{side}_d_per_cycle"], yerr=rr[f"up_{side}_error"], fmt=fmt,
+                        color=f"C{k}", mfc=mfc, capsize=2, label=f"{side} wall, {lab}")
+    ax.set_xticks(seeds)
+    ax.set_xlabel("seed")
+    ax.set_ylabel("flow up the wall [d/cycle]")
+    ax.axhline(0, color="0.6", lw=0.8)
+    ax.legend(fontsize=7)
+    ax.set_title(f"fig 8.3, Table 8.2 {constants} constants: each wall per seed", fontsize=9)
+    ax = axes[1]
+    ps = asym["per_seed"]
+    ax.errorbar(ps["seed"], ps["bias"], yerr=ps["part_error"], fmt="o", capsize=2,
+                label=f"bias (keeps its sign): {asym['bias']:+.2f} $\\pm$ "
+                      f"{asym['bias_error']:.2f}")
+    ax.errorbar(np.asarray(ps["seed"]) + 0.1, ps["bed"], yerr=ps["part_error"], fmt="s",
+                capsize=2, label=f"seeded bed (flips): {asym['bed']:+.2f} $\\pm$ "
+                                 f"{asym['bed_error']:.2f}")
+    ax.axhline(0, color="0.6", lw=0.8)
+    ax.set_xticks(seeds)
+    ax.set_xlabel("seed")
+    ax.set_ylabel("left minus right [d/cycle]")
+    ax.legend(fontsize=7)
+    ax.set_title(f"wall asymmetry ({constants}): {asym['verdict']}", fontsize=9)
+    return axes
