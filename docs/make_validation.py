@@ -759,14 +759,17 @@ def printed_discharge():
                 "Table 8.1 springs (1 % overlap)", "figures/fig_dem_hopper_printed.json")
 
 
-def walls_asymmetry():
+def walls_asymmetry(constants: str = "printed"):
+    """Fig 8.3 over seeds, each bed as settled and mirrored (figures/fig_dem_hopper_walls.json):
+    each run's flows as the mean of its blocks (ClosedHopperResult.flows)."""
     d = load("fig_dem_hopper_walls.json")
-    a = d["asymmetry"]
-    w = {bool(m): (L, le, R, re_) for m, L, le, R, re_ in zip(
-        d["walls"]["mirror"], d["walls"]["up_left"], d["walls"]["up_left_error"],
-        d["walls"]["up_right"], d["walls"]["up_right_error"], strict=True)}
-    parts = [f"{'mirrored' if m else 'as settled'}: left {pm(L, le)}, right {pm(R, re_)} d/cycle"
-             for m, (L, le, R, re_) in sorted(w.items())]
+    a = d[constants]["asymmetry"]
+    groups = [x for x in d["summary"]["groups"] if x["constants"] == constants]
+    parts = [f"{'mirrored' if x['mirror'] else 'as settled'}: up the walls "
+             f"{pm(x['up_wall'], x['up_wall_error'])} (left {pm(x['up_left'], x['up_left_error'])}"
+             f", right {pm(x['up_right'], x['up_right_error'])}), centre "
+             f"{pm(x['centre_v'], x['centre_v_error'])} d/cycle"
+             for x in sorted(groups, key=lambda x: x["mirror"])]
     per = ", ".join(f"{s}: {pm(x, e)}" for s, x, e in zip(
         a["per_seed"]["seed"], a["per_seed"]["left_minus_right"],
         a["per_seed"]["left_minus_right_error"], strict=True))
@@ -776,8 +779,10 @@ def walls_asymmetry():
     parts.append(f"L - R per seed {per}; mirrored {perm}; bias (keeps its sign) "
                  f"{pm(a['bias'], a['bias_error'])}, bed part (flips) {pm(a['bed'], a['bed_error'])}"
                  f" ({a['bed_resolved_seeds']} of {len(a['seeds'])} seeds resolved): {a['verdict']}")
+    label = "printed constants" if constants == "printed" else "formula constants"
     return Ours("; ".join(parts), f"seeds {', '.join(map(str, a['seeds']))}, each as settled and "
-                f"mirrored, {d['params']['cycles']} cycles, printed constants",
+                f"mirrored, {d['params']['cycles']} cycles, {label}; each run's value the mean "
+                f"of its blocks of {d['params']['block_cycles']} displacements",
                 "figures/fig_dem_hopper_walls.json")
 
 
@@ -817,7 +822,8 @@ OURS = {
     "8.2_discharge": discharge, "8.3_closed": closed, "8.4_phase_rate": phase_rate,
     "8.6_model": model, "8.1_beverloo": beverloo,
     "8.2_frequencies": frequencies, "8.1_printed": printed_discharge,
-    "8.3_walls": walls_asymmetry, "8.5_snapshots": snapshots_8_5,
+    "8.3_walls": walls_asymmetry, "8.3_walls_formulas": lambda: walls_asymmetry("formulas"),
+    "8.5_snapshots": snapshots_8_5,
 }
 
 

@@ -4,7 +4,7 @@ And the bed at phases 0.30 and 0.80 with its wall contacts (fig 8.5).
 
 * Walls: ``dem.studies.ClosedHopper`` with Table 8.2's printed constants
   (e_pp = 0.33, the run of ``fig_dem_hopper.py`` whose right wall flows about
-  5x its left), seeds 0, 1, 2, 60 cycles (10 of transient; the 120 of
+  5x its left) and with the formulas' (the default), seeds 0, 1, 2, 60 cycles (10 of transient; the 120 of
   ``fig_dem_hopper.py`` halved for cost), each bed as settled and mirrored left-right
   before the drive (``mirror``): a left-right difference that changes sign
   with the mirror belongs to the seeded bed; one that keeps its sign belongs
@@ -26,8 +26,6 @@ from __future__ import annotations
 import argparse
 import pathlib
 
-import numpy as np
-
 import _common
 from _common import plt, save, write_json
 
@@ -47,13 +45,12 @@ SCAN = (0.70, 0.75, 0.825, 0.85, 0.875, 0.90, 0.925, 0.95, 0.975)
 
 
 def walls_study() -> dem.studies.ClosedHopper:
-    """The closed Table 8.2 hopper of ``fig_dem_hopper.py`` (printed constants),
-    3 seeds, each bed as settled and mirrored."""
+    """The closed Table 8.2 hopper of ``fig_dem_hopper.py``, with the printed
+    constants and the formulas, 3 seeds, each bed as settled and mirrored."""
     return dem.studies.ClosedHopper(
         dem.Scene.preset("table_8_2", settle_time=0.3), seeds=SEEDS, cycles=CYCLES,
-        transient=TRANSIENT, period_cycles=2, block_cycles=5, printed=True,
+        transient=TRANSIENT, period_cycles=2, block_cycles=5, printed=(True, False),
         mirror=(False, True), bins=20)
-
 
 
 def main(argv=None) -> None:
@@ -74,53 +71,21 @@ def main(argv=None) -> None:
 
 
 def walls_outputs(result) -> None:
-    """Per seed and mirror the flow up each wall; the seed/bias split of L - R."""
-    asym = result.asymmetry("printed")
-    walls = result.walls()
-    t = result.ok
-    runs = [dict(seed=int(r["seed"]), mirror=bool(r["mirror"]),
-                 **{f"{k}_{x}": float(r[f"{k}_{x}"]) for k in ("up_left", "up_right", "up_wall",
-                                                              "centre_v")
-                    for x in ("d_per_cycle", "error")},
-                 mean_shear_up_N=float(r["mean_shear_up_N"]), seconds=float(r["seconds"]))
-            for _, r in t.sort_values(["mirror", "seed"]).iterrows()]
-    fig, axs = plt.subplots(1, 2, figsize=(10, 4))
-    ax = axs[0]
-    for k, (m, lab) in enumerate(((False, "as settled"), (True, "mirrored"))):
-        rr = [r for r in runs if r["mirror"] == m]
-        x = [r["seed"] + (k - 0.5) * 0.15 for r in rr]
-        ax.errorbar(x, [r["up_left_d_per_cycle"] for r in rr],
-                    yerr=[r["up_left_error"] for r in rr], fmt="<", color=f"C{k}", capsize=2,
-                    label=f"left wall, {lab}")
-        ax.errorbar(x, [r["up_right_d_per_cycle"] for r in rr],
-                    yerr=[r["up_right_error"] for r in rr], fmt=">", color=f"C{k}", mfc="none",
-                    capsize=2, label=f"right wall, {lab}")
-    ax.set_xticks(SEEDS)
-    ax.set_xlabel("seed")
-    ax.set_ylabel("flow up the wall [d/cycle]")
-    ax.axhline(0, color="0.6", lw=0.8)
-    ax.legend(fontsize=7)
-    ax.set_title("fig 8.3, Table 8.2 printed constants: each wall per seed", fontsize=9)
-    ax = axs[1]
-    ps = asym["per_seed"]
-    ax.errorbar(ps["seed"], ps["bias"], yerr=ps["part_error"], fmt="o", capsize=2,
-                label=f"bias (keeps its sign): {asym['bias']:+.2f} $\\pm$ "
-                      f"{asym['bias_error']:.2f}")
-    ax.errorbar(np.asarray(ps["seed"]) + 0.1, ps["bed"], yerr=ps["part_error"], fmt="s",
-                capsize=2, label=f"seeded bed (flips): {asym['bed']:+.2f} $\\pm$ "
-                                 f"{asym['bed_error']:.2f}")
-    ax.axhline(0, color="0.6", lw=0.8)
-    ax.set_xticks(SEEDS)
-    ax.set_xlabel("seed")
-    ax.set_ylabel("left minus right [d/cycle]")
-    ax.legend(fontsize=7)
-    ax.set_title(f"wall asymmetry: {asym['verdict']}", fontsize=9)
+    """Per constants, seed and mirror the flow up each wall; the seed/bias split of L - R."""
+    fig, axs = plt.subplots(2, 2, figsize=(10, 8))
+    out = dict(scene="table_8_2", gamma=2.0, frequency=5.0, seeds=SEEDS, params=result.params,
+               summary=result.summary(), thesis=dem.studies.hopper.THESIS_FIG_8_3)
+    walls, flows = result.walls(), result.flows()     # each run's block mean and error
+    for row, constants in zip(axs, ("printed", "formulas"), strict=True):
+        dem.plot.plot_wall_flows(result, row, constants=constants)
+        fl = flows[flows["constants"] == constants].sort_values(["mirror", "seed"])
+        out[constants] = dict(
+            runs=fl.drop(columns=["constants", "gamma", "frequency"]).to_dict(orient="records"),
+            walls=walls[walls["constants"] == constants].to_dict(orient="list"),
+            asymmetry=result.asymmetry(constants))
     fig.tight_layout()
     save(fig, "fig_dem_hopper_walls.png")
-    write_json(_common.output_dir() / "fig_dem_hopper_walls.json", dict(
-        scene="table_8_2", constants="printed", gamma=2.0, frequency=5.0, seeds=SEEDS,
-        params=result.params, runs=runs, walls=walls.to_dict(orient="list"), asymmetry=asym,
-        thesis=dem.studies.hopper.THESIS_FIG_8_3))
+    write_json(_common.output_dir() / "fig_dem_hopper_walls.json", out)
 
 
 def snapshot_outputs() -> dict:

@@ -741,6 +741,8 @@ ENTRIES: dict[str, Entry] = {
             FIGURES_DIR / "data" / "kink_spacing" / "ramp_w400_h10_s16.json")]}),
     "studies.ClosedHopperResult.asymmetry": Entry(
         lambda **kw: _closed_result().asymmetry(**kw), lambda: {"constants": "printed"}),
+    "studies.ClosedHopperResult.flows": Entry(lambda **kw: _closed_result().flows(**kw)),
+    "studies.ClosedHopperResult.walls": Entry(lambda **kw: _closed_result().walls(**kw)),
     "plot_wall_flows": Entry(lambda **kw: __import__("dem").plot.plot_wall_flows(**kw),
                              lambda: {"result": _closed_result(), "constants": "printed"}),
     "Simulation.resume": Entry(dem.Simulation.resume,
@@ -2157,6 +2159,12 @@ CASES: list[Case] = _scene_cases() + [
     good("studies.ClosedHopperResult.asymmetry", "constants", "printed",
          lambda a: a["verdict"] == "seeded bed" and a["bed"] == pytest.approx(1.0)
          and a["bias"] == pytest.approx(0.0)),
+    *[bad(f"studies.ClosedHopperResult.{m}", "estimate", v) for m in ("flows", "walls")
+      for v in ("median", None, 1)],
+    good("studies.ClosedHopperResult.flows", "estimate", "whole",
+         lambda f: f["up_left"].tolist() == [1.3, 0.3, 1.3, 0.3]),
+    bad("studies.ClosedHopperResult.asymmetry", "estimate", "median"),
+    bad("plot_wall_flows", "estimate", "median"),
     *[bad("plot_wall_flows", "constants", v) for v in ("formulas", "both", None)],
     *[bad("plot_wall_flows", "result", v) for v in (None, pd.DataFrame())],
     bad("plot_wall_flows", "axes", [None]),

@@ -3,6 +3,7 @@ the closed hopper's wall asymmetry split into bed and bias (fig 8.3), and the
 wall contacts of fig 8.5 -- on synthetic tables and tiny beds."""
 from __future__ import annotations
 
+import json
 import math
 
 import matplotlib
@@ -81,6 +82,36 @@ def test_asymmetry_tells_a_bias_from_the_seeded_bed():
                                               / 2 / math.sqrt(3))
     with pytest.raises(ValueError, match="mirror=True"):
         _closed([1.0], [1.0]).asymmetry("formulas")
+
+
+def test_flows_take_the_block_mean_with_its_own_error():
+    # one run whose whole field says -1.8 up the right wall while its five blocks
+    # average +0.15 (a sparsely occupied cell the blocks do not count): the block
+    # estimate is the blocks' mean and standard error, the whole one keeps -1.8
+    blocks = {"up_wall": [0.1, 0.2, 0.3, 0.2, 0.2], "up_left": [0.3, 0.2, 0.3, 0.4, 0.3],
+              "up_right": [-0.67, 0.68, 0.70, -0.29, 0.33], "centre_v": [-0.3] * 5}
+    row = dict(constants="formulas", seed=2, mirror=False, gamma=2.0, frequency=5.0,
+               up_wall_d_per_cycle=-1.0, up_left_d_per_cycle=0.29, up_right_d_per_cycle=-1.8,
+               centre_v_d_per_cycle=-0.65, up_wall_error=0.02, up_left_error=0.02,
+               up_right_error=0.27, centre_v_error=0.0, per_block=json.dumps(blocks),
+               mean_shear_up_N=0.0, error=None)
+    plain = dict(row, seed=3, per_block=json.dumps({k: [] for k in blocks}))
+    res = dem.studies.ClosedHopperResult(pd.DataFrame([row, plain]), {})
+    b, w = res.flows(), res.flows("whole")
+    right = np.array(blocks["up_right"])
+    assert b["up_right"][0] == pytest.approx(right.mean())
+    assert b["up_right_error"][0] == pytest.approx(right.std(ddof=1) / math.sqrt(5))
+    assert w["up_right"][0] == -1.8 and w["up_right_error"][0] == 0.27
+    assert b["up_right_whole"][0] == -1.8 and w["up_right_blocks"][0] == pytest.approx(0.15)
+    assert b["centre_v_error"][0] == 0.0            # five equal blocks
+    # without two block values both estimates keep the whole run's number
+    assert b["up_right"][1] == w["up_right"][1] == -1.8
+    assert math.isnan(b["up_right_blocks"][1])
+    # walls() averages the chosen estimate over the seeds
+    assert res.walls()["up_right"][0] == pytest.approx((right.mean() - 1.8) / 2)
+    assert res.walls("whole")["up_right"][0] == pytest.approx(-1.8)
+    with pytest.raises(ValueError, match="estimate"):
+        res.flows("median")
 
 
 def test_plot_wall_flows_draws_each_wall_and_the_split():

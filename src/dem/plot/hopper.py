@@ -241,7 +241,7 @@ def plot_wall_contacts(snapshot: dict, ax=None, *, colors=("C3", "C0", "C2")):
     return ax
 
 
-def plot_wall_flows(result, axes=None, *, constants: str = "formulas"):
+def plot_wall_flows(result, axes=None, *, constants: str = "formulas", estimate: str = "blocks"):
     """Fig 8.3 per seed: the flow up each inclined wall [d/cycle] with its
     block error, as settled and mirrored (left axis), and the left-minus-right
     difference split into the part that keeps its sign through the mirror
@@ -256,6 +256,9 @@ def plot_wall_flows(result, axes=None, *, constants: str = "formulas"):
         Where to draw (default: a new figure of two).
     constants : {"formulas", "printed"}
         Which constant set's runs to draw.
+    estimate : {"blocks", "whole"}
+        Each run's flow as the mean of its blocks or from its whole field
+        (:meth:`dem.studies.ClosedHopperResult.flows`).
     """
     from ..studies.hopper import ClosedHopperResult
     if not isinstance(result, ClosedHopperResult):
@@ -263,8 +266,8 @@ def plot_wall_flows(result, axes=None, *, constants: str = "formulas"):
                         f"{type(result).__name__}")
     if constants not in ("formulas", "printed"):
         raise ValueError(f"constants must be 'formulas' or 'printed', got {constants!r}")
-    asym = result.asymmetry(constants)
-    t = result.ok
+    asym = result.asymmetry(constants, estimate=estimate)
+    t = result.flows(estimate)
     t = t[t["constants"] == constants]
     if axes is None:
         import matplotlib.pyplot as plt
@@ -277,14 +280,15 @@ def plot_wall_flows(result, axes=None, *, constants: str = "formulas"):
         rr = t[t["mirror"].astype(bool) == m].sort_values("seed")
         x = rr["seed"].astype(float) + (k - 0.5) * 0.15
         for side, fmt, mfc in (("left", "<", None), ("right", ">", "none")):
-            ax.errorbar(x, rr[f"up_{side}_d_per_cycle"], yerr=rr[f"up_{side}_error"], fmt=fmt,
+            ax.errorbar(x, rr[f"up_{side}"], yerr=rr[f"up_{side}_error"], fmt=fmt,
                         color=f"C{k}", mfc=mfc, capsize=2, label=f"{side} wall, {lab}")
     ax.set_xticks(seeds)
     ax.set_xlabel("seed")
     ax.set_ylabel("flow up the wall [d/cycle]")
     ax.axhline(0, color="0.6", lw=0.8)
     ax.legend(fontsize=7)
-    ax.set_title(f"fig 8.3, Table 8.2 {constants} constants: each wall per seed", fontsize=9)
+    ax.set_title(f"fig 8.3, Table 8.2, {'printed' if constants == 'printed' else 'formula'} "
+                 f"constants: each wall per seed", fontsize=9)
     ax = axes[1]
     ps = asym["per_seed"]
     ax.errorbar(ps["seed"], ps["bias"], yerr=ps["part_error"], fmt="o", capsize=2,

@@ -949,14 +949,60 @@ class ClosedHopperResult(StudyResult):
         return Scene.from_toml_text(r["scene"]).replace(gamma=float(r["gamma"]),
                                                         frequency=float(r["frequency"]))
 
-    def walls(self) -> pd.DataFrame:
-        """Per constants, Gamma, frequency and mirror: the seeds' mean flow up
-        the walls (both, left, right), down the centre, the left-right
-        difference, and the mean wall shear, each with the larger of the seeds'
-        standard error and the propagated block errors."""
+    def flows(self, estimate: str = "blocks") -> pd.DataFrame:
+        """Per run (``constants``, ``gamma``, ``frequency``, ``seed``,
+        ``mirror``): the flow up each wall and down the centre in d/cycle
+        (``up_wall``, ``up_left``, ``up_right``, ``centre_v``) with its error
+        (``<key>_error``), and ``<key>_whole`` / ``<key>_blocks``, both estimates.
+
+        ``estimate="blocks"`` (default): the mean of the run's block values
+        (``per_block``: the same measurement on each block of ``block_cycles``
+        displacements) with their standard error, so value and error come
+        from the same numbers. ``"whole"``: the field of the whole run, with
+        the blocks' standard error. The two differ where a cell near a wall
+        or the free surface is occupied in about half the cycles: it enters
+        the whole run's field (occupied in at least half of all cycles) with
+        displacements of the cycles in which no block counts it (a run of
+        the formula constants, seed 2, gave -1.78 d/cycle up its right wall
+        whole against +0.15 +- 0.27 over its blocks). A run without two
+        block values keeps the whole-run value under either estimate."""
+        if estimate not in ("blocks", "whole"):
+            raise ValueError(f"estimate must be 'blocks' or 'whole', got {estimate!r}")
         t = self.ok
         if t.empty:
             raise ValueError("no run of this closed hopper finished without an error")
+        rows = []
+        for _, r in t.iterrows():
+            row = {k: r[k] for k in ("constants", "gamma", "frequency", "seed") if k in r}
+            row["mirror"] = bool(r["mirror"])
+            blocks = json.loads(r["per_block"]) if isinstance(r.get("per_block"), str) else {}
+            for k in _FLOW_KEYS:
+                whole = float(r[f"{k}_d_per_cycle"]) if f"{k}_d_per_cycle" in r else math.nan
+                e = r.get(f"{k}_error")
+                err = math.nan if e is None or pd.isna(e) else float(e)
+                b = [float(x) for x in blocks.get(k, [])]
+                mean = float(np.mean(b)) if len(b) > 1 else math.nan
+                row[f"{k}_whole"] = whole
+                row[f"{k}_blocks"] = mean
+                use_blocks = estimate == "blocks" and len(b) > 1
+                row[k] = mean if use_blocks else whole
+                row[f"{k}_error"] = _sem(b) if use_blocks else err
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+    def walls(self, estimate: str = "blocks") -> pd.DataFrame:
+        """Per constants, Gamma, frequency and mirror: the seeds' mean flow up
+        the walls (both, left, right), down the centre, the left-right
+        difference, and the mean wall shear, each with the larger of the seeds'
+        standard error and the propagated block errors; each run's flows by
+        ``estimate`` (:meth:`flows`)."""
+        t = self.ok
+        if t.empty:
+            raise ValueError("no run of this closed hopper finished without an error")
+        fl = self.flows(estimate)
+        t = t.reset_index(drop=True).assign(**{
+            f"{k}_{x}": fl[k if x == "d_per_cycle" else f"{k}_error"].to_numpy()
+            for k in _FLOW_KEYS for x in ("d_per_cycle", "error")})
         rows = []
         keys = ["constants", "gamma", "frequency", "mirror"]
         for key, grp in t.groupby(keys, sort=False):
@@ -981,7 +1027,8 @@ class ClosedHopperResult(StudyResult):
             rows.append(row)
         return pd.DataFrame(rows)
 
-    def asymmetry(self, constants: str = "formulas", *, gamma=None, frequency=None) -> dict:
+    def asymmetry(self, constants: str = "formulas", *, gamma=None, frequency=None,
+                  estimate: str = "blocks") -> dict:
         """Whether the difference between the two walls' flows (left minus
         right, L - R, in d/cycle) is the seeded bed's or the hopper's: needs
         each seed run both as settled and mirrored (``mirror=(False, True)``).
@@ -997,9 +1044,15 @@ class ClosedHopperResult(StudyResult):
         ``"bias"`` when the seeds' mean bias exceeds two errors, ``"seeded
         bed"`` when instead some seed's bed part does (its asymmetry follows
         its bed through the mirror; the sign may differ between seeds),
-        ``"both"`` or ``"neither resolved"``.
+        ``"both"`` or ``"neither resolved"``. Each run's flows by ``estimate``
+        (:meth:`flows`).
         """
         t = self.ok
+        if not t.empty:
+            fl = self.flows(estimate)
+            t = t.reset_index(drop=True).assign(**{
+                f"{k}_{x}": fl[k if x == "d_per_cycle" else f"{k}_error"].to_numpy()
+                for k in _FLOW_KEYS for x in ("d_per_cycle", "error")})
         t = t[t["constants"] == constants]
         if gamma is not None:
             t = t[np.isclose(t["gamma"].astype(float), gamma)]
@@ -1029,7 +1082,7 @@ class ClosedHopperResult(StudyResult):
                              f"mirror=True with constants = {constants!r}")
         df = pd.DataFrame(rows)
         n = len(df)
-        out: dict = dict(constants=constants, seeds=df["seed"].tolist(),
+        out: dict = dict(constants=constants, estimate=estimate, seeds=df["seed"].tolist(),
                          per_seed=df.to_dict(orient="list"))
         for k in ("bias", "bed", "left_minus_right", "left_minus_right_mirrored"):
             prop = float(np.sqrt((df["part_error" if k in ("bias", "bed") else
@@ -1044,13 +1097,14 @@ class ClosedHopperResult(StudyResult):
                           "seeded bed" if big["bed"] else "neither resolved")
         return out
 
-    def summary(self) -> dict:
+    def summary(self, estimate: str = "blocks") -> dict:
         """Per constants, Gamma, frequency and mirror (:meth:`walls`): the flow
         up the walls and down the centre with errors, and a verdict against fig
         8.3 (``agrees``: up the walls and down the centre, each by more than two
         errors; ``disagrees``: the opposite signs beyond two errors; else
-        ``inconclusive``), and the left-right difference in errors."""
-        w = self.walls()
+        ``inconclusive``), and the left-right difference in errors; each run's
+        flows by ``estimate`` (:meth:`flows`)."""
+        w = self.walls(estimate)
         groups = []
         for _, r in w.iterrows():
             rec = {k: (None if isinstance(v, float) and math.isnan(v) else v)
@@ -1070,7 +1124,7 @@ class ClosedHopperResult(StudyResult):
             rec["left_minus_right_in_errors"] = (lr / le) if le else None
             groups.append(rec)
         return {"runs": int(len(self.table)), "failed": int(len(self.table) - len(self.ok)),
-                "thesis": THESIS_FIG_8_3, "groups": groups}
+                "estimate": estimate, "thesis": THESIS_FIG_8_3, "groups": groups}
 
     def plot(self, ax=None, *, constants: str = "formulas", seed=None, mirror: bool = False):
         """The inclined walls' shear on the bed by phase (:func:`dem.plot.plot_wall_shear`)."""
