@@ -469,10 +469,13 @@ def dispersion_quantised():
     (issue 29.5, figures/data/dispersion/summary.json)."""
     d = load("data/dispersion/summary.json")
     runs = sorted(d["runs_8_10_hz"], key=lambda r: r["frequency"])
-    seen = ", ".join(f"{g(r['frequency'], 2)} Hz n = {g(r['harmonic_f2_n_peaks'], 1)}"
-                     for r in runs)
-    law = ", ".join(f"{g(r['frequency'], 2)} Hz {g(r['n_law'], 1)}" for r in runs
-                    if r.get("n_law") is not None)
+    by_f: dict[float, list] = {}
+    for r in sorted(runs, key=lambda r: (r["frequency"], r["seed"])):
+        by_f.setdefault(r["frequency"], []).append(r)
+    seen = ", ".join(f"{g(f, 2)} Hz n = " + "/".join(g(r["harmonic_f2_n_peaks"], 1) for r in rr)
+                     for f, rr in by_f.items())
+    law = ", ".join(f"{g(f, 2)} Hz {g(rr[0]['n_law'], 1)}" for f, rr in by_f.items()
+                    if rr[0].get("n_law") is not None)
     both = d["fits"]["c_new_8_10_with_committed_11_15"]
     q, pl = both["quantised"], both["plain"]
     text = (f"the calibrated detector (waves.harmonic_wave) finds a cusped f/2 wave at {seen}"
@@ -481,10 +484,12 @@ def dispersion_quantised():
             f"{pm(q['lambda0_over_d'], q['lambda0_over_d_error'])}, g_eff = "
             f"{pm(q['g_eff_m_s2'], q['g_eff_m_s2_error'])} m/s² (plain fit "
             f"{pm(pl['lambda0_over_d'], pl['lambda0_over_d_error'])}, "
-            f"{pm(pl['g_eff_m_s2'], pl['g_eff_m_s2_error'])} m/s²) over {q['runs']} runs; "
+            f"{pm(pl['g_eff_m_s2'], pl['g_eff_m_s2_error'])} m/s²) over {q['runs']} runs "
+            f"(seeds in order 0/1/2 at 8-10 Hz); "
             f"{round(100 * both['agree_share'])} % of runs on the law's n")
-    return Ours(text, f"8-10 Hz seed 0, {runs[0]['cycles']} cycles; 11-15 Hz 3 seeds, 60 cycles",
-                "figures/data/dispersion/summary.json")
+    seeds = sorted({int(r["seed"]) for r in runs})
+    return Ours(text, f"8-10 Hz seeds {', '.join(map(str, seeds))}, {runs[0]['cycles']} cycles; "
+                "11-15 Hz 3 seeds, 60 cycles", "figures/data/dispersion/summary.json")
 
 
 def f2_friction():
