@@ -235,3 +235,25 @@ def test_wall_collisions_in_flight_refuses_bad_input_by_name():
         cv.wall_collisions_in_flight(t.drop(columns="in_flight"), 40, 20.0)
     with pytest.raises(ValueError, match="flight"):
         cv.wall_collisions_in_flight(t.assign(in_flight=False), 40, 20.0)
+
+
+def test_heap_numbers_average_the_seeds():
+    # fig 5.3 over three seeds: each Gamma_h's tilt is the seeds' mean with the larger
+    # of the propagated block error and the seed spread (seed_points), all seeds named;
+    # before, the last seed's run stood for the point, labelled seed 0
+    import math
+    import pandas as pd
+    from dem.studies.convection import ConvectionResult
+    rows = [dict(gamma_h=gh, seed=s, n_cycles=50, tilt_d=t, tilt_err_d=0.05)
+            for gh, ts in ((0.3, (19.0, 19.5, 19.3)), (0.0, (-1.0, -0.5, -0.6)))
+            for s, t in enumerate(ts)]
+    res = ConvectionResult(pd.DataFrame(rows), {"sweep": "heap", "scene_name": "table_5_1"})
+    nums = {n["quantity"]: n for n in res.numbers()}
+    up = nums["surface drop right - left, Gamma_h = 0.3"]
+    assert up["dem"] == pytest.approx(19.27, abs=0.01) and up["seeds"] == [0, 1, 2]
+    assert up["uncertainty"] == pytest.approx(float(np.std([19.0, 19.5, 19.3], ddof=1))
+                                              / math.sqrt(3), rel=1e-3)
+    flat = nums["surface drop right - left, Gamma_h = 0"]
+    assert flat["dem"] == pytest.approx(-0.7, abs=1e-3)
+    ratio = nums["|tilt without| / |tilt with horizontal drive|"]
+    assert ratio["dem"] == pytest.approx(0.7 / 19.2667, rel=1e-3) and ratio["seeds"] == [0, 1, 2]

@@ -108,18 +108,23 @@ def _heap(res, nums, block_fits):
     r = res.ok
     if r.empty:
         return
-    tilts = {row.gamma_h: row for _, row in r.sort_values("gamma_h", ascending=False).iterrows()}
+    # each Gamma_h's tilt over its seeds (seed_points: the mean, max(block, seed) error)
+    pts = seed_points(r, ["gamma_h"], [("tilt_d", "tilt_err_d")])
+    tilts = {float(p.gamma_h): p for _, p in pts.sort_values("gamma_h",
+                                                               ascending=False).iterrows()}
     for gh, row in tilts.items():
         nums.add("fig 5.3", f"surface drop right - left, Gamma_h = {gh:g}", row.tilt_d,
-                 row.tilt_err_d, unit="d", n_cycles=int(row.n_cycles),
+                 row.tilt_err_d, unit="d", n_cycles=int(row.n_cycles), seeds=row.seeds,
                  thesis="heap on one side" if gh > 0 else "no preferred side",
                  verdict_=verdict(row.tilt_d, row.tilt_err_d, "~0", TILT_TOL) if gh == 0 else
-                 ("agrees" if abs(row.tilt_d) > 3 * row.tilt_err_d else "not resolved"))
+                 ("agrees" if abs(row.tilt_d) > 3 * row.tilt_err_d else "not resolved"),
+                 note=_seed_note(pts).lstrip("; "))
     if 0.0 in tilts and len(tilts) == 2:
         a, b = tilts[max(tilts)], tilts[0.0]
         ratio = abs(b.tilt_d) / abs(a.tilt_d) if a.tilt_d else math.nan
         nums.add("fig 5.3", "|tilt without| / |tilt with horizontal drive|", ratio,
                  thesis="asymmetry goes without the horizontal drive (<< 1)", unit="1",
+                 seeds=_union([a.seeds, b.seeds]),
                  verdict_="agrees" if ratio < 0.5 and abs(a.tilt_d) > 3 * a.tilt_err_d
                  else "not resolved")
 
@@ -645,28 +650,37 @@ def _forces(res, nums, block_fits):
     r = res.ok
     if r.empty:
         return
-    row = r.iloc[0]
+    row = r.sort_values("seed").iloc[0]     # the phase-resolved numbers below: the lowest seed
     t = res.part(row, "forces")
     coll = collisions(res, row)
     n = int(row.impulse_n_cycles)
+    # the impulses per cycle: each run's columns, averaged over the seeds (seed_points)
+    imp_cols = [(f"impulse_walls_{p}", f"impulse_walls_{p}_err") for p in
+                ("flight", "ground", "cycle")] + [("impulse_total_cycle",
+                                                    "impulse_total_cycle_err")]
+    pt = seed_points(r.assign(n_cycles=r.impulse_n_cycles), ["gamma"], imp_cols).iloc[0]
+    seeds, note = pt.seeds, (f"{len(pt.seeds)} seeds" if len(pt.seeds) > 1 else "")
     for part, thesis, exp in (("flight", "net downward (< 0) while in flight", "<0"),
                               ("ground", "", ""), ("cycle", "net downward over a cycle", "<0")):
-        v, e = row[f"impulse_walls_{part}"], row[f"impulse_walls_{part}_err"]
+        v, e = pt[f"impulse_walls_{part}"], pt[f"impulse_walls_{part}_err"]
         nums.add("figs 5.14-5.15", f"wall shear impulse per cycle, {part}", v, e, thesis=thesis,
-                 unit="m_tot g T", n_cycles=n, verdict_=verdict(v, e, exp) if exp else "")
-    fl_, cy = row.impulse_walls_flight, row.impulse_walls_cycle
+                 unit="m_tot g T", n_cycles=n, seeds=seeds, note=note,
+                 verdict_=verdict(v, e, exp) if exp else "")
+    fl_, cy = pt.impulse_walls_flight, pt.impulse_walls_cycle
     share = fl_ / cy if cy else math.nan
-    share_err = abs(share) * math.hypot(row.impulse_walls_flight_err / fl_ if fl_ else 0.0,
-                                        row.impulse_walls_cycle_err / cy if cy else 0.0)
+    share_err = abs(share) * math.hypot(pt.impulse_walls_flight_err / fl_ if fl_ else 0.0,
+                                        pt.impulse_walls_cycle_err / cy if cy else 0.0)
     nums.add("figs 5.14-5.15", "share of the net wall impulse delivered in flight", share,
-             share_err, thesis="most of it (> 0.5)", unit="1", n_cycles=n,
+             share_err, thesis="most of it (> 0.5)", unit="1", n_cycles=n, seeds=seeds,
              verdict_=verdict(share - 0.5, share_err, ">0"),
-             note="flight + ground = cycle; the rest comes at and after the impact")
+             note="flight + ground = cycle; the rest comes at and after the impact"
+                  + (f"; {note}" if note else ""))
     nums.add("figs 5.14-5.15", "momentum balance: floor + walls impulse per cycle",
-             row.impulse_total_cycle, row.impulse_total_cycle_err, thesis="1 (steady state)",
-             unit="m_tot g T", n_cycles=n,
-             verdict_=verdict(row.impulse_total_cycle - 1.0, row.impulse_total_cycle_err, "~0"),
-             note="a check of the probe signs and of the phase sampling")
+             pt.impulse_total_cycle, pt.impulse_total_cycle_err, thesis="1 (steady state)",
+             unit="m_tot g T", n_cycles=n, seeds=seeds,
+             verdict_=verdict(pt.impulse_total_cycle - 1.0, pt.impulse_total_cycle_err, "~0"),
+             note="a check of the probe signs and of the phase sampling"
+                  + (f"; {note}" if note else ""))
     spc = int(row.samples_per_cycle)
     nums.add("figs 5.14-5.15", "take-off phase / 2 pi", row.impulse_takeoff_phase / TWO_PI,
              1.0 / (spc // 2), thesis=f"~{THESIS_FLIGHT['takeoff']:g} (bed rests 0-0.20)",

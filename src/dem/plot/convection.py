@@ -55,6 +55,11 @@ def _check_result(result):
     return result
 
 
+def _first_seed(rows):
+    """The runs of the lowest seed (a figure draws one bed; the numbers use every seed)."""
+    return rows[rows["seed"] == rows["seed"].min()] if "seed" in rows and len(rows) else rows
+
+
 def _legend(ax, **kw):
     """A legend when the axes have labelled artists (a study not run has none)."""
     if ax.get_legend_handles_labels()[0]:
@@ -84,7 +89,7 @@ def plot_convection_study(result, ax=None, *, quantity: str | None = None):
         raise ValueError("the study has no finished run to plot")
     sweep = result.sweep
     if sweep in ("cells", "profile", "heap") and quantity is None:
-        row = r.iloc[0]
+        row = _first_seed(r).iloc[0]
         field = result.part(row, "ltv")
         if field is None:
             raise ValueError("the run's long-term velocity is not in the store (series)")
@@ -94,7 +99,7 @@ def plot_convection_study(result, ax=None, *, quantity: str | None = None):
     if sweep == "onset" and quantity is None:
         return _onset_axes(ax, [result])
     if sweep == "forces" and quantity is None:
-        t = result.part(r.iloc[0], "forces")
+        t = result.part(_first_seed(r).iloc[0], "forces")
         if t is None:
             raise ValueError("the run's wall forces are not in the store (series)")
         x = t.phase_fraction
@@ -151,7 +156,7 @@ def figure_cells(result):
     r = _check_result(result).ok
     if r.empty:
         return None
-    row = r.iloc[0]
+    row = _first_seed(r).iloc[0]
     field, prof = result.part(row, "ltv"), result.part(row, "surface")
     cells = cv.convection_cells(field)
     fig, axs = plt.subplots(3, 1, figsize=(8, 9.5), gridspec_kw={"height_ratios": [1.1, 0.8, 1.3]})
@@ -177,7 +182,8 @@ def figure_heap(result):
     if r.empty:
         return None
     fig, axs = plt.subplots(3, 2, figsize=(11, 8), gridspec_kw={"height_ratios": [1, 1, 0.8]})
-    for j, (_, row) in enumerate(r.sort_values("gamma_h", ascending=False).iterrows()):
+    for j, (_, row) in enumerate(_first_seed(r).sort_values("gamma_h",
+                                                            ascending=False).iterrows()):
         lab = f"Γ_v = {row.gamma:g}, Γ_h = {row.gamma_h:g}"
         _bed(axs[0, j], result, row, f"bed after {int(row.cycles)} cycles, {lab}",
              row.h0_d * 2.2 + 3)
@@ -224,7 +230,7 @@ def figure_profile(result, *, block_fits: bool = True):
     r = _check_result(result).ok
     if r.empty:
         return None
-    row = r.iloc[0]
+    row = _first_seed(r).iloc[0]
     d = row.d_mean
     field = result.part(row, "ltv")
     cells = cv.convection_cells(field)
@@ -376,7 +382,7 @@ def figure_forces(result):
     r = _check_result(result).ok
     if r.empty:
         return None
-    row = r.iloc[0]
+    row = _first_seed(r).iloc[0]
     t = result.part(row, "forces")
     x = t.phase_fraction
     fig, axs = plt.subplots(2, 2, figsize=(11, 6.5))
@@ -443,7 +449,7 @@ def figure_phase_velocity(result):
     r = _check_result(result).ok
     if r.empty:
         return None
-    row = r.iloc[0]
+    row = _first_seed(r).iloc[0]
     pv = result.part(row, "phase")
     if pv is None:
         return None
