@@ -209,14 +209,25 @@ def depth_w100():
         if not (FIG / rel).exists():
             continue
         d = load(rel)
-        st = d["f2_signals"]["per_seed"]["stats"]
-        ph = d["phenomena"]
+        sig, ph = d["f2_signals"], d["phenomena"]
+        if "per_seed" in sig:              # several seeds: mean +- sd over them
+            st = sig["per_seed"]["stats"]
+        else:                              # one seed: its values, no spread
+            st = {"gamma1_prime": {"mean": sig["gamma1_prime"], "sd": None,
+                                   "seeds_with_value": int(sig["gamma1_prime"] is not None)},
+                  "standing_onset": {"mean": sig["standing"]["onset"], "sd": None},
+                  "standing_end": {"mean": sig["standing"]["end"], "sd": None}}
         gp = st["gamma1_prime"]
+        gams = sig["standing"]["gammas"]
+        stand = (f"{pm(st['standing_onset']['mean'], st['standing_onset']['sd'])} to "
+                 f"{pm(st['standing_end']['mean'], st['standing_end']['sd'])}"
+                 if st["standing_onset"]["mean"] is not None else
+                 f"none at Γ {g(min(gams), 2)}-{g(max(gams), 2)}")
         parts.append(
-            f"h0/d {depth}: Γ'₁ {pm(gp['mean'], gp['sd'])}, standing f/2 "
-            f"{pm(st['standing_onset']['mean'], st['standing_onset']['sd'])} to "
-            f"{pm(st['standing_end']['mean'], st['standing_end']['sd'])}, f/4 from "
-            f"{g(ph['f4_waves']['onset'], 2)}, kinks from {g(ph['kinks']['onset'], 2)}")
+            f"h0/d {depth}: Γ'₁ {pm(gp['mean'], gp['sd'])}, standing f/2 {stand}, f/4 from "
+            f"{g(ph['f4_waves']['onset'], 2)}, kinks from {g(ph['kinks']['onset'], 2)}"
+            + (f" (run at Γ {g(min(gams), 2)}-{g(max(gams), 2)} only)"
+               if min(gams) > 2.0 or max(gams) < 6.8 else ""))
         files.append(f"figures/{rel}")
         seeds.append(f"{gp['seeds_with_value']} at h0/d {depth}")
     return Ours("; ".join(parts) + " (ranges: where at least half the seeds show it)",
@@ -490,6 +501,35 @@ def dispersion_quantised():
     seeds = sorted({int(r["seed"]) for r in runs})
     return Ours(text, f"8-10 Hz seeds {', '.join(map(str, seeds))}, {runs[0]['cycles']} cycles; "
                 "11-15 Hz 3 seeds, 60 cycles", "figures/data/dispersion/summary.json")
+
+
+def f4_dispersion():
+    """The f/4 waves against frequency at fig 6.12's Gamma 6.8 and h0/d 18 (issue
+    29.5, figures/data/dispersion/f4_sweep.json, ``run.py --plan f4``)."""
+    d = load("data/dispersion/f4_sweep.json")
+    by_f: dict[float, list] = {}
+    for r in sorted(d["runs"], key=lambda r: (r["frequency"], r["seed"])):
+        by_f.setdefault(r["frequency"], []).append(r)
+    each = ", ".join(
+        f"{g(f, 2)} Hz n = " + "/".join(g(r["harmonic_f4_n_peaks"], 1) if r["harmonic_f4"]
+                                        else "–" for r in rr) + f" (law {g(rr[0]['n_law'], 1)})"
+        for f, rr in by_f.items())
+    fit = d["fit"]
+    if fit is None:
+        tail = "no fit (f/4 waves at fewer than two frequencies)"
+    else:
+        q, pl = fit["quantised"], fit["plain"]
+        tail = (f"fitted in n: λ0/d = {pm(q['lambda0_over_d'], q['lambda0_over_d_error'])}, "
+                f"g_eff = {pm(q['g_eff_m_s2'], q['g_eff_m_s2_error'])} m/s² (plain fit "
+                f"{pm(pl['lambda0_over_d'], pl['lambda0_over_d_error'])}, "
+                f"{pm(pl['g_eff_m_s2'], pl['g_eff_m_s2_error'])} m/s²) over {q['runs']} runs; "
+                f"{round(100 * fit['agree_share'])} % of them on the law's n")
+    seeds = sorted({int(r["seed"]) for r in d["runs"]})
+    bed = d["bed"]
+    return Ours(f"f/4 waves (waves.harmonic_wave at f/4; seeds in order) at {each}; {tail}",
+                f"seeds {', '.join(map(str, seeds))}, {d['runs'][0]['cycles']} cycles; Table 6.1 "
+                f"contacts, W/d {bed['W_over_d']} periodic, h0/d {bed['h0_over_d']}, Γ "
+                f"{g(bed['gamma'], 2)}", "figures/data/dispersion/f4_sweep.json")
 
 
 def f2_friction():
@@ -818,6 +858,7 @@ OURS = {
     "4.8_expansion": expansion, "4.9_temperature": temperature, "4.4_e_eff": e_eff,
     "4.4_e_from_gc": e_from_gc, "4.3_gamma_c_trends": gamma_c_trends,
     "6.13_shapes": shapes, "6.14_wavelength_gamma": wavelength_gamma, "6.15_dispersion": dispersion,
+    "6.12_f4_dispersion": f4_dispersion,
     "6.15_dispersion_quantised": dispersion_quantised,
     "6.2_f2_friction": f2_friction,
     "7.3_thresholds": inelastic_thresholds, "7.2_flight_T": flight_t, "7.4_gamma_star": gamma_star,

@@ -225,10 +225,10 @@ def f4_summary(new, d) -> dict:
                 + waves.THESIS_F4_DISPERSION["g_eff_m_s2"] / waves.THESIS_F4_DIAMETER
                 / (2 * np.pi * 25.0) ** 2),
             "new_runs_harmonic_f4_detected": int(nt["harmonic_f4"].astype(bool).sum()),
-            "law_against_frequency": None,
-            "why_no_law": "f/4 waves need Gamma > Gamma*_1 (4.8); the only stored runs "
-                          "there are Table 7.1's, all at 25 Hz: one frequency, no "
-                          "wavelength-against-frequency line"}
+            "law_against_frequency": "f4_sweep.json (run.py --plan f4: Gamma 6.8, h0/d 18, "
+                                     "15-40 Hz)",
+            "why_not_here": "f/4 waves need Gamma > Gamma*_1 (4.8); the stored runs here "
+                            "are Table 7.1's, all at 25 Hz: one frequency"}
 
 
 def main() -> None:
