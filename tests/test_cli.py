@@ -1,6 +1,7 @@
 """The command lines ``python -m dem`` and ``python -m bounceball``: exit codes,
 one-line errors naming the parameter, and the files each command writes.
 A few runs go through a real subprocess; the rest call ``main(argv)``."""
+import json
 import math
 import os
 import pathlib
@@ -536,8 +537,10 @@ def test_dem_study_closed_hopper_runs_and_resumes(tmp_path, capsys, monkeypatch)
     assert (g["gamma"], g["frequency"], g["mirror"]) == (2.0, 5.0, False)
     for k in ("up_wall", "up_left", "up_right", "centre_v"):
         assert math.isfinite(g[k]) and g[f"{k}_error"] > 0
-        assert g[k] == pytest.approx(t[f"{k}_d_per_cycle"].iloc[0])
-    assert g["verdict_fig_8_3"] in ("agrees", "disagrees", "inconclusive")
+        # the summary's flows are each run's block means (ClosedHopperResult.flows)
+        blocks = json.loads(t["per_block"].iloc[0])[k]
+        assert len(blocks) > 1 and g[k] == pytest.approx(sum(blocks) / len(blocks))
+    assert s["estimate"] == "blocks" and g["verdict_fig_8_3"] in ("agrees", "disagrees", "inconclusive")
     assert len(t) == 1 and t["error"].isna().all() and t["cycles"].iloc[0] == 6
 
 
