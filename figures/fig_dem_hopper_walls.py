@@ -4,11 +4,13 @@ And the bed at phases 0.30 and 0.80 with its wall contacts (fig 8.5).
 
 * Walls: ``dem.studies.ClosedHopper`` with Table 8.2's printed constants
   (e_pp = 0.33, the run of ``fig_dem_hopper.py`` whose right wall flows about
-  5x its left) and with the formulas' (the default), seeds 0, 1, 2, 60 cycles (10 of transient; the 120 of
-  ``fig_dem_hopper.py`` halved for cost), each bed as settled and mirrored left-right
-  before the drive (``mirror``): a left-right difference that changes sign
-  with the mirror belongs to the seeded bed; one that keeps its sign belongs
-  to the hopper (:meth:`dem.studies.ClosedHopperResult.walls`).
+  5x its left) and with the formulas' (the default), seeds 0, 1, 2, 60
+  cycles (10 of transient; the 120 of ``fig_dem_hopper.py`` halved for cost),
+  each bed as settled and mirrored left-right before the drive (``mirror``):
+  a left-right difference that changes sign with the mirror belongs to the
+  seeded bed; one that keeps its sign belongs to the hopper
+  (:meth:`dem.studies.ClosedHopperResult.asymmetry`; each run's flow the mean
+  of its blocks, :meth:`~dem.studies.ClosedHopperResult.flows`).
 * Fig 8.5: the bed of fig 8.3 (seed 0, printed constants) after
   ``SNAP_CYCLES`` cycles, at phase 0.30 (in flight: few wall contacts) and
   0.80 (landing: the dilated bed meets the inclined walls first), the discs

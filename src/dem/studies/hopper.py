@@ -905,7 +905,8 @@ class ClosedHopperResult(StudyResult):
     def record(self, constants: str = "formulas", *, seed=None, mirror: bool = False,
                gamma=None, frequency=None) -> dict:
         """One run as a plain record (fig 8.3's numbers): the flow up the walls
-        (both, left, right) and down the centre in d/cycle with their block
+        (both, left, right) and down the centre in d/cycle from the run's whole
+        field (:meth:`flows` gives the block means) with their block
         errors, per-block values, cell counts, the mean shear and the shear by phase."""
         r = self._row(constants, seed, mirror, gamma, frequency)
         out = dict(constants=str(r["constants"]), restitution_pp=float(r["restitution_pp"]),
@@ -990,19 +991,21 @@ class ClosedHopperResult(StudyResult):
             rows.append(row)
         return pd.DataFrame(rows)
 
+    def _with_flows(self, estimate: str) -> pd.DataFrame:
+        """The finished runs with each flow column (``<key>_d_per_cycle``,
+        ``<key>_error``) taken by ``estimate`` (:meth:`flows`)."""
+        fl = self.flows(estimate)
+        return self.ok.reset_index(drop=True).assign(**{
+            f"{k}_{x}": fl[k if x == "d_per_cycle" else f"{k}_error"].to_numpy()
+            for k in _FLOW_KEYS for x in ("d_per_cycle", "error")})
+
     def walls(self, estimate: str = "blocks") -> pd.DataFrame:
         """Per constants, Gamma, frequency and mirror: the seeds' mean flow up
         the walls (both, left, right), down the centre, the left-right
         difference, and the mean wall shear, each with the larger of the seeds'
         standard error and the propagated block errors; each run's flows by
         ``estimate`` (:meth:`flows`)."""
-        t = self.ok
-        if t.empty:
-            raise ValueError("no run of this closed hopper finished without an error")
-        fl = self.flows(estimate)
-        t = t.reset_index(drop=True).assign(**{
-            f"{k}_{x}": fl[k if x == "d_per_cycle" else f"{k}_error"].to_numpy()
-            for k in _FLOW_KEYS for x in ("d_per_cycle", "error")})
+        t = self._with_flows(estimate)
         rows = []
         keys = ["constants", "gamma", "frequency", "mirror"]
         for key, grp in t.groupby(keys, sort=False):
@@ -1047,12 +1050,7 @@ class ClosedHopperResult(StudyResult):
         ``"both"`` or ``"neither resolved"``. Each run's flows by ``estimate``
         (:meth:`flows`).
         """
-        t = self.ok
-        if not t.empty:
-            fl = self.flows(estimate)
-            t = t.reset_index(drop=True).assign(**{
-                f"{k}_{x}": fl[k if x == "d_per_cycle" else f"{k}_error"].to_numpy()
-                for k in _FLOW_KEYS for x in ("d_per_cycle", "error")})
+        t = self._with_flows(estimate)
         t = t[t["constants"] == constants]
         if gamma is not None:
             t = t[np.isclose(t["gamma"].astype(float), gamma)]
