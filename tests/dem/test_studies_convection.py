@@ -350,3 +350,30 @@ def test_trends_average_the_seeds_before_the_slope_and_test_the_kink_of_fig_5_13
                                            "w j_d, periodic", "Delta y_w, periodic"]
     assert pn[0]["dem"] == pytest.approx(0.4) and pn[0]["uncertainty"] == pytest.approx(0.1)
     assert pn[0]["seeds"] == [0, 1] and [n["verdict"] for n in pn] == ["agrees"] * 4
+
+
+def test_seed_mean_record_averages_numbers_with_their_errors_key_by_key():
+    """The phase-resolved numbers of figs 5.16-5.17 over seeds: a number with
+    an error gets the seed mean and max(block error of the mean, seed
+    std/sqrt(n)); one without is averaged (kept where the seeds agree); nested
+    dicts over the keys every seed has; one record comes back unchanged."""
+    a = {"ratio": 0.10, "ratio_err": 0.03, "n_bins": 11, "label": "x",
+         "gaps": {0.6: {"walls": 1.0, "walls_err": 0.5}, 0.72: {"walls": 0.0, "walls_err": 0.1}}}
+    b = {"ratio": 0.20, "ratio_err": 0.04, "n_bins": 11, "label": "y",
+         "gaps": {0.6: {"walls": 3.0, "walls_err": 0.5}}}
+    m = ct._seed_mean_record([a, b])
+    assert m["ratio"] == pytest.approx(0.15)
+    # block error sqrt(0.03^2 + 0.04^2)/2 = 0.025 against seed std/sqrt(2) = 0.05
+    assert m["ratio_err"] == pytest.approx(0.05)
+    assert m["n_bins"] == 11 and isinstance(m["n_bins"], int) and m["label"] == "x"
+    assert list(m["gaps"]) == [0.6]                       # 0.72 only in one seed
+    g = m["gaps"][0.6]
+    # seed std/sqrt(2) = 1.0 against block sqrt(0.5)/2 = 0.354
+    assert g["walls"] == pytest.approx(2.0) and g["walls_err"] == pytest.approx(1.0)
+    c = dict(a, ratio=0.10)
+    assert ct._seed_mean_record([a, c])["ratio_err"] == pytest.approx(math.hypot(0.03, 0.03) / 2)
+    assert ct._seed_mean_record([a]) is a
+    with pytest.raises(ValueError, match="records"):
+        ct._seed_mean_record([])
+    with pytest.raises(TypeError, match="dicts"):
+        ct._seed_mean_record([a, 1.0])

@@ -23,7 +23,7 @@ from .trends import seed_mean, slope, verdict
 
 __all__ = ["numbers", "trends", "fits", "onset_gamma", "aw_number", "entry_and_centreline",
            "landing", "hinge_slopes", "seed_points", "THESIS_FIT", "THESIS_FLIGHT",
-           "THESIS_LANDING", "SETTLED_THRESHOLD", "DYW_TOL", "TILT_TOL"]
+           "THESIS_LANDING", "THESIS_LANDING_READ", "SETTLED_THRESHOLD", "DYW_TOL", "TILT_TOL"]
 
 G = 9.81
 TWO_PI = 2 * math.pi
@@ -646,13 +646,56 @@ def collisions(res, row) -> dict | None:
     return cv.wall_collisions_in_flight(t, int(row.samples_per_cycle), float(row.frequency))
 
 
+def _seed_mean_record(records: list) -> dict:
+    """The mean over seeds of per-seed measurement records (dicts, possibly
+    nested, of the same layout: :func:`collisions`, :func:`landing`): every
+    number ``k`` with an error ``k_err`` is averaged with the error
+    max(block error of the mean, seed std/sqrt(n)), as
+    :func:`dem.analysis.trends.seed_mean` does for table columns; a number
+    without an error is averaged (kept as it is where every seed agrees);
+    a nested dict is averaged key by key over the keys every seed has (e.g.
+    the stored phases after each seed's own first floor contact); anything
+    else is the first seed's. One record is returned as it is."""
+    if not isinstance(records, (list, tuple)) or not records:
+        raise ValueError(f"records must be a non-empty list of dicts, got {records!r}")
+    if not all(isinstance(r, dict) for r in records):
+        raise TypeError("records must be dicts")
+    if len(records) == 1:
+        return records[0]
+    n = len(records)
+    out: dict = {}
+    keys = [k for k in records[0] if all(k in r for r in records[1:])]
+    for k in keys:
+        vals = [r[k] for r in records]
+        if isinstance(vals[0], dict):
+            out[k] = _seed_mean_record(vals)
+        elif isinstance(k, str) and k.endswith("_err") and k[:-4] in records[0]:
+            continue                                  # with its number, below
+        elif all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool)
+                 for v in vals):
+            x = np.asarray(vals, dtype=float)
+            if all(v == vals[0] for v in vals):
+                out[k] = vals[0]
+            else:
+                out[k] = float(np.mean(x))
+            ek = f"{k}_err" if isinstance(k, str) else None
+            if ek is not None and all(ek in r for r in records):
+                e = np.asarray([r[ek] for r in records], dtype=float)
+                out[k] = float(np.mean(x))
+                out[ek] = max(float(np.sqrt(np.sum(e ** 2)) / n),
+                              float(np.std(x, ddof=1) / math.sqrt(n)))
+        else:
+            out[k] = vals[0]
+    return out
+
+
 def _forces(res, nums, block_fits):
     r = res.ok
     if r.empty:
         return
-    row = r.sort_values("seed").iloc[0]     # the phase-resolved numbers below: the lowest seed
+    rows = [row for _, row in r.sort_values("seed").iterrows()]
+    row = rows[0]                           # the lowest seed: bins and sampling of the plan
     t = res.part(row, "forces")
-    coll = collisions(res, row)
     n = int(row.impulse_n_cycles)
     # the impulses per cycle: each run's columns, averaged over the seeds (seed_points)
     imp_cols = [(f"impulse_walls_{p}", f"impulse_walls_{p}_err") for p in
@@ -681,35 +724,71 @@ def _forces(res, nums, block_fits):
              verdict_=verdict(pt.impulse_total_cycle - 1.0, pt.impulse_total_cycle_err, "~0"),
              note="a check of the probe signs and of the phase sampling"
                   + (f"; {note}" if note else ""))
+    # the phase-resolved numbers (figs 5.14-5.17): each seed's, then their mean over seeds
     spc = int(row.samples_per_cycle)
-    nums.add("figs 5.14-5.15", "take-off phase / 2 pi", row.impulse_takeoff_phase / TWO_PI,
-             1.0 / (spc // 2), thesis=f"~{THESIS_FLIGHT['takeoff']:g} (bed rests 0-0.20)",
-             unit="1", n_cycles=n, note="bin width as uncertainty")
-    nums.add("figs 5.14-5.15", "landing phase / 2 pi", row.impulse_landing_phase / TWO_PI,
-             1.0 / (spc // 2), thesis=f"{THESIS_FLIGHT['landing']:g}", unit="1", n_cycles=n,
-             note="bin width as uncertainty")
-    if coll is not None:
+    for key, name, thesis in (
+            ("impulse_takeoff_phase", "take-off phase / 2 pi",
+             f"~{THESIS_FLIGHT['takeoff']:g} (bed rests 0-0.20)"),
+            ("impulse_landing_phase", "landing phase / 2 pi", f"{THESIS_FLIGHT['landing']:g}")):
+        ph = np.asarray([float(q[key]) for q in rows]) / TWO_PI
+        m, e = _phase_mean(ph, 1.0 / (spc // 2))
+        nums.add("figs 5.14-5.15", name, m, e, thesis=thesis, unit="1", n_cycles=n,
+                 seeds=[int(q.seed) for q in rows],
+                 note="bin width as uncertainty" + _per_seed(ph, rows))
+    per = [(q, collisions(res, q)) for q in rows]
+    per = [(q, c) for q, c in per if c is not None]
+    if per:
+        coll = _seed_mean_record([c for _, c in per])
+        cseeds = [int(q.seed) for q, _ in per]
+        snote = _seeds_note(cseeds)
         for part in ("rising", "falling"):
             nums.add("fig 5.16", f"side-wall collision rate in flight, {part}", coll[part],
-                     coll[part + "_err"], unit="1/s", n_cycles=n,
-                     note=f"{coll['n_' + part]} phase bins; apex at phase/2pi = "
-                          f"{coll['apex_phase'] / TWO_PI:.2f} (max com height above the base)")
+                     coll[part + "_err"], unit="1/s", n_cycles=n, seeds=cseeds,
+                     note=f"{coll['n_' + part]:g} phase bins; apex at phase/2pi = "
+                          f"{coll['apex_phase'] / TWO_PI:.2f} (max com height above the base)"
+                          + snote)
         nums.add("fig 5.16", "collision rate falling / rising", coll["ratio"], coll["ratio_err"],
                  thesis="< 1 (fewer collisions as the bed falls back)", unit="1", n_cycles=n,
-                 verdict_=verdict(1.0 - coll["ratio"], coll["ratio_err"], ">0"))
-        nums.add("fig 5.16", "apex (bed starts falling back) phase / 2 pi",
-                 coll["apex_phase"] / TWO_PI, 1.0 / len(t),
-                 thesis=f"{THESIS_FLIGHT['falls']:g}", unit="1", n_cycles=n,
-                 note="bin width as uncertainty")
-        _landing(res, row, t, nums, n)
+                 seeds=cseeds, verdict_=verdict(1.0 - coll["ratio"], coll["ratio_err"], ">0"),
+                 note=snote.lstrip("; "))
+        apex = np.asarray([c["apex_phase"] for _, c in per]) / TWO_PI
+        m, e = _phase_mean(apex, 1.0 / len(t))
+        nums.add("fig 5.16", "apex (bed starts falling back) phase / 2 pi", m, e,
+                 thesis=f"{THESIS_FLIGHT['falls']:g}", unit="1", n_cycles=n, seeds=cseeds,
+                 note="bin width as uncertainty" + _per_seed(apex, [q for q, _ in per]))
+        _landing(res, [q for q, _ in per], nums, n)
     else:
         nums.add("fig 5.16", "wall collisions by phase", math.nan, verdict_="not measured",
                  thesis="fewer collisions while the bed falls than while it rises",
                  note="the forces run has no collision counts or no flight")
 
 
+def _phase_mean(ph, bin_width: float) -> tuple[float, float]:
+    """Mean over seeds of a phase read off binned data, with the error the
+    larger of the bin width and the seed std/sqrt(n)."""
+    n = len(ph)
+    spread = float(np.std(ph, ddof=1) / math.sqrt(n)) if n > 1 else 0.0
+    return float(np.mean(ph)), max(bin_width, spread)
+
+
+def _per_seed(values, rows) -> str:
+    if len(rows) < 2:
+        return ""
+    return "; mean over seeds " + ", ".join(f"{int(q.seed)}: {v:.3f}"
+                                            for q, v in zip(rows, values, strict=True))
+
+
+def _seeds_note(seeds) -> str:
+    if len(seeds) < 2:
+        return ""
+    return (f"; mean over seeds {', '.join(map(str, seeds))}, error max(block error of the "
+            f"mean, seed std/sqrt(n))")
+
+
 #: fig 5.17's phases / 2 pi: the walls land at 0.72, a consolidation wave at 0.74, 0.76
 THESIS_LANDING = {"walls": 0.72, "wave": (0.74, 0.76)}
+#: how closely fig 5.17 fixes a phase: half the spacing of its panels (0.72, 0.74, 0.76)
+THESIS_LANDING_READ = 0.01
 #: a row of the bed still falls when it moves down faster than this share of a omega
 #: relative to its column's bottom (fig 5.17's settled layer)
 SETTLED_THRESHOLD = 0.2
@@ -737,41 +816,52 @@ def landing(res, row) -> dict | None:
                         for p in ph if float(p) / TWO_PI > imp["first_contact"]}}
 
 
-def _landing(res, row, t, nums, n):
-    lg = landing(res, row)
-    if lg is None:
+def _landing(res, rows, nums, n):
+    per = [(q, landing(res, q)) for q in rows]
+    per = [(q, v) for q, v in per if v is not None]
+    if not per:
         return
-    d = float(row.d_mean)
+    row = per[0][0]
+    lg = _seed_mean_record([v for _, v in per])
+    seeds = [int(q.seed) for q, _ in per]
+    snote = _seeds_note(seeds)
+    d = float(np.mean([float(q.d_mean) for q, _ in per]))
     imp = lg["impact"]
+    # the bin width's share of each seed's error is common to the seeds (the same bins):
+    # the mean is no sharper than the sharpest seed
+    imp_err = max(imp["phase_err"], min(v["impact"]["phase_err"] for _, v in per))
     nums.add("fig 5.17", "impact phase (centroid of the floor force peak) / 2 pi", imp["phase"],
-             imp["phase_err"], thesis=f"{THESIS_LANDING['walls']:g} (the walls land)", unit="1",
-             n_cycles=n,
-             verdict_=verdict(imp["phase"] - THESIS_LANDING["walls"], imp["phase_err"], "~0",
-                              zero_sigma=2.0),
+             imp_err, thesis=f"{THESIS_LANDING['walls']:g} (the walls land)", unit="1",
+             n_cycles=n, seeds=seeds,
+             verdict_=verdict(imp["phase"] - THESIS_LANDING["walls"], imp_err, "~0",
+                              THESIS_LANDING_READ, zero_sigma=2.0),
              note=f"peak {imp['peak']:.3g} bed weights; first floor contact after the flight at "
                   f"{imp['first_contact']:.3f}; error from the bins' cycle errors and the bin "
-                  f"width")
+                  f"width, no smaller than one seed's; agrees within 2 errors or within "
+                  f"{THESIS_LANDING_READ:g} of 0.72 (half the spacing of fig 5.17's panels, "
+                  f"0.72, 0.74, 0.76)" + _per_seed([v["impact"]["phase"] for _, v in per],
+                                                  [q for q, _ in per]))
     fl_ = [p for p in lg["gaps"] if p < imp["first_contact"] - 1e-9 and lg["gaps"][p]["walls"] > 0]
     if fl_:
         p = max(fl_)
         g = lg["gaps"][p]
         nums.add("fig 5.17", f"gap under the bed at phase {p:.2f}, centre minus walls",
-                 g["difference"] / d, g["difference_err"] / d, unit="d", n_cycles=n,
+                 g["difference"] / d, g["difference_err"] / d, unit="d", n_cycles=n, seeds=seeds,
                  thesis="> 0 (the walls nearer the base: they land first)",
                  verdict_=verdict(g["difference"], g["difference_err"], ">0"),
                  note=f"walls {g['walls'] / d:.3f} +- {g['walls_err'] / d:.2g} d, centre "
                       f"{g['centre'] / d:.3f} +- {g['centre_err'] / d:.2g} d (the last stored "
                       f"phase in flight); error: spread over the columns (the stored phase "
-                      f"averages keep no per-cycle data)")
+                      f"averages keep no per-cycle data)" + snote)
     near = min(lg["gaps"], key=lambda q: abs(q - THESIS_LANDING["walls"]))
     g = lg["gaps"][near]
     nums.add("fig 5.17", f"gap under the bed at the centre, phase {near:.2f}", g["centre"] / d,
-             g["centre_err"] / d, unit="d", n_cycles=n,
+             g["centre_err"] / d, unit="d", n_cycles=n, seeds=seeds,
              thesis="> 0 (at 0.72 the walls have landed, the centre not yet)",
              verdict_=verdict(g["centre"], g["centre_err"], ">0"),
              note=f"walls {g['walls'] / d:.3f} +- {g['walls_err'] / d:.2g} d: the whole bottom "
                   f"is on the base by this phase; the stored phases (0.60, then 0.72) do not "
-                  f"resolve when each part lands")
+                  f"resolve when each part lands" + snote)
     thr = SETTLED_THRESHOLD * float(row.gamma) * G / (TWO_PI * float(row.frequency))
     layers = lg["settled"]
     if near in layers:
@@ -779,27 +869,27 @@ def _landing(res, row, t, nums, n):
         diff = s["walls_fraction"] - s["centre_fraction"]
         err = math.hypot(s["walls_fraction_err"], s["centre_fraction_err"])
         nums.add("fig 5.17", f"settled layer at phase {near:.2f}, walls minus centre (share of "
-                 f"the bed)", diff, err, unit="1", n_cycles=n,
+                 f"the bed)", diff, err, unit="1", n_cycles=n, seeds=seeds,
                  thesis="> 0 (the walls land first, at 0.72)", verdict_=verdict(diff, err, ">0"),
                  note=f"walls {s['walls_fraction']:.3f} +- {s['walls_fraction_err']:.2g} "
                       f"({s['walls'] / d:.1f} d), centre {s['centre_fraction']:.3f} +- "
                       f"{s['centre_fraction_err']:.2g} ({s['centre'] / d:.1f} d) of a "
                       f"{s['bed'] / d:.1f} d bed at rest on the base (rows falling slower than "
                       f"{SETTLED_THRESHOLD:g} a omega = {thr:.3g} m/s relative to the bottom); "
-                      f"error: spread over the columns")
+                      f"error: spread over the columns" + snote)
     for p in THESIS_LANDING["wave"]:
         q = min(layers, key=lambda v: abs(v - p))
         if abs(q - p) > 0.005:
             continue
         s = layers[q]
         nums.add("fig 5.17", f"settled share of the bed at the centre, phase {q:.2f}",
-                 s["centre_fraction"], s["centre_fraction_err"], unit="1", n_cycles=n,
+                 s["centre_fraction"], s["centre_fraction_err"], unit="1", n_cycles=n, seeds=seeds,
                  thesis=f"< 1 (a consolidation wave still rising through the bed at {p:g})",
                  verdict_="agrees" if 1.0 - s["centre_fraction"] > 2 * s["centre_fraction_err"]
                  else "disagrees",
                  note=f"walls {s['walls_fraction']:.3f} +- {s['walls_fraction_err']:.2g}; "
                       f"{s['through']:.2f} of all columns settled through; agrees when below 1 "
-                      f"by two errors")
+                      f"by two errors" + snote)
 
 
 _SWEEP_NUMBERS = {"cells": _cells, "heap": _heap, "profile": _profile, "onset": _onset,
