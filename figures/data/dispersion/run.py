@@ -18,6 +18,14 @@ measured them (Gamma = 6.8, h0/d = 18, 15-40 Hz in 5 Hz steps; here Table
 
     nice -n 10 python figures/data/dispersion/run.py --plan f4 --seeds 0
 
+``--plan width``: the same bed and Gamma at 10-12 Hz, where the W/d = 200
+waves are one mode shorter than the law, in a wider periodic bed (``--width``,
+default W/d = 300: modes 75, 60, 50 d against 100, 67, 50 d), into
+``store_w<W>/`` and ``width_<W>.json``: whether the shorter wave is the bed's
+own wavelength or the choice between two modes of the narrower bed::
+
+    nice -n 10 python figures/data/dispersion/run.py --plan width --seeds 0 1
+
 Summary (``figures/data/dispersion/summary.json``): the runs of this store with
 :func:`dem.waves.harmonic_wave` (f/2 and f/4) beside the old detector
 (:func:`dem.waves.surface_waves`), each run's n against the n the thesis's law
@@ -107,6 +115,84 @@ def f4_sweep_summary(res) -> dict:
             "n_agrees_with_law": sum(r["harmonic_f4_n_peaks"] == r["n_law"] for r in det),
             "fit": fit, "run_seconds": float(t["seconds"].sum()),
             "particle_steps": float(t["particle_steps"].sum())}
+
+
+#: issue 29.5: the frequencies where the W/d = 200 waves are one mode shorter than the law
+WIDTH_FREQUENCIES = (10.0, 11.0, 12.0)
+_LAW = {k: waves.THESIS_DISPERSION[k] for k in ("lambda0_over_d", "g_eff_m_s2")}
+
+
+def width_study(seeds=(0,), width_d: float = 300.0, cycles: int = 100, transient: int = 20,
+                frequencies=WIDTH_FREQUENCIES) -> dem.studies.StandingWaves:
+    """Fig 6.15's bed (Table 6.1, h0/d 15, periodic) at Gamma 3 in a bed W/d =
+    ``width_d`` wide (``--plan width``)."""
+    sc = dem.Scene.preset("table_6_1", width_d=width_d, h0_d=15)
+    return dem.studies.StandingWaves(sc, gammas=[3.0], frequencies=list(frequencies),
+                                     seeds=tuple(seeds), cycles=cycles, transient=transient)
+
+
+def width_summary(res, width_d: float) -> dict:
+    """Per run of the wider bed: the calibrated detector's n and lambda/d beside
+    the law's lambda/d and the modes W/n either side of it, and the same
+    frequencies of the W/d = 200 runs (this store's and the committed
+    frequency block's): does the wider bed, with modes 25-33 % apart in
+    place of 33-50 %, take the law's wavelength or the short one?"""
+    d = res.diameter
+    t = res.with_harmonic_waves().ok
+    runs = records(t[[c for c in RUN_COLUMNS if c in t] + [
+        c for c in ("harmonic_f2", "harmonic_f2_n_peaks", "harmonic_f2_wavelength_d",
+                    "harmonic_f2_amplitude_d", "harmonic_f2_swap", "harmonic_f2_p_value",
+                    "seconds") if c in t]])
+    for r in runs:
+        lam = float(waves.dispersion_law(r["frequency"], **_LAW, diameter=d))
+        r["lambda_law_over_d"] = lam
+        r["n_law"] = float(waves.predicted_modes(r["frequency"], width=width_d * d,
+                                                 diameter=d)[0])
+        n = r.get("harmonic_f2_n_peaks")
+        r["lambda_over_d"] = width_d / n if r.get("harmonic_f2") and n else None
+        r["lambda_over_law"] = (r["lambda_over_d"] / lam) if r["lambda_over_d"] else None
+    narrow = []
+    for src, rows in (("store (100 cycles)", _store_runs()),
+                      ("committed frequency block (60 cycles)", _old_runs())):
+        for r in rows:
+            if r["frequency"] in WIDTH_FREQUENCIES and r.get("n"):
+                lam = float(waves.dispersion_law(r["frequency"], **_LAW, diameter=d))
+                narrow.append({**r, "source": src, "lambda_over_d": 200.0 / r["n"],
+                               "lambda_law_over_d": lam,
+                               "lambda_over_law": 200.0 / r["n"] / lam})
+    det = [r for r in runs if r["lambda_over_law"]]
+    ratios = np.asarray([r["lambda_over_law"] for r in det])
+    nr = np.asarray([r["lambda_over_law"] for r in narrow])
+    return {"bed": {"preset": "table_6_1", "W_over_d": width_d, "h0_over_d": 15,
+                    "periodic": True, "gamma": 3.0, "d_mean": d},
+            "thesis": {"fig_6_15": waves.THESIS_DISPERSION},
+            "runs": runs, "detected": len(det),
+            "lambda_over_law_mean": float(ratios.mean()) if len(det) else None,
+            "lambda_over_law_sem": float(ratios.std(ddof=1) / np.sqrt(len(det)))
+            if len(det) > 1 else None,
+            "narrow_bed_runs": narrow,
+            "narrow_lambda_over_law_mean": float(nr.mean()) if len(nr) else None,
+            "narrow_lambda_over_law_sem": float(nr.std(ddof=1) / np.sqrt(len(nr)))
+            if len(nr) > 1 else None,
+            "run_seconds": float(t["seconds"].sum()),
+            "particle_steps": float(t["particle_steps"].sum())}
+
+
+def _store_runs() -> list:
+    """The W/d = 200 runs of this store (the calibrated detector's n)."""
+    if not (HERE / "store" / "runs.parquet").exists():
+        return []
+    t = study((0, 1, 2), frequencies=FREQUENCIES).collect(HERE / "store").with_harmonic_waves().ok
+    return [{"frequency": float(r.frequency), "seed": int(r.seed),
+             "n": float(r.harmonic_f2_n_peaks) if bool(r.harmonic_f2) else None}
+            for r in t.itertuples()]
+
+
+def _old_runs() -> list:
+    t = old_frequency_block().ok
+    return [{"frequency": float(r.frequency), "seed": int(r.seed),
+             "n": float(r.surface_n_peaks) if r.surface_subharmonic == "f/2" else None}
+            for r in t.itertuples()]
 
 
 def old_frequency_block():
@@ -239,10 +325,32 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--estimate", action="store_true")
     ap.add_argument("--summary-only", action="store_true")
-    ap.add_argument("--plan", choices=["f2", "f4"], default="f2",
+    ap.add_argument("--plan", choices=["f2", "f4", "width"], default="f2",
                     help="f2: fig 6.15 at 8-10 Hz (default); f4: the f/4 waves against "
-                         "frequency (fig 6.12's Gamma 6.8, h0/d 18, 15-40 Hz) into store_f4/")
+                         "frequency (fig 6.12's Gamma 6.8, h0/d 18, 15-40 Hz) into store_f4/; "
+                         "width: 10-12 Hz in a bed --width wide into store_w<W>/")
+    ap.add_argument("--width", type=float, default=300.0, help="W/d of --plan width")
+    ap.add_argument("--frequencies", type=float, nargs="+", default=list(WIDTH_FREQUENCIES),
+                    help="--plan width only")
     args = ap.parse_args()
+    if args.plan == "width":
+        st = width_study(args.seeds, args.width, args.cycles, frequencies=args.frequencies)
+        print(st.estimate(workers=args.workers), flush=True)
+        if args.estimate:
+            return
+        store = HERE / f"store_w{args.width:g}"
+        res = st.collect(store) if args.summary_only else \
+            st.run(store=store, workers=args.workers, threads=1)
+        out = width_summary(res, args.width)
+        (HERE / f"width_{args.width:g}.json").write_text(
+            json.dumps(out, indent=1, default=float) + "\n")
+        for r in out["runs"]:
+            print(f"{r['frequency']:g} Hz seed {r['seed']}: n {r.get('harmonic_f2_n_peaks')} "
+                  f"lambda/d {r['lambda_over_d']} law {r['lambda_law_over_d']:.1f}")
+        print("lambda / law:", out["lambda_over_law_mean"], "+-", out["lambda_over_law_sem"],
+              "; W/d 200:", out["narrow_lambda_over_law_mean"], "+-",
+              out["narrow_lambda_over_law_sem"])
+        return
     if args.plan == "f4":
         st = f4_study(args.seeds, args.cycles)
         print(st.estimate(workers=args.workers), flush=True)
