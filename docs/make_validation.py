@@ -841,6 +841,26 @@ def snapshots_8_5():
                 "figures/fig_dem_hopper_8_5.json")
 
 
+def landing_8_5():
+    d = load("fig_dem_hopper_landing.json")
+    parts = []
+    for key in ("printed", "formulas"):
+        s = d[key]["summary"]
+        t, la, at = s["touch"], s["land"], s["at_phase"]
+        parts.append(
+            f"{key} constants: the first disc on an inclined wall {t['lead']:.3f} ± "
+            f"{t['lead_err']:.3f} of a cycle before the first on the base ({t['walls_first']} of "
+            f"{t['cycles_measured']} cycles walls first); at {at['phase']:g} an inclined wall "
+            f"touched and the base not in {at['walls_only']} of {s['airborne_cycles']} cycles "
+            f"(both {at['both']}, neither {at['none']}); the bulk (half the largest count) on "
+            f"the base {la['lead']:+.4f} ± {la['lead_err']:.4f} after the walls ({la['walls_first']}"
+            f" walls first, {la['base_first']} base first, {la['together']} within a step)")
+    s = d["printed"]["summary"]
+    return Ours("; ".join(parts), f"seeds {', '.join(map(str, s['seeds']))}, "
+                f"{s['cycles'] // len(s['seeds'])} cycles each after 10, every "
+                f"{s['resolution']:g} of a cycle", "figures/fig_dem_hopper_landing.json")
+
+
 OURS = {
     "table_2_2": table_2_2, "lammps_flight": lammps_flight, "lammps_restitution": lammps_restitution,
     "3.8_convection": lambda: _phase("convection"), "3.8_mound": lambda: _phase("mound"),
@@ -869,7 +889,7 @@ OURS = {
     "8.6_model": model, "8.1_beverloo": beverloo,
     "8.2_frequencies": frequencies, "8.1_printed": printed_discharge,
     "8.3_walls": walls_asymmetry, "8.3_walls_formulas": lambda: walls_asymmetry("formulas"),
-    "8.5_snapshots": snapshots_8_5,
+    "8.5_snapshots": snapshots_8_5, "8.5_landing": landing_8_5,
 }
 
 

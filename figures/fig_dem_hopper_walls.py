@@ -16,6 +16,10 @@ And the bed at phases 0.30 and 0.80 with its wall contacts (fig 8.5).
   0.80 (landing: the dilated bed meets the inclined walls first), the discs
   touching a wall marked (:func:`dem.hopper.bed_at_phase`,
   :func:`dem.plot.plot_wall_contacts`).
+* Fig 8.5's landing order: the phase at which each wall is landed on in 10
+  cycles of each seed and constant set, scanned every 0.001 of a cycle
+  (:func:`dem.hopper.landing_order`, :func:`dem.hopper.landing_summary`,
+  :func:`dem.plot.plot_landing_order`), into ``fig_dem_hopper_landing.json``/``.png``.
 
 Writes ``fig_dem_hopper_walls.json`` and ``.png`` and ``fig_dem_hopper_8_5.png``.
 The runs are kept in the committed store ``figures/data/hopper/closed/`` (its
@@ -44,6 +48,7 @@ SNAP_CYCLES = 10            # fig 8.3 averages 20 cycles; the snapshots are take
 PHASES = (0.30, 0.80)
 # the contact counts also along the landing (the figure draws PHASES only)
 SCAN = (0.70, 0.75, 0.825, 0.85, 0.875, 0.90, 0.925, 0.95, 0.975)
+LANDING_WINDOW = (0.70, 0.95)
 
 
 def walls_study() -> dem.studies.ClosedHopper:
@@ -58,18 +63,40 @@ def walls_study() -> dem.studies.ClosedHopper:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--estimate", action="store_true", help="print the cost and stop")
-    ap.add_argument("--only", choices=["walls", "snapshots"], default=None)
+    ap.add_argument("--only", choices=["walls", "snapshots", "landing"], default=None)
     ap.add_argument("--workers", type=int, default=1)
     args = ap.parse_args(argv)
     study = walls_study()
     print(f"closed hopper, seeds x mirror: {study.estimate(workers=args.workers)}", flush=True)
     if args.estimate:
         return
-    if args.only != "snapshots":
+    if args.only in (None, "walls"):
         result = study.run(STORE, workers=args.workers, threads=1)
         walls_outputs(result)
-    if args.only != "walls":
+    if args.only in (None, "snapshots"):
         snapshot_outputs()
+    if args.only in (None, "landing"):
+        landing_outputs()
+
+
+def landing_outputs() -> None:
+    """Fig 8.5's landing order over seeds 0-2 and both constant sets."""
+    fig, axs = plt.subplots(2, 1, figsize=(9, 7))
+    out = dict(scene="table_8_2", window=LANDING_WINDOW, thesis="at 0.80 the dilated bed "
+               "meets the inclined walls before the base (fig 8.5, sec. 8.2)")
+    for ax, printed in zip(axs, (True, False), strict=True):
+        sc = dem.studies.hopper.with_constants(dem.Scene.preset("table_8_2", settle_time=0.3),
+                                               printed)
+        order = dem.hopper.landing_order(sc, cycles=SNAP_CYCLES, record_cycles=10, seeds=SEEDS,
+                                         window=LANDING_WINDOW, resolution=0.001)
+        dem.plot.plot_landing_order(order, ax)
+        key = "printed" if printed else "formulas"
+        ax.set_title(f"{key} constants. {ax.get_title()}", fontsize=9)
+        out[key] = dict(summary=dem.hopper.landing_summary(order, at_phase=PHASES[1]),
+                        cycles=order.to_dict(orient="records"))
+    fig.tight_layout()
+    save(fig, "fig_dem_hopper_landing.png")
+    write_json(_common.output_dir() / "fig_dem_hopper_landing.json", out)
 
 
 def walls_outputs(result) -> None:

@@ -61,7 +61,8 @@ __all__ = ["exit_centre", "hopper_width", "particles_for_fill", "clogged", "pour
            "DischargeRun", "run_discharge", "Rate", "discharge_rate", "rate_ratio",
            "phase_rate", "effective_gravity", "model_phase_rate", "BeverlooFit", "beverloo_fit",
            "fit_impact_duration", "model_residuals", "convection_grid",
-           "wall_and_centre_flow", "velocity_amplitude", "wall_contacts", "bed_at_phases"]
+           "wall_and_centre_flow", "velocity_amplitude", "wall_contacts", "bed_at_phases",
+           "landing_order", "landing_summary"]
 
 
 
@@ -782,6 +783,19 @@ def wall_contacts(bed) -> dict:
     return out
 
 
+def _settled(sc: Scene, mirror: bool, samples_per_cycle: int, threads,
+             sim: Simulation | None = None) -> Simulation:
+    """The closed hopper settled (and mirrored) as :func:`dem.studies.hopper.closed_point`
+    starts it (``sim``: the simulation of ``sc`` already built, not yet run)."""
+    if sim is None:
+        sim = Simulation(sc, samples_per_cycle=samples_per_cycle, threads=threads)
+    sim.settle()
+    if mirror:
+        from .studies.hopper import _mirrored
+        sim = _mirrored(sim, samples_per_cycle, threads)
+    return sim
+
+
 def bed_at_phases(scene: Scene, *, cycles: int, phases, mirror: bool = False,
                   samples_per_cycle: int = 20, threads: int | None = None) -> list:
     """The bed of a hopper at drive phases ``phases`` of the cycle after
@@ -816,11 +830,7 @@ def bed_at_phases(scene: Scene, *, cycles: int, phases, mirror: bool = False,
     ph = sorted(check_real("phases", p, low=0.0, high=1.0, high_open=True) for p in phases)
     if not ph:
         raise ValueError("phases must not be empty")
-    sim = Simulation(sc, samples_per_cycle=samples_per_cycle, threads=threads)
-    sim.settle()
-    if mirror:
-        from .studies.hopper import _mirrored
-        sim = _mirrored(sim, samples_per_cycle, threads)
+    sim = _settled(sc, mirror, samples_per_cycle, threads)
     if cycles:
         sim.run(cycles, progress=False)
     period = 1.0 / sc.frequency
@@ -835,3 +845,215 @@ def bed_at_phases(scene: Scene, *, cycles: int, phases, mirror: bool = False,
                         bed=bed, contacts=touch,
                         contact_counts={k: int(v.sum()) for k, v in touch.items()}))
     return out
+
+
+def landing_order(scene: Scene, *, cycles: int, record_cycles: int, seeds=None,
+                  window: tuple = (0.6, 1.0), resolution: float = 0.001, level: float = 0.5,
+                  mirror: bool = False, samples_per_cycle: int = 20,
+                  threads: int | None = None) -> pd.DataFrame:
+    """When the falling bed of a hopper lands on each wall, cycle by cycle
+    (thesis fig 8.5, ch. 8.2: at phi/2pi = 0.80 "the dilated bed meets the
+    inclined walls before the base").
+
+    The hopper is settled (and mirrored) as :func:`bed_at_phases` does and
+    driven ``cycles`` cycles; then in each of ``record_cycles`` cycles it is
+    stepped through ``window`` (phases phi/2pi) in steps of ``resolution`` of
+    a cycle, counting at each step the discs that touch each wall
+    (:func:`wall_contacts`). A wall is landed on at the first scanned phase
+    where its count reaches ``level`` of its largest count in the window (the
+    bed, not a stray disc: the impact phase of :func:`dem.analysis.convection.impact_phase`
+    takes the floor force's half maximum the same way).
+
+    Parameters
+    ----------
+    scene : dem.Scene
+        A wedge hopper (with its drive and seed), e.g. the closed Table 8.2 bed.
+    cycles : int
+        Whole cycles run before the first recorded one (>= 0).
+    record_cycles : int
+        Cycles recorded (>= 1).
+    seeds : sequence of int, optional
+        Run the scene with each of these seeds in turn (default: its own).
+    window : (float, float)
+        Phases lo < hi in [0, 1] scanned in each recorded cycle; the bed
+        should be in flight at lo and at rest by hi.
+    resolution : float
+        Phase step in (0, 0.1] (at least one time step).
+    level : float
+        Share in (0, 1] of a wall's largest count in the window that marks
+        its landing.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per seed and recorded cycle: ``seed``, ``cycle``; per wall name ``land_<wall>``
+        (the landing phase; NaN where no disc touches the wall in the window
+        or the wall was touched at lo by ``level`` of its count already),
+        ``touch_<wall>`` (the first phase with any disc on it), ``max_<wall>``
+        (its largest count) and ``at_start_<wall>`` (its count at lo);
+        ``airborne`` (no disc on any wall at lo: only such cycles are
+        ordered); ``first`` (the wall or walls landed on first, joined by
+        ``+``; "" if none or not airborne) and ``lead`` (the base wall's
+        landing phase minus the earliest inclined wall's: positive when the
+        walls come first; NaN unless airborne and both land in the window). ``attrs`` holds the parameters and
+        the wall names.
+    """
+    sc = _check_hopper_scene(scene)
+    cycles = check_int("cycles", cycles, 0)
+    record_cycles = check_int("record_cycles", record_cycles, 1)
+    mirror = check_bool("mirror", mirror)
+    if isinstance(window, (str, bytes)) or not hasattr(window, "__len__") or len(window) != 2:
+        raise ValueError(f"window must be two phases (lo, hi), got {window!r}")
+    lo = check_real("window[0]", window[0], low=0.0, high=1.0)
+    hi = check_real("window[1]", window[1], low=0.0, high=1.0)
+    if not hi > lo:
+        raise ValueError(f"window must have lo < hi, got {window!r}")
+    resolution = check_real("resolution", resolution, low=0.0, high=0.1, low_open=True)
+    level = check_real("level", level, low=0.0, high=1.0, low_open=True)
+    seeds = [int(sc.seed)] if seeds is None else _check_seeds(seeds)
+    period = 1.0 / sc.frequency
+    first = Simulation(sc.replace(seed=seeds[0]), samples_per_cycle=samples_per_cycle,
+                       threads=threads)
+    if resolution * period < first.dt:
+        raise ValueError(f"resolution must be at least one time step ({first.dt / period:.3g} "
+                         f"of a cycle), got {resolution!r}")
+    rows: list = []
+    for k, seed in enumerate(seeds):
+        sim = _settled(sc.replace(seed=seed), mirror, samples_per_cycle, threads,
+                       first if k == 0 else None)
+        if cycles:
+            sim.run(cycles, progress=False)
+        base = _base_wall(sim)
+        names = [str(n) for n in sim.walls.names]
+        inclined = [n for n in names if n != base]
+        rows += _landings(sim, seed, range(cycles, cycles + record_cycles), names, base,
+                          inclined, np.arange(lo, hi + 0.5 * resolution, resolution), level)
+    out = pd.DataFrame(rows)
+    out.attrs.update(scene=sc.name, seeds=seeds, mirror=mirror, window=[lo, hi],
+                     resolution=resolution, level=level, cycles=cycles, base_wall=base,
+                     inclined_walls=inclined)
+    return out
+
+
+def _check_seeds(seeds) -> list:
+    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+        raise TypeError(f"seeds must be a sequence of int, got {type(seeds).__name__}")
+    out = [check_int("seeds", s, 0) for s in seeds]
+    if not out or len(set(out)) != len(out):
+        raise ValueError(f"seeds must be distinct and not empty, got {seeds!r}")
+    return out
+
+
+def _landings(sim, seed, cycle_range, names, base, inclined, scan, level) -> list:
+    """The rows of :func:`landing_order` for one seed's simulation."""
+    period = 1.0 / sim.scene.frequency
+    rows = []
+    for c in cycle_range:
+        counts = np.zeros((len(scan), len(names)), dtype=np.int64)
+        for k, p in enumerate(scan):
+            n_steps = int(round(((c + p) * period - sim.t) / sim.dt))
+            if n_steps > 0:
+                sim.step(n_steps)
+            touch = wall_contacts(sim)
+            counts[k] = [int(touch[n].sum()) for n in names]
+        row: dict = {"seed": seed, "cycle": c}
+        land: dict = {}
+        for j, n in enumerate(names):
+            top = int(counts[:, j].max())
+            hit = np.flatnonzero(counts[:, j] > 0)
+            up = np.flatnonzero(counts[:, j] >= level * top) if top else hit
+            land[n] = float(scan[up[0]]) if top and up[0] > 0 else math.nan
+            row[f"land_{n}"] = land[n]
+            row[f"touch_{n}"] = float(scan[hit[0]]) if len(hit) else math.nan
+            row[f"max_{n}"] = top
+            row[f"at_start_{n}"] = int(counts[0, j])
+        row["airborne"] = bool(not counts[0].any())
+        landed = {n: v for n, v in land.items() if not math.isnan(v)} if row["airborne"] else {}
+        t0 = min(landed.values()) if landed else math.nan
+        walls_t = [landed[n] for n in inclined if n in landed]
+        row["first"] = "+".join(n for n in names if landed.get(n) == t0) if landed else ""
+        row["lead"] = (landed[base] - min(walls_t)) if (base in landed and walls_t) else math.nan
+        rows.append(row)
+    return rows
+
+
+def landing_summary(order: pd.DataFrame, *, at_phase: float | None = None) -> dict:
+    """The landing order of :func:`landing_order` over cycles and seeds.
+
+    Parameters
+    ----------
+    order : pandas.DataFrame
+        The table of :func:`landing_order`, with its ``attrs``.
+    at_phase : float, optional
+        A phase in [0, 1] (fig 8.5's 0.80): count the airborne cycles in
+        which by then a disc has touched an inclined wall but none the base
+        (``walls_only``), both (``both``), the base only (``base_only``) or
+        none (``none``), into ``at_phase``.
+
+    Returns
+    -------
+    dict
+        ``cycles``, ``seeds``, ``airborne_cycles`` (the cycles ordered); for
+        ``land`` (the half-count landing) and ``touch`` (the first disc):
+        ``lead`` (base minus earliest inclined wall, mean over the cycles),
+        ``lead_err`` (the larger of the cycles'
+        standard error and the seed means' std/sqrt(n)), ``per_seed`` (mean
+        lead of each seed), ``walls_first``, ``base_first`` and ``together``
+        (the cycles, within one scanned step), and ``cycles_measured``.
+    """
+    if not isinstance(order, pd.DataFrame):
+        raise TypeError(f"order must be a DataFrame of landing_order, got {type(order).__name__}")
+    if order.empty or "cycle" not in order or "lead" not in order:
+        raise ValueError("order must hold landing_order's rows (cycle, lead, land_*, touch_*)")
+    base = order.attrs.get("base_wall")
+    inclined = order.attrs.get("inclined_walls")
+    res = order.attrs.get("resolution")
+    if base is None or not inclined or res is None:
+        raise ValueError("order must keep landing_order's attrs (base_wall, inclined_walls, "
+                         "resolution)")
+    if "seed" not in order:
+        raise ValueError("order must hold landing_order's seed column")
+    seeds = order["seed"]
+    out: dict = {"cycles": int(len(order)), "seeds": sorted(int(v) for v in seeds.unique()),
+                 "resolution": float(res), "level": order.attrs.get("level"),
+                 "base_wall": base, "inclined_walls": list(inclined)}
+    air = order["airborne"].astype(bool) if "airborne" in order else \
+        pd.Series(True, index=order.index)
+    out["airborne_cycles"] = int(air.sum())
+    if at_phase is not None:
+        p = check_real("at_phase", at_phase, low=0.0, high=1.0)
+        a = order[air]
+        w = (a[[f"touch_{n}" for n in inclined]] <= p).any(axis=1)
+        b = a[f"touch_{base}"] <= p
+        out["at_phase"] = {"phase": p, "walls_only": int((w & ~b).sum()),
+                           "both": int((w & b).sum()), "base_only": int((~w & b).sum()),
+                           "none": int((~w & ~b).sum())}
+    for kind in ("land", "touch"):
+        walls = order[[f"{kind}_{n}" for n in inclined]].min(axis=1, skipna=True)
+        lead = order[f"{kind}_{base}"] - walls
+        ok = lead.notna() & air
+        x, sd = lead[ok].to_numpy(float), seeds[ok]
+        per = {int(k): float(g.mean()) for k, g in lead[ok].groupby(sd)}
+        if len(x) == 0:
+            out[kind] = {"cycles_measured": 0, "lead": None, "lead_err": None,
+                         "per_seed": {}, "walls_first": 0, "base_first": 0, "together": 0}
+            continue
+        se = float(x.std(ddof=1) / math.sqrt(len(x))) if len(x) > 1 else float(res)
+        pm = np.asarray(list(per.values()))
+        se_seed = float(pm.std(ddof=1) / math.sqrt(len(pm))) if len(pm) > 1 else 0.0
+        tie = 0.5 * float(res)
+        out[kind] = {"cycles_measured": int(len(x)), "lead": float(x.mean()),
+                     "lead_err": max(se, se_seed), "per_seed": per,
+                     "walls_first": int((x > tie).sum()), "base_first": int((x < -tie).sum()),
+                     "together": int((np.abs(x) <= tie).sum())}
+    return out
+
+
+def _base_wall(sim: Simulation) -> str:
+    """The name of the hopper's horizontal wall (the closed exit, or the base)."""
+    w = sim.walls
+    for k, n in enumerate(w.names):
+        a, b = np.asarray(w.a[k], float), np.asarray(w.b[k], float)
+        if abs(b[1] - a[1]) <= 1e-12 * max(1.0, abs(b[0] - a[0])):
+            return str(n)
+    raise ValueError("the hopper has no horizontal wall (base or closed exit)")

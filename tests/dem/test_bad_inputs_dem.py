@@ -208,6 +208,18 @@ def _hopper_scene(**kw):
     return scenes.hopper_bed(**{"settle_time": 0.03, "gamma": 0.0, **kw})
 
 
+def _landing_table():
+    """A two-cycle table in dem.hopper.landing_order's layout."""
+    t = pd.DataFrame({"seed": [0, 0], "cycle": [3, 4], "land_left": [0.80, 0.81],
+                      "land_right": [0.81, 0.80], "land_exit": [0.82, 0.81],
+                      "touch_left": [0.79, 0.80], "touch_right": [0.80, 0.79],
+                      "touch_exit": [0.81, 0.80], "airborne": [True, True],
+                      "lead": [0.02, 0.01]})
+    t.attrs.update(base_wall="exit", inclined_walls=["left", "right"], resolution=0.01,
+                   level=0.5)
+    return t
+
+
 def _hopper_rate(rate=100.0):
     return H.Rate(rate, 1.0, None, None, 5, 0.1, 50)
 
@@ -732,6 +744,12 @@ ENTRIES: dict[str, Entry] = {
     "hopper.bed_at_phases": Entry(
         H.bed_at_phases, lambda: dict(scene=_hopper_scene(), cycles=0, phases=[0.3],
                                       threads=1)),
+    "hopper.landing_order": Entry(
+        H.landing_order, lambda: dict(scene=_hopper_scene(), cycles=0, record_cycles=1,
+                                      window=(0.7, 0.72), resolution=0.01, threads=1)),
+    "hopper.landing_summary": Entry(H.landing_summary, lambda: {"order": _landing_table()}),
+    "plot_landing_order": Entry(lambda **kw: __import__("dem").plot.plot_landing_order(**kw),
+                                lambda: {"order": _landing_table()}),
     "discharge.frequency_collapse": Entry(
         __import__("dem.analysis.discharge").analysis.discharge.frequency_collapse,
         lambda: {"table": _collapse_table()}),
@@ -2143,6 +2161,20 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("hopper.bed_at_phases", "cycles", v) for v in (-1, 1.5, NAN)],
     *[bad("hopper.bed_at_phases", "phases", v) for v in ([1.0], [-0.1], [NAN], [], "a")],
     bad("hopper.bed_at_phases", "mirror", "yes"),
+    *[bad("hopper.landing_order", "scene", v) for v in (None, _small_scene())],
+    *[bad("hopper.landing_order", "cycles", v) for v in (-1, 1.5, NAN)],
+    *[bad("hopper.landing_order", "record_cycles", v) for v in (0, -1, 2.5, None)],
+    *[bad("hopper.landing_order", "window", v, "window")
+      for v in ((0.8, 0.7), (0.5,), "ab", (-0.1, 0.5), (0.5, 1.5), (NAN, 0.9), None)],
+    *[bad("hopper.landing_order", "resolution", v) for v in (0.0, -0.01, 0.2, NAN, 1e-9)],
+    *[bad("hopper.landing_order", "level", v) for v in (0.0, 1.5, NAN)],
+    *[bad("hopper.landing_order", "seeds", v) for v in ([], [0, 0], [-1], "0", 3, [1.5])],
+    bad("hopper.landing_order", "mirror", "yes"),
+    *[bad("hopper.landing_summary", "order", v)
+      for v in (None, {}, pd.DataFrame(), pd.DataFrame({"cycle": [1], "lead": [0.1]}))],
+    *[bad("hopper.landing_summary", "at_phase", v) for v in (-0.1, 1.5, NAN, "a")],
+    *[bad("plot_landing_order", "order", v) for v in (None, pd.DataFrame())],
+    *[bad("plot_landing_order", "thesis_phase", v) for v in (1.5, NAN, "a")],
     *[bad("discharge.frequency_collapse", "table", v)
       for v in (None, _collapse_table().drop(columns="velocity"),
                 _collapse_table().query("frequency == 10.0"))],

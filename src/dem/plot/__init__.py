@@ -25,7 +25,7 @@ from .convection import plot_convection_study
 from .fields import plot_long_term_velocity, plot_phase_velocity, plot_surface_profile
 from .hopper import (plot_beverloo, plot_convection, plot_discharge_frequencies,
                      plot_discharge_vs_gamma, plot_discharge_vs_velocity, plot_phase_rate,
-                     plot_wall_contacts, plot_wall_flows, plot_wall_shear)
+                     plot_landing_order, plot_wall_contacts, plot_wall_flows, plot_wall_shear)
 from .probes import plot_probes
 from .shallow import plot_drop_test, plot_expansion, plot_gamma_c_trends, plot_temperature
 from .waves import (plot_bin_spectra, plot_dispersion, plot_kink_spacing, plot_kinks, plot_phase_map,
@@ -37,7 +37,7 @@ __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison
            "plot_wavelengths", "plot_kink_spacing", "plot_wave_shapes",
            "plot_discharge_vs_velocity", "plot_phase_rate", "plot_discharge_vs_gamma",
            "plot_convection", "plot_wall_shear", "plot_beverloo", "plot_discharge_frequencies",
-           "plot_wall_contacts", "plot_wall_flows",
+           "plot_wall_contacts", "plot_wall_flows", "plot_landing_order",
            "plot_crosscheck_flights", "plot_crosscheck", "plot_compaction",
            "plot_expansion", "plot_temperature", "plot_drop_test", "plot_gamma_c_trends",
            "plot_convection_study", "convection",

@@ -304,3 +304,53 @@ def plot_wall_flows(result, axes=None, *, constants: str = "formulas", estimate:
     ax.legend(fontsize=7)
     ax.set_title(f"wall asymmetry ({constants}): {asym['verdict']}", fontsize=9)
     return axes
+
+
+def plot_landing_order(order, ax=None, *, thesis_phase: float = 0.80):
+    """Fig 8.5's landing, cycle by cycle: the phase at which each wall of the
+    hopper is landed on (filled: ``level`` of its largest count) and first
+    touched by a disc (open), from :func:`dem.hopper.landing_order` (several
+    seeds concatenated with a ``seed`` column), with the thesis's phase 0.80
+    (the dilated bed meets the inclined walls before the base).
+
+    Parameters
+    ----------
+    order : pandas.DataFrame
+        Rows of :func:`dem.hopper.landing_order`, with its ``attrs``.
+    ax : matplotlib Axes, optional
+    thesis_phase : float
+        The phase drawn as the thesis's (fig 8.5's second panel).
+    """
+    from ..hopper import landing_summary
+    s = landing_summary(order)                  # checks order and its attrs
+    thesis_phase = check_real("thesis_phase", thesis_phase, low=0.0, high=1.0)
+    if ax is None:
+        import matplotlib.pyplot as plt
+        _, ax = plt.subplots(figsize=(7, 3.5))
+    x = np.arange(len(order))
+    air = order["airborne"].astype(bool).to_numpy() if "airborne" in order else \
+        np.ones(len(order), bool)
+    order = order[air]                  # cycles whose bed had left every wall at the window's start
+    x = x[air]
+    walls = list(s["inclined_walls"]) + [s["base_wall"]]
+    marks = {"left": "<", "right": ">"}
+    for k, n in enumerate(walls):
+        m = marks.get(n, "s" if n == s["base_wall"] else "o")
+        dx = (k - 1) * 0.12
+        ax.plot(x + dx, order[f"land_{n}"], m, color=f"C{k}", label=f"{n}: lands")
+        ax.plot(x + dx, order[f"touch_{n}"], m, color=f"C{k}", mfc="none", alpha=0.7,
+                label=f"{n}: first disc")
+    ax.axhline(thesis_phase, color="0.5", ls="--", lw=0.8, label=f"thesis {thesis_phase:g}")
+    seed = order["seed"].to_numpy()
+    for b in np.flatnonzero(np.diff(seed) != 0):
+        ax.axvline(0.5 * (x[b] + x[b + 1]), color="0.8", lw=0.8)
+    ax.set_xlabel("recorded cycle (seeds in turn)")
+    ax.set_ylabel(r"phase $\phi/2\pi$")
+    land = s["land"]
+    lead = "" if land["lead"] is None else (f": base after the walls by {land['lead']:+.4f} "
+                                            f"$\\pm$ {land['lead_err']:.4f}")
+    ax.set_title(f"fig 8.5: landing on each wall ({s['airborne_cycles']} of {s['cycles']} "
+                 f"cycles airborne, seeds "
+                 f"{', '.join(map(str, s['seeds']))}){lead}", fontsize=9)
+    ax.legend(fontsize=6, ncol=4, loc="lower right")
+    return ax
