@@ -18,7 +18,8 @@ writes ``figures/data/low_gamma/phase_map_<bed>_mu<mu_pw>.json`` (the result:
 table and params, :meth:`dem.studies.PhaseMapResult.save`; the two plans' runs
 in one table) and ``summary_<bed>.json`` (each mu_pw's summary beside fig 3.8's
 ranges, each run's wall-convection rate Delta y_w with its error and mound
-height, and per Gamma the seeds' mean Delta y_w with its spread).
+height, and per Gamma the seeds' mean Delta y_w with its spread; the blocks of
+a mu_pw not in ``--mu-pw`` this time are kept from the file).
 """
 from __future__ import annotations
 
@@ -90,6 +91,12 @@ def main() -> None:
         return
     out = {"bed": args.bed, "variant": args.variant, "cycles": args.cycles,
            "transient": args.transient, "by_mu_pw": {}}
+    old = HERE / f"summary_{tag}.json"
+    if old.exists():                 # keep the other mu_pw's blocks of the same bed and plan
+        prev = json.loads(old.read_text())
+        if all(prev.get(k) == out[k] for k in ("bed", "variant", "cycles", "transient")):
+            out["by_mu_pw"] = {k: v for k, v in prev.get("by_mu_pw", {}).items()
+                               if k not in {f"{mu:g}" for mu in plans}}
     for mu, sts in plans.items():
         store = pathlib.Path(args.store) / f"mu{mu:g}"
         parts = [st.collect(store) if args.summary_only else
@@ -102,7 +109,8 @@ def main() -> None:
             "summary": res.summary(),
             "runs": t[[c for c in COLUMNS if c in t]].to_dict(orient="records"),
             "by_gamma": by_gamma(t)}
-    (HERE / f"summary_{tag}.json").write_text(json.dumps(out, indent=1, default=float) + "\n")
+    out["by_mu_pw"] = dict(sorted(out["by_mu_pw"].items(), key=lambda kv: float(kv[0])))
+    old.write_text(json.dumps(out, indent=1, default=float) + "\n")
     for mu, block in out["by_mu_pw"].items():
         for r in block["runs"]:
             print(f"mu_pw {mu}: Gamma {r['gamma']:.1f} seed {r['seed']}: "
