@@ -645,6 +645,15 @@ def spacing_depths():
         parts.append(f"h0/d {g(h, 2)} ({b['ramps']} ramps, {len(b['events'])} transitions): {fit}; "
                      f"lowest Γ with kinks {', '.join(g(x, 2) for x in last)}")
     f = s["fit"]
+    res = []                # each depth's mean distance from the one line through all depths
+    for b in sorted(s["beds"].values(), key=lambda v: v["h0_over_d"]):
+        r = [e["h0_over_l"] - (f["intercept"] + f["slope"] * e["gamma"]) for e in b["events"]]
+        if r:
+            mean = sum(r) / len(r)
+            se = (math.sqrt(sum((x - mean) ** 2 for x in r) / (len(r) - 1) / len(r))
+                  if len(r) > 1 else None)
+            res.append(f"{g(b['h0_over_d'], 2)}: {mean:+.2f}"
+                       + (f" ± {se:.2f}" if se is not None else ""))
     by = {}
     for r in d["table"]:
         by.setdefault(float(r["h0_d"]), set()).add(int(r["seed"]))
@@ -652,7 +661,8 @@ def spacing_depths():
                       for h, v in sorted(by.items()))
     return Ours("; ".join(parts) + f". All depths on one line (smallest gap, {f['n']} "
                 f"transitions): slope {pm(f['slope'], f['slope_se'])}, zero at "
-                f"{pm(f['gamma_at_zero'], f['gamma_at_zero_se'])}",
+                f"{pm(f['gamma_at_zero'], f['gamma_at_zero_se'])}; mean residual from that line "
+                f"by h0/d {', '.join(res)}",
                 f"{seeds}; W/d 400, 30 Hz, seeded l = 2.5 h0, "
                 f"Γ 7.0 → 4.0 in 0.2, 20 cycles a step", f"figures/{rel}")
 
