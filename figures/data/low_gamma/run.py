@@ -91,12 +91,6 @@ def main() -> None:
         return
     out = {"bed": args.bed, "variant": args.variant, "cycles": args.cycles,
            "transient": args.transient, "by_mu_pw": {}}
-    old = HERE / f"summary_{tag}.json"
-    if old.exists():                 # keep the other mu_pw's blocks of the same bed and plan
-        prev = json.loads(old.read_text())
-        if all(prev.get(k) == out[k] for k in ("bed", "variant", "cycles", "transient")):
-            out["by_mu_pw"] = {k: v for k, v in prev.get("by_mu_pw", {}).items()
-                               if k not in {f"{mu:g}" for mu in plans}}
     for mu, sts in plans.items():
         store = pathlib.Path(args.store) / f"mu{mu:g}"
         parts = [st.collect(store) if args.summary_only else
@@ -109,6 +103,12 @@ def main() -> None:
             "summary": res.summary(),
             "runs": t[[c for c in COLUMNS if c in t]].to_dict(orient="records"),
             "by_gamma": by_gamma(t)}
+    old = HERE / f"summary_{tag}.json"
+    if old.exists():         # keep the other mu_pw's blocks of the same bed and plan (read now,
+        prev = json.loads(old.read_text())           # after the runs: a concurrent run's too)
+        if all(prev.get(k) == out[k] for k in ("bed", "variant", "cycles", "transient")):
+            for k, v in prev.get("by_mu_pw", {}).items():
+                out["by_mu_pw"].setdefault(k, v)
     out["by_mu_pw"] = dict(sorted(out["by_mu_pw"].items(), key=lambda kv: float(kv[0])))
     old.write_text(json.dumps(out, indent=1, default=float) + "\n")
     for mu, block in out["by_mu_pw"].items():
