@@ -217,6 +217,13 @@ def depth_w100():
                                    "seeds_with_value": int(sig["gamma1_prime"] is not None)},
                   "standing_onset": {"mean": sig["standing"]["onset"], "sd": None},
                   "standing_end": {"mean": sig["standing"]["end"], "sd": None}}
+        if depth == 20 and (FIG / "data/standing_f2/summary_depth_h20.json").exists():
+            # the same bed run as depth_h20 with more seeds (Gamma 2.8-4.8): pool each seed's
+            # Gamma'_1 and standing end with the thesis bed's seeds
+            extra = load("data/standing_f2/summary_depth_h20.json")
+            files.append("figures/data/standing_f2/summary_depth_h20.json")
+            st = {**st, **{k: _pool_seeds(sig, extra["f2_signals"], k)
+                           for k in ("gamma1_prime", "standing_end")}}
         gp = st["gamma1_prime"]
         gams = sig["standing"]["gammas"]
         stand = (f"{pm(st['standing_onset']['mean'], st['standing_onset']['sd'])} to "
@@ -232,6 +239,26 @@ def depth_w100():
         seeds.append(f"{gp['seeds_with_value']} at h0/d {depth}")
     return Ours("; ".join(parts) + " (ranges: where at least half the seeds show it)",
                 f"seeds: {', '.join(seeds)}; ΔΓ = 0.4, 60 cycles", ", ".join(files))
+
+
+def _seed_values(sig: dict, key: str) -> dict:
+    """{seed: value} of one f2_signals block (per_seed, or its one seed as seed 0's)."""
+    if "per_seed" in sig:
+        return {r["seed"]: r[key] for r in sig["per_seed"]["seeds"]}
+    one = sig["gamma1_prime"] if key == "gamma1_prime" else sig["standing"]["end"]
+    return {None: one}
+
+
+def _pool_seeds(a: dict, b: dict, key: str) -> dict:
+    """Mean +- sd over the seeds of two summaries of the same bed (b's one seed is
+    the one a does not hold)."""
+    va = _seed_values(a, key)
+    vb = _seed_values(b, key)
+    vals = [v for v in list(va.values()) + list(vb.values()) if v is not None]
+    n = len(vals)
+    mean = sum(vals) / n if n else None
+    sd = math.sqrt(sum((v - mean) ** 2 for v in vals) / (n - 1)) if n > 1 else None
+    return {"mean": mean, "sd": sd, "seeds_with_value": n}
 
 
 def _low_gamma_parts(d: dict) -> list[str]:
