@@ -152,10 +152,11 @@ def width_summary(res, width_d: float) -> dict:
         r["lambda_over_d"] = width_d / n if r.get("harmonic_f2") and n else None
         r["lambda_over_law"] = (r["lambda_over_d"] / lam) if r["lambda_over_d"] else None
     narrow = []
+    wide_f = {r["frequency"] for r in runs}          # the same frequencies in the W/d 200 bed
     for src, rows in (("store (100 cycles)", _store_runs()),
                       ("committed frequency block (60 cycles)", _old_runs())):
         for r in rows:
-            if r["frequency"] in WIDTH_FREQUENCIES and r.get("n"):
+            if r["frequency"] in wide_f and r.get("n"):
                 lam = float(waves.dispersion_law(r["frequency"], **_LAW, diameter=d))
                 narrow.append({**r, "source": src, "lambda_over_d": 200.0 / r["n"],
                                "lambda_law_over_d": lam,
