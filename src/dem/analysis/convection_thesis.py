@@ -674,16 +674,14 @@ def _seed_mean_record(records: list) -> dict:
         elif all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool)
                  for v in vals):
             x = np.asarray(vals, dtype=float)
-            if all(v == vals[0] for v in vals):
-                out[k] = vals[0]
-            else:
-                out[k] = float(np.mean(x))
             ek = f"{k}_err" if isinstance(k, str) else None
-            if ek is not None and all(ek in r for r in records):
+            if ek is not None and all(ek in r for r in records):      # a number and its error
                 e = np.asarray([r[ek] for r in records], dtype=float)
                 out[k] = float(np.mean(x))
                 out[ek] = max(float(np.sqrt(np.sum(e ** 2)) / n),
                               float(np.std(x, ddof=1) / math.sqrt(n)))
+            else:                                     # kept where every seed agrees
+                out[k] = vals[0] if all(v == vals[0] for v in vals) else float(np.mean(x))
         else:
             out[k] = vals[0]
     return out
