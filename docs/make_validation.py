@@ -144,37 +144,64 @@ def _phase(name: str):
                 f"{len(seeds)} seeds, ΔΓ = 0.2, 60 cycles", "figures/fig_dem_waves.json")
 
 
-def _h10(name: str):
-    """Contiguous ranges of one phenomenon in the h0/d = 10 runs (one seed)."""
-    runs = sorted(load("fig_dem_waves.json")["runs"]["phase_map_h10"], key=lambda r: r["gamma"])
-    spans, start, prev = [], None, None
-    for r in runs:
-        if r[name]:
-            start = r["gamma"] if start is None else start
-            prev = r["gamma"]
-        elif start is not None:
-            spans.append((start, prev))
-            start = None
-    if start is not None:
-        spans.append((start, prev))
-    step = round(runs[1]["gamma"] - runs[0]["gamma"], 3)
-    txt = ", ".join(rng(a, b) for a, b in spans) or "none"
-    return txt, f"seed {runs[0]['seed']}, ΔΓ = {g(step, 1)}, W/d = {runs[0]['W_over_d']}, 60 cycles"
-
-
 def gamma_prime_h10():
-    txt, seeds = _h10("period_doubling")
-    return Ours(f"period doubling at {txt}", seeds, "figures/fig_dem_waves.json")
+    """Gamma'_1 at h0/d = 10 (W/d = 100) over the three seeds of
+    summary_depth_h10.json (the onset of the flights' period doubling)."""
+    rel = "data/standing_f2/summary_depth_h10.json"
+    d = load(rel)["f2_signals"]
+    per, st = d["per_seed"]["seeds"], d["per_seed"]["stats"]["gamma1_prime"]
+    return Ours(f"Γ'₁ {pm(st['mean'], st['sd'])} (per seed {_each(per, 'gamma1_prime')}; "
+                f"mean ± sd)", f"{len(per)} seeds, Γ 2.0–6.8 (ΔΓ = 0.4), W/d = 100, 60 cycles",
+                f"figures/{rel}")
+
+
+def _each(rows: list, key: str) -> str:
+    return " / ".join(g(r[key], 2) if r[key] is not None else "–" for r in rows)
 
 
 def f2_h10():
-    txt, seeds = _h10("f2_waves")
-    return Ours(f"f/2 flagged at {txt}", seeds, "figures/fig_dem_waves.json")
+    """Fig 3.7's f/2 range at h0/d = 10 (W/d = 100) over the three seeds of
+    summary_depth_h10.json: the standing wave and the spectral line per seed."""
+    rel = "data/standing_f2/summary_depth_h10.json"
+    d = load(rel)["f2_signals"]
+    per, st = d["per_seed"]["seeds"], d["per_seed"]["stats"]
+    sp = d["spectral"]
+    second = [gm for gm, sh in zip(sp["gammas"], sp["share"], strict=True) if gm > 4.2 and sh >= 0.5]
+    text = (f"standing f/2 wave from {pm(st['standing_onset']['mean'], st['standing_onset']['sd'])}"
+            f" to {pm(st['standing_end']['mean'], st['standing_end']['sd'])} (per seed "
+            f"{_each(per, 'standing_onset')} to {_each(per, 'standing_end')}; mean ± sd), none "
+            f"above 3.6; the spectral f/2 line from {g(sp['onset'], 2)} in every seed and again at "
+            f"Γ {', '.join(g(x, 2) for x in second) or 'none'} above 4.2 (at least half the seeds)")
+    return Ours(text, f"{len(per)} seeds, Γ 2.0–6.8 (ΔΓ = 0.4), W/d = 100, 60 cycles",
+                f"figures/{rel}")
 
 
 def f4_h10():
-    txt, seeds = _h10("f4_waves")
-    return Ours(f"f/4 flagged at {txt}", seeds, "figures/fig_dem_waves.json")
+    """Fig 3.7's f/4 onset at h0/d = 10 and 40 (W/d = 100): the standing f/4 wave
+    (the calibrated detector at f/4) against the flight's bifurcations
+    (f4_signals of summary_depth_h10.json and summary_depth_h40.json)."""
+    parts, files, seeds = [], [], []
+    for depth in (10, 40):
+        rel = f"data/standing_f2/summary_depth_h{depth}.json"
+        d = load(rel)["f4_signals"]
+        per, st = d["per_seed"]["seeds"], d["per_seed"]["stats"]
+        at = d["at_standing_onset"]
+        gams = d["standing"]["gammas"]
+        n_at = d["n_peaks"].get(f"{at['gamma']:g}")
+        star = (f"Γ*₁ (the single long flight) {g(d['gamma1_star'], 2)}" if d["gamma1_star"]
+                else f"no seed reaches Γ*₁ (the single long flight) up to {g(max(gams), 2)}")
+        parts.append(
+            f"h0/d {depth}: standing f/4 wave from "
+            f"{pm(st['standing_onset']['mean'], st['standing_onset']['sd'])} (per seed "
+            f"{_each(per, 'standing_onset')}; spectral f/4 from {g(d['spectral']['onset'], 2)}), "
+            f"Γ'₁ {_each(per, 'gamma1_prime')}, {star}; at the onset (Γ {g(at['gamma'], 2)}) "
+            f"{g(100 * at['period_doubling_share'], 2)} % of the runs fly period-doubled and "
+            f"{g(100 * at['long_flight_share'], 2)} % with the long flight, mean flight "
+            f"{g(at['mean_flight'], 2)} T, n = W/λ {g(n_at, 2)}")
+        files.append(f"figures/{rel}")
+        seeds.append(f"{len(per)} at h0/d {depth} (Γ {g(min(gams), 2)}–{g(max(gams), 2)})")
+    return Ours("; ".join(parts), f"seeds: {', '.join(seeds)}; ΔΓ = 0.4, W/d = 100, 60 cycles",
+                ", ".join(files))
 
 
 def standing_f2(bed: str):

@@ -124,6 +124,13 @@ def _wave_runs():
                          "surface_wavelength_d": [66.3, 40.2, 50.0]})
 
 
+def _phase_map_table():
+    """One phase-map row whose series file is gone (nothing to derive again)."""
+    return pd.DataFrame({"gamma": [2.0], "seed": [0], "series": ["/nonexistent/series.nc"],
+                         "scene": [dem.Scene.preset("table_3_1", width_d=10, h0_d=4).to_toml()],
+                         "error": [None]})
+
+
 def _signal():
     """A floor force with four clean flights of 0.5 T at 20 Hz (100 samples a cycle)."""
     t = np.arange(400) / 400 / 20.0 * 4      # 4 cycles, 100 samples each
@@ -1062,6 +1069,12 @@ ENTRIES: dict[str, Entry] = {
                           lambda: {"name": "standing_f2"}),
     "f2_signals": Entry(lambda **kw: __import__("dem").waves.f2_signals(**kw),
                         lambda: {"runs": _wave_runs().assign(standing_f2=[True, False, False])}),
+    "f4_signals": Entry(lambda **kw: __import__("dem").waves.f4_signals(**kw),
+                        lambda: {"runs": _wave_runs().assign(harmonic_f4=[True, False, False])}),
+    "PhaseMapResult.with_harmonic_waves": Entry(
+        lambda **kw: __import__("dem").studies.PhaseMapResult(_phase_map_table()
+                                                              ).with_harmonic_waves(**kw),
+        lambda: {}),
     "studies.base.Runs": Entry(lambda **kw: __import__("dem").studies.base.Runs(**kw),
                                lambda: {"store": None}),
     "studies.phase_map.standing_columns": Entry(
@@ -1975,6 +1988,15 @@ CASES: list[Case] = _scene_cases() + [
     bad("f2_signals", "level", 0.0),
     good("f2_signals", "runs", _wave_runs(), lambda r: r is None),
     good("f2_signals", "level", 0.5, lambda r: r["standing"]["end"] == 2.0),
+    *[bad("f4_signals", "runs", v) for v in (pd.DataFrame({"seed": [0]}), [{"seed": 0}])],
+    *[bad("f4_signals", "level", v, "level") for v in (0.0, -0.5, 1.5, math.nan, "x", None)],
+    good("f4_signals", "runs", _wave_runs(), lambda r: r is None),
+    good("f4_signals", "level", 0.5, lambda r: r["standing"]["onset"] == r["standing"]["end"]
+         == 2.0 and r["spectral"] is None and "per_seed" in r),
+    *[bad("PhaseMapResult.with_harmonic_waves", "min_amplitude_d", v, "min_amplitude_d")
+      for v in (-0.1, math.nan, math.inf, "x", None)],
+    good("PhaseMapResult.with_harmonic_waves", "min_amplitude_d", 0.25,
+         lambda r: r.table["harmonic_f4"].isna().all() and "harmonic_f2" in r.table),
     bad("f2_range", "flag", "kinks"),
     *[bad("thesis_range", "name", v) for v in ("waves", None)],
     good("thesis_range", "name", "standing_f2", lambda r: r == (1.6, 3.6)),

@@ -290,3 +290,19 @@ def test_the_committed_phase_map_store_gives_back_the_three_seed_kinks():
     assert len(res.ok) == 108
     assert res.kinks() == committed
     assert sum(k["n"] > 0 for k in committed) == 8
+
+
+def test_phase_map_derives_the_f4_waves_from_its_stored_series(finished):
+    _, _, result = finished
+    assert "f4_signals" not in result.summary()          # not recorded by the run itself
+    again = result.with_harmonic_waves()
+    t = again.table
+    assert t["harmonic_f4"].isin([True, False]).all() and t["harmonic_f2"].isin([True, False]).all()
+    assert {"harmonic_f4_n_peaks", "harmonic_f4_swap", "harmonic_f4_wavelength_d"} <= set(t)
+    s = again.summary()["f4_signals"]
+    assert s["standing"]["gammas"] == [1.5, 2.5]
+    assert s["standing"]["share"] == [float(v) for v in t.sort_values("gamma")["harmonic_f4"]]
+    # the recorded columns are untouched, and a run without its series file gets None
+    pd.testing.assert_frame_equal(t[result.table.columns], result.table)
+    gone = type(result)(result.table.assign(series="/nonexistent/x.nc"), result.params)
+    assert gone.with_harmonic_waves().table["harmonic_f4"].isna().all()

@@ -57,7 +57,7 @@ def main() -> None:
     args = ap.parse_args()
     st = study(args.bed, args.seeds, args.gammas)
     print(st.estimate(workers=args.workers), flush=True)
-    res = st.run(store=args.store, workers=args.workers).with_standing_waves()
+    res = st.run(store=args.store, workers=args.workers).with_standing_waves().with_harmonic_waves()
     res.save(HERE / f"phase_map_{args.bed}.json")
     summary = res.summary()
     (HERE / f"summary_{args.bed}.json").write_text(json.dumps(summary, indent=1) + "\n")
@@ -65,6 +65,10 @@ def main() -> None:
     print("spectral f/2:", both["spectral"]["onset"], "-", both["spectral"]["end"],
           "| standing f/2:", both["standing"]["onset"], "-", both["standing"]["end"],
           "| Gamma'_1:", both["gamma1_prime"])
+    f4 = summary["f4_signals"]
+    print("spectral f/4 from:", (f4["spectral"] or {}).get("onset"), "| standing f/4 from:",
+          f4["standing"]["onset"], "| period doubling:", (f4["period_doubling"] or {}).get("onset"),
+          "-", (f4["period_doubling"] or {}).get("end"), "| Gamma*_1:", f4["gamma1_star"])
 
 
 if __name__ == "__main__":

@@ -85,7 +85,7 @@ __all__ = ["BinSeries", "bin_velocity", "bin_spectra", "subharmonic_peaks", "Sur
            "classify_phenomena", "phase_map",
            "phenomenon_ranges", "fit_dispersion", "dispersion_law", "PHENOMENA", "THESIS_RANGES",
            "THESIS_DISPERSION", "THESIS_F2_RANGE", "thesis_range", "onsets_per_seed", "f2_range",
-           "f2_signals",
+           "f2_signals", "f4_signals",
            "dispersion_of_runs", "SIGNIFICANCE_LEVEL",
            "MIN_SAMPLES_PER_CYCLE", "KINK_AMPLITUDE", "UNIFORM_LEVEL", "STANDING_SHUFFLES",
            "STANDING_P_VALUE", "STANDING_SWAP", "STANDING_SHARE", "STANDING_AMPLITUDE_D",
@@ -2490,6 +2490,12 @@ def _f2_signals_per_seed(df: pd.DataFrame, level: float) -> dict:
                      "standing_end": st.get("end"), "gamma1_prime": one.get("gamma1_prime"),
                      "standing_end_minus_gamma1_prime":
                          one.get("standing_end_minus_gamma1_prime")})
+    return {"seeds": rows, "stats": _seed_stats(rows)}
+
+
+def _seed_stats(rows: list) -> dict:
+    """Mean and sample standard deviation over the seeds of every key of the
+    per-seed ``rows`` but ``seed`` (the seeds where it has a value)."""
     stats = {}
     for key in rows[0]:
         if key == "seed":
@@ -2498,7 +2504,93 @@ def _f2_signals_per_seed(df: pd.DataFrame, level: float) -> dict:
         stats[key] = {"mean": float(v.mean()) if v.size else None,
                       "sd": float(v.std(ddof=1)) if v.size > 1 else None,
                       "seeds_with_value": int(v.size)}
-    return {"seeds": rows, "stats": stats}
+    return stats
+
+
+def _flag_range(df: pd.DataFrame, flag: str, level: float) -> dict:
+    """The Gamma range where at least ``level`` of the runs measuring ``flag``
+    show it (as :func:`phenomenon_ranges`, for a column outside
+    :data:`PHENOMENA`): ``onset``, ``end`` (None when never), ``gammas`` and
+    ``share`` (-1 where no run measured it)."""
+    g = df["gamma"].to_numpy(dtype=float)
+    share = df[flag].map(_flag_value).groupby(g).mean().sort_index()
+    on = share.index[share.fillna(-1.0) >= level].to_numpy(dtype=float)
+    return {"onset": float(on.min()) if on.size else None,
+            "end": float(on.max()) if on.size else None,
+            "gammas": [float(x) for x in share.index],
+            "share": [float(v) for v in share.fillna(-1.0)]}
+
+
+def f4_signals(runs, *, level: float = 0.5) -> dict | None:
+    """The f/4 waves of one bed's runs against its flight (ch. 3.2, §3.3, ch. 6):
+    the ``spectral`` range (``f4_waves``: a bin-spectrum line at f/4 whose bins
+    do not move together, or the surface's f/4 alternation) and the
+    ``standing`` range (``harmonic_f4``: :func:`harmonic_wave` at f/4, the
+    surface's odd spatial harmonics changing sign every second cycle,
+    centre-of-mass motion removed), beside the flight's bifurcations from the
+    flights: ``period_doubling`` (onset Gamma'_1, ``end``) and ``long_flight``
+    (onset Gamma*_1, the single flight again; None when never reached).
+
+    The thesis: the f/4 waves "appear for Gamma greater than approximately
+    Gamma*_1" (§3.3) with a flight longer than the period (ch. 6), while
+    between Gamma'_1 and Gamma*_1 only poorly formed f/2 and f/4 waves appear
+    intermittently. ``at_standing_onset`` says how the bed flies where the
+    standing f/4 wave first reaches ``level``: the share of those runs
+    period-doubled and with the long flight, and their mean flight time
+    [periods]; ``standing_onset_minus_gamma1_prime`` and
+    ``standing_onset_minus_period_doubling_end`` place the onset against the
+    bifurcations. ``n_peaks`` (median W/lambda of the runs with a standing
+    f/4 wave, per Gamma) and, with two or more seeds, ``per_seed`` (each
+    seed's standing onset, Gamma'_1 and end of period doubling; mean and sd).
+
+    Returns None when the runs have no ``harmonic_f4`` column
+    (:meth:`dem.studies.PhaseMapResult.with_harmonic_waves` adds it).
+    """
+    level = check_real("level", level, low=0.0, high=1.0, low_open=True)
+    df = _runs_frame(runs)
+    if "harmonic_f4" not in df or df.empty:
+        return None
+    st = _flag_range(df, "harmonic_f4", level)
+    sp = _flag_range(df, "f4_waves", level) if "f4_waves" in df else None
+    pdbl = _flag_range(df, "period_doubling", level) if "period_doubling" in df else None
+    longf = _flag_range(df, "long_flight", level) if "long_flight" in df else None
+    g1 = None if pdbl is None else pdbl["onset"]
+    g1_end = None if pdbl is None else pdbl["end"]
+    on = st["onset"]
+    at = None
+    if on is not None:
+        r = df[np.isclose(df["gamma"].to_numpy(dtype=float), on)]
+        at = {"gamma": on, "runs": int(len(r))}
+        for c in ("period_doubling", "long_flight"):
+            if c in r:
+                at[f"{c}_share"] = float(r[c].map(_flag_value).mean())
+        if "mean_flight" in r:
+            at["mean_flight"] = float(np.nanmean(r["mean_flight"].to_numpy(dtype=float)))
+    npk = {}
+    if "harmonic_f4_n_peaks" in df:
+        hit = df[df["harmonic_f4"].map(_flag_value) == 1.0]
+        for g, grp in hit.groupby("gamma"):
+            npk[f"{float(g):g}"] = float(np.median(grp["harmonic_f4_n_peaks"].to_numpy(float)))
+    out = {"spectral": sp, "standing": st, "period_doubling": pdbl, "long_flight": longf,
+           "gamma1_prime": g1, "gamma1_star": None if longf is None else longf["onset"],
+           "at_standing_onset": at, "n_peaks": npk,
+           "standing_onset_minus_gamma1_prime": (None if on is None or g1 is None
+                                                 else float(on - g1)),
+           "standing_onset_minus_period_doubling_end": (None if on is None or g1_end is None
+                                                        else float(on - g1_end)),
+           "thesis": {"f4_waves_from": THESIS_RANGES["f4_waves"][0],
+                      "gamma1_star": THESIS_RANGES["long_flight"][0]}}
+    if "seed" in df and df["seed"].nunique() > 1:
+        rows = []
+        for seed, one in df.groupby("seed"):
+            o = f4_signals(one.drop(columns="seed"), level=level) or {}
+            rows.append({"seed": int(seed), "standing_onset": (o.get("standing") or {}).get("onset"),
+                         "spectral_onset": (o.get("spectral") or {}).get("onset"),
+                         "gamma1_prime": o.get("gamma1_prime"),
+                         "period_doubling_end": (o.get("period_doubling") or {}).get("end"),
+                         "gamma1_star": o.get("gamma1_star")})
+        out["per_seed"] = {"seeds": rows, "stats": _seed_stats(rows)}
+    return out
 
 
 def dispersion_quantised_of_runs(runs, *, diameter: float, source: str = "surface",

@@ -16,6 +16,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
 import pathlib
 from dataclasses import dataclass, field
 from typing import Any
@@ -411,6 +412,27 @@ class StudyResult:
 
     def summary(self) -> dict:               # pragma: no cover - every study defines it
         raise NotImplementedError
+
+
+def with_series_columns(table: pd.DataFrame, compute, missing) -> pd.DataFrame:
+    """A copy of ``table`` with columns derived again from each run's series file
+    in the store, nothing rerun: ``compute(path, scene)`` gives a finished run's
+    columns (a dict; ``scene`` the run's :class:`dem.Scene`), ``missing(scene)``
+    those of a run without a series file or with an ``error``. New columns are
+    added, existing ones replaced (the ``with_*`` methods of the results)."""
+    rows = []
+    for _, r in table.iterrows():
+        path = r.get("series")
+        err = r.get("error")
+        ok = isinstance(path, str) and (err is None or (isinstance(err, float)
+                                                        and math.isnan(err)))
+        sc = Scene.from_toml_text(r["scene"])
+        rows.append(compute(path, sc) if ok and os.path.exists(path) else missing(sc))
+    new = pd.DataFrame(rows, index=table.index)
+    t = table.copy()
+    for c in new:
+        t[c] = new[c]
+    return t
 
 
 def _json_default(v):

@@ -20,7 +20,6 @@ the Table 3.1 bed.
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pandas as pd
@@ -31,7 +30,7 @@ from ..analysis import waves as _waves
 from ..analysis.kinks import kink_columns, kinks_per_run
 from ..analysis.recorder import PhenomenaRecorder
 from ..scene import Scene
-from .base import Plan, Runs, Study, StudyResult
+from .base import Plan, Runs, Study, StudyResult, with_series_columns
 
 __all__ = ["PhaseMap", "PhaseMapResult", "write_series", "read_series", "standing_columns"]
 
@@ -205,21 +204,25 @@ class PhaseMapResult(StudyResult):
         recorded before :func:`dem.waves.standing_wave`, or another amplitude
         floor); nothing is rerun. Runs without a series file are left as they are
         (``standing_f2`` None)."""
-        t = self.table.copy()
-        rows = []
-        for _, r in t.iterrows():
-            path = r.get("series")
-            ok = isinstance(path, str) and (r.get("error") is None or
-                                            (isinstance(r.get("error"), float)
-                                             and math.isnan(r["error"])))
-            if ok and os.path.exists(path):
-                rows.append(standing_columns(path, Scene.from_toml_text(r["scene"]).d_mean,
-                                             min_amplitude_d))
-            else:
-                rows.append({"standing_f2": None})
-        new = pd.DataFrame(rows, index=t.index)
-        for c in new:
-            t[c] = new[c]
+        t = with_series_columns(
+            self.table, lambda path, sc: standing_columns(path, sc.d_mean, min_amplitude_d),
+            lambda sc: {"standing_f2": None})
+        return type(self)(t, dict(self.params))
+
+    def with_harmonic_waves(self, min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D
+                            ) -> "PhaseMapResult":
+        """This result with the calibrated detector's columns at f/2 and f/4
+        (:func:`dem.studies.waves.harmonic_columns`: ``harmonic_f4`` is the
+        standing f/4 wave, its odd spatial harmonics changing sign every second
+        cycle, centre-of-mass motion removed) computed from every run's series
+        file in the store; nothing is rerun. Runs without a series file get
+        ``harmonic_f2`` and ``harmonic_f4`` None. :meth:`summary` then adds
+        ``f4_signals`` (:func:`dem.waves.f4_signals`)."""
+        min_amplitude_d = check_real("min_amplitude_d", min_amplitude_d, low=0.0)
+        from .waves import harmonic_columns
+        t = with_series_columns(
+            self.table, lambda path, sc: harmonic_columns(path, sc.d_mean, min_amplitude_d),
+            lambda sc: {"harmonic_f2": None, "harmonic_f4": None})
         return type(self)(t, dict(self.params))
 
     def kinks(self) -> list[dict]:
@@ -280,6 +283,9 @@ class PhaseMapResult(StudyResult):
         both = _waves.f2_signals(self.ok, level=level)   # None for a store before standing_f2
         if both is not None:
             out["f2_signals"] = both
+        f4 = _waves.f4_signals(self.ok, level=level)     # None without harmonic_f4
+        if f4 is not None:
+            out["f4_signals"] = f4
         return out
 
     def plot(self, ax=None, *, level: float = 0.5):

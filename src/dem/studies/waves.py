@@ -40,7 +40,7 @@ from ..analysis import waves as _waves
 from ..analysis.kinks import kink_columns, kinks_per_run, two_ball_check
 from ..analysis.recorder import PhenomenaRecorder
 from ..scene import PRESETS, Scene
-from .base import Plan, Runs, Study, StudyResult
+from .base import Plan, Runs, Study, StudyResult, with_series_columns
 from .phase_map import surface_profiles, write_series
 
 __all__ = ["StandingWaves", "StandingWavesResult", "sized", "record_row", "recalibrate_record",
@@ -460,24 +460,12 @@ class StandingWavesResult(StudyResult):
         (:func:`harmonic_columns`) computed from every run's series file in the
         store, and ``periodic`` from each run's scene; nothing is rerun. Runs
         without a series file keep ``harmonic_f2`` None."""
-        import os
-        t = self.table.copy()
-        rows = []
-        for _, r in t.iterrows():
-            path = r.get("series")
-            err = r.get("error")
-            ok = isinstance(path, str) and (err is None or (isinstance(err, float)
-                                                            and math.isnan(err)))
-            sc = Scene.from_toml_text(r["scene"])
-            row: dict = {"periodic": bool(sc.periodic)}
-            if ok and os.path.exists(path):
-                row.update(harmonic_columns(path, sc.d_mean, min_amplitude_d))
-            else:
-                row.update(harmonic_f2=None, harmonic_f4=None)
-            rows.append(row)
-        new = pd.DataFrame(rows, index=t.index)
-        for c in new:
-            t[c] = new[c]
+        def columns(path, sc):
+            return {"periodic": bool(sc.periodic),
+                    **harmonic_columns(path, sc.d_mean, min_amplitude_d)}
+
+        t = with_series_columns(self.table, columns, lambda sc: {
+            "periodic": bool(sc.periodic), "harmonic_f2": None, "harmonic_f4": None})
         return type(self)(t, dict(self.params))
 
     def wave_shapes(self, min_amplitude_d: float = _waves.STANDING_AMPLITUDE_D) -> list[dict]:
