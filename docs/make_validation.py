@@ -151,7 +151,8 @@ def gamma_prime_h10():
     d = load(rel)["f2_signals"]
     per, st = d["per_seed"]["seeds"], d["per_seed"]["stats"]["gamma1_prime"]
     return Ours(f"Γ'₁ {pm(st['mean'], st['sd'])} (per seed {_each(per, 'gamma1_prime')}; "
-                f"mean ± sd)", f"{len(per)} seeds, Γ 2.0–6.8 (ΔΓ = 0.4), W/d = 100, 60 cycles",
+                f"mean ± sd)", f"{len(per)} seeds, Γ 2.0–6.8 (ΔΓ = 0.4; 0.2 over 4.0-5.2), "
+                "W/d = 100, 60 cycles",
                 f"figures/{rel}")
 
 
@@ -172,8 +173,8 @@ def f2_h10():
             f"{_each(per, 'standing_onset')} to {_each(per, 'standing_end')}; mean ± sd), none "
             f"above 3.6; the spectral f/2 line from {g(sp['onset'], 2)} in every seed and again at "
             f"Γ {', '.join(g(x, 2) for x in second) or 'none'} above 4.2 (at least half the seeds)")
-    return Ours(text, f"{len(per)} seeds, Γ 2.0–6.8 (ΔΓ = 0.4), W/d = 100, 60 cycles",
-                f"figures/{rel}")
+    return Ours(text, f"{len(per)} seeds, Γ 2.0–6.8 (ΔΓ = 0.4; 0.2 over 4.0-5.2), W/d = 100, "
+                "60 cycles", f"figures/{rel}")
 
 
 def f4_h10():
@@ -191,17 +192,17 @@ def f4_h10():
         star = (f"Γ*₁ (the single long flight) {g(d['gamma1_star'], 2)}" if d["gamma1_star"]
                 else f"no seed reaches Γ*₁ (the single long flight) up to {g(max(gams), 2)}")
         parts.append(
-            f"h0/d {depth}: standing f/4 wave from "
-            f"{pm(st['standing_onset']['mean'], st['standing_onset']['sd'])} (per seed "
-            f"{_each(per, 'standing_onset')}; spectral f/4 from {g(d['spectral']['onset'], 2)}), "
+            f"h0/d {depth}: standing f/4 wave from {g(d['standing']['onset'], 2)} (at least half "
+            f"the seeds; first detection per seed {_each(per, 'standing_onset')}; spectral f/4 "
+            f"from {g(d['spectral']['onset'], 2)}), "
             f"Γ'₁ {_each(per, 'gamma1_prime')}, {star}; at the onset (Γ {g(at['gamma'], 2)}) "
             f"{g(100 * at['period_doubling_share'], 2)} % of the runs fly period-doubled and "
             f"{g(100 * at['long_flight_share'], 2)} % with the long flight, mean flight "
             f"{g(at['mean_flight'], 2)} T, n = W/λ {g(n_at, 2)}")
         files.append(f"figures/{rel}")
         seeds.append(f"{len(per)} at h0/d {depth} (Γ {g(min(gams), 2)}–{g(max(gams), 2)})")
-    return Ours("; ".join(parts), f"seeds: {', '.join(seeds)}; ΔΓ = 0.4, W/d = 100, 60 cycles",
-                ", ".join(files))
+    return Ours("; ".join(parts), f"seeds: {', '.join(seeds)}; ΔΓ = 0.4 (0.2 over 4.0-5.2 at "
+                f"h0/d 10), W/d = 100, 60 cycles", ", ".join(files))
 
 
 def standing_f2(bed: str):
@@ -265,7 +266,8 @@ def depth_w100():
         files.append(f"figures/{rel}")
         seeds.append(f"{gp['seeds_with_value']} at h0/d {depth}")
     return Ours("; ".join(parts) + " (ranges: where at least half the seeds show it)",
-                f"seeds: {', '.join(seeds)}; ΔΓ = 0.4, 60 cycles", ", ".join(files))
+                f"seeds: {', '.join(seeds)}; ΔΓ = 0.4 (0.2 over 4.0-5.2 at h0/d 10), 60 cycles",
+                ", ".join(files))
 
 
 def _seed_values(sig: dict, key: str) -> dict:
