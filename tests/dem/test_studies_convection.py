@@ -377,3 +377,72 @@ def test_seed_mean_record_averages_numbers_with_their_errors_key_by_key():
         ct._seed_mean_record([])
     with pytest.raises(TypeError, match="dicts"):
         ct._seed_mean_record([a, 1.0])
+
+
+def test_one_bed_numbers_of_figs_5_1_5_2_are_seed_means():
+    """Issue 30: fig 5.1-5.2's numbers (one bed) are the means over its seeds,
+    error max(block error of the mean, seed std/sqrt(n)); one seed gives its run's
+    values back; the cells count as found only when every seed finds both."""
+    base = dict(gamma=1.5, n_cycles=400, mound_err_d=0.1, dy_w_d=-0.08, dy_w_err_d=0.01,
+                h_d=15.0, h_d_err=0.5, h_d_spread=0.6, w_d=11.0, w_d_err=3.0, w_d_spread=1.4,
+                w_jd=0.17, w_jd_err=0.02, w_jd_spread=0.02, found_left=True, found_right=True)
+    runs = pd.DataFrame([{**base, "seed": s, "mound_d": m} for s, m in ((0, 2.0), (1, 3.0),
+                                                                         (2, 2.5))])
+    runs.loc[2, "found_right"] = False
+    meta = {"sweep": "cells", "scene_name": "table_5_2"}
+    nums = {n["quantity"]: n for n in ConvectionResult(runs, meta).numbers()}
+    mound = nums["mound: centre minus walls height"]
+    assert mound["dem"] == pytest.approx(2.5) and mound["seeds"] == [0, 1, 2]
+    # seed std 0.5 / sqrt(3) = 0.289 beats the block error sqrt(3 * 0.1^2) / 3 = 0.058
+    assert mound["uncertainty"] == pytest.approx(0.5 / math.sqrt(3), rel=1e-3)
+    assert mound["verdict"] == "agrees" and "mean over seeds 0, 1, 2" in mound["note"]
+    # equal values over the seeds: the block error of the mean, sqrt(3) smaller than a run's
+    dyw = nums["Delta y_w (3.3)"]
+    assert dyw["dem"] == pytest.approx(-0.08) and dyw["uncertainty"] == pytest.approx(
+        0.01 / math.sqrt(3), rel=1e-3)
+    found = nums["convection cells found (left, right)"]
+    assert found["dem"] == pytest.approx(5 / 3, rel=1e-3) and found["verdict"] == "disagrees"
+    assert found["note"] == "per seed 2, 2, 1"
+    one = {n["quantity"]: n for n in ConvectionResult(runs.iloc[:1], meta).numbers()}
+    assert one["mound: centre minus walls height"]["dem"] == 2.0
+    assert one["mound: centre minus walls height"]["uncertainty"] == 0.1
+    assert one["mound: centre minus walls height"]["note"] == ""
+    assert one["convection cells found (left, right)"]["verdict"] == "agrees"
+
+
+def test_figs_5_6_5_7_over_seeds_sum_the_chi2_and_the_contrary_rows():
+    from scipy.stats import chi2
+    ev = dict(fraction_below=0.95, fraction_below_err=0.02, significant_below=0.8,
+              contrary_below=0, n_below=50, error_source="cycle blocks", error_factor=0.6,
+              fraction_above=0.9, fraction_above_err=0.05, contrary_above=0, n_above=6)
+    cl = dict(slope=0.01, slope_err=0.001, intercept=0.0, intercept_err=1e-5, chi2=40.0,
+              dof=50, p_value=float(chi2.sf(40.0, 50)), r2=0.9, rms=1e-4, curvature=0.1,
+              curvature_err=0.2, n=52, height=0.05, error_source="cycle blocks")
+    fl_ = dict(curvature=-0.5, curvature_err=0.1, r2=0.98, zero_intercept=0.03, n=50)
+
+    def rec(**cl_over):
+        return {"entry": {"right": dict(ev), "left": dict(ev, contrary_below=1)},
+                "centreline": {**cl, **cl_over}, "flow": {"right": fl_, "left": fl_}}
+
+    row = pd.Series({"d_mean": 1e-3, "h0_d": 75.0, "seed": 0})
+    nums = ct._Numbers(True)
+    flows = [(row, rec()), (row.copy().rename(None), rec(chi2=120.0, dof=50, slope=0.012))]
+    flows[1][0]["seed"] = 1
+    ct._entry_and_centreline(row, flows, nums, 100)
+    got = {n["quantity"]: n for n in nums.items}
+    c2 = got["centreline v: chi^2 / dof of the line (block errors)"]
+    assert c2["dem"] == pytest.approx(160.0 / 100, rel=1e-3) and c2["verdict"] == "disagrees"
+    assert "160.0 on 100 dof" in c2["note"] and "per seed chi^2/dof 0.80, 2.40" in c2["note"]
+    slope = got["centreline v: slope of the line against y/h0"]
+    assert slope["dem"] == pytest.approx(0.011 * 75, rel=1e-3) and slope["seeds"] == [0, 1]
+    # a contrary row in either seed makes the left cell's entry disagree; none in the right
+    assert got["depths below h where u enters the upward flow, left cell"]["verdict"] == \
+        "disagrees"
+    assert "2 contrary" in got["depths below h where u enters the upward flow, left cell"]["note"]
+    assert got["depths below h where u enters the upward flow, right cell"]["verdict"] == "agrees"
+    # one seed: its own p-value and no per-seed note
+    one = ct._Numbers(True)
+    ct._entry_and_centreline(row, flows[:1], one, 100)
+    c1 = {n["quantity"]: n for n in one.items}["centreline v: chi^2 / dof of the line (block errors)"]
+    assert c1["dem"] == pytest.approx(0.8) and c1["verdict"] == "agrees"
+    assert "per seed" not in c1["note"]

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import pandas as pd
+from scipy.stats import chi2 as _chi2
 
 from . import convection as cv
 from . import fields as fl
@@ -86,22 +87,31 @@ def _cells(res, nums, block_fits):
     r = res.ok
     if r.empty:
         return
-    row = r.iloc[0]
-    n = int(row.n_cycles)
+    # one bed: each measure averaged over the seeds (seed_points: max(block, seed) error)
+    cols = [("mound_d", "mound_err_d"), ("dy_w_d", "dy_w_err_d"), ("h_d", "h_d_err"),
+            ("w_d", "w_d_err"), ("w_jd", "w_jd_err")]
+    row = seed_points(r, ["gamma"], cols,
+                      extra=("h_d_spread", "w_d_spread", "w_jd_spread")).iloc[0]
+    n, seeds = int(row.n_cycles), row.seeds
+    snote = _seeds_note(seeds)
     nums.add("fig 5.1", "mound: centre minus walls height", row.mound_d, row.mound_err_d,
              thesis="rounded mound, lowest at the walls (no number)", unit="d", n_cycles=n,
-             verdict_=verdict(row.mound_d, row.mound_err_d, ">0"))
+             seeds=seeds, verdict_=verdict(row.mound_d, row.mound_err_d, ">0"),
+             note=snote.lstrip("; "))
     nums.add("fig 5.2", "Delta y_w (3.3)", row.dy_w_d, row.dy_w_err_d,
-             thesis="< 0 (particles down the walls)", unit="d/cycle", n_cycles=n,
-             verdict_=verdict(row.dy_w_d, row.dy_w_err_d, "<0"))
+             thesis="< 0 (particles down the walls)", unit="d/cycle", n_cycles=n, seeds=seeds,
+             verdict_=verdict(row.dy_w_d, row.dy_w_err_d, "<0"), note=snote.lstrip("; "))
     for q, unit in (("h", "d"), ("w", "d"), ("w_jd", "particles/cycle")):
         col = f"{q}_d" if q != "w_jd" else q
         nums.add("fig 5.2", f"{q} (mean of the two cells)", row[col], row[col + "_err"],
-                 unit=unit, n_cycles=n, thesis="(no number for this bed)",
-                 note=f"half spread between cells {row[col + '_spread']:.3g}")
-    nums.add("fig 5.2", "convection cells found (left, right)",
-             float(row.found_left) + float(row.found_right), thesis="2", unit="cells",
-             n_cycles=n, verdict_="agrees" if row.found_left and row.found_right else "disagrees")
+                 unit=unit, n_cycles=n, seeds=seeds, thesis="(no number for this bed)",
+                 note=f"half spread between cells {row[col + '_spread']:.3g}" + snote)
+    found = [int(bool(q.found_left)) + int(bool(q.found_right))
+             for _, q in r.sort_values("seed").iterrows()]
+    nums.add("fig 5.2", "convection cells found (left, right)", float(np.mean(found)),
+             thesis="2", unit="cells", n_cycles=n, seeds=seeds,
+             verdict_="agrees" if all(k == 2 for k in found) else "disagrees",
+             note=("per seed " + ", ".join(map(str, found))) if len(found) > 1 else "")
 
 
 def _heap(res, nums, block_fits):
@@ -155,38 +165,82 @@ def fits(res, row, *, block_fits: bool = True) -> dict | None:
     return out
 
 
+def _profile_measures(res, row, block_fits) -> dict | None:
+    """One run's numbers of figs 5.4-5.7 as a nested record of numbers with
+    their errors (``k``, ``k_err``) for :func:`_seed_mean_record`: the fits
+    (5.1)/(5.2), the cells, and figs 5.6-5.7 (:func:`entry_and_centreline`);
+    None without a stored field."""
+    field = res.part(row, "ltv")
+    if field is None:
+        return None
+    d = float(row.d_mean)
+    out: dict = {"n_cycles": int(field.n_cycles), "fits": None}
+    f = fits(res, row, block_fits=block_fits)
+    if f is not None:
+        out["fits"] = {"h_d": f["h"] / d}
+        for model in ("cosh", "bessel"):
+            fit = f[model]
+            be = fit.block_errors or {}
+            m = {"rms_d": fit.rms / d, "block_errors": bool(fit.block_errors)}
+            for k in ("v_c", "B", "x_c"):
+                m[k] = getattr(fit, k) / d
+                m[k + "_err"] = max(fit.errors[k], be.get(k, 0.0)) / d
+            out["fits"][model] = m
+    cells = cv.convection_cells(field)
+    out["found"] = float(cells.found.sum())
+    out["all_found"] = bool(cells.found.all())
+    for q in ("h", "w"):
+        out[q] = float(row[f"{q}_d"])
+        out[q + "_err"] = float(row[f"{q}_d_err"])
+        out[q + "_spread"] = float(row[f"{q}_d_spread"])
+    out["flows"] = entry_and_centreline(res, row)
+    return out
+
+
 def _profile(res, nums, block_fits):
     r = res.ok
     if r.empty:
         return
-    row = r.iloc[0]
-    d = row.d_mean
+    rows = [row for _, row in r.sort_values("seed").iterrows()]
+    per = [(q, _profile_measures(res, q, block_fits)) for q in rows]
+    per = [(q, m) for q, m in per if m is not None]
     item = "fig 5.4-5.5"
-    f = fits(res, row, block_fits=block_fits)
-    field = res.part(row, "ltv")
-    if f is None:
+    if not per:
+        nums.add(item, "(5.1)/(5.2) fits", math.nan, note="no stored field")
+        return
+    seeds = [int(q.seed) for q, _ in per]
+    snote = _seeds_note(seeds)
+    n = int(per[0][1]["n_cycles"])
+    with_fits = [(q, m) for q, m in per if m["fits"] is not None]
+    if not with_fits:
         nums.add(item, "(5.1)/(5.2) fits", math.nan, note="no convection cell found")
     else:
+        fs = _seed_mean_record([m["fits"] for _, m in with_fits])
+        fseeds = [int(q.seed) for q, _ in with_fits]
         for model in ("cosh", "bessel"):
-            fit = f[model]
-            be = fit.block_errors or {}
-            for k, scale in (("v_c", d), ("B", d), ("x_c", d)):
-                err = max(fit.errors[k], be.get(k, 0.0)) / scale
-                nums.add(item, f"fit ({'5.1' if model == 'cosh' else '5.2'}) {k}/d",
-                         getattr(fit, k) / d, err, thesis=f"{THESIS_FIT[model][k]:g}",
-                         unit="d/cycle" if k != "x_c" else "1", n_cycles=int(field.n_cycles),
-                         note=f"rms {fit.rms / d:.3g} d/cycle at h/d = {f['h'] / d:.2f}"
-                              + ("" if fit.block_errors else "; Jacobian error only "
+            fit = fs[model]
+            for k in ("v_c", "B", "x_c"):
+                nums.add(item, f"fit ({'5.1' if model == 'cosh' else '5.2'}) {k}/d", fit[k],
+                         fit[k + "_err"], thesis=f"{THESIS_FIT[model][k]:g}",
+                         unit="d/cycle" if k != "x_c" else "1", n_cycles=n, seeds=fseeds,
+                         note=f"rms {fit['rms_d']:.3g} d/cycle at h/d = {fs['h_d']:.2f}"
+                              + ("" if fit["block_errors"] else "; Jacobian error only "
                                  "(fit_profile's covariance of the correlated B, x_c can come "
-                                 "out far too small)"))
-    cells = cv.convection_cells(field)
-    n = int(row.n_cycles)
-    nums.add("fig 5.4", "convection cells found", float(cells.found.sum()), thesis="2",
-             unit="cells", n_cycles=n, verdict_="agrees" if cells.found.all() else "disagrees")
+                                 "out far too small)") + _seeds_note(fseeds))
+    found = [m["found"] for _, m in per]
+    nums.add("fig 5.4", "convection cells found", float(np.mean(found)), thesis="2",
+             unit="cells", n_cycles=int(rows[0].n_cycles), seeds=seeds,
+             verdict_="agrees" if all(m["all_found"] for _, m in per) else "disagrees",
+             note=("per seed " + ", ".join(f"{k:g}" for k in found)) if len(found) > 1 else "")
+    cm = _seed_mean_record([{k: m[k] for k in ("h", "h_err", "h_spread", "w", "w_err",
+                                                "w_spread")} for _, m in per])
     for q, unit in (("h", "d"), ("w", "d")):
-        nums.add("fig 5.4", f"{q}/d (mean of the two cells)", row[f"{q}_d"], row[f"{q}_d_err"],
-                 unit=unit, n_cycles=n, note=f"half spread between cells {row[f'{q}_d_spread']:.3g}")
-    _entry_and_centreline(res, row, field, cells, nums)
+        nums.add("fig 5.4", f"{q}/d (mean of the two cells)", cm[q], cm[q + "_err"],
+                 unit=unit, n_cycles=int(rows[0].n_cycles), seeds=seeds,
+                 note=f"half spread between cells {cm[q + '_spread']:.3g}" + snote)
+    flows = [(q, m["flows"]) for q, m in per if m["flows"] is not None]
+    if flows:
+        _entry_and_centreline(rows[0], flows, nums, n)
 
 
 def entry_and_centreline(res, row) -> dict | None:
@@ -220,50 +274,72 @@ def entry_and_centreline(res, row) -> dict | None:
     return out
 
 
-def _entry_and_centreline(res, row, field, cells, nums):
-    e = entry_and_centreline(res, row)
-    if e is None:
-        return
-    d, h0, n = float(row.d_mean), float(row.h0_d), int(field.n_cycles)
-    for side, ev in e["entry"].items():
+def _entry_and_centreline(row, flows, nums, n):
+    """Figs 5.6 and 5.7 from each seed's :func:`entry_and_centreline` (``flows``:
+    ``(row, record)`` pairs): numbers with errors averaged over the seeds
+    (:func:`_seed_mean_record`), counts of contrary rows summed, and the
+    centreline's chi^2 summed over the seeds with its degrees of freedom
+    (independent runs)."""
+    seeds = [int(q.seed) for q, _ in flows]
+    snote = _seeds_note(seeds)
+    recs = [e for _, e in flows]
+    d, h0 = float(row.d_mean), float(row.h0_d)
+    sides = [s for s in ("right", "left") if all(s in e["entry"] for e in recs)]
+    for side in sides:
+        evs = [e["entry"][side] for e in recs]
+        ev = _seed_mean_record([{k: v for k, v in x.items() if not isinstance(v, str)}
+                                for x in evs])
+        below = int(sum(x["contrary_below"] for x in evs))
+        above = int(sum(x["contrary_above"] for x in evs))
         nums.add("fig 5.6", f"depths below h where u enters the upward flow, {side} cell",
                  ev["fraction_below"], ev["fraction_below_err"], unit="1", n_cycles=n,
-                 thesis="1 (at all depths below the cell centre)",
-                 verdict_="agrees" if ev["contrary_below"] == 0 else "disagrees",
-                 note=f"{ev['n_below']} rows; {ev['significant_below']:.2f} of them beyond 2 "
-                      f"errors, {ev['contrary_below']} contrary beyond 2 errors; error: "
-                      f"{ev['error_source']} (ratio {ev['error_factor']:.2f})")
+                 seeds=seeds, thesis="1 (at all depths below the cell centre)",
+                 verdict_="agrees" if below == 0 else "disagrees",
+                 note=f"{ev['n_below']:.0f} rows; {ev['significant_below']:.2f} of them beyond 2 "
+                      f"errors, {below} contrary beyond 2 errors; error: "
+                      f"{evs[0]['error_source']} (ratio {ev['error_factor']:.2f})" + snote)
         nums.add("fig 5.6", f"depths above h where u returns toward the wall, {side} cell",
                  ev["fraction_above"], ev["fraction_above_err"], unit="1", n_cycles=n,
-                 thesis="a small region from the free surface to the cell centre",
-                 verdict_="agrees" if ev["contrary_above"] == 0 and ev["n_above"] else
+                 seeds=seeds, thesis="a small region from the free surface to the cell centre",
+                 verdict_="agrees" if above == 0 and all(x["n_above"] for x in evs) else
                  "disagrees",
-                 note=f"{ev['n_above']} rows; {ev['contrary_above']} contrary beyond 2 errors")
-    c = e["centreline"]
+                 note=f"{ev['n_above']:.0f} rows; {above} contrary beyond 2 errors" + snote)
+    cs = [e["centreline"] for e in recs]
+    c = _seed_mean_record([{k: v for k, v in x.items() if not isinstance(v, str)} for x in cs])
     nums.add("fig 5.7", "centreline v: slope of the line against y/h0", c["slope"] * h0,
-             c["slope_err"] * h0, unit="d/cycle", n_cycles=n, thesis="> 0 (upward flow grows "
-             "with y)", verdict_=verdict(c["slope"], c["slope_err"], ">0"),
-             note=f"{c['n']} rows from the base to y/h0 = {c['height'] / d / h0:.2f} (the mean "
+             c["slope_err"] * h0, unit="d/cycle", n_cycles=n, seeds=seeds,
+             thesis="> 0 (upward flow grows with y)", verdict_=verdict(c["slope"], c["slope_err"],
+                                                                        ">0"),
+             note=f"{c['n']:.0f} rows from the base to y/h0 = {c['height'] / d / h0:.2f} (the mean "
                   f"cell centre); intercept {c['intercept'] / d:.3g} +- "
-                  f"{c['intercept_err'] / d:.2g} d/cycle")
+                  f"{c['intercept_err'] / d:.2g} d/cycle" + snote)
+    chi2 = float(sum(x["chi2"] for x in cs))
+    dof = int(sum(x["dof"] for x in cs))
+    p = float(cs[0]["p_value"]) if len(cs) == 1 else float(_chi2.sf(chi2, dof))
     nums.add("fig 5.7", "centreline v: chi^2 / dof of the line (block errors)",
-             c["chi2"] / c["dof"], math.sqrt(2.0 / c["dof"]), unit="1", n_cycles=n,
-             thesis="linear (eq. 5.4)", verdict_="agrees" if c["p_value"] > 0.05 else "disagrees",
-             note=f"chi^2 = {c['chi2']:.1f} on {c['dof']} dof, p = {c['p_value']:.2f}; R^2 = "
-                  f"{c['r2']:.3f}; rms residual {c['rms'] / d:.2g} d/cycle; uncertainty: "
-                  f"sqrt(2/dof); neighbouring rows are correlated")
+             chi2 / dof, math.sqrt(2.0 / dof), unit="1", n_cycles=n, seeds=seeds,
+             thesis="linear (eq. 5.4)", verdict_="agrees" if p > 0.05 else "disagrees",
+             note=f"chi^2 = {chi2:.1f} on {dof} dof, p = {p:.2f}"
+                  + (" (summed over the seeds; per seed chi^2/dof "
+                     + ", ".join(f"{x['chi2'] / x['dof']:.2f}" for x in cs) + ")"
+                     if len(cs) > 1 else "")
+                  + f"; R^2 = {c['r2']:.3f}; rms residual {c['rms'] / d:.2g} d/cycle; "
+                    f"uncertainty: sqrt(2/dof); neighbouring rows are correlated")
     nums.add("fig 5.7", "centreline v: curvature (slope change across 0..h / mean slope)",
-             c["curvature"], c["curvature_err"], unit="1", n_cycles=n,
+             c["curvature"], c["curvature_err"], unit="1", n_cycles=n, seeds=seeds,
              thesis="0 (linear, eq. 5.4)",
              verdict_=verdict(c["curvature"], c["curvature_err"], "~0", zero_sigma=2.0),
-             note="quadratic term of each cycle block's fit for the error")
-    for side, fv in e["flow"].items():
+             note="quadratic term of each cycle block's fit for the error" + snote)
+    for side in [s for s in ("right", "left") if all(s in e["flow"] for e in recs)]:
+        fv = _seed_mean_record([e["flow"][side] for e in recs])
         nums.add("fig 5.7", f"w j_d(y) = D(y, w), {side} wall: curvature", fv["curvature"],
-                 fv["curvature_err"], unit="1", n_cycles=n, thesis="0 (w j_d = j_e y, eq. 5.4)",
+                 fv["curvature_err"], unit="1", n_cycles=n, seeds=seeds,
+                 thesis="0 (w j_d = j_e y, eq. 5.4)",
                  note=f"R^2 of the line {fv['r2']:.4f}; intercept / (slope h) = "
-                      f"{fv['zero_intercept']:.3f}; {fv['n']} grid lines; no block error (the "
+                      f"{fv['zero_intercept']:.3f}; {fv['n']:.0f} grid lines; no block error (the "
                       f"store keeps the line crossings for the whole run only): the error is "
-                      f"the residual scatter's, on correlated (cumulative) rows, so too small")
+                      f"the residual scatter's, on correlated (cumulative) rows, so too small"
+                      + snote)
 
 
 # --------------------------------------------------------------------------- onset
