@@ -185,7 +185,7 @@ def f4_h10():
     for depth in (10, 40):
         rel = f"data/standing_f2/summary_depth_h{depth}.json"
         d = load(rel)["f4_signals"]
-        per, st = d["per_seed"]["seeds"], d["per_seed"]["stats"]
+        per = d["per_seed"]["seeds"]
         at = d["at_standing_onset"]
         gams = d["standing"]["gammas"]
         n_at = d["n_peaks"].get(f"{at['gamma']:g}")
