@@ -33,10 +33,11 @@ forces       figs 5.14-5.17: wall forces and wall collisions by phase, Table 5.2
 
 The Table 5.2 studies run 60 cycles (40 averaged) like the onset, so their
 Gamma = 1.2-2.0 points and the base bed are the onset's points. The committed
-runs: every study but onset_3_1 at seed 0, and some at seeds 1 and 2 (issue 30:
+runs: every study at seed 0, and some at seeds 1 and 2 (issue 30:
 ``figures/dem_ch5.json``, meta ``points_run`` and ``seeds``); the series of the
-Table 5.2 sweep runs and of fig 5.1's seeds 1 and 2 (no figure or number reads
-them: fig 5.1's numbers are table columns) are not committed.
+Table 5.2 and Table 3.1 (onset_3_1) sweep runs and of fig 5.1's seeds 1 and 2
+(no figure or number reads them: their numbers are table columns) are not
+committed.
 
 ``--quick``: tiny beds (W/d 10-40, h0/d 6-24) and 25-50 cycles into the
 git-ignored ``figures/out/ch5/quick/``, a check of the whole pipeline.
