@@ -37,7 +37,8 @@ runs: every study at seed 0, and some at seeds 1 and 2 (issue 30:
 ``figures/dem_ch5.json``, meta ``points_run`` and ``seeds``); the series of the
 Table 5.2 and Table 3.1 (onset_3_1) sweep runs and of fig 5.1's seeds 1 and 2
 (no figure or number reads them: their numbers are table columns) are not
-committed.
+committed; the series that are kept are compacted
+(:func:`dem.studies.convection.compact_run_series`: float32, v blocks only).
 
 ``--quick``: tiny beds (W/d 10-40, h0/d 6-24) and 25-50 cycles into the
 git-ignored ``figures/out/ch5/quick/``, a check of the whole pipeline.

@@ -124,6 +124,19 @@ def _wave_runs():
                          "surface_wavelength_d": [66.3, 40.2, 50.0]})
 
 
+def _compact_file():
+    """A fresh run series file (ltv and blocks) to compact."""
+    import tempfile
+
+    import xarray as xr
+
+    from dem.studies.convection import write_run_series
+    path = tempfile.mkdtemp() + "/run.nc"
+    blocks = xr.Dataset({"v": (("block", "x"), np.zeros((2, 3)))})
+    write_run_series(path, {"ltv": xr.Dataset({"v": (("x",), np.zeros(3))}), "blocks": blocks})
+    return path
+
+
 def _phase_map_table():
     """One phase-map row whose series file is gone (nothing to derive again)."""
     return pd.DataFrame({"gamma": [2.0], "seed": [0], "series": ["/nonexistent/series.nc"],
@@ -1069,6 +1082,9 @@ ENTRIES: dict[str, Entry] = {
                           lambda: {"name": "standing_f2"}),
     "f2_signals": Entry(lambda **kw: __import__("dem").waves.f2_signals(**kw),
                         lambda: {"runs": _wave_runs().assign(standing_f2=[True, False, False])}),
+    "studies.convection.compact_run_series": Entry(
+        lambda **kw: __import__("dem").studies.convection.compact_run_series(**kw),
+        lambda: {"path": _compact_file()}),
     "f4_signals": Entry(lambda **kw: __import__("dem").waves.f4_signals(**kw),
                         lambda: {"runs": _wave_runs().assign(harmonic_f4=[True, False, False])}),
     "PhaseMapResult.with_harmonic_waves": Entry(
@@ -1988,6 +2004,12 @@ CASES: list[Case] = _scene_cases() + [
     bad("f2_signals", "level", 0.0),
     good("f2_signals", "runs", _wave_runs(), lambda r: r is None),
     good("f2_signals", "level", 0.5, lambda r: r["standing"]["end"] == 2.0),
+    *[bad("studies.convection.compact_run_series", "path", v, "path")
+      for v in ("/nonexistent/run.nc",)],
+    *[bad("studies.convection.compact_run_series", "parts", v, "parts")
+      for v in (["ltv", "fields"], ["x"])],
+    bad("studies.convection.compact_run_series", "block_variables", ["v", "w"], "block_variables"),
+    good("studies.convection.compact_run_series", "block_variables", ["v"], lambda n: n > 0),
     *[bad("f4_signals", "runs", v) for v in (pd.DataFrame({"seed": [0]}), [{"seed": 0}])],
     *[bad("f4_signals", "level", v, "level") for v in (0.0, -0.5, 1.5, math.nan, "x", None)],
     good("f4_signals", "runs", _wave_runs(), lambda r: r is None),

@@ -446,3 +446,42 @@ def test_figs_5_6_5_7_over_seeds_sum_the_chi2_and_the_contrary_rows():
     c1 = {n["quantity"]: n for n in one.items}["centreline v: chi^2 / dof of the line (block errors)"]
     assert c1["dem"] == pytest.approx(0.8) and c1["verdict"] == "agrees"
     assert "per seed" not in c1["note"]
+
+
+def _series_file(path):
+    import xarray as xr
+
+    from dem.studies.convection import write_run_series
+    rng = np.random.default_rng(3)
+    ltv = xr.Dataset({"v": (("y", "x"), rng.normal(size=(40, 30))),
+                      "n": (("x",), rng.normal(size=30))},
+                     coords={"y": np.arange(40.0), "x": np.arange(30.0)}, attrs={"kind": "ltv"})
+    blocks = xr.Dataset({"v": (("block", "y", "x"), rng.normal(size=(4, 40, 30))),
+                         "u": (("block", "y", "x"), rng.normal(size=(4, 40, 30))),
+                         "n_cycles": (("block",), np.full(4, 10, np.int32))},
+                        coords={"block": np.arange(4)}, attrs={"kind": "blocks"})
+    snap = xr.Dataset({"pos": (("particle", "k"), rng.normal(size=(50, 2)))})
+    write_run_series(path, {"ltv": ltv, "blocks": blocks, "snapshot": snap}, seed=1)
+    return ltv, blocks
+
+
+def test_compact_run_series_keeps_what_the_numbers_read_in_float32(tmp_path):
+    from dem.studies.convection import compact_run_series
+    path = tmp_path / "run.nc"
+    ltv, blocks = _series_file(path)
+    size = path.stat().st_size
+    new = compact_run_series(path, block_variables=("v", "n_cycles"))
+    assert new == path.stat().st_size and new < 0.6 * size
+    back = read_run_series(path)
+    assert set(back) == {"ltv", "blocks"}                       # the snapshot is gone
+    assert set(back["blocks"].data_vars) == {"v", "n_cycles"}  # u is gone
+    assert back["ltv"].attrs == {"kind": "ltv"} and back["blocks"].attrs == {"kind": "blocks"}
+    # large fields come back as float64 from float32, small ones and counters untouched
+    np.testing.assert_array_equal(back["ltv"].v.values,
+                                  ltv.v.values.astype(np.float32).astype(np.float64))
+    np.testing.assert_array_equal(back["ltv"].n.values, ltv.n.values)
+    np.testing.assert_array_equal(back["blocks"].n_cycles.values, blocks.n_cycles.values)
+    # compacting again changes nothing
+    compact_run_series(path, block_variables=("v", "n_cycles"))
+    again = read_run_series(path)
+    assert all(again[p].identical(back[p]) for p in back)

@@ -48,7 +48,8 @@ from ..scene import PRESETS, Scene
 from .base import CONTEXT, Plan, Study, StudyResult, run_store, run_store_table, series_path
 
 __all__ = ["Convection", "ConvectionResult", "collect_studies", "store_seeds", "run_point",
-           "bed_scene", "write_run_series", "read_run_series", "SWEEPS", "PARTS", "PHASES_5_17"]
+           "bed_scene", "write_run_series", "read_run_series", "compact_run_series", "SWEEPS",
+           "PARTS", "PHASES_5_17", "COMPACT_BLOCK_VARIABLES"]
 
 TWO_PI = 2 * math.pi
 #: fig 5.17 phases / 2 pi (thesis)
@@ -308,6 +309,57 @@ def read_run_series(path) -> dict:
         ds.attrs = json.loads(f.attrs[pre + "attrs"])
         out[part] = ds
     return out
+
+
+#: The cycle-block variables :func:`compact_run_series` keeps: v (the block
+#: errors of figs 5.4-5.7's fits and centreline) and the blocks' bookkeeping.
+COMPACT_BLOCK_VARIABLES = ("v", "occupied", "n_cycles", "first_cycle", "last_cycle")
+
+
+def compact_run_series(path, *, parts=("ltv", "blocks", "surface"),
+                       block_variables=COMPACT_BLOCK_VARIABLES) -> int:
+    """Rewrite one run's series file (:func:`write_run_series`) as the committed
+    chapter-5 store keeps its series: only ``parts``, the cycle blocks only
+    ``block_variables``, and every float64 field (not coordinate) of 1000 values
+    or more stored as float32 (:func:`read_run_series` reads it back as float64). What the chapter-5
+    numbers and figures read of a fields run survives, at about an eighth of the
+    size; the u blocks go, so fig 5.6's errors of u come from its per-cycle
+    scatter as for the store's other runs. Returns the new size in bytes."""
+    import os
+
+    import xarray as xr
+    parts = list(parts)
+    for p in parts:
+        if p not in PARTS:
+            raise ValueError(f"parts must be named from {list(PARTS)}, got {p!r}")
+    block_variables = list(block_variables)
+    path = str(path)
+    if not os.path.exists(path):
+        raise ValueError(f"path {path!r} does not exist")
+    old = read_run_series(path)
+    with xr.open_dataset(path, engine="scipy") as f:
+        attrs = {k: v for k, v in f.attrs.items() if not str(k).endswith("__attrs")}
+        floats = {str(v).split("__", 1)[0] + "/" + str(v).split("__", 1)[1]
+                  for v in f.data_vars if f[v].dtype == np.float64 and f[v].size >= 1000}
+    keep = {}
+    for part in parts:
+        if part not in old:
+            continue
+        ds = old[part]
+        if part == "blocks":
+            missing = [v for v in block_variables if v not in ds.data_vars]
+            if missing:
+                raise ValueError(f"block_variables must name variables of the blocks, "
+                                 f"missing {missing}")
+            ds = ds[block_variables]
+        for v in ds.data_vars:
+            if f"{part}/{v}" in floats:
+                ds[v] = ds[v].astype(np.float32)
+        keep[part] = ds
+    tmp = path + ".compact.tmp"
+    write_run_series(tmp, keep, **attrs)
+    os.replace(tmp, path)
+    return os.path.getsize(path)
 
 
 # --------------------------------------------------------------------------- the study
