@@ -13,7 +13,9 @@ fig 7.4 overlay's main curve. The committed runs are those of
 ``figures/data/migrate_issue26.py``.
 
 Run: ``make figures-dem`` (all DEM figures) or
-``python figures/dem_deep_sweep.py [--depths 20] [--width 40] [--estimate]``.
+``python figures/dem_deep_sweep.py [--depths 20] [--width 40] [--estimate]``;
+``--store DIR --summaries DIR`` reruns every run into a new store (issue 30: the
+sweep again with today's engine, set beside the committed one).
 """
 from __future__ import annotations
 
@@ -56,7 +58,13 @@ def main():
     ap.add_argument("--workers", type=int, default=None,
                     help="processes (default: one per core)")
     ap.add_argument("--estimate", action="store_true", help="print the cost and run nothing")
+    ap.add_argument("--store", default=str(STORE),
+                    help="run store (default figures/data/deep; a new folder reruns every run)")
+    ap.add_argument("--summaries", default=str(HERE / "data"),
+                    help="folder of the per-bed summary CSVs (default figures/data)")
     a = ap.parse_args()
+    summaries = pathlib.Path(a.summaries)
+    summaries.mkdir(parents=True, exist_ok=True)
     runs = [(h0, w) for w in a.width for h0 in a.depths]
     if a.full_width and (20, 100) not in runs:
         runs.append((20, 100))
@@ -66,9 +74,8 @@ def main():
         if a.estimate:
             continue
         t = time.perf_counter()
-        res = study.run(STORE, workers=a.workers, threads=1)
-        res.comparison().summary.to_csv(HERE / "data" / f"{stem(h0, w)}_summary.csv",
-                                        index=False)
+        res = study.run(a.store, workers=a.workers, threads=1)
+        res.comparison().summary.to_csv(summaries / f"{stem(h0, w)}_summary.csv", index=False)
         print(f"h0/d = {h0}, W/d = {w}: {len(res.table)} runs, "
               f"{time.perf_counter() - t:.0f} s", flush=True)
 
