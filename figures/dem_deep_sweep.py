@@ -14,12 +14,13 @@ fig 7.4 overlay's main curve. The committed runs are those of
 
 Run: ``make figures-dem`` (all DEM figures) or
 ``python figures/dem_deep_sweep.py [--depths 20] [--width 40] [--estimate]``;
-``--store DIR --summaries DIR`` reruns every run into a new store (issue 30: the
-sweep again with today's engine, set beside the committed one).
+``--store DIR --summaries DIR --against OLD`` reruns into a new store and says what
+moved against the older one (issue 30).
 """
 from __future__ import annotations
 
 import argparse
+import json
 import pathlib
 import time
 
@@ -58,12 +59,12 @@ def main():
     ap.add_argument("--workers", type=int, default=None,
                     help="processes (default: one per core)")
     ap.add_argument("--estimate", action="store_true", help="print the cost and run nothing")
-    ap.add_argument("--store", default=str(STORE),
-                    help="run store (default figures/data/deep; a new folder reruns every run)")
-    ap.add_argument("--summaries", default=str(HERE / "data"),
-                    help="folder of the per-bed summary CSVs (default figures/data)")
+    ap.add_argument("--store", default=str(STORE), help="run store (a new folder reruns all)")
+    ap.add_argument("--summaries", default=str(HERE / "data"), help="folder of the summary CSVs")
+    ap.add_argument("--against", help="an older store of the same plans: what moved, to "
+                    "<summaries>/deep_shift.json (FlightsResult.shift_from)")
     a = ap.parse_args()
-    summaries = pathlib.Path(a.summaries)
+    summaries, shifts = pathlib.Path(a.summaries), {}
     summaries.mkdir(parents=True, exist_ok=True)
     runs = [(h0, w) for w in a.width for h0 in a.depths]
     if a.full_width and (20, 100) not in runs:
@@ -78,6 +79,12 @@ def main():
         res.comparison().summary.to_csv(summaries / f"{stem(h0, w)}_summary.csv", index=False)
         print(f"h0/d = {h0}, W/d = {w}: {len(res.table)} runs, "
               f"{time.perf_counter() - t:.0f} s", flush=True)
+        if a.against:
+            d = res.shift_from(study.collect(a.against))
+            shifts[stem(h0, w)] = {**d, "table": d["table"].to_dict(orient="records")}
+    if shifts:
+        (summaries / "deep_shift.json").write_text(json.dumps(
+            {"before": a.against, "after": a.store, **shifts}, indent=1, default=float) + "\n")
 
 
 if __name__ == "__main__":

@@ -45,7 +45,7 @@ import pytest  # noqa: E402
 import dem  # noqa: E402
 from dem import measure  # noqa: E402
 from dem import plot as dplot  # noqa: E402
-from dem.analysis.compare import run_kinds, summarize  # noqa: E402
+from dem.analysis.compare import run_kinds, summarize, sweep_shift  # noqa: E402
 from dem.io.sweep import point_key  # noqa: E402
 from dem import hopper as H  # noqa: E402
 from dem.geometry import hopper_walls, wedge_grid  # noqa: E402
@@ -627,6 +627,7 @@ ENTRIES: dict[str, Entry] = {
                                             runs=_runs())),
     "summarize": Entry(summarize, lambda: {"runs": _runs()}),
     "run_kinds": Entry(run_kinds, lambda: {"runs": _runs()}),
+    "sweep_shift": Entry(sweep_shift, lambda: {"before": _runs(), "after": _runs()}),
     "compare": Entry(dem.compare, lambda: dict(scene=_small_scene(), gammas=[2.0], seeds=(0,),
                                                cycles=1, transient_cycles=0,
                                                samples_per_cycle=20, workers=1)),
@@ -802,6 +803,9 @@ ENTRIES: dict[str, Entry] = {
     "studies.FlightsAgainstMap": Entry(dem.studies.FlightsAgainstMap,
                                        lambda: {"scene": _small_scene(), "gammas": [2.0],
                                                 "cycles": 4, "transient": 1}),
+    "studies.FlightsResult.shift_from": Entry(
+        lambda **kw: dem.studies.flights.FlightsResult(_runs(), {}).shift_from(**kw),
+        lambda: {"before": dem.studies.flights.FlightsResult(_runs(), {})}),
     "studies.LammpsCrossCheck": Entry(dem.studies.LammpsCrossCheck,
                                       lambda: {"scene": _small_scene(), "gammas": [2.0],
                                                "cycles": 6, "transient": 1}),
@@ -1128,6 +1132,8 @@ ENTRIES: dict[str, Entry] = {
                               lambda: {"probes": _plot_probes(), "weight": 1.0}),
     "plot.plot_comparison": Entry(drawn(dplot.plot_comparison),
                                   lambda: {"table": _comparison()()}),
+    "plot.plot_sweep_shift": Entry(drawn(dplot.plot_sweep_shift),
+                                   lambda: {"shift": sweep_shift(_runs(), _runs())}),
     "plot.save_figure": Entry(drawn(dplot.save_figure),
                               lambda: {"fig": Make(new_figure), "path": Make(scratch("f.png")),
                                        "dpi": 20.0}),
@@ -1425,6 +1431,16 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("summarize", "restitution", v) for v in (NAN, 2.0, -0.5)],
     *[bad("summarize", "gammas", v) for v in ([NAN], [-1.0], "2", [])],
     bad("summarize", "tol", 0.0),
+    *[bad("sweep_shift", "before", v) for v in (None, [1.0], pd.DataFrame({"x": [1.0]}))],
+    *[bad("studies.FlightsResult.shift_from", "before", v) for v in (None, Make(_runs))],
+    *[bad("studies.FlightsResult.shift_from", "alpha", v) for v in (0.0, 1.5, NAN)],
+    good("studies.FlightsResult.shift_from", "alpha", 0.1,
+         lambda d: d["tests"] == 0 and d["kind_changed"] == [] and len(d["table"]) == 2),
+    bad("sweep_shift", "after", Make(lambda: _runs().assign(gamma=[5.0, 6.0])),
+        names="in common", label="no Gamma in common"),
+    *[bad("sweep_shift", "alpha", v) for v in (0.0, 1.0, -1.0, NAN, "0.05")],
+    good("sweep_shift", "alpha", 0.5, lambda t: list(t.gamma) == [2.0, 3.0]
+         and not t.moved.any() and (t.flights_per_cycle_shift == 0).all()),
     good("summarize", "restitution", np.float32(0.5), lambda s: list(s.dem_kind) == ["period-1", "period-2"]),
     *[bad("run_kinds", "runs", v) for v in (None, [1, 2])], bad("run_kinds", "tol", NAN),
     # compare and the runs behind it: refused before any run
@@ -2419,6 +2435,12 @@ def _plot_cases() -> list[Case]:
         good(P, "min_flight", 0.0, _flight_spans(4)),
         *[bad(P, "shade", v) for v in ("yes", 1, None)],
         good(P, "shade", False, _flight_spans(0)),
+        # ---- plot_sweep_shift
+        *[bad("plot.plot_sweep_shift", "shift", v)
+          for v in (None, [1.0], pd.DataFrame({"x": [1.0]}), pd.DataFrame({"gamma": [1.0]}))],
+        *[bad("plot.plot_sweep_shift", "quantity", v) for v in ("x", None, 1)],
+        *[bad("plot.plot_sweep_shift", "level", v) for v in (0.0, NAN, "2", INF)],
+        good("plot.plot_sweep_shift", "quantity", "alternation", lambda g: len(g["0.lines"]) > 0),
         # ---- plot_comparison
         *[bad(C, "table", v) for v in (None, [1, 2, 3], 5, "table", pd.DataFrame({"x": [1.0]}))],
         *[bad(C, "table", Make(f)) for f in (

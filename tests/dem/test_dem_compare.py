@@ -164,3 +164,87 @@ def test_summary_gives_a_flight_time_for_an_irregular_bed():
     still = runs.assign(all_flights=[[]], all_takeoffs=[[]], kind="no flight")
     r0 = summarize(still).iloc[0]
     assert r0["dem_n_flights"] == 0 and np.isnan(r0["dem_mean_flight"])
+
+
+# ---- sweep_shift: what moved between two sweeps (issue 30, make figures-dem rerun)
+def _sweep(shift_1=0.0, seeds=3, scatter=0.01, gammas=(2.0, 3.0), rng=0):
+    """Synthetic flights tables: seed s at Gamma g flies 0.5 + 0.1 g (+ shift_1 at
+    Gamma 3) with a known seed scatter; 16 cycles after the transient."""
+    r = np.random.default_rng(rng)
+    rows = []
+    for g in gammas:
+        for s in range(seeds):
+            f1 = 0.5 + 0.1 * g + (shift_1 if g == 3.0 else 0.0) + scatter * r.standard_normal()
+            rows.append({"gamma": g, "seed": s, "cycles": 20.0, "transient_cycles": 4.0,
+                         "all_flights": [f1] * 16, "n_flight_times": 1, "flight_1": f1,
+                         "flight_2": np.nan, "mean_flight": f1, "cycle_spread": 0.0,
+                         "alternation": 0.0, "error": None})
+    return pd.DataFrame(rows)
+
+
+def test_sweep_shift_finds_a_known_move_and_nothing_else():
+    from dem.analysis.compare import sweep_shift
+    before, after = _sweep(rng=1), _sweep(shift_1=0.1, rng=2)
+    t = sweep_shift(before, after).set_index("gamma")
+    # the shift at Gamma 3 is 0.1 against a standard error of about 0.01 * sqrt(2/3)
+    assert t.loc[3.0, "flight_1_shift"] == pytest.approx(0.1, abs=0.03)
+    assert t.loc[3.0, "flight_1_z"] > 5 and t.loc[3.0, "mean_flight_z"] > 5
+    assert t.loc[3.0, "flight_1_p"] < 0.01 and t.loc[3.0, "moved"]
+    # with these draws Gamma 2 has |z| 2.7 by chance, which 3 seeds a side do not
+    # resolve (Welch's p above 0.05): not moved
+    assert abs(t.loc[2.0, "flight_1_z"]) > 2 and t.loc[2.0, "flight_1_p"] > 0.05
+    assert not t.loc[2.0, "moved"]
+    # the same draws on both sides move nothing
+    same = sweep_shift(before, _sweep(shift_1=0.1, rng=1)).set_index("gamma")
+    assert same.loc[2.0, "flight_1_shift"] == 0 and not same.loc[2.0, "moved"]
+    assert same.loc[3.0, "flight_1_shift"] == pytest.approx(0.1) and same.loc[3.0, "moved"]
+    # the z of a shift is the shift over the quadrature of the two seed errors
+    b3 = before[before.gamma == 3.0].flight_1
+    a3 = after[after.gamma == 3.0].flight_1
+    se = np.sqrt(b3.var(ddof=1) / 3 + a3.var(ddof=1) / 3)
+    assert t.loc[3.0, "flight_1_z"] == pytest.approx((a3.mean() - b3.mean()) / se)
+    # quantities a sweep does not give are NaN, never a zero shift
+    assert np.isnan(t.loc[3.0, "flight_2_shift"]) and np.isnan(t.loc[3.0, "flight_2_z"])
+    assert t.loc[3.0, "flights_per_cycle_before"] == pytest.approx(1.0)
+    assert t.loc[3.0, "kind_before"] == t.loc[3.0, "kind_after"] == "period-1"
+
+
+def test_sweep_shift_reads_only_common_gammas_and_successful_runs():
+    from dem.analysis.compare import sweep_shift
+    before = _sweep(gammas=(2.0, 3.0, 4.0))
+    after = _sweep(gammas=(3.0, 4.0, 5.0))
+    after.loc[after.index[-1], "error"] = "blew up"     # one failed run at Gamma 5
+    t = sweep_shift(before, after)
+    assert list(t.gamma) == [3.0, 4.0]
+    after.loc[after.gamma == 4.0, "error"] = "blew up"
+    t = sweep_shift(before, after)
+    assert list(t.gamma) == [3.0]
+    assert (t.n_before == 3).all() and (t.n_after == 3).all()
+
+
+def test_plot_sweep_shift_marks_the_moved_points():
+    import matplotlib
+    matplotlib.use("Agg")
+    from dem.analysis.compare import sweep_shift
+    from dem.plot import plot_sweep_shift
+    t = sweep_shift(_sweep(rng=1), _sweep(shift_1=0.1, rng=2))
+    ax = plot_sweep_shift(t, quantity="flight_1")
+    twin = [a for a in ax.figure.axes if a is not ax][0]
+    red = [ln for ln in twin.lines if ln.get_label() == "p < 0.05"][0]
+    assert list(red.get_xdata()) == [3.0]
+
+
+def test_flights_result_shift_from_counts_moves_against_chance():
+    from dem.studies.flights import FlightsResult
+    before = FlightsResult(_sweep(rng=1), {"gammas": [2.0, 3.0]})
+    after = FlightsResult(_sweep(shift_1=0.1, rng=1), {"gammas": [2.0, 3.0]})
+    d = after.shift_from(before)
+    # mean_flight and flight_1 at Gamma 3 move; alternation and the rate do not scatter (no test)
+    assert d["by_quantity"]["flight_1"] == {"tests": 2, "below_alpha": 1, "gammas": [3.0]}
+    assert d["by_quantity"]["mean_flight"]["gammas"] == [3.0]
+    assert d["by_quantity"]["alternation"]["tests"] == 0
+    assert d["tests"] == 4 and d["below_alpha"] == 2
+    assert d["expected_by_chance"] == pytest.approx(0.2) and d["kind_changed"] == []
+    assert d["thresholds"]["before"]["gamma_prime"] is None     # no alternation anywhere
+    with pytest.raises(TypeError, match="before"):
+        after.shift_from(before.table)

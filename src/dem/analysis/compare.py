@@ -8,6 +8,8 @@
   per-run flights; :func:`summarize` rebuilds the summary from stored runs.
 * :func:`effective_restitution` -- drop a settled bed on a fixed base and take
   the ratio of centre-of-mass velocities after/before (thesis §4.4: ~0.11).
+* :func:`sweep_shift` -- what moved between two sweeps of one plan (an engine
+  version against another): per Gamma and quantity, the shift in seed errors.
 * :func:`rest_height` -- centre-of-mass height of the bed at rest (h_cm,0 of 4.14).
 
 SI units; flight times in drive periods T.
@@ -30,7 +32,7 @@ from ..simulation import Simulation
 from ..io.sweep import run_sweep
 
 __all__ = ["measure_flights", "compare", "Comparison", "summarize", "run_kinds",
-           "effective_restitution", "rest_height"]
+           "effective_restitution", "rest_height", "sweep_shift", "SHIFT_QUANTITIES"]
 
 
 def measure_flights(scene: Scene, *, cycles: float = 20, transient_cycles: float = 6,
@@ -289,6 +291,97 @@ def summarize(runs: pd.DataFrame, gammas=None, *, restitution: float = 0.0,
         row["diff_2"] = row["dem_flight_2"] - row["map_flight_2"]
         rows.append(row)
     return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+
+
+SHIFT_QUANTITIES = ("mean_flight", "flight_1", "flight_2", "alternation", "flights_per_cycle")
+"""The per-run quantities :func:`sweep_shift` sets side by side."""
+
+
+def _per_run(runs: pd.DataFrame) -> pd.DataFrame:
+    """The successful runs with :data:`SHIFT_QUANTITIES` as columns (NaN where a
+    run does not give one: no second flight time, no stored flights)."""
+    if not isinstance(runs, pd.DataFrame) or "gamma" not in runs:
+        raise ValueError("runs must be a DataFrame with a gamma column (Comparison.flights)")
+    ok = runs[runs["error"].isna()] if "error" in runs else runs
+    out = pd.DataFrame({"gamma": ok["gamma"].to_numpy(float)}, index=ok.index)
+    for q in SHIFT_QUANTITIES[:4]:
+        out[q] = ok[q].to_numpy(float) if q in ok else np.nan
+    if {"all_flights", "cycles", "transient_cycles"} <= set(ok.columns):
+        out["flights_per_cycle"] = [len(f) / (c - t) if np.ndim(f) > 0 and c > t else np.nan
+                                    for f, c, t in zip(ok["all_flights"], ok["cycles"],
+                                                       ok["transient_cycles"], strict=True)]
+    else:
+        out["flights_per_cycle"] = np.nan
+    return out
+
+
+def sweep_shift(before, after, *, alpha: float = 0.05) -> pd.DataFrame:
+    """What moved between two sweeps of the same plan (two engine versions, say).
+
+    Per Gamma found in both and per quantity ``q`` of :data:`SHIFT_QUANTITIES`
+    (each run's mean flight, its distinct flight times, its odd/even
+    alternation, its flights per cycle after the transient): the seed means
+    ``q_before`` and ``q_after``, ``q_shift`` (after minus before), ``q_z``,
+    the shift over its standard error (each side's seed variance over its
+    number of seeds, summed: Welch's t) and ``q_p``, Welch's two-sided p-value
+    (Welch-Satterthwaite degrees of freedom; with three seeds a side a ``|z|``
+    of 2 is no evidence: p is about 0.12). NaN where a side has fewer than two
+    values, or neither scatters. The runs of a chaotic bed are not paired by
+    seed: a change of the engine that moves a trajectory's last bit sends each
+    seed elsewhere, so only the seed statistics compare.
+
+    Parameters
+    ----------
+    before, after : Comparison or pandas.DataFrame
+        The two sweeps (:class:`Comparison`, or its ``flights`` table).
+    alpha : float
+        ``moved`` is True at a Gamma where any ``q_p`` is below it, or where
+        the majority kind of motion changed. Over many Gammas and quantities
+        some points pass by chance (a share of about ``alpha`` of the tests).
+
+    Returns
+    -------
+    pandas.DataFrame, one row per common Gamma: ``gamma``, ``n_before``,
+    ``n_after`` (successful runs), ``kind_before``, ``kind_after``
+    (:func:`summarize`'s ``dem_kind``), the five columns of each quantity and
+    ``moved``.
+    """
+    from scipy import stats
+    alpha = check_real("alpha", alpha, low=0.0, high=1.0, low_open=True, high_open=True)
+    tables = [x.flights if isinstance(x, Comparison) else x for x in (before, after)]
+    for name, t in zip(("before", "after"), tables, strict=True):
+        if not isinstance(t, pd.DataFrame):
+            raise TypeError(f"{name} must be a Comparison or its flights DataFrame, "
+                            f"got {type(t).__name__}")
+        if "gamma" not in t:
+            raise ValueError(f"{name} must have a gamma column (Comparison.flights)")
+    b, a = (_per_run(t) for t in tables)
+    common = np.intersect1d(np.round(b["gamma"].to_numpy(), 9), np.round(a["gamma"].to_numpy(), 9))
+    if common.size == 0:
+        raise ValueError("before and after have no Gamma in common (with a successful run)")
+    kinds = [summarize(t, common).set_index("gamma")["dem_kind"] for t in tables]
+    rows = []
+    for g in common:
+        row: dict[str, Any] = {"gamma": float(g)}
+        sides = [x[np.isclose(x["gamma"], g)] for x in (b, a)]
+        row["n_before"], row["n_after"] = (int(len(x)) for x in sides)
+        row["kind_before"], row["kind_after"] = (str(k.loc[g]) for k in kinds)
+        moved = row["kind_before"] != row["kind_after"]
+        for q in SHIFT_QUANTITIES:
+            vals = [x[q].dropna().to_numpy(float) for x in sides]
+            m = [float(v.mean()) if v.size else float("nan") for v in vals]
+            var = [float(v.var(ddof=1)) / v.size if v.size > 1 else float("nan") for v in vals]
+            se = math.sqrt(var[0] + var[1])
+            row[f"{q}_before"], row[f"{q}_after"] = m
+            row[f"{q}_shift"] = m[1] - m[0]
+            ok = se > 0                      # False for NaN too
+            row[f"{q}_z"] = row[f"{q}_shift"] / se if ok else float("nan")
+            row[f"{q}_p"] = (float(stats.ttest_ind(vals[1], vals[0], equal_var=False).pvalue)
+                             if ok else float("nan"))
+            moved |= bool(row[f"{q}_p"] < alpha)
+        row["moved"] = moved
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def compare(scene: Scene, gammas, *, seeds=(0, 1, 2), cycles: float = 20,

@@ -1,4 +1,5 @@
-"""DEM flight times beside the ball-on-a-plate map (:func:`plot_comparison`).
+"""DEM flight times beside the ball-on-a-plate map (:func:`plot_comparison`);
+what moved between two sweeps (:func:`plot_sweep_shift`).
 """
 from __future__ import annotations
 
@@ -128,4 +129,48 @@ def plot_comparison(table, ax=None, *, thresholds="auto", map_diagram: pd.DataFr
         mark_thresholds(ax, marks, legend_kw={"loc": "upper left"})
     ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=7, frameon=False,
               borderaxespad=0.0)
+    return ax
+
+
+def plot_sweep_shift(shift: pd.DataFrame, ax=None, *, quantity: str = "mean_flight",
+                     level: float = 2.0):
+    """One quantity of :func:`dem.analysis.compare.sweep_shift` against Gamma:
+    the seed means before (open) and after (filled), and a second axis with
+    the shift in standard errors, the band ``|z| < level`` shaded and the
+    points whose Welch p is below 0.05 in red.
+
+    Parameters
+    ----------
+    shift : DataFrame
+        The table of :func:`dem.analysis.compare.sweep_shift`.
+    quantity : str
+        One of :data:`dem.analysis.compare.SHIFT_QUANTITIES`.
+    level : float
+        The ``|z|`` drawn as the band of no resolved move.
+    """
+    from ..analysis.compare import SHIFT_QUANTITIES
+    if not isinstance(shift, pd.DataFrame) or "gamma" not in shift:
+        raise TypeError("shift must be the DataFrame of dem.analysis.compare.sweep_shift, got "
+                        f"{type(shift).__name__}")
+    if quantity not in SHIFT_QUANTITIES:
+        raise ValueError(f"quantity must be one of {list(SHIFT_QUANTITIES)}, got {quantity!r}")
+    if not {f"{quantity}_z", f"{quantity}_p"} <= set(shift.columns):
+        raise ValueError(f"shift has no {quantity}_z and _p columns (not a sweep_shift table)")
+    if not (isinstance(level, (int, float)) and np.isfinite(level) and level > 0):
+        raise ValueError(f"level must be a finite number > 0, got {level!r}")
+    ax = _axes(ax)
+    g = shift["gamma"].to_numpy(float)
+    ax.plot(g, shift[f"{quantity}_before"], "o", mfc="w", color="0.3", ms=4, label="before")
+    ax.plot(g, shift[f"{quantity}_after"], "o", color="C0", ms=3, label="after")
+    ax.set_xlabel("Γ = aω²/g")
+    ax.set_ylabel(quantity.replace("_", " ") + (" / T" if "flight_" in quantity
+                                                  and "per" not in quantity else ""))
+    tw = ax.twinx()
+    z = shift[f"{quantity}_z"].to_numpy(float)
+    far = shift[f"{quantity}_p"].to_numpy(float) < 0.05
+    tw.axhspan(-level, level, color="0.9", zorder=0)
+    tw.plot(g[~far], z[~far], "_", color="0.4", ms=8)
+    tw.plot(g[far], z[far], "_", color="C3", ms=10, mew=2, label="p < 0.05")
+    tw.set_ylabel("shift / standard error")
+    ax.legend(loc="upper left", fontsize=7, frameon=False)
     return ax

@@ -19,7 +19,8 @@ import pandas as pd
 
 from bounceball.validation import check_int, check_real, check_restitution
 
-from ..analysis.compare import Comparison, _flight_point, summarize
+from ..analysis.compare import SHIFT_QUANTITIES, Comparison, _flight_point, summarize, sweep_shift
+from ..analysis.measure import flight_thresholds
 from ..scene import Scene
 from .base import Plan, Runs, Study, StudyResult
 
@@ -86,6 +87,40 @@ class FlightsResult(StudyResult):
                 "failed": int(self.table["error"].notna().sum()) if "error" in self.table else 0,
                 "by_gamma": pd.DataFrame(s).astype(object).where(pd.notna(s), None)
                 .to_dict(orient="records")}
+
+    def shift_from(self, before: "FlightsResult", *, alpha: float = 0.05) -> dict:
+        """What moved from ``before`` (the same plan run by another version of
+        the engine) to this result: :func:`dem.analysis.compare.sweep_shift`'s
+        table, how many of its tests have Welch's p below ``alpha`` against
+        how many chance alone gives, the Gammas whose kind of motion changed,
+        and the bed's Gamma'_1 and Gamma*_1 (:func:`flight_thresholds`) on
+        each side.
+
+        Returns
+        -------
+        dict with ``table`` (DataFrame), ``tests``, ``below_alpha``,
+        ``expected_by_chance``, ``by_quantity`` (tests and moves per quantity),
+        ``kind_changed`` (list of Gamma), ``thresholds`` (``before``, ``after``).
+        """
+        if not isinstance(before, FlightsResult):
+            raise TypeError(f"before must be a FlightsResult, got {type(before).__name__}")
+        t = sweep_shift(before.comparison(), self.comparison(), alpha=alpha)
+        by_q: dict[str, dict] = {}
+        tests = below = 0
+        for q in SHIFT_QUANTITIES:
+            p = t[f"{q}_p"].dropna()
+            by_q[q] = {"tests": int(len(p)), "below_alpha": int((p < alpha).sum()),
+                       "gammas": [float(g) for g in t.gamma[t[f"{q}_p"] < alpha]]}
+            tests, below = tests + by_q[q]["tests"], below + by_q[q]["below_alpha"]
+
+        def thresholds(r):
+            c = r.comparison()
+            d = flight_thresholds(c.summary, c.flights)
+            return {"gamma_prime": d["gamma_prime"], "gamma_star": d["gamma_star"]}
+        return {"table": t, "alpha": float(alpha), "tests": tests, "below_alpha": below,
+                "expected_by_chance": float(alpha) * tests, "by_quantity": by_q,
+                "kind_changed": [float(g) for g in t.gamma[t.kind_before != t.kind_after]],
+                "thresholds": {"before": thresholds(before), "after": thresholds(self)}}
 
     def plot(self, ax=None):
         """DEM flight times beside the map's (:func:`dem.plot.plot_comparison`)."""
