@@ -153,7 +153,7 @@ def _relative_speed_bound(v_eval):
     return ((hi_x - lo_x) + (hi_y - lo_y)) * (1.0 + 1e-9)
 
 
-@kernel(error_model="numpy", parallel=True)
+@kernel(error_model="numpy", parallel="prange")
 def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, hist, wstart,
                   wlist, wall_hist, wall_touch, segments, seg_chunks, force_buf, wall_force_buf,
                   counts, wall_counts, torque, wall_a, wall_b, wall_kind, periodic, consts):
@@ -490,7 +490,7 @@ def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_
     return v2_max
 
 
-@kernel(error_model="numpy", parallel=True)
+@kernel(error_model="numpy", parallel="prange")
 def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx,
                    gy, dt, periodic, box_w, integrator, last):
     """:func:`_sum_buffers` and :func:`_update_range` over ``T`` index ranges

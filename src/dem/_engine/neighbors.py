@@ -13,10 +13,11 @@ that by the fastest particle's travel).
 
 :func:`build` makes a :class:`dem._engine.state.Neighbours` bundle from scratch (the
 one place lists are set up); :func:`rebuild` makes the next one, carrying the
-history over. The pair search's loops over particles run in parallel (numba
-``prange``; the history carry-over and the wall candidates, a small part of
-a build, run serially since issue 28: fewer parallel kernels to compile) and
-each iteration writes only its own row, so the lists are the same for any
+history over. Every build runs serially (issue 28, item 6): the pair search
+ran its two row scans in parallel (numba ``prange``), which cost 4.4 s of a
+26 s cold compile of ``dem.bench.engine.COMPILE_CODE`` and saved under 1 %
+of a two-thread step (a build is about 1 ns per particle-step of 20-40);
+each row is filled on its own, so the lists were and are the same for any
 thread count; :func:`split_work` splits the rows into per-thread chunks
 of equal work (pairs + walls: index ranges or strips across the bed,
 whichever shares less) for the force sweep of :mod:`dem._engine.integrate`.
@@ -33,8 +34,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import prange
-
 from .jit import kernel
 from .state import Neighbours
 
@@ -102,14 +101,14 @@ def _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items, cx,
     return count
 
 
-@kernel(python=True, error_model="numpy", parallel="prange")
+@kernel(python=True, error_model="numpy")
 def build_pairs(pos, radius, skin, periodic, box_w):
     """All pairs (i < j) with centre distance below ``r_i + r_j + skin``.
 
     Returns ``(start, partner)``: CSR rows over i, partners sorted by j.
     The particles are binned into cells by a counting sort (each cell's
-    particles contiguous, ascending); rows are scanned twice in parallel,
-    to count and to fill.
+    particles contiguous, ascending); rows are scanned twice, to count and
+    to fill.
     """
     n = pos.shape[0]
     r_max = 0.0
@@ -161,14 +160,14 @@ def build_pairs(pos, radius, skin, periodic, box_w):
         cell_items[fill_cell[c]] = i
         fill_cell[c] += 1
     counts = np.zeros(n, np.int64)
-    for i in prange(n):                                     # pass 1: count
+    for i in range(n):                                      # pass 1: count
         counts[i] = _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items,
                               cx, cy, nx, ny, counts, -1)
     start = np.zeros(n + 1, np.int64)
     for i in range(n):
         start[i + 1] = start[i] + counts[i]
     partner = np.empty(start[n], np.int64)
-    for i in prange(n):                                     # pass 2: fill, sorted
+    for i in range(n):                                      # pass 2: fill, sorted
         _scan_row(i, pos, radius, skin, periodic, box_w, cell_start, cell_items, cx, cy, nx,
                   ny, partner, start[i])
     return start, partner
