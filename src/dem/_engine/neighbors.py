@@ -14,7 +14,7 @@ that by the fastest particle's travel).
 :func:`build` makes a :class:`dem._engine.state.Neighbours` bundle from scratch (the
 one place lists are set up); :func:`rebuild` makes the next one, carrying the
 history over. Every build runs serially (issue 28, item 6): the pair search
-ran its two row scans in parallel (numba ``prange``), which cost 4.4 s of a
+ran its two row scans in parallel (numba ``prange``), which cost about 3 s of a
 26 s cold compile of ``dem.bench.engine.COMPILE_CODE`` and saved under 1 %
 of a two-thread step (a build is about 1 ns per particle-step of 20-40);
 each row is filled on its own, so the lists were and are the same for any
