@@ -86,11 +86,12 @@ def loaded_case(quick: bool, bases=None, busy_processes=None) -> dict:
     if bases is None:
         bases = (settled(dem.Scene.preset("table_2_3")), settled(dem.Scene.preset("table_3_1")))
     b23, b31 = bases
-    return engine.loaded_throughput([("Table 2.3\nN = 1000", b23, 1, 2000 if quick else 8000),
-                                     ("Table 3.1\nN = 2000", b31, 1, 1000 if quick else 4000),
-                                     ("10 x Table 3.1\nN = 20000", b31, 10,
-                                      100 if quick else 400)],
-                                    2 if quick else 3, busy_processes=busy_processes)
+    beds = [("Table 2.3\nN = 1000", b23, 1, 2000 if quick else 8000),
+            ("Table 3.1\nN = 2000", b31, 1, 1000 if quick else 4000),
+            ("10 x Table 3.1\nN = 20000", b31, 10, 100 if quick else 400)]
+    out = engine.loaded_throughput(beds, 2 if quick else 3, busy_processes=busy_processes)
+    out["chunks_on_one_thread"] = engine.chunks_on_one_thread(beds, 2 if quick else 4)
+    return out
 
 
 # the scaling's bed sizes (tiled Table 2.3 beds): enough between 1e3 and 1e4 to place the

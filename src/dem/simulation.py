@@ -580,11 +580,12 @@ class Simulation:
         s = self.scene
         model = self.model if vibrate else self.model._replace(
             drive=(0.0, 0.0, self.model.drive[2]))
-        with kernel_threads(os_threads(self.threads)):
+        n_os = os_threads(self.threads)
+        with kernel_threads(n_os):
             status, done, t, self.neighbours = run_steps(
                 n_steps, self.t, VERLET if s.integrator == "verlet" else LEAPFROG,
                 self.forces_valid, self.particles, self.neighbours, self.forces,
-                self.wall_arrays, model, self._kernel_friction, self.stats)
+                self.wall_arrays, model, self._kernel_friction, self.stats, n_os == 1)
         self.t = t
         self.forces_valid = True
         if status == Status.OK and self.sort_every:

@@ -65,6 +65,13 @@ def _small_scene():
     return scenes.shallow_bed(**SMALL)
 
 
+def _settled_small():
+    """A settled small bed (fresh each call: the benchmarks step copies of it)."""
+    sim = dem.Simulation(_small_scene(), threads=1)
+    sim.settle()
+    return sim
+
+
 def _collapse_table():
     """D/D0 = 1 - 0.1 v at 10 and 20 Hz, two seeds (v = Gamma sqrt(g/d) / w)."""
     rows = []
@@ -868,6 +875,9 @@ ENTRIES: dict[str, Entry] = {
         lambda: {"runs": [{"bed": "b", "case": c, "particle_steps_per_s": 1e6}
                           for c in ("1 thread", "default (threads=None)",
                                     "2 threads (default fallback)", "2 threads forced")]}),
+    "bench.engine.chunks_on_one_thread": Entry(
+        lambda **kw: __import__("dem.bench").bench.engine.chunks_on_one_thread(**kw),
+        lambda: {"beds": [("b", _settled_small(), 1, 2)], "repeats": 1}),
     "bench.engine.restitution_vs_dt": Entry(
         lambda **kw: __import__("dem.bench").bench.engine.restitution_vs_dt(**kw),
         lambda: {"restitutions": [0.8], "dt_fractions": [0.1]}),
@@ -1754,6 +1764,12 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("bench.profile.pass_times", "scene", v) for v in (None, "table_2_3")],
     *[bad("bench.profile.pass_times", k, v) for k in ("threads", "steps", "repeats")
       for v in (0, 1.5)],
+    *[bad("bench.engine.chunks_on_one_thread", "beds", v)
+      for v in ([], [("b", None, 1, 2)], [("b",)], [("", Make(_settled_small), 1, 2)])],
+    *[bad("bench.engine.chunks_on_one_thread", "repeats", v) for v in (0, 1.5)],
+    *[bad("bench.engine.chunks_on_one_thread", "chunks", v) for v in (1, 0, 2.5)],
+    good("bench.engine.chunks_on_one_thread", "chunks", 3,
+         lambda d: d["chunks"] == 3 and d["b"]["ratio"] > 0 and len(d["runs"]) == 2),
     *[bad("bench.engine.loaded_ratios", "runs", v)
       for v in ([{"bed": "b", "case": "1 thread", "particle_steps_per_s": 1.0}], [{"x": 1}])],
     *[bad("bench.engine.restitution_vs_dt", "restitutions", v, isolate=True)

@@ -485,3 +485,26 @@ def test_pass_times_on_a_tiny_bed():
     assert r["particle_steps_per_s"] == pytest.approx(40 / (1e-6 * r["step_us"]))
     assert 0 <= r["rebuilds_per_step"] <= 1
     assert r["rebuild_share_us"] == pytest.approx(r["rebuild_us"] * r["rebuilds_per_step"])
+
+
+def test_chunks_on_one_thread_times_both_cases_and_restores_the_probe(base):
+    import dem.simulation as S
+    probe = S.busy_elsewhere
+    d = engine.chunks_on_one_thread([("Small bed\nN = 40", base, 1, 20)], repeats=2)
+    assert S.busy_elsewhere is probe
+    runs = pd.DataFrame(d["runs"])
+    assert sorted(runs.case.unique()) == ["1 chunk", "2 chunks on 1 thread"]
+    assert list(runs.case[:2]) == ["1 chunk", "2 chunks on 1 thread"]      # interleaved:
+    assert list(runs.case[2:]) == ["2 chunks on 1 thread", "1 chunk"]      # order reversed
+    r = d["Small_bed"]
+    assert r["ratio"] == pytest.approx(r["median_ns_1_chunk"] / r["median_ns_chunks_on_1_thread"])
+    assert (runs.ns > 0).all()
+
+
+def test_targets_list_the_fallback_cost():
+    from dem.bench.targets import issue28_targets
+    res = {"loaded": {"chunks_on_one_thread": {"chunks": 2, "runs": [],
+                                               "Table_2_3": {"ratio": 0.85},
+                                               "Table_3_1": {"ratio": 0.95}}}}
+    e = issue28_targets(res)["load fallback: 2 chunks on 1 OS thread vs 1 chunk, least over beds"]
+    assert e["measured"] == 0.85 and e["at_bed"] == "Table_2_3" and e["met"] is False

@@ -374,7 +374,7 @@ def _sweep_args(sim):
             nb.pair_i, nb.pair_j, out["hist"], nb.wstart, nb.wlist, out["wall_hist"],
             out["wall_touch"], nb.segments, nb.seg_chunks, out["force"], out["wall_force"],
             out["counts"], out["wall_counts"], torque, w.a, w.b, w.kind, m.periodic,
-            run_constants(m, sim.t, m.dt)]
+            run_constants(m, sim.t, m.dt), False]
     return args, out
 
 
@@ -389,14 +389,17 @@ def _busy_bed(preset, threads):
     return sim
 
 
+@pytest.mark.parametrize("one_thread", [False, True])
 @pytest.mark.parametrize("threads", [2, 3])
 @pytest.mark.parametrize("preset", ["table_2_3", "table_6_1"])
-def test_parallel_force_pass_writes_the_bits_of_its_chunks_run_in_turn(preset, threads):
+def test_parallel_force_pass_writes_the_bits_of_its_chunks_run_in_turn(preset, threads,
+                                                                       one_thread):
     """The chunks of one force pass run at once on the threads and write only
     what is theirs (their own buffers, their pairs' springs, their particles'
     walls): the parallel pass must write exactly what
     :func:`dem._engine.integrate._sweep_segments` writes chunk after chunk,
-    frictional and frictionless, and move nothing."""
+    frictional and frictionless, and move nothing; so must its ``one_thread``
+    path (the load fallback's: the chunks in turn, no parallel region)."""
     from dem._engine import integrate
     from dem._engine.jit import python_entry
     sim = _busy_bed(preset, threads)
@@ -404,14 +407,14 @@ def test_parallel_force_pass_writes_the_bits_of_its_chunks_run_in_turn(preset, t
     try:
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
         parallel_args, parallel = _sweep_args(sim)
-        python_entry(integrate._sweep_chunks)(*parallel_args)
+        python_entry(integrate._sweep_chunks)(*parallel_args[:-1], one_thread)
     finally:
         numba.set_num_threads(old)
     in_turn_args, in_turn = _sweep_args(sim)
     seg = sim.neighbours.seg_chunks
     speed_bound = python_entry(integrate._relative_speed_bound)
     reach = 1.25 * (0.5 * sim.model.dt) * speed_bound(sim.particles.v_eval)
-    rest = in_turn_args[:15] + in_turn_args[16:]      # _sweep_segments takes no seg_chunks
+    rest = in_turn_args[:15] + in_turn_args[16:-1]    # _sweep_segments: no seg_chunks, one_thread
     for c in range(threads):
         python_entry(integrate._sweep_segments)(np.uint64(c), seg[c], seg[c + 1], reach, *rest)
     for name, a in in_turn.items():
@@ -421,11 +424,12 @@ def test_parallel_force_pass_writes_the_bits_of_its_chunks_run_in_turn(preset, t
         assert np.count_nonzero(in_turn["force"][c]) > 20
 
 
+@pytest.mark.parametrize("one_thread", [False, True])
 @pytest.mark.parametrize("threads", [2, 3])
 @pytest.mark.parametrize("preset", ["table_2_3", "table_6_1"])
 @pytest.mark.parametrize("mode,last", [(0, False), (1, False), (1, True)])
 def test_parallel_update_pass_is_the_sum_in_thread_order_then_one_update(preset, mode, last,
-                                                                         threads):
+                                                                         threads, one_thread):
     """The update pass over ``T`` buffers on the threads gives the bits of the
     buffers summed in thread order (``f[0] + f[1] + ...``) followed by one
     serial update from a single buffer, for leap-frog (0) and Verlet (1;
@@ -453,7 +457,7 @@ def test_parallel_update_pass_is_the_sum_in_thread_order_then_one_update(preset,
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
         v2_par = python_entry(integrate._update_chunks)(
             np.zeros(threads), *par, p.mass, p.inertia, f_par, t_par, gx, gy, m.dt,
-            m.periodic, m.box_w, np.int64(mode), np.bool_(last))
+            m.periodic, m.box_w, np.int64(mode), np.bool_(last), one_thread)
     finally:
         numba.set_num_threads(old)
     ref = copies()

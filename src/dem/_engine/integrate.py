@@ -91,18 +91,20 @@ def _check(pos, vel, periodic, box_w, y_low, y_high):
 
 
 @kernel(python=True, error_model="numpy", inline="always")
-def sweep(p, nb, fb, walls, model, friction, t, dt):
+def sweep(p, nb, fb, walls, model, friction, t, dt, one_thread):
     """The force pass: contact forces of every pair (2.4)-(2.9) and
     particle-wall contact at time ``t`` into the per-thread buffers of ``fb``
     (zero on entry, except what the caller means to add to); springs advance
     by ``dt`` (0: evaluate only). Dashpots and springs see
-    ``p.v_eval``/``p.w_eval``. Integrates nothing (:func:`update` does)."""
+    ``p.v_eval``/``p.w_eval``. Integrates nothing (:func:`update` does).
+    ``one_thread``: the chunks run in turn on this thread, without entering
+    a parallel region (the same bits; see :func:`_sweep_chunks`)."""
     consts = run_constants(model, t, dt)
     _sweep_chunks(p.pos, p.vel, p.v_eval, p.omega, p.radius, p.mass, nb.start, nb.pair_i,
                   nb.pair_j, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch,
                   nb.segments, nb.seg_chunks, fb.force, fb.wall_force, fb.counts,
                   fb.wall_counts, friction.torque, walls.a, walls.b, walls.kind, model.periodic,
-                  consts)
+                  consts, one_thread)
 
 
 # The parallel loops below take plain arrays, not bundles: inside a numba
@@ -156,9 +158,15 @@ def _relative_speed_bound(v_eval):
 @kernel(error_model="numpy", parallel="prange")
 def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, hist, wstart,
                   wlist, wall_hist, wall_touch, segments, seg_chunks, force_buf, wall_force_buf,
-                  counts, wall_counts, torque, wall_a, wall_b, wall_kind, periodic, consts):
+                  counts, wall_counts, torque, wall_a, wall_b, wall_kind, periodic, consts,
+                  one_thread):
     """:func:`_sweep_segments` for every chunk, one chunk per thread; one
-    chunk runs directly, without entering a parallel region.
+    chunk runs directly, without entering a parallel region, and so do
+    several with ``one_thread`` (the OS threads the load fallback of
+    :func:`dem.simulation.os_threads` leaves a multi-chunk run: a parallel
+    region on one thread cost a 1000-disc bed a fifth of its step). Each
+    chunk writes only its own buffers, so the order of the chunks changes no
+    bit.
 
     The chunk index goes to :func:`_sweep_segments` as a uint64 in both calls
     (a constant 0, and the prange index, which numba types int64 in one
@@ -174,6 +182,14 @@ def _sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, 
                         radius, mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
                         wall_touch, segments, force_buf, wall_force_buf, counts, wall_counts,
                         torque, wall_a, wall_b, wall_kind, periodic, consts)
+        return
+    if one_thread:                  # the chunks in turn: no parallel region
+        for c in range(n_chunks):
+            _sweep_segments(np.uint64(c), seg_chunks[c], seg_chunks[c + 1], reach_max, pos,
+                            vel, v_eval, omega,
+                            radius, mass, start, pair_i, pair_j, hist, wstart, wlist, wall_hist,
+                            wall_touch, segments, force_buf, wall_force_buf, counts, wall_counts,
+                            torque, wall_a, wall_b, wall_kind, periodic, consts)
         return
     for c in prange(n_chunks):
         _sweep_segments(np.uint64(c), seg_chunks[c], seg_chunks[c + 1], reach_max, pos, vel,
@@ -492,10 +508,11 @@ def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_
 
 @kernel(error_model="numpy", parallel="prange")
 def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx,
-                   gy, dt, periodic, box_w, integrator, last):
+                   gy, dt, periodic, box_w, integrator, last, one_thread):
     """:func:`_sum_buffers` and :func:`_update_range` over ``T`` index ranges
     of equal length, one per thread (``T`` = the buffers' count; one runs
-    :func:`_update_range` directly, without a parallel region); ``v2[c]``
+    :func:`_update_range` directly, without a parallel region, and with
+    ``one_thread`` the ranges run in turn, as in :func:`_sweep_chunks`); ``v2[c]``
     receives range ``c``'s largest speed squared. Each particle's sum is the
     same whichever thread takes it. Returns the largest."""
     n = pos.shape[0]
@@ -504,12 +521,22 @@ def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf
         return _update_range(np.int64(0), np.int64(n), pos, vel, v_eval, omega, w_eval, mass,
                              inertia, force_buf, torque, gx, gy, dt, periodic, box_w,
                              integrator, last)
-    for c in prange(n_chunks):
-        lo = np.int64(n * c // n_chunks)
-        hi = np.int64(n * (c + 1) // n_chunks)
-        _sum_buffers(lo, hi, force_buf, torque)
-        v2[c] = _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
-                              torque, gx, gy, dt, periodic, box_w, integrator, last)
+    if one_thread:                  # the ranges in turn: no parallel region
+        for c in range(n_chunks):
+            lo = np.int64(n * c // n_chunks)
+            hi = np.int64(n * (c + 1) // n_chunks)
+            _sum_buffers(lo, hi, force_buf, torque)
+            v2[c] = _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
+                                  force_buf, torque, gx, gy, dt, periodic, box_w, integrator,
+                                  last)
+    else:
+        for c in prange(n_chunks):
+            lo = np.int64(n * c // n_chunks)
+            hi = np.int64(n * (c + 1) // n_chunks)
+            _sum_buffers(lo, hi, force_buf, torque)
+            v2[c] = _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
+                                  force_buf, torque, gx, gy, dt, periodic, box_w, integrator,
+                                  last)
     v2_max = 0.0
     for c in range(n_chunks):
         v2_max = max(v2_max, v2[c])
@@ -517,13 +544,14 @@ def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf
 
 
 @kernel(python=True, error_model="numpy", inline="always")
-def update(p, fb, friction, model, integrator, last):
+def update(p, fb, friction, model, integrator, last, one_thread):
     """The update pass: every particle's buffers summed and integrated
-    (:func:`_update_chunks`); returns the largest speed squared."""
+    (:func:`_update_chunks`; ``one_thread`` as in :func:`sweep`); returns the
+    largest speed squared."""
     gx, gy = model.gravity
     return _update_chunks(fb.counts[:, 3], p.pos, p.vel, p.v_eval, p.omega, p.w_eval, p.mass,
                           p.inertia, fb.force, friction.torque, gx, gy, model.dt,
-                          model.periodic, model.box_w, integrator, last)
+                          model.periodic, model.box_w, integrator, last, one_thread)
 
 
 @kernel(error_model="numpy")
@@ -558,8 +586,11 @@ def _reduce_counts(fb, stats):
 
 
 @kernel(python=True, error_model="numpy")
-def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, stats):
-    """Advance the state in place by up to ``n_steps`` steps from time ``t``.
+def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, stats,
+              one_thread):
+    """Advance the state in place by up to ``n_steps`` steps from time ``t``
+    (``one_thread``: several force chunks run in turn on this thread, as the
+    load fallback runs them; the same bits, see :func:`_sweep_chunks`).
 
     State between calls: leap-frog keeps ``v_eval``/``w_eval`` (the predicted
     velocities for the next force evaluation) and zeroed force buffers;
@@ -618,13 +649,14 @@ def run_steps(n_steps, t, integrator, valid, p, nb, fb, walls, model, friction, 
             stats.rebuilds[0] += 1
         max_ratio = 0.0
         if not (opening and valid):
-            sweep(p, nb, fb, walls, model, friction, t, 0.0 if opening else dt)  # force pass
+            sweep(p, nb, fb, walls, model, friction, t, 0.0 if opening else dt,
+                  one_thread)                                          # the force pass
             if opening:
                 fb.wall_force[:, :, :] = 0.0          # F_0 only: no wall totals, no counts
             else:
                 max_ratio = _reduce_counts(fb, stats)
         v2_max = update(p, fb, friction, model, np.int64(OPENING) if opening else integrator,
-                        last and not opening)                          # the update pass
+                        last and not opening, one_thread)              # the update pass
         if opening or integrator == LEAPFROG or not last:
             t += dt
             travel += math.sqrt(v2_max) * dt

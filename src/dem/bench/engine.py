@@ -38,7 +38,8 @@ from ..simulation import Simulation
 
 __all__ = ["MAX_THREADS", "THESIS_CPU_HOURS", "COMPILE_CODE", "BUSY_CODE", "load_average",
            "bed_key", "compile_time", "settled", "tiled", "timed_steps", "state_bytes",
-           "scaling", "two_runs", "loaded_throughput", "loaded_ratios", "full_run",
+           "scaling", "two_runs", "loaded_throughput", "loaded_ratios", "chunks_on_one_thread",
+           "full_run",
            "sweep_throughput", "frictionless_gain", "restitution_vs_dt"]
 
 MAX_THREADS = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]
@@ -424,6 +425,69 @@ def loaded_ratios(runs) -> dict:
             "worst_default_2_threads_vs_median_1_thread": float(
                 g[g.case == "2 threads (default fallback)"].particle_steps_per_s.min() / one),
             "target": ">= 0.9"}
+    return out
+
+
+def chunks_on_one_thread(beds, repeats: int = 4, chunks: int = 2) -> dict:
+    """What the load fallback costs (issue 28, item 5): ``chunks`` force chunks
+    run in turn on one OS thread (:func:`dem.simulation.os_threads` when the
+    other cores are busy) against one chunk, in this thread's CPU time per
+    particle-step, which other processes on the machine inflate little (a
+    wall-time ratio under load mixes this cost with the scheduler's).
+    Interleaved: the order of the two cases alternates between repeats.
+
+    Parameters
+    ----------
+    beds : sequence of (label, dem.Simulation, copies, steps)
+        As :func:`loaded_throughput`.
+    repeats : int
+    chunks : int
+        Force chunks of the fallback run (>= 2).
+
+    Returns
+    -------
+    dict with ``runs`` (one dict per run: bed, case, ns per particle-step of
+    thread CPU time) and per bed (:func:`bed_key`) ``median_ns_1_chunk``,
+    ``median_ns_chunks_on_1_thread`` and ``ratio`` (one chunk's time over the
+    fallback's: the fallback's speed relative to one thread, target >= 0.9).
+    """
+    from .. import simulation as dem_simulation
+    beds = list(beds)
+    if not beds:
+        raise ValueError("beds must name at least one (label, base, copies, steps)")
+    for b in beds:
+        if not (isinstance(b, (tuple, list)) and len(b) == 4):
+            raise ValueError(f"beds must hold (label, base, copies, steps) tuples, got {b!r}")
+        _bed_key(b[0], "beds (label)")
+        _check_sim(b[1], "beds")
+        check_int("copies", b[2]), check_int("steps", b[3])
+    repeats = check_int("repeats", repeats)
+    chunks = check_int("chunks", chunks, 2)
+    probe = dem_simulation.busy_elsewhere
+    dem_simulation.busy_elsewhere = lambda: 10 ** 6      # every other core busy: 1 OS thread
+    rows = []
+    try:
+        for rep in range(repeats):
+            for label, base, copies, steps in beds:
+                cases = (("1 chunk", 1), (f"{chunks} chunks on 1 thread", chunks))
+                for case, th in cases[::-1] if rep % 2 else cases:
+                    sim = tiled(base, copies, th)
+                    sim.step(1)
+                    t = time.thread_time()
+                    sim.step(steps)
+                    ns = (time.thread_time() - t) / (steps * sim.scene.n_particles) * 1e9
+                    rows.append({"bed": label, "case": case, "repeat": rep, "ns": ns,
+                                 "load_average": load_average()})
+    finally:
+        dem_simulation.busy_elsewhere = probe
+    df = pd.DataFrame(rows)
+    out: dict = {"chunks": chunks, "runs": rows}
+    for label, g in df.groupby("bed", sort=False):
+        med = g.groupby("case").ns.median()
+        one, fall = float(med["1 chunk"]), float(med[f"{chunks} chunks on 1 thread"])
+        out[bed_key(str(label))] = {"median_ns_1_chunk": one,
+                                    "median_ns_chunks_on_1_thread": fall,
+                                    "ratio": one / fall, "target": ">= 0.9"}
     return out
 
 

@@ -222,7 +222,7 @@ def _sweeps_only(n, p, nb, fb, walls, model, friction, t, dt):
     cleared, every call at the same state; else the springs advance and the
     forces pile up in the buffers, fine for a few hundred calls)."""
     for _ in range(n):
-        integrate.sweep(p, nb, fb, walls, model, friction, t, dt)
+        integrate.sweep(p, nb, fb, walls, model, friction, t, dt, False)
         if dt == 0.0:
             fb.force[:, :, :] = 0.0
         t += dt
@@ -234,7 +234,7 @@ def _update_only(n, integrator, p, fb, model, friction, stats):
     v = 0.0
     for _ in range(n):
         integrate._reduce_counts(fb, stats)
-        v += integrate.update(p, fb, friction, model, integrator, False)
+        v += integrate.update(p, fb, friction, model, integrator, False, False)
     return v
 
 

@@ -342,4 +342,11 @@ def issue28_targets(results: dict, command: str = "make bench-dem") -> dict:
             e = _entry(vals[bed], TARGETS["loaded_2_threads_vs_1_thread"], True, command)
             e.update(at_bed=bed, per_bed=vals)
             out[f"loaded (one busy process per core): {q}, least over beds"] = e
+    chunks = loaded.get("chunks_on_one_thread", {})
+    vals = {k: v["ratio"] for k, v in chunks.items() if isinstance(v, dict) and "ratio" in v}
+    if vals:
+        bed = min(vals, key=lambda k: vals[k])
+        e = _entry(vals[bed], TARGETS["loaded_2_threads_vs_1_thread"], True, command)
+        e.update(at_bed=bed, per_bed=vals, how="thread CPU time (chunks_on_one_thread)")
+        out["load fallback: 2 chunks on 1 OS thread vs 1 chunk, least over beds"] = e
     return out
