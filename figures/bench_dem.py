@@ -86,11 +86,13 @@ def loaded_case(quick: bool, bases=None, busy_processes=None) -> dict:
     if bases is None:
         bases = (settled(dem.Scene.preset("table_2_3")), settled(dem.Scene.preset("table_3_1")))
     b23, b31 = bases
-    beds = [("Table 2.3\nN = 1000", b23, 1, 2000 if quick else 8000),
-            ("Table 3.1\nN = 2000", b31, 1, 1000 if quick else 4000),
-            ("10 x Table 3.1\nN = 20000", b31, 10, 100 if quick else 400)]
-    out = engine.loaded_throughput(beds, 2 if quick else 3, busy_processes=busy_processes)
-    out["chunks_on_one_thread"] = engine.chunks_on_one_thread(beds, 2 if quick else 4)
+    # runs of about a second under load: shorter ones (0.2 s) put a one-thread run
+    # 0.7-1.4x another one-thread run (the scheduler's noise, 2026-12-25)
+    beds = [("Table 2.3\nN = 1000", b23, 1, 2000 if quick else 24000),
+            ("Table 3.1\nN = 2000", b31, 1, 1000 if quick else 12000),
+            ("10 x Table 3.1\nN = 20000", b31, 10, 100 if quick else 1200)]
+    out = engine.loaded_throughput(beds, 2 if quick else 5, busy_processes=busy_processes)
+    out["chunks_on_one_thread"] = engine.chunks_on_one_thread(beds, 2 if quick else 6)
     return out
 
 

@@ -441,6 +441,19 @@ def _sum_buffers(lo, hi, force_buf, torque):
     call it: the update loop itself then has no loop over buffers (which
     cost it about 3 of its 10 ns per particle)."""
     frictional = torque.shape[1] != 0
+    if force_buf.shape[0] == 2:          # two buffers (two threads): no loop over buffers
+        for k in range(lo, hi):
+            i = np.uint32(k)
+            force_buf[0, i, 0] += force_buf[1, i, 0]
+            force_buf[0, i, 1] += force_buf[1, i, 1]
+            force_buf[1, i, 0] = 0.0
+            force_buf[1, i, 1] = 0.0
+        if frictional:
+            for k in range(lo, hi):
+                i = np.uint32(k)
+                torque[0, i] += torque[1, i]
+                torque[1, i] = 0.0
+        return
     for k in range(lo, hi):
         i = np.uint32(k)
         fx = force_buf[0, i, 0]
