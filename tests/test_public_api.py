@@ -26,7 +26,7 @@ PUBLIC_MODULES = [
     "dem.analysis.crosscheck", "dem.plot.crosscheck", "dem.studies.crosscheck",
     "dem.plot.shallow", "dem.studies.shallow", "bounceball.bench", "dem.bench",
     "dem.bench.engine", "dem.bench.lammps", "dem.bench.accuracy", "dem.bench.sorting",
-    "dem.bench.energy", "dem.bench.fields", "dem.bench.coldstart", "dem.bench.drift",
+    "dem.bench.energy", "dem.bench.fields", "dem.bench.instructions", "dem.bench.coldstart", "dem.bench.drift",
     "dem.bench.targets", "dem.bench.profile",
     "dem.plot.bench",
     "dem", "dem.analysis", "dem.analysis.compare", "dem.analysis.convection",

@@ -65,6 +65,11 @@ def _small_scene():
     return scenes.shallow_bed(**SMALL)
 
 
+def _state_file():
+    from dem.bench.instructions import save_state
+    return save_state(_settled_small(), scratch("state.npz")())
+
+
 def _settled_small():
     """A settled small bed (fresh each call: the benchmarks step copies of it)."""
     sim = dem.Simulation(_small_scene(), threads=1)
@@ -878,6 +883,14 @@ ENTRIES: dict[str, Entry] = {
     "bench.engine.chunks_on_one_thread": Entry(
         lambda **kw: __import__("dem.bench").bench.engine.chunks_on_one_thread(**kw),
         lambda: {"beds": [("b", _settled_small(), 1, 2)], "repeats": 1}),
+    "bench.instructions.instructions_per_particle_step": Entry(
+        lambda **kw: __import__("dem.bench.instructions").bench.instructions
+        .instructions_per_particle_step(**kw),
+        lambda: {"src": pathlib.Path(dem.__file__).parents[1], "state": Make(_state_file),
+                 "preset": "table_2_3", "n_particles": 40}),
+    "bench.instructions.save_state": Entry(
+        lambda **kw: __import__("dem.bench.instructions").bench.instructions.save_state(**kw),
+        lambda: {"sim": _settled_small(), "path": Make(scratch("s.npz"))}),
     "bench.engine.restitution_vs_dt": Entry(
         lambda **kw: __import__("dem.bench").bench.engine.restitution_vs_dt(**kw),
         lambda: {"restitutions": [0.8], "dt_fractions": [0.1]}),
@@ -1764,6 +1777,15 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("bench.profile.pass_times", "scene", v) for v in (None, "table_2_3")],
     *[bad("bench.profile.pass_times", k, v) for k in ("threads", "steps", "repeats")
       for v in (0, 1.5)],
+    *[bad("bench.instructions.instructions_per_particle_step", "src", v)
+      for v in ("/nonexistent", Make(lambda: scratch("empty")()))],
+    *[bad("bench.instructions.instructions_per_particle_step", "state", v)
+      for v in ("/nonexistent.npz",)],
+    *[bad("bench.instructions.instructions_per_particle_step", "steps", v)
+      for v in ((100,), (500, 100), (100, 100), (0, 10), (1.5, 3))],
+    *[bad("bench.instructions.instructions_per_particle_step", k, v)
+      for k in ("n_particles", "threads") for v in (0, 2.5)],
+    *[bad("bench.instructions.save_state", "sim", v) for v in (None, "sim")],
     *[bad("bench.engine.chunks_on_one_thread", "beds", v)
       for v in ([], [("b", None, 1, 2)], [("b",)], [("", Make(_settled_small), 1, 2)])],
     *[bad("bench.engine.chunks_on_one_thread", "repeats", v) for v in (0, 1.5)],

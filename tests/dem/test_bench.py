@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 
 import matplotlib
 
@@ -508,3 +509,20 @@ def test_targets_list_the_fallback_cost():
                                                "Table_3_1": {"ratio": 0.95}}}}
     e = issue28_targets(res)["load fallback: 2 chunks on 1 OS thread vs 1 chunk, least over beds"]
     assert e["measured"] == 0.85 and e["at_bed"] == "Table_2_3" and e["met"] is False
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(shutil.which("valgrind") is None, reason="needs valgrind")
+def test_instructions_per_particle_step_is_repeatable(tmp_path, base):
+    """The callgrind count of the same steps of the same state is the same
+    number twice (to a few instructions per particle-step) and positive."""
+    import pathlib
+    from dem.bench.instructions import instructions_per_particle_step, save_state
+    import dem as _dem
+    state = save_state(base, tmp_path / "state.npz")
+    src = pathlib.Path(_dem.__file__).parents[1]
+    kw = dict(threads=1, steps=(20, 60), cache_dir=tmp_path / "cache")
+    a = instructions_per_particle_step(src, state, "table_4_1", base.scene.n_particles, **kw)
+    b = instructions_per_particle_step(src, state, "table_4_1", base.scene.n_particles, **kw)
+    assert a["instructions_per_particle_step"] > 50
+    assert abs(a["instructions_per_particle_step"] - b["instructions_per_particle_step"]) < 2.0

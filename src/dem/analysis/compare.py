@@ -17,6 +17,7 @@ SI units; flight times in drive periods T.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -376,8 +377,10 @@ def sweep_shift(before, after, *, alpha: float = 0.05) -> pd.DataFrame:
             row[f"{q}_shift"] = m[1] - m[0]
             ok = se > 0                      # False for NaN too
             row[f"{q}_z"] = row[f"{q}_shift"] / se if ok else float("nan")
-            row[f"{q}_p"] = (float(stats.ttest_ind(vals[1], vals[0], equal_var=False).pvalue)
-                             if ok else float("nan"))
+            with warnings.catch_warnings():      # seeds alike to the last digits: p stands
+                warnings.simplefilter("ignore", RuntimeWarning)
+                row[f"{q}_p"] = (float(stats.ttest_ind(vals[1], vals[0], equal_var=False).pvalue)
+                                 if ok else float("nan"))
             moved |= bool(row[f"{q}_p"] < alpha)
         row["moved"] = moved
         rows.append(row)

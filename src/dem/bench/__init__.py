@@ -16,6 +16,8 @@
                (:mod:`dem.bench.fields`)
     profile    where a one-thread step's time goes over a cycle: pair rejection,
                contacts, walls, update, rebuild (:mod:`dem.bench.profile`)
+    instructions  instructions per particle-step under valgrind's callgrind, a
+               count the machine's load does not move (:mod:`dem.bench.instructions`)
     targets    issue 28's targets beside a benchmark's numbers: where two
                threads start to pay, the two-core comparison, the machine's
                limit (:mod:`dem.bench.targets`)
@@ -32,6 +34,6 @@ Example
 >>> base = engine.settled(dem.Scene.preset("table_2_3"))      # doctest: +SKIP
 >>> engine.scaling(base, (1000, 10000), steps=200)           # doctest: +SKIP
 """
-from . import accuracy, energy, engine, fields, lammps, profile, sorting, targets
+from . import accuracy, energy, engine, fields, instructions, lammps, profile, sorting, targets
 
-__all__ = ["engine", "lammps", "accuracy", "sorting", "energy", "fields", "profile", "targets"]
+__all__ = ["engine", "lammps", "accuracy", "sorting", "energy", "fields", "profile", "instructions", "targets"]
