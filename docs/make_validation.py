@@ -1151,13 +1151,17 @@ def bench_table() -> str:
             f"particle-steps/s in aggregate. Compile from an empty numba cache "
             f"{g(c['cold_compile_s'], 3)} s ({g(c.get('cold_compile_cpu_s', c['cold_compile_s']), 3)} s "
             f"of CPU), load from the cache {g(c['cached_load_s'], 2)} s.", ""]
-    pr = b.get("parts_run")
-    if pr:
-        la = pr["machine"]["load_average_at_start"]
-        out += [f"The {', '.join(pr['parts'])} figures come from a later run of their own "
-                f"(``python figures/bench_dem.py --parts {' '.join(pr['parts'])}``, load "
-                f"{g(la[0], 2)} at its start); every other figure here is from the whole "
-                f"benchmark run.", ""]
+    runs = b.get("parts_runs", [b["parts_run"]] if "parts_run" in b else [])
+    if runs:
+        said = []
+        for pr in runs:
+            la = pr["machine"]["load_average_at_start"]
+            cmd = ("--loaded-only" if pr["parts"] == ["loaded"]
+                   else f"--parts {','.join(pr['parts'])}")
+            said.append(f"the {', '.join(pr['parts'])} figures from "
+                        f"``python figures/bench_dem.py {cmd}`` (load {g(la[0], 2)} at its start)")
+        out += ["Later runs of their own replaced parts of it: " + "; ".join(said)
+                + ". Every other figure here is from the whole benchmark run.", ""]
     return "\n".join(out)
 
 

@@ -114,6 +114,12 @@ def add_targets(results: dict, quick: bool) -> dict:
     return results
 
 
+def later_runs(stored: dict) -> list:
+    """The ``--parts`` / ``--loaded-only`` runs a stored JSON records after its
+    whole run (older files: one ``parts_run``)."""
+    return list(stored.get("parts_runs", [stored["parts_run"]] if "parts_run" in stored else []))
+
+
 PARTS = ("compile", "beds", "loaded", "full_run", "sweep", "scaling", "frictionless",
          "restitution")
 
@@ -165,6 +171,11 @@ def main():
         # interleaved in time: the machine's own load, the explicit busy loops, again
         results["loaded_ambient"] = loaded_case(q, bases, busy_processes=0)
         results["loaded"] = loaded_case(q, bases)
+        results["parts_runs"] = later_runs(results) + [{"parts": ["loaded"], "machine": {
+            "load_average_at_start": results["loaded_ambient"]["load_average_at_start"]}}]
+        results.pop("parts_run", None)
+        kept = results.get("kept_from_previous_run", {})
+        kept["keys"] = [k for k in kept.get("keys", []) if k != "loaded"]
         (out / f"{stem}.json").write_text(json.dumps(results, indent=2, default=float))
         for key in ("loaded_ambient", "loaded"):
             print(key, json.dumps({k: v for k, v in results[key].items() if k != "runs"},
@@ -220,9 +231,10 @@ def main():
                 and k not in ("kept_from_previous_run",)]
         if "beds" not in parts:
             kept += [k for k in old if k.startswith("ratios_")]
-        # the stored run's machine and parts stay (listed as kept); this run's: parts_run
-        results["parts_run"] = {"parts": results.pop("parts"), "machine": results.pop("machine")}
-        kept = [k for k in kept if k != "parts_run"] + ["machine", "parts"]
+        # the stored run's machine and parts stay (listed as kept); this run's joins parts_runs
+        results["parts_runs"] = later_runs(old) + [
+            {"parts": results.pop("parts"), "machine": results.pop("machine")}]
+        kept = [k for k in kept if k not in ("parts_run", "parts_runs")] + ["machine", "parts"]
         merged = {k: results.get(k, old[k]) for k in old if k in results or k in kept}
         results = merged | {k: v for k, v in results.items() if k not in merged}
         if kept:

@@ -104,6 +104,6 @@ Scaling (tiled Table 2.3 beds, ns per particle-step; LAMMPS: its faster style):
      - 29.4
      - 243
 
-The thesis's whole Table 2.3 run (60 cycles) takes 30 s on 1 thread (Table 2.2: 8.1 CPU h on a 50 MHz Sparc 20). Two independent Table 2.3 runs at once (sweep mode): 66.0e6 particle-steps/s in aggregate. Compile from an empty numba cache 36.0 s (36.1 s of CPU), load from the cache 2.2 s.
+The thesis's whole Table 2.3 run (60 cycles) takes 30 s on 1 thread (Table 2.2: 8.1 CPU h on a 50 MHz Sparc 20). Two independent Table 2.3 runs at once (sweep mode): 66.0e6 particle-steps/s in aggregate. Compile from an empty numba cache 19.6 s (19.8 s of CPU), load from the cache 2.7 s.
 
-The full_run figures come from a later run of their own (``python figures/bench_dem.py --parts full_run``, load 1.4 at its start); every other figure here is from the whole benchmark run.
+Later runs of their own replaced parts of it: the full_run figures from ``python figures/bench_dem.py --parts full_run`` (load 1.4 at its start); the compile figures from ``python figures/bench_dem.py --parts compile`` (load 1.9 at its start); the loaded figures from ``python figures/bench_dem.py --loaded-only`` (load 1.3 at its start). Every other figure here is from the whole benchmark run.
