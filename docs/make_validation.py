@@ -381,9 +381,23 @@ def thresholds_flights():
                        ("10", "h0/d 10, W/d 40"), ("40", "h0/d 40, W/d 40")):
         e = d[key]
         star = g(e["gamma_star"], 3) if e["gamma_star"] is not None else "not reached"
-        parts.append(f"{label}: Γ'₁ {g(e['gamma_prime'], 3)}, Γ*₁ {star}")
-    return Ours("; ".join(parts), "3 seeds pooled, ΔΓ = 0.2, 20 cycles",
+        part = f"{label}: pooled Γ'₁ {g(e['gamma_prime'], 3)}, Γ*₁ {star}"
+        if "seeds" in e:   # each seed located alone
+            part += " (" + ", ".join(_seed_spread(e["seeds"], k, name) for k, name in
+                                      (("gamma_prime", "Γ'₁"), ("gamma_star", "Γ*₁"))) + ")"
+        parts.append(part)
+    return Ours("; ".join(parts), "3 seeds, pooled and each seed alone; ΔΓ = 0.2, 20 cycles",
                 "figures/data/deep_thresholds.json")
+
+
+def _seed_spread(s: dict, key: str, name: str) -> str:
+    """'Γ'₁ per seed 3.85 / 3.86 / 3.90: 3.87 ± 0.02' from seed_thresholds()."""
+    vals = " / ".join("–" if b[key] is None else f"{b[key]:.2f}" for b in s["by_seed"])
+    st = s[key]
+    if not st["crossed"]:
+        return f"{name} per seed: none crosses"
+    sd = f" ± {st['std']:.2f}" if st["std"] is not None else ""
+    return f"{name} per seed {vals}: {st['mean']:.2f}{sd}"
 
 
 # ------------------------------------------------------------------ chapter 4

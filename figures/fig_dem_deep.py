@@ -13,7 +13,7 @@ import pandas as pd
 import bounceball as bb
 from _common import HERE, save
 from dem.analysis.measure import (ALTERNATION_LEVEL as ALT, FLIGHT_RATE_LEVEL as RATE,
-                         flight_thresholds, flights_per_cycle)
+                         flight_thresholds, flights_per_cycle, seed_thresholds)
 from dem_deep_sweep import STORE, study_of
 
 # kinds of motion (dem.measure.classify_period): period-n repeats every n drive cycles
@@ -65,9 +65,8 @@ def main():
     irr = summ[~summ.dem_kind.str.startswith("period")]
     ax.plot(irr.gamma, np.full(len(irr), 0.06), "x", color="0.3", ms=5,
             label="DEM irregular (no repeat within 0.05 T)")
-    thr = {h: flight_thresholds(data[h][1], data[h][0]) for h in depths}
-    if full:
-        thr["20_w100"] = flight_thresholds(summ, raw)
+    thr = {h: {**flight_thresholds(s_, r_), "seeds": seed_thresholds(r_)}
+           for h, (r_, s_) in data.items()}
     t20 = thr["20_w100" if full else 20]
     map_gp, map_gs = bb.thresholds(0.0)[1], bb.gamma_star()
     for x, name, col in ((map_gp, "map Γ'₁", "k"), (map_gs, "map Γ*₁", "k"),

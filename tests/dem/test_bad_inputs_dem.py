@@ -637,6 +637,7 @@ ENTRIES: dict[str, Entry] = {
                                lambda: dict(summary=pd.DataFrame({"gamma": [2.0, 3.0],
                                                                   "dem_alternation": [0.0, 0.2]}),
                                             runs=_runs())),
+    "seed_thresholds": Entry(measure.seed_thresholds, lambda: {"runs": _runs()}),
     "summarize": Entry(summarize, lambda: {"runs": _runs()}),
     "run_kinds": Entry(run_kinds, lambda: {"runs": _runs()}),
     "sweep_shift": Entry(sweep_shift, lambda: {"before": _runs(), "after": _runs()}),
@@ -1450,6 +1451,12 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("flight_thresholds", "summary", v) for v in (None, pd.DataFrame({"x": [1.0]}))],
     *[bad("flight_thresholds", p, v) for p in ("alternation_level", "rate_level", "long_flight")
       for v in (NAN, -1.0, 0.0)],
+    *[bad("seed_thresholds", "runs", v) for v in (None, _runs().drop(columns="seed"),
+                                                  _runs().assign(error="SimulationError"))],
+    *[bad("seed_thresholds", p, v) for p in ("alternation_level", "rate_level")
+      for v in (NAN, -1.0, 0.0)],
+    good("seed_thresholds", "runs", _runs(),
+         lambda r: r["gamma_prime"]["crossed"] == 1 and r["by_seed"][0]["gamma_prime"] == 2.5),
     *[bad("summarize", "runs", v) for v in (None, pd.DataFrame({"x": [1.0]}))],
     *[bad("summarize", "restitution", v) for v in (NAN, 2.0, -0.5)],
     *[bad("summarize", "gammas", v) for v in ([NAN], [-1.0], "2", [])],

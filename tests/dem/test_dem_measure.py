@@ -8,7 +8,8 @@ import pytest
 
 import bounceball as bb
 from dem.analysis.measure import (alternation, classify_period, detect_flights, expansion,
-                         first_crossing, flight_thresholds, flights_per_cycle, temperature_cycles)
+                         first_crossing, flight_thresholds, flights_per_cycle, seed_thresholds,
+                         temperature_cycles)
 
 F = 20.0
 W = 1.0e-2   # bed weight [N]
@@ -227,3 +228,32 @@ def test_flights_per_cycle_and_thresholds_on_synthetic_sweeps():
         flights_per_cycle(runs.drop(columns="all_flights"))
     with pytest.raises(ValueError, match="alternation_level"):
         flight_thresholds(summary, runs, alternation_level=-1)
+
+
+def test_seed_thresholds_locate_each_seed_on_synthetic_sweeps():
+    gammas = np.round(np.arange(3.0, 6.01, 0.5), 2)
+    rates = np.array([1.0, 1.0, 1.0, 1.0, 0.875, 0.625, 0.5])   # 0.75 crossed at 5.25
+    runs = _runs(gammas, rates, seeds=3)
+    # seed s: alternation 0 below 3.5 + 0.5 s, 0.3 from there: crossing 1/3 of the step before
+    step = {s: 3.5 + 0.5 * s for s in range(3)}
+    runs["alternation"] = [0.3 if (r.seed in step and r.gamma >= step[r.seed]) else 0.0
+                           for r in runs.itertuples()]
+    got = seed_thresholds(runs)
+    gp = [b["gamma_prime"] for b in got["by_seed"]]
+    assert [b["seed"] for b in got["by_seed"]] == [0, 1, 2]       # the failed run's seed 99 left out
+    assert gp == pytest.approx([step[s] - 0.5 * 2 / 3 for s in range(3)])
+    assert got["gamma_prime"]["mean"] == pytest.approx(np.mean(gp))
+    assert got["gamma_prime"]["std"] == pytest.approx(0.5)
+    assert got["gamma_star"] == {"mean": pytest.approx(5.25), "std": pytest.approx(0.0),
+                                 "crossed": 3}
+    # a seed that never doubles counts as not crossed, not as a number
+    runs.loc[runs.seed == 2, "alternation"] = 0.0
+    got = seed_thresholds(runs)
+    assert got["by_seed"][2] == {"seed": 2, "gamma_prime": None, "gamma_star": None}
+    assert got["gamma_prime"]["crossed"] == 2
+    one = seed_thresholds(runs[runs.seed == 0])
+    assert one["gamma_prime"]["std"] is None and one["gamma_prime"]["crossed"] == 1
+    with pytest.raises(ValueError, match="runs lacks the columns"):
+        seed_thresholds(runs.drop(columns="alternation"))
+    with pytest.raises(ValueError, match="no successful run"):
+        seed_thresholds(runs[runs.error.notna()])

@@ -36,7 +36,8 @@ from bounceball.validation import check_int, check_real
 
 __all__ = ["detect_flights", "classify_period", "alternation", "expansion", "temperature_cycles",
            "TEMPERATURE_CRITERIA", "THESIS_FLOOR_FRACTION",
-           "first_crossing", "flights_per_cycle", "flight_thresholds", "ALTERNATION_LEVEL",
+           "first_crossing", "flights_per_cycle", "flight_thresholds", "seed_thresholds",
+           "ALTERNATION_LEVEL",
            "FLIGHT_RATE_LEVEL", "LONG_FLIGHT"]
 
 #: Odd/even flight alternation [T] above which a bed counts as period-doubled.
@@ -456,3 +457,48 @@ def flight_thresholds(summary: pd.DataFrame, runs: pd.DataFrame | None = None, *
     p2 = np.where(kind == "period-2")[0]
     gp = float(0.5 * (g[p2[0]] + g[p2[0] - 1])) if p2.size and p2[0] > 0 else None
     return {"gamma_prime": gp, "gamma_star": None, "method": "first period-2 (majority)"}
+
+
+def seed_thresholds(runs: pd.DataFrame, *, alternation_level: float = ALTERNATION_LEVEL,
+                    rate_level: float = FLIGHT_RATE_LEVEL) -> dict:
+    """Gamma'_1 and Gamma*_1 of each seed alone, and their spread over seeds.
+
+    :func:`flight_thresholds` applied to one seed's runs at a time: its
+    Gamma'_1 where that seed's alternation (column ``alternation``) first
+    rises through ``alternation_level``, its Gamma*_1 where its flights per
+    cycle first fall through ``rate_level`` above it. The pooled locator
+    averages the seeds first; the spread here says how far a single run of
+    the bed can place a threshold.
+
+    Parameters
+    ----------
+    runs : DataFrame
+        One row per run (:attr:`dem.Comparison.flights`): ``gamma``, ``seed``,
+        ``alternation``, ``all_flights``, ``cycles``, ``transient_cycles``;
+        rows with an ``error`` are left out.
+
+    Returns
+    -------
+    dict with ``by_seed`` (list of ``{"seed", "gamma_prime", "gamma_star"}``,
+    None where a seed does not cross) and, for each threshold, ``mean``,
+    ``std`` (ddof 1, None below two crossing seeds) and ``crossed`` (how
+    many seeds cross) under ``gamma_prime`` and ``gamma_star``.
+    """
+    ok = _ok_runs(runs, ["gamma", "seed", "alternation", "all_flights", "cycles",
+                         "transient_cycles"])
+    if ok.empty:
+        raise ValueError("runs has no successful run")
+    by_seed = []
+    for seed, r in ok.groupby("seed", sort=True):
+        summ = r.groupby("gamma", as_index=False)["alternation"].mean().rename(
+            columns={"alternation": "dem_alternation"})
+        d = flight_thresholds(summ, r, alternation_level=alternation_level,
+                              rate_level=rate_level)
+        by_seed.append({"seed": int(seed), "gamma_prime": d["gamma_prime"],
+                        "gamma_star": d["gamma_star"]})
+    out: dict = {"by_seed": by_seed}
+    for k in ("gamma_prime", "gamma_star"):
+        v = np.array([b[k] for b in by_seed if b[k] is not None], dtype=float)
+        out[k] = {"mean": float(v.mean()) if v.size else None,
+                  "std": float(v.std(ddof=1)) if v.size > 1 else None, "crossed": int(v.size)}
+    return out
