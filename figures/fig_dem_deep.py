@@ -8,17 +8,12 @@ import json
 
 import matplotlib.pyplot as plt
 import numpy as np
-import pandas as pd
 
 import bounceball as bb
 from _common import HERE, save
-from dem.analysis.measure import (ALTERNATION_LEVEL as ALT, FLIGHT_RATE_LEVEL as RATE,
-                         flight_thresholds, flights_per_cycle, seed_thresholds)
+from dem.analysis.measure import flight_thresholds, seed_thresholds
+from dem.plot import plot_flight_kinds, plot_threshold_signals
 from dem_deep_sweep import STORE, study_of
-
-# kinds of motion (dem.measure.classify_period): period-n repeats every n drive cycles
-COLORS = {"period-1": "C0", "period-2": "C3", "period-3": "C4", "period-4": "C1", "irregular": "0.5"}
-LABELS = {"irregular": "irregular (no repeat within 0.05 T)"}
 
 
 def main():
@@ -80,53 +75,15 @@ def main():
     ax.set_title(f"Deep bed (Table 3.1 parameters, h0/d = 20, W/d = {width_main}, 3 seeds) "
                  "vs the inelastic ball", fontsize=8)
     ax.legend(fontsize=6.5, loc="upper left")
-    sets = [(f"h0/d={h}, W/d=40", data[h]) for h in depths]
+    sets = {f"h0/d={h}, W/d=40": data[h] for h in depths}
     if full:
-        sets.append(("h0/d=20, W/d=100", (raw, summ)))
-    for lab, (r_, s_) in sets:
-        sty = "k.-" if "100" in lab else "o-"
-        if "dem_alternation" in s_:
-            ax_alt.plot(s_.gamma, s_.dem_alternation, sty, ms=2, lw=0.8, label=lab)
-        if "all_flights" in r_:
-            fr = flights_per_cycle(r_)
-            ax_rate.plot(fr.index, fr.to_numpy(), sty, ms=2, lw=0.8, label=lab)
-    ax_alt.axhline(ALT, color="k", lw=0.6, ls=":")
-    ax_alt.set_ylabel("odd/even alternation [T]", fontsize=7)
-    ax_alt.set_title(f"Γ'₁: alternation first > {ALT} T", fontsize=7)
-    ax_alt.legend(fontsize=5.5, loc="upper left")   # Γ < 3.5: every curve is near 0 there
-    ax_rate.axhline(RATE, color="k", lw=0.6, ls=":")
-    ax_rate.set_ylabel("flights per cycle", fontsize=7)
-    ax_rate.set_xlabel("Γ")
-    ax_rate.set_title(f"Γ*₁: flights per cycle first < {RATE} above Γ'₁", fontsize=7)
-    for a_ in (ax_alt, ax_rate):
-        a_.tick_params(labelsize=6)
+        sets["h0/d=20, W/d=100"] = (raw, summ)
+    plot_threshold_signals(sets, ax_alt, ax_rate)
     fig.tight_layout()
     save(fig, "fig_dem_7_4_overlay.png")
 
     fig, ax = plt.subplots(figsize=(7, 3.2))
-    for h in depths:
-        r, s = data[h]
-        for g, k in zip(s.gamma, s.dem_kind):
-            ax.scatter(g, h, color=COLORS.get(k, "k"), marker="s", s=60)
-        if "dem_alternation" in s:
-            big = s[s.dem_alternation > ALT]
-            ax.scatter(big.gamma, np.full(len(big), h), facecolor="none", edgecolor="k", marker="o",
-                       s=110, lw=0.8)
-        fr = flights_per_cycle(r) if "all_flights" in r else pd.Series(dtype=float)
-        slow = fr[fr < RATE]
-        ax.scatter(slow.index, np.full(len(slow), h), color="w", marker="v", s=14)
-    seen = {k for h in depths for k in data[h][1].dem_kind}
-    for k, c in COLORS.items():
-        if k in seen:   # legend entries only for the kinds that occur
-            ax.scatter([], [], color=c, marker="s", label=LABELS.get(k, k))
-    ax.scatter([], [], facecolor="none", edgecolor="k", marker="o", label=f"alternation > {ALT} T")
-    ax.scatter([], [], color="w", edgecolor="k", marker="v", s=14,
-               label=f"< {RATE} flights per cycle (long flights over 2 cycles)")
-    ax.set_yticks(depths)
-    ax.set_ylim(min(depths) - 8, max(depths) + 8)
-    ax.set_xlabel("Γ")
-    ax.set_ylabel("bed depth  $h_0/d$")
-    ax.legend(fontsize=6, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.22))
+    plot_flight_kinds({h: data[h] for h in depths}, ax)
     fig.suptitle("DEM flight behaviour (majority of 3 seeds; Table 3.1 parameters, W/d = 40; "
                  "period-n: repeats every n drive cycles)", fontsize=8)
     save(fig, "fig_dem_phase_map.png")

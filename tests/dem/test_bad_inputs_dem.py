@@ -178,6 +178,11 @@ def _runs():
                          "alternation": [0.0, 0.2], "error": [None, None]})
 
 
+def _deep_summary():
+    return pd.DataFrame({"gamma": [2.0, 3.0], "dem_kind": ["period-1", "period-2"],
+                         "dem_alternation": [0.0, 0.2]})
+
+
 # dem.waves fixtures: a standing f/2 sway in 4 bins over 8 cycles, alternating profiles
 def _bin_series(cycles=8, fill=True):
     from dem import waves
@@ -1158,6 +1163,10 @@ ENTRIES: dict[str, Entry] = {
                                   lambda: {"table": _comparison()()}),
     "plot.plot_sweep_shift": Entry(drawn(dplot.plot_sweep_shift),
                                    lambda: {"shift": sweep_shift(_runs(), _runs())}),
+    "plot.plot_flight_kinds": Entry(drawn(dplot.plot_flight_kinds),
+                                    lambda: {"beds": {10: (_runs(), _deep_summary())}}),
+    "plot.plot_threshold_signals": Entry(drawn(dplot.plot_threshold_signals),
+                                         lambda: {"beds": {"h0/d 10": (_runs(), _deep_summary())}}),
     "plot.save_figure": Entry(drawn(dplot.save_figure),
                               lambda: {"fig": Make(new_figure), "path": Make(scratch("f.png")),
                                        "dpi": 20.0}),
@@ -2480,6 +2489,20 @@ def _plot_cases() -> list[Case]:
         good(P, "min_flight", 0.0, _flight_spans(4)),
         *[bad(P, "shade", v) for v in ("yes", 1, None)],
         good(P, "shade", False, _flight_spans(0)),
+        # ---- plot_flight_kinds, plot_threshold_signals
+        *[bad(P_, "beds", v) for P_ in ("plot.plot_flight_kinds", "plot.plot_threshold_signals")
+          for v in (None, {}, [1.0], {10: 5}, {10: (_runs(), 5)},
+                    Make(lambda: {10: (_runs().drop(columns="all_flights"), _deep_summary())}),
+                    Make(lambda: {10: (_runs(), _deep_summary().drop(columns="dem_kind"))}))],
+        *[bad("plot.plot_flight_kinds", "beds", Make(lambda k=k: {k: (_runs(), _deep_summary())}))
+          for k in ("10", -10.0, NAN, True)],
+        *[bad(P_, p, v) for P_ in ("plot.plot_flight_kinds", "plot.plot_threshold_signals")
+          for p in ("alternation_level", "rate_level") for v in (0.0, NAN, "0.1", -1.0)],
+        bad("plot.plot_threshold_signals", "ax_rate", Make(lambda: new_figure().add_subplot())),
+        bad("plot.plot_threshold_signals", "ax_rate", Make(new_figure)),
+        good("plot.plot_flight_kinds", "alternation_level", 0.15,
+             lambda g: g["0.collection0.offsets"].tolist() == [[2.0, 10.0]]),
+        good("plot.plot_threshold_signals", "rate_level", 0.5, lambda g: g["n_axes"] == 2),
         # ---- plot_sweep_shift
         *[bad("plot.plot_sweep_shift", "shift", v)
           for v in (None, [1.0], pd.DataFrame({"x": [1.0]}), pd.DataFrame({"gamma": [1.0]}))],

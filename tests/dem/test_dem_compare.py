@@ -248,3 +248,56 @@ def test_flights_result_shift_from_counts_moves_against_chance():
     assert d["thresholds"]["before"]["gamma_prime"] is None     # no alternation anywhere
     with pytest.raises(TypeError, match="before"):
         after.shift_from(before.table)
+
+
+def _bed(gammas, kinds, alternation, rates, cycles=20.0, transient=4.0):
+    """A synthetic deep-bed sweep: per Gamma one run per seed (2 seeds) with
+    ``rate`` flights per cycle, and a summary with the given kinds and alternation."""
+    runs = pd.DataFrame([{"gamma": g, "seed": s, "cycles": cycles, "transient_cycles": transient,
+                          "all_flights": [0.7] * int(round(r * (cycles - transient))), "error": None}
+                         for g, r in zip(gammas, rates) for s in range(2)])
+    summ = pd.DataFrame({"gamma": gammas, "dem_kind": kinds, "dem_alternation": alternation})
+    return runs, summ
+
+
+def test_plot_flight_kinds_marks_kinds_doubling_and_long_flights():
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.colors import to_rgba
+    from dem.plot import KIND_COLORS, plot_flight_kinds
+    g = [3.0, 4.0, 5.0]
+    beds = {10: _bed(g, ["period-1", "period-2", "irregular"], [0.0, 0.3, 0.05], [1.0, 1.0, 0.5]),
+            40: _bed(g, ["period-1", "period-1", "period-2"], [0.0, 0.05, 0.2], [1.0, 1.0, 1.0])}
+    ax = plot_flight_kinds(beds)
+    squares = {(tuple(c.get_offsets()[0]), tuple(c.get_facecolor()[0])) for c in ax.collections
+               if len(c.get_offsets()) == 1 and c.get_sizes()[0] == 60}
+    want = {((gg, h), to_rgba(KIND_COLORS[k])) for h, (_, s) in beds.items()
+            for gg, k in zip(s.gamma, s.dem_kind)}
+    assert squares == want
+    rings = np.concatenate([c.get_offsets() for c in ax.collections if c.get_sizes()[0] == 110])
+    assert sorted(map(tuple, rings)) == [(4.0, 10.0), (5.0, 40.0)]     # alternation > 0.1 T
+    slow = np.concatenate([c.get_offsets() for c in ax.collections if c.get_sizes()[0] == 14])
+    assert [tuple(x) for x in slow] == [(5.0, 10.0)]                  # < 0.75 flights a cycle
+    assert list(ax.get_yticks()) == [10, 40]
+    labels = ax.get_legend_handles_labels()[1]
+    assert "period-3" not in labels and "irregular (no repeat within 0.05 T)" in labels
+    with pytest.raises(ValueError, match="keys must be the depths"):
+        plot_flight_kinds({"deep": beds[10]})
+
+
+def test_plot_threshold_signals_draws_each_beds_signals():
+    import matplotlib
+    matplotlib.use("Agg")
+    from dem.analysis.measure import flights_per_cycle
+    from dem.plot import plot_threshold_signals
+    g = [3.0, 4.0, 5.0]
+    beds = {"h0/d=10": _bed(g, ["period-1"] * 3, [0.0, 0.3, 0.05], [1.0, 1.0, 0.5]),
+            "h0/d=20, W/d=100": _bed(g, ["period-1"] * 3, [0.0, 0.05, 0.2], [1.0, 0.875, 0.625])}
+    a1, a2 = plot_threshold_signals(beds, alternation_level=0.2, rate_level=0.6)
+    for (lab, (runs, s)), la, lr in zip(beds.items(), a1.lines, a2.lines):
+        assert la.get_label() == lab and list(la.get_ydata()) == list(s.dem_alternation)
+        assert list(lr.get_ydata()) == list(flights_per_cycle(runs).to_numpy())
+    assert a1.lines[1].get_color() == "k" and a1.lines[0].get_color() != "k"
+    assert a1.lines[-1].get_ydata()[0] == 0.2 and a2.lines[-1].get_ydata()[0] == 0.6
+    with pytest.raises(ValueError, match="given together"):
+        plot_threshold_signals(beds, a1, None)

@@ -36,4 +36,5 @@ Example
 """
 from . import accuracy, energy, engine, fields, instructions, lammps, profile, sorting, targets
 
-__all__ = ["engine", "lammps", "accuracy", "sorting", "energy", "fields", "profile", "instructions", "targets"]
+__all__ = ["engine", "lammps", "accuracy", "sorting", "energy", "fields", "profile", "instructions",
+           "targets"]

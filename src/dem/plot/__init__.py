@@ -3,7 +3,8 @@
     bed          a bed as discs to scale with its walls (:func:`draw_bed`), movies (:func:`animate`)
     probes       the probe time series with the detected flights shaded (:func:`plot_probes`)
     comparison   DEM flight times beside the ball-on-a-plate map (:func:`plot_comparison`),
-                 what moved between two sweeps (:func:`plot_sweep_shift`)
+                 what moved between two sweeps (:func:`plot_sweep_shift`), a deep-bed
+                 sweep's phase map (:func:`plot_flight_kinds`) and threshold signals
     crosscheck   dem against LAMMPS: flights, single contacts, compaction (issue 8)
     shallow      the shallow bed: figs 4.8, 4.9, the drop test, Gamma_c trends (ch. 4.3)
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
@@ -20,7 +21,8 @@ bad input raises ``ValueError``/``TypeError`` naming the parameter.
 from .bed import (COLOR_BY, MAX_FRAME_PIXELS, MAX_FRAMES, MAX_GIF_PIXELS, MAX_MOVIE_DPI, animate,
                   draw_bed, save_figure)
 from . import convection
-from .comparison import plot_comparison, plot_sweep_shift
+from .comparison import (KIND_COLORS, plot_comparison, plot_flight_kinds, plot_sweep_shift,
+                         plot_threshold_signals)
 from .crosscheck import plot_compaction, plot_crosscheck, plot_crosscheck_flights
 from .convection import plot_convection_study
 from .fields import plot_long_term_velocity, plot_phase_velocity, plot_surface_profile
@@ -33,6 +35,7 @@ from .waves import (plot_bin_spectra, plot_dispersion, plot_kink_spacing, plot_k
                     plot_surface_waves, plot_wave_shapes, plot_wavelengths)
 
 __all__ = ["draw_bed", "animate", "save_figure", "plot_probes", "plot_comparison", "plot_sweep_shift",
+           "plot_flight_kinds", "plot_threshold_signals", "KIND_COLORS",
            "plot_long_term_velocity", "plot_surface_profile", "plot_phase_velocity",
            "plot_bin_spectra", "plot_surface_waves", "plot_kinks", "plot_dispersion", "plot_phase_map",
            "plot_wavelengths", "plot_kink_spacing", "plot_wave_shapes",

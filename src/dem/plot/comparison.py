@@ -174,3 +174,143 @@ def plot_sweep_shift(shift: pd.DataFrame, ax=None, *, quantity: str = "mean_flig
     tw.set_ylabel("shift / standard error")
     ax.legend(loc="upper left", fontsize=7, frameon=False)
     return ax
+
+
+# ------------------------------------------------ deep-bed sweeps (fig 7.4, 3.8)
+#: Colours of the kinds of motion (:func:`dem.analysis.measure.classify_period`).
+KIND_COLORS = {"period-1": "C0", "period-2": "C3", "period-3": "C4", "period-4": "C1",
+               "irregular": "0.5"}
+_KIND_LABELS = {"irregular": "irregular (no repeat within 0.05 T)"}
+
+
+def _bed_tables(beds, name: str = "beds") -> dict:
+    """{key: (runs, summary)} from a dict of FlightsResult or (runs, summary) pairs."""
+    if not isinstance(beds, dict) or not beds:
+        raise TypeError(f"{name} must be a non-empty dict {{key: FlightsResult or (runs, summary)}}, "
+                        f"got {type(beds).__name__}")
+    out = {}
+    for k, v in beds.items():
+        if hasattr(v, "table") and hasattr(v, "comparison"):
+            v = (v.table, v.comparison().summary)
+        if not (isinstance(v, tuple) and len(v) == 2
+                and all(isinstance(x, pd.DataFrame) for x in v)):
+            raise TypeError(f"{name}[{k!r}] must be a FlightsResult or a (runs, summary) pair of "
+                            f"DataFrames, got {type(v).__name__}")
+        runs, summ = v
+        for frame, cols, what in ((runs, ("gamma", "all_flights", "cycles", "transient_cycles"),
+                                   "runs"), (summ, ("gamma", "dem_kind"), "summary")):
+            missing = [c for c in cols if c not in frame]
+            if missing:
+                raise ValueError(f"{name}[{k!r}]: {what} lacks the columns {missing}")
+        out[k] = (runs, summ)
+    return out
+
+
+def plot_flight_kinds(beds, ax=None, *, alternation_level: float | None = None,
+                      rate_level: float | None = None):
+    """A flight-behaviour phase map over (Gamma, h0/d), in the spirit of fig 3.8:
+    each bed's majority kind of motion per Gamma (a square coloured by kind),
+    a ring where the seeds' mean alternation exceeds ``alternation_level``
+    (period doubling, Gamma'_1) and a triangle where the flights per cycle
+    fall below ``rate_level`` (long flights over two cycles, Gamma*_1).
+
+    Parameters
+    ----------
+    beds : dict
+        ``{h0/d: FlightsResult or (runs, summary)}``, the depth as a number.
+    alternation_level, rate_level : float, optional
+        Default :data:`dem.analysis.measure.ALTERNATION_LEVEL` and
+        :data:`~dem.analysis.measure.FLIGHT_RATE_LEVEL`.
+    """
+    from ..analysis.measure import ALTERNATION_LEVEL, FLIGHT_RATE_LEVEL, flights_per_cycle
+    from bounceball.validation import check_real
+    tables = _bed_tables(beds)
+    for k in tables:
+        if isinstance(k, bool) or not isinstance(k, (int, float)) or not np.isfinite(k) or k <= 0:
+            raise ValueError(f"beds: keys must be the depths h0/d (numbers > 0), got {k!r}")
+    alt = ALTERNATION_LEVEL if alternation_level is None else check_real(
+        "alternation_level", alternation_level, low=0.0, low_open=True)
+    rate = FLIGHT_RATE_LEVEL if rate_level is None else check_real(
+        "rate_level", rate_level, low=0.0, low_open=True)
+    ax = _axes(ax, (7.0, 3.2))
+    depths = sorted(tables)
+    for h in depths:
+        r, s = tables[h]
+        for g, k in zip(s.gamma, s.dem_kind, strict=True):
+            ax.scatter(g, h, color=KIND_COLORS.get(k, "k"), marker="s", s=60)
+        if "dem_alternation" in s:
+            big = s[s.dem_alternation > alt]
+            ax.scatter(big.gamma, np.full(len(big), h), facecolor="none", edgecolor="k",
+                       marker="o", s=110, lw=0.8)
+        fr = flights_per_cycle(r)
+        slow = fr[fr < rate]
+        ax.scatter(slow.index, np.full(len(slow), h), color="w", marker="v", s=14)
+    seen = {k for h in depths for k in tables[h][1].dem_kind}
+    for k, c in KIND_COLORS.items():
+        if k in seen:   # legend entries only for the kinds that occur
+            ax.scatter([], [], color=c, marker="s", label=_KIND_LABELS.get(k, k))
+    ax.scatter([], [], facecolor="none", edgecolor="k", marker="o", label=f"alternation > {alt} T")
+    ax.scatter([], [], color="w", edgecolor="k", marker="v", s=14,
+               label=f"< {rate} flights per cycle (long flights over 2 cycles)")
+    ax.set_yticks(depths)
+    ax.set_ylim(min(depths) - 8, max(depths) + 8)
+    ax.set_xlabel("Γ")
+    ax.set_ylabel("bed depth  $h_0/d$")
+    ax.legend(fontsize=6, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.22))
+    return ax
+
+
+def plot_threshold_signals(beds, ax_alternation=None, ax_rate=None, *,
+                           alternation_level: float | None = None,
+                           rate_level: float | None = None):
+    """The two signals that locate Gamma'_1 and Gamma*_1
+    (:func:`dem.analysis.measure.flight_thresholds`) against Gamma for each
+    bed: the seeds' mean odd/even alternation and the flights per cycle,
+    with the levels dotted. A bed whose key contains "100" is drawn black.
+
+    Parameters
+    ----------
+    beds : dict
+        ``{label: FlightsResult or (runs, summary)}``.
+    ax_alternation, ax_rate : matplotlib Axes, optional
+        New ones (stacked, Gamma shared) when both are None.
+
+    Returns
+    -------
+    (Axes, Axes): the alternation's and the flight rate's.
+    """
+    from ..analysis.measure import ALTERNATION_LEVEL, FLIGHT_RATE_LEVEL, flights_per_cycle
+    from bounceball.validation import check_real
+    tables = _bed_tables(beds)
+    alt = ALTERNATION_LEVEL if alternation_level is None else check_real(
+        "alternation_level", alternation_level, low=0.0, low_open=True)
+    rate = FLIGHT_RATE_LEVEL if rate_level is None else check_real(
+        "rate_level", rate_level, low=0.0, low_open=True)
+    for name, a in (("ax_alternation", ax_alternation), ("ax_rate", ax_rate)):
+        try:
+            check_ax(a)
+        except TypeError as exc:
+            raise TypeError(f"{name}: {exc}") from None
+    if (ax_alternation is None) != (ax_rate is None):
+        raise ValueError("ax_alternation and ax_rate must be given together or both left None")
+    if ax_alternation is None:
+        import matplotlib.pyplot as plt
+        _, (ax_alternation, ax_rate) = plt.subplots(2, 1, sharex=True, figsize=(4.0, 4.5),
+                                                     layout="constrained")
+    for lab, (r_, s_) in tables.items():
+        sty = "k.-" if "100" in str(lab) else "o-"
+        if "dem_alternation" in s_:
+            ax_alternation.plot(s_.gamma, s_.dem_alternation, sty, ms=2, lw=0.8, label=lab)
+        fr = flights_per_cycle(r_)
+        ax_rate.plot(fr.index, fr.to_numpy(), sty, ms=2, lw=0.8, label=lab)
+    ax_alternation.axhline(alt, color="k", lw=0.6, ls=":")
+    ax_alternation.set_ylabel("odd/even alternation [T]", fontsize=7)
+    ax_alternation.set_title(f"Γ'₁: alternation first > {alt} T", fontsize=7)
+    ax_alternation.legend(fontsize=5.5, loc="upper left")   # Γ < 3.5: every curve is near 0
+    ax_rate.axhline(rate, color="k", lw=0.6, ls=":")
+    ax_rate.set_ylabel("flights per cycle", fontsize=7)
+    ax_rate.set_xlabel("Γ")
+    ax_rate.set_title(f"Γ*₁: flights per cycle first < {rate} above Γ'₁", fontsize=7)
+    for a_ in (ax_alternation, ax_rate):
+        a_.tick_params(labelsize=6)
+    return ax_alternation, ax_rate
