@@ -24,15 +24,17 @@ single-core seconds of each run (the sweep runs one point per core).
 Writes ``data/speed_accuracy.csv`` (one row per setting),
 ``data/speed_accuracy_raw.parquet`` (every run; resumable),
 ``fig_dem_speed_accuracy.png`` and ``fig_map_vs_dem_cost.png``.
-Run: ``python figures/fig_dem_speed_accuracy.py [--plot-only]`` (about 30 min
-on two cores; ``--plot-only`` re-reads the bed runs and redoes only the pairs;
+Run: ``python figures/fig_dem_speed_accuracy.py [--plot-only] [--raw FILE]`` (about
+30 min on two cores; ``--raw``: another runs table, a new file reruns every bed;
+``--plot-only`` re-reads the bed runs and redoes only the pairs;
 ``--redraw`` only redraws both figures from ``data/speed_accuracy.csv`` and
 ``data/map_costs.json``).
 """
 from __future__ import annotations
 
+import argparse
 import json
-import sys
+import pathlib
 import time
 
 import numpy as np
@@ -55,11 +57,11 @@ SETTINGS = ([("dt", f, 0.01, "leapfrog", f < 10) for f in (3, 5, 10, 14, 20, 50,
 REFERENCE = ("dt", 100, 0.01, "leapfrog")
 
 
-def run(bed=True):
+def run(bed=True, raw=RAW):
     rows = []
     for st in SETTINGS:
         t = time.perf_counter()
-        row = evaluate_setting(*st, store=RAW, run_bed=bed, cycles=CYCLES, transient=TRANSIENT,
+        row = evaluate_setting(*st, store=raw, run_bed=bed, cycles=CYCLES, transient=TRANSIENT,
                                **BED)
         rows.append(row)
         print(f"{setting_label(row):>22}: {row['status']:<18} "
@@ -79,7 +81,13 @@ def plot(df: pd.DataFrame, mp: dict):
 
 
 def main():
-    if "--redraw" in sys.argv:   # both figures from the stored tables, nothing rerun
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--plot-only", action="store_true", help="no bed runs: read them from --raw")
+    ap.add_argument("--redraw", action="store_true", help="only redraw from the committed tables")
+    ap.add_argument("--raw", type=pathlib.Path, default=RAW,
+                    help="the bed runs' table (a new file reruns every bed)")
+    a = ap.parse_args()
+    if a.redraw:   # both figures from the stored tables, nothing rerun
         df = pd.read_csv(HERE / "data" / "speed_accuracy.csv")
         for c in ("refused", "error_message"):
             df[c] = df[c].astype(object).where(df[c].notna(), "")
@@ -92,7 +100,7 @@ def main():
         json.loads(bench.read_text()) if bench.exists() else None)
     (HERE / "data" / "map_costs.json").write_text(json.dumps(mp, indent=2))
     # --plot-only: no bed runs; pairs rerun (seconds), beds read from RAW
-    df = run(bed="--plot-only" not in sys.argv)
+    df = run(bed=not a.plot_only, raw=a.raw)
     cols = ["varied", "steps_per_contact", "overlap", "integrator", "status", "restitution_error",
             "bed_flight", "bed_flight_seed_std", "gamma_prime", "gamma_prime_seed_std",
             "seconds_per_run", "large_overlaps", "max_overlap"]
