@@ -24,8 +24,10 @@ single-core seconds of each run (the sweep runs one point per core).
 Writes ``data/speed_accuracy.csv`` (one row per setting),
 ``data/speed_accuracy_raw.parquet`` (every run; resumable),
 ``fig_dem_speed_accuracy.png`` and ``fig_map_vs_dem_cost.png``.
-Run: ``python figures/fig_dem_speed_accuracy.py [--plot-only] [--raw FILE]`` (about
-30 min on two cores; ``--raw``: another runs table, a new file reruns every bed;
+Run: ``python figures/fig_dem_speed_accuracy.py [--plot-only] [--raw FILE] [--against
+OLD]`` (about 30 min on two cores; ``--raw``: another runs table, a new file reruns
+every bed; ``--against``: what moved against an older table, per setting, to
+``data/speed_accuracy_shift.csv``;
 ``--plot-only`` re-reads the bed runs and redoes only the pairs;
 ``--redraw`` only redraws both figures from ``data/speed_accuracy.csv`` and
 ``data/map_costs.json``).
@@ -42,7 +44,7 @@ import pandas as pd
 
 from _common import HERE, save
 from dem.bench.accuracy import (GAMMA_FLIGHT, evaluate_setting, map_costs, scene_for,
-                                seconds_per_particle_step, setting_label)
+                                seconds_per_particle_step, setting_label, setting_shift)
 from dem.plot.bench import plot_map_vs_dem_cost, plot_speed_accuracy
 
 H0, WIDTH_D = 10, 40
@@ -86,6 +88,9 @@ def main():
     ap.add_argument("--redraw", action="store_true", help="only redraw from the committed tables")
     ap.add_argument("--raw", type=pathlib.Path, default=RAW,
                     help="the bed runs' table (a new file reruns every bed)")
+    ap.add_argument("--against", type=pathlib.Path, default=None,
+                    help="an older runs table: what moved, setting by setting, to "
+                         "data/speed_accuracy_shift.csv (dem.bench.accuracy.setting_shift)")
     a = ap.parse_args()
     if a.redraw:   # both figures from the stored tables, nothing rerun
         df = pd.read_csv(HERE / "data" / "speed_accuracy.csv")
@@ -106,6 +111,10 @@ def main():
             "seconds_per_run", "large_overlaps", "max_overlap"]
     print(df[[c for c in cols if c in df]].to_string())
     plot(df, mp)
+    if a.against:
+        shift = setting_shift(pd.read_parquet(a.against), pd.read_parquet(a.raw), SETTINGS, **BED)
+        shift.to_csv(HERE / "data" / "speed_accuracy_shift.csv", index=False)
+        print(shift.to_string())
 
 
 if __name__ == "__main__":

@@ -178,6 +178,18 @@ def _runs():
                          "alternation": [0.0, 0.2], "error": [None, None]})
 
 
+_ACCURACY_BED = {"n_particles": 20, "width": 0.01}
+
+
+def _accuracy_runs():
+    """Runs of one speed-accuracy setting (dt = tau/14 on a 20-disc bed), 3 seeds at Gamma 2."""
+    from dem.bench.accuracy import scene_for
+    toml = scene_for(14, 0.01, "leapfrog", **_ACCURACY_BED).to_toml()
+    r = pd.concat([_runs().assign(seed=s) for s in range(3)], ignore_index=True)
+    return r.assign(scene=toml, seconds=1.0, particle_steps=100, large_overlaps=0,
+                    max_overlap=0.01, mean_flight=r.flight_1)
+
+
 def _deep_summary():
     return pd.DataFrame({"gamma": [2.0, 3.0], "dem_kind": ["period-1", "period-2"],
                          "dem_alternation": [0.0, 0.2]})
@@ -934,6 +946,10 @@ ENTRIES: dict[str, Entry] = {
     "bench.accuracy.summarize": Entry(
         lambda **kw: __import__("dem.bench").bench.accuracy.summarize(**kw),
         lambda: {"row": {}, "raw": None}),
+    "bench.accuracy.setting_shift": Entry(
+        lambda **kw: __import__("dem.bench").bench.accuracy.setting_shift(**kw),
+        lambda: {"before": _accuracy_runs(), "after": _accuracy_runs(),
+                 "settings": [("dt", 14, 0.01, "leapfrog", False)], **_ACCURACY_BED}),
     "studies.ShallowBed": Entry(dem.studies.ShallowBed,
                                 lambda: {"scene": _small_scene(), "gammas": [1.0, 2.0],
                                          "cycles": 16, "transient": 8}),
@@ -1846,6 +1862,13 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("bench.accuracy.status_of", "runaway", v) for v in (0.0, -1.0, NAN)],
     good("bench.accuracy.status_of", "level", 0.1, lambda s: s == "ok"),
     *[bad("bench.accuracy.summarize", "raw", v) for v in (None, [1, 2])],
+    *[bad("bench.accuracy.setting_shift", p, v) for p in ("before", "after")
+      for v in (None, [1.0], Make(lambda: _accuracy_runs().drop(columns="scene")))],
+    *[bad("bench.accuracy.setting_shift", "settings", v)
+      for v in (None, 5, [], [("dt", 14)], [("dt", 50, 0.01, "leapfrog", False)])],
+    *[bad("bench.accuracy.setting_shift", "alpha", v) for v in (0.0, 1.0, NAN, "0.05")],
+    good("bench.accuracy.setting_shift", "alpha", 0.1,
+         lambda t: t.below_alpha.tolist() == [0] and t.bed_flight_after.iloc[0] == pytest.approx(0.7)),
     *[bad("studies.ShallowBed", "scene", v) for v in (None, "table_4_1")],
     *[bad("studies.ShallowBed", "gammas", v) for v in ([], [NAN], [-1.0], "2")],
     *[bad("studies.ShallowBed", "seeds", v) for v in ((), (-1,), "0")],

@@ -171,6 +171,41 @@ def test_summarize_locates_gamma_prime_per_seed():
     assert row["status"] == "ok"
 
 
+def test_setting_shift_finds_the_setting_that_moved():
+    bed = dict(n_particles=20, width=0.01)
+    a, b = (accuracy.scene_for(14, 0.01, "leapfrog", **bed).to_toml(),
+            accuracy.scene_for(20, 0.01, "leapfrog", **bed).to_toml())
+    ramp = [0.0, 0.0, 0.05, 0.15, 0.2, 0.3, 0.3]
+
+    def table(flight_b):
+        rows = []
+        for scene, fl in ((a, 0.5), (b, flight_b)):
+            # three seeds, each its own flight time at Gamma 2 (a seed scatter of 0.01)
+            r = pd.concat([_raw({s: ramp}, flights=(fl + 0.01 * s,) * 12) for s in range(3)])
+            fl1 = [np.mean(f) for f in r.all_flights]
+            rows.append(r.assign(scene=scene, mean_flight=fl1, flight_1=fl1, flight_2=np.nan,
+                                 n_flight_times=1, cycle_spread=0.0, cycles=20.0,
+                                 transient_cycles=8.0))
+        return pd.concat(rows, ignore_index=True)
+    settings = [("dt", 14, 0.01, "leapfrog", False), ("dt", 20, 0.01, "leapfrog", False),
+                ("dt", 50, 0.01, "leapfrog", False)]          # no runs: left out
+    t = accuracy.setting_shift(table(0.5), table(0.6), settings, **bed)
+    assert list(t.steps_per_contact) == [14, 20]
+    # the second setting's flights move by 10 seed sds at every Gamma: its mean flight
+    # and its flight time at each of the 8 Gammas; the first setting's not at all
+    gammas = [2.0, *map(float, accuracy.GAMMAS_DOUBLING)]
+    assert t.below_alpha.tolist() == [0, 16] and t.moved_at.tolist() == [[], gammas]
+    assert t.bed_flight_before.tolist() == pytest.approx([0.51, 0.51])
+    assert t.bed_flight_after.tolist() == pytest.approx([0.51, 0.61])
+    assert t.bed_flight_after_seed_std.tolist() == pytest.approx([0.01, 0.01])
+    assert t.gamma_prime_before.tolist() == pytest.approx([3.7, 3.7])
+    assert (t.expected_by_chance == 0.05 * t.tests).all()
+    with pytest.raises(ValueError, match="no setting in common"):
+        accuracy.setting_shift(table(0.5), table(0.6), settings[2:], **bed)
+    with pytest.raises(ValueError, match="scene column"):
+        accuracy.setting_shift(table(0.5).drop(columns="scene"), table(0.6), settings, **bed)
+
+
 def test_status_of_each_class():
     ok = {"gamma_prime_seeds": "[3.7, 3.9]", "alternation_at_2": 0.0, "max_overlap": 0.01}
     assert accuracy.status_of(ok) == "ok"

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import time
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -29,7 +30,8 @@ from ..simulation import Simulation
 
 __all__ = ["E_PAIR", "PHASES", "RUNAWAY", "GAMMA_FLIGHT", "GAMMAS_DOUBLING", "SEEDS",
            "head_on_pair", "pair_error", "scene_for", "refused", "summarize", "status_of",
-           "map_costs", "seconds_per_particle_step", "setting_label", "evaluate_setting"]
+           "map_costs", "seconds_per_particle_step", "setting_label", "evaluate_setting",
+           "setting_shift"]
 
 E_PAIR = 0.8
 """Restitution of the head-on pair of :func:`pair_error`."""
@@ -346,3 +348,75 @@ def evaluate_setting(varied: str, steps_per_contact: float, overlap: float, inte
     else:
         raw = pd.read_parquet(store)
     return summarize(row, raw[raw.scene == sc.to_toml()])
+
+
+def setting_shift(before: pd.DataFrame, after: pd.DataFrame, settings, *, alpha: float = 0.05,
+                  **bed) -> pd.DataFrame:
+    """What moved, setting by setting, between two runs tables of the study
+    (two engine versions, say): each setting's runs are picked from both by
+    its scene (:func:`scene_for`), set side by side with
+    :func:`dem.analysis.compare.sweep_shift` (Welch tests on the seed means of
+    every flight quantity at every Gamma) and summarised as here
+    (:func:`summarize`: the flight time at :data:`GAMMA_FLIGHT` and Gamma'_1,
+    each with its seed spread).
+
+    Parameters
+    ----------
+    before, after : pandas.DataFrame
+        Runs tables of :func:`evaluate_setting`'s store (``dem.compare`` rows
+        with a ``scene`` column).
+    settings : sequence of (varied, steps_per_contact, overlap, integrator, forced)
+        The settings to compare (a setting with no runs on a side is left out:
+        one the scene refuses, say).
+    alpha : float
+        Welch p-value below which a test counts as moved.
+    **bed
+        The bed's size, as for :func:`scene_for`.
+
+    Returns
+    -------
+    pandas.DataFrame, one row per setting with runs on both sides: the setting,
+    ``tests``, ``below_alpha``, ``expected_by_chance``, ``moved_at`` (the
+    Gammas with a p below ``alpha`` or a changed kind), ``bed_flight_before``/
+    ``_after`` with their ``_seed_std``, ``gamma_prime_before``/``_after`` with
+    theirs.
+    """
+    from ..analysis.compare import SHIFT_QUANTITIES, sweep_shift
+    for name, t in (("before", before), ("after", after)):
+        if not isinstance(t, pd.DataFrame):
+            raise TypeError(f"{name} must be a pandas DataFrame, got {type(t).__name__}")
+        if "scene" not in t:
+            raise ValueError(f"{name} must have a scene column (the study's runs table)")
+    alpha = check_real("alpha", alpha, low=0.0, high=1.0, low_open=True, high_open=True)
+    try:
+        settings = [tuple(s) for s in settings]
+    except TypeError:
+        raise TypeError("settings must be a sequence of (varied, steps_per_contact, overlap, "
+                        "integrator, forced) tuples") from None
+    if not settings or any(len(s) != 5 for s in settings):
+        raise ValueError("settings must be a non-empty sequence of (varied, steps_per_contact, "
+                         "overlap, integrator, forced) tuples")
+    rows = []
+    for varied, steps, overlap, integrator, forced in settings:
+        with warnings.catch_warnings():     # a forced setting's dt warning: asked for
+            warnings.simplefilter("ignore", RuntimeWarning)
+            toml = scene_for(steps, overlap, integrator, forced, **bed).to_toml()
+        b, a = before[before.scene == toml], after[after.scene == toml]
+        if b.empty or a.empty:
+            continue
+        t = sweep_shift(b, a, alpha=alpha)
+        p = t[[f"{q}_p" for q in SHIFT_QUANTITIES]].to_numpy(float)
+        row = {"varied": varied, "steps_per_contact": steps, "overlap": overlap,
+               "integrator": integrator, "tests": int(np.isfinite(p).sum()),
+               "below_alpha": int((p < alpha).sum()),
+               "expected_by_chance": float(alpha * np.isfinite(p).sum()),
+               "moved_at": [float(g) for g in t.gamma[t.moved]]}
+        for side, raw in (("before", b), ("after", a)):
+            s = summarize({}, raw)
+            for k in ("bed_flight", "bed_flight_seed_std", "gamma_prime", "gamma_prime_seed_std"):
+                row[f"{k}_{side}" if not k.endswith("seed_std") else
+                    f"{k[:-len('_seed_std')]}_{side}_seed_std"] = s[k]
+        rows.append(row)
+    if not rows:
+        raise ValueError("before and after have no setting in common (no scene of settings in both)")
+    return pd.DataFrame(rows)
