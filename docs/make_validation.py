@@ -1236,7 +1236,9 @@ def deep_table() -> str:
     exp = d["thesis_experiment_gamma_prime"]
     rows.append(["thesis experiments (§3.3)", f"{exp['10']} (h0/d = 10) … {exp['40']} (h0/d = 40)", ".."])
     out += ["Located thresholds (pooled: the seeds' mean alternation and flight rate; per seed: "
-            "each seed located alone, mean ± sd):", ""]
+            "each seed located alone, its alternation above 0.1 T at two successive Γ so that "
+            "one irregular run is not its onset, mean ± sd; "
+            ":func:`dem.analysis.measure.seed_thresholds`):", ""]
     out += _table(["..", "Γ'₁ (alternation first > 0.1 T)",
                    "Γ*₁ (flights per cycle first < 0.75 above Γ'₁)"], rows, [22, 40, 40])
     if (FIG / "data" / "deep_shift.json").exists():

@@ -6,7 +6,7 @@ Numbers of the main curve (h0/d = 20, W/d = 100 where run):
 - At Γ = 2 the bed flies 0.646 ± 0.010 T (mean ± seed sd) against the inelastic ball's 0.741 T.
 - At Γ = 4.0 the flights alternate 0.68 / 0.94 T (the map: 0.85 / 1.1 T).
 
-Located thresholds (pooled: the seeds' mean alternation and flight rate; per seed: each seed located alone, mean ± sd):
+Located thresholds (pooled: the seeds' mean alternation and flight rate; per seed: each seed located alone, its alternation above 0.1 T at two successive Γ so that one irregular run is not its onset, mean ± sd; :func:`dem.analysis.measure.seed_thresholds`):
 
 .. list-table::
    :header-rows: 1
@@ -32,7 +32,7 @@ Located thresholds (pooled: the seeds' mean alternation and flight rate; per see
      - 3.92; per seed 3.86 / 4.03 / 3.95: 3.94 ± 0.08
      - not reached (fewest 0.90 flights per cycle at Γ = 4.6); per seed: none crosses
    * - DEM h0/d = 40, W/d = 40
-     - 4.22; per seed 3.34 / 4.25 / 2.78: 3.45 ± 0.74
+     - 4.22; per seed 4.21 / 4.25 / 4.19: 4.22 ± 0.03
      - 4.70; per seed 4.70 / 4.70 / 4.70: 4.70 ± 0.00
    * - thesis experiments (§3.3)
      - 4.2 (h0/d = 10) … 3.0 (h0/d = 40)

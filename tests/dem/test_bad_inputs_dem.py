@@ -1480,6 +1480,8 @@ CASES: list[Case] = _scene_cases() + [
                                                   _runs().assign(error="SimulationError"))],
     *[bad("seed_thresholds", p, v) for p in ("alternation_level", "rate_level")
       for v in (NAN, -1.0, 0.0)],
+    *[bad(e, "sustained", v) for e in ("seed_thresholds", "flight_thresholds", "first_crossing")
+      for v in (0, -1, 1.5, "2", True)],
     good("seed_thresholds", "runs", _runs(),
          lambda r: r["gamma_prime"]["crossed"] == 1 and r["by_seed"][0]["gamma_prime"] == 2.5),
     *[bad("summarize", "runs", v) for v in (None, pd.DataFrame({"x": [1.0]}))],

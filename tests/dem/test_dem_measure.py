@@ -251,9 +251,31 @@ def test_seed_thresholds_locate_each_seed_on_synthetic_sweeps():
     got = seed_thresholds(runs)
     assert got["by_seed"][2] == {"seed": 2, "gamma_prime": None, "gamma_star": None}
     assert got["gamma_prime"]["crossed"] == 2
+    # one outlying run below the doubling (seed 0 doubled at 3.5 but not at 4.0) is not
+    # the onset unless sustained=1 asks for the first crossing whatever follows
+    runs.loc[(runs.seed == 0) & (runs.gamma == 4.0), "alternation"] = 0.0
+    assert seed_thresholds(runs)["by_seed"][0]["gamma_prime"] == pytest.approx(4.0 + 0.5 / 3)
+    assert seed_thresholds(runs, sustained=1)["by_seed"][0]["gamma_prime"] == pytest.approx(
+        3.0 + 0.5 / 3)
+    runs.loc[(runs.seed == 0) & (runs.gamma == 4.0), "alternation"] = 0.3
     one = seed_thresholds(runs[runs.seed == 0])
     assert one["gamma_prime"]["std"] is None and one["gamma_prime"]["crossed"] == 1
     with pytest.raises(ValueError, match="runs lacks the columns"):
         seed_thresholds(runs.drop(columns="alternation"))
     with pytest.raises(ValueError, match="no successful run"):
         seed_thresholds(runs[runs.error.notna()])
+
+
+def test_first_crossing_sustained_skips_a_lone_sample():
+    x = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    y = [0.0, 0.3, 0.0, 0.2, 0.4, 0.5]
+    assert first_crossing(x, y, 0.1) == (pytest.approx(1 + 1 / 3), 1)
+    assert first_crossing(x, y, 0.1, sustained=2) == (pytest.approx(3.5), 3)
+    assert first_crossing(x, y, 0.1, sustained=3) == (pytest.approx(3.5), 3)
+    assert first_crossing(x, y, 0.1, sustained=4) == (pytest.approx(3.5), 3)  # the end does not refute
+    assert first_crossing(x, [0.5, 0.0, 0.0, 0.0, 0.0, 0.2], 0.1, rising=False,
+                          sustained=2)[1] == 1
+    assert first_crossing(x, [0.5, 0.0, 0.5, 0.0, 0.0, 0.0], 0.1, rising=False,
+                          sustained=2, start=2)[1] == 3
+    with pytest.raises(ValueError, match="sustained"):
+        first_crossing(x, y, 0.1, sustained=0)

@@ -338,13 +338,17 @@ def temperature_cycles(probes: pd.DataFrame, dissipated_fraction: float = 0.05, 
 
 
 # ------------------------------------------------------ threshold locators
-def first_crossing(x, y, level: float, *, start: int = 0, rising: bool = True
-                   ) -> tuple[float | None, int | None]:
+def first_crossing(x, y, level: float, *, start: int = 0, rising: bool = True,
+                   sustained: int = 1) -> tuple[float | None, int | None]:
     """First crossing of ``level`` by ``y(x)``, interpolated linearly.
 
     Scans the pairs ``(i - 1, i)`` for ``i > start`` (and ``i >= 1``) in order;
     a rising crossing is ``y[i-1] < level <= y[i]``, a falling one
     ``y[i-1] >= level > y[i]``. Pairs with a non-finite ``y`` are skipped.
+    With ``sustained = n > 1`` a crossing counts only when ``y`` stays past
+    the level at ``i`` and the ``n - 1`` samples after it (as many as there
+    are: the end of the series does not refute it), so that one outlying
+    sample (a single irregular run) is not taken for the onset.
 
     Returns
     -------
@@ -361,9 +365,12 @@ def first_crossing(x, y, level: float, *, start: int = 0, rising: bool = True
     start = check_int("start", start, 0)
     if not isinstance(rising, (bool, np.bool_)):
         raise ValueError(f"rising must be True or False, got {rising!r}")
+    sustained = check_int("sustained", sustained, 1)
+    past = (y >= level) if rising else (y < level)
     for i in range(max(start, 1), x.size):
         a, b = y[i - 1], y[i]
-        if np.isfinite(a) and np.isfinite(b) and ((a < level <= b) if rising else (a >= level > b)):
+        if np.isfinite(a) and np.isfinite(b) and ((a < level <= b) if rising else (a >= level > b)) \
+                and past[i:i + sustained].all():
             return float(x[i - 1] + (x[i] - x[i - 1]) * (level - a) / (b - a)), i
     return None, None
 
@@ -403,7 +410,7 @@ def flights_per_cycle(runs: pd.DataFrame) -> pd.Series:
 def flight_thresholds(summary: pd.DataFrame, runs: pd.DataFrame | None = None, *,
                       alternation_level: float = ALTERNATION_LEVEL,
                       rate_level: float = FLIGHT_RATE_LEVEL,
-                      long_flight: float = LONG_FLIGHT) -> dict:
+                      long_flight: float = LONG_FLIGHT, sustained: int = 1) -> dict:
     """Gamma'_1 and Gamma*_1 of a bed from a sweep in Gamma (thesis ch. 7.2).
 
     * Gamma'_1 (period doubling, eq. 4.13 for the ball): the first Gamma where
@@ -418,6 +425,9 @@ def flight_thresholds(summary: pd.DataFrame, runs: pd.DataFrame | None = None, *
 
     Older summaries without ``dem_alternation`` fall back to the first Gamma
     whose majority kind is period-2 (midpoint with the Gamma before it).
+    ``sustained``: the alternation must stay above its level for that many
+    Gammas (:func:`first_crossing`); the flight rate's dip below its level is
+    narrow in the beds (one Gamma step), so Gamma*_1 takes its first crossing.
 
     Returns
     -------
@@ -432,7 +442,8 @@ def flight_thresholds(summary: pd.DataFrame, runs: pd.DataFrame | None = None, *
     summ = summary.sort_values("gamma")
     g = summ["gamma"].to_numpy(dtype=float)
     if "dem_alternation" in summ:
-        gp, i = first_crossing(g, summ["dem_alternation"].to_numpy(dtype=float), alternation_level)
+        gp, i = first_crossing(g, summ["dem_alternation"].to_numpy(dtype=float), alternation_level,
+                               sustained=sustained)
         gs, fewest = None, None
         if i is not None and runs is not None and "all_flights" in runs:
             rate = flights_per_cycle(runs)
@@ -460,15 +471,18 @@ def flight_thresholds(summary: pd.DataFrame, runs: pd.DataFrame | None = None, *
 
 
 def seed_thresholds(runs: pd.DataFrame, *, alternation_level: float = ALTERNATION_LEVEL,
-                    rate_level: float = FLIGHT_RATE_LEVEL) -> dict:
+                    rate_level: float = FLIGHT_RATE_LEVEL, sustained: int = 2) -> dict:
     """Gamma'_1 and Gamma*_1 of each seed alone, and their spread over seeds.
 
     :func:`flight_thresholds` applied to one seed's runs at a time: its
     Gamma'_1 where that seed's alternation (column ``alternation``) first
-    rises through ``alternation_level``, its Gamma*_1 where its flights per
-    cycle first fall through ``rate_level`` above it. The pooled locator
-    averages the seeds first; the spread here says how far a single run of
-    the bed can place a threshold.
+    rises through ``alternation_level`` and stays above it for ``sustained``
+    Gammas, its Gamma*_1 where its flights per cycle first fall through
+    ``rate_level`` above it. One seed has one run
+    per Gamma: a single irregular run below the doubling (an alternation of
+    0.11 T at Gamma = 1.6, say) would otherwise be taken for its onset. The
+    pooled locator averages the seeds first; the spread here says how far a
+    single run of the bed can place a threshold.
 
     Parameters
     ----------
@@ -493,7 +507,7 @@ def seed_thresholds(runs: pd.DataFrame, *, alternation_level: float = ALTERNATIO
         summ = r.groupby("gamma", as_index=False)["alternation"].mean().rename(
             columns={"alternation": "dem_alternation"})
         d = flight_thresholds(summ, r, alternation_level=alternation_level,
-                              rate_level=rate_level)
+                              rate_level=rate_level, sustained=sustained)
         by_seed.append({"seed": int(seed), "gamma_prime": d["gamma_prime"],
                         "gamma_star": d["gamma_star"]})
     out: dict = {"by_seed": by_seed}
