@@ -77,6 +77,20 @@ def bed_key(label: str) -> str:
     return _bed_key(label)
 
 
+def _check_beds(beds) -> list:
+    """``beds`` as a list of checked (label, base, copies, steps) tuples."""
+    beds = list(beds)
+    if not beds:
+        raise ValueError("beds must name at least one (label, base, copies, steps)")
+    for b in beds:
+        if not (isinstance(b, (tuple, list)) and len(b) == 4):
+            raise ValueError(f"beds must hold (label, base, copies, steps) tuples, got {b!r}")
+        _bed_key(b[0], "beds (label)")
+        _check_sim(b[1], "beds")
+        check_int("copies", b[2]), check_int("steps", b[3])
+    return beds
+
+
 def _bed_key(label, name: str = "label") -> str:
     if not isinstance(label, str) or not label.strip():
         raise ValueError(f"{name} must be a non-empty string, got {label!r}")
@@ -339,15 +353,7 @@ def loaded_throughput(beds, repeats: int, busy_seconds: float = 600.0,
         per bed ``ratios_<key>`` (:func:`loaded_ratios`).
     """
     from .. import simulation as dem_simulation
-    beds = list(beds)
-    if not beds:
-        raise ValueError("beds must name at least one (label, base, copies, steps)")
-    for b in beds:
-        if not (isinstance(b, (tuple, list)) and len(b) == 4):
-            raise ValueError(f"beds must hold (label, base, copies, steps) tuples, got {b!r}")
-        _bed_key(b[0], "beds (label)")
-        _check_sim(b[1], "beds")
-        check_int("copies", b[2]), check_int("steps", b[3])
+    beds = _check_beds(beds)
     repeats = check_int("repeats", repeats)
     limit = check_positive("busy_seconds", busy_seconds)
     cores = len(os.sched_getaffinity(0))
@@ -452,15 +458,7 @@ def chunks_on_one_thread(beds, repeats: int = 4, chunks: int = 2) -> dict:
     fallback's: the fallback's speed relative to one thread, target >= 0.9).
     """
     from .. import simulation as dem_simulation
-    beds = list(beds)
-    if not beds:
-        raise ValueError("beds must name at least one (label, base, copies, steps)")
-    for b in beds:
-        if not (isinstance(b, (tuple, list)) and len(b) == 4):
-            raise ValueError(f"beds must hold (label, base, copies, steps) tuples, got {b!r}")
-        _bed_key(b[0], "beds (label)")
-        _check_sim(b[1], "beds")
-        check_int("copies", b[2]), check_int("steps", b[3])
+    beds = _check_beds(beds)
     repeats = check_int("repeats", repeats)
     chunks = check_int("chunks", chunks, 2)
     probe = dem_simulation.busy_elsewhere
