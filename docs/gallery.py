@@ -48,6 +48,8 @@ TARGETS = {
     "engine_drift_ab.py": "python figures/engine_drift_ab.py --commit REV (a JSON; no PNG)",
     "bench_first_run.py": "make bench-first-run (a fresh numba cache: cold, then warm; 3-8 min)",
     "bench_compile_ab.py": "python figures/bench_compile_ab.py --commit REV (writes figures/out/)",
+    "bench_instructions_ab.py": "python figures/bench_instructions_ab.py --commit REV (needs "
+                                "valgrind; a JSON into figures/out/, no PNG)",
     "bench_compile_kernels.py": "python figures/bench_compile_kernels.py (writes figures/out/)",
     "bench_threading_setup.py": "python figures/bench_threading_setup.py (load it first: busy "
                                 "loops are part of the measurement)",
