@@ -266,7 +266,7 @@ def test_the_committed_deep_store_gives_back_deep_thresholds_json():
 
     import numpy as np
 
-    from dem.analysis.measure import flight_thresholds
+    from dem.analysis.measure import flight_thresholds, seed_thresholds
     from dem.studies import FlightsAgainstMap
     committed = json.loads((FIGURES / "data" / "deep_thresholds.json").read_text())["dem"]
     gammas = np.round(np.arange(1.2, 7.01, 0.2), 2)
@@ -275,7 +275,8 @@ def test_the_committed_deep_store_gives_back_deep_thresholds_json():
         bed = dem.Scene.preset("table_3_1", width_d=w, h0_d=h)
         res = FlightsAgainstMap(bed, gammas=gammas).collect(FIGURES / "data" / "deep")
         assert len(res.table) == 90 and res.table["error"].isna().all()
-        got = flight_thresholds(res.comparison().summary, res.table)
+        got = {**flight_thresholds(res.comparison().summary, res.table),
+               "seeds": seed_thresholds(res.table)}
         assert json.loads(json.dumps(got)) == committed[key]
 
 
