@@ -1232,15 +1232,24 @@ def deep_table() -> str:
             if "seeds" in e:
                 c += ";" + _seed_spread(e["seeds"], k, "")
             cells.append(c)
+        cl = e.get("clear_doubling")
+        cells.append("–" if cl is None else g(cl["gamma_prime"], 3) + ";"
+                     + _seed_spread(cl["seeds"], "gamma_prime", ""))
         rows.append([f"DEM {label}"] + cells)
     exp = d["thesis_experiment_gamma_prime"]
-    rows.append(["thesis experiments (§3.3)", f"{exp['10']} (h0/d = 10) … {exp['40']} (h0/d = 40)", ".."])
+    rows.append(["thesis experiments (§3.3)", f"{exp['10']} (h0/d = 10) … {exp['40']} (h0/d = 40)",
+                 "..", ".."])
+    rows[0].append("..")
+    rows[1].append("..")
     out += ["Located thresholds (pooled: the seeds' mean alternation and flight rate; per seed: "
             "each seed located alone, its alternation above 0.1 T at two successive Γ so that "
             "one irregular run is not its onset, mean ± sd; "
             ":func:`dem.analysis.measure.seed_thresholds`):", ""]
+    clear = next((e["clear_doubling"]["alternation_level"] for e in d["dem"].values()
+                  if "clear_doubling" in e), 0.3)
     out += _table(["..", "Γ'₁ (alternation first > 0.1 T)",
-                   "Γ*₁ (flights per cycle first < 0.75 above Γ'₁)"], rows, [22, 40, 40])
+                   "Γ*₁ (flights per cycle first < 0.75 above Γ'₁)",
+                   f"clear doubling (alternation first > {g(clear, 1)} T)"], rows, [16, 30, 30, 24])
     if (FIG / "data" / "deep_shift.json").exists():
         sh = load("data/deep_shift.json")
         srows = []

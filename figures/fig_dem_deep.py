@@ -15,6 +15,8 @@ from dem.analysis.measure import flight_thresholds, seed_thresholds
 from dem.plot import plot_flight_kinds, plot_threshold_signals
 from dem_deep_sweep import STORE, study_of
 
+CLEAR = 0.3   # [T] an alternation no irregular bed below its doubling reaches here
+
 
 def main():
     # every bed's runs (table) and per-Gamma summary, read back from the store; the
@@ -60,7 +62,13 @@ def main():
     irr = summ[~summ.dem_kind.str.startswith("period")]
     ax.plot(irr.gamma, np.full(len(irr), 0.06), "x", color="0.3", ms=5,
             label="DEM irregular (no repeat within 0.05 T)")
-    thr = {h: {**flight_thresholds(s_, r_), "seeds": seed_thresholds(r_)}
+    # Gamma'_1 at the 0.1 T level, and where the doubling is clear (0.3 T): below the
+    # doubling an irregular bed's alternation wanders up to about 0.15 T
+    thr = {h: {**flight_thresholds(s_, r_), "seeds": seed_thresholds(r_),
+               "clear_doubling": {"alternation_level": CLEAR,
+                                  "gamma_prime": flight_thresholds(
+                                      s_, r_, alternation_level=CLEAR)["gamma_prime"],
+                                  "seeds": seed_thresholds(r_, alternation_level=CLEAR)}}
            for h, (r_, s_) in data.items()}
     t20 = thr["20_w100" if full else 20]
     map_gp, map_gs = bb.thresholds(0.0)[1], bb.gamma_star()

@@ -11,29 +11,37 @@ Located thresholds (pooled: the seeds' mean alternation and flight rate; per see
 .. list-table::
    :header-rows: 1
    :class: longtable
-   :widths: 22 40 40
+   :widths: 16 30 30 24
 
    * - ..
      - Γ'₁ (alternation first > 0.1 T)
      - Γ\*₁ (flights per cycle first < 0.75 above Γ'₁)
+     - clear doubling (alternation first > 0.3 T)
    * - map, e = 0
      - 3.72
      - 4.60
+     - ..
    * - thesis simulation (§3.2)
      - ≈ 3.6
      - ≈ 4.8
+     - ..
    * - DEM h0/d = 20, W/d = 100
      - 3.87; per seed 3.85 / 3.86 / 3.90: 3.87 ± 0.02
      - not reached (fewest 0.76 flights per cycle at Γ = 4.8); per seed 4.58 / 4.85 / –: 4.71 ± 0.19
+     - 4.07; per seed 4.47 / 4.01 / 4.10: 4.19 ± 0.24
    * - DEM h0/d = 20, W/d = 40
      - 3.85; per seed 3.94 / 3.84 / 3.53: 3.77 ± 0.21
      - 4.71; per seed 4.67 / 4.83 / 4.72: 4.74 ± 0.08
+     - 4.12; per seed 4.16 / 4.12 / 4.09: 4.12 ± 0.03
    * - DEM h0/d = 10, W/d = 40
      - 3.92; per seed 3.86 / 4.03 / 3.95: 3.94 ± 0.08
      - not reached (fewest 0.90 flights per cycle at Γ = 4.6); per seed: none crosses
+     - 4.13; per seed 4.21 / 4.13 / 4.12: 4.15 ± 0.05
    * - DEM h0/d = 40, W/d = 40
      - 4.22; per seed 4.21 / 4.25 / 4.19: 4.22 ± 0.03
      - 4.70; per seed 4.70 / 4.70 / 4.70: 4.70 ± 0.00
+     - 4.31; per seed 4.31 / 4.35 / 4.27: 4.31 ± 0.04
    * - thesis experiments (§3.3)
      - 4.2 (h0/d = 10) … 3.0 (h0/d = 40)
+     - ..
      - ..

@@ -275,8 +275,14 @@ def test_the_committed_deep_store_gives_back_deep_thresholds_json():
         bed = dem.Scene.preset("table_3_1", width_d=w, h0_d=h)
         res = FlightsAgainstMap(bed, gammas=gammas).collect(FIGURES / "data" / "deep")
         assert len(res.table) == 90 and res.table["error"].isna().all()
-        got = {**flight_thresholds(res.comparison().summary, res.table),
-               "seeds": seed_thresholds(res.table)}
+        summ = res.comparison().summary
+        clear = committed[key]["clear_doubling"]["alternation_level"]
+        got = {**flight_thresholds(summ, res.table), "seeds": seed_thresholds(res.table),
+               "clear_doubling": {
+                   "alternation_level": clear,
+                   "gamma_prime": flight_thresholds(summ, res.table,
+                                                    alternation_level=clear)["gamma_prime"],
+                   "seeds": seed_thresholds(res.table, alternation_level=clear)}}
         assert json.loads(json.dumps(got)) == committed[key]
 
 
