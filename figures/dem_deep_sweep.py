@@ -8,9 +8,10 @@ bed's per-Gamma summary to ``figures/data/deep_h<h0>[_w<W/d>]_summary.csv``.
 The phase map uses a container narrowed from the thesis's W/d = 100 to
 W/d = 40 (about 30 minutes on two cores for the three depths); h0/d = 20 is
 also run at the full W/d = 100 (2000 particles, about 20 minutes), the
-fig 7.4 overlay's main curve. The committed runs are those of
-``dem.compare`` at commit b4151c3, moved into the store by
-``figures/data/migrate_issue26.py``.
+fig 7.4 overlay's main curve. The committed runs were made on 2026-12-25
+with the centred tangential spring (code 44d6671 / 313d222, the same engine);
+the earlier ones (``dem.compare`` at b4151c3, code f9413bc / cae2d67, before
+the fix) are kept in ``figures/data/deep_f9413bc`` for ``--against``.
 
 Run: ``make figures-dem`` (all DEM figures) or
 ``python figures/dem_deep_sweep.py [--depths 20] [--width 40] [--estimate]``;
@@ -71,7 +72,8 @@ def main():
         runs.append((20, 100))
     for h0, w in runs:
         study = study_of(h0, w, range(a.seeds), a.cycles, a.transient)
-        print(f"h0/d = {h0}, W/d = {w}: {study.estimate(workers=a.workers)}", flush=True)
+        print(f"h0/d = {h0}, W/d = {w}: {study.estimate(workers=a.workers, store=a.store)}",
+              flush=True)
         if a.estimate:
             continue
         t = time.perf_counter()

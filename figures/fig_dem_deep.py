@@ -76,7 +76,8 @@ def main():
                          (t20["gamma_prime"], "DEM Γ'₁", "C3"), (t20["gamma_star"], "DEM Γ*₁", "C3")):
         if x:
             ax.axvline(x, ls="--" if col == "k" else ":", color=col, lw=0.8)
-            ax.text(x, 2.55, f" {name}={x:.2f}", fontsize=6.5, color=col, rotation=90, va="top")
+            ax.text(x, 2.55 if col == "k" else 2.05, f" {name}={x:.2f}", fontsize=6.5, color=col,
+                    rotation=90, va="top")   # DEM labels lower: the two Γ'1 sit 0.03 apart
     ax.set_xlabel("Γ")
     ax.set_ylabel("flight time / T")
     ax.set_ylim(0, 2.6)

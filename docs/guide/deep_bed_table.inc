@@ -3,8 +3,8 @@
 
 Numbers of the main curve (h0/d = 20, W/d = 100 where run):
 
-- At Γ = 2 the bed flies 0.646 ± 0.010 T (mean ± seed sd) against the inelastic ball's 0.741 T.
-- At Γ = 4.0 the flights alternate 0.68 / 0.94 T (the map: 0.85 / 1.1 T).
+- At Γ = 2 the bed flies 0.64 ± 0.02 T (mean ± seed sd) against the inelastic ball's 0.741 T.
+- At Γ = 4.0 the flights alternate 0.69 / 0.92 T (the map: 0.85 / 1.1 T).
 
 Located thresholds (pooled: the seeds' mean alternation and flight rate; per seed: each seed located alone, its alternation above 0.1 T at two successive Γ so that one irregular run is not its onset, mean ± sd; :func:`dem.analysis.measure.seed_thresholds`):
 
@@ -26,22 +26,60 @@ Located thresholds (pooled: the seeds' mean alternation and flight rate; per see
      - ≈ 4.8
      - ..
    * - DEM h0/d = 20, W/d = 100
-     - 3.87; per seed 3.85 / 3.86 / 3.90: 3.87 ± 0.02
-     - not reached (fewest 0.76 flights per cycle at Γ = 4.8); per seed 4.58 / 4.85 / –: 4.71 ± 0.19
-     - 4.07; per seed 4.47 / 4.01 / 4.10: 4.19 ± 0.24
+     - 3.75; per seed 4.21 / 3.68 / 3.85: 3.92 ± 0.27
+     - 4.55; per seed 4.54 / 4.57 / 4.54: 4.55 ± 0.02
+     - 4.20; per seed 4.30 / 4.05 / 4.08: 4.14 ± 0.14
    * - DEM h0/d = 20, W/d = 40
-     - 3.85; per seed 3.94 / 3.84 / 3.53: 3.77 ± 0.21
-     - 4.71; per seed 4.67 / 4.83 / 4.72: 4.74 ± 0.08
-     - 4.12; per seed 4.16 / 4.12 / 4.09: 4.12 ± 0.03
+     - 3.84; per seed 3.86 / 3.73 / 3.85: 3.81 ± 0.07
+     - 4.70; per seed 4.66 / 4.70 / 5.55: 4.97 ± 0.50
+     - 4.03; per seed 4.05 / 4.21 / 3.98: 4.08 ± 0.12
    * - DEM h0/d = 10, W/d = 40
-     - 3.92; per seed 3.86 / 4.03 / 3.95: 3.94 ± 0.08
+     - 3.88; per seed 3.86 / 3.91 / 3.86: 3.88 ± 0.03
      - not reached (fewest 0.90 flights per cycle at Γ = 4.6); per seed: none crosses
-     - 4.13; per seed 4.21 / 4.13 / 4.12: 4.15 ± 0.05
+     - 4.32; per seed 4.18 / 4.27 / 4.44: 4.30 ± 0.13
    * - DEM h0/d = 40, W/d = 40
-     - 4.22; per seed 4.21 / 4.25 / 4.19: 4.22 ± 0.03
-     - 4.70; per seed 4.70 / 4.70 / 4.70: 4.70 ± 0.00
-     - 4.31; per seed 4.31 / 4.35 / 4.27: 4.31 ± 0.04
+     - 3.11; per seed 4.08 / 3.26 / 5.35: 4.23 ± 1.06
+     - 4.71; per seed 4.70 / 4.74 / 6.10: 5.18 ± 0.80
+     - 4.34; per seed 4.27 / 4.30 / –: 4.29 ± 0.02
    * - thesis experiments (§3.3)
      - 4.2 (h0/d = 10) … 3.0 (h0/d = 40)
      - ..
      - ..
+
+What moved against the earlier store (``deep_f9413bc``): Welch tests on the seed means of every flight quantity at every Γ (:meth:`dem.studies.FlightsResult.shift_from`, α = 0.05):
+
+.. list-table::
+   :header-rows: 1
+   :class: longtable
+   :widths: 20 8 14 16 16 16
+
+   * - bed
+     - tests
+     - p < α (by chance)
+     - kind changed at Γ
+     - pooled Γ'₁
+     - pooled Γ\*₁
+   * - h0/d = 20, W/d = 100
+     - 96
+     - 3 (4.8)
+     - 2.6, 3.8, 4.2
+     - 3.87 → 3.75
+     - – → 4.55
+   * - h0/d = 20, W/d = 40
+     - 93
+     - 3 (4.7)
+     - 2.6, 4.0
+     - 3.85 → 3.84
+     - 4.71 → 4.70
+   * - h0/d = 10, W/d = 40
+     - 99
+     - 2 (5.0)
+     - 2.8
+     - 3.92 → 3.88
+     - – → –
+   * - h0/d = 40, W/d = 40
+     - 93
+     - 1 (4.7)
+     - none
+     - 4.22 → 3.11
+     - 4.70 → 4.71

@@ -10,7 +10,8 @@
    never kept, so the record is the only source.
 2. **The deep-bed flight sweeps** of dem_deep_sweep.py (``data/deep_h<h0>[_w<W>].parquet``,
    written by :func:`dem.compare` at commit b4151c3, code versions f9413bc/cae2d67)
-   into the store of :class:`dem.studies.FlightsAgainstMap` (``data/deep``). Their
+   into the store of :class:`dem.studies.FlightsAgainstMap` (``data/deep_f9413bc``;
+   ``data/deep`` was rerun on 2026-12-25). Their
    points lack the detection keys, added with the values those runs used: at both
    code versions ``_flight_point`` passed none, so ``measure_flights``'s defaults
    ``threshold = 0.02`` bed weights and ``min_flight = 0.05`` T applied (the study's
@@ -102,9 +103,10 @@ def deep_store() -> None:
                           t[names].astype(object).to_dict(orient="records")]
         parts.append(t)
     out = pd.concat(parts, ignore_index=True)
-    folder = dem.studies.base.run_store(FIGURES / "data" / "deep")
+    # data/deep holds the rerun of 2026-12-25; the migrated runs live beside it
+    folder = dem.studies.base.run_store(FIGURES / "data" / "deep_f9413bc")
     out.to_parquet(folder / "runs.parquet", index=False)
-    print(f"data/deep/runs.parquet: {len(out)} runs of {len(DEEP)} beds")
+    print(f"data/deep_f9413bc/runs.parquet: {len(out)} runs of {len(DEEP)} beds")
 
 
 if __name__ == "__main__":

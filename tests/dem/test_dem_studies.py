@@ -259,9 +259,10 @@ FIGURES = __import__("pathlib").Path(__file__).resolve().parents[2] / "figures"
 
 
 def test_the_committed_deep_store_gives_back_deep_thresholds_json():
-    """figures/data/deep (dem.compare's runs of b4151c3, migrated with the detection
-    keys they used) read back through FlightsAgainstMap: every bed's 90 runs and the
-    thresholds of figures/data/deep_thresholds.json to the digit (nothing is run)."""
+    """figures/data/deep (the rerun of 2026-12-25) read back through
+    FlightsAgainstMap: every bed's 90 runs and the thresholds of
+    figures/data/deep_thresholds.json to the digit (nothing is run); the store it
+    replaced (deep_f9413bc, dem.compare's runs of b4151c3) reads back too."""
     import json
 
     import numpy as np
@@ -275,6 +276,9 @@ def test_the_committed_deep_store_gives_back_deep_thresholds_json():
         bed = dem.Scene.preset("table_3_1", width_d=w, h0_d=h)
         res = FlightsAgainstMap(bed, gammas=gammas).collect(FIGURES / "data" / "deep")
         assert len(res.table) == 90 and res.table["error"].isna().all()
+        old = FlightsAgainstMap(bed, gammas=gammas).collect(FIGURES / "data" / "deep_f9413bc")
+        assert len(old.table) == 90 and set(old.table.code_version) <= {"0.1.0+f9413bc",
+                                                                         "0.1.0+cae2d67"}
         summ = res.comparison().summary
         clear = committed[key]["clear_doubling"]["alternation_level"]
         got = {**flight_thresholds(summ, res.table), "seeds": seed_thresholds(res.table),
