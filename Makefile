@@ -76,7 +76,8 @@ bench-estimate: $(STAMP)
 bench-energy: $(STAMP)
 	$(PY) figures/bench_dem_energy.py
 
-# DEM-vs-map figures (issue 4): long sweeps, about 1.5 h on 2 cores; resumable
+# DEM-vs-map figures (issue 4): long sweeps, about 2 h on 2 cores (2026-12-25: the deep
+# sweep 71 min, speed-accuracy 36 min); resumable
 figures-dem: $(STAMP)
 	cd figures && ../$(PY) dem_deep_sweep.py --full-width && ../$(PY) fig_dem_deep.py \
 	  && ../$(PY) fig_dem_shallow.py && ../$(PY) fig_dem_speed_accuracy.py

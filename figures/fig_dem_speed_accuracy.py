@@ -25,7 +25,7 @@ Writes ``data/speed_accuracy.csv`` (one row per setting),
 ``data/speed_accuracy_raw.parquet`` (every run; resumable),
 ``fig_dem_speed_accuracy.png`` and ``fig_map_vs_dem_cost.png``.
 Run: ``python figures/fig_dem_speed_accuracy.py [--plot-only] [--raw FILE] [--against
-OLD]`` (about 30 min on two cores; ``--raw``: another runs table, a new file reruns
+OLD]`` (about 40 min on two cores; ``--raw``: another runs table, a new file reruns
 every bed; ``--against``: what moved against an older table, per setting, to
 ``data/speed_accuracy_shift.csv``;
 ``--plot-only`` re-reads the bed runs and redoes only the pairs;

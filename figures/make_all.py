@@ -12,7 +12,7 @@ What it writes, and why ``git status`` stays clean afterwards:
   cycles), ``make bench-dem-sort`` (``bench_dem_sort.*``) and ``make bench-energy``
   (``bench_dem_energy.*``).
 * The DEM-against-map figures (``fig_dem_*``, ``fig_map_vs_dem_cost``) come from
-  ``make figures-dem`` (about 1.5 h); ``make figures-dem-plot`` redraws the deep
+  ``make figures-dem`` (about 2 h); ``make figures-dem-plot`` redraws the deep
   bed's from the stored sweeps in ``figures/data/`` in seconds.
 
 ``python figures/make_all.py --no-benchmarks`` runs only the paper figures.
