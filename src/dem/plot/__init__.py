@@ -2,9 +2,7 @@
 
     bed          a bed as discs to scale with its walls (:func:`draw_bed`), movies (:func:`animate`)
     probes       the probe time series with the detected flights shaded (:func:`plot_probes`)
-    comparison   DEM flight times beside the ball-on-a-plate map (:func:`plot_comparison`),
-                 what moved between two sweeps (:func:`plot_sweep_shift`), a deep-bed
-                 sweep's phase map (:func:`plot_flight_kinds`) and threshold signals
+    comparison   DEM flights beside the map (:func:`plot_comparison`), shifts, deep-bed phase maps
     crosscheck   dem against LAMMPS: flights, single contacts, compaction (issue 8)
     shallow      the shallow bed: figs 4.8, 4.9, the drop test, Gamma_c trends (ch. 4.3)
     fields       long-term velocity (figs 5.2, 5.4), surface profiles, phase velocities
