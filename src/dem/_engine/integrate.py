@@ -519,6 +519,20 @@ def _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_
     return v2_max
 
 
+@kernel(error_model="numpy")
+def _update_chunk(c, n_chunks, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
+                  torque, gx, gy, dt, periodic, box_w, integrator, last):
+    """Range ``c`` of ``n_chunks`` equal index ranges: its buffers summed
+    (:func:`_sum_buffers`), then integrated (:func:`_update_range`); returns
+    its largest speed squared."""
+    n = pos.shape[0]
+    lo = np.int64(n * c // n_chunks)
+    hi = np.int64(n * (c + 1) // n_chunks)
+    _sum_buffers(lo, hi, force_buf, torque)
+    return _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf,
+                         torque, gx, gy, dt, periodic, box_w, integrator, last)
+
+
 @kernel(error_model="numpy", parallel="prange")
 def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf, torque, gx,
                    gy, dt, periodic, box_w, integrator, last, one_thread):
@@ -536,18 +550,12 @@ def _update_chunks(v2, pos, vel, v_eval, omega, w_eval, mass, inertia, force_buf
                              integrator, last)
     if one_thread:                  # the ranges in turn: no parallel region
         for c in range(n_chunks):
-            lo = np.int64(n * c // n_chunks)
-            hi = np.int64(n * (c + 1) // n_chunks)
-            _sum_buffers(lo, hi, force_buf, torque)
-            v2[c] = _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
+            v2[c] = _update_chunk(c, n_chunks, pos, vel, v_eval, omega, w_eval, mass, inertia,
                                   force_buf, torque, gx, gy, dt, periodic, box_w, integrator,
                                   last)
     else:
         for c in prange(n_chunks):
-            lo = np.int64(n * c // n_chunks)
-            hi = np.int64(n * (c + 1) // n_chunks)
-            _sum_buffers(lo, hi, force_buf, torque)
-            v2[c] = _update_range(lo, hi, pos, vel, v_eval, omega, w_eval, mass, inertia,
+            v2[c] = _update_chunk(c, n_chunks, pos, vel, v_eval, omega, w_eval, mass, inertia,
                                   force_buf, torque, gx, gy, dt, periodic, box_w, integrator,
                                   last)
     v2_max = 0.0
