@@ -16,6 +16,12 @@ from ``dem.studies.HopperDischarge``.
   thesis's simulated D/D0 (a monotonic fall with a w / sqrt(g d), no rise at
   low velocity) and fig 8.2's experimental marks.
 
+* ``--table``: the frequencies on Table 8.1's own bed (W_e = 10 d, N = 5000,
+  1 % overlap; the Gammas and seeds of ``fig_dem_hopper.py --table``, whose
+  20 Hz runs it reads back from ``figures/data/hopper/table/discharge``),
+  written to ``fig_dem_hopper_freq_table.*``; ``--frequencies`` and
+  ``--gammas`` run part of it, ``--collect`` draws what the store holds.
+
 Writes ``fig_dem_hopper_freq.json``/``.csv``/``.png`` and
 ``fig_dem_hopper_printed.json``/``.csv``. The runs are kept in the committed
 store ``figures/data/hopper/`` (``discharge/`` and ``discharge_t81/``), so a
@@ -47,13 +53,16 @@ PRINTED_GAMMAS = [0.4, 2.0, 3.5]
 PRINTED_SEEDS = [0, 1, 2]
 
 
-def frequency_study() -> dem.studies.HopperDischarge:
-    """The FULL mode's bed and cycles at 10, 20 and 30 Hz (no Beverloo widths)."""
-    p = base.FULL
+def frequency_study(p: dict | None = None, gammas=None,
+                    frequencies=None) -> dem.studies.HopperDischarge:
+    """Mode ``p``'s bed and cycles (default the FULL mode, at ``GAMMAS``) at 10,
+    20 and 30 Hz (no Beverloo widths)."""
+    p = base.FULL if p is None else p
     scene = dem.Scene.preset("table_8_1", width_d=p["we_d"], n_particles=p["n"],
                              settle_time=0.15, overlap=p["overlap"])
     return dem.studies.HopperDischarge(
-        scene, gammas=GAMMAS, frequencies=FREQUENCIES, seeds=p["seeds"], cycles=p["cycles"],
+        scene, gammas=gammas or (GAMMAS if p is base.FULL else p["gammas"]),
+        frequencies=frequencies or FREQUENCIES, seeds=p["seeds"], cycles=p["cycles"],
         transient=p["transient"], fit_gamma=2.0, bins=p["bins"])
 
 
@@ -74,7 +83,19 @@ def main(argv=None) -> None:
     ap.add_argument("--estimate", action="store_true", help="print the costs and stop")
     ap.add_argument("--only", choices=["frequencies", "printed"], default=None)
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--table", action="store_true",
+                    help="the frequencies on Table 8.1's own bed (fig_dem_hopper_freq_table.*)")
+    ap.add_argument("--frequencies", type=float, nargs="+", default=None,
+                    help="with --table: run these frequencies only [Hz]")
+    ap.add_argument("--gammas", type=float, nargs="+", default=None,
+                    help="with --table: run these Gammas only")
+    ap.add_argument("--collect", action="store_true",
+                    help="with --table: draw the runs the store holds, run nothing")
     args = ap.parse_args(argv)
+    if args.table:
+        return table_main(args)
+    if args.frequencies or args.gammas or args.collect:
+        ap.error("--frequencies, --gammas and --collect go with --table")
     jobs = []
     if args.only != "printed":
         jobs.append(("frequencies", frequency_study(), STORE / "discharge"))
@@ -90,8 +111,24 @@ def main(argv=None) -> None:
     outputs(results)
 
 
-def frequency_outputs(result) -> None:
-    """D/D0 against Gamma and a w / sqrt(g d) at 10, 20, 30 Hz and the collapse."""
+def table_main(args) -> None:
+    """``--table``: Table 8.1's bed at 10, 20 and 30 Hz (its 20 Hz runs shared
+    with ``fig_dem_hopper.py --table``)."""
+    store = STORE / "table" / "discharge"
+    study = frequency_study(base.TABLE, args.gammas, args.frequencies)
+    if args.collect:
+        frequency_outputs(frequency_study(base.TABLE).collect(store), base.TABLE, "_table")
+        return
+    print(f"Table 8.1 bed: {study.estimate(workers=args.workers, store=store)}", flush=True)
+    if not args.estimate:
+        study.run(store, workers=args.workers, threads=1)
+        frequency_outputs(frequency_study(base.TABLE).collect(store), base.TABLE, "_table")
+
+
+def frequency_outputs(result, p: dict | None = None, suffix: str = "") -> None:
+    """D/D0 against Gamma and a w / sqrt(g d) at 10, 20, 30 Hz and the collapse
+    (mode ``p``'s bed, default the FULL mode's; file names end in ``suffix``)."""
+    p = base.FULL if p is None else p
     table, seeds = result.by_frequency("ratios"), result.by_frequency("seeds_table")
     collapse = result.frequency_collapse()
     fig, axs = plt.subplots(1, 2, figsize=(10, 4))
@@ -104,14 +141,14 @@ def frequency_outputs(result) -> None:
                      + (f" $\\pm$ {err:.3f}" if err is not None else "")
                      + f" over {c[v]['low']:.2g}-{c[v]['high']:.2g}", fontsize=9)
     fig.tight_layout()
-    save(fig, "fig_dem_hopper_freq.png")
+    save(fig, f"fig_dem_hopper_freq{suffix}.png")
     out = _common.output_dir()
-    table.to_csv(out / "fig_dem_hopper_freq.csv", index=False)
+    table.to_csv(out / f"fig_dem_hopper_freq{suffix}.csv", index=False)
     summary = result.summary()
-    write_json(out / "fig_dem_hopper_freq.json", dict(
-        params=result.params, gammas=GAMMAS, frequencies=FREQUENCIES,
-        scene=dict(preset="table_8_1", exit_width_d=base.FULL["we_d"],
-                   n_particles=base.FULL["n"], overlap=base.FULL["overlap"]),
+    write_json(out / f"fig_dem_hopper_freq{suffix}.json", dict(
+        params=result.params, gammas=result.params["gammas"], frequencies=result.frequencies(),
+        scene=dict(preset="table_8_1", exit_width_d=p["we_d"],
+                   n_particles=p["n"], overlap=p["overlap"]),
         table=table.to_dict(orient="list"), seeds_table=seeds.to_dict(orient="list"),
         collapse=collapse,
         d0={k: {x: v[x] for x in ("rate", "error", "seed_scatter")}
