@@ -127,7 +127,8 @@ def table_main(args) -> None:
 
 def frequency_outputs(result, p: dict | None = None, suffix: str = "") -> None:
     """D/D0 against Gamma and a w / sqrt(g d) at 10, 20, 30 Hz and the collapse
-    (mode ``p``'s bed, default the FULL mode's; file names end in ``suffix``)."""
+    (mode ``p``'s bed, default the FULL mode's; file names end in ``suffix``,
+    "" or "_table")."""
     p = base.FULL if p is None else p
     table, seeds = result.by_frequency("ratios"), result.by_frequency("seeds_table")
     collapse = result.frequency_collapse()
@@ -141,7 +142,10 @@ def frequency_outputs(result, p: dict | None = None, suffix: str = "") -> None:
                      + (f" $\\pm$ {err:.3f}" if err is not None else "")
                      + f" over {c[v]['low']:.2g}-{c[v]['high']:.2g}", fontsize=9)
     fig.tight_layout()
-    save(fig, f"fig_dem_hopper_freq{suffix}.png")
+    if suffix:
+        save(fig, "fig_dem_hopper_freq_table.png")
+    else:
+        save(fig, "fig_dem_hopper_freq.png")
     out = _common.output_dir()
     table.to_csv(out / f"fig_dem_hopper_freq{suffix}.csv", index=False)
     summary = result.summary()

@@ -890,6 +890,14 @@ ENTRIES: dict[str, Entry] = {
         lambda **kw: __import__("dem.bench").bench.profile.pass_times(**kw),
         lambda: {"scene": dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.01),
                  "threads": 1, "steps": 2, "repeats": 1}),
+    "bench.profile.chunk_times": Entry(
+        lambda **kw: __import__("dem.bench").bench.profile.chunk_times(**kw),
+        lambda: {"scene": dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.01),
+                 "repeats": 1, "steps": 0}),
+    "bench.profile.two_chunk_profile": Entry(
+        lambda **kw: __import__("dem.bench").bench.profile.two_chunk_profile(**kw),
+        lambda: {"scene": dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.01),
+                 "repeats": 1}),
     "bench.engine.bed_key": Entry(
         lambda **kw: __import__("dem.bench").bench.engine.bed_key(**kw),
         lambda: {"label": "Table 2.3\nN = 1000"}),
@@ -1811,6 +1819,11 @@ CASES: list[Case] = _scene_cases() + [
     *[bad("bench.profile.pass_times", "scene", v) for v in (None, "table_2_3")],
     *[bad("bench.profile.pass_times", k, v) for k in ("threads", "steps", "repeats")
       for v in (0, 1.5)],
+    *[bad("bench.profile.chunk_times", "scene", v) for v in (None, "table_2_3")],
+    *[bad("bench.profile.chunk_times", "repeats", v) for v in (0, 1.5, True)],
+    *[bad("bench.profile.chunk_times", "steps", v) for v in (-1, 1.5)],
+    *[bad("bench.profile.two_chunk_profile", "scene", v) for v in (None, "table_2_3")],
+    *[bad("bench.profile.two_chunk_profile", "repeats", v) for v in (0, 1.5, True)],
     *[bad("bench.instructions.instructions_per_particle_step", "src", v)
       for v in ("/nonexistent", Make(lambda: scratch("empty")()))],
     *[bad("bench.instructions.instructions_per_particle_step", "state", v)

@@ -523,6 +523,62 @@ def test_pass_times_on_a_tiny_bed():
     assert r["rebuild_share_us"] == pytest.approx(r["rebuild_us"] * r["rebuilds_per_step"])
 
 
+def test_chunk_times_runs_the_engines_two_chunk_pass():
+    """dem.bench.profile.chunk_times on a 40-disc bed: every timing positive,
+    the speed-up is in turn over parallel, the caller's thread count is
+    restored; and its kernels compute the engine's force pass: both chunks in
+    turn (and in parallel) from zeroed buffers give the buffers of
+    integrate.sweep at the same frozen state, bit for bit."""
+    import numba
+
+    import dem
+    from dem._engine import integrate
+    from dem.bench import profile as P
+    # settled long enough for the bed to rest on the base two steps on (contacts)
+    scene = dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.1)
+    before = numba.get_num_threads()
+    r = P.chunk_times(scene, repeats=3, steps=2)
+    assert numba.get_num_threads() == before
+    assert r["n_particles"] == 40
+    for k in ("chunk0_us", "chunk1_us", "in_turn_us", "parallel_us"):
+        assert np.isfinite(r[k]) and r[k] > 0, k
+    assert r["parallel_vs_in_turn"] == pytest.approx(r["in_turn_us"] / r["parallel_us"])
+    sim = P._two_chunk_bed(scene, 2)
+    assert sim.neighbours.seg_chunks.shape[0] == 3                 # two chunks
+    fb = sim.forces
+
+    def zero():
+        for a in (fb.force, fb.wall_force, fb.counts, fb.wall_counts):
+            a[...] = 0
+    zero()
+    integrate.sweep(sim.particles, sim.neighbours, fb, sim.wall_arrays, sim.model,
+                    sim._kernel_friction, sim.t, 0.0, True)
+    want = fb.force.copy()
+    assert np.abs(want).sum() > 0
+    for run in (lambda a, ch: P._chunks_in_turn(1, ch, a),
+                lambda a, ch: P._chunks_parallel(1, ch, a)):
+        zero()
+        run(P._segment_args(sim), sim.neighbours.seg_chunks)
+        assert np.array_equal(fb.force, want)
+
+
+def test_two_chunk_profile_on_a_tiny_bed():
+    """dem.bench.profile.two_chunk_profile on a 40-disc bed: every timing
+    positive and the two speed-ups the ratios of their timings."""
+    import dem
+    from dem.bench.profile import two_chunk_profile
+    r = two_chunk_profile(dem.Scene.preset("table_2_3", n_particles=40, settle_time=0.01),
+                          repeats=3)
+    assert r["n_particles"] == 40 and r["shared_particles"] >= 0
+    for k in ("one_chunk_step_us", "two_chunk_sweep_us", "two_chunk_step_us",
+              "machine_chunk_us", "machine_in_turn_us", "machine_parallel_us"):
+        assert np.isfinite(r[k]) and r[k] > 0, k
+    assert r["engine_speedup"] == pytest.approx(r["one_chunk_step_us"] / r["two_chunk_step_us"])
+    assert r["machine_speedup"] == pytest.approx(r["machine_in_turn_us"]
+                                                 / r["machine_parallel_us"])
+    assert r["machine_chunk_us"] == pytest.approx(r["machine_in_turn_us"] / 2)
+
+
 def test_chunks_on_one_thread_times_both_cases_and_restores_the_probe(base):
     import dem.simulation as S
     probe = S.busy_elsewhere

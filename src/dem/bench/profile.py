@@ -30,12 +30,18 @@ machine inflates them less than wall time), medians of ``repeats``.
 why small beds do not scale), in wall time: the whole step, the force pass
 with and without the springs advancing, the update pass, a rebuild and an
 empty parallel region of the same width (the threading layer's own cost).
+
+:func:`chunk_times` times each chunk of a two-chunk force pass alone, both in
+turn and both in parallel; :func:`two_chunk_profile` sets a 2-chunk step
+beside the 1-chunk one and beside what any two chunks of pure arithmetic of
+the same length reach on this machine (issue 8).
 """
 from __future__ import annotations
 
 import time
+from typing import Any
 
-
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -47,7 +53,7 @@ from .._engine.state import LEAPFROG, VERLET
 from ..scene import Scene
 from ..simulation import Simulation, kernel_threads
 
-__all__ = ["step_breakdown", "pass_times", "PARTS"]
+__all__ = ["step_breakdown", "pass_times", "chunk_times", "two_chunk_profile", "PARTS"]
 
 PARTS = ("step", "sweep", "rejection", "pairs", "contacts", "walls", "update", "rebuild",
          "other")
@@ -319,3 +325,214 @@ def _pass_times(scene: Scene, threads: int, steps: int, repeats: int) -> dict:
             "rebuild_share_us": 1e6 * t_rebuild * rebuild_rate, "fork_join_us": 1e6 * t_fj,
             "shared_particles": int(sim.neighbours.shared_list.shape[0]),
             "particle_steps_per_s": n / t_step}
+
+
+# ---- the chunks of a two-chunk force pass (issue 8) -------------------------------------
+def _two_chunk_bed(scene: Scene, steps: int) -> Simulation:
+    """``scene`` settled, on two chunks, ``steps`` steps on."""
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
+    if scene.n_particles < 2:
+        raise ValueError(f"scene must have at least 2 particles to split, got "
+                         f"{scene.n_particles}")
+    sim = Simulation(scene, threads=2)
+    sim.settle()
+    sim.step(steps)
+    return sim
+
+
+def _segment_args(sim: Simulation) -> tuple:
+    """The arguments of :func:`dem._engine.integrate._sweep_segments` after
+    ``reach_max``, at the bed's state with frozen springs (dt = 0)."""
+    p, nb, fb, w, m = sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model
+    return (p.pos, p.vel, p.v_eval, p.omega, p.radius, p.mass, nb.start, nb.pair_i,
+            nb.pair_j, nb.hist, nb.wstart, nb.wlist, nb.wall_hist, nb.wall_touch, nb.segments,
+            fb.force, fb.wall_force, fb.counts, fb.wall_counts, sim._kernel_friction.torque,
+            w.a, w.b, w.kind, m.periodic, python_entry(integrate.run_constants)(m, sim.t, 0.0))
+
+
+@njit(cache=True)
+def _chunk_alone(n, c, lo, hi, a):
+    for _ in range(n):
+        integrate._sweep_segments(np.uint64(c), lo, hi, 0.0, *a)
+
+
+@njit(cache=True)
+def _chunks_in_turn(n, ch, a):
+    for _ in range(n):
+        integrate._sweep_segments(np.uint64(0), ch[0], ch[1], 0.0, *a)
+        integrate._sweep_segments(np.uint64(1), ch[1], ch[2], 0.0, *a)
+
+
+@njit(cache=True)
+def _chunks_parallel(n, ch, a):
+    (pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j, hist, wstart, wlist,
+     wall_hist, wall_touch, segments, force, wall_force, counts, wall_counts, torque,
+     wall_a, wall_b, wall_kind, periodic, consts) = a
+    for _ in range(n):
+        integrate._sweep_chunks(pos, vel, v_eval, omega, radius, mass, start, pair_i, pair_j,
+                                hist, wstart, wlist, wall_hist, wall_touch, segments, ch,
+                                force, wall_force, counts, wall_counts, torque, wall_a, wall_b,
+                                wall_kind, periodic, consts, False)
+
+
+def _per_call_us(fn, calls: int) -> float:
+    """Wall microseconds per call of ``fn(calls)`` (after a warm-up of 2 calls)."""
+    fn(2)
+    t0 = time.perf_counter()
+    fn(calls)
+    return 1e6 * (time.perf_counter() - t0) / calls
+
+
+def chunk_times(scene: Scene, repeats: int = 3000, steps: int = 20) -> dict:
+    """The force pass of ``scene``'s bed split in two chunks (issue 8): each
+    chunk alone, both one after the other and both in parallel, in wall
+    microseconds per pass, each from a compiled loop of ``repeats`` passes at
+    one frozen state (dt = 0, reach bound 0: the same pairs every pass).
+
+    If the parallel time is near the slower chunk's, the chunks scale; the
+    gap is what a parallel pass costs beyond its slowest chunk (start-up,
+    waiting, traffic between the cores).
+
+    Parameters
+    ----------
+    scene : dem.Scene
+        The bed (settled, then ``steps`` steps vibrated, on 2 chunks).
+    repeats : int
+        Passes per timing (at least 1).
+    steps : int
+        Steps after settling (at least 0).
+
+    Returns
+    -------
+    dict
+        ``chunk0_us``, ``chunk1_us``, ``in_turn_us``, ``parallel_us``,
+        ``parallel_vs_in_turn`` (the speed-up of the parallel pass) and
+        ``n_particles``; ``os_threads``, numba's threads for the parallel loop.
+    """
+    repeats = check_int("repeats", repeats, 1)
+    steps = check_int("steps", steps, 0)
+    sim = _two_chunk_bed(scene, steps)
+    a, ch = _segment_args(sim), sim.neighbours.seg_chunks
+    with kernel_threads(2):
+        out: dict[str, Any] = {
+            "scene": scene.name, "n_particles": scene.n_particles,
+            "os_threads": numba.get_num_threads(),
+            "chunk0_us": _per_call_us(lambda n: _chunk_alone(n, 0, ch[0], ch[1], a), repeats),
+            "chunk1_us": _per_call_us(lambda n: _chunk_alone(n, 1, ch[1], ch[2], a), repeats),
+            "in_turn_us": _per_call_us(lambda n: _chunks_in_turn(n, ch, a), repeats),
+            "parallel_us": _per_call_us(lambda n: _chunks_parallel(n, ch, a), repeats)}
+    out["parallel_vs_in_turn"] = out["in_turn_us"] / out["parallel_us"]
+    return out
+
+
+@njit(cache=True)
+def _arithmetic(n, seed):
+    x = seed
+    for _ in range(n):
+        x = x * 0.999999 + 1e-7
+    return x
+
+
+@njit(cache=True, parallel=True)
+def _arithmetic_parallel(n, out):
+    for c in prange(2):
+        out[c * 8] = _arithmetic(n, out[c * 8])      # a cache line apart
+
+
+@njit(cache=True)
+def _arithmetic_loop(m, n, out, parallel):
+    for _ in range(m):
+        if parallel:
+            _arithmetic_parallel(n, out)
+        else:
+            out[0] = _arithmetic(n, out[0])
+            out[8] = _arithmetic(n, out[8])
+
+
+@njit(cache=True)
+def _steps_no_rebuild(n, with_update, p, nb, fb, walls, model, friction, stats, t,
+                      integrator):
+    """``n`` steps without rebuilds: the force pass, the totals, and with
+    ``with_update`` the update pass."""
+    for _ in range(n):
+        integrate.sweep(p, nb, fb, walls, model, friction, t, model.dt, False)
+        integrate._reduce_counts(fb, stats)
+        if with_update:
+            integrate.update(p, fb, friction, model, integrator, False, False)
+        t += model.dt
+
+
+def _best_us(fn, calls: int, repeats: int = 3) -> float:
+    """The fastest of ``repeats`` timings of ``fn(calls)``, microseconds per call."""
+    fn(2)
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn(calls)
+        best = min(best, (time.perf_counter() - t0) / calls * 1e6)
+    return best
+
+
+def two_chunk_profile(scene: Scene, repeats: int = 3000) -> dict:
+    """Where a 2-chunk step of a small bed loses time (issue 8), from compiled
+    loops on ``scene``'s settled bed (200 steps on, at rest: no rebuilds).
+
+    Times (wall microseconds per step, the best of 3 loops of ``repeats``
+    steps): the 1-chunk step (force and update passes), the 2-chunk force
+    pass alone and the 2-chunk step; and the machine's own limit: two chunks
+    of pure arithmetic (no shared data), each as long as half the 1-chunk
+    step, run in turn and in parallel (``machine_speedup``: what any 2-chunk
+    split of that size can reach here).
+
+    Parameters
+    ----------
+    scene : dem.Scene
+        The bed.
+    repeats : int
+        Steps per timing (at least 1).
+
+    Returns
+    -------
+    dict
+        ``one_chunk_step_us``, ``two_chunk_sweep_us``, ``two_chunk_step_us``,
+        ``engine_speedup`` (1-chunk over 2-chunk step), ``machine_chunk_us``,
+        ``machine_in_turn_us``, ``machine_parallel_us``, ``machine_speedup``,
+        ``shared_particles`` and ``n_particles``.
+    """
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a dem.Scene, got {type(scene).__name__}")
+    repeats = check_int("repeats", repeats, 1)
+    base = Simulation(scene, threads=1)
+    base.settle()
+    integ = VERLET if scene.integrator == "verlet" else LEAPFROG
+    sims = {}
+    for threads in (1, 2):
+        s = Simulation.from_state(base.scene, base.positions, base.velocities, base.spins,
+                                  2 * base.radii, threads=threads)
+        s.step(200, vibrate=False)
+        sims[threads] = s
+
+    def run(sim, with_update):
+        a = (sim.particles, sim.neighbours, sim.forces, sim.wall_arrays, sim.model,
+             sim._kernel_friction, sim.stats)
+        return lambda m: _steps_no_rebuild(m, with_update, *a, sim.t, integ)
+
+    with kernel_threads(2):
+        two = sims[2]
+        row: dict[str, Any] = {
+            "scene": scene.name, "n_particles": scene.n_particles,
+            "shared_particles": int(two.neighbours.shared_list.shape[0]),
+            "one_chunk_step_us": _best_us(run(sims[1], True), repeats),
+            "two_chunk_sweep_us": _best_us(run(two, False), repeats),
+            "two_chunk_step_us": _best_us(run(two, True), repeats)}
+        row["engine_speedup"] = row["one_chunk_step_us"] / row["two_chunk_step_us"]
+        out = np.ones(16)
+        n = 2000
+        per = _best_us(lambda m: _arithmetic_loop(m, n, out, False), 200) / 2
+        n = max(1, int(n * 0.5 * row["one_chunk_step_us"] / per))
+        turn = _best_us(lambda m: _arithmetic_loop(m, n, out, False), repeats)
+        par = _best_us(lambda m: _arithmetic_loop(m, n, out, True), repeats)
+    row.update(machine_chunk_us=turn / 2, machine_in_turn_us=turn, machine_parallel_us=par,
+               machine_speedup=turn / par)
+    return row
