@@ -57,6 +57,26 @@ def test_collapse_pairs_seeds_and_needs_overlap():
         frequency_collapse(_table(lambda g, v: 1.0, freqs=(1.0, 100.0), gammas=(1, 2)))
 
 
+def test_study_collapse_skips_subsets_without_overlap(monkeypatch):
+    """HopperDischargeResult.frequency_collapse on a study stopped part-way
+    (10 Hz run up to Gamma 1.2 only, as issue 30's staged Table 8.1 runs):
+    ``all`` and the pairs are computed, the Gamma >= 1 subset (one common
+    Gamma) is marked not computed instead of raising; the function itself
+    still raises on it."""
+    full = _table(lambda g, v: 1.0 - 0.1 * v, freqs=(20.0, 30.0))
+    part = _table(lambda g, v: 1.0 - 0.1 * v, freqs=(10.0,), gammas=(0.5, 1.2))
+    seeds = pd.concat([full, part], ignore_index=True)
+    res = dem.studies.hopper.HopperDischargeResult(pd.DataFrame(), {})
+    monkeypatch.setattr(type(res), "frequencies", lambda self: [10.0, 20.0, 30.0])
+    monkeypatch.setattr(type(res), "by_frequency", lambda self, method="ratios": seeds)
+    c = res.frequency_collapse()
+    assert c["all"]["verdict"] == "velocity collapses better"
+    assert "do not overlap" in c["gamma_above_1"]["not_computed"]
+    assert "velocity" in c["20_30_Hz"] and "velocity" in c["10_20_Hz"]
+    with pytest.raises(ValueError, match="do not overlap"):
+        frequency_collapse(seeds[seeds.frequency != 20.0], min_gamma=1.0)
+
+
 def _closed(lr_plain, lr_mirrored):
     rows = []
     for s, (a, b) in enumerate(zip(lr_plain, lr_mirrored, strict=True)):

@@ -430,15 +430,24 @@ class HopperDischargeResult(StudyResult):
         by seed, over every Gamma (``all``), over Gamma >= 1 (``gamma_above_1``),
         for each pair of frequencies (``"10_20_Hz"`` ...), and of the seeds'
         mean curves (``seed_means``: every Gamma with a finished run, no seed
-        pairing, no error). Needs two frequencies or more."""
+        pairing, no error). Needs two frequencies or more whose ranges overlap
+        (``all``); a subset whose ranges do not overlap in two points or more
+        (a study stopped part-way, or run at a few Gammas) is
+        ``{"not_computed": <why>}``."""
         from ..analysis.discharge import frequency_collapse
         freqs = self.frequencies()
         if len(freqs) < 2:
             raise ValueError(f"the collapse needs two frequencies or more, this study ran "
                              f"{freqs}")
         seeds = self.by_frequency("seeds_table")
+
+        def subset(table, **kw) -> dict:
+            try:
+                return frequency_collapse(table, **kw)
+            except ValueError as exc:
+                return {"not_computed": str(exc)}
         out = {"all": frequency_collapse(seeds),
-               "gamma_above_1": frequency_collapse(seeds, min_gamma=1.0)}
+               "gamma_above_1": subset(seeds, min_gamma=1.0)}
         # neighbouring frequencies first (10-20, 20-30 Hz), then the wider pairs (10-30)
         pairs = sorted(((i, j) for i in range(len(freqs)) for j in range(i + 1, len(freqs))),
                        key=lambda ij: (ij[1] - ij[0], ij[0]))
@@ -446,8 +455,8 @@ class HopperDischargeResult(StudyResult):
             a, b = freqs[i], freqs[j]
             pair = seeds[seeds["frequency"].isin([a, b])]
             if pair["frequency"].nunique() == 2:
-                out[f"{a:g}_{b:g}_Hz"] = frequency_collapse(pair)
-        out["seed_means"] = frequency_collapse(self.by_frequency("ratios").assign(seed=0))
+                out[f"{a:g}_{b:g}_Hz"] = subset(pair)
+        out["seed_means"] = subset(self.by_frequency("ratios").assign(seed=0))
         return out
 
     def ratios(self, frequency: float | None = None) -> pd.DataFrame:
