@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-6-13 figures-6-13-plot figures-kinks figures-kinks-walls figures-hopper figures-hopper-table figures-hopper-freq figures-hopper-walls figures-shallow-trends test test-slow lint docs \
+.PHONY: warm bench-first-run figures figures-dem figures-dem-plot figures-waves figures-6-13 figures-6-13-plot figures-kinks figures-kinks-walls figures-hopper figures-hopper-table figures-hopper-freq figures-hopper-freq-table figures-hopper-walls figures-shallow-trends test test-slow lint docs \
         notebooks check-clean bench bench-dem bench-dem-sort bench-estimate bench-energy figures-ch5 figures-ch5-plot profile-dem profile-dem-chunks profile-dem-threads clean
 
 $(STAMP): pyproject.toml
@@ -118,6 +118,11 @@ figures-hopper-table: $(STAMP)
 # the committed store figures/data/hopper/ back (figures-hopper's runs among them)
 figures-hopper-freq: $(STAMP)
 	cd figures && ../$(PY) fig_dem_hopper_freq.py
+
+# issue 30, ch. 8: the same three frequencies on Table 8.1's own bed (5000 discs, 1 % overlap;
+# its 20 Hz runs are figures-hopper-table's; 10 and 30 Hz: 42 runs, 70 min on 2 cores, 2026-12-25)
+figures-hopper-freq-table: $(STAMP)
+	cd figures && ../$(PY) fig_dem_hopper_freq.py --table --workers 2
 
 figures-hopper-walls: $(STAMP)
 	cd figures && ../$(PY) fig_dem_hopper_walls.py

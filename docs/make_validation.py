@@ -836,12 +836,17 @@ def beverloo():
                 "figures/fig_dem_hopper_table.json")
 
 
-def frequencies():
-    d = load("fig_dem_hopper_freq.json")
+def frequencies(stem: str = "fig_dem_hopper_freq", bed: str = "W_e = 6 d, 200 discs"):
+    """Figs 8.2/8.6 across 10, 20, 30 Hz: the collapse against a w/sqrt(g d)
+    and against Gamma, and each frequency's top-Gamma run (``stem``'s JSON)."""
+    d = load(f"{stem}.json")
     c = d["collapse"]
     parts = []
     for key, label in (("all", "all Γ"), ("gamma_above_1", "Γ ≥ 1")):
         x = c[key]
+        if "not_computed" in x:
+            parts.append(f"{label}: not computed ({x['not_computed']})")
+            continue
         parts.append(f"{label}: spread of D/D0 across 10/20/30 Hz at equal a ω/√(g d) "
                      f"{pm(x['velocity']['spread'], x['velocity']['spread_error'], 1)} "
                      f"(a ω/√(g d) {g(x['velocity']['low'], 2)}-{g(x['velocity']['high'], 2)}), "
@@ -850,14 +855,14 @@ def frequencies():
                      f"{pm(x['velocity_minus_gamma'], x['velocity_minus_gamma_error'], 1)} "
                      f"(noise {g(x['velocity']['noise'], 2)}): {x['verdict']}")
     t = d["table"]
-    top = {f: max((v, r, e) for v, r, e, ff in zip(t["velocity"], t["ratio"], t["error"],
-                                                    t["frequency"], strict=True) if ff == f)
-           for f in d["frequencies"]}
-    parts.append("at Γ = 3.5: " + ", ".join(
-        f"{g(f, 2)} Hz {pm(r, e)} (a ω/√(g d) {g(v, 2)})" for f, (v, r, e) in top.items()))
+    top = {f: max((gm, v, r, e) for gm, v, r, e, ff in zip(
+        t["gamma"], t["velocity"], t["ratio"], t["error"], t["frequency"], strict=True)
+        if ff == f) for f in d["frequencies"]}
+    parts.append("at each frequency's highest Γ: " + ", ".join(
+        f"{g(f, 2)} Hz Γ {g(gm, 2)} {pm(r, e)} (a ω/√(g d) {g(v, 2)})"
+        for f, (gm, v, r, e) in top.items()))
     return Ours("; ".join(parts), f"seeds {', '.join(map(str, d['params']['seeds']))} paired, "
-                f"{d['params']['cycles']:g} cycles, W_e = 6 d, 200 discs",
-                "figures/fig_dem_hopper_freq.json")
+                f"{d['params']['cycles']:g} cycles, {bed}", f"figures/{stem}.json")
 
 
 def printed_discharge():
@@ -967,7 +972,10 @@ OURS = {
     "7.3_walls": walls, "7.2_two_ball": two_ball,
     "8.2_discharge": discharge, "8.3_closed": closed, "8.4_phase_rate": phase_rate,
     "8.6_model": model, "8.1_beverloo": beverloo,
-    "8.2_frequencies": frequencies, "8.1_printed": printed_discharge,
+    "8.2_frequencies": frequencies,
+    "8.2_frequencies_table": lambda: frequencies(
+        "fig_dem_hopper_freq_table", "Table 8.1's bed: W_e = 10 d, 5000 discs, 1 % overlap"),
+    "8.1_printed": printed_discharge,
     "8.3_walls": walls_asymmetry, "8.3_walls_formulas": lambda: walls_asymmetry("formulas"),
     "8.5_snapshots": snapshots_8_5, "8.5_landing": landing_8_5,
 }
