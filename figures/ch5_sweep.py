@@ -23,9 +23,10 @@ w_vs_W       fig 5.8: w against W/d = 20-100 for h0/d = 10, 20, 30
 w_vs_W_wide  fig 5.8's flat part (h0/W < 0.2): W/d = 150, 200 at h0/d = 10, 20
 h_vs_h0      fig 5.9: h against h0/d = 10-75 at W/d = 50
 vs_aw        figs 5.10, 5.11: h and w j_d against a w / sqrt(g d) (Gamma 1.2-2.0 at 20 Hz,
-             15 and 25 Hz at Gamma 1.6)
+             15 and 25 Hz at Gamma 1.6); 240 cycles, 220 averaged in 27 blocks of 8
 vs_mu_pw     fig 5.12: w j_d against the wall friction mu_pw = 0.1, 0.3, 0.5, 1.0
-vs_e         fig 5.13: w j_d against e = e_pp = e_pw = 0.5, 0.7, 0.8, 0.9, 0.95
+vs_e         fig 5.13: w j_d against e = e_pp = e_pw = 0.5, 0.7, 0.8, 0.9, 0.95; 240
+             cycles, 220 averaged in 27 blocks of 8
 periodic     ch. 5.2: periodic sides give j_d = 0 (the onset's Gamma = 1.6 pair)
 forces       figs 5.14-5.17: wall forces and wall collisions by phase, Table 5.2 bed at
              Gamma = 1.6; 200 samples a cycle, 120 cycles, 100 averaged (as the thesis)
@@ -128,16 +129,21 @@ def studies(mode: str, seeds=(0,)) -> dict:
                                    depths=pick([6], [10, 20]), **run)]
     S["h_vs_h0"] = [Convection(s52, sweep="depth", widths=base["widths"],
                                depths=pick([6, 10, 16], [10, 20, 30, 50, 75]), **run)]
+    # figs 5.10/5.11 over 240 cycles too (fig 5.10's fall of h was not resolved over 60)
+    long = pick(run, dict(run, cycles=240))
     S["vs_aw"] = [Convection(s52, sweep="drive", gammas=pick([1.2, 1.6, 2.0],
                                                              [1.2, 1.4, 1.6, 1.8, 2.0]),
-                             **base, **run)]
+                             **base, **long)]
     if not q:
-        S["vs_aw"].append(Convection(s52, sweep="drive", frequencies=[15.0, 25.0], **base, **run))
+        S["vs_aw"].append(Convection(s52, sweep="drive", frequencies=[15.0, 25.0], **base,
+                                     **long))
     S["vs_mu_pw"] = [Convection(s52, sweep="wall_friction",
                                 mu_pw=pick([0.1, 0.4, 1.0], [0.1, 0.3, 0.5, 1.0]), **base, **run)]
+    # fig 5.13 over 240 cycles (220 averaged, 27 blocks): its change of slope at e = 0.7
+    # was -0.69 +- 0.74 over 60 (issue 30: "resolve with more cycles")
     S["vs_e"] = [Convection(s52, sweep="restitution",
                             restitution=pick([0.5, 0.8, 0.9], [0.5, 0.7, 0.8, 0.9, 0.95]),
-                            **base, **run)]
+                            **base, **long)]
     S["periodic"] = [Convection(s52, sweep="periodic", laterals=["walls", "periodic"], **base,
                                 **run)]
     S["forces"] = [Convection(s52, sweep="forces", record="forces", samples_per_cycle=pick(100, 200),
