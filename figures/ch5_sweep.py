@@ -27,6 +27,8 @@ vs_aw        figs 5.10, 5.11: h and w j_d against a w / sqrt(g d) (Gamma 1.2-2.0
 vs_mu_pw     fig 5.12: w j_d against the wall friction mu_pw = 0.1, 0.3, 0.5, 1.0
 vs_e         fig 5.13: w j_d against e = e_pp = e_pw = 0.5, 0.7, 0.8, 0.9, 0.95; 240
              cycles, 220 averaged in 27 blocks of 8
+vs_aw_60,    vs_aw and vs_e over 60 cycles (40 averaged), as run before issue 30: kept in
+vs_e_60      the store for comparison, no numbers in dem_ch5.json
 periodic     ch. 5.2: periodic sides give j_d = 0 (the onset's Gamma = 1.6 pair)
 forces       figs 5.14-5.17: wall forces and wall collisions by phase, Table 5.2 bed at
              Gamma = 1.6; 200 samples a cycle, 120 cycles, 100 averaged (as the thesis)
@@ -144,6 +146,13 @@ def studies(mode: str, seeds=(0,)) -> dict:
     S["vs_e"] = [Convection(s52, sweep="restitution",
                             restitution=pick([0.5, 0.8, 0.9], [0.5, 0.7, 0.8, 0.9, 0.95]),
                             **base, **long)]
+    if not q:   # figs 5.10-5.13 over 60 cycles, as run before issue 30 (kept, no numbers)
+        S["vs_aw_60"] = [Convection(s52, sweep="drive", gammas=[1.2, 1.4, 1.6, 1.8, 2.0],
+                                    **base, **run),
+                         Convection(s52, sweep="drive", frequencies=[15.0, 25.0], **base, **run)]
+        S["vs_e_60"] = [Convection(s52, sweep="restitution", restitution=[0.5, 0.7, 0.8, 0.9,
+                                                                           0.95],
+                                   **base, **run)]
     S["periodic"] = [Convection(s52, sweep="periodic", laterals=["walls", "periodic"], **base,
                                 **run)]
     S["forces"] = [Convection(s52, sweep="forces", record="forces", samples_per_cycle=pick(100, 200),

@@ -37,6 +37,9 @@ def test_ctrl_c_between_samples_leaves_a_checkpoint_that_continues_bit_for_bit(t
     ck = tmp_path / "ck.npz"
     sim = _sim()
     calls = []
+    # the caller's handler: Python's default, or SIG_IGN where the suite runs as a
+    # background job of a non-interactive shell (bash ignores SIGINT there)
+    before = signal.getsignal(signal.SIGINT)
 
     def interrupt(s):                            # Ctrl-C while the 4th sample is handled
         calls.append(s.cycle_index)
@@ -46,7 +49,7 @@ def test_ctrl_c_between_samples_leaves_a_checkpoint_that_continues_bit_for_bit(t
     with pytest.raises(KeyboardInterrupt):
         sim.run(1.0, observers=[dem.Checkpoint(ck, every=10.0), interrupt], progress=False)
     assert calls == [1, 2, 3, 4]                  # the run stopped after the sample, whole
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler   # handler restored
+    assert signal.getsignal(signal.SIGINT) is before     # the caller's handler restored
     back = dem.Simulation.resume(ck, sim.scene, samples_per_cycle=10, threads=1)
     assert back.cycle_index == 4                  # the sample the interrupt came at
     back.run(1.0, progress=False)

@@ -39,7 +39,9 @@ def _studies(store: str) -> list:
         return [k.study_of(k.FULL, [6.5, 7.0, 7.5], [0, 1, 2], walls) for walls in (None, 1.0)]
     if store == "data/ch5/full":
         import ch5_sweep as c
-        return [s for group in c.studies("full", seeds=(0, 1, 2)).values() for s in group]
+        from dem.studies.convection import store_seeds
+        return [s for group in c.studies("full", seeds=store_seeds(store)).values()
+                for s in group]
     if store == "data/shallow":               # figures/fig_dem_shallow.py's defaults
         import fig_dem_shallow as s
         scene = dem.Scene.preset("table_4_1")
