@@ -695,7 +695,9 @@ def _write_rows(path: pathlib.Path, rows: list[dict]) -> None:
     """Write the table to a temporary file of this process, then move it into place."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
     try:
-        pd.DataFrame(rows).to_parquet(tmp, index=False)
+        # zstd: a third smaller than the default snappy on the stores' long list columns
+        # (the hopper's exit phases), the same values
+        pd.DataFrame(rows).to_parquet(tmp, index=False, compression="zstd")
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
