@@ -130,7 +130,9 @@ def frequency_outputs(result, p: dict | None = None, suffix: str = "") -> None:
     (mode ``p``'s bed, default the FULL mode's; file names end in ``suffix``,
     "" or "_table")."""
     p = base.FULL if p is None else p
-    table, seeds = result.by_frequency("ratios"), result.by_frequency("seeds_table")
+    # without the model's wall time (model_seconds): a rerun then writes the same files
+    table, seeds = (result.by_frequency(m).drop(columns="model_seconds", errors="ignore")
+                    for m in ("ratios", "seeds_table"))
     collapse = result.frequency_collapse()
     fig, axs = plt.subplots(1, 2, figsize=(10, 4))
     dem.plot.plot_discharge_frequencies(table, "velocity", axs[0])
@@ -168,7 +170,7 @@ def printed_outputs(formulas, printed) -> None:
     out, recs, tables = _common.output_dir(), {}, []
     for name, res in (("formulas", formulas), ("printed", printed)):
         s = res.summary()["by_frequency"]["20"]
-        t = res.ratios()
+        t = res.ratios().drop(columns="model_seconds", errors="ignore")
         low = t.iloc[0]
         recs[name] = dict(d0=res.d0(), table=t.to_dict(orient="list"), trend=s["trend"],
                           thesis_fig_8_2=s["thesis_fig_8_2"], model_fit=s["model_fit"],
